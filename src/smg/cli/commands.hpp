@@ -1,0 +1,13 @@
+#pragma once
+// One function per sub-command: each adds itself to the app with its options and the
+// callback that runs it. The callbacks load inputs, call the library, hand the result to
+// the writers; they compute nothing themselves.
+
+#include <CLI/CLI.hpp>
+
+namespace smg::cli {
+
+void add_solve_command(CLI::App& app);
+void add_price_command(CLI::App& app);
+
+}  // namespace smg::cli

@@ -1,0 +1,35 @@
+#pragma once
+// What the sub-commands share: list arguments, the lower-level solver options, progress.
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "smg/demand_game/demand_game_solver.hpp"
+#include "smg/model/scenario.hpp"
+
+namespace smg::cli {
+
+/// "19,20,21" or a range "from:to:count" (e.g. "10:30:21"). Throws smg::Error naming `option`.
+std::vector<double> parse_list(const std::string& text, const std::string& option);
+
+/// --solver, --seed, --tolerance, --max-iterations: given ones override the scenario's [solver].
+struct SolverFlags {
+  std::optional<std::string> solver;
+  std::optional<std::uint64_t> seed;
+  std::optional<double> tolerance;
+  std::optional<std::int64_t> max_iterations;
+
+  void add_to(CLI::App& command);
+  DemandGameOptions options(const Scenario& scenario) const;
+};
+
+/// Progress on stderr, only when it is a terminal and not --quiet.
+std::function<void(std::size_t, std::size_t)> progress_reporter(bool quiet, std::string what);
+
+}  // namespace smg::cli

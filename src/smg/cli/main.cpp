@@ -1,0 +1,33 @@
+// smg: Stackelberg Markov games for real-time electricity pricing.
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "smg/cli/commands.hpp"
+#include "smg/model/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"smg: Stackelberg Markov games for real-time electricity pricing.\n"
+               "An aggregator sets the price rule, users with storage respond; smg computes the users'\n"
+               "equilibria, the aggregator's best prices and what follows from them."};
+  app.require_subcommand(1);
+  smg::cli::add_solve_command(app);
+  smg::cli::add_price_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const smg::Error& e) {
+    fmt::print(stderr, "smg: error: {}\n", e.what());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    fmt::print(stderr, "smg: error: out of memory\n");
+    return 1;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "smg: error: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

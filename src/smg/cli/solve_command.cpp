@@ -1,0 +1,75 @@
+// smg solve FILE: the demand game's equilibrium at the scenario's prices.
+#include <unistd.h>
+
+#include <cstdio>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "smg/cli/commands.hpp"
+#include "smg/cli/common.hpp"
+#include "smg/demand_game/demand_game_solver.hpp"
+#include "smg/demand_game/lifting.hpp"
+#include "smg/io/scenario_file.hpp"
+#include "smg/io/solution_files.hpp"
+#include "smg/io/solution_json.hpp"
+#include "smg/io/solution_table.hpp"
+#include "smg/model/error.hpp"
+
+namespace smg::cli {
+namespace {
+
+/// Per-user arrays go to stdout only up to this many users unless --profiles asks.
+constexpr std::size_t kStdoutProfileLimit = 1000;
+
+struct SolveArgs {
+  std::string file;
+  std::string format = "table";
+  std::string out;
+  bool profiles = false;
+  bool quiet = false;
+  SolverFlags solver;
+};
+
+void run_solve(const SolveArgs& args) {
+  const Scenario scenario = load_scenario(args.file);
+  bool storage = false;
+  for (std::int32_t b : scenario.users.bmax) storage = storage || b > 0;
+  if (storage) {
+    try {
+      require_liftable(scenario.users);
+    } catch (const Error& e) {
+      throw Error(fmt::format("{}: {}", args.file, e.what()));
+    }
+  }
+  const DemandGameOptions options = args.solver.options(scenario);
+  if (options.solver == DemandSolverKind::Fip && !args.quiet && isatty(fileno(stderr)))
+    fmt::print(stderr, "running FIP on {} users ...\n", scenario.users_count());
+  const DemandGameSolver solver(scenario);
+  const DemandGameSolution solution = solver.solve(scenario.pricing, options);
+  if (!args.out.empty()) write_solution_files(args.out, scenario, solution);
+  if (args.format == "json") {
+    const bool per_user = args.profiles || scenario.users_count() <= kStdoutProfileLimit;
+    fmt::print("{}\n", solution_json(scenario, solution, per_user).dump(2));
+  } else {
+    fmt::print("{}", solution_table(scenario, solution));
+    if (storage) fmt::print("storage: lifted to the storage game as a(t, e, b) = (d*(t, e), d*(t, e) + b)\n");
+  }
+}
+
+}  // namespace
+
+void add_solve_command(CLI::App& app) {
+  auto args = std::make_shared<SolveArgs>();
+  CLI::App* cmd = app.add_subcommand("solve", "Solve the users' demand game at the scenario's prices (SPEC 3, 4.1-4.4)");
+  cmd->add_option("FILE", args->file, "Scenario file (TOML)")->required();
+  args->solver.add_to(*cmd);
+  cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")->check(CLI::IsMember({"table", "json"}));
+  cmd->add_option("--out", args->out, "Directory for summary.json, stages.csv, demands.csv/.npy, fip_trace.csv");
+  cmd->add_flag("--profiles", args->profiles,
+                fmt::format("Put per-user demands and values in the JSON on stdout even above {} users", kStdoutProfileLimit));
+  cmd->add_flag("--quiet", args->quiet, "No progress on stderr");
+  cmd->callback([args] { run_solve(*args); });
+}
+
+}  // namespace smg::cli

@@ -1,0 +1,52 @@
+#pragma once
+// The result of solving the demand game G2 (SPEC 3.4): one stage Nash equilibrium per
+// (t, e), with its evidence (NE gap certificate, selection used) and what follows from it.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "smg/demand_game/fip.hpp"
+#include "smg/model/pricing_rule.hpp"
+
+namespace smg {
+
+/// One stage game (t, ω) of the solution.
+struct StageOutcome {
+  int t = 0;      ///< 0-based stage
+  int level = 0;  ///< index into the error levels
+  double omega = 0, e = 0;
+  double probability = 0;  ///< Pr(e^t = e) from p¹
+  double a = 0, b = 0;     ///< price slope and intercept
+  double total_demand = 0, price = 0, controllable = 0;  ///< D, P(D, e), D − e
+  std::optional<double> potential;  ///< φ at the profile (with profiles only)
+  std::optional<double> ne_gap;     ///< largest unilateral gain (with profiles only)
+};
+
+struct DemandGameSolution {
+  PricingRule pricing;
+  std::string solver;     ///< "potential" or "fip"
+  std::string selection;  ///< which equilibrium was selected, in words
+  std::size_t users = 0;
+  int stages = 0, levels = 0;
+  std::vector<StageOutcome> outcomes;  ///< s = t·L + level
+
+  /// Per-user demands d*(t, e), stage-major (s·n + i); empty when solved for totals only.
+  std::vector<std::int32_t> demands;
+  /// V̂_i = Σ_{t,e} Pr(t, e)·g_i(e, d*(t, e)); empty when solved for totals only.
+  std::vector<double> values;
+  /// Max NE gap over all stage games (the certificate); absent for totals only.
+  std::optional<double> ne_gap;
+  std::optional<double> expected_potential;  ///< Σ Pr·φ
+  std::optional<double> leader_payoff;       ///< U (SPEC 2.3), if the scenario has leader costs
+  std::optional<FipTrace> fip;
+  double seconds = 0;
+
+  bool has_profiles() const { return !demands.empty(); }
+  std::int32_t demand(int s, std::size_t i) const { return demands[static_cast<std::size_t>(s) * users + i]; }
+  /// One line: solver, selection, NE gap, U, time.
+  std::string brief_report() const;
+};
+
+}  // namespace smg

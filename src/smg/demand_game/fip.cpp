@@ -1,0 +1,79 @@
+#include "smg/demand_game/fip.hpp"
+
+#include "smg/demand_game/stage_game.hpp"
+#include "smg/model/error.hpp"
+#include "smg/util/random.hpp"
+
+namespace smg {
+
+FipResult run_fip(const Population& users, const std::vector<StageCoefficients>& stages,
+                  const std::vector<double>& weights, const FipOptions& options) {
+  const std::size_t n = users.size();
+  const std::size_t S = stages.size();
+  SMG_CHECK(weights.size() == S, "{} weights for {} stage games", weights.size(), S);
+  std::vector<StageGame> games;
+  games.reserve(S);
+  for (const StageCoefficients& c : stages) games.emplace_back(users, c);
+
+  FipResult result;
+  std::vector<std::int32_t>& d = result.demands;
+  d.resize(S * n);
+  Rng rng(options.seed);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t s = 0; s < S; ++s)
+      d[s * n + i] = static_cast<std::int32_t>(rng.uniform_int(users.dmin[i], users.dmax[i]));
+  std::vector<double> totals(S);
+  for (std::size_t s = 0; s < S; ++s)
+    totals[s] = static_cast<double>(StageGame::total(std::span(d).subspan(s * n, n)));
+
+  FipTrace& trace = result.trace;
+  std::vector<double> delta_v(n), zero_weight_gain(n);
+  for (std::int64_t k = 0; k < options.max_iterations; ++k) {
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      double dv = 0, z = 0;
+      for (std::size_t s = 0; s < S; ++s) {
+        const double gain = games[s].best_response_gain(i, d[s * n + i], totals[s]);
+        if (weights[s] > 0) dv += weights[s] * gain; else z += gain;
+      }
+      delta_v[i] = dv;
+      zero_weight_gain[i] = z;
+    }
+    double expected = 0, sum = 0;
+    for (std::size_t s = 0; s < S; ++s) {
+      const double phi = games[s].potential(std::span<const std::int32_t>(d).subspan(s * n, n));
+      expected += weights[s] * phi;
+      sum += phi;
+    }
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < n; ++i)
+      if (delta_v[i] > delta_v[best]) best = i;
+    trace.max_delta_v.push_back(delta_v[best]);
+    trace.expected_potential.push_back(expected);
+    trace.potential_sum.push_back(sum);
+    if (options.record_delta_v) trace.delta_v.insert(trace.delta_v.end(), delta_v.begin(), delta_v.end());
+    trace.iterations = k + 1;
+    if (!(delta_v[best] > options.tolerance)) {
+      best = 0;
+      for (std::size_t i = 1; i < n; ++i)
+        if (zero_weight_gain[i] > zero_weight_gain[best]) best = i;
+      if (!(zero_weight_gain[best] > options.tolerance)) {
+        trace.updated_user.push_back(-1);
+        trace.converged = true;
+        break;
+      }
+    }
+    trace.updated_user.push_back(static_cast<std::int64_t>(best));
+    for (std::size_t s = 0; s < S; ++s) {
+      std::int32_t& current = d[s * n + best];
+      if (games[s].best_response_gain(best, current, totals[s]) > options.tolerance) {
+        const std::int32_t next = games[s].best_response(best, totals[s] - current);
+        totals[s] += next - current;
+        current = next;
+      }
+    }
+  }
+  return result;
+}
+
+}  // namespace smg

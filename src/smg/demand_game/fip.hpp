@@ -1,0 +1,51 @@
+#pragma once
+// The source study's FIP best-response process for G2 (SPEC 4.1, Algorithm 1). From a
+// seeded random pure profile, every iteration k computes for each user its best-response
+// strategy over all stage games (t, e) and its value improvement
+//   ΔV_i^k = Σ_{(t,e)} Pr(t, e) · [g_i(BR) − g_i(current)],
+// and the single user with the largest ΔV (ties: lower index) switches to it. It stops
+// when max ΔV ≤ tolerance. Stage games with zero reach probability carry no weight in
+// ΔV; once ΔV is exhausted the user with the largest unweighted gain on those stages
+// updates, so that they too end at a Nash equilibrium.
+
+#include <cstdint>
+#include <vector>
+
+#include "smg/model/population.hpp"
+#include "smg/model/pricing_rule.hpp"
+
+namespace smg {
+
+struct FipOptions {
+  /// Seed of the random initial pure profile. Default 1.
+  std::uint64_t seed = 1;
+  /// Stop when every ΔV_i (and every unweighted gain at zero-probability stages) is
+  /// ≤ tolerance; a stage switches only where its gain exceeds it. Default 1e-9.
+  double tolerance = 1e-9;
+  /// K_max: the process stops unconverged after this many iterations. Default 10^6.
+  std::int64_t max_iterations = 1'000'000;
+  /// Keep ΔV_i^k of every user and iteration (n·K doubles). Default true.
+  bool record_delta_v = true;
+};
+
+/// What FIP did, iteration by iteration (k = 0 .. iterations−1).
+struct FipTrace {
+  std::int64_t iterations = 0;
+  bool converged = false;
+  std::vector<std::int64_t> updated_user;  ///< per k; −1 on the last, converged iteration
+  std::vector<double> max_delta_v;         ///< per k: max_i ΔV_i^k
+  std::vector<double> delta_v;             ///< k·n + i (if recorded)
+  std::vector<double> expected_potential;  ///< per k, before the update: Σ Pr(t,e)·φ_{t,e}
+  std::vector<double> potential_sum;       ///< per k, before the update: Σ φ_{t,e} (all stage games)
+};
+
+struct FipResult {
+  std::vector<std::int32_t> demands;  ///< stage-major: s·n + i
+  FipTrace trace;
+};
+
+/// Runs FIP on the stage games `stages` (a, b per stage game s) weighted by `weights`.
+FipResult run_fip(const Population& users, const std::vector<StageCoefficients>& stages,
+                  const std::vector<double>& weights, const FipOptions& options);
+
+}  // namespace smg

@@ -1,0 +1,356 @@
+#include "smg/io/scenario_file.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "smg/model/error.hpp"
+
+namespace smg {
+namespace {
+
+// Bytes a solve may need per user and stage game beyond the population itself: one
+// int32 demand per stage game, plus the value, the sorted θ copy and slack.
+constexpr std::uint64_t kBytesPerUserStage = sizeof(std::int32_t);
+constexpr std::uint64_t kBytesPerUserExtra = 3 * sizeof(double);
+
+std::string join(std::initializer_list<std::string_view> words) {
+  std::string out;
+  for (std::string_view w : words) out += (out.empty() ? "" : ", ") + std::string(w);
+  return out;
+}
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string type_name(const toml::node& node) {
+  switch (node.type()) {
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a floating-point number";
+    case toml::node_type::boolean: return "a boolean";
+    default: return "a date or time";
+  }
+}
+
+/// Rejects any key of `table` not in `allowed`, suggesting the closest allowed key.
+void check_keys(const toml::table& table, const std::string& path, std::initializer_list<std::string_view> allowed) {
+  for (auto&& [key, node] : table) {
+    const std::string_view name = key.str();
+    if (std::find(allowed.begin(), allowed.end(), name) != allowed.end()) continue;
+    std::string_view closest;
+    std::size_t best = 3;
+    for (std::string_view a : allowed)
+      if (const std::size_t d = edit_distance(name, a); d < best) best = d, closest = a;
+    const std::string where = path.empty() ? std::string(name) : path + "." + std::string(name);
+    throw Error(where, fmt::format("unknown key{}; allowed here: {}",
+                                   closest.empty() ? "" : fmt::format(" (did you mean '{}'?)", closest),
+                                   join(allowed)));
+  }
+}
+
+std::string child(const std::string& path, std::string_view key) {
+  return path.empty() ? std::string(key) : path + "." + std::string(key);
+}
+std::string element(const std::string& path, std::size_t i) { return fmt::format("{}[{}]", path, i); }
+
+double finite(double v, const std::string& path) {
+  if (!std::isfinite(v)) throw Error(path, fmt::format("value {} is not allowed, must be a finite number", v));
+  return v;
+}
+
+double number(const toml::node& node, const std::string& path) {
+  if (auto v = node.as_integer()) return static_cast<double>(v->get());
+  if (auto v = node.as_floating_point()) return finite(v->get(), path);
+  throw Error(path, fmt::format("is {}, must be a number", type_name(node)));
+}
+
+/// A probability: a number, or an exact fraction written as a string "p/q".
+double probability(const toml::node& node, const std::string& path) {
+  if (auto s = node.as_string()) {
+    const std::string& text = s->get();
+    std::istringstream in(text);
+    double p = 0, q = 0;
+    char slash = 0;
+    if ((in >> p >> slash >> q) && slash == '/' && in.peek() == std::char_traits<char>::eof() && q > 0 &&
+        std::isfinite(p) && std::isfinite(q))
+      return p / q;
+    throw Error(path, fmt::format("\"{}\" is not a probability; write a number or a fraction such as \"5/11\"", text));
+  }
+  return number(node, path);
+}
+
+std::int64_t integer(const toml::node& node, const std::string& path, std::int64_t lo, std::int64_t hi) {
+  const auto* v = node.as_integer();
+  if (!v) throw Error(path, fmt::format("is {}, must be an integer", type_name(node)));
+  if (v->get() < lo || v->get() > hi) throw Error(path, fmt::format("value {} is out of range, must be in {}..{}", v->get(), lo, hi));
+  return v->get();
+}
+
+const toml::array& array(const toml::node& node, const std::string& path) {
+  if (const auto* a = node.as_array()) return *a;
+  throw Error(path, fmt::format("is {}, must be an array", type_name(node)));
+}
+
+const toml::table& table(const toml::node& node, const std::string& path) {
+  if (const auto* t = node.as_table()) return *t;
+  throw Error(path, fmt::format("is {}, must be a table", type_name(node)));
+}
+
+template <class Read>
+std::vector<double> list(const toml::node& node, const std::string& path, Read read) {
+  std::vector<double> out;
+  const toml::array& a = array(node, path);
+  for (std::size_t i = 0; i < a.size(); ++i) out.push_back(read(*a.get(i), element(path, i)));
+  return out;
+}
+
+const toml::node& required(const toml::table& t, std::string_view key, const std::string& path, std::string_view what) {
+  if (const toml::node* node = t.get(key)) return *node;
+  throw Error(child(path, key), fmt::format("is missing; {}", what));
+}
+
+/// A list of values, or a range table {from, to, count} of evenly spaced values.
+std::vector<double> values_or_range(const toml::node& node, const std::string& path) {
+  if (const auto* t = node.as_table()) {
+    check_keys(*t, path, {"from", "to", "count"});
+    const double from = number(required(*t, "from", path, "a range needs from, to and count"), child(path, "from"));
+    const double to = number(required(*t, "to", path, "a range needs from, to and count"), child(path, "to"));
+    const auto count = integer(required(*t, "count", path, "a range needs from, to and count"), child(path, "count"), 1, 100000);
+    if (count == 1 && from != to) throw Error(child(path, "count"), "is 1 but from ≠ to; use count ≥ 2 or from = to");
+    std::vector<double> out;
+    for (std::int64_t k = 0; k < count; ++k)
+      out.push_back(count == 1 ? from : from + (to - from) * static_cast<double>(k) / static_cast<double>(count - 1));
+    return out;
+  }
+  return list(node, path, number);
+}
+
+RenewableChain read_renewables(const toml::table& root) {
+  const std::string path = "renewables";
+  const toml::table& t = table(required(root, "renewables", "", "a scenario needs [renewables] with forecast, levels, transition"), path);
+  check_keys(t, path, {"forecast", "levels", "transition", "initial"});
+  std::vector<double> forecast = list(required(t, "forecast", path, "give ê^t for every stage"), child(path, "forecast"), number);
+  std::vector<double> levels = list(required(t, "levels", path, "give the forecast-error levels Ω"), child(path, "levels"), number);
+  std::vector<Matrix> transitions;
+  if (const toml::node* q = t.get("transition")) {
+    const std::string qpath = child(path, "transition");
+    const toml::array& outer = array(*q, qpath);
+    auto read_matrix = [&](const toml::array& rows, const std::string& mpath) {
+      Matrix m;
+      for (std::size_t r = 0; r < rows.size(); ++r) m.push_back(list(*rows.get(r), element(mpath, r), probability));
+      return m;
+    };
+    // One matrix (rows of numbers) or one per transition (an array of matrices).
+    const bool per_transition = !outer.empty() && outer.get(0)->is_array() && outer.get(0)->as_array()->size() > 0 &&
+                                outer.get(0)->as_array()->get(0)->is_array();
+    if (per_transition)
+      for (std::size_t k = 0; k < outer.size(); ++k) transitions.push_back(read_matrix(array(*outer.get(k), element(qpath, k)), element(qpath, k)));
+    else
+      transitions.push_back(read_matrix(outer, qpath));
+  }
+  std::vector<double> initial;
+  if (const toml::node* p = t.get("initial")) initial = list(*p, child(path, "initial"), probability);
+  return RenewableChain(std::move(forecast), std::move(levels), std::move(transitions), std::move(initial));
+}
+
+PricingRule read_pricing(const toml::table& root, std::optional<PricingGrid>& grid) {
+  const std::string path = "pricing";
+  const toml::table& t = table(required(root, "pricing", "", "a scenario needs [pricing] with alpha, beta, gamma1, gamma2"), path);
+  check_keys(t, path, {"alpha", "beta", "gamma1", "gamma2", "grid"});
+  PricingRule p;
+  p.alpha = number(required(t, "alpha", path, "the pricing rule needs α > 0"), child(path, "alpha"));
+  p.beta = number(required(t, "beta", path, "the pricing rule needs β > 0"), child(path, "beta"));
+  p.gamma1 = number(required(t, "gamma1", path, "the pricing rule needs γ1 > 0"), child(path, "gamma1"));
+  p.gamma2 = number(required(t, "gamma2", path, "the pricing rule needs γ2 > 0"), child(path, "gamma2"));
+  if (const toml::node* g = t.get("grid")) {
+    const std::string gpath = child(path, "grid");
+    const toml::table& gt = table(*g, gpath);
+    check_keys(gt, gpath, {"alpha", "beta"});
+    grid = PricingGrid{
+        values_or_range(required(gt, "alpha", gpath, "the grid needs the α values (a list or {from, to, count})"), child(gpath, "alpha")),
+        values_or_range(required(gt, "beta", gpath, "the grid needs the β values (a list or {from, to, count})"), child(gpath, "beta"))};
+  }
+  return p;
+}
+
+std::optional<LeaderCosts> read_leader(const toml::table& root) {
+  const toml::node* node = root.get("leader");
+  if (!node) return std::nullopt;
+  const std::string path = "leader";
+  const toml::table& t = table(*node, path);
+  check_keys(t, path, {"unit_cost", "penalty", "target"});
+  LeaderCosts c;
+  c.unit_cost = number(required(t, "unit_cost", path, "give C > 0, the unit cost of controllable generation"), child(path, "unit_cost"));
+  c.penalty = number(required(t, "penalty", path, "give k > 0, the penalty weight"), child(path, "penalty"));
+  c.target = number(required(t, "target", path, "give r0, the target of controllable generation"), child(path, "target"));
+  return c;
+}
+
+UserGroup read_group(const toml::table& t, const std::string& path) {
+  check_keys(t, path, {"count", "theta", "dmin", "dmax", "bmax", "cmax", "initial_storage"});
+  constexpr std::int64_t kMaxLevel = std::numeric_limits<std::int32_t>::max() / 4;
+  UserGroup g;
+  g.key = path;
+  const toml::node& theta = required(t, "theta", path, "every user needs θ > 0: a number, a list, or {distribution = ...}");
+  const std::string tpath = child(path, "theta");
+  if (const auto* dist = theta.as_table()) {
+    ThetaDistribution d;
+    const std::string kind = [&] {
+      const toml::node& k = required(*dist, "distribution", tpath, "name the distribution: \"uniform\" or \"normal\"");
+      if (!k.is_string()) throw Error(child(tpath, "distribution"), fmt::format("is {}, must be \"uniform\" or \"normal\"", type_name(k)));
+      return k.as_string()->get();
+    }();
+    if (kind == "uniform") {
+      check_keys(*dist, tpath, {"distribution", "low", "high", "seed"});
+      d.kind = ThetaDistribution::Kind::Uniform;
+      d.first = number(required(*dist, "low", tpath, "a uniform θ needs low and high"), child(tpath, "low"));
+      d.second = number(required(*dist, "high", tpath, "a uniform θ needs low and high"), child(tpath, "high"));
+    } else if (kind == "normal") {
+      check_keys(*dist, tpath, {"distribution", "mean", "sd", "seed"});
+      d.kind = ThetaDistribution::Kind::Normal;
+      d.first = number(required(*dist, "mean", tpath, "a normal θ needs mean and sd"), child(tpath, "mean"));
+      d.second = number(required(*dist, "sd", tpath, "a normal θ needs mean and sd"), child(tpath, "sd"));
+    } else {
+      throw Error(child(tpath, "distribution"), fmt::format("\"{}\" is not known, must be \"uniform\" or \"normal\"", kind));
+    }
+    d.seed = static_cast<std::uint64_t>(integer(required(*dist, "seed", tpath, "a drawn θ needs a seed, for reproducible results"),
+                                                child(tpath, "seed"), 0, std::numeric_limits<std::int64_t>::max()));
+    g.theta_distribution = d;
+  } else if (theta.is_array()) {
+    g.theta = list(theta, tpath, number);
+  } else {
+    g.theta = {number(theta, tpath)};
+  }
+  if (const toml::node* c = t.get("count"))
+    g.count = integer(*c, child(path, "count"), 1, std::numeric_limits<std::int64_t>::max());
+  else if (g.theta.size() > 1)
+    g.count = static_cast<std::int64_t>(g.theta.size());
+  g.dmin = t.get("dmin") ? static_cast<std::int32_t>(integer(*t.get("dmin"), child(path, "dmin"), -kMaxLevel, kMaxLevel)) : 0;
+  g.dmax = static_cast<std::int32_t>(integer(required(t, "dmax", path, "give the largest demand dmax"), child(path, "dmax"), -kMaxLevel, kMaxLevel));
+  if (const toml::node* b = t.get("bmax")) g.bmax = static_cast<std::int32_t>(integer(*b, child(path, "bmax"), -kMaxLevel, kMaxLevel));
+  if (const toml::node* c = t.get("cmax")) g.cmax = static_cast<std::int32_t>(integer(*c, child(path, "cmax"), -kMaxLevel, kMaxLevel));
+  if (const toml::node* b = t.get("initial_storage"))
+    g.initial_storage = static_cast<std::int32_t>(integer(*b, child(path, "initial_storage"), -kMaxLevel, kMaxLevel));
+  return g;
+}
+
+std::vector<UserGroup> read_users(const toml::table& root) {
+  const toml::node& node = required(root, "users", "", "a scenario needs at least one [[users]] group");
+  const toml::array& groups = array(node, "users");
+  if (groups.empty()) throw Error("users", "is empty; a scenario needs at least one [[users]] group (n ≥ 1)");
+  std::vector<UserGroup> out;
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    const std::string path = element("users", k);
+    out.push_back(read_group(table(*groups.get(k), path), path));
+    out.back().validate();
+  }
+  return out;
+}
+
+SolverSettings read_solver(const toml::table& root) {
+  SolverSettings s;
+  const toml::node* node = root.get("solver");
+  if (!node) return s;
+  const toml::table& t = table(*node, "solver");
+  check_keys(t, "solver", {"method", "seed", "tolerance", "max_iterations"});
+  if (const toml::node* m = t.get("method")) {
+    if (!m->is_string()) throw Error("solver.method", fmt::format("is {}, must be \"potential\" or \"fip\"", type_name(*m)));
+    s.method = m->as_string()->get();
+  }
+  if (const toml::node* v = t.get("seed")) s.seed = static_cast<std::uint64_t>(integer(*v, "solver.seed", 0, std::numeric_limits<std::int64_t>::max()));
+  if (const toml::node* v = t.get("tolerance")) s.tolerance = number(*v, "solver.tolerance");
+  if (const toml::node* v = t.get("max_iterations"))
+    s.max_iterations = integer(*v, "solver.max_iterations", 1, std::numeric_limits<std::int64_t>::max());
+  return s;
+}
+
+Scenario build(const toml::table& root) {
+  check_keys(root, "", {"name", "description", "renewables", "pricing", "leader", "users", "solver"});
+  Scenario s;
+  if (const toml::node* name = root.get("name")) {
+    if (!name->is_string()) throw Error("name", fmt::format("is {}, must be a string", type_name(*name)));
+    s.name = name->as_string()->get();
+  }
+  if (const toml::node* d = root.get("description"); d && !d->is_string())
+    throw Error("description", fmt::format("is {}, must be a string", type_name(*d)));
+  s.chain = read_renewables(root);
+  s.pricing = read_pricing(root, s.grid);
+  s.leader = read_leader(root);
+  s.solver = read_solver(root);
+  const std::vector<UserGroup> groups = read_users(root);
+
+  // Estimate before allocating: the population, one profile over every stage game, values.
+  const auto n = static_cast<std::uint64_t>(count_users(groups));
+  const auto stage_games = static_cast<std::uint64_t>(s.chain.stage_games());
+  const long double need = static_cast<long double>(n) *
+                           (Population::bytes_per_user + kBytesPerUserExtra + kBytesPerUserStage * stage_games);
+  const std::uint64_t budget = memory_budget_bytes();
+  if (need > static_cast<long double>(budget))
+    throw Error("users", fmt::format("{} users over {} stage games need about {:.3g} GB of memory, more than the {:.3g} GB "
+                                     "this machine offers; reduce the group counts",
+                                     n, stage_games, static_cast<double>(need) / 1e9, static_cast<double>(budget) / 1e9));
+  s.users = Population::from_groups(groups);
+  s.validate();
+  return s;
+}
+
+/// The line of the node at `key`, or of its nearest enclosing node; 0 if none.
+std::size_t line_of(const toml::table& root, std::string key) {
+  while (!key.empty()) {
+    if (toml::node_view<const toml::node> view = toml::at_path(root, key); view) return view.node()->source().begin.line;
+    const std::size_t cut = key.find_last_of(".[");
+    if (cut == std::string::npos) break;
+    key.resize(cut);
+  }
+  return 0;
+}
+
+}  // namespace
+
+Scenario parse_scenario(std::string_view text, const std::string& source) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw Error(fmt::format("{}:{}:{}: not valid TOML: {}", source, e.source().begin.line, e.source().begin.column, e.description()));
+  }
+  try {
+    return build(root);
+  } catch (const Error& e) {
+    if (e.key().empty()) throw Error(fmt::format("{}: {}", source, e.what()));
+    const std::size_t line = line_of(root, e.key());
+    throw Error(line ? fmt::format("{}:{}: {}: {}", source, line, e.key(), e.detail())
+                     : fmt::format("{}: {}: {}", source, e.key(), e.detail()));
+  }
+}
+
+Scenario load_scenario(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error(fmt::format("{}: cannot open the scenario file ({})", file.string(), std::strerror(errno)));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scenario(text.str(), file.string());
+}
+
+}  // namespace smg

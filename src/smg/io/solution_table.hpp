@@ -1,0 +1,18 @@
+#pragma once
+// Human-readable tables of results for the terminal.
+
+#include <string>
+
+#include "smg/demand_game/demand_game_solution.hpp"
+#include "smg/leader/pricing_search.hpp"
+#include "smg/model/scenario.hpp"
+
+namespace smg {
+
+/// One row per stage and renewable level: probability, total demand, price, controllable
+/// generation, NE gap; then the certificate, U and the selection used.
+std::string solution_table(const Scenario& scenario, const DemandGameSolution& solution);
+/// The U grid (rows α, columns β) and the best point.
+std::string pricing_table(const Scenario& scenario, const PricingSearchResult& result);
+
+}  // namespace smg

@@ -1,0 +1,46 @@
+#include "smg/leader/pricing_search.hpp"
+
+#include <chrono>
+
+#include "smg/model/error.hpp"
+
+namespace smg {
+
+PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSolver& solver, const PricingGrid& grid,
+                                   const PricingSearchOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  if (!scenario.leader)
+    throw Error("leader", "is missing; the pricing search needs the leader's costs ([leader] unit_cost, penalty, target)");
+  if (grid.alpha.empty()) throw Error("pricing.grid.alpha", "is empty, must list at least one α");
+  if (grid.beta.empty()) throw Error("pricing.grid.beta", "is empty, must list at least one β");
+
+  DemandGameOptions lower = options.lower;
+  lower.profiles = lower.solver == DemandSolverKind::Fip;
+  PricingSearchResult result;
+  result.grid.reserve(grid.alpha.size() * grid.beta.size());
+  const std::size_t points = grid.alpha.size() * grid.beta.size();
+  for (double alpha : grid.alpha)
+    for (double beta : grid.beta) {
+      PricingRule rule = scenario.pricing;
+      rule.alpha = alpha;
+      rule.beta = beta;
+      const DemandGameSolution solution = solver.solve(rule, lower);
+      result.solver = solution.solver;
+      result.grid.push_back({alpha, beta, *solution.leader_payoff, solution.ne_gap});
+      if (result.grid.back().leader_payoff > result.grid[result.best_index].leader_payoff)
+        result.best_index = result.grid.size() - 1;
+      if (options.progress) options.progress(result.grid.size(), points);
+    }
+  if (options.certify_best) {
+    PricingRule rule = scenario.pricing;
+    rule.alpha = result.best().alpha;
+    rule.beta = result.best().beta;
+    lower.profiles = true;
+    result.best_solution = solver.solve(rule, lower);
+    result.grid[result.best_index].ne_gap = result.best_solution->ne_gap;
+  }
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace smg

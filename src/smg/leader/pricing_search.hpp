@@ -1,0 +1,46 @@
+#pragma once
+// The leader's pricing search (SPEC 4.7, source Algorithm 4): for every (α, β) of a grid
+// (γ1, γ2 fixed) solve the lower level, compute U exactly from the reach probabilities,
+// keep the best. The whole grid is the leader-payoff heat map.
+
+#include <cstddef>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "smg/demand_game/demand_game_solver.hpp"
+
+namespace smg {
+
+struct PricingSearchOptions {
+  /// Lower-level solver. With the potential maximiser the grid is solved for totals only
+  /// (U needs nothing else); FIP always builds profiles.
+  DemandGameOptions lower;
+  /// Re-solve the best point with full profiles so that it carries its NE-gap certificate.
+  /// Default true.
+  bool certify_best = true;
+  /// Called after each grid point with (points done, points in all). Default: none.
+  std::function<void(std::size_t, std::size_t)> progress;
+};
+
+struct PricingGridPoint {
+  double alpha = 0, beta = 0;
+  double leader_payoff = 0;
+  std::optional<double> ne_gap;  ///< when the point was solved with profiles
+};
+
+struct PricingSearchResult {
+  std::vector<PricingGridPoint> grid;  ///< α-major: index = ia·|β| + ib
+  std::size_t best_index = 0;          ///< highest U; ties to the first in grid order
+  std::optional<DemandGameSolution> best_solution;  ///< with profiles if certify_best
+  std::string solver;
+  double seconds = 0;
+
+  const PricingGridPoint& best() const { return grid[best_index]; }
+};
+
+/// Throws smg::Error if the scenario has no leader costs or a grid value is invalid.
+PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSolver& solver, const PricingGrid& grid,
+                                   const PricingSearchOptions& options);
+
+}  // namespace smg

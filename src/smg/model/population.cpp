@@ -1,0 +1,97 @@
+#include "smg/model/population.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <limits>
+
+#include "smg/model/error.hpp"
+#include "smg/util/random.hpp"
+
+namespace smg {
+
+void UserGroup::validate() const {
+  if (count < 1) throw Error(key + ".count", fmt::format("value {} is not allowed, must be ≥ 1", count));
+  if (theta_distribution) {
+    const ThetaDistribution& d = *theta_distribution;
+    if (!std::isfinite(d.first) || !std::isfinite(d.second))
+      throw Error(key + ".theta", "distribution parameters must be finite numbers");
+    if (d.kind == ThetaDistribution::Kind::Uniform) {
+      if (d.first <= 0) throw Error(key + ".theta.low", fmt::format("value {} is not allowed, θ must be > 0 so low must be > 0", d.first));
+      if (d.second <= d.first)
+        throw Error(key + ".theta.high", fmt::format("value {} is not allowed, must be > low = {}", d.second, d.first));
+    } else {
+      if (d.second <= 0) throw Error(key + ".theta.sd", fmt::format("value {} is not allowed, must be > 0", d.second));
+      // Truncation to θ > 0 by rejection: refuse a distribution that is mostly ≤ 0.
+      if (d.first / d.second < -3)
+        throw Error(key + ".theta.mean", fmt::format("mean {} with sd {} puts almost all mass at θ ≤ 0; the truncated "
+                                                     "normal needs mean > −3·sd", d.first, d.second));
+    }
+  } else {
+    if (theta.empty()) throw Error(key + ".theta", "is missing, every user needs θ > 0 (a number, a list or a distribution)");
+    if (theta.size() != 1 && static_cast<std::int64_t>(theta.size()) != count)
+      throw Error(key + ".theta", fmt::format("has {} values but count = {}; give one value or exactly count values", theta.size(), count));
+    for (std::size_t i = 0; i < theta.size(); ++i)
+      if (!std::isfinite(theta[i]) || theta[i] <= 0)
+        throw Error(theta.size() == 1 ? key + ".theta" : fmt::format("{}.theta[{}]", key, i),
+                    fmt::format("value {} is not allowed, θ must be a finite number > 0", theta[i]));
+  }
+  if (dmin < 0) throw Error(key + ".dmin", fmt::format("value {} is not allowed, demand must be ≥ 0", dmin));
+  if (dmin > dmax) throw Error(key + ".dmin", fmt::format("dmin = {} is greater than dmax = {}; must be dmin ≤ dmax", dmin, dmax));
+  if (bmax < 0) throw Error(key + ".bmax", fmt::format("value {} is not allowed, must be ≥ 0", bmax));
+  if (cmax && *cmax < 0) throw Error(key + ".cmax", fmt::format("value {} is not allowed, must be ≥ 0", *cmax));
+  if (initial_storage < 0 || initial_storage > bmax)
+    throw Error(key + ".initial_storage",
+                fmt::format("value {} is outside the storage levels 0..bmax = 0..{}", initial_storage, bmax));
+}
+
+std::int64_t count_users(const std::vector<UserGroup>& groups) {
+  std::int64_t n = 0;
+  for (const UserGroup& g : groups) {
+    if (g.count < 1) throw Error(g.key + ".count", fmt::format("value {} is not allowed, must be ≥ 1", g.count));
+    if (g.count > std::numeric_limits<std::int64_t>::max() - n) throw Error(g.key + ".count", "total number of users overflows");
+    n += g.count;
+  }
+  return n;
+}
+
+Population Population::from_groups(const std::vector<UserGroup>& groups) {
+  if (groups.empty()) throw Error("users", "no users given; a scenario needs at least one [[users]] group (n ≥ 1)");
+  for (const UserGroup& g : groups) g.validate();
+  const auto n = static_cast<std::size_t>(count_users(groups));
+  Population p;
+  p.theta.reserve(n);
+  for (auto* v : {&p.dmin, &p.dmax, &p.bmax, &p.cmax, &p.initial_storage}) v->reserve(n);
+  for (const UserGroup& g : groups) {
+    std::optional<Rng> rng;
+    if (g.theta_distribution) rng.emplace(g.theta_distribution->seed);
+    for (std::int64_t k = 0; k < g.count; ++k) {
+      double theta;
+      if (!g.theta_distribution) {
+        theta = g.theta.size() == 1 ? g.theta[0] : g.theta[static_cast<std::size_t>(k)];
+      } else if (g.theta_distribution->kind == ThetaDistribution::Kind::Uniform) {
+        const ThetaDistribution& d = *g.theta_distribution;
+        do theta = d.first + (d.second - d.first) * rng->uniform01(); while (theta <= 0);
+      } else {
+        const ThetaDistribution& d = *g.theta_distribution;
+        do theta = d.first + d.second * rng->normal(); while (theta <= 0);
+      }
+      p.theta.push_back(theta);
+      p.dmin.push_back(g.dmin);
+      p.dmax.push_back(g.dmax);
+      p.bmax.push_back(g.bmax);
+      p.cmax.push_back(g.cmax.value_or(g.dmax + g.bmax));
+      p.initial_storage.push_back(g.initial_storage);
+    }
+  }
+  return p;
+}
+
+std::uint64_t memory_budget_bytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES);
+  const long page_size = sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || page_size <= 0) return std::uint64_t{8} << 30;
+  return static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page_size) / 10 * 8;
+}
+
+}  // namespace smg

@@ -1,0 +1,59 @@
+#pragma once
+// The followers (SPEC 2.4): users described in groups (a count and parameters, θ as a
+// list, one value, or a seeded distribution) and expanded into flat per-user arrays
+// (struct of arrays) that the solvers read.
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace smg {
+
+/// θ drawn from a named distribution with its own seed.
+struct ThetaDistribution {
+  enum class Kind { Uniform, Normal };
+  Kind kind = Kind::Uniform;
+  double first = 0;   ///< uniform: low;  normal: mean
+  double second = 0;  ///< uniform: high; normal: standard deviation (truncated to θ > 0)
+  std::uint64_t seed = 0;
+};
+
+/// One [[users]] entry of a scenario.
+struct UserGroup {
+  std::int64_t count = 1;
+  std::vector<double> theta;                          ///< `count` values, or one shared value
+  std::optional<ThetaDistribution> theta_distribution;  ///< instead of `theta`
+  std::int32_t dmin = 0;
+  std::int32_t dmax = 0;
+  std::int32_t bmax = 0;
+  std::optional<std::int32_t> cmax;  ///< default dmax + bmax
+  std::int32_t initial_storage = 0;
+  std::string key = "users[0]";  ///< where the group is, for messages
+
+  /// Throws smg::Error (keys "users[2].theta", …) on any rule of SPEC 2.4 broken.
+  void validate() const;
+};
+
+/// Every user, flat. Index i = 0..n−1 in the order of the groups.
+struct Population {
+  std::vector<double> theta;
+  std::vector<std::int32_t> dmin, dmax, bmax, cmax, initial_storage;
+
+  std::size_t size() const { return theta.size(); }
+
+  /// Bytes that one user takes in a Population.
+  static constexpr std::size_t bytes_per_user = sizeof(double) + 5 * sizeof(std::int32_t);
+
+  /// Validates and expands the groups (θ distributions drawn with their seeds).
+  static Population from_groups(const std::vector<UserGroup>& groups);
+};
+
+/// Total users in the groups, without allocating them; throws if it overflows.
+std::int64_t count_users(const std::vector<UserGroup>& groups);
+
+/// Memory the process may plan to use: 80 % of physical memory.
+std::uint64_t memory_budget_bytes();
+
+}  // namespace smg

@@ -1,0 +1,52 @@
+#pragma once
+// A validated model of SPEC section 2: the renewable chain, the pricing rule, the leader's
+// costs, an optional pricing grid and the users. Built by io/scenario_file from a file,
+// or directly in code (tests, benchmarks).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "smg/model/leader_costs.hpp"
+#include "smg/model/population.hpp"
+#include "smg/model/pricing_rule.hpp"
+#include "smg/renewables/renewable_chain.hpp"
+
+namespace smg {
+
+/// The (α, β) grid of the leader's pricing search (SPEC 4.7); γ stays as in `pricing`.
+struct PricingGrid {
+  std::vector<double> alpha;
+  std::vector<double> beta;
+};
+
+/// Lower-level solver settings a scenario may carry (the CLI can override them).
+struct SolverSettings {
+  std::string method = "potential";  ///< "potential" or "fip"
+  std::uint64_t seed = 1;            ///< FIP random start
+  double tolerance = 1e-9;           ///< FIP stops when max ΔV ≤ tolerance
+  std::int64_t max_iterations = 1'000'000;  ///< FIP K_max
+};
+
+struct Scenario {
+  std::string name;
+  RenewableChain chain;
+  PricingRule pricing;
+  std::optional<LeaderCosts> leader;
+  std::optional<PricingGrid> grid;
+  SolverSettings solver;
+  Population users;
+
+  std::size_t users_count() const { return users.size(); }
+
+  /// Checks what only the whole model can tell: n·e + γ1 > 0 and e + γ2 > 0 at every
+  /// stage game (so that a(e) and b(e) are defined). Throws smg::Error.
+  void validate() const;
+};
+
+/// Checks that `pricing` gives defined a(e), b(e) at every (t, ω) of `chain` for n users.
+void validate_pricing_on_chain(const PricingRule& pricing, const RenewableChain& chain, std::size_t n,
+                               const std::string& key = "pricing");
+
+}  // namespace smg
