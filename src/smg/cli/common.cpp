@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include "smg/demand_game/lifting.hpp"
+#include "smg/io/scenario_file.hpp"
 #include "smg/model/error.hpp"
 
 namespace smg::cli {
@@ -35,6 +37,18 @@ std::vector<std::string> split(const std::string& text, char sep) {
 }
 
 }  // namespace
+
+Scenario load_demand_game_scenario(const std::string& file) {
+  Scenario scenario = load_scenario(file);
+  if (has_storage(scenario.users)) {
+    try {
+      require_liftable(scenario.users);
+    } catch (const Error& e) {
+      throw Error(fmt::format("{}: {}", file, e.what()));
+    }
+  }
+  return scenario;
+}
 
 std::vector<double> parse_list(const std::string& text, const std::string& option) {
   if (text.find(':') != std::string::npos) {

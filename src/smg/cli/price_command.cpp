@@ -5,7 +5,6 @@
 
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
-#include "smg/io/scenario_file.hpp"
 #include "smg/io/solution_files.hpp"
 #include "smg/io/solution_json.hpp"
 #include "smg/io/solution_table.hpp"
@@ -25,7 +24,7 @@ struct PriceArgs {
 };
 
 void run_price(const PriceArgs& args) {
-  const Scenario scenario = load_scenario(args.file);
+  const Scenario scenario = load_demand_game_scenario(args.file);
   if (!scenario.leader)
     throw Error(fmt::format("{}: leader: is missing; smg price needs the leader's costs ([leader] unit_cost, penalty, target)", args.file));
   // Each axis: the command line, else the scenario's grid, else its single pricing value.

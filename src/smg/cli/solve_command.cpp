@@ -10,7 +10,6 @@
 #include "smg/cli/common.hpp"
 #include "smg/demand_game/demand_game_solver.hpp"
 #include "smg/demand_game/lifting.hpp"
-#include "smg/io/scenario_file.hpp"
 #include "smg/io/solution_files.hpp"
 #include "smg/io/solution_json.hpp"
 #include "smg/io/solution_table.hpp"
@@ -32,16 +31,7 @@ struct SolveArgs {
 };
 
 void run_solve(const SolveArgs& args) {
-  const Scenario scenario = load_scenario(args.file);
-  bool storage = false;
-  for (std::int32_t b : scenario.users.bmax) storage = storage || b > 0;
-  if (storage) {
-    try {
-      require_liftable(scenario.users);
-    } catch (const Error& e) {
-      throw Error(fmt::format("{}: {}", args.file, e.what()));
-    }
-  }
+  const Scenario scenario = load_demand_game_scenario(args.file);
   const DemandGameOptions options = args.solver.options(scenario);
   if (options.solver == DemandSolverKind::Fip && !args.quiet && isatty(fileno(stderr)))
     fmt::print(stderr, "running FIP on {} users ...\n", scenario.users_count());
@@ -53,7 +43,7 @@ void run_solve(const SolveArgs& args) {
     fmt::print("{}\n", solution_json(scenario, solution, per_user).dump(2));
   } else {
     fmt::print("{}", solution_table(scenario, solution));
-    if (storage) fmt::print("storage: lifted to the storage game as a(t, e, b) = (d*(t, e), d*(t, e) + b)\n");
+    if (has_storage(scenario.users)) fmt::print("storage: lifted to the storage game as a(t, e, b) = (d*(t, e), d*(t, e) + b)\n");
   }
 }
 

@@ -4,6 +4,12 @@
 
 namespace smg {
 
+bool has_storage(const Population& users) {
+  for (std::int32_t b : users.bmax)
+    if (b > 0) return true;
+  return false;
+}
+
 void require_liftable(const Population& users) {
   for (std::size_t i = 0; i < users.size(); ++i)
     if (users.cmax[i] < users.dmax[i] + users.bmax[i])

@@ -15,6 +15,9 @@ struct StorageAction {
   std::int32_t consumption = 0;  ///< c
 };
 
+/// Whether any user has storage (bmax > 0).
+bool has_storage(const Population& users);
+
 /// Throws smg::Error naming the first user with cmax < dmax + bmax.
 void require_liftable(const Population& users);
 

@@ -1,0 +1,47 @@
+#pragma once
+// Seeded random demand-game instances for property tests.
+
+#include <cstdint>
+#include <vector>
+
+#include "smg/model/population.hpp"
+#include "smg/model/pricing_rule.hpp"
+#include "smg/util/random.hpp"
+
+namespace smg::testing {
+
+/// n users with θ ∈ [0.2, 3], dmin ∈ {0, 1, 2} (or 0), |D_i| ≤ max_levels.
+inline Population random_population(Rng& rng, std::size_t n, int max_levels, bool positive_dmin = true) {
+  Population p;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto lo = positive_dmin ? static_cast<std::int32_t>(rng.uniform_int(0, 2)) : 0;
+    const auto hi = lo + static_cast<std::int32_t>(rng.uniform_int(0, max_levels - 1));
+    p.theta.push_back(0.2 + 2.8 * rng.uniform01());
+    p.dmin.push_back(lo);
+    p.dmax.push_back(hi);
+    p.bmax.push_back(0);
+    p.cmax.push_back(hi);
+    p.initial_storage.push_back(0);
+  }
+  return p;
+}
+
+/// Price coefficients with a ∈ [0.01, 1], b ∈ [0, 2].
+inline StageCoefficients random_coefficients(Rng& rng) {
+  return {0.01 + 0.99 * rng.uniform01(), 2.0 * rng.uniform01()};
+}
+
+/// Calls visit(profile) for every profile of D_1 × … × D_n.
+template <class Visit>
+void for_each_profile(const Population& p, Visit visit) {
+  std::vector<std::int32_t> d(p.dmin.begin(), p.dmin.end());
+  while (true) {
+    visit(static_cast<const std::vector<std::int32_t>&>(d));
+    std::size_t i = 0;
+    while (i < d.size() && d[i] == p.dmax[i]) d[i] = p.dmin[i], ++i;
+    if (i == d.size()) return;
+    ++d[i];
+  }
+}
+
+}  // namespace smg::testing
