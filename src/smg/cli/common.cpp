@@ -87,6 +87,10 @@ DemandGameOptions SolverFlags::options(const Scenario& scenario) const {
   return o;
 }
 
+void note(bool quiet, const std::string& line) {
+  if (!quiet && isatty(fileno(stderr))) fmt::print(stderr, "{}\n", line);
+}
+
 std::function<void(std::size_t, std::size_t)> progress_reporter(bool quiet, std::string what) {
   if (quiet || !isatty(fileno(stderr))) return {};
   return [what = std::move(what)](std::size_t done, std::size_t total) {

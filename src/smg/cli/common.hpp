@@ -33,6 +33,10 @@ struct SolverFlags {
   DemandGameOptions options(const Scenario& scenario) const;
 };
 
+/// A line on stderr (e.g. timing), only when it is a terminal and not --quiet; stdout
+/// stays byte-for-byte reproducible.
+void note(bool quiet, const std::string& line);
+
 /// Progress on stderr, only when it is a terminal and not --quiet.
 std::function<void(std::size_t, std::size_t)> progress_reporter(bool quiet, std::string what);
 

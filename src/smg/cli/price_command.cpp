@@ -44,6 +44,7 @@ void run_price(const PriceArgs& args) {
   options.progress = progress_reporter(args.quiet, "pricing grid point");
   const DemandGameSolver solver(scenario);
   const PricingSearchResult result = search_pricing(scenario, solver, grid, options);
+  note(args.quiet, fmt::format("{} grid points solved in {:.3f} s", result.grid.size(), result.seconds));
   if (!args.out.empty()) write_pricing_files(args.out, scenario, result);
   if (args.format == "json")
     fmt::print("{}\n", pricing_json(scenario, result).dump(2));

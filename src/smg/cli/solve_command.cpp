@@ -1,6 +1,4 @@
 // smg solve FILE: the demand game's equilibrium at the scenario's prices.
-#include <unistd.h>
-
 #include <cstdio>
 #include <memory>
 
@@ -33,10 +31,10 @@ struct SolveArgs {
 void run_solve(const SolveArgs& args) {
   const Scenario scenario = load_demand_game_scenario(args.file);
   const DemandGameOptions options = args.solver.options(scenario);
-  if (options.solver == DemandSolverKind::Fip && !args.quiet && isatty(fileno(stderr)))
-    fmt::print(stderr, "running FIP on {} users ...\n", scenario.users_count());
+  if (options.solver == DemandSolverKind::Fip) note(args.quiet, fmt::format("running FIP on {} users ...", scenario.users_count()));
   const DemandGameSolver solver(scenario);
   const DemandGameSolution solution = solver.solve(scenario.pricing, options);
+  note(args.quiet, solution.brief_report());
   if (!args.out.empty()) write_solution_files(args.out, scenario, solution);
   if (args.format == "json") {
     const bool per_user = args.profiles || scenario.users_count() <= kStdoutProfileLimit;

@@ -21,7 +21,6 @@ Json solution_json(const Scenario& scenario, const DemandGameSolution& solution,
   doc["ne_gap"] = optional_number(solution.ne_gap);
   doc["leader_payoff"] = optional_number(solution.leader_payoff);
   doc["expected_potential"] = optional_number(solution.expected_potential);
-  doc["seconds"] = solution.seconds;
   if (solution.fip) {
     const FipTrace& f = *solution.fip;
     doc["fip"] = Json{{"iterations", f.iterations}, {"converged", f.converged},
@@ -77,7 +76,6 @@ Json pricing_json(const Scenario& scenario, const PricingSearchResult& result) {
   }
   doc["best"] = std::move(b);
   doc["grid"] = std::move(grid);
-  doc["seconds"] = result.seconds;
   return doc;
 }
 

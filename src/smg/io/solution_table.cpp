@@ -33,7 +33,6 @@ std::string solution_table(const Scenario& scenario, const DemandGameSolution& s
   if (s.expected_potential) out += fmt::format("expected potential: {:.6f}\n", *s.expected_potential);
   if (s.leader_payoff) out += fmt::format("leader payoff U: {:.6f}\n", *s.leader_payoff);
   if (s.fip) out += fmt::format("FIP: {} iterations, {}\n", s.fip->iterations, s.fip->converged ? "converged" : "NOT converged");
-  out += fmt::format("time: {:.3f} s\n", s.seconds);
   return out;
 }
 
@@ -55,7 +54,6 @@ std::string pricing_table(const Scenario& scenario, const PricingSearchResult& r
   if (best.ne_gap) out += fmt::format(" (NE gap {:.3g})", *best.ne_gap);
   out += '\n';
   if (r.best_solution) out += "\nequilibrium at the best prices:\n" + stage_rows(*r.best_solution);
-  out += fmt::format("time: {:.3f} s\n", r.seconds);
   return out;
 }
 
