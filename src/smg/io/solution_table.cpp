@@ -14,7 +14,7 @@ std::string stage_rows(const DemandGameSolution& s) {
   std::string out = fmt::format("{:>4} {:>8} {:>10} {:>8} {:>12} {:>10} {:>13} {:>9}\n", "t", "omega", "e", "Pr(e)",
                                 "demand", "price", "controllable", "NE gap");
   for (const StageOutcome& o : s.outcomes)
-    out += fmt::format("{:>4} {:>8.4g} {:>10.6g} {:>8.4f} {:>12.6g} {:>10.6f} {:>13.6g} {:>9}\n", o.t + 1, o.omega, o.e,
+    out += fmt::format("{:>4} {:>8.6g} {:>10.8g} {:>8.4f} {:>12.10g} {:>10.6f} {:>13.10g} {:>9}\n", o.t + 1, o.omega, o.e,
                        o.probability, o.total_demand, o.price, o.controllable,
                        o.ne_gap ? fmt::format("{:.2g}", *o.ne_gap) : std::string("-"));
   return out;
@@ -44,10 +44,10 @@ std::string pricing_table(const Scenario& scenario, const PricingSearchResult& r
   for (const PricingGridPoint& p : r.grid)
     if (p.alpha == r.grid.front().alpha) betas.push_back(p.beta);
   out += fmt::format("{:>10}", "alpha\\beta");
-  for (double b : betas) out += fmt::format(" {:>12.6g}", b);
+  for (double b : betas) out += fmt::format(" {:>14.8g}", b);
   for (std::size_t k = 0; k < r.grid.size(); ++k) {
     if (k % betas.size() == 0) out += fmt::format("\n{:>10.6g}", r.grid[k].alpha);
-    out += fmt::format(" {:>11.5f}{}", r.grid[k].leader_payoff, k == r.best_index ? "*" : " ");
+    out += fmt::format(" {:>13.8g}{}", r.grid[k].leader_payoff, k == r.best_index ? "*" : " ");
   }
   const PricingGridPoint& best = r.best();
   out += fmt::format("\n\nbest: alpha = {}, beta = {}, U = {:.6f}", best.alpha, best.beta, best.leader_payoff);
