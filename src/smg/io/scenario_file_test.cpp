@@ -1,0 +1,114 @@
+#include "smg/io/scenario_file.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "cli_runner.hpp"
+#include "smg/model/error.hpp"
+
+namespace smg {
+namespace {
+
+const std::string kHead = R"(
+[renewables]
+forecast = [10, 20, 30]
+levels = [1, 0]
+transition = [[[0.5, 0.5], ["1/3", "2/3"]], [[1, 0], [0, 1]]]
+initial = ["1/4", 0.75]
+[pricing]
+alpha = 2
+beta = 1
+gamma1 = 1.5
+gamma2 = 0.5
+[pricing.grid]
+alpha = { from = 1, to = 2, count = 5 }
+beta = [3, 4]
+)";
+
+std::string message_of(const std::string& text) {
+  try {
+    parse_scenario(text, "s.toml");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ScenarioFile, ReadsPerTransitionMatricesFractionsRangesAndGroups) {
+  const Scenario s = parse_scenario(kHead + R"(
+[[users]]
+theta = [1.5, 2.5]
+dmin = 1
+dmax = 3
+[[users]]
+count = 3
+theta = 0.7
+dmax = 2
+bmax = 1
+initial_storage = 1
+)", "s.toml");
+  EXPECT_EQ(s.chain.stages(), 3);
+  EXPECT_FALSE(s.chain.shared_transition());
+  EXPECT_DOUBLE_EQ(s.chain.transition(0, 1, 0), 1.0 / 3);
+  EXPECT_EQ(s.chain.transition(1, 0, 0), 1.0);
+  EXPECT_EQ(s.chain.initial(), (std::vector<double>{0.25, 0.75}));
+  ASSERT_TRUE(s.grid);
+  EXPECT_EQ(s.grid->alpha, (std::vector<double>{1, 1.25, 1.5, 1.75, 2}));
+  EXPECT_EQ(s.grid->beta, (std::vector<double>{3, 4}));
+  EXPECT_FALSE(s.leader);
+  ASSERT_EQ(s.users.size(), 5u);
+  EXPECT_EQ(s.users.theta, (std::vector<double>{1.5, 2.5, 0.7, 0.7, 0.7}));
+  EXPECT_EQ(s.users.dmin, (std::vector<std::int32_t>{1, 1, 0, 0, 0}));
+  EXPECT_EQ(s.users.cmax, (std::vector<std::int32_t>{3, 3, 3, 3, 3}));  // default dmax + bmax
+  EXPECT_EQ(s.users.initial_storage, (std::vector<std::int32_t>{0, 0, 1, 1, 1}));
+  EXPECT_EQ(s.pricing.gamma1, 1.5);
+}
+
+TEST(ScenarioFile, DrawnThetaIsSeededInRangeAndReproducible) {
+  const std::string uniform = kHead + "[[users]]\ncount = 20000\ndmax = 4\ntheta = { distribution = \"uniform\", low = 0.9, high = 1.5, seed = 7 }\n";
+  const Scenario a = parse_scenario(uniform, "a"), b = parse_scenario(uniform, "b");
+  EXPECT_EQ(a.users.theta, b.users.theta);
+  const auto [lo, hi] = std::minmax_element(a.users.theta.begin(), a.users.theta.end());
+  EXPECT_GE(*lo, 0.9);
+  EXPECT_LT(*hi, 1.5);
+  double mean = 0;
+  for (double t : a.users.theta) mean += t / 20000;
+  EXPECT_NEAR(mean, 1.2, 0.01);  // sd of the mean: 0.6/√12/√20000 ≈ 0.0012
+  std::string other = uniform;
+  other.replace(other.find("seed = 7"), 8, "seed = 8");
+  EXPECT_NE(parse_scenario(other, "c").users.theta, a.users.theta);
+
+  // Normal truncated to θ > 0: mean 0.1, sd 1 puts 46 % of the mass below 0.
+  const Scenario n = parse_scenario(kHead + "[[users]]\ncount = 20000\ndmax = 4\ntheta = { distribution = \"normal\", mean = 0.1, sd = 1, seed = 3 }\n", "n");
+  EXPECT_GT(*std::min_element(n.users.theta.begin(), n.users.theta.end()), 0.0);
+  EXPECT_EQ(message_of(kHead + "[[users]]\ncount = 2\ndmax = 4\ntheta = { distribution = \"normal\", mean = -5, sd = 1, seed = 3 }\n")
+                .find("s.toml:"),
+            0u);
+}
+
+TEST(ScenarioFile, MessagesNameTheLineAndKey) {
+  const std::string m = message_of(kHead + "[[users]]\ntheta = 1\ndmax = 2\ndmaxx = 3\n");
+  EXPECT_NE(m.find("s.toml:18: users[0].dmaxx: unknown key (did you mean 'dmax'?)"), std::string::npos) << m;
+  const std::string g = message_of(kHead + "[[users]]\ntheta = 1\ndmax = 2\n" + "[solver]\nmethod = \"newton\"\n");
+  EXPECT_NE(g.find("solver.method"), std::string::npos) << g;
+  const std::string grid = message_of(std::string(kHead).replace(kHead.find("beta = [3, 4]"), 13, "beta = [3, -4]") +
+                                      "[[users]]\ntheta = 1\ndmax = 2\n");
+  EXPECT_NE(grid.find("pricing.grid.beta[1]"), std::string::npos) << grid;
+  EXPECT_NE(grid.find("s.toml:14:"), std::string::npos) << grid;
+}
+
+TEST(ScenarioFile, BundledScenariosLoad) {
+  const Scenario e1 = load_scenario(testing::source_path("scenarios/example1.toml"));
+  EXPECT_EQ(e1.users.size(), 50u);
+  EXPECT_EQ(e1.chain.stage_games(), 21);
+  EXPECT_DOUBLE_EQ(e1.chain.transition(0, 0, 0), 5.0 / 11);
+  EXPECT_DOUBLE_EQ(e1.chain.transition(0, 2, 1), 4.0 / 9);
+  EXPECT_EQ(e1.users.theta[49], 1.01);
+  EXPECT_EQ(e1.users.theta[10], 0.9);
+  ASSERT_TRUE(e1.leader);
+  EXPECT_EQ(e1.leader->target, 70);
+}
+
+}  // namespace
+}  // namespace smg
