@@ -31,7 +31,7 @@ void evaluate_profiles(const Population& users, DemandGameSolution& solution) {
   solution.values.assign(n, 0.0);
   const std::int32_t* d = solution.demands.data();
   double* values = solution.values.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (blocks > 1)
   for (std::size_t blk = 0; blk < blocks; ++blk) {
     const std::size_t lo = blk * kBlock, hi = std::min(n, lo + kBlock);
     for (std::size_t s = 0; s < S; ++s) {

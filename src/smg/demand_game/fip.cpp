@@ -3,6 +3,7 @@
 #include "smg/demand_game/stage_game.hpp"
 #include "smg/model/error.hpp"
 #include "smg/util/random.hpp"
+#include "smg/util/parallel.hpp"
 
 namespace smg {
 
@@ -29,7 +30,7 @@ FipResult run_fip(const Population& users, const std::vector<StageCoefficients>&
   FipTrace& trace = result.trace;
   std::vector<double> delta_v(n), zero_weight_gain(n);
   for (std::int64_t k = 0; k < options.max_iterations; ++k) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n * S >= kParallelThreshold)
     for (std::size_t i = 0; i < n; ++i) {
       double dv = 0, z = 0;
       for (std::size_t s = 0; s < S; ++s) {

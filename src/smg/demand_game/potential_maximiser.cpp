@@ -7,6 +7,7 @@
 #include <map>
 
 #include "smg/model/error.hpp"
+#include "smg/util/parallel.hpp"
 
 namespace smg {
 namespace {
@@ -93,7 +94,7 @@ std::int64_t PotentialMaximiser::profile(StageCoefficients c, std::span<std::int
   const std::int32_t* dmin = users_.dmin.data();
   const std::int32_t* dmax = users_.dmax.data();
   const double* theta = users_.theta.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
   for (std::size_t i = 0; i < n; ++i) {
     std::int32_t d = dmin[i];
     while (d < dmax[i] && theta[i] - a * static_cast<double>(d + 1) > tau) ++d;
