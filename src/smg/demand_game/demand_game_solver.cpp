@@ -41,7 +41,7 @@ void evaluate_profiles(const Population& users, DemandGameSolution& solution) {
       for (std::size_t i = lo; i < hi; ++i) {
         const std::int32_t x = d[s * n + i];
         const double xd = x;
-        values[i] += o.probability * g.payoff(i, x, o.total_demand);
+        values[i] += o.probability * (users.theta[i] - o.price) * xd;  // Pr·g_i, g_i = (θ_i − P)·d_i
         p.gap = std::max(p.gap, g.best_response_gain(i, x, o.total_demand));
         p.linear += (users.theta[i] - o.b) * xd;
         p.squares += xd * xd;

@@ -94,11 +94,23 @@ std::int64_t PotentialMaximiser::profile(StageCoefficients c, std::span<std::int
   const std::int32_t* dmin = users_.dmin.data();
   const std::int32_t* dmax = users_.dmax.data();
   const double* theta = users_.theta.data();
+  // Branch-free count of each user's units above τ; one demand class (the common case)
+  // gets constant loop bounds, which the compiler turns into straight-line code.
+  if (classes_.size() == 1) {
+    const std::int32_t lo = classes_[0].dmin, hi = classes_[0].dmax;
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
-  for (std::size_t i = 0; i < n; ++i) {
-    std::int32_t d = dmin[i];
-    while (d < dmax[i] && theta[i] - a * static_cast<double>(d + 1) > tau) ++d;
-    demands[i] = d;
+    for (std::size_t i = 0; i < n; ++i) {
+      std::int32_t d = lo;
+      for (std::int32_t k = lo; k < hi; ++k) d += theta[i] - a * static_cast<double>(k + 1) > tau;
+      demands[i] = d;
+    }
+  } else {
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+    for (std::size_t i = 0; i < n; ++i) {
+      std::int32_t d = dmin[i];
+      for (std::int32_t k = dmin[i]; k < dmax[i]; ++k) d += theta[i] - a * static_cast<double>(k + 1) > tau;
+      demands[i] = d;
+    }
   }
   std::int64_t remaining = m - units_above(a, tau);
   SMG_CHECK(remaining >= 1, "m = {}, {} units above τ", m, m - remaining);

@@ -46,6 +46,12 @@ class StageGame {
   /// Unilateral gain of user i: max_x f(x) − f(d_i) ≥ 0.
   double best_response_gain(std::size_t i, std::int32_t d_i, double total) const {
     const double others = total - d_i;
+    // f is concave, so d_i is a best response iff neither neighbour is better:
+    // f(d+1) − f(d) = c − a(2d + 1), f(d−1) − f(d) = a(2d − 1) − c, c = θ − b − a·D_−i.
+    const double c = users_.theta[i] - b_ - a_ * others;
+    const bool up = d_i < users_.dmax[i] && c - a_ * (2.0 * d_i + 1) > 0;
+    const bool down = d_i > users_.dmin[i] && a_ * (2.0 * d_i - 1) - c > 0;
+    if (!up && !down) return 0.0;
     return response_payoff(i, others, best_response(i, others)) - response_payoff(i, others, d_i);
   }
 
