@@ -10,6 +10,18 @@
 
 namespace smg::testing {
 
+/// Users without storage: θ_i with D_i = {dmin_i..dmax_i}.
+inline Population make_population(std::vector<double> theta, std::vector<std::int32_t> dmin, std::vector<std::int32_t> dmax) {
+  Population p;
+  p.theta = std::move(theta);
+  p.dmin = std::move(dmin);
+  p.dmax = std::move(dmax);
+  p.bmax.assign(p.theta.size(), 0);
+  p.cmax = p.dmax;
+  p.initial_storage.assign(p.theta.size(), 0);
+  return p;
+}
+
 /// n users with θ ∈ [0.2, 3], dmin ∈ {0, 1, 2} (or 0), |D_i| ≤ max_levels.
 inline Population random_population(Rng& rng, std::size_t n, int max_levels, bool positive_dmin = true) {
   Population p;

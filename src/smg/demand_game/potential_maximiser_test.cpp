@@ -89,13 +89,7 @@ TEST(PotentialMaximiser, IdenticalUsersAtATieAreServedLowerIndexFirst) {
   // Three identical users, θ = 3.5, a = 1, b = 0.5, D = {0..3}: every first unit is worth
   // v = θ − a = 2.5 and is taken while v > b + a·D: at D = 0 and D = 1, not at D = 2
   // (2.5 > 2.5 fails). Two of three equal units go to the two lowest indices.
-  Population p;
-  p.theta = {3.5, 3.5, 3.5};
-  p.dmin = {0, 0, 0};
-  p.dmax = {3, 3, 3};
-  p.bmax = {0, 0, 0};
-  p.cmax = {3, 3, 3};
-  p.initial_storage = {0, 0, 0};
+  const Population p = testing::make_population({3.5, 3.5, 3.5}, {0, 0, 0}, {3, 3, 3});
   std::vector<std::int32_t> d(3);
   EXPECT_EQ(PotentialMaximiser(p).profile({1.0, 0.5}, d), 2);
   EXPECT_EQ(d, (std::vector<std::int32_t>{1, 1, 0}));
@@ -103,13 +97,7 @@ TEST(PotentialMaximiser, IdenticalUsersAtATieAreServedLowerIndexFirst) {
 }
 
 TEST(PotentialMaximiser, SingleUserAndFixedDemand) {
-  Population p;
-  p.theta = {2.0};
-  p.dmin = {2};
-  p.dmax = {2};
-  p.bmax = {0};
-  p.cmax = {2};
-  p.initial_storage = {0};
+  const Population p = testing::make_population({2.0}, {2}, {2});
   std::vector<std::int32_t> d(1);
   EXPECT_EQ(PotentialMaximiser(p).profile({0.3, 0.1}, d), 2);
   EXPECT_EQ(d[0], 2);

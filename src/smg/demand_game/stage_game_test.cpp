@@ -41,13 +41,7 @@ TEST(StageGame, ClosedFormBestResponseEqualsBruteForceOnRandomCases) {
 TEST(StageGame, BestResponseAtExactTiesTakesTheSmallerAction) {
   // f(x) = (θ − b − a·D_−i)·x − a·x² with a = 0.5, b = 0, D_−i = 0, θ = 1.5: x* = 1.5 and
   // f(1) = f(2) = 1 exactly in binary floating point.
-  Population p;
-  p.theta = {1.5};
-  p.dmin = {0};
-  p.dmax = {4};
-  p.bmax = {0};
-  p.cmax = {4};
-  p.initial_storage = {0};
+  const Population p = testing::make_population({1.5}, {0}, {4});
   const StageGame g(p, {0.5, 0.0});
   ASSERT_EQ(g.response_payoff(0, 0, 1), g.response_payoff(0, 0, 2));
   EXPECT_EQ(g.best_response(0, 0), 1);
@@ -55,13 +49,7 @@ TEST(StageGame, BestResponseAtExactTiesTakesTheSmallerAction) {
 }
 
 TEST(StageGame, BestResponseClipsToTheDemandSet) {
-  Population p;
-  p.theta = {100.0, 0.01};
-  p.dmin = {1, 2};
-  p.dmax = {3, 5};
-  p.bmax = {0, 0};
-  p.cmax = {3, 5};
-  p.initial_storage = {0, 0};
+  const Population p = testing::make_population({100.0, 0.01}, {1, 2}, {3, 5});
   const StageGame g(p, {0.1, 1.0});
   EXPECT_EQ(g.best_response(0, 0), 3);   // x* = 499.5, above dmax
   EXPECT_EQ(g.best_response(1, 10), 2);  // x* < 0, below dmin
@@ -70,13 +58,7 @@ TEST(StageGame, BestResponseClipsToTheDemandSet) {
 TEST(StageGame, WithoutTheFactorTwoTheSourceFormulaPicksAWrongAction) {
   // θ = 2, a = 0.25, b = 0, D_−i = 0: the true maximiser of 2x − x²/4 is x = 4; the
   // formula without the factor 2, (θ − b − a·D_−i)/a = 8, would pick dmax = 6 instead.
-  Population p;
-  p.theta = {2.0};
-  p.dmin = {0};
-  p.dmax = {6};
-  p.bmax = {0};
-  p.cmax = {6};
-  p.initial_storage = {0};
+  const Population p = testing::make_population({2.0}, {0}, {6});
   const StageGame g(p, {0.25, 0.0});
   EXPECT_EQ(g.best_response(0, 0), 4);
   EXPECT_GT(g.response_payoff(0, 0, 4), g.response_payoff(0, 0, 6));
