@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
+#include <memory>
 #include <cstdio>
 #include <sstream>
 
@@ -93,7 +95,12 @@ void note(bool quiet, const std::string& line) {
 
 std::function<void(std::size_t, std::size_t)> progress_reporter(bool quiet, std::string what) {
   if (quiet || !isatty(fileno(stderr))) return {};
-  return [what = std::move(what)](std::size_t done, std::size_t total) {
+  // At most ten updates a second, and always the last one.
+  auto last = std::make_shared<std::chrono::steady_clock::time_point>();
+  return [what = std::move(what), last](std::size_t done, std::size_t total) {
+    const auto now = std::chrono::steady_clock::now();
+    if (done != total && now - *last < std::chrono::milliseconds(100)) return;
+    *last = now;
     fmt::print(stderr, "\r{} {}/{}{}", what, done, total, done == total ? "\n" : "");
     std::fflush(stderr);
   };
