@@ -17,6 +17,10 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(OpenMP REQUIRED)
+find_package(date REQUIRED)  # libhowardhinnant-date-dev: header-only date/date.h
+# libcsv-dev ships no CMake config.
+find_path(CSV_INCLUDE_DIR csv.h REQUIRED)
+find_library(CSV_LIBRARY csv REQUIRED)
 
 # The library: every .cpp under src/smg except the CLI and the tests.
 file(GLOB_RECURSE SMG_LIB_SOURCES CONFIGURE_DEPENDS src/smg/*.cpp)
@@ -26,7 +30,8 @@ add_library(smg_core STATIC ${SMG_LIB_SOURCES})
 target_include_directories(smg_core PUBLIC src)
 target_compile_options(smg_core PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(smg_core PUBLIC fmt::fmt nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
-                               PRIVATE tomlplusplus::tomlplusplus)
+                               PRIVATE tomlplusplus::tomlplusplus date::date ${CSV_LIBRARY})
+target_include_directories(smg_core PRIVATE ${CSV_INCLUDE_DIR})
 
 # The command-line tool.
 file(GLOB SMG_CLI_SOURCES CONFIGURE_DEPENDS src/smg/cli/*.cpp)

@@ -1,0 +1,131 @@
+#include "smg/renewables/chain_estimation.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "smg/model/error.hpp"
+
+namespace smg {
+namespace {
+
+std::vector<double> automatic_levels(int k, double mad, double round) {
+  if (k < 1 || k > 99) throw Error("auto_levels", fmt::format("value {} is out of range, must be in 1..99", k));
+  if (!std::isfinite(round) || round < 0)
+    throw Error("round_levels", fmt::format("value {} is not allowed, must be a finite number ≥ 0", round));
+  double m = mad;
+  if (round > 0) m = std::round(m / round) * round;
+  if (k > 1 && !(m > 0))
+    throw Error("auto_levels", fmt::format("the mean absolute deviation {:.6g}{} leaves no spread for {} levels; give "
+                                           "--levels, or a smaller rounding step",
+                                           mad, round > 0 ? fmt::format(" rounds to {:.6g}", m) : "", k));
+  std::vector<double> levels;
+  for (int j = 0; j < k; ++j) {
+    // Highest first; centred on 0 with spacing m.
+    const double position = (k - 1) / 2.0 - j;
+    levels.push_back(position == 0 ? 0.0 : position * m);
+  }
+  return levels;
+}
+
+std::string level_name(double level) { return fmt::format("{:+.6g}", level); }
+
+}  // namespace
+
+int nearest_level(const std::vector<double>& levels, double deviation) {
+  int best = 0;
+  for (int l = 1; l < static_cast<int>(levels.size()); ++l) {
+    const double d = std::abs(deviation - levels[l]), b = std::abs(deviation - levels[best]);
+    if (d < b || (d == b && (std::abs(levels[l]) < std::abs(levels[best]) ||
+                             (std::abs(levels[l]) == std::abs(levels[best]) && levels[l] > levels[best]))))
+      best = l;
+  }
+  return best;
+}
+
+ChainEstimate estimate_chain(const ReplicateMatrix& zeta, const ChainEstimationOptions& options) {
+  const int R = zeta.replicates(), T = zeta.stages();
+  SMG_CHECK(R > 0, "a replicate matrix has {} replicates", R);
+  for (const auto& row : zeta.values) SMG_CHECK(static_cast<int>(row.size()) == T, "row of {} values, {} stages", row.size(), T);
+  if (T < 2) throw Error("days", fmt::format("gives {} stage; a chain needs at least 2 stages to have transitions", T));
+  if (options.smoothing && !(std::isfinite(*options.smoothing) && *options.smoothing > 0))
+    throw Error("smoothing", fmt::format("value {} is not allowed, must be a finite number > 0 (add-λ)", *options.smoothing));
+
+  ChainEstimate e;
+  e.smoothing = options.smoothing;
+  e.per_stage = options.per_stage;
+  e.empirical_initial = options.empirical_initial;
+
+  // ê^t = (1/R) Σ_r ζ[r][t].
+  e.forecast.assign(T, 0.0);
+  for (int t = 0; t < T; ++t) {
+    double sum = 0;
+    for (int r = 0; r < R; ++r) sum += zeta.values[r][t];
+    e.forecast[t] = sum / R;
+  }
+  e.deviations.assign(R, std::vector<double>(T));
+  double absolute = 0;
+  for (int r = 0; r < R; ++r)
+    for (int t = 0; t < T; ++t) absolute += std::abs(e.deviations[r][t] = zeta.values[r][t] - e.forecast[t]);
+  e.mean_absolute_deviation = absolute / (static_cast<double>(R) * T);
+
+  if (options.levels.empty()) {
+    e.levels = automatic_levels(options.auto_levels, e.mean_absolute_deviation, options.round_levels);
+    e.auto_levels = true;
+  } else {
+    e.levels = options.levels;
+    for (std::size_t i = 0; i < e.levels.size(); ++i) {
+      if (!std::isfinite(e.levels[i]))
+        throw Error(fmt::format("levels[{}]", i), fmt::format("value {} is not allowed, must be a finite number", e.levels[i]));
+      for (std::size_t j = 0; j < i; ++j)
+        if (e.levels[i] == e.levels[j])
+          throw Error(fmt::format("levels[{}]", i), fmt::format("level {} is listed twice, levels must be distinct", e.levels[i]));
+    }
+  }
+  const int L = static_cast<int>(e.levels.size());
+
+  e.level_index.assign(R, std::vector<int>(T));
+  for (int r = 0; r < R; ++r)
+    for (int t = 0; t < T; ++t) e.level_index[r][t] = nearest_level(e.levels, e.deviations[r][t]);
+
+  // Counts of consecutive-stage pairs ω^t → ω^{t+1}, over every replicate.
+  const int matrices = options.per_stage ? T - 1 : 1;
+  e.counts.assign(matrices, std::vector<std::vector<long>>(L, std::vector<long>(L, 0)));
+  for (int r = 0; r < R; ++r)
+    for (int t = 0; t + 1 < T; ++t) ++e.counts[options.per_stage ? t : 0][e.level_index[r][t]][e.level_index[r][t + 1]];
+
+  const double lambda = options.smoothing.value_or(0.0);
+  auto normalise = [&](const std::vector<long>& counts, const std::string& what) {
+    long total = 0;
+    for (long c : counts) total += c;
+    if (total == 0 && lambda == 0) throw Error("transition", what);
+    std::vector<double> p(counts.size());
+    const double denominator = static_cast<double>(total) + lambda * static_cast<double>(counts.size());
+    for (std::size_t j = 0; j < counts.size(); ++j) p[j] = (static_cast<double>(counts[j]) + lambda) / denominator;
+    return p;
+  };
+  for (int k = 0; k < matrices; ++k) {
+    Matrix q;
+    for (int a = 0; a < L; ++a)
+      q.push_back(normalise(
+          e.counts[k][a],
+          fmt::format("the row of level {} has no observations{}: no replicate leaves that level; give --smoothing λ "
+                      "(add-λ), {}or fewer/other levels",
+                      level_name(e.levels[a]),
+                      options.per_stage ? fmt::format(" at step {} → {}", k + 1, k + 2) : "",
+                      options.per_stage ? "pooled matrices (no --per-stage), " : "")));
+    e.transition.push_back(std::move(q));
+  }
+
+  e.initial_counts.assign(L, 0);
+  for (int r = 0; r < R; ++r) ++e.initial_counts[e.level_index[r][0]];
+  if (options.empirical_initial)
+    e.initial = normalise(e.initial_counts, "stage 1 has no replicates");  // R > 0, so never thrown
+  else
+    e.initial.assign(L, 1.0 / L);
+  return e;
+}
+
+RenewableChain to_renewable_chain(const ChainEstimate& e) { return RenewableChain(e.forecast, e.levels, e.transition, e.initial); }
+
+}  // namespace smg
