@@ -26,9 +26,11 @@ struct EstimateArgs {
   std::optional<int> auto_levels;
   double round_levels = 0;
   bool per_stage = false;
+  bool nonnegative = false;
   std::optional<double> smoothing;
   std::string initial = "uniform";
   std::string incomplete = "skip";
+  std::string empty_rows = "error";
   std::string format = "table";
   std::string out;
 };
@@ -55,8 +57,10 @@ void run_estimate(const EstimateArgs& args) {
     if (args.auto_levels) estimation.auto_levels = *args.auto_levels;
     estimation.round_levels = args.round_levels;
     estimation.per_stage = args.per_stage;
+    estimation.nonnegative_energy = args.nonnegative;
     estimation.smoothing = args.smoothing;
     estimation.empirical_initial = args.initial == "empirical";
+    estimation.fill_empty_rows = args.empty_rows == "stay";
   } catch (const Error& e) {
     rethrow_as_option(e);
   }
@@ -120,8 +124,14 @@ void add_chain_command(CLI::App& app) {
   levels->excludes(auto_levels);
   cmd->add_option("--round-levels", args->round_levels, "Round the automatic spacing to a multiple of this (default: none)");
   cmd->add_flag("--per-stage", args->per_stage, "One transition matrix per step t -> t+1 instead of one pooled matrix");
+  cmd->add_flag("--nonnegative", args->nonnegative,
+                "Map each deviation to the nearest level that keeps forecast + level >= 0 (for diurnal data)");
   cmd->add_option("--smoothing", args->smoothing,
                   "Add-lambda smoothing of the counts (lambda > 0); without it a row with no observations is an error");
+  cmd->add_option("--empty-rows", args->empty_rows,
+                  "Without --smoothing, a transition row with no observations is an error (default) or, with stay, "
+                  "q(w|w) = 1 (reported; meant for --per-stage --initial empirical, where that level is unreachable)")
+      ->check(CLI::IsMember({"error", "stay"}));
   cmd->add_option("--initial", args->initial, "Initial distribution: uniform (default) or empirical (stage-1 frequencies)")
       ->check(CLI::IsMember({"uniform", "empirical"}));
   cmd->add_option("--incomplete", args->incomplete,

@@ -16,6 +16,7 @@ std::string fraction(const ChainEstimate& e, std::size_t k, std::size_t from, st
   double total = 0;
   for (long c : e.counts[k][from]) total += static_cast<double>(c);
   const double L = static_cast<double>(e.levels.size());
+  if (total + L * lambda == 0) return from == to ? "1/1" : "0/1";  // a filled row (fill_empty_rows)
   return fmt::format("{:.12g}/{:.12g}", static_cast<double>(e.counts[k][from][to]) + lambda, total + L * lambda);
 }
 
@@ -57,9 +58,14 @@ Json chain_json(const ChainEstimationReport& report) {
   doc["auto_levels"] = e.auto_levels;
   doc["mean_absolute_deviation"] = e.mean_absolute_deviation;
   doc["per_stage"] = e.per_stage;
+  doc["nonnegative_energy"] = e.nonnegative_energy;
   doc["smoothing"] = e.smoothing ? Json(*e.smoothing) : Json(nullptr);
   doc["counts"] = e.per_stage ? Json(e.counts) : Json(e.counts[0]);
   doc["transition"] = e.per_stage ? Json(e.transition) : Json(e.transition[0]);
+  Json filled = Json::array();
+  for (const auto& [k, a] : e.filled_rows)
+    filled.push_back(Json{{"step", e.per_stage ? Json(fmt::format("{} -> {}", k + 1, k + 2)) : Json("pooled")}, {"level", e.levels[a]}});
+  doc["filled_rows"] = std::move(filled);
   doc["initial_counts"] = e.initial_counts;
   doc["initial"] = e.initial;
   Json replicates = Json::array();
@@ -111,6 +117,10 @@ std::string chain_toml(const ChainEstimationReport& report) {
                      z.stages(), z.skipped.size(), describe_levels(e), e.per_stage ? "one" : "one pooled",
                      e.per_stage ? " per step" : "",
                      e.smoothing ? fmt::format(", add-{:g} smoothing", *e.smoothing) : ", no smoothing");
+  if (!e.filled_rows.empty())
+    out << fmt::format("# {} rows without observations set to stay at their level (probability 0 to be there).\n",
+                       e.filled_rows.size());
+  if (e.empirical_initial) out << "# initial: the levels' frequencies at stage 1.\n";
   out << "# Transition rows and columns follow the order of levels.\n";
   out << root << '\n';
   return out.str();
@@ -145,6 +155,8 @@ std::string chain_table(const ChainEstimationReport& report) {
       out += "\n";
     }
   }
+  if (!e.filled_rows.empty())
+    out += fmt::format("\n{} rows without observations filled with q(w|w) = 1 (--empty-rows stay)\n", e.filled_rows.size());
   out += "\ninitial:";
   for (double p : e.initial) out += fmt::format(" {:.4f}", p);
   out += e.empirical_initial ? " (stage-1 frequencies)\n" : " (uniform)\n";

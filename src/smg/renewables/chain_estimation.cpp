@@ -1,6 +1,8 @@
 #include "smg/renewables/chain_estimation.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -33,8 +35,17 @@ std::string level_name(double level) { return fmt::format("{:+.6g}", level); }
 }  // namespace
 
 int nearest_level(const std::vector<double>& levels, double deviation) {
-  int best = 0;
-  for (int l = 1; l < static_cast<int>(levels.size()); ++l) {
+  return nearest_nonnegative_level(levels, deviation, std::numeric_limits<double>::infinity());
+}
+
+int nearest_nonnegative_level(const std::vector<double>& levels, double deviation, double forecast) {
+  int best = -1;
+  for (int l = 0; l < static_cast<int>(levels.size()); ++l) {
+    if (forecast + levels[l] < 0) continue;
+    if (best < 0) {
+      best = l;
+      continue;
+    }
     const double d = std::abs(deviation - levels[l]), b = std::abs(deviation - levels[best]);
     if (d < b || (d == b && (std::abs(levels[l]) < std::abs(levels[best]) ||
                              (std::abs(levels[l]) == std::abs(levels[best]) && levels[l] > levels[best]))))
@@ -53,6 +64,7 @@ ChainEstimate estimate_chain(const ReplicateMatrix& zeta, const ChainEstimationO
 
   ChainEstimate e;
   e.smoothing = options.smoothing;
+  e.nonnegative_energy = options.nonnegative_energy;
   e.per_stage = options.per_stage;
   e.empirical_initial = options.empirical_initial;
 
@@ -86,7 +98,14 @@ ChainEstimate estimate_chain(const ReplicateMatrix& zeta, const ChainEstimationO
 
   e.level_index.assign(R, std::vector<int>(T));
   for (int r = 0; r < R; ++r)
-    for (int t = 0; t < T; ++t) e.level_index[r][t] = nearest_level(e.levels, e.deviations[r][t]);
+    for (int t = 0; t < T; ++t) {
+      const int l = options.nonnegative_energy ? nearest_nonnegative_level(e.levels, e.deviations[r][t], e.forecast[t])
+                                               : nearest_level(e.levels, e.deviations[r][t]);
+      if (l < 0)
+        throw Error("levels", fmt::format("no level ω keeps ê + ω ≥ 0 at stage {} (ê = {:.6g}); include a level ≥ {:.6g}",
+                                          t + 1, e.forecast[t], -e.forecast[t]));
+      e.level_index[r][t] = l;
+    }
 
   // Counts of consecutive-stage pairs ω^t → ω^{t+1}, over every replicate.
   const int matrices = options.per_stage ? T - 1 : 1;
@@ -106,14 +125,23 @@ ChainEstimate estimate_chain(const ReplicateMatrix& zeta, const ChainEstimationO
   };
   for (int k = 0; k < matrices; ++k) {
     Matrix q;
-    for (int a = 0; a < L; ++a)
+    for (int a = 0; a < L; ++a) {
+      if (lambda == 0 && options.fill_empty_rows &&
+          std::all_of(e.counts[k][a].begin(), e.counts[k][a].end(), [](long c) { return c == 0; })) {
+        std::vector<double> stay(L, 0.0);
+        stay[a] = 1;
+        q.push_back(std::move(stay));
+        e.filled_rows.emplace_back(k, a);
+        continue;
+      }
       q.push_back(normalise(
           e.counts[k][a],
           fmt::format("the row of level {} has no observations{}: no replicate leaves that level; give --smoothing λ "
                       "(add-λ), {}or fewer/other levels",
                       level_name(e.levels[a]),
                       options.per_stage ? fmt::format(" at step {} → {}", k + 1, k + 2) : "",
-                      options.per_stage ? "pooled matrices (no --per-stage), " : "")));
+                      options.per_stage ? "pooled matrices (no --per-stage), --empty-rows stay, " : "--empty-rows stay, ")));
+    }
     e.transition.push_back(std::move(q));
   }
 

@@ -7,6 +7,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "smg/renewables/renewable_chain.hpp"
@@ -28,6 +29,15 @@ struct ChainEstimationOptions {
   bool per_stage = false;
   /// Add-λ smoothing (λ > 0); unset (default): a row without observations is an error.
   std::optional<double> smoothing;
+  /// With no smoothing, a row without observations is an error (default), or, if this is set,
+  /// filled with q̂(ω|ω) = 1 and reported in `filled_rows`. With per-stage matrices and
+  /// `empirical_initial` such a level has probability 0 at that stage, so the fill changes no
+  /// reach probability (the hourly layout: at night every deviation is 0).
+  bool fill_empty_rows = false;
+  /// false (default): each deviation goes to the nearest level. true: to the nearest level ω
+  /// with ê^t + ω ≥ 0 (SPEC 2.1 needs every reachable e^t ≥ 0; with diurnal data a shared
+  /// level −m is below a small dawn forecast).
+  bool nonnegative_energy = false;
   /// false (default): p¹ uniform (the source study); true: the frequencies of the levels at
   /// stage 1 (with the same smoothing if given).
   bool empirical_initial = false;
@@ -48,6 +58,9 @@ struct ChainEstimate {
   std::optional<double> smoothing;
   bool per_stage = false;
   bool empirical_initial = false;
+  bool nonnegative_energy = false;
+  /// Rows without observations filled by q̂(ω|ω) = 1: (matrix index, level index).
+  std::vector<std::pair<int, int>> filled_rows;
 };
 
 /// Throws smg::Error (keys "levels", "auto_levels", "smoothing", "transition") on bad options,
@@ -59,5 +72,7 @@ RenewableChain to_renewable_chain(const ChainEstimate& estimate);
 
 /// Index of the level nearest to `deviation`; a tie goes to the level nearer 0, then the higher one.
 int nearest_level(const std::vector<double>& levels, double deviation);
+/// The same among the levels ω with forecast + ω ≥ 0; −1 if there is none.
+int nearest_nonnegative_level(const std::vector<double>& levels, double deviation, double forecast);
 
 }  // namespace smg
