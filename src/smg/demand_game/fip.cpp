@@ -53,6 +53,7 @@ FipResult run_fip(const Population& users, const std::vector<StageCoefficients>&
     trace.potential_sum.push_back(sum);
     if (options.record_delta_v) trace.delta_v.insert(trace.delta_v.end(), delta_v.begin(), delta_v.end());
     trace.iterations = k + 1;
+    if (options.progress) options.progress(trace.iterations, delta_v[best]);
     if (!(delta_v[best] > options.tolerance)) {
       best = 0;
       for (std::size_t i = 1; i < n; ++i)

@@ -9,6 +9,7 @@
 // updates, so that they too end at a Nash equilibrium.
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "smg/model/population.hpp"
@@ -26,6 +27,9 @@ struct FipOptions {
   std::int64_t max_iterations = 1'000'000;
   /// Keep ΔV_i^k of every user and iteration (n·K doubles). Default true.
   bool record_delta_v = true;
+  /// Called after every iteration with (iterations done, max ΔV of that iteration), e.g.
+  /// for progress on a terminal; it must not change the process. Default: none.
+  std::function<void(std::int64_t, double)> progress;
 };
 
 /// What FIP did, iteration by iteration (k = 0 .. iterations−1).
