@@ -34,6 +34,8 @@ list(FILTER SMG_CLI_SOURCES EXCLUDE REGEX "_test\\.cpp$")
 add_executable(smg ${SMG_CLI_SOURCES})
 target_compile_options(smg PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(smg PRIVATE smg_core CLI11::CLI11)
+# smg report runs the plotting script of the source tree it was built from (or --plotter).
+target_compile_definitions(smg PRIVATE SMG_PLOTTER_DEFAULT="${CMAKE_SOURCE_DIR}/python/smg_plots.py")
 
 if(SMG_BUILD_TESTS)
   enable_testing()

@@ -9,5 +9,6 @@ namespace smg::cli {
 
 void add_solve_command(CLI::App& app);
 void add_price_command(CLI::App& app);
+void add_report_command(CLI::App& app);
 
 }  // namespace smg::cli

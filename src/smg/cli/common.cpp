@@ -2,8 +2,10 @@
 
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -77,6 +79,18 @@ std::function<void(std::size_t, std::size_t)> progress_reporter(bool quiet, std:
   if (quiet || !isatty(fileno(stderr))) return {};
   return [what = std::move(what)](std::size_t done, std::size_t total) {
     fmt::print(stderr, "\r{} {}/{}{}", what, done, total, done == total ? "\n" : "");
+    std::fflush(stderr);
+  };
+}
+
+std::function<void(std::int64_t, double)> fip_progress_reporter(bool quiet) {
+  if (quiet || !isatty(fileno(stderr))) return {};
+  auto last = std::make_shared<std::chrono::steady_clock::time_point>();
+  return [last](std::int64_t k, double max_delta_v) {
+    const auto now = std::chrono::steady_clock::now();
+    if (k > 1 && now - *last < std::chrono::milliseconds(200)) return;
+    *last = now;
+    fmt::print(stderr, "\rFIP iteration {}, max dV = {:.3g}    ", k, max_delta_v);
     std::fflush(stderr);
   };
 }

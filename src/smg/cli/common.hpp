@@ -32,4 +32,8 @@ struct SolverFlags {
 /// Progress on stderr, only when it is a terminal and not --quiet.
 std::function<void(std::size_t, std::size_t)> progress_reporter(bool quiet, std::string what);
 
+/// FIP progress on stderr ("FIP iteration k, max dV = x" on one line, at most 5 updates a
+/// second), only when stderr is a terminal and not --quiet. The caller ends the line.
+std::function<void(std::int64_t, double)> fip_progress_reporter(bool quiet);
+
 }  // namespace smg::cli

@@ -1,0 +1,230 @@
+#include "smg/io/report_html.hpp"
+
+#include <algorithm>
+#include <iterator>
+
+#include <fmt/format.h>
+
+#include "smg/model/error.hpp"
+
+namespace smg {
+namespace {
+
+// Numbers as a reader wants them: six significant digits, and "-" for an absent value.
+std::string num(double v) { return fmt::format("{:.6g}", v); }
+std::string num(const std::optional<double>& v) { return v ? num(*v) : std::string("–"); }
+
+std::string list(const std::vector<double>& values) {
+  std::string out;
+  for (std::size_t k = 0; k < values.size(); ++k) out += (k ? ", " : "") + fmt::format("{:g}", values[k]);
+  return out;
+}
+
+class Html {
+ public:
+  void raw(std::string_view s) { out_ += s; }
+  void text(std::string_view s) { out_ += html_escape(s); }
+  void element(std::string_view tag, std::string_view content) { out_ += fmt::format("<{0}>{1}</{0}>\n", tag, html_escape(content)); }
+  void row(std::string_view key, std::string_view value) {
+    out_ += fmt::format("<tr><th>{}</th><td>{}</td></tr>\n", html_escape(key), html_escape(value));
+  }
+  void header_row(const std::vector<std::string>& cells) {
+    out_ += "<tr>";
+    for (const std::string& c : cells) out_ += "<th>" + html_escape(c) + "</th>";
+    out_ += "</tr>\n";
+  }
+  void data_row(const std::vector<std::string>& cells) {
+    out_ += "<tr>";
+    for (const std::string& c : cells) out_ += "<td>" + html_escape(c) + "</td>";
+    out_ += "</tr>\n";
+  }
+  std::string take() { return std::move(out_); }
+
+ private:
+  std::string out_;
+};
+
+constexpr std::string_view kStyle = R"(
+body { font-family: "DejaVu Sans", Arial, sans-serif; color: #222; background: #fff; margin: 0 auto;
+       max-width: 1100px; padding: 1.2em 1.6em 3em; line-height: 1.45; }
+h1 { font-size: 1.6em; margin-bottom: 0.1em; }
+h2 { font-size: 1.25em; border-bottom: 1px solid #bbb; padding-bottom: 0.2em; margin-top: 1.8em; }
+p.meta { color: #555; margin-top: 0; }
+table { border-collapse: collapse; margin: 0.6em 0 1em; font-size: 0.92em; }
+th, td { border: 1px solid #ccc; padding: 0.25em 0.7em; text-align: left; vertical-align: top; }
+table.numbers td { text-align: right; font-variant-numeric: tabular-nums; }
+tr th { background: #f2f2f2; font-weight: 600; }
+figure { margin: 1.4em 0; }
+figure img { max-width: 100%; height: auto; border: 1px solid #ddd; }
+figcaption { color: #444; font-size: 0.92em; max-width: 860px; }
+ul.notes li { margin-bottom: 0.3em; }
+code { background: #f4f4f4; padding: 0 0.25em; }
+)";
+
+void scenario_section(Html& h, const ReportPage& page) {
+  const Scenario& s = *page.scenario;
+  const RenewableChain& chain = s.chain;
+  h.raw("<h2>Scenario</h2>\n<table>\n");
+  h.row("file", page.scenario_file);
+  h.row("users n", fmt::format("{}", s.users_count()));
+  if (!s.users.theta.empty()) {
+    const auto [lo, hi] = std::minmax_element(s.users.theta.begin(), s.users.theta.end());
+    const auto [dlo, dhi] = std::minmax_element(s.users.dmin.begin(), s.users.dmin.end());
+    const auto [ulo, uhi] = std::minmax_element(s.users.dmax.begin(), s.users.dmax.end());
+    h.row("θ (marginal utility)", fmt::format("from {:g} to {:g}", *lo, *hi));
+    h.row("demand sets D_i", *dlo == *dhi && *ulo == *uhi ? fmt::format("{{{}, …, {}}} for every user", *dlo, *ulo)
+                                                           : fmt::format("dmin {}..{}, dmax {}..{}", *dlo, *dhi, *ulo, *uhi));
+  }
+  std::vector<double> forecast;
+  for (int t = 0; t < chain.stages(); ++t) forecast.push_back(chain.forecast(t));
+  h.row("stages T", fmt::format("{}", chain.stages()));
+  h.row("renewable forecast ê^t", list(forecast));
+  h.row("forecast-error levels Ω", list(chain.level_values()));
+  h.row("initial distribution p¹", list(chain.initial()));
+  if (chain.shared_transition()) {
+    std::string rows;
+    for (const auto& r : chain.transitions().front()) rows += (rows.empty() ? "[" : "; [") + list(r) + "]";
+    h.row("transition q̂(ω' | ω), every step", rows);
+  } else {
+    h.row("transition q̂(ω' | ω)", fmt::format("one matrix per step ({} steps)", chain.transitions().size()));
+  }
+  const PricingRule& p = s.pricing;
+  h.row("pricing rule", fmt::format("P(d, e) = α/(n·e + γ1)·d + β/(e + γ2) with α = {:g}, β = {:g}, γ1 = {:g}, γ2 = {:g}",
+                                    p.alpha, p.beta, p.gamma1, p.gamma2));
+  if (s.leader)
+    h.row("leader costs", fmt::format("unit cost C = {:g}, penalty k = {:g}, target r0 = {:g}", s.leader->unit_cost,
+                                      s.leader->penalty, s.leader->target));
+  if (s.grid) h.row("pricing grid", fmt::format("α ∈ {{{}}}, β ∈ {{{}}}", list(s.grid->alpha), list(s.grid->beta)));
+  h.raw("</table>\n");
+}
+
+// One column per solve: the equilibrium at the scenario's prices, FIP's, and the one at the
+// leader's best prices, so that the numbers compare across a row.
+void numbers_section(Html& h, const ReportPage& page) {
+  const DemandGameSolution& eq = *page.equilibrium;
+  const DemandGameSolution* fip = page.fip;
+  const PricingSearchResult* pricing = page.pricing;
+  const DemandGameSolution* best = pricing && pricing->best_solution ? &*pricing->best_solution : nullptr;
+  auto prices = [](double alpha, double beta) { return fmt::format("α = {:g}, β = {:g}", alpha, beta); };
+  std::vector<std::string> head{"", "equilibrium at the scenario's prices"};
+  std::vector<std::vector<std::string>> rows{{"prices"}, {"solver"}, {"NE gap (max over stage games)"}, {"leader payoff U"},
+                                             {"expected potential Σ Pr·φ"}, {"FIP iterations"}, {"time (s)"}};
+  auto column = [&](const DemandGameSolution& s, const std::string& iterations) {
+    rows[0].push_back(prices(s.pricing.alpha, s.pricing.beta));
+    rows[1].push_back(s.solver);
+    rows[2].push_back(num(s.ne_gap));
+    rows[3].push_back(num(s.leader_payoff));
+    rows[4].push_back(num(s.expected_potential));
+    rows[5].push_back(iterations);
+    rows[6].push_back(fmt::format("{:.3f}", s.seconds));
+  };
+  column(eq, "–");
+  if (fip) {
+    head.push_back("FIP at the scenario's prices");
+    column(*fip, fip->fip ? fmt::format("{} ({})", fip->fip->iterations, fip->fip->converged ? "converged" : "NOT converged")
+                          : std::string("–"));
+  }
+  if (pricing) {
+    head.push_back("equilibrium at the leader's best prices");
+    if (best) {
+      column(*best, "–");
+    } else {
+      const PricingGridPoint& p = pricing->best();
+      for (auto& r : rows) r.push_back("–");
+      rows[0].back() = prices(p.alpha, p.beta);
+      rows[3].back() = num(p.leader_payoff);
+    }
+  }
+  h.raw("<h2>Key numbers</h2>\n<table class=\"numbers\">\n");
+  h.header_row(head);
+  for (const auto& r : rows) {
+    h.raw("<tr><th>" + html_escape(r[0]) + "</th>");
+    for (std::size_t k = 1; k < r.size(); ++k) h.raw("<td>" + html_escape(r[k]) + "</td>");
+    h.raw("</tr>\n");
+  }
+  h.raw("</table>\n<ul class=\"notes\">\n");
+  h.element("li", "Equilibrium selection: " + eq.selection + ".");
+  if (fip) h.element("li", "FIP: " + fip->selection + ".");
+  if (pricing)
+    h.element("li", fmt::format("Leader's best prices: the highest U over the {} points of the (α, β) grid (lower level: {}), "
+                                "found in {:.3f} s.",
+                                pricing->grid.size(), pricing->solver, pricing->seconds));
+  h.raw("</ul>\n");
+}
+
+void figures_section(Html& h, const ReportPage& page) {
+  if (page.figures.empty()) return;
+  h.raw("<h2>Figures</h2>\n");
+  for (const ReportFigure& f : page.figures) {
+    h.raw(fmt::format("<figure>\n<img src=\"{}\" alt=\"{}\">\n<figcaption><b>", html_escape(f.file), html_escape(f.title)));
+    h.text(f.title);
+    h.raw(".</b> ");
+    h.text(f.caption);
+    h.raw("</figcaption>\n</figure>\n");
+  }
+}
+
+void stages_section(Html& h, const ReportPage& page) {
+  const DemandGameSolution& eq = *page.equilibrium;
+  h.raw("<h2>Equilibrium per stage game</h2>\n<table class=\"numbers\">\n");
+  h.header_row({"t", "ω", "e", "Pr(e)", "total demand D", "price P", "controllable D − e", "NE gap"});
+  for (const StageOutcome& o : eq.outcomes)
+    h.data_row({fmt::format("{}", o.t + 1), fmt::format("{:g}", o.omega), fmt::format("{:g}", o.e), fmt::format("{:.4f}", o.probability),
+                fmt::format("{:g}", o.total_demand), fmt::format("{:.6f}", o.price), fmt::format("{:g}", o.controllable),
+                num(o.ne_gap)});
+  h.raw("</table>\n");
+}
+
+}  // namespace
+
+std::string html_escape(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&#39;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string report_html(const ReportPage& page) {
+  SMG_CHECK(page.scenario != nullptr && page.equilibrium != nullptr, "{}", "a report page needs a scenario and an equilibrium");
+  Html h;
+  const std::string title = "smg report: " + page.scenario->name;
+  h.raw("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
+  h.raw("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n");
+  h.element("title", title);
+  h.raw(fmt::format("<style>{}</style>\n</head>\n<body>\n", kStyle));
+  h.element("h1", title);
+  h.raw("<p class=\"meta\">");
+  h.text(fmt::format("{} users, {} stages × {} renewable levels. Written by smg report from {}; every number and figure "
+                     "comes from the result files listed at the end.",
+                     page.scenario->users_count(), page.scenario->chain.stages(), page.scenario->chain.levels(),
+                     page.scenario_file));
+  h.raw("</p>\n");
+  numbers_section(h, page);
+  figures_section(h, page);
+  if (!page.notes.empty()) {
+    h.raw("<h2>Not in this report</h2>\n<ul class=\"notes\">\n");
+    for (const std::string& n : page.notes) h.element("li", n);
+    h.raw("</ul>\n");
+  }
+  scenario_section(h, page);
+  stages_section(h, page);
+  if (!page.files.empty()) {
+    h.raw("<h2>Result files</h2>\n<table>\n");
+    for (const ReportFile& f : page.files)
+      h.raw(fmt::format("<tr><td><a href=\"{0}\">{0}</a></td><td>{1}</td></tr>\n", html_escape(f.file), html_escape(f.what)));
+    h.raw("</table>\n");
+  }
+  h.raw("</body>\n</html>\n");
+  return h.take();
+}
+
+}  // namespace smg

@@ -1,0 +1,48 @@
+#pragma once
+// The page of `smg report` (docs/report.md): one self-contained HTML file with the
+// scenario summary, tables of the key numbers and the figures. It links only files
+// given here, by paths relative to the report directory, so the page opens from the
+// file system; the style sheet is inline.
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "smg/demand_game/demand_game_solution.hpp"
+#include "smg/leader/pricing_search.hpp"
+#include "smg/model/scenario.hpp"
+
+namespace smg {
+
+/// One figure: a PNG relative to the report directory, a title and a caption (plain text).
+struct ReportFigure {
+  std::string file;
+  std::string title;
+  std::string caption;
+};
+
+/// A result file listed at the end of the page (relative path) with what it holds.
+struct ReportFile {
+  std::string file;
+  std::string what;
+};
+
+/// Everything the page shows. Pointers are optional parts (null: not run).
+struct ReportPage {
+  std::string scenario_file;                      ///< as given on the command line
+  const Scenario* scenario = nullptr;             ///< required
+  const DemandGameSolution* equilibrium = nullptr;  ///< required: the solve with profiles
+  const DemandGameSolution* fip = nullptr;        ///< FIP's equilibrium, if run
+  const PricingSearchResult* pricing = nullptr;   ///< the (α, β) grid search, if run
+  std::vector<ReportFigure> figures;
+  std::vector<std::string> notes;  ///< what is left out and why (plain text)
+  std::vector<ReportFile> files;
+};
+
+/// The whole page. Throws smg::Error if the scenario or equilibrium is missing.
+std::string report_html(const ReportPage& page);
+
+/// `text` with &, <, >, " and ' escaped for HTML text and attribute values.
+std::string html_escape(std::string_view text);
+
+}  // namespace smg
