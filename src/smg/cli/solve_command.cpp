@@ -42,11 +42,13 @@ void run_solve(const SolveArgs& args) {
       throw Error(fmt::format("{}: {}", args.file, e.what()));
     }
   }
-  const DemandGameOptions options = args.solver.options(scenario);
+  DemandGameOptions options = args.solver.options(scenario);
   if (options.solver == DemandSolverKind::Fip && !args.quiet && isatty(fileno(stderr)))
     fmt::print(stderr, "running FIP on {} users ...\n", scenario.users_count());
+  if (options.solver == DemandSolverKind::Fip) options.fip.progress = fip_progress_reporter(args.quiet);
   const DemandGameSolver solver(scenario);
   const DemandGameSolution solution = solver.solve(scenario.pricing, options);
+  if (options.fip.progress) fmt::print(stderr, "\n");
   if (!args.out.empty()) write_solution_files(args.out, scenario, solution);
   if (args.format == "json") {
     const bool per_user = args.profiles || scenario.users_count() <= kStdoutProfileLimit;

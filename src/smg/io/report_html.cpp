@@ -116,7 +116,7 @@ void numbers_section(Html& h, const ReportPage& page) {
     rows[3].push_back(num(s.leader_payoff));
     rows[4].push_back(num(s.expected_potential));
     rows[5].push_back(iterations);
-    rows[6].push_back(fmt::format("{:.3f}", s.seconds));
+    rows[6].push_back(fmt::format("{:.3g}", s.seconds));
   };
   column(eq, "–");
   if (fip) {
@@ -147,7 +147,7 @@ void numbers_section(Html& h, const ReportPage& page) {
   if (fip) h.element("li", "FIP: " + fip->selection + ".");
   if (pricing)
     h.element("li", fmt::format("Leader's best prices: the highest U over the {} points of the (α, β) grid (lower level: {}), "
-                                "found in {:.3f} s.",
+                                "found in {:.3g} s.",
                                 pricing->grid.size(), pricing->solver, pricing->seconds));
   h.raw("</ul>\n");
 }
