@@ -352,6 +352,21 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
   }
 }
 
+// Ready for smg learn: NashConv from a trace CSV (iteration,value,method), log scale.
+TEST_F(ReportCommand, PlottingScriptDrawsNashConvFromATraceCsv) {
+  TempDir dir;
+  std::string trace = "iteration,value,method\n";
+  for (int k = 1; k <= 50; ++k) trace += fmt::format("{},{},tree\n", k, 1.0 / k);
+  write_text(dir / "nashconv.csv", trace);
+  const CliResult ok = plot("--out " + quote(dir / "figs") + " --nashconv " + quote(dir / "nashconv.csv"));
+  ASSERT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_TRUE(png_size(dir / "figs/nashconv.png").valid);
+  write_text(dir / "bad.csv", "iteration,value,method\n1,0.5,tree\n2,-0.1,tree\n");
+  const CliResult bad = plot("--out " + quote(dir / "figs") + " --nashconv " + quote(dir / "bad.csv"));
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("bad.csv: line 3, column value: NashConv -0.1 is negative"), std::string::npos) << bad.err;
+}
+
 TEST_F(ReportCommand, PlottingScriptRejectsBadArguments) {
   const CliResult none = plot("--out /tmp/unused-smg-figures");
   EXPECT_EQ(none.exit_code, 2);
