@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 #include <cstdio>
+#include <memory>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -102,6 +103,18 @@ std::function<void(std::size_t, std::size_t)> progress_reporter(bool quiet, std:
     if (done != total && now - *last < std::chrono::milliseconds(100)) return;
     *last = now;
     fmt::print(stderr, "\r{} {}/{}{}", what, done, total, done == total ? "\n" : "");
+    std::fflush(stderr);
+  };
+}
+
+std::function<void(std::int64_t, double)> fip_progress_reporter(bool quiet) {
+  if (quiet || !isatty(fileno(stderr))) return {};
+  auto last = std::make_shared<std::chrono::steady_clock::time_point>();
+  return [last](std::int64_t k, double max_delta_v) {
+    const auto now = std::chrono::steady_clock::now();
+    if (k > 1 && now - *last < std::chrono::milliseconds(200)) return;
+    *last = now;
+    fmt::print(stderr, "\rFIP iteration {}, max dV = {:.3g}    ", k, max_delta_v);
     std::fflush(stderr);
   };
 }

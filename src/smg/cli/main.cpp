@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   smg::cli::add_solve_command(app);
   smg::cli::add_price_command(app);
   smg::cli::add_chain_command(app);
+  smg::cli::add_report_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

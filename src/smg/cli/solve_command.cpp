@@ -30,10 +30,14 @@ struct SolveArgs {
 
 void run_solve(const SolveArgs& args) {
   const Scenario scenario = load_demand_game_scenario(args.file);
-  const DemandGameOptions options = args.solver.options(scenario);
-  if (options.solver == DemandSolverKind::Fip) note(args.quiet, fmt::format("running FIP on {} users ...", scenario.users_count()));
+  DemandGameOptions options = args.solver.options(scenario);
+  if (options.solver == DemandSolverKind::Fip) {
+    note(args.quiet, fmt::format("running FIP on {} users ...", scenario.users_count()));
+    options.fip.progress = fip_progress_reporter(args.quiet);
+  }
   const DemandGameSolver solver(scenario);
   const DemandGameSolution solution = solver.solve(scenario.pricing, options);
+  if (options.fip.progress) fmt::print(stderr, "\n");
   note(args.quiet, solution.brief_report());
   if (!args.out.empty()) write_solution_files(args.out, scenario, solution);
   if (args.format == "json") {
