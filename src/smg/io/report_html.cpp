@@ -108,7 +108,7 @@ void numbers_section(Html& h, const ReportPage& page) {
   auto prices = [](double alpha, double beta) { return fmt::format("α = {:g}, β = {:g}", alpha, beta); };
   std::vector<std::string> head{"", "equilibrium at the scenario's prices"};
   std::vector<std::vector<std::string>> rows{{"prices"}, {"solver"}, {"NE gap (max over stage games)"}, {"leader payoff U"},
-                                             {"expected potential Σ Pr·φ"}, {"FIP iterations"}, {"time (s)"}};
+                                             {"expected potential Σ Pr·φ"}, {"FIP iterations"}};
   auto column = [&](const DemandGameSolution& s, const std::string& iterations) {
     rows[0].push_back(prices(s.pricing.alpha, s.pricing.beta));
     rows[1].push_back(s.solver);
@@ -116,7 +116,6 @@ void numbers_section(Html& h, const ReportPage& page) {
     rows[3].push_back(num(s.leader_payoff));
     rows[4].push_back(num(s.expected_potential));
     rows[5].push_back(iterations);
-    rows[6].push_back(fmt::format("{:.3g}", s.seconds));
   };
   column(eq, "–");
   if (fip) {
@@ -146,9 +145,8 @@ void numbers_section(Html& h, const ReportPage& page) {
   h.element("li", "Equilibrium selection: " + eq.selection + ".");
   if (fip) h.element("li", "FIP: " + fip->selection + ".");
   if (pricing)
-    h.element("li", fmt::format("Leader's best prices: the highest U over the {} points of the (α, β) grid (lower level: {}), "
-                                "found in {:.3g} s.",
-                                pricing->grid.size(), pricing->solver, pricing->seconds));
+    h.element("li", fmt::format("Leader's best prices: the highest U over the {} points of the (α, β) grid (lower level: {}).",
+                                pricing->grid.size(), pricing->solver));
   h.raw("</ul>\n");
 }
 
