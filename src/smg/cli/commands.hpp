@@ -9,5 +9,7 @@ namespace smg::cli {
 
 void add_solve_command(CLI::App& app);
 void add_price_command(CLI::App& app);
+void add_learn_command(CLI::App& app);
+void add_evaluate_command(CLI::App& app);
 
 }  // namespace smg::cli

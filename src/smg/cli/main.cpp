@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   smg::cli::add_solve_command(app);
   smg::cli::add_price_command(app);
+  smg::cli::add_learn_command(app);
+  smg::cli::add_evaluate_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -15,6 +15,7 @@
 #include "smg/io/solution_json.hpp"
 #include "smg/io/solution_table.hpp"
 #include "smg/model/error.hpp"
+#include "smg/storage_game/nash_conv.hpp"
 
 namespace smg::cli {
 namespace {
@@ -47,13 +48,20 @@ void run_solve(const SolveArgs& args) {
     fmt::print(stderr, "running FIP on {} users ...\n", scenario.users_count());
   const DemandGameSolver solver(scenario);
   const DemandGameSolution solution = solver.solve(scenario.pricing, options);
+  // Storage: NashConv of the lifted equilibrium in the full game G1 (storage_game/nash_conv.hpp).
+  std::optional<NashConvResult> lifted;
+  if (storage) lifted = lifted_policy_nashconv(StorageGame(scenario), scenario.users, solution);
   if (!args.out.empty()) write_solution_files(args.out, scenario, solution);
   if (args.format == "json") {
     const bool per_user = args.profiles || scenario.users_count() <= kStdoutProfileLimit;
-    fmt::print("{}\n", solution_json(scenario, solution, per_user).dump(2));
+    Json doc = solution_json(scenario, solution, per_user);
+    if (lifted) doc["storage_nashconv"] = Json{{"value", lifted->value}, {"method", lifted->method_name()}};
+    fmt::print("{}\n", doc.dump(2));
   } else {
     fmt::print("{}", solution_table(scenario, solution));
-    if (storage) fmt::print("storage: lifted to the storage game as a(t, e, b) = (d*(t, e), d*(t, e) + b)\n");
+    if (storage)
+      fmt::print("storage: lifted to the storage game as a(t, e, b) = (d*(t, e), d*(t, e) + b); NashConv in G1 = {:.3g} ({})\n",
+                 lifted->value, lifted->method_name());
   }
 }
 

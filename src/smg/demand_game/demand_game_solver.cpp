@@ -77,7 +77,9 @@ DemandSolverKind parse_solver_kind(const std::string& name) {
 }
 
 DemandGameSolver::DemandGameSolver(const Scenario& scenario)
-    : scenario_(scenario), maximiser_(scenario.users), reach_(scenario.chain.reach_probabilities()) {}
+    : scenario_(scenario), maximiser_(scenario.users), reach_(scenario.chain.reach_probabilities()) {
+  scenario.users.require_linear_utility("the demand game G2");
+}
 
 DemandGameSolution DemandGameSolver::solve(const PricingRule& pricing, const DemandGameOptions& options) const {
   const auto start = std::chrono::steady_clock::now();

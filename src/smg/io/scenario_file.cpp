@@ -208,13 +208,21 @@ std::optional<LeaderCosts> read_leader(const toml::table& root) {
 }
 
 UserGroup read_group(const toml::table& t, const std::string& path) {
-  check_keys(t, path, {"count", "theta", "dmin", "dmax", "bmax", "cmax", "initial_storage"});
+  check_keys(t, path, {"count", "theta", "utility", "dmin", "dmax", "bmax", "cmax", "initial_storage"});
   constexpr std::int64_t kMaxLevel = std::numeric_limits<std::int32_t>::max() / 4;
   UserGroup g;
   g.key = path;
-  const toml::node& theta = required(t, "theta", path, "every user needs θ > 0: a number, a list, or {distribution = ...}");
+  if (const toml::node* h = t.get("utility")) {
+    g.utility = list(*h, child(path, "utility"), number);
+    if (g.utility.empty()) throw Error(child(path, "utility"), "is empty, must list H(0), H(1), ..., H(cmax)");
+  }
+  const toml::node* theta_node = t.get("theta");
+  if (!theta_node && g.utility.empty())
+    required(t, "theta", path, "every user needs θ > 0: a number, a list, or {distribution = ...}; or a table utility = [H(0), ..., H(cmax)]");
   const std::string tpath = child(path, "theta");
-  if (const auto* dist = theta.as_table()) {
+  if (!theta_node) {
+    // a utility table instead of θ
+  } else if (const toml::node& theta = *theta_node; const auto* dist = theta.as_table()) {
     ThetaDistribution d;
     const std::string kind = [&] {
       const toml::node& k = required(*dist, "distribution", tpath, "name the distribution: \"uniform\" or \"normal\"");
@@ -237,10 +245,10 @@ UserGroup read_group(const toml::table& t, const std::string& path) {
     d.seed = static_cast<std::uint64_t>(integer(required(*dist, "seed", tpath, "a drawn θ needs a seed, for reproducible results"),
                                                 child(tpath, "seed"), 0, std::numeric_limits<std::int64_t>::max()));
     g.theta_distribution = d;
-  } else if (theta.is_array()) {
-    g.theta = list(theta, tpath, number);
+  } else if (theta_node->is_array()) {
+    g.theta = list(*theta_node, tpath, number);
   } else {
-    g.theta = {number(theta, tpath)};
+    g.theta = {number(*theta_node, tpath)};
   }
   if (const toml::node* c = t.get("count"))
     g.count = integer(*c, child(path, "count"), 1, std::numeric_limits<std::int64_t>::max());

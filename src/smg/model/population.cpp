@@ -12,7 +12,17 @@ namespace smg {
 
 void UserGroup::validate() const {
   if (count < 1) throw Error(key + ".count", fmt::format("value {} is not allowed, must be ≥ 1", count));
-  if (theta_distribution) {
+  if (!utility.empty()) {
+    if (!theta.empty() || theta_distribution)
+      throw Error(key + ".utility", "is given together with theta; give exactly one: theta (linear H(c) = θ·c) or utility (a table H(0..cmax))");
+    const std::int32_t c_max = cmax.value_or(dmax + bmax);
+    if (static_cast<std::int64_t>(utility.size()) != std::int64_t{c_max} + 1)
+      throw Error(key + ".utility", fmt::format("has {} values, must have cmax + 1 = {} (H(0), H(1), ..., H({}))",
+                                                utility.size(), std::int64_t{c_max} + 1, c_max));
+    for (std::size_t c = 0; c < utility.size(); ++c)
+      if (!std::isfinite(utility[c]))
+        throw Error(fmt::format("{}.utility[{}]", key, c), fmt::format("value {} is not allowed, must be a finite number", utility[c]));
+  } else if (theta_distribution) {
     const ThetaDistribution& d = *theta_distribution;
     if (!std::isfinite(d.first) || !std::isfinite(d.second))
       throw Error(key + ".theta", "distribution parameters must be finite numbers");
@@ -40,6 +50,11 @@ void UserGroup::validate() const {
   if (dmin > dmax) throw Error(key + ".dmin", fmt::format("dmin = {} is greater than dmax = {}; must be dmin ≤ dmax", dmin, dmax));
   if (bmax < 0) throw Error(key + ".bmax", fmt::format("value {} is not allowed, must be ≥ 0", bmax));
   if (cmax && *cmax < 0) throw Error(key + ".cmax", fmt::format("value {} is not allowed, must be ≥ 0", *cmax));
+  // Some action must be feasible at every storage level: c ≥ b + d − bmax is hardest at
+  // b = bmax, where it needs some d ∈ D with d ≤ cmax, i.e. dmin ≤ cmax.
+  if (cmax && *cmax < dmin)
+    throw Error(key + ".cmax", fmt::format("cmax = {} < dmin = {}: at storage level b = bmax = {} no action is feasible "
+                                           "(b + d − bmax ≤ c ≤ cmax needs d ≤ cmax); must be cmax ≥ dmin", *cmax, dmin, bmax));
   if (initial_storage < 0 || initial_storage > bmax)
     throw Error(key + ".initial_storage",
                 fmt::format("value {} is outside the storage levels 0..bmax = 0..{}", initial_storage, bmax));
@@ -62,12 +77,22 @@ Population Population::from_groups(const std::vector<UserGroup>& groups) {
   Population p;
   p.theta.reserve(n);
   for (auto* v : {&p.dmin, &p.dmax, &p.bmax, &p.cmax, &p.initial_storage}) v->reserve(n);
+  bool tables = false;
+  for (const UserGroup& g : groups) tables = tables || !g.utility.empty();
+  if (tables) p.utility_index.reserve(n);
   for (const UserGroup& g : groups) {
+    if (tables) {
+      p.utility_index.insert(p.utility_index.end(), static_cast<std::size_t>(g.count),
+                             g.utility.empty() ? -1 : static_cast<std::int32_t>(p.utility_tables.size()));
+      if (!g.utility.empty()) p.utility_tables.push_back(g.utility);
+    }
     std::optional<Rng> rng;
     if (g.theta_distribution) rng.emplace(g.theta_distribution->seed);
     for (std::int64_t k = 0; k < g.count; ++k) {
       double theta;
-      if (!g.theta_distribution) {
+      if (!g.utility.empty()) {
+        theta = 0;
+      } else if (!g.theta_distribution) {
         theta = g.theta.size() == 1 ? g.theta[0] : g.theta[static_cast<std::size_t>(k)];
       } else if (g.theta_distribution->kind == ThetaDistribution::Kind::Uniform) {
         const ThetaDistribution& d = *g.theta_distribution;
@@ -85,6 +110,13 @@ Population Population::from_groups(const std::vector<UserGroup>& groups) {
     }
   }
   return p;
+}
+
+void Population::require_linear_utility(const std::string& what) const {
+  for (std::size_t i = 0; i < size(); ++i)
+    if (!linear_utility(i))
+      throw Error("users", fmt::format("user {} has a utility table (nonlinear H); {} needs linear utility H(c) = θ·c "
+                                       "(SPEC 3); solve the storage game directly with smg learn", i + 1, what));
 }
 
 std::uint64_t memory_budget_bytes() {

@@ -25,6 +25,8 @@ struct UserGroup {
   std::int64_t count = 1;
   std::vector<double> theta;                          ///< `count` values, or one shared value
   std::optional<ThetaDistribution> theta_distribution;  ///< instead of `theta`
+  /// General utility H(0..cmax) (SPEC 5.4), instead of θ: exactly one of the two is given.
+  std::vector<double> utility;
   std::int32_t dmin = 0;
   std::int32_t dmax = 0;
   std::int32_t bmax = 0;
@@ -38,10 +40,21 @@ struct UserGroup {
 
 /// Every user, flat. Index i = 0..n−1 in the order of the groups.
 struct Population {
-  std::vector<double> theta;
+  std::vector<double> theta;  ///< θ_i; 0 for a user with a utility table
   std::vector<std::int32_t> dmin, dmax, bmax, cmax, initial_storage;
+  /// General utilities (SPEC 5.4): empty when every user is linear; else per user an index
+  /// into `utility_tables` (H(0..cmax)), or −1 for linear H(c) = θ·c.
+  std::vector<std::int32_t> utility_index;
+  std::vector<std::vector<double>> utility_tables;
 
   std::size_t size() const { return theta.size(); }
+  bool linear_utility(std::size_t i) const { return utility_index.empty() || utility_index[i] < 0; }
+  /// H_i(c) for c ∈ 0..cmax_i.
+  double utility(std::size_t i, std::int32_t c) const {
+    return linear_utility(i) ? theta[i] * c : utility_tables[static_cast<std::size_t>(utility_index[i])][static_cast<std::size_t>(c)];
+  }
+  /// Throws smg::Error naming the first user with a utility table: `what` needs linear utility.
+  void require_linear_utility(const std::string& what) const;
 
   /// Bytes that one user takes in a Population.
   static constexpr std::size_t bytes_per_user = sizeof(double) + 5 * sizeof(std::int32_t);

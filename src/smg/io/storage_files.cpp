@@ -1,0 +1,298 @@
+#include "smg/io/storage_files.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
+#include "smg/io/atomic_file.hpp"
+#include "smg/model/error.hpp"
+#include "smg/storage_game/lattice_evaluation.hpp"
+
+namespace smg {
+namespace {
+
+constexpr double kSumTolerance = 1e-9;
+/// Users whose policy the table prints.
+constexpr std::size_t kTableUsers = 10;
+
+std::string heading(const Scenario& scenario) {
+  return fmt::format("{}: {} users, {} stages x {} renewable levels\n", scenario.name.empty() ? "scenario" : scenario.name,
+                     scenario.users_count(), scenario.chain.stages(), scenario.chain.levels());
+}
+
+const Json& field(const Json& object, const char* key, const std::string& path) {
+  if (!object.is_object() || !object.contains(key)) throw Error(path, fmt::format("is missing the key \"{}\"", key));
+  return object[key];
+}
+
+std::int64_t integer_field(const Json& object, const char* key, const std::string& path) {
+  const Json& v = field(object, key, path);
+  if (!v.is_number_integer()) throw Error(path + "." + key, "must be an integer");
+  return v.get<std::int64_t>();
+}
+
+// The likeliest action at a state and its probability.
+std::pair<StorageAction, double> top_action(const StorageGame& game, const Policy& policy, std::size_t i, int t, int l, int b) {
+  const double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
+  int best = 0;
+  for (int k = 1; k < game.action_count(i, b); ++k)
+    if (pi[k] > pi[best]) best = k;
+  return {game.action(i, b, best), pi[best]};
+}
+
+}  // namespace
+
+Json policy_json(const StorageGame& game, const Policy& policy) {
+  Json users = Json::array();
+  for (std::size_t i = 0; i < game.users(); ++i) {
+    Json states = Json::array();
+    for (int t = 0; t < game.stages(); ++t)
+      for (int l = 0; l < game.levels(); ++l)
+        for (int b = 0; b < game.storage_levels(i); ++b) {
+          Json actions = Json::array();
+          const double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
+          for (int k = 0; k < game.action_count(i, b); ++k)
+            if (pi[k] > 0) {
+              const StorageAction a = game.action(i, b, k);
+              actions.push_back(Json{{"d", a.demand}, {"c", a.consumption}, {"p", pi[k]}});
+            }
+          states.push_back(Json{{"t", t + 1}, {"level", l + 1}, {"b", b}, {"actions", std::move(actions)}});
+        }
+    users.push_back(Json{{"user", i + 1}, {"states", std::move(states)}});
+  }
+  return Json{{"format", "smg-policy"},       {"version", 1},
+              {"users", game.users()},        {"stages", game.stages()},
+              {"levels", game.chain().level_values()}, {"policy", std::move(users)}};
+}
+
+Policy parse_policy(const std::string& text, const std::string& source, const StorageGame& game) {
+  Json doc;
+  try {
+    doc = Json::parse(text);
+  } catch (const Json::parse_error& e) {
+    throw Error(fmt::format("{}: not valid JSON: {}", source, e.what()));
+  }
+  try {
+    if (!doc.is_object() || doc.value("format", "") != "smg-policy")
+      throw Error("format", "must be \"smg-policy\" (a policy written by smg learn --out)");
+    if (integer_field(doc, "version", "") != 1) throw Error("version", "must be 1");
+    if (integer_field(doc, "users", "") != static_cast<std::int64_t>(game.users()))
+      throw Error("users", fmt::format("is {}, but the scenario has {} users", doc["users"].dump(), game.users()));
+    if (integer_field(doc, "stages", "") != game.stages())
+      throw Error("stages", fmt::format("is {}, but the scenario has {} stages", doc["stages"].dump(), game.stages()));
+    const Json& levels = field(doc, "levels", "");
+    if (!levels.is_array() || levels.size() != static_cast<std::size_t>(game.levels()))
+      throw Error("levels", fmt::format("must list the scenario's {} renewable levels", game.levels()));
+    const Json& users = field(doc, "policy", "");
+    if (!users.is_array() || users.size() != game.users())
+      throw Error("policy", fmt::format("must be an array with one entry per user ({})", game.users()));
+    Policy policy;
+    policy.probability.assign(game.probabilities(), 0.0);
+    std::vector<char> seen(game.states(), 0);
+    for (std::size_t u = 0; u < users.size(); ++u) {
+      const std::string upath = fmt::format("policy[{}]", u);
+      if (integer_field(users[u], "user", upath) != static_cast<std::int64_t>(u + 1))
+        throw Error(upath + ".user", fmt::format("must be {} (users in order)", u + 1));
+      const Json& states = field(users[u], "states", upath);
+      if (!states.is_array()) throw Error(upath + ".states", "must be an array");
+      for (std::size_t j = 0; j < states.size(); ++j) {
+        const std::string spath = fmt::format("{}.states[{}]", upath, j);
+        const std::int64_t t = integer_field(states[j], "t", spath), l = integer_field(states[j], "level", spath),
+                           b = integer_field(states[j], "b", spath);
+        if (t < 1 || t > game.stages()) throw Error(spath + ".t", fmt::format("is {}, must be in 1..{}", t, game.stages()));
+        if (l < 1 || l > game.levels()) throw Error(spath + ".level", fmt::format("is {}, must be in 1..{}", l, game.levels()));
+        if (b < 0 || b >= game.storage_levels(u))
+          throw Error(spath + ".b", fmt::format("is {}, must be in 0..{}", b, game.storage_levels(u) - 1));
+        const int ti = static_cast<int>(t - 1), li = static_cast<int>(l - 1), bi = static_cast<int>(b);
+        char& mark = seen[game.state_index(u, ti, li, bi)];
+        if (mark) throw Error(spath, fmt::format("state (t = {}, level = {}, b = {}) is given twice", t, l, b));
+        mark = 1;
+        const Json& actions = field(states[j], "actions", spath);
+        if (!actions.is_array()) throw Error(spath + ".actions", "must be an array of {d, c, p}");
+        double sum = 0;
+        for (std::size_t k = 0; k < actions.size(); ++k) {
+          const std::string apath = fmt::format("{}.actions[{}]", spath, k);
+          const std::int64_t d = integer_field(actions[k], "d", apath), c = integer_field(actions[k], "c", apath);
+          const Json& p = field(actions[k], "p", apath);
+          if (!p.is_number() || !std::isfinite(p.get<double>()) || p.get<double>() < 0)
+            throw Error(apath + ".p", "must be a finite probability ≥ 0");
+          const int index = find_action(game, u, bi, static_cast<std::int32_t>(d), static_cast<std::int32_t>(c));
+          if (index < 0)
+            throw Error(apath, fmt::format("action (d = {}, c = {}) is not feasible at b = {} for user {}", d, c, b, u + 1));
+          policy.probability[game.probability_index(u, ti, li, bi) + static_cast<std::size_t>(index)] += p.get<double>();
+          sum += p.get<double>();
+        }
+        if (std::abs(sum - 1) > kSumTolerance)
+          throw Error(spath + ".actions", fmt::format("probabilities sum to {:.12g}, must sum to 1 (±1e-9)", sum));
+      }
+      for (int t = 0; t < game.stages(); ++t)
+        for (int l = 0; l < game.levels(); ++l)
+          for (int b = 0; b < game.storage_levels(u); ++b)
+            if (!seen[game.state_index(u, t, l, b)])
+              throw Error(upath + ".states", fmt::format("state (t = {}, level = {}, b = {}) is missing; a policy must give "
+                                                         "every state", t + 1, l + 1, b));
+    }
+    return policy;
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: {}", source, e.what()));
+  }
+}
+
+Policy read_policy_file(const std::filesystem::path& file, const StorageGame& game) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error(fmt::format("{}: cannot open the policy file ({})", file.string(), std::strerror(errno)));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_policy(text.str(), file.string(), game);
+}
+
+Json evaluation_json(const ProfileEvaluation& e) {
+  Json stages = Json::array();
+  for (const StageExpectation& s : e.stages)
+    stages.push_back(Json{{"t", s.t + 1}, {"level", s.level + 1}, {"e", s.e}, {"probability", s.probability},
+                          {"total_demand", s.total_demand}, {"price", s.price}});
+  Json doc{{"method", to_string(e.method)}, {"exact", e.exact}, {"values", e.values}};
+  if (!e.exact) doc["value_standard_errors"] = e.value_standard_errors;
+  doc["leader_payoff"] = e.leader_payoff ? Json(*e.leader_payoff) : Json(nullptr);
+  if (e.leader_standard_error) doc["leader_standard_error"] = *e.leader_standard_error;
+  doc[e.method == EvaluationMethod::MonteCarlo ? "samples" : "nodes"] = e.nodes;
+  doc["stages"] = std::move(stages);
+  doc["seconds"] = e.seconds;
+  return doc;
+}
+
+Json nashconv_json(const NashConvResult& r) {
+  return Json{{"value", r.value},
+              {"method", r.method_name()},
+              {"certificate", r.certificate},
+              {"values", r.values},
+              {"best_response_values", r.best_response_values},
+              {"seconds", r.seconds}};
+}
+
+Json learning_json(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
+                   const ProfileEvaluation& final_values) {
+  Json nashconv = Json::array();
+  for (const NashConvPoint& p : result.nashconv)
+    nashconv.push_back(Json{{"iteration", p.iteration}, {"value", p.value}, {"method", p.method}});
+  Json doc{{"scenario", scenario.name},
+           {"users", game.users()},
+           {"algorithm", "FP+MDP"},
+           {"variant", to_string(result.variant)},
+           {"iterations", result.iterations},
+           {"checkpoints", result.schedule},
+           {"nashconv", std::move(nashconv)},
+           {"values", final_values.values},
+           {"evaluation", evaluation_json(final_values)},
+           {"seconds", result.seconds},
+           {"nashconv_seconds", result.nashconv_seconds},
+           {"policy", policy_json(game, result.policy)}};
+  return doc;
+}
+
+std::string learning_table(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
+                           const ProfileEvaluation& final_values) {
+  std::string out = heading(scenario);
+  out += result.brief_report() + "\n";
+  if (!result.nashconv.empty()) {
+    out += fmt::format("NashConv of the averaged policy ({} checkpoints):\n{:>10} {:>14}  {}\n", result.schedule, "iteration",
+                       "NashConv", "best response");
+    // Log-spaced rows on stdout even when every iteration was recorded (all are in --out).
+    const std::vector<std::int64_t> shown = fictitious_play_checkpoints(result.iterations, 0);
+    for (const NashConvPoint& p : result.nashconv)
+      if (std::find(shown.begin(), shown.end(), p.iteration) != shown.end())
+        out += fmt::format("{:>10} {:>14.6g}  {}\n", p.iteration, p.value, p.method);
+  }
+  out += fmt::format("values of the final policy ({}{}):\n", to_string(final_values.method), final_values.exact ? ", exact" : "");
+  for (std::size_t i = 0; i < std::min(game.users(), kTableUsers); ++i)
+    out += final_values.exact ? fmt::format("  user {:>4}: {:.6f}\n", i + 1, final_values.values[i])
+                              : fmt::format("  user {:>4}: {:.6f} ± {:.2g}\n", i + 1, final_values.values[i],
+                                            final_values.value_standard_errors[i]);
+  out += fmt::format("final policy: at the likeliest (level, b) of each stage t, the likeliest action (d, c) and its "
+                     "probability{}:\n", game.users() > kTableUsers ? fmt::format(" (first {} users)", kTableUsers) : "");
+  for (std::size_t i = 0; i < std::min(game.users(), kTableUsers); ++i) {
+    out += fmt::format("  user {:>4}:", i + 1);
+    const std::vector<double> where = storage_distribution(game, result.policy, i);
+    const int L = game.levels(), B = game.storage_levels(i);
+    for (int t = 0; t < game.stages(); ++t) {
+      int best = t * L * B;
+      for (int j = t * L * B; j < (t + 1) * L * B; ++j)
+        if (where[static_cast<std::size_t>(j)] > where[static_cast<std::size_t>(best)]) best = j;
+      const int l = (best / B) % L, b = best % B;
+      const auto [a, p] = top_action(game, result.policy, i, t, l, b);
+      out += fmt::format("  t{} (omega {}, b {}): ({}, {}) {:.3f}", t + 1, game.chain().level(l), b, a.demand, a.consumption, p);
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+void write_learning_files(const std::filesystem::path& dir, const Scenario& scenario, const StorageGame& game,
+                          const FictitiousPlayResult& result, const ProfileEvaluation& final_values) {
+  ensure_directory(dir);
+  write_file_atomically(dir / "learn.json", learning_json(scenario, game, result, final_values).dump(2) + "\n");
+  write_file_atomically(dir / "policy.json", policy_json(game, result.policy).dump(1) + "\n");
+  write_file_atomically(dir / "nashconv.csv", [&](std::ostream& out) {
+    fmt::print(out, "iteration,nashconv,method\n");
+    for (const NashConvPoint& p : result.nashconv) fmt::print(out, "{},{},{}\n", p.iteration, p.value, p.method);
+  });
+  write_file_atomically(dir / "action_probabilities.csv", [&](std::ostream& out) {
+    fmt::print(out, "iteration,user,t,level,omega,b,d,c,probability\n");
+    for (const ActionTrace& trace : result.traces)
+      for (std::size_t k = 0; k < trace.probabilities.size(); ++k)
+        for (std::size_t a = 0; a < trace.actions.size(); ++a)
+          fmt::print(out, "{},{},{},{},{},{},{},{},{}\n", result.checkpoints[k], trace.state.user + 1, trace.state.t + 1,
+                     trace.state.level + 1, game.chain().level(trace.state.level), trace.state.b, trace.actions[a].demand,
+                     trace.actions[a].consumption, trace.probabilities[k][a]);
+  });
+  write_file_atomically(dir / "policy.csv", [&](std::ostream& out) {
+    fmt::print(out, "user,t,level,omega,b,d,c,probability\n");
+    for (std::size_t i = 0; i < game.users(); ++i)
+      for (int t = 0; t < game.stages(); ++t)
+        for (int l = 0; l < game.levels(); ++l)
+          for (int b = 0; b < game.storage_levels(i); ++b) {
+            const double* pi = result.policy.probability.data() + game.probability_index(i, t, l, b);
+            for (int k = 0; k < game.action_count(i, b); ++k)
+              if (pi[k] > 0) {
+                const StorageAction a = game.action(i, b, k);
+                fmt::print(out, "{},{},{},{},{},{},{},{}\n", i + 1, t + 1, l + 1, game.chain().level(l), b, a.demand,
+                           a.consumption, pi[k]);
+              }
+          }
+  });
+  (void)scenario;
+}
+
+Json evaluate_json(const Scenario& scenario, const ProfileEvaluation& e, const std::optional<NashConvResult>& nc) {
+  Json doc{{"scenario", scenario.name}, {"users", scenario.users_count()}, {"evaluation", evaluation_json(e)}};
+  doc["values"] = e.values;
+  doc["nashconv"] = nc ? nashconv_json(*nc) : Json(nullptr);
+  return doc;
+}
+
+std::string evaluate_table(const Scenario& scenario, const ProfileEvaluation& e, const std::optional<NashConvResult>& nc) {
+  std::string out = heading(scenario);
+  out += fmt::format("evaluation: {} ({}), {} {}, {:.3f} s\n", to_string(e.method), e.exact ? "exact" : "Monte Carlo estimate",
+                     e.nodes, e.method == EvaluationMethod::MonteCarlo ? "sampled paths" : "nodes", e.seconds);
+  for (std::size_t i = 0; i < std::min(scenario.users_count(), kTableUsers); ++i)
+    out += e.exact ? fmt::format("  V_{} = {:.9g}\n", i + 1, e.values[i])
+                   : fmt::format("  V_{} = {:.9g} ± {:.2g}\n", i + 1, e.values[i], e.value_standard_errors[i]);
+  if (scenario.users_count() > kTableUsers) out += fmt::format("  ({} more users in --format json)\n", scenario.users_count() - kTableUsers);
+  if (e.leader_payoff)
+    out += e.leader_standard_error ? fmt::format("leader payoff U = {:.9g} ± {:.2g}\n", *e.leader_payoff, *e.leader_standard_error)
+                                   : fmt::format("leader payoff U = {:.9g}\n", *e.leader_payoff);
+  out += fmt::format("{:>4} {:>6} {:>10} {:>8} {:>12} {:>10}\n", "t", "level", "e", "Pr(e)", "E[demand]", "E[price]");
+  for (const StageExpectation& s : e.stages)
+    out += fmt::format("{:>4} {:>6} {:>10.6g} {:>8.4f} {:>12.6g} {:>10.6f}\n", s.t + 1, s.level + 1, s.e, s.probability,
+                       s.total_demand, s.price);
+  if (nc) out += fmt::format("NashConv = {:.6g} ({}), {:.3f} s\n", nc->value, nc->method_name(), nc->seconds);
+  return out;
+}
+
+}  // namespace smg

@@ -1,0 +1,42 @@
+#pragma once
+// Writers and the policy reader of the storage game G1 (docs/storage-game.md):
+//   policy JSON   {"format": "smg-policy", "version": 1, "users", "stages", "levels",
+//                  "policy": [{"user", "states": [{"t", "level", "b", "actions":
+//                  [{"d", "c", "p"}, …]}, …]}, …]}  (1-based user, t, level; actions with p > 0)
+//   learn --out   learn.json, nashconv.csv, action_probabilities.csv, policy.csv, policy.json
+// Every file is written atomically.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "smg/io/solution_json.hpp"
+#include "smg/model/scenario.hpp"
+#include "smg/storage_game/evaluation.hpp"
+#include "smg/storage_game/fictitious_play.hpp"
+#include "smg/storage_game/nash_conv.hpp"
+
+namespace smg {
+
+Json policy_json(const StorageGame& game, const Policy& policy);
+/// Reads a policy for `game`; throws smg::Error naming the file and the JSON path when the
+/// file is not a complete, feasible policy of this game (probabilities ≥ 0 summing to 1 ±1e-9).
+Policy read_policy_file(const std::filesystem::path& file, const StorageGame& game);
+Policy parse_policy(const std::string& text, const std::string& source, const StorageGame& game);
+
+Json evaluation_json(const ProfileEvaluation& e);
+Json nashconv_json(const NashConvResult& r);
+
+/// `smg learn` on stdout; `final_values` evaluates the final policy.
+Json learning_json(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
+                   const ProfileEvaluation& final_values);
+std::string learning_table(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
+                           const ProfileEvaluation& final_values);
+void write_learning_files(const std::filesystem::path& dir, const Scenario& scenario, const StorageGame& game,
+                          const FictitiousPlayResult& result, const ProfileEvaluation& final_values);
+
+/// `smg evaluate` on stdout.
+Json evaluate_json(const Scenario& scenario, const ProfileEvaluation& e, const std::optional<NashConvResult>& nc);
+std::string evaluate_table(const Scenario& scenario, const ProfileEvaluation& e, const std::optional<NashConvResult>& nc);
+
+}  // namespace smg

@@ -1,0 +1,67 @@
+#include "smg/storage_game/evaluation.hpp"
+
+#include <cmath>
+
+#include "smg/model/error.hpp"
+#include "smg/storage_game/lattice_evaluation.hpp"
+#include "smg/storage_game/monte_carlo_evaluation.hpp"
+#include "smg/storage_game/path_tree_evaluation.hpp"
+
+namespace smg {
+
+EvaluationMethod parse_evaluation_method(const std::string& name, const std::string& option) {
+  if (name == "auto") return EvaluationMethod::Auto;
+  if (name == "lattice") return EvaluationMethod::Lattice;
+  if (name == "tree") return EvaluationMethod::PathTree;
+  if (name == "montecarlo") return EvaluationMethod::MonteCarlo;
+  throw Error(option, fmt::format("\"{}\" is not known, must be auto, lattice, tree or montecarlo", name));
+}
+
+std::string to_string(EvaluationMethod method) {
+  switch (method) {
+    case EvaluationMethod::Auto: return "auto";
+    case EvaluationMethod::Lattice: return "lattice";
+    case EvaluationMethod::PathTree: return "tree";
+    case EvaluationMethod::MonteCarlo: return "montecarlo";
+  }
+  return "?";
+}
+
+bool demands_depend_only_on_stage(const StorageGame& game, const Policy& policy) {
+  std::vector<double> first, other;
+  for (std::size_t i = 0; i < game.users(); ++i) {
+    const int width = game.dmax(i) - game.dmin(i) + 1;
+    for (int t = 0; t < game.stages(); ++t)
+      for (int l = 0; l < game.levels(); ++l)
+        for (int b = 0; b < game.storage_levels(i); ++b) {
+          std::vector<double>& marginal = b == 0 ? first : other;
+          marginal.assign(static_cast<std::size_t>(width), 0.0);
+          const double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
+          for (int k = 0; k < game.action_count(i, b); ++k)
+            marginal[static_cast<std::size_t>(game.action(i, b, k).demand - game.dmin(i))] += pi[k];
+          if (b > 0)
+            for (int d = 0; d < width; ++d)
+              if (std::abs(first[static_cast<std::size_t>(d)] - other[static_cast<std::size_t>(d)]) > 1e-12) return false;
+        }
+  }
+  return true;
+}
+
+ProfileEvaluation evaluate_profile(const StorageGame& game, const Policy& policy, const EvaluationOptions& options) {
+  switch (options.method) {
+    case EvaluationMethod::Lattice:
+      if (!demands_depend_only_on_stage(game, policy))
+        throw Error("--method", "the lattice is exact only when every user's demand at (t, e) does not depend on its storage "
+                                "level, which this policy breaks; use tree, montecarlo or auto");
+      return evaluate_lattice(game, policy);
+    case EvaluationMethod::PathTree: return evaluate_path_tree(game, policy, false, options.node_limit).evaluation;
+    case EvaluationMethod::MonteCarlo: return evaluate_monte_carlo(game, policy, options.samples, options.seed);
+    case EvaluationMethod::Auto: break;
+  }
+  if (demands_depend_only_on_stage(game, policy)) return evaluate_lattice(game, policy);
+  if (game.tree_nodes(options.node_limit + 1) <= options.node_limit)
+    return evaluate_path_tree(game, policy, false, options.node_limit).evaluation;
+  return evaluate_monte_carlo(game, policy, options.samples, options.seed);
+}
+
+}  // namespace smg

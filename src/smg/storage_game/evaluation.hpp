@@ -1,0 +1,66 @@
+#pragma once
+// Evaluation of a strategy profile of the storage game G1 (SPEC 4.6): per-user values
+// V_i, the leader's U and expected demand and price per stage game. Three methods:
+//   lattice     exact when every user's demand distribution at (t, e) does not depend on
+//               its storage level (e.g. a lifted G2 equilibrium); O(n·T·L·(L·B + A));
+//   path tree   exact on the tree of renewable-path prefixes, carrying per node and user a
+//               distribution over b (users are independent given the path);
+//   monte carlo renewable paths sampled (seeded); along each path the same exact
+//               per-user computation, so only the path is random; standard errors reported.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "smg/storage_game/storage_game.hpp"
+
+namespace smg {
+
+enum class EvaluationMethod { Auto, Lattice, PathTree, MonteCarlo };
+
+/// "auto", "lattice", "tree", "montecarlo"; throws smg::Error naming `option` otherwise.
+EvaluationMethod parse_evaluation_method(const std::string& name, const std::string& option = "--method");
+std::string to_string(EvaluationMethod method);
+
+struct EvaluationOptions {
+  /// Auto (default): lattice when it is exact, else the path tree when it has at most
+  /// `node_limit` nodes, else Monte Carlo.
+  EvaluationMethod method = EvaluationMethod::Auto;
+  /// Largest path tree (positive-probability nodes) evaluated exactly. Default 10^6.
+  std::uint64_t node_limit = 1'000'000;
+  /// Monte Carlo: sampled renewable paths (default 10000) and the seed (default 1).
+  std::int64_t samples = 10'000;
+  std::uint64_t seed = 1;
+};
+
+/// Expected outcome of one stage game (t, l) under the profile.
+struct StageExpectation {
+  int t = 0, level = 0;
+  double e = 0;
+  double probability = 0;   ///< Pr(e^t = e)
+  double total_demand = 0;  ///< E[D^t | e^t = e]
+  double price = 0;         ///< E[P(D^t, e) | e^t = e]
+};
+
+struct ProfileEvaluation {
+  EvaluationMethod method = EvaluationMethod::Lattice;  ///< the one used
+  bool exact = true;                          ///< false for Monte Carlo
+  std::vector<double> values;                 ///< V_i
+  std::vector<double> value_standard_errors;  ///< Monte Carlo only
+  std::optional<double> leader_payoff;        ///< U, if the game has leader costs
+  std::optional<double> leader_standard_error;
+  std::vector<StageExpectation> stages;       ///< s = t·L + l (Monte Carlo: visited ones estimated)
+  std::uint64_t nodes = 0;                    ///< path-tree nodes or Monte Carlo samples
+  double seconds = 0;
+};
+
+/// Evaluates `policy` by `options.method`. Throws smg::Error if the method asked for cannot
+/// be used (lattice not exact, tree above the node limit).
+ProfileEvaluation evaluate_profile(const StorageGame& game, const Policy& policy, const EvaluationOptions& options = {});
+
+/// True when every user's demand distribution at every (t, l) is the same at all its
+/// storage levels (within 1e-12), so that the (t, e) lattice is exact.
+bool demands_depend_only_on_stage(const StorageGame& game, const Policy& policy);
+
+}  // namespace smg

@@ -1,0 +1,93 @@
+#pragma once
+// Decentralised fictitious play with MDP best responses (SPEC 4.6, source Algorithm 2) for
+// the storage game G1; needs no potential structure and works with any utility H_i.
+//   start      π¹ uniform over the feasible actions at every (t, e, b); each user's belief
+//              about the others' total demand uniform, so its mean is the midpoint
+//              (Σ_{j≠i} dmin_j + Σ_{j≠i} dmax_j)/2 at every (t, e);
+//   iteration  k = 1, 2, …: every user solves its MDP (SPEC 4.5) against its belief mean →
+//              pure π̃^k; then
+//     sampled  (the source's algorithm) all play one episode with π̃^k (chain sampled from p¹
+//              with the seed, b = b¹); each user observes D_−i^t at the visited (t, e^t) and
+//              updates m_i(t, e^t) ← (1 − β_{k+1})·m_i + β_{k+1}·D_−i^t; unvisited (t, e) keep
+//              their belief;
+//     expected (deterministic variant) the same update with the exact E[D_−i^t | e^t = e]
+//              under π̃^k at every reachable (t, e), instead of one sampled episode;
+//   policy     π^{k+1} = (1 − α_{k+1})·π^k + α_{k+1}·π̃^k at every (t, e, b);
+//   steps      α_k = k^−ρα, β_k = k^−ρβ with ρ ∈ (1/2, 1] (Σα = ∞, Σα² < ∞); default 1/k.
+// "NashConv at iteration k" is that of π^{k+1}, the average after k iterations; iteration 0
+// is the uniform start.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "smg/storage_game/nash_conv.hpp"
+#include "smg/storage_game/storage_game.hpp"
+
+namespace smg {
+
+enum class FictitiousPlayVariant { Sampled, Expected };
+/// "sampled" or "expected"; throws smg::Error naming `option` otherwise.
+FictitiousPlayVariant parse_fictitious_play_variant(const std::string& name, const std::string& option = "--variant");
+std::string to_string(FictitiousPlayVariant v);
+
+/// A state (t, l, b) of one user whose action probabilities are recorded.
+struct TrackedState {
+  std::size_t user = 0;
+  int t = 0, level = 0, b = 0;
+};
+
+struct FictitiousPlayOptions {
+  std::int64_t iterations = 1000;  ///< K ≥ 1 (default 1000)
+  FictitiousPlayVariant variant = FictitiousPlayVariant::Sampled;  ///< default sampled
+  std::uint64_t seed = 1;          ///< episode sampling (default 1)
+  double policy_step_exponent = 1;  ///< ρα: α_k = k^−ρα (default 1)
+  double belief_step_exponent = 1;  ///< ρβ: β_k = k^−ρβ (default 1)
+  /// Checkpoints (NashConv and tracked probabilities): k > 0 every k iterations; 0
+  /// log-spaced (1..10, 20..100, 200..); −1 (default) every iteration when the path tree
+  /// has at most 10^4 nodes, else log-spaced. Iteration 0 and the last are always included.
+  std::int64_t checkpoint_every = -1;
+  bool nashconv = true;             ///< compute NashConv at the checkpoints (default true)
+  NashConvOptions nashconv_options;
+  /// Default (empty): users 1..min(n, 8), every stage t, the likeliest level at t, b = b¹.
+  std::vector<TrackedState> tracked;
+  /// Called with (iteration, iterations) after every iteration, if set.
+  std::function<void(std::size_t, std::size_t)> progress;
+};
+
+struct NashConvPoint {
+  std::int64_t iteration = 0;
+  double value = 0;
+  std::string method;  ///< NashConvResult::method_name()
+  bool certificate = false;
+};
+
+/// Probabilities of every feasible action at one tracked state, one row per checkpoint.
+struct ActionTrace {
+  TrackedState state;
+  std::vector<StorageAction> actions;
+  std::vector<std::vector<double>> probabilities;  ///< [checkpoint][action]
+};
+
+struct FictitiousPlayResult {
+  FictitiousPlayVariant variant = FictitiousPlayVariant::Sampled;
+  std::int64_t iterations = 0;
+  Policy policy;                     ///< π^{K+1}
+  std::vector<double> beliefs;       ///< m_i(t, e), user-major n·T·L
+  std::vector<std::int64_t> checkpoints;
+  std::string schedule;              ///< "every iteration", "every 10 iterations", "log-spaced"
+  std::vector<NashConvPoint> nashconv;  ///< one per checkpoint (if computed)
+  std::vector<ActionTrace> traces;
+  double seconds = 0;                ///< total
+  double nashconv_seconds = 0;       ///< of which NashConv
+  /// One line: variant, iterations, final NashConv and its method, time.
+  std::string brief_report() const;
+};
+
+FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPlayOptions& options = {});
+
+/// The checkpoints of a schedule for K iterations (see checkpoint_every), ascending.
+std::vector<std::int64_t> fictitious_play_checkpoints(std::int64_t iterations, std::int64_t every);
+
+}  // namespace smg

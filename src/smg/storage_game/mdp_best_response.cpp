@@ -1,0 +1,68 @@
+#include "smg/storage_game/mdp_best_response.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "smg/model/error.hpp"
+
+namespace smg {
+
+double mdp_best_response(const StorageGame& game, std::size_t i, const double* belief, std::int32_t* actions, MdpWorkspace& work) {
+  const int T = game.stages(), L = game.levels(), B = game.storage_levels(i);
+  const std::size_t width = static_cast<std::size_t>(L * B);
+  work.value_next.assign(width, 0.0);  // V_{t+1}(l, b); 0 after the last stage
+  work.value_now.assign(width, 0.0);
+  work.continuation.assign(static_cast<std::size_t>(B), 0.0);
+  for (int t = T - 1; t >= 0; --t) {
+    for (int l = 0; l < L; ++l) {
+      // E[V_{t+1}(e', b') | e] for every b'
+      std::fill(work.continuation.begin(), work.continuation.end(), 0.0);
+      if (t + 1 < T)
+        for (int to = 0; to < L; ++to) {
+          const double q = game.chain().transition(t, l, to);
+          if (q > 0)
+            for (int b = 0; b < B; ++b) work.continuation[static_cast<std::size_t>(b)] += q * work.value_next[static_cast<std::size_t>(to * B + b)];
+        }
+      const double a = game.slope(t, l), price_b = game.intercept(t, l);
+      const double m = belief[t * L + l];
+      for (int b = 0; b < B; ++b) {
+        double best = -std::numeric_limits<double>::infinity();
+        int best_k = 0;
+        const int count = game.action_count(i, b);
+        for (int k = 0; k < count; ++k) {
+          const StorageAction act = game.action(i, b, k);
+          const double v = game.utility(i, act.consumption) - (a * (act.demand + m) + price_b) * act.demand +
+                           work.continuation[static_cast<std::size_t>(b + act.demand - act.consumption)];
+          if (v > best + 1e-12 * (1 + std::abs(best)) || k == 0) best = v, best_k = k;
+        }
+        work.value_now[static_cast<std::size_t>(l * B + b)] = best;
+        actions[(t * L + l) * B + b] = best_k;
+      }
+    }
+    work.value_next.swap(work.value_now);
+  }
+  double value = 0;
+  for (int l = 0; l < L; ++l) value += game.chain().initial()[l] * work.value_next[static_cast<std::size_t>(l * B + game.initial_storage(i))];
+  return value;
+}
+
+std::vector<double> mdp_best_responses(const StorageGame& game, const std::vector<double>& beliefs, PurePolicy& policy) {
+  const std::size_t n = game.users();
+  const std::size_t S = static_cast<std::size_t>(game.stages() * game.levels());
+  SMG_CHECK(beliefs.size() == n * S, "{} beliefs for {} users × {} stage games", beliefs.size(), n, S);
+  policy.action.resize(game.states());
+  std::vector<double> values(n);
+  const auto users = static_cast<std::int64_t>(n);
+#pragma omp parallel
+  {
+    MdpWorkspace work;
+#pragma omp for schedule(static)
+    for (std::int64_t ii = 0; ii < users; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      values[i] = mdp_best_response(game, i, beliefs.data() + i * S, policy.action.data() + game.state_index(i, 0, 0, 0), work);
+    }
+  }
+  return values;
+}
+
+}  // namespace smg

@@ -1,0 +1,55 @@
+#pragma once
+// Internal: what one user does at one stage game (t, l) given its distribution over
+// storage levels. Shared by the path-tree, Monte Carlo and lattice evaluations.
+
+#include <algorithm>
+
+#include "smg/storage_game/storage_game.hpp"
+
+namespace smg::detail {
+
+/// Moments of one user's action at a stage, under a distribution over its storage level.
+struct UserMoments {
+  double mass = 0;    ///< Σ_b μ(b)
+  double demand = 0;  ///< E[d]   (unnormalised: Σ_b μ(b) Σ_k π(k)·d_k)
+  double demand2 = 0; ///< E[d²]
+  double utility = 0; ///< E[H(c)]
+};
+
+/// Adds user i's moments at (t, l) under μ (its flat levels, storage_levels(i) entries) to
+/// `m`; if `next` is not null, adds the distribution of b' = b + d − c to it.
+inline void user_stage(const StorageGame& game, const Policy& policy, std::size_t i, int t, int l, const double* mu,
+                       double* next, UserMoments& m) {
+  const int levels = game.storage_levels(i);
+  for (int b = 0; b < levels; ++b) {
+    const double w = mu[b];
+    if (w == 0) continue;
+    m.mass += w;
+    const double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
+    const int count = game.action_count(i, b);
+    for (int k = 0; k < count; ++k) {
+      const double p = pi[k] * w;
+      if (p == 0) continue;
+      const StorageAction a = game.action(i, b, k);
+      m.demand += p * a.demand;
+      m.demand2 += p * static_cast<double>(a.demand) * a.demand;
+      m.utility += p * game.utility(i, a.consumption);
+      if (next) next[b + a.demand - a.consumption] += p;
+    }
+  }
+}
+
+/// E[r_i] at a stage (SPEC 2.4) from the user's moments and the others' mean demand:
+/// E[H(c)] − a·(E[d²] + E[d]·m_−i) − b·E[d] (the others are independent given the path).
+inline double expected_reward(const UserMoments& m, double others_mean, double a, double b) {
+  return m.utility - a * (m.demand2 + m.demand * others_mean) - b * m.demand;
+}
+
+/// The leader's expected stage payoff (SPEC 2.3) from E[D] and Var[D] at renewable energy e.
+inline double expected_leader_payoff(const LeaderCosts& costs, double mean, double variance, double a, double b, double e) {
+  const double second = variance + mean * mean;  // E[D²]
+  const double x = e + costs.target;            // (D − e − r0)² = (D − x)²
+  return a * second + b * mean - costs.unit_cost * (mean - e) - 0.5 * costs.penalty * (second - 2 * x * mean + x * x);
+}
+
+}  // namespace smg::detail

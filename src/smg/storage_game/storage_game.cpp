@@ -1,0 +1,122 @@
+#include "smg/storage_game/storage_game.hpp"
+
+#include <algorithm>
+
+#include "smg/model/error.hpp"
+
+namespace smg {
+
+StorageGame::StorageGame(const Scenario& scenario)
+    : n_(scenario.users.size()), T_(scenario.chain.stages()), L_(scenario.chain.levels()), chain_(scenario.chain),
+      leader_(scenario.leader) {
+  const Population& u = scenario.users;
+  SMG_CHECK(n_ > 0, "a storage game needs users");
+  for (int t = 0; t < T_; ++t)
+    for (int l = 0; l < L_; ++l) {
+      const StageCoefficients c = scenario.pricing.coefficients(chain_.energy(t, l), n_);
+      a_.push_back(c.a);
+      b_.push_back(c.b);
+    }
+  dmin_ = u.dmin;
+  dmax_ = u.dmax;
+  bmax_ = u.bmax;
+  initial_ = u.initial_storage;
+  state_base_.push_back(0);
+  probability_base_.push_back(0);
+  level_base_.push_back(0);
+  for (std::size_t i = 0; i < n_; ++i) {
+    offset_base_.push_back(action_offset_.size());
+    action_base_.push_back(demand_.size());
+    int count = 0;
+    for (int b = 0; b <= u.bmax[i]; ++b) {
+      action_offset_.push_back(count);
+      for (std::int32_t d = u.dmin[i]; d <= u.dmax[i]; ++d)
+        for (std::int32_t c = std::max(0, b + d - u.bmax[i]); c <= std::min(u.cmax[i], b + d); ++c) {
+          demand_.push_back(d);
+          consumption_.push_back(c);
+          ++count;
+        }
+      if (count == action_offset_.back())
+        throw Error(fmt::format("users: user {} has no feasible action at storage level b = {} (needs some d in {}..{} and "
+                                "c in 0..{} with b + d − bmax ≤ c ≤ b + d, bmax = {})",
+                                i + 1, b, u.dmin[i], u.dmax[i], u.cmax[i], u.bmax[i]));
+    }
+    action_offset_.push_back(count);
+    utility_base_.push_back(utility_.size());
+    for (std::int32_t c = 0; c <= u.cmax[i]; ++c) utility_.push_back(u.utility(i, c));
+    level_base_.push_back(level_base_.back() + static_cast<std::size_t>(u.bmax[i] + 1));
+    state_base_.push_back(state_base_.back() + static_cast<std::size_t>(T_ * L_ * (u.bmax[i] + 1)));
+    probability_base_.push_back(probability_base_.back() + static_cast<std::size_t>(T_ * L_) * static_cast<std::size_t>(count));
+  }
+}
+
+std::uint64_t StorageGame::tree_nodes(std::uint64_t cap) const {
+  // Reachable paths of each length: count paths through positive-probability transitions.
+  std::vector<long double> paths(static_cast<std::size_t>(L_));
+  long double total = 0;
+  for (int l = 0; l < L_; ++l) paths[l] = chain_.initial()[l] > 0 ? 1 : 0;
+  for (int t = 0; t < T_; ++t) {
+    for (long double p : paths) total += p;
+    if (total >= static_cast<long double>(cap)) return cap;
+    if (t + 1 == T_) break;
+    std::vector<long double> next(static_cast<std::size_t>(L_), 0);
+    for (int from = 0; from < L_; ++from)
+      for (int to = 0; to < L_; ++to)
+        if (chain_.transition(t, from, to) > 0) next[to] += paths[from];
+    paths = next;
+  }
+  return static_cast<std::uint64_t>(total);
+}
+
+Policy Policy::uniform(const StorageGame& game) {
+  Policy p;
+  p.probability.resize(game.probabilities());
+  for (std::size_t i = 0; i < game.users(); ++i)
+    for (int t = 0; t < game.stages(); ++t)
+      for (int l = 0; l < game.levels(); ++l)
+        for (int b = 0; b < game.storage_levels(i); ++b) {
+          const int count = game.action_count(i, b);
+          std::fill_n(p.probability.begin() + static_cast<std::ptrdiff_t>(game.probability_index(i, t, l, b)), count, 1.0 / count);
+        }
+  return p;
+}
+
+Policy Policy::from_pure(const StorageGame& game, const PurePolicy& pure) {
+  SMG_CHECK(pure.action.size() == game.states(), "pure policy has {} states, game {}", pure.action.size(), game.states());
+  Policy p;
+  p.probability.assign(game.probabilities(), 0.0);
+  for (std::size_t i = 0; i < game.users(); ++i)
+    for (int t = 0; t < game.stages(); ++t)
+      for (int l = 0; l < game.levels(); ++l)
+        for (int b = 0; b < game.storage_levels(i); ++b)
+          p.probability[game.probability_index(i, t, l, b) + static_cast<std::size_t>(pure.action[game.state_index(i, t, l, b)])] = 1;
+  return p;
+}
+
+int find_action(const StorageGame& game, std::size_t i, int b, std::int32_t d, std::int32_t c) {
+  for (int k = 0; k < game.action_count(i, b); ++k) {
+    const StorageAction a = game.action(i, b, k);
+    if (a.demand == d && a.consumption == c) return k;
+  }
+  return -1;
+}
+
+PurePolicy lifted_policy(const StorageGame& game, const Population& users, const std::vector<std::int32_t>& demands) {
+  require_liftable(users);
+  const std::size_t n = game.users();
+  SMG_CHECK(demands.size() == n * static_cast<std::size_t>(game.stages() * game.levels()), "{} demands for {} users", demands.size(), n);
+  PurePolicy pure;
+  pure.action.resize(game.states());
+  for (std::size_t i = 0; i < n; ++i)
+    for (int t = 0; t < game.stages(); ++t)
+      for (int l = 0; l < game.levels(); ++l)
+        for (int b = 0; b < game.storage_levels(i); ++b) {
+          const StorageAction a = lifted_action(demands[static_cast<std::size_t>(t * game.levels() + l) * n + i], b);
+          const int k = find_action(game, i, b, a.demand, a.consumption);
+          SMG_CHECK(k >= 0, "lifted action ({}, {}) infeasible for user {} at b = {}", a.demand, a.consumption, i, b);
+          pure.action[game.state_index(i, t, l, b)] = k;
+        }
+  return pure;
+}
+
+}  // namespace smg
