@@ -39,8 +39,8 @@ struct StageExpectation {
   int t = 0, level = 0;
   double e = 0;
   double probability = 0;   ///< Pr(e^t = e)
-  double total_demand = 0;  ///< E[D^t | e^t = e]
-  double price = 0;         ///< E[P(D^t, e) | e^t = e]
+  double total_demand = 0;  ///< E[D^t | e^t = e] (0 where Pr = 0 or, Monte Carlo, not visited)
+  double price = 0;         ///< E[P(D^t, e) | e^t = e] (P(0, e) where total_demand is 0 by convention)
 };
 
 struct ProfileEvaluation {

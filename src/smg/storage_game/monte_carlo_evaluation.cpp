@@ -90,7 +90,7 @@ ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& po
     for (int l2 = 0; l2 < L; ++l2) {
       const std::size_t s = static_cast<std::size_t>(t * L + l2);
       const double c = stage_count[s];
-      e.stages.push_back({t, l2, game.energy(t, l2), reach[s], c > 0 ? stage_demand[s] / c : 0.0, c > 0 ? stage_price[s] / c : 0.0});
+      e.stages.push_back({t, l2, game.energy(t, l2), reach[s], c > 0 ? stage_demand[s] / c : 0.0, c > 0 ? stage_price[s] / c : game.intercept(t, l2)});
     }
   e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return e;

@@ -50,7 +50,7 @@ class TreeWalk {
       for (int l = 0; l < L_; ++l) {
         const std::size_t s = static_cast<std::size_t>(t * L_ + l);
         const double m = stage_mass_[s];
-        e.stages.push_back({t, l, game_.energy(t, l), m, m > 0 ? stage_demand_[s] / m : 0.0, m > 0 ? stage_price_[s] / m : 0.0});
+        e.stages.push_back({t, l, game_.energy(t, l), m, m > 0 ? stage_demand_[s] / m : 0.0, m > 0 ? stage_price_[s] / m : game_.intercept(t, l)});
       }
     if (br_) r.best_response_values = std::move(br_values);
     return r;
