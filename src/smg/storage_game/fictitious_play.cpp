@@ -149,7 +149,7 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
       }
     } else {
       // E[d_i; e^t = e] under the pure π̃_i by forward propagation of Pr(l, b).
-#pragma omp parallel
+#pragma omp parallel if (users >= kParallelUsers)
       {
         std::vector<double> joint, next;
 #pragma omp for schedule(static)
@@ -185,7 +185,7 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
           if (reach[s] > 0) r.beliefs[i * S + s] = (1 - beta) * r.beliefs[i * S + s] + beta * (total[s] - own[i * S + s]) / reach[s];
     }
     // π^{k+1} = (1 − α)·π^k + α·π̃^k
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (users >= kParallelUsers)
     for (std::int64_t ii = 0; ii < users; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       for (int t = 0; t < T; ++t)

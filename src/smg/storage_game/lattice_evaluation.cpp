@@ -44,7 +44,7 @@ LatticePass lattice_pass(const StorageGame& game, const Policy& policy) {
   r.own_value.assign(n, 0.0);
   std::vector<double> own_variance(n * S, 0.0);
   const auto users = static_cast<std::int64_t>(n);
-#pragma omp parallel
+#pragma omp parallel if (users >= kParallelUsers)
   {
     std::vector<double> joint, next;  // Pr(l, b) at the current and the next stage
 #pragma omp for schedule(static)

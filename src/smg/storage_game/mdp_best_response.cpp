@@ -53,7 +53,7 @@ std::vector<double> mdp_best_responses(const StorageGame& game, const std::vecto
   policy.action.resize(game.states());
   std::vector<double> values(n);
   const auto users = static_cast<std::int64_t>(n);
-#pragma omp parallel
+#pragma omp parallel if (users >= kParallelUsers)
   {
     MdpWorkspace work;
 #pragma omp for schedule(static)

@@ -85,7 +85,7 @@ NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population&
   r.values.assign(n, 0.0);
   r.best_response_values.assign(n, 0.0);
   const auto count = static_cast<std::int64_t>(n);
-#pragma omp parallel
+#pragma omp parallel if (count >= kParallelUsers)
   {
     MdpWorkspace work;
     std::vector<double> belief(S);

@@ -15,6 +15,10 @@
 
 namespace smg {
 
+/// Per-user loops run in parallel (OpenMP) from this many users on; below it the threads
+/// would cost more than they save.
+inline constexpr std::int64_t kParallelUsers = 64;
+
 class StorageGame {
  public:
   /// Copies what it needs from `scenario` (validated). Throws smg::Error if a storage level

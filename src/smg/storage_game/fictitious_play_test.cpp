@@ -1,0 +1,175 @@
+#include "smg/storage_game/fictitious_play.hpp"
+
+#include <gtest/gtest.h>
+
+#include "cli_runner.hpp"
+#include "smg/io/scenario_file.hpp"
+#include "smg/model/error.hpp"
+
+namespace smg {
+namespace {
+
+double nashconv_at(const FictitiousPlayResult& r, std::int64_t k) {
+  for (const NashConvPoint& p : r.nashconv)
+    if (p.iteration == k) return p.value;
+  ADD_FAILURE() << "no checkpoint at iteration " << k;
+  return 0;
+}
+
+TEST(FictitiousPlay, CheckpointSchedules) {
+  EXPECT_EQ(fictitious_play_checkpoints(25, 0), (std::vector<std::int64_t>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 20, 25}));
+  EXPECT_EQ(fictitious_play_checkpoints(100, 0).back(), 100);
+  EXPECT_EQ(fictitious_play_checkpoints(25, 10), (std::vector<std::int64_t>{0, 10, 20, 25}));
+  EXPECT_EQ(fictitious_play_checkpoints(3, 1), (std::vector<std::int64_t>{0, 1, 2, 3}));
+}
+
+TEST(FictitiousPlay, NashConvDecreasesTowardZeroOnExample2) {
+  const Scenario s = load_scenario(testing::source_path("scenarios/example2.toml"));
+  const StorageGame game(s);
+  for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {
+    FictitiousPlayOptions o;
+    o.iterations = 1000;
+    o.variant = variant;
+    o.checkpoint_every = 0;
+    const FictitiousPlayResult r = fictitious_play(game, o);
+    ASSERT_EQ(r.nashconv.size(), r.checkpoints.size());
+    for (const NashConvPoint& p : r.nashconv) {
+      EXPECT_TRUE(p.certificate);
+      EXPECT_GE(p.value, 0);
+    }
+    const double n0 = nashconv_at(r, 0), n1 = nashconv_at(r, 1), n10 = nashconv_at(r, 10), n100 = nashconv_at(r, 100),
+                 n1000 = nashconv_at(r, 1000);
+    EXPECT_GT(n0, n1);
+    EXPECT_GT(n1, n10);
+    EXPECT_GT(n10, n100);
+    EXPECT_GT(n100, n1000);
+    EXPECT_LT(n1000, 0.02) << to_string(variant);
+    // The averaged policy stays a distribution at every state.
+    for (std::size_t i = 0; i < game.users(); ++i)
+      for (int b = 0; b < game.storage_levels(i); ++b) {
+        const double* pi = r.policy.probability.data() + game.probability_index(i, 1, 0, b);
+        double sum = 0;
+        for (int k = 0; k < game.action_count(i, b); ++k) sum += pi[k];
+        EXPECT_NEAR(sum, 1, 1e-12);
+      }
+  }
+}
+
+TEST(FictitiousPlay, IsReproducibleAndTheSeedMatters) {
+  const Scenario s = load_scenario(testing::source_path("scenarios/example2.toml"));
+  const StorageGame game(s);
+  FictitiousPlayOptions o;
+  o.iterations = 50;
+  o.nashconv = false;
+  const FictitiousPlayResult a = fictitious_play(game, o), b = fictitious_play(game, o);
+  EXPECT_EQ(a.policy.probability, b.policy.probability);
+  EXPECT_EQ(a.beliefs, b.beliefs);
+  o.seed = 2;
+  EXPECT_NE(fictitious_play(game, o).beliefs, a.beliefs);
+  o.variant = FictitiousPlayVariant::Expected;
+  const FictitiousPlayResult e1 = fictitious_play(game, o);
+  o.seed = 3;  // the expected variant draws nothing
+  EXPECT_EQ(fictitious_play(game, o).policy.probability, e1.policy.probability);
+}
+
+TEST(FictitiousPlay, RejectsBadOptions) {
+  const Scenario s = load_scenario(testing::source_path("scenarios/example2.toml"));
+  const StorageGame game(s);
+  FictitiousPlayOptions o;
+  o.iterations = 0;
+  EXPECT_THROW(fictitious_play(game, o), Error);
+  o.iterations = 5;
+  o.policy_step_exponent = 0.5;
+  EXPECT_THROW(fictitious_play(game, o), Error);
+  o.policy_step_exponent = 1;
+  o.tracked = {{3, 0, 0, 0}};
+  EXPECT_THROW(fictitious_play(game, o), Error);
+}
+
+// Example 3, checked independently of the library from SPEC 6: against every pure strategy
+// of the opponent (on its reachable states), the storage strategy (t=1: d=3, c=2; t=2: d=1,
+// c=2) pays strictly more than every non-storage strategy (c = d at both stages, d at stage
+// 2 free per renewable level).
+TEST(Example3, StorageStrictlyDominatesEveryNonStorageStrategy) {
+  const Scenario s = load_scenario(testing::source_path("scenarios/example3.toml"));
+  const StorageGame game(s);
+  const double H[] = {0, 0.9, 1.8, 1.8, 1.8};
+  const double a1 = 1.0 / (2 * 10 + 1), b1 = 1.5 / (10 + 1);
+  const double e2[] = {3, 2, 1}, p2[] = {0.3, 0.4, 0.3};  // levels (+1, 0, −1) of forecast 2
+  double a2[3], b2[3];
+  for (int l = 0; l < 3; ++l) a2[l] = 1.0 / (2 * e2[l] + 1), b2[l] = 1.5 / (e2[l] + 1);
+  // The scenario file says the same.
+  EXPECT_NEAR(game.slope(0, 1), a1, 1e-15);
+  EXPECT_NEAR(game.intercept(0, 1), b1, 1e-15);
+  EXPECT_EQ(game.chain().initial(), (std::vector<double>{0, 1, 0}));
+  for (int l = 0; l < 3; ++l) {
+    EXPECT_NEAR(game.slope(1, l), a2[l], 1e-15);
+    EXPECT_NEAR(game.intercept(1, l), b2[l], 1e-15);
+    EXPECT_NEAR(game.chain().transition(0, 1, l), p2[l], 1e-15);
+  }
+  for (int c = 0; c <= 4; ++c) EXPECT_EQ(game.utility(0, c), H[c]);
+
+  // Own value given the opponent's demands D1 and D2[l].
+  auto value = [&](int d1, int c1, const int d2[3], const int c2[3], int D1, const int D2[3]) {
+    double v = H[c1] - (a1 * (d1 + D1) + b1) * d1;
+    for (int l = 0; l < 3; ++l) v += p2[l] * (H[c2[l]] - (a2[l] * (d2[l] + D2[l]) + b2[l]) * d2[l]);
+    return v;
+  };
+  // Opponent actions at b: (d, c) with d ∈ {1,2,3}, b + d − 1 ≤ c ≤ b + d.
+  struct Act { int d, c; };
+  std::vector<Act> at[2];
+  for (int b = 0; b < 2; ++b)
+    for (int d = 1; d <= 3; ++d)
+      for (int c = std::max(0, b + d - 1); c <= std::min(4, b + d); ++c) at[b].push_back({d, c});
+  ASSERT_EQ(at[0].size(), 6u);
+  ASSERT_EQ(at[1].size(), 6u);
+  std::size_t opponents = 0;
+  double smallest_margin = 1e300;
+  const int store_d2[3] = {1, 1, 1}, store_c2[3] = {2, 2, 2};
+  for (const Act& first : at[0]) {
+    const int ob = first.d - first.c;  // opponent's storage at stage 2
+    for (int code = 0; code < 6 * 6 * 6 * 6 * 6 * 6; ++code) {  // its action at every (level, b) of stage 2
+      int D2[3], rest = code;
+      for (int l = 0; l < 3; ++l) {
+        int pick[2];
+        for (int b = 0; b < 2; ++b) pick[b] = rest % 6, rest /= 6;
+        D2[l] = at[ob][static_cast<std::size_t>(pick[ob])].d;
+      }
+      ++opponents;
+      const double storage = value(3, 2, store_d2, store_c2, first.d, D2);
+      for (int d1 = 1; d1 <= 3; ++d1)
+        for (int k = 0; k < 27; ++k) {
+          const int d2[3] = {1 + k % 3, 1 + k / 3 % 3, 1 + k / 9};
+          smallest_margin = std::min(smallest_margin, storage - value(d1, d1, d2, d2, first.d, D2));
+        }
+    }
+  }
+  EXPECT_EQ(opponents, 6u * 46656u);
+  EXPECT_GT(smallest_margin, 0.05);
+}
+
+TEST(Example3, LearnedPolicyStoresAtStage1) {
+  const Scenario s = load_scenario(testing::source_path("scenarios/example3.toml"));
+  const StorageGame game(s);
+  for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {
+    FictitiousPlayOptions o;
+    o.iterations = 1000;
+    o.variant = variant;
+    o.checkpoint_every = 0;
+    const FictitiousPlayResult r = fictitious_play(game, o);
+    for (std::size_t i = 0; i < 2; ++i) {
+      const int store = find_action(game, i, 0, 3, 2);
+      ASSERT_GE(store, 0);
+      EXPECT_GT(r.policy.probability[game.probability_index(i, 0, 1, 0) + static_cast<std::size_t>(store)], 0.99);
+      const int release = find_action(game, i, 1, 1, 2);
+      for (int l = 0; l < 3; ++l)
+        EXPECT_GT(r.policy.probability[game.probability_index(i, 1, l, 1) + static_cast<std::size_t>(release)], 0.99);
+    }
+    // NashConv falls like the weight 1/(k+1) left on the uniform start.
+    EXPECT_LT(nashconv_at(r, 1000), 0.005);
+    EXPECT_LT(nashconv_at(r, 1000), nashconv_at(r, 100) / 5);
+  }
+}
+
+}  // namespace
+}  // namespace smg

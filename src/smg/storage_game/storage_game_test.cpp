@@ -1,0 +1,111 @@
+#include "smg/storage_game/storage_game.hpp"
+
+#include <gtest/gtest.h>
+
+#include "smg/io/scenario_file.hpp"
+#include "smg/model/error.hpp"
+#include "storage_test_games.hpp"
+
+namespace smg {
+namespace {
+
+TEST(StorageGame, FeasibleActionsAreExactlyTheConstraintsOfSpec24) {
+  const testing::TinyGameSpec specs[] = {{2, 2, 2, 0, 4, 2, 6, false, false}, {1, 2, 2, 1, 3, 1, 4, true, false},
+                                         {1, 1, 1, 2, 3, 3, 2, true, false}, {1, 1, 1, 0, 0, 0, 0, true, false}};
+  for (const auto& spec : specs) {
+    const Scenario s = testing::tiny_scenario(1, spec);
+    const StorageGame game(s);
+    for (int b = 0; b <= spec.bmax; ++b) {
+      std::vector<StorageAction> expected;
+      for (int d = spec.dmin; d <= spec.dmax; ++d)
+        for (int c = 0; c <= spec.cmax; ++c)
+          if (b + d - spec.bmax <= c && c <= b + d) expected.push_back({d, c});
+      ASSERT_EQ(game.action_count(0, b), static_cast<int>(expected.size()));
+      for (int k = 0; k < game.action_count(0, b); ++k) {
+        EXPECT_EQ(game.action(0, b, k).demand, expected[static_cast<std::size_t>(k)].demand);
+        EXPECT_EQ(game.action(0, b, k).consumption, expected[static_cast<std::size_t>(k)].consumption);
+        EXPECT_EQ(find_action(game, 0, b, expected[static_cast<std::size_t>(k)].demand, expected[static_cast<std::size_t>(k)].consumption), k);
+      }
+    }
+    for (int c = 0; c <= spec.cmax; ++c) EXPECT_EQ(game.utility(0, c), s.users.utility(0, c));
+  }
+}
+
+TEST(StorageGame, UniformPolicyAndLayoutCoverEveryStateOnce) {
+  const Scenario s = testing::tiny_scenario(2, {3, 3, 2, 0, 2, 2, 4, true, false});
+  const StorageGame game(s);
+  const Policy u = Policy::uniform(game);
+  std::vector<int> hits(game.states(), 0);
+  double total = 0;
+  for (std::size_t i = 0; i < game.users(); ++i)
+    for (int t = 0; t < game.stages(); ++t)
+      for (int l = 0; l < game.levels(); ++l)
+        for (int b = 0; b < game.storage_levels(i); ++b) {
+          ++hits[game.state_index(i, t, l, b)];
+          for (int k = 0; k < game.action_count(i, b); ++k) total += u.probability[game.probability_index(i, t, l, b) + static_cast<std::size_t>(k)];
+        }
+  for (int h : hits) EXPECT_EQ(h, 1);
+  EXPECT_NEAR(total, static_cast<double>(game.states()), 1e-9);
+  EXPECT_EQ(u.probability.size(), game.probabilities());
+}
+
+TEST(StorageGame, LiftedPolicyConsumesWhatIsAvailable) {
+  const Scenario s = testing::tiny_scenario(3, {2, 2, 2, 0, 2, 1, 3, false, false});
+  const StorageGame game(s);
+  std::vector<std::int32_t> demands;
+  for (int k = 0; k < 2 * 2 * 2; ++k) demands.push_back(k % 3);
+  const PurePolicy p = lifted_policy(game, s.users, demands);
+  for (std::size_t i = 0; i < 2; ++i)
+    for (int t = 0; t < 2; ++t)
+      for (int l = 0; l < 2; ++l)
+        for (int b = 0; b < 2; ++b) {
+          const StorageAction a = game.action(i, b, p.action[game.state_index(i, t, l, b)]);
+          EXPECT_EQ(a.demand, demands[static_cast<std::size_t>(t * 2 + l) * 2 + i]);
+          EXPECT_EQ(a.consumption, a.demand + b);
+        }
+}
+
+TEST(StorageGame, TreeNodesCountOnlyReachablePaths) {
+  Scenario s = testing::tiny_scenario(1, {1, 3, 3, 0, 1, 0, 1, false, false});
+  s.chain = RenewableChain({5, 5, 5}, {-1, 0, 1}, {{{0.5, 0.5, 0}, {0, 1, 0}, {0.2, 0.3, 0.5}}}, {1, 0, 0});
+  const StorageGame game(s);
+  // paths: (0); (0,0), (0,1); (0,0,0), (0,0,1), (0,1,1)
+  EXPECT_EQ(game.tree_nodes(100), 6u);
+  EXPECT_EQ(game.tree_nodes(4), 4u);
+}
+
+std::string example3_with(const std::string& users) {
+  return "[renewables]\nforecast = [10, 2]\nlevels = [1, 0, -1]\ninitial = [0, 1, 0]\n"
+         "transition = [[0.3, 0.4, 0.3], [0.3, 0.4, 0.3], [0.3, 0.4, 0.3]]\n"
+         "[pricing]\nalpha = 1\nbeta = 1.5\ngamma1 = 1\ngamma2 = 1\n[[users]]\n" + users;
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_scenario(text, "s.toml");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(UtilityTables, AreReadAndValidated) {
+  const Scenario s = parse_scenario(example3_with("count = 2\nutility = [0, 0.9, 1.8, 1.8, 1.8]\ndmin = 1\ndmax = 3\nbmax = 1\ncmax = 4\n"), "s");
+  ASSERT_EQ(s.users.size(), 2u);
+  EXPECT_FALSE(s.users.linear_utility(1));
+  EXPECT_EQ(s.users.utility(1, 3), 1.8);
+  EXPECT_THROW(s.users.require_linear_utility("G2"), Error);
+  EXPECT_NE(error_of(example3_with("utility = [0, 0.9, 1.8]\ndmin = 1\ndmax = 3\nbmax = 1\ncmax = 4\n"))
+                .find("s.toml:12: users[0].utility: has 3 values, must have cmax + 1 = 5"), std::string::npos);
+  EXPECT_NE(error_of(example3_with("utility = [0, 0.9, nan, 1.8, 1.8]\ndmin = 1\ndmax = 3\nbmax = 1\ncmax = 4\n")).find("users[0].utility[2]"),
+            std::string::npos);
+  EXPECT_NE(error_of(example3_with("theta = 1\nutility = [0, 1, 2, 3, 4]\ndmax = 3\nbmax = 1\n")).find("exactly one"), std::string::npos);
+  EXPECT_NE(error_of(example3_with("theta = 1\ndmin = 3\ndmax = 3\nbmax = 1\ncmax = 2\n")).find("users[0].cmax: cmax = 2 < dmin = 3"),
+            std::string::npos);
+  EXPECT_NE(error_of(example3_with("theta = 1\ndmax = 3\nbmax = 1\ninitial_storage = 2\n")).find("users[0].initial_storage"),
+            std::string::npos);
+  EXPECT_NE(error_of(example3_with("dmax = 3\n")).find("users[0].theta: is missing"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace smg
