@@ -15,13 +15,6 @@ void UserGroup::validate() const {
   if (!utility.empty()) {
     if (!theta.empty() || theta_distribution)
       throw Error(key + ".utility", "is given together with theta; give exactly one: theta (linear H(c) = θ·c) or utility (a table H(0..cmax))");
-    const std::int32_t c_max = cmax.value_or(dmax + bmax);
-    if (static_cast<std::int64_t>(utility.size()) != std::int64_t{c_max} + 1)
-      throw Error(key + ".utility", fmt::format("has {} values, must have cmax + 1 = {} (H(0), H(1), ..., H({}))",
-                                                utility.size(), std::int64_t{c_max} + 1, c_max));
-    for (std::size_t c = 0; c < utility.size(); ++c)
-      if (!std::isfinite(utility[c]))
-        throw Error(fmt::format("{}.utility[{}]", key, c), fmt::format("value {} is not allowed, must be a finite number", utility[c]));
   } else if (theta_distribution) {
     const ThetaDistribution& d = *theta_distribution;
     if (!std::isfinite(d.first) || !std::isfinite(d.second))
@@ -58,6 +51,15 @@ void UserGroup::validate() const {
   if (initial_storage < 0 || initial_storage > bmax)
     throw Error(key + ".initial_storage",
                 fmt::format("value {} is outside the storage levels 0..bmax = 0..{}", initial_storage, bmax));
+  if (!utility.empty()) {
+    const std::int32_t c_max = cmax.value_or(dmax + bmax);
+    if (static_cast<std::int64_t>(utility.size()) != std::int64_t{c_max} + 1)
+      throw Error(key + ".utility", fmt::format("has {} values, must have cmax + 1 = {} (H(0), H(1), ..., H({}))",
+                                                utility.size(), std::int64_t{c_max} + 1, c_max));
+    for (std::size_t c = 0; c < utility.size(); ++c)
+      if (!std::isfinite(utility[c]))
+        throw Error(fmt::format("{}.utility[{}]", key, c), fmt::format("value {} is not allowed, must be a finite number", utility[c]));
+  }
 }
 
 std::int64_t count_users(const std::vector<UserGroup>& groups) {

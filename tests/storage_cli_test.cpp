@@ -1,0 +1,141 @@
+// smg learn, smg evaluate and smg solve on storage scenarios, through the binary.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_runner.hpp"
+
+namespace smg::testing {
+namespace {
+
+using nlohmann::json;
+
+TEST(LearnCli, Example2JsonCarriesNashConvValuesAndPolicy) {
+  const CliResult r = run_smg("learn '" + source_path("scenarios/example2.toml") + "' --iterations 100 --format json --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json doc = json::parse(r.out);
+  ASSERT_TRUE(doc["nashconv"].is_array());
+  ASSERT_EQ(doc["nashconv"].size(), 101u);  // every iteration: the tree has 39 nodes
+  EXPECT_EQ(doc["nashconv"][0]["iteration"], 0);
+  EXPECT_EQ(doc["nashconv"][100]["iteration"], 100);
+  EXPECT_EQ(doc["nashconv"][100]["method"], "history tree (exact)");
+  EXPECT_LT(doc["nashconv"][100]["value"].get<double>(), doc["nashconv"][1]["value"].get<double>());
+  EXPECT_EQ(doc["values"].size(), 3u);
+  EXPECT_EQ(doc["policy"]["format"], "smg-policy");
+  EXPECT_EQ(doc["policy"]["policy"].size(), 3u);
+  EXPECT_EQ(doc["variant"], "sampled");
+}
+
+TEST(LearnCli, OutDirectoryRoundTripsThroughEvaluate) {
+  TempDir dir;
+  const std::string scenario = source_path("scenarios/example2.toml");
+  const CliResult r = run_smg("learn '" + scenario + "' --iterations 30 --variant expected --quiet --out '" + (dir / "out").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"learn.json", "policy.json", "nashconv.csv", "action_probabilities.csv", "policy.csv"})
+    EXPECT_TRUE(std::filesystem::exists(dir / "out" / f)) << f;
+  EXPECT_EQ(read_text(dir / "out" / "nashconv.csv").substr(0, 27), "iteration,nashconv,method\n0");
+  const json learned = json::parse(read_text(dir / "out" / "learn.json"));
+  const CliResult e = run_smg("evaluate '" + scenario + "' --policy '" + (dir / "out" / "policy.json").string() + "' --format json");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const json evaluated = json::parse(e.out);
+  for (std::size_t i = 0; i < 3; ++i)
+    EXPECT_NEAR(evaluated["values"][i].get<double>(), learned["values"][i].get<double>(), 1e-9);
+  EXPECT_NEAR(evaluated["nashconv"]["value"].get<double>(), learned["nashconv"].back()["value"].get<double>(), 1e-9);
+  // Monte Carlo agrees within 4 standard errors.
+  const CliResult mc = run_smg("evaluate '" + scenario + "' --policy '" + (dir / "out" / "policy.json").string() +
+                               "' --method montecarlo --samples 4000 --nashconv none --format json");
+  ASSERT_EQ(mc.exit_code, 0) << mc.err;
+  const json m = json::parse(mc.out);
+  for (std::size_t i = 0; i < 3; ++i)
+    EXPECT_LE(std::abs(m["values"][i].get<double>() - evaluated["values"][i].get<double>()),
+              4 * m["evaluation"]["value_standard_errors"][i].get<double>());
+}
+
+TEST(LearnCli, Example3StoresAtStage1) {
+  const CliResult r = run_smg("learn '" + source_path("scenarios/example3.toml") + "' --iterations 200 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("t1 (omega 0, b 0): (3, 2)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(1, 2)"), std::string::npos) << r.out;
+}
+
+TEST(SolveCli, StorageScenarioReportsTheLiftedNashConv) {
+  const CliResult r = run_smg("solve '" + source_path("scenarios/example2.toml") + "' --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json doc = json::parse(r.out);
+  EXPECT_LE(std::abs(doc["storage_nashconv"]["value"].get<double>()), 1e-9);
+  EXPECT_EQ(doc["storage_nashconv"]["method"], "markov MDP (exact)");
+  const CliResult t = run_smg("solve '" + source_path("scenarios/example2.toml") + "'");
+  EXPECT_NE(t.out.find("NashConv in G1"), std::string::npos);
+  const CliResult bad = run_smg("solve '" + source_path("scenarios/example3.toml") + "'");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("needs linear utility"), std::string::npos) << bad.err;
+}
+
+// Bad input: a clear message, exit 1, no output directory and nothing on stdout.
+void expect_rejected(const std::string& args, const std::string& message, const TempDir& dir) {
+  const CliResult r = run_smg(args + " --out '" + (dir / "out").string() + "'");
+  EXPECT_NE(r.exit_code, 0) << args;
+  EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out")) << args;
+}
+
+TEST(LearnCli, RejectsBadInputsWithoutOutput) {
+  TempDir dir;
+  const std::string base = read_text(source_path("scenarios/example3.toml"));
+  auto scenario_with = [&](const std::string& from, const std::string& to, const std::string& name) {
+    std::string text = base;
+    const std::size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+    write_text(dir / name, text);
+    return "learn '" + (dir / name).string() + "' --iterations 5";
+  };
+  expect_rejected(scenario_with("utility = [0, 0.9, 1.8, 1.8, 1.8]", "utility = [0, 0.9, 1.8]", "short.toml"),
+                  "users[0].utility: has 3 values, must have cmax + 1 = 5", dir);
+  expect_rejected(scenario_with("utility = [0, 0.9, 1.8, 1.8, 1.8]", "utility = [0, 0.9, inf, 1.8, 1.8]", "inf.toml"),
+                  "users[0].utility[2]: value inf is not allowed", dir);
+  expect_rejected(scenario_with("initial_storage = 0", "initial_storage = 2", "init.toml"),
+                  "users[0].initial_storage: value 2 is outside the storage levels 0..bmax = 0..1", dir);
+  expect_rejected(scenario_with("cmax = 4", "cmax = 0", "cmax.toml"), "users[0].cmax: cmax = 0 < dmin = 1", dir);
+  expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --variant both", "--variant", dir);
+  expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --iterations 0", "--iterations", dir);
+  expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --policy-step-exponent 0.4", "--policy-step-exponent", dir);
+  expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --nashconv tree --node-limit 10", "--node-limit", dir);
+}
+
+TEST(EvaluateCli, RejectsBadPolicyFiles) {
+  TempDir dir;
+  const std::string scenario = source_path("scenarios/example2.toml");
+  ASSERT_EQ(run_smg("learn '" + scenario + "' --iterations 3 --quiet --out '" + (dir / "out").string() + "'").exit_code, 0);
+  const json good = json::parse(read_text(dir / "out" / "policy.json"));
+  auto rejected = [&](json policy, const std::string& message) {
+    write_text(dir / "p.json", policy.dump());
+    const CliResult r = run_smg("evaluate '" + scenario + "' --policy '" + (dir / "p.json").string() + "'");
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty());
+  };
+  json missing = good;
+  missing["policy"][1]["states"].erase(5);
+  rejected(missing, "policy[1].states: state (t = 1, level = 2, b = 2) is missing");
+  json sum = good;
+  sum["policy"][0]["states"][0]["actions"][0]["p"] = 2.0;
+  rejected(sum, "policy[0].states[0].actions: probabilities sum to");
+  json infeasible = good;
+  infeasible["policy"][0]["states"][0]["actions"][0]["c"] = 6;  // b = 0 and c > d
+  rejected(infeasible, "is not feasible at b = 0");
+  json users = good;
+  users["users"] = 4;
+  rejected(users, "but the scenario has 3 users");
+  write_text(dir / "p.json", "{not json");
+  const CliResult r = run_smg("evaluate '" + scenario + "' --policy '" + (dir / "p.json").string() + "'");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("not valid JSON"), std::string::npos);
+  const CliResult lattice = run_smg("evaluate '" + scenario + "' --policy '" + (dir / "out" / "policy.json").string() + "' --method lattice");
+  EXPECT_EQ(lattice.exit_code, 1);
+  EXPECT_NE(lattice.err.find("lattice is exact only when"), std::string::npos) << lattice.err;
+}
+
+}  // namespace
+}  // namespace smg::testing
