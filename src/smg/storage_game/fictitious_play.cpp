@@ -105,7 +105,13 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
   for (std::size_t i = 0; i < n; ++i)
     std::fill_n(r.beliefs.begin() + static_cast<std::ptrdiff_t>(i * S), S, 0.5 * ((low - game.dmin(i)) + (high - game.dmax(i))));
 
+  double scale = 1;  // the average policy is scale·r.policy.probability
+  auto normalise = [&] {
+    for (double& w : r.policy.probability) w *= scale;
+    scale = 1;
+  };
   auto checkpoint = [&](std::int64_t k) {
+    normalise();
     for (ActionTrace& trace : r.traces) {
       const double* pi = r.policy.probability.data() + game.probability_index(trace.state.user, trace.state.t, trace.state.level, trace.state.b);
       trace.probabilities.emplace_back(pi, pi + trace.actions.size());
@@ -184,25 +190,26 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
         for (std::size_t s = 0; s < S; ++s)
           if (reach[s] > 0) r.beliefs[i * S + s] = (1 - beta) * r.beliefs[i * S + s] + beta * (total[s] - own[i * S + s]) / reach[s];
     }
-    // π^{k+1} = (1 − α)·π^k + α·π̃^k
+    // π^{k+1} = (1 − α)·π^k + α·π̃^k, kept as π = scale·w: shrinking every state is one
+    // multiplication of `scale`, so an iteration touches one weight per state, not every action.
+    scale *= 1 - alpha;
+    const double add = alpha / scale;
 #pragma omp parallel for schedule(static) if (users >= kParallelUsers)
     for (std::int64_t ii = 0; ii < users; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       for (int t = 0; t < T; ++t)
         for (int l = 0; l < L; ++l)
-          for (int b = 0; b < game.storage_levels(i); ++b) {
-            double* pi = r.policy.probability.data() + game.probability_index(i, t, l, b);
-            const int count = game.action_count(i, b);
-            for (int a = 0; a < count; ++a) pi[a] *= 1 - alpha;
-            pi[best.action[game.state_index(i, t, l, b)]] += alpha;
-          }
+          for (int b = 0; b < game.storage_levels(i); ++b)
+            r.policy.probability[game.probability_index(i, t, l, b) + static_cast<std::size_t>(best.action[game.state_index(i, t, l, b)])] += add;
     }
+    if (scale < 1e-100) normalise();
     if (next_checkpoint < r.checkpoints.size() && r.checkpoints[next_checkpoint] == k) {
       checkpoint(k);
       ++next_checkpoint;
     }
     if (options.progress) options.progress(static_cast<std::size_t>(k), static_cast<std::size_t>(options.iterations));
   }
+  normalise();
   r.seconds = since(start);
   return r;
 }

@@ -1,5 +1,6 @@
 #include "smg/storage_game/mdp_best_response.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -9,10 +10,20 @@ namespace smg {
 
 double mdp_best_response(const StorageGame& game, std::size_t i, const double* belief, std::int32_t* actions, MdpWorkspace& work) {
   const int T = game.stages(), L = game.levels(), B = game.storage_levels(i);
+  const int bmax = B - 1, dmin = game.dmin(i), dmax = game.dmax(i);
+  const int cmax = game.utility_levels(i) - 1;
+  const double* H = game.utilities(i);
   const std::size_t width = static_cast<std::size_t>(L * B);
   work.value_next.assign(width, 0.0);  // V_{t+1}(l, b); 0 after the last stage
   work.value_now.assign(width, 0.0);
   work.continuation.assign(static_cast<std::size_t>(B), 0.0);
+  // With s = b + d available, c ∈ [max(0, s − bmax), min(cmax, s)] and b' = s − c, so the
+  // best consumption depends on s only: g(s) = max_c H(c) + E V(e', s − c). Then the best
+  // action at b maximises −P·d + g(b + d) over d: O(B·(D + B)) instead of O(B·D·B).
+  const int smax = bmax + dmax;
+  work.best_given_available.resize(static_cast<std::size_t>(smax + 1));
+  work.consumption_given_available.resize(static_cast<std::size_t>(smax + 1));
+  constexpr double kTie = 1e-12;
   for (int t = T - 1; t >= 0; --t) {
     for (int l = 0; l < L; ++l) {
       // E[V_{t+1}(e', b') | e] for every b'
@@ -23,17 +34,30 @@ double mdp_best_response(const StorageGame& game, std::size_t i, const double* b
           if (q > 0)
             for (int b = 0; b < B; ++b) work.continuation[static_cast<std::size_t>(b)] += q * work.value_next[static_cast<std::size_t>(to * B + b)];
         }
+      for (int avail = dmin; avail <= smax; ++avail) {
+        const int lo = std::max(0, avail - bmax), hi = std::min(cmax, avail);
+        double best = -std::numeric_limits<double>::infinity();
+        int best_c = lo;
+        for (int c = lo; c <= hi; ++c) {
+          const double v = H[c] + work.continuation[static_cast<std::size_t>(avail - c)];
+          if (c == lo || v > best + kTie * (1 + std::abs(best))) best = v, best_c = c;
+        }
+        work.best_given_available[static_cast<std::size_t>(avail)] = best;  // −∞ if no c fits
+        work.consumption_given_available[static_cast<std::size_t>(avail)] = best_c;
+      }
       const double a = game.slope(t, l), price_b = game.intercept(t, l);
       const double m = belief[t * L + l];
       for (int b = 0; b < B; ++b) {
         double best = -std::numeric_limits<double>::infinity();
-        int best_k = 0;
-        const int count = game.action_count(i, b);
-        for (int k = 0; k < count; ++k) {
-          const StorageAction act = game.action(i, b, k);
-          const double v = game.utility(i, act.consumption) - (a * (act.demand + m) + price_b) * act.demand +
-                           work.continuation[static_cast<std::size_t>(b + act.demand - act.consumption)];
-          if (v > best + 1e-12 * (1 + std::abs(best)) || k == 0) best = v, best_k = k;
+        int best_k = -1, offset = 0;  // local index of (d, lo(d)) at level b
+        for (int d = dmin; d <= dmax; ++d) {
+          const int avail = b + d;
+          const int lo = std::max(0, avail - bmax), hi = std::min(cmax, avail);
+          if (lo > hi) continue;
+          const double v = work.best_given_available[static_cast<std::size_t>(avail)] - (a * (d + m) + price_b) * d;
+          if (best_k < 0 || v > best + kTie * (1 + std::abs(best)))
+            best = v, best_k = offset + work.consumption_given_available[static_cast<std::size_t>(avail)] - lo;
+          offset += hi - lo + 1;
         }
         work.value_now[static_cast<std::size_t>(l * B + b)] = best;
         actions[(t * L + l) * B + b] = best_k;

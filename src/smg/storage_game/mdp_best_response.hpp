@@ -14,7 +14,8 @@ namespace smg {
 
 /// Reusable buffers, one per thread.
 struct MdpWorkspace {
-  std::vector<double> value_next, value_now, continuation;
+  std::vector<double> value_next, value_now, continuation, best_given_available;
+  std::vector<int> consumption_given_available;
 };
 
 /// Solves user i's MDP against `belief` (T·L entries, s = t·L + l). Writes the optimal local

@@ -45,6 +45,7 @@ StorageGame::StorageGame(const Scenario& scenario)
     utility_base_.push_back(utility_.size());
     for (std::int32_t c = 0; c <= u.cmax[i]; ++c) utility_.push_back(u.utility(i, c));
     level_base_.push_back(level_base_.back() + static_cast<std::size_t>(u.bmax[i] + 1));
+    if (i + 1 == n_) utility_base_.push_back(utility_.size());  // one past the last user
     state_base_.push_back(state_base_.back() + static_cast<std::size_t>(T_ * L_ * (u.bmax[i] + 1)));
     probability_base_.push_back(probability_base_.back() + static_cast<std::size_t>(T_ * L_) * static_cast<std::size_t>(count));
   }
@@ -71,13 +72,15 @@ std::uint64_t StorageGame::tree_nodes(std::uint64_t cap) const {
 Policy Policy::uniform(const StorageGame& game) {
   Policy p;
   p.probability.resize(game.probabilities());
+  // Layout: per user, per (t, l), the actions of b = 0, 1, …, bmax back to back.
+  double* out = p.probability.data();
   for (std::size_t i = 0; i < game.users(); ++i)
-    for (int t = 0; t < game.stages(); ++t)
-      for (int l = 0; l < game.levels(); ++l)
-        for (int b = 0; b < game.storage_levels(i); ++b) {
-          const int count = game.action_count(i, b);
-          std::fill_n(p.probability.begin() + static_cast<std::ptrdiff_t>(game.probability_index(i, t, l, b)), count, 1.0 / count);
-        }
+    for (int s = 0; s < game.stages() * game.levels(); ++s)
+      for (int b = 0; b < game.storage_levels(i); ++b) {
+        const int count = game.action_count(i, b);
+        out = std::fill_n(out, count, 1.0 / count);
+      }
+  SMG_CHECK(out == p.probability.data() + p.probability.size(), "uniform policy layout");
   return p;
 }
 

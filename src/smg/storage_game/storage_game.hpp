@@ -47,6 +47,15 @@ class StorageGame {
     const std::size_t j = action_base_[i] + static_cast<std::size_t>(action_begin(i, b) + k);
     return {demand_[j], consumption_[j]};
   }
+  /// The demands and consumptions of the actions at level b of user i (action_count entries).
+  const std::int32_t* demands(std::size_t i, int b) const { return demand_.data() + action_base_[i] + static_cast<std::size_t>(action_begin(i, b)); }
+  const std::int32_t* consumptions(std::size_t i, int b) const {
+    return consumption_.data() + action_base_[i] + static_cast<std::size_t>(action_begin(i, b));
+  }
+  /// cmax_i + 1.
+  int utility_levels(std::size_t i) const { return static_cast<int>(utility_base_[i + 1] - utility_base_[i]); }
+  /// H_i(0..cmax_i).
+  const double* utilities(std::size_t i) const { return utility_.data() + utility_base_[i]; }
   /// Actions of user i summed over its storage levels (one stage game's worth).
   int actions_per_stage(std::size_t i) const { return action_begin(i, bmax_[i] + 1); }
   /// H_i(c).

@@ -1,0 +1,79 @@
+// Storage game G1: FP+MDP iteration cost at n = 1000, T = 24, 3 levels, bmax = 4,
+// D = {0..4}, cmax = 8 (issue 3's target: ≥ 20 iterations/s excluding NashConv), the Markov
+// NashConv every 10 iterations, and exact path-tree evaluation on Example 2.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "smg/io/scenario_file.hpp"
+#include "smg/storage_game/fictitious_play.hpp"
+#include "smg/storage_game/path_tree_evaluation.hpp"
+
+namespace smg {
+namespace {
+
+Scenario storage_bench_scenario(std::int64_t users) {
+  std::vector<double> forecast;
+  for (int t = 0; t < 24; ++t) forecast.push_back(3000 + 1000 * std::sin(2 * M_PI * t / 24.0));
+  Scenario s;
+  s.name = "storage bench";
+  s.chain = RenewableChain(forecast, {300, 0, -300},
+                           {{{5.0 / 11, 5.0 / 11, 1.0 / 11}, {1.0 / 4, 7.0 / 16, 5.0 / 16}, {2.0 / 9, 4.0 / 9, 1.0 / 3}}});
+  s.pricing = {500, 600, 1, 1};
+  UserGroup g;
+  g.count = users;
+  g.theta_distribution = ThetaDistribution{ThetaDistribution::Kind::Uniform, 0.8, 1.2, 7};
+  g.dmin = 0, g.dmax = 4, g.bmax = 4, g.cmax = 8;
+  s.users = Population::from_groups({g});
+  s.validate();
+  return s;
+}
+
+// K FP iterations without NashConv; iterations/s is the issue's figure (setup included).
+void BM_StorageFpIterations(benchmark::State& state) {
+  const Scenario s = storage_bench_scenario(1000);
+  const StorageGame game(s);
+  FictitiousPlayOptions o;
+  o.iterations = state.range(0);
+  o.nashconv = false;
+  o.variant = state.range(1) == 0 ? FictitiousPlayVariant::Sampled : FictitiousPlayVariant::Expected;
+  for (auto _ : state) benchmark::DoNotOptimize(fictitious_play(game, o).policy.probability.data());
+  state.counters["fp_iterations_per_s"] = benchmark::Counter(static_cast<double>(o.iterations), benchmark::Counter::kIsIterationInvariantRate);
+  // Policy (doubles over feasible actions), beliefs, best responses, StorageGame layout.
+  state.counters["policy_MB"] = static_cast<double>(game.probabilities() * sizeof(double)) / 1e6;
+  state.counters["states"] = static_cast<double>(game.states());
+}
+BENCHMARK(BM_StorageFpIterations)->Args({50, 0})->Args({50, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// 50 iterations with the Markov-MDP NashConv every 10 iterations (6 evaluations).
+void BM_StorageFpWithMarkovNashConv(benchmark::State& state) {
+  const Scenario s = storage_bench_scenario(1000);
+  const StorageGame game(s);
+  FictitiousPlayOptions o;
+  o.iterations = 50;
+  o.checkpoint_every = 10;
+  o.nashconv_options.best_response = BestResponseClass::MarkovMdp;
+  double nashconv_seconds = 0, fp_seconds = 0;
+  for (auto _ : state) {
+    const FictitiousPlayResult r = fictitious_play(game, o);
+    nashconv_seconds += r.nashconv_seconds / static_cast<double>(r.nashconv.size());
+    fp_seconds += (r.seconds - r.nashconv_seconds) / 50;
+  }
+  state.counters["ms_per_nashconv"] = benchmark::Counter(1e3 * nashconv_seconds, benchmark::Counter::kAvgIterations);
+  state.counters["ms_per_fp_iteration"] = benchmark::Counter(1e3 * fp_seconds, benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_StorageFpWithMarkovNashConv)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Exact evaluation (and history-dependent best responses) on Example 2's 39-node tree.
+void BM_StoragePathTreeExample2(benchmark::State& state) {
+  const Scenario s = load_scenario(std::filesystem::path(SMG_BENCH_SOURCE_DIR) / "scenarios/example2.toml");
+  const StorageGame game(s);
+  const Policy uniform = Policy::uniform(game);
+  const bool br = state.range(0) != 0;
+  for (auto _ : state) benchmark::DoNotOptimize(evaluate_path_tree(game, uniform, br).evaluation.values.data());
+}
+BENCHMARK(BM_StoragePathTreeExample2)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace smg
