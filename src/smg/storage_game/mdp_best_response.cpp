@@ -11,8 +11,10 @@ namespace smg {
 double mdp_best_response(const StorageGame& game, std::size_t i, const double* belief, std::int32_t* actions, MdpWorkspace& work) {
   const int T = game.stages(), L = game.levels(), B = game.storage_levels(i);
   const int bmax = B - 1, dmin = game.dmin(i), dmax = game.dmax(i);
-  const int cmax = game.utility_levels(i) - 1;
-  const double* H = game.utilities(i);
+  const int cmax = game.cmax(i);
+  work.utility.resize(static_cast<std::size_t>(cmax + 1));
+  game.utility_table(i, work.utility.data());
+  const double* H = work.utility.data();
   const std::size_t width = static_cast<std::size_t>(L * B);
   work.value_next.assign(width, 0.0);  // V_{t+1}(l, b); 0 after the last stage
   work.value_now.assign(width, 0.0);

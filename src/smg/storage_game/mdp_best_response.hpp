@@ -14,7 +14,7 @@ namespace smg {
 
 /// Reusable buffers, one per thread.
 struct MdpWorkspace {
-  std::vector<double> value_next, value_now, continuation, best_given_available;
+  std::vector<double> value_next, value_now, continuation, best_given_available, utility;
   std::vector<int> consumption_given_available;
 };
 

@@ -17,37 +17,46 @@ StorageGame::StorageGame(const Scenario& scenario)
       a_.push_back(c.a);
       b_.push_back(c.b);
     }
-  dmin_ = u.dmin;
-  dmax_ = u.dmax;
-  bmax_ = u.bmax;
   initial_ = u.initial_storage;
-  state_base_.push_back(0);
-  probability_base_.push_back(0);
-  level_base_.push_back(0);
+  theta_ = u.theta;
+  tables_ = u.utility_tables;
+  table_ = u.utility_index.empty() ? std::vector<std::int32_t>(n_, -1) : u.utility_index;
+  kind_.resize(n_);
+  for (auto* base : {&state_base_, &probability_base_, &level_base_}) {
+    base->reserve(n_ + 1);
+    base->push_back(0);
+  }
   for (std::size_t i = 0; i < n_; ++i) {
-    offset_base_.push_back(action_offset_.size());
-    action_base_.push_back(demand_.size());
-    int count = 0;
-    for (int b = 0; b <= u.bmax[i]; ++b) {
-      action_offset_.push_back(count);
-      for (std::int32_t d = u.dmin[i]; d <= u.dmax[i]; ++d)
-        for (std::int32_t c = std::max(0, b + d - u.bmax[i]); c <= std::min(u.cmax[i], b + d); ++c) {
-          demand_.push_back(d);
-          consumption_.push_back(c);
-          ++count;
-        }
-      if (count == action_offset_.back())
-        throw Error(fmt::format("users: user {} has no feasible action at storage level b = {} (needs some d in {}..{} and "
-                                "c in 0..{} with b + d − bmax ≤ c ≤ b + d, bmax = {})",
-                                i + 1, b, u.dmin[i], u.dmax[i], u.cmax[i], u.bmax[i]));
+    // Consecutive users usually share bounds (groups): look at the last kind first.
+    auto same = [&](const Kind& k) { return k.dmin == u.dmin[i] && k.dmax == u.dmax[i] && k.bmax == u.bmax[i] && k.cmax == u.cmax[i]; };
+    std::size_t k = kinds_.size();
+    if (!kinds_.empty() && same(kinds_.back())) k = kinds_.size() - 1;
+    else
+      for (std::size_t j = 0; j < kinds_.size(); ++j)
+        if (same(kinds_[j])) k = j;
+    if (k == kinds_.size()) {
+      Kind kind{u.dmin[i], u.dmax[i], u.bmax[i], u.cmax[i], {}, {}, {}};
+      for (int b = 0; b <= kind.bmax; ++b) {
+        kind.offset.push_back(static_cast<int>(kind.demand.size()));
+        for (std::int32_t d = kind.dmin; d <= kind.dmax; ++d)
+          for (std::int32_t c = std::max(0, b + d - kind.bmax); c <= std::min(kind.cmax, b + d); ++c) {
+            kind.demand.push_back(d);
+            kind.consumption.push_back(c);
+          }
+        if (static_cast<int>(kind.demand.size()) == kind.offset.back())
+          throw Error(fmt::format("users: user {} has no feasible action at storage level b = {} (needs some d in {}..{} and "
+                                  "c in 0..{} with b + d − bmax ≤ c ≤ b + d, bmax = {})",
+                                  i + 1, b, kind.dmin, kind.dmax, kind.cmax, kind.bmax));
+      }
+      kind.offset.push_back(static_cast<int>(kind.demand.size()));
+      kinds_.push_back(std::move(kind));
     }
-    action_offset_.push_back(count);
-    utility_base_.push_back(utility_.size());
-    for (std::int32_t c = 0; c <= u.cmax[i]; ++c) utility_.push_back(u.utility(i, c));
-    level_base_.push_back(level_base_.back() + static_cast<std::size_t>(u.bmax[i] + 1));
-    if (i + 1 == n_) utility_base_.push_back(utility_.size());  // one past the last user
-    state_base_.push_back(state_base_.back() + static_cast<std::size_t>(T_ * L_ * (u.bmax[i] + 1)));
-    probability_base_.push_back(probability_base_.back() + static_cast<std::size_t>(T_ * L_) * static_cast<std::size_t>(count));
+    kind_[i] = static_cast<std::int32_t>(k);
+    const int levels = kinds_[k].bmax + 1;
+    level_base_.push_back(level_base_.back() + static_cast<std::size_t>(levels));
+    state_base_.push_back(state_base_.back() + static_cast<std::size_t>(T_ * L_ * levels));
+    probability_base_.push_back(probability_base_.back() +
+                                static_cast<std::size_t>(T_ * L_) * static_cast<std::size_t>(kinds_[k].offset.back()));
   }
 }
 

@@ -21,8 +21,9 @@ inline constexpr std::int64_t kParallelUsers = 64;
 
 class StorageGame {
  public:
-  /// Copies what it needs from `scenario` (validated). Throws smg::Error if a storage level
-  /// of some user has no feasible action.
+  /// Copies what it needs from `scenario` (validated). Users with the same (dmin, dmax,
+  /// bmax, cmax) share one action table, so memory per user is a few dozen bytes.
+  /// Throws smg::Error if a storage level of some user has no feasible action.
   explicit StorageGame(const Scenario& scenario);
 
   std::size_t users() const { return n_; }
@@ -36,30 +37,32 @@ class StorageGame {
   double energy(int t, int l) const { return chain_.energy(t, l); }
 
   /// Storage levels of user i: 0..bmax_i, so bmax_i + 1 of them.
-  int storage_levels(std::size_t i) const { return bmax_[i] + 1; }
+  int storage_levels(std::size_t i) const { return kind(i).bmax + 1; }
   int initial_storage(std::size_t i) const { return initial_[i]; }
-  std::int32_t dmin(std::size_t i) const { return dmin_[i]; }
-  std::int32_t dmax(std::size_t i) const { return dmax_[i]; }
+  std::int32_t dmin(std::size_t i) const { return kind(i).dmin; }
+  std::int32_t dmax(std::size_t i) const { return kind(i).dmax; }
+  std::int32_t cmax(std::size_t i) const { return kind(i).cmax; }
   /// Feasible actions of user i at level b: local indices k = 0..action_count(i, b)−1,
   /// ordered by d, then c.
-  int action_count(std::size_t i, int b) const { return action_begin(i, b + 1) - action_begin(i, b); }
+  int action_count(std::size_t i, int b) const { return kind(i).offset[b + 1] - kind(i).offset[b]; }
   StorageAction action(std::size_t i, int b, int k) const {
-    const std::size_t j = action_base_[i] + static_cast<std::size_t>(action_begin(i, b) + k);
-    return {demand_[j], consumption_[j]};
+    const Kind& u = kind(i);
+    const std::size_t j = static_cast<std::size_t>(u.offset[b] + k);
+    return {u.demand[j], u.consumption[j]};
   }
   /// The demands and consumptions of the actions at level b of user i (action_count entries).
-  const std::int32_t* demands(std::size_t i, int b) const { return demand_.data() + action_base_[i] + static_cast<std::size_t>(action_begin(i, b)); }
-  const std::int32_t* consumptions(std::size_t i, int b) const {
-    return consumption_.data() + action_base_[i] + static_cast<std::size_t>(action_begin(i, b));
-  }
-  /// cmax_i + 1.
-  int utility_levels(std::size_t i) const { return static_cast<int>(utility_base_[i + 1] - utility_base_[i]); }
-  /// H_i(0..cmax_i).
-  const double* utilities(std::size_t i) const { return utility_.data() + utility_base_[i]; }
+  const std::int32_t* demands(std::size_t i, int b) const { return kind(i).demand.data() + kind(i).offset[b]; }
+  const std::int32_t* consumptions(std::size_t i, int b) const { return kind(i).consumption.data() + kind(i).offset[b]; }
   /// Actions of user i summed over its storage levels (one stage game's worth).
-  int actions_per_stage(std::size_t i) const { return action_begin(i, bmax_[i] + 1); }
-  /// H_i(c).
-  double utility(std::size_t i, std::int32_t c) const { return utility_[utility_base_[i] + static_cast<std::size_t>(c)]; }
+  int actions_per_stage(std::size_t i) const { return kind(i).offset.back(); }
+  /// H_i(c), c ∈ 0..cmax_i.
+  double utility(std::size_t i, std::int32_t c) const {
+    return table_[i] < 0 ? theta_[i] * c : tables_[static_cast<std::size_t>(table_[i])][static_cast<std::size_t>(c)];
+  }
+  /// Writes H_i(0..cmax_i) to `out` (cmax_i + 1 entries).
+  void utility_table(std::size_t i, double* out) const {
+    for (std::int32_t c = 0; c <= cmax(i); ++c) out[c] = utility(i, c);
+  }
 
   /// Index of state (t, l, b) of user i among all users' states (pure policies).
   std::size_t state_index(std::size_t i, int t, int l, int b) const {
@@ -68,7 +71,7 @@ class StorageGame {
   std::size_t states() const { return state_base_[n_]; }
   /// Index of the first action probability of state (t, l, b) of user i (mixed policies).
   std::size_t probability_index(std::size_t i, int t, int l, int b) const {
-    return probability_base_[i] + static_cast<std::size_t>((t * L_ + l) * actions_per_stage(i) + action_begin(i, b));
+    return probability_base_[i] + static_cast<std::size_t>((t * L_ + l) * actions_per_stage(i) + kind(i).offset[b]);
   }
   std::size_t probabilities() const { return probability_base_[n_]; }
   /// Index of level b of user i in a flat per-user distribution over storage levels.
@@ -79,19 +82,23 @@ class StorageGame {
   std::uint64_t tree_nodes(std::uint64_t cap) const;
 
  private:
-  int action_begin(std::size_t i, int b) const { return action_offset_[offset_base_[i] + static_cast<std::size_t>(b)]; }
+  /// The action table shared by users with the same bounds.
+  struct Kind {
+    std::int32_t dmin = 0, dmax = 0, bmax = 0, cmax = 0;
+    std::vector<int> offset;  ///< start of level b's actions; bmax + 2 entries
+    std::vector<std::int32_t> demand, consumption;
+  };
+  const Kind& kind(std::size_t i) const { return kinds_[static_cast<std::size_t>(kind_[i])]; }
 
   std::size_t n_ = 0;
   int T_ = 0, L_ = 0;
   RenewableChain chain_;
   std::vector<double> a_, b_;
-  std::vector<std::int32_t> dmin_, dmax_, bmax_, initial_;
-  std::vector<std::size_t> offset_base_;   // user → into action_offset_ (bmax + 2 entries)
-  std::vector<int> action_offset_;         // start of level b's actions in the user's list
-  std::vector<std::size_t> action_base_;   // user → into demand_/consumption_
-  std::vector<std::int32_t> demand_, consumption_;
-  std::vector<std::size_t> utility_base_;  // user → into utility_ (cmax + 1 entries)
-  std::vector<double> utility_;
+  std::vector<Kind> kinds_;
+  std::vector<std::int32_t> kind_, initial_;
+  std::vector<double> theta_;
+  std::vector<std::int32_t> table_;  // index into tables_, −1 for linear θ·c
+  std::vector<std::vector<double>> tables_;
   std::vector<std::size_t> state_base_, probability_base_, level_base_;  // n + 1 entries each
   std::optional<LeaderCosts> leader_;
 };
