@@ -55,7 +55,7 @@ void run_solve(const SolveArgs& args) {
   if (args.format == "json") {
     const bool per_user = args.profiles || scenario.users_count() <= kStdoutProfileLimit;
     Json doc = solution_json(scenario, solution, per_user);
-    if (lifted) doc["storage_nashconv"] = Json{{"value", lifted->value}, {"method", lifted->method_name()}};
+    if (lifted) doc["storage_nashconv"] = Json{{"value", lifted->value}, {"method", lifted->method_name()}, {"seconds", lifted->seconds}};
     fmt::print("{}\n", doc.dump(2));
   } else {
     fmt::print("{}", solution_table(scenario, solution));
