@@ -25,7 +25,7 @@ std::vector<TrackedState> default_tracked(const StorageGame& game) {
       int best = 0;
       for (int l = 1; l < game.levels(); ++l)
         if (reach[static_cast<std::size_t>(t * game.levels() + l)] > reach[static_cast<std::size_t>(t * game.levels() + best)]) best = l;
-      out.push_back({i, t, best, game.initial_storage(i)});
+      for (int b = 0; b < game.storage_levels(i); ++b) out.push_back({i, t, best, b});
     }
   return out;
 }

@@ -50,7 +50,7 @@ struct FictitiousPlayOptions {
   std::int64_t checkpoint_every = -1;
   bool nashconv = true;             ///< compute NashConv at the checkpoints (default true)
   NashConvOptions nashconv_options;
-  /// Default (empty): users 1..min(n, 8), every stage t, the likeliest level at t, b = b¹.
+  /// Default (empty): users 1..min(n, 8), every stage t, the likeliest level at t, every b.
   std::vector<TrackedState> tracked;
   /// Called with (iteration, iterations) after every iteration, if set.
   std::function<void(std::size_t, std::size_t)> progress;
