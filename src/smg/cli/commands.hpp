@@ -11,5 +11,7 @@ void add_solve_command(CLI::App& app);
 void add_price_command(CLI::App& app);
 void add_chain_command(CLI::App& app);
 void add_report_command(CLI::App& app);
+void add_learn_command(CLI::App& app);
+void add_evaluate_command(CLI::App& app);
 
 }  // namespace smg::cli

@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   smg::cli::add_price_command(app);
   smg::cli::add_chain_command(app);
   smg::cli::add_report_command(app);
+  smg::cli::add_learn_command(app);
+  smg::cli::add_evaluate_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
