@@ -56,6 +56,7 @@ void run_learn(const LearnArgs& args) {
   }
   const StorageGame game(scenario);
   const FictitiousPlayResult result = fictitious_play(game, options);
+  note(args.quiet, fmt::format("FP+MDP: {:.3f} s, of which NashConv {:.3f} s", result.seconds, result.nashconv_seconds));
   const ProfileEvaluation values = evaluate_profile(game, result.policy, evaluation);
   if (!args.out.empty()) write_learning_files(args.out, scenario, game, result, values);
   if (args.format == "json")

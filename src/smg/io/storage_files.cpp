@@ -163,7 +163,6 @@ Json evaluation_json(const ProfileEvaluation& e) {
   if (e.leader_standard_error) doc["leader_standard_error"] = *e.leader_standard_error;
   doc[e.method == EvaluationMethod::MonteCarlo ? "samples" : "nodes"] = e.nodes;
   doc["stages"] = std::move(stages);
-  doc["seconds"] = e.seconds;
   return doc;
 }
 
@@ -172,8 +171,7 @@ Json nashconv_json(const NashConvResult& r) {
               {"method", r.method_name()},
               {"certificate", r.certificate},
               {"values", r.values},
-              {"best_response_values", r.best_response_values},
-              {"seconds", r.seconds}};
+              {"best_response_values", r.best_response_values}};
 }
 
 Json learning_json(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
@@ -190,8 +188,6 @@ Json learning_json(const Scenario& scenario, const StorageGame& game, const Fict
            {"nashconv", std::move(nashconv)},
            {"values", final_values.values},
            {"evaluation", evaluation_json(final_values)},
-           {"seconds", result.seconds},
-           {"nashconv_seconds", result.nashconv_seconds},
            {"policy", policy_json(game, result.policy)}};
   return doc;
 }
@@ -278,8 +274,8 @@ Json evaluate_json(const Scenario& scenario, const ProfileEvaluation& e, const s
 
 std::string evaluate_table(const Scenario& scenario, const ProfileEvaluation& e, const std::optional<NashConvResult>& nc) {
   std::string out = heading(scenario);
-  out += fmt::format("evaluation: {} ({}), {} {}, {:.3f} s\n", to_string(e.method), e.exact ? "exact" : "Monte Carlo estimate",
-                     e.nodes, e.method == EvaluationMethod::MonteCarlo ? "sampled paths" : "nodes", e.seconds);
+  out += fmt::format("evaluation: {} ({}), {} {}\n", to_string(e.method), e.exact ? "exact" : "Monte Carlo estimate",
+                     e.nodes, e.method == EvaluationMethod::MonteCarlo ? "sampled paths" : "nodes");
   for (std::size_t i = 0; i < std::min(scenario.users_count(), kTableUsers); ++i)
     out += e.exact ? fmt::format("  V_{} = {:.9g}\n", i + 1, e.values[i])
                    : fmt::format("  V_{} = {:.9g} ± {:.2g}\n", i + 1, e.values[i], e.value_standard_errors[i]);
@@ -291,7 +287,7 @@ std::string evaluate_table(const Scenario& scenario, const ProfileEvaluation& e,
   for (const StageExpectation& s : e.stages)
     out += fmt::format("{:>4} {:>6} {:>10.6g} {:>8.4f} {:>12.6g} {:>10.6f}\n", s.t + 1, s.level + 1, s.e, s.probability,
                        s.total_demand, s.price);
-  if (nc) out += fmt::format("NashConv = {:.6g} ({}), {:.3f} s\n", nc->value, nc->method_name(), nc->seconds);
+  if (nc) out += fmt::format("NashConv = {:.6g} ({})\n", nc->value, nc->method_name());
   return out;
 }
 

@@ -71,8 +71,7 @@ std::string FictitiousPlayResult::brief_report() const {
   std::string nc = nashconv.empty() ? "NashConv not computed"
                                     : fmt::format("NashConv {:.6g} at iteration {} ({})", nashconv.back().value,
                                                   nashconv.back().iteration, nashconv.back().method);
-  return fmt::format("FP+MDP ({}): {} iterations, {}, {:.3f} s (NashConv {:.3f} s)", to_string(variant), iterations, nc, seconds,
-                     nashconv_seconds);
+  return fmt::format("FP+MDP ({}): {} iterations, {}", to_string(variant), iterations, nc);
 }
 
 FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPlayOptions& options) {
