@@ -6,6 +6,14 @@
 #include "smg/util/parallel.hpp"
 
 namespace smg {
+namespace {
+
+// One parallel region per FIP iteration must amortise its barrier: only from about a
+// millisecond of work (10^6 best responses) on. Below it, waiting on a descheduled thread
+// of a shared machine costs far more than the loop.
+constexpr std::size_t kFipParallelThreshold = kParallelThreshold * 32;
+
+}  // namespace
 
 FipResult run_fip(const Population& users, const std::vector<StageCoefficients>& stages,
                   const std::vector<double>& weights, const FipOptions& options) {
@@ -30,7 +38,7 @@ FipResult run_fip(const Population& users, const std::vector<StageCoefficients>&
   FipTrace& trace = result.trace;
   std::vector<double> delta_v(n), zero_weight_gain(n);
   for (std::int64_t k = 0; k < options.max_iterations; ++k) {
-#pragma omp parallel for schedule(static) if (n * S >= kParallelThreshold)
+#pragma omp parallel for schedule(static) if (n * S >= kFipParallelThreshold)
     for (std::size_t i = 0; i < n; ++i) {
       double dv = 0, z = 0;
       for (std::size_t s = 0; s < S; ++s) {
