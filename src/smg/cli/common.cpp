@@ -43,12 +43,11 @@ std::vector<std::string> split(const std::string& text, char sep) {
 
 Scenario load_demand_game_scenario(const std::string& file) {
   Scenario scenario = load_scenario(file);
-  if (has_storage(scenario.users)) {
-    try {
-      require_liftable(scenario.users);
-    } catch (const Error& e) {
-      throw Error(fmt::format("{}: {}", file, e.what()));
-    }
+  try {
+    scenario.users.require_linear_utility("the demand game G2");
+    if (has_storage(scenario.users)) require_liftable(scenario.users);
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: {}", file, e.what()));
   }
   return scenario;
 }

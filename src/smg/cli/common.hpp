@@ -15,8 +15,9 @@
 
 namespace smg::cli {
 
-/// Loads a scenario for the demand game G2; if its users have storage, checks that the G2
-/// equilibrium lifts to the storage game (SPEC 3.5). Throws smg::Error naming the file.
+/// Loads a scenario for the demand game G2: checks linear utility and, if the users have
+/// storage, that the G2 equilibrium lifts to the storage game (SPEC 3.5). Throws
+/// smg::Error naming the file.
 Scenario load_demand_game_scenario(const std::string& file);
 
 /// "19,20,21" or a range "from:to:count" (e.g. "10:30:21"). Throws smg::Error naming `option`.

@@ -91,6 +91,8 @@ std::vector<BadInput> bad_inputs() {
       {"bad fraction", replaced(kValid, "[0.5, 0.5], [0.25", "[\"1/2\", \"1/0\"], [0.25"),
        {"renewables.transition[0][1]", "not a probability"}},
       {"toml syntax", replaced(kValid, "alpha = 2", "alpha = = 2"), {"bad.toml:8:", "not valid TOML"}},
+      {"utility table for the demand game", replaced(kValid, "theta = [1.5, 2.0]", "count = 2\nutility = [0, 1, 1.5, 1.8]"),
+       {"bad.toml: users", "utility table", "smg learn"}},
       {"unknown distribution", replaced(kValid, "theta = [1.5, 2.0]", "count = 5\ntheta = { distribution = \"gamma\", seed = 1 }"),
        {"users[0].theta.distribution", "\"gamma\" is not known"}},
   };
