@@ -1,13 +1,14 @@
 #!/usr/bin/python3
 """Draws smg's figures from its result files. It never recomputes a result: every number
-drawn is read from the files `smg solve/price --out` write (docs/output-format.md); the
+drawn is read from the files `smg solve/price/learn --out` write (docs/output-format.md); the
 only arithmetic is presentation (the forecast ê = e − ω, probability-weighted means over
 the error levels of a stage).
 
 Usage (run it with Debian's /usr/bin/python3, which sees python3-matplotlib):
 
     /usr/bin/python3 python/smg_plots.py --out FIGDIR [--solve DIR] [--fip DIR]
-        [--price DIR] [--nashconv FILE] [--figures NAME,...] [--theta-stage T,OMEGA]
+        [--price DIR] [--learn DIR] [--figures NAME,...] [--theta-stage T,OMEGA]
+        [--action-states U:T:LEVEL:B,...]
 
 Figures (written to FIGDIR/NAME.png) and the files each one reads:
 
@@ -16,7 +17,9 @@ Figures (written to FIGDIR/NAME.png) and the files each one reads:
     theta_demand     SOLVE/stages.csv, SOLVE/demands.csv
     fip_convergence  FIP/summary.json, FIP/fip_trace.csv (with the per-user dv_i columns)
     leader_payoff    PRICE/grid.csv, PRICE/price.json
-    nashconv         NASHCONV (columns iteration,value,method; from `smg learn`, later)
+    nashconv         LEARN/nashconv.csv (iteration,nashconv,method; written by smg learn --out)
+    action_probabilities
+                     LEARN/action_probabilities.csv (iteration,user,t,level,omega,b,d,c,probability)
 
 Without --figures it draws every figure whose inputs were given. Exit status: 0 on
 success, 2 on a missing or malformed input (the message names the file and what is
@@ -31,9 +34,10 @@ import os
 import sys
 import tempfile
 
-FIGURES = ["stages", "renewables", "theta_demand", "fip_convergence", "leader_payoff", "nashconv"]
-SOURCE_OF = {"stages": "solve", "renewables": "solve", "theta_demand": "solve",
-             "fip_convergence": "fip", "leader_payoff": "price", "nashconv": "nashconv"}
+FIGURES = ["stages", "renewables", "theta_demand", "fip_convergence", "leader_payoff", "nashconv",
+           "action_probabilities"]
+SOURCE_OF = {"stages": "solve", "renewables": "solve", "theta_demand": "solve", "fip_convergence": "fip",
+             "leader_payoff": "price", "nashconv": "learn", "action_probabilities": "learn"}
 DPI = 110
 
 
@@ -75,6 +79,55 @@ def read_csv(path, columns):
     if not rows:
         raise InputError(path, "has a header but no data rows")
     return header, rows
+
+
+def read_columns(path, columns):
+    """The named columns of a CSV file as lists of finite floats (fast path for large files,
+    same checks as read_csv)."""
+    if not os.path.isfile(path):
+        raise InputError(path, "is missing (no such file); run smg with --out to write it")
+    try:
+        with open(path, newline="", encoding="utf-8") as f:
+            reader = csv.reader(f)
+            header = next(reader, None)
+            if not header:
+                raise InputError(path, "is empty; expected a header line " + ",".join(columns))
+            missing = [c for c in columns if c not in header]
+            if missing:
+                raise InputError(path, f"has no column {', '.join(missing)} (header is {','.join(header)})")
+            index = [header.index(c) for c in columns]
+            width = len(header)
+            rows = [r for r in reader if r]
+    except UnicodeDecodeError as e:
+        raise InputError(path, f"is not a text CSV file ({e.reason})") from None
+    except csv.Error as e:
+        raise InputError(path, f"is not a valid CSV file ({e})") from None
+    if not rows:
+        raise InputError(path, "has a header but no data rows")
+    out = {}
+    for c, k in zip(columns, index):
+        try:
+            v = [float(r[k]) for r in rows]
+            bad = next((j for j, x in enumerate(v) if not math.isfinite(x)), None)
+        except (ValueError, IndexError):
+            bad = None
+            for j, r in enumerate(rows):
+                try:
+                    if len(r) != width or not math.isfinite(float(r[k])):
+                        bad = j
+                        break
+                except ValueError:
+                    bad = j
+                    break
+        if bad is not None:
+            if len(rows[bad]) != width:
+                raise InputError(path, f"line {bad + 2} has {len(rows[bad])} fields, the header has {width}")
+            raise InputError(path, f"line {bad + 2}, column {c}: \"{rows[bad][k]}\" is not a finite number")
+        out[c] = v
+    for j, r in enumerate(rows):
+        if len(r) != width:
+            raise InputError(path, f"line {j + 2} has {len(r)} fields, the header has {width}")
+    return out
 
 
 def number(path, row_index, row, column, allow_empty=False):
@@ -393,31 +446,185 @@ def draw_leader_payoff(args, out_dir):
     save(fig, out_dir, "leader_payoff")
 
 
+METHOD_LABELS = {
+    "history tree (exact)": "best responses over history-dependent strategies (path tree): exact NashConv",
+    "history tree (approximate)": "best responses over history-dependent strategies (path tree)",
+    "markov MDP (exact)": "Markov best responses (MDP): exact NashConv",
+    "markov MDP (approximate)": "Markov best responses (MDP): approximate NashConv (a lower bound)",
+}
+
+
+def iteration_axis(ax, iterations):
+    """Log-like x axis when the iterations span decades (symlog, so that iteration 0, the
+    uniform start, stays on the axis), else linear."""
+    top = max(iterations)
+    if top >= 100:
+        ax.set_xscale("symlog", linthresh=1, linscale=0.35)
+        ax.set_xlim(left=0 if min(iterations) == 0 else min(iterations), right=top * 1.15)
+        return True
+    ax.set_xlim(left=min(iterations), right=top)
+    return False
+
+
 def draw_nashconv(args, out_dir):
-    """NashConv of FP+MDP against iteration (`smg learn`), log scale, one line per method."""
-    path = args.nashconv
-    _, rows = read_csv(path, ["iteration", "value", "method"])
-    k, v = column(path, rows, "iteration"), column(path, rows, "value")
-    for j, x in enumerate(v):
+    """NashConv of FP+MDP's averaged policy against iteration (LEARN/nashconv.csv), log
+    scale, one line per best-response class (the method column)."""
+    path = os.path.join(args.learn, "nashconv.csv")
+    _, rows = read_csv(path, ["iteration", "nashconv", "method"])
+    k, v = column(path, rows, "iteration"), column(path, rows, "nashconv")
+    for j, (kk, x) in enumerate(zip(k, v)):
+        if kk < 0 or kk != int(kk):
+            raise InputError(path, f"line {j + 2}, column iteration: \"{rows[j]['iteration']}\" is not an iteration ≥ 0")
         if x < 0:
-            raise InputError(path, f"line {j + 2}, column value: NashConv {x:g} is negative")
-    fig, ax = plt().subplots(figsize=(7.5, 4.4))
-    for method in sorted({r["method"] for r in rows}):
-        pts = [(a, b) for a, b, r in zip(k, v, rows) if r["method"] == method and b > 0]
-        if pts:
-            ax.plot([p[0] for p in pts], [p[1] for p in pts], lw=1.6, label=method)
+            raise InputError(path, f"line {j + 2}, column nashconv: NashConv {x:g} is negative")
+        if not rows[j]["method"]:
+            raise InputError(path, f"line {j + 2}, column method: empty (which best responses were used?)")
+        if j and kk <= k[j - 1]:
+            raise InputError(path, f"line {j + 2}, column iteration: {kk:g} does not follow {k[j - 1]:g} (iterations must increase)")
+    fig, ax = plt().subplots(figsize=(7.5, 4.6))
+    positive = [x for x in v if x > 0]
+    floor = min(positive) / 3 if positive else 1e-12
+    colours = ["tab:blue", "tab:orange", "tab:green", "tab:red"]
+    for n, method in enumerate(sorted({r["method"] for r in rows})):
+        pts = [(a, b) for a, b, r in zip(k, v, rows) if r["method"] == method]
+        colour = colours[n % len(colours)]
+        label = METHOD_LABELS.get(method, f"best responses: {method}")
+        ax.plot([p[0] for p in pts if p[1] > 0], [p[1] for p in pts if p[1] > 0], lw=1.6, color=colour,
+                marker="o" if len(pts) <= 40 else None, ms=3, label=label)
+        zeros = [p[0] for p in pts if p[1] == 0]
+        if zeros:
+            ax.scatter(zeros, [floor] * len(zeros), marker="v", s=22, color=colour, zorder=3,
+                       label=f"NashConv = 0 ({len(zeros)} checkpoint{'s' if len(zeros) > 1 else ''}; drawn at the bottom)")
     ax.set_yscale("log")
-    ax.set_xlabel("iteration k")
-    ax.set_ylabel("NashConv (log scale)")
-    ax.set_title("FP + MDP: NashConv against iteration", fontsize=10)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    logx = iteration_axis(ax, k)
+    ax.set_xlabel("FP iteration k" + (" (log scale; 0 = uniform start)" if logx else ""))
+    ax.set_ylabel("NashConv of the averaged policy $\\pi^{k+1}$ (log scale)")
+    final = f"final NashConv {v[-1]:.4g} at k = {int(k[-1])}"
+    ax.set_title(f"FP + MDP: NashConv against iteration ({final})", fontsize=10)
+    ax.grid(True, which="major", alpha=0.35)
+    ax.grid(True, which="minor", alpha=0.12)
+    ax.legend(fontsize=8, loc="upper right")
     fig.tight_layout()
     save(fig, out_dir, "nashconv")
 
 
+def parse_action_states(text):
+    """U:T:LEVEL:B,... (1-based user, t and level; b the storage level)."""
+    states = []
+    for part in text.split(","):
+        bits = part.strip().split(":")
+        if len(bits) != 4:
+            raise ValueError
+        states.append(tuple(int(b) for b in bits))
+    if not states:
+        raise ValueError
+    return states
+
+
+def draw_action_probabilities(args, out_dir):
+    """Small multiples: at each chosen state (user, t, level, b), every action's probability
+    under the averaged policy against iteration (LEARN/action_probabilities.csv)."""
+    path = os.path.join(args.learn, "action_probabilities.csv")
+    names = ["iteration", "user", "t", "level", "omega", "b", "d", "c", "probability"]
+    values = read_columns(path, names)
+    for c in ("iteration", "user", "t", "level", "b", "d", "c"):
+        lowest = 1 if c in ("user", "t", "level") else 0
+        for j, x in enumerate(values[c]):
+            if x != int(x) or x < lowest:
+                raise InputError(path, f"line {j + 2}, column {c}: {x:g} is not an integer ≥ {lowest}")
+        values[c] = [int(x) for x in values[c]]
+    for j, x in enumerate(values["probability"]):
+        if x < -1e-12 or x > 1 + 1e-9:
+            raise InputError(path, f"line {j + 2}, column probability: {x:g} is not a probability in [0, 1]")
+    series = {}  # (user, t, level, b) -> {(d, c): {iteration: p}}
+    omega = {}
+    cols = [values[c] for c in ("user", "t", "level", "b", "d", "c", "iteration", "omega", "probability")]
+    for j, (u, t, lv, b, d, cc, it, w, p) in enumerate(zip(*cols)):
+        state = (u, t, lv, b)
+        action = (d, cc)
+        omega[state] = w
+        trace = series.setdefault(state, {}).setdefault(action, {})
+        if it in trace:
+            raise InputError(path, f"line {j + 2}: iteration {it} of user {state[0]}, t {state[1]}, level {state[2]}, "
+                             f"b {state[3]}, action (d, c) = {action} appears twice")
+        trace[it] = p
+    for state, actions in series.items():
+        iterations = sorted(next(iter(actions.values())))
+        for action, trace in actions.items():
+            if sorted(trace) != iterations:
+                raise InputError(path, f"user {state[0]}, t {state[1]}, level {state[2]}, b {state[3]}: action {action} "
+                                 "is not recorded at the same iterations as the others")
+        for it in iterations:
+            total = sum(trace[it] for trace in actions.values())
+            if abs(total - 1) > 1e-6:
+                raise InputError(path, f"user {state[0]}, t {state[1]}, level {state[2]}, b {state[3]}, iteration {it}: "
+                                 f"the action probabilities sum to {total:.9g}, not 1")
+    if args.action_states:
+        chosen = args.action_states
+        for s in chosen:
+            if s not in series:
+                raise InputError(path, f"has no state user {s[0]}, t {s[1]}, level {s[2]}, b {s[3]} (asked by "
+                                 "--action-states); recorded: " +
+                                 ", ".join(f"{u}:{t}:{lv}:{b}" for u, t, lv, b in sorted(series)[:12]))
+    else:  # the first three users × the first three stages, at the lowest recorded b
+        chosen = []
+        users = sorted({s[0] for s in series})[:3]
+        for u in users:
+            for t in sorted({s[1] for s in series if s[0] == u})[:3]:
+                chosen.append(min(s for s in series if s[0] == u and s[1] == t))
+    users = sorted({s[0] for s in chosen})
+    stages = sorted({s[1] for s in chosen})
+    grid = {}
+    for s in chosen:
+        grid.setdefault((users.index(s[0]), stages.index(s[1])), s)
+    if len(grid) == len(chosen):
+        nrows, ncols = len(users), len(stages)
+        place = {s: rc for rc, s in grid.items()}
+    else:  # not a user × stage grid: a plain sequence of panels
+        ncols = min(3, len(chosen))
+        nrows = (len(chosen) + ncols - 1) // ncols
+        place = {s: (n // ncols, n % ncols) for n, s in enumerate(chosen)}
+    fig, axes = plt().subplots(nrows, ncols, figsize=(3.6 * ncols + 0.6, 2.9 * nrows + 0.9), squeeze=False, sharey=True)
+    for ax in axes.flat:
+        ax.set_visible(False)
+    palette = plt().get_cmap("tab10")
+    threshold = 0.1
+    for s in chosen:
+        r, c = place[s]
+        ax = axes[r][c]
+        ax.set_visible(True)
+        actions = series[s]
+        iterations = sorted(next(iter(actions.values())))
+        # Iteration 0 is the uniform start: it says nothing about which actions matter.
+        later = [i for i in iterations if i > 0] or iterations
+        peak = {a: max(actions[a][i] for i in later) for a in actions}
+        shown = sorted((a for a in actions if peak[a] >= threshold), key=lambda a: (-actions[a][iterations[-1]], a))[:7]
+        rest = [a for a in actions if a not in shown]
+        for n, a in enumerate(shown):
+            ax.plot(iterations, [actions[a][i] for i in iterations], lw=1.6, color=palette(n % 10),
+                    label=f"(d, c) = ({a[0]}, {a[1]}): {actions[a][iterations[-1]]:.3f}")
+        if rest:
+            ax.plot(iterations, [sum(actions[a][i] for a in rest) for i in iterations], lw=1.2, ls="--", color="grey",
+                    label=f"{len(rest)} other action{'s' if len(rest) > 1 else ''} (sum)")
+        logx = iteration_axis(ax, iterations)
+        ax.set_ylim(-0.03, 1.03)
+        ax.grid(True, alpha=0.3)
+        ax.set_title(f"user {s[0]}, t = {s[1]}, ω = {omega[s]:g}, b = {s[3]}", fontsize=9)
+        ax.legend(fontsize=7, loc="best", framealpha=0.85, title="final probability", title_fontsize=7)
+        if r == nrows - 1 or place.get((r + 1, c)) is None:
+            ax.set_xlabel("FP iteration k" + (" (log scale)" if logx else ""))
+        if c == 0:
+            ax.set_ylabel("probability of the action")
+    fig.suptitle("FP + MDP: action probabilities of the averaged policy at chosen states (user, t, ω, b)\n"
+                 f"actions (demand d, consumption c) whose probability reaches {threshold:g} after the uniform start; the rest summed",
+                 fontsize=10, fontweight="bold")
+    fig.tight_layout()
+    save(fig, out_dir, "action_probabilities")
+
+
 DRAW = {"stages": draw_stages, "renewables": draw_renewables, "theta_demand": draw_theta_demand,
-        "fip_convergence": draw_fip_convergence, "leader_payoff": draw_leader_payoff, "nashconv": draw_nashconv}
+        "fip_convergence": draw_fip_convergence, "leader_payoff": draw_leader_payoff, "nashconv": draw_nashconv,
+        "action_probabilities": draw_action_probabilities}
 
 
 def main(argv):
@@ -427,7 +634,10 @@ def main(argv):
     parser.add_argument("--solve", help="directory written by smg solve --out (potential maximiser or FIP)")
     parser.add_argument("--fip", help="directory written by smg solve --solver fip --out")
     parser.add_argument("--price", help="directory written by smg price --out")
-    parser.add_argument("--nashconv", help="NashConv trace CSV (iteration,value,method)")
+    parser.add_argument("--learn", help="directory written by smg learn --out (nashconv.csv, action_probabilities.csv)")
+    parser.add_argument("--action-states", type=str, help="states of the action-probability figure as "
+                        "U:T:LEVEL:B,... (1-based user, t, level; storage level b), e.g. 1:1:2:0,1:2:2:1 "
+                        "(default: the first 3 users × the first 3 stages at the lowest recorded b)")
     parser.add_argument("--figures", help="comma-separated figures to draw: " + ",".join(FIGURES))
     parser.add_argument("--theta-stage", type=str, help="stage game of the θ figure as T,OMEGA, e.g. 1,0 "
                         "(default: stage 1 at the level nearest 0)")
@@ -437,6 +647,11 @@ def main(argv):
             args.theta_stage = parse_stage(args.theta_stage)
         except ValueError:
             parser.error(f"--theta-stage \"{args.theta_stage}\" must be T,OMEGA such as 1,0 or 3,-20")
+    if args.action_states:
+        try:
+            args.action_states = parse_action_states(args.action_states)
+        except ValueError:
+            parser.error(f"--action-states \"{args.action_states}\" must be U:T:LEVEL:B,... such as 1:1:2:0,1:2:2:1")
     if args.figures:
         wanted = [f.strip() for f in args.figures.split(",") if f.strip()]
         unknown = [f for f in wanted if f not in FIGURES]
@@ -448,7 +663,7 @@ def main(argv):
     else:
         wanted = [f for f in FIGURES if getattr(args, SOURCE_OF[f])]
         if not wanted:
-            parser.error("nothing to draw: give --solve, --fip, --price or --nashconv")
+            parser.error("nothing to draw: give --solve, --fip, --price or --learn")
 
     try:
         import matplotlib

@@ -67,11 +67,16 @@ void scenario_section(Html& h, const ReportPage& page) {
   h.raw("<h2>Scenario</h2>\n<table>\n");
   h.row("file", page.scenario_file);
   h.row("users n", fmt::format("{}", s.users_count()));
+  if (!s.users.utility_tables.empty()) {
+    std::string tables;
+    for (const auto& table : s.users.utility_tables) tables += (tables.empty() ? "[" : "; [") + list(table) + "]";
+    h.row("utility H(0..cmax) tables", tables);
+  }
   if (!s.users.theta.empty()) {
     const auto [lo, hi] = std::minmax_element(s.users.theta.begin(), s.users.theta.end());
     const auto [dlo, dhi] = std::minmax_element(s.users.dmin.begin(), s.users.dmin.end());
     const auto [ulo, uhi] = std::minmax_element(s.users.dmax.begin(), s.users.dmax.end());
-    h.row("θ (marginal utility)", fmt::format("from {:g} to {:g}", *lo, *hi));
+    if (s.users.utility_tables.empty()) h.row("θ (marginal utility)", fmt::format("from {:g} to {:g}", *lo, *hi));
     h.row("demand sets D_i", *dlo == *dhi && *ulo == *uhi ? fmt::format("{{{}, …, {}}} for every user", *dlo, *ulo)
                                                            : fmt::format("dmin {}..{}, dmax {}..{}", *dlo, *dhi, *ulo, *uhi));
   }
@@ -150,6 +155,30 @@ void numbers_section(Html& h, const ReportPage& page) {
   h.raw("</ul>\n");
 }
 
+// FP + MDP on the storage game G1: the run and the final policy's NashConv and values.
+void learning_section(Html& h, const ReportPage& page) {
+  const FictitiousPlayResult& r = *page.learning;
+  const ProfileEvaluation& v = *page.learning_values;
+  h.raw("<h2>Storage game G1: fictitious play with MDP best responses</h2>\n<table class=\"numbers\">\n");
+  h.row("iterations K", fmt::format("{} ({} variant, seed {})", r.iterations, to_string(r.variant), page.learning_seed));
+  h.row("NashConv checkpoints", r.schedule);
+  if (!r.nashconv.empty()) {
+    const NashConvPoint& first = r.nashconv.front();
+    const NashConvPoint& last = r.nashconv.back();
+    h.row(fmt::format("NashConv at iteration {} (start)", first.iteration), num(first.value));
+    h.row(fmt::format("final NashConv (iteration {})", last.iteration), num(last.value));
+    h.row("best responses of NashConv", last.method);
+  }
+  const std::size_t shown = std::min<std::size_t>(v.values.size(), 8);
+  for (std::size_t i = 0; i < shown; ++i)
+    h.row(fmt::format("value V_{} of the final policy", i + 1),
+          v.exact ? num(v.values[i]) : fmt::format("{} ± {:.2g}", num(v.values[i]), v.value_standard_errors[i]));
+  if (v.values.size() > shown) h.row("values of the other users", "in learn/learn.json");
+  if (v.leader_payoff) h.row("leader payoff U of the final policy", num(v.leader_payoff));
+  h.row("evaluation of the final policy", fmt::format("{}{}", to_string(v.method), v.exact ? " (exact)" : " (Monte Carlo)"));
+  h.raw("</table>\n");
+}
+
 void figures_section(Html& h, const ReportPage& page) {
   if (page.figures.empty()) return;
   h.raw("<h2>Figures</h2>\n");
@@ -192,7 +221,10 @@ std::string html_escape(std::string_view text) {
 }
 
 std::string report_html(const ReportPage& page) {
-  SMG_CHECK(page.scenario != nullptr && page.equilibrium != nullptr, "{}", "a report page needs a scenario and an equilibrium");
+  SMG_CHECK(page.scenario != nullptr && (page.equilibrium != nullptr || page.learning != nullptr), "{}",
+            "a report page needs a scenario and an equilibrium or a learning result");
+  SMG_CHECK((page.learning == nullptr) == (page.learning_values == nullptr), "{}",
+            "a learning result on a report page needs its evaluation");
   Html h;
   const std::string title = "smg report: " + page.scenario->name;
   h.raw("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
@@ -206,7 +238,8 @@ std::string report_html(const ReportPage& page) {
                      page.scenario->users_count(), page.scenario->chain.stages(), page.scenario->chain.levels(),
                      page.scenario_file));
   h.raw("</p>\n");
-  numbers_section(h, page);
+  if (page.equilibrium) numbers_section(h, page);
+  if (page.learning) learning_section(h, page);
   figures_section(h, page);
   if (!page.notes.empty()) {
     h.raw("<h2>Not in this report</h2>\n<ul class=\"notes\">\n");
@@ -214,7 +247,7 @@ std::string report_html(const ReportPage& page) {
     h.raw("</ul>\n");
   }
   scenario_section(h, page);
-  stages_section(h, page);
+  if (page.equilibrium) stages_section(h, page);
   if (!page.files.empty()) {
     h.raw("<h2>Result files</h2>\n<table>\n");
     for (const ReportFile& f : page.files)

@@ -11,6 +11,8 @@
 #include "smg/demand_game/demand_game_solution.hpp"
 #include "smg/leader/pricing_search.hpp"
 #include "smg/model/scenario.hpp"
+#include "smg/storage_game/evaluation.hpp"
+#include "smg/storage_game/fictitious_play.hpp"
 
 namespace smg {
 
@@ -31,15 +33,19 @@ struct ReportFile {
 struct ReportPage {
   std::string scenario_file;                      ///< as given on the command line
   const Scenario* scenario = nullptr;             ///< required
-  const DemandGameSolution* equilibrium = nullptr;  ///< required: the solve with profiles
+  const DemandGameSolution* equilibrium = nullptr;  ///< the G2 solve with profiles (null: G2 does not apply)
   const DemandGameSolution* fip = nullptr;        ///< FIP's equilibrium, if run
   const PricingSearchResult* pricing = nullptr;   ///< the (α, β) grid search, if run
+  const FictitiousPlayResult* learning = nullptr;  ///< FP + MDP on the storage game G1, if run
+  const ProfileEvaluation* learning_values = nullptr;  ///< its final policy evaluated (with `learning`)
+  std::uint64_t learning_seed = 1;
   std::vector<ReportFigure> figures;
   std::vector<std::string> notes;  ///< what is left out and why (plain text)
   std::vector<ReportFile> files;
 };
 
-/// The whole page. Throws smg::Error if the scenario or equilibrium is missing.
+/// The whole page. Throws smg::Error if the scenario is missing, or both the equilibrium
+/// and the learning result are.
 std::string report_html(const ReportPage& page);
 
 /// `text` with &, <, >, " and ' escaped for HTML text and attribute values.
