@@ -306,9 +306,9 @@ void run_report(const ReportArgs& args) {
   else if (run_g2)
     page.notes.push_back(scenario.grid ? "The pricing search is left out: the scenario has no [leader] costs."
                                        : "The pricing search is left out: the scenario has no [pricing.grid].");
-  page.notes.push_back("The average daily profile of real renewable data is left out: it needs the renewable chain "
-                       "estimated from data (smg chain estimate), which is not part of this build yet. The renewables "
-                       "figure shows the scenario's own chain.");
+  page.notes.push_back(std::string("The average daily profile of real renewable data is left out: it needs the renewable chain "
+                       "estimated from data (smg chain estimate), which is not part of this build yet.") +
+                       (run_g2 ? " The renewables figure shows the scenario's own chain." : ""));
   if (!run_g2)
     page.notes.insert(page.notes.begin(),
                       fmt::format("The demand game G2 is left out (its equilibrium by the potential maximiser, FIP, the "

@@ -180,7 +180,10 @@ TEST_F(ReportCommand, PageShowsTheBestPointOfTheGridAndFipsIterations) {
 
 TEST_F(ReportCommand, SaysWhatIsLeftOut) {
   ASSERT_EQ(result().exit_code, 0) << result().err;
+  EXPECT_FALSE(fs::exists(report() / "learn"));  // no storage, linear utility: no FP + MDP
+  EXPECT_FALSE(fs::exists(report() / "figures/nashconv.png"));
   const std::string html = read_text(report() / "index.html");
+  EXPECT_NE(html.find("the scenario has no storage (every bmax = 0) and linear utility"), std::string::npos);
   EXPECT_NE(html.find("NashConv"), std::string::npos);
   EXPECT_NE(html.find("smg learn"), std::string::npos);
   EXPECT_NE(html.find("smg chain estimate"), std::string::npos);
@@ -321,7 +324,39 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
       no_dv += line.substr(0, cut) + "\n";
     }
   }
+  // Learning results of a short smg learn run on Example 2, broken the same way.
+  TempDir learned;
+  const CliResult learn = run_smg("learn " + quote(source_path("scenarios/example2.toml")) + " --iterations 20 --out " +
+                                  quote(learned / "learn"));
+  ASSERT_EQ(learn.exit_code, 0) << learn.err;
+  const std::string actions = read_text(learned / "learn/action_probabilities.csv");
+  std::string bad_probability = actions;
+  {
+    const std::size_t line2 = bad_probability.find('\n') + 1;
+    const std::size_t cut = bad_probability.rfind(',', bad_probability.find('\n', line2)) + 1;
+    bad_probability.replace(cut, bad_probability.find('\n', line2) - cut, "1.5");
+  }
+  std::string lost_row = actions;
+  lost_row.erase(lost_row.find('\n') + 1, lost_row.find('\n', lost_row.find('\n') + 1) - lost_row.find('\n'));
   const std::vector<Case> cases = {
+      {"nashconv.csv of the old format", "learn/nashconv.csv", "iteration,value,method\n1,0.5,tree\n",
+       "--learn {}/learn --figures nashconv", {"learn/nashconv.csv: has no column nashconv"}},
+      {"negative NashConv", "learn/nashconv.csv", "iteration,nashconv,method\n0,1,m\n1,0.5,m\n2,-0.1,m\n",
+       "--learn {}/learn --figures nashconv", {"learn/nashconv.csv: line 4, column nashconv: NashConv -0.1 is negative"}},
+      {"NashConv not a number", "learn/nashconv.csv", "iteration,nashconv,method\n0,x,m\n",
+       "--learn {}/learn --figures nashconv", {"learn/nashconv.csv: line 2, column nashconv: \"x\" is not a finite number"}},
+      {"missing nashconv.csv", "learn/nashconv.csv", "", "--learn {}/learn --figures nashconv",
+       {"learn/nashconv.csv: is missing"}},
+      {"missing action_probabilities.csv", "learn/action_probabilities.csv", "",
+       "--learn {}/learn --figures action_probabilities", {"learn/action_probabilities.csv: is missing"}},
+      {"probability above 1", "learn/action_probabilities.csv", bad_probability,
+       "--learn {}/learn --figures action_probabilities",
+       {"learn/action_probabilities.csv: line 2, column probability: 1.5 is not a probability in [0, 1]"}},
+      {"a lost row", "learn/action_probabilities.csv", lost_row, "--learn {}/learn --figures action_probabilities",
+       {"learn/action_probabilities.csv: user 1, t 1, level 1, b 0: action (0, 0) is not recorded at the same iterations"}},
+      {"action_probabilities.csv without column b", "learn/action_probabilities.csv",
+       "iteration,user,t,level,omega,d,c,probability\n0,1,1,1,2,0,0,1\n", "--learn {}/learn --figures action_probabilities",
+       {"learn/action_probabilities.csv: has no column b"}},
       {"missing stages.csv", "solve/stages.csv", "", "--solve {}/solve", {"solve/stages.csv: is missing"}},
       {"empty stages.csv", "solve/stages.csv", "\n", "--solve {}/solve", {"solve/stages.csv: is empty"}},
       {"non-number", "solve/stages.csv", bad_price, "--solve {}/solve",
@@ -339,6 +374,7 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
     TempDir copy;
     for (const char* sub : {"solve", "fip", "price"})
       fs::copy(report() / sub, copy / sub, fs::copy_options::recursive);
+    fs::copy(learned / "learn", copy / "learn", fs::copy_options::recursive);
     if (c.content.empty()) fs::remove(copy / c.file);
     else write_text(copy / c.file, c.content);
     std::string args = c.args;
@@ -352,21 +388,6 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
   }
 }
 
-// Ready for smg learn: NashConv from a trace CSV (iteration,value,method), log scale.
-TEST_F(ReportCommand, PlottingScriptDrawsNashConvFromATraceCsv) {
-  TempDir dir;
-  std::string trace = "iteration,value,method\n";
-  for (int k = 1; k <= 50; ++k) trace += fmt::format("{},{},tree\n", k, 1.0 / k);
-  write_text(dir / "nashconv.csv", trace);
-  const CliResult ok = plot("--out " + quote(dir / "figs") + " --nashconv " + quote(dir / "nashconv.csv"));
-  ASSERT_EQ(ok.exit_code, 0) << ok.err;
-  EXPECT_TRUE(png_size(dir / "figs/nashconv.png").valid);
-  write_text(dir / "bad.csv", "iteration,value,method\n1,0.5,tree\n2,-0.1,tree\n");
-  const CliResult bad = plot("--out " + quote(dir / "figs") + " --nashconv " + quote(dir / "bad.csv"));
-  EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_NE(bad.err.find("bad.csv: line 3, column value: NashConv -0.1 is negative"), std::string::npos) << bad.err;
-}
-
 TEST_F(ReportCommand, PlottingScriptRejectsBadArguments) {
   const CliResult none = plot("--out /tmp/unused-smg-figures");
   EXPECT_EQ(none.exit_code, 2);
@@ -375,6 +396,126 @@ TEST_F(ReportCommand, PlottingScriptRejectsBadArguments) {
   EXPECT_EQ(unknown.exit_code, 2);
   EXPECT_NE(unknown.err.find("--figures: heat unknown"), std::string::npos) << unknown.err;
   EXPECT_FALSE(fs::exists("/tmp/unused-smg-figures"));
+}
+
+// smg report on the storage scenarios: Example 2 (storage, linear utility: G2 on the lifted
+// game and FP + MDP) and Example 3 (a utility table: FP + MDP only, G2 left out).
+class ReportLearning : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = std::make_unique<TempDir>();
+    example2_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example2.toml")) + " --out " +
+                                                    quote(dir_->path() / "r2") + " --seed 3 --quiet"));
+    example3_ = std::make_unique<CliResult>(
+        run_smg("report " + quote(source_path("scenarios/example3.toml")) + " --out " + quote(dir_->path() / "r3") + " --quiet"));
+  }
+  static void TearDownTestSuite() {
+    example2_.reset();
+    example3_.reset();
+    dir_.reset();
+  }
+  static fs::path dir() { return dir_->path(); }
+  static const CliResult& example2() { return *example2_; }
+  static const CliResult& example3() { return *example3_; }
+
+ private:
+  static std::unique_ptr<TempDir> dir_;
+  static std::unique_ptr<CliResult> example2_, example3_;
+};
+
+std::unique_ptr<TempDir> ReportLearning::dir_;
+std::unique_ptr<CliResult> ReportLearning::example2_;
+std::unique_ptr<CliResult> ReportLearning::example3_;
+
+const std::vector<std::string> kLearningFigures = {"figures/nashconv.png", "figures/action_probabilities.png"};
+const std::vector<std::string> kLearningFiles = {"learn/learn.json", "learn/nashconv.csv", "learn/action_probabilities.csv",
+                                                 "learn/policy.csv", "learn/policy.json"};
+
+void expect_learning_report(const fs::path& report) {
+  for (const std::string& f : kLearningFiles) EXPECT_TRUE(fs::is_regular_file(report / f)) << f;
+  for (const std::string& f : kLearningFigures) {
+    const PngSize s = png_size(report / f);
+    ASSERT_TRUE(s.valid) << f << " is not a complete PNG";
+    EXPECT_GE(s.width, 500u) << f;
+    EXPECT_LE(s.width, 2000u) << f;
+    EXPECT_GE(s.height, 350u) << f;
+    EXPECT_LE(s.height, 2000u) << f;
+    EXPECT_GT(fs::file_size(report / f), 10'000u) << f << " is too small to hold a drawn figure";
+  }
+  const std::string html = read_text(report / "index.html");
+  const std::vector<std::string> refs = references(html);
+  const std::set<std::string> seen(refs.begin(), refs.end());
+  for (const std::string& r : refs) EXPECT_TRUE(fs::is_regular_file(report / r)) << r << " does not exist";
+  for (const std::string& f : kLearningFigures) EXPECT_TRUE(seen.count(f)) << f << " is not shown on the page";
+  for (const std::string& f : kLearningFiles) EXPECT_TRUE(seen.count(f)) << f << " is not listed on the page";
+  // The final NashConv on the page is the last row of learn/nashconv.csv.
+  const auto trace = read_csv(report / "learn/nashconv.csv");
+  ASSERT_GE(trace.size(), 3u);
+  EXPECT_EQ(trace.front(), (std::vector<std::string>{"iteration", "nashconv", "method"}));
+  EXPECT_EQ(trace.back()[0], "1000");  // the default --learn-iterations
+  const std::string final_row = fmt::format("<tr><th>final NashConv (iteration 1000)</th><td>{:.6g}</td></tr>",
+                                            std::stod(trace.back()[1]));
+  EXPECT_NE(html.find(final_row), std::string::npos) << final_row;
+  EXPECT_NE(html.find("<td>" + trace.back()[2] + "</td>"), std::string::npos) << trace.back()[2];
+  EXPECT_NE(html.find("final NashConv " + fmt::format("{:.6g}", std::stod(trace.back()[1])) + " at iteration 1000"),
+            std::string::npos);
+  // No "left out" note about learning any more.
+  EXPECT_EQ(html.find("learning panels"), std::string::npos);
+}
+
+TEST_F(ReportLearning, Example2HasTheLearningFiguresAndTheDemandGame) {
+  ASSERT_EQ(example2().exit_code, 0) << example2().err;
+  EXPECT_EQ(example2().err, "");
+  expect_learning_report(dir() / "r2");
+  for (const std::string& f : {"solve/summary.json", "fip/fip_trace.csv", "figures/stages.png", "figures/fip_convergence.png"})
+    EXPECT_TRUE(fs::is_regular_file(dir() / "r2" / f)) << f;  // G2 applies to the lifted game
+  for (const auto& entry : fs::recursive_directory_iterator(dir() / "r2"))
+    EXPECT_NE(entry.path().filename().string().front(), '.') << entry.path();
+}
+
+TEST_F(ReportLearning, Example2LearnsExactlyAsSmgLearn) {
+  ASSERT_EQ(example2().exit_code, 0) << example2().err;
+  TempDir learn;
+  const CliResult r = run_smg("learn " + quote(source_path("scenarios/example2.toml")) + " --iterations 1000 --seed 3 --out " +
+                              quote(learn / "l") + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const std::string& f : kLearningFiles) {
+    const std::string name = fs::path(f).filename().string();
+    EXPECT_EQ(read_text(dir() / "r2" / f), read_text(learn / "l" / name)) << f << " differs from smg learn's";
+  }
+}
+
+TEST_F(ReportLearning, Example3WithAUtilityTableLeavesOutTheDemandGame) {
+  ASSERT_EQ(example3().exit_code, 0) << example3().err;
+  EXPECT_EQ(example3().err, "");
+  expect_learning_report(dir() / "r3");
+  for (const char* sub : {"solve", "fip", "price"}) EXPECT_FALSE(fs::exists(dir() / "r3" / sub)) << sub;
+  for (const char* f : {"stages", "renewables", "theta_demand", "fip_convergence", "leader_payoff"})
+    EXPECT_FALSE(fs::exists(dir() / "r3/figures" / (std::string(f) + ".png"))) << f;
+  const std::string html = read_text(dir() / "r3/index.html");
+  EXPECT_NE(html.find("The demand game G2 is left out"), std::string::npos);
+  EXPECT_NE(html.find("utility table"), std::string::npos);
+  EXPECT_EQ(html.find("Key numbers"), std::string::npos);
+  EXPECT_EQ(html.find("Equilibrium per stage game"), std::string::npos);
+}
+
+TEST_F(ReportLearning, ReportsAreByteReproducible) {
+  ASSERT_EQ(example3().exit_code, 0) << example3().err;
+  TempDir again;
+  const CliResult r =
+      run_smg("report " + quote(source_path("scenarios/example3.toml")) + " --out " + quote(again / "r3") + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const std::string& f : {"index.html", "learn/nashconv.csv", "learn/action_probabilities.csv", "learn/learn.json"})
+    EXPECT_EQ(read_text(again / "r3" / f), read_text(dir() / "r3" / f)) << f;
+}
+
+TEST_F(ReportLearning, BadLearnIterationsWriteNothing) {
+  TempDir d;
+  const CliResult r = run_smg("report " + quote(source_path("scenarios/example3.toml")) + " --out " + quote(d / "r") +
+                              " --learn-iterations 0");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("--learn-iterations: value 0 is not allowed, must be ≥ 1"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "r"));
 }
 
 }  // namespace

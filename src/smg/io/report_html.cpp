@@ -80,6 +80,13 @@ void scenario_section(Html& h, const ReportPage& page) {
     h.row("demand sets D_i", *dlo == *dhi && *ulo == *uhi ? fmt::format("{{{}, …, {}}} for every user", *dlo, *ulo)
                                                            : fmt::format("dmin {}..{}, dmax {}..{}", *dlo, *dhi, *ulo, *uhi));
   }
+  if (std::any_of(s.users.bmax.begin(), s.users.bmax.end(), [](std::int32_t b) { return b > 0; })) {
+    const auto [blo, bhi] = std::minmax_element(s.users.bmax.begin(), s.users.bmax.end());
+    const auto [clo, chi] = std::minmax_element(s.users.cmax.begin(), s.users.cmax.end());
+    h.row("storage", fmt::format("capacity bmax {}, consumption cmax {}",
+                                 *blo == *bhi ? fmt::format("{}", *blo) : fmt::format("{}..{}", *blo, *bhi),
+                                 *clo == *chi ? fmt::format("{}", *clo) : fmt::format("{}..{}", *clo, *chi)));
+  }
   std::vector<double> forecast;
   for (int t = 0; t < chain.stages(); ++t) forecast.push_back(chain.forecast(t));
   h.row("stages T", fmt::format("{}", chain.stages()));
