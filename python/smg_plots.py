@@ -584,7 +584,7 @@ def draw_action_probabilities(args, out_dir):
         ncols = min(3, len(chosen))
         nrows = (len(chosen) + ncols - 1) // ncols
         place = {s: (n // ncols, n % ncols) for n, s in enumerate(chosen)}
-    fig, axes = plt().subplots(nrows, ncols, figsize=(3.6 * ncols + 0.6, 2.9 * nrows + 0.9), squeeze=False, sharey=True)
+    fig, axes = plt().subplots(nrows, ncols, figsize=(max(8.2, 3.6 * ncols + 0.6), 2.9 * nrows + 1.3), squeeze=False, sharey=True)
     for ax in axes.flat:
         ax.set_visible(False)
     palette = plt().get_cmap("tab10")
@@ -616,7 +616,7 @@ def draw_action_probabilities(args, out_dir):
         if c == 0:
             ax.set_ylabel("probability of the action")
     fig.suptitle("FP + MDP: action probabilities of the averaged policy at chosen states (user, t, ω, b)\n"
-                 f"actions (demand d, consumption c) whose probability reaches {threshold:g} after the uniform start; the rest summed",
+                 f"actions (d, c) reaching {threshold:g} after the uniform start;\nthe others summed (dashed)",
                  fontsize=10, fontweight="bold")
     fig.tight_layout()
     save(fig, out_dir, "action_probabilities")
