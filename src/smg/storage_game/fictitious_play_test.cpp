@@ -171,5 +171,28 @@ TEST(Example3, LearnedPolicyStoresAtStage1) {
   }
 }
 
+// Steps α_k = β_k = k^−0.6 also satisfy Σα = ∞, Σα² < ∞ (SPEC 4.6) and forget the uniform
+// start much faster (its weight is Π(1 − α_j) ≈ exp(−k^0.4/0.4)): NashConv ≤ 1e-6 well
+// within 1000 iterations on Example 3 (and on Example 2), by the exact history-tree class.
+TEST(Example3, FasterStepsReachNashConvBelowOneMillionth) {
+  for (const char* file : {"scenarios/example3.toml", "scenarios/example2.toml"}) {
+    const Scenario s = load_scenario(testing::source_path(file));
+    const StorageGame game(s);
+    for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {
+      FictitiousPlayOptions o;
+      o.iterations = 1000;
+      o.variant = variant;
+      o.checkpoint_every = 0;
+      o.policy_step_exponent = 0.6;
+      o.belief_step_exponent = 0.6;
+      const FictitiousPlayResult r = fictitious_play(game, o);
+      ASSERT_FALSE(r.nashconv.empty());
+      EXPECT_EQ(r.nashconv.back().iteration, 1000);
+      EXPECT_TRUE(r.nashconv.back().certificate) << r.nashconv.back().method;
+      EXPECT_LE(r.nashconv.back().value, 1e-6) << file << " " << to_string(variant);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace smg
