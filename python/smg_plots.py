@@ -50,9 +50,10 @@ class InputError(Exception):
 
 # ---------------------------------------------------------------------------- reading
 
-def read_csv(path, columns):
-    """Rows of a CSV file as dicts; checks that the header has `columns` and that there
-    is at least one row."""
+def read_table(path, columns):
+    """Header and data rows of a CSV file, each row as (line number, values); checks that
+    the file exists, is text CSV, has the `columns` and at least one row, and that every
+    row has as many fields as the header. Blank lines are skipped."""
     if not os.path.isfile(path):
         raise InputError(path, "is missing (no such file); run smg with --out to write it")
     try:
@@ -65,68 +66,49 @@ def read_csv(path, columns):
             if missing:
                 raise InputError(path, f"has no column {', '.join(missing)} "
                                  f"(header is {','.join(header[:12])}{',...' if len(header) > 12 else ''})")
-            rows = []
-            for line, values in enumerate(reader, start=2):
-                if not values:
-                    continue
-                if len(values) != len(header):
-                    raise InputError(path, f"line {line} has {len(values)} fields, the header has {len(header)}")
-                rows.append(dict(zip(header, values)))
+            rows = [(line, values) for line, values in enumerate(reader, start=2) if values]
     except UnicodeDecodeError as e:
         raise InputError(path, f"is not a text CSV file ({e.reason})") from None
     except csv.Error as e:
         raise InputError(path, f"is not a valid CSV file ({e})") from None
     if not rows:
         raise InputError(path, "has a header but no data rows")
+    for line, values in rows:
+        if len(values) != len(header):
+            raise InputError(path, f"line {line} has {len(values)} fields, the header has {len(header)}")
     return header, rows
+
+
+def read_csv(path, columns):
+    """Rows of a CSV file as dicts (checks as read_table)."""
+    header, rows = read_table(path, columns)
+    return header, [dict(zip(header, values)) for _, values in rows]
 
 
 def read_columns(path, columns):
     """The named columns of a CSV file as lists of finite floats (fast path for large files,
-    same checks as read_csv)."""
-    if not os.path.isfile(path):
-        raise InputError(path, "is missing (no such file); run smg with --out to write it")
-    try:
-        with open(path, newline="", encoding="utf-8") as f:
-            reader = csv.reader(f)
-            header = next(reader, None)
-            if not header:
-                raise InputError(path, "is empty; expected a header line " + ",".join(columns))
-            missing = [c for c in columns if c not in header]
-            if missing:
-                raise InputError(path, f"has no column {', '.join(missing)} (header is {','.join(header)})")
-            index = [header.index(c) for c in columns]
-            width = len(header)
-            rows = [r for r in reader if r]
-    except UnicodeDecodeError as e:
-        raise InputError(path, f"is not a text CSV file ({e.reason})") from None
-    except csv.Error as e:
-        raise InputError(path, f"is not a valid CSV file ({e})") from None
-    if not rows:
-        raise InputError(path, "has a header but no data rows")
+    same checks as read_table)."""
+    header, rows = read_table(path, columns)
     out = {}
-    for c, k in zip(columns, index):
+    for c in columns:
+        k = header.index(c)
         try:
-            v = [float(r[k]) for r in rows]
+            v = [float(values[k]) for _, values in rows]
             bad = next((j for j, x in enumerate(v) if not math.isfinite(x)), None)
-        except (ValueError, IndexError):
+        except ValueError:
             bad = None
-            for j, r in enumerate(rows):
+            for j, (_, values) in enumerate(rows):
                 try:
-                    if len(r) != width or not math.isfinite(float(r[k])):
+                    if not math.isfinite(float(values[k])):
                         bad = j
                         break
                 except ValueError:
                     bad = j
                     break
         if bad is not None:
-            if len(rows[bad]) != width:
-                raise InputError(path, f"line {bad + 2} has {len(rows[bad])} fields, the header has {width}")
-            raise InputError(path, f"line {bad + 2}, column {c}: \"{rows[bad][k]}\" is not a finite number")
+            line, values = rows[bad]
+            raise InputError(path, f"line {line}, column {c}: \"{values[k]}\" is not a finite number")
         out[c] = v
-    for j, r in enumerate(rows):
-        if len(r) != width:
-            raise InputError(path, f"line {j + 2} has {len(r)} fields, the header has {width}")
     return out
 
 

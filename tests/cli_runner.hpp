@@ -51,11 +51,11 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-/// Runs `smg ARGS` (ARGS already shell-quoted as needed) with stdin closed.
-inline CliResult run_smg(const std::string& args) {
+/// Runs a shell command (already quoted as needed) with stdin closed.
+inline CliResult run_command(const std::string& command) {
   TempDir capture;
   const auto out = capture / "stdout", err = capture / "stderr";
-  const std::string cmd = std::string("'") + SMG_BINARY + "' " + args + " >'" + out.string() + "' 2>'" + err.string() + "' </dev/null";
+  const std::string cmd = command + " >'" + out.string() + "' 2>'" + err.string() + "' </dev/null";
   const int status = std::system(cmd.c_str());
   CliResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -63,6 +63,9 @@ inline CliResult run_smg(const std::string& args) {
   r.err = read_text(err);
   return r;
 }
+
+/// Runs `smg ARGS` (ARGS already shell-quoted as needed) with stdin closed.
+inline CliResult run_smg(const std::string& args) { return run_command(std::string("'") + SMG_BINARY + "' " + args); }
 
 inline std::string source_path(const std::string& relative) { return std::string(SMG_SOURCE_DIR) + "/" + relative; }
 inline std::string shared_path(const std::string& relative) { return std::string(SMG_SHARED_DIR) + "/" + relative; }

@@ -24,19 +24,6 @@ const char* const kChromium = "/usr/bin/chromium";
 
 std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
 
-/// Runs a shell command with stdin closed, capturing exit code, stdout and stderr.
-CliResult run_command(const std::string& command) {
-  TempDir capture;
-  const auto out = capture / "stdout", err = capture / "stderr";
-  const std::string cmd = command + " >" + quote(out) + " 2>" + quote(err) + " </dev/null";
-  const int status = std::system(cmd.c_str());
-  CliResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = read_text(out);
-  r.err = read_text(err);
-  return r;
-}
-
 std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
   std::vector<std::vector<std::string>> rows;
   std::istringstream in(read_text(p));
