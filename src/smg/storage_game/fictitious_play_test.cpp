@@ -9,6 +9,17 @@
 namespace smg {
 namespace {
 
+// 1000 iterations with log-spaced NashConv checkpoints; `exponent` for both step sizes.
+FictitiousPlayOptions thousand_iterations(FictitiousPlayVariant variant, double exponent = 1) {
+  FictitiousPlayOptions o;
+  o.iterations = 1000;
+  o.variant = variant;
+  o.checkpoint_every = 0;
+  o.policy_step_exponent = exponent;
+  o.belief_step_exponent = exponent;
+  return o;
+}
+
 double nashconv_at(const FictitiousPlayResult& r, std::int64_t k) {
   for (const NashConvPoint& p : r.nashconv)
     if (p.iteration == k) return p.value;
@@ -27,11 +38,7 @@ TEST(FictitiousPlay, NashConvDecreasesTowardZeroOnExample2) {
   const Scenario s = load_scenario(testing::source_path("scenarios/example2.toml"));
   const StorageGame game(s);
   for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {
-    FictitiousPlayOptions o;
-    o.iterations = 1000;
-    o.variant = variant;
-    o.checkpoint_every = 0;
-    const FictitiousPlayResult r = fictitious_play(game, o);
+    const FictitiousPlayResult r = fictitious_play(game, thousand_iterations(variant));
     ASSERT_EQ(r.nashconv.size(), r.checkpoints.size());
     for (const NashConvPoint& p : r.nashconv) {
       EXPECT_TRUE(p.certificate);
@@ -152,11 +159,7 @@ TEST(Example3, LearnedPolicyStoresAtStage1) {
   const Scenario s = load_scenario(testing::source_path("scenarios/example3.toml"));
   const StorageGame game(s);
   for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {
-    FictitiousPlayOptions o;
-    o.iterations = 1000;
-    o.variant = variant;
-    o.checkpoint_every = 0;
-    const FictitiousPlayResult r = fictitious_play(game, o);
+    const FictitiousPlayResult r = fictitious_play(game, thousand_iterations(variant));
     for (std::size_t i = 0; i < 2; ++i) {
       const int store = find_action(game, i, 0, 3, 2);
       ASSERT_GE(store, 0);
@@ -179,13 +182,7 @@ TEST(Example3, FasterStepsReachNashConvBelowOneMillionth) {
     const Scenario s = load_scenario(testing::source_path(file));
     const StorageGame game(s);
     for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {
-      FictitiousPlayOptions o;
-      o.iterations = 1000;
-      o.variant = variant;
-      o.checkpoint_every = 0;
-      o.policy_step_exponent = 0.6;
-      o.belief_step_exponent = 0.6;
-      const FictitiousPlayResult r = fictitious_play(game, o);
+      const FictitiousPlayResult r = fictitious_play(game, thousand_iterations(variant, 0.6));
       ASSERT_FALSE(r.nashconv.empty());
       EXPECT_EQ(r.nashconv.back().iteration, 1000);
       EXPECT_TRUE(r.nashconv.back().certificate) << r.nashconv.back().method;
