@@ -37,24 +37,20 @@ void run_solve(const SolveArgs& args) {
     options.fip.progress = fip_progress_reporter(args.quiet);
   }
   const DemandGameSolver solver(scenario);
-  const DemandGameSolution solution = solver.solve(scenario.pricing, options);
+  DemandGameSolution solution = solver.solve(scenario.pricing, options);
   if (options.fip.progress) fmt::print(stderr, "\n");
   note(args.quiet, solution.brief_report());
   // Storage: NashConv of the lifted equilibrium in the full game G1 (storage_game/nash_conv.hpp).
-  const bool storage = has_storage(scenario.users);
-  std::optional<NashConvResult> lifted;
-  if (storage) lifted = lifted_policy_nashconv(StorageGame(scenario), scenario.users, solution);
+  if (has_storage(scenario.users)) {
+    const NashConvResult lifted = lifted_policy_nashconv(StorageGame(scenario), scenario.users, solution);
+    solution.storage_nashconv = DemandGameSolution::StorageCertificate{lifted.value, lifted.method_name()};
+  }
   if (!args.out.empty()) write_solution_files(args.out, scenario, solution);
   if (args.format == "json") {
     const bool per_user = args.profiles || scenario.users_count() <= kStdoutProfileLimit;
-    Json doc = solution_json(scenario, solution, per_user);
-    if (lifted) doc["storage_nashconv"] = Json{{"value", lifted->value}, {"method", lifted->method_name()}};
-    fmt::print("{}\n", doc.dump(2));
+    fmt::print("{}\n", solution_json(scenario, solution, per_user).dump(2));
   } else {
     fmt::print("{}", solution_table(scenario, solution));
-    if (storage)
-      fmt::print("storage: lifted to the storage game as a(t, e, b) = (d*(t, e), d*(t, e) + b); NashConv in G1 = {:.3g} ({})\n",
-                 lifted->value, lifted->method_name());
   }
 }
 

@@ -41,6 +41,13 @@ struct DemandGameSolution {
   std::optional<double> expected_potential;  ///< Σ Pr·φ
   std::optional<double> leader_payoff;       ///< U (SPEC 2.3), if the scenario has leader costs
   std::optional<FipTrace> fip;
+  /// With storage: NashConv of the lifted equilibrium in the storage game G1 and the best
+  /// response class that computed it (set by whoever evaluated the lift, e.g. `smg solve`).
+  struct StorageCertificate {
+    double nashconv = 0;
+    std::string method;
+  };
+  std::optional<StorageCertificate> storage_nashconv;
   double seconds = 0;
 
   bool has_profiles() const { return !demands.empty(); }

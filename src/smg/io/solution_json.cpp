@@ -26,6 +26,8 @@ Json solution_json(const Scenario& scenario, const DemandGameSolution& solution,
     doc["fip"] = Json{{"iterations", f.iterations}, {"converged", f.converged},
                       {"final_max_delta_v", f.max_delta_v.empty() ? 0.0 : f.max_delta_v.back()}};
   }
+  if (solution.storage_nashconv)
+    doc["storage_nashconv"] = Json{{"value", solution.storage_nashconv->nashconv}, {"method", solution.storage_nashconv->method}};
   Json stages = Json::array();
   for (const StageOutcome& o : solution.outcomes) {
     Json s{{"t", o.t + 1},

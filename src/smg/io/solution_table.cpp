@@ -33,6 +33,9 @@ std::string solution_table(const Scenario& scenario, const DemandGameSolution& s
   if (s.expected_potential) out += fmt::format("expected potential: {:.6f}\n", *s.expected_potential);
   if (s.leader_payoff) out += fmt::format("leader payoff U: {:.6f}\n", *s.leader_payoff);
   if (s.fip) out += fmt::format("FIP: {} iterations, {}\n", s.fip->iterations, s.fip->converged ? "converged" : "NOT converged");
+  if (s.storage_nashconv)
+    out += fmt::format("storage: lifted to the storage game as a(t, e, b) = (d*(t, e), d*(t, e) + b); NashConv in G1 = {:.3g} ({})\n",
+                       s.storage_nashconv->nashconv, s.storage_nashconv->method);
   return out;
 }
 
