@@ -44,8 +44,7 @@ std::vector<std::string> split(const std::string& text, char sep) {
 Scenario load_demand_game_scenario(const std::string& file) {
   Scenario scenario = load_scenario(file);
   try {
-    scenario.users.require_linear_utility("the demand game G2");
-    if (has_storage(scenario.users)) require_liftable(scenario.users);
+    require_demand_game(scenario.users);
   } catch (const Error& e) {
     throw Error(fmt::format("{}: {}", file, e.what()));
   }
@@ -93,14 +92,26 @@ void note(bool quiet, const std::string& line) {
   if (!quiet && isatty(fileno(stderr))) fmt::print(stderr, "{}\n", line);
 }
 
+namespace {
+
+/// Whether a progress line may be printed now: at most one per `interval`, and always
+/// when `force` (the first or last update).
+std::function<bool(bool)> throttle(std::chrono::milliseconds interval) {
+  auto last = std::make_shared<std::chrono::steady_clock::time_point>();
+  return [last, interval](bool force) {
+    const auto now = std::chrono::steady_clock::now();
+    if (!force && now - *last < interval) return false;
+    *last = now;
+    return true;
+  };
+}
+
+}  // namespace
+
 std::function<void(std::size_t, std::size_t)> progress_reporter(bool quiet, std::string what) {
   if (quiet || !isatty(fileno(stderr))) return {};
-  // At most ten updates a second, and always the last one.
-  auto last = std::make_shared<std::chrono::steady_clock::time_point>();
-  return [what = std::move(what), last](std::size_t done, std::size_t total) {
-    const auto now = std::chrono::steady_clock::now();
-    if (done != total && now - *last < std::chrono::milliseconds(100)) return;
-    *last = now;
+  return [what = std::move(what), may = throttle(std::chrono::milliseconds(100))](std::size_t done, std::size_t total) {
+    if (!may(done == total)) return;
     fmt::print(stderr, "\r{} {}/{}{}", what, done, total, done == total ? "\n" : "");
     std::fflush(stderr);
   };
@@ -108,11 +119,8 @@ std::function<void(std::size_t, std::size_t)> progress_reporter(bool quiet, std:
 
 std::function<void(std::int64_t, double)> fip_progress_reporter(bool quiet) {
   if (quiet || !isatty(fileno(stderr))) return {};
-  auto last = std::make_shared<std::chrono::steady_clock::time_point>();
-  return [last](std::int64_t k, double max_delta_v) {
-    const auto now = std::chrono::steady_clock::now();
-    if (k > 1 && now - *last < std::chrono::milliseconds(200)) return;
-    *last = now;
+  return [may = throttle(std::chrono::milliseconds(200))](std::int64_t k, double max_delta_v) {
+    if (!may(k <= 1)) return;
     fmt::print(stderr, "\rFIP iteration {}, max dV = {:.3g}    ", k, max_delta_v);
     std::fflush(stderr);
   };

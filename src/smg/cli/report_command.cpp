@@ -102,10 +102,9 @@ StageGameIndex theta_stage(const ReportArgs& args, const RenewableChain& chain) 
 
 /// Why the demand game G2 does not apply to the scenario ("" if it does): it needs linear
 /// utility, and with storage a liftable population (SPEC 5.4).
-std::string g2_refusal(const Scenario& scenario, bool storage) {
+std::string g2_refusal(const Scenario& scenario) {
   try {
-    scenario.users.require_linear_utility("the demand game G2");
-    if (storage) require_liftable(scenario.users);
+    require_demand_game(scenario.users);
   } catch (const Error& e) {
     return e.what();
   }
@@ -165,13 +164,11 @@ void run_plotter(const std::string& python, const fs::path& script, const std::v
 void run_report(const ReportArgs& args) {
   // Everything is checked before anything is written.
   const Scenario scenario = load_scenario(args.file);
-  bool storage = false;
-  for (std::int32_t b : scenario.users.bmax) storage = storage || b > 0;
-  bool utility_table = false;
-  for (std::size_t i = 0; i < scenario.users_count(); ++i) utility_table = utility_table || !scenario.users.linear_utility(i);
+  const bool storage = has_storage(scenario.users);
+  const bool utility_table = !scenario.users.utility_tables.empty();
   // G2 (potential maximiser, FIP, pricing) where it applies; FP + MDP on the storage game G1
   // where G1 differs from G2: with storage or a nonlinear utility.
-  const std::string g2_refused = g2_refusal(scenario, storage);
+  const std::string g2_refused = g2_refusal(scenario);
   const bool run_g2 = g2_refused.empty();
   const bool run_learn = storage || utility_table;
   if (args.learn_iterations < 1)
@@ -306,8 +303,8 @@ void run_report(const ReportArgs& args) {
   else if (run_g2)
     page.notes.push_back(scenario.grid ? "The pricing search is left out: the scenario has no [leader] costs."
                                        : "The pricing search is left out: the scenario has no [pricing.grid].");
-  page.notes.push_back(std::string("The average daily profile of real renewable data is left out: it needs the renewable chain "
-                       "estimated from data (smg chain estimate), which is not part of this build yet.") +
+  page.notes.push_back(std::string("The average daily profile of real renewable data is left out: the report works from a "
+                       "scenario, not from a time series (smg chain estimate gives a series' replicates and chain).") +
                        (run_g2 ? " The renewables figure shows the scenario's own chain." : ""));
   if (!run_g2)
     page.notes.insert(page.notes.begin(),

@@ -10,6 +10,11 @@ bool has_storage(const Population& users) {
   return false;
 }
 
+void require_demand_game(const Population& users) {
+  users.require_linear_utility("the demand game G2");
+  if (has_storage(users)) require_liftable(users);
+}
+
 void require_liftable(const Population& users) {
   users.require_linear_utility("lifting the demand-game equilibrium (SPEC 3.5)");
   for (std::size_t i = 0; i < users.size(); ++i)

@@ -21,6 +21,10 @@ bool has_storage(const Population& users);
 /// Throws smg::Error naming the first user with cmax < dmax + bmax.
 void require_liftable(const Population& users);
 
+/// Throws smg::Error unless the demand game G2 applies to these users: linear utility
+/// (SPEC 3) and, with storage, a liftable population (SPEC 3.5).
+void require_demand_game(const Population& users);
+
 /// The lifted action at storage level b for the G2 demand d*.
 inline StorageAction lifted_action(std::int32_t d_star, std::int32_t b) { return {d_star, d_star + b}; }
 
