@@ -3,12 +3,12 @@
 #include <fmt/format.h>
 
 namespace smg {
-namespace {
-
-std::string heading(const Scenario& scenario) {
+std::string scenario_heading(const Scenario& scenario) {
   return fmt::format("{}: {} users, {} stages x {} renewable levels\n", scenario.name.empty() ? "scenario" : scenario.name,
                      scenario.users_count(), scenario.chain.stages(), scenario.chain.levels());
 }
+
+namespace {
 
 std::string stage_rows(const DemandGameSolution& s) {
   std::string out = fmt::format("{:>4} {:>8} {:>10} {:>8} {:>12} {:>10} {:>13} {:>9}\n", "t", "omega", "e", "Pr(e)",
@@ -23,7 +23,7 @@ std::string stage_rows(const DemandGameSolution& s) {
 }  // namespace
 
 std::string solution_table(const Scenario& scenario, const DemandGameSolution& s) {
-  std::string out = heading(scenario);
+  std::string out = scenario_heading(scenario);
   out += fmt::format("pricing: alpha = {}, beta = {}, gamma1 = {}, gamma2 = {}\n", s.pricing.alpha, s.pricing.beta,
                      s.pricing.gamma1, s.pricing.gamma2);
   out += fmt::format("solver: {} ({})\n\n", s.solver, s.selection);
@@ -40,7 +40,7 @@ std::string solution_table(const Scenario& scenario, const DemandGameSolution& s
 }
 
 std::string pricing_table(const Scenario& scenario, const PricingSearchResult& r) {
-  std::string out = heading(scenario);
+  std::string out = scenario_heading(scenario);
   out += fmt::format("leader payoff U over the pricing grid (gamma1 = {}, gamma2 = {}, lower level: {})\n\n",
                      scenario.pricing.gamma1, scenario.pricing.gamma2, r.solver);
   std::vector<double> betas;

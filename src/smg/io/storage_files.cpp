@@ -11,6 +11,7 @@
 #include <fmt/ostream.h>
 
 #include "smg/io/atomic_file.hpp"
+#include "smg/io/solution_table.hpp"
 #include "smg/model/error.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
 
@@ -20,11 +21,6 @@ namespace {
 constexpr double kSumTolerance = 1e-9;
 /// Users whose policy the table prints.
 constexpr std::size_t kTableUsers = 10;
-
-std::string heading(const Scenario& scenario) {
-  return fmt::format("{}: {} users, {} stages x {} renewable levels\n", scenario.name.empty() ? "scenario" : scenario.name,
-                     scenario.users_count(), scenario.chain.stages(), scenario.chain.levels());
-}
 
 const Json& field(const Json& object, const char* key, const std::string& path) {
   if (!object.is_object() || !object.contains(key)) throw Error(path, fmt::format("is missing the key \"{}\"", key));
@@ -194,7 +190,7 @@ Json learning_json(const Scenario& scenario, const StorageGame& game, const Fict
 
 std::string learning_table(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
                            const ProfileEvaluation& final_values) {
-  std::string out = heading(scenario);
+  std::string out = scenario_heading(scenario);
   out += result.brief_report() + "\n";
   if (!result.nashconv.empty()) {
     out += fmt::format("NashConv of the averaged policy ({} checkpoints):\n{:>10} {:>14}  {}\n", result.schedule, "iteration",
@@ -273,7 +269,7 @@ Json evaluate_json(const Scenario& scenario, const ProfileEvaluation& e, const s
 }
 
 std::string evaluate_table(const Scenario& scenario, const ProfileEvaluation& e, const std::optional<NashConvResult>& nc) {
-  std::string out = heading(scenario);
+  std::string out = scenario_heading(scenario);
   out += fmt::format("evaluation: {} ({}), {} {}\n", to_string(e.method), e.exact ? "exact" : "Monte Carlo estimate",
                      e.nodes, e.method == EvaluationMethod::MonteCarlo ? "sampled paths" : "nodes");
   for (std::size_t i = 0; i < std::min(scenario.users_count(), kTableUsers); ++i)
