@@ -52,8 +52,7 @@ if(SMG_BUILD_TESTS)
   target_link_libraries(smg_tests PRIVATE smg_core GTest::gtest_main)
   target_compile_definitions(smg_tests PRIVATE
     SMG_BINARY="$<TARGET_FILE:smg>"
-    SMG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-    SMG_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+    SMG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(smg_tests smg)
   gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60)
 endif()
@@ -63,6 +62,5 @@ if(SMG_BUILD_BENCH)
   file(GLOB SMG_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
   add_executable(smg_bench ${SMG_BENCH_SOURCES})
   target_link_libraries(smg_bench PRIVATE smg_core benchmark::benchmark_main)
-  target_compile_definitions(smg_bench PRIVATE SMG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-                                               SMG_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+  target_compile_definitions(smg_bench PRIVATE SMG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()

@@ -9,7 +9,7 @@
 
 namespace {
 
-const std::string kFile = SMG_SHARED_DIR "/data/pvdaq_system50_ac_power.csv";
+const std::string kFile = SMG_SOURCE_DIR "/data/pvdaq/pvdaq_system50_ac_power.csv";
 
 void BM_ChainReadCsv(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(smg::read_time_series(kFile, {"measured_on", "ac_power_2"}).rows());

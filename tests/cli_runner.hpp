@@ -68,6 +68,5 @@ inline CliResult run_command(const std::string& command) {
 inline CliResult run_smg(const std::string& args) { return run_command(std::string("'") + SMG_BINARY + "' " + args); }
 
 inline std::string source_path(const std::string& relative) { return std::string(SMG_SOURCE_DIR) + "/" + relative; }
-inline std::string shared_path(const std::string& relative) { return std::string(SMG_SHARED_DIR) + "/" + relative; }
 
 }  // namespace smg::testing

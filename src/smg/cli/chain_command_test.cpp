@@ -16,7 +16,7 @@ using smg::testing::run_smg;
 using smg::testing::TempDir;
 using smg::testing::write_text;
 
-const std::string kPvdaq = smg::testing::shared_path("data/pvdaq_system50_ac_power.csv");
+const std::string kPvdaq = smg::testing::source_path("data/pvdaq/pvdaq_system50_ac_power.csv");
 const std::string kPvdaqArgs = "--csv '" + kPvdaq + "' --time-column measured_on --value-column ac_power_2 ";
 
 /// Hourly rows (−07:00), constant power P W on each day: daily energy 0.024·P kWh.

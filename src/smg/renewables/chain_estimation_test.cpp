@@ -148,7 +148,7 @@ TEST(ChainEstimation, RowsSumToOneAndPerStageCountsAddUpToPooled) {
 // reader and the aggregation: daily energy = Σ max(0, W) × 0.25 h / 1000 by the local date
 // written in the stamp, first 7 days of January–June 2012, levels {+m, 0, −m}.
 TEST(ChainEstimation, ShippedFileMonthDaysEqualsIndependentComputation) {
-  const std::string file = smg::testing::shared_path("data/pvdaq_system50_ac_power.csv");
+  const std::string file = smg::testing::source_path("data/pvdaq/pvdaq_system50_ac_power.csv");
   std::ifstream in(file);
   std::string line;
   std::getline(in, line);  // header

@@ -110,7 +110,7 @@ TEST(ReplicateMatrix, DateRangeWithNoDataIsAnError) {
 }
 
 TEST(ReplicateMatrix, ShippedFileFirstWeeksOfJanuaryToJuneAreComplete) {
-  const TimeSeries s = read_time_series(smg::testing::shared_path("data/pvdaq_system50_ac_power.csv"), {"measured_on", "ac_power_2"});
+  const TimeSeries s = read_time_series(smg::testing::source_path("data/pvdaq/pvdaq_system50_ac_power.csv"), {"measured_on", "ac_power_2"});
   AggregationOptions o;
   o.from = parse_date("2012-01-01", "from");
   o.to = parse_date("2012-06-30", "to");

@@ -108,7 +108,7 @@ TEST(TimeSeries, ParseDateRejectsImpossibleDates) {
 }
 
 TEST(TimeSeries, ShippedPvdaqFileMatchesSourceMd) {
-  const std::string file = smg::testing::shared_path("data/pvdaq_system50_ac_power.csv");
+  const std::string file = smg::testing::source_path("data/pvdaq/pvdaq_system50_ac_power.csv");
   const TimeSeries s = read_time_series(file, kColumns);
   // Every row read: as many as the file has non-empty lines after the header.
   std::ifstream in(file);
