@@ -18,8 +18,9 @@ Scenario storage_bench_scenario(std::int64_t users) {
   for (int t = 0; t < 24; ++t) forecast.push_back(3000 + 1000 * std::sin(2 * M_PI * t / 24.0));
   Scenario s;
   s.name = "storage bench";
-  s.chain = RenewableChain(forecast, {300, 0, -300},
-                           {{{5.0 / 11, 5.0 / 11, 1.0 / 11}, {1.0 / 4, 7.0 / 16, 5.0 / 16}, {2.0 / 9, 4.0 / 9, 1.0 / 3}}});
+  s.chain =
+      RenewableChain(forecast, {300, 0, -300},
+                     {{{5.0 / 11, 5.0 / 11, 1.0 / 11}, {1.0 / 4, 7.0 / 16, 5.0 / 16}, {2.0 / 9, 4.0 / 9, 1.0 / 3}}});
   s.pricing = {500, 600, 1, 1};
   UserGroup g;
   g.count = users;
@@ -39,7 +40,8 @@ void BM_StorageFpIterations(benchmark::State& state) {
   o.nashconv = false;
   o.variant = state.range(1) == 0 ? FictitiousPlayVariant::Sampled : FictitiousPlayVariant::Expected;
   for (auto _ : state) benchmark::DoNotOptimize(fictitious_play(game, o).policy.probability.data());
-  state.counters["fp_iterations_per_s"] = benchmark::Counter(static_cast<double>(o.iterations), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["fp_iterations_per_s"] =
+      benchmark::Counter(static_cast<double>(o.iterations), benchmark::Counter::kIsIterationInvariantRate);
   // Policy (doubles over feasible actions), beliefs, best responses, StorageGame layout.
   state.counters["policy_MB"] = static_cast<double>(game.probabilities() * sizeof(double)) / 1e6;
   state.counters["states"] = static_cast<double>(game.states());

@@ -11,7 +11,8 @@
 namespace smg::testing {
 
 /// Users without storage: θ_i with D_i = {dmin_i..dmax_i}.
-inline Population make_population(std::vector<double> theta, std::vector<std::int32_t> dmin, std::vector<std::int32_t> dmax) {
+inline Population make_population(std::vector<double> theta, std::vector<std::int32_t> dmin,
+                                  std::vector<std::int32_t> dmax) {
   Population p;
   p.theta = std::move(theta);
   p.dmin = std::move(dmin);

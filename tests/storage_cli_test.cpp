@@ -11,7 +11,8 @@ namespace {
 using nlohmann::json;
 
 TEST(LearnCli, Example2JsonCarriesNashConvValuesAndPolicy) {
-  const CliResult r = run_smg("learn '" + source_path("scenarios/example2.toml") + "' --iterations 100 --format json --quiet");
+  const CliResult r =
+      run_smg("learn '" + source_path("scenarios/example2.toml") + "' --iterations 100 --format json --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json doc = json::parse(r.out);
   ASSERT_TRUE(doc["nashconv"].is_array());
@@ -29,13 +30,15 @@ TEST(LearnCli, Example2JsonCarriesNashConvValuesAndPolicy) {
 TEST(LearnCli, OutDirectoryRoundTripsThroughEvaluate) {
   TempDir dir;
   const std::string scenario = source_path("scenarios/example2.toml");
-  const CliResult r = run_smg("learn '" + scenario + "' --iterations 30 --variant expected --quiet --out '" + (dir / "out").string() + "'");
+  const CliResult r = run_smg("learn '" + scenario + "' --iterations 30 --variant expected --quiet --out '" +
+                              (dir / "out").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"learn.json", "policy.json", "nashconv.csv", "action_probabilities.csv", "policy.csv"})
     EXPECT_TRUE(std::filesystem::exists(dir / "out" / f)) << f;
   EXPECT_EQ(read_text(dir / "out" / "nashconv.csv").substr(0, 27), "iteration,nashconv,method\n0");
   const json learned = json::parse(read_text(dir / "out" / "learn.json"));
-  const CliResult e = run_smg("evaluate '" + scenario + "' --policy '" + (dir / "out" / "policy.json").string() + "' --format json");
+  const CliResult e =
+      run_smg("evaluate '" + scenario + "' --policy '" + (dir / "out" / "policy.json").string() + "' --format json");
   ASSERT_EQ(e.exit_code, 0) << e.err;
   const json evaluated = json::parse(e.out);
   for (std::size_t i = 0; i < 3; ++i)
@@ -100,14 +103,17 @@ TEST(LearnCli, RejectsBadInputsWithoutOutput) {
   expect_rejected(scenario_with("cmax = 4", "cmax = 0", "cmax.toml"), "users[0].cmax: cmax = 0 < dmin = 1", dir);
   expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --variant both", "--variant", dir);
   expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --iterations 0", "--iterations", dir);
-  expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --policy-step-exponent 0.4", "--policy-step-exponent", dir);
-  expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --nashconv tree --node-limit 10", "--node-limit", dir);
+  expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --policy-step-exponent 0.4",
+                  "--policy-step-exponent", dir);
+  expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --nashconv tree --node-limit 10",
+                  "--node-limit", dir);
 }
 
 TEST(EvaluateCli, RejectsBadPolicyFiles) {
   TempDir dir;
   const std::string scenario = source_path("scenarios/example2.toml");
-  ASSERT_EQ(run_smg("learn '" + scenario + "' --iterations 3 --quiet --out '" + (dir / "out").string() + "'").exit_code, 0);
+  ASSERT_EQ(run_smg("learn '" + scenario + "' --iterations 3 --quiet --out '" + (dir / "out").string() + "'").exit_code,
+            0);
   const json good = json::parse(read_text(dir / "out" / "policy.json"));
   auto rejected = [&](json policy, const std::string& message) {
     write_text(dir / "p.json", policy.dump());
@@ -132,7 +138,8 @@ TEST(EvaluateCli, RejectsBadPolicyFiles) {
   const CliResult r = run_smg("evaluate '" + scenario + "' --policy '" + (dir / "p.json").string() + "'");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("not valid JSON"), std::string::npos);
-  const CliResult lattice = run_smg("evaluate '" + scenario + "' --policy '" + (dir / "out" / "policy.json").string() + "' --method lattice");
+  const CliResult lattice =
+      run_smg("evaluate '" + scenario + "' --policy '" + (dir / "out" / "policy.json").string() + "' --method lattice");
   EXPECT_EQ(lattice.exit_code, 1);
   EXPECT_NE(lattice.err.find("lattice is exact only when"), std::string::npos) << lattice.err;
 }

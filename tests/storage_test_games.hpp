@@ -16,7 +16,7 @@ struct TinyGameSpec {
   std::size_t users = 2;
   int stages = 2, levels = 2;
   std::int32_t dmin = 0, dmax = 2, bmax = 1, cmax = 3;
-  bool nonlinear = true;  ///< random utility tables instead of θ
+  bool nonlinear = true;      ///< random utility tables instead of θ
   bool sparse_chain = false;  ///< some zero transition probabilities
 };
 
@@ -91,7 +91,8 @@ inline BruteForceValues brute_force_values(const Scenario& scenario, const Stora
   r.values.assign(n, 0.0);
   std::vector<int> storage(n);
   for (std::size_t i = 0; i < n; ++i) storage[i] = game.initial_storage(i);
-  std::vector<std::vector<StorageAction>> joints(static_cast<std::size_t>(game.stages()), std::vector<StorageAction>(n));
+  std::vector<std::vector<StorageAction>> joints(static_cast<std::size_t>(game.stages()),
+                                                 std::vector<StorageAction>(n));
   std::function<void(int, int, double)> stage;
   std::function<void(int, int, double, std::size_t)> choose;
   // choose actions of users i.. at (t, l), then pay and move on

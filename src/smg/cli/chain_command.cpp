@@ -78,7 +78,8 @@ void run_estimate(const EstimateArgs& args) {
   try {
     (void)to_renewable_chain(*estimate);
   } catch (const Error& e) {
-    throw Error(fmt::format("{}: the estimated chain is not valid: {}; choose other levels or a larger --scale", args.csv, e.what()));
+    throw Error(fmt::format("{}: the estimated chain is not valid: {}; choose other levels or a larger --scale",
+                            args.csv, e.what()));
   }
 
   const ChainEstimationReport report{series, *zeta, *estimate};
@@ -105,8 +106,10 @@ void add_chain_command(CLI::App& app) {
   CLI::App* cmd = chain->add_subcommand(
       "estimate", "Estimate forecast, error levels and transition matrix from a CSV time series of power");
   cmd->add_option("--csv", args->csv, "CSV file with a header row")->required();
-  cmd->add_option("--time-column", args->time_column, "Name of the ISO-8601 timestamp column (with UTC offset)")->required();
-  cmd->add_option("--value-column", args->value_column, "Name of the power column (W, mean over each interval)")->required();
+  cmd->add_option("--time-column", args->time_column, "Name of the ISO-8601 timestamp column (with UTC offset)")
+      ->required();
+  cmd->add_option("--value-column", args->value_column, "Name of the power column (W, mean over each interval)")
+      ->required();
   cmd->add_option("--layout", args->layout,
                   "month-days: replicates = months, stages = days 1..N, value = daily energy; "
                   "day-hours: replicates = days, stages = 24 hours, value = hourly energy")
@@ -119,10 +122,12 @@ void add_chain_command(CLI::App& app) {
   cmd->add_option("--scale", args->scale, "Multiply every energy (kWh) by this (default 1)");
   auto* levels = cmd->add_option("--levels", args->levels,
                                  "Error levels in matrix order, e.g. --levels=20,0,-20 (deviations go to the nearest)");
-  auto* auto_levels = cmd->add_option("--auto-levels", args->auto_levels,
-                                      "K symmetric levels spaced by the mean absolute deviation, highest first (default 3)");
+  auto* auto_levels =
+      cmd->add_option("--auto-levels", args->auto_levels,
+                      "K symmetric levels spaced by the mean absolute deviation, highest first (default 3)");
   levels->excludes(auto_levels);
-  cmd->add_option("--round-levels", args->round_levels, "Round the automatic spacing to a multiple of this (default: none)");
+  cmd->add_option("--round-levels", args->round_levels,
+                  "Round the automatic spacing to a multiple of this (default: none)");
   cmd->add_flag("--per-stage", args->per_stage, "One transition matrix per step t -> t+1 instead of one pooled matrix");
   cmd->add_flag("--nonnegative", args->nonnegative,
                 "Map each deviation to the nearest level that keeps forecast + level >= 0 (for diurnal data)");
@@ -132,7 +137,8 @@ void add_chain_command(CLI::App& app) {
                   "Without --smoothing, a transition row with no observations is an error (default) or, with stay, "
                   "q(w|w) = 1 (reported; meant for --per-stage --initial empirical, where that level is unreachable)")
       ->check(CLI::IsMember({"error", "stay"}));
-  cmd->add_option("--initial", args->initial, "Initial distribution: uniform (default) or empirical (stage-1 frequencies)")
+  cmd->add_option("--initial", args->initial,
+                  "Initial distribution: uniform (default) or empirical (stage-1 frequencies)")
       ->check(CLI::IsMember({"uniform", "empirical"}));
   cmd->add_option("--incomplete", args->incomplete,
                   "A replicate with an incomplete day: skip (default, reported) or error")

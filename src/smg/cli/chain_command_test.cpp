@@ -33,9 +33,10 @@ std::string hand_csv() {
 TEST(ChainCommand, HandMadeCsvGivesTheHandComputedEstimate) {
   TempDir dir;
   write_text(dir / "hand.csv", hand_csv());
-  const auto r = run_smg(fmt::format("chain estimate --csv '{}' --time-column when --value-column power --layout month-days "
-                                     "--days 3 --levels=5,0,-5 --format json",
-                                     (dir / "hand.csv").string()));
+  const auto r =
+      run_smg(fmt::format("chain estimate --csv '{}' --time-column when --value-column power --layout month-days "
+                          "--days 3 --levels=5,0,-5 --format json",
+                          (dir / "hand.csv").string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   // ζ = [12, 24, 36], [16.8, 24, 24], [7.2, 31.2, 48]: ê = [12, 26.4, 36]; levels as in
@@ -56,11 +57,14 @@ TEST(ChainCommand, HandMadeCsvGivesTheHandComputedEstimate) {
 
 TEST(ChainCommand, TomlOutputPastesIntoAScenarioThatSolves) {
   TempDir dir;
-  const auto r = run_smg("chain estimate " + kPvdaqArgs +
-                         "--layout month-days --from 2012-01-01 --to 2012-06-30 --scale 6 --levels=20,0,-20 --format toml");
+  const auto r =
+      run_smg("chain estimate " + kPvdaqArgs +
+              "--layout month-days --from 2012-01-01 --to 2012-06-30 --scale 6 --levels=20,0,-20 --format toml");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(
-      run_smg("chain estimate " + kPvdaqArgs + "--layout month-days --from 2012-01-01 --to 2012-06-30 --scale 6 --levels=20,0,-20 --format json").out);
+      run_smg("chain estimate " + kPvdaqArgs +
+              "--layout month-days --from 2012-01-01 --to 2012-06-30 --scale 6 --levels=20,0,-20 --format json")
+          .out);
   const std::string scenario = r.out +
                                "\n[pricing]\nalpha = 19\nbeta = 20\ngamma1 = 1\ngamma2 = 1\n\n"
                                "[[users]]\ndmax = 4\ntheta = [1.0, 1.1, 1.2, 1.3, 1.4]\n";
@@ -80,9 +84,10 @@ TEST(ChainCommand, ShippedFileTableAndPerStageJson) {
   const auto table = run_smg("chain estimate " + kPvdaqArgs + "--layout month-days");
   ASSERT_EQ(table.exit_code, 0) << table.err;
   EXPECT_NE(table.out.find("63169 rows, 2279 blank, 27876 negative clipped to 0"), std::string::npos) << table.out;
-  const auto r = run_smg("chain estimate " + kPvdaqArgs +
-                         "--layout day-hours --from 2012-01-01 --to 2012-06-30 --days 7 --per-stage --initial empirical "
-                         "--empty-rows stay --nonnegative --format json");
+  const auto r =
+      run_smg("chain estimate " + kPvdaqArgs +
+              "--layout day-hours --from 2012-01-01 --to 2012-06-30 --days 7 --per-stage --initial empirical "
+              "--empty-rows stay --nonnegative --format json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["replicates"].size(), 42u);
@@ -125,8 +130,10 @@ TEST(ChainCommand, BadInputsFailClearlyAndWriteNothing) {
       {"missing column", "--csv '" + kPvdaq + "' --time-column time --value-column ac_power_2 --layout month-days",
        "pvdaq_system50_ac_power.csv:1: no column named \"time\""},
       {"bad timestamp", csv("bad_time.csv"), "bad_time.csv:3: timestamp \"2012-13-01 00:15:00-07:00\" is not ISO-8601"},
-      {"unsorted", csv("unsorted.csv"), "unsorted.csv:3: timestamp \"2012-01-01 00:00:00-07:00\" is earlier than the one on line 2"},
-      {"duplicate", csv("duplicate.csv"), "duplicate.csv:3: timestamp \"2012-01-01 00:00:00-07:00\" repeats the one on line 2"},
+      {"unsorted", csv("unsorted.csv"),
+       "unsorted.csv:3: timestamp \"2012-01-01 00:00:00-07:00\" is earlier than the one on line 2"},
+      {"duplicate", csv("duplicate.csv"),
+       "duplicate.csv:3: timestamp \"2012-01-01 00:00:00-07:00\" repeats the one on line 2"},
       {"empty range", "chain-range", "no data in the date range 2015-01-01..2015-06-30"},
       {"empty row", "chain-empty-row", "has no observations at step 1 → 2"},
       {"bad date", "chain-bad-date", "--from: \"2012-02-30\" is not a date"},

@@ -4,7 +4,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <memory>
 #include <cstdio>
 #include <memory>
 #include <sstream>
@@ -27,7 +26,8 @@ double parse_number(const std::string& text, const std::string& option) {
     used = 0;
   }
   if (used == 0 || used != text.size() || !std::isfinite(v))
-    throw Error(option, fmt::format("\"{}\" is not a number; give a list such as 19,20,21 or a range from:to:count", text));
+    throw Error(option,
+                fmt::format("\"{}\" is not a number; give a list such as 19,20,21 or a range from:to:count", text));
   return v;
 }
 
@@ -54,7 +54,8 @@ Scenario load_demand_game_scenario(const std::string& file) {
 std::vector<double> parse_list(const std::string& text, const std::string& option) {
   if (text.find(':') != std::string::npos) {
     const std::vector<std::string> parts = split(text, ':');
-    if (parts.size() != 3) throw Error(option, fmt::format("\"{}\" is not a range; write from:to:count, e.g. 10:30:21", text));
+    if (parts.size() != 3)
+      throw Error(option, fmt::format("\"{}\" is not a range; write from:to:count, e.g. 10:30:21", text));
     const double from = parse_number(parts[0], option), to = parse_number(parts[1], option);
     const double count = parse_number(parts[2], option);
     if (count < 1 || count != std::floor(count) || count > 100000)
@@ -75,8 +76,10 @@ void SolverFlags::add_to(CLI::App& command) {
   command.add_option("--solver", solver, "Lower-level solver: potential (exact potential maximiser, default) or fip")
       ->check(CLI::IsMember({"potential", "fip"}));
   command.add_option("--seed", seed, "Seed of FIP's random initial profile (default: the scenario's, else 1)");
-  command.add_option("--tolerance", tolerance, "FIP stops when max dV <= tolerance (default 1e-9)")->check(CLI::NonNegativeNumber);
-  command.add_option("--max-iterations", max_iterations, "FIP iteration limit K_max (default 1000000)")->check(CLI::PositiveNumber);
+  command.add_option("--tolerance", tolerance, "FIP stops when max dV <= tolerance (default 1e-9)")
+      ->check(CLI::NonNegativeNumber);
+  command.add_option("--max-iterations", max_iterations, "FIP iteration limit K_max (default 1000000)")
+      ->check(CLI::PositiveNumber);
 }
 
 DemandGameOptions SolverFlags::options(const Scenario& scenario) const {

@@ -52,7 +52,8 @@ void run_evaluate(const EvaluateArgs& args) {
 
 void add_evaluate_command(CLI::App& app) {
   auto args = std::make_shared<EvaluateArgs>();
-  CLI::App* cmd = app.add_subcommand("evaluate", "Evaluate a storage-game policy: values, leader payoff, NashConv (SPEC 4.6)");
+  CLI::App* cmd =
+      app.add_subcommand("evaluate", "Evaluate a storage-game policy: values, leader payoff, NashConv (SPEC 4.6)");
   cmd->add_option("FILE", args->file, "Scenario file (TOML)")->required();
   cmd->add_option("--policy", args->policy, "Policy file (JSON, as written by smg learn --out)")->required();
   cmd->add_option("--method", args->method, "auto (default), lattice, tree or montecarlo")
@@ -62,7 +63,8 @@ void add_evaluate_command(CLI::App& app) {
   cmd->add_option("--node-limit", args->node_limit, "Largest path tree evaluated exactly (default 1000000)");
   cmd->add_option("--samples", args->samples, "Monte Carlo paths (default 10000)");
   cmd->add_option("--seed", args->seed, "Monte Carlo seed (default 1)");
-  cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")->check(CLI::IsMember({"table", "json"}));
+  cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
+      ->check(CLI::IsMember({"table", "json"}));
   cmd->callback([args] { run_evaluate(*args); });
 }
 

@@ -80,13 +80,16 @@ TEST(ExampleScenarios, Example4PriceReportsTheWholeGridAndItsBest) {
 TEST(ExampleScenarios, SameInputSameBytes) {
   TempDir a, b;
   for (const std::string cmd : {"solve", "price"}) {
-    const testing::CliResult r1 = run_smg(cmd + " " + kExample1 + " --solver fip --seed 9 --out '" + a.path().string() + "'");
-    const testing::CliResult r2 = run_smg(cmd + " " + kExample1 + " --solver fip --seed 9 --out '" + b.path().string() + "'");
+    const testing::CliResult r1 =
+        run_smg(cmd + " " + kExample1 + " --solver fip --seed 9 --out '" + a.path().string() + "'");
+    const testing::CliResult r2 =
+        run_smg(cmd + " " + kExample1 + " --solver fip --seed 9 --out '" + b.path().string() + "'");
     ASSERT_EQ(r1.exit_code, 0) << r1.err;
     EXPECT_EQ(r1.out, r2.out) << cmd;
   }
   for (const auto& entry : std::filesystem::directory_iterator(a.path()))
-    EXPECT_EQ(testing::read_text(entry.path()), testing::read_text(b / entry.path().filename().string())) << entry.path();
+    EXPECT_EQ(testing::read_text(entry.path()), testing::read_text(b / entry.path().filename().string()))
+        << entry.path();
 }
 
 TEST(ExampleScenarios, OutDirectoryHoldsTheDocumentedFiles) {

@@ -2,16 +2,17 @@
 #include <cstdio>
 #include <exception>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "smg/cli/commands.hpp"
 #include "smg/model/error.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"smg: Stackelberg Markov games for real-time electricity pricing.\n"
-               "An aggregator sets the price rule, users with storage respond; smg computes the users'\n"
-               "equilibria, the aggregator's best prices and what follows from them."};
+  CLI::App app{
+      "smg: Stackelberg Markov games for real-time electricity pricing.\n"
+      "An aggregator sets the price rule, users with storage respond; smg computes the users'\n"
+      "equilibria, the aggregator's best prices and what follows from them."};
   app.require_subcommand(1);
   smg::cli::add_solve_command(app);
   smg::cli::add_price_command(app);

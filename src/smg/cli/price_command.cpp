@@ -26,7 +26,8 @@ struct PriceArgs {
 void run_price(const PriceArgs& args) {
   const Scenario scenario = load_demand_game_scenario(args.file);
   if (!scenario.leader)
-    throw Error(fmt::format("{}: leader: is missing; smg price needs the leader's costs ([leader] unit_cost, penalty, target)", args.file));
+    throw Error(fmt::format(
+        "{}: leader: is missing; smg price needs the leader's costs ([leader] unit_cost, penalty, target)", args.file));
   // Each axis: the command line, else the scenario's grid, else its single pricing value.
   PricingGrid grid;
   grid.alpha = !args.alpha.empty() ? parse_list(args.alpha, "--alpha")
@@ -56,12 +57,15 @@ void run_price(const PriceArgs& args) {
 
 void add_price_command(CLI::App& app) {
   auto args = std::make_shared<PriceArgs>();
-  CLI::App* cmd = app.add_subcommand("price", "Search the leader's best pricing parameters (alpha, beta) on a grid (SPEC 4.7)");
+  CLI::App* cmd =
+      app.add_subcommand("price", "Search the leader's best pricing parameters (alpha, beta) on a grid (SPEC 4.7)");
   cmd->add_option("FILE", args->file, "Scenario file (TOML)")->required();
-  cmd->add_option("--alpha", args->alpha, "alpha values: a list 19,20,21 or a range from:to:count (default: [pricing.grid])");
+  cmd->add_option("--alpha", args->alpha,
+                  "alpha values: a list 19,20,21 or a range from:to:count (default: [pricing.grid])");
   cmd->add_option("--beta", args->beta, "beta values, as --alpha");
   args->solver.add_to(*cmd);
-  cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")->check(CLI::IsMember({"table", "json"}));
+  cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
+      ->check(CLI::IsMember({"table", "json"}));
   cmd->add_option("--out", args->out, "Directory for price.json and grid.csv");
   cmd->add_flag("--quiet", args->quiet, "No progress on stderr");
   cmd->callback([args] { run_price(*args); });

@@ -91,8 +91,8 @@ StageGameIndex theta_stage(const ReportArgs& args, const RenewableChain& chain) 
   }
   const std::vector<double> v = parse_list(args.theta_stage, "--theta-stage");
   if (v.size() != 2 || v[0] != std::floor(v[0]) || v[0] < 1 || v[0] > chain.stages())
-    throw Error("--theta-stage", fmt::format("\"{}\" must be T,OMEGA with T a stage from 1 to {}", args.theta_stage,
-                                             chain.stages()));
+    throw Error("--theta-stage",
+                fmt::format("\"{}\" must be T,OMEGA with T a stage from 1 to {}", args.theta_stage, chain.stages()));
   for (int l = 0; l < chain.levels(); ++l)
     if (chain.level(l) == v[1]) return {static_cast<int>(v[0]), l};
   std::string levels;
@@ -225,7 +225,8 @@ void run_report(const ReportArgs& args) {
 
   std::optional<PricingSearchResult> pricing;
   if (run_pricing) {
-    step(fmt::format("searching the pricing grid ({} × {} points)", scenario.grid->alpha.size(), scenario.grid->beta.size()));
+    step(fmt::format("searching the pricing grid ({} × {} points)", scenario.grid->alpha.size(),
+                     scenario.grid->beta.size()));
     PricingSearchOptions o;
     o.lower.solver = DemandSolverKind::Potential;
     o.progress = progress_reporter(args.quiet, "pricing grid point");
@@ -267,62 +268,71 @@ void run_report(const ReportArgs& args) {
   };
   if (run_g2) {
     figure("stages", "Expected total demand, price and controllable generation per stage",
-           fmt::format("The equilibrium of the potential maximiser at the scenario's prices ({}): bold, the expectation over "
-                       "the renewable error levels (reach probabilities from p¹); thin, each level.{} From "
-                       "solve/stages.csv{}.",
-                       prices, pricing ? " Dashed: the expectation at the leader's best prices on the grid." : "",
-                       pricing ? " and price/price.json" : ""));
+           fmt::format(
+               "The equilibrium of the potential maximiser at the scenario's prices ({}): bold, the expectation over "
+               "the renewable error levels (reach probabilities from p¹); thin, each level.{} From "
+               "solve/stages.csv{}.",
+               prices, pricing ? " Dashed: the expectation at the leader's best prices on the grid." : "",
+               pricing ? " and price/price.json" : ""));
     figure("renewables", "Renewable forecast and forecast-error levels",
            "The scenario's renewable chain: the forecast ê^t, the band spanned by the error levels and the realised "
            "e^t = ê^t + ω at every level (marker area proportional to its reach probability). From solve/stages.csv.");
     if (theta_figure)
       figure("theta_demand", "θ_i against equilibrium demand",
-             fmt::format("One point per user: its marginal utility θ_i and its equilibrium demand d_i*(t, e) at stage t = {}, "
-                         "error level ω = {:g} (e = {:g}). From solve/demands.csv.",
-                         theta.t, theta_omega, scenario.chain.energy(theta.t - 1, theta.l)));
+             fmt::format(
+                 "One point per user: its marginal utility θ_i and its equilibrium demand d_i*(t, e) at stage t = {}, "
+                 "error level ω = {:g} (e = {:g}). From solve/demands.csv.",
+                 theta.t, theta_omega, scenario.chain.energy(theta.t - 1, theta.l)));
     else
-      page.notes.push_back(fmt::format("The θ-against-demand figure is left out: with {} users solve/demands.csv is not "
-                                       "written (above {} users only demands.npy carries the profile).",
-                                       n, kDemandsCsvLimit));
+      page.notes.push_back(
+          fmt::format("The θ-against-demand figure is left out: with {} users solve/demands.csv is not "
+                      "written (above {} users only demands.npy carries the profile).",
+                      n, kDemandsCsvLimit));
   }
   if (fip)
-    figure("fip_convergence", "FIP convergence",
-           fmt::format("ΔV_i^k, the value a best response would gain user i at iteration k, for every user (thin) and "
-                       "the maximum over users (bold). FIP from a random pure profile (seed {}) {} after {} iterations. "
-                       "From fip/fip_trace.csv.",
-                       fip_seed, fip->fip && fip->fip->converged ? "converged" : "did NOT converge",
-                       fip->fip ? fip->fip->iterations : 0));
+    figure(
+        "fip_convergence", "FIP convergence",
+        fmt::format("ΔV_i^k, the value a best response would gain user i at iteration k, for every user (thin) and "
+                    "the maximum over users (bold). FIP from a random pure profile (seed {}) {} after {} iterations. "
+                    "From fip/fip_trace.csv.",
+                    fip_seed, fip->fip && fip->fip->converged ? "converged" : "did NOT converge",
+                    fip->fip ? fip->fip->iterations : 0));
   else if (run_g2)
-    page.notes.push_back(fmt::format("FIP (and its convergence figure) is left out: the scenario has {} users, more than "
-                                     "the report's limit of {} (--fip-max-users).",
-                                     n, args.fip_max_users));
+    page.notes.push_back(
+        fmt::format("FIP (and its convergence figure) is left out: the scenario has {} users, more than "
+                    "the report's limit of {} (--fip-max-users).",
+                    n, args.fip_max_users));
   if (pricing)
-    figure("leader_payoff", "Leader payoff over the pricing grid",
-           "The leader's payoff U at every (α, β) of the grid, with the users' equilibrium from the potential maximiser; "
-           "the best point is outlined in red. From price/grid.csv and price/price.json.");
+    figure(
+        "leader_payoff", "Leader payoff over the pricing grid",
+        "The leader's payoff U at every (α, β) of the grid, with the users' equilibrium from the potential maximiser; "
+        "the best point is outlined in red. From price/grid.csv and price/price.json.");
   else if (run_g2)
     page.notes.push_back(scenario.grid ? "The pricing search is left out: the scenario has no [leader] costs."
                                        : "The pricing search is left out: the scenario has no [pricing.grid].");
-  page.notes.push_back(std::string("The average daily profile of real renewable data is left out: the report works from a "
-                       "scenario, not from a time series (smg chain estimate gives a series' replicates and chain).") +
-                       (run_g2 ? " The renewables figure shows the scenario's own chain." : ""));
+  page.notes.push_back(
+      std::string("The average daily profile of real renewable data is left out: the report works from a "
+                  "scenario, not from a time series (smg chain estimate gives a series' replicates and chain).") +
+      (run_g2 ? " The renewables figure shows the scenario's own chain." : ""));
   if (!run_g2)
-    page.notes.insert(page.notes.begin(),
-                      fmt::format("The demand game G2 is left out (its equilibrium by the potential maximiser, FIP, the "
-                                  "pricing search and their figures: stages, renewables, θ against demand, FIP "
-                                  "convergence, leader payoff): {}. The storage game G1, learned by FP + MDP, applies "
-                                  "and is shown instead.",
-                                  g2_refused));
+    page.notes.insert(
+        page.notes.begin(),
+        fmt::format("The demand game G2 is left out (its equilibrium by the potential maximiser, FIP, the "
+                    "pricing search and their figures: stages, renewables, θ against demand, FIP "
+                    "convergence, leader payoff): {}. The storage game G1, learned by FP + MDP, applies "
+                    "and is shown instead.",
+                    g2_refused));
   if (learned) {
     const NashConvPoint* last = learned->nashconv.empty() ? nullptr : &learned->nashconv.back();
     figure("nashconv", "NashConv of FP + MDP against iteration",
-           fmt::format("NashConv (the sum over users of what a best response would gain) of the averaged policy π^(k+1) "
-                       "after k iterations of fictitious play with MDP best responses ({} variant, seed {}, checkpoints {}); "
-                       "log scales, iteration 0 is the uniform start. {} From learn/nashconv.csv.",
-                       to_string(learned->variant), fip_seed, learned->schedule,
-                       last ? fmt::format("Best responses: {}; final NashConv {:.6g} at iteration {}.", last->method,
-                                          last->value, last->iteration)
-                            : std::string("NashConv was not computed.")));
+           fmt::format(
+               "NashConv (the sum over users of what a best response would gain) of the averaged policy π^(k+1) "
+               "after k iterations of fictitious play with MDP best responses ({} variant, seed {}, checkpoints {}); "
+               "log scales, iteration 0 is the uniform start. {} From learn/nashconv.csv.",
+               to_string(learned->variant), fip_seed, learned->schedule,
+               last ? fmt::format("Best responses: {}; final NashConv {:.6g} at iteration {}.", last->method,
+                                  last->value, last->iteration)
+                    : std::string("NashConv was not computed.")));
     figure("action_probabilities", "Action-probability trajectories of FP + MDP",
            fmt::format("At chosen states (user, stage t, renewable level ω, storage level b) — for each of the first "
                        "users and stages, the likeliest level of the stage and the storage level the final policy "
@@ -330,10 +340,11 @@ void run_report(const ReportArgs& args) {
                        "averaged policy against iteration; actions that never reach 0.1 after the uniform start are "
                        "summed (dashed). From learn/action_probabilities.csv."));
   } else {
-    page.notes.push_back("The learning panels (NashConv of FP + MDP against iteration, action-probability trajectories, "
-                         "as smg learn draws them) are left out: the scenario has no storage (every bmax = 0) and linear "
-                         "utility, so the storage game G1 is the demand game G2 solved above; the report runs FP + MDP "
-                         "only for a scenario with storage or a utility table.");
+    page.notes.push_back(
+        "The learning panels (NashConv of FP + MDP against iteration, action-probability trajectories, "
+        "as smg learn draws them) are left out: the scenario has no storage (every bmax = 0) and linear "
+        "utility, so the storage game G1 is the demand game G2 solved above; the report runs FP + MDP "
+        "only for a scenario with storage or a utility table.");
   }
 
   step("drawing the figures");
@@ -356,12 +367,14 @@ void run_report(const ReportArgs& args) {
                               (dir / f.file).string()));
 
   if (equilibrium) {
-    page.files = {{"solve/summary.json", "the equilibrium (potential maximiser): key numbers and every stage game"},
-                  {"solve/stages.csv", "per stage game: t, ω, e, Pr, total demand, price, controllable generation, NE gap"}};
+    page.files = {
+        {"solve/summary.json", "the equilibrium (potential maximiser): key numbers and every stage game"},
+        {"solve/stages.csv", "per stage game: t, ω, e, Pr, total demand, price, controllable generation, NE gap"}};
     if (equilibrium->has_profiles() && n <= kDemandsCsvLimit)
       page.files.push_back({"solve/demands.csv", "per user: θ, value V̂_i and d_i*(t, ω) at every stage game"});
   }
-  if (equilibrium && equilibrium->has_profiles()) page.files.push_back({"solve/demands.npy", "the profile d*(t, ω, i) as a NumPy array (T, L, n)"});
+  if (equilibrium && equilibrium->has_profiles())
+    page.files.push_back({"solve/demands.npy", "the profile d*(t, ω, i) as a NumPy array (T, L, n)"});
   if (fip) {
     page.files.push_back({"fip/summary.json", "FIP's equilibrium: key numbers and iterations"});
     page.files.push_back({"fip/fip_trace.csv", "FIP per iteration: updated user, max ΔV, potentials, ΔV_i"});
@@ -371,9 +384,11 @@ void run_report(const ReportArgs& args) {
     page.files.push_back({"price/grid.csv", "U at every (α, β)"});
   }
   if (learned) {
-    page.files.push_back({"learn/learn.json", "FP + MDP: NashConv trace, values and evaluation of the final policy, the policy"});
+    page.files.push_back(
+        {"learn/learn.json", "FP + MDP: NashConv trace, values and evaluation of the final policy, the policy"});
     page.files.push_back({"learn/nashconv.csv", "NashConv per checkpoint and the best responses used"});
-    page.files.push_back({"learn/action_probabilities.csv", "every action's probability at the tracked states, per checkpoint"});
+    page.files.push_back(
+        {"learn/action_probabilities.csv", "every action's probability at the tracked states, per checkpoint"});
     page.files.push_back({"learn/policy.csv", "the final averaged policy (actions with p > 0)"});
     page.files.push_back({"learn/policy.json", "the same policy, readable by smg evaluate --policy"});
   }
@@ -385,19 +400,25 @@ void run_report(const ReportArgs& args) {
 
 void add_report_command(CLI::App& app) {
   auto args = std::make_shared<ReportArgs>();
-  CLI::App* cmd = app.add_subcommand("report", "Solve a scenario, draw its figures and write a self-contained HTML report");
+  CLI::App* cmd =
+      app.add_subcommand("report", "Solve a scenario, draw its figures and write a self-contained HTML report");
   cmd->add_option("FILE", args->file, "Scenario file (TOML)")->required();
-  cmd->add_option("--out", args->out, "Directory for the report: index.html, figures/, solve/, fip/, price/, learn/")->required();
-  cmd->add_option("--seed", args->seed,
-                  "Seed of FIP's random initial profile and of FP + MDP's sampled episodes (default: the scenario's, else 1)");
-  cmd->add_option("--fip-max-users", args->fip_max_users,
-                  fmt::format("Run FIP for the convergence figure only up to this many users (default {})", kFipMaxUsers));
-  cmd->add_option("--learn-iterations", args->learn_iterations,
-                  fmt::format("FP + MDP iterations for a scenario with storage or a utility table (default {})",
-                              kLearnIterations));
-  cmd->add_option("--theta-stage", args->theta_stage,
-                  "Stage game T,OMEGA of the theta-against-demand figure, e.g. 1,0 (default: stage 1, level nearest 0)");
-  cmd->add_option("--plotter", args->plotter, "The plotting script (default: python/smg_plots.py of smg's source tree)");
+  cmd->add_option("--out", args->out, "Directory for the report: index.html, figures/, solve/, fip/, price/, learn/")
+      ->required();
+  cmd->add_option(
+      "--seed", args->seed,
+      "Seed of FIP's random initial profile and of FP + MDP's sampled episodes (default: the scenario's, else 1)");
+  cmd->add_option(
+      "--fip-max-users", args->fip_max_users,
+      fmt::format("Run FIP for the convergence figure only up to this many users (default {})", kFipMaxUsers));
+  cmd->add_option(
+      "--learn-iterations", args->learn_iterations,
+      fmt::format("FP + MDP iterations for a scenario with storage or a utility table (default {})", kLearnIterations));
+  cmd->add_option(
+      "--theta-stage", args->theta_stage,
+      "Stage game T,OMEGA of the theta-against-demand figure, e.g. 1,0 (default: stage 1, level nearest 0)");
+  cmd->add_option("--plotter", args->plotter,
+                  "The plotting script (default: python/smg_plots.py of smg's source tree)");
   cmd->add_option("--python", args->python, "Python 3 with matplotlib that runs it (default /usr/bin/python3)");
   cmd->add_flag("--quiet", args->quiet, "No progress on stderr");
   cmd->callback([args] { run_report(*args); });

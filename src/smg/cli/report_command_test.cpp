@@ -102,9 +102,9 @@ const std::vector<std::string> kFigures = {"figures/stages.png", "figures/renewa
 TEST_F(ReportCommand, WritesEveryExpectedFile) {
   ASSERT_EQ(result().exit_code, 0) << result().err;
   EXPECT_EQ(result().err, "");  // --quiet, and stderr is not a terminal anyway
-  std::vector<std::string> expected = {"index.html",      "solve/summary.json", "solve/stages.csv",   "solve/demands.csv",
-                                       "solve/demands.npy", "fip/summary.json", "fip/stages.csv",     "fip/fip_trace.csv",
-                                       "price/price.json",  "price/grid.csv"};
+  std::vector<std::string> expected = {
+      "index.html",       "solve/summary.json", "solve/stages.csv",  "solve/demands.csv", "solve/demands.npy",
+      "fip/summary.json", "fip/stages.csv",     "fip/fip_trace.csv", "price/price.json",  "price/grid.csv"};
   expected.insert(expected.end(), kFigures.begin(), kFigures.end());
   for (const std::string& f : expected) {
     ASSERT_TRUE(fs::is_regular_file(report() / f)) << f;
@@ -326,44 +326,81 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
   std::string lost_row = actions;
   lost_row.erase(lost_row.find('\n') + 1, lost_row.find('\n', lost_row.find('\n') + 1) - lost_row.find('\n'));
   const std::vector<Case> cases = {
-      {"nashconv.csv of the old format", "learn/nashconv.csv", "iteration,value,method\n1,0.5,tree\n",
-       "--learn {}/learn --figures nashconv", {"learn/nashconv.csv: has no column nashconv"}},
-      {"negative NashConv", "learn/nashconv.csv", "iteration,nashconv,method\n0,1,m\n1,0.5,m\n2,-0.1,m\n",
-       "--learn {}/learn --figures nashconv", {"learn/nashconv.csv: line 4, column nashconv: NashConv -0.1 is negative"}},
-      {"NashConv not a number", "learn/nashconv.csv", "iteration,nashconv,method\n0,x,m\n",
-       "--learn {}/learn --figures nashconv", {"learn/nashconv.csv: line 2, column nashconv: \"x\" is not a finite number"}},
-      {"missing nashconv.csv", "learn/nashconv.csv", "", "--learn {}/learn --figures nashconv",
+      {"nashconv.csv of the old format",
+       "learn/nashconv.csv",
+       "iteration,value,method\n1,0.5,tree\n",
+       "--learn {}/learn --figures nashconv",
+       {"learn/nashconv.csv: has no column nashconv"}},
+      {"negative NashConv",
+       "learn/nashconv.csv",
+       "iteration,nashconv,method\n0,1,m\n1,0.5,m\n2,-0.1,m\n",
+       "--learn {}/learn --figures nashconv",
+       {"learn/nashconv.csv: line 4, column nashconv: NashConv -0.1 is negative"}},
+      {"NashConv not a number",
+       "learn/nashconv.csv",
+       "iteration,nashconv,method\n0,x,m\n",
+       "--learn {}/learn --figures nashconv",
+       {"learn/nashconv.csv: line 2, column nashconv: \"x\" is not a finite number"}},
+      {"missing nashconv.csv",
+       "learn/nashconv.csv",
+       "",
+       "--learn {}/learn --figures nashconv",
        {"learn/nashconv.csv: is missing"}},
-      {"missing action_probabilities.csv", "learn/action_probabilities.csv", "",
-       "--learn {}/learn --figures action_probabilities", {"learn/action_probabilities.csv: is missing"}},
-      {"probability above 1", "learn/action_probabilities.csv", bad_probability,
+      {"missing action_probabilities.csv",
+       "learn/action_probabilities.csv",
+       "",
+       "--learn {}/learn --figures action_probabilities",
+       {"learn/action_probabilities.csv: is missing"}},
+      {"probability above 1",
+       "learn/action_probabilities.csv",
+       bad_probability,
        "--learn {}/learn --figures action_probabilities",
        {"learn/action_probabilities.csv: line 2, column probability: 1.5 is not a probability in [0, 1]"}},
-      {"a lost row", "learn/action_probabilities.csv", lost_row, "--learn {}/learn --figures action_probabilities",
-       {"learn/action_probabilities.csv: user 1, t 1, level 1, b 0: action (0, 0) is not recorded at the same iterations"}},
-      {"action_probabilities.csv without column b", "learn/action_probabilities.csv",
-       "iteration,user,t,level,omega,d,c,probability\n0,1,1,1,2,0,0,1\n", "--learn {}/learn --figures action_probabilities",
+      {"a lost row",
+       "learn/action_probabilities.csv",
+       lost_row,
+       "--learn {}/learn --figures action_probabilities",
+       {"learn/action_probabilities.csv: user 1, t 1, level 1, b 0: action (0, 0) is not recorded at the same "
+        "iterations"}},
+      {"action_probabilities.csv without column b",
+       "learn/action_probabilities.csv",
+       "iteration,user,t,level,omega,d,c,probability\n0,1,1,1,2,0,0,1\n",
+       "--learn {}/learn --figures action_probabilities",
        {"learn/action_probabilities.csv: has no column b"}},
       {"missing stages.csv", "solve/stages.csv", "", "--solve {}/solve", {"solve/stages.csv: is missing"}},
       {"empty stages.csv", "solve/stages.csv", "\n", "--solve {}/solve", {"solve/stages.csv: is empty"}},
-      {"non-number", "solve/stages.csv", bad_price, "--solve {}/solve",
+      {"non-number",
+       "solve/stages.csv",
+       bad_price,
+       "--solve {}/solve",
        {"solve/stages.csv: line 3, column price: \"abc\" is not a finite number"}},
-      {"missing column", "solve/demands.csv", "user,theta,value\n1,1.0,0.5\n", "--solve {}/solve --figures theta_demand",
+      {"missing column",
+       "solve/demands.csv",
+       "user,theta,value\n1,1.0,0.5\n",
+       "--solve {}/solve --figures theta_demand",
        {"solve/demands.csv: has no column t1_omega0"}},
-      {"missing demands.csv", "solve/demands.csv", "", "--solve {}/solve --figures theta_demand",
+      {"missing demands.csv",
+       "solve/demands.csv",
+       "",
+       "--solve {}/solve --figures theta_demand",
        {"solve/demands.csv: is missing"}},
-      {"no per-user dV", "fip/fip_trace.csv", no_dv, "--fip {}/fip", {"fip/fip_trace.csv: has no per-user columns dv_1..dv_n"}},
+      {"no per-user dV",
+       "fip/fip_trace.csv",
+       no_dv,
+       "--fip {}/fip",
+       {"fip/fip_trace.csv: has no per-user columns dv_1..dv_n"}},
       {"grid with a hole", "price/grid.csv", short_grid, "--price {}/price", {"price/grid.csv: is not a full grid"}},
       {"invalid JSON", "price/price.json", "{\"best\": ", "--price {}/price", {"price/price.json: is not valid JSON"}},
       {"JSON without best", "price/price.json", "{}", "--price {}/price", {"price/price.json: has no key \"best\""}},
   };
   for (const Case& c : cases) {
     TempDir copy;
-    for (const char* sub : {"solve", "fip", "price"})
-      fs::copy(report() / sub, copy / sub, fs::copy_options::recursive);
+    for (const char* sub : {"solve", "fip", "price"}) fs::copy(report() / sub, copy / sub, fs::copy_options::recursive);
     fs::copy(learned / "learn", copy / "learn", fs::copy_options::recursive);
-    if (c.content.empty()) fs::remove(copy / c.file);
-    else write_text(copy / c.file, c.content);
+    if (c.content.empty())
+      fs::remove(copy / c.file);
+    else
+      write_text(copy / c.file, c.content);
     std::string args = c.args;
     for (std::size_t at; (at = args.find("{}")) != std::string::npos;) args.replace(at, 2, quote(copy.path()));
     const CliResult r = plot("--out " + quote(copy / "figures") + " " + args);
@@ -391,10 +428,10 @@ class ReportLearning : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = std::make_unique<TempDir>();
-    example2_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example2.toml")) + " --out " +
-                                                    quote(dir_->path() / "r2") + " --seed 3 --quiet"));
-    example3_ = std::make_unique<CliResult>(
-        run_smg("report " + quote(source_path("scenarios/example3.toml")) + " --out " + quote(dir_->path() / "r3") + " --quiet"));
+    example2_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example2.toml")) +
+                                                    " --out " + quote(dir_->path() / "r2") + " --seed 3 --quiet"));
+    example3_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example3.toml")) +
+                                                    " --out " + quote(dir_->path() / "r3") + " --quiet"));
   }
   static void TearDownTestSuite() {
     example2_.reset();
@@ -415,8 +452,9 @@ std::unique_ptr<CliResult> ReportLearning::example2_;
 std::unique_ptr<CliResult> ReportLearning::example3_;
 
 const std::vector<std::string> kLearningFigures = {"figures/nashconv.png", "figures/action_probabilities.png"};
-const std::vector<std::string> kLearningFiles = {"learn/learn.json", "learn/nashconv.csv", "learn/action_probabilities.csv",
-                                                 "learn/policy.csv", "learn/policy.json"};
+const std::vector<std::string> kLearningFiles = {"learn/learn.json", "learn/nashconv.csv",
+                                                 "learn/action_probabilities.csv", "learn/policy.csv",
+                                                 "learn/policy.json"};
 
 void expect_learning_report(const fs::path& report) {
   for (const std::string& f : kLearningFiles) EXPECT_TRUE(fs::is_regular_file(report / f)) << f;
@@ -440,8 +478,8 @@ void expect_learning_report(const fs::path& report) {
   ASSERT_GE(trace.size(), 3u);
   EXPECT_EQ(trace.front(), (std::vector<std::string>{"iteration", "nashconv", "method"}));
   EXPECT_EQ(trace.back()[0], "1000");  // the default --learn-iterations
-  const std::string final_row = fmt::format("<tr><th>final NashConv (iteration 1000)</th><td>{:.6g}</td></tr>",
-                                            std::stod(trace.back()[1]));
+  const std::string final_row =
+      fmt::format("<tr><th>final NashConv (iteration 1000)</th><td>{:.6g}</td></tr>", std::stod(trace.back()[1]));
   EXPECT_NE(html.find(final_row), std::string::npos) << final_row;
   EXPECT_NE(html.find("<td>" + trace.back()[2] + "</td>"), std::string::npos) << trace.back()[2];
   EXPECT_NE(html.find("final NashConv " + fmt::format("{:.6g}", std::stod(trace.back()[1])) + " at iteration 1000"),
@@ -454,7 +492,8 @@ TEST_F(ReportLearning, Example2HasTheLearningFiguresAndTheDemandGame) {
   ASSERT_EQ(example2().exit_code, 0) << example2().err;
   EXPECT_EQ(example2().err, "");
   expect_learning_report(dir() / "r2");
-  for (const std::string& f : {"solve/summary.json", "fip/fip_trace.csv", "figures/stages.png", "figures/fip_convergence.png"})
+  for (const std::string& f :
+       {"solve/summary.json", "fip/fip_trace.csv", "figures/stages.png", "figures/fip_convergence.png"})
     EXPECT_TRUE(fs::is_regular_file(dir() / "r2" / f)) << f;  // G2 applies to the lifted game
   for (const auto& entry : fs::recursive_directory_iterator(dir() / "r2"))
     EXPECT_NE(entry.path().filename().string().front(), '.') << entry.path();
@@ -463,8 +502,8 @@ TEST_F(ReportLearning, Example2HasTheLearningFiguresAndTheDemandGame) {
 TEST_F(ReportLearning, Example2LearnsExactlyAsSmgLearn) {
   ASSERT_EQ(example2().exit_code, 0) << example2().err;
   TempDir learn;
-  const CliResult r = run_smg("learn " + quote(source_path("scenarios/example2.toml")) + " --iterations 1000 --seed 3 --out " +
-                              quote(learn / "l") + " --quiet");
+  const CliResult r = run_smg("learn " + quote(source_path("scenarios/example2.toml")) +
+                              " --iterations 1000 --seed 3 --out " + quote(learn / "l") + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const std::string& f : kLearningFiles) {
     const std::string name = fs::path(f).filename().string();
@@ -492,7 +531,8 @@ TEST_F(ReportLearning, ReportsAreByteReproducible) {
   const CliResult r =
       run_smg("report " + quote(source_path("scenarios/example3.toml")) + " --out " + quote(again / "r3") + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const std::string& f : {"index.html", "learn/nashconv.csv", "learn/action_probabilities.csv", "learn/learn.json"})
+  for (const std::string& f :
+       {"index.html", "learn/nashconv.csv", "learn/action_probabilities.csv", "learn/learn.json"})
     EXPECT_EQ(read_text(again / "r3" / f), read_text(dir() / "r3" / f)) << f;
 }
 

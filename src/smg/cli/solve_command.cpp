@@ -58,13 +58,16 @@ void run_solve(const SolveArgs& args) {
 
 void add_solve_command(CLI::App& app) {
   auto args = std::make_shared<SolveArgs>();
-  CLI::App* cmd = app.add_subcommand("solve", "Solve the users' demand game at the scenario's prices (SPEC 3, 4.1-4.4)");
+  CLI::App* cmd =
+      app.add_subcommand("solve", "Solve the users' demand game at the scenario's prices (SPEC 3, 4.1-4.4)");
   cmd->add_option("FILE", args->file, "Scenario file (TOML)")->required();
   args->solver.add_to(*cmd);
-  cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")->check(CLI::IsMember({"table", "json"}));
+  cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
+      ->check(CLI::IsMember({"table", "json"}));
   cmd->add_option("--out", args->out, "Directory for summary.json, stages.csv, demands.csv/.npy, fip_trace.csv");
-  cmd->add_flag("--profiles", args->profiles,
-                fmt::format("Put per-user demands and values in the JSON on stdout even above {} users", kStdoutProfileLimit));
+  cmd->add_flag(
+      "--profiles", args->profiles,
+      fmt::format("Put per-user demands and values in the JSON on stdout even above {} users", kStdoutProfileLimit));
   cmd->add_flag("--quiet", args->quiet, "No progress on stderr");
   cmd->callback([args] { run_solve(*args); });
 }

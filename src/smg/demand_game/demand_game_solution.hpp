@@ -17,11 +17,11 @@ struct StageOutcome {
   int t = 0;      ///< 0-based stage
   int level = 0;  ///< index into the error levels
   double omega = 0, e = 0;
-  double probability = 0;  ///< Pr(e^t = e) from p¹
-  double a = 0, b = 0;     ///< price slope and intercept
+  double probability = 0;                                ///< Pr(e^t = e) from p¹
+  double a = 0, b = 0;                                   ///< price slope and intercept
   double total_demand = 0, price = 0, controllable = 0;  ///< D, P(D, e), D − e
-  std::optional<double> potential;  ///< φ at the profile (with profiles only)
-  std::optional<double> ne_gap;     ///< largest unilateral gain (with profiles only)
+  std::optional<double> potential;                       ///< φ at the profile (with profiles only)
+  std::optional<double> ne_gap;                          ///< largest unilateral gain (with profiles only)
 };
 
 struct DemandGameSolution {

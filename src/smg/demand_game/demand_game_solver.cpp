@@ -123,12 +123,13 @@ DemandGameSolution DemandGameSolver::solve(const PricingRule& pricing, const Dem
     SMG_CHECK(options.profiles, "FIP always produces profiles");
     solution.solver = "fip";
     FipResult fip = run_fip(users, coefficients, reach_, options.fip);
-    solution.selection = fmt::format("FIP best-response process from a random pure profile (seed {}){}", options.fip.seed,
-                                     fip.trace.converged ? "" : ", NOT converged");
+    solution.selection = fmt::format("FIP best-response process from a random pure profile (seed {}){}",
+                                     options.fip.seed, fip.trace.converged ? "" : ", NOT converged");
     solution.demands = std::move(fip.demands);
     solution.fip = std::move(fip.trace);
     for (int s = 0; s < S; ++s)
-      totals[s] = static_cast<double>(StageGame::total(std::span<const std::int32_t>(solution.demands).subspan(s * n, n)));
+      totals[s] =
+          static_cast<double>(StageGame::total(std::span<const std::int32_t>(solution.demands).subspan(s * n, n)));
   }
   for (int s = 0; s < S; ++s) {
     StageOutcome& o = solution.outcomes[s];

@@ -26,7 +26,8 @@ unit_cost = 1
 penalty = 0.001
 target = 10
 [[users]]
-count = )" + std::to_string(count) + R"(
+count = )" + std::to_string(count) +
+                            R"(
 dmax = 4
 theta = { distribution = "uniform", low = 0.5, high = 1.5, seed = 3 }
 [[users]]
@@ -34,7 +35,8 @@ count = 300
 dmin = 1
 dmax = 6
 theta = 1.1
-)", "many");
+)",
+                        "many");
 }
 
 TEST(DemandGameSolver, ValuesTotalsAndPricesAgreeWithADirectComputation) {
@@ -71,7 +73,8 @@ TEST(DemandGameSolver, TotalsOnlyGivesTheSameTotalsAndLeaderPayoff) {
   const DemandGameSolution full = solver.solve(s.pricing, {}), fast = solver.solve(s.pricing, totals_only);
   EXPECT_FALSE(fast.has_profiles());
   EXPECT_FALSE(fast.ne_gap);
-  for (std::size_t k = 0; k < full.outcomes.size(); ++k) EXPECT_EQ(full.outcomes[k].total_demand, fast.outcomes[k].total_demand);
+  for (std::size_t k = 0; k < full.outcomes.size(); ++k)
+    EXPECT_EQ(full.outcomes[k].total_demand, fast.outcomes[k].total_demand);
   EXPECT_EQ(*full.leader_payoff, *fast.leader_payoff);
 }
 
@@ -86,7 +89,8 @@ TEST(DemandGameSolver, ResultDoesNotDependOnTheNumberOfThreads) {
   omp_set_num_threads(threads);
   EXPECT_EQ(one.demands, three.demands);
   EXPECT_EQ(one.values, three.values);
-  for (std::size_t k = 0; k < one.outcomes.size(); ++k) EXPECT_EQ(*one.outcomes[k].potential, *three.outcomes[k].potential);
+  for (std::size_t k = 0; k < one.outcomes.size(); ++k)
+    EXPECT_EQ(*one.outcomes[k].potential, *three.outcomes[k].potential);
   EXPECT_EQ(*one.expected_potential, *three.expected_potential);
 }
 

@@ -2,8 +2,8 @@
 
 #include "smg/demand_game/stage_game.hpp"
 #include "smg/model/error.hpp"
-#include "smg/util/random.hpp"
 #include "smg/util/parallel.hpp"
+#include "smg/util/random.hpp"
 
 namespace smg {
 namespace {
@@ -32,8 +32,7 @@ FipResult run_fip(const Population& users, const std::vector<StageCoefficients>&
     for (std::size_t s = 0; s < S; ++s)
       d[s * n + i] = static_cast<std::int32_t>(rng.uniform_int(users.dmin[i], users.dmax[i]));
   std::vector<double> totals(S);
-  for (std::size_t s = 0; s < S; ++s)
-    totals[s] = static_cast<double>(StageGame::total(std::span(d).subspan(s * n, n)));
+  for (std::size_t s = 0; s < S; ++s) totals[s] = static_cast<double>(StageGame::total(std::span(d).subspan(s * n, n)));
 
   FipTrace& trace = result.trace;
   std::vector<double> delta_v(n), zero_weight_gain(n);
@@ -43,7 +42,10 @@ FipResult run_fip(const Population& users, const std::vector<StageCoefficients>&
       double dv = 0, z = 0;
       for (std::size_t s = 0; s < S; ++s) {
         const double gain = games[s].best_response_gain(i, d[s * n + i], totals[s]);
-        if (weights[s] > 0) dv += weights[s] * gain; else z += gain;
+        if (weights[s] > 0)
+          dv += weights[s] * gain;
+        else
+          z += gain;
       }
       delta_v[i] = dv;
       zero_weight_gain[i] = z;

@@ -19,9 +19,10 @@ void require_liftable(const Population& users) {
   users.require_linear_utility("lifting the demand-game equilibrium (SPEC 3.5)");
   for (std::size_t i = 0; i < users.size(); ++i)
     if (users.cmax[i] < users.dmax[i] + users.bmax[i])
-      throw Error("users", fmt::format("user {} has cmax = {} < dmax + bmax = {} + {}; the demand-game equilibrium can be "
-                                       "lifted to the storage game only if every user can consume d + b (cmax ≥ dmax + bmax)",
-                                       i + 1, users.cmax[i], users.dmax[i], users.bmax[i]));
+      throw Error("users",
+                  fmt::format("user {} has cmax = {} < dmax + bmax = {} + {}; the demand-game equilibrium can be "
+                              "lifted to the storage game only if every user can consume d + b (cmax ≥ dmax + bmax)",
+                              i + 1, users.cmax[i], users.dmax[i], users.bmax[i]));
 }
 
 }  // namespace smg

@@ -58,7 +58,10 @@ std::int64_t PotentialMaximiser::taken_units(StageCoefficients c) const {
   while (lo < hi) {
     const std::int64_t mid = lo + (hi - lo) / 2;
     const double line = c.b + c.a * static_cast<double>(base_total_ + mid);
-    if (units_above(c.a, line) <= mid) hi = mid; else lo = mid + 1;
+    if (units_above(c.a, line) <= mid)
+      hi = mid;
+    else
+      lo = mid + 1;
   }
   return lo;
 }
@@ -72,7 +75,10 @@ double PotentialMaximiser::marginal_unit_value(double a, std::int64_t m) const {
   std::uint64_t hi = ordered_key(top);  // N(top) = 0 < m
   while (hi - lo > 1) {
     const std::uint64_t mid = lo + (hi - lo) / 2;
-    if (units_above(a, from_ordered_key(mid)) < m) hi = mid; else lo = mid;
+    if (units_above(a, from_ordered_key(mid)) < m)
+      hi = mid;
+    else
+      lo = mid;
   }
   return from_ordered_key(hi);
 }

@@ -37,7 +37,7 @@ class PotentialMaximiser {
     std::int32_t dmin, dmax;
     std::vector<double> theta_descending;
   };
-  std::int64_t taken_units(StageCoefficients c) const;  // M
+  std::int64_t taken_units(StageCoefficients c) const;         // M
   double marginal_unit_value(double a, std::int64_t m) const;  // v_{m−1}, the m-th largest
 
   const Population& users_;

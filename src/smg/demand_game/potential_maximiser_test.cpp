@@ -15,7 +15,8 @@ using testing::random_population;
 
 // Coefficients as a scenario would give them: random α, β, γ and renewable energy e.
 StageCoefficients random_scenario_coefficients(Rng& rng, std::size_t n) {
-  PricingRule rule{0.5 + 30 * rng.uniform01(), 0.5 + 30 * rng.uniform01(), 0.5 + 2 * rng.uniform01(), 0.5 + 2 * rng.uniform01()};
+  PricingRule rule{0.5 + 30 * rng.uniform01(), 0.5 + 30 * rng.uniform01(), 0.5 + 2 * rng.uniform01(),
+                   0.5 + 2 * rng.uniform01()};
   return rule.coefficients(40 * rng.uniform01(), n);
 }
 

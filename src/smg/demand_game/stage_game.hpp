@@ -36,7 +36,7 @@ class StageGame {
   std::int32_t best_response(std::size_t i, double others_total) const {
     const double x_star = (users_.theta[i] - b_ - a_ * others_total) / (2 * a_);
     const std::int32_t lo = users_.dmin[i], hi = users_.dmax[i];
-    if (!(x_star > lo)) return lo;   // also catches NaN
+    if (!(x_star > lo)) return lo;  // also catches NaN
     if (x_star >= hi) return hi;
     const auto down = static_cast<std::int32_t>(std::floor(x_star));
     const std::int32_t up = down + 1;  // ≤ hi since x* < hi

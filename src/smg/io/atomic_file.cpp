@@ -31,14 +31,16 @@ void write_file_atomically(const std::filesystem::path& path, const std::functio
 }
 
 void write_file_atomically(const std::filesystem::path& path, std::string_view content) {
-  write_file_atomically(path, [&](std::ostream& out) { out.write(content.data(), static_cast<std::streamsize>(content.size())); });
+  write_file_atomically(
+      path, [&](std::ostream& out) { out.write(content.data(), static_cast<std::streamsize>(content.size())); });
 }
 
 void ensure_directory(const std::filesystem::path& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir))
-    throw Error(fmt::format("{}: cannot create the output directory ({})", dir.string(), ec ? ec.message() : "not a directory"));
+    throw Error(fmt::format("{}: cannot create the output directory ({})", dir.string(),
+                            ec ? ec.message() : "not a directory"));
 }
 
 }  // namespace smg

@@ -31,7 +31,8 @@ std::string initial_fraction(const ChainEstimate& e, std::size_t l) {
 
 std::string describe_levels(const ChainEstimate& e) {
   if (!e.auto_levels) return "given";
-  return fmt::format("{} automatic, spaced by the mean absolute deviation {:.6g}", e.levels.size(), e.mean_absolute_deviation);
+  return fmt::format("{} automatic, spaced by the mean absolute deviation {:.6g}", e.levels.size(),
+                     e.mean_absolute_deviation);
 }
 
 }  // namespace
@@ -64,17 +65,20 @@ Json chain_json(const ChainEstimationReport& report) {
   doc["transition"] = e.per_stage ? Json(e.transition) : Json(e.transition[0]);
   Json filled = Json::array();
   for (const auto& [k, a] : e.filled_rows)
-    filled.push_back(Json{{"step", e.per_stage ? Json(fmt::format("{} -> {}", k + 1, k + 2)) : Json("pooled")}, {"level", e.levels[a]}});
+    filled.push_back(Json{{"step", e.per_stage ? Json(fmt::format("{} -> {}", k + 1, k + 2)) : Json("pooled")},
+                          {"level", e.levels[a]}});
   doc["filled_rows"] = std::move(filled);
   doc["initial_counts"] = e.initial_counts;
   doc["initial"] = e.initial;
   Json replicates = Json::array();
   for (int r = 0; r < z.replicates(); ++r)
-    replicates.push_back(Json{{"label", z.replicate_labels[r]}, {"values", z.values[r]}, {"levels", [&] {
-                                Json levels = Json::array();
-                                for (int l : e.level_index[r]) levels.push_back(e.levels[l]);
-                                return levels;
-                              }()}});
+    replicates.push_back(
+        Json{{"label", z.replicate_labels[r]}, {"values", z.values[r]}, {"levels", [&] {
+                                                                           Json levels = Json::array();
+                                                                           for (int l : e.level_index[r])
+                                                                             levels.push_back(e.levels[l]);
+                                                                           return levels;
+                                                                         }()}});
   doc["replicates"] = std::move(replicates);
   Json skipped = Json::array();
   for (const SkippedItem& item : z.skipped) skipped.push_back(Json{{"label", item.label}, {"reason", item.reason}});
@@ -111,8 +115,8 @@ std::string chain_toml(const ChainEstimationReport& report) {
   toml::table root{{"renewables", std::move(renewables)}};
 
   std::ostringstream out;
-  out << fmt::format("# Estimated by smg chain estimate from {} ({} layout, {}..{}, scale {:g}):\n", report.series.source,
-                     layout_name(z.layout), z.from, z.to, z.scale);
+  out << fmt::format("# Estimated by smg chain estimate from {} ({} layout, {}..{}, scale {:g}):\n",
+                     report.series.source, layout_name(z.layout), z.from, z.to, z.scale);
   out << fmt::format("# {} replicates x {} stages, {} skipped; levels {}; {} transition matrix{}{}.\n", z.replicates(),
                      z.stages(), z.skipped.size(), describe_levels(e), e.per_stage ? "one" : "one pooled",
                      e.per_stage ? " per step" : "",
@@ -132,10 +136,10 @@ std::string chain_table(const ChainEstimationReport& report) {
   const ChainEstimate& e = report.estimate;
   const std::size_t L = e.levels.size();
   std::string out;
-  out += fmt::format("series: {}: {} rows, {} blank, {} negative clipped to 0 (lowest {:.6g}), step {:g} min\n", s.source,
-                     s.rows(), s.blanks, s.clipped_negatives, s.most_negative, z.step_minutes);
-  out += fmt::format("layout: {}, {}..{}, scale {:g}: {} replicates x {} stages (value: kWh x scale)\n", layout_name(z.layout),
-                     z.from, z.to, z.scale, z.replicates(), z.stages());
+  out += fmt::format("series: {}: {} rows, {} blank, {} negative clipped to 0 (lowest {:.6g}), step {:g} min\n",
+                     s.source, s.rows(), s.blanks, s.clipped_negatives, s.most_negative, z.step_minutes);
+  out += fmt::format("layout: {}, {}..{}, scale {:g}: {} replicates x {} stages (value: kWh x scale)\n",
+                     layout_name(z.layout), z.from, z.to, z.scale, z.replicates(), z.stages());
   out += fmt::format("skipped: {}\n", z.skipped.size());
   for (const SkippedItem& item : z.skipped) out += fmt::format("  {}: {}\n", item.label, item.reason);
   out += fmt::format("\n{:>8} {:>12}\n", "stage", "forecast");
@@ -144,19 +148,22 @@ std::string chain_table(const ChainEstimationReport& report) {
   for (double l : e.levels) out += fmt::format(" {:.6g}", l);
   out += "\n";
   for (std::size_t k = 0; k < e.counts.size(); ++k) {
-    out += e.per_stage ? fmt::format("\nstep {} -> {}\n", k + 1, k + 2) : std::string("\ntransitions, pooled over every step\n");
+    out += e.per_stage ? fmt::format("\nstep {} -> {}\n", k + 1, k + 2)
+                       : std::string("\ntransitions, pooled over every step\n");
     out += fmt::format("{:>10}", "from \\ to");
     for (double l : e.levels) out += fmt::format(" {:>18.6g}", l);
     out += "\n";
     for (std::size_t a = 0; a < L; ++a) {
       out += fmt::format("{:>10.6g}", e.levels[a]);
       for (std::size_t b = 0; b < L; ++b)
-        out += fmt::format(" {:>8} {:>9}", fmt::format("{}", e.counts[k][a][b]), fmt::format("{:.4f}", e.transition[k][a][b]));
+        out += fmt::format(" {:>8} {:>9}", fmt::format("{}", e.counts[k][a][b]),
+                           fmt::format("{:.4f}", e.transition[k][a][b]));
       out += "\n";
     }
   }
   if (!e.filled_rows.empty())
-    out += fmt::format("\n{} rows without observations filled with q(w|w) = 1 (--empty-rows stay)\n", e.filled_rows.size());
+    out += fmt::format("\n{} rows without observations filled with q(w|w) = 1 (--empty-rows stay)\n",
+                       e.filled_rows.size());
   out += "\ninitial:";
   for (double p : e.initial) out += fmt::format(" {:.4f}", p);
   out += e.empirical_initial ? " (stage-1 frequencies)\n" : " (uniform)\n";

@@ -24,7 +24,9 @@ class Html {
  public:
   void raw(std::string_view s) { out_ += s; }
   void text(std::string_view s) { out_ += html_escape(s); }
-  void element(std::string_view tag, std::string_view content) { out_ += fmt::format("<{0}>{1}</{0}>\n", tag, html_escape(content)); }
+  void element(std::string_view tag, std::string_view content) {
+    out_ += fmt::format("<{0}>{1}</{0}>\n", tag, html_escape(content));
+  }
   void row(std::string_view key, std::string_view value) {
     out_ += fmt::format("<tr><th>{}</th><td>{}</td></tr>\n", html_escape(key), html_escape(value));
   }
@@ -77,8 +79,9 @@ void scenario_section(Html& h, const ReportPage& page) {
     const auto [dlo, dhi] = std::minmax_element(s.users.dmin.begin(), s.users.dmin.end());
     const auto [ulo, uhi] = std::minmax_element(s.users.dmax.begin(), s.users.dmax.end());
     if (s.users.utility_tables.empty()) h.row("θ (marginal utility)", fmt::format("from {:g} to {:g}", *lo, *hi));
-    h.row("demand sets D_i", *dlo == *dhi && *ulo == *uhi ? fmt::format("{{{}, …, {}}} for every user", *dlo, *ulo)
-                                                           : fmt::format("dmin {}..{}, dmax {}..{}", *dlo, *dhi, *ulo, *uhi));
+    h.row("demand sets D_i", *dlo == *dhi && *ulo == *uhi
+                                 ? fmt::format("{{{}, …, {}}} for every user", *dlo, *ulo)
+                                 : fmt::format("dmin {}..{}, dmax {}..{}", *dlo, *dhi, *ulo, *uhi));
   }
   if (std::any_of(s.users.bmax.begin(), s.users.bmax.end(), [](std::int32_t b) { return b > 0; })) {
     const auto [blo, bhi] = std::minmax_element(s.users.bmax.begin(), s.users.bmax.end());
@@ -101,8 +104,9 @@ void scenario_section(Html& h, const ReportPage& page) {
     h.row("transition q̂(ω' | ω)", fmt::format("one matrix per step ({} steps)", chain.transitions().size()));
   }
   const PricingRule& p = s.pricing;
-  h.row("pricing rule", fmt::format("P(d, e) = α/(n·e + γ1)·d + β/(e + γ2) with α = {:g}, β = {:g}, γ1 = {:g}, γ2 = {:g}",
-                                    p.alpha, p.beta, p.gamma1, p.gamma2));
+  h.row("pricing rule",
+        fmt::format("P(d, e) = α/(n·e + γ1)·d + β/(e + γ2) with α = {:g}, β = {:g}, γ1 = {:g}, γ2 = {:g}", p.alpha,
+                    p.beta, p.gamma1, p.gamma2));
   if (s.leader)
     h.row("leader costs", fmt::format("unit cost C = {:g}, penalty k = {:g}, target r0 = {:g}", s.leader->unit_cost,
                                       s.leader->penalty, s.leader->target));
@@ -119,8 +123,12 @@ void numbers_section(Html& h, const ReportPage& page) {
   const DemandGameSolution* best = pricing && pricing->best_solution ? &*pricing->best_solution : nullptr;
   auto prices = [](double alpha, double beta) { return fmt::format("α = {:g}, β = {:g}", alpha, beta); };
   std::vector<std::string> head{"", "equilibrium at the scenario's prices"};
-  std::vector<std::vector<std::string>> rows{{"prices"}, {"solver"}, {"NE gap (max over stage games)"}, {"leader payoff U"},
-                                             {"expected potential Σ Pr·φ"}, {"FIP iterations"}};
+  std::vector<std::vector<std::string>> rows{{"prices"},
+                                             {"solver"},
+                                             {"NE gap (max over stage games)"},
+                                             {"leader payoff U"},
+                                             {"expected potential Σ Pr·φ"},
+                                             {"FIP iterations"}};
   auto column = [&](const DemandGameSolution& s, const std::string& iterations) {
     rows[0].push_back(prices(s.pricing.alpha, s.pricing.beta));
     rows[1].push_back(s.solver);
@@ -132,8 +140,9 @@ void numbers_section(Html& h, const ReportPage& page) {
   column(eq, "–");
   if (fip) {
     head.push_back("FIP at the scenario's prices");
-    column(*fip, fip->fip ? fmt::format("{} ({})", fip->fip->iterations, fip->fip->converged ? "converged" : "NOT converged")
-                          : std::string("–"));
+    column(*fip, fip->fip
+                     ? fmt::format("{} ({})", fip->fip->iterations, fip->fip->converged ? "converged" : "NOT converged")
+                     : std::string("–"));
   }
   if (pricing) {
     head.push_back("equilibrium at the leader's best prices");
@@ -157,8 +166,9 @@ void numbers_section(Html& h, const ReportPage& page) {
   h.element("li", "Equilibrium selection: " + eq.selection + ".");
   if (fip) h.element("li", "FIP: " + fip->selection + ".");
   if (pricing)
-    h.element("li", fmt::format("Leader's best prices: the highest U over the {} points of the (α, β) grid (lower level: {}).",
-                                pricing->grid.size(), pricing->solver));
+    h.element("li", fmt::format(
+                        "Leader's best prices: the highest U over the {} points of the (α, β) grid (lower level: {}).",
+                        pricing->grid.size(), pricing->solver));
   h.raw("</ul>\n");
 }
 
@@ -167,7 +177,8 @@ void learning_section(Html& h, const ReportPage& page) {
   const FictitiousPlayResult& r = *page.learning;
   const ProfileEvaluation& v = *page.learning_values;
   h.raw("<h2>Storage game G1: fictitious play with MDP best responses</h2>\n<table class=\"numbers\">\n");
-  h.row("iterations K", fmt::format("{} ({} variant, seed {})", r.iterations, to_string(r.variant), page.learning_seed));
+  h.row("iterations K",
+        fmt::format("{} ({} variant, seed {})", r.iterations, to_string(r.variant), page.learning_seed));
   h.row("NashConv checkpoints", r.schedule);
   if (!r.nashconv.empty()) {
     const NashConvPoint& first = r.nashconv.front();
@@ -182,7 +193,8 @@ void learning_section(Html& h, const ReportPage& page) {
           v.exact ? num(v.values[i]) : fmt::format("{} ± {:.2g}", num(v.values[i]), v.value_standard_errors[i]));
   if (v.values.size() > shown) h.row("values of the other users", "in learn/learn.json");
   if (v.leader_payoff) h.row("leader payoff U of the final policy", num(v.leader_payoff));
-  h.row("evaluation of the final policy", fmt::format("{}{}", to_string(v.method), v.exact ? " (exact)" : " (Monte Carlo)"));
+  h.row("evaluation of the final policy",
+        fmt::format("{}{}", to_string(v.method), v.exact ? " (exact)" : " (Monte Carlo)"));
   h.raw("</table>\n");
 }
 
@@ -190,7 +202,8 @@ void figures_section(Html& h, const ReportPage& page) {
   if (page.figures.empty()) return;
   h.raw("<h2>Figures</h2>\n");
   for (const ReportFigure& f : page.figures) {
-    h.raw(fmt::format("<figure>\n<img src=\"{}\" alt=\"{}\">\n<figcaption><b>", html_escape(f.file), html_escape(f.title)));
+    h.raw(fmt::format("<figure>\n<img src=\"{}\" alt=\"{}\">\n<figcaption><b>", html_escape(f.file),
+                      html_escape(f.title)));
     h.text(f.title);
     h.raw(".</b> ");
     h.text(f.caption);
@@ -203,9 +216,9 @@ void stages_section(Html& h, const ReportPage& page) {
   h.raw("<h2>Equilibrium per stage game</h2>\n<table class=\"numbers\">\n");
   h.header_row({"t", "ω", "e", "Pr(e)", "total demand D", "price P", "controllable D − e", "NE gap"});
   for (const StageOutcome& o : eq.outcomes)
-    h.data_row({fmt::format("{}", o.t + 1), fmt::format("{:g}", o.omega), fmt::format("{:g}", o.e), fmt::format("{:.4f}", o.probability),
-                fmt::format("{:g}", o.total_demand), fmt::format("{:.6f}", o.price), fmt::format("{:g}", o.controllable),
-                num(o.ne_gap)});
+    h.data_row({fmt::format("{}", o.t + 1), fmt::format("{:g}", o.omega), fmt::format("{:g}", o.e),
+                fmt::format("{:.4f}", o.probability), fmt::format("{:g}", o.total_demand),
+                fmt::format("{:.6f}", o.price), fmt::format("{:g}", o.controllable), num(o.ne_gap)});
   h.raw("</table>\n");
 }
 
@@ -216,12 +229,23 @@ std::string html_escape(std::string_view text) {
   out.reserve(text.size());
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -240,10 +264,10 @@ std::string report_html(const ReportPage& page) {
   h.raw(fmt::format("<style>{}</style>\n</head>\n<body>\n", kStyle));
   h.element("h1", title);
   h.raw("<p class=\"meta\">");
-  h.text(fmt::format("{} users, {} stages × {} renewable levels. Written by smg report from {}; every number and figure "
-                     "comes from the result files listed at the end.",
-                     page.scenario->users_count(), page.scenario->chain.stages(), page.scenario->chain.levels(),
-                     page.scenario_file));
+  h.text(fmt::format(
+      "{} users, {} stages × {} renewable levels. Written by smg report from {}; every number and figure "
+      "comes from the result files listed at the end.",
+      page.scenario->users_count(), page.scenario->chain.stages(), page.scenario->chain.levels(), page.scenario_file));
   h.raw("</p>\n");
   if (page.equilibrium) numbers_section(h, page);
   if (page.learning) learning_section(h, page);
@@ -258,7 +282,8 @@ std::string report_html(const ReportPage& page) {
   if (!page.files.empty()) {
     h.raw("<h2>Result files</h2>\n<table>\n");
     for (const ReportFile& f : page.files)
-      h.raw(fmt::format("<tr><td><a href=\"{0}\">{0}</a></td><td>{1}</td></tr>\n", html_escape(f.file), html_escape(f.what)));
+      h.raw(fmt::format("<tr><td><a href=\"{0}\">{0}</a></td><td>{1}</td></tr>\n", html_escape(f.file),
+                        html_escape(f.what)));
     h.raw("</table>\n");
   }
   h.raw("</body>\n</html>\n");

@@ -31,12 +31,12 @@ struct ReportFile {
 
 /// Everything the page shows. Pointers are optional parts (null: not run).
 struct ReportPage {
-  std::string scenario_file;                      ///< as given on the command line
-  const Scenario* scenario = nullptr;             ///< required
-  const DemandGameSolution* equilibrium = nullptr;  ///< the G2 solve with profiles (null: G2 does not apply)
-  const DemandGameSolution* fip = nullptr;        ///< FIP's equilibrium, if run
-  const PricingSearchResult* pricing = nullptr;   ///< the (α, β) grid search, if run
-  const FictitiousPlayResult* learning = nullptr;  ///< FP + MDP on the storage game G1, if run
+  std::string scenario_file;                           ///< as given on the command line
+  const Scenario* scenario = nullptr;                  ///< required
+  const DemandGameSolution* equilibrium = nullptr;     ///< the G2 solve with profiles (null: G2 does not apply)
+  const DemandGameSolution* fip = nullptr;             ///< FIP's equilibrium, if run
+  const PricingSearchResult* pricing = nullptr;        ///< the (α, β) grid search, if run
+  const FictitiousPlayResult* learning = nullptr;      ///< FP + MDP on the storage game G1, if run
   const ProfileEvaluation* learning_values = nullptr;  ///< its final policy evaluated (with `learning`)
   std::uint64_t learning_seed = 1;
   std::vector<ReportFigure> figures;

@@ -63,9 +63,7 @@ TEST(ReportHtml, EscapesTheScenarioNameAndShowsFiguresFilesAndNotes) {
   EXPECT_EQ(html.rfind("</html>\n"), html.size() - 8);
 }
 
-TEST(ReportHtml, NeedsAScenarioAndAnEquilibrium) {
-  EXPECT_THROW(report_html(ReportPage{}), Error);
-}
+TEST(ReportHtml, NeedsAScenarioAndAnEquilibrium) { EXPECT_THROW(report_html(ReportPage{}), Error); }
 
 }  // namespace
 }  // namespace smg

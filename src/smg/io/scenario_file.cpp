@@ -43,13 +43,20 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
 
 std::string type_name(const toml::node& node) {
   switch (node.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a floating-point number";
-    case toml::node_type::boolean: return "a boolean";
-    default: return "a date or time";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a floating-point number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    default:
+      return "a date or time";
   }
 }
 
@@ -63,9 +70,9 @@ void check_keys(const toml::table& table, const std::string& path, std::initiali
     for (std::string_view a : allowed)
       if (const std::size_t d = edit_distance(name, a); d < best) best = d, closest = a;
     const std::string where = path.empty() ? std::string(name) : path + "." + std::string(name);
-    throw Error(where, fmt::format("unknown key{}; allowed here: {}",
-                                   closest.empty() ? "" : fmt::format(" (did you mean '{}'?)", closest),
-                                   join(allowed)));
+    throw Error(where,
+                fmt::format("unknown key{}; allowed here: {}",
+                            closest.empty() ? "" : fmt::format(" (did you mean '{}'?)", closest), join(allowed)));
   }
 }
 
@@ -103,7 +110,8 @@ double probability(const toml::node& node, const std::string& path) {
 std::int64_t integer(const toml::node& node, const std::string& path, std::int64_t lo, std::int64_t hi) {
   const auto* v = node.as_integer();
   if (!v) throw Error(path, fmt::format("is {}, must be an integer", type_name(node)));
-  if (v->get() < lo || v->get() > hi) throw Error(path, fmt::format("value {} is out of range, must be in {}..{}", v->get(), lo, hi));
+  if (v->get() < lo || v->get() > hi)
+    throw Error(path, fmt::format("value {} is out of range, must be in {}..{}", v->get(), lo, hi));
   return v->get();
 }
 
@@ -136,7 +144,8 @@ std::vector<double> values_or_range(const toml::node& node, const std::string& p
     check_keys(*t, path, {"from", "to", "count"});
     const double from = number(required(*t, "from", path, "a range needs from, to and count"), child(path, "from"));
     const double to = number(required(*t, "to", path, "a range needs from, to and count"), child(path, "to"));
-    const auto count = integer(required(*t, "count", path, "a range needs from, to and count"), child(path, "count"), 1, 100000);
+    const auto count =
+        integer(required(*t, "count", path, "a range needs from, to and count"), child(path, "count"), 1, 100000);
     if (count == 1 && from != to) throw Error(child(path, "count"), "is 1 but from ≠ to; use count ≥ 2 or from = to");
     std::vector<double> out;
     for (std::int64_t k = 0; k < count; ++k)
@@ -148,10 +157,13 @@ std::vector<double> values_or_range(const toml::node& node, const std::string& p
 
 RenewableChain read_renewables(const toml::table& root) {
   const std::string path = "renewables";
-  const toml::table& t = table(required(root, "renewables", "", "a scenario needs [renewables] with forecast, levels, transition"), path);
+  const toml::table& t =
+      table(required(root, "renewables", "", "a scenario needs [renewables] with forecast, levels, transition"), path);
   check_keys(t, path, {"forecast", "levels", "transition", "initial"});
-  std::vector<double> forecast = list(required(t, "forecast", path, "give ê^t for every stage"), child(path, "forecast"), number);
-  std::vector<double> levels = list(required(t, "levels", path, "give the forecast-error levels Ω"), child(path, "levels"), number);
+  std::vector<double> forecast =
+      list(required(t, "forecast", path, "give ê^t for every stage"), child(path, "forecast"), number);
+  std::vector<double> levels =
+      list(required(t, "levels", path, "give the forecast-error levels Ω"), child(path, "levels"), number);
   std::vector<Matrix> transitions;
   if (const toml::node* q = t.get("transition")) {
     const std::string qpath = child(path, "transition");
@@ -165,7 +177,8 @@ RenewableChain read_renewables(const toml::table& root) {
     const bool per_transition = !outer.empty() && outer.get(0)->is_array() && outer.get(0)->as_array()->size() > 0 &&
                                 outer.get(0)->as_array()->get(0)->is_array();
     if (per_transition)
-      for (std::size_t k = 0; k < outer.size(); ++k) transitions.push_back(read_matrix(array(*outer.get(k), element(qpath, k)), element(qpath, k)));
+      for (std::size_t k = 0; k < outer.size(); ++k)
+        transitions.push_back(read_matrix(array(*outer.get(k), element(qpath, k)), element(qpath, k)));
     else
       transitions.push_back(read_matrix(outer, qpath));
   }
@@ -176,7 +189,8 @@ RenewableChain read_renewables(const toml::table& root) {
 
 PricingRule read_pricing(const toml::table& root, std::optional<PricingGrid>& grid) {
   const std::string path = "pricing";
-  const toml::table& t = table(required(root, "pricing", "", "a scenario needs [pricing] with alpha, beta, gamma1, gamma2"), path);
+  const toml::table& t =
+      table(required(root, "pricing", "", "a scenario needs [pricing] with alpha, beta, gamma1, gamma2"), path);
   check_keys(t, path, {"alpha", "beta", "gamma1", "gamma2", "grid"});
   PricingRule p;
   p.alpha = number(required(t, "alpha", path, "the pricing rule needs α > 0"), child(path, "alpha"));
@@ -188,8 +202,10 @@ PricingRule read_pricing(const toml::table& root, std::optional<PricingGrid>& gr
     const toml::table& gt = table(*g, gpath);
     check_keys(gt, gpath, {"alpha", "beta"});
     grid = PricingGrid{
-        values_or_range(required(gt, "alpha", gpath, "the grid needs the α values (a list or {from, to, count})"), child(gpath, "alpha")),
-        values_or_range(required(gt, "beta", gpath, "the grid needs the β values (a list or {from, to, count})"), child(gpath, "beta"))};
+        values_or_range(required(gt, "alpha", gpath, "the grid needs the α values (a list or {from, to, count})"),
+                        child(gpath, "alpha")),
+        values_or_range(required(gt, "beta", gpath, "the grid needs the β values (a list or {from, to, count})"),
+                        child(gpath, "beta"))};
   }
   return p;
 }
@@ -201,9 +217,11 @@ std::optional<LeaderCosts> read_leader(const toml::table& root) {
   const toml::table& t = table(*node, path);
   check_keys(t, path, {"unit_cost", "penalty", "target"});
   LeaderCosts c;
-  c.unit_cost = number(required(t, "unit_cost", path, "give C > 0, the unit cost of controllable generation"), child(path, "unit_cost"));
+  c.unit_cost = number(required(t, "unit_cost", path, "give C > 0, the unit cost of controllable generation"),
+                       child(path, "unit_cost"));
   c.penalty = number(required(t, "penalty", path, "give k > 0, the penalty weight"), child(path, "penalty"));
-  c.target = number(required(t, "target", path, "give r0, the target of controllable generation"), child(path, "target"));
+  c.target =
+      number(required(t, "target", path, "give r0, the target of controllable generation"), child(path, "target"));
   return c;
 }
 
@@ -218,7 +236,9 @@ UserGroup read_group(const toml::table& t, const std::string& path) {
   }
   const toml::node* theta_node = t.get("theta");
   if (!theta_node && g.utility.empty())
-    required(t, "theta", path, "every user needs θ > 0: a number, a list, or {distribution = ...}; or a table utility = [H(0), ..., H(cmax)]");
+    required(
+        t, "theta", path,
+        "every user needs θ > 0: a number, a list, or {distribution = ...}; or a table utility = [H(0), ..., H(cmax)]");
   const std::string tpath = child(path, "theta");
   if (!theta_node) {
     // a utility table instead of θ
@@ -226,7 +246,9 @@ UserGroup read_group(const toml::table& t, const std::string& path) {
     ThetaDistribution d;
     const std::string kind = [&] {
       const toml::node& k = required(*dist, "distribution", tpath, "name the distribution: \"uniform\" or \"normal\"");
-      if (!k.is_string()) throw Error(child(tpath, "distribution"), fmt::format("is {}, must be \"uniform\" or \"normal\"", type_name(k)));
+      if (!k.is_string())
+        throw Error(child(tpath, "distribution"),
+                    fmt::format("is {}, must be \"uniform\" or \"normal\"", type_name(k)));
       return k.as_string()->get();
     }();
     if (kind == "uniform") {
@@ -240,10 +262,12 @@ UserGroup read_group(const toml::table& t, const std::string& path) {
       d.first = number(required(*dist, "mean", tpath, "a normal θ needs mean and sd"), child(tpath, "mean"));
       d.second = number(required(*dist, "sd", tpath, "a normal θ needs mean and sd"), child(tpath, "sd"));
     } else {
-      throw Error(child(tpath, "distribution"), fmt::format("\"{}\" is not known, must be \"uniform\" or \"normal\"", kind));
+      throw Error(child(tpath, "distribution"),
+                  fmt::format("\"{}\" is not known, must be \"uniform\" or \"normal\"", kind));
     }
-    d.seed = static_cast<std::uint64_t>(integer(required(*dist, "seed", tpath, "a drawn θ needs a seed, for reproducible results"),
-                                                child(tpath, "seed"), 0, std::numeric_limits<std::int64_t>::max()));
+    d.seed = static_cast<std::uint64_t>(
+        integer(required(*dist, "seed", tpath, "a drawn θ needs a seed, for reproducible results"),
+                child(tpath, "seed"), 0, std::numeric_limits<std::int64_t>::max()));
     g.theta_distribution = d;
   } else if (theta_node->is_array()) {
     g.theta = list(*theta_node, tpath, number);
@@ -254,10 +278,15 @@ UserGroup read_group(const toml::table& t, const std::string& path) {
     g.count = integer(*c, child(path, "count"), 1, std::numeric_limits<std::int64_t>::max());
   else if (g.theta.size() > 1)
     g.count = static_cast<std::int64_t>(g.theta.size());
-  g.dmin = t.get("dmin") ? static_cast<std::int32_t>(integer(*t.get("dmin"), child(path, "dmin"), -kMaxLevel, kMaxLevel)) : 0;
-  g.dmax = static_cast<std::int32_t>(integer(required(t, "dmax", path, "give the largest demand dmax"), child(path, "dmax"), -kMaxLevel, kMaxLevel));
-  if (const toml::node* b = t.get("bmax")) g.bmax = static_cast<std::int32_t>(integer(*b, child(path, "bmax"), -kMaxLevel, kMaxLevel));
-  if (const toml::node* c = t.get("cmax")) g.cmax = static_cast<std::int32_t>(integer(*c, child(path, "cmax"), -kMaxLevel, kMaxLevel));
+  g.dmin = t.get("dmin")
+               ? static_cast<std::int32_t>(integer(*t.get("dmin"), child(path, "dmin"), -kMaxLevel, kMaxLevel))
+               : 0;
+  g.dmax = static_cast<std::int32_t>(
+      integer(required(t, "dmax", path, "give the largest demand dmax"), child(path, "dmax"), -kMaxLevel, kMaxLevel));
+  if (const toml::node* b = t.get("bmax"))
+    g.bmax = static_cast<std::int32_t>(integer(*b, child(path, "bmax"), -kMaxLevel, kMaxLevel));
+  if (const toml::node* c = t.get("cmax"))
+    g.cmax = static_cast<std::int32_t>(integer(*c, child(path, "cmax"), -kMaxLevel, kMaxLevel));
   if (const toml::node* b = t.get("initial_storage"))
     g.initial_storage = static_cast<std::int32_t>(integer(*b, child(path, "initial_storage"), -kMaxLevel, kMaxLevel));
   return g;
@@ -283,10 +312,12 @@ SolverSettings read_solver(const toml::table& root) {
   const toml::table& t = table(*node, "solver");
   check_keys(t, "solver", {"method", "seed", "tolerance", "max_iterations"});
   if (const toml::node* m = t.get("method")) {
-    if (!m->is_string()) throw Error("solver.method", fmt::format("is {}, must be \"potential\" or \"fip\"", type_name(*m)));
+    if (!m->is_string())
+      throw Error("solver.method", fmt::format("is {}, must be \"potential\" or \"fip\"", type_name(*m)));
     s.method = m->as_string()->get();
   }
-  if (const toml::node* v = t.get("seed")) s.seed = static_cast<std::uint64_t>(integer(*v, "solver.seed", 0, std::numeric_limits<std::int64_t>::max()));
+  if (const toml::node* v = t.get("seed"))
+    s.seed = static_cast<std::uint64_t>(integer(*v, "solver.seed", 0, std::numeric_limits<std::int64_t>::max()));
   if (const toml::node* v = t.get("tolerance")) s.tolerance = number(*v, "solver.tolerance");
   if (const toml::node* v = t.get("max_iterations"))
     s.max_iterations = integer(*v, "solver.max_iterations", 1, std::numeric_limits<std::int64_t>::max());
@@ -315,9 +346,10 @@ Scenario build(const toml::table& root) {
                            (Population::bytes_per_user + kBytesPerUserExtra + kBytesPerUserStage * stage_games);
   const std::uint64_t budget = memory_budget_bytes();
   if (need > static_cast<long double>(budget))
-    throw Error("users", fmt::format("{} users over {} stage games need about {:.3g} GB of memory, more than the {:.3g} GB "
-                                     "this machine offers; reduce the group counts",
-                                     n, stage_games, static_cast<double>(need) / 1e9, static_cast<double>(budget) / 1e9));
+    throw Error("users",
+                fmt::format("{} users over {} stage games need about {:.3g} GB of memory, more than the {:.3g} GB "
+                            "this machine offers; reduce the group counts",
+                            n, stage_games, static_cast<double>(need) / 1e9, static_cast<double>(budget) / 1e9));
   s.users = Population::from_groups(groups);
   s.validate();
   return s;
@@ -326,7 +358,8 @@ Scenario build(const toml::table& root) {
 /// The line of the node at `key`, or of its nearest enclosing node; 0 if none.
 std::size_t line_of(const toml::table& root, std::string key) {
   while (!key.empty()) {
-    if (toml::node_view<const toml::node> view = toml::at_path(root, key); view) return view.node()->source().begin.line;
+    if (toml::node_view<const toml::node> view = toml::at_path(root, key); view)
+      return view.node()->source().begin.line;
     const std::size_t cut = key.find_last_of(".[");
     if (cut == std::string::npos) break;
     key.resize(cut);
@@ -341,7 +374,8 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
   try {
     root = toml::parse(text, source);
   } catch (const toml::parse_error& e) {
-    throw Error(fmt::format("{}:{}:{}: not valid TOML: {}", source, e.source().begin.line, e.source().begin.column, e.description()));
+    throw Error(fmt::format("{}:{}:{}: not valid TOML: {}", source, e.source().begin.line, e.source().begin.column,
+                            e.description()));
   }
   try {
     return build(root);

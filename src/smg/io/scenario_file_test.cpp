@@ -47,7 +47,8 @@ theta = 0.7
 dmax = 2
 bmax = 1
 initial_storage = 1
-)", "s.toml");
+)",
+                                    "s.toml");
   EXPECT_EQ(s.chain.stages(), 3);
   EXPECT_FALSE(s.chain.shared_transition());
   EXPECT_DOUBLE_EQ(s.chain.transition(0, 1, 0), 1.0 / 3);
@@ -66,7 +67,9 @@ initial_storage = 1
 }
 
 TEST(ScenarioFile, DrawnThetaIsSeededInRangeAndReproducible) {
-  const std::string uniform = kHead + "[[users]]\ncount = 20000\ndmax = 4\ntheta = { distribution = \"uniform\", low = 0.9, high = 1.5, seed = 7 }\n";
+  const std::string uniform =
+      kHead +
+      "[[users]]\ncount = 20000\ndmax = 4\ntheta = { distribution = \"uniform\", low = 0.9, high = 1.5, seed = 7 }\n";
   const Scenario a = parse_scenario(uniform, "a"), b = parse_scenario(uniform, "b");
   EXPECT_EQ(a.users.theta, b.users.theta);
   const auto [lo, hi] = std::minmax_element(a.users.theta.begin(), a.users.theta.end());
@@ -80,11 +83,16 @@ TEST(ScenarioFile, DrawnThetaIsSeededInRangeAndReproducible) {
   EXPECT_NE(parse_scenario(other, "c").users.theta, a.users.theta);
 
   // Normal truncated to θ > 0: mean 0.1, sd 1 puts 46 % of the mass below 0.
-  const Scenario n = parse_scenario(kHead + "[[users]]\ncount = 20000\ndmax = 4\ntheta = { distribution = \"normal\", mean = 0.1, sd = 1, seed = 3 }\n", "n");
+  const Scenario n = parse_scenario(
+      kHead +
+          "[[users]]\ncount = 20000\ndmax = 4\ntheta = { distribution = \"normal\", mean = 0.1, sd = 1, seed = 3 }\n",
+      "n");
   EXPECT_GT(*std::min_element(n.users.theta.begin(), n.users.theta.end()), 0.0);
-  EXPECT_EQ(message_of(kHead + "[[users]]\ncount = 2\ndmax = 4\ntheta = { distribution = \"normal\", mean = -5, sd = 1, seed = 3 }\n")
-                .find("s.toml:"),
-            0u);
+  EXPECT_EQ(
+      message_of(kHead +
+                 "[[users]]\ncount = 2\ndmax = 4\ntheta = { distribution = \"normal\", mean = -5, sd = 1, seed = 3 }\n")
+          .find("s.toml:"),
+      0u);
 }
 
 TEST(ScenarioFile, MessagesNameTheLineAndKey) {

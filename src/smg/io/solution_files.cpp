@@ -42,10 +42,11 @@ void write_demands_csv(std::ostream& out, const Scenario& scenario, const Demand
 void write_demands_npy(std::ostream& out, const DemandGameSolution& s) {
   const auto [lo, hi] = std::minmax_element(s.demands.begin(), s.demands.end());
   const bool bytes = *lo >= 0 && *hi <= std::numeric_limits<std::uint8_t>::max();
-  const bool shorts = *lo >= std::numeric_limits<std::int16_t>::min() && *hi <= std::numeric_limits<std::int16_t>::max();
+  const bool shorts =
+      *lo >= std::numeric_limits<std::int16_t>::min() && *hi <= std::numeric_limits<std::int16_t>::max();
   const char* descr = bytes ? "|u1" : shorts ? "<i2" : "<i4";
-  std::string header = fmt::format("{{'descr': '{}', 'fortran_order': False, 'shape': ({}, {}, {}), }}", descr, s.stages,
-                                   s.levels, s.users);
+  std::string header = fmt::format("{{'descr': '{}', 'fortran_order': False, 'shape': ({}, {}, {}), }}", descr,
+                                   s.stages, s.levels, s.users);
   const std::size_t total = 10 + header.size() + 1;
   header.append((64 - total % 64) % 64, ' ');
   header += '\n';
@@ -61,9 +62,16 @@ void write_demands_npy(std::ostream& out, const DemandGameSolution& s) {
     buffer.clear();
     for (std::size_t k = start; k < end; ++k) {
       const std::int32_t v = s.demands[k];  // little-endian machine, as the header says
-      if (bytes) buffer.push_back(static_cast<char>(v));
-      else if (shorts) { const auto x = static_cast<std::int16_t>(v); const char* p = reinterpret_cast<const char*>(&x); buffer.insert(buffer.end(), p, p + 2); }
-      else { const char* p = reinterpret_cast<const char*>(&v); buffer.insert(buffer.end(), p, p + 4); }
+      if (bytes)
+        buffer.push_back(static_cast<char>(v));
+      else if (shorts) {
+        const auto x = static_cast<std::int16_t>(v);
+        const char* p = reinterpret_cast<const char*>(&x);
+        buffer.insert(buffer.end(), p, p + 2);
+      } else {
+        const char* p = reinterpret_cast<const char*>(&v);
+        buffer.insert(buffer.end(), p, p + 4);
+      }
     }
     out.write(buffer.data(), static_cast<std::streamsize>(buffer.size()));
   }
@@ -84,7 +92,8 @@ void write_fip_trace_csv(std::ostream& out, const DemandGameSolution& s) {
     fmt::format_to(std::back_inserter(line), "{},{},{},{},{}", k + 1, u < 0 ? std::string() : std::to_string(u + 1),
                    f.max_delta_v[k], f.expected_potential[k], f.potential_sum[k]);
     if (per_user)
-      for (std::size_t i = 0; i < s.users; ++i) fmt::format_to(std::back_inserter(line), ",{}", f.delta_v[k * s.users + i]);
+      for (std::size_t i = 0; i < s.users; ++i)
+        fmt::format_to(std::back_inserter(line), ",{}", f.delta_v[k * s.users + i]);
     line += '\n';
     out << line;
   }
@@ -92,24 +101,29 @@ void write_fip_trace_csv(std::ostream& out, const DemandGameSolution& s) {
 
 }  // namespace
 
-void write_solution_files(const std::filesystem::path& dir, const Scenario& scenario, const DemandGameSolution& solution) {
+void write_solution_files(const std::filesystem::path& dir, const Scenario& scenario,
+                          const DemandGameSolution& solution) {
   ensure_directory(dir);
   write_file_atomically(dir / "summary.json", solution_json(scenario, solution, false).dump(2) + "\n");
   write_file_atomically(dir / "stages.csv", [&](std::ostream& out) { write_stages_csv(out, solution); });
   if (solution.has_profiles()) {
     if (solution.users <= kDemandsCsvLimit)
-      write_file_atomically(dir / "demands.csv", [&](std::ostream& out) { write_demands_csv(out, scenario, solution); });
+      write_file_atomically(dir / "demands.csv",
+                            [&](std::ostream& out) { write_demands_csv(out, scenario, solution); });
     write_file_atomically(dir / "demands.npy", [&](std::ostream& out) { write_demands_npy(out, solution); });
   }
-  if (solution.fip) write_file_atomically(dir / "fip_trace.csv", [&](std::ostream& out) { write_fip_trace_csv(out, solution); });
+  if (solution.fip)
+    write_file_atomically(dir / "fip_trace.csv", [&](std::ostream& out) { write_fip_trace_csv(out, solution); });
 }
 
-void write_pricing_files(const std::filesystem::path& dir, const Scenario& scenario, const PricingSearchResult& result) {
+void write_pricing_files(const std::filesystem::path& dir, const Scenario& scenario,
+                         const PricingSearchResult& result) {
   ensure_directory(dir);
   write_file_atomically(dir / "price.json", pricing_json(scenario, result).dump(2) + "\n");
   write_file_atomically(dir / "grid.csv", [&](std::ostream& out) {
     fmt::print(out, "alpha,beta,leader_payoff,ne_gap\n");
-    for (const PricingGridPoint& p : result.grid) fmt::print(out, "{},{},{},{}\n", p.alpha, p.beta, p.leader_payoff, opt(p.ne_gap));
+    for (const PricingGridPoint& p : result.grid)
+      fmt::print(out, "{},{},{},{}\n", p.alpha, p.beta, p.leader_payoff, opt(p.ne_gap));
   });
 }
 

@@ -16,7 +16,8 @@ namespace smg {
 /// Above this many users demands.csv is left out; demands.npy always carries the profile.
 constexpr std::size_t kDemandsCsvLimit = 100'000;
 
-void write_solution_files(const std::filesystem::path& dir, const Scenario& scenario, const DemandGameSolution& solution);
+void write_solution_files(const std::filesystem::path& dir, const Scenario& scenario,
+                          const DemandGameSolution& solution);
 void write_pricing_files(const std::filesystem::path& dir, const Scenario& scenario, const PricingSearchResult& result);
 
 }  // namespace smg

@@ -23,11 +23,13 @@ Json solution_json(const Scenario& scenario, const DemandGameSolution& solution,
   doc["expected_potential"] = optional_number(solution.expected_potential);
   if (solution.fip) {
     const FipTrace& f = *solution.fip;
-    doc["fip"] = Json{{"iterations", f.iterations}, {"converged", f.converged},
+    doc["fip"] = Json{{"iterations", f.iterations},
+                      {"converged", f.converged},
                       {"final_max_delta_v", f.max_delta_v.empty() ? 0.0 : f.max_delta_v.back()}};
   }
   if (solution.storage_nashconv)
-    doc["storage_nashconv"] = Json{{"value", solution.storage_nashconv->nashconv}, {"method", solution.storage_nashconv->method}};
+    doc["storage_nashconv"] =
+        Json{{"value", solution.storage_nashconv->nashconv}, {"method", solution.storage_nashconv->method}};
   Json stages = Json::array();
   for (const StageOutcome& o : solution.outcomes) {
     Json s{{"t", o.t + 1},
@@ -72,8 +74,13 @@ Json pricing_json(const Scenario& scenario, const PricingSearchResult& result) {
     b["selection"] = result.best_solution->selection;
     Json stages = Json::array();
     for (const StageOutcome& o : result.best_solution->outcomes)
-      stages.push_back(Json{{"t", o.t + 1}, {"omega", o.omega}, {"e", o.e}, {"probability", o.probability},
-                            {"total_demand", o.total_demand}, {"price", o.price}, {"controllable", o.controllable}});
+      stages.push_back(Json{{"t", o.t + 1},
+                            {"omega", o.omega},
+                            {"e", o.e},
+                            {"probability", o.probability},
+                            {"total_demand", o.total_demand},
+                            {"price", o.price},
+                            {"controllable", o.controllable}});
     b["stages"] = std::move(stages);
   }
   doc["best"] = std::move(b);

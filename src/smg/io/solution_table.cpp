@@ -4,8 +4,9 @@
 
 namespace smg {
 std::string scenario_heading(const Scenario& scenario) {
-  return fmt::format("{}: {} users, {} stages x {} renewable levels\n", scenario.name.empty() ? "scenario" : scenario.name,
-                     scenario.users_count(), scenario.chain.stages(), scenario.chain.levels());
+  return fmt::format("{}: {} users, {} stages x {} renewable levels\n",
+                     scenario.name.empty() ? "scenario" : scenario.name, scenario.users_count(),
+                     scenario.chain.stages(), scenario.chain.levels());
 }
 
 namespace {
@@ -14,8 +15,8 @@ std::string stage_rows(const DemandGameSolution& s) {
   std::string out = fmt::format("{:>4} {:>8} {:>10} {:>8} {:>12} {:>10} {:>13} {:>9}\n", "t", "omega", "e", "Pr(e)",
                                 "demand", "price", "controllable", "NE gap");
   for (const StageOutcome& o : s.outcomes)
-    out += fmt::format("{:>4} {:>8.6g} {:>10.8g} {:>8.4f} {:>12.10g} {:>10.6f} {:>13.10g} {:>9}\n", o.t + 1, o.omega, o.e,
-                       o.probability, o.total_demand, o.price, o.controllable,
+    out += fmt::format("{:>4} {:>8.6g} {:>10.8g} {:>8.4f} {:>12.10g} {:>10.6f} {:>13.10g} {:>9}\n", o.t + 1, o.omega,
+                       o.e, o.probability, o.total_demand, o.price, o.controllable,
                        o.ne_gap ? fmt::format("{:.2g}", *o.ne_gap) : std::string("-"));
   return out;
 }
@@ -32,10 +33,12 @@ std::string solution_table(const Scenario& scenario, const DemandGameSolution& s
   if (s.ne_gap) out += fmt::format("NE gap (max over all stage games): {:.3g}\n", *s.ne_gap);
   if (s.expected_potential) out += fmt::format("expected potential: {:.6f}\n", *s.expected_potential);
   if (s.leader_payoff) out += fmt::format("leader payoff U: {:.6f}\n", *s.leader_payoff);
-  if (s.fip) out += fmt::format("FIP: {} iterations, {}\n", s.fip->iterations, s.fip->converged ? "converged" : "NOT converged");
+  if (s.fip)
+    out += fmt::format("FIP: {} iterations, {}\n", s.fip->iterations, s.fip->converged ? "converged" : "NOT converged");
   if (s.storage_nashconv)
-    out += fmt::format("storage: lifted to the storage game as a(t, e, b) = (d*(t, e), d*(t, e) + b); NashConv in G1 = {:.3g} ({})\n",
-                       s.storage_nashconv->nashconv, s.storage_nashconv->method);
+    out += fmt::format(
+        "storage: lifted to the storage game as a(t, e, b) = (d*(t, e), d*(t, e) + b); NashConv in G1 = {:.3g} ({})\n",
+        s.storage_nashconv->nashconv, s.storage_nashconv->method);
   return out;
 }
 

@@ -34,7 +34,8 @@ std::int64_t integer_field(const Json& object, const char* key, const std::strin
 }
 
 // The likeliest action at a state and its probability.
-std::pair<StorageAction, double> top_action(const StorageGame& game, const Policy& policy, std::size_t i, int t, int l, int b) {
+std::pair<StorageAction, double> top_action(const StorageGame& game, const Policy& policy, std::size_t i, int t, int l,
+                                            int b) {
   const double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
   int best = 0;
   for (int k = 1; k < game.action_count(i, b); ++k)
@@ -62,9 +63,12 @@ Json policy_json(const StorageGame& game, const Policy& policy) {
         }
     users.push_back(Json{{"user", i + 1}, {"states", std::move(states)}});
   }
-  return Json{{"format", "smg-policy"},       {"version", 1},
-              {"users", game.users()},        {"stages", game.stages()},
-              {"levels", game.chain().level_values()}, {"policy", std::move(users)}};
+  return Json{{"format", "smg-policy"},
+              {"version", 1},
+              {"users", game.users()},
+              {"stages", game.stages()},
+              {"levels", game.chain().level_values()},
+              {"policy", std::move(users)}};
 }
 
 Policy parse_policy(const std::string& text, const std::string& source, const StorageGame& game) {
@@ -101,8 +105,10 @@ Policy parse_policy(const std::string& text, const std::string& source, const St
         const std::string spath = fmt::format("{}.states[{}]", upath, j);
         const std::int64_t t = integer_field(states[j], "t", spath), l = integer_field(states[j], "level", spath),
                            b = integer_field(states[j], "b", spath);
-        if (t < 1 || t > game.stages()) throw Error(spath + ".t", fmt::format("is {}, must be in 1..{}", t, game.stages()));
-        if (l < 1 || l > game.levels()) throw Error(spath + ".level", fmt::format("is {}, must be in 1..{}", l, game.levels()));
+        if (t < 1 || t > game.stages())
+          throw Error(spath + ".t", fmt::format("is {}, must be in 1..{}", t, game.stages()));
+        if (l < 1 || l > game.levels())
+          throw Error(spath + ".level", fmt::format("is {}, must be in 1..{}", l, game.levels()));
         if (b < 0 || b >= game.storage_levels(u))
           throw Error(spath + ".b", fmt::format("is {}, must be in 0..{}", b, game.storage_levels(u) - 1));
         const int ti = static_cast<int>(t - 1), li = static_cast<int>(l - 1), bi = static_cast<int>(b);
@@ -120,8 +126,10 @@ Policy parse_policy(const std::string& text, const std::string& source, const St
             throw Error(apath + ".p", "must be a finite probability ≥ 0");
           const int index = find_action(game, u, bi, static_cast<std::int32_t>(d), static_cast<std::int32_t>(c));
           if (index < 0)
-            throw Error(apath, fmt::format("action (d = {}, c = {}) is not feasible at b = {} for user {}", d, c, b, u + 1));
-          policy.probability[game.probability_index(u, ti, li, bi) + static_cast<std::size_t>(index)] += p.get<double>();
+            throw Error(apath,
+                        fmt::format("action (d = {}, c = {}) is not feasible at b = {} for user {}", d, c, b, u + 1));
+          policy.probability[game.probability_index(u, ti, li, bi) + static_cast<std::size_t>(index)] +=
+              p.get<double>();
           sum += p.get<double>();
         }
         if (std::abs(sum - 1) > kSumTolerance)
@@ -131,8 +139,10 @@ Policy parse_policy(const std::string& text, const std::string& source, const St
         for (int l = 0; l < game.levels(); ++l)
           for (int b = 0; b < game.storage_levels(u); ++b)
             if (!seen[game.state_index(u, t, l, b)])
-              throw Error(upath + ".states", fmt::format("state (t = {}, level = {}, b = {}) is missing; a policy must give "
-                                                         "every state", t + 1, l + 1, b));
+              throw Error(upath + ".states",
+                          fmt::format("state (t = {}, level = {}, b = {}) is missing; a policy must give "
+                                      "every state",
+                                      t + 1, l + 1, b));
     }
     return policy;
   } catch (const Error& e) {
@@ -151,8 +161,12 @@ Policy read_policy_file(const std::filesystem::path& file, const StorageGame& ga
 Json evaluation_json(const ProfileEvaluation& e) {
   Json stages = Json::array();
   for (const StageExpectation& s : e.stages)
-    stages.push_back(Json{{"t", s.t + 1}, {"level", s.level + 1}, {"e", s.e}, {"probability", s.probability},
-                          {"total_demand", s.total_demand}, {"price", s.price}});
+    stages.push_back(Json{{"t", s.t + 1},
+                          {"level", s.level + 1},
+                          {"e", s.e},
+                          {"probability", s.probability},
+                          {"total_demand", s.total_demand},
+                          {"price", s.price}});
   Json doc{{"method", to_string(e.method)}, {"exact", e.exact}, {"values", e.values}};
   if (!e.exact) doc["value_standard_errors"] = e.value_standard_errors;
   doc["leader_payoff"] = e.leader_payoff ? Json(*e.leader_payoff) : Json(nullptr);
@@ -193,21 +207,24 @@ std::string learning_table(const Scenario& scenario, const StorageGame& game, co
   std::string out = scenario_heading(scenario);
   out += result.brief_report() + "\n";
   if (!result.nashconv.empty()) {
-    out += fmt::format("NashConv of the averaged policy ({} checkpoints):\n{:>10} {:>14}  {}\n", result.schedule, "iteration",
-                       "NashConv", "best response");
+    out += fmt::format("NashConv of the averaged policy ({} checkpoints):\n{:>10} {:>14}  {}\n", result.schedule,
+                       "iteration", "NashConv", "best response");
     // Log-spaced rows on stdout even when every iteration was recorded (all are in --out).
     const std::vector<std::int64_t> shown = fictitious_play_checkpoints(result.iterations, 0);
     for (const NashConvPoint& p : result.nashconv)
       if (std::find(shown.begin(), shown.end(), p.iteration) != shown.end())
         out += fmt::format("{:>10} {:>14.6g}  {}\n", p.iteration, p.value, p.method);
   }
-  out += fmt::format("values of the final policy ({}{}):\n", to_string(final_values.method), final_values.exact ? ", exact" : "");
+  out += fmt::format("values of the final policy ({}{}):\n", to_string(final_values.method),
+                     final_values.exact ? ", exact" : "");
   for (std::size_t i = 0; i < std::min(game.users(), kTableUsers); ++i)
     out += final_values.exact ? fmt::format("  user {:>4}: {:.6f}\n", i + 1, final_values.values[i])
                               : fmt::format("  user {:>4}: {:.6f} ± {:.2g}\n", i + 1, final_values.values[i],
                                             final_values.value_standard_errors[i]);
-  out += fmt::format("final policy: at the likeliest (level, b) of each stage t, the likeliest action (d, c) and its "
-                     "probability{}:\n", game.users() > kTableUsers ? fmt::format(" (first {} users)", kTableUsers) : "");
+  out += fmt::format(
+      "final policy: at the likeliest (level, b) of each stage t, the likeliest action (d, c) and its "
+      "probability{}:\n",
+      game.users() > kTableUsers ? fmt::format(" (first {} users)", kTableUsers) : "");
   for (std::size_t i = 0; i < std::min(game.users(), kTableUsers); ++i) {
     out += fmt::format("  user {:>4}:", i + 1);
     const std::vector<double> where = storage_distribution(game, result.policy, i);
@@ -218,7 +235,8 @@ std::string learning_table(const Scenario& scenario, const StorageGame& game, co
         if (where[static_cast<std::size_t>(j)] > where[static_cast<std::size_t>(best)]) best = j;
       const int l = (best / B) % L, b = best % B;
       const auto [a, p] = top_action(game, result.policy, i, t, l, b);
-      out += fmt::format("  t{} (omega {}, b {}): ({}, {}) {:.3f}", t + 1, game.chain().level(l), b, a.demand, a.consumption, p);
+      out += fmt::format("  t{} (omega {}, b {}): ({}, {}) {:.3f}", t + 1, game.chain().level(l), b, a.demand,
+                         a.consumption, p);
     }
     out += "\n";
   }
@@ -239,9 +257,9 @@ void write_learning_files(const std::filesystem::path& dir, const Scenario& scen
     for (const ActionTrace& trace : result.traces)
       for (std::size_t k = 0; k < trace.probabilities.size(); ++k)
         for (std::size_t a = 0; a < trace.actions.size(); ++a)
-          fmt::print(out, "{},{},{},{},{},{},{},{},{}\n", result.checkpoints[k], trace.state.user + 1, trace.state.t + 1,
-                     trace.state.level + 1, game.chain().level(trace.state.level), trace.state.b, trace.actions[a].demand,
-                     trace.actions[a].consumption, trace.probabilities[k][a]);
+          fmt::print(out, "{},{},{},{},{},{},{},{},{}\n", result.checkpoints[k], trace.state.user + 1,
+                     trace.state.t + 1, trace.state.level + 1, game.chain().level(trace.state.level), trace.state.b,
+                     trace.actions[a].demand, trace.actions[a].consumption, trace.probabilities[k][a]);
   });
   write_file_atomically(dir / "policy.csv", [&](std::ostream& out) {
     fmt::print(out, "user,t,level,omega,b,d,c,probability\n");
@@ -268,17 +286,20 @@ Json evaluate_json(const Scenario& scenario, const ProfileEvaluation& e, const s
   return doc;
 }
 
-std::string evaluate_table(const Scenario& scenario, const ProfileEvaluation& e, const std::optional<NashConvResult>& nc) {
+std::string evaluate_table(const Scenario& scenario, const ProfileEvaluation& e,
+                           const std::optional<NashConvResult>& nc) {
   std::string out = scenario_heading(scenario);
   out += fmt::format("evaluation: {} ({}), {} {}\n", to_string(e.method), e.exact ? "exact" : "Monte Carlo estimate",
                      e.nodes, e.method == EvaluationMethod::MonteCarlo ? "sampled paths" : "nodes");
   for (std::size_t i = 0; i < std::min(scenario.users_count(), kTableUsers); ++i)
     out += e.exact ? fmt::format("  V_{} = {:.9g}\n", i + 1, e.values[i])
                    : fmt::format("  V_{} = {:.9g} ± {:.2g}\n", i + 1, e.values[i], e.value_standard_errors[i]);
-  if (scenario.users_count() > kTableUsers) out += fmt::format("  ({} more users in --format json)\n", scenario.users_count() - kTableUsers);
+  if (scenario.users_count() > kTableUsers)
+    out += fmt::format("  ({} more users in --format json)\n", scenario.users_count() - kTableUsers);
   if (e.leader_payoff)
-    out += e.leader_standard_error ? fmt::format("leader payoff U = {:.9g} ± {:.2g}\n", *e.leader_payoff, *e.leader_standard_error)
-                                   : fmt::format("leader payoff U = {:.9g}\n", *e.leader_payoff);
+    out += e.leader_standard_error
+               ? fmt::format("leader payoff U = {:.9g} ± {:.2g}\n", *e.leader_payoff, *e.leader_standard_error)
+               : fmt::format("leader payoff U = {:.9g}\n", *e.leader_payoff);
   out += fmt::format("{:>4} {:>6} {:>10} {:>8} {:>12} {:>10}\n", "t", "level", "e", "Pr(e)", "E[demand]", "E[price]");
   for (const StageExpectation& s : e.stages)
     out += fmt::format("{:>4} {:>6} {:>10.6g} {:>8.4f} {:>12.6g} {:>10.6f}\n", s.t + 1, s.level + 1, s.e, s.probability,

@@ -37,6 +37,7 @@ void write_learning_files(const std::filesystem::path& dir, const Scenario& scen
 
 /// `smg evaluate` on stdout.
 Json evaluate_json(const Scenario& scenario, const ProfileEvaluation& e, const std::optional<NashConvResult>& nc);
-std::string evaluate_table(const Scenario& scenario, const ProfileEvaluation& e, const std::optional<NashConvResult>& nc);
+std::string evaluate_table(const Scenario& scenario, const ProfileEvaluation& e,
+                           const std::optional<NashConvResult>& nc);
 
 }  // namespace smg

@@ -10,7 +10,8 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
                                    const PricingSearchOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   if (!scenario.leader)
-    throw Error("leader", "is missing; the pricing search needs the leader's costs ([leader] unit_cost, penalty, target)");
+    throw Error("leader",
+                "is missing; the pricing search needs the leader's costs ([leader] unit_cost, penalty, target)");
   if (grid.alpha.empty()) throw Error("pricing.grid.alpha", "is empty, must list at least one α");
   if (grid.beta.empty()) throw Error("pricing.grid.beta", "is empty, must list at least one β");
 

@@ -30,8 +30,8 @@ struct PricingGridPoint {
 };
 
 struct PricingSearchResult {
-  std::vector<PricingGridPoint> grid;  ///< α-major: index = ia·|β| + ib
-  std::size_t best_index = 0;          ///< highest U; ties to the first in grid order
+  std::vector<PricingGridPoint> grid;               ///< α-major: index = ia·|β| + ib
+  std::size_t best_index = 0;                       ///< highest U; ties to the first in grid order
   std::optional<DemandGameSolution> best_solution;  ///< with profiles if certify_best
   std::string solver;
   double seconds = 0;

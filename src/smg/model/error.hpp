@@ -32,10 +32,9 @@ class Error : public std::runtime_error {
 }  // namespace smg
 
 /// Internal invariant: a bug if it fails, not a user error.
-#define SMG_CHECK(cond, ...)                                                        \
-  do {                                                                              \
-    if (!(cond))                                                                    \
-      throw ::smg::Error(::fmt::format("internal error at {}:{}: check `{}` failed: {}", \
-                                       __FILE__, __LINE__, #cond,                   \
-                                       ::fmt::format(__VA_ARGS__)));                \
+#define SMG_CHECK(cond, ...)                                                                                        \
+  do {                                                                                                              \
+    if (!(cond))                                                                                                    \
+      throw ::smg::Error(::fmt::format("internal error at {}:{}: check `{}` failed: {}", __FILE__, __LINE__, #cond, \
+                                       ::fmt::format(__VA_ARGS__)));                                                \
   } while (0)

@@ -14,13 +14,17 @@ void UserGroup::validate() const {
   if (count < 1) throw Error(key + ".count", fmt::format("value {} is not allowed, must be ≥ 1", count));
   if (!utility.empty()) {
     if (!theta.empty() || theta_distribution)
-      throw Error(key + ".utility", "is given together with theta; give exactly one: theta (linear H(c) = θ·c) or utility (a table H(0..cmax))");
+      throw Error(
+          key + ".utility",
+          "is given together with theta; give exactly one: theta (linear H(c) = θ·c) or utility (a table H(0..cmax))");
   } else if (theta_distribution) {
     const ThetaDistribution& d = *theta_distribution;
     if (!std::isfinite(d.first) || !std::isfinite(d.second))
       throw Error(key + ".theta", "distribution parameters must be finite numbers");
     if (d.kind == ThetaDistribution::Kind::Uniform) {
-      if (d.first <= 0) throw Error(key + ".theta.low", fmt::format("value {} is not allowed, θ must be > 0 so low must be > 0", d.first));
+      if (d.first <= 0)
+        throw Error(key + ".theta.low",
+                    fmt::format("value {} is not allowed, θ must be > 0 so low must be > 0", d.first));
       if (d.second <= d.first)
         throw Error(key + ".theta.high", fmt::format("value {} is not allowed, must be > low = {}", d.second, d.first));
     } else {
@@ -28,26 +32,32 @@ void UserGroup::validate() const {
       // Truncation to θ > 0 by rejection: refuse a distribution that is mostly ≤ 0.
       if (d.first / d.second < -3)
         throw Error(key + ".theta.mean", fmt::format("mean {} with sd {} puts almost all mass at θ ≤ 0; the truncated "
-                                                     "normal needs mean > −3·sd", d.first, d.second));
+                                                     "normal needs mean > −3·sd",
+                                                     d.first, d.second));
     }
   } else {
-    if (theta.empty()) throw Error(key + ".theta", "is missing, every user needs θ > 0 (a number, a list or a distribution)");
+    if (theta.empty())
+      throw Error(key + ".theta", "is missing, every user needs θ > 0 (a number, a list or a distribution)");
     if (theta.size() != 1 && static_cast<std::int64_t>(theta.size()) != count)
-      throw Error(key + ".theta", fmt::format("has {} values but count = {}; give one value or exactly count values", theta.size(), count));
+      throw Error(key + ".theta", fmt::format("has {} values but count = {}; give one value or exactly count values",
+                                              theta.size(), count));
     for (std::size_t i = 0; i < theta.size(); ++i)
       if (!std::isfinite(theta[i]) || theta[i] <= 0)
         throw Error(theta.size() == 1 ? key + ".theta" : fmt::format("{}.theta[{}]", key, i),
                     fmt::format("value {} is not allowed, θ must be a finite number > 0", theta[i]));
   }
   if (dmin < 0) throw Error(key + ".dmin", fmt::format("value {} is not allowed, demand must be ≥ 0", dmin));
-  if (dmin > dmax) throw Error(key + ".dmin", fmt::format("dmin = {} is greater than dmax = {}; must be dmin ≤ dmax", dmin, dmax));
+  if (dmin > dmax)
+    throw Error(key + ".dmin", fmt::format("dmin = {} is greater than dmax = {}; must be dmin ≤ dmax", dmin, dmax));
   if (bmax < 0) throw Error(key + ".bmax", fmt::format("value {} is not allowed, must be ≥ 0", bmax));
   if (cmax && *cmax < 0) throw Error(key + ".cmax", fmt::format("value {} is not allowed, must be ≥ 0", *cmax));
   // Some action must be feasible at every storage level: c ≥ b + d − bmax is hardest at
   // b = bmax, where it needs some d ∈ D with d ≤ cmax, i.e. dmin ≤ cmax.
   if (cmax && *cmax < dmin)
-    throw Error(key + ".cmax", fmt::format("cmax = {} < dmin = {}: at storage level b = bmax = {} no action is feasible "
-                                           "(b + d − bmax ≤ c ≤ cmax needs d ≤ cmax); must be cmax ≥ dmin", *cmax, dmin, bmax));
+    throw Error(key + ".cmax",
+                fmt::format("cmax = {} < dmin = {}: at storage level b = bmax = {} no action is feasible "
+                            "(b + d − bmax ≤ c ≤ cmax needs d ≤ cmax); must be cmax ≥ dmin",
+                            *cmax, dmin, bmax));
   if (initial_storage < 0 || initial_storage > bmax)
     throw Error(key + ".initial_storage",
                 fmt::format("value {} is outside the storage levels 0..bmax = 0..{}", initial_storage, bmax));
@@ -58,7 +68,8 @@ void UserGroup::validate() const {
                                                 utility.size(), std::int64_t{c_max} + 1, c_max));
     for (std::size_t c = 0; c < utility.size(); ++c)
       if (!std::isfinite(utility[c]))
-        throw Error(fmt::format("{}.utility[{}]", key, c), fmt::format("value {} is not allowed, must be a finite number", utility[c]));
+        throw Error(fmt::format("{}.utility[{}]", key, c),
+                    fmt::format("value {} is not allowed, must be a finite number", utility[c]));
   }
 }
 
@@ -66,7 +77,8 @@ std::int64_t count_users(const std::vector<UserGroup>& groups) {
   std::int64_t n = 0;
   for (const UserGroup& g : groups) {
     if (g.count < 1) throw Error(g.key + ".count", fmt::format("value {} is not allowed, must be ≥ 1", g.count));
-    if (g.count > std::numeric_limits<std::int64_t>::max() - n) throw Error(g.key + ".count", "total number of users overflows");
+    if (g.count > std::numeric_limits<std::int64_t>::max() - n)
+      throw Error(g.key + ".count", "total number of users overflows");
     n += g.count;
   }
   return n;
@@ -98,10 +110,12 @@ Population Population::from_groups(const std::vector<UserGroup>& groups) {
         theta = g.theta.size() == 1 ? g.theta[0] : g.theta[static_cast<std::size_t>(k)];
       } else if (g.theta_distribution->kind == ThetaDistribution::Kind::Uniform) {
         const ThetaDistribution& d = *g.theta_distribution;
-        do theta = d.first + (d.second - d.first) * rng->uniform01(); while (theta <= 0);
+        do theta = d.first + (d.second - d.first) * rng->uniform01();
+        while (theta <= 0);
       } else {
         const ThetaDistribution& d = *g.theta_distribution;
-        do theta = d.first + d.second * rng->normal(); while (theta <= 0);
+        do theta = d.first + d.second * rng->normal();
+        while (theta <= 0);
       }
       p.theta.push_back(theta);
       p.dmin.push_back(g.dmin);
@@ -118,7 +132,8 @@ void Population::require_linear_utility(const std::string& what) const {
   for (std::size_t i = 0; i < size(); ++i)
     if (!linear_utility(i))
       throw Error("users", fmt::format("user {} has a utility table (nonlinear H); {} needs linear utility H(c) = θ·c "
-                                       "(SPEC 3); solve the storage game directly with smg learn", i + 1, what));
+                                       "(SPEC 3); solve the storage game directly with smg learn",
+                                       i + 1, what));
 }
 
 std::uint64_t memory_budget_bytes() {

@@ -23,7 +23,7 @@ struct ThetaDistribution {
 /// One [[users]] entry of a scenario.
 struct UserGroup {
   std::int64_t count = 1;
-  std::vector<double> theta;                          ///< `count` values, or one shared value
+  std::vector<double> theta;                            ///< `count` values, or one shared value
   std::optional<ThetaDistribution> theta_distribution;  ///< instead of `theta`
   /// General utility H(0..cmax) (SPEC 5.4), instead of θ: exactly one of the two is given.
   std::vector<double> utility;
@@ -51,7 +51,8 @@ struct Population {
   bool linear_utility(std::size_t i) const { return utility_index.empty() || utility_index[i] < 0; }
   /// H_i(c) for c ∈ 0..cmax_i.
   double utility(std::size_t i, std::int32_t c) const {
-    return linear_utility(i) ? theta[i] * c : utility_tables[static_cast<std::size_t>(utility_index[i])][static_cast<std::size_t>(c)];
+    return linear_utility(i) ? theta[i] * c
+                             : utility_tables[static_cast<std::size_t>(utility_index[i])][static_cast<std::size_t>(c)];
   }
   /// Throws smg::Error naming the first user with a utility table: `what` needs linear utility.
   void require_linear_utility(const std::string& what) const;

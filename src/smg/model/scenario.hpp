@@ -23,9 +23,9 @@ struct PricingGrid {
 
 /// Lower-level solver settings a scenario may carry (the CLI can override them).
 struct SolverSettings {
-  std::string method = "potential";  ///< "potential" or "fip"
-  std::uint64_t seed = 1;            ///< FIP random start
-  double tolerance = 1e-9;           ///< FIP stops when max ΔV ≤ tolerance
+  std::string method = "potential";         ///< "potential" or "fip"
+  std::uint64_t seed = 1;                   ///< FIP random start
+  double tolerance = 1e-9;                  ///< FIP stops when max ΔV ≤ tolerance
   std::int64_t max_iterations = 1'000'000;  ///< FIP K_max
 };
 

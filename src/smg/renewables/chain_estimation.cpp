@@ -57,10 +57,12 @@ int nearest_nonnegative_level(const std::vector<double>& levels, double deviatio
 ChainEstimate estimate_chain(const ReplicateMatrix& zeta, const ChainEstimationOptions& options) {
   const int R = zeta.replicates(), T = zeta.stages();
   SMG_CHECK(R > 0, "a replicate matrix has {} replicates", R);
-  for (const auto& row : zeta.values) SMG_CHECK(static_cast<int>(row.size()) == T, "row of {} values, {} stages", row.size(), T);
+  for (const auto& row : zeta.values)
+    SMG_CHECK(static_cast<int>(row.size()) == T, "row of {} values, {} stages", row.size(), T);
   if (T < 2) throw Error("days", fmt::format("gives {} stage; a chain needs at least 2 stages to have transitions", T));
   if (options.smoothing && !(std::isfinite(*options.smoothing) && *options.smoothing > 0))
-    throw Error("smoothing", fmt::format("value {} is not allowed, must be a finite number > 0 (add-λ)", *options.smoothing));
+    throw Error("smoothing",
+                fmt::format("value {} is not allowed, must be a finite number > 0 (add-λ)", *options.smoothing));
 
   ChainEstimate e;
   e.smoothing = options.smoothing;
@@ -88,10 +90,12 @@ ChainEstimate estimate_chain(const ReplicateMatrix& zeta, const ChainEstimationO
     e.levels = options.levels;
     for (std::size_t i = 0; i < e.levels.size(); ++i) {
       if (!std::isfinite(e.levels[i]))
-        throw Error(fmt::format("levels[{}]", i), fmt::format("value {} is not allowed, must be a finite number", e.levels[i]));
+        throw Error(fmt::format("levels[{}]", i),
+                    fmt::format("value {} is not allowed, must be a finite number", e.levels[i]));
       for (std::size_t j = 0; j < i; ++j)
         if (e.levels[i] == e.levels[j])
-          throw Error(fmt::format("levels[{}]", i), fmt::format("level {} is listed twice, levels must be distinct", e.levels[i]));
+          throw Error(fmt::format("levels[{}]", i),
+                      fmt::format("level {} is listed twice, levels must be distinct", e.levels[i]));
     }
   }
   const int L = static_cast<int>(e.levels.size());
@@ -102,8 +106,9 @@ ChainEstimate estimate_chain(const ReplicateMatrix& zeta, const ChainEstimationO
       const int l = options.nonnegative_energy ? nearest_nonnegative_level(e.levels, e.deviations[r][t], e.forecast[t])
                                                : nearest_level(e.levels, e.deviations[r][t]);
       if (l < 0)
-        throw Error("levels", fmt::format("no level ω keeps ê + ω ≥ 0 at stage {} (ê = {:.6g}); include a level ≥ {:.6g}",
-                                          t + 1, e.forecast[t], -e.forecast[t]));
+        throw Error("levels",
+                    fmt::format("no level ω keeps ê + ω ≥ 0 at stage {} (ê = {:.6g}); include a level ≥ {:.6g}", t + 1,
+                                e.forecast[t], -e.forecast[t]));
       e.level_index[r][t] = l;
     }
 
@@ -136,11 +141,11 @@ ChainEstimate estimate_chain(const ReplicateMatrix& zeta, const ChainEstimationO
       }
       q.push_back(normalise(
           e.counts[k][a],
-          fmt::format("the row of level {} has no observations{}: no replicate leaves that level; give --smoothing λ "
-                      "(add-λ), {}or fewer/other levels",
-                      level_name(e.levels[a]),
-                      options.per_stage ? fmt::format(" at step {} → {}", k + 1, k + 2) : "",
-                      options.per_stage ? "pooled matrices (no --per-stage), --empty-rows stay, " : "--empty-rows stay, ")));
+          fmt::format(
+              "the row of level {} has no observations{}: no replicate leaves that level; give --smoothing λ "
+              "(add-λ), {}or fewer/other levels",
+              level_name(e.levels[a]), options.per_stage ? fmt::format(" at step {} → {}", k + 1, k + 2) : "",
+              options.per_stage ? "pooled matrices (no --per-stage), --empty-rows stay, " : "--empty-rows stay, ")));
     }
     e.transition.push_back(std::move(q));
   }
@@ -154,6 +159,8 @@ ChainEstimate estimate_chain(const ReplicateMatrix& zeta, const ChainEstimationO
   return e;
 }
 
-RenewableChain to_renewable_chain(const ChainEstimate& e) { return RenewableChain(e.forecast, e.levels, e.transition, e.initial); }
+RenewableChain to_renewable_chain(const ChainEstimate& e) {
+  return RenewableChain(e.forecast, e.levels, e.transition, e.initial);
+}
 
 }  // namespace smg

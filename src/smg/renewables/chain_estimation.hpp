@@ -45,16 +45,16 @@ struct ChainEstimationOptions {
 
 /// The estimate with its evidence.
 struct ChainEstimate {
-  std::vector<double> forecast;                       ///< ê^t, per stage
-  std::vector<double> levels;                         ///< Ω, in matrix order
-  bool auto_levels = false;                           ///< chosen from the data?
-  double mean_absolute_deviation = 0;                 ///< m over every ζ[r][t] − ê^t
-  std::vector<std::vector<double>> deviations;        ///< ζ[r][t] − ê^t
-  std::vector<std::vector<int>> level_index;          ///< the nearest level of each deviation
-  std::vector<std::vector<std::vector<long>>> counts; ///< [matrix][from][to]: 1 pooled, or T−1
-  std::vector<Matrix> transition;                     ///< q̂, same shape as counts
-  std::vector<long> initial_counts;                   ///< levels at stage 1
-  std::vector<double> initial;                        ///< p¹
+  std::vector<double> forecast;                        ///< ê^t, per stage
+  std::vector<double> levels;                          ///< Ω, in matrix order
+  bool auto_levels = false;                            ///< chosen from the data?
+  double mean_absolute_deviation = 0;                  ///< m over every ζ[r][t] − ê^t
+  std::vector<std::vector<double>> deviations;         ///< ζ[r][t] − ê^t
+  std::vector<std::vector<int>> level_index;           ///< the nearest level of each deviation
+  std::vector<std::vector<std::vector<long>>> counts;  ///< [matrix][from][to]: 1 pooled, or T−1
+  std::vector<Matrix> transition;                      ///< q̂, same shape as counts
+  std::vector<long> initial_counts;                    ///< levels at stage 1
+  std::vector<double> initial;                         ///< p¹
   std::optional<double> smoothing;
   bool per_stage = false;
   bool empirical_initial = false;

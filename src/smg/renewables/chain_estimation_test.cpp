@@ -86,7 +86,7 @@ TEST(ChainEstimation, NearestLevelAndTies) {
   const std::vector<double> levels = {20, 0, -20};
   EXPECT_EQ(nearest_level(levels, 9.9), 1);
   EXPECT_EQ(nearest_level(levels, 10.1), 0);
-  EXPECT_EQ(nearest_level(levels, 10), 1);   // tie: nearer 0
+  EXPECT_EQ(nearest_level(levels, 10), 1);  // tie: nearer 0
   EXPECT_EQ(nearest_level(levels, -10), 1);
   EXPECT_EQ(nearest_level(levels, -1e9), 2);
   EXPECT_EQ(nearest_level({5, -5}, 0), 0);  // tie between ±5: the higher

@@ -12,7 +12,8 @@ constexpr double kRowTolerance = 1e-9;
 void require_finite(const std::vector<double>& values, const std::string& key) {
   for (std::size_t i = 0; i < values.size(); ++i)
     if (!std::isfinite(values[i]))
-      throw Error(fmt::format("{}[{}]", key, i), fmt::format("value {} is not allowed, must be a finite number", values[i]));
+      throw Error(fmt::format("{}[{}]", key, i),
+                  fmt::format("value {} is not allowed, must be a finite number", values[i]));
 }
 
 void require_distribution(const std::vector<double>& row, const std::string& key, std::size_t size) {
@@ -25,15 +26,16 @@ void require_distribution(const std::vector<double>& row, const std::string& key
       throw Error(fmt::format("{}[{}]", key, i), fmt::format("probability {} is negative, must be ≥ 0", row[i]));
     sum += row[i];
   }
-  if (std::abs(sum - 1.0) > kRowTolerance)
-    throw Error(key, fmt::format("sums to {:.12g}, must sum to 1 (±1e-9)", sum));
+  if (std::abs(sum - 1.0) > kRowTolerance) throw Error(key, fmt::format("sums to {:.12g}, must sum to 1 (±1e-9)", sum));
 }
 
 }  // namespace
 
 RenewableChain::RenewableChain(std::vector<double> forecast, std::vector<double> levels,
                                std::vector<Matrix> transitions, std::vector<double> initial)
-    : forecast_(std::move(forecast)), levels_(std::move(levels)), transitions_(std::move(transitions)),
+    : forecast_(std::move(forecast)),
+      levels_(std::move(levels)),
+      transitions_(std::move(transitions)),
       initial_(std::move(initial)) {
   if (forecast_.empty()) throw Error("renewables.forecast", "is empty, must list ê^t for every stage (T ≥ 1)");
   require_finite(forecast_, "renewables.forecast");
@@ -42,7 +44,8 @@ RenewableChain::RenewableChain(std::vector<double> forecast, std::vector<double>
   for (std::size_t i = 0; i < levels_.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
       if (levels_[i] == levels_[j])
-        throw Error(fmt::format("renewables.levels[{}]", i), fmt::format("level {} is listed twice, levels must be distinct", levels_[i]));
+        throw Error(fmt::format("renewables.levels[{}]", i),
+                    fmt::format("level {} is listed twice, levels must be distinct", levels_[i]));
 
   const std::size_t L = levels_.size();
   const std::size_t T = forecast_.size();
@@ -71,8 +74,8 @@ RenewableChain::RenewableChain(std::vector<double> forecast, std::vector<double>
         throw Error(fmt::format("renewables.forecast[{}]", t),
                     fmt::format("stage {} with error level {} gives e = {} + ({}) = {} < 0, reachable with probability "
                                 "{:.6g}; renewable energy must be ≥ 0 at every reachable state",
-                                t + 1, levels_[l], forecast_[t], levels_[l], energy(static_cast<int>(t), static_cast<int>(l)),
-                                reach[t * L + l]));
+                                t + 1, levels_[l], forecast_[t], levels_[l],
+                                energy(static_cast<int>(t), static_cast<int>(l)), reach[t * L + l]));
 }
 
 std::vector<double> RenewableChain::reach_probabilities() const { return reach_probabilities(initial_); }

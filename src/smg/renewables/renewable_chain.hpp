@@ -33,9 +33,7 @@ class RenewableChain {
   /// e^t = ê^t + ω_l.
   double energy(int t, int l) const { return forecast_[t] + levels_[l]; }
   /// q̂(ω_to | ω_from) on the step from stage t to stage t+1 (0 ≤ t < T−1).
-  double transition(int t, int from, int to) const {
-    return transitions_[transitions_.size() == 1 ? 0 : t][from][to];
-  }
+  double transition(int t, int from, int to) const { return transitions_[transitions_.size() == 1 ? 0 : t][from][to]; }
   bool shared_transition() const { return transitions_.size() == 1; }
   const std::vector<Matrix>& transitions() const { return transitions_; }
 

@@ -17,17 +17,18 @@ constexpr int kMaxMonthDays = 28;  // every month has days 1..28
 
 /// What one local day of the series holds.
 struct DayData {
-  int values = 0;                  // non-blank values
-  double energy = 0;               // kWh × scale
-  std::vector<double> hours;       // kWh × scale per local hour
-  std::size_t first_line = 0;      // for messages
+  int values = 0;              // non-blank values
+  double energy = 0;           // kWh × scale
+  std::vector<double> hours;   // kWh × scale per local hour
+  std::size_t first_line = 0;  // for messages
 };
 
 std::int64_t floor_mod(std::int64_t a, std::int64_t b) { return ((a % b) + b) % b; }
 
 /// The most common spacing of consecutive stamps: the series' regular step.
 std::int64_t regular_step(const TimeSeries& s) {
-  if (s.rows() < 2) throw Error(fmt::format("{}: has {} data row; a series needs at least two to know its step", s.source, s.rows()));
+  if (s.rows() < 2)
+    throw Error(fmt::format("{}: has {} data row; a series needs at least two to know its step", s.source, s.rows()));
   std::map<std::int64_t, std::size_t> spacing;
   for (std::size_t i = 1; i < s.rows(); ++i) ++spacing[s.utc_seconds(i) - s.utc_seconds(i - 1)];
   std::int64_t step = 0;
@@ -35,16 +36,21 @@ std::int64_t regular_step(const TimeSeries& s) {
   for (const auto& [gap, count] : spacing)
     if (count > most) most = count, step = gap;
   if (kSecondsPerDay % step != 0)
-    throw Error(fmt::format("{}: the rows are {} s apart, which does not divide a day; resample to a step such as 15 min",
-                            s.source, step));
+    throw Error(fmt::format(
+        "{}: the rows are {} s apart, which does not divide a day; resample to a step such as 15 min", s.source, step));
   for (std::size_t i = 0; i < s.rows(); ++i)
     if (floor_mod(s.local_seconds[i], step) != 0)
-      throw Error(fmt::format("{}:{}: timestamp is off the regular {}-minute grid of the series", s.source, s.lines[i], step / 60));
+      throw Error(fmt::format("{}:{}: timestamp is off the regular {}-minute grid of the series", s.source, s.lines[i],
+                              step / 60));
   return step;
 }
 
-std::chrono::year_month_day ymd(std::chrono::local_days d) { return std::chrono::year_month_day(std::chrono::sys_days(d.time_since_epoch())); }
-std::chrono::local_days local(std::chrono::year_month_day d) { return std::chrono::local_days(std::chrono::sys_days(d).time_since_epoch()); }
+std::chrono::year_month_day ymd(std::chrono::local_days d) {
+  return std::chrono::year_month_day(std::chrono::sys_days(d.time_since_epoch()));
+}
+std::chrono::local_days local(std::chrono::year_month_day d) {
+  return std::chrono::local_days(std::chrono::sys_days(d).time_since_epoch());
+}
 
 std::string month_label(std::chrono::year_month_day d) {
   return fmt::format("{:04}-{:02}", static_cast<int>(d.year()), static_cast<unsigned>(d.month()));
@@ -52,7 +58,9 @@ std::string month_label(std::chrono::year_month_day d) {
 
 }  // namespace
 
-std::string layout_name(ReplicateLayout layout) { return layout == ReplicateLayout::MonthDays ? "month-days" : "day-hours"; }
+std::string layout_name(ReplicateLayout layout) {
+  return layout == ReplicateLayout::MonthDays ? "month-days" : "day-hours";
+}
 
 ReplicateMatrix aggregate_replicates(const TimeSeries& series, const AggregationOptions& options) {
   using std::chrono::local_days;
@@ -60,11 +68,12 @@ ReplicateMatrix aggregate_replicates(const TimeSeries& series, const Aggregation
     throw Error("scale", fmt::format("value {} is not allowed, must be a finite number > 0", options.scale));
   const bool month_days = options.layout == ReplicateLayout::MonthDays;
   if (options.days && (*options.days < 1 || *options.days > kMaxMonthDays))
-    throw Error("days", fmt::format("value {} is out of range, must be in 1..{} (days every month has)", *options.days, kMaxMonthDays));
+    throw Error("days", fmt::format("value {} is out of range, must be in 1..{} (days every month has)", *options.days,
+                                    kMaxMonthDays));
   const std::int64_t step = regular_step(series);
   if (!month_days && kSecondsPerHour % step != 0)
-    throw Error(fmt::format("{}: the rows are {} min apart; the day-hours layout needs a step that divides an hour", series.source,
-                            step / 60));
+    throw Error(fmt::format("{}: the rows are {} min apart; the day-hours layout needs a step that divides an hour",
+                            series.source, step / 60));
   const int per_day = static_cast<int>(kSecondsPerDay / step);
   const double kwh_per_value = static_cast<double>(step) / 3600.0 / 1000.0 * options.scale;
 
@@ -103,10 +112,12 @@ ReplicateMatrix aggregate_replicates(const TimeSeries& series, const Aggregation
   };
   auto fail = [&](local_days d, const std::string& why) {
     const DayData* day = d >= from && d <= to ? &days[static_cast<std::size_t>((d - from).count())] : nullptr;
-    const std::string where = day && day->first_line ? fmt::format("{}:{}", series.source, day->first_line) : series.source;
-    throw Error(fmt::format("{}: {} (a day needs a value at every {}-minute step); leave out incomplete replicates "
-                            "with --incomplete skip, or choose another date range",
-                            where, why, step / 60));
+    const std::string where =
+        day && day->first_line ? fmt::format("{}:{}", series.source, day->first_line) : series.source;
+    throw Error(
+        fmt::format("{}: {} (a day needs a value at every {}-minute step); leave out incomplete replicates "
+                    "with --incomplete skip, or choose another date range",
+                    where, why, step / 60));
   };
 
   ReplicateMatrix m;
@@ -151,8 +162,9 @@ ReplicateMatrix aggregate_replicates(const TimeSeries& series, const Aggregation
     }
   }
   if (m.values.empty())
-    throw Error(fmt::format("{}: no complete replicate ({} layout) in the date range {}{}", series.source, layout_name(options.layout),
-                            range, m.skipped.empty() ? "" : fmt::format("; {} skipped, first: {}", m.skipped.size(), m.skipped[0].reason)));
+    throw Error(fmt::format(
+        "{}: no complete replicate ({} layout) in the date range {}{}", series.source, layout_name(options.layout),
+        range, m.skipped.empty() ? "" : fmt::format("; {} skipped, first: {}", m.skipped.size(), m.skipped[0].reason)));
   return m;
 }
 

@@ -28,8 +28,10 @@ std::vector<double> constant(double w) { return std::vector<double>(24, w); }
 
 TEST(ReplicateMatrix, MonthDaysSumsDailyEnergyInKwhTimesScale) {
   // Hourly rows: P W for 24 h is 0.024·P kWh.
-  const TimeSeries s = parse_time_series(csv({{"2012-01-01", constant(500)}, {"2012-01-02", constant(1000)},
-                                              {"2012-02-01", constant(700)}, {"2012-02-02", constant(1000)}}),
+  const TimeSeries s = parse_time_series(csv({{"2012-01-01", constant(500)},
+                                              {"2012-01-02", constant(1000)},
+                                              {"2012-02-01", constant(700)},
+                                              {"2012-02-02", constant(1000)}}),
                                          "m.csv", kColumns);
   AggregationOptions o;
   o.days = 2;
@@ -50,7 +52,8 @@ TEST(ReplicateMatrix, DayHoursUsesLocalHoursOfQuarterHourRows) {
   // 15-minute rows at 1000, 2000, 3000, 4000 W in hour h: 0.25 h × 10000 W = 2.5 kWh.
   std::string text = "t,w\n";
   for (int h = 0; h < 24; ++h)
-    for (int k = 0; k < 4; ++k) text += fmt::format("2012-03-05 {:02}:{:02}:00-07:00,{}\n", h, 15 * k, h == 12 ? 1000 * (k + 1) : 0);
+    for (int k = 0; k < 4; ++k)
+      text += fmt::format("2012-03-05 {:02}:{:02}:00-07:00,{}\n", h, 15 * k, h == 12 ? 1000 * (k + 1) : 0);
   const TimeSeries s = parse_time_series(text, "h.csv", kColumns);
   AggregationOptions o;
   o.layout = ReplicateLayout::DayHours;
@@ -63,8 +66,12 @@ TEST(ReplicateMatrix, DayHoursUsesLocalHoursOfQuarterHourRows) {
 
 TEST(ReplicateMatrix, IncompleteDaysAreSkippedAndReportedOrAnError) {
   std::vector<double> gap = constant(100);
-  std::string text = csv({{"2012-01-01", constant(100)}, {"2012-01-02", constant(100)}, {"2012-02-01", constant(100)},
-                          {"2012-02-02", gap}, {"2012-03-01", constant(100)}, {"2012-03-02", constant(100)}});
+  std::string text = csv({{"2012-01-01", constant(100)},
+                          {"2012-01-02", constant(100)},
+                          {"2012-02-01", constant(100)},
+                          {"2012-02-02", gap},
+                          {"2012-03-01", constant(100)},
+                          {"2012-03-02", constant(100)}});
   // Blank the 05:00 value of 2012-02-02.
   const std::string row = "2012-02-02 05:00:00-07:00,100\n";
   text.replace(text.find(row), row.size(), "2012-02-02 05:00:00-07:00,\n");
@@ -94,7 +101,8 @@ TEST(ReplicateMatrix, IncompleteDaysAreSkippedAndReportedOrAnError) {
 }
 
 TEST(ReplicateMatrix, DateRangeWithNoDataIsAnError) {
-  const TimeSeries s = parse_time_series(csv({{"2012-01-01", constant(1)}, {"2012-01-02", constant(1)}}), "r.csv", kColumns);
+  const TimeSeries s =
+      parse_time_series(csv({{"2012-01-01", constant(1)}, {"2012-01-02", constant(1)}}), "r.csv", kColumns);
   AggregationOptions o;
   o.from = parse_date("2013-01-01", "from");
   o.to = parse_date("2013-06-30", "to");
@@ -102,7 +110,8 @@ TEST(ReplicateMatrix, DateRangeWithNoDataIsAnError) {
     aggregate_replicates(s, o);
     FAIL() << "no error";
   } catch (const Error& e) {
-    EXPECT_EQ(std::string(e.what()), "r.csv: no data in the date range 2013-01-01..2013-06-30; the series covers 2012-01-01..2012-01-02");
+    EXPECT_EQ(std::string(e.what()),
+              "r.csv: no data in the date range 2013-01-01..2013-06-30; the series covers 2012-01-01..2012-01-02");
   }
   o.from = parse_date("2012-02-01", "from");
   o.to = parse_date("2012-01-01", "to");
@@ -110,7 +119,8 @@ TEST(ReplicateMatrix, DateRangeWithNoDataIsAnError) {
 }
 
 TEST(ReplicateMatrix, ShippedFileFirstWeeksOfJanuaryToJuneAreComplete) {
-  const TimeSeries s = read_time_series(smg::testing::source_path("data/pvdaq/pvdaq_system50_ac_power.csv"), {"measured_on", "ac_power_2"});
+  const TimeSeries s = read_time_series(smg::testing::source_path("data/pvdaq/pvdaq_system50_ac_power.csv"),
+                                        {"measured_on", "ac_power_2"});
   AggregationOptions o;
   o.from = parse_date("2012-01-01", "from");
   o.to = parse_date("2012-06-30", "to");

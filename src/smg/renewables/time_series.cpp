@@ -40,7 +40,7 @@ struct CsvState {
   std::size_t next_line = 1;        // the line after the last complete record
   bool header_done = false;
   std::size_t time_index = 0, value_index = 0, header_width = 0;
-  std::exception_ptr failure;       // the first error; thrown once libcsv has returned
+  std::exception_ptr failure;  // the first error; thrown once libcsv has returned
 
   [[noreturn]] void fail(const std::string& what) const { throw Error(fmt::format("{}:{}: {}", source, line, what)); }
 
@@ -68,12 +68,14 @@ struct CsvState {
     std::int32_t offset = 0;
     const std::string& stamp = fields[time_index];
     if (!parse_timestamp(stamp, local, offset))
-      fail(fmt::format("timestamp \"{}\" is not ISO-8601 with a UTC offset (like \"2012-01-01 00:15:00-07:00\")", stamp));
+      fail(fmt::format("timestamp \"{}\" is not ISO-8601 with a UTC offset (like \"2012-01-01 00:15:00-07:00\")",
+                       stamp));
     if (!s.values.empty()) {
       const std::int64_t previous = s.utc_seconds(s.rows() - 1);
       const std::int64_t now = local - 60 * std::int64_t{offset};
       if (now == previous)
-        fail(fmt::format("timestamp \"{}\" repeats the one on line {}; timestamps must be unique", stamp, s.lines.back()));
+        fail(fmt::format("timestamp \"{}\" repeats the one on line {}; timestamps must be unique", stamp,
+                         s.lines.back()));
       if (now < previous)
         fail(fmt::format("timestamp \"{}\" is earlier than the one on line {}; rows must be sorted by time", stamp,
                          s.lines.back()));
@@ -143,12 +145,15 @@ bool parse_timestamp(std::string_view text, std::int64_t& local_seconds, std::in
   if (zulu) text.remove_suffix(1);
   // Seconds are optional: "HH:MM" is followed by the offset sign (or nothing, for Z) at 16.
   const bool seconds = text.size() > 16 && text[16] == ':';
-  const char* formats_space[2][2] = {{"%Y-%m-%d %H:%M%Ez", "%Y-%m-%d %H:%M%z"}, {"%Y-%m-%d %H:%M:%S%Ez", "%Y-%m-%d %H:%M:%S%z"}};
-  const char* formats_t[2][2] = {{"%Y-%m-%dT%H:%M%Ez", "%Y-%m-%dT%H:%M%z"}, {"%Y-%m-%dT%H:%M:%S%Ez", "%Y-%m-%dT%H:%M:%S%z"}};
+  const char* formats_space[2][2] = {{"%Y-%m-%d %H:%M%Ez", "%Y-%m-%d %H:%M%z"},
+                                     {"%Y-%m-%d %H:%M:%S%Ez", "%Y-%m-%d %H:%M:%S%z"}};
+  const char* formats_t[2][2] = {{"%Y-%m-%dT%H:%M%Ez", "%Y-%m-%dT%H:%M%z"},
+                                 {"%Y-%m-%dT%H:%M:%S%Ez", "%Y-%m-%dT%H:%M:%S%z"}};
   const char* zulu_formats[2][2] = {{"%Y-%m-%d %H:%M", "%Y-%m-%dT%H:%M"}, {"%Y-%m-%d %H:%M:%S", "%Y-%m-%dT%H:%M:%S"}};
   const int n_formats = zulu ? 1 : 2;
   for (int k = 0; k < n_formats; ++k) {
-    const char* format = zulu ? zulu_formats[seconds][text[10] == 'T'] : (text[10] == 'T' ? formats_t : formats_space)[seconds][k];
+    const char* format =
+        zulu ? zulu_formats[seconds][text[10] == 'T'] : (text[10] == 'T' ? formats_t : formats_space)[seconds][k];
     in.clear();
     in.str(std::string(text));
     date::local_seconds t;
@@ -206,7 +211,8 @@ TimeSeries parse_time_series(std::string_view text, const std::string& source, c
   if (state.failure) std::rethrow_exception(state.failure);
   if (!parsed)
     throw Error(fmt::format("{}:{}: not valid CSV ({})", source, state.next_line, csv_strerror(csv_error(&parser))));
-  if (!state.header_done) throw Error(fmt::format("{}: is empty; a CSV file needs a header row naming its columns", source));
+  if (!state.header_done)
+    throw Error(fmt::format("{}: is empty; a CSV file needs a header row naming its columns", source));
   if (series.rows() == 0) throw Error(fmt::format("{}: has a header but no data rows", source));
   return series;
 }

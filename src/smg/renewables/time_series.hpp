@@ -22,11 +22,11 @@ struct TimeSeriesColumns {
 
 /// The rows of a CSV file, in file order (strictly increasing in time; checked).
 struct TimeSeries {
-  std::string source;                      ///< file name, for messages
-  std::vector<std::int64_t> local_seconds;  ///< seconds since 1970-01-01 00:00 in the stamp's local time
-  std::vector<std::int32_t> offset_minutes; ///< the stamp's UTC offset (local = UTC + offset)
-  std::vector<double> values;              ///< the value, clipped at 0; NaN when blank (missing)
-  std::vector<std::size_t> lines;          ///< the row's line in the file (header = line 1)
+  std::string source;                        ///< file name, for messages
+  std::vector<std::int64_t> local_seconds;   ///< seconds since 1970-01-01 00:00 in the stamp's local time
+  std::vector<std::int32_t> offset_minutes;  ///< the stamp's UTC offset (local = UTC + offset)
+  std::vector<double> values;                ///< the value, clipped at 0; NaN when blank (missing)
+  std::vector<std::size_t> lines;            ///< the row's line in the file (header = line 1)
 
   std::size_t blanks = 0;             ///< rows whose value is blank
   std::size_t clipped_negatives = 0;  ///< rows whose value was < 0 and is now 0

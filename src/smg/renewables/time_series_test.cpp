@@ -66,8 +66,9 @@ TEST(TimeSeries, TimestampForms) {
   ASSERT_TRUE(parse_timestamp("2012-03-04T05:06Z", local, offset));
   EXPECT_EQ(offset, 0);
   EXPECT_EQ(local % 86400, 5 * 3600 + 6 * 60);
-  for (const char* bad : {"2012-13-01 00:00:00-07:00", "2012-02-30 00:00:00-07:00", "2012-01-01 25:00:00-07:00",
-                          "2012-01-01 00:00:00", "2012/01/01 00:00:00-07:00", "2012-01-01 00:00:00-07:00 x", "", "yesterday"})
+  for (const char* bad :
+       {"2012-13-01 00:00:00-07:00", "2012-02-30 00:00:00-07:00", "2012-01-01 25:00:00-07:00", "2012-01-01 00:00:00",
+        "2012/01/01 00:00:00-07:00", "2012-01-01 00:00:00-07:00 x", "", "yesterday"})
     EXPECT_FALSE(parse_timestamp(bad, local, offset)) << bad;
 }
 
@@ -76,8 +77,9 @@ TEST(TimeSeries, BadInputsNameTheFileAndLine) {
   EXPECT_EQ(error_of([&] { parse_time_series(head + "2012-13-01 00:00:00-07:00,1\n", "d.csv", kColumns); }),
             "d.csv:2: timestamp \"2012-13-01 00:00:00-07:00\" is not ISO-8601 with a UTC offset (like \"2012-01-01 "
             "00:15:00-07:00\")");
-  EXPECT_NE(error_of([&] { parse_time_series("time,ac_power_2\n2012-01-01 00:00:00-07:00,1\n", "d.csv", kColumns); })
-                .find("d.csv:1: no column named \"measured_on\""),
+  EXPECT_NE(error_of([&] {
+              parse_time_series("time,ac_power_2\n2012-01-01 00:00:00-07:00,1\n", "d.csv", kColumns);
+            }).find("d.csv:1: no column named \"measured_on\""),
             std::string::npos);
   const std::string unsorted = error_of([&] {
     parse_time_series(head + "2012-01-01 00:15:00-07:00,1\n2012-01-01 00:00:00-07:00,1\n", "d.csv", kColumns);
@@ -90,10 +92,13 @@ TEST(TimeSeries, BadInputsNameTheFileAndLine) {
   });
   EXPECT_NE(duplicate.find("d.csv:3:"), std::string::npos) << duplicate;
   EXPECT_NE(duplicate.find("repeats"), std::string::npos) << duplicate;
-  EXPECT_NE(error_of([&] { parse_time_series(head + "2012-01-01 00:00:00-07:00,abc\n", "d.csv", kColumns); }).find("d.csv:2: value \"abc\""),
+  EXPECT_NE(error_of([&] {
+              parse_time_series(head + "2012-01-01 00:00:00-07:00,abc\n", "d.csv", kColumns);
+            }).find("d.csv:2: value \"abc\""),
             std::string::npos);
-  EXPECT_NE(error_of([&] { parse_time_series(head + "2012-01-01 00:00:00-07:00\n", "d.csv", kColumns); }).find("d.csv:2:"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of([&] { parse_time_series(head + "2012-01-01 00:00:00-07:00\n", "d.csv", kColumns); }).find("d.csv:2:"),
+      std::string::npos);
   EXPECT_NE(error_of([&] { parse_time_series(head + "\"2012-01-01,1\n", "d.csv", kColumns); }).find("not valid CSV"),
             std::string::npos);
   EXPECT_NE(error_of([&] { parse_time_series(head, "d.csv", kColumns); }).find("no data rows"), std::string::npos);
@@ -115,12 +120,13 @@ TEST(TimeSeries, ShippedPvdaqFileMatchesSourceMd) {
   std::size_t lines = 0;
   for (std::string line; std::getline(in, line);) lines += !line.empty();
   EXPECT_EQ(s.rows(), lines - 1);
-  EXPECT_EQ(s.rows(), 63169u);      // SOURCE.md
-  EXPECT_EQ(s.blanks, 2279u);       // SOURCE.md
-  EXPECT_EQ(s.clipped_negatives, 27876u);  // SOURCE.md
+  EXPECT_EQ(s.rows(), 63169u);                 // SOURCE.md
+  EXPECT_EQ(s.blanks, 2279u);                  // SOURCE.md
+  EXPECT_EQ(s.clipped_negatives, 27876u);      // SOURCE.md
   EXPECT_NEAR(s.most_negative, -2.07, 0.005);  // "down to −2.07 W"
   for (std::int32_t offset : s.offset_minutes) ASSERT_EQ(offset, -420);
-  EXPECT_EQ(format_date(std::chrono::year_month_day(std::chrono::sys_days(s.local_day(0).time_since_epoch()))), "2011-04-15");
+  EXPECT_EQ(format_date(std::chrono::year_month_day(std::chrono::sys_days(s.local_day(0).time_since_epoch()))),
+            "2011-04-15");
 }
 
 }  // namespace

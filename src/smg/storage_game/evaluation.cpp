@@ -19,10 +19,14 @@ EvaluationMethod parse_evaluation_method(const std::string& name, const std::str
 
 std::string to_string(EvaluationMethod method) {
   switch (method) {
-    case EvaluationMethod::Auto: return "auto";
-    case EvaluationMethod::Lattice: return "lattice";
-    case EvaluationMethod::PathTree: return "tree";
-    case EvaluationMethod::MonteCarlo: return "montecarlo";
+    case EvaluationMethod::Auto:
+      return "auto";
+    case EvaluationMethod::Lattice:
+      return "lattice";
+    case EvaluationMethod::PathTree:
+      return "tree";
+    case EvaluationMethod::MonteCarlo:
+      return "montecarlo";
   }
   return "?";
 }
@@ -41,7 +45,8 @@ bool demands_depend_only_on_stage(const StorageGame& game, const Policy& policy)
             marginal[static_cast<std::size_t>(game.action(i, b, k).demand - game.dmin(i))] += pi[k];
           if (b > 0)
             for (int d = 0; d < width; ++d)
-              if (std::abs(first[static_cast<std::size_t>(d)] - other[static_cast<std::size_t>(d)]) > 1e-12) return false;
+              if (std::abs(first[static_cast<std::size_t>(d)] - other[static_cast<std::size_t>(d)]) > 1e-12)
+                return false;
         }
   }
   return true;
@@ -51,12 +56,16 @@ ProfileEvaluation evaluate_profile(const StorageGame& game, const Policy& policy
   switch (options.method) {
     case EvaluationMethod::Lattice:
       if (!demands_depend_only_on_stage(game, policy))
-        throw Error("--method", "the lattice is exact only when every user's demand at (t, e) does not depend on its storage "
-                                "level, which this policy breaks; use tree, montecarlo or auto");
+        throw Error("--method",
+                    "the lattice is exact only when every user's demand at (t, e) does not depend on its storage "
+                    "level, which this policy breaks; use tree, montecarlo or auto");
       return evaluate_lattice(game, policy);
-    case EvaluationMethod::PathTree: return evaluate_path_tree(game, policy, false, options.node_limit).evaluation;
-    case EvaluationMethod::MonteCarlo: return evaluate_monte_carlo(game, policy, options.samples, options.seed);
-    case EvaluationMethod::Auto: break;
+    case EvaluationMethod::PathTree:
+      return evaluate_path_tree(game, policy, false, options.node_limit).evaluation;
+    case EvaluationMethod::MonteCarlo:
+      return evaluate_monte_carlo(game, policy, options.samples, options.seed);
+    case EvaluationMethod::Auto:
+      break;
   }
   if (demands_depend_only_on_stage(game, policy)) return evaluate_lattice(game, policy);
   if (game.tree_nodes(options.node_limit + 1) <= options.node_limit)

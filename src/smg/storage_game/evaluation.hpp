@@ -45,19 +45,20 @@ struct StageExpectation {
 
 struct ProfileEvaluation {
   EvaluationMethod method = EvaluationMethod::Lattice;  ///< the one used
-  bool exact = true;                          ///< false for Monte Carlo
-  std::vector<double> values;                 ///< V_i
-  std::vector<double> value_standard_errors;  ///< Monte Carlo only
-  std::optional<double> leader_payoff;        ///< U, if the game has leader costs
+  bool exact = true;                                    ///< false for Monte Carlo
+  std::vector<double> values;                           ///< V_i
+  std::vector<double> value_standard_errors;            ///< Monte Carlo only
+  std::optional<double> leader_payoff;                  ///< U, if the game has leader costs
   std::optional<double> leader_standard_error;
-  std::vector<StageExpectation> stages;       ///< s = t·L + l (Monte Carlo: visited ones estimated)
-  std::uint64_t nodes = 0;                    ///< path-tree nodes or Monte Carlo samples
+  std::vector<StageExpectation> stages;  ///< s = t·L + l (Monte Carlo: visited ones estimated)
+  std::uint64_t nodes = 0;               ///< path-tree nodes or Monte Carlo samples
   double seconds = 0;
 };
 
 /// Evaluates `policy` by `options.method`. Throws smg::Error if the method asked for cannot
 /// be used (lattice not exact, tree above the node limit).
-ProfileEvaluation evaluate_profile(const StorageGame& game, const Policy& policy, const EvaluationOptions& options = {});
+ProfileEvaluation evaluate_profile(const StorageGame& game, const Policy& policy,
+                                   const EvaluationOptions& options = {});
 
 /// True when every user's demand distribution at every (t, l) is the same at all its
 /// storage levels (within 1e-12), so that the (t, e) lattice is exact.

@@ -24,7 +24,9 @@ std::vector<TrackedState> default_tracked(const StorageGame& game) {
     for (int t = 0; t < game.stages(); ++t) {
       int best = 0;
       for (int l = 1; l < game.levels(); ++l)
-        if (reach[static_cast<std::size_t>(t * game.levels() + l)] > reach[static_cast<std::size_t>(t * game.levels() + best)]) best = l;
+        if (reach[static_cast<std::size_t>(t * game.levels() + l)] >
+            reach[static_cast<std::size_t>(t * game.levels() + best)])
+          best = l;
       for (int b = 0; b < game.storage_levels(i); ++b) out.push_back({i, t, best, b});
     }
   return out;
@@ -35,12 +37,15 @@ void validate(const StorageGame& game, const FictitiousPlayOptions& o) {
   for (const auto& [name, rho] : {std::pair{"--policy-step-exponent", o.policy_step_exponent},
                                   std::pair{"--belief-step-exponent", o.belief_step_exponent}})
     if (!(rho > 0.5 && rho <= 1))
-      throw Error(name, fmt::format("value {} is not allowed; steps k^−ρ need ρ in (0.5, 1] so that Σ steps = ∞ and Σ steps² < ∞", rho));
+      throw Error(
+          name,
+          fmt::format("value {} is not allowed; steps k^−ρ need ρ in (0.5, 1] so that Σ steps = ∞ and Σ steps² < ∞",
+                      rho));
   for (const TrackedState& s : o.tracked)
-    if (s.user >= game.users() || s.t < 0 || s.t >= game.stages() || s.level < 0 || s.level >= game.levels() || s.b < 0 ||
-        s.b >= game.storage_levels(s.user))
-      throw Error("tracked", fmt::format("state (user {}, t {}, level {}, b {}) is not a state of the game", s.user + 1, s.t + 1,
-                                         s.level + 1, s.b));
+    if (s.user >= game.users() || s.t < 0 || s.t >= game.stages() || s.level < 0 || s.level >= game.levels() ||
+        s.b < 0 || s.b >= game.storage_levels(s.user))
+      throw Error("tracked", fmt::format("state (user {}, t {}, level {}, b {}) is not a state of the game", s.user + 1,
+                                         s.t + 1, s.level + 1, s.b));
 }
 
 }  // namespace
@@ -102,7 +107,8 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
   for (std::size_t i = 0; i < n; ++i) low += game.dmin(i), high += game.dmax(i);
   r.beliefs.resize(n * S);
   for (std::size_t i = 0; i < n; ++i)
-    std::fill_n(r.beliefs.begin() + static_cast<std::ptrdiff_t>(i * S), S, 0.5 * ((low - game.dmin(i)) + (high - game.dmax(i))));
+    std::fill_n(r.beliefs.begin() + static_cast<std::ptrdiff_t>(i * S), S,
+                0.5 * ((low - game.dmin(i)) + (high - game.dmax(i))));
 
   double scale = 1;  // the average policy is scale·r.policy.probability
   auto normalise = [&] {
@@ -112,7 +118,8 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
   auto checkpoint = [&](std::int64_t k) {
     normalise();
     for (ActionTrace& trace : r.traces) {
-      const double* pi = r.policy.probability.data() + game.probability_index(trace.state.user, trace.state.t, trace.state.level, trace.state.b);
+      const double* pi = r.policy.probability.data() +
+                         game.probability_index(trace.state.user, trace.state.t, trace.state.level, trace.state.b);
       trace.probabilities.emplace_back(pi, pi + trace.actions.size());
     }
     if (!options.nashconv) return;
@@ -150,7 +157,8 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
           D += a.demand;
         }
         const std::size_t s = static_cast<std::size_t>(t * L + l);
-        for (std::size_t i = 0; i < n; ++i) r.beliefs[i * S + s] = (1 - beta) * r.beliefs[i * S + s] + beta * (D - demand[i]);
+        for (std::size_t i = 0; i < n; ++i)
+          r.beliefs[i * S + s] = (1 - beta) * r.beliefs[i * S + s] + beta * (D - demand[i]);
       }
     } else {
       // E[d_i; e^t = e] under the pure π̃_i by forward propagation of Pr(l, b).
@@ -162,7 +170,8 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
           const auto i = static_cast<std::size_t>(ii);
           const int B = game.storage_levels(i);
           joint.assign(static_cast<std::size_t>(L * B), 0.0);
-          for (int l = 0; l < L; ++l) joint[static_cast<std::size_t>(l * B + game.initial_storage(i))] = game.chain().initial()[l];
+          for (int l = 0; l < L; ++l)
+            joint[static_cast<std::size_t>(l * B + game.initial_storage(i))] = game.chain().initial()[l];
           for (int t = 0; t < T; ++t) {
             next.assign(joint.size(), 0.0);
             for (int l = 0; l < L; ++l) {
@@ -174,7 +183,8 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
                 d_mean += p * a.demand;
                 if (t + 1 < T)
                   for (int to = 0; to < L; ++to)
-                    next[static_cast<std::size_t>(to * B + b + a.demand - a.consumption)] += p * game.chain().transition(t, l, to);
+                    next[static_cast<std::size_t>(to * B + b + a.demand - a.consumption)] +=
+                        p * game.chain().transition(t, l, to);
               }
               own[i * S + static_cast<std::size_t>(t * L + l)] = d_mean;
             }
@@ -187,7 +197,8 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
         for (std::size_t s = 0; s < S; ++s) total[s] += own[i * S + s];
       for (std::size_t i = 0; i < n; ++i)
         for (std::size_t s = 0; s < S; ++s)
-          if (reach[s] > 0) r.beliefs[i * S + s] = (1 - beta) * r.beliefs[i * S + s] + beta * (total[s] - own[i * S + s]) / reach[s];
+          if (reach[s] > 0)
+            r.beliefs[i * S + s] = (1 - beta) * r.beliefs[i * S + s] + beta * (total[s] - own[i * S + s]) / reach[s];
     }
     // π^{k+1} = (1 − α)·π^k + α·π̃^k, kept as π = scale·w: shrinking every state is one
     // multiplication of `scale`, so an iteration touches one weight per state, not every action.
@@ -199,7 +210,8 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
       for (int t = 0; t < T; ++t)
         for (int l = 0; l < L; ++l)
           for (int b = 0; b < game.storage_levels(i); ++b)
-            r.policy.probability[game.probability_index(i, t, l, b) + static_cast<std::size_t>(best.action[game.state_index(i, t, l, b)])] += add;
+            r.policy.probability[game.probability_index(i, t, l, b) +
+                                 static_cast<std::size_t>(best.action[game.state_index(i, t, l, b)])] += add;
     }
     if (scale < 1e-100) normalise();
     if (next_checkpoint < r.checkpoints.size() && r.checkpoints[next_checkpoint] == k) {

@@ -39,16 +39,16 @@ struct TrackedState {
 };
 
 struct FictitiousPlayOptions {
-  std::int64_t iterations = 1000;  ///< K ≥ 1 (default 1000)
+  std::int64_t iterations = 1000;                                  ///< K ≥ 1 (default 1000)
   FictitiousPlayVariant variant = FictitiousPlayVariant::Sampled;  ///< default sampled
-  std::uint64_t seed = 1;          ///< episode sampling (default 1)
-  double policy_step_exponent = 1;  ///< ρα: α_k = k^−ρα (default 1)
-  double belief_step_exponent = 1;  ///< ρβ: β_k = k^−ρβ (default 1)
+  std::uint64_t seed = 1;                                          ///< episode sampling (default 1)
+  double policy_step_exponent = 1;                                 ///< ρα: α_k = k^−ρα (default 1)
+  double belief_step_exponent = 1;                                 ///< ρβ: β_k = k^−ρβ (default 1)
   /// Checkpoints (NashConv and tracked probabilities): k > 0 every k iterations; 0
   /// log-spaced (1..10, 20..100, 200..); −1 (default) every iteration when the path tree
   /// has at most 10^4 nodes, else log-spaced. Iteration 0 and the last are always included.
   std::int64_t checkpoint_every = -1;
-  bool nashconv = true;             ///< compute NashConv at the checkpoints (default true)
+  bool nashconv = true;  ///< compute NashConv at the checkpoints (default true)
   NashConvOptions nashconv_options;
   /// Default (empty): users 1..min(n, 8), every stage t, the likeliest level at t, every b.
   std::vector<TrackedState> tracked;
@@ -73,14 +73,14 @@ struct ActionTrace {
 struct FictitiousPlayResult {
   FictitiousPlayVariant variant = FictitiousPlayVariant::Sampled;
   std::int64_t iterations = 0;
-  Policy policy;                     ///< π^{K+1}
-  std::vector<double> beliefs;       ///< m_i(t, e), user-major n·T·L
+  Policy policy;                ///< π^{K+1}
+  std::vector<double> beliefs;  ///< m_i(t, e), user-major n·T·L
   std::vector<std::int64_t> checkpoints;
-  std::string schedule;              ///< "every iteration", "every 10 iterations", "log-spaced"
+  std::string schedule;                 ///< "every iteration", "every 10 iterations", "log-spaced"
   std::vector<NashConvPoint> nashconv;  ///< one per checkpoint (if computed)
   std::vector<ActionTrace> traces;
-  double seconds = 0;                ///< total
-  double nashconv_seconds = 0;       ///< of which NashConv
+  double seconds = 0;           ///< total
+  double nashconv_seconds = 0;  ///< of which NashConv
   /// One line: variant, iterations, final NashConv and its method, time.
   std::string brief_report() const;
 };

@@ -123,7 +123,9 @@ TEST(Example3, StorageStrictlyDominatesEveryNonStorageStrategy) {
     return v;
   };
   // Opponent actions at b: (d, c) with d ∈ {1,2,3}, b + d − 1 ≤ c ≤ b + d.
-  struct Act { int d, c; };
+  struct Act {
+    int d, c;
+  };
   std::vector<Act> at[2];
   for (int b = 0; b < 2; ++b)
     for (int d = 1; d <= 3; ++d)
@@ -134,7 +136,7 @@ TEST(Example3, StorageStrictlyDominatesEveryNonStorageStrategy) {
   double smallest_margin = 1e300;
   const int store_d2[3] = {1, 1, 1}, store_c2[3] = {2, 2, 2};
   for (const Act& first : at[0]) {
-    const int ob = first.d - first.c;  // opponent's storage at stage 2
+    const int ob = first.d - first.c;                           // opponent's storage at stage 2
     for (int code = 0; code < 6 * 6 * 6 * 6 * 6 * 6; ++code) {  // its action at every (level, b) of stage 2
       int D2[3], rest = code;
       for (int l = 0; l < 3; ++l) {

@@ -11,14 +11,16 @@ double LatticePass::value(const StorageGame& game, std::size_t i) const {
   double v = own_value[i];
   const std::size_t S = static_cast<std::size_t>(stage_games);
   for (int s = 0; s < stage_games; ++s)
-    v -= game.slope(s / game.levels(), s % game.levels()) * own_demand[i * S + static_cast<std::size_t>(s)] * others_mean(i, s);
+    v -= game.slope(s / game.levels(), s % game.levels()) * own_demand[i * S + static_cast<std::size_t>(s)] *
+         others_mean(i, s);
   return v;
 }
 
 std::vector<double> storage_distribution(const StorageGame& game, const Policy& policy, std::size_t i) {
   const int T = game.stages(), L = game.levels(), B = game.storage_levels(i);
   std::vector<double> out(static_cast<std::size_t>(T * L * B), 0.0);
-  for (int l = 0; l < L; ++l) out[static_cast<std::size_t>(l * B + game.initial_storage(i))] = game.chain().initial()[l];
+  for (int l = 0; l < L; ++l)
+    out[static_cast<std::size_t>(l * B + game.initial_storage(i))] = game.chain().initial()[l];
   std::vector<double> after(static_cast<std::size_t>(B));
   for (int t = 0; t + 1 < T; ++t)
     for (int l = 0; l < L; ++l) {
@@ -27,13 +29,15 @@ std::vector<double> storage_distribution(const StorageGame& game, const Policy& 
       detail::user_stage(game, policy, i, t, l, out.data() + (t * L + l) * B, after.data(), m);
       for (int to = 0; to < L; ++to)
         for (int b = 0; b < B; ++b)
-          out[static_cast<std::size_t>(((t + 1) * L + to) * B + b)] += game.chain().transition(t, l, to) * after[static_cast<std::size_t>(b)];
+          out[static_cast<std::size_t>(((t + 1) * L + to) * B + b)] +=
+              game.chain().transition(t, l, to) * after[static_cast<std::size_t>(b)];
     }
   return out;
 }
 
 LatticePass lattice_pass(const StorageGame& game, const Policy& policy) {
-  SMG_CHECK(policy.probability.size() == game.probabilities(), "policy size {} vs {}", policy.probability.size(), game.probabilities());
+  SMG_CHECK(policy.probability.size() == game.probabilities(), "policy size {} vs {}", policy.probability.size(),
+            game.probabilities());
   const std::size_t n = game.users();
   const int T = game.stages(), L = game.levels();
   const std::size_t S = static_cast<std::size_t>(T * L);
@@ -53,7 +57,8 @@ LatticePass lattice_pass(const StorageGame& game, const Policy& policy) {
       const int B = game.storage_levels(i);
       joint.assign(static_cast<std::size_t>(L * B), 0.0);
       next.assign(joint.size(), 0.0);
-      for (int l = 0; l < L; ++l) joint[static_cast<std::size_t>(l * B + game.initial_storage(i))] = game.chain().initial()[l];
+      for (int l = 0; l < L; ++l)
+        joint[static_cast<std::size_t>(l * B + game.initial_storage(i))] = game.chain().initial()[l];
       std::vector<double> after(static_cast<std::size_t>(B));
       double value = 0;
       for (int t = 0; t < T; ++t) {
@@ -71,7 +76,8 @@ LatticePass lattice_pass(const StorageGame& game, const Policy& policy) {
             for (int to = 0; to < L; ++to) {
               const double q = game.chain().transition(t, l, to);
               if (q > 0)
-                for (int b = 0; b < B; ++b) next[static_cast<std::size_t>(to * B + b)] += q * after[static_cast<std::size_t>(b)];
+                for (int b = 0; b < B; ++b)
+                  next[static_cast<std::size_t>(to * B + b)] += q * after[static_cast<std::size_t>(b)];
             }
         }
         joint.swap(next);
@@ -105,7 +111,8 @@ ProfileEvaluation evaluate_lattice(const StorageGame& game, const Policy& policy
       const double a = game.slope(t, l), b = game.intercept(t, l), D = pass.total_demand[s];
       e.stages.push_back({t, l, game.energy(t, l), pass.reach[s], D, a * D + b});
       if (game.leader() && pass.reach[s] > 0)
-        leader += pass.reach[s] * detail::expected_leader_payoff(*game.leader(), D, pass.demand_variance[s], a, b, game.energy(t, l));
+        leader += pass.reach[s] *
+                  detail::expected_leader_payoff(*game.leader(), D, pass.demand_variance[s], a, b, game.energy(t, l));
     }
   if (game.leader()) e.leader_payoff = leader;
   e.nodes = static_cast<std::uint64_t>(pass.stage_games);

@@ -13,17 +13,19 @@
 namespace smg {
 
 struct LatticePass {
-  int stage_games = 0;               ///< S = T·L
-  std::vector<double> reach;         ///< Pr(e^t = e_l), s = t·L + l
-  std::vector<double> own_demand;    ///< E[d_i; e^t = e_l] (not divided by Pr), i·S + s
-  std::vector<double> own_value;     ///< E[Σ_t H_i(c) − a·d_i² − b·d_i], per user
-  std::vector<double> total_demand;  ///< E[D^t | e^t = e_l], per s (0 where Pr = 0)
+  int stage_games = 0;                  ///< S = T·L
+  std::vector<double> reach;            ///< Pr(e^t = e_l), s = t·L + l
+  std::vector<double> own_demand;       ///< E[d_i; e^t = e_l] (not divided by Pr), i·S + s
+  std::vector<double> own_value;        ///< E[Σ_t H_i(c) − a·d_i² − b·d_i], per user
+  std::vector<double> total_demand;     ///< E[D^t | e^t = e_l], per s (0 where Pr = 0)
   std::vector<double> demand_variance;  ///< Σ_j Var(d_j | e^t = e_l), per s
 
   /// m_−i(t, e) = E[D_−i^t | e^t = e] (0 where Pr = 0).
   double others_mean(std::size_t i, int s) const {
     const double p = reach[static_cast<std::size_t>(s)];
-    return p > 0 ? total_demand[static_cast<std::size_t>(s)] - own_demand[i * static_cast<std::size_t>(stage_games) + static_cast<std::size_t>(s)] / p : 0.0;
+    return p > 0 ? total_demand[static_cast<std::size_t>(s)] -
+                       own_demand[i * static_cast<std::size_t>(stage_games) + static_cast<std::size_t>(s)] / p
+                 : 0.0;
   }
   /// V_i in the lattice model: own_value − Σ_s a_s·E[d_i; s]·m_−i(s).
   double value(const StorageGame& game, std::size_t i) const;

@@ -8,7 +8,8 @@
 
 namespace smg {
 
-double mdp_best_response(const StorageGame& game, std::size_t i, const double* belief, std::int32_t* actions, MdpWorkspace& work) {
+double mdp_best_response(const StorageGame& game, std::size_t i, const double* belief, std::int32_t* actions,
+                         MdpWorkspace& work) {
   const int T = game.stages(), L = game.levels(), B = game.storage_levels(i);
   const int bmax = B - 1, dmin = game.dmin(i), dmax = game.dmax(i);
   const int cmax = game.cmax(i);
@@ -34,7 +35,9 @@ double mdp_best_response(const StorageGame& game, std::size_t i, const double* b
         for (int to = 0; to < L; ++to) {
           const double q = game.chain().transition(t, l, to);
           if (q > 0)
-            for (int b = 0; b < B; ++b) work.continuation[static_cast<std::size_t>(b)] += q * work.value_next[static_cast<std::size_t>(to * B + b)];
+            for (int b = 0; b < B; ++b)
+              work.continuation[static_cast<std::size_t>(b)] +=
+                  q * work.value_next[static_cast<std::size_t>(to * B + b)];
         }
       for (int avail = dmin; avail <= smax; ++avail) {
         const int lo = std::max(0, avail - bmax), hi = std::min(cmax, avail);
@@ -68,11 +71,13 @@ double mdp_best_response(const StorageGame& game, std::size_t i, const double* b
     work.value_next.swap(work.value_now);
   }
   double value = 0;
-  for (int l = 0; l < L; ++l) value += game.chain().initial()[l] * work.value_next[static_cast<std::size_t>(l * B + game.initial_storage(i))];
+  for (int l = 0; l < L; ++l)
+    value += game.chain().initial()[l] * work.value_next[static_cast<std::size_t>(l * B + game.initial_storage(i))];
   return value;
 }
 
-std::vector<double> mdp_best_responses(const StorageGame& game, const std::vector<double>& beliefs, PurePolicy& policy) {
+std::vector<double> mdp_best_responses(const StorageGame& game, const std::vector<double>& beliefs,
+                                       PurePolicy& policy) {
   const std::size_t n = game.users();
   const std::size_t S = static_cast<std::size_t>(game.stages() * game.levels());
   SMG_CHECK(beliefs.size() == n * S, "{} beliefs for {} users × {} stage games", beliefs.size(), n, S);
@@ -85,7 +90,8 @@ std::vector<double> mdp_best_responses(const StorageGame& game, const std::vecto
 #pragma omp for schedule(static)
     for (std::int64_t ii = 0; ii < users; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
-      values[i] = mdp_best_response(game, i, beliefs.data() + i * S, policy.action.data() + game.state_index(i, 0, 0, 0), work);
+      values[i] =
+          mdp_best_response(game, i, beliefs.data() + i * S, policy.action.data() + game.state_index(i, 0, 0, 0), work);
     }
   }
   return values;

@@ -22,7 +22,8 @@ struct MdpWorkspace {
 /// action of every state (t, l, b) to `actions` (T·L·(bmax+1) entries, in state order, i.e.
 /// from PurePolicy::action at game.state_index(i, 0, 0, 0)) and returns the optimal
 /// expected value from p¹ and the initial storage level.
-double mdp_best_response(const StorageGame& game, std::size_t i, const double* belief, std::int32_t* actions, MdpWorkspace& work);
+double mdp_best_response(const StorageGame& game, std::size_t i, const double* belief, std::int32_t* actions,
+                         MdpWorkspace& work);
 
 /// Best responses of every user (parallel over users; `beliefs` is n·T·L, user-major).
 /// Returns the optimal values; fills `policy`.

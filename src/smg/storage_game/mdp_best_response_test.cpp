@@ -18,7 +18,8 @@ double mdp_policy_value(const Scenario& s, const StorageGame& game, std::size_t 
     const StorageAction a = game.action(i, b, actions[static_cast<std::size_t>((t * L + l) * B + b)]);
     const double e = s.chain.energy(t, l);
     const StageCoefficients k = s.pricing.coefficients(e, n);
-    double v = s.users.utility(i, a.consumption) - (k.a * (a.demand + belief[static_cast<std::size_t>(t * L + l)]) + k.b) * a.demand;
+    double v = s.users.utility(i, a.consumption) -
+               (k.a * (a.demand + belief[static_cast<std::size_t>(t * L + l)]) + k.b) * a.demand;
     if (t + 1 < game.stages())
       for (int to = 0; to < L; ++to) v += s.chain.transition(t, l, to) * go(t + 1, to, b + a.demand - a.consumption);
     return v;
@@ -73,7 +74,8 @@ TEST(MdpBestResponse, AllUsersAtOnceEqualsOneByOne) {
     std::vector<std::int32_t> one(S * static_cast<std::size_t>(game.storage_levels(i)));
     MdpWorkspace work;
     EXPECT_EQ(values[i], mdp_best_response(game, i, beliefs.data() + i * S, one.data(), work));
-    EXPECT_TRUE(std::equal(one.begin(), one.end(), all.action.begin() + static_cast<std::ptrdiff_t>(game.state_index(i, 0, 0, 0))));
+    EXPECT_TRUE(std::equal(one.begin(), one.end(),
+                           all.action.begin() + static_cast<std::ptrdiff_t>(game.state_index(i, 0, 0, 0))));
   }
 }
 

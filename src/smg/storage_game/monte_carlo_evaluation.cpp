@@ -21,9 +21,12 @@ int sample_level(const std::vector<double>& distribution, double u) {
   return last;  // u within rounding of 1
 }
 
-ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& policy, std::int64_t samples, std::uint64_t seed) {
-  if (samples < 2) throw Error("--samples", fmt::format("value {} is not allowed, Monte Carlo needs at least 2 samples", samples));
-  SMG_CHECK(policy.probability.size() == game.probabilities(), "policy size {} vs {}", policy.probability.size(), game.probabilities());
+ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& policy, std::int64_t samples,
+                                       std::uint64_t seed) {
+  if (samples < 2)
+    throw Error("--samples", fmt::format("value {} is not allowed, Monte Carlo needs at least 2 samples", samples));
+  SMG_CHECK(policy.probability.size() == game.probabilities(), "policy size {} vs {}", policy.probability.size(),
+            game.probabilities());
   const auto start = std::chrono::steady_clock::now();
   const std::size_t n = game.users();
   const int T = game.stages(), L = game.levels();
@@ -56,8 +59,10 @@ ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& po
         total += moments[i].demand;
         variance += moments[i].demand2 - moments[i].demand * moments[i].demand;
       }
-      for (std::size_t i = 0; i < n; ++i) path_value[i] += detail::expected_reward(moments[i], total - moments[i].demand, a, b);
-      if (game.leader()) leader += detail::expected_leader_payoff(*game.leader(), total, variance, a, b, game.energy(t, l));
+      for (std::size_t i = 0; i < n; ++i)
+        path_value[i] += detail::expected_reward(moments[i], total - moments[i].demand, a, b);
+      if (game.leader())
+        leader += detail::expected_leader_payoff(*game.leader(), total, variance, a, b, game.energy(t, l));
       const std::size_t s = static_cast<std::size_t>(t * L + l);
       stage_count[s] += 1;
       stage_demand[s] += total;
@@ -90,7 +95,8 @@ ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& po
     for (int l2 = 0; l2 < L; ++l2) {
       const std::size_t s = static_cast<std::size_t>(t * L + l2);
       const double c = stage_count[s];
-      e.stages.push_back({t, l2, game.energy(t, l2), reach[s], c > 0 ? stage_demand[s] / c : 0.0, c > 0 ? stage_price[s] / c : game.intercept(t, l2)});
+      e.stages.push_back({t, l2, game.energy(t, l2), reach[s], c > 0 ? stage_demand[s] / c : 0.0,
+                          c > 0 ? stage_price[s] / c : game.intercept(t, l2)});
     }
   e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return e;

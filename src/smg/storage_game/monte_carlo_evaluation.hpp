@@ -9,7 +9,8 @@
 namespace smg {
 
 /// `samples` ≥ 2 paths drawn with `seed`.
-ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& policy, std::int64_t samples, std::uint64_t seed);
+ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& policy, std::int64_t samples,
+                                       std::uint64_t seed);
 
 /// Draws a level from a distribution by one uniform number (inverse CDF).
 int sample_level(const std::vector<double>& distribution, double u);

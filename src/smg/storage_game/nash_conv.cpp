@@ -29,20 +29,26 @@ BestResponseClass parse_best_response_class(const std::string& name, const std::
 
 std::string to_string(BestResponseClass c) {
   switch (c) {
-    case BestResponseClass::Auto: return "auto";
-    case BestResponseClass::HistoryTree: return "history tree";
-    case BestResponseClass::MarkovMdp: return "markov MDP";
+    case BestResponseClass::Auto:
+      return "auto";
+    case BestResponseClass::HistoryTree:
+      return "history tree";
+    case BestResponseClass::MarkovMdp:
+      return "markov MDP";
   }
   return "?";
 }
 
-std::string NashConvResult::method_name() const { return to_string(method) + (certificate ? " (exact)" : " (approximate)"); }
+std::string NashConvResult::method_name() const {
+  return to_string(method) + (certificate ? " (exact)" : " (approximate)");
+}
 
 NashConvResult nash_conv(const StorageGame& game, const Policy& policy, const NashConvOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   BestResponseClass method = options.best_response;
   if (method == BestResponseClass::Auto)
-    method = game.tree_nodes(options.node_limit + 1) <= options.node_limit ? BestResponseClass::HistoryTree : BestResponseClass::MarkovMdp;
+    method = game.tree_nodes(options.node_limit + 1) <= options.node_limit ? BestResponseClass::HistoryTree
+                                                                           : BestResponseClass::MarkovMdp;
   NashConvResult r;
   r.method = method;
   if (method == BestResponseClass::HistoryTree) {
@@ -67,7 +73,8 @@ NashConvResult nash_conv(const StorageGame& game, const Policy& policy, const Na
   return r;
 }
 
-NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population& users, const DemandGameSolution& solution) {
+NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population& users,
+                                      const DemandGameSolution& solution) {
   const auto start = std::chrono::steady_clock::now();
   require_liftable(users);
   const std::size_t n = game.users();

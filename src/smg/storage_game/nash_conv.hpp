@@ -33,11 +33,11 @@ struct NashConvOptions {
 };
 
 struct NashConvResult {
-  double value = 0;                        ///< NashConv
+  double value = 0;                                           ///< NashConv
   BestResponseClass method = BestResponseClass::HistoryTree;  ///< the class used
-  bool certificate = true;                 ///< the value bounds every PMS deviation (exact)
-  std::vector<double> values;              ///< V_i(π) (Markov MDP: in the lattice model)
-  std::vector<double> best_response_values;  ///< V_i(BR_i, π_−i)
+  bool certificate = true;                                    ///< the value bounds every PMS deviation (exact)
+  std::vector<double> values;                                 ///< V_i(π) (Markov MDP: in the lattice model)
+  std::vector<double> best_response_values;                   ///< V_i(BR_i, π_−i)
   double seconds = 0;
 
   /// "history tree" / "markov MDP" plus "(exact)" or "(approximate)".
@@ -50,6 +50,7 @@ NashConvResult nash_conv(const StorageGame& game, const Policy& policy, const Na
 /// (stage-major, DemandGameSolution::demands). The lifted demands depend on (t, e) only, so
 /// the Markov MDP against the exact E[D_−i | e] is exact: a certificate, computed per user
 /// in O(T·L·B·A) without storing a mixed policy (so it scales to large populations).
-NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population& users, const DemandGameSolution& solution);
+NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population& users,
+                                      const DemandGameSolution& solution);
 
 }  // namespace smg

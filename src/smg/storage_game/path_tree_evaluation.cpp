@@ -38,7 +38,8 @@ class TreeWalk {
       for (std::size_t i = 0; i < n_; ++i) mu_[0][game_.level_index(i, game_.initial_storage(i))] = 1;
       visit(0, l, p);
       if (br_)
-        for (std::size_t i = 0; i < n_; ++i) br_values[i] += p * to_go_[0][game_.level_index(i, game_.initial_storage(i))];
+        for (std::size_t i = 0; i < n_; ++i)
+          br_values[i] += p * to_go_[0][game_.level_index(i, game_.initial_storage(i))];
     }
     ProfileEvaluation& e = r.evaluation;
     e.method = EvaluationMethod::PathTree;
@@ -50,7 +51,8 @@ class TreeWalk {
       for (int l = 0; l < L_; ++l) {
         const std::size_t s = static_cast<std::size_t>(t * L_ + l);
         const double m = stage_mass_[s];
-        e.stages.push_back({t, l, game_.energy(t, l), m, m > 0 ? stage_demand_[s] / m : 0.0, m > 0 ? stage_price_[s] / m : game_.intercept(t, l)});
+        e.stages.push_back({t, l, game_.energy(t, l), m, m > 0 ? stage_demand_[s] / m : 0.0,
+                            m > 0 ? stage_price_[s] / m : game_.intercept(t, l)});
       }
     if (br_) r.best_response_values = std::move(br_values);
     return r;
@@ -78,7 +80,8 @@ class TreeWalk {
     stage_mass_[s] += p;
     stage_demand_[s] += p * total;
     stage_price_[s] += p * (a * total + b);
-    if (game_.leader()) leader_ += p * detail::expected_leader_payoff(*game_.leader(), total, variance, a, b, game_.energy(t, l));
+    if (game_.leader())
+      leader_ += p * detail::expected_leader_payoff(*game_.leader(), total, variance, a, b, game_.energy(t, l));
 
     // Others' mean demand at this node, kept for the best responses after the children.
     std::vector<double>& others = others_[static_cast<std::size_t>(t)];
@@ -128,13 +131,17 @@ class TreeWalk {
 
 }  // namespace
 
-PathTreeResult evaluate_path_tree(const StorageGame& game, const Policy& policy, bool best_responses, std::uint64_t node_limit) {
-  SMG_CHECK(policy.probability.size() == game.probabilities(), "policy has {} probabilities, game {}", policy.probability.size(),
-            game.probabilities());
-  const std::uint64_t nodes = game.tree_nodes(node_limit == std::numeric_limits<std::uint64_t>::max() ? node_limit : node_limit + 1);
+PathTreeResult evaluate_path_tree(const StorageGame& game, const Policy& policy, bool best_responses,
+                                  std::uint64_t node_limit) {
+  SMG_CHECK(policy.probability.size() == game.probabilities(), "policy has {} probabilities, game {}",
+            policy.probability.size(), game.probabilities());
+  const std::uint64_t nodes =
+      game.tree_nodes(node_limit == std::numeric_limits<std::uint64_t>::max() ? node_limit : node_limit + 1);
   if (nodes > node_limit)
-    throw Error("--node-limit", fmt::format("the tree of renewable paths has more than {} nodes (the node limit); raise the limit "
-                                            "or use Monte Carlo / the Markov MDP", node_limit));
+    throw Error("--node-limit",
+                fmt::format("the tree of renewable paths has more than {} nodes (the node limit); raise the limit "
+                            "or use Monte Carlo / the Markov MDP",
+                            node_limit));
   const auto start = std::chrono::steady_clock::now();
   PathTreeResult r = TreeWalk(game, policy, best_responses).run();
   r.evaluation.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -14,9 +14,11 @@ namespace {
 using testing::TinyGameSpec;
 
 TEST(PathTreeEvaluation, EqualsBruteForceEnumerationOfJointOutcomes) {
-  const TinyGameSpec specs[] = {
-      {2, 2, 2, 0, 2, 1, 3, true, false}, {3, 2, 2, 1, 2, 1, 3, true, true}, {2, 3, 2, 0, 1, 2, 2, false, false},
-      {1, 3, 3, 0, 2, 2, 4, true, true},  {2, 2, 3, 0, 1, 0, 1, false, true}};
+  const TinyGameSpec specs[] = {{2, 2, 2, 0, 2, 1, 3, true, false},
+                                {3, 2, 2, 1, 2, 1, 3, true, true},
+                                {2, 3, 2, 0, 1, 2, 2, false, false},
+                                {1, 3, 3, 0, 2, 2, 4, true, true},
+                                {2, 2, 3, 0, 1, 0, 1, false, true}};
   for (std::uint64_t seed = 1; seed <= 5; ++seed)
     for (const TinyGameSpec& spec : specs) {
       const Scenario s = testing::tiny_scenario(seed, spec);
@@ -25,7 +27,8 @@ TEST(PathTreeEvaluation, EqualsBruteForceEnumerationOfJointOutcomes) {
       const testing::BruteForceValues brute = testing::brute_force_values(s, game, policy);
       const PathTreeResult tree = evaluate_path_tree(game, policy, false);
       ASSERT_EQ(tree.evaluation.values.size(), game.users());
-      for (std::size_t i = 0; i < game.users(); ++i) EXPECT_NEAR(tree.evaluation.values[i], brute.values[i], 1e-9) << "seed " << seed;
+      for (std::size_t i = 0; i < game.users(); ++i)
+        EXPECT_NEAR(tree.evaluation.values[i], brute.values[i], 1e-9) << "seed " << seed;
       ASSERT_TRUE(tree.evaluation.leader_payoff);
       EXPECT_NEAR(*tree.evaluation.leader_payoff, brute.leader, 1e-9);
       double mass = 0;
@@ -52,7 +55,8 @@ TEST(MonteCarloEvaluation, AgreesWithTheTreeWithinFourStandardErrors) {
     EXPECT_FALSE(mc.exact);
     for (std::size_t i = 0; i < game.users(); ++i) {
       EXPECT_GT(mc.value_standard_errors[i], 0);
-      EXPECT_LE(std::abs(mc.values[i] - exact.values[i]), 4 * mc.value_standard_errors[i]) << "user " << i << " seed " << seed;
+      EXPECT_LE(std::abs(mc.values[i] - exact.values[i]), 4 * mc.value_standard_errors[i])
+          << "user " << i << " seed " << seed;
     }
     EXPECT_LE(std::abs(*mc.leader_payoff - *exact.leader_payoff), 4 * *mc.leader_standard_error);
     // Same seed, same numbers.
@@ -137,7 +141,8 @@ TEST(PathTreeBestResponse, BoundsEveryPurePmsDeviation) {
     std::vector<std::int32_t> actions(states, 0);
     double best = -1e300;
     for (;;) {  // every pure PMS of user 0
-      best = std::max(best, evaluate_path_tree(game, with_deviation(game, policy, i, actions), false).evaluation.values[i]);
+      best = std::max(best,
+                      evaluate_path_tree(game, with_deviation(game, policy, i, actions), false).evaluation.values[i]);
       std::size_t j = 0;
       for (; j < states; ++j) {
         const int b = static_cast<int>(j % static_cast<std::size_t>(B));
@@ -164,7 +169,8 @@ TEST(PathTreeBestResponse, IsNeverBelowTheMarkovBestResponse) {
       std::vector<std::int32_t> actions(static_cast<std::size_t>(pass.stage_games * game.storage_levels(i)));
       MdpWorkspace work;
       mdp_best_response(game, i, belief.data(), actions.data(), work);
-      const double markov = evaluate_path_tree(game, with_deviation(game, policy, i, actions), false).evaluation.values[i];
+      const double markov =
+          evaluate_path_tree(game, with_deviation(game, policy, i, actions), false).evaluation.values[i];
       EXPECT_GE(tree.best_response_values[i], markov - 1e-12) << "seed " << seed << " user " << i;
     }
   }

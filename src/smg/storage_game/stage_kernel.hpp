@@ -10,10 +10,10 @@ namespace smg::detail {
 
 /// Moments of one user's action at a stage, under a distribution over its storage level.
 struct UserMoments {
-  double mass = 0;    ///< Σ_b μ(b)
-  double demand = 0;  ///< E[d]   (unnormalised: Σ_b μ(b) Σ_k π(k)·d_k)
-  double demand2 = 0; ///< E[d²]
-  double utility = 0; ///< E[H(c)]
+  double mass = 0;     ///< Σ_b μ(b)
+  double demand = 0;   ///< E[d]   (unnormalised: Σ_b μ(b) Σ_k π(k)·d_k)
+  double demand2 = 0;  ///< E[d²]
+  double utility = 0;  ///< E[H(c)]
 };
 
 /// Adds user i's moments at (t, l) under μ (its flat levels, storage_levels(i) entries) to
@@ -46,9 +46,10 @@ inline double expected_reward(const UserMoments& m, double others_mean, double a
 }
 
 /// The leader's expected stage payoff (SPEC 2.3) from E[D] and Var[D] at renewable energy e.
-inline double expected_leader_payoff(const LeaderCosts& costs, double mean, double variance, double a, double b, double e) {
+inline double expected_leader_payoff(const LeaderCosts& costs, double mean, double variance, double a, double b,
+                                     double e) {
   const double second = variance + mean * mean;  // E[D²]
-  const double x = e + costs.target;            // (D − e − r0)² = (D − x)²
+  const double x = e + costs.target;             // (D − e − r0)² = (D − x)²
   return a * second + b * mean - costs.unit_cost * (mean - e) - 0.5 * costs.penalty * (second - 2 * x * mean + x * x);
 }
 

@@ -7,7 +7,10 @@
 namespace smg {
 
 StorageGame::StorageGame(const Scenario& scenario)
-    : n_(scenario.users.size()), T_(scenario.chain.stages()), L_(scenario.chain.levels()), chain_(scenario.chain),
+    : n_(scenario.users.size()),
+      T_(scenario.chain.stages()),
+      L_(scenario.chain.levels()),
+      chain_(scenario.chain),
       leader_(scenario.leader) {
   const Population& u = scenario.users;
   SMG_CHECK(n_ > 0, "a storage game needs users");
@@ -28,9 +31,12 @@ StorageGame::StorageGame(const Scenario& scenario)
   }
   for (std::size_t i = 0; i < n_; ++i) {
     // Consecutive users usually share bounds (groups): look at the last kind first.
-    auto same = [&](const Kind& k) { return k.dmin == u.dmin[i] && k.dmax == u.dmax[i] && k.bmax == u.bmax[i] && k.cmax == u.cmax[i]; };
+    auto same = [&](const Kind& k) {
+      return k.dmin == u.dmin[i] && k.dmax == u.dmax[i] && k.bmax == u.bmax[i] && k.cmax == u.cmax[i];
+    };
     std::size_t k = kinds_.size();
-    if (!kinds_.empty() && same(kinds_.back())) k = kinds_.size() - 1;
+    if (!kinds_.empty() && same(kinds_.back()))
+      k = kinds_.size() - 1;
     else
       for (std::size_t j = 0; j < kinds_.size(); ++j)
         if (same(kinds_[j])) k = j;
@@ -44,9 +50,10 @@ StorageGame::StorageGame(const Scenario& scenario)
             kind.consumption.push_back(c);
           }
         if (static_cast<int>(kind.demand.size()) == kind.offset.back())
-          throw Error(fmt::format("users: user {} has no feasible action at storage level b = {} (needs some d in {}..{} and "
-                                  "c in 0..{} with b + d − bmax ≤ c ≤ b + d, bmax = {})",
-                                  i + 1, b, kind.dmin, kind.dmax, kind.cmax, kind.bmax));
+          throw Error(
+              fmt::format("users: user {} has no feasible action at storage level b = {} (needs some d in {}..{} and "
+                          "c in 0..{} with b + d − bmax ≤ c ≤ b + d, bmax = {})",
+                          i + 1, b, kind.dmin, kind.dmax, kind.cmax, kind.bmax));
       }
       kind.offset.push_back(static_cast<int>(kind.demand.size()));
       kinds_.push_back(std::move(kind));
@@ -94,14 +101,16 @@ Policy Policy::uniform(const StorageGame& game) {
 }
 
 Policy Policy::from_pure(const StorageGame& game, const PurePolicy& pure) {
-  SMG_CHECK(pure.action.size() == game.states(), "pure policy has {} states, game {}", pure.action.size(), game.states());
+  SMG_CHECK(pure.action.size() == game.states(), "pure policy has {} states, game {}", pure.action.size(),
+            game.states());
   Policy p;
   p.probability.assign(game.probabilities(), 0.0);
   for (std::size_t i = 0; i < game.users(); ++i)
     for (int t = 0; t < game.stages(); ++t)
       for (int l = 0; l < game.levels(); ++l)
         for (int b = 0; b < game.storage_levels(i); ++b)
-          p.probability[game.probability_index(i, t, l, b) + static_cast<std::size_t>(pure.action[game.state_index(i, t, l, b)])] = 1;
+          p.probability[game.probability_index(i, t, l, b) +
+                        static_cast<std::size_t>(pure.action[game.state_index(i, t, l, b)])] = 1;
   return p;
 }
 
@@ -116,7 +125,8 @@ int find_action(const StorageGame& game, std::size_t i, int b, std::int32_t d, s
 PurePolicy lifted_policy(const StorageGame& game, const Population& users, const std::vector<std::int32_t>& demands) {
   require_liftable(users);
   const std::size_t n = game.users();
-  SMG_CHECK(demands.size() == n * static_cast<std::size_t>(game.stages() * game.levels()), "{} demands for {} users", demands.size(), n);
+  SMG_CHECK(demands.size() == n * static_cast<std::size_t>(game.stages() * game.levels()), "{} demands for {} users",
+            demands.size(), n);
   PurePolicy pure;
   pure.action.resize(game.states());
   for (std::size_t i = 0; i < n; ++i)

@@ -52,7 +52,9 @@ class StorageGame {
   }
   /// The demands and consumptions of the actions at level b of user i (action_count entries).
   const std::int32_t* demands(std::size_t i, int b) const { return kind(i).demand.data() + kind(i).offset[b]; }
-  const std::int32_t* consumptions(std::size_t i, int b) const { return kind(i).consumption.data() + kind(i).offset[b]; }
+  const std::int32_t* consumptions(std::size_t i, int b) const {
+    return kind(i).consumption.data() + kind(i).offset[b];
+  }
   /// Actions of user i summed over its storage levels (one stage game's worth).
   int actions_per_stage(std::size_t i) const { return kind(i).offset.back(); }
   /// H_i(c), c ∈ 0..cmax_i.

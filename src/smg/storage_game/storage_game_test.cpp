@@ -10,8 +10,10 @@ namespace smg {
 namespace {
 
 TEST(StorageGame, FeasibleActionsAreExactlyTheConstraintsOfSpec24) {
-  const testing::TinyGameSpec specs[] = {{2, 2, 2, 0, 4, 2, 6, false, false}, {1, 2, 2, 1, 3, 1, 4, true, false},
-                                         {1, 1, 1, 2, 3, 3, 2, true, false}, {1, 1, 1, 0, 0, 0, 0, true, false}};
+  const testing::TinyGameSpec specs[] = {{2, 2, 2, 0, 4, 2, 6, false, false},
+                                         {1, 2, 2, 1, 3, 1, 4, true, false},
+                                         {1, 1, 1, 2, 3, 3, 2, true, false},
+                                         {1, 1, 1, 0, 0, 0, 0, true, false}};
   for (const auto& spec : specs) {
     const Scenario s = testing::tiny_scenario(1, spec);
     const StorageGame game(s);
@@ -24,7 +26,9 @@ TEST(StorageGame, FeasibleActionsAreExactlyTheConstraintsOfSpec24) {
       for (int k = 0; k < game.action_count(0, b); ++k) {
         EXPECT_EQ(game.action(0, b, k).demand, expected[static_cast<std::size_t>(k)].demand);
         EXPECT_EQ(game.action(0, b, k).consumption, expected[static_cast<std::size_t>(k)].consumption);
-        EXPECT_EQ(find_action(game, 0, b, expected[static_cast<std::size_t>(k)].demand, expected[static_cast<std::size_t>(k)].consumption), k);
+        EXPECT_EQ(find_action(game, 0, b, expected[static_cast<std::size_t>(k)].demand,
+                              expected[static_cast<std::size_t>(k)].consumption),
+                  k);
       }
     }
     for (int c = 0; c <= spec.cmax; ++c) EXPECT_EQ(game.utility(0, c), s.users.utility(0, c));
@@ -42,7 +46,8 @@ TEST(StorageGame, UniformPolicyAndLayoutCoverEveryStateOnce) {
       for (int l = 0; l < game.levels(); ++l)
         for (int b = 0; b < game.storage_levels(i); ++b) {
           ++hits[game.state_index(i, t, l, b)];
-          for (int k = 0; k < game.action_count(i, b); ++k) total += u.probability[game.probability_index(i, t, l, b) + static_cast<std::size_t>(k)];
+          for (int k = 0; k < game.action_count(i, b); ++k)
+            total += u.probability[game.probability_index(i, t, l, b) + static_cast<std::size_t>(k)];
         }
   for (int h : hits) EXPECT_EQ(h, 1);
   EXPECT_NEAR(total, static_cast<double>(game.states()), 1e-9);
@@ -77,7 +82,8 @@ TEST(StorageGame, TreeNodesCountOnlyReachablePaths) {
 std::string example3_with(const std::string& users) {
   return "[renewables]\nforecast = [10, 2]\nlevels = [1, 0, -1]\ninitial = [0, 1, 0]\n"
          "transition = [[0.3, 0.4, 0.3], [0.3, 0.4, 0.3], [0.3, 0.4, 0.3]]\n"
-         "[pricing]\nalpha = 1\nbeta = 1.5\ngamma1 = 1\ngamma2 = 1\n[[users]]\n" + users;
+         "[pricing]\nalpha = 1\nbeta = 1.5\ngamma1 = 1\ngamma2 = 1\n[[users]]\n" +
+         users;
 }
 
 std::string error_of(const std::string& text) {
@@ -90,20 +96,26 @@ std::string error_of(const std::string& text) {
 }
 
 TEST(UtilityTables, AreReadAndValidated) {
-  const Scenario s = parse_scenario(example3_with("count = 2\nutility = [0, 0.9, 1.8, 1.8, 1.8]\ndmin = 1\ndmax = 3\nbmax = 1\ncmax = 4\n"), "s");
+  const Scenario s = parse_scenario(
+      example3_with("count = 2\nutility = [0, 0.9, 1.8, 1.8, 1.8]\ndmin = 1\ndmax = 3\nbmax = 1\ncmax = 4\n"), "s");
   ASSERT_EQ(s.users.size(), 2u);
   EXPECT_FALSE(s.users.linear_utility(1));
   EXPECT_EQ(s.users.utility(1, 3), 1.8);
   EXPECT_THROW(s.users.require_linear_utility("G2"), Error);
   EXPECT_NE(error_of(example3_with("utility = [0, 0.9, 1.8]\ndmin = 1\ndmax = 3\nbmax = 1\ncmax = 4\n"))
-                .find("s.toml:12: users[0].utility: has 3 values, must have cmax + 1 = 5"), std::string::npos);
-  EXPECT_NE(error_of(example3_with("utility = [0, 0.9, nan, 1.8, 1.8]\ndmin = 1\ndmax = 3\nbmax = 1\ncmax = 4\n")).find("users[0].utility[2]"),
+                .find("s.toml:12: users[0].utility: has 3 values, must have cmax + 1 = 5"),
             std::string::npos);
-  EXPECT_NE(error_of(example3_with("theta = 1\nutility = [0, 1, 2, 3, 4]\ndmax = 3\nbmax = 1\n")).find("exactly one"), std::string::npos);
-  EXPECT_NE(error_of(example3_with("theta = 1\ndmin = 3\ndmax = 3\nbmax = 1\ncmax = 2\n")).find("users[0].cmax: cmax = 2 < dmin = 3"),
+  EXPECT_NE(error_of(example3_with("utility = [0, 0.9, nan, 1.8, 1.8]\ndmin = 1\ndmax = 3\nbmax = 1\ncmax = 4\n"))
+                .find("users[0].utility[2]"),
             std::string::npos);
-  EXPECT_NE(error_of(example3_with("theta = 1\ndmax = 3\nbmax = 1\ninitial_storage = 2\n")).find("users[0].initial_storage"),
+  EXPECT_NE(error_of(example3_with("theta = 1\nutility = [0, 1, 2, 3, 4]\ndmax = 3\nbmax = 1\n")).find("exactly one"),
             std::string::npos);
+  EXPECT_NE(error_of(example3_with("theta = 1\ndmin = 3\ndmax = 3\nbmax = 1\ncmax = 2\n"))
+                .find("users[0].cmax: cmax = 2 < dmin = 3"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of(example3_with("theta = 1\ndmax = 3\nbmax = 1\ninitial_storage = 2\n")).find("users[0].initial_storage"),
+      std::string::npos);
   EXPECT_NE(error_of(example3_with("dmax = 3\n")).find("users[0].theta: is missing"), std::string::npos);
 }
 

@@ -21,14 +21,16 @@ class Rng {
     if (range == 0) return lo + static_cast<std::int64_t>(engine_());  // full 64-bit range
     const std::uint64_t limit = UINT64_MAX - UINT64_MAX % range;
     std::uint64_t x;
-    do x = engine_(); while (x >= limit);
+    do x = engine_();
+    while (x >= limit);
     return lo + static_cast<std::int64_t>(x % range);
   }
 
   /// Standard normal by the Box–Muller transform (one of the pair is used).
   double normal() {
     double u1;
-    do u1 = uniform01(); while (u1 <= 0.0);
+    do u1 = uniform01();
+    while (u1 <= 0.0);
     const double u2 = uniform01();
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
   }
