@@ -8,7 +8,7 @@ Usage (run it with Debian's /usr/bin/python3, which sees python3-matplotlib):
 
     /usr/bin/python3 python/smg_plots.py --out FIGDIR [--solve DIR] [--fip DIR]
         [--price DIR] [--learn DIR] [--figures NAME,...] [--theta-stage T,OMEGA]
-        [--action-states U:T:LEVEL:B,...]
+        [--action-states C:T:LEVEL:B,...]
 
 Figures (written to FIGDIR/NAME.png) and the files each one reads:
 
@@ -17,9 +17,10 @@ Figures (written to FIGDIR/NAME.png) and the files each one reads:
     theta_demand     SOLVE/stages.csv, SOLVE/demands.csv
     fip_convergence  FIP/summary.json, FIP/fip_trace.csv (with the per-user dv_i columns)
     leader_payoff    PRICE/grid.csv, PRICE/price.json
-    nashconv         LEARN/nashconv.csv (iteration,nashconv,method; written by smg learn --out)
+    nashconv         LEARN/nashconv.csv (iteration,nashconv_sum_over_users,nashconv_mean_per_user,
+                     method; written by smg learn --out)
     action_probabilities
-                     LEARN/action_probabilities.csv (iteration,user,t,level,omega,b,d,c,probability)
+                     LEARN/action_probabilities.csv (iteration,class,t,level,omega,b,d,c,probability)
 
 Without --figures it draws every figure whose inputs were given. Exit status: 0 on
 success, 2 on a missing or malformed input (the message names the file and what is
@@ -449,16 +450,20 @@ def iteration_axis(ax, iterations):
 
 
 def draw_nashconv(args, out_dir):
-    """NashConv of FP+MDP's averaged policy against iteration (LEARN/nashconv.csv), log
-    scale, one line per best-response class (the method column)."""
+    """NashConv per user (the mean over users) of FP+MDP's averaged policy against iteration
+    (LEARN/nashconv.csv), log scale, one line per best-response class (the method column);
+    the title gives the final sum over users too."""
     path = os.path.join(args.learn, "nashconv.csv")
-    _, rows = read_csv(path, ["iteration", "nashconv", "method"])
-    k, v = column(path, rows, "iteration"), column(path, rows, "nashconv")
-    for j, (kk, x) in enumerate(zip(k, v)):
+    names = ["iteration", "nashconv_sum_over_users", "nashconv_mean_per_user", "method"]
+    _, rows = read_csv(path, names)
+    k, v = column(path, rows, "iteration"), column(path, rows, "nashconv_mean_per_user")
+    total = column(path, rows, "nashconv_sum_over_users")
+    for j, (kk, x, y) in enumerate(zip(k, v, total)):
         if kk < 0 or kk != int(kk):
             raise InputError(path, f"line {j + 2}, column iteration: \"{rows[j]['iteration']}\" is not an iteration ≥ 0")
-        if x < 0:
-            raise InputError(path, f"line {j + 2}, column nashconv: NashConv {x:g} is negative")
+        for name, z in (("nashconv_mean_per_user", x), ("nashconv_sum_over_users", y)):
+            if z < 0:
+                raise InputError(path, f"line {j + 2}, column {name}: NashConv {z:g} is negative")
         if not rows[j]["method"]:
             raise InputError(path, f"line {j + 2}, column method: empty (which best responses were used?)")
         if j and kk <= k[j - 1]:
@@ -480,9 +485,9 @@ def draw_nashconv(args, out_dir):
     ax.set_yscale("log")
     logx = iteration_axis(ax, k)
     ax.set_xlabel("FP iteration k" + (" (log scale; 0 = uniform start)" if logx else ""))
-    ax.set_ylabel("NashConv of the averaged policy $\\pi^{k+1}$ (log scale)")
-    final = f"final NashConv {v[-1]:.4g} at k = {int(k[-1])}"
-    ax.set_title(f"FP + MDP: NashConv against iteration ({final})", fontsize=10)
+    ax.set_ylabel("NashConv per user of the averaged policy $\\pi^{k+1}$ (log scale)")
+    final = f"final NashConv {v[-1]:.4g} per user, {total[-1]:.4g} summed over users, at k = {int(k[-1])}"
+    ax.set_title(f"FP + MDP: NashConv per user against iteration\n({final})", fontsize=10)
     ax.grid(True, which="major", alpha=0.35)
     ax.grid(True, which="minor", alpha=0.12)
     ax.legend(fontsize=8, loc="upper right")
@@ -491,7 +496,7 @@ def draw_nashconv(args, out_dir):
 
 
 def parse_action_states(text):
-    """U:T:LEVEL:B,... (1-based user, t and level; b the storage level)."""
+    """C:T:LEVEL:B,... (1-based class, t and level; b the storage level)."""
     states = []
     for part in text.split(","):
         bits = part.strip().split(":")
@@ -504,13 +509,13 @@ def parse_action_states(text):
 
 
 def draw_action_probabilities(args, out_dir):
-    """Small multiples: at each chosen state (user, t, level, b), every action's probability
+    """Small multiples: at each chosen state (class, t, level, b), every action's probability
     under the averaged policy against iteration (LEARN/action_probabilities.csv)."""
     path = os.path.join(args.learn, "action_probabilities.csv")
-    names = ["iteration", "user", "t", "level", "omega", "b", "d", "c", "probability"]
+    names = ["iteration", "class", "t", "level", "omega", "b", "d", "c", "probability"]
     values = read_columns(path, names)
-    for c in ("iteration", "user", "t", "level", "b", "d", "c"):
-        lowest = 1 if c in ("user", "t", "level") else 0
+    for c in ("iteration", "class", "t", "level", "b", "d", "c"):
+        lowest = 1 if c in ("class", "t", "level") else 0
         for j, x in enumerate(values[c]):
             if x != int(x) or x < lowest:
                 raise InputError(path, f"line {j + 2}, column {c}: {x:g} is not an integer ≥ {lowest}")
@@ -518,51 +523,51 @@ def draw_action_probabilities(args, out_dir):
     for j, x in enumerate(values["probability"]):
         if x < -1e-12 or x > 1 + 1e-9:
             raise InputError(path, f"line {j + 2}, column probability: {x:g} is not a probability in [0, 1]")
-    series = {}  # (user, t, level, b) -> {(d, c): {iteration: p}}
+    series = {}  # (class, t, level, b) -> {(d, c): {iteration: p}}
     omega = {}
-    cols = [values[c] for c in ("user", "t", "level", "b", "d", "c", "iteration", "omega", "probability")]
+    cols = [values[c] for c in ("class", "t", "level", "b", "d", "c", "iteration", "omega", "probability")]
     for j, (u, t, lv, b, d, cc, it, w, p) in enumerate(zip(*cols)):
         state = (u, t, lv, b)
         action = (d, cc)
         omega[state] = w
         trace = series.setdefault(state, {}).setdefault(action, {})
         if it in trace:
-            raise InputError(path, f"line {j + 2}: iteration {it} of user {state[0]}, t {state[1]}, level {state[2]}, "
+            raise InputError(path, f"line {j + 2}: iteration {it} of class {state[0]}, t {state[1]}, level {state[2]}, "
                              f"b {state[3]}, action (d, c) = {action} appears twice")
         trace[it] = p
     for state, actions in series.items():
         iterations = sorted(next(iter(actions.values())))
         for action, trace in actions.items():
             if sorted(trace) != iterations:
-                raise InputError(path, f"user {state[0]}, t {state[1]}, level {state[2]}, b {state[3]}: action {action} "
+                raise InputError(path, f"class {state[0]}, t {state[1]}, level {state[2]}, b {state[3]}: action {action} "
                                  "is not recorded at the same iterations as the others")
         for it in iterations:
             total = sum(trace[it] for trace in actions.values())
             if abs(total - 1) > 1e-6:
-                raise InputError(path, f"user {state[0]}, t {state[1]}, level {state[2]}, b {state[3]}, iteration {it}: "
+                raise InputError(path, f"class {state[0]}, t {state[1]}, level {state[2]}, b {state[3]}, iteration {it}: "
                                  f"the action probabilities sum to {total:.9g}, not 1")
     if args.action_states:
         chosen = args.action_states
         for s in chosen:
             if s not in series:
-                raise InputError(path, f"has no state user {s[0]}, t {s[1]}, level {s[2]}, b {s[3]} (asked by "
+                raise InputError(path, f"has no state class {s[0]}, t {s[1]}, level {s[2]}, b {s[3]} (asked by "
                                  "--action-states); recorded: " +
                                  ", ".join(f"{u}:{t}:{lv}:{b}" for u, t, lv, b in sorted(series)[:12]))
-    else:  # the first three users × the first three stages, at the lowest recorded b
+    else:  # the first three classes × the first three stages, at the lowest recorded b
         chosen = []
-        users = sorted({s[0] for s in series})[:3]
-        for u in users:
+        classes = sorted({s[0] for s in series})[:3]
+        for u in classes:
             for t in sorted({s[1] for s in series if s[0] == u})[:3]:
                 chosen.append(min(s for s in series if s[0] == u and s[1] == t))
-    users = sorted({s[0] for s in chosen})
+    classes = sorted({s[0] for s in chosen})
     stages = sorted({s[1] for s in chosen})
     grid = {}
     for s in chosen:
-        grid.setdefault((users.index(s[0]), stages.index(s[1])), s)
+        grid.setdefault((classes.index(s[0]), stages.index(s[1])), s)
     if len(grid) == len(chosen):
-        nrows, ncols = len(users), len(stages)
+        nrows, ncols = len(classes), len(stages)
         place = {s: rc for rc, s in grid.items()}
-    else:  # not a user × stage grid: a plain sequence of panels
+    else:  # not a class × stage grid: a plain sequence of panels
         ncols = min(3, len(chosen))
         nrows = (len(chosen) + ncols - 1) // ncols
         place = {s: (n // ncols, n % ncols) for n, s in enumerate(chosen)}
@@ -591,13 +596,13 @@ def draw_action_probabilities(args, out_dir):
         logx = iteration_axis(ax, iterations)
         ax.set_ylim(-0.03, 1.03)
         ax.grid(True, alpha=0.3)
-        ax.set_title(f"user {s[0]}, t = {s[1]}, ω = {omega[s]:g}, b = {s[3]}", fontsize=9)
+        ax.set_title(f"class {s[0]}, t = {s[1]}, ω = {omega[s]:g}, b = {s[3]}", fontsize=9)
         ax.legend(fontsize=7, loc="best", framealpha=0.85, title="final probability", title_fontsize=7)
         if r == nrows - 1 or place.get((r + 1, c)) is None:
             ax.set_xlabel("FP iteration k" + (" (log scale)" if logx else ""))
         if c == 0:
             ax.set_ylabel("probability of the action")
-    fig.suptitle("FP + MDP: action probabilities of the averaged policy at chosen states (user, t, ω, b)\n"
+    fig.suptitle("FP + MDP: action probabilities of the averaged policy at chosen states (class, t, ω, b)\n"
                  f"actions (d, c) reaching {threshold:g} after the uniform start;\nthe others summed (dashed)",
                  fontsize=10, fontweight="bold")
     fig.tight_layout()
@@ -618,8 +623,8 @@ def main(argv):
     parser.add_argument("--price", help="directory written by smg price --out")
     parser.add_argument("--learn", help="directory written by smg learn --out (nashconv.csv, action_probabilities.csv)")
     parser.add_argument("--action-states", type=str, help="states of the action-probability figure as "
-                        "U:T:LEVEL:B,... (1-based user, t, level; storage level b), e.g. 1:1:2:0,1:2:2:1 "
-                        "(default: the first 3 users × the first 3 stages at the lowest recorded b)")
+                        "C:T:LEVEL:B,... (1-based class of identical users, t, level; storage level b), e.g. "
+                        "1:1:2:0,1:2:2:1 (default: the first 3 classes × the first 3 stages at the lowest recorded b)")
     parser.add_argument("--figures", help="comma-separated figures to draw: " + ",".join(FIGURES))
     parser.add_argument("--theta-stage", type=str, help="stage game of the θ figure as T,OMEGA, e.g. 1,0 "
                         "(default: stage 1 at the level nearest 0)")
@@ -633,7 +638,7 @@ def main(argv):
         try:
             args.action_states = parse_action_states(args.action_states)
         except ValueError:
-            parser.error(f"--action-states \"{args.action_states}\" must be U:T:LEVEL:B,... such as 1:1:2:0,1:2:2:1")
+            parser.error(f"--action-states \"{args.action_states}\" must be C:T:LEVEL:B,... such as 1:1:2:0,1:2:2:1")
     if args.figures:
         wanted = [f.strip() for f in args.figures.split(",") if f.strip()]
         unknown = [f for f in wanted if f not in FIGURES]

@@ -20,7 +20,14 @@ TEST(LearnCli, Example2JsonCarriesNashConvValuesAndPolicy) {
   EXPECT_EQ(doc["nashconv"][0]["iteration"], 0);
   EXPECT_EQ(doc["nashconv"][100]["iteration"], 100);
   EXPECT_EQ(doc["nashconv"][100]["method"], "history tree (exact)");
-  EXPECT_LT(doc["nashconv"][100]["value"].get<double>(), doc["nashconv"][1]["value"].get<double>());
+  EXPECT_LT(doc["nashconv"][100]["mean_per_user"].get<double>(), doc["nashconv"][1]["mean_per_user"].get<double>());
+  // Three distinct users: three classes of one; the sum over users is 3 × the mean per user.
+  EXPECT_NEAR(doc["nashconv"][100]["sum_over_users"].get<double>(),
+              3 * doc["nashconv"][100]["mean_per_user"].get<double>(), 1e-12);
+  EXPECT_EQ(doc["users"], 3);
+  EXPECT_EQ(doc["classes"].size(), 3u);
+  EXPECT_EQ(doc["classes"][1]["count"], 1);
+  EXPECT_EQ(doc["classes"][1]["theta"], 1.0);
   EXPECT_EQ(doc["values"].size(), 3u);
   EXPECT_EQ(doc["policy"]["format"], "smg-policy");
   EXPECT_EQ(doc["policy"]["policy"].size(), 3u);
@@ -33,9 +40,11 @@ TEST(LearnCli, OutDirectoryRoundTripsThroughEvaluate) {
   const CliResult r = run_smg("learn '" + scenario + "' --iterations 30 --variant expected --quiet --out '" +
                               (dir / "out").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* f : {"learn.json", "policy.json", "nashconv.csv", "action_probabilities.csv", "policy.csv"})
+  for (const char* f :
+       {"learn.json", "policy.json", "nashconv.csv", "classes.csv", "action_probabilities.csv", "policy.csv"})
     EXPECT_TRUE(std::filesystem::exists(dir / "out" / f)) << f;
-  EXPECT_EQ(read_text(dir / "out" / "nashconv.csv").substr(0, 27), "iteration,nashconv,method\n0");
+  EXPECT_EQ(read_text(dir / "out" / "nashconv.csv").substr(0, 65),
+            "iteration,nashconv_sum_over_users,nashconv_mean_per_user,method\n0");
   const json learned = json::parse(read_text(dir / "out" / "learn.json"));
   const CliResult e =
       run_smg("evaluate '" + scenario + "' --policy '" + (dir / "out" / "policy.json").string() + "' --format json");
@@ -43,7 +52,10 @@ TEST(LearnCli, OutDirectoryRoundTripsThroughEvaluate) {
   const json evaluated = json::parse(e.out);
   for (std::size_t i = 0; i < 3; ++i)
     EXPECT_NEAR(evaluated["values"][i].get<double>(), learned["values"][i].get<double>(), 1e-9);
-  EXPECT_NEAR(evaluated["nashconv"]["value"].get<double>(), learned["nashconv"].back()["value"].get<double>(), 1e-9);
+  EXPECT_NEAR(evaluated["nashconv"]["mean_per_user"].get<double>(),
+              learned["nashconv"].back()["mean_per_user"].get<double>(), 1e-9);
+  EXPECT_NEAR(evaluated["nashconv"]["sum_over_users"].get<double>(),
+              learned["nashconv"].back()["sum_over_users"].get<double>(), 1e-9);
   // Monte Carlo agrees within 4 standard errors.
   const CliResult mc = run_smg("evaluate '" + scenario + "' --policy '" + (dir / "out" / "policy.json").string() +
                                "' --method montecarlo --samples 4000 --nashconv none --format json");
@@ -65,7 +77,9 @@ TEST(SolveCli, StorageScenarioReportsTheLiftedNashConv) {
   const CliResult r = run_smg("solve '" + source_path("scenarios/example2.toml") + "' --format json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json doc = json::parse(r.out);
-  EXPECT_LE(std::abs(doc["storage_nashconv"]["value"].get<double>()), 1e-9);
+  EXPECT_LE(std::abs(doc["storage_nashconv"]["mean_per_user"].get<double>()), 1e-9);
+  EXPECT_GE(doc["storage_nashconv"]["mean_per_user"].get<double>(), 0);  // rounding is reported as 0
+  EXPECT_GE(doc["storage_nashconv"]["sum_over_users"].get<double>(), 0);
   EXPECT_EQ(doc["storage_nashconv"]["method"], "markov MDP (exact)");
   const CliResult t = run_smg("solve '" + source_path("scenarios/example2.toml") + "'");
   EXPECT_NE(t.out.find("NashConv in G1"), std::string::npos);

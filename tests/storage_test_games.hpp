@@ -64,7 +64,7 @@ inline Policy random_policy(const StorageGame& game, std::uint64_t seed, double 
   Rng rng(seed);
   Policy p;
   p.probability.assign(game.probabilities(), 0.0);
-  for (std::size_t i = 0; i < game.users(); ++i)
+  for (std::size_t i = 0; i < game.classes(); ++i)
     for (int t = 0; t < game.stages(); ++t)
       for (int l = 0; l < game.levels(); ++l)
         for (int b = 0; b < game.storage_levels(i); ++b) {
@@ -83,14 +83,16 @@ struct BruteForceValues {
   double leader = 0;
 };
 
-/// Enumerates every renewable path and every joint action sequence with its probability;
-/// payoffs straight from SPEC 2.3–2.4. Exponential: tiny games only.
+/// Enumerates every renewable path and every joint action sequence of every user (each
+/// playing its class's strategy independently) with its probability; payoffs straight from
+/// SPEC 2.3–2.4, per user. Exponential: tiny games only.
 inline BruteForceValues brute_force_values(const Scenario& scenario, const StorageGame& game, const Policy& policy) {
   const std::size_t n = game.users();
+  const std::vector<std::uint32_t> of = game.user_classes();
   BruteForceValues r;
   r.values.assign(n, 0.0);
   std::vector<int> storage(n);
-  for (std::size_t i = 0; i < n; ++i) storage[i] = game.initial_storage(i);
+  for (std::size_t i = 0; i < n; ++i) storage[i] = scenario.users.initial_storage[i];
   std::vector<std::vector<StorageAction>> joints(static_cast<std::size_t>(game.stages()),
                                                  std::vector<StorageAction>(n));
   std::function<void(int, int, double)> stage;
@@ -115,9 +117,10 @@ inline BruteForceValues brute_force_values(const Scenario& scenario, const Stora
       return;
     }
     const int b = storage[i];
-    const double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
-    for (int k = 0; k < game.action_count(i, b); ++k) {
-      joint[i] = game.action(i, b, k);
+    const std::size_t c = of[i];
+    const double* pi = policy.probability.data() + game.probability_index(c, t, l, b);
+    for (int k = 0; k < game.action_count(c, b); ++k) {
+      joint[i] = game.action(c, b, k);
       choose(t, l, p * pi[k], i + 1);
     }
   };

@@ -43,9 +43,9 @@ void run_evaluate(const EvaluateArgs& args) {
     nc = nash_conv(game, policy, nc_options);
   }
   if (args.format == "json")
-    fmt::print("{}\n", evaluate_json(scenario, evaluation, nc).dump(2));
+    fmt::print("{}\n", evaluate_json(scenario, game, evaluation, nc).dump(2));
   else
-    fmt::print("{}", evaluate_table(scenario, evaluation, nc));
+    fmt::print("{}", evaluate_table(scenario, game, evaluation, nc));
 }
 
 }  // namespace

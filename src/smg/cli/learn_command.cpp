@@ -48,15 +48,12 @@ void run_learn(const LearnArgs& args) {
   evaluation.samples = args.samples;
   evaluation.seed = args.seed;
   if (args.samples < 2) throw Error("--samples", fmt::format("value {} is not allowed, must be ≥ 2", args.samples));
-  if (options.nashconv_options.best_response == BestResponseClass::HistoryTree) {
-    StorageGame probe(scenario);
-    if (probe.tree_nodes(args.node_limit + 1) > args.node_limit)
-      throw Error("--nashconv",
-                  fmt::format("tree: the path tree has more than --node-limit = {} nodes; raise the limit or use "
-                              "--nashconv markov",
-                              args.node_limit));
-  }
   const StorageGame game(scenario);
+  if (options.nashconv_options.best_response == BestResponseClass::HistoryTree &&
+      game.tree_nodes(args.node_limit + 1) > args.node_limit)
+    throw Error("--nashconv", fmt::format("tree: the path tree has more than --node-limit = {} nodes; raise the limit "
+                                          "or use --nashconv markov",
+                                          args.node_limit));
   const FictitiousPlayResult result = fictitious_play(game, options);
   note(args.quiet,
        fmt::format("FP+MDP: {:.3f} s, of which NashConv {:.3f} s", result.seconds, result.nashconv_seconds));
@@ -94,8 +91,9 @@ void add_learn_command(CLI::App& app) {
                   "rho in beta_k = k^-rho, in (0.5, 1] (default 1)");
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
       ->check(CLI::IsMember({"table", "json"}));
-  cmd->add_option("--out", args->out,
-                  "Directory for learn.json, policy.json, nashconv.csv, action_probabilities.csv, policy.csv");
+  cmd->add_option(
+      "--out", args->out,
+      "Directory for learn.json, policy.json, nashconv.csv, classes.csv, action_probabilities.csv, policy.csv");
   cmd->add_flag("--quiet", args->quiet, "No progress on stderr");
   cmd->callback([args] { run_learn(*args); });
 }

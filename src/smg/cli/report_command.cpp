@@ -111,13 +111,13 @@ std::string g2_refusal(const Scenario& scenario) {
   return "";
 }
 
-/// The states of the action-probability figure: for each of the first users and stages,
-/// the tracked state (user, t, likeliest level) at the storage level b the final policy
-/// reaches most often; as the plotter's --action-states U:T:LEVEL:B,... (1-based).
+/// The states of the action-probability figure: for each of the first classes and stages,
+/// the tracked state (class, t, likeliest level) at the storage level b the final policy
+/// reaches most often; as the plotter's --action-states C:T:LEVEL:B,... (1-based).
 std::string action_states(const StorageGame& game, const FictitiousPlayResult& learned) {
   std::string out;
   const int L = game.levels();
-  for (std::size_t i = 0; i < std::min<std::size_t>(game.users(), kActionFigureUsers); ++i) {
+  for (std::size_t i = 0; i < std::min<std::size_t>(game.classes(), kActionFigureUsers); ++i) {
     const std::vector<double> where = storage_distribution(game, learned.policy, i);
     const int B = game.storage_levels(i);
     for (int t = 0; t < std::min(game.stages(), kActionFigureStages); ++t) {
@@ -125,7 +125,7 @@ std::string action_states(const StorageGame& game, const FictitiousPlayResult& l
       double reach = -1;
       for (const ActionTrace& trace : learned.traces) {
         const TrackedState& s = trace.state;
-        if (s.user != i || s.t != t) continue;
+        if (s.class_index != i || s.t != t) continue;
         const double r = where[static_cast<std::size_t>((t * L + s.level) * B + s.b)];
         if (r > reach) reach = r, best = &trace;
       }
@@ -257,6 +257,7 @@ void run_report(const ReportArgs& args) {
   page.equilibrium = equilibrium ? &*equilibrium : nullptr;
   page.learning = learned ? &*learned : nullptr;
   page.learning_values = learned_values ? &*learned_values : nullptr;
+  page.learning_game = learned ? &*game : nullptr;
   page.learning_seed = fip_seed;
   page.fip = fip ? &*fip : nullptr;
   page.pricing = pricing ? &*pricing : nullptr;
@@ -324,18 +325,23 @@ void run_report(const ReportArgs& args) {
                     g2_refused));
   if (learned) {
     const NashConvPoint* last = learned->nashconv.empty() ? nullptr : &learned->nashconv.back();
+    const ReportedNashConv final_nc =
+        last ? reported_nashconv(last->sum_over_users, last->mean_per_user) : ReportedNashConv{};
     figure("nashconv", "NashConv of FP + MDP against iteration",
            fmt::format(
-               "NashConv (the sum over users of what a best response would gain) of the averaged policy π^(k+1) "
+               "NashConv per user (the mean over users of what a best response would gain; the sum over users "
+               "is in learn/nashconv.csv too) of the averaged policy π^(k+1) "
                "after k iterations of fictitious play with MDP best responses ({} variant, seed {}, checkpoints {}); "
                "log scales, iteration 0 is the uniform start. {} From learn/nashconv.csv.",
                to_string(learned->variant), fip_seed, learned->schedule,
-               last ? fmt::format("Best responses: {}; final NashConv {:.6g} at iteration {}.", last->method,
-                                  last->value, last->iteration)
+               last ? fmt::format("Best responses: {}; final NashConv {:.6g} per user ({:.6g} summed over users) "
+                                  "at iteration {}.",
+                                  last->method, final_nc.mean_per_user, final_nc.sum_over_users, last->iteration)
                     : std::string("NashConv was not computed.")));
     figure("action_probabilities", "Action-probability trajectories of FP + MDP",
-           fmt::format("At chosen states (user, stage t, renewable level ω, storage level b) — for each of the first "
-                       "users and stages, the likeliest level of the stage and the storage level the final policy "
+           fmt::format("At chosen states (class of identical users, stage t, renewable level ω, storage level b) — "
+                       "for each of the first classes and stages, the likeliest level of the stage and the storage "
+                       "level the final policy "
                        "reaches most often — the probability of each action (demand d, consumption c) under the "
                        "averaged policy against iteration; actions that never reach 0.1 after the uniform start are "
                        "summed (dashed). From learn/action_probabilities.csv."));
@@ -386,10 +392,12 @@ void run_report(const ReportArgs& args) {
   if (learned) {
     page.files.push_back(
         {"learn/learn.json", "FP + MDP: NashConv trace, values and evaluation of the final policy, the policy"});
-    page.files.push_back({"learn/nashconv.csv", "NashConv per checkpoint and the best responses used"});
+    page.files.push_back(
+        {"learn/nashconv.csv", "NashConv per checkpoint (summed over users and per user) and the best responses used"});
+    page.files.push_back({"learn/classes.csv", "the classes of identical users: count, parameters, final value"});
     page.files.push_back(
         {"learn/action_probabilities.csv", "every action's probability at the tracked states, per checkpoint"});
-    page.files.push_back({"learn/policy.csv", "the final averaged policy (actions with p > 0)"});
+    page.files.push_back({"learn/policy.csv", "the final averaged policy per class (actions with p > 0)"});
     page.files.push_back({"learn/policy.json", "the same policy, readable by smg evaluate --policy"});
   }
   write_file_atomically(dir / "index.html", report_html(page));

@@ -333,14 +333,14 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
        {"learn/nashconv.csv: has no column nashconv"}},
       {"negative NashConv",
        "learn/nashconv.csv",
-       "iteration,nashconv,method\n0,1,m\n1,0.5,m\n2,-0.1,m\n",
+       "iteration,nashconv_sum_over_users,nashconv_mean_per_user,method\n0,3,1,m\n1,1.5,0.5,m\n2,-0.3,-0.1,m\n",
        "--learn {}/learn --figures nashconv",
-       {"learn/nashconv.csv: line 4, column nashconv: NashConv -0.1 is negative"}},
+       {"learn/nashconv.csv: line 4, column nashconv_mean_per_user: NashConv -0.1 is negative"}},
       {"NashConv not a number",
        "learn/nashconv.csv",
-       "iteration,nashconv,method\n0,x,m\n",
+       "iteration,nashconv_sum_over_users,nashconv_mean_per_user,method\n0,3,x,m\n",
        "--learn {}/learn --figures nashconv",
-       {"learn/nashconv.csv: line 2, column nashconv: \"x\" is not a finite number"}},
+       {"learn/nashconv.csv: line 2, column nashconv_mean_per_user: \"x\" is not a finite number"}},
       {"missing nashconv.csv",
        "learn/nashconv.csv",
        "",
@@ -360,11 +360,11 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
        "learn/action_probabilities.csv",
        lost_row,
        "--learn {}/learn --figures action_probabilities",
-       {"learn/action_probabilities.csv: user 1, t 1, level 1, b 0: action (0, 0) is not recorded at the same "
+       {"learn/action_probabilities.csv: class 1, t 1, level 1, b 0: action (0, 0) is not recorded at the same "
         "iterations"}},
       {"action_probabilities.csv without column b",
        "learn/action_probabilities.csv",
-       "iteration,user,t,level,omega,d,c,probability\n0,1,1,1,2,0,0,1\n",
+       "iteration,class,t,level,omega,d,c,probability\n0,1,1,1,2,0,0,1\n",
        "--learn {}/learn --figures action_probabilities",
        {"learn/action_probabilities.csv: has no column b"}},
       {"missing stages.csv", "solve/stages.csv", "", "--solve {}/solve", {"solve/stages.csv: is missing"}},
@@ -452,9 +452,9 @@ std::unique_ptr<CliResult> ReportLearning::example2_;
 std::unique_ptr<CliResult> ReportLearning::example3_;
 
 const std::vector<std::string> kLearningFigures = {"figures/nashconv.png", "figures/action_probabilities.png"};
-const std::vector<std::string> kLearningFiles = {"learn/learn.json", "learn/nashconv.csv",
-                                                 "learn/action_probabilities.csv", "learn/policy.csv",
-                                                 "learn/policy.json"};
+const std::vector<std::string> kLearningFiles = {"learn/learn.json",  "learn/nashconv.csv",
+                                                 "learn/classes.csv", "learn/action_probabilities.csv",
+                                                 "learn/policy.csv",  "learn/policy.json"};
 
 void expect_learning_report(const fs::path& report) {
   for (const std::string& f : kLearningFiles) EXPECT_TRUE(fs::is_regular_file(report / f)) << f;
@@ -476,14 +476,18 @@ void expect_learning_report(const fs::path& report) {
   // The final NashConv on the page is the last row of learn/nashconv.csv.
   const auto trace = read_csv(report / "learn/nashconv.csv");
   ASSERT_GE(trace.size(), 3u);
-  EXPECT_EQ(trace.front(), (std::vector<std::string>{"iteration", "nashconv", "method"}));
+  EXPECT_EQ(trace.front(),
+            (std::vector<std::string>{"iteration", "nashconv_sum_over_users", "nashconv_mean_per_user", "method"}));
   EXPECT_EQ(trace.back()[0], "1000");  // the default --learn-iterations
-  const std::string final_row =
-      fmt::format("<tr><th>final NashConv (iteration 1000)</th><td>{:.6g}</td></tr>", std::stod(trace.back()[1]));
+  const double sum = std::stod(trace.back()[1]), mean = std::stod(trace.back()[2]);
+  const std::string final_row = fmt::format(
+      "<tr><th>final NashConv (iteration 1000): per user / summed over users</th><td>{:.6g} / {:.6g}</td></tr>", mean,
+      sum);
   EXPECT_NE(html.find(final_row), std::string::npos) << final_row;
-  EXPECT_NE(html.find("<td>" + trace.back()[2] + "</td>"), std::string::npos) << trace.back()[2];
-  EXPECT_NE(html.find("final NashConv " + fmt::format("{:.6g}", std::stod(trace.back()[1])) + " at iteration 1000"),
-            std::string::npos);
+  EXPECT_NE(html.find("<td>" + trace.back()[3] + "</td>"), std::string::npos) << trace.back()[3];
+  EXPECT_NE(
+      html.find(fmt::format("final NashConv {:.6g} per user ({:.6g} summed over users) at iteration 1000", mean, sum)),
+      std::string::npos);
   // No "left out" note about learning any more.
   EXPECT_EQ(html.find("learning panels"), std::string::npos);
 }

@@ -43,7 +43,9 @@ void run_solve(const SolveArgs& args) {
   // Storage: NashConv of the lifted equilibrium in the full game G1 (storage_game/nash_conv.hpp).
   if (has_storage(scenario.users)) {
     const NashConvResult lifted = lifted_policy_nashconv(StorageGame(scenario), scenario.users, solution);
-    solution.storage_nashconv = DemandGameSolution::StorageCertificate{lifted.value, lifted.method_name()};
+    const ReportedNashConv v = reported_nashconv(lifted);
+    solution.storage_nashconv =
+        DemandGameSolution::StorageCertificate{v.sum_over_users, v.mean_per_user, lifted.method_name()};
   }
   if (!args.out.empty()) write_solution_files(args.out, scenario, solution);
   if (args.format == "json") {

@@ -44,7 +44,8 @@ struct DemandGameSolution {
   /// With storage: NashConv of the lifted equilibrium in the storage game G1 and the best
   /// response class that computed it (set by whoever evaluated the lift, e.g. `smg solve`).
   struct StorageCertificate {
-    double nashconv = 0;
+    double sum_over_users = 0;  ///< NashConv summed over users (OpenSpiel's nash_conv)
+    double mean_per_user = 0;   ///< NashConv per user (SPEC 2.5)
     std::string method;
   };
   std::optional<StorageCertificate> storage_nashconv;

@@ -183,15 +183,22 @@ void learning_section(Html& h, const ReportPage& page) {
   if (!r.nashconv.empty()) {
     const NashConvPoint& first = r.nashconv.front();
     const NashConvPoint& last = r.nashconv.back();
-    h.row(fmt::format("NashConv at iteration {} (start)", first.iteration), num(first.value));
-    h.row(fmt::format("final NashConv (iteration {})", last.iteration), num(last.value));
+    for (const NashConvPoint* p : {&first, &last}) {
+      const ReportedNashConv v = reported_nashconv(p->sum_over_users, p->mean_per_user);
+      h.row(p == &first ? fmt::format("NashConv at iteration {} (start): per user / summed over users", p->iteration)
+                        : fmt::format("final NashConv (iteration {}): per user / summed over users", p->iteration),
+            num(v.mean_per_user) + " / " + num(v.sum_over_users));
+    }
     h.row("best responses of NashConv", last.method);
   }
+  const StorageGame& game = *page.learning_game;
+  h.row("classes of identical users", fmt::format("{} ({} users)", game.classes(), game.users()));
   const std::size_t shown = std::min<std::size_t>(v.values.size(), 8);
   for (std::size_t i = 0; i < shown; ++i)
-    h.row(fmt::format("value V_{} of the final policy", i + 1),
+    h.row(fmt::format("value of the final policy to a member of class {} ({} user{})", i + 1, game.count(i),
+                      game.count(i) == 1 ? "" : "s"),
           v.exact ? num(v.values[i]) : fmt::format("{} ± {:.2g}", num(v.values[i]), v.value_standard_errors[i]));
-  if (v.values.size() > shown) h.row("values of the other users", "in learn/learn.json");
+  if (v.values.size() > shown) h.row("values of the other classes", "in learn/learn.json and learn/classes.csv");
   if (v.leader_payoff) h.row("leader payoff U of the final policy", num(v.leader_payoff));
   h.row("evaluation of the final policy",
         fmt::format("{}{}", to_string(v.method), v.exact ? " (exact)" : " (Monte Carlo)"));
@@ -254,8 +261,9 @@ std::string html_escape(std::string_view text) {
 std::string report_html(const ReportPage& page) {
   SMG_CHECK(page.scenario != nullptr && (page.equilibrium != nullptr || page.learning != nullptr), "{}",
             "a report page needs a scenario and an equilibrium or a learning result");
-  SMG_CHECK((page.learning == nullptr) == (page.learning_values == nullptr), "{}",
-            "a learning result on a report page needs its evaluation");
+  SMG_CHECK((page.learning == nullptr) == (page.learning_values == nullptr) &&
+                (page.learning == nullptr) == (page.learning_game == nullptr),
+            "{}", "a learning result on a report page needs its evaluation and its game");
   Html h;
   const std::string title = "smg report: " + page.scenario->name;
   h.raw("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");

@@ -38,6 +38,7 @@ struct ReportPage {
   const PricingSearchResult* pricing = nullptr;        ///< the (α, β) grid search, if run
   const FictitiousPlayResult* learning = nullptr;      ///< FP + MDP on the storage game G1, if run
   const ProfileEvaluation* learning_values = nullptr;  ///< its final policy evaluated (with `learning`)
+  const StorageGame* learning_game = nullptr;          ///< the game it learned (with `learning`)
   std::uint64_t learning_seed = 1;
   std::vector<ReportFigure> figures;
   std::vector<std::string> notes;  ///< what is left out and why (plain text)

@@ -28,8 +28,9 @@ Json solution_json(const Scenario& scenario, const DemandGameSolution& solution,
                       {"final_max_delta_v", f.max_delta_v.empty() ? 0.0 : f.max_delta_v.back()}};
   }
   if (solution.storage_nashconv)
-    doc["storage_nashconv"] =
-        Json{{"value", solution.storage_nashconv->nashconv}, {"method", solution.storage_nashconv->method}};
+    doc["storage_nashconv"] = Json{{"sum_over_users", solution.storage_nashconv->sum_over_users},
+                                   {"mean_per_user", solution.storage_nashconv->mean_per_user},
+                                   {"method", solution.storage_nashconv->method}};
   Json stages = Json::array();
   for (const StageOutcome& o : solution.outcomes) {
     Json s{{"t", o.t + 1},

@@ -37,8 +37,9 @@ std::string solution_table(const Scenario& scenario, const DemandGameSolution& s
     out += fmt::format("FIP: {} iterations, {}\n", s.fip->iterations, s.fip->converged ? "converged" : "NOT converged");
   if (s.storage_nashconv)
     out += fmt::format(
-        "storage: lifted to the storage game as a(t, e, b) = (d*(t, e), d*(t, e) + b); NashConv in G1 = {:.3g} ({})\n",
-        s.storage_nashconv->nashconv, s.storage_nashconv->method);
+        "storage: lifted to the storage game as a(t, e, b) = (d*(t, e), d*(t, e) + b); NashConv in G1 = {:.3g} per "
+        "user, {:.3g} summed over users ({})\n",
+        s.storage_nashconv->mean_per_user, s.storage_nashconv->sum_over_users, s.storage_nashconv->method);
   return out;
 }
 

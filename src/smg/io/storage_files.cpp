@@ -19,8 +19,8 @@ namespace smg {
 namespace {
 
 constexpr double kSumTolerance = 1e-9;
-/// Users whose policy the table prints.
-constexpr std::size_t kTableUsers = 10;
+/// Classes whose values and policy the tables print.
+constexpr std::size_t kTableClasses = 10;
 
 const Json& field(const Json& object, const char* key, const std::string& path) {
   if (!object.is_object() || !object.contains(key)) throw Error(path, fmt::format("is missing the key \"{}\"", key));
@@ -45,9 +45,47 @@ std::pair<StorageAction, double> top_action(const StorageGame& game, const Polic
 
 }  // namespace
 
+namespace {
+
+std::string member_count(std::int64_t count) { return count == 1 ? "1 user" : fmt::format("{} users", count); }
+
+// One class's label in the tables: "class 3 (200 users)".
+std::string class_label(const StorageGame& game, std::size_t i) {
+  return fmt::format("class {:>4} ({})", i + 1, member_count(game.count(i)));
+}
+
+Json counts_json(const StorageGame& game) {
+  Json counts = Json::array();
+  for (std::size_t i = 0; i < game.classes(); ++i) counts.push_back(game.count(i));
+  return counts;
+}
+
+}  // namespace
+
+Json classes_json(const StorageGame& game) {
+  Json out = Json::array();
+  for (std::size_t i = 0; i < game.classes(); ++i) {
+    Json c{{"class", i + 1}, {"count", game.count(i)}, {"first_user", game.first_user(i) + 1}};
+    if (game.linear_utility(i)) {
+      c["theta"] = game.theta(i);
+    } else {
+      std::vector<double> h(static_cast<std::size_t>(game.cmax(i)) + 1);
+      game.utility_table(i, h.data());
+      c["utility"] = h;
+    }
+    c["dmin"] = game.dmin(i);
+    c["dmax"] = game.dmax(i);
+    c["bmax"] = game.bmax(i);
+    c["cmax"] = game.cmax(i);
+    c["initial_storage"] = game.initial_storage(i);
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
 Json policy_json(const StorageGame& game, const Policy& policy) {
-  Json users = Json::array();
-  for (std::size_t i = 0; i < game.users(); ++i) {
+  Json classes = Json::array();
+  for (std::size_t i = 0; i < game.classes(); ++i) {
     Json states = Json::array();
     for (int t = 0; t < game.stages(); ++t)
       for (int l = 0; l < game.levels(); ++l)
@@ -61,14 +99,12 @@ Json policy_json(const StorageGame& game, const Policy& policy) {
             }
           states.push_back(Json{{"t", t + 1}, {"level", l + 1}, {"b", b}, {"actions", std::move(actions)}});
         }
-    users.push_back(Json{{"user", i + 1}, {"states", std::move(states)}});
+    classes.push_back(Json{{"class", i + 1}, {"count", game.count(i)}, {"states", std::move(states)}});
   }
-  return Json{{"format", "smg-policy"},
-              {"version", 1},
-              {"users", game.users()},
-              {"stages", game.stages()},
-              {"levels", game.chain().level_values()},
-              {"policy", std::move(users)}};
+  return Json{{"format", "smg-policy"},      {"version", 2},
+              {"users", game.users()},       {"classes", game.classes()},
+              {"stages", game.stages()},     {"levels", game.chain().level_values()},
+              {"policy", std::move(classes)}};
 }
 
 Policy parse_policy(const std::string& text, const std::string& source, const StorageGame& game) {
@@ -81,25 +117,39 @@ Policy parse_policy(const std::string& text, const std::string& source, const St
   try {
     if (!doc.is_object() || doc.value("format", "") != "smg-policy")
       throw Error("format", "must be \"smg-policy\" (a policy written by smg learn --out)");
-    if (integer_field(doc, "version", "") != 1) throw Error("version", "must be 1");
+    // Version 1: one entry per user ("user"); version 2: one per class ("class", "count").
+    const std::int64_t version = integer_field(doc, "version", "");
+    if (version != 1 && version != 2) throw Error("version", "must be 1 (per user) or 2 (per class)");
     if (integer_field(doc, "users", "") != static_cast<std::int64_t>(game.users()))
       throw Error("users", fmt::format("is {}, but the scenario has {} users", doc["users"].dump(), game.users()));
+    if (version == 1 && game.classes() != game.users())
+      throw Error("version", fmt::format("1 gives a policy per user, but the scenario's {} users form {} classes of "
+                                         "identical users; write the policy per class (version 2, as smg learn does)",
+                                         game.users(), game.classes()));
+    if (version == 2 && integer_field(doc, "classes", "") != static_cast<std::int64_t>(game.classes()))
+      throw Error("classes", fmt::format("is {}, but the scenario's users form {} classes of identical users",
+                                         doc["classes"].dump(), game.classes()));
     if (integer_field(doc, "stages", "") != game.stages())
       throw Error("stages", fmt::format("is {}, but the scenario has {} stages", doc["stages"].dump(), game.stages()));
     const Json& levels = field(doc, "levels", "");
     if (!levels.is_array() || levels.size() != static_cast<std::size_t>(game.levels()))
       throw Error("levels", fmt::format("must list the scenario's {} renewable levels", game.levels()));
-    const Json& users = field(doc, "policy", "");
-    if (!users.is_array() || users.size() != game.users())
-      throw Error("policy", fmt::format("must be an array with one entry per user ({})", game.users()));
+    const char* entry = version == 1 ? "user" : "class";
+    const Json& entries = field(doc, "policy", "");
+    if (!entries.is_array() || entries.size() != game.classes())
+      throw Error("policy", fmt::format("must be an array with one entry per {} ({})", entry, game.classes()));
+    require_policy_memory(game);
     Policy policy;
     policy.probability.assign(game.probabilities(), 0.0);
     std::vector<char> seen(game.states(), 0);
-    for (std::size_t u = 0; u < users.size(); ++u) {
+    for (std::size_t u = 0; u < entries.size(); ++u) {
       const std::string upath = fmt::format("policy[{}]", u);
-      if (integer_field(users[u], "user", upath) != static_cast<std::int64_t>(u + 1))
-        throw Error(upath + ".user", fmt::format("must be {} (users in order)", u + 1));
-      const Json& states = field(users[u], "states", upath);
+      if (integer_field(entries[u], entry, upath) != static_cast<std::int64_t>(u + 1))
+        throw Error(upath + "." + entry, fmt::format("must be {} ({} in order)", u + 1, entry));
+      if (version == 2 && integer_field(entries[u], "count", upath) != game.count(u))
+        throw Error(upath + ".count", fmt::format("is {}, but class {} of the scenario has {}",
+                                                  entries[u]["count"].dump(), u + 1, member_count(game.count(u))));
+      const Json& states = field(entries[u], "states", upath);
       if (!states.is_array()) throw Error(upath + ".states", "must be an array");
       for (std::size_t j = 0; j < states.size(); ++j) {
         const std::string spath = fmt::format("{}.states[{}]", upath, j);
@@ -126,8 +176,8 @@ Policy parse_policy(const std::string& text, const std::string& source, const St
             throw Error(apath + ".p", "must be a finite probability ≥ 0");
           const int index = find_action(game, u, bi, static_cast<std::int32_t>(d), static_cast<std::int32_t>(c));
           if (index < 0)
-            throw Error(apath,
-                        fmt::format("action (d = {}, c = {}) is not feasible at b = {} for user {}", d, c, b, u + 1));
+            throw Error(apath, fmt::format("action (d = {}, c = {}) is not feasible at b = {} for {} {}", d, c, b,
+                                           entry, u + 1));
           policy.probability[game.probability_index(u, ti, li, bi) + static_cast<std::size_t>(index)] +=
               p.get<double>();
           sum += p.get<double>();
@@ -158,7 +208,7 @@ Policy read_policy_file(const std::filesystem::path& file, const StorageGame& ga
   return parse_policy(text.str(), file.string(), game);
 }
 
-Json evaluation_json(const ProfileEvaluation& e) {
+Json evaluation_json(const StorageGame& game, const ProfileEvaluation& e) {
   Json stages = Json::array();
   for (const StageExpectation& s : e.stages)
     stages.push_back(Json{{"t", s.t + 1},
@@ -167,7 +217,7 @@ Json evaluation_json(const ProfileEvaluation& e) {
                           {"probability", s.probability},
                           {"total_demand", s.total_demand},
                           {"price", s.price}});
-  Json doc{{"method", to_string(e.method)}, {"exact", e.exact}, {"values", e.values}};
+  Json doc{{"method", to_string(e.method)}, {"exact", e.exact}, {"counts", counts_json(game)}, {"values", e.values}};
   if (!e.exact) doc["value_standard_errors"] = e.value_standard_errors;
   doc["leader_payoff"] = e.leader_payoff ? Json(*e.leader_payoff) : Json(nullptr);
   if (e.leader_standard_error) doc["leader_standard_error"] = *e.leader_standard_error;
@@ -177,7 +227,9 @@ Json evaluation_json(const ProfileEvaluation& e) {
 }
 
 Json nashconv_json(const NashConvResult& r) {
-  return Json{{"value", r.value},
+  const ReportedNashConv v = reported_nashconv(r);
+  return Json{{"sum_over_users", v.sum_over_users},
+              {"mean_per_user", v.mean_per_user},
               {"method", r.method_name()},
               {"certificate", r.certificate},
               {"values", r.values},
@@ -187,17 +239,23 @@ Json nashconv_json(const NashConvResult& r) {
 Json learning_json(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
                    const ProfileEvaluation& final_values) {
   Json nashconv = Json::array();
-  for (const NashConvPoint& p : result.nashconv)
-    nashconv.push_back(Json{{"iteration", p.iteration}, {"value", p.value}, {"method", p.method}});
+  for (const NashConvPoint& p : result.nashconv) {
+    const ReportedNashConv v = reported_nashconv(p.sum_over_users, p.mean_per_user);
+    nashconv.push_back(Json{{"iteration", p.iteration},
+                            {"sum_over_users", v.sum_over_users},
+                            {"mean_per_user", v.mean_per_user},
+                            {"method", p.method}});
+  }
   Json doc{{"scenario", scenario.name},
            {"users", game.users()},
+           {"classes", classes_json(game)},
            {"algorithm", "FP+MDP"},
            {"variant", to_string(result.variant)},
            {"iterations", result.iterations},
            {"checkpoints", result.schedule},
            {"nashconv", std::move(nashconv)},
            {"values", final_values.values},
-           {"evaluation", evaluation_json(final_values)},
+           {"evaluation", evaluation_json(game, final_values)},
            {"policy", policy_json(game, result.policy)}};
   return doc;
 }
@@ -205,28 +263,34 @@ Json learning_json(const Scenario& scenario, const StorageGame& game, const Fict
 std::string learning_table(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
                            const ProfileEvaluation& final_values) {
   std::string out = scenario_heading(scenario);
+  out += fmt::format("{} classes of identical users\n", game.classes());
   out += result.brief_report() + "\n";
   if (!result.nashconv.empty()) {
-    out += fmt::format("NashConv of the averaged policy ({} checkpoints):\n{:>10} {:>14}  {}\n", result.schedule,
-                       "iteration", "NashConv", "best response");
+    out += fmt::format("NashConv of the averaged policy ({} checkpoints):\n{:>10} {:>14} {:>14}  {}\n", result.schedule,
+                       "iteration", "per user", "sum over users", "best response");
     // Log-spaced rows on stdout even when every iteration was recorded (all are in --out).
     const std::vector<std::int64_t> shown = fictitious_play_checkpoints(result.iterations, 0);
     for (const NashConvPoint& p : result.nashconv)
-      if (std::find(shown.begin(), shown.end(), p.iteration) != shown.end())
-        out += fmt::format("{:>10} {:>14.6g}  {}\n", p.iteration, p.value, p.method);
+      if (std::find(shown.begin(), shown.end(), p.iteration) != shown.end()) {
+        const ReportedNashConv v = reported_nashconv(p.sum_over_users, p.mean_per_user);
+        out +=
+            fmt::format("{:>10} {:>14.6g} {:>14.6g}  {}\n", p.iteration, v.mean_per_user, v.sum_over_users, p.method);
+      }
   }
-  out += fmt::format("values of the final policy ({}{}):\n", to_string(final_values.method),
-                     final_values.exact ? ", exact" : "");
-  for (std::size_t i = 0; i < std::min(game.users(), kTableUsers); ++i)
-    out += final_values.exact ? fmt::format("  user {:>4}: {:.6f}\n", i + 1, final_values.values[i])
-                              : fmt::format("  user {:>4}: {:.6f} ± {:.2g}\n", i + 1, final_values.values[i],
+  const std::size_t shown = std::min(game.classes(), kTableClasses);
+  out += fmt::format("values of the final policy ({}{}), per member of each class{}:\n", to_string(final_values.method),
+                     final_values.exact ? ", exact" : "",
+                     game.classes() > kTableClasses ? fmt::format(" (first {} classes)", kTableClasses) : "");
+  for (std::size_t i = 0; i < shown; ++i)
+    out += final_values.exact ? fmt::format("  {}: {:.6f}\n", class_label(game, i), final_values.values[i])
+                              : fmt::format("  {}: {:.6f} ± {:.2g}\n", class_label(game, i), final_values.values[i],
                                             final_values.value_standard_errors[i]);
   out += fmt::format(
       "final policy: at the likeliest (level, b) of each stage t, the likeliest action (d, c) and its "
       "probability{}:\n",
-      game.users() > kTableUsers ? fmt::format(" (first {} users)", kTableUsers) : "");
-  for (std::size_t i = 0; i < std::min(game.users(), kTableUsers); ++i) {
-    out += fmt::format("  user {:>4}:", i + 1);
+      game.classes() > kTableClasses ? fmt::format(" (first {} classes)", kTableClasses) : "");
+  for (std::size_t i = 0; i < shown; ++i) {
+    out += fmt::format("  {}:", class_label(game, i));
     const std::vector<double> where = storage_distribution(game, result.policy, i);
     const int L = game.levels(), B = game.storage_levels(i);
     for (int t = 0; t < game.stages(); ++t) {
@@ -249,21 +313,31 @@ void write_learning_files(const std::filesystem::path& dir, const Scenario& scen
   write_file_atomically(dir / "learn.json", learning_json(scenario, game, result, final_values).dump(2) + "\n");
   write_file_atomically(dir / "policy.json", policy_json(game, result.policy).dump(1) + "\n");
   write_file_atomically(dir / "nashconv.csv", [&](std::ostream& out) {
-    fmt::print(out, "iteration,nashconv,method\n");
-    for (const NashConvPoint& p : result.nashconv) fmt::print(out, "{},{},{}\n", p.iteration, p.value, p.method);
+    fmt::print(out, "iteration,nashconv_sum_over_users,nashconv_mean_per_user,method\n");
+    for (const NashConvPoint& p : result.nashconv) {
+      const ReportedNashConv v = reported_nashconv(p.sum_over_users, p.mean_per_user);
+      fmt::print(out, "{},{},{},{}\n", p.iteration, v.sum_over_users, v.mean_per_user, p.method);
+    }
+  });
+  write_file_atomically(dir / "classes.csv", [&](std::ostream& out) {
+    fmt::print(out, "class,count,first_user,theta,dmin,dmax,bmax,cmax,initial_storage,value\n");
+    for (std::size_t i = 0; i < game.classes(); ++i)
+      fmt::print(out, "{},{},{},{},{},{},{},{},{},{}\n", i + 1, game.count(i), game.first_user(i) + 1,
+                 game.linear_utility(i) ? fmt::format("{}", game.theta(i)) : std::string("table"), game.dmin(i),
+                 game.dmax(i), game.bmax(i), game.cmax(i), game.initial_storage(i), final_values.values[i]);
   });
   write_file_atomically(dir / "action_probabilities.csv", [&](std::ostream& out) {
-    fmt::print(out, "iteration,user,t,level,omega,b,d,c,probability\n");
+    fmt::print(out, "iteration,class,t,level,omega,b,d,c,probability\n");
     for (const ActionTrace& trace : result.traces)
       for (std::size_t k = 0; k < trace.probabilities.size(); ++k)
         for (std::size_t a = 0; a < trace.actions.size(); ++a)
-          fmt::print(out, "{},{},{},{},{},{},{},{},{}\n", result.checkpoints[k], trace.state.user + 1,
+          fmt::print(out, "{},{},{},{},{},{},{},{},{}\n", result.checkpoints[k], trace.state.class_index + 1,
                      trace.state.t + 1, trace.state.level + 1, game.chain().level(trace.state.level), trace.state.b,
                      trace.actions[a].demand, trace.actions[a].consumption, trace.probabilities[k][a]);
   });
   write_file_atomically(dir / "policy.csv", [&](std::ostream& out) {
-    fmt::print(out, "user,t,level,omega,b,d,c,probability\n");
-    for (std::size_t i = 0; i < game.users(); ++i)
+    fmt::print(out, "class,t,level,omega,b,d,c,probability\n");
+    for (std::size_t i = 0; i < game.classes(); ++i)
       for (int t = 0; t < game.stages(); ++t)
         for (int l = 0; l < game.levels(); ++l)
           for (int b = 0; b < game.storage_levels(i); ++b) {
@@ -279,23 +353,29 @@ void write_learning_files(const std::filesystem::path& dir, const Scenario& scen
   (void)scenario;
 }
 
-Json evaluate_json(const Scenario& scenario, const ProfileEvaluation& e, const std::optional<NashConvResult>& nc) {
-  Json doc{{"scenario", scenario.name}, {"users", scenario.users_count()}, {"evaluation", evaluation_json(e)}};
+Json evaluate_json(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
+                   const std::optional<NashConvResult>& nc) {
+  Json doc{{"scenario", scenario.name},
+           {"users", game.users()},
+           {"classes", classes_json(game)},
+           {"evaluation", evaluation_json(game, e)}};
   doc["values"] = e.values;
   doc["nashconv"] = nc ? nashconv_json(*nc) : Json(nullptr);
   return doc;
 }
 
-std::string evaluate_table(const Scenario& scenario, const ProfileEvaluation& e,
+std::string evaluate_table(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
                            const std::optional<NashConvResult>& nc) {
   std::string out = scenario_heading(scenario);
-  out += fmt::format("evaluation: {} ({}), {} {}\n", to_string(e.method), e.exact ? "exact" : "Monte Carlo estimate",
-                     e.nodes, e.method == EvaluationMethod::MonteCarlo ? "sampled paths" : "nodes");
-  for (std::size_t i = 0; i < std::min(scenario.users_count(), kTableUsers); ++i)
-    out += e.exact ? fmt::format("  V_{} = {:.9g}\n", i + 1, e.values[i])
-                   : fmt::format("  V_{} = {:.9g} ± {:.2g}\n", i + 1, e.values[i], e.value_standard_errors[i]);
-  if (scenario.users_count() > kTableUsers)
-    out += fmt::format("  ({} more users in --format json)\n", scenario.users_count() - kTableUsers);
+  out += fmt::format("evaluation: {} ({}), {} {}; value V_i of a member of each of the {} classes\n",
+                     to_string(e.method), e.exact ? "exact" : "Monte Carlo estimate", e.nodes,
+                     e.method == EvaluationMethod::MonteCarlo ? "sampled paths" : "nodes", game.classes());
+  for (std::size_t i = 0; i < std::min(game.classes(), kTableClasses); ++i)
+    out += e.exact ? fmt::format("  {}: V = {:.9g}\n", class_label(game, i), e.values[i])
+                   : fmt::format("  {}: V = {:.9g} ± {:.2g}\n", class_label(game, i), e.values[i],
+                                 e.value_standard_errors[i]);
+  if (game.classes() > kTableClasses)
+    out += fmt::format("  ({} more classes in --format json)\n", game.classes() - kTableClasses);
   if (e.leader_payoff)
     out += e.leader_standard_error
                ? fmt::format("leader payoff U = {:.9g} ± {:.2g}\n", *e.leader_payoff, *e.leader_standard_error)
@@ -304,7 +384,11 @@ std::string evaluate_table(const Scenario& scenario, const ProfileEvaluation& e,
   for (const StageExpectation& s : e.stages)
     out += fmt::format("{:>4} {:>6} {:>10.6g} {:>8.4f} {:>12.6g} {:>10.6f}\n", s.t + 1, s.level + 1, s.e, s.probability,
                        s.total_demand, s.price);
-  if (nc) out += fmt::format("NashConv = {:.6g} ({})\n", nc->value, nc->method_name());
+  if (nc) {
+    const ReportedNashConv v = reported_nashconv(*nc);
+    out += fmt::format("NashConv = {:.6g} per user, {:.6g} summed over users ({})\n", v.mean_per_user, v.sum_over_users,
+                       nc->method_name());
+  }
   return out;
 }
 

@@ -1,10 +1,15 @@
 #pragma once
-// Writers and the policy reader of the storage game G1 (docs/storage-game.md):
-//   policy JSON   {"format": "smg-policy", "version": 1, "users", "stages", "levels",
-//                  "policy": [{"user", "states": [{"t", "level", "b", "actions":
-//                  [{"d", "c", "p"}, …]}, …]}, …]}  (1-based user, t, level; actions with p > 0)
-//   learn --out   learn.json, nashconv.csv, action_probabilities.csv, policy.csv, policy.json
-// Every file is written atomically.
+// Writers and the policy reader of the storage game G1 (docs/storage-game.md), per class of
+// identical users (with its count):
+//   policy JSON   {"format": "smg-policy", "version": 2, "users", "classes", "stages", "levels",
+//                  "policy": [{"class", "count", "states": [{"t", "level", "b", "actions":
+//                  [{"d", "c", "p"}, …]}, …]}, …]}  (1-based class, t, level; actions with p > 0);
+//                 version 1 (per user, "user" instead of "class") is read when every class
+//                 has one member
+//   learn --out   learn.json, nashconv.csv, classes.csv, action_probabilities.csv, policy.csv,
+//                 policy.json
+// NashConv is reported as the sum over users and the mean per user, named so, with
+// reported_nashconv's rounding rule. Every file is written atomically.
 
 #include <filesystem>
 #include <optional>
@@ -18,13 +23,15 @@
 
 namespace smg {
 
+/// Every class: its number, count, first member (1-based) and parameters.
+Json classes_json(const StorageGame& game);
 Json policy_json(const StorageGame& game, const Policy& policy);
 /// Reads a policy for `game`; throws smg::Error naming the file and the JSON path when the
 /// file is not a complete, feasible policy of this game (probabilities ≥ 0 summing to 1 ±1e-9).
 Policy read_policy_file(const std::filesystem::path& file, const StorageGame& game);
 Policy parse_policy(const std::string& text, const std::string& source, const StorageGame& game);
 
-Json evaluation_json(const ProfileEvaluation& e);
+Json evaluation_json(const StorageGame& game, const ProfileEvaluation& e);
 Json nashconv_json(const NashConvResult& r);
 
 /// `smg learn` on stdout; `final_values` evaluates the final policy.
@@ -36,8 +43,9 @@ void write_learning_files(const std::filesystem::path& dir, const Scenario& scen
                           const FictitiousPlayResult& result, const ProfileEvaluation& final_values);
 
 /// `smg evaluate` on stdout.
-Json evaluate_json(const Scenario& scenario, const ProfileEvaluation& e, const std::optional<NashConvResult>& nc);
-std::string evaluate_table(const Scenario& scenario, const ProfileEvaluation& e,
+Json evaluate_json(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
+                   const std::optional<NashConvResult>& nc);
+std::string evaluate_table(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
                            const std::optional<NashConvResult>& nc);
 
 }  // namespace smg

@@ -33,7 +33,7 @@ std::string to_string(EvaluationMethod method) {
 
 bool demands_depend_only_on_stage(const StorageGame& game, const Policy& policy) {
   std::vector<double> first, other;
-  for (std::size_t i = 0; i < game.users(); ++i) {
+  for (std::size_t i = 0; i < game.classes(); ++i) {
     const int width = game.dmax(i) - game.dmin(i) + 1;
     for (int t = 0; t < game.stages(); ++t)
       for (int l = 0; l < game.levels(); ++l)
@@ -57,7 +57,7 @@ ProfileEvaluation evaluate_profile(const StorageGame& game, const Policy& policy
     case EvaluationMethod::Lattice:
       if (!demands_depend_only_on_stage(game, policy))
         throw Error("--method",
-                    "the lattice is exact only when every user's demand at (t, e) does not depend on its storage "
+                    "the lattice is exact only when every class's demand at (t, e) does not depend on its storage "
                     "level, which this policy breaks; use tree, montecarlo or auto");
       return evaluate_lattice(game, policy);
     case EvaluationMethod::PathTree:

@@ -1,12 +1,13 @@
 #pragma once
-// Evaluation of a strategy profile of the storage game G1 (SPEC 4.6): per-user values
-// V_i, the leader's U and expected demand and price per stage game. Three methods:
-//   lattice     exact when every user's demand distribution at (t, e) does not depend on
-//               its storage level (e.g. a lifted G2 equilibrium); O(n·T·L·(L·B + A));
-//   path tree   exact on the tree of renewable-path prefixes, carrying per node and user a
+// Evaluation of a strategy profile of the storage game G1 (SPEC 4.6): the value V_i of a
+// member of every class i, the leader's U and expected demand and price per stage game.
+// Costs are per class (m classes), not per user. Three methods:
+//   lattice     exact when every class's demand distribution at (t, e) does not depend on
+//               its storage level (e.g. a lifted G2 equilibrium); O(m·T·L·(L·B + A));
+//   path tree   exact on the tree of renewable-path prefixes, carrying per node and class a
 //               distribution over b (users are independent given the path);
 //   monte carlo renewable paths sampled (seeded); along each path the same exact
-//               per-user computation, so only the path is random; standard errors reported.
+//               per-class computation, so only the path is random; standard errors reported.
 
 #include <cstdint>
 #include <optional>
@@ -46,8 +47,8 @@ struct StageExpectation {
 struct ProfileEvaluation {
   EvaluationMethod method = EvaluationMethod::Lattice;  ///< the one used
   bool exact = true;                                    ///< false for Monte Carlo
-  std::vector<double> values;                           ///< V_i
-  std::vector<double> value_standard_errors;            ///< Monte Carlo only
+  std::vector<double> values;                           ///< V_i of a member of class i
+  std::vector<double> value_standard_errors;            ///< Monte Carlo only, per class
   std::optional<double> leader_payoff;                  ///< U, if the game has leader costs
   std::optional<double> leader_standard_error;
   std::vector<StageExpectation> stages;  ///< s = t·L + l (Monte Carlo: visited ones estimated)
@@ -60,7 +61,7 @@ struct ProfileEvaluation {
 ProfileEvaluation evaluate_profile(const StorageGame& game, const Policy& policy,
                                    const EvaluationOptions& options = {});
 
-/// True when every user's demand distribution at every (t, l) is the same at all its
+/// True when every class's demand distribution at every (t, l) is the same at all its
 /// storage levels (within 1e-12), so that the (t, e) lattice is exact.
 bool demands_depend_only_on_stage(const StorageGame& game, const Policy& policy);
 

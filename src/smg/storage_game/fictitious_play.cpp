@@ -20,7 +20,7 @@ constexpr std::uint64_t kEveryIterationNodeLimit = 10'000;
 std::vector<TrackedState> default_tracked(const StorageGame& game) {
   const std::vector<double> reach = game.chain().reach_probabilities();
   std::vector<TrackedState> out;
-  for (std::size_t i = 0; i < std::min<std::size_t>(game.users(), 8); ++i)
+  for (std::size_t i = 0; i < std::min<std::size_t>(game.classes(), 8); ++i)
     for (int t = 0; t < game.stages(); ++t) {
       int best = 0;
       for (int l = 1; l < game.levels(); ++l)
@@ -42,10 +42,10 @@ void validate(const StorageGame& game, const FictitiousPlayOptions& o) {
           fmt::format("value {} is not allowed; steps k^−ρ need ρ in (0.5, 1] so that Σ steps = ∞ and Σ steps² < ∞",
                       rho));
   for (const TrackedState& s : o.tracked)
-    if (s.user >= game.users() || s.t < 0 || s.t >= game.stages() || s.level < 0 || s.level >= game.levels() ||
-        s.b < 0 || s.b >= game.storage_levels(s.user))
-      throw Error("tracked", fmt::format("state (user {}, t {}, level {}, b {}) is not a state of the game", s.user + 1,
-                                         s.t + 1, s.level + 1, s.b));
+    if (s.class_index >= game.classes() || s.t < 0 || s.t >= game.stages() || s.level < 0 || s.level >= game.levels() ||
+        s.b < 0 || s.b >= game.storage_levels(s.class_index))
+      throw Error("tracked", fmt::format("state (class {}, t {}, level {}, b {}) is not a state of the game",
+                                         s.class_index + 1, s.t + 1, s.level + 1, s.b));
 }
 
 }  // namespace
@@ -73,16 +73,19 @@ std::vector<std::int64_t> fictitious_play_checkpoints(std::int64_t iterations, s
 }
 
 std::string FictitiousPlayResult::brief_report() const {
-  std::string nc = nashconv.empty() ? "NashConv not computed"
-                                    : fmt::format("NashConv {:.6g} at iteration {} ({})", nashconv.back().value,
-                                                  nashconv.back().iteration, nashconv.back().method);
+  std::string nc = "NashConv not computed";
+  if (!nashconv.empty()) {
+    const ReportedNashConv v = reported_nashconv(nashconv.back().sum_over_users, nashconv.back().mean_per_user);
+    nc = fmt::format("NashConv {:.6g} per user ({:.6g} summed over users) at iteration {} ({})", v.mean_per_user,
+                     v.sum_over_users, nashconv.back().iteration, nashconv.back().method);
+  }
   return fmt::format("FP+MDP ({}): {} iterations, {}", to_string(variant), iterations, nc);
 }
 
 FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPlayOptions& options) {
   validate(game, options);
   const auto start = Clock::now();
-  const std::size_t n = game.users();
+  const std::size_t n = game.classes();
   const int T = game.stages(), L = game.levels();
   const std::size_t S = static_cast<std::size_t>(T * L);
   const std::vector<double> reach = game.chain().reach_probabilities();
@@ -98,13 +101,14 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
   std::vector<TrackedState> tracked = options.tracked.empty() ? default_tracked(game) : options.tracked;
   for (const TrackedState& s : tracked) {
     ActionTrace trace{s, {}, {}};
-    for (int k = 0; k < game.action_count(s.user, s.b); ++k) trace.actions.push_back(game.action(s.user, s.b, k));
+    for (int k = 0; k < game.action_count(s.class_index, s.b); ++k)
+      trace.actions.push_back(game.action(s.class_index, s.b, k));
     r.traces.push_back(std::move(trace));
   }
 
   // Beliefs: mean of a uniform distribution over the others' possible totals.
   double low = 0, high = 0;
-  for (std::size_t i = 0; i < n; ++i) low += game.dmin(i), high += game.dmax(i);
+  for (std::size_t i = 0; i < n; ++i) low += game.weight(i) * game.dmin(i), high += game.weight(i) * game.dmax(i);
   r.beliefs.resize(n * S);
   for (std::size_t i = 0; i < n; ++i)
     std::fill_n(r.beliefs.begin() + static_cast<std::ptrdiff_t>(i * S), S,
@@ -118,14 +122,14 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
   auto checkpoint = [&](std::int64_t k) {
     normalise();
     for (ActionTrace& trace : r.traces) {
-      const double* pi = r.policy.probability.data() +
-                         game.probability_index(trace.state.user, trace.state.t, trace.state.level, trace.state.b);
+      const double* pi = r.policy.probability.data() + game.probability_index(trace.state.class_index, trace.state.t,
+                                                                              trace.state.level, trace.state.b);
       trace.probabilities.emplace_back(pi, pi + trace.actions.size());
     }
     if (!options.nashconv) return;
     const auto nc_start = Clock::now();
     const NashConvResult nc = nash_conv(game, r.policy, options.nashconv_options);
-    r.nashconv.push_back({k, nc.value, nc.method_name(), nc.certificate});
+    r.nashconv.push_back({k, nc.sum_over_users, nc.mean_per_user, nc.method_name(), nc.certificate});
     r.nashconv_seconds += since(nc_start);
   };
   std::size_t next_checkpoint = 0;
@@ -136,7 +140,7 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
   PurePolicy best;
   std::vector<std::int32_t> storage(n), demand(n);
   std::vector<double> own(n * S), total(S), row(static_cast<std::size_t>(L));
-  const auto users = static_cast<std::int64_t>(n);
+  const auto classes = static_cast<std::int64_t>(n);
   for (std::int64_t k = 1; k <= options.iterations; ++k) {
     mdp_best_responses(game, r.beliefs, best);
     const double alpha = std::pow(static_cast<double>(k + 1), -options.policy_step_exponent);
@@ -149,12 +153,13 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
           for (int to = 0; to < L; ++to) row[static_cast<std::size_t>(to)] = game.chain().transition(t - 1, l, to);
           l = sample_level(row, rng.uniform01());
         }
+        // Every member of class i is at storage[i] and plays the same action.
         double D = 0;
         for (std::size_t i = 0; i < n; ++i) {
           const StorageAction a = game.action(i, storage[i], best.action[game.state_index(i, t, l, storage[i])]);
           demand[i] = a.demand;
           storage[i] += a.demand - a.consumption;
-          D += a.demand;
+          D += game.weight(i) * a.demand;
         }
         const std::size_t s = static_cast<std::size_t>(t * L + l);
         for (std::size_t i = 0; i < n; ++i)
@@ -162,11 +167,11 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
       }
     } else {
       // E[d_i; e^t = e] under the pure π̃_i by forward propagation of Pr(l, b).
-#pragma omp parallel if (users >= kParallelUsers)
+#pragma omp parallel if (classes >= kParallelUsers)
       {
         std::vector<double> joint, next;
 #pragma omp for schedule(static)
-        for (std::int64_t ii = 0; ii < users; ++ii) {
+        for (std::int64_t ii = 0; ii < classes; ++ii) {
           const auto i = static_cast<std::size_t>(ii);
           const int B = game.storage_levels(i);
           joint.assign(static_cast<std::size_t>(L * B), 0.0);
@@ -194,7 +199,7 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
       }
       std::fill(total.begin(), total.end(), 0.0);
       for (std::size_t i = 0; i < n; ++i)
-        for (std::size_t s = 0; s < S; ++s) total[s] += own[i * S + s];
+        for (std::size_t s = 0; s < S; ++s) total[s] += game.weight(i) * own[i * S + s];
       for (std::size_t i = 0; i < n; ++i)
         for (std::size_t s = 0; s < S; ++s)
           if (reach[s] > 0)
@@ -204,8 +209,8 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
     // multiplication of `scale`, so an iteration touches one weight per state, not every action.
     scale *= 1 - alpha;
     const double add = alpha / scale;
-#pragma omp parallel for schedule(static) if (users >= kParallelUsers)
-    for (std::int64_t ii = 0; ii < users; ++ii) {
+#pragma omp parallel for schedule(static) if (classes >= kParallelUsers)
+    for (std::int64_t ii = 0; ii < classes; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       for (int t = 0; t < T; ++t)
         for (int l = 0; l < L; ++l)

@@ -1,6 +1,10 @@
 #pragma once
 // Decentralised fictitious play with MDP best responses (SPEC 4.6, source Algorithm 2) for
 // the storage game G1; needs no potential structure and works with any utility H_i.
+// Run on classes of identical users (StorageGame): members of a class start identical, get
+// identical beliefs and take identical best responses (ties to the lowest action), in both
+// variants, so they stay identical; one policy, belief and MDP per class, and a member's
+// others are the count − 1 other members plus every other class, weighted by counts.
 //   start      π¹ uniform over the feasible actions at every (t, e, b); each user's belief
 //              about the others' total demand uniform, so its mean is the midpoint
 //              (Σ_{j≠i} dmin_j + Σ_{j≠i} dmax_j)/2 at every (t, e);
@@ -9,7 +13,8 @@
 //     sampled  (the source's algorithm) all play one episode with π̃^k (chain sampled from p¹
 //              with the seed, b = b¹); each user observes D_−i^t at the visited (t, e^t) and
 //              updates m_i(t, e^t) ← (1 − β_{k+1})·m_i + β_{k+1}·D_−i^t; unvisited (t, e) keep
-//              their belief;
+//              their belief (members of a class play the same deterministic actions on the
+//              one path, so they observe the same D_−i: one episode per class);
 //     expected (deterministic variant) the same update with the exact E[D_−i^t | e^t = e]
 //              under π̃^k at every reachable (t, e), instead of one sampled episode;
 //   policy     π^{k+1} = (1 − α_{k+1})·π^k + α_{k+1}·π̃^k at every (t, e, b);
@@ -32,9 +37,9 @@ enum class FictitiousPlayVariant { Sampled, Expected };
 FictitiousPlayVariant parse_fictitious_play_variant(const std::string& name, const std::string& option = "--variant");
 std::string to_string(FictitiousPlayVariant v);
 
-/// A state (t, l, b) of one user whose action probabilities are recorded.
+/// A state (t, l, b) of one class whose action probabilities are recorded.
 struct TrackedState {
-  std::size_t user = 0;
+  std::size_t class_index = 0;
   int t = 0, level = 0, b = 0;
 };
 
@@ -50,7 +55,7 @@ struct FictitiousPlayOptions {
   std::int64_t checkpoint_every = -1;
   bool nashconv = true;  ///< compute NashConv at the checkpoints (default true)
   NashConvOptions nashconv_options;
-  /// Default (empty): users 1..min(n, 8), every stage t, the likeliest level at t, every b.
+  /// Default (empty): classes 1..min(classes, 8), every stage t, the likeliest level at t, every b.
   std::vector<TrackedState> tracked;
   /// Called with (iteration, iterations) after every iteration, if set.
   std::function<void(std::size_t, std::size_t)> progress;
@@ -58,8 +63,9 @@ struct FictitiousPlayOptions {
 
 struct NashConvPoint {
   std::int64_t iteration = 0;
-  double value = 0;
-  std::string method;  ///< NashConvResult::method_name()
+  double sum_over_users = 0;  ///< NashConvResult::sum_over_users
+  double mean_per_user = 0;   ///< NashConvResult::mean_per_user
+  std::string method;         ///< NashConvResult::method_name()
   bool certificate = false;
 };
 
@@ -74,7 +80,7 @@ struct FictitiousPlayResult {
   FictitiousPlayVariant variant = FictitiousPlayVariant::Sampled;
   std::int64_t iterations = 0;
   Policy policy;                ///< π^{K+1}
-  std::vector<double> beliefs;  ///< m_i(t, e), user-major n·T·L
+  std::vector<double> beliefs;  ///< m_i(t, e) per class, class-major classes·T·L
   std::vector<std::int64_t> checkpoints;
   std::string schedule;                 ///< "every iteration", "every 10 iterations", "log-spaced"
   std::vector<NashConvPoint> nashconv;  ///< one per checkpoint (if computed)

@@ -22,7 +22,7 @@ FictitiousPlayOptions thousand_iterations(FictitiousPlayVariant variant, double 
 
 double nashconv_at(const FictitiousPlayResult& r, std::int64_t k) {
   for (const NashConvPoint& p : r.nashconv)
-    if (p.iteration == k) return p.value;
+    if (p.iteration == k) return p.mean_per_user;
   ADD_FAILURE() << "no checkpoint at iteration " << k;
   return 0;
 }
@@ -42,7 +42,7 @@ TEST(FictitiousPlay, NashConvDecreasesTowardZeroOnExample2) {
     ASSERT_EQ(r.nashconv.size(), r.checkpoints.size());
     for (const NashConvPoint& p : r.nashconv) {
       EXPECT_TRUE(p.certificate);
-      EXPECT_GE(p.value, 0);
+      EXPECT_GE(p.mean_per_user, 0);
     }
     const double n0 = nashconv_at(r, 0), n1 = nashconv_at(r, 1), n10 = nashconv_at(r, 10), n100 = nashconv_at(r, 100),
                  n1000 = nashconv_at(r, 1000);
@@ -52,7 +52,7 @@ TEST(FictitiousPlay, NashConvDecreasesTowardZeroOnExample2) {
     EXPECT_GT(n100, n1000);
     EXPECT_LT(n1000, 0.02) << to_string(variant);
     // The averaged policy stays a distribution at every state.
-    for (std::size_t i = 0; i < game.users(); ++i)
+    for (std::size_t i = 0; i < game.classes(); ++i)
       for (int b = 0; b < game.storage_levels(i); ++b) {
         const double* pi = r.policy.probability.data() + game.probability_index(i, 1, 0, b);
         double sum = 0;
@@ -160,9 +160,11 @@ TEST(Example3, StorageStrictlyDominatesEveryNonStorageStrategy) {
 TEST(Example3, LearnedPolicyStoresAtStage1) {
   const Scenario s = load_scenario(testing::source_path("scenarios/example3.toml"));
   const StorageGame game(s);
+  ASSERT_EQ(game.classes(), 1u);  // two identical users
+  EXPECT_EQ(game.count(0), 2);
   for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {
     const FictitiousPlayResult r = fictitious_play(game, thousand_iterations(variant));
-    for (std::size_t i = 0; i < 2; ++i) {
+    for (std::size_t i = 0; i < game.classes(); ++i) {
       const int store = find_action(game, i, 0, 3, 2);
       ASSERT_GE(store, 0);
       EXPECT_GT(r.policy.probability[game.probability_index(i, 0, 1, 0) + static_cast<std::size_t>(store)], 0.99);
@@ -188,7 +190,7 @@ TEST(Example3, FasterStepsReachNashConvBelowOneMillionth) {
       ASSERT_FALSE(r.nashconv.empty());
       EXPECT_EQ(r.nashconv.back().iteration, 1000);
       EXPECT_TRUE(r.nashconv.back().certificate) << r.nashconv.back().method;
-      EXPECT_LE(r.nashconv.back().value, 1e-6) << file << " " << to_string(variant);
+      EXPECT_LE(r.nashconv.back().mean_per_user, 1e-6) << file << " " << to_string(variant);
     }
   }
 }

@@ -38,7 +38,7 @@ std::vector<double> storage_distribution(const StorageGame& game, const Policy& 
 LatticePass lattice_pass(const StorageGame& game, const Policy& policy) {
   SMG_CHECK(policy.probability.size() == game.probabilities(), "policy size {} vs {}", policy.probability.size(),
             game.probabilities());
-  const std::size_t n = game.users();
+  const std::size_t n = game.classes();
   const int T = game.stages(), L = game.levels();
   const std::size_t S = static_cast<std::size_t>(T * L);
   LatticePass r;
@@ -47,12 +47,12 @@ LatticePass lattice_pass(const StorageGame& game, const Policy& policy) {
   r.own_demand.assign(n * S, 0.0);
   r.own_value.assign(n, 0.0);
   std::vector<double> own_variance(n * S, 0.0);
-  const auto users = static_cast<std::int64_t>(n);
-#pragma omp parallel if (users >= kParallelUsers)
+  const auto classes = static_cast<std::int64_t>(n);
+#pragma omp parallel if (classes >= kParallelUsers)
   {
     std::vector<double> joint, next;  // Pr(l, b) at the current and the next stage
 #pragma omp for schedule(static)
-    for (std::int64_t ii = 0; ii < users; ++ii) {
+    for (std::int64_t ii = 0; ii < classes; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       const int B = game.storage_levels(i);
       joint.assign(static_cast<std::size_t>(L * B), 0.0);
@@ -85,14 +85,16 @@ LatticePass lattice_pass(const StorageGame& game, const Policy& policy) {
       r.own_value[i] = value;
     }
   }
-  // Fixed-order reductions.
+  // Fixed-order reductions, each class weighted by its count.
   r.total_demand.assign(S, 0.0);
   r.demand_variance.assign(S, 0.0);
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double w = game.weight(i);
     for (std::size_t s = 0; s < S; ++s) {
-      r.total_demand[s] += r.own_demand[i * S + s];
-      r.demand_variance[s] += own_variance[i * S + s];
+      r.total_demand[s] += w * r.own_demand[i * S + s];
+      r.demand_variance[s] += w * own_variance[i * S + s];
     }
+  }
   for (std::size_t s = 0; s < S; ++s) r.total_demand[s] = r.reach[s] > 0 ? r.total_demand[s] / r.reach[s] : 0.0;
   return r;
 }
@@ -103,7 +105,7 @@ ProfileEvaluation evaluate_lattice(const StorageGame& game, const Policy& policy
   ProfileEvaluation e;
   e.method = EvaluationMethod::Lattice;
   e.exact = demands_depend_only_on_stage(game, policy);
-  for (std::size_t i = 0; i < game.users(); ++i) e.values.push_back(pass.value(game, i));
+  for (std::size_t i = 0; i < game.classes(); ++i) e.values.push_back(pass.value(game, i));
   double leader = 0;
   for (int t = 0; t < game.stages(); ++t)
     for (int l = 0; l < game.levels(); ++l) {

@@ -1,5 +1,6 @@
 #pragma once
 // The (t, e) lattice (SPEC 4.6): each user's own process (e^t, b_i^t) is a Markov chain,
+// the same for every member of a class (index i below is a class),
 // so its joint distribution over (t, l, b) is exact by forward propagation. The coupling
 // through the price needs E[d_i·D_−i]; it equals Σ_{t,l} Pr(t,l)·E[d_i|t,l]·E[D_−i|t,l]
 // exactly when every other user's demand distribution at (t, l) does not depend on its
@@ -15,12 +16,12 @@ namespace smg {
 struct LatticePass {
   int stage_games = 0;                  ///< S = T·L
   std::vector<double> reach;            ///< Pr(e^t = e_l), s = t·L + l
-  std::vector<double> own_demand;       ///< E[d_i; e^t = e_l] (not divided by Pr), i·S + s
-  std::vector<double> own_value;        ///< E[Σ_t H_i(c) − a·d_i² − b·d_i], per user
-  std::vector<double> total_demand;     ///< E[D^t | e^t = e_l], per s (0 where Pr = 0)
-  std::vector<double> demand_variance;  ///< Σ_j Var(d_j | e^t = e_l), per s
+  std::vector<double> own_demand;       ///< a member's E[d_i; e^t = e_l] (not divided by Pr), i·S + s
+  std::vector<double> own_value;        ///< a member's E[Σ_t H_i(c) − a·d_i² − b·d_i], per class
+  std::vector<double> total_demand;     ///< E[D^t | e^t = e_l] over all users, per s (0 where Pr = 0)
+  std::vector<double> demand_variance;  ///< Σ_j Var(d_j | e^t = e_l) over all users, per s
 
-  /// m_−i(t, e) = E[D_−i^t | e^t = e] (0 where Pr = 0).
+  /// m_−i(t, e) = E[D_−i^t | e^t = e] of a member of class i (0 where Pr = 0).
   double others_mean(std::size_t i, int s) const {
     const double p = reach[static_cast<std::size_t>(s)];
     return p > 0 ? total_demand[static_cast<std::size_t>(s)] -
@@ -31,10 +32,10 @@ struct LatticePass {
   double value(const StorageGame& game, std::size_t i) const;
 };
 
-/// Pr(e^t = e_l, b_i^t = b) of user i under `policy`, flat over (t·L + l)·(bmax+1) + b.
+/// Pr(e^t = e_l, b_i^t = b) of a member of class i under `policy`, flat over (t·L + l)·(bmax+1) + b.
 std::vector<double> storage_distribution(const StorageGame& game, const Policy& policy, std::size_t i);
 
-/// One forward pass per user (parallel over users, results independent of thread count).
+/// One forward pass per class (parallel over classes, results independent of thread count).
 LatticePass lattice_pass(const StorageGame& game, const Policy& policy);
 
 /// Values, leader payoff and stage expectations from the lattice. Exact only when

@@ -78,17 +78,17 @@ double mdp_best_response(const StorageGame& game, std::size_t i, const double* b
 
 std::vector<double> mdp_best_responses(const StorageGame& game, const std::vector<double>& beliefs,
                                        PurePolicy& policy) {
-  const std::size_t n = game.users();
+  const std::size_t n = game.classes();
   const std::size_t S = static_cast<std::size_t>(game.stages() * game.levels());
-  SMG_CHECK(beliefs.size() == n * S, "{} beliefs for {} users × {} stage games", beliefs.size(), n, S);
+  SMG_CHECK(beliefs.size() == n * S, "{} beliefs for {} classes × {} stage games", beliefs.size(), n, S);
   policy.action.resize(game.states());
   std::vector<double> values(n);
-  const auto users = static_cast<std::int64_t>(n);
-#pragma omp parallel if (users >= kParallelUsers)
+  const auto classes = static_cast<std::int64_t>(n);
+#pragma omp parallel if (classes >= kParallelUsers)
   {
     MdpWorkspace work;
 #pragma omp for schedule(static)
-    for (std::int64_t ii = 0; ii < users; ++ii) {
+    for (std::int64_t ii = 0; ii < classes; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       values[i] =
           mdp_best_response(game, i, beliefs.data() + i * S, policy.action.data() + game.state_index(i, 0, 0, 0), work);

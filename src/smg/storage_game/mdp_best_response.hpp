@@ -1,9 +1,8 @@
 #pragma once
-// Backward induction for one user's finite-horizon MDP (SPEC 4.5, source Algorithm 3):
-// states (t, e, b), feasible actions (d, c), reward H(c) − (a(e)·(d + m_−i(t, e)) + b(e))·d
-// where m_−i is the believed mean of the others' total demand (the price is affine in D_−i,
-// so the mean is a sufficient statistic); e moves by q̂, b' = b + d − c. Ties go to the
-// lowest action index (by d, then c), so results are reproducible.
+// Backward induction for one user's (one class's: its members are identical) finite-horizon MDP (SPEC 4.5, source
+// Algorithm 3): states (t, e, b), feasible actions (d, c), reward H(c) − (a(e)·(d + m_−i(t, e)) + b(e))·d where m_−i is
+// the believed mean of the others' total demand (the price is affine in D_−i, so the mean is a sufficient statistic); e
+// moves by q̂, b' = b + d − c. Ties go to the lowest action index (by d, then c), so results are reproducible.
 
 #include <cstdint>
 #include <vector>
@@ -18,14 +17,14 @@ struct MdpWorkspace {
   std::vector<int> consumption_given_available;
 };
 
-/// Solves user i's MDP against `belief` (T·L entries, s = t·L + l). Writes the optimal local
+/// Solves the MDP of a member of class i against `belief` (T·L entries, s = t·L + l). Writes the optimal local
 /// action of every state (t, l, b) to `actions` (T·L·(bmax+1) entries, in state order, i.e.
 /// from PurePolicy::action at game.state_index(i, 0, 0, 0)) and returns the optimal
 /// expected value from p¹ and the initial storage level.
 double mdp_best_response(const StorageGame& game, std::size_t i, const double* belief, std::int32_t* actions,
                          MdpWorkspace& work);
 
-/// Best responses of every user (parallel over users; `beliefs` is n·T·L, user-major).
+/// Best responses of every class (parallel over classes; `beliefs` is classes·T·L, class-major).
 /// Returns the optimal values; fills `policy`.
 std::vector<double> mdp_best_responses(const StorageGame& game, const std::vector<double>& beliefs, PurePolicy& policy);
 

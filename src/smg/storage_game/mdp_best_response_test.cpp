@@ -67,10 +67,10 @@ TEST(MdpBestResponse, AllUsersAtOnceEqualsOneByOne) {
   const std::size_t S = static_cast<std::size_t>(game.stages() * game.levels());
   std::vector<double> beliefs;
   Rng rng(3);
-  for (std::size_t k = 0; k < game.users() * S; ++k) beliefs.push_back(6 * rng.uniform01());
+  for (std::size_t k = 0; k < game.classes() * S; ++k) beliefs.push_back(6 * rng.uniform01());
   PurePolicy all;
   const std::vector<double> values = mdp_best_responses(game, beliefs, all);
-  for (std::size_t i = 0; i < game.users(); ++i) {
+  for (std::size_t i = 0; i < game.classes(); ++i) {
     std::vector<std::int32_t> one(S * static_cast<std::size_t>(game.storage_levels(i)));
     MdpWorkspace work;
     EXPECT_EQ(values[i], mdp_best_response(game, i, beliefs.data() + i * S, one.data(), work));

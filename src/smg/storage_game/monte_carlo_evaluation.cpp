@@ -28,7 +28,7 @@ ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& po
   SMG_CHECK(policy.probability.size() == game.probabilities(), "policy size {} vs {}", policy.probability.size(),
             game.probabilities());
   const auto start = std::chrono::steady_clock::now();
-  const std::size_t n = game.users();
+  const std::size_t n = game.classes();
   const int T = game.stages(), L = game.levels();
   Rng rng(seed);
   std::vector<double> mu(game.level_entries()), next(game.level_entries());
@@ -56,8 +56,9 @@ ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& po
         moments[i] = {};
         const std::size_t base = game.level_index(i, 0);
         detail::user_stage(game, policy, i, t, l, mu.data() + base, next.data() + base, moments[i]);
-        total += moments[i].demand;
-        variance += moments[i].demand2 - moments[i].demand * moments[i].demand;
+        const double w = game.weight(i);
+        total += w * moments[i].demand;
+        variance += w * (moments[i].demand2 - moments[i].demand * moments[i].demand);
       }
       for (std::size_t i = 0; i < n; ++i)
         path_value[i] += detail::expected_reward(moments[i], total - moments[i].demand, a, b);

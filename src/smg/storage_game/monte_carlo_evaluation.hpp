@@ -1,8 +1,8 @@
 #pragma once
 // Monte Carlo evaluation (SPEC 4.6) where the path tree is too large: renewable paths are
-// sampled from p¹ and q̂ (seeded); along each path the users' storage distributions and
-// expected rewards are computed exactly, so only the path is random (a conditional,
-// lower-variance estimator). Standard errors are those of the mean over paths.
+// sampled from p¹ and q̂ (seeded); along each path every class's storage distribution and
+// expected reward are computed exactly (once per class, weighted by its count in the totals), so only the path is
+// random (a conditional, lower-variance estimator). Standard errors are those of the mean over paths.
 
 #include "smg/storage_game/evaluation.hpp"
 

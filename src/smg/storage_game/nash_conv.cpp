@@ -1,7 +1,9 @@
 #include "smg/storage_game/nash_conv.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <numeric>
+#include <tuple>
 
 #include "smg/model/error.hpp"
 #include "smg/storage_game/evaluation.hpp"
@@ -12,10 +14,14 @@
 namespace smg {
 namespace {
 
-double mean_gain(const std::vector<double>& best, const std::vector<double>& values) {
+// Σ over users of the gains, each class (or pattern) j weighted by its members.
+template <class Weight>
+void set_gains(NashConvResult& r, const std::vector<double>& best, const std::vector<double>& values, std::size_t users,
+               Weight weight) {
   double sum = 0;
-  for (std::size_t i = 0; i < values.size(); ++i) sum += best[i] - values[i];
-  return sum / static_cast<double>(values.size());
+  for (std::size_t j = 0; j < values.size(); ++j) sum += weight(j) * (best[j] - values[j]);
+  r.sum_over_users = sum;
+  r.mean_per_user = sum / static_cast<double>(users);
 }
 
 }  // namespace
@@ -58,7 +64,7 @@ NashConvResult nash_conv(const StorageGame& game, const Policy& policy, const Na
     r.certificate = true;
   } else {
     const LatticePass pass = lattice_pass(game, policy);
-    const std::size_t n = game.users();
+    const std::size_t n = game.classes();
     const std::size_t S = static_cast<std::size_t>(pass.stage_games);
     std::vector<double> beliefs(n * S);
     for (std::size_t i = 0; i < n; ++i)
@@ -68,55 +74,103 @@ NashConvResult nash_conv(const StorageGame& game, const Policy& policy, const Na
     for (std::size_t i = 0; i < n; ++i) r.values.push_back(pass.value(game, i));
     r.certificate = demands_depend_only_on_stage(game, policy);
   }
-  r.value = mean_gain(r.best_response_values, r.values);
+  set_gains(r, r.best_response_values, r.values, game.users(), [&](std::size_t i) { return game.weight(i); });
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
 
+ReportedNashConv reported_nashconv(double sum_over_users, double mean_per_user) {
+  auto rounding = [](double x) { return x > -1e-12 && x <= 0; };  // also turns −0 into 0
+  if (rounding(mean_per_user)) return {0.0, 0.0};
+  return {rounding(sum_over_users) ? 0.0 : sum_over_users, mean_per_user};
+}
+
 NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population& users,
-                                      const DemandGameSolution& solution) {
+                                      const DemandGameSolution& solution, bool per_user) {
   const auto start = std::chrono::steady_clock::now();
   require_liftable(users);
   const std::size_t n = game.users();
   const int T = game.stages(), L = game.levels();
   const std::size_t S = static_cast<std::size_t>(T * L);
-  SMG_CHECK(solution.has_profiles() && solution.users == n, "lifting needs the per-user demands of {} users", n);
+  SMG_CHECK(solution.has_profiles() && solution.users == n && users.size() == n,
+            "lifting needs the per-user demands of {} users", n);
   const std::vector<double> reach = game.chain().reach_probabilities();
-  // Totals D*(t, e); each user's belief is D* − d*_i, exact because demands are pure in (t, e).
+  const std::vector<std::int32_t>& d = solution.demands;
+  // Totals D*(t, e); each user's belief is D* − d*_u, exact because demands are pure in (t, e).
+  // A hash of every user's demands over the stage games, in stage-major (memory) order.
   std::vector<double> total(S, 0.0);
+  std::vector<std::uint64_t> hash(n, 0);
   for (std::size_t s = 0; s < S; ++s)
-    for (std::size_t i = 0; i < n; ++i) total[s] += solution.demands[s * n + i];
+    for (std::size_t u = 0; u < n; ++u) {
+      const std::int32_t x = d[s * n + u];
+      total[s] += x;
+      hash[u] = (hash[u] ^ static_cast<std::uint32_t>(x)) * 0x100000001b3ULL + 0x9e3779b97f4a7c15ULL;
+    }
+  // Patterns: users of one class with the same demands at every (t, e) have the same gain.
+  const std::vector<std::uint32_t> of = game.user_classes();
+  std::vector<std::uint32_t> order(n);
+  for (std::size_t u = 0; u < n; ++u) order[u] = static_cast<std::uint32_t>(u);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) {
+    return std::tie(of[x], hash[x], x) < std::tie(of[y], hash[y], y);
+  });
+  auto same_demands = [&](std::size_t x, std::size_t y) {
+    for (std::size_t s = 0; s < S; ++s)
+      if (d[s * n + x] != d[s * n + y]) return false;
+    return true;
+  };
+  std::vector<std::size_t> representative;  // first user of each pattern
+  std::vector<std::int64_t> members;
+  std::vector<std::uint32_t> pattern(per_user ? n : 0);
+  for (std::size_t j = 0; j < n;) {
+    std::size_t end = j;  // users [j, end) share class and hash
+    while (end < n && of[order[end]] == of[order[j]] && hash[order[end]] == hash[order[j]]) ++end;
+    const std::size_t first_pattern = representative.size();
+    for (std::size_t k = j; k < end; ++k) {
+      std::size_t p = first_pattern;
+      while (p < representative.size() && !same_demands(representative[p], order[k])) ++p;  // collisions
+      if (p == representative.size()) representative.push_back(order[k]), members.push_back(0);
+      ++members[p];
+      if (per_user) pattern[order[k]] = static_cast<std::uint32_t>(p);
+    }
+    j = end;
+  }
+  const std::size_t patterns = representative.size();
   NashConvResult r;
   r.method = BestResponseClass::MarkovMdp;
   r.certificate = true;
-  r.values.assign(n, 0.0);
-  r.best_response_values.assign(n, 0.0);
-  const auto count = static_cast<std::int64_t>(n);
+  std::vector<double> values(patterns, 0.0), best_values(patterns, 0.0);
+  const auto count = static_cast<std::int64_t>(patterns);
 #pragma omp parallel if (count >= kParallelUsers)
   {
     MdpWorkspace work;
     std::vector<double> belief(S);
     std::vector<std::int32_t> actions;
 #pragma omp for schedule(static)
-    for (std::int64_t ii = 0; ii < count; ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
-      for (std::size_t s = 0; s < S; ++s) belief[s] = total[s] - solution.demands[s * n + i];
+    for (std::int64_t pp = 0; pp < count; ++pp) {
+      const auto p = static_cast<std::size_t>(pp);
+      const std::size_t u = representative[p], i = of[u];
+      for (std::size_t s = 0; s < S; ++s) belief[s] = total[s] - d[s * n + u];
       actions.resize(S * static_cast<std::size_t>(game.storage_levels(i)));
-      r.best_response_values[i] = mdp_best_response(game, i, belief.data(), actions.data(), work);
+      best_values[p] = mdp_best_response(game, i, belief.data(), actions.data(), work);
       // The lifted policy keeps b at b¹ after consuming it at t = 1: c¹ = d*¹ + b¹, then c = d*.
       double v = 0;
       for (int t = 0; t < T; ++t)
         for (int l = 0; l < L; ++l) {
           const std::size_t s = static_cast<std::size_t>(t * L + l);
           if (reach[s] <= 0) continue;
-          const std::int32_t d = solution.demands[s * n + i];
+          const std::int32_t x = d[s * n + u];
           const std::int32_t b = t == 0 ? game.initial_storage(i) : 0;
-          v += reach[s] * (game.utility(i, d + b) - (game.slope(t, l) * (d + belief[s]) + game.intercept(t, l)) * d);
+          v += reach[s] * (game.utility(i, x + b) - (game.slope(t, l) * (x + belief[s]) + game.intercept(t, l)) * x);
         }
-      r.values[i] = v;
+      values[p] = v;
     }
   }
-  r.value = mean_gain(r.best_response_values, r.values);
+  set_gains(r, best_values, values, n, [&](std::size_t p) { return static_cast<double>(members[p]); });
+  if (per_user)
+    for (std::size_t u = 0; u < n; ++u) {
+      r.values.push_back(values[pattern[u]]);
+      r.best_response_values.push_back(best_values[pattern[u]]);
+    }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }

@@ -1,12 +1,14 @@
 #pragma once
-// NashConv(π) = (1/n)·Σ_i [V_i(BR_i(π_−i), π_−i) − V_i(π)] (SPEC 2.5, 4.6), with the best
-// response class said in the result:
+// NashConv(π) = (1/n)·Σ_i [V_i(BR_i(π_−i), π_−i) − V_i(π)] (SPEC 2.5, 4.6): the mean per
+// user (exploitability per user), reported with the sum over users Σ_i [...] (OpenSpiel's
+// nash_conv). Computed per class: every member of a class has the same gain, so the sum is
+// Σ_classes count·gain. The best response class is said in the result:
 //   history tree  exact best responses over history-dependent strategies (actions may depend
 //                 on the whole renewable path and the own storage) on the tree of path
 //                 prefixes; it bounds every PMS deviation, so it is a certificate;
-//   markov MDP    beyond the tree limit: each user's MDP (SPEC 4.5) with
+//   markov MDP    beyond the tree limit: each class's MDP (SPEC 4.5) with
 //                 m_−i(t, e) = E[D_−i^t | e^t = e] from the lattice; gains are measured in
-//                 that model. Exact, and a certificate, when every user's demand at (t, e)
+//                 that model. Exact, and a certificate, when every class's demand at (t, e)
 //                 does not depend on its storage (then the user's problem is that MDP).
 
 #include <cstdint>
@@ -33,11 +35,14 @@ struct NashConvOptions {
 };
 
 struct NashConvResult {
-  double value = 0;                                           ///< NashConv
+  double sum_over_users = 0;  ///< Σ over users of V_i(BR_i, π_−i) − V_i(π) (OpenSpiel's nash_conv)
+  double mean_per_user = 0;   ///< sum_over_users / n: NashConv of SPEC 2.5, exploitability per user
   BestResponseClass method = BestResponseClass::HistoryTree;  ///< the class used
   bool certificate = true;                                    ///< the value bounds every PMS deviation (exact)
-  std::vector<double> values;                                 ///< V_i(π) (Markov MDP: in the lattice model)
-  std::vector<double> best_response_values;                   ///< V_i(BR_i, π_−i)
+  /// V_i(π) of a member of class i (Markov MDP: in the lattice model); per user for
+  /// lifted_policy_nashconv with per_user, where members of a class may differ.
+  std::vector<double> values;
+  std::vector<double> best_response_values;  ///< V_i(BR_i, π_−i), indexed as `values`
   double seconds = 0;
 
   /// "history tree" / "markov MDP" plus "(exact)" or "(approximate)".
@@ -48,9 +53,24 @@ NashConvResult nash_conv(const StorageGame& game, const Policy& policy, const Na
 
 /// NashConv of the lifted G2 equilibrium (SPEC 3.5) given its per-user demands d*(t, e)
 /// (stage-major, DemandGameSolution::demands). The lifted demands depend on (t, e) only, so
-/// the Markov MDP against the exact E[D_−i | e] is exact: a certificate, computed per user
-/// in O(T·L·B·A) without storing a mixed policy (so it scales to large populations).
+/// the Markov MDP against the exact E[D_−i | e] is exact: a certificate, computed without
+/// storing a mixed policy. G2 may give members of one class different demands, so the
+/// MDPs are solved once per distinct (class, demands over every (t, e)) pair: O(n·T·L) to
+/// group the users plus O(T·L·B·A) per pair. `values` and `best_response_values` are per
+/// user (n entries) with `per_user`, else empty.
 NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population& users,
-                                      const DemandGameSolution& solution);
+                                      const DemandGameSolution& solution, bool per_user = false);
+
+/// NashConv as every output reports it. Each gain is ≥ 0 in exact arithmetic, so a mean
+/// per user in (−1e-12, 0) is rounding: it is reported as 0, and so is the sum then (also
+/// a sum in (−1e-12, 0)). Anything else is reported as it is.
+struct ReportedNashConv {
+  double sum_over_users = 0;
+  double mean_per_user = 0;
+};
+ReportedNashConv reported_nashconv(double sum_over_users, double mean_per_user);
+inline ReportedNashConv reported_nashconv(const NashConvResult& r) {
+  return reported_nashconv(r.sum_over_users, r.mean_per_user);
+}
 
 }  // namespace smg

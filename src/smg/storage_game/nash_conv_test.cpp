@@ -21,14 +21,14 @@ TEST(NashConv, LiftedDemandGameEquilibriumIsAnEquilibriumOfExample2) {
   const NashConvResult exact = nash_conv(game, lifted, tree);
   EXPECT_EQ(exact.method, BestResponseClass::HistoryTree);
   EXPECT_TRUE(exact.certificate);
-  EXPECT_LE(exact.value, 1e-9);
-  EXPECT_GE(exact.value, -1e-12);
+  EXPECT_LE(exact.mean_per_user, 1e-9);
+  EXPECT_GE(exact.mean_per_user, -1e-12);
   const NashConvResult mdp = nash_conv(game, lifted, markov);
   EXPECT_TRUE(mdp.certificate);  // lifted demands depend on (t, e) only
-  EXPECT_LE(std::abs(mdp.value), 1e-9);
-  const NashConvResult streaming = lifted_policy_nashconv(game, s.users, g2);
-  EXPECT_LE(std::abs(streaming.value), 1e-9);
-  for (std::size_t i = 0; i < game.users(); ++i) {
+  EXPECT_LE(std::abs(mdp.mean_per_user), 1e-9);
+  const NashConvResult streaming = lifted_policy_nashconv(game, s.users, g2, true);
+  EXPECT_LE(std::abs(streaming.mean_per_user), 1e-9);
+  for (std::size_t i = 0; i < game.classes(); ++i) {
     EXPECT_NEAR(streaming.values[i], exact.values[i], 1e-9);
     EXPECT_NEAR(streaming.values[i], g2.values[i], 1e-9);  // the G2 value V̂_i
     EXPECT_NEAR(streaming.best_response_values[i], exact.best_response_values[i], 1e-9);
@@ -40,12 +40,12 @@ TEST(NashConv, UniformPolicyIsNotAnEquilibrium) {
   const StorageGame game(s);
   const NashConvResult r = nash_conv(game, Policy::uniform(game));
   EXPECT_EQ(r.method, BestResponseClass::HistoryTree);  // 39 nodes
-  EXPECT_GT(r.value, 0.1);
+  EXPECT_GT(r.mean_per_user, 0.1);
   NashConvOptions markov;
   markov.best_response = BestResponseClass::MarkovMdp;
   const NashConvResult m = nash_conv(game, Policy::uniform(game), markov);
   EXPECT_FALSE(m.certificate);  // uniform demand marginals depend on b
-  EXPECT_GT(m.value, 0.1);
+  EXPECT_GT(m.mean_per_user, 0.1);
   NashConvOptions small;
   small.node_limit = 10;
   EXPECT_EQ(nash_conv(game, Policy::uniform(game), small).method, BestResponseClass::MarkovMdp);
@@ -57,12 +57,12 @@ TEST(NashConv, IsNonNegativeAndHistoryBoundsMarkovOnRandomProfiles) {
     const StorageGame game(s);
     const Policy p = testing::random_policy(game, seed);
     const NashConvResult r = nash_conv(game, p);
-    EXPECT_GE(r.value, 0);
-    for (std::size_t i = 0; i < game.users(); ++i) EXPECT_GE(r.best_response_values[i], r.values[i] - 1e-12);
+    EXPECT_GE(r.mean_per_user, 0);
+    for (std::size_t i = 0; i < game.classes(); ++i) EXPECT_GE(r.best_response_values[i], r.values[i] - 1e-12);
     NashConvOptions markov;
     markov.best_response = BestResponseClass::MarkovMdp;
     const NashConvResult m = nash_conv(game, p, markov);
-    for (std::size_t i = 0; i < game.users(); ++i) EXPECT_GE(m.best_response_values[i], m.values[i] - 1e-12);
+    for (std::size_t i = 0; i < game.classes(); ++i) EXPECT_GE(m.best_response_values[i], m.values[i] - 1e-12);
   }
 }
 
@@ -73,9 +73,9 @@ TEST(NashConv, StreamingLiftedNashConvEqualsTheGeneralOneWithInitialStorage) {
     const DemandGameSolution g2 = DemandGameSolver(s).solve(s.pricing, {});
     const Policy lifted = Policy::from_pure(game, lifted_policy(game, s.users, g2.demands));
     const NashConvResult tree = nash_conv(game, lifted);
-    const NashConvResult streaming = lifted_policy_nashconv(game, s.users, g2);
-    EXPECT_LE(tree.value, 1e-9);
-    for (std::size_t i = 0; i < game.users(); ++i) {
+    const NashConvResult streaming = lifted_policy_nashconv(game, s.users, g2, true);
+    EXPECT_LE(tree.mean_per_user, 1e-9);
+    for (std::size_t i = 0; i < game.classes(); ++i) {
       EXPECT_NEAR(streaming.values[i], tree.values[i], 1e-9);
       EXPECT_NEAR(streaming.best_response_values[i], tree.best_response_values[i], 1e-9);
     }

@@ -13,7 +13,7 @@ namespace {
 class TreeWalk {
  public:
   TreeWalk(const StorageGame& game, const Policy& policy, bool best_responses)
-      : game_(game), policy_(policy), br_(best_responses), n_(game.users()), T_(game.stages()), L_(game.levels()) {
+      : game_(game), policy_(policy), br_(best_responses), n_(game.classes()), T_(game.stages()), L_(game.levels()) {
     const std::size_t entries = game.level_entries();
     mu_.assign(static_cast<std::size_t>(T_) + 1, std::vector<double>(entries, 0.0));
     moments_.resize(n_);
@@ -59,8 +59,8 @@ class TreeWalk {
   }
 
  private:
-  // Node (e¹..e^t) ending at level l with probability p; mu_[t] holds the users' storage
-  // distributions at stage t on this path. Leaves to_go_[t] = best value-to-go per (i, b).
+  // Node (e¹..e^t) ending at level l with probability p; mu_[t] holds each class's storage
+  // distribution at stage t on this path. Leaves to_go_[t] = best value-to-go per (i, b).
   void visit(int t, int l, double p) {
     ++nodes_;
     const double a = game_.slope(t, l), b = game_.intercept(t, l);
@@ -71,8 +71,9 @@ class TreeWalk {
       moments_[i] = {};
       const std::size_t base = game_.level_index(i, 0);
       detail::user_stage(game_, policy_, i, t, l, mu_[t].data() + base, next.data() + base, moments_[i]);
-      total += moments_[i].demand;
-      variance += moments_[i].demand2 - moments_[i].demand * moments_[i].demand;
+      const double w = game_.weight(i);  // the class's members are independent given the path
+      total += w * moments_[i].demand;
+      variance += w * (moments_[i].demand2 - moments_[i].demand * moments_[i].demand);
     }
     for (std::size_t i = 0; i < n_; ++i)
       values_[i] += p * detail::expected_reward(moments_[i], total - moments_[i].demand, a, b);
@@ -84,8 +85,8 @@ class TreeWalk {
       leader_ += p * detail::expected_leader_payoff(*game_.leader(), total, variance, a, b, game_.energy(t, l));
 
     // Others' mean demand at this node, kept for the best responses after the children.
-    std::vector<double>& others = others_[static_cast<std::size_t>(t)];
     if (br_) {
+      std::vector<double>& others = others_[static_cast<std::size_t>(t)];
       for (std::size_t i = 0; i < n_; ++i) others[i] = total - moments_[i].demand;
       std::fill(continuation_[t].begin(), continuation_[t].end(), 0.0);
     }
@@ -101,6 +102,7 @@ class TreeWalk {
       }
     if (!br_) return;
     // Backward induction: best value-to-go at (node, b) against E[D_−i | path].
+    const std::vector<double>& others = others_[static_cast<std::size_t>(t)];
     for (std::size_t i = 0; i < n_; ++i) {
       const std::size_t base = game_.level_index(i, 0);
       for (int lb = 0; lb < game_.storage_levels(i); ++lb) {
@@ -121,8 +123,8 @@ class TreeWalk {
   const bool br_;
   const std::size_t n_;
   const int T_, L_;
-  std::vector<std::vector<double>> mu_, continuation_, to_go_;  // per depth, flat over (i, b)
-  std::vector<std::vector<double>> others_;                     // per depth: E[D_−i | path]
+  std::vector<std::vector<double>> mu_, continuation_, to_go_;  // per depth, flat over (class i, b)
+  std::vector<std::vector<double>> others_;                     // per depth: E[D_−i | path] per class
   std::vector<detail::UserMoments> moments_;
   std::vector<double> values_, stage_mass_, stage_demand_, stage_price_;
   double leader_ = 0;

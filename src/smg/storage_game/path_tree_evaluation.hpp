@@ -1,8 +1,8 @@
 #pragma once
 // Exact evaluation on the tree of renewable-path prefixes (SPEC 4.6). Each node is a path
 // (e¹..e^t) with positive probability; given the path the users' storage processes are
-// independent, so carrying per user a distribution over b is exact. Optionally, in the same
-// depth-first pass, every user's best response over history-dependent strategies (actions
+// independent, so carrying per class a distribution over b (that of each member) is exact.
+// Optionally, in the same depth-first pass, every class's best response over history-dependent strategies (actions
 // may depend on the whole renewable path and the own storage level): by backward induction
 // on the tree against E[D_−i | path], which is exact because the price is affine in D_−i.
 
@@ -15,7 +15,8 @@ namespace smg {
 
 struct PathTreeResult {
   ProfileEvaluation evaluation;
-  /// V_i(BR_i, π_−i) with the history-dependent best response; with best responses only.
+  /// V_i(BR_i, π_−i) of a member of class i with the history-dependent best response; with
+  /// best responses only.
   std::vector<double> best_response_values;
 };
 

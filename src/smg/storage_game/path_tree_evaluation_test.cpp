@@ -26,8 +26,8 @@ TEST(PathTreeEvaluation, EqualsBruteForceEnumerationOfJointOutcomes) {
       const Policy policy = testing::random_policy(game, seed + 100);
       const testing::BruteForceValues brute = testing::brute_force_values(s, game, policy);
       const PathTreeResult tree = evaluate_path_tree(game, policy, false);
-      ASSERT_EQ(tree.evaluation.values.size(), game.users());
-      for (std::size_t i = 0; i < game.users(); ++i)
+      ASSERT_EQ(tree.evaluation.values.size(), game.classes());
+      for (std::size_t i = 0; i < game.classes(); ++i)
         EXPECT_NEAR(tree.evaluation.values[i], brute.values[i], 1e-9) << "seed " << seed;
       ASSERT_TRUE(tree.evaluation.leader_payoff);
       EXPECT_NEAR(*tree.evaluation.leader_payoff, brute.leader, 1e-9);
@@ -53,7 +53,7 @@ TEST(MonteCarloEvaluation, AgreesWithTheTreeWithinFourStandardErrors) {
     const ProfileEvaluation exact = evaluate_path_tree(game, policy, false).evaluation;
     const ProfileEvaluation mc = evaluate_monte_carlo(game, policy, 4000, seed);
     EXPECT_FALSE(mc.exact);
-    for (std::size_t i = 0; i < game.users(); ++i) {
+    for (std::size_t i = 0; i < game.classes(); ++i) {
       EXPECT_GT(mc.value_standard_errors[i], 0);
       EXPECT_LE(std::abs(mc.values[i] - exact.values[i]), 4 * mc.value_standard_errors[i])
           << "user " << i << " seed " << seed;
@@ -69,7 +69,7 @@ Policy stage_only_demands(const StorageGame& game, std::uint64_t seed) {
   Rng rng(seed);
   Policy p;
   p.probability.assign(game.probabilities(), 0.0);
-  for (std::size_t i = 0; i < game.users(); ++i)
+  for (std::size_t i = 0; i < game.classes(); ++i)
     for (int t = 0; t < game.stages(); ++t)
       for (int l = 0; l < game.levels(); ++l) {
         std::vector<double> marginal;
@@ -100,7 +100,7 @@ TEST(LatticeEvaluation, EqualsTheTreeWhenDemandsDependOnlyOnTheStage) {
     const ProfileEvaluation lattice = evaluate_lattice(game, policy);
     const ProfileEvaluation tree = evaluate_path_tree(game, policy, false).evaluation;
     EXPECT_TRUE(lattice.exact);
-    for (std::size_t i = 0; i < game.users(); ++i) EXPECT_NEAR(lattice.values[i], tree.values[i], 1e-9);
+    for (std::size_t i = 0; i < game.classes(); ++i) EXPECT_NEAR(lattice.values[i], tree.values[i], 1e-9);
     EXPECT_NEAR(*lattice.leader_payoff, *tree.leader_payoff, 1e-9);
     for (std::size_t k = 0; k < tree.stages.size(); ++k) {
       EXPECT_NEAR(lattice.stages[k].total_demand, tree.stages[k].total_demand, 1e-9);
@@ -163,7 +163,7 @@ TEST(PathTreeBestResponse, IsNeverBelowTheMarkovBestResponse) {
     const Policy policy = testing::random_policy(game, seed + 11);
     const PathTreeResult tree = evaluate_path_tree(game, policy, true);
     const LatticePass pass = lattice_pass(game, policy);
-    for (std::size_t i = 0; i < game.users(); ++i) {
+    for (std::size_t i = 0; i < game.classes(); ++i) {
       std::vector<double> belief;
       for (int k = 0; k < pass.stage_games; ++k) belief.push_back(pass.others_mean(i, k));
       std::vector<std::int32_t> actions(static_cast<std::size_t>(pass.stage_games * game.storage_levels(i)));

@@ -1,6 +1,7 @@
 #pragma once
-// Internal: what one user does at one stage game (t, l) given its distribution over
-// storage levels. Shared by the path-tree, Monte Carlo and lattice evaluations.
+// Internal: what one member of a class does at one stage game (t, l) given its distribution
+// over storage levels. Shared by the path-tree, Monte Carlo and lattice evaluations, which
+// weight each class by its count in the totals.
 
 #include <algorithm>
 
@@ -8,7 +9,7 @@
 
 namespace smg::detail {
 
-/// Moments of one user's action at a stage, under a distribution over its storage level.
+/// Moments of one member's action at a stage, under a distribution over its storage level.
 struct UserMoments {
   double mass = 0;     ///< Σ_b μ(b)
   double demand = 0;   ///< E[d]   (unnormalised: Σ_b μ(b) Σ_k π(k)·d_k)
@@ -16,7 +17,7 @@ struct UserMoments {
   double utility = 0;  ///< E[H(c)]
 };
 
-/// Adds user i's moments at (t, l) under μ (its flat levels, storage_levels(i) entries) to
+/// Adds a member of class i's moments at (t, l) under μ (its flat levels, storage_levels(i) entries) to
 /// `m`; if `next` is not null, adds the distribution of b' = b + d − c to it.
 inline void user_stage(const StorageGame& game, const Policy& policy, std::size_t i, int t, int l, const double* mu,
                        double* next, UserMoments& m) {
@@ -39,7 +40,7 @@ inline void user_stage(const StorageGame& game, const Policy& policy, std::size_
   }
 }
 
-/// E[r_i] at a stage (SPEC 2.4) from the user's moments and the others' mean demand:
+/// E[r_i] at a stage (SPEC 2.4) from a member's moments and its others' mean demand:
 /// E[H(c)] − a·(E[d²] + E[d]·m_−i) − b·E[d] (the others are independent given the path).
 inline double expected_reward(const UserMoments& m, double others_mean, double a, double b) {
   return m.utility - a * (m.demand2 + m.demand * others_mean) - b * m.demand;

@@ -1,70 +1,179 @@
 #include "smg/storage_game/storage_game.hpp"
 
 #include <algorithm>
+#include <limits>
+#include <tuple>
 
 #include "smg/model/error.hpp"
 
 namespace smg {
 
-StorageGame::StorageGame(const Scenario& scenario)
-    : n_(scenario.users.size()),
+namespace {
+
+/// What makes users identical (UserClasses::Identical): θ (or the canonical utility table),
+/// D, B, C and the initial storage.
+struct UserKey {
+  std::int32_t table = -1;  // canonical table, −1 for linear θ·c
+  double theta = 0;
+  std::int32_t dmin = 0, dmax = 0, bmax = 0, cmax = 0, initial = 0;
+  auto tie() const { return std::tie(table, theta, dmin, dmax, bmax, cmax, initial); }
+  bool operator==(const UserKey& o) const { return tie() == o.tie(); }
+  bool operator<(const UserKey& o) const { return tie() < o.tie(); }
+};
+
+std::size_t checked_product(std::size_t a, std::size_t b) {
+  if (b != 0 && a > std::numeric_limits<std::size_t>::max() / b)
+    throw Error("users", fmt::format("the storage game's layout overflows ({} × {})", a, b));
+  return a * b;
+}
+
+std::size_t checked_sum(std::size_t a, std::size_t b) {
+  if (a > std::numeric_limits<std::size_t>::max() - b)
+    throw Error("users", fmt::format("the storage game's layout overflows ({} + {})", a, b));
+  return a + b;
+}
+
+}  // namespace
+
+StorageGame::StorageGame(const Scenario& scenario, UserClasses grouping)
+    : users_(scenario.users.size()),
       T_(scenario.chain.stages()),
       L_(scenario.chain.levels()),
       chain_(scenario.chain),
       leader_(scenario.leader) {
   const Population& u = scenario.users;
-  SMG_CHECK(n_ > 0, "a storage game needs users");
+  const std::size_t n = users_;
+  SMG_CHECK(n > 0, "a storage game needs users");
   for (int t = 0; t < T_; ++t)
     for (int l = 0; l < L_; ++l) {
-      const StageCoefficients c = scenario.pricing.coefficients(chain_.energy(t, l), n_);
+      const StageCoefficients c = scenario.pricing.coefficients(chain_.energy(t, l), n);
       a_.push_back(c.a);
       b_.push_back(c.b);
     }
-  initial_ = u.initial_storage;
-  theta_ = u.theta;
-  tables_ = u.utility_tables;
-  table_ = u.utility_index.empty() ? std::vector<std::int32_t>(n_, -1) : u.utility_index;
-  kind_.resize(n_);
+  // Utility tables with the same values are one table.
+  std::vector<std::int32_t> canonical(u.utility_tables.size());
+  for (std::size_t k = 0; k < u.utility_tables.size(); ++k) {
+    std::size_t j = 0;
+    while (j < tables_.size() && tables_[j] != u.utility_tables[k]) ++j;
+    if (j == tables_.size()) tables_.push_back(u.utility_tables[k]);
+    canonical[k] = static_cast<std::int32_t>(j);
+  }
+  auto key = [&](std::size_t i) {
+    const std::int32_t table = u.linear_utility(i) ? -1 : canonical[static_cast<std::size_t>(u.utility_index[i])];
+    return UserKey{table,     table < 0 ? u.theta[i] : 0.0, u.dmin[i], u.dmax[i], u.bmax[i],
+                   u.cmax[i], u.initial_storage[i]};
+  };
+  // Runs of consecutive identical users (a group is usually one run); with PerUser every
+  // user is a run and a class.
+  std::vector<UserKey> run_key;
+  for (std::size_t i = 0; i < n; ++i) {
+    UserKey k = key(i);
+    if (grouping == UserClasses::Identical && !run_key.empty() && run_key.back() == k) continue;
+    run_begin_.push_back(i);
+    run_key.push_back(k);
+  }
+  const std::size_t runs = run_begin_.size();
+  run_class_.assign(runs, 0);
+  // Classes of runs with equal keys, numbered by their first run (= first member).
+  std::vector<std::size_t> first_run;  // per class
+  if (grouping == UserClasses::PerUser) {
+    for (std::size_t r = 0; r < runs; ++r) run_class_[r] = static_cast<std::uint32_t>(r), first_run.push_back(r);
+  } else {
+    std::vector<std::size_t> order(runs);
+    for (std::size_t r = 0; r < runs; ++r) order[r] = r;
+    std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+      return run_key[x] < run_key[y] || (run_key[x] == run_key[y] && x < y);
+    });
+    std::vector<std::size_t> leader(runs);  // the first run of each run's key
+    for (std::size_t j = 0; j < runs; ++j)
+      leader[order[j]] = j > 0 && run_key[order[j]] == run_key[order[j - 1]] ? leader[order[j - 1]] : order[j];
+    std::vector<std::uint32_t> id(runs, 0);
+    for (std::size_t r = 0; r < runs; ++r) {
+      if (leader[r] == r) {
+        if (first_run.size() >= std::numeric_limits<std::uint32_t>::max())
+          throw Error("users", "more than 2^32 − 1 classes of users");
+        id[r] = static_cast<std::uint32_t>(first_run.size());
+        first_run.push_back(r);
+      }
+      run_class_[r] = id[leader[r]];
+    }
+  }
+  const std::size_t classes = first_run.size();
+  count_.assign(classes, 0);
+  for (std::size_t r = 0; r < runs; ++r)
+    count_[run_class_[r]] += static_cast<std::int64_t>((r + 1 < runs ? run_begin_[r + 1] : n) - run_begin_[r]);
+
+  // Per class: its first member's parameters and its share of the layout.
+  kind_.resize(classes);
+  const std::size_t stage_games = static_cast<std::size_t>(T_) * static_cast<std::size_t>(L_);
   for (auto* base : {&state_base_, &probability_base_, &level_base_}) {
-    base->reserve(n_ + 1);
+    base->reserve(classes + 1);
     base->push_back(0);
   }
-  for (std::size_t i = 0; i < n_; ++i) {
-    // Consecutive users usually share bounds (groups): look at the last kind first.
+  for (std::size_t c = 0; c < classes; ++c) {
+    const UserKey& k0 = run_key[first_run[c]];
+    const std::size_t i = run_begin_[first_run[c]];
+    first_user_.push_back(i);
+    initial_.push_back(k0.initial);
+    theta_.push_back(k0.theta);
+    table_.push_back(k0.table);
+    // Consecutive classes usually share bounds: look at the last kind first.
     auto same = [&](const Kind& k) {
-      return k.dmin == u.dmin[i] && k.dmax == u.dmax[i] && k.bmax == u.bmax[i] && k.cmax == u.cmax[i];
+      return k.dmin == k0.dmin && k.dmax == k0.dmax && k.bmax == k0.bmax && k.cmax == k0.cmax;
     };
-    std::size_t k = kinds_.size();
+    std::size_t kk = kinds_.size();
     if (!kinds_.empty() && same(kinds_.back()))
-      k = kinds_.size() - 1;
+      kk = kinds_.size() - 1;
     else
       for (std::size_t j = 0; j < kinds_.size(); ++j)
-        if (same(kinds_[j])) k = j;
-    if (k == kinds_.size()) {
-      Kind kind{u.dmin[i], u.dmax[i], u.bmax[i], u.cmax[i], {}, {}, {}};
+        if (same(kinds_[j])) kk = j;
+    if (kk == kinds_.size()) {
+      Kind kind{k0.dmin, k0.dmax, k0.bmax, k0.cmax, {}, {}, {}};
+      // At level b, demand d: c ∈ [max(0, b + d − bmax), min(cmax, b + d)], at most
+      // min(cmax, bmax) + 1 values. Refuse a table (and its policy) beyond memory first.
+      const long double bound = static_cast<long double>(kind.bmax + 1) *
+                                static_cast<long double>(std::int64_t{kind.dmax} - kind.dmin + 1) *
+                                static_cast<long double>(std::min(kind.cmax, kind.bmax) + 1);
+      const long double bytes = bound * static_cast<long double>(stage_games) * sizeof(double);
+      if (bytes > static_cast<long double>(memory_budget_bytes()))
+        throw Error("users", fmt::format("user {}'s storage game (bmax = {}, D = {}..{}, cmax = {}) has up to {:.3g} "
+                                         "actions per stage game; one policy over {} stage games would need {:.3g} GB, "
+                                         "more than the {:.3g} GB this machine offers",
+                                         i + 1, kind.bmax, kind.dmin, kind.dmax, kind.cmax, static_cast<double>(bound),
+                                         stage_games, static_cast<double>(bytes) / 1e9,
+                                         static_cast<double>(memory_budget_bytes()) / 1e9));
       for (int b = 0; b <= kind.bmax; ++b) {
-        kind.offset.push_back(static_cast<int>(kind.demand.size()));
+        kind.offset.push_back(kind.demand.size());
         for (std::int32_t d = kind.dmin; d <= kind.dmax; ++d)
-          for (std::int32_t c = std::max(0, b + d - kind.bmax); c <= std::min(kind.cmax, b + d); ++c) {
+          for (std::int32_t cc = std::max(0, b + d - kind.bmax); cc <= std::min(kind.cmax, b + d); ++cc) {
             kind.demand.push_back(d);
-            kind.consumption.push_back(c);
+            kind.consumption.push_back(cc);
           }
-        if (static_cast<int>(kind.demand.size()) == kind.offset.back())
+        if (kind.demand.size() == kind.offset.back())
           throw Error(
               fmt::format("users: user {} has no feasible action at storage level b = {} (needs some d in {}..{} and "
                           "c in 0..{} with b + d − bmax ≤ c ≤ b + d, bmax = {})",
                           i + 1, b, kind.dmin, kind.dmax, kind.cmax, kind.bmax));
       }
-      kind.offset.push_back(static_cast<int>(kind.demand.size()));
+      kind.offset.push_back(kind.demand.size());
       kinds_.push_back(std::move(kind));
     }
-    kind_[i] = static_cast<std::int32_t>(k);
-    const int levels = kinds_[k].bmax + 1;
-    level_base_.push_back(level_base_.back() + static_cast<std::size_t>(levels));
-    state_base_.push_back(state_base_.back() + static_cast<std::size_t>(T_ * L_ * levels));
-    probability_base_.push_back(probability_base_.back() +
-                                static_cast<std::size_t>(T_ * L_) * static_cast<std::size_t>(kinds_[k].offset.back()));
+    kind_[c] = static_cast<std::int32_t>(kk);
+    const std::size_t levels = static_cast<std::size_t>(kinds_[kk].bmax) + 1;
+    level_base_.push_back(checked_sum(level_base_.back(), levels));
+    state_base_.push_back(checked_sum(state_base_.back(), checked_product(stage_games, levels)));
+    probability_base_.push_back(
+        checked_sum(probability_base_.back(), checked_product(stage_games, kinds_[kk].offset.back())));
   }
+}
+
+std::vector<std::uint32_t> StorageGame::user_classes() const {
+  std::vector<std::uint32_t> out(users_);
+  for (std::size_t r = 0; r < run_begin_.size(); ++r)
+    std::fill(out.begin() + static_cast<std::ptrdiff_t>(run_begin_[r]),
+              out.begin() + static_cast<std::ptrdiff_t>(r + 1 < run_begin_.size() ? run_begin_[r + 1] : users_),
+              run_class_[r]);
+  return out;
 }
 
 std::uint64_t StorageGame::tree_nodes(std::uint64_t cap) const {
@@ -85,12 +194,23 @@ std::uint64_t StorageGame::tree_nodes(std::uint64_t cap) const {
   return static_cast<std::uint64_t>(total);
 }
 
+void require_policy_memory(const StorageGame& game) {
+  const long double bytes = static_cast<long double>(game.probabilities()) * sizeof(double);
+  if (bytes > static_cast<long double>(memory_budget_bytes()))
+    throw Error("users", fmt::format("a mixed policy of the storage game ({} classes, {} (state, action) pairs) needs "
+                                     "{:.3g} GB, more than the {:.3g} GB this machine offers; fewer distinct users "
+                                     "(classes) or smaller D, B, C would fit",
+                                     game.classes(), game.probabilities(), static_cast<double>(bytes) / 1e9,
+                                     static_cast<double>(memory_budget_bytes()) / 1e9));
+}
+
 Policy Policy::uniform(const StorageGame& game) {
+  require_policy_memory(game);
   Policy p;
   p.probability.resize(game.probabilities());
-  // Layout: per user, per (t, l), the actions of b = 0, 1, …, bmax back to back.
+  // Layout: per class, per (t, l), the actions of b = 0, 1, …, bmax back to back.
   double* out = p.probability.data();
-  for (std::size_t i = 0; i < game.users(); ++i)
+  for (std::size_t i = 0; i < game.classes(); ++i)
     for (int s = 0; s < game.stages() * game.levels(); ++s)
       for (int b = 0; b < game.storage_levels(i); ++b) {
         const int count = game.action_count(i, b);
@@ -103,9 +223,10 @@ Policy Policy::uniform(const StorageGame& game) {
 Policy Policy::from_pure(const StorageGame& game, const PurePolicy& pure) {
   SMG_CHECK(pure.action.size() == game.states(), "pure policy has {} states, game {}", pure.action.size(),
             game.states());
+  require_policy_memory(game);
   Policy p;
   p.probability.assign(game.probabilities(), 0.0);
-  for (std::size_t i = 0; i < game.users(); ++i)
+  for (std::size_t i = 0; i < game.classes(); ++i)
     for (int t = 0; t < game.stages(); ++t)
       for (int l = 0; l < game.levels(); ++l)
         for (int b = 0; b < game.storage_levels(i); ++b)
@@ -125,17 +246,28 @@ int find_action(const StorageGame& game, std::size_t i, int b, std::int32_t d, s
 PurePolicy lifted_policy(const StorageGame& game, const Population& users, const std::vector<std::int32_t>& demands) {
   require_liftable(users);
   const std::size_t n = game.users();
-  SMG_CHECK(demands.size() == n * static_cast<std::size_t>(game.stages() * game.levels()), "{} demands for {} users",
-            demands.size(), n);
+  const std::size_t S = static_cast<std::size_t>(game.stages()) * static_cast<std::size_t>(game.levels());
+  SMG_CHECK(users.size() == n && demands.size() == n * S, "{} demands for {} users", demands.size(), n);
+  const std::vector<std::uint32_t> of = game.user_classes();
+  for (std::size_t u = 0; u < n; ++u) {
+    const std::size_t first = game.first_user(of[u]);
+    for (std::size_t s = 0; s < S; ++s)
+      if (demands[s * n + u] != demands[s * n + first])
+        throw Error(
+            fmt::format("users {} and {} of one class have different demands ({} and {}) at stage game {}; a "
+                        "policy per class cannot hold them (build the game per user)",
+                        first + 1, u + 1, demands[s * n + first], demands[s * n + u], s + 1));
+  }
   PurePolicy pure;
   pure.action.resize(game.states());
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t i = 0; i < game.classes(); ++i)
     for (int t = 0; t < game.stages(); ++t)
       for (int l = 0; l < game.levels(); ++l)
         for (int b = 0; b < game.storage_levels(i); ++b) {
-          const StorageAction a = lifted_action(demands[static_cast<std::size_t>(t * game.levels() + l) * n + i], b);
+          const std::size_t s = static_cast<std::size_t>(t * game.levels() + l);
+          const StorageAction a = lifted_action(demands[s * n + game.first_user(i)], b);
           const int k = find_action(game, i, b, a.demand, a.consumption);
-          SMG_CHECK(k >= 0, "lifted action ({}, {}) infeasible for user {} at b = {}", a.demand, a.consumption, i, b);
+          SMG_CHECK(k >= 0, "lifted action ({}, {}) infeasible for class {} at b = {}", a.demand, a.consumption, i, b);
           pure.action[game.state_index(i, t, l, b)] = k;
         }
   return pure;

@@ -41,7 +41,7 @@ TEST(StorageGame, UniformPolicyAndLayoutCoverEveryStateOnce) {
   const Policy u = Policy::uniform(game);
   std::vector<int> hits(game.states(), 0);
   double total = 0;
-  for (std::size_t i = 0; i < game.users(); ++i)
+  for (std::size_t i = 0; i < game.classes(); ++i)
     for (int t = 0; t < game.stages(); ++t)
       for (int l = 0; l < game.levels(); ++l)
         for (int b = 0; b < game.storage_levels(i); ++b) {
