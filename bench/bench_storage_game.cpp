@@ -1,6 +1,9 @@
-// Storage game G1: FP+MDP iteration cost at n = 1000, T = 24, 3 levels, bmax = 4,
-// D = {0..4}, cmax = 8 (issue 3's target: ≥ 20 iterations/s excluding NashConv), the Markov
-// NashConv every 10 iterations, and exact path-tree evaluation on Example 2.
+// Storage game G1: FP+MDP iteration cost at T = 24, 3 levels, bmax = 4, D = {0..4}, cmax = 8
+// for n = 1000 and n = 100 distinct users (θ drawn: one class per user; issue 3's target
+// ≥ 20 iterations/s excluding NashConv) and for 10^6 users in 100 classes (the bundled
+// scenarios/storage_1m_users_100_classes.toml; issue 8's target: ≥ 20 iterations/s, ≤ 1 GB),
+// the Markov NashConv every 10 iterations, Monte Carlo evaluation over classes, and exact
+// path-tree evaluation on Example 2.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -8,6 +11,7 @@
 
 #include "smg/io/scenario_file.hpp"
 #include "smg/storage_game/fictitious_play.hpp"
+#include "smg/storage_game/monte_carlo_evaluation.hpp"
 #include "smg/storage_game/path_tree_evaluation.hpp"
 
 namespace smg {
@@ -31,9 +35,15 @@ Scenario storage_bench_scenario(std::int64_t users) {
   return s;
 }
 
+Scenario million_users_in_100_classes() {
+  return load_scenario(std::filesystem::path(SMG_SOURCE_DIR) / "scenarios/storage_1m_users_100_classes.toml");
+}
+
 // K FP iterations without NashConv; iterations/s is the issue's figure (setup included).
+// Arguments: iterations, variant (0 sampled, 1 expected), users (distinct; 0: the bundled
+// 10^6 users in 100 classes).
 void BM_StorageFpIterations(benchmark::State& state) {
-  const Scenario s = storage_bench_scenario(1000);
+  const Scenario s = state.range(2) == 0 ? million_users_in_100_classes() : storage_bench_scenario(state.range(2));
   const StorageGame game(s);
   FictitiousPlayOptions o;
   o.iterations = state.range(0);
@@ -45,8 +55,28 @@ void BM_StorageFpIterations(benchmark::State& state) {
   // Policy (doubles over feasible actions), beliefs, best responses, StorageGame layout.
   state.counters["policy_MB"] = static_cast<double>(game.probabilities() * sizeof(double)) / 1e6;
   state.counters["states"] = static_cast<double>(game.states());
+  state.counters["classes"] = static_cast<double>(game.classes());
 }
-BENCHMARK(BM_StorageFpIterations)->Args({50, 0})->Args({50, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_StorageFpIterations)
+    ->ArgNames({"iterations", "variant", "users"})
+    ->Args({50, 0, 1000})
+    ->Args({50, 1, 1000})
+    ->Args({200, 0, 100})
+    ->Args({200, 1, 100})
+    ->Args({200, 0, 0})
+    ->Args({200, 1, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The default final evaluation of smg learn beyond the tree limit: Monte Carlo, 10^4 paths,
+// on the 10^6 users in 100 classes (the uniform policy: every action feasible, the most work).
+void BM_StorageMonteCarlo1MUsers100Classes(benchmark::State& state) {
+  const Scenario s = million_users_in_100_classes();
+  const StorageGame game(s);
+  const Policy uniform = Policy::uniform(game);
+  for (auto _ : state) benchmark::DoNotOptimize(evaluate_monte_carlo(game, uniform, 10'000, 1).values.data());
+}
+BENCHMARK(BM_StorageMonteCarlo1MUsers100Classes)->Unit(benchmark::kSecond)->UseRealTime();
 
 // 50 iterations with the Markov-MDP NashConv every 10 iterations (6 evaluations).
 void BM_StorageFpWithMarkovNashConv(benchmark::State& state) {

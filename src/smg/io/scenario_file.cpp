@@ -226,7 +226,7 @@ std::optional<LeaderCosts> read_leader(const toml::table& root) {
 }
 
 UserGroup read_group(const toml::table& t, const std::string& path) {
-  check_keys(t, path, {"count", "theta", "utility", "dmin", "dmax", "bmax", "cmax", "initial_storage"});
+  check_keys(t, path, {"count", "counts", "theta", "utility", "dmin", "dmax", "bmax", "cmax", "initial_storage"});
   constexpr std::int64_t kMaxLevel = std::numeric_limits<std::int32_t>::max() / 4;
   UserGroup g;
   g.key = path;
@@ -252,12 +252,12 @@ UserGroup read_group(const toml::table& t, const std::string& path) {
       return k.as_string()->get();
     }();
     if (kind == "uniform") {
-      check_keys(*dist, tpath, {"distribution", "low", "high", "seed"});
+      check_keys(*dist, tpath, {"distribution", "low", "high", "seed", "classes"});
       d.kind = ThetaDistribution::Kind::Uniform;
       d.first = number(required(*dist, "low", tpath, "a uniform θ needs low and high"), child(tpath, "low"));
       d.second = number(required(*dist, "high", tpath, "a uniform θ needs low and high"), child(tpath, "high"));
     } else if (kind == "normal") {
-      check_keys(*dist, tpath, {"distribution", "mean", "sd", "seed"});
+      check_keys(*dist, tpath, {"distribution", "mean", "sd", "seed", "classes"});
       d.kind = ThetaDistribution::Kind::Normal;
       d.first = number(required(*dist, "mean", tpath, "a normal θ needs mean and sd"), child(tpath, "mean"));
       d.second = number(required(*dist, "sd", tpath, "a normal θ needs mean and sd"), child(tpath, "sd"));
@@ -265,19 +265,43 @@ UserGroup read_group(const toml::table& t, const std::string& path) {
       throw Error(child(tpath, "distribution"),
                   fmt::format("\"{}\" is not known, must be \"uniform\" or \"normal\"", kind));
     }
-    d.seed = static_cast<std::uint64_t>(
-        integer(required(*dist, "seed", tpath, "a drawn θ needs a seed, for reproducible results"),
-                child(tpath, "seed"), 0, std::numeric_limits<std::int64_t>::max()));
+    // Drawn per user with a seed, or discretised into K classes.
+    const toml::node* seed = dist->get("seed");
+    const toml::node* classes = dist->get("classes");
+    if (seed && classes)
+      throw Error(child(tpath, "classes"),
+                  "is given together with seed; give seed (θ drawn per user) or classes (θ discretised into that many "
+                  "classes of equal probability), not both");
+    if (classes)
+      d.classes = integer(*classes, child(tpath, "classes"), 1, std::numeric_limits<std::int64_t>::max());
+    else
+      d.seed = static_cast<std::uint64_t>(integer(
+          required(*dist, "seed", tpath,
+                   "a drawn θ needs a seed, for reproducible results (or classes = K to discretise the distribution)"),
+          child(tpath, "seed"), 0, std::numeric_limits<std::int64_t>::max()));
     g.theta_distribution = d;
   } else if (theta_node->is_array()) {
     g.theta = list(*theta_node, tpath, number);
   } else {
     g.theta = {number(*theta_node, tpath)};
   }
-  if (const toml::node* c = t.get("count"))
+  if (const toml::node* c = t.get("counts")) {
+    const std::string cpath = child(path, "counts");
+    const toml::array& a = array(*c, cpath);
+    if (a.empty()) throw Error(cpath, "is empty; give the number of users at each θ value");
+    for (std::size_t k = 0; k < a.size(); ++k)
+      g.counts.push_back(integer(*a.get(k), element(cpath, k), 0, std::numeric_limits<std::int64_t>::max()));
+  }
+  if (const toml::node* c = t.get("count")) {
     g.count = integer(*c, child(path, "count"), 1, std::numeric_limits<std::int64_t>::max());
-  else if (g.theta.size() > 1)
+  } else if (!g.counts.empty()) {
+    g.count = 0;  // Σ counts (validate() names a zero count or an overflow)
+    for (const std::int64_t k : g.counts)
+      if (k > 0 && g.count <= std::numeric_limits<std::int64_t>::max() - k) g.count += k;
+    g.count = std::max<std::int64_t>(g.count, 1);
+  } else if (g.theta.size() > 1) {
     g.count = static_cast<std::int64_t>(g.theta.size());
+  }
   g.dmin = t.get("dmin")
                ? static_cast<std::int32_t>(integer(*t.get("dmin"), child(path, "dmin"), -kMaxLevel, kMaxLevel))
                : 0;

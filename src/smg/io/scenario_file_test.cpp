@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "cli_runner.hpp"
 #include "smg/model/error.hpp"
@@ -104,6 +105,81 @@ TEST(ScenarioFile, MessagesNameTheLineAndKey) {
                                       "[[users]]\ntheta = 1\ndmax = 2\n");
   EXPECT_NE(grid.find("pricing.grid.beta[1]"), std::string::npos) << grid;
   EXPECT_NE(grid.find("s.toml:14:"), std::string::npos) << grid;
+}
+
+TEST(ScenarioFile, HistogramsOfThetaGiveCountsUsersAtEachValue) {
+  const Scenario s = parse_scenario(kHead + R"(
+[[users]]
+theta = [0.9, 1.2, 1.5]
+counts = [2, 1, 3]
+dmax = 2
+[[users]]
+count = 4
+theta = [2.0, 0.9]
+counts = [3, 1]
+dmax = 2
+)",
+                                    "s.toml");
+  EXPECT_EQ(s.users.theta, (std::vector<double>{0.9, 0.9, 1.2, 1.5, 1.5, 1.5, 2.0, 2.0, 2.0, 0.9}));
+  EXPECT_EQ(s.users.dmax, std::vector<std::int32_t>(10, 2));
+}
+
+TEST(ScenarioFile, DiscretisedDistributionsGiveEqualProbabilityClassesAtTheirConditionalMeans) {
+  const Scenario u = parse_scenario(
+      kHead + "[[users]]\ncount = 10\ndmax = 4\ntheta = { distribution = \"uniform\", low = 1, high = 2, classes = 4 }\n",
+      "u");
+  // Bins [1, 1.25], [1.25, 1.5], ...: means 1.125, 1.375, 1.625, 1.875; 10 = 3 + 3 + 2 + 2 users.
+  EXPECT_EQ(u.users.theta, (std::vector<double>{1.125, 1.125, 1.125, 1.375, 1.375, 1.375, 1.625, 1.625, 1.875, 1.875}));
+  // Normal(1, 0.5) truncated to θ > 0 in 1000 classes: the classes' mean is the truncated
+  // mean μ + σ·φ(α)/(1 − Φ(α)), α = −μ/σ = −2, and every θ > 0.
+  ThetaDistribution d{ThetaDistribution::Kind::Normal, 1, 0.5, 0, 1000};
+  const auto bins = d.discretise(1000);
+  ASSERT_EQ(bins.size(), 1000u);
+  double mean = 0;
+  for (std::size_t k = 0; k < bins.size(); ++k) {
+    EXPECT_GT(bins[k].first, 0);
+    if (k > 0) EXPECT_GT(bins[k].first, bins[k - 1].first);
+    EXPECT_EQ(bins[k].second, 1);
+    mean += bins[k].first / 1000;
+  }
+  const double alpha = -2, phi = std::exp(-0.5 * alpha * alpha) / std::sqrt(2 * M_PI);
+  const double tail = 0.5 * std::erfc(-alpha / std::sqrt(2.0));
+  EXPECT_NEAR(mean, 1 + 0.5 * phi / (1 - tail), 1e-9);
+  // Two classes of N(1, 1) truncated at 0: the upper half's mean is above the median.
+  const auto two = ThetaDistribution{ThetaDistribution::Kind::Normal, 1, 1, 0, 2}.discretise(5);
+  EXPECT_EQ(two[0].second, 3);
+  EXPECT_EQ(two[1].second, 2);
+  EXPECT_LT(two[0].first, two[1].first);
+}
+
+TEST(ScenarioFile, BadHistogramsAreNamedWithTheirLine) {
+  auto message = [](const std::string& users) { return message_of(kHead + "[[users]]\ndmax = 2\n" + users); };
+  EXPECT_NE(message("theta = [1, 2]\ncounts = [3, 4]\ncount = 8\n")
+                .find("s.toml:18: users[0].counts: sum to 7 users but count = 8"),
+            std::string::npos)
+      << message("theta = [1, 2]\ncounts = [3, 4]\ncount = 8\n");
+  EXPECT_NE(message("theta = [1, 2]\ncounts = [3, 0]\n").find("users[0].counts[1]: value 0 is not allowed: a class of "
+                                                              "zero users"),
+            std::string::npos);
+  EXPECT_NE(message("theta = [1, 2, 3]\ncounts = [3, 4]\n").find("users[0].counts: has 2 values but theta has 3"),
+            std::string::npos);
+  EXPECT_NE(message("utility = [0, 1, 2]\ncounts = [3]\n").find("users[0].counts: needs a list theta"),
+            std::string::npos);
+  EXPECT_NE(message("theta = [1, 2]\ncounts = []\n").find("users[0].counts: is empty"), std::string::npos);
+  EXPECT_NE(message("theta = [1, 2]\ncounts = [1.5, 2]\n").find("users[0].counts[0]: is a floating-point number"),
+            std::string::npos);
+  const std::string k0 = message("theta = { distribution = \"uniform\", low = 1, high = 2, classes = 0 }\n");
+  EXPECT_NE(k0.find("s.toml:17: users[0].theta.classes: value 0 is out of range, must be in 1.."), std::string::npos)
+      << k0;
+  EXPECT_NE(message("count = 3\ntheta = { distribution = \"uniform\", low = 1, high = 2, classes = 4 }\n")
+                .find("users[0].theta.classes: value 4 is more than count = 3: some classes would have zero users"),
+            std::string::npos);
+  EXPECT_NE(message("count = 3\ntheta = { distribution = \"normal\", mean = 1, sd = 1, classes = 2, seed = 1 }\n")
+                .find("users[0].theta.classes: is given together with seed"),
+            std::string::npos);
+  EXPECT_NE(message("count = 3\ntheta = { distribution = \"normal\", mean = 1, sd = 1 }\n")
+                .find("users[0].theta.seed: is missing; a drawn θ needs a seed"),
+            std::string::npos);
 }
 
 TEST(ScenarioFile, BundledScenariosLoad) {

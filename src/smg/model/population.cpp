@@ -10,14 +10,96 @@
 
 namespace smg {
 
+namespace {
+
+// Standard normal density and distribution function.
+double normal_pdf(double z) { return std::exp(-0.5 * z * z) / std::sqrt(2 * M_PI); }
+double normal_cdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
+
+// z with Φ(z) = p, by bisection (to the last bit), via the upper tail above p = 1/2 so
+// that the tails keep their precision.
+double normal_quantile(double p) {
+  if (p <= 0) return -std::numeric_limits<double>::infinity();
+  if (p >= 1) return std::numeric_limits<double>::infinity();
+  const bool upper = p > 0.5;
+  const double target = upper ? 1 - p : p;  // Φ(−|z|)
+  double lo = -40, hi = 0;
+  for (int k = 0; k < 200 && lo < hi; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    if (mid == lo || mid == hi) break;
+    (normal_cdf(mid) < target ? lo : hi) = mid;
+  }
+  const double z = 0.5 * (lo + hi);
+  return upper ? -z : z;
+}
+
+}  // namespace
+
+std::vector<std::pair<double, std::int64_t>> ThetaDistribution::discretise(std::int64_t count) const {
+  std::vector<std::pair<double, std::int64_t>> out;
+  const std::int64_t K = classes;
+  const double k_real = static_cast<double>(K);
+  if (kind == Kind::Uniform) {
+    for (std::int64_t k = 0; k < K; ++k)
+      out.emplace_back(first + (second - first) * (static_cast<double>(k) + 0.5) / k_real, 0);
+  } else {
+    // Truncated to θ > 0: bins of equal probability in [Φ(z0), 1], z0 = −mean/sd; the mean of
+    // bin [z_k, z_{k+1}] is mean + sd·(φ(z_k) − φ(z_{k+1}))/(Φ(z_{k+1}) − Φ(z_k)).
+    const double z0 = -first / second, p0 = normal_cdf(z0), mass = (1 - p0) / k_real;
+    double z_low = z0;
+    for (std::int64_t k = 0; k < K; ++k) {
+      const double z_high = k + 1 == K ? std::numeric_limits<double>::infinity()
+                                       : normal_quantile(p0 + (1 - p0) * static_cast<double>(k + 1) / k_real);
+      const double density = normal_pdf(z_low) - (std::isinf(z_high) ? 0.0 : normal_pdf(z_high));
+      double z = density / mass;
+      // Rounding can only move the mean out of its bin when the bin is very narrow.
+      z = std::max(z, z_low);
+      if (!std::isinf(z_high)) z = std::min(z, z_high);
+      out.emplace_back(std::max(first + second * z, std::numeric_limits<double>::min()), 0);
+      z_low = z_high;
+    }
+  }
+  for (std::int64_t k = 0; k < K; ++k)
+    out[static_cast<std::size_t>(k)].second = count / K + (k < count % K ? 1 : 0);
+  return out;
+}
+
 void UserGroup::validate() const {
   if (count < 1) throw Error(key + ".count", fmt::format("value {} is not allowed, must be ≥ 1", count));
+  if (!counts.empty()) {
+    if (!utility.empty() || theta_distribution || theta.empty())
+      throw Error(key + ".counts", "needs a list theta = [...] of the same length: counts[k] users have θ = theta[k]");
+    if (counts.size() != theta.size())
+      throw Error(key + ".counts",
+                  fmt::format("has {} values but theta has {}; give one count per θ value", counts.size(), theta.size()));
+    std::int64_t sum = 0;
+    for (std::size_t k = 0; k < counts.size(); ++k) {
+      if (counts[k] < 1)
+        throw Error(fmt::format("{}.counts[{}]", key, k),
+                    fmt::format("value {} is not allowed: a class of zero users; every count must be ≥ 1", counts[k]));
+      if (counts[k] > std::numeric_limits<std::int64_t>::max() - sum)
+        throw Error(key + ".counts", "the total number of users overflows");
+      sum += counts[k];
+    }
+    if (sum != count)
+      throw Error(key + ".counts",
+                  fmt::format("sum to {} users but count = {}; the counts must sum to count (or leave count out)", sum,
+                              count));
+  }
   if (!utility.empty()) {
     if (!theta.empty() || theta_distribution)
       throw Error(
           key + ".utility",
           "is given together with theta; give exactly one: theta (linear H(c) = θ·c) or utility (a table H(0..cmax))");
   } else if (theta_distribution) {
+    if (theta_distribution->classes < 0)
+      throw Error(key + ".theta.classes",
+                  fmt::format("value {} is not allowed, must be ≥ 1", theta_distribution->classes));
+    if (theta_distribution->classes > count)
+      throw Error(key + ".theta.classes",
+                  fmt::format("value {} is more than count = {}: some classes would have zero users; must be 1 ≤ "
+                              "classes ≤ count",
+                              theta_distribution->classes, count));
     const ThetaDistribution& d = *theta_distribution;
     if (!std::isfinite(d.first) || !std::isfinite(d.second))
       throw Error(key + ".theta", "distribution parameters must be finite numbers");
@@ -38,7 +120,7 @@ void UserGroup::validate() const {
   } else {
     if (theta.empty())
       throw Error(key + ".theta", "is missing, every user needs θ > 0 (a number, a list or a distribution)");
-    if (theta.size() != 1 && static_cast<std::int64_t>(theta.size()) != count)
+    if (counts.empty() && theta.size() != 1 && static_cast<std::int64_t>(theta.size()) != count)
       throw Error(key + ".theta", fmt::format("has {} values but count = {}; give one value or exactly count values",
                                               theta.size(), count));
     for (std::size_t i = 0; i < theta.size(); ++i)
@@ -100,12 +182,24 @@ Population Population::from_groups(const std::vector<UserGroup>& groups) {
                              g.utility.empty() ? -1 : static_cast<std::int32_t>(p.utility_tables.size()));
       if (!g.utility.empty()) p.utility_tables.push_back(g.utility);
     }
+    // A histogram of θ (given, or a discretised distribution): counts[k] users at θ_k.
+    std::vector<std::pair<double, std::int64_t>> histogram;
+    if (!g.counts.empty())
+      for (std::size_t k = 0; k < g.counts.size(); ++k) histogram.emplace_back(g.theta[k], g.counts[k]);
+    else if (g.theta_distribution && g.theta_distribution->classes > 0)
+      histogram = g.theta_distribution->discretise(g.count);
+    std::size_t bin = 0;
+    std::int64_t left = histogram.empty() ? 0 : histogram[0].second;
     std::optional<Rng> rng;
-    if (g.theta_distribution) rng.emplace(g.theta_distribution->seed);
+    if (g.theta_distribution && histogram.empty()) rng.emplace(g.theta_distribution->seed);
     for (std::int64_t k = 0; k < g.count; ++k) {
       double theta;
       if (!g.utility.empty()) {
         theta = 0;
+      } else if (!histogram.empty()) {
+        while (left == 0) left = histogram[++bin].second;
+        theta = histogram[bin].first;
+        --left;
       } else if (!g.theta_distribution) {
         theta = g.theta.size() == 1 ? g.theta[0] : g.theta[static_cast<std::size_t>(k)];
       } else if (g.theta_distribution->kind == ThetaDistribution::Kind::Uniform) {

@@ -1,29 +1,40 @@
 #pragma once
-// The followers (SPEC 2.4): users described in groups (a count and parameters, θ as a
-// list, one value, or a seeded distribution) and expanded into flat per-user arrays
-// (struct of arrays) that the solvers read.
+// The followers (SPEC 2.4): users described in groups (a count and parameters; θ as a
+// list, one value, a histogram of values with counts, a seeded distribution, or a
+// distribution discretised into K classes) and expanded into flat per-user arrays (struct
+// of arrays) that the solvers read. The storage game groups identical users into classes.
 
 #include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace smg {
 
-/// θ drawn from a named distribution with its own seed.
+/// θ from a named distribution: drawn per user with its own seed, or (classes > 0)
+/// discretised into `classes` equal-probability bins, each at its conditional mean with an
+/// equal share of the group's users (the first count % classes bins one more).
 struct ThetaDistribution {
   enum class Kind { Uniform, Normal };
   Kind kind = Kind::Uniform;
   double first = 0;   ///< uniform: low;  normal: mean
   double second = 0;  ///< uniform: high; normal: standard deviation (truncated to θ > 0)
   std::uint64_t seed = 0;
+  std::int64_t classes = 0;  ///< > 0: discretised into this many classes (no seed); 0: drawn
+
+  /// The discretised classes for `count` users: (θ, users) per bin, by increasing θ.
+  /// Needs classes ≥ 1 (validated).
+  std::vector<std::pair<double, std::int64_t>> discretise(std::int64_t count) const;
 };
 
 /// One [[users]] entry of a scenario.
 struct UserGroup {
   std::int64_t count = 1;
   std::vector<double> theta;                            ///< `count` values, or one shared value
+  /// With `theta`: a histogram, counts[k] users at θ = theta[k] (Σ counts = count).
+  std::vector<std::int64_t> counts;
   std::optional<ThetaDistribution> theta_distribution;  ///< instead of `theta`
   /// General utility H(0..cmax) (SPEC 5.4), instead of θ: exactly one of the two is given.
   std::vector<double> utility;
