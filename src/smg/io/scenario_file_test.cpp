@@ -126,7 +126,8 @@ dmax = 2
 
 TEST(ScenarioFile, DiscretisedDistributionsGiveEqualProbabilityClassesAtTheirConditionalMeans) {
   const Scenario u = parse_scenario(
-      kHead + "[[users]]\ncount = 10\ndmax = 4\ntheta = { distribution = \"uniform\", low = 1, high = 2, classes = 4 }\n",
+      kHead +
+          "[[users]]\ncount = 10\ndmax = 4\ntheta = { distribution = \"uniform\", low = 1, high = 2, classes = 4 }\n",
       "u");
   // Bins [1, 1.25], [1.25, 1.5], ...: means 1.125, 1.375, 1.625, 1.875; 10 = 3 + 3 + 2 + 2 users.
   EXPECT_EQ(u.users.theta, (std::vector<double>{1.125, 1.125, 1.125, 1.375, 1.375, 1.375, 1.625, 1.625, 1.875, 1.875}));
@@ -158,8 +159,9 @@ TEST(ScenarioFile, BadHistogramsAreNamedWithTheirLine) {
                 .find("s.toml:18: users[0].counts: sum to 7 users but count = 8"),
             std::string::npos)
       << message("theta = [1, 2]\ncounts = [3, 4]\ncount = 8\n");
-  EXPECT_NE(message("theta = [1, 2]\ncounts = [3, 0]\n").find("users[0].counts[1]: value 0 is not allowed: a class of "
-                                                              "zero users"),
+  EXPECT_NE(message("theta = [1, 2]\ncounts = [3, 0]\n")
+                .find("users[0].counts[1]: value 0 is not allowed: a class of "
+                      "zero users"),
             std::string::npos);
   EXPECT_NE(message("theta = [1, 2, 3]\ncounts = [3, 4]\n").find("users[0].counts: has 2 values but theta has 3"),
             std::string::npos);

@@ -59,8 +59,7 @@ std::vector<std::pair<double, std::int64_t>> ThetaDistribution::discretise(std::
       z_low = z_high;
     }
   }
-  for (std::int64_t k = 0; k < K; ++k)
-    out[static_cast<std::size_t>(k)].second = count / K + (k < count % K ? 1 : 0);
+  for (std::int64_t k = 0; k < K; ++k) out[static_cast<std::size_t>(k)].second = count / K + (k < count % K ? 1 : 0);
   return out;
 }
 
@@ -70,8 +69,8 @@ void UserGroup::validate() const {
     if (!utility.empty() || theta_distribution || theta.empty())
       throw Error(key + ".counts", "needs a list theta = [...] of the same length: counts[k] users have θ = theta[k]");
     if (counts.size() != theta.size())
-      throw Error(key + ".counts",
-                  fmt::format("has {} values but theta has {}; give one count per θ value", counts.size(), theta.size()));
+      throw Error(key + ".counts", fmt::format("has {} values but theta has {}; give one count per θ value",
+                                               counts.size(), theta.size()));
     std::int64_t sum = 0;
     for (std::size_t k = 0; k < counts.size(); ++k) {
       if (counts[k] < 1)
@@ -82,9 +81,9 @@ void UserGroup::validate() const {
       sum += counts[k];
     }
     if (sum != count)
-      throw Error(key + ".counts",
-                  fmt::format("sum to {} users but count = {}; the counts must sum to count (or leave count out)", sum,
-                              count));
+      throw Error(
+          key + ".counts",
+          fmt::format("sum to {} users but count = {}; the counts must sum to count (or leave count out)", sum, count));
   }
   if (!utility.empty()) {
     if (!theta.empty() || theta_distribution)

@@ -32,7 +32,7 @@ struct ThetaDistribution {
 /// One [[users]] entry of a scenario.
 struct UserGroup {
   std::int64_t count = 1;
-  std::vector<double> theta;                            ///< `count` values, or one shared value
+  std::vector<double> theta;  ///< `count` values, or one shared value
   /// With `theta`: a histogram, counts[k] users at θ = theta[k] (Σ counts = count).
   std::vector<std::int64_t> counts;
   std::optional<ThetaDistribution> theta_distribution;  ///< instead of `theta`

@@ -219,6 +219,7 @@ TEST(ClassEquivalence, EvaluationsAndNashConvOfRandomPoliciesEqualThePerUserGame
                            evaluate_path_tree(users, pu, false).evaluation);
     expect_same_evaluation(classes, users, evaluate_monte_carlo(classes, pc, 300, seed),
                            evaluate_monte_carlo(users, pu, 300, seed));
+    expect_same_evaluation(classes, users, evaluate_lattice(classes, pc), evaluate_lattice(users, pu));
     const LatticePass lc = lattice_pass(classes, pc), lu = lattice_pass(users, pu);
     for (std::size_t u = 0; u < users.users(); ++u) {
       EXPECT_TRUE(near(lc.value(classes, of[u]), lu.value(users, u)));
