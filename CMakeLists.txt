@@ -1,17 +1,22 @@
 cmake_minimum_required(VERSION 3.25)
-project(smg VERSION 0.1.0 LANGUAGES CXX)
+project(smg VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Stackelberg Markov games for real-time electricity pricing")
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the library also goes into the Python module
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-set(CMAKE_CXX_FLAGS_RELEASE "-O2")
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
-option(SMG_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(SMG_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# The plain build of the tool needs neither GoogleTest nor Benchmark; scripts/setup.sh turns
+# them on when they are installed.
+option(SMG_BUILD_TESTS "Build the GoogleTest suite" OFF)
+option(SMG_BUILD_BENCH "Build the Google Benchmark programs" OFF)
 
+include(GNUInstallDirs)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -22,25 +27,40 @@ find_package(date REQUIRED)  # libhowardhinnant-date-dev: header-only date/date.
 find_path(CSV_INCLUDE_DIR csv.h REQUIRED)
 find_library(CSV_LIBRARY csv REQUIRED)
 
+# Warnings on every target: the library, the tool, the tests and the benchmarks.
+set(SMG_WARNINGS -Wall -Wextra -Wpedantic)
+
+# The version and git revision, refreshed at every build (cmake/build_info.cmake).
+set(SMG_GENERATED_DIR "${CMAKE_CURRENT_BINARY_DIR}/generated")
+add_custom_target(smg_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT_DIR=${SMG_GENERATED_DIR}
+          -DVERSION=${PROJECT_VERSION} -P ${CMAKE_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${SMG_GENERATED_DIR}/smg_build_info.hpp
+  COMMENT "smg version and git revision")
+
 # The library: every .cpp under src/smg except the CLI and the tests.
 file(GLOB_RECURSE SMG_LIB_SOURCES CONFIGURE_DEPENDS src/smg/*.cpp)
 list(FILTER SMG_LIB_SOURCES EXCLUDE REGEX "_test\\.cpp$")
 list(FILTER SMG_LIB_SOURCES EXCLUDE REGEX "/cli/")
 add_library(smg_core STATIC ${SMG_LIB_SOURCES})
-target_include_directories(smg_core PUBLIC src)
-target_compile_options(smg_core PRIVATE -Wall -Wextra -Wpedantic)
+add_library(smg::smg_core ALIAS smg_core)
+add_dependencies(smg_core smg_build_info)
+target_include_directories(smg_core PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>
+                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(smg_core PRIVATE ${CSV_INCLUDE_DIR} ${SMG_GENERATED_DIR})
+target_compile_options(smg_core PRIVATE ${SMG_WARNINGS})
 target_link_libraries(smg_core PUBLIC fmt::fmt nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
                                PRIVATE tomlplusplus::tomlplusplus date::date ${CSV_LIBRARY})
-target_include_directories(smg_core PRIVATE ${CSV_INCLUDE_DIR})
+# smg report finds its plotting script beside an installed binary, else in this source tree.
+set_property(SOURCE src/smg/io/plotter.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             SMG_PLOTTER_SOURCE="${CMAKE_SOURCE_DIR}/python/smg_plots.py")
 
 # The command-line tool.
 file(GLOB SMG_CLI_SOURCES CONFIGURE_DEPENDS src/smg/cli/*.cpp)
 list(FILTER SMG_CLI_SOURCES EXCLUDE REGEX "_test\\.cpp$")
 add_executable(smg ${SMG_CLI_SOURCES})
-target_compile_options(smg PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_options(smg PRIVATE ${SMG_WARNINGS})
 target_link_libraries(smg PRIVATE smg_core CLI11::CLI11)
-# smg report runs the plotting script of the source tree it was built from (or --plotter).
-target_compile_definitions(smg PRIVATE SMG_PLOTTER_DEFAULT="${CMAKE_SOURCE_DIR}/python/smg_plots.py")
 
 if(SMG_BUILD_TESTS)
   enable_testing()
@@ -49,10 +69,12 @@ if(SMG_BUILD_TESTS)
   file(GLOB_RECURSE SMG_TEST_SOURCES CONFIGURE_DEPENDS src/smg/*_test.cpp tests/*_test.cpp)
   add_executable(smg_tests ${SMG_TEST_SOURCES})
   target_include_directories(smg_tests PRIVATE tests)
+  target_compile_options(smg_tests PRIVATE ${SMG_WARNINGS})
   target_link_libraries(smg_tests PRIVATE smg_core GTest::gtest_main)
   target_compile_definitions(smg_tests PRIVATE
     SMG_BINARY="$<TARGET_FILE:smg>"
-    SMG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    SMG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    SMG_BUILD_DIR="${CMAKE_BINARY_DIR}")
   add_dependencies(smg_tests smg)
   gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60)
 endif()
@@ -61,6 +83,24 @@ if(SMG_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   file(GLOB SMG_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
   add_executable(smg_bench ${SMG_BENCH_SOURCES})
+  target_compile_options(smg_bench PRIVATE ${SMG_WARNINGS})
   target_link_libraries(smg_bench PRIVATE smg_core benchmark::benchmark_main)
   target_compile_definitions(smg_bench PRIVATE SMG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
+
+# cmake --install: the tool, the library with its headers and a CMake package
+# (find_package(smg) → smg::smg_core), the plotting script and the docs.
+include(CMakePackageConfigHelpers)
+install(TARGETS smg RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS smg_core EXPORT smgTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY src/smg DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        FILES_MATCHING PATTERN "*.hpp" PATTERN "cli" EXCLUDE PATTERN "*_test.hpp" EXCLUDE)
+install(EXPORT smgTargets NAMESPACE smg:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/smg)
+configure_package_config_file(cmake/smgConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/smgConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/smg)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/smgConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/smgConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/smgConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/smg)
+install(FILES python/smg_plots.py DESTINATION ${CMAKE_INSTALL_DATADIR}/smg)
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES README.md LICENSE CITATION.cff DESTINATION ${CMAKE_INSTALL_DOCDIR} OPTIONAL)

@@ -140,7 +140,7 @@ TEST(EvaluateCli, RejectsBadPolicyFiles) {
   EXPECT_NE(r.err.find("not valid JSON"), std::string::npos);
   const CliResult lattice =
       run_smg("evaluate '" + scenario + "' --policy '" + (dir / "out" / "policy.json").string() + "' --method lattice");
-  EXPECT_EQ(lattice.exit_code, 1);
+  EXPECT_EQ(lattice.exit_code, 2);  // the flag does not fit this policy: bad usage
   EXPECT_NE(lattice.err.find("lattice is exact only when"), std::string::npos) << lattice.err;
 }
 

@@ -6,6 +6,7 @@
 #include <functional>
 #include <vector>
 
+#include "smg/leader/leader_payoff.hpp"
 #include "smg/model/scenario.hpp"
 #include "smg/storage_game/storage_game.hpp"
 #include "smg/util/random.hpp"
@@ -106,7 +107,7 @@ inline BruteForceValues brute_force_values(const Scenario& scenario, const Stora
       const double price = scenario.pricing.price(D, e, n);
       for (std::size_t j = 0; j < n; ++j)
         r.values[j] += p * (scenario.users.utility(j, joint[j].consumption) - price * joint[j].demand);
-      r.leader += p * scenario.leader->stage_payoff(price, D, e);
+      r.leader += p * stage_leader_payoff(*scenario.leader, price, D, e);
       std::vector<int> saved = storage;
       for (std::size_t j = 0; j < n; ++j) storage[j] += joint[j].demand - joint[j].consumption;
       if (t + 1 < game.stages())

@@ -148,7 +148,9 @@ TEST(ChainCommand, BadInputsFailClearlyAndWriteNothing) {
     if (args == "chain-smoothing") args = "--csv '" + kPvdaq + "'" + cols + " --smoothing -1";
     const auto out = dir / "out.toml";
     const auto r = run_smg("chain estimate " + args + " --format toml --out '" + out.string() + "'");
-    EXPECT_EQ(r.exit_code, 1) << c.name;
+    // A flag value out of range is bad usage (2), a file that does not give a chain bad input (1).
+    const bool usage = c.name == "bad date" || c.name == "bad smoothing";
+    EXPECT_EQ(r.exit_code, usage ? 2 : 1) << c.name;
     EXPECT_TRUE(r.out.empty()) << c.name;
     EXPECT_NE(r.err.find("smg: error: "), std::string::npos) << c.name << ": " << r.err;
     EXPECT_NE(r.err.find(c.message), std::string::npos) << c.name << ": " << r.err;

@@ -1,48 +1,37 @@
 #pragma once
-// What the sub-commands share: list arguments, the lower-level solver options, progress.
+// What the sub-commands share: settings fields as flags (their names from app/field_names),
+// list arguments, the lower-level solver flags, progress on stderr.
 
-#include <cstddef>
-#include <cstdint>
-#include <functional>
-#include <optional>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
-#include "smg/demand_game/demand_game_solver.hpp"
-#include "smg/model/scenario.hpp"
+#include "smg/app/field_names.hpp"
+#include "smg/app/progress.hpp"
+#include "smg/app/solve.hpp"
 
 namespace smg::cli {
 
-/// Loads a scenario for the demand game G2: checks linear utility and, if the users have
-/// storage, that the G2 equilibrium lifts to the storage game (SPEC 3.5). Throws
-/// smg::Error naming the file.
-Scenario load_demand_game_scenario(const std::string& file);
+/// Adds the flag of settings field `field` (app/field_names: `max_iterations` → --max-iterations).
+template <class T>
+CLI::Option* add_setting(CLI::App& command, std::string_view field, T& value, const std::string& help) {
+  return command.add_option(app::field_name(field, app::FieldStyle::Flag), value, help);
+}
 
-/// "19,20,21" or a range "from:to:count" (e.g. "10:30:21"). Throws smg::Error naming `option`.
-std::vector<double> parse_list(const std::string& text, const std::string& option);
+/// "19,20,21" or a range "from:to:count" (e.g. "10:30:21"). Throws SettingsError naming `field`.
+std::vector<double> parse_list(const std::string& text, const std::string& field);
 
-/// --solver, --seed, --tolerance, --max-iterations: given ones override the scenario's [solver].
-struct SolverFlags {
-  std::optional<std::string> solver;
-  std::optional<std::uint64_t> seed;
-  std::optional<double> tolerance;
-  std::optional<std::int64_t> max_iterations;
-
-  void add_to(CLI::App& command);
-  DemandGameOptions options(const Scenario& scenario) const;
-};
+/// --solver, --seed, --tolerance, --max-iterations of the lower-level solver.
+void add_lower_level_flags(CLI::App& command, app::LowerLevelSettings& settings);
 
 /// A line on stderr (e.g. timing), only when it is a terminal and not --quiet; stdout
 /// stays byte-for-byte reproducible.
 void note(bool quiet, const std::string& line);
 
-/// Progress on stderr, only when it is a terminal and not --quiet.
-std::function<void(std::size_t, std::size_t)> progress_reporter(bool quiet, std::string what);
-
-/// FIP progress on stderr ("FIP iteration k, max dV = x" on one line, at most 5 updates a
-/// second), only when stderr is a terminal and not --quiet. The caller ends the line.
-std::function<void(std::int64_t, double)> fip_progress_reporter(bool quiet);
+/// Progress on stderr, only when it is a terminal and not --quiet (at most 10 updates a
+/// second): "what done/total" on one line, FIP as "FIP iteration k, max dV = x", each phase
+/// of a job as "smg CMD: phase" on its own line.
+app::ProgressCallback progress_printer(bool quiet, std::string command);
 
 }  // namespace smg::cli

@@ -40,7 +40,9 @@ TEST(ExampleScenarios, Example1SolveIsAnEquilibriumAtEveryStageGame) {
     EXPECT_EQ(s["total_demand"].get<double>(), total);
     EXPECT_NEAR(s["price"].get<double>(), 19.0 / (50 * e + 1) * total + 20.0 / (e + 1), 1e-12);
     EXPECT_EQ(s["controllable"].get<double>(), total - e);
-    if (t == 1) EXPECT_NEAR(s["probability"].get<double>(), 1.0 / 3, 1e-15);
+    if (t == 1) {
+      EXPECT_NEAR(s["probability"].get<double>(), 1.0 / 3, 1e-15);
+    }
   }
   EXPECT_EQ(doc["ne_gap"].get<double>(), 0.0);
   EXPECT_TRUE(doc["leader_payoff"].is_number());
@@ -72,7 +74,9 @@ TEST(ExampleScenarios, Example4PriceReportsTheWholeGridAndItsBest) {
   // The grid point (19, 20) is the scenario's own pricing: same U as `smg solve`.
   const json solved = json::parse(run_smg("solve " + kExample1 + " --format json").out);
   for (const json& g : doc["grid"])
-    if (g["alpha"] == 19 && g["beta"] == 20) EXPECT_EQ(g["leader_payoff"], solved["leader_payoff"]);
+    if (g["alpha"] == 19 && g["beta"] == 20) {
+      EXPECT_EQ(g["leader_payoff"], solved["leader_payoff"]);
+    }
   EXPECT_TRUE(std::filesystem::exists(dir / "grid.csv"));
   EXPECT_EQ(json::parse(testing::read_text(dir / "price.json")), doc);
 }

@@ -1,18 +1,29 @@
 // smg: Stackelberg Markov games for real-time electricity pricing.
+// Exit codes (docs/exit-codes.md): 0 success, 1 bad input, 2 bad usage, 3 an internal error.
 #include <cstdio>
 #include <exception>
+#include <new>
 
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include "smg/app/field_names.hpp"
 #include "smg/cli/commands.hpp"
 #include "smg/model/error.hpp"
+#include "smg/version.hpp"
+
+namespace {
+
+constexpr int kBadInput = 1, kBadUsage = 2, kInternalError = 3;
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
       "smg: Stackelberg Markov games for real-time electricity pricing.\n"
       "An aggregator sets the price rule, users with storage respond; smg computes the users'\n"
-      "equilibria, the aggregator's best prices and what follows from them."};
+      "equilibria, the aggregator's best prices and what follows from them. The model: docs/model.md."};
+  app.set_version_flag("--version", smg::version_string());
   app.require_subcommand(1);
   smg::cli::add_solve_command(app);
   smg::cli::add_price_command(app);
@@ -23,16 +34,23 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    const int code = app.exit(e);  // prints help, the version, or the usage error
+    return code == 0 ? 0 : kBadUsage;
+  } catch (const smg::InternalError& e) {
+    fmt::print(stderr, "smg: {} (a bug in smg {}; please report it)\n", e.what(), smg::version_string());
+    return kInternalError;
+  } catch (const smg::SettingsError& e) {
+    fmt::print(stderr, "smg: error: {}\n", smg::app::describe(e, smg::app::FieldStyle::Flag));
+    return kBadUsage;
   } catch (const smg::Error& e) {
-    fmt::print(stderr, "smg: error: {}\n", e.what());
-    return 1;
+    fmt::print(stderr, "smg: error: {}\n", smg::app::describe(e, smg::app::FieldStyle::Flag));
+    return kBadInput;
   } catch (const std::bad_alloc&) {
     fmt::print(stderr, "smg: error: out of memory\n");
-    return 1;
+    return kBadInput;
   } catch (const std::exception& e) {
     fmt::print(stderr, "smg: error: {}\n", e.what());
-    return 1;
+    return kBadInput;
   }
   return 0;
 }

@@ -257,14 +257,14 @@ TEST_F(ReportCommand, BadInputWritesNothing) {
     std::string args, message;
   };
   const std::vector<Case> cases = {
-      {"--theta-stage 8,0", "--theta-stage: \"8,0\" must be T,OMEGA with T a stage from 1 to 7"},
+      {"--theta-stage 8,0", "--theta-stage: stage 8 is not one of the scenario's, must be in 1..7"},
       {"--theta-stage 1,5", "--theta-stage: ω = 5 is not an error level; the levels are 20, 0, -20"},
       {"--plotter /nonexistent/plot.py", "--plotter: the plotting script /nonexistent/plot.py does not exist"},
       {"--python /nonexistent/python3", "--python: /nonexistent/python3 is not an executable Python"},
   };
   for (const Case& c : cases) {
     const CliResult r = run_smg("report " + example + " --out " + quote(dir / "r") + " " + c.args);
-    EXPECT_EQ(r.exit_code, 1) << c.args;
+    EXPECT_EQ(r.exit_code, 2) << c.args;  // a flag value that does not fit: bad usage
     EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << ": " << r.err;
     EXPECT_FALSE(fs::exists(dir / "r")) << c.args;
   }
@@ -492,7 +492,7 @@ TEST_F(ReportLearning, Example2HasTheLearningFiguresAndTheDemandGame) {
   ASSERT_EQ(example2().exit_code, 0) << example2().err;
   EXPECT_EQ(example2().err, "");
   expect_learning_report(dir() / "r2");
-  for (const std::string& f :
+  for (const char* f :
        {"solve/summary.json", "fip/fip_trace.csv", "figures/stages.png", "figures/fip_convergence.png"})
     EXPECT_TRUE(fs::is_regular_file(dir() / "r2" / f)) << f;  // G2 applies to the lifted game
   for (const auto& entry : fs::recursive_directory_iterator(dir() / "r2"))
@@ -531,7 +531,7 @@ TEST_F(ReportLearning, ReportsAreByteReproducible) {
   const CliResult r =
       run_smg("report " + quote(source_path("scenarios/example3.toml")) + " --out " + quote(again / "r3") + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const std::string& f :
+  for (const char* f :
        {"index.html", "learn/nashconv.csv", "learn/action_probabilities.csv", "learn/learn.json"})
     EXPECT_EQ(read_text(again / "r3" / f), read_text(dir() / "r3" / f)) << f;
 }
@@ -540,7 +540,7 @@ TEST_F(ReportLearning, BadLearnIterationsWriteNothing) {
   TempDir d;
   const CliResult r = run_smg("report " + quote(source_path("scenarios/example3.toml")) + " --out " + quote(d / "r") +
                               " --learn-iterations 0");
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, 2);  // bad usage
   EXPECT_NE(r.err.find("--learn-iterations: value 0 is not allowed, must be ≥ 1"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d / "r"));
 }

@@ -155,7 +155,7 @@ TEST(SolveCommand, MissingFileAndBadOptions) {
   EXPECT_NE(solver.err.find("--solver"), std::string::npos) << solver.err;
   const testing::CliResult list =
       run_smg("price '" + testing::source_path("scenarios/example1.toml") + "' --alpha 19,x");
-  EXPECT_EQ(list.exit_code, 1);
+  EXPECT_EQ(list.exit_code, 2);  // bad usage
   EXPECT_NE(list.err.find("--alpha"), std::string::npos) << list.err;
 }
 

@@ -39,7 +39,9 @@ struct DemandGameSolution {
   /// Max NE gap over all stage games (the certificate); absent for totals only.
   std::optional<double> ne_gap;
   std::optional<double> expected_potential;  ///< Σ Pr·φ
-  std::optional<double> leader_payoff;       ///< U (SPEC 2.3), if the scenario has leader costs
+  /// U (SPEC 2.3), if the scenario has leader costs; set by whoever evaluates the leader
+  /// (leader/leader_payoff.hpp), not by the solver.
+  std::optional<double> leader_payoff;
   std::optional<FipTrace> fip;
   /// With storage: NashConv of the lifted equilibrium in the storage game G1 and the best
   /// response class that computed it (set by whoever evaluated the lift, e.g. `smg solve`).

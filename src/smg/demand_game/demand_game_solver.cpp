@@ -5,7 +5,6 @@
 #include <cmath>
 
 #include "smg/demand_game/stage_game.hpp"
-#include "smg/leader/leader_payoff.hpp"
 #include "smg/model/error.hpp"
 
 namespace smg {
@@ -138,7 +137,6 @@ DemandGameSolution DemandGameSolver::solve(const PricingRule& pricing, const Dem
     o.controllable = o.total_demand - o.e;
   }
   if (solution.has_profiles()) evaluate_profiles(users, solution);
-  if (scenario_.leader) solution.leader_payoff = expected_leader_payoff(*scenario_.leader, solution.outcomes);
   solution.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return solution;
 }

@@ -1,4 +1,5 @@
 #include "smg/demand_game/demand_game_solver.hpp"
+#include "smg/leader/leader_payoff.hpp"
 
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -75,7 +76,7 @@ TEST(DemandGameSolver, TotalsOnlyGivesTheSameTotalsAndLeaderPayoff) {
   EXPECT_FALSE(fast.ne_gap);
   for (std::size_t k = 0; k < full.outcomes.size(); ++k)
     EXPECT_EQ(full.outcomes[k].total_demand, fast.outcomes[k].total_demand);
-  EXPECT_EQ(*full.leader_payoff, *fast.leader_payoff);
+  EXPECT_EQ(expected_leader_payoff(*s.leader, full.outcomes), expected_leader_payoff(*s.leader, fast.outcomes));
 }
 
 TEST(DemandGameSolver, ResultDoesNotDependOnTheNumberOfThreads) {

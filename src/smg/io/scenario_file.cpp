@@ -378,7 +378,9 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
                             e.description()));
   }
   try {
-    return build(root);
+    Scenario s = build(root);
+    s.source = source;
+    return s;
   } catch (const Error& e) {
     if (e.key().empty()) throw Error(fmt::format("{}: {}", source, e.what()));
     const std::size_t line = line_of(root, e.key());

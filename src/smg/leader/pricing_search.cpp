@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "smg/leader/leader_payoff.hpp"
 #include "smg/model/error.hpp"
 
 namespace smg {
@@ -27,7 +28,7 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
       rule.beta = beta;
       const DemandGameSolution solution = solver.solve(rule, lower);
       result.solver = solution.solver;
-      result.grid.push_back({alpha, beta, *solution.leader_payoff, solution.ne_gap});
+      result.grid.push_back({alpha, beta, expected_leader_payoff(*scenario.leader, solution.outcomes), solution.ne_gap});
       if (result.grid.back().leader_payoff > result.grid[result.best_index].leader_payoff)
         result.best_index = result.grid.size() - 1;
       if (options.progress) options.progress(result.grid.size(), points);
@@ -38,6 +39,7 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
     rule.beta = result.best().beta;
     lower.profiles = true;
     result.best_solution = solver.solve(rule, lower);
+    result.best_solution->leader_payoff = leader_payoff(scenario.leader, *result.best_solution);
     result.grid[result.best_index].ne_gap = result.best_solution->ne_gap;
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

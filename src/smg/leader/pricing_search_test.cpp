@@ -46,9 +46,9 @@ TEST(LeaderPayoff, MatchesAHandComputationOnTwoUsersTwoStages) {
   };
   // Stage 1 at e = 11 surely; stage 2 at e = 21 or 19 with probability 1/2 each.
   const double expected = stage(11) + 0.5 * stage(21) + 0.5 * stage(19);
-  ASSERT_TRUE(sol.leader_payoff);
-  EXPECT_NEAR(*sol.leader_payoff, expected, 1e-12);
+  EXPECT_FALSE(sol.leader_payoff) << "the demand-game solver does not evaluate the leader";
   EXPECT_NEAR(expected_leader_payoff(*s.leader, sol.outcomes), expected, 1e-12);
+  EXPECT_NEAR(*leader_payoff(s.leader, sol), expected, 1e-12);
 }
 
 TEST(PricingSearch, BestPointIsTheMaximumOfTheGridAndEqualsEnumeration) {
@@ -80,7 +80,7 @@ TEST(PricingSearch, BestPointIsTheMaximumOfTheGridAndEqualsEnumeration) {
           if (g.potential(d) > best_phi) best_phi = g.potential(d), arg = d;
         });
         const double D = static_cast<double>(StageGame::total(arg));
-        u += reach[t * 2 + l] * s.leader->stage_payoff(rule.price(D, e, 2), D, e);
+        u += reach[t * 2 + l] * stage_leader_payoff(*s.leader, rule.price(D, e, 2), D, e);
       }
     EXPECT_NEAR(p.leader_payoff, u, 1e-12) << "alpha " << p.alpha << " beta " << p.beta;
   }

@@ -31,6 +31,7 @@ struct SolverSettings {
 
 struct Scenario {
   std::string name;
+  std::string source;  ///< where it was read from (a file name), for messages; may be empty
   RenewableChain chain;
   PricingRule pricing;
   std::optional<LeaderCosts> leader;

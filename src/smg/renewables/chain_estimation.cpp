@@ -12,14 +12,14 @@ namespace smg {
 namespace {
 
 std::vector<double> automatic_levels(int k, double mad, double round) {
-  if (k < 1 || k > 99) throw Error("auto_levels", fmt::format("value {} is out of range, must be in 1..99", k));
+  if (k < 1 || k > 99) throw SettingsError("auto_levels", fmt::format("value {} is out of range, must be in 1..99", k));
   if (!std::isfinite(round) || round < 0)
-    throw Error("round_levels", fmt::format("value {} is not allowed, must be a finite number ≥ 0", round));
+    throw SettingsError("round_levels", fmt::format("value {} is not allowed, must be a finite number ≥ 0", round));
   double m = mad;
   if (round > 0) m = std::round(m / round) * round;
   if (k > 1 && !(m > 0))
-    throw Error("auto_levels", fmt::format("the mean absolute deviation {:.6g}{} leaves no spread for {} levels; give "
-                                           "--levels, or a smaller rounding step",
+    throw SettingsError("auto_levels", fmt::format("the mean absolute deviation {:.6g}{} leaves no spread for {} levels; give "
+                                           "`levels`, or a smaller rounding step",
                                            mad, round > 0 ? fmt::format(" rounds to {:.6g}", m) : "", k));
   std::vector<double> levels;
   for (int j = 0; j < k; ++j) {
@@ -59,9 +59,9 @@ ChainEstimate estimate_chain(const ReplicateMatrix& zeta, const ChainEstimationO
   SMG_CHECK(R > 0, "a replicate matrix has {} replicates", R);
   for (const auto& row : zeta.values)
     SMG_CHECK(static_cast<int>(row.size()) == T, "row of {} values, {} stages", row.size(), T);
-  if (T < 2) throw Error("days", fmt::format("gives {} stage; a chain needs at least 2 stages to have transitions", T));
+  if (T < 2) throw SettingsError("days", fmt::format("gives {} stage; a chain needs at least 2 stages to have transitions", T));
   if (options.smoothing && !(std::isfinite(*options.smoothing) && *options.smoothing > 0))
-    throw Error("smoothing",
+    throw SettingsError("smoothing",
                 fmt::format("value {} is not allowed, must be a finite number > 0 (add-λ)", *options.smoothing));
 
   ChainEstimate e;
@@ -106,7 +106,7 @@ ChainEstimate estimate_chain(const ReplicateMatrix& zeta, const ChainEstimationO
       const int l = options.nonnegative_energy ? nearest_nonnegative_level(e.levels, e.deviations[r][t], e.forecast[t])
                                                : nearest_level(e.levels, e.deviations[r][t]);
       if (l < 0)
-        throw Error("levels",
+        throw SettingsError("levels",
                     fmt::format("no level ω keeps ê + ω ≥ 0 at stage {} (ê = {:.6g}); include a level ≥ {:.6g}", t + 1,
                                 e.forecast[t], -e.forecast[t]));
       e.level_index[r][t] = l;
@@ -142,10 +142,10 @@ ChainEstimate estimate_chain(const ReplicateMatrix& zeta, const ChainEstimationO
       q.push_back(normalise(
           e.counts[k][a],
           fmt::format(
-              "the row of level {} has no observations{}: no replicate leaves that level; give --smoothing λ "
+              "the row of level {} has no observations{}: no replicate leaves that level; give `smoothing` λ "
               "(add-λ), {}or fewer/other levels",
               level_name(e.levels[a]), options.per_stage ? fmt::format(" at step {} → {}", k + 1, k + 2) : "",
-              options.per_stage ? "pooled matrices (no --per-stage), --empty-rows stay, " : "--empty-rows stay, ")));
+              options.per_stage ? "pooled matrices (no `per_stage`), `empty_rows=stay`, " : "`empty_rows=stay`, ")));
     }
     e.transition.push_back(std::move(q));
   }

@@ -65,10 +65,10 @@ std::string layout_name(ReplicateLayout layout) {
 ReplicateMatrix aggregate_replicates(const TimeSeries& series, const AggregationOptions& options) {
   using std::chrono::local_days;
   if (!std::isfinite(options.scale) || options.scale <= 0)
-    throw Error("scale", fmt::format("value {} is not allowed, must be a finite number > 0", options.scale));
+    throw SettingsError("scale", fmt::format("value {} is not allowed, must be a finite number > 0", options.scale));
   const bool month_days = options.layout == ReplicateLayout::MonthDays;
   if (options.days && (*options.days < 1 || *options.days > kMaxMonthDays))
-    throw Error("days", fmt::format("value {} is out of range, must be in 1..{} (days every month has)", *options.days,
+    throw SettingsError("days", fmt::format("value {} is out of range, must be in 1..{} (days every month has)", *options.days,
                                     kMaxMonthDays));
   const std::int64_t step = regular_step(series);
   if (!month_days && kSecondsPerHour % step != 0)
@@ -81,7 +81,7 @@ ReplicateMatrix aggregate_replicates(const TimeSeries& series, const Aggregation
   const local_days from = options.from ? local(*options.from) : first;
   const local_days to = options.to ? local(*options.to) : last;
   const std::string range = fmt::format("{}..{}", format_date(ymd(from)), format_date(ymd(to)));
-  if (from > to) throw Error("from", fmt::format("the date range {} is empty: --from is after --to", range));
+  if (from > to) throw SettingsError("from", fmt::format("the date range {} is empty: `from` is after `to`", range));
 
   // One pass over the rows of the range: per local day, its values and energies.
   std::vector<DayData> days(static_cast<std::size_t>((to - from).count() + 1));
@@ -116,7 +116,7 @@ ReplicateMatrix aggregate_replicates(const TimeSeries& series, const Aggregation
         day && day->first_line ? fmt::format("{}:{}", series.source, day->first_line) : series.source;
     throw Error(
         fmt::format("{}: {} (a day needs a value at every {}-minute step); leave out incomplete replicates "
-                    "with --incomplete skip, or choose another date range",
+                    "with `incomplete=skip`, or choose another date range",
                     where, why, step / 60));
   };
 

@@ -14,7 +14,7 @@ EvaluationMethod parse_evaluation_method(const std::string& name, const std::str
   if (name == "lattice") return EvaluationMethod::Lattice;
   if (name == "tree") return EvaluationMethod::PathTree;
   if (name == "montecarlo") return EvaluationMethod::MonteCarlo;
-  throw Error(option, fmt::format("\"{}\" is not known, must be auto, lattice, tree or montecarlo", name));
+  throw SettingsError(option, fmt::format("\"{}\" is not known, must be auto, lattice, tree or montecarlo", name));
 }
 
 std::string to_string(EvaluationMethod method) {
@@ -56,7 +56,7 @@ ProfileEvaluation evaluate_profile(const StorageGame& game, const Policy& policy
   switch (options.method) {
     case EvaluationMethod::Lattice:
       if (!demands_depend_only_on_stage(game, policy))
-        throw Error("--method",
+        throw SettingsError("method",
                     "the lattice is exact only when every user's demand at (t, e) does not depend on its storage "
                     "level, which this policy breaks; use tree, montecarlo or auto");
       return evaluate_lattice(game, policy);

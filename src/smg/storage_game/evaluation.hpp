@@ -20,7 +20,7 @@ namespace smg {
 enum class EvaluationMethod { Auto, Lattice, PathTree, MonteCarlo };
 
 /// "auto", "lattice", "tree", "montecarlo"; throws smg::Error naming `option` otherwise.
-EvaluationMethod parse_evaluation_method(const std::string& name, const std::string& option = "--method");
+EvaluationMethod parse_evaluation_method(const std::string& name, const std::string& option = "method");
 std::string to_string(EvaluationMethod method);
 
 struct EvaluationOptions {

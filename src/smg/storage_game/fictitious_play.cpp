@@ -33,11 +33,11 @@ std::vector<TrackedState> default_tracked(const StorageGame& game) {
 }
 
 void validate(const StorageGame& game, const FictitiousPlayOptions& o) {
-  if (o.iterations < 1) throw Error("--iterations", fmt::format("value {} is not allowed, must be ≥ 1", o.iterations));
-  for (const auto& [name, rho] : {std::pair{"--policy-step-exponent", o.policy_step_exponent},
-                                  std::pair{"--belief-step-exponent", o.belief_step_exponent}})
+  if (o.iterations < 1) throw SettingsError("iterations", fmt::format("value {} is not allowed, must be ≥ 1", o.iterations));
+  for (const auto& [name, rho] : {std::pair{"policy_step_exponent", o.policy_step_exponent},
+                                  std::pair{"belief_step_exponent", o.belief_step_exponent}})
     if (!(rho > 0.5 && rho <= 1))
-      throw Error(
+      throw SettingsError(
           name,
           fmt::format("value {} is not allowed; steps k^−ρ need ρ in (0.5, 1] so that Σ steps = ∞ and Σ steps² < ∞",
                       rho));
@@ -53,7 +53,7 @@ void validate(const StorageGame& game, const FictitiousPlayOptions& o) {
 FictitiousPlayVariant parse_fictitious_play_variant(const std::string& name, const std::string& option) {
   if (name == "sampled") return FictitiousPlayVariant::Sampled;
   if (name == "expected") return FictitiousPlayVariant::Expected;
-  throw Error(option, fmt::format("\"{}\" is not known, must be sampled or expected", name));
+  throw SettingsError(option, fmt::format("\"{}\" is not known, must be sampled or expected", name));
 }
 
 std::string to_string(FictitiousPlayVariant v) { return v == FictitiousPlayVariant::Sampled ? "sampled" : "expected"; }

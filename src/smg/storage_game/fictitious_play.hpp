@@ -28,8 +28,8 @@
 namespace smg {
 
 enum class FictitiousPlayVariant { Sampled, Expected };
-/// "sampled" or "expected"; throws smg::Error naming `option` otherwise.
-FictitiousPlayVariant parse_fictitious_play_variant(const std::string& name, const std::string& option = "--variant");
+/// "sampled" or "expected"; throws smg::SettingsError naming the field `option` otherwise.
+FictitiousPlayVariant parse_fictitious_play_variant(const std::string& name, const std::string& option = "variant");
 std::string to_string(FictitiousPlayVariant v);
 
 /// A state (t, l, b) of one user whose action probabilities are recorded.

@@ -112,7 +112,7 @@ ProfileEvaluation evaluate_lattice(const StorageGame& game, const Policy& policy
       e.stages.push_back({t, l, game.energy(t, l), pass.reach[s], D, a * D + b});
       if (game.leader() && pass.reach[s] > 0)
         leader += pass.reach[s] *
-                  detail::expected_leader_payoff(*game.leader(), D, pass.demand_variance[s], a, b, game.energy(t, l));
+                  expected_stage_leader_payoff(*game.leader(), D, pass.demand_variance[s], a, b, game.energy(t, l));
     }
   if (game.leader()) e.leader_payoff = leader;
   e.nodes = static_cast<std::uint64_t>(pass.stage_games);

@@ -24,7 +24,7 @@ int sample_level(const std::vector<double>& distribution, double u) {
 ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& policy, std::int64_t samples,
                                        std::uint64_t seed) {
   if (samples < 2)
-    throw Error("--samples", fmt::format("value {} is not allowed, Monte Carlo needs at least 2 samples", samples));
+    throw SettingsError("samples", fmt::format("value {} is not allowed, Monte Carlo needs at least 2 samples", samples));
   SMG_CHECK(policy.probability.size() == game.probabilities(), "policy size {} vs {}", policy.probability.size(),
             game.probabilities());
   const auto start = std::chrono::steady_clock::now();
@@ -62,7 +62,7 @@ ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& po
       for (std::size_t i = 0; i < n; ++i)
         path_value[i] += detail::expected_reward(moments[i], total - moments[i].demand, a, b);
       if (game.leader())
-        leader += detail::expected_leader_payoff(*game.leader(), total, variance, a, b, game.energy(t, l));
+        leader += expected_stage_leader_payoff(*game.leader(), total, variance, a, b, game.energy(t, l));
       const std::size_t s = static_cast<std::size_t>(t * L + l);
       stage_count[s] += 1;
       stage_demand[s] += total;

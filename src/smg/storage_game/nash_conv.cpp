@@ -24,7 +24,7 @@ BestResponseClass parse_best_response_class(const std::string& name, const std::
   if (name == "auto") return BestResponseClass::Auto;
   if (name == "tree") return BestResponseClass::HistoryTree;
   if (name == "markov") return BestResponseClass::MarkovMdp;
-  throw Error(option, fmt::format("\"{}\" is not known, must be auto, tree or markov", name));
+  throw SettingsError(option, fmt::format("\"{}\" is not known, must be auto, tree or markov", name));
 }
 
 std::string to_string(BestResponseClass c) {

@@ -21,7 +21,7 @@ namespace smg {
 enum class BestResponseClass { Auto, HistoryTree, MarkovMdp };
 
 /// "auto", "tree", "markov"; throws smg::Error naming `option` otherwise.
-BestResponseClass parse_best_response_class(const std::string& name, const std::string& option = "--nashconv");
+BestResponseClass parse_best_response_class(const std::string& name, const std::string& option = "nashconv");
 /// "history tree" or "markov MDP".
 std::string to_string(BestResponseClass c);
 

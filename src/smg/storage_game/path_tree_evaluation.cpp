@@ -81,7 +81,7 @@ class TreeWalk {
     stage_demand_[s] += p * total;
     stage_price_[s] += p * (a * total + b);
     if (game_.leader())
-      leader_ += p * detail::expected_leader_payoff(*game_.leader(), total, variance, a, b, game_.energy(t, l));
+      leader_ += p * expected_stage_leader_payoff(*game_.leader(), total, variance, a, b, game_.energy(t, l));
 
     // Others' mean demand at this node, kept for the best responses after the children.
     std::vector<double>& others = others_[static_cast<std::size_t>(t)];
@@ -138,7 +138,7 @@ PathTreeResult evaluate_path_tree(const StorageGame& game, const Policy& policy,
   const std::uint64_t nodes =
       game.tree_nodes(node_limit == std::numeric_limits<std::uint64_t>::max() ? node_limit : node_limit + 1);
   if (nodes > node_limit)
-    throw Error("--node-limit",
+    throw SettingsError("node_limit",
                 fmt::format("the tree of renewable paths has more than {} nodes (the node limit); raise the limit "
                             "or use Monte Carlo / the Markov MDP",
                             node_limit));

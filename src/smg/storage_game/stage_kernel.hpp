@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "smg/leader/leader_payoff.hpp"
 #include "smg/storage_game/storage_game.hpp"
 
 namespace smg::detail {
@@ -45,12 +46,5 @@ inline double expected_reward(const UserMoments& m, double others_mean, double a
   return m.utility - a * (m.demand2 + m.demand * others_mean) - b * m.demand;
 }
 
-/// The leader's expected stage payoff (SPEC 2.3) from E[D] and Var[D] at renewable energy e.
-inline double expected_leader_payoff(const LeaderCosts& costs, double mean, double variance, double a, double b,
-                                     double e) {
-  const double second = variance + mean * mean;  // E[D²]
-  const double x = e + costs.target;             // (D − e − r0)² = (D − x)²
-  return a * second + b * mean - costs.unit_cost * (mean - e) - 0.5 * costs.penalty * (second - 2 * x * mean + x * x);
-}
 
 }  // namespace smg::detail

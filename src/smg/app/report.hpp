@@ -1,0 +1,58 @@
+#pragma once
+// smg report: which jobs a scenario calls for, and running them with the same calls as the
+// commands (solve, price, learn), so the report's result files are the commands' files.
+//   G2 applies (linear utility, liftable storage): the equilibrium by the potential maximiser,
+//     FIP for its convergence figure (up to fip_max_users users), the pricing grid (with
+//     [pricing.grid] and [leader]);
+//   storage or a utility table: FP + MDP on the storage game G1 as `smg learn` runs it.
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "smg/app/learn.hpp"
+#include "smg/app/price.hpp"
+#include "smg/app/progress.hpp"
+#include "smg/app/solve.hpp"
+
+namespace smg::app {
+
+struct ReportSettings {
+  std::optional<std::uint64_t> seed;     ///< FIP's start and FP's episodes; default the scenario's [solver] seed
+  std::size_t fip_max_users = 500;       ///< FIP (O(n) iterations of O(n·T·L)) only up to this many users
+  std::int64_t learn_iterations = 1000;  ///< FP + MDP iterations (≥ 1)
+  /// The stage game of the θ-against-demand figure: stage (1-based) and error level ω;
+  /// default stage 1 at the level nearest 0.
+  std::optional<int> theta_stage;
+  std::optional<double> theta_omega;
+
+  /// Throws SettingsError naming the field.
+  void validate() const;
+};
+
+struct ReportPlan {
+  std::string g2_refusal;  ///< why G2 does not apply ("" if it does)
+  bool g2 = false, fip = false, pricing = false, learn = false;
+  bool theta_figure = false;         ///< per-user demands are written (n ≤ kDemandsCsvLimit)
+  int theta_t = 0, theta_level = 0;  ///< 0-based stage game of the θ figure
+  std::uint64_t seed = 1;
+  std::size_t users = 0;
+  std::size_t fip_max_users = 0;
+};
+
+/// Throws SettingsError (e.g. a θ stage that is not one of the scenario's).
+ReportPlan plan_report(const Scenario& scenario, const ReportSettings& settings = {});
+
+struct ReportResults {
+  ReportPlan plan;
+  std::optional<SolveResult> equilibrium;  ///< solve() with the potential maximiser
+  std::optional<SolveResult> fip;          ///< solve() with FIP
+  std::optional<PriceResult> pricing;      ///< price() on the scenario's grid, potential maximiser
+  std::optional<LearnResult> learning;     ///< learn() with learn_iterations and the seed
+};
+
+ReportResults run_report(const Scenario& scenario, const ReportSettings& settings = {},
+                         const ProgressCallback& progress = {});
+
+}  // namespace smg::app

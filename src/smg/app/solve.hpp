@@ -1,0 +1,46 @@
+#pragma once
+// smg solve: the users' equilibrium of the demand game G2 at the scenario's prices (SPEC 3,
+// 4.1–4.4), its NE-gap certificate, the leader's U and, with storage, the NashConv of the
+// lifted equilibrium in the storage game G1 (SPEC 3.5).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "smg/app/progress.hpp"
+#include "smg/demand_game/demand_game_solver.hpp"
+#include "smg/model/scenario.hpp"
+
+namespace smg::app {
+
+/// The lower-level solver of G2; an unset field takes the scenario's [solver] value.
+struct LowerLevelSettings {
+  std::optional<std::string> solver;           ///< "potential" (exact potential maximiser) or "fip"
+  std::optional<std::uint64_t> seed;           ///< FIP's random initial profile
+  std::optional<double> tolerance;             ///< FIP stops when max ΔV ≤ tolerance (≥ 0)
+  std::optional<std::int64_t> max_iterations;  ///< FIP's K_max (≥ 1)
+
+  /// Throws SettingsError naming the field ("solver", "tolerance", "max_iterations").
+  void validate() const;
+  /// The solver options these settings give on `scenario`.
+  DemandGameOptions options(const Scenario& scenario) const;
+};
+
+struct SolveSettings {
+  LowerLevelSettings lower;
+  void validate() const { lower.validate(); }
+};
+
+struct SolveResult {
+  DemandGameSolution solution;  ///< with profiles, U (if the scenario has leader costs), storage NashConv
+};
+
+/// Throws smg::Error naming the scenario's file if G2 does not apply (a utility table, or
+/// storage that the G2 equilibrium cannot be lifted to), SettingsError on bad settings.
+SolveResult solve(const Scenario& scenario, const SolveSettings& settings = {}, const ProgressCallback& progress = {});
+
+/// Throws smg::Error (prefixed with the scenario's source) unless the demand game G2 applies to
+/// `scenario`: linear utility and, with storage, a liftable population (SPEC 3.5).
+void require_demand_game(const Scenario& scenario);
+
+}  // namespace smg::app
