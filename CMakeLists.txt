@@ -77,6 +77,9 @@ if(SMG_BUILD_TESTS)
     SMG_BUILD_DIR="${CMAKE_BINARY_DIR}")
   add_dependencies(smg_tests smg)
   gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60)
+  # cmake --install, find_package(smg) from a consumer project, a relocated smg report.
+  add_test(NAME Install.ConsumerFindsThePackageAndRelocatedReportFindsItsPlotter
+           COMMAND ${CMAKE_SOURCE_DIR}/tests/install/check_install.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 endif()
 
 if(SMG_BUILD_BENCH)

@@ -161,3 +161,23 @@ TEST(SolveCommand, MissingFileAndBadOptions) {
 
 }  // namespace
 }  // namespace smg
+
+namespace smg {
+namespace {
+
+TEST(SmgCommand, VersionNamesTheReleaseAndTheGitRevision) {
+  const testing::CliResult r = testing::run_smg("--version");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_EQ(r.out.rfind("0.1.0", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find("(git "), std::string::npos) << r.out;  // the tests run from a git checkout
+}
+
+TEST(SmgCommand, UsageErrorsExitTwoAndBadInputOne) {
+  EXPECT_EQ(testing::run_smg("solve").exit_code, 2);                       // FILE missing
+  EXPECT_EQ(testing::run_smg("frobnicate").exit_code, 2);                  // no such command
+  EXPECT_EQ(testing::run_smg("solve x.toml --no-such-flag").exit_code, 2);  // no such flag
+  EXPECT_EQ(testing::run_smg("solve /nonexistent.toml").exit_code, 1);      // bad input
+}
+
+}  // namespace
+}  // namespace smg
