@@ -123,6 +123,37 @@ TEST(LearnCli, RejectsBadInputsWithoutOutput) {
                   "--node-limit", dir);
 }
 
+TEST(LearnCli, RejectsBadHistogramsWithoutOutput) {
+  TempDir dir;
+  const std::string base = read_text(source_path("scenarios/example2.toml"));
+  auto scenario_with = [&](const std::string& theta, const std::string& name) {
+    std::string text = base;
+    const std::string from = "theta = [0.9, 1, 1.1]   # three users";
+    EXPECT_NE(text.find(from), std::string::npos);
+    text.replace(text.find(from), from.size(), theta);
+    write_text(dir / name, text);
+    return "learn '" + (dir / name).string() + "' --iterations 5";
+  };
+  expect_rejected(scenario_with("theta = [0.9, 1.1]\ncounts = [2, 3]\ncount = 4", "sum.toml"),
+                  "sum.toml:21: users[0].counts: sum to 5 users but count = 4", dir);
+  expect_rejected(scenario_with("theta = [0.9, 1.1]\ncounts = [2, 0]", "zero.toml"),
+                  "users[0].counts[1]: value 0 is not allowed: a class of zero users", dir);
+  expect_rejected(scenario_with("count = 4\ntheta = { distribution = \"uniform\", low = 1, high = 2, classes = 5 }",
+                                "classes.toml"),
+                  "users[0].theta.classes: value 5 is more than count = 4", dir);
+  // A valid histogram: 7 users in 2 classes, learned per class.
+  const CliResult r =
+      run_smg(scenario_with("theta = [0.9, 1.1]\ncounts = [3, 4]", "ok.toml") + " --format json --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json doc = json::parse(r.out);
+  EXPECT_EQ(doc["users"], 7);
+  ASSERT_EQ(doc["classes"].size(), 2u);
+  EXPECT_EQ(doc["classes"][0]["count"], 3);
+  EXPECT_EQ(doc["classes"][1]["first_user"], 4);
+  EXPECT_EQ(doc["values"].size(), 2u);
+  EXPECT_EQ(doc["policy"]["classes"], 2);
+}
+
 TEST(EvaluateCli, RejectsBadPolicyFiles) {
   TempDir dir;
   const std::string scenario = source_path("scenarios/example2.toml");

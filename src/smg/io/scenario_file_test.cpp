@@ -7,6 +7,7 @@
 
 #include "cli_runner.hpp"
 #include "smg/model/error.hpp"
+#include "smg/storage_game/storage_game.hpp"
 
 namespace smg {
 namespace {
@@ -182,6 +183,19 @@ TEST(ScenarioFile, BadHistogramsAreNamedWithTheirLine) {
   EXPECT_NE(message("count = 3\ntheta = { distribution = \"normal\", mean = 1, sd = 1 }\n")
                 .find("users[0].theta.seed: is missing; a drawn θ needs a seed"),
             std::string::npos);
+}
+
+TEST(ScenarioFile, TheMillionUserScenarioIsOneHundredClasses) {
+  const Scenario s = load_scenario(testing::source_path("scenarios/storage_1m_users_100_classes.toml"));
+  ASSERT_EQ(s.users.size(), 1'000'000u);
+  EXPECT_NEAR(s.users.theta.front(), 0.802, 1e-15);
+  EXPECT_NEAR(s.users.theta.back(), 1.198, 1e-15);
+  EXPECT_NEAR(s.users.theta[10'000], 0.806, 1e-15);
+  const StorageGame game(s);
+  ASSERT_EQ(game.classes(), 100u);
+  for (std::size_t i = 0; i < 100; ++i) EXPECT_EQ(game.count(i), 10'000);
+  EXPECT_EQ(game.storage_levels(0), 5);
+  EXPECT_EQ(game.actions_per_stage(0), 105u);
 }
 
 TEST(ScenarioFile, BundledScenariosLoad) {
