@@ -16,6 +16,22 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 option(SMG_BUILD_TESTS "Build the GoogleTest suite" OFF)
 option(SMG_BUILD_BENCH "Build the Google Benchmark programs" OFF)
 
+# The Python module (`import smg`, docs/python.md) needs pybind11 and Python's development
+# files: on by default when both are found (scripts/setup.sh installs them and turns it on).
+# The Python is Debian's /usr/bin/python3 (it sees python3-numpy and python3-pandas) unless
+# -DPython3_EXECUTABLE=... names another.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+find_package(pybind11 CONFIG QUIET)
+if(Python3_Development.Module_FOUND AND pybind11_FOUND)
+  set(SMG_PYTHON_DEFAULT ON)
+else()
+  set(SMG_PYTHON_DEFAULT OFF)
+endif()
+option(SMG_BUILD_PYTHON "Build the Python module (needs pybind11-dev, python3-dev)" ${SMG_PYTHON_DEFAULT})
+
 include(GNUInstallDirs)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -61,6 +77,10 @@ list(FILTER SMG_CLI_SOURCES EXCLUDE REGEX "_test\\.cpp$")
 add_executable(smg ${SMG_CLI_SOURCES})
 target_compile_options(smg PRIVATE ${SMG_WARNINGS})
 target_link_libraries(smg PRIVATE smg_core CLI11::CLI11)
+
+if(SMG_BUILD_PYTHON)
+  include(cmake/python_module.cmake)
+endif()
 
 if(SMG_BUILD_TESTS)
   enable_testing()

@@ -12,13 +12,22 @@ constexpr std::pair<std::string_view, std::string_view> kFlagExceptions[] = {
     {"theta_omega", "--theta-stage"},
 };
 
+/// Python's reserved words: a field with such a name is the keyword `name_` (PEP 8), e.g. `from_=`.
+constexpr std::string_view kPythonReserved[] = {
+    "and",      "as",     "assert",  "async", "await", "break",  "class", "continue", "def",  "del",  "elif",
+    "else",     "except", "finally", "for",   "from",  "global", "if",    "import",   "in",   "is",   "lambda",
+    "nonlocal", "not",    "or",      "pass",  "raise", "return", "try",   "while",    "with", "yield"};
+
 bool is_field_char(char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_'; }
 
 }  // namespace
 
 std::string field_name(std::string_view field, FieldStyle style) {
   const std::string base(field.substr(0, field.find('[')));  // "levels[1]" is the field "levels"
-  if (style == FieldStyle::Keyword) return base + "=";
+  if (style == FieldStyle::Keyword)
+    return std::find(std::begin(kPythonReserved), std::end(kPythonReserved), base) != std::end(kPythonReserved)
+               ? base + "_="
+               : base + "=";
   for (const auto& [name, flag] : kFlagExceptions)
     if (name == base) return std::string(flag);
   std::string flag = "--" + base;

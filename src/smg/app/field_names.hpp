@@ -13,7 +13,8 @@ namespace smg::app {
 
 enum class FieldStyle { Flag, Keyword };
 
-/// "max_iterations" → "--max-iterations" (Flag) or "max_iterations=" (Keyword).
+/// "max_iterations" → "--max-iterations" (Flag) or "max_iterations=" (Keyword); a field named
+/// like a Python reserved word takes a trailing underscore as a keyword ("from" → "from_=").
 std::string field_name(std::string_view field, FieldStyle style);
 
 /// `message` with every `name` / `name=value` mention rendered in `style`.

@@ -1,0 +1,90 @@
+#pragma once
+// What the parts of the Python module `smg._smg` share: the result holders (each keeps the
+// scenario it was computed on, so that save() writes the CLI's files), numpy views that keep
+// their owner alive, and the calls that bind each part.
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+#include "smg/app/learn.hpp"
+#include "smg/app/price.hpp"
+#include "smg/app/solve.hpp"
+#include "smg/model/scenario.hpp"
+#include "smg/storage_game/evaluation.hpp"
+#include "smg/storage_game/nash_conv.hpp"
+#include "smg/storage_game/storage_game.hpp"
+
+namespace smg::python {
+
+namespace py = pybind11;
+
+/// An equilibrium of G2 (from solve, or the best point of price, or a report job).
+struct Solution {
+  std::shared_ptr<const Scenario> scenario;
+  std::shared_ptr<const DemandGameSolution> data;  ///< may point into a larger result it keeps alive
+};
+
+struct Pricing {
+  std::shared_ptr<const Scenario> scenario;
+  std::shared_ptr<const app::PriceResult> data;
+};
+
+/// A mixed policy of the storage game G1 with the game it belongs to.
+struct StoragePolicy {
+  std::shared_ptr<const Scenario> scenario;  ///< the scenario the game was built from (null: unknown)
+  std::shared_ptr<const StorageGame> game;
+  std::shared_ptr<const Policy> data;
+};
+
+/// A policy evaluated, with its NashConv when computed.
+struct Evaluation {
+  std::shared_ptr<const void> owner;  ///< keeps `data` and `nashconv` alive
+  const ProfileEvaluation* data = nullptr;
+  const NashConvResult* nashconv = nullptr;
+};
+
+struct Learning {
+  std::shared_ptr<const Scenario> scenario;
+  std::shared_ptr<const app::LearnResult> data;
+};
+
+/// A read-only numpy array over `data` (no copy) whose base is `owner`, so that the array
+/// keeps the memory alive after the Python result object is dropped. C order unless
+/// `strides` (bytes) are given.
+template <class T>
+py::array_t<T> view(py::handle owner, const T* data, std::vector<py::ssize_t> shape,
+                    std::vector<py::ssize_t> strides = {}) {
+  if (strides.empty()) {
+    strides.assign(shape.size(), static_cast<py::ssize_t>(sizeof(T)));
+    for (std::size_t k = shape.size(); k-- > 1;) strides[k - 1] = strides[k] * shape[k];
+  }
+  static const T empty{};
+  py::array_t<T> a(shape, strides, data ? data : &empty, owner);  // a null pointer would make numpy allocate
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+template <class T>
+py::array_t<T> view(py::handle owner, const std::vector<T>& v) {
+  return view(owner, v.data(), {static_cast<py::ssize_t>(v.size())});
+}
+
+/// Wraps a Solution as the Python class smg.Solution.
+py::object make_solution(std::shared_ptr<const Scenario> scenario, std::shared_ptr<const DemandGameSolution> data);
+/// Wraps a ProfileEvaluation (and NashConv) that `owner` keeps alive as smg.Evaluation.
+py::object make_evaluation(std::shared_ptr<const void> owner, const ProfileEvaluation& data,
+                           const NashConvResult* nashconv = nullptr);
+
+void bind_errors(py::module_& m);
+void bind_progress(py::module_& m);
+void bind_scenario(py::module_& m);
+void bind_demand_game(py::module_& m);
+void bind_storage_game(py::module_& m);
+void bind_chain(py::module_& m);
+void bind_report(py::module_& m);
+
+}  // namespace smg::python

@@ -1,0 +1,267 @@
+// smg.solve and smg.price (app/solve.hpp, app/price.hpp) and their results: smg.Solution (an
+// equilibrium of G2 with its certificate; demands and values are numpy views) and
+// smg.PriceResult (the (α, β) grid).
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <cmath>
+#include <limits>
+
+#include "bindings.hpp"
+#include "progress.hpp"
+#include "settings.hpp"
+#include "smg/io/solution_files.hpp"
+
+namespace smg::python {
+namespace {
+
+template <class S>
+SettingsFields<S> lower_level_fields() {
+  SettingsFields<S> f;
+  f.SMG_SETTING("solver", lower.solver)
+      .SMG_SETTING("seed", lower.seed)
+      .SMG_SETTING("tolerance", lower.tolerance)
+      .SMG_SETTING("max_iterations", lower.max_iterations);
+  return f;
+}
+
+const SettingsFields<app::SolveSettings>& solve_fields() {
+  static const SettingsFields<app::SolveSettings> f = lower_level_fields<app::SolveSettings>();
+  return f;
+}
+
+const SettingsFields<app::PriceSettings>& price_fields() {
+  static const SettingsFields<app::PriceSettings> f = [] {
+    SettingsFields<app::PriceSettings> g;
+    g.SMG_SETTING("alpha", alpha).SMG_SETTING("beta", beta);
+    SettingsFields<app::PriceSettings> lower = lower_level_fields<app::PriceSettings>();
+    return g.append(lower);
+  }();
+  return f;
+}
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// One number per stage game as a (stages, levels) array (a copy: T·L values).
+template <class Field>
+py::array_t<double> per_stage(const DemandGameSolution& s, Field field) {
+  py::array_t<double> out({s.stages, s.levels});
+  double* p = out.mutable_data();
+  for (const StageOutcome& o : s.outcomes) {
+    const auto& v = o.*field;
+    if constexpr (std::is_same_v<std::decay_t<decltype(v)>, double>)
+      p[o.t * s.levels + o.level] = v;
+    else
+      p[o.t * s.levels + o.level] = v.value_or(kNaN);
+  }
+  return out;
+}
+
+py::object optional_number(const std::optional<double>& v) { return v ? py::cast(*v) : py::none(); }
+
+const DemandGameSolution& data(py::handle self) { return *self.cast<const Solution&>().data; }
+
+py::object fip_trace(py::object self) {
+  const DemandGameSolution& s = data(self);
+  if (!s.fip) return py::none();
+  const FipTrace& f = *s.fip;
+  py::dict d;
+  d["iterations"] = f.iterations;
+  d["converged"] = f.converged;
+  d["updated_user"] = view(self, f.updated_user);
+  d["max_delta_v"] = view(self, f.max_delta_v);
+  d["expected_potential"] = view(self, f.expected_potential);
+  d["potential_sum"] = view(self, f.potential_sum);
+  d["delta_v"] = f.delta_v.empty()
+                     ? py::object(py::none())
+                     : py::object(view(self, f.delta_v.data(),
+                                       {static_cast<py::ssize_t>(f.iterations), static_cast<py::ssize_t>(s.users)}));
+  return d;
+}
+
+}  // namespace
+
+py::object make_solution(std::shared_ptr<const Scenario> scenario, std::shared_ptr<const DemandGameSolution> data) {
+  return py::cast(Solution{std::move(scenario), std::move(data)});
+}
+
+void bind_demand_game(py::module_& m) {
+  using D = DemandGameSolution;
+  py::class_<Solution>(m, "Solution",
+                       "An equilibrium of the demand game G2 with its certificate (docs/output-format.md). Arrays "
+                       "are read-only numpy views of the result (no copy) unless said otherwise; indices are 0-based, "
+                       "the frames' labels 1-based as in the CLI's files.")
+      .def_property_readonly("scenario", [](const Solution& s) { return s.scenario; })
+      .def_property_readonly("users", [](py::handle self) { return data(self).users; })
+      .def_property_readonly("stages", [](py::handle self) { return data(self).stages; })
+      .def_property_readonly("levels", [](py::handle self) { return data(self).levels; })
+      .def_property_readonly("solver", [](py::handle self) { return data(self).solver; })
+      .def_property_readonly("selection", [](py::handle self) { return data(self).selection; })
+      .def_property_readonly("pricing",
+                             [](py::handle self) {
+                               const PricingRule& p = data(self).pricing;
+                               return py::dict(py::arg("alpha") = p.alpha, py::arg("beta") = p.beta,
+                                               py::arg("gamma1") = p.gamma1, py::arg("gamma2") = p.gamma2);
+                             })
+      .def_property_readonly(
+          "demands",
+          [](py::object self) {
+            const D& s = data(self);
+            return view(self, s.demands.data(),
+                        {s.stages, s.levels, static_cast<py::ssize_t>(s.has_profiles() ? s.users : 0)});
+          },
+          "d*_i(t, level), shape (stages, levels, users), in the integer type the library stores")
+      .def_property_readonly(
+          "values", [](py::object self) { return view(self, data(self).values); }, "V̂_i per user")
+      .def_property_readonly(
+          "ne_gap", [](py::handle self) { return optional_number(data(self).ne_gap); },
+          "the certificate: the largest unilateral gain over every stage game")
+      .def_property_readonly(
+          "leader_payoff", [](py::handle self) { return optional_number(data(self).leader_payoff); },
+          "U, if the scenario has leader costs")
+      .def_property_readonly("expected_potential",
+                             [](py::handle self) { return optional_number(data(self).expected_potential); })
+      .def_property_readonly(
+          "storage_nashconv",
+          [](py::handle self) -> py::object {
+            const auto& c = data(self).storage_nashconv;
+            if (!c) return py::none();
+            return py::dict(py::arg("value") = c->nashconv, py::arg("method") = c->method);
+          },
+          "with storage: NashConv of the lifted equilibrium in the storage game G1 and its best-response class")
+      .def_property_readonly(
+          "seconds", [](py::handle self) { return data(self).seconds; }, "the solver's time")
+      .def_property_readonly("omega",
+                             [](py::handle self) {
+                               const D& s = data(self);
+                               std::vector<double> w(static_cast<std::size_t>(s.levels));
+                               for (int l = 0; l < s.levels; ++l) w[l] = s.outcomes[l].omega;
+                               return w;
+                             })
+      .def_property_readonly("energy", [](py::handle self) { return per_stage(data(self), &StageOutcome::e); })
+      .def_property_readonly("probability",
+                             [](py::handle self) { return per_stage(data(self), &StageOutcome::probability); })
+      .def_property_readonly("price_slope", [](py::handle self) { return per_stage(data(self), &StageOutcome::a); })
+      .def_property_readonly("price_intercept", [](py::handle self) { return per_stage(data(self), &StageOutcome::b); })
+      .def_property_readonly("total_demand",
+                             [](py::handle self) { return per_stage(data(self), &StageOutcome::total_demand); })
+      .def_property_readonly("price", [](py::handle self) { return per_stage(data(self), &StageOutcome::price); })
+      .def_property_readonly("controllable",
+                             [](py::handle self) { return per_stage(data(self), &StageOutcome::controllable); })
+      .def_property_readonly("stage_potential",
+                             [](py::handle self) { return per_stage(data(self), &StageOutcome::potential); })
+      .def_property_readonly("stage_ne_gap",
+                             [](py::handle self) { return per_stage(data(self), &StageOutcome::ne_gap); })
+      .def_property_readonly("fip", &fip_trace,
+                             "FIP's trace (dict of arrays; updated_user 0-based, −1 on the converged iteration), or "
+                             "None")
+      .def(
+          "save",
+          [](const Solution& s, const std::filesystem::path& dir) {
+            py::gil_scoped_release release;
+            write_solution_files(dir, *s.scenario, *s.data);
+          },
+          py::arg("dir"),
+          "Writes the files of `smg solve --out DIR`: summary.json, stages.csv, demands.csv, demands.npy, "
+          "fip_trace.csv (docs/output-format.md), each atomically.")
+      .def("brief_report", [](py::handle self) { return data(self).brief_report(); })
+      .def("__repr__", [](py::handle self) { return "<smg.Solution " + data(self).brief_report() + ">"; });
+
+  static const std::string solve_doc = fmt::format(
+      "solve(scenario, *, progress=None, {})\n\nThe users' equilibrium of the demand game G2 at the scenario's "
+      "prices (app/solve.hpp) → smg.Solution. Settings left None take the scenario's [solver] values. The GIL is "
+      "released while it runs; `progress` receives smg.ProgressEvent (FIP iterations).",
+      solve_fields().signature());
+  m.def(
+      "solve",
+      [](std::shared_ptr<const Scenario> scenario, py::object progress, const py::kwargs& kwargs) {
+        const app::SolveSettings settings = solve_fields().from_kwargs(kwargs, "solve");
+        app::SolveResult r = run_job(std::move(progress), [&](const app::ProgressCallback& callback) {
+          return app::solve(*scenario, settings, callback);
+        });
+        return make_solution(scenario, std::make_shared<const D>(std::move(r.solution)));
+      },
+      py::arg("scenario"), py::kw_only(), py::arg("progress") = py::none(), solve_doc.c_str());
+
+  using P = app::PriceResult;
+  auto price_data = [](py::handle self) -> const P& { return *self.cast<const Pricing&>().data; };
+  py::class_<Pricing>(m, "PriceResult",
+                      "The leader's pricing search on an (α, β) grid (docs/output-format.md, price.json).")
+      .def_property_readonly("scenario", [](const Pricing& p) { return p.scenario; })
+      .def_property_readonly("alpha", [price_data](py::object self) { return view(self, price_data(self).grid.alpha); })
+      .def_property_readonly("beta", [price_data](py::object self) { return view(self, price_data(self).grid.beta); })
+      .def_property_readonly(
+          "leader_payoff",
+          [price_data](py::object self) {
+            const P& p = price_data(self);
+            const auto B = static_cast<py::ssize_t>(p.grid.beta.size());
+            constexpr auto point = static_cast<py::ssize_t>(sizeof(PricingGridPoint));
+            return view(self, &p.search.grid.front().leader_payoff, {static_cast<py::ssize_t>(p.grid.alpha.size()), B},
+                        {B * point, point});
+          },
+          "U at every grid point, shape (len(alpha), len(beta)); a strided view, no copy")
+      .def_property_readonly(
+          "ne_gap",
+          [price_data](py::handle self) {
+            const P& p = price_data(self);
+            py::array_t<double> out(
+                {static_cast<py::ssize_t>(p.grid.alpha.size()), static_cast<py::ssize_t>(p.grid.beta.size())});
+            std::transform(p.search.grid.begin(), p.search.grid.end(), out.mutable_data(),
+                           [](const PricingGridPoint& g) { return g.ne_gap.value_or(kNaN); });
+            return out;
+          },
+          "the NE gap of each point where it was solved with profiles, else NaN (a copy)")
+      .def_property_readonly("best_index",
+                             [price_data](py::handle self) {
+                               const P& p = price_data(self);
+                               const std::size_t B = p.grid.beta.size();
+                               return py::make_tuple(p.search.best_index / B, p.search.best_index % B);
+                             })
+      .def_property_readonly("best",
+                             [price_data](py::handle self) {
+                               const PricingGridPoint& b = price_data(self).search.best();
+                               return py::dict(py::arg("alpha") = b.alpha, py::arg("beta") = b.beta,
+                                               py::arg("leader_payoff") = b.leader_payoff);
+                             })
+      .def_property_readonly(
+          "equilibrium",
+          [](const Pricing& p) -> py::object {
+            if (!p.data->search.best_solution) return py::none();
+            return make_solution(p.scenario, std::shared_ptr<const D>(p.data, &*p.data->search.best_solution));
+          },
+          "the best point's equilibrium with its certificate (smg.Solution)")
+      .def_property_readonly("solver", [price_data](py::handle self) { return price_data(self).search.solver; })
+      .def_property_readonly("seconds", [price_data](py::handle self) { return price_data(self).search.seconds; })
+      .def(
+          "save",
+          [](const Pricing& p, const std::filesystem::path& dir) {
+            py::gil_scoped_release release;
+            write_pricing_files(dir, *p.scenario, p.data->search);
+          },
+          py::arg("dir"), "Writes the files of `smg price --out DIR`: price.json, grid.csv.")
+      .def("__repr__", [price_data](py::handle self) {
+        const P& p = price_data(self);
+        const PricingGridPoint& b = p.search.best();
+        return fmt::format("<smg.PriceResult {} x {} grid, best alpha = {}, beta = {}, U = {:.6f}>",
+                           p.grid.alpha.size(), p.grid.beta.size(), b.alpha, b.beta, b.leader_payoff);
+      });
+
+  static const std::string price_doc = fmt::format(
+      "price(scenario, *, progress=None, {})\n\nThe leader's best (α, β) on a grid (app/price.hpp) → "
+      "smg.PriceResult. alpha, beta: the grid's axes (sequences or numpy arrays; None: the scenario's "
+      "[pricing.grid], else its single value); the other settings as in smg.solve. `progress` receives a "
+      "smg.ProgressEvent per grid point.",
+      price_fields().signature());
+  m.def(
+      "price",
+      [](std::shared_ptr<const Scenario> scenario, py::object progress, const py::kwargs& kwargs) {
+        const app::PriceSettings settings = price_fields().from_kwargs(kwargs, "price");
+        auto r = std::make_shared<const P>(run_job(std::move(progress), [&](const app::ProgressCallback& callback) {
+          return app::price(*scenario, settings, callback);
+        }));
+        return Pricing{scenario, std::move(r)};
+      },
+      py::arg("scenario"), py::kw_only(), py::arg("progress") = py::none(), price_doc.c_str());
+}
+
+}  // namespace smg::python

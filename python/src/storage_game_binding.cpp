@@ -1,0 +1,348 @@
+// smg.learn, smg.evaluate and smg.load_policy (app/learn.hpp, app/evaluate.hpp,
+// io/storage_files.hpp) and their results: smg.LearnResult, smg.Policy, smg.Evaluation.
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <cmath>
+#include <limits>
+#include <variant>
+
+#include "bindings.hpp"
+#include "progress.hpp"
+#include "settings.hpp"
+#include "smg/app/evaluate.hpp"
+#include "smg/io/atomic_file.hpp"
+#include "smg/io/storage_files.hpp"
+
+namespace smg::python {
+namespace {
+
+const SettingsFields<app::LearnSettings>& learn_fields() {
+  static const SettingsFields<app::LearnSettings> f = [] {
+    SettingsFields<app::LearnSettings> g;
+    g.SMG_SETTING("iterations", iterations)
+        .SMG_SETTING("seed", seed)
+        .SMG_SETTING("variant", variant)
+        .SMG_SETTING("checkpoint_every", checkpoint_every)
+        .SMG_SETTING("nashconv", nashconv)
+        .SMG_SETTING("node_limit", node_limit)
+        .SMG_SETTING("samples", samples)
+        .SMG_SETTING("policy_step_exponent", policy_step_exponent)
+        .SMG_SETTING("belief_step_exponent", belief_step_exponent);
+    return g;
+  }();
+  return f;
+}
+
+const SettingsFields<app::EvaluateSettings>& evaluate_fields() {
+  static const SettingsFields<app::EvaluateSettings> f = [] {
+    SettingsFields<app::EvaluateSettings> g;
+    g.SMG_SETTING("method", method)
+        .SMG_SETTING("nashconv", nashconv)
+        .SMG_SETTING("node_limit", node_limit)
+        .SMG_SETTING("samples", samples)
+        .SMG_SETTING("seed", seed);
+    return g;
+  }();
+  return f;
+}
+
+struct Evaluated {
+  std::shared_ptr<const Scenario> scenario;
+  app::EvaluateResult result;
+};
+
+py::object optional_number(const std::optional<double>& v) { return v ? py::cast(*v) : py::none(); }
+
+/// The columns of policy.csv (smg learn --out): user, t, level, omega, b, d, c, probability for
+/// every action with probability > 0; labels 1-based.
+py::dict policy_columns(const StorageGame& game, const Policy& policy) {
+  std::vector<std::int64_t> user;
+  std::vector<std::int32_t> t_col, level_col, b_col, d_col, c_col;
+  std::vector<double> omega, probability;
+  for (std::size_t i = 0; i < game.users(); ++i)
+    for (int t = 0; t < game.stages(); ++t)
+      for (int l = 0; l < game.levels(); ++l)
+        for (int b = 0; b < game.storage_levels(i); ++b) {
+          const double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
+          for (int k = 0; k < game.action_count(i, b); ++k)
+            if (pi[k] > 0) {
+              const StorageAction a = game.action(i, b, k);
+              user.push_back(static_cast<std::int64_t>(i) + 1);
+              t_col.push_back(t + 1);
+              level_col.push_back(l + 1);
+              omega.push_back(game.chain().level(l));
+              b_col.push_back(b);
+              d_col.push_back(a.demand);
+              c_col.push_back(a.consumption);
+              probability.push_back(pi[k]);
+            }
+        }
+  py::dict d;
+  d["user"] = py::array(py::cast(user));
+  d["t"] = py::array(py::cast(t_col));
+  d["level"] = py::array(py::cast(level_col));
+  d["omega"] = py::array(py::cast(omega));
+  d["b"] = py::array(py::cast(b_col));
+  d["d"] = py::array(py::cast(d_col));
+  d["c"] = py::array(py::cast(c_col));
+  d["probability"] = py::array(py::cast(probability));
+  return d;
+}
+
+/// The action probabilities of user i at state (t, level, b): ((d, c) pairs, probabilities).
+py::tuple state_distribution(py::object self, std::size_t i, int t, int l, int b) {
+  const StoragePolicy& p = self.cast<const StoragePolicy&>();
+  const StorageGame& g = *p.game;
+  if (i >= g.users()) throw py::index_error(fmt::format("user {} is not in 0..{}", i, g.users() - 1));
+  if (t < 0 || t >= g.stages()) throw py::index_error(fmt::format("t {} is not in 0..{}", t, g.stages() - 1));
+  if (l < 0 || l >= g.levels()) throw py::index_error(fmt::format("level {} is not in 0..{}", l, g.levels() - 1));
+  if (b < 0 || b >= g.storage_levels(i))
+    throw py::index_error(fmt::format("b {} is not in 0..{}", b, g.storage_levels(i) - 1));
+  const auto A = static_cast<py::ssize_t>(g.action_count(i, b));
+  py::array_t<std::int32_t> actions({A, py::ssize_t{2}});
+  auto a = actions.mutable_unchecked<2>();
+  for (int k = 0; k < A; ++k) {
+    const StorageAction x = g.action(i, b, k);
+    a(k, 0) = x.demand;
+    a(k, 1) = x.consumption;
+  }
+  return py::make_tuple(actions, view(self, p.data->probability.data() + g.probability_index(i, t, l, b), {A}));
+}
+
+/// `policy` (an smg.Policy or a policy file) as a policy of `scenario`'s game. A Policy of
+/// another scenario object is checked against this game as its file would be.
+StoragePolicy policy_for(const std::shared_ptr<const Scenario>& scenario, py::handle policy) {
+  if (py::isinstance<StoragePolicy>(policy)) {
+    const StoragePolicy& p = policy.cast<const StoragePolicy&>();
+    if (p.scenario == scenario) return p;
+    py::gil_scoped_release release;
+    auto game = std::make_shared<const StorageGame>(*scenario);
+    auto data = std::make_shared<const Policy>(parse_policy(policy_json(*p.game, *p.data).dump(), "policy", *game));
+    return {scenario, std::move(game), std::move(data)};
+  }
+  const auto file = policy.cast<std::filesystem::path>();
+  py::gil_scoped_release release;
+  auto game = std::make_shared<const StorageGame>(*scenario);
+  auto data = std::make_shared<const Policy>(read_policy_file(file, *game));
+  return {scenario, std::move(game), std::move(data)};
+}
+
+}  // namespace
+
+py::object make_evaluation(std::shared_ptr<const void> owner, const ProfileEvaluation& data,
+                           const NashConvResult* nashconv) {
+  return py::cast(Evaluation{std::move(owner), &data, nashconv});
+}
+
+void bind_storage_game(py::module_& m) {
+  py::class_<StoragePolicy>(m, "Policy",
+                            "A mixed private Markovian strategy profile of the storage game G1 "
+                            "(docs/storage-game.md), with the game it belongs to.")
+      .def_property_readonly("scenario", [](const StoragePolicy& p) { return p.scenario; })
+      .def_property_readonly("users", [](const StoragePolicy& p) { return p.game->users(); })
+      .def_property_readonly("stages", [](const StoragePolicy& p) { return p.game->stages(); })
+      .def_property_readonly("levels", [](const StoragePolicy& p) { return p.game->levels(); })
+      .def_property_readonly(
+          "probabilities",
+          [](py::object self) { return view(self, self.cast<const StoragePolicy&>().data->probability); },
+          "every action probability, flat in the game's layout (a view)")
+      .def("distribution", &state_distribution, py::arg("user"), py::arg("t"), py::arg("level"), py::arg("b"),
+           "The feasible actions of `user` at state (t, level, b) (0-based) as an (A, 2) array of (d, c), and "
+           "their probabilities (a view).")
+      .def("_frame_columns", [](const StoragePolicy& p) { return policy_columns(*p.game, *p.data); })
+      .def(
+          "save",
+          [](const StoragePolicy& p, const std::filesystem::path& file) {
+            py::gil_scoped_release release;
+            write_file_atomically(file, policy_json(*p.game, *p.data).dump(1) + "\n");
+          },
+          py::arg("path"), "Writes the policy file (JSON, as smg learn --out's policy.json; smg evaluate --policy).")
+      .def("__repr__", [](const StoragePolicy& p) {
+        return fmt::format("<smg.Policy {} users, {} stages x {} levels>", p.game->users(), p.game->stages(),
+                           p.game->levels());
+      });
+
+  m.def(
+      "load_policy",
+      [](std::shared_ptr<const Scenario> scenario, py::object path) { return policy_for(scenario, path); },
+      py::arg("scenario"), py::arg("path"),
+      "Reads a policy file (as smg learn --out writes it) for the storage game of `scenario`; smg.Error names "
+      "the file and the JSON path when it is not a complete, feasible policy of that game.");
+
+  auto eval = [](py::handle self) -> const ProfileEvaluation& { return *self.cast<const Evaluation&>().data; };
+  py::class_<Evaluation>(m, "Evaluation",
+                         "A policy of the storage game evaluated: values, the leader's U, expected demand and price "
+                         "per stage game, and NashConv when computed (docs/storage-game.md).")
+      .def_property_readonly("method", [eval](py::handle self) { return to_string(eval(self).method); })
+      .def_property_readonly("exact", [eval](py::handle self) { return eval(self).exact; })
+      .def_property_readonly(
+          "values", [eval](py::object self) { return view(self, eval(self).values); }, "V_i per user (a view)")
+      .def_property_readonly(
+          "value_standard_errors", [eval](py::object self) { return view(self, eval(self).value_standard_errors); },
+          "Monte Carlo only (else empty)")
+      .def_property_readonly("leader_payoff",
+                             [eval](py::handle self) { return optional_number(eval(self).leader_payoff); })
+      .def_property_readonly("leader_standard_error",
+                             [eval](py::handle self) { return optional_number(eval(self).leader_standard_error); })
+      .def_property_readonly(
+          "nodes", [eval](py::handle self) { return eval(self).nodes; }, "path-tree nodes, or Monte Carlo samples")
+      .def_property_readonly("seconds", [eval](py::handle self) { return eval(self).seconds; })
+      .def("_stage_columns",
+           [eval](py::handle self) {
+             const ProfileEvaluation& e = eval(self);
+             std::vector<std::int32_t> t, level;
+             std::vector<double> energy, probability, total, price;
+             for (const StageExpectation& s : e.stages) {
+               t.push_back(s.t + 1);
+               level.push_back(s.level + 1);
+               energy.push_back(s.e);
+               probability.push_back(s.probability);
+               total.push_back(s.total_demand);
+               price.push_back(s.price);
+             }
+             py::dict d;
+             d["t"] = py::array(py::cast(t));
+             d["level"] = py::array(py::cast(level));
+             d["e"] = py::array(py::cast(energy));
+             d["probability"] = py::array(py::cast(probability));
+             d["total_demand"] = py::array(py::cast(total));
+             d["price"] = py::array(py::cast(price));
+             return d;
+           })
+      .def_property_readonly(
+          "nashconv",
+          [](py::object self) -> py::object {
+            const NashConvResult* nc = self.cast<const Evaluation&>().nashconv;
+            if (!nc) return py::none();
+            py::dict d;
+            d["value"] = nc->value;
+            d["method"] = nc->method_name();
+            d["certificate"] = nc->certificate;
+            d["values"] = view(self, nc->values);
+            d["best_response_values"] = view(self, nc->best_response_values);
+            d["seconds"] = nc->seconds;
+            return d;
+          },
+          "NashConv with its best-response class (method), whether it is a certificate, V_i and V_i(BR_i); or None")
+      .def("__repr__", [eval](py::handle self) {
+        const ProfileEvaluation& e = eval(self);
+        return fmt::format("<smg.Evaluation {} ({}), {} users{}>", to_string(e.method),
+                           e.exact ? "exact" : "Monte Carlo", e.values.size(),
+                           e.leader_payoff ? fmt::format(", U = {:.6f}", *e.leader_payoff) : std::string());
+      });
+
+  static const std::string evaluate_doc = fmt::format(
+      "evaluate(scenario, policy, *, {})\n\nEvaluates a policy of the scenario's storage game (app/evaluate.hpp) → "
+      "smg.Evaluation. `policy`: an smg.Policy or the path of a policy file. The GIL is released while it runs.",
+      evaluate_fields().signature());
+  m.def(
+      "evaluate",
+      [](std::shared_ptr<const Scenario> scenario, py::object policy, const py::kwargs& kwargs) {
+        const app::EvaluateSettings settings = evaluate_fields().from_kwargs(kwargs, "evaluate");
+        settings.validate();  // before reading the policy
+        const StoragePolicy p = policy_for(scenario, policy);
+        std::shared_ptr<Evaluated> out;
+        {
+          py::gil_scoped_release release;
+          out = std::make_shared<Evaluated>(Evaluated{scenario, app::evaluate(*p.game, *p.data, settings)});
+        }
+        const app::EvaluateResult& r = out->result;
+        return make_evaluation(out, r.evaluation, r.nashconv ? &*r.nashconv : nullptr);
+      },
+      py::arg("scenario"), py::arg("policy"), evaluate_doc.c_str());
+
+  using L = app::LearnResult;
+  auto learned = [](py::handle self) -> const L& { return *self.cast<const Learning&>().data; };
+  py::class_<Learning>(m, "LearnResult",
+                       "The storage game G1 learned by FP + MDP (docs/storage-game.md): NashConv at the checkpoints, "
+                       "the final policy and its evaluation.")
+      .def_property_readonly("scenario", [](const Learning& l) { return l.scenario; })
+      .def_property_readonly("iterations", [learned](py::handle self) { return learned(self).learning.iterations; })
+      .def_property_readonly("variant",
+                             [learned](py::handle self) { return to_string(learned(self).learning.variant); })
+      .def_property_readonly(
+          "seed", [learned](py::handle self) { return learned(self).seed; }, "the seed used")
+      .def_property_readonly(
+          "schedule", [learned](py::handle self) { return learned(self).learning.schedule; },
+          "the checkpoints, in words")
+      .def_property_readonly("checkpoints",
+                             [learned](py::object self) { return view(self, learned(self).learning.checkpoints); })
+      .def_property_readonly("nashconv_iterations",
+                             [learned](py::handle self) {
+                               std::vector<std::int64_t> k;
+                               for (const NashConvPoint& p : learned(self).learning.nashconv) k.push_back(p.iteration);
+                               return py::array(py::cast(k));
+                             })
+      .def_property_readonly(
+          "nashconv",
+          [learned](py::handle self) {
+            std::vector<double> v;
+            for (const NashConvPoint& p : learned(self).learning.nashconv) v.push_back(p.value);
+            return py::array(py::cast(v));
+          },
+          "NashConv of the averaged policy at each checkpoint (nashconv_iterations), a copy")
+      .def_property_readonly("nashconv_methods",
+                             [learned](py::handle self) {
+                               std::vector<std::string> v;
+                               for (const NashConvPoint& p : learned(self).learning.nashconv) v.push_back(p.method);
+                               return v;
+                             })
+      .def_property_readonly(
+          "beliefs",
+          [learned](py::object self) {
+            const L& l = learned(self);
+            return view(self, l.learning.beliefs.data(),
+                        {static_cast<py::ssize_t>(l.game.users()), l.game.stages(), l.game.levels()});
+          },
+          "each user's belief m_i(t, e) about the others' total demand, shape (users, stages, levels)")
+      .def_property_readonly("policy",
+                             [](const Learning& l) {
+                               return StoragePolicy{l.scenario,
+                                                    std::shared_ptr<const StorageGame>(l.data, &l.data->game),
+                                                    std::shared_ptr<const Policy>(l.data, &l.data->learning.policy)};
+                             })
+      .def_property_readonly(
+          "evaluation", [](const Learning& l) { return make_evaluation(l.data, l.data->evaluation); },
+          "the final policy evaluated (smg.Evaluation)")
+      .def_property_readonly("values",
+                             [learned](py::object self) { return view(self, learned(self).evaluation.values); })
+      .def_property_readonly(
+          "leader_payoff",
+          [learned](py::handle self) { return optional_number(learned(self).evaluation.leader_payoff); })
+      .def_property_readonly("seconds", [learned](py::handle self) { return learned(self).learning.seconds; })
+      .def_property_readonly("nashconv_seconds",
+                             [learned](py::handle self) { return learned(self).learning.nashconv_seconds; })
+      .def(
+          "save",
+          [](const Learning& l, const std::filesystem::path& dir) {
+            py::gil_scoped_release release;
+            const L& r = *l.data;
+            write_learning_files(dir, *l.scenario, r.game, r.learning, r.evaluation);
+          },
+          py::arg("dir"),
+          "Writes the files of `smg learn --out DIR`: learn.json, policy.json, nashconv.csv, "
+          "action_probabilities.csv, policy.csv.")
+      .def("brief_report", [learned](py::handle self) { return learned(self).learning.brief_report(); })
+      .def("__repr__",
+           [learned](py::handle self) { return "<smg.LearnResult " + learned(self).learning.brief_report() + ">"; });
+
+  static const std::string learn_doc = fmt::format(
+      "learn(scenario, *, progress=None, {})\n\nThe storage game G1 learned by fictitious play with MDP best "
+      "responses (app/learn.hpp) → smg.LearnResult. seed None: the scenario's [solver] seed. The GIL is released "
+      "while it runs; `progress` receives an smg.ProgressEvent per iteration; Ctrl-C (or an exception the "
+      "callback raises) stops it.",
+      learn_fields().signature());
+  m.def(
+      "learn",
+      [](std::shared_ptr<const Scenario> scenario, py::object progress, const py::kwargs& kwargs) {
+        const app::LearnSettings settings = learn_fields().from_kwargs(kwargs, "learn");
+        auto r = std::make_shared<const L>(run_job(std::move(progress), [&](const app::ProgressCallback& callback) {
+          return app::learn(*scenario, settings, callback);
+        }));
+        return Learning{scenario, std::move(r)};
+      },
+      py::arg("scenario"), py::kw_only(), py::arg("progress") = py::none(), learn_doc.c_str());
+}
+
+}  // namespace smg::python
