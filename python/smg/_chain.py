@@ -19,7 +19,7 @@ def _stamps(timestamps):
     if isinstance(timestamps, (pd.Index, pd.Series, np.ndarray)) and pd.api.types.is_datetime64_any_dtype(timestamps):
         index = pd.DatetimeIndex(timestamps)
         local = (index.tz_localize(None) if index.tz is not None else index).values
-        text = np.datetime_as_string(local, unit="s").tolist()
+        text = [t.replace("T", " ") for t in np.datetime_as_string(local, unit="s").tolist()]
         if index.tz is None:
             return [t + "+00:00" for t in text]
         # Offsets are few (standard and daylight time): format each once.
@@ -60,9 +60,8 @@ def estimate_chain(data, /, *, time_column=None, value_column=None, source=None,
 
     Values are mean power in W over each interval (blank/NaN: missing). Timestamps keep their UTC
     offset; naive ones are taken as local time at +00:00. `source` names an in-memory series in
-    messages (default "<series>"). Settings as keywords: layout="month-days" or "day-hours",
-    from_="YYYY-MM-DD", to=, days=, scale=, levels=, auto_levels=, round_levels=, per_stage=,
-    nonnegative=, smoothing=, initial=, incomplete=, empty_rows= (see docs/renewable-chain.md)."""
+    messages (default "<series>"). The settings are keywords named as smg chain estimate's flags
+    (docs/renewable-chain.md); `from` is from_= as it is a Python word."""
     if isinstance(data, (str, os.PathLike)):
         if time_column is None or value_column is None:
             raise TypeError("estimate_chain(path) needs time_column= and value_column=, the CSV header's names")
@@ -85,4 +84,5 @@ def estimate_chain(data, /, *, time_column=None, value_column=None, source=None,
                                      value_column=_VALUE, **settings)
 
 
-estimate_chain.__doc__ += "\n\nSettings and their defaults: " + _smg._estimate_chain_settings
+estimate_chain.__doc__ = ("estimate_chain(data, /, *, time_column=None, value_column=None, source=None, "
+                          + _smg._estimate_chain_settings + ")\n\n" + estimate_chain.__doc__)

@@ -172,16 +172,20 @@ void bind_demand_game(py::module_& m) {
       "prices (app/solve.hpp) → smg.Solution. Settings left None take the scenario's [solver] values. The GIL is "
       "released while it runs; `progress` receives smg.ProgressEvent (FIP iterations).",
       solve_fields().signature());
-  m.def(
-      "solve",
-      [](std::shared_ptr<const Scenario> scenario, py::object progress, const py::kwargs& kwargs) {
-        const app::SolveSettings settings = solve_fields().from_kwargs(kwargs, "solve");
-        app::SolveResult r = run_job(std::move(progress), [&](const app::ProgressCallback& callback) {
-          return app::solve(*scenario, settings, callback);
-        });
-        return make_solution(scenario, std::make_shared<const D>(std::move(r.solution)));
-      },
-      py::arg("scenario"), py::kw_only(), py::arg("progress") = py::none(), solve_doc.c_str());
+  {
+    py::options options;  // the docstring's first line is the signature with the settings
+    options.disable_function_signatures();
+    m.def(
+        "solve",
+        [](std::shared_ptr<const Scenario> scenario, py::object progress, const py::kwargs& kwargs) {
+          const app::SolveSettings settings = solve_fields().from_kwargs(kwargs, "solve");
+          app::SolveResult r = run_job(std::move(progress), [&](const app::ProgressCallback& callback) {
+            return app::solve(*scenario, settings, callback);
+          });
+          return make_solution(scenario, std::make_shared<const D>(std::move(r.solution)));
+        },
+        py::arg("scenario"), py::kw_only(), py::arg("progress") = py::none(), solve_doc.c_str());
+  }
 
   using P = app::PriceResult;
   auto price_data = [](py::handle self) -> const P& { return *self.cast<const Pricing&>().data; };
@@ -252,16 +256,20 @@ void bind_demand_game(py::module_& m) {
       "[pricing.grid], else its single value); the other settings as in smg.solve. `progress` receives a "
       "smg.ProgressEvent per grid point.",
       price_fields().signature());
-  m.def(
-      "price",
-      [](std::shared_ptr<const Scenario> scenario, py::object progress, const py::kwargs& kwargs) {
-        const app::PriceSettings settings = price_fields().from_kwargs(kwargs, "price");
-        auto r = std::make_shared<const P>(run_job(std::move(progress), [&](const app::ProgressCallback& callback) {
-          return app::price(*scenario, settings, callback);
-        }));
-        return Pricing{scenario, std::move(r)};
-      },
-      py::arg("scenario"), py::kw_only(), py::arg("progress") = py::none(), price_doc.c_str());
+  {
+    py::options options;  // the docstring's first line is the signature with the settings
+    options.disable_function_signatures();
+    m.def(
+        "price",
+        [](std::shared_ptr<const Scenario> scenario, py::object progress, const py::kwargs& kwargs) {
+          const app::PriceSettings settings = price_fields().from_kwargs(kwargs, "price");
+          auto r = std::make_shared<const P>(run_job(std::move(progress), [&](const app::ProgressCallback& callback) {
+            return app::price(*scenario, settings, callback);
+          }));
+          return Pricing{scenario, std::move(r)};
+        },
+        py::arg("scenario"), py::kw_only(), py::arg("progress") = py::none(), price_doc.c_str());
+  }
 }
 
 }  // namespace smg::python

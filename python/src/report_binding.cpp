@@ -51,12 +51,16 @@ void bind_report(py::module_& m) {
       "plan_report(scenario, *, {})\n\nWhich jobs `smg report` runs on the scenario (app/report.hpp), as a dict: "
       "g2 (and g2_refusal, why not), fip, pricing, learn, the θ figure's stage game (0-based), the seed.",
       report_fields().signature());
-  m.def(
-      "plan_report",
-      [](const Scenario& scenario, const py::kwargs& kwargs) {
-        return plan_dict(app::plan_report(scenario, report_fields().from_kwargs(kwargs, "plan_report")));
-      },
-      py::arg("scenario"), plan_doc.c_str());
+  {
+    py::options options;  // the docstring's first line is the signature with the settings
+    options.disable_function_signatures();
+    m.def(
+        "plan_report",
+        [](const Scenario& scenario, const py::kwargs& kwargs) {
+          return plan_dict(app::plan_report(scenario, report_fields().from_kwargs(kwargs, "plan_report")));
+        },
+        py::arg("scenario"), plan_doc.c_str());
+  }
 
   py::class_<Report>(m, "ReportResults", "The jobs of `smg report`, run by the commands' calls.")
       .def_property_readonly("plan", [](const Report& r) { return plan_dict(r.data->plan); })
@@ -87,16 +91,20 @@ void bind_report(py::module_& m) {
       "run_report(scenario, *, progress=None, {})\n\nRuns the jobs plan_report names, as `smg report` does, → "
       "smg.ReportResults (equilibrium, fip, pricing, learning; None where not run). Save each with its save(dir).",
       report_fields().signature());
-  m.def(
-      "run_report",
-      [](std::shared_ptr<const Scenario> scenario, py::object progress, const py::kwargs& kwargs) {
-        const app::ReportSettings settings = report_fields().from_kwargs(kwargs, "run_report");
-        auto r = std::make_shared<const app::ReportResults>(run_job(
-            std::move(progress),
-            [&](const app::ProgressCallback& callback) { return app::run_report(*scenario, settings, callback); }));
-        return Report{scenario, std::move(r)};
-      },
-      py::arg("scenario"), py::kw_only(), py::arg("progress") = py::none(), run_doc.c_str());
+  {
+    py::options options;  // the docstring's first line is the signature with the settings
+    options.disable_function_signatures();
+    m.def(
+        "run_report",
+        [](std::shared_ptr<const Scenario> scenario, py::object progress, const py::kwargs& kwargs) {
+          const app::ReportSettings settings = report_fields().from_kwargs(kwargs, "run_report");
+          auto r = std::make_shared<const app::ReportResults>(run_job(
+              std::move(progress),
+              [&](const app::ProgressCallback& callback) { return app::run_report(*scenario, settings, callback); }));
+          return Report{scenario, std::move(r)};
+        },
+        py::arg("scenario"), py::kw_only(), py::arg("progress") = py::none(), run_doc.c_str());
+  }
 }
 
 }  // namespace smg::python

@@ -236,21 +236,25 @@ void bind_storage_game(py::module_& m) {
       "evaluate(scenario, policy, *, {})\n\nEvaluates a policy of the scenario's storage game (app/evaluate.hpp) → "
       "smg.Evaluation. `policy`: an smg.Policy or the path of a policy file. The GIL is released while it runs.",
       evaluate_fields().signature());
-  m.def(
-      "evaluate",
-      [](std::shared_ptr<const Scenario> scenario, py::object policy, const py::kwargs& kwargs) {
-        const app::EvaluateSettings settings = evaluate_fields().from_kwargs(kwargs, "evaluate");
-        settings.validate();  // before reading the policy
-        const StoragePolicy p = policy_for(scenario, policy);
-        std::shared_ptr<Evaluated> out;
-        {
-          py::gil_scoped_release release;
-          out = std::make_shared<Evaluated>(Evaluated{scenario, app::evaluate(*p.game, *p.data, settings)});
-        }
-        const app::EvaluateResult& r = out->result;
-        return make_evaluation(out, r.evaluation, r.nashconv ? &*r.nashconv : nullptr);
-      },
-      py::arg("scenario"), py::arg("policy"), evaluate_doc.c_str());
+  {
+    py::options options;  // the docstring's first line is the signature with the settings
+    options.disable_function_signatures();
+    m.def(
+        "evaluate",
+        [](std::shared_ptr<const Scenario> scenario, py::object policy, const py::kwargs& kwargs) {
+          const app::EvaluateSettings settings = evaluate_fields().from_kwargs(kwargs, "evaluate");
+          settings.validate();  // before reading the policy
+          const StoragePolicy p = policy_for(scenario, policy);
+          std::shared_ptr<Evaluated> out;
+          {
+            py::gil_scoped_release release;
+            out = std::make_shared<Evaluated>(Evaluated{scenario, app::evaluate(*p.game, *p.data, settings)});
+          }
+          const app::EvaluateResult& r = out->result;
+          return make_evaluation(out, r.evaluation, r.nashconv ? &*r.nashconv : nullptr);
+        },
+        py::arg("scenario"), py::arg("policy"), evaluate_doc.c_str());
+  }
 
   using L = app::LearnResult;
   auto learned = [](py::handle self) -> const L& { return *self.cast<const Learning&>().data; };
@@ -333,16 +337,20 @@ void bind_storage_game(py::module_& m) {
       "while it runs; `progress` receives an smg.ProgressEvent per iteration; Ctrl-C (or an exception the "
       "callback raises) stops it.",
       learn_fields().signature());
-  m.def(
-      "learn",
-      [](std::shared_ptr<const Scenario> scenario, py::object progress, const py::kwargs& kwargs) {
-        const app::LearnSettings settings = learn_fields().from_kwargs(kwargs, "learn");
-        auto r = std::make_shared<const L>(run_job(std::move(progress), [&](const app::ProgressCallback& callback) {
-          return app::learn(*scenario, settings, callback);
-        }));
-        return Learning{scenario, std::move(r)};
-      },
-      py::arg("scenario"), py::kw_only(), py::arg("progress") = py::none(), learn_doc.c_str());
+  {
+    py::options options;  // the docstring's first line is the signature with the settings
+    options.disable_function_signatures();
+    m.def(
+        "learn",
+        [](std::shared_ptr<const Scenario> scenario, py::object progress, const py::kwargs& kwargs) {
+          const app::LearnSettings settings = learn_fields().from_kwargs(kwargs, "learn");
+          auto r = std::make_shared<const L>(run_job(std::move(progress), [&](const app::ProgressCallback& callback) {
+            return app::learn(*scenario, settings, callback);
+          }));
+          return Learning{scenario, std::move(r)};
+        },
+        py::arg("scenario"), py::kw_only(), py::arg("progress") = py::none(), learn_doc.c_str());
+  }
 }
 
 }  // namespace smg::python

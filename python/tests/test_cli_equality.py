@@ -1,0 +1,227 @@
+"""The module's results are the CLI's: on every bundled scenario, each job that applies to it
+(as smg report decides, smg.plan_report) gives the numbers `smg ... --format json` prints, and
+save() writes the files `--out` writes, byte for byte."""
+
+import filecmp
+import functools
+import subprocess
+
+import numpy as np
+import pytest
+
+from conftest import PVDAQ, ROOT, SCENARIOS, SMG, run_cli, smg
+
+LEARN_ITERATIONS, LEARN_SEED = 60, 5
+
+
+def optional(value):
+    return np.nan if value is None else value
+
+
+def check_solution(solution, doc):
+    """`solution` (smg.Solution) against the JSON of smg solve (or of price's best point)."""
+    assert solution.users == doc["users"]
+    assert solution.solver == doc["solver"]
+    assert solution.selection == doc["selection"]
+    assert solution.ne_gap == doc["ne_gap"]
+    assert solution.leader_payoff == doc["leader_payoff"]
+    assert solution.expected_potential == doc["expected_potential"]
+    stages = doc["stages"]
+    assert len(stages) == solution.stages * solution.levels
+    fields = {"e": solution.energy, "probability": solution.probability, "total_demand": solution.total_demand,
+              "price": solution.price, "controllable": solution.controllable,
+              "potential": solution.stage_potential, "ne_gap": solution.stage_ne_gap}
+    for s, stage in enumerate(stages):
+        t, level = divmod(s, solution.levels)
+        assert stage["t"] == t + 1
+        assert stage["omega"] == solution.omega[level]
+        for name, values in fields.items():
+            np.testing.assert_equal(values[t, level], optional(stage[name]), err_msg=f"{name} at stage game {s}")
+        # The profile: per user where the JSON has it, else its sum.
+        if "demands" in stage:
+            np.testing.assert_array_equal(solution.demands[t, level], stage["demands"])
+        assert solution.demands[t, level].sum(dtype=np.int64) == stage["total_demand"]
+    if "values" in doc:
+        np.testing.assert_array_equal(solution.values, doc["values"])
+
+
+def _plans():
+    """What smg report runs on each bundled scenario (loaded once at collection, then dropped)."""
+    plans = {}
+    for path in SCENARIOS:
+        plans[path] = smg.plan_report(smg.load_scenario(path))
+    return plans
+
+
+PLANS = _plans()
+
+
+def scenarios_where(job):
+    return [path for path, plan in PLANS.items() if plan[job]]
+
+
+@functools.lru_cache(maxsize=1)  # the 10^6-user scenarios one at a time
+def load(path):
+    return smg.load_scenario(path)
+
+
+def test_every_bundled_scenario_has_a_job():
+    for path, plan in PLANS.items():
+        assert plan["g2"] or plan["learn"], path.name
+
+
+@pytest.mark.parametrize("path", scenarios_where("g2"), ids=lambda p: p.stem)
+def test_solve(path):
+    scenario = load(path)
+    solution = smg.solve(scenario)
+    doc = run_cli("solve", path, "--format", "json")
+    check_solution(solution, doc)
+    assert solution.storage_nashconv == doc.get("storage_nashconv")
+
+
+@pytest.mark.parametrize("path", [p for p in SCENARIOS if not PLANS[p]["g2"]], ids=lambda p: p.stem)
+def test_solve_refuses_as_the_cli_does(path):
+    with pytest.raises(smg.Error) as error:
+        smg.solve(load(path))
+    done = subprocess.run([str(SMG), "solve", str(path)], capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 1
+    assert done.stderr == f"smg: error: {error.value}\n"
+
+
+@pytest.mark.parametrize("path", scenarios_where("fip"), ids=lambda p: p.stem)
+def test_fip(path):
+    seed = PLANS[path]["seed"]
+    fip = smg.solve(load(path), solver="fip", seed=seed)
+    doc = run_cli("solve", path, "--solver", "fip", "--seed", seed, "--format", "json")
+    check_solution(fip, doc)
+    assert fip.fip["iterations"] == doc["fip"]["iterations"]
+    assert fip.fip["converged"] == doc["fip"]["converged"]
+    assert fip.fip["max_delta_v"][-1] == doc["fip"]["final_max_delta_v"]
+
+
+@pytest.mark.parametrize("path", scenarios_where("pricing"), ids=lambda p: p.stem)
+def test_price(path):
+    pricing = smg.price(load(path))
+    doc = run_cli("price", path, "--format", "json")
+    grid = doc["grid"]
+    frame = pricing.to_frame()
+    np.testing.assert_array_equal(frame["alpha"], [g["alpha"] for g in grid])
+    np.testing.assert_array_equal(frame["beta"], [g["beta"] for g in grid])
+    np.testing.assert_array_equal(pricing.leader_payoff.reshape(-1), [g["leader_payoff"] for g in grid])
+    best = doc["best"]
+    assert pricing.best == {k: best[k] for k in ("alpha", "beta", "leader_payoff")}
+    equilibrium = pricing.equilibrium
+    assert equilibrium.ne_gap == best["ne_gap"] and equilibrium.selection == best["selection"]
+    for s, stage in enumerate(best["stages"]):
+        t, level = divmod(s, equilibrium.levels)
+        assert (equilibrium.total_demand[t, level], equilibrium.price[t, level]) == (stage["total_demand"],
+                                                                                     stage["price"])
+
+
+@pytest.mark.parametrize("path", scenarios_where("learn"), ids=lambda p: p.stem)
+def test_learn_and_evaluate(path, tmp_path):
+    scenario = load(path)
+    learning = smg.learn(scenario, iterations=LEARN_ITERATIONS, seed=LEARN_SEED)
+    doc = run_cli("learn", path, "--iterations", LEARN_ITERATIONS, "--seed", LEARN_SEED, "--format", "json")
+    assert learning.iterations == doc["iterations"] and learning.variant == doc["variant"]
+    assert learning.schedule == doc["checkpoints"]
+    np.testing.assert_array_equal(learning.nashconv_iterations, [p["iteration"] for p in doc["nashconv"]])
+    np.testing.assert_array_equal(learning.nashconv, [p["value"] for p in doc["nashconv"]])
+    assert learning.nashconv_methods == [p["method"] for p in doc["nashconv"]]
+    np.testing.assert_array_equal(learning.values, doc["values"])
+    assert learning.leader_payoff == doc["evaluation"]["leader_payoff"]
+    assert learning.evaluation.method == doc["evaluation"]["method"]
+    rows = [(u["user"], s["t"], s["level"], s["b"], a["d"], a["c"], a["p"])
+            for u in doc["policy"]["policy"] for s in u["states"] for a in s["actions"]]
+    frame = learning.to_frame()[["user", "t", "level", "b", "d", "c", "probability"]]
+    assert list(frame.itertuples(index=False, name=None)) == rows
+
+    # The learned policy through a file, evaluated by both.
+    policy_file = tmp_path / "policy.json"
+    learning.policy.save(policy_file)
+    doc = run_cli("evaluate", path, "--policy", policy_file, "--format", "json")
+    for evaluation in (smg.evaluate(scenario, policy_file), smg.evaluate(scenario, learning.policy)):
+        np.testing.assert_array_equal(evaluation.values, doc["values"])
+        assert evaluation.leader_payoff == doc["evaluation"]["leader_payoff"]
+        assert evaluation.nashconv["value"] == doc["nashconv"]["value"]
+        assert evaluation.nashconv["method"] == doc["nashconv"]["method"]
+        np.testing.assert_array_equal(evaluation.nashconv["best_response_values"],
+                                      doc["nashconv"]["best_response_values"])
+        stages = evaluation.stages_frame()
+        np.testing.assert_array_equal(stages["total_demand"], [s["total_demand"] for s in doc["evaluation"]["stages"]])
+
+
+def same_files(ours, theirs):
+    names = sorted(p.name for p in theirs.iterdir())
+    assert sorted(p.name for p in ours.iterdir()) == names
+    match, mismatch, errors = filecmp.cmpfiles(ours, theirs, names, shallow=False)
+    assert not mismatch and not errors, f"differ: {mismatch + errors}"
+
+
+def test_save_writes_the_cli_files(g2_scenario, storage_scenario, tmp_path):
+    path = g2_scenario.source
+    smg.solve(g2_scenario, solver="fip").save(tmp_path / "solve")
+    run_cli("solve", path, "--solver", "fip", "--out", tmp_path / "cli-solve", "--quiet")
+    same_files(tmp_path / "solve", tmp_path / "cli-solve")
+
+    smg.price(g2_scenario).save(tmp_path / "price")
+    run_cli("price", path, "--out", tmp_path / "cli-price", "--quiet")
+    same_files(tmp_path / "price", tmp_path / "cli-price")
+
+    smg.learn(storage_scenario, iterations=30, seed=2).save(tmp_path / "learn")
+    run_cli("learn", storage_scenario.source, "--iterations", 30, "--seed", 2, "--out", tmp_path / "cli-learn",
+            "--quiet")
+    same_files(tmp_path / "learn", tmp_path / "cli-learn")
+
+    # A saved policy reads back as the same policy.
+    policy = smg.load_policy(storage_scenario, tmp_path / "learn" / "policy.json")
+    np.testing.assert_array_equal(policy.probabilities,
+                                  smg.learn(storage_scenario, iterations=30, seed=2).policy.probabilities)
+
+
+CHAIN = {"layout": "day-hours", "from": "2012-01-01", "to": "2012-06-30", "days": 7, "per_stage": True,
+         "initial": "empirical", "empty_rows": "stay", "nonnegative": True, "scale": 1e6, "round_levels": 1e4}
+
+
+def chain_flags(settings):
+    flags = []
+    for name, value in settings.items():
+        flag = "--" + name.replace("_", "-")
+        flags += [flag] if value is True else [flag, value]
+    return flags
+
+
+def chain_keywords(settings):
+    return {("from_" if k == "from" else k): v for k, v in settings.items()}
+
+
+def test_chain_estimate_gives_the_cli_numbers_from_a_file_and_from_pandas():
+    import pandas as pd
+
+    doc = run_cli("chain", "estimate", "--csv", PVDAQ, "--time-column", "measured_on", "--value-column",
+                  "ac_power_2", *chain_flags(CHAIN), "--format", "json")
+    table = pd.read_csv(PVDAQ, float_precision="round_trip")  # pandas' default parser may round differently
+    series = pd.Series(table["ac_power_2"].to_numpy(), index=pd.to_datetime(table["measured_on"]))
+    estimates = [
+        smg.estimate_chain(PVDAQ, time_column="measured_on", value_column="ac_power_2", **chain_keywords(CHAIN)),
+        smg.estimate_chain(series, **chain_keywords(CHAIN)),
+        smg.estimate_chain(table, time_column="measured_on", value_column="ac_power_2", **chain_keywords(CHAIN)),
+        smg.estimate_chain((series.index.to_numpy(), series.to_numpy()), **chain_keywords(CHAIN)),
+    ]
+    for estimate in estimates:
+        assert estimate.forecast == doc["forecast"]
+        assert estimate.levels == doc["levels"]
+        np.testing.assert_array_equal(estimate.transition, doc["transition"])
+        np.testing.assert_array_equal(estimate.counts, doc["counts"])
+        assert estimate.initial == doc["initial"]
+        assert estimate.replicate_labels == [r["label"] for r in doc["replicates"]]
+        np.testing.assert_array_equal(estimate.replicates, [r["values"] for r in doc["replicates"]])
+        assert estimate.series["rows"] == doc["series"]["rows"]
+        assert estimate.series["blanks"] == doc["series"]["blanks"]
+    # numpy datetime64 stamps are UTC-naive: taken as local time at +00:00, so the days shift.
+    assert estimates[3].series["clipped_negatives"] == doc["series"]["clipped_negatives"]
+
+    # The estimated chain pastes into a scenario as the CLI's TOML does.
+    toml = run_cli("chain", "estimate", "--csv", PVDAQ, "--time-column", "measured_on", "--value-column",
+                   "ac_power_2", *chain_flags(CHAIN), "--format", "toml")
+    assert estimates[0].to_toml() == toml
