@@ -5,7 +5,8 @@ cd "$(dirname "$0")/.."
 
 packages=(g++ cmake make pkg-config libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libfmt-dev
           libgtest-dev libgmock-dev libbenchmark-dev libcsv-dev libhowardhinnant-date-dev
-          python3-matplotlib chromium)  # smg report: figures (run by /usr/bin/python3), page screenshot test
+          python3-matplotlib chromium   # smg report: figures (run by /usr/bin/python3), page screenshot test
+          pybind11-dev python3-dev python3-numpy python3-pandas python3-pytest)  # import smg, its tests
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -17,5 +18,5 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q "${missing[@]}"
 fi
 
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DSMG_BUILD_TESTS=ON -DSMG_BUILD_BENCH=ON >/dev/null
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DSMG_BUILD_TESTS=ON -DSMG_BUILD_BENCH=ON -DSMG_BUILD_PYTHON=ON >/dev/null
 cmake --build build -j "$(nproc)"
