@@ -44,8 +44,10 @@ void bind_scenario(py::module_& m) {
       .def_property_readonly(
           "stages", [](const S& s) { return s.chain.stages(); }, "T")
       .def_property_readonly(
-          "levels", [](const S& s) { return s.chain.level_values(); },
-          "the forecast-error levels (list, in matrix order)")
+          "levels", [](const S& s) { return s.chain.levels(); }, "L, the number of forecast-error levels")
+      .def_property_readonly(
+          "omega", [](const S& s) { return s.chain.level_values(); },
+          "the forecast-error levels ω (the file's `levels`), in matrix order")
       .def_property_readonly("forecast",
                              [](const S& s) {
                                std::vector<double> f;

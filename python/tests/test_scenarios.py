@@ -10,7 +10,7 @@ from conftest import SCENARIOS, smg
 
 def same_scenario(a, b):
     assert (a.name, a.users, a.stages, a.levels) == (b.name, b.users, b.stages, b.levels)
-    assert a.forecast == b.forecast and a.initial == b.initial
+    assert a.forecast == b.forecast and a.omega == b.omega and a.initial == b.initial
     np.testing.assert_array_equal(a.transition, b.transition)
     assert (a.pricing, a.leader, a.grid, a.solver) == (b.pricing, b.leader, b.grid, b.solver)
     for field in ("theta", "dmin", "dmax", "bmax", "cmax", "initial_storage"):
