@@ -11,6 +11,26 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2")
 
 option(SMG_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SMG_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# CI's second build (scripts/test.sh): the whole suite under AddressSanitizer and
+# UndefinedBehaviorSanitizer, with libstdc++'s assertions (bounds-checked operator[]).
+option(SMG_SANITIZE "Build everything with -fsanitize=address,undefined and _GLIBCXX_ASSERTIONS" OFF)
+# The libFuzzer targets of fuzz/ (clang only: CXX=clang++-14, a build directory of their own).
+option(SMG_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+
+if(SMG_SANITIZE OR SMG_BUILD_FUZZERS)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+                      -D_GLIBCXX_ASSERTIONS)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(SMG_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SMG_BUILD_FUZZERS needs clang (libFuzzer): configure a separate build directory with "
+                        "CXX=clang++-14 (scripts/fuzz.sh does)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+  set(SMG_BUILD_TESTS OFF)
+  set(SMG_BUILD_BENCH OFF)
+endif()
 
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -33,14 +53,18 @@ target_link_libraries(smg_core PUBLIC fmt::fmt nlohmann_json::nlohmann_json Open
                                PRIVATE tomlplusplus::tomlplusplus date::date ${CSV_LIBRARY})
 target_include_directories(smg_core PRIVATE ${CSV_INCLUDE_DIR})
 
-# The command-line tool.
+# The command-line tool: its sub-commands (also linked into the fuzz targets), and main.
 file(GLOB SMG_CLI_SOURCES CONFIGURE_DEPENDS src/smg/cli/*.cpp)
 list(FILTER SMG_CLI_SOURCES EXCLUDE REGEX "_test\\.cpp$")
-add_executable(smg ${SMG_CLI_SOURCES})
-target_compile_options(smg PRIVATE -Wall -Wextra -Wpedantic)
-target_link_libraries(smg PRIVATE smg_core CLI11::CLI11)
+list(FILTER SMG_CLI_SOURCES EXCLUDE REGEX "/main\\.cpp$")
+add_library(smg_cli STATIC ${SMG_CLI_SOURCES})
+target_compile_options(smg_cli PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(smg_cli PUBLIC smg_core CLI11::CLI11)
 # smg report runs the plotting script of the source tree it was built from (or --plotter).
-target_compile_definitions(smg PRIVATE SMG_PLOTTER_DEFAULT="${CMAKE_SOURCE_DIR}/python/smg_plots.py")
+target_compile_definitions(smg_cli PRIVATE SMG_PLOTTER_DEFAULT="${CMAKE_SOURCE_DIR}/python/smg_plots.py")
+add_executable(smg src/smg/cli/main.cpp)
+target_compile_options(smg PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(smg PRIVATE smg_cli)
 
 if(SMG_BUILD_TESTS)
   enable_testing()
@@ -63,4 +87,16 @@ if(SMG_BUILD_BENCH)
   add_executable(smg_bench ${SMG_BENCH_SOURCES})
   target_link_libraries(smg_bench PRIVATE smg_core benchmark::benchmark_main)
   target_compile_definitions(smg_bench PRIVATE SMG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()
+
+if(SMG_BUILD_FUZZERS)
+  # fuzz/fuzz_NAME.cpp → fuzz_NAME, run by scripts/fuzz.sh on fuzz/corpus/NAME.
+  file(GLOB SMG_FUZZ_SOURCES CONFIGURE_DEPENDS fuzz/fuzz_*.cpp)
+  foreach(source ${SMG_FUZZ_SOURCES})
+    get_filename_component(name ${source} NAME_WE)
+    add_executable(${name} ${source})
+    target_link_libraries(${name} PRIVATE smg_cli)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+    target_compile_definitions(${name} PRIVATE SMG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  endforeach()
 endif()

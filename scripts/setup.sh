@@ -1,11 +1,16 @@
 #!/usr/bin/env bash
 # Installs what smg needs on Debian 12 (as root, or with sudo) and builds it in ./build.
+# --test: also what the test and CI path needs beyond the tool (scripts/test.sh passes it):
+# clang 14 with libFuzzer and its OpenMP runtime, for the fuzz targets (scripts/fuzz.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(g++ cmake make pkg-config libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libfmt-dev
           libgtest-dev libgmock-dev libbenchmark-dev libcsv-dev libhowardhinnant-date-dev
           python3-matplotlib chromium)  # smg report: figures (run by /usr/bin/python3), page screenshot test
+if [ "${1:-}" = "--test" ]; then
+  packages+=(clang-14 libclang-rt-14-dev libomp-14-dev)
+fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

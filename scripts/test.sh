@@ -1,6 +1,44 @@
 #!/usr/bin/env bash
-# Sets up, builds and runs every test.
+# Sets up, builds and runs every test, in steps (all by default, or the ones named):
+#   release   the GoogleTest suite of the Release build in build/ (ctest)
+#   sanitize  the same suite built with AddressSanitizer + UndefinedBehaviorSanitizer and
+#             libstdc++ assertions in build-asan/ (every test but those a sanitizer cannot run)
+#   fuzz      each libFuzzer target of fuzz/ for FUZZ_SECONDS (default 20) on its corpus
+# Usage: scripts/test.sh [STEP...]. A new step is one more case below.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/setup.sh
-ctest --test-dir build --output-on-failure -j "$(nproc)"
+steps=("$@")
+[ ${#steps[@]} -gt 0 ] || steps=(release sanitize fuzz)
+jobs=$(nproc)
+
+# Tests the sanitizer build cannot run, and why:
+#   MemoryLimitCli.*  run smg under `ulimit -v`; AddressSanitizer reserves terabytes of
+#                     address space for its shadow memory and cannot start under that limit.
+sanitizer_excluded='^MemoryLimitCli\.'
+
+started=$SECONDS
+scripts/setup.sh --test
+echo "test.sh: setup and release build: $((SECONDS - started)) s"
+for step in "${steps[@]}"; do
+  step_start=$SECONDS
+  case "$step" in
+    release)
+      ctest --test-dir build --output-on-failure -j "$jobs"
+      ;;
+    sanitize)
+      cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Release -DSMG_SANITIZE=ON -DSMG_BUILD_BENCH=OFF >/dev/null
+      cmake --build build-asan -j "$jobs"
+      ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+        ctest --test-dir build-asan --output-on-failure -j "$jobs" -E "$sanitizer_excluded"
+      ;;
+    fuzz)
+      scripts/fuzz.sh "${FUZZ_SECONDS:-20}"
+      ;;
+    *)
+      echo "test.sh: unknown step '$step' (release, sanitize, fuzz)" >&2
+      exit 2
+      ;;
+  esac
+  echo "test.sh: $step: $((SECONDS - step_start)) s"
+done
+echo "test.sh: all steps: $((SECONDS - started)) s"

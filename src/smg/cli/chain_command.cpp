@@ -66,6 +66,7 @@ void run_estimate(const EstimateArgs& args) {
   }
 
   // Read, aggregate, estimate, build the chain (its checks: rows sum to 1, e ≥ 0), then write.
+  set_activity("reading the time series " + args.csv);
   const TimeSeries series = read_time_series(args.csv, {args.time_column, args.value_column});
   std::optional<ReplicateMatrix> zeta;
   std::optional<ChainEstimate> estimate;

@@ -42,6 +42,7 @@ std::vector<std::string> split(const std::string& text, char sep) {
 }  // namespace
 
 Scenario load_demand_game_scenario(const std::string& file) {
+  set_activity("reading the scenario " + file);
   Scenario scenario = load_scenario(file);
   try {
     require_demand_game(scenario.users);
@@ -91,6 +92,19 @@ DemandGameOptions SolverFlags::options(const Scenario& scenario) const {
   return o;
 }
 
+bool force_progress = false;
+
+namespace {
+std::string& activity() {
+  static std::string what = "starting";
+  return what;
+}
+bool progress_wanted(bool quiet) { return !quiet && (force_progress || isatty(fileno(stderr))); }
+}  // namespace
+
+void set_activity(std::string what) { activity() = std::move(what); }
+const std::string& current_activity() { return activity(); }
+
 void note(bool quiet, const std::string& line) {
   if (!quiet && isatty(fileno(stderr))) fmt::print(stderr, "{}\n", line);
 }
@@ -112,7 +126,7 @@ std::function<bool(bool)> throttle(std::chrono::milliseconds interval) {
 }  // namespace
 
 std::function<void(std::size_t, std::size_t)> progress_reporter(bool quiet, std::string what) {
-  if (quiet || !isatty(fileno(stderr))) return {};
+  if (!progress_wanted(quiet)) return {};
   return [what = std::move(what), may = throttle(std::chrono::milliseconds(100))](std::size_t done, std::size_t total) {
     if (!may(done == total)) return;
     fmt::print(stderr, "\r{} {}/{}{}", what, done, total, done == total ? "\n" : "");
@@ -121,7 +135,7 @@ std::function<void(std::size_t, std::size_t)> progress_reporter(bool quiet, std:
 }
 
 std::function<void(std::int64_t, double)> fip_progress_reporter(bool quiet) {
-  if (quiet || !isatty(fileno(stderr))) return {};
+  if (!progress_wanted(quiet)) return {};
   return [may = throttle(std::chrono::milliseconds(200))](std::int64_t k, double max_delta_v) {
     if (!may(k <= 1)) return;
     fmt::print(stderr, "\rFIP iteration {}, max dV = {:.3g}    ", k, max_delta_v);

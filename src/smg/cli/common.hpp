@@ -34,15 +34,23 @@ struct SolverFlags {
   DemandGameOptions options(const Scenario& scenario) const;
 };
 
+/// --progress (on the main app): progress lines also when stderr is not a terminal.
+extern bool force_progress;
+
+/// What the command is doing now, for the out-of-memory message ("loading the scenario",
+/// "learning the storage game by FP + MDP", …). Set by the commands at each step.
+void set_activity(std::string what);
+const std::string& current_activity();
+
 /// A line on stderr (e.g. timing), only when it is a terminal and not --quiet; stdout
 /// stays byte-for-byte reproducible.
 void note(bool quiet, const std::string& line);
 
-/// Progress on stderr, only when it is a terminal and not --quiet.
+/// Progress on stderr, only when it is a terminal (or --progress) and not --quiet.
 std::function<void(std::size_t, std::size_t)> progress_reporter(bool quiet, std::string what);
 
 /// FIP progress on stderr ("FIP iteration k, max dV = x" on one line, at most 5 updates a
-/// second), only when stderr is a terminal and not --quiet. The caller ends the line.
+/// second), only when stderr is a terminal (or --progress) and not --quiet. The caller ends the line.
 std::function<void(std::int64_t, double)> fip_progress_reporter(bool quiet);
 
 }  // namespace smg::cli

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "smg/cli/commands.hpp"
+#include "smg/cli/common.hpp"
 #include "smg/io/scenario_file.hpp"
 #include "smg/io/storage_files.hpp"
 #include "smg/model/error.hpp"
@@ -26,9 +27,13 @@ struct EvaluateArgs {
 };
 
 void run_evaluate(const EvaluateArgs& args) {
+  set_activity("reading the scenario " + args.file);
   const Scenario scenario = load_scenario(args.file);
+  set_activity("building the storage game");
   const StorageGame game(scenario);
+  set_activity(fmt::format("reading the policy {} ({} action probabilities)", args.policy, game.probabilities()));
   const Policy policy = read_policy_file(args.policy, game);
+  set_activity("evaluating the policy");
   EvaluationOptions options;
   options.method = parse_evaluation_method(args.method);
   options.node_limit = args.node_limit;

@@ -31,6 +31,7 @@ struct LearnArgs {
 
 void run_learn(const LearnArgs& args) {
   // Validate everything before any work or output.
+  set_activity("reading the scenario " + args.file);
   const Scenario scenario = load_scenario(args.file);
   FictitiousPlayOptions options;
   options.iterations = args.iterations;
@@ -56,11 +57,15 @@ void run_learn(const LearnArgs& args) {
                               "--nashconv markov",
                               args.node_limit));
   }
+  set_activity("building the storage game");
   const StorageGame game(scenario);
+  set_activity(fmt::format("learning the storage game by FP + MDP ({} action probabilities)", game.probabilities()));
   const FictitiousPlayResult result = fictitious_play(game, options);
   note(args.quiet,
        fmt::format("FP+MDP: {:.3f} s, of which NashConv {:.3f} s", result.seconds, result.nashconv_seconds));
+  set_activity("evaluating the learned policy");
   const ProfileEvaluation values = evaluate_profile(game, result.policy, evaluation);
+  set_activity("writing the results");
   if (!args.out.empty()) write_learning_files(args.out, scenario, game, result, values);
   if (args.format == "json")
     fmt::print("{}\n", learning_json(scenario, game, result, values).dump(2));

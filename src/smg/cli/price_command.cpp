@@ -43,9 +43,11 @@ void run_price(const PriceArgs& args) {
   PricingSearchOptions options;
   options.lower = args.solver.options(scenario);
   options.progress = progress_reporter(args.quiet, "pricing grid point");
+  set_activity(fmt::format("searching the pricing grid ({} × {} points)", grid.alpha.size(), grid.beta.size()));
   const DemandGameSolver solver(scenario);
   const PricingSearchResult result = search_pricing(scenario, solver, grid, options);
   note(args.quiet, fmt::format("{} grid points solved in {:.3f} s", result.grid.size(), result.seconds));
+  set_activity("writing the results");
   if (!args.out.empty()) write_pricing_files(args.out, scenario, result);
   if (args.format == "json")
     fmt::print("{}\n", pricing_json(scenario, result).dump(2));

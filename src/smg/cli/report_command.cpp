@@ -146,7 +146,15 @@ void run_plotter(const std::string& python, const fs::path& script, const std::v
   std::fflush(stdout);
   std::fflush(stderr);
   pid_t pid = 0;
-  const int spawned = posix_spawnp(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ);
+  // The child starts with no signal blocked (smg blocks SIGINT, SIGTERM for cli/interrupt).
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  sigset_t none;
+  sigemptyset(&none);
+  posix_spawnattr_setsigmask(&attributes, &none);
+  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGMASK);
+  const int spawned = posix_spawnp(&pid, python.c_str(), nullptr, &attributes, argv.data(), environ);
+  posix_spawnattr_destroy(&attributes);
   if (spawned != 0)
     throw Error("--python", fmt::format("cannot run {} ({}); install Debian's python3-matplotlib (scripts/setup.sh) or "
                                         "give --python PATH",
@@ -163,6 +171,7 @@ void run_plotter(const std::string& python, const fs::path& script, const std::v
 
 void run_report(const ReportArgs& args) {
   // Everything is checked before anything is written.
+  set_activity("reading the scenario " + args.file);
   const Scenario scenario = load_scenario(args.file);
   const bool storage = has_storage(scenario.users);
   const bool utility_table = !scenario.users.utility_tables.empty();
@@ -187,16 +196,15 @@ void run_report(const ReportArgs& args) {
 
   const bool talk = !args.quiet && isatty(fileno(stderr));
   auto step = [&](const std::string& what) {
+    set_activity(what);
     if (talk) fmt::print(stderr, "smg report: {}\n", what);
   };
 
-  const fs::path dir(args.out);
-  ensure_directory(dir);
-  // A page from an earlier run must not outlive this run's result files: it is written
-  // again, whole, at the very end, or not at all.
+  // The whole report directory is written aside and replaces an earlier one at the very
+  // end, or not at all (then the earlier report stays as it was).
+  OutputDirectory staged{fs::path(args.out)};
+  const fs::path& dir = staged.path();
   std::error_code ec;
-  fs::remove(dir / "index.html", ec);
-  if (ec) throw Error(fmt::format("{}: cannot remove the old page ({})", (dir / "index.html").string(), ec.message()));
 
   std::optional<DemandGameSolver> solver;
   std::optional<DemandGameSolution> equilibrium;
@@ -393,7 +401,8 @@ void run_report(const ReportArgs& args) {
     page.files.push_back({"learn/policy.json", "the same policy, readable by smg evaluate --policy"});
   }
   write_file_atomically(dir / "index.html", report_html(page));
-  fmt::print("report: {} ({} figures)\n", (dir / "index.html").string(), page.figures.size());
+  staged.commit();
+  fmt::print("report: {} ({} figures)\n", (staged.target() / "index.html").string(), page.figures.size());
 }
 
 }  // namespace

@@ -235,7 +235,7 @@ TEST_F(ReportCommand, FipIsLeftOutAboveTheUserLimitAndThePageSaysSo) {
   for (const std::string& ref : references(html)) EXPECT_TRUE(fs::is_regular_file(dir / "r" / ref)) << ref;
 }
 
-TEST_F(ReportCommand, AFailingPlotterLeavesNoPage) {
+TEST_F(ReportCommand, AFailingPlotterLeavesTheEarlierReportAsItWas) {
   TempDir dir;
   write_text(dir / "broken.py", "import sys\nprint('broken plotter', file=sys.stderr)\nsys.exit(2)\n");
   fs::create_directories(dir / "r");
@@ -246,8 +246,10 @@ TEST_F(ReportCommand, AFailingPlotterLeavesNoPage) {
   EXPECT_NE(r.err.find("broken plotter"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("smg: error: the plotting script"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("exit status 2"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(dir / "r/index.html"));
-  EXPECT_TRUE(fs::is_regular_file(dir / "r/solve/summary.json"));  // the results themselves are whole
+  // The directory is replaced whole or not at all: the earlier report, and nothing else.
+  EXPECT_EQ(read_text(dir / "r/index.html"), "an old page");
+  EXPECT_FALSE(fs::exists(dir / "r/solve"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 2) << "a temporary directory is left";
 }
 
 TEST_F(ReportCommand, BadInputWritesNothing) {

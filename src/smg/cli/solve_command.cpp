@@ -36,15 +36,18 @@ void run_solve(const SolveArgs& args) {
     note(args.quiet, fmt::format("running FIP on {} users ...", scenario.users_count()));
     options.fip.progress = fip_progress_reporter(args.quiet);
   }
+  set_activity(fmt::format("solving the demand game for {} users", scenario.users_count()));
   const DemandGameSolver solver(scenario);
   DemandGameSolution solution = solver.solve(scenario.pricing, options);
   if (options.fip.progress) fmt::print(stderr, "\n");
   note(args.quiet, solution.brief_report());
   // Storage: NashConv of the lifted equilibrium in the full game G1 (storage_game/nash_conv.hpp).
   if (has_storage(scenario.users)) {
+    set_activity("computing the lifted equilibrium's NashConv in the storage game");
     const NashConvResult lifted = lifted_policy_nashconv(StorageGame(scenario), scenario.users, solution);
     solution.storage_nashconv = DemandGameSolution::StorageCertificate{lifted.value, lifted.method_name()};
   }
+  set_activity("writing the results");
   if (!args.out.empty()) write_solution_files(args.out, scenario, solution);
   if (args.format == "json") {
     const bool per_user = args.profiles || scenario.users_count() <= kStdoutProfileLimit;

@@ -79,6 +79,32 @@ DemandSolverKind parse_solver_kind(const std::string& name) {
 DemandGameSolver::DemandGameSolver(const Scenario& scenario)
     : scenario_(scenario), maximiser_(scenario.users), reach_(scenario.chain.reach_probabilities()) {
   scenario.users.require_linear_utility("the demand game G2");
+  const Population& u = scenario.users;
+  struct Class {
+    std::int32_t dmin, dmax;
+    double users;
+  };
+  std::vector<Class> classes;  // few: users come in groups
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    max_total_demand_ += u.dmax[i];
+    max_own_demand_ = std::max<double>(max_own_demand_, u.dmax[i]);
+    units_ += u.dmax[i] - u.dmin[i];
+    auto c = std::find_if(classes.rbegin(), classes.rend(),
+                          [&](const Class& k) { return k.dmin == u.dmin[i] && k.dmax == u.dmax[i]; });
+    if (c == classes.rend())
+      classes.push_back({u.dmin[i], u.dmax[i], 1});
+    else
+      c->users += 1;
+  }
+  for (const Class& c : classes) bisection_step_ += (c.dmax - c.dmin) * std::log2(c.users + 1);
+}
+
+double DemandGameSolver::operations(const DemandGameOptions& options) const {
+  if (options.solver == DemandSolverKind::Fip) return 0;
+  const double n = static_cast<double>(scenario_.users.size());
+  const double per_stage =
+      std::log2(units_ + 2) * bisection_step_ + (options.profiles ? 64 * bisection_step_ + units_ + 2 * n : 0);
+  return static_cast<double>(scenario_.chain.stage_games()) * per_stage;
 }
 
 DemandGameSolution DemandGameSolver::solve(const PricingRule& pricing, const DemandGameOptions& options) const {
@@ -86,7 +112,14 @@ DemandGameSolution DemandGameSolver::solve(const PricingRule& pricing, const Dem
   const RenewableChain& chain = scenario_.chain;
   const Population& users = scenario_.users;
   const std::size_t n = users.size();
+  if (const double work = operations(options); work > kMaxSolveOperations)
+    throw Error("users", fmt::format("solving the demand game for {} users with {:.0f} demand units (Σ dmax − dmin) "
+                                     "over {} stage games needs about {:.2g} steps, more than the limit of {:.0e} "
+                                     "(about half an hour); reduce the demand ranges or the number of users",
+                                     n, units_, chain.stage_games(), work, kMaxSolveOperations));
   validate_pricing_on_chain(pricing, chain, n);
+  validate_payoff_range(pricing, chain, n, max_total_demand_, max_own_demand_,
+                        scenario_.leader ? &*scenario_.leader : nullptr);
 
   DemandGameSolution solution;
   solution.pricing = pricing;

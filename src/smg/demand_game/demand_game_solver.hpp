@@ -21,18 +21,31 @@ struct DemandGameOptions {
   FipOptions fip;
 };
 
+/// The most work one call may plan (in the basic steps of operations() below, a few to a
+/// few dozen ns each): a run estimated above it is refused before it starts, not left to
+/// run for hours without a word.
+inline constexpr double kMaxSolveOperations = 1e11;
+
 class DemandGameSolver {
  public:
   /// Sorts the users once; the scenario must outlive the solver.
   explicit DemandGameSolver(const Scenario& scenario);
 
+  /// Throws smg::Error if the pricing gives a payoff out of range, or if the estimated work
+  /// exceeds kMaxSolveOperations.
   DemandGameSolution solve(const PricingRule& pricing, const DemandGameOptions& options) const;
   const std::vector<double>& reach_probabilities() const { return reach_; }
+  /// Estimated basic steps of solve(): per stage game, the potential maximiser's bisection
+  /// (log2 U steps of Σ_classes D_c·log2 n_c each) and, with profiles, n·(D + 2) more. FIP's
+  /// iterations are not known beforehand (it reports progress instead): 0.
+  double operations(const DemandGameOptions& options) const;
 
  private:
   const Scenario& scenario_;
   PotentialMaximiser maximiser_;
-  std::vector<double> reach_;  // from p¹
+  std::vector<double> reach_;                         // from p¹
+  double max_total_demand_ = 0, max_own_demand_ = 0;  // Σ dmax, max dmax: payoff range checks
+  double bisection_step_ = 0, units_ = 0;             // Σ_c D_c·log2(n_c + 1), U = Σ (dmax − dmin)
 };
 
 DemandSolverKind parse_solver_kind(const std::string& name);  // "potential" | "fip"

@@ -1,17 +1,65 @@
 #include "smg/io/atomic_file.hpp"
 
+#include <fcntl.h>
+#include <stdio.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <mutex>
+#include <set>
 
 #include "smg/model/error.hpp"
 
 namespace smg {
+namespace {
 
-void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write) {
-  const std::filesystem::path tmp = path.parent_path() / fmt::format(".{}.{}.tmp", path.filename().string(), getpid());
+namespace fs = std::filesystem;
+
+/// Temporary outputs that exist now; the mutex also makes "rename into place, then forget"
+/// one step as far as remove_temporary_outputs is concerned.
+std::mutex& registry_mutex() {
+  static std::mutex m;
+  return m;
+}
+std::set<fs::path>& registry() {
+  static std::set<fs::path> paths;
+  return paths;
+}
+
+/// A fresh name beside `target`: ".NAME.PID.N.tmp".
+fs::path temporary_sibling(const fs::path& target) {
+  static std::atomic<unsigned> counter{0};
+  const fs::path name = target.filename().empty() ? target.parent_path().filename() : target.filename();
+  return target.parent_path() / fmt::format(".{}.{}.{}.tmp", name.string(), getpid(), counter++);
+}
+
+void forget(const fs::path& p) {
+  const std::lock_guard<std::mutex> lock(registry_mutex());
+  registry().erase(p);
+}
+
+void remember(const fs::path& p) {
+  const std::lock_guard<std::mutex> lock(registry_mutex());
+  registry().insert(p);
+}
+
+/// Renames `from` to `to` and forgets `from`, as one step for remove_temporary_outputs.
+std::error_code rename_and_forget(const fs::path& from, const fs::path& to) {
+  const std::lock_guard<std::mutex> lock(registry_mutex());
+  std::error_code ec;
+  fs::rename(from, to, ec);
+  if (!ec) registry().erase(from);
+  return ec;
+}
+
+}  // namespace
+
+void write_file_atomically(const fs::path& path, const std::function<void(std::ostream&)>& write) {
+  const fs::path tmp = temporary_sibling(path);
+  remember(tmp);
   try {
     {
       std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
@@ -20,27 +68,90 @@ void write_file_atomically(const std::filesystem::path& path, const std::functio
       out.flush();
       if (!out) throw Error(fmt::format("{}: writing failed ({})", path.string(), std::strerror(errno)));
     }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) throw Error(fmt::format("{}: cannot move the finished file into place ({})", path.string(), ec.message()));
+    if (const std::error_code ec = rename_and_forget(tmp, path))
+      throw Error(fmt::format("{}: cannot move the finished file into place ({})", path.string(), ec.message()));
   } catch (...) {
     std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
+    fs::remove(tmp, ignored);
+    forget(tmp);
     throw;
   }
 }
 
-void write_file_atomically(const std::filesystem::path& path, std::string_view content) {
+void write_file_atomically(const fs::path& path, std::string_view content) {
   write_file_atomically(
       path, [&](std::ostream& out) { out.write(content.data(), static_cast<std::streamsize>(content.size())); });
 }
 
-void ensure_directory(const std::filesystem::path& dir) {
+void ensure_directory(const fs::path& dir) {
   std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir))
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir))
     throw Error(fmt::format("{}: cannot create the output directory ({})", dir.string(),
                             ec ? ec.message() : "not a directory"));
+}
+
+OutputDirectory::OutputDirectory(fs::path target) : target_(std::move(target)) {
+  if (target_.filename().empty()) target_ = target_.parent_path();  // "out/" is "out"
+  std::error_code ec;
+  if (fs::exists(target_, ec) && !fs::is_directory(target_, ec))
+    throw Error(fmt::format("{}: exists and is not a directory; --out needs a directory", target_.string()));
+  if (!target_.parent_path().empty()) ensure_directory(target_.parent_path());
+  staging_ = temporary_sibling(target_);
+  remember(staging_);
+  if (!fs::create_directory(staging_, ec) || ec) {
+    forget(staging_);
+    throw Error(
+        fmt::format("{}: cannot create the output directory ({})", target_.string(), ec ? ec.message() : "it exists"));
+  }
+}
+
+OutputDirectory::~OutputDirectory() {
+  if (committed_) return;
+  std::error_code ignored;
+  fs::remove_all(staging_, ignored);
+  forget(staging_);
+}
+
+void OutputDirectory::commit() {
+  // The new directory takes the old one's place in one step; the old one, now at the
+  // temporary name, is removed afterwards.
+  {
+    const std::lock_guard<std::mutex> lock(registry_mutex());
+    if (renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) != 0) {
+      const int exchange_error = errno;
+      std::error_code ec;
+      if (exchange_error == ENOENT && !fs::exists(target_, ec)) {
+        fs::rename(staging_, target_, ec);  // no old directory: a plain rename
+        if (ec)
+          throw Error(
+              fmt::format("{}: cannot move the finished results into place ({})", target_.string(), ec.message()));
+        registry().erase(staging_);
+        committed_ = true;
+        return;
+      }
+      throw Error(fmt::format("{}: cannot replace the old results by the new ones ({})", target_.string(),
+                              std::strerror(exchange_error)));
+    }
+  }
+  // staging_ now holds the old results (still registered: an interrupt removes them too).
+  std::error_code ec;
+  fs::remove_all(staging_, ec);
+  forget(staging_);
+  committed_ = true;
+  if (ec)
+    throw Error(fmt::format("{}: the new results are in place, but the old ones could not be removed from {} ({})",
+                            target_.string(), staging_.string(), ec.message()));
+}
+
+void remove_temporary_outputs() noexcept {
+  // Held only for a rename or a set update elsewhere; the caller exits while holding it, so
+  // no temporary path is moved into place or forgotten after this.
+  registry_mutex().lock();
+  for (const fs::path& p : registry()) {
+    std::error_code ignored;
+    fs::remove_all(p, ignored);
+  }
 }
 
 }  // namespace smg

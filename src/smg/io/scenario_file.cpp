@@ -11,9 +11,71 @@
 #include <toml++/toml.h>
 
 #include "smg/model/error.hpp"
+#include "smg/util/text_file.hpp"
 
 namespace smg {
 namespace {
+
+// Input limits, far above any real scenario (the bundled ones are a few KB, nest 3 deep and
+// have 2-part keys), checked before toml++ sees the text: it recurses per nesting level and
+// per dotted-key part, so hostile input must not reach it.
+constexpr std::uint64_t kMaxScenarioBytes = std::uint64_t{64} << 20;
+constexpr std::size_t kMaxScenarioLine = std::size_t{16} << 20;
+constexpr int kMaxNesting = 32;   // arrays and inline tables inside one another
+constexpr int kMaxKeyParts = 32;  // parts of one dotted key, a.b.c…
+
+/// Scans the text as TOML's lexer would (strings, comments) and refuses nesting deeper than
+/// kMaxNesting or a dotted key of more than kMaxKeyParts parts, naming the line.
+void check_toml_structure(std::string_view text, const std::string& source) {
+  std::size_t line = 1;
+  int depth = 0, dots = 0;
+  auto fail = [&](const std::string& what) { throw Error(fmt::format("{}:{}: {}", source, line, what)); };
+  auto bare = [](char c) {
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-' ||
+           c == '+' || c == ' ' || c == '\t';
+  };
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      dots = 0;
+    } else if (c == '#') {
+      while (i + 1 < n && text[i + 1] != '\n') ++i;
+    } else if (c == '"' || c == '\'') {
+      // A string (a value or a quoted key part): skip it, counting its lines.
+      const std::string_view three = c == '"' ? R"(""")" : "'''";
+      const bool multi = text.substr(i, 3) == three;
+      const bool escapes = c == '"';
+      i += multi ? 3 : 1;
+      for (; i < n; ++i) {
+        if (escapes && text[i] == '\\') {
+          ++i;
+          if (i < n && text[i] == '\n') ++line;
+        } else if (text[i] == '\n') {
+          ++line;
+          if (!multi) break;  // not valid TOML; toml++ says so
+        } else if (multi ? text.substr(i, 3) == three : text[i] == c) {
+          if (multi) i += 2;
+          break;
+        }
+      }
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxNesting)
+        fail(fmt::format("arrays and tables nest more than {} deep, more than any scenario needs (at most 4)",
+                         kMaxNesting));
+    } else if (c == ']' || c == '}') {
+      depth = std::max(0, depth - 1);
+      dots = 0;
+    } else if (c == '.') {
+      if (++dots >= kMaxKeyParts)
+        fail(
+            fmt::format("a dotted key has more than {} parts, more than any scenario needs (at most 3)", kMaxKeyParts));
+    } else if (!bare(c)) {
+      dots = 0;
+    }
+  }
+}
 
 // Bytes a solve may need per user and stage game beyond the population itself: one
 // int32 demand per stage game, plus the value, the sorted θ copy and slack.
@@ -344,12 +406,7 @@ Scenario build(const toml::table& root) {
   const auto stage_games = static_cast<std::uint64_t>(s.chain.stage_games());
   const long double need = static_cast<long double>(n) *
                            (Population::bytes_per_user + kBytesPerUserExtra + kBytesPerUserStage * stage_games);
-  const std::uint64_t budget = memory_budget_bytes();
-  if (need > static_cast<long double>(budget))
-    throw Error("users",
-                fmt::format("{} users over {} stage games need about {:.3g} GB of memory, more than the {:.3g} GB "
-                            "this machine offers; reduce the group counts",
-                            n, stage_games, static_cast<double>(need) / 1e9, static_cast<double>(budget) / 1e9));
+  require_memory(need, fmt::format("{} users over {} stage games (reduce the group counts)", n, stage_games), "users");
   s.users = Population::from_groups(groups);
   s.validate();
   return s;
@@ -370,6 +427,11 @@ std::size_t line_of(const toml::table& root, std::string key) {
 }  // namespace
 
 Scenario parse_scenario(std::string_view text, const std::string& source) {
+  if (text.size() > kMaxScenarioBytes)
+    throw Error(
+        fmt::format("{}: is larger than the limit of {} MB for a scenario file", source, kMaxScenarioBytes >> 20));
+  check_line_lengths(text, source, "scenario file", kMaxScenarioLine);
+  check_toml_structure(text, source);
   toml::table root;
   try {
     root = toml::parse(text, source);
@@ -388,11 +450,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
 }
 
 Scenario load_scenario(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error(fmt::format("{}: cannot open the scenario file ({})", file.string(), std::strerror(errno)));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_scenario(text.str(), file.string());
+  return parse_scenario(read_text_file(file, "scenario file", kMaxScenarioBytes), file.string());
 }
 
 }  // namespace smg

@@ -118,5 +118,61 @@ TEST(ScenarioFile, BundledScenariosLoad) {
   EXPECT_EQ(e1.leader->target, 70);
 }
 
+// Hostile input must not reach toml++'s recursion (it recursed once per key part and
+// per nesting level until the stack ended: a segmentation fault at 80 KB).
+TEST(ScenarioFile, DeepDottedKeysAndNestingAreRefusedBeforeParsing) {
+  std::string key = "a";
+  for (int i = 0; i < 40000; ++i) key += ".a";
+  EXPECT_EQ(message_of(kHead + key + " = 1\n"),
+            "s.toml:15: a dotted key has more than 32 parts, more than any scenario needs (at most 3)");
+  EXPECT_EQ(message_of(kHead + "[" + key + "]\n"),
+            "s.toml:15: a dotted key has more than 32 parts, more than any scenario needs (at most 3)");
+  const std::string deep = "x = " + std::string(50000, '[') + std::string(50000, ']') + "\n";
+  EXPECT_EQ(message_of(kHead + deep),
+            "s.toml:15: arrays and tables nest more than 32 deep, more than any scenario needs (at most 4)");
+  std::string tables = "x = ";
+  for (int i = 0; i < 50000; ++i) tables += "{a = ";
+  EXPECT_NE(message_of(kHead + tables + "\n").find("s.toml:15: arrays and tables nest more than 32 deep"),
+            std::string::npos);
+  // Brackets, dots and '#' inside strings and comments are not structure.
+  const std::string users = "[[users]]\ntheta = 1\ndmax = 2\n";
+  EXPECT_NO_THROW(parse_scenario("name = \"" + std::string(100, '[') + key.substr(0, 200) + "\"\n" +
+                                     "description = '''\n" + std::string(100, '{') + "\n'''\n# " + key + "\n" + kHead +
+                                     users,
+                                 "s.toml"));
+}
+
+TEST(ScenarioFile, FileSizeAndLineLengthAreLimited) {
+  const std::string users = "[[users]]\ntheta = 1\ndmax = 2\n";
+  const std::string long_line = "description = \"" + std::string(std::size_t{17} << 20, 'x') + "\"\n";
+  EXPECT_EQ(message_of(kHead + long_line + users),
+            "s.toml:15: the line is 17825808 characters long, more than the limit of 16777216 for a scenario file");
+  std::string big = kHead;
+  while (big.size() <= (std::size_t{64} << 20)) big += "# " + std::string(1000, 'x') + "\n";
+  EXPECT_EQ(message_of(big + users), "s.toml: is larger than the limit of 64 MB for a scenario file");
+}
+
+// θ = 1e308 was accepted and wrote null (an infinite payoff) into the JSON results.
+TEST(ScenarioFile, PayoffsThatWouldNotStayFiniteAreRefused) {
+  EXPECT_EQ(message_of(kHead + "[[users]]\ntheta = 1e308\ndmax = 4\n"),
+            "s.toml:16: users[0].theta: θ = 1e+308 with cmax = 4 makes utilities H(c) = θ·c up to inf, beyond the "
+            "±1e+200 smg computes payoffs in; scale the units of θ (and of prices and costs) down");
+  EXPECT_NE(message_of(kHead + "[[users]]\nutility = [0, 1e250, 2e250]\ndmax = 2\n").find("users[0].utility[1]"),
+            std::string::npos);
+  const std::string users = "[[users]]\ntheta = 1\ndmax = 2\n";
+  std::string alpha = kHead;
+  alpha.replace(alpha.find("alpha = 2"), 9, "alpha = 1e300");
+  EXPECT_NE(message_of(alpha + users).find("s.toml:8: pricing.alpha: the payment P·d at the largest demand"),
+            std::string::npos)
+      << message_of(alpha + users);
+  const std::string leader = "[leader]\nunit_cost = 1\npenalty = 1e300\ntarget = 0\n";
+  EXPECT_NE(message_of(kHead + leader + users).find("leader.penalty: the penalty ½·k·(D − e − r0)² reaches"),
+            std::string::npos)
+      << message_of(kHead + leader + users);
+  EXPECT_NO_THROW(parse_scenario(
+      kHead + "[leader]\nunit_cost = 1\npenalty = 1e20\ntarget = 0\n" + "[[users]]\ntheta = 1e150\ndmax = 4\n",
+      "s.toml"));
+}
+
 }  // namespace
 }  // namespace smg

@@ -101,9 +101,10 @@ void write_fip_trace_csv(std::ostream& out, const DemandGameSolution& s) {
 
 }  // namespace
 
-void write_solution_files(const std::filesystem::path& dir, const Scenario& scenario,
+void write_solution_files(const std::filesystem::path& target, const Scenario& scenario,
                           const DemandGameSolution& solution) {
-  ensure_directory(dir);
+  OutputDirectory out(target);
+  const std::filesystem::path& dir = out.path();
   write_file_atomically(dir / "summary.json", solution_json(scenario, solution, false).dump(2) + "\n");
   write_file_atomically(dir / "stages.csv", [&](std::ostream& out) { write_stages_csv(out, solution); });
   if (solution.has_profiles()) {
@@ -114,17 +115,20 @@ void write_solution_files(const std::filesystem::path& dir, const Scenario& scen
   }
   if (solution.fip)
     write_file_atomically(dir / "fip_trace.csv", [&](std::ostream& out) { write_fip_trace_csv(out, solution); });
+  out.commit();
 }
 
-void write_pricing_files(const std::filesystem::path& dir, const Scenario& scenario,
+void write_pricing_files(const std::filesystem::path& target, const Scenario& scenario,
                          const PricingSearchResult& result) {
-  ensure_directory(dir);
+  OutputDirectory out(target);
+  const std::filesystem::path& dir = out.path();
   write_file_atomically(dir / "price.json", pricing_json(scenario, result).dump(2) + "\n");
   write_file_atomically(dir / "grid.csv", [&](std::ostream& out) {
     fmt::print(out, "alpha,beta,leader_payoff,ne_gap\n");
     for (const PricingGridPoint& p : result.grid)
       fmt::print(out, "{},{},{},{}\n", p.alpha, p.beta, p.leader_payoff, opt(p.ne_gap));
   });
+  out.commit();
 }
 
 }  // namespace smg

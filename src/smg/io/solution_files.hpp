@@ -1,5 +1,6 @@
 #pragma once
-// The files of `--out DIR` (docs/output-format.md), each written atomically:
+// The files of `--out DIR` (docs/output-format.md); the directory is written whole
+// (io/atomic_file's OutputDirectory: it replaces an earlier DIR, or stays as it was):
 //   solve: summary.json, stages.csv, demands.csv (n ≤ kDemandsCsvLimit), demands.npy,
 //          fip_trace.csv (FIP only)
 //   price: price.json, grid.csv

@@ -14,11 +14,16 @@
 #include "smg/io/solution_table.hpp"
 #include "smg/model/error.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
+#include "smg/util/text_file.hpp"
 
 namespace smg {
 namespace {
 
 constexpr double kSumTolerance = 1e-9;
+/// A policy nests 5 deep (policy[u].states[j].actions[k]); deeper input is refused while it
+/// is parsed. Policy files above kMaxPolicyBytes are refused before.
+constexpr int kMaxPolicyDepth = 16;
+constexpr std::uint64_t kMaxPolicyBytes = std::uint64_t{512} << 20;
 /// Users whose policy the table prints.
 constexpr std::size_t kTableUsers = 10;
 
@@ -27,10 +32,51 @@ const Json& field(const Json& object, const char* key, const std::string& path) 
   return object[key];
 }
 
+std::string child(const std::string& path, const char* key) { return path.empty() ? key : path + "." + key; }
+
+std::string json_type(const Json& v) {
+  if (v.is_number_integer()) return "an integer";
+  if (v.is_number()) return "a number";
+  return std::string(v.is_object() || v.is_array() ? "an " : "a ") + v.type_name();
+}
+
 std::int64_t integer_field(const Json& object, const char* key, const std::string& path) {
   const Json& v = field(object, key, path);
-  if (!v.is_number_integer()) throw Error(path + "." + key, "must be an integer");
+  if (!v.is_number_integer()) throw Error(child(path, key), fmt::format("is {}, must be an integer", json_type(v)));
+  if (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(INT64_MAX))
+    throw Error(child(path, key), fmt::format("value {} is out of range", v.dump()));
   return v.get<std::int64_t>();
+}
+
+std::string string_field(const Json& object, const char* key, const std::string& path) {
+  const Json& v = field(object, key, path);
+  if (!v.is_string()) throw Error(child(path, key), fmt::format("is {}, must be a string", json_type(v)));
+  return v.get<std::string>();
+}
+
+/// Parses JSON text whose nesting is at most `max_depth`; throws smg::Error naming
+/// `source`, the line and the column.
+Json parse_json(const std::string& text, const std::string& source, int max_depth) {
+  struct TooDeep {
+    std::size_t depth;
+  };
+  try {
+    return Json::parse(text, [&](int depth, Json::parse_event_t event, Json&) {
+      if ((event == Json::parse_event_t::object_start || event == Json::parse_event_t::array_start) &&
+          depth >= max_depth)
+        throw TooDeep{static_cast<std::size_t>(depth) + 1};
+      return true;
+    });
+  } catch (const Json::parse_error& e) {
+    const TextPosition at = position_of(text, e.byte > 0 ? e.byte - 1 : 0);
+    std::string what = e.what();
+    if (const std::size_t colon = what.find(": "); what.starts_with("[json.exception") && colon != std::string::npos)
+      what = what.substr(colon + 2);
+    throw Error(fmt::format("{}:{}:{}: not valid JSON: {}", source, at.line, at.column, what));
+  } catch (const TooDeep&) {
+    throw Error(fmt::format("{}: arrays and objects nest more than {} deep, more than a policy file has (5)", source,
+                            max_depth));
+  }
 }
 
 // The likeliest action at a state and its probability.
@@ -72,14 +118,14 @@ Json policy_json(const StorageGame& game, const Policy& policy) {
 }
 
 Policy parse_policy(const std::string& text, const std::string& source, const StorageGame& game) {
-  Json doc;
+  require_memory(static_cast<long double>(game.probabilities()) * sizeof(double) + game.states(),
+                 fmt::format("the policy of {} users ({} action probabilities)", game.users(), game.probabilities()),
+                 "--policy");
+  const Json doc = parse_json(text, source, kMaxPolicyDepth);
   try {
-    doc = Json::parse(text);
-  } catch (const Json::parse_error& e) {
-    throw Error(fmt::format("{}: not valid JSON: {}", source, e.what()));
-  }
-  try {
-    if (!doc.is_object() || doc.value("format", "") != "smg-policy")
+    if (!doc.is_object())
+      throw Error(fmt::format("is {}, must be an object {{\"format\": \"smg-policy\", ...}}", json_type(doc)));
+    if (string_field(doc, "format", "") != "smg-policy")
       throw Error("format", "must be \"smg-policy\" (a policy written by smg learn --out)");
     if (integer_field(doc, "version", "") != 1) throw Error("version", "must be 1");
     if (integer_field(doc, "users", "") != static_cast<std::int64_t>(game.users()))
@@ -123,8 +169,11 @@ Policy parse_policy(const std::string& text, const std::string& source, const St
           const std::int64_t d = integer_field(actions[k], "d", apath), c = integer_field(actions[k], "c", apath);
           const Json& p = field(actions[k], "p", apath);
           if (!p.is_number() || !std::isfinite(p.get<double>()) || p.get<double>() < 0)
-            throw Error(apath + ".p", "must be a finite probability ≥ 0");
-          const int index = find_action(game, u, bi, static_cast<std::int32_t>(d), static_cast<std::int32_t>(c));
+            throw Error(apath + ".p", fmt::format("is {}, must be a finite probability ≥ 0",
+                                                  p.is_number() ? p.dump() : json_type(p)));
+          const bool in_range = d >= game.dmin(u) && d <= game.dmax(u) && c >= 0 && c <= game.cmax(u);
+          const int index =
+              in_range ? find_action(game, u, bi, static_cast<std::int32_t>(d), static_cast<std::int32_t>(c)) : -1;
           if (index < 0)
             throw Error(apath,
                         fmt::format("action (d = {}, c = {}) is not feasible at b = {} for user {}", d, c, b, u + 1));
@@ -151,11 +200,7 @@ Policy parse_policy(const std::string& text, const std::string& source, const St
 }
 
 Policy read_policy_file(const std::filesystem::path& file, const StorageGame& game) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error(fmt::format("{}: cannot open the policy file ({})", file.string(), std::strerror(errno)));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_policy(text.str(), file.string(), game);
+  return parse_policy(read_text_file(file, "policy file", kMaxPolicyBytes), file.string(), game);
 }
 
 Json evaluation_json(const ProfileEvaluation& e) {
@@ -243,9 +288,10 @@ std::string learning_table(const Scenario& scenario, const StorageGame& game, co
   return out;
 }
 
-void write_learning_files(const std::filesystem::path& dir, const Scenario& scenario, const StorageGame& game,
+void write_learning_files(const std::filesystem::path& target, const Scenario& scenario, const StorageGame& game,
                           const FictitiousPlayResult& result, const ProfileEvaluation& final_values) {
-  ensure_directory(dir);
+  OutputDirectory staged(target);
+  const std::filesystem::path& dir = staged.path();
   write_file_atomically(dir / "learn.json", learning_json(scenario, game, result, final_values).dump(2) + "\n");
   write_file_atomically(dir / "policy.json", policy_json(game, result.policy).dump(1) + "\n");
   write_file_atomically(dir / "nashconv.csv", [&](std::ostream& out) {
@@ -276,7 +322,7 @@ void write_learning_files(const std::filesystem::path& dir, const Scenario& scen
               }
           }
   });
-  (void)scenario;
+  staged.commit();
 }
 
 Json evaluate_json(const Scenario& scenario, const ProfileEvaluation& e, const std::optional<NashConvResult>& nc) {

@@ -4,7 +4,7 @@
 //                  "policy": [{"user", "states": [{"t", "level", "b", "actions":
 //                  [{"d", "c", "p"}, …]}, …]}, …]}  (1-based user, t, level; actions with p > 0)
 //   learn --out   learn.json, nashconv.csv, action_probabilities.csv, policy.csv, policy.json
-// Every file is written atomically.
+// The --out directory is written whole (io/atomic_file's OutputDirectory).
 
 #include <filesystem>
 #include <optional>

@@ -17,9 +17,22 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
 
   DemandGameOptions lower = options.lower;
   lower.profiles = lower.solver == DemandSolverKind::Fip;
-  PricingSearchResult result;
-  result.grid.reserve(grid.alpha.size() * grid.beta.size());
   const std::size_t points = grid.alpha.size() * grid.beta.size();
+  // Work and memory before the first point: every point once, the best again with profiles.
+  DemandGameOptions certify = lower;
+  certify.profiles = true;
+  const double work = static_cast<double>(points) * solver.operations(lower) +
+                      (options.certify_best ? solver.operations(certify) : 0.0);
+  if (work > kMaxSolveOperations)
+    throw Error(
+        "pricing.grid",
+        fmt::format("{} × {} = {} grid points need about {:.2g} steps ({:.2g} per point), more than the limit "
+                    "of {:.0e} (about half an hour); use fewer grid points",
+                    grid.alpha.size(), grid.beta.size(), points, work, solver.operations(lower), kMaxSolveOperations));
+  require_memory(static_cast<long double>(points) * sizeof(PricingGridPoint),
+                 fmt::format("the results of {} grid points", points), "pricing.grid");
+  PricingSearchResult result;
+  result.grid.reserve(points);
   for (double alpha : grid.alpha)
     for (double beta : grid.beta) {
       PricingRule rule = scenario.pricing;

@@ -1,9 +1,14 @@
 #include "smg/model/population.hpp"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
+#include <utility>
 
 #include "smg/model/error.hpp"
 #include "smg/util/random.hpp"
@@ -61,15 +66,28 @@ void UserGroup::validate() const {
   if (initial_storage < 0 || initial_storage > bmax)
     throw Error(key + ".initial_storage",
                 fmt::format("value {} is outside the storage levels 0..bmax = 0..{}", initial_storage, bmax));
+  // Magnitudes: H(c) = θ·c must stay within kMaxPayoff for every c ≤ cmax.
+  const double c_top = static_cast<double>(cmax.value_or(dmax + bmax));
+  const double theta_top = theta_distribution ? (theta_distribution->kind == ThetaDistribution::Kind::Uniform
+                                                     ? theta_distribution->second
+                                                     : theta_distribution->first + 40 * theta_distribution->second)
+                           : theta.empty()    ? 0.0
+                                              : *std::max_element(theta.begin(), theta.end());
+  if (theta_top * c_top > kMaxPayoff)
+    throw Error(key + ".theta",
+                fmt::format("θ = {:g} with cmax = {:g} makes utilities H(c) = θ·c up to {:g}, beyond the ±{:g} smg "
+                            "computes payoffs in; scale the units of θ (and of prices and costs) down",
+                            theta_top, c_top, theta_top * c_top, kMaxPayoff));
   if (!utility.empty()) {
     const std::int32_t c_max = cmax.value_or(dmax + bmax);
     if (static_cast<std::int64_t>(utility.size()) != std::int64_t{c_max} + 1)
       throw Error(key + ".utility", fmt::format("has {} values, must have cmax + 1 = {} (H(0), H(1), ..., H({}))",
                                                 utility.size(), std::int64_t{c_max} + 1, c_max));
     for (std::size_t c = 0; c < utility.size(); ++c)
-      if (!std::isfinite(utility[c]))
-        throw Error(fmt::format("{}.utility[{}]", key, c),
-                    fmt::format("value {} is not allowed, must be a finite number", utility[c]));
+      if (!std::isfinite(utility[c]) || std::abs(utility[c]) > kMaxPayoff)
+        throw Error(
+            fmt::format("{}.utility[{}]", key, c),
+            fmt::format("value {} is not allowed, must be a finite number within ±{:g}", utility[c], kMaxPayoff));
   }
 }
 
@@ -136,11 +154,55 @@ void Population::require_linear_utility(const std::string& what) const {
                                        i + 1, what));
 }
 
-std::uint64_t memory_budget_bytes() {
+namespace {
+
+/// The process's current address-space size (VmSize), 0 if unknown.
+std::uint64_t address_space_in_use() {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  if (!f) return 0;
+  unsigned long long pages = 0;
+  const int read = std::fscanf(f, "%llu", &pages);
+  std::fclose(f);
+  const long page_size = sysconf(_SC_PAGE_SIZE);
+  return read == 1 && page_size > 0 ? pages * static_cast<std::uint64_t>(page_size) : 0;
+}
+
+}  // namespace
+
+MemoryBudget memory_budget() {
+  MemoryBudget budget{std::uint64_t{8} << 30, "8 GB (physical memory unknown)"};
   const long pages = sysconf(_SC_PHYS_PAGES);
   const long page_size = sysconf(_SC_PAGE_SIZE);
-  if (pages <= 0 || page_size <= 0) return std::uint64_t{8} << 30;
-  return static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page_size) / 10 * 8;
+  if (pages > 0 && page_size > 0)
+    budget = {static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page_size) / 10 * 8,
+              "80 % of physical memory"};
+  const std::pair<int, const char*> limits[] = {{RLIMIT_AS, "the address-space limit (ulimit -v)"},
+                                                {RLIMIT_DATA, "the data-segment limit (ulimit -d)"}};
+  for (const auto& [resource, name] : limits) {
+    rlimit limit{};
+    if (getrlimit(resource, &limit) != 0 || limit.rlim_cur == RLIM_INFINITY) continue;
+    const std::uint64_t cap = static_cast<std::uint64_t>(limit.rlim_cur);
+    const std::uint64_t used = address_space_in_use();
+    const std::uint64_t left = cap > used ? cap - used : 0;
+    if (left < budget.bytes)
+      budget = {left, fmt::format("{} of {:.3g} GB less the {:.3g} GB in use", name, static_cast<double>(cap) / 1e9,
+                                  static_cast<double>(used) / 1e9)};
+  }
+  if (const char* mb = std::getenv("SMG_MEMORY_LIMIT_MB")) {
+    char* end = nullptr;
+    const unsigned long long limit = std::strtoull(mb, &end, 10);
+    if (end != mb && *end == 0 && (limit << 20) < budget.bytes)
+      budget = {limit << 20, fmt::format("SMG_MEMORY_LIMIT_MB = {}", limit)};
+  }
+  return budget;
+}
+
+void require_memory(long double bytes, const std::string& what, const std::string& key) {
+  const MemoryBudget budget = memory_budget();
+  if (bytes > static_cast<long double>(budget.bytes))
+    throw Error(key,
+                fmt::format("{} need about {:.3g} GB of memory, more than the {:.3g} GB available ({})", what,
+                            static_cast<double>(bytes / 1e9), static_cast<double>(budget.bytes) / 1e9, budget.source));
 }
 
 }  // namespace smg

@@ -11,6 +11,11 @@
 
 namespace smg {
 
+/// The largest magnitude of a payoff term smg accepts (a utility H_i(c), a payment P·d, a
+/// leader stage payoff): far beyond any real scenario, and far enough below the largest
+/// double (1.8e308) that every sum over users, stages and iterations stays finite.
+inline constexpr double kMaxPayoff = 1e200;
+
 /// θ drawn from a named distribution with its own seed.
 struct ThetaDistribution {
   enum class Kind { Uniform, Normal };
@@ -67,7 +72,18 @@ struct Population {
 /// Total users in the groups, without allocating them; throws if it overflows.
 std::int64_t count_users(const std::vector<UserGroup>& groups);
 
-/// Memory the process may plan to use: 80 % of physical memory.
-std::uint64_t memory_budget_bytes();
+/// Memory the process may plan to use: the smallest of 80 % of physical memory, where a
+/// limit is set (ulimit -v, ulimit -d) what RLIMIT_AS and RLIMIT_DATA leave beyond the
+/// address space already in use, and $SMG_MEMORY_LIMIT_MB if set (e.g. for the fuzz
+/// targets, which run under AddressSanitizer's unlimited address space).
+struct MemoryBudget {
+  std::uint64_t bytes = 0;
+  std::string source;  ///< which bound applies, e.g. "80 % of physical memory"
+};
+MemoryBudget memory_budget();
+
+/// Throws smg::Error(key, …) if `bytes` exceed the budget: "`what` need about X GB of
+/// memory, more than the Y GB available (source)".
+void require_memory(long double bytes, const std::string& what, const std::string& key);
 
 }  // namespace smg

@@ -1,5 +1,8 @@
 #include "smg/model/scenario.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "smg/model/error.hpp"
 
 namespace smg {
@@ -21,6 +24,35 @@ void validate_pricing_on_chain(const PricingRule& pricing, const RenewableChain&
     }
 }
 
+void validate_payoff_range(const PricingRule& pricing, const RenewableChain& chain, std::size_t n, double max_total,
+                           double max_own, const LeaderCosts* leader, const std::string& key) {
+  auto fail = [](const std::string& where, const std::string& what, double value, int t, double omega) {
+    throw Error(where, fmt::format("{} reaches {:g} at stage {}, level {:g}, beyond the ±{:g} smg computes payoffs in; "
+                                   "scale the units of prices, costs and θ down",
+                                   what, value, t + 1, omega, kMaxPayoff));
+  };
+  for (int t = 0; t < chain.stages(); ++t)
+    for (int l = 0; l < chain.levels(); ++l) {
+      const double e = chain.energy(t, l);
+      const StageCoefficients c = pricing.coefficients(e, n);
+      const double price = c.a * max_total + c.b;
+      if (!(price * max_own <= kMaxPayoff))
+        fail(key + (c.a * max_total >= c.b ? ".alpha" : ".beta"),
+             fmt::format("the payment P·d at the largest demand (D = {:g}, d = {:g}, P = {:g})", max_total, max_own,
+                         price),
+             price * max_own, t, chain.level(l));
+      if (!leader) continue;
+      const double far = max_total + std::abs(e);
+      if (!(price * max_total <= kMaxPayoff))
+        fail(key + ".alpha", "the leader's revenue P·D", price * max_total, t, chain.level(l));
+      if (!(leader->unit_cost * far <= kMaxPayoff))
+        fail("leader.unit_cost", "the cost C·(D − e)", leader->unit_cost * far, t, chain.level(l));
+      const double miss = far + std::abs(leader->target);
+      if (!(0.5 * leader->penalty * miss * miss <= kMaxPayoff))
+        fail("leader.penalty", "the penalty ½·k·(D − e − r0)²", 0.5 * leader->penalty * miss * miss, t, chain.level(l));
+    }
+}
+
 void Scenario::validate() const {
   if (users.size() == 0) throw Error("users", "no users given; a scenario needs n ≥ 1");
   validate_pricing_on_chain(pricing, chain, users.size());
@@ -39,6 +71,18 @@ void Scenario::validate() const {
         }
       }
     }
+  }
+  double max_total = 0, max_own = 0;
+  for (std::size_t i = 0; i < users.size(); ++i) {
+    max_total += users.dmax[i];
+    max_own = std::max<double>(max_own, users.dmax[i]);
+  }
+  validate_payoff_range(pricing, chain, users.size(), max_total, max_own, leader ? &*leader : nullptr);
+  if (grid) {  // the price grows with α and β: the grid's largest ones bound every grid point
+    PricingRule top = pricing;
+    top.alpha = *std::max_element(grid->alpha.begin(), grid->alpha.end());
+    top.beta = *std::max_element(grid->beta.begin(), grid->beta.end());
+    validate_payoff_range(top, chain, users.size(), max_total, max_own, leader ? &*leader : nullptr, "pricing.grid");
   }
   if (solver.method != "potential" && solver.method != "fip")
     throw Error("solver.method",

@@ -49,4 +49,11 @@ struct Scenario {
 void validate_pricing_on_chain(const PricingRule& pricing, const RenewableChain& chain, std::size_t n,
                                const std::string& key = "pricing");
 
+/// Checks that every payoff stays finite at `pricing`: at every stage game the price at the
+/// largest total demand `max_total` (Σ dmax) times the largest own demand `max_own`, and
+/// the leader's stage payoff (if `leader`), within kMaxPayoff. Throws smg::Error naming the
+/// parameter (key + ".alpha", "leader.penalty", …) with the numbers.
+void validate_payoff_range(const PricingRule& pricing, const RenewableChain& chain, std::size_t n, double max_total,
+                           double max_own, const LeaderCosts* leader, const std::string& key = "pricing");
+
 }  // namespace smg

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "smg/model/error.hpp"
+#include "smg/model/population.hpp"
 
 namespace smg {
 namespace {
@@ -87,6 +88,11 @@ ChainEstimate estimate_chain(const ReplicateMatrix& zeta, const ChainEstimationO
     e.levels = automatic_levels(options.auto_levels, e.mean_absolute_deviation, options.round_levels);
     e.auto_levels = true;
   } else {
+    // The L×L matrices (and the distinctness check) grow as L²: far more levels than any
+    // chain uses are refused before that work.
+    constexpr std::size_t kMaxLevels = 1000;
+    if (options.levels.size() > kMaxLevels)
+      throw Error("levels", fmt::format("has {} levels, more than the limit of {}", options.levels.size(), kMaxLevels));
     e.levels = options.levels;
     for (std::size_t i = 0; i < e.levels.size(); ++i) {
       if (!std::isfinite(e.levels[i]))
@@ -114,6 +120,8 @@ ChainEstimate estimate_chain(const ReplicateMatrix& zeta, const ChainEstimationO
 
   // Counts of consecutive-stage pairs ω^t → ω^{t+1}, over every replicate.
   const int matrices = options.per_stage ? T - 1 : 1;
+  require_memory(static_cast<long double>(matrices) * L * L * (sizeof(long) + sizeof(double)),
+                 fmt::format("{} transition matrices of {} × {} levels", matrices, L, L), "levels");
   e.counts.assign(matrices, std::vector<std::vector<long>>(L, std::vector<long>(L, 0)));
   for (int r = 0; r < R; ++r)
     for (int t = 0; t + 1 < T; ++t) ++e.counts[options.per_stage ? t : 0][e.level_index[r][t]][e.level_index[r][t + 1]];

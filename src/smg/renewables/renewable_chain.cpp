@@ -1,6 +1,7 @@
 #include "smg/renewables/renewable_chain.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "smg/model/error.hpp"
 
@@ -49,6 +50,10 @@ RenewableChain::RenewableChain(std::vector<double> forecast, std::vector<double>
 
   const std::size_t L = levels_.size();
   const std::size_t T = forecast_.size();
+  // Stage games are indexed s = t·L + l in int (both sizes are below 2^31: they are lists).
+  if (T * L > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    throw Error("renewables.forecast", fmt::format("{} stages × {} levels = {} stage games, more than the limit of {}",
+                                                   T, L, T * L, std::numeric_limits<int>::max()));
   if (transitions_.empty()) {
     if (T > 1 && L > 1) throw Error("renewables.transition", "is missing, must give the L×L transition matrix q̂");
     transitions_.assign(1, Matrix(L, std::vector<double>(L, 1.0 / static_cast<double>(L))));

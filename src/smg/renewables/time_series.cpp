@@ -15,19 +15,14 @@
 #include <fmt/format.h>
 
 #include "smg/model/error.hpp"
+#include "smg/util/text_file.hpp"
 
 namespace smg {
 namespace {
 
-/// Reads a whole file into memory (the shipped series is 2 MB).
-std::string read_all(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error(fmt::format("{}: cannot open the CSV file ({})", file.string(), std::strerror(errno)));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw Error(fmt::format("{}: cannot read the CSV file", file.string()));
-  return text.str();
-}
+// Input limits: a year of 1-minute data is about 25 MB with lines of 40 characters.
+constexpr std::uint64_t kMaxCsvBytes = std::uint64_t{1} << 30;
+constexpr std::size_t kMaxCsvLine = std::size_t{1} << 16;
 
 /// What libcsv's callbacks fill: the current record's fields and the line it started on.
 struct CsvState {
@@ -136,36 +131,42 @@ void on_record(int terminator, void* user) {
 
 std::int64_t to_seconds(const date::local_seconds& t) { return t.time_since_epoch().count(); }
 
+/// A UTC offset "±hh:mm" or "±hhmm" (hh ≤ 18, mm ≤ 59), parsed here rather than by date's
+/// %z, which has undefined behaviour on malformed offsets such as "-:00".
+bool parse_offset(std::string_view text, std::int32_t& minutes) {
+  if ((text.size() != 6 && text.size() != 5) || (text[0] != '+' && text[0] != '-')) return false;
+  if (text.size() == 6 && text[3] != ':') return false;
+  const std::string_view mm = text.substr(text.size() - 2);
+  const char digits[4] = {text[1], text[2], mm[0], mm[1]};
+  for (char c : digits)
+    if (c < '0' || c > '9') return false;
+  const int hours = (digits[0] - '0') * 10 + (digits[1] - '0'), mins = (digits[2] - '0') * 10 + (digits[3] - '0');
+  if (hours > 18 || mins > 59 || hours * 60 + mins > 18 * 60) return false;
+  minutes = (text[0] == '-' ? -1 : 1) * (hours * 60 + mins);
+  return true;
+}
+
 }  // namespace
 
 bool parse_timestamp(std::string_view text, std::int64_t& local_seconds, std::int32_t& offset_minutes) {
   thread_local std::istringstream in;
   if (text.size() < 16 || (text[10] != ' ' && text[10] != 'T')) return false;
-  const bool zulu = text.back() == 'Z';
-  if (zulu) text.remove_suffix(1);
-  // Seconds are optional: "HH:MM" is followed by the offset sign (or nothing, for Z) at 16.
+  // Seconds are optional: "HH:MM" is followed by ":SS", then the offset (Z or ±hh:mm).
   const bool seconds = text.size() > 16 && text[16] == ':';
-  const char* formats_space[2][2] = {{"%Y-%m-%d %H:%M%Ez", "%Y-%m-%d %H:%M%z"},
-                                     {"%Y-%m-%d %H:%M:%S%Ez", "%Y-%m-%d %H:%M:%S%z"}};
-  const char* formats_t[2][2] = {{"%Y-%m-%dT%H:%M%Ez", "%Y-%m-%dT%H:%M%z"},
-                                 {"%Y-%m-%dT%H:%M:%S%Ez", "%Y-%m-%dT%H:%M:%S%z"}};
-  const char* zulu_formats[2][2] = {{"%Y-%m-%d %H:%M", "%Y-%m-%dT%H:%M"}, {"%Y-%m-%d %H:%M:%S", "%Y-%m-%dT%H:%M:%S"}};
-  const int n_formats = zulu ? 1 : 2;
-  for (int k = 0; k < n_formats; ++k) {
-    const char* format =
-        zulu ? zulu_formats[seconds][text[10] == 'T'] : (text[10] == 'T' ? formats_t : formats_space)[seconds][k];
-    in.clear();
-    in.str(std::string(text));
-    date::local_seconds t;
-    std::chrono::minutes offset{0};
-    date::from_stream(in, format, t, static_cast<std::string*>(nullptr), zulu ? nullptr : &offset);
-    if (in.fail() || in.peek() != std::char_traits<char>::eof()) continue;
-    if (std::chrono::abs(offset) > std::chrono::hours(18)) return false;
-    local_seconds = to_seconds(t);
-    offset_minutes = static_cast<std::int32_t>(offset.count());
-    return true;
-  }
-  return false;
+  const std::size_t time_end = seconds ? 19 : 16;
+  if (text.size() < time_end) return false;
+  const std::string_view offset = text.substr(time_end);
+  std::int32_t minutes = 0;
+  if (offset != "Z" && !parse_offset(offset, minutes)) return false;
+  const char* formats[2][2] = {{"%Y-%m-%d %H:%M", "%Y-%m-%dT%H:%M"}, {"%Y-%m-%d %H:%M:%S", "%Y-%m-%dT%H:%M:%S"}};
+  in.clear();
+  in.str(std::string(text.substr(0, time_end)));
+  date::local_seconds t;
+  date::from_stream(in, formats[seconds][text[10] == 'T'], t);
+  if (in.fail() || in.peek() != std::char_traits<char>::eof()) return false;
+  local_seconds = to_seconds(t);
+  offset_minutes = minutes;
+  return true;
 }
 
 std::chrono::local_days TimeSeries::local_day(std::size_t i) const {
@@ -192,6 +193,9 @@ std::string format_date(std::chrono::year_month_day d) {
 }
 
 TimeSeries parse_time_series(std::string_view text, const std::string& source, const TimeSeriesColumns& columns) {
+  if (text.size() > kMaxCsvBytes)
+    throw Error(fmt::format("{}: is larger than the limit of {} MB for a CSV file", source, kMaxCsvBytes >> 20));
+  check_line_lengths(text, source, "CSV file", kMaxCsvLine);
   TimeSeries series;
   series.source = source;
   CsvState state;
@@ -218,7 +222,7 @@ TimeSeries parse_time_series(std::string_view text, const std::string& source, c
 }
 
 TimeSeries read_time_series(const std::filesystem::path& file, const TimeSeriesColumns& columns) {
-  return parse_time_series(read_all(file), file.string(), columns);
+  return parse_time_series(read_text_file(file, "CSV file", kMaxCsvBytes), file.string(), columns);
 }
 
 }  // namespace smg

@@ -72,6 +72,35 @@ TEST(TimeSeries, TimestampForms) {
     EXPECT_FALSE(parse_timestamp(bad, local, offset)) << bad;
 }
 
+// UBSan found undefined behaviour in date's %z on "-:00": offsets are parsed by hand.
+TEST(TimeSeries, MalformedUtcOffsetsAreRefused) {
+  std::int64_t local = 0;
+  std::int32_t offset = 0;
+  for (const char* bad :
+       {"2012-01-01 00:00:00-:00", "2012-01-01 00:00:00+7:00", "2012-01-01 00:00:00+07:0", "2012-01-01 00:00:00+07:60",
+        "2012-01-01 00:00:00+19:00", "2012-01-01 00:00:00+07:00Z", "2012-01-01 00:00:00--7:00", "2012-01-01 00:00-",
+        "2012-01-01 00:00:00+0x:00", "2012-01-01 00:00:00+07-00", "2012-01-01 00:00ZZ", "2012-01-01 00:00:0"})
+    EXPECT_FALSE(parse_timestamp(bad, local, offset)) << bad;
+  ASSERT_TRUE(parse_timestamp("2012-01-01 00:00:00-18:00", local, offset));
+  EXPECT_EQ(offset, -1080);
+  ASSERT_TRUE(parse_timestamp("2012-01-01 10:20+0545", local, offset));
+  EXPECT_EQ(offset, 345);
+  EXPECT_EQ(local % 86400, 10 * 3600 + 20 * 60);
+  EXPECT_EQ(error_of([&] {
+              parse_time_series("t,v\n2012-01-01 00:00:00-:00,1\n", "d.csv", {"t", "v"});
+            }),
+            "d.csv:2: timestamp \"2012-01-01 00:00:00-:00\" is not ISO-8601 with a UTC offset (like \"2012-01-01 "
+            "00:15:00-07:00\")");
+}
+
+TEST(TimeSeries, LongLinesAreRefusedNamingTheLine) {
+  const std::string text = "t,v\n2012-01-01 00:00:00-07:00,1\n2012-01-01 00:15:00-07:00," + std::string(70000, '1');
+  EXPECT_EQ(error_of([&] {
+              parse_time_series(text, "d.csv", {"t", "v"});
+            }),
+            "d.csv:3: the line is 70026 characters long, more than the limit of 65536 for a CSV file");
+}
+
 TEST(TimeSeries, BadInputsNameTheFileAndLine) {
   const std::string head = "measured_on,ac_power_2\n";
   EXPECT_EQ(error_of([&] { parse_time_series(head + "2012-13-01 00:00:00-07:00,1\n", "d.csv", kColumns); }),

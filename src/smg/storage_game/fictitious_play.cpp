@@ -7,6 +7,7 @@
 #include "smg/model/error.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
+#include "smg/util/parallel.hpp"
 #include "smg/util/random.hpp"
 
 namespace smg {
@@ -61,7 +62,11 @@ std::string to_string(FictitiousPlayVariant v) { return v == FictitiousPlayVaria
 std::vector<std::int64_t> fictitious_play_checkpoints(std::int64_t iterations, std::int64_t every) {
   std::vector<std::int64_t> out{0};
   if (every > 0) {
-    for (std::int64_t k = every; k <= iterations; k += every) out.push_back(k);
+    // k + every may not fit: stop before it would pass `iterations`.
+    for (std::int64_t k = every; k <= iterations; k += every) {
+      out.push_back(k);
+      if (k > iterations - every) break;
+    }
   } else {
     for (std::int64_t scale = 1; scale <= iterations; scale *= 10) {
       for (std::int64_t m = 1; m <= 9 && m * scale <= iterations; ++m) out.push_back(m * scale);
@@ -90,9 +95,34 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
   FictitiousPlayResult r;
   r.variant = options.variant;
   r.iterations = options.iterations;
-  r.policy = Policy::uniform(game);
   std::int64_t every = options.checkpoint_every;
   if (every < 0) every = game.tree_nodes(kEveryIterationNodeLimit + 1) <= kEveryIterationNodeLimit ? 1 : 0;
+
+  // Memory before allocating: the average policy, the best responses, the beliefs, and per
+  // checkpoint the probabilities of the tracked states.
+  const long double checkpoints = every > 0 ? static_cast<long double>(options.iterations / every) + 2 : 200;
+  long double tracked_actions = 0, tracked_states = 0;
+  if (options.tracked.empty()) {
+    for (std::size_t i = 0; i < std::min<std::size_t>(n, 8); ++i)
+      for (int b = 0; b < game.storage_levels(i); ++b)
+        tracked_actions += static_cast<long double>(T) * game.action_count(i, b);
+    for (std::size_t i = 0; i < std::min<std::size_t>(n, 8); ++i)
+      tracked_states += static_cast<long double>(T) * game.storage_levels(i);
+  } else {
+    for (const TrackedState& s : options.tracked) tracked_actions += game.action_count(s.user, s.b);
+    tracked_states = static_cast<long double>(options.tracked.size());
+  }
+  require_memory(
+      static_cast<long double>(game.probabilities()) * sizeof(double) +
+          static_cast<long double>(game.states()) * sizeof(std::int32_t) +
+          static_cast<long double>(n) * S * 2 * sizeof(double) +
+          checkpoints * (sizeof(std::int64_t) + sizeof(NashConvPoint) + 3 * sizeof(void*) * tracked_states +
+                         tracked_actions * sizeof(double)) +
+          tracked_states * sizeof(ActionTrace) + tracked_actions * sizeof(StorageAction),
+      fmt::format("FP + MDP on {} users ({} action probabilities, {} checkpoints of {} tracked states)", n,
+                  game.probabilities(), static_cast<double>(checkpoints), static_cast<double>(tracked_states)),
+      "users");
+  r.policy = Policy::uniform(game);
   r.schedule = every == 1 ? "every iteration" : every > 1 ? fmt::format("every {} iterations", every) : "log-spaced";
   r.checkpoints = fictitious_play_checkpoints(options.iterations, every);
   std::vector<TrackedState> tracked = options.tracked.empty() ? default_tracked(game) : options.tracked;
@@ -137,10 +167,10 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
   std::vector<std::int32_t> storage(n), demand(n);
   std::vector<double> own(n * S), total(S), row(static_cast<std::size_t>(L));
   const auto users = static_cast<std::int64_t>(n);
-  for (std::int64_t k = 1; k <= options.iterations; ++k) {
+  for (std::int64_t k = 1;; ++k) {  // k = 1..iterations; ends by the break below (k + 1 may not fit)
     mdp_best_responses(game, r.beliefs, best);
-    const double alpha = std::pow(static_cast<double>(k + 1), -options.policy_step_exponent);
-    const double beta = std::pow(static_cast<double>(k + 1), -options.belief_step_exponent);
+    const double alpha = std::pow(static_cast<double>(k) + 1, -options.policy_step_exponent);
+    const double beta = std::pow(static_cast<double>(k) + 1, -options.belief_step_exponent);
     if (options.variant == FictitiousPlayVariant::Sampled) {
       for (std::size_t i = 0; i < n; ++i) storage[i] = game.initial_storage(i);
       int l = sample_level(game.chain().initial(), rng.uniform01());
@@ -162,36 +192,39 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
       }
     } else {
       // E[d_i; e^t = e] under the pure π̃_i by forward propagation of Pr(l, b).
+      ParallelErrors errors;
 #pragma omp parallel if (users >= kParallelUsers)
       {
         std::vector<double> joint, next;
 #pragma omp for schedule(static)
-        for (std::int64_t ii = 0; ii < users; ++ii) {
-          const auto i = static_cast<std::size_t>(ii);
-          const int B = game.storage_levels(i);
-          joint.assign(static_cast<std::size_t>(L * B), 0.0);
-          for (int l = 0; l < L; ++l)
-            joint[static_cast<std::size_t>(l * B + game.initial_storage(i))] = game.chain().initial()[l];
-          for (int t = 0; t < T; ++t) {
-            next.assign(joint.size(), 0.0);
-            for (int l = 0; l < L; ++l) {
-              double d_mean = 0;
-              for (int b = 0; b < B; ++b) {
-                const double p = joint[static_cast<std::size_t>(l * B + b)];
-                if (p == 0) continue;
-                const StorageAction a = game.action(i, b, best.action[game.state_index(i, t, l, b)]);
-                d_mean += p * a.demand;
-                if (t + 1 < T)
-                  for (int to = 0; to < L; ++to)
-                    next[static_cast<std::size_t>(to * B + b + a.demand - a.consumption)] +=
-                        p * game.chain().transition(t, l, to);
+        for (std::int64_t ii = 0; ii < users; ++ii)
+          errors.run([&] {
+            const auto i = static_cast<std::size_t>(ii);
+            const int B = game.storage_levels(i);
+            joint.assign(static_cast<std::size_t>(L * B), 0.0);
+            for (int l = 0; l < L; ++l)
+              joint[static_cast<std::size_t>(l * B + game.initial_storage(i))] = game.chain().initial()[l];
+            for (int t = 0; t < T; ++t) {
+              next.assign(joint.size(), 0.0);
+              for (int l = 0; l < L; ++l) {
+                double d_mean = 0;
+                for (int b = 0; b < B; ++b) {
+                  const double p = joint[static_cast<std::size_t>(l * B + b)];
+                  if (p == 0) continue;
+                  const StorageAction a = game.action(i, b, best.action[game.state_index(i, t, l, b)]);
+                  d_mean += p * a.demand;
+                  if (t + 1 < T)
+                    for (int to = 0; to < L; ++to)
+                      next[static_cast<std::size_t>(to * B + b + a.demand - a.consumption)] +=
+                          p * game.chain().transition(t, l, to);
+                }
+                own[i * S + static_cast<std::size_t>(t * L + l)] = d_mean;
               }
-              own[i * S + static_cast<std::size_t>(t * L + l)] = d_mean;
+              joint.swap(next);
             }
-            joint.swap(next);
-          }
-        }
+          });
       }
+      errors.rethrow();
       std::fill(total.begin(), total.end(), 0.0);
       for (std::size_t i = 0; i < n; ++i)
         for (std::size_t s = 0; s < S; ++s) total[s] += own[i * S + s];
@@ -219,6 +252,7 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
       ++next_checkpoint;
     }
     if (options.progress) options.progress(static_cast<std::size_t>(k), static_cast<std::size_t>(options.iterations));
+    if (k == options.iterations) break;
   }
   normalise();
   r.seconds = since(start);

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "cli_runner.hpp"
 #include "smg/io/scenario_file.hpp"
 #include "smg/model/error.hpp"
@@ -32,6 +34,30 @@ TEST(FictitiousPlay, CheckpointSchedules) {
   EXPECT_EQ(fictitious_play_checkpoints(100, 0).back(), 100);
   EXPECT_EQ(fictitious_play_checkpoints(25, 10), (std::vector<std::int64_t>{0, 10, 20, 25}));
   EXPECT_EQ(fictitious_play_checkpoints(3, 1), (std::vector<std::int64_t>{0, 1, 2, 3}));
+}
+
+// k += every overflowed (UBSan) for schedules near the largest iteration count.
+TEST(FictitiousPlay, CheckpointSchedulesDoNotOverflow) {
+  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+  EXPECT_EQ(fictitious_play_checkpoints(kMax, kMax / 2), (std::vector<std::int64_t>{0, kMax / 2, kMax - 1, kMax}));
+  EXPECT_EQ(fictitious_play_checkpoints(kMax, kMax), (std::vector<std::int64_t>{0, kMax}));
+  const std::vector<std::int64_t> log = fictitious_play_checkpoints(kMax, 0);
+  EXPECT_EQ(log.back(), kMax);
+  EXPECT_EQ(log[log.size() - 2], 9'000'000'000'000'000'000);
+}
+
+TEST(FictitiousPlay, CheckpointsBeyondTheMemoryBudgetAreRefusedBeforeStarting) {
+  const StorageGame game(load_scenario(testing::source_path("scenarios/example2.toml")));
+  FictitiousPlayOptions o;
+  o.iterations = std::int64_t{1} << 50;
+  o.checkpoint_every = 1;
+  try {
+    fictitious_play(game, o);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("FP + MDP on 3 users"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("GB of memory, more than the"), std::string::npos) << e.what();
+  }
 }
 
 TEST(FictitiousPlay, NashConvDecreasesTowardZeroOnExample2) {

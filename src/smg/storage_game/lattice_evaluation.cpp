@@ -4,6 +4,7 @@
 
 #include "smg/model/error.hpp"
 #include "smg/storage_game/stage_kernel.hpp"
+#include "smg/util/parallel.hpp"
 
 namespace smg {
 
@@ -41,6 +42,8 @@ LatticePass lattice_pass(const StorageGame& game, const Policy& policy) {
   const std::size_t n = game.users();
   const int T = game.stages(), L = game.levels();
   const std::size_t S = static_cast<std::size_t>(T * L);
+  require_memory(static_cast<long double>(n) * S * 2 * sizeof(double),
+                 fmt::format("the lattice evaluation ({} users × {} stage games)", n, S), "users");
   LatticePass r;
   r.stage_games = T * L;
   r.reach = game.chain().reach_probabilities();
@@ -48,43 +51,46 @@ LatticePass lattice_pass(const StorageGame& game, const Policy& policy) {
   r.own_value.assign(n, 0.0);
   std::vector<double> own_variance(n * S, 0.0);
   const auto users = static_cast<std::int64_t>(n);
+  ParallelErrors errors;
 #pragma omp parallel if (users >= kParallelUsers)
   {
     std::vector<double> joint, next;  // Pr(l, b) at the current and the next stage
 #pragma omp for schedule(static)
-    for (std::int64_t ii = 0; ii < users; ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
-      const int B = game.storage_levels(i);
-      joint.assign(static_cast<std::size_t>(L * B), 0.0);
-      next.assign(joint.size(), 0.0);
-      for (int l = 0; l < L; ++l)
-        joint[static_cast<std::size_t>(l * B + game.initial_storage(i))] = game.chain().initial()[l];
-      std::vector<double> after(static_cast<std::size_t>(B));
-      double value = 0;
-      for (int t = 0; t < T; ++t) {
-        std::fill(next.begin(), next.end(), 0.0);
-        for (int l = 0; l < L; ++l) {
-          detail::UserMoments m;
-          std::fill(after.begin(), after.end(), 0.0);
-          detail::user_stage(game, policy, i, t, l, joint.data() + l * B, after.data(), m);
-          const std::size_t s = static_cast<std::size_t>(t * L + l);
-          r.own_demand[i * S + s] = m.demand;
-          const double p = r.reach[s];
-          own_variance[i * S + s] = p > 0 ? m.demand2 / p - (m.demand / p) * (m.demand / p) : 0.0;
-          value += m.utility - game.slope(t, l) * m.demand2 - game.intercept(t, l) * m.demand;
-          if (t + 1 < T)
-            for (int to = 0; to < L; ++to) {
-              const double q = game.chain().transition(t, l, to);
-              if (q > 0)
-                for (int b = 0; b < B; ++b)
-                  next[static_cast<std::size_t>(to * B + b)] += q * after[static_cast<std::size_t>(b)];
-            }
+    for (std::int64_t ii = 0; ii < users; ++ii)
+      errors.run([&] {
+        const auto i = static_cast<std::size_t>(ii);
+        const int B = game.storage_levels(i);
+        joint.assign(static_cast<std::size_t>(L * B), 0.0);
+        next.assign(joint.size(), 0.0);
+        for (int l = 0; l < L; ++l)
+          joint[static_cast<std::size_t>(l * B + game.initial_storage(i))] = game.chain().initial()[l];
+        std::vector<double> after(static_cast<std::size_t>(B));
+        double value = 0;
+        for (int t = 0; t < T; ++t) {
+          std::fill(next.begin(), next.end(), 0.0);
+          for (int l = 0; l < L; ++l) {
+            detail::UserMoments m;
+            std::fill(after.begin(), after.end(), 0.0);
+            detail::user_stage(game, policy, i, t, l, joint.data() + l * B, after.data(), m);
+            const std::size_t s = static_cast<std::size_t>(t * L + l);
+            r.own_demand[i * S + s] = m.demand;
+            const double p = r.reach[s];
+            own_variance[i * S + s] = p > 0 ? m.demand2 / p - (m.demand / p) * (m.demand / p) : 0.0;
+            value += m.utility - game.slope(t, l) * m.demand2 - game.intercept(t, l) * m.demand;
+            if (t + 1 < T)
+              for (int to = 0; to < L; ++to) {
+                const double q = game.chain().transition(t, l, to);
+                if (q > 0)
+                  for (int b = 0; b < B; ++b)
+                    next[static_cast<std::size_t>(to * B + b)] += q * after[static_cast<std::size_t>(b)];
+              }
+          }
+          joint.swap(next);
         }
-        joint.swap(next);
-      }
-      r.own_value[i] = value;
-    }
+        r.own_value[i] = value;
+      });
   }
+  errors.rethrow();
   // Fixed-order reductions.
   r.total_demand.assign(S, 0.0);
   r.demand_variance.assign(S, 0.0);

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "smg/model/error.hpp"
+#include "smg/util/parallel.hpp"
 
 namespace smg {
 
@@ -12,9 +13,10 @@ double mdp_best_response(const StorageGame& game, std::size_t i, const double* b
                          MdpWorkspace& work) {
   const int T = game.stages(), L = game.levels(), B = game.storage_levels(i);
   const int bmax = B - 1, dmin = game.dmin(i), dmax = game.dmax(i);
-  const int cmax = game.cmax(i);
+  // c ≤ b + d ≤ bmax + dmax: H beyond that is never used (cmax may be far larger).
+  const int cmax = std::min(game.cmax(i), bmax + dmax);
   work.utility.resize(static_cast<std::size_t>(cmax + 1));
-  game.utility_table(i, work.utility.data());
+  for (int c = 0; c <= cmax; ++c) work.utility[static_cast<std::size_t>(c)] = game.utility(i, c);
   const double* H = work.utility.data();
   const std::size_t width = static_cast<std::size_t>(L * B);
   work.value_next.assign(width, 0.0);  // V_{t+1}(l, b); 0 after the last stage
@@ -84,16 +86,19 @@ std::vector<double> mdp_best_responses(const StorageGame& game, const std::vecto
   policy.action.resize(game.states());
   std::vector<double> values(n);
   const auto users = static_cast<std::int64_t>(n);
+  ParallelErrors errors;
 #pragma omp parallel if (users >= kParallelUsers)
   {
     MdpWorkspace work;
 #pragma omp for schedule(static)
-    for (std::int64_t ii = 0; ii < users; ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
-      values[i] =
-          mdp_best_response(game, i, beliefs.data() + i * S, policy.action.data() + game.state_index(i, 0, 0, 0), work);
-    }
+    for (std::int64_t ii = 0; ii < users; ++ii)
+      errors.run([&] {
+        const auto i = static_cast<std::size_t>(ii);
+        values[i] = mdp_best_response(game, i, beliefs.data() + i * S,
+                                      policy.action.data() + game.state_index(i, 0, 0, 0), work);
+      });
   }
+  errors.rethrow();
   return values;
 }
 

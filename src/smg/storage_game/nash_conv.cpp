@@ -8,6 +8,7 @@
 #include "smg/storage_game/lattice_evaluation.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
 #include "smg/storage_game/path_tree_evaluation.hpp"
+#include "smg/util/parallel.hpp"
 
 namespace smg {
 namespace {
@@ -92,30 +93,34 @@ NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population&
   r.values.assign(n, 0.0);
   r.best_response_values.assign(n, 0.0);
   const auto count = static_cast<std::int64_t>(n);
+  ParallelErrors errors;
 #pragma omp parallel if (count >= kParallelUsers)
   {
     MdpWorkspace work;
-    std::vector<double> belief(S);
+    std::vector<double> belief;
     std::vector<std::int32_t> actions;
 #pragma omp for schedule(static)
-    for (std::int64_t ii = 0; ii < count; ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
-      for (std::size_t s = 0; s < S; ++s) belief[s] = total[s] - solution.demands[s * n + i];
-      actions.resize(S * static_cast<std::size_t>(game.storage_levels(i)));
-      r.best_response_values[i] = mdp_best_response(game, i, belief.data(), actions.data(), work);
-      // The lifted policy keeps b at b¹ after consuming it at t = 1: c¹ = d*¹ + b¹, then c = d*.
-      double v = 0;
-      for (int t = 0; t < T; ++t)
-        for (int l = 0; l < L; ++l) {
-          const std::size_t s = static_cast<std::size_t>(t * L + l);
-          if (reach[s] <= 0) continue;
-          const std::int32_t d = solution.demands[s * n + i];
-          const std::int32_t b = t == 0 ? game.initial_storage(i) : 0;
-          v += reach[s] * (game.utility(i, d + b) - (game.slope(t, l) * (d + belief[s]) + game.intercept(t, l)) * d);
-        }
-      r.values[i] = v;
-    }
+    for (std::int64_t ii = 0; ii < count; ++ii)
+      errors.run([&] {
+        const auto i = static_cast<std::size_t>(ii);
+        belief.resize(S);
+        for (std::size_t s = 0; s < S; ++s) belief[s] = total[s] - solution.demands[s * n + i];
+        actions.resize(S * static_cast<std::size_t>(game.storage_levels(i)));
+        r.best_response_values[i] = mdp_best_response(game, i, belief.data(), actions.data(), work);
+        // The lifted policy keeps b at b¹ after consuming it at t = 1: c¹ = d*¹ + b¹, then c = d*.
+        double v = 0;
+        for (int t = 0; t < T; ++t)
+          for (int l = 0; l < L; ++l) {
+            const std::size_t s = static_cast<std::size_t>(t * L + l);
+            if (reach[s] <= 0) continue;
+            const std::int32_t d = solution.demands[s * n + i];
+            const std::int32_t b = t == 0 ? game.initial_storage(i) : 0;
+            v += reach[s] * (game.utility(i, d + b) - (game.slope(t, l) * (d + belief[s]) + game.intercept(t, l)) * d);
+          }
+        r.values[i] = v;
+      });
   }
+  errors.rethrow();
   r.value = mean_gain(r.best_response_values, r.values);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;

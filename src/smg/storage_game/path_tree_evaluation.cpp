@@ -83,10 +83,10 @@ class TreeWalk {
     if (game_.leader())
       leader_ += p * detail::expected_leader_payoff(*game_.leader(), total, variance, a, b, game_.energy(t, l));
 
-    // Others' mean demand at this node, kept for the best responses after the children.
-    std::vector<double>& others = others_[static_cast<std::size_t>(t)];
+    // Others' mean demand at this node, kept for the best responses after the children
+    // (which exist only with best responses).
     if (br_) {
-      for (std::size_t i = 0; i < n_; ++i) others[i] = total - moments_[i].demand;
+      for (std::size_t i = 0; i < n_; ++i) others_[static_cast<std::size_t>(t)][i] = total - moments_[i].demand;
       std::fill(continuation_[t].begin(), continuation_[t].end(), 0.0);
     }
     if (t + 1 < T_)
@@ -101,6 +101,7 @@ class TreeWalk {
       }
     if (!br_) return;
     // Backward induction: best value-to-go at (node, b) against E[D_−i | path].
+    const std::vector<double>& others = others_[static_cast<std::size_t>(t)];
     for (std::size_t i = 0; i < n_; ++i) {
       const std::size_t base = game_.level_index(i, 0);
       for (int lb = 0; lb < game_.storage_levels(i); ++lb) {
@@ -142,6 +143,15 @@ PathTreeResult evaluate_path_tree(const StorageGame& game, const Policy& policy,
                 fmt::format("the tree of renewable paths has more than {} nodes (the node limit); raise the limit "
                             "or use Monte Carlo / the Markov MDP",
                             node_limit));
+  // Per depth: the users' storage distributions, and with best responses two more of them
+  // and the others' mean demands.
+  const long double depths = static_cast<long double>(game.stages()) + 1;
+  require_memory(depths * sizeof(double) *
+                     (static_cast<long double>(game.level_entries()) * (best_responses ? 3 : 1) +
+                      (best_responses ? static_cast<long double>(game.users()) : 0)),
+                 fmt::format("the path-tree evaluation ({} depths × {} storage levels of all users)", game.stages() + 1,
+                             game.level_entries()),
+                 "users");
   const auto start = std::chrono::steady_clock::now();
   PathTreeResult r = TreeWalk(game, policy, best_responses).run();
   r.evaluation.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -37,6 +37,19 @@ TEST(PathTreeEvaluation, EqualsBruteForceEnumerationOfJointOutcomes) {
     }
 }
 
+// Without best responses the walk took a reference to others_[t] of an empty vector
+// (UBSan: reference binding to null pointer; an abort under _GLIBCXX_ASSERTIONS), which
+// the sanitizer build of this test catches.
+TEST(PathTreeEvaluation, WithAndWithoutBestResponsesGiveTheSameEvaluation) {
+  const Scenario s = testing::tiny_scenario(7, {2, 3, 2, 0, 2, 1, 3, true, false});
+  const StorageGame game(s);
+  const Policy policy = testing::random_policy(game, 8);
+  const PathTreeResult plain = evaluate_path_tree(game, policy, false), with = evaluate_path_tree(game, policy, true);
+  EXPECT_TRUE(plain.best_response_values.empty());
+  EXPECT_EQ(plain.evaluation.values, with.evaluation.values);
+  EXPECT_EQ(plain.evaluation.nodes, with.evaluation.nodes);
+}
+
 TEST(PathTreeEvaluation, NodeLimitIsEnforced) {
   const Scenario s = testing::tiny_scenario(3, {2, 3, 2, 0, 2, 1, 3, true, false});
   const StorageGame game(s);

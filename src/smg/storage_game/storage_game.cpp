@@ -1,10 +1,41 @@
 #include "smg/storage_game/storage_game.hpp"
 
 #include <algorithm>
+#include <limits>
 
 #include "smg/model/error.hpp"
 
 namespace smg {
+namespace {
+
+/// Feasible actions (d, c) of one user at storage level b, counted without enumerating
+/// them: with s = b + d available, c ranges over [max(0, s − bmax), min(cmax, s)], so
+/// f(s) = min(cmax, s) − max(0, s − bmax) + 1 (≥ 1 for s ≤ cmax + bmax, 0 beyond), and the
+/// count is Σ_{s = b + dmin}^{b + dmax} f(s) = G(b + dmax) − G(b + dmin − 1), G the prefix
+/// sum of f in closed form. Every term stays below 2^62 for levels ≤ 2^30.
+std::int64_t actions_at_level(std::int64_t dmin, std::int64_t dmax, std::int64_t bmax, std::int64_t cmax,
+                              std::int64_t b) {
+  auto sum_min = [](std::int64_t c, std::int64_t x) {  // Σ_{s=0}^{x} min(c, s)
+    return x <= c ? x * (x + 1) / 2 : c * (c + 1) / 2 + c * (x - c);
+  };
+  auto sum_excess = [](std::int64_t m, std::int64_t x) {  // Σ_{s=0}^{x} max(0, s − m)
+    return x <= m ? 0 : (x - m) * (x - m + 1) / 2;
+  };
+  auto G = [&](std::int64_t x) -> std::int64_t {
+    x = std::min(x, cmax + bmax);
+    return x < 0 ? 0 : sum_min(cmax, x) - sum_excess(bmax, x) + x + 1;
+  };
+  return G(b + dmax) - G(b + dmin - 1);
+}
+
+/// a·b, or nullopt if it overflows std::int64_t.
+std::optional<std::int64_t> product(std::int64_t a, std::int64_t b) {
+  std::int64_t r = 0;
+  if (__builtin_mul_overflow(a, b, &r)) return std::nullopt;
+  return r;
+}
+
+}  // namespace
 
 StorageGame::StorageGame(const Scenario& scenario)
     : n_(scenario.users.size()),
@@ -42,6 +73,43 @@ StorageGame::StorageGame(const Scenario& scenario)
         if (same(kinds_[j])) k = j;
     if (k == kinds_.size()) {
       Kind kind{u.dmin[i], u.dmax[i], u.bmax[i], u.cmax[i], {}, {}, {}};
+      // Sizes first, overflow-safe, before anything is allocated: the solvers index a user's
+      // T·L·(bmax + 1) states and T·L·A action probabilities (A: actions summed over b) in int.
+      constexpr std::int64_t kIndexLimit = std::numeric_limits<int>::max();
+      const std::optional<std::int64_t> stage_games = product(T_, L_);
+      const std::optional<std::int64_t> states =
+          stage_games ? product(*stage_games, std::int64_t{kind.bmax} + 1) : std::nullopt;
+      if (!states || *states > kIndexLimit)
+        throw Error("users",
+                    fmt::format("user {} has {} stages × {} renewable levels × {} storage levels = {} states, "
+                                "more than the limit of {} states per user; reduce bmax or the horizon",
+                                i + 1, T_, L_, std::int64_t{kind.bmax} + 1,
+                                states ? fmt::format("{}", *states) : std::string("more than 2^63"), kIndexLimit));
+      const std::int64_t action_limit = kIndexLimit / *stage_games;
+      std::int64_t actions = 0;
+      for (std::int64_t b = 0; b <= kind.bmax && actions <= action_limit; ++b) {
+        const std::int64_t here = actions_at_level(kind.dmin, kind.dmax, kind.bmax, kind.cmax, b);
+        if (here == 0)
+          throw Error(
+              fmt::format("users: user {} has no feasible action at storage level b = {} (needs some d in {}..{} and "
+                          "c in 0..{} with b + d − bmax ≤ c ≤ b + d, bmax = {})",
+                          i + 1, b, kind.dmin, kind.dmax, kind.cmax, kind.bmax));
+        actions += here;
+      }
+      if (actions > action_limit)
+        throw Error(
+            "users",
+            fmt::format("user {} (dmin = {}, dmax = {}, bmax = {}, cmax = {}) has more than {} feasible "
+                        "actions (d, c) per stage game, so more than the limit of {} action probabilities "
+                        "per user over {} stage games; reduce the demand range, bmax or cmax",
+                        i + 1, kind.dmin, kind.dmax, kind.bmax, kind.cmax, action_limit, kIndexLimit, *stage_games));
+      require_memory(static_cast<long double>(actions) * 2 * sizeof(std::int32_t),
+                     fmt::format("the action table of user {} ({} actions (d, c) over {} storage levels)", i + 1,
+                                 actions, std::int64_t{kind.bmax} + 1),
+                     "users");
+      kind.offset.reserve(static_cast<std::size_t>(kind.bmax) + 2);
+      kind.demand.reserve(static_cast<std::size_t>(actions));
+      kind.consumption.reserve(static_cast<std::size_t>(actions));
       for (int b = 0; b <= kind.bmax; ++b) {
         kind.offset.push_back(static_cast<int>(kind.demand.size()));
         for (std::int32_t d = kind.dmin; d <= kind.dmax; ++d)
@@ -49,19 +117,17 @@ StorageGame::StorageGame(const Scenario& scenario)
             kind.demand.push_back(d);
             kind.consumption.push_back(c);
           }
-        if (static_cast<int>(kind.demand.size()) == kind.offset.back())
-          throw Error(
-              fmt::format("users: user {} has no feasible action at storage level b = {} (needs some d in {}..{} and "
-                          "c in 0..{} with b + d − bmax ≤ c ≤ b + d, bmax = {})",
-                          i + 1, b, kind.dmin, kind.dmax, kind.cmax, kind.bmax));
       }
+      SMG_CHECK(static_cast<std::int64_t>(kind.demand.size()) == actions, "{} actions counted, {} built", actions,
+                kind.demand.size());
       kind.offset.push_back(static_cast<int>(kind.demand.size()));
       kinds_.push_back(std::move(kind));
     }
     kind_[i] = static_cast<std::int32_t>(k);
     const int levels = kinds_[k].bmax + 1;
     level_base_.push_back(level_base_.back() + static_cast<std::size_t>(levels));
-    state_base_.push_back(state_base_.back() + static_cast<std::size_t>(T_ * L_ * levels));
+    state_base_.push_back(state_base_.back() + static_cast<std::size_t>(T_) * static_cast<std::size_t>(L_) *
+                                                   static_cast<std::size_t>(levels));
     probability_base_.push_back(probability_base_.back() +
                                 static_cast<std::size_t>(T_ * L_) * static_cast<std::size_t>(kinds_[k].offset.back()));
   }

@@ -35,6 +35,55 @@ TEST(StorageGame, FeasibleActionsAreExactlyTheConstraintsOfSpec24) {
   }
 }
 
+// The counts of states and actions per user are computed before any table is built, in
+// closed form: they must equal the enumeration for every small bound.
+TEST(StorageGame, ActionCountsMatchEnumerationForEverySmallBound) {
+  for (std::int32_t dmin = 0; dmin <= 2; ++dmin)
+    for (std::int32_t dmax = dmin; dmax <= dmin + 3; ++dmax)
+      for (std::int32_t bmax = 0; bmax <= 3; ++bmax)
+        for (std::int32_t cmax = dmin; cmax <= dmax + bmax + 1; ++cmax) {
+          const Scenario s = testing::tiny_scenario(5, {1, 2, 2, dmin, dmax, bmax, cmax, false, false});
+          const StorageGame game(s);  // checks counted == built
+          int total = 0;
+          for (int b = 0; b <= bmax; ++b) {
+            int expected = 0;
+            for (int d = dmin; d <= dmax; ++d)
+              for (int c = 0; c <= cmax; ++c) expected += b + d - bmax <= c && c <= b + d;
+            EXPECT_EQ(game.action_count(0, b), expected) << dmin << " " << dmax << " " << bmax << " " << cmax;
+            total += expected;
+          }
+          EXPECT_EQ(game.probabilities(), static_cast<std::size_t>(4 * total));
+        }
+}
+
+// T·L·(bmax + 1) was computed in int (UBSan: signed overflow at T ≈ 1000, bmax = 720000).
+TEST(StorageGame, StateAndActionCountsBeyondTheIndexRangeAreRefused) {
+  std::string forecast;
+  for (int t = 0; t < 1000; ++t) forecast += (t ? ", " : "") + std::string("10");
+  const std::string head = "[renewables]\nforecast = [" + forecast +
+                           "]\nlevels = [1, 0, -1]\ntransition = [[0.5, 0.25, 0.25], [0.25, 0.5, 0.25], "
+                           "[0.25, 0.25, 0.5]]\n[pricing]\nalpha = 1\nbeta = 1\ngamma1 = 1\ngamma2 = 1\n";
+  const Scenario big = parse_scenario(head + "[[users]]\ntheta = 1\ndmax = 0\ncmax = 0\nbmax = 720_000\n", "big");
+  try {
+    StorageGame game(big);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "users: user 1 has 1000 stages × 3 renewable levels × 720001 storage levels = 2160003000 states, more "
+              "than the limit of 2147483647 states per user; reduce bmax or the horizon");
+  }
+  const Scenario wide = parse_scenario(head + "[[users]]\ntheta = 1\ndmax = 2000\nbmax = 2000\n", "wide");
+  try {
+    StorageGame game(wide);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("users: user 1 (dmin = 0, dmax = 2000, bmax = 2000, cmax = 4000) has more "
+                                         "than 715827 feasible actions (d, c) per stage game"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(StorageGame, UniformPolicyAndLayoutCoverEveryStateOnce) {
   const Scenario s = testing::tiny_scenario(2, {3, 3, 2, 0, 2, 2, 4, true, false});
   const StorageGame game(s);

@@ -1,0 +1,31 @@
+// libFuzzer target: the policy reader of smg evaluate, for the storage game of
+// scenarios/example2.toml (3 users with storage).
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "fuzz_common.hpp"
+#include "smg/io/scenario_file.hpp"
+#include "smg/io/storage_files.hpp"
+#include "smg/model/error.hpp"
+
+namespace {
+std::unique_ptr<smg::Scenario> scenario;
+std::unique_ptr<smg::StorageGame> game;
+}  // namespace
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  smg::fuzz::init();
+  scenario = std::make_unique<smg::Scenario>(smg::load_scenario(smg::fuzz::source_path("scenarios/example2.toml")));
+  game = std::make_unique<smg::StorageGame>(*scenario);
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  try {
+    (void)smg::parse_policy(std::string(reinterpret_cast<const char*>(data), size), "fuzz.json", *game);
+  } catch (const smg::Error&) {
+  }
+  return 0;
+}

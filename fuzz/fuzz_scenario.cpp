@@ -1,0 +1,22 @@
+// libFuzzer target: the scenario reader (TOML → validated model). Any exception but
+// smg::Error, any sanitizer report, crash or hang is a finding.
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+
+#include "fuzz_common.hpp"
+#include "smg/io/scenario_file.hpp"
+#include "smg/model/error.hpp"
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  smg::fuzz::init();
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  try {
+    (void)smg::parse_scenario(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.toml");
+  } catch (const smg::Error&) {
+  }
+  return 0;
+}

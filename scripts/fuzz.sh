@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets of fuzz/ (clang-14, AddressSanitizer + UBSan, in build-fuzz/)
+# and runs each for a bounded time on its committed corpus fuzz/corpus/NAME.
+# Usage: scripts/fuzz.sh [SECONDS per target, default 60] [NAME...]
+#   NAME: scenario, time_series, policy, chain_options (default: all)
+# New inputs go to build-fuzz/corpus/NAME; FUZZ_MERGE=1 then merges them, minimised, into
+# fuzz/corpus/NAME (keep it small: only inputs that add coverage). A crash, a sanitizer
+# report, a leak, an input slower than 10 s or above 2 GB RSS fails the run; the input is
+# saved as build-fuzz/crash-* (or timeout-*, oom-*) and printed.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-60}
+[ $# -gt 0 ] && shift
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(scenario time_series policy chain_options)
+
+CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Release -DSMG_BUILD_FUZZERS=ON >/dev/null
+cmake --build build-fuzz -j "$(nproc)" --target "${targets[@]/#/fuzz_}"
+
+for name in "${targets[@]}"; do
+  work=build-fuzz/corpus/$name
+  log=build-fuzz/fuzz_$name.log
+  mkdir -p "$work"
+  if ! UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 "build-fuzz/fuzz_$name" -max_total_time="$seconds" \
+      -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 -artifact_prefix=build-fuzz/ \
+      "$work" "fuzz/corpus/$name" >"$log" 2>&1; then
+    tail -n 60 "$log"
+    echo "fuzz.sh: fuzz_$name FAILED; the input is in build-fuzz/ (see $log)" >&2
+    exit 1
+  fi
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
+  rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log")
+  added=$(sed -n 's/^stat::new_units_added: *//p' "$log")
+  corpus=$(grep -o 'corp: [0-9]*/[0-9]*[a-zA-Z]*' "$log" | tail -n 1)
+  echo "fuzz.sh: fuzz_$name: $runs inputs in ${seconds} s ($rate exec/s), $added new, $corpus"
+  if [ "${FUZZ_MERGE:-0}" = 1 ]; then
+    "build-fuzz/fuzz_$name" -merge=1 -max_len=65536 "fuzz/corpus/$name" "$work" >>"$log" 2>&1
+    echo "fuzz.sh: fuzz/corpus/$name: $(ls "fuzz/corpus/$name" | wc -l) files, $(du -sh "fuzz/corpus/$name" | cut -f1)"
+  fi
+done

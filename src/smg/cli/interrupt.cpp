@@ -1,0 +1,34 @@
+#include "smg/cli/interrupt.hpp"
+
+#include <signal.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "smg/io/atomic_file.hpp"
+
+namespace smg::cli {
+
+void handle_interrupts() {
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  if (pthread_sigmask(SIG_BLOCK, &signals, nullptr) != 0) return;  // then the default action applies
+  // A signal arrives here, in an ordinary thread, so cleaning up is not limited to
+  // async-signal-safe calls.
+  std::thread([signals] {
+    int signal = 0;
+    while (sigwait(&signals, &signal) != 0) {
+    }
+    remove_temporary_outputs();
+    fmt::print(stderr, "\nsmg: interrupted by SIG{}; stopped, unfinished output removed\n", sigabbrev_np(signal));
+    std::fflush(stderr);
+    _exit(128 + signal);
+  }).detach();
+}
+
+}  // namespace smg::cli

@@ -1,0 +1,12 @@
+#pragma once
+// SIGINT and SIGTERM: the run stops with a message on stderr and exit status 128 + signal,
+// after removing its temporary outputs (io/atomic_file), so that no partial output is left
+// and an earlier --out directory stays as it was.
+
+namespace smg::cli {
+
+/// Blocks SIGINT and SIGTERM in this thread (and so in every thread started after it) and
+/// starts the thread that waits for them. Call first in main, before any other thread exists.
+void handle_interrupts();
+
+}  // namespace smg::cli

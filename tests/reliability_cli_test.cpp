@@ -1,0 +1,140 @@
+// Reliability through the binary: --out directories written whole, interrupted runs,
+// resource guards (work, memory, ulimit -v), progress off a terminal.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "cli_runner.hpp"
+
+namespace smg::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
+
+std::size_t entries(const fs::path& dir) {
+  return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
+}
+
+const std::string kChain = R"(
+[renewables]
+forecast = [100, 300, 200]
+levels = [50, 0, -50]
+transition = [[0.6, 0.3, 0.1], [0.2, 0.5, 0.3], [0.1, 0.3, 0.6]]
+[pricing]
+alpha = 200
+beta = 60
+gamma1 = 1
+gamma2 = 1
+[leader]
+unit_cost = 1
+penalty = 0.001
+target = 10
+)";
+
+TEST(OutDirectory, ANewRunLeavesNoStaleFileOfAnEarlierOne) {
+  TempDir dir;
+  // FIP writes fip_trace.csv; the potential maximiser does not: it must not stay behind.
+  const std::string example = quote(source_path("scenarios/example1.toml"));
+  ASSERT_EQ(run_smg("solve " + example + " --solver fip --out " + quote(dir / "out")).exit_code, 0);
+  ASSERT_TRUE(fs::exists(dir / "out" / "fip_trace.csv"));
+  write_text(dir / "out" / "notes.txt", "stale");
+  const CliResult r = run_smg("solve " + example + " --out " + quote(dir / "out"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out" / "fip_trace.csv"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "notes.txt"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "summary.json"));
+  EXPECT_EQ(entries(dir.path()), 1u) << "a temporary directory is left";
+}
+
+// SIGTERM (as SIGINT) in the middle of a run: a message, exit 128 + 15, the earlier
+// results as they were and no temporary directory (the report's is written from the start).
+TEST(Interrupt, ATerminatedRunLeavesTheEarlierOutputAndNoTemporaryFiles) {
+  TempDir dir;
+  fs::create_directories(dir / "r");
+  write_text(dir / "r" / "index.html", "an earlier report");
+  TempDir script;
+  write_text(script / "run.sh", "'" + std::string(SMG_BINARY) + "' report " +
+                                    quote(source_path("scenarios/example2.toml")) + " --out " + quote(dir / "r") +
+                                    " --learn-iterations 1000000 --quiet & pid=$!\nsleep 2\nkill -TERM $pid\n"
+                                    "wait $pid\necho \"exit $?\"\n");
+  const CliResult r = run_command("sh " + quote(script / "run.sh"));
+  EXPECT_NE(r.out.find("exit 143"), std::string::npos) << r.out << r.err;
+  EXPECT_NE(r.err.find("smg: interrupted by SIGTERM; stopped, unfinished output removed"), std::string::npos) << r.err;
+  EXPECT_EQ(read_text(dir / "r" / "index.html"), "an earlier report");
+  EXPECT_EQ(entries(dir / "r"), 1u);
+  EXPECT_EQ(entries(dir.path()), 1u) << "a temporary directory is left";
+}
+
+TEST(Progress, IsShownOffATerminalOnlyWhenAskedFor) {
+  const std::string example = quote(source_path("scenarios/example2.toml"));
+  const CliResult quiet = run_smg("learn " + example + " --iterations 20");
+  ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
+  EXPECT_EQ(quiet.err, "");
+  const CliResult asked = run_smg("learn " + example + " --iterations 20 --progress");
+  ASSERT_EQ(asked.exit_code, 0) << asked.err;
+  EXPECT_NE(asked.err.find("FP+MDP iteration 20/20"), std::string::npos) << asked.err;
+  EXPECT_EQ(asked.out, quiet.out);
+}
+
+// Work that would run for hours is refused before it starts, with the estimate and the limit.
+TEST(WorkGuard, HugeGridsAndDemandRangesAreRefusedBeforeStarting) {
+  TempDir dir;
+  const std::string example = quote(source_path("scenarios/example1.toml"));
+  const CliResult grid =
+      run_smg("price " + example + " --alpha 1:30:10000 --beta 1:30:10000 --out " + quote(dir / "out"));
+  EXPECT_EQ(grid.exit_code, 1);
+  EXPECT_NE(grid.err.find("10000 × 10000 = 100000000 grid points need about"), std::string::npos) << grid.err;
+  EXPECT_NE(grid.err.find("more than the limit of 1e+11"), std::string::npos) << grid.err;
+  write_text(dir / "wide.toml", kChain + "[[users]]\ncount = 50\ntheta = 1e3\ndmax = 536_870_911\n");
+  const CliResult wide = run_smg("solve " + quote(dir / "wide.toml") + " --out " + quote(dir / "out"));
+  EXPECT_EQ(wide.exit_code, 1);
+  EXPECT_NE(wide.err.find("users: solving the demand game for 50 users with 26843545550 demand units"),
+            std::string::npos)
+      << wide.err;
+  EXPECT_TRUE(wide.out.empty());
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+// Under a 1 GB address-space limit (ulimit -v), inputs that need more are refused with
+// the numbers and the limit, exit 1, nothing written. Not in the sanitizer build (ASan
+// cannot start under ulimit -v; scripts/test.sh excludes MemoryLimitCli there).
+void expect_refused_under_ulimit(const std::string& args, const std::string& message, const TempDir& dir) {
+  const CliResult r =
+      run_command("ulimit -v 1000000; '" + std::string(SMG_BINARY) + "' " + args + " --out " + quote(dir / "out"));
+  EXPECT_EQ(r.exit_code, 1) << args << "\n" << r.err;
+  EXPECT_NE(r.err.find(message), std::string::npos) << args << "\n" << r.err;
+  EXPECT_NE(r.err.find("(ulimit -v)"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  EXPECT_EQ(entries(dir.path()), 1u) << "a temporary file is left";
+}
+
+TEST(MemoryLimitCli, SolvePriceAndLearnRefuseWhatDoesNotFit) {
+  TempDir dir;
+  const std::string many = dir / "many.toml";
+  write_text(many, kChain +
+                       "[pricing.grid]\nalpha = [100, 200]\nbeta = [60]\n[[users]]\ncount = 40_000_000\n"
+                       "theta = { distribution = \"uniform\", low = 0.5, high = 1.5, seed = 3 }\ndmax = 4\n");
+  const std::string need = "users: 40000000 users over 9 stage games (reduce the group counts) need about";
+  expect_refused_under_ulimit("solve " + quote(many), need, dir);
+  expect_refused_under_ulimit("price " + quote(many), need, dir);
+  // One user whose policy has 2.7·10^8 action probabilities (2.2 GB).
+  std::string forecast;
+  for (int t = 0; t < 20; ++t) forecast += (t ? ", " : "") + std::string("10");
+  const std::string storage = dir / "storage.toml";
+  write_text(storage, "[renewables]\nforecast = [" + forecast +
+                          "]\nlevels = [2, 1, 0, -1, -2]\n[renewables.transition]\n" +
+                          "[pricing]\nalpha = 1\nbeta = 1\ngamma1 = 1\ngamma2 = 1\n"
+                          "[[users]]\ntheta = 1\ndmax = 50\nbmax = 300\n");
+  std::string text = read_text(storage);
+  text.replace(text.find("[renewables.transition]\n"), 24,
+               "transition = [[0.2, 0.2, 0.2, 0.2, 0.2], [0.2, 0.2, 0.2, 0.2, 0.2], [0.2, 0.2, 0.2, 0.2, 0.2], "
+               "[0.2, 0.2, 0.2, 0.2, 0.2], [0.2, 0.2, 0.2, 0.2, 0.2]]\n");
+  write_text(storage, text);
+  expect_refused_under_ulimit("learn " + quote(storage) + " --iterations 10", "users: FP + MDP on 1 users", dir);
+}
+
+}  // namespace
+}  // namespace smg::testing
