@@ -11,11 +11,11 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2")
 
 option(SMG_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SMG_BUILD_BENCH "Build the Google Benchmark programs" ON)
-# CI's second build (scripts/test.sh): the whole suite under AddressSanitizer and
-# UndefinedBehaviorSanitizer, with libstdc++'s assertions (bounds-checked operator[]).
+# CI's second build (scripts/test.sh sanitize, scripts/fuzz.sh: build-asan/ with clang-14):
+# the whole suite under AddressSanitizer and UndefinedBehaviorSanitizer with libstdc++'s
+# assertions (bounds-checked operator[]), and the libFuzzer targets of fuzz/.
 option(SMG_SANITIZE "Build everything with -fsanitize=address,undefined and _GLIBCXX_ASSERTIONS" OFF)
-# The libFuzzer targets of fuzz/ (clang only: CXX=clang++-14, a build directory of their own).
-option(SMG_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+option(SMG_BUILD_FUZZERS "Also build the libFuzzer targets in fuzz/ (needs clang; implies SMG_SANITIZE)" OFF)
 
 if(SMG_SANITIZE OR SMG_BUILD_FUZZERS)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
@@ -27,9 +27,7 @@ if(SMG_BUILD_FUZZERS)
     message(FATAL_ERROR "SMG_BUILD_FUZZERS needs clang (libFuzzer): configure a separate build directory with "
                         "CXX=clang++-14 (scripts/fuzz.sh does)")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link)
-  set(SMG_BUILD_TESTS OFF)
-  set(SMG_BUILD_BENCH OFF)
+  add_compile_options(-fsanitize=fuzzer-no-link)  # coverage for libFuzzer; harmless in the other programs
 endif()
 
 find_package(tomlplusplus REQUIRED)

@@ -1,31 +1,36 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets of fuzz/ (clang-14, AddressSanitizer + UBSan, in build-fuzz/)
-# and runs each for a bounded time on its committed corpus fuzz/corpus/NAME.
+# Builds the libFuzzer targets of fuzz/ with clang-14 (AddressSanitizer + UBSan, in
+# build-asan/, the sanitizer build of scripts/test.sh) and runs each for a bounded time on
+# its committed corpus fuzz/corpus/NAME.
 # Usage: scripts/fuzz.sh [SECONDS per target, default 60] [NAME...]
+#        scripts/fuzz.sh build   (only configure build-asan/; scripts/test.sh then builds it all)
 #   NAME: scenario, time_series, policy, chain_options (default: all)
-# New inputs go to build-fuzz/corpus/NAME; FUZZ_MERGE=1 then merges them, minimised, into
+# New inputs go to build-asan/corpus/NAME; FUZZ_MERGE=1 then merges them, minimised, into
 # fuzz/corpus/NAME (keep it small: only inputs that add coverage). A crash, a sanitizer
 # report, a leak, an input slower than 10 s or above 2 GB RSS fails the run; the input is
-# saved as build-fuzz/crash-* (or timeout-*, oom-*) and printed.
+# saved as build-asan/crash-* (or timeout-*, oom-*) and the log's tail printed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 [ $# -gt 0 ] && shift
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(scenario time_series policy chain_options)
+build=build-asan
 
-CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Release -DSMG_BUILD_FUZZERS=ON >/dev/null
-cmake --build build-fuzz -j "$(nproc)" --target "${targets[@]/#/fuzz_}"
+CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DSMG_SANITIZE=ON \
+  -DSMG_BUILD_FUZZERS=ON -DSMG_BUILD_BENCH=OFF >/dev/null
+[ "$seconds" = build ] && exit 0
+cmake --build "$build" -j "$(nproc)" --target "${targets[@]/#/fuzz_}"
 
 for name in "${targets[@]}"; do
-  work=build-fuzz/corpus/$name
-  log=build-fuzz/fuzz_$name.log
+  work=$build/corpus/$name
+  log=$build/fuzz_$name.log
   mkdir -p "$work"
-  if ! UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 "build-fuzz/fuzz_$name" -max_total_time="$seconds" \
-      -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 -artifact_prefix=build-fuzz/ \
+  if ! UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 "$build/fuzz_$name" -max_total_time="$seconds" \
+      -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 -artifact_prefix=$build/ \
       "$work" "fuzz/corpus/$name" >"$log" 2>&1; then
     tail -n 60 "$log"
-    echo "fuzz.sh: fuzz_$name FAILED; the input is in build-fuzz/ (see $log)" >&2
+    echo "fuzz.sh: fuzz_$name FAILED; the input is in $build/ (see $log)" >&2
     exit 1
   fi
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
@@ -34,7 +39,7 @@ for name in "${targets[@]}"; do
   corpus=$(grep -o 'corp: [0-9]*/[0-9]*[a-zA-Z]*' "$log" | tail -n 1)
   echo "fuzz.sh: fuzz_$name: $runs inputs in ${seconds} s ($rate exec/s), $added new, $corpus"
   if [ "${FUZZ_MERGE:-0}" = 1 ]; then
-    "build-fuzz/fuzz_$name" -merge=1 -max_len=65536 "fuzz/corpus/$name" "$work" >>"$log" 2>&1
+    "$build/fuzz_$name" -merge=1 -max_len=65536 "fuzz/corpus/$name" "$work" >>"$log" 2>&1
     echo "fuzz.sh: fuzz/corpus/$name: $(ls "fuzz/corpus/$name" | wc -l) files, $(du -sh "fuzz/corpus/$name" | cut -f1)"
   fi
 done

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Sets up, builds and runs every test, in steps (all by default, or the ones named):
 #   release   the GoogleTest suite of the Release build in build/ (ctest)
-#   sanitize  the same suite built with AddressSanitizer + UndefinedBehaviorSanitizer and
-#             libstdc++ assertions in build-asan/ (every test but those a sanitizer cannot run)
+#   sanitize  the same suite built by clang-14 with AddressSanitizer + UndefinedBehaviorSanitizer
+#             and libstdc++ assertions in build-asan/ (every test but those a sanitizer cannot
+#             run), where the fuzz targets are built too
 #   fuzz      each libFuzzer target of fuzz/ for FUZZ_SECONDS (default 20) on its corpus
 # Usage: scripts/test.sh [STEP...]. A new step is one more case below.
 set -euo pipefail
@@ -26,7 +27,7 @@ for step in "${steps[@]}"; do
       ctest --test-dir build --output-on-failure -j "$jobs"
       ;;
     sanitize)
-      cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Release -DSMG_SANITIZE=ON -DSMG_BUILD_BENCH=OFF >/dev/null
+      scripts/fuzz.sh build
       cmake --build build-asan -j "$jobs"
       ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
         ctest --test-dir build-asan --output-on-failure -j "$jobs" -E "$sanitizer_excluded"

@@ -100,7 +100,8 @@ TEST(WorkGuard, HugeGridsAndDemandRangesAreRefusedBeforeStarting) {
 // Under a 1 GB address-space limit (ulimit -v), inputs that need more are refused with
 // the numbers and the limit, exit 1, nothing written. Not in the sanitizer build (ASan
 // cannot start under ulimit -v; scripts/test.sh excludes MemoryLimitCli there).
-void expect_refused_under_ulimit(const std::string& args, const std::string& message, const TempDir& dir) {
+void expect_refused_under_ulimit(const std::string& args, const std::string& message) {
+  TempDir dir;
   const CliResult r =
       run_command("ulimit -v 1000000; '" + std::string(SMG_BINARY) + "' " + args + " --out " + quote(dir / "out"));
   EXPECT_EQ(r.exit_code, 1) << args << "\n" << r.err;
@@ -108,7 +109,7 @@ void expect_refused_under_ulimit(const std::string& args, const std::string& mes
   EXPECT_NE(r.err.find("(ulimit -v)"), std::string::npos) << r.err;
   EXPECT_TRUE(r.out.empty()) << r.out;
   EXPECT_FALSE(fs::exists(dir / "out"));
-  EXPECT_EQ(entries(dir.path()), 1u) << "a temporary file is left";
+  EXPECT_EQ(entries(dir.path()), 0u) << "a temporary file is left";
 }
 
 TEST(MemoryLimitCli, SolvePriceAndLearnRefuseWhatDoesNotFit) {
@@ -117,9 +118,9 @@ TEST(MemoryLimitCli, SolvePriceAndLearnRefuseWhatDoesNotFit) {
   write_text(many, kChain +
                        "[pricing.grid]\nalpha = [100, 200]\nbeta = [60]\n[[users]]\ncount = 40_000_000\n"
                        "theta = { distribution = \"uniform\", low = 0.5, high = 1.5, seed = 3 }\ndmax = 4\n");
-  const std::string need = "users: 40000000 users over 9 stage games (reduce the group counts) need about";
-  expect_refused_under_ulimit("solve " + quote(many), need, dir);
-  expect_refused_under_ulimit("price " + quote(many), need, dir);
+  const std::string need = "users: 40000000 users over 9 stage games would take about";
+  expect_refused_under_ulimit("solve " + quote(many), need);
+  expect_refused_under_ulimit("price " + quote(many), need);
   // One user whose policy has 2.7·10^8 action probabilities (2.2 GB).
   std::string forecast;
   for (int t = 0; t < 20; ++t) forecast += (t ? ", " : "") + std::string("10");
@@ -133,7 +134,7 @@ TEST(MemoryLimitCli, SolvePriceAndLearnRefuseWhatDoesNotFit) {
                "transition = [[0.2, 0.2, 0.2, 0.2, 0.2], [0.2, 0.2, 0.2, 0.2, 0.2], [0.2, 0.2, 0.2, 0.2, 0.2], "
                "[0.2, 0.2, 0.2, 0.2, 0.2], [0.2, 0.2, 0.2, 0.2, 0.2]]\n");
   write_text(storage, text);
-  expect_refused_under_ulimit("learn " + quote(storage) + " --iterations 10", "users: FP + MDP on 1 users", dir);
+  expect_refused_under_ulimit("learn " + quote(storage) + " --iterations 10", "users: FP + MDP on 1 users");
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <thread>
 
 #include <fmt/format.h>
@@ -11,6 +12,11 @@
 #include "smg/io/atomic_file.hpp"
 
 namespace smg::cli {
+namespace {
+std::atomic<pid_t> child_process{0};
+}  // namespace
+
+void set_child_process(pid_t child) { child_process = child; }
 
 void handle_interrupts() {
   sigset_t signals;
@@ -24,6 +30,7 @@ void handle_interrupts() {
     int signal = 0;
     while (sigwait(&signals, &signal) != 0) {
     }
+    if (const pid_t child = child_process; child > 0) kill(child, signal);
     remove_temporary_outputs();
     fmt::print(stderr, "\nsmg: interrupted by SIG{}; stopped, unfinished output removed\n", sigabbrev_np(signal));
     std::fflush(stderr);

@@ -3,10 +3,16 @@
 // after removing its temporary outputs (io/atomic_file), so that no partial output is left
 // and an earlier --out directory stays as it was.
 
+#include <sys/types.h>
+
 namespace smg::cli {
 
 /// Blocks SIGINT and SIGTERM in this thread (and so in every thread started after it) and
 /// starts the thread that waits for them. Call first in main, before any other thread exists.
 void handle_interrupts();
+
+/// While a child process runs (smg report's plotting script), an interrupt is passed on to
+/// it before smg exits; 0: none.
+void set_child_process(pid_t child);
 
 }  // namespace smg::cli

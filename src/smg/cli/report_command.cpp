@@ -17,6 +17,7 @@
 
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
+#include "smg/cli/interrupt.hpp"
 #include "smg/demand_game/demand_game_solver.hpp"
 #include "smg/demand_game/lifting.hpp"
 #include "smg/io/atomic_file.hpp"
@@ -155,6 +156,7 @@ void run_plotter(const std::string& python, const fs::path& script, const std::v
   posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGMASK);
   const int spawned = posix_spawnp(&pid, python.c_str(), nullptr, &attributes, argv.data(), environ);
   posix_spawnattr_destroy(&attributes);
+  if (spawned == 0) set_child_process(pid);
   if (spawned != 0)
     throw Error("--python", fmt::format("cannot run {} ({}); install Debian's python3-matplotlib (scripts/setup.sh) or "
                                         "give --python PATH",
@@ -162,6 +164,7 @@ void run_plotter(const std::string& python, const fs::path& script, const std::v
   int status = 0;
   while (waitpid(pid, &status, 0) < 0)
     if (errno != EINTR) throw Error(fmt::format("waiting for the plotting script failed ({})", std::strerror(errno)));
+  set_child_process(0);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
     throw Error(fmt::format("the plotting script {} failed ({}); its message is above. index.html was not written",
                             script.string(),

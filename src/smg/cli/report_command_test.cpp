@@ -249,7 +249,8 @@ TEST_F(ReportCommand, AFailingPlotterLeavesTheEarlierReportAsItWas) {
   // The directory is replaced whole or not at all: the earlier report, and nothing else.
   EXPECT_EQ(read_text(dir / "r/index.html"), "an old page");
   EXPECT_FALSE(fs::exists(dir / "r/solve"));
-  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 2) << "a temporary directory is left";
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()), 2)
+      << "a temporary directory is left";
 }
 
 TEST_F(ReportCommand, BadInputWritesNothing) {

@@ -1,11 +1,13 @@
 #include "smg/io/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <stdio.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <mutex>
@@ -44,6 +46,23 @@ void forget(const fs::path& p) {
 void remember(const fs::path& p) {
   const std::lock_guard<std::mutex> lock(registry_mutex());
   registry().insert(p);
+}
+
+/// Removes the temporary siblings of `target` left by runs that were killed (SIGKILL, power
+/// loss): ".NAME.PID.N.tmp" whose process no longer exists.
+void remove_stale_siblings(const fs::path& target) {
+  const std::string prefix = "." + target.filename().string() + ".";
+  std::error_code ec;
+  for (const fs::directory_entry& entry :
+       fs::directory_iterator(target.parent_path().empty() ? "." : target.parent_path(), ec)) {
+    const std::string name = entry.path().filename().string();
+    if (!name.starts_with(prefix) || !name.ends_with(".tmp")) continue;
+    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+    if (pid > 0 && pid != getpid() && kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
+      std::error_code ignored;
+      fs::remove_all(entry.path(), ignored);
+    }
+  }
 }
 
 /// Renames `from` to `to` and forgets `from`, as one step for remove_temporary_outputs.
@@ -97,6 +116,7 @@ OutputDirectory::OutputDirectory(fs::path target) : target_(std::move(target)) {
   if (fs::exists(target_, ec) && !fs::is_directory(target_, ec))
     throw Error(fmt::format("{}: exists and is not a directory; --out needs a directory", target_.string()));
   if (!target_.parent_path().empty()) ensure_directory(target_.parent_path());
+  remove_stale_siblings(target_);
   staging_ = temporary_sibling(target_);
   remember(staging_);
   if (!fs::create_directory(staging_, ec) || ec) {

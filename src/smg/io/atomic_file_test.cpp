@@ -74,5 +74,18 @@ TEST(OutputDirectory, RefusesAFileInTheWay) {
   EXPECT_EQ(read_text(tmp / "out"), "a file");
 }
 
+TEST(OutputDirectory, RemovesWhatAKilledRunLeftBeside) {
+  TempDir tmp;
+  // PID 2^22 + 1 is above Linux's pid_max: no such process.
+  fs::create_directories(tmp / ".out.4194305.0.tmp" / "solve");
+  fs::create_directories(tmp / ".other.4194305.0.tmp");
+  {
+    OutputDirectory out(tmp / "out");
+    out.commit();
+  }
+  EXPECT_FALSE(fs::exists(tmp / ".out.4194305.0.tmp"));
+  EXPECT_TRUE(fs::exists(tmp / ".other.4194305.0.tmp"));  // not this target's
+}
+
 }  // namespace
 }  // namespace smg

@@ -406,7 +406,7 @@ Scenario build(const toml::table& root) {
   const auto stage_games = static_cast<std::uint64_t>(s.chain.stage_games());
   const long double need = static_cast<long double>(n) *
                            (Population::bytes_per_user + kBytesPerUserExtra + kBytesPerUserStage * stage_games);
-  require_memory(need, fmt::format("{} users over {} stage games (reduce the group counts)", n, stage_games), "users");
+  require_memory(need, fmt::format("{} users over {} stage games", n, stage_games), "users", "reduce the group counts");
   s.users = Population::from_groups(groups);
   s.validate();
   return s;

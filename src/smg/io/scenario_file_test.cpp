@@ -144,12 +144,11 @@ TEST(ScenarioFile, DeepDottedKeysAndNestingAreRefusedBeforeParsing) {
 
 TEST(ScenarioFile, FileSizeAndLineLengthAreLimited) {
   const std::string users = "[[users]]\ntheta = 1\ndmax = 2\n";
-  const std::string long_line = "description = \"" + std::string(std::size_t{17} << 20, 'x') + "\"\n";
+  const std::string long_line = "# " + std::string(std::size_t{17} << 20, 'x') + "\n";
   EXPECT_EQ(message_of(kHead + long_line + users),
-            "s.toml:15: the line is 17825808 characters long, more than the limit of 16777216 for a scenario file");
-  std::string big = kHead;
-  while (big.size() <= (std::size_t{64} << 20)) big += "# " + std::string(1000, 'x') + "\n";
-  EXPECT_EQ(message_of(big + users), "s.toml: is larger than the limit of 64 MB for a scenario file");
+            "s.toml:15: the line is 17825794 characters long, more than the limit of 16777216 for a scenario file");
+  EXPECT_EQ(message_of(std::string((std::size_t{64} << 20) + 1, '\n')),
+            "s.toml: is larger than the limit of 64 MB for a scenario file");
 }
 
 // θ = 1e308 was accepted and wrote null (an infinite payoff) into the JSON results.

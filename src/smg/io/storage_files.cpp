@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -43,7 +44,8 @@ std::string json_type(const Json& v) {
 std::int64_t integer_field(const Json& object, const char* key, const std::string& path) {
   const Json& v = field(object, key, path);
   if (!v.is_number_integer()) throw Error(child(path, key), fmt::format("is {}, must be an integer", json_type(v)));
-  if (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(INT64_MAX))
+  if (v.is_number_unsigned() &&
+      v.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
     throw Error(child(path, key), fmt::format("value {} is out of range", v.dump()));
   return v.get<std::int64_t>();
 }
@@ -57,14 +59,12 @@ std::string string_field(const Json& object, const char* key, const std::string&
 /// Parses JSON text whose nesting is at most `max_depth`; throws smg::Error naming
 /// `source`, the line and the column.
 Json parse_json(const std::string& text, const std::string& source, int max_depth) {
-  struct TooDeep {
-    std::size_t depth;
-  };
+  struct TooDeep {};
   try {
     return Json::parse(text, [&](int depth, Json::parse_event_t event, Json&) {
       if ((event == Json::parse_event_t::object_start || event == Json::parse_event_t::array_start) &&
           depth >= max_depth)
-        throw TooDeep{static_cast<std::size_t>(depth) + 1};
+        throw TooDeep{};
       return true;
     });
   } catch (const Json::parse_error& e) {
@@ -74,8 +74,25 @@ Json parse_json(const std::string& text, const std::string& source, int max_dept
       what = what.substr(colon + 2);
     throw Error(fmt::format("{}:{}:{}: not valid JSON: {}", source, at.line, at.column, what));
   } catch (const TooDeep&) {
-    throw Error(fmt::format("{}: arrays and objects nest more than {} deep, more than a policy file has (5)", source,
-                            max_depth));
+    // Where: the first bracket beyond the limit, outside strings.
+    std::size_t at = 0;
+    int depth = 0;
+    for (bool in_string = false; at < text.size(); ++at) {
+      const char c = text[at];
+      if (in_string) {
+        if (c == '\\') ++at;
+        in_string = c != '"';
+      } else if (c == '"') {
+        in_string = true;
+      } else if ((c == '[' || c == '{') && ++depth > max_depth) {
+        break;
+      } else if (c == ']' || c == '}') {
+        --depth;
+      }
+    }
+    const TextPosition p = position_of(text, at);
+    throw Error(fmt::format("{}:{}:{}: arrays and objects nest more than {} deep, more than a policy file has (5)",
+                            source, p.line, p.column, max_depth));
   }
 }
 

@@ -61,9 +61,10 @@ TEST_F(PolicyFile, AWrongFieldTypeNamesTheFileAndTheKey) {
 // A policy nesting arrays tens of thousands deep (120 KB) ended in a segmentation fault.
 TEST_F(PolicyFile, DeepNestingIsRefusedWhileParsing) {
   const std::string deep = std::string(60000, '[') + std::string(60000, ']');
-  EXPECT_EQ(message_of(deep), "p.json: arrays and objects nest more than 16 deep, more than a policy file has (5)");
-  EXPECT_EQ(message_of(R"({"format": "smg-policy", "levels": )" + deep + "}"),
-            "p.json: arrays and objects nest more than 16 deep, more than a policy file has (5)");
+  EXPECT_EQ(message_of(deep),
+            "p.json:1:17: arrays and objects nest more than 16 deep, more than a policy file has (5)");
+  EXPECT_EQ(message_of("{\"format\": \"smg-policy\", \"[[[[\": 1,\n\"levels\": " + deep + "}"),
+            "p.json:2:26: arrays and objects nest more than 16 deep, more than a policy file has (5)");
 }
 
 TEST_F(PolicyFile, InvalidJsonNamesTheLineAndColumn) {

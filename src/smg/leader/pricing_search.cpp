@@ -30,7 +30,7 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
                     "of {:.0e} (about half an hour); use fewer grid points",
                     grid.alpha.size(), grid.beta.size(), points, work, solver.operations(lower), kMaxSolveOperations));
   require_memory(static_cast<long double>(points) * sizeof(PricingGridPoint),
-                 fmt::format("the results of {} grid points", points), "pricing.grid");
+                 fmt::format("the results of {} grid points", points), "pricing.grid", "use fewer grid points");
   PricingSearchResult result;
   result.grid.reserve(points);
   for (double alpha : grid.alpha)

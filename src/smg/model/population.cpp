@@ -191,18 +191,18 @@ MemoryBudget memory_budget() {
   if (const char* mb = std::getenv("SMG_MEMORY_LIMIT_MB")) {
     char* end = nullptr;
     const unsigned long long limit = std::strtoull(mb, &end, 10);
-    if (end != mb && *end == 0 && (limit << 20) < budget.bytes)
+    if (end != mb && *end == 0 && limit < (std::uint64_t{1} << 40) && (limit << 20) < budget.bytes)
       budget = {limit << 20, fmt::format("SMG_MEMORY_LIMIT_MB = {}", limit)};
   }
   return budget;
 }
 
-void require_memory(long double bytes, const std::string& what, const std::string& key) {
+void require_memory(long double bytes, const std::string& what, const std::string& key, const std::string& advice) {
   const MemoryBudget budget = memory_budget();
   if (bytes > static_cast<long double>(budget.bytes))
-    throw Error(key,
-                fmt::format("{} need about {:.3g} GB of memory, more than the {:.3g} GB available ({})", what,
-                            static_cast<double>(bytes / 1e9), static_cast<double>(budget.bytes) / 1e9, budget.source));
+    throw Error(key, fmt::format("{} would take about {:.3g} GB of memory, more than the {:.3g} GB available ({}){}{}",
+                                 what, static_cast<double>(bytes / 1e9), static_cast<double>(budget.bytes) / 1e9,
+                                 budget.source, advice.empty() ? "" : "; ", advice));
 }
 
 }  // namespace smg

@@ -82,8 +82,9 @@ struct MemoryBudget {
 };
 MemoryBudget memory_budget();
 
-/// Throws smg::Error(key, …) if `bytes` exceed the budget: "`what` need about X GB of
-/// memory, more than the Y GB available (source)".
-void require_memory(long double bytes, const std::string& what, const std::string& key);
+/// Throws smg::Error(key, …) if `bytes` exceed the budget: "`what` would take about X GB of
+/// memory, more than the Y GB available (source); `advice`".
+void require_memory(long double bytes, const std::string& what, const std::string& key,
+                    const std::string& advice = "");
 
 }  // namespace smg

@@ -39,7 +39,7 @@ TEST(MemoryBudget, FollowsTheAddressSpaceLimit) {
       require_memory(3e9, "a test", "key");
       _exit(14);
     } catch (const Error& e) {
-      if (std::string(e.what()).find("key: a test need about 3 GB of memory, more than the") != 0) _exit(15);
+      if (std::string(e.what()).find("key: a test would take about 3 GB of memory, more than the") != 0) _exit(15);
     }
     _exit(0);
   }

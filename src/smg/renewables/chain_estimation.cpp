@@ -121,7 +121,7 @@ ChainEstimate estimate_chain(const ReplicateMatrix& zeta, const ChainEstimationO
   // Counts of consecutive-stage pairs ω^t → ω^{t+1}, over every replicate.
   const int matrices = options.per_stage ? T - 1 : 1;
   require_memory(static_cast<long double>(matrices) * L * L * (sizeof(long) + sizeof(double)),
-                 fmt::format("{} transition matrices of {} × {} levels", matrices, L, L), "levels");
+                 fmt::format("{} transition matrices of {} × {} levels", matrices, L, L), "levels", "use fewer levels");
   e.counts.assign(matrices, std::vector<std::vector<long>>(L, std::vector<long>(L, 0)));
   for (int r = 0; r < R; ++r)
     for (int t = 0; t + 1 < T; ++t) ++e.counts[options.per_stage ? t : 0][e.level_index[r][t]][e.level_index[r][t + 1]];

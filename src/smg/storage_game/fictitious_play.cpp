@@ -121,7 +121,7 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
           tracked_states * sizeof(ActionTrace) + tracked_actions * sizeof(StorageAction),
       fmt::format("FP + MDP on {} users ({} action probabilities, {} checkpoints of {} tracked states)", n,
                   game.probabilities(), static_cast<double>(checkpoints), static_cast<double>(tracked_states)),
-      "users");
+      "users", "reduce the users, their storage levels, or the checkpoints (--checkpoint-every)");
   r.policy = Policy::uniform(game);
   r.schedule = every == 1 ? "every iteration" : every > 1 ? fmt::format("every {} iterations", every) : "log-spaced";
   r.checkpoints = fictitious_play_checkpoints(options.iterations, every);

@@ -43,7 +43,8 @@ LatticePass lattice_pass(const StorageGame& game, const Policy& policy) {
   const int T = game.stages(), L = game.levels();
   const std::size_t S = static_cast<std::size_t>(T * L);
   require_memory(static_cast<long double>(n) * S * 2 * sizeof(double),
-                 fmt::format("the lattice evaluation ({} users × {} stage games)", n, S), "users");
+                 fmt::format("the lattice evaluation ({} users × {} stage games)", n, S), "users",
+                 "reduce the users or the stage games");
   LatticePass r;
   r.stage_games = T * L;
   r.reach = game.chain().reach_probabilities();

@@ -151,7 +151,7 @@ PathTreeResult evaluate_path_tree(const StorageGame& game, const Policy& policy,
                       (best_responses ? static_cast<long double>(game.users()) : 0)),
                  fmt::format("the path-tree evaluation ({} depths × {} storage levels of all users)", game.stages() + 1,
                              game.level_entries()),
-                 "users");
+                 "users", "use Monte Carlo (--method montecarlo, --nashconv markov)");
   const auto start = std::chrono::steady_clock::now();
   PathTreeResult r = TreeWalk(game, policy, best_responses).run();
   r.evaluation.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -106,7 +106,7 @@ StorageGame::StorageGame(const Scenario& scenario)
       require_memory(static_cast<long double>(actions) * 2 * sizeof(std::int32_t),
                      fmt::format("the action table of user {} ({} actions (d, c) over {} storage levels)", i + 1,
                                  actions, std::int64_t{kind.bmax} + 1),
-                     "users");
+                     "users", "reduce the demand range, bmax or cmax");
       kind.offset.reserve(static_cast<std::size_t>(kind.bmax) + 2);
       kind.demand.reserve(static_cast<std::size_t>(actions));
       kind.consumption.reserve(static_cast<std::size_t>(actions));
