@@ -50,6 +50,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     app.parse(static_cast<int>(argv.size()), argv.data());
   } catch (const CLI::Error&) {
+  } catch (const smg::InternalError&) {
+    throw;  // a bug in smg, not bad input: libFuzzer reports it
   } catch (const smg::Error&) {
   }
   return 0;

@@ -25,6 +25,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {
     (void)smg::parse_policy(std::string(reinterpret_cast<const char*>(data), size), "fuzz.json", *game);
+  } catch (const smg::InternalError&) {
+    throw;  // a bug in smg, not bad input: libFuzzer reports it
   } catch (const smg::Error&) {
   }
   return 0;

@@ -16,6 +16,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     (void)smg::parse_time_series(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.csv",
                                  {"time", "value"});
+  } catch (const smg::InternalError&) {
+    throw;  // a bug in smg, not bad input: libFuzzer reports it
   } catch (const smg::Error&) {
   }
   return 0;

@@ -17,7 +17,7 @@ targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(scenario time_series policy chain_options)
 build=build-asan
 
-CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DSMG_SANITIZE=ON \
+CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DSMG_SANITIZE=ON -DSMG_BUILD_TESTS=ON \
   -DSMG_BUILD_FUZZERS=ON -DSMG_BUILD_BENCH=OFF >/dev/null
 [ "$seconds" = build ] && exit 0
 cmake --build "$build" -j "$(nproc)" --target "${targets[@]/#/fuzz_}"

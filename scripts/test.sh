@@ -12,10 +12,13 @@ steps=("$@")
 [ ${#steps[@]} -gt 0 ] || steps=(release sanitize fuzz)
 jobs=$(nproc)
 
-# Tests the sanitizer build cannot run, and why:
+# Tests the sanitizer build cannot run, and why (the release step runs them):
 #   MemoryLimitCli.*  run smg under `ulimit -v`; AddressSanitizer reserves terabytes of
 #                     address space for its shadow memory and cannot start under that limit.
-sanitizer_excluded='^MemoryLimitCli\.'
+#   Install.*         builds a consumer project with the default compiler and flags against the
+#                     installed library, which here is instrumented (ASan, UBSan, libFuzzer
+#                     coverage) and cannot link without the sanitizer runtimes.
+sanitizer_excluded='^(MemoryLimitCli|Install)\.'
 
 started=$SECONDS
 scripts/setup.sh --test

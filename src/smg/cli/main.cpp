@@ -1,22 +1,33 @@
 // smg: Stackelberg Markov games for real-time electricity pricing.
+// Exit codes (docs/exit-codes.md): 0 success, 1 bad input, 2 bad usage, 3 an internal error.
 #include <cstdio>
 #include <exception>
+#include <new>
 
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include "smg/app/field_names.hpp"
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
 #include "smg/cli/interrupt.hpp"
 #include "smg/model/error.hpp"
 #include "smg/model/population.hpp"
+#include "smg/version.hpp"
+
+namespace {
+
+constexpr int kBadInput = 1, kBadUsage = 2, kInternalError = 3;
+
+}  // namespace
 
 int main(int argc, char** argv) {
   smg::cli::handle_interrupts();
   CLI::App app{
       "smg: Stackelberg Markov games for real-time electricity pricing.\n"
       "An aggregator sets the price rule, users with storage respond; smg computes the users'\n"
-      "equilibria, the aggregator's best prices and what follows from them."};
+      "equilibria, the aggregator's best prices and what follows from them. The model: docs/model.md."};
+  app.set_version_flag("--version", smg::version_string());
   app.require_subcommand(1);
   app.fallthrough();  // --progress after the sub-command too
   app.add_flag("--progress", smg::cli::force_progress,
@@ -30,18 +41,30 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    const int code = app.exit(e);  // prints help, the version, or the usage error
+    return code == 0 ? 0 : kBadUsage;
+  } catch (const smg::InternalError& e) {
+    fmt::print(stderr, "smg: {} (a bug in smg {}; please report it)\n", e.what(), smg::version_string());
+    return kInternalError;
+  } catch (const smg::SettingsError& e) {
+    fmt::print(stderr, "smg: error: {}\n", smg::app::describe(e, smg::app::FieldStyle::Flag));
+    return kBadUsage;
   } catch (const smg::Error& e) {
-    fmt::print(stderr, "smg: error: {}\n", e.what());
-    return 1;
+    fmt::print(stderr, "smg: error: {}\n", smg::app::describe(e, smg::app::FieldStyle::Flag));
+    return kBadInput;
   } catch (const std::bad_alloc&) {
     const smg::MemoryBudget budget = smg::memory_budget();
-    fmt::print(stderr, "smg: error: out of memory while {} (memory left: {:.3g} GB, {}); nothing was written\n",
+    std::string command = "smg";
+    for (const CLI::App* sub = &app; !sub->get_subcommands().empty();) {
+      sub = sub->get_subcommands().front();
+      command += " " + sub->get_name();
+    }
+    fmt::print(stderr, "smg: error: out of memory in {} ({}; {:.3g} GB left: {}); nothing was written\n", command,
                smg::cli::current_activity(), static_cast<double>(budget.bytes) / 1e9, budget.source);
-    return 1;
+    return kBadInput;
   } catch (const std::exception& e) {
     fmt::print(stderr, "smg: error: {}\n", e.what());
-    return 1;
+    return kBadInput;
   }
   return 0;
 }
