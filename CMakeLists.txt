@@ -15,6 +15,24 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 # them on when they are installed.
 option(SMG_BUILD_TESTS "Build the GoogleTest suite" OFF)
 option(SMG_BUILD_BENCH "Build the Google Benchmark programs" OFF)
+# CI's second build (scripts/test.sh sanitize, scripts/fuzz.sh: build-asan/ with clang-14):
+# the whole suite under AddressSanitizer and UndefinedBehaviorSanitizer with libstdc++'s
+# assertions (bounds-checked operator[]), and the libFuzzer targets of fuzz/.
+option(SMG_SANITIZE "Build everything with -fsanitize=address,undefined and _GLIBCXX_ASSERTIONS" OFF)
+option(SMG_BUILD_FUZZERS "Also build the libFuzzer targets in fuzz/ (needs clang; implies SMG_SANITIZE)" OFF)
+
+if(SMG_SANITIZE OR SMG_BUILD_FUZZERS)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+                      -D_GLIBCXX_ASSERTIONS)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(SMG_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SMG_BUILD_FUZZERS needs clang (libFuzzer): configure a separate build directory with "
+                        "CXX=clang++-14 (scripts/fuzz.sh does)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)  # coverage for libFuzzer; harmless in the other programs
+endif()
 
 # The Python module (`import smg`, docs/python.md) needs pybind11 and Python's development
 # files: on by default when both are found (scripts/setup.sh installs them and turns it on).
@@ -71,12 +89,16 @@ target_link_libraries(smg_core PUBLIC fmt::fmt nlohmann_json::nlohmann_json Open
 set_property(SOURCE src/smg/io/plotter.cpp APPEND PROPERTY COMPILE_DEFINITIONS
              SMG_PLOTTER_SOURCE="${CMAKE_SOURCE_DIR}/python/smg_plots.py")
 
-# The command-line tool.
+# The command-line tool: its sub-commands (also linked into the fuzz targets), and main.
 file(GLOB SMG_CLI_SOURCES CONFIGURE_DEPENDS src/smg/cli/*.cpp)
 list(FILTER SMG_CLI_SOURCES EXCLUDE REGEX "_test\\.cpp$")
-add_executable(smg ${SMG_CLI_SOURCES})
+list(FILTER SMG_CLI_SOURCES EXCLUDE REGEX "/main\\.cpp$")
+add_library(smg_cli STATIC ${SMG_CLI_SOURCES})
+target_compile_options(smg_cli PRIVATE ${SMG_WARNINGS})
+target_link_libraries(smg_cli PUBLIC smg_core CLI11::CLI11)
+add_executable(smg src/smg/cli/main.cpp)
 target_compile_options(smg PRIVATE ${SMG_WARNINGS})
-target_link_libraries(smg PRIVATE smg_core CLI11::CLI11)
+target_link_libraries(smg PRIVATE smg_cli)
 
 if(SMG_BUILD_PYTHON)
   include(cmake/python_module.cmake)
@@ -97,6 +119,9 @@ if(SMG_BUILD_TESTS)
     SMG_BUILD_DIR="${CMAKE_BINARY_DIR}")
   add_dependencies(smg_tests smg)
   gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60)
+  # cmake --install, find_package(smg) from a consumer project, a relocated smg report.
+  add_test(NAME Install.ConsumerFindsThePackageAndRelocatedReportFindsItsPlotter
+           COMMAND ${CMAKE_SOURCE_DIR}/tests/install/check_install.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 endif()
 
 if(SMG_BUILD_BENCH)
@@ -106,6 +131,18 @@ if(SMG_BUILD_BENCH)
   target_compile_options(smg_bench PRIVATE ${SMG_WARNINGS})
   target_link_libraries(smg_bench PRIVATE smg_core benchmark::benchmark_main)
   target_compile_definitions(smg_bench PRIVATE SMG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()
+
+if(SMG_BUILD_FUZZERS)
+  # fuzz/fuzz_NAME.cpp → fuzz_NAME, run by scripts/fuzz.sh on fuzz/corpus/NAME.
+  file(GLOB SMG_FUZZ_SOURCES CONFIGURE_DEPENDS fuzz/fuzz_*.cpp)
+  foreach(source ${SMG_FUZZ_SOURCES})
+    get_filename_component(name ${source} NAME_WE)
+    add_executable(${name} ${source})
+    target_link_libraries(${name} PRIVATE smg_cli)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+    target_compile_definitions(${name} PRIVATE SMG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  endforeach()
 endif()
 
 # cmake --install: the tool, the library with its headers and a CMake package

@@ -9,7 +9,10 @@
 
 #include "smg/app/field_names.hpp"
 #include "smg/cli/commands.hpp"
+#include "smg/cli/common.hpp"
+#include "smg/cli/interrupt.hpp"
 #include "smg/model/error.hpp"
+#include "smg/model/population.hpp"
 #include "smg/version.hpp"
 
 namespace {
@@ -19,12 +22,16 @@ constexpr int kBadInput = 1, kBadUsage = 2, kInternalError = 3;
 }  // namespace
 
 int main(int argc, char** argv) {
+  smg::cli::handle_interrupts();
   CLI::App app{
       "smg: Stackelberg Markov games for real-time electricity pricing.\n"
       "An aggregator sets the price rule, users with storage respond; smg computes the users'\n"
       "equilibria, the aggregator's best prices and what follows from them. The model: docs/model.md."};
   app.set_version_flag("--version", smg::version_string());
   app.require_subcommand(1);
+  app.fallthrough();  // --progress after the sub-command too
+  app.add_flag("--progress", smg::cli::force_progress,
+               "Show progress on stderr even when it is not a terminal (e.g. in a log file)");
   smg::cli::add_solve_command(app);
   smg::cli::add_price_command(app);
   smg::cli::add_chain_command(app);
@@ -46,7 +53,14 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "smg: error: {}\n", smg::app::describe(e, smg::app::FieldStyle::Flag));
     return kBadInput;
   } catch (const std::bad_alloc&) {
-    fmt::print(stderr, "smg: error: out of memory\n");
+    const smg::MemoryBudget budget = smg::memory_budget();
+    std::string command = "smg";
+    for (const CLI::App* sub = &app; !sub->get_subcommands().empty();) {
+      sub = sub->get_subcommands().front();
+      command += " " + sub->get_name();
+    }
+    fmt::print(stderr, "smg: error: out of memory in {} ({}; {:.3g} GB left: {}); nothing was written\n", command,
+               smg::cli::current_activity(), static_cast<double>(budget.bytes) / 1e9, budget.source);
     return kBadInput;
   } catch (const std::exception& e) {
     fmt::print(stderr, "smg: error: {}\n", e.what());

@@ -53,13 +53,11 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   auto step = [&](const std::string& what) {
     if (output.step) output.step(what);
   };
-  const fs::path& dir = output.dir;
-  ensure_directory(dir);
-  // A page from an earlier run must not outlive this run's result files: it is written
-  // again, whole, at the very end, or not at all.
+  // The whole report directory is written aside and replaces an earlier one at the very
+  // end, or not at all (then the earlier report stays as it was).
+  OutputDirectory staged(output.dir);
+  const fs::path& dir = staged.path();
   std::error_code ec;
-  fs::remove(dir / "index.html", ec);
-  if (ec) throw Error(fmt::format("{}: cannot remove the old page ({})", (dir / "index.html").string(), ec.message()));
 
   const DemandGameSolution* equilibrium = results.equilibrium ? &results.equilibrium->solution : nullptr;
   const DemandGameSolution* fip = results.fip ? &results.fip->solution : nullptr;
@@ -220,6 +218,7 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
     page.files.push_back({"learn/policy.json", "the same policy, readable by smg evaluate --policy"});
   }
   write_file_atomically(dir / "index.html", report_html(page));
+  staged.commit();
   return page.figures.size();
 }
 
