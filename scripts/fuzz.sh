@@ -18,7 +18,7 @@ targets=("$@")
 build=build-asan
 
 CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DSMG_SANITIZE=ON -DSMG_BUILD_TESTS=ON \
-  -DSMG_BUILD_FUZZERS=ON -DSMG_BUILD_BENCH=OFF >/dev/null
+  -DSMG_BUILD_FUZZERS=ON -DSMG_BUILD_BENCH=OFF -DSMG_BUILD_PYTHON=OFF >/dev/null
 [ "$seconds" = build ] && exit 0
 cmake --build "$build" -j "$(nproc)" --target "${targets[@]/#/fuzz_}"
 

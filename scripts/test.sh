@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up, builds and runs every test, in steps (all by default, or the ones named):
 #   release   the GoogleTest suite of the Release build in build/ (ctest)
+#   python    the Python package's tests (pytest, python/tests/) against build/python and build/smg
 #   sanitize  the same suite built by clang-14 with AddressSanitizer + UndefinedBehaviorSanitizer
 #             and libstdc++ assertions in build-asan/ (every test but those a sanitizer cannot
 #             run), where the fuzz targets are built too
@@ -9,7 +10,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 steps=("$@")
-[ ${#steps[@]} -gt 0 ] || steps=(release sanitize fuzz)
+[ ${#steps[@]} -gt 0 ] || steps=(release python sanitize fuzz)
 jobs=$(nproc)
 
 # Tests the sanitizer build cannot run, and why (the release step runs them):
@@ -32,6 +33,9 @@ for step in "${steps[@]}"; do
     release)
       ctest --test-dir build --output-on-failure -j "$jobs"
       ;;
+    python)
+      /usr/bin/python3 -m pytest -q python/tests
+      ;;
     sanitize)
       scripts/fuzz.sh build
       cmake --build build-asan -j "$jobs"
@@ -42,7 +46,7 @@ for step in "${steps[@]}"; do
       scripts/fuzz.sh "${FUZZ_SECONDS:-20}"
       ;;
     *)
-      echo "test.sh: unknown step '$step' (release, sanitize, fuzz)" >&2
+      echo "test.sh: unknown step '$step' (release, python, sanitize, fuzz)" >&2
       exit 2
       ;;
   esac
