@@ -218,6 +218,7 @@ void run_report(const ReportArgs& args) {
     o.fip.tolerance = scenario.solver.tolerance;
     o.fip.max_iterations = scenario.solver.max_iterations;
     o.fip.progress = fip_progress_reporter(args.quiet);
+    o.fip.record_delta_v = true;  // fip/fip_trace.csv
     fip = solver->solve(scenario.pricing, o);
     if (o.fip.progress) fmt::print(stderr, "\n");
     write_solution_files(dir / "fip", scenario, *fip);

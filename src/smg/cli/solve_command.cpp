@@ -35,6 +35,7 @@ void run_solve(const SolveArgs& args) {
   if (options.solver == DemandSolverKind::Fip) {
     note(args.quiet, fmt::format("running FIP on {} users ...", scenario.users_count()));
     options.fip.progress = fip_progress_reporter(args.quiet);
+    options.fip.record_delta_v = !args.out.empty();  // for fip_trace.csv
   }
   const DemandGameSolver solver(scenario);
   DemandGameSolution solution = solver.solve(scenario.pricing, options);

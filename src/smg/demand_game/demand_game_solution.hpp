@@ -7,8 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "smg/demand_game/demand_profile.hpp"
 #include "smg/demand_game/fip.hpp"
 #include "smg/model/pricing_rule.hpp"
+#include "smg/util/large_buffer.hpp"
 
 namespace smg {
 
@@ -33,9 +35,9 @@ struct DemandGameSolution {
   std::vector<StageOutcome> outcomes;  ///< s = t·L + level
 
   /// Per-user demands d*(t, e), stage-major (s·n + i); empty when solved for totals only.
-  std::vector<std::int32_t> demands;
+  DemandProfile demands;
   /// V̂_i = Σ_{t,e} Pr(t, e)·g_i(e, d*(t, e)); empty when solved for totals only.
-  std::vector<double> values;
+  LargeBuffer<double> values;
   /// Max NE gap over all stage games (the certificate); absent for totals only.
   std::optional<double> ne_gap;
   std::optional<double> expected_potential;  ///< Σ Pr·φ
@@ -51,7 +53,7 @@ struct DemandGameSolution {
   double seconds = 0;
 
   bool has_profiles() const { return !demands.empty(); }
-  std::int32_t demand(int s, std::size_t i) const { return demands[static_cast<std::size_t>(s) * users + i]; }
+  std::int32_t demand(int s, std::size_t i) const { return demands(static_cast<std::size_t>(s), i); }
   /// One line: solver, selection, NE gap, U, time.
   std::string brief_report() const;
 };

@@ -16,7 +16,8 @@ struct DemandGameOptions {
   /// Potential maximiser (SPEC 4.3, default) or FIP (SPEC 4.1).
   DemandSolverKind solver = DemandSolverKind::Potential;
   /// Per-user profiles, values and the NE-gap certificate. false: totals only, which
-  /// the potential maximiser gets in O(dmax·log n·log U) per stage game. Default true.
+  /// the potential maximiser gets without a pass over the users (binary searches in the
+  /// θ order and the few users between two demand levels). Default true.
   bool profiles = true;
   FipOptions fip;
 };
@@ -30,6 +31,11 @@ class DemandGameSolver {
   const std::vector<double>& reach_probabilities() const { return reach_; }
 
  private:
+  /// Writes the profile (from the maximiser's thresholds, or FIP's demands when there are
+  /// none) with the values, potentials and NE gaps, in one pass over blocks of users.
+  void evaluate_profiles(DemandGameSolution& solution, const std::vector<PotentialMaximiser::Threshold>& thresholds,
+                         const std::vector<std::int32_t>& fip_demands) const;
+
   const Scenario& scenario_;
   PotentialMaximiser maximiser_;
   std::vector<double> reach_;  // from p¹

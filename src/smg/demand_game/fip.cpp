@@ -31,7 +31,8 @@ FipResult run_fip(const Population& users, const std::vector<StageCoefficients>&
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t s = 0; s < S; ++s)
       d[s * n + i] = static_cast<std::int32_t>(rng.uniform_int(users.dmin[i], users.dmax[i]));
-  std::vector<double> totals(S);
+  std::vector<double>& totals = result.totals;
+  totals.resize(S);
   for (std::size_t s = 0; s < S; ++s) totals[s] = static_cast<double>(StageGame::total(std::span(d).subspan(s * n, n)));
 
   FipTrace& trace = result.trace;

@@ -25,8 +25,9 @@ struct FipOptions {
   double tolerance = 1e-9;
   /// K_max: the process stops unconverged after this many iterations. Default 10^6.
   std::int64_t max_iterations = 1'000'000;
-  /// Keep ΔV_i^k of every user and iteration (n·K doubles). Default true.
-  bool record_delta_v = true;
+  /// Keep ΔV_i^k of every user and iteration (n·K doubles), e.g. for `--out`'s
+  /// fip_trace.csv. Default false: only max ΔV and the potentials are kept.
+  bool record_delta_v = false;
   /// Called after every iteration with (iterations done, max ΔV of that iteration), e.g.
   /// for progress on a terminal; it must not change the process. Default: none.
   std::function<void(std::int64_t, double)> progress;
@@ -45,6 +46,7 @@ struct FipTrace {
 
 struct FipResult {
   std::vector<std::int32_t> demands;  ///< stage-major: s·n + i
+  std::vector<double> totals;         ///< Σ_i d_i per stage game
   FipTrace trace;
 };
 

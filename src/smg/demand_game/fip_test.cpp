@@ -62,10 +62,13 @@ TEST(Fip, PotentialNeverDecreasesAlongTheTrace) {
   }
 }
 
-TEST(Fip, RecordsDeltaVOfEveryUserAtEveryIteration) {
+TEST(Fip, RecordsDeltaVOfEveryUserAtEveryIterationOnlyWhenAsked) {
   Rng rng(3);
   const Instance x = random_instance(rng);
-  const FipTrace t = run_fip(x.users, x.stages, x.weights, FipOptions{}).trace;
+  FipOptions options;
+  EXPECT_TRUE(run_fip(x.users, x.stages, x.weights, options).trace.delta_v.empty());
+  options.record_delta_v = true;
+  const FipTrace t = run_fip(x.users, x.stages, x.weights, options).trace;
   ASSERT_EQ(t.delta_v.size(), static_cast<std::size_t>(t.iterations) * x.users.size());
   for (std::int64_t k = 0; k < t.iterations; ++k) {
     double max_dv = 0;

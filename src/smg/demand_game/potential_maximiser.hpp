@@ -1,44 +1,108 @@
 #pragma once
 // Exact potential maximiser of a G2 stage game (SPEC 3.7), the default equilibrium
-// selection. Raising user i from d_i to d_i + 1 changes φ by v − b − a·D, where
-// v = θ_i − a·(d_i + 1) is the unit's value and D the current total. Greedy from d = dmin,
+// selection. Raising user i from d_i − 1 to d_i changes φ by v − b − a·D, where
+// v = θ_i − a·d_i is that unit's value and D the total before it. Greedy from d = dmin,
 // always taking the unit of largest value (ties: lower user index) while the change is
 // > 0, reaches a global maximiser of φ, hence a pure Nash equilibrium.
 //
 // With units ranked by value v_0 ≥ v_1 ≥ …, unit m is taken iff v_m > L(m) := b + a·(D0 + m)
-// (D0 = Σ dmin), a prefix. Its length is M = min{ m : N(L(m)) ≤ m }, N(x) = #units with
-// value > x. Users are sorted by θ once, in classes of equal (dmin, dmax); N(x) is then
-// a binary search per class and demand level, so the totals cost O(dmax·log n·log U) per
-// stage game and a profile O(n) more.
+// (D0 = Σ dmin), a prefix of length M. The greedy is therefore a threshold on unit values:
+// every unit worth more than τ = v_{M−1} is taken, and of those worth exactly τ the
+// lowest-index users get what is left. A user's demand is then dmin + (its units worth
+// more than τ), which follows in O(1) from ⌊(θ_i − τ)/a⌋, whatever the range D_i.
+//
+// M and τ come from a bisection on the unit value y, with N(y) = #units worth more than y
+// counted from the users sorted by θ once (in classes of equal (dmin, dmax)): users that
+// take all or none of their units at y are ranges of the sorted order found by binary
+// search, and only the band in between is counted, user by user or level by level,
+// whichever is shorter. Once a bracket holds few units they are listed and ranked.
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
 #include "smg/model/population.hpp"
 #include "smg/model/pricing_rule.hpp"
+#include "smg/util/large_buffer.hpp"
 
 namespace smg {
 
+/// The demand of a user with θ and D = {dmin..dmax} at a unit-value threshold τ for price
+/// slope a (inv_a = 1/a): dmin plus the number of its units q ∈ (dmin, dmax] worth θ − a·q
+/// more than τ (at least τ if `Inclusive`). The predicate is monotone in q, so the estimate
+/// ⌊(θ − τ)/a⌋ clipped to D, exact but for rounding, is corrected by stepping (rarely).
+template <bool Inclusive>
+inline std::int32_t threshold_demand(double theta, std::int32_t dmin, std::int32_t dmax, double a, double inv_a,
+                                     double tau) {
+  auto worth = [&](std::int32_t q) {
+    const double v = theta - a * static_cast<double>(q);
+    return Inclusive ? v >= tau : v > tau;
+  };
+  double r = (theta - tau) * inv_a;
+  if (!(r > dmin)) r = dmin;  // also NaN
+  if (r > dmax) r = dmax;
+  auto d = static_cast<std::int32_t>(r);
+  while (d > dmin && !worth(d)) --d;
+  while (d < dmax && worth(d + 1)) ++d;
+  return d;
+}
+
 class PotentialMaximiser {
  public:
+  /// Sorts the users by θ once; `users` must outlive the maximiser.
   explicit PotentialMaximiser(const Population& users);
 
-  /// Total demand D* = D0 + M at the greedy maximiser of φ for price P = a·D + b.
-  std::int64_t total(StageCoefficients c) const;
+  /// The greedy maximiser of one stage game as a threshold on unit values: user i takes
+  /// its units worth more than τ, and also those worth exactly τ if i < cut; user `cut`
+  /// (if < n) takes `cut_units` of those.
+  struct Threshold {
+    double a = 0, inv_a = 0;                               ///< the stage game's price slope and 1/a
+    double tau = std::numeric_limits<double>::infinity();  ///< v_{M−1}; +∞ when no unit is taken
+    std::size_t cut = 0;
+    std::int32_t cut_units = 0;
+    std::int64_t total = 0;  ///< D* = D0 + M
+
+    /// d_i* of user i with θ_i and D_i = {dmin..dmax}.
+    std::int32_t demand(std::size_t i, double theta, std::int32_t dmin, std::int32_t dmax) const {
+      if (i < cut) return threshold_demand<true>(theta, dmin, dmax, a, inv_a, tau);
+      const std::int32_t d = threshold_demand<false>(theta, dmin, dmax, a, inv_a, tau);
+      return i == cut ? d + cut_units : d;
+    }
+  };
+
+  /// The threshold of the maximiser for price P = a·D + b. Without `for_profile` only
+  /// `total` is meant to be read (the split of tied units is skipped).
+  Threshold threshold(StageCoefficients c, bool for_profile = true) const;
+  /// Total demand D* = D0 + M at the greedy maximiser of φ.
+  std::int64_t total(StageCoefficients c) const { return threshold(c, false).total; }
   /// Writes the maximiser d* (one entry per user) to `demands`; returns its total.
   std::int64_t profile(StageCoefficients c, std::span<std::int32_t> demands) const;
 
-  /// Units with value θ − a·(k+1) > x over all users and levels (N(x) above).
+  /// Units with value θ − a·q > x over all users and levels (N(x) above).
   std::int64_t units_above(double a, double x) const;
+  /// Whether every user has the same D_i (then the solver's loops have constant bounds).
+  bool single_class() const { return classes_.size() <= 1; }
 
  private:
   struct DemandClass {
-    std::int32_t dmin, dmax;
-    std::vector<double> theta_descending;
+    std::int32_t dmin = 0, dmax = 0;
+    LargeBuffer<double> theta_descending;
   };
-  std::int64_t taken_units(StageCoefficients c) const;         // M
-  double marginal_unit_value(double a, std::int64_t m) const;  // v_{m−1}, the m-th largest
+  struct Count {
+    std::int64_t units = 0;                                      ///< N(y)
+    double min_above = std::numeric_limits<double>::infinity();  ///< least value > y (strict count only)
+  };
+  struct Slope {
+    double a, inv_a;
+  };
+  template <bool Inclusive>
+  Count count(Slope s, double y) const;
+  template <bool Inclusive>
+  static void count_class(const DemandClass& c, Slope s, double y, Count& out);
+  /// Appends the values in (lo, hi] of the class's units.
+  static void list_class(const DemandClass& c, Slope s, double lo, double hi, std::vector<double>& out);
 
   const Population& users_;
   std::vector<DemandClass> classes_;

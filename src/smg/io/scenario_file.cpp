@@ -10,14 +10,14 @@
 
 #include <toml++/toml.h>
 
+#include "smg/demand_game/demand_profile.hpp"
 #include "smg/model/error.hpp"
 
 namespace smg {
 namespace {
 
-// Bytes a solve may need per user and stage game beyond the population itself: one
-// int32 demand per stage game, plus the value, the sorted θ copy and slack.
-constexpr std::uint64_t kBytesPerUserStage = sizeof(std::int32_t);
+// Bytes a solve may need per user beyond the population itself: the value, the sorted θ
+// copy and slack, plus one demand per stage game (DemandProfile::bytes_per_demand).
 constexpr std::uint64_t kBytesPerUserExtra = 3 * sizeof(double);
 
 std::string join(std::initializer_list<std::string_view> words) {
@@ -342,8 +342,10 @@ Scenario build(const toml::table& root) {
   // Estimate before allocating: the population, one profile over every stage game, values.
   const auto n = static_cast<std::uint64_t>(count_users(groups));
   const auto stage_games = static_cast<std::uint64_t>(s.chain.stage_games());
-  const long double need = static_cast<long double>(n) *
-                           (Population::bytes_per_user + kBytesPerUserExtra + kBytesPerUserStage * stage_games);
+  std::int32_t largest_dmax = 0;
+  for (const UserGroup& g : groups) largest_dmax = std::max(largest_dmax, g.dmax);
+  const long double need = static_cast<long double>(n) * (Population::bytes_per_user + kBytesPerUserExtra +
+                                                          DemandProfile::bytes_per_demand(largest_dmax) * stage_games);
   const std::uint64_t budget = memory_budget_bytes();
   if (need > static_cast<long double>(budget))
     throw Error("users",

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstring>
 #include <limits>
+#include <type_traits>
+#include <vector>
 
 #include <fmt/format.h>
 #include <fmt/ostream.h>
@@ -40,41 +42,50 @@ void write_demands_csv(std::ostream& out, const Scenario& scenario, const Demand
 
 // NumPy .npy (format 1.0), shape (T, L, n), the smallest integer type that holds the profile.
 void write_demands_npy(std::ostream& out, const DemandGameSolution& s) {
-  const auto [lo, hi] = std::minmax_element(s.demands.begin(), s.demands.end());
-  const bool bytes = *lo >= 0 && *hi <= std::numeric_limits<std::uint8_t>::max();
-  const bool shorts =
-      *lo >= std::numeric_limits<std::int16_t>::min() && *hi <= std::numeric_limits<std::int16_t>::max();
-  const char* descr = bytes ? "|u1" : shorts ? "<i2" : "<i4";
-  std::string header = fmt::format("{{'descr': '{}', 'fortran_order': False, 'shape': ({}, {}, {}), }}", descr,
-                                   s.stages, s.levels, s.users);
-  const std::size_t total = 10 + header.size() + 1;
-  header.append((64 - total % 64) % 64, ' ');
-  header += '\n';
-  out.write("\x93NUMPY\x01\x00", 8);
-  const auto len = static_cast<std::uint16_t>(header.size());
-  const char len_bytes[2] = {static_cast<char>(len & 0xff), static_cast<char>(len >> 8)};
-  out.write(len_bytes, 2);
-  out << header;
-  std::vector<char> buffer;
-  constexpr std::size_t kChunk = 1 << 20;
-  for (std::size_t start = 0; start < s.demands.size(); start += kChunk) {
-    const std::size_t end = std::min(s.demands.size(), start + kChunk);
-    buffer.clear();
-    for (std::size_t k = start; k < end; ++k) {
-      const std::int32_t v = s.demands[k];  // little-endian machine, as the header says
-      if (bytes)
-        buffer.push_back(static_cast<char>(v));
-      else if (shorts) {
-        const auto x = static_cast<std::int16_t>(v);
-        const char* p = reinterpret_cast<const char*>(&x);
-        buffer.insert(buffer.end(), p, p + 2);
+  s.demands.visit([&](const auto* d) {
+    using Stored = std::remove_cv_t<std::remove_pointer_t<decltype(d)>>;
+    const std::size_t count = s.demands.stage_games() * s.demands.users();
+    const auto [lo, hi] = std::minmax_element(d, d + count);
+    const bool bytes = *lo >= 0 && *hi <= std::numeric_limits<std::uint8_t>::max();
+    const bool shorts =
+        *lo >= std::numeric_limits<std::int16_t>::min() && *hi <= std::numeric_limits<std::int16_t>::max();
+    std::string header = fmt::format("{{'descr': '{}', 'fortran_order': False, 'shape': ({}, {}, {}), }}",
+                                     bytes    ? "|u1"
+                                     : shorts ? "<i2"
+                                              : "<i4",
+                                     s.stages, s.levels, s.users);
+    const std::size_t total = 10 + header.size() + 1;
+    header.append((64 - total % 64) % 64, ' ');
+    header += '\n';
+    out.write("\x93NUMPY\x01\x00", 8);
+    const auto len = static_cast<std::uint16_t>(header.size());
+    const char len_bytes[2] = {static_cast<char>(len & 0xff), static_cast<char>(len >> 8)};
+    out.write(len_bytes, 2);
+    out << header;
+    // Little-endian machine, as the header says: the stored bytes are written as they are
+    // when their type is the file's, else converted chunk by chunk.
+    auto write_as = [&](auto type) {
+      using T = decltype(type);
+      if constexpr (std::is_same_v<T, Stored>) {
+        out.write(reinterpret_cast<const char*>(d), static_cast<std::streamsize>(count * sizeof(T)));
       } else {
-        const char* p = reinterpret_cast<const char*>(&v);
-        buffer.insert(buffer.end(), p, p + 4);
+        constexpr std::size_t kChunk = 1 << 16;
+        std::vector<T> buffer(kChunk);
+        for (std::size_t start = 0; start < count; start += kChunk) {
+          const std::size_t end = std::min(count, start + kChunk);
+          std::transform(d + start, d + end, buffer.begin(), [](Stored v) { return static_cast<T>(v); });
+          out.write(reinterpret_cast<const char*>(buffer.data()),
+                    static_cast<std::streamsize>((end - start) * sizeof(T)));
+        }
       }
-    }
-    out.write(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-  }
+    };
+    if (bytes)
+      write_as(std::uint8_t{});
+    else if (shorts)
+      write_as(std::int16_t{});
+    else
+      write_as(std::int32_t{});
+  });
 }
 
 // Iteration, the user who updated (1-based, empty when converged), max ΔV, potentials, ΔV_i.

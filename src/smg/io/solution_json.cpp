@@ -50,7 +50,8 @@ Json solution_json(const Scenario& scenario, const DemandGameSolution& solution,
     stages.push_back(std::move(s));
   }
   doc["stages"] = std::move(stages);
-  if (per_user && !solution.values.empty()) doc["values"] = solution.values;
+  if (per_user && !solution.values.empty())
+    doc["values"] = std::vector<double>(solution.values.begin(), solution.values.end());
   return doc;
 }
 

@@ -85,7 +85,7 @@ NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population&
   // Totals D*(t, e); each user's belief is D* − d*_i, exact because demands are pure in (t, e).
   std::vector<double> total(S, 0.0);
   for (std::size_t s = 0; s < S; ++s)
-    for (std::size_t i = 0; i < n; ++i) total[s] += solution.demands[s * n + i];
+    for (std::size_t i = 0; i < n; ++i) total[s] += solution.demand(static_cast<int>(s), i);
   NashConvResult r;
   r.method = BestResponseClass::MarkovMdp;
   r.certificate = true;
@@ -100,7 +100,7 @@ NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population&
 #pragma omp for schedule(static)
     for (std::int64_t ii = 0; ii < count; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
-      for (std::size_t s = 0; s < S; ++s) belief[s] = total[s] - solution.demands[s * n + i];
+      for (std::size_t s = 0; s < S; ++s) belief[s] = total[s] - solution.demand(static_cast<int>(s), i);
       actions.resize(S * static_cast<std::size_t>(game.storage_levels(i)));
       r.best_response_values[i] = mdp_best_response(game, i, belief.data(), actions.data(), work);
       // The lifted policy keeps b at b¹ after consuming it at t = 1: c¹ = d*¹ + b¹, then c = d*.
@@ -109,7 +109,7 @@ NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population&
         for (int l = 0; l < L; ++l) {
           const std::size_t s = static_cast<std::size_t>(t * L + l);
           if (reach[s] <= 0) continue;
-          const std::int32_t d = solution.demands[s * n + i];
+          const std::int32_t d = solution.demand(static_cast<int>(s), i);
           const std::int32_t b = t == 0 ? game.initial_storage(i) : 0;
           v += reach[s] * (game.utility(i, d + b) - (game.slope(t, l) * (d + belief[s]) + game.intercept(t, l)) * d);
         }

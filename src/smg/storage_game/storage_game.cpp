@@ -122,18 +122,18 @@ int find_action(const StorageGame& game, std::size_t i, int b, std::int32_t d, s
   return -1;
 }
 
-PurePolicy lifted_policy(const StorageGame& game, const Population& users, const std::vector<std::int32_t>& demands) {
+PurePolicy lifted_policy(const StorageGame& game, const Population& users, const DemandProfile& demands) {
   require_liftable(users);
   const std::size_t n = game.users();
-  SMG_CHECK(demands.size() == n * static_cast<std::size_t>(game.stages() * game.levels()), "{} demands for {} users",
-            demands.size(), n);
+  SMG_CHECK(demands.users() == n && demands.stage_games() == static_cast<std::size_t>(game.stages() * game.levels()),
+            "{} × {} demands for {} users", demands.stage_games(), demands.users(), n);
   PurePolicy pure;
   pure.action.resize(game.states());
   for (std::size_t i = 0; i < n; ++i)
     for (int t = 0; t < game.stages(); ++t)
       for (int l = 0; l < game.levels(); ++l)
         for (int b = 0; b < game.storage_levels(i); ++b) {
-          const StorageAction a = lifted_action(demands[static_cast<std::size_t>(t * game.levels() + l) * n + i], b);
+          const StorageAction a = lifted_action(demands(static_cast<std::size_t>(t * game.levels() + l), i), b);
           const int k = find_action(game, i, b, a.demand, a.consumption);
           SMG_CHECK(k >= 0, "lifted action ({}, {}) infeasible for user {} at b = {}", a.demand, a.consumption, i, b);
           pure.action[game.state_index(i, t, l, b)] = k;

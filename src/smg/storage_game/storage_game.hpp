@@ -10,6 +10,7 @@
 
 #include <optional>
 
+#include "smg/demand_game/demand_profile.hpp"
 #include "smg/demand_game/lifting.hpp"
 #include "smg/model/scenario.hpp"
 
@@ -125,7 +126,7 @@ struct Policy {
 /// The lifted G2 equilibrium (SPEC 3.5): a_i(t, e, b) = (d*_i(t, e), d*_i(t, e) + b).
 /// `demands` is stage-major (s·n + i), as DemandGameSolution::demands. Throws smg::Error
 /// unless every user can consume d + b (require_liftable).
-PurePolicy lifted_policy(const StorageGame& game, const Population& users, const std::vector<std::int32_t>& demands);
+PurePolicy lifted_policy(const StorageGame& game, const Population& users, const DemandProfile& demands);
 
 /// Local index of action (d, c) at level b of user i, or −1 if it is not feasible.
 int find_action(const StorageGame& game, std::size_t i, int b, std::int32_t d, std::int32_t c);

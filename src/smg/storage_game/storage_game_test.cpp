@@ -59,7 +59,7 @@ TEST(StorageGame, LiftedPolicyConsumesWhatIsAvailable) {
   const StorageGame game(s);
   std::vector<std::int32_t> demands;
   for (int k = 0; k < 2 * 2 * 2; ++k) demands.push_back(k % 3);
-  const PurePolicy p = lifted_policy(game, s.users, demands);
+  const PurePolicy p = lifted_policy(game, s.users, DemandProfile::from_values(demands, 2 * 2, 2));
   for (std::size_t i = 0; i < 2; ++i)
     for (int t = 0; t < 2; ++t)
       for (int l = 0; l < 2; ++l)
