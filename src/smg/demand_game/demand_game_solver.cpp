@@ -4,6 +4,10 @@
 #include <chrono>
 #include <cmath>
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 #include "smg/demand_game/stage_game.hpp"
 #include "smg/leader/leader_payoff.hpp"
 #include "smg/model/error.hpp"
@@ -29,13 +33,11 @@ struct StagePartials {
 struct StagePlan {
   double probability = 0, b = 0, price = 0, total = 0;
   double down_bound = 0, up_bound = 0;  // b + a(D − 1) + margin, b + a·D − margin
-  double a = 0;
 };
 
 StagePlan plan_stage(const StageOutcome& o, double largest_theta, std::int32_t largest_dmax) {
   StagePlan p;
   p.probability = o.probability;
-  p.a = o.a;
   p.b = o.b;
   p.price = o.price;
   p.total = o.total_demand;
@@ -46,37 +48,139 @@ StagePlan plan_stage(const StageOutcome& o, double largest_theta, std::int32_t l
   return p;
 }
 
-// One pass per block of users over every stage game: each demand is found (`demand_of`)
-// and stored, and the values, potential partials and NE gap accumulated with it.
-template <class Stored, class DemandOf>
+// A user's demand d with the values of its last unit taken, θ − a·d, and of the first one
+// not taken, θ − a·(d + 1): the NE-gap filter reads them.
+struct Choice {
+  std::int32_t d;
+  double below, next;
+};
+
+// The potential maximiser's demands at one stage game (PotentialMaximiser::Threshold),
+// user by user in index order: the estimate ⌊(θ − τ)/a⌋ and a check of both neighbouring
+// units, which rounding fails only in rare cases that threshold_demand steps through.
+// Every user's last unit taken is worth ≥ τ and its first not taken ≤ τ, so the NE-gap
+// filter (StagePlan) is needed only on a side where τ itself is not clear of the bound.
+struct ThresholdDemands {
+  double a, inv_a, tau;
+  std::size_t cut;
+  std::int32_t cut_units;
+
+  explicit ThresholdDemands(const PotentialMaximiser::Threshold& t)
+      : a(t.a), inv_a(t.inv_a), tau(t.tau), cut(t.cut), cut_units(t.cut_units) {}
+
+  bool check_down(const StagePlan& st) const { return !(tau >= st.down_bound); }
+  bool check_up(const StagePlan& st) const { return !(tau <= st.up_bound); }
+
+  /// Calls visit(i, dmin_i, dmax_i, choice) for users from..to−1 in order.
+  template <class Bounds, class Visit>
+  void each(std::size_t from, std::size_t to, const double* theta, Bounds bounds, Visit&& visit) const {
+    const std::size_t split = std::clamp(cut, from, to);
+    range<true>(from, split, theta, bounds, visit);
+    if (split == to) return;
+    const std::int32_t lo = bounds.dmin(cut), hi = bounds.dmax(cut);
+    visit(cut, lo, hi, choice(theta[cut], threshold_demand<false>(theta[cut], lo, hi, a, inv_a, tau) + cut_units));
+    range<false>(cut + 1, to, theta, bounds, visit);
+  }
+
+  template <bool Inclusive, class Bounds, class Visit>
+  void range(std::size_t from, std::size_t to, const double* theta, Bounds bounds, Visit& visit) const {
+    for (std::size_t i = from; i < to; ++i) {
+      const std::int32_t lo = bounds.dmin(i), hi = bounds.dmax(i);
+      const Choice c = choice(theta[i], static_cast<std::int32_t>(clip((theta[i] - tau) * inv_a, lo, hi)));
+      const bool low = (c.d > lo) & !(Inclusive ? c.below >= tau : c.below > tau);
+      const bool high = (c.d < hi) & (Inclusive ? c.next >= tau : c.next > tau);
+      if (low | high) [[unlikely]]
+        visit(i, lo, hi, exact<Inclusive>(theta[i], lo, hi));
+      else
+        visit(i, lo, hi, c);
+    }
+  }
+
+  Choice choice(double theta, std::int32_t d) const {
+    const double x = d;
+    return {d, theta - a * x, theta - a * (x + 1)};
+  }
+  // r clipped to [lo, hi] (NaN to lo) without a branch: whether a user is at a bound is
+  // unpredictable, and a mispredicted branch costs more than the whole rest.
+  static double clip(double r, std::int32_t lo, std::int32_t hi) {
+#ifdef __SSE2__
+    return _mm_cvtsd_f64(_mm_min_sd(_mm_max_sd(_mm_set_sd(r), _mm_set_sd(lo)), _mm_set_sd(hi)));
+#else
+    return r > lo ? (r < hi ? r : hi) : lo;
+#endif
+  }
+  template <bool Inclusive>
+  [[gnu::noinline]] Choice exact(double theta, std::int32_t lo, std::int32_t hi) const {
+    return choice(theta, threshold_demand<Inclusive>(theta, lo, hi, a, inv_a, tau));
+  }
+};
+
+// Demands given per user (FIP's profile) at one stage game.
+struct GivenDemands {
+  const std::int32_t* d;
+  double a;
+
+  bool check_down(const StagePlan&) const { return true; }
+  bool check_up(const StagePlan&) const { return true; }
+
+  template <class Bounds, class Visit>
+  void each(std::size_t from, std::size_t to, const double* theta, Bounds bounds, Visit&& visit) const {
+    for (std::size_t i = from; i < to; ++i) {
+      const std::int32_t x = d[i];
+      visit(i, bounds.dmin(i), bounds.dmax(i),
+            Choice{x, theta[i] - a * static_cast<double>(x), theta[i] - a * static_cast<double>(x + 1)});
+    }
+  }
+};
+
+// D_i per user, or one D for all (constant bounds in the loop).
+struct UserBounds {
+  const std::int32_t *lo, *hi;
+  std::int32_t dmin(std::size_t i) const { return lo[i]; }
+  std::int32_t dmax(std::size_t i) const { return hi[i]; }
+};
+struct SharedBounds {
+  std::int32_t lo, hi;
+  std::int32_t dmin(std::size_t) const { return lo; }
+  std::int32_t dmax(std::size_t) const { return hi; }
+};
+
+// One pass per block of users over every stage game: each demand is found (`demands(s)`
+// gives stage game s's) and stored, and the values, potential partials and NE gap
+// accumulated with it.
+template <class Stored, class Bounds, class StageDemands>
 void fused_pass(const Population& users, const std::vector<StageGame>& games, const std::vector<StagePlan>& plans,
-                Stored* profile, double* values, std::vector<StagePartials>& partials, DemandOf demand_of) {
+                Bounds bounds, StageDemands demands, Stored* profile, double* values,
+                std::vector<StagePartials>& partials) {
   const std::size_t n = users.size();
   const std::size_t S = plans.size();
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
   const double* theta = users.theta.data();
-  const std::int32_t* dmin = users.dmin.data();
-  const std::int32_t* dmax = users.dmax.data();
 #pragma omp parallel for schedule(dynamic) if (blocks > 1)
   for (std::size_t blk = 0; blk < blocks; ++blk) {
     const std::size_t lo = blk * kBlock, hi = std::min(n, lo + kBlock);
     std::fill(values + lo, values + hi, 0.0);
     for (std::size_t s = 0; s < S; ++s) {
-      const StagePlan& st = plans[s];
-      Stored* out = profile + s * n;
-      StagePartials p;
-      for (std::size_t i = lo; i < hi; ++i) {
-        const std::int32_t x = demand_of(s, i);
-        out[i] = static_cast<Stored>(x);
-        const double xd = x;
+      const StagePlan st = plans[s];  // locals: the byte stores below may alias anything
+      const auto demand = demands(s);
+      const bool down = demand.check_down(st), up = demand.check_up(st);
+      Stored* const out = profile + s * n;
+      const StageGame& game = games[s];
+      double linear = 0, squares = 0, gap = 0;
+      // Pointers by value: a byte store may alias anything, a pointer in a register not.
+      auto visit = [out, values, theta, st, down, up, &game, &linear, &squares, &gap](
+                       std::size_t i, std::int32_t dmin, std::int32_t dmax, const Choice& c) {
+        out[i] = static_cast<Stored>(c.d);
+        const double xd = c.d;
         values[i] += st.probability * (theta[i] - st.price) * xd;  // Pr·g_i, g_i = (θ_i − P)·d_i
-        const double below = theta[i] - st.a * xd;                 // θ_i − a·d
-        if ((x > dmin[i] && below < st.down_bound) || (x < dmax[i] && below - st.a > st.up_bound))
-          p.gap = std::max(p.gap, games[s].best_response_gain(i, x, st.total));
-        p.linear += (theta[i] - st.b) * xd;
-        p.squares += xd * xd;
-      }
-      partials[blk * S + s] = p;
+        if ((down & (c.d > dmin) & (c.below < st.down_bound)) | (up & (c.d < dmax) & (c.next > st.up_bound)))
+            [[unlikely]]
+          gap = std::max(gap, game.best_response_gain(i, c.d, st.total));
+        linear += (theta[i] - st.b) * xd;
+        squares += xd * xd;
+      };
+      demand.each(lo, hi, theta, bounds, visit);
+      partials[blk * S + s] = {linear, squares, gap};
     }
   }
 }
@@ -184,19 +288,21 @@ void DemandGameSolver::evaluate_profiles(DemandGameSolution& solution,
   std::vector<StagePartials> partials(blocks * S);
   solution.demands = DemandProfile(S, n, largest_dmax);
   solution.values = LargeBuffer<double>(n);
-  const double* theta = users.theta.data();
-  const std::int32_t* dmin = users.dmin.data();
-  const std::int32_t* dmax = users.dmax.data();
   solution.demands.visit([&](auto* profile) {
-    if (thresholds.empty()) {
-      const std::int32_t* d = fip_demands.data();
-      fused_pass(users, games, plans, profile, solution.values.data(), partials,
-                 [d, n](std::size_t s, std::size_t i) { return d[s * n + i]; });
-    } else {
-      const PotentialMaximiser::Threshold* t = thresholds.data();
-      fused_pass(users, games, plans, profile, solution.values.data(), partials,
-                 [=](std::size_t s, std::size_t i) { return t[s].demand(i, theta[i], dmin[i], dmax[i]); });
-    }
+    auto pass = [&](auto bounds) {
+      if (thresholds.empty()) {
+        const std::int32_t* d = fip_demands.data();
+        auto given = [&](std::size_t s) { return GivenDemands{d + s * n, solution.outcomes[s].a}; };
+        fused_pass(users, games, plans, bounds, given, profile, solution.values.data(), partials);
+      } else {
+        auto greedy = [&](std::size_t s) { return ThresholdDemands(thresholds[s]); };
+        fused_pass(users, games, plans, bounds, greedy, profile, solution.values.data(), partials);
+      }
+    };
+    if (maximiser_.single_class())
+      pass(SharedBounds{users.dmin[0], users.dmax[0]});
+    else
+      pass(UserBounds{users.dmin.data(), users.dmax.data()});
   });
   double gap = 0, expected = 0;
   for (std::size_t s = 0; s < S; ++s) {
