@@ -94,6 +94,33 @@ TEST(DemandGameSolver, ResultDoesNotDependOnTheNumberOfThreads) {
   EXPECT_EQ(*one.expected_potential, *three.expected_potential);
 }
 
+// The solver's pass skips the exact gain of users clear of both best-response bounds;
+// every stage game's gap must still be exactly StageGame::ne_gap of its profile, also
+// far from equilibrium (FIP stopped after a few iterations) and with two-byte demands.
+TEST(DemandGameSolver, NeGapOfEveryStageGameIsExactAlsoAwayFromEquilibrium) {
+  Scenario s = many_users(5000);
+  s.users.dmax.assign(s.users.size(), 300);
+  s.users.cmax = s.users.dmax;
+  const DemandGameSolver solver(s);
+  DemandGameOptions fip;
+  fip.solver = DemandSolverKind::Fip;
+  fip.fip.max_iterations = 3;
+  for (const DemandGameOptions& o : {DemandGameOptions{}, fip}) {
+    const DemandGameSolution sol = solver.solve(s.pricing, o);
+    ASSERT_EQ(sol.demands.bytes_per_demand(), 2u);
+    double largest = 0;
+    for (std::size_t k = 0; k < sol.outcomes.size(); ++k) {
+      std::vector<std::int32_t> d(s.users.size());
+      for (std::size_t i = 0; i < d.size(); ++i) d[i] = sol.demand(static_cast<int>(k), i);
+      const StageGame g(s.users, {sol.outcomes[k].a, sol.outcomes[k].b});
+      EXPECT_EQ(*sol.outcomes[k].ne_gap, g.ne_gap(d)) << sol.solver << ", stage game " << k;
+      largest = std::max(largest, g.ne_gap(d));
+    }
+    EXPECT_EQ(*sol.ne_gap, largest);
+    if (o.solver == DemandSolverKind::Fip) EXPECT_GT(largest, 1e-3);  // far from equilibrium
+  }
+}
+
 TEST(DemandGameSolver, FipAndPotentialBothCertifyAndFipNeverBeatsTheMaximiser) {
   const Scenario s = many_users(40);
   const DemandGameSolver solver(s);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <queue>
 
 #include "random_games.hpp"
 #include "smg/demand_game/stage_game.hpp"
@@ -84,6 +85,118 @@ TEST(PotentialMaximiser, MatchesTheNaiveGreedyOnLargerGames) {
     EXPECT_NEAR(g.potential(d), g.potential(expected), 1e-9 * (1 + std::abs(g.potential(expected))));
     EXPECT_LE(g.ne_gap(d), 1e-9);
   }
+}
+
+// SPEC 3.7 by a heap instead of a threshold search: units ranked by value θ − a·q (ties to
+// the lower user index), unit m taken while its value exceeds L(m) = b + a·(D0 + m); the
+// same floating-point expressions as the maximiser, so the profiles must agree exactly.
+std::vector<std::int32_t> heap_greedy(const Population& p, StageCoefficients c) {
+  std::vector<std::int32_t> d(p.dmin.begin(), p.dmin.end());
+  const std::int64_t base = StageGame::total(d);
+  auto next_value = [&](std::size_t i) { return p.theta[i] - c.a * static_cast<double>(d[i] + 1); };
+  using Unit = std::pair<double, std::size_t>;
+  auto after = [](const Unit& x, const Unit& y) {
+    return x.first < y.first || (x.first == y.first && x.second > y.second);
+  };
+  std::priority_queue<Unit, std::vector<Unit>, decltype(after)> heap(after);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (d[i] < p.dmax[i]) heap.push({next_value(i), i});
+  for (std::int64_t m = 0; !heap.empty(); ++m) {
+    const auto [value, i] = heap.top();
+    if (!(value > c.b + c.a * static_cast<double>(base + m))) break;
+    heap.pop();
+    if (++d[i] < p.dmax[i]) heap.push({next_value(i), i});
+  }
+  return d;
+}
+
+// Users in groups of equal D_i (several classes), θ spread, clustered or tied, D up to
+// `width` levels, and a price slope from `a_range`: wide D with a·|D| far below or above
+// the θ spread takes the band-by-user and the level-by-level counts respectively.
+Population grouped_population(Rng& rng, std::size_t n, int width, int theta_kind) {
+  Population p;
+  const int groups = static_cast<int>(rng.uniform_int(1, 3));
+  std::vector<std::pair<std::int32_t, std::int32_t>> ranges;
+  for (int g = 0; g < groups; ++g) {
+    const auto lo = static_cast<std::int32_t>(rng.uniform_int(0, 3));
+    ranges.push_back({lo, lo + static_cast<std::int32_t>(rng.uniform_int(0, width))});
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto [lo, hi] = ranges[static_cast<std::size_t>(rng.uniform_int(0, groups - 1))];
+    double theta = 0.5 + 2 * rng.uniform01();                                            // spread
+    if (theta_kind == 1) theta = 1 + 1e-3 * rng.uniform01();                             // clustered
+    if (theta_kind == 2) theta = 1 + 0.25 * static_cast<double>(rng.uniform_int(0, 2));  // tied
+    p.theta.push_back(theta);
+    p.dmin.push_back(lo);
+    p.dmax.push_back(hi);
+    p.bmax.push_back(0);
+    p.cmax.push_back(hi);
+    p.initial_storage.push_back(0);
+  }
+  return p;
+}
+
+TEST(PotentialMaximiser, EqualsAHeapGreedyExactlyForAnyDemandRange) {
+  Rng rng(2024);
+  for (int trial = 0; trial < 240; ++trial) {
+    const auto n = static_cast<std::size_t>(rng.uniform_int(1, 400));
+    const int width = trial % 4 == 0 ? 4 : trial % 4 == 1 ? 40 : 1000;
+    const int theta_kind = trial % 3;
+    const Population p = grouped_population(rng, n, width, theta_kind);
+    // Slopes from "a whole unit moves the price a lot" to "a user's demand barely does".
+    const double a = std::pow(10.0, -6 + 6 * rng.uniform01());
+    const StageCoefficients c{a, 0.5 * rng.uniform01() + (theta_kind == 1 ? 0.99 : 0.0)};
+    const std::vector<std::int32_t> expected = heap_greedy(p, c);
+    std::vector<std::int32_t> d(n);
+    const PotentialMaximiser maximiser(p);
+    const std::int64_t total = maximiser.profile(c, d);
+    ASSERT_EQ(d, expected) << "trial " << trial << ", n " << n << ", width " << width << ", a " << a;
+    EXPECT_EQ(total, StageGame::total(expected));
+    EXPECT_EQ(maximiser.total(c), total);
+  }
+}
+
+TEST(PotentialMaximiser, CountsUnitsAboveAnyValueExactly) {
+  Rng rng(77);
+  for (int trial = 0; trial < 120; ++trial) {
+    const auto n = static_cast<std::size_t>(rng.uniform_int(1, 300));
+    const Population p = grouped_population(rng, n, trial % 2 ? 1000 : 6, trial % 3);
+    const double a = std::pow(10.0, -5 + 5 * rng.uniform01());
+    const PotentialMaximiser maximiser(p);
+    for (int probe = 0; probe < 20; ++probe) {
+      // An arbitrary value or exactly the value of some unit (a tie with the threshold).
+      const auto i = static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(n) - 1));
+      const double x = probe % 2 || p.dmax[i] == p.dmin[i]
+                           ? 0.3 + 2.4 * rng.uniform01()
+                           : p.theta[i] - a * static_cast<double>(rng.uniform_int(p.dmin[i] + 1, p.dmax[i]));
+      std::int64_t expected = 0;
+      for (std::size_t j = 0; j < n; ++j)
+        for (std::int32_t q = p.dmin[j] + 1; q <= p.dmax[j]; ++q) expected += p.theta[j] - a * q > x;
+      EXPECT_EQ(maximiser.units_above(a, x), expected) << "trial " << trial << " x " << x;
+      for (std::size_t j = 0; j < n; ++j) {
+        std::int32_t above = p.dmin[j], at_least = p.dmin[j];
+        for (std::int32_t q = p.dmin[j] + 1; q <= p.dmax[j]; ++q) {
+          above += p.theta[j] - a * q > x;
+          at_least += p.theta[j] - a * q >= x;
+        }
+        ASSERT_EQ(threshold_demand<false>(p.theta[j], p.dmin[j], p.dmax[j], a, 1 / a, x), above);
+        ASSERT_EQ(threshold_demand<true>(p.theta[j], p.dmin[j], p.dmax[j], a, 1 / a, x), at_least);
+      }
+    }
+  }
+}
+
+TEST(PotentialMaximiser, ManyIdenticalUsersShareTheTiedUnitsByIndex) {
+  // 1000 users with θ = 2, D = {0..3}, a = 0.001, b = 0.0005: every user's q-th unit is
+  // worth 2 − 0.001·q; unit m is taken while its value exceeds 0.0005 + 0.001·m. The first
+  // 1000 units (q = 1, worth 1.999) are taken, then of the q = 2 units (1.998) only while
+  // m ≤ 1997: 998 of them, to users 1..998.
+  const Population p = testing::make_population(std::vector<double>(1000, 2.0), std::vector<std::int32_t>(1000, 0),
+                                                std::vector<std::int32_t>(1000, 3));
+  std::vector<std::int32_t> d(1000);
+  EXPECT_EQ(PotentialMaximiser(p).profile({0.001, 0.0005}, d), 1998);
+  for (std::size_t i = 0; i < 1000; ++i) EXPECT_EQ(d[i], i < 998 ? 2 : 1) << "user " << i;
+  EXPECT_EQ(d, heap_greedy(p, {0.001, 0.0005}));
 }
 
 TEST(PotentialMaximiser, IdenticalUsersAtATieAreServedLowerIndexFirst) {

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Writes bundled_outputs.sha256: the SHA-256 of the stdout and of every --out file of each
+# command in bundled_outputs.txt, run by BINARY from the repository root. The committed
+# manifest was made once by the smg of main at 34d5fdb, before the demand-game solver was
+# rewritten for speed (issue 13); bundled_outputs_test.cpp checks that today's smg writes
+# the same bytes. Regenerate only for an intended change of the outputs, from a build of
+# main from before that change:
+#   tests/reference/make_bundled_outputs.sh path/to/old/smg > tests/reference/bundled_outputs.sha256
+set -euo pipefail
+binary=$(realpath "$1")
+here=$(dirname "$(realpath "$0")")
+cd "$here/../.."
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+while read -r id args; do
+  [[ -z "$id" || "$id" == \#* ]] && continue
+  mkdir -p "$work/$id"
+  # shellcheck disable=SC2086  # the arguments are words
+  "$binary" ${args//\{dir\}/$work/$id/out} >"$work/$id/stdout"
+done <"$here/bundled_outputs.txt"
+(cd "$work" && find . -type f | sed 's|^\./||' | LC_ALL=C sort | xargs sha256sum)
