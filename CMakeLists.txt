@@ -126,11 +126,16 @@ endif()
 
 if(SMG_BUILD_BENCH)
   find_package(benchmark REQUIRED)
-  file(GLOB SMG_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
+  file(GLOB SMG_BENCH_SOURCES CONFIGURE_DEPENDS bench/bench_*.cpp)
   add_executable(smg_bench ${SMG_BENCH_SOURCES})
   target_compile_options(smg_bench PRIVATE ${SMG_WARNINGS})
   target_link_libraries(smg_bench PRIVATE smg_core benchmark::benchmark_main)
   target_compile_definitions(smg_bench PRIVATE SMG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  # The floor program of `smg solve --out` (bench/floor_ratio.sh runs both).
+  add_executable(smg_floor bench/floor_solve.cpp)
+  target_include_directories(smg_floor PRIVATE src)
+  target_compile_options(smg_floor PRIVATE -Wall -Wextra -Wpedantic)
+  target_link_libraries(smg_floor PRIVATE tomlplusplus::tomlplusplus)
 endif()
 
 if(SMG_BUILD_FUZZERS)

@@ -107,8 +107,10 @@ void bind_demand_game(py::module_& m) {
           "demands",
           [](py::object self) {
             const D& s = data(self);
-            return view(self, s.demands.data(),
-                        {s.stages, s.levels, static_cast<py::ssize_t>(s.has_profiles() ? s.users : 0)});
+            const std::vector<py::ssize_t> shape{s.stages, s.levels,
+                                                 static_cast<py::ssize_t>(s.has_profiles() ? s.users : 0)};
+            // uint8, uint16 or int32: the narrowest that holds the demands (DemandProfile).
+            return s.demands.visit([&](const auto* p) { return py::array(view(self, p, shape)); });
           },
           "d*_i(t, level), shape (stages, levels, users), in the integer type the library stores")
       .def_property_readonly(

@@ -40,6 +40,7 @@ SolveResult solve(const Scenario& scenario, const SolveSettings& settings, const
   settings.validate();
   require_demand_game(scenario);
   DemandGameOptions options = settings.lower.options(scenario);
+  options.fip.record_delta_v = settings.record_delta_v;
   if (progress && options.solver == DemandSolverKind::Fip)
     options.fip.progress = [&progress](std::int64_t k, double max_delta_v) {
       progress({"FIP iteration", k, 0, max_delta_v});

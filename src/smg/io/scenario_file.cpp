@@ -10,6 +10,7 @@
 
 #include <toml++/toml.h>
 
+#include "smg/demand_game/demand_profile.hpp"
 #include "smg/model/error.hpp"
 #include "smg/util/text_file.hpp"
 
@@ -77,9 +78,8 @@ void check_toml_structure(std::string_view text, const std::string& source) {
   }
 }
 
-// Bytes a solve may need per user and stage game beyond the population itself: one
-// int32 demand per stage game, plus the value, the sorted θ copy and slack.
-constexpr std::uint64_t kBytesPerUserStage = sizeof(std::int32_t);
+// Bytes a solve may need per user beyond the population itself: the value, the sorted θ
+// copy and slack, plus one demand per stage game (DemandProfile::bytes_per_demand).
 constexpr std::uint64_t kBytesPerUserExtra = 3 * sizeof(double);
 
 std::string join(std::initializer_list<std::string_view> words) {
@@ -404,8 +404,10 @@ Scenario build(const toml::table& root) {
   // Estimate before allocating: the population, one profile over every stage game, values.
   const auto n = static_cast<std::uint64_t>(count_users(groups));
   const auto stage_games = static_cast<std::uint64_t>(s.chain.stage_games());
-  const long double need = static_cast<long double>(n) *
-                           (Population::bytes_per_user + kBytesPerUserExtra + kBytesPerUserStage * stage_games);
+  std::int32_t largest_dmax = 0;
+  for (const UserGroup& g : groups) largest_dmax = std::max(largest_dmax, g.dmax);
+  const long double need = static_cast<long double>(n) * (Population::bytes_per_user + kBytesPerUserExtra +
+                                                          DemandProfile::bytes_per_demand(largest_dmax) * stage_games);
   require_memory(need, fmt::format("{} users over {} stage games", n, stage_games), "users", "reduce the group counts");
   s.users = Population::from_groups(groups);
   s.validate();
