@@ -114,7 +114,12 @@ void bind_demand_game(py::module_& m) {
           },
           "d*_i(t, level), shape (stages, levels, users), in the integer type the library stores")
       .def_property_readonly(
-          "values", [](py::object self) { return view(self, data(self).values); }, "V̂_i per user")
+          "values",
+          [](py::object self) {
+            const auto& v = data(self).values;
+            return view(self, v.data(), {static_cast<py::ssize_t>(v.size())});
+          },
+          "V̂_i per user")
       .def_property_readonly(
           "ne_gap", [](py::handle self) { return optional_number(data(self).ne_gap); },
           "the certificate: the largest unilateral gain over every stage game")
@@ -180,7 +185,8 @@ void bind_demand_game(py::module_& m) {
     m.def(
         "solve",
         [](std::shared_ptr<const Scenario> scenario, py::object progress, const py::kwargs& kwargs) {
-          const app::SolveSettings settings = solve_fields().from_kwargs(kwargs, "solve");
+          app::SolveSettings settings = solve_fields().from_kwargs(kwargs, "solve");
+          settings.record_delta_v = true;  // FIP's ΔV trace, so that save() writes the CLI's fip_trace.csv
           app::SolveResult r = run_job(std::move(progress), [&](const app::ProgressCallback& callback) {
             return app::solve(*scenario, settings, callback);
           });

@@ -98,7 +98,7 @@ def test_jobs_that_do_not_apply_say_why(utility_scenario, storage_scenario, g2_s
     broken = tmp_path / "policy.json"
     policy.save(broken)
     broken.write_text(broken.read_text().replace('"p": ', '"p": -', 1))
-    with pytest.raises(smg.Error, match=r"policy\.json: policy\[0\]\.states\[0\]\.actions\[0\]\.p: must be a "
+    with pytest.raises(smg.Error, match=r"policy\.json: policy\[0\]\.states\[0\]\.actions\[0\]\.p: is -?[0-9.e-]+, must be a "
                                         r"finite probability"):
         smg.load_policy(storage_scenario, broken)
 

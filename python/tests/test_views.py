@@ -21,7 +21,8 @@ def test_demands_are_a_view_in_the_stored_type(g2_scenario):
     solution = smg.solve(g2_scenario)
     demands = solution.demands
     assert demands.shape == (solution.stages, solution.levels, solution.users)
-    assert demands.dtype.kind == "i" and demands.dtype.itemsize <= 4  # the library's own integer type
+    # the library's own integer type: uint8 when every dmax fits (DemandProfile), wider otherwise
+    assert demands.dtype == np.uint8
     assert demands.base is solution
     assert not demands.flags.writeable and not demands.flags.owndata
     assert np.shares_memory(demands, solution.demands)  # every access is the same memory
