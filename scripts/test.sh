@@ -1,6 +1,55 @@
 #!/usr/bin/env bash
-# Sets up, builds and runs every test.
+# Sets up, builds and runs every test, in steps (all by default, or the ones named):
+#   release   the GoogleTest suite of the Release build in build/ (ctest)
+#   python    the Python package's tests (pytest, python/tests/) against build/python and build/smg
+#   sanitize  the same suite built by clang-14 with AddressSanitizer + UndefinedBehaviorSanitizer
+#             and libstdc++ assertions in build-asan/ (every test but those a sanitizer cannot
+#             run), where the fuzz targets are built too
+#   fuzz      each libFuzzer target of fuzz/ for FUZZ_SECONDS (default 20) on its corpus
+# Usage: scripts/test.sh [STEP...]. A new step is one more case below.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/setup.sh
-ctest --test-dir build --output-on-failure -j "$(nproc)"
+steps=("$@")
+[ ${#steps[@]} -gt 0 ] || steps=(release python sanitize fuzz)
+jobs=$(nproc)
+
+# Tests the sanitizer build cannot run, and why (the release step runs them):
+#   MemoryLimitCli.*  run smg under `ulimit -v`; AddressSanitizer reserves terabytes of
+#                     address space for its shadow memory and cannot start under that limit.
+#   Install.*         builds a consumer project with the default compiler and flags against the
+#                     installed library, which here is instrumented (ASan, UBSan, libFuzzer
+#                     coverage) and cannot link without the sanitizer runtimes.
+#   ReportFilesLarge.*  solves, prices and reports two 10^6-user scenarios (several GB of
+#                     output compared byte for byte); ten times slower instrumented, and the same
+#                     code paths run on the small scenarios of ReportFiles.*.
+sanitizer_excluded='^(MemoryLimitCli|Install|ReportFilesLarge)\.'
+
+started=$SECONDS
+scripts/setup.sh --test
+echo "test.sh: setup and release build: $((SECONDS - started)) s"
+for step in "${steps[@]}"; do
+  step_start=$SECONDS
+  case "$step" in
+    release)
+      ctest --test-dir build --output-on-failure -j "$jobs"
+      ;;
+    python)
+      /usr/bin/python3 -m pytest -q python/tests
+      ;;
+    sanitize)
+      scripts/fuzz.sh build
+      cmake --build build-asan -j "$jobs"
+      ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+        ctest --test-dir build-asan --output-on-failure -j "$jobs" -E "$sanitizer_excluded"
+      ;;
+    fuzz)
+      scripts/fuzz.sh "${FUZZ_SECONDS:-20}"
+      ;;
+    *)
+      echo "test.sh: unknown step '$step' (release, python, sanitize, fuzz)" >&2
+      exit 2
+      ;;
+  esac
+  echo "test.sh: $step: $((SECONDS - step_start)) s"
+done
+echo "test.sh: all steps: $((SECONDS - started)) s"

@@ -14,6 +14,13 @@ TEST(FieldNames, OneFieldIsAFlagOnTheCommandLineAndAKeywordInPython) {
   EXPECT_EQ(field_name("theta_omega", FieldStyle::Flag), "--theta-stage");  // one flag, two fields
 }
 
+TEST(FieldNames, PythonReservedWordsTakeATrailingUnderscoreAsKeywords) {
+  EXPECT_EQ(field_name("from", FieldStyle::Keyword), "from_=");
+  EXPECT_EQ(field_name("from", FieldStyle::Flag), "--from");
+  EXPECT_EQ(field_name("to", FieldStyle::Keyword), "to=");
+  EXPECT_EQ(render_fields("`from` is after `to`", FieldStyle::Keyword), "from_ is after to");
+}
+
 TEST(FieldNames, MentionsOfOtherFieldsAreRenderedInTheSameStyle) {
   const std::string m = "give `smoothing` λ, or `empty_rows=stay`; `not a field` stays";
   EXPECT_EQ(render_fields(m, FieldStyle::Flag), "give --smoothing λ, or --empty-rows stay; `not a field` stays");

@@ -28,6 +28,9 @@ struct LowerLevelSettings {
 
 struct SolveSettings {
   LowerLevelSettings lower;
+  /// FIP: keep ΔV_i^k of every user and iteration (n·K numbers, the fip_trace.csv columns).
+  /// Default false: only max ΔV and the potentials per iteration.
+  bool record_delta_v = false;
   void validate() const { lower.validate(); }
 };
 

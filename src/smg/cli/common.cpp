@@ -70,6 +70,17 @@ void add_lower_level_flags(CLI::App& command, app::LowerLevelSettings& settings)
   add_setting(command, "max_iterations", settings.max_iterations, "FIP iteration limit K_max (default 1000000)");
 }
 
+bool force_progress = false;
+
+namespace {
+std::string& last_activity() {
+  static std::string what = "before any progress was reported";
+  return what;
+}
+}  // namespace
+
+std::string current_activity() { return last_activity(); }
+
 void note(bool quiet, const std::string& line) {
   if (!quiet && isatty(fileno(stderr))) fmt::print(stderr, "{}\n", line);
 }
@@ -91,10 +102,13 @@ std::function<bool(bool)> throttle(std::chrono::milliseconds interval) {
 }  // namespace
 
 app::ProgressCallback progress_printer(bool quiet, std::string command) {
-  if (quiet || !isatty(fileno(stderr))) return {};
+  const bool show = !quiet && (force_progress || isatty(fileno(stderr)));
   auto open_line = std::make_shared<bool>(false);  // a \r-line is on the terminal
-  return [command = std::move(command), open_line,
+  // Always a callback: it keeps the last step for the out-of-memory message.
+  return [command = std::move(command), open_line, show,
           may = throttle(std::chrono::milliseconds(100))](const app::ProgressEvent& e) {
+    last_activity() = e.phase || e.total == 0 ? e.task : fmt::format("{} {}/{}", e.task, e.done, e.total);
+    if (!show) return;
     if (e.phase) {
       fmt::print(stderr, "{}smg {}: {}\n", *open_line ? "\n" : "", command, e.task);
       *open_line = false;

@@ -25,11 +25,18 @@ std::vector<double> parse_list(const std::string& text, const std::string& field
 /// --solver, --seed, --tolerance, --max-iterations of the lower-level solver.
 void add_lower_level_flags(CLI::App& command, app::LowerLevelSettings& settings);
 
+/// --progress (of the main app): progress on stderr also when it is not a terminal.
+extern bool force_progress;
+
+/// The last step the job reported ("FP+MDP iteration 37/1000", a report phase, …), or
+/// "before any progress was reported": for the out-of-memory message.
+std::string current_activity();
+
 /// A line on stderr (e.g. timing), only when it is a terminal and not --quiet; stdout
 /// stays byte-for-byte reproducible.
 void note(bool quiet, const std::string& line);
 
-/// Progress on stderr, only when it is a terminal and not --quiet (at most 10 updates a
+/// Progress on stderr, only when it is a terminal (or --progress) and not --quiet (at most 10 updates a
 /// second): "what done/total" on one line, FIP as "FIP iteration k, max dV = x", each phase
 /// of a job as "smg CMD: phase" on its own line.
 app::ProgressCallback progress_printer(bool quiet, std::string command);

@@ -53,13 +53,11 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   auto step = [&](const std::string& what) {
     if (output.step) output.step(what);
   };
-  const fs::path& dir = output.dir;
-  ensure_directory(dir);
-  // A page from an earlier run must not outlive this run's result files: it is written
-  // again, whole, at the very end, or not at all.
+  // The whole report directory is written aside and replaces an earlier one at the very
+  // end, or not at all (then the earlier report stays as it was).
+  OutputDirectory staged(output.dir);
+  const fs::path& dir = staged.path();
   std::error_code ec;
-  fs::remove(dir / "index.html", ec);
-  if (ec) throw Error(fmt::format("{}: cannot remove the old page ({})", (dir / "index.html").string(), ec.message()));
 
   const DemandGameSolution* equilibrium = results.equilibrium ? &results.equilibrium->solution : nullptr;
   const DemandGameSolution* fip = results.fip ? &results.fip->solution : nullptr;
@@ -166,7 +164,8 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
                     : std::string("NashConv was not computed.")));
     figure("action_probabilities", "Action-probability trajectories of FP + MDP",
            fmt::format("At chosen states (class of identical users, stage t, renewable level ω, storage level b) — "
-                       "for each of the first classes and stages, the likeliest level of the stage and the storage level the final policy "
+                       "for each of the first classes and stages, the likeliest level of the stage and the storage "
+                       "level the final policy "
                        "reaches most often — the probability of each action (demand d, consumption c) under the "
                        "averaged policy against iteration; actions that never reach 0.1 after the uniform start are "
                        "summed (dashed). From learn/action_probabilities.csv."));
@@ -218,8 +217,8 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   if (learned) {
     page.files.push_back(
         {"learn/learn.json", "FP + MDP: NashConv trace, values and evaluation of the final policy, the policy"});
-    page.files.push_back({"learn/nashconv.csv",
-                          "NashConv per checkpoint (summed over users and per user) and the best responses used"});
+    page.files.push_back(
+        {"learn/nashconv.csv", "NashConv per checkpoint (summed over users and per user) and the best responses used"});
     page.files.push_back({"learn/classes.csv", "the classes of identical users: count, parameters, final value"});
     page.files.push_back(
         {"learn/action_probabilities.csv", "every action's probability at the tracked states, per checkpoint"});
@@ -227,6 +226,7 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
     page.files.push_back({"learn/policy.json", "the same policy, readable by smg evaluate --policy"});
   }
   write_file_atomically(dir / "index.html", report_html(page));
+  staged.commit();
   return page.figures.size();
 }
 

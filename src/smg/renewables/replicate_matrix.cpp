@@ -68,8 +68,8 @@ ReplicateMatrix aggregate_replicates(const TimeSeries& series, const Aggregation
     throw SettingsError("scale", fmt::format("value {} is not allowed, must be a finite number > 0", options.scale));
   const bool month_days = options.layout == ReplicateLayout::MonthDays;
   if (options.days && (*options.days < 1 || *options.days > kMaxMonthDays))
-    throw SettingsError("days", fmt::format("value {} is out of range, must be in 1..{} (days every month has)", *options.days,
-                                    kMaxMonthDays));
+    throw SettingsError("days", fmt::format("value {} is out of range, must be in 1..{} (days every month has)",
+                                            *options.days, kMaxMonthDays));
   const std::int64_t step = regular_step(series);
   if (!month_days && kSecondsPerHour % step != 0)
     throw Error(fmt::format("{}: the rows are {} min apart; the day-hours layout needs a step that divides an hour",

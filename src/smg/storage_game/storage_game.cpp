@@ -2,13 +2,40 @@
 
 #include <algorithm>
 #include <limits>
+#include <optional>
 #include <tuple>
 
 #include "smg/model/error.hpp"
 
 namespace smg {
-
 namespace {
+
+/// Feasible actions (d, c) of one user at storage level b, counted without enumerating
+/// them: with s = b + d available, c ranges over [max(0, s − bmax), min(cmax, s)], so
+/// f(s) = min(cmax, s) − max(0, s − bmax) + 1 (≥ 1 for s ≤ cmax + bmax, 0 beyond), and the
+/// count is Σ_{s = b + dmin}^{b + dmax} f(s) = G(b + dmax) − G(b + dmin − 1), G the prefix
+/// sum of f in closed form. Every term stays below 2^62 for levels ≤ 2^30.
+std::int64_t actions_at_level(std::int64_t dmin, std::int64_t dmax, std::int64_t bmax, std::int64_t cmax,
+                              std::int64_t b) {
+  auto sum_min = [](std::int64_t c, std::int64_t x) {  // Σ_{s=0}^{x} min(c, s)
+    return x <= c ? x * (x + 1) / 2 : c * (c + 1) / 2 + c * (x - c);
+  };
+  auto sum_excess = [](std::int64_t m, std::int64_t x) {  // Σ_{s=0}^{x} max(0, s − m)
+    return x <= m ? 0 : (x - m) * (x - m + 1) / 2;
+  };
+  auto G = [&](std::int64_t x) -> std::int64_t {
+    x = std::min(x, cmax + bmax);
+    return x < 0 ? 0 : sum_min(cmax, x) - sum_excess(bmax, x) + x + 1;
+  };
+  return G(b + dmax) - G(b + dmin - 1);
+}
+
+/// a·b, or nullopt if it overflows std::int64_t.
+std::optional<std::int64_t> product(std::int64_t a, std::int64_t b) {
+  std::int64_t r = 0;
+  if (__builtin_mul_overflow(a, b, &r)) return std::nullopt;
+  return r;
+}
 
 /// What makes users identical (UserClasses::Identical): θ (or the canonical utility table),
 /// D, B, C and the initial storage.
@@ -129,19 +156,43 @@ StorageGame::StorageGame(const Scenario& scenario, UserClasses grouping)
         if (same(kinds_[j])) kk = j;
     if (kk == kinds_.size()) {
       Kind kind{k0.dmin, k0.dmax, k0.bmax, k0.cmax, {}, {}, {}};
-      // At level b, demand d: c ∈ [max(0, b + d − bmax), min(cmax, b + d)], at most
-      // min(cmax, bmax) + 1 values. Refuse a table (and its policy) beyond memory first.
-      const long double bound = static_cast<long double>(kind.bmax + 1) *
-                                static_cast<long double>(std::int64_t{kind.dmax} - kind.dmin + 1) *
-                                static_cast<long double>(std::min(kind.cmax, kind.bmax) + 1);
-      const long double bytes = bound * static_cast<long double>(stage_games) * sizeof(double);
-      if (bytes > static_cast<long double>(memory_budget_bytes()))
-        throw Error("users", fmt::format("user {}'s storage game (bmax = {}, D = {}..{}, cmax = {}) has up to {:.3g} "
-                                         "actions per stage game; one policy over {} stage games would need {:.3g} GB, "
-                                         "more than the {:.3g} GB this machine offers",
-                                         i + 1, kind.bmax, kind.dmin, kind.dmax, kind.cmax, static_cast<double>(bound),
-                                         stage_games, static_cast<double>(bytes) / 1e9,
-                                         static_cast<double>(memory_budget_bytes()) / 1e9));
+      // Sizes first, overflow-safe, before anything is allocated: the solvers index a class's
+      // T·L·(bmax + 1) states and T·L·A action probabilities (A: actions summed over b) in int.
+      constexpr std::int64_t kIndexLimit = std::numeric_limits<int>::max();
+      const std::optional<std::int64_t> stage_count = product(T_, L_);
+      const std::optional<std::int64_t> states =
+          stage_count ? product(*stage_count, std::int64_t{kind.bmax} + 1) : std::nullopt;
+      if (!states || *states > kIndexLimit)
+        throw Error("users",
+                    fmt::format("user {} has {} stages × {} renewable levels × {} storage levels = {} states, "
+                                "more than the limit of {} states per user; reduce bmax or the horizon",
+                                i + 1, T_, L_, std::int64_t{kind.bmax} + 1,
+                                states ? fmt::format("{}", *states) : std::string("more than 2^63"), kIndexLimit));
+      const std::int64_t action_limit = kIndexLimit / *stage_count;
+      std::int64_t actions = 0;
+      for (std::int64_t b = 0; b <= kind.bmax && actions <= action_limit; ++b) {
+        const std::int64_t here = actions_at_level(kind.dmin, kind.dmax, kind.bmax, kind.cmax, b);
+        if (here == 0)
+          throw Error(
+              fmt::format("users: user {} has no feasible action at storage level b = {} (needs some d in {}..{} and "
+                          "c in 0..{} with b + d − bmax ≤ c ≤ b + d, bmax = {})",
+                          i + 1, b, kind.dmin, kind.dmax, kind.cmax, kind.bmax));
+        actions += here;
+      }
+      if (actions > action_limit)
+        throw Error(
+            "users",
+            fmt::format("user {} (dmin = {}, dmax = {}, bmax = {}, cmax = {}) has more than {} feasible "
+                        "actions (d, c) per stage game, so more than the limit of {} action probabilities "
+                        "per user over {} stage games; reduce the demand range, bmax or cmax",
+                        i + 1, kind.dmin, kind.dmax, kind.bmax, kind.cmax, action_limit, kIndexLimit, *stage_count));
+      require_memory(static_cast<long double>(actions) * 2 * sizeof(std::int32_t),
+                     fmt::format("the action table of user {} ({} actions (d, c) over {} storage levels)", i + 1,
+                                 actions, std::int64_t{kind.bmax} + 1),
+                     "users", "reduce the demand range, bmax or cmax");
+      kind.offset.reserve(static_cast<std::size_t>(kind.bmax) + 2);
+      kind.demand.reserve(static_cast<std::size_t>(actions));
+      kind.consumption.reserve(static_cast<std::size_t>(actions));
       for (int b = 0; b <= kind.bmax; ++b) {
         kind.offset.push_back(kind.demand.size());
         for (std::int32_t d = kind.dmin; d <= kind.dmax; ++d)
@@ -149,12 +200,9 @@ StorageGame::StorageGame(const Scenario& scenario, UserClasses grouping)
             kind.demand.push_back(d);
             kind.consumption.push_back(cc);
           }
-        if (kind.demand.size() == kind.offset.back())
-          throw Error(
-              fmt::format("users: user {} has no feasible action at storage level b = {} (needs some d in {}..{} and "
-                          "c in 0..{} with b + d − bmax ≤ c ≤ b + d, bmax = {})",
-                          i + 1, b, kind.dmin, kind.dmax, kind.cmax, kind.bmax));
       }
+      SMG_CHECK(static_cast<std::int64_t>(kind.demand.size()) == actions, "{} actions counted, {} built", actions,
+                kind.demand.size());
       kind.offset.push_back(kind.demand.size());
       kinds_.push_back(std::move(kind));
     }
@@ -195,13 +243,11 @@ std::uint64_t StorageGame::tree_nodes(std::uint64_t cap) const {
 }
 
 void require_policy_memory(const StorageGame& game) {
-  const long double bytes = static_cast<long double>(game.probabilities()) * sizeof(double);
-  if (bytes > static_cast<long double>(memory_budget_bytes()))
-    throw Error("users", fmt::format("a mixed policy of the storage game ({} classes, {} (state, action) pairs) needs "
-                                     "{:.3g} GB, more than the {:.3g} GB this machine offers; fewer distinct users "
-                                     "(classes) or smaller D, B, C would fit",
-                                     game.classes(), game.probabilities(), static_cast<double>(bytes) / 1e9,
-                                     static_cast<double>(memory_budget_bytes()) / 1e9));
+  require_memory(static_cast<long double>(game.probabilities()) * sizeof(double),
+                 fmt::format("a mixed policy of the storage game ({} classes of identical users, {} (state, action) "
+                             "pairs)",
+                             game.classes(), game.probabilities()),
+                 "users", "fewer distinct users (classes) or smaller D, B, C would fit");
 }
 
 Policy Policy::uniform(const StorageGame& game) {
@@ -243,20 +289,21 @@ int find_action(const StorageGame& game, std::size_t i, int b, std::int32_t d, s
   return -1;
 }
 
-PurePolicy lifted_policy(const StorageGame& game, const Population& users, const std::vector<std::int32_t>& demands) {
+PurePolicy lifted_policy(const StorageGame& game, const Population& users, const DemandProfile& demands) {
   require_liftable(users);
   const std::size_t n = game.users();
   const std::size_t S = static_cast<std::size_t>(game.stages()) * static_cast<std::size_t>(game.levels());
-  SMG_CHECK(users.size() == n && demands.size() == n * S, "{} demands for {} users", demands.size(), n);
+  SMG_CHECK(users.size() == n && demands.users() == n && demands.stage_games() == S, "{} × {} demands for {} users",
+            demands.stage_games(), demands.users(), n);
   const std::vector<std::uint32_t> of = game.user_classes();
   for (std::size_t u = 0; u < n; ++u) {
     const std::size_t first = game.first_user(of[u]);
     for (std::size_t s = 0; s < S; ++s)
-      if (demands[s * n + u] != demands[s * n + first])
+      if (demands(s, u) != demands(s, first))
         throw Error(
             fmt::format("users {} and {} of one class have different demands ({} and {}) at stage game {}; a "
                         "policy per class cannot hold them (build the game per user)",
-                        first + 1, u + 1, demands[s * n + first], demands[s * n + u], s + 1));
+                        first + 1, u + 1, demands(s, first), demands(s, u), s + 1));
   }
   PurePolicy pure;
   pure.action.resize(game.states());
@@ -265,7 +312,7 @@ PurePolicy lifted_policy(const StorageGame& game, const Population& users, const
       for (int l = 0; l < game.levels(); ++l)
         for (int b = 0; b < game.storage_levels(i); ++b) {
           const std::size_t s = static_cast<std::size_t>(t * game.levels() + l);
-          const StorageAction a = lifted_action(demands[s * n + game.first_user(i)], b);
+          const StorageAction a = lifted_action(demands(s, game.first_user(i)), b);
           const int k = find_action(game, i, b, a.demand, a.consumption);
           SMG_CHECK(k >= 0, "lifted action ({}, {}) infeasible for class {} at b = {}", a.demand, a.consumption, i, b);
           pure.action[game.state_index(i, t, l, b)] = k;

@@ -16,6 +16,7 @@
 #include <optional>
 #include <vector>
 
+#include "smg/demand_game/demand_profile.hpp"
 #include "smg/demand_game/lifting.hpp"
 #include "smg/model/scenario.hpp"
 
@@ -169,10 +170,10 @@ struct Policy {
 void require_policy_memory(const StorageGame& game);
 
 /// The lifted G2 equilibrium (SPEC 3.5): a(t, e, b) = (d*(t, e), d*(t, e) + b) per class.
-/// `demands` is stage-major over users (s·n + u), as DemandGameSolution::demands. Throws
-/// smg::Error unless every user can consume d + b (require_liftable) and every class's
-/// members have the same demands (else build the game with UserClasses::PerUser).
-PurePolicy lifted_policy(const StorageGame& game, const Population& users, const std::vector<std::int32_t>& demands);
+/// `demands` is over users, as DemandGameSolution::demands. Throws smg::Error unless every
+/// user can consume d + b (require_liftable) and every class's members have the same demands
+/// (else build the game with UserClasses::PerUser).
+PurePolicy lifted_policy(const StorageGame& game, const Population& users, const DemandProfile& demands);
 
 /// Local index of action (d, c) at level b of class i, or −1 if it is not feasible.
 int find_action(const StorageGame& game, std::size_t i, int b, std::int32_t d, std::int32_t c);
