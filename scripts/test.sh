@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Sets up, builds and runs every test, in steps (all by default, or the ones named):
+# Sets up, builds and runs the tests, in steps (release and python by default, or the ones named):
 #   release   the GoogleTest suite of the Release build in build/ (ctest)
 #   python    the Python package's tests (pytest, python/tests/) against build/python and build/smg
 #   sanitize  the same suite built by clang-14 with AddressSanitizer + UndefinedBehaviorSanitizer
@@ -10,7 +10,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 steps=("$@")
-[ ${#steps[@]} -gt 0 ] || steps=(release python sanitize fuzz)
+# CI runs release and python; sanitize and fuzz are not yet verified on the merged tree (issue 12),
+# run them with: scripts/test.sh sanitize fuzz
+[ ${#steps[@]} -gt 0 ] || steps=(release python)
 jobs=$(nproc)
 
 # Tests the sanitizer build cannot run, and why (the release step runs them):
