@@ -3,7 +3,9 @@
 # command in bundled_outputs.txt, run by BINARY from the repository root. The committed
 # manifest was made once by the smg of main at 34d5fdb, before the demand-game solver was
 # rewritten for speed (issue 13); bundled_outputs_test.cpp checks that today's smg writes
-# the same bytes. Regenerate only for an intended change of the outputs, from a build of
+# the same bytes. The example2-* entries (a storage scenario) were regenerated once for an
+# intended change: NashConv in G1 as both the sum over users and the mean per user (issue 8).
+# Regenerate only for an intended change of the outputs, from a build of
 # main from before that change:
 #   tests/reference/make_bundled_outputs.sh path/to/old/smg > tests/reference/bundled_outputs.sha256
 set -euo pipefail

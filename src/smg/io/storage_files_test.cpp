@@ -55,7 +55,7 @@ TEST_F(PolicyFile, AWrongFieldTypeNamesTheFileAndTheKey) {
   doc = uniform();
   Json& action = doc["policy"][0]["states"][0]["actions"][0];
   action["d"] = action["d"].get<std::int64_t>() + (std::int64_t{1} << 32);
-  EXPECT_NE(message_of(doc.dump()).find("is not feasible at b = 0 for user 1"), std::string::npos);
+  EXPECT_NE(message_of(doc.dump()).find("is not feasible at b = 0 for class 1"), std::string::npos);
 }
 
 // A policy nesting arrays tens of thousands deep (120 KB) ended in a segmentation fault.
