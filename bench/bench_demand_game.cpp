@@ -26,10 +26,10 @@ Population uniform_population(std::size_t n, std::uint64_t seed) {
   return p;
 }
 
-// Example 1's chain and prices with n users drawn θ ~ U[0.9, 1.5], D = {0..4}; the
+// Example 2's chain and prices with n users drawn θ ~ U[0.9, 1.5], D = {0..4}; the
 // renewable energy and α are scaled with n/50 so the stage games stay alike.
 Scenario example1_like(std::size_t n) {
-  Scenario s = load_scenario(SMG_SOURCE_DIR "/scenarios/example1.toml");
+  Scenario s = load_scenario(SMG_SOURCE_DIR "/scenarios/example2_50_users.toml");
   s.users = uniform_population(n, 42);
   return s;
 }

@@ -3,7 +3,7 @@
 // ≥ 20 iterations/s excluding NashConv) and for 10^6 users in 100 classes (the bundled
 // scenarios/storage_1m_users_100_classes.toml; issue 8's target: ≥ 20 iterations/s, ≤ 1 GB),
 // the Markov NashConv every 10 iterations, Monte Carlo evaluation over classes, and exact
-// path-tree evaluation on Example 2.
+// path-tree evaluation on Example 3.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -97,9 +97,9 @@ void BM_StorageFpWithMarkovNashConv(benchmark::State& state) {
 }
 BENCHMARK(BM_StorageFpWithMarkovNashConv)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Exact evaluation (and history-dependent best responses) on Example 2's 39-node tree.
+// Exact evaluation (and history-dependent best responses) on Example 3's 39-node tree.
 void BM_StoragePathTreeExample2(benchmark::State& state) {
-  const Scenario s = load_scenario(std::filesystem::path(SMG_SOURCE_DIR) / "scenarios/example2.toml");
+  const Scenario s = load_scenario(std::filesystem::path(SMG_SOURCE_DIR) / "scenarios/example3_3_users.toml");
   const StorageGame game(s);
   const Policy uniform = Policy::uniform(game);
   const bool br = state.range(0) != 0;

@@ -1,5 +1,5 @@
 // libFuzzer target: the policy reader of smg evaluate, for the storage game of
-// scenarios/example2.toml (3 users with storage).
+// scenarios/example3_3_users.toml (3 users with storage).
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -17,7 +17,7 @@ std::unique_ptr<smg::StorageGame> game;
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   smg::fuzz::init();
-  scenario = std::make_unique<smg::Scenario>(smg::load_scenario(smg::fuzz::source_path("scenarios/example2.toml")));
+  scenario = std::make_unique<smg::Scenario>(smg::load_scenario(smg::fuzz::source_path("scenarios/example3_3_users.toml")));
   game = std::make_unique<smg::StorageGame>(*scenario);
   return 0;
 }

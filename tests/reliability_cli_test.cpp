@@ -36,7 +36,7 @@ target = 10
 TEST(OutDirectory, ANewRunLeavesNoStaleFileOfAnEarlierOne) {
   TempDir dir;
   // FIP writes fip_trace.csv; the potential maximiser does not: it must not stay behind.
-  const std::string example = quote(source_path("scenarios/example1.toml"));
+  const std::string example = quote(source_path("scenarios/example2_50_users.toml"));
   ASSERT_EQ(run_smg("solve " + example + " --solver fip --out " + quote(dir / "out")).exit_code, 0);
   ASSERT_TRUE(fs::exists(dir / "out" / "fip_trace.csv"));
   write_text(dir / "out" / "notes.txt", "stale");
@@ -56,7 +56,7 @@ TEST(Interrupt, ATerminatedRunLeavesTheEarlierOutputAndNoTemporaryFiles) {
   write_text(dir / "r" / "index.html", "an earlier report");
   TempDir script;
   write_text(script / "run.sh", "'" + std::string(SMG_BINARY) + "' report " +
-                                    quote(source_path("scenarios/example2.toml")) + " --out " + quote(dir / "r") +
+                                    quote(source_path("scenarios/example3_3_users.toml")) + " --out " + quote(dir / "r") +
                                     " --learn-iterations 1000000 --quiet & pid=$!\nsleep 2\nkill -TERM $pid\n"
                                     "wait $pid\necho \"exit $?\"\n");
   const CliResult r = run_command("sh " + quote(script / "run.sh"));
@@ -68,7 +68,7 @@ TEST(Interrupt, ATerminatedRunLeavesTheEarlierOutputAndNoTemporaryFiles) {
 }
 
 TEST(Progress, IsShownOffATerminalOnlyWhenAskedFor) {
-  const std::string example = quote(source_path("scenarios/example2.toml"));
+  const std::string example = quote(source_path("scenarios/example3_3_users.toml"));
   const CliResult quiet = run_smg("learn " + example + " --iterations 20");
   ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
   EXPECT_EQ(quiet.err, "");
@@ -81,7 +81,7 @@ TEST(Progress, IsShownOffATerminalOnlyWhenAskedFor) {
 // Work that would run for hours is refused before it starts, with the estimate and the limit.
 TEST(WorkGuard, HugeGridsAndDemandRangesAreRefusedBeforeStarting) {
   TempDir dir;
-  const std::string example = quote(source_path("scenarios/example1.toml"));
+  const std::string example = quote(source_path("scenarios/example2_50_users.toml"));
   const CliResult grid =
       run_smg("price " + example + " --alpha 1:30:10000 --beta 1:30:10000 --out " + quote(dir / "out"));
   EXPECT_EQ(grid.exit_code, 1);

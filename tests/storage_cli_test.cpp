@@ -12,7 +12,7 @@ using nlohmann::json;
 
 TEST(LearnCli, Example2JsonCarriesNashConvValuesAndPolicy) {
   const CliResult r =
-      run_smg("learn '" + source_path("scenarios/example2.toml") + "' --iterations 100 --format json --quiet");
+      run_smg("learn '" + source_path("scenarios/example3_3_users.toml") + "' --iterations 100 --format json --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json doc = json::parse(r.out);
   ASSERT_TRUE(doc["nashconv"].is_array());
@@ -36,7 +36,7 @@ TEST(LearnCli, Example2JsonCarriesNashConvValuesAndPolicy) {
 
 TEST(LearnCli, OutDirectoryRoundTripsThroughEvaluate) {
   TempDir dir;
-  const std::string scenario = source_path("scenarios/example2.toml");
+  const std::string scenario = source_path("scenarios/example3_3_users.toml");
   const CliResult r = run_smg("learn '" + scenario + "' --iterations 30 --variant expected --quiet --out '" +
                               (dir / "out").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -67,23 +67,23 @@ TEST(LearnCli, OutDirectoryRoundTripsThroughEvaluate) {
 }
 
 TEST(LearnCli, Example3StoresAtStage1) {
-  const CliResult r = run_smg("learn '" + source_path("scenarios/example3.toml") + "' --iterations 200 --quiet");
+  const CliResult r = run_smg("learn '" + source_path("scenarios/example5_2_users.toml") + "' --iterations 200 --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("t1 (omega 0, b 0): (3, 2)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("(1, 2)"), std::string::npos) << r.out;
 }
 
 TEST(SolveCli, StorageScenarioReportsTheLiftedNashConv) {
-  const CliResult r = run_smg("solve '" + source_path("scenarios/example2.toml") + "' --format json");
+  const CliResult r = run_smg("solve '" + source_path("scenarios/example3_3_users.toml") + "' --format json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json doc = json::parse(r.out);
   EXPECT_LE(std::abs(doc["storage_nashconv"]["mean_per_user"].get<double>()), 1e-9);
   EXPECT_GE(doc["storage_nashconv"]["mean_per_user"].get<double>(), 0);  // rounding is reported as 0
   EXPECT_GE(doc["storage_nashconv"]["sum_over_users"].get<double>(), 0);
   EXPECT_EQ(doc["storage_nashconv"]["method"], "markov MDP (exact)");
-  const CliResult t = run_smg("solve '" + source_path("scenarios/example2.toml") + "'");
+  const CliResult t = run_smg("solve '" + source_path("scenarios/example3_3_users.toml") + "'");
   EXPECT_NE(t.out.find("NashConv in G1"), std::string::npos);
-  const CliResult bad = run_smg("solve '" + source_path("scenarios/example3.toml") + "'");
+  const CliResult bad = run_smg("solve '" + source_path("scenarios/example5_2_users.toml") + "'");
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("needs linear utility"), std::string::npos) << bad.err;
 }
@@ -99,7 +99,7 @@ void expect_rejected(const std::string& args, const std::string& message, const 
 
 TEST(LearnCli, RejectsBadInputsWithoutOutput) {
   TempDir dir;
-  const std::string base = read_text(source_path("scenarios/example3.toml"));
+  const std::string base = read_text(source_path("scenarios/example5_2_users.toml"));
   auto scenario_with = [&](const std::string& from, const std::string& to, const std::string& name) {
     std::string text = base;
     const std::size_t at = text.find(from);
@@ -115,17 +115,17 @@ TEST(LearnCli, RejectsBadInputsWithoutOutput) {
   expect_rejected(scenario_with("initial_storage = 0", "initial_storage = 2", "init.toml"),
                   "users[0].initial_storage: value 2 is outside the storage levels 0..bmax = 0..1", dir);
   expect_rejected(scenario_with("cmax = 4", "cmax = 0", "cmax.toml"), "users[0].cmax: cmax = 0 < dmin = 1", dir);
-  expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --variant both", "--variant", dir);
-  expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --iterations 0", "--iterations", dir);
-  expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --policy-step-exponent 0.4",
+  expect_rejected("learn '" + source_path("scenarios/example3_3_users.toml") + "' --variant both", "--variant", dir);
+  expect_rejected("learn '" + source_path("scenarios/example3_3_users.toml") + "' --iterations 0", "--iterations", dir);
+  expect_rejected("learn '" + source_path("scenarios/example3_3_users.toml") + "' --policy-step-exponent 0.4",
                   "--policy-step-exponent", dir);
-  expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --nashconv tree --node-limit 10",
+  expect_rejected("learn '" + source_path("scenarios/example3_3_users.toml") + "' --nashconv tree --node-limit 10",
                   "--node-limit", dir);
 }
 
 TEST(LearnCli, RejectsBadHistogramsWithoutOutput) {
   TempDir dir;
-  const std::string base = read_text(source_path("scenarios/example2.toml"));
+  const std::string base = read_text(source_path("scenarios/example3_3_users.toml"));
   auto scenario_with = [&](const std::string& theta, const std::string& name) {
     std::string text = base;
     const std::string from = "theta = [0.9, 1, 1.1]   # three users";
@@ -156,7 +156,7 @@ TEST(LearnCli, RejectsBadHistogramsWithoutOutput) {
 
 TEST(EvaluateCli, RejectsBadPolicyFiles) {
   TempDir dir;
-  const std::string scenario = source_path("scenarios/example2.toml");
+  const std::string scenario = source_path("scenarios/example3_3_users.toml");
   ASSERT_EQ(run_smg("learn '" + scenario + "' --iterations 3 --quiet --out '" + (dir / "out").string() + "'").exit_code,
             0);
   const json good = json::parse(read_text(dir / "out" / "policy.json"));

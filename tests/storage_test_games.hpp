@@ -86,7 +86,7 @@ struct BruteForceValues {
 
 /// Enumerates every renewable path and every joint action sequence of every user (each
 /// playing its class's strategy independently) with its probability; payoffs straight from
-/// SPEC 2.3–2.4, per user. Exponential: tiny games only.
+/// docs/model.md 2.3–2.4, per user. Exponential: tiny games only.
 inline BruteForceValues brute_force_values(const Scenario& scenario, const StorageGame& game, const Policy& policy) {
   const std::size_t n = game.users();
   const std::vector<std::uint32_t> of = game.user_classes();

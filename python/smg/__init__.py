@@ -1,7 +1,7 @@
 """smg: Stackelberg Markov games for real-time electricity pricing, from Python.
 
     import smg
-    scenario = smg.load_scenario("scenarios/example1.toml")
+    scenario = smg.load_scenario("scenarios/example2_50_users.toml")
     solution = smg.solve(scenario)            # the users' equilibrium (demand game G2)
     solution.demands                          # numpy view, shape (stages, levels, users)
     solution.to_frame()                       # long pandas DataFrame: user, t, level, omega, e, demand

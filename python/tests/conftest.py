@@ -51,17 +51,17 @@ def _first(scenarios, wanted, what):
 
 @pytest.fixture(scope="session")
 def g2_scenario(small_scenarios):
-    """A bundled demand-game scenario with a pricing grid and leader costs (the study's Example 1 + 4)."""
+    """A bundled demand-game scenario with a pricing grid and leader costs (the study's Example 2 + 4)."""
     return _first(small_scenarios, lambda s, p: p["pricing"] and not s.has_storage, "G2 with a pricing grid")
 
 
 @pytest.fixture(scope="session")
 def storage_scenario(small_scenarios):
-    """A bundled storage game with linear utility (the study's Example 2)."""
+    """A bundled storage game with linear utility (the study's Example 3)."""
     return _first(small_scenarios, lambda s, p: p["learn"] and p["g2"], "a storage game with linear utility")
 
 
 @pytest.fixture(scope="session")
 def utility_scenario(small_scenarios):
-    """A bundled storage game with a utility table, where G2 does not apply (the study's Example 3)."""
+    """A bundled storage game with a utility table, where G2 does not apply (the study's Example 5)."""
     return _first(small_scenarios, lambda s, p: p["learn"] and not p["g2"], "a storage game with a utility table")

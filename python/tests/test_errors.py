@@ -25,14 +25,14 @@ def test_error_types():
 
 def test_a_bad_scenario_file_names_file_line_and_key(tmp_path):
     bad = tmp_path / "bad.toml"
-    bad.write_text((ROOT / "scenarios" / "example1.toml").read_text().replace("dmax = 4", "dmax = -4"))
+    bad.write_text((ROOT / "scenarios" / "example2_50_users.toml").read_text().replace("dmax = 4", "dmax = -4"))
     with pytest.raises(smg.Error, match=r"bad\.toml:\d+: users\[0\]\.(dmin|dmax): .*dmin ≤ dmax"):
         smg.load_scenario(bad)
     with pytest.raises(smg.Error, match=r"no such file|cannot open"):
         smg.load_scenario(tmp_path / "missing.toml")
     with pytest.raises(smg.Error, match=r"^<string>:\d+: renewables\.transitions: unknown key \(did you mean "
                                         r"'transition'\?\)"):
-        smg.parse_scenario((ROOT / "scenarios" / "example1.toml").read_text().replace("transition =",
+        smg.parse_scenario((ROOT / "scenarios" / "example2_50_users.toml").read_text().replace("transition =",
                                                                                        "transitions ="))
 
 

@@ -18,7 +18,7 @@ def test_the_installed_package_imports_and_solves(tmp_path):
     subprocess.run(["cmake", "--install", str(BUILD), "--prefix", str(tmp_path)], check=True, capture_output=True)
     site = tmp_path / install_dir()
     assert (site / "smg" / "__init__.py").is_file()
-    code = ("import smg; s = smg.load_scenario('scenarios/example1.toml'); "
+    code = ("import smg; s = smg.load_scenario('scenarios/example2_50_users.toml'); "
             "print(smg.__file__); print(smg.solve(s).ne_gap)")
     env = dict(os.environ, PYTHONPATH=str(site))
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, env=env, check=True)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # cmake --install into a scratch prefix, then: a consumer project finds the library with
-# find_package(smg) and solves Example 2 + 4; the installed binary, moved elsewhere with its
+# find_package(smg) and solves Example 3 + 4; the installed binary, moved elsewhere with its
 # prefix, still finds its plotting script. Usage: check_install.sh SOURCE_DIR BUILD_DIR
 set -euo pipefail
 src=$1 build=$2
@@ -9,14 +9,14 @@ trap 'rm -rf "$work"' EXIT
 cmake --install "$build" --prefix "$work/prefix" >/dev/null
 cmake -S "$src/tests/install/consumer" -B "$work/consumer" -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
 cmake --build "$work/consumer" >/dev/null
-out=$("$work/consumer/consumer" "$src/scenarios/example1.toml")
+out=$("$work/consumer/consumer" "$src/scenarios/example2_50_users.toml")
 echo "$out"
 grep -q "U = 356.044426, NE gap = 0" <<<"$out"
 # Relocate the whole prefix; the binary finds share/smg/smg_plots.py beside itself.
 mv "$work/prefix" "$work/moved"
 "$work/moved/bin/smg" --version
 test -f "$work/moved/share/smg/smg_plots.py"
-"$work/moved/bin/smg" report "$src/scenarios/example1.toml" --out "$work/report" --quiet --fip-max-users 0 >/dev/null
+"$work/moved/bin/smg" report "$src/scenarios/example2_50_users.toml" --out "$work/report" --quiet --fip-max-users 0 >/dev/null
 test -f "$work/report/index.html"
 test -f "$work/moved/include/smg/app/solve.hpp"
 test -f "$work/moved/share/doc/smg/model.md"

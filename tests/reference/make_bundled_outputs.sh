@@ -3,8 +3,9 @@
 # command in bundled_outputs.txt, run by BINARY from the repository root. The committed
 # manifest was made once by the smg of main at 34d5fdb, before the demand-game solver was
 # rewritten for speed (issue 13); bundled_outputs_test.cpp checks that today's smg writes
-# the same bytes. The example2-* entries (a storage scenario) were regenerated once for an
-# intended change: NashConv in G1 as both the sum over users and the mean per user (issue 8).
+# the same bytes. Entries were regenerated for two intended changes since: NashConv in G1 as
+# both the sum over users and the mean per user (issue 8; example3_3_users-*), and the
+# scenarios' names in the study's numbering (issue 9; example2_50_users-*, example3_3_users-*).
 # Regenerate only for an intended change of the outputs, from a build of
 # main from before that change:
 #   tests/reference/make_bundled_outputs.sh path/to/old/smg > tests/reference/bundled_outputs.sha256

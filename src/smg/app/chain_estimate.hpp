@@ -1,5 +1,5 @@
 #pragma once
-// smg chain estimate: the renewable chain estimated from a measured time series (SPEC 5.2):
+// smg chain estimate: the renewable chain estimated from a measured time series (docs/model.md 5.2):
 // replicates × stages, forecast, error levels, transition counts and matrices.
 
 #include <optional>

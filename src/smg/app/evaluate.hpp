@@ -1,6 +1,6 @@
 #pragma once
 // smg evaluate: a stored policy of the storage game G1 evaluated (values, the leader's U,
-// expected demand and price per stage game) and certified by its NashConv (SPEC 4.6).
+// expected demand and price per stage game) and certified by its NashConv (docs/model.md 4.6).
 
 #include <cstdint>
 #include <optional>

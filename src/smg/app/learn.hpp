@@ -1,6 +1,6 @@
 #pragma once
 // smg learn: the storage game G1 learned by fictitious play with MDP best responses
-// (SPEC 4.6), NashConv at the checkpoints, and the final policy evaluated.
+// (docs/model.md 4.6), NashConv at the checkpoints, and the final policy evaluated.
 
 #include <cstdint>
 #include <optional>

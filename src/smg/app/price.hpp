@@ -1,5 +1,5 @@
 #pragma once
-// smg price: the leader's best (α, β) on a grid (SPEC 4.7), each point's lower level solved
+// smg price: the leader's best (α, β) on a grid (docs/model.md 4.7), each point's lower level solved
 // exactly, the best point re-solved with profiles so that it carries its NE-gap certificate.
 
 #include <optional>

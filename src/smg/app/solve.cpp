@@ -49,7 +49,7 @@ SolveResult solve(const Scenario& scenario, const SolveSettings& settings, const
   SolveResult result{solver.solve(scenario.pricing, options)};
   DemandGameSolution& solution = result.solution;
   solution.leader_payoff = leader_payoff(scenario.leader, solution);
-  // With storage: NashConv of the lifted equilibrium in the full game G1 (SPEC 3.5).
+  // With storage: NashConv of the lifted equilibrium in the full game G1 (docs/model.md 3.5).
   if (has_storage(scenario.users)) {
     const NashConvResult lifted = lifted_policy_nashconv(StorageGame(scenario), scenario.users, solution);
     const ReportedNashConv v = reported_nashconv(lifted);

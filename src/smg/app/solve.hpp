@@ -1,7 +1,7 @@
 #pragma once
-// smg solve: the users' equilibrium of the demand game G2 at the scenario's prices (SPEC 3,
+// smg solve: the users' equilibrium of the demand game G2 at the scenario's prices (docs/model.md 3,
 // 4.1–4.4), its NE-gap certificate, the leader's U and, with storage, the NashConv of the
-// lifted equilibrium in the storage game G1 (SPEC 3.5).
+// lifted equilibrium in the storage game G1 (docs/model.md 3.5).
 
 #include <cstdint>
 #include <optional>
@@ -43,7 +43,7 @@ struct SolveResult {
 SolveResult solve(const Scenario& scenario, const SolveSettings& settings = {}, const ProgressCallback& progress = {});
 
 /// Throws smg::Error (prefixed with the scenario's source) unless the demand game G2 applies to
-/// `scenario`: linear utility and, with storage, a liftable population (SPEC 3.5).
+/// `scenario`: linear utility and, with storage, a liftable population (docs/model.md 3.5).
 void require_demand_game(const Scenario& scenario);
 
 }  // namespace smg::app

@@ -1,4 +1,4 @@
-// smg chain estimate: the renewable chain estimated from a measured time series (SPEC 5.2).
+// smg chain estimate: the renewable chain estimated from a measured time series (docs/model.md 5.2).
 #include <algorithm>
 #include <memory>
 #include <optional>
@@ -45,7 +45,7 @@ void run_estimate(EstimateArgs& args) {
 }  // namespace
 
 void add_chain_command(CLI::App& app) {
-  CLI::App* chain = app.add_subcommand("chain", "The renewable chain: estimate it from measured data (SPEC 5.2)");
+  CLI::App* chain = app.add_subcommand("chain", "The renewable chain: estimate it from measured data (docs/model.md 5.2)");
   chain->require_subcommand(1);
 
   auto args = std::make_shared<EstimateArgs>();

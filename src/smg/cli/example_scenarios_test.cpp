@@ -14,7 +14,7 @@ using testing::run_smg;
 using testing::source_path;
 using testing::TempDir;
 
-const std::string kExample1 = "'" + source_path("scenarios/example1.toml") + "'";
+const std::string kExample1 = "'" + source_path("scenarios/example2_50_users.toml") + "'";
 
 TEST(ExampleScenarios, Example1SolveIsAnEquilibriumAtEveryStageGame) {
   const testing::CliResult r = run_smg("solve " + kExample1 + " --format json");

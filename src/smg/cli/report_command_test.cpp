@@ -1,4 +1,4 @@
-// smg report on the bundled Example 1 + 4: every file, valid images, a page that links
+// smg report on the bundled Example 2 + 4: every file, valid images, a page that links
 // only what exists and renders in headless Chromium; the plotting script's errors.
 #include <gtest/gtest.h>
 
@@ -68,13 +68,13 @@ std::vector<std::string> references(const std::string& html) {
   return out;
 }
 
-/// One report of Example 1 + 4 for the whole suite (it takes about a second).
+/// One report of Example 2 + 4 for the whole suite (it takes about a second).
 class ReportCommand : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = std::make_unique<TempDir>();
     result_ = std::make_unique<CliResult>(
-        run_smg("report " + quote(source_path("scenarios/example1.toml")) + " --out " + quote(report()) + " --quiet"));
+        run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) + " --out " + quote(report()) + " --quiet"));
   }
   static void TearDownTestSuite() {
     result_.reset();
@@ -225,7 +225,7 @@ TEST_F(ReportCommand, HeadlessChromiumRendersThePageWithItsImages) {
 
 TEST_F(ReportCommand, FipIsLeftOutAboveTheUserLimitAndThePageSaysSo) {
   TempDir dir;
-  const CliResult r = run_smg("report " + quote(source_path("scenarios/example1.toml")) + " --out " + quote(dir / "r") +
+  const CliResult r = run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) + " --out " + quote(dir / "r") +
                               " --fip-max-users 49 --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(dir / "r/fip"));
@@ -240,7 +240,7 @@ TEST_F(ReportCommand, AFailingPlotterLeavesTheEarlierReportAsItWas) {
   write_text(dir / "broken.py", "import sys\nprint('broken plotter', file=sys.stderr)\nsys.exit(2)\n");
   fs::create_directories(dir / "r");
   write_text(dir / "r/index.html", "an old page");
-  const CliResult r = run_smg("report " + quote(source_path("scenarios/example1.toml")) + " --out " + quote(dir / "r") +
+  const CliResult r = run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) + " --out " + quote(dir / "r") +
                               " --plotter " + quote(dir / "broken.py") + " --quiet");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("broken plotter"), std::string::npos) << r.err;
@@ -255,7 +255,7 @@ TEST_F(ReportCommand, AFailingPlotterLeavesTheEarlierReportAsItWas) {
 
 TEST_F(ReportCommand, BadInputWritesNothing) {
   TempDir dir;
-  const std::string example = quote(source_path("scenarios/example1.toml"));
+  const std::string example = quote(source_path("scenarios/example2_50_users.toml"));
   struct Case {
     std::string args, message;
   };
@@ -314,9 +314,9 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
       no_dv += line.substr(0, cut) + "\n";
     }
   }
-  // Learning results of a short smg learn run on Example 2, broken the same way.
+  // Learning results of a short smg learn run on Example 3, broken the same way.
   TempDir learned;
-  const CliResult learn = run_smg("learn " + quote(source_path("scenarios/example2.toml")) + " --iterations 20 --out " +
+  const CliResult learn = run_smg("learn " + quote(source_path("scenarios/example3_3_users.toml")) + " --iterations 20 --out " +
                                   quote(learned / "learn"));
   ASSERT_EQ(learn.exit_code, 0) << learn.err;
   const std::string actions = read_text(learned / "learn/action_probabilities.csv");
@@ -425,15 +425,15 @@ TEST_F(ReportCommand, PlottingScriptRejectsBadArguments) {
   EXPECT_FALSE(fs::exists("/tmp/unused-smg-figures"));
 }
 
-// smg report on the storage scenarios: Example 2 (storage, linear utility: G2 on the lifted
-// game and FP + MDP) and Example 3 (a utility table: FP + MDP only, G2 left out).
+// smg report on the storage scenarios: Example 3 (storage, linear utility: G2 on the lifted
+// game and FP + MDP) and Example 5 (a utility table: FP + MDP only, G2 left out).
 class ReportLearning : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = std::make_unique<TempDir>();
-    example2_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example2.toml")) +
+    example2_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example3_3_users.toml")) +
                                                     " --out " + quote(dir_->path() / "r2") + " --seed 3 --quiet"));
-    example3_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example3.toml")) +
+    example3_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example5_2_users.toml")) +
                                                     " --out " + quote(dir_->path() / "r3") + " --quiet"));
   }
   static void TearDownTestSuite() {
@@ -508,7 +508,7 @@ TEST_F(ReportLearning, Example2HasTheLearningFiguresAndTheDemandGame) {
 TEST_F(ReportLearning, Example2LearnsExactlyAsSmgLearn) {
   ASSERT_EQ(example2().exit_code, 0) << example2().err;
   TempDir learn;
-  const CliResult r = run_smg("learn " + quote(source_path("scenarios/example2.toml")) +
+  const CliResult r = run_smg("learn " + quote(source_path("scenarios/example3_3_users.toml")) +
                               " --iterations 1000 --seed 3 --out " + quote(learn / "l") + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const std::string& f : kLearningFiles) {
@@ -535,7 +535,7 @@ TEST_F(ReportLearning, ReportsAreByteReproducible) {
   ASSERT_EQ(example3().exit_code, 0) << example3().err;
   TempDir again;
   const CliResult r =
-      run_smg("report " + quote(source_path("scenarios/example3.toml")) + " --out " + quote(again / "r3") + " --quiet");
+      run_smg("report " + quote(source_path("scenarios/example5_2_users.toml")) + " --out " + quote(again / "r3") + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"index.html", "learn/nashconv.csv", "learn/action_probabilities.csv", "learn/learn.json"})
     EXPECT_EQ(read_text(again / "r3" / f), read_text(dir() / "r3" / f)) << f;
@@ -543,7 +543,7 @@ TEST_F(ReportLearning, ReportsAreByteReproducible) {
 
 TEST_F(ReportLearning, BadLearnIterationsWriteNothing) {
   TempDir d;
-  const CliResult r = run_smg("report " + quote(source_path("scenarios/example3.toml")) + " --out " + quote(d / "r") +
+  const CliResult r = run_smg("report " + quote(source_path("scenarios/example5_2_users.toml")) + " --out " + quote(d / "r") +
                               " --learn-iterations 0");
   EXPECT_EQ(r.exit_code, 2);  // bad usage
   EXPECT_NE(r.err.find("--learn-iterations: value 0 is not allowed, must be ≥ 1"), std::string::npos) << r.err;

@@ -1,5 +1,5 @@
 // Bad input through the CLI: a clear message naming the file, line and key, exit code 1,
-// and no output directory. Then the bundled Example 1 + 4 end to end.
+// and no output directory. Then the bundled Example 2 + 4 end to end.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -150,11 +150,11 @@ TEST(SolveCommand, MissingFileAndBadOptions) {
   EXPECT_EQ(missing.exit_code, 1);
   EXPECT_NE(missing.err.find("/nonexistent/scenario.toml: cannot open"), std::string::npos) << missing.err;
   const testing::CliResult solver =
-      run_smg("solve '" + testing::source_path("scenarios/example1.toml") + "' --solver simplex");
+      run_smg("solve '" + testing::source_path("scenarios/example2_50_users.toml") + "' --solver simplex");
   EXPECT_NE(solver.exit_code, 0);
   EXPECT_NE(solver.err.find("--solver"), std::string::npos) << solver.err;
   const testing::CliResult list =
-      run_smg("price '" + testing::source_path("scenarios/example1.toml") + "' --alpha 19,x");
+      run_smg("price '" + testing::source_path("scenarios/example2_50_users.toml") + "' --alpha 19,x");
   EXPECT_EQ(list.exit_code, 2);  // bad usage
   EXPECT_NE(list.err.find("--alpha"), std::string::npos) << list.err;
 }

@@ -1,5 +1,5 @@
 #pragma once
-// The result of solving the demand game G2 (SPEC 3.4): one stage Nash equilibrium per
+// The result of solving the demand game G2 (docs/model.md 3.4): one stage Nash equilibrium per
 // (t, e), with its evidence (NE gap certificate, selection used) and what follows from it.
 
 #include <cstdint>
@@ -41,7 +41,7 @@ struct DemandGameSolution {
   /// Max NE gap over all stage games (the certificate); absent for totals only.
   std::optional<double> ne_gap;
   std::optional<double> expected_potential;  ///< Σ Pr·φ
-  /// U (SPEC 2.3), if the scenario has leader costs; set by whoever evaluates the leader
+  /// U (docs/model.md 2.3), if the scenario has leader costs; set by whoever evaluates the leader
   /// (leader/leader_payoff.hpp), not by the solver.
   std::optional<double> leader_payoff;
   std::optional<FipTrace> fip;
@@ -49,7 +49,7 @@ struct DemandGameSolution {
   /// response class that computed it (set by whoever evaluated the lift, e.g. `smg solve`).
   struct StorageCertificate {
     double sum_over_users = 0;  ///< NashConv summed over users (OpenSpiel's nash_conv)
-    double mean_per_user = 0;   ///< NashConv per user (SPEC 2.5)
+    double mean_per_user = 0;   ///< NashConv per user (docs/model.md 2.5)
     std::string method;
   };
   std::optional<StorageCertificate> storage_nashconv;

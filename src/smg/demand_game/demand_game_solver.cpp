@@ -23,7 +23,7 @@ struct StagePartials {
   double linear = 0, squares = 0, gap = 0;
 };
 
-// What the pass needs of one stage game. The NE gap (SPEC 4.4) of user i at d is
+// What the pass needs of one stage game. The NE gap (docs/model.md 4.4) of user i at d is
 // f(BR) − f(d) where f(x) = c·x − a·x², c = θ_i − b − a·D_−i; d is a best response iff
 // neither f(d + 1) − f(d) = c − a(2d + 1) nor f(d − 1) − f(d) = a(2d − 1) − c is > 0, i.e.
 // iff b + a(D − 1) ≤ θ_i − a·d and θ_i − a(d + 1) ≤ b + a·D. Users clear of both bounds by

@@ -13,7 +13,7 @@ namespace smg {
 enum class DemandSolverKind { Potential, Fip };
 
 struct DemandGameOptions {
-  /// Potential maximiser (SPEC 4.3, default) or FIP (SPEC 4.1).
+  /// Potential maximiser (docs/model.md 4.3, default) or FIP (docs/model.md 4.1).
   DemandSolverKind solver = DemandSolverKind::Potential;
   /// Per-user profiles, values and the NE-gap certificate. false: totals only, which
   /// the potential maximiser gets without a pass over the users (binary searches in the

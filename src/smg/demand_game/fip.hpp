@@ -1,5 +1,5 @@
 #pragma once
-// The source study's FIP best-response process for G2 (SPEC 4.1, Algorithm 1). From a
+// The source study's FIP best-response process for G2 (docs/model.md 4.1, Algorithm 1). From a
 // seeded random pure profile, every iteration k computes for each user its best-response
 // strategy over all stage games (t, e) and its value improvement
 //   ΔV_i^k = Σ_{(t,e)} Pr(t, e) · [g_i(BR) − g_i(current)],

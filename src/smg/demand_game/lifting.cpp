@@ -16,7 +16,7 @@ void require_demand_game(const Population& users) {
 }
 
 void require_liftable(const Population& users) {
-  users.require_linear_utility("lifting the demand-game equilibrium (SPEC 3.5)");
+  users.require_linear_utility("lifting the demand-game equilibrium (docs/model.md 3.5)");
   for (std::size_t i = 0; i < users.size(); ++i)
     if (users.cmax[i] < users.dmax[i] + users.bmax[i])
       throw Error("users",

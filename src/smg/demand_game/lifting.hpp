@@ -1,5 +1,5 @@
 #pragma once
-// Lifting a G2 equilibrium to the full storage game G1 (SPEC 3.5): with linear utility
+// Lifting a G2 equilibrium to the full storage game G1 (docs/model.md 3.5): with linear utility
 // consuming everything available dominates, so a_i(t, e, b) = (d*_i(t, e), d*_i(t, e) + b)
 // is a pure private Markovian equilibrium of G1. It needs c = d + b to be feasible for
 // every d ∈ D_i and b ∈ B_i: cmax_i ≥ dmax_i + bmax_i.
@@ -22,7 +22,7 @@ bool has_storage(const Population& users);
 void require_liftable(const Population& users);
 
 /// Throws smg::Error unless the demand game G2 applies to these users: linear utility
-/// (SPEC 3) and, with storage, a liftable population (SPEC 3.5).
+/// (docs/model.md 3) and, with storage, a liftable population (docs/model.md 3.5).
 void require_demand_game(const Population& users);
 
 /// The lifted action at storage level b for the G2 demand d*.

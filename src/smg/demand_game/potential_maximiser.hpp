@@ -1,5 +1,5 @@
 #pragma once
-// Exact potential maximiser of a G2 stage game (SPEC 3.7), the default equilibrium
+// Exact potential maximiser of a G2 stage game (docs/model.md 3.7), the default equilibrium
 // selection. Raising user i from d_i − 1 to d_i changes φ by v − b − a·D, where
 // v = θ_i − a·d_i is that unit's value and D the total before it. Greedy from d = dmin,
 // always taking the unit of largest value (ties: lower user index) while the change is

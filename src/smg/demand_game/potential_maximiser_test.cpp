@@ -50,7 +50,7 @@ TEST(PotentialMaximiser, EqualsTheMaximumOverEveryProfileOnSmallGames) {
   EXPECT_EQ(games, 600);
 }
 
-// The greedy of SPEC 3.7 written naively: scan all users for the unit with the largest
+// The greedy of docs/model.md 3.7 written naively: scan all users for the unit with the largest
 // change of φ, ties to the lower index, while the change is > 0.
 std::vector<std::int32_t> naive_greedy(const Population& p, StageCoefficients c) {
   std::vector<std::int32_t> d(p.dmin.begin(), p.dmin.end());
@@ -87,7 +87,7 @@ TEST(PotentialMaximiser, MatchesTheNaiveGreedyOnLargerGames) {
   }
 }
 
-// SPEC 3.7 by a heap instead of a threshold search: units ranked by value θ − a·q (ties to
+// docs/model.md 3.7 by a heap instead of a threshold search: units ranked by value θ − a·q (ties to
 // the lower user index), unit m taken while its value exceeds L(m) = b + a·(D0 + m); the
 // same floating-point expressions as the maximiser, so the profiles must agree exactly.
 std::vector<std::int32_t> heap_greedy(const Population& p, StageCoefficients c) {

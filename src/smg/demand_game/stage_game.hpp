@@ -1,5 +1,5 @@
 #pragma once
-// One stage game of the demand game G2 at a renewable energy e (SPEC 3.2–3.6), with
+// One stage game of the demand game G2 at a renewable energy e (docs/model.md 3.2–3.6), with
 // price P = a·D + b for total demand D:
 //   payoff   g_i(d) = θ_i·d_i − (a·D + b)·d_i
 //   potential φ(d)  = Σ_i (θ_i − b)·d_i − ½·a·(Σ_i d_i² + D²)
@@ -32,7 +32,7 @@ class StageGame {
     return response_payoff(i, total - static_cast<double>(d_i), d_i);
   }
 
-  /// Exact best response (SPEC 3.6); of two equally good integers the smaller is taken.
+  /// Exact best response (docs/model.md 3.6); of two equally good integers the smaller is taken.
   std::int32_t best_response(std::size_t i, double others_total) const {
     const double x_star = (users_.theta[i] - b_ - a_ * others_total) / (2 * a_);
     const std::int32_t lo = users_.dmin[i], hi = users_.dmax[i];
@@ -59,7 +59,7 @@ class StageGame {
   double potential(std::span<const std::int32_t> d) const;
   /// Σ_i d_i.
   static std::int64_t total(std::span<const std::int32_t> d);
-  /// NE gap certificate (SPEC 4.4): the largest unilateral gain over all users.
+  /// NE gap certificate (docs/model.md 4.4): the largest unilateral gain over all users.
   double ne_gap(std::span<const std::int32_t> d) const;
 
  private:

@@ -1,5 +1,5 @@
 #pragma once
-// Scenario files (TOML, SPEC 5.1). Every key is checked: an unknown key, a wrong type or
+// Scenario files (TOML, docs/model.md 5.1). Every key is checked: an unknown key, a wrong type or
 // an invalid value is an smg::Error whose message names the file, the line and the key,
 // what is wrong and what would be right. docs/scenario-format.md describes the format.
 

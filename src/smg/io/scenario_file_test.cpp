@@ -201,7 +201,7 @@ TEST(ScenarioFile, TheMillionUserScenarioIsOneHundredClasses) {
 }
 
 TEST(ScenarioFile, BundledScenariosLoad) {
-  const Scenario e1 = load_scenario(testing::source_path("scenarios/example1.toml"));
+  const Scenario e1 = load_scenario(testing::source_path("scenarios/example2_50_users.toml"));
   EXPECT_EQ(e1.users.size(), 50u);
   EXPECT_EQ(e1.chain.stage_games(), 21);
   EXPECT_DOUBLE_EQ(e1.chain.transition(0, 0, 0), 5.0 / 11);

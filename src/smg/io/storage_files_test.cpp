@@ -11,7 +11,7 @@ namespace {
 
 class PolicyFile : public ::testing::Test {
  protected:
-  const Scenario scenario = load_scenario(testing::source_path("scenarios/example2.toml"));
+  const Scenario scenario = load_scenario(testing::source_path("scenarios/example3_3_users.toml"));
   const StorageGame game{scenario};
 
   std::string message_of(const std::string& text) const {

@@ -1,5 +1,5 @@
 #pragma once
-// The leader's objective (SPEC 2.3), in one place for every solver and evaluation:
+// The leader's objective (docs/model.md 2.3), in one place for every solver and evaluation:
 //   stage payoff  P(D, e)·D − C·(D − e) − ½·k·(D − e − r0)²,  P = a(e)·D + b(e);
 //   U             Σ_{t,e} Pr(e^t = e) · E[stage payoff].
 // The demand game G2 gives one D per stage game; the storage game G1 a distribution of D

@@ -1,5 +1,5 @@
 #pragma once
-// The leader's pricing search (SPEC 4.7, source Algorithm 4): for every (α, β) of a grid
+// The leader's pricing search (docs/model.md 4.7, source Algorithm 3): for every (α, β) of a grid
 // (γ1, γ2 fixed) solve the lower level, compute U exactly from the reach probabilities,
 // keep the best. The whole grid is the leader-payoff heat map.
 

@@ -1,5 +1,5 @@
 #pragma once
-// The aggregator's costs (SPEC 2.3): unit cost C of controllable generation, penalty
+// The aggregator's costs (docs/model.md 2.3): unit cost C of controllable generation, penalty
 // weight k and target r0 for controllable generation e_C = d − e. The payoff they define
 // is in leader/leader_payoff.hpp.
 

@@ -243,7 +243,7 @@ void Population::require_linear_utility(const std::string& what) const {
   for (std::size_t i = 0; i < size(); ++i)
     if (!linear_utility(i))
       throw Error("users", fmt::format("user {} has a utility table (nonlinear H); {} needs linear utility H(c) = θ·c "
-                                       "(SPEC 3); solve the storage game directly with smg learn",
+                                       "(docs/model.md 3); solve the storage game directly with smg learn",
                                        i + 1, what));
 }
 

@@ -1,5 +1,5 @@
 #pragma once
-// The followers (SPEC 2.4): users described in groups (a count and parameters; θ as a
+// The followers (docs/model.md 2.4): users described in groups (a count and parameters; θ as a
 // list, one value, a histogram of values with counts, a seeded distribution, or a
 // distribution discretised into K classes) and expanded into flat per-user arrays (struct
 // of arrays) that the solvers read. The storage game groups identical users into classes.
@@ -41,7 +41,7 @@ struct UserGroup {
   /// With `theta`: a histogram, counts[k] users at θ = theta[k] (Σ counts = count).
   std::vector<std::int64_t> counts;
   std::optional<ThetaDistribution> theta_distribution;  ///< instead of `theta`
-  /// General utility H(0..cmax) (SPEC 5.4), instead of θ: exactly one of the two is given.
+  /// General utility H(0..cmax) (docs/model.md 5.4), instead of θ: exactly one of the two is given.
   std::vector<double> utility;
   std::int32_t dmin = 0;
   std::int32_t dmax = 0;
@@ -50,7 +50,7 @@ struct UserGroup {
   std::int32_t initial_storage = 0;
   std::string key = "users[0]";  ///< where the group is, for messages
 
-  /// Throws smg::Error (keys "users[2].theta", …) on any rule of SPEC 2.4 broken.
+  /// Throws smg::Error (keys "users[2].theta", …) on any rule of docs/model.md 2.4 broken.
   void validate() const;
 };
 
@@ -58,7 +58,7 @@ struct UserGroup {
 struct Population {
   std::vector<double> theta;  ///< θ_i; 0 for a user with a utility table
   std::vector<std::int32_t> dmin, dmax, bmax, cmax, initial_storage;
-  /// General utilities (SPEC 5.4): empty when every user is linear; else per user an index
+  /// General utilities (docs/model.md 5.4): empty when every user is linear; else per user an index
   /// into `utility_tables` (H(0..cmax)), or −1 for linear H(c) = θ·c.
   std::vector<std::int32_t> utility_index;
   std::vector<std::vector<double>> utility_tables;

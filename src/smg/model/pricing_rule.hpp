@@ -1,5 +1,5 @@
 #pragma once
-// The leader's real-time pricing rule (SPEC 2.2):
+// The leader's real-time pricing rule (docs/model.md 2.2):
 //   P(d, e) = α / (n·e + γ1) · d + β / (e + γ2),  a(e) = α/(n e + γ1), b(e) = β/(e + γ2).
 
 #include <cstddef>

@@ -1,5 +1,5 @@
 #pragma once
-// A validated model of SPEC section 2: the renewable chain, the pricing rule, the leader's
+// A validated model of docs/model.md section 2: the renewable chain, the pricing rule, the leader's
 // costs, an optional pricing grid and the users. Built by io/scenario_file from a file,
 // or directly in code (tests, benchmarks).
 
@@ -15,7 +15,7 @@
 
 namespace smg {
 
-/// The (α, β) grid of the leader's pricing search (SPEC 4.7); γ stays as in `pricing`.
+/// The (α, β) grid of the leader's pricing search (docs/model.md 4.7); γ stays as in `pricing`.
 struct PricingGrid {
   std::vector<double> alpha;
   std::vector<double> beta;

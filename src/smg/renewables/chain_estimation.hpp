@@ -1,5 +1,5 @@
 #pragma once
-// Estimating the renewable chain from a replicate matrix ζ[r][t] (SPEC 5.2, the source
+// Estimating the renewable chain from a replicate matrix ζ[r][t] (docs/model.md 5.2, the source
 // study's procedure): forecast ê^t = mean over r of ζ[r][t]; each deviation ζ[r][t] − ê^t is
 // mapped to the nearest error level; q̂(ω'|ω) = (pairs of consecutive stages going ω → ω') /
 // (pairs leaving ω), pooled over t or per t. A row with no pairs is an error unless add-λ
@@ -35,7 +35,7 @@ struct ChainEstimationOptions {
   /// reach probability (the hourly layout: at night every deviation is 0).
   bool fill_empty_rows = false;
   /// false (default): each deviation goes to the nearest level. true: to the nearest level ω
-  /// with ê^t + ω ≥ 0 (SPEC 2.1 needs every reachable e^t ≥ 0; with diurnal data a shared
+  /// with ê^t + ω ≥ 0 (docs/model.md 2.1 needs every reachable e^t ≥ 0; with diurnal data a shared
   /// level −m is below a small dawn forecast).
   bool nonnegative_energy = false;
   /// false (default): p¹ uniform (the source study); true: the frequencies of the levels at

@@ -1,5 +1,5 @@
 #pragma once
-// Renewable ("uncontrollable") generation as an exogenous Markov chain (SPEC 2.1):
+// Renewable ("uncontrollable") generation as an exogenous Markov chain (docs/model.md 2.1):
 // e^t = ê^t + ω^t, ω^t ∈ Ω (one list of levels for every stage), q̂^t(ω'|ω) for
 // t = 1..T-1 (one matrix shared by every transition, or one per transition), p¹ over Ω.
 // Stages are 0-based here (t = 0..T-1); writers print them 1-based as the spec does.

@@ -1,5 +1,5 @@
 #pragma once
-// Aggregation of a time series into a matrix ζ[r][t] of replicates × stages (SPEC 5.2).
+// Aggregation of a time series into a matrix ζ[r][t] of replicates × stages (docs/model.md 5.2).
 //   month-days: replicates = months, stages = days 1..N of the month, value = that day's energy
 //               (the source study: six months, N = 7);
 //   day-hours:  replicates = days, stages = the 24 hours of the day, value = that hour's energy.

@@ -1,5 +1,5 @@
 #pragma once
-// A measured time series read from CSV (SPEC 5.2, 5.3): one timestamp column and one value
+// A measured time series read from CSV (docs/model.md 5.2, 5.3): one timestamp column and one value
 // column, chosen by name. Timestamps are ISO-8601 with a UTC offset ("2012-01-01 00:15:00-07:00",
 // 'T' or ' ' between date and time, seconds optional, offset ±hh:mm, ±hhmm or Z). Each stamp is
 // kept in its own local time (the offset applied), since days and hours are local notions.

@@ -1,5 +1,5 @@
 #pragma once
-// Evaluation of a strategy profile of the storage game G1 (SPEC 4.6): the value V_i of a
+// Evaluation of a strategy profile of the storage game G1 (docs/model.md 4.6): the value V_i of a
 // member of every class i, the leader's U and expected demand and price per stage game.
 // Costs are per class (m classes), not per user. Three methods:
 //   lattice     exact when every class's demand distribution at (t, e) does not depend on

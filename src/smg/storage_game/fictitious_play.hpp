@@ -1,5 +1,5 @@
 #pragma once
-// Decentralised fictitious play with MDP best responses (SPEC 4.6, source Algorithm 2) for
+// Decentralised fictitious play with MDP best responses (docs/model.md 4.6, source Algorithm 2) for
 // the storage game G1; needs no potential structure and works with any utility H_i.
 // Run on classes of identical users (StorageGame): members of a class start identical, get
 // identical beliefs and take identical best responses (ties to the lowest action), in both
@@ -8,7 +8,7 @@
 //   start      π¹ uniform over the feasible actions at every (t, e, b); each user's belief
 //              about the others' total demand uniform, so its mean is the midpoint
 //              (Σ_{j≠i} dmin_j + Σ_{j≠i} dmax_j)/2 at every (t, e);
-//   iteration  k = 1, 2, …: every user solves its MDP (SPEC 4.5) against its belief mean →
+//   iteration  k = 1, 2, …: every user solves its MDP (docs/model.md 4.5) against its belief mean →
 //              pure π̃^k; then
 //     sampled  (the source's algorithm) all play one episode with π̃^k (chain sampled from p¹
 //              with the seed, b = b¹); each user observes D_−i^t at the visited (t, e^t) and

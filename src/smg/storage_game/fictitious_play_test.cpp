@@ -47,7 +47,7 @@ TEST(FictitiousPlay, CheckpointSchedulesDoNotOverflow) {
 }
 
 TEST(FictitiousPlay, CheckpointsBeyondTheMemoryBudgetAreRefusedBeforeStarting) {
-  const StorageGame game(load_scenario(testing::source_path("scenarios/example2.toml")));
+  const StorageGame game(load_scenario(testing::source_path("scenarios/example3_3_users.toml")));
   FictitiousPlayOptions o;
   o.iterations = std::int64_t{1} << 50;
   o.checkpoint_every = 1;
@@ -61,7 +61,7 @@ TEST(FictitiousPlay, CheckpointsBeyondTheMemoryBudgetAreRefusedBeforeStarting) {
 }
 
 TEST(FictitiousPlay, NashConvDecreasesTowardZeroOnExample2) {
-  const Scenario s = load_scenario(testing::source_path("scenarios/example2.toml"));
+  const Scenario s = load_scenario(testing::source_path("scenarios/example3_3_users.toml"));
   const StorageGame game(s);
   for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {
     const FictitiousPlayResult r = fictitious_play(game, thousand_iterations(variant));
@@ -89,7 +89,7 @@ TEST(FictitiousPlay, NashConvDecreasesTowardZeroOnExample2) {
 }
 
 TEST(FictitiousPlay, IsReproducibleAndTheSeedMatters) {
-  const Scenario s = load_scenario(testing::source_path("scenarios/example2.toml"));
+  const Scenario s = load_scenario(testing::source_path("scenarios/example3_3_users.toml"));
   const StorageGame game(s);
   FictitiousPlayOptions o;
   o.iterations = 50;
@@ -106,7 +106,7 @@ TEST(FictitiousPlay, IsReproducibleAndTheSeedMatters) {
 }
 
 TEST(FictitiousPlay, RejectsBadOptions) {
-  const Scenario s = load_scenario(testing::source_path("scenarios/example2.toml"));
+  const Scenario s = load_scenario(testing::source_path("scenarios/example3_3_users.toml"));
   const StorageGame game(s);
   FictitiousPlayOptions o;
   o.iterations = 0;
@@ -119,12 +119,12 @@ TEST(FictitiousPlay, RejectsBadOptions) {
   EXPECT_THROW(fictitious_play(game, o), Error);
 }
 
-// Example 3, checked independently of the library from SPEC 6: against every pure strategy
+// Example 5, checked independently of the library from docs/model.md 6: against every pure strategy
 // of the opponent (on its reachable states), the storage strategy (t=1: d=3, c=2; t=2: d=1,
 // c=2) pays strictly more than every non-storage strategy (c = d at both stages, d at stage
 // 2 free per renewable level).
 TEST(Example3, StorageStrictlyDominatesEveryNonStorageStrategy) {
-  const Scenario s = load_scenario(testing::source_path("scenarios/example3.toml"));
+  const Scenario s = load_scenario(testing::source_path("scenarios/example5_2_users.toml"));
   const StorageGame game(s);
   const double H[] = {0, 0.9, 1.8, 1.8, 1.8};
   const double a1 = 1.0 / (2 * 10 + 1), b1 = 1.5 / (10 + 1);
@@ -184,7 +184,7 @@ TEST(Example3, StorageStrictlyDominatesEveryNonStorageStrategy) {
 }
 
 TEST(Example3, LearnedPolicyStoresAtStage1) {
-  const Scenario s = load_scenario(testing::source_path("scenarios/example3.toml"));
+  const Scenario s = load_scenario(testing::source_path("scenarios/example5_2_users.toml"));
   const StorageGame game(s);
   ASSERT_EQ(game.classes(), 1u);  // two identical users
   EXPECT_EQ(game.count(0), 2);
@@ -204,11 +204,11 @@ TEST(Example3, LearnedPolicyStoresAtStage1) {
   }
 }
 
-// Steps α_k = β_k = k^−0.6 also satisfy Σα = ∞, Σα² < ∞ (SPEC 4.6) and forget the uniform
+// Steps α_k = β_k = k^−0.6 also satisfy Σα = ∞, Σα² < ∞ (docs/model.md 4.6) and forget the uniform
 // start much faster (its weight is Π(1 − α_j) ≈ exp(−k^0.4/0.4)): NashConv ≤ 1e-6 well
-// within 1000 iterations on Example 3 (and on Example 2), by the exact history-tree class.
+// within 1000 iterations on Example 5 (and on Example 3), by the exact history-tree class.
 TEST(Example3, FasterStepsReachNashConvBelowOneMillionth) {
-  for (const char* file : {"scenarios/example3.toml", "scenarios/example2.toml"}) {
+  for (const char* file : {"scenarios/example5_2_users.toml", "scenarios/example3_3_users.toml"}) {
     const Scenario s = load_scenario(testing::source_path(file));
     const StorageGame game(s);
     for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {

@@ -1,11 +1,11 @@
 #pragma once
-// The (t, e) lattice (SPEC 4.6): each user's own process (e^t, b_i^t) is a Markov chain,
+// The (t, e) lattice (docs/model.md 4.6): each user's own process (e^t, b_i^t) is a Markov chain,
 // the same for every member of a class (index i below is a class),
 // so its joint distribution over (t, l, b) is exact by forward propagation. The coupling
 // through the price needs E[d_i·D_−i]; it equals Σ_{t,l} Pr(t,l)·E[d_i|t,l]·E[D_−i|t,l]
 // exactly when every other user's demand distribution at (t, l) does not depend on its
 // storage level (the lattice is then exact); otherwise this is the Markov (mean-field)
-// model of SPEC 4.5 with m_−i(t, e) = E[D_−i^t | e^t = e].
+// model of docs/model.md 4.5 with m_−i(t, e) = E[D_−i^t | e^t = e].
 
 #include <vector>
 

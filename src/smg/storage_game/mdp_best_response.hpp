@@ -1,6 +1,6 @@
 #pragma once
-// Backward induction for one user's (one class's: its members are identical) finite-horizon MDP (SPEC 4.5, source
-// Algorithm 3): states (t, e, b), feasible actions (d, c), reward H(c) − (a(e)·(d + m_−i(t, e)) + b(e))·d where m_−i is
+// Backward induction for one user's (one class's: its members are identical) finite-horizon MDP (docs/model.md 4.5, source
+// Algorithm 4): states (t, e, b), feasible actions (d, c), reward H(c) − (a(e)·(d + m_−i(t, e)) + b(e))·d where m_−i is
 // the believed mean of the others' total demand (the price is affine in D_−i, so the mean is a sufficient statistic); e
 // moves by q̂, b' = b + d − c. Ties go to the lowest action index (by d, then c), so results are reproducible.
 

@@ -9,7 +9,7 @@
 namespace smg {
 namespace {
 
-// Value of a pure policy of user i in its MDP (SPEC 4.5), by enumerating renewable paths.
+// Value of a pure policy of user i in its MDP (docs/model.md 4.5), by enumerating renewable paths.
 double mdp_policy_value(const Scenario& s, const StorageGame& game, std::size_t i, const std::vector<double>& belief,
                         const std::vector<std::int32_t>& actions) {
   const int L = game.levels(), B = game.storage_levels(i);

@@ -1,5 +1,5 @@
 #pragma once
-// Monte Carlo evaluation (SPEC 4.6) where the path tree is too large: renewable paths are
+// Monte Carlo evaluation (docs/model.md 4.6) where the path tree is too large: renewable paths are
 // sampled from p¹ and q̂ (seeded); along each path every class's storage distribution and
 // expected reward are computed exactly (once per class, weighted by its count in the totals), so only the path is
 // random (a conditional, lower-variance estimator). Standard errors are those of the mean over paths.

@@ -156,7 +156,7 @@ NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population&
         for (std::size_t s = 0; s < S; ++s) belief[s] = total[s] - d(s, u);
         actions.resize(S * static_cast<std::size_t>(game.storage_levels(i)));
         best_values[p] = mdp_best_response(game, i, belief.data(), actions.data(), work);
-        // The lifted policy keeps b at b¹ after consuming it at t = 1: c¹ = d*¹ + b¹, then c = d*.
+        // The lifted policy empties the storage at t = 1 (c¹ = d*¹ + b¹) and keeps it at 0 after: c = d*.
         double v = 0;
         for (int t = 0; t < T; ++t)
           for (int l = 0; l < L; ++l) {

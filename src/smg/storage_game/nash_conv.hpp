@@ -1,12 +1,12 @@
 #pragma once
-// NashConv(π) = (1/n)·Σ_i [V_i(BR_i(π_−i), π_−i) − V_i(π)] (SPEC 2.5, 4.6): the mean per
+// NashConv(π) = (1/n)·Σ_i [V_i(BR_i(π_−i), π_−i) − V_i(π)] (docs/model.md 2.5, 4.6): the mean per
 // user (exploitability per user), reported with the sum over users Σ_i [...] (OpenSpiel's
 // nash_conv). Computed per class: every member of a class has the same gain, so the sum is
 // Σ_classes count·gain. The best response class is said in the result:
 //   history tree  exact best responses over history-dependent strategies (actions may depend
 //                 on the whole renewable path and the own storage) on the tree of path
 //                 prefixes; it bounds every PMS deviation, so it is a certificate;
-//   markov MDP    beyond the tree limit: each class's MDP (SPEC 4.5) with
+//   markov MDP    beyond the tree limit: each class's MDP (docs/model.md 4.5) with
 //                 m_−i(t, e) = E[D_−i^t | e^t = e] from the lattice; gains are measured in
 //                 that model. Exact, and a certificate, when every class's demand at (t, e)
 //                 does not depend on its storage (then the user's problem is that MDP).
@@ -36,7 +36,7 @@ struct NashConvOptions {
 
 struct NashConvResult {
   double sum_over_users = 0;  ///< Σ over users of V_i(BR_i, π_−i) − V_i(π) (OpenSpiel's nash_conv)
-  double mean_per_user = 0;   ///< sum_over_users / n: NashConv of SPEC 2.5, exploitability per user
+  double mean_per_user = 0;   ///< sum_over_users / n: NashConv of docs/model.md 2.5, exploitability per user
   BestResponseClass method = BestResponseClass::HistoryTree;  ///< the class used
   bool certificate = true;                                    ///< the value bounds every PMS deviation (exact)
   /// V_i(π) of a member of class i (Markov MDP: in the lattice model); per user for
@@ -51,7 +51,7 @@ struct NashConvResult {
 
 NashConvResult nash_conv(const StorageGame& game, const Policy& policy, const NashConvOptions& options = {});
 
-/// NashConv of the lifted G2 equilibrium (SPEC 3.5) given its per-user demands d*(t, e)
+/// NashConv of the lifted G2 equilibrium (docs/model.md 3.5) given its per-user demands d*(t, e)
 /// (stage-major, DemandGameSolution::demands). The lifted demands depend on (t, e) only, so
 /// the Markov MDP against the exact E[D_−i | e] is exact: a certificate, computed without
 /// storing a mixed policy. G2 may give members of one class different demands, so the

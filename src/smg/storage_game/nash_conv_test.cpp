@@ -11,7 +11,7 @@ namespace smg {
 namespace {
 
 TEST(NashConv, LiftedDemandGameEquilibriumIsAnEquilibriumOfExample2) {
-  const Scenario s = load_scenario(testing::source_path("scenarios/example2.toml"));
+  const Scenario s = load_scenario(testing::source_path("scenarios/example3_3_users.toml"));
   const StorageGame game(s);
   const DemandGameSolution g2 = DemandGameSolver(s).solve(s.pricing, {});
   const Policy lifted = Policy::from_pure(game, lifted_policy(game, s.users, g2.demands));
@@ -36,7 +36,7 @@ TEST(NashConv, LiftedDemandGameEquilibriumIsAnEquilibriumOfExample2) {
 }
 
 TEST(NashConv, UniformPolicyIsNotAnEquilibrium) {
-  const Scenario s = load_scenario(testing::source_path("scenarios/example2.toml"));
+  const Scenario s = load_scenario(testing::source_path("scenarios/example3_3_users.toml"));
   const StorageGame game(s);
   const NashConvResult r = nash_conv(game, Policy::uniform(game));
   EXPECT_EQ(r.method, BestResponseClass::HistoryTree);  // 39 nodes

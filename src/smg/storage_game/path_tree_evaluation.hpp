@@ -1,5 +1,5 @@
 #pragma once
-// Exact evaluation on the tree of renewable-path prefixes (SPEC 4.6). Each node is a path
+// Exact evaluation on the tree of renewable-path prefixes (docs/model.md 4.6). Each node is a path
 // (e¹..e^t) with positive probability; given the path the users' storage processes are
 // independent, so carrying per class a distribution over b (that of each member) is exact.
 // Optionally, in the same depth-first pass, every class's best response over history-dependent strategies (actions

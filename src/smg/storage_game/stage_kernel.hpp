@@ -41,7 +41,7 @@ inline void user_stage(const StorageGame& game, const Policy& policy, std::size_
   }
 }
 
-/// E[r_i] at a stage (SPEC 2.4) from a member's moments and its others' mean demand:
+/// E[r_i] at a stage (docs/model.md 2.4) from a member's moments and its others' mean demand:
 /// E[H(c)] − a·(E[d²] + E[d]·m_−i) − b·E[d] (the others are independent given the path).
 inline double expected_reward(const UserMoments& m, double others_mean, double a, double b) {
   return m.utility - a * (m.demand2 + m.demand * others_mean) - b * m.demand;

@@ -1,5 +1,5 @@
 #pragma once
-// The full storage game G1 (SPEC 2.4–2.5) laid out flat for its solvers, on classes of
+// The full storage game G1 (docs/model.md 2.4–2.5) laid out flat for its solvers, on classes of
 // identical users. Users with identical parameters (θ or utility table, D, B, C, initial
 // storage) form a class: index i of StorageGame and of every G1 algorithm is a class with
 // count(i) ≥ 1 members, who start identical, get identical beliefs and take identical
@@ -159,7 +159,7 @@ struct PurePolicy {
 struct Policy {
   std::vector<double> probability;
 
-  /// Every feasible action equally likely at every state (SPEC 4.6 start).
+  /// Every feasible action equally likely at every state (docs/model.md 4.6 start).
   static Policy uniform(const StorageGame& game);
   /// One-hot distributions of a pure profile.
   static Policy from_pure(const StorageGame& game, const PurePolicy& pure);
@@ -169,7 +169,7 @@ struct Policy {
 /// every allocation of one).
 void require_policy_memory(const StorageGame& game);
 
-/// The lifted G2 equilibrium (SPEC 3.5): a(t, e, b) = (d*(t, e), d*(t, e) + b) per class.
+/// The lifted G2 equilibrium (docs/model.md 3.5): a(t, e, b) = (d*(t, e), d*(t, e) + b) per class.
 /// `demands` is over users, as DemandGameSolution::demands. Throws smg::Error unless every
 /// user can consume d + b (require_liftable) and every class's members have the same demands
 /// (else build the game with UserClasses::PerUser).
