@@ -66,8 +66,38 @@ TEST(LearnCli, OutDirectoryRoundTripsThroughEvaluate) {
               4 * m["evaluation"]["value_standard_errors"][i].get<double>());
 }
 
+// Beyond the node limit the final evaluation is Monte Carlo with a chosen path count: at most K·L paths by default
+// (the learning's cost), stated in the result; bad sampling options are usage errors naming their flags.
+TEST(LearnCli, FinalMonteCarloEvaluationCostsWhatTheLearningDid) {
+  const std::string scenario = source_path("scenarios/example3_3_users.toml");
+  const CliResult r =
+      run_smg("learn '" + scenario + "' --iterations 100 --node-limit 10 --nashconv markov --format json --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json e = json::parse(r.out)["evaluation"];
+  EXPECT_EQ(e["method"], "montecarlo");
+  EXPECT_EQ(e["sampling"]["rule"], "relative_error");
+  EXPECT_EQ(e["sampling"]["relative_error"], 0.001);
+  EXPECT_EQ(e["sampling"]["max_samples"], 300);  // K·L = 100 × 3
+  const auto samples = e["samples"].get<std::int64_t>();
+  EXPECT_TRUE(e["sampling"]["reached"].get<bool>() ? samples % 256 == 0 && samples <= 300 : samples == 300) << e;
+  const CliResult fixed = run_smg("learn '" + scenario +
+                                  "' --iterations 100 --node-limit 10 --nashconv markov --samples 500 --format json "
+                                  "--quiet");
+  ASSERT_EQ(fixed.exit_code, 0) << fixed.err;
+  EXPECT_EQ(json::parse(fixed.out)["evaluation"]["samples"], 500);
+  EXPECT_EQ(json::parse(fixed.out)["evaluation"]["sampling"]["rule"], "fixed");
+  for (const auto& [flags, flag] :
+       {std::pair{"--max-samples 100", "--max-samples"}, std::pair{"--samples 1", "--samples"},
+        std::pair{"--relative-error 0", "--relative-error"}, std::pair{"--relative-error 1.5", "--relative-error"}}) {
+    const CliResult bad = run_smg("learn '" + scenario + "' --iterations 5 " + flags + " --quiet");
+    EXPECT_EQ(bad.exit_code, 2) << flags;
+    EXPECT_NE(bad.err.find(flag), std::string::npos) << bad.err;
+  }
+}
+
 TEST(LearnCli, Example3StoresAtStage1) {
-  const CliResult r = run_smg("learn '" + source_path("scenarios/example5_2_users.toml") + "' --iterations 200 --quiet");
+  const CliResult r =
+      run_smg("learn '" + source_path("scenarios/example5_2_users.toml") + "' --iterations 200 --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("t1 (omega 0, b 0): (3, 2)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("(1, 2)"), std::string::npos) << r.out;

@@ -27,6 +27,8 @@ const SettingsFields<app::LearnSettings>& learn_fields() {
         .SMG_SETTING("nashconv", nashconv)
         .SMG_SETTING("node_limit", node_limit)
         .SMG_SETTING("samples", samples)
+        .SMG_SETTING("relative_error", relative_error)
+        .SMG_SETTING("max_samples", max_samples)
         .SMG_SETTING("policy_step_exponent", policy_step_exponent)
         .SMG_SETTING("belief_step_exponent", belief_step_exponent);
     return g;
@@ -41,6 +43,8 @@ const SettingsFields<app::EvaluateSettings>& evaluate_fields() {
         .SMG_SETTING("nashconv", nashconv)
         .SMG_SETTING("node_limit", node_limit)
         .SMG_SETTING("samples", samples)
+        .SMG_SETTING("relative_error", relative_error)
+        .SMG_SETTING("max_samples", max_samples)
         .SMG_SETTING("seed", seed);
     return g;
   }();

@@ -7,18 +7,23 @@ namespace smg::app {
 void EvaluateSettings::validate() const {
   (void)parse_evaluation_method(method, "method");
   if (nashconv != "none") (void)parse_best_response_class(nashconv, "nashconv");
-  if (node_limit < 1) throw SettingsError("node_limit", "value 0 is not allowed, must be ≥ 1");
-  if (samples < 2) throw SettingsError("samples", fmt::format("value {} is not allowed, must be ≥ 2", samples));
+  options().validate();
+}
+
+EvaluationOptions EvaluateSettings::options() const {
+  EvaluationOptions o;
+  o.method = parse_evaluation_method(method, "method");
+  o.node_limit = node_limit;
+  o.samples = samples;
+  o.relative_error = relative_error;
+  o.max_samples = max_samples;
+  o.seed = seed;
+  return o;
 }
 
 EvaluateResult evaluate(const StorageGame& game, const Policy& policy, const EvaluateSettings& settings) {
   settings.validate();
-  EvaluationOptions options;
-  options.method = parse_evaluation_method(settings.method, "method");
-  options.node_limit = settings.node_limit;
-  options.samples = settings.samples;
-  options.seed = settings.seed;
-  EvaluateResult result{evaluate_profile(game, policy, options), std::nullopt};
+  EvaluateResult result{evaluate_profile(game, policy, settings.options()), std::nullopt};
   if (settings.nashconv != "none") {
     NashConvOptions nc;
     nc.best_response = parse_best_response_class(settings.nashconv, "nashconv");

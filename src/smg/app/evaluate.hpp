@@ -15,11 +15,16 @@ struct EvaluateSettings {
   std::string method = "auto";           ///< "auto", "lattice", "tree" or "montecarlo"
   std::string nashconv = "auto";         ///< best responses: "auto", "tree", "markov" or "none"
   std::uint64_t node_limit = 1'000'000;  ///< largest path tree evaluated exactly
-  std::int64_t samples = 10'000;         ///< Monte Carlo paths (≥ 2)
-  std::uint64_t seed = 1;                ///< Monte Carlo seed
+  /// Monte Carlo paths (when the tree is too large): 0 (default) chooses the count for `relative_error`, at
+  /// most `max_samples`; a count ≥ 2 draws exactly that many.
+  std::int64_t samples = 0;
+  double relative_error = 1e-3;       ///< target of the chosen count: standard errors of U and of the mean value
+  std::int64_t max_samples = 10'000;  ///< cap of the chosen count (≥ 256)
+  std::uint64_t seed = 1;             ///< Monte Carlo seed
 
   /// Throws SettingsError naming the field.
   void validate() const;
+  EvaluationOptions options() const;
 };
 
 struct EvaluateResult {

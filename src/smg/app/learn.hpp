@@ -22,15 +22,21 @@ struct LearnSettings {
   std::int64_t checkpoint_every = -1;
   std::string nashconv = "auto";         ///< best responses: "auto", "tree", "markov" or "none"
   std::uint64_t node_limit = 1'000'000;  ///< largest path tree evaluated exactly
-  std::int64_t samples = 10'000;         ///< Monte Carlo paths when the tree is too large (≥ 2)
-  double policy_step_exponent = 1;       ///< ρ in α_k = k^−ρ, in (1/2, 1]
-  double belief_step_exponent = 1;       ///< ρ in β_k = k^−ρ, in (1/2, 1]
+  /// Monte Carlo paths (when the tree is too large): 0 (default) chooses the count for `relative_error`, at
+  /// most `max_samples`; a count ≥ 2 draws exactly that many.
+  std::int64_t samples = 0;
+  double relative_error = 1e-3;  ///< target of the chosen count: standard errors of U and of the mean value
+  /// Cap of the chosen count: 0 (default) matches the evaluation's cost to the learning's, K·L paths (a path
+  /// costs about what one FP iteration's best responses cost at one renewable level), at least 256; else ≥ 256.
+  std::int64_t max_samples = 0;
+  double policy_step_exponent = 1;  ///< ρ in α_k = k^−ρ, in (1/2, 1]
+  double belief_step_exponent = 1;  ///< ρ in β_k = k^−ρ, in (1/2, 1]
 
   /// Throws SettingsError naming the field.
   void validate() const;
-  /// The library options on `scenario` (the seed resolved).
+  /// The library options: on `scenario` (the seed resolved from it), and of the final evaluation with that seed.
   FictitiousPlayOptions fictitious_play_options(const Scenario& scenario) const;
-  EvaluationOptions evaluation_options(const Scenario& scenario) const;
+  EvaluationOptions evaluation_options(std::uint64_t resolved_seed, int levels) const;
 };
 
 struct LearnResult {

@@ -46,7 +46,13 @@ void add_evaluate_command(CLI::App& app) {
   add_setting(*cmd, "nashconv", s.nashconv, "auto (default), tree, markov or none")
       ->check(CLI::IsMember({"auto", "tree", "markov", "none"}));
   add_setting(*cmd, "node_limit", s.node_limit, "Largest path tree evaluated exactly (default 1000000)");
-  add_setting(*cmd, "samples", s.samples, "Monte Carlo paths (default 10000)");
+  add_setting(
+      *cmd, "samples", s.samples,
+      "Monte Carlo paths: 0 (default) as many as --relative-error needs, at most --max-samples; N >= 2 exactly N");
+  add_setting(*cmd, "relative_error", s.relative_error,
+              "Target of the chosen path count: standard errors of U and of the users' mean value at most this "
+              "fraction of them (default 0.001)");
+  add_setting(*cmd, "max_samples", s.max_samples, "Cap of the chosen path count (default 10000)");
   add_setting(*cmd, "seed", s.seed, "Monte Carlo seed (default 1)");
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
       ->check(CLI::IsMember({"table", "json"}));

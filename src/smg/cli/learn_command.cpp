@@ -55,7 +55,14 @@ void add_learn_command(CLI::App& app) {
               "Best responses for NashConv: auto (default), tree (exact, history-dependent), markov (MDP), none")
       ->check(CLI::IsMember({"auto", "tree", "markov", "none"}));
   add_setting(*cmd, "node_limit", s.node_limit, "Largest path tree evaluated exactly (default 1000000)");
-  add_setting(*cmd, "samples", s.samples, "Monte Carlo paths when the tree is too large (default 10000)");
+  add_setting(*cmd, "samples", s.samples,
+              "Monte Carlo paths when the tree is too large: 0 (default) as many as --relative-error needs, at most "
+              "--max-samples; N >= 2 exactly N");
+  add_setting(*cmd, "relative_error", s.relative_error,
+              "Target of the chosen path count: standard errors of U and of the users' mean value at most this "
+              "fraction of them (default 0.001)");
+  add_setting(*cmd, "max_samples", s.max_samples,
+              "Cap of the chosen path count: 0 (default) K x L paths (the learning's cost), at least 256");
   add_setting(*cmd, "policy_step_exponent", s.policy_step_exponent, "rho in alpha_k = k^-rho, in (0.5, 1] (default 1)");
   add_setting(*cmd, "belief_step_exponent", s.belief_step_exponent, "rho in beta_k = k^-rho, in (0.5, 1] (default 1)");
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")

@@ -270,6 +270,17 @@ Policy read_policy_file(const std::filesystem::path& file, const StorageGame& ga
   return parse_policy(read_text_file(file, "policy file", kMaxPolicyBytes), file.string(), game);
 }
 
+std::string evaluation_method_text(const ProfileEvaluation& e) {
+  if (e.method != EvaluationMethod::MonteCarlo)
+    return fmt::format("{} (exact), {} nodes", to_string(e.method), e.nodes);
+  if (!e.sampling.chosen) return fmt::format("montecarlo (Monte Carlo estimate), {} sampled paths", e.nodes);
+  return fmt::format(
+      "montecarlo (Monte Carlo estimate), {} sampled paths, chosen for standard errors of U and of the "
+      "mean value ≤ {:g} of them: {}",
+      e.nodes, e.sampling.relative_error,
+      e.sampling.reached ? "reached" : fmt::format("not reached at the cap of {}", e.sampling.max_samples));
+}
+
 Json evaluation_json(const StorageGame& game, const ProfileEvaluation& e) {
   Json stages = Json::array();
   for (const StageExpectation& s : e.stages)
@@ -284,6 +295,12 @@ Json evaluation_json(const StorageGame& game, const ProfileEvaluation& e) {
   doc["leader_payoff"] = e.leader_payoff ? Json(*e.leader_payoff) : Json(nullptr);
   if (e.leader_standard_error) doc["leader_standard_error"] = *e.leader_standard_error;
   doc[e.method == EvaluationMethod::MonteCarlo ? "samples" : "nodes"] = e.nodes;
+  if (e.method == EvaluationMethod::MonteCarlo)
+    doc["sampling"] = e.sampling.chosen ? Json{{"rule", "relative_error"},
+                                               {"relative_error", e.sampling.relative_error},
+                                               {"max_samples", e.sampling.max_samples},
+                                               {"reached", e.sampling.reached}}
+                                        : Json{{"rule", "fixed"}};
   doc["stages"] = std::move(stages);
   return doc;
 }
@@ -340,8 +357,8 @@ std::string learning_table(const Scenario& scenario, const StorageGame& game, co
       }
   }
   const std::size_t shown = std::min(game.classes(), kTableClasses);
-  out += fmt::format("values of the final policy ({}{}), per member of each class{}:\n", to_string(final_values.method),
-                     final_values.exact ? ", exact" : "",
+  out += fmt::format("values of the final policy ({}), per member of each class{}:\n",
+                     evaluation_method_text(final_values),
                      game.classes() > kTableClasses ? fmt::format(" (first {} classes)", kTableClasses) : "");
   for (std::size_t i = 0; i < shown; ++i)
     out += final_values.exact ? fmt::format("  {}: {:.6f}\n", class_label(game, i), final_values.values[i])
@@ -430,9 +447,8 @@ Json evaluate_json(const Scenario& scenario, const StorageGame& game, const Prof
 std::string evaluate_table(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
                            const std::optional<NashConvResult>& nc) {
   std::string out = scenario_heading(scenario);
-  out += fmt::format("evaluation: {} ({}), {} {}; value V_i of a member of each of the {} classes\n",
-                     to_string(e.method), e.exact ? "exact" : "Monte Carlo estimate", e.nodes,
-                     e.method == EvaluationMethod::MonteCarlo ? "sampled paths" : "nodes", game.classes());
+  out += fmt::format("evaluation: {}; value V_i of a member of each of the {} classes\n", evaluation_method_text(e),
+                     game.classes());
   for (std::size_t i = 0; i < std::min(game.classes(), kTableClasses); ++i)
     out += e.exact ? fmt::format("  {}: V = {:.9g}\n", class_label(game, i), e.values[i])
                    : fmt::format("  {}: V = {:.9g} ± {:.2g}\n", class_label(game, i), e.values[i],

@@ -33,6 +33,8 @@ Policy read_policy_file(const std::filesystem::path& file, const StorageGame& ga
 Policy parse_policy(const std::string& text, const std::string& source, const StorageGame& game);
 
 Json evaluation_json(const StorageGame& game, const ProfileEvaluation& e);
+/// "tree (exact), 39 nodes", or the Monte Carlo paths and how their number was chosen.
+std::string evaluation_method_text(const ProfileEvaluation& e);
 Json nashconv_json(const NashConvResult& r);
 
 /// `smg learn` on stdout; `final_values` evaluates the final policy.

@@ -52,7 +52,22 @@ bool demands_depend_only_on_stage(const StorageGame& game, const Policy& policy)
   return true;
 }
 
+void EvaluationOptions::validate() const {
+  if (node_limit < 1) throw SettingsError("node_limit", "value 0 is not allowed, must be ≥ 1");
+  if (samples != 0 && samples < 2)
+    throw SettingsError("samples", fmt::format("value {} is not allowed, must be 0 (chosen for `relative_error`) or "
+                                               "≥ 2 paths",
+                                               samples));
+  if (!(relative_error > 0 && relative_error < 1))
+    throw SettingsError("relative_error",
+                        fmt::format("value {} is not allowed, must be in (0, 1), e.g. 0.001", relative_error));
+  if (max_samples < kMonteCarloBatch)
+    throw SettingsError("max_samples",
+                        fmt::format("value {} is not allowed, must be ≥ {}", max_samples, kMonteCarloBatch));
+}
+
 ProfileEvaluation evaluate_profile(const StorageGame& game, const Policy& policy, const EvaluationOptions& options) {
+  options.validate();
   switch (options.method) {
     case EvaluationMethod::Lattice:
       if (!demands_depend_only_on_stage(game, policy))
@@ -64,14 +79,14 @@ ProfileEvaluation evaluate_profile(const StorageGame& game, const Policy& policy
     case EvaluationMethod::PathTree:
       return evaluate_path_tree(game, policy, false, options.node_limit).evaluation;
     case EvaluationMethod::MonteCarlo:
-      return evaluate_monte_carlo(game, policy, options.samples, options.seed);
+      return evaluate_monte_carlo(game, policy, options);
     case EvaluationMethod::Auto:
       break;
   }
   if (demands_depend_only_on_stage(game, policy)) return evaluate_lattice(game, policy);
   if (game.tree_nodes(options.node_limit + 1) <= options.node_limit)
     return evaluate_path_tree(game, policy, false, options.node_limit).evaluation;
-  return evaluate_monte_carlo(game, policy, options.samples, options.seed);
+  return evaluate_monte_carlo(game, policy, options);
 }
 
 }  // namespace smg

@@ -30,9 +30,24 @@ struct EvaluationOptions {
   EvaluationMethod method = EvaluationMethod::Auto;
   /// Largest path tree (positive-probability nodes) evaluated exactly. Default 10^6.
   std::uint64_t node_limit = 1'000'000;
-  /// Monte Carlo: sampled renewable paths (default 10000) and the seed (default 1).
-  std::int64_t samples = 10'000;
+  /// Monte Carlo paths: 0 (default) chooses the count, in batches of 256 paths, until the standard
+  /// errors of U (if the game has leader costs) and of the users' mean value are at most
+  /// `relative_error` of their magnitudes, at most `max_samples`; a count ≥ 2 draws exactly that many.
+  std::int64_t samples = 0;
+  double relative_error = 1e-3;       ///< in (0, 1)
+  std::int64_t max_samples = 10'000;  ///< ≥ 256, the cap of a chosen count
   std::uint64_t seed = 1;
+
+  /// Throws SettingsError naming the field (samples, relative_error, max_samples, node_limit).
+  void validate() const;
+};
+
+/// How the Monte Carlo paths were counted.
+struct MonteCarloSampling {
+  bool chosen = false;           ///< false: a fixed count; true: chosen for the target
+  double relative_error = 0;     ///< the target, when chosen
+  std::int64_t max_samples = 0;  ///< the cap, when chosen
+  bool reached = false;          ///< the target was met (within the cap)
 };
 
 /// Expected outcome of one stage game (t, l) under the profile.
@@ -53,6 +68,7 @@ struct ProfileEvaluation {
   std::optional<double> leader_standard_error;
   std::vector<StageExpectation> stages;  ///< s = t·L + l (Monte Carlo: visited ones estimated)
   std::uint64_t nodes = 0;               ///< path-tree nodes or Monte Carlo samples
+  MonteCarloSampling sampling;           ///< Monte Carlo only
   double seconds = 0;
 };
 

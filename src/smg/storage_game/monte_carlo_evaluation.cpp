@@ -5,6 +5,7 @@
 
 #include "smg/model/error.hpp"
 #include "smg/storage_game/stage_kernel.hpp"
+#include "smg/util/parallel.hpp"
 #include "smg/util/random.hpp"
 
 namespace smg {
@@ -21,25 +22,38 @@ int sample_level(const std::vector<double>& distribution, double u) {
   return last;  // u within rounding of 1
 }
 
-ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& policy, std::int64_t samples,
-                                       std::uint64_t seed) {
-  if (samples < 2)
-    throw SettingsError("samples",
-                        fmt::format("value {} is not allowed, Monte Carlo needs at least 2 samples", samples));
-  SMG_CHECK(policy.probability.size() == game.probabilities(), "policy size {} vs {}", policy.probability.size(),
-            game.probabilities());
-  const auto start = std::chrono::steady_clock::now();
+namespace {
+
+/// Sums over the paths of one block (or of all blocks so far): Σx and Σx² of every class's value, of U and of
+/// the users' mean value, and per stage game (t, l) the visits, Σ E[D | path] and Σ E[P | path].
+struct PathSums {
+  std::vector<double> value, value2, stage_count, stage_demand, stage_price;
+  double leader = 0, leader2 = 0, mean = 0, mean2 = 0;
+  std::int64_t paths = 0;
+
+  PathSums(std::size_t classes, std::size_t stage_games)
+      : value(classes),
+        value2(classes),
+        stage_count(stage_games),
+        stage_demand(stage_games),
+        stage_price(stage_games) {}
+
+  void add(const PathSums& o) {
+    for (std::size_t i = 0; i < value.size(); ++i) value[i] += o.value[i], value2[i] += o.value2[i];
+    for (std::size_t s = 0; s < stage_count.size(); ++s)
+      stage_count[s] += o.stage_count[s], stage_demand[s] += o.stage_demand[s], stage_price[s] += o.stage_price[s];
+    leader += o.leader, leader2 += o.leader2, mean += o.mean, mean2 += o.mean2, paths += o.paths;
+  }
+};
+
+/// `paths` renewable paths of one block, drawn from `rng`, with every class's exact storage distribution along each.
+void sample_block(const StorageGame& game, const Policy& policy, std::int64_t paths, Rng& rng, PathSums& out) {
   const std::size_t n = game.classes();
   const int T = game.stages(), L = game.levels();
-  Rng rng(seed);
-  std::vector<double> mu(game.level_entries()), next(game.level_entries());
+  const double users = static_cast<double>(game.users());
+  std::vector<double> mu(game.level_entries()), next(game.level_entries()), path_value(n), row(L);
   std::vector<detail::UserMoments> moments(n);
-  std::vector<double> path_value(n), sum(n, 0.0), sum2(n, 0.0);
-  std::vector<double> stage_count(static_cast<std::size_t>(T * L), 0.0), stage_demand(stage_count.size(), 0.0),
-      stage_price(stage_count.size(), 0.0);
-  double leader_sum = 0, leader_sum2 = 0;
-  std::vector<double> row(static_cast<std::size_t>(L));
-  for (std::int64_t k = 0; k < samples; ++k) {
+  for (std::int64_t k = 0; k < paths; ++k) {
     std::fill(mu.begin(), mu.end(), 0.0);
     for (std::size_t i = 0; i < n; ++i) mu[game.level_index(i, game.initial_storage(i))] = 1;
     std::fill(path_value.begin(), path_value.end(), 0.0);
@@ -47,7 +61,7 @@ ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& po
     int l = sample_level(game.chain().initial(), rng.uniform01());
     for (int t = 0; t < T; ++t) {
       if (t > 0) {
-        for (int to = 0; to < L; ++to) row[to] = game.chain().transition(t - 1, l, to);
+        for (int to = 0; to < L; ++to) row[static_cast<std::size_t>(to)] = game.chain().transition(t - 1, l, to);
         l = sample_level(row, rng.uniform01());
       }
       const double a = game.slope(t, l), b = game.intercept(t, l);
@@ -66,39 +80,105 @@ ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& po
       if (game.leader())
         leader += expected_stage_leader_payoff(*game.leader(), total, variance, a, b, game.energy(t, l));
       const std::size_t s = static_cast<std::size_t>(t * L + l);
-      stage_count[s] += 1;
-      stage_demand[s] += total;
-      stage_price[s] += a * total + b;
+      out.stage_count[s] += 1;
+      out.stage_demand[s] += total;
+      out.stage_price[s] += a * total + b;
       mu.swap(next);
     }
-    for (std::size_t i = 0; i < n; ++i) sum[i] += path_value[i], sum2[i] += path_value[i] * path_value[i];
-    leader_sum += leader;
-    leader_sum2 += leader * leader;
+    double mean = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      out.value[i] += path_value[i], out.value2[i] += path_value[i] * path_value[i];
+      mean += game.weight(i) * path_value[i];
+    }
+    mean /= users;
+    out.mean += mean, out.mean2 += mean * mean;
+    out.leader += leader, out.leader2 += leader * leader;
+    out.paths += 1;
   }
-  const double N = static_cast<double>(samples);
-  auto standard_error = [N](double s, double s2) {
-    const double mean = s / N;
-    return std::sqrt(std::max(0.0, (s2 / N - mean * mean)) * N / (N - 1) / N);
-  };
+}
+
+/// Standard error of the mean of N paths from Σx and Σx².
+double standard_error(double sum, double sum2, double N) {
+  const double mean = sum / N;
+  return std::sqrt(std::max(0.0, (sum2 / N - mean * mean)) * N / (N - 1) / N);
+}
+
+/// The chosen count's stopping rule: se ≤ target·|mean| for U (if any) and the users' mean value.
+bool precise_enough(const StorageGame& game, const PathSums& s, double target) {
+  const double N = static_cast<double>(s.paths);
+  const auto ok = [&](double sum, double sum2) { return standard_error(sum, sum2, N) <= target * std::abs(sum / N); };
+  return ok(s.mean, s.mean2) && (!game.leader() || ok(s.leader, s.leader2));
+}
+
+}  // namespace
+
+ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& policy, std::int64_t samples,
+                                       std::uint64_t seed) {
+  EvaluationOptions options;
+  options.samples = samples;
+  options.seed = seed;
+  if (samples < 2)
+    throw SettingsError("samples",
+                        fmt::format("value {} is not allowed, Monte Carlo needs at least 2 samples", samples));
+  return evaluate_monte_carlo(game, policy, options);
+}
+
+ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& policy,
+                                       const EvaluationOptions& options) {
+  options.validate();
+  SMG_CHECK(policy.probability.size() == game.probabilities(), "policy size {} vs {}", policy.probability.size(),
+            game.probabilities());
+  const auto start = std::chrono::steady_clock::now();
+  const std::size_t n = game.classes();
+  const int T = game.stages(), L = game.levels();
+  const std::size_t stage_games = static_cast<std::size_t>(T * L);
+  const bool chosen = options.samples == 0;
+  const std::int64_t limit = chosen ? options.max_samples : options.samples;
+  PathSums total(n, stage_games);
+  bool reached = false;
+  // Batches of blocks (in parallel, sums per block: memory for a batch, not for every block); the sums are
+  // added in block order after each batch.
+  constexpr std::int64_t batch_blocks = kMonteCarloBatch / kMonteCarloBlock;
+  std::int64_t next_block = 0;
+  while (total.paths < limit && !reached) {
+    const std::int64_t first = next_block;
+    const std::int64_t blocks = std::min(batch_blocks, (limit - total.paths + kMonteCarloBlock - 1) / kMonteCarloBlock);
+    std::vector<PathSums> sums(static_cast<std::size_t>(blocks), PathSums(n, stage_games));
+    ParallelErrors errors;
+#pragma omp parallel for schedule(dynamic, 1) if (blocks > 1)
+    for (std::int64_t b = 0; b < blocks; ++b)
+      errors.run([&] {
+        const std::int64_t block = first + b;
+        const std::int64_t paths = std::min(kMonteCarloBlock, limit - block * kMonteCarloBlock);
+        Rng rng(stream_seed(options.seed, static_cast<std::uint64_t>(block)));
+        sample_block(game, policy, paths, rng, sums[static_cast<std::size_t>(b)]);
+      });
+    errors.rethrow();
+    for (const PathSums& s : sums) total.add(s);
+    next_block += blocks;
+    if (chosen) reached = precise_enough(game, total, options.relative_error);
+  }
+  const double N = static_cast<double>(total.paths);
   ProfileEvaluation e;
   e.method = EvaluationMethod::MonteCarlo;
   e.exact = false;
-  e.nodes = static_cast<std::uint64_t>(samples);
+  e.nodes = static_cast<std::uint64_t>(total.paths);
+  e.sampling = {chosen, chosen ? options.relative_error : 0.0, chosen ? options.max_samples : 0, reached};
   for (std::size_t i = 0; i < n; ++i) {
-    e.values.push_back(sum[i] / N);
-    e.value_standard_errors.push_back(standard_error(sum[i], sum2[i]));
+    e.values.push_back(total.value[i] / N);
+    e.value_standard_errors.push_back(standard_error(total.value[i], total.value2[i], N));
   }
   if (game.leader()) {
-    e.leader_payoff = leader_sum / N;
-    e.leader_standard_error = standard_error(leader_sum, leader_sum2);
+    e.leader_payoff = total.leader / N;
+    e.leader_standard_error = standard_error(total.leader, total.leader2, N);
   }
   const std::vector<double> reach = game.chain().reach_probabilities();
   for (int t = 0; t < T; ++t)
-    for (int l2 = 0; l2 < L; ++l2) {
-      const std::size_t s = static_cast<std::size_t>(t * L + l2);
-      const double c = stage_count[s];
-      e.stages.push_back({t, l2, game.energy(t, l2), reach[s], c > 0 ? stage_demand[s] / c : 0.0,
-                          c > 0 ? stage_price[s] / c : game.intercept(t, l2)});
+    for (int l = 0; l < L; ++l) {
+      const std::size_t s = static_cast<std::size_t>(t * L + l);
+      const double c = total.stage_count[s];
+      e.stages.push_back({t, l, game.energy(t, l), reach[s], c > 0 ? total.stage_demand[s] / c : 0.0,
+                          c > 0 ? total.stage_price[s] / c : game.intercept(t, l)});
     }
   e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return e;

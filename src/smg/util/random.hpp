@@ -8,6 +8,15 @@
 
 namespace smg {
 
+/// The seed of stream `index` of a family seeded by `seed` (SplitMix64 of their combination), so that parallel
+/// work items draw independent, reproducible streams whatever the number of threads.
+inline std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t index) {
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (index + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
 class Rng {
  public:
   explicit Rng(std::uint64_t seed) : engine_(seed) {}

@@ -1,0 +1,134 @@
+// Monte Carlo evaluation: the same numbers with any number of threads (blocks of paths with their own
+// streams, summed in order), the chosen path count meets its target at the first batch that can, and
+// bad options are refused by name. Agreement with the exact tree is in path_tree_evaluation_test.cpp.
+#include "smg/storage_game/monte_carlo_evaluation.hpp"
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+
+#include "smg/model/error.hpp"
+#include "smg/storage_game/path_tree_evaluation.hpp"
+#include "storage_test_games.hpp"
+
+namespace smg {
+namespace {
+
+/// Restores the number of OpenMP threads at the end of a scope.
+struct Threads {
+  explicit Threads(int n) : saved(omp_get_max_threads()) { omp_set_num_threads(n); }
+  ~Threads() { omp_set_num_threads(saved); }
+  int saved;
+};
+
+ProfileEvaluation with_threads(int threads, const StorageGame& game, const Policy& policy, const EvaluationOptions& o) {
+  const Threads scope(threads);
+  return evaluate_monte_carlo(game, policy, o);
+}
+
+void expect_identical(const ProfileEvaluation& a, const ProfileEvaluation& b) {
+  EXPECT_EQ(a.nodes, b.nodes);
+  EXPECT_EQ(a.values, b.values);
+  EXPECT_EQ(a.value_standard_errors, b.value_standard_errors);
+  EXPECT_EQ(a.leader_payoff, b.leader_payoff);
+  EXPECT_EQ(a.leader_standard_error, b.leader_standard_error);
+  ASSERT_EQ(a.stages.size(), b.stages.size());
+  for (std::size_t s = 0; s < a.stages.size(); ++s) {
+    EXPECT_EQ(a.stages[s].total_demand, b.stages[s].total_demand);
+    EXPECT_EQ(a.stages[s].price, b.stages[s].price);
+  }
+}
+
+TEST(MonteCarloEvaluation, GivesTheSameNumbersWithOneOrFourThreads) {
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const Scenario s = testing::tiny_scenario(seed, {3, 4, 3, 0, 2, 2, 4, true, false});
+    const StorageGame game(s);
+    const Policy policy = testing::random_policy(game, seed + 7);
+    for (const std::int64_t samples : {std::int64_t{2}, std::int64_t{63}, std::int64_t{1000}, std::int64_t{0}}) {
+      EvaluationOptions o;
+      o.samples = samples;
+      o.seed = seed;
+      const ProfileEvaluation one = with_threads(1, game, policy, o);
+      expect_identical(one, with_threads(4, game, policy, o));
+      if (samples > 0) EXPECT_EQ(one.nodes, static_cast<std::uint64_t>(samples));
+      // Another seed draws other paths.
+      o.seed = seed + 100;
+      EXPECT_NE(with_threads(2, game, policy, o).values, one.values);
+    }
+  }
+}
+
+TEST(MonteCarloEvaluation, ChosenCountStopsAtTheFirstBatchThatMeetsTheTarget) {
+  const Scenario s = testing::tiny_scenario(5, {3, 4, 3, 0, 2, 2, 4, true, false});
+  const StorageGame game(s);
+  const Policy policy = testing::random_policy(game, 12);
+  const ProfileEvaluation exact = evaluate_path_tree(game, policy, false).evaluation;
+  for (const double target : {0.05, 0.01, 0.003}) {
+    EvaluationOptions o;
+    o.relative_error = target;
+    o.max_samples = 1'000'000;
+    o.seed = 3;
+    const ProfileEvaluation e = evaluate_monte_carlo(game, policy, o);
+    ASSERT_TRUE(e.sampling.chosen);
+    EXPECT_TRUE(e.sampling.reached) << target;
+    EXPECT_EQ(e.nodes % kMonteCarloBatch, 0u);
+    ASSERT_TRUE(e.leader_payoff);
+    EXPECT_LE(*e.leader_standard_error, target * std::abs(*e.leader_payoff));
+    EXPECT_LE(std::abs(*e.leader_payoff - *exact.leader_payoff), 4 * *e.leader_standard_error) << target;
+    // One batch fewer had not met it: capped there, the chosen count says "not reached", and draws the same
+    // paths as the fixed count of that many (whichever rule counts them).
+    if (e.nodes >= 2u * kMonteCarloBatch) {
+      o.max_samples = static_cast<std::int64_t>(e.nodes) - kMonteCarloBatch;
+      const ProfileEvaluation capped = evaluate_monte_carlo(game, policy, o);
+      EXPECT_FALSE(capped.sampling.reached) << target;
+      EXPECT_EQ(capped.nodes, e.nodes - kMonteCarloBatch);
+      o.samples = o.max_samples;
+      expect_identical(capped, evaluate_monte_carlo(game, policy, o));
+    }
+  }
+}
+
+TEST(MonteCarloEvaluation, ChosenCountStopsAtTheCapAndSaysSo) {
+  const Scenario s = testing::tiny_scenario(5, {3, 4, 3, 0, 2, 2, 4, true, false});
+  const StorageGame game(s);
+  const Policy policy = testing::random_policy(game, 12);
+  EvaluationOptions o;
+  o.relative_error = 1e-9;
+  o.max_samples = 300;  // not a multiple of the batch: the last batch is cut
+  const ProfileEvaluation e = evaluate_monte_carlo(game, policy, o);
+  EXPECT_TRUE(e.sampling.chosen);
+  EXPECT_FALSE(e.sampling.reached);
+  EXPECT_EQ(e.nodes, 300u);
+}
+
+TEST(MonteCarloEvaluation, BadOptionsAreRefusedByName) {
+  const Scenario s = testing::tiny_scenario(1, {3, 4, 3, 0, 2, 2, 4, true, false});
+  const StorageGame game(s);
+  const Policy policy = Policy::uniform(game);
+  const auto field_of = [&](EvaluationOptions o) {
+    try {
+      evaluate_monte_carlo(game, policy, o);
+    } catch (const SettingsError& e) {
+      return e.key();
+    }
+    return std::string("(accepted)");
+  };
+  EvaluationOptions o;
+  o.samples = 1;
+  EXPECT_EQ(field_of(o), "samples");
+  o = {};
+  o.samples = -5;
+  EXPECT_EQ(field_of(o), "samples");
+  for (const double bad : {0.0, -1e-3, 1.0, std::nan("")}) {
+    o = {};
+    o.relative_error = bad;
+    EXPECT_EQ(field_of(o), "relative_error") << bad;
+  }
+  o = {};
+  o.max_samples = 255;
+  EXPECT_EQ(field_of(o), "max_samples");
+}
+
+}  // namespace
+}  // namespace smg
