@@ -66,7 +66,7 @@ TEST(LearnCli, OutDirectoryRoundTripsThroughEvaluate) {
               4 * m["evaluation"]["value_standard_errors"][i].get<double>());
 }
 
-// Beyond the node limit the final evaluation is Monte Carlo with a chosen path count: at most K·L paths by default
+// Beyond the node limit the final evaluation is Monte Carlo with a chosen path count: at most K paths by default
 // (the learning's cost), stated in the result; bad sampling options are usage errors naming their flags.
 TEST(LearnCli, FinalMonteCarloEvaluationCostsWhatTheLearningDid) {
   const std::string scenario = source_path("scenarios/example3_3_users.toml");
@@ -77,9 +77,9 @@ TEST(LearnCli, FinalMonteCarloEvaluationCostsWhatTheLearningDid) {
   EXPECT_EQ(e["method"], "montecarlo");
   EXPECT_EQ(e["sampling"]["rule"], "relative_error");
   EXPECT_EQ(e["sampling"]["relative_error"], 0.001);
-  EXPECT_EQ(e["sampling"]["max_samples"], 300);  // K·L = 100 × 3
+  EXPECT_EQ(e["sampling"]["max_samples"], 128);  // K = 100, at least 128
   const auto samples = e["samples"].get<std::int64_t>();
-  EXPECT_TRUE(e["sampling"]["reached"].get<bool>() ? samples % 256 == 0 && samples <= 300 : samples == 300) << e;
+  EXPECT_TRUE(e["sampling"]["reached"].get<bool>() ? samples % 128 == 0 && samples <= 128 : samples == 128) << e;
   const CliResult fixed = run_smg("learn '" + scenario +
                                   "' --iterations 100 --node-limit 10 --nashconv markov --samples 500 --format json "
                                   "--quiet");

@@ -1,7 +1,6 @@
 #include "smg/app/learn.hpp"
 
 #include <algorithm>
-#include <limits>
 
 #include "smg/model/error.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
@@ -19,10 +18,10 @@ void LearnSettings::validate() const {
                                     "(automatic)",
                                     checkpoint_every));
   if (max_samples != 0 && max_samples < kMonteCarloBatch)
-    throw SettingsError("max_samples", fmt::format("value {} is not allowed, must be 0 (K·L paths, the learning's "
-                                                   "cost) or ≥ {}",
+    throw SettingsError("max_samples", fmt::format("value {} is not allowed, must be 0 (K paths, the learning's cost) "
+                                                   "or ≥ {}",
                                                    max_samples, kMonteCarloBatch));
-  evaluation_options(1, 1).validate();
+  evaluation_options(1).validate();
   for (const auto& [field, rho] : {std::pair{"policy_step_exponent", policy_step_exponent},
                                    std::pair{"belief_step_exponent", belief_step_exponent}})
     if (!(rho > 0.5 && rho <= 1))
@@ -45,16 +44,12 @@ FictitiousPlayOptions LearnSettings::fictitious_play_options(const Scenario& sce
   return o;
 }
 
-EvaluationOptions LearnSettings::evaluation_options(std::uint64_t resolved_seed, int levels) const {
+EvaluationOptions LearnSettings::evaluation_options(std::uint64_t resolved_seed) const {
   EvaluationOptions e;
   e.node_limit = node_limit;
   e.samples = samples;
   e.relative_error = relative_error;
-  // K·L in 64 bits: K ≤ 2^63 / L is not guaranteed, so saturate.
-  const std::int64_t matched = iterations > std::numeric_limits<std::int64_t>::max() / std::max(levels, 1)
-                                   ? std::numeric_limits<std::int64_t>::max()
-                                   : iterations * std::max(levels, 1);
-  e.max_samples = max_samples != 0 ? max_samples : std::max(matched, kMonteCarloBatch);
+  e.max_samples = max_samples != 0 ? max_samples : std::max(iterations, kMonteCarloBatch);
   e.seed = resolved_seed;
   return e;
 }
@@ -74,8 +69,7 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
       progress({"FP+MDP iteration", static_cast<std::int64_t>(done), static_cast<std::int64_t>(total), {}});
     };
   FictitiousPlayResult learning = fictitious_play(game, options);
-  ProfileEvaluation evaluation =
-      evaluate_profile(game, learning.policy, settings.evaluation_options(options.seed, game.levels()));
+  ProfileEvaluation evaluation = evaluate_profile(game, learning.policy, settings.evaluation_options(options.seed));
   return {std::move(game), std::move(learning), std::move(evaluation), options.seed};
 }
 

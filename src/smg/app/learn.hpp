@@ -26,8 +26,8 @@ struct LearnSettings {
   /// most `max_samples`; a count ≥ 2 draws exactly that many.
   std::int64_t samples = 0;
   double relative_error = 1e-3;  ///< target of the chosen count: standard errors of U and of the mean value
-  /// Cap of the chosen count: 0 (default) matches the evaluation's cost to the learning's, K·L paths (a path
-  /// costs about what one FP iteration's best responses cost at one renewable level), at least 256; else ≥ 256.
+  /// Cap of the chosen count: 0 (default) matches the evaluation's cost to the learning's, K paths (one path
+  /// through every class costs about one FP iteration, bench/README.md), at least 128; else ≥ 128.
   std::int64_t max_samples = 0;
   double policy_step_exponent = 1;  ///< ρ in α_k = k^−ρ, in (1/2, 1]
   double belief_step_exponent = 1;  ///< ρ in β_k = k^−ρ, in (1/2, 1]
@@ -36,7 +36,7 @@ struct LearnSettings {
   void validate() const;
   /// The library options: on `scenario` (the seed resolved from it), and of the final evaluation with that seed.
   FictitiousPlayOptions fictitious_play_options(const Scenario& scenario) const;
-  EvaluationOptions evaluation_options(std::uint64_t resolved_seed, int levels) const;
+  EvaluationOptions evaluation_options(std::uint64_t resolved_seed) const;
 };
 
 struct LearnResult {

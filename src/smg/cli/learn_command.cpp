@@ -62,7 +62,7 @@ void add_learn_command(CLI::App& app) {
               "Target of the chosen path count: standard errors of U and of the users' mean value at most this "
               "fraction of them (default 0.001)");
   add_setting(*cmd, "max_samples", s.max_samples,
-              "Cap of the chosen path count: 0 (default) K x L paths (the learning's cost), at least 256");
+              "Cap of the chosen path count: 0 (default) K paths (the learning's cost), at least 128");
   add_setting(*cmd, "policy_step_exponent", s.policy_step_exponent, "rho in alpha_k = k^-rho, in (0.5, 1] (default 1)");
   add_setting(*cmd, "belief_step_exponent", s.belief_step_exponent, "rho in beta_k = k^-rho, in (0.5, 1] (default 1)");
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")

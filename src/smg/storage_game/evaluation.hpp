@@ -30,12 +30,12 @@ struct EvaluationOptions {
   EvaluationMethod method = EvaluationMethod::Auto;
   /// Largest path tree (positive-probability nodes) evaluated exactly. Default 10^6.
   std::uint64_t node_limit = 1'000'000;
-  /// Monte Carlo paths: 0 (default) chooses the count, in batches of 256 paths, until the standard
+  /// Monte Carlo paths: 0 (default) chooses the count, in batches of 128 paths, until the standard
   /// errors of U (if the game has leader costs) and of the users' mean value are at most
   /// `relative_error` of their magnitudes, at most `max_samples`; a count ≥ 2 draws exactly that many.
   std::int64_t samples = 0;
   double relative_error = 1e-3;       ///< in (0, 1)
-  std::int64_t max_samples = 10'000;  ///< ≥ 256, the cap of a chosen count
+  std::int64_t max_samples = 10'000;  ///< ≥ 128, the cap of a chosen count
   std::uint64_t seed = 1;
 
   /// Throws SettingsError naming the field (samples, relative_error, max_samples, node_limit).

@@ -15,7 +15,7 @@ namespace smg {
 
 inline constexpr std::int64_t kMonteCarloBlock = 64;
 /// Paths per batch when the count is chosen: the least number drawn, and the step between the checks.
-inline constexpr std::int64_t kMonteCarloBatch = 256;
+inline constexpr std::int64_t kMonteCarloBatch = 128;
 
 /// Exactly `samples` ≥ 2 paths drawn with `seed`.
 ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& policy, std::int64_t samples,

@@ -51,7 +51,9 @@ TEST(MonteCarloEvaluation, GivesTheSameNumbersWithOneOrFourThreads) {
       o.seed = seed;
       const ProfileEvaluation one = with_threads(1, game, policy, o);
       expect_identical(one, with_threads(4, game, policy, o));
-      if (samples > 0) EXPECT_EQ(one.nodes, static_cast<std::uint64_t>(samples));
+      if (samples > 0) {
+        EXPECT_EQ(one.nodes, static_cast<std::uint64_t>(samples));
+      }
       // Another seed draws other paths.
       o.seed = seed + 100;
       EXPECT_NE(with_threads(2, game, policy, o).values, one.values);
@@ -126,7 +128,7 @@ TEST(MonteCarloEvaluation, BadOptionsAreRefusedByName) {
     EXPECT_EQ(field_of(o), "relative_error") << bad;
   }
   o = {};
-  o.max_samples = 255;
+  o.max_samples = 127;
   EXPECT_EQ(field_of(o), "max_samples");
 }
 
