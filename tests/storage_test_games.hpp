@@ -69,7 +69,7 @@ inline Policy random_policy(const StorageGame& game, std::uint64_t seed, double 
       for (int l = 0; l < game.levels(); ++l)
         for (int b = 0; b < game.storage_levels(i); ++b) {
           double* pi = p.probability.data() + game.probability_index(i, t, l, b);
-          const int count = game.action_count(i, b);
+          const int count = game.action_count(i, t, l, b);
           double sum = 0;
           for (int k = 0; k < count; ++k) sum += (pi[k] = rng.uniform01() < sparsity ? 0.0 : rng.uniform01());
           if (sum == 0) pi[rng.uniform_int(0, count - 1)] = sum = 1;
@@ -116,8 +116,8 @@ inline BruteForceValues brute_force_values(const Scenario& scenario, const Stora
     }
     const int b = storage[i];
     const double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
-    for (int k = 0; k < game.action_count(i, b); ++k) {
-      joint[i] = game.action(i, b, k);
+    for (int k = 0; k < game.action_count(i, t, l, b); ++k) {
+      joint[i] = game.action(i, t, l, b, k);
       choose(t, l, p * pi[k], i + 1);
     }
   };

@@ -44,7 +44,7 @@ std::vector<std::string> split(const std::string& text, char sep) {
 Scenario load_demand_game_scenario(const std::string& file) {
   Scenario scenario = load_scenario(file);
   try {
-    require_demand_game(scenario.users);
+    require_demand_game(scenario.users, scenario.chain);
   } catch (const Error& e) {
     throw Error(fmt::format("{}: {}", file, e.what()));
   }

@@ -104,7 +104,7 @@ StageGameIndex theta_stage(const ReportArgs& args, const RenewableChain& chain) 
 /// utility, and with storage a liftable population (SPEC 5.4).
 std::string g2_refusal(const Scenario& scenario) {
   try {
-    require_demand_game(scenario.users);
+    require_demand_game(scenario.users, scenario.chain);
   } catch (const Error& e) {
     return e.what();
   }

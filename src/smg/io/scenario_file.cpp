@@ -226,7 +226,10 @@ std::optional<LeaderCosts> read_leader(const toml::table& root) {
 }
 
 UserGroup read_group(const toml::table& t, const std::string& path) {
-  check_keys(t, path, {"count", "theta", "utility", "dmin", "dmax", "bmax", "cmax", "initial_storage"});
+  check_keys(t, path,
+             {"count", "theta", "utility", "dmin", "dmax", "bmax", "cmax", "initial_storage", "charge_efficiency",
+              "discharge_efficiency", "standing_loss", "charge_limit", "discharge_limit", "throughput_cost",
+              "holding_cost", "generation_share", "generation"});
   constexpr std::int64_t kMaxLevel = std::numeric_limits<std::int32_t>::max() / 4;
   UserGroup g;
   g.key = path;
@@ -289,6 +292,21 @@ UserGroup read_group(const toml::table& t, const std::string& path) {
     g.cmax = static_cast<std::int32_t>(integer(*c, child(path, "cmax"), -kMaxLevel, kMaxLevel));
   if (const toml::node* b = t.get("initial_storage"))
     g.initial_storage = static_cast<std::int32_t>(integer(*b, child(path, "initial_storage"), -kMaxLevel, kMaxLevel));
+  StoragePhysics& physics = g.physics;
+  for (const auto& [name, value] :
+       {std::pair{"charge_efficiency", &physics.charge_efficiency},
+        std::pair{"discharge_efficiency", &physics.discharge_efficiency},
+        std::pair{"standing_loss", &physics.standing_loss}, std::pair{"charge_limit", &physics.charge_limit},
+        std::pair{"discharge_limit", &physics.discharge_limit}, std::pair{"throughput_cost", &physics.throughput_cost},
+        std::pair{"holding_cost", &physics.holding_cost}})
+    if (const toml::node* v = t.get(name)) *value = number(*v, child(path, name));
+  if (const toml::node* v = t.get("generation_share"))
+    physics.generation_share = number(*v, child(path, "generation_share"));
+  if (const toml::node* v = t.get("generation")) {
+    physics.generation = list(*v, child(path, "generation"), number);
+    if (physics.generation.empty())
+      throw Error(child(path, "generation"), "is empty, must list own generation g¹, ..., g^T (one value per stage)");
+  }
   return g;
 }
 
@@ -338,6 +356,7 @@ Scenario build(const toml::table& root) {
   s.leader = read_leader(root);
   s.solver = read_solver(root);
   const std::vector<UserGroup> groups = read_users(root);
+  for (const UserGroup& g : groups) g.physics.validate_stages(g.key, s.chain.stages());
 
   // Estimate before allocating: the population, one profile over every stage game, values.
   const auto n = static_cast<std::uint64_t>(count_users(groups));

@@ -106,6 +106,77 @@ TEST(ScenarioFile, MessagesNameTheLineAndKey) {
   EXPECT_NE(grid.find("s.toml:14:"), std::string::npos) << grid;
 }
 
+TEST(ScenarioFile, ReadsBatteryPhysicsAndOwnGeneration) {
+  const Scenario s = parse_scenario(kHead + R"(
+[[users]]
+count = 2
+theta = 1
+dmax = 2
+bmax = 3
+charge_efficiency = 0.9
+discharge_efficiency = 0.95
+standing_loss = 0.01
+charge_limit = 2
+discharge_limit = 1.5
+throughput_cost = 0.02
+holding_cost = 0.001
+generation_share = 0.05
+[[users]]
+theta = 1
+dmax = 2
+generation = [0, 1.5, 2]
+[[users]]
+theta = 1
+dmax = 2
+)",
+                                    "s.toml");
+  ASSERT_EQ(s.users.physics_index, (std::vector<std::int32_t>{0, 0, 1, 2}));
+  const StoragePhysics& p = s.users.storage_physics(0);
+  EXPECT_EQ(p.charge_efficiency, 0.9);
+  EXPECT_EQ(p.discharge_efficiency, 0.95);
+  EXPECT_EQ(p.standing_loss, 0.01);
+  EXPECT_EQ(p.charge_limit, 2);
+  EXPECT_EQ(p.discharge_limit, 1.5);
+  EXPECT_EQ(p.throughput_cost, 0.02);
+  EXPECT_EQ(p.holding_cost, 0.001);
+  EXPECT_EQ(p.own_generation(1, 20), 1.0);
+  EXPECT_EQ(s.users.storage_physics(2).own_generation(1, 20), 1.5);
+  EXPECT_TRUE(s.users.storage_physics(3).is_default());
+  // Without any key every user has the defaults and nothing per user is stored.
+  const Scenario plain = parse_scenario(kHead + "[[users]]\ntheta = 1\ndmax = 2\nbmax = 1\n", "s.toml");
+  EXPECT_TRUE(plain.users.physics_index.empty());
+  EXPECT_TRUE(plain.users.storage_physics(0).is_default());
+}
+
+TEST(ScenarioFile, BatteryMessagesNameTheLineKeyAndWhatIsAllowed) {
+  const std::string users = "[[users]]\ntheta = 1\ndmax = 2\nbmax = 2\n";  // lines 15-18
+  const std::pair<std::string, std::string> cases[] = {
+      {"charge_efficiency = 1.2", "s.toml:19: users[0].charge_efficiency: value 1.2 is not allowed, must be in (0, 1]"},
+      {"discharge_efficiency = 0",
+       "s.toml:19: users[0].discharge_efficiency: value 0 is not allowed, must be in (0, 1]"},
+      {"standing_loss = 1", "s.toml:19: users[0].standing_loss: value 1 is not allowed, must be in [0, 1)"},
+      {"charge_limit = -1", "s.toml:19: users[0].charge_limit: value -1 is not allowed, must be ≥ 0"},
+      {"discharge_limit = \"5\"", "s.toml:19: users[0].discharge_limit: is a string, must be a number"},
+      {"throughput_cost = -0.1", "s.toml:19: users[0].throughput_cost: value -0.1 is not allowed, must be a finite"},
+      {"holding_cost = inf", "s.toml:19: users[0].holding_cost: value inf is not allowed, must be a finite number"},
+      {"generation_share = -1", "s.toml:19: users[0].generation_share: value -1 is not allowed, must be a finite"},
+      {"generation = [1, 2]", "s.toml:19: users[0].generation: has 2 values but the horizon has T = 3 stages"},
+      {"generation = [1, -2, 3]", "s.toml:19: users[0].generation[1]: value -2 is not allowed"},
+      {"generation = []", "s.toml:19: users[0].generation: is empty"},
+      {"generation = [1, 2, 3]\ngeneration_share = 1", "users[0].generation: is given together with generation_share"},
+      {"charge_efficency = 0.9", "users[0].charge_efficency: unknown key (did you mean 'charge_efficiency'?)"},
+  };
+  for (const auto& [line, expected] : cases) {
+    const std::string m = message_of(kHead + users + line + "\n");
+    EXPECT_NE(m.find(expected), std::string::npos) << line << "\n" << m;
+  }
+  const std::string no_battery = message_of(kHead + "[[users]]\ntheta = 1\ndmax = 2\nholding_cost = 0.1\n");
+  EXPECT_NE(no_battery.find("s.toml:18: users[0].holding_cost: is a battery key but this group has no storage "
+                            "(bmax = 0); remove it or give bmax > 0"),
+            std::string::npos)
+      << no_battery;
+}
+
 TEST(ScenarioFile, BundledScenariosLoad) {
   const Scenario e1 = load_scenario(testing::source_path("scenarios/example1.toml"));
   EXPECT_EQ(e1.users.size(), 50u);

@@ -38,9 +38,9 @@ std::pair<StorageAction, double> top_action(const StorageGame& game, const Polic
                                             int b) {
   const double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
   int best = 0;
-  for (int k = 1; k < game.action_count(i, b); ++k)
+  for (int k = 1; k < game.action_count(i, t, l, b); ++k)
     if (pi[k] > pi[best]) best = k;
-  return {game.action(i, b, best), pi[best]};
+  return {game.action(i, t, l, b, best), pi[best]};
 }
 
 }  // namespace
@@ -54,9 +54,9 @@ Json policy_json(const StorageGame& game, const Policy& policy) {
         for (int b = 0; b < game.storage_levels(i); ++b) {
           Json actions = Json::array();
           const double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
-          for (int k = 0; k < game.action_count(i, b); ++k)
+          for (int k = 0; k < game.action_count(i, t, l, b); ++k)
             if (pi[k] > 0) {
-              const StorageAction a = game.action(i, b, k);
+              const StorageAction a = game.action(i, t, l, b, k);
               actions.push_back(Json{{"d", a.demand}, {"c", a.consumption}, {"p", pi[k]}});
             }
           states.push_back(Json{{"t", t + 1}, {"level", l + 1}, {"b", b}, {"actions", std::move(actions)}});
@@ -124,7 +124,8 @@ Policy parse_policy(const std::string& text, const std::string& source, const St
           const Json& p = field(actions[k], "p", apath);
           if (!p.is_number() || !std::isfinite(p.get<double>()) || p.get<double>() < 0)
             throw Error(apath + ".p", "must be a finite probability ≥ 0");
-          const int index = find_action(game, u, bi, static_cast<std::int32_t>(d), static_cast<std::int32_t>(c));
+          const int index =
+              find_action(game, u, ti, li, bi, static_cast<std::int32_t>(d), static_cast<std::int32_t>(c));
           if (index < 0)
             throw Error(apath,
                         fmt::format("action (d = {}, c = {}) is not feasible at b = {} for user {}", d, c, b, u + 1));
@@ -268,9 +269,9 @@ void write_learning_files(const std::filesystem::path& dir, const Scenario& scen
         for (int l = 0; l < game.levels(); ++l)
           for (int b = 0; b < game.storage_levels(i); ++b) {
             const double* pi = result.policy.probability.data() + game.probability_index(i, t, l, b);
-            for (int k = 0; k < game.action_count(i, b); ++k)
+            for (int k = 0; k < game.action_count(i, t, l, b); ++k)
               if (pi[k] > 0) {
-                const StorageAction a = game.action(i, b, k);
+                const StorageAction a = game.action(i, t, l, b, k);
                 fmt::print(out, "{},{},{},{},{},{},{},{}\n", i + 1, t + 1, l + 1, game.chain().level(l), b, a.demand,
                            a.consumption, pi[k]);
               }

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -61,6 +62,7 @@ void UserGroup::validate() const {
   if (initial_storage < 0 || initial_storage > bmax)
     throw Error(key + ".initial_storage",
                 fmt::format("value {} is outside the storage levels 0..bmax = 0..{}", initial_storage, bmax));
+  physics.validate(key, bmax);
   if (!utility.empty()) {
     const std::int32_t c_max = cmax.value_or(dmax + bmax);
     if (static_cast<std::int64_t>(utility.size()) != std::int64_t{c_max} + 1)
@@ -94,11 +96,20 @@ Population Population::from_groups(const std::vector<UserGroup>& groups) {
   bool tables = false;
   for (const UserGroup& g : groups) tables = tables || !g.utility.empty();
   if (tables) p.utility_index.reserve(n);
+  bool physics = false;
+  for (const UserGroup& g : groups) physics = physics || !g.physics.is_default();
+  if (physics) p.physics_index.reserve(n);
   for (const UserGroup& g : groups) {
     if (tables) {
       p.utility_index.insert(p.utility_index.end(), static_cast<std::size_t>(g.count),
                              g.utility.empty() ? -1 : static_cast<std::int32_t>(p.utility_tables.size()));
       if (!g.utility.empty()) p.utility_tables.push_back(g.utility);
+    }
+    if (physics) {
+      auto same = std::find(p.physics.begin(), p.physics.end(), g.physics);
+      if (same == p.physics.end()) same = p.physics.insert(same, g.physics);
+      p.physics_index.insert(p.physics_index.end(), static_cast<std::size_t>(g.count),
+                             static_cast<std::int32_t>(same - p.physics.begin()));
     }
     std::optional<Rng> rng;
     if (g.theta_distribution) rng.emplace(g.theta_distribution->seed);

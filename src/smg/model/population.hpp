@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "smg/model/storage_physics.hpp"
+
 namespace smg {
 
 /// θ drawn from a named distribution with its own seed.
@@ -32,6 +34,8 @@ struct UserGroup {
   std::int32_t bmax = 0;
   std::optional<std::int32_t> cmax;  ///< default dmax + bmax
   std::int32_t initial_storage = 0;
+  /// Battery physics and own generation (issue 10); the defaults are ideal storage.
+  StoragePhysics physics;
   std::string key = "users[0]";  ///< where the group is, for messages
 
   /// Throws smg::Error (keys "users[2].theta", …) on any rule of SPEC 2.4 broken.
@@ -46,6 +50,10 @@ struct Population {
   /// into `utility_tables` (H(0..cmax)), or −1 for linear H(c) = θ·c.
   std::vector<std::int32_t> utility_index;
   std::vector<std::vector<double>> utility_tables;
+  /// Battery physics and own generation: empty when every user has the defaults (ideal
+  /// storage, no own generation); else per user an index into `physics`.
+  std::vector<std::int32_t> physics_index;
+  std::vector<StoragePhysics> physics;
 
   std::size_t size() const { return theta.size(); }
   bool linear_utility(std::size_t i) const { return utility_index.empty() || utility_index[i] < 0; }
@@ -53,6 +61,11 @@ struct Population {
   double utility(std::size_t i, std::int32_t c) const {
     return linear_utility(i) ? theta[i] * c
                              : utility_tables[static_cast<std::size_t>(utility_index[i])][static_cast<std::size_t>(c)];
+  }
+  /// The physics of user i (the defaults when `physics_index` is empty).
+  const StoragePhysics& storage_physics(std::size_t i) const {
+    static const StoragePhysics ideal;
+    return physics_index.empty() ? ideal : physics[static_cast<std::size_t>(physics_index[i])];
   }
   /// Throws smg::Error naming the first user with a utility table: `what` needs linear utility.
   void require_linear_utility(const std::string& what) const;

@@ -24,6 +24,7 @@ void validate_pricing_on_chain(const PricingRule& pricing, const RenewableChain&
 void Scenario::validate() const {
   if (users.size() == 0) throw Error("users", "no users given; a scenario needs n ≥ 1");
   validate_pricing_on_chain(pricing, chain, users.size());
+  for (const StoragePhysics& p : users.physics) p.validate_stages("users", chain.stages());
   if (leader) leader->validate();
   if (grid) {
     for (const auto& [key, values] :

@@ -41,8 +41,9 @@ bool demands_depend_only_on_stage(const StorageGame& game, const Policy& policy)
           std::vector<double>& marginal = b == 0 ? first : other;
           marginal.assign(static_cast<std::size_t>(width), 0.0);
           const double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
-          for (int k = 0; k < game.action_count(i, b); ++k)
-            marginal[static_cast<std::size_t>(game.action(i, b, k).demand - game.dmin(i))] += pi[k];
+          const std::int32_t* demand = game.demands(i, t, l, b);
+          for (int k = 0; k < game.action_count(i, t, l, b); ++k)
+            marginal[static_cast<std::size_t>(demand[k] - game.dmin(i))] += pi[k];
           if (b > 0)
             for (int d = 0; d < width; ++d)
               if (std::abs(first[static_cast<std::size_t>(d)] - other[static_cast<std::size_t>(d)]) > 1e-12)

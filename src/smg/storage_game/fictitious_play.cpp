@@ -7,6 +7,7 @@
 #include "smg/model/error.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
+#include "smg/storage_game/stage_kernel.hpp"
 #include "smg/util/random.hpp"
 
 namespace smg {
@@ -98,7 +99,8 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
   std::vector<TrackedState> tracked = options.tracked.empty() ? default_tracked(game) : options.tracked;
   for (const TrackedState& s : tracked) {
     ActionTrace trace{s, {}, {}};
-    for (int k = 0; k < game.action_count(s.user, s.b); ++k) trace.actions.push_back(game.action(s.user, s.b, k));
+    for (int k = 0; k < game.action_count(s.user, s.t, s.level, s.b); ++k)
+      trace.actions.push_back(game.action(s.user, s.t, s.level, s.b, k));
     r.traces.push_back(std::move(trace));
   }
 
@@ -151,10 +153,12 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
         }
         double D = 0;
         for (std::size_t i = 0; i < n; ++i) {
-          const StorageAction a = game.action(i, storage[i], best.action[game.state_index(i, t, l, storage[i])]);
-          demand[i] = a.demand;
-          storage[i] += a.demand - a.consumption;
-          D += a.demand;
+          const int k = best.action[game.state_index(i, t, l, storage[i])];
+          demand[i] = game.action(i, t, l, storage[i], k).demand;
+          // b' by its lottery; a sure transition draws nothing, so ideal storage keeps the stream.
+          const StorageTransition to = game.transition(i, t, l, storage[i], k);
+          storage[i] = to.low + (to.p_high > 0 && rng.uniform01() < to.p_high ? 1 : 0);
+          D += demand[i];
         }
         const std::size_t s = static_cast<std::size_t>(t * L + l);
         for (std::size_t i = 0; i < n; ++i)
@@ -179,12 +183,12 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
               for (int b = 0; b < B; ++b) {
                 const double p = joint[static_cast<std::size_t>(l * B + b)];
                 if (p == 0) continue;
-                const StorageAction a = game.action(i, b, best.action[game.state_index(i, t, l, b)]);
-                d_mean += p * a.demand;
+                const int k = best.action[game.state_index(i, t, l, b)];
+                d_mean += p * game.action(i, t, l, b, k).demand;
                 if (t + 1 < T)
                   for (int to = 0; to < L; ++to)
-                    next[static_cast<std::size_t>(to * B + b + a.demand - a.consumption)] +=
-                        p * game.chain().transition(t, l, to);
+                    detail::add_transition(next.data() + to * B, game.transition(i, t, l, b, k),
+                                           p * game.chain().transition(t, l, to));
               }
               own[i * S + static_cast<std::size_t>(t * L + l)] = d_mean;
             }

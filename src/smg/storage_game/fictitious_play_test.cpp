@@ -56,7 +56,7 @@ TEST(FictitiousPlay, NashConvDecreasesTowardZeroOnExample2) {
       for (int b = 0; b < game.storage_levels(i); ++b) {
         const double* pi = r.policy.probability.data() + game.probability_index(i, 1, 0, b);
         double sum = 0;
-        for (int k = 0; k < game.action_count(i, b); ++k) sum += pi[k];
+        for (int k = 0; k < game.action_count(i, 1, 0, b); ++k) sum += pi[k];
         EXPECT_NEAR(sum, 1, 1e-12);
       }
   }
@@ -163,12 +163,13 @@ TEST(Example3, LearnedPolicyStoresAtStage1) {
   for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {
     const FictitiousPlayResult r = fictitious_play(game, thousand_iterations(variant));
     for (std::size_t i = 0; i < 2; ++i) {
-      const int store = find_action(game, i, 0, 3, 2);
+      const int store = find_action(game, i, 0, 1, 0, 3, 2);
       ASSERT_GE(store, 0);
       EXPECT_GT(r.policy.probability[game.probability_index(i, 0, 1, 0) + static_cast<std::size_t>(store)], 0.99);
-      const int release = find_action(game, i, 1, 1, 2);
-      for (int l = 0; l < 3; ++l)
+      for (int l = 0; l < 3; ++l) {
+        const int release = find_action(game, i, 1, l, 1, 1, 2);
         EXPECT_GT(r.policy.probability[game.probability_index(i, 1, l, 1) + static_cast<std::size_t>(release)], 0.99);
+      }
     }
     // NashConv falls like the weight 1/(k+1) left on the uniform start.
     EXPECT_LT(nashconv_at(r, 1000), 0.005);

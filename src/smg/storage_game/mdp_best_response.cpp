@@ -5,28 +5,94 @@
 #include <limits>
 
 #include "smg/model/error.hpp"
+#include "smg/storage_game/stage_kernel.hpp"
 
 namespace smg {
+
+namespace {
+
+constexpr double kTie = 1e-12;
+
+// Ideal storage (b' = b + d − c surely, no costs): with s = b + d available, c ∈ [max(0, s − bmax),
+// min(cmax, s)] and b' = s − c, so the best consumption depends on s only: g(s) = max_c H(c) +
+// E V(e', s − c). Then the best action at b maximises −P·d + g(b + d) over d: O(B·(D + B))
+// instead of O(B·D·B).
+void ideal_stage(const StorageGame& game, std::size_t i, int t, int l, double m, const double* H,
+                 const double* continuation, double* value, std::int32_t* actions, MdpWorkspace& work) {
+  const int B = game.storage_levels(i), bmax = B - 1, dmin = game.dmin(i), dmax = game.dmax(i);
+  const int cmax = game.cmax(i), smax = bmax + dmax;
+  for (int avail = dmin; avail <= smax; ++avail) {
+    const int lo = std::max(0, avail - bmax), hi = std::min(cmax, avail);
+    double best = -std::numeric_limits<double>::infinity();
+    int best_c = lo;
+    for (int c = lo; c <= hi; ++c) {
+      const double v = H[c] + continuation[avail - c];
+      if (c == lo || v > best + kTie * (1 + std::abs(best))) best = v, best_c = c;
+    }
+    work.best_given_available[static_cast<std::size_t>(avail)] = best;  // −∞ if no c fits
+    work.consumption_given_available[static_cast<std::size_t>(avail)] = best_c;
+  }
+  const double a = game.slope(t, l), price_b = game.intercept(t, l);
+  for (int b = 0; b < B; ++b) {
+    double best = -std::numeric_limits<double>::infinity();
+    int best_k = -1, offset = 0;  // local index of (d, lo(d)) at level b
+    for (int d = dmin; d <= dmax; ++d) {
+      const int avail = b + d;
+      const int lo = std::max(0, avail - bmax), hi = std::min(cmax, avail);
+      if (lo > hi) continue;
+      const double v = work.best_given_available[static_cast<std::size_t>(avail)] - (a * (d + m) + price_b) * d;
+      if (best_k < 0 || v > best + kTie * (1 + std::abs(best)))
+        best = v, best_k = offset + work.consumption_given_available[static_cast<std::size_t>(avail)] - lo;
+      offset += hi - lo + 1;
+    }
+    value[b] = best;
+    actions[b] = best_k;
+  }
+}
+
+// Any storage: every feasible action with its lottery b' and its cost, O(Σ_b A_b).
+void general_stage(const StorageGame& game, std::size_t i, int t, int l, double m, const double* H,
+                   const double* continuation, double* value, std::int32_t* actions, MdpWorkspace& work) {
+  const int B = game.storage_levels(i), dmin = game.dmin(i), dmax = game.dmax(i);
+  const double a = game.slope(t, l), price_b = game.intercept(t, l);
+  work.payment.resize(static_cast<std::size_t>(dmax - dmin + 1));
+  for (int d = dmin; d <= dmax; ++d) work.payment[static_cast<std::size_t>(d - dmin)] = (a * (d + m) + price_b) * d;
+  const double* payment = work.payment.data() - dmin;
+  for (int b = 0; b < B; ++b) {
+    const int count = game.action_count(i, t, l, b);
+    const std::int32_t* demand = game.demands(i, t, l, b);
+    const std::int32_t* consumption = game.consumptions(i, t, l, b);
+    const StorageTransition* to = game.transitions(i, t, l, b);
+    const double* cost = game.action_costs(i, t, l, b);
+    double best = -std::numeric_limits<double>::infinity();
+    int best_k = 0;
+    for (int k = 0; k < count; ++k) {
+      const double v = H[consumption[k]] - cost[k] - payment[demand[k]] + detail::expected_next(continuation, to[k]);
+      if (k == 0 || v > best + kTie * (1 + std::abs(best))) best = v, best_k = k;
+    }
+    value[b] = best;
+    actions[b] = best_k;
+  }
+}
+
+}  // namespace
 
 double mdp_best_response(const StorageGame& game, std::size_t i, const double* belief, std::int32_t* actions,
                          MdpWorkspace& work) {
   const int T = game.stages(), L = game.levels(), B = game.storage_levels(i);
-  const int bmax = B - 1, dmin = game.dmin(i), dmax = game.dmax(i);
-  const int cmax = game.cmax(i);
-  work.utility.resize(static_cast<std::size_t>(cmax + 1));
+  work.utility.resize(static_cast<std::size_t>(game.cmax(i) + 1));
   game.utility_table(i, work.utility.data());
   const double* H = work.utility.data();
   const std::size_t width = static_cast<std::size_t>(L * B);
   work.value_next.assign(width, 0.0);  // V_{t+1}(l, b); 0 after the last stage
   work.value_now.assign(width, 0.0);
   work.continuation.assign(static_cast<std::size_t>(B), 0.0);
-  // With s = b + d available, c ∈ [max(0, s − bmax), min(cmax, s)] and b' = s − c, so the
-  // best consumption depends on s only: g(s) = max_c H(c) + E V(e', s − c). Then the best
-  // action at b maximises −P·d + g(b + d) over d: O(B·(D + B)) instead of O(B·D·B).
-  const int smax = bmax + dmax;
-  work.best_given_available.resize(static_cast<std::size_t>(smax + 1));
-  work.consumption_given_available.resize(static_cast<std::size_t>(smax + 1));
-  constexpr double kTie = 1e-12;
+  const bool ideal = game.ideal_storage(i);
+  if (ideal) {
+    const std::size_t smax = static_cast<std::size_t>(B - 1 + game.dmax(i));
+    work.best_given_available.resize(smax + 1);
+    work.consumption_given_available.resize(smax + 1);
+  }
   for (int t = T - 1; t >= 0; --t) {
     for (int l = 0; l < L; ++l) {
       // E[V_{t+1}(e', b') | e] for every b'
@@ -39,34 +105,13 @@ double mdp_best_response(const StorageGame& game, std::size_t i, const double* b
               work.continuation[static_cast<std::size_t>(b)] +=
                   q * work.value_next[static_cast<std::size_t>(to * B + b)];
         }
-      for (int avail = dmin; avail <= smax; ++avail) {
-        const int lo = std::max(0, avail - bmax), hi = std::min(cmax, avail);
-        double best = -std::numeric_limits<double>::infinity();
-        int best_c = lo;
-        for (int c = lo; c <= hi; ++c) {
-          const double v = H[c] + work.continuation[static_cast<std::size_t>(avail - c)];
-          if (c == lo || v > best + kTie * (1 + std::abs(best))) best = v, best_c = c;
-        }
-        work.best_given_available[static_cast<std::size_t>(avail)] = best;  // −∞ if no c fits
-        work.consumption_given_available[static_cast<std::size_t>(avail)] = best_c;
-      }
-      const double a = game.slope(t, l), price_b = game.intercept(t, l);
+      double* value = work.value_now.data() + l * B;
+      std::int32_t* chosen = actions + (t * L + l) * B;
       const double m = belief[t * L + l];
-      for (int b = 0; b < B; ++b) {
-        double best = -std::numeric_limits<double>::infinity();
-        int best_k = -1, offset = 0;  // local index of (d, lo(d)) at level b
-        for (int d = dmin; d <= dmax; ++d) {
-          const int avail = b + d;
-          const int lo = std::max(0, avail - bmax), hi = std::min(cmax, avail);
-          if (lo > hi) continue;
-          const double v = work.best_given_available[static_cast<std::size_t>(avail)] - (a * (d + m) + price_b) * d;
-          if (best_k < 0 || v > best + kTie * (1 + std::abs(best)))
-            best = v, best_k = offset + work.consumption_given_available[static_cast<std::size_t>(avail)] - lo;
-          offset += hi - lo + 1;
-        }
-        work.value_now[static_cast<std::size_t>(l * B + b)] = best;
-        actions[(t * L + l) * B + b] = best_k;
-      }
+      if (ideal)
+        ideal_stage(game, i, t, l, m, H, work.continuation.data(), value, chosen, work);
+      else
+        general_stage(game, i, t, l, m, H, work.continuation.data(), value, chosen, work);
     }
     work.value_next.swap(work.value_now);
   }

@@ -2,8 +2,10 @@
 // Backward induction for one user's finite-horizon MDP (SPEC 4.5, source Algorithm 3):
 // states (t, e, b), feasible actions (d, c), reward H(c) − (a(e)·(d + m_−i(t, e)) + b(e))·d
 // where m_−i is the believed mean of the others' total demand (the price is affine in D_−i,
-// so the mean is a sufficient statistic); e moves by q̂, b' = b + d − c. Ties go to the
-// lowest action index (by d, then c), so results are reproducible.
+// so the mean is a sufficient statistic) minus the action's storage cost; e moves by q̂, b' by
+// StorageGame::transition (b + d − c for ideal storage, else a lottery between two
+// neighbouring levels). Ties go to the lowest action index (by d, then c), so results are
+// reproducible.
 
 #include <cstdint>
 #include <vector>
@@ -14,7 +16,7 @@ namespace smg {
 
 /// Reusable buffers, one per thread.
 struct MdpWorkspace {
-  std::vector<double> value_next, value_now, continuation, best_given_available, utility;
+  std::vector<double> value_next, value_now, continuation, best_given_available, utility, payment;
   std::vector<int> consumption_given_available;
 };
 

@@ -15,7 +15,7 @@ double mdp_policy_value(const Scenario& s, const StorageGame& game, std::size_t 
   const int L = game.levels(), B = game.storage_levels(i);
   const std::size_t n = game.users();
   std::function<double(int, int, int)> go = [&](int t, int l, int b) {
-    const StorageAction a = game.action(i, b, actions[static_cast<std::size_t>((t * L + l) * B + b)]);
+    const StorageAction a = game.action(i, t, l, b, actions[static_cast<std::size_t>((t * L + l) * B + b)]);
     const double e = s.chain.energy(t, l);
     const StageCoefficients k = s.pricing.coefficients(e, n);
     double v = s.users.utility(i, a.consumption) -
@@ -51,7 +51,8 @@ TEST(MdpBestResponse, EqualsTheBestOfAllPurePoliciesOnTinyInstances) {
       ++policies;
       std::size_t j = 0;
       for (; j < states; ++j) {
-        if (++actions[j] < game.action_count(i, static_cast<int>(j % static_cast<std::size_t>(B)))) break;
+        const int t = static_cast<int>(j) / (game.levels() * B), l = static_cast<int>(j) / B % game.levels();
+        if (++actions[j] < game.action_count(i, t, l, static_cast<int>(j % static_cast<std::size_t>(B)))) break;
         actions[j] = 0;
       }
       if (j == states) break;

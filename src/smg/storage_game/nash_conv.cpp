@@ -76,7 +76,7 @@ NashConvResult nash_conv(const StorageGame& game, const Policy& policy, const Na
 NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population& users,
                                       const DemandGameSolution& solution) {
   const auto start = std::chrono::steady_clock::now();
-  require_liftable(users);
+  require_liftable(users, game.chain());
   const std::size_t n = game.users();
   const int T = game.stages(), L = game.levels();
   const std::size_t S = static_cast<std::size_t>(T * L);
@@ -103,7 +103,9 @@ NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population&
       for (std::size_t s = 0; s < S; ++s) belief[s] = total[s] - solution.demands[s * n + i];
       actions.resize(S * static_cast<std::size_t>(game.storage_levels(i)));
       r.best_response_values[i] = mdp_best_response(game, i, belief.data(), actions.data(), work);
-      // The lifted policy keeps b at b¹ after consuming it at t = 1: c¹ = d*¹ + b¹, then c = d*.
+      // The lifted policy empties the battery at t = 1 and keeps it empty: c¹ = d*¹ + b¹ + ĝ¹,
+      // then c = d* + ĝ, at no storage cost (require_liftable: b¹ > 0 only for ideal storage;
+      // own generation beyond whole units only without a battery, where it is curtailed).
       double v = 0;
       for (int t = 0; t < T; ++t)
         for (int l = 0; l < L; ++l) {
@@ -111,7 +113,8 @@ NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population&
           if (reach[s] <= 0) continue;
           const std::int32_t d = solution.demands[s * n + i];
           const std::int32_t b = t == 0 ? game.initial_storage(i) : 0;
-          v += reach[s] * (game.utility(i, d + b) - (game.slope(t, l) * (d + belief[s]) + game.intercept(t, l)) * d);
+          const std::int32_t c = d + b + whole_units(game.own_generation(i, t, l));
+          v += reach[s] * (game.utility(i, c) - (game.slope(t, l) * (d + belief[s]) + game.intercept(t, l)) * d);
         }
       r.values[i] = v;
     }

@@ -103,12 +103,14 @@ class TreeWalk {
     // Backward induction: best value-to-go at (node, b) against E[D_−i | path].
     for (std::size_t i = 0; i < n_; ++i) {
       const std::size_t base = game_.level_index(i, 0);
+      const double* continuation = continuation_[t].data() + base;
       for (int lb = 0; lb < game_.storage_levels(i); ++lb) {
         double best = -std::numeric_limits<double>::infinity();
-        for (int k = 0; k < game_.action_count(i, lb); ++k) {
-          const StorageAction act = game_.action(i, lb, k);
-          const double v = game_.utility(i, act.consumption) - (a * (act.demand + others[i]) + b) * act.demand +
-                           continuation_[t][base + static_cast<std::size_t>(lb + act.demand - act.consumption)];
+        for (int k = 0; k < game_.action_count(i, t, l, lb); ++k) {
+          const StorageAction act = game_.action(i, t, l, lb, k);
+          const double v = game_.utility(i, act.consumption) - game_.action_cost(i, t, l, lb, k) -
+                           (a * (act.demand + others[i]) + b) * act.demand +
+                           detail::expected_next(continuation, game_.transition(i, t, l, lb, k));
           best = std::max(best, v);
         }
         to_go_[t][base + static_cast<std::size_t>(lb)] = best;

@@ -78,8 +78,8 @@ Policy stage_only_demands(const StorageGame& game, std::uint64_t seed) {
         for (int b = 0; b < game.storage_levels(i); ++b)
           for (int d = game.dmin(i); d <= game.dmax(i); ++d) {
             std::vector<int> ks;  // feasible c for this d, split at random
-            for (int k = 0; k < game.action_count(i, b); ++k)
-              if (game.action(i, b, k).demand == d) ks.push_back(k);
+            for (int k = 0; k < game.action_count(i, t, l, b); ++k)
+              if (game.action(i, t, l, b, k).demand == d) ks.push_back(k);
             std::vector<double> w;
             double wsum = 0;
             for (std::size_t j = 0; j < ks.size(); ++j) wsum += w.emplace_back(rng.uniform01());
@@ -123,7 +123,7 @@ Policy with_deviation(const StorageGame& game, Policy policy, std::size_t i, con
     for (int l = 0; l < game.levels(); ++l)
       for (int b = 0; b < game.storage_levels(i); ++b) {
         double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
-        std::fill_n(pi, game.action_count(i, b), 0.0);
+        std::fill_n(pi, game.action_count(i, t, l, b), 0.0);
         pi[actions[static_cast<std::size_t>((t * game.levels() + l) * game.storage_levels(i) + b)]] = 1;
       }
   return policy;
@@ -146,7 +146,8 @@ TEST(PathTreeBestResponse, BoundsEveryPurePmsDeviation) {
       std::size_t j = 0;
       for (; j < states; ++j) {
         const int b = static_cast<int>(j % static_cast<std::size_t>(B));
-        if (++actions[j] < game.action_count(i, b)) break;
+        const int t = static_cast<int>(j) / (game.levels() * B), l = static_cast<int>(j) / B % game.levels();
+        if (++actions[j] < game.action_count(i, t, l, b)) break;
         actions[j] = 0;
       }
       if (j == states) break;

@@ -13,11 +13,26 @@ struct UserMoments {
   double mass = 0;     ///< Σ_b μ(b)
   double demand = 0;   ///< E[d]   (unnormalised: Σ_b μ(b) Σ_k π(k)·d_k)
   double demand2 = 0;  ///< E[d²]
-  double utility = 0;  ///< E[H(c)]
+  double utility = 0;  ///< E[H(c) − action cost]
 };
 
+/// Adds the lottery b' (StorageGame::transition) with weight p to the distribution `next`.
+inline void add_transition(double* next, StorageTransition to, double p) {
+  if (to.p_high == 0) {
+    next[to.low] += p;
+  } else {
+    next[to.low] += p * (1 - to.p_high);
+    next[to.low + 1] += p * to.p_high;
+  }
+}
+
+/// E[v(b')] of the lottery b' for values v over the levels.
+inline double expected_next(const double* v, StorageTransition to) {
+  return to.p_high == 0 ? v[to.low] : v[to.low] + to.p_high * (v[to.low + 1] - v[to.low]);
+}
+
 /// Adds user i's moments at (t, l) under μ (its flat levels, storage_levels(i) entries) to
-/// `m`; if `next` is not null, adds the distribution of b' = b + d − c to it.
+/// `m`; if `next` is not null, adds the distribution of the next level b' to it.
 inline void user_stage(const StorageGame& game, const Policy& policy, std::size_t i, int t, int l, const double* mu,
                        double* next, UserMoments& m) {
   const int levels = game.storage_levels(i);
@@ -26,15 +41,18 @@ inline void user_stage(const StorageGame& game, const Policy& policy, std::size_
     if (w == 0) continue;
     m.mass += w;
     const double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
-    const int count = game.action_count(i, b);
+    const int count = game.action_count(i, t, l, b);
+    const std::int32_t* demand = game.demands(i, t, l, b);
+    const std::int32_t* consumption = game.consumptions(i, t, l, b);
+    const StorageTransition* to = game.transitions(i, t, l, b);
+    const double* cost = game.action_costs(i, t, l, b);
     for (int k = 0; k < count; ++k) {
       const double p = pi[k] * w;
       if (p == 0) continue;
-      const StorageAction a = game.action(i, b, k);
-      m.demand += p * a.demand;
-      m.demand2 += p * static_cast<double>(a.demand) * a.demand;
-      m.utility += p * game.utility(i, a.consumption);
-      if (next) next[b + a.demand - a.consumption] += p;
+      m.demand += p * demand[k];
+      m.demand2 += p * static_cast<double>(demand[k]) * demand[k];
+      m.utility += p * (game.utility(i, consumption[k]) - cost[k]);
+      if (next) add_transition(next, to[k], p);
     }
   }
 }

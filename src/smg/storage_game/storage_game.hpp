@@ -1,8 +1,10 @@
 #pragma once
 // The full storage game G1 (SPEC 2.4–2.5) laid out flat for its solvers: per user the
-// feasible actions (d, c) at each storage level b (b + d − bmax ≤ c ≤ b + d, c ∈ C_i,
-// d ∈ D_i), the utility table H_i(0..cmax), and the price coefficients a(e), b(e) of every
-// stage game (t, l). States of user i are (t, l, b); policies index them through this layout.
+// feasible actions (d, c) at each storage level b and stage game (t, l), with what each does
+// to the battery (the next level as a lottery, the throughput and holding cost; ideal storage:
+// b + d − bmax ≤ c ≤ b + d and b' = b + d − c), the utility table H_i(0..cmax), and the price
+// coefficients a(e), b(e) of every stage game. States of user i are (t, l, b); policies index
+// them through this layout. Solvers read storage only through transition / action_cost.
 
 #include <cstddef>
 #include <cstdint>
@@ -21,8 +23,9 @@ inline constexpr std::int64_t kParallelUsers = 64;
 
 class StorageGame {
  public:
-  /// Copies what it needs from `scenario` (validated). Users with the same (dmin, dmax,
-  /// bmax, cmax) share one action table, so memory per user is a few dozen bytes.
+  /// Copies what it needs from `scenario` (validated). Users with the same bounds (dmin, dmax,
+  /// bmax, cmax) and physics share one kind; a kind has one action table per distinct own
+  /// generation value (one in all when there is none), so memory per user is a few dozen bytes.
   /// Throws smg::Error if a storage level of some user has no feasible action.
   explicit StorageGame(const Scenario& scenario);
 
@@ -42,21 +45,60 @@ class StorageGame {
   std::int32_t dmin(std::size_t i) const { return kind(i).dmin; }
   std::int32_t dmax(std::size_t i) const { return kind(i).dmax; }
   std::int32_t cmax(std::size_t i) const { return kind(i).cmax; }
-  /// Feasible actions of user i at level b: local indices k = 0..action_count(i, b)−1,
-  /// ordered by d, then c.
-  int action_count(std::size_t i, int b) const { return kind(i).offset[b + 1] - kind(i).offset[b]; }
-  StorageAction action(std::size_t i, int b, int k) const {
-    const Kind& u = kind(i);
-    const std::size_t j = static_cast<std::size_t>(u.offset[b] + k);
-    return {u.demand[j], u.consumption[j]};
+  /// Battery physics and own generation of user i (docs/storage-game.md).
+  const StoragePhysics& physics(std::size_t i) const { return physics_[static_cast<std::size_t>(kind(i).physics)]; }
+  /// True when every action of user i moves b to b + d − c surely and costs nothing (SPEC 2.4's
+  /// ideal storage without own generation); solvers may use that structure.
+  bool ideal_storage(std::size_t i) const { return kind(i).ideal; }
+  /// Own generation g_i at stage game (t, l).
+  double own_generation(std::size_t i, int t, int l) const { return physics(i).own_generation(t, energy(t, l)); }
+
+  /// Feasible actions of user i at level b of stage game (t, l): local indices
+  /// k = 0..action_count(i, t, l, b)−1, ordered by d, then c.
+  int action_count(std::size_t i, int t, int l, int b) const {
+    const ActionTable& a = table(i, t, l);
+    return a.offset[b + 1] - a.offset[b];
   }
-  /// The demands and consumptions of the actions at level b of user i (action_count entries).
-  const std::int32_t* demands(std::size_t i, int b) const { return kind(i).demand.data() + kind(i).offset[b]; }
-  const std::int32_t* consumptions(std::size_t i, int b) const {
-    return kind(i).consumption.data() + kind(i).offset[b];
+  StorageAction action(std::size_t i, int t, int l, int b, int k) const {
+    const ActionTable& a = table(i, t, l);
+    const std::size_t j = static_cast<std::size_t>(a.offset[b] + k);
+    return {a.demand[j], a.consumption[j]};
   }
-  /// Actions of user i summed over its storage levels (one stage game's worth).
-  int actions_per_stage(std::size_t i) const { return kind(i).offset.back(); }
+  /// The next storage level of action k as a lottery (ideal storage: {b + d − c, 0}).
+  StorageTransition transition(std::size_t i, int t, int l, int b, int k) const {
+    const ActionTable& a = table(i, t, l);
+    return a.next[static_cast<std::size_t>(a.offset[b] + k)];
+  }
+  /// The reward offset of action k: throughput and holding costs, ≥ 0, subtracted from the
+  /// stage reward H(c) − P·d (0 for ideal storage).
+  double action_cost(std::size_t i, int t, int l, int b, int k) const {
+    const ActionTable& a = table(i, t, l);
+    return a.cost[static_cast<std::size_t>(a.offset[b] + k)];
+  }
+  /// Everything action k does to the battery: flows, losses, costs, E[b'].
+  const StorageStep& action_step(std::size_t i, int t, int l, int b, int k) const {
+    const ActionTable& a = table(i, t, l);
+    return a.step[static_cast<std::size_t>(a.offset[b] + k)];
+  }
+  /// The same for all actions at level b at once (action_count entries each), for inner loops.
+  const std::int32_t* demands(std::size_t i, int t, int l, int b) const {
+    const ActionTable& a = table(i, t, l);
+    return a.demand.data() + a.offset[b];
+  }
+  const std::int32_t* consumptions(std::size_t i, int t, int l, int b) const {
+    const ActionTable& a = table(i, t, l);
+    return a.consumption.data() + a.offset[b];
+  }
+  const StorageTransition* transitions(std::size_t i, int t, int l, int b) const {
+    const ActionTable& a = table(i, t, l);
+    return a.next.data() + a.offset[b];
+  }
+  const double* action_costs(std::size_t i, int t, int l, int b) const {
+    const ActionTable& a = table(i, t, l);
+    return a.cost.data() + a.offset[b];
+  }
+  /// Actions of user i at stage game (t, l) summed over its storage levels.
+  int actions_per_stage(std::size_t i, int t, int l) const { return table(i, t, l).offset.back(); }
   /// H_i(c), c ∈ 0..cmax_i.
   double utility(std::size_t i, std::int32_t c) const {
     return table_[i] < 0 ? theta_[i] * c : tables_[static_cast<std::size_t>(table_[i])][static_cast<std::size_t>(c)];
@@ -73,7 +115,8 @@ class StorageGame {
   std::size_t states() const { return state_base_[n_]; }
   /// Index of the first action probability of state (t, l, b) of user i (mixed policies).
   std::size_t probability_index(std::size_t i, int t, int l, int b) const {
-    return probability_base_[i] + static_cast<std::size_t>((t * L_ + l) * actions_per_stage(i) + kind(i).offset[b]);
+    return probability_base_[i] + kind(i).stage_offset[static_cast<std::size_t>(t * L_ + l)] +
+           static_cast<std::size_t>(table(i, t, l).offset[static_cast<std::size_t>(b)]);
   }
   std::size_t probabilities() const { return probability_base_[n_]; }
   /// Index of level b of user i in a flat per-user distribution over storage levels.
@@ -84,19 +127,37 @@ class StorageGame {
   std::uint64_t tree_nodes(std::uint64_t cap) const;
 
  private:
-  /// The action table shared by users with the same bounds.
-  struct Kind {
-    std::int32_t dmin = 0, dmax = 0, bmax = 0, cmax = 0;
+  /// The feasible actions of one kind at one own-generation value, per level b.
+  struct ActionTable {
     std::vector<int> offset;  ///< start of level b's actions; bmax + 2 entries
     std::vector<std::int32_t> demand, consumption;
+    std::vector<StorageTransition> next;
+    std::vector<double> cost;
+    std::vector<StorageStep> step;
+  };
+  /// Users with the same bounds and physics.
+  struct Kind {
+    std::int32_t dmin = 0, dmax = 0, bmax = 0, cmax = 0;
+    std::int32_t physics = 0;               ///< index into physics_
+    bool ideal = true;                      ///< see ideal_storage()
+    std::vector<std::int32_t> table;        ///< action table per stage game s (one entry if shared)
+    std::vector<std::size_t> stage_offset;  ///< probabilities before stage game s; T·L + 1 entries
   };
   const Kind& kind(std::size_t i) const { return kinds_[static_cast<std::size_t>(kind_[i])]; }
+  const ActionTable& table(std::size_t i, int t, int l) const {
+    const Kind& u = kind(i);
+    return action_tables_[static_cast<std::size_t>(u.table[u.table.size() == 1 ? 0 : t * L_ + l])];
+  }
+  /// Builds the table of kind `u` at own generation g; throws if a level has no action.
+  ActionTable build_table(const Kind& u, double g, std::size_t user, int t, int l) const;
 
   std::size_t n_ = 0;
   int T_ = 0, L_ = 0;
   RenewableChain chain_;
   std::vector<double> a_, b_;
   std::vector<Kind> kinds_;
+  std::vector<ActionTable> action_tables_;
+  std::vector<StoragePhysics> physics_;
   std::vector<std::int32_t> kind_, initial_;
   std::vector<double> theta_;
   std::vector<std::int32_t> table_;  // index into tables_, −1 for linear θ·c
@@ -122,12 +183,14 @@ struct Policy {
   static Policy from_pure(const StorageGame& game, const PurePolicy& pure);
 };
 
-/// The lifted G2 equilibrium (SPEC 3.5): a_i(t, e, b) = (d*_i(t, e), d*_i(t, e) + b).
-/// `demands` is stage-major (s·n + i), as DemandGameSolution::demands. Throws smg::Error
-/// unless every user can consume d + b (require_liftable).
+/// The lifted G2 equilibrium (SPEC 3.5): a_i(t, e, b) = (d*_i(t, e), d*_i(t, e) + y(b) + ĝ) with
+/// y(b) the whole units the battery delivers at b (b for ideal storage) and ĝ own generation
+/// in whole units. `demands` is stage-major (s·n + i), as DemandGameSolution::demands. Throws
+/// smg::Error unless the population is liftable (require_liftable).
 PurePolicy lifted_policy(const StorageGame& game, const Population& users, const std::vector<std::int32_t>& demands);
 
-/// Local index of action (d, c) at level b of user i, or −1 if it is not feasible.
-int find_action(const StorageGame& game, std::size_t i, int b, std::int32_t d, std::int32_t c);
+/// Local index of action (d, c) at level b of stage game (t, l) of user i, or −1 if it is
+/// not feasible.
+int find_action(const StorageGame& game, std::size_t i, int t, int l, int b, std::int32_t d, std::int32_t c);
 
 }  // namespace smg

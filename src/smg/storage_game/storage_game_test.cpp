@@ -22,11 +22,15 @@ TEST(StorageGame, FeasibleActionsAreExactlyTheConstraintsOfSpec24) {
       for (int d = spec.dmin; d <= spec.dmax; ++d)
         for (int c = 0; c <= spec.cmax; ++c)
           if (b + d - spec.bmax <= c && c <= b + d) expected.push_back({d, c});
-      ASSERT_EQ(game.action_count(0, b), static_cast<int>(expected.size()));
-      for (int k = 0; k < game.action_count(0, b); ++k) {
-        EXPECT_EQ(game.action(0, b, k).demand, expected[static_cast<std::size_t>(k)].demand);
-        EXPECT_EQ(game.action(0, b, k).consumption, expected[static_cast<std::size_t>(k)].consumption);
-        EXPECT_EQ(find_action(game, 0, b, expected[static_cast<std::size_t>(k)].demand,
+      ASSERT_EQ(game.action_count(0, 1, 0, b), static_cast<int>(expected.size()));
+      for (int k = 0; k < game.action_count(0, 1, 0, b); ++k) {
+        EXPECT_EQ(game.action(0, 1, 0, b, k).demand, expected[static_cast<std::size_t>(k)].demand);
+        EXPECT_EQ(game.action(0, 1, 0, b, k).consumption, expected[static_cast<std::size_t>(k)].consumption);
+        const StorageTransition to = game.transition(0, 1, 0, b, k);
+        EXPECT_EQ(to.low, b + game.action(0, 1, 0, b, k).demand - game.action(0, 1, 0, b, k).consumption);
+        EXPECT_EQ(to.p_high, 0);
+        EXPECT_EQ(game.action_cost(0, 1, 0, b, k), 0);
+        EXPECT_EQ(find_action(game, 0, 1, 0, b, expected[static_cast<std::size_t>(k)].demand,
                               expected[static_cast<std::size_t>(k)].consumption),
                   k);
       }
@@ -46,7 +50,7 @@ TEST(StorageGame, UniformPolicyAndLayoutCoverEveryStateOnce) {
       for (int l = 0; l < game.levels(); ++l)
         for (int b = 0; b < game.storage_levels(i); ++b) {
           ++hits[game.state_index(i, t, l, b)];
-          for (int k = 0; k < game.action_count(i, b); ++k)
+          for (int k = 0; k < game.action_count(i, t, l, b); ++k)
             total += u.probability[game.probability_index(i, t, l, b) + static_cast<std::size_t>(k)];
         }
   for (int h : hits) EXPECT_EQ(h, 1);
@@ -64,7 +68,7 @@ TEST(StorageGame, LiftedPolicyConsumesWhatIsAvailable) {
     for (int t = 0; t < 2; ++t)
       for (int l = 0; l < 2; ++l)
         for (int b = 0; b < 2; ++b) {
-          const StorageAction a = game.action(i, b, p.action[game.state_index(i, t, l, b)]);
+          const StorageAction a = game.action(i, t, l, b, p.action[game.state_index(i, t, l, b)]);
           EXPECT_EQ(a.demand, demands[static_cast<std::size_t>(t * 2 + l) * 2 + i]);
           EXPECT_EQ(a.consumption, a.demand + b);
         }
