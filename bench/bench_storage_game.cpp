@@ -13,7 +13,10 @@
 namespace smg {
 namespace {
 
-Scenario storage_bench_scenario(std::int64_t users) {
+// physics 0: ideal storage; 1: a battery with 90 % round trip, standing loss, rate limits and
+// a throughput cost (issue 10), so b' is a lottery; 2: the same plus rooftop PV g = κ·e (the
+// feasible actions then depend on (t, e): one action table per generation value).
+Scenario storage_bench_scenario(std::int64_t users, int physics = 0) {
   std::vector<double> forecast;
   for (int t = 0; t < 24; ++t) forecast.push_back(3000 + 1000 * std::sin(2 * M_PI * t / 24.0));
   Scenario s;
@@ -26,14 +29,22 @@ Scenario storage_bench_scenario(std::int64_t users) {
   g.count = users;
   g.theta_distribution = ThetaDistribution{ThetaDistribution::Kind::Uniform, 0.8, 1.2, 7};
   g.dmin = 0, g.dmax = 4, g.bmax = 4, g.cmax = 8;
+  if (physics > 0) {
+    g.physics.charge_efficiency = g.physics.discharge_efficiency = std::sqrt(0.9);
+    g.physics.standing_loss = 0.001;
+    g.physics.charge_limit = g.physics.discharge_limit = 2.5;
+    g.physics.throughput_cost = 0.01;
+  }
+  if (physics > 1) g.physics.generation_share = 1.5 / 3000;  // about 1.5 units at the mean e
   s.users = Population::from_groups({g});
   s.validate();
   return s;
 }
 
 // K FP iterations without NashConv; iterations/s is the issue's figure (setup included).
+// Args: iterations, variant (0 sampled, 1 expected), physics (see storage_bench_scenario).
 void BM_StorageFpIterations(benchmark::State& state) {
-  const Scenario s = storage_bench_scenario(1000);
+  const Scenario s = storage_bench_scenario(1000, static_cast<int>(state.range(2)));
   const StorageGame game(s);
   FictitiousPlayOptions o;
   o.iterations = state.range(0);
@@ -46,7 +57,7 @@ void BM_StorageFpIterations(benchmark::State& state) {
   state.counters["policy_MB"] = static_cast<double>(game.probabilities() * sizeof(double)) / 1e6;
   state.counters["states"] = static_cast<double>(game.states());
 }
-BENCHMARK(BM_StorageFpIterations)->Args({50, 0})->Args({50, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_StorageFpIterations)->ArgsProduct({{50}, {0, 1}, {0, 1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // 50 iterations with the Markov-MDP NashConv every 10 iterations (6 evaluations).
 void BM_StorageFpWithMarkovNashConv(benchmark::State& state) {

@@ -53,8 +53,9 @@ Scenario twelve_users_in_three_classes() {
 }
 
 // Seeded random populations: groups drawn from a small pool of user types (so that types
-// repeat across groups), counts 1..4, θ or utility tables, storage or none.
-Scenario random_population(std::uint64_t seed) {
+// repeat across groups), counts 1..4, θ or utility tables, storage or none; with `batteries`
+// each type also gets random battery physics and (every other type) own generation.
+Scenario random_population(std::uint64_t seed, bool batteries = false) {
   Rng rng(seed);
   const int stages = static_cast<int>(rng.uniform_int(2, 3)), levels = static_cast<int>(rng.uniform_int(2, 3));
   Scenario s = testing::tiny_scenario(seed, {1, stages, levels, 0, 2, 1, 3, false, seed % 2 == 0});
@@ -71,6 +72,10 @@ Scenario random_population(std::uint64_t seed) {
     } else {
       double h = 0;
       for (int c = 0; c <= cmax; ++c) g.utility.push_back(h), h += 1.5 * rng.uniform01();
+    }
+    if (batteries) {
+      g.physics = testing::random_physics(rng, static_cast<std::size_t>(k));
+      if (g.bmax == 0) g.physics = {.generation_share = g.physics.generation_share};
     }
     pool.push_back(g);
   }
@@ -201,10 +206,38 @@ TEST(ClassEquivalence, FictitiousPlayOnRandomPopulationsEqualsThePerUserRun) {
   }
 }
 
-TEST(ClassEquivalence, EvaluationsAndNashConvOfRandomPoliciesEqualThePerUserGame) {
-  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+// With random transitions the members of a class split over levels: the expected variant
+// (exact E[D_−i | e]) still equals the per-user run; the sampled one draws each member's
+// lottery (binomially per level) and feeds the class the members' mean observation, so it is
+// its own process, reproducible and learning.
+TEST(ClassEquivalence, ExpectedFictitiousPlayWithBatteryPhysicsEqualsThePerUserRun) {
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
-    const Scenario s = seed == 1 ? twelve_users_in_three_classes() : random_population(seed);
+    const Scenario s = random_population(seed, true);
+    const StorageGame classes(s), users(s, UserClasses::PerUser);
+    const std::vector<std::uint32_t> of = classes.user_classes();
+    FictitiousPlayOptions o;
+    o.variant = FictitiousPlayVariant::Expected;
+    o.checkpoint_every = 1;
+    o.iterations = 8;
+    const FictitiousPlayResult rc = fictitious_play(classes, o), ru = fictitious_play(users, o);
+    for (std::size_t k = 0; k < rc.nashconv.size(); ++k)
+      EXPECT_TRUE(near(rc.nashconv[k].sum_over_users, ru.nashconv[k].sum_over_users)) << "iteration " << k;
+    expect_same_policy(classes, users, rc.policy, ru.policy);
+    o.variant = FictitiousPlayVariant::Sampled;
+    o.iterations = 200;
+    o.checkpoint_every = 0;
+    const FictitiousPlayResult a = fictitious_play(classes, o), b = fictitious_play(classes, o);
+    EXPECT_EQ(a.policy.probability, b.policy.probability);
+    EXPECT_LT(a.nashconv.back().mean_per_user, a.nashconv.front().mean_per_user);
+  }
+}
+
+TEST(ClassEquivalence, EvaluationsAndNashConvOfRandomPoliciesEqualThePerUserGame) {
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    // Seeds 7..10: battery physics, so every member's storage lottery is its own.
+    const Scenario s = seed == 1 ? twelve_users_in_three_classes() : random_population(seed, seed > 6);
     const StorageGame classes(s), users(s, UserClasses::PerUser);
     const std::vector<std::uint32_t> of = classes.user_classes();
     // A random class policy, copied to every member in the per-user game.

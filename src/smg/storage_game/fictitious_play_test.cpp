@@ -198,3 +198,47 @@ TEST(Example3, FasterStepsReachNashConvBelowOneMillionth) {
 
 }  // namespace
 }  // namespace smg
+
+namespace smg {
+namespace {
+
+// Example 3's households with a 90 % round-trip battery (η_c = η_d = √0.9), a standing loss,
+// a throughput cost and rooftop PV for some: b' is a lottery, classes split over levels.
+Scenario example3_with_batteries() {
+  Scenario s = load_scenario(testing::source_path("scenarios/example3.toml"));
+  UserGroup battery;
+  battery.key = "users[0]", battery.count = 3, battery.utility = {0, 0.9, 1.8, 1.8, 1.8};
+  battery.dmin = 1, battery.dmax = 3, battery.bmax = 1, battery.cmax = 4;
+  battery.physics.charge_efficiency = battery.physics.discharge_efficiency = std::sqrt(0.9);
+  battery.physics.standing_loss = 0.02;
+  battery.physics.throughput_cost = 0.01;
+  UserGroup pv = battery;
+  pv.key = "users[1]", pv.count = 2;
+  pv.physics.generation_share = 0.05;
+  s.users = Population::from_groups({battery, pv});
+  s.validate();
+  return s;
+}
+
+TEST(FictitiousPlay, LearnsWithLossyBatteriesAndOwnGeneration) {
+  const Scenario s = example3_with_batteries();
+  const StorageGame game(s);
+  ASSERT_EQ(game.classes(), 2u);
+  for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {
+    SCOPED_TRACE(to_string(variant));
+    const FictitiousPlayResult r = fictitious_play(game, thousand_iterations(variant, 0.6));
+    for (const NashConvPoint& p : r.nashconv) {
+      EXPECT_TRUE(p.certificate);
+      EXPECT_GE(p.mean_per_user, 0);
+    }
+    // From 2.0 at the uniform start (measured: 0.0175 / 0.0143 at 10, 2.5e-4 / 2.9e-4 at 100,
+    // 5.7e-4 / 2.4e-5 at 1000 for sampled / expected).
+    EXPECT_GT(nashconv_at(r, 0), 1);
+    EXPECT_LT(nashconv_at(r, 100), 0.01);
+    EXPECT_LT(nashconv_at(r, 1000), 0.002);
+    EXPECT_EQ(fictitious_play(game, thousand_iterations(variant, 0.6)).policy.probability, r.policy.probability);
+  }
+}
+
+}  // namespace
+}  // namespace smg

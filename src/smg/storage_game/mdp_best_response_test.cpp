@@ -2,26 +2,38 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
+#include <stdexcept>
 
 #include "storage_test_games.hpp"
 
 namespace smg {
 namespace {
 
-// Value of a pure policy of user i in its MDP (SPEC 4.5), by enumerating renewable paths.
+// Value of a pure policy of user i in its MDP (SPEC 4.5), by enumerating renewable paths and
+// the storage lotteries of the documented battery dynamics (tests' reference_step).
 double mdp_policy_value(const Scenario& s, const StorageGame& game, std::size_t i, const std::vector<double>& belief,
                         const std::vector<std::int32_t>& actions) {
   const int L = game.levels(), B = game.storage_levels(i);
   const std::size_t n = game.users();
+  const StoragePhysics& physics = s.users.storage_physics(i);
   std::function<double(int, int, int)> go = [&](int t, int l, int b) {
     const StorageAction a = game.action(i, t, l, b, actions[static_cast<std::size_t>((t * L + l) * B + b)]);
     const double e = s.chain.energy(t, l);
     const StageCoefficients k = s.pricing.coefficients(e, n);
-    double v = s.users.utility(i, a.consumption) -
+    const auto step = testing::reference_step(physics, b, s.users.bmax[i], a.demand, a.consumption,
+                                              testing::reference_generation(physics, t, e));
+    if (!step) throw std::logic_error("infeasible action");
+    double v = s.users.utility(i, a.consumption) - step->cost -
                (k.a * (a.demand + belief[static_cast<std::size_t>(t * L + l)]) + k.b) * a.demand;
+    const double low = std::floor(step->next + 1e-9), high = step->next - low > 1e-9 ? step->next - low : 0.0;
     if (t + 1 < game.stages())
-      for (int to = 0; to < L; ++to) v += s.chain.transition(t, l, to) * go(t + 1, to, b + a.demand - a.consumption);
+      for (int to = 0; to < L; ++to) {
+        const double q = s.chain.transition(t, l, to);
+        v += q * (1 - high) * go(t + 1, to, static_cast<int>(low));
+        if (high > 0) v += q * high * go(t + 1, to, static_cast<int>(low) + 1);
+      }
     return v;
   };
   double v = 0;
@@ -29,37 +41,70 @@ double mdp_policy_value(const Scenario& s, const StorageGame& game, std::size_t 
   return v;
 }
 
+// max over every pure Markov policy of user i (odometer over its states' actions).
+double best_pure_policy_value(const Scenario& s, const StorageGame& game, std::size_t i,
+                              const std::vector<double>& belief, std::size_t* policies) {
+  const int B = game.storage_levels(i);
+  const std::size_t states = static_cast<std::size_t>(game.stages() * game.levels() * B);
+  std::vector<std::int32_t> actions(states, 0);
+  double best = -1e300;
+  for (*policies = 0;;) {
+    best = std::max(best, mdp_policy_value(s, game, i, belief, actions));
+    ++*policies;
+    std::size_t j = 0;
+    for (; j < states; ++j) {
+      const int t = static_cast<int>(j) / (game.levels() * B), l = static_cast<int>(j) / B % game.levels();
+      if (++actions[j] < game.action_count(i, t, l, static_cast<int>(j % static_cast<std::size_t>(B)))) break;
+      actions[j] = 0;
+    }
+    if (j == states) break;
+  }
+  return best;
+}
+
 TEST(MdpBestResponse, EqualsTheBestOfAllPurePoliciesOnTinyInstances) {
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     const Scenario s = testing::tiny_scenario(seed, {2, 2, 2, 0, 1, 1, 2, seed % 3 != 0, seed % 2 == 0});
-    const StorageGame game(s);
+    const StorageGame game(s, UserClasses::PerUser);
     Rng rng(seed);
     const std::size_t i = seed % 2;
     std::vector<double> belief;
     for (int k = 0; k < game.stages() * game.levels(); ++k) belief.push_back(2 * rng.uniform01());
-    const int B = game.storage_levels(i);
-    const std::size_t states = static_cast<std::size_t>(game.stages() * game.levels() * B);
-    std::vector<std::int32_t> mdp(states);
+    std::vector<std::int32_t> mdp(static_cast<std::size_t>(game.stages() * game.levels() * game.storage_levels(i)));
     MdpWorkspace work;
     const double value = mdp_best_response(game, i, belief.data(), mdp.data(), work);
     EXPECT_NEAR(value, mdp_policy_value(s, game, i, belief, mdp), 1e-12);
-    std::vector<std::int32_t> actions(states, 0);
-    double best = -1e300;
     std::size_t policies = 0;
-    for (;;) {
-      best = std::max(best, mdp_policy_value(s, game, i, belief, actions));
-      ++policies;
-      std::size_t j = 0;
-      for (; j < states; ++j) {
-        const int t = static_cast<int>(j) / (game.levels() * B), l = static_cast<int>(j) / B % game.levels();
-        if (++actions[j] < game.action_count(i, t, l, static_cast<int>(j % static_cast<std::size_t>(B)))) break;
-        actions[j] = 0;
-      }
-      if (j == states) break;
-    }
+    const double best = best_pure_policy_value(s, game, i, belief, &policies);
     EXPECT_EQ(policies, 20736u);  // (3 actions at b = 0 · 4 at b = 1)^(2 stages · 2 levels)
     EXPECT_NEAR(value, best, 1e-12) << "seed " << seed;
   }
+}
+
+// Battery physics (random losses, limits, costs, own generation): b' is a lottery and the
+// feasible actions depend on (t, e); backward induction stays exact.
+TEST(MdpBestResponse, EqualsTheBestOfAllPurePoliciesWithRandomTransitions) {
+  std::size_t checked = 0;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    testing::TinyGameSpec spec{2, 2, 2, 0, 1, 1, 2, seed % 3 != 0, seed % 2 == 0};
+    spec.random_battery = true;
+    const Scenario s = testing::tiny_scenario(seed, spec);
+    const StorageGame game(s, UserClasses::PerUser);
+    Rng rng(seed);
+    for (std::size_t i = 0; i < game.classes(); ++i) {  // user 1 also has own generation
+      ASSERT_FALSE(game.ideal_storage(i));
+      std::vector<double> belief;
+      for (int k = 0; k < game.stages() * game.levels(); ++k) belief.push_back(2 * rng.uniform01());
+      std::vector<std::int32_t> mdp(static_cast<std::size_t>(game.stages() * game.levels() * game.storage_levels(i)));
+      MdpWorkspace work;
+      const double value = mdp_best_response(game, i, belief.data(), mdp.data(), work);
+      EXPECT_NEAR(value, mdp_policy_value(s, game, i, belief, mdp), 1e-12);
+      std::size_t policies = 0;
+      EXPECT_NEAR(value, best_pure_policy_value(s, game, i, belief, &policies), 1e-12) << "seed " << seed;
+      checked += policies;
+    }
+  }
+  EXPECT_GT(checked, 10000u);
 }
 
 TEST(MdpBestResponse, AllUsersAtOnceEqualsOneByOne) {

@@ -37,6 +37,28 @@ TEST(PathTreeEvaluation, EqualsBruteForceEnumerationOfJointOutcomes) {
     }
 }
 
+// Random battery physics (losses, limits, costs, own generation) make b' a lottery: the tree
+// carries it exactly, as an enumeration of every joint outcome including every user's
+// lottery draw confirms.
+TEST(PathTreeEvaluation, EqualsBruteForceWithRandomBatteryTransitions) {
+  TinyGameSpec specs[] = {{2, 2, 2, 0, 2, 2, 4, true, false},
+                          {3, 2, 2, 1, 2, 1, 3, true, true},
+                          {2, 3, 2, 0, 1, 2, 3, false, false},
+                          {2, 2, 3, 0, 2, 0, 3, true, true}};
+  for (TinyGameSpec& spec : specs) spec.random_battery = true;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed)
+    for (const TinyGameSpec& spec : specs) {
+      const Scenario s = testing::tiny_scenario(seed, spec);
+      const StorageGame game(s);
+      const Policy policy = testing::random_policy(game, seed + 200);
+      const testing::BruteForceValues brute = testing::brute_force_values(s, game, policy);
+      const PathTreeResult tree = evaluate_path_tree(game, policy, false);
+      for (std::size_t i = 0; i < game.users(); ++i)
+        EXPECT_NEAR(tree.evaluation.values[i], brute.values[i], 1e-9) << "seed " << seed;
+      EXPECT_NEAR(*tree.evaluation.leader_payoff, brute.leader, 1e-9);
+    }
+}
+
 TEST(PathTreeEvaluation, NodeLimitIsEnforced) {
   const Scenario s = testing::tiny_scenario(3, {2, 3, 2, 0, 2, 1, 3, true, false});
   const StorageGame game(s);
@@ -46,8 +68,10 @@ TEST(PathTreeEvaluation, NodeLimitIsEnforced) {
 }
 
 TEST(MonteCarloEvaluation, AgreesWithTheTreeWithinFourStandardErrors) {
-  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
-    const Scenario s = testing::tiny_scenario(seed, {3, 4, 3, 0, 2, 2, 4, true, false});
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    TinyGameSpec spec{3, 4, 3, 0, 2, 2, 4, true, false};
+    spec.random_battery = seed > 4;  // random transitions too
+    const Scenario s = testing::tiny_scenario(seed, spec);
     const StorageGame game(s);
     const Policy policy = testing::random_policy(game, seed + 7);
     const ProfileEvaluation exact = evaluate_path_tree(game, policy, false).evaluation;
@@ -92,8 +116,10 @@ Policy stage_only_demands(const StorageGame& game, std::uint64_t seed) {
 }
 
 TEST(LatticeEvaluation, EqualsTheTreeWhenDemandsDependOnlyOnTheStage) {
-  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
-    const Scenario s = testing::tiny_scenario(seed, {3, 3, 3, 0, 2, 2, 4, true, seed % 2 == 0});
+  for (std::uint64_t seed = 1; seed <= 9; ++seed) {
+    TinyGameSpec spec{3, 3, 3, 0, 2, 2, 4, true, seed % 2 == 0};
+    spec.random_battery = seed > 6;  // random transitions too
+    const Scenario s = testing::tiny_scenario(seed, spec);
     const StorageGame game(s);
     const Policy policy = stage_only_demands(game, seed);
     ASSERT_TRUE(demands_depend_only_on_stage(game, policy));
@@ -155,6 +181,55 @@ TEST(PathTreeBestResponse, BoundsEveryPurePmsDeviation) {
     EXPECT_GE(tree.best_response_values[i], best - 1e-12);
     EXPECT_GE(tree.best_response_values[i], tree.evaluation.values[i] - 1e-12);
   }
+}
+
+// The history-tree best response is the best strategy that may use the whole renewable path
+// and the own storage level: against a brute-force search over all such pure strategies of
+// user 0 (each evaluated by enumerating every joint outcome, lotteries included).
+TEST(PathTreeBestResponse, EqualsTheBestHistoryStrategyWithRandomTransitions) {
+  std::size_t searched = 0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    TinyGameSpec spec{2, 2, 2, 0, 1, 1, 2, true, false};
+    spec.random_battery = true;
+    const Scenario s = testing::tiny_scenario(seed, spec);
+    const StorageGame game(s, UserClasses::PerUser);
+    const Policy policy = testing::random_policy(game, seed + 70);
+    const PathTreeResult tree = evaluate_path_tree(game, policy, true);
+    // Decision points of user 0: (l¹, b¹) at t = 1, (l¹, l², b) at t = 2.
+    const int L = game.levels(), B = game.storage_levels(0);
+    struct Point {
+      std::vector<int> path;
+      int b;
+    };
+    std::vector<Point> points;
+    for (int l1 = 0; l1 < L; ++l1) points.push_back({{l1}, game.initial_storage(0)});
+    for (int l1 = 0; l1 < L; ++l1)
+      for (int l2 = 0; l2 < L; ++l2)
+        for (int b = 0; b < B; ++b) points.push_back({{l1, l2}, b});
+    auto count_at = [&](const Point& p) {
+      const int t = static_cast<int>(p.path.size()) - 1;
+      return game.action_count(0, t, p.path.back(), p.b);
+    };
+    std::vector<int> choice(points.size(), 0);
+    const testing::HistoryStrategy strategy = [&](const std::vector<int>& path, int b) {
+      for (std::size_t j = 0; j < points.size(); ++j)
+        if (points[j].path == path && points[j].b == b) return choice[j];
+      throw std::logic_error("no decision point");
+    };
+    double best = -1e300;
+    for (;;) {
+      best = std::max(best, testing::brute_force_values(s, game, policy, 0, strategy).values[0]);
+      ++searched;
+      std::size_t j = 0;
+      for (; j < points.size(); ++j) {
+        if (++choice[j] < count_at(points[j])) break;
+        choice[j] = 0;
+      }
+      if (j == points.size()) break;
+    }
+    EXPECT_NEAR(tree.best_response_values[0], best, 1e-9) << "seed " << seed;
+  }
+  EXPECT_GT(searched, 1000u);
 }
 
 TEST(PathTreeBestResponse, IsNeverBelowTheMarkovBestResponse) {

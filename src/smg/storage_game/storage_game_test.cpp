@@ -6,6 +6,8 @@
 #include "smg/model/error.hpp"
 #include "storage_test_games.hpp"
 
+#include <cmath>
+
 namespace smg {
 namespace {
 
@@ -72,6 +74,77 @@ TEST(StorageGame, LiftedPolicyConsumesWhatIsAvailable) {
           EXPECT_EQ(a.demand, demands[static_cast<std::size_t>(t * 2 + l) * 2 + i]);
           EXPECT_EQ(a.consumption, a.demand + b);
         }
+}
+
+// With battery physics and own generation the feasible actions, their lotteries and their
+// costs at every state are those of the documented dynamics (tests' reference_step).
+TEST(StorageGame, ActionsTransitionsAndCostsFollowTheBatteryDynamics) {
+  std::size_t lotteries = 0, generation_tables = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    testing::TinyGameSpec spec{3, 3, 2, static_cast<std::int32_t>(seed % 2), 3, 3, 5, true, false};
+    spec.random_battery = true;
+    const Scenario s = testing::tiny_scenario(seed, spec);
+    const StorageGame game(s, UserClasses::PerUser);
+    for (std::size_t i = 0; i < game.classes(); ++i) {
+      const StoragePhysics& p = s.users.storage_physics(i);
+      EXPECT_EQ(game.ideal_storage(i), p.is_default());
+      for (int t = 0; t < game.stages(); ++t)
+        for (int l = 0; l < game.levels(); ++l) {
+          const double g = testing::reference_generation(p, t, s.chain.energy(t, l));
+          EXPECT_DOUBLE_EQ(game.own_generation(i, t, l), g);
+          if (g > 0) ++generation_tables;
+          for (int b = 0; b < game.storage_levels(i); ++b) {
+            int k = 0;
+            for (std::int32_t d = spec.dmin; d <= spec.dmax; ++d)
+              for (std::int32_t c = 0; c <= spec.cmax; ++c) {
+                const auto ref = testing::reference_step(p, b, spec.bmax, d, c, g);
+                EXPECT_EQ(find_action(game, i, t, l, b, d, c) >= 0, ref.has_value()) << d << " " << c << " at b " << b;
+                if (!ref) continue;
+                ASSERT_LT(k, game.action_count(i, t, l, b));
+                EXPECT_EQ(game.action(i, t, l, b, k).demand, d);  // ordered by d, then c
+                EXPECT_EQ(game.action(i, t, l, b, k).consumption, c);
+                const StorageTransition to = game.transition(i, t, l, b, k);
+                EXPECT_NEAR(to.low + to.p_high, ref->next, 1e-9);  // E[b'] = β'
+                EXPECT_EQ(to.low, static_cast<std::int32_t>(std::floor(ref->next + 1e-9)));
+                EXPECT_NEAR(game.action_cost(i, t, l, b, k), ref->cost, 1e-12);
+                if (to.p_high > 0) ++lotteries;
+                ++k;
+              }
+            EXPECT_EQ(k, game.action_count(i, t, l, b));
+            EXPECT_GE(find_action(game, i, t, l, b, spec.dmin, spec.dmin), 0);  // always feasible
+          }
+        }
+    }
+    // Layout: every state once, probabilities sum to one per state.
+    const Policy u = Policy::uniform(game);
+    std::vector<int> hits(game.probabilities(), 0);
+    for (std::size_t i = 0; i < game.classes(); ++i)
+      for (int t = 0; t < game.stages(); ++t)
+        for (int l = 0; l < game.levels(); ++l)
+          for (int b = 0; b < game.storage_levels(i); ++b)
+            for (int k = 0; k < game.action_count(i, t, l, b); ++k)
+              ++hits[game.probability_index(i, t, l, b) + static_cast<std::size_t>(k)];
+    for (int h : hits) EXPECT_EQ(h, 1);
+  }
+  EXPECT_GT(lotteries, 100u);  // the tests above do see random transitions
+  EXPECT_GT(generation_tables, 10u);
+}
+
+TEST(StorageGame, PhysicsSeparatesClasses) {
+  testing::TinyGameSpec spec{1, 2, 2, 0, 2, 1, 3, false, false};
+  Scenario s = testing::tiny_scenario(1, spec);
+  UserGroup a;
+  a.count = 3, a.theta = {1}, a.dmax = 2, a.bmax = 1, a.key = "users[0]";
+  UserGroup b = a;
+  b.physics.charge_efficiency = 0.9, b.key = "users[1]";
+  s.users = Population::from_groups({a, b, a});
+  s.validate();
+  const StorageGame game(s);
+  ASSERT_EQ(game.classes(), 2u);
+  EXPECT_EQ(game.count(0), 6);
+  EXPECT_EQ(game.count(1), 3);
+  EXPECT_TRUE(game.ideal_storage(0));
+  EXPECT_FALSE(game.ideal_storage(1));
 }
 
 TEST(StorageGame, TreeNodesCountOnlyReachablePaths) {
