@@ -21,8 +21,12 @@ Figures (written to FIGDIR/NAME.png) and the files each one reads:
                      method; written by smg learn --out)
     action_probabilities
                      LEARN/action_probabilities.csv (iteration,class,t,level,omega,b,d,c,probability)
+    storage_profile  LEARN/storage_profile.csv (per class with a battery or own generation, t and
+                     level: expected state of charge, charge, discharge, losses and their value;
+                     written by smg learn --out for such scenarios)
 
-Without --figures it draws every figure whose inputs were given. Exit status: 0 on
+Without --figures it draws every figure whose inputs were given (storage_profile only if
+LEARN/storage_profile.csv exists). Exit status: 0 on
 success, 2 on a missing or malformed input (the message names the file and what is
 wrong) or a bad argument, 3 if matplotlib is missing.
 """
@@ -36,9 +40,11 @@ import sys
 import tempfile
 
 FIGURES = ["stages", "renewables", "theta_demand", "fip_convergence", "leader_payoff", "nashconv",
-           "action_probabilities"]
+           "action_probabilities", "storage_profile"]
 SOURCE_OF = {"stages": "solve", "renewables": "solve", "theta_demand": "solve", "fip_convergence": "fip",
-             "leader_payoff": "price", "nashconv": "learn", "action_probabilities": "learn"}
+             "leader_payoff": "price", "nashconv": "learn", "action_probabilities": "learn",
+             "storage_profile": "learn"}
+STORAGE_PROFILE_CLASSES = 6  # classes drawn in the storage-profile figure (the first ones)
 DPI = 110
 
 
@@ -609,9 +615,101 @@ def draw_action_probabilities(args, out_dir):
     save(fig, out_dir, "action_probabilities")
 
 
+def draw_storage_profile(args, out_dir):
+    """Per class with a battery or own generation (LEARN/storage_profile.csv), two panels:
+    left, a member's expected state of charge at the start of each stage (bold: over the
+    renewable levels; thin: given each level) with the expected charge (up) and discharge
+    (down) as bars and the expected renewable energy E[e^t] on the right axis; right, the
+    expected energy lost per stage (conversion and standing losses), own generation curtailed
+    (stacked, grey), what the lost energy would cost to buy at the stage's expected price and the
+    storage costs paid, with the totals over the horizon in the title."""
+    path = os.path.join(args.learn, "storage_profile.csv")
+    names = ["class", "count", "bmax", "t", "level", "omega", "e", "probability", "soc", "charge", "discharge",
+             "lost", "curtailed", "generation", "storage_cost", "price", "loss_value"]
+    _, rows = read_csv(path, names)
+    cols = {n: column(path, rows, n) for n in names}
+    for j, p in enumerate(cols["probability"]):
+        if not 0 <= p <= 1 + 1e-9:
+            raise InputError(path, f"line {j + 2}, column probability: {p:g} is not a probability")
+    for n in ("soc", "charge", "discharge", "lost", "curtailed", "generation", "storage_cost"):
+        for j, v in enumerate(cols[n]):
+            if v < -1e-9:
+                raise InputError(path, f"line {j + 2}, column {n}: {v:g} is negative")
+    classes = sorted({int(c) for c in cols["class"]})
+    shown = classes[:STORAGE_PROFILE_CLASSES]
+    levels = sorted({w for w in cols["omega"]}, reverse=True)
+    colours = level_colours(levels)
+    fig, axes = plt().subplots(len(shown), 2, figsize=(11, 2.9 * len(shown) + 0.6), squeeze=False,
+                               gridspec_kw={"width_ratios": [2.2, 1]})
+    for row, c in enumerate(shown):
+        idx = [j for j, k in enumerate(cols["class"]) if int(k) == c]
+        stages = sorted({int(cols["t"][j]) for j in idx})
+        by_t = {t: [j for j in idx if int(cols["t"][j]) == t] for t in stages}
+
+        def expected(name):
+            return [sum(cols["probability"][j] * cols[name][j] for j in by_t[t]) for t in stages]
+
+        soc, charge, discharge = expected("soc"), expected("charge"), expected("discharge")
+        lost, value, cost = expected("lost"), expected("loss_value"), expected("storage_cost")
+        curtailed = expected("curtailed")
+        generation, energy = expected("generation"), expected("e")
+        bmax, count = int(cols["bmax"][idx[0]]), int(cols["count"][idx[0]])
+        ax = axes[row][0]
+        ax.bar(stages, charge, width=0.8, color="tab:green", alpha=0.55, label="E[charge]")
+        ax.bar(stages, [-x for x in discharge], width=0.8, color="tab:orange", alpha=0.55, label="−E[discharge]")
+        for w in levels:
+            pts = [(int(cols["t"][j]), cols["soc"][j]) for j in idx
+                   if cols["omega"][j] == w and cols["probability"][j] > 0]
+            if pts:
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], lw=0.8, color=colours[w], alpha=0.8,
+                        label=f"E[SoC | {level_label(w)}]")
+        ax.plot(stages, soc, lw=2.2, color="black", marker="o", ms=3, label="E[SoC]")
+        if any(g > 0 for g in generation):
+            ax.plot(stages, generation, lw=1.2, color="gold", ls="-.", label="own generation E[g]")
+        ax.axhline(0, color="grey", lw=0.6)
+        ax.set_xlim(stages[0] - 0.6, stages[-1] + 0.6)
+        ax.set_ylabel("energy units")
+        ax.set_title(f"class {c} ({count} member{'s' if count != 1 else ''}, bmax = {bmax}): "
+                     "state of charge and flows per stage", fontsize=9)
+        ax.grid(True, alpha=0.3)
+        twin = ax.twinx()
+        twin.plot(stages, energy, lw=1.0, color="tab:blue", ls="--", alpha=0.7, label="renewables E[e^t] (right)")
+        twin.set_ylabel("renewable energy E[e^t]", color="tab:blue", fontsize=8)
+        twin.tick_params(axis="y", labelcolor="tab:blue", labelsize=7)
+        handles, labels = ax.get_legend_handles_labels()
+        h2, l2 = twin.get_legend_handles_labels()
+        ax.legend(handles + h2, labels + l2, fontsize=6.5, loc="upper left", ncol=2)
+        ax2 = axes[row][1]
+        ax2.bar(stages, lost, width=0.8, color="tab:red", alpha=0.6, label="E[energy lost]")
+        if any(x > 0 for x in curtailed):
+            ax2.bar(stages, curtailed, bottom=lost, width=0.8, color="grey", alpha=0.45,
+                    label="E[own generation curtailed]")
+        ax2.set_ylabel("energy (units)", fontsize=8)
+        value_axis = ax2.twinx()
+        value_axis.plot(stages, value, color="black", lw=1.4, marker=".", label="its value at E[P]")
+        value_axis.plot(stages, cost, color="tab:purple", lw=1.0, ls=":", label="storage costs paid")
+        value_axis.set_ylabel("money per member", fontsize=8)
+        value_axis.tick_params(labelsize=7)
+        ax2.set_xlim(stages[0] - 0.6, stages[-1] + 0.6)
+        ax2.set_title(f"lost {sum(lost):.3g} units, worth {sum(value):.3g}; storage costs {sum(cost):.3g}; "
+                      f"curtailed {sum(curtailed):.3g}", fontsize=8)
+        h, lab = ax2.get_legend_handles_labels()
+        h2, l2 = value_axis.get_legend_handles_labels()
+        ax2.legend(h + h2, lab + l2, fontsize=6.5, loc="upper left")
+        ax2.grid(True, alpha=0.3)
+        if row == len(shown) - 1:
+            ax.set_xlabel("stage t")
+            ax2.set_xlabel("stage t")
+    more = f" (first {len(shown)} of {len(classes)} classes)" if len(shown) < len(classes) else ""
+    fig.suptitle("Batteries under the learned policy: expected state of charge, charge/discharge and the cost of "
+                 f"losses per member{more}", fontsize=10, fontweight="bold")
+    fig.tight_layout()
+    save(fig, out_dir, "storage_profile")
+
+
 DRAW = {"stages": draw_stages, "renewables": draw_renewables, "theta_demand": draw_theta_demand,
         "fip_convergence": draw_fip_convergence, "leader_payoff": draw_leader_payoff, "nashconv": draw_nashconv,
-        "action_probabilities": draw_action_probabilities}
+        "action_probabilities": draw_action_probabilities, "storage_profile": draw_storage_profile}
 
 
 def main(argv):
@@ -648,7 +746,8 @@ def main(argv):
             if not getattr(args, SOURCE_OF[f]):
                 parser.error(f"figure {f} needs --{SOURCE_OF[f]}")
     else:
-        wanted = [f for f in FIGURES if getattr(args, SOURCE_OF[f])]
+        wanted = [f for f in FIGURES if getattr(args, SOURCE_OF[f])
+                  and (f != "storage_profile" or os.path.isfile(os.path.join(args.learn, "storage_profile.csv")))]
         if not wanted:
             parser.error("nothing to draw: give --solve, --fip, --price or --learn")
 

@@ -160,3 +160,101 @@ TEST(EvaluateCli, RejectsBadPolicyFiles) {
 
 }  // namespace
 }  // namespace smg::testing
+
+namespace smg::testing {
+namespace {
+
+// Example 3's chain and prices with households of the given [[users]] tables.
+std::string example3_households(const std::string& users) {
+  return "name = \"Example 3 households\"\n[renewables]\nforecast = [10, 2]\nlevels = [1, 0, -1]\n"
+         "initial = [0, 1, 0]\ntransition = [[0.3, 0.4, 0.3], [0.3, 0.4, 0.3], [0.3, 0.4, 0.3]]\n"
+         "[pricing]\nalpha = 1\nbeta = 1.5\ngamma1 = 1\ngamma2 = 1\n" +
+         users;
+}
+
+const std::string kBatteryUsers =
+    "[[users]]\ncount = 2\nutility = [0, 0.9, 1.8, 1.8, 1.8]\ndmin = 1\ndmax = 3\nbmax = 3\ncmax = 4\n"
+    "charge_efficiency = 0.948683\ndischarge_efficiency = 0.948683\nstanding_loss = 0.01\nthroughput_cost = 0.01\n"
+    "[[users]]\ncount = 3\nutility = [0, 0.9, 1.8, 1.8, 1.8]\ndmin = 1\ndmax = 3\ncmax = 4\ngeneration_share = 0.1\n";
+
+TEST(LearnCli, BatteryScenarioWritesTheStorageProfile) {
+  TempDir dir;
+  write_text(dir / "h.toml", example3_households(kBatteryUsers));
+  const CliResult r = run_smg("learn '" + (dir / "h.toml").string() + "' --iterations 200 --quiet --out '" +
+                              (dir / "out").string() + "' --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rows = read_csv(dir / "out" / "storage_profile.csv");
+  ASSERT_EQ(rows.size(), 1u + 2 * 2 * 3);  // header + 2 classes × 2 stages × 3 levels
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"class", "count", "bmax", "t", "level", "omega", "e", "probability",
+                                               "soc", "charge", "discharge", "lost", "curtailed", "generation",
+                                               "storage_cost", "price", "loss_value"}));
+  // Per row, E[lost] = (1 − η_c)·E[charge] + (1/η_d − 1)·E[discharge] + λ·E[SoC] (the losses are
+  // linear in the flows), and own generation is κ·e.
+  const double eta = 0.948683;
+  double generation = 0;
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    const double p = std::stod(rows[k][7]), soc = std::stod(rows[k][8]), charge = std::stod(rows[k][9]),
+                 discharge = std::stod(rows[k][10]), lost = std::stod(rows[k][11]);
+    if (rows[k][0] == "1")
+      EXPECT_NEAR(lost, (1 - eta) * charge + (1 / eta - 1) * discharge + 0.01 * soc, 1e-9) << "row " << k;
+    if (rows[k][0] == "2") {
+      EXPECT_NEAR(std::stod(rows[k][13]), 0.1 * std::stod(rows[k][6]), 1e-12);
+      generation += p * std::stod(rows[k][13]);
+    }
+  }
+  EXPECT_NEAR(generation, 0.1 * 10 + 0.1 * 2, 1e-9);  // κ·E[e] over the two stages: e¹ = 10, E[e²] = 2
+  // The policy file round-trips through evaluate with the same values.
+  const json learned = json::parse(r.out);
+  const CliResult e = run_smg("evaluate '" + (dir / "h.toml").string() + "' --policy '" +
+                              (dir / "out" / "policy.json").string() + "' --format json");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const json evaluated = json::parse(e.out);
+  for (std::size_t i = 0; i < 2; ++i)
+    EXPECT_NEAR(evaluated["values"][i].get<double>(), learned["values"][i].get<double>(), 1e-9);
+}
+
+TEST(SolveCli, BatteryKeysKeepTheDemandGameOnlyWhereItLifts) {
+  TempDir dir;
+  const std::string linear =
+      "[[users]]\ncount = 2\ntheta = 1.2\ndmax = 3\nbmax = 2\ncmax = 6\ncharge_efficiency = 0.9\n"
+      "discharge_limit = 1\nthroughput_cost = 0.05\ngeneration = [1, 0]\n"
+      "[[users]]\ntheta = 0.9\ndmax = 3\ncmax = 4\ngeneration_share = 0.15\n";
+  write_text(dir / "ok.toml", example3_households(linear));
+  const CliResult ok = run_smg("solve '" + (dir / "ok.toml").string() + "' --format json");
+  ASSERT_EQ(ok.exit_code, 0) << ok.err;
+  const json doc = json::parse(ok.out);
+  EXPECT_LE(std::abs(doc["storage_nashconv"]["mean_per_user"].get<double>()), 1e-9);
+  EXPECT_EQ(doc["storage_nashconv"]["method"], "markov MDP (exact)");
+  // A battery that starts charged and loses energy: refused, with the file, the user and why.
+  write_text(dir / "full.toml", example3_households(linear + "[[users]]\ntheta = 1\ndmax = 2\nbmax = 1\ncmax = 3\n"
+                                                             "initial_storage = 1\nstanding_loss = 0.1\n"));
+  for (const char* command : {"solve", "price"}) {
+    const CliResult r = run_smg(std::string(command) + " '" + (dir / "full.toml").string() + "'");
+    EXPECT_EQ(r.exit_code, 1) << command;
+    EXPECT_NE(r.err.find((dir / "full.toml").string() + ": users: user 4 has a battery with losses, rate limits or "
+                                                        "costs and initial storage b¹ = 1"),
+              std::string::npos)
+        << r.err;
+    EXPECT_TRUE(r.out.empty());
+  }
+}
+
+TEST(LearnCli, BundledHouseholdScenarioLearnsAndEvaluates) {
+  TempDir dir;
+  const std::string scenario = source_path("scenarios/pvdaq_hourly_households.toml");
+  const CliResult r = run_smg("learn '" + scenario + "' --iterations 30 --nashconv markov --quiet --out '" +
+                              (dir / "out").string() + "' --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json doc = json::parse(r.out);
+  EXPECT_EQ(doc["users"], 1000);
+  EXPECT_EQ(doc["classes"].size(), 4u);
+  EXPECT_LT(doc["nashconv"].back()["mean_per_user"].get<double>(), doc["nashconv"][0]["mean_per_user"].get<double>());
+  const auto rows = read_csv(dir / "out" / "storage_profile.csv");
+  EXPECT_EQ(rows.size(), 1u + 3 * 24 * 3);  // classes 2 (PV), 3 (PV + battery), 4 (battery)
+  const CliResult solve = run_smg("solve '" + scenario + "'");
+  EXPECT_EQ(solve.exit_code, 1);
+  EXPECT_NE(solve.err.find("utility table"), std::string::npos) << solve.err;
+}
+
+}  // namespace
+}  // namespace smg::testing

@@ -118,20 +118,24 @@ struct BruteForceValues {
 /// generation g, or nothing if the action is infeasible.
 struct ReferenceStep {
   double next = 0, cost = 0;
+  double charged = 0, delivered = 0, curtailed = 0, lost = 0;
 };
 inline std::optional<ReferenceStep> reference_step(const StoragePhysics& p, int b, int bmax, int d, int c, double g) {
   const double held = b - p.standing_loss * b;
-  double charged = 0, delivered = 0;
+  double charged = 0, delivered = 0, curtailed = 0;
   if (c <= d + g) {  // surplus: the battery takes what its rate and room allow, generation is curtailed
     const double surplus = d + g - c;
     charged = std::min({surplus, p.charge_limit, (bmax - held) / p.charge_efficiency});
-    if (surplus - charged > g + 1e-9) return std::nullopt;
+    curtailed = surplus - charged;
+    if (curtailed > g + 1e-9) return std::nullopt;
   } else {
     delivered = c - d - g;
     if (delivered > p.discharge_limit + 1e-9 || delivered > p.discharge_efficiency * held + 1e-9) return std::nullopt;
   }
-  return ReferenceStep{held + p.charge_efficiency * charged - delivered / p.discharge_efficiency,
-                       p.throughput_cost * (charged + delivered) + p.holding_cost * b};
+  const double next = held + p.charge_efficiency * charged - delivered / p.discharge_efficiency;
+  return ReferenceStep{next,      p.throughput_cost * (charged + delivered) + p.holding_cost * b,
+                       charged,   delivered,
+                       curtailed, b + charged - delivered - next};
 }
 
 /// Own generation at stage t with energy e, from the scenario's keys.

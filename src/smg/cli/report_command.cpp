@@ -29,6 +29,7 @@
 #include "smg/storage_game/evaluation.hpp"
 #include "smg/storage_game/fictitious_play.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
+#include "smg/storage_game/storage_profile.hpp"
 
 extern char** environ;
 
@@ -44,6 +45,8 @@ constexpr std::size_t kFipMaxUsers = 500;
 constexpr std::int64_t kLearnIterations = 1000;
 /// The action-probability figure shows at most this many users × stages.
 constexpr int kActionFigureUsers = 3, kActionFigureStages = 3;
+// Classes drawn in the storage-profile figure (python/smg_plots.py STORAGE_PROFILE_CLASSES).
+constexpr int kStorageProfileClasses = 6;
 
 struct ReportArgs {
   std::string file;
@@ -338,6 +341,26 @@ void run_report(const ReportArgs& args) {
                                   "at iteration {}.",
                                   last->method, final_nc.mean_per_user, final_nc.sum_over_users, last->iteration)
                     : std::string("NashConv was not computed.")));
+    if (has_storage_profile(*game)) {
+      // The cost of losses over the day, per class, for the caption.
+      const std::vector<StorageProfileRow> rows = storage_profile(*game, learned->policy, *learned_values);
+      std::vector<double> lost(game->classes(), 0.0), value(game->classes(), 0.0);
+      for (const StorageProfileRow& r : rows)
+        lost[r.class_index] += r.probability * r.lost, value[r.class_index] += r.probability * r.loss_value;
+      std::string totals;
+      for (std::size_t i = 0; i < game->classes(); ++i)
+        if (game->bmax(i) > 0)
+          totals += fmt::format("{}class {}: {:.4g} units worth {:.4g}", totals.empty() ? "" : "; ", i + 1, lost[i],
+                                value[i]);
+      figure("storage_profile", "Batteries under the learned policy: state of charge, flows and losses",
+             fmt::format("For each class with a battery or own generation (the first {} classes), a member's expected "
+                         "state of charge at the start of each stage (bold: over the renewable levels; thin: given "
+                         "each level), the expected charge and discharge (bars), own generation and the expected "
+                         "renewable energy; right, the expected energy lost to conversion and standing losses per "
+                         "stage, what it would cost at the stage's expected price, and the storage costs paid. "
+                         "Expected losses per member over the horizon: {}. From learn/storage_profile.csv.",
+                         kStorageProfileClasses, totals.empty() ? "none (no battery)" : totals));
+    }
     figure("action_probabilities", "Action-probability trajectories of FP + MDP",
            fmt::format("At chosen states (class of identical users, stage t, renewable level ω, storage level b) — "
                        "for each of the first classes and stages, the likeliest level of the stage and the storage "
@@ -399,6 +422,10 @@ void run_report(const ReportArgs& args) {
         {"learn/action_probabilities.csv", "every action's probability at the tracked states, per checkpoint"});
     page.files.push_back({"learn/policy.csv", "the final averaged policy per class (actions with p > 0)"});
     page.files.push_back({"learn/policy.json", "the same policy, readable by smg evaluate --policy"});
+    if (has_storage_profile(*game))
+      page.files.push_back({"learn/storage_profile.csv",
+                            "per class with a battery or own generation, stage and level: expected state of charge, "
+                            "charge, discharge, losses, curtailment, storage costs and the value of the losses"});
   }
   write_file_atomically(dir / "index.html", report_html(page));
   fmt::print("report: {} ({} figures)\n", (dir / "index.html").string(), page.figures.size());

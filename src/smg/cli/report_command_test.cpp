@@ -24,18 +24,6 @@ const char* const kChromium = "/usr/bin/chromium";
 
 std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
 
-std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream in(read_text(p));
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> cells;
-    std::stringstream cs(line);
-    for (std::string c; std::getline(cs, c, ',');) cells.push_back(c);
-    rows.push_back(cells);
-  }
-  return rows;
-}
-
 struct PngSize {
   bool valid = false;
   std::uint32_t width = 0, height = 0;
@@ -367,6 +355,23 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
        "iteration,class,t,level,omega,d,c,probability\n0,1,1,1,2,0,0,1\n",
        "--learn {}/learn --figures action_probabilities",
        {"learn/action_probabilities.csv: has no column b"}},
+      {"missing storage_profile.csv",
+       "learn/storage_profile.csv",
+       "",
+       "--learn {}/learn --figures storage_profile",
+       {"learn/storage_profile.csv: is missing"}},
+      {"storage_profile.csv without column soc",
+       "learn/storage_profile.csv",
+       "class,count,bmax,t,level,omega,e,probability,charge,discharge,lost,curtailed,generation,storage_cost,price,"
+       "loss_value\n1,2,1,1,1,0,10,1,0,0,0,0,0,0,1,0\n",
+       "--learn {}/learn --figures storage_profile",
+       {"learn/storage_profile.csv: has no column soc"}},
+      {"negative loss",
+       "learn/storage_profile.csv",
+       "class,count,bmax,t,level,omega,e,probability,soc,charge,discharge,lost,curtailed,generation,storage_cost,"
+       "price,loss_value\n1,2,1,1,1,0,10,1,0,0,0,-0.5,0,0,0,1,0\n",
+       "--learn {}/learn --figures storage_profile",
+       {"learn/storage_profile.csv: line 2, column lost: -0.5 is negative"}},
       {"missing stages.csv", "solve/stages.csv", "", "--solve {}/solve", {"solve/stages.csv: is missing"}},
       {"empty stages.csv", "solve/stages.csv", "\n", "--solve {}/solve", {"solve/stages.csv: is empty"}},
       {"non-number",
@@ -451,10 +456,12 @@ std::unique_ptr<TempDir> ReportLearning::dir_;
 std::unique_ptr<CliResult> ReportLearning::example2_;
 std::unique_ptr<CliResult> ReportLearning::example3_;
 
-const std::vector<std::string> kLearningFigures = {"figures/nashconv.png", "figures/action_probabilities.png"};
-const std::vector<std::string> kLearningFiles = {"learn/learn.json",  "learn/nashconv.csv",
-                                                 "learn/classes.csv", "learn/action_probabilities.csv",
-                                                 "learn/policy.csv",  "learn/policy.json"};
+// Examples 2 and 3 have storage: the storage-profile figure and its file too.
+const std::vector<std::string> kLearningFigures = {"figures/nashconv.png", "figures/action_probabilities.png",
+                                                   "figures/storage_profile.png"};
+const std::vector<std::string> kLearningFiles = {
+    "learn/learn.json", "learn/nashconv.csv", "learn/classes.csv",        "learn/action_probabilities.csv",
+    "learn/policy.csv", "learn/policy.json",  "learn/storage_profile.csv"};
 
 void expect_learning_report(const fs::path& report) {
   for (const std::string& f : kLearningFiles) EXPECT_TRUE(fs::is_regular_file(report / f)) << f;

@@ -351,7 +351,23 @@ void write_learning_files(const std::filesystem::path& dir, const Scenario& scen
               }
           }
   });
+  if (has_storage_profile(game))
+    write_storage_profile(dir / "storage_profile.csv", game, storage_profile(game, result.policy, final_values));
   (void)scenario;
+}
+
+void write_storage_profile(const std::filesystem::path& file, const StorageGame& game,
+                           const std::vector<StorageProfileRow>& rows) {
+  write_file_atomically(file, [&](std::ostream& out) {
+    fmt::print(out,
+               "class,count,bmax,t,level,omega,e,probability,soc,charge,discharge,lost,curtailed,generation,"
+               "storage_cost,price,loss_value\n");
+    for (const StorageProfileRow& r : rows)
+      fmt::print(out, "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.class_index + 1,
+                 game.count(r.class_index), game.bmax(r.class_index), r.t + 1, r.level + 1, game.chain().level(r.level),
+                 game.energy(r.t, r.level), r.probability, r.soc, r.charge, r.discharge, r.lost, r.curtailed,
+                 r.generation, r.storage_cost, r.price, r.loss_value);
+  });
 }
 
 Json evaluate_json(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,

@@ -20,6 +20,7 @@
 #include "smg/storage_game/evaluation.hpp"
 #include "smg/storage_game/fictitious_play.hpp"
 #include "smg/storage_game/nash_conv.hpp"
+#include "smg/storage_game/storage_profile.hpp"
 
 namespace smg {
 
@@ -39,6 +40,11 @@ Json learning_json(const Scenario& scenario, const StorageGame& game, const Fict
                    const ProfileEvaluation& final_values);
 std::string learning_table(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
                            const ProfileEvaluation& final_values);
+/// learn --out's storage_profile.csv (with storage or own generation): per class, t and level
+/// `class,count,bmax,t,level,omega,e,probability,soc,charge,discharge,lost,curtailed,generation,
+/// storage_cost,price,loss_value` (1-based class, t, level; a member's expectations given e^t).
+void write_storage_profile(const std::filesystem::path& file, const StorageGame& game,
+                           const std::vector<StorageProfileRow>& rows);
 void write_learning_files(const std::filesystem::path& dir, const Scenario& scenario, const StorageGame& game,
                           const FictitiousPlayResult& result, const ProfileEvaluation& final_values);
 

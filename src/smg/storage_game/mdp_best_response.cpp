@@ -50,25 +50,29 @@ void ideal_stage(const StorageGame& game, std::size_t i, int t, int l, double m,
   }
 }
 
-// Any storage: every feasible action with its lottery b' and its cost, O(Σ_b A_b).
+// Any storage: the lottery and the cost of an action depend on its net purchase j = d − c
+// only (StorageGame::net_flows), so per level b first W(j) = E V(e', b'(j)) − cost(j), then
+// the best action maximises H(c) + W(d − c) − P·d over the feasible (d, c) in their order.
 void general_stage(const StorageGame& game, std::size_t i, int t, int l, double m, const double* H,
                    const double* continuation, double* value, std::int32_t* actions, MdpWorkspace& work) {
-  const int B = game.storage_levels(i), dmin = game.dmin(i), dmax = game.dmax(i);
+  const int B = game.storage_levels(i), dmin = game.dmin(i), dmax = game.dmax(i), cmax = game.cmax(i);
   const double a = game.slope(t, l), price_b = game.intercept(t, l);
-  work.payment.resize(static_cast<std::size_t>(dmax - dmin + 1));
-  for (int d = dmin; d <= dmax; ++d) work.payment[static_cast<std::size_t>(d - dmin)] = (a * (d + m) + price_b) * d;
-  const double* payment = work.payment.data() - dmin;
   for (int b = 0; b < B; ++b) {
-    const int count = game.action_count(i, t, l, b);
-    const std::int32_t* demand = game.demands(i, t, l, b);
-    const std::int32_t* consumption = game.consumptions(i, t, l, b);
-    const StorageTransition* to = game.transitions(i, t, l, b);
-    const double* cost = game.action_costs(i, t, l, b);
+    const StorageGame::NetFlows flows = game.net_flows(i, t, l, b);
+    work.flow_value.resize(static_cast<std::size_t>(flows.j_high - flows.j_low + 1));  // W(j)
+    double* W = work.flow_value.data() - flows.j_low;
+    for (int j = flows.j_low; j <= flows.j_high; ++j)
+      W[j] = detail::expected_next(continuation, flows.next[j - flows.j_low]) - flows.cost[j - flows.j_low];
     double best = -std::numeric_limits<double>::infinity();
-    int best_k = 0;
-    for (int k = 0; k < count; ++k) {
-      const double v = H[consumption[k]] - cost[k] - payment[demand[k]] + detail::expected_next(continuation, to[k]);
-      if (k == 0 || v > best + kTie * (1 + std::abs(best))) best = v, best_k = k;
+    int best_k = 0, k = 0;
+    for (int d = dmin; d <= dmax; ++d) {
+      const int lo = std::max(0, d - flows.j_high), hi = std::min(cmax, d - flows.j_low);
+      if (lo > hi) continue;
+      const double payment = (a * (d + m) + price_b) * d;
+      for (int c = lo; c <= hi; ++c, ++k) {
+        const double v = H[c] + W[d - c] - payment;
+        if (k == 0 || v > best + kTie * (1 + std::abs(best))) best = v, best_k = k;
+      }
     }
     value[b] = best;
     actions[b] = best_k;

@@ -16,7 +16,7 @@ namespace smg {
 
 /// Reusable buffers, one per thread.
 struct MdpWorkspace {
-  std::vector<double> value_next, value_now, continuation, best_given_available, utility, payment;
+  std::vector<double> value_next, value_now, continuation, best_given_available, utility, flow_value;
   std::vector<int> consumption_given_available;
 };
 

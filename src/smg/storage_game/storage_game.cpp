@@ -184,17 +184,32 @@ StorageGame::StorageGame(const Scenario& scenario, UserClasses grouping)
 StorageGame::ActionTable StorageGame::build_table(const Kind& u, double g, std::size_t user, int t, int l) const {
   const StoragePhysics& p = physics_[static_cast<std::size_t>(u.physics)];
   ActionTable a;
+  // The step depends on j = d − c only: one per feasible j, then the actions (d, c) in order.
+  const std::int32_t j_min = u.dmin - u.cmax, j_max = u.dmax;
   for (int b = 0; b <= u.bmax; ++b) {
     a.offset.push_back(a.demand.size());
+    a.flow_offset.push_back(a.flow_next.size());
+    std::vector<std::optional<StorageStep>> steps;
+    std::int32_t low = j_max + 1, high = j_min - 1;
+    for (std::int32_t j = j_min; j <= j_max; ++j) {
+      steps.push_back(p.step(b, u.bmax, j, 0, g));
+      if (steps.back()) low = std::min(low, j), high = std::max(high, j);
+    }
+    for (std::int32_t j = low; j <= high; ++j) {
+      const std::optional<StorageStep>& step = steps[static_cast<std::size_t>(j - j_min)];
+      SMG_CHECK(step, "the feasible net purchases at b = {} are not an interval ({} in {}..{})", b, j, low, high);
+      a.flow_next.push_back(StoragePhysics::round(step->next, u.bmax));
+      a.flow_cost.push_back(step->cost);
+    }
+    a.flow_low.push_back(low);
     for (std::int32_t d = u.dmin; d <= u.dmax; ++d)
-      for (std::int32_t c = 0; c <= u.cmax; ++c) {
-        const std::optional<StorageStep> step = p.step(b, u.bmax, d, c, g);
-        if (!step) continue;
+      for (std::int32_t c = std::max(0, d - high); c <= std::min(u.cmax, d - low); ++c) {
+        const std::size_t j = static_cast<std::size_t>(d - c - low);
         a.demand.push_back(d);
         a.consumption.push_back(c);
-        a.next.push_back(StoragePhysics::round(step->next, u.bmax));
-        a.cost.push_back(step->cost);
-        a.step.push_back(*step);
+        a.next.push_back(a.flow_next[a.flow_offset.back() + j]);
+        a.cost.push_back(a.flow_cost[a.flow_offset.back() + j]);
+        a.step.push_back(*steps[static_cast<std::size_t>(d - c - j_min)]);
       }
     if (a.demand.size() == a.offset.back()) {
       if (p.is_default())
@@ -209,6 +224,7 @@ StorageGame::ActionTable StorageGame::build_table(const Kind& u, double g, std::
     }
   }
   a.offset.push_back(a.demand.size());
+  a.flow_offset.push_back(a.flow_next.size());
   return a;
 }
 

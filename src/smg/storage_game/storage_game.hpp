@@ -123,6 +123,22 @@ class StorageGame {
     const ActionTable& a = table(i, t, l);
     return a.cost.data() + a.offset[static_cast<std::size_t>(b)];
   }
+  /// What an action does to the battery depends on its net purchase j = d − c only (the flow
+  /// into the terminal is j + g): the feasible j at level b form the interval
+  /// [j_low, j_high], and action (d, c) is feasible iff d − c is in it (and c ∈ 0..cmax).
+  /// `next` and `cost` per j − j_low: the same lottery and cost as transition / action_cost.
+  struct NetFlows {
+    std::int32_t j_low = 0, j_high = -1;
+    const StorageTransition* next = nullptr;
+    const double* cost = nullptr;
+  };
+  NetFlows net_flows(std::size_t i, int t, int l, int b) const {
+    const ActionTable& a = table(i, t, l);
+    const std::size_t o = a.flow_offset[static_cast<std::size_t>(b)];
+    const auto size = static_cast<std::int32_t>(a.flow_offset[static_cast<std::size_t>(b) + 1] - o);
+    const std::int32_t low = a.flow_low[static_cast<std::size_t>(b)];
+    return {low, low + size - 1, a.flow_next.data() + o, a.flow_cost.data() + o};
+  }
   /// Actions of class i at stage game (t, l) summed over its storage levels.
   std::size_t actions_per_stage(std::size_t i, int t, int l) const { return table(i, t, l).offset.back(); }
   /// H_i(c), c ∈ 0..cmax_i.
@@ -166,6 +182,11 @@ class StorageGame {
     std::vector<StorageTransition> next;
     std::vector<double> cost;
     std::vector<StorageStep> step;
+    // Per level b: the net purchases j = j_low(b)… with their lottery and cost (net_flows).
+    std::vector<std::size_t> flow_offset;  ///< bmax + 2 entries
+    std::vector<std::int32_t> flow_low;    ///< bmax + 1 entries
+    std::vector<StorageTransition> flow_next;
+    std::vector<double> flow_cost;
   };
   /// Classes with the same bounds and physics.
   struct Kind {
