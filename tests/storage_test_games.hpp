@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "smg/leader/leader_payoff.hpp"
 #include "smg/model/scenario.hpp"
 #include "smg/storage_game/storage_game.hpp"
 #include "smg/util/random.hpp"
@@ -210,7 +211,7 @@ inline BruteForceValues brute_force_values(const Scenario& scenario, const Stora
         r.values[j] += p * (users.utility(j, joint[j].consumption) - price * joint[j].demand - step->cost);
         nexts[static_cast<std::size_t>(t)][j] = step->next;
       }
-      r.leader += p * scenario.leader->stage_payoff(price, D, e);
+      r.leader += p * stage_leader_payoff(*scenario.leader, price, D, e);
       if (t + 1 < game.stages()) {
         std::vector<int> next(n);
         move(t, l, p, 0, next);
