@@ -71,6 +71,7 @@ ReportResults run_report(const Scenario& scenario, const ReportSettings& setting
     SolveSettings s;
     s.lower.solver = "fip";
     s.lower.seed = plan.seed;
+    s.record_delta_v = true;  // fip/fip_trace.csv
     r.fip = solve(scenario, s, progress);
   }
   if (plan.pricing) {

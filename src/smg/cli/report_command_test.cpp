@@ -223,7 +223,7 @@ TEST_F(ReportCommand, FipIsLeftOutAboveTheUserLimitAndThePageSaysSo) {
   for (const std::string& ref : references(html)) EXPECT_TRUE(fs::is_regular_file(dir / "r" / ref)) << ref;
 }
 
-TEST_F(ReportCommand, AFailingPlotterLeavesNoPage) {
+TEST_F(ReportCommand, AFailingPlotterLeavesTheEarlierReportAsItWas) {
   TempDir dir;
   write_text(dir / "broken.py", "import sys\nprint('broken plotter', file=sys.stderr)\nsys.exit(2)\n");
   fs::create_directories(dir / "r");
@@ -234,8 +234,11 @@ TEST_F(ReportCommand, AFailingPlotterLeavesNoPage) {
   EXPECT_NE(r.err.find("broken plotter"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("smg: error: the plotting script"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("exit status 2"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(dir / "r/index.html"));
-  EXPECT_TRUE(fs::is_regular_file(dir / "r/solve/summary.json"));  // the results themselves are whole
+  // The directory is replaced whole or not at all: the earlier report, and nothing else.
+  EXPECT_EQ(read_text(dir / "r/index.html"), "an old page");
+  EXPECT_FALSE(fs::exists(dir / "r/solve"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()), 2)
+      << "a temporary directory is left";
 }
 
 TEST_F(ReportCommand, BadInputWritesNothing) {
@@ -503,8 +506,7 @@ TEST_F(ReportLearning, Example2HasTheLearningFiguresAndTheDemandGame) {
   ASSERT_EQ(example2().exit_code, 0) << example2().err;
   EXPECT_EQ(example2().err, "");
   expect_learning_report(dir() / "r2");
-  for (const char* f :
-       {"solve/summary.json", "fip/fip_trace.csv", "figures/stages.png", "figures/fip_convergence.png"})
+  for (const char* f : {"solve/summary.json", "fip/fip_trace.csv", "figures/stages.png", "figures/fip_convergence.png"})
     EXPECT_TRUE(fs::is_regular_file(dir() / "r2" / f)) << f;  // G2 applies to the lifted game
   for (const auto& entry : fs::recursive_directory_iterator(dir() / "r2"))
     EXPECT_NE(entry.path().filename().string().front(), '.') << entry.path();
@@ -542,8 +544,7 @@ TEST_F(ReportLearning, ReportsAreByteReproducible) {
   const CliResult r =
       run_smg("report " + quote(source_path("scenarios/example3.toml")) + " --out " + quote(again / "r3") + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* f :
-       {"index.html", "learn/nashconv.csv", "learn/action_probabilities.csv", "learn/learn.json"})
+  for (const char* f : {"index.html", "learn/nashconv.csv", "learn/action_probabilities.csv", "learn/learn.json"})
     EXPECT_EQ(read_text(again / "r3" / f), read_text(dir() / "r3" / f)) << f;
 }
 

@@ -173,8 +173,8 @@ TEST(SmgCommand, VersionNamesTheReleaseAndTheGitRevision) {
 }
 
 TEST(SmgCommand, UsageErrorsExitTwoAndBadInputOne) {
-  EXPECT_EQ(testing::run_smg("solve").exit_code, 2);                       // FILE missing
-  EXPECT_EQ(testing::run_smg("frobnicate").exit_code, 2);                  // no such command
+  EXPECT_EQ(testing::run_smg("solve").exit_code, 2);                        // FILE missing
+  EXPECT_EQ(testing::run_smg("frobnicate").exit_code, 2);                   // no such command
   EXPECT_EQ(testing::run_smg("solve x.toml --no-such-flag").exit_code, 2);  // no such flag
   EXPECT_EQ(testing::run_smg("solve /nonexistent.toml").exit_code, 1);      // bad input
 }

@@ -4,13 +4,17 @@
 #include <chrono>
 #include <cmath>
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 #include "smg/demand_game/stage_game.hpp"
 #include "smg/model/error.hpp"
 
 namespace smg {
 namespace {
 
-// Users are evaluated in blocks of fixed size so that a block's values stay in cache
+// Users are processed in blocks of fixed size so that a block's values stay in cache
 // across stage games, and partial sums are reduced in block order: the bytes of the
 // result do not depend on the number of threads.
 constexpr std::size_t kBlock = 4096;
@@ -19,52 +23,165 @@ struct StagePartials {
   double linear = 0, squares = 0, gap = 0;
 };
 
-void evaluate_profiles(const Population& users, DemandGameSolution& solution) {
+// What the pass needs of one stage game. The NE gap (SPEC 4.4) of user i at d is
+// f(BR) − f(d) where f(x) = c·x − a·x², c = θ_i − b − a·D_−i; d is a best response iff
+// neither f(d + 1) − f(d) = c − a(2d + 1) nor f(d − 1) − f(d) = a(2d − 1) − c is > 0, i.e.
+// iff b + a(D − 1) ≤ θ_i − a·d and θ_i − a(d + 1) ≤ b + a·D. Users clear of both bounds by
+// `margin` (far more than the rounding of either side) have gain exactly 0 and skip the
+// exact computation, which StageGame::best_response_gain does for the others.
+struct StagePlan {
+  double probability = 0, b = 0, price = 0, total = 0;
+  double down_bound = 0, up_bound = 0;  // b + a(D − 1) + margin, b + a·D − margin
+};
+
+StagePlan plan_stage(const StageOutcome& o, double largest_theta, std::int32_t largest_dmax) {
+  StagePlan p;
+  p.probability = o.probability;
+  p.b = o.b;
+  p.price = o.price;
+  p.total = o.total_demand;
+  const double scale = largest_theta + std::abs(o.b) + o.a * (o.total_demand + 2.0 * largest_dmax + 2);
+  const double margin = 1e-12 * scale;
+  p.down_bound = o.b + o.a * (o.total_demand - 1) + margin;
+  p.up_bound = o.b + o.a * o.total_demand - margin;
+  return p;
+}
+
+// A user's demand d with the values of its last unit taken, θ − a·d, and of the first one
+// not taken, θ − a·(d + 1): the NE-gap filter reads them.
+struct Choice {
+  std::int32_t d;
+  double below, next;
+};
+
+// The potential maximiser's demands at one stage game (PotentialMaximiser::Threshold),
+// user by user in index order: the estimate ⌊(θ − τ)/a⌋ and a check of both neighbouring
+// units, which rounding fails only in rare cases that threshold_demand steps through.
+// Every user's last unit taken is worth ≥ τ and its first not taken ≤ τ, so the NE-gap
+// filter (StagePlan) is needed only on a side where τ itself is not clear of the bound.
+struct ThresholdDemands {
+  double a, inv_a, tau;
+  std::size_t cut;
+  std::int32_t cut_units;
+
+  explicit ThresholdDemands(const PotentialMaximiser::Threshold& t)
+      : a(t.a), inv_a(t.inv_a), tau(t.tau), cut(t.cut), cut_units(t.cut_units) {}
+
+  bool check_down(const StagePlan& st) const { return !(tau >= st.down_bound); }
+  bool check_up(const StagePlan& st) const { return !(tau <= st.up_bound); }
+
+  /// Calls visit(i, dmin_i, dmax_i, choice) for users from..to−1 in order.
+  template <class Bounds, class Visit>
+  void each(std::size_t from, std::size_t to, const double* theta, Bounds bounds, Visit&& visit) const {
+    const std::size_t split = std::clamp(cut, from, to);
+    range<true>(from, split, theta, bounds, visit);
+    if (split == to) return;
+    const std::int32_t lo = bounds.dmin(cut), hi = bounds.dmax(cut);
+    visit(cut, lo, hi, choice(theta[cut], threshold_demand<false>(theta[cut], lo, hi, a, inv_a, tau) + cut_units));
+    range<false>(cut + 1, to, theta, bounds, visit);
+  }
+
+  template <bool Inclusive, class Bounds, class Visit>
+  void range(std::size_t from, std::size_t to, const double* theta, Bounds bounds, Visit& visit) const {
+    for (std::size_t i = from; i < to; ++i) {
+      const std::int32_t lo = bounds.dmin(i), hi = bounds.dmax(i);
+      const Choice c = choice(theta[i], static_cast<std::int32_t>(clip((theta[i] - tau) * inv_a, lo, hi)));
+      const bool low = (c.d > lo) & !(Inclusive ? c.below >= tau : c.below > tau);
+      const bool high = (c.d < hi) & (Inclusive ? c.next >= tau : c.next > tau);
+      if (low | high) [[unlikely]]
+        visit(i, lo, hi, exact<Inclusive>(theta[i], lo, hi));
+      else
+        visit(i, lo, hi, c);
+    }
+  }
+
+  Choice choice(double theta, std::int32_t d) const {
+    const double x = d;
+    return {d, theta - a * x, theta - a * (x + 1)};
+  }
+  // r clipped to [lo, hi] (NaN to lo) without a branch: whether a user is at a bound is
+  // unpredictable, and a mispredicted branch costs more than the whole rest.
+  static double clip(double r, std::int32_t lo, std::int32_t hi) {
+#ifdef __SSE2__
+    return _mm_cvtsd_f64(_mm_min_sd(_mm_max_sd(_mm_set_sd(r), _mm_set_sd(lo)), _mm_set_sd(hi)));
+#else
+    return r > lo ? (r < hi ? r : hi) : lo;
+#endif
+  }
+  template <bool Inclusive>
+  [[gnu::noinline]] Choice exact(double theta, std::int32_t lo, std::int32_t hi) const {
+    return choice(theta, threshold_demand<Inclusive>(theta, lo, hi, a, inv_a, tau));
+  }
+};
+
+// Demands given per user (FIP's profile) at one stage game.
+struct GivenDemands {
+  const std::int32_t* d;
+  double a;
+
+  bool check_down(const StagePlan&) const { return true; }
+  bool check_up(const StagePlan&) const { return true; }
+
+  template <class Bounds, class Visit>
+  void each(std::size_t from, std::size_t to, const double* theta, Bounds bounds, Visit&& visit) const {
+    for (std::size_t i = from; i < to; ++i) {
+      const std::int32_t x = d[i];
+      visit(i, bounds.dmin(i), bounds.dmax(i),
+            Choice{x, theta[i] - a * static_cast<double>(x), theta[i] - a * static_cast<double>(x + 1)});
+    }
+  }
+};
+
+// D_i per user, or one D for all (constant bounds in the loop).
+struct UserBounds {
+  const std::int32_t *lo, *hi;
+  std::int32_t dmin(std::size_t i) const { return lo[i]; }
+  std::int32_t dmax(std::size_t i) const { return hi[i]; }
+};
+struct SharedBounds {
+  std::int32_t lo, hi;
+  std::int32_t dmin(std::size_t) const { return lo; }
+  std::int32_t dmax(std::size_t) const { return hi; }
+};
+
+// One pass per block of users over every stage game: each demand is found (`demands(s)`
+// gives stage game s's) and stored, and the values, potential partials and NE gap
+// accumulated with it.
+template <class Stored, class Bounds, class StageDemands>
+void fused_pass(const Population& users, const std::vector<StageGame>& games, const std::vector<StagePlan>& plans,
+                Bounds bounds, StageDemands demands, Stored* profile, double* values,
+                std::vector<StagePartials>& partials) {
   const std::size_t n = users.size();
-  const std::size_t S = solution.outcomes.size();
+  const std::size_t S = plans.size();
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
-  std::vector<StageGame> games;
-  games.reserve(S);
-  for (const StageOutcome& o : solution.outcomes) games.emplace_back(users, StageCoefficients{o.a, o.b});
-  std::vector<StagePartials> partials(blocks * S);
-  solution.values.assign(n, 0.0);
-  const std::int32_t* d = solution.demands.data();
-  double* values = solution.values.data();
-#pragma omp parallel for schedule(static) if (blocks > 1)
+  const double* theta = users.theta.data();
+#pragma omp parallel for schedule(dynamic) if (blocks > 1)
   for (std::size_t blk = 0; blk < blocks; ++blk) {
     const std::size_t lo = blk * kBlock, hi = std::min(n, lo + kBlock);
+    std::fill(values + lo, values + hi, 0.0);
     for (std::size_t s = 0; s < S; ++s) {
-      const StageOutcome& o = solution.outcomes[s];
-      const StageGame& g = games[s];
-      StagePartials p;
-      for (std::size_t i = lo; i < hi; ++i) {
-        const std::int32_t x = d[s * n + i];
-        const double xd = x;
-        values[i] += o.probability * (users.theta[i] - o.price) * xd;  // Pr·g_i, g_i = (θ_i − P)·d_i
-        p.gap = std::max(p.gap, g.best_response_gain(i, x, o.total_demand));
-        p.linear += (users.theta[i] - o.b) * xd;
-        p.squares += xd * xd;
-      }
-      partials[blk * S + s] = p;
+      const StagePlan st = plans[s];  // locals: the byte stores below may alias anything
+      const auto demand = demands(s);
+      const bool down = demand.check_down(st), up = demand.check_up(st);
+      Stored* const out = profile + s * n;
+      const StageGame& game = games[s];
+      double linear = 0, squares = 0, gap = 0;
+      // Pointers by value: a byte store may alias anything, a pointer in a register not.
+      auto visit = [out, values, theta, st, down, up, &game, &linear, &squares, &gap](
+                       std::size_t i, std::int32_t dmin, std::int32_t dmax, const Choice& c) {
+        out[i] = static_cast<Stored>(c.d);
+        const double xd = c.d;
+        values[i] += st.probability * (theta[i] - st.price) * xd;  // Pr·g_i, g_i = (θ_i − P)·d_i
+        if ((down & (c.d > dmin) & (c.below < st.down_bound)) | (up & (c.d < dmax) & (c.next > st.up_bound)))
+            [[unlikely]]
+          gap = std::max(gap, game.best_response_gain(i, c.d, st.total));
+        linear += (theta[i] - st.b) * xd;
+        squares += xd * xd;
+      };
+      demand.each(lo, hi, theta, bounds, visit);
+      partials[blk * S + s] = {linear, squares, gap};
     }
   }
-  double gap = 0, expected = 0;
-  for (std::size_t s = 0; s < S; ++s) {
-    StagePartials total;
-    for (std::size_t blk = 0; blk < blocks; ++blk) {
-      const StagePartials& p = partials[blk * S + s];
-      total.linear += p.linear;
-      total.squares += p.squares;
-      total.gap = std::max(total.gap, p.gap);
-    }
-    StageOutcome& o = solution.outcomes[s];
-    o.potential = total.linear - 0.5 * o.a * (total.squares + o.total_demand * o.total_demand);
-    o.ne_gap = total.gap;
-    gap = std::max(gap, total.gap);
-    expected += o.probability * *o.potential;
-  }
-  solution.ne_gap = gap;
-  solution.expected_potential = expected;
 }
 
 }  // namespace
@@ -78,6 +195,32 @@ DemandSolverKind parse_solver_kind(const std::string& name) {
 DemandGameSolver::DemandGameSolver(const Scenario& scenario)
     : scenario_(scenario), maximiser_(scenario.users), reach_(scenario.chain.reach_probabilities()) {
   scenario.users.require_linear_utility("the demand game G2");
+  const Population& u = scenario.users;
+  struct Class {
+    std::int32_t dmin, dmax;
+    double users;
+  };
+  std::vector<Class> classes;  // few: users come in groups
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    max_total_demand_ += u.dmax[i];
+    max_own_demand_ = std::max<double>(max_own_demand_, u.dmax[i]);
+    units_ += u.dmax[i] - u.dmin[i];
+    auto c = std::find_if(classes.rbegin(), classes.rend(),
+                          [&](const Class& k) { return k.dmin == u.dmin[i] && k.dmax == u.dmax[i]; });
+    if (c == classes.rend())
+      classes.push_back({u.dmin[i], u.dmax[i], 1});
+    else
+      c->users += 1;
+  }
+  for (const Class& c : classes) bisection_step_ += (c.dmax - c.dmin) * std::log2(c.users + 1);
+}
+
+double DemandGameSolver::operations(const DemandGameOptions& options) const {
+  if (options.solver == DemandSolverKind::Fip) return 0;
+  const double n = static_cast<double>(scenario_.users.size());
+  const double per_stage =
+      std::log2(units_ + 2) * bisection_step_ + (options.profiles ? 64 * bisection_step_ + units_ + 2 * n : 0);
+  return static_cast<double>(scenario_.chain.stage_games()) * per_stage;
 }
 
 DemandGameSolution DemandGameSolver::solve(const PricingRule& pricing, const DemandGameOptions& options) const {
@@ -85,7 +228,14 @@ DemandGameSolution DemandGameSolver::solve(const PricingRule& pricing, const Dem
   const RenewableChain& chain = scenario_.chain;
   const Population& users = scenario_.users;
   const std::size_t n = users.size();
+  if (const double work = operations(options); work > kMaxSolveOperations)
+    throw Error("users", fmt::format("solving the demand game for {} users with {:.0f} demand units (Σ dmax − dmin) "
+                                     "over {} stage games needs about {:.2g} steps, more than the limit of {:.0e} "
+                                     "(about half an hour); reduce the demand ranges or the number of users",
+                                     n, units_, chain.stage_games(), work, kMaxSolveOperations));
   validate_pricing_on_chain(pricing, chain, n);
+  validate_payoff_range(pricing, chain, n, max_total_demand_, max_own_demand_,
+                        scenario_.leader ? &*scenario_.leader : nullptr);
 
   DemandGameSolution solution;
   solution.pricing = pricing;
@@ -109,26 +259,31 @@ DemandGameSolution DemandGameSolver::solve(const PricingRule& pricing, const Dem
       o.b = coefficients[s].b;
     }
 
+  // The lower level: per stage game the maximiser's threshold (profiles are written in
+  // the evaluation pass below), or FIP's whole profile.
   std::vector<double> totals(S);
+  std::vector<PotentialMaximiser::Threshold> thresholds;
+  FipResult fip;
   if (options.solver == DemandSolverKind::Potential) {
     solution.solver = "potential";
     solution.selection = "global maximiser of the stage potential (greedy, ties to the lower user index)";
-    if (options.profiles) solution.demands.resize(static_cast<std::size_t>(S) * n);
-    for (int s = 0; s < S; ++s)
-      totals[s] = static_cast<double>(
-          options.profiles ? maximiser_.profile(coefficients[s], std::span(solution.demands).subspan(s * n, n))
-                           : maximiser_.total(coefficients[s]));
+    if (options.profiles) thresholds.resize(S);
+    for (int s = 0; s < S; ++s) {
+      if (options.profiles) {
+        thresholds[s] = maximiser_.threshold(coefficients[s]);
+        totals[s] = static_cast<double>(thresholds[s].total);
+      } else {
+        totals[s] = static_cast<double>(maximiser_.total(coefficients[s]));
+      }
+    }
   } else {
     SMG_CHECK(options.profiles, "FIP always produces profiles");
     solution.solver = "fip";
-    FipResult fip = run_fip(users, coefficients, reach_, options.fip);
+    fip = run_fip(users, coefficients, reach_, options.fip);
     solution.selection = fmt::format("FIP best-response process from a random pure profile (seed {}){}",
                                      options.fip.seed, fip.trace.converged ? "" : ", NOT converged");
-    solution.demands = std::move(fip.demands);
     solution.fip = std::move(fip.trace);
-    for (int s = 0; s < S; ++s)
-      totals[s] =
-          static_cast<double>(StageGame::total(std::span<const std::int32_t>(solution.demands).subspan(s * n, n)));
+    totals = fip.totals;
   }
   for (int s = 0; s < S; ++s) {
     StageOutcome& o = solution.outcomes[s];
@@ -136,9 +291,67 @@ DemandGameSolution DemandGameSolver::solve(const PricingRule& pricing, const Dem
     o.price = o.a * o.total_demand + o.b;
     o.controllable = o.total_demand - o.e;
   }
-  if (solution.has_profiles()) evaluate_profiles(users, solution);
+  if (options.profiles) evaluate_profiles(solution, thresholds, fip.demands);
   solution.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return solution;
+}
+
+void DemandGameSolver::evaluate_profiles(DemandGameSolution& solution,
+                                         const std::vector<PotentialMaximiser::Threshold>& thresholds,
+                                         const std::vector<std::int32_t>& fip_demands) const {
+  const Population& users = scenario_.users;
+  const std::size_t n = users.size();
+  const std::size_t S = solution.outcomes.size();
+  double largest_theta = 0;
+  std::int32_t largest_dmax = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    largest_theta = std::max(largest_theta, users.theta[i]);
+    largest_dmax = std::max(largest_dmax, users.dmax[i]);
+  }
+  std::vector<StageGame> games;
+  std::vector<StagePlan> plans;
+  games.reserve(S);
+  for (const StageOutcome& o : solution.outcomes) {
+    games.emplace_back(users, StageCoefficients{o.a, o.b});
+    plans.push_back(plan_stage(o, largest_theta, largest_dmax));
+  }
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  std::vector<StagePartials> partials(blocks * S);
+  solution.demands = DemandProfile(S, n, largest_dmax);
+  solution.values = LargeBuffer<double>(n);
+  solution.demands.visit([&](auto* profile) {
+    auto pass = [&](auto bounds) {
+      if (thresholds.empty()) {
+        const std::int32_t* d = fip_demands.data();
+        auto given = [&](std::size_t s) { return GivenDemands{d + s * n, solution.outcomes[s].a}; };
+        fused_pass(users, games, plans, bounds, given, profile, solution.values.data(), partials);
+      } else {
+        auto greedy = [&](std::size_t s) { return ThresholdDemands(thresholds[s]); };
+        fused_pass(users, games, plans, bounds, greedy, profile, solution.values.data(), partials);
+      }
+    };
+    if (maximiser_.single_class())
+      pass(SharedBounds{users.dmin[0], users.dmax[0]});
+    else
+      pass(UserBounds{users.dmin.data(), users.dmax.data()});
+  });
+  double gap = 0, expected = 0;
+  for (std::size_t s = 0; s < S; ++s) {
+    StagePartials total;
+    for (std::size_t blk = 0; blk < blocks; ++blk) {
+      const StagePartials& p = partials[blk * S + s];
+      total.linear += p.linear;
+      total.squares += p.squares;
+      total.gap = std::max(total.gap, p.gap);
+    }
+    StageOutcome& o = solution.outcomes[s];
+    o.potential = total.linear - 0.5 * o.a * (total.squares + o.total_demand * o.total_demand);
+    o.ne_gap = total.gap;
+    gap = std::max(gap, total.gap);
+    expected += o.probability * *o.potential;
+  }
+  solution.ne_gap = gap;
+  solution.expected_potential = expected;
 }
 
 }  // namespace smg

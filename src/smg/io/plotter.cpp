@@ -1,5 +1,6 @@
 #include "smg/io/plotter.hpp"
 
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -58,7 +59,16 @@ void run_plotter(const std::string& python, const fs::path& script, const std::v
   std::fflush(stdout);
   std::fflush(stderr);
   pid_t pid = 0;
-  const int spawned = posix_spawnp(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ);
+  // The child starts with no signal blocked (the smg CLI blocks SIGINT and SIGTERM in its
+  // threads and takes them in one of its own, cli/interrupt), so that ^C stops it too.
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  sigset_t none;
+  sigemptyset(&none);
+  posix_spawnattr_setsigmask(&attributes, &none);
+  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGMASK);
+  const int spawned = posix_spawnp(&pid, python.c_str(), nullptr, &attributes, argv.data(), environ);
+  posix_spawnattr_destroy(&attributes);
   if (spawned != 0)
     throw SettingsError("python", fmt::format("cannot run {} ({}); install Debian's python3-matplotlib "
                                               "(scripts/setup.sh) or give another",

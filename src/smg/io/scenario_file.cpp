@@ -10,14 +10,76 @@
 
 #include <toml++/toml.h>
 
+#include "smg/demand_game/demand_profile.hpp"
 #include "smg/model/error.hpp"
+#include "smg/util/text_file.hpp"
 
 namespace smg {
 namespace {
 
-// Bytes a solve may need per user and stage game beyond the population itself: one
-// int32 demand per stage game, plus the value, the sorted θ copy and slack.
-constexpr std::uint64_t kBytesPerUserStage = sizeof(std::int32_t);
+// Input limits, far above any real scenario (the bundled ones are a few KB, nest 3 deep and
+// have 2-part keys), checked before toml++ sees the text: it recurses per nesting level and
+// per dotted-key part, so hostile input must not reach it.
+constexpr std::uint64_t kMaxScenarioBytes = std::uint64_t{64} << 20;
+constexpr std::size_t kMaxScenarioLine = std::size_t{16} << 20;
+constexpr int kMaxNesting = 32;   // arrays and inline tables inside one another
+constexpr int kMaxKeyParts = 32;  // parts of one dotted key, a.b.c…
+
+/// Scans the text as TOML's lexer would (strings, comments) and refuses nesting deeper than
+/// kMaxNesting or a dotted key of more than kMaxKeyParts parts, naming the line.
+void check_toml_structure(std::string_view text, const std::string& source) {
+  std::size_t line = 1;
+  int depth = 0, dots = 0;
+  auto fail = [&](const std::string& what) { throw Error(fmt::format("{}:{}: {}", source, line, what)); };
+  auto bare = [](char c) {
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-' ||
+           c == '+' || c == ' ' || c == '\t';
+  };
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      dots = 0;
+    } else if (c == '#') {
+      while (i + 1 < n && text[i + 1] != '\n') ++i;
+    } else if (c == '"' || c == '\'') {
+      // A string (a value or a quoted key part): skip it, counting its lines.
+      const std::string_view three = c == '"' ? R"(""")" : "'''";
+      const bool multi = text.substr(i, 3) == three;
+      const bool escapes = c == '"';
+      i += multi ? 3 : 1;
+      for (; i < n; ++i) {
+        if (escapes && text[i] == '\\') {
+          ++i;
+          if (i < n && text[i] == '\n') ++line;
+        } else if (text[i] == '\n') {
+          ++line;
+          if (!multi) break;  // not valid TOML; toml++ says so
+        } else if (multi ? text.substr(i, 3) == three : text[i] == c) {
+          if (multi) i += 2;
+          break;
+        }
+      }
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxNesting)
+        fail(fmt::format("arrays and tables nest more than {} deep, more than any scenario needs (at most 4)",
+                         kMaxNesting));
+    } else if (c == ']' || c == '}') {
+      depth = std::max(0, depth - 1);
+      dots = 0;
+    } else if (c == '.') {
+      if (++dots >= kMaxKeyParts)
+        fail(
+            fmt::format("a dotted key has more than {} parts, more than any scenario needs (at most 3)", kMaxKeyParts));
+    } else if (!bare(c)) {
+      dots = 0;
+    }
+  }
+}
+
+// Bytes a solve may need per user beyond the population itself: the value, the sorted θ
+// copy and slack, plus one demand per stage game (DemandProfile::bytes_per_demand).
 constexpr std::uint64_t kBytesPerUserExtra = 3 * sizeof(double);
 
 std::string join(std::initializer_list<std::string_view> words) {
@@ -385,14 +447,11 @@ Scenario build(const toml::table& root) {
   // Estimate before allocating: the population, one profile over every stage game, values.
   const auto n = static_cast<std::uint64_t>(count_users(groups));
   const auto stage_games = static_cast<std::uint64_t>(s.chain.stage_games());
-  const long double need = static_cast<long double>(n) *
-                           (Population::bytes_per_user + kBytesPerUserExtra + kBytesPerUserStage * stage_games);
-  const std::uint64_t budget = memory_budget_bytes();
-  if (need > static_cast<long double>(budget))
-    throw Error("users",
-                fmt::format("{} users over {} stage games need about {:.3g} GB of memory, more than the {:.3g} GB "
-                            "this machine offers; reduce the group counts",
-                            n, stage_games, static_cast<double>(need) / 1e9, static_cast<double>(budget) / 1e9));
+  std::int32_t largest_dmax = 0;
+  for (const UserGroup& g : groups) largest_dmax = std::max(largest_dmax, g.dmax);
+  const long double need = static_cast<long double>(n) * (Population::bytes_per_user + kBytesPerUserExtra +
+                                                          DemandProfile::bytes_per_demand(largest_dmax) * stage_games);
+  require_memory(need, fmt::format("{} users over {} stage games", n, stage_games), "users", "reduce the group counts");
   s.users = Population::from_groups(groups);
   s.validate();
   return s;
@@ -413,6 +472,11 @@ std::size_t line_of(const toml::table& root, std::string key) {
 }  // namespace
 
 Scenario parse_scenario(std::string_view text, const std::string& source) {
+  if (text.size() > kMaxScenarioBytes)
+    throw Error(
+        fmt::format("{}: is larger than the limit of {} MB for a scenario file", source, kMaxScenarioBytes >> 20));
+  check_line_lengths(text, source, "scenario file", kMaxScenarioLine);
+  check_toml_structure(text, source);
   toml::table root;
   try {
     root = toml::parse(text, source);
@@ -433,11 +497,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
 }
 
 Scenario load_scenario(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error(fmt::format("{}: cannot open the scenario file ({})", file.string(), std::strerror(errno)));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_scenario(text.str(), file.string());
+  return parse_scenario(read_text_file(file, "scenario file", kMaxScenarioBytes), file.string());
 }
 
 }  // namespace smg

@@ -9,7 +9,8 @@
 //   learn --out   learn.json, nashconv.csv, classes.csv, action_probabilities.csv, policy.csv,
 //                 policy.json
 // NashConv is reported as the sum over users and the mean per user, named so, with
-// reported_nashconv's rounding rule. Every file is written atomically.
+// reported_nashconv's rounding rule. The --out directory is written whole (io/atomic_file's
+// OutputDirectory).
 
 #include <filesystem>
 #include <optional>

@@ -117,7 +117,9 @@ void expect_same_evaluation(const StorageGame& classes, const StorageGame& users
   for (std::size_t u = 0; u < eu.value_standard_errors.size(); ++u)
     EXPECT_TRUE(near(ec.value_standard_errors[of[u]], eu.value_standard_errors[u])) << "user " << u;
   ASSERT_EQ(ec.leader_payoff.has_value(), eu.leader_payoff.has_value());
-  if (ec.leader_payoff) EXPECT_TRUE(near(*ec.leader_payoff, *eu.leader_payoff));
+  if (ec.leader_payoff) {
+    EXPECT_TRUE(near(*ec.leader_payoff, *eu.leader_payoff));
+  }
   ASSERT_EQ(ec.stages.size(), eu.stages.size());
   for (std::size_t k = 0; k < ec.stages.size(); ++k) {
     EXPECT_TRUE(near(ec.stages[k].total_demand, eu.stages[k].total_demand)) << "stage game " << k;

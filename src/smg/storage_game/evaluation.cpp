@@ -57,9 +57,10 @@ ProfileEvaluation evaluate_profile(const StorageGame& game, const Policy& policy
   switch (options.method) {
     case EvaluationMethod::Lattice:
       if (!demands_depend_only_on_stage(game, policy))
-        throw SettingsError("method",
-                            "the lattice is exact only when every class's demand at (t, e) does not depend on its storage "
-                    "level, which this policy breaks; use tree, montecarlo or auto");
+        throw SettingsError(
+            "method",
+            "the lattice is exact only when every class's demand at (t, e) does not depend on its storage "
+            "level, which this policy breaks; use tree, montecarlo or auto");
       return evaluate_lattice(game, policy);
     case EvaluationMethod::PathTree:
       return evaluate_path_tree(game, policy, false, options.node_limit).evaluation;

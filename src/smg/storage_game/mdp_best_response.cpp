@@ -6,6 +6,7 @@
 
 #include "smg/model/error.hpp"
 #include "smg/storage_game/stage_kernel.hpp"
+#include "smg/util/parallel.hpp"
 
 namespace smg {
 
@@ -84,8 +85,10 @@ void general_stage(const StorageGame& game, std::size_t i, int t, int l, double 
 double mdp_best_response(const StorageGame& game, std::size_t i, const double* belief, std::int32_t* actions,
                          MdpWorkspace& work) {
   const int T = game.stages(), L = game.levels(), B = game.storage_levels(i);
-  work.utility.resize(static_cast<std::size_t>(game.cmax(i) + 1));
-  game.utility_table(i, work.utility.data());
+  // H beyond the largest feasible c is never used (cmax may be far larger).
+  const int cmax = game.max_consumption(i);
+  work.utility.resize(static_cast<std::size_t>(cmax + 1));
+  for (int c = 0; c <= cmax; ++c) work.utility[static_cast<std::size_t>(c)] = game.utility(i, c);
   const double* H = work.utility.data();
   const std::size_t width = static_cast<std::size_t>(L * B);
   work.value_next.assign(width, 0.0);  // V_{t+1}(l, b); 0 after the last stage
@@ -133,16 +136,19 @@ std::vector<double> mdp_best_responses(const StorageGame& game, const std::vecto
   policy.action.resize(game.states());
   std::vector<double> values(n);
   const auto classes = static_cast<std::int64_t>(n);
+  ParallelErrors errors;
 #pragma omp parallel if (classes >= kParallelUsers)
   {
     MdpWorkspace work;
 #pragma omp for schedule(static)
-    for (std::int64_t ii = 0; ii < classes; ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
-      values[i] =
-          mdp_best_response(game, i, beliefs.data() + i * S, policy.action.data() + game.state_index(i, 0, 0, 0), work);
-    }
+    for (std::int64_t ii = 0; ii < classes; ++ii)
+      errors.run([&] {
+        const auto i = static_cast<std::size_t>(ii);
+        values[i] = mdp_best_response(game, i, beliefs.data() + i * S,
+                                      policy.action.data() + game.state_index(i, 0, 0, 0), work);
+      });
   }
+  errors.rethrow();
   return values;
 }
 

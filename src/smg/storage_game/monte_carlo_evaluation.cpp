@@ -24,7 +24,8 @@ int sample_level(const std::vector<double>& distribution, double u) {
 ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& policy, std::int64_t samples,
                                        std::uint64_t seed) {
   if (samples < 2)
-    throw SettingsError("samples", fmt::format("value {} is not allowed, Monte Carlo needs at least 2 samples", samples));
+    throw SettingsError("samples",
+                        fmt::format("value {} is not allowed, Monte Carlo needs at least 2 samples", samples));
   SMG_CHECK(policy.probability.size() == game.probabilities(), "policy size {} vs {}", policy.probability.size(),
             game.probabilities());
   const auto start = std::chrono::steady_clock::now();

@@ -10,6 +10,7 @@
 #include "smg/storage_game/lattice_evaluation.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
 #include "smg/storage_game/path_tree_evaluation.hpp"
+#include "smg/util/parallel.hpp"
 
 namespace smg {
 namespace {
@@ -95,14 +96,14 @@ NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population&
   SMG_CHECK(solution.has_profiles() && solution.users == n && users.size() == n,
             "lifting needs the per-user demands of {} users", n);
   const std::vector<double> reach = game.chain().reach_probabilities();
-  const std::vector<std::int32_t>& d = solution.demands;
+  const DemandProfile& d = solution.demands;
   // Totals D*(t, e); each user's belief is D* − d*_u, exact because demands are pure in (t, e).
   // A hash of every user's demands over the stage games, in stage-major (memory) order.
   std::vector<double> total(S, 0.0);
   std::vector<std::uint64_t> hash(n, 0);
   for (std::size_t s = 0; s < S; ++s)
     for (std::size_t u = 0; u < n; ++u) {
-      const std::int32_t x = d[s * n + u];
+      const std::int32_t x = d(s, u);
       total[s] += x;
       hash[u] = (hash[u] ^ static_cast<std::uint32_t>(x)) * 0x100000001b3ULL + 0x9e3779b97f4a7c15ULL;
     }
@@ -115,7 +116,7 @@ NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population&
   });
   auto same_demands = [&](std::size_t x, std::size_t y) {
     for (std::size_t s = 0; s < S; ++s)
-      if (d[s * n + x] != d[s * n + y]) return false;
+      if (d(s, x) != d(s, y)) return false;
     return true;
   };
   std::vector<std::size_t> representative;  // first user of each pattern
@@ -140,34 +141,38 @@ NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population&
   r.certificate = true;
   std::vector<double> values(patterns, 0.0), best_values(patterns, 0.0);
   const auto count = static_cast<std::int64_t>(patterns);
+  ParallelErrors errors;
 #pragma omp parallel if (count >= kParallelUsers)
   {
     MdpWorkspace work;
-    std::vector<double> belief(S);
+    std::vector<double> belief;
     std::vector<std::int32_t> actions;
 #pragma omp for schedule(static)
-    for (std::int64_t pp = 0; pp < count; ++pp) {
-      const auto p = static_cast<std::size_t>(pp);
-      const std::size_t u = representative[p], i = of[u];
-      for (std::size_t s = 0; s < S; ++s) belief[s] = total[s] - d[s * n + u];
-      actions.resize(S * static_cast<std::size_t>(game.storage_levels(i)));
-      best_values[p] = mdp_best_response(game, i, belief.data(), actions.data(), work);
-      // The lifted policy empties the battery at t = 1 and keeps it empty: c¹ = d*¹ + b¹ + ĝ¹,
-      // then c = d* + ĝ, at no storage cost (require_liftable: b¹ > 0 only for ideal storage;
-      // own generation beyond whole units only without a battery, where it is curtailed).
-      double v = 0;
-      for (int t = 0; t < T; ++t)
-        for (int l = 0; l < L; ++l) {
-          const std::size_t s = static_cast<std::size_t>(t * L + l);
-          if (reach[s] <= 0) continue;
-          const std::int32_t x = d[s * n + u];
-          const std::int32_t b = t == 0 ? game.initial_storage(i) : 0;
-          const std::int32_t c = x + b + whole_units(game.own_generation(i, t, l));
-          v += reach[s] * (game.utility(i, c) - (game.slope(t, l) * (x + belief[s]) + game.intercept(t, l)) * x);
-        }
-      values[p] = v;
-    }
+    for (std::int64_t pp = 0; pp < count; ++pp)
+      errors.run([&] {
+        const auto p = static_cast<std::size_t>(pp);
+        const std::size_t u = representative[p], i = of[u];
+        belief.resize(S);
+        for (std::size_t s = 0; s < S; ++s) belief[s] = total[s] - d(s, u);
+        actions.resize(S * static_cast<std::size_t>(game.storage_levels(i)));
+        best_values[p] = mdp_best_response(game, i, belief.data(), actions.data(), work);
+        // The lifted policy empties the battery at t = 1 and keeps it empty: c¹ = d*¹ + b¹ + ĝ¹,
+        // then c = d* + ĝ, at no storage cost (require_liftable: b¹ > 0 only for ideal storage;
+        // own generation beyond whole units only without a battery, where it is curtailed).
+        double v = 0;
+        for (int t = 0; t < T; ++t)
+          for (int l = 0; l < L; ++l) {
+            const std::size_t s = static_cast<std::size_t>(t * L + l);
+            if (reach[s] <= 0) continue;
+            const std::int32_t x = d(s, u);
+            const std::int32_t b = t == 0 ? game.initial_storage(i) : 0;
+            const std::int32_t c = x + b + whole_units(game.own_generation(i, t, l));
+            v += reach[s] * (game.utility(i, c) - (game.slope(t, l) * (x + belief[s]) + game.intercept(t, l)) * x);
+          }
+        values[p] = v;
+      });
   }
+  errors.rethrow();
   set_gains(r, best_values, values, n, [&](std::size_t p) { return static_cast<double>(members[p]); });
   if (per_user)
     for (std::size_t u = 0; u < n; ++u) {

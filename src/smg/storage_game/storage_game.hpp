@@ -18,6 +18,7 @@
 #include <optional>
 #include <vector>
 
+#include "smg/demand_game/demand_profile.hpp"
 #include "smg/demand_game/lifting.hpp"
 #include "smg/model/scenario.hpp"
 
@@ -71,6 +72,9 @@ class StorageGame {
   std::int32_t dmax(std::size_t i) const { return kind(i).dmax; }
   std::int32_t cmax(std::size_t i) const { return kind(i).cmax; }
   std::int32_t bmax(std::size_t i) const { return kind(i).bmax; }
+  /// The largest consumption c of any feasible action of class i (≤ cmax_i; min(cmax_i,
+  /// bmax_i + dmax_i) for ideal storage): H_i is never needed beyond it.
+  std::int32_t max_consumption(std::size_t i) const { return kind(i).max_consumption; }
   /// Battery physics and own generation of class i (docs/storage-game.md).
   const StoragePhysics& physics(std::size_t i) const { return physics_[static_cast<std::size_t>(kind(i).physics)]; }
   /// True when every action of class i moves b to b + d − c surely and costs nothing (SPEC
@@ -193,6 +197,7 @@ class StorageGame {
     std::int32_t dmin = 0, dmax = 0, bmax = 0, cmax = 0;
     std::int32_t physics = 0;               ///< index into physics_
     bool ideal = true;                      ///< see ideal_storage()
+    std::int32_t max_consumption = 0;       ///< see max_consumption()
     std::vector<std::int32_t> table;        ///< action table per stage game s (one entry if shared)
     std::vector<std::size_t> stage_offset;  ///< probabilities before stage game s; T·L + 1 entries
   };
@@ -248,11 +253,10 @@ void require_policy_memory(const StorageGame& game);
 
 /// The lifted G2 equilibrium (SPEC 3.5) per class: a(t, e, b) = (d*(t, e), d*(t, e) + y(b) + ĝ)
 /// with y(b) the whole units the battery delivers at b (b for ideal storage) and ĝ own
-/// generation in whole units. `demands` is stage-major over users (s·n + u), as
-/// DemandGameSolution::demands. Throws smg::Error unless the population is liftable
-/// (require_liftable) and every class's members have the same demands (else build the game
-/// with UserClasses::PerUser).
-PurePolicy lifted_policy(const StorageGame& game, const Population& users, const std::vector<std::int32_t>& demands);
+/// generation in whole units. `demands` is over users, as DemandGameSolution::demands.
+/// Throws smg::Error unless the population is liftable (require_liftable) and every class's
+/// members have the same demands (else build the game with UserClasses::PerUser).
+PurePolicy lifted_policy(const StorageGame& game, const Population& users, const DemandProfile& demands);
 
 /// Local index of action (d, c) at level b of stage game (t, l) of class i, or −1 if it is
 /// not feasible.
