@@ -12,7 +12,7 @@ using nlohmann::json;
 
 TEST(LearnCli, Example2JsonCarriesNashConvValuesAndPolicy) {
   const CliResult r =
-      run_smg("learn '" + source_path("scenarios/example2.toml") + "' --iterations 100 --format json --quiet");
+      run_smg("learn '" + source_path("scenarios/example3_3_users.toml") + "' --iterations 100 --format json --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json doc = json::parse(r.out);
   ASSERT_TRUE(doc["nashconv"].is_array());
@@ -36,7 +36,7 @@ TEST(LearnCli, Example2JsonCarriesNashConvValuesAndPolicy) {
 
 TEST(LearnCli, OutDirectoryRoundTripsThroughEvaluate) {
   TempDir dir;
-  const std::string scenario = source_path("scenarios/example2.toml");
+  const std::string scenario = source_path("scenarios/example3_3_users.toml");
   const CliResult r = run_smg("learn '" + scenario + "' --iterations 30 --variant expected --quiet --out '" +
                               (dir / "out").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -67,23 +67,24 @@ TEST(LearnCli, OutDirectoryRoundTripsThroughEvaluate) {
 }
 
 TEST(LearnCli, Example3StoresAtStage1) {
-  const CliResult r = run_smg("learn '" + source_path("scenarios/example3.toml") + "' --iterations 200 --quiet");
+  const CliResult r =
+      run_smg("learn '" + source_path("scenarios/example5_2_users.toml") + "' --iterations 200 --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("t1 (omega 0, b 0): (3, 2)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("(1, 2)"), std::string::npos) << r.out;
 }
 
 TEST(SolveCli, StorageScenarioReportsTheLiftedNashConv) {
-  const CliResult r = run_smg("solve '" + source_path("scenarios/example2.toml") + "' --format json");
+  const CliResult r = run_smg("solve '" + source_path("scenarios/example3_3_users.toml") + "' --format json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json doc = json::parse(r.out);
   EXPECT_LE(std::abs(doc["storage_nashconv"]["mean_per_user"].get<double>()), 1e-9);
   EXPECT_GE(doc["storage_nashconv"]["mean_per_user"].get<double>(), 0);  // rounding is reported as 0
   EXPECT_GE(doc["storage_nashconv"]["sum_over_users"].get<double>(), 0);
   EXPECT_EQ(doc["storage_nashconv"]["method"], "markov MDP (exact)");
-  const CliResult t = run_smg("solve '" + source_path("scenarios/example2.toml") + "'");
+  const CliResult t = run_smg("solve '" + source_path("scenarios/example3_3_users.toml") + "'");
   EXPECT_NE(t.out.find("NashConv in G1"), std::string::npos);
-  const CliResult bad = run_smg("solve '" + source_path("scenarios/example3.toml") + "'");
+  const CliResult bad = run_smg("solve '" + source_path("scenarios/example5_2_users.toml") + "'");
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("needs linear utility"), std::string::npos) << bad.err;
 }
@@ -99,7 +100,7 @@ void expect_rejected(const std::string& args, const std::string& message, const 
 
 TEST(LearnCli, RejectsBadInputsWithoutOutput) {
   TempDir dir;
-  const std::string base = read_text(source_path("scenarios/example3.toml"));
+  const std::string base = read_text(source_path("scenarios/example5_2_users.toml"));
   auto scenario_with = [&](const std::string& from, const std::string& to, const std::string& name) {
     std::string text = base;
     const std::size_t at = text.find(from);
@@ -115,17 +116,17 @@ TEST(LearnCli, RejectsBadInputsWithoutOutput) {
   expect_rejected(scenario_with("initial_storage = 0", "initial_storage = 2", "init.toml"),
                   "users[0].initial_storage: value 2 is outside the storage levels 0..bmax = 0..1", dir);
   expect_rejected(scenario_with("cmax = 4", "cmax = 0", "cmax.toml"), "users[0].cmax: cmax = 0 < dmin = 1", dir);
-  expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --variant both", "--variant", dir);
-  expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --iterations 0", "--iterations", dir);
-  expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --policy-step-exponent 0.4",
+  expect_rejected("learn '" + source_path("scenarios/example3_3_users.toml") + "' --variant both", "--variant", dir);
+  expect_rejected("learn '" + source_path("scenarios/example3_3_users.toml") + "' --iterations 0", "--iterations", dir);
+  expect_rejected("learn '" + source_path("scenarios/example3_3_users.toml") + "' --policy-step-exponent 0.4",
                   "--policy-step-exponent", dir);
-  expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --nashconv tree --node-limit 10",
+  expect_rejected("learn '" + source_path("scenarios/example3_3_users.toml") + "' --nashconv tree --node-limit 10",
                   "--node-limit", dir);
 }
 
 TEST(LearnCli, RejectsBadHistogramsWithoutOutput) {
   TempDir dir;
-  const std::string base = read_text(source_path("scenarios/example2.toml"));
+  const std::string base = read_text(source_path("scenarios/example3_3_users.toml"));
   auto scenario_with = [&](const std::string& theta, const std::string& name) {
     std::string text = base;
     const std::string from = "theta = [0.9, 1, 1.1]   # three users";
@@ -156,7 +157,7 @@ TEST(LearnCli, RejectsBadHistogramsWithoutOutput) {
 
 TEST(EvaluateCli, RejectsBadPolicyFiles) {
   TempDir dir;
-  const std::string scenario = source_path("scenarios/example2.toml");
+  const std::string scenario = source_path("scenarios/example3_3_users.toml");
   ASSERT_EQ(run_smg("learn '" + scenario + "' --iterations 3 --quiet --out '" + (dir / "out").string() + "'").exit_code,
             0);
   const json good = json::parse(read_text(dir / "out" / "policy.json"));
@@ -195,9 +196,9 @@ TEST(EvaluateCli, RejectsBadPolicyFiles) {
 namespace smg::testing {
 namespace {
 
-// Example 3's chain and prices with households of the given [[users]] tables.
-std::string example3_households(const std::string& users) {
-  return "name = \"Example 3 households\"\n[renewables]\nforecast = [10, 2]\nlevels = [1, 0, -1]\n"
+// Example 5's chain and prices with households of the given [[users]] tables.
+std::string example5_households(const std::string& users) {
+  return "name = \"Example 5 households\"\n[renewables]\nforecast = [10, 2]\nlevels = [1, 0, -1]\n"
          "initial = [0, 1, 0]\ntransition = [[0.3, 0.4, 0.3], [0.3, 0.4, 0.3], [0.3, 0.4, 0.3]]\n"
          "[pricing]\nalpha = 1\nbeta = 1.5\ngamma1 = 1\ngamma2 = 1\n" +
          users;
@@ -210,7 +211,7 @@ const std::string kBatteryUsers =
 
 TEST(LearnCli, BatteryScenarioWritesTheStorageProfile) {
   TempDir dir;
-  write_text(dir / "h.toml", example3_households(kBatteryUsers));
+  write_text(dir / "h.toml", example5_households(kBatteryUsers));
   const CliResult r = run_smg("learn '" + (dir / "h.toml").string() + "' --iterations 200 --quiet --out '" +
                               (dir / "out").string() + "' --format json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -250,14 +251,14 @@ TEST(SolveCli, BatteryKeysKeepTheDemandGameOnlyWhereItLifts) {
       "[[users]]\ncount = 2\ntheta = 1.2\ndmax = 3\nbmax = 2\ncmax = 6\ncharge_efficiency = 0.9\n"
       "discharge_limit = 1\nthroughput_cost = 0.05\ngeneration = [1, 0]\n"
       "[[users]]\ntheta = 0.9\ndmax = 3\ncmax = 4\ngeneration_share = 0.15\n";
-  write_text(dir / "ok.toml", example3_households(linear));
+  write_text(dir / "ok.toml", example5_households(linear));
   const CliResult ok = run_smg("solve '" + (dir / "ok.toml").string() + "' --format json");
   ASSERT_EQ(ok.exit_code, 0) << ok.err;
   const json doc = json::parse(ok.out);
   EXPECT_LE(std::abs(doc["storage_nashconv"]["mean_per_user"].get<double>()), 1e-9);
   EXPECT_EQ(doc["storage_nashconv"]["method"], "markov MDP (exact)");
   // A battery that starts charged and loses energy: refused, with the file, the user and why.
-  write_text(dir / "full.toml", example3_households(linear + "[[users]]\ntheta = 1\ndmax = 2\nbmax = 1\ncmax = 3\n"
+  write_text(dir / "full.toml", example5_households(linear + "[[users]]\ntheta = 1\ndmax = 2\nbmax = 1\ncmax = 3\n"
                                                              "initial_storage = 1\nstanding_loss = 0.1\n"));
   for (const char* command : {"solve", "price"}) {
     const CliResult r = run_smg(std::string(command) + " '" + (dir / "full.toml").string() + "'");

@@ -152,7 +152,7 @@ using HistoryStrategy = std::function<int(const std::vector<int>& path, int b)>;
 /// Enumerates every renewable path, every joint action sequence of every user (each playing
 /// its class's strategy independently; user `deviator`, if any, plays `deviation` instead) and
 /// every outcome of every user's storage lottery (lower or upper neighbour of the expected
-/// next energy, keeping its mean), with its probability; payoffs straight from SPEC 2.3–2.4
+/// next energy, keeping its mean), with its probability; payoffs straight from docs/model.md 2.3–2.4
 /// and the battery costs, per user. Exponential: tiny games only.
 inline BruteForceValues brute_force_values(const Scenario& scenario, const StorageGame& game, const Policy& policy,
                                            std::size_t deviator = static_cast<std::size_t>(-1),

@@ -52,7 +52,7 @@ GenerationUnits generation_units(const StoragePhysics& p, const RenewableChain& 
 }  // namespace
 
 void require_liftable(const Population& users, const RenewableChain& chain) {
-  users.require_linear_utility("lifting the demand-game equilibrium (SPEC 3.5)");
+  users.require_linear_utility("lifting the demand-game equilibrium (docs/model.md 3.5)");
   std::vector<GenerationUnits> units;
   for (const StoragePhysics& p : users.physics) units.push_back(generation_units(p, chain));
   for (std::size_t i = 0; i < users.size(); ++i) {

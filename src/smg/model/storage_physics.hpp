@@ -10,7 +10,7 @@
 //   is ⌊β'⌋ or ⌊β'⌋ + 1 with the probabilities that keep E[b'] = β' (lottery rounding);
 //   the reward loses τ·(x + y) + h·b (throughput and holding costs).
 // The defaults (η_c = η_d = 1, λ = 0, no limits, no costs, no own generation) are the ideal
-// storage of SPEC 2.4: b' = b + d − c exactly.
+// storage of docs/model.md 2.4: b' = b + d − c exactly.
 
 #include <cstdint>
 #include <limits>
@@ -51,10 +51,10 @@ struct StoragePhysics {
   std::optional<double> generation_share;  ///< κ ≥ 0: own generation g^t = κ·max(e^t, 0)
   std::vector<double> generation;          ///< or g^t per stage (T values ≥ 0)
 
-  /// No key differs from the ideal storage of SPEC 2.4 (own generation aside).
+  /// No key differs from the ideal storage of docs/model.md 2.4 (own generation aside).
   bool ideal_storage() const;
   bool has_generation() const { return generation_share.has_value() || !generation.empty(); }
-  /// Everything at its default: the model of SPEC 2.4.
+  /// Everything at its default: the model of docs/model.md 2.4.
   bool is_default() const { return ideal_storage() && !has_generation(); }
   /// g at stage t (0-based) with renewable energy e. Stage games with e < 0 have probability 0
   /// (the chain refuses reachable ones); there g counts e as 0.

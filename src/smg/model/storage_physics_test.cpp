@@ -16,7 +16,7 @@ TEST(StoragePhysics, DefaultsAreIdealStorage) {
     for (std::int32_t d = 0; d <= 3; ++d)
       for (std::int32_t c = 0; c <= 7; ++c) {
         const std::optional<StorageStep> s = ideal.step(b, 3, d, c, 0);
-        const bool feasible = b + d - 3 <= c && c <= b + d;  // SPEC 2.4
+        const bool feasible = b + d - 3 <= c && c <= b + d;  // docs/model.md 2.4
         ASSERT_EQ(s.has_value(), feasible) << b << " " << d << " " << c;
         if (!s) continue;
         EXPECT_EQ(s->next, b + d - c);  // exactly, as a double

@@ -11,7 +11,7 @@
 namespace smg {
 namespace {
 
-// Value of a pure policy of user i in its MDP (SPEC 4.5), by enumerating renewable paths and
+// Value of a pure policy of user i in its MDP (docs/model.md 4.5), by enumerating renewable paths and
 // the storage lotteries of the documented battery dynamics (tests' reference_step).
 double mdp_policy_value(const Scenario& s, const StorageGame& game, std::size_t i, const std::vector<double>& belief,
                         const std::vector<std::int32_t>& actions) {

@@ -1,5 +1,5 @@
 #pragma once
-// The full storage game G1 (SPEC 2.4–2.5) laid out flat for its solvers, on classes of
+// The full storage game G1 (docs/model.md 2.4–2.5) laid out flat for its solvers, on classes of
 // identical users. Users with identical parameters (θ or utility table, D, B, C, initial
 // storage) form a class: index i of StorageGame and of every G1 algorithm is a class with
 // count(i) ≥ 1 members, who start identical, get identical beliefs and take identical
@@ -77,8 +77,8 @@ class StorageGame {
   std::int32_t max_consumption(std::size_t i) const { return kind(i).max_consumption; }
   /// Battery physics and own generation of class i (docs/storage-game.md).
   const StoragePhysics& physics(std::size_t i) const { return physics_[static_cast<std::size_t>(kind(i).physics)]; }
-  /// True when every action of class i moves b to b + d − c surely and costs nothing (SPEC
-  /// 2.4's ideal storage without own generation); solvers may use that structure.
+  /// True when every action of class i moves b to b + d − c surely and costs nothing (the
+  /// ideal storage of docs/model.md 2.4 without own generation); solvers may use that structure.
   bool ideal_storage(std::size_t i) const { return kind(i).ideal; }
   /// Own generation g_i at stage game (t, l).
   double own_generation(std::size_t i, int t, int l) const { return physics(i).own_generation(t, energy(t, l)); }
@@ -241,7 +241,7 @@ struct PurePolicy {
 struct Policy {
   std::vector<double> probability;
 
-  /// Every feasible action equally likely at every state (SPEC 4.6 start).
+  /// Every feasible action equally likely at every state (docs/model.md 4.6 start).
   static Policy uniform(const StorageGame& game);
   /// One-hot distributions of a pure profile.
   static Policy from_pure(const StorageGame& game, const PurePolicy& pure);
@@ -251,7 +251,7 @@ struct Policy {
 /// every allocation of one).
 void require_policy_memory(const StorageGame& game);
 
-/// The lifted G2 equilibrium (SPEC 3.5) per class: a(t, e, b) = (d*(t, e), d*(t, e) + y(b) + ĝ)
+/// The lifted G2 equilibrium (docs/model.md 3.5) per class: a(t, e, b) = (d*(t, e), d*(t, e) + y(b) + ĝ)
 /// with y(b) the whole units the battery delivers at b (b for ideal storage) and ĝ own
 /// generation in whole units. `demands` is over users, as DemandGameSolution::demands.
 /// Throws smg::Error unless the population is liftable (require_liftable) and every class's
