@@ -216,7 +216,7 @@ TEST(NashConv, OwnGenerationBeyondCmaxBreaksTheLiftedEquilibrium) {
   bool buys = false;
   for (int t = 0; t < game.stages(); ++t)
     for (int l = 0; l < game.levels(); ++l) {
-      const std::int32_t d = g2.demands[static_cast<std::size_t>(t * game.levels() + l) * 2];
+      const std::int32_t d = g2.demands(static_cast<std::size_t>(t * game.levels() + l), 0);
       buys = buys || d > 0;
       const int k = find_action(game, 0, t, l, 0, d, 2);
       ASSERT_GE(k, 0);

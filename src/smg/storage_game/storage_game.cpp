@@ -165,7 +165,7 @@ StorageGame::StorageGame(const Scenario& scenario, UserClasses grouping)
         if (same(kinds_[j])) kk = j;
     if (kk == kinds_.size()) {
       const StoragePhysics& p = physics_[static_cast<std::size_t>(k0.physics)];
-      Kind kind{k0.dmin, k0.dmax, k0.bmax, k0.cmax, k0.physics, p.is_default(), {}, {0}};
+      Kind kind{k0.dmin, k0.dmax, k0.bmax, k0.cmax, k0.physics, p.is_default(), {}, {0}, 0};
       // Sizes first, overflow-safe, before anything is allocated: the solvers index a class's
       // T·L·(bmax + 1) states and its action probabilities (Σ over stage games and levels) in int.
       constexpr std::int64_t kIndexLimit = std::numeric_limits<int>::max();

@@ -197,9 +197,9 @@ class StorageGame {
     std::int32_t dmin = 0, dmax = 0, bmax = 0, cmax = 0;
     std::int32_t physics = 0;               ///< index into physics_
     bool ideal = true;                      ///< see ideal_storage()
-    std::int32_t max_consumption = 0;       ///< see max_consumption()
     std::vector<std::int32_t> table;        ///< action table per stage game s (one entry if shared)
     std::vector<std::size_t> stage_offset;  ///< probabilities before stage game s; T·L + 1 entries
+    std::int32_t max_consumption = 0;       ///< see max_consumption()
   };
   const Kind& kind(std::size_t i) const { return kinds_[static_cast<std::size_t>(kind_[i])]; }
   const ActionTable& table(std::size_t i, int t, int l) const {
