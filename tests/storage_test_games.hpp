@@ -2,8 +2,11 @@
 // Small random storage games for the G1 tests, and an independent brute-force evaluator
 // that enumerates every joint outcome (renewable path × every user's action at every stage).
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
+#include <optional>
+#include <stdexcept>
 #include <vector>
 
 #include "smg/leader/leader_payoff.hpp"
@@ -19,7 +22,26 @@ struct TinyGameSpec {
   std::int32_t dmin = 0, dmax = 2, bmax = 1, cmax = 3;
   bool nonlinear = true;      ///< random utility tables instead of θ
   bool sparse_chain = false;  ///< some zero transition probabilities
+  /// Battery physics and own generation of every user (default: ideal storage).
+  StoragePhysics physics = {};
+  /// If set, user i gets physics with random efficiencies, losses, limits, costs and (every
+  /// other user) own generation, drawn from the seed: the random-transition tests.
+  bool random_battery = false;
 };
+
+/// Random battery physics for the tests: lossy, rate-limited, costly, some own generation.
+inline StoragePhysics random_physics(Rng& rng, std::size_t user) {
+  StoragePhysics p;
+  p.charge_efficiency = 0.6 + 0.4 * rng.uniform01();
+  p.discharge_efficiency = 0.6 + 0.4 * rng.uniform01();
+  p.standing_loss = 0.2 * rng.uniform01();
+  p.charge_limit = rng.uniform01() < 0.5 ? StoragePhysics::kNoLimit : 0.5 + 1.5 * rng.uniform01();
+  p.discharge_limit = rng.uniform01() < 0.5 ? StoragePhysics::kNoLimit : 0.5 + 1.5 * rng.uniform01();
+  p.throughput_cost = 0.1 * rng.uniform01();
+  p.holding_cost = 0.05 * rng.uniform01();
+  if (user % 2 == 1) p.generation_share = 0.2 * rng.uniform01();
+  return p;
+}
 
 inline Scenario tiny_scenario(std::uint64_t seed, const TinyGameSpec& spec) {
   Rng rng(seed);
@@ -47,6 +69,14 @@ inline Scenario tiny_scenario(std::uint64_t seed, const TinyGameSpec& spec) {
     g.key = "users[" + std::to_string(i) + "]";
     g.dmin = spec.dmin, g.dmax = spec.dmax, g.bmax = spec.bmax, g.cmax = spec.cmax;
     g.initial_storage = static_cast<std::int32_t>(rng.uniform_int(0, spec.bmax));
+    g.physics = spec.random_battery ? random_physics(rng, i) : spec.physics;
+    if (spec.bmax == 0) {  // the battery keys need a battery; own generation does not
+      const auto share = g.physics.generation_share;
+      const auto list = g.physics.generation;
+      g.physics = {};
+      g.physics.generation_share = share;
+      g.physics.generation = list;
+    }
     if (spec.nonlinear) {
       double h = 0;
       for (int c = 0; c <= spec.cmax; ++c) g.utility.push_back(h), h += 1.5 * rng.uniform01();
@@ -70,7 +100,7 @@ inline Policy random_policy(const StorageGame& game, std::uint64_t seed, double 
       for (int l = 0; l < game.levels(); ++l)
         for (int b = 0; b < game.storage_levels(i); ++b) {
           double* pi = p.probability.data() + game.probability_index(i, t, l, b);
-          const int count = game.action_count(i, b);
+          const int count = game.action_count(i, t, l, b);
           double sum = 0;
           for (int k = 0; k < count; ++k) sum += (pi[k] = rng.uniform01() < sparsity ? 0.0 : rng.uniform01());
           if (sum == 0) pi[rng.uniform_int(0, count - 1)] = sum = 1;
@@ -84,20 +114,85 @@ struct BruteForceValues {
   double leader = 0;
 };
 
-/// Enumerates every renewable path and every joint action sequence of every user (each
-/// playing its class's strategy independently) with its probability; payoffs straight from
-/// docs/model.md 2.3–2.4, per user. Exponential: tiny games only.
-inline BruteForceValues brute_force_values(const Scenario& scenario, const StorageGame& game, const Policy& policy) {
+/// The battery step written out again from docs/storage-game.md (not StoragePhysics::step):
+/// the expected next stored energy and the cost of action (d, c) at level b with own
+/// generation g, or nothing if the action is infeasible.
+struct ReferenceStep {
+  double next = 0, cost = 0;
+  double charged = 0, delivered = 0, curtailed = 0, lost = 0;
+};
+inline std::optional<ReferenceStep> reference_step(const StoragePhysics& p, int b, int bmax, int d, int c, double g) {
+  const double held = b - p.standing_loss * b;
+  double charged = 0, delivered = 0, curtailed = 0;
+  if (c <= d + g) {  // surplus: the battery takes what its rate and room allow, generation is curtailed
+    const double surplus = d + g - c;
+    charged = std::min({surplus, p.charge_limit, (bmax - held) / p.charge_efficiency});
+    curtailed = surplus - charged;
+    if (curtailed > g + 1e-9) return std::nullopt;
+  } else {
+    delivered = c - d - g;
+    if (delivered > p.discharge_limit + 1e-9 || delivered > p.discharge_efficiency * held + 1e-9) return std::nullopt;
+  }
+  const double next = held + p.charge_efficiency * charged - delivered / p.discharge_efficiency;
+  return ReferenceStep{next,      p.throughput_cost * (charged + delivered) + p.holding_cost * b,
+                       charged,   delivered,
+                       curtailed, b + charged - delivered - next};
+}
+
+/// Own generation at stage t with energy e, from the scenario's keys.
+inline double reference_generation(const StoragePhysics& p, int t, double e) {
+  if (p.generation_share) return *p.generation_share * (e > 0 ? e : 0);
+  return p.generation.empty() ? 0 : p.generation[static_cast<std::size_t>(t)];
+}
+
+/// A pure strategy of one user that may use the whole history: the local action index given
+/// the renewable path l¹..l^t (path.size() = t + 1) and the user's own storage level.
+using HistoryStrategy = std::function<int(const std::vector<int>& path, int b)>;
+
+/// Enumerates every renewable path, every joint action sequence of every user (each playing
+/// its class's strategy independently; user `deviator`, if any, plays `deviation` instead) and
+/// every outcome of every user's storage lottery (lower or upper neighbour of the expected
+/// next energy, keeping its mean), with its probability; payoffs straight from docs/model.md 2.3–2.4
+/// and the battery costs, per user. Exponential: tiny games only.
+inline BruteForceValues brute_force_values(const Scenario& scenario, const StorageGame& game, const Policy& policy,
+                                           std::size_t deviator = static_cast<std::size_t>(-1),
+                                           const HistoryStrategy& deviation = {}) {
   const std::size_t n = game.users();
   const std::vector<std::uint32_t> of = game.user_classes();
+  const Population& users = scenario.users;
   BruteForceValues r;
   r.values.assign(n, 0.0);
-  std::vector<int> storage(n);
-  for (std::size_t i = 0; i < n; ++i) storage[i] = scenario.users.initial_storage[i];
+  std::vector<int> storage(n), path;
+  for (std::size_t i = 0; i < n; ++i) storage[i] = users.initial_storage[i];
   std::vector<std::vector<StorageAction>> joints(static_cast<std::size_t>(game.stages()),
                                                  std::vector<StorageAction>(n));
+  std::vector<std::vector<double>> nexts(static_cast<std::size_t>(game.stages()), std::vector<double>(n));
   std::function<void(int, int, double)> stage;
   std::function<void(int, int, double, std::size_t)> choose;
+  std::function<void(int, int, double, std::size_t, std::vector<int>&)> move;
+  // users j.. draw their next level (lower or upper neighbour), then the chain moves on
+  move = [&](int t, int l, double p, std::size_t j, std::vector<int>& next) {
+    if (p == 0) return;
+    if (j == n) {
+      const std::vector<int> saved = storage;
+      storage = next;
+      for (int to = 0; to < game.levels(); ++to) {
+        path.push_back(to);
+        stage(t + 1, to, p * scenario.chain.transition(t, l, to));
+        path.pop_back();
+      }
+      storage = saved;
+      return;
+    }
+    const double beta = nexts[static_cast<std::size_t>(t)][j];
+    const double low = std::floor(beta + 1e-9), high = beta - low > 1e-9 ? beta - low : 0.0;
+    next[j] = static_cast<int>(low);
+    move(t, l, p * (1 - high), j + 1, next);
+    if (high > 0) {
+      next[j] = static_cast<int>(low) + 1;
+      move(t, l, p * high, j + 1, next);
+    }
+  };
   // choose actions of users i.. at (t, l), then pay and move on
   choose = [&](int t, int l, double p, std::size_t i) {
     if (p == 0) return;
@@ -107,26 +202,41 @@ inline BruteForceValues brute_force_values(const Scenario& scenario, const Stora
       for (const StorageAction& a : joint) D += a.demand;
       const double e = scenario.chain.energy(t, l);
       const double price = scenario.pricing.price(D, e, n);
-      for (std::size_t j = 0; j < n; ++j)
-        r.values[j] += p * (scenario.users.utility(j, joint[j].consumption) - price * joint[j].demand);
+      for (std::size_t j = 0; j < n; ++j) {
+        const StoragePhysics& physics = users.storage_physics(j);
+        const std::optional<ReferenceStep> step =
+            reference_step(physics, storage[j], users.bmax[j], joint[j].demand, joint[j].consumption,
+                           reference_generation(physics, t, e));
+        if (!step) throw std::logic_error("the game offers an action the reference dynamics forbid");
+        r.values[j] += p * (users.utility(j, joint[j].consumption) - price * joint[j].demand - step->cost);
+        nexts[static_cast<std::size_t>(t)][j] = step->next;
+      }
       r.leader += p * stage_leader_payoff(*scenario.leader, price, D, e);
-      std::vector<int> saved = storage;
-      for (std::size_t j = 0; j < n; ++j) storage[j] += joint[j].demand - joint[j].consumption;
-      if (t + 1 < game.stages())
-        for (int to = 0; to < game.levels(); ++to) stage(t + 1, to, p * scenario.chain.transition(t, l, to));
-      storage = saved;
+      if (t + 1 < game.stages()) {
+        std::vector<int> next(n);
+        move(t, l, p, 0, next);
+      }
       return;
     }
     const int b = storage[i];
     const std::size_t c = of[i];
+    if (i == deviator) {
+      const int k = deviation(path, b);
+      joint[i] = game.action(c, t, l, b, k);
+      choose(t, l, p, i + 1);
+      return;
+    }
     const double* pi = policy.probability.data() + game.probability_index(c, t, l, b);
-    for (int k = 0; k < game.action_count(c, b); ++k) {
-      joint[i] = game.action(c, b, k);
+    for (int k = 0; k < game.action_count(c, t, l, b); ++k) {
+      joint[i] = game.action(c, t, l, b, k);
       choose(t, l, p * pi[k], i + 1);
     }
   };
   stage = [&](int t, int l, double p) { choose(t, l, p, 0); };
-  for (int l = 0; l < game.levels(); ++l) stage(0, l, scenario.chain.initial()[l]);
+  for (int l = 0; l < game.levels(); ++l) {
+    path = {l};
+    stage(0, l, scenario.chain.initial()[l]);
+  }
   return r;
 }
 

@@ -82,7 +82,7 @@ TEST(FictitiousPlay, NashConvDecreasesTowardZeroOnExample2) {
       for (int b = 0; b < game.storage_levels(i); ++b) {
         const double* pi = r.policy.probability.data() + game.probability_index(i, 1, 0, b);
         double sum = 0;
-        for (int k = 0; k < game.action_count(i, b); ++k) sum += pi[k];
+        for (int k = 0; k < game.action_count(i, 1, 0, b); ++k) sum += pi[k];
         EXPECT_NEAR(sum, 1, 1e-12);
       }
   }
@@ -191,12 +191,13 @@ TEST(Example3, LearnedPolicyStoresAtStage1) {
   for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {
     const FictitiousPlayResult r = fictitious_play(game, thousand_iterations(variant));
     for (std::size_t i = 0; i < game.classes(); ++i) {
-      const int store = find_action(game, i, 0, 3, 2);
+      const int store = find_action(game, i, 0, 1, 0, 3, 2);
       ASSERT_GE(store, 0);
       EXPECT_GT(r.policy.probability[game.probability_index(i, 0, 1, 0) + static_cast<std::size_t>(store)], 0.99);
-      const int release = find_action(game, i, 1, 1, 2);
-      for (int l = 0; l < 3; ++l)
+      for (int l = 0; l < 3; ++l) {
+        const int release = find_action(game, i, 1, l, 1, 1, 2);
         EXPECT_GT(r.policy.probability[game.probability_index(i, 1, l, 1) + static_cast<std::size_t>(release)], 0.99);
+      }
     }
     // NashConv falls like the weight 1/(k+1) left on the uniform start.
     EXPECT_LT(nashconv_at(r, 1000), 0.005);
@@ -218,6 +219,50 @@ TEST(Example3, FasterStepsReachNashConvBelowOneMillionth) {
       EXPECT_TRUE(r.nashconv.back().certificate) << r.nashconv.back().method;
       EXPECT_LE(r.nashconv.back().mean_per_user, 1e-6) << file << " " << to_string(variant);
     }
+  }
+}
+
+}  // namespace
+}  // namespace smg
+
+namespace smg {
+namespace {
+
+// Example 5's households with a 90 % round-trip battery (η_c = η_d = √0.9), a standing loss,
+// a throughput cost and rooftop PV for some: b' is a lottery, classes split over levels.
+Scenario example5_with_batteries() {
+  Scenario s = load_scenario(testing::source_path("scenarios/example5_2_users.toml"));
+  UserGroup battery;
+  battery.key = "users[0]", battery.count = 3, battery.utility = {0, 0.9, 1.8, 1.8, 1.8};
+  battery.dmin = 1, battery.dmax = 3, battery.bmax = 1, battery.cmax = 4;
+  battery.physics.charge_efficiency = battery.physics.discharge_efficiency = std::sqrt(0.9);
+  battery.physics.standing_loss = 0.02;
+  battery.physics.throughput_cost = 0.01;
+  UserGroup pv = battery;
+  pv.key = "users[1]", pv.count = 2;
+  pv.physics.generation_share = 0.05;
+  s.users = Population::from_groups({battery, pv});
+  s.validate();
+  return s;
+}
+
+TEST(FictitiousPlay, LearnsWithLossyBatteriesAndOwnGeneration) {
+  const Scenario s = example5_with_batteries();
+  const StorageGame game(s);
+  ASSERT_EQ(game.classes(), 2u);
+  for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {
+    SCOPED_TRACE(to_string(variant));
+    const FictitiousPlayResult r = fictitious_play(game, thousand_iterations(variant, 0.6));
+    for (const NashConvPoint& p : r.nashconv) {
+      EXPECT_TRUE(p.certificate);
+      EXPECT_GE(p.mean_per_user, 0);
+    }
+    // From 2.0 at the uniform start (measured: 0.0175 / 0.0143 at 10, 2.5e-4 / 2.9e-4 at 100,
+    // 5.7e-4 / 2.4e-5 at 1000 for sampled / expected).
+    EXPECT_GT(nashconv_at(r, 0), 1);
+    EXPECT_LT(nashconv_at(r, 100), 0.01);
+    EXPECT_LT(nashconv_at(r, 1000), 0.002);
+    EXPECT_EQ(fictitious_play(game, thousand_iterations(variant, 0.6)).policy.probability, r.policy.probability);
   }
 }
 

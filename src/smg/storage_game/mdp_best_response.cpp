@@ -5,16 +5,88 @@
 #include <limits>
 
 #include "smg/model/error.hpp"
+#include "smg/storage_game/stage_kernel.hpp"
 #include "smg/util/parallel.hpp"
 
 namespace smg {
 
+namespace {
+
+constexpr double kTie = 1e-12;
+
+// Ideal storage (b' = b + d − c surely, no costs): with s = b + d available, c ∈ [max(0, s − bmax),
+// min(cmax, s)] and b' = s − c, so the best consumption depends on s only: g(s) = max_c H(c) +
+// E V(e', s − c). Then the best action at b maximises −P·d + g(b + d) over d: O(B·(D + B))
+// instead of O(B·D·B).
+void ideal_stage(const StorageGame& game, std::size_t i, int t, int l, double m, const double* H,
+                 const double* continuation, double* value, std::int32_t* actions, MdpWorkspace& work) {
+  const int B = game.storage_levels(i), bmax = B - 1, dmin = game.dmin(i), dmax = game.dmax(i);
+  const int cmax = game.cmax(i), smax = bmax + dmax;
+  for (int avail = dmin; avail <= smax; ++avail) {
+    const int lo = std::max(0, avail - bmax), hi = std::min(cmax, avail);
+    double best = -std::numeric_limits<double>::infinity();
+    int best_c = lo;
+    for (int c = lo; c <= hi; ++c) {
+      const double v = H[c] + continuation[avail - c];
+      if (c == lo || v > best + kTie * (1 + std::abs(best))) best = v, best_c = c;
+    }
+    work.best_given_available[static_cast<std::size_t>(avail)] = best;  // −∞ if no c fits
+    work.consumption_given_available[static_cast<std::size_t>(avail)] = best_c;
+  }
+  const double a = game.slope(t, l), price_b = game.intercept(t, l);
+  for (int b = 0; b < B; ++b) {
+    double best = -std::numeric_limits<double>::infinity();
+    int best_k = -1, offset = 0;  // local index of (d, lo(d)) at level b
+    for (int d = dmin; d <= dmax; ++d) {
+      const int avail = b + d;
+      const int lo = std::max(0, avail - bmax), hi = std::min(cmax, avail);
+      if (lo > hi) continue;
+      const double v = work.best_given_available[static_cast<std::size_t>(avail)] - (a * (d + m) + price_b) * d;
+      if (best_k < 0 || v > best + kTie * (1 + std::abs(best)))
+        best = v, best_k = offset + work.consumption_given_available[static_cast<std::size_t>(avail)] - lo;
+      offset += hi - lo + 1;
+    }
+    value[b] = best;
+    actions[b] = best_k;
+  }
+}
+
+// Any storage: the lottery and the cost of an action depend on its net purchase j = d − c
+// only (StorageGame::net_flows), so per level b first W(j) = E V(e', b'(j)) − cost(j), then
+// the best action maximises H(c) + W(d − c) − P·d over the feasible (d, c) in their order.
+void general_stage(const StorageGame& game, std::size_t i, int t, int l, double m, const double* H,
+                   const double* continuation, double* value, std::int32_t* actions, MdpWorkspace& work) {
+  const int B = game.storage_levels(i), dmin = game.dmin(i), dmax = game.dmax(i), cmax = game.cmax(i);
+  const double a = game.slope(t, l), price_b = game.intercept(t, l);
+  for (int b = 0; b < B; ++b) {
+    const StorageGame::NetFlows flows = game.net_flows(i, t, l, b);
+    work.flow_value.resize(static_cast<std::size_t>(flows.j_high - flows.j_low + 1));  // W(j)
+    double* W = work.flow_value.data() - flows.j_low;
+    for (int j = flows.j_low; j <= flows.j_high; ++j)
+      W[j] = detail::expected_next(continuation, flows.next[j - flows.j_low]) - flows.cost[j - flows.j_low];
+    double best = -std::numeric_limits<double>::infinity();
+    int best_k = 0, k = 0;
+    for (int d = dmin; d <= dmax; ++d) {
+      const int lo = std::max(0, d - flows.j_high), hi = std::min(cmax, d - flows.j_low);
+      if (lo > hi) continue;
+      const double payment = (a * (d + m) + price_b) * d;
+      for (int c = lo; c <= hi; ++c, ++k) {
+        const double v = H[c] + W[d - c] - payment;
+        if (k == 0 || v > best + kTie * (1 + std::abs(best))) best = v, best_k = k;
+      }
+    }
+    value[b] = best;
+    actions[b] = best_k;
+  }
+}
+
+}  // namespace
+
 double mdp_best_response(const StorageGame& game, std::size_t i, const double* belief, std::int32_t* actions,
                          MdpWorkspace& work) {
   const int T = game.stages(), L = game.levels(), B = game.storage_levels(i);
-  const int bmax = B - 1, dmin = game.dmin(i), dmax = game.dmax(i);
-  // c ≤ b + d ≤ bmax + dmax: H beyond that is never used (cmax may be far larger).
-  const int cmax = std::min(game.cmax(i), bmax + dmax);
+  // H beyond the largest feasible c is never used (cmax may be far larger).
+  const int cmax = game.max_consumption(i);
   work.utility.resize(static_cast<std::size_t>(cmax + 1));
   for (int c = 0; c <= cmax; ++c) work.utility[static_cast<std::size_t>(c)] = game.utility(i, c);
   const double* H = work.utility.data();
@@ -22,13 +94,12 @@ double mdp_best_response(const StorageGame& game, std::size_t i, const double* b
   work.value_next.assign(width, 0.0);  // V_{t+1}(l, b); 0 after the last stage
   work.value_now.assign(width, 0.0);
   work.continuation.assign(static_cast<std::size_t>(B), 0.0);
-  // With s = b + d available, c ∈ [max(0, s − bmax), min(cmax, s)] and b' = s − c, so the
-  // best consumption depends on s only: g(s) = max_c H(c) + E V(e', s − c). Then the best
-  // action at b maximises −P·d + g(b + d) over d: O(B·(D + B)) instead of O(B·D·B).
-  const int smax = bmax + dmax;
-  work.best_given_available.resize(static_cast<std::size_t>(smax + 1));
-  work.consumption_given_available.resize(static_cast<std::size_t>(smax + 1));
-  constexpr double kTie = 1e-12;
+  const bool ideal = game.ideal_storage(i);
+  if (ideal) {
+    const std::size_t smax = static_cast<std::size_t>(B - 1 + game.dmax(i));
+    work.best_given_available.resize(smax + 1);
+    work.consumption_given_available.resize(smax + 1);
+  }
   for (int t = T - 1; t >= 0; --t) {
     for (int l = 0; l < L; ++l) {
       // E[V_{t+1}(e', b') | e] for every b'
@@ -41,34 +112,13 @@ double mdp_best_response(const StorageGame& game, std::size_t i, const double* b
               work.continuation[static_cast<std::size_t>(b)] +=
                   q * work.value_next[static_cast<std::size_t>(to * B + b)];
         }
-      for (int avail = dmin; avail <= smax; ++avail) {
-        const int lo = std::max(0, avail - bmax), hi = std::min(cmax, avail);
-        double best = -std::numeric_limits<double>::infinity();
-        int best_c = lo;
-        for (int c = lo; c <= hi; ++c) {
-          const double v = H[c] + work.continuation[static_cast<std::size_t>(avail - c)];
-          if (c == lo || v > best + kTie * (1 + std::abs(best))) best = v, best_c = c;
-        }
-        work.best_given_available[static_cast<std::size_t>(avail)] = best;  // −∞ if no c fits
-        work.consumption_given_available[static_cast<std::size_t>(avail)] = best_c;
-      }
-      const double a = game.slope(t, l), price_b = game.intercept(t, l);
+      double* value = work.value_now.data() + l * B;
+      std::int32_t* chosen = actions + (t * L + l) * B;
       const double m = belief[t * L + l];
-      for (int b = 0; b < B; ++b) {
-        double best = -std::numeric_limits<double>::infinity();
-        int best_k = -1, offset = 0;  // local index of (d, lo(d)) at level b
-        for (int d = dmin; d <= dmax; ++d) {
-          const int avail = b + d;
-          const int lo = std::max(0, avail - bmax), hi = std::min(cmax, avail);
-          if (lo > hi) continue;
-          const double v = work.best_given_available[static_cast<std::size_t>(avail)] - (a * (d + m) + price_b) * d;
-          if (best_k < 0 || v > best + kTie * (1 + std::abs(best)))
-            best = v, best_k = offset + work.consumption_given_available[static_cast<std::size_t>(avail)] - lo;
-          offset += hi - lo + 1;
-        }
-        work.value_now[static_cast<std::size_t>(l * B + b)] = best;
-        actions[(t * L + l) * B + b] = best_k;
-      }
+      if (ideal)
+        ideal_stage(game, i, t, l, m, H, work.continuation.data(), value, chosen, work);
+      else
+        general_stage(game, i, t, l, m, H, work.continuation.data(), value, chosen, work);
     }
     work.value_next.swap(work.value_now);
   }
