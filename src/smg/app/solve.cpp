@@ -29,7 +29,7 @@ DemandGameOptions LowerLevelSettings::options(const Scenario& scenario) const {
 
 void require_demand_game(const Scenario& scenario) {
   try {
-    smg::require_demand_game(scenario.users);
+    smg::require_demand_game(scenario.users, scenario.chain);
   } catch (const Error& e) {
     if (scenario.source.empty()) throw;
     throw Error(fmt::format("{}: {}", scenario.source, e.what()));

@@ -24,18 +24,6 @@ const char* const kChromium = "/usr/bin/chromium";
 
 std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
 
-std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream in(read_text(p));
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> cells;
-    std::stringstream cs(line);
-    for (std::string c; std::getline(cs, c, ',');) cells.push_back(c);
-    rows.push_back(cells);
-  }
-  return rows;
-}
-
 struct PngSize {
   bool valid = false;
   std::uint32_t width = 0, height = 0;
@@ -73,8 +61,8 @@ class ReportCommand : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = std::make_unique<TempDir>();
-    result_ = std::make_unique<CliResult>(
-        run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) + " --out " + quote(report()) + " --quiet"));
+    result_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) +
+                                                  " --out " + quote(report()) + " --quiet"));
   }
   static void TearDownTestSuite() {
     result_.reset();
@@ -225,8 +213,8 @@ TEST_F(ReportCommand, HeadlessChromiumRendersThePageWithItsImages) {
 
 TEST_F(ReportCommand, FipIsLeftOutAboveTheUserLimitAndThePageSaysSo) {
   TempDir dir;
-  const CliResult r = run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) + " --out " + quote(dir / "r") +
-                              " --fip-max-users 49 --quiet");
+  const CliResult r = run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) + " --out " +
+                              quote(dir / "r") + " --fip-max-users 49 --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(dir / "r/fip"));
   EXPECT_FALSE(fs::exists(dir / "r/figures/fip_convergence.png"));
@@ -240,8 +228,8 @@ TEST_F(ReportCommand, AFailingPlotterLeavesTheEarlierReportAsItWas) {
   write_text(dir / "broken.py", "import sys\nprint('broken plotter', file=sys.stderr)\nsys.exit(2)\n");
   fs::create_directories(dir / "r");
   write_text(dir / "r/index.html", "an old page");
-  const CliResult r = run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) + " --out " + quote(dir / "r") +
-                              " --plotter " + quote(dir / "broken.py") + " --quiet");
+  const CliResult r = run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) + " --out " +
+                              quote(dir / "r") + " --plotter " + quote(dir / "broken.py") + " --quiet");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("broken plotter"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("smg: error: the plotting script"), std::string::npos) << r.err;
@@ -316,8 +304,8 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
   }
   // Learning results of a short smg learn run on Example 3, broken the same way.
   TempDir learned;
-  const CliResult learn = run_smg("learn " + quote(source_path("scenarios/example3_3_users.toml")) + " --iterations 20 --out " +
-                                  quote(learned / "learn"));
+  const CliResult learn = run_smg("learn " + quote(source_path("scenarios/example3_3_users.toml")) +
+                                  " --iterations 20 --out " + quote(learned / "learn"));
   ASSERT_EQ(learn.exit_code, 0) << learn.err;
   const std::string actions = read_text(learned / "learn/action_probabilities.csv");
   std::string bad_probability = actions;
@@ -370,6 +358,23 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
        "iteration,class,t,level,omega,d,c,probability\n0,1,1,1,2,0,0,1\n",
        "--learn {}/learn --figures action_probabilities",
        {"learn/action_probabilities.csv: has no column b"}},
+      {"missing storage_profile.csv",
+       "learn/storage_profile.csv",
+       "",
+       "--learn {}/learn --figures storage_profile",
+       {"learn/storage_profile.csv: is missing"}},
+      {"storage_profile.csv without column soc",
+       "learn/storage_profile.csv",
+       "class,count,bmax,t,level,omega,e,probability,charge,discharge,lost,curtailed,generation,storage_cost,price,"
+       "loss_value\n1,2,1,1,1,0,10,1,0,0,0,0,0,0,1,0\n",
+       "--learn {}/learn --figures storage_profile",
+       {"learn/storage_profile.csv: has no column soc"}},
+      {"negative loss",
+       "learn/storage_profile.csv",
+       "class,count,bmax,t,level,omega,e,probability,soc,charge,discharge,lost,curtailed,generation,storage_cost,"
+       "price,loss_value\n1,2,1,1,1,0,10,1,0,0,0,-0.5,0,0,0,1,0\n",
+       "--learn {}/learn --figures storage_profile",
+       {"learn/storage_profile.csv: line 2, column lost: -0.5 is negative"}},
       {"missing stages.csv", "solve/stages.csv", "", "--solve {}/solve", {"solve/stages.csv: is missing"}},
       {"empty stages.csv", "solve/stages.csv", "\n", "--solve {}/solve", {"solve/stages.csv: is empty"}},
       {"non-number",
@@ -454,10 +459,12 @@ std::unique_ptr<TempDir> ReportLearning::dir_;
 std::unique_ptr<CliResult> ReportLearning::example2_;
 std::unique_ptr<CliResult> ReportLearning::example3_;
 
-const std::vector<std::string> kLearningFigures = {"figures/nashconv.png", "figures/action_probabilities.png"};
-const std::vector<std::string> kLearningFiles = {"learn/learn.json",  "learn/nashconv.csv",
-                                                 "learn/classes.csv", "learn/action_probabilities.csv",
-                                                 "learn/policy.csv",  "learn/policy.json"};
+// Examples 3 and 5 have storage: the storage-profile figure and its file too.
+const std::vector<std::string> kLearningFigures = {"figures/nashconv.png", "figures/action_probabilities.png",
+                                                   "figures/storage_profile.png"};
+const std::vector<std::string> kLearningFiles = {
+    "learn/learn.json", "learn/nashconv.csv", "learn/classes.csv",        "learn/action_probabilities.csv",
+    "learn/policy.csv", "learn/policy.json",  "learn/storage_profile.csv"};
 
 void expect_learning_report(const fs::path& report) {
   for (const std::string& f : kLearningFiles) EXPECT_TRUE(fs::is_regular_file(report / f)) << f;
@@ -534,8 +541,8 @@ TEST_F(ReportLearning, Example3WithAUtilityTableLeavesOutTheDemandGame) {
 TEST_F(ReportLearning, ReportsAreByteReproducible) {
   ASSERT_EQ(example3().exit_code, 0) << example3().err;
   TempDir again;
-  const CliResult r =
-      run_smg("report " + quote(source_path("scenarios/example5_2_users.toml")) + " --out " + quote(again / "r3") + " --quiet");
+  const CliResult r = run_smg("report " + quote(source_path("scenarios/example5_2_users.toml")) + " --out " +
+                              quote(again / "r3") + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"index.html", "learn/nashconv.csv", "learn/action_probabilities.csv", "learn/learn.json"})
     EXPECT_EQ(read_text(again / "r3" / f), read_text(dir() / "r3" / f)) << f;
@@ -543,8 +550,8 @@ TEST_F(ReportLearning, ReportsAreByteReproducible) {
 
 TEST_F(ReportLearning, BadLearnIterationsWriteNothing) {
   TempDir d;
-  const CliResult r = run_smg("report " + quote(source_path("scenarios/example5_2_users.toml")) + " --out " + quote(d / "r") +
-                              " --learn-iterations 0");
+  const CliResult r = run_smg("report " + quote(source_path("scenarios/example5_2_users.toml")) + " --out " +
+                              quote(d / "r") + " --learn-iterations 0");
   EXPECT_EQ(r.exit_code, 2);  // bad usage
   EXPECT_NE(r.err.find("--learn-iterations: value 0 is not allowed, must be ≥ 1"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d / "r"));

@@ -101,9 +101,9 @@ std::pair<StorageAction, double> top_action(const StorageGame& game, const Polic
                                             int b) {
   const double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
   int best = 0;
-  for (int k = 1; k < game.action_count(i, b); ++k)
+  for (int k = 1; k < game.action_count(i, t, l, b); ++k)
     if (pi[k] > pi[best]) best = k;
-  return {game.action(i, b, best), pi[best]};
+  return {game.action(i, t, l, b, best), pi[best]};
 }
 
 }  // namespace
@@ -155,9 +155,9 @@ Json policy_json(const StorageGame& game, const Policy& policy) {
         for (int b = 0; b < game.storage_levels(i); ++b) {
           Json actions = Json::array();
           const double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
-          for (int k = 0; k < game.action_count(i, b); ++k)
+          for (int k = 0; k < game.action_count(i, t, l, b); ++k)
             if (pi[k] > 0) {
-              const StorageAction a = game.action(i, b, k);
+              const StorageAction a = game.action(i, t, l, b, k);
               actions.push_back(Json{{"d", a.demand}, {"c", a.consumption}, {"p", pi[k]}});
             }
           states.push_back(Json{{"t", t + 1}, {"level", l + 1}, {"b", b}, {"actions", std::move(actions)}});
@@ -240,7 +240,8 @@ Policy parse_policy(const std::string& text, const std::string& source, const St
                                                   p.is_number() ? p.dump() : json_type(p)));
           const bool in_range = d >= game.dmin(u) && d <= game.dmax(u) && c >= 0 && c <= game.cmax(u);
           const int index =
-              in_range ? find_action(game, u, bi, static_cast<std::int32_t>(d), static_cast<std::int32_t>(c)) : -1;
+              in_range ? find_action(game, u, ti, li, bi, static_cast<std::int32_t>(d), static_cast<std::int32_t>(c))
+                       : -1;
           if (index < 0)
             throw Error(apath, fmt::format("action (d = {}, c = {}) is not feasible at b = {} for {} {}", d, c, b,
                                            entry, u + 1));
@@ -422,15 +423,31 @@ void write_learning_files(const std::filesystem::path& target, const Scenario& s
         for (int l = 0; l < game.levels(); ++l)
           for (int b = 0; b < game.storage_levels(i); ++b) {
             const double* pi = result.policy.probability.data() + game.probability_index(i, t, l, b);
-            for (int k = 0; k < game.action_count(i, b); ++k)
+            for (int k = 0; k < game.action_count(i, t, l, b); ++k)
               if (pi[k] > 0) {
-                const StorageAction a = game.action(i, b, k);
+                const StorageAction a = game.action(i, t, l, b, k);
                 fmt::print(out, "{},{},{},{},{},{},{},{}\n", i + 1, t + 1, l + 1, game.chain().level(l), b, a.demand,
                            a.consumption, pi[k]);
               }
           }
   });
+  if (has_storage_profile(game))
+    write_storage_profile(dir / "storage_profile.csv", game, storage_profile(game, result.policy, final_values));
   staged.commit();
+}
+
+void write_storage_profile(const std::filesystem::path& file, const StorageGame& game,
+                           const std::vector<StorageProfileRow>& rows) {
+  write_file_atomically(file, [&](std::ostream& out) {
+    fmt::print(out,
+               "class,count,bmax,t,level,omega,e,probability,soc,charge,discharge,lost,curtailed,generation,"
+               "storage_cost,price,loss_value\n");
+    for (const StorageProfileRow& r : rows)
+      fmt::print(out, "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.class_index + 1,
+                 game.count(r.class_index), game.bmax(r.class_index), r.t + 1, r.level + 1, game.chain().level(r.level),
+                 game.energy(r.t, r.level), r.probability, r.soc, r.charge, r.discharge, r.lost, r.curtailed,
+                 r.generation, r.storage_cost, r.price, r.loss_value);
+  });
 }
 
 Json evaluate_json(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,

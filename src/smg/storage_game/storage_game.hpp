@@ -6,10 +6,12 @@
 // (deterministically tie-broken) best responses, so one policy, one belief and one MDP per
 // class suffice; totals over users weight each class by its count. A member's "others" are
 // the count(i) − 1 other members of its class plus every member of the other classes.
-// Per class: the feasible actions (d, c) at each storage level b (b + d − bmax ≤ c ≤ b + d,
-// c ∈ C, d ∈ D), the utility table H(0..cmax); per stage game (t, l) the price coefficients
-// a(e), b(e) (for all n users). States of class i are (t, l, b); policies index them
-// through this layout.
+// Per class: the feasible actions (d, c) at each storage level b and stage game (t, l), with
+// what each does to the battery (the next level as a lottery, the throughput and holding
+// cost; ideal storage: b + d − bmax ≤ c ≤ b + d and b' = b + d − c), the utility table
+// H(0..cmax); per stage game (t, l) the price coefficients a(e), b(e) (for all n users).
+// States of class i are (t, l, b); policies index them through this layout. Solvers read
+// storage only through transition / action_cost (docs/storage-game.md).
 
 #include <cstddef>
 #include <cstdint>
@@ -35,8 +37,9 @@ enum class UserClasses {
 class StorageGame {
  public:
   /// Copies what it needs from `scenario` (validated). Classes are numbered in the order of
-  /// their first member in the population. Classes with the same (dmin, dmax, bmax, cmax)
-  /// share one action table. Throws smg::Error if a storage level of some class has no
+  /// their first member in the population. Classes with the same bounds (dmin, dmax, bmax,
+  /// cmax) and physics share one kind; a kind has one action table per distinct own generation
+  /// value (one in all when there is none). Throws smg::Error if a storage level of some class has no
   /// feasible action, or if the game's policy would not fit in memory.
   explicit StorageGame(const Scenario& scenario, UserClasses grouping = UserClasses::Identical);
 
@@ -69,26 +72,79 @@ class StorageGame {
   std::int32_t dmax(std::size_t i) const { return kind(i).dmax; }
   std::int32_t cmax(std::size_t i) const { return kind(i).cmax; }
   std::int32_t bmax(std::size_t i) const { return kind(i).bmax; }
-  /// Feasible actions of class i at level b: local indices k = 0..action_count(i, b)−1,
-  /// ordered by d, then c.
-  int action_count(std::size_t i, int b) const {
-    return static_cast<int>(kind(i).offset[static_cast<std::size_t>(b) + 1] -
-                            kind(i).offset[static_cast<std::size_t>(b)]);
+  /// The largest consumption c of any feasible action of class i (≤ cmax_i; min(cmax_i,
+  /// bmax_i + dmax_i) for ideal storage): H_i is never needed beyond it.
+  std::int32_t max_consumption(std::size_t i) const { return kind(i).max_consumption; }
+  /// Battery physics and own generation of class i (docs/storage-game.md).
+  const StoragePhysics& physics(std::size_t i) const { return physics_[static_cast<std::size_t>(kind(i).physics)]; }
+  /// True when every action of class i moves b to b + d − c surely and costs nothing (the
+  /// ideal storage of docs/model.md 2.4 without own generation); solvers may use that structure.
+  bool ideal_storage(std::size_t i) const { return kind(i).ideal; }
+  /// Own generation g_i at stage game (t, l).
+  double own_generation(std::size_t i, int t, int l) const { return physics(i).own_generation(t, energy(t, l)); }
+
+  /// Feasible actions of class i at level b of stage game (t, l): local indices
+  /// k = 0..action_count(i, t, l, b)−1, ordered by d, then c.
+  int action_count(std::size_t i, int t, int l, int b) const {
+    const ActionTable& a = table(i, t, l);
+    return static_cast<int>(a.offset[static_cast<std::size_t>(b) + 1] - a.offset[static_cast<std::size_t>(b)]);
   }
-  StorageAction action(std::size_t i, int b, int k) const {
-    const Kind& u = kind(i);
-    const std::size_t j = u.offset[static_cast<std::size_t>(b)] + static_cast<std::size_t>(k);
-    return {u.demand[j], u.consumption[j]};
+  StorageAction action(std::size_t i, int t, int l, int b, int k) const {
+    const ActionTable& a = table(i, t, l);
+    const std::size_t j = a.offset[static_cast<std::size_t>(b)] + static_cast<std::size_t>(k);
+    return {a.demand[j], a.consumption[j]};
   }
-  /// The demands and consumptions of the actions at level b of class i (action_count entries).
-  const std::int32_t* demands(std::size_t i, int b) const {
-    return kind(i).demand.data() + kind(i).offset[static_cast<std::size_t>(b)];
+  /// The next storage level of action k as a lottery (ideal storage: {b + d − c, 0}).
+  StorageTransition transition(std::size_t i, int t, int l, int b, int k) const {
+    const ActionTable& a = table(i, t, l);
+    return a.next[a.offset[static_cast<std::size_t>(b)] + static_cast<std::size_t>(k)];
   }
-  const std::int32_t* consumptions(std::size_t i, int b) const {
-    return kind(i).consumption.data() + kind(i).offset[static_cast<std::size_t>(b)];
+  /// The reward offset of action k: throughput and holding costs, ≥ 0, subtracted from the
+  /// stage reward H(c) − P·d (0 for ideal storage).
+  double action_cost(std::size_t i, int t, int l, int b, int k) const {
+    const ActionTable& a = table(i, t, l);
+    return a.cost[a.offset[static_cast<std::size_t>(b)] + static_cast<std::size_t>(k)];
   }
-  /// Actions of class i summed over its storage levels (one stage game's worth).
-  std::size_t actions_per_stage(std::size_t i) const { return kind(i).offset.back(); }
+  /// Everything action k does to the battery: flows, losses, costs, E[b'].
+  const StorageStep& action_step(std::size_t i, int t, int l, int b, int k) const {
+    const ActionTable& a = table(i, t, l);
+    return a.step[a.offset[static_cast<std::size_t>(b)] + static_cast<std::size_t>(k)];
+  }
+  /// The same for all actions at level b at once (action_count entries each), for inner loops.
+  const std::int32_t* demands(std::size_t i, int t, int l, int b) const {
+    const ActionTable& a = table(i, t, l);
+    return a.demand.data() + a.offset[static_cast<std::size_t>(b)];
+  }
+  const std::int32_t* consumptions(std::size_t i, int t, int l, int b) const {
+    const ActionTable& a = table(i, t, l);
+    return a.consumption.data() + a.offset[static_cast<std::size_t>(b)];
+  }
+  const StorageTransition* transitions(std::size_t i, int t, int l, int b) const {
+    const ActionTable& a = table(i, t, l);
+    return a.next.data() + a.offset[static_cast<std::size_t>(b)];
+  }
+  const double* action_costs(std::size_t i, int t, int l, int b) const {
+    const ActionTable& a = table(i, t, l);
+    return a.cost.data() + a.offset[static_cast<std::size_t>(b)];
+  }
+  /// What an action does to the battery depends on its net purchase j = d − c only (the flow
+  /// into the terminal is j + g): the feasible j at level b form the interval
+  /// [j_low, j_high], and action (d, c) is feasible iff d − c is in it (and c ∈ 0..cmax).
+  /// `next` and `cost` per j − j_low: the same lottery and cost as transition / action_cost.
+  struct NetFlows {
+    std::int32_t j_low = 0, j_high = -1;
+    const StorageTransition* next = nullptr;
+    const double* cost = nullptr;
+  };
+  NetFlows net_flows(std::size_t i, int t, int l, int b) const {
+    const ActionTable& a = table(i, t, l);
+    const std::size_t o = a.flow_offset[static_cast<std::size_t>(b)];
+    const auto size = static_cast<std::int32_t>(a.flow_offset[static_cast<std::size_t>(b) + 1] - o);
+    const std::int32_t low = a.flow_low[static_cast<std::size_t>(b)];
+    return {low, low + size - 1, a.flow_next.data() + o, a.flow_cost.data() + o};
+  }
+  /// Actions of class i at stage game (t, l) summed over its storage levels.
+  std::size_t actions_per_stage(std::size_t i, int t, int l) const { return table(i, t, l).offset.back(); }
   /// H_i(c), c ∈ 0..cmax_i.
   double utility(std::size_t i, std::int32_t c) const {
     return table_[i] < 0 ? theta_[i] * c : tables_[static_cast<std::size_t>(table_[i])][static_cast<std::size_t>(c)];
@@ -109,10 +165,12 @@ class StorageGame {
   std::size_t states() const { return state_base_.back(); }
   /// Index of the first action probability of state (t, l, b) of class i (mixed policies).
   std::size_t probability_index(std::size_t i, int t, int l, int b) const {
-    return probability_base_[i] + static_cast<std::size_t>(t * L_ + l) * actions_per_stage(i) +
-           kind(i).offset[static_cast<std::size_t>(b)];
+    return probability_base_[i] + kind(i).stage_offset[static_cast<std::size_t>(t * L_ + l)] +
+           table(i, t, l).offset[static_cast<std::size_t>(b)];
   }
   std::size_t probabilities() const { return probability_base_.back(); }
+  /// Action probabilities of class i over all its states (from probability_index(i, 0, 0, 0)).
+  std::size_t class_probabilities(std::size_t i) const { return kind(i).stage_offset.back(); }
   /// Index of level b of class i in a flat per-class distribution over storage levels.
   std::size_t level_index(std::size_t i, int b) const { return level_base_[i] + static_cast<std::size_t>(b); }
   std::size_t level_entries() const { return level_base_.back(); }
@@ -121,19 +179,43 @@ class StorageGame {
   std::uint64_t tree_nodes(std::uint64_t cap) const;
 
  private:
-  /// The action table shared by classes with the same bounds.
-  struct Kind {
-    std::int32_t dmin = 0, dmax = 0, bmax = 0, cmax = 0;
+  /// The feasible actions of one kind at one own-generation value, per level b.
+  struct ActionTable {
     std::vector<std::size_t> offset;  ///< start of level b's actions; bmax + 2 entries
     std::vector<std::int32_t> demand, consumption;
+    std::vector<StorageTransition> next;
+    std::vector<double> cost;
+    std::vector<StorageStep> step;
+    // Per level b: the net purchases j = j_low(b)… with their lottery and cost (net_flows).
+    std::vector<std::size_t> flow_offset;  ///< bmax + 2 entries
+    std::vector<std::int32_t> flow_low;    ///< bmax + 1 entries
+    std::vector<StorageTransition> flow_next;
+    std::vector<double> flow_cost;
+  };
+  /// Classes with the same bounds and physics.
+  struct Kind {
+    std::int32_t dmin = 0, dmax = 0, bmax = 0, cmax = 0;
+    std::int32_t physics = 0;               ///< index into physics_
+    bool ideal = true;                      ///< see ideal_storage()
+    std::vector<std::int32_t> table;        ///< action table per stage game s (one entry if shared)
+    std::vector<std::size_t> stage_offset;  ///< probabilities before stage game s; T·L + 1 entries
+    std::int32_t max_consumption = 0;       ///< see max_consumption()
   };
   const Kind& kind(std::size_t i) const { return kinds_[static_cast<std::size_t>(kind_[i])]; }
+  const ActionTable& table(std::size_t i, int t, int l) const {
+    const Kind& u = kind(i);
+    return action_tables_[static_cast<std::size_t>(u.table[u.table.size() == 1 ? 0 : t * L_ + l])];
+  }
+  /// Builds the table of kind `u` at own generation g; throws if a level has no action.
+  ActionTable build_table(const Kind& u, double g, std::size_t user, int t, int l) const;
 
   std::size_t users_ = 0;
   int T_ = 0, L_ = 0;
   RenewableChain chain_;
   std::vector<double> a_, b_;
   std::vector<Kind> kinds_;
+  std::vector<ActionTable> action_tables_;
+  std::vector<StoragePhysics> physics_;
   // Per class.
   std::vector<std::int64_t> count_;
   std::vector<std::size_t> first_user_;
@@ -169,13 +251,15 @@ struct Policy {
 /// every allocation of one).
 void require_policy_memory(const StorageGame& game);
 
-/// The lifted G2 equilibrium (docs/model.md 3.5): a(t, e, b) = (d*(t, e), d*(t, e) + b) per class.
-/// `demands` is over users, as DemandGameSolution::demands. Throws smg::Error unless every
-/// user can consume d + b (require_liftable) and every class's members have the same demands
-/// (else build the game with UserClasses::PerUser).
+/// The lifted G2 equilibrium (docs/model.md 3.5) per class: a(t, e, b) = (d*(t, e), d*(t, e) + y(b) + ĝ)
+/// with y(b) the whole units the battery delivers at b (b for ideal storage) and ĝ own
+/// generation in whole units. `demands` is over users, as DemandGameSolution::demands.
+/// Throws smg::Error unless the population is liftable (require_liftable) and every class's
+/// members have the same demands (else build the game with UserClasses::PerUser).
 PurePolicy lifted_policy(const StorageGame& game, const Population& users, const DemandProfile& demands);
 
-/// Local index of action (d, c) at level b of class i, or −1 if it is not feasible.
-int find_action(const StorageGame& game, std::size_t i, int b, std::int32_t d, std::int32_t c);
+/// Local index of action (d, c) at level b of stage game (t, l) of class i, or −1 if it is
+/// not feasible.
+int find_action(const StorageGame& game, std::size_t i, int t, int l, int b, std::int32_t d, std::int32_t c);
 
 }  // namespace smg

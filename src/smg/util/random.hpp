@@ -2,6 +2,7 @@
 // Seeded random numbers with the same bytes on every platform: std::mt19937_64 is fully
 // specified by the standard, the std distributions are not, so the mappings are ours.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
@@ -33,6 +34,41 @@ class Rng {
     do x = engine_();
     while (x >= limit);
     return lo + static_cast<std::int64_t>(x % range);
+  }
+
+  /// Binomial(n, p) by inversion (our mapping, exact): n ≤ 64 as a sum of Bernoulli draws,
+  /// else one uniform searched outwards from the mode (m, m − 1, m + 1, …; any fixed order
+  /// of the outcomes gives the exact distribution, this one needs O(√(n·p·(1−p))) steps).
+  std::int64_t binomial(std::int64_t n, double p) {
+    if (n <= 0 || p <= 0) return 0;
+    if (p >= 1) return n;
+    if (n <= 64) {
+      std::int64_t k = 0;
+      for (std::int64_t j = 0; j < n; ++j) k += uniform01() < p ? 1 : 0;
+      return k;
+    }
+    const double q = 1 - p, N = static_cast<double>(n);
+    const std::int64_t mode = std::min(n, static_cast<std::int64_t>(std::floor((N + 1) * p)));
+    const double M = static_cast<double>(mode);
+    const double at_mode = std::exp(std::lgamma(N + 1) - std::lgamma(M + 1) - std::lgamma(N - M + 1) + M * std::log(p) +
+                                    (N - M) * std::log(q));
+    double u = uniform01() - at_mode;
+    if (u < 0) return mode;
+    std::int64_t down = mode, up = mode;
+    double pdown = at_mode, pup = at_mode;
+    while (down > 0 || up < n) {
+      if (down > 0) {  // pmf(k − 1) = pmf(k)·k/(n − k + 1)·q/p
+        pdown *= static_cast<double>(down) / static_cast<double>(n - down + 1) * q / p;
+        --down;
+        if ((u -= pdown) < 0) return down;
+      }
+      if (up < n) {  // pmf(k + 1) = pmf(k)·(n − k)/(k + 1)·p/q
+        pup *= static_cast<double>(n - up) / static_cast<double>(up + 1) * p / q;
+        ++up;
+        if ((u -= pup) < 0) return up;
+      }
+    }
+    return mode;  // u within rounding of 1
   }
 
   /// Standard normal by the Box–Muller transform (one of the pair is used).
