@@ -155,6 +155,13 @@ bool parse_timestamp(std::string_view text, std::int64_t& local_seconds, std::in
   const bool seconds = text.size() > 16 && text[16] == ':';
   const std::size_t time_end = seconds ? 19 : 16;
   if (text.size() < time_end) return false;
+  // The fixed layout YYYY-MM-DD?HH:MM[:SS], digit by digit, before date's parser sees it: its %S reads a
+  // floating-point second and rounds it, undefined behaviour for a field such as ":\xb00" (found by fuzz_time_series).
+  for (std::size_t k = 0; k < time_end; ++k) {
+    const bool separator = k == 4 || k == 7 || k == 10 || k == 13 || k == 16;
+    if (!separator && (text[k] < '0' || text[k] > '9')) return false;
+  }
+  if (text[4] != '-' || text[7] != '-' || text[13] != ':') return false;
   const std::string_view offset = text.substr(time_end);
   std::int32_t minutes = 0;
   if (offset != "Z" && !parse_offset(offset, minutes)) return false;

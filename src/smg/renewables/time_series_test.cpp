@@ -68,7 +68,11 @@ TEST(TimeSeries, TimestampForms) {
   EXPECT_EQ(local % 86400, 5 * 3600 + 6 * 60);
   for (const char* bad :
        {"2012-13-01 00:00:00-07:00", "2012-02-30 00:00:00-07:00", "2012-01-01 25:00:00-07:00", "2012-01-01 00:00:00",
-        "2012/01/01 00:00:00-07:00", "2012-01-01 00:00:00-07:00 x", "", "yesterday"})
+        "2012/01/01 00:00:00-07:00", "2012-01-01 00:00:00-07:00 x", "", "yesterday",
+        // fuzz_time_series: a non-digit in the seconds made date's %S round a NaN (UBSan).
+        "2012-01-41 00:00:\xb0"
+        "0-07:00",
+        "2012-01-01 00:00:0.-07:00", "2012-01-01 0a:00:00Z", "2012-0x-01 00:00Z"})
     EXPECT_FALSE(parse_timestamp(bad, local, offset)) << bad;
 }
 
