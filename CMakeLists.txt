@@ -53,7 +53,7 @@ target_link_libraries(smg_core PUBLIC fmt::fmt nlohmann_json::nlohmann_json Open
                                PRIVATE tomlplusplus::tomlplusplus date::date ${CSV_LIBRARY})
 # smg report finds its plotting script beside an installed binary, else in this source tree.
 set_property(SOURCE src/smg/io/plotter.cpp APPEND PROPERTY COMPILE_DEFINITIONS
-             SMG_PLOTTER_SOURCE="${CMAKE_SOURCE_DIR}/python/smg_plots.py")
+             SMG_PLOTTER_SOURCE="${CMAKE_SOURCE_DIR}/python/smg/plots.py")
 
 # The command-line tool.
 file(GLOB SMG_CLI_SOURCES CONFIGURE_DEPENDS src/smg/cli/*.cpp)
@@ -101,6 +101,6 @@ configure_package_config_file(cmake/smgConfig.cmake.in ${CMAKE_CURRENT_BINARY_DI
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/smgConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/smgConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/smgConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/smg)
-install(FILES python/smg_plots.py DESTINATION ${CMAKE_INSTALL_DATADIR}/smg)
+install(FILES python/smg/plots.py DESTINATION ${CMAKE_INSTALL_DATADIR}/smg)
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(FILES README.md LICENSE CITATION.cff DESTINATION ${CMAKE_INSTALL_DOCDIR} OPTIONAL)

@@ -73,7 +73,7 @@ void add_report_command(CLI::App& app) {
   add_setting(*cmd, "theta_stage", args->theta_stage,
               "Stage game T,OMEGA of the theta-against-demand figure, e.g. 1,0 (default: stage 1, level nearest 0)");
   add_setting(*cmd, "plotter", args->plotter,
-              "The plotting script (default: share/smg/smg_plots.py beside the binary, else smg's source tree)");
+              "The plotting script (default: share/smg/plots.py beside the binary, else smg's source tree)");
   add_setting(*cmd, "python", args->python, "Python 3 with matplotlib that runs it (default /usr/bin/python3)");
   cmd->add_flag("--quiet", args->quiet, "No progress on stderr");
   cmd->callback([args] { run_report(*args); });

@@ -85,7 +85,7 @@ class ReportCommand : public ::testing::Test {
 
   /// Runs the plotting script directly.
   static CliResult plot(const std::string& args) {
-    return run_command(std::string(kPython) + " " + quote(source_path("python/smg_plots.py")) + " " + args);
+    return run_command(std::string(kPython) + " " + quote(source_path("python/smg/plots.py")) + " " + args);
   }
 
  private:

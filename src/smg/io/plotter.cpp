@@ -23,14 +23,14 @@ fs::path find_plotter(const fs::path& given) {
   if (!given.empty()) {
     if (!fs::is_regular_file(given, ec))
       throw SettingsError("plotter", fmt::format("the plotting script {} does not exist; give its path, e.g. "
-                                                 "/path/to/smg/python/smg_plots.py",
+                                                 "/path/to/smg/python/smg/plots.py",
                                                  given.string()));
     return given;
   }
   std::vector<fs::path> candidates;
-  // Relative to the running binary: PREFIX/bin/smg → PREFIX/share/smg/smg_plots.py.
+  // Relative to the running binary: PREFIX/bin/smg → PREFIX/share/smg/plots.py.
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) candidates.push_back(self.parent_path().parent_path() / "share" / "smg" / "smg_plots.py");
+  if (!ec) candidates.push_back(self.parent_path().parent_path() / "share" / "smg" / "plots.py");
 #ifdef SMG_PLOTTER_SOURCE
   candidates.emplace_back(SMG_PLOTTER_SOURCE);  // the source tree smg was built from
 #endif
@@ -38,7 +38,7 @@ fs::path find_plotter(const fs::path& given) {
     if (fs::is_regular_file(c, ec)) return c;
   std::string looked;
   for (const fs::path& c : candidates) looked += (looked.empty() ? "" : ", ") + c.string();
-  throw SettingsError("plotter", fmt::format("the plotting script smg_plots.py is in none of {}; give its path",
+  throw SettingsError("plotter", fmt::format("the plotting script plots.py is in none of {}; give its path",
                                              looked.empty() ? std::string("the usual places") : looked));
 }
 

@@ -1,7 +1,7 @@
 #pragma once
-// The figures of `smg report` are drawn by smg's plotting script (python/smg_plots.py), run by
+// The figures of `smg report` are drawn by smg's plotting script (python/smg/plots.py), run by
 // a Python 3 with matplotlib. The script is found next to the smg binary wherever the binary
-// is (installed: PREFIX/bin/smg → PREFIX/share/smg/smg_plots.py), else in the source tree smg
+// is (installed: PREFIX/bin/smg → PREFIX/share/smg/plots.py), else in the source tree smg
 // was built from.
 
 #include <filesystem>

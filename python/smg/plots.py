@@ -1,12 +1,23 @@
 #!/usr/bin/python3
-"""Draws smg's figures from its result files. It never recomputes a result: every number
-drawn is read from the files `smg solve/price/learn --out` write (docs/output-format.md); the
-only arithmetic is presentation (the forecast ê = e − ω, probability-weighted means over
-the error levels of a stage).
+"""smg's figures, drawn from its result folders (the files `smg solve/price/learn/report
+--out` write, docs/output-format.md). Nothing is recomputed: every number drawn is read
+from those files; the only arithmetic is presentation (the forecast ê = e − ω,
+probability-weighted means over the error levels of a stage).
 
-Usage (run it with Debian's /usr/bin/python3, which sees python3-matplotlib):
+As a module (``import smg.plots``, or this file on its own: it needs matplotlib, not the
+compiled smg module), one function per figure, each returning a matplotlib Figure:
 
-    /usr/bin/python3 python/smg_plots.py --out FIGDIR [--solve DIR] [--fip DIR]
+    stages(solve, price=None)            renewables(solve)
+    theta_demand(solve, stage=None)      fip_convergence(fip)
+    leader_payoff(price)                 nashconv(learn)
+    action_probabilities(learn, states=None)
+
+and save(figure, directory, name) to write it as the report does. A malformed or missing
+file raises InputError naming the file and what is wrong.
+
+As a command (run it with Debian's /usr/bin/python3, which sees python3-matplotlib):
+
+    /usr/bin/python3 python/smg/plots.py --out FIGDIR [--solve DIR] [--fip DIR]
         [--price DIR] [--learn DIR] [--figures NAME,...] [--theta-stage T,OMEGA]
         [--action-states U:T:LEVEL:B,...]
 
@@ -26,12 +37,18 @@ success, 2 on a missing or malformed input (the message names the file and what 
 wrong) or a bad argument, 3 if matplotlib is missing.
 """
 
+import sys
+import os
+
+if __name__ == "__main__" and sys.path and os.path.abspath(sys.path[0]) == os.path.dirname(os.path.abspath(__file__)):
+    # Run as a script: this file's directory is the smg package, not a place to import from
+    # (a module there must not shadow the standard library).
+    del sys.path[0]
+
 import argparse
 import csv
 import json
 import math
-import os
-import sys
 import tempfile
 
 FIGURES = ["stages", "renewables", "theta_demand", "fip_convergence", "leader_payoff", "nashconv",
@@ -190,28 +207,55 @@ class Stages:
 
 # ---------------------------------------------------------------------------- drawing
 
-def plt():
-    import matplotlib.pyplot as pyplot
-    return pyplot
+# Every figure is drawn and saved under this style, without touching the caller's global
+# matplotlib settings; svg.hashsalt makes the SVG's element ids the same at every run.
+STYLE = {"font.size": 9, "axes.titleweight": "bold", "svg.hashsalt": "smg"}
 
 
-def save(fig, out_dir, name):
-    """Writes FIGDIR/NAME.png atomically (temporary file, then rename)."""
-    target = os.path.join(out_dir, name + ".png")
-    fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".png.tmp", dir=out_dir)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            fig.savefig(f, format="png", dpi=DPI, metadata={"Software": None})
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
-    finally:
-        plt().close(fig)
+def _figure(**subplots):
+    """A new Figure (not registered with pyplot, so nothing to close) and its axes."""
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=subplots.pop("figsize"))
+    return fig, fig.subplots(**subplots)
+
+
+def _style(function):
+    """Draws `function`'s figure under STYLE."""
+    import functools
+
+    @functools.wraps(function)
+    def drawn(*args, **kwargs):
+        import matplotlib
+        with matplotlib.rc_context(STYLE):
+            return function(*args, **kwargs)
+    return drawn
+
+
+def _colormap(name):
+    import matplotlib
+    return matplotlib.colormaps[name]
+
+
+def save(fig, directory, name, formats=("png",), dpi=DPI):
+    """Writes DIRECTORY/NAME.FORMAT for each format (png, svg, pdf), each atomically
+    (a temporary file, then rename), without time stamps or other varying metadata."""
+    import matplotlib
+    metadata = {"png": {"Software": None}, "svg": {"Date": None}, "pdf": {"CreationDate": None}}
+    os.makedirs(directory, exist_ok=True)
+    umask = os.umask(0)
+    os.umask(umask)
+    for fmt in formats:
+        target = os.path.join(directory, f"{name}.{fmt}")
+        fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=f".{fmt}.tmp", dir=directory)
+        try:
+            with os.fdopen(fd, "wb") as f, matplotlib.rc_context(STYLE):
+                fig.savefig(f, format=fmt, dpi=dpi, metadata=metadata[fmt])
+            os.chmod(tmp, 0o666 & ~umask)
+            os.replace(tmp, target)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.remove(tmp)
+            raise
 
 
 def level_label(w):
@@ -225,34 +269,38 @@ def level_colours(levels):
     return {w: cmap(0.5 if len(levels) == 1 else k / (len(levels) - 1)) for k, w in enumerate(levels)}
 
 
-def draw_stages(args, out_dir):
-    stages = Stages(args.solve)
+@_style
+def stages(solve, price=None):
+    """Per stage: total demand, price and controllable generation at each error level (thin)
+    and their expectation (bold); with `price`, the expectation at the leader's best prices
+    (dashed). Reads SOLVE/stages.csv, SOLVE/summary.json and PRICE/price.json."""
+    table = Stages(solve)
     best = None
-    if args.price:
-        path = os.path.join(args.price, "price.json")
+    if price:
+        path = os.path.join(price, "price.json")
         doc = read_json(path, ["best"])
         b = doc["best"]
         if not isinstance(b, dict) or "stages" not in b or not isinstance(b["stages"], list):
             raise InputError(path, "best has no \"stages\" list (the equilibrium at the best prices)")
         best = b
-    summary_path = os.path.join(args.solve, "summary.json")
+    summary_path = os.path.join(solve, "summary.json")
     pricing = read_json(summary_path, ["pricing"])["pricing"] if os.path.isfile(summary_path) else None
 
-    colours = level_colours(stages.levels)
-    fig, axes = plt().subplots(3, 1, figsize=(7.5, 8.6), sharex=True)
-    panels = [("demand", stages.demand, "total_demand", "total demand $D^t$\n(energy units)"),
-              ("price", stages.price, "price", "price $P(D^t, e^t)$\n(money per energy unit)"),
-              ("controllable", stages.controllable, "controllable",
+    colours = level_colours(table.levels)
+    fig, axes = _figure(nrows=3, ncols=1, figsize=(7.5, 8.6), sharex=True)
+    panels = [("demand", table.demand, "total_demand", "total demand $D^t$\n(energy units)"),
+              ("price", table.price, "price", "price $P(D^t, e^t)$\n(money per energy unit)"),
+              ("controllable", table.controllable, "controllable",
                "controllable generation\n$e_C^t = D^t - e^t$ (energy units)")]
     prices = f" (α = {pricing['alpha']:g}, β = {pricing['beta']:g})" if isinstance(pricing, dict) and "alpha" in pricing else ""
     for ax, (_, values, key, ylabel) in zip(axes, panels):
-        for w in stages.levels:
-            ts, vs = stages.by_level(values, w)
+        for w in table.levels:
+            ts, vs = table.by_level(values, w)
             ax.plot(ts, vs, marker="o", ms=3.5, lw=1, color=colours[w], alpha=0.8, label=f"at {level_label(w)}")
-        ts, ev = stages.expected(values)
+        ts, ev = table.expected(values)
         ax.plot(ts, ev, color="black", lw=2.4, marker="s", ms=5, label="expected" + prices)
         if best is not None:
-            bpath = os.path.join(args.price, "price.json")
+            bpath = os.path.join(price, "price.json")
             bt = {}
             for k, s in enumerate(best["stages"]):
                 if not isinstance(s, dict) or any(x not in s for x in ("t", "probability", key)):
@@ -267,37 +315,40 @@ def draw_stages(args, out_dir):
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("stage t")
-    axes[-1].set_xticks(stages.stages)
+    axes[-1].set_xticks(table.stages)
     axes[0].legend(fontsize=8, loc="best", ncol=2)
     axes[0].set_title("Equilibrium per stage: demand, price and controllable generation\n"
                       "(thin: each renewable error level; bold: expectation over the levels)", fontsize=10)
     fig.tight_layout()
-    save(fig, out_dir, "stages")
+    return fig
 
 
-def draw_renewables(args, out_dir):
-    stages = Stages(args.solve)
+@_style
+def renewables(solve):
+    """The scenario's renewable chain: forecast, the band of the error levels, e at every level
+    (area ∝ reach probability) and E[e]. Reads SOLVE/table.csv."""
+    table = Stages(solve)
     forecast = {}
-    for t, w, e, k in zip(stages.t, stages.omega, stages.e, range(len(stages.t))):
+    for t, w, e, k in zip(table.t, table.omega, table.e, range(len(table.t))):
         f = e - w
         if t in forecast and abs(forecast[t] - f) > 1e-9 * max(1.0, abs(f)):
-            raise InputError(stages.path, f"line {k + 2}: e − ω = {f:g} differs from {forecast[t]:g} at another level of stage {t}")
+            raise InputError(table.path, f"line {k + 2}: e − ω = {f:g} differs from {forecast[t]:g} at another level of stage {t}")
         forecast.setdefault(t, f)
-    ts = stages.stages
+    ts = table.stages
     fc = [forecast[t] for t in ts]
-    lo = [forecast[t] + min(stages.levels) for t in ts]
-    hi = [forecast[t] + max(stages.levels) for t in ts]
-    colours = level_colours(stages.levels)
-    fig, ax = plt().subplots(figsize=(7.5, 5.2))
+    lo = [forecast[t] + min(table.levels) for t in ts]
+    hi = [forecast[t] + max(table.levels) for t in ts]
+    colours = level_colours(table.levels)
+    fig, ax = _figure(figsize=(7.5, 5.2))
     ax.fill_between(ts, lo, hi, color="tab:orange", alpha=0.22, step=None,
-                    label=f"forecast + error levels ω ∈ {{{', '.join(f'{w:+g}' if w else '0' for w in stages.levels)}}}")
-    for w in stages.levels:
-        lt, le = stages.by_level(stages.e, w)
-        _, lp = stages.by_level(stages.probability, w)
+                    label=f"forecast + error levels ω ∈ {{{', '.join(f'{w:+g}' if w else '0' for w in table.levels)}}}")
+    for w in table.levels:
+        lt, le = table.by_level(table.e, w)
+        _, lp = table.by_level(table.probability, w)
         ax.scatter(lt, le, s=[12 + 160 * p for p in lp], color=colours[w], edgecolor="black", lw=0.4, zorder=3,
                    label=f"$e = \\hat e + \\omega$ at {level_label(w)} (area ∝ Pr)")
     ax.plot(ts, fc, color="tab:orange", lw=2.4, marker="o", ms=4, label="forecast $\\hat e^t$", zorder=4)
-    et, ee = stages.expected(stages.e)
+    et, ee = table.expected(table.e)
     ax.plot(et, ee, color="black", lw=1.4, ls="--", label="expected E[$e^t$] (reach probabilities from $p^1$)", zorder=4)
     ax.set_xlabel("stage t")
     ax.set_ylabel("renewable generation $e^t$ (energy units)")
@@ -306,7 +357,7 @@ def draw_renewables(args, out_dir):
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, frameon=False)
     fig.tight_layout()
-    save(fig, out_dir, "renewables")
+    return fig
 
 
 def parse_stage(text):
@@ -316,52 +367,59 @@ def parse_stage(text):
     return int(parts[0]), float(parts[1])
 
 
-def draw_theta_demand(args, out_dir):
-    stages = Stages(args.solve)
-    if args.theta_stage:
-        t, w = args.theta_stage
-        matches = [k for k in range(len(stages.t)) if stages.t[k] == t and stages.omega[k] == w]
+@_style
+def theta_demand(solve, stage=None):
+    """θ_i against the equilibrium demand d_i*(t, e) at one stage game, a point per user;
+    `stage` = (t, ω), default stage 1 at the level nearest 0. Reads SOLVE/table.csv and
+    SOLVE/demands.csv."""
+    table = Stages(solve)
+    if stage:
+        t, w = stage
+        matches = [k for k in range(len(table.t)) if table.t[k] == t and table.omega[k] == w]
         if not matches:
-            raise InputError(stages.path, f"has no stage game t = {t}, ω = {w:g} (asked by --theta-stage); "
-                             f"stages are 1..{max(stages.stages)}, levels {', '.join(f'{x:g}' for x in stages.levels)}")
+            raise InputError(table.path, f"has no stage game t = {t}, ω = {w:g} (asked by --theta-stage); "
+                             f"stages are 1..{max(table.stages)}, levels {', '.join(f'{x:g}' for x in table.levels)}")
     else:  # the first stage, at the error level nearest to the forecast
-        first = min(stages.stages)
-        matches = sorted((abs(stages.omega[k]), k) for k in range(len(stages.t)) if stages.t[k] == first)[:1]
+        first = min(table.stages)
+        matches = sorted((abs(table.omega[k]), k) for k in range(len(table.t)) if table.t[k] == first)[:1]
         matches = [matches[0][1]]
     k = matches[0]
-    row = stages.rows[k]
+    row = table.rows[k]
     name = f"t{row['t']}_omega{row['omega']}"
-    path = os.path.join(args.solve, "demands.csv")
+    path = os.path.join(solve, "demands.csv")
     _, rows = read_csv(path, ["user", "theta", name])
     theta = column(path, rows, "theta")
     demand = column(path, rows, name)
-    fig, ax = plt().subplots(figsize=(7.5, 4.4))
+    fig, ax = _figure(figsize=(7.5, 4.4))
     ax.scatter(theta, demand, s=28 if len(theta) <= 2000 else 6, color="tab:blue", alpha=0.75 if len(theta) <= 2000 else 0.3,
                edgecolor="navy", lw=0.4)
     ax.set_xlabel("$\\theta_i$ (user's marginal utility of consumption)")
     ax.set_ylabel("equilibrium demand $d_i^*(t, e)$ (energy units)")
-    ax.set_title(f"$\\theta_i$ against equilibrium demand at t = {stages.t[k]}, ω = {stages.omega[k]:g} "
-                 f"(e = {stages.e[k]:g}, price {stages.price[k]:.4g}); {len(theta)} users", fontsize=10)
+    ax.set_title(f"$\\theta_i$ against equilibrium demand at t = {table.t[k]}, ω = {table.omega[k]:g} "
+                 f"(e = {table.e[k]:g}, price {table.price[k]:.4g}); {len(theta)} users", fontsize=10)
     ax.yaxis.get_major_locator().set_params(integer=True)
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    save(fig, out_dir, "theta_demand")
+    return fig
 
 
-def draw_fip_convergence(args, out_dir):
-    summary_path = os.path.join(args.fip, "summary.json")
+@_style
+def fip_convergence(fip):
+    """ΔV_i^k of every user against FIP's iteration k, the maximum bold. Reads FIP/summary.json
+    and FIP/fip_trace.csv."""
+    summary_path = os.path.join(fip, "summary.json")
     summary = read_json(summary_path, ["fip"])
-    fip = summary["fip"]
-    if not isinstance(fip, dict) or "iterations" not in fip or "converged" not in fip:
+    run = summary["fip"]
+    if not isinstance(run, dict) or "iterations" not in run or "converged" not in run:
         raise InputError(summary_path, "fip has no \"iterations\"/\"converged\" (was it written by smg solve --solver fip?)")
-    path = os.path.join(args.fip, "fip_trace.csv")
+    path = os.path.join(fip, "fip_trace.csv")
     header, rows = read_csv(path, ["iteration", "max_delta_v"])
     dv_columns = [c for c in header if c.startswith("dv_")]
     if not dv_columns:
         raise InputError(path, "has no per-user columns dv_1..dv_n (FIP ran without recording ΔV_i^k)")
     k = column(path, rows, "iteration")
-    fig, ax = plt().subplots(figsize=(7.5, 4.6))
-    cmap = plt().get_cmap("viridis")
+    fig, ax = _figure(figsize=(7.5, 4.6))
+    cmap = _colormap("viridis")
     n = len(dv_columns)
     for j, c in enumerate(dv_columns):
         ax.plot(k, column(path, rows, c), lw=0.7, alpha=0.55, color=cmap(j / max(1, n - 1)),
@@ -369,18 +427,21 @@ def draw_fip_convergence(args, out_dir):
     ax.plot(k, column(path, rows, "max_delta_v"), color="black", lw=2.4, label="$\\max_i \\Delta V_i^k$")
     ax.set_xlabel("iteration $k$")
     ax.set_ylabel("value improvement $\\Delta V_i^k$ of a best response")
-    state = "converged" if fip["converged"] else "NOT converged"
-    ax.set_title(f"FIP convergence: {n} users, {fip['iterations']} iterations, {state}", fontsize=10)
+    state = "converged" if run["converged"] else "NOT converged"
+    ax.set_title(f"FIP convergence: {n} users, {run['iterations']} iterations, {state}", fontsize=10)
     ax.set_xlim(left=min(k), right=max(k))
     ax.set_ylim(bottom=0)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    save(fig, out_dir, "fip_convergence")
+    return fig
 
 
-def draw_leader_payoff(args, out_dir):
-    path = os.path.join(args.price, "grid.csv")
+@_style
+def leader_payoff(price):
+    """U over the (α, β) grid as a heat map, the best point outlined. Reads PRICE/grid.csv and
+    PRICE/price.json."""
+    path = os.path.join(price, "grid.csv")
     _, rows = read_csv(path, ["alpha", "beta", "leader_payoff"])
     alpha, beta, payoff = column(path, rows, "alpha"), column(path, rows, "beta"), column(path, rows, "leader_payoff")
     alphas, betas = sorted(set(alpha)), sorted(set(beta))
@@ -392,7 +453,7 @@ def draw_leader_payoff(args, out_dir):
     if len(cell) != len(alphas) * len(betas):
         gap = next((a, b) for a in alphas for b in betas if (a, b) not in cell)
         raise InputError(path, f"is not a full grid: (α, β) = ({gap[0]:g}, {gap[1]:g}) is missing")
-    jpath = os.path.join(args.price, "price.json")
+    jpath = os.path.join(price, "price.json")
     best = read_json(jpath, ["best"])["best"]
     if not isinstance(best, dict):
         raise InputError(jpath, "best must be an object with alpha, beta, leader_payoff")
@@ -403,7 +464,7 @@ def draw_leader_payoff(args, out_dir):
     bu = json_number(jpath, best.get("leader_payoff"), "best.leader_payoff")
 
     z = [[cell[(a, b)] for b in betas] for a in alphas]
-    fig, ax = plt().subplots(figsize=(7.0, 5.4))
+    fig, ax = _figure(figsize=(7.0, 5.4))
     image = ax.imshow(z, origin="lower", cmap="viridis", aspect="auto", interpolation="nearest")
     bar = fig.colorbar(image, ax=ax)
     bar.set_label("leader payoff U (money units)")
@@ -425,7 +486,7 @@ def draw_leader_payoff(args, out_dir):
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), fontsize=9, frameon=False)
     ax.set_title(f"Leader payoff U over the (α, β) grid ({len(alphas)} × {len(betas)} points)", fontsize=10)
     fig.tight_layout()
-    save(fig, out_dir, "leader_payoff")
+    return fig
 
 
 METHOD_LABELS = {
@@ -448,10 +509,11 @@ def iteration_axis(ax, iterations):
     return False
 
 
-def draw_nashconv(args, out_dir):
+@_style
+def nashconv(learn):
     """NashConv of FP+MDP's averaged policy against iteration (LEARN/nashconv.csv), log
     scale, one line per best-response class (the method column)."""
-    path = os.path.join(args.learn, "nashconv.csv")
+    path = os.path.join(learn, "nashconv.csv")
     _, rows = read_csv(path, ["iteration", "nashconv", "method"])
     k, v = column(path, rows, "iteration"), column(path, rows, "nashconv")
     for j, (kk, x) in enumerate(zip(k, v)):
@@ -463,7 +525,7 @@ def draw_nashconv(args, out_dir):
             raise InputError(path, f"line {j + 2}, column method: empty (which best responses were used?)")
         if j and kk <= k[j - 1]:
             raise InputError(path, f"line {j + 2}, column iteration: {kk:g} does not follow {k[j - 1]:g} (iterations must increase)")
-    fig, ax = plt().subplots(figsize=(7.5, 4.6))
+    fig, ax = _figure(figsize=(7.5, 4.6))
     positive = [x for x in v if x > 0]
     floor = min(positive) / 3 if positive else 1e-12
     colours = ["tab:blue", "tab:orange", "tab:green", "tab:red"]
@@ -487,7 +549,7 @@ def draw_nashconv(args, out_dir):
     ax.grid(True, which="minor", alpha=0.12)
     ax.legend(fontsize=8, loc="upper right")
     fig.tight_layout()
-    save(fig, out_dir, "nashconv")
+    return fig
 
 
 def parse_action_states(text):
@@ -503,10 +565,13 @@ def parse_action_states(text):
     return states
 
 
-def draw_action_probabilities(args, out_dir):
-    """Small multiples: at each chosen state (user, t, level, b), every action's probability
-    under the averaged policy against iteration (LEARN/action_probabilities.csv)."""
-    path = os.path.join(args.learn, "action_probabilities.csv")
+@_style
+def action_probabilities(learn, states=None):
+    """Small multiples: at each chosen state (user, t, level, b) — `states`, 1-based user, t
+    and level; default the first 3 users × the first 3 stages at the lowest recorded b —
+    every action's probability under the averaged policy against iteration
+    (LEARN/action_probabilities.csv)."""
+    path = os.path.join(learn, "action_probabilities.csv")
     names = ["iteration", "user", "t", "level", "omega", "b", "d", "c", "probability"]
     values = read_columns(path, names)
     for c in ("iteration", "user", "t", "level", "b", "d", "c"):
@@ -541,8 +606,8 @@ def draw_action_probabilities(args, out_dir):
             if abs(total - 1) > 1e-6:
                 raise InputError(path, f"user {state[0]}, t {state[1]}, level {state[2]}, b {state[3]}, iteration {it}: "
                                  f"the action probabilities sum to {total:.9g}, not 1")
-    if args.action_states:
-        chosen = args.action_states
+    if states:
+        chosen = [tuple(s) for s in states]
         for s in chosen:
             if s not in series:
                 raise InputError(path, f"has no state user {s[0]}, t {s[1]}, level {s[2]}, b {s[3]} (asked by "
@@ -555,21 +620,22 @@ def draw_action_probabilities(args, out_dir):
             for t in sorted({s[1] for s in series if s[0] == u})[:3]:
                 chosen.append(min(s for s in series if s[0] == u and s[1] == t))
     users = sorted({s[0] for s in chosen})
-    stages = sorted({s[1] for s in chosen})
+    stage_list = sorted({s[1] for s in chosen})
     grid = {}
     for s in chosen:
-        grid.setdefault((users.index(s[0]), stages.index(s[1])), s)
+        grid.setdefault((users.index(s[0]), stage_list.index(s[1])), s)
     if len(grid) == len(chosen):
-        nrows, ncols = len(users), len(stages)
+        nrows, ncols = len(users), len(stage_list)
         place = {s: rc for rc, s in grid.items()}
     else:  # not a user × stage grid: a plain sequence of panels
         ncols = min(3, len(chosen))
         nrows = (len(chosen) + ncols - 1) // ncols
         place = {s: (n // ncols, n % ncols) for n, s in enumerate(chosen)}
-    fig, axes = plt().subplots(nrows, ncols, figsize=(max(8.2, 3.6 * ncols + 0.6), 2.9 * nrows + 1.3), squeeze=False, sharey=True)
+    fig, axes = _figure(nrows=nrows, ncols=ncols, figsize=(max(8.2, 3.6 * ncols + 0.6), 2.9 * nrows + 1.3),
+                        squeeze=False, sharey=True)
     for ax in axes.flat:
         ax.set_visible(False)
-    palette = plt().get_cmap("tab10")
+    palette = _colormap("tab10")
     threshold = 0.1
     for s in chosen:
         r, c = place[s]
@@ -601,16 +667,23 @@ def draw_action_probabilities(args, out_dir):
                  f"actions (d, c) reaching {threshold:g} after the uniform start;\nthe others summed (dashed)",
                  fontsize=10, fontweight="bold")
     fig.tight_layout()
-    save(fig, out_dir, "action_probabilities")
+    return fig
 
 
-DRAW = {"stages": draw_stages, "renewables": draw_renewables, "theta_demand": draw_theta_demand,
-        "fip_convergence": draw_fip_convergence, "leader_payoff": draw_leader_payoff, "nashconv": draw_nashconv,
-        "action_probabilities": draw_action_probabilities}
+def _draw(name, args):
+    """Figure `name` from the command line's folders."""
+    if name == "stages":
+        return stages(args.solve, args.price)
+    if name == "theta_demand":
+        return theta_demand(args.solve, args.theta_stage)
+    if name == "action_probabilities":
+        return action_probabilities(args.learn, args.action_states)
+    return globals()[name](getattr(args, SOURCE_OF[name]))
 
 
-def main(argv):
-    parser = argparse.ArgumentParser(prog="smg_plots.py", description=__doc__.split("\n\n")[0],
+def main(argv=None):
+    """The command line (see the module's doc); returns the exit status."""
+    parser = argparse.ArgumentParser(prog="plots.py", description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", required=True, help="directory for the PNG files (created if needed)")
     parser.add_argument("--solve", help="directory written by smg solve --out (potential maximiser or FIP)")
@@ -623,7 +696,7 @@ def main(argv):
     parser.add_argument("--figures", help="comma-separated figures to draw: " + ",".join(FIGURES))
     parser.add_argument("--theta-stage", type=str, help="stage game of the θ figure as T,OMEGA, e.g. 1,0 "
                         "(default: stage 1 at the level nearest 0)")
-    args = parser.parse_args(argv)
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     if args.theta_stage:
         try:
             args.theta_stage = parse_stage(args.theta_stage)
@@ -648,24 +721,19 @@ def main(argv):
             parser.error("nothing to draw: give --solve, --fip, --price or --learn")
 
     try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot  # noqa: F401
+        import matplotlib.figure  # noqa: F401
     except ImportError as e:
-        print(f"smg_plots.py: error: matplotlib is not available to {sys.executable} ({e}); install Debian's "
+        print(f"plots.py: error: matplotlib is not available to {sys.executable} ({e}); install Debian's "
               "python3-matplotlib (scripts/setup.sh) and run this script with /usr/bin/python3", file=sys.stderr)
         return 3
-    matplotlib.rcParams.update({"font.size": 9, "axes.titleweight": "bold", "svg.hashsalt": "smg"})
-
-    os.makedirs(args.out, exist_ok=True)
     try:
         for name in wanted:
-            DRAW[name](args, args.out)
+            save(_draw(name, args), args.out, name)
     except InputError as e:
-        print(f"smg_plots.py: error: {e}", file=sys.stderr)
+        print(f"plots.py: error: {e}", file=sys.stderr)
         return 2
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(main())
