@@ -1,5 +1,6 @@
 #include "smg/leader/pricing_search.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 #include "smg/leader/leader_payoff.hpp"
@@ -28,7 +29,8 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
       rule.beta = beta;
       const DemandGameSolution solution = solver.solve(rule, lower);
       result.solver = solution.solver;
-      result.grid.push_back({alpha, beta, expected_leader_payoff(*scenario.leader, solution.outcomes), solution.ne_gap});
+      result.grid.push_back(
+          {alpha, beta, expected_leader_payoff(*scenario.leader, solution.outcomes), solution.ne_gap});
       if (result.grid.back().leader_payoff > result.grid[result.best_index].leader_payoff)
         result.best_index = result.grid.size() - 1;
       if (options.progress) options.progress(result.grid.size(), points);
@@ -44,6 +46,47 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
+}
+
+std::vector<std::string> PricingGridEdge::names() const {
+  std::vector<std::string> out;
+  if (alpha_low) out.emplace_back("alpha_min");
+  if (alpha_high) out.emplace_back("alpha_max");
+  if (beta_low) out.emplace_back("beta_min");
+  if (beta_high) out.emplace_back("beta_max");
+  return out;
+}
+
+std::string PricingGridEdge::describe() const {
+  std::vector<std::string> parts;
+  if (alpha_low) parts.push_back(fmt::format("the smallest α ({:g})", alpha));
+  if (alpha_high) parts.push_back(fmt::format("the largest α ({:g})", alpha));
+  if (beta_low) parts.push_back(fmt::format("the smallest β ({:g})", beta));
+  if (beta_high) parts.push_back(fmt::format("the largest β ({:g})", beta));
+  std::string out;
+  for (std::size_t k = 0; k < parts.size(); ++k)
+    out += (k == 0 ? "" : k + 1 == parts.size() ? " and " : ", ") + parts[k];
+  return out;
+}
+
+PricingGridEdge best_on_grid_edge(const PricingSearchResult& result) {
+  SMG_CHECK(!result.grid.empty(), "{}", "an empty pricing grid");
+  PricingGridEdge edge;
+  edge.alpha = result.best().alpha;
+  edge.beta = result.best().beta;
+  const auto [alo, ahi] = std::minmax_element(result.grid.begin(), result.grid.end(),
+                                              [](const auto& x, const auto& y) { return x.alpha < y.alpha; });
+  const auto [blo, bhi] = std::minmax_element(result.grid.begin(), result.grid.end(),
+                                              [](const auto& x, const auto& y) { return x.beta < y.beta; });
+  if (alo->alpha < ahi->alpha) {  // an axis with one value is fixed, not searched
+    edge.alpha_low = edge.alpha == alo->alpha;
+    edge.alpha_high = edge.alpha == ahi->alpha;
+  }
+  if (blo->beta < bhi->beta) {
+    edge.beta_low = edge.beta == blo->beta;
+    edge.beta_high = edge.beta == bhi->beta;
+  }
+  return edge;
 }
 
 }  // namespace smg

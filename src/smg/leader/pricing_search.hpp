@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <functional>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "smg/demand_game/demand_game_solver.hpp"
@@ -38,6 +39,22 @@ struct PricingSearchResult {
 
   const PricingGridPoint& best() const { return grid[best_index]; }
 };
+
+/// Which edges of the grid the best point lies on: the smallest or largest α (β) of an axis
+/// with more than one value. There the grid's best may not be the leader's best price; the
+/// grid should reach beyond it.
+struct PricingGridEdge {
+  bool alpha_low = false, alpha_high = false, beta_low = false, beta_high = false;
+  double alpha = 0, beta = 0;  ///< the best point
+
+  bool any() const { return alpha_low || alpha_high || beta_low || beta_high; }
+  /// "alpha_min", "alpha_max", "beta_min", "beta_max", those that hold, in this order.
+  std::vector<std::string> names() const;
+  /// In words, e.g. "the largest α (21) and the smallest β (19)"; "" when none.
+  std::string describe() const;
+};
+
+PricingGridEdge best_on_grid_edge(const PricingSearchResult& result);
 
 /// Throws smg::Error if the scenario has no leader costs or a grid value is invalid.
 PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSolver& solver, const PricingGrid& grid,

@@ -94,5 +94,40 @@ TEST(PricingSearch, NeedsLeaderCosts) {
   EXPECT_THROW(search_pricing(s, solver, PricingGrid{{1}, {1}}, {}), Error);
 }
 
+// The edge test on hand-made results: which point is best decides, not its place in the list.
+PricingSearchResult grid_with_best(std::vector<double> alphas, std::vector<double> betas, double alpha, double beta) {
+  PricingSearchResult r;
+  for (double a : alphas)
+    for (double b : betas) {
+      if (a == alpha && b == beta) r.best_index = r.grid.size();
+      r.grid.push_back({a, b, a == alpha && b == beta ? 1.0 : 0.0, std::nullopt});
+    }
+  return r;
+}
+
+TEST(PricingGridEdge, NamesTheEdgesTheBestPointLiesOn) {
+  const PricingGridEdge inside = best_on_grid_edge(grid_with_best({19, 20, 21}, {19, 20, 21}, 20, 20));
+  EXPECT_FALSE(inside.any());
+  EXPECT_TRUE(inside.names().empty());
+  EXPECT_EQ(inside.describe(), "");
+  const PricingGridEdge corner = best_on_grid_edge(grid_with_best({19, 20, 21}, {19, 20, 21}, 21, 19));
+  EXPECT_TRUE(corner.any());
+  EXPECT_EQ(corner.names(), (std::vector<std::string>{"alpha_max", "beta_min"}));
+  EXPECT_EQ(corner.describe(), "the largest α (21) and the smallest β (19)");
+  // Unsorted axes: the edge is the smallest or largest value, not the first or last listed.
+  const PricingGridEdge unsorted = best_on_grid_edge(grid_with_best({20, 21, 19}, {3, 1, 2}, 21, 1));
+  EXPECT_EQ(unsorted.names(), (std::vector<std::string>{"alpha_max", "beta_min"}));
+  EXPECT_FALSE(best_on_grid_edge(grid_with_best({20, 21, 19}, {3, 1, 2}, 20, 2)).any());
+}
+
+TEST(PricingGridEdge, AnAxisWithOneValueIsNoEdge) {
+  const PricingGridEdge fixed_alpha = best_on_grid_edge(grid_with_best({20}, {1, 2, 3}, 20, 2));
+  EXPECT_FALSE(fixed_alpha.any());
+  EXPECT_EQ(best_on_grid_edge(grid_with_best({20}, {1, 2, 3}, 20, 3)).names(), std::vector<std::string>{"beta_max"});
+  EXPECT_FALSE(best_on_grid_edge(grid_with_best({20}, {5}, 20, 5)).any());
+  // Two values: the best is on one edge or the other.
+  EXPECT_EQ(best_on_grid_edge(grid_with_best({1, 2}, {7}, 1, 7)).describe(), "the smallest α (1)");
+}
+
 }  // namespace
 }  // namespace smg

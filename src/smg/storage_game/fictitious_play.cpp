@@ -17,6 +17,12 @@ double since(Clock::time_point start) { return std::chrono::duration<double>(Clo
 
 constexpr std::uint64_t kEveryIterationNodeLimit = 10'000;
 
+/// checkpoint_every with −1 resolved by the size of the path tree.
+std::int64_t checkpoint_every(const StorageGame& game, const FictitiousPlayOptions& options) {
+  if (options.checkpoint_every >= 0) return options.checkpoint_every;
+  return game.tree_nodes(kEveryIterationNodeLimit + 1) <= kEveryIterationNodeLimit ? 1 : 0;
+}
+
 std::vector<TrackedState> default_tracked(const StorageGame& game) {
   const std::vector<double> reach = game.chain().reach_probabilities();
   std::vector<TrackedState> out;
@@ -33,7 +39,8 @@ std::vector<TrackedState> default_tracked(const StorageGame& game) {
 }
 
 void validate(const StorageGame& game, const FictitiousPlayOptions& o) {
-  if (o.iterations < 1) throw SettingsError("iterations", fmt::format("value {} is not allowed, must be ≥ 1", o.iterations));
+  if (o.iterations < 1)
+    throw SettingsError("iterations", fmt::format("value {} is not allowed, must be ≥ 1", o.iterations));
   for (const auto& [name, rho] : {std::pair{"policy_step_exponent", o.policy_step_exponent},
                                   std::pair{"belief_step_exponent", o.belief_step_exponent}})
     if (!(rho > 0.5 && rho <= 1))
@@ -72,6 +79,10 @@ std::vector<std::int64_t> fictitious_play_checkpoints(std::int64_t iterations, s
   return out;
 }
 
+std::vector<std::int64_t> fictitious_play_checkpoints(const StorageGame& game, const FictitiousPlayOptions& options) {
+  return fictitious_play_checkpoints(options.iterations, checkpoint_every(game, options));
+}
+
 std::string FictitiousPlayResult::brief_report() const {
   std::string nc = nashconv.empty() ? "NashConv not computed"
                                     : fmt::format("NashConv {:.6g} at iteration {} ({})", nashconv.back().value,
@@ -91,8 +102,7 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
   r.variant = options.variant;
   r.iterations = options.iterations;
   r.policy = Policy::uniform(game);
-  std::int64_t every = options.checkpoint_every;
-  if (every < 0) every = game.tree_nodes(kEveryIterationNodeLimit + 1) <= kEveryIterationNodeLimit ? 1 : 0;
+  const std::int64_t every = checkpoint_every(game, options);
   r.schedule = every == 1 ? "every iteration" : every > 1 ? fmt::format("every {} iterations", every) : "log-spaced";
   r.checkpoints = fictitious_play_checkpoints(options.iterations, every);
   std::vector<TrackedState> tracked = options.tracked.empty() ? default_tracked(game) : options.tracked;

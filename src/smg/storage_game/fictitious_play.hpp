@@ -89,5 +89,7 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
 
 /// The checkpoints of a schedule for K iterations (see checkpoint_every), ascending.
 std::vector<std::int64_t> fictitious_play_checkpoints(std::int64_t iterations, std::int64_t every);
+/// The checkpoints fictitious_play(game, options) records (checkpoint_every −1 resolved).
+std::vector<std::int64_t> fictitious_play_checkpoints(const StorageGame& game, const FictitiousPlayOptions& options);
 
 }  // namespace smg

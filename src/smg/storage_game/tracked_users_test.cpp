@@ -1,0 +1,110 @@
+#include "smg/storage_game/tracked_users.hpp"
+
+#include <gtest/gtest.h>
+
+#include "smg/io/scenario_file.hpp"
+
+namespace smg {
+namespace {
+
+// Users 1, 2 and 5: no storage; users 3, 4: a battery of 1 unit; user 5 has a larger dmax.
+const char* kTwoKinds = R"(
+[renewables]
+forecast = [4, 6]
+levels = [1, -1]
+transition = [[0.25, 0.75], [0.5, 0.5]]
+initial = [0.25, 0.75]
+[pricing]
+alpha = 1
+beta = 1
+gamma1 = 1
+gamma2 = 1
+[[users]]
+theta = [1, 1.2]
+dmax = 2
+[[users]]
+theta = [0.9, 1.1]
+dmax = 2
+bmax = 1
+cmax = 3
+[[users]]
+theta = 1.3
+dmax = 3
+)";
+
+TEST(TrackedUsers, StorageClassesGroupUsersWithTheSameSetsAndStorage) {
+  const Scenario s = parse_scenario(kTwoKinds, "two-kinds");
+  EXPECT_EQ(storage_classes(s.users), (std::vector<std::size_t>{0, 0, 1, 1, 2}));
+}
+
+TEST(TrackedUsers, TrackedStatesAreEveryStageAtItsLikeliestLevelAndEveryB) {
+  const Scenario s = parse_scenario(kTwoKinds, "two-kinds");
+  const StorageGame game(s);
+  // Stage 1: level 2 (Pr 0.75); stage 2: Pr(level 1) = 0.25·0.25 + 0.75·0.5 = 0.4375, so level 2.
+  const std::vector<TrackedState> states = tracked_states(game, {0, 2});
+  ASSERT_EQ(states.size(), 2u + 4u);
+  EXPECT_EQ(states[0].user, 0u);
+  EXPECT_EQ(states[0].level, 1);
+  EXPECT_EQ(states[1].t, 1);
+  EXPECT_EQ(states[1].level, 1);
+  for (std::size_t k = 2; k < 6; ++k) EXPECT_EQ(states[k].user, 2u);
+  EXPECT_EQ(states[2].b, 0);
+  EXPECT_EQ(states[3].b, 1);
+  EXPECT_EQ(states[4].t, 1);
+}
+
+TEST(TrackedUsers, CandidatesAreEveryUserWithinTheBudgetElseASpreadOfEveryClass) {
+  const Scenario s = parse_scenario(kTwoKinds, "two-kinds");
+  const StorageGame game(s);
+  EXPECT_EQ(candidate_users(game, s.users, 10, 1'000'000), (std::vector<std::size_t>{0, 1, 2, 3, 4}));
+  // A tiny budget: one user per class, the first of each.
+  EXPECT_EQ(candidate_users(game, s.users, 10, 1), (std::vector<std::size_t>{0, 2, 4}));
+}
+
+ActionTrace trace(std::size_t user, int t, int level, int b, std::vector<std::vector<double>> probabilities) {
+  ActionTrace a;
+  a.state = {user, t, level, b};
+  a.actions.resize(probabilities.front().size());
+  a.probabilities = std::move(probabilities);
+  return a;
+}
+
+TEST(TrackedUsers, ChangeIsThePathLengthOfTheDistribution) {
+  // ½(|0.5| + |0.5|) twice: the policy went to (1, 0) and back.
+  EXPECT_DOUBLE_EQ(trace_change(trace(0, 0, 0, 0, {{0.5, 0.5}, {1, 0}, {0.5, 0.5}})), 1);
+  EXPECT_DOUBLE_EQ(trace_change(trace(0, 0, 0, 0, {{0.2, 0.3, 0.5}})), 0);
+  EXPECT_DOUBLE_EQ(trace_change(trace(0, 0, 0, 0, {{0.2, 0.3, 0.5}, {0.2, 0.5, 0.3}})), 0.2);
+}
+
+TEST(TrackedUsers, MostChangedUsersTakeEveryClassFirst) {
+  const Scenario s = parse_scenario(kTwoKinds, "two-kinds");
+  const StorageGame game(s);
+  FictitiousPlayResult r;
+  r.policy = Policy::uniform(game);
+  // Changes: user 1: 0.6, user 2: 0.9, user 4: 0.3 (its state b = 1 at t = 1 has weight 0:
+  // b¹ = 0), user 5: 0.1. User 3 is not traced.
+  const std::vector<std::vector<double>> moved06 = {{1, 0, 0}, {0.4, 0.6, 0}};
+  r.traces = {trace(0, 0, 1, 0, moved06), trace(1, 0, 1, 0, {{1, 0, 0}, {0.1, 0.9, 0}}),
+              trace(3, 0, 1, 0, {{1, 0}, {0.7, 0.3}}), trace(3, 0, 1, 1, {{1, 0}, {0.7, 0.3}}),
+              trace(4, 0, 1, 0, {{1, 0, 0, 0}, {0.9, 0.1, 0, 0}})};
+  const auto changes = policy_changes(game, r);
+  ASSERT_EQ(changes.size(), 4u);
+  EXPECT_EQ(changes[0].first, 0u);
+  EXPECT_NEAR(changes[0].second, 0.6, 1e-12);
+  EXPECT_NEAR(changes[1].second, 0.9, 1e-12);
+  EXPECT_NEAR(changes[2].second, 0.3, 1e-12);
+  EXPECT_NEAR(changes[3].second, 0.1, 1e-12);
+  // Two places: the most changed of class 0 (user 2) and of class 1 (user 4), not user 1.
+  EXPECT_EQ(most_changed_users(game, s.users, r, 2), (std::vector<std::size_t>{1, 3}));
+  // Three: every class (users 2, 4, 5), although user 1 changed more than 4 and 5.
+  EXPECT_EQ(most_changed_users(game, s.users, r, 3), (std::vector<std::size_t>{1, 3, 4}));
+  // Four: then the most changed of the rest.
+  EXPECT_EQ(most_changed_users(game, s.users, r, 4), (std::vector<std::size_t>{0, 1, 3, 4}));
+  keep_traces(r, {1, 3});
+  ASSERT_EQ(r.traces.size(), 3u);
+  EXPECT_EQ(r.traces[0].state.user, 1u);
+  EXPECT_EQ(r.traces[2].state.user, 3u);
+}
+
+}  // namespace
+}  // namespace smg
