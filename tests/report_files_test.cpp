@@ -17,8 +17,8 @@ namespace fs = std::filesystem;
 
 std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
 
-/// A plotting script that writes an empty file for every figure asked for (the figures are
-/// tested elsewhere; here only the result files matter).
+/// A plotting script that writes an empty file for every figure and format asked for (the
+/// figures are tested elsewhere; here only the result files matter).
 void write_stub_plotter(const fs::path& file) {
   write_text(file,
              "import sys, os\n"
@@ -26,7 +26,8 @@ void write_stub_plotter(const fs::path& file) {
              "out = a[a.index('--out') + 1]\n"
              "os.makedirs(out, exist_ok=True)\n"
              "for f in a[a.index('--figures') + 1].split(','):\n"
-             "    open(os.path.join(out, f + '.png'), 'w').close()\n");
+             "    for x in a[a.index('--formats') + 1].split(','):\n"
+             "        open(os.path.join(out, f + '.' + x), 'w').close()\n");
 }
 
 /// Every file of `dir`, relative, sorted.

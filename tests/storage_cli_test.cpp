@@ -1,6 +1,9 @@
 // smg learn, smg evaluate and smg solve on storage scenarios, through the binary.
 #include <gtest/gtest.h>
 
+#include <set>
+#include <sstream>
+
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
@@ -10,7 +13,7 @@ namespace {
 
 using nlohmann::json;
 
-TEST(LearnCli, Example2JsonCarriesNashConvValuesAndPolicy) {
+TEST(LearnCli, Example2JsonCarriesNashConvValuesAndItsOptionsNotThePolicy) {
   const CliResult r =
       run_smg("learn '" + source_path("scenarios/example2.toml") + "' --iterations 100 --format json --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -22,9 +25,130 @@ TEST(LearnCli, Example2JsonCarriesNashConvValuesAndPolicy) {
   EXPECT_EQ(doc["nashconv"][100]["method"], "history tree (exact)");
   EXPECT_LT(doc["nashconv"][100]["value"].get<double>(), doc["nashconv"][1]["value"].get<double>());
   EXPECT_EQ(doc["values"].size(), 3u);
-  EXPECT_EQ(doc["policy"]["format"], "smg-policy");
-  EXPECT_EQ(doc["policy"]["policy"].size(), 3u);
+  EXPECT_FALSE(doc.contains("policy")) << "the policy belongs in policy.json";
   EXPECT_EQ(doc["variant"], "sampled");
+  // The metadata: version, the scenario file and its SHA-256, the options as resolved.
+  const json& meta = doc["metadata"];
+  EXPECT_EQ(meta["scenario_file"], source_path("scenarios/example2.toml"));
+  EXPECT_EQ(meta["scenario_sha256"].get<std::string>().size(), 64u);
+  EXPECT_TRUE(meta["smg_version"].is_string());
+  EXPECT_EQ(meta["options"]["seed"], 1);  // example2.toml has no [solver] seed: the default
+  EXPECT_EQ(meta["options"]["iterations"], 100);
+  EXPECT_EQ(meta["options"]["variant"], "sampled");
+  EXPECT_EQ(meta["options"]["track_users"], "auto");
+  EXPECT_EQ(meta["options"]["evaluation"]["monte_carlo_seed"], 1);
+  EXPECT_TRUE(meta["units"]["energy"].is_null());
+  // The stages of the evaluation name the level and its value ω.
+  const json& stage = doc["evaluation"]["stages"][0];
+  EXPECT_EQ(stage["level"], 1);
+  EXPECT_EQ(stage["omega"], 2);
+}
+
+// `smg learn` takes the scenario's [solver] seed as `smg report` does: the same file gives
+// the same result, and the seed is recorded.
+TEST(LearnCli, HonoursTheScenariosSolverSeed) {
+  TempDir dir;
+  std::string text = read_text(source_path("scenarios/example2.toml"));
+  write_text(dir / "seeded.toml", text + "\n[solver]\nseed = 7\n");
+  auto learn = [&](const std::string& file, const std::string& flags) {
+    const CliResult r = run_smg("learn '" + file + "' --iterations 40 --format json --quiet " + flags);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return json::parse(r.out);
+  };
+  const json scenario_seed = learn((dir / "seeded.toml").string(), "");
+  const json flag_seed = learn(source_path("scenarios/example2.toml"), "--seed 7");
+  const json other_seed = learn((dir / "seeded.toml").string(), "--seed 8");
+  EXPECT_EQ(scenario_seed["metadata"]["options"]["seed"], 7);
+  EXPECT_EQ(other_seed["metadata"]["options"]["seed"], 8);
+  EXPECT_EQ(scenario_seed["nashconv"], flag_seed["nashconv"]);
+  EXPECT_EQ(scenario_seed["values"], flag_seed["values"]);
+  // The seed matters: sampled episodes from seed 8 learn another trajectory.
+  EXPECT_NE(scenario_seed["nashconv"], other_seed["nashconv"]);
+}
+
+TEST(LearnCli, RefusesNegativeAndOutOfRangeOptionsInsteadOfWrapping) {
+  const std::string file = "'" + source_path("scenarios/example2.toml") + "' --iterations 3 --quiet";
+  for (const char* flags : {"--seed -1", "--seed=-1", "--node-limit -5", "--seed 18446744073709551616", "--seed 0x10",
+                            "--seed 010", "--iterations 99999999999999999999", "--samples 1.5", "--track-users 0",
+                            "--track-users 4", "--track-users 1,1"}) {
+    const CliResult r = run_smg("learn " + file + " " + flags);
+    EXPECT_EQ(r.exit_code, 2) << flags << ": " << r.err;
+    EXPECT_EQ(r.out, "") << flags;
+  }
+  const CliResult negative = run_smg("learn " + file + " --seed -1");
+  EXPECT_NE(negative.err.find("--seed: value -1 is not allowed, must be ≥ 0"), std::string::npos) << negative.err;
+  const CliResult huge = run_smg("learn " + file + " --seed 18446744073709551616");
+  EXPECT_NE(huge.err.find("--seed: value 18446744073709551616 is out of range, must be in 0..18446744073709551615"),
+            std::string::npos)
+      << huge.err;
+  const CliResult missing = run_smg("learn " + file + " --track-users 4");
+  EXPECT_NE(missing.err.find("--track-users: user 4 does not exist; the scenario has 3 users"), std::string::npos)
+      << missing.err;
+}
+
+TEST(LearnCli, TracksTheGivenUsers) {
+  TempDir dir;
+  const CliResult r = run_smg("learn '" + source_path("scenarios/example2.toml") +
+                              "' --iterations 5 --quiet --track-users 3,2 --out '" + (dir / "out").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string csv = read_text(dir / "out" / "action_probabilities.csv");
+  EXPECT_EQ(csv.find("\n0,1,"), std::string::npos) << "user 1 is not tracked";
+  EXPECT_NE(csv.find("\n0,2,"), std::string::npos);
+  EXPECT_NE(csv.find("\n0,3,"), std::string::npos);
+  const json learned = json::parse(read_text(dir / "out" / "learn.json"));
+  EXPECT_EQ(learned["metadata"]["options"]["track_users"], json::array({2, 3}));
+}
+
+// The default panels follow the users whose policy changes the most, every storage class
+// among them: here the batteries are users 9 and 10, beyond the first eight.
+TEST(LearnCli, DefaultTrackingIncludesEveryStorageClass) {
+  TempDir dir;
+  write_text(dir / "batteries.toml", R"(
+[renewables]
+forecast = [5, 11, 8]
+levels = [2, 0, -2]
+transition = [["5/11", "5/11", "1/11"], ["1/4", "7/16", "5/16"], ["2/9", "4/9", "1/3"]]
+[pricing]
+alpha = 1.5
+beta = 1.5
+gamma1 = 1
+gamma2 = 1
+[[users]]
+theta = [0.8, 0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.15]
+dmax = 4
+[[users]]
+theta = [0.9, 1.1]
+dmax = 4
+bmax = 2
+cmax = 6
+)");
+  const CliResult r = run_smg("learn '" + (dir / "batteries.toml").string() + "' --iterations 30 --quiet --out '" +
+                              (dir / "out").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::set<int> users;
+  std::istringstream csv(read_text(dir / "out" / "action_probabilities.csv"));
+  std::string line;
+  std::getline(csv, line);
+  while (std::getline(csv, line)) users.insert(std::stoi(line.substr(line.find(',') + 1)));
+  EXPECT_EQ(users.size(), 4u) << "max(4, classes) users";
+  EXPECT_TRUE(users.count(9) || users.count(10)) << "no user with a battery is tracked";
+  EXPECT_LT(*users.begin(), 9) << "no user without a battery is tracked";
+}
+
+TEST(Logging, ProgressLinesWhenAskedAndNothingWhenQuiet) {
+  const std::string file = "'" + source_path("scenarios/example2.toml") + "' --iterations 50";
+  // stderr is not a terminal here: by default nothing, with --progress plain lines.
+  EXPECT_EQ(run_smg("learn " + file).err, "");
+  const CliResult progress = run_smg("learn " + file + " --progress");
+  ASSERT_EQ(progress.exit_code, 0) << progress.err;
+  EXPECT_NE(progress.err.find("smg learn: FP+MDP iteration 1/50\n"), std::string::npos) << progress.err;
+  EXPECT_NE(progress.err.find("smg learn: FP+MDP iteration 50/50\n"), std::string::npos) << progress.err;
+  EXPECT_EQ(progress.err.find('\r'), std::string::npos) << "a batch log gets lines, not carriage returns";
+  const CliResult verbose = run_smg("learn " + file + " --verbose");
+  EXPECT_NE(verbose.err.find("FP+MDP: "), std::string::npos) << verbose.err;  // the timing note
+  EXPECT_NE(verbose.err.find("options: {"), std::string::npos) << verbose.err;
+  EXPECT_EQ(verbose.out, progress.out) << "stdout does not depend on the logging";
+  EXPECT_EQ(run_smg("learn " + file + " --quiet --progress").exit_code, 2);  // they exclude each other
 }
 
 TEST(LearnCli, OutDirectoryRoundTripsThroughEvaluate) {

@@ -4,28 +4,34 @@
 from those files; the only arithmetic is presentation (the forecast ê = e − ω,
 probability-weighted means over the error levels of a stage).
 
-As a module (``import smg.plots``, or this file on its own: it needs matplotlib, not the
-compiled smg module), one function per figure, each returning a matplotlib Figure:
+As a module (``import smg.plots``, or this file on its own: it needs matplotlib and numpy,
+not the compiled smg module), one function per figure, each returning a matplotlib Figure:
 
-    stages(solve, price=None)            renewables(solve)
-    theta_demand(solve, stage=None)      fip_convergence(fip)
-    leader_payoff(price)                 nashconv(learn)
+    stages(solve, price=None)                 renewables(solve)
+    demand_response(demand_response)          demand_curve(demand_response, solve, price=None)
+    theta_demand(solve, stage=None)           fip_convergence(fip)
+    leader_payoff(price)                      nashconv(learn)
     action_probabilities(learn, states=None)
 
-and save(figure, directory, name) to write it as the report does. A malformed or missing
-file raises InputError naming the file and what is wrong.
+and save(figure, directory, name, formats) to write it as the report does (PNG at 200 dpi,
+SVG, PDF; the same input gives the same bytes). A malformed or missing file raises
+InputError naming the file and what is wrong. Axes and tables name the units of the
+scenario's [units] table, read from the metadata of the folder's JSON result.
 
 As a command (run it with Debian's /usr/bin/python3, which sees python3-matplotlib):
 
     /usr/bin/python3 python/smg/plots.py --out FIGDIR [--solve DIR] [--fip DIR]
-        [--price DIR] [--learn DIR] [--figures NAME,...] [--theta-stage T,OMEGA]
-        [--action-states U:T:LEVEL:B,...]
+        [--price DIR] [--learn DIR] [--demand-response DIR] [--figures NAME,...]
+        [--theta-stage T,OMEGA] [--action-states U:T:LEVEL:B,...] [--formats png,svg,pdf]
 
-Figures (written to FIGDIR/NAME.png) and the files each one reads:
+Figures (written to FIGDIR/NAME.png, and .svg/.pdf with --formats) and the files each reads:
 
     stages           SOLVE/stages.csv (and PRICE/price.json: the best prices, dashed)
     renewables       SOLVE/stages.csv
-    theta_demand     SOLVE/stages.csv, SOLVE/demands.csv
+    demand_response  DEMAND/load_curves.csv, DEMAND/indicators.json (written by smg report)
+    demand_curve     DEMAND/demand_curve.csv, DEMAND/load_curves.csv, SOLVE/stages.csv
+                     (and PRICE/price.json)
+    theta_demand     SOLVE/stages.csv, SOLVE/theta.npy, SOLVE/demands.npy
     fip_convergence  FIP/summary.json, FIP/fip_trace.csv (with the per-user dv_i columns)
     leader_payoff    PRICE/grid.csv, PRICE/price.json
     nashconv         LEARN/nashconv.csv (iteration,nashconv,method; written by smg learn --out)
@@ -51,11 +57,17 @@ import json
 import math
 import tempfile
 
-FIGURES = ["stages", "renewables", "theta_demand", "fip_convergence", "leader_payoff", "nashconv",
-           "action_probabilities"]
-SOURCE_OF = {"stages": "solve", "renewables": "solve", "theta_demand": "solve", "fip_convergence": "fip",
-             "leader_payoff": "price", "nashconv": "learn", "action_probabilities": "learn"}
-DPI = 110
+FIGURES = ["stages", "renewables", "demand_response", "demand_curve", "theta_demand", "fip_convergence",
+           "leader_payoff", "nashconv", "action_probabilities"]
+# The folders each figure needs (command-line options).
+SOURCES_OF = {"stages": ["solve"], "renewables": ["solve"], "demand_response": ["demand_response"],
+              "demand_curve": ["demand_response", "solve"], "theta_demand": ["solve"], "fip_convergence": ["fip"],
+              "leader_payoff": ["price"], "nashconv": ["learn"], "action_probabilities": ["learn"]}
+# The storage figure (expected state of charge, charge and discharge per stage and storage
+# class, drawn from LEARN/) belongs beside nashconv and action_probabilities: issue 10 adds it.
+FORMATS = ["png", "svg", "pdf"]
+DPI = 200  # PNG resolution; SVG and PDF are vector
+SCATTER_USERS = 5000  # the θ figure draws a point per user up to this many users
 
 
 class InputError(Exception):
@@ -169,17 +181,63 @@ def json_number(path, value, where):
     return float(value)
 
 
+class Units:
+    """The units of a result (its JSON's metadata.units, from the scenario's [units]) as axis
+    labels name them; what the scenario does not name is said as "units of the scenario"."""
+
+    def __init__(self, units=None):
+        u = units if isinstance(units, dict) else {}
+        name = lambda key: u[key] if isinstance(u.get(key), str) and u[key].strip() else None  # noqa: E731
+        energy, money, self.stage_length = name("energy"), name("money"), name("stage_length")
+        self.energy = energy or "energy, units of the scenario"
+        self.money = money or "money, units of the scenario"
+        if energy and money:
+            self.price = f"{money}/{energy}"
+        elif not energy and not money:
+            self.price = "money per energy, units of the scenario"
+        else:
+            self.price = f"{money or 'money'} per {energy or 'energy'}, units of the scenario"
+
+    def stage_axis(self):
+        return "stage t" + (f" ({self.stage_length} each)" if self.stage_length else "")
+
+    @staticmethod
+    def of(directory, names=("summary.json", "price.json", "learn.json", "indicators.json")):
+        """The units in the metadata of the first JSON result of `directory`."""
+        for name in names:
+            path = os.path.join(directory, name)
+            if os.path.isfile(path):
+                doc = read_json(path, [])
+                meta = doc.get("metadata")
+                return Units(meta.get("units") if isinstance(meta, dict) else None)
+        return Units()
+
+
+def read_npy(path):
+    """A NumPy array from an .npy file (memory-mapped, so a slice of a large profile is cheap)."""
+    import numpy as np
+    if not os.path.isfile(path):
+        raise InputError(path, "is missing (no such file); run smg with --out to write it")
+    try:
+        return np.load(path, mmap_mode="r", allow_pickle=False)
+    except (ValueError, OSError, EOFError) as e:
+        raise InputError(path, f"is not a valid NumPy .npy file ({e})") from None
+
+
 class Stages:
     """stages.csv: one row per stage game (t, ω)."""
 
     def __init__(self, directory):
         self.path = os.path.join(directory, "stages.csv")
-        _, rows = read_csv(self.path, ["t", "omega", "e", "probability", "total_demand", "price", "controllable"])
+        _, rows = read_csv(self.path, ["t", "level", "omega", "e", "probability", "total_demand", "price",
+                                       "controllable"])
         self.rows = rows
-        self.t = [int(v) if v == int(v) else None for v in column(self.path, rows, "t")]
-        for k, t in enumerate(self.t):
-            if t is None or t < 1:
-                raise InputError(self.path, f"line {k + 2}, column t: \"{rows[k]['t']}\" is not a stage number ≥ 1")
+        for name in ("t", "level"):
+            values = [int(v) if v == int(v) and v >= 1 else None for v in column(self.path, rows, name)]
+            for k, v in enumerate(values):
+                if v is None:
+                    raise InputError(self.path, f"line {k + 2}, column {name}: \"{rows[k][name]}\" is not a number ≥ 1")
+            setattr(self, "level_index" if name == "level" else name, values)
         self.omega = column(self.path, rows, "omega")
         self.e = column(self.path, rows, "e")
         self.probability = column(self.path, rows, "probability")
@@ -236,7 +294,7 @@ def _colormap(name):
     return matplotlib.colormaps[name]
 
 
-def save(fig, directory, name, formats=("png",), dpi=DPI):
+def save(fig, directory, name, formats=("png", "svg"), dpi=DPI):
     """Writes DIRECTORY/NAME.FORMAT for each format (png, svg, pdf), each atomically
     (a temporary file, then rename), without time stamps or other varying metadata."""
     import matplotlib
@@ -286,12 +344,13 @@ def stages(solve, price=None):
     summary_path = os.path.join(solve, "summary.json")
     pricing = read_json(summary_path, ["pricing"])["pricing"] if os.path.isfile(summary_path) else None
 
+    units = Units.of(solve)
     colours = level_colours(table.levels)
     fig, axes = _figure(nrows=3, ncols=1, figsize=(7.5, 8.6), sharex=True)
-    panels = [("demand", table.demand, "total_demand", "total demand $D^t$\n(energy units)"),
-              ("price", table.price, "price", "price $P(D^t, e^t)$\n(money per energy unit)"),
+    panels = [("demand", table.demand, "total_demand", f"total demand $D^t$\n({units.energy})"),
+              ("price", table.price, "price", f"price $P(D^t, e^t)$\n({units.price})"),
               ("controllable", table.controllable, "controllable",
-               "controllable generation\n$e_C^t = D^t - e^t$ (energy units)")]
+               f"controllable generation\n$e_C^t = D^t - e^t$\n({units.energy})")]
     prices = f" (α = {pricing['alpha']:g}, β = {pricing['beta']:g})" if isinstance(pricing, dict) and "alpha" in pricing else ""
     for ax, (_, values, key, ylabel) in zip(axes, panels):
         for w in table.levels:
@@ -314,7 +373,11 @@ def stages(solve, price=None):
                           f"β = {best.get('beta', float('nan')):g})")
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
-    axes[-1].set_xlabel("stage t")
+    if min(table.controllable) < 0:
+        axes[2].axhline(0, color="black", lw=0.8)
+        axes[2].text(0.01, 0.03, "below 0: renewable surplus (D < e)", transform=axes[2].transAxes, fontsize=8,
+                     color="#555555", va="bottom")
+    axes[-1].set_xlabel(units.stage_axis())
     axes[-1].set_xticks(table.stages)
     axes[0].legend(fontsize=8, loc="best", ncol=2)
     axes[0].set_title("Equilibrium per stage: demand, price and controllable generation\n"
@@ -350,12 +413,150 @@ def renewables(solve):
     ax.plot(ts, fc, color="tab:orange", lw=2.4, marker="o", ms=4, label="forecast $\\hat e^t$", zorder=4)
     et, ee = table.expected(table.e)
     ax.plot(et, ee, color="black", lw=1.4, ls="--", label="expected E[$e^t$] (reach probabilities from $p^1$)", zorder=4)
-    ax.set_xlabel("stage t")
-    ax.set_ylabel("renewable generation $e^t$ (energy units)")
+    units = Units.of(solve)
+    ax.set_xlabel(units.stage_axis())
+    ax.set_ylabel(f"renewable generation $e^t$ ({units.energy})")
     ax.set_xticks(ts)
     ax.set_title("Renewable generation: forecast and forecast-error levels", fontsize=10)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, frameon=False)
+    fig.tight_layout()
+    return fig
+
+
+TARIFF_STYLE = {"rtp": dict(color="tab:blue", lw=2.2, marker="o", ms=3.5),
+                "rtp_best": dict(color="tab:green", lw=1.8, ls="--", marker="D", ms=3),
+                "flat": dict(color="tab:orange", lw=2.2, ls="-.", marker="s", ms=3),
+                "learned": dict(color="tab:purple", lw=1.6, ls=":", marker="^", ms=3)}
+
+
+class LoadCurves:
+    """DEMAND/load_curves.csv (tariff,t,expected_demand,expected_price,expected_renewable) and
+    the tariffs' labels and indicators from DEMAND/indicators.json."""
+
+    def __init__(self, directory):
+        self.path = os.path.join(directory, "load_curves.csv")
+        _, rows = read_csv(self.path, ["tariff", "t", "expected_demand", "expected_price", "expected_renewable"])
+        self.curves = {}  # tariff -> {column: [values by t]}
+        for k, row in enumerate(rows):
+            curve = self.curves.setdefault(row["tariff"], {"t": [], "expected_demand": [], "expected_price": [],
+                                                           "expected_renewable": []})
+            for name in curve:
+                curve[name].append(number(self.path, k, row, name))
+        for tariff, curve in self.curves.items():
+            if curve["t"] != sorted(curve["t"]) or len(set(curve["t"])) != len(curve["t"]):
+                raise InputError(self.path, f"the stages of tariff {tariff} are not 1, 2, … in order")
+        jpath = os.path.join(directory, "indicators.json")
+        doc = read_json(jpath, ["tariffs"])
+        if not isinstance(doc["tariffs"], list) or not all(isinstance(t, dict) and "tariff" in t for t in doc["tariffs"]):
+            raise InputError(jpath, "tariffs must be a list of objects with \"tariff\"")
+        self.indicators = {t["tariff"]: t for t in doc["tariffs"]}
+        missing = [t for t in self.curves if t not in self.indicators]
+        if missing:
+            raise InputError(jpath, f"has no indicators of tariff {', '.join(missing)} (in {self.path})")
+        self.flat_price = doc.get("flat_price", {}).get("value") if isinstance(doc.get("flat_price"), dict) else None
+        self.units = Units.of(directory, ("indicators.json",))
+
+    def label(self, tariff):
+        return self.indicators[tariff].get("label", tariff)
+
+
+@_style
+def demand_response(demand_response):
+    """Per stage, under each tariff (real-time pricing at the scenario's and at the best
+    prices, the flat baseline, a learned policy): the expected total demand with the expected
+    renewable generation, the expected price, and the expected net load E[D − e] that
+    controllable generation supplies (below 0: a renewable surplus). Reads
+    DEMAND/load_curves.csv and DEMAND/indicators.json (smg report's demand_response/)."""
+    curves = LoadCurves(demand_response)
+    units = curves.units
+    fig, axes = _figure(nrows=3, ncols=1, figsize=(7.5, 8.8), sharex=True)
+    order = [t for t in ("rtp", "rtp_best", "flat", "learned") if t in curves.curves] + \
+        sorted(t for t in curves.curves if t not in TARIFF_STYLE)
+    for tariff in order:
+        c = curves.curves[tariff]
+        style = TARIFF_STYLE.get(tariff, dict(lw=1.4))
+        par = curves.indicators[tariff].get("peak_to_average")
+        label = curves.label(tariff) + (f"; PAR {par:.3g}" if isinstance(par, (int, float)) else "")
+        axes[0].plot(c["t"], c["expected_demand"], label=label, **style)
+        axes[1].plot(c["t"], c["expected_price"], **style)
+        axes[2].plot(c["t"], [d - e for d, e in zip(c["expected_demand"], c["expected_renewable"])], **style)
+    first = curves.curves[order[0]]
+    axes[0].plot(first["t"], first["expected_renewable"], color="grey", lw=1.4, ls="--",
+                 label="expected renewable generation E[$e^t$]")
+    axes[2].axhline(0, color="black", lw=0.8)
+    if axes[2].get_ylim()[0] < 0:
+        axes[2].text(0.01, 0.03, "below 0: renewable surplus (D < e)", transform=axes[2].transAxes, fontsize=8,
+                     color="#555555", va="bottom")
+    axes[0].set_ylabel(f"expected total demand E[$D^t$]\n({units.energy})")
+    axes[1].set_ylabel(f"expected price E[$P^t$]\n({units.price})")
+    axes[2].set_ylabel(f"expected net load E[$D^t - e^t$]\n({units.energy})")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel(units.stage_axis())
+    axes[-1].set_xticks(first["t"] if len(first["t"]) <= 24 else first["t"][::-(-len(first["t"]) // 24)])
+    axes[0].legend(fontsize=7.5, loc="upper center", bbox_to_anchor=(0.5, 1.02 + 0.085 * (len(order) + 1)),
+                   frameon=False)
+    axes[0].set_title("Demand response: the load curve, price and net load of each tariff", fontsize=10,
+                      pad=12 + 11 * (len(order) + 1))
+    fig.tight_layout()
+    return fig
+
+
+@_style
+def demand_curve(demand_response, solve, price=None):
+    """The users' total demand against the price: under a flat price p (a step at every θ_i),
+    the flat baseline's point, and the equilibrium (P, D) of every stage game under real-time
+    pricing at the scenario's prices (area ∝ reach probability) and, with `price`, at the
+    leader's best prices. Reads DEMAND/demand_curve.csv, DEMAND/load_curves.csv,
+    DEMAND/indicators.json, SOLVE/stages.csv and PRICE/price.json."""
+    path = os.path.join(demand_response, "demand_curve.csv")
+    values = read_columns(path, ["price", "total_demand"])
+    curves = LoadCurves(demand_response)
+    units = curves.units
+    table = Stages(solve)
+    fig, ax = _figure(figsize=(7.5, 5.0))
+    ax.plot(values["price"], values["total_demand"], drawstyle="steps-post", color="tab:orange", lw=1.8,
+            label="users' total demand under a flat price p")
+    ax.scatter(table.price, table.demand, s=[10 + 150 * p for p in table.probability], color="tab:blue",
+               edgecolor="navy", lw=0.4, alpha=0.8, zorder=3,
+               label="real-time pricing at the scenario's prices: a stage game (area ∝ Pr)")
+    best_prices = []
+    if price:
+        bpath = os.path.join(price, "price.json")
+        best = read_json(bpath, ["best"])["best"]
+        stages = best.get("stages") if isinstance(best, dict) else None
+        if not isinstance(stages, list):
+            raise InputError(bpath, "best has no \"stages\" list (the equilibrium at the best prices)")
+        bp = [json_number(bpath, s.get("price") if isinstance(s, dict) else None, f"best.stages[{k}].price")
+              for k, s in enumerate(stages)]
+        bd = [json_number(bpath, s.get("total_demand"), f"best.stages[{k}].total_demand") for k, s in enumerate(stages)]
+        bw = [json_number(bpath, s.get("probability"), f"best.stages[{k}].probability") for k, s in enumerate(stages)]
+        best_prices = bp
+        ax.scatter(bp, bd, s=[10 + 150 * p for p in bw], marker="D", color="tab:green", edgecolor="darkgreen", lw=0.4,
+                   alpha=0.7, zorder=3, label="real-time pricing at the leader's best prices")
+    shown = list(table.price)
+    if "flat" in curves.curves:
+        flat = curves.curves["flat"]
+        ax.scatter([flat["expected_price"][0]], [flat["expected_demand"][0]], s=90, marker="s", color="tab:orange",
+                   edgecolor="black", zorder=4, label=curves.label("flat"))
+        shown.append(flat["expected_price"][0])
+    # From a little below the lowest price drawn or where the curve first falls.
+    top = values["total_demand"][0]
+    falls = next((p for p, d in zip(values["price"], values["total_demand"]) if d < top), values["price"][-1])
+    right = values["price"][-1]
+    ax.set_xlim(left=max(0.0, 0.9 * min(shown + [falls])), right=right)
+    beyond = sum(1 for p in table.price + best_prices if p > right)
+    if beyond:
+        ax.text(0.99, 0.97, f"{beyond} stage game{'s' if beyond > 1 else ''} priced above {right:.3g}\n"
+                "off the axis", transform=ax.transAxes, ha="right", va="top", fontsize=7.5,
+                color="#555555")
+    ax.set_xlabel(f"price ({units.price})")
+    ax.set_ylabel(f"total demand D ({units.energy})")
+    ax.set_ylim(bottom=0)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7.5, loc="lower left")
+    ax.set_title("The users' demand against the price", fontsize=10)
     fig.tight_layout()
     return fig
 
@@ -369,9 +570,11 @@ def parse_stage(text):
 
 @_style
 def theta_demand(solve, stage=None):
-    """θ_i against the equilibrium demand d_i*(t, e) at one stage game, a point per user;
-    `stage` = (t, ω), default stage 1 at the level nearest 0. Reads SOLVE/table.csv and
-    SOLVE/demands.csv."""
+    """θ_i against the equilibrium demand d_i*(t, e) at one stage game, a point per user (above
+    SCATTER_USERS users, the number of users at each (θ bin, d)); `stage` = (t, ω), default
+    stage 1 at the level nearest 0. Reads SOLVE/stages.csv, SOLVE/theta.npy and
+    SOLVE/demands.npy, at any number of users."""
+    import numpy as np
     table = Stages(solve)
     if stage:
         t, w = stage
@@ -384,19 +587,31 @@ def theta_demand(solve, stage=None):
         matches = sorted((abs(table.omega[k]), k) for k in range(len(table.t)) if table.t[k] == first)[:1]
         matches = [matches[0][1]]
     k = matches[0]
-    row = table.rows[k]
-    name = f"t{row['t']}_omega{row['omega']}"
-    path = os.path.join(solve, "demands.csv")
-    _, rows = read_csv(path, ["user", "theta", name])
-    theta = column(path, rows, "theta")
-    demand = column(path, rows, name)
+    theta_path, demands_path = os.path.join(solve, "theta.npy"), os.path.join(solve, "demands.npy")
+    theta, demands = read_npy(theta_path), read_npy(demands_path)
+    levels = len(table.levels)
+    if theta.ndim != 1 or demands.shape != (len(table.stages), levels, theta.shape[0]):
+        raise InputError(demands_path, f"has shape {demands.shape}, expected (T, L, n) = ({len(table.stages)}, "
+                         f"{levels}, {theta.shape[0] if theta.ndim == 1 else '?'}) from stages.csv and theta.npy")
+    theta = np.asarray(theta, dtype=float)
+    demand = np.asarray(demands[table.t[k] - 1, table.level_index[k] - 1, :], dtype=float)
+    units = Units.of(solve)
     fig, ax = _figure(figsize=(7.5, 4.4))
-    ax.scatter(theta, demand, s=28 if len(theta) <= 2000 else 6, color="tab:blue", alpha=0.75 if len(theta) <= 2000 else 0.3,
-               edgecolor="navy", lw=0.4)
-    ax.set_xlabel("$\\theta_i$ (user's marginal utility of consumption)")
-    ax.set_ylabel("equilibrium demand $d_i^*(t, e)$ (energy units)")
-    ax.set_title(f"$\\theta_i$ against equilibrium demand at t = {table.t[k]}, ω = {table.omega[k]:g} "
-                 f"(e = {table.e[k]:g}, price {table.price[k]:.4g}); {len(theta)} users", fontsize=10)
+    n = len(theta)
+    if n <= SCATTER_USERS:
+        ax.scatter(theta, demand, s=28 if n <= 2000 else 8, color="tab:blue", alpha=0.75 if n <= 2000 else 0.35,
+                   edgecolor="navy", lw=0.4)
+    else:  # a point per user would be a blot (and a huge SVG): users per (θ bin, demand)
+        from matplotlib.colors import LogNorm
+        d_values = np.arange(demand.min(), demand.max() + 2) - 0.5
+        counts, x_edges, y_edges = np.histogram2d(theta, demand, bins=[80, d_values])
+        mesh = ax.pcolormesh(x_edges, y_edges, np.ma.masked_equal(counts.T, 0), cmap="viridis",
+                             norm=LogNorm(vmin=1, vmax=max(1, counts.max())))
+        fig.colorbar(mesh, ax=ax).set_label("users in the cell (log scale)")
+    ax.set_xlabel(f"$\\theta_i$, the user's marginal utility of consumption ({units.price})")
+    ax.set_ylabel(f"equilibrium demand $d_i^*(t, e)$\n({units.energy})")
+    ax.set_title(f"$\\theta_i$ against equilibrium demand at t = {table.t[k]}, ω = {table.omega[k]:g}\n"
+                 f"(e = {table.e[k]:g}, price {table.price[k]:.4g}; {n} users)", fontsize=10)
     ax.yaxis.get_major_locator().set_params(integer=True)
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
@@ -426,7 +641,7 @@ def fip_convergence(fip):
                 label="$\\Delta V_i^k$ of each user $i$ (colour: user index)" if j == 0 else None)
     ax.plot(k, column(path, rows, "max_delta_v"), color="black", lw=2.4, label="$\\max_i \\Delta V_i^k$")
     ax.set_xlabel("iteration $k$")
-    ax.set_ylabel("value improvement $\\Delta V_i^k$ of a best response")
+    ax.set_ylabel(f"value improvement $\\Delta V_i^k$ of a best response\n({Units.of(fip).money})")
     state = "converged" if run["converged"] else "NOT converged"
     ax.set_title(f"FIP convergence: {n} users, {run['iterations']} iterations, {state}", fontsize=10)
     ax.set_xlim(left=min(k), right=max(k))
@@ -439,8 +654,10 @@ def fip_convergence(fip):
 
 @_style
 def leader_payoff(price):
-    """U over the (α, β) grid as a heat map, the best point outlined. Reads PRICE/grid.csv and
-    PRICE/price.json."""
+    """U over the (α, β) grid as a heat map, readable at any grid size: the colour bar always,
+    the value in each cell only where it fits, at most 12 tick labels per axis; the best point
+    outlined, and said when it lies on the grid's edge (price.json's best.on_grid_edge, where
+    the optimum may lie beyond the grid). Reads PRICE/grid.csv and PRICE/price.json."""
     path = os.path.join(price, "grid.csv")
     _, rows = read_csv(path, ["alpha", "beta", "leader_payoff"])
     alpha, beta, payoff = column(path, rows, "alpha"), column(path, rows, "beta"), column(path, rows, "leader_payoff")
@@ -462,31 +679,65 @@ def leader_payoff(price):
     if (ba, bb) not in cell:
         raise InputError(jpath, f"best (α, β) = ({ba:g}, {bb:g}) is not a point of {path}")
     bu = json_number(jpath, best.get("leader_payoff"), "best.leader_payoff")
+    edge = best.get("on_grid_edge", [])
+    if not isinstance(edge, list) or any(e not in EDGE_WORDS for e in edge):
+        raise InputError(jpath, f"best.on_grid_edge is {json.dumps(edge)}, must list some of {', '.join(EDGE_WORDS)}")
+    units = Units.of(price)
 
     z = [[cell[(a, b)] for b in betas] for a in alphas]
-    fig, ax = _figure(figsize=(7.0, 5.4))
+    fig, ax = _figure(figsize=(7.0, 5.6))
     image = ax.imshow(z, origin="lower", cmap="viridis", aspect="auto", interpolation="nearest")
-    bar = fig.colorbar(image, ax=ax)
-    bar.set_label("leader payoff U (money units)")
-    step_a, step_b = max(1, len(alphas) // 12), max(1, len(betas) // 12)
+    fig.colorbar(image, ax=ax).set_label(f"leader payoff U ({units.money})")
+    step_a, step_b = max(1, -(-len(alphas) // 12)), max(1, -(-len(betas) // 12))
     ax.set_yticks(range(0, len(alphas), step_a), [f"{a:g}" for a in alphas[::step_a]])
-    ax.set_xticks(range(0, len(betas), step_b), [f"{b:g}" for b in betas[::step_b]])
+    ax.set_xticks(range(0, len(betas), step_b), [f"{b:g}" for b in betas[::step_b]],
+                  rotation=45 if len(betas) > 8 else 0)
     ax.set_ylabel("α (price slope parameter)")
     ax.set_xlabel("β (price intercept parameter)")
-    if len(alphas) * len(betas) <= 100:
-        lo, hi = min(payoff), max(payoff)
-        for i, a in enumerate(alphas):
-            for j, b in enumerate(betas):
-                light = hi > lo and (cell[(a, b)] - lo) / (hi - lo) > 0.6
-                ax.text(j, i, f"{cell[(a, b)]:.2f}", ha="center", va="center", fontsize=8,
-                        color="black" if light else "white")
     from matplotlib.patches import Rectangle
-    ax.add_patch(Rectangle((betas.index(bb) - 0.5, alphas.index(ba) - 0.5), 1, 1, fill=False, ec="red", lw=3,
-                           label=f"best: α = {ba:g}, β = {bb:g}, U = {bu:.6g}"))
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), fontsize=9, frameon=False)
+    ib, ia = betas.index(bb), alphas.index(ba)
+    label = f"best: α = {ba:g}, β = {bb:g}, U = {bu:.6g}"
+    if edge:
+        label += (f"\non the grid's edge ({', '.join(EDGE_WORDS[e].format(a=ba, b=bb) for e in edge)}):"
+                  "\nthe leader's best price may lie beyond the grid")
+    ax.add_patch(Rectangle((ib - 0.5, ia - 0.5), 1, 1, fill=False, ec="red", lw=2.5 if len(alphas) * len(betas) <= 400
+                           else 1.5, label=label, zorder=3))
+    legend = ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16 if len(betas) > 8 else -0.12), fontsize=9,
+                       frameon=False)
+    if edge:
+        legend.get_texts()[0].set_color("#c0392b")
     ax.set_title(f"Leader payoff U over the (α, β) grid ({len(alphas)} × {len(betas)} points)", fontsize=10)
     fig.tight_layout()
+    _cell_labels(fig, ax, alphas, betas, cell)
     return fig
+
+
+EDGE_WORDS = {"alpha_min": "the smallest α, {a:g}", "alpha_max": "the largest α, {a:g}",
+              "beta_min": "the smallest β, {b:g}", "beta_max": "the largest β, {b:g}"}
+
+
+def _cell_labels(fig, ax, alphas, betas, cell):
+    """The value in every cell of the heat map, at the largest font size (8 down to 5.5 pt) at
+    which the widest label fits its cell; none when none does (the colour bar gives them)."""
+    from matplotlib.textpath import TextPath
+    values = list(cell.values())
+    lo, hi = min(values), max(values)
+    span = max(abs(lo), abs(hi))
+    decimals = 0 if span >= 1000 else 1 if span >= 100 else 2
+    text = {key: f"{v:.{decimals}f}" for key, v in cell.items()}
+    box = ax.get_position()
+    cell_w = box.width * fig.get_figwidth() * 72 / len(betas)  # points
+    cell_h = box.height * fig.get_figheight() * 72 / len(alphas)
+    widest = max(text.values(), key=len)
+    size = next((fs for fs in (8, 7, 6.5, 6, 5.5)
+                 if TextPath((0, 0), widest, size=fs).get_extents().width <= 0.86 * cell_w and 1.3 * fs <= cell_h),
+                None)
+    if size is None:
+        return
+    for i, a in enumerate(alphas):
+        for j, b in enumerate(betas):
+            light = hi > lo and (cell[(a, b)] - lo) / (hi - lo) > 0.6
+            ax.text(j, i, text[(a, b)], ha="center", va="center", fontsize=size, color="black" if light else "white")
 
 
 METHOD_LABELS = {
@@ -542,7 +793,7 @@ def nashconv(learn):
     ax.set_yscale("log")
     logx = iteration_axis(ax, k)
     ax.set_xlabel("FP iteration k" + (" (log scale; 0 = uniform start)" if logx else ""))
-    ax.set_ylabel("NashConv of the averaged policy $\\pi^{k+1}$ (log scale)")
+    ax.set_ylabel(f"NashConv of the averaged policy $\\pi^{{k+1}}$\n(log scale; {Units.of(learn).money})")
     final = f"final NashConv {v[-1]:.4g} at k = {int(k[-1])}"
     ax.set_title(f"FP + MDP: NashConv against iteration ({final})", fontsize=10)
     ax.grid(True, which="major", alpha=0.35)
@@ -674,22 +925,27 @@ def _draw(name, args):
     """Figure `name` from the command line's folders."""
     if name == "stages":
         return stages(args.solve, args.price)
+    if name == "demand_curve":
+        return demand_curve(args.demand_response, args.solve, args.price)
     if name == "theta_demand":
         return theta_demand(args.solve, args.theta_stage)
     if name == "action_probabilities":
         return action_probabilities(args.learn, args.action_states)
-    return globals()[name](getattr(args, SOURCE_OF[name]))
+    return globals()[name](getattr(args, SOURCES_OF[name][0]))
 
 
 def main(argv=None):
     """The command line (see the module's doc); returns the exit status."""
     parser = argparse.ArgumentParser(prog="plots.py", description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", required=True, help="directory for the PNG files (created if needed)")
+    parser.add_argument("--out", required=True, help="directory for the figures (created if needed)")
     parser.add_argument("--solve", help="directory written by smg solve --out (potential maximiser or FIP)")
     parser.add_argument("--fip", help="directory written by smg solve --solver fip --out")
     parser.add_argument("--price", help="directory written by smg price --out")
     parser.add_argument("--learn", help="directory written by smg learn --out (nashconv.csv, action_probabilities.csv)")
+    parser.add_argument("--demand-response", help="directory demand_response/ written by smg report")
+    parser.add_argument("--formats", default="png", help="comma-separated formats of every figure: "
+                        f"{', '.join(FORMATS)} (default png; PNG at {DPI} dpi)")
     parser.add_argument("--action-states", type=str, help="states of the action-probability figure as "
                         "U:T:LEVEL:B,... (1-based user, t, level; storage level b), e.g. 1:1:2:0,1:2:2:1 "
                         "(default: the first 3 users × the first 3 stages at the lowest recorded b)")
@@ -707,18 +963,22 @@ def main(argv=None):
             args.action_states = parse_action_states(args.action_states)
         except ValueError:
             parser.error(f"--action-states \"{args.action_states}\" must be U:T:LEVEL:B,... such as 1:1:2:0,1:2:2:1")
+    formats = [f.strip() for f in args.formats.split(",") if f.strip()]
+    if not formats or any(f not in FORMATS for f in formats):
+        parser.error(f"--formats \"{args.formats}\" must list some of {', '.join(FORMATS)}")
     if args.figures:
         wanted = [f.strip() for f in args.figures.split(",") if f.strip()]
         unknown = [f for f in wanted if f not in FIGURES]
         if unknown:
             parser.error(f"--figures: {', '.join(unknown)} unknown; known: {', '.join(FIGURES)}")
         for f in wanted:
-            if not getattr(args, SOURCE_OF[f]):
-                parser.error(f"figure {f} needs --{SOURCE_OF[f]}")
+            for source in SOURCES_OF[f]:
+                if not getattr(args, source):
+                    parser.error(f"figure {f} needs --{source.replace('_', '-')}")
     else:
-        wanted = [f for f in FIGURES if getattr(args, SOURCE_OF[f])]
+        wanted = [f for f in FIGURES if all(getattr(args, source) for source in SOURCES_OF[f])]
         if not wanted:
-            parser.error("nothing to draw: give --solve, --fip, --price or --learn")
+            parser.error("nothing to draw: give --solve, --fip, --price, --learn or --demand-response")
 
     try:
         import matplotlib.figure  # noqa: F401
@@ -728,7 +988,7 @@ def main(argv=None):
         return 3
     try:
         for name in wanted:
-            save(_draw(name, args), args.out, name)
+            save(_draw(name, args), args.out, name, formats)
     except InputError as e:
         print(f"plots.py: error: {e}", file=sys.stderr)
         return 2

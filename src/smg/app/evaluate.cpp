@@ -18,12 +18,13 @@ EvaluateResult evaluate(const StorageGame& game, const Policy& policy, const Eva
   options.node_limit = settings.node_limit;
   options.samples = settings.samples;
   options.seed = settings.seed;
-  EvaluateResult result{evaluate_profile(game, policy, options), std::nullopt};
+  EvaluateResult result{evaluate_profile(game, policy, options), std::nullopt, options, std::nullopt};
   if (settings.nashconv != "none") {
     NashConvOptions nc;
     nc.best_response = parse_best_response_class(settings.nashconv, "nashconv");
     nc.node_limit = settings.node_limit;
     result.nashconv = nash_conv(game, policy, nc);
+    result.nashconv_options = nc;
   }
   return result;
 }

@@ -25,6 +25,8 @@ struct EvaluateSettings {
 struct EvaluateResult {
   ProfileEvaluation evaluation;
   std::optional<NashConvResult> nashconv;  ///< unless nashconv = "none"
+  EvaluationOptions options;               ///< resolved
+  std::optional<NashConvOptions> nashconv_options;
 };
 
 EvaluateResult evaluate(const StorageGame& game, const Policy& policy, const EvaluateSettings& settings = {});

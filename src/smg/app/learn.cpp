@@ -1,8 +1,19 @@
 #include "smg/app/learn.hpp"
 
+#include <algorithm>
+
 #include "smg/model/error.hpp"
+#include "smg/storage_game/tracked_users.hpp"
 
 namespace smg::app {
+namespace {
+
+/// Numbers (action probabilities × checkpoints) the candidates for the default tracking may
+/// record: 32 MB.
+constexpr std::size_t kTraceBudget = 4'000'000;
+constexpr std::size_t kTrackedUsersMin = 4, kTrackedUsersMax = 8;
+
+}  // namespace
 
 void LearnSettings::validate() const {
   if (iterations < 1)
@@ -16,6 +27,16 @@ void LearnSettings::validate() const {
                                     checkpoint_every));
   if (node_limit < 1) throw SettingsError("node_limit", "value 0 is not allowed, must be ≥ 1");
   if (samples < 2) throw SettingsError("samples", fmt::format("value {} is not allowed, must be ≥ 2", samples));
+  if (track_users) {
+    if (track_users->empty()) throw SettingsError("track_users", "is empty; give at least one user, e.g. 1,5");
+    for (std::size_t k = 0; k < track_users->size(); ++k) {
+      const std::size_t u = (*track_users)[k];
+      if (u < 1) throw SettingsError("track_users", "user 0 does not exist; users are numbered from 1");
+      if (std::find(track_users->begin(), track_users->begin() + static_cast<std::ptrdiff_t>(k), u) !=
+          track_users->begin() + static_cast<std::ptrdiff_t>(k))
+        throw SettingsError("track_users", fmt::format("user {} is given twice", u));
+    }
+  }
   for (const auto& [field, rho] : {std::pair{"policy_step_exponent", policy_step_exponent},
                                    std::pair{"belief_step_exponent", belief_step_exponent}})
     if (!(rho > 0.5 && rho <= 1))
@@ -56,13 +77,37 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
     throw SettingsError("nashconv", fmt::format("tree: the path tree has more than `node_limit` = {} nodes; raise the "
                                                 "limit or use `nashconv=markov`",
                                                 settings.node_limit));
+  std::vector<std::size_t> users;
+  if (settings.track_users) {
+    for (std::size_t u : *settings.track_users) {
+      if (u > game.users())
+        throw SettingsError("track_users",
+                            fmt::format("user {} does not exist; the scenario has {} users", u, game.users()));
+      users.push_back(u - 1);
+    }
+    std::sort(users.begin(), users.end());
+  } else {
+    users = candidate_users(game, scenario.users, fictitious_play_checkpoints(game, options).size(), kTraceBudget);
+  }
+  options.tracked = tracked_states(game, users);
   if (progress)
     options.progress = [&progress](std::size_t done, std::size_t total) {
       progress({"FP+MDP iteration", static_cast<std::int64_t>(done), static_cast<std::int64_t>(total), {}});
     };
   FictitiousPlayResult learning = fictitious_play(game, options);
-  ProfileEvaluation evaluation = evaluate_profile(game, learning.policy, settings.evaluation_options(scenario));
-  return {std::move(game), std::move(learning), std::move(evaluation), options.seed};
+  if (!settings.track_users) {
+    const std::vector<std::size_t> classes = storage_classes(scenario.users);
+    const std::size_t count =
+        std::clamp(*std::max_element(classes.begin(), classes.end()) + 1, kTrackedUsersMin, kTrackedUsersMax);
+    users = most_changed_users(game, scenario.users, learning, count);
+    keep_traces(learning, users);
+  }
+  options.progress = nullptr;
+  const EvaluationOptions evaluation_options = settings.evaluation_options(scenario);
+  ProfileEvaluation evaluation = evaluate_profile(game, learning.policy, evaluation_options);
+  const std::uint64_t seed = options.seed;
+  return {std::move(game),    std::move(learning), std::move(evaluation), seed,
+          std::move(options), evaluation_options,  std::move(users),      settings.track_users.has_value()};
 }
 
 }  // namespace smg::app

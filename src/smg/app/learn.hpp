@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "smg/app/progress.hpp"
 #include "smg/model/scenario.hpp"
@@ -25,6 +26,10 @@ struct LearnSettings {
   std::int64_t samples = 10'000;         ///< Monte Carlo paths when the tree is too large (≥ 2)
   double policy_step_exponent = 1;       ///< ρ in α_k = k^−ρ, in (1/2, 1]
   double belief_step_exponent = 1;       ///< ρ in β_k = k^−ρ, in (1/2, 1]
+  /// Users (1-based) whose action probabilities are recorded (learn/action_probabilities.csv);
+  /// unset: the users whose policy changes the most, every storage class among them
+  /// (storage_game/tracked_users.hpp), at most max(4, classes) and 8.
+  std::optional<std::vector<std::size_t>> track_users;
 
   /// Throws SettingsError naming the field.
   void validate() const;
@@ -36,8 +41,12 @@ struct LearnSettings {
 struct LearnResult {
   StorageGame game;
   FictitiousPlayResult learning;
-  ProfileEvaluation evaluation;  ///< of the final policy
-  std::uint64_t seed = 1;        ///< the seed used
+  ProfileEvaluation evaluation;   ///< of the final policy
+  std::uint64_t seed = 1;         ///< the seed used
+  FictitiousPlayOptions options;  ///< resolved (no progress callback; `tracked` as run)
+  EvaluationOptions evaluation_options;
+  std::vector<std::size_t> track_users;  ///< 0-based users with traces in `learning`
+  bool track_users_given = false;        ///< by the settings (else chosen by change)
 };
 
 /// Throws SettingsError on bad settings (also when the tree NashConv is asked for a tree above

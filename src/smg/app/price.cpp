@@ -37,6 +37,7 @@ PriceResult price(const Scenario& scenario, const PriceSettings& settings, const
   result.grid = settings.grid(scenario);
   PricingSearchOptions options;
   options.lower = settings.lower.options(scenario);
+  result.lower = options.lower;
   if (progress)
     options.progress = [&progress](std::size_t done, std::size_t total) {
       progress({"pricing grid point", static_cast<std::int64_t>(done), static_cast<std::int64_t>(total), {}});

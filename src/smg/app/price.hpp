@@ -26,6 +26,7 @@ struct PriceSettings {
 struct PriceResult {
   PricingGrid grid;
   PricingSearchResult search;
+  DemandGameOptions lower;  ///< the lower level's options, resolved
 };
 
 /// Throws smg::Error naming the scenario's file if G2 does not apply or the scenario has no

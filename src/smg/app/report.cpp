@@ -1,9 +1,10 @@
 #include "smg/app/report.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "smg/demand_game/lifting.hpp"
-#include "smg/io/solution_files.hpp"
 #include "smg/model/error.hpp"
 
 namespace smg::app {
@@ -13,6 +14,11 @@ void ReportSettings::validate() const {
     throw SettingsError("learn_iterations", fmt::format("value {} is not allowed, must be ≥ 1", learn_iterations));
   if (theta_stage.has_value() != theta_omega.has_value())
     throw SettingsError("theta_stage", "and `theta_omega` go together: give both or neither");
+  if (track_users) {
+    LearnSettings learn;
+    learn.track_users = track_users;
+    learn.validate();
+  }
 }
 
 ReportPlan plan_report(const Scenario& scenario, const ReportSettings& settings) {
@@ -30,8 +36,18 @@ ReportPlan plan_report(const Scenario& scenario, const ReportSettings& settings)
   plan.fip = plan.g2 && plan.users <= settings.fip_max_users;
   plan.pricing = plan.g2 && scenario.grid && scenario.leader;
   plan.learn = has_storage(scenario.users) || !scenario.users.utility_tables.empty();
-  plan.theta_figure = plan.g2 && plan.users <= kDemandsCsvLimit;
+  plan.theta_figure = plan.g2;
   plan.seed = settings.seed.value_or(scenario.solver.seed);
+  if (settings.track_users) {
+    if (!plan.learn)
+      throw SettingsError(
+          "track_users",
+          "the scenario has no storage game to learn (no storage, linear utility), so no learning panels");
+    for (std::size_t u : *settings.track_users)
+      if (u > plan.users)
+        throw SettingsError("track_users",
+                            fmt::format("user {} does not exist; the scenario has {} users", u, plan.users));
+  }
   if (!settings.theta_stage) {
     plan.theta_t = 0;  // stage 1 at the error level nearest 0 (the first on a tie)
     for (int l = 1; l < chain.levels(); ++l)
@@ -52,6 +68,58 @@ ReportPlan plan_report(const Scenario& scenario, const ReportSettings& settings)
   throw SettingsError("theta_omega",
                       fmt::format("ω = {:g} is not an error level; the levels are {}", *settings.theta_omega, levels));
 }
+
+namespace {
+
+/// Points of the users' flat-price demand curve drawn in the report.
+constexpr int kDemandCurvePoints = 401;
+
+double sum(const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0); }
+
+std::string prices(const PricingRule& p) { return fmt::format("α = {:g}, β = {:g}", p.alpha, p.beta); }
+
+/// The flat-tariff baseline and the indicators of every tariff solved.
+void demand_response(const Scenario& scenario, ReportResults& r) {
+  const int T = scenario.chain.stages();
+  if (r.equilibrium) {
+    const DemandGameSolution& eq = r.equilibrium->solution;
+    r.indicators.push_back({"rtp", "real-time pricing at the scenario's prices (" + prices(eq.pricing) + ")",
+                            demand_response_indicators(eq.outcomes, T, scenario.leader, sum(eq.values))});
+    if (r.pricing && r.pricing->search.best_solution) {
+      const DemandGameSolution& best = *r.pricing->search.best_solution;
+      r.indicators.push_back({"rtp_best",
+                              "real-time pricing at the leader's best prices (" + prices(best.pricing) + ")",
+                              demand_response_indicators(best.outcomes, T, scenario.leader, sum(best.values))});
+    }
+    try {
+      DemandResponse d;
+      d.flat_price_given = scenario.baseline_flat_price.has_value();
+      d.flat_price = d.flat_price_given ? *scenario.baseline_flat_price : revenue_neutral_flat_price(eq.outcomes);
+      d.flat = flat_tariff_response(scenario, d.flat_price);
+      // Up to a little beyond the last price anybody pays or would pay (night-time prices with
+      // no demand can be far higher).
+      double top = d.flat_price;
+      for (const StageOutcome& o : eq.outcomes)
+        if (o.total_demand > 0) top = std::max(top, o.price);
+      top = 1.1 * std::max(top, *std::max_element(scenario.users.theta.begin(), scenario.users.theta.end()));
+      for (int k = 0; k < kDemandCurvePoints; ++k) d.curve_prices.push_back(top * k / (kDemandCurvePoints - 1));
+      d.curve_demand = flat_tariff_demand_curve(scenario.users, d.curve_prices);
+      r.indicators.push_back(
+          {"flat",
+           fmt::format("flat tariff at {:.6g} ({})", d.flat_price,
+                       d.flat_price_given ? "the scenario's [baseline] flat_price" : "revenue-neutral"),
+           demand_response_indicators(d.flat.outcomes, T, scenario.leader, sum(d.flat.values))});
+      r.demand_response = std::move(d);
+    } catch (const Error& e) {
+      r.demand_response_refusal = e.what();
+    }
+  }
+  if (r.learning)
+    r.indicators.push_back({"learned", "the storage game's policy learned by FP + MDP",
+                            demand_response_indicators(r.learning->evaluation, T)});
+}
+
+}  // namespace
 
 ReportResults run_report(const Scenario& scenario, const ReportSettings& settings, const ProgressCallback& progress) {
   ReportResults r;
@@ -85,8 +153,10 @@ ReportResults run_report(const Scenario& scenario, const ReportSettings& setting
     LearnSettings s;
     s.iterations = settings.learn_iterations;
     s.seed = plan.seed;
+    s.track_users = settings.track_users;
     r.learning = learn(scenario, s, progress);
   }
+  demand_response(scenario, r);
   return r;
 }
 

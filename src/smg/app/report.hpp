@@ -3,18 +3,23 @@
 // commands (solve, price, learn), so the report's result files are the commands' files.
 //   G2 applies (linear utility, liftable storage): the equilibrium by the potential maximiser,
 //     FIP for its convergence figure (up to fip_max_users users), the pricing grid (with
-//     [pricing.grid] and [leader]);
+//     [pricing.grid] and [leader]), and demand response against a flat tariff (the
+//     scenario's [baseline] flat_price, else the revenue-neutral one; leader/flat_tariff.hpp);
 //   storage or a utility table: FP + MDP on the storage game G1 as `smg learn` runs it.
+// The demand-response indicators (leader/indicators.hpp) of every tariff solved.
 
 #include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "smg/app/learn.hpp"
 #include "smg/app/price.hpp"
 #include "smg/app/progress.hpp"
 #include "smg/app/solve.hpp"
+#include "smg/leader/flat_tariff.hpp"
+#include "smg/leader/indicators.hpp"
 
 namespace smg::app {
 
@@ -26,6 +31,9 @@ struct ReportSettings {
   /// default stage 1 at the level nearest 0.
   std::optional<int> theta_stage;
   std::optional<double> theta_omega;
+  /// Users (1-based) the learning panels follow; unset: learn's default (LearnSettings).
+  std::optional<std::vector<std::size_t>> track_users;
+  bool pdf = false;  ///< the figures also as PDF (always PNG and SVG)
 
   /// Throws SettingsError naming the field.
   void validate() const;
@@ -34,7 +42,7 @@ struct ReportSettings {
 struct ReportPlan {
   std::string g2_refusal;  ///< why G2 does not apply ("" if it does)
   bool g2 = false, fip = false, pricing = false, learn = false;
-  bool theta_figure = false;         ///< per-user demands are written (n ≤ kDemandsCsvLimit)
+  bool theta_figure = false;         ///< G2 applies (its per-user demands are written)
   int theta_t = 0, theta_level = 0;  ///< 0-based stage game of the θ figure
   std::uint64_t seed = 1;
   std::size_t users = 0;
@@ -44,12 +52,34 @@ struct ReportPlan {
 /// Throws SettingsError (e.g. a θ stage that is not one of the scenario's).
 ReportPlan plan_report(const Scenario& scenario, const ReportSettings& settings = {});
 
+/// Demand response of the G2 equilibrium against a flat tariff.
+struct DemandResponse {
+  double flat_price = 0;
+  bool flat_price_given = false;  ///< [baseline] flat_price; else revenue-neutral
+  FlatTariffResponse flat;
+  /// The users' total demand under a flat price p at each of `curve_prices`, from 0 to 1.1 ×
+  /// the largest of θ, p̄ and the prices of stage games with demand: their demand curve.
+  std::vector<double> curve_prices, curve_demand;
+};
+
+/// The indicators of one tariff, with the name the result files use for it.
+struct TariffIndicators {
+  std::string tariff;  ///< "rtp", "rtp_best", "flat" or "learned"
+  std::string label;   ///< in words, for tables and legends
+  DemandResponseIndicators indicators;
+};
+
 struct ReportResults {
   ReportPlan plan;
-  std::optional<SolveResult> equilibrium;  ///< solve() with the potential maximiser
-  std::optional<SolveResult> fip;          ///< solve() with FIP
-  std::optional<PriceResult> pricing;      ///< price() on the scenario's grid, potential maximiser
-  std::optional<LearnResult> learning;     ///< learn() with learn_iterations and the seed
+  std::optional<SolveResult> equilibrium;         ///< solve() with the potential maximiser
+  std::optional<SolveResult> fip;                 ///< solve() with FIP
+  std::optional<PriceResult> pricing;             ///< price() on the scenario's grid, potential maximiser
+  std::optional<LearnResult> learning;            ///< learn() with learn_iterations and the seed
+  std::optional<DemandResponse> demand_response;  ///< with the equilibrium, unless refused
+  std::string demand_response_refusal;            ///< why there is none despite an equilibrium
+  /// rtp (the equilibrium at the scenario's prices), rtp_best (at the grid's best prices),
+  /// flat (the baseline), learned (FP + MDP's final policy), those that were run.
+  std::vector<TariffIndicators> indicators;
 };
 
 ReportResults run_report(const Scenario& scenario, const ReportSettings& settings = {},

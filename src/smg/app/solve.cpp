@@ -45,7 +45,8 @@ SolveResult solve(const Scenario& scenario, const SolveSettings& settings, const
       progress({"FIP iteration", k, 0, max_delta_v});
     };
   const DemandGameSolver solver(scenario);
-  SolveResult result{solver.solve(scenario.pricing, options)};
+  SolveResult result{solver.solve(scenario.pricing, options), options};
+  result.options.fip.progress = nullptr;
   DemandGameSolution& solution = result.solution;
   solution.leader_payoff = leader_payoff(scenario.leader, solution);
   // With storage: NashConv of the lifted equilibrium in the full game G1 (SPEC 3.5).

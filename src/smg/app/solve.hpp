@@ -33,6 +33,7 @@ struct SolveSettings {
 
 struct SolveResult {
   DemandGameSolution solution;  ///< with profiles, U (if the scenario has leader costs), storage NashConv
+  DemandGameOptions options;    ///< the solver's options, resolved (no progress callback)
 };
 
 /// Throws smg::Error naming the scenario's file if G2 does not apply (a utility table, or

@@ -10,6 +10,7 @@
 #include "smg/cli/common.hpp"
 #include "smg/io/atomic_file.hpp"
 #include "smg/io/chain_json.hpp"
+#include "smg/io/metadata.hpp"
 #include "smg/renewables/time_series.hpp"
 
 namespace smg::cli {
@@ -31,7 +32,8 @@ void run_estimate(EstimateArgs& args) {
   const ChainEstimationReport report{r.series, r.replicates, r.estimate};
   std::string text;
   if (args.format == "json")
-    text = chain_json(report).dump(2) + "\n";
+    text =
+        chain_json(report, chain_metadata(args.csv, args.time_column, args.value_column, args.settings)).dump(2) + "\n";
   else if (args.format == "toml")
     text = chain_toml(report);
   else

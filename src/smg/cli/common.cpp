@@ -61,6 +61,17 @@ std::vector<double> parse_list(const std::string& text, const std::string& field
   return out;
 }
 
+std::vector<std::size_t> parse_users(const std::string& text, const std::string& field) {
+  std::vector<std::size_t> users;
+  for (const std::string& part : split(text, ',')) {
+    const double v = parse_number(part, field);
+    if (v < 1 || v != std::floor(v) || v > 1e15)
+      throw SettingsError(field, fmt::format("\"{}\" is not a user; users are numbered 1, 2, …", part));
+    users.push_back(static_cast<std::size_t>(v));
+  }
+  return users;
+}
+
 void add_lower_level_flags(CLI::App& command, app::LowerLevelSettings& settings) {
   add_setting(command, "solver", settings.solver,
               "Lower-level solver: potential (exact potential maximiser, default) or fip")
@@ -70,8 +81,22 @@ void add_lower_level_flags(CLI::App& command, app::LowerLevelSettings& settings)
   add_setting(command, "max_iterations", settings.max_iterations, "FIP iteration limit K_max (default 1000000)");
 }
 
-void note(bool quiet, const std::string& line) {
-  if (!quiet && isatty(fileno(stderr))) fmt::print(stderr, "{}\n", line);
+void add_logging_flags(CLI::App& command, Logging& logging) {
+  CLI::Option* quiet = command.add_flag("--quiet", logging.quiet, "Nothing on stderr but errors");
+  command.add_flag("--verbose", logging.verbose, "Also notes and details on stderr when it is not a terminal")
+      ->excludes(quiet);
+  command
+      .add_flag("--progress", logging.progress,
+                "Progress on stderr also when it is not a terminal, as plain lines (for batch logs)")
+      ->excludes(quiet);
+}
+
+void note(const Logging& logging, const std::string& line) {
+  if (!logging.quiet && (logging.verbose || isatty(fileno(stderr)))) fmt::print(stderr, "{}\n", line);
+}
+
+void detail(const Logging& logging, const std::string& line) {
+  if (logging.verbose) fmt::print(stderr, "{}\n", line);
 }
 
 namespace {
@@ -90,8 +115,23 @@ std::function<bool(bool)> throttle(std::chrono::milliseconds interval) {
 
 }  // namespace
 
-app::ProgressCallback progress_printer(bool quiet, std::string command) {
-  if (quiet || !isatty(fileno(stderr))) return {};
+app::ProgressCallback progress_printer(const Logging& logging, std::string command) {
+  if (logging.quiet) return {};
+  const bool terminal = isatty(fileno(stderr));
+  if (!terminal && !logging.progress) return {};
+  if (!terminal)  // plain lines: the phases, and the steps at most once a second
+    return
+        [command = std::move(command), may = throttle(std::chrono::milliseconds(1000))](const app::ProgressEvent& e) {
+          if (e.phase) {
+            fmt::print(stderr, "smg {}: {}\n", command, e.task);
+          } else if (may(e.done <= 1 || (e.total > 0 && e.done == e.total))) {
+            if (e.value)
+              fmt::print(stderr, "smg {}: {} {}, max dV = {:.3g}\n", command, e.task, e.done, *e.value);
+            else
+              fmt::print(stderr, "smg {}: {} {}/{}\n", command, e.task, e.done, e.total);
+          }
+          std::fflush(stderr);
+        };
   auto open_line = std::make_shared<bool>(false);  // a \r-line is on the terminal
   return [command = std::move(command), open_line,
           may = throttle(std::chrono::milliseconds(100))](const app::ProgressEvent& e) {

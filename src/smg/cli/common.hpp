@@ -2,8 +2,15 @@
 // What the sub-commands share: settings fields as flags (their names from app/field_names),
 // list arguments, the lower-level solver flags, progress on stderr.
 
+#include <charconv>
+#include <limits>
+#include <optional>
 #include <string>
+#include <system_error>
+#include <type_traits>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
 
@@ -13,25 +20,77 @@
 
 namespace smg::cli {
 
+namespace setting_checks {
+/// The integer type of a setting (T or std::optional<T>), void if it is none.
+template <class T>
+struct integer {
+  using type = std::conditional_t<std::is_integral_v<T> && !std::is_same_v<T, bool>, T, void>;
+};
+template <class T>
+struct integer<std::optional<T>> : integer<T> {};
+
+/// A decimal integer that fits T: CLI11 2.1 would wrap "-1" into an unsigned 2^64 − 1, clamp
+/// a value beyond the type's range and read "010" as octal.
+template <class T>
+CLI::Validator whole_number() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        if (std::is_unsigned_v<T> && text.find('-') != std::string::npos)
+          return fmt::format("value {} is not allowed, must be ≥ 0", text);
+        T value{};
+        const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+        if (error == std::errc::result_out_of_range)
+          return fmt::format("value {} is out of range, must be in {}..{}", text, std::numeric_limits<T>::min(),
+                             std::numeric_limits<T>::max());
+        if (error != std::errc() || end != text.data() + text.size() || (text.size() > 1 && text[0] == '0'))
+          return fmt::format("\"{}\" is not a whole number (decimal digits)", text);
+        return {};
+      },
+      "", "whole number");
+}
+}  // namespace setting_checks
+
 /// Adds the flag of settings field `field` (app/field_names: `max_iterations` → --max-iterations).
+/// An integer field takes decimal digits only, within its type's range: a negative value for
+/// an unsigned field is refused (exit 2, "value -1 is not allowed, must be ≥ 0"), not wrapped.
 template <class T>
 CLI::Option* add_setting(CLI::App& command, std::string_view field, T& value, const std::string& help) {
-  return command.add_option(app::field_name(field, app::FieldStyle::Flag), value, help);
+  CLI::Option* option = command.add_option(app::field_name(field, app::FieldStyle::Flag), value, help);
+  using Integer = typename setting_checks::integer<T>::type;
+  if constexpr (!std::is_void_v<Integer>) option->check(setting_checks::whole_number<Integer>());
+  return option;
 }
 
 /// "19,20,21" or a range "from:to:count" (e.g. "10:30:21"). Throws SettingsError naming `field`.
 std::vector<double> parse_list(const std::string& text, const std::string& field);
 
+/// "1,241,300": users numbered from 1. Throws SettingsError naming `field`.
+std::vector<std::size_t> parse_users(const std::string& text, const std::string& field);
+
 /// --solver, --seed, --tolerance, --max-iterations of the lower-level solver.
 void add_lower_level_flags(CLI::App& command, app::LowerLevelSettings& settings);
 
-/// A line on stderr (e.g. timing), only when it is a terminal and not --quiet; stdout
-/// stays byte-for-byte reproducible.
-void note(bool quiet, const std::string& line);
+/// What a command says on stderr (stdout stays byte-for-byte reproducible):
+///   --quiet    nothing but errors;
+///   (default)  progress and notes (timings) when stderr is a terminal;
+///   --verbose  notes also when it is not, and details (the options resolved, files written);
+///   --progress progress also when stderr is not a terminal, as plain lines a batch log can
+///              keep ("smg learn: FP+MDP iteration 120/1000", at most one a second).
+struct Logging {
+  bool quiet = false, verbose = false, progress = false;
+};
 
-/// Progress on stderr, only when it is a terminal and not --quiet (at most 10 updates a
-/// second): "what done/total" on one line, FIP as "FIP iteration k, max dV = x", each phase
-/// of a job as "smg CMD: phase" on its own line.
-app::ProgressCallback progress_printer(bool quiet, std::string command);
+/// --quiet, --verbose, --progress (--quiet excludes the other two).
+void add_logging_flags(CLI::App& command, Logging& logging);
+
+/// A note on stderr (e.g. a timing): on a terminal unless --quiet, always with --verbose.
+void note(const Logging& logging, const std::string& line);
+/// A detail on stderr, with --verbose only.
+void detail(const Logging& logging, const std::string& line);
+
+/// Progress on stderr (see Logging): on a terminal one updating line "what done/total" (at
+/// most 10 updates a second), FIP as "FIP iteration k, max dV = x"; each phase of a job as
+/// "smg CMD: phase" on its own line. Null when nothing is to be shown.
+app::ProgressCallback progress_printer(const Logging& logging, std::string command);
 
 }  // namespace smg::cli

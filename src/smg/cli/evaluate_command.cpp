@@ -7,6 +7,7 @@
 #include "smg/app/evaluate.hpp"
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
+#include "smg/io/metadata.hpp"
 #include "smg/io/scenario_file.hpp"
 #include "smg/io/storage_files.hpp"
 
@@ -17,6 +18,7 @@ struct EvaluateArgs {
   std::string file;
   std::string policy;
   std::string format = "table";
+  Logging logging;
   app::EvaluateSettings settings;
 };
 
@@ -26,8 +28,10 @@ void run_evaluate(const EvaluateArgs& args) {
   const StorageGame game(scenario);
   const Policy policy = read_policy_file(args.policy, game);
   const app::EvaluateResult r = app::evaluate(game, policy, args.settings);
+  note(args.logging, fmt::format("evaluation: {:.3f} s", r.evaluation.seconds));
   if (args.format == "json")
-    fmt::print("{}\n", evaluate_json(scenario, r.evaluation, r.nashconv).dump(2));
+    fmt::print("{}\n",
+               evaluate_json(scenario, r.evaluation, r.nashconv, evaluate_metadata(scenario, r, args.policy)).dump(2));
   else
     fmt::print("{}", evaluate_table(scenario, r.evaluation, r.nashconv));
 }
@@ -50,6 +54,7 @@ void add_evaluate_command(CLI::App& app) {
   add_setting(*cmd, "seed", s.seed, "Monte Carlo seed (default 1)");
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
       ->check(CLI::IsMember({"table", "json"}));
+  add_logging_flags(*cmd, args->logging);
   cmd->callback([args] { run_evaluate(*args); });
 }
 

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
@@ -81,6 +82,30 @@ TEST(ExampleScenarios, Example4PriceReportsTheWholeGridAndItsBest) {
   EXPECT_EQ(json::parse(testing::read_text(dir / "price.json")), doc);
 }
 
+// Whether the best point lies on the grid's edge, found here from the grid itself, is what
+// price.json and the table say.
+TEST(ExampleScenarios, PriceSaysWhenTheBestPointLiesOnTheGridsEdge) {
+  for (const std::string grid : {"", "--alpha 15:25:11 --beta 10:30:21", "--alpha 19 --beta 1,2,3"}) {
+    const json doc = json::parse(run_smg("price " + kExample1 + " --format json " + grid).out);
+    const double a = doc["best"]["alpha"], b = doc["best"]["beta"];
+    double alo = 1e300, ahi = -1e300, blo = 1e300, bhi = -1e300;
+    for (const json& g : doc["grid"]) {
+      alo = std::min(alo, g["alpha"].get<double>()), ahi = std::max(ahi, g["alpha"].get<double>());
+      blo = std::min(blo, g["beta"].get<double>()), bhi = std::max(bhi, g["beta"].get<double>());
+    }
+    json edge = json::array();
+    if (alo < ahi && a == alo) edge.push_back("alpha_min");
+    if (alo < ahi && a == ahi) edge.push_back("alpha_max");
+    if (blo < bhi && b == blo) edge.push_back("beta_min");
+    if (blo < bhi && b == bhi) edge.push_back("beta_max");
+    EXPECT_EQ(doc["best"]["on_grid_edge"], edge) << grid;
+    const std::string table = run_smg("price " + kExample1 + " " + grid).out;
+    EXPECT_EQ(table.find("warning: the best point lies on the grid's edge") != std::string::npos, !edge.empty())
+        << grid << "\n"
+        << table;
+  }
+}
+
 TEST(ExampleScenarios, SameInputSameBytes) {
   TempDir a, b;
   for (const std::string cmd : {"solve", "price"}) {
@@ -100,14 +125,30 @@ TEST(ExampleScenarios, OutDirectoryHoldsTheDocumentedFiles) {
   TempDir dir;
   const testing::CliResult r = run_smg("solve " + kExample1 + " --solver fip --out '" + dir.path().string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* name : {"summary.json", "stages.csv", "demands.csv", "demands.npy", "fip_trace.csv"})
+  for (const char* name : {"summary.json", "stages.csv", "demands.csv", "users.csv", "demands.npy", "theta.npy",
+                           "values.npy", "fip_trace.csv"})
     EXPECT_TRUE(std::filesystem::exists(dir / name)) << name;
+  // Long format: a header, then one row per user and stage game.
   const std::string demands = testing::read_text(dir / "demands.csv");
-  EXPECT_EQ(std::count(demands.begin(), demands.end(), '\n'), 51);  // header + 50 users
+  EXPECT_EQ(demands.substr(0, demands.find('\n')), "user,t,level,omega,demand");
+  EXPECT_EQ(std::count(demands.begin(), demands.end(), '\n'), 1 + 50 * 21);
+  EXPECT_EQ(demands.substr(demands.find('\n') + 1, 9), "1,1,1,20,");  // user 1, t 1, level 1 (ω = 20)
+  const std::string users = testing::read_text(dir / "users.csv");
+  EXPECT_EQ(users.substr(0, users.find('\n')), "user,theta,value");
+  EXPECT_EQ(std::count(users.begin(), users.end(), '\n'), 51);  // header + 50 users
+  EXPECT_EQ(users.substr(users.find('\n') + 1, 8), "1,1.019,");
   const std::string npy = testing::read_text(dir / "demands.npy");
   EXPECT_EQ(npy.substr(0, 6), "\x93NUMPY");
   EXPECT_NE(npy.find("'shape': (7, 3, 50)"), std::string::npos);
   EXPECT_EQ(npy.size() % 64, (21u * 50u) % 64);  // header padded to 64 bytes, then one byte per demand
+  for (const char* name : {"theta.npy", "values.npy"}) {
+    const std::string v = testing::read_text(dir / name);
+    EXPECT_NE(v.find("'descr': '<f8', 'fortran_order': False, 'shape': (50,)"), std::string::npos) << name;
+    EXPECT_EQ(v.size(), 128u + 50u * 8u) << name;  // a 128-byte header (64-aligned), then 50 doubles
+  }
+  double theta1 = 0;
+  std::memcpy(&theta1, testing::read_text(dir / "theta.npy").data() + 128, sizeof theta1);
+  EXPECT_EQ(theta1, 1.019);
   for (const auto& entry : std::filesystem::directory_iterator(dir.path()))
     EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << "left over: " << entry.path();
 }

@@ -6,6 +6,7 @@
 #include "smg/app/learn.hpp"
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
+#include "smg/io/metadata.hpp"
 #include "smg/io/scenario_file.hpp"
 #include "smg/io/storage_files.hpp"
 
@@ -16,19 +17,26 @@ struct LearnArgs {
   std::string file;
   std::string format = "table";
   std::string out;
-  bool quiet = false;
+  std::string track_users;
+  Logging logging;
   app::LearnSettings settings;
 };
 
-void run_learn(const LearnArgs& args) {
+void run_learn(LearnArgs& args) {
+  if (!args.track_users.empty()) args.settings.track_users = parse_users(args.track_users, "track_users");
   args.settings.validate();
   const Scenario scenario = load_scenario(args.file);
-  const app::LearnResult r = app::learn(scenario, args.settings, progress_printer(args.quiet, "learn"));
-  note(args.quiet,
+  const app::LearnResult r = app::learn(scenario, args.settings, progress_printer(args.logging, "learn"));
+  note(args.logging,
        fmt::format("FP+MDP: {:.3f} s, of which NashConv {:.3f} s", r.learning.seconds, r.learning.nashconv_seconds));
-  if (!args.out.empty()) write_learning_files(args.out, scenario, r.game, r.learning, r.evaluation);
+  const Json metadata = learn_metadata(scenario, r);
+  detail(args.logging, "options: " + metadata["options"].dump());
+  if (!args.out.empty()) {
+    write_learning_files(args.out, scenario, r.game, r.learning, r.evaluation, metadata);
+    detail(args.logging, fmt::format("wrote {}", args.out));
+  }
   if (args.format == "json")
-    fmt::print("{}\n", learning_json(scenario, r.game, r.learning, r.evaluation).dump(2));
+    fmt::print("{}\n", learning_json(scenario, r.game, r.learning, r.evaluation, metadata).dump(2));
   else
     fmt::print("{}", learning_table(scenario, r.game, r.learning, r.evaluation));
 }
@@ -58,11 +66,14 @@ void add_learn_command(CLI::App& app) {
   add_setting(*cmd, "samples", s.samples, "Monte Carlo paths when the tree is too large (default 10000)");
   add_setting(*cmd, "policy_step_exponent", s.policy_step_exponent, "rho in alpha_k = k^-rho, in (0.5, 1] (default 1)");
   add_setting(*cmd, "belief_step_exponent", s.belief_step_exponent, "rho in beta_k = k^-rho, in (0.5, 1] (default 1)");
+  add_setting(*cmd, "track_users", args->track_users,
+              "Users whose action probabilities are recorded, e.g. 1,241,300 (default: those whose policy changes "
+              "the most, every storage class among them)");
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
       ->check(CLI::IsMember({"table", "json"}));
   cmd->add_option("--out", args->out,
                   "Directory for learn.json, policy.json, nashconv.csv, action_probabilities.csv, policy.csv");
-  cmd->add_flag("--quiet", args->quiet, "No progress on stderr");
+  add_logging_flags(*cmd, args->logging);
   cmd->callback([args] { run_learn(*args); });
 }
 

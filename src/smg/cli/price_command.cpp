@@ -6,6 +6,7 @@
 #include "smg/app/price.hpp"
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
+#include "smg/io/metadata.hpp"
 #include "smg/io/scenario_file.hpp"
 #include "smg/io/solution_files.hpp"
 #include "smg/io/solution_json.hpp"
@@ -19,7 +20,7 @@ struct PriceArgs {
   std::string alpha, beta;
   std::string format = "table";
   std::string out;
-  bool quiet = false;
+  Logging logging;
   app::PriceSettings settings;
 };
 
@@ -28,11 +29,17 @@ void run_price(PriceArgs& args) {
   if (!args.beta.empty()) args.settings.beta = parse_list(args.beta, "beta");
   args.settings.validate();
   const Scenario scenario = load_scenario(args.file);
-  const app::PriceResult result = app::price(scenario, args.settings, progress_printer(args.quiet, "price"));
-  note(args.quiet, fmt::format("{} grid points solved in {:.3f} s", result.search.grid.size(), result.search.seconds));
-  if (!args.out.empty()) write_pricing_files(args.out, scenario, result.search);
+  const app::PriceResult result = app::price(scenario, args.settings, progress_printer(args.logging, "price"));
+  note(args.logging,
+       fmt::format("{} grid points solved in {:.3f} s", result.search.grid.size(), result.search.seconds));
+  const Json metadata = price_metadata(scenario, result);
+  detail(args.logging, "options: " + metadata["options"].dump());
+  if (!args.out.empty()) {
+    write_pricing_files(args.out, scenario, result.search, metadata);
+    detail(args.logging, fmt::format("wrote {}", args.out));
+  }
   if (args.format == "json")
-    fmt::print("{}\n", pricing_json(scenario, result.search).dump(2));
+    fmt::print("{}\n", pricing_json(scenario, result.search, metadata).dump(2));
   else
     fmt::print("{}", pricing_table(scenario, result.search));
 }
@@ -51,7 +58,7 @@ void add_price_command(CLI::App& app) {
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
       ->check(CLI::IsMember({"table", "json"}));
   cmd->add_option("--out", args->out, "Directory for price.json and grid.csv");
-  cmd->add_flag("--quiet", args->quiet, "No progress on stderr");
+  add_logging_flags(*cmd, args->logging);
   cmd->callback([args] { run_price(*args); });
 }
 

@@ -22,7 +22,8 @@ struct ReportArgs {
   std::string plotter;
   std::string python = "/usr/bin/python3";
   std::string theta_stage;
-  bool quiet = false;
+  std::string track_users;
+  Logging logging;
   app::ReportSettings settings;
 };
 
@@ -35,6 +36,7 @@ void run_report(ReportArgs& args) {
     args.settings.theta_stage = static_cast<int>(v[0]);
     args.settings.theta_omega = v[1];
   }
+  if (!args.track_users.empty()) args.settings.track_users = parse_users(args.track_users, "track_users");
   args.settings.validate();
   const Scenario scenario = load_scenario(args.file);
   (void)app::plan_report(scenario, args.settings);
@@ -44,7 +46,8 @@ void run_report(ReportArgs& args) {
   output.plotter = find_plotter(args.plotter);
   check_python(args.python);
   output.python = args.python;
-  const app::ProgressCallback progress = progress_printer(args.quiet, "report");
+  output.pdf = args.settings.pdf;
+  const app::ProgressCallback progress = progress_printer(args.logging, "report");
   if (progress) output.step = [&progress](const std::string& what) { progress({what, 0, 0, {}, true}); };
   const app::ReportResults results = app::run_report(scenario, args.settings, progress);
   const std::size_t figures = write_report(output, scenario, results);
@@ -72,10 +75,14 @@ void add_report_command(CLI::App& app) {
                           s.learn_iterations));
   add_setting(*cmd, "theta_stage", args->theta_stage,
               "Stage game T,OMEGA of the theta-against-demand figure, e.g. 1,0 (default: stage 1, level nearest 0)");
+  add_setting(*cmd, "track_users", args->track_users,
+              "Users the learning panels follow, e.g. 1,241,300 (default: those whose policy changes the most, "
+              "every storage class among them)");
+  cmd->add_flag("--pdf", s.pdf, "The figures also as PDF (they are always PNG and SVG)");
   add_setting(*cmd, "plotter", args->plotter,
               "The plotting script (default: share/smg/plots.py beside the binary, else smg's source tree)");
   add_setting(*cmd, "python", args->python, "Python 3 with matplotlib that runs it (default /usr/bin/python3)");
-  cmd->add_flag("--quiet", args->quiet, "No progress on stderr");
+  add_logging_flags(*cmd, args->logging);
   cmd->callback([args] { run_report(*args); });
 }
 

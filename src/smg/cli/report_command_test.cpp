@@ -96,16 +96,52 @@ class ReportCommand : public ::testing::Test {
 std::unique_ptr<TempDir> ReportCommand::dir_;
 std::unique_ptr<CliResult> ReportCommand::result_;
 
-const std::vector<std::string> kFigures = {"figures/stages.png", "figures/renewables.png", "figures/theta_demand.png",
-                                           "figures/fip_convergence.png", "figures/leader_payoff.png"};
+const std::vector<std::string> kFigures = {"figures/stages.png",          "figures/renewables.png",
+                                           "figures/demand_response.png", "figures/demand_curve.png",
+                                           "figures/theta_demand.png",    "figures/fip_convergence.png",
+                                           "figures/leader_payoff.png"};
+
+/// A PNG figure's size: at 200 dpi a 7.5-inch figure is 1500 pixels wide.
+void expect_printable_png(const fs::path& file) {
+  const PngSize s = png_size(file);
+  ASSERT_TRUE(s.valid) << file << " is not a complete PNG";
+  EXPECT_GE(s.width, 1000u) << file;
+  EXPECT_LE(s.width, 3000u) << file;
+  EXPECT_GE(s.height, 700u) << file;
+  EXPECT_LE(s.height, 4000u) << file;
+  EXPECT_GT(fs::file_size(file), 20'000u) << file << " is too small to hold a drawn figure";
+}
+
+/// An SVG figure: XML with an <svg> root, complete, and without a date.
+void expect_svg(const fs::path& file) {
+  const std::string svg = read_text(file);
+  EXPECT_EQ(svg.rfind("<?xml", 0), 0u) << file;
+  EXPECT_NE(svg.find("<svg"), std::string::npos) << file;
+  EXPECT_EQ(svg.substr(svg.find_last_not_of("\n") - 5, 6), "</svg>") << file;
+  EXPECT_EQ(svg.find("<dc:date>"), std::string::npos) << file << " carries a date, so it is not reproducible";
+}
 
 TEST_F(ReportCommand, WritesEveryExpectedFile) {
   ASSERT_EQ(result().exit_code, 0) << result().err;
   EXPECT_EQ(result().err, "");  // --quiet, and stderr is not a terminal anyway
-  std::vector<std::string> expected = {
-      "index.html",       "solve/summary.json", "solve/stages.csv",  "solve/demands.csv", "solve/demands.npy",
-      "fip/summary.json", "fip/stages.csv",     "fip/fip_trace.csv", "price/price.json",  "price/grid.csv"};
+  std::vector<std::string> expected = {"index.html",
+                                       "solve/summary.json",
+                                       "solve/stages.csv",
+                                       "solve/demands.csv",
+                                       "solve/users.csv",
+                                       "solve/demands.npy",
+                                       "solve/theta.npy",
+                                       "solve/values.npy",
+                                       "fip/summary.json",
+                                       "fip/stages.csv",
+                                       "fip/fip_trace.csv",
+                                       "price/price.json",
+                                       "price/grid.csv",
+                                       "demand_response/indicators.json",
+                                       "demand_response/load_curves.csv",
+                                       "demand_response/demand_curve.csv"};
   expected.insert(expected.end(), kFigures.begin(), kFigures.end());
+  for (const std::string& f : kFigures) expected.push_back(fs::path(f).replace_extension(".svg").string());
   for (const std::string& f : expected) {
     ASSERT_TRUE(fs::is_regular_file(report() / f)) << f;
     EXPECT_GT(fs::file_size(report() / f), 0u) << f;
@@ -115,17 +151,13 @@ TEST_F(ReportCommand, WritesEveryExpectedFile) {
     EXPECT_NE(entry.path().filename().string().front(), '.') << entry.path();
 }
 
-TEST_F(ReportCommand, EveryFigureIsAValidPngOfSensibleSize) {
+TEST_F(ReportCommand, EveryFigureIsAPrintablePngAndAnSvg) {
   ASSERT_EQ(result().exit_code, 0) << result().err;
   for (const std::string& f : kFigures) {
-    const PngSize s = png_size(report() / f);
-    ASSERT_TRUE(s.valid) << f << " is not a complete PNG";
-    EXPECT_GE(s.width, 500u) << f;
-    EXPECT_LE(s.width, 2000u) << f;
-    EXPECT_GE(s.height, 350u) << f;
-    EXPECT_LE(s.height, 2000u) << f;
-    EXPECT_GT(fs::file_size(report() / f), 10'000u) << f << " is too small to hold a drawn figure";
+    expect_printable_png(report() / f);
+    expect_svg(report() / fs::path(f).replace_extension(".svg"));
   }
+  EXPECT_FALSE(fs::exists(report() / "figures/stages.pdf"));  // PDF only with --pdf
 }
 
 TEST_F(ReportCommand, PageReferencesOnlyFilesThatExistInTheReport) {
@@ -139,7 +171,11 @@ TEST_F(ReportCommand, PageReferencesOnlyFilesThatExistInTheReport) {
     EXPECT_EQ(r.find(".."), std::string::npos) << r << " leaves the report directory";
     EXPECT_TRUE(fs::is_regular_file(report() / r)) << r << " does not exist";
   }
-  for (const std::string& f : kFigures) EXPECT_TRUE(seen.count(f)) << f << " is not shown on the page";
+  for (const std::string& f : kFigures) {
+    EXPECT_TRUE(seen.count(f)) << f << " is not shown on the page";
+    const std::string svg = fs::path(f).replace_extension(".svg").string();
+    EXPECT_TRUE(seen.count(svg)) << svg << " is not linked from the page";
+  }
   // No external style sheet or script: the page is self-contained.
   EXPECT_EQ(html.find("<link"), std::string::npos);
   EXPECT_EQ(html.find("<script"), std::string::npos);
@@ -163,6 +199,241 @@ TEST_F(ReportCommand, PageShowsTheBestPointOfTheGridAndFipsIterations) {
   // The scenario's own equilibrium: its U from summary.json.
   const auto summary = nlohmann::json::parse(read_text(report() / "solve/summary.json"));
   EXPECT_NE(html.find(fmt::format("{:.6g}", summary["leader_payoff"].get<double>())), std::string::npos);
+}
+
+/// Runs Python code that has `plots`, the plotting module imported from its file (without
+/// the compiled smg module), and `report`, the report's directory.
+CliResult python_with_plots(const fs::path& report, const std::string& code) {
+  TempDir work;
+  write_text(work / "check.py",
+             "import importlib.util, sys\n"
+             "spec = importlib.util.spec_from_file_location('plots', sys.argv[1])\n"
+             "plots = importlib.util.module_from_spec(spec)\n"
+             "spec.loader.exec_module(plots)\n"
+             "report = sys.argv[2]\n" +
+                 code);
+  return run_command(fmt::format("{} {} {} {}", kPython, quote(work / "check.py"),
+                                 quote(source_path("python/smg/plots.py")), quote(report)));
+}
+
+/// A CSV header's columns by name.
+std::map<std::string, std::size_t> header_index(const std::vector<std::string>& header) {
+  std::map<std::string, std::size_t> at;
+  for (std::size_t k = 0; k < header.size(); ++k) at[header[k]] = k;
+  return at;
+}
+
+// The baseline and the indicators, recomputed here from the solve's files alone.
+TEST_F(ReportCommand, DemandResponseAgainstTheRevenueNeutralFlatTariff) {
+  ASSERT_EQ(result().exit_code, 0) << result().err;
+  const auto stages = read_csv(report() / "solve/stages.csv");
+  auto col = header_index(stages[0]);
+  double revenue = 0, energy = 0;
+  std::map<int, double> demand_at;  // E[D^t]
+  for (std::size_t k = 1; k < stages.size(); ++k) {
+    const double p = std::stod(stages[k][col["probability"]]), d = std::stod(stages[k][col["total_demand"]]);
+    revenue += p * std::stod(stages[k][col["price"]]) * d;
+    energy += p * d;
+    demand_at[std::stoi(stages[k][col["t"]])] += p * d;
+  }
+  const double flat_price = revenue / energy;
+  const auto doc = nlohmann::json::parse(read_text(report() / "demand_response/indicators.json"));
+  EXPECT_EQ(doc["flat_price"]["rule"], "revenue-neutral");
+  EXPECT_NEAR(doc["flat_price"]["value"].get<double>(), flat_price, 1e-12 * flat_price);
+  // Under the flat price each user buys dmax = 4 if θ_i > p̄, else dmin = 0 (Example 1).
+  double flat_demand = 0;
+  const auto users = read_csv(report() / "solve/users.csv");
+  for (std::size_t k = 1; k < users.size(); ++k) flat_demand += std::stod(users[k][1]) > flat_price ? 4 : 0;
+  const auto curves = read_csv(report() / "demand_response/load_curves.csv");
+  ASSERT_EQ(curves[0],
+            (std::vector<std::string>{"tariff", "t", "expected_demand", "expected_price", "expected_renewable"}));
+  std::size_t flat_rows = 0;
+  for (const auto& row : curves)
+    if (row[0] == "flat") {
+      ++flat_rows;
+      EXPECT_DOUBLE_EQ(std::stod(row[2]), flat_demand) << "t = " << row[1];
+      EXPECT_NEAR(std::stod(row[3]), flat_price, 1e-12);
+    } else if (row[0] == "rtp") {
+      EXPECT_NEAR(std::stod(row[2]), demand_at[std::stoi(row[1])], 1e-9) << "t = " << row[1];
+    }
+  EXPECT_EQ(flat_rows, 7u);
+  // Peak and PAR of the real-time equilibrium's expected load curve.
+  double peak = 0, sum = 0;
+  for (const auto& [t, d] : demand_at) peak = std::max(peak, d), sum += d;
+  const auto& rtp = doc["tariffs"][0];
+  EXPECT_EQ(rtp["tariff"], "rtp");
+  EXPECT_NEAR(rtp["peak_demand"].get<double>(), peak, 1e-9);
+  EXPECT_NEAR(rtp["peak_to_average"].get<double>(), peak / (sum / 7), 1e-12);
+  EXPECT_NEAR(rtp["revenue"].get<double>(), revenue, 1e-9);
+  EXPECT_EQ(doc["tariffs"][1]["tariff"], "rtp_best");
+  EXPECT_EQ(doc["tariffs"][2]["tariff"], "flat");
+  EXPECT_NEAR(doc["tariffs"][2]["revenue"].get<double>(), 7 * flat_price * flat_demand, 1e-9);
+  // The page's table shows them, with the units.
+  const std::string html = read_text(report() / "index.html");
+  EXPECT_NE(html.find("<h2>Demand response</h2>"), std::string::npos);
+  EXPECT_NE(html.find(fmt::format("<td>{:.6g}</td>", peak / (sum / 7))), std::string::npos);
+  EXPECT_NE(html.find("peak-to-average ratio"), std::string::npos);
+  EXPECT_NE(html.find("peak of expected demand max_t E[D^t] (energy, units of the scenario)"), std::string::npos);
+  EXPECT_NE(html.find(fmt::format("flat tariff at {:.6g} (revenue-neutral)", flat_price)), std::string::npos);
+}
+
+TEST_F(ReportCommand, EveryJsonResultCarriesItsMetadata) {
+  ASSERT_EQ(result().exit_code, 0) << result().err;
+  const std::string sha =
+      nlohmann::json::parse(read_text(report() / "solve/summary.json"))["metadata"]["scenario_sha256"];
+  EXPECT_EQ(sha.size(), 64u);
+  for (const char* f :
+       {"solve/summary.json", "fip/summary.json", "price/price.json", "demand_response/indicators.json"}) {
+    const auto meta = nlohmann::json::parse(read_text(report() / f))["metadata"];
+    EXPECT_EQ(meta["scenario_sha256"], sha) << f;
+    EXPECT_EQ(meta["scenario_file"], source_path("scenarios/example1.toml")) << f;
+    EXPECT_TRUE(meta["smg_version"].is_string()) << f;
+    EXPECT_TRUE(meta["options"].is_object()) << f;
+  }
+  EXPECT_EQ(nlohmann::json::parse(read_text(report() / "fip/summary.json"))["metadata"]["options"]["seed"], 1);
+  EXPECT_EQ(nlohmann::json::parse(read_text(report() / "solve/summary.json"))["metadata"]["options"],
+            nlohmann::json({{"solver", "potential"}}));
+  const auto price = nlohmann::json::parse(read_text(report() / "price/price.json"));
+  EXPECT_EQ(price["metadata"]["options"]["alpha"], nlohmann::json({19, 20, 21}));
+  // One name for the renewable level: `level` (1-based) with `omega` its value.
+  const auto summary = nlohmann::json::parse(read_text(report() / "solve/summary.json"));
+  EXPECT_EQ(summary["stages"][0]["level"], 1);
+  EXPECT_EQ(summary["stages"][0]["omega"], 20);
+  EXPECT_EQ(read_csv(report() / "solve/stages.csv")[0][1], "level");
+}
+
+TEST_F(ReportCommand, FiguresAreModuleFunctionsReturningFigures) {
+  ASSERT_EQ(result().exit_code, 0) << result().err;
+  const CliResult r = python_with_plots(report(), R"(
+import os
+from matplotlib.figure import Figure
+solve, price, demand = (os.path.join(report, d) for d in ("solve", "price", "demand_response"))
+figures = [plots.stages(solve, price), plots.renewables(solve), plots.theta_demand(solve, (3, -20)),
+           plots.demand_response(demand), plots.demand_curve(demand, solve, price), plots.leader_payoff(price),
+           plots.fip_convergence(os.path.join(report, "fip"))]
+assert all(isinstance(f, Figure) for f in figures)
+print(figures[0].axes[0].get_ylabel().replace("\n", " "))
+print(figures[0].axes[-1].get_xlabel())
+# The 3 x 3 heat map has a value in every cell and its colour bar.
+heat = figures[5]
+print(len(heat.axes), len(heat.axes[0].texts))
+try:
+    plots.stages(os.path.join(report, "nowhere"))
+except plots.InputError as e:
+    print("InputError", "nowhere/stages.csv: is missing" in str(e))
+)");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "total demand $D^t$ (energy, units of the scenario)\nstage t\n2 9\nInputError True\n");
+}
+
+// Heat maps of growing grids: the values appear only when every one fits its cell, never
+// overlapping; the colour bar is always there; the best point on an edge is said.
+TEST_F(ReportCommand, HeatMapStaysReadableAtAnyGridSize) {
+  const CliResult r = python_with_plots(report(), R"(
+import json, os, tempfile
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+for rows, cols in [(3, 3), (8, 11), (20, 24), (60, 80)]:
+    d = tempfile.mkdtemp()
+    alphas, betas = [19 + k for k in range(rows)], [10 + 0.5 * k for k in range(cols)]
+    with open(os.path.join(d, "grid.csv"), "w") as f:
+        f.write("alpha,beta,leader_payoff,ne_gap\n")
+        for a in alphas:
+            for b in betas:
+                f.write(f"{a},{b},{-12345.678 + 3 * a - b},\n")
+    best = {"alpha": alphas[-1], "beta": betas[0], "leader_payoff": -12345.678 + 3 * alphas[-1] - betas[0],
+            "on_grid_edge": ["alpha_max", "beta_min"]}
+    with open(os.path.join(d, "price.json"), "w") as f:
+        json.dump({"best": best}, f)
+    fig = plots.leader_payoff(d)
+    ax = fig.axes[0]
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    boxes = [t.get_window_extent(renderer) for t in ax.texts]
+    overlap = any(a.overlaps(b) for i, a in enumerate(boxes) for b in boxes[i + 1:])
+    cell = ax.get_window_extent(renderer).width / cols
+    wider = any(b.width > cell for b in boxes)
+    legend = ax.get_legend().get_texts()[0].get_text()
+    print(rows, cols, len(fig.axes), len(ax.texts), overlap, wider, "on the grid's edge (the largest α" in legend)
+)");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream lines(r.out);
+  int cases = 0;
+  for (int rows, cols, axes, texts; lines >> rows >> cols >> axes >> texts;) {
+    std::string overlap, wider, edge;
+    lines >> overlap >> wider >> edge;
+    ++cases;
+    EXPECT_EQ(axes, 2) << rows << " × " << cols << ": the heat map and its colour bar";
+    EXPECT_TRUE(texts == 0 || texts == rows * cols) << rows << " × " << cols << ": " << texts << " labels";
+    EXPECT_EQ(overlap, "False") << rows << " × " << cols << ": labels overlap";
+    EXPECT_EQ(wider, "False") << rows << " × " << cols << ": a label is wider than its cell";
+    EXPECT_EQ(edge, "True") << rows << " × " << cols << ": the best point on the edge is not said";
+    if (rows == 3) {
+      EXPECT_EQ(texts, 9) << "a 3 × 3 grid has room for its values";
+    }
+    if (cols == 80) {
+      EXPECT_EQ(texts, 0) << "80 columns of 6-digit values cannot fit 7 inches";
+    }
+  }
+  EXPECT_EQ(cases, 4) << r.out;
+}
+
+// The same input gives the same bytes, figures included (PNG and SVG); with --pdf also PDFs,
+// without a date.
+TEST_F(ReportCommand, ReportIsByteReproducibleFiguresIncluded) {
+  ASSERT_EQ(result().exit_code, 0) << result().err;
+  TempDir again;
+  const CliResult r = run_smg("report " + quote(source_path("scenarios/example1.toml")) + " --out " +
+                              quote(again / "r") + " --quiet --pdf");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::size_t compared = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(report())) {
+    if (!entry.is_regular_file() || entry.path().filename() == "index.html") continue;  // the page links the PDFs
+    const fs::path relative = fs::relative(entry.path(), report());
+    EXPECT_TRUE(read_text(entry.path()) == read_text(again / "r" / relative)) << relative << " differs";
+    ++compared;
+  }
+  EXPECT_GE(compared, 30u);
+  for (const std::string& f : kFigures) {
+    const std::string pdf = read_text(again / "r" / fs::path(f).replace_extension(".pdf"));
+    EXPECT_EQ(pdf.rfind("%PDF", 0), 0u) << f;
+    EXPECT_EQ(pdf.find("/CreationDate"), std::string::npos) << f;
+  }
+  const std::string html = read_text(again / "r/index.html");
+  EXPECT_NE(html.find("<a href=\"figures/stages.pdf\">PDF</a>"), std::string::npos);
+}
+
+// A scenario with [units] and a [baseline] flat price: every axis and table says the units.
+TEST_F(ReportCommand, UnitsOfTheScenarioOnTablesAndAxes) {
+  TempDir dir;
+  write_text(dir / "units.toml", read_text(source_path("scenarios/example1.toml")) +
+                                     "\n[units]\nenergy = \"kWh\"\nmoney = \"EUR\"\nstage_length = \"1 h\"\n"
+                                     "\n[baseline]\nflat_price = 1.05\n");
+  const CliResult r = run_smg("report " + quote(dir / "units.toml") + " --out " + quote(dir / "r") + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string html = read_text(dir / "r/index.html");
+  for (const char* text :
+       {"leader payoff U (EUR)", "peak of expected demand max_t E[D^t] (kWh)", "average price paid (EUR/kWh)",
+        "<th>price P (EUR/kWh)</th>", "7 (each 1 h)", "flat tariff at 1.05 (the scenario&#39;s [baseline] flat_price)"})
+    EXPECT_NE(html.find(text), std::string::npos) << text;
+  EXPECT_EQ(html.find("units of the scenario"), std::string::npos);
+  const auto doc = nlohmann::json::parse(read_text(dir / "r/demand_response/indicators.json"));
+  EXPECT_EQ(doc["flat_price"], nlohmann::json({{"value", 1.05}, {"rule", "scenario"}}));
+  EXPECT_EQ(doc["metadata"]["units"], nlohmann::json({{"energy", "kWh"}, {"money", "EUR"}, {"stage_length", "1 h"}}));
+  const CliResult labels = python_with_plots(dir / "r", R"(
+import os
+solve = os.path.join(report, "solve")
+f = plots.stages(solve)
+print(f.axes[0].get_ylabel().replace("\n", " "), "|", f.axes[1].get_ylabel().replace("\n", " "), "|",
+      f.axes[-1].get_xlabel())
+print(plots.leader_payoff(os.path.join(report, "price")).axes[1].get_ylabel())
+print(plots.demand_response(os.path.join(report, "demand_response")).axes[1].get_ylabel().replace("\n", " "))
+)");
+  ASSERT_EQ(labels.exit_code, 0) << labels.err;
+  EXPECT_EQ(labels.out,
+            "total demand $D^t$ (kWh) | price $P(D^t, e^t)$ (EUR/kWh) | stage t (1 h each)\n"
+            "leader payoff U (EUR)\n"
+            "expected price E[$P^t$] (EUR/kWh)\n");
 }
 
 TEST_F(ReportCommand, SaysWhatIsLeftOut) {
@@ -189,7 +460,7 @@ Screenshot take_screenshot(const fs::path& page, const fs::path& png) {
   const CliResult shot = run_command(
       fmt::format("timeout 120 {} --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
                   "--disable-background-networking --disable-component-update --disable-sync --hide-scrollbars "
-                  "--user-data-dir={} --screenshot={} --window-size=1200,2000 {}",
+                  "--user-data-dir={} --screenshot={} --window-size=1200,5000 {}",
                   kChromium, quote(profile.path()), quote(png), quote("file://" + page.string())));
   EXPECT_EQ(shot.exit_code, 0) << shot.err;
   TempDir work;
@@ -213,14 +484,15 @@ TEST_F(ReportCommand, HeadlessChromiumRendersThePageWithItsImages) {
   TempDir shots;
   const Screenshot page = take_screenshot(report() / "index.html", shots / "page.png");
   EXPECT_EQ(page.width, 1200);
-  EXPECT_EQ(page.height, 2000);
+  EXPECT_EQ(page.height, 5000);  // tall enough to reach the figures below the tables
   // The same page without its figures (a copy in a directory without figures/): the
   // check below must tell the two apart, or it would not show that the images render.
   fs::copy_file(report() / "index.html", shots / "index.html");
   const Screenshot bare = take_screenshot(shots / "index.html", shots / "bare.png");
   EXPECT_GT(page.distinct, 500) << "the screenshot is (nearly) blank";
   EXPECT_GT(page.colourful, 0.01) << "the figures do not show";
-  EXPECT_GT(page.colourful, 20 * bare.colourful) << "with images " << page.colourful << ", without " << bare.colourful;
+  // Without images the links and the warning's red border are the only colour (0.2 % here).
+  EXPECT_GT(page.colourful, 10 * bare.colourful) << "with images " << page.colourful << ", without " << bare.colourful;
 }
 
 TEST_F(ReportCommand, FipIsLeftOutAboveTheUserLimitAndThePageSaysSo) {
@@ -295,7 +567,7 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
     std::vector<std::string> cells;
     std::stringstream cs(row);
     for (std::string c; std::getline(cs, c, ',');) cells.push_back(c);
-    cells[5] = "abc";
+    cells[6] = "abc";  // t,level,omega,e,probability,total_demand,price
     std::string joined;
     for (std::size_t k = 0; k < cells.size(); ++k) joined += (k ? "," : "") + cells[k];
     bad_price.replace(line3, end - line3, joined);
@@ -374,16 +646,36 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
        bad_price,
        "--solve {}/solve",
        {"solve/stages.csv: line 3, column price: \"abc\" is not a finite number"}},
-      {"missing column",
-       "solve/demands.csv",
+      {"stages.csv without level",
+       "solve/stages.csv",
+       "t,omega,e,probability,total_demand,price,controllable\n1,0,1,1,1,1,0\n",
+       "--solve {}/solve",
+       {"solve/stages.csv: has no column level"}},
+      {"not a NumPy file",
+       "solve/demands.npy",
        "user,theta,value\n1,1.0,0.5\n",
        "--solve {}/solve --figures theta_demand",
-       {"solve/demands.csv: has no column t1_omega0"}},
-      {"missing demands.csv",
-       "solve/demands.csv",
+       {"solve/demands.npy: is not a valid NumPy .npy file"}},
+      {"missing theta.npy",
+       "solve/theta.npy",
        "",
        "--solve {}/solve --figures theta_demand",
-       {"solve/demands.csv: is missing"}},
+       {"solve/theta.npy: is missing"}},
+      {"missing load_curves.csv",
+       "demand_response/load_curves.csv",
+       "",
+       "--demand-response {}/demand_response --figures demand_response",
+       {"demand_response/load_curves.csv: is missing"}},
+      {"load curves of a tariff without indicators",
+       "demand_response/load_curves.csv",
+       "tariff,t,expected_demand,expected_price,expected_renewable\nhourly,1,1,1,1\n",
+       "--demand-response {}/demand_response --figures demand_response",
+       {"demand_response/indicators.json: has no indicators of tariff hourly"}},
+      {"an unknown grid edge",
+       "price/price.json",
+       "{\"best\": {\"alpha\": 19, \"beta\": 19, \"leader_payoff\": 1, \"on_grid_edge\": [\"left\"]}}",
+       "--price {}/price",
+       {"price/price.json: best.on_grid_edge is [\"left\"], must list some of"}},
       {"no per-user dV",
        "fip/fip_trace.csv",
        no_dv,
@@ -395,7 +687,8 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
   };
   for (const Case& c : cases) {
     TempDir copy;
-    for (const char* sub : {"solve", "fip", "price"}) fs::copy(report() / sub, copy / sub, fs::copy_options::recursive);
+    for (const char* sub : {"solve", "fip", "price", "demand_response"})
+      fs::copy(report() / sub, copy / sub, fs::copy_options::recursive);
     fs::copy(learned / "learn", copy / "learn", fs::copy_options::recursive);
     if (c.content.empty())
       fs::remove(copy / c.file);
@@ -459,13 +752,8 @@ const std::vector<std::string> kLearningFiles = {"learn/learn.json", "learn/nash
 void expect_learning_report(const fs::path& report) {
   for (const std::string& f : kLearningFiles) EXPECT_TRUE(fs::is_regular_file(report / f)) << f;
   for (const std::string& f : kLearningFigures) {
-    const PngSize s = png_size(report / f);
-    ASSERT_TRUE(s.valid) << f << " is not a complete PNG";
-    EXPECT_GE(s.width, 500u) << f;
-    EXPECT_LE(s.width, 2000u) << f;
-    EXPECT_GE(s.height, 350u) << f;
-    EXPECT_LE(s.height, 2000u) << f;
-    EXPECT_GT(fs::file_size(report / f), 10'000u) << f << " is too small to hold a drawn figure";
+    expect_printable_png(report / f);
+    expect_svg(report / fs::path(f).replace_extension(".svg"));
   }
   const std::string html = read_text(report / "index.html");
   const std::vector<std::string> refs = references(html);
@@ -479,7 +767,8 @@ void expect_learning_report(const fs::path& report) {
   EXPECT_EQ(trace.front(), (std::vector<std::string>{"iteration", "nashconv", "method"}));
   EXPECT_EQ(trace.back()[0], "1000");  // the default --learn-iterations
   const std::string final_row =
-      fmt::format("<tr><th>final NashConv (iteration 1000)</th><td>{:.6g}</td></tr>", std::stod(trace.back()[1]));
+      fmt::format("<tr><th>final NashConv (iteration 1000) (money, units of the scenario)</th><td>{:.6g}</td></tr>",
+                  std::stod(trace.back()[1]));
   EXPECT_NE(html.find(final_row), std::string::npos) << final_row;
   EXPECT_NE(html.find("<td>" + trace.back()[2] + "</td>"), std::string::npos) << trace.back()[2];
   EXPECT_NE(html.find("final NashConv " + fmt::format("{:.6g}", std::stod(trace.back()[1])) + " at iteration 1000"),
@@ -492,8 +781,7 @@ TEST_F(ReportLearning, Example2HasTheLearningFiguresAndTheDemandGame) {
   ASSERT_EQ(example2().exit_code, 0) << example2().err;
   EXPECT_EQ(example2().err, "");
   expect_learning_report(dir() / "r2");
-  for (const char* f :
-       {"solve/summary.json", "fip/fip_trace.csv", "figures/stages.png", "figures/fip_convergence.png"})
+  for (const char* f : {"solve/summary.json", "fip/fip_trace.csv", "figures/stages.png", "figures/fip_convergence.png"})
     EXPECT_TRUE(fs::is_regular_file(dir() / "r2" / f)) << f;  // G2 applies to the lifted game
   for (const auto& entry : fs::recursive_directory_iterator(dir() / "r2"))
     EXPECT_NE(entry.path().filename().string().front(), '.') << entry.path();
@@ -531,8 +819,7 @@ TEST_F(ReportLearning, ReportsAreByteReproducible) {
   const CliResult r =
       run_smg("report " + quote(source_path("scenarios/example3.toml")) + " --out " + quote(again / "r3") + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* f :
-       {"index.html", "learn/nashconv.csv", "learn/action_probabilities.csv", "learn/learn.json"})
+  for (const char* f : {"index.html", "learn/nashconv.csv", "learn/action_probabilities.csv", "learn/learn.json"})
     EXPECT_EQ(read_text(again / "r3" / f), read_text(dir() / "r3" / f)) << f;
 }
 

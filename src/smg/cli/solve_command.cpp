@@ -6,6 +6,7 @@
 #include "smg/app/solve.hpp"
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
+#include "smg/io/metadata.hpp"
 #include "smg/io/scenario_file.hpp"
 #include "smg/io/solution_files.hpp"
 #include "smg/io/solution_json.hpp"
@@ -22,20 +23,25 @@ struct SolveArgs {
   std::string format = "table";
   std::string out;
   bool profiles = false;
-  bool quiet = false;
+  Logging logging;
   app::SolveSettings settings;
 };
 
 void run_solve(const SolveArgs& args) {
   args.settings.validate();
   const Scenario scenario = load_scenario(args.file);
-  const app::ProgressCallback progress = progress_printer(args.quiet, "solve");
+  const app::ProgressCallback progress = progress_printer(args.logging, "solve");
   const app::SolveResult result = app::solve(scenario, args.settings, progress);
-  note(args.quiet, result.solution.brief_report());
-  if (!args.out.empty()) write_solution_files(args.out, scenario, result.solution);
+  note(args.logging, result.solution.brief_report());
+  const Json metadata = solve_metadata(scenario, result);
+  detail(args.logging, "options: " + metadata["options"].dump());
+  if (!args.out.empty()) {
+    write_solution_files(args.out, scenario, result.solution, metadata);
+    detail(args.logging, fmt::format("wrote {}", args.out));
+  }
   if (args.format == "json") {
     const bool per_user = args.profiles || scenario.users_count() <= kStdoutProfileLimit;
-    fmt::print("{}\n", solution_json(scenario, result.solution, per_user).dump(2));
+    fmt::print("{}\n", solution_json(scenario, result.solution, per_user, metadata).dump(2));
   } else {
     fmt::print("{}", solution_table(scenario, result.solution));
   }
@@ -55,7 +61,7 @@ void add_solve_command(CLI::App& app) {
   cmd->add_flag(
       "--profiles", args->profiles,
       fmt::format("Put per-user demands and values in the JSON on stdout even above {} users", kStdoutProfileLimit));
-  cmd->add_flag("--quiet", args->quiet, "No progress on stderr");
+  add_logging_flags(*cmd, args->logging);
   cmd->callback([args] { run_solve(*args); });
 }
 

@@ -37,11 +37,12 @@ std::string describe_levels(const ChainEstimate& e) {
 
 }  // namespace
 
-Json chain_json(const ChainEstimationReport& report) {
+Json chain_json(const ChainEstimationReport& report, const Json& metadata) {
   const TimeSeries& s = report.series;
   const ReplicateMatrix& z = report.zeta;
   const ChainEstimate& e = report.estimate;
   Json doc;
+  doc["metadata"] = metadata;
   doc["series"] = Json{{"file", s.source},
                        {"rows", s.rows()},
                        {"blanks", s.blanks},

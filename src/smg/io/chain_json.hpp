@@ -23,7 +23,8 @@ struct ChainEstimationReport {
 /// JSON: series (file, rows, blanks, clipped_negatives, …), layout, from, to, stages, forecast,
 /// levels, counts, transition (rows in the order of levels; one matrix, or one per step when
 /// per_stage), initial, replicates [{label, values}], skipped [{label, reason}].
-nlohmann::ordered_json chain_json(const ChainEstimationReport& report);
+/// `metadata`: io/metadata.hpp chain_metadata, first in the document.
+nlohmann::ordered_json chain_json(const ChainEstimationReport& report, const nlohmann::ordered_json& metadata);
 
 /// "[renewables]" with forecast, levels, transition (exact fractions "count/total" as strings),
 /// initial, preceded by comments saying where it came from.

@@ -6,44 +6,70 @@
 #include <fmt/format.h>
 
 #include "smg/io/atomic_file.hpp"
+#include "smg/io/demand_response_files.hpp"
+#include "smg/io/metadata.hpp"
 #include "smg/io/plotter.hpp"
 #include "smg/io/report_html.hpp"
 #include "smg/io/solution_files.hpp"
 #include "smg/io/storage_files.hpp"
 #include "smg/model/error.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
+#include "smg/storage_game/tracked_users.hpp"
 
 namespace smg {
 namespace {
 
 namespace fs = std::filesystem;
 
-/// The action-probability figure shows at most this many users × stages.
-constexpr int kActionFigureUsers = 3, kActionFigureStages = 3;
+/// The action-probability figure shows at most this many users, each at this many stages.
+constexpr std::size_t kActionFigureUsers = 8;
+constexpr std::size_t kActionFigureStages = 3;
 
-/// The states of the action-probability figure: for each of the first users and stages,
-/// the tracked state (user, t, likeliest level) at the storage level b the final policy
-/// reaches most often; as the plotter's --action-states U:T:LEVEL:B,... (1-based).
+/// The states of the action-probability figure, as the plotter's --action-states
+/// U:T:LEVEL:B,... (1-based): for each user with traces (those learn tracked), the stages
+/// where its policy changed the most (tracked_users.hpp), each at the storage level the final
+/// policy reaches most often there; in user and stage order.
 std::string action_states(const StorageGame& game, const FictitiousPlayResult& learned) {
+  std::vector<std::size_t> users;
+  for (const ActionTrace& trace : learned.traces)
+    if (std::find(users.begin(), users.end(), trace.state.user) == users.end()) users.push_back(trace.state.user);
+  std::sort(users.begin(), users.end());
+  if (users.size() > kActionFigureUsers) users.resize(kActionFigureUsers);
   std::string out;
   const int L = game.levels();
-  for (std::size_t i = 0; i < std::min<std::size_t>(game.users(), kActionFigureUsers); ++i) {
+  for (std::size_t i : users) {
     const std::vector<double> where = storage_distribution(game, learned.policy, i);
     const int B = game.storage_levels(i);
-    for (int t = 0; t < std::min(game.stages(), kActionFigureStages); ++t) {
-      const ActionTrace* best = nullptr;
-      double reach = -1;
-      for (const ActionTrace& trace : learned.traces) {
-        const TrackedState& s = trace.state;
-        if (s.user != i || s.t != t) continue;
-        const double r = where[static_cast<std::size_t>((t * L + s.level) * B + s.b)];
-        if (r > reach) reach = r, best = &trace;
-      }
-      if (best)
-        out += fmt::format("{}{}:{}:{}:{}", out.empty() ? "" : ",", i + 1, t + 1, best->state.level + 1, best->state.b);
+    // Per stage, the trace at the most reached b.
+    std::vector<const ActionTrace*> at(static_cast<std::size_t>(game.stages()), nullptr);
+    std::vector<double> reach(at.size(), -1);
+    for (const ActionTrace& trace : learned.traces) {
+      const TrackedState& s = trace.state;
+      if (s.user != i) continue;
+      const double r = where[static_cast<std::size_t>((s.t * L + s.level) * B + s.b)];
+      if (r > reach[static_cast<std::size_t>(s.t)]) reach[static_cast<std::size_t>(s.t)] = r, at[s.t] = &trace;
+    }
+    std::vector<std::pair<double, int>> change;  // (−change, t): the largest first, ties to the earlier t
+    for (int t = 0; t < game.stages(); ++t)
+      if (at[static_cast<std::size_t>(t)]) change.emplace_back(-trace_change(*at[static_cast<std::size_t>(t)]), t);
+    std::sort(change.begin(), change.end());
+    if (change.size() > kActionFigureStages) change.resize(kActionFigureStages);
+    std::vector<int> stages;
+    for (const auto& [c, t] : change) stages.push_back(t);
+    std::sort(stages.begin(), stages.end());
+    for (int t : stages) {
+      const TrackedState& s = at[static_cast<std::size_t>(t)]->state;
+      out += fmt::format("{}{}:{}:{}:{}", out.empty() ? "" : ",", i + 1, t + 1, s.level + 1, s.b);
     }
   }
   return out;
+}
+
+/// Stage games where the users take less than the renewable energy (D < e) with Pr > 0.
+std::size_t surplus_stage_games(const std::vector<StageOutcome>& outcomes) {
+  return static_cast<std::size_t>(std::count_if(outcomes.begin(), outcomes.end(), [](const StageOutcome& o) {
+    return o.probability > 0 && o.total_demand < o.e;
+  }));
 }
 
 }  // namespace
@@ -65,10 +91,17 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   const DemandGameSolution* fip = results.fip ? &results.fip->solution : nullptr;
   const PricingSearchResult* pricing = results.pricing ? &results.pricing->search : nullptr;
   const app::LearnResult* learned = results.learning ? &*results.learning : nullptr;
-  if (equilibrium) write_solution_files(dir / "solve", scenario, *equilibrium);
-  if (fip) write_solution_files(dir / "fip", scenario, *fip);
-  if (pricing) write_pricing_files(dir / "price", scenario, *pricing);
-  if (learned) write_learning_files(dir / "learn", scenario, learned->game, learned->learning, learned->evaluation);
+  const app::DemandResponse* response = results.demand_response ? &*results.demand_response : nullptr;
+  if (equilibrium)
+    write_solution_files(dir / "solve", scenario, *equilibrium, solve_metadata(scenario, *results.equilibrium));
+  if (fip) write_solution_files(dir / "fip", scenario, *fip, solve_metadata(scenario, *results.fip));
+  if (pricing) write_pricing_files(dir / "price", scenario, *pricing, price_metadata(scenario, *results.pricing));
+  if (learned)
+    write_learning_files(dir / "learn", scenario, learned->game, learned->learning, learned->evaluation,
+                         learn_metadata(scenario, *learned));
+  if (!results.indicators.empty())
+    write_demand_response_files(dir / "demand_response", results.indicators, response,
+                                demand_response_metadata(scenario, results));
 
   const bool run_g2 = plan.g2;
   const std::size_t n = plan.users;
@@ -76,6 +109,8 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   const double theta_omega = scenario.chain.level(plan.theta_level);
   const FictitiousPlayResult* learning = learned ? &learned->learning : nullptr;
   const fs::path& script = output.plotter;
+  std::vector<std::string> formats{"png", "svg"};
+  if (output.pdf) formats.emplace_back("pdf");
   // The figures, each drawn from the files just written.
   ReportPage page;
   page.scenario_file = output.scenario_file;
@@ -86,11 +121,16 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   page.learning_seed = fip_seed;
   page.fip = fip;
   page.pricing = pricing;
+  page.indicators = &results.indicators;
+  page.demand_response = response;
   const std::string prices = fmt::format("α = {:g}, β = {:g}", scenario.pricing.alpha, scenario.pricing.beta);
   std::vector<std::string> names;
   auto figure = [&](const std::string& name, std::string title, std::string caption) {
     names.push_back(name);
-    page.figures.push_back({"figures/" + name + ".png", std::move(title), std::move(caption)});
+    ReportFigure f{"figures/" + name + ".png", std::move(title), std::move(caption), {}};
+    for (const std::string& format : formats)
+      if (format != "png") f.versions.push_back("figures/" + name + "." + format);
+    page.figures.push_back(std::move(f));
   };
   if (run_g2) {
     figure("stages", "Expected total demand, price and controllable generation per stage",
@@ -103,18 +143,29 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
     figure("renewables", "Renewable forecast and forecast-error levels",
            "The scenario's renewable chain: the forecast ê^t, the band spanned by the error levels and the realised "
            "e^t = ê^t + ω at every level (marker area proportional to its reach probability). From solve/stages.csv.");
-    if (plan.theta_figure)
-      figure("theta_demand", "θ_i against equilibrium demand",
-             fmt::format(
-                 "One point per user: its marginal utility θ_i and its equilibrium demand d_i*(t, e) at stage t = {}, "
-                 "error level ω = {:g} (e = {:g}). From solve/demands.csv.",
-                 plan.theta_t + 1, theta_omega, scenario.chain.energy(plan.theta_t, plan.theta_level)));
-    else
-      page.notes.push_back(
-          fmt::format("The θ-against-demand figure is left out: with {} users solve/demands.csv is not "
-                      "written (above {} users only demands.npy carries the profile).",
-                      n, kDemandsCsvLimit));
   }
+  if (response) {
+    figure("demand_response", "Demand response: real-time pricing against a flat tariff",
+           fmt::format("Per stage, the expected total demand E[D^t], the expected price E[P^t] and the expected net "
+                       "load E[D^t − e^t] (what controllable generation supplies; below 0, a renewable surplus) under "
+                       "real-time pricing at the scenario's prices{} and under a flat tariff at {:.6g} ({}), the "
+                       "expected renewable generation dashed. From demand_response/load_curves.csv.",
+                       pricing ? " and at the leader's best prices" : "", response->flat_price,
+                       response->flat_price_given ? "the scenario's [baseline] flat_price"
+                                                  : "revenue-neutral: the real-time equilibrium's expected revenue "
+                                                    "over its expected energy"));
+    figure("demand_curve", "The users' demand against the price",
+           "The users' total demand under a flat price p (a step at every θ_i: a user buys dmax when θ_i > p, else "
+           "dmin), and the equilibrium of every stage game under real-time pricing (price P, total demand D; marker "
+           "area proportional to its reach probability). From demand_response/demand_curve.csv, "
+           "demand_response/load_curves.csv and solve/stages.csv.");
+  }
+  if (plan.theta_figure)
+    figure("theta_demand", "θ_i against equilibrium demand",
+           fmt::format("θ_i, each user's marginal utility, against its equilibrium demand d_i*(t, e) at stage t = {}, "
+                       "error level ω = {:g} (e = {:g}){}. From solve/theta.npy and solve/demands.npy.",
+                       plan.theta_t + 1, theta_omega, scenario.chain.energy(plan.theta_t, plan.theta_level),
+                       n > 5000 ? ": the number of users at each (θ, d), θ in bins" : ", a point per user"));
   if (fip)
     figure(
         "fip_convergence", "FIP convergence",
@@ -129,13 +180,16 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
                     "the report's limit of {} (--fip-max-users).",
                     n, plan.fip_max_users));
   if (pricing)
-    figure(
-        "leader_payoff", "Leader payoff over the pricing grid",
-        "The leader's payoff U at every (α, β) of the grid, with the users' equilibrium from the potential maximiser; "
-        "the best point is outlined in red. From price/grid.csv and price/price.json.");
+    figure("leader_payoff", "Leader payoff over the pricing grid",
+           "The leader's payoff U at every (α, β) of the grid, with the users' equilibrium from the potential "
+           "maximiser; values in the cells where they fit, the colour bar always; the best point outlined in red "
+           "(and said when it lies on the grid's edge). From price/grid.csv and price/price.json.");
   else if (run_g2)
     page.notes.push_back(scenario.grid ? "The pricing search is left out: the scenario has no [leader] costs."
                                        : "The pricing search is left out: the scenario has no [pricing.grid].");
+  if (run_g2 && !response)
+    page.notes.push_back("The flat-tariff baseline (and the demand-response figures) is left out: " +
+                         results.demand_response_refusal);
   page.notes.push_back(
       std::string("The average daily profile of real renewable data is left out: the report works from a "
                   "scenario, not from a time series (smg chain estimate gives a series' replicates and chain).") +
@@ -144,10 +198,25 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
     page.notes.insert(
         page.notes.begin(),
         fmt::format("The demand game G2 is left out (its equilibrium by the potential maximiser, FIP, the "
-                    "pricing search and their figures: stages, renewables, θ against demand, FIP "
-                    "convergence, leader payoff): {}. The storage game G1, learned by FP + MDP, applies "
-                    "and is shown instead.",
+                    "pricing search, the flat-tariff baseline and their figures: stages, renewables, demand "
+                    "response, θ against demand, FIP convergence, leader payoff): {}. The storage game G1, learned "
+                    "by FP + MDP, applies and is shown instead.",
                     plan.g2_refusal));
+  if (equilibrium)
+    if (const std::size_t k = surplus_stage_games(equilibrium->outcomes); k > 0)
+      page.warnings.push_back(fmt::format(
+          "Renewable surplus: at {} of the {} stage games the users take less than the renewable energy, so "
+          "controllable generation D − e is negative (energy curtailed or sold on).{}",
+          k, equilibrium->outcomes.size(),
+          scenario.leader ? " U counts it as income: the term −C·(D − e) of the leader's payoff (SPEC 2.3) is then "
+                            "positive, as if the surplus were sold at the unit cost C."
+                          : ""));
+  if (pricing)
+    if (const PricingGridEdge edge = best_on_grid_edge(*pricing); edge.any())
+      page.warnings.push_back(fmt::format(
+          "The best point of the pricing grid lies on its edge: {}. The leader's best price may lie beyond the "
+          "grid; extend [pricing.grid] past it.",
+          edge.describe()));
   if (learned) {
     const NashConvPoint* last = learning->nashconv.empty() ? nullptr : &learning->nashconv.back();
     figure("nashconv", "NashConv of FP + MDP against iteration",
@@ -159,12 +228,25 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
                last ? fmt::format("Best responses: {}; final NashConv {:.6g} at iteration {}.", last->method,
                                   last->value, last->iteration)
                     : std::string("NashConv was not computed.")));
+    std::string users;
+    for (std::size_t i : learned->track_users) users += fmt::format("{}{}", users.empty() ? "" : ", ", i + 1);
     figure("action_probabilities", "Action-probability trajectories of FP + MDP",
-           fmt::format("At chosen states (user, stage t, renewable level ω, storage level b) — for each of the first "
-                       "users and stages, the likeliest level of the stage and the storage level the final policy "
-                       "reaches most often — the probability of each action (demand d, consumption c) under the "
-                       "averaged policy against iteration; actions that never reach 0.1 after the uniform start are "
-                       "summed (dashed). From learn/action_probabilities.csv."));
+           fmt::format("The users followed — {} ({}) — each at the stages where its policy changed the most, at the "
+                       "stage's likeliest renewable level ω and the storage level b the final policy reaches most "
+                       "often: the probability of each action (demand d, consumption c) under the averaged policy "
+                       "against iteration; actions that never reach 0.1 after the uniform start are summed "
+                       "(dashed). From learn/action_probabilities.csv.",
+                       users,
+                       learned->track_users_given
+                           ? "as asked by --track-users"
+                           : "the users whose policy changed the most, the most changed of every storage class "
+                             "among them"));
+    // The storage figure (expected state of charge and charge/discharge per stage and storage
+    // class, from learn/) belongs here, beside the learning panels: issue 10 builds it.
+    if (has_storage(scenario.users))
+      page.notes.push_back(
+          "The storage figure (the expected state of charge and charge/discharge per stage, per storage class) is "
+          "not in this version of the report.");
   } else {
     page.notes.push_back(
         "The learning panels (NashConv of FP + MDP against iteration, action-probability trajectories, "
@@ -174,10 +256,13 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   }
 
   step("drawing the figures");
-  std::vector<std::string> plot_args{"--out", (dir / "figures").string()};
+  std::string format_list;
+  for (const std::string& f : formats) format_list += (format_list.empty() ? "" : ",") + f;
+  std::vector<std::string> plot_args{"--out", (dir / "figures").string(), "--formats", format_list};
   if (equilibrium) plot_args.insert(plot_args.end(), {"--solve", (dir / "solve").string()});
   if (fip) plot_args.insert(plot_args.end(), {"--fip", (dir / "fip").string()});
   if (pricing) plot_args.insert(plot_args.end(), {"--price", (dir / "price").string()});
+  if (response) plot_args.insert(plot_args.end(), {"--demand-response", (dir / "demand_response").string()});
   if (learned) {
     plot_args.insert(plot_args.end(), {"--learn", (dir / "learn").string()});
     const std::string states = action_states(learned->game, *learning);
@@ -188,20 +273,29 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   plot_args.insert(plot_args.end(),
                    {"--figures", list, "--theta-stage", fmt::format("{},{}", plan.theta_t + 1, theta_omega)});
   run_plotter(output.python, script, plot_args);
-  for (const ReportFigure& f : page.figures)
-    if (!fs::is_regular_file(dir / f.file, ec))
-      throw Error(fmt::format("the plotting script {} did not write {}; index.html was not written", script.string(),
-                              (dir / f.file).string()));
+  for (const ReportFigure& f : page.figures) {
+    std::vector<std::string> files{f.file};
+    files.insert(files.end(), f.versions.begin(), f.versions.end());
+    for (const std::string& file : files)
+      if (!fs::is_regular_file(dir / file, ec))
+        throw Error(fmt::format("the plotting script {} did not write {}; index.html was not written", script.string(),
+                                (dir / file).string()));
+  }
 
   if (equilibrium) {
-    page.files = {
-        {"solve/summary.json", "the equilibrium (potential maximiser): key numbers and every stage game"},
-        {"solve/stages.csv", "per stage game: t, ω, e, Pr, total demand, price, controllable generation, NE gap"}};
-    if (equilibrium->has_profiles() && n <= kDemandsCsvLimit)
-      page.files.push_back({"solve/demands.csv", "per user: θ, value V̂_i and d_i*(t, ω) at every stage game"});
+    page.files = {{"solve/summary.json", "the equilibrium (potential maximiser): key numbers and every stage game"},
+                  {"solve/stages.csv",
+                   "per stage game: t, level, ω, e, Pr, total demand, price, controllable generation, NE gap"}};
+    if (equilibrium->has_profiles() && n <= kDemandsCsvLimit) {
+      page.files.push_back({"solve/demands.csv", "per user and stage game (long format): user, t, level, ω, d_i*"});
+      page.files.push_back({"solve/users.csv", "per user: θ_i and the value V̂_i"});
+    }
   }
-  if (equilibrium && equilibrium->has_profiles())
-    page.files.push_back({"solve/demands.npy", "the profile d*(t, ω, i) as a NumPy array (T, L, n)"});
+  if (equilibrium && equilibrium->has_profiles()) {
+    page.files.push_back({"solve/demands.npy", "the profile d*(t, level, i) as a NumPy array (T, L, n)"});
+    page.files.push_back({"solve/theta.npy", "θ_i as a NumPy array (n)"});
+    page.files.push_back({"solve/values.npy", "V̂_i as a NumPy array (n)"});
+  }
   if (fip) {
     page.files.push_back({"fip/summary.json", "FIP's equilibrium: key numbers and iterations"});
     page.files.push_back({"fip/fip_trace.csv", "FIP per iteration: updated user, max ΔV, potentials, ΔV_i"});
@@ -210,9 +304,15 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
     page.files.push_back({"price/price.json", "the pricing grid and the best point with its equilibrium"});
     page.files.push_back({"price/grid.csv", "U at every (α, β)"});
   }
+  if (!results.indicators.empty()) {
+    page.files.push_back({"demand_response/indicators.json", "the indicators of every tariff (the table above)"});
+    page.files.push_back({"demand_response/load_curves.csv", "per tariff and stage: E[D^t], E[P^t], E[e^t]"});
+    if (response)
+      page.files.push_back({"demand_response/demand_curve.csv", "the users' total demand under a flat price"});
+  }
   if (learned) {
     page.files.push_back(
-        {"learn/learn.json", "FP + MDP: NashConv trace, values and evaluation of the final policy, the policy"});
+        {"learn/learn.json", "FP + MDP: NashConv trace, values and evaluation of the final policy, the options"});
     page.files.push_back({"learn/nashconv.csv", "NashConv per checkpoint and the best responses used"});
     page.files.push_back(
         {"learn/action_probabilities.csv", "every action's probability at the tracked states, per checkpoint"});

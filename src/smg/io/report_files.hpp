@@ -16,6 +16,7 @@ struct ReportOutput {
   std::string scenario_file;      ///< as the user named it, shown on the page
   std::filesystem::path plotter;  ///< the plotting script (find_plotter)
   std::string python = "/usr/bin/python3";
+  bool pdf = false;                              ///< the figures also as PDF
   std::function<void(const std::string&)> step;  ///< told each step ("drawing the figures"), if set
 };
 

@@ -1,6 +1,7 @@
 #include "smg/io/report_html.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <iterator>
 
 #include <fmt/format.h>
@@ -60,14 +61,23 @@ figure { margin: 1.4em 0; }
 figure img { max-width: 100%; height: auto; border: 1px solid #ddd; }
 figcaption { color: #444; font-size: 0.92em; max-width: 860px; }
 ul.notes li { margin-bottom: 0.3em; }
+div.warning { border-left: 5px solid #c0392b; background: #fdf2f0; padding: 0.5em 1em; margin: 1em 0; }
+div.warning p { margin: 0.3em 0; }
 code { background: #f4f4f4; padding: 0 0.25em; }
 )";
+
+/// "(kWh)" after a quantity's name.
+std::string in(const std::string& unit) { return " (" + unit + ")"; }
 
 void scenario_section(Html& h, const ReportPage& page) {
   const Scenario& s = *page.scenario;
   const RenewableChain& chain = s.chain;
+  const UnitNames u(s.units);
   h.raw("<h2>Scenario</h2>\n<table>\n");
   h.row("file", page.scenario_file);
+  if (!s.source_sha256.empty()) h.row("SHA-256 of the file", s.source_sha256);
+  h.row("units",
+        fmt::format("energy: {}; money: {}; price: {}; stage length: {}", u.energy, u.money, u.price, u.stage));
   h.row("users n", fmt::format("{}", s.users_count()));
   if (!s.users.utility_tables.empty()) {
     std::string tables;
@@ -78,23 +88,25 @@ void scenario_section(Html& h, const ReportPage& page) {
     const auto [lo, hi] = std::minmax_element(s.users.theta.begin(), s.users.theta.end());
     const auto [dlo, dhi] = std::minmax_element(s.users.dmin.begin(), s.users.dmin.end());
     const auto [ulo, uhi] = std::minmax_element(s.users.dmax.begin(), s.users.dmax.end());
-    if (s.users.utility_tables.empty()) h.row("θ (marginal utility)", fmt::format("from {:g} to {:g}", *lo, *hi));
-    h.row("demand sets D_i", *dlo == *dhi && *ulo == *uhi
-                                 ? fmt::format("{{{}, …, {}}} for every user", *dlo, *ulo)
-                                 : fmt::format("dmin {}..{}, dmax {}..{}", *dlo, *dhi, *ulo, *uhi));
+    if (s.users.utility_tables.empty())
+      h.row("θ (marginal utility" + in(u.price) + ")", fmt::format("from {:g} to {:g}", *lo, *hi));
+    h.row("demand sets D_i" + in(u.energy), *dlo == *dhi && *ulo == *uhi
+                                                ? fmt::format("{{{}, …, {}}} for every user", *dlo, *ulo)
+                                                : fmt::format("dmin {}..{}, dmax {}..{}", *dlo, *dhi, *ulo, *uhi));
   }
   if (std::any_of(s.users.bmax.begin(), s.users.bmax.end(), [](std::int32_t b) { return b > 0; })) {
     const auto [blo, bhi] = std::minmax_element(s.users.bmax.begin(), s.users.bmax.end());
     const auto [clo, chi] = std::minmax_element(s.users.cmax.begin(), s.users.cmax.end());
-    h.row("storage", fmt::format("capacity bmax {}, consumption cmax {}",
-                                 *blo == *bhi ? fmt::format("{}", *blo) : fmt::format("{}..{}", *blo, *bhi),
-                                 *clo == *chi ? fmt::format("{}", *clo) : fmt::format("{}..{}", *clo, *chi)));
+    h.row("storage" + in(u.energy),
+          fmt::format("capacity bmax {}, consumption cmax {}",
+                      *blo == *bhi ? fmt::format("{}", *blo) : fmt::format("{}..{}", *blo, *bhi),
+                      *clo == *chi ? fmt::format("{}", *clo) : fmt::format("{}..{}", *clo, *chi)));
   }
   std::vector<double> forecast;
   for (int t = 0; t < chain.stages(); ++t) forecast.push_back(chain.forecast(t));
-  h.row("stages T", fmt::format("{}", chain.stages()));
-  h.row("renewable forecast ê^t", list(forecast));
-  h.row("forecast-error levels Ω", list(chain.level_values()));
+  h.row("stages T", fmt::format("{} (each {})", chain.stages(), u.stage));
+  h.row("renewable forecast ê^t" + in(u.energy), list(forecast));
+  h.row("forecast-error levels Ω" + in(u.energy), list(chain.level_values()));
   h.row("initial distribution p¹", list(chain.initial()));
   if (chain.shared_transition()) {
     std::string rows;
@@ -108,9 +120,11 @@ void scenario_section(Html& h, const ReportPage& page) {
         fmt::format("P(d, e) = α/(n·e + γ1)·d + β/(e + γ2) with α = {:g}, β = {:g}, γ1 = {:g}, γ2 = {:g}", p.alpha,
                     p.beta, p.gamma1, p.gamma2));
   if (s.leader)
-    h.row("leader costs", fmt::format("unit cost C = {:g}, penalty k = {:g}, target r0 = {:g}", s.leader->unit_cost,
-                                      s.leader->penalty, s.leader->target));
+    h.row("leader costs", fmt::format("unit cost C = {:g} ({}), penalty k = {:g}, target r0 = {:g} ({})",
+                                      s.leader->unit_cost, u.price, s.leader->penalty, s.leader->target, u.energy));
   if (s.grid) h.row("pricing grid", fmt::format("α ∈ {{{}}}, β ∈ {{{}}}", list(s.grid->alpha), list(s.grid->beta)));
+  if (s.baseline_flat_price)
+    h.row("baseline flat price" + in(u.price), fmt::format("{:g} ([baseline] flat_price)", *s.baseline_flat_price));
   h.raw("</table>\n");
 }
 
@@ -122,12 +136,13 @@ void numbers_section(Html& h, const ReportPage& page) {
   const PricingSearchResult* pricing = page.pricing;
   const DemandGameSolution* best = pricing && pricing->best_solution ? &*pricing->best_solution : nullptr;
   auto prices = [](double alpha, double beta) { return fmt::format("α = {:g}, β = {:g}", alpha, beta); };
+  const UnitNames u(page.scenario->units);
   std::vector<std::string> head{"", "equilibrium at the scenario's prices"};
   std::vector<std::vector<std::string>> rows{{"prices"},
                                              {"solver"},
-                                             {"NE gap (max over stage games)"},
-                                             {"leader payoff U"},
-                                             {"expected potential Σ Pr·φ"},
+                                             {"NE gap (max over stage games)" + in(u.money)},
+                                             {"leader payoff U" + in(u.money)},
+                                             {"expected potential Σ Pr·φ" + in(u.money)},
                                              {"FIP iterations"}};
   auto column = [&](const DemandGameSolution& s, const std::string& iterations) {
     rows[0].push_back(prices(s.pricing.alpha, s.pricing.beta));
@@ -172,10 +187,58 @@ void numbers_section(Html& h, const ReportPage& page) {
   h.raw("</ul>\n");
 }
 
+// The indicators of every tariff, one column each (leader/indicators.hpp).
+void demand_response_section(Html& h, const ReportPage& page) {
+  const std::vector<app::TariffIndicators>& tariffs = *page.indicators;
+  const UnitNames u(page.scenario->units);
+  h.raw("<h2>Demand response</h2>\n<table class=\"numbers\">\n");
+  std::vector<std::string> head{""};
+  for (const app::TariffIndicators& t : tariffs) head.push_back(t.label);
+  h.header_row(head);
+  auto row = [&](const std::string& name, auto value) {
+    h.raw("<tr><th>" + html_escape(name) + "</th>");
+    for (const app::TariffIndicators& t : tariffs) h.raw("<td>" + html_escape(value(t.indicators)) + "</td>");
+    h.raw("</tr>\n");
+  };
+  using I = DemandResponseIndicators;
+  row("peak of expected demand max_t E[D^t]" + in(u.energy),
+      [](const I& r) { return fmt::format("{} (t = {})", num(r.peak_demand), r.peak_stage + 1); });
+  row("average of expected demand" + in(u.energy), [](const I& r) { return num(r.average_demand); });
+  row("peak-to-average ratio", [](const I& r) { return num(r.peak_to_average); });
+  row("energy bought Σ_t E[D^t]" + in(u.energy), [](const I& r) { return num(r.energy); });
+  row("aggregator revenue E[Σ P·D]" + in(u.money), [](const I& r) { return num(r.revenue); });
+  row("average price paid" + in(u.price), [](const I& r) { return num(r.average_price); });
+  row("leader payoff U" + in(u.money), [](const I& r) { return num(r.leader_payoff); });
+  row("users' total value Σ_i V_i" + in(u.money), [](const I& r) { return num(r.users_value); });
+  row("renewable surplus E[Σ max(e − D, 0)]" + in(u.energy), [](const I& r) { return num(r.surplus_renewable); });
+  row("from controllable generation E[Σ max(D − e, 0)]" + in(u.energy),
+      [](const I& r) { return num(r.controllable_energy); });
+  h.raw("</table>\n<ul class=\"notes\">\n");
+  if (const app::DemandResponse* d = page.demand_response)
+    h.element("li", d->flat_price_given
+                        ? fmt::format("The flat tariff charges {:g} {} for every unit at every stage, the scenario's "
+                                      "[baseline] flat_price.",
+                                      d->flat_price, u.price)
+                        : fmt::format("The flat tariff charges {:.6g} {} for every unit at every stage: the "
+                                      "revenue-neutral price, the real-time equilibrium's expected revenue over its "
+                                      "expected energy (what its energy would cost at one flat price). Each user "
+                                      "answers it alone: dmax if θ_i > the price, else dmin.",
+                                      d->flat_price, u.price));
+  h.element("li",
+            "Expectations are over the renewable chain from p¹; the peak is the largest expected demand of a stage, "
+            "the average its mean over the stages.");
+  if (std::any_of(tariffs.begin(), tariffs.end(), [](const auto& t) { return t.tariff == "learned"; }))
+    h.element("li",
+              "For the learned policy of the storage game only the expected demand per stage game is known: the "
+              "revenue, the surplus and the energy from controllable generation need its distribution (–).");
+  h.raw("</ul>\n");
+}
+
 // FP + MDP on the storage game G1: the run and the final policy's NashConv and values.
 void learning_section(Html& h, const ReportPage& page) {
   const FictitiousPlayResult& r = *page.learning;
   const ProfileEvaluation& v = *page.learning_values;
+  const UnitNames u(page.scenario->units);
   h.raw("<h2>Storage game G1: fictitious play with MDP best responses</h2>\n<table class=\"numbers\">\n");
   h.row("iterations K",
         fmt::format("{} ({} variant, seed {})", r.iterations, to_string(r.variant), page.learning_seed));
@@ -183,16 +246,16 @@ void learning_section(Html& h, const ReportPage& page) {
   if (!r.nashconv.empty()) {
     const NashConvPoint& first = r.nashconv.front();
     const NashConvPoint& last = r.nashconv.back();
-    h.row(fmt::format("NashConv at iteration {} (start)", first.iteration), num(first.value));
-    h.row(fmt::format("final NashConv (iteration {})", last.iteration), num(last.value));
+    h.row(fmt::format("NashConv at iteration {} (start){}", first.iteration, in(u.money)), num(first.value));
+    h.row(fmt::format("final NashConv (iteration {}){}", last.iteration, in(u.money)), num(last.value));
     h.row("best responses of NashConv", last.method);
   }
   const std::size_t shown = std::min<std::size_t>(v.values.size(), 8);
   for (std::size_t i = 0; i < shown; ++i)
-    h.row(fmt::format("value V_{} of the final policy", i + 1),
+    h.row(fmt::format("value V_{} of the final policy{}", i + 1, in(u.money)),
           v.exact ? num(v.values[i]) : fmt::format("{} ± {:.2g}", num(v.values[i]), v.value_standard_errors[i]));
   if (v.values.size() > shown) h.row("values of the other users", "in learn/learn.json");
-  if (v.leader_payoff) h.row("leader payoff U of the final policy", num(v.leader_payoff));
+  if (v.leader_payoff) h.row("leader payoff U of the final policy" + in(u.money), num(v.leader_payoff));
   h.row("evaluation of the final policy",
         fmt::format("{}{}", to_string(v.method), v.exact ? " (exact)" : " (Monte Carlo)"));
   h.raw("</table>\n");
@@ -207,22 +270,44 @@ void figures_section(Html& h, const ReportPage& page) {
     h.text(f.title);
     h.raw(".</b> ");
     h.text(f.caption);
+    if (!f.versions.empty()) {
+      h.raw(" Also as");
+      for (std::size_t k = 0; k < f.versions.size(); ++k) {
+        const std::string& v = f.versions[k];
+        std::string format = v.substr(v.rfind('.') + 1);
+        std::transform(format.begin(), format.end(), format.begin(), [](unsigned char c) { return std::toupper(c); });
+        h.raw(fmt::format("{} <a href=\"{}\">{}</a>", k == 0 ? "" : ",", html_escape(v), format));
+      }
+      h.raw(".");
+    }
     h.raw("</figcaption>\n</figure>\n");
   }
 }
 
 void stages_section(Html& h, const ReportPage& page) {
   const DemandGameSolution& eq = *page.equilibrium;
+  const UnitNames u(page.scenario->units);
   h.raw("<h2>Equilibrium per stage game</h2>\n<table class=\"numbers\">\n");
-  h.header_row({"t", "ω", "e", "Pr(e)", "total demand D", "price P", "controllable D − e", "NE gap"});
+  h.header_row({"t", "level", "ω" + in(u.energy), "e" + in(u.energy), "Pr(e)", "total demand D" + in(u.energy),
+                "price P" + in(u.price), "controllable D − e" + in(u.energy), "NE gap" + in(u.money)});
   for (const StageOutcome& o : eq.outcomes)
-    h.data_row({fmt::format("{}", o.t + 1), fmt::format("{:g}", o.omega), fmt::format("{:g}", o.e),
-                fmt::format("{:.4f}", o.probability), fmt::format("{:g}", o.total_demand),
+    h.data_row({fmt::format("{}", o.t + 1), fmt::format("{}", o.level + 1), fmt::format("{:g}", o.omega),
+                fmt::format("{:g}", o.e), fmt::format("{:.4f}", o.probability), fmt::format("{:g}", o.total_demand),
                 fmt::format("{:.6f}", o.price), fmt::format("{:g}", o.controllable), num(o.ne_gap)});
   h.raw("</table>\n");
 }
 
 }  // namespace
+
+UnitNames::UnitNames(const Units& units)
+    : energy(units.energy.empty() ? "energy, units of the scenario" : units.energy),
+      money(units.money.empty() ? "money, units of the scenario" : units.money),
+      price(!units.money.empty() && !units.energy.empty() ? units.money + "/" + units.energy
+            : units.money.empty() && units.energy.empty()
+                ? "money per energy, units of the scenario"
+                : (units.money.empty() ? "money" : units.money) + " per " +
+                      (units.energy.empty() ? "energy" : units.energy) + ", units of the scenario"),
+      stage(units.stage_length.empty() ? "a stage of the scenario" : units.stage_length) {}
 
 std::string html_escape(std::string_view text) {
   std::string out;
@@ -269,7 +354,13 @@ std::string report_html(const ReportPage& page) {
       "comes from the result files listed at the end.",
       page.scenario->users_count(), page.scenario->chain.stages(), page.scenario->chain.levels(), page.scenario_file));
   h.raw("</p>\n");
+  if (!page.warnings.empty()) {
+    h.raw("<div class=\"warning\">\n");
+    for (const std::string& w : page.warnings) h.element("p", "Warning: " + w);
+    h.raw("</div>\n");
+  }
   if (page.equilibrium) numbers_section(h, page);
+  if (page.indicators && !page.indicators->empty()) demand_response_section(h, page);
   if (page.learning) learning_section(h, page);
   figures_section(h, page);
   if (!page.notes.empty()) {

@@ -1,13 +1,17 @@
 #pragma once
 // The page of `smg report` (docs/report.md): one self-contained HTML file with the
-// scenario summary, tables of the key numbers and the figures. It links only files
-// given here, by paths relative to the report directory, so the page opens from the
-// file system; the style sheet is inline.
+// scenario summary, warnings, tables of the key numbers and of demand response, and the
+// figures. It links only files given here, by paths relative to the report directory, so the
+// page opens from the file system; the style sheet is inline. Every quantity says its unit
+// (the scenario's [units], else "units of the scenario").
+
+#include <cstdint>
 
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "smg/app/report.hpp"
 #include "smg/demand_game/demand_game_solution.hpp"
 #include "smg/leader/pricing_search.hpp"
 #include "smg/model/scenario.hpp"
@@ -16,11 +20,13 @@
 
 namespace smg {
 
-/// One figure: a PNG relative to the report directory, a title and a caption (plain text).
+/// One figure: a PNG relative to the report directory, a title, a caption (plain text) and
+/// the same figure in other formats (SVG, PDF), linked from it.
 struct ReportFigure {
   std::string file;
   std::string title;
   std::string caption;
+  std::vector<std::string> versions;
 };
 
 /// A result file listed at the end of the page (relative path) with what it holds.
@@ -39,8 +45,11 @@ struct ReportPage {
   const FictitiousPlayResult* learning = nullptr;      ///< FP + MDP on the storage game G1, if run
   const ProfileEvaluation* learning_values = nullptr;  ///< its final policy evaluated (with `learning`)
   std::uint64_t learning_seed = 1;
+  const std::vector<app::TariffIndicators>* indicators = nullptr;  ///< demand response, if any
+  const app::DemandResponse* demand_response = nullptr;            ///< the flat-tariff baseline, if any
   std::vector<ReportFigure> figures;
-  std::vector<std::string> notes;  ///< what is left out and why (plain text)
+  std::vector<std::string> warnings;  ///< what a reader must not miss (plain text)
+  std::vector<std::string> notes;     ///< what is left out and why (plain text)
   std::vector<ReportFile> files;
 };
 
@@ -50,5 +59,12 @@ std::string report_html(const ReportPage& page);
 
 /// `text` with &, <, >, " and ' escaped for HTML text and attribute values.
 std::string html_escape(std::string_view text);
+
+/// The units of quantities as the page and the figures name them: the scenario's [units], or
+/// "… units of the scenario" for what is not named.
+struct UnitNames {
+  std::string energy, money, price, stage;  ///< e.g. "kWh", "EUR", "EUR/kWh", "1 h"
+  explicit UnitNames(const Units& units);
+};
 
 }  // namespace smg

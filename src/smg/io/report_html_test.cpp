@@ -40,14 +40,14 @@ TEST(ReportHtml, EscapesTheScenarioNameAndShowsFiguresFilesAndNotes) {
   page.scenario_file = "tiny.toml";
   page.scenario = &scenario;
   page.equilibrium = &eq;
-  page.figures = {{"figures/a.png", "Figure <A>", "caption & more"}};
+  page.figures = {{"figures/a.png", "Figure <A>", "caption & more", {"figures/a.svg"}}};
   page.files = {{"solve/stages.csv", "per stage"}};
   page.notes = {"left out: x"};
   const std::string html = report_html(page);
   EXPECT_EQ(html.find("<b>&amp;"), std::string::npos) << "the name must be escaped";
   EXPECT_NE(html.find("tiny &lt;b&gt;&amp;amp; &#39;quoted&#39;"), std::string::npos);
   EXPECT_NE(html.find("<img src=\"figures/a.png\" alt=\"Figure &lt;A&gt;\">"), std::string::npos);
-  EXPECT_NE(html.find("caption &amp; more"), std::string::npos);
+  EXPECT_NE(html.find("caption &amp; more Also as <a href=\"figures/a.svg\">SVG</a>."), std::string::npos);
   EXPECT_NE(html.find("<a href=\"solve/stages.csv\">"), std::string::npos);
   EXPECT_NE(html.find("<li>left out: x</li>"), std::string::npos);
   // Without FIP or a pricing search their columns are absent.
@@ -64,6 +64,57 @@ TEST(ReportHtml, EscapesTheScenarioNameAndShowsFiguresFilesAndNotes) {
 }
 
 TEST(ReportHtml, NeedsAScenarioAndAnEquilibrium) { EXPECT_THROW(report_html(ReportPage{}), Error); }
+
+TEST(UnitNames, NameTheScenariosUnitsOrSayTheyAreTheScenarios) {
+  const UnitNames none(Units{});
+  EXPECT_EQ(none.energy, "energy, units of the scenario");
+  EXPECT_EQ(none.money, "money, units of the scenario");
+  EXPECT_EQ(none.price, "money per energy, units of the scenario");
+  const UnitNames all(Units{"kWh", "EUR", "15 min"});
+  EXPECT_EQ(all.energy, "kWh");
+  EXPECT_EQ(all.price, "EUR/kWh");
+  EXPECT_EQ(all.stage, "15 min");
+  EXPECT_EQ(UnitNames(Units{"MWh", "", ""}).price, "money per MWh, units of the scenario");
+}
+
+// Warnings first, the demand-response table with one column per tariff, units on the tables.
+TEST(ReportHtml, ShowsWarningsDemandResponseAndUnits) {
+  Scenario scenario = parse_scenario(kScenario, "tiny.toml");
+  scenario.units = Units{"kWh", "EUR", "1 h"};
+  const DemandGameSolution eq = DemandGameSolver(scenario).solve(scenario.pricing, DemandGameOptions{});
+  DemandResponseIndicators rtp;
+  rtp.expected_demand = {4, 2};
+  rtp.peak_demand = 4;
+  rtp.average_demand = 3;
+  rtp.peak_to_average = 4.0 / 3;
+  rtp.revenue = 7.25;
+  DemandResponseIndicators flat = rtp;
+  flat.peak_to_average = 1;
+  flat.revenue.reset();
+  const std::vector<app::TariffIndicators> tariffs = {{"rtp", "real-time <pricing>", rtp}, {"flat", "flat", flat}};
+  ReportPage page;
+  page.scenario_file = "tiny.toml";
+  page.scenario = &scenario;
+  page.equilibrium = &eq;
+  page.indicators = &tariffs;
+  page.warnings = {"the best point lies on the grid's edge"};
+  const std::string html = report_html(page);
+  const std::size_t warning = html.find("<div class=\"warning\">");
+  ASSERT_NE(warning, std::string::npos);
+  EXPECT_LT(warning, html.find("<h2>Key numbers</h2>"));
+  EXPECT_NE(html.find("<p>Warning: the best point lies on the grid&#39;s edge</p>"), std::string::npos);
+  const std::size_t table = html.find("<h2>Demand response</h2>");
+  ASSERT_NE(table, std::string::npos);
+  const std::string rest = html.substr(table, html.find("</table>", table) - table);
+  EXPECT_NE(rest.find("<th>real-time &lt;pricing&gt;</th><th>flat</th>"), std::string::npos) << rest;
+  EXPECT_NE(rest.find("<tr><th>peak-to-average ratio</th><td>1.33333</td><td>1</td></tr>"), std::string::npos) << rest;
+  EXPECT_NE(rest.find("<tr><th>aggregator revenue E[Σ P·D] (EUR)</th><td>7.25</td><td>–</td></tr>"), std::string::npos)
+      << rest;
+  EXPECT_NE(rest.find("(t = 1)"), std::string::npos);
+  EXPECT_NE(html.find("<th>price P (EUR/kWh)</th>"), std::string::npos);
+  EXPECT_NE(html.find("2 (each 1 h)"), std::string::npos);
+  EXPECT_EQ(html.find("units of the scenario"), std::string::npos);
+}
 
 }  // namespace
 }  // namespace smg

@@ -10,6 +10,7 @@
 
 #include <toml++/toml.h>
 
+#include "smg/io/sha256.hpp"
 #include "smg/model/error.hpp"
 
 namespace smg {
@@ -305,6 +306,38 @@ std::vector<UserGroup> read_users(const toml::table& root) {
   return out;
 }
 
+std::string string_value(const toml::node& node, const std::string& path) {
+  if (!node.is_string()) throw Error(path, fmt::format("is {}, must be a string", type_name(node)));
+  return node.as_string()->get();
+}
+
+Units read_units(const toml::table& root) {
+  Units u;
+  const toml::node* node = root.get("units");
+  if (!node) return u;
+  const toml::table& t = table(*node, "units");
+  check_keys(t, "units", {"energy", "money", "stage_length"});
+  for (auto [key, field] :
+       {std::pair{"energy", &u.energy}, std::pair{"money", &u.money}, std::pair{"stage_length", &u.stage_length}})
+    if (const toml::node* v = t.get(key)) {
+      *field = string_value(*v, child("units", key));
+      if (field->empty() || field->find_first_not_of(" \t") == std::string::npos)
+        throw Error(child("units", key), "is empty; name the unit (e.g. energy = \"kWh\") or leave the key out");
+    }
+  return u;
+}
+
+std::optional<double> read_baseline(const toml::table& root) {
+  const toml::node* node = root.get("baseline");
+  if (!node) return std::nullopt;
+  const toml::table& t = table(*node, "baseline");
+  check_keys(t, "baseline", {"flat_price"});
+  const double p = number(required(t, "flat_price", "baseline", "give the flat price of the baseline tariff (> 0)"),
+                          "baseline.flat_price");
+  if (!(p > 0)) throw Error("baseline.flat_price", fmt::format("value {} is not allowed, must be > 0", p));
+  return p;
+}
+
 SolverSettings read_solver(const toml::table& root) {
   SolverSettings s;
   const toml::node* node = root.get("solver");
@@ -325,7 +358,8 @@ SolverSettings read_solver(const toml::table& root) {
 }
 
 Scenario build(const toml::table& root) {
-  check_keys(root, "", {"name", "description", "renewables", "pricing", "leader", "users", "solver"});
+  check_keys(root, "",
+             {"name", "description", "renewables", "pricing", "leader", "users", "solver", "units", "baseline"});
   Scenario s;
   if (const toml::node* name = root.get("name")) {
     if (!name->is_string()) throw Error("name", fmt::format("is {}, must be a string", type_name(*name)));
@@ -337,6 +371,8 @@ Scenario build(const toml::table& root) {
   s.pricing = read_pricing(root, s.grid);
   s.leader = read_leader(root);
   s.solver = read_solver(root);
+  s.units = read_units(root);
+  s.baseline_flat_price = read_baseline(root);
   const std::vector<UserGroup> groups = read_users(root);
 
   // Estimate before allocating: the population, one profile over every stage game, values.
@@ -380,6 +416,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
   try {
     Scenario s = build(root);
     s.source = source;
+    s.source_sha256 = sha256_hex(text);
     return s;
   } catch (const Error& e) {
     if (e.key().empty()) throw Error(fmt::format("{}: {}", source, e.what()));

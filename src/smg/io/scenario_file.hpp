@@ -11,7 +11,7 @@
 
 namespace smg {
 
-/// Reads, validates and builds the scenario in `file`.
+/// Reads, validates and builds the scenario in `file` (its SHA-256 in source_sha256).
 Scenario load_scenario(const std::filesystem::path& file);
 /// The same from text; `source` names it in messages.
 Scenario parse_scenario(std::string_view text, const std::string& source);

@@ -8,7 +8,6 @@
 #include <fmt/ostream.h>
 
 #include "smg/io/atomic_file.hpp"
-#include "smg/io/solution_json.hpp"
 
 namespace smg {
 namespace {
@@ -16,37 +15,36 @@ namespace {
 std::string opt(const std::optional<double>& v) { return v ? fmt::format("{}", *v) : std::string(); }
 
 void write_stages_csv(std::ostream& out, const DemandGameSolution& s) {
-  fmt::print(out, "t,omega,e,probability,total_demand,price,controllable,potential,ne_gap\n");
+  fmt::print(out, "t,level,omega,e,probability,total_demand,price,controllable,potential,ne_gap\n");
   for (const StageOutcome& o : s.outcomes)
-    fmt::print(out, "{},{},{},{},{},{},{},{},{}\n", o.t + 1, o.omega, o.e, o.probability, o.total_demand, o.price,
-               o.controllable, opt(o.potential), opt(o.ne_gap));
+    fmt::print(out, "{},{},{},{},{},{},{},{},{},{}\n", o.t + 1, o.level + 1, o.omega, o.e, o.probability,
+               o.total_demand, o.price, o.controllable, opt(o.potential), opt(o.ne_gap));
 }
 
-// One row per user: θ, the value V̂_i, then d*(t, ω) for every stage game.
-void write_demands_csv(std::ostream& out, const Scenario& scenario, const DemandGameSolution& s) {
-  fmt::print(out, "user,theta,value");
-  for (const StageOutcome& o : s.outcomes) fmt::print(out, ",t{}_omega{}", o.t + 1, o.omega);
-  out << '\n';
-  const int S = static_cast<int>(s.outcomes.size());
+// Long format, one row per user and stage game: user, t, level, ω, d*_i(t, ω).
+void write_demands_csv(std::ostream& out, const DemandGameSolution& s) {
+  fmt::print(out, "user,t,level,omega,demand\n");
   std::string line;
   for (std::size_t i = 0; i < s.users; ++i) {
     line.clear();
-    fmt::format_to(std::back_inserter(line), "{},{},{}", i + 1, scenario.users.theta[i], s.values[i]);
-    for (int k = 0; k < S; ++k) fmt::format_to(std::back_inserter(line), ",{}", s.demand(k, i));
-    line += '\n';
+    for (int k = 0; k < static_cast<int>(s.outcomes.size()); ++k) {
+      const StageOutcome& o = s.outcomes[static_cast<std::size_t>(k)];
+      fmt::format_to(std::back_inserter(line), "{},{},{},{},{}\n", i + 1, o.t + 1, o.level + 1, o.omega,
+                     s.demand(k, i));
+    }
     out << line;
   }
 }
 
-// NumPy .npy (format 1.0), shape (T, L, n), the smallest integer type that holds the profile.
-void write_demands_npy(std::ostream& out, const DemandGameSolution& s) {
-  const auto [lo, hi] = std::minmax_element(s.demands.begin(), s.demands.end());
-  const bool bytes = *lo >= 0 && *hi <= std::numeric_limits<std::uint8_t>::max();
-  const bool shorts =
-      *lo >= std::numeric_limits<std::int16_t>::min() && *hi <= std::numeric_limits<std::int16_t>::max();
-  const char* descr = bytes ? "|u1" : shorts ? "<i2" : "<i4";
-  std::string header = fmt::format("{{'descr': '{}', 'fortran_order': False, 'shape': ({}, {}, {}), }}", descr,
-                                   s.stages, s.levels, s.users);
+// One row per user: θ_i and the value V̂_i.
+void write_users_csv(std::ostream& out, const Scenario& scenario, const DemandGameSolution& s) {
+  fmt::print(out, "user,theta,value\n");
+  for (std::size_t i = 0; i < s.users; ++i) fmt::print(out, "{},{},{}\n", i + 1, scenario.users.theta[i], s.values[i]);
+}
+
+// The header of a NumPy .npy file (format 1.0): dtype `descr`, C order, `shape` as "(3, 4)".
+void write_npy_header(std::ostream& out, const std::string& descr, const std::string& shape) {
+  std::string header = fmt::format("{{'descr': '{}', 'fortran_order': False, 'shape': {}, }}", descr, shape);
   const std::size_t total = 10 + header.size() + 1;
   header.append((64 - total % 64) % 64, ' ');
   header += '\n';
@@ -55,6 +53,25 @@ void write_demands_npy(std::ostream& out, const DemandGameSolution& s) {
   const char len_bytes[2] = {static_cast<char>(len & 0xff), static_cast<char>(len >> 8)};
   out.write(len_bytes, 2);
   out << header;
+}
+
+// Doubles as a 1-d .npy array (little-endian machine, as the header says).
+void write_doubles_npy(std::ostream& out, const std::vector<double>& values) {
+  write_npy_header(out, "<f8", fmt::format("({},)", values.size()));
+  out.write(reinterpret_cast<const char*>(values.data()), static_cast<std::streamsize>(values.size() * sizeof(double)));
+}
+
+// The profile, shape (T, L, n), the smallest integer type that holds it.
+void write_demands_npy(std::ostream& out, const DemandGameSolution& s) {
+  const auto [lo, hi] = std::minmax_element(s.demands.begin(), s.demands.end());
+  const bool bytes = *lo >= 0 && *hi <= std::numeric_limits<std::uint8_t>::max();
+  const bool shorts =
+      *lo >= std::numeric_limits<std::int16_t>::min() && *hi <= std::numeric_limits<std::int16_t>::max();
+  write_npy_header(out,
+                   bytes    ? "|u1"
+                   : shorts ? "<i2"
+                            : "<i4",
+                   fmt::format("({}, {}, {})", s.stages, s.levels, s.users));
   std::vector<char> buffer;
   constexpr std::size_t kChunk = 1 << 20;
   for (std::size_t start = 0; start < s.demands.size(); start += kChunk) {
@@ -102,24 +119,27 @@ void write_fip_trace_csv(std::ostream& out, const DemandGameSolution& s) {
 }  // namespace
 
 void write_solution_files(const std::filesystem::path& dir, const Scenario& scenario,
-                          const DemandGameSolution& solution) {
+                          const DemandGameSolution& solution, const Json& metadata) {
   ensure_directory(dir);
-  write_file_atomically(dir / "summary.json", solution_json(scenario, solution, false).dump(2) + "\n");
+  write_file_atomically(dir / "summary.json", solution_json(scenario, solution, false, metadata).dump(2) + "\n");
   write_file_atomically(dir / "stages.csv", [&](std::ostream& out) { write_stages_csv(out, solution); });
   if (solution.has_profiles()) {
-    if (solution.users <= kDemandsCsvLimit)
-      write_file_atomically(dir / "demands.csv",
-                            [&](std::ostream& out) { write_demands_csv(out, scenario, solution); });
+    if (solution.users <= kDemandsCsvLimit) {
+      write_file_atomically(dir / "demands.csv", [&](std::ostream& out) { write_demands_csv(out, solution); });
+      write_file_atomically(dir / "users.csv", [&](std::ostream& out) { write_users_csv(out, scenario, solution); });
+    }
     write_file_atomically(dir / "demands.npy", [&](std::ostream& out) { write_demands_npy(out, solution); });
+    write_file_atomically(dir / "theta.npy", [&](std::ostream& out) { write_doubles_npy(out, scenario.users.theta); });
+    write_file_atomically(dir / "values.npy", [&](std::ostream& out) { write_doubles_npy(out, solution.values); });
   }
   if (solution.fip)
     write_file_atomically(dir / "fip_trace.csv", [&](std::ostream& out) { write_fip_trace_csv(out, solution); });
 }
 
-void write_pricing_files(const std::filesystem::path& dir, const Scenario& scenario,
-                         const PricingSearchResult& result) {
+void write_pricing_files(const std::filesystem::path& dir, const Scenario& scenario, const PricingSearchResult& result,
+                         const Json& metadata) {
   ensure_directory(dir);
-  write_file_atomically(dir / "price.json", pricing_json(scenario, result).dump(2) + "\n");
+  write_file_atomically(dir / "price.json", pricing_json(scenario, result, metadata).dump(2) + "\n");
   write_file_atomically(dir / "grid.csv", [&](std::ostream& out) {
     fmt::print(out, "alpha,beta,leader_payoff,ne_gap\n");
     for (const PricingGridPoint& p : result.grid)

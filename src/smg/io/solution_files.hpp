@@ -1,23 +1,28 @@
 #pragma once
 // The files of `--out DIR` (docs/output-format.md), each written atomically:
-//   solve: summary.json, stages.csv, demands.csv (n ≤ kDemandsCsvLimit), demands.npy,
-//          fip_trace.csv (FIP only)
+//   solve: summary.json, stages.csv, per user demands.npy, theta.npy, values.npy at any n and,
+//          for n ≤ kDemandsCsvLimit, the same in long format: demands.csv (user, t, level,
+//          omega, demand) and users.csv (user, theta, value); fip_trace.csv (FIP only)
 //   price: price.json, grid.csv
+// `metadata` is the block of io/metadata.hpp.
 
 #include <cstddef>
 #include <filesystem>
 
 #include "smg/demand_game/demand_game_solution.hpp"
+#include "smg/io/solution_json.hpp"
 #include "smg/leader/pricing_search.hpp"
 #include "smg/model/scenario.hpp"
 
 namespace smg {
 
-/// Above this many users demands.csv is left out; demands.npy always carries the profile.
+/// Above this many users demands.csv and users.csv are left out; the .npy files always carry
+/// the profile, θ and the values.
 constexpr std::size_t kDemandsCsvLimit = 100'000;
 
 void write_solution_files(const std::filesystem::path& dir, const Scenario& scenario,
-                          const DemandGameSolution& solution);
-void write_pricing_files(const std::filesystem::path& dir, const Scenario& scenario, const PricingSearchResult& result);
+                          const DemandGameSolution& solution, const Json& metadata);
+void write_pricing_files(const std::filesystem::path& dir, const Scenario& scenario, const PricingSearchResult& result,
+                         const Json& metadata);
 
 }  // namespace smg

@@ -11,8 +11,9 @@ Json pricing_rule_json(const PricingRule& p) {
 
 }  // namespace
 
-Json solution_json(const Scenario& scenario, const DemandGameSolution& solution, bool per_user) {
+Json solution_json(const Scenario& scenario, const DemandGameSolution& solution, bool per_user, const Json& metadata) {
   Json doc;
+  doc["metadata"] = metadata;
   doc["scenario"] = scenario.name;
   doc["users"] = solution.users;
   doc["pricing"] = pricing_rule_json(solution.pricing);
@@ -33,6 +34,7 @@ Json solution_json(const Scenario& scenario, const DemandGameSolution& solution,
   Json stages = Json::array();
   for (const StageOutcome& o : solution.outcomes) {
     Json s{{"t", o.t + 1},
+           {"level", o.level + 1},
            {"omega", o.omega},
            {"e", o.e},
            {"probability", o.probability},
@@ -54,8 +56,9 @@ Json solution_json(const Scenario& scenario, const DemandGameSolution& solution,
   return doc;
 }
 
-Json pricing_json(const Scenario& scenario, const PricingSearchResult& result) {
+Json pricing_json(const Scenario& scenario, const PricingSearchResult& result, const Json& metadata) {
   Json doc;
+  doc["metadata"] = metadata;
   doc["scenario"] = scenario.name;
   doc["users"] = scenario.users_count();
   doc["solver"] = result.solver;
@@ -68,13 +71,17 @@ Json pricing_json(const Scenario& scenario, const PricingSearchResult& result) {
     grid.push_back(std::move(g));
   }
   const PricingGridPoint& best = result.best();
-  Json b{{"alpha", best.alpha}, {"beta", best.beta}, {"leader_payoff", best.leader_payoff}};
+  Json b{{"alpha", best.alpha},
+         {"beta", best.beta},
+         {"leader_payoff", best.leader_payoff},
+         {"on_grid_edge", best_on_grid_edge(result).names()}};
   if (result.best_solution) {
     b["ne_gap"] = optional_number(result.best_solution->ne_gap);
     b["selection"] = result.best_solution->selection;
     Json stages = Json::array();
     for (const StageOutcome& o : result.best_solution->outcomes)
       stages.push_back(Json{{"t", o.t + 1},
+                            {"level", o.level + 1},
                             {"omega", o.omega},
                             {"e", o.e},
                             {"probability", o.probability},

@@ -11,12 +11,13 @@ namespace smg {
 
 using Json = nlohmann::ordered_json;
 
-/// `smg solve`: stages (t 1-based, e, omega, probability, total_demand, price, controllable,
-/// potential, ne_gap and, if `per_user`, demands), ne_gap, leader_payoff, solver, …;
-/// with `per_user` also the per-user values.
-Json solution_json(const Scenario& scenario, const DemandGameSolution& solution, bool per_user);
+/// `smg solve`: metadata (io/metadata.hpp), stages (t and level 1-based, omega, e,
+/// probability, total_demand, price, controllable, potential, ne_gap and, if `per_user`,
+/// demands), ne_gap, leader_payoff, solver, …; with `per_user` also the per-user values.
+Json solution_json(const Scenario& scenario, const DemandGameSolution& solution, bool per_user, const Json& metadata);
 
-/// `smg price`: grid (alpha, beta, leader_payoff), best (alpha, beta, leader_payoff, …).
-Json pricing_json(const Scenario& scenario, const PricingSearchResult& result);
+/// `smg price`: metadata, grid (alpha, beta, leader_payoff), best (alpha, beta,
+/// leader_payoff, on_grid_edge, …).
+Json pricing_json(const Scenario& scenario, const PricingSearchResult& result, const Json& metadata);
 
 }  // namespace smg

@@ -12,11 +12,11 @@ std::string scenario_heading(const Scenario& scenario) {
 namespace {
 
 std::string stage_rows(const DemandGameSolution& s) {
-  std::string out = fmt::format("{:>4} {:>8} {:>10} {:>8} {:>12} {:>10} {:>13} {:>9}\n", "t", "omega", "e", "Pr(e)",
-                                "demand", "price", "controllable", "NE gap");
+  std::string out = fmt::format("{:>4} {:>6} {:>8} {:>10} {:>8} {:>12} {:>10} {:>13} {:>9}\n", "t", "level", "omega",
+                                "e", "Pr(e)", "demand", "price", "controllable", "NE gap");
   for (const StageOutcome& o : s.outcomes)
-    out += fmt::format("{:>4} {:>8.6g} {:>10.8g} {:>8.4f} {:>12.10g} {:>10.6f} {:>13.10g} {:>9}\n", o.t + 1, o.omega,
-                       o.e, o.probability, o.total_demand, o.price, o.controllable,
+    out += fmt::format("{:>4} {:>6} {:>8.6g} {:>10.8g} {:>8.4f} {:>12.10g} {:>10.6f} {:>13.10g} {:>9}\n", o.t + 1,
+                       o.level + 1, o.omega, o.e, o.probability, o.total_demand, o.price, o.controllable,
                        o.ne_gap ? fmt::format("{:.2g}", *o.ne_gap) : std::string("-"));
   return out;
 }
@@ -59,6 +59,11 @@ std::string pricing_table(const Scenario& scenario, const PricingSearchResult& r
   out += fmt::format("\n\nbest: alpha = {}, beta = {}, U = {:.6f}", best.alpha, best.beta, best.leader_payoff);
   if (best.ne_gap) out += fmt::format(" (NE gap {:.3g})", *best.ne_gap);
   out += '\n';
+  if (const PricingGridEdge edge = best_on_grid_edge(r); edge.any())
+    out += fmt::format(
+        "warning: the best point lies on the grid's edge ({}); the leader's best price may lie "
+        "beyond it: extend the grid\n",
+        edge.describe());
   if (r.best_solution) out += "\nequilibrium at the best prices:\n" + stage_rows(*r.best_solution);
   return out;
 }

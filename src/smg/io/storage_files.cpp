@@ -45,7 +45,7 @@ std::pair<StorageAction, double> top_action(const StorageGame& game, const Polic
 
 }  // namespace
 
-Json policy_json(const StorageGame& game, const Policy& policy) {
+Json policy_json(const StorageGame& game, const Policy& policy, const Json& metadata) {
   Json users = Json::array();
   for (std::size_t i = 0; i < game.users(); ++i) {
     Json states = Json::array();
@@ -63,11 +63,9 @@ Json policy_json(const StorageGame& game, const Policy& policy) {
         }
     users.push_back(Json{{"user", i + 1}, {"states", std::move(states)}});
   }
-  return Json{{"format", "smg-policy"},
-              {"version", 1},
-              {"users", game.users()},
-              {"stages", game.stages()},
-              {"levels", game.chain().level_values()},
+  return Json{{"format", "smg-policy"},    {"version", 1},
+              {"metadata", metadata},      {"users", game.users()},
+              {"stages", game.stages()},   {"levels", game.chain().level_values()},
               {"policy", std::move(users)}};
 }
 
@@ -158,11 +156,12 @@ Policy read_policy_file(const std::filesystem::path& file, const StorageGame& ga
   return parse_policy(text.str(), file.string(), game);
 }
 
-Json evaluation_json(const ProfileEvaluation& e) {
+Json evaluation_json(const ProfileEvaluation& e, const RenewableChain& chain) {
   Json stages = Json::array();
   for (const StageExpectation& s : e.stages)
     stages.push_back(Json{{"t", s.t + 1},
                           {"level", s.level + 1},
+                          {"omega", chain.level(s.level)},
                           {"e", s.e},
                           {"probability", s.probability},
                           {"total_demand", s.total_demand},
@@ -185,11 +184,12 @@ Json nashconv_json(const NashConvResult& r) {
 }
 
 Json learning_json(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
-                   const ProfileEvaluation& final_values) {
+                   const ProfileEvaluation& final_values, const Json& metadata) {
   Json nashconv = Json::array();
   for (const NashConvPoint& p : result.nashconv)
     nashconv.push_back(Json{{"iteration", p.iteration}, {"value", p.value}, {"method", p.method}});
-  Json doc{{"scenario", scenario.name},
+  Json doc{{"metadata", metadata},
+           {"scenario", scenario.name},
            {"users", game.users()},
            {"algorithm", "FP+MDP"},
            {"variant", to_string(result.variant)},
@@ -197,8 +197,7 @@ Json learning_json(const Scenario& scenario, const StorageGame& game, const Fict
            {"checkpoints", result.schedule},
            {"nashconv", std::move(nashconv)},
            {"values", final_values.values},
-           {"evaluation", evaluation_json(final_values)},
-           {"policy", policy_json(game, result.policy)}};
+           {"evaluation", evaluation_json(final_values, game.chain())}};
   return doc;
 }
 
@@ -244,10 +243,12 @@ std::string learning_table(const Scenario& scenario, const StorageGame& game, co
 }
 
 void write_learning_files(const std::filesystem::path& dir, const Scenario& scenario, const StorageGame& game,
-                          const FictitiousPlayResult& result, const ProfileEvaluation& final_values) {
+                          const FictitiousPlayResult& result, const ProfileEvaluation& final_values,
+                          const Json& metadata) {
   ensure_directory(dir);
-  write_file_atomically(dir / "learn.json", learning_json(scenario, game, result, final_values).dump(2) + "\n");
-  write_file_atomically(dir / "policy.json", policy_json(game, result.policy).dump(1) + "\n");
+  write_file_atomically(dir / "learn.json",
+                        learning_json(scenario, game, result, final_values, metadata).dump(2) + "\n");
+  write_file_atomically(dir / "policy.json", policy_json(game, result.policy, metadata).dump(1) + "\n");
   write_file_atomically(dir / "nashconv.csv", [&](std::ostream& out) {
     fmt::print(out, "iteration,nashconv,method\n");
     for (const NashConvPoint& p : result.nashconv) fmt::print(out, "{},{},{}\n", p.iteration, p.value, p.method);
@@ -276,11 +277,14 @@ void write_learning_files(const std::filesystem::path& dir, const Scenario& scen
               }
           }
   });
-  (void)scenario;
 }
 
-Json evaluate_json(const Scenario& scenario, const ProfileEvaluation& e, const std::optional<NashConvResult>& nc) {
-  Json doc{{"scenario", scenario.name}, {"users", scenario.users_count()}, {"evaluation", evaluation_json(e)}};
+Json evaluate_json(const Scenario& scenario, const ProfileEvaluation& e, const std::optional<NashConvResult>& nc,
+                   const Json& metadata) {
+  Json doc{{"metadata", metadata},
+           {"scenario", scenario.name},
+           {"users", scenario.users_count()},
+           {"evaluation", evaluation_json(e, scenario.chain)}};
   doc["values"] = e.values;
   doc["nashconv"] = nc ? nashconv_json(*nc) : Json(nullptr);
   return doc;
@@ -300,10 +304,11 @@ std::string evaluate_table(const Scenario& scenario, const ProfileEvaluation& e,
     out += e.leader_standard_error
                ? fmt::format("leader payoff U = {:.9g} ± {:.2g}\n", *e.leader_payoff, *e.leader_standard_error)
                : fmt::format("leader payoff U = {:.9g}\n", *e.leader_payoff);
-  out += fmt::format("{:>4} {:>6} {:>10} {:>8} {:>12} {:>10}\n", "t", "level", "e", "Pr(e)", "E[demand]", "E[price]");
+  out += fmt::format("{:>4} {:>6} {:>8} {:>10} {:>8} {:>12} {:>10}\n", "t", "level", "omega", "e", "Pr(e)", "E[demand]",
+                     "E[price]");
   for (const StageExpectation& s : e.stages)
-    out += fmt::format("{:>4} {:>6} {:>10.6g} {:>8.4f} {:>12.6g} {:>10.6f}\n", s.t + 1, s.level + 1, s.e, s.probability,
-                       s.total_demand, s.price);
+    out += fmt::format("{:>4} {:>6} {:>8.6g} {:>10.6g} {:>8.4f} {:>12.6g} {:>10.6f}\n", s.t + 1, s.level + 1,
+                       scenario.chain.level(s.level), s.e, s.probability, s.total_demand, s.price);
   if (nc) out += fmt::format("NashConv = {:.6g} ({})\n", nc->value, nc->method_name());
   return out;
 }

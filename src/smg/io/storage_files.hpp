@@ -1,10 +1,11 @@
 #pragma once
 // Writers and the policy reader of the storage game G1 (docs/storage-game.md):
-//   policy JSON   {"format": "smg-policy", "version": 1, "users", "stages", "levels",
+//   policy JSON   {"format": "smg-policy", "version": 1, "metadata", "users", "stages", "levels",
 //                  "policy": [{"user", "states": [{"t", "level", "b", "actions":
 //                  [{"d", "c", "p"}, …]}, …]}, …]}  (1-based user, t, level; actions with p > 0)
-//   learn --out   learn.json, nashconv.csv, action_probabilities.csv, policy.csv, policy.json
-// Every file is written atomically.
+//   learn --out   learn.json (without the policy), nashconv.csv, action_probabilities.csv,
+//                 policy.csv, policy.json
+// Every file is written atomically; `metadata` is the block of io/metadata.hpp.
 
 #include <filesystem>
 #include <optional>
@@ -18,25 +19,29 @@
 
 namespace smg {
 
-Json policy_json(const StorageGame& game, const Policy& policy);
+Json policy_json(const StorageGame& game, const Policy& policy, const Json& metadata);
 /// Reads a policy for `game`; throws smg::Error naming the file and the JSON path when the
 /// file is not a complete, feasible policy of this game (probabilities ≥ 0 summing to 1 ±1e-9).
 Policy read_policy_file(const std::filesystem::path& file, const StorageGame& game);
 Policy parse_policy(const std::string& text, const std::string& source, const StorageGame& game);
 
-Json evaluation_json(const ProfileEvaluation& e);
+/// Stages with t and level (1-based) and omega, the level's value in `chain`.
+Json evaluation_json(const ProfileEvaluation& e, const RenewableChain& chain);
 Json nashconv_json(const NashConvResult& r);
 
-/// `smg learn` on stdout; `final_values` evaluates the final policy.
+/// `smg learn` on stdout and learn.json; `final_values` evaluates the final policy. The policy
+/// itself is in policy.json (policy_json), not here.
 Json learning_json(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
-                   const ProfileEvaluation& final_values);
+                   const ProfileEvaluation& final_values, const Json& metadata);
 std::string learning_table(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
                            const ProfileEvaluation& final_values);
 void write_learning_files(const std::filesystem::path& dir, const Scenario& scenario, const StorageGame& game,
-                          const FictitiousPlayResult& result, const ProfileEvaluation& final_values);
+                          const FictitiousPlayResult& result, const ProfileEvaluation& final_values,
+                          const Json& metadata);
 
 /// `smg evaluate` on stdout.
-Json evaluate_json(const Scenario& scenario, const ProfileEvaluation& e, const std::optional<NashConvResult>& nc);
+Json evaluate_json(const Scenario& scenario, const ProfileEvaluation& e, const std::optional<NashConvResult>& nc,
+                   const Json& metadata);
 std::string evaluate_table(const Scenario& scenario, const ProfileEvaluation& e,
                            const std::optional<NashConvResult>& nc);
 

@@ -29,15 +29,28 @@ struct SolverSettings {
   std::int64_t max_iterations = 1'000'000;  ///< FIP K_max
 };
 
+/// What the scenario's numbers are measured in ([units]), for axes and tables; an empty name
+/// means not given ("units of the scenario"). Prices are money per energy.
+struct Units {
+  std::string energy;        ///< e.g. "kWh"
+  std::string money;         ///< e.g. "EUR"
+  std::string stage_length;  ///< e.g. "1 h"
+};
+
 struct Scenario {
   std::string name;
-  std::string source;  ///< where it was read from (a file name), for messages; may be empty
+  std::string source;         ///< where it was read from (a file name), for messages; may be empty
+  std::string source_sha256;  ///< SHA-256 of the text it was read from (hex); empty when built in code
   RenewableChain chain;
   PricingRule pricing;
   std::optional<LeaderCosts> leader;
   std::optional<PricingGrid> grid;
   SolverSettings solver;
   Population users;
+  Units units;
+  /// The flat price of the demand-response baseline ([baseline] flat_price); unset: the
+  /// revenue-neutral one (leader/flat_tariff.hpp).
+  std::optional<double> baseline_flat_price;
 
   std::size_t users_count() const { return users.size(); }
 
