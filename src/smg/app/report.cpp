@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <span>
 
 #include "smg/demand_game/lifting.hpp"
 #include "smg/model/error.hpp"
@@ -74,7 +75,7 @@ namespace {
 /// Points of the users' flat-price demand curve drawn in the report.
 constexpr int kDemandCurvePoints = 401;
 
-double sum(const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0); }
+double sum(std::span<const double> v) { return std::accumulate(v.begin(), v.end(), 0.0); }
 
 std::string prices(const PricingRule& p) { return fmt::format("α = {:g}, β = {:g}", p.alpha, p.beta); }
 
@@ -139,6 +140,7 @@ ReportResults run_report(const Scenario& scenario, const ReportSettings& setting
     SolveSettings s;
     s.lower.solver = "fip";
     s.lower.seed = plan.seed;
+    s.record_delta_v = true;  // fip/fip_trace.csv
     r.fip = solve(scenario, s, progress);
   }
   if (plan.pricing) {

@@ -85,11 +85,18 @@ void add_logging_flags(CLI::App& command, Logging& logging) {
   CLI::Option* quiet = command.add_flag("--quiet", logging.quiet, "Nothing on stderr but errors");
   command.add_flag("--verbose", logging.verbose, "Also notes and details on stderr when it is not a terminal")
       ->excludes(quiet);
-  command
-      .add_flag("--progress", logging.progress,
-                "Progress on stderr also when it is not a terminal, as plain lines (for batch logs)")
-      ->excludes(quiet);
 }
+
+bool force_progress = false;
+
+namespace {
+std::string& last_activity() {
+  static std::string what = "before any progress was reported";
+  return what;
+}
+}  // namespace
+
+std::string current_activity() { return last_activity(); }
 
 void note(const Logging& logging, const std::string& line) {
   if (!logging.quiet && (logging.verbose || isatty(fileno(stderr)))) fmt::print(stderr, "{}\n", line);
@@ -116,12 +123,12 @@ std::function<bool(bool)> throttle(std::chrono::milliseconds interval) {
 }  // namespace
 
 app::ProgressCallback progress_printer(const Logging& logging, std::string command) {
-  if (logging.quiet) return {};
   const bool terminal = isatty(fileno(stderr));
-  if (!terminal && !logging.progress) return {};
-  if (!terminal)  // plain lines: the phases, and the steps at most once a second
+  const bool show = !logging.quiet && (force_progress || terminal);
+  if (show && !terminal)  // plain lines for a log: the phases, and the steps at most once a second
     return
         [command = std::move(command), may = throttle(std::chrono::milliseconds(1000))](const app::ProgressEvent& e) {
+          last_activity() = e.phase || e.total == 0 ? e.task : fmt::format("{} {}/{}", e.task, e.done, e.total);
           if (e.phase) {
             fmt::print(stderr, "smg {}: {}\n", command, e.task);
           } else if (may(e.done <= 1 || (e.total > 0 && e.done == e.total))) {
@@ -133,8 +140,11 @@ app::ProgressCallback progress_printer(const Logging& logging, std::string comma
           std::fflush(stderr);
         };
   auto open_line = std::make_shared<bool>(false);  // a \r-line is on the terminal
-  return [command = std::move(command), open_line,
+  // Always a callback: it keeps the last step for the out-of-memory message.
+  return [command = std::move(command), open_line, show,
           may = throttle(std::chrono::milliseconds(100))](const app::ProgressEvent& e) {
+    last_activity() = e.phase || e.total == 0 ? e.task : fmt::format("{} {}/{}", e.task, e.done, e.total);
+    if (!show) return;
     if (e.phase) {
       fmt::print(stderr, "{}smg {}: {}\n", *open_line ? "\n" : "", command, e.task);
       *open_line = false;

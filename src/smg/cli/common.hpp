@@ -74,14 +74,22 @@ void add_lower_level_flags(CLI::App& command, app::LowerLevelSettings& settings)
 ///   --quiet    nothing but errors;
 ///   (default)  progress and notes (timings) when stderr is a terminal;
 ///   --verbose  notes also when it is not, and details (the options resolved, files written);
-///   --progress progress also when stderr is not a terminal, as plain lines a batch log can
-///              keep ("smg learn: FP+MDP iteration 120/1000", at most one a second).
+///   --progress (of the main app, force_progress) progress also when stderr is not a terminal,
+///              as plain lines a batch log can keep ("smg learn: FP+MDP iteration 120/1000",
+///              at most one a second). --quiet silences it too.
 struct Logging {
-  bool quiet = false, verbose = false, progress = false;
+  bool quiet = false, verbose = false;
 };
 
-/// --quiet, --verbose, --progress (--quiet excludes the other two).
+/// --quiet and --verbose (they exclude each other).
 void add_logging_flags(CLI::App& command, Logging& logging);
+
+/// --progress (of the main app): progress on stderr also when it is not a terminal.
+extern bool force_progress;
+
+/// The last step the job reported ("FP+MDP iteration 37/1000", a report phase, …), or
+/// "before any progress was reported": for the out-of-memory message.
+std::string current_activity();
 
 /// A note on stderr (e.g. a timing): on a terminal unless --quiet, always with --verbose.
 void note(const Logging& logging, const std::string& line);
@@ -90,7 +98,8 @@ void detail(const Logging& logging, const std::string& line);
 
 /// Progress on stderr (see Logging): on a terminal one updating line "what done/total" (at
 /// most 10 updates a second), FIP as "FIP iteration k, max dV = x"; each phase of a job as
-/// "smg CMD: phase" on its own line. Null when nothing is to be shown.
+/// "smg CMD: phase" on its own line. Always a callback: it keeps the last step for the
+/// out-of-memory message.
 app::ProgressCallback progress_printer(const Logging& logging, std::string command);
 
 }  // namespace smg::cli

@@ -27,7 +27,8 @@ struct SolveArgs {
   app::SolveSettings settings;
 };
 
-void run_solve(const SolveArgs& args) {
+void run_solve(SolveArgs& args) {
+  args.settings.record_delta_v = !args.out.empty();  // fip_trace.csv
   args.settings.validate();
   const Scenario scenario = load_scenario(args.file);
   const app::ProgressCallback progress = progress_printer(args.logging, "solve");

@@ -17,8 +17,10 @@ Json evaluation_options_json(const EvaluationOptions& o) {
 
 }  // namespace
 
+// The version without the git revision (smg --version has it): results of the same version,
+// input and options have the same bytes whatever commit built smg.
 Json metadata_json(const Scenario& scenario, Json options) {
-  return Json{{"smg_version", version_string()},
+  return Json{{"smg_version", version()},
               {"scenario_file", text_or_null(scenario.source)},
               {"scenario_sha256", text_or_null(scenario.source_sha256)},
               {"units",
@@ -27,6 +29,8 @@ Json metadata_json(const Scenario& scenario, Json options) {
                 {"stage_length", text_or_null(scenario.units.stage_length)}}},
               {"options", std::move(options)}};
 }
+
+Json version_metadata() { return Json{{"smg_version", version()}}; }
 
 Json lower_level_options_json(const DemandGameOptions& o) {
   if (o.solver == DemandSolverKind::Potential) return Json{{"solver", "potential"}};
@@ -104,7 +108,7 @@ Json chain_metadata(const std::filesystem::path& series_file, const std::string&
                {"initial", s.initial},
                {"incomplete", s.incomplete},
                {"empty_rows", s.empty_rows}};
-  return Json{{"smg_version", version_string()},
+  return Json{{"smg_version", version()},
               {"series_file", series_file.string()},
               {"series_sha256", file_sha256(series_file)},
               {"options", std::move(options)}};

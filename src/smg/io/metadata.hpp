@@ -26,6 +26,8 @@ using Json = nlohmann::ordered_json;
 
 /// The block for a result of `scenario` produced with `options`.
 Json metadata_json(const Scenario& scenario, Json options);
+/// Only {"smg_version"}: for a result whose inputs and options are not known where it is written.
+Json version_metadata();
 
 /// The lower level's options: the solver and, for FIP, its seed, tolerance and iteration limit.
 Json lower_level_options_json(const DemandGameOptions& options);

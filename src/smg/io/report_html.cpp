@@ -76,8 +76,8 @@ void scenario_section(Html& h, const ReportPage& page) {
   h.raw("<h2>Scenario</h2>\n<table>\n");
   h.row("file", page.scenario_file);
   if (!s.source_sha256.empty()) h.row("SHA-256 of the file", s.source_sha256);
-  h.row("units",
-        fmt::format("energy: {}; money: {}; price: {}; stage length: {}", u.energy, u.money, u.price, u.stage));
+  h.row("units", fmt::format("energy: {}; money: {}; price: {}; stage length: {}", u.energy, u.money, u.price,
+                             u.stage.empty() ? "not given" : u.stage));
   h.row("users n", fmt::format("{}", s.users_count()));
   if (!s.users.utility_tables.empty()) {
     std::string tables;
@@ -104,7 +104,8 @@ void scenario_section(Html& h, const ReportPage& page) {
   }
   std::vector<double> forecast;
   for (int t = 0; t < chain.stages(); ++t) forecast.push_back(chain.forecast(t));
-  h.row("stages T", fmt::format("{} (each {})", chain.stages(), u.stage));
+  h.row("stages T", u.stage.empty() ? fmt::format("{}", chain.stages())
+                                     : fmt::format("{} (each {})", chain.stages(), u.stage));
   h.row("renewable forecast ê^t" + in(u.energy), list(forecast));
   h.row("forecast-error levels Ω" + in(u.energy), list(chain.level_values()));
   h.row("initial distribution p¹", list(chain.initial()));
@@ -307,7 +308,7 @@ UnitNames::UnitNames(const Units& units)
                 ? "money per energy, units of the scenario"
                 : (units.money.empty() ? "money" : units.money) + " per " +
                       (units.energy.empty() ? "energy" : units.energy) + ", units of the scenario"),
-      stage(units.stage_length.empty() ? "a stage of the scenario" : units.stage_length) {}
+      stage(units.stage_length) {}
 
 std::string html_escape(std::string_view text) {
   std::string out;

@@ -63,7 +63,8 @@ std::string html_escape(std::string_view text);
 /// The units of quantities as the page and the figures name them: the scenario's [units], or
 /// "… units of the scenario" for what is not named.
 struct UnitNames {
-  std::string energy, money, price, stage;  ///< e.g. "kWh", "EUR", "EUR/kWh", "1 h"
+  std::string energy, money, price;  ///< e.g. "kWh", "EUR", "EUR/kWh"
+  std::string stage;                 ///< the stage length, e.g. "1 h"; "" when not given
   explicit UnitNames(const Units& units);
 };
 

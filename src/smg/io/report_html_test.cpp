@@ -74,6 +74,7 @@ TEST(UnitNames, NameTheScenariosUnitsOrSayTheyAreTheScenarios) {
   EXPECT_EQ(all.energy, "kWh");
   EXPECT_EQ(all.price, "EUR/kWh");
   EXPECT_EQ(all.stage, "15 min");
+  EXPECT_EQ(none.stage, "");
   EXPECT_EQ(UnitNames(Units{"MWh", "", ""}).price, "money per MWh, units of the scenario");
 }
 

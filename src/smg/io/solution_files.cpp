@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cstring>
 #include <limits>
+#include <span>
+#include <type_traits>
+#include <vector>
 
 #include <fmt/format.h>
 #include <fmt/ostream.h>
@@ -56,42 +59,49 @@ void write_npy_header(std::ostream& out, const std::string& descr, const std::st
 }
 
 // Doubles as a 1-d .npy array (little-endian machine, as the header says).
-void write_doubles_npy(std::ostream& out, const std::vector<double>& values) {
+void write_doubles_npy(std::ostream& out, std::span<const double> values) {
   write_npy_header(out, "<f8", fmt::format("({},)", values.size()));
   out.write(reinterpret_cast<const char*>(values.data()), static_cast<std::streamsize>(values.size() * sizeof(double)));
 }
 
 // The profile, shape (T, L, n), the smallest integer type that holds it.
 void write_demands_npy(std::ostream& out, const DemandGameSolution& s) {
-  const auto [lo, hi] = std::minmax_element(s.demands.begin(), s.demands.end());
-  const bool bytes = *lo >= 0 && *hi <= std::numeric_limits<std::uint8_t>::max();
-  const bool shorts =
-      *lo >= std::numeric_limits<std::int16_t>::min() && *hi <= std::numeric_limits<std::int16_t>::max();
-  write_npy_header(out,
-                   bytes    ? "|u1"
-                   : shorts ? "<i2"
-                            : "<i4",
-                   fmt::format("({}, {}, {})", s.stages, s.levels, s.users));
-  std::vector<char> buffer;
-  constexpr std::size_t kChunk = 1 << 20;
-  for (std::size_t start = 0; start < s.demands.size(); start += kChunk) {
-    const std::size_t end = std::min(s.demands.size(), start + kChunk);
-    buffer.clear();
-    for (std::size_t k = start; k < end; ++k) {
-      const std::int32_t v = s.demands[k];  // little-endian machine, as the header says
-      if (bytes)
-        buffer.push_back(static_cast<char>(v));
-      else if (shorts) {
-        const auto x = static_cast<std::int16_t>(v);
-        const char* p = reinterpret_cast<const char*>(&x);
-        buffer.insert(buffer.end(), p, p + 2);
+  s.demands.visit([&](const auto* d) {
+    using Stored = std::remove_cv_t<std::remove_pointer_t<decltype(d)>>;
+    const std::size_t count = s.demands.stage_games() * s.demands.users();
+    const auto [lo, hi] = std::minmax_element(d, d + count);
+    const bool bytes = *lo >= 0 && *hi <= std::numeric_limits<std::uint8_t>::max();
+    const bool shorts =
+        *lo >= std::numeric_limits<std::int16_t>::min() && *hi <= std::numeric_limits<std::int16_t>::max();
+    write_npy_header(out,
+                     bytes    ? "|u1"
+                     : shorts ? "<i2"
+                              : "<i4",
+                     fmt::format("({}, {}, {})", s.stages, s.levels, s.users));
+    // Little-endian machine, as the header says: the stored bytes are written as they are
+    // when their type is the file's, else converted chunk by chunk.
+    auto write_as = [&](auto type) {
+      using T = decltype(type);
+      if constexpr (std::is_same_v<T, Stored>) {
+        out.write(reinterpret_cast<const char*>(d), static_cast<std::streamsize>(count * sizeof(T)));
       } else {
-        const char* p = reinterpret_cast<const char*>(&v);
-        buffer.insert(buffer.end(), p, p + 4);
+        constexpr std::size_t kChunk = 1 << 16;
+        std::vector<T> buffer(kChunk);
+        for (std::size_t start = 0; start < count; start += kChunk) {
+          const std::size_t end = std::min(count, start + kChunk);
+          std::transform(d + start, d + end, buffer.begin(), [](Stored v) { return static_cast<T>(v); });
+          out.write(reinterpret_cast<const char*>(buffer.data()),
+                    static_cast<std::streamsize>((end - start) * sizeof(T)));
+        }
       }
-    }
-    out.write(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-  }
+    };
+    if (bytes)
+      write_as(std::uint8_t{});
+    else if (shorts)
+      write_as(std::int16_t{});
+    else
+      write_as(std::int32_t{});
+  });
 }
 
 // Iteration, the user who updated (1-based, empty when converged), max ΔV, potentials, ΔV_i.
@@ -118,9 +128,10 @@ void write_fip_trace_csv(std::ostream& out, const DemandGameSolution& s) {
 
 }  // namespace
 
-void write_solution_files(const std::filesystem::path& dir, const Scenario& scenario,
+void write_solution_files(const std::filesystem::path& target, const Scenario& scenario,
                           const DemandGameSolution& solution, const Json& metadata) {
-  ensure_directory(dir);
+  OutputDirectory out(target);
+  const std::filesystem::path& dir = out.path();
   write_file_atomically(dir / "summary.json", solution_json(scenario, solution, false, metadata).dump(2) + "\n");
   write_file_atomically(dir / "stages.csv", [&](std::ostream& out) { write_stages_csv(out, solution); });
   if (solution.has_profiles()) {
@@ -134,17 +145,20 @@ void write_solution_files(const std::filesystem::path& dir, const Scenario& scen
   }
   if (solution.fip)
     write_file_atomically(dir / "fip_trace.csv", [&](std::ostream& out) { write_fip_trace_csv(out, solution); });
+  out.commit();
 }
 
-void write_pricing_files(const std::filesystem::path& dir, const Scenario& scenario, const PricingSearchResult& result,
-                         const Json& metadata) {
-  ensure_directory(dir);
+void write_pricing_files(const std::filesystem::path& target, const Scenario& scenario,
+                         const PricingSearchResult& result, const Json& metadata) {
+  OutputDirectory out(target);
+  const std::filesystem::path& dir = out.path();
   write_file_atomically(dir / "price.json", pricing_json(scenario, result, metadata).dump(2) + "\n");
   write_file_atomically(dir / "grid.csv", [&](std::ostream& out) {
     fmt::print(out, "alpha,beta,leader_payoff,ne_gap\n");
     for (const PricingGridPoint& p : result.grid)
       fmt::print(out, "{},{},{},{}\n", p.alpha, p.beta, p.leader_payoff, opt(p.ne_gap));
   });
+  out.commit();
 }
 
 }  // namespace smg

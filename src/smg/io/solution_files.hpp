@@ -1,5 +1,6 @@
 #pragma once
-// The files of `--out DIR` (docs/output-format.md), each written atomically:
+// The files of `--out DIR` (docs/output-format.md); the directory is written whole
+// (io/atomic_file's OutputDirectory: it replaces an earlier DIR, or stays as it was):
 //   solve: summary.json, stages.csv, per user demands.npy, theta.npy, values.npy at any n and,
 //          for n ≤ kDemandsCsvLimit, the same in long format: demands.csv (user, t, level,
 //          omega, demand) and users.csv (user, theta, value); fip_trace.csv (FIP only)

@@ -5,7 +5,8 @@
 //                  [{"d", "c", "p"}, …]}, …]}, …]}  (1-based user, t, level; actions with p > 0)
 //   learn --out   learn.json (without the policy), nashconv.csv, action_probabilities.csv,
 //                 policy.csv, policy.json
-// Every file is written atomically; `metadata` is the block of io/metadata.hpp.
+// The --out directory is written whole (io/atomic_file's OutputDirectory); `metadata` is the
+// block of io/metadata.hpp.
 
 #include <filesystem>
 #include <optional>

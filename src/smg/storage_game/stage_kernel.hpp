@@ -46,5 +46,4 @@ inline double expected_reward(const UserMoments& m, double others_mean, double a
   return m.utility - a * (m.demand2 + m.demand * others_mean) - b * m.demand;
 }
 
-
 }  // namespace smg::detail
