@@ -55,7 +55,7 @@ def _price_frame(self):
 
 
 def _policy_frame(self):
-    """One row per action with probability > 0, as policy.csv: user, t, level, omega, b, d, c, probability."""
+    """One row per action with probability > 0, as policy.csv: class, t, level, omega, b, d, c, probability."""
     return _frame(self._frame_columns())
 
 
@@ -65,15 +65,17 @@ def _learn_frame(self):
 
 
 def _learn_nashconv_frame(self):
-    """NashConv at each checkpoint, as nashconv.csv: iteration, nashconv, method."""
-    return _frame({"iteration": self.nashconv_iterations, "nashconv": self.nashconv,
-                   "method": self.nashconv_methods})
+    """NashConv at each checkpoint, as nashconv.csv: iteration, nashconv_sum_over_users,
+    nashconv_mean_per_user, method."""
+    return _frame({"iteration": self.nashconv_iterations, "nashconv_sum_over_users": self.nashconv_sum_over_users,
+                   "nashconv_mean_per_user": self.nashconv_mean_per_user, "method": self.nashconv_methods})
 
 
 def _evaluation_frame(self):
-    """One row per user: user, value (and value_standard_error for Monte Carlo; best_response_value
-    and gain when NashConv was computed)."""
-    columns = {"user": np.arange(1, len(self.values) + 1), "value": self.values}
+    """One row per class of identical users: class, count, value (of each member; and
+    value_standard_error for Monte Carlo; best_response_value and gain when NashConv was
+    computed)."""
+    columns = {"class": np.arange(1, len(self.values) + 1), "count": self.counts, "value": self.values}
     if len(self.value_standard_errors):
         columns["value_standard_error"] = self.value_standard_errors
     nashconv = self.nashconv

@@ -22,7 +22,7 @@ As a command (run it with Debian's /usr/bin/python3, which sees python3-matplotl
 
     /usr/bin/python3 python/smg/plots.py --out FIGDIR [--solve DIR] [--fip DIR]
         [--price DIR] [--learn DIR] [--demand-response DIR] [--figures NAME,...]
-        [--theta-stage T,OMEGA] [--action-states U:T:LEVEL:B,...] [--formats png,svg,pdf]
+        [--theta-stage T,OMEGA] [--action-states C:T:LEVEL:B,...] [--formats png,svg,pdf]
 
 Figures (written to FIGDIR/NAME.png, and .svg/.pdf with --formats) and the files each reads:
 
@@ -34,9 +34,10 @@ Figures (written to FIGDIR/NAME.png, and .svg/.pdf with --formats) and the files
     theta_demand     SOLVE/stages.csv, SOLVE/theta.npy, SOLVE/demands.npy
     fip_convergence  FIP/summary.json, FIP/fip_trace.csv (with the per-user dv_i columns)
     leader_payoff    PRICE/grid.csv, PRICE/price.json
-    nashconv         LEARN/nashconv.csv (iteration,nashconv,method; written by smg learn --out)
+    nashconv         LEARN/nashconv.csv (iteration,nashconv_sum_over_users,nashconv_mean_per_user,
+                     method; written by smg learn --out)
     action_probabilities
-                     LEARN/action_probabilities.csv (iteration,user,t,level,omega,b,d,c,probability)
+                     LEARN/action_probabilities.csv (iteration,class,t,level,omega,b,d,c,probability)
 
 Without --figures it draws every figure whose inputs were given. Exit status: 0 on
 success, 2 on a missing or malformed input (the message names the file and what is
@@ -762,16 +763,20 @@ def iteration_axis(ax, iterations):
 
 @_style
 def nashconv(learn):
-    """NashConv of FP+MDP's averaged policy against iteration (LEARN/nashconv.csv), log
-    scale, one line per best-response class (the method column)."""
+    """NashConv per user (the mean over users) of FP+MDP's averaged policy against iteration
+    (LEARN/nashconv.csv), log scale, one line per best-response class (the method column);
+    the title gives the final sum over users too."""
     path = os.path.join(learn, "nashconv.csv")
-    _, rows = read_csv(path, ["iteration", "nashconv", "method"])
-    k, v = column(path, rows, "iteration"), column(path, rows, "nashconv")
-    for j, (kk, x) in enumerate(zip(k, v)):
+    names = ["iteration", "nashconv_sum_over_users", "nashconv_mean_per_user", "method"]
+    _, rows = read_csv(path, names)
+    k, v = column(path, rows, "iteration"), column(path, rows, "nashconv_mean_per_user")
+    total = column(path, rows, "nashconv_sum_over_users")
+    for j, (kk, x, y) in enumerate(zip(k, v, total)):
         if kk < 0 or kk != int(kk):
             raise InputError(path, f"line {j + 2}, column iteration: \"{rows[j]['iteration']}\" is not an iteration ≥ 0")
-        if x < 0:
-            raise InputError(path, f"line {j + 2}, column nashconv: NashConv {x:g} is negative")
+        for name, z in (("nashconv_mean_per_user", x), ("nashconv_sum_over_users", y)):
+            if z < 0:
+                raise InputError(path, f"line {j + 2}, column {name}: NashConv {z:g} is negative")
         if not rows[j]["method"]:
             raise InputError(path, f"line {j + 2}, column method: empty (which best responses were used?)")
         if j and kk <= k[j - 1]:
@@ -793,9 +798,9 @@ def nashconv(learn):
     ax.set_yscale("log")
     logx = iteration_axis(ax, k)
     ax.set_xlabel("FP iteration k" + (" (log scale; 0 = uniform start)" if logx else ""))
-    ax.set_ylabel(f"NashConv of the averaged policy $\\pi^{{k+1}}$\n(log scale; {Units.of(learn).money})")
-    final = f"final NashConv {v[-1]:.4g} at k = {int(k[-1])}"
-    ax.set_title(f"FP + MDP: NashConv against iteration ({final})", fontsize=10)
+    ax.set_ylabel(f"NashConv per user of the averaged policy $\\pi^{{k+1}}$\n(log scale; {Units.of(learn).money})")
+    final = f"final NashConv {v[-1]:.4g} per user, {total[-1]:.4g} summed over users, at k = {int(k[-1])}"
+    ax.set_title(f"FP + MDP: NashConv per user against iteration\n({final})", fontsize=10)
     ax.grid(True, which="major", alpha=0.35)
     ax.grid(True, which="minor", alpha=0.12)
     ax.legend(fontsize=8, loc="upper right")
@@ -804,7 +809,7 @@ def nashconv(learn):
 
 
 def parse_action_states(text):
-    """U:T:LEVEL:B,... (1-based user, t and level; b the storage level)."""
+    """C:T:LEVEL:B,... (1-based class, t and level; b the storage level)."""
     states = []
     for part in text.split(","):
         bits = part.strip().split(":")
@@ -818,15 +823,16 @@ def parse_action_states(text):
 
 @_style
 def action_probabilities(learn, states=None):
-    """Small multiples: at each chosen state (user, t, level, b) — `states`, 1-based user, t
-    and level; default the first 3 users × the first 3 stages at the lowest recorded b —
+    """Small multiples: at each chosen state (class, t, level, b) — `states`, 1-based class of
+    identical users, t and level; default the first 3 classes × the first 3 stages at the
+    lowest recorded b —
     every action's probability under the averaged policy against iteration
     (LEARN/action_probabilities.csv)."""
     path = os.path.join(learn, "action_probabilities.csv")
-    names = ["iteration", "user", "t", "level", "omega", "b", "d", "c", "probability"]
+    names = ["iteration", "class", "t", "level", "omega", "b", "d", "c", "probability"]
     values = read_columns(path, names)
-    for c in ("iteration", "user", "t", "level", "b", "d", "c"):
-        lowest = 1 if c in ("user", "t", "level") else 0
+    for c in ("iteration", "class", "t", "level", "b", "d", "c"):
+        lowest = 1 if c in ("class", "t", "level") else 0
         for j, x in enumerate(values[c]):
             if x != int(x) or x < lowest:
                 raise InputError(path, f"line {j + 2}, column {c}: {x:g} is not an integer ≥ {lowest}")
@@ -834,55 +840,55 @@ def action_probabilities(learn, states=None):
     for j, x in enumerate(values["probability"]):
         if x < -1e-12 or x > 1 + 1e-9:
             raise InputError(path, f"line {j + 2}, column probability: {x:g} is not a probability in [0, 1]")
-    series = {}  # (user, t, level, b) -> {(d, c): {iteration: p}}
+    series = {}  # (class, t, level, b) -> {(d, c): {iteration: p}}
     omega = {}
-    cols = [values[c] for c in ("user", "t", "level", "b", "d", "c", "iteration", "omega", "probability")]
+    cols = [values[c] for c in ("class", "t", "level", "b", "d", "c", "iteration", "omega", "probability")]
     for j, (u, t, lv, b, d, cc, it, w, p) in enumerate(zip(*cols)):
         state = (u, t, lv, b)
         action = (d, cc)
         omega[state] = w
         trace = series.setdefault(state, {}).setdefault(action, {})
         if it in trace:
-            raise InputError(path, f"line {j + 2}: iteration {it} of user {state[0]}, t {state[1]}, level {state[2]}, "
+            raise InputError(path, f"line {j + 2}: iteration {it} of class {state[0]}, t {state[1]}, level {state[2]}, "
                              f"b {state[3]}, action (d, c) = {action} appears twice")
         trace[it] = p
     for state, actions in series.items():
         iterations = sorted(next(iter(actions.values())))
         for action, trace in actions.items():
             if sorted(trace) != iterations:
-                raise InputError(path, f"user {state[0]}, t {state[1]}, level {state[2]}, b {state[3]}: action {action} "
+                raise InputError(path, f"class {state[0]}, t {state[1]}, level {state[2]}, b {state[3]}: action {action} "
                                  "is not recorded at the same iterations as the others")
         for it in iterations:
             total = sum(trace[it] for trace in actions.values())
             if abs(total - 1) > 1e-6:
-                raise InputError(path, f"user {state[0]}, t {state[1]}, level {state[2]}, b {state[3]}, iteration {it}: "
+                raise InputError(path, f"class {state[0]}, t {state[1]}, level {state[2]}, b {state[3]}, iteration {it}: "
                                  f"the action probabilities sum to {total:.9g}, not 1")
     if states:
         chosen = [tuple(s) for s in states]
         for s in chosen:
             if s not in series:
-                raise InputError(path, f"has no state user {s[0]}, t {s[1]}, level {s[2]}, b {s[3]} (asked by "
+                raise InputError(path, f"has no state class {s[0]}, t {s[1]}, level {s[2]}, b {s[3]} (asked by "
                                  "--action-states); recorded: " +
                                  ", ".join(f"{u}:{t}:{lv}:{b}" for u, t, lv, b in sorted(series)[:12]))
-    else:  # the first three users × the first three stages, at the lowest recorded b
+    else:  # the first three classes × the first three stages, at the lowest recorded b
         chosen = []
-        users = sorted({s[0] for s in series})[:3]
-        for u in users:
+        classes = sorted({s[0] for s in series})[:3]
+        for u in classes:
             for t in sorted({s[1] for s in series if s[0] == u})[:3]:
                 chosen.append(min(s for s in series if s[0] == u and s[1] == t))
-    users = sorted({s[0] for s in chosen})
+    classes = sorted({s[0] for s in chosen})
     stage_list = sorted({s[1] for s in chosen})
     grid = {}
     for s in chosen:
-        grid.setdefault((users.index(s[0]), stage_list.index(s[1])), s)
+        grid.setdefault((classes.index(s[0]), stage_list.index(s[1])), s)
     if len(grid) == len(chosen):
-        nrows, ncols = len(users), len(stage_list)
+        nrows, ncols = len(classes), len(stage_list)
         place = {s: rc for rc, s in grid.items()}
-    else:  # not a user × stage grid: a plain sequence of panels
+    else:  # not a class × stage grid: a plain sequence of panels
         ncols = min(3, len(chosen))
         nrows = (len(chosen) + ncols - 1) // ncols
         place = {s: (n // ncols, n % ncols) for n, s in enumerate(chosen)}
-    fig, axes = _figure(nrows=nrows, ncols=ncols, figsize=(max(8.2, 3.6 * ncols + 0.6), 2.9 * nrows + 1.3),
+    fig, axes = _figure(nrows=nrows, ncols=ncols, figsize=(max(8.2, 3.8 * ncols + 0.6), 3.9 * nrows + 1.3),
                         squeeze=False, sharey=True)
     for ax in axes.flat:
         ax.set_visible(False)
@@ -908,13 +914,14 @@ def action_probabilities(learn, states=None):
         logx = iteration_axis(ax, iterations)
         ax.set_ylim(-0.03, 1.03)
         ax.grid(True, alpha=0.3)
-        ax.set_title(f"user {s[0]}, t = {s[1]}, ω = {omega[s]:g}, b = {s[3]}", fontsize=9)
-        ax.legend(fontsize=7, loc="best", framealpha=0.85, title="final probability", title_fontsize=7)
-        if r == nrows - 1 or place.get((r + 1, c)) is None:
-            ax.set_xlabel("FP iteration k" + (" (log scale)" if logx else ""))
+        ax.set_title(f"class {s[0]}, t = {s[1]}, ω = {omega[s]:g}, b = {s[3]}", fontsize=9)
+        # Below the panel: inside it, a legend hides the curves of a state with many actions.
+        ax.set_xlabel("FP iteration k" + (" (log scale)" if logx else ""), fontsize=8)
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.17), ncol=2, frameon=False,
+                  title="final probability", title_fontsize=7)
         if c == 0:
             ax.set_ylabel("probability of the action")
-    fig.suptitle("FP + MDP: action probabilities of the averaged policy at chosen states (user, t, ω, b)\n"
+    fig.suptitle("FP + MDP: action probabilities of the averaged policy at chosen states (class, t, ω, b)\n"
                  f"actions (d, c) reaching {threshold:g} after the uniform start;\nthe others summed (dashed)",
                  fontsize=10, fontweight="bold")
     fig.tight_layout()
@@ -947,8 +954,8 @@ def main(argv=None):
     parser.add_argument("--formats", default="png", help="comma-separated formats of every figure: "
                         f"{', '.join(FORMATS)} (default png; PNG at {DPI} dpi)")
     parser.add_argument("--action-states", type=str, help="states of the action-probability figure as "
-                        "U:T:LEVEL:B,... (1-based user, t, level; storage level b), e.g. 1:1:2:0,1:2:2:1 "
-                        "(default: the first 3 users × the first 3 stages at the lowest recorded b)")
+                        "C:T:LEVEL:B,... (1-based class of identical users, t, level; storage level b), e.g. "
+                        "1:1:2:0,1:2:2:1 (default: the first 3 classes × the first 3 stages at the lowest recorded b)")
     parser.add_argument("--figures", help="comma-separated figures to draw: " + ",".join(FIGURES))
     parser.add_argument("--theta-stage", type=str, help="stage game of the θ figure as T,OMEGA, e.g. 1,0 "
                         "(default: stage 1 at the level nearest 0)")
@@ -962,7 +969,7 @@ def main(argv=None):
         try:
             args.action_states = parse_action_states(args.action_states)
         except ValueError:
-            parser.error(f"--action-states \"{args.action_states}\" must be U:T:LEVEL:B,... such as 1:1:2:0,1:2:2:1")
+            parser.error(f"--action-states \"{args.action_states}\" must be C:T:LEVEL:B,... such as 1:1:2:0,1:2:2:1")
     formats = [f.strip() for f in args.formats.split(",") if f.strip()]
     if not formats or any(f not in FORMATS for f in formats):
         parser.error(f"--formats \"{args.formats}\" must list some of {', '.join(FORMATS)}")

@@ -43,8 +43,9 @@ struct StoragePolicy {
 
 /// A policy evaluated, with its NashConv when computed.
 struct Evaluation {
-  std::shared_ptr<const void> owner;  ///< keeps `data` and `nashconv` alive
+  std::shared_ptr<const void> owner;  ///< keeps `data`, `game` and `nashconv` alive
   const ProfileEvaluation* data = nullptr;
+  const StorageGame* game = nullptr;  ///< its classes of identical users
   const NashConvResult* nashconv = nullptr;
 };
 
@@ -78,7 +79,7 @@ py::array_t<T> view(py::handle owner, const std::vector<T>& v) {
 py::object make_solution(std::shared_ptr<const Scenario> scenario, std::shared_ptr<const DemandGameSolution> data,
                          const DemandGameOptions& options);
 /// Wraps a ProfileEvaluation (and NashConv) that `owner` keeps alive as smg.Evaluation.
-py::object make_evaluation(std::shared_ptr<const void> owner, const ProfileEvaluation& data,
+py::object make_evaluation(std::shared_ptr<const void> owner, const ProfileEvaluation& data, const StorageGame& game,
                            const NashConvResult* nashconv = nullptr);
 
 void bind_errors(py::module_& m);

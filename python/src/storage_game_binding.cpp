@@ -50,18 +50,26 @@ const SettingsFields<app::EvaluateSettings>& evaluate_fields() {
 
 struct Evaluated {
   std::shared_ptr<const Scenario> scenario;
+  std::shared_ptr<const StorageGame> game;
   app::EvaluateResult result;
 };
 
+/// count(i) of every class, a copy.
+py::array class_counts(const StorageGame& game) {
+  std::vector<std::int64_t> counts;
+  for (std::size_t i = 0; i < game.classes(); ++i) counts.push_back(game.count(i));
+  return py::array(py::cast(counts));
+}
+
 py::object optional_number(const std::optional<double>& v) { return v ? py::cast(*v) : py::none(); }
 
-/// The columns of policy.csv (smg learn --out): user, t, level, omega, b, d, c, probability for
-/// every action with probability > 0; labels 1-based.
+/// The columns of policy.csv (smg learn --out): class, t, level, omega, b, d, c, probability
+/// for every action with probability > 0; labels 1-based.
 py::dict policy_columns(const StorageGame& game, const Policy& policy) {
   std::vector<std::int64_t> user;
   std::vector<std::int32_t> t_col, level_col, b_col, d_col, c_col;
   std::vector<double> omega, probability;
-  for (std::size_t i = 0; i < game.users(); ++i)
+  for (std::size_t i = 0; i < game.classes(); ++i)
     for (int t = 0; t < game.stages(); ++t)
       for (int l = 0; l < game.levels(); ++l)
         for (int b = 0; b < game.storage_levels(i); ++b) {
@@ -80,7 +88,7 @@ py::dict policy_columns(const StorageGame& game, const Policy& policy) {
             }
         }
   py::dict d;
-  d["user"] = py::array(py::cast(user));
+  d["class"] = py::array(py::cast(user));
   d["t"] = py::array(py::cast(t_col));
   d["level"] = py::array(py::cast(level_col));
   d["omega"] = py::array(py::cast(omega));
@@ -91,11 +99,11 @@ py::dict policy_columns(const StorageGame& game, const Policy& policy) {
   return d;
 }
 
-/// The action probabilities of user i at state (t, level, b): ((d, c) pairs, probabilities).
+/// The action probabilities of class i at state (t, level, b): ((d, c) pairs, probabilities).
 py::tuple state_distribution(py::object self, std::size_t i, int t, int l, int b) {
   const StoragePolicy& p = self.cast<const StoragePolicy&>();
   const StorageGame& g = *p.game;
-  if (i >= g.users()) throw py::index_error(fmt::format("user {} is not in 0..{}", i, g.users() - 1));
+  if (i >= g.classes()) throw py::index_error(fmt::format("class {} is not in 0..{}", i, g.classes() - 1));
   if (t < 0 || t >= g.stages()) throw py::index_error(fmt::format("t {} is not in 0..{}", t, g.stages() - 1));
   if (l < 0 || l >= g.levels()) throw py::index_error(fmt::format("level {} is not in 0..{}", l, g.levels() - 1));
   if (b < 0 || b >= g.storage_levels(i))
@@ -132,9 +140,9 @@ StoragePolicy policy_for(const std::shared_ptr<const Scenario>& scenario, py::ha
 
 }  // namespace
 
-py::object make_evaluation(std::shared_ptr<const void> owner, const ProfileEvaluation& data,
+py::object make_evaluation(std::shared_ptr<const void> owner, const ProfileEvaluation& data, const StorageGame& game,
                            const NashConvResult* nashconv) {
-  return py::cast(Evaluation{std::move(owner), &data, nashconv});
+  return py::cast(Evaluation{std::move(owner), &data, &game, nashconv});
 }
 
 void bind_storage_game(py::module_& m) {
@@ -143,15 +151,20 @@ void bind_storage_game(py::module_& m) {
                             "(docs/storage-game.md), with the game it belongs to.")
       .def_property_readonly("scenario", [](const StoragePolicy& p) { return p.scenario; })
       .def_property_readonly("users", [](const StoragePolicy& p) { return p.game->users(); })
+      .def_property_readonly(
+          "classes", [](const StoragePolicy& p) { return p.game->classes(); },
+          "the classes of identical users: the policy has one strategy per class")
+      .def_property_readonly(
+          "counts", [](const StoragePolicy& p) { return class_counts(*p.game); }, "users per class (a copy)")
       .def_property_readonly("stages", [](const StoragePolicy& p) { return p.game->stages(); })
       .def_property_readonly("levels", [](const StoragePolicy& p) { return p.game->levels(); })
       .def_property_readonly(
           "probabilities",
           [](py::object self) { return view(self, self.cast<const StoragePolicy&>().data->probability); },
           "every action probability, flat in the game's layout (a view)")
-      .def("distribution", &state_distribution, py::arg("user"), py::arg("t"), py::arg("level"), py::arg("b"),
-           "The feasible actions of `user` at state (t, level, b) (0-based) as an (A, 2) array of (d, c), and "
-           "their probabilities (a view).")
+      .def("distribution", &state_distribution, py::arg("class_"), py::arg("t"), py::arg("level"), py::arg("b"),
+           "The feasible actions of class `class_` (its every member) at state (t, level, b) (0-based) as an "
+           "(A, 2) array of (d, c), and their probabilities (a view).")
       .def("_frame_columns", [](const StoragePolicy& p) { return policy_columns(*p.game, *p.data); })
       .def(
           "save",
@@ -162,8 +175,8 @@ void bind_storage_game(py::module_& m) {
           },
           py::arg("path"), "Writes the policy file (JSON, as smg learn --out's policy.json; smg evaluate --policy).")
       .def("__repr__", [](const StoragePolicy& p) {
-        return fmt::format("<smg.Policy {} users, {} stages x {} levels>", p.game->users(), p.game->stages(),
-                           p.game->levels());
+        return fmt::format("<smg.Policy {} users in {} classes, {} stages x {} levels>", p.game->users(),
+                           p.game->classes(), p.game->stages(), p.game->levels());
       });
 
   m.def(
@@ -180,7 +193,11 @@ void bind_storage_game(py::module_& m) {
       .def_property_readonly("method", [eval](py::handle self) { return to_string(eval(self).method); })
       .def_property_readonly("exact", [eval](py::handle self) { return eval(self).exact; })
       .def_property_readonly(
-          "values", [eval](py::object self) { return view(self, eval(self).values); }, "V_i per user (a view)")
+          "values", [eval](py::object self) { return view(self, eval(self).values); },
+          "V_i of a member of each class (a view)")
+      .def_property_readonly(
+          "counts", [](py::handle self) { return class_counts(*self.cast<const Evaluation&>().game); },
+          "users per class (a copy)")
       .def_property_readonly(
           "value_standard_errors", [eval](py::object self) { return view(self, eval(self).value_standard_errors); },
           "Monte Carlo only (else empty)")
@@ -219,7 +236,9 @@ void bind_storage_game(py::module_& m) {
             const NashConvResult* nc = self.cast<const Evaluation&>().nashconv;
             if (!nc) return py::none();
             py::dict d;
-            d["value"] = nc->value;
+            const ReportedNashConv v = reported_nashconv(*nc);
+            d["sum_over_users"] = v.sum_over_users;
+            d["mean_per_user"] = v.mean_per_user;
             d["method"] = nc->method_name();
             d["certificate"] = nc->certificate;
             d["values"] = view(self, nc->values);
@@ -227,10 +246,11 @@ void bind_storage_game(py::module_& m) {
             d["seconds"] = nc->seconds;
             return d;
           },
-          "NashConv with its best-response class (method), whether it is a certificate, V_i and V_i(BR_i); or None")
+          "NashConv summed over users and per user, its best-response class (method), whether it is a certificate, "
+          "V_i and V_i(BR_i) per class; or None")
       .def("__repr__", [eval](py::handle self) {
         const ProfileEvaluation& e = eval(self);
-        return fmt::format("<smg.Evaluation {} ({}), {} users{}>", to_string(e.method),
+        return fmt::format("<smg.Evaluation {} ({}), {} classes{}>", to_string(e.method),
                            e.exact ? "exact" : "Monte Carlo", e.values.size(),
                            e.leader_payoff ? fmt::format(", U = {:.6f}", *e.leader_payoff) : std::string());
       });
@@ -251,10 +271,10 @@ void bind_storage_game(py::module_& m) {
           std::shared_ptr<Evaluated> out;
           {
             py::gil_scoped_release release;
-            out = std::make_shared<Evaluated>(Evaluated{scenario, app::evaluate(*p.game, *p.data, settings)});
+            out = std::make_shared<Evaluated>(Evaluated{scenario, p.game, app::evaluate(*p.game, *p.data, settings)});
           }
           const app::EvaluateResult& r = out->result;
-          return make_evaluation(out, r.evaluation, r.nashconv ? &*r.nashconv : nullptr);
+          return make_evaluation(out, r.evaluation, *out->game, r.nashconv ? &*r.nashconv : nullptr);
         },
         py::arg("scenario"), py::arg("policy"), evaluate_doc.c_str());
   }
@@ -282,13 +302,23 @@ void bind_storage_game(py::module_& m) {
                                return py::array(py::cast(k));
                              })
       .def_property_readonly(
-          "nashconv",
+          "nashconv_sum_over_users",
           [learned](py::handle self) {
             std::vector<double> v;
-            for (const NashConvPoint& p : learned(self).learning.nashconv) v.push_back(p.value);
+            for (const NashConvPoint& p : learned(self).learning.nashconv)
+              v.push_back(reported_nashconv(p.sum_over_users, p.mean_per_user).sum_over_users);
             return py::array(py::cast(v));
           },
-          "NashConv of the averaged policy at each checkpoint (nashconv_iterations), a copy")
+          "NashConv of the averaged policy summed over users at each checkpoint (nashconv_iterations), a copy")
+      .def_property_readonly(
+          "nashconv_mean_per_user",
+          [learned](py::handle self) {
+            std::vector<double> v;
+            for (const NashConvPoint& p : learned(self).learning.nashconv)
+              v.push_back(reported_nashconv(p.sum_over_users, p.mean_per_user).mean_per_user);
+            return py::array(py::cast(v));
+          },
+          "NashConv of the averaged policy per user at each checkpoint (nashconv_iterations), a copy")
       .def_property_readonly("nashconv_methods",
                              [learned](py::handle self) {
                                std::vector<std::string> v;
@@ -300,9 +330,9 @@ void bind_storage_game(py::module_& m) {
           [learned](py::object self) {
             const L& l = learned(self);
             return view(self, l.learning.beliefs.data(),
-                        {static_cast<py::ssize_t>(l.game.users()), l.game.stages(), l.game.levels()});
+                        {static_cast<py::ssize_t>(l.game.classes()), l.game.stages(), l.game.levels()});
           },
-          "each user's belief m_i(t, e) about the others' total demand, shape (users, stages, levels)")
+          "each class's belief m_i(t, e) about its members' others' total demand, shape (classes, stages, levels)")
       .def_property_readonly("policy",
                              [](const Learning& l) {
                                return StoragePolicy{l.scenario,
@@ -310,7 +340,7 @@ void bind_storage_game(py::module_& m) {
                                                     std::shared_ptr<const Policy>(l.data, &l.data->learning.policy)};
                              })
       .def_property_readonly(
-          "evaluation", [](const Learning& l) { return make_evaluation(l.data, l.data->evaluation); },
+          "evaluation", [](const Learning& l) { return make_evaluation(l.data, l.data->evaluation, l.data->game); },
           "the final policy evaluated (smg.Evaluation)")
       .def_property_readonly("values",
                              [learned](py::object self) { return view(self, learned(self).evaluation.values); })
@@ -328,7 +358,7 @@ void bind_storage_game(py::module_& m) {
             write_learning_files(dir, *l.scenario, r.game, r.learning, r.evaluation, learn_metadata(*l.scenario, r));
           },
           py::arg("dir"),
-          "Writes the files of `smg learn --out DIR`: learn.json, policy.json, nashconv.csv, "
+          "Writes the files of `smg learn --out DIR`: learn.json, policy.json, nashconv.csv, classes.csv, "
           "action_probabilities.csv, policy.csv.")
       .def("brief_report", [learned](py::handle self) { return learned(self).learning.brief_report(); })
       .def("__repr__",

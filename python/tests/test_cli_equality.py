@@ -128,15 +128,17 @@ def test_learn_and_evaluate(path, tmp_path):
     assert learning.iterations == doc["iterations"] and learning.variant == doc["variant"]
     assert learning.schedule == doc["checkpoints"]
     np.testing.assert_array_equal(learning.nashconv_iterations, [p["iteration"] for p in doc["nashconv"]])
-    np.testing.assert_array_equal(learning.nashconv, [p["value"] for p in doc["nashconv"]])
+    np.testing.assert_array_equal(learning.nashconv_sum_over_users, [p["sum_over_users"] for p in doc["nashconv"]])
+    np.testing.assert_array_equal(learning.nashconv_mean_per_user, [p["mean_per_user"] for p in doc["nashconv"]])
     assert learning.nashconv_methods == [p["method"] for p in doc["nashconv"]]
     np.testing.assert_array_equal(learning.values, doc["values"])
     assert learning.leader_payoff == doc["evaluation"]["leader_payoff"]
     assert learning.evaluation.method == doc["evaluation"]["method"]
-    rows = [(u["user"], s["t"], s["level"], s["b"], a["d"], a["c"], a["p"])
+    rows = [(u["class"], s["t"], s["level"], s["b"], a["d"], a["c"], a["p"])
             for u in json.loads((tmp_path / "cli-learn" / "policy.json").read_text())["policy"]
             for s in u["states"] for a in s["actions"]]  # the policy is in policy.json, not learn.json
-    frame = learning.to_frame()[["user", "t", "level", "b", "d", "c", "probability"]]
+    frame = learning.to_frame()[["class", "t", "level", "b", "d", "c", "probability"]]
+    assert list(learning.policy.counts) == [c["count"] for c in doc["classes"]]
     assert list(frame.itertuples(index=False, name=None)) == rows
 
     # The learned policy through a file, evaluated by both.
@@ -146,7 +148,9 @@ def test_learn_and_evaluate(path, tmp_path):
     for evaluation in (smg.evaluate(scenario, policy_file), smg.evaluate(scenario, learning.policy)):
         np.testing.assert_array_equal(evaluation.values, doc["values"])
         assert evaluation.leader_payoff == doc["evaluation"]["leader_payoff"]
-        assert evaluation.nashconv["value"] == doc["nashconv"]["value"]
+        assert evaluation.nashconv["sum_over_users"] == doc["nashconv"]["sum_over_users"]
+        assert evaluation.nashconv["mean_per_user"] == doc["nashconv"]["mean_per_user"]
+        assert list(evaluation.counts) == doc["evaluation"]["counts"]
         assert evaluation.nashconv["method"] == doc["nashconv"]["method"]
         np.testing.assert_array_equal(evaluation.nashconv["best_response_values"],
                                       doc["nashconv"]["best_response_values"])

@@ -11,7 +11,7 @@ namespace {
 /// Numbers (action probabilities × checkpoints) the candidates for the default tracking may
 /// record: 32 MB.
 constexpr std::size_t kTraceBudget = 4'000'000;
-constexpr std::size_t kTrackedUsersMin = 4, kTrackedUsersMax = 8;
+constexpr std::size_t kTrackedClassesMin = 4, kTrackedClassesMax = 8;
 
 }  // namespace
 
@@ -77,37 +77,41 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
     throw SettingsError("nashconv", fmt::format("tree: the path tree has more than `node_limit` = {} nodes; raise the "
                                                 "limit or use `nashconv=markov`",
                                                 settings.node_limit));
-  std::vector<std::size_t> users;
+  std::vector<std::size_t> classes;  // tracked, 0-based
   if (settings.track_users) {
+    const std::vector<std::uint32_t> class_of = game.user_classes();
     for (std::size_t u : *settings.track_users) {
       if (u > game.users())
         throw SettingsError("track_users",
                             fmt::format("user {} does not exist; the scenario has {} users", u, game.users()));
-      users.push_back(u - 1);
+      classes.push_back(class_of[u - 1]);
     }
-    std::sort(users.begin(), users.end());
+    std::sort(classes.begin(), classes.end());
+    classes.erase(std::unique(classes.begin(), classes.end()), classes.end());
   } else {
-    users = candidate_users(game, scenario.users, fictitious_play_checkpoints(game, options).size(), kTraceBudget);
+    classes = candidate_classes(game, scenario.users, fictitious_play_checkpoints(game, options).size(), kTraceBudget);
   }
-  options.tracked = tracked_states(game, users);
+  options.tracked = tracked_states(game, classes);
   if (progress)
     options.progress = [&progress](std::size_t done, std::size_t total) {
       progress({"FP+MDP iteration", static_cast<std::int64_t>(done), static_cast<std::int64_t>(total), {}});
     };
   FictitiousPlayResult learning = fictitious_play(game, options);
   if (!settings.track_users) {
-    const std::vector<std::size_t> classes = storage_classes(scenario.users);
+    const std::vector<std::size_t> storage = storage_classes(game, scenario.users);
     const std::size_t count =
-        std::clamp(*std::max_element(classes.begin(), classes.end()) + 1, kTrackedUsersMin, kTrackedUsersMax);
-    users = most_changed_users(game, scenario.users, learning, count);
-    keep_traces(learning, users);
+        std::clamp(*std::max_element(storage.begin(), storage.end()) + 1, kTrackedClassesMin, kTrackedClassesMax);
+    classes = most_changed_classes(game, scenario.users, learning, count);
+    keep_traces(learning, classes);
   }
   options.progress = nullptr;
   const EvaluationOptions evaluation_options = settings.evaluation_options(scenario);
   ProfileEvaluation evaluation = evaluate_profile(game, learning.policy, evaluation_options);
   const std::uint64_t seed = options.seed;
+  std::optional<std::vector<std::size_t>> given = settings.track_users;
+  if (given) std::sort(given->begin(), given->end());
   return {std::move(game),    std::move(learning), std::move(evaluation), seed,
-          std::move(options), evaluation_options,  std::move(users),      settings.track_users.has_value()};
+          std::move(options), evaluation_options,  std::move(classes),    std::move(given)};
 }
 
 }  // namespace smg::app

@@ -1,6 +1,6 @@
 #pragma once
 // smg learn: the storage game G1 learned by fictitious play with MDP best responses
-// (SPEC 4.6), NashConv at the checkpoints, and the final policy evaluated.
+// (docs/model.md 4.6), NashConv at the checkpoints, and the final policy evaluated.
 
 #include <cstdint>
 #include <optional>
@@ -26,9 +26,10 @@ struct LearnSettings {
   std::int64_t samples = 10'000;         ///< Monte Carlo paths when the tree is too large (≥ 2)
   double policy_step_exponent = 1;       ///< ρ in α_k = k^−ρ, in (1/2, 1]
   double belief_step_exponent = 1;       ///< ρ in β_k = k^−ρ, in (1/2, 1]
-  /// Users (1-based) whose action probabilities are recorded (learn/action_probabilities.csv);
-  /// unset: the users whose policy changes the most, every storage class among them
-  /// (storage_game/tracked_users.hpp), at most max(4, classes) and 8.
+  /// Users (1-based) whose classes' action probabilities are recorded
+  /// (learn/action_probabilities.csv); unset: the classes whose policy changes the most, every
+  /// storage class among them (storage_game/tracked_users.hpp), at most max(4, storage
+  /// classes) and 8.
   std::optional<std::vector<std::size_t>> track_users;
 
   /// Throws SettingsError naming the field.
@@ -45,8 +46,8 @@ struct LearnResult {
   std::uint64_t seed = 1;         ///< the seed used
   FictitiousPlayOptions options;  ///< resolved (no progress callback; `tracked` as run)
   EvaluationOptions evaluation_options;
-  std::vector<std::size_t> track_users;  ///< 0-based users with traces in `learning`
-  bool track_users_given = false;        ///< by the settings (else chosen by change)
+  std::vector<std::size_t> tracked_classes;             ///< 0-based classes with traces in `learning`
+  std::optional<std::vector<std::size_t>> track_users;  ///< as given by the settings, sorted (unset: chosen by change)
 };
 
 /// Throws SettingsError on bad settings (also when the tree NashConv is asked for a tree above

@@ -50,10 +50,12 @@ SolveResult solve(const Scenario& scenario, const SolveSettings& settings, const
   result.options.fip.progress = nullptr;
   DemandGameSolution& solution = result.solution;
   solution.leader_payoff = leader_payoff(scenario.leader, solution);
-  // With storage: NashConv of the lifted equilibrium in the full game G1 (SPEC 3.5).
+  // With storage: NashConv of the lifted equilibrium in the full game G1 (docs/model.md 3.5).
   if (has_storage(scenario.users)) {
     const NashConvResult lifted = lifted_policy_nashconv(StorageGame(scenario), scenario.users, solution);
-    solution.storage_nashconv = DemandGameSolution::StorageCertificate{lifted.value, lifted.method_name()};
+    const ReportedNashConv v = reported_nashconv(lifted);
+    solution.storage_nashconv =
+        DemandGameSolution::StorageCertificate{v.sum_over_users, v.mean_per_user, lifted.method_name()};
   }
   return result;
 }

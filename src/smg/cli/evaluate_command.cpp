@@ -30,10 +30,11 @@ void run_evaluate(const EvaluateArgs& args) {
   const app::EvaluateResult r = app::evaluate(game, policy, args.settings);
   note(args.logging, fmt::format("evaluation: {:.3f} s", r.evaluation.seconds));
   if (args.format == "json")
-    fmt::print("{}\n",
-               evaluate_json(scenario, r.evaluation, r.nashconv, evaluate_metadata(scenario, r, args.policy)).dump(2));
+    fmt::print(
+        "{}\n",
+        evaluate_json(scenario, game, r.evaluation, r.nashconv, evaluate_metadata(scenario, r, args.policy)).dump(2));
   else
-    fmt::print("{}", evaluate_table(scenario, r.evaluation, r.nashconv));
+    fmt::print("{}", evaluate_table(scenario, game, r.evaluation, r.nashconv));
 }
 
 }  // namespace

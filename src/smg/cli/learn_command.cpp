@@ -67,8 +67,8 @@ void add_learn_command(CLI::App& app) {
   add_setting(*cmd, "policy_step_exponent", s.policy_step_exponent, "rho in alpha_k = k^-rho, in (0.5, 1] (default 1)");
   add_setting(*cmd, "belief_step_exponent", s.belief_step_exponent, "rho in beta_k = k^-rho, in (0.5, 1] (default 1)");
   add_setting(*cmd, "track_users", args->track_users,
-              "Users whose action probabilities are recorded, e.g. 1,241,300 (default: those whose policy changes "
-              "the most, every storage class among them)");
+              "Users whose classes' action probabilities are recorded, e.g. 1,241,300 (default: the classes whose "
+              "policy changes the most, every storage class among them)");
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
       ->check(CLI::IsMember({"table", "json"}));
   cmd->add_option("--out", args->out,

@@ -76,8 +76,8 @@ void add_report_command(CLI::App& app) {
   add_setting(*cmd, "theta_stage", args->theta_stage,
               "Stage game T,OMEGA of the theta-against-demand figure, e.g. 1,0 (default: stage 1, level nearest 0)");
   add_setting(*cmd, "track_users", args->track_users,
-              "Users the learning panels follow, e.g. 1,241,300 (default: those whose policy changes the most, "
-              "every storage class among them)");
+              "Users whose classes of identical users the learning panels follow, e.g. 1,241,300 (default: the "
+              "classes whose policy changes the most, every storage class among them)");
   cmd->add_flag("--pdf", s.pdf, "The figures also as PDF (they are always PNG and SVG)");
   add_setting(*cmd, "plotter", args->plotter,
               "The plotting script (default: share/smg/plots.py beside the binary, else smg's source tree)");

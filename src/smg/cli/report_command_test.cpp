@@ -1,4 +1,4 @@
-// smg report on the bundled Example 1 + 4: every file, valid images, a page that links
+// smg report on the bundled Example 2 + 4: every file, valid images, a page that links
 // only what exists and renders in headless Chromium; the plotting script's errors.
 #include <gtest/gtest.h>
 
@@ -68,13 +68,13 @@ std::vector<std::string> references(const std::string& html) {
   return out;
 }
 
-/// One report of Example 1 + 4 for the whole suite (it takes about a second).
+/// One report of Example 2 + 4 for the whole suite (it takes about a second).
 class ReportCommand : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = std::make_unique<TempDir>();
-    result_ = std::make_unique<CliResult>(
-        run_smg("report " + quote(source_path("scenarios/example1.toml")) + " --out " + quote(report()) + " --quiet"));
+    result_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) +
+                                                  " --out " + quote(report()) + " --quiet"));
   }
   static void TearDownTestSuite() {
     result_.reset();
@@ -240,7 +240,7 @@ TEST_F(ReportCommand, DemandResponseAgainstTheRevenueNeutralFlatTariff) {
   const auto doc = nlohmann::json::parse(read_text(report() / "demand_response/indicators.json"));
   EXPECT_EQ(doc["flat_price"]["rule"], "revenue-neutral");
   EXPECT_NEAR(doc["flat_price"]["value"].get<double>(), flat_price, 1e-12 * flat_price);
-  // Under the flat price each user buys dmax = 4 if θ_i > p̄, else dmin = 0 (Example 1).
+  // Under the flat price each user buys dmax = 4 if θ_i > p̄, else dmin = 0 (Example 2).
   double flat_demand = 0;
   const auto users = read_csv(report() / "solve/users.csv");
   for (std::size_t k = 1; k < users.size(); ++k) flat_demand += std::stod(users[k][1]) > flat_price ? 4 : 0;
@@ -286,7 +286,7 @@ TEST_F(ReportCommand, EveryJsonResultCarriesItsMetadata) {
        {"solve/summary.json", "fip/summary.json", "price/price.json", "demand_response/indicators.json"}) {
     const auto meta = nlohmann::json::parse(read_text(report() / f))["metadata"];
     EXPECT_EQ(meta["scenario_sha256"], sha) << f;
-    EXPECT_EQ(meta["scenario_file"], source_path("scenarios/example1.toml")) << f;
+    EXPECT_EQ(meta["scenario_file"], source_path("scenarios/example2_50_users.toml")) << f;
     EXPECT_TRUE(meta["smg_version"].is_string()) << f;
     EXPECT_TRUE(meta["options"].is_object()) << f;
   }
@@ -383,7 +383,7 @@ for rows, cols in [(3, 3), (8, 11), (20, 24), (60, 80)]:
 TEST_F(ReportCommand, ReportIsByteReproducibleFiguresIncluded) {
   ASSERT_EQ(result().exit_code, 0) << result().err;
   TempDir again;
-  const CliResult r = run_smg("report " + quote(source_path("scenarios/example1.toml")) + " --out " +
+  const CliResult r = run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) + " --out " +
                               quote(again / "r") + " --quiet --pdf");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::size_t compared = 0;
@@ -406,7 +406,7 @@ TEST_F(ReportCommand, ReportIsByteReproducibleFiguresIncluded) {
 // A scenario with [units] and a [baseline] flat price: every axis and table says the units.
 TEST_F(ReportCommand, UnitsOfTheScenarioOnTablesAndAxes) {
   TempDir dir;
-  write_text(dir / "units.toml", read_text(source_path("scenarios/example1.toml")) +
+  write_text(dir / "units.toml", read_text(source_path("scenarios/example2_50_users.toml")) +
                                      "\n[units]\nenergy = \"kWh\"\nmoney = \"EUR\"\nstage_length = \"1 h\"\n"
                                      "\n[baseline]\nflat_price = 1.05\n");
   const CliResult r = run_smg("report " + quote(dir / "units.toml") + " --out " + quote(dir / "r") + " --quiet");
@@ -497,8 +497,8 @@ TEST_F(ReportCommand, HeadlessChromiumRendersThePageWithItsImages) {
 
 TEST_F(ReportCommand, FipIsLeftOutAboveTheUserLimitAndThePageSaysSo) {
   TempDir dir;
-  const CliResult r = run_smg("report " + quote(source_path("scenarios/example1.toml")) + " --out " + quote(dir / "r") +
-                              " --fip-max-users 49 --quiet");
+  const CliResult r = run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) + " --out " +
+                              quote(dir / "r") + " --fip-max-users 49 --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(dir / "r/fip"));
   EXPECT_FALSE(fs::exists(dir / "r/figures/fip_convergence.png"));
@@ -512,8 +512,8 @@ TEST_F(ReportCommand, AFailingPlotterLeavesTheEarlierReportAsItWas) {
   write_text(dir / "broken.py", "import sys\nprint('broken plotter', file=sys.stderr)\nsys.exit(2)\n");
   fs::create_directories(dir / "r");
   write_text(dir / "r/index.html", "an old page");
-  const CliResult r = run_smg("report " + quote(source_path("scenarios/example1.toml")) + " --out " + quote(dir / "r") +
-                              " --plotter " + quote(dir / "broken.py") + " --quiet");
+  const CliResult r = run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) + " --out " +
+                              quote(dir / "r") + " --plotter " + quote(dir / "broken.py") + " --quiet");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("broken plotter"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("smg: error: the plotting script"), std::string::npos) << r.err;
@@ -527,7 +527,7 @@ TEST_F(ReportCommand, AFailingPlotterLeavesTheEarlierReportAsItWas) {
 
 TEST_F(ReportCommand, BadInputWritesNothing) {
   TempDir dir;
-  const std::string example = quote(source_path("scenarios/example1.toml"));
+  const std::string example = quote(source_path("scenarios/example2_50_users.toml"));
   struct Case {
     std::string args, message;
   };
@@ -586,10 +586,10 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
       no_dv += line.substr(0, cut) + "\n";
     }
   }
-  // Learning results of a short smg learn run on Example 2, broken the same way.
+  // Learning results of a short smg learn run on Example 3, broken the same way.
   TempDir learned;
-  const CliResult learn = run_smg("learn " + quote(source_path("scenarios/example2.toml")) + " --iterations 20 --out " +
-                                  quote(learned / "learn"));
+  const CliResult learn = run_smg("learn " + quote(source_path("scenarios/example3_3_users.toml")) +
+                                  " --iterations 20 --out " + quote(learned / "learn"));
   ASSERT_EQ(learn.exit_code, 0) << learn.err;
   const std::string actions = read_text(learned / "learn/action_probabilities.csv");
   std::string bad_probability = actions;
@@ -608,14 +608,14 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
        {"learn/nashconv.csv: has no column nashconv"}},
       {"negative NashConv",
        "learn/nashconv.csv",
-       "iteration,nashconv,method\n0,1,m\n1,0.5,m\n2,-0.1,m\n",
+       "iteration,nashconv_sum_over_users,nashconv_mean_per_user,method\n0,3,1,m\n1,1.5,0.5,m\n2,-0.3,-0.1,m\n",
        "--learn {}/learn --figures nashconv",
-       {"learn/nashconv.csv: line 4, column nashconv: NashConv -0.1 is negative"}},
+       {"learn/nashconv.csv: line 4, column nashconv_mean_per_user: NashConv -0.1 is negative"}},
       {"NashConv not a number",
        "learn/nashconv.csv",
-       "iteration,nashconv,method\n0,x,m\n",
+       "iteration,nashconv_sum_over_users,nashconv_mean_per_user,method\n0,3,x,m\n",
        "--learn {}/learn --figures nashconv",
-       {"learn/nashconv.csv: line 2, column nashconv: \"x\" is not a finite number"}},
+       {"learn/nashconv.csv: line 2, column nashconv_mean_per_user: \"x\" is not a finite number"}},
       {"missing nashconv.csv",
        "learn/nashconv.csv",
        "",
@@ -635,11 +635,11 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
        "learn/action_probabilities.csv",
        lost_row,
        "--learn {}/learn --figures action_probabilities",
-       {"learn/action_probabilities.csv: user 1, t 1, level 1, b 0: action (0, 0) is not recorded at the same "
+       {"learn/action_probabilities.csv: class 1, t 1, level 1, b 0: action (0, 0) is not recorded at the same "
         "iterations"}},
       {"action_probabilities.csv without column b",
        "learn/action_probabilities.csv",
-       "iteration,user,t,level,omega,d,c,probability\n0,1,1,1,2,0,0,1\n",
+       "iteration,class,t,level,omega,d,c,probability\n0,1,1,1,2,0,0,1\n",
        "--learn {}/learn --figures action_probabilities",
        {"learn/action_probabilities.csv: has no column b"}},
       {"missing stages.csv", "solve/stages.csv", "", "--solve {}/solve", {"solve/stages.csv: is missing"}},
@@ -718,15 +718,15 @@ TEST_F(ReportCommand, PlottingScriptRejectsBadArguments) {
   EXPECT_FALSE(fs::exists("/tmp/unused-smg-figures"));
 }
 
-// smg report on the storage scenarios: Example 2 (storage, linear utility: G2 on the lifted
-// game and FP + MDP) and Example 3 (a utility table: FP + MDP only, G2 left out).
+// smg report on the storage scenarios: Example 3 (storage, linear utility: G2 on the lifted
+// game and FP + MDP) and Example 5 (a utility table: FP + MDP only, G2 left out).
 class ReportLearning : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = std::make_unique<TempDir>();
-    example2_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example2.toml")) +
+    example2_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example3_3_users.toml")) +
                                                     " --out " + quote(dir_->path() / "r2") + " --seed 3 --quiet"));
-    example3_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example3.toml")) +
+    example3_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example5_2_users.toml")) +
                                                     " --out " + quote(dir_->path() / "r3") + " --quiet"));
   }
   static void TearDownTestSuite() {
@@ -748,9 +748,9 @@ std::unique_ptr<CliResult> ReportLearning::example2_;
 std::unique_ptr<CliResult> ReportLearning::example3_;
 
 const std::vector<std::string> kLearningFigures = {"figures/nashconv.png", "figures/action_probabilities.png"};
-const std::vector<std::string> kLearningFiles = {"learn/learn.json", "learn/nashconv.csv",
-                                                 "learn/action_probabilities.csv", "learn/policy.csv",
-                                                 "learn/policy.json"};
+const std::vector<std::string> kLearningFiles = {"learn/learn.json",  "learn/nashconv.csv",
+                                                 "learn/classes.csv", "learn/action_probabilities.csv",
+                                                 "learn/policy.csv",  "learn/policy.json"};
 
 void expect_learning_report(const fs::path& report) {
   for (const std::string& f : kLearningFiles) EXPECT_TRUE(fs::is_regular_file(report / f)) << f;
@@ -767,15 +767,19 @@ void expect_learning_report(const fs::path& report) {
   // The final NashConv on the page is the last row of learn/nashconv.csv.
   const auto trace = read_csv(report / "learn/nashconv.csv");
   ASSERT_GE(trace.size(), 3u);
-  EXPECT_EQ(trace.front(), (std::vector<std::string>{"iteration", "nashconv", "method"}));
+  EXPECT_EQ(trace.front(),
+            (std::vector<std::string>{"iteration", "nashconv_sum_over_users", "nashconv_mean_per_user", "method"}));
   EXPECT_EQ(trace.back()[0], "1000");  // the default --learn-iterations
-  const std::string final_row =
-      fmt::format("<tr><th>final NashConv (iteration 1000) (money, units of the scenario)</th><td>{:.6g}</td></tr>",
-                  std::stod(trace.back()[1]));
+  const double sum = std::stod(trace.back()[1]), mean = std::stod(trace.back()[2]);
+  const std::string final_row = fmt::format(
+      "<tr><th>final NashConv (iteration 1000): per user / summed over users (money, units of the scenario)</th>"
+      "<td>{:.6g} / {:.6g}</td></tr>",
+      mean, sum);
   EXPECT_NE(html.find(final_row), std::string::npos) << final_row;
-  EXPECT_NE(html.find("<td>" + trace.back()[2] + "</td>"), std::string::npos) << trace.back()[2];
-  EXPECT_NE(html.find("final NashConv " + fmt::format("{:.6g}", std::stod(trace.back()[1])) + " at iteration 1000"),
-            std::string::npos);
+  EXPECT_NE(html.find("<td>" + trace.back()[3] + "</td>"), std::string::npos) << trace.back()[3];
+  EXPECT_NE(
+      html.find(fmt::format("final NashConv {:.6g} per user ({:.6g} summed over users) at iteration 1000", mean, sum)),
+      std::string::npos);
   // No "left out" note about learning any more.
   EXPECT_EQ(html.find("learning panels"), std::string::npos);
 }
@@ -793,7 +797,7 @@ TEST_F(ReportLearning, Example2HasTheLearningFiguresAndTheDemandGame) {
 TEST_F(ReportLearning, Example2LearnsExactlyAsSmgLearn) {
   ASSERT_EQ(example2().exit_code, 0) << example2().err;
   TempDir learn;
-  const CliResult r = run_smg("learn " + quote(source_path("scenarios/example2.toml")) +
+  const CliResult r = run_smg("learn " + quote(source_path("scenarios/example3_3_users.toml")) +
                               " --iterations 1000 --seed 3 --out " + quote(learn / "l") + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const std::string& f : kLearningFiles) {
@@ -819,8 +823,8 @@ TEST_F(ReportLearning, Example3WithAUtilityTableLeavesOutTheDemandGame) {
 TEST_F(ReportLearning, ReportsAreByteReproducible) {
   ASSERT_EQ(example3().exit_code, 0) << example3().err;
   TempDir again;
-  const CliResult r =
-      run_smg("report " + quote(source_path("scenarios/example3.toml")) + " --out " + quote(again / "r3") + " --quiet");
+  const CliResult r = run_smg("report " + quote(source_path("scenarios/example5_2_users.toml")) + " --out " +
+                              quote(again / "r3") + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"index.html", "learn/nashconv.csv", "learn/action_probabilities.csv", "learn/learn.json"})
     EXPECT_EQ(read_text(again / "r3" / f), read_text(dir() / "r3" / f)) << f;
@@ -828,8 +832,8 @@ TEST_F(ReportLearning, ReportsAreByteReproducible) {
 
 TEST_F(ReportLearning, BadLearnIterationsWriteNothing) {
   TempDir d;
-  const CliResult r = run_smg("report " + quote(source_path("scenarios/example3.toml")) + " --out " + quote(d / "r") +
-                              " --learn-iterations 0");
+  const CliResult r = run_smg("report " + quote(source_path("scenarios/example5_2_users.toml")) + " --out " +
+                              quote(d / "r") + " --learn-iterations 0");
   EXPECT_EQ(r.exit_code, 2);  // bad usage
   EXPECT_NE(r.err.find("--learn-iterations: value 0 is not allowed, must be ≥ 1"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d / "r"));

@@ -60,9 +60,7 @@ Json learn_metadata(const Scenario& scenario, const app::LearnResult& result) {
                {"belief_step_exponent", o.belief_step_exponent},
                {"nashconv", o.nashconv ? to_string(o.nashconv_options.best_response) : std::string("none")},
                {"nashconv_node_limit", o.nashconv_options.node_limit}};
-  Json users = Json::array();
-  for (std::size_t i : result.track_users) users.push_back(i + 1);
-  options["track_users"] = result.track_users_given ? Json(users) : Json("auto");
+  options["track_users"] = result.track_users ? Json(*result.track_users) : Json("auto");
   options["evaluation"] = evaluation_options_json(result.evaluation_options);
   return metadata_json(scenario, std::move(options));
 }

@@ -21,23 +21,24 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// The action-probability figure shows at most this many users, each at this many stages.
-constexpr std::size_t kActionFigureUsers = 8;
+/// The action-probability figure shows at most this many classes, each at this many stages.
+constexpr std::size_t kActionFigureClasses = 8;
 constexpr std::size_t kActionFigureStages = 3;
 
 /// The states of the action-probability figure, as the plotter's --action-states
-/// U:T:LEVEL:B,... (1-based): for each user with traces (those learn tracked), the stages
-/// where its policy changed the most (tracked_users.hpp), each at the storage level the final
-/// policy reaches most often there; in user and stage order.
+/// C:T:LEVEL:B,... (1-based class): for each class with traces (those learn tracked), the
+/// stages where its policy changed the most (tracked_users.hpp), each at the storage level the
+/// final policy reaches most often there; in class and stage order.
 std::string action_states(const StorageGame& game, const FictitiousPlayResult& learned) {
-  std::vector<std::size_t> users;
+  std::vector<std::size_t> classes;
   for (const ActionTrace& trace : learned.traces)
-    if (std::find(users.begin(), users.end(), trace.state.user) == users.end()) users.push_back(trace.state.user);
-  std::sort(users.begin(), users.end());
-  if (users.size() > kActionFigureUsers) users.resize(kActionFigureUsers);
+    if (std::find(classes.begin(), classes.end(), trace.state.class_index) == classes.end())
+      classes.push_back(trace.state.class_index);
+  std::sort(classes.begin(), classes.end());
+  if (classes.size() > kActionFigureClasses) classes.resize(kActionFigureClasses);
   std::string out;
   const int L = game.levels();
-  for (std::size_t i : users) {
+  for (std::size_t i : classes) {
     const std::vector<double> where = storage_distribution(game, learned.policy, i);
     const int B = game.storage_levels(i);
     // Per stage, the trace at the most reached b.
@@ -45,7 +46,7 @@ std::string action_states(const StorageGame& game, const FictitiousPlayResult& l
     std::vector<double> reach(at.size(), -1);
     for (const ActionTrace& trace : learned.traces) {
       const TrackedState& s = trace.state;
-      if (s.user != i) continue;
+      if (s.class_index != i) continue;
       const double r = where[static_cast<std::size_t>((s.t * L + s.level) * B + s.b)];
       if (r > reach[static_cast<std::size_t>(s.t)]) reach[static_cast<std::size_t>(s.t)] = r, at[s.t] = &trace;
     }
@@ -116,6 +117,7 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   page.equilibrium = equilibrium;
   page.learning = learning;
   page.learning_values = learned ? &learned->evaluation : nullptr;
+  page.learning_game = learned ? &learned->game : nullptr;
   page.learning_seed = fip_seed;
   page.fip = fip;
   page.pricing = pricing;
@@ -206,9 +208,10 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
           "Renewable surplus: at {} of the {} stage games the users take less than the renewable energy, so "
           "controllable generation D − e is negative (energy curtailed or sold on).{}",
           k, equilibrium->outcomes.size(),
-          scenario.leader ? " U counts it as income: the term −C·(D − e) of the leader's payoff (SPEC 2.3) is then "
-                            "positive, as if the surplus were sold at the unit cost C."
-                          : ""));
+          scenario.leader
+              ? " U counts it as income: the term −C·(D − e) of the leader's payoff (docs/model.md 2.3) is then "
+                "positive, as if the surplus were sold at the unit cost C."
+              : ""));
   if (pricing)
     if (const PricingGridEdge edge = best_on_grid_edge(*pricing); edge.any())
       page.warnings.push_back(fmt::format(
@@ -217,27 +220,31 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
           edge.describe()));
   if (learned) {
     const NashConvPoint* last = learning->nashconv.empty() ? nullptr : &learning->nashconv.back();
+    const ReportedNashConv final_nc =
+        last ? reported_nashconv(last->sum_over_users, last->mean_per_user) : ReportedNashConv{};
     figure("nashconv", "NashConv of FP + MDP against iteration",
            fmt::format(
-               "NashConv (the sum over users of what a best response would gain) of the averaged policy π^(k+1) "
+               "NashConv per user (the mean over users of what a best response would gain; the sum over users "
+               "is in learn/nashconv.csv too) of the averaged policy π^(k+1) "
                "after k iterations of fictitious play with MDP best responses ({} variant, seed {}, checkpoints {}); "
                "log scales, iteration 0 is the uniform start. {} From learn/nashconv.csv.",
                to_string(learning->variant), fip_seed, learning->schedule,
-               last ? fmt::format("Best responses: {}; final NashConv {:.6g} at iteration {}.", last->method,
-                                  last->value, last->iteration)
+               last ? fmt::format("Best responses: {}; final NashConv {:.6g} per user ({:.6g} summed over users) "
+                                  "at iteration {}.",
+                                  last->method, final_nc.mean_per_user, final_nc.sum_over_users, last->iteration)
                     : std::string("NashConv was not computed.")));
-    std::string users;
-    for (std::size_t i : learned->track_users) users += fmt::format("{}{}", users.empty() ? "" : ", ", i + 1);
+    std::string tracked;
+    for (std::size_t i : learned->tracked_classes) tracked += fmt::format("{}{}", tracked.empty() ? "" : ", ", i + 1);
     figure("action_probabilities", "Action-probability trajectories of FP + MDP",
-           fmt::format("The users followed — {} ({}) — each at the stages where its policy changed the most, at the "
-                       "stage's likeliest renewable level ω and the storage level b the final policy reaches most "
-                       "often: the probability of each action (demand d, consumption c) under the averaged policy "
-                       "against iteration; actions that never reach 0.1 after the uniform start are summed "
-                       "(dashed). From learn/action_probabilities.csv.",
-                       users,
-                       learned->track_users_given
-                           ? "as asked by --track-users"
-                           : "the users whose policy changed the most, the most changed of every storage class "
+           fmt::format("The classes of identical users followed — {} ({}) — each at the stages where its policy "
+                       "changed the most, at the stage's likeliest renewable level ω and the storage level b the "
+                       "final policy reaches most often: the probability of each action (demand d, consumption c) "
+                       "under the averaged policy against iteration; actions that never reach 0.1 after the uniform "
+                       "start are summed (dashed). From learn/action_probabilities.csv.",
+                       tracked,
+                       learned->track_users
+                           ? "the classes of the users asked by --track-users"
+                           : "the classes whose policy changed the most, the most changed of every storage class "
                              "among them"));
     // The storage figure (expected state of charge and charge/discharge per stage and storage
     // class, from learn/) belongs here, beside the learning panels: issue 10 builds it.
@@ -311,10 +318,12 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   if (learned) {
     page.files.push_back(
         {"learn/learn.json", "FP + MDP: NashConv trace, values and evaluation of the final policy, the options"});
-    page.files.push_back({"learn/nashconv.csv", "NashConv per checkpoint and the best responses used"});
+    page.files.push_back(
+        {"learn/nashconv.csv", "NashConv per checkpoint (summed over users and per user) and the best responses used"});
+    page.files.push_back({"learn/classes.csv", "the classes of identical users: count, parameters, final value"});
     page.files.push_back(
         {"learn/action_probabilities.csv", "every action's probability at the tracked states, per checkpoint"});
-    page.files.push_back({"learn/policy.csv", "the final averaged policy (actions with p > 0)"});
+    page.files.push_back({"learn/policy.csv", "the final averaged policy per class (actions with p > 0)"});
     page.files.push_back({"learn/policy.json", "the same policy, readable by smg evaluate --policy"});
   }
   write_file_atomically(dir / "index.html", report_html(page));

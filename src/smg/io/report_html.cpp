@@ -104,8 +104,8 @@ void scenario_section(Html& h, const ReportPage& page) {
   }
   std::vector<double> forecast;
   for (int t = 0; t < chain.stages(); ++t) forecast.push_back(chain.forecast(t));
-  h.row("stages T", u.stage.empty() ? fmt::format("{}", chain.stages())
-                                     : fmt::format("{} (each {})", chain.stages(), u.stage));
+  h.row("stages T",
+        u.stage.empty() ? fmt::format("{}", chain.stages()) : fmt::format("{} (each {})", chain.stages(), u.stage));
   h.row("renewable forecast ê^t" + in(u.energy), list(forecast));
   h.row("forecast-error levels Ω" + in(u.energy), list(chain.level_values()));
   h.row("initial distribution p¹", list(chain.initial()));
@@ -141,7 +141,7 @@ void numbers_section(Html& h, const ReportPage& page) {
   std::vector<std::string> head{"", "equilibrium at the scenario's prices"};
   std::vector<std::vector<std::string>> rows{{"prices"},
                                              {"solver"},
-                                             {"NE gap (max over stage games)" + in(u.money)},
+                                             {"NE gap, the max over stage games" + in(u.money)},
                                              {"leader payoff U" + in(u.money)},
                                              {"expected potential Σ Pr·φ" + in(u.money)},
                                              {"FIP iterations"}};
@@ -217,14 +217,14 @@ void demand_response_section(Html& h, const ReportPage& page) {
   h.raw("</table>\n<ul class=\"notes\">\n");
   if (const app::DemandResponse* d = page.demand_response)
     h.element("li", d->flat_price_given
-                        ? fmt::format("The flat tariff charges {:g} {} for every unit at every stage, the scenario's "
+                        ? fmt::format("The flat tariff charges {:g}{} for every unit at every stage, the scenario's "
                                       "[baseline] flat_price.",
-                                      d->flat_price, u.price)
-                        : fmt::format("The flat tariff charges {:.6g} {} for every unit at every stage: the "
+                                      d->flat_price, in(u.price))
+                        : fmt::format("The flat tariff charges {:.6g}{} for every unit at every stage: the "
                                       "revenue-neutral price, the real-time equilibrium's expected revenue over its "
                                       "expected energy (what its energy would cost at one flat price). Each user "
                                       "answers it alone: dmax if θ_i > the price, else dmin.",
-                                      d->flat_price, u.price));
+                                      d->flat_price, in(u.price)));
   h.element("li",
             "Expectations are over the renewable chain from p¹; the peak is the largest expected demand of a stage, "
             "the average its mean over the stages.");
@@ -247,15 +247,23 @@ void learning_section(Html& h, const ReportPage& page) {
   if (!r.nashconv.empty()) {
     const NashConvPoint& first = r.nashconv.front();
     const NashConvPoint& last = r.nashconv.back();
-    h.row(fmt::format("NashConv at iteration {} (start){}", first.iteration, in(u.money)), num(first.value));
-    h.row(fmt::format("final NashConv (iteration {}){}", last.iteration, in(u.money)), num(last.value));
+    for (const NashConvPoint* p : {&first, &last}) {
+      const ReportedNashConv nc = reported_nashconv(p->sum_over_users, p->mean_per_user);
+      h.row((p == &first ? fmt::format("NashConv at iteration {} (start): per user / summed over users", p->iteration)
+                         : fmt::format("final NashConv (iteration {}): per user / summed over users", p->iteration)) +
+                in(u.money),
+            num(nc.mean_per_user) + " / " + num(nc.sum_over_users));
+    }
     h.row("best responses of NashConv", last.method);
   }
+  const StorageGame& game = *page.learning_game;
+  h.row("classes of identical users", fmt::format("{} ({} users)", game.classes(), game.users()));
   const std::size_t shown = std::min<std::size_t>(v.values.size(), 8);
   for (std::size_t i = 0; i < shown; ++i)
-    h.row(fmt::format("value V_{} of the final policy{}", i + 1, in(u.money)),
+    h.row(fmt::format("value of the final policy to a member of class {} ({} user{}){}", i + 1, game.count(i),
+                      game.count(i) == 1 ? "" : "s", in(u.money)),
           v.exact ? num(v.values[i]) : fmt::format("{} ± {:.2g}", num(v.values[i]), v.value_standard_errors[i]));
-  if (v.values.size() > shown) h.row("values of the other users", "in learn/learn.json");
+  if (v.values.size() > shown) h.row("values of the other classes", "in learn/learn.json and learn/classes.csv");
   if (v.leader_payoff) h.row("leader payoff U of the final policy" + in(u.money), num(v.leader_payoff));
   h.row("evaluation of the final policy",
         fmt::format("{}{}", to_string(v.method), v.exact ? " (exact)" : " (Monte Carlo)"));
@@ -340,8 +348,9 @@ std::string html_escape(std::string_view text) {
 std::string report_html(const ReportPage& page) {
   SMG_CHECK(page.scenario != nullptr && (page.equilibrium != nullptr || page.learning != nullptr), "{}",
             "a report page needs a scenario and an equilibrium or a learning result");
-  SMG_CHECK((page.learning == nullptr) == (page.learning_values == nullptr), "{}",
-            "a learning result on a report page needs its evaluation");
+  SMG_CHECK((page.learning == nullptr) == (page.learning_values == nullptr) &&
+                (page.learning == nullptr) == (page.learning_game == nullptr),
+            "{}", "a learning result on a report page needs its evaluation and its game");
   Html h;
   const std::string title = "smg report: " + page.scenario->name;
   h.raw("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");

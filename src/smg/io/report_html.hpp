@@ -44,6 +44,7 @@ struct ReportPage {
   const PricingSearchResult* pricing = nullptr;        ///< the (α, β) grid search, if run
   const FictitiousPlayResult* learning = nullptr;      ///< FP + MDP on the storage game G1, if run
   const ProfileEvaluation* learning_values = nullptr;  ///< its final policy evaluated (with `learning`)
+  const StorageGame* learning_game = nullptr;          ///< the game it learned (with `learning`)
   std::uint64_t learning_seed = 1;
   const std::vector<app::TariffIndicators>* indicators = nullptr;  ///< demand response, if any
   const app::DemandResponse* demand_response = nullptr;            ///< the flat-tariff baseline, if any

@@ -11,7 +11,7 @@ namespace {
 
 class PolicyFile : public ::testing::Test {
  protected:
-  const Scenario scenario = load_scenario(testing::source_path("scenarios/example2.toml"));
+  const Scenario scenario = load_scenario(testing::source_path("scenarios/example3_3_users.toml"));
   const StorageGame game{scenario};
 
   std::string message_of(const std::string& text) const {
@@ -22,7 +22,7 @@ class PolicyFile : public ::testing::Test {
     }
     return "";
   }
-  Json uniform() const { return policy_json(game, Policy::uniform(game)); }
+  Json uniform() const { return policy_json(game, Policy::uniform(game), nullptr); }
 };
 
 TEST_F(PolicyFile, AWrittenPolicyReadsBack) {
@@ -55,7 +55,7 @@ TEST_F(PolicyFile, AWrongFieldTypeNamesTheFileAndTheKey) {
   doc = uniform();
   Json& action = doc["policy"][0]["states"][0]["actions"][0];
   action["d"] = action["d"].get<std::int64_t>() + (std::int64_t{1} << 32);
-  EXPECT_NE(message_of(doc.dump()).find("is not feasible at b = 0 for user 1"), std::string::npos);
+  EXPECT_NE(message_of(doc.dump()).find("is not feasible at b = 0 for class 1"), std::string::npos);
 }
 
 // A policy nesting arrays tens of thousands deep (120 KB) ended in a segmentation fault.

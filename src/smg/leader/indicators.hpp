@@ -1,12 +1,12 @@
 #pragma once
 // The standard demand-response indicators of a tariff and the users' response to it, from
-// its stage games (t, e) with their reach probabilities Pr(t, e) (SPEC 2.3, 3.4):
+// its stage games (t, e) with their reach probabilities Pr(t, e) (docs/model.md 2.3, 3.4):
 //   E[D^t], E[P^t]  Σ_e Pr(t, e)·D(t, e) and Σ_e Pr(t, e)·P(t, e): the expected load curve and price
 //   peak            max_t E[D^t] (the first stage on a tie)
 //   PAR             peak / average, average = (1/T)·Σ_t E[D^t]
 //   energy          Σ_{t,e} Pr·D: what the users buy over the horizon, in expectation
 //   revenue         Σ_{t,e} Pr·P·D: the aggregator's expected income from the users
-//   U               the leader's payoff (SPEC 2.3), with leader costs
+//   U               the leader's payoff (docs/model.md 2.3), with leader costs
 //   users' value    Σ_i V_i
 //   surplus         Σ_{t,e} Pr·max(e − D, 0): renewable energy the users do not take (curtailed or
 //                   sold on; U counts it as negative controllable generation, −C·(D − e) > 0)

@@ -1,12 +1,14 @@
 #pragma once
-// The followers (SPEC 2.4): users described in groups (a count and parameters, θ as a
-// list, one value, or a seeded distribution) and expanded into flat per-user arrays
-// (struct of arrays) that the solvers read.
+// The followers (docs/model.md 2.4): users described in groups (a count and parameters; θ as a
+// list, one value, a histogram of values with counts, a seeded distribution, or a
+// distribution discretised into K classes) and expanded into flat per-user arrays (struct
+// of arrays) that the solvers read. The storage game groups identical users into classes.
 
 #include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace smg {
@@ -16,21 +18,30 @@ namespace smg {
 /// double (1.8e308) that every sum over users, stages and iterations stays finite.
 inline constexpr double kMaxPayoff = 1e200;
 
-/// θ drawn from a named distribution with its own seed.
+/// θ from a named distribution: drawn per user with its own seed, or (classes > 0)
+/// discretised into `classes` equal-probability bins, each at its conditional mean with an
+/// equal share of the group's users (the first count % classes bins one more).
 struct ThetaDistribution {
   enum class Kind { Uniform, Normal };
   Kind kind = Kind::Uniform;
   double first = 0;   ///< uniform: low;  normal: mean
   double second = 0;  ///< uniform: high; normal: standard deviation (truncated to θ > 0)
   std::uint64_t seed = 0;
+  std::int64_t classes = 0;  ///< > 0: discretised into this many classes (no seed); 0: drawn
+
+  /// The discretised classes for `count` users: (θ, users) per bin, by increasing θ.
+  /// Needs classes ≥ 1 (validated).
+  std::vector<std::pair<double, std::int64_t>> discretise(std::int64_t count) const;
 };
 
 /// One [[users]] entry of a scenario.
 struct UserGroup {
   std::int64_t count = 1;
-  std::vector<double> theta;                            ///< `count` values, or one shared value
+  std::vector<double> theta;  ///< `count` values, or one shared value
+  /// With `theta`: a histogram, counts[k] users at θ = theta[k] (Σ counts = count).
+  std::vector<std::int64_t> counts;
   std::optional<ThetaDistribution> theta_distribution;  ///< instead of `theta`
-  /// General utility H(0..cmax) (SPEC 5.4), instead of θ: exactly one of the two is given.
+  /// General utility H(0..cmax) (docs/model.md 5.4), instead of θ: exactly one of the two is given.
   std::vector<double> utility;
   std::int32_t dmin = 0;
   std::int32_t dmax = 0;
@@ -39,7 +50,7 @@ struct UserGroup {
   std::int32_t initial_storage = 0;
   std::string key = "users[0]";  ///< where the group is, for messages
 
-  /// Throws smg::Error (keys "users[2].theta", …) on any rule of SPEC 2.4 broken.
+  /// Throws smg::Error (keys "users[2].theta", …) on any rule of docs/model.md 2.4 broken.
   void validate() const;
 };
 
@@ -47,7 +58,7 @@ struct UserGroup {
 struct Population {
   std::vector<double> theta;  ///< θ_i; 0 for a user with a utility table
   std::vector<std::int32_t> dmin, dmax, bmax, cmax, initial_storage;
-  /// General utilities (SPEC 5.4): empty when every user is linear; else per user an index
+  /// General utilities (docs/model.md 5.4): empty when every user is linear; else per user an index
   /// into `utility_tables` (H(0..cmax)), or −1 for linear H(c) = θ·c.
   std::vector<std::int32_t> utility_index;
   std::vector<std::vector<double>> utility_tables;

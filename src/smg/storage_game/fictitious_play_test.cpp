@@ -24,7 +24,7 @@ FictitiousPlayOptions thousand_iterations(FictitiousPlayVariant variant, double 
 
 double nashconv_at(const FictitiousPlayResult& r, std::int64_t k) {
   for (const NashConvPoint& p : r.nashconv)
-    if (p.iteration == k) return p.value;
+    if (p.iteration == k) return p.mean_per_user;
   ADD_FAILURE() << "no checkpoint at iteration " << k;
   return 0;
 }
@@ -47,7 +47,7 @@ TEST(FictitiousPlay, CheckpointSchedulesDoNotOverflow) {
 }
 
 TEST(FictitiousPlay, CheckpointsBeyondTheMemoryBudgetAreRefusedBeforeStarting) {
-  const StorageGame game(load_scenario(testing::source_path("scenarios/example2.toml")));
+  const StorageGame game(load_scenario(testing::source_path("scenarios/example3_3_users.toml")));
   FictitiousPlayOptions o;
   o.iterations = std::int64_t{1} << 50;
   o.checkpoint_every = 1;
@@ -61,14 +61,14 @@ TEST(FictitiousPlay, CheckpointsBeyondTheMemoryBudgetAreRefusedBeforeStarting) {
 }
 
 TEST(FictitiousPlay, NashConvDecreasesTowardZeroOnExample2) {
-  const Scenario s = load_scenario(testing::source_path("scenarios/example2.toml"));
+  const Scenario s = load_scenario(testing::source_path("scenarios/example3_3_users.toml"));
   const StorageGame game(s);
   for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {
     const FictitiousPlayResult r = fictitious_play(game, thousand_iterations(variant));
     ASSERT_EQ(r.nashconv.size(), r.checkpoints.size());
     for (const NashConvPoint& p : r.nashconv) {
       EXPECT_TRUE(p.certificate);
-      EXPECT_GE(p.value, 0);
+      EXPECT_GE(p.mean_per_user, 0);
     }
     const double n0 = nashconv_at(r, 0), n1 = nashconv_at(r, 1), n10 = nashconv_at(r, 10), n100 = nashconv_at(r, 100),
                  n1000 = nashconv_at(r, 1000);
@@ -78,7 +78,7 @@ TEST(FictitiousPlay, NashConvDecreasesTowardZeroOnExample2) {
     EXPECT_GT(n100, n1000);
     EXPECT_LT(n1000, 0.02) << to_string(variant);
     // The averaged policy stays a distribution at every state.
-    for (std::size_t i = 0; i < game.users(); ++i)
+    for (std::size_t i = 0; i < game.classes(); ++i)
       for (int b = 0; b < game.storage_levels(i); ++b) {
         const double* pi = r.policy.probability.data() + game.probability_index(i, 1, 0, b);
         double sum = 0;
@@ -89,7 +89,7 @@ TEST(FictitiousPlay, NashConvDecreasesTowardZeroOnExample2) {
 }
 
 TEST(FictitiousPlay, IsReproducibleAndTheSeedMatters) {
-  const Scenario s = load_scenario(testing::source_path("scenarios/example2.toml"));
+  const Scenario s = load_scenario(testing::source_path("scenarios/example3_3_users.toml"));
   const StorageGame game(s);
   FictitiousPlayOptions o;
   o.iterations = 50;
@@ -106,7 +106,7 @@ TEST(FictitiousPlay, IsReproducibleAndTheSeedMatters) {
 }
 
 TEST(FictitiousPlay, RejectsBadOptions) {
-  const Scenario s = load_scenario(testing::source_path("scenarios/example2.toml"));
+  const Scenario s = load_scenario(testing::source_path("scenarios/example3_3_users.toml"));
   const StorageGame game(s);
   FictitiousPlayOptions o;
   o.iterations = 0;
@@ -119,12 +119,12 @@ TEST(FictitiousPlay, RejectsBadOptions) {
   EXPECT_THROW(fictitious_play(game, o), Error);
 }
 
-// Example 3, checked independently of the library from SPEC 6: against every pure strategy
+// Example 5, checked independently of the library from docs/model.md 6: against every pure strategy
 // of the opponent (on its reachable states), the storage strategy (t=1: d=3, c=2; t=2: d=1,
 // c=2) pays strictly more than every non-storage strategy (c = d at both stages, d at stage
 // 2 free per renewable level).
 TEST(Example3, StorageStrictlyDominatesEveryNonStorageStrategy) {
-  const Scenario s = load_scenario(testing::source_path("scenarios/example3.toml"));
+  const Scenario s = load_scenario(testing::source_path("scenarios/example5_2_users.toml"));
   const StorageGame game(s);
   const double H[] = {0, 0.9, 1.8, 1.8, 1.8};
   const double a1 = 1.0 / (2 * 10 + 1), b1 = 1.5 / (10 + 1);
@@ -184,11 +184,13 @@ TEST(Example3, StorageStrictlyDominatesEveryNonStorageStrategy) {
 }
 
 TEST(Example3, LearnedPolicyStoresAtStage1) {
-  const Scenario s = load_scenario(testing::source_path("scenarios/example3.toml"));
+  const Scenario s = load_scenario(testing::source_path("scenarios/example5_2_users.toml"));
   const StorageGame game(s);
+  ASSERT_EQ(game.classes(), 1u);  // two identical users
+  EXPECT_EQ(game.count(0), 2);
   for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {
     const FictitiousPlayResult r = fictitious_play(game, thousand_iterations(variant));
-    for (std::size_t i = 0; i < 2; ++i) {
+    for (std::size_t i = 0; i < game.classes(); ++i) {
       const int store = find_action(game, i, 0, 3, 2);
       ASSERT_GE(store, 0);
       EXPECT_GT(r.policy.probability[game.probability_index(i, 0, 1, 0) + static_cast<std::size_t>(store)], 0.99);
@@ -202,11 +204,11 @@ TEST(Example3, LearnedPolicyStoresAtStage1) {
   }
 }
 
-// Steps α_k = β_k = k^−0.6 also satisfy Σα = ∞, Σα² < ∞ (SPEC 4.6) and forget the uniform
+// Steps α_k = β_k = k^−0.6 also satisfy Σα = ∞, Σα² < ∞ (docs/model.md 4.6) and forget the uniform
 // start much faster (its weight is Π(1 − α_j) ≈ exp(−k^0.4/0.4)): NashConv ≤ 1e-6 well
-// within 1000 iterations on Example 3 (and on Example 2), by the exact history-tree class.
+// within 1000 iterations on Example 5 (and on Example 3), by the exact history-tree class.
 TEST(Example3, FasterStepsReachNashConvBelowOneMillionth) {
-  for (const char* file : {"scenarios/example3.toml", "scenarios/example2.toml"}) {
+  for (const char* file : {"scenarios/example5_2_users.toml", "scenarios/example3_3_users.toml"}) {
     const Scenario s = load_scenario(testing::source_path(file));
     const StorageGame game(s);
     for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {
@@ -214,7 +216,7 @@ TEST(Example3, FasterStepsReachNashConvBelowOneMillionth) {
       ASSERT_FALSE(r.nashconv.empty());
       EXPECT_EQ(r.nashconv.back().iteration, 1000);
       EXPECT_TRUE(r.nashconv.back().certificate) << r.nashconv.back().method;
-      EXPECT_LE(r.nashconv.back().value, 1e-6) << file << " " << to_string(variant);
+      EXPECT_LE(r.nashconv.back().mean_per_user, 1e-6) << file << " " << to_string(variant);
     }
   }
 }

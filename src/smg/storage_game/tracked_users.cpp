@@ -11,30 +11,35 @@
 namespace smg {
 namespace {
 
-/// An upper bound on the actions (d, c) at one storage level: c ∈ [b + d − bmax, b + d].
-std::size_t action_bound(const Population& users, std::size_t i) {
-  return static_cast<std::size_t>(users.dmax[i] - users.dmin[i] + 1) * static_cast<std::size_t>(users.bmax[i] + 1);
+/// The actions (d, c) of class i summed over its storage levels: the numbers one checkpoint
+/// records per tracked stage.
+std::size_t stage_actions(const StorageGame& game, std::size_t i) {
+  std::size_t actions = 0;
+  for (int b = 0; b < game.storage_levels(i); ++b) actions += static_cast<std::size_t>(game.action_count(i, b));
+  return actions;
 }
 
 }  // namespace
 
-std::vector<std::size_t> storage_classes(const Population& users) {
+std::vector<std::size_t> storage_classes(const StorageGame& game, const Population& users) {
+  SMG_CHECK_EQ(users.size(), game.users());
   using Key = std::tuple<std::int32_t, std::int32_t, std::int32_t, std::int32_t, std::int32_t, std::int32_t>;
   std::map<Key, std::size_t> seen;
-  std::vector<std::size_t> out(users.size());
-  for (std::size_t i = 0; i < users.size(); ++i) {
-    const Key key{users.dmin[i],
-                  users.dmax[i],
-                  users.bmax[i],
-                  users.cmax[i],
-                  users.initial_storage[i],
-                  users.utility_index.empty() ? -1 : users.utility_index[i]};
+  std::vector<std::size_t> out(game.classes());
+  for (std::size_t i = 0; i < game.classes(); ++i) {
+    const std::size_t u = game.first_user(i);
+    const Key key{game.dmin(i),
+                  game.dmax(i),
+                  game.bmax(i),
+                  game.cmax(i),
+                  game.initial_storage(i),
+                  users.utility_index.empty() ? -1 : users.utility_index[u]};
     out[i] = seen.emplace(key, seen.size()).first->second;
   }
   return out;
 }
 
-std::vector<TrackedState> tracked_states(const StorageGame& game, const std::vector<std::size_t>& users) {
+std::vector<TrackedState> tracked_states(const StorageGame& game, const std::vector<std::size_t>& classes) {
   const std::vector<double> reach = game.chain().reach_probabilities();
   const int L = game.levels();
   std::vector<int> likeliest(static_cast<std::size_t>(game.stages()), 0);
@@ -43,34 +48,34 @@ std::vector<TrackedState> tracked_states(const StorageGame& game, const std::vec
       if (reach[static_cast<std::size_t>(t * L + l)] > reach[static_cast<std::size_t>(t * L + likeliest[t])])
         likeliest[t] = l;
   std::vector<TrackedState> out;
-  for (std::size_t i : users) {
-    SMG_CHECK_LT(i, game.users());
+  for (std::size_t i : classes) {
+    SMG_CHECK_LT(i, game.classes());
     for (int t = 0; t < game.stages(); ++t)
       for (int b = 0; b < game.storage_levels(i); ++b) out.push_back({i, t, likeliest[t], b});
   }
   return out;
 }
 
-std::vector<std::size_t> candidate_users(const StorageGame& game, const Population& users, std::size_t checkpoints,
-                                         std::size_t budget) {
-  SMG_CHECK_EQ(users.size(), game.users());
-  const std::vector<std::size_t> cls = storage_classes(users);
-  const std::size_t classes = users.size() ? *std::max_element(cls.begin(), cls.end()) + 1 : 0;
+std::vector<std::size_t> candidate_classes(const StorageGame& game, const Population& users, std::size_t checkpoints,
+                                           std::size_t budget) {
+  const std::vector<std::size_t> cls = storage_classes(game, users);
+  const std::size_t classes = cls.empty() ? 0 : *std::max_element(cls.begin(), cls.end()) + 1;
   std::vector<std::vector<std::size_t>> members(classes);
-  std::vector<double> cost(classes, 0.0);  // numbers recorded per user of the class
-  for (std::size_t i = 0; i < users.size(); ++i) {
+  std::vector<double> cost(classes, 0.0);  // numbers recorded per game class of the storage class
+  for (std::size_t i = 0; i < game.classes(); ++i) {
     if (members[cls[i]].empty())
-      cost[cls[i]] = static_cast<double>(checkpoints) * game.stages() * (users.bmax[i] + 1) * action_bound(users, i);
+      cost[cls[i]] = static_cast<double>(checkpoints) * game.stages() * static_cast<double>(stage_actions(game, i));
     members[cls[i]].push_back(i);
   }
   double all = 0;
   for (std::size_t c = 0; c < classes; ++c) all += cost[c] * static_cast<double>(members[c].size());
   if (all <= static_cast<double>(budget)) {
-    std::vector<std::size_t> every(users.size());
-    for (std::size_t i = 0; i < users.size(); ++i) every[i] = i;
+    std::vector<std::size_t> every(game.classes());
+    for (std::size_t i = 0; i < game.classes(); ++i) every[i] = i;
     return every;
   }
-  // Each class gets an equal share of the budget (at least one user), its users evenly spread.
+  // Each storage class gets an equal share of the budget (at least one class), its classes
+  // evenly spread.
   std::vector<std::size_t> out;
   for (std::size_t c = 0; c < classes; ++c) {
     const double share = static_cast<double>(budget) / static_cast<double>(classes);
@@ -96,45 +101,47 @@ double trace_change(const ActionTrace& trace) {
 
 std::vector<std::pair<std::size_t, double>> policy_changes(const StorageGame& game,
                                                            const FictitiousPlayResult& result) {
-  std::map<std::size_t, std::pair<double, double>> sums;  // user → (Σ weight·change, Σ weight)
-  std::map<std::size_t, std::vector<double>> reach;       // user → Pr(t, l, b) under the final policy
+  std::map<std::size_t, std::pair<double, double>> sums;  // class → (Σ weight·change, Σ weight)
+  std::map<std::size_t, std::vector<double>> reach;       // class → Pr(t, l, b) under the final policy
   const int L = game.levels();
   for (const ActionTrace& trace : result.traces) {
     const TrackedState& s = trace.state;
-    auto it = reach.find(s.user);
-    if (it == reach.end()) it = reach.emplace(s.user, storage_distribution(game, result.policy, s.user)).first;
-    const double w = it->second[static_cast<std::size_t>((s.t * L + s.level) * game.storage_levels(s.user) + s.b)];
-    auto& [weighted, weight] = sums[s.user];
+    auto it = reach.find(s.class_index);
+    if (it == reach.end())
+      it = reach.emplace(s.class_index, storage_distribution(game, result.policy, s.class_index)).first;
+    const double w =
+        it->second[static_cast<std::size_t>((s.t * L + s.level) * game.storage_levels(s.class_index) + s.b)];
+    auto& [weighted, weight] = sums[s.class_index];
     weighted += w * trace_change(trace);
     weight += w;
   }
   std::vector<std::pair<std::size_t, double>> out;
-  for (const auto& [user, sw] : sums) out.emplace_back(user, sw.second > 0 ? sw.first / sw.second : 0.0);
+  for (const auto& [i, sw] : sums) out.emplace_back(i, sw.second > 0 ? sw.first / sw.second : 0.0);
   return out;
 }
 
-std::vector<std::size_t> most_changed_users(const StorageGame& game, const Population& users,
-                                            const FictitiousPlayResult& result, std::size_t count) {
+std::vector<std::size_t> most_changed_classes(const StorageGame& game, const Population& users,
+                                              const FictitiousPlayResult& result, std::size_t count) {
   std::vector<std::pair<std::size_t, double>> change = policy_changes(game, result);
-  // The most changed first; ties to the lower user.
+  // The most changed first; ties to the lower class.
   std::stable_sort(change.begin(), change.end(), [](const auto& x, const auto& y) { return x.second > y.second; });
-  const std::vector<std::size_t> cls = storage_classes(users);
+  const std::vector<std::size_t> cls = storage_classes(game, users);
   std::vector<std::size_t> out;
-  std::vector<char> class_seen(users.size(), 0);
-  for (const auto& [user, value] : change)
-    if (out.size() < count && !class_seen[cls[user]]) {
-      class_seen[cls[user]] = 1;
-      out.push_back(user);
+  std::vector<char> storage_class_seen(game.classes(), 0);
+  for (const auto& [i, value] : change)
+    if (out.size() < count && !storage_class_seen[cls[i]]) {
+      storage_class_seen[cls[i]] = 1;
+      out.push_back(i);
     }
-  for (const auto& [user, value] : change)
-    if (out.size() < count && std::find(out.begin(), out.end(), user) == out.end()) out.push_back(user);
+  for (const auto& [i, value] : change)
+    if (out.size() < count && std::find(out.begin(), out.end(), i) == out.end()) out.push_back(i);
   std::sort(out.begin(), out.end());
   return out;
 }
 
 void keep_traces(FictitiousPlayResult& result, const std::vector<std::size_t>& keep) {
   std::erase_if(result.traces, [&](const ActionTrace& trace) {
-    return std::find(keep.begin(), keep.end(), trace.state.user) == keep.end();
+    return std::find(keep.begin(), keep.end(), trace.state.class_index) == keep.end();
   });
 }
 
