@@ -3,7 +3,15 @@
 # command in bundled_outputs.txt, run by BINARY from the repository root. The committed
 # manifest was made once by the smg of main at 34d5fdb, before the demand-game solver was
 # rewritten for speed (issue 13); bundled_outputs_test.cpp checks that today's smg writes
-# the same bytes. Regenerate only for an intended change of the outputs, from a build of
+# the same bytes. Entries were regenerated for two intended changes since: NashConv in G1 as
+# both the sum over users and the mean per user (issue 8; example3_3_users-*), the
+# scenarios' names in the study's numbering (issue 9; example2_50_users-*, example3_3_users-*),
+# and results that describe themselves (issue 11; every entry): a `metadata` block in every
+# JSON (version without the git revision, scenario file and SHA-256, units, options), `level`
+# beside `omega` in stages (JSON, stages.csv, the table), `on_grid_edge` in price's best point,
+# demands.csv in long format with users.csv, theta.npy and values.npy beside it; checked first
+# by diffing the old outputs against the new ones with exactly these changes undone.
+# Regenerate only for an intended change of the outputs, from a build of
 # main from before that change:
 #   tests/reference/make_bundled_outputs.sh path/to/old/smg > tests/reference/bundled_outputs.sha256
 set -euo pipefail
