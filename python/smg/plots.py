@@ -11,7 +11,7 @@ not the compiled smg module), one function per figure, each returning a matplotl
     demand_response(demand_response)          demand_curve(demand_response, solve, price=None)
     theta_demand(solve, stage=None)           fip_convergence(fip)
     leader_payoff(price)                      nashconv(learn)
-    action_probabilities(learn, states=None)
+    action_probabilities(learn, states=None)  storage_profile(learn)
 
 and save(figure, directory, name, formats) to write it as the report does (PNG at 200 dpi,
 SVG, PDF; the same input gives the same bytes). A malformed or missing file raises
@@ -38,8 +38,12 @@ Figures (written to FIGDIR/NAME.png, and .svg/.pdf with --formats) and the files
                      method; written by smg learn --out)
     action_probabilities
                      LEARN/action_probabilities.csv (iteration,class,t,level,omega,b,d,c,probability)
+    storage_profile  LEARN/storage_profile.csv (per class with a battery or own generation, t and
+                     level: expected state of charge, charge, discharge, losses and their value;
+                     written by smg learn --out for such scenarios)
 
-Without --figures it draws every figure whose inputs were given. Exit status: 0 on
+Without --figures it draws every figure whose inputs were given (storage_profile only if
+LEARN/storage_profile.csv exists). Exit status: 0 on
 success, 2 on a missing or malformed input (the message names the file and what is
 wrong) or a bad argument, 3 if matplotlib is missing.
 """
@@ -59,13 +63,13 @@ import math
 import tempfile
 
 FIGURES = ["stages", "renewables", "demand_response", "demand_curve", "theta_demand", "fip_convergence",
-           "leader_payoff", "nashconv", "action_probabilities"]
+           "leader_payoff", "nashconv", "action_probabilities", "storage_profile"]
 # The folders each figure needs (command-line options).
 SOURCES_OF = {"stages": ["solve"], "renewables": ["solve"], "demand_response": ["demand_response"],
               "demand_curve": ["demand_response", "solve"], "theta_demand": ["solve"], "fip_convergence": ["fip"],
-              "leader_payoff": ["price"], "nashconv": ["learn"], "action_probabilities": ["learn"]}
-# The storage figure (expected state of charge, charge and discharge per stage and storage
-# class, drawn from LEARN/) belongs beside nashconv and action_probabilities: issue 10 adds it.
+              "leader_payoff": ["price"], "nashconv": ["learn"], "action_probabilities": ["learn"],
+              "storage_profile": ["learn"]}
+STORAGE_PROFILE_CLASSES = 6  # classes drawn in the storage-profile figure (the first ones)
 FORMATS = ["png", "svg", "pdf"]
 DPI = 200  # PNG resolution; SVG and PDF are vector
 SCATTER_USERS = 5000  # the θ figure draws a point per user up to this many users
@@ -928,6 +932,104 @@ def action_probabilities(learn, states=None):
     return fig
 
 
+@_style
+def storage_profile(learn):
+    """Per class with a battery or own generation (LEARN/storage_profile.csv; the first
+    STORAGE_PROFILE_CLASSES), two panels: left, a member's expected state of charge at the
+    start of each stage (bold: over the renewable levels; thin: given each level) with the
+    expected charge (up) and discharge (down) as bars and the expected renewable energy E[e^t]
+    on the right axis; right, the expected energy lost per stage (conversion and standing
+    losses), own generation curtailed (stacked, grey), what the lost energy would cost to buy
+    at the stage's expected price and the storage costs paid, with the totals over the horizon
+    in the title."""
+    path = os.path.join(learn, "storage_profile.csv")
+    names = ["class", "count", "bmax", "t", "level", "omega", "e", "probability", "soc", "charge", "discharge",
+             "lost", "curtailed", "generation", "storage_cost", "price", "loss_value"]
+    _, rows = read_csv(path, names)
+    cols = {n: column(path, rows, n) for n in names}
+    for j, p in enumerate(cols["probability"]):
+        if not 0 <= p <= 1 + 1e-9:
+            raise InputError(path, f"line {j + 2}, column probability: {p:g} is not a probability")
+    for n in ("soc", "charge", "discharge", "lost", "curtailed", "generation", "storage_cost"):
+        for j, v in enumerate(cols[n]):
+            if v < -1e-9:
+                raise InputError(path, f"line {j + 2}, column {n}: {v:g} is negative")
+    if not rows:
+        raise InputError(path, "has no rows (no class with a battery or own generation)")
+    units = Units.of(learn)
+    classes = sorted({int(c) for c in cols["class"]})
+    shown = classes[:STORAGE_PROFILE_CLASSES]
+    levels = sorted({w for w in cols["omega"]}, reverse=True)
+    colours = level_colours(levels)
+    fig, axes = _figure(nrows=len(shown), ncols=2, figsize=(11, 2.9 * len(shown) + 0.6), squeeze=False,
+                        gridspec_kw={"width_ratios": [2.2, 1]})
+    for row, c in enumerate(shown):
+        idx = [j for j, k in enumerate(cols["class"]) if int(k) == c]
+        stage_list = sorted({int(cols["t"][j]) for j in idx})
+        by_t = {t: [j for j in idx if int(cols["t"][j]) == t] for t in stage_list}
+
+        def expected(name):
+            return [sum(cols["probability"][j] * cols[name][j] for j in by_t[t]) for t in stage_list]
+
+        soc, charge, discharge = expected("soc"), expected("charge"), expected("discharge")
+        lost, value, cost = expected("lost"), expected("loss_value"), expected("storage_cost")
+        curtailed = expected("curtailed")
+        generation, energy = expected("generation"), expected("e")
+        bmax, count = int(cols["bmax"][idx[0]]), int(cols["count"][idx[0]])
+        ax = axes[row][0]
+        ax.bar(stage_list, charge, width=0.8, color="tab:green", alpha=0.55, label="E[charge]")
+        ax.bar(stage_list, [-x for x in discharge], width=0.8, color="tab:orange", alpha=0.55, label="−E[discharge]")
+        for w in levels:
+            pts = [(int(cols["t"][j]), cols["soc"][j]) for j in idx
+                   if cols["omega"][j] == w and cols["probability"][j] > 0]
+            if pts:
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], lw=0.8, color=colours[w], alpha=0.8,
+                        label=f"E[SoC | {level_label(w)}]")
+        ax.plot(stage_list, soc, lw=2.2, color="black", marker="o", ms=3, label="E[SoC]")
+        if any(g > 0 for g in generation):
+            ax.plot(stage_list, generation, lw=1.2, color="gold", ls="-.", label="own generation E[g]")
+        ax.axhline(0, color="grey", lw=0.6)
+        ax.set_xlim(stage_list[0] - 0.6, stage_list[-1] + 0.6)
+        ax.set_ylabel(f"energy per member\n({units.energy})", fontsize=8)
+        ax.set_title(f"class {c} ({count} member{'s' if count != 1 else ''}, bmax = {bmax}): "
+                     "state of charge and flows per stage", fontsize=9)
+        ax.grid(True, alpha=0.3)
+        twin = ax.twinx()
+        twin.plot(stage_list, energy, lw=1.0, color="tab:blue", ls="--", alpha=0.7,
+                  label="renewables E[e^t] (right)")
+        twin.set_ylabel(f"renewable energy E[e^t]\n({units.energy})", color="tab:blue", fontsize=8)
+        twin.tick_params(axis="y", labelcolor="tab:blue", labelsize=7)
+        handles, labels = ax.get_legend_handles_labels()
+        h2, l2 = twin.get_legend_handles_labels()
+        ax.legend(handles + h2, labels + l2, fontsize=6.5, loc="upper left", ncol=2)
+        ax2 = axes[row][1]
+        ax2.bar(stage_list, lost, width=0.8, color="tab:red", alpha=0.6, label="E[energy lost]")
+        if any(x > 0 for x in curtailed):
+            ax2.bar(stage_list, curtailed, bottom=lost, width=0.8, color="grey", alpha=0.45,
+                    label="E[own generation curtailed]")
+        ax2.set_ylabel(f"energy ({units.energy})", fontsize=8)
+        value_axis = ax2.twinx()
+        value_axis.plot(stage_list, value, color="black", lw=1.4, marker=".", label="its value at E[P]")
+        value_axis.plot(stage_list, cost, color="tab:purple", lw=1.0, ls=":", label="storage costs paid")
+        value_axis.set_ylabel(f"per member ({units.money})", fontsize=8)
+        value_axis.tick_params(labelsize=7)
+        ax2.set_xlim(stage_list[0] - 0.6, stage_list[-1] + 0.6)
+        ax2.set_title(f"lost {sum(lost):.3g}, worth {sum(value):.3g}; storage costs {sum(cost):.3g}; "
+                      f"curtailed {sum(curtailed):.3g}", fontsize=8)
+        h, lab = ax2.get_legend_handles_labels()
+        h2, l2 = value_axis.get_legend_handles_labels()
+        ax2.legend(h + h2, lab + l2, fontsize=6.5, loc="upper left")
+        ax2.grid(True, alpha=0.3)
+        if row == len(shown) - 1:
+            ax.set_xlabel(units.stage_axis())
+            ax2.set_xlabel(units.stage_axis())
+    more = f" (first {len(shown)} of {len(classes)} classes)" if len(shown) < len(classes) else ""
+    fig.suptitle("Batteries under the learned policy: expected state of charge, charge/discharge and the cost of "
+                 f"losses per member{more}", fontsize=10, fontweight="bold")
+    fig.tight_layout()
+    return fig
+
+
 def _draw(name, args):
     """Figure `name` from the command line's folders."""
     if name == "stages":
@@ -983,7 +1085,8 @@ def main(argv=None):
                 if not getattr(args, source):
                     parser.error(f"figure {f} needs --{source.replace('_', '-')}")
     else:
-        wanted = [f for f in FIGURES if all(getattr(args, source) for source in SOURCES_OF[f])]
+        wanted = [f for f in FIGURES if all(getattr(args, source) for source in SOURCES_OF[f])
+                  and (f != "storage_profile" or os.path.isfile(os.path.join(args.learn, "storage_profile.csv")))]
         if not wanted:
             parser.error("nothing to draw: give --solve, --fip, --price, --learn or --demand-response")
 

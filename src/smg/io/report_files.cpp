@@ -14,6 +14,7 @@
 #include "smg/io/storage_files.hpp"
 #include "smg/model/error.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
+#include "smg/storage_game/storage_profile.hpp"
 #include "smg/storage_game/tracked_users.hpp"
 
 namespace smg {
@@ -24,6 +25,8 @@ namespace fs = std::filesystem;
 /// The action-probability figure shows at most this many classes, each at this many stages.
 constexpr std::size_t kActionFigureClasses = 8;
 constexpr std::size_t kActionFigureStages = 3;
+/// Classes drawn in the storage-profile figure (python/smg/plots.py STORAGE_PROFILE_CLASSES).
+constexpr int kStorageProfileClasses = 6;
 
 /// The states of the action-probability figure, as the plotter's --action-states
 /// C:T:LEVEL:B,... (1-based class): for each class with traces (those learn tracked), the
@@ -233,6 +236,28 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
                                   "at iteration {}.",
                                   last->method, final_nc.mean_per_user, final_nc.sum_over_users, last->iteration)
                     : std::string("NashConv was not computed.")));
+    const StorageGame& game = learned->game;
+    if (has_storage_profile(game)) {
+      // The expected losses over the horizon per battery class, for the caption.
+      std::vector<double> lost(game.classes(), 0.0), value(game.classes(), 0.0);
+      for (const StorageProfileRow& r : storage_profile(game, learning->policy, learned->evaluation))
+        lost[r.class_index] += r.probability * r.lost, value[r.class_index] += r.probability * r.loss_value;
+      const UnitNames u(scenario.units);
+      std::string totals;
+      for (std::size_t i = 0; i < game.classes(); ++i)
+        if (game.bmax(i) > 0)
+          totals += fmt::format("{}class {}: {:.4g} ({}) worth {:.4g} ({})", totals.empty() ? "" : "; ", i + 1, lost[i],
+                                u.energy, value[i], u.money);
+      figure("storage_profile", "Batteries under the learned policy: state of charge, flows and losses",
+             fmt::format("For each class with a battery or own generation (the first {}), a member's expected state "
+                         "of charge at the start of each stage (bold: over the renewable levels; thin: given each "
+                         "level), the expected charge and discharge (bars), own generation and the expected renewable "
+                         "energy; right, the expected energy lost to conversion and standing losses per stage, own "
+                         "generation curtailed, what the lost energy would cost at the stage's expected price, and "
+                         "the storage costs paid. Expected losses per member over the horizon: {}. From "
+                         "learn/storage_profile.csv.",
+                         kStorageProfileClasses, totals.empty() ? "none (no battery)" : totals));
+    }
     std::string tracked;
     for (std::size_t i : learned->tracked_classes) tracked += fmt::format("{}{}", tracked.empty() ? "" : ", ", i + 1);
     figure("action_probabilities", "Action-probability trajectories of FP + MDP",
@@ -246,12 +271,6 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
                            ? "the classes of the users asked by --track-users"
                            : "the classes whose policy changed the most, the most changed of every storage class "
                              "among them"));
-    // The storage figure (expected state of charge and charge/discharge per stage and storage
-    // class, from learn/) belongs here, beside the learning panels: issue 10 builds it.
-    if (has_storage(scenario.users))
-      page.notes.push_back(
-          "The storage figure (the expected state of charge and charge/discharge per stage, per storage class) is "
-          "not in this version of the report.");
   } else {
     page.notes.push_back(
         "The learning panels (NashConv of FP + MDP against iteration, action-probability trajectories, "
@@ -325,6 +344,10 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
         {"learn/action_probabilities.csv", "every action's probability at the tracked states, per checkpoint"});
     page.files.push_back({"learn/policy.csv", "the final averaged policy per class (actions with p > 0)"});
     page.files.push_back({"learn/policy.json", "the same policy, readable by smg evaluate --policy"});
+    if (has_storage_profile(learned->game))
+      page.files.push_back({"learn/storage_profile.csv",
+                            "per class with a battery or own generation, stage and level: expected state of charge, "
+                            "charge, discharge, losses, curtailment, storage costs and the value of the losses"});
   }
   write_file_atomically(dir / "index.html", report_html(page));
   staged.commit();

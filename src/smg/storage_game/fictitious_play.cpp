@@ -7,6 +7,7 @@
 #include "smg/model/error.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
+#include "smg/storage_game/stage_kernel.hpp"
 #include "smg/util/parallel.hpp"
 #include "smg/util/random.hpp"
 
@@ -116,19 +117,24 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
   const long double checkpoints = every > 0 ? static_cast<long double>(options.iterations / every) + 2 : 200;
   long double tracked_actions = 0, tracked_states = 0;
   if (options.tracked.empty()) {
-    for (std::size_t i = 0; i < std::min<std::size_t>(n, 8); ++i)
-      for (int b = 0; b < game.storage_levels(i); ++b)
-        tracked_actions += static_cast<long double>(T) * game.action_count(i, b);
+    for (std::size_t i = 0; i < std::min<std::size_t>(n, 8); ++i)  // at most the largest stage game's
+      for (int t = 0; t < T; ++t) {
+        std::size_t most = 0;
+        for (int l = 0; l < L; ++l) most = std::max(most, game.actions_per_stage(i, t, l));
+        tracked_actions += static_cast<long double>(most);
+      }
     for (std::size_t i = 0; i < std::min<std::size_t>(n, 8); ++i)
       tracked_states += static_cast<long double>(T) * game.storage_levels(i);
   } else {
-    for (const TrackedState& s : options.tracked) tracked_actions += game.action_count(s.class_index, s.b);
+    for (const TrackedState& s : options.tracked)
+      tracked_actions += game.action_count(s.class_index, s.t, s.level, s.b);
     tracked_states = static_cast<long double>(options.tracked.size());
   }
   require_memory(
       static_cast<long double>(game.probabilities()) * sizeof(double) +
           static_cast<long double>(game.states()) * sizeof(std::int32_t) +
           static_cast<long double>(n) * S * 2 * sizeof(double) +
+          static_cast<long double>(game.level_entries()) * 2 * sizeof(std::int64_t) +
           checkpoints * (sizeof(std::int64_t) + sizeof(NashConvPoint) + 3 * sizeof(void*) * tracked_states +
                          tracked_actions * sizeof(double)) +
           tracked_states * sizeof(ActionTrace) + tracked_actions * sizeof(StorageAction),
@@ -142,8 +148,8 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
   std::vector<TrackedState> tracked = options.tracked.empty() ? default_tracked(game) : options.tracked;
   for (const TrackedState& s : tracked) {
     ActionTrace trace{s, {}, {}};
-    for (int k = 0; k < game.action_count(s.class_index, s.b); ++k)
-      trace.actions.push_back(game.action(s.class_index, s.b, k));
+    for (int k = 0; k < game.action_count(s.class_index, s.t, s.level, s.b); ++k)
+      trace.actions.push_back(game.action(s.class_index, s.t, s.level, s.b, k));
     r.traces.push_back(std::move(trace));
   }
 
@@ -179,7 +185,10 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
 
   Rng rng(options.seed);
   PurePolicy best;
-  std::vector<std::int32_t> storage(n), demand(n);
+  // Sampled episode: members of class i at each level (they share b¹ and, with sure transitions,
+  // every later level; lotteries split them), and each class's mean own demand.
+  std::vector<std::int64_t> members(game.level_entries()), next_members(game.level_entries());
+  std::vector<double> own_demand(n);
   std::vector<double> own(n * S), total(S), row(static_cast<std::size_t>(L));
   const auto classes = static_cast<std::int64_t>(n);
   for (std::int64_t k = 1;; ++k) {  // k = 1..iterations; ends by the break below (k + 1 may not fit)
@@ -187,24 +196,41 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
     const double alpha = std::pow(static_cast<double>(k) + 1, -options.policy_step_exponent);
     const double beta = std::pow(static_cast<double>(k) + 1, -options.belief_step_exponent);
     if (options.variant == FictitiousPlayVariant::Sampled) {
-      for (std::size_t i = 0; i < n; ++i) storage[i] = game.initial_storage(i);
+      std::fill(members.begin(), members.end(), 0);
+      for (std::size_t i = 0; i < n; ++i) members[game.level_index(i, game.initial_storage(i))] = game.count(i);
       int l = sample_level(game.chain().initial(), rng.uniform01());
       for (int t = 0; t < T; ++t) {
         if (t > 0) {
           for (int to = 0; to < L; ++to) row[static_cast<std::size_t>(to)] = game.chain().transition(t - 1, l, to);
           l = sample_level(row, rng.uniform01());
         }
-        // Every member of class i is at storage[i] and plays the same action.
+        // The members of class i at level b play the class's action at b.
+        std::fill(next_members.begin(), next_members.end(), 0);
         double D = 0;
         for (std::size_t i = 0; i < n; ++i) {
-          const StorageAction a = game.action(i, storage[i], best.action[game.state_index(i, t, l, storage[i])]);
-          demand[i] = a.demand;
-          storage[i] += a.demand - a.consumption;
-          D += game.weight(i) * a.demand;
+          const std::int64_t* at = members.data() + game.level_index(i, 0);
+          std::int64_t* after = next_members.data() + game.level_index(i, 0);
+          double own = 0;  // Σ over the members of their demands
+          for (int b = 0; b < game.storage_levels(i); ++b) {
+            const std::int64_t m = at[b];
+            if (m == 0) continue;
+            const int k = best.action[game.state_index(i, t, l, b)];
+            own += static_cast<double>(m) * game.action(i, t, l, b, k).demand;
+            // Each member's b' by its own lottery; a sure transition draws nothing, so ideal
+            // storage keeps every member at one level and the random stream unchanged.
+            const StorageTransition to = game.transition(i, t, l, b, k);
+            const std::int64_t high = to.p_high > 0 ? rng.binomial(m, to.p_high) : 0;
+            after[to.low] += m - high;
+            if (high > 0) after[to.low + 1] += high;
+          }
+          own_demand[i] = own / game.weight(i);
+          D += own;
         }
         const std::size_t s = static_cast<std::size_t>(t * L + l);
+        // A member observes D − its own demand; the class's belief takes the members' mean.
         for (std::size_t i = 0; i < n; ++i)
-          r.beliefs[i * S + s] = (1 - beta) * r.beliefs[i * S + s] + beta * (D - demand[i]);
+          r.beliefs[i * S + s] = (1 - beta) * r.beliefs[i * S + s] + beta * (D - own_demand[i]);
+        members.swap(next_members);
       }
     } else {
       // E[d_i; e^t = e] under the pure π̃_i by forward propagation of Pr(l, b).
@@ -227,12 +253,12 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
                 for (int b = 0; b < B; ++b) {
                   const double p = joint[static_cast<std::size_t>(l * B + b)];
                   if (p == 0) continue;
-                  const StorageAction a = game.action(i, b, best.action[game.state_index(i, t, l, b)]);
-                  d_mean += p * a.demand;
+                  const int k = best.action[game.state_index(i, t, l, b)];
+                  d_mean += p * game.action(i, t, l, b, k).demand;
                   if (t + 1 < T)
                     for (int to = 0; to < L; ++to)
-                      next[static_cast<std::size_t>(to * B + b + a.demand - a.consumption)] +=
-                          p * game.chain().transition(t, l, to);
+                      detail::add_transition(next.data() + to * B, game.transition(i, t, l, b, k),
+                                             p * game.chain().transition(t, l, to));
                 }
                 own[i * S + static_cast<std::size_t>(t * L + l)] = d_mean;
               }

@@ -38,12 +38,12 @@ std::optional<std::int64_t> product(std::int64_t a, std::int64_t b) {
 }
 
 /// What makes users identical (UserClasses::Identical): θ (or the canonical utility table),
-/// D, B, C and the initial storage.
+/// D, B, C, the initial storage and the battery physics (with own generation).
 struct UserKey {
   std::int32_t table = -1;  // canonical table, −1 for linear θ·c
   double theta = 0;
-  std::int32_t dmin = 0, dmax = 0, bmax = 0, cmax = 0, initial = 0;
-  auto tie() const { return std::tie(table, theta, dmin, dmax, bmax, cmax, initial); }
+  std::int32_t dmin = 0, dmax = 0, bmax = 0, cmax = 0, initial = 0, physics = 0;
+  auto tie() const { return std::tie(table, theta, dmin, dmax, bmax, cmax, initial, physics); }
   bool operator==(const UserKey& o) const { return tie() == o.tie(); }
   bool operator<(const UserKey& o) const { return tie() < o.tie(); }
 };
@@ -77,6 +77,8 @@ StorageGame::StorageGame(const Scenario& scenario, UserClasses grouping)
       a_.push_back(c.a);
       b_.push_back(c.b);
     }
+  physics_ = u.physics.empty() ? std::vector<StoragePhysics>(1) : u.physics;
+  for (const StoragePhysics& p : physics_) p.validate_stages("users", T_);
   // Utility tables with the same values are one table.
   std::vector<std::int32_t> canonical(u.utility_tables.size());
   for (std::size_t k = 0; k < u.utility_tables.size(); ++k) {
@@ -87,8 +89,14 @@ StorageGame::StorageGame(const Scenario& scenario, UserClasses grouping)
   }
   auto key = [&](std::size_t i) {
     const std::int32_t table = u.linear_utility(i) ? -1 : canonical[static_cast<std::size_t>(u.utility_index[i])];
-    return UserKey{table,     table < 0 ? u.theta[i] : 0.0, u.dmin[i], u.dmax[i], u.bmax[i],
-                   u.cmax[i], u.initial_storage[i]};
+    return UserKey{table,
+                   table < 0 ? u.theta[i] : 0.0,
+                   u.dmin[i],
+                   u.dmax[i],
+                   u.bmax[i],
+                   u.cmax[i],
+                   u.initial_storage[i],
+                   u.physics_index.empty() ? 0 : u.physics_index[i]};
   };
   // Runs of consecutive identical users (a group is usually one run); with PerUser every
   // user is a run and a class.
@@ -146,7 +154,8 @@ StorageGame::StorageGame(const Scenario& scenario, UserClasses grouping)
     table_.push_back(k0.table);
     // Consecutive classes usually share bounds: look at the last kind first.
     auto same = [&](const Kind& k) {
-      return k.dmin == k0.dmin && k.dmax == k0.dmax && k.bmax == k0.bmax && k.cmax == k0.cmax;
+      return k.dmin == k0.dmin && k.dmax == k0.dmax && k.bmax == k0.bmax && k.cmax == k0.cmax &&
+             k.physics == k0.physics;
     };
     std::size_t kk = kinds_.size();
     if (!kinds_.empty() && same(kinds_.back()))
@@ -155,9 +164,10 @@ StorageGame::StorageGame(const Scenario& scenario, UserClasses grouping)
       for (std::size_t j = 0; j < kinds_.size(); ++j)
         if (same(kinds_[j])) kk = j;
     if (kk == kinds_.size()) {
-      Kind kind{k0.dmin, k0.dmax, k0.bmax, k0.cmax, {}, {}, {}};
+      const StoragePhysics& p = physics_[static_cast<std::size_t>(k0.physics)];
+      Kind kind{k0.dmin, k0.dmax, k0.bmax, k0.cmax, k0.physics, p.is_default(), {}, {0}, 0};
       // Sizes first, overflow-safe, before anything is allocated: the solvers index a class's
-      // T·L·(bmax + 1) states and T·L·A action probabilities (A: actions summed over b) in int.
+      // T·L·(bmax + 1) states and its action probabilities (Σ over stage games and levels) in int.
       constexpr std::int64_t kIndexLimit = std::numeric_limits<int>::max();
       const std::optional<std::int64_t> stage_count = product(T_, L_);
       const std::optional<std::int64_t> states =
@@ -169,50 +179,119 @@ StorageGame::StorageGame(const Scenario& scenario, UserClasses grouping)
                                 i + 1, T_, L_, std::int64_t{kind.bmax} + 1,
                                 states ? fmt::format("{}", *states) : std::string("more than 2^63"), kIndexLimit));
       const std::int64_t action_limit = kIndexLimit / *stage_count;
+      auto too_many_actions = [&](std::int64_t limit) {  // Σ over stage games > kIndexLimit
+        return Error("users",
+                     fmt::format("user {} (dmin = {}, dmax = {}, bmax = {}, cmax = {}) has more than {} feasible "
+                                 "actions (d, c) per stage game, so more than the limit of {} action probabilities "
+                                 "per user over {} stage games; reduce the demand range, bmax or cmax",
+                                 i + 1, kind.dmin, kind.dmax, kind.bmax, kind.cmax, limit, kIndexLimit, *stage_count));
+      };
+      // Ideal storage: the exact count in closed form; with physics an upper bound (every d, c).
       std::int64_t actions = 0;
-      for (std::int64_t b = 0; b <= kind.bmax && actions <= action_limit; ++b) {
-        const std::int64_t here = actions_at_level(kind.dmin, kind.dmax, kind.bmax, kind.cmax, b);
-        if (here == 0)
-          throw Error(
-              fmt::format("users: user {} has no feasible action at storage level b = {} (needs some d in {}..{} and "
-                          "c in 0..{} with b + d − bmax ≤ c ≤ b + d, bmax = {})",
-                          i + 1, b, kind.dmin, kind.dmax, kind.cmax, kind.bmax));
-        actions += here;
+      if (kind.ideal) {
+        for (std::int64_t b = 0; b <= kind.bmax && actions <= action_limit; ++b) {
+          const std::int64_t here = actions_at_level(kind.dmin, kind.dmax, kind.bmax, kind.cmax, b);
+          if (here == 0)
+            throw Error(
+                fmt::format("users: user {} has no feasible action at storage level b = {} (needs some d in {}..{} and "
+                            "c in 0..{} with b + d − bmax ≤ c ≤ b + d, bmax = {})",
+                            i + 1, b, kind.dmin, kind.dmax, kind.cmax, kind.bmax));
+          actions += here;
+        }
+        if (actions > action_limit) throw too_many_actions(action_limit);
+      } else {
+        const long double bound = static_cast<long double>(kind.bmax + 1) *
+                                  static_cast<long double>(std::int64_t{kind.dmax} - kind.dmin + 1) *
+                                  static_cast<long double>(std::int64_t{kind.cmax} + 1);
+        actions = bound > static_cast<long double>(kIndexLimit) ? kIndexLimit : static_cast<std::int64_t>(bound);
       }
-      if (actions > action_limit)
-        throw Error(
-            "users",
-            fmt::format("user {} (dmin = {}, dmax = {}, bmax = {}, cmax = {}) has more than {} feasible "
-                        "actions (d, c) per stage game, so more than the limit of {} action probabilities "
-                        "per user over {} stage games; reduce the demand range, bmax or cmax",
-                        i + 1, kind.dmin, kind.dmax, kind.bmax, kind.cmax, action_limit, kIndexLimit, *stage_count));
-      require_memory(static_cast<long double>(actions) * 2 * sizeof(std::int32_t),
-                     fmt::format("the action table of user {} ({} actions (d, c) over {} storage levels)", i + 1,
-                                 actions, std::int64_t{kind.bmax} + 1),
+      // One table per distinct own generation value (one for all stage games without it).
+      const std::size_t tables = p.has_generation() ? stage_games : 1;
+      constexpr std::size_t kActionBytes =
+          2 * sizeof(std::int32_t) + sizeof(StorageTransition) + sizeof(double) + sizeof(StorageStep);
+      require_memory(static_cast<long double>(actions) * static_cast<long double>(tables) * kActionBytes,
+                     fmt::format("the action tables of user {} ({} {}actions (d, c) over {} storage levels{})", i + 1,
+                                 actions, kind.ideal ? "" : "or fewer ", std::int64_t{kind.bmax} + 1,
+                                 tables > 1 ? fmt::format(", {} own-generation values at most", tables) : ""),
                      "users", "reduce the demand range, bmax or cmax");
-      kind.offset.reserve(static_cast<std::size_t>(kind.bmax) + 2);
-      kind.demand.reserve(static_cast<std::size_t>(actions));
-      kind.consumption.reserve(static_cast<std::size_t>(actions));
-      for (int b = 0; b <= kind.bmax; ++b) {
-        kind.offset.push_back(kind.demand.size());
-        for (std::int32_t d = kind.dmin; d <= kind.dmax; ++d)
-          for (std::int32_t cc = std::max(0, b + d - kind.bmax); cc <= std::min(kind.cmax, b + d); ++cc) {
-            kind.demand.push_back(d);
-            kind.consumption.push_back(cc);
-          }
+      std::vector<std::pair<double, std::int32_t>> built;  // (g, its table)
+      for (std::size_t s = 0; s < tables; ++s) {
+        const int t = static_cast<int>(s) / L_, l = static_cast<int>(s) % L_;
+        const double g = p.own_generation(t, chain_.energy(t, l));
+        const auto found = std::find_if(built.begin(), built.end(), [g](const auto& e) { return e.first == g; });
+        if (found != built.end()) {
+          kind.table.push_back(found->second);
+          continue;
+        }
+        built.emplace_back(g, static_cast<std::int32_t>(action_tables_.size()));
+        kind.table.push_back(built.back().second);
+        action_tables_.push_back(build_table(kind, g, i, t, l));
+        const std::vector<std::int32_t>& c = action_tables_.back().consumption;
+        kind.max_consumption = std::max(kind.max_consumption, *std::max_element(c.begin(), c.end()));
       }
-      SMG_CHECK(static_cast<std::int64_t>(kind.demand.size()) == actions, "{} actions counted, {} built", actions,
-                kind.demand.size());
-      kind.offset.push_back(kind.demand.size());
+      if (kind.ideal)
+        SMG_CHECK(static_cast<std::int64_t>(action_tables_.back().offset.back()) == actions,
+                  "{} actions counted, {} built", actions, action_tables_.back().offset.back());
+      for (std::size_t s = 0; s < stage_games; ++s)
+        kind.stage_offset.push_back(checked_sum(
+            kind.stage_offset.back(),
+            action_tables_[static_cast<std::size_t>(kind.table[kind.table.size() == 1 ? 0 : s])].offset.back()));
+      if (kind.stage_offset.back() > static_cast<std::size_t>(kIndexLimit)) throw too_many_actions(action_limit);
       kinds_.push_back(std::move(kind));
     }
     kind_[c] = static_cast<std::int32_t>(kk);
     const std::size_t levels = static_cast<std::size_t>(kinds_[kk].bmax) + 1;
     level_base_.push_back(checked_sum(level_base_.back(), levels));
     state_base_.push_back(checked_sum(state_base_.back(), checked_product(stage_games, levels)));
-    probability_base_.push_back(
-        checked_sum(probability_base_.back(), checked_product(stage_games, kinds_[kk].offset.back())));
+    probability_base_.push_back(checked_sum(probability_base_.back(), kinds_[kk].stage_offset.back()));
   }
+}
+
+StorageGame::ActionTable StorageGame::build_table(const Kind& u, double g, std::size_t user, int t, int l) const {
+  const StoragePhysics& p = physics_[static_cast<std::size_t>(u.physics)];
+  ActionTable a;
+  // The step depends on j = d − c only: one per feasible j, then the actions (d, c) in order.
+  const std::int32_t j_min = u.dmin - u.cmax, j_max = u.dmax;
+  for (int b = 0; b <= u.bmax; ++b) {
+    a.offset.push_back(a.demand.size());
+    a.flow_offset.push_back(a.flow_next.size());
+    std::vector<std::optional<StorageStep>> steps;
+    std::int32_t low = j_max + 1, high = j_min - 1;
+    for (std::int32_t j = j_min; j <= j_max; ++j) {
+      steps.push_back(p.step(b, u.bmax, j, 0, g));
+      if (steps.back()) low = std::min(low, j), high = std::max(high, j);
+    }
+    for (std::int32_t j = low; j <= high; ++j) {
+      const std::optional<StorageStep>& step = steps[static_cast<std::size_t>(j - j_min)];
+      SMG_CHECK(step, "the feasible net purchases at b = {} are not an interval ({} in {}..{})", b, j, low, high);
+      a.flow_next.push_back(StoragePhysics::round(step->next, u.bmax));
+      a.flow_cost.push_back(step->cost);
+    }
+    a.flow_low.push_back(low);
+    for (std::int32_t d = u.dmin; d <= u.dmax; ++d)
+      for (std::int32_t c = std::max(0, d - high); c <= std::min(u.cmax, d - low); ++c) {
+        const std::size_t j = static_cast<std::size_t>(d - c - low);
+        a.demand.push_back(d);
+        a.consumption.push_back(c);
+        a.next.push_back(a.flow_next[a.flow_offset.back() + j]);
+        a.cost.push_back(a.flow_cost[a.flow_offset.back() + j]);
+        a.step.push_back(*steps[static_cast<std::size_t>(d - c - j_min)]);
+      }
+    if (a.demand.size() == a.offset.back()) {
+      if (p.is_default())
+        throw Error(
+            fmt::format("users: user {} has no feasible action at storage level b = {} (needs some d in {}..{} and "
+                        "c in 0..{} with b + d − bmax ≤ c ≤ b + d, bmax = {})",
+                        user + 1, b, u.dmin, u.dmax, u.cmax, u.bmax));
+      throw Error(
+          fmt::format("users: user {} has no feasible action at storage level b = {} of stage {}, level {} "
+                      "(own generation {}; needs some d in {}..{} and c in 0..{} within the battery's limits)",
+                      user + 1, b, t + 1, chain_.level(l), g, u.dmin, u.dmax, u.cmax));
+    }
+  }
+  a.offset.push_back(a.demand.size());
+  a.flow_offset.push_back(a.flow_next.size());
+  return a;
 }
 
 std::vector<std::uint32_t> StorageGame::user_classes() const {
@@ -257,11 +336,12 @@ Policy Policy::uniform(const StorageGame& game) {
   // Layout: per class, per (t, l), the actions of b = 0, 1, …, bmax back to back.
   double* out = p.probability.data();
   for (std::size_t i = 0; i < game.classes(); ++i)
-    for (int s = 0; s < game.stages() * game.levels(); ++s)
-      for (int b = 0; b < game.storage_levels(i); ++b) {
-        const int count = game.action_count(i, b);
-        out = std::fill_n(out, count, 1.0 / count);
-      }
+    for (int t = 0; t < game.stages(); ++t)
+      for (int l = 0; l < game.levels(); ++l)
+        for (int b = 0; b < game.storage_levels(i); ++b) {
+          const int count = game.action_count(i, t, l, b);
+          out = std::fill_n(out, count, 1.0 / count);
+        }
   SMG_CHECK(out == p.probability.data() + p.probability.size(), "uniform policy layout");
   return p;
 }
@@ -281,16 +361,16 @@ Policy Policy::from_pure(const StorageGame& game, const PurePolicy& pure) {
   return p;
 }
 
-int find_action(const StorageGame& game, std::size_t i, int b, std::int32_t d, std::int32_t c) {
-  for (int k = 0; k < game.action_count(i, b); ++k) {
-    const StorageAction a = game.action(i, b, k);
+int find_action(const StorageGame& game, std::size_t i, int t, int l, int b, std::int32_t d, std::int32_t c) {
+  for (int k = 0; k < game.action_count(i, t, l, b); ++k) {
+    const StorageAction a = game.action(i, t, l, b, k);
     if (a.demand == d && a.consumption == c) return k;
   }
   return -1;
 }
 
 PurePolicy lifted_policy(const StorageGame& game, const Population& users, const DemandProfile& demands) {
-  require_liftable(users);
+  require_liftable(users, game.chain());
   const std::size_t n = game.users();
   const std::size_t S = static_cast<std::size_t>(game.stages()) * static_cast<std::size_t>(game.levels());
   SMG_CHECK(users.size() == n && demands.users() == n && demands.stage_games() == S, "{} × {} demands for {} users",
@@ -312,8 +392,9 @@ PurePolicy lifted_policy(const StorageGame& game, const Population& users, const
       for (int l = 0; l < game.levels(); ++l)
         for (int b = 0; b < game.storage_levels(i); ++b) {
           const std::size_t s = static_cast<std::size_t>(t * game.levels() + l);
-          const StorageAction a = lifted_action(demands(s, game.first_user(i)), b);
-          const int k = find_action(game, i, b, a.demand, a.consumption);
+          const StorageAction a = lifted_action(demands(s, game.first_user(i)), deliverable_units(game.physics(i), b),
+                                                whole_units(game.own_generation(i, t, l)));
+          const int k = find_action(game, i, t, l, b, a.demand, a.consumption);
           SMG_CHECK(k >= 0, "lifted action ({}, {}) infeasible for class {} at b = {}", a.demand, a.consumption, i, b);
           pure.action[game.state_index(i, t, l, b)] = k;
         }

@@ -11,11 +11,19 @@
 namespace smg {
 namespace {
 
-/// The actions (d, c) of class i summed over its storage levels: the numbers one checkpoint
-/// records per tracked stage.
-std::size_t stage_actions(const StorageGame& game, std::size_t i) {
-  std::size_t actions = 0;
-  for (int b = 0; b < game.storage_levels(i); ++b) actions += static_cast<std::size_t>(game.action_count(i, b));
+/// The actions (d, c) of the states of class i that tracking may record, per checkpoint: per
+/// stage, every storage level at one level (bounded by the level with the most actions).
+double traced_actions(const StorageGame& game, std::size_t i) {
+  double actions = 0;
+  for (int t = 0; t < game.stages(); ++t) {
+    int most = 0;
+    for (int l = 0; l < game.levels(); ++l) {
+      int at_l = 0;
+      for (int b = 0; b < game.storage_levels(i); ++b) at_l += game.action_count(i, t, l, b);
+      most = std::max(most, at_l);
+    }
+    actions += most;
+  }
   return actions;
 }
 
@@ -63,8 +71,7 @@ std::vector<std::size_t> candidate_classes(const StorageGame& game, const Popula
   std::vector<std::vector<std::size_t>> members(classes);
   std::vector<double> cost(classes, 0.0);  // numbers recorded per game class of the storage class
   for (std::size_t i = 0; i < game.classes(); ++i) {
-    if (members[cls[i]].empty())
-      cost[cls[i]] = static_cast<double>(checkpoints) * game.stages() * static_cast<double>(stage_actions(game, i));
+    if (members[cls[i]].empty()) cost[cls[i]] = static_cast<double>(checkpoints) * traced_actions(game, i);
     members[cls[i]].push_back(i);
   }
   double all = 0;
