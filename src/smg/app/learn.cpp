@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "smg/model/error.hpp"
+#include "smg/storage_game/monte_carlo_evaluation.hpp"
 #include "smg/storage_game/tracked_users.hpp"
 
 namespace smg::app {
@@ -25,8 +26,11 @@ void LearnSettings::validate() const {
                         fmt::format("value {} is not allowed, must be ≥ 1 (every k iterations), 0 (log-spaced) or -1 "
                                     "(automatic)",
                                     checkpoint_every));
-  if (node_limit < 1) throw SettingsError("node_limit", "value 0 is not allowed, must be ≥ 1");
-  if (samples < 2) throw SettingsError("samples", fmt::format("value {} is not allowed, must be ≥ 2", samples));
+  if (max_samples != 0 && max_samples < kMonteCarloBatch)
+    throw SettingsError("max_samples", fmt::format("value {} is not allowed, must be 0 (K paths, the learning's cost) "
+                                                   "or ≥ {}",
+                                                   max_samples, kMonteCarloBatch));
+  evaluation_options(1).validate();
   if (track_users) {
     if (track_users->empty()) throw SettingsError("track_users", "is empty; give at least one user, e.g. 1,5");
     for (std::size_t k = 0; k < track_users->size(); ++k) {
@@ -59,11 +63,13 @@ FictitiousPlayOptions LearnSettings::fictitious_play_options(const Scenario& sce
   return o;
 }
 
-EvaluationOptions LearnSettings::evaluation_options(const Scenario& scenario) const {
+EvaluationOptions LearnSettings::evaluation_options(std::uint64_t resolved_seed) const {
   EvaluationOptions e;
   e.node_limit = node_limit;
   e.samples = samples;
-  e.seed = seed.value_or(scenario.solver.seed);
+  e.relative_error = relative_error;
+  e.max_samples = max_samples != 0 ? max_samples : std::max(iterations, kMonteCarloBatch);
+  e.seed = resolved_seed;
   return e;
 }
 
@@ -105,7 +111,7 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
     keep_traces(learning, classes);
   }
   options.progress = nullptr;
-  const EvaluationOptions evaluation_options = settings.evaluation_options(scenario);
+  const EvaluationOptions evaluation_options = settings.evaluation_options(options.seed);
   ProfileEvaluation evaluation = evaluate_profile(game, learning.policy, evaluation_options);
   const std::uint64_t seed = options.seed;
   std::optional<std::vector<std::size_t>> given = settings.track_users;

@@ -9,10 +9,8 @@ namespace {
 Json text_or_null(const std::string& s) { return s.empty() ? Json(nullptr) : Json(s); }
 
 Json evaluation_options_json(const EvaluationOptions& o) {
-  return Json{{"method", to_string(o.method)},
-              {"node_limit", o.node_limit},
-              {"samples", o.samples},
-              {"monte_carlo_seed", o.seed}};
+  return Json{{"method", to_string(o.method)},      {"node_limit", o.node_limit},   {"samples", o.samples},
+              {"relative_error", o.relative_error}, {"max_samples", o.max_samples}, {"monte_carlo_seed", o.seed}};
 }
 
 }  // namespace

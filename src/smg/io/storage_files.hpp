@@ -35,6 +35,8 @@ Policy parse_policy(const std::string& text, const std::string& source, const St
 
 /// Stages with t and level (1-based) and omega, the level's value.
 Json evaluation_json(const StorageGame& game, const ProfileEvaluation& e);
+/// "tree (exact), 39 nodes", or the Monte Carlo paths and how their number was chosen.
+std::string evaluation_method_text(const ProfileEvaluation& e);
 Json nashconv_json(const NashConvResult& r);
 
 /// `smg learn` on stdout and learn.json; `final_values` evaluates the final policy. The policy
