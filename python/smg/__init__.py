@@ -66,6 +66,6 @@ def __getattr__(name):
         except ModuleNotFoundError as e:
             if e.name != __name__ + ".plots":
                 raise  # smg.plots is there but needs something missing (matplotlib: python3-matplotlib)
-            raise ImportError("smg.plots is not part of this smg yet; the figures are drawn from result folders "
-                              "(save(dir)) by python/smg_plots.py, as smg report does") from None
+            raise ImportError("smg.plots (python/smg/plots.py, the figures drawn from result folders as smg "
+                              "report does) is missing from this installation of smg") from None
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -67,14 +67,17 @@ void bind_report(py::module_& m) {
       .def_property_readonly("equilibrium",
                              [](const Report& r) -> py::object {
                                if (!r.data->equilibrium) return py::none();
-                               return make_solution(r.scenario, std::shared_ptr<const DemandGameSolution>(
-                                                                    r.data, &r.data->equilibrium->solution));
+                               return make_solution(
+                                   r.scenario,
+                                   std::shared_ptr<const DemandGameSolution>(r.data, &r.data->equilibrium->solution),
+                                   r.data->equilibrium->options);
                              })
       .def_property_readonly(
           "fip",
           [](const Report& r) -> py::object {
             if (!r.data->fip) return py::none();
-            return make_solution(r.scenario, std::shared_ptr<const DemandGameSolution>(r.data, &r.data->fip->solution));
+            return make_solution(r.scenario, std::shared_ptr<const DemandGameSolution>(r.data, &r.data->fip->solution),
+                                 r.data->fip->options);
           })
       .def_property_readonly(
           "pricing",

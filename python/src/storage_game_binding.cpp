@@ -12,6 +12,7 @@
 #include "settings.hpp"
 #include "smg/app/evaluate.hpp"
 #include "smg/io/atomic_file.hpp"
+#include "smg/io/metadata.hpp"
 #include "smg/io/storage_files.hpp"
 
 namespace smg::python {
@@ -130,7 +131,8 @@ StoragePolicy policy_for(const std::shared_ptr<const Scenario>& scenario, py::ha
     if (p.scenario == scenario) return p;
     py::gil_scoped_release release;
     auto game = std::make_shared<const StorageGame>(*scenario);
-    auto data = std::make_shared<const Policy>(parse_policy(policy_json(*p.game, *p.data).dump(), "policy", *game));
+    auto data =
+        std::make_shared<const Policy>(parse_policy(policy_json(*p.game, *p.data, nullptr).dump(), "policy", *game));
     return {scenario, std::move(game), std::move(data)};
   }
   const auto file = policy.cast<std::filesystem::path>();
@@ -172,7 +174,8 @@ void bind_storage_game(py::module_& m) {
           "save",
           [](const StoragePolicy& p, const std::filesystem::path& file) {
             py::gil_scoped_release release;
-            write_file_atomically(file, policy_json(*p.game, *p.data).dump(1) + "\n");
+            const Json metadata = p.scenario ? metadata_json(*p.scenario, nullptr) : version_metadata();
+            write_file_atomically(file, policy_json(*p.game, *p.data, metadata).dump(1) + "\n");
           },
           py::arg("path"), "Writes the policy file (JSON, as smg learn --out's policy.json; smg evaluate --policy).")
       .def("__repr__", [](const StoragePolicy& p) {
@@ -356,7 +359,7 @@ void bind_storage_game(py::module_& m) {
           [](const Learning& l, const std::filesystem::path& dir) {
             py::gil_scoped_release release;
             const L& r = *l.data;
-            write_learning_files(dir, *l.scenario, r.game, r.learning, r.evaluation);
+            write_learning_files(dir, *l.scenario, r.game, r.learning, r.evaluation, learn_metadata(*l.scenario, r));
           },
           py::arg("dir"),
           "Writes the files of `smg learn --out DIR`: learn.json, policy.json, nashconv.csv, classes.csv, "

@@ -4,6 +4,7 @@ save() writes the files `--out` writes, byte for byte."""
 
 import filecmp
 import functools
+import json
 import subprocess
 
 import numpy as np
@@ -122,7 +123,8 @@ def test_price(path):
 def test_learn_and_evaluate(path, tmp_path):
     scenario = load(path)
     learning = smg.learn(scenario, iterations=LEARN_ITERATIONS, seed=LEARN_SEED)
-    doc = run_cli("learn", path, "--iterations", LEARN_ITERATIONS, "--seed", LEARN_SEED, "--format", "json")
+    doc = run_cli("learn", path, "--iterations", LEARN_ITERATIONS, "--seed", LEARN_SEED, "--format", "json",
+                  "--out", tmp_path / "cli-learn")
     assert learning.iterations == doc["iterations"] and learning.variant == doc["variant"]
     assert learning.schedule == doc["checkpoints"]
     np.testing.assert_array_equal(learning.nashconv_iterations, [p["iteration"] for p in doc["nashconv"]])
@@ -133,7 +135,8 @@ def test_learn_and_evaluate(path, tmp_path):
     assert learning.leader_payoff == doc["evaluation"]["leader_payoff"]
     assert learning.evaluation.method == doc["evaluation"]["method"]
     rows = [(u["class"], s["t"], s["level"], s["b"], a["d"], a["c"], a["p"])
-            for u in doc["policy"]["policy"] for s in u["states"] for a in s["actions"]]
+            for u in json.loads((tmp_path / "cli-learn" / "policy.json").read_text())["policy"]
+            for s in u["states"] for a in s["actions"]]  # the policy is in policy.json, not learn.json
     frame = learning.to_frame()[["class", "t", "level", "b", "d", "c", "probability"]]
     assert list(learning.policy.counts) == [c["count"] for c in doc["classes"]]
     assert list(frame.itertuples(index=False, name=None)) == rows

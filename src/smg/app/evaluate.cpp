@@ -23,12 +23,14 @@ EvaluationOptions EvaluateSettings::options() const {
 
 EvaluateResult evaluate(const StorageGame& game, const Policy& policy, const EvaluateSettings& settings) {
   settings.validate();
-  EvaluateResult result{evaluate_profile(game, policy, settings.options()), std::nullopt};
+  const EvaluationOptions options = settings.options();
+  EvaluateResult result{evaluate_profile(game, policy, options), std::nullopt, options, std::nullopt};
   if (settings.nashconv != "none") {
     NashConvOptions nc;
     nc.best_response = parse_best_response_class(settings.nashconv, "nashconv");
     nc.node_limit = settings.node_limit;
     result.nashconv = nash_conv(game, policy, nc);
+    result.nashconv_options = nc;
   }
   return result;
 }

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "smg/app/progress.hpp"
 #include "smg/model/scenario.hpp"
@@ -31,6 +32,11 @@ struct LearnSettings {
   std::int64_t max_samples = 0;
   double policy_step_exponent = 1;  ///< ρ in α_k = k^−ρ, in (1/2, 1]
   double belief_step_exponent = 1;  ///< ρ in β_k = k^−ρ, in (1/2, 1]
+  /// Users (1-based) whose classes' action probabilities are recorded
+  /// (learn/action_probabilities.csv); unset: the classes whose policy changes the most, every
+  /// storage class among them (storage_game/tracked_users.hpp), at most max(4, storage
+  /// classes) and 8.
+  std::optional<std::vector<std::size_t>> track_users;
 
   /// Throws SettingsError naming the field.
   void validate() const;
@@ -42,8 +48,12 @@ struct LearnSettings {
 struct LearnResult {
   StorageGame game;
   FictitiousPlayResult learning;
-  ProfileEvaluation evaluation;  ///< of the final policy
-  std::uint64_t seed = 1;        ///< the seed used
+  ProfileEvaluation evaluation;   ///< of the final policy
+  std::uint64_t seed = 1;         ///< the seed used
+  FictitiousPlayOptions options;  ///< resolved (no progress callback; `tracked` as run)
+  EvaluationOptions evaluation_options;
+  std::vector<std::size_t> tracked_classes;             ///< 0-based classes with traces in `learning`
+  std::optional<std::vector<std::size_t>> track_users;  ///< as given by the settings, sorted (unset: chosen by change)
 };
 
 /// Throws SettingsError on bad settings (also when the tree NashConv is asked for a tree above

@@ -61,6 +61,17 @@ std::vector<double> parse_list(const std::string& text, const std::string& field
   return out;
 }
 
+std::vector<std::size_t> parse_users(const std::string& text, const std::string& field) {
+  std::vector<std::size_t> users;
+  for (const std::string& part : split(text, ',')) {
+    const double v = parse_number(part, field);
+    if (v < 1 || v != std::floor(v) || v > 1e15)
+      throw SettingsError(field, fmt::format("\"{}\" is not a user; users are numbered 1, 2, …", part));
+    users.push_back(static_cast<std::size_t>(v));
+  }
+  return users;
+}
+
 void add_lower_level_flags(CLI::App& command, app::LowerLevelSettings& settings) {
   add_setting(command, "solver", settings.solver,
               "Lower-level solver: potential (exact potential maximiser, default) or fip")
@@ -68,6 +79,12 @@ void add_lower_level_flags(CLI::App& command, app::LowerLevelSettings& settings)
   add_setting(command, "seed", settings.seed, "Seed of FIP's random initial profile (default: the scenario's, else 1)");
   add_setting(command, "tolerance", settings.tolerance, "FIP stops when max dV <= tolerance (default 1e-9)");
   add_setting(command, "max_iterations", settings.max_iterations, "FIP iteration limit K_max (default 1000000)");
+}
+
+void add_logging_flags(CLI::App& command, Logging& logging) {
+  CLI::Option* quiet = command.add_flag("--quiet", logging.quiet, "Nothing on stderr but errors");
+  command.add_flag("--verbose", logging.verbose, "Also notes and details on stderr when it is not a terminal")
+      ->excludes(quiet);
 }
 
 bool force_progress = false;
@@ -81,8 +98,12 @@ std::string& last_activity() {
 
 std::string current_activity() { return last_activity(); }
 
-void note(bool quiet, const std::string& line) {
-  if (!quiet && isatty(fileno(stderr))) fmt::print(stderr, "{}\n", line);
+void note(const Logging& logging, const std::string& line) {
+  if (!logging.quiet && (logging.verbose || isatty(fileno(stderr)))) fmt::print(stderr, "{}\n", line);
+}
+
+void detail(const Logging& logging, const std::string& line) {
+  if (logging.verbose) fmt::print(stderr, "{}\n", line);
 }
 
 namespace {
@@ -101,8 +122,23 @@ std::function<bool(bool)> throttle(std::chrono::milliseconds interval) {
 
 }  // namespace
 
-app::ProgressCallback progress_printer(bool quiet, std::string command) {
-  const bool show = !quiet && (force_progress || isatty(fileno(stderr)));
+app::ProgressCallback progress_printer(const Logging& logging, std::string command) {
+  const bool terminal = isatty(fileno(stderr));
+  const bool show = !logging.quiet && (force_progress || terminal);
+  if (show && !terminal)  // plain lines for a log: the phases, and the steps at most once a second
+    return
+        [command = std::move(command), may = throttle(std::chrono::milliseconds(1000))](const app::ProgressEvent& e) {
+          last_activity() = e.phase || e.total == 0 ? e.task : fmt::format("{} {}/{}", e.task, e.done, e.total);
+          if (e.phase) {
+            fmt::print(stderr, "smg {}: {}\n", command, e.task);
+          } else if (may(e.done <= 1 || (e.total > 0 && e.done == e.total))) {
+            if (e.value)
+              fmt::print(stderr, "smg {}: {} {}, max dV = {:.3g}\n", command, e.task, e.done, *e.value);
+            else
+              fmt::print(stderr, "smg {}: {} {}/{}\n", command, e.task, e.done, e.total);
+          }
+          std::fflush(stderr);
+        };
   auto open_line = std::make_shared<bool>(false);  // a \r-line is on the terminal
   // Always a callback: it keeps the last step for the out-of-memory message.
   return [command = std::move(command), open_line, show,

@@ -22,7 +22,7 @@ class PolicyFile : public ::testing::Test {
     }
     return "";
   }
-  Json uniform() const { return policy_json(game, Policy::uniform(game)); }
+  Json uniform() const { return policy_json(game, Policy::uniform(game), nullptr); }
 };
 
 TEST_F(PolicyFile, AWrittenPolicyReadsBack) {

@@ -19,6 +19,12 @@ double since(Clock::time_point start) { return std::chrono::duration<double>(Clo
 
 constexpr std::uint64_t kEveryIterationNodeLimit = 10'000;
 
+/// checkpoint_every with −1 resolved by the size of the path tree.
+std::int64_t checkpoint_every(const StorageGame& game, const FictitiousPlayOptions& options) {
+  if (options.checkpoint_every >= 0) return options.checkpoint_every;
+  return game.tree_nodes(kEveryIterationNodeLimit + 1) <= kEveryIterationNodeLimit ? 1 : 0;
+}
+
 std::vector<TrackedState> default_tracked(const StorageGame& game) {
   const std::vector<double> reach = game.chain().reach_probabilities();
   std::vector<TrackedState> out;
@@ -79,6 +85,10 @@ std::vector<std::int64_t> fictitious_play_checkpoints(std::int64_t iterations, s
   return out;
 }
 
+std::vector<std::int64_t> fictitious_play_checkpoints(const StorageGame& game, const FictitiousPlayOptions& options) {
+  return fictitious_play_checkpoints(options.iterations, checkpoint_every(game, options));
+}
+
 std::string FictitiousPlayResult::brief_report() const {
   std::string nc = "NashConv not computed";
   if (!nashconv.empty()) {
@@ -100,8 +110,7 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
   FictitiousPlayResult r;
   r.variant = options.variant;
   r.iterations = options.iterations;
-  std::int64_t every = options.checkpoint_every;
-  if (every < 0) every = game.tree_nodes(kEveryIterationNodeLimit + 1) <= kEveryIterationNodeLimit ? 1 : 0;
+  const std::int64_t every = checkpoint_every(game, options);
 
   // Memory before allocating: the average policy, the best responses, the beliefs, and per
   // checkpoint the probabilities of the tracked states.
