@@ -382,8 +382,9 @@ TEST(LearnCli, BatteryScenarioWritesTheStorageProfile) {
   for (std::size_t k = 1; k < rows.size(); ++k) {
     const double p = std::stod(rows[k][7]), soc = std::stod(rows[k][8]), charge = std::stod(rows[k][9]),
                  discharge = std::stod(rows[k][10]), lost = std::stod(rows[k][11]);
-    if (rows[k][0] == "1")
+    if (rows[k][0] == "1") {
       EXPECT_NEAR(lost, (1 - eta) * charge + (1 / eta - 1) * discharge + 0.01 * soc, 1e-9) << "row " << k;
+    }
     if (rows[k][0] == "2") {
       EXPECT_NEAR(std::stod(rows[k][13]), 0.1 * std::stod(rows[k][6]), 1e-12);
       generation += p * std::stod(rows[k][13]);

@@ -118,7 +118,9 @@ TEST(DemandGameSolver, NeGapOfEveryStageGameIsExactAlsoAwayFromEquilibrium) {
       largest = std::max(largest, g.ne_gap(d));
     }
     EXPECT_EQ(*sol.ne_gap, largest);
-    if (o.solver == DemandSolverKind::Fip) EXPECT_GT(largest, 1e-3);  // far from equilibrium
+    if (o.solver == DemandSolverKind::Fip) {
+      EXPECT_GT(largest, 1e-3);  // far from equilibrium
+    }
   }
 }
 

@@ -75,7 +75,11 @@ Scenario random_population(std::uint64_t seed, bool batteries = false) {
     }
     if (batteries) {
       g.physics = testing::random_physics(rng, static_cast<std::size_t>(k));
-      if (g.bmax == 0) g.physics = {.generation_share = g.physics.generation_share};
+      if (g.bmax == 0) {
+        const std::optional<double> share = g.physics.generation_share;
+        g.physics = {};
+        g.physics.generation_share = share;
+      }
     }
     pool.push_back(g);
   }
