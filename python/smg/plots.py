@@ -880,15 +880,15 @@ def action_probabilities(learn, states=None):
         for u in classes:
             for t in sorted({s[1] for s in series if s[0] == u})[:3]:
                 chosen.append(min(s for s in series if s[0] == u and s[1] == t))
+    # One row per class with its states left to right (by t, level, b), so that classes tracked at
+    # different stages leave no empty cells; more than 4 states of one class: a plain sequence.
     classes = sorted({s[0] for s in chosen})
-    stage_list = sorted({s[1] for s in chosen})
-    grid = {}
-    for s in chosen:
-        grid.setdefault((classes.index(s[0]), stage_list.index(s[1])), s)
-    if len(grid) == len(chosen):
-        nrows, ncols = len(classes), len(stage_list)
-        place = {s: rc for rc, s in grid.items()}
-    else:  # not a class × stage grid: a plain sequence of panels
+    by_class = {u: sorted(s for s in chosen if s[0] == u) for u in classes}
+    ncols = max(len(v) for v in by_class.values())
+    if ncols <= 4:
+        nrows = len(classes)
+        place = {s: (classes.index(s[0]), by_class[s[0]].index(s)) for s in chosen}
+    else:
         ncols = min(3, len(chosen))
         nrows = (len(chosen) + ncols - 1) // ncols
         place = {s: (n // ncols, n % ncols) for n, s in enumerate(chosen)}
@@ -928,7 +928,8 @@ def action_probabilities(learn, states=None):
     fig.suptitle("FP + MDP: action probabilities of the averaged policy at chosen states (class, t, ω, b)\n"
                  f"actions (d, c) reaching {threshold:g} after the uniform start;\nthe others summed (dashed)",
                  fontsize=10, fontweight="bold")
-    fig.tight_layout()
+    height = 3.9 * nrows + 1.3
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.75 / height))  # room for the three-line title
     return fig
 
 
