@@ -17,6 +17,7 @@
 
 #include "smg/app/field_names.hpp"
 #include "smg/model/error.hpp"
+#include "smg/util/edit_distance.hpp"
 
 namespace smg::python {
 
@@ -141,22 +142,8 @@ class SettingsFields {
 
   /// " (did you mean 'x'?)" for a keyword within two edits, else "".
   std::string suggestion(const std::string& name) const {
-    auto distance = [](const std::string& a, const std::string& b) {
-      std::vector<std::size_t> row(b.size() + 1);
-      for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-      for (std::size_t i = 1; i <= a.size(); ++i) {
-        std::size_t diagonal = row[0];
-        row[0] = i;
-        for (std::size_t j = 1; j <= b.size(); ++j) {
-          const std::size_t up = row[j];
-          row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-          diagonal = up;
-        }
-      }
-      return row[b.size()];
-    };
     for (const Field& f : fields_)
-      if (distance(name, f.keyword) <= 2) return fmt::format(" (did you mean '{}'?)", f.keyword);
+      if (edit_distance(name, f.keyword) <= 2) return fmt::format(" (did you mean '{}'?)", f.keyword);
     return "";
   }
 

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
+#include "report_checks.hpp"
 
 namespace smg::testing {
 namespace {
@@ -21,40 +22,6 @@ namespace fs = std::filesystem;
 
 const char* const kPython = "/usr/bin/python3";
 const char* const kChromium = "/usr/bin/chromium";
-
-std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
-
-struct PngSize {
-  bool valid = false;
-  std::uint32_t width = 0, height = 0;
-};
-
-/// Checks the PNG signature, that the first chunk is a 13-byte IHDR and that the file
-/// ends with the IEND chunk (so it is complete); returns the IHDR width and height.
-PngSize png_size(const fs::path& p) {
-  const std::string b = read_text(p);
-  PngSize s;
-  if (b.size() < 45 || b.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0) return s;
-  auto be32 = [&](std::size_t at) {
-    return (std::uint32_t(std::uint8_t(b[at])) << 24) | (std::uint32_t(std::uint8_t(b[at + 1])) << 16) |
-           (std::uint32_t(std::uint8_t(b[at + 2])) << 8) | std::uint32_t(std::uint8_t(b[at + 3]));
-  };
-  if (be32(8) != 13 || b.compare(12, 4, "IHDR") != 0) return s;
-  if (b.compare(b.size() - 8, 4, "IEND") != 0) return s;
-  s.valid = true;
-  s.width = be32(16);
-  s.height = be32(20);
-  return s;
-}
-
-/// Every src="…" and href="…" of a page.
-std::vector<std::string> references(const std::string& html) {
-  std::vector<std::string> out;
-  const std::regex attr(R"re((?:src|href)\s*=\s*"([^"]*)")re", std::regex::icase);
-  for (auto it = std::sregex_iterator(html.begin(), html.end(), attr); it != std::sregex_iterator(); ++it)
-    out.push_back((*it)[1].str());
-  return out;
-}
 
 /// One report of Example 2 + 4 for the whole suite (it takes about a second).
 class ReportCommand : public ::testing::Test {
@@ -88,26 +55,6 @@ const std::vector<std::string> kFigures = {"figures/stages.png",          "figur
                                            "figures/demand_response.png", "figures/demand_curve.png",
                                            "figures/theta_demand.png",    "figures/fip_convergence.png",
                                            "figures/leader_payoff.png"};
-
-/// A PNG figure's size: at 200 dpi a 7.5-inch figure is 1500 pixels wide.
-void expect_printable_png(const fs::path& file) {
-  const PngSize s = png_size(file);
-  ASSERT_TRUE(s.valid) << file << " is not a complete PNG";
-  EXPECT_GE(s.width, 1000u) << file;
-  EXPECT_LE(s.width, 3000u) << file;
-  EXPECT_GE(s.height, 700u) << file;
-  EXPECT_LE(s.height, 4000u) << file;
-  EXPECT_GT(fs::file_size(file), 20'000u) << file << " is too small to hold a drawn figure";
-}
-
-/// An SVG figure: XML with an <svg> root, complete, and without a date.
-void expect_svg(const fs::path& file) {
-  const std::string svg = read_text(file);
-  EXPECT_EQ(svg.rfind("<?xml", 0), 0u) << file;
-  EXPECT_NE(svg.find("<svg"), std::string::npos) << file;
-  EXPECT_EQ(svg.substr(svg.find_last_not_of("\n") - 5, 6), "</svg>") << file;
-  EXPECT_EQ(svg.find("<dc:date>"), std::string::npos) << file << " carries a date, so it is not reproducible";
-}
 
 TEST_F(ReportCommand, WritesEveryExpectedFile) {
   ASSERT_EQ(result().exit_code, 0) << result().err;
@@ -721,129 +668,6 @@ TEST_F(ReportCommand, PlottingScriptRejectsBadArguments) {
   EXPECT_EQ(unknown.exit_code, 2);
   EXPECT_NE(unknown.err.find("--figures: heat unknown"), std::string::npos) << unknown.err;
   EXPECT_FALSE(fs::exists("/tmp/unused-smg-figures"));
-}
-
-// smg report on the storage scenarios: Example 3 (storage, linear utility: G2 on the lifted
-// game and FP + MDP) and Example 5 (a utility table: FP + MDP only, G2 left out).
-class ReportLearning : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = std::make_unique<TempDir>();
-    example2_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example3_3_users.toml")) +
-                                                    " --out " + quote(dir_->path() / "r2") + " --seed 3 --quiet"));
-    example3_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example5_2_users.toml")) +
-                                                    " --out " + quote(dir_->path() / "r3") + " --quiet"));
-  }
-  static void TearDownTestSuite() {
-    example2_.reset();
-    example3_.reset();
-    dir_.reset();
-  }
-  static fs::path dir() { return dir_->path(); }
-  static const CliResult& example2() { return *example2_; }
-  static const CliResult& example3() { return *example3_; }
-
- private:
-  static std::unique_ptr<TempDir> dir_;
-  static std::unique_ptr<CliResult> example2_, example3_;
-};
-
-std::unique_ptr<TempDir> ReportLearning::dir_;
-std::unique_ptr<CliResult> ReportLearning::example2_;
-std::unique_ptr<CliResult> ReportLearning::example3_;
-
-// Examples 3 and 5 have storage: the storage-profile figure and its file too.
-const std::vector<std::string> kLearningFigures = {"figures/nashconv.png", "figures/action_probabilities.png",
-                                                   "figures/storage_profile.png"};
-const std::vector<std::string> kLearningFiles = {
-    "learn/learn.json", "learn/nashconv.csv", "learn/classes.csv",        "learn/action_probabilities.csv",
-    "learn/policy.csv", "learn/policy.json",  "learn/storage_profile.csv"};
-
-void expect_learning_report(const fs::path& report) {
-  for (const std::string& f : kLearningFiles) EXPECT_TRUE(fs::is_regular_file(report / f)) << f;
-  for (const std::string& f : kLearningFigures) {
-    expect_printable_png(report / f);
-    expect_svg(report / fs::path(f).replace_extension(".svg"));
-  }
-  const std::string html = read_text(report / "index.html");
-  const std::vector<std::string> refs = references(html);
-  const std::set<std::string> seen(refs.begin(), refs.end());
-  for (const std::string& r : refs) EXPECT_TRUE(fs::is_regular_file(report / r)) << r << " does not exist";
-  for (const std::string& f : kLearningFigures) EXPECT_TRUE(seen.count(f)) << f << " is not shown on the page";
-  for (const std::string& f : kLearningFiles) EXPECT_TRUE(seen.count(f)) << f << " is not listed on the page";
-  // The final NashConv on the page is the last row of learn/nashconv.csv.
-  const auto trace = read_csv(report / "learn/nashconv.csv");
-  ASSERT_GE(trace.size(), 3u);
-  EXPECT_EQ(trace.front(),
-            (std::vector<std::string>{"iteration", "nashconv_sum_over_users", "nashconv_mean_per_user", "method"}));
-  EXPECT_EQ(trace.back()[0], "1000");  // the default --learn-iterations
-  const double sum = std::stod(trace.back()[1]), mean = std::stod(trace.back()[2]);
-  const std::string final_row = fmt::format(
-      "<tr><th>final NashConv (iteration 1000): per user / summed over users (money, units of the scenario)</th>"
-      "<td>{:.6g} / {:.6g}</td></tr>",
-      mean, sum);
-  EXPECT_NE(html.find(final_row), std::string::npos) << final_row;
-  EXPECT_NE(html.find("<td>" + trace.back()[3] + "</td>"), std::string::npos) << trace.back()[3];
-  EXPECT_NE(
-      html.find(fmt::format("final NashConv {:.6g} per user ({:.6g} summed over users) at iteration 1000", mean, sum)),
-      std::string::npos);
-  // No "left out" note about learning any more.
-  EXPECT_EQ(html.find("learning panels"), std::string::npos);
-}
-
-TEST_F(ReportLearning, Example2HasTheLearningFiguresAndTheDemandGame) {
-  ASSERT_EQ(example2().exit_code, 0) << example2().err;
-  EXPECT_EQ(example2().err, "");
-  expect_learning_report(dir() / "r2");
-  for (const char* f : {"solve/summary.json", "fip/fip_trace.csv", "figures/stages.png", "figures/fip_convergence.png"})
-    EXPECT_TRUE(fs::is_regular_file(dir() / "r2" / f)) << f;  // G2 applies to the lifted game
-  for (const auto& entry : fs::recursive_directory_iterator(dir() / "r2"))
-    EXPECT_NE(entry.path().filename().string().front(), '.') << entry.path();
-}
-
-TEST_F(ReportLearning, Example2LearnsExactlyAsSmgLearn) {
-  ASSERT_EQ(example2().exit_code, 0) << example2().err;
-  TempDir learn;
-  const CliResult r = run_smg("learn " + quote(source_path("scenarios/example3_3_users.toml")) +
-                              " --iterations 1000 --seed 3 --out " + quote(learn / "l") + " --quiet");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const std::string& f : kLearningFiles) {
-    const std::string name = fs::path(f).filename().string();
-    EXPECT_EQ(read_text(dir() / "r2" / f), read_text(learn / "l" / name)) << f << " differs from smg learn's";
-  }
-}
-
-TEST_F(ReportLearning, Example3WithAUtilityTableLeavesOutTheDemandGame) {
-  ASSERT_EQ(example3().exit_code, 0) << example3().err;
-  EXPECT_EQ(example3().err, "");
-  expect_learning_report(dir() / "r3");
-  for (const char* sub : {"solve", "fip", "price"}) EXPECT_FALSE(fs::exists(dir() / "r3" / sub)) << sub;
-  for (const char* f : {"stages", "renewables", "theta_demand", "fip_convergence", "leader_payoff"})
-    EXPECT_FALSE(fs::exists(dir() / "r3/figures" / (std::string(f) + ".png"))) << f;
-  const std::string html = read_text(dir() / "r3/index.html");
-  EXPECT_NE(html.find("The demand game G2 is left out"), std::string::npos);
-  EXPECT_NE(html.find("utility table"), std::string::npos);
-  EXPECT_EQ(html.find("Key numbers"), std::string::npos);
-  EXPECT_EQ(html.find("Equilibrium per stage game"), std::string::npos);
-}
-
-TEST_F(ReportLearning, ReportsAreByteReproducible) {
-  ASSERT_EQ(example3().exit_code, 0) << example3().err;
-  TempDir again;
-  const CliResult r = run_smg("report " + quote(source_path("scenarios/example5_2_users.toml")) + " --out " +
-                              quote(again / "r3") + " --quiet");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* f : {"index.html", "learn/nashconv.csv", "learn/action_probabilities.csv", "learn/learn.json"})
-    EXPECT_EQ(read_text(again / "r3" / f), read_text(dir() / "r3" / f)) << f;
-}
-
-TEST_F(ReportLearning, BadLearnIterationsWriteNothing) {
-  TempDir d;
-  const CliResult r = run_smg("report " + quote(source_path("scenarios/example5_2_users.toml")) + " --out " +
-                              quote(d / "r") + " --learn-iterations 0");
-  EXPECT_EQ(r.exit_code, 2);  // bad usage
-  EXPECT_NE(r.err.find("--learn-iterations: value 0 is not allowed, must be ≥ 1"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(d / "r"));
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "smg/demand_game/demand_profile.hpp"
 #include "smg/io/sha256.hpp"
 #include "smg/model/error.hpp"
+#include "smg/util/edit_distance.hpp"
 #include "smg/util/text_file.hpp"
 
 namespace smg {
@@ -87,21 +88,6 @@ std::string join(std::initializer_list<std::string_view> words) {
   std::string out;
   for (std::string_view w : words) out += (out.empty() ? "" : ", ") + std::string(w);
   return out;
-}
-
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
 }
 
 std::string type_name(const toml::node& node) {

@@ -1,0 +1,70 @@
+#pragma once
+// Checks on smg report's output shared by the report tests: shell quoting, complete PNG and SVG
+// figures, the references of a page.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include "cli_runner.hpp"
+
+namespace smg::testing {
+
+inline std::string quote(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
+struct PngSize {
+  bool valid = false;
+  std::uint32_t width = 0, height = 0;
+};
+
+/// Checks the PNG signature, that the first chunk is a 13-byte IHDR and that the file
+/// ends with the IEND chunk (so it is complete); returns the IHDR width and height.
+inline PngSize png_size(const std::filesystem::path& p) {
+  const std::string b = read_text(p);
+  PngSize s;
+  if (b.size() < 45 || b.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0) return s;
+  auto be32 = [&](std::size_t at) {
+    return (std::uint32_t(std::uint8_t(b[at])) << 24) | (std::uint32_t(std::uint8_t(b[at + 1])) << 16) |
+           (std::uint32_t(std::uint8_t(b[at + 2])) << 8) | std::uint32_t(std::uint8_t(b[at + 3]));
+  };
+  if (be32(8) != 13 || b.compare(12, 4, "IHDR") != 0) return s;
+  if (b.compare(b.size() - 8, 4, "IEND") != 0) return s;
+  s.valid = true;
+  s.width = be32(16);
+  s.height = be32(20);
+  return s;
+}
+
+/// Every src="…" and href="…" of a page.
+inline std::vector<std::string> references(const std::string& html) {
+  std::vector<std::string> out;
+  const std::regex attr(R"re((?:src|href)\s*=\s*"([^"]*)")re", std::regex::icase);
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), attr); it != std::sregex_iterator(); ++it)
+    out.push_back((*it)[1].str());
+  return out;
+}
+
+/// A PNG figure's size: at 200 dpi a 7.5-inch figure is 1500 pixels wide.
+inline void expect_printable_png(const std::filesystem::path& file) {
+  const PngSize s = png_size(file);
+  ASSERT_TRUE(s.valid) << file << " is not a complete PNG";
+  EXPECT_GE(s.width, 1000u) << file;
+  EXPECT_LE(s.width, 3000u) << file;
+  EXPECT_GE(s.height, 700u) << file;
+  EXPECT_LE(s.height, 4000u) << file;
+  EXPECT_GT(std::filesystem::file_size(file), 20'000u) << file << " is too small to hold a drawn figure";
+}
+
+/// An SVG figure: XML with an <svg> root, complete, and without a date.
+inline void expect_svg(const std::filesystem::path& file) {
+  const std::string svg = read_text(file);
+  EXPECT_EQ(svg.rfind("<?xml", 0), 0u) << file;
+  EXPECT_NE(svg.find("<svg"), std::string::npos) << file;
+  EXPECT_EQ(svg.substr(svg.find_last_not_of("\n") - 5, 6), "</svg>") << file;
+  EXPECT_EQ(svg.find("<dc:date>"), std::string::npos) << file << " carries a date, so it is not reproducible";
+}
+
+}  // namespace smg::testing
