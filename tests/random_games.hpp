@@ -2,6 +2,9 @@
 // Seeded random demand-game instances for property tests.
 
 #include <cstdint>
+#include <numeric>
+#include <queue>
+#include <utility>
 #include <vector>
 
 #include "smg/model/population.hpp"
@@ -55,6 +58,30 @@ void for_each_profile(const Population& p, Visit visit) {
     if (i == d.size()) return;
     ++d[i];
   }
+}
+
+/// docs/model.md 3.7 by a heap instead of a threshold search: units ranked by value θ − a·q
+/// (ties to the lower user index), unit m taken while its value exceeds L(m) = b + a·(D0 + m);
+/// the same floating-point expressions as the potential maximiser, so the profiles must agree
+/// exactly.
+inline std::vector<std::int32_t> heap_greedy(const Population& p, StageCoefficients c) {
+  std::vector<std::int32_t> d(p.dmin.begin(), p.dmin.end());
+  const std::int64_t base = std::accumulate(d.begin(), d.end(), std::int64_t{0});
+  auto next_value = [&](std::size_t i) { return p.theta[i] - c.a * static_cast<double>(d[i] + 1); };
+  using Unit = std::pair<double, std::size_t>;
+  auto after = [](const Unit& x, const Unit& y) {
+    return x.first < y.first || (x.first == y.first && x.second > y.second);
+  };
+  std::priority_queue<Unit, std::vector<Unit>, decltype(after)> heap(after);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (d[i] < p.dmax[i]) heap.push({next_value(i), i});
+  for (std::int64_t m = 0; !heap.empty(); ++m) {
+    const auto [value, i] = heap.top();
+    if (!(value > c.b + c.a * static_cast<double>(base + m))) break;
+    heap.pop();
+    if (++d[i] < p.dmax[i]) heap.push({next_value(i), i});
+  }
+  return d;
 }
 
 }  // namespace smg::testing

@@ -12,6 +12,22 @@ namespace {
 
 // A bracket of unit values holding at most this many units is listed and ranked directly.
 constexpr std::int64_t kListedUnits = 64;
+// Classes with more levels than this are wide: their counts are bounded by prefix sums.
+constexpr std::int32_t kWideClass = 16;
+// A band whose exact count costs at most this many steps is counted exactly in bounds.
+constexpr double kExactBandSteps = 32;
+
+// The end of the prefix th[from, to) of users whose unit q (shift = a·q) is worth more than y
+// (at least y if Inclusive): the predicate is monotone in θ.
+template <bool Inclusive>
+std::size_t worth_prefix(const double* th, std::size_t from, std::size_t to, double shift, double y) {
+  return static_cast<std::size_t>(std::partition_point(th + from, th + to,
+                                                       [&](double theta) {
+                                                         const double v = theta - shift;
+                                                         return Inclusive ? v >= y : v > y;
+                                                       }) -
+                                  th);
+}
 
 }  // namespace
 
@@ -28,7 +44,7 @@ PotentialMaximiser::PotentialMaximiser(const Population& users) : users_(users) 
     if (key != last_key) {
       auto [it, inserted] = class_of.try_emplace(key, classes_.size());
       if (inserted) {
-        classes_.push_back({key.first, key.second, {}});
+        classes_.push_back({key.first, key.second, {}, {}, 0, 0});
         sizes.push_back(0);
       }
       last_key = key;
@@ -49,7 +65,34 @@ PotentialMaximiser::PotentialMaximiser(const Population& users) : users_(users) 
   for (DemandClass& c : classes_) {
     boost::sort::spreadsort::float_sort(c.theta_descending.begin(), c.theta_descending.end());
     std::reverse(c.theta_descending.begin(), c.theta_descending.end());
+    if (c.dmax - c.dmin <= kWideClass) continue;
+    wide_ = true;
+    c.theta_prefix.resize(c.theta_descending.size() + 1);
+    long double sum = 0;
+    for (std::size_t j = 0; j < c.theta_descending.size(); ++j) {
+      const double theta = c.theta_descending[j];
+      c.theta_prefix[j] = sum;
+      sum += theta;
+      c.theta_abs_sum += std::abs(theta);
+      c.theta_abs_max = std::max(c.theta_abs_max, std::abs(theta));
+    }
+    c.theta_prefix.back() = sum;
   }
+}
+
+template <bool Inclusive>
+PotentialMaximiser::Split PotentialMaximiser::split_class(const DemandClass& c, Slope s, double y) {
+  const std::int32_t lo = c.dmin, hi = c.dmax;
+  const std::size_t m = c.theta_descending.size();
+  const double* th = c.theta_descending.data();
+  auto demand = [&](double theta) { return threshold_demand<Inclusive>(theta, lo, hi, s.a, s.inv_a, y); };
+  const std::int32_t top = demand(th[0]);
+  if (top == lo) return {lo, lo, m, m};
+  const std::int32_t low = demand(th[m - 1]);
+  // Users whose unit q is worth more than y form a prefix of the θ-descending order.
+  const std::size_t p = top == low ? m : worth_prefix<Inclusive>(th, 0, m, s.a * static_cast<double>(top), y);
+  const std::size_t q = top == low ? m : worth_prefix<Inclusive>(th, p, m, s.a * static_cast<double>(low + 1), y);
+  return {top, low, p, q};
 }
 
 template <bool Inclusive>
@@ -59,23 +102,8 @@ void PotentialMaximiser::count_class(const DemandClass& c, Slope s, double y, Co
   if (hi == lo || m == 0) return;
   const double* th = c.theta_descending.data();
   const double a = s.a;
-  auto demand = [&](double theta) { return threshold_demand<Inclusive>(theta, lo, hi, a, s.inv_a, y); };
-  // Users whose unit q is worth more than y form a prefix of the θ-descending order.
-  auto prefix = [&](std::int32_t q, std::size_t from, std::size_t to) {
-    const double shift = a * static_cast<double>(q);
-    return static_cast<std::size_t>(std::partition_point(th + from, th + to,
-                                                         [&](double theta) {
-                                                           const double v = theta - shift;
-                                                           return Inclusive ? v >= y : v > y;
-                                                         }) -
-                                    th);
-  };
-  const std::int32_t top = demand(th[0]);
+  const auto [top, low, p, q] = split_class<Inclusive>(c, s, y);
   if (top == lo) return;
-  const std::int32_t low = demand(th[m - 1]);
-  // Users [0, p) demand `top`, users [q, m) demand `low`, the band [p, q) lies in between.
-  const std::size_t p = top == low ? m : prefix(top, 0, m);
-  const std::size_t q = top == low ? m : prefix(low + 1, p, m);
   out.units += static_cast<std::int64_t>(p) * (top - lo) + static_cast<std::int64_t>(m - q) * (low - lo);
   double least = th[p - 1] - a * static_cast<double>(top);
   if (low > lo) least = std::min(least, th[m - 1] - a * static_cast<double>(low));
@@ -88,13 +116,13 @@ void PotentialMaximiser::count_class(const DemandClass& c, Slope s, double y, Co
       least = std::min(least, th[q - 1] - a * static_cast<double>(low + 1));
       std::size_t end = q;
       for (std::int32_t level = low + 2; level < top && end > p; ++level) {
-        end = prefix(level, p, end);
+        end = worth_prefix<Inclusive>(th, p, end, a * static_cast<double>(level), y);
         out.units += static_cast<std::int64_t>(end - p);
         if (end > p) least = std::min(least, th[end - 1] - a * static_cast<double>(level));
       }
     } else {
       for (std::size_t j = p; j < q; ++j) {
-        const std::int32_t d = demand(th[j]);
+        const std::int32_t d = threshold_demand<Inclusive>(th[j], lo, hi, a, s.inv_a, y);
         out.units += d - (low + 1);
         least = std::min(least, th[j] - a * static_cast<double>(d));
       }
@@ -110,6 +138,93 @@ PotentialMaximiser::Count PotentialMaximiser::count(Slope s, double y) const {
   return out;
 }
 
+PotentialMaximiser::Bounds PotentialMaximiser::bound(Slope s, double y) const {
+  Bounds out;
+  for (const DemandClass& c : classes_) {
+    const std::int32_t lo = c.dmin, hi = c.dmax;
+    const std::size_t m = c.theta_descending.size();
+    if (hi == lo || m == 0) continue;
+    const auto [top, low, p, q] = split_class<false>(c, s, y);
+    if (top == lo) continue;
+    const double band = static_cast<double>(q - p);
+    const double levels = top - low - 2;
+    if (c.theta_prefix.empty() || band == 0 || std::min(levels * std::log2(band + 1), band) <= kExactBandSteps) {
+      Count exact;
+      count_class<false>(c, s, y, exact);
+      out.lower += exact.units;
+      out.upper += exact.units;
+      continue;
+    }
+    // Band user j demands d_j ∈ [low + 1, top − 1]. With r_j = (θ_j − y)/a, the exact count
+    // (no rounding) is ⌈r_j⌉ − 1 ∈ [r_j − 1, r_j); θ − a·q is computed within
+    // E = 2.01·2^−53·(|θ| + |a·q|), so d_j ∈ [r_j − 1 − E/a, r_j + E/a]. Σ r_j comes from the
+    // prefix sums (long double: within 1e-9 of Σ|θ| for up to 10^9 users) plus one unit.
+    const long double a = s.a, n = band;
+    const long double r = (c.theta_prefix[q] - c.theta_prefix[p] - n * y) / a;
+    const long double e = 1e-15L * (c.theta_abs_max / a + std::max(std::abs(lo), std::abs(hi)));
+    const long double err = 1e-9L * (c.theta_abs_sum + n * std::abs(y)) / a + 1;
+    const long double lower = std::max(r - n * (1 + e) - err, n * (low + 1));
+    const long double upper = std::min(r + n * e + err, n * (top - 1));
+    const std::int64_t fixed = static_cast<std::int64_t>(p) * (top - lo) +
+                               static_cast<std::int64_t>(m - q) * (low - lo) - static_cast<std::int64_t>(q - p) * lo;
+    out.lower += fixed + static_cast<std::int64_t>(std::ceil(lower));
+    out.upper += fixed + static_cast<std::int64_t>(std::floor(upper));
+  }
+  return out;
+}
+
+template <class Line>
+std::int64_t PotentialMaximiser::taken_units(Slope s, const Line& line) const {
+  // Invariant: M > lo_m and M ≤ hi_m. g(m) = N(L(m)) − m falls by at least 1 per unit of
+  // m, so g(m) = k > 0 also gives M ≤ m + k, and g(m) = k ≤ 0 gives M ≥ m + k.
+  std::int64_t lo_m = 0, hi_m = unit_count_;  // the caller saw v_0 > L(0): M ≥ 1
+  while (hi_m - lo_m > 1) {
+    const std::int64_t mid = lo_m + (hi_m - lo_m) / 2;
+    const Bounds n = bound(s, line(mid));
+    if (n.lower > mid) {  // g(mid) > 0, g(mid) ≤ upper − mid
+      lo_m = mid;
+      hi_m = std::min(hi_m, n.upper);
+    } else if (n.upper <= mid) {  // g(mid) ≤ 0, g(mid) ≥ lower − mid
+      hi_m = mid;
+      lo_m = std::max(lo_m, n.lower - 1);
+    } else {
+      const std::int64_t g = count<false>(s, line(mid)).units - mid;
+      if (g > 0) {
+        lo_m = mid;
+        hi_m = std::min(hi_m, mid + g);
+      } else {
+        hi_m = mid;
+        lo_m = std::max(lo_m, mid + g - 1);
+      }
+    }
+  }
+  return hi_m;
+}
+
+double PotentialMaximiser::unit_value_of_rank(Slope s, std::int64_t r, double lo, double hi, std::int64_t n_hi) const {
+  std::int64_t n_lo = count<false>(s, lo).units;
+  SMG_CHECK(n_lo >= r && r > n_hi, "rank {} is not in ({}, {}]", r, n_hi, n_lo);
+  while (n_lo - n_hi > kListedUnits) {
+    double mid = lo + (hi - lo) / 2;
+    if (!(mid > lo && mid < hi)) mid = std::nextafter(lo, hi);
+    if (!(mid < hi)) return hi;  // lo, hi adjacent: every unit in (lo, hi] is worth hi
+    const std::int64_t n = count<false>(s, mid).units;
+    if (n >= r) {
+      lo = mid;
+      n_lo = n;
+    } else {
+      hi = mid;
+      n_hi = n;
+    }
+  }
+  std::vector<double> values;
+  for (const DemandClass& k : classes_) list_class(k, s, lo, hi, values);
+  SMG_CHECK(static_cast<std::int64_t>(values.size()) == n_lo - n_hi, "{} units listed in a bracket of {}",
+            values.size(), n_lo - n_hi);
+  std::sort(values.begin(), values.end(), std::greater<>());
+  return values[static_cast<std::size_t>(r - n_hi - 1)];
+}
+
 void PotentialMaximiser::list_class(const DemandClass& c, Slope s, double lo_y, double hi_y, std::vector<double>& out) {
   const std::int32_t lo = c.dmin, hi = c.dmax;
   const std::size_t m = c.theta_descending.size();
@@ -117,11 +232,7 @@ void PotentialMaximiser::list_class(const DemandClass& c, Slope s, double lo_y, 
   const double* th = c.theta_descending.data();
   const double a = s.a;
   auto demand_at = [&](double theta, double y) { return threshold_demand<false>(theta, lo, hi, a, s.inv_a, y); };
-  auto prefix = [&](std::int32_t q, double y) {
-    const double shift = a * static_cast<double>(q);
-    return static_cast<std::size_t>(std::partition_point(th, th + m, [&](double theta) { return theta - shift > y; }) -
-                                    th);
-  };
+  auto prefix = [&](std::int32_t q, double y) { return worth_prefix<false>(th, 0, m, a * static_cast<double>(q), y); };
   // User j has the units q ∈ (demand at hi_y, demand at lo_y] in the bracket.
   const std::int32_t top_lo = demand_at(th[0], lo_y);
   if (top_lo == lo) return;
@@ -162,6 +273,15 @@ PotentialMaximiser::Threshold PotentialMaximiser::threshold(StageCoefficients c,
     if (k.dmax > k.dmin && !k.theta_descending.empty())
       hi = std::max(hi, k.theta_descending[0] - c.a * static_cast<double>(k.dmin + 1));
   if (!(hi > lo)) return result;  // not even the best unit is worth taking: M = 0
+  if (wide_) {
+    const std::int64_t m = taken_units(s, line);
+    result.total = base_total_ + m;
+    if (!for_profile) return result;
+    const Count at = count<false>(s, line(m));  // N(L(M)) ≤ M ≤ N(L(M − 1))
+    result.tau = at.units == m ? at.min_above : unit_value_of_rank(s, m, line(m - 1), line(m), at.units);
+    SMG_CHECK(std::isfinite(result.tau), "m = {}, τ = {}", m, result.tau);
+    return split_ties(s, m, result);
+  }
   std::int64_t n_lo = count<false>(s, lo).units, n_hi = 0;
   double least_above_hi = std::numeric_limits<double>::infinity();
   while (n_lo - n_hi > kListedUnits) {
@@ -206,7 +326,10 @@ PotentialMaximiser::Threshold PotentialMaximiser::threshold(StageCoefficients c,
   SMG_CHECK(m >= 1 && std::isfinite(result.tau), "m = {}, τ = {}", m, result.tau);
   result.total = base_total_ + m;
   if (!for_profile) return result;
+  return split_ties(s, m, result);
+}
 
+PotentialMaximiser::Threshold PotentialMaximiser::split_ties(Slope s, std::int64_t m, Threshold result) const {
   // Units worth exactly τ: the lowest-index users take the m − N(τ) that are left.
   const std::int64_t above = count<false>(s, result.tau).units;
   const std::int64_t tied = count<true>(s, result.tau).units - above;

@@ -16,6 +16,14 @@
 // take all or none of their units at y are ranges of the sorted order found by binary
 // search, and only the band in between is counted, user by user or level by level,
 // whichever is shorter. Once a bracket holds few units they are listed and ranked.
+//
+// With wide ranges D_i that band can hold many users at every bisection step. Then M is
+// searched on the unit count m instead: M = min{m : N(L(m)) ≤ m}, where g(m) = N(L(m)) − m
+// falls by at least 1 per unit of m. For the band a prefix sum of θ gives Σ (θ_j − y)/a,
+// within about one unit per user of the exact count, which decides most steps, and g
+// falls by about the band's size per unit of m: only the last one or two steps count the
+// band exactly. τ (for profiles) is then the M-th largest unit value, searched on y
+// between L(M − 1) and L(M).
 
 #include <cmath>
 #include <cstdint>
@@ -89,23 +97,48 @@ class PotentialMaximiser {
   struct DemandClass {
     std::int32_t dmin = 0, dmax = 0;
     LargeBuffer<double> theta_descending;
+    /// Wide classes only (dmax − dmin > kWideClass): theta_prefix[k] = Σ_{j<k} θ_j in the
+    /// order above, and Σ |θ_j|, max |θ_j| for the rounding bounds.
+    std::vector<long double> theta_prefix;
+    double theta_abs_sum = 0, theta_abs_max = 0;
   };
   struct Count {
     std::int64_t units = 0;                                      ///< N(y)
     double min_above = std::numeric_limits<double>::infinity();  ///< least value > y (strict count only)
   };
+  struct Bounds {
+    std::int64_t lower = 0, upper = 0;  ///< lower ≤ N(y) ≤ upper
+  };
   struct Slope {
     double a, inv_a;
   };
+  /// Users [0, p) of a class demand `top` at y, users [q, m) demand `low`, the band [p, q)
+  /// lies strictly in between.
+  struct Split {
+    std::int32_t top, low;
+    std::size_t p, q;
+  };
+  template <bool Inclusive>
+  static Split split_class(const DemandClass& c, Slope s, double y);
   template <bool Inclusive>
   Count count(Slope s, double y) const;
   template <bool Inclusive>
   static void count_class(const DemandClass& c, Slope s, double y, Count& out);
+  /// N(y) within bounds, exact where that is cheap (O(log m) per class).
+  Bounds bound(Slope s, double y) const;
+  /// M by the search on m above (wide classes); `line(m)` is L(m).
+  template <class Line>
+  std::int64_t taken_units(Slope s, const Line& line) const;
+  /// v_{r−1}, the r-th largest unit value, given N(lo) ≥ r > N(hi) = n_hi (exact).
+  double unit_value_of_rank(Slope s, std::int64_t r, double lo, double hi, std::int64_t n_hi) const;
+  /// `result` with τ set for M = m units: the split of the units worth exactly τ.
+  Threshold split_ties(Slope s, std::int64_t m, Threshold result) const;
   /// Appends the values in (lo, hi] of the class's units.
   static void list_class(const DemandClass& c, Slope s, double lo, double hi, std::vector<double>& out);
 
   const Population& users_;
   std::vector<DemandClass> classes_;
+  bool wide_ = false;            // some class is wide
   std::int64_t base_total_ = 0;  // D0 = Σ dmin
   std::int64_t unit_count_ = 0;  // U = Σ (dmax − dmin)
 };

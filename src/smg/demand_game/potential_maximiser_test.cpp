@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <limits>
-#include <queue>
 
 #include "random_games.hpp"
 #include "smg/demand_game/stage_game.hpp"
@@ -87,29 +86,6 @@ TEST(PotentialMaximiser, MatchesTheNaiveGreedyOnLargerGames) {
   }
 }
 
-// docs/model.md 3.7 by a heap instead of a threshold search: units ranked by value θ − a·q (ties to
-// the lower user index), unit m taken while its value exceeds L(m) = b + a·(D0 + m); the
-// same floating-point expressions as the maximiser, so the profiles must agree exactly.
-std::vector<std::int32_t> heap_greedy(const Population& p, StageCoefficients c) {
-  std::vector<std::int32_t> d(p.dmin.begin(), p.dmin.end());
-  const std::int64_t base = StageGame::total(d);
-  auto next_value = [&](std::size_t i) { return p.theta[i] - c.a * static_cast<double>(d[i] + 1); };
-  using Unit = std::pair<double, std::size_t>;
-  auto after = [](const Unit& x, const Unit& y) {
-    return x.first < y.first || (x.first == y.first && x.second > y.second);
-  };
-  std::priority_queue<Unit, std::vector<Unit>, decltype(after)> heap(after);
-  for (std::size_t i = 0; i < p.size(); ++i)
-    if (d[i] < p.dmax[i]) heap.push({next_value(i), i});
-  for (std::int64_t m = 0; !heap.empty(); ++m) {
-    const auto [value, i] = heap.top();
-    if (!(value > c.b + c.a * static_cast<double>(base + m))) break;
-    heap.pop();
-    if (++d[i] < p.dmax[i]) heap.push({next_value(i), i});
-  }
-  return d;
-}
-
 // Users in groups of equal D_i (several classes), θ spread, clustered or tied, D up to
 // `width` levels, and a price slope from `a_range`: wide D with a·|D| far below or above
 // the θ spread takes the band-by-user and the level-by-level counts respectively.
@@ -146,11 +122,35 @@ TEST(PotentialMaximiser, EqualsAHeapGreedyExactlyForAnyDemandRange) {
     // Slopes from "a whole unit moves the price a lot" to "a user's demand barely does".
     const double a = std::pow(10.0, -6 + 6 * rng.uniform01());
     const StageCoefficients c{a, 0.5 * rng.uniform01() + (theta_kind == 1 ? 0.99 : 0.0)};
-    const std::vector<std::int32_t> expected = heap_greedy(p, c);
+    const std::vector<std::int32_t> expected = testing::heap_greedy(p, c);
     std::vector<std::int32_t> d(n);
     const PotentialMaximiser maximiser(p);
     const std::int64_t total = maximiser.profile(c, d);
     ASSERT_EQ(d, expected) << "trial " << trial << ", n " << n << ", width " << width << ", a " << a;
+    EXPECT_EQ(total, StageGame::total(expected));
+    EXPECT_EQ(maximiser.total(c), total);
+  }
+}
+
+// Wide ranges D_i with a·|D_i| of the order of the θ spread: a band of hundreds of users takes
+// part of its units at the threshold, where M is searched on the unit count with bounds from
+// prefix sums of θ.
+TEST(PotentialMaximiser, EqualsAHeapGreedyExactlyWhenManyUsersTakePartOfAWideRange) {
+  Rng rng(1313);
+  for (int trial = 0; trial < 24; ++trial) {
+    const auto n = static_cast<std::size_t>(rng.uniform_int(500, 3000));
+    const int theta_kind = trial % 3;
+    const Population p = grouped_population(rng, n, 1000, theta_kind);
+    // a·1000 from a tenth to ten times the θ spread (2, 1e-3 or 0.5 by kind).
+    const double spread = theta_kind == 0 ? 2 : theta_kind == 1 ? 1e-3 : 0.5;
+    const double a = spread / 1000 * std::pow(10.0, -1 + 2 * rng.uniform01());
+    const StageCoefficients c{a, (theta_kind == 1 ? 0.99 : 0.3) + 0.2 * spread * rng.uniform01() -
+                                     a * static_cast<double>(n) * 10 * rng.uniform01()};
+    const std::vector<std::int32_t> expected = testing::heap_greedy(p, c);
+    std::vector<std::int32_t> d(n);
+    const PotentialMaximiser maximiser(p);
+    const std::int64_t total = maximiser.profile(c, d);
+    ASSERT_EQ(d, expected) << "trial " << trial << ", n " << n << ", a " << a << ", b " << c.b;
     EXPECT_EQ(total, StageGame::total(expected));
     EXPECT_EQ(maximiser.total(c), total);
   }
@@ -196,7 +196,7 @@ TEST(PotentialMaximiser, ManyIdenticalUsersShareTheTiedUnitsByIndex) {
   std::vector<std::int32_t> d(1000);
   EXPECT_EQ(PotentialMaximiser(p).profile({0.001, 0.0005}, d), 1998);
   for (std::size_t i = 0; i < 1000; ++i) EXPECT_EQ(d[i], i < 998 ? 2 : 1) << "user " << i;
-  EXPECT_EQ(d, heap_greedy(p, {0.001, 0.0005}));
+  EXPECT_EQ(d, testing::heap_greedy(p, {0.001, 0.0005}));
 }
 
 TEST(PotentialMaximiser, IdenticalUsersAtATieAreServedLowerIndexFirst) {

@@ -86,6 +86,76 @@ TEST(PricingSearch, BestPointIsTheMaximumOfTheGridAndEqualsEnumeration) {
   }
 }
 
+// 1000 users with D up to {0..300} and a price slope at which a·300 is about the θ spread:
+// hundreds of users take part of their range at each stage game. Every grid point's totals
+// (solved for totals only) equal the heap greedy's, U equals U from those totals, and the
+// best point is the brute-force best.
+TEST(PricingSearch, WideDemandRangesGiveTheBruteForceTotalsPayoffsAndBestPoint) {
+  const Scenario s = parse_scenario(R"(
+[renewables]
+forecast = [100, 150, 80]
+levels = [10, -10]
+transition = [[0.6, 0.4], [0.3, 0.7]]
+[pricing]
+alpha = 100
+beta = 30
+gamma1 = 1
+gamma2 = 1
+[pricing.grid]
+alpha = [50, 100, 200]
+beta = [10, 30, 60]
+[leader]
+unit_cost = 0.1
+penalty = 1e-4
+target = 0
+[[users]]
+count = 700
+theta = { distribution = "uniform", low = 0.9, high = 1.5, seed = 3 }
+dmax = 300
+[[users]]
+count = 300
+theta = { distribution = "uniform", low = 0.8, high = 1.6, seed = 4 }
+dmin = 2
+dmax = 60
+)",
+                                    "wide-d");
+  const DemandGameSolver solver(s);
+  const PricingSearchResult r = search_pricing(s, solver, *s.grid, {});
+  ASSERT_EQ(r.grid.size(), 9u);
+  const std::size_t n = s.users.size();
+  const std::vector<double> reach = s.chain.reach_probabilities();
+  std::size_t best = 0;
+  std::vector<double> brute;
+  for (const PricingGridPoint& p : r.grid) {
+    PricingRule rule = s.pricing;
+    rule.alpha = p.alpha;
+    rule.beta = p.beta;
+    const DemandGameSolution totals = solver.solve(rule, {});
+    double u = 0;
+    for (int t = 0; t < s.chain.stages(); ++t)
+      for (int l = 0; l < s.chain.levels(); ++l) {
+        const int k = t * s.chain.levels() + l;
+        const double e = s.chain.energy(t, l);
+        const std::vector<std::int32_t> d = testing::heap_greedy(s.users, rule.coefficients(e, n));
+        const auto D = static_cast<double>(StageGame::total(d));
+        EXPECT_EQ(totals.outcomes[k].total_demand, D) << "alpha " << p.alpha << " beta " << p.beta << " stage " << k;
+        u += reach[k] * stage_leader_payoff(*s.leader, rule.price(D, e, n), D, e);
+      }
+    EXPECT_NEAR(p.leader_payoff, u, 1e-12 * std::abs(u)) << "alpha " << p.alpha << " beta " << p.beta;
+    brute.push_back(u);
+    if (u > brute[best]) best = brute.size() - 1;
+  }
+  EXPECT_EQ(r.best_index, best);
+  // The certified best point, solved with profiles, sums to the same totals user by user.
+  ASSERT_TRUE(r.best_solution);
+  EXPECT_EQ(*r.best_solution->ne_gap, 0);
+  for (std::size_t k = 0; k < r.best_solution->outcomes.size(); ++k) {
+    std::int64_t sum = 0;
+    for (std::size_t i = 0; i < n; ++i) sum += r.best_solution->demands(k, i);
+    EXPECT_EQ(static_cast<double>(sum), r.best_solution->outcomes[k].total_demand) << "stage " << k;
+  }
+}
+
 TEST(PricingSearch, NeedsLeaderCosts) {
   std::string text = kTwoByTwo;
   text.replace(text.find("[leader]"), std::string("[leader]\nunit_cost = 1\npenalty = 0.1\ntarget = 5\n").size(), "");
