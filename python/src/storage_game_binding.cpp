@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <variant>
 
 #include "bindings.hpp"
@@ -131,8 +132,9 @@ StoragePolicy policy_for(const std::shared_ptr<const Scenario>& scenario, py::ha
     if (p.scenario == scenario) return p;
     py::gil_scoped_release release;
     auto game = std::make_shared<const StorageGame>(*scenario);
-    auto data =
-        std::make_shared<const Policy>(parse_policy(policy_json(*p.game, *p.data, nullptr).dump(), "policy", *game));
+    std::ostringstream text;
+    write_policy_json(text, *p.game, *p.data, nullptr);
+    auto data = std::make_shared<const Policy>(parse_policy(text.str(), "policy", *game));
     return {scenario, std::move(game), std::move(data)};
   }
   const auto file = policy.cast<std::filesystem::path>();
@@ -175,7 +177,7 @@ void bind_storage_game(py::module_& m) {
           [](const StoragePolicy& p, const std::filesystem::path& file) {
             py::gil_scoped_release release;
             const Json metadata = p.scenario ? metadata_json(*p.scenario, nullptr) : version_metadata();
-            write_file_atomically(file, policy_json(*p.game, *p.data, metadata).dump(1) + "\n");
+            write_file_atomically(file, [&](std::ostream& out) { write_policy_json(out, *p.game, *p.data, metadata); });
           },
           py::arg("path"), "Writes the policy file (JSON, as smg learn --out's policy.json; smg evaluate --policy).")
       .def("__repr__", [](const StoragePolicy& p) {

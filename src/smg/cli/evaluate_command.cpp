@@ -1,5 +1,6 @@
 // smg evaluate FILE --policy POLICY: values, leader payoff and NashConv of a stored policy
 // (app/evaluate.hpp).
+#include <iostream>
 #include <memory>
 
 #include <fmt/format.h>
@@ -30,9 +31,8 @@ void run_evaluate(const EvaluateArgs& args) {
   const app::EvaluateResult r = app::evaluate(game, policy, args.settings);
   note(args.logging, fmt::format("evaluation: {:.3f} s", r.evaluation.seconds));
   if (args.format == "json")
-    fmt::print(
-        "{}\n",
-        evaluate_json(scenario, game, r.evaluation, r.nashconv, evaluate_metadata(scenario, r, args.policy)).dump(2));
+    write_evaluate_json(std::cout, scenario, game, r.evaluation, r.nashconv,
+                        evaluate_metadata(scenario, r, args.policy));
   else
     fmt::print("{}", evaluate_table(scenario, game, r.evaluation, r.nashconv));
 }

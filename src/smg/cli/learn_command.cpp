@@ -1,4 +1,5 @@
 // smg learn FILE: FP + MDP on the storage game G1 (app/learn.hpp).
+#include <iostream>
 #include <memory>
 
 #include <fmt/format.h>
@@ -36,7 +37,7 @@ void run_learn(LearnArgs& args) {
     detail(args.logging, fmt::format("wrote {}", args.out));
   }
   if (args.format == "json")
-    fmt::print("{}\n", learning_json(scenario, r.game, r.learning, r.evaluation, metadata).dump(2));
+    write_learning_json(std::cout, scenario, r.game, r.learning, r.evaluation, metadata);
   else
     fmt::print("{}", learning_table(scenario, r.game, r.learning, r.evaluation));
 }

@@ -196,30 +196,17 @@ DemandGameSolver::DemandGameSolver(const Scenario& scenario)
     : scenario_(scenario), maximiser_(scenario.users), reach_(scenario.chain.reach_probabilities()) {
   scenario.users.require_linear_utility("the demand game G2");
   const Population& u = scenario.users;
-  struct Class {
-    std::int32_t dmin, dmax;
-    double users;
-  };
-  std::vector<Class> classes;  // few: users come in groups
   for (std::size_t i = 0; i < u.size(); ++i) {
     max_total_demand_ += u.dmax[i];
     max_own_demand_ = std::max<double>(max_own_demand_, u.dmax[i]);
     units_ += u.dmax[i] - u.dmin[i];
-    auto c = std::find_if(classes.rbegin(), classes.rend(),
-                          [&](const Class& k) { return k.dmin == u.dmin[i] && k.dmax == u.dmax[i]; });
-    if (c == classes.rend())
-      classes.push_back({u.dmin[i], u.dmax[i], 1});
-    else
-      c->users += 1;
   }
-  for (const Class& c : classes) bisection_step_ += (c.dmax - c.dmin) * std::log2(c.users + 1);
 }
 
 double DemandGameSolver::operations(const DemandGameOptions& options) const {
   if (options.solver == DemandSolverKind::Fip) return 0;
   const double n = static_cast<double>(scenario_.users.size());
-  const double per_stage =
-      std::log2(units_ + 2) * bisection_step_ + (options.profiles ? 64 * bisection_step_ + units_ + 2 * n : 0);
+  const double per_stage = maximiser_.operations(options.profiles) + (options.profiles ? 2 * n : 0);
   return static_cast<double>(scenario_.chain.stage_games()) * per_stage;
 }
 

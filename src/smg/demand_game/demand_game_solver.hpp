@@ -36,9 +36,9 @@ class DemandGameSolver {
   /// exceeds kMaxSolveOperations.
   DemandGameSolution solve(const PricingRule& pricing, const DemandGameOptions& options) const;
   const std::vector<double>& reach_probabilities() const { return reach_; }
-  /// Estimated basic steps of solve(): per stage game, the potential maximiser's bisection
-  /// (log2 U steps of Σ_classes D_c·log2 n_c each) and, with profiles, n·(D + 2) more. FIP's
-  /// iterations are not known beforehand (it reports progress instead): 0.
+  /// Estimated basic steps of solve(): per stage game, the potential maximiser's search
+  /// (PotentialMaximiser::operations) and, with profiles, 2n more. FIP's iterations are not
+  /// known beforehand (it reports progress instead): 0.
   double operations(const DemandGameOptions& options) const;
 
  private:
@@ -51,7 +51,7 @@ class DemandGameSolver {
   PotentialMaximiser maximiser_;
   std::vector<double> reach_;                         // from p¹
   double max_total_demand_ = 0, max_own_demand_ = 0;  // Σ dmax, max dmax: payoff range checks
-  double bisection_step_ = 0, units_ = 0;             // Σ_c D_c·log2(n_c + 1), U = Σ (dmax − dmin)
+  double units_ = 0;                                  // U = Σ (dmax − dmin)
 };
 
 DemandSolverKind parse_solver_kind(const std::string& name);  // "potential" | "fip"

@@ -253,6 +253,22 @@ void PotentialMaximiser::list_class(const DemandClass& c, Slope s, double lo_y, 
   }
 }
 
+double PotentialMaximiser::operations(bool for_profile) const {
+  double count = 0, bound = 0;
+  for (const DemandClass& c : classes_) {
+    if (c.dmax == c.dmin || c.theta_descending.empty()) continue;
+    const auto m = static_cast<double>(c.theta_descending.size());
+    const double search = std::log2(m + 1);
+    const double exact = 2 * search + std::min((c.dmax - c.dmin) * search, m);
+    count += exact;
+    bound += c.theta_prefix.empty() ? exact : 2 * search;
+  }
+  const double steps = std::log2(static_cast<double>(unit_count_) + 2);
+  double ops = wide_ ? steps * bound + 4 * count : steps * count;
+  if (for_profile) ops += (std::log2(static_cast<double>(users_.size()) + 2) + 4) * count + users_.size();
+  return ops;
+}
+
 std::int64_t PotentialMaximiser::units_above(double a, double x) const { return count<false>({a, 1 / a}, x).units; }
 
 PotentialMaximiser::Threshold PotentialMaximiser::threshold(StageCoefficients c, bool for_profile) const {

@@ -90,6 +90,10 @@ class PotentialMaximiser {
 
   /// Units with value θ − a·q > x over all users and levels (N(x) above).
   std::int64_t units_above(double a, double x) const;
+  /// Estimated basic steps of one threshold(c, for_profile): the search's steps times the
+  /// cost of a count (two binary searches per class and its band, by level or by user) or
+  /// of a bound, and with `for_profile` the search for τ and the split of ties.
+  double operations(bool for_profile) const;
   /// Whether every user has the same D_i (then the solver's loops have constant bounds).
   bool single_class() const { return classes_.size() <= 1; }
 

@@ -12,6 +12,7 @@
 #include <fmt/ostream.h>
 
 #include "smg/io/atomic_file.hpp"
+#include "smg/io/json_writer.hpp"
 #include "smg/io/solution_table.hpp"
 #include "smg/model/error.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
@@ -117,61 +118,255 @@ std::string class_label(const StorageGame& game, std::size_t i) {
   return fmt::format("class {:>4} ({})", i + 1, member_count(game.count(i)));
 }
 
-Json counts_json(const StorageGame& game) {
-  Json counts = Json::array();
-  for (std::size_t i = 0; i < game.classes(); ++i) counts.push_back(game.count(i));
-  return counts;
+// Each document is written once, on a sink (io/json_writer.hpp): JsonWriter streams it,
+// JsonBuilder builds it in memory.
+
+template <class Sink>
+void write_classes(Sink& out, const StorageGame& game) {
+  out.begin_array();
+  for (std::size_t i = 0; i < game.classes(); ++i) {
+    out.begin_object();
+    out.key("class");
+    out.value(i + 1);
+    out.key("count");
+    out.value(game.count(i));
+    out.key("first_user");
+    out.value(game.first_user(i) + 1);
+    if (game.linear_utility(i)) {
+      out.key("theta");
+      out.value(game.theta(i));
+    } else {
+      std::vector<double> h(static_cast<std::size_t>(game.cmax(i)) + 1);
+      game.utility_table(i, h.data());
+      out.key("utility");
+      json_array(out, h);
+    }
+    out.key("dmin");
+    out.value(game.dmin(i));
+    out.key("dmax");
+    out.value(game.dmax(i));
+    out.key("bmax");
+    out.value(game.bmax(i));
+    out.key("cmax");
+    out.value(game.cmax(i));
+    out.key("initial_storage");
+    out.value(game.initial_storage(i));
+    out.end_object();
+  }
+  out.end_array();
+}
+
+template <class Sink>
+void write_policy(Sink& out, const StorageGame& game, const Policy& policy, const Json& metadata) {
+  out.begin_object();
+  out.key("format");
+  out.value("smg-policy");
+  out.key("version");
+  out.value(2);
+  out.key("metadata");
+  out.value(metadata);
+  out.key("users");
+  out.value(game.users());
+  out.key("classes");
+  out.value(game.classes());
+  out.key("stages");
+  out.value(game.stages());
+  out.key("levels");
+  json_array(out, game.chain().level_values());
+  out.key("policy");
+  out.begin_array();
+  for (std::size_t i = 0; i < game.classes(); ++i) {
+    out.begin_object();
+    out.key("class");
+    out.value(i + 1);
+    out.key("count");
+    out.value(game.count(i));
+    out.key("states");
+    out.begin_array();
+    for (int t = 0; t < game.stages(); ++t)
+      for (int l = 0; l < game.levels(); ++l)
+        for (int b = 0; b < game.storage_levels(i); ++b) {
+          out.begin_object();
+          out.key("t");
+          out.value(t + 1);
+          out.key("level");
+          out.value(l + 1);
+          out.key("b");
+          out.value(b);
+          out.key("actions");
+          out.begin_array();
+          const double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
+          for (int k = 0; k < game.action_count(i, t, l, b); ++k)
+            if (pi[k] > 0) {
+              const StorageAction a = game.action(i, t, l, b, k);
+              out.begin_object();
+              out.key("d");
+              out.value(a.demand);
+              out.key("c");
+              out.value(a.consumption);
+              out.key("p");
+              out.value(pi[k]);
+              out.end_object();
+            }
+          out.end_array();
+          out.end_object();
+        }
+    out.end_array();
+    out.end_object();
+  }
+  out.end_array();
+  out.end_object();
+}
+
+template <class Sink>
+void write_evaluation(Sink& out, const StorageGame& game, const ProfileEvaluation& e) {
+  out.begin_object();
+  out.key("method");
+  out.value(to_string(e.method));
+  out.key("exact");
+  out.value(e.exact);
+  out.key("counts");
+  out.begin_array();
+  for (std::size_t i = 0; i < game.classes(); ++i) out.value(game.count(i));
+  out.end_array();
+  out.key("values");
+  json_array(out, e.values);
+  if (!e.exact) {
+    out.key("value_standard_errors");
+    json_array(out, e.value_standard_errors);
+  }
+  out.key("leader_payoff");
+  out.value(e.leader_payoff ? Json(*e.leader_payoff) : Json(nullptr));
+  if (e.leader_standard_error) {
+    out.key("leader_standard_error");
+    out.value(*e.leader_standard_error);
+  }
+  out.key(e.method == EvaluationMethod::MonteCarlo ? "samples" : "nodes");
+  out.value(e.nodes);
+  if (e.method == EvaluationMethod::MonteCarlo) {
+    out.key("sampling");
+    out.value(e.sampling.chosen ? Json{{"rule", "relative_error"},
+                                       {"relative_error", e.sampling.relative_error},
+                                       {"max_samples", e.sampling.max_samples},
+                                       {"reached", e.sampling.reached}}
+                                : Json{{"rule", "fixed"}});
+  }
+  out.key("stages");
+  out.begin_array();
+  for (const StageExpectation& s : e.stages)
+    out.value(Json{{"t", s.t + 1},
+                   {"level", s.level + 1},
+                   {"omega", game.chain().level(s.level)},
+                   {"e", s.e},
+                   {"probability", s.probability},
+                   {"total_demand", s.total_demand},
+                   {"price", s.price}});
+  out.end_array();
+  out.end_object();
+}
+
+template <class Sink>
+void write_nashconv(Sink& out, const NashConvResult& r) {
+  const ReportedNashConv v = reported_nashconv(r);
+  out.begin_object();
+  out.key("sum_over_users");
+  out.value(v.sum_over_users);
+  out.key("mean_per_user");
+  out.value(v.mean_per_user);
+  out.key("method");
+  out.value(r.method_name());
+  out.key("certificate");
+  out.value(r.certificate);
+  out.key("values");
+  json_array(out, r.values);
+  out.key("best_response_values");
+  json_array(out, r.best_response_values);
+  out.end_object();
+}
+
+template <class Sink>
+void write_learning(Sink& out, const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
+                    const ProfileEvaluation& final_values, const Json& metadata) {
+  out.begin_object();
+  out.key("metadata");
+  out.value(metadata);
+  out.key("scenario");
+  out.value(scenario.name);
+  out.key("users");
+  out.value(game.users());
+  out.key("classes");
+  write_classes(out, game);
+  out.key("algorithm");
+  out.value("FP+MDP");
+  out.key("variant");
+  out.value(to_string(result.variant));
+  out.key("iterations");
+  out.value(result.iterations);
+  out.key("checkpoints");
+  out.value(result.schedule);
+  out.key("nashconv");
+  out.begin_array();
+  for (const NashConvPoint& p : result.nashconv) {
+    const ReportedNashConv v = reported_nashconv(p.sum_over_users, p.mean_per_user);
+    out.value(Json{{"iteration", p.iteration},
+                   {"sum_over_users", v.sum_over_users},
+                   {"mean_per_user", v.mean_per_user},
+                   {"method", p.method}});
+  }
+  out.end_array();
+  out.key("values");
+  json_array(out, final_values.values);
+  out.key("evaluation");
+  write_evaluation(out, game, final_values);
+  out.end_object();
+}
+
+template <class Sink>
+void write_evaluate(Sink& out, const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
+                    const std::optional<NashConvResult>& nc, const Json& metadata) {
+  out.begin_object();
+  out.key("metadata");
+  out.value(metadata);
+  out.key("scenario");
+  out.value(scenario.name);
+  out.key("users");
+  out.value(game.users());
+  out.key("classes");
+  write_classes(out, game);
+  out.key("evaluation");
+  write_evaluation(out, game, e);
+  out.key("values");
+  json_array(out, e.values);
+  out.key("nashconv");
+  if (nc)
+    write_nashconv(out, *nc);
+  else
+    out.value(Json(nullptr));
+  out.end_object();
+}
+
+// The document `write(sink)` describes, in memory.
+template <class Write>
+Json built(Write write) {
+  JsonBuilder sink;
+  write(sink);
+  return std::move(sink.result());
 }
 
 }  // namespace
 
 Json classes_json(const StorageGame& game) {
-  Json out = Json::array();
-  for (std::size_t i = 0; i < game.classes(); ++i) {
-    Json c{{"class", i + 1}, {"count", game.count(i)}, {"first_user", game.first_user(i) + 1}};
-    if (game.linear_utility(i)) {
-      c["theta"] = game.theta(i);
-    } else {
-      std::vector<double> h(static_cast<std::size_t>(game.cmax(i)) + 1);
-      game.utility_table(i, h.data());
-      c["utility"] = h;
-    }
-    c["dmin"] = game.dmin(i);
-    c["dmax"] = game.dmax(i);
-    c["bmax"] = game.bmax(i);
-    c["cmax"] = game.cmax(i);
-    c["initial_storage"] = game.initial_storage(i);
-    out.push_back(std::move(c));
-  }
-  return out;
+  return built([&](JsonBuilder& out) { write_classes(out, game); });
 }
 
 Json policy_json(const StorageGame& game, const Policy& policy, const Json& metadata) {
-  Json classes = Json::array();
-  for (std::size_t i = 0; i < game.classes(); ++i) {
-    Json states = Json::array();
-    for (int t = 0; t < game.stages(); ++t)
-      for (int l = 0; l < game.levels(); ++l)
-        for (int b = 0; b < game.storage_levels(i); ++b) {
-          Json actions = Json::array();
-          const double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
-          for (int k = 0; k < game.action_count(i, t, l, b); ++k)
-            if (pi[k] > 0) {
-              const StorageAction a = game.action(i, t, l, b, k);
-              actions.push_back(Json{{"d", a.demand}, {"c", a.consumption}, {"p", pi[k]}});
-            }
-          states.push_back(Json{{"t", t + 1}, {"level", l + 1}, {"b", b}, {"actions", std::move(actions)}});
-        }
-    classes.push_back(Json{{"class", i + 1}, {"count", game.count(i)}, {"states", std::move(states)}});
-  }
-  return Json{{"format", "smg-policy"},
-              {"version", 2},
-              {"metadata", metadata},
-              {"users", game.users()},
-              {"classes", game.classes()},
-              {"stages", game.stages()},
-              {"levels", game.chain().level_values()},
-              {"policy", std::move(classes)}};
+  return built([&](JsonBuilder& out) { write_policy(out, game, policy, metadata); });
+}
+
+void write_policy_json(std::ostream& out, const StorageGame& game, const Policy& policy, const Json& metadata) {
+  JsonWriter sink(out, 1);
+  write_policy(sink, game, policy, metadata);
+  out << '\n';
 }
 
 Policy parse_policy(const std::string& text, const std::string& source, const StorageGame& game) {
@@ -287,62 +482,24 @@ std::string evaluation_method_text(const ProfileEvaluation& e) {
 }
 
 Json evaluation_json(const StorageGame& game, const ProfileEvaluation& e) {
-  Json stages = Json::array();
-  for (const StageExpectation& s : e.stages)
-    stages.push_back(Json{{"t", s.t + 1},
-                          {"level", s.level + 1},
-                          {"omega", game.chain().level(s.level)},
-                          {"e", s.e},
-                          {"probability", s.probability},
-                          {"total_demand", s.total_demand},
-                          {"price", s.price}});
-  Json doc{{"method", to_string(e.method)}, {"exact", e.exact}, {"counts", counts_json(game)}, {"values", e.values}};
-  if (!e.exact) doc["value_standard_errors"] = e.value_standard_errors;
-  doc["leader_payoff"] = e.leader_payoff ? Json(*e.leader_payoff) : Json(nullptr);
-  if (e.leader_standard_error) doc["leader_standard_error"] = *e.leader_standard_error;
-  doc[e.method == EvaluationMethod::MonteCarlo ? "samples" : "nodes"] = e.nodes;
-  if (e.method == EvaluationMethod::MonteCarlo)
-    doc["sampling"] = e.sampling.chosen ? Json{{"rule", "relative_error"},
-                                               {"relative_error", e.sampling.relative_error},
-                                               {"max_samples", e.sampling.max_samples},
-                                               {"reached", e.sampling.reached}}
-                                        : Json{{"rule", "fixed"}};
-  doc["stages"] = std::move(stages);
-  return doc;
+  return built([&](JsonBuilder& out) { write_evaluation(out, game, e); });
 }
 
 Json nashconv_json(const NashConvResult& r) {
-  const ReportedNashConv v = reported_nashconv(r);
-  return Json{{"sum_over_users", v.sum_over_users},
-              {"mean_per_user", v.mean_per_user},
-              {"method", r.method_name()},
-              {"certificate", r.certificate},
-              {"values", r.values},
-              {"best_response_values", r.best_response_values}};
+  return built([&](JsonBuilder& out) { write_nashconv(out, r); });
 }
 
 Json learning_json(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
                    const ProfileEvaluation& final_values, const Json& metadata) {
-  Json nashconv = Json::array();
-  for (const NashConvPoint& p : result.nashconv) {
-    const ReportedNashConv v = reported_nashconv(p.sum_over_users, p.mean_per_user);
-    nashconv.push_back(Json{{"iteration", p.iteration},
-                            {"sum_over_users", v.sum_over_users},
-                            {"mean_per_user", v.mean_per_user},
-                            {"method", p.method}});
-  }
-  Json doc{{"metadata", metadata},
-           {"scenario", scenario.name},
-           {"users", game.users()},
-           {"classes", classes_json(game)},
-           {"algorithm", "FP+MDP"},
-           {"variant", to_string(result.variant)},
-           {"iterations", result.iterations},
-           {"checkpoints", result.schedule},
-           {"nashconv", std::move(nashconv)},
-           {"values", final_values.values},
-           {"evaluation", evaluation_json(game, final_values)}};
-  return doc;
+  return built([&](JsonBuilder& out) { write_learning(out, scenario, game, result, final_values, metadata); });
+}
+
+void write_learning_json(std::ostream& out, const Scenario& scenario, const StorageGame& game,
+                         const FictitiousPlayResult& result, const ProfileEvaluation& final_values,
+                         const Json& metadata) {
+  JsonWriter sink(out, 2);
+  write_learning(sink, scenario, game, result, final_values, metadata);
+  out << '\n';
 }
 
 std::string learning_table(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
@@ -397,9 +554,11 @@ void write_learning_files(const std::filesystem::path& target, const Scenario& s
                           const Json& metadata) {
   OutputDirectory staged(target);
   const std::filesystem::path& dir = staged.path();
-  write_file_atomically(dir / "learn.json",
-                        learning_json(scenario, game, result, final_values, metadata).dump(2) + "\n");
-  write_file_atomically(dir / "policy.json", policy_json(game, result.policy, metadata).dump(1) + "\n");
+  write_file_atomically(dir / "learn.json", [&](std::ostream& out) {
+    write_learning_json(out, scenario, game, result, final_values, metadata);
+  });
+  write_file_atomically(dir / "policy.json",
+                        [&](std::ostream& out) { write_policy_json(out, game, result.policy, metadata); });
   write_file_atomically(dir / "nashconv.csv", [&](std::ostream& out) {
     fmt::print(out, "iteration,nashconv_sum_over_users,nashconv_mean_per_user,method\n");
     for (const NashConvPoint& p : result.nashconv) {
@@ -459,14 +618,14 @@ void write_storage_profile(const std::filesystem::path& file, const StorageGame&
 
 Json evaluate_json(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
                    const std::optional<NashConvResult>& nc, const Json& metadata) {
-  Json doc{{"metadata", metadata},
-           {"scenario", scenario.name},
-           {"users", game.users()},
-           {"classes", classes_json(game)},
-           {"evaluation", evaluation_json(game, e)}};
-  doc["values"] = e.values;
-  doc["nashconv"] = nc ? nashconv_json(*nc) : Json(nullptr);
-  return doc;
+  return built([&](JsonBuilder& out) { write_evaluate(out, scenario, game, e, nc, metadata); });
+}
+
+void write_evaluate_json(std::ostream& out, const Scenario& scenario, const StorageGame& game,
+                         const ProfileEvaluation& e, const std::optional<NashConvResult>& nc, const Json& metadata) {
+  JsonWriter sink(out, 2);
+  write_evaluate(sink, scenario, game, e, nc, metadata);
+  out << '\n';
 }
 
 std::string evaluate_table(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,

@@ -14,6 +14,7 @@
 
 #include <filesystem>
 #include <optional>
+#include <ostream>
 #include <string>
 
 #include "smg/io/solution_json.hpp"
@@ -27,7 +28,10 @@ namespace smg {
 
 /// Every class: its number, count, first member (1-based) and parameters.
 Json classes_json(const StorageGame& game);
+/// The policy document in memory; write_policy_json streams the same bytes as its dump(1)
+/// and a newline without building it (io/json_writer.hpp).
 Json policy_json(const StorageGame& game, const Policy& policy, const Json& metadata);
+void write_policy_json(std::ostream& out, const StorageGame& game, const Policy& policy, const Json& metadata);
 /// Reads a policy for `game`; throws smg::Error naming the file and the JSON path when the
 /// file is not a complete, feasible policy of this game (probabilities ≥ 0 summing to 1 ±1e-9).
 Policy read_policy_file(const std::filesystem::path& file, const StorageGame& game);
@@ -43,6 +47,10 @@ Json nashconv_json(const NashConvResult& r);
 /// itself is in policy.json (policy_json), not here.
 Json learning_json(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
                    const ProfileEvaluation& final_values, const Json& metadata);
+/// Streams learning_json's dump(2) and a newline.
+void write_learning_json(std::ostream& out, const Scenario& scenario, const StorageGame& game,
+                         const FictitiousPlayResult& result, const ProfileEvaluation& final_values,
+                         const Json& metadata);
 std::string learning_table(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
                            const ProfileEvaluation& final_values);
 /// learn --out's storage_profile.csv (with storage or own generation): per class, t and level
@@ -57,6 +65,9 @@ void write_learning_files(const std::filesystem::path& dir, const Scenario& scen
 /// `smg evaluate` on stdout.
 Json evaluate_json(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
                    const std::optional<NashConvResult>& nc, const Json& metadata);
+/// Streams evaluate_json's dump(2) and a newline.
+void write_evaluate_json(std::ostream& out, const Scenario& scenario, const StorageGame& game,
+                         const ProfileEvaluation& e, const std::optional<NashConvResult>& nc, const Json& metadata);
 std::string evaluate_table(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
                            const std::optional<NashConvResult>& nc);
 

@@ -2,7 +2,16 @@
 
 #include <gtest/gtest.h>
 
+#include <sstream>
+#include <streambuf>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 #include "cli_runner.hpp"
+#include "smg/app/evaluate.hpp"
+#include "smg/app/learn.hpp"
+#include "smg/io/metadata.hpp"
 #include "smg/io/scenario_file.hpp"
 #include "smg/model/error.hpp"
 
@@ -82,6 +91,107 @@ TEST_F(PolicyFile, AMissingFileIsNamed) {
               "/nonexistent/policy.json: cannot open the policy file (No such file or directory)");
   }
 }
+
+// learn's and evaluate's JSON and policy.json are streamed (JsonWriter): the bytes of the
+// documents built in memory, dumped as before, on an exact tree evaluation (Example 3) and
+// on Monte Carlo with utility tables (Example 5: standard errors, sampling, NashConv).
+TEST(StorageDocuments, StreamedBytesEqualTheDocumentsBuiltInMemory) {
+  for (const char* file : {"scenarios/example3_3_users.toml", "scenarios/example5_2_users.toml"}) {
+    const Scenario scenario = load_scenario(testing::source_path(file));
+    app::LearnSettings settings;
+    settings.iterations = 30;
+    const bool monte_carlo = std::string(file).find("example5") != std::string::npos;
+    if (monte_carlo) {
+      settings.node_limit = 2;
+      settings.samples = 16;
+    }
+    const app::LearnResult r = app::learn(scenario, settings);
+    ASSERT_EQ(r.evaluation.exact, !monte_carlo) << file;
+    const Json metadata = learn_metadata(scenario, r);
+    std::ostringstream learn, policy;
+    write_learning_json(learn, scenario, r.game, r.learning, r.evaluation, metadata);
+    EXPECT_EQ(learn.str(), learning_json(scenario, r.game, r.learning, r.evaluation, metadata).dump(2) + "\n") << file;
+    write_policy_json(policy, r.game, r.learning.policy, metadata);
+    EXPECT_EQ(policy.str(), policy_json(r.game, r.learning.policy, metadata).dump(1) + "\n") << file;
+
+    app::EvaluateSettings evaluate;
+    if (monte_carlo) evaluate.samples = 16, evaluate.node_limit = 2, evaluate.nashconv = "markov";
+    const app::EvaluateResult e = app::evaluate(r.game, r.learning.policy, evaluate);
+    ASSERT_TRUE(e.nashconv) << file;
+    for (const std::optional<NashConvResult>& nc : {e.nashconv, std::optional<NashConvResult>()}) {
+      std::ostringstream out;
+      write_evaluate_json(out, scenario, r.game, e.evaluation, nc, metadata);
+      EXPECT_EQ(out.str(), evaluate_json(scenario, r.game, e.evaluation, nc, metadata).dump(2) + "\n") << file;
+    }
+  }
+}
+
+#ifdef __GLIBC__
+// A stream buffer that notes the heap in use (glibc's mallinfo2) each time its 64 KiB fill.
+class HeapWatch : public std::streambuf {
+ public:
+  HeapWatch() : buffer_(1 << 16), baseline_(in_use()) { setp(buffer_.data(), buffer_.data() + buffer_.size()); }
+  /// Bytes written, and the largest growth of the heap over its size when the watch began.
+  std::size_t written() const { return written_ + static_cast<std::size_t>(pptr() - pbase()); }
+  std::size_t growth() const { return peak_ > baseline_ ? peak_ - baseline_ : 0; }
+
+ protected:
+  int overflow(int c) override {
+    peak_ = std::max(peak_, in_use());
+    written_ += static_cast<std::size_t>(pptr() - pbase());
+    setp(buffer_.data(), buffer_.data() + buffer_.size());
+    if (c != traits_type::eof()) *pptr() = static_cast<char>(c), pbump(1);
+    return traits_type::not_eof(c);
+  }
+
+ private:
+  static std::size_t in_use() { return mallinfo2().uordblks; }
+  std::vector<char> buffer_;
+  std::size_t baseline_, peak_ = 0, written_ = 0;
+};
+
+// policy.json of 20 classes × 24 stages × 3 levels × 5 storage levels with every action
+// (the uniform policy): about 8 MB of JSON, several times that as a Json in memory. The
+// streamed writer's heap does not grow with it; the in-memory build's does (the check can fail).
+TEST(StorageDocuments, ThePolicyIsStreamedWithoutBuildingItInMemory) {
+  std::string forecast;
+  for (int t = 0; t < 24; ++t) forecast += (t ? ", " : "") + std::to_string(60 + 20 * (t % 5));
+  const Scenario scenario = parse_scenario(R"([renewables]
+forecast = [)" + forecast + R"(]
+levels = [6, 0, -6]
+transition = [["5/11", "5/11", "1/11"], ["1/4", "7/16", "5/16"], ["2/9", "4/9", "1/3"]]
+[pricing]
+alpha = 10
+beta = 12
+gamma1 = 1
+gamma2 = 1
+[[users]]
+count = 20
+theta = { distribution = "uniform", low = 0.8, high = 1.2, seed = 7 }
+dmax = 4
+bmax = 4
+cmax = 8
+)",
+                                           "policy-20-classes");
+  const StorageGame game(scenario);
+  ASSERT_EQ(game.classes(), 20u);
+  const Policy policy = Policy::uniform(game);
+  HeapWatch streamed;
+  {
+    std::ostream out(&streamed);
+    write_policy_json(out, game, policy, nullptr);
+  }
+  EXPECT_GT(streamed.written(), std::size_t{4} << 20);
+  EXPECT_LT(streamed.growth(), std::size_t{1} << 20) << "written " << streamed.written();
+  HeapWatch built;
+  {
+    std::ostream out(&built);
+    out << policy_json(game, policy, nullptr).dump(1) << '\n';
+  }
+  EXPECT_EQ(built.written(), streamed.written());
+  EXPECT_GT(built.growth(), built.written());
+}
+#endif
 
 }  // namespace
 }  // namespace smg
