@@ -11,6 +11,7 @@
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
 #include "smg/cli/interrupt.hpp"
+#include "smg/cli/wait_policy.hpp"
 #include "smg/model/error.hpp"
 #include "smg/model/population.hpp"
 #include "smg/version.hpp"
@@ -22,6 +23,7 @@ constexpr int kBadInput = 1, kBadUsage = 2, kInternalError = 3;
 }  // namespace
 
 int main(int argc, char** argv) {
+  smg::cli::choose_wait_policy(argv);
   smg::cli::handle_interrupts();
   CLI::App app{
       "smg: Stackelberg Markov games for real-time electricity pricing.\n"
