@@ -23,6 +23,8 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(date REQUIRED)  # libhowardhinnant-date-dev: header-only date/date.h
+# libnlopt-cxx-dev: the C++ header nlopt.hpp over the C library NLopt::nlopt (libnlopt-dev).
+find_package(NLopt REQUIRED)
 # libcsv-dev ships no CMake config.
 find_path(CSV_INCLUDE_DIR csv.h REQUIRED)
 find_library(CSV_LIBRARY csv REQUIRED)
@@ -50,7 +52,7 @@ target_include_directories(smg_core PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}
 target_include_directories(smg_core PRIVATE ${CSV_INCLUDE_DIR} ${SMG_GENERATED_DIR})
 target_compile_options(smg_core PRIVATE ${SMG_WARNINGS})
 target_link_libraries(smg_core PUBLIC fmt::fmt nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
-                               PRIVATE tomlplusplus::tomlplusplus date::date ${CSV_LIBRARY})
+                               PRIVATE tomlplusplus::tomlplusplus date::date NLopt::nlopt ${CSV_LIBRARY})
 # smg report finds its plotting script beside an installed binary, else in this source tree.
 set_property(SOURCE src/smg/io/plotter.cpp APPEND PROPERTY COMPILE_DEFINITIONS
              SMG_PLOTTER_SOURCE="${CMAKE_SOURCE_DIR}/python/smg_plots.py")

@@ -4,7 +4,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(g++ cmake make pkg-config libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libfmt-dev
-          libgtest-dev libgmock-dev libbenchmark-dev libcsv-dev libhowardhinnant-date-dev
+          libgtest-dev libgmock-dev libbenchmark-dev libcsv-dev libhowardhinnant-date-dev libnlopt-cxx-dev
           python3-matplotlib chromium)  # smg report: figures (run by /usr/bin/python3), page screenshot test
 missing=()
 for p in "${packages[@]}"; do

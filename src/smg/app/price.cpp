@@ -1,10 +1,145 @@
 #include "smg/app/price.hpp"
 
+#include <algorithm>
 #include <cmath>
 
+#include "smg/demand_game/lifting.hpp"
+#include "smg/leader/leader_payoff.hpp"
 #include "smg/model/error.hpp"
 
 namespace smg::app {
+namespace {
+
+/// The γ, α, β bounds fields with the pricing parameter each bounds.
+struct BoundsField {
+  const char* field;
+  const std::optional<std::array<double, 2>> PriceSettings::*bounds;
+  std::optional<RefinedParameter> RefinementOptions::*range;
+};
+constexpr BoundsField kBounds[] = {
+    {"refine_alpha_bounds", &PriceSettings::refine_alpha_bounds, &RefinementOptions::alpha},
+    {"refine_beta_bounds", &PriceSettings::refine_beta_bounds, &RefinementOptions::beta},
+    {"refine_gamma1_bounds", &PriceSettings::refine_gamma1_bounds, &RefinementOptions::gamma1},
+    {"refine_gamma2_bounds", &PriceSettings::refine_gamma2_bounds, &RefinementOptions::gamma2},
+};
+
+ProgressEvent best_event(const char* task, std::size_t done, std::size_t total, double best) {
+  ProgressEvent e{task, static_cast<std::int64_t>(done), static_cast<std::int64_t>(total), best};
+  e.value_name = "best U";
+  return e;
+}
+
+bool demand_game_applies(const Scenario& scenario) {
+  try {
+    smg::require_demand_game(scenario.users);
+    return true;
+  } catch (const Error&) {
+    return false;
+  }
+}
+
+void phase(const ProgressCallback& progress, const std::string& what) {
+  if (progress) progress({what, 0, 0, {}, true});
+}
+
+/// refine_pricing, with a progress event after every evaluation.
+RefinementResult refine_with_progress(const PricingRule& start, double start_payoff,
+                                      const std::function<RefinementValue(const PricingRule&)>& objective,
+                                      const RefinementOptions& options, const ProgressCallback& progress) {
+  phase(progress, fmt::format("refining the best grid point ({}, at most {} lower-level solves)",
+                              to_string(options.method), options.max_evaluations));
+  std::size_t done = 0;
+  double best = start_payoff;
+  const auto reporting = [&](const PricingRule& rule) {
+    const RefinementValue v = objective(rule);
+    ++done;
+    if (v.admissible) best = std::max(best, v.leader_payoff);
+    if (progress)
+      progress(best_event("refinement evaluation", done, static_cast<std::size_t>(options.max_evaluations), best));
+    return v;
+  };
+  return refine_pricing(start, start_payoff, reporting, options);
+}
+
+/// Pricing against the demand game G2 (and its refinement).
+void price_demand_game(const Scenario& scenario, const PriceSettings& settings, const RefinementOptions& refine,
+                       const ProgressCallback& progress, PriceResult& result) {
+  PricingSearchOptions options;
+  options.lower = settings.lower.options(scenario);
+  if (progress)
+    options.progress = [&progress](std::size_t done, std::size_t total, const PricingGridPoint& best) {
+      progress(best_event("pricing grid point", done, total, best.leader_payoff));
+    };
+  const DemandGameSolver solver(scenario);
+  result.search = search_pricing(scenario, solver, result.grid, options);
+  result.edge = grid_edge(result.grid, result.search.best_index);
+  if (refine.method == RefinementMethod::None) return;
+
+  DemandGameOptions totals = options.lower;
+  totals.profiles = totals.solver == DemandSolverKind::Fip;
+  const auto objective = [&](const PricingRule& rule) {
+    const RefinementValue v{expected_leader_payoff(*scenario.leader, solver.solve(rule, totals).outcomes), true};
+    return v;
+  };
+  PricingRule start = scenario.pricing;
+  start.alpha = result.search.best().alpha;
+  start.beta = result.search.best().beta;
+  PriceRefinement r{
+      refine, refine_with_progress(start, result.search.best().leader_payoff, objective, refine, progress), {}, {}};
+  DemandGameOptions certify = options.lower;
+  certify.profiles = true;
+  r.demand = solver.solve(r.search.best, certify);
+  r.demand->leader_payoff = leader_payoff(scenario.leader, *r.demand);
+  result.refinement = std::move(r);
+}
+
+/// Pricing against the storage game G1 by FP + MDP at every point (and its refinement).
+void price_storage_game(const Scenario& scenario, const PriceSettings& settings, const RefinementOptions& refine,
+                        const ProgressCallback& progress, PriceResult& result) {
+  const StoragePricingOptions options = settings.storage_options(scenario);
+  const std::uint64_t limit = options.learning.nashconv_options.node_limit;
+  if (options.learning.nashconv_options.best_response == BestResponseClass::HistoryTree &&
+      StorageGame(scenario).tree_nodes(limit + 1) > limit)
+    throw SettingsError("nashconv", fmt::format("tree: the path tree has more than `node_limit` = {} nodes; raise the "
+                                                "limit or use `nashconv=markov`",
+                                                limit));
+  phase(progress, fmt::format("FP + MDP on the storage game at {} grid points, each to NashConv <= {:g} or {} "
+                              "iterations ({} starts)",
+                              result.grid.alpha.size() * result.grid.beta.size(), settings.nashconv_tolerance,
+                              options.learning.iterations, options.warm_start ? "warm" : "cold"));
+  StoragePricingProgress report;
+  if (progress)
+    report = [&progress](std::size_t done, std::size_t total, const StoragePricingPoint& best) {
+      progress(best_event("pricing grid point", done, total, best.leader_payoff));
+    };
+  result.storage = search_storage_pricing(scenario, result.grid, options, report);
+  result.edge = grid_edge(result.grid, result.storage->best_index);
+  if (refine.method == RefinementMethod::None) return;
+
+  // Every evaluation starts from the best grid point's equilibrium, so that U is a function
+  // of the prices alone; a point that misses the tolerance cannot be the result.
+  const StorageEquilibrium& from = result.storage->best;
+  double best_payoff = result.storage->best_point().leader_payoff;
+  std::optional<StorageEquilibrium> best;
+  const auto objective = [&](const PricingRule& rule) {
+    StorageEquilibrium eq = solve_storage_equilibrium(scenario, rule, options, &from.learning);
+    const RefinementValue v{eq.leader_payoff(), eq.learning.converged};
+    if (v.admissible && v.leader_payoff > best_payoff) {
+      best_payoff = v.leader_payoff;
+      best = std::move(eq);
+    }
+    return v;
+  };
+  PriceRefinement r{
+      refine,
+      refine_with_progress(from.pricing, result.storage->best_point().leader_payoff, objective, refine, progress),
+      {},
+      {}};
+  r.storage = r.search.improved ? std::move(*best) : from;
+  result.refinement = std::move(r);
+}
+
+}  // namespace
 
 void PriceSettings::validate() const {
   for (const auto& [field, values] : {std::pair{"alpha", &alpha}, std::pair{"beta", &beta}}) {
@@ -15,6 +150,30 @@ void PriceSettings::validate() const {
         throw SettingsError(field, fmt::format("value {} is not allowed, prices need alpha, beta > 0", v));
   }
   lower.validate();
+  learn.validate();
+  if (learn.nashconv == "none")
+    throw SettingsError("nashconv", "none is not allowed here: each grid point stops at a NashConv tolerance");
+  if (!(std::isfinite(nashconv_tolerance) && nashconv_tolerance > 0))
+    throw SettingsError("nashconv_tolerance",
+                        fmt::format("value {} is not allowed, must be a finite number > 0", nashconv_tolerance));
+  const RefinementMethod method = parse_refinement_method(refine, "refine");
+  RefinementOptions options;
+  options.method = RefinementMethod::None;  // what a start needs is checked on the scenario
+  options.max_evaluations = refine_max_evaluations;
+  PricingRule start;
+  for (const BoundsField& b : kBounds) {
+    const std::optional<std::array<double, 2>>& bounds = this->*(b.bounds);
+    if (!bounds) continue;
+    if (method == RefinementMethod::None)
+      throw SettingsError(b.field, "needs a refinement method: give `refine` (nelder-mead, bobyqa or sbplx)");
+    options.*(b.range) = RefinedParameter{(*bounds)[0], (*bounds)[1], 0};
+  }
+  // Bounds alone (finite, > 0, not inverted): place the start inside them.
+  start.alpha = options.alpha ? options.alpha->low : 1;
+  start.beta = options.beta ? options.beta->low : 1;
+  start.gamma1 = options.gamma1 ? options.gamma1->low : 1;
+  start.gamma2 = options.gamma2 ? options.gamma2->low : 1;
+  validate_refinement(options, start);
 }
 
 PricingGrid PriceSettings::grid(const Scenario& scenario) const {
@@ -25,9 +184,46 @@ PricingGrid PriceSettings::grid(const Scenario& scenario) const {
   return g;
 }
 
+RefinementOptions PriceSettings::refinement_options(const Scenario& scenario) const {
+  RefinementOptions o;
+  o.method = parse_refinement_method(refine, "refine");
+  o.max_evaluations = refine_max_evaluations;
+  if (o.method == RefinementMethod::None) return o;
+  const PricingGrid g = grid(scenario);
+  // What each parameter's bounds must contain: the grid's values of α and β, the scenario's γ.
+  const std::vector<double> gamma1{scenario.pricing.gamma1}, gamma2{scenario.pricing.gamma2};
+  const std::vector<double>* contain[] = {&g.alpha, &g.beta, &gamma1, &gamma2};
+  for (std::size_t k = 0; k < std::size(kBounds); ++k) {
+    const auto [lo, hi] = std::minmax_element(contain[k]->begin(), contain[k]->end());
+    const std::optional<std::array<double, 2>>& bounds = this->*(kBounds[k].bounds);
+    // α and β: the grid's range and spacing by default; γ only when given.
+    const double spacing = contain[k]->size() > 1 ? (*hi - *lo) / static_cast<double>(contain[k]->size() - 1) : 0;
+    if (!bounds) {
+      if (k < 2) o.*(kBounds[k].range) = RefinedParameter{*lo, *hi, spacing};
+      continue;
+    }
+    if ((*bounds)[0] > *lo || (*bounds)[1] < *hi)
+      throw SettingsError(kBounds[k].field,
+                          fmt::format("{}:{} does not contain the grid's {} {}..{}; widen the bounds or the grid",
+                                      (*bounds)[0], (*bounds)[1], k < 2 ? "values" : "value", *lo, *hi));
+    o.*(kBounds[k].range) = RefinedParameter{(*bounds)[0], (*bounds)[1], spacing};
+  }
+  return o;
+}
+
+StoragePricingOptions PriceSettings::storage_options(const Scenario& scenario) const {
+  LearnSettings l = learn;
+  l.seed = learn.seed ? learn.seed : lower.seed;
+  StoragePricingOptions o;
+  o.learning = l.fictitious_play_options(scenario);
+  o.learning.nashconv_tolerance = nashconv_tolerance;
+  o.evaluation = l.evaluation_options(scenario);
+  o.warm_start = warm_start;
+  return o;
+}
+
 PriceResult price(const Scenario& scenario, const PriceSettings& settings, const ProgressCallback& progress) {
   settings.validate();
-  require_demand_game(scenario);
   if (!scenario.leader)
     throw Error(
         fmt::format("{}{}leader: is missing; pricing needs the leader's costs ([leader] unit_cost, penalty, "
@@ -35,14 +231,11 @@ PriceResult price(const Scenario& scenario, const PriceSettings& settings, const
                     scenario.source, scenario.source.empty() ? "" : ": "));
   PriceResult result;
   result.grid = settings.grid(scenario);
-  PricingSearchOptions options;
-  options.lower = settings.lower.options(scenario);
-  if (progress)
-    options.progress = [&progress](std::size_t done, std::size_t total) {
-      progress({"pricing grid point", static_cast<std::int64_t>(done), static_cast<std::int64_t>(total), {}});
-    };
-  const DemandGameSolver solver(scenario);
-  result.search = search_pricing(scenario, solver, result.grid, options);
+  const RefinementOptions refine = settings.refinement_options(scenario);
+  if (demand_game_applies(scenario))
+    price_demand_game(scenario, settings, refine, progress, result);
+  else
+    price_storage_game(scenario, settings, refine, progress, result);
   return result;
 }
 

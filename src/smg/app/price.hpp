@@ -1,35 +1,86 @@
 #pragma once
-// smg price: the leader's best (α, β) on a grid (SPEC 4.7), each point's lower level solved
-// exactly, the best point re-solved with profiles so that it carries its NE-gap certificate.
+// smg price: the leader's best (α, β) on a grid (SPEC 4.7), then optionally a continuous
+// refinement of the best point (leader/price_refinement).
+//   G2 applies (linear utility, liftable storage): each point's lower level is solved exactly
+//     (potential maximiser or FIP), the best point re-solved with profiles so that it carries
+//     its NE-gap certificate;
+//   otherwise (utility tables, storage that matters): each point's lower level is the storage
+//     game's FP + MDP equilibrium (options as `smg learn`), warm-started from a neighbouring
+//     point and stopped at a NashConv tolerance or the iteration cap (leader/storage_pricing);
+//     the best point carries its learned policy and NashConv.
 
+#include <array>
 #include <optional>
+#include <string>
 #include <vector>
 
+#include "smg/app/learn.hpp"
 #include "smg/app/progress.hpp"
 #include "smg/app/solve.hpp"
+#include "smg/leader/grid_edge.hpp"
+#include "smg/leader/price_refinement.hpp"
 #include "smg/leader/pricing_search.hpp"
+#include "smg/leader/storage_pricing.hpp"
 
 namespace smg::app {
 
 struct PriceSettings {
   /// The axes of the grid; unset: the scenario's [pricing.grid], else its single α (β).
   std::optional<std::vector<double>> alpha, beta;
+  /// The demand game's solver (where G2 applies).
   LowerLevelSettings lower;
+  /// The storage game's FP + MDP at every point (where G2 does not apply), as `smg learn`:
+  /// `iterations` is the cap per point. Its seed (episodes, Monte Carlo): `learn.seed`, else
+  /// `lower.seed` (one `seed` for both games), else the scenario's.
+  LearnSettings learn;
+  /// A point's FP stops at the first checkpoint with NashConv (mean per user) ≤ this (> 0).
+  double nashconv_tolerance = 1e-4;
+  /// Start each point from its neighbour's policy and beliefs (default true); false: uniform.
+  bool warm_start = true;
+  /// Continuous refinement of the best grid point: "none" (default), "nelder-mead", "bobyqa"
+  /// or "sbplx" (NLopt's LN_NELDERMEAD, LN_BOBYQA, LN_SBPLX).
+  std::string refine = "none";
+  /// {low, high} of each parameter. α, β: default the grid's range (an axis of one value stays
+  /// fixed); γ1, γ2 are refined only when given. Bounds must contain the grid (the scenario's γ).
+  std::optional<std::array<double, 2>> refine_alpha_bounds, refine_beta_bounds, refine_gamma1_bounds,
+      refine_gamma2_bounds;
+  std::int64_t refine_max_evaluations = 200;  ///< lower-level solves of the refinement (≥ 1)
 
-  /// Throws SettingsError naming "alpha", "beta" (empty, or a value ≤ 0 or not finite) or a
-  /// lower-level field.
+  /// Throws SettingsError naming the field: "alpha", "beta" (empty, or a value ≤ 0 or not
+  /// finite), "nashconv_tolerance" (≤ 0), "refine_*" (unknown method, inverted bounds, …), a
+  /// lower-level or learn field.
   void validate() const;
   /// The grid these settings give on `scenario`.
   PricingGrid grid(const Scenario& scenario) const;
+  /// The refinement's bounds on `scenario` (defaults resolved). Throws SettingsError when
+  /// bounds do not contain the grid.
+  RefinementOptions refinement_options(const Scenario& scenario) const;
+  /// The storage-game search's options on `scenario` (the seed resolved).
+  StoragePricingOptions storage_options(const Scenario& scenario) const;
+};
+
+/// The refined point and its lower-level equilibrium (the certificate).
+struct PriceRefinement {
+  RefinementOptions options;
+  RefinementResult search;
+  std::optional<DemandGameSolution> demand;   ///< G2: with profiles (NE gap) and U
+  std::optional<StorageEquilibrium> storage;  ///< G1: learned policy, NashConv, evaluation
 };
 
 struct PriceResult {
   PricingGrid grid;
-  PricingSearchResult search;
+  PricingSearchResult search;                   ///< G2 (empty when `storage` is set)
+  std::optional<StoragePricingResult> storage;  ///< G1
+  GridEdge edge;                                ///< where the best grid point lies
+  std::optional<PriceRefinement> refinement;    ///< unless refine = "none"
+
+  bool storage_game() const { return storage.has_value(); }
+  std::size_t best_index() const { return storage ? storage->best_index : search.best_index; }
+  double best_payoff() const { return storage ? storage->best_point().leader_payoff : search.best().leader_payoff; }
 };
 
-/// Throws smg::Error naming the scenario's file if G2 does not apply or the scenario has no
-/// leader costs.
+/// Throws smg::Error naming the scenario's file if it has no leader costs, or its storage
+/// game is not valid (G1); SettingsError on bad settings, before any solving.
 PriceResult price(const Scenario& scenario, const PriceSettings& settings = {}, const ProgressCallback& progress = {});
 
 }  // namespace smg::app

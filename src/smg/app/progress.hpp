@@ -15,6 +15,7 @@ struct ProgressEvent {
   std::int64_t total = 0;       ///< steps in all; 0 when unknown in advance (FIP)
   std::optional<double> value;  ///< a figure of the step, e.g. FIP's max ΔV
   bool phase = false;           ///< a new phase of the job begins; `task` says which
+  std::string value_name = "";  ///< what `value` is, e.g. "best U"; "" for FIP's max ΔV
 };
 
 /// Called from the job's own thread, never from inside a parallel region. May throw to stop

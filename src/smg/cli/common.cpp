@@ -61,6 +61,32 @@ std::vector<double> parse_list(const std::string& text, const std::string& field
   return out;
 }
 
+std::array<double, 2> parse_bounds(const std::string& text, const std::string& field) {
+  const std::vector<std::string> parts = split(text, ':');
+  if (parts.size() != 2)
+    throw SettingsError(field, fmt::format("\"{}\" is not a range; write low:high, e.g. 19:21", text));
+  return {parse_number(parts[0], field), parse_number(parts[1], field)};
+}
+
+void add_learn_flags(CLI::App& command, app::LearnSettings& s) {
+  add_setting(command, "iterations", s.iterations, "FP iterations K (default 1000)");
+  add_setting(command, "variant", s.variant,
+              "sampled (one sampled episode per iteration, default) or expected (exact E[D_-i])")
+      ->check(CLI::IsMember({"sampled", "expected"}));
+  add_setting(command, "checkpoint_every", s.checkpoint_every,
+              "NashConv every k iterations; 0 log-spaced; default: every iteration if the path tree has <= 10^4 "
+              "nodes, else log-spaced");
+  add_setting(command, "nashconv", s.nashconv,
+              "Best responses for NashConv: auto (default), tree (exact, history-dependent), markov (MDP), none")
+      ->check(CLI::IsMember({"auto", "tree", "markov", "none"}));
+  add_setting(command, "node_limit", s.node_limit, "Largest path tree evaluated exactly (default 1000000)");
+  add_setting(command, "samples", s.samples, "Monte Carlo paths when the tree is too large (default 10000)");
+  add_setting(command, "policy_step_exponent", s.policy_step_exponent,
+              "rho in alpha_k = k^-rho, in (0.5, 1] (default 1)");
+  add_setting(command, "belief_step_exponent", s.belief_step_exponent,
+              "rho in beta_k = k^-rho, in (0.5, 1] (default 1)");
+}
+
 void add_lower_level_flags(CLI::App& command, app::LowerLevelSettings& settings) {
   add_setting(command, "solver", settings.solver,
               "Lower-level solver: potential (exact potential maximiser, default) or fip")
@@ -102,7 +128,9 @@ app::ProgressCallback progress_printer(bool quiet, std::string command) {
     }
     const bool last = e.total > 0 && e.done == e.total;
     if (!may(e.done <= 1 || last)) return;
-    if (e.value)
+    if (e.value && !e.value_name.empty())
+      fmt::print(stderr, "\r{} {}/{}, {} = {:.8g}    ", e.task, e.done, e.total, e.value_name, *e.value);
+    else if (e.value)
       fmt::print(stderr, "\r{} {}, max dV = {:.3g}    ", e.task, e.done, *e.value);
     else
       fmt::print(stderr, "\r{} {}/{}", e.task, e.done, e.total);

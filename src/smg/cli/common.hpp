@@ -2,12 +2,14 @@
 // What the sub-commands share: settings fields as flags (their names from app/field_names),
 // list arguments, the lower-level solver flags, progress on stderr.
 
+#include <array>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "smg/app/field_names.hpp"
+#include "smg/app/learn.hpp"
 #include "smg/app/progress.hpp"
 #include "smg/app/solve.hpp"
 
@@ -22,8 +24,16 @@ CLI::Option* add_setting(CLI::App& command, std::string_view field, T& value, co
 /// "19,20,21" or a range "from:to:count" (e.g. "10:30:21"). Throws SettingsError naming `field`.
 std::vector<double> parse_list(const std::string& text, const std::string& field);
 
+/// "low:high" (e.g. "19:21"), as given: whether low ≤ high is the settings' check. Throws
+/// SettingsError naming `field`.
+std::array<double, 2> parse_bounds(const std::string& text, const std::string& field);
+
 /// --solver, --seed, --tolerance, --max-iterations of the lower-level solver.
 void add_lower_level_flags(CLI::App& command, app::LowerLevelSettings& settings);
+
+/// The FP + MDP flags of `smg learn` except --seed: --iterations, --variant, --checkpoint-every,
+/// --nashconv, --node-limit, --samples, --policy-step-exponent, --belief-step-exponent.
+void add_learn_flags(CLI::App& command, app::LearnSettings& settings);
 
 /// A line on stderr (e.g. timing), only when it is a terminal and not --quiet; stdout
 /// stays byte-for-byte reproducible.

@@ -41,23 +41,10 @@ void add_learn_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "learn", "Learn the storage game's equilibrium by fictitious play with MDP best responses (docs/model.md 4.6)");
   cmd->add_option("FILE", args->file, "Scenario file (TOML)")->required();
-  add_setting(*cmd, "iterations", s.iterations, "FP iterations K (default 1000)");
   add_setting(
       *cmd, "seed", s.seed,
       "Seed of the sampled episodes and of Monte Carlo evaluation (default: the scenario's [solver] seed, else 1)");
-  add_setting(*cmd, "variant", s.variant,
-              "sampled (one sampled episode per iteration, default) or expected (exact E[D_-i])")
-      ->check(CLI::IsMember({"sampled", "expected"}));
-  add_setting(*cmd, "checkpoint_every", s.checkpoint_every,
-              "NashConv every k iterations; 0 log-spaced; default: every iteration if the path tree has <= 10^4 "
-              "nodes, else log-spaced");
-  add_setting(*cmd, "nashconv", s.nashconv,
-              "Best responses for NashConv: auto (default), tree (exact, history-dependent), markov (MDP), none")
-      ->check(CLI::IsMember({"auto", "tree", "markov", "none"}));
-  add_setting(*cmd, "node_limit", s.node_limit, "Largest path tree evaluated exactly (default 1000000)");
-  add_setting(*cmd, "samples", s.samples, "Monte Carlo paths when the tree is too large (default 10000)");
-  add_setting(*cmd, "policy_step_exponent", s.policy_step_exponent, "rho in alpha_k = k^-rho, in (0.5, 1] (default 1)");
-  add_setting(*cmd, "belief_step_exponent", s.belief_step_exponent, "rho in beta_k = k^-rho, in (0.5, 1] (default 1)");
+  add_learn_flags(*cmd, s);
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
       ->check(CLI::IsMember({"table", "json"}));
   cmd->add_option("--out", args->out,

@@ -1,4 +1,4 @@
-// smg price FILE: the leader's best (α, β) on a grid (app/price.hpp).
+// smg price FILE: the leader's best (α, β) on a grid, optionally refined (app/price.hpp).
 #include <memory>
 
 #include <fmt/format.h>
@@ -6,10 +6,8 @@
 #include "smg/app/price.hpp"
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
+#include "smg/io/price_files.hpp"
 #include "smg/io/scenario_file.hpp"
-#include "smg/io/solution_files.hpp"
-#include "smg/io/solution_json.hpp"
-#include "smg/io/solution_table.hpp"
 
 namespace smg::cli {
 namespace {
@@ -17,6 +15,7 @@ namespace {
 struct PriceArgs {
   std::string file;
   std::string alpha, beta;
+  std::string alpha_bounds, beta_bounds, gamma1_bounds, gamma2_bounds;
   std::string format = "table";
   std::string out;
   bool quiet = false;
@@ -24,33 +23,63 @@ struct PriceArgs {
 };
 
 void run_price(PriceArgs& args) {
-  if (!args.alpha.empty()) args.settings.alpha = parse_list(args.alpha, "alpha");
-  if (!args.beta.empty()) args.settings.beta = parse_list(args.beta, "beta");
-  args.settings.validate();
+  app::PriceSettings& s = args.settings;
+  if (!args.alpha.empty()) s.alpha = parse_list(args.alpha, "alpha");
+  if (!args.beta.empty()) s.beta = parse_list(args.beta, "beta");
+  for (auto [text, field, bounds] : {std::tuple{&args.alpha_bounds, "refine_alpha_bounds", &s.refine_alpha_bounds},
+                                     std::tuple{&args.beta_bounds, "refine_beta_bounds", &s.refine_beta_bounds},
+                                     std::tuple{&args.gamma1_bounds, "refine_gamma1_bounds", &s.refine_gamma1_bounds},
+                                     std::tuple{&args.gamma2_bounds, "refine_gamma2_bounds", &s.refine_gamma2_bounds}})
+    if (!text->empty()) *bounds = parse_bounds(*text, field);
+  s.validate();
   const Scenario scenario = load_scenario(args.file);
-  const app::PriceResult result = app::price(scenario, args.settings, progress_printer(args.quiet, "price"));
-  note(args.quiet, fmt::format("{} grid points solved in {:.3f} s", result.search.grid.size(), result.search.seconds));
-  if (!args.out.empty()) write_pricing_files(args.out, scenario, result.search);
+  const app::PriceResult result = app::price(scenario, s, progress_printer(args.quiet, "price"));
+  const std::size_t points = result.grid.alpha.size() * result.grid.beta.size();
+  note(args.quiet, fmt::format("{} grid points solved in {:.3f} s", points,
+                               result.storage ? result.storage->seconds : result.search.seconds));
+  if (!args.out.empty()) write_price_files(args.out, scenario, result);
   if (args.format == "json")
-    fmt::print("{}\n", pricing_json(scenario, result.search).dump(2));
+    fmt::print("{}\n", price_json(scenario, result).dump(2));
   else
-    fmt::print("{}", pricing_table(scenario, result.search));
+    fmt::print("{}", price_table(scenario, result));
 }
 
 }  // namespace
 
 void add_price_command(CLI::App& app) {
   auto args = std::make_shared<PriceArgs>();
+  app::PriceSettings& s = args->settings;
   CLI::App* cmd = app.add_subcommand(
-      "price", "Search the leader's best pricing parameters (alpha, beta) on a grid (docs/model.md 4.7)");
+      "price",
+      "Search the leader's best pricing parameters (alpha, beta) on a grid, against the demand game where it applies, "
+      "else the storage game by FP + MDP (docs/model.md 4.7, docs/pricing.md)");
   cmd->add_option("FILE", args->file, "Scenario file (TOML)")->required();
   add_setting(*cmd, "alpha", args->alpha,
               "alpha values: a list 19,20,21 or a range from:to:count (default: [pricing.grid])");
   add_setting(*cmd, "beta", args->beta, "beta values, as --alpha");
-  add_lower_level_flags(*cmd, args->settings.lower);
+  add_lower_level_flags(*cmd, s.lower);
+  // The storage game's FP + MDP at every grid point (--seed above is also its seed).
+  add_learn_flags(*cmd, s.learn);
+  add_setting(*cmd, "nashconv_tolerance", s.nashconv_tolerance,
+              "Storage game: each point's FP stops at NashConv (mean per user) <= this (default 1e-4)");
+  add_setting(*cmd, "warm_start", s.warm_start,
+              "Storage game: start each point from its neighbour's policy and beliefs (default true)");
+  add_setting(*cmd, "refine", s.refine,
+              "Refine the best grid point continuously: none (default), nelder-mead, bobyqa, sbplx (NLopt)")
+      ->check(CLI::IsMember({"none", "nelder-mead", "bobyqa", "sbplx"}));
+  add_setting(*cmd, "refine_alpha_bounds", args->alpha_bounds,
+              "Refinement range of alpha, low:high (default: the grid's alpha range)");
+  add_setting(*cmd, "refine_beta_bounds", args->beta_bounds,
+              "Refinement range of beta, low:high (default: the grid's beta range)");
+  add_setting(*cmd, "refine_gamma1_bounds", args->gamma1_bounds,
+              "Refinement range of gamma1, low:high (default: gamma1 stays fixed)");
+  add_setting(*cmd, "refine_gamma2_bounds", args->gamma2_bounds,
+              "Refinement range of gamma2, low:high (default: gamma2 stays fixed)");
+  add_setting(*cmd, "refine_max_evaluations", s.refine_max_evaluations,
+              "Refinement: lower-level solves at most (default 200)");
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
       ->check(CLI::IsMember({"table", "json"}));
-  cmd->add_option("--out", args->out, "Directory for price.json and grid.csv");
+  cmd->add_option("--out", args->out, "Directory for price.json, grid.csv (and policy.json on the storage game)");
   cmd->add_flag("--quiet", args->quiet, "No progress on stderr");
   cmd->callback([args] { run_price(*args); });
 }

@@ -492,8 +492,7 @@ TEST_F(ReportLearning, Example2HasTheLearningFiguresAndTheDemandGame) {
   ASSERT_EQ(example2().exit_code, 0) << example2().err;
   EXPECT_EQ(example2().err, "");
   expect_learning_report(dir() / "r2");
-  for (const char* f :
-       {"solve/summary.json", "fip/fip_trace.csv", "figures/stages.png", "figures/fip_convergence.png"})
+  for (const char* f : {"solve/summary.json", "fip/fip_trace.csv", "figures/stages.png", "figures/fip_convergence.png"})
     EXPECT_TRUE(fs::is_regular_file(dir() / "r2" / f)) << f;  // G2 applies to the lifted game
   for (const auto& entry : fs::recursive_directory_iterator(dir() / "r2"))
     EXPECT_NE(entry.path().filename().string().front(), '.') << entry.path();
@@ -531,8 +530,7 @@ TEST_F(ReportLearning, ReportsAreByteReproducible) {
   const CliResult r =
       run_smg("report " + quote(source_path("scenarios/example3.toml")) + " --out " + quote(again / "r3") + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* f :
-       {"index.html", "learn/nashconv.csv", "learn/action_probabilities.csv", "learn/learn.json"})
+  for (const char* f : {"index.html", "learn/nashconv.csv", "learn/action_probabilities.csv", "learn/learn.json"})
     EXPECT_EQ(read_text(again / "r3" / f), read_text(dir() / "r3" / f)) << f;
 }
 

@@ -7,6 +7,7 @@
 
 #include "smg/io/atomic_file.hpp"
 #include "smg/io/plotter.hpp"
+#include "smg/io/price_files.hpp"
 #include "smg/io/report_html.hpp"
 #include "smg/io/solution_files.hpp"
 #include "smg/io/storage_files.hpp"
@@ -67,7 +68,7 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   const app::LearnResult* learned = results.learning ? &*results.learning : nullptr;
   if (equilibrium) write_solution_files(dir / "solve", scenario, *equilibrium);
   if (fip) write_solution_files(dir / "fip", scenario, *fip);
-  if (pricing) write_pricing_files(dir / "price", scenario, *pricing);
+  if (pricing) write_price_files(dir / "price", scenario, *results.pricing);
   if (learned) write_learning_files(dir / "learn", scenario, learned->game, learned->learning, learned->evaluation);
 
   const bool run_g2 = plan.g2;

@@ -116,15 +116,4 @@ void write_solution_files(const std::filesystem::path& dir, const Scenario& scen
     write_file_atomically(dir / "fip_trace.csv", [&](std::ostream& out) { write_fip_trace_csv(out, solution); });
 }
 
-void write_pricing_files(const std::filesystem::path& dir, const Scenario& scenario,
-                         const PricingSearchResult& result) {
-  ensure_directory(dir);
-  write_file_atomically(dir / "price.json", pricing_json(scenario, result).dump(2) + "\n");
-  write_file_atomically(dir / "grid.csv", [&](std::ostream& out) {
-    fmt::print(out, "alpha,beta,leader_payoff,ne_gap\n");
-    for (const PricingGridPoint& p : result.grid)
-      fmt::print(out, "{},{},{},{}\n", p.alpha, p.beta, p.leader_payoff, opt(p.ne_gap));
-  });
-}
-
 }  // namespace smg

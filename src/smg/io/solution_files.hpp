@@ -2,13 +2,12 @@
 // The files of `--out DIR` (docs/output-format.md), each written atomically:
 //   solve: summary.json, stages.csv, demands.csv (n ≤ kDemandsCsvLimit), demands.npy,
 //          fip_trace.csv (FIP only)
-//   price: price.json, grid.csv
+//   (price: io/price_files)
 
 #include <cstddef>
 #include <filesystem>
 
 #include "smg/demand_game/demand_game_solution.hpp"
-#include "smg/leader/pricing_search.hpp"
 #include "smg/model/scenario.hpp"
 
 namespace smg {
@@ -18,6 +17,5 @@ constexpr std::size_t kDemandsCsvLimit = 100'000;
 
 void write_solution_files(const std::filesystem::path& dir, const Scenario& scenario,
                           const DemandGameSolution& solution);
-void write_pricing_files(const std::filesystem::path& dir, const Scenario& scenario, const PricingSearchResult& result);
 
 }  // namespace smg

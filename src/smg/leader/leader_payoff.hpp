@@ -21,12 +21,11 @@ inline double stage_leader_payoff(const LeaderCosts& costs, double price, double
 }
 
 /// E[stage payoff] when D is random with mean E[D] and variance Var[D], P = a·D + b.
-inline double expected_stage_leader_payoff(const LeaderCosts& costs, double mean, double variance, double a,
-                                           double b, double e) {
+inline double expected_stage_leader_payoff(const LeaderCosts& costs, double mean, double variance, double a, double b,
+                                           double e) {
   const double second = variance + mean * mean;  // E[D²]
   const double x = e + costs.target;             // (D − e − r0)² = (D − x)²
-  return a * second + b * mean - costs.unit_cost * (mean - e) -
-         0.5 * costs.penalty * (second - 2 * x * mean + x * x);
+  return a * second + b * mean - costs.unit_cost * (mean - e) - 0.5 * costs.penalty * (second - 2 * x * mean + x * x);
 }
 
 /// U of a G2 solution: Σ_s Pr_s · stage payoff at its total demand and price.

@@ -28,10 +28,11 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
       rule.beta = beta;
       const DemandGameSolution solution = solver.solve(rule, lower);
       result.solver = solution.solver;
-      result.grid.push_back({alpha, beta, expected_leader_payoff(*scenario.leader, solution.outcomes), solution.ne_gap});
+      result.grid.push_back(
+          {alpha, beta, expected_leader_payoff(*scenario.leader, solution.outcomes), solution.ne_gap});
       if (result.grid.back().leader_payoff > result.grid[result.best_index].leader_payoff)
         result.best_index = result.grid.size() - 1;
-      if (options.progress) options.progress(result.grid.size(), points);
+      if (options.progress) options.progress(result.grid.size(), points, result.best());
     }
   if (options.certify_best) {
     PricingRule rule = scenario.pricing;

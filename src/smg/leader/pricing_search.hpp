@@ -12,6 +12,12 @@
 
 namespace smg {
 
+struct PricingGridPoint {
+  double alpha = 0, beta = 0;
+  double leader_payoff = 0;
+  std::optional<double> ne_gap;  ///< when the point was solved with profiles
+};
+
 struct PricingSearchOptions {
   /// Lower-level solver. With the potential maximiser the grid is solved for totals only
   /// (U needs nothing else); FIP always builds profiles.
@@ -19,14 +25,9 @@ struct PricingSearchOptions {
   /// Re-solve the best point with full profiles so that it carries its NE-gap certificate.
   /// Default true.
   bool certify_best = true;
-  /// Called after each grid point with (points done, points in all). Default: none.
-  std::function<void(std::size_t, std::size_t)> progress;
-};
-
-struct PricingGridPoint {
-  double alpha = 0, beta = 0;
-  double leader_payoff = 0;
-  std::optional<double> ne_gap;  ///< when the point was solved with profiles
+  /// Called after each grid point with (points done, points in all, the best point so far).
+  /// Default: none.
+  std::function<void(std::size_t, std::size_t, const PricingGridPoint&)> progress;
 };
 
 struct PricingSearchResult {

@@ -33,7 +33,8 @@ std::vector<TrackedState> default_tracked(const StorageGame& game) {
 }
 
 void validate(const StorageGame& game, const FictitiousPlayOptions& o) {
-  if (o.iterations < 1) throw SettingsError("iterations", fmt::format("value {} is not allowed, must be ≥ 1", o.iterations));
+  if (o.iterations < 1)
+    throw SettingsError("iterations", fmt::format("value {} is not allowed, must be ≥ 1", o.iterations));
   for (const auto& [name, rho] : {std::pair{"policy_step_exponent", o.policy_step_exponent},
                                   std::pair{"belief_step_exponent", o.belief_step_exponent}})
     if (!(rho > 0.5 && rho <= 1))
@@ -46,6 +47,21 @@ void validate(const StorageGame& game, const FictitiousPlayOptions& o) {
         s.b < 0 || s.b >= game.storage_levels(s.user))
       throw Error("tracked", fmt::format("state (user {}, t {}, level {}, b {}) is not a state of the game", s.user + 1,
                                          s.t + 1, s.level + 1, s.b));
+  if (!o.initial_policy.probability.empty() && o.initial_policy.probability.size() != game.probabilities())
+    throw SettingsError("initial_policy", fmt::format("has {} probabilities, the game's policies have {}",
+                                                      o.initial_policy.probability.size(), game.probabilities()));
+  const std::size_t beliefs = game.users() * static_cast<std::size_t>(game.stages() * game.levels());
+  if (!o.initial_beliefs.empty() && o.initial_beliefs.size() != beliefs)
+    throw SettingsError("initial_beliefs", fmt::format("has {} entries, the game has {} (users × stages × levels)",
+                                                       o.initial_beliefs.size(), beliefs));
+  if (o.step_offset < 0)
+    throw SettingsError("step_offset", fmt::format("value {} is not allowed, must be ≥ 0", o.step_offset));
+  if (o.nashconv_tolerance && !(*o.nashconv_tolerance > 0 && std::isfinite(*o.nashconv_tolerance)))
+    throw SettingsError("nashconv_tolerance",
+                        fmt::format("value {} is not allowed, must be a finite number > 0", *o.nashconv_tolerance));
+  if (o.nashconv_tolerance && !o.nashconv)
+    throw SettingsError("nashconv_tolerance",
+                        "needs NashConv at the checkpoints; do not combine it with `nashconv=none`");
 }
 
 }  // namespace
@@ -90,7 +106,7 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
   FictitiousPlayResult r;
   r.variant = options.variant;
   r.iterations = options.iterations;
-  r.policy = Policy::uniform(game);
+  r.policy = options.initial_policy.probability.empty() ? Policy::uniform(game) : options.initial_policy;
   std::int64_t every = options.checkpoint_every;
   if (every < 0) every = game.tree_nodes(kEveryIterationNodeLimit + 1) <= kEveryIterationNodeLimit ? 1 : 0;
   r.schedule = every == 1 ? "every iteration" : every > 1 ? fmt::format("every {} iterations", every) : "log-spaced";
@@ -103,12 +119,16 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
   }
 
   // Beliefs: mean of a uniform distribution over the others' possible totals.
-  double low = 0, high = 0;
-  for (std::size_t i = 0; i < n; ++i) low += game.dmin(i), high += game.dmax(i);
-  r.beliefs.resize(n * S);
-  for (std::size_t i = 0; i < n; ++i)
-    std::fill_n(r.beliefs.begin() + static_cast<std::ptrdiff_t>(i * S), S,
-                0.5 * ((low - game.dmin(i)) + (high - game.dmax(i))));
+  if (!options.initial_beliefs.empty()) {
+    r.beliefs = options.initial_beliefs;
+  } else {
+    double low = 0, high = 0;
+    for (std::size_t i = 0; i < n; ++i) low += game.dmin(i), high += game.dmax(i);
+    r.beliefs.resize(n * S);
+    for (std::size_t i = 0; i < n; ++i)
+      std::fill_n(r.beliefs.begin() + static_cast<std::ptrdiff_t>(i * S), S,
+                  0.5 * ((low - game.dmin(i)) + (high - game.dmax(i))));
+  }
 
   double scale = 1;  // the average policy is scale·r.policy.probability
   auto normalise = [&] {
@@ -127,10 +147,22 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
     const NashConvResult nc = nash_conv(game, r.policy, options.nashconv_options);
     r.nashconv.push_back({k, nc.value, nc.method_name(), nc.certificate});
     r.nashconv_seconds += since(nc_start);
+    r.converged = options.nashconv_tolerance && nc.value <= *options.nashconv_tolerance;
   };
   std::size_t next_checkpoint = 0;
+  // Stops at the tolerance: the checkpoints are those done, the last is iteration k.
+  auto stop = [&](std::int64_t k) {
+    r.iterations = k;
+    r.checkpoints.resize(next_checkpoint);
+    normalise();
+    r.seconds = since(start);
+  };
   checkpoint(0);
   ++next_checkpoint;
+  if (r.converged) {
+    stop(0);
+    return r;
+  }
 
   Rng rng(options.seed);
   PurePolicy best;
@@ -139,8 +171,9 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
   const auto users = static_cast<std::int64_t>(n);
   for (std::int64_t k = 1; k <= options.iterations; ++k) {
     mdp_best_responses(game, r.beliefs, best);
-    const double alpha = std::pow(static_cast<double>(k + 1), -options.policy_step_exponent);
-    const double beta = std::pow(static_cast<double>(k + 1), -options.belief_step_exponent);
+    const auto step = static_cast<double>(k + options.step_offset + 1);
+    const double alpha = std::pow(step, -options.policy_step_exponent);
+    const double beta = std::pow(step, -options.belief_step_exponent);
     if (options.variant == FictitiousPlayVariant::Sampled) {
       for (std::size_t i = 0; i < n; ++i) storage[i] = game.initial_storage(i);
       int l = sample_level(game.chain().initial(), rng.uniform01());
@@ -219,6 +252,10 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
       ++next_checkpoint;
     }
     if (options.progress) options.progress(static_cast<std::size_t>(k), static_cast<std::size_t>(options.iterations));
+    if (r.converged) {
+      stop(k);
+      return r;
+    }
   }
   normalise();
   r.seconds = since(start);

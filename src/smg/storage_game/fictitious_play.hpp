@@ -19,6 +19,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,18 @@ struct FictitiousPlayOptions {
   NashConvOptions nashconv_options;
   /// Default (empty): users 1..min(n, 8), every stage t, the likeliest level at t, every b.
   std::vector<TrackedState> tracked;
+  /// Warm start (e.g. from the equilibrium at neighbouring prices, leader/storage_pricing):
+  /// π¹ = `initial_policy` instead of uniform, and m_i(t, e) = `initial_beliefs` (user-major
+  /// n·T·L, as FictitiousPlayResult::beliefs) instead of the midpoint. Empty (default): the
+  /// cold start above. A given one must fit the game.
+  Policy initial_policy;
+  std::vector<double> initial_beliefs;
+  /// The steps continue a run of this many iterations: α_k = (k + offset)^−ρα, β_k likewise
+  /// (default 0).
+  std::int64_t step_offset = 0;
+  /// Stop at the first checkpoint whose NashConv ≤ this (> 0; needs `nashconv`). Unset
+  /// (default): run all `iterations`.
+  std::optional<double> nashconv_tolerance;
   /// Called with (iteration, iterations) after every iteration, if set.
   std::function<void(std::size_t, std::size_t)> progress;
 };
@@ -72,7 +85,8 @@ struct ActionTrace {
 
 struct FictitiousPlayResult {
   FictitiousPlayVariant variant = FictitiousPlayVariant::Sampled;
-  std::int64_t iterations = 0;
+  std::int64_t iterations = 0;  ///< run: K, or fewer when stopped at the NashConv tolerance
+  bool converged = false;       ///< stopped at the NashConv tolerance
   Policy policy;                ///< π^{K+1}
   std::vector<double> beliefs;  ///< m_i(t, e), user-major n·T·L
   std::vector<std::int64_t> checkpoints;

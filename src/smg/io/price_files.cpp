@@ -1,0 +1,288 @@
+#include "smg/io/price_files.hpp"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
+#include "smg/io/atomic_file.hpp"
+#include "smg/io/solution_table.hpp"
+#include "smg/io/storage_files.hpp"
+
+namespace smg {
+namespace {
+
+Json rule_json(const PricingRule& p) {
+  return Json{{"alpha", p.alpha}, {"beta", p.beta}, {"gamma1", p.gamma1}, {"gamma2", p.gamma2}};
+}
+
+Json edge_json(const GridEdge& e) {
+  Json sides = Json::array();
+  for (const auto& [on, name] : {std::pair{e.alpha_low, "alpha_low"}, std::pair{e.alpha_high, "alpha_high"},
+                                 std::pair{e.beta_low, "beta_low"}, std::pair{e.beta_high, "beta_high"}})
+    if (on) sides.push_back(name);
+  return sides;
+}
+
+std::string edge_line(const GridEdge& e) {
+  return e.any() ? fmt::format(
+                       "note: the best point lies on the edge of the grid ({}); the optimum may lie outside "
+                       "it, widen the grid or refine with wider bounds\n",
+                       e.describe())
+                 : std::string("the best point lies inside the grid\n");
+}
+
+/// E[D], E[P] and E[D] − e per stage game of a storage-game evaluation.
+Json expected_stages_json(const Scenario& scenario, const ProfileEvaluation& e) {
+  Json stages = Json::array();
+  for (const StageExpectation& s : e.stages)
+    stages.push_back(Json{{"t", s.t + 1},
+                          {"omega", scenario.chain.level(s.level)},
+                          {"e", s.e},
+                          {"probability", s.probability},
+                          {"total_demand", s.total_demand},
+                          {"price", s.price},
+                          {"controllable", s.total_demand - s.e}});
+  return stages;
+}
+
+std::string expected_stage_rows(const Scenario& scenario, const ProfileEvaluation& e) {
+  std::string out = fmt::format("{:>4} {:>8} {:>10} {:>8} {:>12} {:>10} {:>13}\n", "t", "omega", "e", "Pr(e)",
+                                "E[demand]", "E[price]", "controllable");
+  for (const StageExpectation& s : e.stages)
+    if (s.probability > 0)
+      out +=
+          fmt::format("{:>4} {:>8.6g} {:>10.8g} {:>8.4f} {:>12.8g} {:>10.6f} {:>13.8g}\n", s.t + 1,
+                      scenario.chain.level(s.level), s.e, s.probability, s.total_demand, s.price, s.total_demand - s.e);
+  return out;
+}
+
+/// The storage game's U, its standard error (Monte Carlo) and NashConv of one equilibrium.
+Json equilibrium_json(const Scenario& scenario, const StorageEquilibrium& eq) {
+  const NashConvPoint& nc = eq.learning.nashconv.back();
+  const auto users = static_cast<double>(scenario.users_count());
+  Json j = rule_json(eq.pricing);
+  j["leader_payoff"] = eq.leader_payoff();
+  j["leader_standard_error"] =
+      eq.evaluation.leader_standard_error ? Json(*eq.evaluation.leader_standard_error) : Json(nullptr);
+  j["exact"] = eq.evaluation.exact;
+  j["evaluation"] = to_string(eq.evaluation.method);
+  j["nashconv_mean"] = nc.value;
+  j["nashconv_sum"] = nc.value * users;
+  j["nashconv_method"] = nc.method;
+  j["certificate"] = nc.certificate;
+  j["iterations"] = eq.learning.iterations;
+  j["converged"] = eq.learning.converged;
+  j["stages"] = expected_stages_json(scenario, eq.evaluation);
+  return j;
+}
+
+std::string payoff_text(double u, const std::optional<double>& standard_error) {
+  return standard_error ? fmt::format("{:.8g} ± {:.2g} (Monte Carlo)", u, *standard_error)
+                        : fmt::format("{:.8g} (exact)", u);
+}
+
+std::string equilibrium_line(const StorageEquilibrium& eq) {
+  const NashConvPoint& nc = eq.learning.nashconv.back();
+  return fmt::format("NashConv {:.3g} per user ({}), {} FP iterations{}", nc.value, nc.method, eq.learning.iterations,
+                     eq.learning.converged ? "" : ", NOT at the tolerance");
+}
+
+Json refinement_json(const Scenario& scenario, const app::PriceRefinement& r) {
+  const RefinementResult& s = r.search;
+  Json bounds = Json::object();
+  for (const auto& [name, range] : {std::pair{"alpha", &r.options.alpha}, std::pair{"beta", &r.options.beta},
+                                    std::pair{"gamma1", &r.options.gamma1}, std::pair{"gamma2", &r.options.gamma2}})
+    if (*range) bounds[name] = Json::array({(*range)->low, (*range)->high});
+  Json start = rule_json(s.start);
+  start["leader_payoff"] = s.start_payoff;
+  Json best;
+  if (r.storage) {
+    best = equilibrium_json(scenario, *r.storage);
+  } else {
+    best = rule_json(s.best);
+    best["leader_payoff"] = s.best_payoff;
+    if (r.demand) best["ne_gap"] = r.demand->ne_gap ? Json(*r.demand->ne_gap) : Json(nullptr);
+  }
+  Json trace = Json::array();
+  for (const RefinementEvaluation& e : s.trace) {
+    Json row = rule_json(e.pricing);
+    row["leader_payoff"] = e.value.leader_payoff;
+    row["admissible"] = e.value.admissible;
+    trace.push_back(std::move(row));
+  }
+  return Json{{"method", to_string(s.method)},
+              {"bounds", std::move(bounds)},
+              {"max_evaluations", r.options.max_evaluations},
+              {"relative_tolerance", r.options.relative_tolerance},
+              {"start", std::move(start)},
+              {"best", std::move(best)},
+              {"improved", s.improved},
+              {"evaluations", s.evaluations},
+              {"stop_reason", s.stop_reason},
+              {"trace", std::move(trace)}};
+}
+
+std::string refinement_text(const app::PriceRefinement& r) {
+  const RefinementResult& s = r.search;
+  const PricingRule& p = s.best;
+  std::string out =
+      fmt::format("\nrefinement ({}, {} lower-level solves, {}): ", to_string(s.method), s.evaluations, s.stop_reason);
+  if (!s.improved) return out + "no point better than the best grid point\n";
+  out += fmt::format("alpha = {:.10g}, beta = {:.10g}, gamma1 = {:.10g}, gamma2 = {:.10g}\n", p.alpha, p.beta, p.gamma1,
+                     p.gamma2);
+  if (r.storage)
+    out += fmt::format("  U = {}, {}\n",
+                       payoff_text(r.storage->leader_payoff(), r.storage->evaluation.leader_standard_error),
+                       equilibrium_line(*r.storage));
+  else
+    out += fmt::format("  U = {:.8g} (+{:.3g} over the grid){}\n", s.best_payoff, s.best_payoff - s.start_payoff,
+                       r.demand && r.demand->ne_gap ? fmt::format(", NE gap {:.3g}", *r.demand->ne_gap) : "");
+  return out;
+}
+
+Json storage_price_json(const Scenario& scenario, const app::PriceResult& result) {
+  const StoragePricingResult& r = *result.storage;
+  const FictitiousPlayOptions& fp = r.options.learning;
+  const EvaluationOptions& ev = r.options.evaluation;
+  const auto users = static_cast<double>(scenario.users_count());
+  Json doc;
+  doc["scenario"] = scenario.name;
+  doc["users"] = scenario.users_count();
+  doc["lower_level"] = "storage game, FP + MDP";
+  doc["gamma1"] = scenario.pricing.gamma1;
+  doc["gamma2"] = scenario.pricing.gamma2;
+  doc["learning"] = Json{{"variant", to_string(fp.variant)},
+                         {"iterations_cap", fp.iterations},
+                         {"nashconv_tolerance", fp.nashconv_tolerance.value_or(0)},
+                         {"nashconv", to_string(fp.nashconv_options.best_response)},
+                         {"node_limit", fp.nashconv_options.node_limit},
+                         {"checkpoint_every", fp.checkpoint_every},
+                         {"policy_step_exponent", fp.policy_step_exponent},
+                         {"belief_step_exponent", fp.belief_step_exponent},
+                         {"seed", fp.seed},
+                         {"warm_start", r.options.warm_start}};
+  doc["evaluation"] =
+      Json{{"method", to_string(ev.method)}, {"node_limit", ev.node_limit}, {"samples", ev.samples}, {"seed", ev.seed}};
+  doc["iterations"] = r.iterations;
+  doc["unconverged_points"] = r.unconverged();
+  Json best = equilibrium_json(scenario, r.best);
+  best["on_edge"] = result.edge.any();
+  best["edge"] = edge_json(result.edge);
+  doc["best"] = std::move(best);
+  if (result.refinement) doc["refinement"] = refinement_json(scenario, *result.refinement);
+  Json grid = Json::array();
+  for (const StoragePricingPoint& p : r.grid)
+    grid.push_back(
+        Json{{"alpha", p.alpha},
+             {"beta", p.beta},
+             {"leader_payoff", p.leader_payoff},
+             {"leader_standard_error", p.leader_standard_error ? Json(*p.leader_standard_error) : Json(nullptr)},
+             {"exact", p.exact},
+             {"nashconv_mean", p.nashconv},
+             {"nashconv_sum", p.nashconv * users},
+             {"iterations", p.iterations},
+             {"converged", p.converged}});
+  doc["grid"] = std::move(grid);
+  return doc;
+}
+
+std::string storage_price_table(const Scenario& scenario, const app::PriceResult& result) {
+  const StoragePricingResult& r = *result.storage;
+  const FictitiousPlayOptions& fp = r.options.learning;
+  std::string out = scenario_heading(scenario);
+  out += fmt::format(
+      "leader payoff U over the pricing grid (gamma1 = {}, gamma2 = {}; lower level: storage game, FP + MDP {}, "
+      "each point to NashConv <= {:g} per user or {} iterations, {} starts)\n\n",
+      scenario.pricing.gamma1, scenario.pricing.gamma2, to_string(fp.variant), fp.nashconv_tolerance.value_or(0),
+      fp.iterations, r.options.warm_start ? "warm" : "cold");
+  const std::size_t nb = result.grid.beta.size();
+  out += fmt::format("{:>10}", "alpha\\beta");
+  for (double b : result.grid.beta) out += fmt::format(" {:>14.8g}", b);
+  for (std::size_t k = 0; k < r.grid.size(); ++k) {
+    if (k % nb == 0) out += fmt::format("\n{:>10.6g}", r.grid[k].alpha);
+    out += fmt::format(" {:>13.8g}{}", r.grid[k].leader_payoff, k == r.best_index ? "*" : " ");
+  }
+  std::int64_t most = 0;
+  double worst = 0, largest_se = 0;
+  for (const StoragePricingPoint& p : r.grid) {
+    most = std::max(most, p.iterations);
+    worst = std::max(worst, p.nashconv);
+    largest_se = std::max(largest_se, p.leader_standard_error.value_or(0));
+  }
+  out += fmt::format("\n\n{} FP iterations in all (at most {} at a point), largest NashConv {:.3g} per user; ",
+                     r.iterations, most, worst);
+  const std::size_t missed = r.unconverged();
+  out += missed == 0 ? "every point reached the tolerance\n"
+                     : fmt::format("{} of {} points did NOT reach the tolerance\n", missed, r.grid.size());
+  if (largest_se > 0)
+    out += fmt::format("U by Monte Carlo ({} paths, the same at every point), largest standard error {:.2g}\n",
+                       r.options.evaluation.samples, largest_se);
+  const StoragePricingPoint& best = r.best_point();
+  out += fmt::format("\nbest: alpha = {}, beta = {}, U = {}\n  {}\n", best.alpha, best.beta,
+                     payoff_text(best.leader_payoff, best.leader_standard_error), equilibrium_line(r.best));
+  out += edge_line(result.edge);
+  if (result.refinement) out += refinement_text(*result.refinement);
+  const StorageEquilibrium& answer =
+      result.refinement && result.refinement->search.improved ? *result.refinement->storage : r.best;
+  out += fmt::format("\nexpected demand and price at the {} (reachable stage games):\n",
+                     &answer == &r.best ? "best prices" : "refined prices");
+  out += expected_stage_rows(scenario, answer.evaluation);
+  return out;
+}
+
+}  // namespace
+
+Json price_json(const Scenario& scenario, const app::PriceResult& result) {
+  if (result.storage) return storage_price_json(scenario, result);
+  Json doc = pricing_json(scenario, result.search);
+  doc["best"]["on_edge"] = result.edge.any();
+  doc["best"]["edge"] = edge_json(result.edge);
+  if (result.refinement) {
+    // Before the (long) grid, as on the storage game.
+    Json grid = std::move(doc["grid"]);
+    doc.erase("grid");
+    doc["refinement"] = refinement_json(scenario, *result.refinement);
+    doc["grid"] = std::move(grid);
+  }
+  return doc;
+}
+
+std::string price_table(const Scenario& scenario, const app::PriceResult& result) {
+  if (result.storage) return storage_price_table(scenario, result);
+  std::string out = pricing_table(scenario, result.search);
+  out += edge_line(result.edge);
+  if (result.refinement) out += refinement_text(*result.refinement);
+  return out;
+}
+
+void write_price_files(const std::filesystem::path& dir, const Scenario& scenario, const app::PriceResult& result) {
+  ensure_directory(dir);
+  write_file_atomically(dir / "price.json", price_json(scenario, result).dump(2) + "\n");
+  if (!result.storage) {
+    write_file_atomically(dir / "grid.csv", [&](std::ostream& out) {
+      fmt::print(out, "alpha,beta,leader_payoff,ne_gap\n");
+      for (const PricingGridPoint& p : result.search.grid)
+        fmt::print(out, "{},{},{},{}\n", p.alpha, p.beta, p.leader_payoff,
+                   p.ne_gap ? fmt::format("{}", *p.ne_gap) : "");
+    });
+    return;
+  }
+  const StoragePricingResult& r = *result.storage;
+  const auto users = static_cast<double>(scenario.users_count());
+  write_file_atomically(dir / "grid.csv", [&](std::ostream& out) {
+    fmt::print(out,
+               "alpha,beta,leader_payoff,leader_standard_error,exact,nashconv_mean,nashconv_sum,nashconv_method,"
+               "iterations,converged\n");
+    for (const StoragePricingPoint& p : r.grid)
+      fmt::print(out, "{},{},{},{},{},{},{},{},{},{}\n", p.alpha, p.beta, p.leader_payoff,
+                 p.leader_standard_error ? fmt::format("{}", *p.leader_standard_error) : "", p.exact, p.nashconv,
+                 p.nashconv * users, p.nashconv_method, p.iterations, p.converged);
+  });
+  const StorageEquilibrium& answer =
+      result.refinement && result.refinement->search.improved ? *result.refinement->storage : r.best;
+  const StorageGame game = storage_game_at(scenario, answer.pricing);
+  write_file_atomically(dir / "policy.json", policy_json(game, answer.learning.policy).dump(1) + "\n");
+}
+
+}  // namespace smg

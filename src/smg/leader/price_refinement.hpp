@@ -1,0 +1,78 @@
+#pragma once
+// Continuous refinement of the leader's best grid point (issue 8 §2): a derivative-free
+// local search of NLopt (Nelder–Mead, BOBYQA or Subplex) maximises U over (α, β) and,
+// optionally, (γ1, γ2) within bounds, starting from the grid's best point. U is the leader's
+// payoff at the lower level's equilibrium, one lower-level solve per evaluation, given by the
+// caller (demand game G2 or storage game G1). For G2, U is piecewise linear in (α, β) (each
+// stage's total demand is a step function of the prices, and the price is linear in α and β
+// at fixed demand), with jumps where a stage's total changes: a local search finds a local
+// maximum near the start, not necessarily the global one.
+//
+// The result is never worse than the start: the best evaluated point, or the start itself.
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "smg/model/pricing_rule.hpp"
+
+namespace smg {
+
+enum class RefinementMethod { None, NelderMead, Bobyqa, Subplex };
+
+/// "none", "nelder-mead", "bobyqa", "sbplx"; throws SettingsError naming `field` otherwise.
+RefinementMethod parse_refinement_method(const std::string& name, const std::string& field = "refine");
+std::string to_string(RefinementMethod method);
+
+/// The range a parameter is searched in, and the search's first step in it.
+struct RefinedParameter {
+  double low = 0, high = 0;  ///< 0 < low ≤ high; low = high keeps the parameter fixed
+  double step = 0;           ///< initial step (> 0); 0: a tenth of high − low
+};
+
+struct RefinementOptions {
+  RefinementMethod method = RefinementMethod::NelderMead;
+  /// α and β are searched when set; γ1, γ2 likewise. A parameter without a range stays at the
+  /// start's value.
+  std::optional<RefinedParameter> alpha, beta, gamma1, gamma2;
+  std::int64_t max_evaluations = 200;  ///< lower-level solves at most (≥ 1; default 200)
+  double relative_tolerance = 1e-6;    ///< stop when a step changes every parameter by less (relative)
+};
+
+/// What one evaluation of the objective gives: U and whether the point may be the result
+/// (e.g. the lower level reached its tolerance there).
+struct RefinementValue {
+  double leader_payoff = 0;
+  bool admissible = true;
+};
+
+struct RefinementEvaluation {
+  PricingRule pricing;
+  RefinementValue value;
+};
+
+struct RefinementResult {
+  RefinementMethod method = RefinementMethod::NelderMead;
+  PricingRule start;
+  double start_payoff = 0;
+  PricingRule best;        ///< the best admissible point evaluated, or the start
+  double best_payoff = 0;  ///< ≥ start_payoff
+  bool improved = false;   ///< best_payoff > start_payoff
+  std::int64_t evaluations = 0;
+  std::string stop_reason;                  ///< why NLopt stopped ("max evaluations", "x tolerance", …)
+  std::vector<RefinementEvaluation> trace;  ///< every evaluation, in order
+};
+
+/// Throws SettingsError (fields "refine", "refine_alpha_bounds", …, "refine_max_evaluations")
+/// on bad options: inverted or non-positive bounds, a start outside them, nothing to search.
+void validate_refinement(const RefinementOptions& options, const PricingRule& start);
+
+/// Maximises `objective` from `start` (whose U is `start_payoff`, e.g. the grid's best).
+/// An exception of the objective stops the search and reaches the caller.
+RefinementResult refine_pricing(const PricingRule& start, double start_payoff,
+                                const std::function<RefinementValue(const PricingRule&)>& objective,
+                                const RefinementOptions& options);
+
+}  // namespace smg

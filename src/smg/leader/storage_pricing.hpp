@@ -1,0 +1,98 @@
+#pragma once
+// The leader's pricing search against the storage game G1 (SPEC 4.7 with the lower level of
+// SPEC 4.6; issue 8 §2): for every (α, β) of a grid (γ1, γ2 fixed) the users' equilibrium is
+// learned by FP + MDP until its NashConv (mean per user) is at most a tolerance or an
+// iteration cap is reached, the learned policy is evaluated (U exact on the lattice or the
+// path tree, else Monte Carlo with its standard error), and the best point is kept with its
+// learned policy and NashConv as its certificate.
+//
+// Warm starts: a point starts from the policy and beliefs learned at a neighbouring point.
+// The grid is walked as a tree of neighbours, (0, 0) cold, (i, 0) from (i − 1, 0) along the
+// first β column, then (i, j) from (i, j − 1) along every α row, so that the rows of a column
+// j are independent: they are solved in parallel (results do not depend on the number of
+// threads). Cold starts solve every point from the uniform start of SPEC 4.6.
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "smg/model/scenario.hpp"
+#include "smg/storage_game/evaluation.hpp"
+#include "smg/storage_game/fictitious_play.hpp"
+
+namespace smg {
+
+struct StoragePricingOptions {
+  /// FP + MDP at every point: `iterations` is the cap, `nashconv_tolerance` (required, > 0)
+  /// the stopping rule; the warm-start fields are set per point. Defaults as
+  /// FictitiousPlayOptions.
+  FictitiousPlayOptions learning;
+  /// How the learned policy is evaluated for U (default: lattice if exact, else path tree,
+  /// else Monte Carlo with the same seed at every point, i.e. common random numbers).
+  EvaluationOptions evaluation;
+  /// Warm-start each point from its neighbour's policy and beliefs (default true).
+  bool warm_start = true;
+};
+
+/// One lower-level solve: the learned equilibrium at one price rule and its evaluation.
+struct StorageEquilibrium {
+  PricingRule pricing;
+  FictitiousPlayResult learning;  ///< policy, beliefs, NashConv at the checkpoints
+  ProfileEvaluation evaluation;   ///< U (exact or Monte Carlo), expected demand and price per stage
+
+  double leader_payoff() const { return evaluation.leader_payoff.value_or(0); }
+  /// NashConv (mean per user) at the last checkpoint.
+  double nashconv() const { return learning.nashconv.back().value; }
+};
+
+struct StoragePricingPoint {
+  double alpha = 0, beta = 0;
+  double leader_payoff = 0;                     ///< U (a Monte Carlo estimate unless `exact`)
+  std::optional<double> leader_standard_error;  ///< Monte Carlo only
+  bool exact = true;                            ///< U exact (lattice, path tree) or Monte Carlo
+  std::string evaluation;                       ///< "lattice", "tree" or "montecarlo"
+  double nashconv = 0;                          ///< mean per user, of the final policy
+  std::string nashconv_method;                  ///< NashConvResult::method_name()
+  bool certificate = false;                     ///< the NashConv bounds every PMS deviation
+  std::int64_t iterations = 0;                  ///< FP iterations run at this point
+  bool converged = false;                       ///< NashConv ≤ tolerance within the cap
+  std::optional<std::size_t> warm_start_from;   ///< grid index of the neighbour it started from
+};
+
+struct StoragePricingResult {
+  std::vector<StoragePricingPoint> grid;  ///< α-major: index = ia·|β| + ib
+  std::size_t best_index = 0;             ///< highest (estimated) U; ties to the first in grid order
+  StorageEquilibrium best;                ///< the best point's equilibrium: its certificate
+  StoragePricingOptions options;          ///< the options used
+  std::int64_t iterations = 0;            ///< FP iterations over all points
+  double seconds = 0;
+
+  const StoragePricingPoint& best_point() const { return grid[best_index]; }
+  /// Number of points whose NashConv is above the tolerance (the cap was reached first).
+  std::size_t unconverged() const;
+};
+
+/// The storage game of `scenario` at prices `pricing` (a copy with (α, β, γ1, γ2) replaced).
+StorageGame storage_game_at(const Scenario& scenario, const PricingRule& pricing);
+
+/// FP + MDP at `pricing`, cold or warm-started from `warm` (its policy and beliefs), then the
+/// evaluation. Throws SettingsError on bad options, smg::Error if the scenario has no leader
+/// costs or its storage game is not valid.
+StorageEquilibrium solve_storage_equilibrium(const Scenario& scenario, const PricingRule& pricing,
+                                             const StoragePricingOptions& options,
+                                             const FictitiousPlayResult* warm = nullptr);
+
+/// Called after each grid point (or column of points solved in parallel) with (points done,
+/// points in all, the best point so far), from the caller's thread.
+using StoragePricingProgress = std::function<void(std::size_t, std::size_t, const StoragePricingPoint&)>;
+
+/// Throws smg::Error if the scenario has no leader costs or a grid axis is empty,
+/// SettingsError on bad options. An exception of a point (or of `progress`) stops the search.
+StoragePricingResult search_storage_pricing(const Scenario& scenario, const PricingGrid& grid,
+                                            const StoragePricingOptions& options,
+                                            const StoragePricingProgress& progress = {});
+
+}  // namespace smg
