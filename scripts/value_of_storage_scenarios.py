@@ -7,7 +7,7 @@ continued at the scale of a city district, on the hourly PVDAQ chain.
 writes scenarios/value_of_storage.toml (half of the classes with a battery) and
 scenarios/value_of_storage_no_batteries.toml (the same households without batteries). The
 renewable chain is `smg chain estimate` on data/pvdaq (as scenarios/pvdaq_hourly_1m_users.toml)
-with the energy scaled to one PV array per household; prices and leader costs are Example 1
+with the energy scaled to one PV array per household; prices and leader costs are Example 2
 + 4's rescaled from 50 users to n as in that scenario.
 """
 
@@ -17,10 +17,10 @@ import subprocess
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
-# Diminishing returns: the j-th unit consumed in an hour is worth θ·w_j (SPEC 5.4).
+# Diminishing returns: the j-th unit consumed in an hour is worth θ·w_j (docs/model.md 5.4).
 UNIT_WEIGHTS = [1.0, 0.85, 0.7, 0.55, 0.4, 0.3, 0.2, 0.1]
 DMAX, BMAX = 4, 4  # buy up to 4 units an hour; a battery holds 4 units
-CMAX = DMAX + BMAX  # consume what is bought plus a full battery (SPEC 3.5 needs cmax ≥ dmax + bmax)
+CMAX = DMAX + BMAX  # consume what is bought plus a full battery (docs/model.md 3.5 needs cmax ≥ dmax + bmax)
 
 
 def chain_table(smg: str, scale: float) -> str:
@@ -45,7 +45,7 @@ def utility(theta: float) -> str:
 
 def scenario(smg: str, households: int, classes: int, batteries: bool) -> str:
     n = households
-    per_user = n / 50  # Example 1 + 4 are for 50 users
+    per_user = n / 50  # Example 2 + 4 are for 50 users
     gamma2 = 0.3 * n  # as if 0.3 units of other supply per household were always there
     half = classes // 2
     thetas = [0.8 + 0.8 * k / max(1, half - 1) for k in range(half)]  # 0.8 .. 1.6 in each half
@@ -59,8 +59,9 @@ def scenario(smg: str, households: int, classes: int, batteries: bool) -> str:
         f"# (unit values theta * {UNIT_WEIGHTS}), D = 0..{DMAX}, C = 0..{CMAX}; "
         + (f"classes {half + 1}..{classes} have a battery of {BMAX} units, classes 1..{half} none."
            if batteries else f"no battery anywhere: the same classes as value_of_storage.toml with bmax = 0."),
-        "# Prices and leader costs: Example 1 + 4 rescaled from 50 users to n (alpha, beta, target x n/50,",
-        "# penalty x 50/n), gamma2 = 0.3 n and gamma1 = n gamma2 (see pvdaq_hourly_1m_users.toml).",
+        "# Prices: Example 2's rescaled from 50 users to n (alpha, beta x n/50), gamma2 = 0.3 n and gamma1 =",
+        "# n gamma2 (see pvdaq_hourly_1m_users.toml); leader: Example 4's unit cost and penalty (x 50/n), the",
+        "# target r0 = 0.6 n (an hour's mean controllable generation is about 0.8 units per household).",
         f'name = "{name}"',
         "",
         chain_table(smg, n).rstrip(),
@@ -71,14 +72,14 @@ def scenario(smg: str, households: int, classes: int, batteries: bool) -> str:
         f"gamma1 = {n * gamma2:g}",
         f"gamma2 = {gamma2:g}",
         "",
-        "[pricing.grid]   # 11 x 11 around Example 4's prices",
-        f"alpha = {{ from = {14 * per_user:g}, to = {24 * per_user:g}, count = 11 }}",
-        f"beta = {{ from = {15 * per_user:g}, to = {25 * per_user:g}, count = 11 }}",
+        "[pricing.grid]   # 11 x 11 around the leader's best prices (docs/value-of-storage.md)",
+        f"alpha = {{ from = {0.6 * n:g}, to = {1.0 * n:g}, count = 11 }}",
+        f"beta = {{ from = {0.01 * n:g}, to = {0.21 * n:g}, count = 11 }}",
         "",
         "[leader]",
         "unit_cost = 1",
         f"penalty = {0.1 / per_user:g}",
-        f"target = {70 * per_user:g}",
+        f"target = {0.6 * n:g}   # 0.6 units of controllable generation per household and hour",
     ]
     for k in range(classes):
         battery = batteries and k >= half

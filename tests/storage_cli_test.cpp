@@ -12,7 +12,7 @@ using nlohmann::json;
 
 TEST(LearnCli, Example2JsonCarriesNashConvValuesAndPolicy) {
   const CliResult r =
-      run_smg("learn '" + source_path("scenarios/example2.toml") + "' --iterations 100 --format json --quiet");
+      run_smg("learn '" + source_path("scenarios/example3_3_users.toml") + "' --iterations 100 --format json --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json doc = json::parse(r.out);
   ASSERT_TRUE(doc["nashconv"].is_array());
@@ -20,7 +20,14 @@ TEST(LearnCli, Example2JsonCarriesNashConvValuesAndPolicy) {
   EXPECT_EQ(doc["nashconv"][0]["iteration"], 0);
   EXPECT_EQ(doc["nashconv"][100]["iteration"], 100);
   EXPECT_EQ(doc["nashconv"][100]["method"], "history tree (exact)");
-  EXPECT_LT(doc["nashconv"][100]["value"].get<double>(), doc["nashconv"][1]["value"].get<double>());
+  EXPECT_LT(doc["nashconv"][100]["mean_per_user"].get<double>(), doc["nashconv"][1]["mean_per_user"].get<double>());
+  // Three distinct users: three classes of one; the sum over users is 3 × the mean per user.
+  EXPECT_NEAR(doc["nashconv"][100]["sum_over_users"].get<double>(),
+              3 * doc["nashconv"][100]["mean_per_user"].get<double>(), 1e-12);
+  EXPECT_EQ(doc["users"], 3);
+  EXPECT_EQ(doc["classes"].size(), 3u);
+  EXPECT_EQ(doc["classes"][1]["count"], 1);
+  EXPECT_EQ(doc["classes"][1]["theta"], 1.0);
   EXPECT_EQ(doc["values"].size(), 3u);
   EXPECT_EQ(doc["policy"]["format"], "smg-policy");
   EXPECT_EQ(doc["policy"]["policy"].size(), 3u);
@@ -29,13 +36,15 @@ TEST(LearnCli, Example2JsonCarriesNashConvValuesAndPolicy) {
 
 TEST(LearnCli, OutDirectoryRoundTripsThroughEvaluate) {
   TempDir dir;
-  const std::string scenario = source_path("scenarios/example2.toml");
+  const std::string scenario = source_path("scenarios/example3_3_users.toml");
   const CliResult r = run_smg("learn '" + scenario + "' --iterations 30 --variant expected --quiet --out '" +
                               (dir / "out").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* f : {"learn.json", "policy.json", "nashconv.csv", "action_probabilities.csv", "policy.csv"})
+  for (const char* f :
+       {"learn.json", "policy.json", "nashconv.csv", "classes.csv", "action_probabilities.csv", "policy.csv"})
     EXPECT_TRUE(std::filesystem::exists(dir / "out" / f)) << f;
-  EXPECT_EQ(read_text(dir / "out" / "nashconv.csv").substr(0, 27), "iteration,nashconv,method\n0");
+  EXPECT_EQ(read_text(dir / "out" / "nashconv.csv").substr(0, 65),
+            "iteration,nashconv_sum_over_users,nashconv_mean_per_user,method\n0");
   const json learned = json::parse(read_text(dir / "out" / "learn.json"));
   const CliResult e =
       run_smg("evaluate '" + scenario + "' --policy '" + (dir / "out" / "policy.json").string() + "' --format json");
@@ -43,7 +52,10 @@ TEST(LearnCli, OutDirectoryRoundTripsThroughEvaluate) {
   const json evaluated = json::parse(e.out);
   for (std::size_t i = 0; i < 3; ++i)
     EXPECT_NEAR(evaluated["values"][i].get<double>(), learned["values"][i].get<double>(), 1e-9);
-  EXPECT_NEAR(evaluated["nashconv"]["value"].get<double>(), learned["nashconv"].back()["value"].get<double>(), 1e-9);
+  EXPECT_NEAR(evaluated["nashconv"]["mean_per_user"].get<double>(),
+              learned["nashconv"].back()["mean_per_user"].get<double>(), 1e-9);
+  EXPECT_NEAR(evaluated["nashconv"]["sum_over_users"].get<double>(),
+              learned["nashconv"].back()["sum_over_users"].get<double>(), 1e-9);
   // Monte Carlo agrees within 4 standard errors.
   const CliResult mc = run_smg("evaluate '" + scenario + "' --policy '" + (dir / "out" / "policy.json").string() +
                                "' --method montecarlo --samples 4000 --nashconv none --format json");
@@ -55,21 +67,23 @@ TEST(LearnCli, OutDirectoryRoundTripsThroughEvaluate) {
 }
 
 TEST(LearnCli, Example3StoresAtStage1) {
-  const CliResult r = run_smg("learn '" + source_path("scenarios/example3.toml") + "' --iterations 200 --quiet");
+  const CliResult r = run_smg("learn '" + source_path("scenarios/example5_2_users.toml") + "' --iterations 200 --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("t1 (omega 0, b 0): (3, 2)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("(1, 2)"), std::string::npos) << r.out;
 }
 
 TEST(SolveCli, StorageScenarioReportsTheLiftedNashConv) {
-  const CliResult r = run_smg("solve '" + source_path("scenarios/example2.toml") + "' --format json");
+  const CliResult r = run_smg("solve '" + source_path("scenarios/example3_3_users.toml") + "' --format json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json doc = json::parse(r.out);
-  EXPECT_LE(std::abs(doc["storage_nashconv"]["value"].get<double>()), 1e-9);
+  EXPECT_LE(std::abs(doc["storage_nashconv"]["mean_per_user"].get<double>()), 1e-9);
+  EXPECT_GE(doc["storage_nashconv"]["mean_per_user"].get<double>(), 0);  // rounding is reported as 0
+  EXPECT_GE(doc["storage_nashconv"]["sum_over_users"].get<double>(), 0);
   EXPECT_EQ(doc["storage_nashconv"]["method"], "markov MDP (exact)");
-  const CliResult t = run_smg("solve '" + source_path("scenarios/example2.toml") + "'");
+  const CliResult t = run_smg("solve '" + source_path("scenarios/example3_3_users.toml") + "'");
   EXPECT_NE(t.out.find("NashConv in G1"), std::string::npos);
-  const CliResult bad = run_smg("solve '" + source_path("scenarios/example3.toml") + "'");
+  const CliResult bad = run_smg("solve '" + source_path("scenarios/example5_2_users.toml") + "'");
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("needs linear utility"), std::string::npos) << bad.err;
 }
@@ -85,7 +99,7 @@ void expect_rejected(const std::string& args, const std::string& message, const 
 
 TEST(LearnCli, RejectsBadInputsWithoutOutput) {
   TempDir dir;
-  const std::string base = read_text(source_path("scenarios/example3.toml"));
+  const std::string base = read_text(source_path("scenarios/example5_2_users.toml"));
   auto scenario_with = [&](const std::string& from, const std::string& to, const std::string& name) {
     std::string text = base;
     const std::size_t at = text.find(from);
@@ -101,17 +115,48 @@ TEST(LearnCli, RejectsBadInputsWithoutOutput) {
   expect_rejected(scenario_with("initial_storage = 0", "initial_storage = 2", "init.toml"),
                   "users[0].initial_storage: value 2 is outside the storage levels 0..bmax = 0..1", dir);
   expect_rejected(scenario_with("cmax = 4", "cmax = 0", "cmax.toml"), "users[0].cmax: cmax = 0 < dmin = 1", dir);
-  expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --variant both", "--variant", dir);
-  expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --iterations 0", "--iterations", dir);
-  expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --policy-step-exponent 0.4",
+  expect_rejected("learn '" + source_path("scenarios/example3_3_users.toml") + "' --variant both", "--variant", dir);
+  expect_rejected("learn '" + source_path("scenarios/example3_3_users.toml") + "' --iterations 0", "--iterations", dir);
+  expect_rejected("learn '" + source_path("scenarios/example3_3_users.toml") + "' --policy-step-exponent 0.4",
                   "--policy-step-exponent", dir);
-  expect_rejected("learn '" + source_path("scenarios/example2.toml") + "' --nashconv tree --node-limit 10",
+  expect_rejected("learn '" + source_path("scenarios/example3_3_users.toml") + "' --nashconv tree --node-limit 10",
                   "--node-limit", dir);
+}
+
+TEST(LearnCli, RejectsBadHistogramsWithoutOutput) {
+  TempDir dir;
+  const std::string base = read_text(source_path("scenarios/example3_3_users.toml"));
+  auto scenario_with = [&](const std::string& theta, const std::string& name) {
+    std::string text = base;
+    const std::string from = "theta = [0.9, 1, 1.1]   # three users";
+    EXPECT_NE(text.find(from), std::string::npos);
+    text.replace(text.find(from), from.size(), theta);
+    write_text(dir / name, text);
+    return "learn '" + (dir / name).string() + "' --iterations 5";
+  };
+  expect_rejected(scenario_with("theta = [0.9, 1.1]\ncounts = [2, 3]\ncount = 4", "sum.toml"),
+                  "sum.toml:21: users[0].counts: sum to 5 users but count = 4", dir);
+  expect_rejected(scenario_with("theta = [0.9, 1.1]\ncounts = [2, 0]", "zero.toml"),
+                  "users[0].counts[1]: value 0 is not allowed: a class of zero users", dir);
+  expect_rejected(scenario_with("count = 4\ntheta = { distribution = \"uniform\", low = 1, high = 2, classes = 5 }",
+                                "classes.toml"),
+                  "users[0].theta.classes: value 5 is more than count = 4", dir);
+  // A valid histogram: 7 users in 2 classes, learned per class.
+  const CliResult r =
+      run_smg(scenario_with("theta = [0.9, 1.1]\ncounts = [3, 4]", "ok.toml") + " --format json --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json doc = json::parse(r.out);
+  EXPECT_EQ(doc["users"], 7);
+  ASSERT_EQ(doc["classes"].size(), 2u);
+  EXPECT_EQ(doc["classes"][0]["count"], 3);
+  EXPECT_EQ(doc["classes"][1]["first_user"], 4);
+  EXPECT_EQ(doc["values"].size(), 2u);
+  EXPECT_EQ(doc["policy"]["classes"], 2);
 }
 
 TEST(EvaluateCli, RejectsBadPolicyFiles) {
   TempDir dir;
-  const std::string scenario = source_path("scenarios/example2.toml");
+  const std::string scenario = source_path("scenarios/example3_3_users.toml");
   ASSERT_EQ(run_smg("learn '" + scenario + "' --iterations 3 --quiet --out '" + (dir / "out").string() + "'").exit_code,
             0);
   const json good = json::parse(read_text(dir / "out" / "policy.json"));

@@ -1,6 +1,6 @@
 #pragma once
 // smg learn: the storage game G1 learned by fictitious play with MDP best responses
-// (SPEC 4.6), NashConv at the checkpoints, and the final policy evaluated.
+// (docs/model.md 4.6), NashConv at the checkpoints, and the final policy evaluated.
 
 #include <cstdint>
 #include <optional>
@@ -14,9 +14,10 @@
 namespace smg::app {
 
 struct LearnSettings {
-  std::int64_t iterations = 1000;     ///< FP iterations K ≥ 1
-  std::optional<std::uint64_t> seed;  ///< sampled episodes and Monte Carlo; default the scenario's [solver] seed
-  std::string variant = "sampled";    ///< "sampled" (one sampled episode per iteration) or "expected"
+  std::int64_t iterations = 1000;       ///< FP iterations K ≥ 1
+  std::optional<std::uint64_t> seed;    ///< sampled episodes and Monte Carlo; default the scenario's [solver] seed
+  std::string variant = "sampled";      ///< "sampled" (one sampled episode per iteration) or "expected"
+  std::string averaging = "per-state";  ///< "per-state" (docs/model.md 4.6) or "reach-weighted" (FictitiousPlayOptions)
   /// NashConv every k iterations; 0 log-spaced; −1 every iteration if the path tree has
   /// ≤ 10^4 nodes, else log-spaced (FictitiousPlayOptions::checkpoint_every).
   std::int64_t checkpoint_every = -1;

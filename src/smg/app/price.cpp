@@ -141,6 +141,15 @@ void price_storage_game(const Scenario& scenario, const PriceSettings& settings,
 
 }  // namespace
 
+LearnSettings pricing_learn_settings() {
+  LearnSettings s;
+  s.variant = "expected";
+  s.averaging = "reach-weighted";
+  s.policy_step_exponent = s.belief_step_exponent = 0.8;
+  s.checkpoint_every = 10;
+  return s;
+}
+
 void PriceSettings::validate() const {
   for (const auto& [field, values] : {std::pair{"alpha", &alpha}, std::pair{"beta", &beta}}) {
     if (!*values) continue;

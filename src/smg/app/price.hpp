@@ -1,5 +1,5 @@
 #pragma once
-// smg price: the leader's best (α, β) on a grid (SPEC 4.7), then optionally a continuous
+// smg price: the leader's best (α, β) on a grid (docs/model.md 4.7), then optionally a continuous
 // refinement of the best point (leader/price_refinement).
 //   G2 applies (linear utility, liftable storage): each point's lower level is solved exactly
 //     (potential maximiser or FIP), the best point re-solved with profiles so that it carries
@@ -24,6 +24,12 @@
 
 namespace smg::app {
 
+/// The FP + MDP options of `smg price` on the storage game: those of `smg learn` except the
+/// expected variant, reach-weighted averaging, steps k^−0.8 and NashConv every 10 iterations,
+/// which reach a NashConv tolerance of 1e-4 per user where the defaults of `smg learn` (the
+/// source's algorithm) stall with storage (docs/pricing.md).
+LearnSettings pricing_learn_settings();
+
 struct PriceSettings {
   /// The axes of the grid; unset: the scenario's [pricing.grid], else its single α (β).
   std::optional<std::vector<double>> alpha, beta;
@@ -32,7 +38,7 @@ struct PriceSettings {
   /// The storage game's FP + MDP at every point (where G2 does not apply), as `smg learn`:
   /// `iterations` is the cap per point. Its seed (episodes, Monte Carlo): `learn.seed`, else
   /// `lower.seed` (one `seed` for both games), else the scenario's.
-  LearnSettings learn;
+  LearnSettings learn = pricing_learn_settings();
   /// A point's FP stops at the first checkpoint with NashConv (mean per user) ≤ this (> 0).
   double nashconv_tolerance = 1e-4;
   /// Start each point from its neighbour's policy and beliefs (default true); false: uniform.

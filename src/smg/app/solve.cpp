@@ -40,6 +40,7 @@ SolveResult solve(const Scenario& scenario, const SolveSettings& settings, const
   settings.validate();
   require_demand_game(scenario);
   DemandGameOptions options = settings.lower.options(scenario);
+  options.fip.record_delta_v = settings.record_delta_v;
   if (progress && options.solver == DemandSolverKind::Fip)
     options.fip.progress = [&progress](std::int64_t k, double max_delta_v) {
       progress({"FIP iteration", k, 0, max_delta_v});
@@ -48,10 +49,12 @@ SolveResult solve(const Scenario& scenario, const SolveSettings& settings, const
   SolveResult result{solver.solve(scenario.pricing, options)};
   DemandGameSolution& solution = result.solution;
   solution.leader_payoff = leader_payoff(scenario.leader, solution);
-  // With storage: NashConv of the lifted equilibrium in the full game G1 (SPEC 3.5).
+  // With storage: NashConv of the lifted equilibrium in the full game G1 (docs/model.md 3.5).
   if (has_storage(scenario.users)) {
     const NashConvResult lifted = lifted_policy_nashconv(StorageGame(scenario), scenario.users, solution);
-    solution.storage_nashconv = DemandGameSolution::StorageCertificate{lifted.value, lifted.method_name()};
+    const ReportedNashConv v = reported_nashconv(lifted);
+    solution.storage_nashconv =
+        DemandGameSolution::StorageCertificate{v.sum_over_users, v.mean_per_user, lifted.method_name()};
   }
   return result;
 }

@@ -69,22 +69,31 @@ std::array<double, 2> parse_bounds(const std::string& text, const std::string& f
 }
 
 void add_learn_flags(CLI::App& command, app::LearnSettings& s) {
-  add_setting(command, "iterations", s.iterations, "FP iterations K (default 1000)");
-  add_setting(command, "variant", s.variant,
-              "sampled (one sampled episode per iteration, default) or expected (exact E[D_-i])")
+  // The help says each default as the settings hold it (smg learn and smg price differ).
+  add_setting(command, "iterations", s.iterations, fmt::format("FP iterations K (default {})", s.iterations));
+  add_setting(
+      command, "variant", s.variant,
+      fmt::format("sampled (one sampled episode per iteration) or expected (exact E[D_-i]); default {}", s.variant))
       ->check(CLI::IsMember({"sampled", "expected"}));
+  add_setting(
+      command, "averaging", s.averaging,
+      fmt::format("per-state (docs/model.md 4.6) or reach-weighted (the mixture of whole strategies; with storage only "
+                  "this one plays as the beliefs assume); default {}",
+                  s.averaging))
+      ->check(CLI::IsMember({"per-state", "reach-weighted"}));
   add_setting(command, "checkpoint_every", s.checkpoint_every,
-              "NashConv every k iterations; 0 log-spaced; default: every iteration if the path tree has <= 10^4 "
-              "nodes, else log-spaced");
+              fmt::format("NashConv every k iterations; 0 log-spaced; -1 every iteration if the path tree has <= 10^4 "
+                          "nodes, else log-spaced; default {}",
+                          s.checkpoint_every));
   add_setting(command, "nashconv", s.nashconv,
               "Best responses for NashConv: auto (default), tree (exact, history-dependent), markov (MDP), none")
       ->check(CLI::IsMember({"auto", "tree", "markov", "none"}));
   add_setting(command, "node_limit", s.node_limit, "Largest path tree evaluated exactly (default 1000000)");
   add_setting(command, "samples", s.samples, "Monte Carlo paths when the tree is too large (default 10000)");
   add_setting(command, "policy_step_exponent", s.policy_step_exponent,
-              "rho in alpha_k = k^-rho, in (0.5, 1] (default 1)");
+              fmt::format("rho in alpha_k = k^-rho, in (0.5, 1] (default {})", s.policy_step_exponent));
   add_setting(command, "belief_step_exponent", s.belief_step_exponent,
-              "rho in beta_k = k^-rho, in (0.5, 1] (default 1)");
+              fmt::format("rho in beta_k = k^-rho, in (0.5, 1] (default {})", s.belief_step_exponent));
 }
 
 void add_lower_level_flags(CLI::App& command, app::LowerLevelSettings& settings) {
@@ -95,6 +104,17 @@ void add_lower_level_flags(CLI::App& command, app::LowerLevelSettings& settings)
   add_setting(command, "tolerance", settings.tolerance, "FIP stops when max dV <= tolerance (default 1e-9)");
   add_setting(command, "max_iterations", settings.max_iterations, "FIP iteration limit K_max (default 1000000)");
 }
+
+bool force_progress = false;
+
+namespace {
+std::string& last_activity() {
+  static std::string what = "before any progress was reported";
+  return what;
+}
+}  // namespace
+
+std::string current_activity() { return last_activity(); }
 
 void note(bool quiet, const std::string& line) {
   if (!quiet && isatty(fileno(stderr))) fmt::print(stderr, "{}\n", line);
@@ -117,10 +137,13 @@ std::function<bool(bool)> throttle(std::chrono::milliseconds interval) {
 }  // namespace
 
 app::ProgressCallback progress_printer(bool quiet, std::string command) {
-  if (quiet || !isatty(fileno(stderr))) return {};
+  const bool show = !quiet && (force_progress || isatty(fileno(stderr)));
   auto open_line = std::make_shared<bool>(false);  // a \r-line is on the terminal
-  return [command = std::move(command), open_line,
+  // Always a callback: it keeps the last step for the out-of-memory message.
+  return [command = std::move(command), open_line, show,
           may = throttle(std::chrono::milliseconds(100))](const app::ProgressEvent& e) {
+    last_activity() = e.phase || e.total == 0 ? e.task : fmt::format("{} {}/{}", e.task, e.done, e.total);
+    if (!show) return;
     if (e.phase) {
       fmt::print(stderr, "{}smg {}: {}\n", *open_line ? "\n" : "", command, e.task);
       *open_line = false;

@@ -27,9 +27,9 @@ void run_evaluate(const EvaluateArgs& args) {
   const Policy policy = read_policy_file(args.policy, game);
   const app::EvaluateResult r = app::evaluate(game, policy, args.settings);
   if (args.format == "json")
-    fmt::print("{}\n", evaluate_json(scenario, r.evaluation, r.nashconv).dump(2));
+    fmt::print("{}\n", evaluate_json(scenario, game, r.evaluation, r.nashconv).dump(2));
   else
-    fmt::print("{}", evaluate_table(scenario, r.evaluation, r.nashconv));
+    fmt::print("{}", evaluate_table(scenario, game, r.evaluation, r.nashconv));
 }
 
 }  // namespace

@@ -37,6 +37,11 @@ void run_price(PriceArgs& args) {
   const std::size_t points = result.grid.alpha.size() * result.grid.beta.size();
   note(args.quiet, fmt::format("{} grid points solved in {:.3f} s", points,
                                result.storage ? result.storage->seconds : result.search.seconds));
+  if (!args.quiet && result.edge.any())
+    fmt::print(stderr,
+               "note: the best grid point lies on the edge of the grid ({}); the optimum may lie outside it: widen "
+               "the grid, or refine with wider bounds\n",
+               result.edge.describe());
   if (!args.out.empty()) write_price_files(args.out, scenario, result);
   if (args.format == "json")
     fmt::print("{}\n", price_json(scenario, result).dump(2));

@@ -1,4 +1,4 @@
-// smg report on the bundled Example 1 + 4: every file, valid images, a page that links
+// smg report on the bundled Example 2 + 4: every file, valid images, a page that links
 // only what exists and renders in headless Chromium; the plotting script's errors.
 #include <gtest/gtest.h>
 
@@ -68,13 +68,13 @@ std::vector<std::string> references(const std::string& html) {
   return out;
 }
 
-/// One report of Example 1 + 4 for the whole suite (it takes about a second).
+/// One report of Example 2 + 4 for the whole suite (it takes about a second).
 class ReportCommand : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = std::make_unique<TempDir>();
     result_ = std::make_unique<CliResult>(
-        run_smg("report " + quote(source_path("scenarios/example1.toml")) + " --out " + quote(report()) + " --quiet"));
+        run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) + " --out " + quote(report()) + " --quiet"));
   }
   static void TearDownTestSuite() {
     result_.reset();
@@ -225,7 +225,7 @@ TEST_F(ReportCommand, HeadlessChromiumRendersThePageWithItsImages) {
 
 TEST_F(ReportCommand, FipIsLeftOutAboveTheUserLimitAndThePageSaysSo) {
   TempDir dir;
-  const CliResult r = run_smg("report " + quote(source_path("scenarios/example1.toml")) + " --out " + quote(dir / "r") +
+  const CliResult r = run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) + " --out " + quote(dir / "r") +
                               " --fip-max-users 49 --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(dir / "r/fip"));
@@ -235,24 +235,27 @@ TEST_F(ReportCommand, FipIsLeftOutAboveTheUserLimitAndThePageSaysSo) {
   for (const std::string& ref : references(html)) EXPECT_TRUE(fs::is_regular_file(dir / "r" / ref)) << ref;
 }
 
-TEST_F(ReportCommand, AFailingPlotterLeavesNoPage) {
+TEST_F(ReportCommand, AFailingPlotterLeavesTheEarlierReportAsItWas) {
   TempDir dir;
   write_text(dir / "broken.py", "import sys\nprint('broken plotter', file=sys.stderr)\nsys.exit(2)\n");
   fs::create_directories(dir / "r");
   write_text(dir / "r/index.html", "an old page");
-  const CliResult r = run_smg("report " + quote(source_path("scenarios/example1.toml")) + " --out " + quote(dir / "r") +
+  const CliResult r = run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) + " --out " + quote(dir / "r") +
                               " --plotter " + quote(dir / "broken.py") + " --quiet");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("broken plotter"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("smg: error: the plotting script"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("exit status 2"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(dir / "r/index.html"));
-  EXPECT_TRUE(fs::is_regular_file(dir / "r/solve/summary.json"));  // the results themselves are whole
+  // The directory is replaced whole or not at all: the earlier report, and nothing else.
+  EXPECT_EQ(read_text(dir / "r/index.html"), "an old page");
+  EXPECT_FALSE(fs::exists(dir / "r/solve"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()), 2)
+      << "a temporary directory is left";
 }
 
 TEST_F(ReportCommand, BadInputWritesNothing) {
   TempDir dir;
-  const std::string example = quote(source_path("scenarios/example1.toml"));
+  const std::string example = quote(source_path("scenarios/example2_50_users.toml"));
   struct Case {
     std::string args, message;
   };
@@ -311,9 +314,9 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
       no_dv += line.substr(0, cut) + "\n";
     }
   }
-  // Learning results of a short smg learn run on Example 2, broken the same way.
+  // Learning results of a short smg learn run on Example 3, broken the same way.
   TempDir learned;
-  const CliResult learn = run_smg("learn " + quote(source_path("scenarios/example2.toml")) + " --iterations 20 --out " +
+  const CliResult learn = run_smg("learn " + quote(source_path("scenarios/example3_3_users.toml")) + " --iterations 20 --out " +
                                   quote(learned / "learn"));
   ASSERT_EQ(learn.exit_code, 0) << learn.err;
   const std::string actions = read_text(learned / "learn/action_probabilities.csv");
@@ -333,14 +336,14 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
        {"learn/nashconv.csv: has no column nashconv"}},
       {"negative NashConv",
        "learn/nashconv.csv",
-       "iteration,nashconv,method\n0,1,m\n1,0.5,m\n2,-0.1,m\n",
+       "iteration,nashconv_sum_over_users,nashconv_mean_per_user,method\n0,3,1,m\n1,1.5,0.5,m\n2,-0.3,-0.1,m\n",
        "--learn {}/learn --figures nashconv",
-       {"learn/nashconv.csv: line 4, column nashconv: NashConv -0.1 is negative"}},
+       {"learn/nashconv.csv: line 4, column nashconv_mean_per_user: NashConv -0.1 is negative"}},
       {"NashConv not a number",
        "learn/nashconv.csv",
-       "iteration,nashconv,method\n0,x,m\n",
+       "iteration,nashconv_sum_over_users,nashconv_mean_per_user,method\n0,3,x,m\n",
        "--learn {}/learn --figures nashconv",
-       {"learn/nashconv.csv: line 2, column nashconv: \"x\" is not a finite number"}},
+       {"learn/nashconv.csv: line 2, column nashconv_mean_per_user: \"x\" is not a finite number"}},
       {"missing nashconv.csv",
        "learn/nashconv.csv",
        "",
@@ -360,11 +363,11 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
        "learn/action_probabilities.csv",
        lost_row,
        "--learn {}/learn --figures action_probabilities",
-       {"learn/action_probabilities.csv: user 1, t 1, level 1, b 0: action (0, 0) is not recorded at the same "
+       {"learn/action_probabilities.csv: class 1, t 1, level 1, b 0: action (0, 0) is not recorded at the same "
         "iterations"}},
       {"action_probabilities.csv without column b",
        "learn/action_probabilities.csv",
-       "iteration,user,t,level,omega,d,c,probability\n0,1,1,1,2,0,0,1\n",
+       "iteration,class,t,level,omega,d,c,probability\n0,1,1,1,2,0,0,1\n",
        "--learn {}/learn --figures action_probabilities",
        {"learn/action_probabilities.csv: has no column b"}},
       {"missing stages.csv", "solve/stages.csv", "", "--solve {}/solve", {"solve/stages.csv: is missing"}},
@@ -422,15 +425,15 @@ TEST_F(ReportCommand, PlottingScriptRejectsBadArguments) {
   EXPECT_FALSE(fs::exists("/tmp/unused-smg-figures"));
 }
 
-// smg report on the storage scenarios: Example 2 (storage, linear utility: G2 on the lifted
-// game and FP + MDP) and Example 3 (a utility table: FP + MDP only, G2 left out).
+// smg report on the storage scenarios: Example 3 (storage, linear utility: G2 on the lifted
+// game and FP + MDP) and Example 5 (a utility table: FP + MDP only, G2 left out).
 class ReportLearning : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = std::make_unique<TempDir>();
-    example2_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example2.toml")) +
+    example2_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example3_3_users.toml")) +
                                                     " --out " + quote(dir_->path() / "r2") + " --seed 3 --quiet"));
-    example3_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example3.toml")) +
+    example3_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example5_2_users.toml")) +
                                                     " --out " + quote(dir_->path() / "r3") + " --quiet"));
   }
   static void TearDownTestSuite() {
@@ -452,9 +455,9 @@ std::unique_ptr<CliResult> ReportLearning::example2_;
 std::unique_ptr<CliResult> ReportLearning::example3_;
 
 const std::vector<std::string> kLearningFigures = {"figures/nashconv.png", "figures/action_probabilities.png"};
-const std::vector<std::string> kLearningFiles = {"learn/learn.json", "learn/nashconv.csv",
-                                                 "learn/action_probabilities.csv", "learn/policy.csv",
-                                                 "learn/policy.json"};
+const std::vector<std::string> kLearningFiles = {"learn/learn.json",  "learn/nashconv.csv",
+                                                 "learn/classes.csv", "learn/action_probabilities.csv",
+                                                 "learn/policy.csv",  "learn/policy.json"};
 
 void expect_learning_report(const fs::path& report) {
   for (const std::string& f : kLearningFiles) EXPECT_TRUE(fs::is_regular_file(report / f)) << f;
@@ -476,14 +479,18 @@ void expect_learning_report(const fs::path& report) {
   // The final NashConv on the page is the last row of learn/nashconv.csv.
   const auto trace = read_csv(report / "learn/nashconv.csv");
   ASSERT_GE(trace.size(), 3u);
-  EXPECT_EQ(trace.front(), (std::vector<std::string>{"iteration", "nashconv", "method"}));
+  EXPECT_EQ(trace.front(),
+            (std::vector<std::string>{"iteration", "nashconv_sum_over_users", "nashconv_mean_per_user", "method"}));
   EXPECT_EQ(trace.back()[0], "1000");  // the default --learn-iterations
-  const std::string final_row =
-      fmt::format("<tr><th>final NashConv (iteration 1000)</th><td>{:.6g}</td></tr>", std::stod(trace.back()[1]));
+  const double sum = std::stod(trace.back()[1]), mean = std::stod(trace.back()[2]);
+  const std::string final_row = fmt::format(
+      "<tr><th>final NashConv (iteration 1000): per user / summed over users</th><td>{:.6g} / {:.6g}</td></tr>", mean,
+      sum);
   EXPECT_NE(html.find(final_row), std::string::npos) << final_row;
-  EXPECT_NE(html.find("<td>" + trace.back()[2] + "</td>"), std::string::npos) << trace.back()[2];
-  EXPECT_NE(html.find("final NashConv " + fmt::format("{:.6g}", std::stod(trace.back()[1])) + " at iteration 1000"),
-            std::string::npos);
+  EXPECT_NE(html.find("<td>" + trace.back()[3] + "</td>"), std::string::npos) << trace.back()[3];
+  EXPECT_NE(
+      html.find(fmt::format("final NashConv {:.6g} per user ({:.6g} summed over users) at iteration 1000", mean, sum)),
+      std::string::npos);
   // No "left out" note about learning any more.
   EXPECT_EQ(html.find("learning panels"), std::string::npos);
 }
@@ -501,7 +508,7 @@ TEST_F(ReportLearning, Example2HasTheLearningFiguresAndTheDemandGame) {
 TEST_F(ReportLearning, Example2LearnsExactlyAsSmgLearn) {
   ASSERT_EQ(example2().exit_code, 0) << example2().err;
   TempDir learn;
-  const CliResult r = run_smg("learn " + quote(source_path("scenarios/example2.toml")) +
+  const CliResult r = run_smg("learn " + quote(source_path("scenarios/example3_3_users.toml")) +
                               " --iterations 1000 --seed 3 --out " + quote(learn / "l") + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const std::string& f : kLearningFiles) {
@@ -528,7 +535,7 @@ TEST_F(ReportLearning, ReportsAreByteReproducible) {
   ASSERT_EQ(example3().exit_code, 0) << example3().err;
   TempDir again;
   const CliResult r =
-      run_smg("report " + quote(source_path("scenarios/example3.toml")) + " --out " + quote(again / "r3") + " --quiet");
+      run_smg("report " + quote(source_path("scenarios/example5_2_users.toml")) + " --out " + quote(again / "r3") + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"index.html", "learn/nashconv.csv", "learn/action_probabilities.csv", "learn/learn.json"})
     EXPECT_EQ(read_text(again / "r3" / f), read_text(dir() / "r3" / f)) << f;
@@ -536,7 +543,7 @@ TEST_F(ReportLearning, ReportsAreByteReproducible) {
 
 TEST_F(ReportLearning, BadLearnIterationsWriteNothing) {
   TempDir d;
-  const CliResult r = run_smg("report " + quote(source_path("scenarios/example3.toml")) + " --out " + quote(d / "r") +
+  const CliResult r = run_smg("report " + quote(source_path("scenarios/example5_2_users.toml")) + " --out " + quote(d / "r") +
                               " --learn-iterations 0");
   EXPECT_EQ(r.exit_code, 2);  // bad usage
   EXPECT_NE(r.err.find("--learn-iterations: value 0 is not allowed, must be ≥ 1"), std::string::npos) << r.err;

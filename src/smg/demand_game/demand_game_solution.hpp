@@ -1,5 +1,5 @@
 #pragma once
-// The result of solving the demand game G2 (SPEC 3.4): one stage Nash equilibrium per
+// The result of solving the demand game G2 (docs/model.md 3.4): one stage Nash equilibrium per
 // (t, e), with its evidence (NE gap certificate, selection used) and what follows from it.
 
 #include <cstdint>
@@ -7,8 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "smg/demand_game/demand_profile.hpp"
 #include "smg/demand_game/fip.hpp"
 #include "smg/model/pricing_rule.hpp"
+#include "smg/util/large_buffer.hpp"
 
 namespace smg {
 
@@ -33,27 +35,28 @@ struct DemandGameSolution {
   std::vector<StageOutcome> outcomes;  ///< s = t·L + level
 
   /// Per-user demands d*(t, e), stage-major (s·n + i); empty when solved for totals only.
-  std::vector<std::int32_t> demands;
+  DemandProfile demands;
   /// V̂_i = Σ_{t,e} Pr(t, e)·g_i(e, d*(t, e)); empty when solved for totals only.
-  std::vector<double> values;
+  LargeBuffer<double> values;
   /// Max NE gap over all stage games (the certificate); absent for totals only.
   std::optional<double> ne_gap;
   std::optional<double> expected_potential;  ///< Σ Pr·φ
-  /// U (SPEC 2.3), if the scenario has leader costs; set by whoever evaluates the leader
+  /// U (docs/model.md 2.3), if the scenario has leader costs; set by whoever evaluates the leader
   /// (leader/leader_payoff.hpp), not by the solver.
   std::optional<double> leader_payoff;
   std::optional<FipTrace> fip;
   /// With storage: NashConv of the lifted equilibrium in the storage game G1 and the best
   /// response class that computed it (set by whoever evaluated the lift, e.g. `smg solve`).
   struct StorageCertificate {
-    double nashconv = 0;
+    double sum_over_users = 0;  ///< NashConv summed over users (OpenSpiel's nash_conv)
+    double mean_per_user = 0;   ///< NashConv per user (docs/model.md 2.5)
     std::string method;
   };
   std::optional<StorageCertificate> storage_nashconv;
   double seconds = 0;
 
   bool has_profiles() const { return !demands.empty(); }
-  std::int32_t demand(int s, std::size_t i) const { return demands[static_cast<std::size_t>(s) * users + i]; }
+  std::int32_t demand(int s, std::size_t i) const { return demands(static_cast<std::size_t>(s), i); }
   /// One line: solver, selection, NE gap, U, time.
   std::string brief_report() const;
 };

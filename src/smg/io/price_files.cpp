@@ -60,15 +60,15 @@ std::string expected_stage_rows(const Scenario& scenario, const ProfileEvaluatio
 /// The storage game's U, its standard error (Monte Carlo) and NashConv of one equilibrium.
 Json equilibrium_json(const Scenario& scenario, const StorageEquilibrium& eq) {
   const NashConvPoint& nc = eq.learning.nashconv.back();
-  const auto users = static_cast<double>(scenario.users_count());
+  const ReportedNashConv reported = reported_nashconv(nc.sum_over_users, nc.mean_per_user);
   Json j = rule_json(eq.pricing);
   j["leader_payoff"] = eq.leader_payoff();
   j["leader_standard_error"] =
       eq.evaluation.leader_standard_error ? Json(*eq.evaluation.leader_standard_error) : Json(nullptr);
   j["exact"] = eq.evaluation.exact;
   j["evaluation"] = to_string(eq.evaluation.method);
-  j["nashconv_mean"] = nc.value;
-  j["nashconv_sum"] = nc.value * users;
+  j["nashconv_mean"] = reported.mean_per_user;
+  j["nashconv_sum"] = reported.sum_over_users;
   j["nashconv_method"] = nc.method;
   j["certificate"] = nc.certificate;
   j["iterations"] = eq.learning.iterations;
@@ -84,8 +84,9 @@ std::string payoff_text(double u, const std::optional<double>& standard_error) {
 
 std::string equilibrium_line(const StorageEquilibrium& eq) {
   const NashConvPoint& nc = eq.learning.nashconv.back();
-  return fmt::format("NashConv {:.3g} per user ({}), {} FP iterations{}", nc.value, nc.method, eq.learning.iterations,
-                     eq.learning.converged ? "" : ", NOT at the tolerance");
+  return fmt::format("NashConv {:.3g} per user ({}), {} FP iterations{}",
+                     reported_nashconv(nc.sum_over_users, nc.mean_per_user).mean_per_user, nc.method,
+                     eq.learning.iterations, eq.learning.converged ? "" : ", NOT at the tolerance");
 }
 
 Json refinement_json(const Scenario& scenario, const app::PriceRefinement& r) {
@@ -145,7 +146,6 @@ Json storage_price_json(const Scenario& scenario, const app::PriceResult& result
   const StoragePricingResult& r = *result.storage;
   const FictitiousPlayOptions& fp = r.options.learning;
   const EvaluationOptions& ev = r.options.evaluation;
-  const auto users = static_cast<double>(scenario.users_count());
   Json doc;
   doc["scenario"] = scenario.name;
   doc["users"] = scenario.users_count();
@@ -153,6 +153,7 @@ Json storage_price_json(const Scenario& scenario, const app::PriceResult& result
   doc["gamma1"] = scenario.pricing.gamma1;
   doc["gamma2"] = scenario.pricing.gamma2;
   doc["learning"] = Json{{"variant", to_string(fp.variant)},
+                         {"averaging", to_string(fp.averaging)},
                          {"iterations_cap", fp.iterations},
                          {"nashconv_tolerance", fp.nashconv_tolerance.value_or(0)},
                          {"nashconv", to_string(fp.nashconv_options.best_response)},
@@ -172,17 +173,19 @@ Json storage_price_json(const Scenario& scenario, const app::PriceResult& result
   doc["best"] = std::move(best);
   if (result.refinement) doc["refinement"] = refinement_json(scenario, *result.refinement);
   Json grid = Json::array();
-  for (const StoragePricingPoint& p : r.grid)
+  for (const StoragePricingPoint& p : r.grid) {
+    const ReportedNashConv nc = reported_nashconv(p.nashconv_sum, p.nashconv_mean);
     grid.push_back(
         Json{{"alpha", p.alpha},
              {"beta", p.beta},
              {"leader_payoff", p.leader_payoff},
              {"leader_standard_error", p.leader_standard_error ? Json(*p.leader_standard_error) : Json(nullptr)},
              {"exact", p.exact},
-             {"nashconv_mean", p.nashconv},
-             {"nashconv_sum", p.nashconv * users},
+             {"nashconv_mean", nc.mean_per_user},
+             {"nashconv_sum", nc.sum_over_users},
              {"iterations", p.iterations},
              {"converged", p.converged}});
+  }
   doc["grid"] = std::move(grid);
   return doc;
 }
@@ -207,7 +210,7 @@ std::string storage_price_table(const Scenario& scenario, const app::PriceResult
   double worst = 0, largest_se = 0;
   for (const StoragePricingPoint& p : r.grid) {
     most = std::max(most, p.iterations);
-    worst = std::max(worst, p.nashconv);
+    worst = std::max(worst, p.nashconv_mean);
     largest_se = std::max(largest_se, p.leader_standard_error.value_or(0));
   }
   out += fmt::format("\n\n{} FP iterations in all (at most {} at a point), largest NashConv {:.3g} per user; ",
@@ -235,10 +238,12 @@ std::string storage_price_table(const Scenario& scenario, const app::PriceResult
 
 Json price_json(const Scenario& scenario, const app::PriceResult& result) {
   if (result.storage) return storage_price_json(scenario, result);
+  // Without a refinement the document is the grid search's as before (its bytes are pinned:
+  // tests/reference/bundled_outputs.sha256); the table and stderr say where the best point lies.
   Json doc = pricing_json(scenario, result.search);
-  doc["best"]["on_edge"] = result.edge.any();
-  doc["best"]["edge"] = edge_json(result.edge);
   if (result.refinement) {
+    doc["best"]["on_edge"] = result.edge.any();
+    doc["best"]["edge"] = edge_json(result.edge);
     // Before the (long) grid, as on the storage game.
     Json grid = std::move(doc["grid"]);
     doc.erase("grid");
@@ -256,8 +261,9 @@ std::string price_table(const Scenario& scenario, const app::PriceResult& result
   return out;
 }
 
-void write_price_files(const std::filesystem::path& dir, const Scenario& scenario, const app::PriceResult& result) {
-  ensure_directory(dir);
+void write_price_files(const std::filesystem::path& target, const Scenario& scenario, const app::PriceResult& result) {
+  OutputDirectory out(target);
+  const std::filesystem::path& dir = out.path();
   write_file_atomically(dir / "price.json", price_json(scenario, result).dump(2) + "\n");
   if (!result.storage) {
     write_file_atomically(dir / "grid.csv", [&](std::ostream& out) {
@@ -266,23 +272,26 @@ void write_price_files(const std::filesystem::path& dir, const Scenario& scenari
         fmt::print(out, "{},{},{},{}\n", p.alpha, p.beta, p.leader_payoff,
                    p.ne_gap ? fmt::format("{}", *p.ne_gap) : "");
     });
+    out.commit();
     return;
   }
   const StoragePricingResult& r = *result.storage;
-  const auto users = static_cast<double>(scenario.users_count());
   write_file_atomically(dir / "grid.csv", [&](std::ostream& out) {
     fmt::print(out,
                "alpha,beta,leader_payoff,leader_standard_error,exact,nashconv_mean,nashconv_sum,nashconv_method,"
                "iterations,converged\n");
-    for (const StoragePricingPoint& p : r.grid)
+    for (const StoragePricingPoint& p : r.grid) {
+      const ReportedNashConv nc = reported_nashconv(p.nashconv_sum, p.nashconv_mean);
       fmt::print(out, "{},{},{},{},{},{},{},{},{},{}\n", p.alpha, p.beta, p.leader_payoff,
-                 p.leader_standard_error ? fmt::format("{}", *p.leader_standard_error) : "", p.exact, p.nashconv,
-                 p.nashconv * users, p.nashconv_method, p.iterations, p.converged);
+                 p.leader_standard_error ? fmt::format("{}", *p.leader_standard_error) : "", p.exact, nc.mean_per_user,
+                 nc.sum_over_users, p.nashconv_method, p.iterations, p.converged);
+    }
   });
   const StorageEquilibrium& answer =
       result.refinement && result.refinement->search.improved ? *result.refinement->storage : r.best;
   const StorageGame game = storage_game_at(scenario, answer.pricing);
   write_file_atomically(dir / "policy.json", policy_json(game, answer.learning.policy).dump(1) + "\n");
+  out.commit();
 }
 
 }  // namespace smg

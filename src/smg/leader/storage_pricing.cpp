@@ -17,7 +17,8 @@ StoragePricingPoint summarise(const StorageEquilibrium& eq, std::optional<std::s
   p.leader_standard_error = eq.evaluation.leader_standard_error;
   p.exact = eq.evaluation.exact;
   p.evaluation = to_string(eq.evaluation.method);
-  p.nashconv = nc.value;
+  p.nashconv_mean = nc.mean_per_user;
+  p.nashconv_sum = nc.sum_over_users;
   p.nashconv_method = nc.method;
   p.certificate = nc.certificate;
   p.iterations = eq.learning.iterations;

@@ -1,6 +1,6 @@
 #pragma once
-// The leader's pricing search against the storage game G1 (SPEC 4.7 with the lower level of
-// SPEC 4.6; issue 8 §2): for every (α, β) of a grid (γ1, γ2 fixed) the users' equilibrium is
+// The leader's pricing search against the storage game G1 (docs/model.md 4.7 with the lower level of
+// docs/model.md 4.6; issue 8 §2): for every (α, β) of a grid (γ1, γ2 fixed) the users' equilibrium is
 // learned by FP + MDP until its NashConv (mean per user) is at most a tolerance or an
 // iteration cap is reached, the learned policy is evaluated (U exact on the lattice or the
 // path tree, else Monte Carlo with its standard error), and the best point is kept with its
@@ -10,7 +10,7 @@
 // The grid is walked as a tree of neighbours, (0, 0) cold, (i, 0) from (i − 1, 0) along the
 // first β column, then (i, j) from (i, j − 1) along every α row, so that the rows of a column
 // j are independent: they are solved in parallel (results do not depend on the number of
-// threads). Cold starts solve every point from the uniform start of SPEC 4.6.
+// threads). Cold starts solve every point from the uniform start of docs/model.md 4.6.
 
 #include <cstddef>
 #include <cstdint>
@@ -45,7 +45,7 @@ struct StorageEquilibrium {
 
   double leader_payoff() const { return evaluation.leader_payoff.value_or(0); }
   /// NashConv (mean per user) at the last checkpoint.
-  double nashconv() const { return learning.nashconv.back().value; }
+  double nashconv() const { return learning.nashconv.back().mean_per_user; }
 };
 
 struct StoragePricingPoint {
@@ -54,7 +54,8 @@ struct StoragePricingPoint {
   std::optional<double> leader_standard_error;  ///< Monte Carlo only
   bool exact = true;                            ///< U exact (lattice, path tree) or Monte Carlo
   std::string evaluation;                       ///< "lattice", "tree" or "montecarlo"
-  double nashconv = 0;                          ///< mean per user, of the final policy
+  double nashconv_mean = 0;                     ///< NashConv of the final policy, mean per user
+  double nashconv_sum = 0;                      ///< and summed over the users
   std::string nashconv_method;                  ///< NashConvResult::method_name()
   bool certificate = false;                     ///< the NashConv bounds every PMS deviation
   std::int64_t iterations = 0;                  ///< FP iterations run at this point

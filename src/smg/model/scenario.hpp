@@ -1,5 +1,5 @@
 #pragma once
-// A validated model of SPEC section 2: the renewable chain, the pricing rule, the leader's
+// A validated model of docs/model.md section 2: the renewable chain, the pricing rule, the leader's
 // costs, an optional pricing grid and the users. Built by io/scenario_file from a file,
 // or directly in code (tests, benchmarks).
 
@@ -15,7 +15,7 @@
 
 namespace smg {
 
-/// The (α, β) grid of the leader's pricing search (SPEC 4.7); γ stays as in `pricing`.
+/// The (α, β) grid of the leader's pricing search (docs/model.md 4.7); γ stays as in `pricing`.
 struct PricingGrid {
   std::vector<double> alpha;
   std::vector<double> beta;
@@ -49,5 +49,12 @@ struct Scenario {
 /// Checks that `pricing` gives defined a(e), b(e) at every (t, ω) of `chain` for n users.
 void validate_pricing_on_chain(const PricingRule& pricing, const RenewableChain& chain, std::size_t n,
                                const std::string& key = "pricing");
+
+/// Checks that every payoff stays finite at `pricing`: at every stage game the price at the
+/// largest total demand `max_total` (Σ dmax) times the largest own demand `max_own`, and
+/// the leader's stage payoff (if `leader`), within kMaxPayoff. Throws smg::Error naming the
+/// parameter (key + ".alpha", "leader.penalty", …) with the numbers.
+void validate_payoff_range(const PricingRule& pricing, const RenewableChain& chain, std::size_t n, double max_total,
+                           double max_own, const LeaderCosts* leader, const std::string& key = "pricing");
 
 }  // namespace smg

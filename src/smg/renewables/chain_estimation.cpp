@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "smg/model/error.hpp"
+#include "smg/model/population.hpp"
 
 namespace smg {
 namespace {
@@ -18,9 +19,10 @@ std::vector<double> automatic_levels(int k, double mad, double round) {
   double m = mad;
   if (round > 0) m = std::round(m / round) * round;
   if (k > 1 && !(m > 0))
-    throw SettingsError("auto_levels", fmt::format("the mean absolute deviation {:.6g}{} leaves no spread for {} levels; give "
-                                           "`levels`, or a smaller rounding step",
-                                           mad, round > 0 ? fmt::format(" rounds to {:.6g}", m) : "", k));
+    throw SettingsError("auto_levels",
+                        fmt::format("the mean absolute deviation {:.6g}{} leaves no spread for {} levels; give "
+                                    "`levels`, or a smaller rounding step",
+                                    mad, round > 0 ? fmt::format(" rounds to {:.6g}", m) : "", k));
   std::vector<double> levels;
   for (int j = 0; j < k; ++j) {
     // Highest first; centred on 0 with spacing m.
@@ -59,10 +61,11 @@ ChainEstimate estimate_chain(const ReplicateMatrix& zeta, const ChainEstimationO
   SMG_CHECK(R > 0, "a replicate matrix has {} replicates", R);
   for (const auto& row : zeta.values)
     SMG_CHECK(static_cast<int>(row.size()) == T, "row of {} values, {} stages", row.size(), T);
-  if (T < 2) throw SettingsError("days", fmt::format("gives {} stage; a chain needs at least 2 stages to have transitions", T));
+  if (T < 2)
+    throw SettingsError("days", fmt::format("gives {} stage; a chain needs at least 2 stages to have transitions", T));
   if (options.smoothing && !(std::isfinite(*options.smoothing) && *options.smoothing > 0))
-    throw SettingsError("smoothing",
-                fmt::format("value {} is not allowed, must be a finite number > 0 (add-λ)", *options.smoothing));
+    throw SettingsError(
+        "smoothing", fmt::format("value {} is not allowed, must be a finite number > 0 (add-λ)", *options.smoothing));
 
   ChainEstimate e;
   e.smoothing = options.smoothing;
@@ -87,6 +90,11 @@ ChainEstimate estimate_chain(const ReplicateMatrix& zeta, const ChainEstimationO
     e.levels = automatic_levels(options.auto_levels, e.mean_absolute_deviation, options.round_levels);
     e.auto_levels = true;
   } else {
+    // The L×L matrices (and the distinctness check) grow as L²: far more levels than any
+    // chain uses are refused before that work.
+    constexpr std::size_t kMaxLevels = 1000;
+    if (options.levels.size() > kMaxLevels)
+      throw Error("levels", fmt::format("has {} levels, more than the limit of {}", options.levels.size(), kMaxLevels));
     e.levels = options.levels;
     for (std::size_t i = 0; i < e.levels.size(); ++i) {
       if (!std::isfinite(e.levels[i]))
@@ -107,13 +115,15 @@ ChainEstimate estimate_chain(const ReplicateMatrix& zeta, const ChainEstimationO
                                                : nearest_level(e.levels, e.deviations[r][t]);
       if (l < 0)
         throw SettingsError("levels",
-                    fmt::format("no level ω keeps ê + ω ≥ 0 at stage {} (ê = {:.6g}); include a level ≥ {:.6g}", t + 1,
-                                e.forecast[t], -e.forecast[t]));
+                            fmt::format("no level ω keeps ê + ω ≥ 0 at stage {} (ê = {:.6g}); include a level ≥ {:.6g}",
+                                        t + 1, e.forecast[t], -e.forecast[t]));
       e.level_index[r][t] = l;
     }
 
   // Counts of consecutive-stage pairs ω^t → ω^{t+1}, over every replicate.
   const int matrices = options.per_stage ? T - 1 : 1;
+  require_memory(static_cast<long double>(matrices) * L * L * (sizeof(long) + sizeof(double)),
+                 fmt::format("{} transition matrices of {} × {} levels", matrices, L, L), "levels", "use fewer levels");
   e.counts.assign(matrices, std::vector<std::vector<long>>(L, std::vector<long>(L, 0)));
   for (int r = 0; r < R; ++r)
     for (int t = 0; t + 1 < T; ++t) ++e.counts[options.per_stage ? t : 0][e.level_index[r][t]][e.level_index[r][t + 1]];

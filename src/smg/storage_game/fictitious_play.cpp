@@ -5,8 +5,10 @@
 #include <cmath>
 
 #include "smg/model/error.hpp"
+#include "smg/storage_game/lattice_evaluation.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
+#include "smg/util/parallel.hpp"
 #include "smg/util/random.hpp"
 
 namespace smg {
@@ -20,7 +22,7 @@ constexpr std::uint64_t kEveryIterationNodeLimit = 10'000;
 std::vector<TrackedState> default_tracked(const StorageGame& game) {
   const std::vector<double> reach = game.chain().reach_probabilities();
   std::vector<TrackedState> out;
-  for (std::size_t i = 0; i < std::min<std::size_t>(game.users(), 8); ++i)
+  for (std::size_t i = 0; i < std::min<std::size_t>(game.classes(), 8); ++i)
     for (int t = 0; t < game.stages(); ++t) {
       int best = 0;
       for (int l = 1; l < game.levels(); ++l)
@@ -43,19 +45,17 @@ void validate(const StorageGame& game, const FictitiousPlayOptions& o) {
           fmt::format("value {} is not allowed; steps k^−ρ need ρ in (0.5, 1] so that Σ steps = ∞ and Σ steps² < ∞",
                       rho));
   for (const TrackedState& s : o.tracked)
-    if (s.user >= game.users() || s.t < 0 || s.t >= game.stages() || s.level < 0 || s.level >= game.levels() ||
-        s.b < 0 || s.b >= game.storage_levels(s.user))
-      throw Error("tracked", fmt::format("state (user {}, t {}, level {}, b {}) is not a state of the game", s.user + 1,
-                                         s.t + 1, s.level + 1, s.b));
+    if (s.class_index >= game.classes() || s.t < 0 || s.t >= game.stages() || s.level < 0 || s.level >= game.levels() ||
+        s.b < 0 || s.b >= game.storage_levels(s.class_index))
+      throw Error("tracked", fmt::format("state (class {}, t {}, level {}, b {}) is not a state of the game",
+                                         s.class_index + 1, s.t + 1, s.level + 1, s.b));
   if (!o.initial_policy.probability.empty() && o.initial_policy.probability.size() != game.probabilities())
     throw SettingsError("initial_policy", fmt::format("has {} probabilities, the game's policies have {}",
                                                       o.initial_policy.probability.size(), game.probabilities()));
-  const std::size_t beliefs = game.users() * static_cast<std::size_t>(game.stages() * game.levels());
+  const std::size_t beliefs = game.classes() * static_cast<std::size_t>(game.stages() * game.levels());
   if (!o.initial_beliefs.empty() && o.initial_beliefs.size() != beliefs)
-    throw SettingsError("initial_beliefs", fmt::format("has {} entries, the game has {} (users × stages × levels)",
+    throw SettingsError("initial_beliefs", fmt::format("has {} entries, the game has {} (classes × stages × levels)",
                                                        o.initial_beliefs.size(), beliefs));
-  if (o.step_offset < 0)
-    throw SettingsError("step_offset", fmt::format("value {} is not allowed, must be ≥ 0", o.step_offset));
   if (o.nashconv_tolerance && !(*o.nashconv_tolerance > 0 && std::isfinite(*o.nashconv_tolerance)))
     throw SettingsError("nashconv_tolerance",
                         fmt::format("value {} is not allowed, must be a finite number > 0", *o.nashconv_tolerance));
@@ -74,10 +74,24 @@ FictitiousPlayVariant parse_fictitious_play_variant(const std::string& name, con
 
 std::string to_string(FictitiousPlayVariant v) { return v == FictitiousPlayVariant::Sampled ? "sampled" : "expected"; }
 
+FictitiousPlayAveraging parse_fictitious_play_averaging(const std::string& name, const std::string& option) {
+  if (name == "per-state") return FictitiousPlayAveraging::PerState;
+  if (name == "reach-weighted") return FictitiousPlayAveraging::ReachWeighted;
+  throw SettingsError(option, fmt::format("\"{}\" is not known, must be per-state or reach-weighted", name));
+}
+
+std::string to_string(FictitiousPlayAveraging a) {
+  return a == FictitiousPlayAveraging::PerState ? "per-state" : "reach-weighted";
+}
+
 std::vector<std::int64_t> fictitious_play_checkpoints(std::int64_t iterations, std::int64_t every) {
   std::vector<std::int64_t> out{0};
   if (every > 0) {
-    for (std::int64_t k = every; k <= iterations; k += every) out.push_back(k);
+    // k + every may not fit: stop before it would pass `iterations`.
+    for (std::int64_t k = every; k <= iterations; k += every) {
+      out.push_back(k);
+      if (k > iterations - every) break;
+    }
   } else {
     for (std::int64_t scale = 1; scale <= iterations; scale *= 10) {
       for (std::int64_t m = 1; m <= 9 && m * scale <= iterations; ++m) out.push_back(m * scale);
@@ -89,32 +103,63 @@ std::vector<std::int64_t> fictitious_play_checkpoints(std::int64_t iterations, s
 }
 
 std::string FictitiousPlayResult::brief_report() const {
-  std::string nc = nashconv.empty() ? "NashConv not computed"
-                                    : fmt::format("NashConv {:.6g} at iteration {} ({})", nashconv.back().value,
-                                                  nashconv.back().iteration, nashconv.back().method);
+  std::string nc = "NashConv not computed";
+  if (!nashconv.empty()) {
+    const ReportedNashConv v = reported_nashconv(nashconv.back().sum_over_users, nashconv.back().mean_per_user);
+    nc = fmt::format("NashConv {:.6g} per user ({:.6g} summed over users) at iteration {} ({})", v.mean_per_user,
+                     v.sum_over_users, nashconv.back().iteration, nashconv.back().method);
+  }
   return fmt::format("FP+MDP ({}): {} iterations, {}", to_string(variant), iterations, nc);
 }
 
 FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPlayOptions& options) {
   validate(game, options);
   const auto start = Clock::now();
-  const std::size_t n = game.users();
+  const std::size_t n = game.classes();
   const int T = game.stages(), L = game.levels();
   const std::size_t S = static_cast<std::size_t>(T * L);
   const std::vector<double> reach = game.chain().reach_probabilities();
 
   FictitiousPlayResult r;
   r.variant = options.variant;
+  r.averaging = options.averaging;
   r.iterations = options.iterations;
-  r.policy = options.initial_policy.probability.empty() ? Policy::uniform(game) : options.initial_policy;
   std::int64_t every = options.checkpoint_every;
   if (every < 0) every = game.tree_nodes(kEveryIterationNodeLimit + 1) <= kEveryIterationNodeLimit ? 1 : 0;
+
+  // Memory before allocating: the average policy, the best responses, the beliefs, and per
+  // checkpoint the probabilities of the tracked states.
+  const long double checkpoints = every > 0 ? static_cast<long double>(options.iterations / every) + 2 : 200;
+  long double tracked_actions = 0, tracked_states = 0;
+  if (options.tracked.empty()) {
+    for (std::size_t i = 0; i < std::min<std::size_t>(n, 8); ++i)
+      for (int b = 0; b < game.storage_levels(i); ++b)
+        tracked_actions += static_cast<long double>(T) * game.action_count(i, b);
+    for (std::size_t i = 0; i < std::min<std::size_t>(n, 8); ++i)
+      tracked_states += static_cast<long double>(T) * game.storage_levels(i);
+  } else {
+    for (const TrackedState& s : options.tracked) tracked_actions += game.action_count(s.class_index, s.b);
+    tracked_states = static_cast<long double>(options.tracked.size());
+  }
+  require_memory(
+      static_cast<long double>(game.probabilities()) * sizeof(double) +
+          static_cast<long double>(game.states()) * sizeof(std::int32_t) +
+          static_cast<long double>(n) * S * 2 * sizeof(double) +
+          checkpoints * (sizeof(std::int64_t) + sizeof(NashConvPoint) + 3 * sizeof(void*) * tracked_states +
+                         tracked_actions * sizeof(double)) +
+          tracked_states * sizeof(ActionTrace) + tracked_actions * sizeof(StorageAction),
+      fmt::format("FP + MDP on {} users in {} classes ({} action probabilities, {} checkpoints of {} tracked states)",
+                  game.users(), n, game.probabilities(), static_cast<double>(checkpoints),
+                  static_cast<double>(tracked_states)),
+      "users", "reduce the distinct users (classes), their storage levels, or the checkpoints (--checkpoint-every)");
+  r.policy = options.initial_policy.probability.empty() ? Policy::uniform(game) : options.initial_policy;
   r.schedule = every == 1 ? "every iteration" : every > 1 ? fmt::format("every {} iterations", every) : "log-spaced";
   r.checkpoints = fictitious_play_checkpoints(options.iterations, every);
   std::vector<TrackedState> tracked = options.tracked.empty() ? default_tracked(game) : options.tracked;
   for (const TrackedState& s : tracked) {
     ActionTrace trace{s, {}, {}};
-    for (int k = 0; k < game.action_count(s.user, s.b); ++k) trace.actions.push_back(game.action(s.user, s.b, k));
+    for (int k = 0; k < game.action_count(s.class_index, s.b); ++k)
+      trace.actions.push_back(game.action(s.class_index, s.b, k));
     r.traces.push_back(std::move(trace));
   }
 
@@ -123,7 +168,7 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
     r.beliefs = options.initial_beliefs;
   } else {
     double low = 0, high = 0;
-    for (std::size_t i = 0; i < n; ++i) low += game.dmin(i), high += game.dmax(i);
+    for (std::size_t i = 0; i < n; ++i) low += game.weight(i) * game.dmin(i), high += game.weight(i) * game.dmax(i);
     r.beliefs.resize(n * S);
     for (std::size_t i = 0; i < n; ++i)
       std::fill_n(r.beliefs.begin() + static_cast<std::ptrdiff_t>(i * S), S,
@@ -132,22 +177,23 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
 
   double scale = 1;  // the average policy is scale·r.policy.probability
   auto normalise = [&] {
+    if (scale == 1) return;
     for (double& w : r.policy.probability) w *= scale;
     scale = 1;
   };
   auto checkpoint = [&](std::int64_t k) {
     normalise();
     for (ActionTrace& trace : r.traces) {
-      const double* pi = r.policy.probability.data() +
-                         game.probability_index(trace.state.user, trace.state.t, trace.state.level, trace.state.b);
+      const double* pi = r.policy.probability.data() + game.probability_index(trace.state.class_index, trace.state.t,
+                                                                              trace.state.level, trace.state.b);
       trace.probabilities.emplace_back(pi, pi + trace.actions.size());
     }
     if (!options.nashconv) return;
     const auto nc_start = Clock::now();
     const NashConvResult nc = nash_conv(game, r.policy, options.nashconv_options);
-    r.nashconv.push_back({k, nc.value, nc.method_name(), nc.certificate});
+    r.nashconv.push_back({k, nc.sum_over_users, nc.mean_per_user, nc.method_name(), nc.certificate});
     r.nashconv_seconds += since(nc_start);
-    r.converged = options.nashconv_tolerance && nc.value <= *options.nashconv_tolerance;
+    r.converged = options.nashconv_tolerance && nc.mean_per_user <= *options.nashconv_tolerance;
   };
   std::size_t next_checkpoint = 0;
   // Stops at the tolerance: the checkpoints are those done, the last is iteration k.
@@ -164,16 +210,28 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
     return r;
   }
 
+  // Reach-weighted averaging: Pr(e^t = e_l, b^t = b) per state (state_index) under π^k and π̃^k.
+  const bool reach_weighted = options.averaging == FictitiousPlayAveraging::ReachWeighted;
+  std::vector<double> average_reach, best_reach;
+  if (reach_weighted) {
+    average_reach.resize(game.states());
+    best_reach.resize(game.states());
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::vector<double> where = storage_distribution(game, r.policy, i);
+      std::copy(where.begin(), where.end(),
+                average_reach.begin() + static_cast<std::ptrdiff_t>(game.state_index(i, 0, 0, 0)));
+    }
+  }
+
   Rng rng(options.seed);
   PurePolicy best;
   std::vector<std::int32_t> storage(n), demand(n);
   std::vector<double> own(n * S), total(S), row(static_cast<std::size_t>(L));
-  const auto users = static_cast<std::int64_t>(n);
-  for (std::int64_t k = 1; k <= options.iterations; ++k) {
+  const auto classes = static_cast<std::int64_t>(n);
+  for (std::int64_t k = 1;; ++k) {  // k = 1..iterations; ends by the break below (k + 1 may not fit)
     mdp_best_responses(game, r.beliefs, best);
-    const auto step = static_cast<double>(k + options.step_offset + 1);
-    const double alpha = std::pow(step, -options.policy_step_exponent);
-    const double beta = std::pow(step, -options.belief_step_exponent);
+    const double alpha = std::pow(static_cast<double>(k) + 1, -options.policy_step_exponent);
+    const double beta = std::pow(static_cast<double>(k) + 1, -options.belief_step_exponent);
     if (options.variant == FictitiousPlayVariant::Sampled) {
       for (std::size_t i = 0; i < n; ++i) storage[i] = game.initial_storage(i);
       int l = sample_level(game.chain().initial(), rng.uniform01());
@@ -182,71 +240,101 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
           for (int to = 0; to < L; ++to) row[static_cast<std::size_t>(to)] = game.chain().transition(t - 1, l, to);
           l = sample_level(row, rng.uniform01());
         }
+        // Every member of class i is at storage[i] and plays the same action.
         double D = 0;
         for (std::size_t i = 0; i < n; ++i) {
           const StorageAction a = game.action(i, storage[i], best.action[game.state_index(i, t, l, storage[i])]);
           demand[i] = a.demand;
           storage[i] += a.demand - a.consumption;
-          D += a.demand;
+          D += game.weight(i) * a.demand;
         }
         const std::size_t s = static_cast<std::size_t>(t * L + l);
         for (std::size_t i = 0; i < n; ++i)
           r.beliefs[i * S + s] = (1 - beta) * r.beliefs[i * S + s] + beta * (D - demand[i]);
       }
-    } else {
-      // E[d_i; e^t = e] under the pure π̃_i by forward propagation of Pr(l, b).
-#pragma omp parallel if (users >= kParallelUsers)
+    }
+    if (options.variant == FictitiousPlayVariant::Expected || reach_weighted) {
+      // E[d_i; e^t = e] (and Pr(l, b)) under the pure π̃_i by forward propagation of Pr(l, b).
+      ParallelErrors errors;
+#pragma omp parallel if (classes >= kParallelUsers)
       {
         std::vector<double> joint, next;
 #pragma omp for schedule(static)
-        for (std::int64_t ii = 0; ii < users; ++ii) {
-          const auto i = static_cast<std::size_t>(ii);
-          const int B = game.storage_levels(i);
-          joint.assign(static_cast<std::size_t>(L * B), 0.0);
-          for (int l = 0; l < L; ++l)
-            joint[static_cast<std::size_t>(l * B + game.initial_storage(i))] = game.chain().initial()[l];
-          for (int t = 0; t < T; ++t) {
-            next.assign(joint.size(), 0.0);
-            for (int l = 0; l < L; ++l) {
-              double d_mean = 0;
-              for (int b = 0; b < B; ++b) {
-                const double p = joint[static_cast<std::size_t>(l * B + b)];
-                if (p == 0) continue;
-                const StorageAction a = game.action(i, b, best.action[game.state_index(i, t, l, b)]);
-                d_mean += p * a.demand;
-                if (t + 1 < T)
-                  for (int to = 0; to < L; ++to)
-                    next[static_cast<std::size_t>(to * B + b + a.demand - a.consumption)] +=
-                        p * game.chain().transition(t, l, to);
+        for (std::int64_t ii = 0; ii < classes; ++ii)
+          errors.run([&] {
+            const auto i = static_cast<std::size_t>(ii);
+            const int B = game.storage_levels(i);
+            joint.assign(static_cast<std::size_t>(L * B), 0.0);
+            for (int l = 0; l < L; ++l)
+              joint[static_cast<std::size_t>(l * B + game.initial_storage(i))] = game.chain().initial()[l];
+            for (int t = 0; t < T; ++t) {
+              next.assign(joint.size(), 0.0);
+              for (int l = 0; l < L; ++l) {
+                double d_mean = 0;
+                for (int b = 0; b < B; ++b) {
+                  const double p = joint[static_cast<std::size_t>(l * B + b)];
+                  if (reach_weighted) best_reach[game.state_index(i, t, l, b)] = p;
+                  if (p == 0) continue;
+                  const StorageAction a = game.action(i, b, best.action[game.state_index(i, t, l, b)]);
+                  d_mean += p * a.demand;
+                  if (t + 1 < T)
+                    for (int to = 0; to < L; ++to)
+                      next[static_cast<std::size_t>(to * B + b + a.demand - a.consumption)] +=
+                          p * game.chain().transition(t, l, to);
+                }
+                own[i * S + static_cast<std::size_t>(t * L + l)] = d_mean;
               }
-              own[i * S + static_cast<std::size_t>(t * L + l)] = d_mean;
+              joint.swap(next);
             }
-            joint.swap(next);
-          }
-        }
+          });
       }
+      errors.rethrow();
+    }
+    if (options.variant == FictitiousPlayVariant::Expected) {
       std::fill(total.begin(), total.end(), 0.0);
       for (std::size_t i = 0; i < n; ++i)
-        for (std::size_t s = 0; s < S; ++s) total[s] += own[i * S + s];
+        for (std::size_t s = 0; s < S; ++s) total[s] += game.weight(i) * own[i * S + s];
       for (std::size_t i = 0; i < n; ++i)
         for (std::size_t s = 0; s < S; ++s)
           if (reach[s] > 0)
             r.beliefs[i * S + s] = (1 - beta) * r.beliefs[i * S + s] + beta * (total[s] - own[i * S + s]) / reach[s];
     }
-    // π^{k+1} = (1 − α)·π^k + α·π̃^k, kept as π = scale·w: shrinking every state is one
-    // multiplication of `scale`, so an iteration touches one weight per state, not every action.
-    scale *= 1 - alpha;
-    const double add = alpha / scale;
-#pragma omp parallel for schedule(static) if (users >= kParallelUsers)
-    for (std::int64_t ii = 0; ii < users; ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
-      for (int t = 0; t < T; ++t)
-        for (int l = 0; l < L; ++l)
-          for (int b = 0; b < game.storage_levels(i); ++b)
-            r.policy.probability[game.probability_index(i, t, l, b) +
-                                 static_cast<std::size_t>(best.action[game.state_index(i, t, l, b)])] += add;
+    if (reach_weighted) {
+      // π^{k+1}(s) = [(1 − α)·μ^k(s)·π^k(s) + α·μ̃^k(s)·π̃^k(s)] / μ^{k+1}(s), μ^{k+1} = (1 − α)·μ^k + α·μ̃^k:
+      // the behaviour policy that plays like the mixture (1 − α)·π^k + α·π̃^k of whole strategies.
+      // A state neither reaches keeps the per-state average.
+#pragma omp parallel for schedule(static) if (classes >= kParallelUsers)
+      for (std::int64_t ii = 0; ii < classes; ++ii) {
+        const auto i = static_cast<std::size_t>(ii);
+        for (int t = 0; t < T; ++t)
+          for (int l = 0; l < L; ++l)
+            for (int b = 0; b < game.storage_levels(i); ++b) {
+              const std::size_t s = game.state_index(i, t, l, b);
+              const double old_weight = (1 - alpha) * average_reach[s], new_weight = alpha * best_reach[s];
+              const double total_weight = old_weight + new_weight;
+              const double keep = total_weight > 0 ? old_weight / total_weight : 1 - alpha;
+              double* pi = r.policy.probability.data() + game.probability_index(i, t, l, b);
+              for (int a = 0; a < game.action_count(i, b); ++a) pi[a] *= keep;
+              pi[best.action[s]] += 1 - keep;
+              average_reach[s] = total_weight;
+            }
+      }
+    } else {
+      // π^{k+1} = (1 − α)·π^k + α·π̃^k, kept as π = scale·w: shrinking every state is one
+      // multiplication of `scale`, so an iteration touches one weight per state, not every action.
+      scale *= 1 - alpha;
+      const double add = alpha / scale;
+#pragma omp parallel for schedule(static) if (classes >= kParallelUsers)
+      for (std::int64_t ii = 0; ii < classes; ++ii) {
+        const auto i = static_cast<std::size_t>(ii);
+        for (int t = 0; t < T; ++t)
+          for (int l = 0; l < L; ++l)
+            for (int b = 0; b < game.storage_levels(i); ++b)
+              r.policy.probability[game.probability_index(i, t, l, b) +
+                                   static_cast<std::size_t>(best.action[game.state_index(i, t, l, b)])] += add;
+      }
+      if (scale < 1e-100) normalise();
     }
-    if (scale < 1e-100) normalise();
     if (next_checkpoint < r.checkpoints.size() && r.checkpoints[next_checkpoint] == k) {
       checkpoint(k);
       ++next_checkpoint;
@@ -256,6 +344,7 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
       stop(k);
       return r;
     }
+    if (k == options.iterations) break;
   }
   normalise();
   r.seconds = since(start);

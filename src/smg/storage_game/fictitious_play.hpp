@@ -1,15 +1,20 @@
 #pragma once
-// Decentralised fictitious play with MDP best responses (SPEC 4.6, source Algorithm 2) for
+// Decentralised fictitious play with MDP best responses (docs/model.md 4.6, source Algorithm 2) for
 // the storage game G1; needs no potential structure and works with any utility H_i.
+// Run on classes of identical users (StorageGame): members of a class start identical, get
+// identical beliefs and take identical best responses (ties to the lowest action), in both
+// variants, so they stay identical; one policy, belief and MDP per class, and a member's
+// others are the count − 1 other members plus every other class, weighted by counts.
 //   start      π¹ uniform over the feasible actions at every (t, e, b); each user's belief
 //              about the others' total demand uniform, so its mean is the midpoint
 //              (Σ_{j≠i} dmin_j + Σ_{j≠i} dmax_j)/2 at every (t, e);
-//   iteration  k = 1, 2, …: every user solves its MDP (SPEC 4.5) against its belief mean →
+//   iteration  k = 1, 2, …: every user solves its MDP (docs/model.md 4.5) against its belief mean →
 //              pure π̃^k; then
 //     sampled  (the source's algorithm) all play one episode with π̃^k (chain sampled from p¹
 //              with the seed, b = b¹); each user observes D_−i^t at the visited (t, e^t) and
 //              updates m_i(t, e^t) ← (1 − β_{k+1})·m_i + β_{k+1}·D_−i^t; unvisited (t, e) keep
-//              their belief;
+//              their belief (members of a class play the same deterministic actions on the
+//              one path, so they observe the same D_−i: one episode per class);
 //     expected (deterministic variant) the same update with the exact E[D_−i^t | e^t = e]
 //              under π̃^k at every reachable (t, e), instead of one sampled episode;
 //   policy     π^{k+1} = (1 − α_{k+1})·π^k + α_{k+1}·π̃^k at every (t, e, b);
@@ -29,13 +34,19 @@
 namespace smg {
 
 enum class FictitiousPlayVariant { Sampled, Expected };
+/// How π^{k+1} averages π^k and π̃^k (see FictitiousPlayOptions::averaging).
+enum class FictitiousPlayAveraging { PerState, ReachWeighted };
+/// "per-state" or "reach-weighted"; throws smg::SettingsError naming the field `option` otherwise.
+FictitiousPlayAveraging parse_fictitious_play_averaging(const std::string& name,
+                                                        const std::string& option = "averaging");
+std::string to_string(FictitiousPlayAveraging a);
 /// "sampled" or "expected"; throws smg::SettingsError naming the field `option` otherwise.
 FictitiousPlayVariant parse_fictitious_play_variant(const std::string& name, const std::string& option = "variant");
 std::string to_string(FictitiousPlayVariant v);
 
-/// A state (t, l, b) of one user whose action probabilities are recorded.
+/// A state (t, l, b) of one class whose action probabilities are recorded.
 struct TrackedState {
-  std::size_t user = 0;
+  std::size_t class_index = 0;
   int t = 0, level = 0, b = 0;
 };
 
@@ -51,17 +62,21 @@ struct FictitiousPlayOptions {
   std::int64_t checkpoint_every = -1;
   bool nashconv = true;  ///< compute NashConv at the checkpoints (default true)
   NashConvOptions nashconv_options;
-  /// Default (empty): users 1..min(n, 8), every stage t, the likeliest level at t, every b.
+  /// Default (empty): classes 1..min(classes, 8), every stage t, the likeliest level at t, every b.
   std::vector<TrackedState> tracked;
+  /// PerState (default, docs/model.md 4.6): π^{k+1}(s) = (1 − α)·π^k(s) + α·π̃^k(s) at every state s.
+  /// ReachWeighted (as extensive-form fictitious play): the same mixture of whole strategies,
+  /// as a behaviour policy: each state's two parts are weighted by how often π^k and π̃^k
+  /// reach it, so that π^{k+1} plays like "π^k with probability 1 − α, else π̃^k". With
+  /// storage the states a policy reaches depend on it, and only this average is the one the
+  /// beliefs describe; without storage (or when both reach a state equally) they agree.
+  FictitiousPlayAveraging averaging = FictitiousPlayAveraging::PerState;
   /// Warm start (e.g. from the equilibrium at neighbouring prices, leader/storage_pricing):
-  /// π¹ = `initial_policy` instead of uniform, and m_i(t, e) = `initial_beliefs` (user-major
+  /// π¹ = `initial_policy` instead of uniform, and m_i(t, e) = `initial_beliefs` (class-major
   /// n·T·L, as FictitiousPlayResult::beliefs) instead of the midpoint. Empty (default): the
   /// cold start above. A given one must fit the game.
   Policy initial_policy;
   std::vector<double> initial_beliefs;
-  /// The steps continue a run of this many iterations: α_k = (k + offset)^−ρα, β_k likewise
-  /// (default 0).
-  std::int64_t step_offset = 0;
   /// Stop at the first checkpoint whose NashConv ≤ this (> 0; needs `nashconv`). Unset
   /// (default): run all `iterations`.
   std::optional<double> nashconv_tolerance;
@@ -71,8 +86,9 @@ struct FictitiousPlayOptions {
 
 struct NashConvPoint {
   std::int64_t iteration = 0;
-  double value = 0;
-  std::string method;  ///< NashConvResult::method_name()
+  double sum_over_users = 0;  ///< NashConvResult::sum_over_users
+  double mean_per_user = 0;   ///< NashConvResult::mean_per_user
+  std::string method;         ///< NashConvResult::method_name()
   bool certificate = false;
 };
 
@@ -85,10 +101,11 @@ struct ActionTrace {
 
 struct FictitiousPlayResult {
   FictitiousPlayVariant variant = FictitiousPlayVariant::Sampled;
+  FictitiousPlayAveraging averaging = FictitiousPlayAveraging::PerState;
   std::int64_t iterations = 0;  ///< run: K, or fewer when stopped at the NashConv tolerance
   bool converged = false;       ///< stopped at the NashConv tolerance
   Policy policy;                ///< π^{K+1}
-  std::vector<double> beliefs;  ///< m_i(t, e), user-major n·T·L
+  std::vector<double> beliefs;  ///< m_i(t, e) per class, class-major classes·T·L
   std::vector<std::int64_t> checkpoints;
   std::string schedule;                 ///< "every iteration", "every 10 iterations", "log-spaced"
   std::vector<NashConvPoint> nashconv;  ///< one per checkpoint (if computed)
