@@ -1,0 +1,133 @@
+#include "smg/leader/storage_pricing.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "smg/model/error.hpp"
+#include "storage_test_games.hpp"
+
+namespace smg {
+namespace {
+
+// Tiny storage games: 2 classes of users with batteries and concave-ish utility tables,
+// 2 stages, 2 renewable levels; the path tree is small, so U and NashConv are exact.
+Scenario tiny(std::uint64_t seed) {
+  testing::TinyGameSpec spec;
+  spec.users = 2;
+  spec.stages = 2;
+  spec.levels = 2;
+  spec.bmax = 1;
+  spec.dmax = 2;
+  spec.cmax = 3;
+  return testing::tiny_scenario(seed, spec);
+}
+
+StoragePricingOptions pricing_options(double tolerance) {
+  StoragePricingOptions o;
+  o.learning.variant = FictitiousPlayVariant::Expected;
+  o.learning.averaging = FictitiousPlayAveraging::ReachWeighted;
+  o.learning.policy_step_exponent = o.learning.belief_step_exponent = 0.8;
+  o.learning.iterations = 20'000;
+  o.learning.checkpoint_every = 10;
+  o.learning.nashconv_tolerance = tolerance;
+  return o;
+}
+
+// The independent computation: every grid point learned cold (from the uniform start, not
+// from a neighbour) to convergence, its U by enumerating every joint outcome of the learned
+// profile (testing::brute_force_values), the best point by comparing those.
+struct ColdPoint {
+  double leader_payoff = 0;
+  double nashconv = 0;
+};
+
+ColdPoint learn_cold(const Scenario& scenario, double alpha, double beta, double tolerance) {
+  Scenario at = scenario;
+  at.pricing.alpha = alpha;
+  at.pricing.beta = beta;
+  const StorageGame game(at);
+  FictitiousPlayOptions o = pricing_options(tolerance).learning;  // from the uniform start
+  const FictitiousPlayResult learned = fictitious_play(game, o);
+  return {testing::brute_force_values(at, game, learned.policy).leader, learned.nashconv.back().mean_per_user};
+}
+
+class StoragePricingAgainstColdEnumeration : public ::testing::TestWithParam<std::uint64_t> {};
+
+TEST_P(StoragePricingAgainstColdEnumeration, EveryPointAndTheBestPointAgree) {
+  const Scenario s = tiny(GetParam());
+  const PricingGrid grid{{0.5, 1.0, 1.5}, {0.5, 1.25, 2.0}};
+  constexpr double kTolerance = 1e-7;
+  const StoragePricingResult warm = search_storage_pricing(s, grid, pricing_options(kTolerance));
+  ASSERT_EQ(warm.grid.size(), 9u);
+  std::size_t best = 0;
+  std::vector<double> cold_u;
+  for (std::size_t ia = 0; ia < 3; ++ia)
+    for (std::size_t ib = 0; ib < 3; ++ib) {
+      const std::size_t k = ia * 3 + ib;
+      const StoragePricingPoint& p = warm.grid[k];
+      SCOPED_TRACE(::testing::Message() << "alpha " << grid.alpha[ia] << ", beta " << grid.beta[ib]);
+      EXPECT_EQ(p.alpha, grid.alpha[ia]);
+      EXPECT_EQ(p.beta, grid.beta[ib]);
+      EXPECT_TRUE(p.converged);
+      EXPECT_LE(p.nashconv_mean, kTolerance);
+      EXPECT_TRUE(p.exact);
+      EXPECT_TRUE(p.certificate);
+      EXPECT_FALSE(p.leader_standard_error);
+      const ColdPoint cold = learn_cold(s, grid.alpha[ia], grid.beta[ib], kTolerance);
+      EXPECT_LE(cold.nashconv, kTolerance);
+      // Two ε-equilibria (ε = 1e-7 per user) of these games: U agrees to 1e-4 (relative).
+      EXPECT_NEAR(p.leader_payoff, cold.leader_payoff, 1e-4 * (1 + std::abs(cold.leader_payoff)));
+      cold_u.push_back(cold.leader_payoff);
+      if (cold.leader_payoff > cold_u[best]) best = k;
+    }
+  EXPECT_EQ(warm.best_index, best);
+  EXPECT_EQ(warm.best.pricing.alpha, grid.alpha[best / 3]);
+  EXPECT_EQ(warm.best.pricing.beta, grid.beta[best % 3]);
+  // The best point's certificate is its own learned policy's NashConv.
+  EXPECT_EQ(warm.best.nashconv(), warm.best_point().nashconv_mean);
+  EXPECT_EQ(warm.best.leader_payoff(), warm.best_point().leader_payoff);
+}
+
+INSTANTIATE_TEST_SUITE_P(TinyGames, StoragePricingAgainstColdEnumeration, ::testing::Values(3u, 11u, 29u));
+
+TEST(StoragePricing, WarmStartsStartFromTheNeighbourAndColdStartsDoNot) {
+  const Scenario s = tiny(5);
+  const PricingGrid grid{{0.5, 1.0}, {0.5, 1.0, 1.5}};
+  StoragePricingOptions o = pricing_options(1e-5);
+  const StoragePricingResult warm = search_storage_pricing(s, grid, o);
+  // The tree of neighbours: (0, 0) cold, (1, 0) from (0, 0), (i, j) from (i, j − 1).
+  EXPECT_FALSE(warm.grid[0].warm_start_from);
+  EXPECT_EQ(warm.grid[3].warm_start_from, 0u);
+  EXPECT_EQ(warm.grid[1].warm_start_from, 0u);
+  EXPECT_EQ(warm.grid[5].warm_start_from, 4u);
+  o.warm_start = false;
+  const StoragePricingResult cold = search_storage_pricing(s, grid, o);
+  for (const StoragePricingPoint& p : cold.grid) EXPECT_FALSE(p.warm_start_from);
+  std::int64_t total = 0;
+  for (const StoragePricingPoint& p : warm.grid) total += p.iterations;
+  EXPECT_EQ(total, warm.iterations);
+}
+
+TEST(StoragePricing, TheIterationCapStopsAPointAndItSaysSo) {
+  const Scenario s = tiny(3);
+  StoragePricingOptions o = pricing_options(1e-12);
+  o.learning.iterations = 20;
+  const StoragePricingResult r = search_storage_pricing(s, {{1.0}, {1.0}}, o);
+  EXPECT_EQ(r.grid[0].iterations, 20);
+  EXPECT_FALSE(r.grid[0].converged);
+  EXPECT_GT(r.grid[0].nashconv_mean, 1e-12);
+  EXPECT_EQ(r.unconverged(), 1u);
+}
+
+TEST(StoragePricing, NeedsATolerance) {
+  const Scenario s = tiny(3);
+  StoragePricingOptions o = pricing_options(1e-4);
+  o.learning.nashconv_tolerance.reset();
+  EXPECT_THROW(search_storage_pricing(s, {{1.0}, {1.0}}, o), SettingsError);
+  o.learning.nashconv_tolerance = 0;
+  EXPECT_THROW(search_storage_pricing(s, {{1.0}, {1.0}}, o), SettingsError);
+}
+
+}  // namespace
+}  // namespace smg

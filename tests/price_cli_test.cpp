@@ -1,0 +1,130 @@
+// smg price on the storage game G1 (FP + MDP per grid point) and its refinement, through
+// the binary: the documents, the grid-edge notice, bad inputs.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_runner.hpp"
+
+namespace smg::testing {
+namespace {
+
+using nlohmann::json;
+
+// The study's Example 5 (2 users who store, nonlinear utility) with leader costs and a 3 × 3 grid.
+std::string example5_with_leader(const TempDir& dir) {
+  const std::string text = read_text(source_path("scenarios/example5_2_users.toml")) +
+                           "\n[pricing.grid]\nalpha = { from = 0.5, to = 1.5, count = 3 }\n"
+                           "beta = { from = 1, to = 2, count = 3 }\n"
+                           "[leader]\nunit_cost = 1\npenalty = 0.1\ntarget = 1\n";
+  write_text(dir / "example5.toml", text);
+  return "'" + (dir / "example5.toml").string() + "'";
+}
+
+TEST(PriceCli, StorageGameEveryPointReportsUNashConvAndIterations) {
+  TempDir dir;
+  const std::string file = example5_with_leader(dir);
+  const CliResult r = run_smg("price " + file + " --format json --quiet --out '" + (dir / "out").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  const json doc = json::parse(r.out);
+  EXPECT_EQ(json::parse(read_text(dir / "out/price.json")), doc);
+  ASSERT_EQ(doc["grid"].size(), 9u);
+  double best = -1e300;
+  for (const json& p : doc["grid"]) {
+    EXPECT_TRUE(p["exact"].get<bool>());
+    EXPECT_TRUE(p["leader_standard_error"].is_null());
+    EXPECT_TRUE(p["converged"].get<bool>());
+    EXPECT_LE(p["nashconv_mean"].get<double>(), 1e-4);
+    EXPECT_NEAR(p["nashconv_sum"].get<double>(), 2 * p["nashconv_mean"].get<double>(), 1e-15);
+    EXPECT_GE(p["iterations"].get<int>(), 0);
+    best = std::max(best, p["leader_payoff"].get<double>());
+  }
+  const json& b = doc["best"];
+  EXPECT_EQ(b["leader_payoff"].get<double>(), best);
+  EXPECT_LE(b["nashconv_mean"].get<double>(), 1e-4);
+  EXPECT_TRUE(b.contains("certificate"));
+  EXPECT_TRUE(b.contains("on_edge"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "out/grid.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "out/policy.json"));
+  // The same run again writes the same bytes.
+  const CliResult again = run_smg("price " + file + " --format json --quiet");
+  EXPECT_EQ(again.out, r.out);
+}
+
+TEST(PriceCli, StorageGameProgressAndTheEdgeNoticeGoToStderr) {
+  TempDir dir;
+  const std::string file = example5_with_leader(dir);
+  // U grows with α and β on this grid: the best point is its corner (1.5, 2).
+  const CliResult r = run_smg("--progress price " + file);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("pricing grid point 9/9, best U = "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("note: the best grid point lies on the edge of the grid (the largest alpha and the largest "
+                       "beta of the grid)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.out.find("best: alpha = 1.5, beta = 2, U = "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("note: the best point lies on the edge of the grid"), std::string::npos) << r.out;
+  EXPECT_EQ(r.err.find("pricing grid point"), r.err.find("pricing grid point 1/9")) << "progress from the first point";
+  // --quiet keeps stderr empty, the notice included.
+  const CliResult quiet = run_smg("--progress price " + file + " --quiet");
+  ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
+  EXPECT_TRUE(quiet.err.empty()) << quiet.err;
+  EXPECT_EQ(quiet.out, r.out);
+}
+
+TEST(PriceCli, RefinementIsNeverWorseThanTheGridsBest) {
+  TempDir dir;
+  const std::string file = example5_with_leader(dir);
+  const CliResult r =
+      run_smg("price " + file + " --refine nelder-mead --refine-max-evaluations 15 --format json --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json doc = json::parse(r.out);
+  const json& ref = doc["refinement"];
+  EXPECT_GE(ref["best"]["leader_payoff"].get<double>(), doc["best"]["leader_payoff"].get<double>());
+  EXPECT_LE(ref["evaluations"].get<int>(), 15);
+  EXPECT_EQ(ref["start"]["leader_payoff"], doc["best"]["leader_payoff"]);
+}
+
+TEST(PriceCli, G2WithRefinementKeepsTheGridAndImprovesOrKeepsItsBest) {
+  const std::string file = "'" + source_path("scenarios/example2_50_users.toml") + "'";
+  const CliResult plain = run_smg("price " + file + " --format json --quiet");
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  const CliResult r = run_smg("price " + file + " --refine sbplx --refine-max-evaluations 40 --format json --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json a = json::parse(plain.out), b = json::parse(r.out);
+  EXPECT_EQ(a["grid"], b["grid"]);
+  EXPECT_FALSE(a["best"].contains("edge")) << "without --refine the G2 document is as before";
+  EXPECT_GE(b["refinement"]["best"]["leader_payoff"].get<double>(), a["best"]["leader_payoff"].get<double>());
+}
+
+void expect_rejected(const std::string& args, const std::string& message, int code, const TempDir& dir) {
+  const CliResult r = run_smg(args + " --out '" + (dir / "out").string() + "'");
+  EXPECT_EQ(r.exit_code, code) << args << "\n" << r.err;
+  EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out")) << args;
+}
+
+TEST(PriceCli, RejectsBadSettingsWithoutOutput) {
+  TempDir dir;
+  const std::string price = "price " + example5_with_leader(dir);
+  expect_rejected(price + " --nashconv-tolerance 0", "--nashconv-tolerance: value 0 is not allowed", 2, dir);
+  expect_rejected(price + " --nashconv-tolerance -1e-4", "--nashconv-tolerance", 2, dir);
+  expect_rejected(price + " --nashconv none", "--nashconv", 2, dir);
+  expect_rejected(price + " --refine nelder-mead --refine-alpha-bounds 2:1", "--refine-alpha-bounds: 2:1 is inverted",
+                  2, dir);
+  expect_rejected(price + " --refine bobyqa --refine-beta-bounds 0:3", "--refine-beta-bounds", 2, dir);
+  expect_rejected(price + " --refine-alpha-bounds 0.5:2", "needs a refinement method", 2, dir);
+  expect_rejected(price + " --refine nelder-mead --refine-alpha-bounds 0.6:2",
+                  "does not contain the grid's values 0.5..1.5", 2, dir);
+  expect_rejected(price + " --refine newton", "--refine", 2, dir);
+}
+
+TEST(PriceCli, RejectsAStorageScenarioWithoutLeaderCosts) {
+  TempDir dir;
+  expect_rejected("price '" + source_path("scenarios/example5_2_users.toml") + "'", "leader: is missing", 1, dir);
+}
+
+}  // namespace
+}  // namespace smg::testing
