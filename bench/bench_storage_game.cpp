@@ -17,7 +17,10 @@
 namespace smg {
 namespace {
 
-Scenario storage_bench_scenario(std::int64_t users) {
+// physics 0: ideal storage; 1: a battery with 90 % round trip, standing loss, rate limits and
+// a throughput cost (issue 10), so b' is a lottery; 2: the same plus rooftop PV g = κ·e (the
+// feasible actions then depend on (t, e): one action table per generation value).
+Scenario storage_bench_scenario(std::int64_t users, int physics = 0) {
   std::vector<double> forecast;
   for (int t = 0; t < 24; ++t) forecast.push_back(3000 + 1000 * std::sin(2 * M_PI * t / 24.0));
   Scenario s;
@@ -30,6 +33,13 @@ Scenario storage_bench_scenario(std::int64_t users) {
   g.count = users;
   g.theta_distribution = ThetaDistribution{ThetaDistribution::Kind::Uniform, 0.8, 1.2, 7};
   g.dmin = 0, g.dmax = 4, g.bmax = 4, g.cmax = 8;
+  if (physics > 0) {
+    g.physics.charge_efficiency = g.physics.discharge_efficiency = std::sqrt(0.9);
+    g.physics.standing_loss = 0.001;
+    g.physics.charge_limit = g.physics.discharge_limit = 2.5;
+    g.physics.throughput_cost = 0.01;
+  }
+  if (physics > 1) g.physics.generation_share = 1.5 / 3000;  // about 1.5 units at the mean e
   s.users = Population::from_groups({g});
   s.validate();
   return s;
@@ -41,9 +51,10 @@ Scenario million_users_in_100_classes() {
 
 // K FP iterations without NashConv; iterations/s is the issue's figure (setup included).
 // Arguments: iterations, variant (0 sampled, 1 expected), users (distinct; 0: the bundled
-// 10^6 users in 100 classes).
+// 10^6 users in 100 classes), physics (see storage_bench_scenario).
 void BM_StorageFpIterations(benchmark::State& state) {
-  const Scenario s = state.range(2) == 0 ? million_users_in_100_classes() : storage_bench_scenario(state.range(2));
+  const Scenario s = state.range(2) == 0 ? million_users_in_100_classes()
+                                         : storage_bench_scenario(state.range(2), static_cast<int>(state.range(3)));
   const StorageGame game(s);
   FictitiousPlayOptions o;
   o.iterations = state.range(0);
@@ -58,13 +69,17 @@ void BM_StorageFpIterations(benchmark::State& state) {
   state.counters["classes"] = static_cast<double>(game.classes());
 }
 BENCHMARK(BM_StorageFpIterations)
-    ->ArgNames({"iterations", "variant", "users"})
-    ->Args({50, 0, 1000})
-    ->Args({50, 1, 1000})
-    ->Args({200, 0, 100})
-    ->Args({200, 1, 100})
-    ->Args({200, 0, 0})
-    ->Args({200, 1, 0})
+    ->ArgNames({"iterations", "variant", "users", "physics"})
+    ->Args({50, 0, 1000, 0})
+    ->Args({50, 1, 1000, 0})
+    ->Args({50, 0, 1000, 1})
+    ->Args({50, 1, 1000, 1})
+    ->Args({50, 0, 1000, 2})
+    ->Args({50, 1, 1000, 2})
+    ->Args({200, 0, 100, 0})
+    ->Args({200, 1, 100, 0})
+    ->Args({200, 0, 0, 0})
+    ->Args({200, 1, 0, 0})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

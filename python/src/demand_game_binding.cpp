@@ -278,7 +278,7 @@ void bind_demand_game(py::module_& m) {
           // smg.PriceResult is the demand game's grid; the storage game's pricing (FP + MDP at
           // every point, docs/pricing.md) is smg price's only, for now.
           if (scenario->leader) try {
-              require_demand_game(scenario->users);
+              app::require_demand_game(*scenario);
             } catch (const Error& e) {
               throw Error(
                   fmt::format("smg.price covers the demand game G2 only; this scenario needs the storage "

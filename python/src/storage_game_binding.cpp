@@ -74,9 +74,9 @@ py::dict policy_columns(const StorageGame& game, const Policy& policy) {
       for (int l = 0; l < game.levels(); ++l)
         for (int b = 0; b < game.storage_levels(i); ++b) {
           const double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
-          for (int k = 0; k < game.action_count(i, b); ++k)
+          for (int k = 0; k < game.action_count(i, t, l, b); ++k)
             if (pi[k] > 0) {
-              const StorageAction a = game.action(i, b, k);
+              const StorageAction a = game.action(i, t, l, b, k);
               user.push_back(static_cast<std::int64_t>(i) + 1);
               t_col.push_back(t + 1);
               level_col.push_back(l + 1);
@@ -108,11 +108,11 @@ py::tuple state_distribution(py::object self, std::size_t i, int t, int l, int b
   if (l < 0 || l >= g.levels()) throw py::index_error(fmt::format("level {} is not in 0..{}", l, g.levels() - 1));
   if (b < 0 || b >= g.storage_levels(i))
     throw py::index_error(fmt::format("b {} is not in 0..{}", b, g.storage_levels(i) - 1));
-  const auto A = static_cast<py::ssize_t>(g.action_count(i, b));
+  const auto A = static_cast<py::ssize_t>(g.action_count(i, t, l, b));
   py::array_t<std::int32_t> actions({A, py::ssize_t{2}});
   auto a = actions.mutable_unchecked<2>();
   for (int k = 0; k < A; ++k) {
-    const StorageAction x = g.action(i, b, k);
+    const StorageAction x = g.action(i, t, l, b, k);
     a(k, 0) = x.demand;
     a(k, 1) = x.consumption;
   }

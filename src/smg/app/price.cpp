@@ -31,7 +31,7 @@ ProgressEvent best_event(const char* task, std::size_t done, std::size_t total, 
 
 bool demand_game_applies(const Scenario& scenario) {
   try {
-    smg::require_demand_game(scenario.users);
+    require_demand_game(scenario);
     return true;
   } catch (const Error&) {
     return false;

@@ -120,6 +120,10 @@ std::vector<BadInput> bad_inputs() {
 TEST(SolveCommand, EveryBadInputGetsAClearMessageExitCodeOneAndNoOutput) {
   for (const BadInput& bad : bad_inputs()) {
     for (const std::string command : {"solve", "price"}) {
+      // smg price prices a scenario G2 does not cover against the storage game G1
+      // (docs/pricing.md; tests/price_cli_test.cpp): not bad input there.
+      if (command == "price" && (bad.name == "utility table for the demand game" || bad.name == "cmax < dmax + bmax"))
+        continue;
       TempDir dir;
       testing::write_text(dir / "bad.toml", bad.scenario);
       const auto out = dir / "out";

@@ -89,7 +89,7 @@ ReportedNashConv reported_nashconv(double sum_over_users, double mean_per_user) 
 NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population& users,
                                       const DemandGameSolution& solution, bool per_user) {
   const auto start = std::chrono::steady_clock::now();
-  require_liftable(users);
+  require_liftable(users, game.chain());
   const std::size_t n = game.users();
   const int T = game.stages(), L = game.levels();
   const std::size_t S = static_cast<std::size_t>(T * L);
@@ -156,7 +156,9 @@ NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population&
         for (std::size_t s = 0; s < S; ++s) belief[s] = total[s] - d(s, u);
         actions.resize(S * static_cast<std::size_t>(game.storage_levels(i)));
         best_values[p] = mdp_best_response(game, i, belief.data(), actions.data(), work);
-        // The lifted policy empties the storage at t = 1 (c¹ = d*¹ + b¹) and keeps it at 0 after: c = d*.
+        // The lifted policy empties the battery at t = 1 and keeps it empty: c¹ = d*¹ + b¹ + ĝ¹,
+        // then c = d* + ĝ, at no storage cost (require_liftable: b¹ > 0 only for ideal storage;
+        // own generation beyond whole units only without a battery, where it is curtailed).
         double v = 0;
         for (int t = 0; t < T; ++t)
           for (int l = 0; l < L; ++l) {
@@ -164,7 +166,8 @@ NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population&
             if (reach[s] <= 0) continue;
             const std::int32_t x = d(s, u);
             const std::int32_t b = t == 0 ? game.initial_storage(i) : 0;
-            v += reach[s] * (game.utility(i, x + b) - (game.slope(t, l) * (x + belief[s]) + game.intercept(t, l)) * x);
+            const std::int32_t c = x + b + whole_units(game.own_generation(i, t, l));
+            v += reach[s] * (game.utility(i, c) - (game.slope(t, l) * (x + belief[s]) + game.intercept(t, l)) * x);
           }
         values[p] = v;
       });
