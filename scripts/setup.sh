@@ -6,7 +6,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(g++ cmake make pkg-config libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libfmt-dev
-          libgtest-dev libgmock-dev libbenchmark-dev libcsv-dev libhowardhinnant-date-dev libnlopt-cxx-dev
+          libgtest-dev libgmock-dev libbenchmark-dev libcsv-dev libhowardhinnant-date-dev
+          libnlopt-cxx-dev              # derivative-free refinement of the best price
+          libssl-dev                    # SHA-256 of the inputs in results' metadata
           python3-matplotlib chromium   # smg report: figures (run by /usr/bin/python3), page screenshot test
           pybind11-dev python3-dev python3-numpy python3-pandas python3-pytest)  # import smg, its tests
 if [ "${1:-}" = "--test" ]; then

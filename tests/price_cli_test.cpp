@@ -44,7 +44,12 @@ TEST(PriceCli, StorageGameEveryPointReportsUNashConvAndIterations) {
   EXPECT_EQ(b["leader_payoff"].get<double>(), best);
   EXPECT_LE(b["nashconv_mean"].get<double>(), 1e-4);
   EXPECT_TRUE(b.contains("certificate"));
-  EXPECT_TRUE(b.contains("on_edge"));
+  EXPECT_EQ(b["on_grid_edge"], json::array({"alpha_max", "beta_max"})) << "U grows with α and β on this grid";
+  const json& options = doc["metadata"]["options"];
+  EXPECT_EQ(options["learning"]["nashconv_tolerance"], 1e-4);
+  EXPECT_EQ(options["learning"]["variant"], "expected");
+  EXPECT_EQ(options["learning"]["averaging"], "reach-weighted");
+  EXPECT_EQ(options["alpha"], json::array({0.5, 1.0, 1.5}));
   EXPECT_TRUE(std::filesystem::exists(dir / "out/grid.csv"));
   EXPECT_TRUE(std::filesystem::exists(dir / "out/policy.json"));
   // The same run again writes the same bytes.
@@ -52,21 +57,19 @@ TEST(PriceCli, StorageGameEveryPointReportsUNashConvAndIterations) {
   EXPECT_EQ(again.out, r.out);
 }
 
-TEST(PriceCli, StorageGameProgressAndTheEdgeNoticeGoToStderr) {
+TEST(PriceCli, StorageGameProgressGoesToStderrAndTheTableSaysWhereTheBestPointLies) {
   TempDir dir;
   const std::string file = example5_with_leader(dir);
   // U grows with α and β on this grid: the best point is its corner (1.5, 2).
   const CliResult r = run_smg("--progress price " + file);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("pricing grid point 9/9, best U = "), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("note: the best grid point lies on the edge of the grid (the largest alpha and the largest "
-                       "beta of the grid)"),
-            std::string::npos)
-      << r.err;
   EXPECT_NE(r.out.find("best: alpha = 1.5, beta = 2, U = "), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("note: the best point lies on the edge of the grid"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("warning: the best point lies on the grid's edge (the largest α (1.5) and the largest β (2))"),
+            std::string::npos)
+      << r.out;
   EXPECT_EQ(r.err.find("pricing grid point"), r.err.find("pricing grid point 1/9")) << "progress from the first point";
-  // --quiet keeps stderr empty, the notice included.
+  // --quiet keeps stderr empty; stdout does not depend on it.
   const CliResult quiet = run_smg("--progress price " + file + " --quiet");
   ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
   EXPECT_TRUE(quiet.err.empty()) << quiet.err;
@@ -94,7 +97,9 @@ TEST(PriceCli, G2WithRefinementKeepsTheGridAndImprovesOrKeepsItsBest) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json a = json::parse(plain.out), b = json::parse(r.out);
   EXPECT_EQ(a["grid"], b["grid"]);
-  EXPECT_FALSE(a["best"].contains("edge")) << "without --refine the G2 document is as before";
+  EXPECT_FALSE(a.contains("refinement"));
+  EXPECT_EQ(a["best"], b["best"]) << "the grid search's best is the same with --refine";
+  EXPECT_EQ(b["metadata"]["options"]["refine"]["method"], "sbplx");
   EXPECT_GE(b["refinement"]["best"]["leader_payoff"].get<double>(), a["best"]["leader_payoff"].get<double>());
 }
 

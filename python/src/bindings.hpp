@@ -26,6 +26,7 @@ namespace py = pybind11;
 struct Solution {
   std::shared_ptr<const Scenario> scenario;
   std::shared_ptr<const DemandGameSolution> data;  ///< may point into a larger result it keeps alive
+  DemandGameOptions options;                       ///< the lower level's, for the files' metadata
 };
 
 struct Pricing {
@@ -75,7 +76,8 @@ py::array_t<T> view(py::handle owner, const std::vector<T>& v) {
 }
 
 /// Wraps a Solution as the Python class smg.Solution.
-py::object make_solution(std::shared_ptr<const Scenario> scenario, std::shared_ptr<const DemandGameSolution> data);
+py::object make_solution(std::shared_ptr<const Scenario> scenario, std::shared_ptr<const DemandGameSolution> data,
+                         const DemandGameOptions& options);
 /// Wraps a ProfileEvaluation (and NashConv) that `owner` keeps alive as smg.Evaluation.
 py::object make_evaluation(std::shared_ptr<const void> owner, const ProfileEvaluation& data, const StorageGame& game,
                            const NashConvResult* nashconv = nullptr);

@@ -9,6 +9,7 @@
 #include "smg/app/chain_estimate.hpp"
 #include "smg/io/atomic_file.hpp"
 #include "smg/io/chain_json.hpp"
+#include "smg/io/metadata.hpp"
 
 namespace smg::python {
 namespace {
@@ -167,7 +168,7 @@ void bind_chain(py::module_& m) {
             const R& r = data(self);
             std::string text;
             if (format == "json")
-              text = chain_json(report(r)).dump(2) + "\n";
+              text = chain_json(report(r), version_metadata()).dump(2) + "\n";
             else if (format == "toml")
               text = chain_toml(report(r));
             else if (format == "table")

@@ -11,6 +11,7 @@
 #include "progress.hpp"
 #include "settings.hpp"
 #include "smg/demand_game/lifting.hpp"
+#include "smg/io/metadata.hpp"
 #include "smg/io/price_files.hpp"
 #include "smg/io/solution_files.hpp"
 
@@ -83,8 +84,11 @@ py::object fip_trace(py::object self) {
 
 }  // namespace
 
-py::object make_solution(std::shared_ptr<const Scenario> scenario, std::shared_ptr<const DemandGameSolution> data) {
-  return py::cast(Solution{std::move(scenario), std::move(data)});
+py::object make_solution(std::shared_ptr<const Scenario> scenario, std::shared_ptr<const DemandGameSolution> data,
+                         const DemandGameOptions& options) {
+  Solution s{std::move(scenario), std::move(data), options};
+  s.options.fip.progress = nullptr;
+  return py::cast(std::move(s));
 }
 
 void bind_demand_game(py::module_& m) {
@@ -170,7 +174,8 @@ void bind_demand_game(py::module_& m) {
           "save",
           [](const Solution& s, const std::filesystem::path& dir) {
             py::gil_scoped_release release;
-            write_solution_files(dir, *s.scenario, *s.data);
+            write_solution_files(dir, *s.scenario, *s.data,
+                                 metadata_json(*s.scenario, lower_level_options_json(s.options)));
           },
           py::arg("dir"),
           "Writes the files of `smg solve --out DIR`: summary.json, stages.csv, demands.csv, demands.npy, "
@@ -194,7 +199,7 @@ void bind_demand_game(py::module_& m) {
           app::SolveResult r = run_job(std::move(progress), [&](const app::ProgressCallback& callback) {
             return app::solve(*scenario, settings, callback);
           });
-          return make_solution(scenario, std::make_shared<const D>(std::move(r.solution)));
+          return make_solution(scenario, std::make_shared<const D>(std::move(r.solution)), r.options);
         },
         py::arg("scenario"), py::kw_only(), py::arg("progress") = py::none(), solve_doc.c_str());
   }
@@ -243,7 +248,8 @@ void bind_demand_game(py::module_& m) {
           "equilibrium",
           [](const Pricing& p) -> py::object {
             if (!p.data->search.best_solution) return py::none();
-            return make_solution(p.scenario, std::shared_ptr<const D>(p.data, &*p.data->search.best_solution));
+            return make_solution(p.scenario, std::shared_ptr<const D>(p.data, &*p.data->search.best_solution),
+                                 p.data->lower);
           },
           "the best point's equilibrium with its certificate (smg.Solution)")
       .def_property_readonly("solver", [price_data](py::handle self) { return price_data(self).search.solver; })
@@ -252,7 +258,7 @@ void bind_demand_game(py::module_& m) {
           "save",
           [](const Pricing& p, const std::filesystem::path& dir) {
             py::gil_scoped_release release;
-            write_price_files(dir, *p.scenario, *p.data);
+            write_price_files(dir, *p.scenario, *p.data, price_metadata(*p.scenario, *p.data));
           },
           py::arg("dir"), "Writes the files of `smg price --out DIR`: price.json, grid.csv.")
       .def("__repr__", [price_data](py::handle self) {

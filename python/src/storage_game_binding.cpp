@@ -12,6 +12,7 @@
 #include "settings.hpp"
 #include "smg/app/evaluate.hpp"
 #include "smg/io/atomic_file.hpp"
+#include "smg/io/metadata.hpp"
 #include "smg/io/storage_files.hpp"
 
 namespace smg::python {
@@ -28,6 +29,8 @@ const SettingsFields<app::LearnSettings>& learn_fields() {
         .SMG_SETTING("nashconv", nashconv)
         .SMG_SETTING("node_limit", node_limit)
         .SMG_SETTING("samples", samples)
+        .SMG_SETTING("relative_error", relative_error)
+        .SMG_SETTING("max_samples", max_samples)
         .SMG_SETTING("policy_step_exponent", policy_step_exponent)
         .SMG_SETTING("belief_step_exponent", belief_step_exponent);
     return g;
@@ -42,6 +45,8 @@ const SettingsFields<app::EvaluateSettings>& evaluate_fields() {
         .SMG_SETTING("nashconv", nashconv)
         .SMG_SETTING("node_limit", node_limit)
         .SMG_SETTING("samples", samples)
+        .SMG_SETTING("relative_error", relative_error)
+        .SMG_SETTING("max_samples", max_samples)
         .SMG_SETTING("seed", seed);
     return g;
   }();
@@ -127,7 +132,8 @@ StoragePolicy policy_for(const std::shared_ptr<const Scenario>& scenario, py::ha
     if (p.scenario == scenario) return p;
     py::gil_scoped_release release;
     auto game = std::make_shared<const StorageGame>(*scenario);
-    auto data = std::make_shared<const Policy>(parse_policy(policy_json(*p.game, *p.data).dump(), "policy", *game));
+    auto data =
+        std::make_shared<const Policy>(parse_policy(policy_json(*p.game, *p.data, nullptr).dump(), "policy", *game));
     return {scenario, std::move(game), std::move(data)};
   }
   const auto file = policy.cast<std::filesystem::path>();
@@ -169,7 +175,8 @@ void bind_storage_game(py::module_& m) {
           "save",
           [](const StoragePolicy& p, const std::filesystem::path& file) {
             py::gil_scoped_release release;
-            write_file_atomically(file, policy_json(*p.game, *p.data).dump(1) + "\n");
+            const Json metadata = p.scenario ? metadata_json(*p.scenario, nullptr) : version_metadata();
+            write_file_atomically(file, policy_json(*p.game, *p.data, metadata).dump(1) + "\n");
           },
           py::arg("path"), "Writes the policy file (JSON, as smg learn --out's policy.json; smg evaluate --policy).")
       .def("__repr__", [](const StoragePolicy& p) {
@@ -353,7 +360,7 @@ void bind_storage_game(py::module_& m) {
           [](const Learning& l, const std::filesystem::path& dir) {
             py::gil_scoped_release release;
             const L& r = *l.data;
-            write_learning_files(dir, *l.scenario, r.game, r.learning, r.evaluation);
+            write_learning_files(dir, *l.scenario, r.game, r.learning, r.evaluation, learn_metadata(*l.scenario, r));
           },
           py::arg("dir"),
           "Writes the files of `smg learn --out DIR`: learn.json, policy.json, nashconv.csv, classes.csv, "

@@ -12,10 +12,10 @@ cmake --build "$work/consumer" >/dev/null
 out=$("$work/consumer/consumer" "$src/scenarios/example2_50_users.toml")
 echo "$out"
 grep -q "U = 356.044426, NE gap = 0" <<<"$out"
-# Relocate the whole prefix; the binary finds share/smg/smg_plots.py beside itself.
+# Relocate the whole prefix; the binary finds share/smg/plots.py beside itself.
 mv "$work/prefix" "$work/moved"
 "$work/moved/bin/smg" --version
-test -f "$work/moved/share/smg/smg_plots.py"
+test -f "$work/moved/share/smg/plots.py"
 "$work/moved/bin/smg" report "$src/scenarios/example2_50_users.toml" --out "$work/report" --quiet --fip-max-users 0 >/dev/null
 test -f "$work/report/index.html"
 test -f "$work/moved/include/smg/app/solve.hpp"

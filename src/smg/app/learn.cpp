@@ -1,8 +1,20 @@
 #include "smg/app/learn.hpp"
 
+#include <algorithm>
+
 #include "smg/model/error.hpp"
+#include "smg/storage_game/monte_carlo_evaluation.hpp"
+#include "smg/storage_game/tracked_users.hpp"
 
 namespace smg::app {
+namespace {
+
+/// Numbers (action probabilities × checkpoints) the candidates for the default tracking may
+/// record: 32 MB.
+constexpr std::size_t kTraceBudget = 4'000'000;
+constexpr std::size_t kTrackedClassesMin = 4, kTrackedClassesMax = 8;
+
+}  // namespace
 
 void LearnSettings::validate() const {
   if (iterations < 1)
@@ -15,8 +27,21 @@ void LearnSettings::validate() const {
                         fmt::format("value {} is not allowed, must be ≥ 1 (every k iterations), 0 (log-spaced) or -1 "
                                     "(automatic)",
                                     checkpoint_every));
-  if (node_limit < 1) throw SettingsError("node_limit", "value 0 is not allowed, must be ≥ 1");
-  if (samples < 2) throw SettingsError("samples", fmt::format("value {} is not allowed, must be ≥ 2", samples));
+  if (max_samples != 0 && max_samples < kMonteCarloBatch)
+    throw SettingsError("max_samples", fmt::format("value {} is not allowed, must be 0 (K paths, the learning's cost) "
+                                                   "or ≥ {}",
+                                                   max_samples, kMonteCarloBatch));
+  evaluation_options(1).validate();
+  if (track_users) {
+    if (track_users->empty()) throw SettingsError("track_users", "is empty; give at least one user, e.g. 1,5");
+    for (std::size_t k = 0; k < track_users->size(); ++k) {
+      const std::size_t u = (*track_users)[k];
+      if (u < 1) throw SettingsError("track_users", "user 0 does not exist; users are numbered from 1");
+      if (std::find(track_users->begin(), track_users->begin() + static_cast<std::ptrdiff_t>(k), u) !=
+          track_users->begin() + static_cast<std::ptrdiff_t>(k))
+        throw SettingsError("track_users", fmt::format("user {} is given twice", u));
+    }
+  }
   for (const auto& [field, rho] : {std::pair{"policy_step_exponent", policy_step_exponent},
                                    std::pair{"belief_step_exponent", belief_step_exponent}})
     if (!(rho > 0.5 && rho <= 1))
@@ -40,11 +65,13 @@ FictitiousPlayOptions LearnSettings::fictitious_play_options(const Scenario& sce
   return o;
 }
 
-EvaluationOptions LearnSettings::evaluation_options(const Scenario& scenario) const {
+EvaluationOptions LearnSettings::evaluation_options(std::uint64_t resolved_seed) const {
   EvaluationOptions e;
   e.node_limit = node_limit;
   e.samples = samples;
-  e.seed = seed.value_or(scenario.solver.seed);
+  e.relative_error = relative_error;
+  e.max_samples = max_samples != 0 ? max_samples : std::max(iterations, kMonteCarloBatch);
+  e.seed = resolved_seed;
   return e;
 }
 
@@ -58,13 +85,41 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
     throw SettingsError("nashconv", fmt::format("tree: the path tree has more than `node_limit` = {} nodes; raise the "
                                                 "limit or use `nashconv=markov`",
                                                 settings.node_limit));
+  std::vector<std::size_t> classes;  // tracked, 0-based
+  if (settings.track_users) {
+    const std::vector<std::uint32_t> class_of = game.user_classes();
+    for (std::size_t u : *settings.track_users) {
+      if (u > game.users())
+        throw SettingsError("track_users",
+                            fmt::format("user {} does not exist; the scenario has {} users", u, game.users()));
+      classes.push_back(class_of[u - 1]);
+    }
+    std::sort(classes.begin(), classes.end());
+    classes.erase(std::unique(classes.begin(), classes.end()), classes.end());
+  } else {
+    classes = candidate_classes(game, scenario.users, fictitious_play_checkpoints(game, options).size(), kTraceBudget);
+  }
+  options.tracked = tracked_states(game, classes);
   if (progress)
     options.progress = [&progress](std::size_t done, std::size_t total) {
       progress({"FP+MDP iteration", static_cast<std::int64_t>(done), static_cast<std::int64_t>(total), {}});
     };
   FictitiousPlayResult learning = fictitious_play(game, options);
-  ProfileEvaluation evaluation = evaluate_profile(game, learning.policy, settings.evaluation_options(scenario));
-  return {std::move(game), std::move(learning), std::move(evaluation), options.seed};
+  if (!settings.track_users) {
+    const std::vector<std::size_t> storage = storage_classes(game, scenario.users);
+    const std::size_t count =
+        std::clamp(*std::max_element(storage.begin(), storage.end()) + 1, kTrackedClassesMin, kTrackedClassesMax);
+    classes = most_changed_classes(game, scenario.users, learning, count);
+    keep_traces(learning, classes);
+  }
+  options.progress = nullptr;
+  const EvaluationOptions evaluation_options = settings.evaluation_options(options.seed);
+  ProfileEvaluation evaluation = evaluate_profile(game, learning.policy, evaluation_options);
+  const std::uint64_t seed = options.seed;
+  std::optional<std::vector<std::size_t>> given = settings.track_users;
+  if (given) std::sort(given->begin(), given->end());
+  return {std::move(game),    std::move(learning), std::move(evaluation), seed,
+          std::move(options), evaluation_options,  std::move(classes),    std::move(given)};
 }
 
 }  // namespace smg::app

@@ -66,13 +66,14 @@ void price_demand_game(const Scenario& scenario, const PriceSettings& settings, 
                        const ProgressCallback& progress, PriceResult& result) {
   PricingSearchOptions options;
   options.lower = settings.lower.options(scenario);
+  result.lower = options.lower;
   if (progress)
     options.progress = [&progress](std::size_t done, std::size_t total, const PricingGridPoint& best) {
       progress(best_event("pricing grid point", done, total, best.leader_payoff));
     };
   const DemandGameSolver solver(scenario);
   result.search = search_pricing(scenario, solver, result.grid, options);
-  result.edge = grid_edge(result.grid, result.search.best_index);
+  result.edge = best_on_grid_edge(result.search);
   if (refine.method == RefinementMethod::None) return;
 
   DemandGameOptions totals = options.lower;
@@ -113,7 +114,7 @@ void price_storage_game(const Scenario& scenario, const PriceSettings& settings,
       progress(best_event("pricing grid point", done, total, best.leader_payoff));
     };
   result.storage = search_storage_pricing(scenario, result.grid, options, report);
-  result.edge = grid_edge(result.grid, result.storage->best_index);
+  result.edge = grid_edge(result.storage->grid, result.storage->best_index);
   if (refine.method == RefinementMethod::None) return;
 
   // Every evaluation starts from the best grid point's equilibrium, so that U is a function
@@ -226,7 +227,7 @@ StoragePricingOptions PriceSettings::storage_options(const Scenario& scenario) c
   StoragePricingOptions o;
   o.learning = l.fictitious_play_options(scenario);
   o.learning.nashconv_tolerance = nashconv_tolerance;
-  o.evaluation = l.evaluation_options(scenario);
+  o.evaluation = l.evaluation_options(o.learning.seed);
   o.warm_start = warm_start;
   return o;
 }

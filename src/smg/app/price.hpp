@@ -76,8 +76,9 @@ struct PriceRefinement {
 struct PriceResult {
   PricingGrid grid;
   PricingSearchResult search;                   ///< G2 (empty when `storage` is set)
+  DemandGameOptions lower;                      ///< G2: the lower level's options, resolved
   std::optional<StoragePricingResult> storage;  ///< G1
-  GridEdge edge;                                ///< where the best grid point lies
+  PricingGridEdge edge;                         ///< where the best grid point lies
   std::optional<PriceRefinement> refinement;    ///< unless refine = "none"
 
   bool storage_game() const { return storage.has_value(); }

@@ -61,6 +61,17 @@ std::vector<double> parse_list(const std::string& text, const std::string& field
   return out;
 }
 
+std::vector<std::size_t> parse_users(const std::string& text, const std::string& field) {
+  std::vector<std::size_t> users;
+  for (const std::string& part : split(text, ',')) {
+    const double v = parse_number(part, field);
+    if (v < 1 || v != std::floor(v) || v > 1e15)
+      throw SettingsError(field, fmt::format("\"{}\" is not a user; users are numbered 1, 2, …", part));
+    users.push_back(static_cast<std::size_t>(v));
+  }
+  return users;
+}
+
 std::array<double, 2> parse_bounds(const std::string& text, const std::string& field) {
   const std::vector<std::string> parts = split(text, ':');
   if (parts.size() != 2)
@@ -89,7 +100,14 @@ void add_learn_flags(CLI::App& command, app::LearnSettings& s) {
               "Best responses for NashConv: auto (default), tree (exact, history-dependent), markov (MDP), none")
       ->check(CLI::IsMember({"auto", "tree", "markov", "none"}));
   add_setting(command, "node_limit", s.node_limit, "Largest path tree evaluated exactly (default 1000000)");
-  add_setting(command, "samples", s.samples, "Monte Carlo paths when the tree is too large (default 10000)");
+  add_setting(command, "samples", s.samples,
+              "Monte Carlo paths when the tree is too large: 0 (default) as many as --relative-error needs, at most "
+              "--max-samples; N >= 2 exactly N");
+  add_setting(command, "relative_error", s.relative_error,
+              "Target of the chosen path count: standard errors of U and of the users' mean value at most this "
+              "fraction of them (default 0.001)");
+  add_setting(command, "max_samples", s.max_samples,
+              "Cap of the chosen path count: 0 (default) K paths (the learning's cost), at least 128");
   add_setting(command, "policy_step_exponent", s.policy_step_exponent,
               fmt::format("rho in alpha_k = k^-rho, in (0.5, 1] (default {})", s.policy_step_exponent));
   add_setting(command, "belief_step_exponent", s.belief_step_exponent,
@@ -105,6 +123,12 @@ void add_lower_level_flags(CLI::App& command, app::LowerLevelSettings& settings)
   add_setting(command, "max_iterations", settings.max_iterations, "FIP iteration limit K_max (default 1000000)");
 }
 
+void add_logging_flags(CLI::App& command, Logging& logging) {
+  CLI::Option* quiet = command.add_flag("--quiet", logging.quiet, "Nothing on stderr but errors");
+  command.add_flag("--verbose", logging.verbose, "Also notes and details on stderr when it is not a terminal")
+      ->excludes(quiet);
+}
+
 bool force_progress = false;
 
 namespace {
@@ -116,8 +140,12 @@ std::string& last_activity() {
 
 std::string current_activity() { return last_activity(); }
 
-void note(bool quiet, const std::string& line) {
-  if (!quiet && isatty(fileno(stderr))) fmt::print(stderr, "{}\n", line);
+void note(const Logging& logging, const std::string& line) {
+  if (!logging.quiet && (logging.verbose || isatty(fileno(stderr)))) fmt::print(stderr, "{}\n", line);
+}
+
+void detail(const Logging& logging, const std::string& line) {
+  if (logging.verbose) fmt::print(stderr, "{}\n", line);
 }
 
 namespace {
@@ -134,10 +162,31 @@ std::function<bool(bool)> throttle(std::chrono::milliseconds interval) {
   };
 }
 
+/// One step of a job in words: "pricing grid point 3/9, best U = 9.1", "FIP iteration 120,
+/// max dV = 0.5", "FP+MDP iteration 10/1000".
+std::string step_text(const app::ProgressEvent& e) {
+  if (e.value && !e.value_name.empty())
+    return fmt::format("{} {}/{}, {} = {:.8g}", e.task, e.done, e.total, e.value_name, *e.value);
+  if (e.value) return fmt::format("{} {}, max dV = {:.3g}", e.task, e.done, *e.value);
+  return fmt::format("{} {}/{}", e.task, e.done, e.total);
+}
+
 }  // namespace
 
-app::ProgressCallback progress_printer(bool quiet, std::string command) {
-  const bool show = !quiet && (force_progress || isatty(fileno(stderr)));
+app::ProgressCallback progress_printer(const Logging& logging, std::string command) {
+  const bool terminal = isatty(fileno(stderr));
+  const bool show = !logging.quiet && (force_progress || terminal);
+  if (show && !terminal)  // plain lines for a log: the phases, and the steps at most once a second
+    return
+        [command = std::move(command), may = throttle(std::chrono::milliseconds(1000))](const app::ProgressEvent& e) {
+          last_activity() = e.phase || e.total == 0 ? e.task : fmt::format("{} {}/{}", e.task, e.done, e.total);
+          if (e.phase) {
+            fmt::print(stderr, "smg {}: {}\n", command, e.task);
+          } else if (may(e.done <= 1 || (e.total > 0 && e.done == e.total))) {
+            fmt::print(stderr, "smg {}: {}\n", command, step_text(e));
+          }
+          std::fflush(stderr);
+        };
   auto open_line = std::make_shared<bool>(false);  // a \r-line is on the terminal
   // Always a callback: it keeps the last step for the out-of-memory message.
   return [command = std::move(command), open_line, show,
@@ -151,12 +200,7 @@ app::ProgressCallback progress_printer(bool quiet, std::string command) {
     }
     const bool last = e.total > 0 && e.done == e.total;
     if (!may(e.done <= 1 || last)) return;
-    if (e.value && !e.value_name.empty())
-      fmt::print(stderr, "\r{} {}/{}, {} = {:.8g}    ", e.task, e.done, e.total, e.value_name, *e.value);
-    else if (e.value)
-      fmt::print(stderr, "\r{} {}, max dV = {:.3g}    ", e.task, e.done, *e.value);
-    else
-      fmt::print(stderr, "\r{} {}/{}", e.task, e.done, e.total);
+    fmt::print(stderr, "\r{}{}", step_text(e), e.value ? "    " : "");
     if (last) fmt::print(stderr, "\n");
     *open_line = !last;
     std::fflush(stderr);

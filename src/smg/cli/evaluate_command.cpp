@@ -7,6 +7,7 @@
 #include "smg/app/evaluate.hpp"
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
+#include "smg/io/metadata.hpp"
 #include "smg/io/scenario_file.hpp"
 #include "smg/io/storage_files.hpp"
 
@@ -17,6 +18,7 @@ struct EvaluateArgs {
   std::string file;
   std::string policy;
   std::string format = "table";
+  Logging logging;
   app::EvaluateSettings settings;
 };
 
@@ -26,8 +28,11 @@ void run_evaluate(const EvaluateArgs& args) {
   const StorageGame game(scenario);
   const Policy policy = read_policy_file(args.policy, game);
   const app::EvaluateResult r = app::evaluate(game, policy, args.settings);
+  note(args.logging, fmt::format("evaluation: {:.3f} s", r.evaluation.seconds));
   if (args.format == "json")
-    fmt::print("{}\n", evaluate_json(scenario, game, r.evaluation, r.nashconv).dump(2));
+    fmt::print(
+        "{}\n",
+        evaluate_json(scenario, game, r.evaluation, r.nashconv, evaluate_metadata(scenario, r, args.policy)).dump(2));
   else
     fmt::print("{}", evaluate_table(scenario, game, r.evaluation, r.nashconv));
 }
@@ -46,10 +51,17 @@ void add_evaluate_command(CLI::App& app) {
   add_setting(*cmd, "nashconv", s.nashconv, "auto (default), tree, markov or none")
       ->check(CLI::IsMember({"auto", "tree", "markov", "none"}));
   add_setting(*cmd, "node_limit", s.node_limit, "Largest path tree evaluated exactly (default 1000000)");
-  add_setting(*cmd, "samples", s.samples, "Monte Carlo paths (default 10000)");
+  add_setting(
+      *cmd, "samples", s.samples,
+      "Monte Carlo paths: 0 (default) as many as --relative-error needs, at most --max-samples; N >= 2 exactly N");
+  add_setting(*cmd, "relative_error", s.relative_error,
+              "Target of the chosen path count: standard errors of U and of the users' mean value at most this "
+              "fraction of them (default 0.001)");
+  add_setting(*cmd, "max_samples", s.max_samples, "Cap of the chosen path count (default 10000)");
   add_setting(*cmd, "seed", s.seed, "Monte Carlo seed (default 1)");
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
       ->check(CLI::IsMember({"table", "json"}));
+  add_logging_flags(*cmd, args->logging);
   cmd->callback([args] { run_evaluate(*args); });
 }
 

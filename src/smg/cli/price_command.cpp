@@ -6,6 +6,7 @@
 #include "smg/app/price.hpp"
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
+#include "smg/io/metadata.hpp"
 #include "smg/io/price_files.hpp"
 #include "smg/io/scenario_file.hpp"
 
@@ -18,7 +19,7 @@ struct PriceArgs {
   std::string alpha_bounds, beta_bounds, gamma1_bounds, gamma2_bounds;
   std::string format = "table";
   std::string out;
-  bool quiet = false;
+  Logging logging;
   app::PriceSettings settings;
 };
 
@@ -33,18 +34,18 @@ void run_price(PriceArgs& args) {
     if (!text->empty()) *bounds = parse_bounds(*text, field);
   s.validate();
   const Scenario scenario = load_scenario(args.file);
-  const app::PriceResult result = app::price(scenario, s, progress_printer(args.quiet, "price"));
-  const std::size_t points = result.grid.alpha.size() * result.grid.beta.size();
-  note(args.quiet, fmt::format("{} grid points solved in {:.3f} s", points,
-                               result.storage ? result.storage->seconds : result.search.seconds));
-  if (!args.quiet && result.edge.any())
-    fmt::print(stderr,
-               "note: the best grid point lies on the edge of the grid ({}); the optimum may lie outside it: widen "
-               "the grid, or refine with wider bounds\n",
-               result.edge.describe());
-  if (!args.out.empty()) write_price_files(args.out, scenario, result);
+  const app::PriceResult result = app::price(scenario, s, progress_printer(args.logging, "price"));
+  note(args.logging,
+       fmt::format("{} grid points solved in {:.3f} s", result.grid.alpha.size() * result.grid.beta.size(),
+                   result.storage ? result.storage->seconds : result.search.seconds));
+  const Json metadata = price_metadata(scenario, result);
+  detail(args.logging, "options: " + metadata["options"].dump());
+  if (!args.out.empty()) {
+    write_price_files(args.out, scenario, result, metadata);
+    detail(args.logging, fmt::format("wrote {}", args.out));
+  }
   if (args.format == "json")
-    fmt::print("{}\n", price_json(scenario, result).dump(2));
+    fmt::print("{}\n", price_json(scenario, result, metadata).dump(2));
   else
     fmt::print("{}", price_table(scenario, result));
 }
@@ -85,7 +86,7 @@ void add_price_command(CLI::App& app) {
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
       ->check(CLI::IsMember({"table", "json"}));
   cmd->add_option("--out", args->out, "Directory for price.json, grid.csv (and policy.json on the storage game)");
-  cmd->add_flag("--quiet", args->quiet, "No progress on stderr");
+  add_logging_flags(*cmd, args->logging);
   cmd->callback([args] { run_price(*args); });
 }
 

@@ -16,27 +16,12 @@ Json rule_json(const PricingRule& p) {
   return Json{{"alpha", p.alpha}, {"beta", p.beta}, {"gamma1", p.gamma1}, {"gamma2", p.gamma2}};
 }
 
-Json edge_json(const GridEdge& e) {
-  Json sides = Json::array();
-  for (const auto& [on, name] : {std::pair{e.alpha_low, "alpha_low"}, std::pair{e.alpha_high, "alpha_high"},
-                                 std::pair{e.beta_low, "beta_low"}, std::pair{e.beta_high, "beta_high"}})
-    if (on) sides.push_back(name);
-  return sides;
-}
-
-std::string edge_line(const GridEdge& e) {
-  return e.any() ? fmt::format(
-                       "note: the best point lies on the edge of the grid ({}); the optimum may lie outside "
-                       "it, widen the grid or refine with wider bounds\n",
-                       e.describe())
-                 : std::string("the best point lies inside the grid\n");
-}
-
 /// E[D], E[P] and E[D] − e per stage game of a storage-game evaluation.
 Json expected_stages_json(const Scenario& scenario, const ProfileEvaluation& e) {
   Json stages = Json::array();
   for (const StageExpectation& s : e.stages)
     stages.push_back(Json{{"t", s.t + 1},
+                          {"level", s.level + 1},
                           {"omega", scenario.chain.level(s.level)},
                           {"e", s.e},
                           {"probability", s.probability},
@@ -142,34 +127,19 @@ std::string refinement_text(const app::PriceRefinement& r) {
   return out;
 }
 
-Json storage_price_json(const Scenario& scenario, const app::PriceResult& result) {
+Json storage_price_json(const Scenario& scenario, const app::PriceResult& result, const Json& metadata) {
   const StoragePricingResult& r = *result.storage;
-  const FictitiousPlayOptions& fp = r.options.learning;
-  const EvaluationOptions& ev = r.options.evaluation;
   Json doc;
+  doc["metadata"] = metadata;  // the FP + MDP and evaluation options: metadata.options
   doc["scenario"] = scenario.name;
   doc["users"] = scenario.users_count();
   doc["lower_level"] = "storage game, FP + MDP";
   doc["gamma1"] = scenario.pricing.gamma1;
   doc["gamma2"] = scenario.pricing.gamma2;
-  doc["learning"] = Json{{"variant", to_string(fp.variant)},
-                         {"averaging", to_string(fp.averaging)},
-                         {"iterations_cap", fp.iterations},
-                         {"nashconv_tolerance", fp.nashconv_tolerance.value_or(0)},
-                         {"nashconv", to_string(fp.nashconv_options.best_response)},
-                         {"node_limit", fp.nashconv_options.node_limit},
-                         {"checkpoint_every", fp.checkpoint_every},
-                         {"policy_step_exponent", fp.policy_step_exponent},
-                         {"belief_step_exponent", fp.belief_step_exponent},
-                         {"seed", fp.seed},
-                         {"warm_start", r.options.warm_start}};
-  doc["evaluation"] =
-      Json{{"method", to_string(ev.method)}, {"node_limit", ev.node_limit}, {"samples", ev.samples}, {"seed", ev.seed}};
   doc["iterations"] = r.iterations;
   doc["unconverged_points"] = r.unconverged();
   Json best = equilibrium_json(scenario, r.best);
-  best["on_edge"] = result.edge.any();
-  best["edge"] = edge_json(result.edge);
+  best["on_grid_edge"] = result.edge.names();
   doc["best"] = std::move(best);
   if (result.refinement) doc["refinement"] = refinement_json(scenario, *result.refinement);
   Json grid = Json::array();
@@ -219,12 +189,13 @@ std::string storage_price_table(const Scenario& scenario, const app::PriceResult
   out += missed == 0 ? "every point reached the tolerance\n"
                      : fmt::format("{} of {} points did NOT reach the tolerance\n", missed, r.grid.size());
   if (largest_se > 0)
-    out += fmt::format("U by Monte Carlo ({} paths, the same at every point), largest standard error {:.2g}\n",
-                       r.options.evaluation.samples, largest_se);
+    out += fmt::format("U by Monte Carlo (the same random paths at every point), largest standard error {:.2g}\n",
+                       largest_se);
   const StoragePricingPoint& best = r.best_point();
-  out += fmt::format("\nbest: alpha = {}, beta = {}, U = {}\n  {}\n", best.alpha, best.beta,
-                     payoff_text(best.leader_payoff, best.leader_standard_error), equilibrium_line(r.best));
-  out += edge_line(result.edge);
+  out += fmt::format("\nbest: alpha = {}, beta = {}, U = {}\n  {}\n  evaluation: {}\n", best.alpha, best.beta,
+                     payoff_text(best.leader_payoff, best.leader_standard_error), equilibrium_line(r.best),
+                     evaluation_method_text(r.best.evaluation));
+  out += grid_edge_warning(result.edge);
   if (result.refinement) out += refinement_text(*result.refinement);
   const StorageEquilibrium& answer =
       result.refinement && result.refinement->search.improved ? *result.refinement->storage : r.best;
@@ -236,14 +207,12 @@ std::string storage_price_table(const Scenario& scenario, const app::PriceResult
 
 }  // namespace
 
-Json price_json(const Scenario& scenario, const app::PriceResult& result) {
-  if (result.storage) return storage_price_json(scenario, result);
-  // Without a refinement the document is the grid search's as before (its bytes are pinned:
-  // tests/reference/bundled_outputs.sha256); the table and stderr say where the best point lies.
-  Json doc = pricing_json(scenario, result.search);
+Json price_json(const Scenario& scenario, const app::PriceResult& result, const Json& metadata) {
+  if (result.storage) return storage_price_json(scenario, result, metadata);
+  // Without a refinement the document is the grid search's (its bytes are pinned:
+  // tests/reference/bundled_outputs.sha256).
+  Json doc = pricing_json(scenario, result.search, metadata);
   if (result.refinement) {
-    doc["best"]["on_edge"] = result.edge.any();
-    doc["best"]["edge"] = edge_json(result.edge);
     // Before the (long) grid, as on the storage game.
     Json grid = std::move(doc["grid"]);
     doc.erase("grid");
@@ -256,15 +225,15 @@ Json price_json(const Scenario& scenario, const app::PriceResult& result) {
 std::string price_table(const Scenario& scenario, const app::PriceResult& result) {
   if (result.storage) return storage_price_table(scenario, result);
   std::string out = pricing_table(scenario, result.search);
-  out += edge_line(result.edge);
   if (result.refinement) out += refinement_text(*result.refinement);
   return out;
 }
 
-void write_price_files(const std::filesystem::path& target, const Scenario& scenario, const app::PriceResult& result) {
+void write_price_files(const std::filesystem::path& target, const Scenario& scenario, const app::PriceResult& result,
+                       const Json& metadata) {
   OutputDirectory out(target);
   const std::filesystem::path& dir = out.path();
-  write_file_atomically(dir / "price.json", price_json(scenario, result).dump(2) + "\n");
+  write_file_atomically(dir / "price.json", price_json(scenario, result, metadata).dump(2) + "\n");
   if (!result.storage) {
     write_file_atomically(dir / "grid.csv", [&](std::ostream& out) {
       fmt::print(out, "alpha,beta,leader_payoff,ne_gap\n");
@@ -290,7 +259,7 @@ void write_price_files(const std::filesystem::path& target, const Scenario& scen
   const StorageEquilibrium& answer =
       result.refinement && result.refinement->search.improved ? *result.refinement->storage : r.best;
   const StorageGame game = storage_game_at(scenario, answer.pricing);
-  write_file_atomically(dir / "policy.json", policy_json(game, answer.learning.policy).dump(1) + "\n");
+  write_file_atomically(dir / "policy.json", policy_json(game, answer.learning.policy, metadata).dump(1) + "\n");
   out.commit();
 }
 

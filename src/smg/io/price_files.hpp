@@ -7,7 +7,7 @@
 //   policy.json  storage game only: the learned policy at the answer (the refined point if the
 //                refinement improved on the grid, else the best grid point).
 // On the demand game G2 the documents of the grid search are those of solution_json /
-// solution_table / solution_files, with the edge and the refinement added.
+// solution_table, with the refinement added.
 
 #include <filesystem>
 #include <string>
@@ -18,8 +18,10 @@
 
 namespace smg {
 
-Json price_json(const Scenario& scenario, const app::PriceResult& result);
+/// `metadata`: the block of io/metadata.hpp (price_metadata).
+Json price_json(const Scenario& scenario, const app::PriceResult& result, const Json& metadata);
 std::string price_table(const Scenario& scenario, const app::PriceResult& result);
-void write_price_files(const std::filesystem::path& dir, const Scenario& scenario, const app::PriceResult& result);
+void write_price_files(const std::filesystem::path& dir, const Scenario& scenario, const app::PriceResult& result,
+                       const Json& metadata);
 
 }  // namespace smg

@@ -146,7 +146,7 @@ Json classes_json(const StorageGame& game) {
   return out;
 }
 
-Json policy_json(const StorageGame& game, const Policy& policy) {
+Json policy_json(const StorageGame& game, const Policy& policy, const Json& metadata) {
   Json classes = Json::array();
   for (std::size_t i = 0; i < game.classes(); ++i) {
     Json states = Json::array();
@@ -164,9 +164,13 @@ Json policy_json(const StorageGame& game, const Policy& policy) {
         }
     classes.push_back(Json{{"class", i + 1}, {"count", game.count(i)}, {"states", std::move(states)}});
   }
-  return Json{{"format", "smg-policy"},      {"version", 2},
-              {"users", game.users()},       {"classes", game.classes()},
-              {"stages", game.stages()},     {"levels", game.chain().level_values()},
+  return Json{{"format", "smg-policy"},
+              {"version", 2},
+              {"metadata", metadata},
+              {"users", game.users()},
+              {"classes", game.classes()},
+              {"stages", game.stages()},
+              {"levels", game.chain().level_values()},
               {"policy", std::move(classes)}};
 }
 
@@ -271,11 +275,23 @@ Policy read_policy_file(const std::filesystem::path& file, const StorageGame& ga
   return parse_policy(read_text_file(file, "policy file", kMaxPolicyBytes), file.string(), game);
 }
 
+std::string evaluation_method_text(const ProfileEvaluation& e) {
+  if (e.method != EvaluationMethod::MonteCarlo)
+    return fmt::format("{} (exact), {} nodes", to_string(e.method), e.nodes);
+  if (!e.sampling.chosen) return fmt::format("montecarlo (Monte Carlo estimate), {} sampled paths", e.nodes);
+  return fmt::format(
+      "montecarlo (Monte Carlo estimate), {} sampled paths, chosen for standard errors of U and of the "
+      "mean value ≤ {:g} of them: {}",
+      e.nodes, e.sampling.relative_error,
+      e.sampling.reached ? "reached" : fmt::format("not reached at the cap of {}", e.sampling.max_samples));
+}
+
 Json evaluation_json(const StorageGame& game, const ProfileEvaluation& e) {
   Json stages = Json::array();
   for (const StageExpectation& s : e.stages)
     stages.push_back(Json{{"t", s.t + 1},
                           {"level", s.level + 1},
+                          {"omega", game.chain().level(s.level)},
                           {"e", s.e},
                           {"probability", s.probability},
                           {"total_demand", s.total_demand},
@@ -285,6 +301,12 @@ Json evaluation_json(const StorageGame& game, const ProfileEvaluation& e) {
   doc["leader_payoff"] = e.leader_payoff ? Json(*e.leader_payoff) : Json(nullptr);
   if (e.leader_standard_error) doc["leader_standard_error"] = *e.leader_standard_error;
   doc[e.method == EvaluationMethod::MonteCarlo ? "samples" : "nodes"] = e.nodes;
+  if (e.method == EvaluationMethod::MonteCarlo)
+    doc["sampling"] = e.sampling.chosen ? Json{{"rule", "relative_error"},
+                                               {"relative_error", e.sampling.relative_error},
+                                               {"max_samples", e.sampling.max_samples},
+                                               {"reached", e.sampling.reached}}
+                                        : Json{{"rule", "fixed"}};
   doc["stages"] = std::move(stages);
   return doc;
 }
@@ -300,7 +322,7 @@ Json nashconv_json(const NashConvResult& r) {
 }
 
 Json learning_json(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
-                   const ProfileEvaluation& final_values) {
+                   const ProfileEvaluation& final_values, const Json& metadata) {
   Json nashconv = Json::array();
   for (const NashConvPoint& p : result.nashconv) {
     const ReportedNashConv v = reported_nashconv(p.sum_over_users, p.mean_per_user);
@@ -309,7 +331,8 @@ Json learning_json(const Scenario& scenario, const StorageGame& game, const Fict
                             {"mean_per_user", v.mean_per_user},
                             {"method", p.method}});
   }
-  Json doc{{"scenario", scenario.name},
+  Json doc{{"metadata", metadata},
+           {"scenario", scenario.name},
            {"users", game.users()},
            {"classes", classes_json(game)},
            {"algorithm", "FP+MDP"},
@@ -318,8 +341,7 @@ Json learning_json(const Scenario& scenario, const StorageGame& game, const Fict
            {"checkpoints", result.schedule},
            {"nashconv", std::move(nashconv)},
            {"values", final_values.values},
-           {"evaluation", evaluation_json(game, final_values)},
-           {"policy", policy_json(game, result.policy)}};
+           {"evaluation", evaluation_json(game, final_values)}};
   return doc;
 }
 
@@ -341,8 +363,8 @@ std::string learning_table(const Scenario& scenario, const StorageGame& game, co
       }
   }
   const std::size_t shown = std::min(game.classes(), kTableClasses);
-  out += fmt::format("values of the final policy ({}{}), per member of each class{}:\n", to_string(final_values.method),
-                     final_values.exact ? ", exact" : "",
+  out += fmt::format("values of the final policy ({}), per member of each class{}:\n",
+                     evaluation_method_text(final_values),
                      game.classes() > kTableClasses ? fmt::format(" (first {} classes)", kTableClasses) : "");
   for (std::size_t i = 0; i < shown; ++i)
     out += final_values.exact ? fmt::format("  {}: {:.6f}\n", class_label(game, i), final_values.values[i])
@@ -371,11 +393,13 @@ std::string learning_table(const Scenario& scenario, const StorageGame& game, co
 }
 
 void write_learning_files(const std::filesystem::path& target, const Scenario& scenario, const StorageGame& game,
-                          const FictitiousPlayResult& result, const ProfileEvaluation& final_values) {
+                          const FictitiousPlayResult& result, const ProfileEvaluation& final_values,
+                          const Json& metadata) {
   OutputDirectory staged(target);
   const std::filesystem::path& dir = staged.path();
-  write_file_atomically(dir / "learn.json", learning_json(scenario, game, result, final_values).dump(2) + "\n");
-  write_file_atomically(dir / "policy.json", policy_json(game, result.policy).dump(1) + "\n");
+  write_file_atomically(dir / "learn.json",
+                        learning_json(scenario, game, result, final_values, metadata).dump(2) + "\n");
+  write_file_atomically(dir / "policy.json", policy_json(game, result.policy, metadata).dump(1) + "\n");
   write_file_atomically(dir / "nashconv.csv", [&](std::ostream& out) {
     fmt::print(out, "iteration,nashconv_sum_over_users,nashconv_mean_per_user,method\n");
     for (const NashConvPoint& p : result.nashconv) {
@@ -434,8 +458,9 @@ void write_storage_profile(const std::filesystem::path& file, const StorageGame&
 }
 
 Json evaluate_json(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
-                   const std::optional<NashConvResult>& nc) {
-  Json doc{{"scenario", scenario.name},
+                   const std::optional<NashConvResult>& nc, const Json& metadata) {
+  Json doc{{"metadata", metadata},
+           {"scenario", scenario.name},
            {"users", game.users()},
            {"classes", classes_json(game)},
            {"evaluation", evaluation_json(game, e)}};
@@ -447,9 +472,8 @@ Json evaluate_json(const Scenario& scenario, const StorageGame& game, const Prof
 std::string evaluate_table(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
                            const std::optional<NashConvResult>& nc) {
   std::string out = scenario_heading(scenario);
-  out += fmt::format("evaluation: {} ({}), {} {}; value V_i of a member of each of the {} classes\n",
-                     to_string(e.method), e.exact ? "exact" : "Monte Carlo estimate", e.nodes,
-                     e.method == EvaluationMethod::MonteCarlo ? "sampled paths" : "nodes", game.classes());
+  out += fmt::format("evaluation: {}; value V_i of a member of each of the {} classes\n", evaluation_method_text(e),
+                     game.classes());
   for (std::size_t i = 0; i < std::min(game.classes(), kTableClasses); ++i)
     out += e.exact ? fmt::format("  {}: V = {:.9g}\n", class_label(game, i), e.values[i])
                    : fmt::format("  {}: V = {:.9g} ± {:.2g}\n", class_label(game, i), e.values[i],
@@ -460,10 +484,11 @@ std::string evaluate_table(const Scenario& scenario, const StorageGame& game, co
     out += e.leader_standard_error
                ? fmt::format("leader payoff U = {:.9g} ± {:.2g}\n", *e.leader_payoff, *e.leader_standard_error)
                : fmt::format("leader payoff U = {:.9g}\n", *e.leader_payoff);
-  out += fmt::format("{:>4} {:>6} {:>10} {:>8} {:>12} {:>10}\n", "t", "level", "e", "Pr(e)", "E[demand]", "E[price]");
+  out += fmt::format("{:>4} {:>6} {:>8} {:>10} {:>8} {:>12} {:>10}\n", "t", "level", "omega", "e", "Pr(e)", "E[demand]",
+                     "E[price]");
   for (const StageExpectation& s : e.stages)
-    out += fmt::format("{:>4} {:>6} {:>10.6g} {:>8.4f} {:>12.6g} {:>10.6f}\n", s.t + 1, s.level + 1, s.e, s.probability,
-                       s.total_demand, s.price);
+    out += fmt::format("{:>4} {:>6} {:>8.6g} {:>10.6g} {:>8.4f} {:>12.6g} {:>10.6f}\n", s.t + 1, s.level + 1,
+                       scenario.chain.level(s.level), s.e, s.probability, s.total_demand, s.price);
   if (nc) {
     const ReportedNashConv v = reported_nashconv(*nc);
     out += fmt::format("NashConv = {:.6g} per user, {:.6g} summed over users ({})\n", v.mean_per_user, v.sum_over_users,

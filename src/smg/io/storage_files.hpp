@@ -1,16 +1,16 @@
 #pragma once
 // Writers and the policy reader of the storage game G1 (docs/storage-game.md), per class of
 // identical users (with its count):
-//   policy JSON   {"format": "smg-policy", "version": 2, "users", "classes", "stages", "levels",
-//                  "policy": [{"class", "count", "states": [{"t", "level", "b", "actions":
-//                  [{"d", "c", "p"}, …]}, …]}, …]}  (1-based class, t, level; actions with p > 0);
-//                 version 1 (per user, "user" instead of "class") is read when every class
-//                 has one member
-//   learn --out   learn.json, nashconv.csv, classes.csv, action_probabilities.csv, policy.csv,
-//                 policy.json
+//   policy JSON   {"format": "smg-policy", "version": 2, "metadata", "users", "classes", "stages",
+//                  "levels", "policy": [{"class", "count", "states": [{"t", "level", "b",
+//                  "actions": [{"d", "c", "p"}, …]}, …]}, …]}  (1-based class, t, level; actions
+//                 with p > 0); version 1 (per user, "user" instead of "class") is read when every
+//                 class has one member
+//   learn --out   learn.json (without the policy), nashconv.csv, classes.csv,
+//                 action_probabilities.csv, policy.csv, policy.json
 // NashConv is reported as the sum over users and the mean per user, named so, with
 // reported_nashconv's rounding rule. The --out directory is written whole (io/atomic_file's
-// OutputDirectory).
+// OutputDirectory); `metadata` is the block of io/metadata.hpp.
 
 #include <filesystem>
 #include <optional>
@@ -27,18 +27,22 @@ namespace smg {
 
 /// Every class: its number, count, first member (1-based) and parameters.
 Json classes_json(const StorageGame& game);
-Json policy_json(const StorageGame& game, const Policy& policy);
+Json policy_json(const StorageGame& game, const Policy& policy, const Json& metadata);
 /// Reads a policy for `game`; throws smg::Error naming the file and the JSON path when the
 /// file is not a complete, feasible policy of this game (probabilities ≥ 0 summing to 1 ±1e-9).
 Policy read_policy_file(const std::filesystem::path& file, const StorageGame& game);
 Policy parse_policy(const std::string& text, const std::string& source, const StorageGame& game);
 
+/// Stages with t and level (1-based) and omega, the level's value.
 Json evaluation_json(const StorageGame& game, const ProfileEvaluation& e);
+/// "tree (exact), 39 nodes", or the Monte Carlo paths and how their number was chosen.
+std::string evaluation_method_text(const ProfileEvaluation& e);
 Json nashconv_json(const NashConvResult& r);
 
-/// `smg learn` on stdout; `final_values` evaluates the final policy.
+/// `smg learn` on stdout and learn.json; `final_values` evaluates the final policy. The policy
+/// itself is in policy.json (policy_json), not here.
 Json learning_json(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
-                   const ProfileEvaluation& final_values);
+                   const ProfileEvaluation& final_values, const Json& metadata);
 std::string learning_table(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
                            const ProfileEvaluation& final_values);
 /// learn --out's storage_profile.csv (with storage or own generation): per class, t and level
@@ -47,11 +51,12 @@ std::string learning_table(const Scenario& scenario, const StorageGame& game, co
 void write_storage_profile(const std::filesystem::path& file, const StorageGame& game,
                            const std::vector<StorageProfileRow>& rows);
 void write_learning_files(const std::filesystem::path& dir, const Scenario& scenario, const StorageGame& game,
-                          const FictitiousPlayResult& result, const ProfileEvaluation& final_values);
+                          const FictitiousPlayResult& result, const ProfileEvaluation& final_values,
+                          const Json& metadata);
 
 /// `smg evaluate` on stdout.
 Json evaluate_json(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
-                   const std::optional<NashConvResult>& nc);
+                   const std::optional<NashConvResult>& nc, const Json& metadata);
 std::string evaluate_table(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
                            const std::optional<NashConvResult>& nc);
 

@@ -1,36 +1,28 @@
 #include "smg/leader/grid_edge.hpp"
 
-#include <algorithm>
-#include <vector>
-
-#include "smg/model/error.hpp"
+#include <fmt/format.h>
 
 namespace smg {
 
-std::string GridEdge::describe() const {
-  std::vector<std::string> sides;
-  if (alpha_low) sides.push_back("the smallest alpha");
-  if (alpha_high) sides.push_back("the largest alpha");
-  if (beta_low) sides.push_back("the smallest beta");
-  if (beta_high) sides.push_back("the largest beta");
-  if (sides.empty()) return "";
-  std::string out = sides.front();
-  for (std::size_t k = 1; k < sides.size(); ++k) out += (k + 1 == sides.size() ? " and " : ", ") + sides[k];
-  return out + " of the grid";
+std::vector<std::string> PricingGridEdge::names() const {
+  std::vector<std::string> out;
+  if (alpha_low) out.emplace_back("alpha_min");
+  if (alpha_high) out.emplace_back("alpha_max");
+  if (beta_low) out.emplace_back("beta_min");
+  if (beta_high) out.emplace_back("beta_max");
+  return out;
 }
 
-GridEdge grid_edge(const PricingGrid& grid, std::size_t index) {
-  SMG_CHECK_LT(index, grid.alpha.size() * grid.beta.size());
-  auto sides = [](const std::vector<double>& axis, double v, bool& low, bool& high) {
-    if (axis.size() < 2) return;
-    const auto [lo, hi] = std::minmax_element(axis.begin(), axis.end());
-    low = v == *lo;
-    high = v == *hi;
-  };
-  GridEdge e;
-  sides(grid.alpha, grid.alpha[index / grid.beta.size()], e.alpha_low, e.alpha_high);
-  sides(grid.beta, grid.beta[index % grid.beta.size()], e.beta_low, e.beta_high);
-  return e;
+std::string PricingGridEdge::describe() const {
+  std::vector<std::string> parts;
+  if (alpha_low) parts.push_back(fmt::format("the smallest α ({:g})", alpha));
+  if (alpha_high) parts.push_back(fmt::format("the largest α ({:g})", alpha));
+  if (beta_low) parts.push_back(fmt::format("the smallest β ({:g})", beta));
+  if (beta_high) parts.push_back(fmt::format("the largest β ({:g})", beta));
+  std::string out;
+  for (std::size_t k = 0; k < parts.size(); ++k)
+    out += (k == 0 ? "" : k + 1 == parts.size() ? " and " : ", ") + parts[k];
+  return out;
 }
 
 }  // namespace smg

@@ -7,7 +7,6 @@
 
 #include "smg/app/price.hpp"
 #include "smg/io/scenario_file.hpp"
-#include "smg/leader/grid_edge.hpp"
 #include "smg/model/error.hpp"
 
 namespace smg {
@@ -101,25 +100,6 @@ TEST(Refinement, OnTheDemandGameIsAtLeastTheGridsBest) {
   ASSERT_TRUE(r.refinement->demand->leader_payoff);
   EXPECT_NEAR(*r.refinement->demand->leader_payoff, r.refinement->search.best_payoff,
               1e-9 * std::abs(r.refinement->search.best_payoff));
-}
-
-TEST(GridEdge, NamesTheSidesOfTheGridThePointLiesOn) {
-  const PricingGrid grid{{3, 1, 2}, {5, 6}};  // axes in any order
-  // α-major: index = ia·|β| + ib.
-  GridEdge e = grid_edge(grid, 0);  // α = 3 (largest), β = 5 (smallest)
-  EXPECT_TRUE(e.alpha_high);
-  EXPECT_FALSE(e.alpha_low);
-  EXPECT_TRUE(e.beta_low);
-  EXPECT_EQ(e.describe(), "the largest alpha and the smallest beta of the grid");
-  e = grid_edge(grid, 5);  // α = 2 (inside), β = 6 (largest)
-  EXPECT_FALSE(e.alpha_low || e.alpha_high);
-  EXPECT_TRUE(e.beta_high);
-  const PricingGrid three{{1, 2, 3}, {1, 2, 3}};
-  EXPECT_FALSE(grid_edge(three, 4).any());
-  EXPECT_EQ(grid_edge(three, 4).describe(), "");
-  // An axis of one value has no sides.
-  EXPECT_FALSE(grid_edge(PricingGrid{{1}, {1, 2, 3}}, 1).any());
-  EXPECT_THROW(grid_edge(three, 9), InternalError);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "smg/leader/pricing_search.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 #include "smg/leader/leader_payoff.hpp"
@@ -58,6 +59,10 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
+}
+
+PricingGridEdge best_on_grid_edge(const PricingSearchResult& result) {
+  return grid_edge(result.grid, result.best_index);
 }
 
 }  // namespace smg

@@ -6,9 +6,11 @@
 #include <cstddef>
 #include <functional>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "smg/demand_game/demand_game_solver.hpp"
+#include "smg/leader/grid_edge.hpp"
 
 namespace smg {
 
@@ -39,6 +41,9 @@ struct PricingSearchResult {
 
   const PricingGridPoint& best() const { return grid[best_index]; }
 };
+
+/// Where the best point lies on the grid (leader/grid_edge.hpp).
+PricingGridEdge best_on_grid_edge(const PricingSearchResult& result);
 
 /// Throws smg::Error if the scenario has no leader costs or a grid value is invalid.
 PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSolver& solver, const PricingGrid& grid,

@@ -1,0 +1,155 @@
+#include "smg/storage_game/tracked_users.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <tuple>
+
+#include "smg/model/error.hpp"
+#include "smg/storage_game/lattice_evaluation.hpp"
+
+namespace smg {
+namespace {
+
+/// The actions (d, c) of the states of class i that tracking may record, per checkpoint: per
+/// stage, every storage level at one level (bounded by the level with the most actions).
+double traced_actions(const StorageGame& game, std::size_t i) {
+  double actions = 0;
+  for (int t = 0; t < game.stages(); ++t) {
+    int most = 0;
+    for (int l = 0; l < game.levels(); ++l) {
+      int at_l = 0;
+      for (int b = 0; b < game.storage_levels(i); ++b) at_l += game.action_count(i, t, l, b);
+      most = std::max(most, at_l);
+    }
+    actions += most;
+  }
+  return actions;
+}
+
+}  // namespace
+
+std::vector<std::size_t> storage_classes(const StorageGame& game, const Population& users) {
+  SMG_CHECK_EQ(users.size(), game.users());
+  using Key = std::tuple<std::int32_t, std::int32_t, std::int32_t, std::int32_t, std::int32_t, std::int32_t>;
+  std::map<Key, std::size_t> seen;
+  std::vector<std::size_t> out(game.classes());
+  for (std::size_t i = 0; i < game.classes(); ++i) {
+    const std::size_t u = game.first_user(i);
+    const Key key{game.dmin(i),
+                  game.dmax(i),
+                  game.bmax(i),
+                  game.cmax(i),
+                  game.initial_storage(i),
+                  users.utility_index.empty() ? -1 : users.utility_index[u]};
+    out[i] = seen.emplace(key, seen.size()).first->second;
+  }
+  return out;
+}
+
+std::vector<TrackedState> tracked_states(const StorageGame& game, const std::vector<std::size_t>& classes) {
+  const std::vector<double> reach = game.chain().reach_probabilities();
+  const int L = game.levels();
+  std::vector<int> likeliest(static_cast<std::size_t>(game.stages()), 0);
+  for (int t = 0; t < game.stages(); ++t)
+    for (int l = 1; l < L; ++l)
+      if (reach[static_cast<std::size_t>(t * L + l)] > reach[static_cast<std::size_t>(t * L + likeliest[t])])
+        likeliest[t] = l;
+  std::vector<TrackedState> out;
+  for (std::size_t i : classes) {
+    SMG_CHECK_LT(i, game.classes());
+    for (int t = 0; t < game.stages(); ++t)
+      for (int b = 0; b < game.storage_levels(i); ++b) out.push_back({i, t, likeliest[t], b});
+  }
+  return out;
+}
+
+std::vector<std::size_t> candidate_classes(const StorageGame& game, const Population& users, std::size_t checkpoints,
+                                           std::size_t budget) {
+  const std::vector<std::size_t> cls = storage_classes(game, users);
+  const std::size_t classes = cls.empty() ? 0 : *std::max_element(cls.begin(), cls.end()) + 1;
+  std::vector<std::vector<std::size_t>> members(classes);
+  std::vector<double> cost(classes, 0.0);  // numbers recorded per game class of the storage class
+  for (std::size_t i = 0; i < game.classes(); ++i) {
+    if (members[cls[i]].empty()) cost[cls[i]] = static_cast<double>(checkpoints) * traced_actions(game, i);
+    members[cls[i]].push_back(i);
+  }
+  double all = 0;
+  for (std::size_t c = 0; c < classes; ++c) all += cost[c] * static_cast<double>(members[c].size());
+  if (all <= static_cast<double>(budget)) {
+    std::vector<std::size_t> every(game.classes());
+    for (std::size_t i = 0; i < game.classes(); ++i) every[i] = i;
+    return every;
+  }
+  // Each storage class gets an equal share of the budget (at least one class), its classes
+  // evenly spread.
+  std::vector<std::size_t> out;
+  for (std::size_t c = 0; c < classes; ++c) {
+    const double share = static_cast<double>(budget) / static_cast<double>(classes);
+    const std::size_t m = members[c].size();
+    const auto take = std::clamp<std::size_t>(static_cast<std::size_t>(share / cost[c]), 1, m);
+    for (std::size_t k = 0; k < take; ++k) out.push_back(members[c][take == 1 ? 0 : k * (m - 1) / (take - 1)]);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+double trace_change(const ActionTrace& trace) {
+  double length = 0;
+  for (std::size_t c = 1; c < trace.probabilities.size(); ++c) {
+    double tv = 0;
+    for (std::size_t a = 0; a < trace.actions.size(); ++a)
+      tv += std::abs(trace.probabilities[c][a] - trace.probabilities[c - 1][a]);
+    length += tv / 2;
+  }
+  return length;
+}
+
+std::vector<std::pair<std::size_t, double>> policy_changes(const StorageGame& game,
+                                                           const FictitiousPlayResult& result) {
+  std::map<std::size_t, std::pair<double, double>> sums;  // class → (Σ weight·change, Σ weight)
+  std::map<std::size_t, std::vector<double>> reach;       // class → Pr(t, l, b) under the final policy
+  const int L = game.levels();
+  for (const ActionTrace& trace : result.traces) {
+    const TrackedState& s = trace.state;
+    auto it = reach.find(s.class_index);
+    if (it == reach.end())
+      it = reach.emplace(s.class_index, storage_distribution(game, result.policy, s.class_index)).first;
+    const double w =
+        it->second[static_cast<std::size_t>((s.t * L + s.level) * game.storage_levels(s.class_index) + s.b)];
+    auto& [weighted, weight] = sums[s.class_index];
+    weighted += w * trace_change(trace);
+    weight += w;
+  }
+  std::vector<std::pair<std::size_t, double>> out;
+  for (const auto& [i, sw] : sums) out.emplace_back(i, sw.second > 0 ? sw.first / sw.second : 0.0);
+  return out;
+}
+
+std::vector<std::size_t> most_changed_classes(const StorageGame& game, const Population& users,
+                                              const FictitiousPlayResult& result, std::size_t count) {
+  std::vector<std::pair<std::size_t, double>> change = policy_changes(game, result);
+  // The most changed first; ties to the lower class.
+  std::stable_sort(change.begin(), change.end(), [](const auto& x, const auto& y) { return x.second > y.second; });
+  const std::vector<std::size_t> cls = storage_classes(game, users);
+  std::vector<std::size_t> out;
+  std::vector<char> storage_class_seen(game.classes(), 0);
+  for (const auto& [i, value] : change)
+    if (out.size() < count && !storage_class_seen[cls[i]]) {
+      storage_class_seen[cls[i]] = 1;
+      out.push_back(i);
+    }
+  for (const auto& [i, value] : change)
+    if (out.size() < count && std::find(out.begin(), out.end(), i) == out.end()) out.push_back(i);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+void keep_traces(FictitiousPlayResult& result, const std::vector<std::size_t>& keep) {
+  std::erase_if(result.traces, [&](const ActionTrace& trace) {
+    return std::find(keep.begin(), keep.end(), trace.state.class_index) == keep.end();
+  });
+}
+
+}  // namespace smg
