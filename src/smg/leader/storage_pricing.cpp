@@ -1,9 +1,9 @@
 #include "smg/leader/storage_pricing.hpp"
 
 #include <chrono>
-#include <exception>
 
 #include "smg/model/error.hpp"
+#include "smg/util/parallel.hpp"
 
 namespace smg {
 namespace {
@@ -110,21 +110,16 @@ StoragePricingResult search_storage_pricing(const Scenario& scenario, const Pric
   // Then column by column, the rows in parallel: (i, j) from (i, j − 1).
   const auto rows = static_cast<std::int64_t>(A);
   for (std::size_t ib = 1; ib < B; ++ib) {
-    std::vector<std::exception_ptr> errors(A);
+    ParallelErrors errors;
 #pragma omp parallel for schedule(dynamic) if (rows > 1)
-    for (std::int64_t i = 0; i < rows; ++i) {
-      const auto ia = static_cast<std::size_t>(i);
-      try {
+    for (std::int64_t i = 0; i < rows; ++i)
+      errors.run([&, ia = static_cast<std::size_t>(i)] {
         const StorageEquilibrium* from = options.warm_start ? &row[ia] : nullptr;
         StorageEquilibrium eq =
             solve_storage_equilibrium(scenario, rule_at(ia, ib), options, from ? &from->learning : nullptr);
         row[ia] = std::move(eq);
-      } catch (...) {
-        errors[ia] = std::current_exception();
-      }
-    }
-    for (const std::exception_ptr& e : errors)
-      if (e) std::rethrow_exception(e);
+      });
+    errors.rethrow();
     for (std::size_t ia = 0; ia < A; ++ia)
       record(ia * B + ib, row[ia], options.warm_start ? std::optional<std::size_t>(ia * B + ib - 1) : std::nullopt);
     if (progress) progress(solved, points, r.grid[*best]);
