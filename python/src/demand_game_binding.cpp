@@ -10,7 +10,9 @@
 #include "bindings.hpp"
 #include "progress.hpp"
 #include "settings.hpp"
+#include "smg/demand_game/lifting.hpp"
 #include "smg/io/metadata.hpp"
+#include "smg/io/price_files.hpp"
 #include "smg/io/solution_files.hpp"
 
 namespace smg::python {
@@ -256,7 +258,7 @@ void bind_demand_game(py::module_& m) {
           "save",
           [](const Pricing& p, const std::filesystem::path& dir) {
             py::gil_scoped_release release;
-            write_pricing_files(dir, *p.scenario, p.data->search, price_metadata(*p.scenario, *p.data));
+            write_price_files(dir, *p.scenario, *p.data, price_metadata(*p.scenario, *p.data));
           },
           py::arg("dir"), "Writes the files of `smg price --out DIR`: price.json, grid.csv.")
       .def("__repr__", [price_data](py::handle self) {
@@ -279,6 +281,16 @@ void bind_demand_game(py::module_& m) {
         "price",
         [](std::shared_ptr<const Scenario> scenario, py::object progress, const py::kwargs& kwargs) {
           const app::PriceSettings settings = price_fields().from_kwargs(kwargs, "price");
+          // smg.PriceResult is the demand game's grid; the storage game's pricing (FP + MDP at
+          // every point, docs/pricing.md) is smg price's only, for now.
+          if (scenario->leader) try {
+              app::require_demand_game(*scenario);
+            } catch (const Error& e) {
+              throw Error(
+                  fmt::format("smg.price covers the demand game G2 only; this scenario needs the storage "
+                              "game G1, priced by the command `smg price` ({})",
+                              e.what()));
+            }
           auto r = std::make_shared<const P>(run_job(std::move(progress), [&](const app::ProgressCallback& callback) {
             return app::price(*scenario, settings, callback);
           }));

@@ -50,30 +50,10 @@ void add_learn_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "learn", "Learn the storage game's equilibrium by fictitious play with MDP best responses (docs/model.md 4.6)");
   cmd->add_option("FILE", args->file, "Scenario file (TOML)")->required();
-  add_setting(*cmd, "iterations", s.iterations, "FP iterations K (default 1000)");
   add_setting(
       *cmd, "seed", s.seed,
       "Seed of the sampled episodes and of Monte Carlo evaluation (default: the scenario's [solver] seed, else 1)");
-  add_setting(*cmd, "variant", s.variant,
-              "sampled (one sampled episode per iteration, default) or expected (exact E[D_-i])")
-      ->check(CLI::IsMember({"sampled", "expected"}));
-  add_setting(*cmd, "checkpoint_every", s.checkpoint_every,
-              "NashConv every k iterations; 0 log-spaced; default: every iteration if the path tree has <= 10^4 "
-              "nodes, else log-spaced");
-  add_setting(*cmd, "nashconv", s.nashconv,
-              "Best responses for NashConv: auto (default), tree (exact, history-dependent), markov (MDP), none")
-      ->check(CLI::IsMember({"auto", "tree", "markov", "none"}));
-  add_setting(*cmd, "node_limit", s.node_limit, "Largest path tree evaluated exactly (default 1000000)");
-  add_setting(*cmd, "samples", s.samples,
-              "Monte Carlo paths when the tree is too large: 0 (default) as many as --relative-error needs, at most "
-              "--max-samples; N >= 2 exactly N");
-  add_setting(*cmd, "relative_error", s.relative_error,
-              "Target of the chosen path count: standard errors of U and of the users' mean value at most this "
-              "fraction of them (default 0.001)");
-  add_setting(*cmd, "max_samples", s.max_samples,
-              "Cap of the chosen path count: 0 (default) K paths (the learning's cost), at least 128");
-  add_setting(*cmd, "policy_step_exponent", s.policy_step_exponent, "rho in alpha_k = k^-rho, in (0.5, 1] (default 1)");
-  add_setting(*cmd, "belief_step_exponent", s.belief_step_exponent, "rho in beta_k = k^-rho, in (0.5, 1] (default 1)");
+  add_learn_flags(*cmd, s);
   add_setting(*cmd, "track_users", args->track_users,
               "Users whose classes' action probabilities are recorded, e.g. 1,241,300 (default: the classes whose "
               "policy changes the most, every storage class among them)");

@@ -10,8 +10,15 @@
 #include <vector>
 
 #include "smg/demand_game/demand_game_solver.hpp"
+#include "smg/leader/grid_edge.hpp"
 
 namespace smg {
+
+struct PricingGridPoint {
+  double alpha = 0, beta = 0;
+  double leader_payoff = 0;
+  std::optional<double> ne_gap;  ///< when the point was solved with profiles
+};
 
 struct PricingSearchOptions {
   /// Lower-level solver. With the potential maximiser the grid is solved for totals only
@@ -20,14 +27,9 @@ struct PricingSearchOptions {
   /// Re-solve the best point with full profiles so that it carries its NE-gap certificate.
   /// Default true.
   bool certify_best = true;
-  /// Called after each grid point with (points done, points in all). Default: none.
-  std::function<void(std::size_t, std::size_t)> progress;
-};
-
-struct PricingGridPoint {
-  double alpha = 0, beta = 0;
-  double leader_payoff = 0;
-  std::optional<double> ne_gap;  ///< when the point was solved with profiles
+  /// Called after each grid point with (points done, points in all, the best point so far).
+  /// Default: none.
+  std::function<void(std::size_t, std::size_t, const PricingGridPoint&)> progress;
 };
 
 struct PricingSearchResult {
@@ -40,20 +42,7 @@ struct PricingSearchResult {
   const PricingGridPoint& best() const { return grid[best_index]; }
 };
 
-/// Which edges of the grid the best point lies on: the smallest or largest α (β) of an axis
-/// with more than one value. There the grid's best may not be the leader's best price; the
-/// grid should reach beyond it.
-struct PricingGridEdge {
-  bool alpha_low = false, alpha_high = false, beta_low = false, beta_high = false;
-  double alpha = 0, beta = 0;  ///< the best point
-
-  bool any() const { return alpha_low || alpha_high || beta_low || beta_high; }
-  /// "alpha_min", "alpha_max", "beta_min", "beta_max", those that hold, in this order.
-  std::vector<std::string> names() const;
-  /// In words, e.g. "the largest α (21) and the smallest β (19)"; "" when none.
-  std::string describe() const;
-};
-
+/// Where the best point lies on the grid (leader/grid_edge.hpp).
 PricingGridEdge best_on_grid_edge(const PricingSearchResult& result);
 
 /// Throws smg::Error if the scenario has no leader costs or a grid value is invalid.

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "smg/model/error.hpp"
+#include "smg/storage_game/lattice_evaluation.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
 #include "smg/storage_game/stage_kernel.hpp"
@@ -55,6 +56,19 @@ void validate(const StorageGame& game, const FictitiousPlayOptions& o) {
         s.b < 0 || s.b >= game.storage_levels(s.class_index))
       throw Error("tracked", fmt::format("state (class {}, t {}, level {}, b {}) is not a state of the game",
                                          s.class_index + 1, s.t + 1, s.level + 1, s.b));
+  if (!o.initial_policy.probability.empty() && o.initial_policy.probability.size() != game.probabilities())
+    throw SettingsError("initial_policy", fmt::format("has {} probabilities, the game's policies have {}",
+                                                      o.initial_policy.probability.size(), game.probabilities()));
+  const std::size_t beliefs = game.classes() * static_cast<std::size_t>(game.stages() * game.levels());
+  if (!o.initial_beliefs.empty() && o.initial_beliefs.size() != beliefs)
+    throw SettingsError("initial_beliefs", fmt::format("has {} entries, the game has {} (classes × stages × levels)",
+                                                       o.initial_beliefs.size(), beliefs));
+  if (o.nashconv_tolerance && !(*o.nashconv_tolerance > 0 && std::isfinite(*o.nashconv_tolerance)))
+    throw SettingsError("nashconv_tolerance",
+                        fmt::format("value {} is not allowed, must be a finite number > 0", *o.nashconv_tolerance));
+  if (o.nashconv_tolerance && !o.nashconv)
+    throw SettingsError("nashconv_tolerance",
+                        "needs NashConv at the checkpoints; do not combine it with `nashconv=none`");
 }
 
 }  // namespace
@@ -66,6 +80,16 @@ FictitiousPlayVariant parse_fictitious_play_variant(const std::string& name, con
 }
 
 std::string to_string(FictitiousPlayVariant v) { return v == FictitiousPlayVariant::Sampled ? "sampled" : "expected"; }
+
+FictitiousPlayAveraging parse_fictitious_play_averaging(const std::string& name, const std::string& option) {
+  if (name == "per-state") return FictitiousPlayAveraging::PerState;
+  if (name == "reach-weighted") return FictitiousPlayAveraging::ReachWeighted;
+  throw SettingsError(option, fmt::format("\"{}\" is not known, must be per-state or reach-weighted", name));
+}
+
+std::string to_string(FictitiousPlayAveraging a) {
+  return a == FictitiousPlayAveraging::PerState ? "per-state" : "reach-weighted";
+}
 
 std::vector<std::int64_t> fictitious_play_checkpoints(std::int64_t iterations, std::int64_t every) {
   std::vector<std::int64_t> out{0};
@@ -109,6 +133,7 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
 
   FictitiousPlayResult r;
   r.variant = options.variant;
+  r.averaging = options.averaging;
   r.iterations = options.iterations;
   const std::int64_t every = checkpoint_every(game, options);
 
@@ -142,7 +167,7 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
                   game.users(), n, game.probabilities(), static_cast<double>(checkpoints),
                   static_cast<double>(tracked_states)),
       "users", "reduce the distinct users (classes), their storage levels, or the checkpoints (--checkpoint-every)");
-  r.policy = Policy::uniform(game);
+  r.policy = options.initial_policy.probability.empty() ? Policy::uniform(game) : options.initial_policy;
   r.schedule = every == 1 ? "every iteration" : every > 1 ? fmt::format("every {} iterations", every) : "log-spaced";
   r.checkpoints = fictitious_play_checkpoints(options.iterations, every);
   std::vector<TrackedState> tracked = options.tracked.empty() ? default_tracked(game) : options.tracked;
@@ -154,15 +179,20 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
   }
 
   // Beliefs: mean of a uniform distribution over the others' possible totals.
-  double low = 0, high = 0;
-  for (std::size_t i = 0; i < n; ++i) low += game.weight(i) * game.dmin(i), high += game.weight(i) * game.dmax(i);
-  r.beliefs.resize(n * S);
-  for (std::size_t i = 0; i < n; ++i)
-    std::fill_n(r.beliefs.begin() + static_cast<std::ptrdiff_t>(i * S), S,
-                0.5 * ((low - game.dmin(i)) + (high - game.dmax(i))));
+  if (!options.initial_beliefs.empty()) {
+    r.beliefs = options.initial_beliefs;
+  } else {
+    double low = 0, high = 0;
+    for (std::size_t i = 0; i < n; ++i) low += game.weight(i) * game.dmin(i), high += game.weight(i) * game.dmax(i);
+    r.beliefs.resize(n * S);
+    for (std::size_t i = 0; i < n; ++i)
+      std::fill_n(r.beliefs.begin() + static_cast<std::ptrdiff_t>(i * S), S,
+                  0.5 * ((low - game.dmin(i)) + (high - game.dmax(i))));
+  }
 
   double scale = 1;  // the average policy is scale·r.policy.probability
   auto normalise = [&] {
+    if (scale == 1) return;
     for (double& w : r.policy.probability) w *= scale;
     scale = 1;
   };
@@ -178,10 +208,35 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
     const NashConvResult nc = nash_conv(game, r.policy, options.nashconv_options);
     r.nashconv.push_back({k, nc.sum_over_users, nc.mean_per_user, nc.method_name(), nc.certificate});
     r.nashconv_seconds += since(nc_start);
+    r.converged = options.nashconv_tolerance && nc.mean_per_user <= *options.nashconv_tolerance;
   };
   std::size_t next_checkpoint = 0;
+  // Stops at the tolerance: the checkpoints are those done, the last is iteration k.
+  auto stop = [&](std::int64_t k) {
+    r.iterations = k;
+    r.checkpoints.resize(next_checkpoint);
+    normalise();
+    r.seconds = since(start);
+  };
   checkpoint(0);
   ++next_checkpoint;
+  if (r.converged) {
+    stop(0);
+    return r;
+  }
+
+  // Reach-weighted averaging: Pr(e^t = e_l, b^t = b) per state (state_index) under π^k and π̃^k.
+  const bool reach_weighted = options.averaging == FictitiousPlayAveraging::ReachWeighted;
+  std::vector<double> average_reach, best_reach;
+  if (reach_weighted) {
+    average_reach.resize(game.states());
+    best_reach.resize(game.states());
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::vector<double> where = storage_distribution(game, r.policy, i);
+      std::copy(where.begin(), where.end(),
+                average_reach.begin() + static_cast<std::ptrdiff_t>(game.state_index(i, 0, 0, 0)));
+    }
+  }
 
   Rng rng(options.seed);
   PurePolicy best;
@@ -232,8 +287,9 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
           r.beliefs[i * S + s] = (1 - beta) * r.beliefs[i * S + s] + beta * (D - own_demand[i]);
         members.swap(next_members);
       }
-    } else {
-      // E[d_i; e^t = e] under the pure π̃_i by forward propagation of Pr(l, b).
+    }
+    if (options.variant == FictitiousPlayVariant::Expected || reach_weighted) {
+      // E[d_i; e^t = e] (and Pr(l, b)) under the pure π̃_i by forward propagation of Pr(l, b).
       ParallelErrors errors;
 #pragma omp parallel if (classes >= kParallelUsers)
       {
@@ -252,6 +308,7 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
                 double d_mean = 0;
                 for (int b = 0; b < B; ++b) {
                   const double p = joint[static_cast<std::size_t>(l * B + b)];
+                  if (reach_weighted) best_reach[game.state_index(i, t, l, b)] = p;
                   if (p == 0) continue;
                   const int k = best.action[game.state_index(i, t, l, b)];
                   d_mean += p * game.action(i, t, l, b, k).demand;
@@ -267,6 +324,8 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
           });
       }
       errors.rethrow();
+    }
+    if (options.variant == FictitiousPlayVariant::Expected) {
       std::fill(total.begin(), total.end(), 0.0);
       for (std::size_t i = 0; i < n; ++i)
         for (std::size_t s = 0; s < S; ++s) total[s] += game.weight(i) * own[i * S + s];
@@ -275,25 +334,51 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
           if (reach[s] > 0)
             r.beliefs[i * S + s] = (1 - beta) * r.beliefs[i * S + s] + beta * (total[s] - own[i * S + s]) / reach[s];
     }
-    // π^{k+1} = (1 − α)·π^k + α·π̃^k, kept as π = scale·w: shrinking every state is one
-    // multiplication of `scale`, so an iteration touches one weight per state, not every action.
-    scale *= 1 - alpha;
-    const double add = alpha / scale;
+    if (reach_weighted) {
+      // π^{k+1}(s) = [(1 − α)·μ^k(s)·π^k(s) + α·μ̃^k(s)·π̃^k(s)] / μ^{k+1}(s), μ^{k+1} = (1 − α)·μ^k + α·μ̃^k:
+      // the behaviour policy that plays like the mixture (1 − α)·π^k + α·π̃^k of whole strategies.
+      // A state neither reaches keeps the per-state average.
 #pragma omp parallel for schedule(static) if (classes >= kParallelUsers)
-    for (std::int64_t ii = 0; ii < classes; ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
-      for (int t = 0; t < T; ++t)
-        for (int l = 0; l < L; ++l)
-          for (int b = 0; b < game.storage_levels(i); ++b)
-            r.policy.probability[game.probability_index(i, t, l, b) +
-                                 static_cast<std::size_t>(best.action[game.state_index(i, t, l, b)])] += add;
+      for (std::int64_t ii = 0; ii < classes; ++ii) {
+        const auto i = static_cast<std::size_t>(ii);
+        for (int t = 0; t < T; ++t)
+          for (int l = 0; l < L; ++l)
+            for (int b = 0; b < game.storage_levels(i); ++b) {
+              const std::size_t s = game.state_index(i, t, l, b);
+              const double old_weight = (1 - alpha) * average_reach[s], new_weight = alpha * best_reach[s];
+              const double total_weight = old_weight + new_weight;
+              const double keep = total_weight > 0 ? old_weight / total_weight : 1 - alpha;
+              double* pi = r.policy.probability.data() + game.probability_index(i, t, l, b);
+              for (int a = 0; a < game.action_count(i, t, l, b); ++a) pi[a] *= keep;
+              pi[best.action[s]] += 1 - keep;
+              average_reach[s] = total_weight;
+            }
+      }
+    } else {
+      // π^{k+1} = (1 − α)·π^k + α·π̃^k, kept as π = scale·w: shrinking every state is one
+      // multiplication of `scale`, so an iteration touches one weight per state, not every action.
+      scale *= 1 - alpha;
+      const double add = alpha / scale;
+#pragma omp parallel for schedule(static) if (classes >= kParallelUsers)
+      for (std::int64_t ii = 0; ii < classes; ++ii) {
+        const auto i = static_cast<std::size_t>(ii);
+        for (int t = 0; t < T; ++t)
+          for (int l = 0; l < L; ++l)
+            for (int b = 0; b < game.storage_levels(i); ++b)
+              r.policy.probability[game.probability_index(i, t, l, b) +
+                                   static_cast<std::size_t>(best.action[game.state_index(i, t, l, b)])] += add;
+      }
+      if (scale < 1e-100) normalise();
     }
-    if (scale < 1e-100) normalise();
     if (next_checkpoint < r.checkpoints.size() && r.checkpoints[next_checkpoint] == k) {
       checkpoint(k);
       ++next_checkpoint;
     }
     if (options.progress) options.progress(static_cast<std::size_t>(k), static_cast<std::size_t>(options.iterations));
+    if (r.converged) {
+      stop(k);
+      return r;
+    }
     if (k == options.iterations) break;
   }
   normalise();
