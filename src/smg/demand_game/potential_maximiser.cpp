@@ -146,13 +146,16 @@ PotentialMaximiser::Bounds PotentialMaximiser::bound(Slope s, double y) const {
     if (hi == lo || m == 0) continue;
     const auto [top, low, p, q] = split_class<false>(c, s, y);
     if (top == lo) continue;
+    auto exact = [&] {
+      Count k;
+      count_class<false>(c, s, y, k);
+      out.lower += k.units;
+      out.upper += k.units;
+    };
     const double band = static_cast<double>(q - p);
     const double levels = top - low - 2;
     if (c.theta_prefix.empty() || band == 0 || std::min(levels * std::log2(band + 1), band) <= kExactBandSteps) {
-      Count exact;
-      count_class<false>(c, s, y, exact);
-      out.lower += exact.units;
-      out.upper += exact.units;
+      exact();
       continue;
     }
     // Band user j demands d_j ∈ [low + 1, top − 1]. With r_j = (θ_j − y)/a, the exact count
@@ -165,6 +168,10 @@ PotentialMaximiser::Bounds PotentialMaximiser::bound(Slope s, double y) const {
     const long double err = 1e-9L * (c.theta_abs_sum + n * std::abs(y)) / a + 1;
     const long double lower = std::max(r - n * (1 + e) - err, n * (low + 1));
     const long double upper = std::min(r + n * e + err, n * (top - 1));
+    if (!(lower <= upper)) {  // NaN where a is too small for the bound to mean anything
+      exact();
+      continue;
+    }
     const std::int64_t fixed = static_cast<std::int64_t>(p) * (top - lo) +
                                static_cast<std::int64_t>(m - q) * (low - lo) - static_cast<std::int64_t>(q - p) * lo;
     out.lower += fixed + static_cast<std::int64_t>(std::ceil(lower));
