@@ -4,6 +4,8 @@
 
 #include <filesystem>
 
+#include <nlohmann/json.hpp>
+
 #include "cli_runner.hpp"
 
 namespace smg::testing {
@@ -56,7 +58,8 @@ TEST(Interrupt, ATerminatedRunLeavesTheEarlierOutputAndNoTemporaryFiles) {
   write_text(dir / "r" / "index.html", "an earlier report");
   TempDir script;
   write_text(script / "run.sh", "'" + std::string(SMG_BINARY) + "' report " +
-                                    quote(source_path("scenarios/example3_3_users.toml")) + " --out " + quote(dir / "r") +
+                                    quote(source_path("scenarios/example3_3_users.toml")) + " --out " +
+                                    quote(dir / "r") +
                                     " --learn-iterations 1000000 --quiet & pid=$!\nsleep 2\nkill -TERM $pid\n"
                                     "wait $pid\necho \"exit $?\"\n");
   const CliResult r = run_command("sh " + quote(script / "run.sh"));
@@ -78,8 +81,9 @@ TEST(Progress, IsShownOffATerminalOnlyWhenAskedFor) {
   EXPECT_EQ(asked.out, quiet.out);
 }
 
-// Work that would run for hours is refused before it starts, with the estimate and the limit.
-TEST(WorkGuard, HugeGridsAndDemandRangesAreRefusedBeforeStarting) {
+// Work that would run for hours is refused before it starts, with the estimate and the limit;
+// wide demand ranges no longer are such work (the maximiser's cost does not grow with them).
+TEST(WorkGuard, HugeGridsAreRefusedBeforeStartingHugeDemandRangesSolved) {
   TempDir dir;
   const std::string example = quote(source_path("scenarios/example2_50_users.toml"));
   const CliResult grid =
@@ -88,13 +92,13 @@ TEST(WorkGuard, HugeGridsAndDemandRangesAreRefusedBeforeStarting) {
   EXPECT_NE(grid.err.find("10000 × 10000 = 100000000 grid points need about"), std::string::npos) << grid.err;
   EXPECT_NE(grid.err.find("more than the limit of 1e+11"), std::string::npos) << grid.err;
   write_text(dir / "wide.toml", kChain + "[[users]]\ncount = 50\ntheta = 1e3\ndmax = 536_870_911\n");
-  const CliResult wide = run_smg("solve " + quote(dir / "wide.toml") + " --out " + quote(dir / "out"));
-  EXPECT_EQ(wide.exit_code, 1);
-  EXPECT_NE(wide.err.find("users: solving the demand game for 50 users with 26843545550 demand units"),
-            std::string::npos)
-      << wide.err;
-  EXPECT_TRUE(wide.out.empty());
   EXPECT_FALSE(fs::exists(dir / "out"));
+  // 50 users with D = {0..536870911} each (2.7·10^10 units): solved, with its certificate.
+  const CliResult wide = run_smg("solve " + quote(dir / "wide.toml") + " --format json --out " + quote(dir / "out"));
+  ASSERT_EQ(wide.exit_code, 0) << wide.err;
+  const auto doc = nlohmann::json::parse(wide.out);
+  EXPECT_EQ(doc["ne_gap"], 0.0);
+  EXPECT_TRUE(fs::exists(dir / "out" / "summary.json"));
 }
 
 // Under a 1 GB address-space limit (ulimit -v), inputs that need more are refused with
