@@ -94,6 +94,21 @@ void price_demand_game(const Scenario& scenario, const PriceSettings& settings, 
   result.refinement = std::move(r);
 }
 
+/// The history-tree NashConv of `eq`'s policy (a certificate) when its checkpoints' class is
+/// not one (the Markov MDP) and the path tree has at most the node limit.
+void certify(const Scenario& scenario, const StoragePricingOptions& options, const ProgressCallback& progress,
+             StorageEquilibrium& eq) {
+  if (eq.learning.nashconv.empty() || eq.learning.nashconv.back().certificate) return;
+  const StorageGame game = storage_game_at(scenario, eq.pricing);
+  NashConvOptions tree;
+  tree.best_response = BestResponseClass::HistoryTree;
+  tree.node_limit = options.learning.nashconv_options.node_limit;
+  if (game.tree_nodes(tree.node_limit + 1) > tree.node_limit) return;
+  phase(progress, fmt::format("certifying the answer (α = {:g}, β = {:g}) by the history-tree NashConv",
+                              eq.pricing.alpha, eq.pricing.beta));
+  eq.tree_certificate = nash_conv(game, eq.learning.policy, tree);
+}
+
 /// Pricing against the storage game G1 by FP + MDP at every point (and its refinement).
 void price_storage_game(const Scenario& scenario, const PriceSettings& settings, const RefinementOptions& refine,
                         const ProgressCallback& progress, PriceResult& result) {
@@ -115,6 +130,7 @@ void price_storage_game(const Scenario& scenario, const PriceSettings& settings,
     };
   result.storage = search_storage_pricing(scenario, result.grid, options, report);
   result.edge = grid_edge(result.storage->grid, result.storage->best_index);
+  certify(scenario, options, progress, result.storage->best);
   if (refine.method == RefinementMethod::None) return;
 
   // Every evaluation starts from the best grid point's equilibrium, so that U is a function
@@ -136,7 +152,12 @@ void price_storage_game(const Scenario& scenario, const PriceSettings& settings,
       refine_with_progress(from.pricing, result.storage->best_point().leader_payoff, objective, refine, progress),
       {},
       {}};
-  r.storage = r.search.improved ? std::move(*best) : from;
+  if (r.search.improved) {
+    r.storage = std::move(*best);
+    certify(scenario, options, progress, *r.storage);
+  } else {
+    r.storage = from;
+  }
   result.refinement = std::move(r);
 }
 
@@ -163,6 +184,8 @@ void PriceSettings::validate() const {
   learn.validate();
   if (learn.nashconv == "none")
     throw SettingsError("nashconv", "none is not allowed here: each grid point stops at a NashConv tolerance");
+  if (warm_step_offset < 0)
+    throw SettingsError("warm_step_offset", fmt::format("value {} is not allowed, must be ≥ 0", warm_step_offset));
   if (!(std::isfinite(nashconv_tolerance) && nashconv_tolerance > 0))
     throw SettingsError("nashconv_tolerance",
                         fmt::format("value {} is not allowed, must be a finite number > 0", nashconv_tolerance));
@@ -229,6 +252,7 @@ StoragePricingOptions PriceSettings::storage_options(const Scenario& scenario) c
   o.learning.nashconv_tolerance = nashconv_tolerance;
   o.evaluation = l.evaluation_options(o.learning.seed);
   o.warm_start = warm_start;
+  o.warm_step_offset = warm_step_offset;
   return o;
 }
 

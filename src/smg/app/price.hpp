@@ -43,6 +43,9 @@ struct PriceSettings {
   double nashconv_tolerance = 1e-4;
   /// Start each point from its neighbour's policy and beliefs (default true); false: uniform.
   bool warm_start = true;
+  /// A warm-started point's FP steps as if this many iterations had been run (≥ 0): its first
+  /// steps keep most of the neighbour's policy (docs/pricing.md).
+  std::int64_t warm_step_offset = 0;
   /// Continuous refinement of the best grid point: "none" (default), "nelder-mead", "bobyqa"
   /// or "sbplx" (NLopt's LN_NELDERMEAD, LN_BOBYQA, LN_SBPLX).
   std::string refine = "none";

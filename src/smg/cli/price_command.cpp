@@ -70,6 +70,8 @@ void add_price_command(CLI::App& app) {
               "Storage game: each point's FP stops at NashConv (mean per user) <= this (default 1e-4)");
   add_setting(*cmd, "warm_start", s.warm_start,
               "Storage game: start each point from its neighbour's policy and beliefs (default true)");
+  add_setting(*cmd, "warm_step_offset", s.warm_step_offset,
+              "Storage game: a warm-started point's FP steps as if this many iterations had been run (default 0)");
   add_setting(*cmd, "refine", s.refine,
               "Refine the best grid point continuously: none (default), nelder-mead, bobyqa, sbplx (NLopt)")
       ->check(CLI::IsMember({"none", "nelder-mead", "bobyqa", "sbplx"}));

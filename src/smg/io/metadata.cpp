@@ -62,6 +62,7 @@ Json price_metadata(const Scenario& scenario, const app::PriceResult& result) {
     options["learning"] = learning_options_json(o.learning);
     options["learning"]["nashconv_tolerance"] = o.learning.nashconv_tolerance.value_or(0);
     options["learning"]["warm_start"] = o.warm_start;
+    options["learning"]["warm_step_offset"] = o.warm_step_offset;
     options["evaluation"] = evaluation_options_json(o.evaluation);
   } else {
     options.update(lower_level_options_json(result.lower));

@@ -56,6 +56,14 @@ Json equilibrium_json(const Scenario& scenario, const StorageEquilibrium& eq) {
   j["nashconv_sum"] = reported.sum_over_users;
   j["nashconv_method"] = nc.method;
   j["certificate"] = nc.certificate;
+  if (eq.tree_certificate) {
+    const NashConvResult& tree = *eq.tree_certificate;
+    const ReportedNashConv t = reported_nashconv(tree.sum_over_users, tree.mean_per_user);
+    j["tree_certificate"] = Json{{"nashconv_mean", t.mean_per_user},
+                                 {"nashconv_sum", t.sum_over_users},
+                                 {"nashconv_method", tree.method_name()},
+                                 {"certificate", tree.certificate}};
+  }
   j["iterations"] = eq.learning.iterations;
   j["converged"] = eq.learning.converged;
   j["stages"] = expected_stages_json(scenario, eq.evaluation);
@@ -69,9 +77,15 @@ std::string payoff_text(double u, const std::optional<double>& standard_error) {
 
 std::string equilibrium_line(const StorageEquilibrium& eq) {
   const NashConvPoint& nc = eq.learning.nashconv.back();
-  return fmt::format("NashConv {:.3g} per user ({}), {} FP iterations{}",
-                     reported_nashconv(nc.sum_over_users, nc.mean_per_user).mean_per_user, nc.method,
-                     eq.learning.iterations, eq.learning.converged ? "" : ", NOT at the tolerance");
+  std::string out = fmt::format("NashConv {:.3g} per user ({}), {} FP iterations{}",
+                                reported_nashconv(nc.sum_over_users, nc.mean_per_user).mean_per_user, nc.method,
+                                eq.learning.iterations, eq.learning.converged ? "" : ", NOT at the tolerance");
+  if (eq.tree_certificate)
+    out += fmt::format(
+        "; certificate: NashConv {:.3g} per user ({})",
+        reported_nashconv(eq.tree_certificate->sum_over_users, eq.tree_certificate->mean_per_user).mean_per_user,
+        eq.tree_certificate->method_name());
+  return out;
 }
 
 Json refinement_json(const Scenario& scenario, const app::PriceRefinement& r) {

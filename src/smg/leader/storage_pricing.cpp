@@ -56,8 +56,9 @@ StorageEquilibrium solve_storage_equilibrium(const Scenario& scenario, const Pri
   if (warm) {
     learning.initial_policy = warm->policy;
     learning.initial_beliefs = warm->beliefs;
+    learning.step_offset = options.warm_step_offset;
   }
-  StorageEquilibrium eq{pricing, fictitious_play(game, learning), {}};
+  StorageEquilibrium eq{pricing, fictitious_play(game, learning), {}, {}};
   eq.evaluation = evaluate_profile(game, eq.learning.policy, options.evaluation);
   return eq;
 }

@@ -22,6 +22,7 @@
 #include "smg/model/scenario.hpp"
 #include "smg/storage_game/evaluation.hpp"
 #include "smg/storage_game/fictitious_play.hpp"
+#include "smg/storage_game/nash_conv.hpp"
 
 namespace smg {
 
@@ -35,6 +36,9 @@ struct StoragePricingOptions {
   EvaluationOptions evaluation;
   /// Warm-start each point from its neighbour's policy and beliefs (default true).
   bool warm_start = true;
+  /// A warm-started point's FP steps as if this many iterations had been run
+  /// (FictitiousPlayOptions::step_offset; ≥ 0, default 0); cold points start at 0.
+  std::int64_t warm_step_offset = 0;
 };
 
 /// One lower-level solve: the learned equilibrium at one price rule and its evaluation.
@@ -42,6 +46,9 @@ struct StorageEquilibrium {
   PricingRule pricing;
   FictitiousPlayResult learning;  ///< policy, beliefs, NashConv at the checkpoints
   ProfileEvaluation evaluation;   ///< U (exact or Monte Carlo), expected demand and price per stage
+  /// The history-tree NashConv of the policy when its checkpoints' class is not a certificate
+  /// (the Markov MDP) and the tree fits: set for the answer by app::price.
+  std::optional<NashConvResult> tree_certificate;
 
   double leader_payoff() const { return evaluation.leader_payoff.value_or(0); }
   /// NashConv (mean per user) at the last checkpoint.

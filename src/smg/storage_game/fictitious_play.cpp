@@ -51,6 +51,8 @@ void validate(const StorageGame& game, const FictitiousPlayOptions& o) {
           name,
           fmt::format("value {} is not allowed; steps k^−ρ need ρ in (0.5, 1] so that Σ steps = ∞ and Σ steps² < ∞",
                       rho));
+  if (o.step_offset < 0)
+    throw SettingsError("step_offset", fmt::format("value {} is not allowed, must be ≥ 0", o.step_offset));
   for (const TrackedState& s : o.tracked)
     if (s.class_index >= game.classes() || s.t < 0 || s.t >= game.stages() || s.level < 0 || s.level >= game.levels() ||
         s.b < 0 || s.b >= game.storage_levels(s.class_index))
@@ -248,8 +250,9 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
   const auto classes = static_cast<std::int64_t>(n);
   for (std::int64_t k = 1;; ++k) {  // k = 1..iterations; ends by the break below (k + 1 may not fit)
     mdp_best_responses(game, r.beliefs, best);
-    const double alpha = std::pow(static_cast<double>(k) + 1, -options.policy_step_exponent);
-    const double beta = std::pow(static_cast<double>(k) + 1, -options.belief_step_exponent);
+    const double step_k = static_cast<double>(k) + 1 + static_cast<double>(options.step_offset);
+    const double alpha = std::pow(step_k, -options.policy_step_exponent);
+    const double beta = std::pow(step_k, -options.belief_step_exponent);
     if (options.variant == FictitiousPlayVariant::Sampled) {
       std::fill(members.begin(), members.end(), 0);
       for (std::size_t i = 0; i < n; ++i) members[game.level_index(i, game.initial_storage(i))] = game.count(i);

@@ -56,6 +56,10 @@ struct FictitiousPlayOptions {
   std::uint64_t seed = 1;                                          ///< episode sampling (default 1)
   double policy_step_exponent = 1;                                 ///< ρα: α_k = k^−ρα (default 1)
   double belief_step_exponent = 1;                                 ///< ρβ: β_k = k^−ρβ (default 1)
+  /// k₀ ≥ 0: iteration k steps by (k + 1 + k₀)^−ρ instead of (k + 1)^−ρ, as if k₀ iterations had
+  /// been run (default 0). A warm start (initial_policy) that is already close uses k₀ > 0 so
+  /// that its first steps do not throw away most of it.
+  std::int64_t step_offset = 0;
   /// Checkpoints (NashConv and tracked probabilities): k > 0 every k iterations; 0
   /// log-spaced (1..10, 20..100, 200..); −1 (default) every iteration when the path tree
   /// has at most 10^4 nodes, else log-spaced. Iteration 0 and the last are always included.

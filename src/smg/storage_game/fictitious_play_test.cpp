@@ -117,6 +117,9 @@ TEST(FictitiousPlay, RejectsBadOptions) {
   o.policy_step_exponent = 1;
   o.tracked = {{3, 0, 0, 0}};
   EXPECT_THROW(fictitious_play(game, o), Error);
+  o.tracked.clear();
+  o.step_offset = -1;
+  EXPECT_THROW(fictitious_play(game, o), SettingsError);
 }
 
 // Example 5, checked independently of the library from docs/model.md 6: against every pure strategy
@@ -263,6 +266,43 @@ TEST(FictitiousPlay, LearnsWithLossyBatteriesAndOwnGeneration) {
     EXPECT_LT(nashconv_at(r, 100), 0.01);
     EXPECT_LT(nashconv_at(r, 1000), 0.002);
     EXPECT_EQ(fictitious_play(game, thousand_iterations(variant, 0.6)).policy.probability, r.policy.probability);
+  }
+}
+
+// A step offset k₀ continues a run: K₁ iterations, then K₂ more from its policy and beliefs
+// with k₀ = K₁, equal K₁ + K₂ iterations in one run (the expected variant draws nothing), for
+// both averages. Without the offset the continuation differs (its first step is 2^−ρ).
+TEST(FictitiousPlay, AStepOffsetContinuesAnEarlierRun) {
+  const StorageGame game(example5_with_batteries());
+  for (FictitiousPlayAveraging averaging :
+       {FictitiousPlayAveraging::PerState, FictitiousPlayAveraging::ReachWeighted}) {
+    SCOPED_TRACE(to_string(averaging));
+    FictitiousPlayOptions o;
+    o.variant = FictitiousPlayVariant::Expected;
+    o.averaging = averaging;
+    o.policy_step_exponent = o.belief_step_exponent = 0.8;
+    o.nashconv = false;
+    o.iterations = 30;
+    const FictitiousPlayResult whole = fictitious_play(game, o);
+    o.iterations = 12;
+    const FictitiousPlayResult first = fictitious_play(game, o);
+    o.iterations = 18;
+    o.initial_policy = first.policy;
+    o.initial_beliefs = first.beliefs;
+    const FictitiousPlayResult restarted = fictitious_play(game, o);
+    o.step_offset = 12;
+    const FictitiousPlayResult continued = fictitious_play(game, o);
+    ASSERT_EQ(continued.policy.probability.size(), whole.policy.probability.size());
+    double policy_gap = 0, restart_gap = 0, belief_gap = 0;
+    for (std::size_t k = 0; k < whole.policy.probability.size(); ++k) {
+      policy_gap = std::max(policy_gap, std::abs(continued.policy.probability[k] - whole.policy.probability[k]));
+      restart_gap = std::max(restart_gap, std::abs(restarted.policy.probability[k] - whole.policy.probability[k]));
+    }
+    for (std::size_t k = 0; k < whole.beliefs.size(); ++k)
+      belief_gap = std::max(belief_gap, std::abs(continued.beliefs[k] - whole.beliefs[k]));
+    EXPECT_LT(policy_gap, 1e-12);
+    EXPECT_LT(belief_gap, 1e-9);
+    EXPECT_GT(restart_gap, 1e-3);
   }
 }
 
