@@ -167,7 +167,8 @@ LearnSettings pricing_learn_settings() {
   LearnSettings s;
   s.variant = "expected";
   s.averaging = "reach-weighted";
-  s.policy_step_exponent = s.belief_step_exponent = 0.8;
+  s.iterations = 20'000;
+  s.policy_step_exponent = s.belief_step_exponent = 0.9;
   s.checkpoint_every = 10;
   return s;
 }
@@ -250,6 +251,13 @@ StoragePricingOptions PriceSettings::storage_options(const Scenario& scenario) c
   StoragePricingOptions o;
   o.learning = l.fictitious_play_options(scenario);
   o.learning.nashconv_tolerance = nashconv_tolerance;
+  // The checkpoints' class: "auto" takes the history tree only while it is about as cheap as
+  // an FP iteration (≤ 10^4 nodes), else the Markov MDP; the answer is then certified by the
+  // tree once, if it fits the node limit (certify above).
+  constexpr std::uint64_t kCheckpointTreeNodes = 10'000;
+  if (o.learning.nashconv_options.best_response == BestResponseClass::Auto &&
+      StorageGame(scenario).tree_nodes(kCheckpointTreeNodes + 1) > kCheckpointTreeNodes)
+    o.learning.nashconv_options.best_response = BestResponseClass::MarkovMdp;
   o.evaluation = l.evaluation_options(o.learning.seed);
   o.warm_start = warm_start;
   o.warm_step_offset = warm_step_offset;

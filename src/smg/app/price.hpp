@@ -25,9 +25,12 @@
 namespace smg::app {
 
 /// The FP + MDP options of `smg price` on the storage game: those of `smg learn` except the
-/// expected variant, reach-weighted averaging, steps k^−0.8 and NashConv every 10 iterations,
+/// expected variant, reach-weighted averaging, steps k^−0.9, a cap of 20,000 iterations per
+/// point and NashConv every 10 iterations,
 /// which reach a NashConv tolerance of 1e-4 per user where the defaults of `smg learn` (the
-/// source's algorithm) stall with storage (docs/pricing.md).
+/// source's algorithm) stall with storage (docs/pricing.md). NashConv `auto` at the
+/// checkpoints: the history tree up to 10^4 nodes, else the Markov MDP (and the answer
+/// certified by the tree when it fits the node limit).
 LearnSettings pricing_learn_settings();
 
 struct PriceSettings {
