@@ -12,6 +12,7 @@ not the compiled smg module), one function per figure, each returning a matplotl
     theta_demand(solve, stage=None)           fip_convergence(fip)
     leader_payoff(price)                      nashconv(learn)
     action_probabilities(learn, states=None)  storage_profile(learn)
+    value_of_storage(price, compare)
 
 and save(figure, directory, name, formats) to write it as the report does (PNG at 200 dpi,
 SVG, PDF; the same input gives the same bytes). A malformed or missing file raises
@@ -21,7 +22,7 @@ scenario's [units] table, read from the metadata of the folder's JSON result.
 As a command (run it with Debian's /usr/bin/python3, which sees python3-matplotlib):
 
     /usr/bin/python3 python/smg/plots.py --out FIGDIR [--solve DIR] [--fip DIR]
-        [--price DIR] [--learn DIR] [--demand-response DIR] [--figures NAME,...]
+        [--price DIR] [--compare-price DIR] [--learn DIR] [--demand-response DIR] [--figures NAME,...]
         [--theta-stage T,OMEGA] [--action-states C:T:LEVEL:B,...] [--formats png,svg,pdf]
 
 Figures (written to FIGDIR/NAME.png, and .svg/.pdf with --formats) and the files each reads:
@@ -41,6 +42,8 @@ Figures (written to FIGDIR/NAME.png, and .svg/.pdf with --formats) and the files
     storage_profile  LEARN/storage_profile.csv (per class with a battery or own generation, t and
                      level: expected state of charge, charge, discharge, losses and their value;
                      written by smg learn --out for such scenarios)
+    value_of_storage PRICE/ and COMPARE/ (grid.csv, price.json of two smg price runs on the same
+                     grid, e.g. a population with and without batteries; --compare-price COMPARE)
 
 Without --figures it draws every figure whose inputs were given (storage_profile only if
 LEARN/storage_profile.csv exists). Exit status: 0 on
@@ -63,12 +66,12 @@ import math
 import tempfile
 
 FIGURES = ["stages", "renewables", "demand_response", "demand_curve", "theta_demand", "fip_convergence",
-           "leader_payoff", "nashconv", "action_probabilities", "storage_profile"]
+           "leader_payoff", "nashconv", "action_probabilities", "storage_profile", "value_of_storage"]
 # The folders each figure needs (command-line options).
 SOURCES_OF = {"stages": ["solve"], "renewables": ["solve"], "demand_response": ["demand_response"],
               "demand_curve": ["demand_response", "solve"], "theta_demand": ["solve"], "fip_convergence": ["fip"],
               "leader_payoff": ["price"], "nashconv": ["learn"], "action_probabilities": ["learn"],
-              "storage_profile": ["learn"]}
+              "storage_profile": ["learn"], "value_of_storage": ["price", "compare_price"]}
 STORAGE_PROFILE_CLASSES = 6  # classes drawn in the storage-profile figure (the first ones)
 FORMATS = ["png", "svg", "pdf"]
 DPI = 200  # PNG resolution; SVG and PDF are vector
@@ -657,12 +660,9 @@ def fip_convergence(fip):
     return fig
 
 
-@_style
-def leader_payoff(price):
-    """U over the (α, β) grid as a heat map, readable at any grid size: the colour bar always,
-    the value in each cell only where it fits, at most 12 tick labels per axis; the best point
-    outlined, and said when it lies on the grid's edge (price.json's best.on_grid_edge, where
-    the optimum may lie beyond the grid). Reads PRICE/grid.csv and PRICE/price.json."""
+def read_pricing(price):
+    """PRICE/grid.csv and PRICE/price.json: the axes (sorted), U per (α, β), and the best point
+    (its alpha, beta, leader_payoff, on_grid_edge and the whole best object as `doc`)."""
     path = os.path.join(price, "grid.csv")
     _, rows = read_csv(path, ["alpha", "beta", "leader_payoff"])
     alpha, beta, payoff = column(path, rows, "alpha"), column(path, rows, "beta"), column(path, rows, "leader_payoff")
@@ -687,6 +687,87 @@ def leader_payoff(price):
     edge = best.get("on_grid_edge", [])
     if not isinstance(edge, list) or any(e not in EDGE_WORDS for e in edge):
         raise InputError(jpath, f"best.on_grid_edge is {json.dumps(edge)}, must list some of {', '.join(EDGE_WORDS)}")
+    return alphas, betas, cell, {"alpha": ba, "beta": bb, "leader_payoff": bu, "on_grid_edge": edge, "doc": best}
+
+
+def expected_stages(price):
+    """E[D^t] and E[P^t] per stage t at the best prices (Σ over the renewable levels of
+    Pr(e^t = e)·E[· | e], from price.json's best.stages)."""
+    jpath = os.path.join(price, "price.json")
+    stages_ = read_pricing(price)[3]["doc"].get("stages")
+    if not isinstance(stages_, list) or not stages_:
+        raise InputError(jpath, "best.stages is missing or empty; it lists the stage games at the best prices")
+    demand, price_ = {}, {}
+    for k, row in enumerate(stages_):
+        if not isinstance(row, dict):
+            raise InputError(jpath, f"best.stages[{k}] must be an object")
+        t = json_number(jpath, row.get("t"), f"best.stages[{k}].t")
+        p = json_number(jpath, row.get("probability"), f"best.stages[{k}].probability")
+        demand[t] = demand.get(t, 0.0) + p * json_number(jpath, row.get("total_demand"), f"best.stages[{k}].total_demand")
+        price_[t] = price_.get(t, 0.0) + p * json_number(jpath, row.get("price"), f"best.stages[{k}].price")
+    ts = sorted(demand)
+    return ts, [demand[t] for t in ts], [price_[t] for t in ts]
+
+
+@_style
+def value_of_storage(price, compare):
+    """What one population is worth to the leader against another on the same grid (e.g. with
+    and without batteries): U(PRICE) − U(COMPARE) over the grid with both best points, and the
+    expected demand and price per stage at each population's best prices. Reads grid.csv and
+    price.json of both folders."""
+    alphas, betas, cell, best = read_pricing(price)
+    alphas2, betas2, cell2, best2 = read_pricing(compare)
+    if (alphas, betas) != (alphas2, betas2):
+        raise InputError(os.path.join(compare, "grid.csv"),
+                         f"is a {len(alphas2)} × {len(betas2)} grid, not the {len(alphas)} × {len(betas)} grid of "
+                         f"{os.path.join(price, 'grid.csv')} (price both on the same grid)")
+    name = lambda d: read_json(os.path.join(d, "price.json"), []).get("scenario") or d  # noqa: E731
+    units = Units.of(price)
+    fig, (map_ax, demand_ax, price_ax) = _figure(ncols=3, figsize=(15.0, 4.8))
+    diff = [[cell[(a, b)] - cell2[(a, b)] for b in betas] for a in alphas]
+    span = max(abs(v) for row in diff for v in row) or 1.0
+    image = map_ax.imshow(diff, origin="lower", cmap="RdBu", vmin=-span, vmax=span, aspect="auto",
+                          interpolation="nearest")
+    fig.colorbar(image, ax=map_ax).set_label(f"U(first) − U(second) ({units.money})")
+    step_a, step_b = max(1, -(-len(alphas) // 12)), max(1, -(-len(betas) // 12))
+    map_ax.set_yticks(range(0, len(alphas), step_a), [f"{a:g}" for a in alphas[::step_a]])
+    map_ax.set_xticks(range(0, len(betas), step_b), [f"{b:g}" for b in betas[::step_b]],
+                      rotation=45 if len(betas) > 6 else 0)
+    map_ax.set_ylabel("α")
+    map_ax.set_xlabel("β")
+    for b, marker, size, colour in ((best, "o", 15, "black"), (best2, "s", 8, "#ff7f0e")):
+        map_ax.plot(betas.index(b["beta"]), alphas.index(b["alpha"]), marker=marker, ms=size, mfc="none",
+                    mec=colour, mew=2, ls="none", label=f"best {'first' if b is best else 'second'}: α = {b['alpha']:g}, "
+                    f"β = {b['beta']:g}, U = {b['leader_payoff']:.6g}")
+    map_ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=8, frameon=False)
+    map_ax.set_title("Leader payoff: first − second", fontsize=10)
+    for directory, style, label in ((price, "-", "first"), (compare, "--", "second")):
+        ts, demand, price_ = expected_stages(directory)
+        demand_ax.plot(ts, demand, style, marker=".", label=f"{label}: {name(directory)}")
+        price_ax.plot(ts, price_, style, marker=".", label=label)
+    from matplotlib.ticker import MaxNLocator
+    for ax in (demand_ax, price_ax):
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    demand_ax.set_xlabel(units.stage_axis())
+    demand_ax.set_ylabel(f"E[total demand] ({units.energy})")
+    demand_ax.set_title("Expected demand at each population's best prices", fontsize=10)
+    demand_ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), fontsize=8, frameon=False)
+    price_ax.set_xlabel(units.stage_axis())
+    price_ax.set_ylabel(f"E[price] ({units.price})")
+    price_ax.set_title("Expected price at each population's best prices", fontsize=10)
+    price_ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+@_style
+def leader_payoff(price):
+    """U over the (α, β) grid as a heat map, readable at any grid size: the colour bar always,
+    the value in each cell only where it fits, at most 12 tick labels per axis; the best point
+    outlined, and said when it lies on the grid's edge (price.json's best.on_grid_edge, where
+    the optimum may lie beyond the grid). Reads PRICE/grid.csv and PRICE/price.json."""
+    alphas, betas, cell, best = read_pricing(price)
+    ba, bb, bu, edge = best["alpha"], best["beta"], best["leader_payoff"], best["on_grid_edge"]
     units = Units.of(price)
 
     z = [[cell[(a, b)] for b in betas] for a in alphas]
@@ -1041,6 +1122,8 @@ def _draw(name, args):
         return theta_demand(args.solve, args.theta_stage)
     if name == "action_probabilities":
         return action_probabilities(args.learn, args.action_states)
+    if name == "value_of_storage":
+        return value_of_storage(args.price, args.compare_price)
     return globals()[name](getattr(args, SOURCES_OF[name][0]))
 
 
@@ -1052,6 +1135,8 @@ def main(argv=None):
     parser.add_argument("--solve", help="directory written by smg solve --out (potential maximiser or FIP)")
     parser.add_argument("--fip", help="directory written by smg solve --solver fip --out")
     parser.add_argument("--price", help="directory written by smg price --out")
+    parser.add_argument("--compare-price", help="a second smg price --out directory on the same grid "
+                        "(value_of_storage: --price against it)")
     parser.add_argument("--learn", help="directory written by smg learn --out (nashconv.csv, action_probabilities.csv)")
     parser.add_argument("--demand-response", help="directory demand_response/ written by smg report")
     parser.add_argument("--formats", default="png", help="comma-separated formats of every figure: "
