@@ -738,7 +738,7 @@ def value_of_storage(price, compare):
     for b, marker, size, colour in ((best, "o", 15, "black"), (best2, "s", 8, "#ff7f0e")):
         map_ax.plot(betas.index(b["beta"]), alphas.index(b["alpha"]), marker=marker, ms=size, mfc="none",
                     mec=colour, mew=2, ls="none", label=f"best {'first' if b is best else 'second'}: α = {b['alpha']:g}, "
-                    f"β = {b['beta']:g}, U = {b['leader_payoff']:.6g}")
+                    f"β = {b['beta']:g}, U = {b['leader_payoff']:.8g}")
     map_ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=8, frameon=False)
     map_ax.set_title("Leader payoff: first − second", fontsize=10)
     for directory, style, label in ((price, "-", "first"), (compare, "--", "second")):
@@ -750,11 +750,11 @@ def value_of_storage(price, compare):
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     demand_ax.set_xlabel(units.stage_axis())
     demand_ax.set_ylabel(f"E[total demand] ({units.energy})")
-    demand_ax.set_title("Expected demand at each population's best prices", fontsize=10)
+    demand_ax.set_title("Expected demand at the best prices", fontsize=10)
     demand_ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), fontsize=8, frameon=False)
     price_ax.set_xlabel(units.stage_axis())
     price_ax.set_ylabel(f"E[price] ({units.price})")
-    price_ax.set_title("Expected price at each population's best prices", fontsize=10)
+    price_ax.set_title("Expected price at the best prices", fontsize=10)
     price_ax.legend(fontsize=8)
     fig.tight_layout()
     return fig
