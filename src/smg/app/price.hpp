@@ -25,9 +25,12 @@
 namespace smg::app {
 
 /// The FP + MDP options of `smg price` on the storage game: those of `smg learn` except the
-/// expected variant, reach-weighted averaging, steps k^−0.8 and NashConv every 10 iterations,
+/// expected variant, reach-weighted averaging, steps k^−0.9, a cap of 20,000 iterations per
+/// point and NashConv every 10 iterations,
 /// which reach a NashConv tolerance of 1e-4 per user where the defaults of `smg learn` (the
-/// source's algorithm) stall with storage (docs/pricing.md).
+/// source's algorithm) stall with storage (docs/pricing.md). NashConv `auto` at the
+/// checkpoints: the history tree up to 10^4 nodes, else the Markov MDP (and the answer
+/// certified by the tree when it fits the node limit).
 LearnSettings pricing_learn_settings();
 
 struct PriceSettings {
@@ -43,6 +46,9 @@ struct PriceSettings {
   double nashconv_tolerance = 1e-4;
   /// Start each point from its neighbour's policy and beliefs (default true); false: uniform.
   bool warm_start = true;
+  /// A warm-started point's FP steps as if this many iterations had been run (≥ 0): its first
+  /// steps keep most of the neighbour's policy (docs/pricing.md).
+  std::int64_t warm_step_offset = 0;
   /// Continuous refinement of the best grid point: "none" (default), "nelder-mead", "bobyqa"
   /// or "sbplx" (NLopt's LN_NELDERMEAD, LN_BOBYQA, LN_SBPLX).
   std::string refine = "none";
