@@ -273,7 +273,8 @@ void write_price_files(const std::filesystem::path& target, const Scenario& scen
   const StorageEquilibrium& answer =
       result.refinement && result.refinement->search.improved ? *result.refinement->storage : r.best;
   const StorageGame game = storage_game_at(scenario, answer.pricing);
-  write_file_atomically(dir / "policy.json", policy_json(game, answer.learning.policy, metadata).dump(1) + "\n");
+  write_file_atomically(dir / "policy.json",
+                        [&](std::ostream& out) { write_policy_json(out, game, answer.learning.policy, metadata); });
   out.commit();
 }
 
