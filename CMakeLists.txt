@@ -122,7 +122,15 @@ if(SMG_BUILD_TESTS)
     SMG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     SMG_BUILD_DIR="${CMAKE_BINARY_DIR}")
   add_dependencies(smg_tests smg)
-  gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60)
+  # The report suites share one `smg report` run per suite (SetUpTestSuite), which a process per
+  # test would repeat: each of them is one ctest test (its tests in one process), every other
+  # test its own.
+  set(SMG_SHARED_RUN_SUITES ReportCommand ReportLearning)
+  list(JOIN SMG_SHARED_RUN_SUITES ".*:" SMG_SHARED_RUN_FILTER)
+  gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${SMG_SHARED_RUN_FILTER}.*")
+  foreach(suite IN LISTS SMG_SHARED_RUN_SUITES)
+    add_test(NAME ${suite} COMMAND smg_tests --gtest_filter=${suite}.*)
+  endforeach()
   # cmake --install, find_package(smg) from a consumer project, a relocated smg report.
   add_test(NAME Install.ConsumerFindsThePackageAndRelocatedReportFindsItsPlotter
            COMMAND ${CMAKE_SOURCE_DIR}/tests/install/check_install.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})

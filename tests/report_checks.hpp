@@ -1,6 +1,6 @@
 #pragma once
 // Checks on smg report's output shared by the report tests: shell quoting, complete PNG and SVG
-// figures, the references of a page.
+// figures, the references of a page, a stub plotting script.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -36,6 +36,19 @@ inline PngSize png_size(const std::filesystem::path& p) {
   s.width = be32(16);
   s.height = be32(20);
   return s;
+}
+
+/// A plotting script that writes an empty file for every figure and format asked for (for
+/// checks of the result files and the page, not of the figures).
+inline void write_stub_plotter(const std::filesystem::path& file) {
+  write_text(file,
+             "import sys, os\n"
+             "a = sys.argv[1:]\n"
+             "out = a[a.index('--out') + 1]\n"
+             "os.makedirs(out, exist_ok=True)\n"
+             "for f in a[a.index('--figures') + 1].split(','):\n"
+             "    for x in a[a.index('--formats') + 1].split(','):\n"
+             "        open(os.path.join(out, f + '.' + x), 'w').close()\n");
 }
 
 /// Every src="…" and href="…" of a page.

@@ -9,26 +9,12 @@
 #include <gtest/gtest.h>
 
 #include "cli_runner.hpp"
+#include "report_checks.hpp"
 
 namespace smg::testing {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
-
-/// A plotting script that writes an empty file for every figure and format asked for (the
-/// figures are tested elsewhere; here only the result files matter).
-void write_stub_plotter(const fs::path& file) {
-  write_text(file,
-             "import sys, os\n"
-             "a = sys.argv[1:]\n"
-             "out = a[a.index('--out') + 1]\n"
-             "os.makedirs(out, exist_ok=True)\n"
-             "for f in a[a.index('--figures') + 1].split(','):\n"
-             "    for x in a[a.index('--formats') + 1].split(','):\n"
-             "        open(os.path.join(out, f + '.' + x), 'w').close()\n");
-}
 
 /// Every file of `dir`, relative, sorted.
 std::vector<std::string> files_of(const fs::path& dir) {
@@ -47,13 +33,17 @@ void expect_same_files(const fs::path& report_part, const fs::path& command_out,
     EXPECT_TRUE(read_text(report_part / f) == read_text(command_out / f)) << what << ": " << f << " differs";
 }
 
+/// FP + MDP iterations of the report and of `smg learn` here: the point is the files, not the
+/// policy (the report's default of 1000 is in ReportLearning).
+const char* const kLearnIterations = "100";
+
 /// Runs the report and the commands on `scenario` and compares what they wrote.
 void check_scenario(const std::string& scenario, bool g2, bool fip, bool pricing, bool learn) {
   TempDir dir;
   write_stub_plotter(dir / "plot.py");
   const std::string file = quote(source_path("scenarios/" + scenario));
-  const CliResult report =
-      run_smg("report " + file + " --out " + quote(dir / "r") + " --plotter " + quote(dir / "plot.py") + " --quiet");
+  const CliResult report = run_smg("report " + file + " --out " + quote(dir / "r") + " --plotter " +
+                                   quote(dir / "plot.py") + " --learn-iterations " + kLearnIterations + " --quiet");
   ASSERT_EQ(report.exit_code, 0) << scenario << ": " << report.err;
   EXPECT_EQ(fs::exists(dir / "r/solve"), g2) << scenario;
   if (g2) {
@@ -73,21 +63,36 @@ void check_scenario(const std::string& scenario, bool g2, bool fip, bool pricing
   }
   EXPECT_EQ(fs::exists(dir / "r/learn"), learn) << scenario;
   if (learn) {
-    ASSERT_EQ(run_smg("learn " + file + " --iterations 1000 --quiet --out " + quote(dir / "learn")).exit_code, 0);
+    ASSERT_EQ(run_smg("learn " + file + " --iterations " + kLearnIterations + " --quiet --out " + quote(dir / "learn"))
+                  .exit_code,
+              0);
     expect_same_files(dir / "r/learn", dir / "learn", scenario + " learn");
   }
 }
 
-TEST(ReportFiles, EqualTheCommandsFilesOnTheSmallBundledScenarios) {
+// One test per bundled scenario.
+TEST(ReportFiles, EqualTheCommandsFilesOnExample2) {
   check_scenario("example2_50_users.toml", true, true, true, false);
-  check_scenario("example3_3_users.toml", true, true, false, true);    // storage: the lifted NashConv in solve/summary.json
-  check_scenario("example5_2_users.toml", false, false, false, true);  // a utility table: G1 only
+}
+
+TEST(ReportFiles, EqualTheCommandsFilesOnExample3WithStorage) {
+  check_scenario("example3_3_users.toml", true, true, false, true);  // the lifted NashConv in solve/summary.json
+}
+
+TEST(ReportFiles, EqualTheCommandsFilesOnExample5WithAUtilityTable) {
+  check_scenario("example5_2_users.toml", false, false, false, true);  // G1 only
+}
+
+TEST(ReportFiles, EqualTheCommandsFilesOnPvdaqDaily) {
   check_scenario("pvdaq_daily_50_users.toml", true, true, true, false);
 }
 
 // The 10^6-user scenarios (a few seconds each; left out of the sanitizer job).
-TEST(ReportFilesLarge, EqualTheCommandsFilesOnTheMillionUserScenarios) {
+TEST(ReportFilesLarge, EqualTheCommandsFilesOnTheSyntheticMillionUsers) {
   check_scenario("synthetic_1m.toml", true, false, true, false);
+}
+
+TEST(ReportFilesLarge, EqualTheCommandsFilesOnTheMillionPvdaqUsers) {
   check_scenario("pvdaq_hourly_1m_users.toml", true, false, true, false);
 }
 

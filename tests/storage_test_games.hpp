@@ -3,8 +3,10 @@
 // that enumerates every joint outcome (renewable path × every user's action at every stage).
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <vector>
@@ -112,6 +114,10 @@ inline Policy random_policy(const StorageGame& game, std::uint64_t seed, double 
 struct BruteForceValues {
   std::vector<double> values;
   double leader = 0;
+  /// E[Σ_t P_t·D_t]; E[Σ_t max(0, e_t − D_t)] and E[Σ_t max(0, D_t − e_t)] with D_t as drawn.
+  double revenue = 0, exact_surplus = 0, exact_controllable = 0;
+  /// The same with D_t at its mean given the renewable path e¹..e^t (SalesTotals).
+  double surplus = 0, controllable = 0;
 };
 
 /// The battery step written out again from docs/storage-game.md (not StoragePhysics::step):
@@ -167,6 +173,7 @@ inline BruteForceValues brute_force_values(const Scenario& scenario, const Stora
   std::vector<std::vector<StorageAction>> joints(static_cast<std::size_t>(game.stages()),
                                                  std::vector<StorageAction>(n));
   std::vector<std::vector<double>> nexts(static_cast<std::size_t>(game.stages()), std::vector<double>(n));
+  std::map<std::vector<int>, std::array<double, 3>> prefixes;  // path e¹..e^t → (Pr, Σ Pr·D_t, e_t)
   std::function<void(int, int, double)> stage;
   std::function<void(int, int, double, std::size_t)> choose;
   std::function<void(int, int, double, std::size_t, std::vector<int>&)> move;
@@ -212,6 +219,11 @@ inline BruteForceValues brute_force_values(const Scenario& scenario, const Stora
         nexts[static_cast<std::size_t>(t)][j] = step->next;
       }
       r.leader += p * stage_leader_payoff(*scenario.leader, price, D, e);
+      r.revenue += p * price * D;
+      r.exact_surplus += p * std::max(0.0, e - D);
+      r.exact_controllable += p * std::max(0.0, D - e);
+      std::array<double, 3>& prefix = prefixes[path];
+      prefix[0] += p, prefix[1] += p * D, prefix[2] = e;
       if (t + 1 < game.stages()) {
         std::vector<int> next(n);
         move(t, l, p, 0, next);
@@ -236,6 +248,11 @@ inline BruteForceValues brute_force_values(const Scenario& scenario, const Stora
   for (int l = 0; l < game.levels(); ++l) {
     path = {l};
     stage(0, l, scenario.chain.initial()[l]);
+  }
+  for (const auto& [prefix, sums] : prefixes) {
+    const double mean = sums[1] / sums[0];
+    r.surplus += sums[0] * std::max(0.0, sums[2] - mean);
+    r.controllable += sums[0] * std::max(0.0, mean - sums[2]);
   }
   return r;
 }

@@ -68,6 +68,12 @@ py::array class_counts(const StorageGame& game) {
 
 py::object optional_number(const std::optional<double>& v) { return v ? py::cast(*v) : py::none(); }
 
+py::dict sales_dict(const SalesTotals& s) {
+  py::dict d;
+  d["revenue"] = s.revenue, d["surplus"] = s.surplus, d["controllable"] = s.controllable, d["spread"] = s.spread;
+  return d;
+}
+
 /// The columns of policy.csv (smg learn --out): class, t, level, omega, b, d, c, probability
 /// for every action with probability > 0; labels 1-based.
 py::dict policy_columns(const StorageGame& game, const Policy& policy) {
@@ -210,6 +216,16 @@ void bind_storage_game(py::module_& m) {
                              [eval](py::handle self) { return optional_number(eval(self).leader_payoff); })
       .def_property_readonly("leader_standard_error",
                              [eval](py::handle self) { return optional_number(eval(self).leader_standard_error); })
+      .def_property_readonly(
+          "sales", [eval](py::handle self) { return sales_dict(eval(self).sales); },
+          "the aggregator's sales over the horizon (docs/storage-game.md): revenue, surplus, controllable, spread")
+      .def_property_readonly(
+          "sales_standard_errors",
+          [eval](py::handle self) -> py::object {
+            const auto& se = eval(self).sales_standard_errors;
+            return se ? py::object(sales_dict(*se)) : py::object(py::none());
+          },
+          "Monte Carlo only (else None)")
       .def_property_readonly(
           "nodes", [eval](py::handle self) { return eval(self).nodes; }, "path-tree nodes, or Monte Carlo samples")
       .def_property_readonly("seconds", [eval](py::handle self) { return eval(self).seconds; })

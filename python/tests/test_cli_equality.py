@@ -156,6 +156,8 @@ def test_learn_and_evaluate(path, tmp_path):
                                       doc["nashconv"]["best_response_values"])
         stages = evaluation.stages_frame()
         np.testing.assert_array_equal(stages["total_demand"], [s["total_demand"] for s in doc["evaluation"]["stages"]])
+        assert evaluation.sales == doc["evaluation"]["sales"]
+        assert evaluation.sales_standard_errors == doc["evaluation"].get("sales_standard_errors")
 
 
 def same_files(ours, theirs):

@@ -344,7 +344,11 @@ TEST_F(ReportCommand, UnitsOfTheScenarioOnTablesAndAxes) {
   write_text(dir / "units.toml", read_text(source_path("scenarios/example2_50_users.toml")) +
                                      "\n[units]\nenergy = \"kWh\"\nmoney = \"EUR\"\nstage_length = \"1 h\"\n"
                                      "\n[baseline]\nflat_price = 1.05\n");
-  const CliResult r = run_smg("report " + quote(dir / "units.toml") + " --out " + quote(dir / "r") + " --quiet");
+  // The page and the result files from the report; the figures' labels below from their module
+  // functions (a stub draws the report's figures).
+  write_stub_plotter(dir / "plot.py");
+  const CliResult r = run_smg("report " + quote(dir / "units.toml") + " --out " + quote(dir / "r") + " --plotter " +
+                              quote(dir / "plot.py") + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string html = read_text(dir / "r/index.html");
   for (const char* text :
@@ -432,8 +436,10 @@ TEST_F(ReportCommand, HeadlessChromiumRendersThePageWithItsImages) {
 
 TEST_F(ReportCommand, FipIsLeftOutAboveTheUserLimitAndThePageSaysSo) {
   TempDir dir;
-  const CliResult r = run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) + " --out " +
-                              quote(dir / "r") + " --fip-max-users 49 --quiet");
+  write_stub_plotter(dir / "plot.py");  // the figures asked for are files; what they show is tested above
+  const CliResult r =
+      run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) + " --out " + quote(dir / "r") +
+              " --fip-max-users 49 --plotter " + quote(dir / "plot.py") + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(dir / "r/fip"));
   EXPECT_FALSE(fs::exists(dir / "r/figures/fip_convergence.png"));

@@ -124,11 +124,37 @@ TEST_F(ReportLearning, Example3WithAUtilityTableLeavesOutTheDemandGame) {
 TEST_F(ReportLearning, ReportsAreByteReproducible) {
   ASSERT_EQ(example3().exit_code, 0) << example3().err;
   TempDir again;
+  // The page and the learning files do not depend on the figures (ReportCommand compares those).
+  write_stub_plotter(again / "plot.py");
   const CliResult r = run_smg("report " + quote(source_path("scenarios/example5_2_users.toml")) + " --out " +
-                              quote(again / "r3") + " --quiet");
+                              quote(again / "r3") + " --plotter " + quote(again / "plot.py") + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"index.html", "learn/nashconv.csv", "learn/action_probabilities.csv", "learn/learn.json"})
     EXPECT_EQ(read_text(again / "r3" / f), read_text(dir() / "r3" / f)) << f;
+}
+
+// The learned policy's revenue, surplus and controllable energy are the evaluation's sales
+// (storage_game/evaluation_test.cpp proves those), on the page with the spread.
+TEST_F(ReportLearning, LearnedTariffHasTheSalesOfItsEvaluation) {
+  for (const char* report : {"r2", "r3"}) {
+    const nlohmann::json indicators =
+        nlohmann::json::parse(read_text(dir() / report / "demand_response/indicators.json"));
+    const nlohmann::json evaluation =
+        nlohmann::json::parse(read_text(dir() / report / "learn/learn.json"))["evaluation"];
+    const nlohmann::json& learned = indicators["tariffs"].back();
+    ASSERT_EQ(learned["tariff"], "learned") << report;
+    EXPECT_EQ(learned["revenue"], evaluation["sales"]["revenue"]) << report;
+    EXPECT_EQ(learned["surplus_renewable"], evaluation["sales"]["surplus"]) << report;
+    EXPECT_EQ(learned["controllable_energy"], evaluation["sales"]["controllable"]) << report;
+    EXPECT_EQ(learned["demand_spread"], evaluation["sales"]["spread"]) << report;
+    EXPECT_GT(learned["revenue"].get<double>(), 0) << report;
+    EXPECT_EQ(learned["revenue_standard_error"].is_null(), evaluation["exact"].get<bool>()) << report;
+    const std::string html = read_text(dir() / report / "index.html");
+    EXPECT_NE(html.find(fmt::format("exceed them by at most ½·E[Σ_t sd(D^t | path)] = {:.6g}",
+                                    evaluation["sales"]["spread"].get<double>())),
+              std::string::npos)
+        << report;
+  }
 }
 
 TEST_F(ReportLearning, BadLearnIterationsWriteNothing) {

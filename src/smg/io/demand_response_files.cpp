@@ -26,7 +26,11 @@ Json indicators_json(const app::TariffIndicators& tariff) {
               {"leader_payoff", optional_number(r.leader_payoff)},
               {"users_value", optional_number(r.users_value)},
               {"surplus_renewable", optional_number(r.surplus_renewable)},
-              {"controllable_energy", optional_number(r.controllable_energy)}};
+              {"controllable_energy", optional_number(r.controllable_energy)},
+              {"demand_spread", optional_number(r.demand_spread)},
+              {"revenue_standard_error", optional_number(r.revenue_standard_error)},
+              {"surplus_renewable_standard_error", optional_number(r.surplus_standard_error)},
+              {"controllable_energy_standard_error", optional_number(r.controllable_standard_error)}};
 }
 
 void write_demand_response_files(const std::filesystem::path& dir, const std::vector<app::TariffIndicators>& tariffs,

@@ -14,6 +14,10 @@ namespace {
 // Numbers as a reader wants them: six significant digits, and "-" for an absent value.
 std::string num(double v) { return fmt::format("{:.6g}", v); }
 std::string num(const std::optional<double>& v) { return v ? num(*v) : std::string("–"); }
+/// A value and, if it is an estimate, its standard error.
+std::string num(const std::optional<double>& v, const std::optional<double>& standard_error) {
+  return standard_error && v ? num(v) + " ± " + num(*standard_error) : num(v);
+}
 
 std::string list(const std::vector<double>& values) {
   std::string out;
@@ -207,13 +211,14 @@ void demand_response_section(Html& h, const ReportPage& page) {
   row("average of expected demand" + in(u.energy), [](const I& r) { return num(r.average_demand); });
   row("peak-to-average ratio", [](const I& r) { return num(r.peak_to_average); });
   row("energy bought Σ_t E[D^t]" + in(u.energy), [](const I& r) { return num(r.energy); });
-  row("aggregator revenue E[Σ P·D]" + in(u.money), [](const I& r) { return num(r.revenue); });
+  row("aggregator revenue E[Σ P·D]" + in(u.money), [](const I& r) { return num(r.revenue, r.revenue_standard_error); });
   row("average price paid" + in(u.price), [](const I& r) { return num(r.average_price); });
   row("leader payoff U" + in(u.money), [](const I& r) { return num(r.leader_payoff); });
   row("users' total value Σ_i V_i" + in(u.money), [](const I& r) { return num(r.users_value); });
-  row("renewable surplus E[Σ max(e − D, 0)]" + in(u.energy), [](const I& r) { return num(r.surplus_renewable); });
+  row("renewable surplus E[Σ max(e − D, 0)]" + in(u.energy),
+      [](const I& r) { return num(r.surplus_renewable, r.surplus_standard_error); });
   row("from controllable generation E[Σ max(D − e, 0)]" + in(u.energy),
-      [](const I& r) { return num(r.controllable_energy); });
+      [](const I& r) { return num(r.controllable_energy, r.controllable_standard_error); });
   h.raw("</table>\n<ul class=\"notes\">\n");
   if (const app::DemandResponse* d = page.demand_response)
     h.element("li", d->flat_price_given
@@ -228,10 +233,18 @@ void demand_response_section(Html& h, const ReportPage& page) {
   h.element("li",
             "Expectations are over the renewable chain from p¹; the peak is the largest expected demand of a stage, "
             "the average its mean over the stages.");
-  if (std::any_of(tariffs.begin(), tariffs.end(), [](const auto& t) { return t.tariff == "learned"; }))
-    h.element("li",
-              "For the learned policy of the storage game only the expected demand per stage game is known: the "
-              "revenue, the surplus and the energy from controllable generation need its distribution (–).");
+  const auto learned =
+      std::find_if(tariffs.begin(), tariffs.end(), [](const auto& t) { return t.tariff == "learned"; });
+  if (learned != tariffs.end()) {
+    const DemandResponseIndicators& r = learned->indicators;
+    h.element("li", fmt::format("Under the learned policy of the storage game the users' total demand D^t is random "
+                                "also given the renewable path (mixed actions, storage levels). The revenue is exact "
+                                "(from its mean and variance given the path); the surplus and the energy from "
+                                "controllable generation take D^t at its mean given the path, and the exact "
+                                "expectations exceed them by at most ½·E[Σ_t sd(D^t | path)] = {}{}.{}",
+                                num(r.demand_spread), in(u.energy),
+                                r.revenue_standard_error ? " Monte Carlo estimates: ± one standard error." : ""));
+  }
   h.raw("</ul>\n");
 }
 

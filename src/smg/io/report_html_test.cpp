@@ -92,7 +92,13 @@ TEST(ReportHtml, ShowsWarningsDemandResponseAndUnits) {
   DemandResponseIndicators flat = rtp;
   flat.peak_to_average = 1;
   flat.revenue.reset();
-  const std::vector<app::TariffIndicators> tariffs = {{"rtp", "real-time <pricing>", rtp}, {"flat", "flat", flat}};
+  DemandResponseIndicators learned = rtp;  // a Monte Carlo evaluation of a storage game's policy
+  learned.revenue_standard_error = 0.5;
+  learned.surplus_renewable = 1;
+  learned.surplus_standard_error = 0.25;
+  learned.demand_spread = 0.125;
+  const std::vector<app::TariffIndicators> tariffs = {
+      {"rtp", "real-time <pricing>", rtp}, {"flat", "flat", flat}, {"learned", "learned", learned}};
   ReportPage page;
   page.scenario_file = "tiny.toml";
   page.scenario = &scenario;
@@ -107,10 +113,20 @@ TEST(ReportHtml, ShowsWarningsDemandResponseAndUnits) {
   const std::size_t table = html.find("<h2>Demand response</h2>");
   ASSERT_NE(table, std::string::npos);
   const std::string rest = html.substr(table, html.find("</table>", table) - table);
-  EXPECT_NE(rest.find("<th>real-time &lt;pricing&gt;</th><th>flat</th>"), std::string::npos) << rest;
-  EXPECT_NE(rest.find("<tr><th>peak-to-average ratio</th><td>1.33333</td><td>1</td></tr>"), std::string::npos) << rest;
-  EXPECT_NE(rest.find("<tr><th>aggregator revenue E[Σ P·D] (EUR)</th><td>7.25</td><td>–</td></tr>"), std::string::npos)
+  EXPECT_NE(rest.find("<th>real-time &lt;pricing&gt;</th><th>flat</th><th>learned</th>"), std::string::npos) << rest;
+  EXPECT_NE(rest.find("<tr><th>peak-to-average ratio</th><td>1.33333</td><td>1</td><td>1.33333</td></tr>"),
+            std::string::npos)
       << rest;
+  EXPECT_NE(rest.find("<tr><th>aggregator revenue E[Σ P·D] (EUR)</th><td>7.25</td><td>–</td><td>7.25 ± 0.5</td></tr>"),
+            std::string::npos)
+      << rest;
+  EXPECT_NE(rest.find("<tr><th>renewable surplus E[Σ max(e − D, 0)] (kWh)</th><td>–</td><td>–</td><td>1 ± "
+                      "0.25</td></tr>"),
+            std::string::npos)
+      << rest;
+  EXPECT_NE(html.find("exceed them by at most ½·E[Σ_t sd(D^t | path)] = 0.125 (kWh). Monte Carlo estimates: ± one "
+                      "standard error."),
+            std::string::npos);
   EXPECT_NE(rest.find("(t = 1)"), std::string::npos);
   EXPECT_NE(html.find("<th>price P (EUR/kWh)</th>"), std::string::npos);
   EXPECT_NE(html.find("2 (each 1 h)"), std::string::npos);

@@ -300,6 +300,11 @@ Json evaluation_json(const StorageGame& game, const ProfileEvaluation& e) {
   if (!e.exact) doc["value_standard_errors"] = e.value_standard_errors;
   doc["leader_payoff"] = e.leader_payoff ? Json(*e.leader_payoff) : Json(nullptr);
   if (e.leader_standard_error) doc["leader_standard_error"] = *e.leader_standard_error;
+  const auto sales = [](const SalesTotals& x) {
+    return Json{{"revenue", x.revenue}, {"surplus", x.surplus}, {"controllable", x.controllable}, {"spread", x.spread}};
+  };
+  doc["sales"] = sales(e.sales);
+  if (e.sales_standard_errors) doc["sales_standard_errors"] = sales(*e.sales_standard_errors);
   doc[e.method == EvaluationMethod::MonteCarlo ? "samples" : "nodes"] = e.nodes;
   if (e.method == EvaluationMethod::MonteCarlo)
     doc["sampling"] = e.sampling.chosen ? Json{{"rule", "relative_error"},

@@ -52,6 +52,7 @@ DemandResponseIndicators demand_response_indicators(const std::vector<StageOutco
   r.users_value = users_value;
   r.surplus_renewable = surplus;
   r.controllable_energy = controllable;
+  r.demand_spread = 0;
   return r;
 }
 
@@ -67,6 +68,17 @@ DemandResponseIndicators demand_response_indicators(const ProfileEvaluation& eva
   summarise_load_curve(r);
   r.leader_payoff = evaluation.leader_payoff;
   r.users_value = std::accumulate(evaluation.values.begin(), evaluation.values.end(), 0.0);
+  const SalesTotals& sales = evaluation.sales;
+  r.revenue = sales.revenue;
+  if (r.energy > 0) r.average_price = sales.revenue / r.energy;
+  r.surplus_renewable = sales.surplus;
+  r.controllable_energy = sales.controllable;
+  r.demand_spread = sales.spread;
+  if (const auto& se = evaluation.sales_standard_errors) {
+    r.revenue_standard_error = se->revenue;
+    r.surplus_standard_error = se->surplus;
+    r.controllable_standard_error = se->controllable;
+  }
   return r;
 }
 

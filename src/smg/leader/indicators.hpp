@@ -11,8 +11,10 @@
 //   surplus         Σ_{t,e} Pr·max(e − D, 0): renewable energy the users do not take (curtailed or
 //                   sold on; U counts it as negative controllable generation, −C·(D − e) > 0)
 //   controllable    Σ_{t,e} Pr·max(D − e, 0): energy bought from controllable generation
-// A learned policy of the storage game G1 gives only E[D | t, e] and E[P | t, e]; revenue,
-// surplus and controllable energy need the distribution of D and are left out there.
+// A policy of the storage game G1 gives a random D^t (mixed actions, storage levels): revenue is
+// exact from its mean and variance given the renewable path; surplus and controllable energy
+// take D^t at its mean given the path, within `demand_spread` below the exact expectations
+// (storage_game/evaluation.hpp, SalesTotals); Monte Carlo adds standard errors.
 
 #include <optional>
 #include <vector>
@@ -38,6 +40,11 @@ struct DemandResponseIndicators {
   std::optional<double> users_value;
   std::optional<double> surplus_renewable;
   std::optional<double> controllable_energy;
+  /// How far below the exact E[Σ max(e − D, 0)] and E[Σ max(D − e, 0)] the two above may lie: 0
+  /// for one D per stage game (G2), SalesTotals::spread for a G1 policy.
+  std::optional<double> demand_spread;
+  /// Monte Carlo only: standard errors of revenue, surplus_renewable and controllable_energy.
+  std::optional<double> revenue_standard_error, surplus_standard_error, controllable_standard_error;
 };
 
 /// From the outcomes of a demand-game solution (or any tariff's, e.g. flat_tariff.hpp): one
@@ -47,7 +54,7 @@ DemandResponseIndicators demand_response_indicators(const std::vector<StageOutco
                                                     std::optional<double> users_value);
 
 /// From an evaluated policy of the storage game: the load curve, peak, PAR and energy from
-/// E[D | t, e], U and Σ_i V_i as evaluated; revenue, surplus and controllable energy absent.
+/// E[D | t, e]; U, Σ_i V_i, revenue, surplus and controllable energy as evaluated.
 DemandResponseIndicators demand_response_indicators(const ProfileEvaluation& evaluation, int stages);
 
 }  // namespace smg

@@ -78,10 +78,11 @@ TEST(DemandResponseIndicators, PeakTiesGoToTheFirstStage) {
   EXPECT_DOUBLE_EQ(*r.peak_to_average, 4 / (11.0 / 3));
 }
 
-TEST(DemandResponseIndicators, FromAStorageGameEvaluationOnlyWhatTheMeansGive) {
+TEST(DemandResponseIndicators, FromAStorageGameEvaluationTheMeansAndItsSales) {
   ProfileEvaluation e;
   e.values = {1.5, 2.5};
   e.leader_payoff = 4;
+  e.sales = {8, 0.5, 2.5, 0.25};
   e.stages = {{0, 0, 10, 0.5, 2, 1}, {0, 1, 6, 0.5, 4, 2}, {1, 0, 3, 1.0, 1, 3}, {1, 1, 9, 0.0, 0, 0}};
   const DemandResponseIndicators r = demand_response_indicators(e, 2);
   EXPECT_DOUBLE_EQ(r.expected_demand[0], 3);
@@ -91,9 +92,17 @@ TEST(DemandResponseIndicators, FromAStorageGameEvaluationOnlyWhatTheMeansGive) {
   EXPECT_DOUBLE_EQ(*r.peak_to_average, 1.5);
   EXPECT_DOUBLE_EQ(*r.users_value, 4);
   EXPECT_DOUBLE_EQ(*r.leader_payoff, 4);
-  EXPECT_FALSE(r.revenue);
-  EXPECT_FALSE(r.surplus_renewable);
-  EXPECT_FALSE(r.controllable_energy);
+  EXPECT_DOUBLE_EQ(*r.revenue, 8);
+  EXPECT_DOUBLE_EQ(*r.average_price, 2);  // 8 / (3 + 1)
+  EXPECT_DOUBLE_EQ(*r.surplus_renewable, 0.5);
+  EXPECT_DOUBLE_EQ(*r.controllable_energy, 2.5);
+  EXPECT_DOUBLE_EQ(*r.demand_spread, 0.25);
+  EXPECT_FALSE(r.revenue_standard_error);  // exact
+  e.sales_standard_errors = SalesTotals{0.1, 0.2, 0.3, 0.4};
+  const DemandResponseIndicators mc = demand_response_indicators(e, 2);
+  EXPECT_DOUBLE_EQ(*mc.revenue_standard_error, 0.1);
+  EXPECT_DOUBLE_EQ(*mc.surplus_standard_error, 0.2);
+  EXPECT_DOUBLE_EQ(*mc.controllable_standard_error, 0.3);
 }
 
 // On a solved scenario the indicators agree with the solution's own numbers.

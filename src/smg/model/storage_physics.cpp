@@ -12,6 +12,10 @@ bool StoragePhysics::ideal_storage() const {
          discharge_limit == kNoLimit && throughput_cost == 0 && holding_cost == 0;
 }
 
+bool StoragePhysics::can_store(std::int32_t bmax, std::int32_t initial) const {
+  return bmax > 0 && discharge_limit > kTolerance && (charge_limit > kTolerance || initial > 0);
+}
+
 double StoragePhysics::own_generation(int t, double e) const {
   if (generation_share) return *generation_share * std::max(e, 0.0);
   if (!generation.empty()) return generation[static_cast<std::size_t>(t)];

@@ -56,6 +56,10 @@ struct StoragePhysics {
   bool has_generation() const { return generation_share.has_value() || !generation.empty(); }
   /// Everything at its default: the model of docs/model.md 2.4.
   bool is_default() const { return ideal_storage() && !has_generation(); }
+  /// A battery of levels 0..bmax starting at `initial` can move energy between stages: bmax > 0, it
+  /// can deliver (ȳ > 0) and it can take energy in (x̄ > 0) or starts with some (b¹ > 0). Own
+  /// generation does not count: without a usable battery it is consumed or curtailed at once.
+  bool can_store(std::int32_t bmax, std::int32_t initial) const;
   /// g at stage t (0-based) with renewable energy e. Stage games with e < 0 have probability 0
   /// (the chain refuses reachable ones); there g counts e as 0.
   double own_generation(int t, double e) const;

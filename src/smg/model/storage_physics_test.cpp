@@ -28,6 +28,21 @@ TEST(StoragePhysics, DefaultsAreIdealStorage) {
       }
 }
 
+TEST(StoragePhysics, CanStoreOnlyWithRoomAndFlowsBothWays) {
+  StoragePhysics p;
+  EXPECT_TRUE(p.can_store(1, 0));
+  EXPECT_FALSE(p.can_store(0, 0));  // no room
+  p.generation_share = 0.5;
+  EXPECT_FALSE(p.can_store(0, 0));  // own generation alone stores nothing
+  EXPECT_TRUE(p.can_store(2, 0));
+  p.charge_limit = 0;
+  EXPECT_FALSE(p.can_store(2, 0));  // never takes energy in
+  EXPECT_TRUE(p.can_store(2, 1));   // but may deliver what it starts with
+  p.charge_limit = 1;
+  p.discharge_limit = 0;
+  EXPECT_FALSE(p.can_store(2, 1));  // never delivers
+}
+
 TEST(StoragePhysics, StepFollowsTheDocumentedFormulas) {
   StoragePhysics p;
   p.charge_efficiency = 0.9;

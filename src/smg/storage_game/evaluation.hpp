@@ -59,6 +59,21 @@ struct StageExpectation {
   double price = 0;         ///< E[P(D^t, e) | e^t = e] (P(0, e) where total_demand is 0 by convention)
 };
 
+/// The aggregator's sales over the horizon under the profile (docs/model.md 4.6), with D_t the
+/// users' total demand and D̄_t = E[D_t | e¹..e^t] its mean given the renewable path (the users
+/// are independent given the path):
+///   revenue       E[Σ_t P_t·D_t] = E[Σ_t a·(Var[D_t | path] + D̄_t²) + b·D̄_t]
+///   surplus       E[Σ_t max(0, e_t − D̄_t)]: renewable energy the users do not take
+///   controllable  E[Σ_t max(0, D̄_t − e_t)]: energy bought from controllable generation
+///   spread        ½·E[Σ_t sd(D_t | path)]: the users' own randomness (mixed actions, storage
+///                 lotteries) moves D_t about D̄_t, and E[Σ_t max(0, e_t − D_t)] lies in
+///                 [surplus, surplus + spread], E[Σ_t max(0, D_t − e_t)] in [controllable,
+///                 controllable + spread] (max(0, y) = (y + |y|)/2 and E|D − D̄| ≤ sd).
+/// Surplus and controllable energy differ by the expected load: controllable − surplus = E[Σ_t D_t − e_t].
+struct SalesTotals {
+  double revenue = 0, surplus = 0, controllable = 0, spread = 0;
+};
+
 struct ProfileEvaluation {
   EvaluationMethod method = EvaluationMethod::Lattice;  ///< the one used
   bool exact = true;                                    ///< false for Monte Carlo
@@ -67,8 +82,10 @@ struct ProfileEvaluation {
   std::optional<double> leader_payoff;                  ///< U, if the game has leader costs
   std::optional<double> leader_standard_error;
   std::vector<StageExpectation> stages;  ///< s = t·L + l (Monte Carlo: visited ones estimated)
-  std::uint64_t nodes = 0;               ///< path-tree nodes or Monte Carlo samples
-  MonteCarloSampling sampling;           ///< Monte Carlo only
+  SalesTotals sales;
+  std::optional<SalesTotals> sales_standard_errors;  ///< Monte Carlo only
+  std::uint64_t nodes = 0;                           ///< path-tree nodes or Monte Carlo samples
+  MonteCarloSampling sampling;                       ///< Monte Carlo only
   double seconds = 0;
 };
 

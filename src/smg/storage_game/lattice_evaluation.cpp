@@ -119,6 +119,8 @@ ProfileEvaluation evaluate_lattice(const StorageGame& game, const Policy& policy
       const std::size_t s = static_cast<std::size_t>(t * game.levels() + l);
       const double a = game.slope(t, l), b = game.intercept(t, l), D = pass.total_demand[s];
       e.stages.push_back({t, l, game.energy(t, l), pass.reach[s], D, a * D + b});
+      if (pass.reach[s] > 0)
+        detail::add_sales(e.sales, pass.reach[s], D, pass.demand_variance[s], a, b, game.energy(t, l));
       if (game.leader() && pass.reach[s] > 0)
         leader += pass.reach[s] *
                   expected_stage_leader_payoff(*game.leader(), D, pass.demand_variance[s], a, b, game.energy(t, l));

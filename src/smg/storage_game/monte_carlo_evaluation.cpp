@@ -24,11 +24,19 @@ int sample_level(const std::vector<double>& distribution, double u) {
 
 namespace {
 
-/// Sums over the paths of one block (or of all blocks so far): Σx and Σx² of every class's value, of U and of
-/// the users' mean value, and per stage game (t, l) the visits, Σ E[D | path] and Σ E[P | path].
+/// x + w·y for each of the sales totals.
+SalesTotals plus(const SalesTotals& x, const SalesTotals& y, double w = 1) {
+  return {x.revenue + w * y.revenue, x.surplus + w * y.surplus, x.controllable + w * y.controllable,
+          x.spread + w * y.spread};
+}
+
+/// Sums over the paths of one block (or of all blocks so far): Σx and Σx² of every class's value, of U, of
+/// the users' mean value and of the sales, and per stage game (t, l) the visits, Σ E[D | path] and
+/// Σ E[P | path].
 struct PathSums {
   std::vector<double> value, value2, stage_count, stage_demand, stage_price;
   double leader = 0, leader2 = 0, mean = 0, mean2 = 0;
+  SalesTotals sales, sales2;
   std::int64_t paths = 0;
 
   PathSums(std::size_t classes, std::size_t stage_games)
@@ -43,6 +51,7 @@ struct PathSums {
     for (std::size_t s = 0; s < stage_count.size(); ++s)
       stage_count[s] += o.stage_count[s], stage_demand[s] += o.stage_demand[s], stage_price[s] += o.stage_price[s];
     leader += o.leader, leader2 += o.leader2, mean += o.mean, mean2 += o.mean2, paths += o.paths;
+    sales = plus(sales, o.sales), sales2 = plus(sales2, o.sales2);
   }
 };
 
@@ -58,6 +67,7 @@ void sample_block(const StorageGame& game, const Policy& policy, std::int64_t pa
     for (std::size_t i = 0; i < n; ++i) mu[game.level_index(i, game.initial_storage(i))] = 1;
     std::fill(path_value.begin(), path_value.end(), 0.0);
     double leader = 0;
+    SalesTotals sales;
     int l = sample_level(game.chain().initial(), rng.uniform01());
     for (int t = 0; t < T; ++t) {
       if (t > 0) {
@@ -77,6 +87,7 @@ void sample_block(const StorageGame& game, const Policy& policy, std::int64_t pa
       }
       for (std::size_t i = 0; i < n; ++i)
         path_value[i] += detail::expected_reward(moments[i], total - moments[i].demand, a, b);
+      detail::add_sales(sales, 1, total, variance, a, b, game.energy(t, l));
       if (game.leader())
         leader += expected_stage_leader_payoff(*game.leader(), total, variance, a, b, game.energy(t, l));
       const std::size_t s = static_cast<std::size_t>(t * L + l);
@@ -93,6 +104,9 @@ void sample_block(const StorageGame& game, const Policy& policy, std::int64_t pa
     mean /= users;
     out.mean += mean, out.mean2 += mean * mean;
     out.leader += leader, out.leader2 += leader * leader;
+    out.sales = plus(out.sales, sales);
+    out.sales2 = plus(out.sales2, {sales.revenue * sales.revenue, sales.surplus * sales.surplus,
+                                   sales.controllable * sales.controllable, sales.spread * sales.spread});
     out.paths += 1;
   }
 }
@@ -172,6 +186,12 @@ ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& po
     e.leader_payoff = total.leader / N;
     e.leader_standard_error = standard_error(total.leader, total.leader2, N);
   }
+  const SalesTotals& x = total.sales;
+  const SalesTotals& x2 = total.sales2;
+  e.sales = plus({}, x, 1 / N);
+  e.sales_standard_errors =
+      SalesTotals{standard_error(x.revenue, x2.revenue, N), standard_error(x.surplus, x2.surplus, N),
+                  standard_error(x.controllable, x2.controllable, N), standard_error(x.spread, x2.spread, N)};
   const std::vector<double> reach = game.chain().reach_probabilities();
   for (int t = 0; t < T; ++t)
     for (int l = 0; l < L; ++l) {

@@ -33,6 +33,9 @@ void expect_identical(const ProfileEvaluation& a, const ProfileEvaluation& b) {
   EXPECT_EQ(a.value_standard_errors, b.value_standard_errors);
   EXPECT_EQ(a.leader_payoff, b.leader_payoff);
   EXPECT_EQ(a.leader_standard_error, b.leader_standard_error);
+  EXPECT_EQ(a.sales.revenue, b.sales.revenue);
+  EXPECT_EQ(a.sales.surplus, b.sales.surplus);
+  EXPECT_EQ(a.sales_standard_errors->controllable, b.sales_standard_errors->controllable);
   ASSERT_EQ(a.stages.size(), b.stages.size());
   for (std::size_t s = 0; s < a.stages.size(); ++s) {
     EXPECT_EQ(a.stages[s].total_demand, b.stages[s].total_demand);

@@ -46,6 +46,7 @@ class TreeWalk {
     e.exact = true;
     e.values = values_;
     if (game_.leader()) e.leader_payoff = leader_;
+    e.sales = sales_;
     e.nodes = nodes_;
     for (int t = 0; t < T_; ++t)
       for (int l = 0; l < L_; ++l) {
@@ -81,6 +82,7 @@ class TreeWalk {
     stage_mass_[s] += p;
     stage_demand_[s] += p * total;
     stage_price_[s] += p * (a * total + b);
+    detail::add_sales(sales_, p, total, variance, a, b, game_.energy(t, l));
     if (game_.leader())
       leader_ += p * expected_stage_leader_payoff(*game_.leader(), total, variance, a, b, game_.energy(t, l));
 
@@ -130,6 +132,7 @@ class TreeWalk {
   std::vector<detail::UserMoments> moments_;
   std::vector<double> values_, stage_mass_, stage_demand_, stage_price_;
   double leader_ = 0;
+  SalesTotals sales_;
   std::uint64_t nodes_ = 0;
 };
 

@@ -4,8 +4,10 @@
 // weight each class by its count in the totals.
 
 #include <algorithm>
+#include <cmath>
 
 #include "smg/leader/leader_payoff.hpp"
+#include "smg/storage_game/evaluation.hpp"
 #include "smg/storage_game/storage_game.hpp"
 
 namespace smg::detail {
@@ -63,6 +65,15 @@ inline void user_stage(const StorageGame& game, const Policy& policy, std::size_
 /// E[H(c)] − a·(E[d²] + E[d]·m_−i) − b·E[d] (the others are independent given the path).
 inline double expected_reward(const UserMoments& m, double others_mean, double a, double b) {
   return m.utility - a * (m.demand2 + m.demand * others_mean) - b * m.demand;
+}
+
+/// Adds p times one stage game's sales (SalesTotals) at total demand D with mean `mean` and
+/// variance `variance` given the path, price a·D + b and renewable energy e.
+inline void add_sales(SalesTotals& s, double p, double mean, double variance, double a, double b, double e) {
+  s.revenue += p * (a * (variance + mean * mean) + b * mean);
+  s.surplus += p * std::max(0.0, e - mean);
+  s.controllable += p * std::max(0.0, mean - e);
+  s.spread += p * 0.5 * std::sqrt(std::max(0.0, variance));
 }
 
 }  // namespace smg::detail

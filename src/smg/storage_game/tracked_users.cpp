@@ -31,17 +31,28 @@ double traced_actions(const StorageGame& game, std::size_t i) {
 
 std::vector<std::size_t> storage_classes(const StorageGame& game, const Population& users) {
   SMG_CHECK_EQ(users.size(), game.users());
-  using Key = std::tuple<std::int32_t, std::int32_t, std::int32_t, std::int32_t, std::int32_t, std::int32_t>;
+  // (dmin, dmax, cmax, utility, bmax, b¹, physics): the storage part is (0, 0, −1) without a usable battery.
+  using Key = std::tuple<std::int32_t, std::int32_t, std::int32_t, std::int32_t, std::int32_t, std::int32_t, int>;
   std::map<Key, std::size_t> seen;
+  std::vector<const StoragePhysics*> physics;  // distinct physics of the classes that can store
   std::vector<std::size_t> out(game.classes());
   for (std::size_t i = 0; i < game.classes(); ++i) {
     const std::size_t u = game.first_user(i);
+    const StoragePhysics& p = game.physics(i);
+    const bool stores = p.can_store(game.bmax(i), game.initial_storage(i));
+    int kind = -1;
+    if (stores) {
+      const auto same = std::find_if(physics.begin(), physics.end(), [&](const StoragePhysics* q) { return *q == p; });
+      kind = static_cast<int>(same - physics.begin());
+      if (same == physics.end()) physics.push_back(&p);
+    }
     const Key key{game.dmin(i),
                   game.dmax(i),
-                  game.bmax(i),
                   game.cmax(i),
-                  game.initial_storage(i),
-                  users.utility_index.empty() ? -1 : users.utility_index[u]};
+                  users.utility_index.empty() ? -1 : users.utility_index[u],
+                  stores ? game.bmax(i) : 0,
+                  stores ? game.initial_storage(i) : 0,
+                  kind};
     out[i] = seen.emplace(key, seen.size()).first->second;
   }
   return out;
@@ -135,11 +146,13 @@ std::vector<std::size_t> most_changed_classes(const StorageGame& game, const Pop
   const std::vector<std::size_t> cls = storage_classes(game, users);
   std::vector<std::size_t> out;
   std::vector<char> storage_class_seen(game.classes(), 0);
-  for (const auto& [i, value] : change)
-    if (out.size() < count && !storage_class_seen[cls[i]]) {
-      storage_class_seen[cls[i]] = 1;
-      out.push_back(i);
-    }
+  for (const bool batteries : {true, false})
+    for (const auto& [i, value] : change)
+      if (out.size() < count && !storage_class_seen[cls[i]] &&
+          game.physics(i).can_store(game.bmax(i), game.initial_storage(i)) == batteries) {
+        storage_class_seen[cls[i]] = 1;
+        out.push_back(i);
+      }
   for (const auto& [i, value] : change)
     if (out.size() < count && std::find(out.begin(), out.end(), i) == out.end()) out.push_back(i);
   std::sort(out.begin(), out.end());

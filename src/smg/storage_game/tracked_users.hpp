@@ -3,8 +3,11 @@
 // (learn/action_probabilities.csv, the learning panels of smg learn and smg report): the
 // classes of given users, or by default the classes whose policy changes the most, every
 // storage class among them. Index i is a class of the StorageGame (storage_game.hpp).
-//   storage class  classes with the same sets and storage, (dmin, dmax, bmax, cmax, b¹), and
-//                  the same kind of utility (linear, or the same table)
+//   storage class  classes with the same sets (dmin, dmax, cmax), the same kind of utility (linear,
+//                  or the same table) and the same storage: (bmax, b¹, battery physics and own
+//                  generation) if the battery is usable (StoragePhysics::can_store), else none, so
+//                  that an unusable battery (bmax = 0, x̄ = 0, ȳ = 0) or own generation alone
+//                  makes no storage class of its own
 //   tracked states of a class: every stage t at the likeliest level of t (from p¹), every b
 //   change         of a tracked state: the path length Σ_c TV(π_c, π_{c+1}) of its action
 //                  distribution over the checkpoints (TV = ½·Σ_a |Δπ(a)|); of a class: the
@@ -40,9 +43,9 @@ double trace_change(const ActionTrace& trace);
 /// (class, change) of every class with traces in `result`, in class order.
 std::vector<std::pair<std::size_t, double>> policy_changes(const StorageGame& game, const FictitiousPlayResult& result);
 
-/// At most `count` of the traced classes: the most changed of each storage class first
-/// (storage classes in order, up to `count`), then the most changed of the others (ties: the
-/// lower class); returned in class order.
+/// At most `count` of the traced classes: the most changed of each storage class first (those
+/// with a usable battery before the others, each in order of its most changed class, up to
+/// `count`), then the most changed of the rest (ties: the lower class); returned in class order.
 std::vector<std::size_t> most_changed_classes(const StorageGame& game, const Population& users,
                                               const FictitiousPlayResult& result, std::size_t count);
 

@@ -66,6 +66,56 @@ dmax = 2
   EXPECT_EQ(tracked_states(game, {1}).size(), 2u * 2u);  // 2 stages × b = 0, 1
 }
 
+// Users 1–3 have a battery of 1 unit: 1 ideal, 2 with rooftop PV, 3 that cannot charge (x̄ = 0,
+// b¹ = 0); user 4 has PV only, user 5 nothing. Same sets (D = 0..2, cmax 3) and linear utility.
+const char* kBatteries = R"(
+[renewables]
+forecast = [4, 6]
+levels = [1, -1]
+transition = [[0.25, 0.75], [0.5, 0.5]]
+initial = [0.25, 0.75]
+[pricing]
+alpha = 1
+beta = 1
+gamma1 = 1
+gamma2 = 1
+[[users]]
+theta = 1
+dmax = 2
+cmax = 3
+bmax = 1
+[[users]]
+theta = 1.1
+dmax = 2
+cmax = 3
+bmax = 1
+generation_share = 0.5
+[[users]]
+theta = 1.2
+dmax = 2
+cmax = 3
+bmax = 1
+charge_limit = 0
+[[users]]
+theta = 1.3
+dmax = 2
+cmax = 3
+generation_share = 0.5
+[[users]]
+theta = 1.4
+dmax = 2
+cmax = 3
+)";
+
+TEST(TrackedUsers, StorageClassesSeparateBatteryPhysicsAndIgnoreUnusableStorage) {
+  const Scenario s = parse_scenario(kBatteries, "batteries");
+  const StorageGame game(s);
+  ASSERT_EQ(game.classes(), 5u);
+  // PV makes user 2's battery another storage class than user 1's; user 3's battery never
+  // charges and user 4 has PV alone: with user 5, none of them can store.
+  EXPECT_EQ(storage_classes(game, s.users), (std::vector<std::size_t>{0, 1, 2, 2, 2}));
+}
+
 TEST(TrackedUsers, TrackedStatesAreEveryStageAtItsLikeliestLevelAndEveryB) {
   const Scenario s = parse_scenario(kTwoKinds, "two-kinds");
   const StorageGame game(s);
@@ -134,6 +184,19 @@ TEST(TrackedUsers, MostChangedClassesTakeEveryStorageClassFirst) {
   ASSERT_EQ(r.traces.size(), 3u);
   EXPECT_EQ(r.traces[0].state.class_index, 1u);
   EXPECT_EQ(r.traces[2].state.class_index, 3u);
+}
+
+TEST(TrackedUsers, MostChangedClassesTakeTheUsableBatteriesFirst) {
+  const Scenario s = parse_scenario(kBatteries, "batteries");
+  const StorageGame game(s);
+  FictitiousPlayResult r;
+  r.policy = Policy::uniform(game);
+  // Changes: user 1: 0.2, user 2: 0.3, user 5 (no battery): 0.9.
+  r.traces = {trace(0, 0, 1, 0, {{1, 0}, {0.8, 0.2}}), trace(1, 0, 1, 0, {{1, 0}, {0.7, 0.3}}),
+              trace(4, 0, 1, 0, {{1, 0}, {0.1, 0.9}})};
+  EXPECT_EQ(most_changed_classes(game, s.users, r, 1), (std::vector<std::size_t>{1}));
+  EXPECT_EQ(most_changed_classes(game, s.users, r, 2), (std::vector<std::size_t>{0, 1}));
+  EXPECT_EQ(most_changed_classes(game, s.users, r, 3), (std::vector<std::size_t>{0, 1, 4}));
 }
 
 }  // namespace
