@@ -122,15 +122,24 @@ if(SMG_BUILD_TESTS)
     SMG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     SMG_BUILD_DIR="${CMAKE_BINARY_DIR}")
   add_dependencies(smg_tests smg)
-  # The report suites share one `smg report` run per suite (SetUpTestSuite), which a process per
-  # test would repeat: each of them is one ctest test (its tests in one process), every other
-  # test its own.
-  set(SMG_SHARED_RUN_SUITES ReportCommand ReportLearning)
-  list(JOIN SMG_SHARED_RUN_SUITES ".*:" SMG_SHARED_RUN_FILTER)
-  gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${SMG_SHARED_RUN_FILTER}.*")
-  foreach(suite IN LISTS SMG_SHARED_RUN_SUITES)
-    add_test(NAME ${suite} COMMAND smg_tests --gtest_filter=${suite}.*)
-  endforeach()
+  # The report suites share their `smg report` runs: each is a ctest fixture (tests/report_fixture.sh
+  # into build/test-fixtures/NAME) that every test of the suite reads (tests/report_checks.hpp,
+  # shared_report, which checks the arguments), instead of running it in each test's process.
+  set(SMG_REPORT_FIXTURES ${CMAKE_BINARY_DIR}/test-fixtures)
+  function(smg_report_fixture fixture name)  # ARGN: the arguments of smg, as the suite gives them
+    add_test(NAME ReportFixture.${name}
+             COMMAND ${CMAKE_SOURCE_DIR}/tests/report_fixture.sh ${SMG_REPORT_FIXTURES}/${name} $<TARGET_FILE:smg> ${ARGN})
+    set_tests_properties(ReportFixture.${name} PROPERTIES FIXTURES_SETUP ${fixture})
+  endfunction()
+  smg_report_fixture(report_command example2 report ${CMAKE_SOURCE_DIR}/scenarios/example2_50_users.toml --quiet)
+  smg_report_fixture(report_learning example3 report ${CMAKE_SOURCE_DIR}/scenarios/example3_3_users.toml --seed 3
+                     --plotter ${CMAKE_SOURCE_DIR}/tests/stub_plots.py --quiet)
+  smg_report_fixture(report_learning example5 report ${CMAKE_SOURCE_DIR}/scenarios/example5_2_users.toml --quiet)
+  gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-ReportCommand.*:ReportLearning.*")
+  gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "ReportCommand.*"
+                       PROPERTIES FIXTURES_REQUIRED report_command ENVIRONMENT SMG_REPORT_FIXTURES=${SMG_REPORT_FIXTURES})
+  gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "ReportLearning.*"
+                       PROPERTIES FIXTURES_REQUIRED report_learning ENVIRONMENT SMG_REPORT_FIXTURES=${SMG_REPORT_FIXTURES})
   # cmake --install, find_package(smg) from a consumer project, a relocated smg report.
   add_test(NAME Install.ConsumerFindsThePackageAndRelocatedReportFindsItsPlotter
            COMMAND ${CMAKE_SOURCE_DIR}/tests/install/check_install.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})

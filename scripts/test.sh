@@ -21,9 +21,10 @@ jobs=$(nproc)
 #   Install.*         builds a consumer project with the default compiler and flags against the
 #                     installed library, which here is instrumented (ASan, UBSan, libFuzzer
 #                     coverage) and cannot link without the sanitizer runtimes.
-#   ReportFilesLarge.*  solves, prices and reports two 10^6-user scenarios (several GB of
-#                     output compared byte for byte); ten times slower instrumented, and the same
-#                     code paths run on the small scenarios of ReportFiles.*.
+#   ReportFilesLarge.*  solves, prices and reports two 10^6-user scenarios (about 0.3 GB of
+#                     output compared byte for byte, smg at up to 0.35 GB of memory); ten times
+#                     slower instrumented, and the same code paths run on the small scenarios of
+#                     ReportFiles.*.
 sanitizer_excluded='^(MemoryLimitCli|Install|ReportFilesLarge)\.'
 
 started=$SECONDS

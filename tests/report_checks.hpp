@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <regex>
 #include <string>
@@ -40,15 +41,35 @@ inline PngSize png_size(const std::filesystem::path& p) {
 
 /// A plotting script that writes an empty file for every figure and format asked for (for
 /// checks of the result files and the page, not of the figures).
-inline void write_stub_plotter(const std::filesystem::path& file) {
-  write_text(file,
-             "import sys, os\n"
-             "a = sys.argv[1:]\n"
-             "out = a[a.index('--out') + 1]\n"
-             "os.makedirs(out, exist_ok=True)\n"
-             "for f in a[a.index('--figures') + 1].split(','):\n"
-             "    for x in a[a.index('--formats') + 1].split(','):\n"
-             "        open(os.path.join(out, f + '.' + x), 'w').close()\n");
+inline std::string stub_plotter() { return source_path("tests/stub_plots.py"); }
+
+/// A report that the tests of a suite share: where it is and how `smg report` ended.
+struct SharedReport {
+  std::filesystem::path dir;
+  CliResult result;
+};
+
+/// `smg report ARGS... --out DIR/report` (ARGS unquoted). Under ctest, the run of the fixture
+/// `name` (CMakeLists.txt: tests/report_fixture.sh into $SMG_REPORT_FIXTURES/name, with the same
+/// ARGS, which is checked); otherwise run here, into `scratch`.
+inline SharedReport shared_report(const std::string& name, const std::vector<std::string>& args,
+                                  const std::filesystem::path& scratch) {
+  std::string listed, quoted;
+  for (const std::string& a : args) listed += a + "\n", quoted += " " + quote(a);
+  if (const char* fixtures = std::getenv("SMG_REPORT_FIXTURES")) {
+    const std::filesystem::path dir = std::filesystem::path(fixtures) / name;
+    SharedReport r{dir / "report", {}};
+    if (read_text(dir / "args") != listed) {
+      r.result.err = "the fixture " + dir.string() + " ran other arguments than the suite's:\n" +
+                     read_text(dir / "args") + "instead of\n" + listed;
+      return r;  // exit code −1
+    }
+    r.result.exit_code = std::stoi(read_text(dir / "exit_code"));
+    r.result.out = read_text(dir / "stdout");
+    r.result.err = read_text(dir / "stderr");
+    return r;
+  }
+  return {scratch / "report", run_smg(quoted.substr(1) + " --out " + quote(scratch / "report"))};
 }
 
 /// Every src="…" and href="…" of a page.

@@ -2,7 +2,9 @@
 // solve/ = `smg solve --solver potential --out`, fip/ = `smg solve --solver fip --out`,
 // price/ = `smg price --solver potential --out`, learn/ = `smg learn --iterations K --out`,
 // byte for byte, on every bundled scenario.
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -25,12 +27,29 @@ std::vector<std::string> files_of(const fs::path& dir) {
   return out;
 }
 
+/// The two files have the same bytes (read in blocks: the 10^6-user results are large).
+bool same_bytes(const fs::path& a, const fs::path& b) {
+  if (fs::file_size(a) != fs::file_size(b)) return false;
+  std::ifstream x(a, std::ios::binary), y(b, std::ios::binary);
+  std::vector<char> p(1 << 20), q(1 << 20);
+  while (x && y) {
+    x.read(p.data(), static_cast<std::streamsize>(p.size()));
+    y.read(q.data(), static_cast<std::streamsize>(q.size()));
+    if (x.gcount() != y.gcount() || !std::equal(p.begin(), p.begin() + x.gcount(), q.begin())) return false;
+  }
+  return x.eof() && y.eof();
+}
+
+/// Compares the two directories file by file, then removes both (so that the disk holds at
+/// most one command's result beside the report).
 void expect_same_files(const fs::path& report_part, const fs::path& command_out, const std::string& what) {
   ASSERT_TRUE(fs::is_directory(report_part)) << what;
   ASSERT_TRUE(fs::is_directory(command_out)) << what;
   EXPECT_EQ(files_of(report_part), files_of(command_out)) << what;
   for (const std::string& f : files_of(command_out))
-    EXPECT_TRUE(read_text(report_part / f) == read_text(command_out / f)) << what << ": " << f << " differs";
+    EXPECT_TRUE(same_bytes(report_part / f, command_out / f)) << what << ": " << f << " differs";
+  fs::remove_all(report_part);
+  fs::remove_all(command_out);
 }
 
 /// FP + MDP iterations of the report and of `smg learn` here: the point is the files, not the
@@ -40,10 +59,9 @@ const char* const kLearnIterations = "100";
 /// Runs the report and the commands on `scenario` and compares what they wrote.
 void check_scenario(const std::string& scenario, bool g2, bool fip, bool pricing, bool learn) {
   TempDir dir;
-  write_stub_plotter(dir / "plot.py");
   const std::string file = quote(source_path("scenarios/" + scenario));
   const CliResult report = run_smg("report " + file + " --out " + quote(dir / "r") + " --plotter " +
-                                   quote(dir / "plot.py") + " --learn-iterations " + kLearnIterations + " --quiet");
+                                   quote(stub_plotter()) + " --learn-iterations " + kLearnIterations + " --quiet");
   ASSERT_EQ(report.exit_code, 0) << scenario << ": " << report.err;
   EXPECT_EQ(fs::exists(dir / "r/solve"), g2) << scenario;
   if (g2) {

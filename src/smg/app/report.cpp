@@ -115,9 +115,12 @@ void demand_response(const Scenario& scenario, ReportResults& r) {
       r.demand_response_refusal = e.what();
     }
   }
-  if (r.learning)
+  if (r.learning) {
+    std::vector<double> counts;
+    for (std::size_t i = 0; i < r.learning->game.classes(); ++i) counts.push_back(r.learning->game.weight(i));
     r.indicators.push_back({"learned", "the storage game's policy learned by FP + MDP",
-                            demand_response_indicators(r.learning->evaluation, T)});
+                            demand_response_indicators(r.learning->evaluation, T, counts)});
+  }
 }
 
 }  // namespace

@@ -23,20 +23,21 @@ namespace fs = std::filesystem;
 const char* const kPython = "/usr/bin/python3";
 const char* const kChromium = "/usr/bin/chromium";
 
-/// One report of Example 2 + 4 for the whole suite (it takes about a second).
+/// One report of Example 2 + 4 for the whole suite (under ctest the fixture example2 of
+/// CMakeLists.txt, run once for all its tests).
 class ReportCommand : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = std::make_unique<TempDir>();
-    result_ = std::make_unique<CliResult>(run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) +
-                                                  " --out " + quote(report()) + " --quiet"));
+    shared_ = std::make_unique<SharedReport>(shared_report(
+        "example2", {"report", source_path("scenarios/example2_50_users.toml"), "--quiet"}, dir_->path()));
   }
   static void TearDownTestSuite() {
-    result_.reset();
+    shared_.reset();
     dir_.reset();
   }
-  static fs::path report() { return *dir_ / "report"; }
-  static const CliResult& result() { return *result_; }
+  static fs::path report() { return shared_->dir; }
+  static const CliResult& result() { return shared_->result; }
 
   /// Runs the plotting script directly.
   static CliResult plot(const std::string& args) {
@@ -45,11 +46,11 @@ class ReportCommand : public ::testing::Test {
 
  private:
   static std::unique_ptr<TempDir> dir_;
-  static std::unique_ptr<CliResult> result_;
+  static std::unique_ptr<SharedReport> shared_;
 };
 
 std::unique_ptr<TempDir> ReportCommand::dir_;
-std::unique_ptr<CliResult> ReportCommand::result_;
+std::unique_ptr<SharedReport> ReportCommand::shared_;
 
 const std::vector<std::string> kFigures = {"figures/stages.png",          "figures/renewables.png",
                                            "figures/demand_response.png", "figures/demand_curve.png",
@@ -346,9 +347,8 @@ TEST_F(ReportCommand, UnitsOfTheScenarioOnTablesAndAxes) {
                                      "\n[baseline]\nflat_price = 1.05\n");
   // The page and the result files from the report; the figures' labels below from their module
   // functions (a stub draws the report's figures).
-  write_stub_plotter(dir / "plot.py");
   const CliResult r = run_smg("report " + quote(dir / "units.toml") + " --out " + quote(dir / "r") + " --plotter " +
-                              quote(dir / "plot.py") + " --quiet");
+                              quote(stub_plotter()) + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string html = read_text(dir / "r/index.html");
   for (const char* text :
@@ -394,52 +394,70 @@ struct Screenshot {
   double colourful = 0;
 };
 
-Screenshot take_screenshot(const fs::path& page, const fs::path& png) {
+constexpr int kShotWidth = 1200, kShotHeight = 5000;
+
+/// Renders `pages` side by side, each in a kShotWidth × kShotHeight frame of one page, in one
+/// headless Chromium run (one browser start for every check); measures each frame's part.
+std::vector<Screenshot> take_screenshots(const std::vector<fs::path>& pages, const fs::path& png) {
+  TempDir work;
+  std::string frames;
+  for (std::size_t k = 0; k < pages.size(); ++k)
+    frames += fmt::format(
+        "<iframe src=\"file://{}\" style=\"position:absolute;top:0;left:{}px;width:{}px;height:{}px;border:0\" "
+        "scrolling=\"no\"></iframe>\n",
+        pages[k].string(), k * kShotWidth, kShotWidth, kShotHeight);
+  write_text(work / "frames.html", "<!DOCTYPE html>\n<html><body style=\"margin:0\">\n" + frames + "</body></html>\n");
   TempDir profile;
   const CliResult shot = run_command(
       fmt::format("timeout 120 {} --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
                   "--disable-background-networking --disable-component-update --disable-sync --hide-scrollbars "
-                  "--user-data-dir={} --screenshot={} --window-size=1200,5000 {}",
-                  kChromium, quote(profile.path()), quote(png), quote("file://" + page.string())));
+                  "--user-data-dir={} --screenshot={} --window-size={},{} {}",
+                  kChromium, quote(profile.path()), quote(png), pages.size() * kShotWidth, kShotHeight,
+                  quote("file://" + (work / "frames.html").string())));
   EXPECT_EQ(shot.exit_code, 0) << shot.err;
-  TempDir work;
   write_text(work / "measure.py",
              "import sys\nimport matplotlib\nmatplotlib.use('Agg')\nimport matplotlib.image as im\nimport numpy as np\n"
-             "a = im.imread(sys.argv[1])[..., :3]\n"
-             "q = (a * 255).round().astype(np.uint32)\n"
-             "distinct = len(np.unique((q[..., 0] << 16) | (q[..., 1] << 8) | q[..., 2]))\n"
-             "colourful = float(((a.max(axis=2) - a.min(axis=2)) > 0.1).mean())\n"
-             "print(a.shape[1], a.shape[0], distinct, colourful)\n");
-  const CliResult m = run_command(fmt::format("{} {} {}", kPython, quote(work / "measure.py"), quote(png)));
+             "image = im.imread(sys.argv[1])[..., :3]\n"
+             "for k in range(int(sys.argv[2])):\n"
+             "    a = image[:, k * int(sys.argv[3]):(k + 1) * int(sys.argv[3])]\n"
+             "    q = (a * 255).round().astype(np.uint32)\n"
+             "    distinct = len(np.unique((q[..., 0] << 16) | (q[..., 1] << 8) | q[..., 2]))\n"
+             "    colourful = float(((a.max(axis=2) - a.min(axis=2)) > 0.1).mean())\n"
+             "    print(a.shape[1], a.shape[0], distinct, colourful)\n");
+  const CliResult m = run_command(
+      fmt::format("{} {} {} {} {}", kPython, quote(work / "measure.py"), quote(png), pages.size(), kShotWidth));
   EXPECT_EQ(m.exit_code, 0) << m.err;
-  Screenshot s;
-  std::istringstream(m.out) >> s.width >> s.height >> s.distinct >> s.colourful;
-  return s;
+  std::vector<Screenshot> out(pages.size());
+  std::istringstream in(m.out);
+  for (Screenshot& s : out) in >> s.width >> s.height >> s.distinct >> s.colourful;
+  return out;
 }
 
 TEST_F(ReportCommand, HeadlessChromiumRendersThePageWithItsImages) {
   ASSERT_EQ(result().exit_code, 0) << result().err;
   ASSERT_TRUE(fs::exists(kChromium)) << kChromium << " is missing: run scripts/setup.sh (Debian package chromium)";
   TempDir shots;
-  const Screenshot page = take_screenshot(report() / "index.html", shots / "page.png");
-  EXPECT_EQ(page.width, 1200);
-  EXPECT_EQ(page.height, 5000);  // tall enough to reach the figures below the tables
-  // The same page without its figures (a copy in a directory without figures/): the
-  // check below must tell the two apart, or it would not show that the images render.
+  // Beside the page, the same page without its figures (a copy in a directory without
+  // figures/): the check below must tell the two apart, or it would not show that the images
+  // render.
   fs::copy_file(report() / "index.html", shots / "index.html");
-  const Screenshot bare = take_screenshot(shots / "index.html", shots / "bare.png");
+  const std::vector<Screenshot> both =
+      take_screenshots({report() / "index.html", shots / "index.html"}, shots / "pages.png");
+  const Screenshot &page = both[0], &bare = both[1];
+  EXPECT_EQ(page.width, kShotWidth);
+  EXPECT_EQ(page.height, kShotHeight);  // tall enough to reach the figures below the tables
   EXPECT_GT(page.distinct, 500) << "the screenshot is (nearly) blank";
   EXPECT_GT(page.colourful, 0.01) << "the figures do not show";
+  EXPECT_GT(bare.distinct, 100) << "the page without figures did not render (its text alone has hundreds of greys)";
   // Without images the links and the warning's red border are the only colour (0.2 % here).
   EXPECT_GT(page.colourful, 10 * bare.colourful) << "with images " << page.colourful << ", without " << bare.colourful;
 }
 
 TEST_F(ReportCommand, FipIsLeftOutAboveTheUserLimitAndThePageSaysSo) {
   TempDir dir;
-  write_stub_plotter(dir / "plot.py");  // the figures asked for are files; what they show is tested above
-  const CliResult r =
-      run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) + " --out " + quote(dir / "r") +
-              " --fip-max-users 49 --plotter " + quote(dir / "plot.py") + " --quiet");
+  // A stub writes the figures asked for; what they show is tested above.
+  const CliResult r = run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) + " --out " +
+                              quote(dir / "r") + " --fip-max-users 49 --plotter " + quote(stub_plotter()) + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(dir / "r/fip"));
   EXPECT_FALSE(fs::exists(dir / "r/figures/fip_convergence.png"));
@@ -646,8 +664,12 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
       {"invalid JSON", "price/price.json", "{\"best\": ", "--price {}/price", {"price/price.json: is not valid JSON"}},
       {"JSON without best", "price/price.json", "{}", "--price {}/price", {"price/price.json: has no key \"best\""}},
   };
+  // Every case in one Python process (plots.main with the case's arguments, its stderr and exit
+  // status caught), not a process and a matplotlib import per case.
+  std::vector<std::unique_ptr<TempDir>> copies;
+  nlohmann::json argvs = nlohmann::json::array();
   for (const Case& c : cases) {
-    TempDir copy;
+    const TempDir& copy = *copies.emplace_back(std::make_unique<TempDir>());
     for (const char* sub : {"solve", "fip", "price", "demand_response"})
       fs::copy(report() / sub, copy / sub, fs::copy_options::recursive);
     fs::copy(learned / "learn", copy / "learn", fs::copy_options::recursive);
@@ -655,14 +677,43 @@ TEST_F(ReportCommand, PlottingScriptNamesAMissingOrMalformedFile) {
       fs::remove(copy / c.file);
     else
       write_text(copy / c.file, c.content);
-    std::string args = c.args;
-    for (std::size_t at; (at = args.find("{}")) != std::string::npos;) args.replace(at, 2, quote(copy.path()));
-    const CliResult r = plot("--out " + quote(copy / "figures") + " " + args);
-    EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.err;
-    for (const std::string& m : c.message) {
-      EXPECT_NE(r.err.find(copy.path().string() + "/" + m), std::string::npos) << c.name << ": " << r.err;
+    nlohmann::json argv = {"--out", (copy / "figures").string()};
+    std::istringstream words(c.args);
+    for (std::string w; words >> w;) {
+      if (const std::size_t at = w.find("{}"); at != std::string::npos) w.replace(at, 2, copy.path().string());
+      argv.push_back(w);
     }
-    EXPECT_EQ(r.err.find("Traceback"), std::string::npos) << c.name << ": " << r.err;
+    argvs.push_back(argv);
+  }
+  TempDir work;
+  write_text(work / "cases.json", argvs.dump());
+  const CliResult r = python_with_plots(report(), fmt::format(R"(
+import contextlib, io, json, traceback
+results = []
+for argv in json.load(open({})):
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        try:
+            status = plots.main(argv)
+        except SystemExit as e:
+            status = e.code
+        except Exception:
+            status = -1
+            traceback.print_exc()
+    results.append({{"status": status, "err": err.getvalue()}})
+print(json.dumps(results))
+)",
+                                                              "'" + (work / "cases.json").string() + "'"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json results = nlohmann::json::parse(r.out);
+  ASSERT_EQ(results.size(), cases.size());
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const Case& c = cases[k];
+    const std::string err = results[k]["err"].get<std::string>();
+    EXPECT_EQ(results[k]["status"], 2) << c.name << ": " << err;
+    for (const std::string& m : c.message)
+      EXPECT_NE(err.find(copies[k]->path().string() + "/" + m), std::string::npos) << c.name << ": " << err;
+    EXPECT_EQ(err.find("Traceback"), std::string::npos) << c.name << ": " << err;
   }
 }
 

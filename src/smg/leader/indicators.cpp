@@ -56,7 +56,9 @@ DemandResponseIndicators demand_response_indicators(const std::vector<StageOutco
   return r;
 }
 
-DemandResponseIndicators demand_response_indicators(const ProfileEvaluation& evaluation, int stages) {
+DemandResponseIndicators demand_response_indicators(const ProfileEvaluation& evaluation, int stages,
+                                                    const std::vector<double>& counts) {
+  SMG_CHECK_EQ(counts.size(), evaluation.values.size());
   DemandResponseIndicators r = per_stage(stages);
   for (const StageExpectation& s : evaluation.stages) {
     SMG_CHECK(s.t >= 0 && s.t < stages, "stage {} of {}", s.t, stages);
@@ -67,7 +69,7 @@ DemandResponseIndicators demand_response_indicators(const ProfileEvaluation& eva
   }
   summarise_load_curve(r);
   r.leader_payoff = evaluation.leader_payoff;
-  r.users_value = std::accumulate(evaluation.values.begin(), evaluation.values.end(), 0.0);
+  r.users_value = std::inner_product(counts.begin(), counts.end(), evaluation.values.begin(), 0.0);
   const SalesTotals& sales = evaluation.sales;
   r.revenue = sales.revenue;
   if (r.energy > 0) r.average_price = sales.revenue / r.energy;

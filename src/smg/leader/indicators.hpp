@@ -53,8 +53,10 @@ DemandResponseIndicators demand_response_indicators(const std::vector<StageOutco
                                                     const std::optional<LeaderCosts>& costs,
                                                     std::optional<double> users_value);
 
-/// From an evaluated policy of the storage game: the load curve, peak, PAR and energy from
-/// E[D | t, e]; U, Σ_i V_i, revenue, surplus and controllable energy as evaluated.
-DemandResponseIndicators demand_response_indicators(const ProfileEvaluation& evaluation, int stages);
+/// From an evaluated policy of the storage game with `counts` users per class: the load curve,
+/// peak, PAR and energy from E[D | t, e]; the users' value Σ_i count_i·V_i; U, revenue, surplus
+/// and controllable energy as evaluated.
+DemandResponseIndicators demand_response_indicators(const ProfileEvaluation& evaluation, int stages,
+                                                    const std::vector<double>& counts);
 
 }  // namespace smg

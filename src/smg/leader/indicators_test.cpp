@@ -84,13 +84,13 @@ TEST(DemandResponseIndicators, FromAStorageGameEvaluationTheMeansAndItsSales) {
   e.leader_payoff = 4;
   e.sales = {8, 0.5, 2.5, 0.25};
   e.stages = {{0, 0, 10, 0.5, 2, 1}, {0, 1, 6, 0.5, 4, 2}, {1, 0, 3, 1.0, 1, 3}, {1, 1, 9, 0.0, 0, 0}};
-  const DemandResponseIndicators r = demand_response_indicators(e, 2);
+  const DemandResponseIndicators r = demand_response_indicators(e, 2, {2, 3});
   EXPECT_DOUBLE_EQ(r.expected_demand[0], 3);
   EXPECT_DOUBLE_EQ(r.expected_demand[1], 1);
   EXPECT_DOUBLE_EQ(r.expected_price[0], 1.5);
   EXPECT_DOUBLE_EQ(r.expected_renewable[1], 3);
   EXPECT_DOUBLE_EQ(*r.peak_to_average, 1.5);
-  EXPECT_DOUBLE_EQ(*r.users_value, 4);
+  EXPECT_DOUBLE_EQ(*r.users_value, 2 * 1.5 + 3 * 2.5);  // a member's value times the class's count
   EXPECT_DOUBLE_EQ(*r.leader_payoff, 4);
   EXPECT_DOUBLE_EQ(*r.revenue, 8);
   EXPECT_DOUBLE_EQ(*r.average_price, 2);  // 8 / (3 + 1)
@@ -99,7 +99,7 @@ TEST(DemandResponseIndicators, FromAStorageGameEvaluationTheMeansAndItsSales) {
   EXPECT_DOUBLE_EQ(*r.demand_spread, 0.25);
   EXPECT_FALSE(r.revenue_standard_error);  // exact
   e.sales_standard_errors = SalesTotals{0.1, 0.2, 0.3, 0.4};
-  const DemandResponseIndicators mc = demand_response_indicators(e, 2);
+  const DemandResponseIndicators mc = demand_response_indicators(e, 2, {2, 3});
   EXPECT_DOUBLE_EQ(*mc.revenue_standard_error, 0.1);
   EXPECT_DOUBLE_EQ(*mc.surplus_standard_error, 0.2);
   EXPECT_DOUBLE_EQ(*mc.controllable_standard_error, 0.3);
