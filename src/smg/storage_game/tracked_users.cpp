@@ -27,6 +27,11 @@ double traced_actions(const StorageGame& game, std::size_t i) {
   return actions;
 }
 
+/// Class i has a battery it can use (StoragePhysics::can_store).
+bool stores(const StorageGame& game, std::size_t i) {
+  return game.physics(i).can_store(game.bmax(i), game.initial_storage(i));
+}
+
 }  // namespace
 
 std::vector<std::size_t> storage_classes(const StorageGame& game, const Population& users) {
@@ -39,9 +44,9 @@ std::vector<std::size_t> storage_classes(const StorageGame& game, const Populati
   for (std::size_t i = 0; i < game.classes(); ++i) {
     const std::size_t u = game.first_user(i);
     const StoragePhysics& p = game.physics(i);
-    const bool stores = p.can_store(game.bmax(i), game.initial_storage(i));
+    const bool battery = stores(game, i);
     int kind = -1;
-    if (stores) {
+    if (battery) {
       const auto same = std::find_if(physics.begin(), physics.end(), [&](const StoragePhysics* q) { return *q == p; });
       kind = static_cast<int>(same - physics.begin());
       if (same == physics.end()) physics.push_back(&p);
@@ -50,8 +55,8 @@ std::vector<std::size_t> storage_classes(const StorageGame& game, const Populati
                   game.dmax(i),
                   game.cmax(i),
                   users.utility_index.empty() ? -1 : users.utility_index[u],
-                  stores ? game.bmax(i) : 0,
-                  stores ? game.initial_storage(i) : 0,
+                  battery ? game.bmax(i) : 0,
+                  battery ? game.initial_storage(i) : 0,
                   kind};
     out[i] = seen.emplace(key, seen.size()).first->second;
   }
@@ -148,8 +153,7 @@ std::vector<std::size_t> most_changed_classes(const StorageGame& game, const Pop
   std::vector<char> storage_class_seen(game.classes(), 0);
   for (const bool batteries : {true, false})
     for (const auto& [i, value] : change)
-      if (out.size() < count && !storage_class_seen[cls[i]] &&
-          game.physics(i).can_store(game.bmax(i), game.initial_storage(i)) == batteries) {
+      if (out.size() < count && !storage_class_seen[cls[i]] && stores(game, i) == batteries) {
         storage_class_seen[cls[i]] = 1;
         out.push_back(i);
       }
