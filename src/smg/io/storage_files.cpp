@@ -241,6 +241,15 @@ void write_evaluation(Sink& out, const StorageGame& game, const ProfileEvaluatio
     out.key("leader_standard_error");
     out.value(*e.leader_standard_error);
   }
+  const auto sales = [](const SalesTotals& x) {
+    return Json{{"revenue", x.revenue}, {"surplus", x.surplus}, {"controllable", x.controllable}, {"spread", x.spread}};
+  };
+  out.key("sales");
+  out.value(sales(e.sales));
+  if (e.sales_standard_errors) {
+    out.key("sales_standard_errors");
+    out.value(sales(*e.sales_standard_errors));
+  }
   out.key(e.method == EvaluationMethod::MonteCarlo ? "samples" : "nodes");
   out.value(e.nodes);
   if (e.method == EvaluationMethod::MonteCarlo) {
