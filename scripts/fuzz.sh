@@ -16,6 +16,7 @@ seconds=${1:-60}
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(scenario time_series policy chain_options)
 build=build-asan
+symbolizer=external_symbolizer_path=/usr/lib/llvm-14/bin/llvm-symbolizer  # reports with file:line
 
 CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DSMG_SANITIZE=ON -DSMG_BUILD_TESTS=ON \
   -DSMG_BUILD_FUZZERS=ON -DSMG_BUILD_BENCH=OFF -DSMG_BUILD_PYTHON=OFF >/dev/null
@@ -26,7 +27,7 @@ for name in "${targets[@]}"; do
   work=$build/corpus/$name
   log=$build/fuzz_$name.log
   mkdir -p "$work"
-  if ! UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 "$build/fuzz_$name" -max_total_time="$seconds" \
+  if ! ASAN_OPTIONS=$symbolizer UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:$symbolizer "$build/fuzz_$name" -max_total_time="$seconds" \
       -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 -artifact_prefix=$build/ \
       "$work" "fuzz/corpus/$name" >"$log" 2>&1; then
     tail -n 60 "$log"

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what smg needs on Debian 12 (as root, or with sudo) and builds it in ./build.
 # --test: also what the test and CI path needs beyond the tool (scripts/test.sh passes it):
-# clang 14 with libFuzzer and its OpenMP runtime, for the fuzz targets (scripts/fuzz.sh).
+# clang 14 with the sanitizer runtimes and libFuzzer (libclang-rt-14-dev), its OpenMP runtime and
+# llvm-symbolizer (llvm-14), for the sanitizer build and the fuzz targets (scripts/fuzz.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -11,7 +12,7 @@ packages=(g++ cmake make pkg-config libtomlplusplus-dev nlohmann-json3-dev libcl
           python3-matplotlib chromium   # smg report: figures (run by /usr/bin/python3), page screenshot test
           pybind11-dev python3-dev python3-numpy python3-pandas python3-pytest)  # import smg, its tests
 if [ "${1:-}" = "--test" ]; then
-  packages+=(clang-14 libclang-rt-14-dev libomp-14-dev)
+  packages+=(clang-14 libclang-rt-14-dev libomp-14-dev llvm-14)
 fi
 missing=()
 for p in "${packages[@]}"; do

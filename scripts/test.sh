@@ -1,18 +1,19 @@
 #!/usr/bin/env bash
-# Sets up, builds and runs the tests, in steps (release and python by default, or the ones named):
+# Sets up, builds and runs the tests, in steps (all four by default, as CI runs them through
+# .ci/run, or the ones named):
 #   release   the GoogleTest suite of the Release build in build/ (ctest)
 #   python    the Python package's tests (pytest, python/tests/) against build/python and build/smg
 #   sanitize  the same suite built by clang-14 with AddressSanitizer + UndefinedBehaviorSanitizer
 #             and libstdc++ assertions in build-asan/ (every test but those a sanitizer cannot
 #             run), where the fuzz targets are built too
 #   fuzz      each libFuzzer target of fuzz/ for FUZZ_SECONDS (default 20) on its corpus
+#             (scripts/fuzz.sh, in build-asan/)
+# The whole run must stay under 30 minutes on 2 cores (bench/README.md, "CI run time").
 # Usage: scripts/test.sh [STEP...]. A new step is one more case below.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 steps=("$@")
-# CI runs release and python; sanitize and fuzz are not yet verified on the merged tree (issue 12),
-# run them with: scripts/test.sh sanitize fuzz
-[ ${#steps[@]} -gt 0 ] || steps=(release python)
+[ ${#steps[@]} -gt 0 ] || steps=(release python sanitize fuzz)
 jobs=$(nproc)
 
 # Tests the sanitizer build cannot run, and why (the release step runs them):
@@ -41,7 +42,9 @@ for step in "${steps[@]}"; do
     sanitize)
       scripts/fuzz.sh build
       cmake --build build-asan -j "$jobs"
-      ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+      symbolizer=external_symbolizer_path=/usr/lib/llvm-14/bin/llvm-symbolizer  # reports with file:line
+      ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:$symbolizer \
+        UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:$symbolizer \
         ctest --test-dir build-asan --output-on-failure -j "$jobs" -E "$sanitizer_excluded"
       ;;
     fuzz)
