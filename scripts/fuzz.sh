@@ -6,7 +6,8 @@
 #        scripts/fuzz.sh build   (only configure build-asan/; scripts/test.sh then builds it all)
 #   NAME: scenario, time_series, policy, chain_options (default: all)
 # New inputs go to build-asan/corpus/NAME; FUZZ_MERGE=1 then merges them, minimised, into
-# fuzz/corpus/NAME (keep it small: only inputs that add coverage). A crash, a sanitizer
+# fuzz/corpus/NAME, keeping only inputs that reach a branch it does not (-use_counters=0: a
+# new hit count of a branch already reached is not new coverage; this keeps it small). A crash, a sanitizer
 # report, a leak, an input slower than 10 s or above 2 GB RSS fails the run; the input is
 # saved as build-asan/crash-* (or timeout-*, oom-*) and the log's tail printed.
 set -euo pipefail
@@ -40,7 +41,7 @@ for name in "${targets[@]}"; do
   corpus=$(grep -o 'corp: [0-9]*/[0-9]*[a-zA-Z]*' "$log" | tail -n 1)
   echo "fuzz.sh: fuzz_$name: $runs inputs in ${seconds} s ($rate exec/s), $added new, $corpus"
   if [ "${FUZZ_MERGE:-0}" = 1 ]; then
-    "$build/fuzz_$name" -merge=1 -max_len=65536 "fuzz/corpus/$name" "$work" >>"$log" 2>&1
-    echo "fuzz.sh: fuzz/corpus/$name: $(ls "fuzz/corpus/$name" | wc -l) files, $(du -sh "fuzz/corpus/$name" | cut -f1)"
+    "$build/fuzz_$name" -merge=1 -use_counters=0 -max_len=65536 "fuzz/corpus/$name" "$work" >>"$log" 2>&1
+    echo "fuzz.sh: fuzz/corpus/$name: $(ls "fuzz/corpus/$name" | wc -l) files, $(cat "fuzz/corpus/$name"/* | wc -c) bytes"
   fi
 done

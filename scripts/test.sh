@@ -22,10 +22,7 @@ jobs=$(nproc)
 #   Install.*         builds a consumer project with the default compiler and flags against the
 #                     installed library, which here is instrumented (ASan, UBSan, libFuzzer
 #                     coverage) and cannot link without the sanitizer runtimes.
-#   ReportFilesLarge.*  solves, prices and reports two 10^6-user scenarios (several GB of
-#                     output compared byte for byte); ten times slower instrumented, and the same
-#                     code paths run on the small scenarios of ReportFiles.*.
-sanitizer_excluded='^(MemoryLimitCli|Install|ReportFilesLarge)\.'
+sanitizer_excluded='^(MemoryLimitCli|Install)\.'
 
 started=$SECONDS
 scripts/setup.sh --test

@@ -85,7 +85,7 @@ TEST(ReportFiles, EqualTheCommandsFilesOnTheSmallBundledScenarios) {
   check_scenario("pvdaq_daily_50_users.toml", true, true, true, false);
 }
 
-// The 10^6-user scenarios (a few seconds each; left out of the sanitizer job).
+// The 10^6-user scenarios (a few seconds each; about a minute of CPU in the sanitizer build).
 TEST(ReportFilesLarge, EqualTheCommandsFilesOnTheMillionUserScenarios) {
   check_scenario("synthetic_1m.toml", true, false, true, false);
   check_scenario("pvdaq_hourly_1m_users.toml", true, false, true, false);
