@@ -416,7 +416,8 @@ TEST(SolveCli, BatteryKeysKeepTheDemandGameOnlyWhereItLifts) {
   // A battery that starts charged and loses energy: refused, with the file, the user and why.
   write_text(dir / "full.toml", example5_households(linear + "[[users]]\ntheta = 1\ndmax = 2\nbmax = 1\ncmax = 3\n"
                                                              "initial_storage = 1\nstanding_loss = 0.1\n"));
-  for (const char* command : {"solve", "price"}) {
+  // (smg price prices such a scenario against the storage game G1 instead: docs/pricing.md.)
+  for (const char* command : {"solve"}) {
     const CliResult r = run_smg(std::string(command) + " '" + (dir / "full.toml").string() + "'");
     EXPECT_EQ(r.exit_code, 1) << command;
     EXPECT_NE(r.err.find((dir / "full.toml").string() + ": users: user 4 has a battery with losses, rate limits or "

@@ -24,6 +24,7 @@ const SettingsFields<app::LearnSettings>& learn_fields() {
     g.SMG_SETTING("iterations", iterations)
         .SMG_SETTING("seed", seed)
         .SMG_SETTING("variant", variant)
+        .SMG_SETTING("averaging", averaging)
         .SMG_SETTING("checkpoint_every", checkpoint_every)
         .SMG_SETTING("nashconv", nashconv)
         .SMG_SETTING("node_limit", node_limit)

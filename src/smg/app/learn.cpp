@@ -20,6 +20,7 @@ void LearnSettings::validate() const {
   if (iterations < 1)
     throw SettingsError("iterations", fmt::format("value {} is not allowed, must be ≥ 1", iterations));
   (void)parse_fictitious_play_variant(variant, "variant");
+  (void)parse_fictitious_play_averaging(averaging, "averaging");
   if (nashconv != "none") (void)parse_best_response_class(nashconv, "nashconv");
   if (checkpoint_every < -1)
     throw SettingsError("checkpoint_every",
@@ -54,6 +55,7 @@ FictitiousPlayOptions LearnSettings::fictitious_play_options(const Scenario& sce
   o.iterations = iterations;
   o.seed = seed.value_or(scenario.solver.seed);
   o.variant = parse_fictitious_play_variant(variant, "variant");
+  o.averaging = parse_fictitious_play_averaging(averaging, "averaging");
   o.checkpoint_every = checkpoint_every;
   o.nashconv = nashconv != "none";
   if (o.nashconv) o.nashconv_options.best_response = parse_best_response_class(nashconv, "nashconv");

@@ -72,6 +72,48 @@ std::vector<std::size_t> parse_users(const std::string& text, const std::string&
   return users;
 }
 
+std::array<double, 2> parse_bounds(const std::string& text, const std::string& field) {
+  const std::vector<std::string> parts = split(text, ':');
+  if (parts.size() != 2)
+    throw SettingsError(field, fmt::format("\"{}\" is not a range; write low:high, e.g. 19:21", text));
+  return {parse_number(parts[0], field), parse_number(parts[1], field)};
+}
+
+void add_learn_flags(CLI::App& command, app::LearnSettings& s) {
+  // The help says each default as the settings hold it (smg learn and smg price differ).
+  add_setting(command, "iterations", s.iterations, fmt::format("FP iterations K (default {})", s.iterations));
+  add_setting(
+      command, "variant", s.variant,
+      fmt::format("sampled (one sampled episode per iteration) or expected (exact E[D_-i]); default {}", s.variant))
+      ->check(CLI::IsMember({"sampled", "expected"}));
+  add_setting(
+      command, "averaging", s.averaging,
+      fmt::format("per-state (docs/model.md 4.6) or reach-weighted (the mixture of whole strategies; with storage only "
+                  "this one plays as the beliefs assume); default {}",
+                  s.averaging))
+      ->check(CLI::IsMember({"per-state", "reach-weighted"}));
+  add_setting(command, "checkpoint_every", s.checkpoint_every,
+              fmt::format("NashConv every k iterations; 0 log-spaced; -1 every iteration if the path tree has <= 10^4 "
+                          "nodes, else log-spaced; default {}",
+                          s.checkpoint_every));
+  add_setting(command, "nashconv", s.nashconv,
+              "Best responses for NashConv: auto (default), tree (exact, history-dependent), markov (MDP), none")
+      ->check(CLI::IsMember({"auto", "tree", "markov", "none"}));
+  add_setting(command, "node_limit", s.node_limit, "Largest path tree evaluated exactly (default 1000000)");
+  add_setting(command, "samples", s.samples,
+              "Monte Carlo paths when the tree is too large: 0 (default) as many as --relative-error needs, at most "
+              "--max-samples; N >= 2 exactly N");
+  add_setting(command, "relative_error", s.relative_error,
+              "Target of the chosen path count: standard errors of U and of the users' mean value at most this "
+              "fraction of them (default 0.001)");
+  add_setting(command, "max_samples", s.max_samples,
+              "Cap of the chosen path count: 0 (default) K paths (the learning's cost), at least 128");
+  add_setting(command, "policy_step_exponent", s.policy_step_exponent,
+              fmt::format("rho in alpha_k = k^-rho, in (0.5, 1] (default {})", s.policy_step_exponent));
+  add_setting(command, "belief_step_exponent", s.belief_step_exponent,
+              fmt::format("rho in beta_k = k^-rho, in (0.5, 1] (default {})", s.belief_step_exponent));
+}
+
 void add_lower_level_flags(CLI::App& command, app::LowerLevelSettings& settings) {
   add_setting(command, "solver", settings.solver,
               "Lower-level solver: potential (exact potential maximiser, default) or fip")
@@ -120,6 +162,15 @@ std::function<bool(bool)> throttle(std::chrono::milliseconds interval) {
   };
 }
 
+/// One step of a job in words: "pricing grid point 3/9, best U = 9.1", "FIP iteration 120,
+/// max dV = 0.5", "FP+MDP iteration 10/1000".
+std::string step_text(const app::ProgressEvent& e) {
+  if (e.value && !e.value_name.empty())
+    return fmt::format("{} {}/{}, {} = {:.8g}", e.task, e.done, e.total, e.value_name, *e.value);
+  if (e.value) return fmt::format("{} {}, max dV = {:.3g}", e.task, e.done, *e.value);
+  return fmt::format("{} {}/{}", e.task, e.done, e.total);
+}
+
 }  // namespace
 
 app::ProgressCallback progress_printer(const Logging& logging, std::string command) {
@@ -132,10 +183,7 @@ app::ProgressCallback progress_printer(const Logging& logging, std::string comma
           if (e.phase) {
             fmt::print(stderr, "smg {}: {}\n", command, e.task);
           } else if (may(e.done <= 1 || (e.total > 0 && e.done == e.total))) {
-            if (e.value)
-              fmt::print(stderr, "smg {}: {} {}, max dV = {:.3g}\n", command, e.task, e.done, *e.value);
-            else
-              fmt::print(stderr, "smg {}: {} {}/{}\n", command, e.task, e.done, e.total);
+            fmt::print(stderr, "smg {}: {}\n", command, step_text(e));
           }
           std::fflush(stderr);
         };
@@ -152,10 +200,7 @@ app::ProgressCallback progress_printer(const Logging& logging, std::string comma
     }
     const bool last = e.total > 0 && e.done == e.total;
     if (!may(e.done <= 1 || last)) return;
-    if (e.value)
-      fmt::print(stderr, "\r{} {}, max dV = {:.3g}    ", e.task, e.done, *e.value);
-    else
-      fmt::print(stderr, "\r{} {}/{}", e.task, e.done, e.total);
+    fmt::print(stderr, "\r{}{}", step_text(e), e.value ? "    " : "");
     if (last) fmt::print(stderr, "\n");
     *open_line = !last;
     std::fflush(stderr);

@@ -2,6 +2,7 @@
 // What the sub-commands share: settings fields as flags (their names from app/field_names),
 // list arguments, the lower-level solver flags, progress on stderr.
 
+#include <array>
 #include <charconv>
 #include <limits>
 #include <optional>
@@ -15,6 +16,7 @@
 #include <CLI/CLI.hpp>
 
 #include "smg/app/field_names.hpp"
+#include "smg/app/learn.hpp"
 #include "smg/app/progress.hpp"
 #include "smg/app/solve.hpp"
 
@@ -64,6 +66,9 @@ CLI::Option* add_setting(CLI::App& command, std::string_view field, T& value, co
 /// "19,20,21" or a range "from:to:count" (e.g. "10:30:21"). Throws SettingsError naming `field`.
 std::vector<double> parse_list(const std::string& text, const std::string& field);
 
+/// "low:high" (e.g. "19:21"), as given: whether low ≤ high is the settings' check. Throws
+/// SettingsError naming `field`.
+std::array<double, 2> parse_bounds(const std::string& text, const std::string& field);
 /// "1,241,300": users numbered from 1. Throws SettingsError naming `field`.
 std::vector<std::size_t> parse_users(const std::string& text, const std::string& field);
 
@@ -90,6 +95,11 @@ extern bool force_progress;
 /// The last step the job reported ("FP+MDP iteration 37/1000", a report phase, …), or
 /// "before any progress was reported": for the out-of-memory message.
 std::string current_activity();
+
+/// The FP + MDP flags of `smg learn` except --seed: --iterations, --variant, --averaging, --checkpoint-every,
+/// --nashconv, --node-limit, --samples, --relative-error, --max-samples, --policy-step-exponent,
+/// --belief-step-exponent.
+void add_learn_flags(CLI::App& command, app::LearnSettings& settings);
 
 /// A note on stderr (e.g. a timing): on a terminal unless --quiet, always with --verbose.
 void note(const Logging& logging, const std::string& line);

@@ -13,6 +13,19 @@ Json evaluation_options_json(const EvaluationOptions& o) {
               {"relative_error", o.relative_error}, {"max_samples", o.max_samples}, {"monte_carlo_seed", o.seed}};
 }
 
+/// FP + MDP's options (smg learn, and smg price on the storage game).
+Json learning_options_json(const FictitiousPlayOptions& o) {
+  return Json{{"iterations", o.iterations},
+              {"seed", o.seed},
+              {"variant", to_string(o.variant)},
+              {"averaging", to_string(o.averaging)},
+              {"checkpoint_every", o.checkpoint_every},
+              {"policy_step_exponent", o.policy_step_exponent},
+              {"belief_step_exponent", o.belief_step_exponent},
+              {"nashconv", o.nashconv ? to_string(o.nashconv_options.best_response) : std::string("none")},
+              {"nashconv_node_limit", o.nashconv_options.node_limit}};
+}
+
 }  // namespace
 
 // The version without the git revision (smg --version has it): results of the same version,
@@ -44,20 +57,31 @@ Json solve_metadata(const Scenario& scenario, const app::SolveResult& result) {
 
 Json price_metadata(const Scenario& scenario, const app::PriceResult& result) {
   Json options{{"alpha", result.grid.alpha}, {"beta", result.grid.beta}};
-  options.update(lower_level_options_json(result.lower));
+  if (result.storage) {
+    const StoragePricingOptions& o = result.storage->options;
+    options["learning"] = learning_options_json(o.learning);
+    options["learning"]["nashconv_tolerance"] = o.learning.nashconv_tolerance.value_or(0);
+    options["learning"]["warm_start"] = o.warm_start;
+    options["evaluation"] = evaluation_options_json(o.evaluation);
+  } else {
+    options.update(lower_level_options_json(result.lower));
+  }
+  if (result.refinement) {
+    const RefinementOptions& r = result.refinement->options;
+    Json bounds = Json::object();
+    for (const auto& [name, range] : {std::pair{"alpha", &r.alpha}, std::pair{"beta", &r.beta},
+                                      std::pair{"gamma1", &r.gamma1}, std::pair{"gamma2", &r.gamma2}})
+      if (*range) bounds[name] = Json::array({(*range)->low, (*range)->high});
+    options["refine"] = Json{{"method", to_string(r.method)},
+                             {"bounds", std::move(bounds)},
+                             {"max_evaluations", r.max_evaluations},
+                             {"relative_tolerance", r.relative_tolerance}};
+  }
   return metadata_json(scenario, std::move(options));
 }
 
 Json learn_metadata(const Scenario& scenario, const app::LearnResult& result) {
-  const FictitiousPlayOptions& o = result.options;
-  Json options{{"iterations", o.iterations},
-               {"seed", o.seed},
-               {"variant", to_string(o.variant)},
-               {"checkpoint_every", o.checkpoint_every},
-               {"policy_step_exponent", o.policy_step_exponent},
-               {"belief_step_exponent", o.belief_step_exponent},
-               {"nashconv", o.nashconv ? to_string(o.nashconv_options.best_response) : std::string("none")},
-               {"nashconv_node_limit", o.nashconv_options.node_limit}};
+  Json options = learning_options_json(result.options);
   options["track_users"] = result.track_users ? Json(*result.track_users) : Json("auto");
   options["evaluation"] = evaluation_options_json(result.evaluation_options);
   return metadata_json(scenario, std::move(options));

@@ -9,6 +9,7 @@
 #include "smg/io/demand_response_files.hpp"
 #include "smg/io/metadata.hpp"
 #include "smg/io/plotter.hpp"
+#include "smg/io/price_files.hpp"
 #include "smg/io/report_html.hpp"
 #include "smg/io/solution_files.hpp"
 #include "smg/io/storage_files.hpp"
@@ -97,7 +98,7 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   if (equilibrium)
     write_solution_files(dir / "solve", scenario, *equilibrium, solve_metadata(scenario, *results.equilibrium));
   if (fip) write_solution_files(dir / "fip", scenario, *fip, solve_metadata(scenario, *results.fip));
-  if (pricing) write_pricing_files(dir / "price", scenario, *pricing, price_metadata(scenario, *results.pricing));
+  if (pricing) write_price_files(dir / "price", scenario, *results.pricing, price_metadata(scenario, *results.pricing));
   if (learned)
     write_learning_files(dir / "learn", scenario, learned->game, learned->learning, learned->evaluation,
                          learn_metadata(scenario, *learned));

@@ -148,17 +148,4 @@ void write_solution_files(const std::filesystem::path& target, const Scenario& s
   out.commit();
 }
 
-void write_pricing_files(const std::filesystem::path& target, const Scenario& scenario,
-                         const PricingSearchResult& result, const Json& metadata) {
-  OutputDirectory out(target);
-  const std::filesystem::path& dir = out.path();
-  write_file_atomically(dir / "price.json", pricing_json(scenario, result, metadata).dump(2) + "\n");
-  write_file_atomically(dir / "grid.csv", [&](std::ostream& out) {
-    fmt::print(out, "alpha,beta,leader_payoff,ne_gap\n");
-    for (const PricingGridPoint& p : result.grid)
-      fmt::print(out, "{},{},{},{}\n", p.alpha, p.beta, p.leader_payoff, opt(p.ne_gap));
-  });
-  out.commit();
-}
-
 }  // namespace smg

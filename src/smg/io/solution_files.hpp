@@ -4,7 +4,7 @@
 //   solve: summary.json, stages.csv, per user demands.npy, theta.npy, values.npy at any n and,
 //          for n ≤ kDemandsCsvLimit, the same in long format: demands.csv (user, t, level,
 //          omega, demand) and users.csv (user, theta, value); fip_trace.csv (FIP only)
-//   price: price.json, grid.csv
+//   (price: io/price_files)
 // `metadata` is the block of io/metadata.hpp.
 
 #include <cstddef>
@@ -12,7 +12,6 @@
 
 #include "smg/demand_game/demand_game_solution.hpp"
 #include "smg/io/solution_json.hpp"
-#include "smg/leader/pricing_search.hpp"
 #include "smg/model/scenario.hpp"
 
 namespace smg {
@@ -23,7 +22,5 @@ constexpr std::size_t kDemandsCsvLimit = 100'000;
 
 void write_solution_files(const std::filesystem::path& dir, const Scenario& scenario,
                           const DemandGameSolution& solution, const Json& metadata);
-void write_pricing_files(const std::filesystem::path& dir, const Scenario& scenario, const PricingSearchResult& result,
-                         const Json& metadata);
 
 }  // namespace smg

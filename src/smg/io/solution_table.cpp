@@ -43,6 +43,14 @@ std::string solution_table(const Scenario& scenario, const DemandGameSolution& s
   return out;
 }
 
+std::string grid_edge_warning(const PricingGridEdge& edge) {
+  if (!edge.any()) return "";
+  return fmt::format(
+      "warning: the best point lies on the grid's edge ({}); the leader's best price may lie beyond it: extend the "
+      "grid\n",
+      edge.describe());
+}
+
 std::string pricing_table(const Scenario& scenario, const PricingSearchResult& r) {
   std::string out = scenario_heading(scenario);
   out += fmt::format("leader payoff U over the pricing grid (gamma1 = {}, gamma2 = {}, lower level: {})\n\n",
@@ -60,11 +68,7 @@ std::string pricing_table(const Scenario& scenario, const PricingSearchResult& r
   out += fmt::format("\n\nbest: alpha = {}, beta = {}, U = {:.6f}", best.alpha, best.beta, best.leader_payoff);
   if (best.ne_gap) out += fmt::format(" (NE gap {:.3g})", *best.ne_gap);
   out += '\n';
-  if (const PricingGridEdge edge = best_on_grid_edge(r); edge.any())
-    out += fmt::format(
-        "warning: the best point lies on the grid's edge ({}); the leader's best price may lie "
-        "beyond it: extend the grid\n",
-        edge.describe());
+  out += grid_edge_warning(best_on_grid_edge(r));
   if (r.best_solution) out += "\nequilibrium at the best prices:\n" + stage_rows(*r.best_solution);
   return out;
 }

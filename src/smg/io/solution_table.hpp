@@ -16,5 +16,7 @@ std::string scenario_heading(const Scenario& scenario);
 std::string solution_table(const Scenario& scenario, const DemandGameSolution& solution);
 /// The U grid (rows α, columns β) and the best point.
 std::string pricing_table(const Scenario& scenario, const PricingSearchResult& result);
+/// "warning: the best point lies on the grid's edge (…) …" with a newline; "" when inside.
+std::string grid_edge_warning(const PricingGridEdge& edge);
 
 }  // namespace smg

@@ -46,7 +46,7 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
           {alpha, beta, expected_leader_payoff(*scenario.leader, solution.outcomes), solution.ne_gap});
       if (result.grid.back().leader_payoff > result.grid[result.best_index].leader_payoff)
         result.best_index = result.grid.size() - 1;
-      if (options.progress) options.progress(result.grid.size(), points);
+      if (options.progress) options.progress(result.grid.size(), points, result.best());
     }
   if (options.certify_best) {
     PricingRule rule = scenario.pricing;
@@ -61,45 +61,8 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
   return result;
 }
 
-std::vector<std::string> PricingGridEdge::names() const {
-  std::vector<std::string> out;
-  if (alpha_low) out.emplace_back("alpha_min");
-  if (alpha_high) out.emplace_back("alpha_max");
-  if (beta_low) out.emplace_back("beta_min");
-  if (beta_high) out.emplace_back("beta_max");
-  return out;
-}
-
-std::string PricingGridEdge::describe() const {
-  std::vector<std::string> parts;
-  if (alpha_low) parts.push_back(fmt::format("the smallest α ({:g})", alpha));
-  if (alpha_high) parts.push_back(fmt::format("the largest α ({:g})", alpha));
-  if (beta_low) parts.push_back(fmt::format("the smallest β ({:g})", beta));
-  if (beta_high) parts.push_back(fmt::format("the largest β ({:g})", beta));
-  std::string out;
-  for (std::size_t k = 0; k < parts.size(); ++k)
-    out += (k == 0 ? "" : k + 1 == parts.size() ? " and " : ", ") + parts[k];
-  return out;
-}
-
 PricingGridEdge best_on_grid_edge(const PricingSearchResult& result) {
-  SMG_CHECK(!result.grid.empty(), "{}", "an empty pricing grid");
-  PricingGridEdge edge;
-  edge.alpha = result.best().alpha;
-  edge.beta = result.best().beta;
-  const auto [alo, ahi] = std::minmax_element(result.grid.begin(), result.grid.end(),
-                                              [](const auto& x, const auto& y) { return x.alpha < y.alpha; });
-  const auto [blo, bhi] = std::minmax_element(result.grid.begin(), result.grid.end(),
-                                              [](const auto& x, const auto& y) { return x.beta < y.beta; });
-  if (alo->alpha < ahi->alpha) {  // an axis with one value is fixed, not searched
-    edge.alpha_low = edge.alpha == alo->alpha;
-    edge.alpha_high = edge.alpha == ahi->alpha;
-  }
-  if (blo->beta < bhi->beta) {
-    edge.beta_low = edge.beta == blo->beta;
-    edge.beta_high = edge.beta == bhi->beta;
-  }
-  return edge;
+  return grid_edge(result.grid, result.best_index);
 }
 
 }  // namespace smg

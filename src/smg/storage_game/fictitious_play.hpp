@@ -24,6 +24,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,12 @@
 namespace smg {
 
 enum class FictitiousPlayVariant { Sampled, Expected };
+/// How π^{k+1} averages π^k and π̃^k (see FictitiousPlayOptions::averaging).
+enum class FictitiousPlayAveraging { PerState, ReachWeighted };
+/// "per-state" or "reach-weighted"; throws smg::SettingsError naming the field `option` otherwise.
+FictitiousPlayAveraging parse_fictitious_play_averaging(const std::string& name,
+                                                        const std::string& option = "averaging");
+std::string to_string(FictitiousPlayAveraging a);
 /// "sampled" or "expected"; throws smg::SettingsError naming the field `option` otherwise.
 FictitiousPlayVariant parse_fictitious_play_variant(const std::string& name, const std::string& option = "variant");
 std::string to_string(FictitiousPlayVariant v);
@@ -57,6 +64,22 @@ struct FictitiousPlayOptions {
   NashConvOptions nashconv_options;
   /// Default (empty): classes 1..min(classes, 8), every stage t, the likeliest level at t, every b.
   std::vector<TrackedState> tracked;
+  /// PerState (default, docs/model.md 4.6): π^{k+1}(s) = (1 − α)·π^k(s) + α·π̃^k(s) at every state s.
+  /// ReachWeighted (as extensive-form fictitious play): the same mixture of whole strategies,
+  /// as a behaviour policy: each state's two parts are weighted by how often π^k and π̃^k
+  /// reach it, so that π^{k+1} plays like "π^k with probability 1 − α, else π̃^k". With
+  /// storage the states a policy reaches depend on it, and only this average is the one the
+  /// beliefs describe; without storage (or when both reach a state equally) they agree.
+  FictitiousPlayAveraging averaging = FictitiousPlayAveraging::PerState;
+  /// Warm start (e.g. from the equilibrium at neighbouring prices, leader/storage_pricing):
+  /// π¹ = `initial_policy` instead of uniform, and m_i(t, e) = `initial_beliefs` (class-major
+  /// n·T·L, as FictitiousPlayResult::beliefs) instead of the midpoint. Empty (default): the
+  /// cold start above. A given one must fit the game.
+  Policy initial_policy;
+  std::vector<double> initial_beliefs;
+  /// Stop at the first checkpoint whose NashConv ≤ this (> 0; needs `nashconv`). Unset
+  /// (default): run all `iterations`.
+  std::optional<double> nashconv_tolerance;
   /// Called with (iteration, iterations) after every iteration, if set.
   std::function<void(std::size_t, std::size_t)> progress;
 };
@@ -78,7 +101,9 @@ struct ActionTrace {
 
 struct FictitiousPlayResult {
   FictitiousPlayVariant variant = FictitiousPlayVariant::Sampled;
-  std::int64_t iterations = 0;
+  FictitiousPlayAveraging averaging = FictitiousPlayAveraging::PerState;
+  std::int64_t iterations = 0;  ///< run: K, or fewer when stopped at the NashConv tolerance
+  bool converged = false;       ///< stopped at the NashConv tolerance
   Policy policy;                ///< π^{K+1}
   std::vector<double> beliefs;  ///< m_i(t, e) per class, class-major classes·T·L
   std::vector<std::int64_t> checkpoints;
