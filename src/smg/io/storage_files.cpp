@@ -1,6 +1,7 @@
 #include "smg/io/storage_files.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -56,6 +57,34 @@ std::string string_field(const Json& object, const char* key, const std::string&
   return v.get<std::string>();
 }
 
+/// The first index of `text`, outside JSON strings, at which `stop(index)` holds; text.size()
+/// if none.
+template <class Stop>
+std::size_t first_outside_strings(const std::string& text, Stop stop) {
+  bool in_string = false;
+  for (std::size_t at = 0; at < text.size(); ++at) {
+    const char c = text[at];
+    if (in_string) {
+      if (c == '\\') ++at;
+      in_string = c != '"';
+    } else if (c == '"') {
+      in_string = true;
+    } else if (stop(at)) {
+      return at;
+    }
+  }
+  return text.size();
+}
+
+/// A nlohmann::json message without its "[json.exception.KIND.N] ... : " prefix.
+std::string json_message(const char* what) {
+  std::string message = what;
+  if (const std::size_t colon = message.find(": ");
+      message.starts_with("[json.exception") && colon != std::string::npos)
+    message = message.substr(colon + 2);
+  return message;
+}
+
 /// Parses JSON text whose nesting is at most `max_depth`; throws smg::Error naming
 /// `source`, the line and the column.
 Json parse_json(const std::string& text, const std::string& source, int max_depth) {
@@ -69,27 +98,35 @@ Json parse_json(const std::string& text, const std::string& source, int max_dept
     });
   } catch (const Json::parse_error& e) {
     const TextPosition at = position_of(text, e.byte > 0 ? e.byte - 1 : 0);
-    std::string what = e.what();
-    if (const std::size_t colon = what.find(": "); what.starts_with("[json.exception") && colon != std::string::npos)
-      what = what.substr(colon + 2);
-    throw Error(fmt::format("{}:{}:{}: not valid JSON: {}", source, at.line, at.column, what));
+    throw Error(fmt::format("{}:{}:{}: not valid JSON: {}", source, at.line, at.column, json_message(e.what())));
+  } catch (const Json::out_of_range& e) {
+    // A number beyond the range of double ("number overflow parsing '1e999'", the only
+    // out_of_range of parsing), which nlohmann gives no position for. The parser stopped at
+    // the first occurrence of that literal as a whole number token outside strings: the same
+    // literal earlier would have overflowed there.
+    const std::string message = json_message(e.what());
+    const std::size_t open = message.find('\'');
+    const std::string literal =
+        open == std::string::npos ? "" : message.substr(open + 1, message.find('\'', open + 1) - open - 1);
+    const auto number_char = [](char c) {
+      return std::isdigit(static_cast<unsigned char>(c)) || (c != 0 && std::strchr("+-.eE", c));
+    };
+    const std::size_t at = first_outside_strings(text, [&](std::size_t i) {
+      return !literal.empty() && text.compare(i, literal.size(), literal) == 0 &&
+             (i == 0 || !number_char(text[i - 1])) &&
+             (i + literal.size() == text.size() || !number_char(text[i + literal.size()]));
+    });
+    const TextPosition p = position_of(text, at);
+    throw Error(fmt::format("{}:{}:{}: the number {} is beyond the range of a double (magnitude at most about 1.8e308)",
+                            source, p.line, p.column, literal));
   } catch (const TooDeep&) {
     // Where: the first bracket beyond the limit, outside strings.
-    std::size_t at = 0;
     int depth = 0;
-    for (bool in_string = false; at < text.size(); ++at) {
-      const char c = text[at];
-      if (in_string) {
-        if (c == '\\') ++at;
-        in_string = c != '"';
-      } else if (c == '"') {
-        in_string = true;
-      } else if ((c == '[' || c == '{') && ++depth > max_depth) {
-        break;
-      } else if (c == ']' || c == '}') {
-        --depth;
-      }
-    }
+    const std::size_t at = first_outside_strings(text, [&](std::size_t i) {
+      if ((text[i] == '[' || text[i] == '{') && ++depth > max_depth) return true;
+      if (text[i] == ']' || text[i] == '}') --depth;
+      return false;
+    });
     const TextPosition p = position_of(text, at);
     throw Error(fmt::format("{}:{}:{}: arrays and objects nest more than {} deep, more than a policy file has (5)",
                             source, p.line, p.column, max_depth));

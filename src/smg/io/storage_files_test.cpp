@@ -67,6 +67,21 @@ TEST_F(PolicyFile, DeepNestingIsRefusedWhileParsing) {
             "p.json:2:26: arrays and objects nest more than 16 deep, more than a policy file has (5)");
 }
 
+// fuzz_policy: a number beyond the range of a double (nlohmann's out_of_range.406, not a
+// parse_error) escaped the reader as an uncaught exception. The line and column are those of
+// the literal as a number, not of the same text inside a string or a longer number before it.
+TEST_F(PolicyFile, ANumberBeyondTheRangeOfADoubleNamesTheLineAndColumn) {
+  EXPECT_EQ(message_of("{\"format\": \"smg-policy\", \"note\": \"1e999\", \"x\": 0.1e999,\n \"version\": 1e999}"),
+            "p.json:2:13: the number 1e999 is beyond the range of a double (magnitude at most about 1.8e308)");
+  Json doc = uniform();
+  doc["policy"][0]["states"][0]["actions"][0]["p"] = 0.25;
+  std::string text = doc.dump();
+  text.replace(text.find("0.25"), 4, "-0.5178E71428571428");
+  EXPECT_EQ(message_of(text).substr(0, 7), "p.json:");
+  EXPECT_NE(message_of(text).find(": the number -0.5178E71428571428 is beyond the range of a double"),
+            std::string::npos);
+}
+
 TEST_F(PolicyFile, InvalidJsonNamesTheLineAndColumn) {
   EXPECT_EQ(message_of("{\n  \"format\": \"smg-policy\",\n  oops\n}"),
             "p.json:3:3: not valid JSON: syntax error while parsing object key - invalid literal; last read: "
