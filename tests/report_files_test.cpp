@@ -80,8 +80,8 @@ void check_scenario(const std::string& scenario, bool g2, bool fip, bool pricing
 
 TEST(ReportFiles, EqualTheCommandsFilesOnTheSmallBundledScenarios) {
   check_scenario("example2_50_users.toml", true, true, true, false);
-  check_scenario("example3_3_users.toml", true, true, false,
-                 true);  // storage: the lifted NashConv in solve/summary.json
+  // Storage: the lifted NashConv in solve/summary.json.
+  check_scenario("example3_3_users.toml", true, true, false, true);
   check_scenario("example5_2_users.toml", false, false, false, true);  // a utility table: G1 only
   check_scenario("pvdaq_daily_50_users.toml", true, true, true, false);
 }
