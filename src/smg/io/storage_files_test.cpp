@@ -71,7 +71,8 @@ TEST_F(PolicyFile, DeepNestingIsRefusedWhileParsing) {
 // parse_error) escaped the reader as an uncaught exception. The line and column are those of
 // the literal as a number, not of the same text inside a string or a longer number before it.
 TEST_F(PolicyFile, ANumberBeyondTheRangeOfADoubleNamesTheLineAndColumn) {
-  EXPECT_EQ(message_of("{\"format\": \"smg-policy\", \"note\": \"1e999\", \"x\": 0.1e999,\n \"version\": 1e999}"),
+  const std::string small = "0." + std::string(700, '0') + "1e999";  // 1e298, within range
+  EXPECT_EQ(message_of("{\"format\": \"smg-policy\", \"note\": \"1e999\", \"x\": " + small + ",\n \"version\": 1e999}"),
             "p.json:2:13: the number 1e999 is beyond the range of a double (magnitude at most about 1.8e308)");
   Json doc = uniform();
   doc["policy"][0]["states"][0]["actions"][0]["p"] = 0.25;
