@@ -8,14 +8,18 @@
 
 namespace smg {
 
-PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSolver& solver, const PricingGrid& grid,
-                                   const PricingSearchOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+void require_pricing_inputs(const Scenario& scenario, const PricingGrid& grid) {
   if (!scenario.leader)
     throw Error("leader",
                 "is missing; the pricing search needs the leader's costs ([leader] unit_cost, penalty, target)");
   if (grid.alpha.empty()) throw Error("pricing.grid.alpha", "is empty, must list at least one α");
   if (grid.beta.empty()) throw Error("pricing.grid.beta", "is empty, must list at least one β");
+}
+
+PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSolver& solver, const PricingGrid& grid,
+                                   const PricingSearchOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  require_pricing_inputs(scenario, grid);
 
   DemandGameOptions lower = options.lower;
   lower.profiles = lower.solver == DemandSolverKind::Fip;

@@ -45,6 +45,10 @@ struct PricingSearchResult {
 /// Where the best point lies on the grid (leader/grid_edge.hpp).
 PricingGridEdge best_on_grid_edge(const PricingSearchResult& result);
 
+/// Throws smg::Error if the scenario has no leader costs or an axis of the grid is empty (both
+/// pricing searches, G2 and G1).
+void require_pricing_inputs(const Scenario& scenario, const PricingGrid& grid);
+
 /// Throws smg::Error if the scenario has no leader costs or a grid value is invalid.
 PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSolver& solver, const PricingGrid& grid,
                                    const PricingSearchOptions& options);

@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "smg/leader/pricing_search.hpp"
 #include "smg/model/error.hpp"
 #include "smg/util/parallel.hpp"
 
@@ -67,11 +68,7 @@ StoragePricingResult search_storage_pricing(const Scenario& scenario, const Pric
                                             const StoragePricingOptions& options,
                                             const StoragePricingProgress& progress) {
   const auto start = std::chrono::steady_clock::now();
-  if (!scenario.leader)
-    throw Error("leader",
-                "is missing; the pricing search needs the leader's costs ([leader] unit_cost, penalty, target)");
-  if (grid.alpha.empty()) throw Error("pricing.grid.alpha", "is empty, must list at least one α");
-  if (grid.beta.empty()) throw Error("pricing.grid.beta", "is empty, must list at least one β");
+  require_pricing_inputs(scenario, grid);
   if (!options.learning.nashconv_tolerance)
     throw SettingsError("nashconv_tolerance", "is needed: the pricing search stops each point at a NashConv tolerance");
 
