@@ -22,7 +22,12 @@ jobs=$(nproc)
 #   Install.*         builds a consumer project with the default compiler and flags against the
 #                     installed library, which here is instrumented (ASan, UBSan, libFuzzer
 #                     coverage) and cannot link without the sanitizer runtimes.
-sanitizer_excluded='^(MemoryLimitCli|Install)\.'
+#   WaitPolicy.*      check libgomp's OMP_DISPLAY_ENV report of the wait policy smg chooses; the
+#                     instrumented build is clang's and links LLVM's libomp, which reports otherwise.
+#   StorageDocuments.ThePolicyIsStreamedWithoutBuildingItInMemory
+#                     measures the heap's growth with glibc's mallinfo2; AddressSanitizer replaces
+#                     malloc, and mallinfo2 sees none of it.
+sanitizer_excluded='^(MemoryLimitCli\.|Install\.|WaitPolicy\.|StorageDocuments\.ThePolicyIsStreamedWithoutBuildingItInMemory$)'
 
 started=$SECONDS
 scripts/setup.sh --test
