@@ -330,9 +330,9 @@ void write_nashconv(Sink& out, const NashConvResult& r) {
   out.end_object();
 }
 
+// Opens a result document of `game`: metadata, scenario, users, classes (learn and evaluate).
 template <class Sink>
-void write_learning(Sink& out, const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
-                    const ProfileEvaluation& final_values, const Json& metadata) {
+void open_result(Sink& out, const Scenario& scenario, const StorageGame& game, const Json& metadata) {
   out.begin_object();
   out.key("metadata");
   out.value(metadata);
@@ -342,6 +342,12 @@ void write_learning(Sink& out, const Scenario& scenario, const StorageGame& game
   out.value(game.users());
   out.key("classes");
   write_classes(out, game);
+}
+
+template <class Sink>
+void write_learning(Sink& out, const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
+                    const ProfileEvaluation& final_values, const Json& metadata) {
+  open_result(out, scenario, game, metadata);
   out.key("algorithm");
   out.value("FP+MDP");
   out.key("variant");
@@ -370,15 +376,7 @@ void write_learning(Sink& out, const Scenario& scenario, const StorageGame& game
 template <class Sink>
 void write_evaluate(Sink& out, const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
                     const std::optional<NashConvResult>& nc, const Json& metadata) {
-  out.begin_object();
-  out.key("metadata");
-  out.value(metadata);
-  out.key("scenario");
-  out.value(scenario.name);
-  out.key("users");
-  out.value(game.users());
-  out.key("classes");
-  write_classes(out, game);
+  open_result(out, scenario, game, metadata);
   out.key("evaluation");
   write_evaluation(out, game, e);
   out.key("values");
