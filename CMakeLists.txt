@@ -135,11 +135,14 @@ if(SMG_BUILD_TESTS)
   smg_report_fixture(report_learning example3 report ${CMAKE_SOURCE_DIR}/scenarios/example3_3_users.toml --seed 3
                      --plotter ${CMAKE_SOURCE_DIR}/tests/stub_plots.py --quiet)
   smg_report_fixture(report_learning example5 report ${CMAKE_SOURCE_DIR}/scenarios/example5_2_users.toml --quiet)
-  gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-ReportCommand.*:ReportLearning.*")
+  smg_report_fixture(report_pricing example5_priced report ${CMAKE_SOURCE_DIR}/tests/data/example5_priced.toml --quiet)
+  gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-ReportCommand.*:ReportLearning.*:ReportPricing.*")
   gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "ReportCommand.*"
                        PROPERTIES FIXTURES_REQUIRED report_command ENVIRONMENT SMG_REPORT_FIXTURES=${SMG_REPORT_FIXTURES})
   gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "ReportLearning.*"
                        PROPERTIES FIXTURES_REQUIRED report_learning ENVIRONMENT SMG_REPORT_FIXTURES=${SMG_REPORT_FIXTURES})
+  gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "ReportPricing.*"
+                       PROPERTIES FIXTURES_REQUIRED report_pricing ENVIRONMENT SMG_REPORT_FIXTURES=${SMG_REPORT_FIXTURES})
   # cmake --install, find_package(smg) from a consumer project, a relocated smg report.
   add_test(NAME Install.ConsumerFindsThePackageAndRelocatedReportFindsItsPlotter
            COMMAND ${CMAKE_SOURCE_DIR}/tests/install/check_install.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})

@@ -35,6 +35,8 @@ Figures (written to FIGDIR/NAME.png, and .svg/.pdf with --formats) and the files
     theta_demand     SOLVE/stages.csv, SOLVE/theta.npy, SOLVE/demands.npy
     fip_convergence  FIP/summary.json, FIP/fip_trace.csv (with the per-user dv_i columns)
     leader_payoff    PRICE/grid.csv, PRICE/price.json
+    compare_leader_payoff
+                     COMPARE/grid.csv, COMPARE/price.json (the leader_payoff figure of --compare-price)
     nashconv         LEARN/nashconv.csv (iteration,nashconv_sum_over_users,nashconv_mean_per_user,
                      method; written by smg learn --out)
     action_probabilities
@@ -66,12 +68,14 @@ import math
 import tempfile
 
 FIGURES = ["stages", "renewables", "demand_response", "demand_curve", "theta_demand", "fip_convergence",
-           "leader_payoff", "nashconv", "action_probabilities", "storage_profile", "value_of_storage"]
+           "leader_payoff", "compare_leader_payoff", "nashconv", "action_probabilities", "storage_profile",
+           "value_of_storage"]
 # The folders each figure needs (command-line options).
 SOURCES_OF = {"stages": ["solve"], "renewables": ["solve"], "demand_response": ["demand_response"],
               "demand_curve": ["demand_response", "solve"], "theta_demand": ["solve"], "fip_convergence": ["fip"],
-              "leader_payoff": ["price"], "nashconv": ["learn"], "action_probabilities": ["learn"],
-              "storage_profile": ["learn"], "value_of_storage": ["price", "compare_price"]}
+              "leader_payoff": ["price"], "compare_leader_payoff": ["compare_price"], "nashconv": ["learn"],
+              "action_probabilities": ["learn"], "storage_profile": ["learn"],
+              "value_of_storage": ["price", "compare_price"]}
 STORAGE_PROFILE_CLASSES = 6  # classes drawn in the storage-profile figure (the first ones)
 FORMATS = ["png", "svg", "pdf"]
 DPI = 200  # PNG resolution; SVG and PDF are vector
@@ -722,13 +726,18 @@ def value_of_storage(price, compare):
                          f"is a {len(alphas2)} × {len(betas2)} grid, not the {len(alphas)} × {len(betas)} grid of "
                          f"{os.path.join(price, 'grid.csv')} (price both on the same grid)")
     name = lambda d: read_json(os.path.join(d, "price.json"), []).get("scenario") or d  # noqa: E731
+    # "with" and "without batteries" when COMPARE is PRICE's scenario priced --without-storage.
+    options = read_json(os.path.join(compare, "price.json"), []).get("metadata", {}).get("options", {})
+    batteries = isinstance(options, dict) and options.get("without_storage") is True
+    first, second = ("with batteries", "without batteries") if batteries else ("first", "second")
+    short = ("with", "without") if batteries else (first, second)
     units = Units.of(price)
     fig, (map_ax, demand_ax, price_ax) = _figure(ncols=3, figsize=(15.0, 4.8))
     diff = [[cell[(a, b)] - cell2[(a, b)] for b in betas] for a in alphas]
     span = max(abs(v) for row in diff for v in row) or 1.0
     image = map_ax.imshow(diff, origin="lower", cmap="RdBu", vmin=-span, vmax=span, aspect="auto",
                           interpolation="nearest")
-    fig.colorbar(image, ax=map_ax).set_label(f"U(first) − U(second) ({units.money})")
+    fig.colorbar(image, ax=map_ax).set_label(f"U({short[0]}) − U({short[1]}) ({units.money})")
     step_a, step_b = max(1, -(-len(alphas) // 12)), max(1, -(-len(betas) // 12))
     map_ax.set_yticks(range(0, len(alphas), step_a), [f"{a:g}" for a in alphas[::step_a]])
     map_ax.set_xticks(range(0, len(betas), step_b), [f"{b:g}" for b in betas[::step_b]],
@@ -737,13 +746,13 @@ def value_of_storage(price, compare):
     map_ax.set_xlabel("β")
     for b, marker, size, colour in ((best, "o", 15, "black"), (best2, "s", 8, "#ff7f0e")):
         map_ax.plot(betas.index(b["beta"]), alphas.index(b["alpha"]), marker=marker, ms=size, mfc="none",
-                    mec=colour, mew=2, ls="none", label=f"best {'first' if b is best else 'second'}: α = {b['alpha']:g}, "
+                    mec=colour, mew=2, ls="none", label=f"best {first if b is best else second}: α = {b['alpha']:g}, "
                     f"β = {b['beta']:g}, U = {b['leader_payoff']:.8g}")
     map_ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=8, frameon=False)
-    map_ax.set_title("Leader payoff: first − second", fontsize=10)
-    for directory, style, label in ((price, "-", "first"), (compare, "--", "second")):
+    map_ax.set_title(f"Leader payoff: U({short[0]}) − U({short[1]})", fontsize=10)
+    for directory, style, label in ((price, "-", first), (compare, "--", second)):
         ts, demand, price_ = expected_stages(directory)
-        demand_ax.plot(ts, demand, style, marker=".", label=f"{label}: {name(directory)}")
+        demand_ax.plot(ts, demand, style, marker=".", label=label if batteries else f"{label}: {name(directory)}")
         price_ax.plot(ts, price_, style, marker=".", label=label)
     from matplotlib.ticker import MaxNLocator
     for ax in (demand_ax, price_ax):
@@ -1124,6 +1133,8 @@ def _draw(name, args):
         return action_probabilities(args.learn, args.action_states)
     if name == "value_of_storage":
         return value_of_storage(args.price, args.compare_price)
+    if name == "compare_leader_payoff":
+        return leader_payoff(args.compare_price)
     return globals()[name](getattr(args, SOURCES_OF[name][0]))
 
 

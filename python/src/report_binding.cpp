@@ -17,7 +17,8 @@ const SettingsFields<app::ReportSettings>& report_fields() {
         .SMG_SETTING("fip_max_users", fip_max_users)
         .SMG_SETTING("learn_iterations", learn_iterations)
         .SMG_SETTING("theta_stage", theta_stage)
-        .SMG_SETTING("theta_omega", theta_omega);
+        .SMG_SETTING("theta_omega", theta_omega)
+        .SMG_SETTING("storage_comparison", storage_comparison);
     return g;
   }();
   return f;
@@ -30,6 +31,7 @@ py::dict plan_dict(const app::ReportPlan& p) {
   d["fip"] = p.fip;
   d["pricing"] = p.pricing;
   d["learn"] = p.learn;
+  d["storage_comparison"] = p.storage_comparison;
   d["theta_figure"] = p.theta_figure;
   d["theta_t"] = p.theta_t;
   d["theta_level"] = p.theta_level;
@@ -49,7 +51,8 @@ struct Report {
 void bind_report(py::module_& m) {
   static const std::string plan_doc = fmt::format(
       "plan_report(scenario, *, {})\n\nWhich jobs `smg report` runs on the scenario (app/report.hpp), as a dict: "
-      "g2 (and g2_refusal, why not), fip, pricing, learn, the θ figure's stage game (0-based), the seed.",
+      "g2 (and g2_refusal, why not), fip, pricing, learn, storage_comparison (pricing without the batteries too), "
+      "the θ figure's stage game (0-based), the seed.",
       report_fields().signature());
   {
     py::options options;  // the docstring's first line is the signature with the settings
@@ -85,6 +88,14 @@ void bind_report(py::module_& m) {
             if (!r.data->pricing) return py::none();
             return py::cast(Pricing{r.scenario, std::shared_ptr<const app::PriceResult>(r.data, &*r.data->pricing)});
           })
+      .def_property_readonly(
+          "pricing_without_storage",
+          [](const Report& r) -> py::object {
+            if (!r.data->pricing_without_storage) return py::none();
+            return py::cast(Pricing{r.scenario, std::shared_ptr<const app::PriceResult>(
+                                                    r.data, &*r.data->pricing_without_storage)});
+          },
+          "the same grid for the users without batteries (smg.price(..., without_storage=True)), or None")
       .def_property_readonly("learning", [](const Report& r) -> py::object {
         if (!r.data->learning) return py::none();
         return py::cast(Learning{r.scenario, std::shared_ptr<const app::LearnResult>(r.data, &*r.data->learning)});
@@ -92,7 +103,7 @@ void bind_report(py::module_& m) {
 
   static const std::string run_doc = fmt::format(
       "run_report(scenario, *, progress=None, {})\n\nRuns the jobs plan_report names, as `smg report` does, → "
-      "smg.ReportResults (equilibrium, fip, pricing, learning; None where not run). Save each with its save(dir).",
+      "smg.ReportResults (equilibrium, fip, pricing, pricing_without_storage, learning; None where not run). Save each with its save(dir).",
       report_fields().signature());
   {
     py::options options;  // the docstring's first line is the signature with the settings

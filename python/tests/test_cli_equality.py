@@ -57,8 +57,8 @@ def _plans():
 PLANS = _plans()
 
 
-def scenarios_where(job):
-    return [path for path, plan in PLANS.items() if plan[job]]
+def scenarios_where(*jobs):
+    return [path for path, plan in PLANS.items() if all(plan[job] for job in jobs)]
 
 
 @functools.lru_cache(maxsize=1)  # the 10^6-user scenarios one at a time
@@ -100,7 +100,9 @@ def test_fip(path):
     assert fip.fip["max_delta_v"][-1] == doc["fip"]["final_max_delta_v"]
 
 
-@pytest.mark.parametrize("path", scenarios_where("pricing"), ids=lambda p: p.stem)
+# Pricing against the demand game: the storage game's (minutes on the bundled value_of_storage
+# scenarios) is compared with the command on small scenarios in test_price.py.
+@pytest.mark.parametrize("path", scenarios_where("pricing", "g2"), ids=lambda p: p.stem)
 def test_price(path):
     pricing = smg.price(load(path))
     doc = run_cli("price", path, "--format", "json")

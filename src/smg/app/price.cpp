@@ -264,14 +264,31 @@ StoragePricingOptions PriceSettings::storage_options(const Scenario& scenario) c
   return o;
 }
 
-PriceResult price(const Scenario& scenario, const PriceSettings& settings, const ProgressCallback& progress) {
+Scenario without_storage(const Scenario& scenario) {
+  if (!has_storage(scenario.users))
+    throw Error(fmt::format("{}{}users: no group has a battery (every bmax = 0), so there is no storage to take away",
+                            scenario.source, scenario.source.empty() ? "" : ": "));
+  Scenario s = scenario;
+  s.users = scenario.users.without_storage();
+  return s;
+}
+
+std::string priced_scenario_name(const Scenario& scenario, const PriceResult& result) {
+  return result.without_storage ? scenario.name + " (without storage)" : scenario.name;
+}
+
+PriceResult price(const Scenario& given, const PriceSettings& settings, const ProgressCallback& progress) {
   settings.validate();
+  std::optional<Scenario> stripped;
+  if (settings.without_storage) stripped = without_storage(given);
+  const Scenario& scenario = stripped ? *stripped : given;
   if (!scenario.leader)
     throw Error(
         fmt::format("{}{}leader: is missing; pricing needs the leader's costs ([leader] unit_cost, penalty, "
                     "target)",
                     scenario.source, scenario.source.empty() ? "" : ": "));
   PriceResult result;
+  result.without_storage = settings.without_storage;
   result.grid = settings.grid(scenario);
   const RefinementOptions refine = settings.refinement_options(scenario);
   if (demand_game_applies(scenario))

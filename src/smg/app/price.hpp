@@ -57,6 +57,9 @@ struct PriceSettings {
   std::optional<std::array<double, 2>> refine_alpha_bounds, refine_beta_bounds, refine_gamma1_bounds,
       refine_gamma2_bounds;
   std::int64_t refine_max_evaluations = 200;  ///< lower-level solves of the refinement (≥ 1)
+  /// Price the same users without their batteries (Population::without_storage): against the
+  /// scenario as given, what the batteries are worth to the leader (docs/value-of-storage.md).
+  bool without_storage = false;
 
   /// Throws SettingsError naming the field: "alpha", "beta" (empty, or a value ≤ 0 or not
   /// finite), "nashconv_tolerance" (≤ 0), "refine_*" (unknown method, inverted bounds, …), a
@@ -86,14 +89,22 @@ struct PriceResult {
   std::optional<StoragePricingResult> storage;  ///< G1
   PricingGridEdge edge;                         ///< where the best grid point lies
   std::optional<PriceRefinement> refinement;    ///< unless refine = "none"
+  bool without_storage = false;                 ///< priced without the users' batteries (PriceSettings)
 
   bool storage_game() const { return storage.has_value(); }
   std::size_t best_index() const { return storage ? storage->best_index : search.best_index; }
   double best_payoff() const { return storage ? storage->best_point().leader_payoff : search.best().leader_payoff; }
 };
 
+/// `scenario` with its users' batteries taken away (Population::without_storage). Throws
+/// smg::Error naming the file if no user has one.
+Scenario without_storage(const Scenario& scenario);
+/// The name of the scenario `result` priced: "NAME (without storage)" without batteries.
+std::string priced_scenario_name(const Scenario& scenario, const PriceResult& result);
+
 /// Throws smg::Error naming the scenario's file if it has no leader costs, or its storage
-/// game is not valid (G1); SettingsError on bad settings, before any solving.
+/// game is not valid (G1), or (without_storage) no user has a battery; SettingsError on bad
+/// settings, before any solving.
 PriceResult price(const Scenario& scenario, const PriceSettings& settings = {}, const ProgressCallback& progress = {});
 
 }  // namespace smg::app

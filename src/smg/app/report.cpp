@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numeric>
 #include <span>
+#include <tuple>
 
 #include "smg/demand_game/lifting.hpp"
 #include "smg/model/error.hpp"
@@ -35,8 +36,9 @@ ReportPlan plan_report(const Scenario& scenario, const ReportSettings& settings)
   plan.fip_max_users = settings.fip_max_users;
   plan.g2 = plan.g2_refusal.empty();
   plan.fip = plan.g2 && plan.users <= settings.fip_max_users;
-  plan.pricing = plan.g2 && scenario.grid && scenario.leader;
+  plan.pricing = scenario.grid && scenario.leader;
   plan.learn = has_storage(scenario.users) || !scenario.users.utility_tables.empty();
+  plan.storage_comparison = settings.storage_comparison && plan.pricing && !plan.g2 && has_storage(scenario.users);
   plan.theta_figure = plan.g2;
   plan.seed = settings.seed.value_or(scenario.solver.seed);
   if (settings.track_users) {
@@ -79,6 +81,13 @@ double sum(std::span<const double> v) { return std::accumulate(v.begin(), v.end(
 
 std::string prices(const PricingRule& p) { return fmt::format("α = {:g}, β = {:g}", p.alpha, p.beta); }
 
+/// The number of users in each class of identical users.
+std::vector<double> class_counts(const StorageGame& game) {
+  std::vector<double> counts;
+  for (std::size_t i = 0; i < game.classes(); ++i) counts.push_back(game.weight(i));
+  return counts;
+}
+
 /// The flat-tariff baseline and the indicators of every tariff solved.
 void demand_response(const Scenario& scenario, ReportResults& r) {
   const int T = scenario.chain.stages();
@@ -115,11 +124,18 @@ void demand_response(const Scenario& scenario, ReportResults& r) {
       r.demand_response_refusal = e.what();
     }
   }
-  if (r.learning) {
-    std::vector<double> counts;
-    for (std::size_t i = 0; i < r.learning->game.classes(); ++i) counts.push_back(r.learning->game.weight(i));
+  if (r.learning)
     r.indicators.push_back({"learned", "the storage game's policy learned by FP + MDP",
-                            demand_response_indicators(r.learning->evaluation, T, counts)});
+                            demand_response_indicators(r.learning->evaluation, T, class_counts(r.learning->game))});
+  for (const auto& [priced, tariff, label] :
+       {std::tuple{&r.pricing, "learned_best", "the storage game's policy at the leader's best prices"},
+        std::tuple{&r.pricing_without_storage, "learned_best_without_storage",
+                   "without batteries, the policy at the leader's best prices"}}) {
+    if (!*priced || !(*priced)->storage) continue;
+    const StorageEquilibrium& best = (*priced)->storage->best;
+    const StorageGame game((*priced)->without_storage ? without_storage(scenario) : scenario);  // the classes
+    r.indicators.push_back({tariff, fmt::format("{} ({})", label, prices(best.pricing)),
+                            demand_response_indicators(best.evaluation, T, class_counts(game))});
   }
 }
 
@@ -147,11 +163,17 @@ ReportResults run_report(const Scenario& scenario, const ReportSettings& setting
     r.fip = solve(scenario, s, progress);
   }
   if (plan.pricing) {
-    step(fmt::format("searching the pricing grid ({} × {} points)", scenario.grid->alpha.size(),
-                     scenario.grid->beta.size()));
+    step(fmt::format("searching the pricing grid ({} × {} points{})", scenario.grid->alpha.size(),
+                     scenario.grid->beta.size(), plan.g2 ? "" : ", FP + MDP at each"));
     PriceSettings s;
     s.lower.solver = "potential";
+    s.learn.seed = plan.seed;
     r.pricing = price(scenario, s, progress);
+    if (plan.storage_comparison) {
+      step("searching the same grid for the same users without batteries");
+      s.without_storage = true;
+      r.pricing_without_storage = price(scenario, s, progress);
+    }
   }
   if (plan.learn) {
     step(fmt::format("learning the storage game by FP + MDP ({} iterations)", settings.learn_iterations));

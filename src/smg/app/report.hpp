@@ -2,10 +2,13 @@
 // smg report: which jobs a scenario calls for, and running them with the same calls as the
 // commands (solve, price, learn), so the report's result files are the commands' files.
 //   G2 applies (linear utility, liftable storage): the equilibrium by the potential maximiser,
-//     FIP for its convergence figure (up to fip_max_users users), the pricing grid (with
-//     [pricing.grid] and [leader]), and demand response against a flat tariff (the
-//     scenario's [baseline] flat_price, else the revenue-neutral one; leader/flat_tariff.hpp);
-//   storage or a utility table: FP + MDP on the storage game G1 as `smg learn` runs it.
+//     FIP for its convergence figure (up to fip_max_users users), and demand response against
+//     a flat tariff (the scenario's [baseline] flat_price, else the revenue-neutral one;
+//     leader/flat_tariff.hpp);
+//   storage or a utility table: FP + MDP on the storage game G1 as `smg learn` runs it;
+//   with [pricing.grid] and [leader]: the pricing grid as `smg price` searches it (against G2
+//     where it applies, else G1), and on G1 with batteries the same grid for the same users
+//     without them (`smg price --without-storage`): the value of storage to the leader.
 // The demand-response indicators (leader/indicators.hpp) of every tariff solved.
 
 #include <cstddef>
@@ -34,6 +37,9 @@ struct ReportSettings {
   /// Users (1-based) the learning panels follow; unset: learn's default (LearnSettings).
   std::optional<std::vector<std::size_t>> track_users;
   bool pdf = false;  ///< the figures also as PDF (always PNG and SVG)
+  /// Price the users without their batteries too, where the storage game is priced and some
+  /// user has one (default true).
+  bool storage_comparison = true;
 
   /// Throws SettingsError naming the field.
   void validate() const;
@@ -42,6 +48,7 @@ struct ReportSettings {
 struct ReportPlan {
   std::string g2_refusal;  ///< why G2 does not apply ("" if it does)
   bool g2 = false, fip = false, pricing = false, learn = false;
+  bool storage_comparison = false;   ///< pricing without the batteries as well
   bool theta_figure = false;         ///< G2 applies (its per-user demands are written)
   int theta_t = 0, theta_level = 0;  ///< 0-based stage game of the θ figure
   std::uint64_t seed = 1;
@@ -73,12 +80,15 @@ struct ReportResults {
   ReportPlan plan;
   std::optional<SolveResult> equilibrium;         ///< solve() with the potential maximiser
   std::optional<SolveResult> fip;                 ///< solve() with FIP
-  std::optional<PriceResult> pricing;             ///< price() on the scenario's grid, potential maximiser
+  std::optional<PriceResult> pricing;             ///< price() on the scenario's grid (G2: potential maximiser)
+  std::optional<PriceResult> pricing_without_storage;  ///< the same without the batteries
   std::optional<LearnResult> learning;            ///< learn() with learn_iterations and the seed
   std::optional<DemandResponse> demand_response;  ///< with the equilibrium, unless refused
   std::string demand_response_refusal;            ///< why there is none despite an equilibrium
   /// rtp (the equilibrium at the scenario's prices), rtp_best (at the grid's best prices),
-  /// flat (the baseline), learned (FP + MDP's final policy), those that were run.
+  /// flat (the baseline), learned (FP + MDP's final policy), learned_best (the storage game's
+  /// policy at the grid's best prices), learned_best_without_storage (at the best prices
+  /// without batteries), those that were run.
   std::vector<TariffIndicators> indicators;
 };
 

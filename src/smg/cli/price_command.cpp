@@ -85,6 +85,9 @@ void add_price_command(CLI::App& app) {
               "Refinement range of gamma2, low:high (default: gamma2 stays fixed)");
   add_setting(*cmd, "refine_max_evaluations", s.refine_max_evaluations,
               "Refinement: lower-level solves at most (default 200)");
+  cmd->add_flag("--without-storage", s.without_storage,
+                "Price the same users without their batteries (every bmax = 0, battery keys at their defaults, own "
+                "generation kept): against the scenario as given, what the batteries are worth to the leader");
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
       ->check(CLI::IsMember({"table", "json"}));
   cmd->add_option("--out", args->out, "Directory for price.json, grid.csv (and policy.json on the storage game)");

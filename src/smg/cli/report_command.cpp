@@ -62,7 +62,7 @@ void add_report_command(CLI::App& app) {
   CLI::App* cmd =
       app.add_subcommand("report", "Solve a scenario, draw its figures and write a self-contained HTML report");
   cmd->add_option("FILE", args->file, "Scenario file (TOML)")->required();
-  cmd->add_option("--out", args->out, "Directory for the report: index.html, figures/, solve/, fip/, price/, learn/")
+  cmd->add_option("--out", args->out, "Directory for the report: index.html, figures/, solve/, fip/, price/, price_without_storage/, learn/")
       ->required();
   add_setting(*cmd, "seed", s.seed,
               "Seed of FIP's random initial profile and of FP + MDP's sampled episodes (default: the scenario's, "
@@ -79,6 +79,9 @@ void add_report_command(CLI::App& app) {
               "Users whose classes of identical users the learning panels follow, e.g. 1,241,300 (default: the "
               "classes whose policy changes the most, every storage class among them)");
   cmd->add_flag("--pdf", s.pdf, "The figures also as PDF (they are always PNG and SVG)");
+  cmd->add_flag("--storage-comparison,!--no-storage-comparison", s.storage_comparison,
+                "Where the storage game is priced and some user has a battery, price the same users without "
+                "batteries too and draw the value of storage (default on; --no-storage-comparison leaves it out)");
   add_setting(*cmd, "plotter", args->plotter,
               "The plotting script (default: share/smg/plots.py beside the binary, else smg's source tree)");
   add_setting(*cmd, "python", args->python, "Python 3 with matplotlib that runs it (default /usr/bin/python3)");

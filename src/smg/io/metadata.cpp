@@ -78,6 +78,7 @@ Json price_metadata(const Scenario& scenario, const app::PriceResult& result) {
                              {"max_evaluations", r.max_evaluations},
                              {"relative_tolerance", r.relative_tolerance}};
   }
+  if (result.without_storage) options["without_storage"] = true;
   return metadata_json(scenario, std::move(options));
 }
 

@@ -222,10 +222,12 @@ std::string storage_price_table(const Scenario& scenario, const app::PriceResult
 }  // namespace
 
 Json price_json(const Scenario& scenario, const app::PriceResult& result, const Json& metadata) {
-  if (result.storage) return storage_price_json(scenario, result, metadata);
-  // Without a refinement the document is the grid search's (its bytes are pinned:
+  // Without a refinement the G2 document is the grid search's (its bytes are pinned:
   // tests/reference/bundled_outputs.sha256).
-  Json doc = pricing_json(scenario, result.search, metadata);
+  Json doc = result.storage ? storage_price_json(scenario, result, metadata)
+                            : pricing_json(scenario, result.search, metadata);
+  doc["scenario"] = app::priced_scenario_name(scenario, result);
+  if (result.storage) return doc;
   if (result.refinement) {
     // Before the (long) grid, as on the storage game.
     Json grid = std::move(doc["grid"]);
@@ -237,8 +239,9 @@ Json price_json(const Scenario& scenario, const app::PriceResult& result, const 
 }
 
 std::string price_table(const Scenario& scenario, const app::PriceResult& result) {
-  if (result.storage) return storage_price_table(scenario, result);
-  std::string out = pricing_table(scenario, result.search);
+  std::string out = result.without_storage ? "priced without the users' batteries (every bmax = 0)\n" : "";
+  if (result.storage) return out + storage_price_table(scenario, result);
+  out += pricing_table(scenario, result.search);
   if (result.refinement) out += refinement_text(*result.refinement);
   return out;
 }
@@ -272,7 +275,8 @@ void write_price_files(const std::filesystem::path& target, const Scenario& scen
   });
   const StorageEquilibrium& answer =
       result.refinement && result.refinement->search.improved ? *result.refinement->storage : r.best;
-  const StorageGame game = storage_game_at(scenario, answer.pricing);
+  const StorageGame game =
+      storage_game_at(result.without_storage ? app::without_storage(scenario) : scenario, answer.pricing);
   write_file_atomically(dir / "policy.json",
                         [&](std::ostream& out) { write_policy_json(out, game, answer.learning.policy, metadata); });
   out.commit();

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "smg/demand_game/lifting.hpp"
 #include "smg/io/atomic_file.hpp"
 #include "smg/io/demand_response_files.hpp"
 #include "smg/io/metadata.hpp"
@@ -92,13 +93,22 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
 
   const DemandGameSolution* equilibrium = results.equilibrium ? &results.equilibrium->solution : nullptr;
   const DemandGameSolution* fip = results.fip ? &results.fip->solution : nullptr;
-  const PricingSearchResult* pricing = results.pricing ? &results.pricing->search : nullptr;
+  // The pricing grid: against G2 (`pricing`) or the storage game (`storage_pricing`, and the
+  // same users without batteries, `without_storage`).
+  const app::PriceResult* priced = results.pricing ? &*results.pricing : nullptr;
+  const PricingSearchResult* pricing = priced && !priced->storage_game() ? &priced->search : nullptr;
+  const app::PriceResult* storage_pricing = priced && priced->storage_game() ? priced : nullptr;
+  const app::PriceResult* without_storage =
+      results.pricing_without_storage ? &*results.pricing_without_storage : nullptr;
   const app::LearnResult* learned = results.learning ? &*results.learning : nullptr;
   const app::DemandResponse* response = results.demand_response ? &*results.demand_response : nullptr;
   if (equilibrium)
     write_solution_files(dir / "solve", scenario, *equilibrium, solve_metadata(scenario, *results.equilibrium));
   if (fip) write_solution_files(dir / "fip", scenario, *fip, solve_metadata(scenario, *results.fip));
-  if (pricing) write_price_files(dir / "price", scenario, *results.pricing, price_metadata(scenario, *results.pricing));
+  if (priced) write_price_files(dir / "price", scenario, *priced, price_metadata(scenario, *priced));
+  if (without_storage)
+    write_price_files(dir / "price_without_storage", scenario, *without_storage,
+                      price_metadata(scenario, *without_storage));
   if (learned)
     write_learning_files(dir / "learn", scenario, learned->game, learned->learning, learned->evaluation,
                          learn_metadata(scenario, *learned));
@@ -125,6 +135,8 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   page.learning_seed = fip_seed;
   page.fip = fip;
   page.pricing = pricing;
+  page.storage_pricing = storage_pricing;
+  page.storage_pricing_without = without_storage;
   page.indicators = &results.indicators;
   page.demand_response = response;
   const std::string prices = fmt::format("α = {:g}, β = {:g}", scenario.pricing.alpha, scenario.pricing.beta);
@@ -188,9 +200,35 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
            "The leader's payoff U at every (α, β) of the grid, with the users' equilibrium from the potential "
            "maximiser; values in the cells where they fit, the colour bar always; the best point outlined in red "
            "(and said when it lies on the grid's edge). From price/grid.csv and price/price.json.");
-  else if (run_g2)
+  if (storage_pricing) {
+    const FictitiousPlayOptions& fp = storage_pricing->storage->options.learning;
+    figure("leader_payoff", "Leader payoff over the pricing grid",
+           fmt::format("The leader's payoff U at every (α, β) of the grid, with the users' equilibrium learned by FP + "
+                       "MDP at each point ({} variant, to NashConv ≤ {:g} per user or {} iterations, {} starts); "
+                       "values in the cells where they fit, the colour bar always; the best point outlined in red "
+                       "(and said when it lies on the grid's edge). From price/grid.csv and price/price.json.",
+                       to_string(fp.variant), fp.nashconv_tolerance.value_or(0), fp.iterations,
+                       storage_pricing->storage->options.warm_start ? "warm" : "cold"));
+  }
+  if (without_storage) {
+    figure("compare_leader_payoff", "Leader payoff over the pricing grid, the same users without batteries",
+           "As the figure above, for the scenario's users with every battery taken away (bmax = 0; smg price "
+           "--without-storage). From price_without_storage/grid.csv and price_without_storage/price.json.");
+    figure("value_of_storage", "The value of storage to the leader",
+           "Left: U with the scenario's batteries minus U without them at every (α, β) of the grid (blue: the "
+           "batteries raise the leader's payoff, red: they lower it), with the best point of each (circle: with "
+           "batteries, square: without). Middle and right: the expected total demand E[D^t] and the expected price "
+           "E[P^t] per stage under each one's learned policy at its own best prices. From price/ and "
+           "price_without_storage/ (grid.csv, price.json).");
+  }
+  if (!priced && (run_g2 || learned))
     page.notes.push_back(scenario.grid ? "The pricing search is left out: the scenario has no [leader] costs."
                                        : "The pricing search is left out: the scenario has no [pricing.grid].");
+  if (storage_pricing && !without_storage)
+    page.notes.push_back(has_storage(scenario.users)
+                             ? "The value of storage (the same grid without the batteries) is left out: "
+                               "--no-storage-comparison."
+                             : "The value of storage is left out: no user has a battery (every bmax = 0).");
   if (run_g2 && !response)
     page.notes.push_back("The flat-tariff baseline (and the demand-response figures) is left out: " +
                          results.demand_response_refusal);
@@ -216,12 +254,22 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
               ? " U counts it as income: the term −C·(D − e) of the leader's payoff (docs/model.md 2.3) is then "
                 "positive, as if the surplus were sold at the unit cost C."
               : ""));
-  if (pricing)
-    if (const PricingGridEdge edge = best_on_grid_edge(*pricing); edge.any())
+  for (const app::PriceResult* p : {priced, without_storage}) {
+    if (!p) continue;
+    const char* whose = p->without_storage ? " without batteries" : "";
+    if (p->edge.any())
       page.warnings.push_back(fmt::format(
-          "The best point of the pricing grid lies on its edge: {}. The leader's best price may lie beyond the "
+          "The best point of the pricing grid{} lies on its edge: {}. The leader's best price may lie beyond the "
           "grid; extend [pricing.grid] past it.",
-          edge.describe()));
+          whose, p->edge.describe()));
+    if (p->storage && p->storage->unconverged() > 0)
+      page.warnings.push_back(fmt::format(
+          "{} of the {} points of the pricing grid{} did not reach NashConv ≤ {:g} per user within {} FP "
+          "iterations: their U is that of a policy that is not yet an equilibrium (price/grid.csv, column "
+          "converged).",
+          p->storage->unconverged(), p->storage->grid.size(), whose,
+          p->storage->options.learning.nashconv_tolerance.value_or(0), p->storage->options.learning.iterations));
+  }
   if (learned) {
     const NashConvPoint* last = learning->nashconv.empty() ? nullptr : &learning->nashconv.back();
     const ReportedNashConv final_nc =
@@ -286,7 +334,8 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   std::vector<std::string> plot_args{"--out", (dir / "figures").string(), "--formats", format_list};
   if (equilibrium) plot_args.insert(plot_args.end(), {"--solve", (dir / "solve").string()});
   if (fip) plot_args.insert(plot_args.end(), {"--fip", (dir / "fip").string()});
-  if (pricing) plot_args.insert(plot_args.end(), {"--price", (dir / "price").string()});
+  if (priced) plot_args.insert(plot_args.end(), {"--price", (dir / "price").string()});
+  if (without_storage) plot_args.insert(plot_args.end(), {"--compare-price", (dir / "price_without_storage").string()});
   if (response) plot_args.insert(plot_args.end(), {"--demand-response", (dir / "demand_response").string()});
   if (learned) {
     plot_args.insert(plot_args.end(), {"--learn", (dir / "learn").string()});
@@ -325,9 +374,23 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
     page.files.push_back({"fip/summary.json", "FIP's equilibrium: key numbers and iterations"});
     page.files.push_back({"fip/fip_trace.csv", "FIP per iteration: updated user, max ΔV, potentials, ΔV_i"});
   }
-  if (pricing) {
-    page.files.push_back({"price/price.json", "the pricing grid and the best point with its equilibrium"});
-    page.files.push_back({"price/grid.csv", "U at every (α, β)"});
+  for (const app::PriceResult* p : {priced, without_storage}) {
+    if (!p) continue;
+    const std::string folder = p->without_storage ? "price_without_storage/" : "price/";
+    const char* whose = p->without_storage ? ", the users without batteries" : "";
+    page.files.push_back({folder + "price.json", fmt::format("the pricing grid and the best point with its "
+                                                             "equilibrium{}",
+                                                             whose)});
+    page.files.push_back({folder + "grid.csv", p->storage ? fmt::format("U, NashConv and FP iterations at every "
+                                                                        "(α, β){}",
+                                                                        whose)
+                                                          : std::string("U at every (α, β)")});
+    if (p->storage)
+      page.files.push_back({folder + "policy.json",
+                            p->without_storage ? std::string("the learned policy at the best point, the users without "
+                                                             "batteries")
+                                               : std::string("the learned policy at the best point, readable by smg "
+                                                             "evaluate --policy")});
   }
   if (!results.indicators.empty()) {
     page.files.push_back({"demand_response/indicators.json", "the indicators of every tariff (the table above)"});

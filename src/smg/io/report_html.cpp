@@ -192,6 +192,73 @@ void numbers_section(Html& h, const ReportPage& page) {
   h.raw("</ul>\n");
 }
 
+// The pricing grid against the storage game G1: one column for the scenario's users and one for
+// the same users without batteries, and what the batteries are worth to the leader.
+void storage_pricing_section(Html& h, const ReportPage& page) {
+  const UnitNames u(page.scenario->units);
+  std::vector<const app::PriceResult*> columns{page.storage_pricing};
+  std::vector<std::string> head{"", "the scenario's users"};
+  if (page.storage_pricing_without) {
+    columns.push_back(page.storage_pricing_without);
+    head.back() = "with their batteries";
+    head.push_back("without batteries");
+  }
+  h.raw("<h2>The leader's prices against the storage game</h2>\n<table class=\"numbers\">\n");
+  h.header_row(head);
+  auto row = [&](const std::string& name, auto value) {
+    h.raw("<tr><th>" + html_escape(name) + "</th>");
+    for (const app::PriceResult* p : columns) h.raw("<td>" + html_escape(value(*p->storage, *p)) + "</td>");
+    h.raw("</tr>\n");
+  };
+  using R = StoragePricingResult;
+  using P = app::PriceResult;
+  row("grid points", [](const R& r, const P& p) {
+    return fmt::format("{} ({} α × {} β)", r.grid.size(), p.grid.alpha.size(), p.grid.beta.size());
+  });
+  row("points at NashConv ≤ the tolerance", [](const R& r, const P&) {
+    return fmt::format("{} of {} (≤ {:g} per user)", r.grid.size() - r.unconverged(), r.grid.size(),
+                       r.options.learning.nashconv_tolerance.value_or(0));
+  });
+  row("FP iterations, all points (most at one)", [](const R& r, const P&) {
+    std::int64_t most = 0;
+    for (const StoragePricingPoint& g : r.grid) most = std::max(most, g.iterations);
+    return fmt::format("{} ({})", r.iterations, most);
+  });
+  row("best prices", [](const R& r, const P&) {
+    return fmt::format("α = {:g}, β = {:g}", r.best_point().alpha, r.best_point().beta);
+  });
+  row("leader payoff U at the best prices" + in(u.money),
+      [](const R& r, const P&) { return num(r.best_point().leader_payoff, r.best_point().leader_standard_error); });
+  row("on the grid's edge", [](const R&, const P& p) { return p.edge.any() ? p.edge.describe() : std::string("no"); });
+  row("NashConv at the best prices, per user / summed over users" + in(u.money), [](const R& r, const P&) {
+    const ReportedNashConv nc = reported_nashconv(r.best_point().nashconv_sum, r.best_point().nashconv_mean);
+    return num(nc.mean_per_user) + " / " + num(nc.sum_over_users) + " (" + r.best_point().nashconv_method + ")";
+  });
+  row("history-tree NashConv at the best prices, per user" + in(u.money), [](const R& r, const P&) {
+    return r.best.tree_certificate ? num(reported_nashconv(*r.best.tree_certificate).mean_per_user)
+                                   : std::string("– (the path tree is too large)");
+  });
+  h.raw("</table>\n<ul class=\"notes\">\n");
+  h.element("li", fmt::format("At every grid point the users' equilibrium is learned by FP + MDP ({} variant, {} "
+                              "starts, at most {} iterations), and U is the leader's expected payoff under it ({}).",
+                              to_string(page.storage_pricing->storage->options.learning.variant),
+                              page.storage_pricing->storage->options.warm_start ? "warm" : "cold",
+                              page.storage_pricing->storage->options.learning.iterations,
+                              page.storage_pricing->storage->best_point().exact ? "exact" : "Monte Carlo"));
+  h.element("li", "NashConv by the Markov MDP bounds what a user gains by a Markov deviation; the history-tree "
+                  "NashConv, where the tree fits, bounds every deviation (docs/pricing.md).");
+  if (const app::PriceResult* w = page.storage_pricing_without) {
+    const double with = page.storage_pricing->best_payoff(), without = w->best_payoff();
+    h.element("li", fmt::format("The batteries are worth {} to the leader at each population's best prices: U = {} "
+                                "with them against {} without{}. Without batteries the users are the same (θ, "
+                                "utilities, D, cmax, own generation) with bmax = 0 (smg price --without-storage).",
+                                num(with - without) + in(u.money), num(with), num(without),
+                                without != 0 ? fmt::format(" ({:+.3g} %)", 100 * (with - without) / std::abs(without))
+                                             : std::string()));
+  }
+  h.raw("</ul>\n");
+}
+
 // The indicators of every tariff, one column each (leader/indicators.hpp).
 void demand_response_section(Html& h, const ReportPage& page) {
   const std::vector<app::TariffIndicators>& tariffs = *page.indicators;
@@ -383,6 +450,7 @@ std::string report_html(const ReportPage& page) {
     h.raw("</div>\n");
   }
   if (page.equilibrium) numbers_section(h, page);
+  if (page.storage_pricing) storage_pricing_section(h, page);
   if (page.indicators && !page.indicators->empty()) demand_response_section(h, page);
   if (page.learning) learning_section(h, page);
   figures_section(h, page);

@@ -184,6 +184,32 @@ std::int64_t count_users(const std::vector<UserGroup>& groups) {
   return n;
 }
 
+Population Population::without_storage() const {
+  Population p = *this;
+  std::fill(p.bmax.begin(), p.bmax.end(), 0);
+  std::fill(p.initial_storage.begin(), p.initial_storage.end(), 0);
+  if (physics.empty()) return p;
+  // Only own generation is left of each physics; entries that become equal are merged, and
+  // none is kept when nobody has own generation (the representation of from_groups).
+  p.physics.clear();
+  std::vector<std::int32_t> index(physics.size());
+  for (std::size_t k = 0; k < physics.size(); ++k) {
+    StoragePhysics g;
+    g.generation_share = physics[k].generation_share;
+    g.generation = physics[k].generation;
+    auto same = std::find(p.physics.begin(), p.physics.end(), g);
+    if (same == p.physics.end()) same = p.physics.insert(same, g);
+    index[k] = static_cast<std::int32_t>(same - p.physics.begin());
+  }
+  if (std::all_of(p.physics.begin(), p.physics.end(), [](const StoragePhysics& g) { return g.is_default(); })) {
+    p.physics.clear();
+    p.physics_index.clear();
+    return p;
+  }
+  for (std::int32_t& i : p.physics_index) i = index[static_cast<std::size_t>(i)];
+  return p;
+}
+
 Population Population::from_groups(const std::vector<UserGroup>& groups) {
   if (groups.empty()) throw Error("users", "no users given; a scenario needs at least one [[users]] group (n ≥ 1)");
   for (const UserGroup& g : groups) g.validate();

@@ -91,6 +91,10 @@ struct Population {
 
   /// Validates and expands the groups (θ distributions drawn with their seeds).
   static Population from_groups(const std::vector<UserGroup>& groups);
+
+  /// The same users without batteries: bmax = b¹ = 0 and the battery keys of their physics at
+  /// the ideal defaults; θ, utilities, D, cmax and own generation as they are.
+  Population without_storage() const;
 };
 
 /// Total users in the groups, without allocating them; throws if it overflows.
