@@ -801,7 +801,9 @@ def leader_payoff(price):
                        frameon=False)
     if edge:
         legend.get_texts()[0].set_color("#c0392b")
-    ax.set_title(f"Leader payoff U over the (α, β) grid ({len(alphas)} × {len(betas)} points)", fontsize=10)
+    options = read_json(os.path.join(price, "price.json"), []).get("metadata", {}).get("options", {})
+    without = " without batteries" if isinstance(options, dict) and options.get("without_storage") is True else ""
+    ax.set_title(f"Leader payoff U over the (α, β) grid{without} ({len(alphas)} × {len(betas)} points)", fontsize=10)
     fig.tight_layout()
     _cell_labels(fig, ax, alphas, betas, cell)
     return fig
@@ -1117,7 +1119,7 @@ def storage_profile(learn):
     more = f" (first {len(shown)} of {len(classes)} classes)" if len(shown) < len(classes) else ""
     fig.suptitle("Batteries under the learned policy: expected state of charge, charge/discharge and the cost of "
                  f"losses per member{more}", fontsize=10, fontweight="bold")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.3 / fig.get_figheight()))  # 0.3 inch above the panels for the title
     return fig
 
 

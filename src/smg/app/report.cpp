@@ -125,7 +125,9 @@ void demand_response(const Scenario& scenario, ReportResults& r) {
     }
   }
   if (r.learning)
-    r.indicators.push_back({"learned", "the storage game's policy learned by FP + MDP",
+    r.indicators.push_back({"learned",
+                            "the storage game's policy learned by FP + MDP at the scenario's prices (" +
+                                prices(scenario.pricing) + ")",
                             demand_response_indicators(r.learning->evaluation, T, class_counts(r.learning->game))});
   for (const auto& [priced, tariff, label] :
        {std::tuple{&r.pricing, "learned_best", "the storage game's policy at the leader's best prices"},

@@ -235,8 +235,9 @@ void storage_pricing_section(Html& h, const ReportPage& page) {
     return num(nc.mean_per_user) + " / " + num(nc.sum_over_users) + " (" + r.best_point().nashconv_method + ")";
   });
   row("history-tree NashConv at the best prices, per user" + in(u.money), [](const R& r, const P&) {
-    return r.best.tree_certificate ? num(reported_nashconv(*r.best.tree_certificate).mean_per_user)
-                                   : std::string("– (the path tree is too large)");
+    if (r.best.tree_certificate) return num(reported_nashconv(*r.best.tree_certificate).mean_per_user);
+    return std::string(r.best_point().certificate ? "– (the NashConv above is exact)"
+                                                  : "– (the path tree is above the node limit)");
   });
   h.raw("</table>\n<ul class=\"notes\">\n");
   h.element("li", fmt::format("At every grid point the users' equilibrium is learned by FP + MDP ({} variant, {} "
