@@ -44,14 +44,21 @@ def _solution_stages_frame(self):
 
 
 def _price_frame(self):
-    """One row per grid point, as grid.csv: alpha, beta, leader_payoff, ne_gap."""
+    """One row per grid point, as grid.csv: alpha, beta, leader_payoff, ne_gap on the demand game;
+    alpha, beta, leader_payoff, leader_standard_error, exact, nashconv_mean, nashconv_sum,
+    nashconv_method, iterations, converged on the storage game."""
     A, B = len(self.alpha), len(self.beta)
-    return _frame({
-        "alpha": np.repeat(self.alpha, B),
-        "beta": np.tile(self.beta, A),
-        "leader_payoff": self.leader_payoff.reshape(-1),
-        "ne_gap": self.ne_gap.reshape(-1),
-    })
+    columns = {"alpha": np.repeat(self.alpha, B), "beta": np.tile(self.beta, A),
+               "leader_payoff": self.leader_payoff.reshape(-1)}
+    if self.game == "demand":
+        columns["ne_gap"] = self.ne_gap.reshape(-1)
+    else:
+        for name, values in (("leader_standard_error", self.leader_standard_error), ("exact", self.exact),
+                             ("nashconv_mean", self.nashconv), ("nashconv_sum", self.nashconv_sum),
+                             ("nashconv_method", self.nashconv_method), ("iterations", self.iterations),
+                             ("converged", self.converged)):
+            columns[name] = values.reshape(-1)
+    return _frame(columns)
 
 
 def _policy_frame(self):

@@ -10,6 +10,7 @@
 #include <memory>
 #include <vector>
 
+#include "settings.hpp"
 #include "smg/app/learn.hpp"
 #include "smg/app/price.hpp"
 #include "smg/app/solve.hpp"
@@ -82,10 +83,26 @@ py::object make_solution(std::shared_ptr<const Scenario> scenario, std::shared_p
 py::object make_evaluation(std::shared_ptr<const void> owner, const ProfileEvaluation& data, const StorageGame& game,
                            const NashConvResult* nashconv = nullptr);
 
+/// The lower level's keywords (solver, seed, tolerance, max_iterations) of a settings struct
+/// with a `lower` (app::LowerLevelSettings): smg.solve's and smg.price's.
+template <class S>
+SettingsFields<S> lower_level_fields() {
+  SettingsFields<S> f;
+  f.SMG_SETTING("solver", lower.solver)
+      .SMG_SETTING("seed", lower.seed)
+      .SMG_SETTING("tolerance", lower.tolerance)
+      .SMG_SETTING("max_iterations", lower.max_iterations);
+  return f;
+}
+
+/// smg.learn's keywords (app::LearnSettings); smg.price nests them (its `learn`).
+const SettingsFields<app::LearnSettings>& learn_fields();
+
 void bind_errors(py::module_& m);
 void bind_progress(py::module_& m);
 void bind_scenario(py::module_& m);
 void bind_demand_game(py::module_& m);
+void bind_price(py::module_& m);
 void bind_storage_game(py::module_& m);
 void bind_chain(py::module_& m);
 void bind_report(py::module_& m);

@@ -1,45 +1,21 @@
-// smg.solve and smg.price (app/solve.hpp, app/price.hpp) and their results: smg.Solution (an
-// equilibrium of G2 with its certificate; demands and values are numpy views) and
-// smg.PriceResult (the (α, β) grid).
+// smg.solve (app/solve.hpp) and its result smg.Solution: an equilibrium of the demand game G2
+// with its certificate (demands and values are numpy views).
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
-#include <cmath>
 #include <limits>
 
 #include "bindings.hpp"
 #include "progress.hpp"
 #include "settings.hpp"
-#include "smg/demand_game/lifting.hpp"
 #include "smg/io/metadata.hpp"
-#include "smg/io/price_files.hpp"
 #include "smg/io/solution_files.hpp"
 
 namespace smg::python {
 namespace {
 
-template <class S>
-SettingsFields<S> lower_level_fields() {
-  SettingsFields<S> f;
-  f.SMG_SETTING("solver", lower.solver)
-      .SMG_SETTING("seed", lower.seed)
-      .SMG_SETTING("tolerance", lower.tolerance)
-      .SMG_SETTING("max_iterations", lower.max_iterations);
-  return f;
-}
-
 const SettingsFields<app::SolveSettings>& solve_fields() {
   static const SettingsFields<app::SolveSettings> f = lower_level_fields<app::SolveSettings>();
-  return f;
-}
-
-const SettingsFields<app::PriceSettings>& price_fields() {
-  static const SettingsFields<app::PriceSettings> f = [] {
-    SettingsFields<app::PriceSettings> g;
-    g.SMG_SETTING("alpha", alpha).SMG_SETTING("beta", beta);
-    SettingsFields<app::PriceSettings> lower = lower_level_fields<app::PriceSettings>();
-    return g.append(lower);
-  }();
   return f;
 }
 
@@ -202,101 +178,6 @@ void bind_demand_game(py::module_& m) {
           return make_solution(scenario, std::make_shared<const D>(std::move(r.solution)), r.options);
         },
         py::arg("scenario"), py::kw_only(), py::arg("progress") = py::none(), solve_doc.c_str());
-  }
-
-  using P = app::PriceResult;
-  auto price_data = [](py::handle self) -> const P& { return *self.cast<const Pricing&>().data; };
-  py::class_<Pricing>(m, "PriceResult",
-                      "The leader's pricing search on an (α, β) grid (docs/output-format.md, price.json).")
-      .def_property_readonly("scenario", [](const Pricing& p) { return p.scenario; })
-      .def_property_readonly("alpha", [price_data](py::object self) { return view(self, price_data(self).grid.alpha); })
-      .def_property_readonly("beta", [price_data](py::object self) { return view(self, price_data(self).grid.beta); })
-      .def_property_readonly(
-          "leader_payoff",
-          [price_data](py::object self) {
-            const P& p = price_data(self);
-            const auto B = static_cast<py::ssize_t>(p.grid.beta.size());
-            constexpr auto point = static_cast<py::ssize_t>(sizeof(PricingGridPoint));
-            return view(self, &p.search.grid.front().leader_payoff, {static_cast<py::ssize_t>(p.grid.alpha.size()), B},
-                        {B * point, point});
-          },
-          "U at every grid point, shape (len(alpha), len(beta)); a strided view, no copy")
-      .def_property_readonly(
-          "ne_gap",
-          [price_data](py::handle self) {
-            const P& p = price_data(self);
-            py::array_t<double> out(
-                {static_cast<py::ssize_t>(p.grid.alpha.size()), static_cast<py::ssize_t>(p.grid.beta.size())});
-            std::transform(p.search.grid.begin(), p.search.grid.end(), out.mutable_data(),
-                           [](const PricingGridPoint& g) { return g.ne_gap.value_or(kNaN); });
-            return out;
-          },
-          "the NE gap of each point where it was solved with profiles, else NaN (a copy)")
-      .def_property_readonly("best_index",
-                             [price_data](py::handle self) {
-                               const P& p = price_data(self);
-                               const std::size_t B = p.grid.beta.size();
-                               return py::make_tuple(p.search.best_index / B, p.search.best_index % B);
-                             })
-      .def_property_readonly("best",
-                             [price_data](py::handle self) {
-                               const PricingGridPoint& b = price_data(self).search.best();
-                               return py::dict(py::arg("alpha") = b.alpha, py::arg("beta") = b.beta,
-                                               py::arg("leader_payoff") = b.leader_payoff);
-                             })
-      .def_property_readonly(
-          "equilibrium",
-          [](const Pricing& p) -> py::object {
-            if (!p.data->search.best_solution) return py::none();
-            return make_solution(p.scenario, std::shared_ptr<const D>(p.data, &*p.data->search.best_solution),
-                                 p.data->lower);
-          },
-          "the best point's equilibrium with its certificate (smg.Solution)")
-      .def_property_readonly("solver", [price_data](py::handle self) { return price_data(self).search.solver; })
-      .def_property_readonly("seconds", [price_data](py::handle self) { return price_data(self).search.seconds; })
-      .def(
-          "save",
-          [](const Pricing& p, const std::filesystem::path& dir) {
-            py::gil_scoped_release release;
-            write_price_files(dir, *p.scenario, *p.data, price_metadata(*p.scenario, *p.data));
-          },
-          py::arg("dir"), "Writes the files of `smg price --out DIR`: price.json, grid.csv.")
-      .def("__repr__", [price_data](py::handle self) {
-        const P& p = price_data(self);
-        const PricingGridPoint& b = p.search.best();
-        return fmt::format("<smg.PriceResult {} x {} grid, best alpha = {}, beta = {}, U = {:.6f}>",
-                           p.grid.alpha.size(), p.grid.beta.size(), b.alpha, b.beta, b.leader_payoff);
-      });
-
-  static const std::string price_doc = fmt::format(
-      "price(scenario, *, progress=None, {})\n\nThe leader's best (α, β) on a grid (app/price.hpp) → "
-      "smg.PriceResult. alpha, beta: the grid's axes (sequences or numpy arrays; None: the scenario's "
-      "[pricing.grid], else its single value); the other settings as in smg.solve. `progress` receives a "
-      "smg.ProgressEvent per grid point.",
-      price_fields().signature());
-  {
-    py::options options;  // the docstring's first line is the signature with the settings
-    options.disable_function_signatures();
-    m.def(
-        "price",
-        [](std::shared_ptr<const Scenario> scenario, py::object progress, const py::kwargs& kwargs) {
-          const app::PriceSettings settings = price_fields().from_kwargs(kwargs, "price");
-          // smg.PriceResult is the demand game's grid; the storage game's pricing (FP + MDP at
-          // every point, docs/pricing.md) is smg price's only, for now.
-          if (scenario->leader) try {
-              app::require_demand_game(*scenario);
-            } catch (const Error& e) {
-              throw Error(
-                  fmt::format("smg.price covers the demand game G2 only; this scenario needs the storage "
-                              "game G1, priced by the command `smg price` ({})",
-                              e.what()));
-            }
-          auto r = std::make_shared<const P>(run_job(std::move(progress), [&](const app::ProgressCallback& callback) {
-            return app::price(*scenario, settings, callback);
-          }));
-          return Pricing{scenario, std::move(r)};
-        },
-        py::arg("scenario"), py::kw_only(), py::arg("progress") = py::none(), price_doc.c_str());
   }
 }
 

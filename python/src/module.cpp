@@ -46,6 +46,7 @@ PYBIND11_MODULE(_smg, m) {
   bind_scenario(m);
   bind_demand_game(m);
   bind_storage_game(m);
+  bind_price(m);
   bind_chain(m);
   bind_report(m);
 }

@@ -8,8 +8,11 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <functional>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -31,6 +34,9 @@ template <class T>
 struct is_optional<std::optional<T>> : std::true_type {};
 
 template <class T>
+inline constexpr bool is_pair_of_numbers = std::is_same_v<T, std::array<double, 2>>;
+
+template <class T>
 std::string type_words() {
   if constexpr (is_optional<T>::value)
     return type_words<typename T::value_type>() + " or None";
@@ -42,6 +48,8 @@ std::string type_words() {
     return "a number";
   else if constexpr (std::is_same_v<T, std::string>)
     return "a string";
+  else if constexpr (is_pair_of_numbers<T>)
+    return "a pair of numbers (low, high)";
   else
     return "a sequence of numbers";
 }
@@ -59,7 +67,7 @@ T convert(py::handle value, const std::string& field) {
         throw SettingsError(field,
                             fmt::format("value {} is not allowed, must be ≥ 0", py::str(value).cast<std::string>()));
     // Strings are sequences: keep them out of a list of numbers.
-    if constexpr (std::is_same_v<T, std::vector<double>>)
+    if constexpr (std::is_same_v<T, std::vector<double>> || is_pair_of_numbers<T>)
       if (py::isinstance<py::str>(value) || py::isinstance<py::bytes>(value))
         throw py::type_error(fmt::format("{}: is a string, must be {}",
                                          app::field_name(field, app::FieldStyle::Keyword), type_words<T>()));
@@ -98,6 +106,21 @@ class SettingsFields {
     return *this;
   }
 
+  /// Adds the fields of `inner`, a table of the settings struct that `member` reaches in S (a
+  /// generic lambda as in add(), e.g. `[](auto& s) -> auto& { return s.learn; }`), except the
+  /// keywords in `except`: one table serves a job's settings and another's that nest them.
+  template <class Inner, class Member>
+  SettingsFields& nest(const SettingsFields<Inner>& inner, Member member,
+                       std::initializer_list<const char*> except = {}) {
+    for (const auto& f : inner.fields_) {
+      if (std::find_if(except.begin(), except.end(), [&](const char* k) { return f.keyword == k; }) != except.end())
+        continue;
+      fields_.push_back({f.keyword, [member, set = f.set](S& s, py::handle v) { set(member(s), v); },
+                         [member, get = f.get](const S& s) { return get(member(s)); }});
+    }
+    return *this;
+  }
+
   /// Settings from `kwargs` on top of S's defaults. `function` names the call in TypeErrors.
   S from_kwargs(const py::kwargs& kwargs, const std::string& function) const {
     S s;
@@ -122,6 +145,9 @@ class SettingsFields {
   }
 
  private:
+  template <class>
+  friend class SettingsFields;
+
   struct Field {
     std::string keyword;
     std::function<void(S&, py::handle)> set;

@@ -17,7 +17,6 @@
 #include "smg/io/storage_files.hpp"
 
 namespace smg::python {
-namespace {
 
 const SettingsFields<app::LearnSettings>& learn_fields() {
   static const SettingsFields<app::LearnSettings> f = [] {
@@ -38,6 +37,8 @@ const SettingsFields<app::LearnSettings>& learn_fields() {
   }();
   return f;
 }
+
+namespace {
 
 const SettingsFields<app::EvaluateSettings>& evaluate_fields() {
   static const SettingsFields<app::EvaluateSettings> f = [] {

@@ -110,7 +110,8 @@ def test_price(path):
     np.testing.assert_array_equal(frame["beta"], [g["beta"] for g in grid])
     np.testing.assert_array_equal(pricing.leader_payoff.reshape(-1), [g["leader_payoff"] for g in grid])
     best = doc["best"]
-    assert pricing.best == {k: best[k] for k in ("alpha", "beta", "leader_payoff")}
+    assert pricing.best == {k: best[k] for k in pricing.best}  # price.json's best but its stages
+    assert set(best) - set(pricing.best) == {"stages"}
     equilibrium = pricing.equilibrium
     assert equilibrium.ne_gap == best["ne_gap"] and equilibrium.selection == best["selection"]
     for s, stage in enumerate(best["stages"]):

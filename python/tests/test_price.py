@@ -1,0 +1,286 @@
+"""smg.price is the job of `smg price` on both games: against the demand game G2 (Example 2 + 4)
+and against the storage game G1 by FP + MDP (the study's Example 5 with leader costs and a
+3 x 3 grid), with and without the refinement of the best point. save() writes the command's
+files byte for byte with the same options, the result's numbers are price.json's, and bad
+keywords are refused as the command refuses its flags."""
+
+import json
+import math
+import re
+import subprocess
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, SMG, run_cli, smg
+from test_cli_equality import same_files
+
+EXAMPLE2 = ROOT / "scenarios" / "example2_50_users.toml"
+LEADER = ("\n[pricing.grid]\nalpha = { from = 0.5, to = 1.5, count = 3 }\nbeta = { from = 1, to = 2, count = 3 }\n"
+          "[leader]\nunit_cost = 1\npenalty = 0.1\ntarget = 1\n")
+
+# Keyword settings and the same as `smg price` flags (dashes for underscores, pairs as low:high).
+G1_OPTIONS = {
+    "defaults": {},
+    "learn options": {"seed": 3, "nashconv_tolerance": 1e-3, "warm_step_offset": 4, "checkpoint_every": 5,
+                      "policy_step_exponent": 0.8, "belief_step_exponent": 0.95, "iterations": 4000},
+    "cold starts": {"warm_start": False, "nashconv": "markov", "averaging": "per-state", "iterations": 300},
+    "monte carlo": {"node_limit": 2, "samples": 400, "seed": 2, "nashconv_tolerance": 1e-3},
+    "refined": {"refine": "nelder-mead", "refine_max_evaluations": 12, "refine_gamma1_bounds": (0.5, 1.5)},
+}
+G2_OPTIONS = {
+    "refined": {"refine": "nelder-mead", "refine_max_evaluations": 30, "refine_beta_bounds": (18.5, 21.5)},
+    "refined fip": {"refine": "sbplx", "refine_max_evaluations": 15, "solver": "fip", "seed": 4},
+}
+
+
+def flags(options):
+    out = []
+    for name, value in options.items():
+        if isinstance(value, tuple):
+            value = f"{value[0]}:{value[1]}"
+        elif isinstance(value, bool):
+            value = str(value).lower()
+        out += ["--" + name.replace("_", "-"), value]
+    return out
+
+
+@pytest.fixture(scope="module")
+def g1_file(tmp_path_factory):
+    """Example 5 (utility table, batteries: G2 does not apply) with leader costs and a grid."""
+    path = tmp_path_factory.mktemp("g1") / "example5_leader.toml"
+    path.write_text((ROOT / "scenarios" / "example5_2_users.toml").read_text(encoding="utf-8") + LEADER,
+                    encoding="utf-8")
+    return path
+
+
+def priced(path, options, tmp_path, name):
+    """smg.price and smg price --out on the same file and options: (result, its folder, the CLI's)."""
+    result = smg.price(smg.load_scenario(path), **options)
+    ours, theirs = tmp_path / f"{name}-py", tmp_path / f"{name}-cli"
+    result.save(ours)
+    run_cli("price", path, *flags(options), "--out", theirs, "--quiet")
+    return result, ours, theirs
+
+
+def nan_for_none(value):
+    return math.nan if value is None else value
+
+
+@pytest.mark.parametrize("case", G1_OPTIONS, ids=str)
+def test_the_storage_game_gives_the_cli_files_and_numbers(g1_file, tmp_path, case):
+    options = G1_OPTIONS[case]
+    result, ours, theirs = priced(g1_file, options, tmp_path, "g1")
+    same_files(ours, theirs)  # price.json, grid.csv, policy.json, byte for byte
+    doc = json.loads((theirs / "price.json").read_text())
+    assert result.game == "storage" and doc["lower_level"] == "storage game, FP + MDP"
+
+    # The settings reached the library (metadata.options are the resolved options).
+    learning = doc["metadata"]["options"]["learning"]
+    assert learning["nashconv_tolerance"] == options.get("nashconv_tolerance", 1e-4)
+    assert learning["warm_start"] == options.get("warm_start", True)
+    assert learning["warm_step_offset"] == options.get("warm_step_offset", 0)
+    assert doc["metadata"]["options"]["evaluation"]["node_limit"] == options.get("node_limit", 1_000_000)
+    assert learning["seed"] == doc["metadata"]["options"]["evaluation"]["monte_carlo_seed"] == options.get("seed", 1)
+
+    # The per-point arrays are price.json's grid (and grid.csv's method column).
+    grid = doc["grid"]
+    shape = (len(result.alpha), len(result.beta))
+    assert shape == (3, 3) and len(grid) == 9
+    np.testing.assert_array_equal(result.alpha, sorted({g["alpha"] for g in grid}))
+    np.testing.assert_array_equal(result.beta, sorted({g["beta"] for g in grid}))
+    for name, key in (("leader_payoff", "leader_payoff"), ("nashconv", "nashconv_mean"),
+                      ("nashconv_sum", "nashconv_sum"), ("iterations", "iterations"), ("exact", "exact"),
+                      ("converged", "converged")):
+        values = getattr(result, name)
+        assert values.shape == shape, name
+        np.testing.assert_array_equal(values.reshape(-1), [g[key] for g in grid], err_msg=name)
+    np.testing.assert_array_equal(result.leader_standard_error.reshape(-1),
+                                  [nan_for_none(g["leader_standard_error"]) for g in grid])
+    rows = (theirs / "grid.csv").read_text().splitlines()
+    assert rows[0].split(",")[7] == "nashconv_method"
+    assert result.nashconv_method.reshape(-1).tolist() == [r.split(",")[7] for r in rows[1:]]
+    assert result.unconverged_points == doc["unconverged_points"]
+    if case == "monte carlo":  # a path tree above the node limit: U by Monte Carlo, with its standard error
+        assert not result.exact.any() and (result.leader_standard_error > 0).all()
+        assert set(result.evaluation.reshape(-1)) == {"montecarlo"}
+    assert result.ne_gap is None and result.solver is None
+    frame = result.to_frame()
+    assert list(frame.columns) == rows[0].split(",")
+    np.testing.assert_array_equal(frame["alpha"], [g["alpha"] for g in grid])
+    np.testing.assert_array_equal(frame["beta"], [g["beta"] for g in grid])
+
+    # The best point: price.json's best (its stages are the equilibrium's evaluation).
+    best = doc["best"]
+    assert result.best == {k: best.get(k) for k in result.best}
+    assert set(best) - set(result.best) == {"stages"}
+    a, b = result.best_index
+    assert (result.alpha[a], result.beta[b]) == (best["alpha"], best["beta"])
+    assert result.evaluation[a, b] == best["evaluation"]
+    evaluation_options = doc["metadata"]["options"]["evaluation"]
+    check_equilibrium(result.equilibrium, best, theirs / "policy.json" if "refinement" not in doc or
+                      not doc["refinement"]["improved"] else None, evaluation_options)
+
+    refinement = result.refinement
+    if "refinement" not in doc:
+        assert refinement is None
+        return
+    check_refinement(refinement, doc["refinement"])
+    check_equilibrium(refinement["equilibrium"], doc["refinement"]["best"],
+                      theirs / "policy.json" if doc["refinement"]["improved"] else None, evaluation_options)
+
+
+def check_equilibrium(eq, doc, policy_file, evaluation_options):
+    """A G1 equilibrium dict against its price.json entry (and the policy file, if it is this one's);
+    `evaluation_options`: price.json's metadata.options.evaluation."""
+    assert eq["pricing"] == {k: doc[k] for k in ("alpha", "beta", "gamma1", "gamma2")}
+    for key in ("leader_payoff", "leader_standard_error", "exact", "nashconv_mean", "nashconv_sum", "nashconv_method",
+                "certificate", "iterations", "converged"):
+        assert eq[key] == doc[key], key
+    assert eq["tree_certificate"] == doc.get("tree_certificate")
+    evaluation = eq["evaluation"]
+    assert evaluation.method == doc["evaluation"] and evaluation.leader_payoff == doc["leader_payoff"]
+    stages = evaluation.stages_frame()
+    np.testing.assert_array_equal(stages["total_demand"], [s["total_demand"] for s in doc["stages"]])
+    np.testing.assert_array_equal(stages["price"], [s["price"] for s in doc["stages"]])
+    policy = eq["policy"]
+    assert policy.scenario.pricing == eq["pricing"]  # the game at the equilibrium's prices
+    if policy_file is not None:
+        np.testing.assert_array_equal(smg.load_policy(policy.scenario, policy_file).probabilities,
+                                      policy.probabilities)
+    # The policy is the equilibrium's: evaluated again (with the same paths if by Monte Carlo) it gives the same U.
+    o = evaluation_options
+    again = smg.evaluate(policy.scenario, policy, method=o["method"], node_limit=o["node_limit"], samples=o["samples"],
+                         relative_error=o["relative_error"], max_samples=o["max_samples"], seed=o["monte_carlo_seed"],
+                         nashconv="none")
+    assert again.leader_payoff == doc["leader_payoff"]
+
+
+def check_refinement(refinement, doc):
+    for key in ("method", "max_evaluations", "relative_tolerance", "start", "improved", "evaluations", "stop_reason"):
+        assert refinement[key] == doc[key], key
+    assert refinement["bounds"] == {k: tuple(v) for k, v in doc["bounds"].items()}
+    assert refinement["best"] == {k: doc["best"][k] for k in refinement["best"]}
+    trace = refinement["trace"]
+    for key in ("alpha", "beta", "gamma1", "gamma2", "leader_payoff", "admissible"):
+        np.testing.assert_array_equal(trace[key], [row[key] for row in doc["trace"]], err_msg=key)
+    assert len(trace["alpha"]) == refinement["evaluations"] == len(doc["trace"])
+
+
+@pytest.mark.parametrize("case", G2_OPTIONS, ids=str)
+def test_the_demand_game_refined_gives_the_cli_files_and_numbers(tmp_path, case):
+    options = G2_OPTIONS[case]
+    result, ours, theirs = priced(EXAMPLE2, options, tmp_path, "g2")
+    same_files(ours, theirs)
+    doc = json.loads((theirs / "price.json").read_text())
+    assert result.game == "demand" and result.solver == doc["solver"]
+    assert result.leader_standard_error is None and result.nashconv is None and result.iterations is None
+    np.testing.assert_array_equal(result.leader_payoff.reshape(-1), [g["leader_payoff"] for g in doc["grid"]])
+    assert result.leader_payoff.base is result  # still the strided view
+    best = doc["best"]
+    assert result.best == {k: best[k] for k in result.best}
+    assert set(best) - set(result.best) == {"stages"}
+    check_refinement(result.refinement, doc["refinement"])
+    solution = result.refinement["equilibrium"]  # the refined point's equilibrium with its NE gap
+    assert isinstance(solution, smg.Solution)
+    assert solution.pricing == {k: doc["refinement"]["best"][k] for k in ("alpha", "beta", "gamma1", "gamma2")}
+    assert solution.ne_gap == doc["refinement"]["best"]["ne_gap"]
+    assert solution.leader_payoff == doc["refinement"]["best"]["leader_payoff"]
+    # The refined U checked by the lower level solved afresh at the refined prices.
+    at = smg.load_scenario(EXAMPLE2).with_pricing(**solution.pricing)
+    again = smg.solve(at, **{k: v for k, v in options.items() if k in ("solver", "seed")})
+    assert again.leader_payoff == pytest.approx(solution.leader_payoff, rel=1e-12)
+    assert "refined" in repr(result) or "no better point" in repr(result)
+
+
+def test_the_defaults_are_smg_prices_not_smg_learns():
+    doc = smg.price.__doc__.splitlines()[0]
+    for setting in ("iterations=20000", "variant='expected'", "averaging='reach-weighted'", "checkpoint_every=10",
+                    "policy_step_exponent=0.9", "belief_step_exponent=0.9", "nashconv_tolerance=0.0001",
+                    "warm_start=True", "warm_step_offset=0", "refine='none'", "refine_alpha_bounds=None",
+                    "refine_max_evaluations=200"):
+        assert setting in doc, setting
+    assert doc.count("seed=") == 1  # one seed for both games, as the command's --seed
+
+
+def test_the_result_keeps_its_objects_alive(g1_file):
+    result = smg.price(smg.load_scenario(g1_file), alpha=[1.0], beta=[1.5, 2.0])
+    payoff = result.leader_payoff
+    assert payoff.base is result and payoff.shape == (1, 2)
+    eq = result.equilibrium
+    probabilities, values = eq["policy"].probabilities.copy(), eq["evaluation"].values.copy()
+    policy, evaluation = eq["policy"], eq["evaluation"]
+    del result, eq
+    smg.price(smg.load_scenario(g1_file), alpha=[0.7], beta=[1.2])  # reuse the memory, had it been freed
+    np.testing.assert_array_equal(policy.probabilities, probabilities)
+    np.testing.assert_array_equal(evaluation.values, values)
+    assert repr(smg.price(smg.load_scenario(g1_file), alpha=[1.0], beta=[1.5])).startswith(
+        "<smg.PriceResult storage game, 1 x 1 grid, best alpha = 1, beta = 1.5, U = ")
+
+
+def test_progress_is_the_commands(g1_file):
+    options = {"refine": "nelder-mead", "refine_max_evaluations": 5}
+    events = []
+    result = smg.price(smg.load_scenario(g1_file), progress=events.append, **options)
+    done = subprocess.run([str(SMG), "--progress", "price", str(g1_file), *map(str, flags(options))],
+                          capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    lines = [line.removeprefix("smg price: ") for line in done.stderr.splitlines()]
+    phases = [e.task for e in events if e.phase]
+    assert phases[0].startswith("FP + MDP on the storage game at 9 grid points")
+    assert phases[-1] == "refining the best grid point (nelder-mead, at most 5 lower-level solves)"
+    steps = [f"{e.task} {e.done}/{e.total}, best U = {e.value:.8g}" for e in events if not e.phase]
+    assert [line for line in lines if line in phases] == phases
+    assert set(lines) - set(phases) <= set(steps)  # the command prints some steps, at most one a second
+    points = [(e.done, e.total) for e in events if e.task == "pricing grid point"]
+    assert points[-1] == (9, 9) and [d for d, _ in points] == sorted(d for d, _ in points)
+    assert len([e for e in events if e.task == "refinement evaluation"]) == result.refinement["evaluations"]
+
+
+def cli_error(path, *args):
+    done = subprocess.run([str(SMG), "price", str(path), *map(str, args)], capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.startswith("smg: error: ")
+    return done.stderr.removeprefix("smg: error: ").rstrip("\n")
+
+
+@pytest.mark.parametrize("keywords,flag", [
+    ({"refine": "nelder-mead", "refine_alpha_bounds": (21, 19)}, "--refine-alpha-bounds"),
+    ({"refine": "nelder-mead", "refine_gamma2_bounds": (0, 1)}, "--refine-gamma2-bounds"),
+    ({"refine_beta_bounds": (19, 21)}, "--refine-beta-bounds"),
+    ({"refine": "nelder-mead", "refine_beta_bounds": (19.5, 20)}, "--refine-beta-bounds"),  # does not hold the grid
+    ({"nashconv_tolerance": 0}, "--nashconv-tolerance"),
+    ({"nashconv_tolerance": -1e-3}, "--nashconv-tolerance"),
+    ({"refine": "nelder-mead", "refine_max_evaluations": 0}, "--refine-max-evaluations"),
+    ({"warm_step_offset": -1}, "--warm-step-offset"),
+    ({"nashconv": "none"}, "--nashconv"),
+], ids=lambda v: v if isinstance(v, str) else None)
+def test_bad_settings_are_the_commands_errors_naming_the_keyword(keywords, flag):
+    with pytest.raises(smg.SettingsError) as error:
+        smg.price(smg.load_scenario(EXAMPLE2), **keywords)
+    keyword = flag.removeprefix("--").replace("-", "_")
+    assert error.value.field == keyword
+    assert str(error.value).startswith(f"{keyword}=: ")
+    theirs = cli_error(EXAMPLE2, *flags(keywords))
+    assert theirs.startswith(f"{flag}: ")
+    # The same words; a setting the message mentions is a flag there and a keyword here.
+    theirs = re.sub(r"--([a-z0-9-]+)", lambda m: m.group(1).replace("-", "_"), theirs.removeprefix(f"{flag}: "))
+    assert str(error.value).removeprefix(f"{keyword}=: ") == theirs
+
+
+def test_an_unknown_refinement_method_or_a_bad_pair_is_refused(g2_scenario):
+    with pytest.raises(smg.SettingsError) as error:
+        smg.price(g2_scenario, refine="simplex")
+    assert error.value.field == "refine"
+    assert str(error.value) == 'refine=: "simplex" is not known, must be none, nelder-mead, bobyqa or sbplx'
+    with pytest.raises(TypeError, match=r"^refine_alpha_bounds=: is a string, must be a pair of numbers"):
+        smg.price(g2_scenario, refine="nelder-mead", refine_alpha_bounds="19:21")
+    with pytest.raises(TypeError, match=r"^refine_alpha_bounds=: is list, must be a pair of numbers"):
+        smg.price(g2_scenario, refine="nelder-mead", refine_alpha_bounds=[19, 20, 21])
+    with pytest.raises(TypeError, match=r"price\(\) got an unexpected keyword argument 'refine_alpha_bound' "
+                                        r"\(did you mean 'refine_alpha_bounds'\?\)"):
+        smg.price(g2_scenario, refine_alpha_bound=(19, 21))
+    # A numpy pair is a pair.
+    result = smg.price(g2_scenario, refine="nelder-mead", refine_alpha_bounds=np.array([18.0, 22.0]),
+                       refine_max_evaluations=3)
+    assert result.refinement["bounds"]["alpha"] == (18.0, 22.0)
