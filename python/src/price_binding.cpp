@@ -34,7 +34,8 @@ const SettingsFields<app::PriceSettings>& price_fields() {
         .SMG_SETTING("refine_beta_bounds", refine_beta_bounds)
         .SMG_SETTING("refine_gamma1_bounds", refine_gamma1_bounds)
         .SMG_SETTING("refine_gamma2_bounds", refine_gamma2_bounds)
-        .SMG_SETTING("refine_max_evaluations", refine_max_evaluations);
+        .SMG_SETTING("refine_max_evaluations", refine_max_evaluations)
+        .SMG_SETTING("without_storage", without_storage);
     return g;
   }();
   return f;
@@ -110,7 +111,9 @@ py::dict storage_equilibrium(const Pricing& pricing, const StorageEquilibrium& e
   owner->result = pricing.data;
   {
     py::gil_scoped_release release;
-    auto at = std::make_shared<Scenario>(*pricing.scenario);
+    // The users the result priced: without their batteries with without_storage.
+    auto at = std::make_shared<Scenario>(pricing.data->without_storage ? app::without_storage(*pricing.scenario)
+                                                                        : *pricing.scenario);
     at->pricing = eq.pricing;
     owner->game = std::make_shared<const StorageGame>(*at);
     owner->scenario = std::move(at);

@@ -27,7 +27,10 @@ G1_OPTIONS = {
     "cold starts": {"warm_start": False, "nashconv": "markov", "averaging": "per-state", "iterations": 300},
     "monte carlo": {"node_limit": 2, "samples": 400, "seed": 2, "nashconv_tolerance": 1e-3},
     "refined": {"refine": "nelder-mead", "refine_max_evaluations": 12, "refine_gamma1_bounds": (0.5, 1.5)},
+    "without storage refined": {"without_storage": True, "refine": "nelder-mead", "refine_max_evaluations": 8},
 }
+# Settings that are flags without a value on the command line.
+FLAGS = {"without_storage"}
 G2_OPTIONS = {
     "refined": {"refine": "nelder-mead", "refine_max_evaluations": 30, "refine_beta_bounds": (18.5, 21.5)},
     "refined fip": {"refine": "sbplx", "refine_max_evaluations": 15, "solver": "fip", "seed": 4},
@@ -37,6 +40,9 @@ G2_OPTIONS = {
 def flags(options):
     out = []
     for name, value in options.items():
+        if name in FLAGS:
+            out += ["--" + name.replace("_", "-")] if value else []
+            continue
         if isinstance(value, tuple):
             value = f"{value[0]}:{value[1]}"
         elif isinstance(value, bool):
@@ -284,3 +290,20 @@ def test_an_unknown_refinement_method_or_a_bad_pair_is_refused(g2_scenario):
     result = smg.price(g2_scenario, refine="nelder-mead", refine_alpha_bounds=np.array([18.0, 22.0]),
                        refine_max_evaluations=3)
     assert result.refinement["bounds"]["alpha"] == (18.0, 22.0)
+
+
+def test_the_report_prices_the_users_without_batteries_too(g1_file, tmp_path):
+    """smg.run_report on a priced storage game: pricing and pricing_without_storage are the
+    results of smg price and smg price --without-storage."""
+    scenario = smg.load_scenario(g1_file)
+    assert smg.plan_report(scenario)["storage_comparison"]
+    assert not smg.plan_report(scenario, storage_comparison=False)["storage_comparison"]
+    report = smg.run_report(scenario, learn_iterations=10)
+    for result, name, extra in ((report.pricing, "with", ()), (report.pricing_without_storage, "without",
+                                                                 ("--without-storage",))):
+        assert result.game == "storage"
+        result.save(tmp_path / f"{name}-py")
+        run_cli("price", g1_file, *extra, "--out", tmp_path / f"{name}-cli", "--quiet")
+        same_files(tmp_path / f"{name}-py", tmp_path / f"{name}-cli")
+    without = report.pricing_without_storage.equilibrium["policy"].scenario
+    assert without.bmax.tolist() == [0, 0] and scenario.bmax.tolist() == [1, 1]
