@@ -713,6 +713,15 @@ def expected_stages(price):
     return ts, [demand[t] for t in ts], [price_[t] for t in ts]
 
 
+def _grid_ticks(ax, alphas, betas, rotate_above):
+    """α (rows) and β (columns) tick labels of a grid heat map, at most 12 per axis; the β
+    labels turned 45° when there are more than `rotate_above`."""
+    step_a, step_b = max(1, -(-len(alphas) // 12)), max(1, -(-len(betas) // 12))
+    ax.set_yticks(range(0, len(alphas), step_a), [f"{a:g}" for a in alphas[::step_a]])
+    ax.set_xticks(range(0, len(betas), step_b), [f"{b:g}" for b in betas[::step_b]],
+                  rotation=45 if len(betas) > rotate_above else 0)
+
+
 @_style
 def value_of_storage(price, compare):
     """What one population is worth to the leader against another on the same grid (e.g. with
@@ -738,10 +747,7 @@ def value_of_storage(price, compare):
     image = map_ax.imshow(diff, origin="lower", cmap="RdBu", vmin=-span, vmax=span, aspect="auto",
                           interpolation="nearest")
     fig.colorbar(image, ax=map_ax).set_label(f"U({short[0]}) − U({short[1]}) ({units.money})")
-    step_a, step_b = max(1, -(-len(alphas) // 12)), max(1, -(-len(betas) // 12))
-    map_ax.set_yticks(range(0, len(alphas), step_a), [f"{a:g}" for a in alphas[::step_a]])
-    map_ax.set_xticks(range(0, len(betas), step_b), [f"{b:g}" for b in betas[::step_b]],
-                      rotation=45 if len(betas) > 6 else 0)
+    _grid_ticks(map_ax, alphas, betas, rotate_above=6)
     map_ax.set_ylabel("α")
     map_ax.set_xlabel("β")
     for b, marker, size, colour in ((best, "o", 15, "black"), (best2, "s", 8, "#ff7f0e")):
@@ -783,10 +789,7 @@ def leader_payoff(price):
     fig, ax = _figure(figsize=(7.0, 5.6))
     image = ax.imshow(z, origin="lower", cmap="viridis", aspect="auto", interpolation="nearest")
     fig.colorbar(image, ax=ax).set_label(f"leader payoff U ({units.money})")
-    step_a, step_b = max(1, -(-len(alphas) // 12)), max(1, -(-len(betas) // 12))
-    ax.set_yticks(range(0, len(alphas), step_a), [f"{a:g}" for a in alphas[::step_a]])
-    ax.set_xticks(range(0, len(betas), step_b), [f"{b:g}" for b in betas[::step_b]],
-                  rotation=45 if len(betas) > 8 else 0)
+    _grid_ticks(ax, alphas, betas, rotate_above=8)
     ax.set_ylabel("α (price slope parameter)")
     ax.set_xlabel("β (price intercept parameter)")
     from matplotlib.patches import Rectangle
