@@ -1,5 +1,6 @@
 #include "smg/renewables/replicate_matrix.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <map>
@@ -83,13 +84,20 @@ ReplicateMatrix aggregate_replicates(const TimeSeries& series, const Aggregation
   const std::string range = fmt::format("{}..{}", format_date(ymd(from)), format_date(ymd(to)));
   if (from > to) throw SettingsError("from", fmt::format("the date range {} is empty: `from` is after `to`", range));
 
-  // One pass over the rows of the range: per local day, its values and energies.
-  std::vector<DayData> days(static_cast<std::size_t>((to - from).count() + 1));
+  // One pass over the rows of the range: per local day, its values and energies. Only the
+  // days lo..hi where the range and the series overlap can have rows (a range far beyond the
+  // series costs nothing); the days without rows are skipped as runs (below).
+  const local_days lo = std::max(from, first), hi = std::min(to, last);
+  std::vector<DayData> days;
+  if (lo <= hi) days.resize(static_cast<std::size_t>((hi - lo).count() + 1));
+  auto day_at = [&](local_days d) -> DayData* {
+    return d < lo || d > hi ? nullptr : &days[static_cast<std::size_t>((d - lo).count())];
+  };
   bool any = false;
   for (std::size_t i = 0; i < series.rows(); ++i) {
     const local_days d = series.local_day(i);
     if (d < from || d > to) continue;
-    DayData& day = days[static_cast<std::size_t>((d - from).count())];
+    DayData& day = *day_at(d);
     if (day.first_line == 0) day.first_line = series.lines[i], day.hours.assign(24, 0.0);
     any = true;
     const double v = series.values[i];
@@ -106,12 +114,32 @@ ReplicateMatrix aggregate_replicates(const TimeSeries& series, const Aggregation
   // Why day d cannot be used, or "" if it is complete.
   auto incomplete = [&](local_days d) -> std::string {
     if (d < from || d > to) return fmt::format("{} is outside the date range {}", format_date(ymd(d)), range);
-    const DayData& day = days[static_cast<std::size_t>((d - from).count())];
-    if (day.values == per_day) return "";
-    return fmt::format("{} has {} of {} values", format_date(ymd(d)), day.values, per_day);
+    const DayData* day = day_at(d);
+    const int values = day ? day->values : 0;
+    if (values == per_day) return "";
+    return fmt::format("{} has {} of {} values", format_date(ymd(d)), values, per_day);
+  };
+  auto has_rows = [&](local_days d) {
+    const DayData* day = day_at(d);
+    return day && day->first_line != 0;
+  };
+  // The last day of the run of days without a row that starts at d (at most `to`).
+  auto rowless_until = [&](local_days d) {
+    for (local_days next = std::max(d + std::chrono::days(1), lo); next <= std::min(to, hi);
+         next += std::chrono::days(1))
+      if (has_rows(next)) return next - std::chrono::days(1);
+    return to;
+  };
+  // A run of days without a row, d..end, as one skipped item (a single day as before).
+  auto rowless_item = [&](local_days d, local_days end) {
+    if (end == d) return SkippedItem{format_date(ymd(d)), incomplete(d)};
+    const std::string days_label = format_date(ymd(d)) + ".." + format_date(ymd(end));
+    return SkippedItem{days_label, fmt::format("{}: no rows ({} days; the series covers {}..{})", days_label,
+                                               (end - d).count() + 1, format_date(ymd(first)),
+                                               format_date(ymd(last)))};
   };
   auto fail = [&](local_days d, const std::string& why) {
-    const DayData* day = d >= from && d <= to ? &days[static_cast<std::size_t>((d - from).count())] : nullptr;
+    const DayData* day = day_at(d);
     const std::string where =
         day && day->first_line ? fmt::format("{}:{}", series.source, day->first_line) : series.source;
     throw Error(
@@ -132,13 +160,33 @@ ReplicateMatrix aggregate_replicates(const TimeSeries& series, const Aggregation
     const std::chrono::year_month_day a = ymd(from), b = ymd(to);
     for (std::chrono::year_month ym = a.year() / a.month(); ym <= b.year() / b.month(); ym += std::chrono::months(1)) {
       const std::chrono::year_month_day first_day = ym / std::chrono::day(1);
+      // Months whose days 1..n have no row, before or after the series: one skipped run.
+      const local_days day1 = local(first_day), day_n = day1 + std::chrono::days(n - 1);
+      if (options.incomplete == IncompleteRule::Skip && (day_n < lo || day1 > hi)) {
+        std::chrono::year_month end = ym;
+        while (end < b.year() / b.month()) {
+          const local_days next = local((end + std::chrono::months(1)) / std::chrono::day(1));
+          if (!(next + std::chrono::days(n - 1) < lo || next > hi)) break;
+          end += std::chrono::months(1);
+        }
+        if (end == ym) {
+          m.skipped.push_back({month_label(first_day), incomplete(day1)});
+        } else {
+          const std::string months = month_label(first_day) + ".." + month_label(end / std::chrono::day(1));
+          m.skipped.push_back({months, fmt::format("{}: no rows in days 1..{} ({} months; the series covers {}..{})",
+                                                   months, n, (end - ym).count() + 1, format_date(ymd(first)),
+                                                   format_date(ymd(last)))});
+        }
+        ym = end;
+        continue;
+      }
       std::vector<double> row;
       std::string why;
       for (int t = 0; t < n && why.empty(); ++t) {
         const local_days d = local(first_day) + std::chrono::days(t);
         why = incomplete(d);
         if (!why.empty() && options.incomplete == IncompleteRule::Error && d >= from && d <= to) fail(d, why);
-        if (why.empty()) row.push_back(days[static_cast<std::size_t>((d - from).count())].energy);
+        if (why.empty()) row.push_back(day_at(d)->energy);
       }
       if (why.empty()) {
         m.replicate_labels.push_back(month_label(first_day));
@@ -155,7 +203,11 @@ ReplicateMatrix aggregate_replicates(const TimeSeries& series, const Aggregation
       if (!why.empty() && options.incomplete == IncompleteRule::Error) fail(d, why);
       if (why.empty()) {
         m.replicate_labels.push_back(format_date(ymd(d)));
-        m.values.push_back(days[static_cast<std::size_t>((d - from).count())].hours);
+        m.values.push_back(day_at(d)->hours);
+      } else if (!has_rows(d)) {
+        const local_days end = rowless_until(d);
+        m.skipped.push_back(rowless_item(d, end));
+        d = end;
       } else {
         m.skipped.push_back({format_date(ymd(d)), why});
       }

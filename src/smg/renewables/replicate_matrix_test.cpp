@@ -118,6 +118,51 @@ TEST(ReplicateMatrix, DateRangeWithNoDataIsAnError) {
   EXPECT_THROW(aggregate_replicates(s, o), Error);
 }
 
+// Days without a row are skipped as runs: a date range reaching millennia beyond the series
+// (a fuzzed `--to 7239-05-20` took seconds and hundreds of MB, a day at a time) costs nothing,
+// and a single such day reads as before.
+TEST(ReplicateMatrix, DaysWithoutRowsAreSkippedAsRuns) {
+  const TimeSeries s = parse_time_series(
+      csv({{"2012-01-01", constant(1)}, {"2012-01-03", constant(1)}, {"2012-01-07", constant(1)}}), "r.csv", kColumns);
+  AggregationOptions o;
+  o.layout = ReplicateLayout::DayHours;
+  o.from = parse_date("2011-12-30", "from");
+  o.to = parse_date("9999-12-31", "to");
+  const ReplicateMatrix h = aggregate_replicates(s, o);
+  EXPECT_EQ(h.replicate_labels, (std::vector<std::string>{"2012-01-01", "2012-01-03", "2012-01-07"}));
+  ASSERT_EQ(h.skipped.size(), 4u);
+  EXPECT_EQ(h.skipped[0].label, "2011-12-30..2011-12-31");
+  EXPECT_EQ(h.skipped[0].reason,
+            "2011-12-30..2011-12-31: no rows (2 days; the series covers 2012-01-01..2012-01-07)");
+  EXPECT_EQ(h.skipped[1].label, "2012-01-02");
+  EXPECT_EQ(h.skipped[1].reason, "2012-01-02 has 0 of 24 values");
+  EXPECT_EQ(h.skipped[2].label, "2012-01-04..2012-01-06");
+  EXPECT_EQ(h.skipped[3].label, "2012-01-08..9999-12-31");
+  EXPECT_EQ(h.skipped[3].reason,
+            "2012-01-08..9999-12-31: no rows (2917550 days; the series covers 2012-01-01..2012-01-07)");
+
+  o.layout = ReplicateLayout::MonthDays;
+  o.days = 1;
+  o.from = parse_date("2011-10-01", "from");
+  const ReplicateMatrix m = aggregate_replicates(s, o);
+  EXPECT_EQ(m.replicate_labels, (std::vector<std::string>{"2012-01"}));
+  ASSERT_EQ(m.skipped.size(), 2u);
+  EXPECT_EQ(m.skipped[0].label, "2011-10..2011-12");
+  EXPECT_EQ(m.skipped[0].reason,
+            "2011-10..2011-12: no rows in days 1..1 (3 months; the series covers 2012-01-01..2012-01-07)");
+  EXPECT_EQ(m.skipped[1].label, "2012-02..9999-12");
+
+  // With incomplete = error the first day without a row is the error, as before.
+  o.layout = ReplicateLayout::DayHours;
+  o.incomplete = IncompleteRule::Error;
+  try {
+    aggregate_replicates(s, o);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("r.csv: 2011-10-01 has 0 of 24 values"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ReplicateMatrix, ShippedFileFirstWeeksOfJanuaryToJuneAreComplete) {
   const TimeSeries s = read_time_series(smg::testing::source_path("data/pvdaq/pvdaq_system50_ac_power.csv"),
                                         {"measured_on", "ac_power_2"});
