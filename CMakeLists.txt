@@ -136,8 +136,8 @@ if(SMG_BUILD_TESTS)
                      --plotter ${CMAKE_SOURCE_DIR}/tests/stub_plots.py --quiet)
   smg_report_fixture(report_learning example5 report ${CMAKE_SOURCE_DIR}/scenarios/example5_2_users.toml --quiet)
   smg_report_fixture(report_pricing example5_priced report ${CMAKE_SOURCE_DIR}/tests/data/example5_priced.toml --quiet)
-  gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-ReportCommand.*:ReportLearning.*:ReportPricing.*")
-  gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "ReportCommand.*"
+  gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-ReportCommand.*:PlotsScript.*:ReportLearning.*:ReportPricing.*")
+  gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "ReportCommand.*:PlotsScript.*"
                        PROPERTIES FIXTURES_REQUIRED report_command ENVIRONMENT SMG_REPORT_FIXTURES=${SMG_REPORT_FIXTURES})
   gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "ReportLearning.*"
                        PROPERTIES FIXTURES_REQUIRED report_learning ENVIRONMENT SMG_REPORT_FIXTURES=${SMG_REPORT_FIXTURES})

@@ -1,11 +1,13 @@
 #pragma once
 // Checks on smg report's output shared by the report tests: shell quoting, complete PNG and SVG
-// figures, the references of a page, a stub plotting script.
+// figures, the references of a page, a stub plotting script, the suites that share one report,
+// Python code run against the plotting module.
 #include <gtest/gtest.h>
 
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <regex>
 #include <string>
 #include <vector>
@@ -70,6 +72,53 @@ inline SharedReport shared_report(const std::string& name, const std::vector<std
     return r;
   }
   return {scratch / "report", run_smg(quoted.substr(1) + " --out " + quote(scratch / "report"))};
+}
+
+/// The tests of a suite that share one `smg report` run (shared_report): Run names the ctest
+/// fixture (`static constexpr const char* name`) and gives the arguments (`static
+/// std::vector<std::string> args()`). Suites with the same Run read the same report.
+template <class Run>
+class SharedReportSuite : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = std::make_unique<TempDir>();
+    shared_ = std::make_unique<SharedReport>(shared_report(Run::name, Run::args(), dir_->path()));
+  }
+  static void TearDownTestSuite() {
+    shared_.reset();
+    dir_.reset();
+  }
+  static std::filesystem::path report() { return shared_->dir; }
+  static const CliResult& result() { return shared_->result; }
+
+ private:
+  inline static std::unique_ptr<TempDir> dir_;
+  inline static std::unique_ptr<SharedReport> shared_;
+};
+
+/// The report of the bundled Example 2 + 4 (the ctest fixture example2 of CMakeLists.txt).
+struct Example2Report {
+  static constexpr const char* name = "example2";
+  static std::vector<std::string> args() {
+    return {"report", source_path("scenarios/example2_50_users.toml"), "--quiet"};
+  }
+};
+
+inline constexpr const char* kPython = "/usr/bin/python3";
+
+/// Runs Python code that has `plots`, the plotting module imported from its file (without
+/// the compiled smg module), and `report`, the report's directory.
+inline CliResult python_with_plots(const std::filesystem::path& report, const std::string& code) {
+  TempDir work;
+  write_text(work / "check.py",
+             "import importlib.util, sys\n"
+             "spec = importlib.util.spec_from_file_location('plots', sys.argv[1])\n"
+             "plots = importlib.util.module_from_spec(spec)\n"
+             "spec.loader.exec_module(plots)\n"
+             "report = sys.argv[2]\n" +
+                 code);
+  return run_command(std::string(kPython) + " " + quote(work / "check.py") + " " +
+                     quote(source_path("python/smg/plots.py")) + " " + quote(report));
 }
 
 /// Every src="…" and href="…" of a page.

@@ -24,27 +24,11 @@ const char* const kScenario = "tests/data/example5_priced.toml";
 
 /// One report of Example 5 with leader costs and a 3 × 3 grid for the whole suite (under ctest
 /// the fixture example5_priced of CMakeLists.txt).
-class ReportPricing : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = std::make_unique<TempDir>();
-    shared_ = std::make_unique<SharedReport>(
-        shared_report("example5_priced", {"report", source_path(kScenario), "--quiet"}, dir_->path()));
-  }
-  static void TearDownTestSuite() {
-    shared_.reset();
-    dir_.reset();
-  }
-  static fs::path report() { return shared_->dir; }
-  static const CliResult& result() { return shared_->result; }
-
- private:
-  static std::unique_ptr<TempDir> dir_;
-  static std::unique_ptr<SharedReport> shared_;
+struct Example5PricedReport {
+  static constexpr const char* name = "example5_priced";
+  static std::vector<std::string> args() { return {"report", source_path(kScenario), "--quiet"}; }
 };
-
-std::unique_ptr<TempDir> ReportPricing::dir_;
-std::unique_ptr<SharedReport> ReportPricing::shared_;
+class ReportPricing : public SharedReportSuite<Example5PricedReport> {};
 
 const std::vector<std::string> kPriceFiles = {"price.json", "grid.csv", "policy.json"};
 const std::vector<std::string> kPricingFigures = {"figures/leader_payoff", "figures/compare_leader_payoff",
