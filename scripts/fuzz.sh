@@ -8,8 +8,10 @@
 # New inputs go to build-asan/corpus/NAME; FUZZ_MERGE=1 then merges them, minimised, into
 # fuzz/corpus/NAME, keeping only inputs that reach a branch it does not (-use_counters=0: a
 # new hit count of a branch already reached is not new coverage; this keeps it small). A crash, a sanitizer
-# report, a leak, an input slower than 10 s or above 2 GB RSS fails the run; the input is
-# saved as build-asan/crash-* (or timeout-*, oom-*) and the log's tail printed.
+# report, a leak, an input slower than 10 s (FUZZ_TIMEOUT) or above 2 GB RSS fails the run; the
+# input is saved as build-asan/crash-* (or timeout-*, oom-*) and the log's tail printed. Long runs
+# at a low priority beside other work (nice -n 19) need a larger FUZZ_TIMEOUT: a starved process
+# can wait longer than 10 s for the CPU within one input.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
@@ -29,7 +31,7 @@ for name in "${targets[@]}"; do
   log=$build/fuzz_$name.log
   mkdir -p "$work"
   if ! ASAN_OPTIONS=$symbolizer UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:$symbolizer "$build/fuzz_$name" -max_total_time="$seconds" \
-      -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 -artifact_prefix=$build/ \
+      -timeout="${FUZZ_TIMEOUT:-10}" -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 -artifact_prefix=$build/ \
       "$work" "fuzz/corpus/$name" >"$log" 2>&1; then
     tail -n 60 "$log"
     echo "fuzz.sh: fuzz_$name FAILED; the input is in $build/ (see $log)" >&2
