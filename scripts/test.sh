@@ -25,9 +25,10 @@ jobs=$(nproc)
 #   WaitPolicy.*      check libgomp's OMP_DISPLAY_ENV report of the wait policy smg chooses; the
 #                     instrumented build is clang's and links LLVM's libomp, which reports otherwise.
 #   StorageDocuments.ThePolicyIsStreamedWithoutBuildingItInMemory
-#                     measures the heap's growth with glibc's mallinfo2; AddressSanitizer replaces
+#   PolicyReader.ALargePolicyIsReadWithoutItsTextInMemory
+#                     measure the heap's growth with glibc's mallinfo2; AddressSanitizer replaces
 #                     malloc, and mallinfo2 sees none of it.
-sanitizer_excluded='^(MemoryLimitCli\.|Install\.|WaitPolicy\.|StorageDocuments\.ThePolicyIsStreamedWithoutBuildingItInMemory$)'
+sanitizer_excluded='^(MemoryLimitCli\.|Install\.|WaitPolicy\.|StorageDocuments\.ThePolicyIsStreamedWithoutBuildingItInMemory$|PolicyReader\.ALargePolicyIsReadWithoutItsTextInMemory$)'
 
 started=$SECONDS
 scripts/setup.sh --test

@@ -21,6 +21,11 @@ TEST(Sha256, OfAFileIsOfItsBytes) {
   testing::write_text(dir / "f", std::string("a\0b\n", 4));
   EXPECT_EQ(file_sha256(dir / "f"), sha256_hex(std::string("a\0b\n", 4)));
   EXPECT_THROW(file_sha256(dir / "missing"), Error);
+  // Read in chunks of 64 KiB: a file of several, and of one more byte.
+  std::string bytes;
+  for (std::size_t k = 0; k < 3 * 65536 + 1; ++k) bytes += static_cast<char>((k * 7919) % 251);
+  testing::write_text(dir / "g", bytes);
+  EXPECT_EQ(file_sha256(dir / "g"), sha256_hex(bytes));
 }
 
 }  // namespace

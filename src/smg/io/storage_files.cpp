@@ -1,138 +1,27 @@
 #include "smg/io/storage_files.hpp"
 
 #include <algorithm>
-#include <cctype>
 #include <cerrno>
-#include <cmath>
 #include <cstring>
 #include <fstream>
-#include <limits>
-#include <sstream>
+#include <istream>
+#include <streambuf>
 
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
 #include "smg/io/atomic_file.hpp"
 #include "smg/io/json_writer.hpp"
+#include "smg/io/policy_reader.hpp"
 #include "smg/io/solution_table.hpp"
 #include "smg/model/error.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
-#include "smg/util/text_file.hpp"
 
 namespace smg {
 namespace {
 
-constexpr double kSumTolerance = 1e-9;
-/// A policy nests 5 deep (policy[c].states[j].actions[k]); deeper input is refused while it
-/// is parsed. Policy files above kMaxPolicyBytes are refused before.
-constexpr int kMaxPolicyDepth = 16;
-constexpr std::uint64_t kMaxPolicyBytes = std::uint64_t{512} << 20;
 /// Classes whose values and policy the tables print.
 constexpr std::size_t kTableClasses = 10;
-
-const Json& field(const Json& object, const char* key, const std::string& path) {
-  if (!object.is_object() || !object.contains(key)) throw Error(path, fmt::format("is missing the key \"{}\"", key));
-  return object[key];
-}
-
-std::string child(const std::string& path, const char* key) { return path.empty() ? key : path + "." + key; }
-
-std::string json_type(const Json& v) {
-  if (v.is_number_integer()) return "an integer";
-  if (v.is_number()) return "a number";
-  return std::string(v.is_object() || v.is_array() ? "an " : "a ") + v.type_name();
-}
-
-std::int64_t integer_field(const Json& object, const char* key, const std::string& path) {
-  const Json& v = field(object, key, path);
-  if (!v.is_number_integer()) throw Error(child(path, key), fmt::format("is {}, must be an integer", json_type(v)));
-  if (v.is_number_unsigned() &&
-      v.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
-    throw Error(child(path, key), fmt::format("value {} is out of range", v.dump()));
-  return v.get<std::int64_t>();
-}
-
-std::string string_field(const Json& object, const char* key, const std::string& path) {
-  const Json& v = field(object, key, path);
-  if (!v.is_string()) throw Error(child(path, key), fmt::format("is {}, must be a string", json_type(v)));
-  return v.get<std::string>();
-}
-
-/// The first index of `text`, outside JSON strings, at which `stop(index)` holds; text.size()
-/// if none.
-template <class Stop>
-std::size_t first_outside_strings(const std::string& text, Stop stop) {
-  bool in_string = false;
-  for (std::size_t at = 0; at < text.size(); ++at) {
-    const char c = text[at];
-    if (in_string) {
-      if (c == '\\') ++at;
-      in_string = c != '"';
-    } else if (c == '"') {
-      in_string = true;
-    } else if (stop(at)) {
-      return at;
-    }
-  }
-  return text.size();
-}
-
-/// A nlohmann::json message without its "[json.exception.KIND.N] ... : " prefix.
-std::string json_message(const char* what) {
-  std::string message = what;
-  if (const std::size_t colon = message.find(": ");
-      message.starts_with("[json.exception") && colon != std::string::npos)
-    message = message.substr(colon + 2);
-  return message;
-}
-
-/// Parses JSON text whose nesting is at most `max_depth`; throws smg::Error naming
-/// `source`, the line and the column.
-Json parse_json(const std::string& text, const std::string& source, int max_depth) {
-  struct TooDeep {};
-  try {
-    return Json::parse(text, [&](int depth, Json::parse_event_t event, Json&) {
-      if ((event == Json::parse_event_t::object_start || event == Json::parse_event_t::array_start) &&
-          depth >= max_depth)
-        throw TooDeep{};
-      return true;
-    });
-  } catch (const Json::parse_error& e) {
-    const TextPosition at = position_of(text, e.byte > 0 ? e.byte - 1 : 0);
-    throw Error(fmt::format("{}:{}:{}: not valid JSON: {}", source, at.line, at.column, json_message(e.what())));
-  } catch (const Json::out_of_range& e) {
-    // A number beyond the range of double ("number overflow parsing '1e999'", the only
-    // out_of_range of parsing), which nlohmann gives no position for. The parser stopped at
-    // the first occurrence of that literal as a whole number token outside strings: the same
-    // literal earlier would have overflowed there.
-    const std::string message = json_message(e.what());
-    const std::size_t open = message.find('\'');
-    const std::string literal =
-        open == std::string::npos ? "" : message.substr(open + 1, message.find('\'', open + 1) - open - 1);
-    const auto number_char = [](char c) {
-      return std::isdigit(static_cast<unsigned char>(c)) || (c != 0 && std::strchr("+-.eE", c));
-    };
-    const std::size_t at = first_outside_strings(text, [&](std::size_t i) {
-      return !literal.empty() && text.compare(i, literal.size(), literal) == 0 &&
-             (i == 0 || !number_char(text[i - 1])) &&
-             (i + literal.size() == text.size() || !number_char(text[i + literal.size()]));
-    });
-    const TextPosition p = position_of(text, at);
-    throw Error(fmt::format("{}:{}:{}: the number {} is beyond the range of a double (magnitude at most about 1.8e308)",
-                            source, p.line, p.column, literal));
-  } catch (const TooDeep&) {
-    // Where: the first bracket beyond the limit, outside strings.
-    int depth = 0;
-    const std::size_t at = first_outside_strings(text, [&](std::size_t i) {
-      if ((text[i] == '[' || text[i] == '{') && ++depth > max_depth) return true;
-      if (text[i] == ']' || text[i] == '}') --depth;
-      return false;
-    });
-    const TextPosition p = position_of(text, at);
-    throw Error(fmt::format("{}:{}:{}: arrays and objects nest more than {} deep, more than a policy file has (5)",
-                            source, p.line, p.column, max_depth));
-  }
-}
 
 // The likeliest action at a state and its probability.
 std::pair<StorageAction, double> top_action(const StorageGame& game, const Policy& policy, std::size_t i, int t, int l,
@@ -414,104 +303,21 @@ void write_policy_json(std::ostream& out, const StorageGame& game, const Policy&
 }
 
 Policy parse_policy(const std::string& text, const std::string& source, const StorageGame& game) {
-  require_memory(static_cast<long double>(game.probabilities()) * sizeof(double) + game.states(),
-                 fmt::format("the policy of {} users ({} action probabilities)", game.users(), game.probabilities()),
-                 "--policy");
-  const Json doc = parse_json(text, source, kMaxPolicyDepth);
-  try {
-    if (!doc.is_object())
-      throw Error(fmt::format("is {}, must be an object {{\"format\": \"smg-policy\", ...}}", json_type(doc)));
-    if (string_field(doc, "format", "") != "smg-policy")
-      throw Error("format", "must be \"smg-policy\" (a policy written by smg learn --out)");
-    // Version 1: one entry per user ("user"); version 2: one per class ("class", "count").
-    const std::int64_t version = integer_field(doc, "version", "");
-    if (version != 1 && version != 2) throw Error("version", "must be 1 (per user) or 2 (per class)");
-    if (integer_field(doc, "users", "") != static_cast<std::int64_t>(game.users()))
-      throw Error("users", fmt::format("is {}, but the scenario has {} users", doc["users"].dump(), game.users()));
-    if (version == 1 && game.classes() != game.users())
-      throw Error("version", fmt::format("1 gives a policy per user, but the scenario's {} users form {} classes of "
-                                         "identical users; write the policy per class (version 2, as smg learn does)",
-                                         game.users(), game.classes()));
-    if (version == 2 && integer_field(doc, "classes", "") != static_cast<std::int64_t>(game.classes()))
-      throw Error("classes", fmt::format("is {}, but the scenario's users form {} classes of identical users",
-                                         doc["classes"].dump(), game.classes()));
-    if (integer_field(doc, "stages", "") != game.stages())
-      throw Error("stages", fmt::format("is {}, but the scenario has {} stages", doc["stages"].dump(), game.stages()));
-    const Json& levels = field(doc, "levels", "");
-    if (!levels.is_array() || levels.size() != static_cast<std::size_t>(game.levels()))
-      throw Error("levels", fmt::format("must list the scenario's {} renewable levels", game.levels()));
-    const char* entry = version == 1 ? "user" : "class";
-    const Json& entries = field(doc, "policy", "");
-    if (!entries.is_array() || entries.size() != game.classes())
-      throw Error("policy", fmt::format("must be an array with one entry per {} ({})", entry, game.classes()));
-    require_policy_memory(game);
-    Policy policy;
-    policy.probability.assign(game.probabilities(), 0.0);
-    std::vector<char> seen(game.states(), 0);
-    for (std::size_t u = 0; u < entries.size(); ++u) {
-      const std::string upath = fmt::format("policy[{}]", u);
-      if (integer_field(entries[u], entry, upath) != static_cast<std::int64_t>(u + 1))
-        throw Error(upath + "." + entry, fmt::format("must be {} ({} in order)", u + 1, entry));
-      if (version == 2 && integer_field(entries[u], "count", upath) != game.count(u))
-        throw Error(upath + ".count", fmt::format("is {}, but class {} of the scenario has {}",
-                                                  entries[u]["count"].dump(), u + 1, member_count(game.count(u))));
-      const Json& states = field(entries[u], "states", upath);
-      if (!states.is_array()) throw Error(upath + ".states", "must be an array");
-      for (std::size_t j = 0; j < states.size(); ++j) {
-        const std::string spath = fmt::format("{}.states[{}]", upath, j);
-        const std::int64_t t = integer_field(states[j], "t", spath), l = integer_field(states[j], "level", spath),
-                           b = integer_field(states[j], "b", spath);
-        if (t < 1 || t > game.stages())
-          throw Error(spath + ".t", fmt::format("is {}, must be in 1..{}", t, game.stages()));
-        if (l < 1 || l > game.levels())
-          throw Error(spath + ".level", fmt::format("is {}, must be in 1..{}", l, game.levels()));
-        if (b < 0 || b >= game.storage_levels(u))
-          throw Error(spath + ".b", fmt::format("is {}, must be in 0..{}", b, game.storage_levels(u) - 1));
-        const int ti = static_cast<int>(t - 1), li = static_cast<int>(l - 1), bi = static_cast<int>(b);
-        char& mark = seen[game.state_index(u, ti, li, bi)];
-        if (mark) throw Error(spath, fmt::format("state (t = {}, level = {}, b = {}) is given twice", t, l, b));
-        mark = 1;
-        const Json& actions = field(states[j], "actions", spath);
-        if (!actions.is_array()) throw Error(spath + ".actions", "must be an array of {d, c, p}");
-        double sum = 0;
-        for (std::size_t k = 0; k < actions.size(); ++k) {
-          const std::string apath = fmt::format("{}.actions[{}]", spath, k);
-          const std::int64_t d = integer_field(actions[k], "d", apath), c = integer_field(actions[k], "c", apath);
-          const Json& p = field(actions[k], "p", apath);
-          if (!p.is_number() || !std::isfinite(p.get<double>()) || p.get<double>() < 0)
-            throw Error(apath + ".p", fmt::format("is {}, must be a finite probability ≥ 0",
-                                                  p.is_number() ? p.dump() : json_type(p)));
-          const bool in_range = d >= game.dmin(u) && d <= game.dmax(u) && c >= 0 && c <= game.cmax(u);
-          const int index =
-              in_range ? find_action(game, u, ti, li, bi, static_cast<std::int32_t>(d), static_cast<std::int32_t>(c))
-                       : -1;
-          if (index < 0)
-            throw Error(apath, fmt::format("action (d = {}, c = {}) is not feasible at b = {} for {} {}", d, c, b,
-                                           entry, u + 1));
-          policy.probability[game.probability_index(u, ti, li, bi) + static_cast<std::size_t>(index)] +=
-              p.get<double>();
-          sum += p.get<double>();
-        }
-        if (std::abs(sum - 1) > kSumTolerance)
-          throw Error(spath + ".actions", fmt::format("probabilities sum to {:.12g}, must sum to 1 (±1e-9)", sum));
-      }
-      for (int t = 0; t < game.stages(); ++t)
-        for (int l = 0; l < game.levels(); ++l)
-          for (int b = 0; b < game.storage_levels(u); ++b)
-            if (!seen[game.state_index(u, t, l, b)])
-              throw Error(upath + ".states",
-                          fmt::format("state (t = {}, level = {}, b = {}) is missing; a policy must give "
-                                      "every state",
-                                      t + 1, l + 1, b));
+  // The text as the stream read_policy reads, without a copy.
+  struct TextBuffer : std::streambuf {
+    explicit TextBuffer(const std::string& text) {
+      char* begin = const_cast<char*>(text.data());  // only read
+      setg(begin, begin, begin + text.size());
     }
-    return policy;
-  } catch (const Error& e) {
-    throw Error(fmt::format("{}: {}", source, e.what()));
-  }
+  } buffer(text);
+  std::istream in(&buffer);
+  return read_policy(in, source, game);
 }
 
 Policy read_policy_file(const std::filesystem::path& file, const StorageGame& game) {
-  return parse_policy(read_text_file(file, "policy file", kMaxPolicyBytes), file.string(), game);
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error(fmt::format("{}: cannot open the policy file ({})", file.string(), std::strerror(errno)));
+  return read_policy(in, file.string(), game);
 }
 
 std::string evaluation_method_text(const ProfileEvaluation& e) {

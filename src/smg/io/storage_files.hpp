@@ -34,6 +34,7 @@ Json policy_json(const StorageGame& game, const Policy& policy, const Json& meta
 void write_policy_json(std::ostream& out, const StorageGame& game, const Policy& policy, const Json& metadata);
 /// Reads a policy for `game`; throws smg::Error naming the file and the JSON path when the
 /// file is not a complete, feasible policy of this game (probabilities ≥ 0 summing to 1 ±1e-9).
+/// Both read as a stream (io/policy_reader.hpp): no size limit but the Policy's memory.
 Policy read_policy_file(const std::filesystem::path& file, const StorageGame& game);
 Policy parse_policy(const std::string& text, const std::string& source, const StorageGame& game);
 
