@@ -36,7 +36,8 @@ constexpr int kMaxPolicyDepth = 16;
 /// kKeep bytes of a chunk stay in front of the next one.
 class CountingInput : public std::streambuf {
  public:
-  CountingInput(std::istream& source, const std::string& name) : source_(source), name_(name) {
+  CountingInput(std::istream& source, const std::string& name, std::uint64_t max_bytes)
+      : source_(source), name_(name), max_bytes_(max_bytes) {
     buffer_.resize(kKeep + kChunk);
     setg(buffer_.data(), buffer_.data(), buffer_.data());
   }
@@ -72,6 +73,10 @@ class CountingInput : public std::streambuf {
     source_.read(buffer_.data() + keep, static_cast<std::streamsize>(kChunk));
     const auto got = static_cast<std::size_t>(source_.gcount());
     if (source_.bad()) throw Error(fmt::format("{}: cannot read the policy file ({})", name_, std::strerror(errno)));
+    if (start_ + keep + got > max_bytes_)
+      throw Error(fmt::format("{}: is longer than {} bytes, far more than a policy of this scenario takes (a few "
+                              "hundred bytes per state and action); is it the policy of another scenario?",
+                              name_, max_bytes_));
     setg(buffer_.data(), buffer_.data() + keep, buffer_.data() + keep + got);
     return got > 0 ? traits_type::to_int_type(*gptr()) : traits_type::eof();
   }
@@ -80,6 +85,7 @@ class CountingInput : public std::streambuf {
   static constexpr std::size_t kChunk = std::size_t{1} << 16, kKeep = 64;
   std::istream& source_;
   const std::string& name_;
+  const std::uint64_t max_bytes_;
   std::vector<char> buffer_;
   std::uint64_t start_ = 0;         // input offset of eback()
   std::uint64_t lines_before_ = 0;  // newlines before start_
@@ -651,11 +657,18 @@ class PolicyHandler final : public Json::json_sax_t {
 
 }  // namespace
 
+std::uint64_t max_policy_bytes(const StorageGame& game) {
+  // smg learn writes about 85 bytes per action and 60 per state; this allows 50 times that.
+  return (std::uint64_t{64} << 20) + 4096 * (static_cast<std::uint64_t>(game.probabilities()) + game.states());
+}
+
 Policy read_policy(std::istream& in, const std::string& source, const StorageGame& game) {
   require_memory(static_cast<long double>(game.probabilities()) * sizeof(double) + game.states(),
                  fmt::format("the policy of {} users ({} action probabilities)", game.users(), game.probabilities()),
                  "--policy");
-  CountingInput input(in, source);
+  // An input longer than any policy of the game, however it is spaced, is refused as it is read
+  // (an endless stream, such as a FIFO of blanks, would otherwise never end).
+  CountingInput input(in, source, max_policy_bytes(game));
   std::istream stream(&input);
   PolicyHandler handler(game, input, source);
   // Invalid JSON, nesting too deep and unreadable input throw from the handler or the input,

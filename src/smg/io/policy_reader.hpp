@@ -10,6 +10,7 @@
 // version, users, classes, stages, levels, policy), then the entries in order. A known key
 // given twice in one object is refused (the last one won in a document in memory).
 
+#include <cstdint>
 #include <istream>
 #include <string>
 
@@ -22,5 +23,9 @@ namespace smg {
 /// column when the input is not a complete, feasible policy of this game (probabilities ≥ 0
 /// summing to 1 ±1e-9), or when the policy would not fit in memory.
 Policy read_policy(std::istream& in, const std::string& source, const StorageGame& game);
+
+/// The longest input read_policy accepts for `game` (64 MB + 4 KB per state and per feasible
+/// action: about 50 times what smg learn writes); a longer one is refused as it is read.
+std::uint64_t max_policy_bytes(const StorageGame& game);
 
 }  // namespace smg

@@ -275,6 +275,38 @@ class HeapWatchInput : public std::streambuf {
 // The policy of 200 classes of the benchmark's setting (bench/storage_1k_users.toml with
 // 200 users), uniform (every action written): a file of about 110 MB. Reading it grows the
 // heap by the Policy and a mark per state, plus a little; the text alone would be 8 times that.
+/// An endless stream of blanks (a FIFO that never ends, say).
+class EndlessBlanks : public std::streambuf {
+ protected:
+  int_type underflow() override {
+    std::fill(std::begin(block_), std::end(block_), ' ');
+    setg(block_, block_, block_ + sizeof(block_));
+    return traits_type::to_int_type(' ');
+  }
+
+ private:
+  char block_[1 << 16];
+};
+
+// Blanks are valid JSON whitespace: without a bound an endless input would never end.
+TEST(PolicyReader, AnInputLongerThanAnyPolicyOfTheGameIsRefused) {
+  const Scenario s = testing::tiny_scenario(3, {2, 3, 2, 1, 3, 2, 4, false, false});
+  const StorageGame game(s);
+  EndlessBlanks blanks;
+  std::istream in(&blanks);
+  const std::uint64_t limit = max_policy_bytes(game);
+  EXPECT_EQ(limit, (std::uint64_t{64} << 20) + 4096 * (game.probabilities() + game.states()));
+  try {
+    read_policy(in, "fifo", game);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), fmt::format("fifo: is longer than {} bytes, far more than a policy of this "
+                                                 "scenario takes (a few hundred bytes per state and action); is "
+                                                 "it the policy of another scenario?",
+                                                 limit));
+  }
+}
+
 TEST(PolicyReader, ALargePolicyIsReadWithoutItsTextInMemory) {
   std::ifstream bench(testing::source_path("bench/storage_1k_users.toml"));
   std::string toml((std::istreambuf_iterator<char>(bench)), std::istreambuf_iterator<char>());
