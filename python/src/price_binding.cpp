@@ -111,9 +111,7 @@ py::dict storage_equilibrium(const Pricing& pricing, const StorageEquilibrium& e
   owner->result = pricing.data;
   {
     py::gil_scoped_release release;
-    // The users the result priced: without their batteries with without_storage.
-    auto at = std::make_shared<Scenario>(pricing.data->without_storage ? app::without_storage(*pricing.scenario)
-                                                                        : *pricing.scenario);
+    auto at = std::make_shared<Scenario>(app::priced_scenario(*pricing.scenario, *pricing.data));
     at->pricing = eq.pricing;
     owner->game = std::make_shared<const StorageGame>(*at);
     owner->scenario = std::move(at);

@@ -273,6 +273,10 @@ Scenario without_storage(const Scenario& scenario) {
   return s;
 }
 
+Scenario priced_scenario(const Scenario& scenario, const PriceResult& result) {
+  return result.without_storage ? without_storage(scenario) : scenario;
+}
+
 std::string priced_scenario_name(const Scenario& scenario, const PriceResult& result) {
   return result.without_storage ? scenario.name + " (without storage)" : scenario.name;
 }

@@ -99,7 +99,9 @@ struct PriceResult {
 /// `scenario` with its users' batteries taken away (Population::without_storage). Throws
 /// smg::Error naming the file if no user has one.
 Scenario without_storage(const Scenario& scenario);
-/// The name of the scenario `result` priced: "NAME (without storage)" without batteries.
+/// The scenario `result` priced from `scenario`: itself, or without_storage(scenario).
+Scenario priced_scenario(const Scenario& scenario, const PriceResult& result);
+/// Its name: "NAME (without storage)" without batteries.
 std::string priced_scenario_name(const Scenario& scenario, const PriceResult& result);
 
 /// Throws smg::Error naming the scenario's file if it has no leader costs, or its storage

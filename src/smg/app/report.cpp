@@ -135,7 +135,7 @@ void demand_response(const Scenario& scenario, ReportResults& r) {
                    "without batteries, the policy at the leader's best prices"}}) {
     if (!*priced || !(*priced)->storage) continue;
     const StorageEquilibrium& best = (*priced)->storage->best;
-    const StorageGame game((*priced)->without_storage ? without_storage(scenario) : scenario);  // the classes
+    const StorageGame game(priced_scenario(scenario, **priced));  // its classes of identical users
     r.indicators.push_back({tariff, fmt::format("{} ({})", label, prices(best.pricing)),
                             demand_response_indicators(best.evaluation, T, class_counts(game))});
   }

@@ -275,8 +275,7 @@ void write_price_files(const std::filesystem::path& target, const Scenario& scen
   });
   const StorageEquilibrium& answer =
       result.refinement && result.refinement->search.improved ? *result.refinement->storage : r.best;
-  const StorageGame game =
-      storage_game_at(result.without_storage ? app::without_storage(scenario) : scenario, answer.pricing);
+  const StorageGame game = storage_game_at(app::priced_scenario(scenario, result), answer.pricing);
   write_file_atomically(dir / "policy.json",
                         [&](std::ostream& out) { write_policy_json(out, game, answer.learning.policy, metadata); });
   out.commit();

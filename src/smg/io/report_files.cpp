@@ -100,15 +100,17 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   const app::PriceResult* storage_pricing = priced && priced->storage_game() ? priced : nullptr;
   const app::PriceResult* without_storage =
       results.pricing_without_storage ? &*results.pricing_without_storage : nullptr;
+  // The folder of each: the files of `smg price` and `smg price --without-storage`.
+  const auto folder = [](const app::PriceResult& p) {
+    return std::string(p.without_storage ? "price_without_storage" : "price");
+  };
   const app::LearnResult* learned = results.learning ? &*results.learning : nullptr;
   const app::DemandResponse* response = results.demand_response ? &*results.demand_response : nullptr;
   if (equilibrium)
     write_solution_files(dir / "solve", scenario, *equilibrium, solve_metadata(scenario, *results.equilibrium));
   if (fip) write_solution_files(dir / "fip", scenario, *fip, solve_metadata(scenario, *results.fip));
-  if (priced) write_price_files(dir / "price", scenario, *priced, price_metadata(scenario, *priced));
-  if (without_storage)
-    write_price_files(dir / "price_without_storage", scenario, *without_storage,
-                      price_metadata(scenario, *without_storage));
+  for (const app::PriceResult* p : {priced, without_storage})
+    if (p) write_price_files(dir / folder(*p), scenario, *p, price_metadata(scenario, *p));
   if (learned)
     write_learning_files(dir / "learn", scenario, learned->game, learned->learning, learned->evaluation,
                          learn_metadata(scenario, *learned));
@@ -334,8 +336,9 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   std::vector<std::string> plot_args{"--out", (dir / "figures").string(), "--formats", format_list};
   if (equilibrium) plot_args.insert(plot_args.end(), {"--solve", (dir / "solve").string()});
   if (fip) plot_args.insert(plot_args.end(), {"--fip", (dir / "fip").string()});
-  if (priced) plot_args.insert(plot_args.end(), {"--price", (dir / "price").string()});
-  if (without_storage) plot_args.insert(plot_args.end(), {"--compare-price", (dir / "price_without_storage").string()});
+  if (priced) plot_args.insert(plot_args.end(), {"--price", (dir / folder(*priced)).string()});
+  if (without_storage)
+    plot_args.insert(plot_args.end(), {"--compare-price", (dir / folder(*without_storage)).string()});
   if (response) plot_args.insert(plot_args.end(), {"--demand-response", (dir / "demand_response").string()});
   if (learned) {
     plot_args.insert(plot_args.end(), {"--learn", (dir / "learn").string()});
@@ -376,17 +379,17 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   }
   for (const app::PriceResult* p : {priced, without_storage}) {
     if (!p) continue;
-    const std::string folder = p->without_storage ? "price_without_storage/" : "price/";
+    const std::string in = folder(*p) + "/";
     const char* whose = p->without_storage ? ", the users without batteries" : "";
-    page.files.push_back({folder + "price.json", fmt::format("the pricing grid and the best point with its "
+    page.files.push_back({in + "price.json", fmt::format("the pricing grid and the best point with its "
                                                              "equilibrium{}",
                                                              whose)});
-    page.files.push_back({folder + "grid.csv", p->storage ? fmt::format("U, NashConv and FP iterations at every "
+    page.files.push_back({in + "grid.csv", p->storage ? fmt::format("U, NashConv and FP iterations at every "
                                                                         "(α, β){}",
                                                                         whose)
                                                           : std::string("U at every (α, β)")});
     if (p->storage)
-      page.files.push_back({folder + "policy.json",
+      page.files.push_back({in + "policy.json",
                             p->without_storage ? std::string("the learned policy at the best point, the users without "
                                                              "batteries")
                                                : std::string("the learned policy at the best point, readable by smg "
