@@ -84,11 +84,14 @@ def test_the_gil_is_released_while_a_job_runs():
     running.wait()
     try:
         before = count[0]
-        solution = smg.solve(scenario)  # the potential maximiser: no progress callbacks at all
+        # The potential maximiser: no progress callbacks at all. Solved again until the solves
+        # have taken 50 ms in all, whatever the machine's speed (one took 9.7 ms on an idle one).
+        seconds = 0.0
+        while seconds < 0.05:
+            seconds += smg.solve(scenario).seconds
         during = count[0] - before
     finally:
         done.set()
         thread.join()
-    assert solution.seconds > 0.01
     # With the GIL held for the whole solve, the counting thread could not have run.
-    assert during > 1000, f"the other thread counted {during} times during a {solution.seconds:.3f} s solve"
+    assert during > 1000, f"the other thread counted {during} times during {seconds:.3f} s of solves"
