@@ -19,15 +19,11 @@ Json rule_json(const PricingRule& p) {
 /// E[D], E[P] and E[D] − e per stage game of a storage-game evaluation.
 Json expected_stages_json(const Scenario& scenario, const ProfileEvaluation& e) {
   Json stages = Json::array();
-  for (const StageExpectation& s : e.stages)
-    stages.push_back(Json{{"t", s.t + 1},
-                          {"level", s.level + 1},
-                          {"omega", scenario.chain.level(s.level)},
-                          {"e", s.e},
-                          {"probability", s.probability},
-                          {"total_demand", s.total_demand},
-                          {"price", s.price},
-                          {"controllable", s.total_demand - s.e}});
+  for (const StageExpectation& s : e.stages) {
+    Json stage = stage_expectation_json(scenario.chain, s);
+    stage["controllable"] = s.total_demand - s.e;
+    stages.push_back(std::move(stage));
+  }
   return stages;
 }
 
@@ -224,8 +220,8 @@ std::string storage_price_table(const Scenario& scenario, const app::PriceResult
 Json price_json(const Scenario& scenario, const app::PriceResult& result, const Json& metadata) {
   // Without a refinement the G2 document is the grid search's (its bytes are pinned:
   // tests/reference/bundled_outputs.sha256).
-  Json doc = result.storage ? storage_price_json(scenario, result, metadata)
-                            : pricing_json(scenario, result.search, metadata);
+  Json doc =
+      result.storage ? storage_price_json(scenario, result, metadata) : pricing_json(scenario, result.search, metadata);
   doc["scenario"] = app::priced_scenario_name(scenario, result);
   if (result.storage) return doc;
   if (result.refinement) {

@@ -35,6 +35,12 @@ std::pair<StorageAction, double> top_action(const StorageGame& game, const Polic
 
 }  // namespace
 
+Json stage_expectation_json(const RenewableChain& chain, const StageExpectation& s) {
+  return Json{{"t", s.t + 1},    {"level", s.level + 1},         {"omega", chain.level(s.level)},
+              {"e", s.e},        {"probability", s.probability}, {"total_demand", s.total_demand},
+              {"price", s.price}};
+}
+
 namespace {
 
 std::string member_count(std::int64_t count) { return count == 1 ? "1 user" : fmt::format("{} users", count); }
@@ -188,14 +194,7 @@ void write_evaluation(Sink& out, const StorageGame& game, const ProfileEvaluatio
   }
   out.key("stages");
   out.begin_array();
-  for (const StageExpectation& s : e.stages)
-    out.value(Json{{"t", s.t + 1},
-                   {"level", s.level + 1},
-                   {"omega", game.chain().level(s.level)},
-                   {"e", s.e},
-                   {"probability", s.probability},
-                   {"total_demand", s.total_demand},
-                   {"price", s.price}});
+  for (const StageExpectation& s : e.stages) out.value(stage_expectation_json(game.chain(), s));
   out.end_array();
   out.end_object();
 }

@@ -38,6 +38,8 @@ void write_policy_json(std::ostream& out, const StorageGame& game, const Policy&
 Policy read_policy_file(const std::filesystem::path& file, const StorageGame& game);
 Policy parse_policy(const std::string& text, const std::string& source, const StorageGame& game);
 
+/// One stage game's E[D] and E[P]: t and level (1-based), omega (the level's value), e, Pr(e).
+Json stage_expectation_json(const RenewableChain& chain, const StageExpectation& s);
 /// Stages with t and level (1-based) and omega, the level's value.
 Json evaluation_json(const StorageGame& game, const ProfileEvaluation& e);
 /// "tree (exact), 39 nodes", or the Monte Carlo paths and how their number was chosen.
