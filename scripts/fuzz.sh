@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets of fuzz/ with clang-14 (AddressSanitizer + UBSan, in
 # build-asan/, the sanitizer build of scripts/test.sh) and runs each for a bounded time on
-# its committed corpus fuzz/corpus/NAME.
+# its committed corpus fuzz/corpus/NAME, with the dictionary fuzz/NAME.dict.
 # Usage: scripts/fuzz.sh [SECONDS per target, default 60] [NAME...]
 #        scripts/fuzz.sh build   (only configure build-asan/; scripts/test.sh then builds it all)
 #   NAME: scenario, time_series, policy, chain_options (default: all)
@@ -30,9 +30,11 @@ for name in "${targets[@]}"; do
   work=$build/corpus/$name
   log=$build/fuzz_$name.log
   mkdir -p "$work"
+  dict=()
+  [ -f "fuzz/$name.dict" ] && dict=(-dict="fuzz/$name.dict")  # the format's keys and words, for the mutations
   if ! ASAN_OPTIONS=$symbolizer UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:$symbolizer "$build/fuzz_$name" -max_total_time="$seconds" \
       -timeout="${FUZZ_TIMEOUT:-10}" -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 -artifact_prefix=$build/ \
-      "$work" "fuzz/corpus/$name" >"$log" 2>&1; then
+      "${dict[@]}" "$work" "fuzz/corpus/$name" >"$log" 2>&1; then
     tail -n 60 "$log"
     echo "fuzz.sh: fuzz_$name FAILED; the input is in $build/ (see $log)" >&2
     exit 1
