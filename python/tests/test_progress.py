@@ -54,7 +54,17 @@ def test_an_exception_in_the_callback_stops_the_job(storage_scenario):
     assert smg.learn(storage_scenario, iterations=3).iterations == 3
 
 
-def test_ctrl_c_interrupts_a_long_learn(storage_scenario):
+@pytest.fixture
+def ctrl_c_raises():
+    """Python's own SIGINT handler for the test, whatever the process inherited: a process started
+    in the background by a shell without job control ignores SIGINT, and Python then installs no
+    handler, so Ctrl-C would not reach the job (the test would run its 10^9 iterations)."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+def test_ctrl_c_interrupts_a_long_learn(storage_scenario, ctrl_c_raises):
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
     start = time.monotonic()
     timer.start()
