@@ -30,11 +30,9 @@ for name in "${targets[@]}"; do
   work=$build/corpus/$name
   log=$build/fuzz_$name.log
   mkdir -p "$work"
-  dict=()
-  [ -f "fuzz/$name.dict" ] && dict=(-dict="fuzz/$name.dict")  # the format's keys and words, for the mutations
   if ! ASAN_OPTIONS=$symbolizer UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:$symbolizer "$build/fuzz_$name" -max_total_time="$seconds" \
       -timeout="${FUZZ_TIMEOUT:-10}" -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 -artifact_prefix=$build/ \
-      "${dict[@]}" "$work" "fuzz/corpus/$name" >"$log" 2>&1; then
+      -dict="fuzz/$name.dict" "$work" "fuzz/corpus/$name" >"$log" 2>&1; then
     tail -n 60 "$log"
     echo "fuzz.sh: fuzz_$name FAILED; the input is in $build/ (see $log)" >&2
     exit 1

@@ -382,12 +382,12 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
     const std::string in = folder(*p) + "/";
     const char* whose = p->without_storage ? ", the users without batteries" : "";
     page.files.push_back({in + "price.json", fmt::format("the pricing grid and the best point with its "
-                                                             "equilibrium{}",
-                                                             whose)});
+                                                         "equilibrium{}",
+                                                         whose)});
     page.files.push_back({in + "grid.csv", p->storage ? fmt::format("U, NashConv and FP iterations at every "
-                                                                        "(α, β){}",
-                                                                        whose)
-                                                          : std::string("U at every (α, β)")});
+                                                                    "(α, β){}",
+                                                                    whose)
+                                                      : std::string("U at every (α, β)")});
     if (p->storage)
       page.files.push_back({in + "policy.json",
                             p->without_storage ? std::string("the learned policy at the best point, the users without "
