@@ -90,7 +90,7 @@ target_link_libraries(smg_core PUBLIC fmt::fmt nlohmann_json::nlohmann_json Open
                                PRIVATE tomlplusplus::tomlplusplus date::date NLopt::nlopt OpenSSL::Crypto
                                        ${CSV_LIBRARY})
 # smg report finds its plotting script beside an installed binary, else in this source tree.
-set_property(SOURCE src/smg/io/plotter.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+set_property(SOURCE src/smg/results/plotter.cpp APPEND PROPERTY COMPILE_DEFINITIONS
              SMG_PLOTTER_SOURCE="${CMAKE_SOURCE_DIR}/python/smg/plots.py")
 
 # The command-line tool: its sub-commands (also linked into the fuzz targets), and main.
@@ -143,6 +143,14 @@ if(SMG_BUILD_TESTS)
                        PROPERTIES FIXTURES_REQUIRED report_learning ENVIRONMENT SMG_REPORT_FIXTURES=${SMG_REPORT_FIXTURES})
   gtest_discover_tests(smg_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "ReportPricing.*"
                        PROPERTIES FIXTURES_REQUIRED report_pricing ENVIRONMENT SMG_REPORT_FIXTURES=${SMG_REPORT_FIXTURES})
+  # The dependency rule of src/smg (docs/architecture.md): the tree follows it, and a back-edge fails it.
+  add_test(NAME Layers.IncludesFollowTheDependencyRule
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/layers/check_layers.py ${CMAKE_SOURCE_DIR}/src/smg)
+  add_test(NAME Layers.ABackEdgeFailsTheCheck
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/layers/check_layers.py ${CMAKE_SOURCE_DIR}/src/smg
+                   --add storage_game/stage_kernel.hpp:smg/leader/leader_payoff.hpp)
+  set_tests_properties(Layers.ABackEdgeFailsTheCheck PROPERTIES
+                       PASS_REGULAR_EXPRESSION "storage_game/stage_kernel.hpp:[0-9]+: storage_game/ includes leader/, which is above it")
   # cmake --install, find_package(smg) from a consumer project, a relocated smg report.
   add_test(NAME Install.ConsumerFindsThePackageAndRelocatedReportFindsItsPlotter
            COMMAND ${CMAKE_SOURCE_DIR}/tests/install/check_install.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})

@@ -3,7 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include "smg/app/solve.hpp"
-#include "smg/io/scenario_file.hpp"
+#include "smg/inputs/scenario_file.hpp"
 
 namespace smg {
 namespace {

@@ -5,7 +5,7 @@
 
 #include "smg/demand_game/demand_game_solver.hpp"
 #include "smg/demand_game/potential_maximiser.hpp"
-#include "smg/io/scenario_file.hpp"
+#include "smg/inputs/scenario_file.hpp"
 #include "smg/leader/pricing_search.hpp"
 #include "smg/util/random.hpp"
 

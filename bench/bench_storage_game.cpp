@@ -9,7 +9,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "smg/io/scenario_file.hpp"
+#include "smg/inputs/scenario_file.hpp"
 #include "smg/storage_game/fictitious_play.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
 #include "smg/storage_game/path_tree_evaluation.hpp"

@@ -13,7 +13,7 @@
 
 #include "fuzz_common.hpp"
 #include "smg/cli/commands.hpp"
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   smg::fuzz::init();

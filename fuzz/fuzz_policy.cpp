@@ -6,9 +6,9 @@
 #include <string>
 
 #include "fuzz_common.hpp"
-#include "smg/io/scenario_file.hpp"
-#include "smg/io/storage_files.hpp"
-#include "smg/model/error.hpp"
+#include "smg/inputs/scenario_file.hpp"
+#include "smg/results/storage_files.hpp"
+#include "smg/util/error.hpp"
 
 namespace {
 std::unique_ptr<smg::Scenario> scenario;
@@ -17,7 +17,8 @@ std::unique_ptr<smg::StorageGame> game;
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   smg::fuzz::init();
-  scenario = std::make_unique<smg::Scenario>(smg::load_scenario(smg::fuzz::source_path("scenarios/example3_3_users.toml")));
+  scenario =
+      std::make_unique<smg::Scenario>(smg::load_scenario(smg::fuzz::source_path("scenarios/example3_3_users.toml")));
   game = std::make_unique<smg::StorageGame>(*scenario);
   return 0;
 }

@@ -5,8 +5,8 @@
 #include <string_view>
 
 #include "fuzz_common.hpp"
-#include "smg/io/scenario_file.hpp"
-#include "smg/model/error.hpp"
+#include "smg/inputs/scenario_file.hpp"
+#include "smg/util/error.hpp"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   smg::fuzz::init();

@@ -4,8 +4,8 @@
 #include <string_view>
 
 #include "fuzz_common.hpp"
-#include "smg/model/error.hpp"
 #include "smg/renewables/time_series.hpp"
+#include "smg/util/error.hpp"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   smg::fuzz::init();

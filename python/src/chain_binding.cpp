@@ -7,9 +7,9 @@
 #include "bindings.hpp"
 #include "settings.hpp"
 #include "smg/app/chain_estimate.hpp"
-#include "smg/io/atomic_file.hpp"
-#include "smg/io/chain_json.hpp"
-#include "smg/io/metadata.hpp"
+#include "smg/results/atomic_file.hpp"
+#include "smg/results/chain_json.hpp"
+#include "smg/results/metadata.hpp"
 
 namespace smg::python {
 namespace {

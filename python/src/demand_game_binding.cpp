@@ -8,8 +8,8 @@
 #include "bindings.hpp"
 #include "progress.hpp"
 #include "settings.hpp"
-#include "smg/io/metadata.hpp"
-#include "smg/io/solution_files.hpp"
+#include "smg/results/metadata.hpp"
+#include "smg/results/solution_files.hpp"
 
 namespace smg::python {
 namespace {

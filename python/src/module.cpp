@@ -2,7 +2,7 @@
 // their settings as keyword arguments, results with numpy views, and smg's error types.
 #include "bindings.hpp"
 #include "smg/app/field_names.hpp"
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 #include "smg/version.hpp"
 
 namespace smg::python {

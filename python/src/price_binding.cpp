@@ -12,8 +12,8 @@
 #include "bindings.hpp"
 #include "progress.hpp"
 #include "settings.hpp"
-#include "smg/io/metadata.hpp"
-#include "smg/io/price_files.hpp"
+#include "smg/results/metadata.hpp"
+#include "smg/results/price_files.hpp"
 
 namespace smg::python {
 namespace {

@@ -8,8 +8,8 @@
 
 #include "bindings.hpp"
 #include "smg/demand_game/lifting.hpp"
-#include "smg/io/scenario_file.hpp"
-#include "smg/io/solution_table.hpp"
+#include "smg/inputs/scenario_file.hpp"
+#include "smg/results/solution_table.hpp"
 
 namespace smg::python {
 namespace {

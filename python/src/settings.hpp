@@ -19,8 +19,8 @@
 #include <vector>
 
 #include "smg/app/field_names.hpp"
-#include "smg/model/error.hpp"
 #include "smg/util/edit_distance.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg::python {
 

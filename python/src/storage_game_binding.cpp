@@ -1,5 +1,5 @@
 // smg.learn, smg.evaluate and smg.load_policy (app/learn.hpp, app/evaluate.hpp,
-// io/storage_files.hpp) and their results: smg.LearnResult, smg.Policy, smg.Evaluation.
+// results/storage_files.hpp) and their results: smg.LearnResult, smg.Policy, smg.Evaluation.
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
@@ -12,9 +12,9 @@
 #include "progress.hpp"
 #include "settings.hpp"
 #include "smg/app/evaluate.hpp"
-#include "smg/io/atomic_file.hpp"
-#include "smg/io/metadata.hpp"
-#include "smg/io/storage_files.hpp"
+#include "smg/results/atomic_file.hpp"
+#include "smg/results/metadata.hpp"
+#include "smg/results/storage_files.hpp"
 
 namespace smg::python {
 

@@ -1,6 +1,6 @@
 #include "smg/app/chain_estimate.hpp"
 
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg::app {
 namespace {

@@ -1,6 +1,6 @@
 #include "smg/app/evaluate.hpp"
 
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg::app {
 

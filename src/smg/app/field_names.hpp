@@ -7,7 +7,7 @@
 #include <string>
 #include <string_view>
 
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg::app {
 

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 
-#include "smg/model/error.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
 #include "smg/storage_game/tracked_users.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg::app {
 namespace {

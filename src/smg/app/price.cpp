@@ -5,7 +5,7 @@
 
 #include "smg/demand_game/lifting.hpp"
 #include "smg/leader/leader_payoff.hpp"
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg::app {
 namespace {

@@ -7,7 +7,7 @@
 #include <tuple>
 
 #include "smg/demand_game/lifting.hpp"
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg::app {
 
@@ -125,10 +125,10 @@ void demand_response(const Scenario& scenario, ReportResults& r) {
     }
   }
   if (r.learning)
-    r.indicators.push_back({"learned",
-                            "the storage game's policy learned by FP + MDP at the scenario's prices (" +
-                                prices(scenario.pricing) + ")",
-                            demand_response_indicators(r.learning->evaluation, T, class_counts(r.learning->game))});
+    r.indicators.push_back(
+        {"learned",
+         "the storage game's policy learned by FP + MDP at the scenario's prices (" + prices(scenario.pricing) + ")",
+         demand_response_indicators(r.learning->evaluation, T, class_counts(r.learning->game))});
   for (const auto& [priced, tariff, label] :
        {std::tuple{&r.pricing, "learned_best", "the storage game's policy at the leader's best prices"},
         std::tuple{&r.pricing_without_storage, "learned_best_without_storage",

@@ -4,8 +4,8 @@
 
 #include "smg/demand_game/lifting.hpp"
 #include "smg/leader/leader_payoff.hpp"
-#include "smg/model/error.hpp"
 #include "smg/storage_game/nash_conv.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg::app {
 

@@ -8,10 +8,10 @@
 #include "smg/app/chain_estimate.hpp"
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
-#include "smg/io/atomic_file.hpp"
-#include "smg/io/chain_json.hpp"
-#include "smg/io/metadata.hpp"
 #include "smg/renewables/time_series.hpp"
+#include "smg/results/atomic_file.hpp"
+#include "smg/results/chain_json.hpp"
+#include "smg/results/metadata.hpp"
 
 namespace smg::cli {
 namespace {
@@ -47,7 +47,8 @@ void run_estimate(EstimateArgs& args) {
 }  // namespace
 
 void add_chain_command(CLI::App& app) {
-  CLI::App* chain = app.add_subcommand("chain", "The renewable chain: estimate it from measured data (docs/model.md 5.2)");
+  CLI::App* chain =
+      app.add_subcommand("chain", "The renewable chain: estimate it from measured data (docs/model.md 5.2)");
   chain->require_subcommand(1);
 
   auto args = std::make_shared<EstimateArgs>();

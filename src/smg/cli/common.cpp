@@ -10,7 +10,7 @@
 
 #include <fmt/format.h>
 
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg::cli {
 namespace {

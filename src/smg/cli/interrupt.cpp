@@ -9,7 +9,7 @@
 
 #include <fmt/format.h>
 
-#include "smg/io/atomic_file.hpp"
+#include "smg/results/atomic_file.hpp"
 
 namespace smg::cli {
 namespace {

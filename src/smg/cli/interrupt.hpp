@@ -1,6 +1,6 @@
 #pragma once
 // SIGINT and SIGTERM: the run stops with a message on stderr and exit status 128 + signal,
-// after removing its temporary outputs (io/atomic_file), so that no partial output is left
+// after removing its temporary outputs (results/atomic_file), so that no partial output is left
 // and an earlier --out directory stays as it was.
 
 #include <sys/types.h>

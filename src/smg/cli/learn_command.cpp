@@ -7,9 +7,9 @@
 #include "smg/app/learn.hpp"
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
-#include "smg/io/metadata.hpp"
-#include "smg/io/scenario_file.hpp"
-#include "smg/io/storage_files.hpp"
+#include "smg/inputs/scenario_file.hpp"
+#include "smg/results/metadata.hpp"
+#include "smg/results/storage_files.hpp"
 
 namespace smg::cli {
 namespace {

@@ -12,8 +12,9 @@
 #include "smg/cli/common.hpp"
 #include "smg/cli/interrupt.hpp"
 #include "smg/cli/wait_policy.hpp"
-#include "smg/model/error.hpp"
 #include "smg/model/population.hpp"
+#include "smg/util/error.hpp"
+#include "smg/util/memory_budget.hpp"
 #include "smg/version.hpp"
 
 namespace {

@@ -6,9 +6,9 @@
 #include "smg/app/price.hpp"
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
-#include "smg/io/metadata.hpp"
-#include "smg/io/price_files.hpp"
-#include "smg/io/scenario_file.hpp"
+#include "smg/inputs/scenario_file.hpp"
+#include "smg/results/metadata.hpp"
+#include "smg/results/price_files.hpp"
 
 namespace smg::cli {
 namespace {

@@ -1,6 +1,6 @@
 // smg report FILE --out DIR: runs the jobs a scenario calls for (app/report.hpp), writes their
 // result files, has the plotting script draw the figures from them and writes DIR/index.html
-// (io/report_files.hpp, docs/report.md).
+// (results/report_files.hpp, docs/report.md).
 #include <memory>
 
 #include <fmt/format.h>
@@ -8,10 +8,10 @@
 #include "smg/app/report.hpp"
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
-#include "smg/io/plotter.hpp"
-#include "smg/io/report_files.hpp"
-#include "smg/io/scenario_file.hpp"
-#include "smg/model/error.hpp"
+#include "smg/inputs/scenario_file.hpp"
+#include "smg/results/plotter.hpp"
+#include "smg/results/report_files.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg::cli {
 namespace {
@@ -62,7 +62,9 @@ void add_report_command(CLI::App& app) {
   CLI::App* cmd =
       app.add_subcommand("report", "Solve a scenario, draw its figures and write a self-contained HTML report");
   cmd->add_option("FILE", args->file, "Scenario file (TOML)")->required();
-  cmd->add_option("--out", args->out, "Directory for the report: index.html, figures/, solve/, fip/, price/, price_without_storage/, learn/")
+  cmd->add_option(
+         "--out", args->out,
+         "Directory for the report: index.html, figures/, solve/, fip/, price/, price_without_storage/, learn/")
       ->required();
   add_setting(*cmd, "seed", s.seed,
               "Seed of FIP's random initial profile and of FP + MDP's sampled episodes (default: the scenario's, "

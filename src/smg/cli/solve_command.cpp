@@ -6,11 +6,11 @@
 #include "smg/app/solve.hpp"
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
-#include "smg/io/metadata.hpp"
-#include "smg/io/scenario_file.hpp"
-#include "smg/io/solution_files.hpp"
-#include "smg/io/solution_json.hpp"
-#include "smg/io/solution_table.hpp"
+#include "smg/inputs/scenario_file.hpp"
+#include "smg/results/metadata.hpp"
+#include "smg/results/solution_files.hpp"
+#include "smg/results/solution_json.hpp"
+#include "smg/results/solution_table.hpp"
 
 namespace smg::cli {
 namespace {

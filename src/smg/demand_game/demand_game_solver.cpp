@@ -9,7 +9,7 @@
 #endif
 
 #include "smg/demand_game/stage_game.hpp"
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {

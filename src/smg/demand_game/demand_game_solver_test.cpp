@@ -5,7 +5,7 @@
 #include <omp.h>
 
 #include "smg/demand_game/stage_game.hpp"
-#include "smg/io/scenario_file.hpp"
+#include "smg/inputs/scenario_file.hpp"
 
 namespace smg {
 namespace {

@@ -1,7 +1,7 @@
 #include "smg/demand_game/fip.hpp"
 
 #include "smg/demand_game/stage_game.hpp"
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 #include "smg/util/parallel.hpp"
 #include "smg/util/random.hpp"
 

@@ -5,7 +5,7 @@
 
 #include <boost/sort/spreadsort/float_sort.hpp>
 
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {

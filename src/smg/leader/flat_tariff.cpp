@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {

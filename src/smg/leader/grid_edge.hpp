@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 

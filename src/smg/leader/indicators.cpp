@@ -4,7 +4,7 @@
 #include <numeric>
 
 #include "smg/leader/leader_payoff.hpp"
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "smg/demand_game/demand_game_solver.hpp"
-#include "smg/io/scenario_file.hpp"
+#include "smg/inputs/scenario_file.hpp"
 #include "smg/leader/leader_payoff.hpp"
 
 namespace smg {

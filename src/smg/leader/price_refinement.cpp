@@ -5,7 +5,7 @@
 
 #include <nlopt.hpp>
 
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {

@@ -6,8 +6,8 @@
 #include <stdexcept>
 
 #include "smg/app/price.hpp"
-#include "smg/io/scenario_file.hpp"
-#include "smg/model/error.hpp"
+#include "smg/inputs/scenario_file.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {

@@ -4,7 +4,8 @@
 #include <chrono>
 
 #include "smg/leader/leader_payoff.hpp"
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
+#include "smg/util/memory_budget.hpp"
 
 namespace smg {
 

@@ -6,9 +6,9 @@
 
 #include "random_games.hpp"
 #include "smg/demand_game/stage_game.hpp"
-#include "smg/io/scenario_file.hpp"
+#include "smg/inputs/scenario_file.hpp"
 #include "smg/leader/leader_payoff.hpp"
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {

@@ -3,7 +3,7 @@
 #include <chrono>
 
 #include "smg/leader/pricing_search.hpp"
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 #include "smg/util/parallel.hpp"
 
 namespace smg {

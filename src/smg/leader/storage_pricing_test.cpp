@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 #include "storage_test_games.hpp"
 
 namespace smg {

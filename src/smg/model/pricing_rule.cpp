@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 

@@ -1,6 +1,6 @@
 #pragma once
 // A validated model of docs/model.md section 2: the renewable chain, the pricing rule, the leader's
-// costs, an optional pricing grid and the users. Built by io/scenario_file from a file,
+// costs, an optional pricing grid and the users. Built by inputs/scenario_file from a file,
 // or directly in code (tests, benchmarks).
 
 #include <cstdint>

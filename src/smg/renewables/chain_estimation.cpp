@@ -6,8 +6,8 @@
 
 #include <fmt/format.h>
 
-#include "smg/model/error.hpp"
-#include "smg/model/population.hpp"
+#include "smg/util/error.hpp"
+#include "smg/util/memory_budget.hpp"
 
 namespace smg {
 namespace {

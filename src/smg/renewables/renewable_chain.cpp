@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 #include "smg/util/random.hpp"
 
 namespace smg {

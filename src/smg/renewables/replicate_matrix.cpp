@@ -7,7 +7,7 @@
 
 #include <fmt/format.h>
 
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {
@@ -135,8 +135,7 @@ ReplicateMatrix aggregate_replicates(const TimeSeries& series, const Aggregation
     if (end == d) return SkippedItem{format_date(ymd(d)), incomplete(d)};
     const std::string days_label = format_date(ymd(d)) + ".." + format_date(ymd(end));
     return SkippedItem{days_label, fmt::format("{}: no rows ({} days; the series covers {}..{})", days_label,
-                                               (end - d).count() + 1, format_date(ymd(first)),
-                                               format_date(ymd(last)))};
+                                               (end - d).count() + 1, format_date(ymd(first)), format_date(ymd(last)))};
   };
   auto fail = [&](local_days d, const std::string& why) {
     const DayData* day = day_at(d);
@@ -173,9 +172,9 @@ ReplicateMatrix aggregate_replicates(const TimeSeries& series, const Aggregation
           m.skipped.push_back({month_label(first_day), incomplete(day1)});
         } else {
           const std::string months = month_label(first_day) + ".." + month_label(end / std::chrono::day(1));
-          m.skipped.push_back({months, fmt::format("{}: no rows in days 1..{} ({} months; the series covers {}..{})",
-                                                   months, n, (end - ym).count() + 1, format_date(ymd(first)),
-                                                   format_date(ymd(last)))});
+          m.skipped.push_back(
+              {months, fmt::format("{}: no rows in days 1..{} ({} months; the series covers {}..{})", months, n,
+                                   (end - ym).count() + 1, format_date(ymd(first)), format_date(ymd(last)))});
         }
         ym = end;
         continue;

@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "cli_runner.hpp"
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {
@@ -132,8 +132,7 @@ TEST(ReplicateMatrix, DaysWithoutRowsAreSkippedAsRuns) {
   EXPECT_EQ(h.replicate_labels, (std::vector<std::string>{"2012-01-01", "2012-01-03", "2012-01-07"}));
   ASSERT_EQ(h.skipped.size(), 4u);
   EXPECT_EQ(h.skipped[0].label, "2011-12-30..2011-12-31");
-  EXPECT_EQ(h.skipped[0].reason,
-            "2011-12-30..2011-12-31: no rows (2 days; the series covers 2012-01-01..2012-01-07)");
+  EXPECT_EQ(h.skipped[0].reason, "2011-12-30..2011-12-31: no rows (2 days; the series covers 2012-01-01..2012-01-07)");
   EXPECT_EQ(h.skipped[1].label, "2012-01-02");
   EXPECT_EQ(h.skipped[1].reason, "2012-01-02 has 0 of 24 values");
   EXPECT_EQ(h.skipped[2].label, "2012-01-04..2012-01-06");

@@ -14,7 +14,7 @@
 #include <date/date.h>
 #include <fmt/format.h>
 
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 #include "smg/util/text_file.hpp"
 
 namespace smg {

@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "cli_runner.hpp"
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {

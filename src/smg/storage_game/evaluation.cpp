@@ -2,10 +2,10 @@
 
 #include <cmath>
 
-#include "smg/model/error.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
 #include "smg/storage_game/path_tree_evaluation.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 

@@ -4,11 +4,12 @@
 #include <chrono>
 #include <cmath>
 
-#include "smg/model/error.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
 #include "smg/storage_game/stage_kernel.hpp"
+#include "smg/util/error.hpp"
+#include "smg/util/memory_budget.hpp"
 #include "smg/util/parallel.hpp"
 #include "smg/util/random.hpp"
 

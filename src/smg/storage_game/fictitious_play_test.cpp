@@ -5,8 +5,8 @@
 #include <limits>
 
 #include "cli_runner.hpp"
-#include "smg/io/scenario_file.hpp"
-#include "smg/model/error.hpp"
+#include "smg/inputs/scenario_file.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {

@@ -2,8 +2,9 @@
 
 #include <chrono>
 
-#include "smg/model/error.hpp"
 #include "smg/storage_game/stage_kernel.hpp"
+#include "smg/util/error.hpp"
+#include "smg/util/memory_budget.hpp"
 #include "smg/util/parallel.hpp"
 
 namespace smg {

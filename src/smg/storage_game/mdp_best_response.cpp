@@ -4,8 +4,8 @@
 #include <cmath>
 #include <limits>
 
-#include "smg/model/error.hpp"
 #include "smg/storage_game/stage_kernel.hpp"
+#include "smg/util/error.hpp"
 #include "smg/util/parallel.hpp"
 
 namespace smg {

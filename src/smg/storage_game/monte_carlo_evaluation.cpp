@@ -3,8 +3,8 @@
 #include <chrono>
 #include <cmath>
 
-#include "smg/model/error.hpp"
 #include "smg/storage_game/stage_kernel.hpp"
+#include "smg/util/error.hpp"
 #include "smg/util/parallel.hpp"
 #include "smg/util/random.hpp"
 

@@ -8,8 +8,8 @@
 
 #include <cmath>
 
-#include "smg/model/error.hpp"
 #include "smg/storage_game/path_tree_evaluation.hpp"
+#include "smg/util/error.hpp"
 #include "storage_test_games.hpp"
 
 namespace smg {

@@ -5,11 +5,11 @@
 #include <numeric>
 #include <tuple>
 
-#include "smg/model/error.hpp"
 #include "smg/storage_game/evaluation.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
 #include "smg/storage_game/path_tree_evaluation.hpp"
+#include "smg/util/error.hpp"
 #include "smg/util/parallel.hpp"
 
 namespace smg {

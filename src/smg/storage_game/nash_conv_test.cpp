@@ -6,8 +6,8 @@
 
 #include "cli_runner.hpp"
 #include "smg/demand_game/demand_game_solver.hpp"
-#include "smg/io/scenario_file.hpp"
-#include "smg/model/error.hpp"
+#include "smg/inputs/scenario_file.hpp"
+#include "smg/util/error.hpp"
 #include "storage_test_games.hpp"
 
 namespace smg {

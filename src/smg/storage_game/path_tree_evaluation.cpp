@@ -4,8 +4,9 @@
 #include <chrono>
 #include <limits>
 
-#include "smg/model/error.hpp"
 #include "smg/storage_game/stage_kernel.hpp"
+#include "smg/util/error.hpp"
+#include "smg/util/memory_budget.hpp"
 
 namespace smg {
 namespace {

@@ -2,10 +2,10 @@
 
 #include <gtest/gtest.h>
 
-#include "smg/model/error.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
+#include "smg/util/error.hpp"
 #include "storage_test_games.hpp"
 
 namespace smg {

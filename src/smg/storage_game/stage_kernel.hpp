@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "smg/leader/leader_payoff.hpp"
+#include "smg/model/leader_costs.hpp"
 #include "smg/storage_game/evaluation.hpp"
 #include "smg/storage_game/storage_game.hpp"
 

@@ -5,7 +5,8 @@
 #include <optional>
 #include <tuple>
 
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
+#include "smg/util/memory_budget.hpp"
 
 namespace smg {
 namespace {

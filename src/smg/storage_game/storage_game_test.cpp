@@ -2,8 +2,8 @@
 
 #include <gtest/gtest.h>
 
-#include "smg/io/scenario_file.hpp"
-#include "smg/model/error.hpp"
+#include "smg/inputs/scenario_file.hpp"
+#include "smg/util/error.hpp"
 #include "storage_test_games.hpp"
 
 #include <cmath>

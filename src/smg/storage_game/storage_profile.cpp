@@ -1,7 +1,7 @@
 #include "smg/storage_game/storage_profile.hpp"
 
-#include "smg/model/error.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {

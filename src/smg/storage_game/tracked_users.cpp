@@ -5,8 +5,8 @@
 #include <map>
 #include <tuple>
 
-#include "smg/model/error.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "smg/io/scenario_file.hpp"
+#include "smg/inputs/scenario_file.hpp"
 
 namespace smg {
 namespace {

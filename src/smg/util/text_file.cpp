@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "smg/model/error.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 

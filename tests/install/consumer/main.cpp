@@ -2,7 +2,7 @@
 #include <cstdio>
 
 #include "smg/app/solve.hpp"
-#include "smg/io/scenario_file.hpp"
+#include "smg/inputs/scenario_file.hpp"
 #include "smg/version.hpp"
 
 int main(int argc, char** argv) {

@@ -1,0 +1,174 @@
+#include "smg/results/chain_json.hpp"
+
+#include <sstream>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+namespace smg {
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+/// q̂(to | from) as the exact fraction it was estimated by: (count + λ) / (row total + L·λ).
+std::string fraction(const ChainEstimate& e, std::size_t k, std::size_t from, std::size_t to) {
+  const double lambda = e.smoothing.value_or(0.0);
+  double total = 0;
+  for (long c : e.counts[k][from]) total += static_cast<double>(c);
+  const double L = static_cast<double>(e.levels.size());
+  if (total + L * lambda == 0) return from == to ? "1/1" : "0/1";  // a filled row (fill_empty_rows)
+  return fmt::format("{:.12g}/{:.12g}", static_cast<double>(e.counts[k][from][to]) + lambda, total + L * lambda);
+}
+
+std::string initial_fraction(const ChainEstimate& e, std::size_t l) {
+  if (!e.empirical_initial) return fmt::format("1/{}", e.levels.size());
+  const double lambda = e.smoothing.value_or(0.0);
+  double total = 0;
+  for (long c : e.initial_counts) total += static_cast<double>(c);
+  return fmt::format("{:.12g}/{:.12g}", static_cast<double>(e.initial_counts[l]) + lambda,
+                     total + static_cast<double>(e.levels.size()) * lambda);
+}
+
+std::string describe_levels(const ChainEstimate& e) {
+  if (!e.auto_levels) return "given";
+  return fmt::format("{} automatic, spaced by the mean absolute deviation {:.6g}", e.levels.size(),
+                     e.mean_absolute_deviation);
+}
+
+}  // namespace
+
+Json chain_json(const ChainEstimationReport& report, const Json& metadata) {
+  const TimeSeries& s = report.series;
+  const ReplicateMatrix& z = report.zeta;
+  const ChainEstimate& e = report.estimate;
+  Json doc;
+  doc["metadata"] = metadata;
+  doc["series"] = Json{{"file", s.source},
+                       {"rows", s.rows()},
+                       {"blanks", s.blanks},
+                       {"clipped_negatives", s.clipped_negatives},
+                       {"most_negative", s.most_negative},
+                       {"step_minutes", z.step_minutes}};
+  doc["layout"] = layout_name(z.layout);
+  doc["from"] = z.from;
+  doc["to"] = z.to;
+  doc["scale"] = z.scale;
+  doc["unit"] = "kWh x scale";
+  doc["stages"] = z.stage_labels;
+  doc["forecast"] = e.forecast;
+  doc["levels"] = e.levels;
+  doc["auto_levels"] = e.auto_levels;
+  doc["mean_absolute_deviation"] = e.mean_absolute_deviation;
+  doc["per_stage"] = e.per_stage;
+  doc["nonnegative_energy"] = e.nonnegative_energy;
+  doc["smoothing"] = e.smoothing ? Json(*e.smoothing) : Json(nullptr);
+  doc["counts"] = e.per_stage ? Json(e.counts) : Json(e.counts[0]);
+  doc["transition"] = e.per_stage ? Json(e.transition) : Json(e.transition[0]);
+  Json filled = Json::array();
+  for (const auto& [k, a] : e.filled_rows)
+    filled.push_back(Json{{"step", e.per_stage ? Json(fmt::format("{} -> {}", k + 1, k + 2)) : Json("pooled")},
+                          {"level", e.levels[a]}});
+  doc["filled_rows"] = std::move(filled);
+  doc["initial_counts"] = e.initial_counts;
+  doc["initial"] = e.initial;
+  Json replicates = Json::array();
+  for (int r = 0; r < z.replicates(); ++r)
+    replicates.push_back(
+        Json{{"label", z.replicate_labels[r]}, {"values", z.values[r]}, {"levels", [&] {
+                                                                           Json levels = Json::array();
+                                                                           for (int l : e.level_index[r])
+                                                                             levels.push_back(e.levels[l]);
+                                                                           return levels;
+                                                                         }()}});
+  doc["replicates"] = std::move(replicates);
+  Json skipped = Json::array();
+  for (const SkippedItem& item : z.skipped) skipped.push_back(Json{{"label", item.label}, {"reason", item.reason}});
+  doc["skipped"] = std::move(skipped);
+  return doc;
+}
+
+std::string chain_toml(const ChainEstimationReport& report) {
+  const ReplicateMatrix& z = report.zeta;
+  const ChainEstimate& e = report.estimate;
+  const std::size_t L = e.levels.size();
+  toml::array forecast, levels, initial;
+  for (double f : e.forecast) forecast.push_back(f);
+  for (double l : e.levels) levels.push_back(l);
+  for (std::size_t l = 0; l < L; ++l) initial.push_back(initial_fraction(e, l));
+  auto matrix = [&](std::size_t k) {
+    toml::array rows;
+    for (std::size_t a = 0; a < L; ++a) {
+      toml::array row;
+      for (std::size_t b = 0; b < L; ++b) row.push_back(fraction(e, k, a, b));
+      rows.push_back(std::move(row));
+    }
+    return rows;
+  };
+  toml::array transition;
+  if (e.per_stage)
+    for (std::size_t k = 0; k < e.counts.size(); ++k) transition.push_back(matrix(k));
+  else
+    transition = matrix(0);
+  toml::table renewables{{"forecast", std::move(forecast)},
+                         {"levels", std::move(levels)},
+                         {"transition", std::move(transition)},
+                         {"initial", std::move(initial)}};
+  toml::table root{{"renewables", std::move(renewables)}};
+
+  std::ostringstream out;
+  out << fmt::format("# Estimated by smg chain estimate from {} ({} layout, {}..{}, scale {:g}):\n",
+                     report.series.source, layout_name(z.layout), z.from, z.to, z.scale);
+  out << fmt::format("# {} replicates x {} stages, {} skipped; levels {}; {} transition matrix{}{}.\n", z.replicates(),
+                     z.stages(), z.skipped.size(), describe_levels(e), e.per_stage ? "one" : "one pooled",
+                     e.per_stage ? " per step" : "",
+                     e.smoothing ? fmt::format(", add-{:g} smoothing", *e.smoothing) : ", no smoothing");
+  if (!e.filled_rows.empty())
+    out << fmt::format("# {} rows without observations set to stay at their level (probability 0 to be there).\n",
+                       e.filled_rows.size());
+  if (e.empirical_initial) out << "# initial: the levels' frequencies at stage 1.\n";
+  out << "# Transition rows and columns follow the order of levels.\n";
+  out << root << '\n';
+  return out.str();
+}
+
+std::string chain_table(const ChainEstimationReport& report) {
+  const TimeSeries& s = report.series;
+  const ReplicateMatrix& z = report.zeta;
+  const ChainEstimate& e = report.estimate;
+  const std::size_t L = e.levels.size();
+  std::string out;
+  out += fmt::format("series: {}: {} rows, {} blank, {} negative clipped to 0 (lowest {:.6g}), step {:g} min\n",
+                     s.source, s.rows(), s.blanks, s.clipped_negatives, s.most_negative, z.step_minutes);
+  out += fmt::format("layout: {}, {}..{}, scale {:g}: {} replicates x {} stages (value: kWh x scale)\n",
+                     layout_name(z.layout), z.from, z.to, z.scale, z.replicates(), z.stages());
+  out += fmt::format("skipped: {}\n", z.skipped.size());
+  for (const SkippedItem& item : z.skipped) out += fmt::format("  {}: {}\n", item.label, item.reason);
+  out += fmt::format("\n{:>8} {:>12}\n", "stage", "forecast");
+  for (int t = 0; t < z.stages(); ++t) out += fmt::format("{:>8} {:>12.6g}\n", z.stage_labels[t], e.forecast[t]);
+  out += fmt::format("\nlevels ({}):", describe_levels(e));
+  for (double l : e.levels) out += fmt::format(" {:.6g}", l);
+  out += "\n";
+  for (std::size_t k = 0; k < e.counts.size(); ++k) {
+    out += e.per_stage ? fmt::format("\nstep {} -> {}\n", k + 1, k + 2)
+                       : std::string("\ntransitions, pooled over every step\n");
+    out += fmt::format("{:>10}", "from \\ to");
+    for (double l : e.levels) out += fmt::format(" {:>18.6g}", l);
+    out += "\n";
+    for (std::size_t a = 0; a < L; ++a) {
+      out += fmt::format("{:>10.6g}", e.levels[a]);
+      for (std::size_t b = 0; b < L; ++b)
+        out += fmt::format(" {:>8} {:>9}", fmt::format("{}", e.counts[k][a][b]),
+                           fmt::format("{:.4f}", e.transition[k][a][b]));
+      out += "\n";
+    }
+  }
+  if (!e.filled_rows.empty())
+    out += fmt::format("\n{} rows without observations filled with q(w|w) = 1 (--empty-rows stay)\n",
+                       e.filled_rows.size());
+  out += "\ninitial:";
+  for (double p : e.initial) out += fmt::format(" {:.4f}", p);
+  out += e.empirical_initial ? " (stage-1 frequencies)\n" : " (uniform)\n";
+  return out;
+}
+
+}  // namespace smg

@@ -1,0 +1,36 @@
+#pragma once
+// Writers for `smg chain estimate`: JSON, a [renewables] TOML table that pastes into a
+// scenario file as is, and a readable table. Key names are part of the interface
+// (docs/renewable-chain.md).
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "smg/renewables/chain_estimation.hpp"
+#include "smg/renewables/replicate_matrix.hpp"
+#include "smg/renewables/time_series.hpp"
+
+namespace smg {
+
+/// Everything an estimate report shows: the series read, ζ, and the estimate.
+struct ChainEstimationReport {
+  const TimeSeries& series;
+  const ReplicateMatrix& zeta;
+  const ChainEstimate& estimate;
+};
+
+/// JSON: series (file, rows, blanks, clipped_negatives, …), layout, from, to, stages, forecast,
+/// levels, counts, transition (rows in the order of levels; one matrix, or one per step when
+/// per_stage), initial, replicates [{label, values}], skipped [{label, reason}].
+/// `metadata`: results/metadata.hpp chain_metadata, first in the document.
+nlohmann::ordered_json chain_json(const ChainEstimationReport& report, const nlohmann::ordered_json& metadata);
+
+/// "[renewables]" with forecast, levels, transition (exact fractions "count/total" as strings),
+/// initial, preceded by comments saying where it came from.
+std::string chain_toml(const ChainEstimationReport& report);
+
+/// The human-readable summary.
+std::string chain_table(const ChainEstimationReport& report);
+
+}  // namespace smg

@@ -1,0 +1,280 @@
+#include "smg/results/price_files.hpp"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
+#include "smg/results/atomic_file.hpp"
+#include "smg/results/solution_table.hpp"
+#include "smg/results/storage_files.hpp"
+
+namespace smg {
+namespace {
+
+Json rule_json(const PricingRule& p) {
+  return Json{{"alpha", p.alpha}, {"beta", p.beta}, {"gamma1", p.gamma1}, {"gamma2", p.gamma2}};
+}
+
+/// E[D], E[P] and E[D] − e per stage game of a storage-game evaluation.
+Json expected_stages_json(const Scenario& scenario, const ProfileEvaluation& e) {
+  Json stages = Json::array();
+  for (const StageExpectation& s : e.stages) {
+    Json stage = stage_expectation_json(scenario.chain, s);
+    stage["controllable"] = s.total_demand - s.e;
+    stages.push_back(std::move(stage));
+  }
+  return stages;
+}
+
+std::string expected_stage_rows(const Scenario& scenario, const ProfileEvaluation& e) {
+  std::string out = fmt::format("{:>4} {:>8} {:>10} {:>8} {:>12} {:>10} {:>13}\n", "t", "omega", "e", "Pr(e)",
+                                "E[demand]", "E[price]", "controllable");
+  for (const StageExpectation& s : e.stages)
+    if (s.probability > 0)
+      out +=
+          fmt::format("{:>4} {:>8.6g} {:>10.8g} {:>8.4f} {:>12.8g} {:>10.6f} {:>13.8g}\n", s.t + 1,
+                      scenario.chain.level(s.level), s.e, s.probability, s.total_demand, s.price, s.total_demand - s.e);
+  return out;
+}
+
+/// The storage game's U, its standard error (Monte Carlo) and NashConv of one equilibrium.
+Json equilibrium_json(const Scenario& scenario, const StorageEquilibrium& eq) {
+  const NashConvPoint& nc = eq.learning.nashconv.back();
+  const ReportedNashConv reported = reported_nashconv(nc.sum_over_users, nc.mean_per_user);
+  Json j = rule_json(eq.pricing);
+  j["leader_payoff"] = eq.leader_payoff();
+  j["leader_standard_error"] =
+      eq.evaluation.leader_standard_error ? Json(*eq.evaluation.leader_standard_error) : Json(nullptr);
+  j["exact"] = eq.evaluation.exact;
+  j["evaluation"] = to_string(eq.evaluation.method);
+  j["nashconv_mean"] = reported.mean_per_user;
+  j["nashconv_sum"] = reported.sum_over_users;
+  j["nashconv_method"] = nc.method;
+  j["certificate"] = nc.certificate;
+  if (eq.tree_certificate) {
+    const NashConvResult& tree = *eq.tree_certificate;
+    const ReportedNashConv t = reported_nashconv(tree.sum_over_users, tree.mean_per_user);
+    j["tree_certificate"] = Json{{"nashconv_mean", t.mean_per_user},
+                                 {"nashconv_sum", t.sum_over_users},
+                                 {"nashconv_method", tree.method_name()},
+                                 {"certificate", tree.certificate}};
+  }
+  j["iterations"] = eq.learning.iterations;
+  j["converged"] = eq.learning.converged;
+  j["stages"] = expected_stages_json(scenario, eq.evaluation);
+  return j;
+}
+
+std::string payoff_text(double u, const std::optional<double>& standard_error) {
+  return standard_error ? fmt::format("{:.8g} ± {:.2g} (Monte Carlo)", u, *standard_error)
+                        : fmt::format("{:.8g} (exact)", u);
+}
+
+std::string equilibrium_line(const StorageEquilibrium& eq) {
+  const NashConvPoint& nc = eq.learning.nashconv.back();
+  std::string out = fmt::format("NashConv {:.3g} per user ({}), {} FP iterations{}",
+                                reported_nashconv(nc.sum_over_users, nc.mean_per_user).mean_per_user, nc.method,
+                                eq.learning.iterations, eq.learning.converged ? "" : ", NOT at the tolerance");
+  if (eq.tree_certificate)
+    out += fmt::format(
+        "; certificate: NashConv {:.3g} per user ({})",
+        reported_nashconv(eq.tree_certificate->sum_over_users, eq.tree_certificate->mean_per_user).mean_per_user,
+        eq.tree_certificate->method_name());
+  return out;
+}
+
+Json refinement_json(const Scenario& scenario, const app::PriceRefinement& r) {
+  const RefinementResult& s = r.search;
+  Json bounds = Json::object();
+  for (const auto& [name, range] : {std::pair{"alpha", &r.options.alpha}, std::pair{"beta", &r.options.beta},
+                                    std::pair{"gamma1", &r.options.gamma1}, std::pair{"gamma2", &r.options.gamma2}})
+    if (*range) bounds[name] = Json::array({(*range)->low, (*range)->high});
+  Json start = rule_json(s.start);
+  start["leader_payoff"] = s.start_payoff;
+  Json best;
+  if (r.storage) {
+    best = equilibrium_json(scenario, *r.storage);
+  } else {
+    best = rule_json(s.best);
+    best["leader_payoff"] = s.best_payoff;
+    if (r.demand) best["ne_gap"] = r.demand->ne_gap ? Json(*r.demand->ne_gap) : Json(nullptr);
+  }
+  Json trace = Json::array();
+  for (const RefinementEvaluation& e : s.trace) {
+    Json row = rule_json(e.pricing);
+    row["leader_payoff"] = e.value.leader_payoff;
+    row["admissible"] = e.value.admissible;
+    trace.push_back(std::move(row));
+  }
+  return Json{{"method", to_string(s.method)},
+              {"bounds", std::move(bounds)},
+              {"max_evaluations", r.options.max_evaluations},
+              {"relative_tolerance", r.options.relative_tolerance},
+              {"start", std::move(start)},
+              {"best", std::move(best)},
+              {"improved", s.improved},
+              {"evaluations", s.evaluations},
+              {"stop_reason", s.stop_reason},
+              {"trace", std::move(trace)}};
+}
+
+std::string refinement_text(const app::PriceRefinement& r) {
+  const RefinementResult& s = r.search;
+  const PricingRule& p = s.best;
+  std::string out =
+      fmt::format("\nrefinement ({}, {} lower-level solves, {}): ", to_string(s.method), s.evaluations, s.stop_reason);
+  if (!s.improved) return out + "no point better than the best grid point\n";
+  out += fmt::format("alpha = {:.10g}, beta = {:.10g}, gamma1 = {:.10g}, gamma2 = {:.10g}\n", p.alpha, p.beta, p.gamma1,
+                     p.gamma2);
+  if (r.storage)
+    out += fmt::format("  U = {}, {}\n",
+                       payoff_text(r.storage->leader_payoff(), r.storage->evaluation.leader_standard_error),
+                       equilibrium_line(*r.storage));
+  else
+    out += fmt::format("  U = {:.8g} (+{:.3g} over the grid){}\n", s.best_payoff, s.best_payoff - s.start_payoff,
+                       r.demand && r.demand->ne_gap ? fmt::format(", NE gap {:.3g}", *r.demand->ne_gap) : "");
+  return out;
+}
+
+Json storage_price_json(const Scenario& scenario, const app::PriceResult& result, const Json& metadata) {
+  const StoragePricingResult& r = *result.storage;
+  Json doc;
+  doc["metadata"] = metadata;  // the FP + MDP and evaluation options: metadata.options
+  doc["scenario"] = scenario.name;
+  doc["users"] = scenario.users_count();
+  doc["lower_level"] = "storage game, FP + MDP";
+  doc["gamma1"] = scenario.pricing.gamma1;
+  doc["gamma2"] = scenario.pricing.gamma2;
+  doc["iterations"] = r.iterations;
+  doc["unconverged_points"] = r.unconverged();
+  Json best = equilibrium_json(scenario, r.best);
+  best["on_grid_edge"] = result.edge.names();
+  doc["best"] = std::move(best);
+  if (result.refinement) doc["refinement"] = refinement_json(scenario, *result.refinement);
+  Json grid = Json::array();
+  for (const StoragePricingPoint& p : r.grid) {
+    const ReportedNashConv nc = reported_nashconv(p.nashconv_sum, p.nashconv_mean);
+    grid.push_back(
+        Json{{"alpha", p.alpha},
+             {"beta", p.beta},
+             {"leader_payoff", p.leader_payoff},
+             {"leader_standard_error", p.leader_standard_error ? Json(*p.leader_standard_error) : Json(nullptr)},
+             {"exact", p.exact},
+             {"nashconv_mean", nc.mean_per_user},
+             {"nashconv_sum", nc.sum_over_users},
+             {"iterations", p.iterations},
+             {"converged", p.converged}});
+  }
+  doc["grid"] = std::move(grid);
+  return doc;
+}
+
+std::string storage_price_table(const Scenario& scenario, const app::PriceResult& result) {
+  const StoragePricingResult& r = *result.storage;
+  const FictitiousPlayOptions& fp = r.options.learning;
+  std::string out = scenario_heading(scenario);
+  out += fmt::format(
+      "leader payoff U over the pricing grid (gamma1 = {}, gamma2 = {}; lower level: storage game, FP + MDP {}, "
+      "each point to NashConv <= {:g} per user or {} iterations, {} starts)\n\n",
+      scenario.pricing.gamma1, scenario.pricing.gamma2, to_string(fp.variant), fp.nashconv_tolerance.value_or(0),
+      fp.iterations, r.options.warm_start ? "warm" : "cold");
+  const std::size_t nb = result.grid.beta.size();
+  out += fmt::format("{:>10}", "alpha\\beta");
+  for (double b : result.grid.beta) out += fmt::format(" {:>14.8g}", b);
+  for (std::size_t k = 0; k < r.grid.size(); ++k) {
+    if (k % nb == 0) out += fmt::format("\n{:>10.6g}", r.grid[k].alpha);
+    out += fmt::format(" {:>13.8g}{}", r.grid[k].leader_payoff, k == r.best_index ? "*" : " ");
+  }
+  std::int64_t most = 0;
+  double worst = 0, largest_se = 0;
+  for (const StoragePricingPoint& p : r.grid) {
+    most = std::max(most, p.iterations);
+    worst = std::max(worst, p.nashconv_mean);
+    largest_se = std::max(largest_se, p.leader_standard_error.value_or(0));
+  }
+  out += fmt::format("\n\n{} FP iterations in all (at most {} at a point), largest NashConv {:.3g} per user; ",
+                     r.iterations, most, worst);
+  const std::size_t missed = r.unconverged();
+  out += missed == 0 ? "every point reached the tolerance\n"
+                     : fmt::format("{} of {} points did NOT reach the tolerance\n", missed, r.grid.size());
+  if (largest_se > 0)
+    out += fmt::format("U by Monte Carlo (the same random paths at every point), largest standard error {:.2g}\n",
+                       largest_se);
+  const StoragePricingPoint& best = r.best_point();
+  out += fmt::format("\nbest: alpha = {}, beta = {}, U = {}\n  {}\n  evaluation: {}\n", best.alpha, best.beta,
+                     payoff_text(best.leader_payoff, best.leader_standard_error), equilibrium_line(r.best),
+                     evaluation_method_text(r.best.evaluation));
+  out += grid_edge_warning(result.edge);
+  if (result.refinement) out += refinement_text(*result.refinement);
+  const StorageEquilibrium& answer =
+      result.refinement && result.refinement->search.improved ? *result.refinement->storage : r.best;
+  out += fmt::format("\nexpected demand and price at the {} (reachable stage games):\n",
+                     &answer == &r.best ? "best prices" : "refined prices");
+  out += expected_stage_rows(scenario, answer.evaluation);
+  return out;
+}
+
+}  // namespace
+
+Json price_json(const Scenario& scenario, const app::PriceResult& result, const Json& metadata) {
+  // Without a refinement the G2 document is the grid search's (its bytes are pinned:
+  // tests/reference/bundled_outputs.sha256).
+  Json doc =
+      result.storage ? storage_price_json(scenario, result, metadata) : pricing_json(scenario, result.search, metadata);
+  doc["scenario"] = app::priced_scenario_name(scenario, result);
+  if (result.storage) return doc;
+  if (result.refinement) {
+    // Before the (long) grid, as on the storage game.
+    Json grid = std::move(doc["grid"]);
+    doc.erase("grid");
+    doc["refinement"] = refinement_json(scenario, *result.refinement);
+    doc["grid"] = std::move(grid);
+  }
+  return doc;
+}
+
+std::string price_table(const Scenario& scenario, const app::PriceResult& result) {
+  std::string out = result.without_storage ? "priced without the users' batteries (every bmax = 0)\n" : "";
+  if (result.storage) return out + storage_price_table(scenario, result);
+  out += pricing_table(scenario, result.search);
+  if (result.refinement) out += refinement_text(*result.refinement);
+  return out;
+}
+
+void write_price_files(const std::filesystem::path& target, const Scenario& scenario, const app::PriceResult& result,
+                       const Json& metadata) {
+  OutputDirectory out(target);
+  const std::filesystem::path& dir = out.path();
+  write_file_atomically(dir / "price.json", price_json(scenario, result, metadata).dump(2) + "\n");
+  if (!result.storage) {
+    write_file_atomically(dir / "grid.csv", [&](std::ostream& out) {
+      fmt::print(out, "alpha,beta,leader_payoff,ne_gap\n");
+      for (const PricingGridPoint& p : result.search.grid)
+        fmt::print(out, "{},{},{},{}\n", p.alpha, p.beta, p.leader_payoff,
+                   p.ne_gap ? fmt::format("{}", *p.ne_gap) : "");
+    });
+    out.commit();
+    return;
+  }
+  const StoragePricingResult& r = *result.storage;
+  write_file_atomically(dir / "grid.csv", [&](std::ostream& out) {
+    fmt::print(out,
+               "alpha,beta,leader_payoff,leader_standard_error,exact,nashconv_mean,nashconv_sum,nashconv_method,"
+               "iterations,converged\n");
+    for (const StoragePricingPoint& p : r.grid) {
+      const ReportedNashConv nc = reported_nashconv(p.nashconv_sum, p.nashconv_mean);
+      fmt::print(out, "{},{},{},{},{},{},{},{},{},{}\n", p.alpha, p.beta, p.leader_payoff,
+                 p.leader_standard_error ? fmt::format("{}", *p.leader_standard_error) : "", p.exact, nc.mean_per_user,
+                 nc.sum_over_users, p.nashconv_method, p.iterations, p.converged);
+    }
+  });
+  const StorageEquilibrium& answer =
+      result.refinement && result.refinement->search.improved ? *result.refinement->storage : r.best;
+  const StorageGame game = storage_game_at(app::priced_scenario(scenario, result), answer.pricing);
+  write_file_atomically(dir / "policy.json",
+                        [&](std::ostream& out) { write_policy_json(out, game, answer.learning.policy, metadata); });
+  out.commit();
+}
+
+}  // namespace smg

@@ -1,0 +1,27 @@
+#pragma once
+// The outputs of `smg price` (docs/output-format.md): the JSON document, the table on the
+// terminal and the files of `--out DIR`, each written atomically:
+//   price.json   the grid, the best point with its certificate, where it lies on the grid,
+//                the refinement (if any) and, on the storage game, the options used;
+//   grid.csv     one row per grid point;
+//   policy.json  storage game only: the learned policy at the answer (the refined point if the
+//                refinement improved on the grid, else the best grid point).
+// On the demand game G2 the documents of the grid search are those of solution_json /
+// solution_table, with the refinement added.
+
+#include <filesystem>
+#include <string>
+
+#include "smg/app/price.hpp"
+#include "smg/results/solution_json.hpp"
+#include "smg/model/scenario.hpp"
+
+namespace smg {
+
+/// `metadata`: the block of results/metadata.hpp (price_metadata).
+Json price_json(const Scenario& scenario, const app::PriceResult& result, const Json& metadata);
+std::string price_table(const Scenario& scenario, const app::PriceResult& result);
+void write_price_files(const std::filesystem::path& dir, const Scenario& scenario, const app::PriceResult& result,
+                       const Json& metadata);
+
+}  // namespace smg

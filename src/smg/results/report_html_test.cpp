@@ -1,0 +1,137 @@
+#include "smg/results/report_html.hpp"
+
+#include <gtest/gtest.h>
+
+#include "smg/demand_game/demand_game_solver.hpp"
+#include "smg/inputs/scenario_file.hpp"
+#include "smg/util/error.hpp"
+
+namespace smg {
+namespace {
+
+// Two users, two stages, two levels: small enough to read the page by eye if a test fails.
+constexpr const char* kScenario = R"(
+name = "tiny <b>&amp; 'quoted'"
+[renewables]
+forecast = [10, 12]
+levels = [2, -2]
+transition = [[0.5, 0.5], [0.25, 0.75]]
+[pricing]
+alpha = 1.5
+beta = 1.5
+gamma1 = 1
+gamma2 = 1
+[[users]]
+count = 2
+dmax = 3
+theta = [0.9, 1.1]
+)";
+
+TEST(HtmlEscape, EscapesTheFiveSpecialCharacters) {
+  EXPECT_EQ(html_escape(R"(a<b>&"c"'d')"), "a&lt;b&gt;&amp;&quot;c&quot;&#39;d&#39;");
+  EXPECT_EQ(html_escape("θ = 1.1, ê^t"), "θ = 1.1, ê^t");  // UTF-8 passes through
+}
+
+TEST(ReportHtml, EscapesTheScenarioNameAndShowsFiguresFilesAndNotes) {
+  const Scenario scenario = parse_scenario(kScenario, "tiny.toml");
+  const DemandGameSolver solver(scenario);
+  const DemandGameSolution eq = solver.solve(scenario.pricing, DemandGameOptions{});
+  ReportPage page;
+  page.scenario_file = "tiny.toml";
+  page.scenario = &scenario;
+  page.equilibrium = &eq;
+  page.figures = {{"figures/a.png", "Figure <A>", "caption & more", {"figures/a.svg"}}};
+  page.files = {{"solve/stages.csv", "per stage"}};
+  page.notes = {"left out: x"};
+  const std::string html = report_html(page);
+  EXPECT_EQ(html.find("<b>&amp;"), std::string::npos) << "the name must be escaped";
+  EXPECT_NE(html.find("tiny &lt;b&gt;&amp;amp; &#39;quoted&#39;"), std::string::npos);
+  EXPECT_NE(html.find("<img src=\"figures/a.png\" alt=\"Figure &lt;A&gt;\">"), std::string::npos);
+  EXPECT_NE(html.find("caption &amp; more Also as <a href=\"figures/a.svg\">SVG</a>."), std::string::npos);
+  EXPECT_NE(html.find("<a href=\"solve/stages.csv\">"), std::string::npos);
+  EXPECT_NE(html.find("<li>left out: x</li>"), std::string::npos);
+  // Without FIP or a pricing search their columns are absent.
+  EXPECT_EQ(html.find("FIP at the scenario"), std::string::npos);
+  EXPECT_EQ(html.find("leader's best prices"), std::string::npos);
+  // One row per stage game in the per-stage table, plus its header.
+  const std::size_t table = html.find("<h2>Equilibrium per stage game</h2>");
+  ASSERT_NE(table, std::string::npos);
+  const std::string rest = html.substr(table, html.find("</table>", table) - table);
+  std::size_t rows = 0;
+  for (std::size_t at = rest.find("<tr>"); at != std::string::npos; at = rest.find("<tr>", at + 1)) ++rows;
+  EXPECT_EQ(rows, 1u + 2u * 2u);
+  EXPECT_EQ(html.rfind("</html>\n"), html.size() - 8);
+}
+
+TEST(ReportHtml, NeedsAScenarioAndAnEquilibrium) { EXPECT_THROW(report_html(ReportPage{}), Error); }
+
+TEST(UnitNames, NameTheScenariosUnitsOrSayTheyAreTheScenarios) {
+  const UnitNames none(Units{});
+  EXPECT_EQ(none.energy, "energy, units of the scenario");
+  EXPECT_EQ(none.money, "money, units of the scenario");
+  EXPECT_EQ(none.price, "money per energy, units of the scenario");
+  const UnitNames all(Units{"kWh", "EUR", "15 min"});
+  EXPECT_EQ(all.energy, "kWh");
+  EXPECT_EQ(all.price, "EUR/kWh");
+  EXPECT_EQ(all.stage, "15 min");
+  EXPECT_EQ(none.stage, "");
+  EXPECT_EQ(UnitNames(Units{"MWh", "", ""}).price, "money per MWh, units of the scenario");
+}
+
+// Warnings first, the demand-response table with one column per tariff, units on the tables.
+TEST(ReportHtml, ShowsWarningsDemandResponseAndUnits) {
+  Scenario scenario = parse_scenario(kScenario, "tiny.toml");
+  scenario.units = Units{"kWh", "EUR", "1 h"};
+  const DemandGameSolution eq = DemandGameSolver(scenario).solve(scenario.pricing, DemandGameOptions{});
+  DemandResponseIndicators rtp;
+  rtp.expected_demand = {4, 2};
+  rtp.peak_demand = 4;
+  rtp.average_demand = 3;
+  rtp.peak_to_average = 4.0 / 3;
+  rtp.revenue = 7.25;
+  DemandResponseIndicators flat = rtp;
+  flat.peak_to_average = 1;
+  flat.revenue.reset();
+  DemandResponseIndicators learned = rtp;  // a Monte Carlo evaluation of a storage game's policy
+  learned.revenue_standard_error = 0.5;
+  learned.surplus_renewable = 1;
+  learned.surplus_standard_error = 0.25;
+  learned.demand_spread = 0.125;
+  const std::vector<app::TariffIndicators> tariffs = {
+      {"rtp", "real-time <pricing>", rtp}, {"flat", "flat", flat}, {"learned", "learned", learned}};
+  ReportPage page;
+  page.scenario_file = "tiny.toml";
+  page.scenario = &scenario;
+  page.equilibrium = &eq;
+  page.indicators = &tariffs;
+  page.warnings = {"the best point lies on the grid's edge"};
+  const std::string html = report_html(page);
+  const std::size_t warning = html.find("<div class=\"warning\">");
+  ASSERT_NE(warning, std::string::npos);
+  EXPECT_LT(warning, html.find("<h2>Key numbers</h2>"));
+  EXPECT_NE(html.find("<p>Warning: the best point lies on the grid&#39;s edge</p>"), std::string::npos);
+  const std::size_t table = html.find("<h2>Demand response</h2>");
+  ASSERT_NE(table, std::string::npos);
+  const std::string rest = html.substr(table, html.find("</table>", table) - table);
+  EXPECT_NE(rest.find("<th>real-time &lt;pricing&gt;</th><th>flat</th><th>learned</th>"), std::string::npos) << rest;
+  EXPECT_NE(rest.find("<tr><th>peak-to-average ratio</th><td>1.33333</td><td>1</td><td>1.33333</td></tr>"),
+            std::string::npos)
+      << rest;
+  EXPECT_NE(rest.find("<tr><th>aggregator revenue E[Σ P·D] (EUR)</th><td>7.25</td><td>–</td><td>7.25 ± 0.5</td></tr>"),
+            std::string::npos)
+      << rest;
+  EXPECT_NE(rest.find("<tr><th>renewable surplus E[Σ max(e − D, 0)] (kWh)</th><td>–</td><td>–</td><td>1 ± "
+                      "0.25</td></tr>"),
+            std::string::npos)
+      << rest;
+  EXPECT_NE(html.find("exceed them by at most ½·E[Σ_t sd(D^t | path)] = 0.125 (kWh). Monte Carlo estimates: ± one "
+                      "standard error."),
+            std::string::npos);
+  EXPECT_NE(rest.find("(t = 1)"), std::string::npos);
+  EXPECT_NE(html.find("<th>price P (EUR/kWh)</th>"), std::string::npos);
+  EXPECT_NE(html.find("2 (each 1 h)"), std::string::npos);
+  EXPECT_EQ(html.find("units of the scenario"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace smg

@@ -1,0 +1,151 @@
+#include "smg/results/solution_files.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <limits>
+#include <span>
+#include <type_traits>
+#include <vector>
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
+#include "smg/results/atomic_file.hpp"
+
+namespace smg {
+namespace {
+
+std::string opt(const std::optional<double>& v) { return v ? fmt::format("{}", *v) : std::string(); }
+
+void write_stages_csv(std::ostream& out, const DemandGameSolution& s) {
+  fmt::print(out, "t,level,omega,e,probability,total_demand,price,controllable,potential,ne_gap\n");
+  for (const StageOutcome& o : s.outcomes)
+    fmt::print(out, "{},{},{},{},{},{},{},{},{},{}\n", o.t + 1, o.level + 1, o.omega, o.e, o.probability,
+               o.total_demand, o.price, o.controllable, opt(o.potential), opt(o.ne_gap));
+}
+
+// Long format, one row per user and stage game: user, t, level, ω, d*_i(t, ω).
+void write_demands_csv(std::ostream& out, const DemandGameSolution& s) {
+  fmt::print(out, "user,t,level,omega,demand\n");
+  std::string line;
+  for (std::size_t i = 0; i < s.users; ++i) {
+    line.clear();
+    for (int k = 0; k < static_cast<int>(s.outcomes.size()); ++k) {
+      const StageOutcome& o = s.outcomes[static_cast<std::size_t>(k)];
+      fmt::format_to(std::back_inserter(line), "{},{},{},{},{}\n", i + 1, o.t + 1, o.level + 1, o.omega,
+                     s.demand(k, i));
+    }
+    out << line;
+  }
+}
+
+// One row per user: θ_i and the value V̂_i.
+void write_users_csv(std::ostream& out, const Scenario& scenario, const DemandGameSolution& s) {
+  fmt::print(out, "user,theta,value\n");
+  for (std::size_t i = 0; i < s.users; ++i) fmt::print(out, "{},{},{}\n", i + 1, scenario.users.theta[i], s.values[i]);
+}
+
+// The header of a NumPy .npy file (format 1.0): dtype `descr`, C order, `shape` as "(3, 4)".
+void write_npy_header(std::ostream& out, const std::string& descr, const std::string& shape) {
+  std::string header = fmt::format("{{'descr': '{}', 'fortran_order': False, 'shape': {}, }}", descr, shape);
+  const std::size_t total = 10 + header.size() + 1;
+  header.append((64 - total % 64) % 64, ' ');
+  header += '\n';
+  out.write("\x93NUMPY\x01\x00", 8);
+  const auto len = static_cast<std::uint16_t>(header.size());
+  const char len_bytes[2] = {static_cast<char>(len & 0xff), static_cast<char>(len >> 8)};
+  out.write(len_bytes, 2);
+  out << header;
+}
+
+// Doubles as a 1-d .npy array (little-endian machine, as the header says).
+void write_doubles_npy(std::ostream& out, std::span<const double> values) {
+  write_npy_header(out, "<f8", fmt::format("({},)", values.size()));
+  out.write(reinterpret_cast<const char*>(values.data()), static_cast<std::streamsize>(values.size() * sizeof(double)));
+}
+
+// The profile, shape (T, L, n), the smallest integer type that holds it.
+void write_demands_npy(std::ostream& out, const DemandGameSolution& s) {
+  s.demands.visit([&](const auto* d) {
+    using Stored = std::remove_cv_t<std::remove_pointer_t<decltype(d)>>;
+    const std::size_t count = s.demands.stage_games() * s.demands.users();
+    const auto [lo, hi] = std::minmax_element(d, d + count);
+    const bool bytes = *lo >= 0 && *hi <= std::numeric_limits<std::uint8_t>::max();
+    const bool shorts =
+        *lo >= std::numeric_limits<std::int16_t>::min() && *hi <= std::numeric_limits<std::int16_t>::max();
+    write_npy_header(out,
+                     bytes    ? "|u1"
+                     : shorts ? "<i2"
+                              : "<i4",
+                     fmt::format("({}, {}, {})", s.stages, s.levels, s.users));
+    // Little-endian machine, as the header says: the stored bytes are written as they are
+    // when their type is the file's, else converted chunk by chunk.
+    auto write_as = [&](auto type) {
+      using T = decltype(type);
+      if constexpr (std::is_same_v<T, Stored>) {
+        out.write(reinterpret_cast<const char*>(d), static_cast<std::streamsize>(count * sizeof(T)));
+      } else {
+        constexpr std::size_t kChunk = 1 << 16;
+        std::vector<T> buffer(kChunk);
+        for (std::size_t start = 0; start < count; start += kChunk) {
+          const std::size_t end = std::min(count, start + kChunk);
+          std::transform(d + start, d + end, buffer.begin(), [](Stored v) { return static_cast<T>(v); });
+          out.write(reinterpret_cast<const char*>(buffer.data()),
+                    static_cast<std::streamsize>((end - start) * sizeof(T)));
+        }
+      }
+    };
+    if (bytes)
+      write_as(std::uint8_t{});
+    else if (shorts)
+      write_as(std::int16_t{});
+    else
+      write_as(std::int32_t{});
+  });
+}
+
+// Iteration, the user who updated (1-based, empty when converged), max ΔV, potentials, ΔV_i.
+void write_fip_trace_csv(std::ostream& out, const DemandGameSolution& s) {
+  const FipTrace& f = *s.fip;
+  const bool per_user = !f.delta_v.empty();
+  fmt::print(out, "iteration,updated_user,max_delta_v,expected_potential,potential_sum");
+  if (per_user)
+    for (std::size_t i = 0; i < s.users; ++i) fmt::print(out, ",dv_{}", i + 1);
+  out << '\n';
+  std::string line;
+  for (std::int64_t k = 0; k < f.iterations; ++k) {
+    line.clear();
+    const std::int64_t u = f.updated_user[k];
+    fmt::format_to(std::back_inserter(line), "{},{},{},{},{}", k + 1, u < 0 ? std::string() : std::to_string(u + 1),
+                   f.max_delta_v[k], f.expected_potential[k], f.potential_sum[k]);
+    if (per_user)
+      for (std::size_t i = 0; i < s.users; ++i)
+        fmt::format_to(std::back_inserter(line), ",{}", f.delta_v[k * s.users + i]);
+    line += '\n';
+    out << line;
+  }
+}
+
+}  // namespace
+
+void write_solution_files(const std::filesystem::path& target, const Scenario& scenario,
+                          const DemandGameSolution& solution, const Json& metadata) {
+  OutputDirectory out(target);
+  const std::filesystem::path& dir = out.path();
+  write_file_atomically(dir / "summary.json", solution_json(scenario, solution, false, metadata).dump(2) + "\n");
+  write_file_atomically(dir / "stages.csv", [&](std::ostream& out) { write_stages_csv(out, solution); });
+  if (solution.has_profiles()) {
+    if (solution.users <= kDemandsCsvLimit) {
+      write_file_atomically(dir / "demands.csv", [&](std::ostream& out) { write_demands_csv(out, solution); });
+      write_file_atomically(dir / "users.csv", [&](std::ostream& out) { write_users_csv(out, scenario, solution); });
+    }
+    write_file_atomically(dir / "demands.npy", [&](std::ostream& out) { write_demands_npy(out, solution); });
+    write_file_atomically(dir / "theta.npy", [&](std::ostream& out) { write_doubles_npy(out, scenario.users.theta); });
+    write_file_atomically(dir / "values.npy", [&](std::ostream& out) { write_doubles_npy(out, solution.values); });
+  }
+  if (solution.fip)
+    write_file_atomically(dir / "fip_trace.csv", [&](std::ostream& out) { write_fip_trace_csv(out, solution); });
+  out.commit();
+}
+
+}  // namespace smg

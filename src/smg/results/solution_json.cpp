@@ -1,0 +1,100 @@
+#include "smg/results/solution_json.hpp"
+
+namespace smg {
+namespace {
+
+Json optional_number(const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); }
+
+Json pricing_rule_json(const PricingRule& p) {
+  return Json{{"alpha", p.alpha}, {"beta", p.beta}, {"gamma1", p.gamma1}, {"gamma2", p.gamma2}};
+}
+
+}  // namespace
+
+Json solution_json(const Scenario& scenario, const DemandGameSolution& solution, bool per_user, const Json& metadata) {
+  Json doc;
+  doc["metadata"] = metadata;
+  doc["scenario"] = scenario.name;
+  doc["users"] = solution.users;
+  doc["pricing"] = pricing_rule_json(solution.pricing);
+  doc["solver"] = solution.solver;
+  doc["selection"] = solution.selection;
+  doc["ne_gap"] = optional_number(solution.ne_gap);
+  doc["leader_payoff"] = optional_number(solution.leader_payoff);
+  doc["expected_potential"] = optional_number(solution.expected_potential);
+  if (solution.fip) {
+    const FipTrace& f = *solution.fip;
+    doc["fip"] = Json{{"iterations", f.iterations},
+                      {"converged", f.converged},
+                      {"final_max_delta_v", f.max_delta_v.empty() ? 0.0 : f.max_delta_v.back()}};
+  }
+  if (solution.storage_nashconv)
+    doc["storage_nashconv"] = Json{{"sum_over_users", solution.storage_nashconv->sum_over_users},
+                                   {"mean_per_user", solution.storage_nashconv->mean_per_user},
+                                   {"method", solution.storage_nashconv->method}};
+  Json stages = Json::array();
+  for (const StageOutcome& o : solution.outcomes) {
+    Json s{{"t", o.t + 1},
+           {"level", o.level + 1},
+           {"omega", o.omega},
+           {"e", o.e},
+           {"probability", o.probability},
+           {"total_demand", o.total_demand},
+           {"price", o.price},
+           {"controllable", o.controllable},
+           {"potential", optional_number(o.potential)},
+           {"ne_gap", optional_number(o.ne_gap)}};
+    if (per_user && solution.has_profiles()) {
+      Json d = Json::array();
+      const int s_index = o.t * solution.levels + o.level;
+      for (std::size_t i = 0; i < solution.users; ++i) d.push_back(solution.demand(s_index, i));
+      s["demands"] = std::move(d);
+    }
+    stages.push_back(std::move(s));
+  }
+  doc["stages"] = std::move(stages);
+  if (per_user && !solution.values.empty())
+    doc["values"] = std::vector<double>(solution.values.begin(), solution.values.end());
+  return doc;
+}
+
+Json pricing_json(const Scenario& scenario, const PricingSearchResult& result, const Json& metadata) {
+  Json doc;
+  doc["metadata"] = metadata;
+  doc["scenario"] = scenario.name;
+  doc["users"] = scenario.users_count();
+  doc["solver"] = result.solver;
+  doc["gamma1"] = scenario.pricing.gamma1;
+  doc["gamma2"] = scenario.pricing.gamma2;
+  Json grid = Json::array();
+  for (const PricingGridPoint& p : result.grid) {
+    Json g{{"alpha", p.alpha}, {"beta", p.beta}, {"leader_payoff", p.leader_payoff}};
+    if (p.ne_gap) g["ne_gap"] = *p.ne_gap;
+    grid.push_back(std::move(g));
+  }
+  const PricingGridPoint& best = result.best();
+  Json b{{"alpha", best.alpha},
+         {"beta", best.beta},
+         {"leader_payoff", best.leader_payoff},
+         {"on_grid_edge", best_on_grid_edge(result).names()}};
+  if (result.best_solution) {
+    b["ne_gap"] = optional_number(result.best_solution->ne_gap);
+    b["selection"] = result.best_solution->selection;
+    Json stages = Json::array();
+    for (const StageOutcome& o : result.best_solution->outcomes)
+      stages.push_back(Json{{"t", o.t + 1},
+                            {"level", o.level + 1},
+                            {"omega", o.omega},
+                            {"e", o.e},
+                            {"probability", o.probability},
+                            {"total_demand", o.total_demand},
+                            {"price", o.price},
+                            {"controllable", o.controllable}});
+    b["stages"] = std::move(stages);
+  }
+  doc["best"] = std::move(b);
+  doc["grid"] = std::move(grid);
+  return doc;
+}
+
+}  // namespace smg

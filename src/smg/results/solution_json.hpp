@@ -1,0 +1,23 @@
+#pragma once
+// JSON documents of results. Key names are part of the interface (docs/output-format.md).
+
+#include <nlohmann/json.hpp>
+
+#include "smg/demand_game/demand_game_solution.hpp"
+#include "smg/leader/pricing_search.hpp"
+#include "smg/model/scenario.hpp"
+
+namespace smg {
+
+using Json = nlohmann::ordered_json;
+
+/// `smg solve`: metadata (results/metadata.hpp), stages (t and level 1-based, omega, e,
+/// probability, total_demand, price, controllable, potential, ne_gap and, if `per_user`,
+/// demands), ne_gap, leader_payoff, solver, …; with `per_user` also the per-user values.
+Json solution_json(const Scenario& scenario, const DemandGameSolution& solution, bool per_user, const Json& metadata);
+
+/// `smg price`: metadata, grid (alpha, beta, leader_payoff), best (alpha, beta,
+/// leader_payoff, on_grid_edge, …).
+Json pricing_json(const Scenario& scenario, const PricingSearchResult& result, const Json& metadata);
+
+}  // namespace smg

@@ -1,0 +1,77 @@
+#pragma once
+// Writers and the policy reader of the storage game G1 (docs/storage-game.md), per class of
+// identical users (with its count):
+//   policy JSON   {"format": "smg-policy", "version": 2, "metadata", "users", "classes", "stages",
+//                  "levels", "policy": [{"class", "count", "states": [{"t", "level", "b",
+//                  "actions": [{"d", "c", "p"}, …]}, …]}, …]}  (1-based class, t, level; actions
+//                 with p > 0); version 1 (per user, "user" instead of "class") is read when every
+//                 class has one member
+//   learn --out   learn.json (without the policy), nashconv.csv, classes.csv,
+//                 action_probabilities.csv, policy.csv, policy.json
+// NashConv is reported as the sum over users and the mean per user, named so, with
+// reported_nashconv's rounding rule. The --out directory is written whole (results/atomic_file's
+// OutputDirectory); `metadata` is the block of results/metadata.hpp.
+
+#include <filesystem>
+#include <optional>
+#include <ostream>
+#include <string>
+
+#include "smg/results/solution_json.hpp"
+#include "smg/model/scenario.hpp"
+#include "smg/storage_game/evaluation.hpp"
+#include "smg/storage_game/fictitious_play.hpp"
+#include "smg/storage_game/nash_conv.hpp"
+#include "smg/storage_game/storage_profile.hpp"
+
+namespace smg {
+
+/// Every class: its number, count, first member (1-based) and parameters.
+Json classes_json(const StorageGame& game);
+/// The policy document in memory; write_policy_json streams the same bytes as its dump(1)
+/// and a newline without building it (results/json_writer.hpp).
+Json policy_json(const StorageGame& game, const Policy& policy, const Json& metadata);
+void write_policy_json(std::ostream& out, const StorageGame& game, const Policy& policy, const Json& metadata);
+/// Reads a policy for `game`; throws smg::Error naming the file and the JSON path when the
+/// file is not a complete, feasible policy of this game (probabilities ≥ 0 summing to 1 ±1e-9).
+/// Both read as a stream (inputs/policy_reader.hpp): no size limit but the Policy's memory.
+Policy read_policy_file(const std::filesystem::path& file, const StorageGame& game);
+Policy parse_policy(const std::string& text, const std::string& source, const StorageGame& game);
+
+/// One stage game's E[D] and E[P]: t and level (1-based), omega (the level's value), e, Pr(e).
+Json stage_expectation_json(const RenewableChain& chain, const StageExpectation& s);
+/// Stages with t and level (1-based) and omega, the level's value.
+Json evaluation_json(const StorageGame& game, const ProfileEvaluation& e);
+/// "tree (exact), 39 nodes", or the Monte Carlo paths and how their number was chosen.
+std::string evaluation_method_text(const ProfileEvaluation& e);
+Json nashconv_json(const NashConvResult& r);
+
+/// `smg learn` on stdout and learn.json; `final_values` evaluates the final policy. The policy
+/// itself is in policy.json (policy_json), not here.
+Json learning_json(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
+                   const ProfileEvaluation& final_values, const Json& metadata);
+/// Streams learning_json's dump(2) and a newline.
+void write_learning_json(std::ostream& out, const Scenario& scenario, const StorageGame& game,
+                         const FictitiousPlayResult& result, const ProfileEvaluation& final_values,
+                         const Json& metadata);
+std::string learning_table(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
+                           const ProfileEvaluation& final_values);
+/// learn --out's storage_profile.csv (with storage or own generation): per class, t and level
+/// `class,count,bmax,t,level,omega,e,probability,soc,charge,discharge,lost,curtailed,generation,
+/// storage_cost,price,loss_value` (1-based class, t, level; a member's expectations given e^t).
+void write_storage_profile(const std::filesystem::path& file, const StorageGame& game,
+                           const std::vector<StorageProfileRow>& rows);
+void write_learning_files(const std::filesystem::path& dir, const Scenario& scenario, const StorageGame& game,
+                          const FictitiousPlayResult& result, const ProfileEvaluation& final_values,
+                          const Json& metadata);
+
+/// `smg evaluate` on stdout.
+Json evaluate_json(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
+                   const std::optional<NashConvResult>& nc, const Json& metadata);
+/// Streams evaluate_json's dump(2) and a newline.
+void write_evaluate_json(std::ostream& out, const Scenario& scenario, const StorageGame& game,
+                         const ProfileEvaluation& e, const std::optional<NashConvResult>& nc, const Json& metadata);
+std::string evaluate_table(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
+                           const std::optional<NashConvResult>& nc);
+
+}  // namespace smg
