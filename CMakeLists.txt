@@ -149,6 +149,9 @@ if(SMG_BUILD_TESTS)
   add_test(NAME Layers.ABackEdgeFailsTheCheck
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/layers/check_layers.py ${CMAKE_SOURCE_DIR}/src/smg
                    --add storage_game/stage_kernel.hpp:smg/leader/leader_payoff.hpp)
+  add_test(NAME Layers.ArchitectureDocShowsTheGraph
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/layers/check_layers.py ${CMAKE_SOURCE_DIR}/src/smg
+                   --doc ${CMAKE_SOURCE_DIR}/docs/architecture.md)
   set_tests_properties(Layers.ABackEdgeFailsTheCheck PROPERTIES
                        PASS_REGULAR_EXPRESSION "storage_game/stage_kernel.hpp:[0-9]+: storage_game/ includes leader/, which is above it")
   # cmake --install, find_package(smg) from a consumer project, a relocated smg report.
@@ -187,8 +190,13 @@ endif()
 include(CMakePackageConfigHelpers)
 install(TARGETS smg RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS smg_core EXPORT smgTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY src/smg DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-        FILES_MATCHING PATTERN "*.hpp" PATTERN "cli" EXCLUDE PATTERN "*_test.hpp" EXCLUDE)
+# Only the public headers (cmake/public_headers.cmake): the job API and what it includes.
+include(cmake/public_headers.cmake)
+smg_public_headers(SMG_PUBLIC_HEADERS)
+foreach(header ${SMG_PUBLIC_HEADERS})
+  get_filename_component(dir ${header} DIRECTORY)
+  install(FILES src/${header} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${dir})
+endforeach()
 install(EXPORT smgTargets NAMESPACE smg:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/smg)
 configure_package_config_file(cmake/smgConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/smgConfig.cmake
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/smg)

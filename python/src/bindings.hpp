@@ -87,11 +87,11 @@ py::object make_evaluation(std::shared_ptr<const void> owner, const ProfileEvalu
 /// with a `lower` (app::LowerLevelSettings): smg.solve's and smg.price's.
 template <class S>
 SettingsFields<S> lower_level_fields() {
+  SettingsFields<app::LowerLevelSettings> lower;
+  lower.options(app::lower_level_options());
   SettingsFields<S> f;
-  f.SMG_SETTING("solver", lower.solver)
-      .SMG_SETTING("seed", lower.seed)
-      .SMG_SETTING("tolerance", lower.tolerance)
-      .SMG_SETTING("max_iterations", lower.max_iterations);
+  f.nest(
+      lower, [](auto& s) -> auto& { return s.lower; });
   return f;
 }
 

@@ -162,8 +162,8 @@ void bind_demand_game(py::module_& m) {
   static const std::string solve_doc = fmt::format(
       "solve(scenario, *, progress=None, {})\n\nThe users' equilibrium of the demand game G2 at the scenario's "
       "prices (app/solve.hpp) → smg.Solution. Settings left None take the scenario's [solver] values. The GIL is "
-      "released while it runs; `progress` receives smg.ProgressEvent (FIP iterations).",
-      solve_fields().signature());
+      "released while it runs; `progress` receives smg.ProgressEvent (FIP iterations).{}",
+      solve_fields().signature(), solve_fields().parameters());
   {
     py::options options;  // the docstring's first line is the signature with the settings
     options.disable_function_signatures();

@@ -24,17 +24,11 @@ const SettingsFields<app::PriceSettings>& price_fields() {
   static const SettingsFields<app::PriceSettings> f = [] {
     SettingsFields<app::PriceSettings> g;
     g.SMG_SETTING("alpha", alpha).SMG_SETTING("beta", beta);
-    g.append(lower_level_fields<app::PriceSettings>());
-    g.nest(learn_fields(), [](auto& s) -> auto& { return s.learn; }, {"seed"});
-    g.SMG_SETTING("nashconv_tolerance", nashconv_tolerance)
-        .SMG_SETTING("warm_start", warm_start)
-        .SMG_SETTING("warm_step_offset", warm_step_offset)
-        .SMG_SETTING("refine", refine)
-        .SMG_SETTING("refine_alpha_bounds", refine_alpha_bounds)
+    g.options(app::price_options());
+    g.SMG_SETTING("refine_alpha_bounds", refine_alpha_bounds)
         .SMG_SETTING("refine_beta_bounds", refine_beta_bounds)
         .SMG_SETTING("refine_gamma1_bounds", refine_gamma1_bounds)
         .SMG_SETTING("refine_gamma2_bounds", refine_gamma2_bounds)
-        .SMG_SETTING("refine_max_evaluations", refine_max_evaluations)
         .SMG_SETTING("without_storage", without_storage);
     return g;
   }();
@@ -395,8 +389,8 @@ void bind_price(py::module_& m) {
       "arrays; None: the scenario's [pricing.grid], else its single value); solver, seed, tolerance, max_iterations "
       "as in smg.solve (`seed` is the storage game's too); iterations ... belief_step_exponent as in smg.learn "
       "(the cap per point, with smg price's defaults); refine_*_bounds a pair (low, high). `progress` receives "
-      "smg.ProgressEvent as the command's progress (grid points, refinement evaluations, phases).",
-      price_fields().signature());
+      "smg.ProgressEvent as the command's progress (grid points, refinement evaluations, phases).{}",
+      price_fields().signature(), price_fields().parameters());
   {
     py::options options;  // the docstring's first line is the signature with the settings
     options.disable_function_signatures();

@@ -13,10 +13,8 @@ namespace {
 const SettingsFields<app::ReportSettings>& report_fields() {
   static const SettingsFields<app::ReportSettings> f = [] {
     SettingsFields<app::ReportSettings> g;
-    g.SMG_SETTING("seed", seed)
-        .SMG_SETTING("fip_max_users", fip_max_users)
-        .SMG_SETTING("learn_iterations", learn_iterations)
-        .SMG_SETTING("theta_stage", theta_stage)
+    g.options(app::report_options());
+    g.SMG_SETTING("theta_stage", theta_stage)
         .SMG_SETTING("theta_omega", theta_omega)
         .SMG_SETTING("storage_comparison", storage_comparison);
     return g;
@@ -52,8 +50,8 @@ void bind_report(py::module_& m) {
   static const std::string plan_doc = fmt::format(
       "plan_report(scenario, *, {})\n\nWhich jobs `smg report` runs on the scenario (app/report.hpp), as a dict: "
       "g2 (and g2_refusal, why not), fip, pricing, learn, storage_comparison (pricing without the batteries too), "
-      "the θ figure's stage game (0-based), the seed.",
-      report_fields().signature());
+      "the θ figure's stage game (0-based), the seed.{}",
+      report_fields().signature(), report_fields().parameters());
   {
     py::options options;  // the docstring's first line is the signature with the settings
     options.disable_function_signatures();
@@ -92,8 +90,8 @@ void bind_report(py::module_& m) {
           "pricing_without_storage",
           [](const Report& r) -> py::object {
             if (!r.data->pricing_without_storage) return py::none();
-            return py::cast(Pricing{r.scenario, std::shared_ptr<const app::PriceResult>(
-                                                    r.data, &*r.data->pricing_without_storage)});
+            return py::cast(Pricing{
+                r.scenario, std::shared_ptr<const app::PriceResult>(r.data, &*r.data->pricing_without_storage)});
           },
           "the same grid for the users without batteries (smg.price(..., without_storage=True)), or None")
       .def_property_readonly("learning", [](const Report& r) -> py::object {
@@ -103,8 +101,9 @@ void bind_report(py::module_& m) {
 
   static const std::string run_doc = fmt::format(
       "run_report(scenario, *, progress=None, {})\n\nRuns the jobs plan_report names, as `smg report` does, → "
-      "smg.ReportResults (equilibrium, fip, pricing, pricing_without_storage, learning; None where not run). Save each with its save(dir).",
-      report_fields().signature());
+      "smg.ReportResults (equilibrium, fip, pricing, pricing_without_storage, learning; None where not run). Save each "
+      "with its save(dir).{}",
+      report_fields().signature(), report_fields().parameters());
   {
     py::options options;  // the docstring's first line is the signature with the settings
     options.disable_function_signatures();

@@ -16,9 +16,11 @@
 #include <optional>
 #include <string>
 #include <type_traits>
+#include <variant>
 #include <vector>
 
 #include "smg/app/field_names.hpp"
+#include "smg/app/option_table.hpp"
 #include "smg/util/edit_distance.hpp"
 #include "smg/util/error.hpp"
 
@@ -96,8 +98,31 @@ class SettingsFields {
     keyword.pop_back();  // "iterations=" → "iterations"
     fields_.push_back({std::move(keyword),
                        [member, field](S& s, py::handle v) { member(s) = detail::convert<T>(v, field); },
-                       [member](const S& s) { return py::cast(member(s)); }});
+                       [member](const S& s) { return py::cast(member(const_cast<S&>(s))); }});  // read only
     return *this;
+  }
+
+  /// Adds the options of a job's table (app/option_table.hpp) but those named in `except`, each
+  /// with its line for the docstring (parameters()): what it does, what it allows, its default.
+  SettingsFields& options(const app::OptionTable<S>& table, std::initializer_list<const char*> except = {}) {
+    for (const app::OptionRecord<S>& r : table.records()) {
+      if (std::find_if(except.begin(), except.end(), [&](const char* k) { return r.name == k; }) != except.end())
+        continue;
+      std::visit([&](const auto& ref) { add(r.name, ref); }, r.ref);
+      std::string line = fields_.back().keyword + ": " + r.description;
+      if (const std::string allowed = app::OptionTable<S>::allowed_text(r); !allowed.empty()) line += "; " + allowed;
+      const std::string d = app::OptionTable<S>::default_text(r);
+      fields_.back().doc = d.empty() ? line : line + "; default " + d;
+    }
+    return *this;
+  }
+
+  /// One line per keyword of a table: "iterations: FP iterations K; ≥ 1; default 1000".
+  std::string parameters() const {
+    std::string out;
+    for (const Field& f : fields_)
+      if (!f.doc.empty()) out += "\n  " + f.doc;
+    return out.empty() ? out : "\n\nKeywords:" + out;
   }
 
   /// Adds the fields of `other` after these.
@@ -116,7 +141,7 @@ class SettingsFields {
       if (std::find_if(except.begin(), except.end(), [&](const char* k) { return f.keyword == k; }) != except.end())
         continue;
       fields_.push_back({f.keyword, [member, set = f.set](S& s, py::handle v) { set(member(s), v); },
-                         [member, get = f.get](const S& s) { return get(member(s)); }});
+                         [member, get = f.get](const S& s) { return get(member(s)); }, f.doc});
     }
     return *this;
   }
@@ -152,6 +177,7 @@ class SettingsFields {
     std::string keyword;
     std::function<void(S&, py::handle)> set;
     std::function<py::object(const S&)> get;
+    std::string doc = {};  ///< from the options table ("" for a field declared here)
   };
 
   const Field* find(const std::string& keyword) const {

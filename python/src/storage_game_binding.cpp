@@ -21,18 +21,7 @@ namespace smg::python {
 const SettingsFields<app::LearnSettings>& learn_fields() {
   static const SettingsFields<app::LearnSettings> f = [] {
     SettingsFields<app::LearnSettings> g;
-    g.SMG_SETTING("iterations", iterations)
-        .SMG_SETTING("seed", seed)
-        .SMG_SETTING("variant", variant)
-        .SMG_SETTING("averaging", averaging)
-        .SMG_SETTING("checkpoint_every", checkpoint_every)
-        .SMG_SETTING("nashconv", nashconv)
-        .SMG_SETTING("node_limit", node_limit)
-        .SMG_SETTING("samples", samples)
-        .SMG_SETTING("relative_error", relative_error)
-        .SMG_SETTING("max_samples", max_samples)
-        .SMG_SETTING("policy_step_exponent", policy_step_exponent)
-        .SMG_SETTING("belief_step_exponent", belief_step_exponent);
+    g.options(app::learn_options());
     return g;
   }();
   return f;
@@ -392,8 +381,8 @@ void bind_storage_game(py::module_& m) {
       "learn(scenario, *, progress=None, {})\n\nThe storage game G1 learned by fictitious play with MDP best "
       "responses (app/learn.hpp) → smg.LearnResult. seed None: the scenario's [solver] seed. The GIL is released "
       "while it runs; `progress` receives an smg.ProgressEvent per iteration; Ctrl-C (or an exception the "
-      "callback raises) stops it.",
-      learn_fields().signature());
+      "callback raises) stops it.{}",
+      learn_fields().signature(), learn_fields().parameters());
   {
     py::options options;  // the docstring's first line is the signature with the settings
     options.disable_function_signatures();

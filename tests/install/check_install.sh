@@ -19,5 +19,13 @@ test -f "$work/moved/share/smg/plots.py"
 "$work/moved/bin/smg" report "$src/scenarios/example2_50_users.toml" --out "$work/report" --quiet --fip-max-users 0 >/dev/null
 test -f "$work/report/index.html"
 test -f "$work/moved/include/smg/app/solve.hpp"
+# Only the public headers: the solvers' kernels, the OpenMP helpers and the CLI stay inside.
+for internal in storage_game/stage_kernel.hpp util/parallel.hpp cli/common.hpp results/report_html.hpp; do
+  if test -e "$work/moved/include/smg/$internal"; then echo "internal header installed: $internal"; exit 1; fi
+done
+# The installed headers together compile: the public set is closed under its includes.
+(cd "$work/moved/include" && find smg -name '*.hpp' | sort | sed 's/.*/#include "&"/') >"$work/all_headers.cpp"
+c++ -std=c++20 -fsyntax-only -fopenmp -I"$work/moved/include" "$work/all_headers.cpp" ||
+  { echo "the installed headers include a header that is not installed"; exit 1; }
 test -f "$work/moved/share/doc/smg/model.md"
 echo "install check passed"

@@ -4,9 +4,11 @@ the folders below it in LAYERS. Reads every library file's `#include "smg/..."` 
 prints each back-edge as FILE:LINE; exits 1 if there is one. Tests (*_test.cpp) are exempt:
 they may build their inputs with readers and check writers above the code they test.
 
-Usage: check_layers.py SRC_DIR [--add FILE:INCLUDE]
+Usage: check_layers.py SRC_DIR [--add FILE:INCLUDE | --graph | --doc DOC]
 --add pretends FILE (relative to SRC_DIR) has one more include line, so that a test can show
-that a back-edge fails the check without touching the tree."""
+that a back-edge fails the check without touching the tree.
+--graph prints the folders and their include edges as a Mermaid diagram (docs/architecture.md);
+--doc DOC checks that DOC holds that diagram as it is now (exit 1 if not)."""
 import pathlib
 import re
 import sys
@@ -40,7 +42,34 @@ def violations(src, extra):
     return found
 
 
+def graph(src):
+    """Mermaid flowchart of the folder-level include edges of the library (tests exempt)."""
+    edges = set()
+    for path in sorted(p for p in src.rglob("*") if p.suffix in (".hpp", ".cpp")):
+        rel = path.relative_to(src)
+        if len(rel.parts) == 1 or path.name.endswith("_test.cpp"):
+            continue
+        for line in path.read_text(encoding="utf-8").splitlines():
+            m = INCLUDE.match(line)
+            if m and m.group(1) != rel.parts[0]:
+                edges.add((rel.parts[0], m.group(1)))
+    lines = ["```mermaid", "flowchart BT"]
+    lines += [f"  {a} --> {b}" for a, b in sorted(edges, key=lambda e: (-LAYERS.index(e[0]), -LAYERS.index(e[1])))]
+    lines.append("```")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv):
+    if len(argv) == 3 and argv[2] == "--graph":
+        print(graph(pathlib.Path(argv[1])), end="")
+        return 0
+    if len(argv) == 4 and argv[2] == "--doc":
+        expected = graph(pathlib.Path(argv[1]))
+        if expected not in pathlib.Path(argv[3]).read_text(encoding="utf-8"):
+            print(f"{argv[3]} does not hold the include graph as it is now; replace its mermaid block with:\n{expected}")
+            return 1
+        print(f"check_layers: {argv[3]} shows the include graph as it is")
+        return 0
     if len(argv) not in (2, 4) or (len(argv) == 4 and argv[2] != "--add"):
         print(__doc__, file=sys.stderr)
         return 2

@@ -14,23 +14,55 @@ namespace {
 constexpr std::size_t kTraceBudget = 4'000'000;
 constexpr std::size_t kTrackedClassesMin = 4, kTrackedClassesMax = 8;
 
+/// Robbins–Monro steps k^−ρ: Σ steps = ∞ and Σ steps² < ∞ need ρ in (1/2, 1].
+const NumberRule kStepRule =
+    NumberRule::in(0.5, 1, true, false).because("steps k^−ρ need ρ in (0.5, 1] so that Σ steps = ∞ and Σ steps² < ∞");
+
 }  // namespace
 
+const OptionTable<LearnSettings>& learn_options() {
+  static const OptionTable<LearnSettings> table = [] {
+    OptionTable<LearnSettings> t;
+    t.add("iterations", SMG_OPTION(iterations), "FP iterations K", NumberRule::at_least(1))
+        .add("seed", SMG_OPTION(seed), "Seed of the sampled episodes and of Monte Carlo evaluation", {}, {},
+             "the scenario's [solver] seed, else 1")
+        .add("variant", SMG_OPTION(variant), "What each iteration plays against", {},
+             {{"sampled", "one sampled episode per iteration"}, {"expected", "the exact E[D_-i]"}})
+        .add("averaging", SMG_OPTION(averaging), "How FP averages the best responses", {},
+             {{"per-state", "per private state (docs/model.md 4.6)"},
+              {"reach-weighted",
+               "the mixture of whole strategies; with storage only this one plays as the beliefs assume"}})
+        .add("checkpoint_every", SMG_OPTION(checkpoint_every), "NashConv every k iterations",
+             NumberRule::at_least(1)
+                 .meaning("every k iterations")
+                 .or_value(0, "log-spaced")
+                 .or_value(-1, "automatic: every iteration if the path tree has ≤ 10^4 nodes, else log-spaced"))
+        .add("nashconv", SMG_OPTION(nashconv), "Best responses for NashConv at the checkpoints", {},
+             {{"auto", "tree up to the node limit, else markov"},
+              {"tree", "exact, history-dependent"},
+              {"markov", "the MDP of the private state"},
+              {"none", "no NashConv"}})
+        .add("node_limit", SMG_OPTION(node_limit), "Largest path tree evaluated exactly", NumberRule::at_least(1))
+        .add("samples", SMG_OPTION(samples), "Monte Carlo paths when the tree is too large",
+             NumberRule::at_least(2)
+                 .meaning("exactly that many")
+                 .or_value(0, "as many as `relative_error` needs, at most `max_samples`"))
+        .add("relative_error", SMG_OPTION(relative_error),
+             "Target of the chosen path count: standard errors of U and of the users' mean value at most this "
+             "fraction of them",
+             NumberRule::in(0, 1, true, true))
+        .add("max_samples", SMG_OPTION(max_samples), "Cap of the chosen path count",
+             NumberRule::at_least(static_cast<double>(kMonteCarloBatch))
+                 .or_value(0, fmt::format("K paths (the learning's cost), at least {}", kMonteCarloBatch)))
+        .add("policy_step_exponent", SMG_OPTION(policy_step_exponent), "ρ in the policy step α_k = k^−ρ", kStepRule)
+        .add("belief_step_exponent", SMG_OPTION(belief_step_exponent), "ρ in the belief step β_k = k^−ρ", kStepRule);
+    return t;
+  }();
+  return table;
+}
+
 void LearnSettings::validate() const {
-  if (iterations < 1)
-    throw SettingsError("iterations", fmt::format("value {} is not allowed, must be ≥ 1", iterations));
-  (void)parse_fictitious_play_variant(variant, "variant");
-  (void)parse_fictitious_play_averaging(averaging, "averaging");
-  if (nashconv != "none") (void)parse_best_response_class(nashconv, "nashconv");
-  if (checkpoint_every < -1)
-    throw SettingsError("checkpoint_every",
-                        fmt::format("value {} is not allowed, must be ≥ 1 (every k iterations), 0 (log-spaced) or -1 "
-                                    "(automatic)",
-                                    checkpoint_every));
-  if (max_samples != 0 && max_samples < kMonteCarloBatch)
-    throw SettingsError("max_samples", fmt::format("value {} is not allowed, must be 0 (K paths, the learning's cost) "
-                                                   "or ≥ {}",
-                                                   max_samples, kMonteCarloBatch));
+  learn_options().validate(*this);
   evaluation_options(1).validate();
   if (track_users) {
     if (track_users->empty()) throw SettingsError("track_users", "is empty; give at least one user, e.g. 1,5");
@@ -42,12 +74,6 @@ void LearnSettings::validate() const {
         throw SettingsError("track_users", fmt::format("user {} is given twice", u));
     }
   }
-  for (const auto& [field, rho] : {std::pair{"policy_step_exponent", policy_step_exponent},
-                                   std::pair{"belief_step_exponent", belief_step_exponent}})
-    if (!(rho > 0.5 && rho <= 1))
-      throw SettingsError(field, fmt::format("value {} is not allowed; steps k^−ρ need ρ in (0.5, 1] so that "
-                                             "Σ steps = ∞ and Σ steps² < ∞",
-                                             rho));
 }
 
 FictitiousPlayOptions LearnSettings::fictitious_play_options(const Scenario& scenario) const {

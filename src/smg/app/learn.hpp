@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "smg/app/option_table.hpp"
 #include "smg/app/progress.hpp"
 #include "smg/model/scenario.hpp"
 #include "smg/storage_game/evaluation.hpp"
@@ -39,7 +40,8 @@ struct LearnSettings {
   /// classes) and 8.
   std::optional<std::vector<std::size_t>> track_users;
 
-  /// Throws SettingsError naming the field.
+  /// Throws SettingsError naming the field: learn_options()'s bounds and choices, then the
+  /// evaluation's and track_users.
   void validate() const;
   /// The library options: on `scenario` (the seed resolved from it), and of the final evaluation with that seed.
   FictitiousPlayOptions fictitious_play_options(const Scenario& scenario) const;
@@ -56,6 +58,10 @@ struct LearnResult {
   std::vector<std::size_t> tracked_classes;             ///< 0-based classes with traces in `learning`
   std::optional<std::vector<std::size_t>> track_users;  ///< as given by the settings, sorted (unset: chosen by change)
 };
+
+/// The options of smg learn (app/option_table.hpp): every field but track_users, with its default
+/// above.
+const OptionTable<LearnSettings>& learn_options();
 
 /// Throws SettingsError on bad settings (also when the tree NashConv is asked for a tree above
 /// the node limit), smg::Error naming the scenario's file when its storage game is not valid.

@@ -173,6 +173,28 @@ LearnSettings pricing_learn_settings() {
   return s;
 }
 
+const OptionTable<PriceSettings>& price_options() {
+  static const OptionTable<PriceSettings> table = [] {
+    OptionTable<PriceSettings> t;
+    t.nest(lower_level_options(), SMG_OPTION(lower));
+    // The storage game's FP + MDP at every grid point; `seed` above is also its seed.
+    t.nest(learn_options(), SMG_OPTION(learn), {"seed"});
+    t.add("nashconv_tolerance", SMG_OPTION(nashconv_tolerance),
+          "Storage game: each point's FP stops at NashConv (mean per user) ≤ this", NumberRule::above(0))
+        .add("warm_start", SMG_OPTION(warm_start),
+             "Storage game: start each point from its neighbour's policy and beliefs")
+        .add("warm_step_offset", SMG_OPTION(warm_step_offset),
+             "Storage game: a warm-started point's FP steps as if this many iterations had been run",
+             NumberRule::at_least(0))
+        .add("refine", SMG_OPTION(refine), "Refine the best grid point continuously (NLopt)", {},
+             choices_of(kRefinementMethods, {"no refinement", "LN_NELDERMEAD", "LN_BOBYQA", "LN_SBPLX"}))
+        .add("refine_max_evaluations", SMG_OPTION(refine_max_evaluations), "Refinement: lower-level solves at most",
+             NumberRule::at_least(1));
+    return t;
+  }();
+  return table;
+}
+
 void PriceSettings::validate() const {
   for (const auto& [field, values] : {std::pair{"alpha", &alpha}, std::pair{"beta", &beta}}) {
     if (!*values) continue;
@@ -185,11 +207,10 @@ void PriceSettings::validate() const {
   learn.validate();
   if (learn.nashconv == "none")
     throw SettingsError("nashconv", "none is not allowed here: each grid point stops at a NashConv tolerance");
-  if (warm_step_offset < 0)
-    throw SettingsError("warm_step_offset", fmt::format("value {} is not allowed, must be ≥ 0", warm_step_offset));
-  if (!(std::isfinite(nashconv_tolerance) && nashconv_tolerance > 0))
+  if (!std::isfinite(nashconv_tolerance))
     throw SettingsError("nashconv_tolerance",
                         fmt::format("value {} is not allowed, must be a finite number > 0", nashconv_tolerance));
+  price_options().validate(*this);
   const RefinementMethod method = parse_refinement_method(refine, "refine");
   RefinementOptions options;
   options.method = RefinementMethod::None;  // what a start needs is checked on the scenario

@@ -74,6 +74,11 @@ struct PriceSettings {
   StoragePricingOptions storage_options(const Scenario& scenario) const;
 };
 
+/// The options of smg price (app/option_table.hpp): the lower level's, learn's but its seed
+/// (with price's defaults, pricing_learn_settings()), then price's own; not the grid axes and
+/// bounds (lists) nor without_storage.
+const OptionTable<PriceSettings>& price_options();
+
 /// The refined point and its lower-level equilibrium (the certificate).
 struct PriceRefinement {
   RefinementOptions options;

@@ -11,9 +11,22 @@
 
 namespace smg::app {
 
+const OptionTable<ReportSettings>& report_options() {
+  static const OptionTable<ReportSettings> table = [] {
+    OptionTable<ReportSettings> t;
+    t.add("seed", SMG_OPTION(seed), "Seed of FIP's random initial profile and of FP + MDP's sampled episodes", {}, {},
+          "the scenario's [solver] seed, else 1")
+        .add("fip_max_users", SMG_OPTION(fip_max_users),
+             "Run FIP for the convergence figure only up to this many users")
+        .add("learn_iterations", SMG_OPTION(learn_iterations),
+             "FP + MDP iterations for a scenario with storage or a utility table", NumberRule::at_least(1));
+    return t;
+  }();
+  return table;
+}
+
 void ReportSettings::validate() const {
-  if (learn_iterations < 1)
-    throw SettingsError("learn_iterations", fmt::format("value {} is not allowed, must be ≥ 1", learn_iterations));
+  report_options().validate(*this);
   if (theta_stage.has_value() != theta_omega.has_value())
     throw SettingsError("theta_stage", "and `theta_omega` go together: give both or neither");
   if (track_users) {

@@ -27,9 +27,9 @@
 namespace smg::app {
 
 struct ReportSettings {
-  std::optional<std::uint64_t> seed;     ///< FIP's start and FP's episodes; default the scenario's [solver] seed
-  std::size_t fip_max_users = 500;       ///< FIP (O(n) iterations of O(n·T·L)) only up to this many users
-  std::int64_t learn_iterations = 1000;  ///< FP + MDP iterations (≥ 1)
+  std::optional<std::uint64_t> seed;  ///< FIP's start and FP's episodes; default the scenario's [solver] seed
+  std::size_t fip_max_users = 500;    ///< FIP (O(n) iterations of O(n·T·L)) only up to this many users
+  std::int64_t learn_iterations = LearnSettings{}.iterations;  ///< FP + MDP iterations (≥ 1), learn's default
   /// The stage game of the θ-against-demand figure: stage (1-based) and error level ω;
   /// default stage 1 at the level nearest 0.
   std::optional<int> theta_stage;
@@ -44,6 +44,10 @@ struct ReportSettings {
   /// Throws SettingsError naming the field.
   void validate() const;
 };
+
+/// The options of smg report (app/option_table.hpp) but the figure's stage game, the tracked
+/// users and the two switches (pdf, storage_comparison).
+const OptionTable<ReportSettings>& report_options();
 
 struct ReportPlan {
   std::string g2_refusal;  ///< why G2 does not apply ("" if it does)
@@ -78,13 +82,13 @@ struct TariffIndicators {
 
 struct ReportResults {
   ReportPlan plan;
-  std::optional<SolveResult> equilibrium;         ///< solve() with the potential maximiser
-  std::optional<SolveResult> fip;                 ///< solve() with FIP
-  std::optional<PriceResult> pricing;             ///< price() on the scenario's grid (G2: potential maximiser)
+  std::optional<SolveResult> equilibrium;              ///< solve() with the potential maximiser
+  std::optional<SolveResult> fip;                      ///< solve() with FIP
+  std::optional<PriceResult> pricing;                  ///< price() on the scenario's grid (G2: potential maximiser)
   std::optional<PriceResult> pricing_without_storage;  ///< the same without the batteries
-  std::optional<LearnResult> learning;            ///< learn() with learn_iterations and the seed
-  std::optional<DemandResponse> demand_response;  ///< with the equilibrium, unless refused
-  std::string demand_response_refusal;            ///< why there is none despite an equilibrium
+  std::optional<LearnResult> learning;                 ///< learn() with learn_iterations and the seed
+  std::optional<DemandResponse> demand_response;       ///< with the equilibrium, unless refused
+  std::string demand_response_refusal;                 ///< why there is none despite an equilibrium
   /// rtp (the equilibrium at the scenario's prices), rtp_best (at the grid's best prices),
   /// flat (the baseline), learned (FP + MDP's final policy), learned_best (the storage game's
   /// policy at the grid's best prices), learned_best_without_storage (at the best prices

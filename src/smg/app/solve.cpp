@@ -9,13 +9,27 @@
 
 namespace smg::app {
 
+const OptionTable<LowerLevelSettings>& lower_level_options() {
+  static const OptionTable<LowerLevelSettings> table = [] {
+    OptionTable<LowerLevelSettings> t;
+    t.add("solver", SMG_OPTION(solver), "Lower-level solver of the demand game", {},
+          choices_of(kDemandSolverKinds, {"exact potential maximiser", "FIP best-response process"}),
+          fmt::format("the scenario's [solver] method, else {}", SolverSettings{}.method))
+        .add("seed", SMG_OPTION(seed), "Seed of FIP's random initial profile", {}, {},
+             fmt::format("the scenario's [solver] seed, else {}", SolverSettings{}.seed))
+        .add("tolerance", SMG_OPTION(tolerance), "FIP stops when max dV ≤ tolerance", NumberRule::at_least(0), {},
+             fmt::format("the scenario's [solver] tolerance, else {}", SolverSettings{}.tolerance))
+        .add("max_iterations", SMG_OPTION(max_iterations), "FIP iteration limit K_max", NumberRule::at_least(1), {},
+             fmt::format("the scenario's [solver] max_iterations, else {}", SolverSettings{}.max_iterations));
+    return t;
+  }();
+  return table;
+}
+
 void LowerLevelSettings::validate() const {
-  if (solver && *solver != "potential" && *solver != "fip")
-    throw SettingsError("solver", fmt::format("\"{}\" is not a solver, must be potential or fip", *solver));
-  if (tolerance && !(std::isfinite(*tolerance) && *tolerance >= 0))
+  if (tolerance && !std::isfinite(*tolerance))
     throw SettingsError("tolerance", fmt::format("value {} is not allowed, must be a finite number ≥ 0", *tolerance));
-  if (max_iterations && *max_iterations < 1)
-    throw SettingsError("max_iterations", fmt::format("value {} is not allowed, must be ≥ 1", *max_iterations));
+  lower_level_options().validate(*this);
 }
 
 DemandGameOptions LowerLevelSettings::options(const Scenario& scenario) const {

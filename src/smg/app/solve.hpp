@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "smg/app/option_table.hpp"
 #include "smg/app/progress.hpp"
 #include "smg/demand_game/demand_game_solver.hpp"
 #include "smg/model/scenario.hpp"
@@ -25,6 +26,9 @@ struct LowerLevelSettings {
   /// The solver options these settings give on `scenario`.
   DemandGameOptions options(const Scenario& scenario) const;
 };
+
+/// The options of the lower-level solver (app/option_table.hpp), for smg solve and smg price.
+const OptionTable<LowerLevelSettings>& lower_level_options();
 
 struct SolveSettings {
   LowerLevelSettings lower;

@@ -63,7 +63,7 @@ void add_chain_command(CLI::App& app) {
               "month-days: replicates = months, stages = days 1..N, value = daily energy; "
               "day-hours: replicates = days, stages = 24 hours, value = hourly energy")
       ->required()
-      ->check(CLI::IsMember({"month-days", "day-hours"}));
+      ->check(one_of({"month-days", "day-hours"}));
   add_setting(*cmd, "from", args->settings.from, "First local date used, YYYY-MM-DD (default: the series' first)");
   add_setting(*cmd, "to", args->settings.to, "Last local date used, inclusive (default: the series' last)");
   add_setting(*cmd, "days", args->settings.days,
@@ -86,15 +86,15 @@ void add_chain_command(CLI::App& app) {
   add_setting(*cmd, "empty_rows", args->settings.empty_rows,
               "Without --smoothing, a transition row with no observations is an error (default) or, with stay, "
               "q(w|w) = 1 (reported; meant for --per-stage --initial empirical, where that level is unreachable)")
-      ->check(CLI::IsMember({"error", "stay"}));
+      ->check(one_of({"error", "stay"}));
   add_setting(*cmd, "initial", args->settings.initial,
               "Initial distribution: uniform (default) or empirical (stage-1 frequencies)")
-      ->check(CLI::IsMember({"uniform", "empirical"}));
+      ->check(one_of({"uniform", "empirical"}));
   add_setting(*cmd, "incomplete", args->settings.incomplete,
               "A replicate with an incomplete day: skip (default, reported) or error")
-      ->check(CLI::IsMember({"skip", "error"}));
+      ->check(one_of({"skip", "error"}));
   cmd->add_option("--format", args->format, "table (default), json, or toml (a [renewables] table for a scenario file)")
-      ->check(CLI::IsMember({"table", "json", "toml"}));
+      ->check(one_of({"table", "json", "toml"}));
   cmd->add_option("--out", args->out, "Write the output to this file (atomically) instead of stdout");
   cmd->callback([args] { run_estimate(*args); });
 }

@@ -2,6 +2,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -10,20 +13,20 @@
 
 #include <fmt/format.h>
 
+#include "smg/util/edit_distance.hpp"
 #include "smg/util/error.hpp"
 
 namespace smg::cli {
 namespace {
 
+/// A decimal number (std::from_chars: no hexadecimal "0x13", no locale, subnormals such as
+/// 5e-324 kept); a number beyond the range of a double is named as such.
 double parse_number(const std::string& text, const std::string& field) {
-  std::size_t used = 0;
   double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v))
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (error == std::errc::result_out_of_range && end == text.data() + text.size())
+    throw SettingsError(field, fmt::format("\"{}\" is beyond the range of a double (about 1e±308)", text));
+  if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(v))
     throw SettingsError(
         field, fmt::format("\"{}\" is not a number; give a list such as 19,20,21 or a range from:to:count", text));
   return v;
@@ -79,48 +82,25 @@ std::array<double, 2> parse_bounds(const std::string& text, const std::string& f
   return {parse_number(parts[0], field), parse_number(parts[1], field)};
 }
 
-void add_learn_flags(CLI::App& command, app::LearnSettings& s) {
-  // The help says each default as the settings hold it (smg learn and smg price differ).
-  add_setting(command, "iterations", s.iterations, fmt::format("FP iterations K (default {})", s.iterations));
-  add_setting(
-      command, "variant", s.variant,
-      fmt::format("sampled (one sampled episode per iteration) or expected (exact E[D_-i]); default {}", s.variant))
-      ->check(CLI::IsMember({"sampled", "expected"}));
-  add_setting(
-      command, "averaging", s.averaging,
-      fmt::format("per-state (docs/model.md 4.6) or reach-weighted (the mixture of whole strategies; with storage only "
-                  "this one plays as the beliefs assume); default {}",
-                  s.averaging))
-      ->check(CLI::IsMember({"per-state", "reach-weighted"}));
-  add_setting(command, "checkpoint_every", s.checkpoint_every,
-              fmt::format("NashConv every k iterations; 0 log-spaced; -1 every iteration if the path tree has <= 10^4 "
-                          "nodes, else log-spaced; default {}",
-                          s.checkpoint_every));
-  add_setting(command, "nashconv", s.nashconv,
-              "Best responses for NashConv: auto (default), tree (exact, history-dependent), markov (MDP), none")
-      ->check(CLI::IsMember({"auto", "tree", "markov", "none"}));
-  add_setting(command, "node_limit", s.node_limit, "Largest path tree evaluated exactly (default 1000000)");
-  add_setting(command, "samples", s.samples,
-              "Monte Carlo paths when the tree is too large: 0 (default) as many as --relative-error needs, at most "
-              "--max-samples; N >= 2 exactly N");
-  add_setting(command, "relative_error", s.relative_error,
-              "Target of the chosen path count: standard errors of U and of the users' mean value at most this "
-              "fraction of them (default 0.001)");
-  add_setting(command, "max_samples", s.max_samples,
-              "Cap of the chosen path count: 0 (default) K paths (the learning's cost), at least 128");
-  add_setting(command, "policy_step_exponent", s.policy_step_exponent,
-              fmt::format("rho in alpha_k = k^-rho, in (0.5, 1] (default {})", s.policy_step_exponent));
-  add_setting(command, "belief_step_exponent", s.belief_step_exponent,
-              fmt::format("rho in beta_k = k^-rho, in (0.5, 1] (default {})", s.belief_step_exponent));
-}
-
-void add_lower_level_flags(CLI::App& command, app::LowerLevelSettings& settings) {
-  add_setting(command, "solver", settings.solver,
-              "Lower-level solver: potential (exact potential maximiser, default) or fip")
-      ->check(CLI::IsMember({"potential", "fip"}));
-  add_setting(command, "seed", settings.seed, "Seed of FIP's random initial profile (default: the scenario's, else 1)");
-  add_setting(command, "tolerance", settings.tolerance, "FIP stops when max dV <= tolerance (default 1e-9)");
-  add_setting(command, "max_iterations", settings.max_iterations, "FIP iteration limit K_max (default 1000000)");
+CLI::Validator one_of(std::vector<std::string> names) {
+  std::string shown = "{";
+  for (const std::string& n : names) shown += (shown.size() > 1 ? "," : "") + n;
+  CLI::Validator v(
+      [names](std::string& text) -> std::string {
+        if (std::find(names.begin(), names.end(), text) != names.end()) return {};
+        std::string list, guess;
+        std::size_t distance = 3;
+        for (std::size_t i = 0; i < names.size(); ++i) {
+          list += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+          std::string lower = text;
+          std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+          if (const std::size_t d = edit_distance(lower, names[i]); d < distance) distance = d, guess = names[i];
+        }
+        return fmt::format("\"{}\" is not known, must be {}{}", text, list,
+                           guess.empty() ? "" : fmt::format(" (did you mean {}?)", guess));
+      },
+      shown + "}", "one of");
+  return v;
 }
 
 void add_logging_flags(CLI::App& command, Logging& logging) {

@@ -2,6 +2,7 @@
 // What the sub-commands share: settings fields as flags (their names from app/field_names),
 // list arguments, the lower-level solver flags, progress on stderr.
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <limits>
@@ -9,6 +10,7 @@
 #include <string>
 #include <system_error>
 #include <type_traits>
+#include <variant>
 #include <vector>
 
 #include <fmt/format.h>
@@ -17,6 +19,7 @@
 
 #include "smg/app/field_names.hpp"
 #include "smg/app/learn.hpp"
+#include "smg/app/option_table.hpp"
 #include "smg/app/progress.hpp"
 #include "smg/app/solve.hpp"
 
@@ -37,6 +40,7 @@ template <class T>
 CLI::Validator whole_number() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
+        if (text.empty()) return "the value is empty; give one (is a shell variable unset?)";
         if (std::is_unsigned_v<T> && text.find('-') != std::string::npos)
           return fmt::format("value {} is not allowed, must be ≥ 0", text);
         T value{};
@@ -63,6 +67,45 @@ CLI::Option* add_setting(CLI::App& command, std::string_view field, T& value, co
   return option;
 }
 
+/// A value among `names` (the choices shown as {a,b} in --help); else "\"x\" is not known, must be a
+/// or b (did you mean a?)".
+CLI::Validator one_of(std::vector<std::string> names);
+
+/// The help of an option of a job's table: "what it does: a (meaning), b (meaning); default a"
+/// or "what it does; ≥ 1; default 1000".
+template <class S>
+std::string option_help(const app::OptionRecord<S>& r) {
+  std::string help = r.description;
+  if (!r.choices.empty()) {
+    help += ":";
+    for (std::size_t i = 0; i < r.choices.size(); ++i)
+      help += fmt::format("{} {}{}", i == 0 ? "" : ",", r.choices[i].name,
+                          r.choices[i].meaning.empty() ? "" : " (" + r.choices[i].meaning + ")");
+  } else if (const std::string allowed = app::OptionTable<S>::allowed_text(r); !allowed.empty()) {
+    help += "; " + allowed;
+  }
+  const std::string d = app::OptionTable<S>::default_text(r);
+  return d.empty() ? help : help + "; default " + d;
+}
+
+/// The flags of a job's options table (app/option_table.hpp) on `settings`, but those named in
+/// `except`: each --name with its help and real default; a text option with choices accepts
+/// only them (exit 2).
+template <class S>
+void add_options(CLI::App& command, const app::OptionTable<S>& table, S& settings,
+                 const std::vector<std::string>& except = {}) {
+  for (const app::OptionRecord<S>& r : table.records()) {
+    if (std::find(except.begin(), except.end(), r.name) != except.end()) continue;
+    CLI::Option* option =
+        std::visit([&](const auto& ref) { return add_setting(command, r.name, ref(settings), option_help(r)); }, r.ref);
+    if (!r.choices.empty()) {
+      std::vector<std::string> names;
+      for (const app::Choice& c : r.choices) names.push_back(c.name);
+      option->check(one_of(names));
+    }
+  }
+}
+
 /// "19,20,21" or a range "from:to:count" (e.g. "10:30:21"). Throws SettingsError naming `field`.
 std::vector<double> parse_list(const std::string& text, const std::string& field);
 
@@ -71,9 +114,6 @@ std::vector<double> parse_list(const std::string& text, const std::string& field
 std::array<double, 2> parse_bounds(const std::string& text, const std::string& field);
 /// "1,241,300": users numbered from 1. Throws SettingsError naming `field`.
 std::vector<std::size_t> parse_users(const std::string& text, const std::string& field);
-
-/// --solver, --seed, --tolerance, --max-iterations of the lower-level solver.
-void add_lower_level_flags(CLI::App& command, app::LowerLevelSettings& settings);
 
 /// What a command says on stderr (stdout stays byte-for-byte reproducible):
 ///   --quiet    nothing but errors;
@@ -95,11 +135,6 @@ extern bool force_progress;
 /// The last step the job reported ("FP+MDP iteration 37/1000", a report phase, …), or
 /// "before any progress was reported": for the out-of-memory message.
 std::string current_activity();
-
-/// The FP + MDP flags of `smg learn` except --seed: --iterations, --variant, --averaging, --checkpoint-every,
-/// --nashconv, --node-limit, --samples, --relative-error, --max-samples, --policy-step-exponent,
-/// --belief-step-exponent.
-void add_learn_flags(CLI::App& command, app::LearnSettings& settings);
 
 /// A note on stderr (e.g. a timing): on a terminal unless --quiet, always with --verbose.
 void note(const Logging& logging, const std::string& line);

@@ -47,9 +47,9 @@ void add_evaluate_command(CLI::App& app) {
   cmd->add_option("FILE", args->file, "Scenario file (TOML)")->required();
   cmd->add_option("--policy", args->policy, "Policy file (JSON, as written by smg learn --out)")->required();
   add_setting(*cmd, "method", s.method, "auto (default), lattice, tree or montecarlo")
-      ->check(CLI::IsMember({"auto", "lattice", "tree", "montecarlo"}));
+      ->check(one_of({"auto", "lattice", "tree", "montecarlo"}));
   add_setting(*cmd, "nashconv", s.nashconv, "auto (default), tree, markov or none")
-      ->check(CLI::IsMember({"auto", "tree", "markov", "none"}));
+      ->check(one_of({"auto", "tree", "markov", "none"}));
   add_setting(*cmd, "node_limit", s.node_limit, "Largest path tree evaluated exactly (default 1000000)");
   add_setting(
       *cmd, "samples", s.samples,
@@ -60,7 +60,7 @@ void add_evaluate_command(CLI::App& app) {
   add_setting(*cmd, "max_samples", s.max_samples, "Cap of the chosen path count (default 10000)");
   add_setting(*cmd, "seed", s.seed, "Monte Carlo seed (default 1)");
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
-      ->check(CLI::IsMember({"table", "json"}));
+      ->check(one_of({"table", "json"}));
   add_logging_flags(*cmd, args->logging);
   cmd->callback([args] { run_evaluate(*args); });
 }

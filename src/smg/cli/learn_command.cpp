@@ -50,15 +50,12 @@ void add_learn_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "learn", "Learn the storage game's equilibrium by fictitious play with MDP best responses (docs/model.md 4.6)");
   cmd->add_option("FILE", args->file, "Scenario file (TOML)")->required();
-  add_setting(
-      *cmd, "seed", s.seed,
-      "Seed of the sampled episodes and of Monte Carlo evaluation (default: the scenario's [solver] seed, else 1)");
-  add_learn_flags(*cmd, s);
+  add_options(*cmd, app::learn_options(), s);
   add_setting(*cmd, "track_users", args->track_users,
               "Users whose classes' action probabilities are recorded, e.g. 1,241,300 (default: the classes whose "
               "policy changes the most, every storage class among them)");
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
-      ->check(CLI::IsMember({"table", "json"}));
+      ->check(one_of({"table", "json"}));
   cmd->add_option("--out", args->out,
                   "Directory for learn.json, policy.json, nashconv.csv, action_probabilities.csv, policy.csv");
   add_logging_flags(*cmd, args->logging);

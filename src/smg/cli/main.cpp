@@ -11,6 +11,7 @@
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
 #include "smg/cli/interrupt.hpp"
+#include "smg/cli/usage_errors.hpp"
 #include "smg/cli/wait_policy.hpp"
 #include "smg/model/population.hpp"
 #include "smg/util/error.hpp"
@@ -41,11 +42,13 @@ int main(int argc, char** argv) {
   smg::cli::add_report_command(app);
   smg::cli::add_learn_command(app);
   smg::cli::add_evaluate_command(app);
+  app.parse_complete_callback([&app] { smg::cli::refuse_empty_values(app); });
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);  // prints help, the version, or the usage error
-    return code == 0 ? 0 : kBadUsage;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    fmt::print(stderr, "{}\n", smg::cli::usage_error_message(app, e, std::vector<std::string>(argv + 1, argv + argc)));
+    return kBadUsage;
   } catch (const smg::InternalError& e) {
     fmt::print(stderr, "smg: {} (a bug in smg {}; please report it)\n", e.what(), smg::version_string());
     return kInternalError;

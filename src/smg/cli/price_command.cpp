@@ -63,18 +63,7 @@ void add_price_command(CLI::App& app) {
   add_setting(*cmd, "alpha", args->alpha,
               "alpha values: a list 19,20,21 or a range from:to:count (default: [pricing.grid])");
   add_setting(*cmd, "beta", args->beta, "beta values, as --alpha");
-  add_lower_level_flags(*cmd, s.lower);
-  // The storage game's FP + MDP at every grid point (--seed above is also its seed).
-  add_learn_flags(*cmd, s.learn);
-  add_setting(*cmd, "nashconv_tolerance", s.nashconv_tolerance,
-              "Storage game: each point's FP stops at NashConv (mean per user) <= this (default 1e-4)");
-  add_setting(*cmd, "warm_start", s.warm_start,
-              "Storage game: start each point from its neighbour's policy and beliefs (default true)");
-  add_setting(*cmd, "warm_step_offset", s.warm_step_offset,
-              "Storage game: a warm-started point's FP steps as if this many iterations had been run (default 0)");
-  add_setting(*cmd, "refine", s.refine,
-              "Refine the best grid point continuously: none (default), nelder-mead, bobyqa, sbplx (NLopt)")
-      ->check(CLI::IsMember({"none", "nelder-mead", "bobyqa", "sbplx"}));
+  add_options(*cmd, app::price_options(), s);
   add_setting(*cmd, "refine_alpha_bounds", args->alpha_bounds,
               "Refinement range of alpha, low:high (default: the grid's alpha range)");
   add_setting(*cmd, "refine_beta_bounds", args->beta_bounds,
@@ -83,13 +72,11 @@ void add_price_command(CLI::App& app) {
               "Refinement range of gamma1, low:high (default: gamma1 stays fixed)");
   add_setting(*cmd, "refine_gamma2_bounds", args->gamma2_bounds,
               "Refinement range of gamma2, low:high (default: gamma2 stays fixed)");
-  add_setting(*cmd, "refine_max_evaluations", s.refine_max_evaluations,
-              "Refinement: lower-level solves at most (default 200)");
   cmd->add_flag("--without-storage", s.without_storage,
                 "Price the same users without their batteries (every bmax = 0, battery keys at their defaults, own "
                 "generation kept): against the scenario as given, what the batteries are worth to the leader");
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
-      ->check(CLI::IsMember({"table", "json"}));
+      ->check(one_of({"table", "json"}));
   cmd->add_option("--out", args->out, "Directory for price.json, grid.csv (and policy.json on the storage game)");
   add_logging_flags(*cmd, args->logging);
   cmd->callback([args] { run_price(*args); });

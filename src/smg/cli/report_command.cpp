@@ -66,15 +66,7 @@ void add_report_command(CLI::App& app) {
          "--out", args->out,
          "Directory for the report: index.html, figures/, solve/, fip/, price/, price_without_storage/, learn/")
       ->required();
-  add_setting(*cmd, "seed", s.seed,
-              "Seed of FIP's random initial profile and of FP + MDP's sampled episodes (default: the scenario's, "
-              "else 1)");
-  add_setting(
-      *cmd, "fip_max_users", s.fip_max_users,
-      fmt::format("Run FIP for the convergence figure only up to this many users (default {})", s.fip_max_users));
-  add_setting(*cmd, "learn_iterations", s.learn_iterations,
-              fmt::format("FP + MDP iterations for a scenario with storage or a utility table (default {})",
-                          s.learn_iterations));
+  add_options(*cmd, app::report_options(), s);
   add_setting(*cmd, "theta_stage", args->theta_stage,
               "Stage game T,OMEGA of the theta-against-demand figure, e.g. 1,0 (default: stage 1, level nearest 0)");
   add_setting(*cmd, "track_users", args->track_users,

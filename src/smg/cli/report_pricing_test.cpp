@@ -55,7 +55,8 @@ TEST_F(ReportPricing, PricesBothPopulationsAndDrawsThem) {
 TEST_F(ReportPricing, ItsPriceFoldersAreThoseOfSmgPrice) {
   ASSERT_EQ(result().exit_code, 0) << result().err;
   TempDir dir;
-  for (const auto& [folder, flags] : {std::pair{"price", ""}, std::pair{"price_without_storage", " --without-storage"}}) {
+  for (const auto& [folder, flags] :
+       {std::pair{"price", ""}, std::pair{"price_without_storage", " --without-storage"}}) {
     const CliResult r =
         run_smg(fmt::format("price {}{} --quiet --out {}", quote(source_path(kScenario)), flags, quote(dir / folder)));
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -75,8 +76,8 @@ TEST_F(ReportPricing, WithoutStorageIsTheScenarioWrittenWithoutBatteries) {
   write_text(dir / "no_batteries.toml", text);
   const CliResult a = run_smg(fmt::format("price {} --without-storage --quiet --format json --out {}",
                                           quote(source_path(kScenario)), quote(dir / "a")));
-  const CliResult b =
-      run_smg(fmt::format("price {} --quiet --format json --out {}", quote(dir / "no_batteries.toml"), quote(dir / "b")));
+  const CliResult b = run_smg(
+      fmt::format("price {} --quiet --format json --out {}", quote(dir / "no_batteries.toml"), quote(dir / "b")));
   ASSERT_EQ(a.exit_code, 0) << a.err;
   ASSERT_EQ(b.exit_code, 0) << b.err;
   EXPECT_EQ(read_text(dir / "a/grid.csv"), read_text(dir / "b/grid.csv"));
@@ -91,8 +92,8 @@ TEST_F(ReportPricing, WithoutStorageIsTheScenarioWrittenWithoutBatteries) {
   for (json* j : {&pa, &pb}) j->erase("metadata");
   EXPECT_EQ(pa, pb);
   // Asking for it where nobody has a battery is refused, naming the file; nothing is written.
-  const CliResult refused =
-      run_smg(fmt::format("price {} --without-storage --quiet --out {}", quote(dir / "no_batteries.toml"), quote(dir / "c")));
+  const CliResult refused = run_smg(
+      fmt::format("price {} --without-storage --quiet --out {}", quote(dir / "no_batteries.toml"), quote(dir / "c")));
   EXPECT_EQ(refused.exit_code, 1);
   EXPECT_NE(refused.err.find("no_batteries.toml: users: no group has a battery"), std::string::npos) << refused.err;
   EXPECT_FALSE(fs::exists(dir / "c"));
@@ -133,8 +134,8 @@ TEST_F(ReportPricing, IndicatorsAtBothBestPrices) {
   std::map<std::string, json> by;
   for (const json& t : indicators["tariffs"]) by[t["tariff"].get<std::string>()] = t;
   ASSERT_TRUE(by.count("learned_best") && by.count("learned_best_without_storage")) << indicators.dump(1);
-  for (const auto& [tariff, folder] : {std::pair{"learned_best", "price"},
-                                       std::pair{"learned_best_without_storage", "price_without_storage"}}) {
+  for (const auto& [tariff, folder] :
+       {std::pair{"learned_best", "price"}, std::pair{"learned_best_without_storage", "price_without_storage"}}) {
     const json price = json::parse(read_text(report() / folder / "price.json"));
     EXPECT_NEAR(by[tariff]["leader_payoff"].get<double>(), price["best"]["leader_payoff"].get<double>(), 1e-12)
         << tariff;
@@ -153,8 +154,9 @@ TEST(ReportPricingOptions, NoStorageComparisonLeavesItOutAndSaysSo) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(fs::is_regular_file(dir / "r/price/price.json"));
   EXPECT_FALSE(fs::exists(dir / "r/price_without_storage"));
-  EXPECT_NE(read_text(dir / "r/index.html").find("The value of storage (the same grid without the batteries) is left "
-                                                 "out: --no-storage-comparison."),
+  EXPECT_NE(read_text(dir / "r/index.html")
+                .find("The value of storage (the same grid without the batteries) is left "
+                      "out: --no-storage-comparison."),
             std::string::npos);
 }
 

@@ -55,9 +55,9 @@ void add_solve_command(CLI::App& app) {
   CLI::App* cmd =
       app.add_subcommand("solve", "Solve the users' demand game at the scenario's prices (docs/model.md 3, 4.1-4.4)");
   cmd->add_option("FILE", args->file, "Scenario file (TOML)")->required();
-  add_lower_level_flags(*cmd, args->settings.lower);
+  add_options(*cmd, app::lower_level_options(), args->settings.lower);
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
-      ->check(CLI::IsMember({"table", "json"}));
+      ->check(one_of({"table", "json"}));
   cmd->add_option("--out", args->out, "Directory for summary.json, stages.csv, demands.csv/.npy, fip_trace.csv");
   cmd->add_flag(
       "--profiles", args->profiles,

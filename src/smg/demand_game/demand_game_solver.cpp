@@ -186,11 +186,7 @@ void fused_pass(const Population& users, const std::vector<StageGame>& games, co
 
 }  // namespace
 
-DemandSolverKind parse_solver_kind(const std::string& name) {
-  if (name == "potential") return DemandSolverKind::Potential;
-  if (name == "fip") return DemandSolverKind::Fip;
-  throw Error("solver", fmt::format("\"{}\" is not a solver, must be \"potential\" or \"fip\"", name));
-}
+DemandSolverKind parse_solver_kind(const std::string& name) { return kDemandSolverKinds.parse(name, "solver"); }
 
 DemandGameSolver::DemandGameSolver(const Scenario& scenario)
     : scenario_(scenario), maximiser_(scenario.users), reach_(scenario.chain.reach_probabilities()) {

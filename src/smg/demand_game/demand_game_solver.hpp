@@ -7,10 +7,13 @@
 #include "smg/demand_game/fip.hpp"
 #include "smg/demand_game/potential_maximiser.hpp"
 #include "smg/model/scenario.hpp"
+#include "smg/util/enum_table.hpp"
 
 namespace smg {
 
 enum class DemandSolverKind { Potential, Fip };
+inline constexpr EnumTable<DemandSolverKind, 2> kDemandSolverKinds{
+    {{{DemandSolverKind::Potential, "potential"}, {DemandSolverKind::Fip, "fip"}}}};
 
 struct DemandGameOptions {
   /// Potential maximiser (docs/model.md 4.3, default) or FIP (docs/model.md 4.1).
@@ -54,6 +57,7 @@ class DemandGameSolver {
   double units_ = 0;                                  // U = Σ (dmax − dmin)
 };
 
-DemandSolverKind parse_solver_kind(const std::string& name);  // "potential" | "fip"
+/// kDemandSolverKinds.parse(name, "solver"): "potential" | "fip".
+DemandSolverKind parse_solver_kind(const std::string& name);
 
 }  // namespace smg

@@ -90,26 +90,10 @@ double evaluate(unsigned /*n*/, const double* x, double* /*gradient*/, void* dat
 }  // namespace
 
 RefinementMethod parse_refinement_method(const std::string& name, const std::string& field) {
-  if (name == "none") return RefinementMethod::None;
-  if (name == "nelder-mead") return RefinementMethod::NelderMead;
-  if (name == "bobyqa") return RefinementMethod::Bobyqa;
-  if (name == "sbplx") return RefinementMethod::Subplex;
-  throw SettingsError(field, fmt::format("\"{}\" is not known, must be none, nelder-mead, bobyqa or sbplx", name));
+  return kRefinementMethods.parse(name, field);
 }
 
-std::string to_string(RefinementMethod method) {
-  switch (method) {
-    case RefinementMethod::None:
-      return "none";
-    case RefinementMethod::NelderMead:
-      return "nelder-mead";
-    case RefinementMethod::Bobyqa:
-      return "bobyqa";
-    case RefinementMethod::Subplex:
-      return "sbplx";
-  }
-  return "?";
-}
+std::string to_string(RefinementMethod method) { return std::string(kRefinementMethods.name(method)); }
 
 void validate_refinement(const RefinementOptions& options, const PricingRule& start) {
   if (options.max_evaluations < 1)

@@ -17,10 +17,16 @@
 #include <vector>
 
 #include "smg/model/pricing_rule.hpp"
+#include "smg/util/enum_table.hpp"
 
 namespace smg {
 
 enum class RefinementMethod { None, NelderMead, Bobyqa, Subplex };
+/// NLopt's LN_NELDERMEAD, LN_BOBYQA and LN_SBPLX, by the names users give.
+inline constexpr EnumTable<RefinementMethod, 4> kRefinementMethods{{{{RefinementMethod::None, "none"},
+                                                                     {RefinementMethod::NelderMead, "nelder-mead"},
+                                                                     {RefinementMethod::Bobyqa, "bobyqa"},
+                                                                     {RefinementMethod::Subplex, "sbplx"}}}};
 
 /// "none", "nelder-mead", "bobyqa", "sbplx"; throws SettingsError naming `field` otherwise.
 RefinementMethod parse_refinement_method(const std::string& name, const std::string& field = "refine");

@@ -1,0 +1,22 @@
+#pragma once
+// Usage errors as smg says them (docs/exit-codes.md, exit 2): "smg: error: " and the problem,
+// with "did you mean …?" for a misspelt command or flag (within two edits), then where the
+// usage is ("Run 'smg solve --help' for the flags.").
+
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace smg::cli {
+
+/// The message of a usage error CLI11 raised while parsing `args` (argv without the program).
+std::string usage_error_message(const CLI::App& app, const CLI::ParseError& error,
+                                const std::vector<std::string>& args);
+
+/// Refuses an empty value given to a flag of the chosen command (`--out ""`, `--alpha "$UNSET"`):
+/// throws CLI::ValidationError naming the flag. Install as the main app's parse-complete callback,
+/// which runs before any command does.
+void refuse_empty_values(const CLI::App& app);
+
+}  // namespace smg::cli
