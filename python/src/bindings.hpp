@@ -8,12 +8,15 @@
 
 #include <cstddef>
 #include <memory>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "settings.hpp"
 #include "smg/app/learn.hpp"
 #include "smg/app/price.hpp"
 #include "smg/app/solve.hpp"
+#include "smg/leader/indicators.hpp"
 #include "smg/model/scenario.hpp"
 #include "smg/storage_game/evaluation.hpp"
 #include "smg/storage_game/nash_conv.hpp"
@@ -97,6 +100,15 @@ SettingsFields<S> lower_level_fields() {
 
 /// smg.learn's keywords (app::LearnSettings); smg.price nests them (its `learn`).
 const SettingsFields<app::LearnSettings>& learn_fields();
+
+/// The demand-response indicators (indicators_binding.cpp): indicators.json's entry of one
+/// tariff as a dict, plus its load curves as arrays.
+py::dict indicators_dict(const std::string& tariff, const std::string& label, const DemandResponseIndicators& r);
+py::dict solution_indicators(const Solution& s, const std::string& tariff, std::optional<std::string> label);
+py::dict evaluation_indicators(const Evaluation& e, const std::string& tariff, const std::string& label);
+/// The flat-tariff baseline of a G2 equilibrium: the flat price (given, the scenario's
+/// [baseline] flat_price, else revenue-neutral), its indicators, the users' demands and values.
+py::dict flat_baseline(const Solution& s, std::optional<double> price);
 
 void bind_errors(py::module_& m);
 void bind_progress(py::module_& m);

@@ -156,6 +156,15 @@ void bind_demand_game(py::module_& m) {
           py::arg("dir"),
           "Writes the files of `smg solve --out DIR`: summary.json, stages.csv, demands.csv, demands.npy, "
           "fip_trace.csv (docs/output-format.md), each atomically.")
+      .def("indicators", &solution_indicators, py::kw_only(), py::arg("tariff") = "rtp", py::arg("label") = py::none(),
+           "The demand-response indicators of this equilibrium (docs/output-format.md, indicators.json; "
+           "peak_stage 1-based): peak_demand, peak_to_average, energy, revenue, leader_payoff, users_value, "
+           "surplus_renewable, controllable_energy, ..., and the load curves expected_demand, expected_price, "
+           "expected_renewable (arrays over t). `tariff` and `label` name it as the report does.")
+      .def("flat_baseline", &flat_baseline, py::kw_only(), py::arg("price") = py::none(),
+           "The flat-tariff baseline of these users (leader/flat_tariff.hpp): every unit at one price, given, "
+           "else the scenario's [baseline] flat_price, else the revenue-neutral one of this equilibrium. A dict: "
+           "flat_price {value, rule}, indicators (as indicators()), demands and values per user.")
       .def("brief_report", [](py::handle self) { return data(self).brief_report(); })
       .def("__repr__", [](py::handle self) { return "<smg.Solution " + data(self).brief_report() + ">"; });
 

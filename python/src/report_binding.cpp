@@ -92,10 +92,28 @@ void bind_report(py::module_& m) {
           "pricing_without_storage",
           [](const Report& r) -> py::object {
             if (!r.data->pricing_without_storage) return py::none();
-            return py::cast(Pricing{r.scenario, std::shared_ptr<const app::PriceResult>(
-                                                    r.data, &*r.data->pricing_without_storage)});
+            return py::cast(Pricing{
+                r.scenario, std::shared_ptr<const app::PriceResult>(r.data, &*r.data->pricing_without_storage)});
           },
           "the same grid for the users without batteries (smg.price(..., without_storage=True)), or None")
+      .def_property_readonly(
+          "indicators",
+          [](const Report& r) {
+            py::list out;
+            for (const app::TariffIndicators& t : r.data->indicators)
+              out.append(indicators_dict(t.tariff, t.label, t.indicators));
+            return out;
+          },
+          "the demand-response indicators of every tariff solved, as demand_response/indicators.json's `tariffs`")
+      .def_property_readonly(
+          "flat_price",
+          [](const Report& r) -> py::object {
+            const auto& d = r.data->demand_response;
+            if (!d) return py::none();
+            return py::dict(py::arg("value") = d->flat_price,
+                            py::arg("rule") = d->flat_price_given ? "scenario" : "revenue-neutral");
+          },
+          "indicators.json's flat_price (value, rule), or None")
       .def_property_readonly("learning", [](const Report& r) -> py::object {
         if (!r.data->learning) return py::none();
         return py::cast(Learning{r.scenario, std::shared_ptr<const app::LearnResult>(r.data, &*r.data->learning)});
@@ -103,7 +121,8 @@ void bind_report(py::module_& m) {
 
   static const std::string run_doc = fmt::format(
       "run_report(scenario, *, progress=None, {})\n\nRuns the jobs plan_report names, as `smg report` does, → "
-      "smg.ReportResults (equilibrium, fip, pricing, pricing_without_storage, learning; None where not run). Save each with its save(dir).",
+      "smg.ReportResults (equilibrium, fip, pricing, pricing_without_storage, learning; None where not run). Save each "
+      "with its save(dir).",
       report_fields().signature());
   {
     py::options options;  // the docstring's first line is the signature with the settings

@@ -40,6 +40,20 @@ void bind_scenario(py::module_& m) {
                                     "smg.parse_scenario or Scenario.from_dict.")
       .def_readonly("name", &S::name)
       .def_readonly("source", &S::source, "where it was read from, as messages name it")
+      .def_readonly("source_sha256", &S::source_sha256, "SHA-256 (hex) of the TOML text it was read from")
+      .def_property_readonly(
+          "units",
+          [](const S& s) {
+            return py::dict(py::arg("energy") = s.units.energy, py::arg("money") = s.units.money,
+                            py::arg("stage_length") = s.units.stage_length);
+          },
+          "[units]: energy, money, stage_length (\"\" where not given)")
+      .def_property_readonly(
+          "baseline_flat_price",
+          [](const S& s) -> py::object {
+            return s.baseline_flat_price ? py::cast(*s.baseline_flat_price) : py::none();
+          },
+          "[baseline] flat_price, or None (the revenue-neutral flat price)")
       .def_property_readonly("users", &S::users_count, "n, the number of users")
       .def_property_readonly(
           "stages", [](const S& s) { return s.chain.stages(); }, "T")

@@ -272,6 +272,11 @@ void bind_storage_game(py::module_& m) {
           },
           "NashConv summed over users and per user, its best-response class (method), whether it is a certificate, "
           "V_i and V_i(BR_i) per class; or None")
+      .def("indicators", &evaluation_indicators, py::kw_only(), py::arg("tariff") = "learned",
+           py::arg("label") = "the storage game's policy",
+           "The demand-response indicators of this policy (indicators.json's entry, as Solution.indicators(); "
+           "revenue, surplus and controllable energy as evaluated, demand_spread and the Monte Carlo standard "
+           "errors with them).")
       .def("__repr__", [eval](py::handle self) {
         const ProfileEvaluation& e = eval(self);
         return fmt::format("<smg.Evaluation {} ({}), {} classes{}>", to_string(e.method),
