@@ -30,8 +30,6 @@ from ._smg import (
     evaluate,
     learn,
     load_policy,
-    load_scenario,
-    parse_scenario,
     plan_report,
     price,
     run_report,
@@ -39,11 +37,17 @@ from ._smg import (
     version_string,
 )
 from ._chain import estimate_chain
+from ._labelled import attach as _attach_labelled
+from ._labelled import compare
+from ._scenario import attach as _attach_scenario
+from ._scenario import load_scenario, parse_scenario
 from ._frames import attach as _attach_frames
 from ._toml import scenario_from_dict as _scenario_from_dict
 
 Scenario.from_dict = staticmethod(_scenario_from_dict)
 _attach_frames()
+_attach_scenario()
+_attach_labelled()
 for _type in (ChainEstimate, Error, Evaluation, InternalError, LearnResult, Policy, PriceResult, ProgressEvent,
               ReportResults, Scenario, SettingsError, Solution):
     _type.__module__ = __name__  # smg.Solution, not smg._smg.Solution
@@ -51,7 +55,7 @@ del _type
 
 __all__ = [
     "ChainEstimate", "Error", "Evaluation", "InternalError", "LearnResult", "Policy", "PriceResult",
-    "ProgressEvent", "ReportResults", "Scenario", "SettingsError", "Solution", "estimate_chain", "evaluate",
+    "ProgressEvent", "ReportResults", "Scenario", "SettingsError", "Solution", "compare", "estimate_chain", "evaluate",
     "learn", "load_policy", "load_scenario", "parse_scenario", "plan_report", "price", "run_report", "solve",
     "version_string",
 ]

@@ -96,6 +96,7 @@ def scenario_from_dict(data=None, /, **tables):
     except _Unwritable as e:
         raise TypeError(str(e)) from None
     try:
-        return _smg.parse_scenario(text, SOURCE)
+        from ._scenario import _remember
+        return _remember(_smg.parse_scenario(text, SOURCE), text, SOURCE)
     except _smg.Error as e:
         raise _smg.Error(_LINE.sub(SOURCE + ": ", str(e))) from None

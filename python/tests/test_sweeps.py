@@ -1,0 +1,73 @@
+"""Scenarios as data for sweeps: they pickle (multiprocessing, concurrent.futures) into the same
+model, to_dict round-trips through from_dict, and the what-if copies change only what they say."""
+
+import concurrent.futures
+import multiprocessing
+import pickle
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, SCENARIOS
+
+import smg
+
+MODEL = ("name", "users", "stages", "levels", "omega", "forecast", "initial", "pricing", "leader", "grid", "solver",
+         "units", "baseline_flat_price", "has_storage")
+ARRAYS = ("energy", "probability", "transition", "theta", "dmin", "dmax", "bmax", "cmax", "initial_storage")
+
+
+def same_model(a, b):
+    for name in MODEL:
+        assert getattr(a, name) == getattr(b, name), name
+    for name in ARRAYS:
+        x, y = getattr(a, name), getattr(b, name)
+        assert x.dtype == y.dtype and np.array_equal(x, y), name
+
+
+@pytest.mark.parametrize("path", [p for p in SCENARIOS if "1m" not in p.name], ids=lambda p: p.stem)
+def test_a_scenario_pickles_and_round_trips_through_a_dict(path):
+    scenario = smg.load_scenario(path)
+    back = pickle.loads(pickle.dumps(scenario))
+    same_model(back, scenario)
+    assert back.source == scenario.source and back.source_sha256 == scenario.source_sha256
+    same_model(smg.Scenario.from_dict(scenario.to_dict()), scenario)
+
+
+def test_with_pricing_survives_pickle_and_to_dict():
+    scenario = smg.load_scenario(ROOT / "scenarios" / "example2_50_users.toml").with_pricing(alpha=20.5, gamma2=2)
+    same_model(pickle.loads(pickle.dumps(scenario)), scenario)
+    assert scenario.to_dict()["pricing"]["alpha"] == 20.5
+    same_model(smg.Scenario.from_dict(scenario.to_dict()), scenario)
+
+
+def solve_gap_and_payoff(scenario):
+    solution = smg.solve(scenario)
+    return scenario.pricing["alpha"], solution.leader_payoff
+
+
+def test_a_sweep_runs_in_worker_processes_with_the_numbers_of_this_one():
+    base = smg.load_scenario(ROOT / "scenarios" / "example2_50_users.toml")
+    sweep = [base.with_pricing(alpha=a) for a in (19.0, 20.0, 21.0)]
+    here = [solve_gap_and_payoff(s) for s in sweep]
+    with concurrent.futures.ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as pool:
+        assert list(pool.map(solve_gap_and_payoff, sweep)) == here
+    with multiprocessing.get_context("fork").Pool(2) as pool:
+        assert pool.map(solve_gap_and_payoff, sweep) == here
+
+
+def test_what_ifs_change_one_group():
+    storage = smg.load_scenario(ROOT / "scenarios" / "example3_3_users.toml")
+    bigger = storage.with_battery(bmax=int(storage.bmax.max()) + 2)
+    assert (bigger.bmax == storage.bmax.max() + 2).all() and np.array_equal(bigger.theta, storage.theta)
+    assert np.array_equal(bigger.dmax, storage.dmax)
+    none = storage.with_battery(bmax=0, cmax=int(storage.dmax.max()), initial_storage=0)
+    assert not none.has_storage
+    example2 = smg.load_scenario(ROOT / "scenarios" / "example2_50_users.toml")
+    fewer = example2.with_population(theta=example2.theta[:10])
+    assert fewer.users == 10 and np.array_equal(fewer.theta, example2.theta[:10])
+    assert fewer.pricing == example2.pricing
+    with pytest.raises(IndexError, match="group=3"):
+        example2.with_battery(3, bmax=1)
+    with pytest.raises(smg.Error, match="users"):
+        example2.with_population(dmax=-1)
