@@ -15,8 +15,9 @@ target_link_libraries(smg_python PRIVATE smg_core)
 # The library is linked in statically; export only the module's init function.
 target_link_options(smg_python PRIVATE -Wl,--exclude-libs,ALL)
 
-# The package's Python files, copied beside the module at every build that changed them.
-file(GLOB SMG_PYTHON_FILES CONFIGURE_DEPENDS RELATIVE ${CMAKE_SOURCE_DIR}/python/smg ${CMAKE_SOURCE_DIR}/python/smg/*.py)
+# The package's Python files, its type stubs and py.typed, copied beside the module at every build that changed them.
+file(GLOB SMG_PYTHON_FILES CONFIGURE_DEPENDS RELATIVE ${CMAKE_SOURCE_DIR}/python/smg ${CMAKE_SOURCE_DIR}/python/smg/*.py
+     ${CMAKE_SOURCE_DIR}/python/smg/*.pyi ${CMAKE_SOURCE_DIR}/python/smg/py.typed)
 set(SMG_PYTHON_COPIES)
 foreach(f IN LISTS SMG_PYTHON_FILES)
   add_custom_command(OUTPUT ${SMG_PYTHON_PACKAGE_DIR}/${f}
@@ -44,5 +45,5 @@ print(path)
       "Directory under the install prefix for the Python package smg")
 endif()
 install(TARGETS smg_python LIBRARY DESTINATION ${SMG_PYTHON_INSTALL_DIR}/smg)
-install(DIRECTORY python/smg/ DESTINATION ${SMG_PYTHON_INSTALL_DIR}/smg FILES_MATCHING PATTERN "*.py"
+install(DIRECTORY python/smg/ DESTINATION ${SMG_PYTHON_INSTALL_DIR}/smg FILES_MATCHING PATTERN "*.py" PATTERN "*.pyi" PATTERN "py.typed"
         PATTERN "__pycache__" EXCLUDE)
