@@ -47,7 +47,12 @@ py::object fip_trace(py::object self) {
   py::dict d;
   d["iterations"] = f.iterations;
   d["converged"] = f.converged;
-  d["updated_user"] = view(self, f.updated_user);
+  // 1-based as fip_trace.csv, 0 on the converged iteration (the library's is 0-based, −1 there).
+  py::array_t<std::int64_t> updated(static_cast<py::ssize_t>(f.updated_user.size()));
+  std::int64_t* u = updated.mutable_data();
+  for (std::size_t k = 0; k < f.updated_user.size(); ++k) u[k] = f.updated_user[k] < 0 ? 0 : f.updated_user[k] + 1;
+  d["updated_user"] = updated;
+  d["final_max_delta_v"] = f.max_delta_v.empty() ? 0.0 : f.max_delta_v.back();
   d["max_delta_v"] = view(self, f.max_delta_v);
   d["expected_potential"] = view(self, f.expected_potential);
   d["potential_sum"] = view(self, f.potential_sum);
@@ -144,8 +149,9 @@ void bind_demand_game(py::module_& m) {
       .def_property_readonly("stage_ne_gap",
                              [](py::handle self) { return per_stage(data(self), &StageOutcome::ne_gap); })
       .def_property_readonly("fip", &fip_trace,
-                             "FIP's trace (dict of arrays; updated_user 0-based, −1 on the converged iteration), or "
-                             "None")
+                             "FIP's trace, or None: iterations, converged, final_max_delta_v (summary.json's fip) and "
+                             "arrays per iteration as fip_trace.csv: updated_user (1-based, 0 on the converged "
+                             "iteration), max_delta_v, expected_potential, potential_sum, delta_v (iterations, users)")
       .def(
           "save",
           [](const Solution& s, const std::filesystem::path& dir) {

@@ -10,7 +10,11 @@
 # JSON (version without the git revision, scenario file and SHA-256, units, options), `level`
 # beside `omega` in stages (JSON, stages.csv, the table), `on_grid_edge` in price's best point,
 # demands.csv in long format with users.csv, theta.npy and values.npy beside it; checked first
-# by diffing the old outputs against the new ones with exactly these changes undone.
+# by diffing the old outputs against the new ones with exactly these changes undone; and CSV files
+# that pandas reads without surprises (issue 24): real numbers of stages.csv and demands.csv's omega
+# with a decimal point ("20.0"), fip_trace.csv's updated_user 0 (not empty) on the converged
+# iteration (stages.csv, demands.csv, fip_trace.csv of every entry that has them), checked by
+# reading old and new cell by cell: the same numbers, only these spellings changed.
 # Regenerate only for an intended change of the outputs, from a build of
 # main from before that change:
 #   tests/reference/make_bundled_outputs.sh path/to/old/smg > tests/reference/bundled_outputs.sha256

@@ -15,12 +15,14 @@
 namespace smg {
 namespace {
 
-std::string opt(const std::optional<double>& v) { return v ? fmt::format("{}", *v) : std::string(); }
+// Real numbers always with a decimal point ("20.0", "1.e+20"; shortest round trip), so that a
+// reader such as pandas sees a float column even where every value is whole.
+std::string opt(const std::optional<double>& v) { return v ? fmt::format("{:#}", *v) : std::string(); }
 
 void write_stages_csv(std::ostream& out, const DemandGameSolution& s) {
   fmt::print(out, "t,level,omega,e,probability,total_demand,price,controllable,potential,ne_gap\n");
   for (const StageOutcome& o : s.outcomes)
-    fmt::print(out, "{},{},{},{},{},{},{},{},{},{}\n", o.t + 1, o.level + 1, o.omega, o.e, o.probability,
+    fmt::print(out, "{},{},{:#},{:#},{:#},{:#},{:#},{:#},{},{}\n", o.t + 1, o.level + 1, o.omega, o.e, o.probability,
                o.total_demand, o.price, o.controllable, opt(o.potential), opt(o.ne_gap));
 }
 
@@ -32,7 +34,7 @@ void write_demands_csv(std::ostream& out, const DemandGameSolution& s) {
     line.clear();
     for (int k = 0; k < static_cast<int>(s.outcomes.size()); ++k) {
       const StageOutcome& o = s.outcomes[static_cast<std::size_t>(k)];
-      fmt::format_to(std::back_inserter(line), "{},{},{},{},{}\n", i + 1, o.t + 1, o.level + 1, o.omega,
+      fmt::format_to(std::back_inserter(line), "{},{},{},{:#},{}\n", i + 1, o.t + 1, o.level + 1, o.omega,
                      s.demand(k, i));
     }
     out << line;
@@ -104,7 +106,7 @@ void write_demands_npy(std::ostream& out, const DemandGameSolution& s) {
   });
 }
 
-// Iteration, the user who updated (1-based, empty when converged), max ΔV, potentials, ΔV_i.
+// Iteration, the user who updated (1-based, 0 when converged: an integer column), max ΔV, potentials, ΔV_i.
 void write_fip_trace_csv(std::ostream& out, const DemandGameSolution& s) {
   const FipTrace& f = *s.fip;
   const bool per_user = !f.delta_v.empty();
@@ -116,8 +118,8 @@ void write_fip_trace_csv(std::ostream& out, const DemandGameSolution& s) {
   for (std::int64_t k = 0; k < f.iterations; ++k) {
     line.clear();
     const std::int64_t u = f.updated_user[k];
-    fmt::format_to(std::back_inserter(line), "{},{},{},{},{}", k + 1, u < 0 ? std::string() : std::to_string(u + 1),
-                   f.max_delta_v[k], f.expected_potential[k], f.potential_sum[k]);
+    fmt::format_to(std::back_inserter(line), "{},{},{},{},{}", k + 1, u < 0 ? 0 : u + 1, f.max_delta_v[k],
+                   f.expected_potential[k], f.potential_sum[k]);
     if (per_user)
       for (std::size_t i = 0; i < s.users; ++i)
         fmt::format_to(std::back_inserter(line), ",{}", f.delta_v[k * s.users + i]);

@@ -10,12 +10,12 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include "smg/inputs/policy_reader.hpp"
 #include "smg/results/atomic_file.hpp"
 #include "smg/results/json_writer.hpp"
-#include "smg/inputs/policy_reader.hpp"
 #include "smg/results/solution_table.hpp"
-#include "smg/util/error.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {
@@ -416,11 +416,13 @@ void write_learning_files(const std::filesystem::path& target, const Scenario& s
     }
   });
   write_file_atomically(dir / "classes.csv", [&](std::ostream& out) {
-    fmt::print(out, "class,count,first_user,theta,dmin,dmax,bmax,cmax,initial_storage,value\n");
+    // θ stays a number column: empty (NaN) for a class with a utility table, which `utility` names.
+    fmt::print(out, "class,count,first_user,theta,utility,dmin,dmax,bmax,cmax,initial_storage,value\n");
     for (std::size_t i = 0; i < game.classes(); ++i)
-      fmt::print(out, "{},{},{},{},{},{},{},{},{},{}\n", i + 1, game.count(i), game.first_user(i) + 1,
-                 game.linear_utility(i) ? fmt::format("{}", game.theta(i)) : std::string("table"), game.dmin(i),
-                 game.dmax(i), game.bmax(i), game.cmax(i), game.initial_storage(i), final_values.values[i]);
+      fmt::print(out, "{},{},{},{},{},{},{},{},{},{},{}\n", i + 1, game.count(i), game.first_user(i) + 1,
+                 game.linear_utility(i) ? fmt::format("{:#}", game.theta(i)) : std::string(),
+                 game.linear_utility(i) ? "linear" : "table", game.dmin(i), game.dmax(i), game.bmax(i), game.cmax(i),
+                 game.initial_storage(i), final_values.values[i]);
   });
   write_file_atomically(dir / "action_probabilities.csv", [&](std::ostream& out) {
     fmt::print(out, "iteration,class,t,level,omega,b,d,c,probability\n");
