@@ -37,6 +37,7 @@ from ._smg import (
     version_string,
 )
 from ._chain import estimate_chain
+from ._html import attach as _attach_html
 from ._labelled import attach as _attach_labelled
 from ._labelled import compare
 from ._scenario import attach as _attach_scenario
@@ -44,10 +45,15 @@ from ._scenario import load_scenario, parse_scenario
 from ._frames import attach as _attach_frames
 from ._toml import scenario_from_dict as _scenario_from_dict
 
+from ._signatures import with_signature as _with_signature
+
+evaluate, learn, plan_report, price, run_report, solve = map(
+    _with_signature, (evaluate, learn, plan_report, price, run_report, solve))
 Scenario.from_dict = staticmethod(_scenario_from_dict)
 _attach_frames()
 _attach_scenario()
 _attach_labelled()
+_attach_html()
 for _type in (ChainEstimate, Error, Evaluation, InternalError, LearnResult, Policy, PriceResult, ProgressEvent,
               ReportResults, Scenario, SettingsError, Solution):
     _type.__module__ = __name__  # smg.Solution, not smg._smg.Solution
