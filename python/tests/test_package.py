@@ -48,7 +48,7 @@ def test_build_makes_a_wheel_with_the_module_the_python_files_and_the_stubs(tmp_
     (wheel,) = tmp_path.glob("smg-*.whl")
     assert wheel.name.startswith(f"smg-{smg.__version__}-cp{sys.version_info.major}{sys.version_info.minor}-")
     names = set(zipfile.ZipFile(wheel).namelist())
-    assert {"smg/__init__.py", "smg/plots.py", "smg/py.typed"} <= names
+    assert {"smg/__init__.py", "smg/plots.py", "smg/py.typed", "smg/__init__.pyi"} <= names
     assert any(n.startswith("smg/_smg.") and n.endswith(".so") for n in names)
     metadata = zipfile.ZipFile(wheel).read(f"smg-{smg.__version__}.dist-info/METADATA").decode()
     assert "Name: smg" in metadata and "Requires-Dist: numpy" in metadata
