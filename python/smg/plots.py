@@ -14,7 +14,11 @@ not the compiled smg module), one function per figure, each returning a matplotl
     action_probabilities(learn, states=None)  storage_profile(learn)
     value_of_storage(price, compare)
 
-and save(figure, directory, name, formats) to write it as the report does (PNG at 200 dpi,
+Each folder argument may also be a result in memory: an smg.Solution (solve, fip),
+smg.PriceResult (price, compare), smg.LearnResult (learn) or an smg.ReportResults (any of
+them, and demand_response); it is saved with the CLI's writers into a temporary folder and
+drawn from there, so the figure is the one of the files. And
+save(figure, directory, name, formats) to write it as the report does (PNG at 200 dpi,
 SVG, PDF; the same input gives the same bytes). A malformed or missing file raises
 InputError naming the file and what is wrong. Axes and tables name the units of the
 scenario's [units] table, read from the metadata of the folder's JSON result.
@@ -76,6 +80,7 @@ SOURCES_OF = {"stages": ["solve"], "renewables": ["solve"], "demand_response": [
               "leader_payoff": ["price"], "compare_leader_payoff": ["compare_price"], "nashconv": ["learn"],
               "action_probabilities": ["learn"], "storage_profile": ["learn"],
               "value_of_storage": ["price", "compare_price"]}
+SOURCES_ALL = {"solve", "fip", "price", "compare", "learn", "demand_response"}  # the folder parameters
 STORAGE_PROFILE_CLASSES = 6  # classes drawn in the storage-profile figure (the first ones)
 FORMATS = ["png", "svg", "pdf"]
 DPI = 200  # PNG resolution; SVG and PDF are vector
@@ -289,15 +294,51 @@ def _figure(**subplots):
     return fig, fig.subplots(**subplots)
 
 
+# A figure's folder argument may be a result in memory: the part of an smg.ReportResults each
+# folder is (the rest are smg.Solution, smg.PriceResult, smg.LearnResult, saved as they are).
+_REPORT_PART = {"solve": "equilibrium", "fip": "fip", "price": "pricing", "compare": "pricing_without_storage",
+                "learn": "learning"}
+
+
+def _folder(name, value, stack):
+    """`value` as a results folder: a path as it is; a result in memory saved (with the CLI's
+    writers, so the figure is drawn from the same bytes) into a temporary folder."""
+    if value is None or isinstance(value, (str, bytes, os.PathLike)):
+        return value
+    if type(value).__name__ == "ReportResults":
+        if name == "demand_response":
+            save = value.save_demand_response
+        else:
+            part = getattr(value, _REPORT_PART.get(name, ""), None)
+            if part is None:
+                raise ValueError(f"{name}=: this smg.ReportResults has no {_REPORT_PART.get(name, name)} (not run)")
+            return _folder(name, part, stack)
+    else:
+        save = getattr(value, "save", None)
+        if save is None:
+            raise TypeError(f"{name}=: a results folder or an smg result (Solution, PriceResult, LearnResult, "
+                            f"ReportResults), not {type(value).__name__}")
+    directory = stack.enter_context(tempfile.TemporaryDirectory(prefix="smg-plot-"))
+    save(directory)
+    return directory
+
+
 def _style(function):
-    """Draws `function`'s figure under STYLE."""
+    """Draws `function`'s figure under STYLE, from folders or from results in memory."""
+    import contextlib
     import functools
+    import inspect
+    signature = inspect.signature(function)
 
     @functools.wraps(function)
     def drawn(*args, **kwargs):
         import matplotlib
-        with matplotlib.rc_context(STYLE):
-            return function(*args, **kwargs)
+        bound = signature.bind(*args, **kwargs)
+        with contextlib.ExitStack() as stack, matplotlib.rc_context(STYLE):
+            for name in list(bound.arguments):
+                if name in SOURCES_ALL:
+                    bound.arguments[name] = _folder(name, bound.arguments[name], stack)
+            return function(*bound.args, **bound.kwargs)
     return drawn
 
 

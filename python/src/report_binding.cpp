@@ -1,11 +1,14 @@
 // smg.plan_report and smg.run_report (app/report.hpp): which jobs `smg report` runs on a
 // scenario, and their results, computed by the same calls as the commands.
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
 #include "bindings.hpp"
 #include "progress.hpp"
 #include "settings.hpp"
 #include "smg/app/report.hpp"
+#include "smg/results/demand_response_files.hpp"
+#include "smg/results/metadata.hpp"
 
 namespace smg::python {
 namespace {
@@ -114,6 +117,17 @@ void bind_report(py::module_& m) {
                             py::arg("rule") = d->flat_price_given ? "scenario" : "revenue-neutral");
           },
           "indicators.json's flat_price (value, rule), or None")
+      .def(
+          "save_demand_response",
+          [](const Report& r, const std::filesystem::path& dir) {
+            py::gil_scoped_release release;
+            write_demand_response_files(dir, r.data->indicators,
+                                        r.data->demand_response ? &*r.data->demand_response : nullptr,
+                                        metadata_json(*r.scenario, Json::object()));
+          },
+          py::arg("dir"),
+          "Writes the report's demand_response/ files into `dir` (indicators.json, load_curves.csv, "
+          "demand_curve.csv), the numbers of `smg report`; its metadata without the report's options.")
       .def_property_readonly("learning", [](const Report& r) -> py::object {
         if (!r.data->learning) return py::none();
         return py::cast(Learning{r.scenario, std::shared_ptr<const app::LearnResult>(r.data, &*r.data->learning)});
