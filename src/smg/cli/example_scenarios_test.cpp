@@ -132,7 +132,7 @@ TEST(ExampleScenarios, OutDirectoryHoldsTheDocumentedFiles) {
   const std::string demands = testing::read_text(dir / "demands.csv");
   EXPECT_EQ(demands.substr(0, demands.find('\n')), "user,t,level,omega,demand");
   EXPECT_EQ(std::count(demands.begin(), demands.end(), '\n'), 1 + 50 * 21);
-  EXPECT_EQ(demands.substr(demands.find('\n') + 1, 9), "1,1,1,20,");  // user 1, t 1, level 1 (ω = 20)
+  EXPECT_EQ(demands.substr(demands.find('\n') + 1, 11), "1,1,1,20.0,");  // user 1, t 1, level 1 (ω = 20, real)
   const std::string users = testing::read_text(dir / "users.csv");
   EXPECT_EQ(users.substr(0, users.find('\n')), "user,theta,value");
   EXPECT_EQ(std::count(users.begin(), users.end(), '\n'), 51);  // header + 50 users
