@@ -3,6 +3,8 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <algorithm>
+#include <cstring>
 #include <limits>
 
 #include "bindings.hpp"
@@ -61,6 +63,129 @@ py::object fip_trace(py::object self) {
                      : py::object(view(self, f.delta_v.data(),
                                        {static_cast<py::ssize_t>(f.iterations), static_cast<py::ssize_t>(s.users)}));
   return d;
+}
+
+// Pickling (sweeps in worker processes): every field of the solution, its arrays as bytes, and
+// its scenario (which pickles as its TOML text, python/smg/_scenario.py). Restored bit for bit.
+template <class T>
+py::bytes raw(const T* data, std::size_t count) {
+  return py::bytes(reinterpret_cast<const char*>(data), count * sizeof(T));
+}
+
+template <class T>
+std::vector<T> from_raw(const py::bytes& b) {
+  const std::string text = b;
+  std::vector<T> out(text.size() / sizeof(T));
+  std::memcpy(out.data(), text.data(), out.size() * sizeof(T));
+  return out;
+}
+
+py::object maybe(const std::optional<double>& v) { return v ? py::cast(*v) : py::none(); }
+std::optional<double> maybe(const py::handle& v) {
+  return v.is_none() ? std::nullopt : std::optional<double>(v.cast<double>());
+}
+
+py::tuple solution_state(const Solution& sol) {
+  const DemandGameSolution& s = *sol.data;
+  py::list outcomes;
+  for (const StageOutcome& o : s.outcomes)
+    outcomes.append(py::make_tuple(o.t, o.level, o.omega, o.e, o.probability, o.a, o.b, o.total_demand, o.price,
+                                   o.controllable, maybe(o.potential), maybe(o.ne_gap)));
+  const std::size_t width = s.demands.empty() ? 1 : s.demands.bytes_per_demand();
+  const py::bytes demands =
+      s.demands.visit([&](const auto* p) { return raw(p, s.demands.stage_games() * s.demands.users()); });
+  py::object fip = py::none();
+  if (s.fip) {
+    const FipTrace& f = *s.fip;
+    fip = py::make_tuple(f.iterations, f.converged, raw(f.updated_user.data(), f.updated_user.size()),
+                         raw(f.max_delta_v.data(), f.max_delta_v.size()), raw(f.delta_v.data(), f.delta_v.size()),
+                         raw(f.expected_potential.data(), f.expected_potential.size()),
+                         raw(f.potential_sum.data(), f.potential_sum.size()));
+  }
+  py::object storage = py::none();
+  if (s.storage_nashconv)
+    storage = py::make_tuple(s.storage_nashconv->sum_over_users, s.storage_nashconv->mean_per_user,
+                             s.storage_nashconv->method);
+  const DemandGameOptions& o = sol.options;
+  return py::make_tuple(1, py::cast(sol.scenario),
+                        py::make_tuple(static_cast<int>(o.solver), o.profiles, o.fip.seed, o.fip.tolerance,
+                                       o.fip.max_iterations, o.fip.record_delta_v),
+                        py::make_tuple(s.pricing.alpha, s.pricing.beta, s.pricing.gamma1, s.pricing.gamma2), s.solver,
+                        s.selection, s.users, s.stages, s.levels, outcomes,
+                        py::make_tuple(width, s.demands.stage_games(), s.demands.users(), demands),
+                        raw(s.values.data(), s.values.size()), maybe(s.ne_gap), maybe(s.expected_potential),
+                        maybe(s.leader_payoff), fip, storage, s.seconds);
+}
+
+Solution solution_from_state(const py::tuple& t) {
+  if (t.size() != 18 || t[0].cast<int>() != 1) throw py::value_error("not a pickled smg.Solution of this version");
+  auto d = std::make_shared<DemandGameSolution>();
+  DemandGameOptions options;
+  const py::tuple o = t[2];
+  options.solver = static_cast<DemandSolverKind>(o[0].cast<int>());
+  options.profiles = o[1].cast<bool>();
+  options.fip.seed = o[2].cast<std::uint64_t>();
+  options.fip.tolerance = o[3].cast<double>();
+  options.fip.max_iterations = o[4].cast<std::int64_t>();
+  options.fip.record_delta_v = o[5].cast<bool>();
+  const py::tuple p = t[3];
+  d->pricing = {p[0].cast<double>(), p[1].cast<double>(), p[2].cast<double>(), p[3].cast<double>()};
+  d->solver = t[4].cast<std::string>();
+  d->selection = t[5].cast<std::string>();
+  d->users = t[6].cast<std::size_t>();
+  d->stages = t[7].cast<int>();
+  d->levels = t[8].cast<int>();
+  for (const py::handle h : t[9].cast<py::list>()) {
+    const py::tuple x = h.cast<py::tuple>();
+    StageOutcome out;
+    out.t = x[0].cast<int>();
+    out.level = x[1].cast<int>();
+    out.omega = x[2].cast<double>();
+    out.e = x[3].cast<double>();
+    out.probability = x[4].cast<double>();
+    out.a = x[5].cast<double>();
+    out.b = x[6].cast<double>();
+    out.total_demand = x[7].cast<double>();
+    out.price = x[8].cast<double>();
+    out.controllable = x[9].cast<double>();
+    out.potential = maybe(x[10]);
+    out.ne_gap = maybe(x[11]);
+    d->outcomes.push_back(out);
+  }
+  const py::tuple dm = t[10];
+  const auto width = dm[0].cast<std::size_t>();
+  const auto games = dm[1].cast<std::size_t>(), users = dm[2].cast<std::size_t>();
+  if (games * users > 0) {
+    const std::int32_t max = width == 1 ? 255 : width == 2 ? 65535 : std::numeric_limits<std::int32_t>::max();
+    d->demands = DemandProfile(games, users, max);
+    const std::string bytes = dm[3].cast<py::bytes>();
+    d->demands.visit([&](auto* q) { std::memcpy(q, bytes.data(), std::min(bytes.size(), games * users * width)); });
+  }
+  const std::vector<double> values = from_raw<double>(t[11].cast<py::bytes>());
+  d->values = LargeBuffer<double>(values.size());
+  std::copy(values.begin(), values.end(), d->values.data());
+  d->ne_gap = maybe(t[12]);
+  d->expected_potential = maybe(t[13]);
+  d->leader_payoff = maybe(t[14]);
+  if (!t[15].is_none()) {
+    const py::tuple f = t[15];
+    FipTrace trace;
+    trace.iterations = f[0].cast<std::int64_t>();
+    trace.converged = f[1].cast<bool>();
+    trace.updated_user = from_raw<std::int64_t>(f[2].cast<py::bytes>());
+    trace.max_delta_v = from_raw<double>(f[3].cast<py::bytes>());
+    trace.delta_v = from_raw<double>(f[4].cast<py::bytes>());
+    trace.expected_potential = from_raw<double>(f[5].cast<py::bytes>());
+    trace.potential_sum = from_raw<double>(f[6].cast<py::bytes>());
+    d->fip = std::move(trace);
+  }
+  if (!t[16].is_none()) {
+    const py::tuple c = t[16];
+    d->storage_nashconv =
+        DemandGameSolution::StorageCertificate{c[0].cast<double>(), c[1].cast<double>(), c[2].cast<std::string>()};
+  }
+  d->seconds = t[17].cast<double>();
+  return Solution{t[1].cast<std::shared_ptr<const Scenario>>(), std::move(d), options};
 }
 
 }  // namespace
@@ -171,6 +296,7 @@ void bind_demand_game(py::module_& m) {
            "The flat-tariff baseline of these users (leader/flat_tariff.hpp): every unit at one price, given, "
            "else the scenario's [baseline] flat_price, else the revenue-neutral one of this equilibrium. A dict: "
            "flat_price {value, rule}, indicators (as indicators()), demands and values per user.")
+      .def(py::pickle(&solution_state, &solution_from_state))
       .def("brief_report", [](py::handle self) { return data(self).brief_report(); })
       .def("__repr__", [](py::handle self) { return "<smg.Solution " + data(self).brief_report() + ">"; });
 

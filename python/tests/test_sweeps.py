@@ -71,3 +71,38 @@ def test_what_ifs_change_one_group():
         example2.with_battery(3, bmax=1)
     with pytest.raises(smg.Error, match="users"):
         example2.with_population(dmax=-1)
+
+
+def solve_it(scenario):
+    return smg.solve(scenario, solver="fip")
+
+
+def files(directory):
+    return {p.name: p.read_bytes() for p in sorted(directory.iterdir())}
+
+
+@pytest.mark.parametrize("solver", ["potential", "fip"])
+def test_a_solution_pickles_into_the_same_result(solver, tmp_path):
+    scenario = smg.load_scenario(ROOT / "scenarios" / "example2_50_users.toml")
+    for solution in (smg.solve(scenario, solver=solver), smg.price(scenario).equilibrium):
+        back = pickle.loads(pickle.dumps(solution))
+        out = tmp_path / f"{solver}-{id(back)}"
+        solution.save(out / "a")
+        back.save(out / "b")
+        assert files(out / "a") == files(out / "b")  # every file, byte for byte
+        assert back.demands.dtype == solution.demands.dtype and np.array_equal(back.demands, solution.demands)
+        assert back.indicators().keys() == solution.indicators().keys()
+        assert all(np.array_equal(back.indicators()[k], v) if isinstance(v, np.ndarray) else back.indicators()[k] == v
+                   for k, v in solution.indicators().items())
+        assert back.scenario.source_sha256 == scenario.source_sha256
+
+
+def test_solutions_come_back_from_worker_processes():
+    base = smg.load_scenario(ROOT / "scenarios" / "example2_50_users.toml")
+    sweep = [base.with_pricing(alpha=a) for a in (19.0, 21.0)]
+    with concurrent.futures.ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as pool:
+        solutions = list(pool.map(solve_it, sweep))
+    for scenario, solution in zip(sweep, solutions):
+        here = solve_it(scenario)
+        assert np.array_equal(solution.demands, here.demands) and solution.fip["iterations"] == here.fip["iterations"]
+        assert solution.leader_payoff == here.leader_payoff
