@@ -1,11 +1,14 @@
 // smg.plan_report and smg.run_report (app/report.hpp): which jobs `smg report` runs on a
 // scenario, and their results, computed by the same calls as the commands.
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
 #include "bindings.hpp"
 #include "progress.hpp"
 #include "settings.hpp"
 #include "smg/app/report.hpp"
+#include "smg/results/demand_response_files.hpp"
+#include "smg/results/metadata.hpp"
 
 namespace smg::python {
 namespace {
@@ -94,6 +97,35 @@ void bind_report(py::module_& m) {
                 r.scenario, std::shared_ptr<const app::PriceResult>(r.data, &*r.data->pricing_without_storage)});
           },
           "the same grid for the users without batteries (smg.price(..., without_storage=True)), or None")
+      .def_property_readonly(
+          "indicators",
+          [](const Report& r) {
+            py::list out;
+            for (const app::TariffIndicators& t : r.data->indicators)
+              out.append(indicators_dict(t.tariff, t.label, t.indicators));
+            return out;
+          },
+          "the demand-response indicators of every tariff solved, as demand_response/indicators.json's `tariffs`")
+      .def_property_readonly(
+          "flat_price",
+          [](const Report& r) -> py::object {
+            const auto& d = r.data->demand_response;
+            if (!d) return py::none();
+            return py::dict(py::arg("value") = d->flat_price,
+                            py::arg("rule") = d->flat_price_given ? "scenario" : "revenue-neutral");
+          },
+          "indicators.json's flat_price (value, rule), or None")
+      .def(
+          "save_demand_response",
+          [](const Report& r, const std::filesystem::path& dir) {
+            py::gil_scoped_release release;
+            write_demand_response_files(dir, r.data->indicators,
+                                        r.data->demand_response ? &*r.data->demand_response : nullptr,
+                                        metadata_json(*r.scenario, Json::object()));
+          },
+          py::arg("dir"),
+          "Writes the report's demand_response/ files into `dir` (indicators.json, load_curves.csv, "
+          "demand_curve.csv), the numbers of `smg report`; its metadata without the report's options.")
       .def_property_readonly("learning", [](const Report& r) -> py::object {
         if (!r.data->learning) return py::none();
         return py::cast(Learning{r.scenario, std::shared_ptr<const app::LearnResult>(r.data, &*r.data->learning)});
