@@ -30,6 +30,22 @@ OptionTable<Toy> toy_table() {
   return t;
 }
 
+Toy with_count(std::int64_t v) {
+  Toy s;
+  s.count = v;
+  return s;
+}
+Toy with_rate(double v) {
+  Toy s;
+  s.rate = v;
+  return s;
+}
+Toy with_mode(std::string v) {
+  Toy s;
+  s.mode = std::move(v);
+  return s;
+}
+
 std::string refusal(const OptionTable<Toy>& t, const Toy& s) {
   try {
     t.validate(s);
@@ -42,12 +58,12 @@ std::string refusal(const OptionTable<Toy>& t, const Toy& s) {
 TEST(OptionTable, ChecksBoundsSpecialValuesAndChoicesWithTheirMessages) {
   const OptionTable<Toy> t = toy_table();
   EXPECT_EQ(refusal(t, Toy{}), "");
-  EXPECT_EQ(refusal(t, Toy{.count = -1}), "");
-  EXPECT_EQ(refusal(t, Toy{.count = 0}), "count: value 0 is not allowed, must be ≥ 1 (that many) or -1 (automatic)");
-  EXPECT_EQ(refusal(t, Toy{.rate = 0}), "rate: value 0 is not allowed, must be in (0, 1]; a probability");
-  EXPECT_EQ(refusal(t, Toy{.rate = 1}), "");
-  EXPECT_EQ(refusal(t, Toy{.rate = std::nan("")}), "rate: value nan is not allowed, must be in (0, 1]; a probability");
-  EXPECT_EQ(refusal(t, Toy{.mode = "slow"}), "mode: \"slow\" is not known, must be fast or exact");
+  EXPECT_EQ(refusal(t, with_count(-1)), "");
+  EXPECT_EQ(refusal(t, with_count(0)), "count: value 0 is not allowed, must be ≥ 1 (that many) or -1 (automatic)");
+  EXPECT_EQ(refusal(t, with_rate(0)), "rate: value 0 is not allowed, must be in (0, 1]; a probability");
+  EXPECT_EQ(refusal(t, with_rate(1)), "");
+  EXPECT_EQ(refusal(t, with_rate(std::nan(""))), "rate: value nan is not allowed, must be in (0, 1]; a probability");
+  EXPECT_EQ(refusal(t, with_mode("slow")), "mode: \"slow\" is not known, must be fast or exact");
 }
 
 TEST(OptionTable, DefaultsComeFromTheSettingsStruct) {

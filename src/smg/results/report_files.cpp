@@ -14,10 +14,10 @@
 #include "smg/results/report_html.hpp"
 #include "smg/results/solution_files.hpp"
 #include "smg/results/storage_files.hpp"
-#include "smg/util/error.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
 #include "smg/storage_game/storage_profile.hpp"
 #include "smg/storage_game/tracked_users.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {
@@ -78,78 +78,81 @@ std::size_t surplus_stage_games(const std::vector<StageOutcome>& outcomes) {
   }));
 }
 
-}  // namespace
+/// What the report shows, taken apart once: each job's result, or nullptr where it was not run.
+struct ReportParts {
+  const DemandGameSolution* equilibrium = nullptr;
+  const DemandGameSolution* fip = nullptr;
+  /// The pricing grid: against G2 (`pricing`) or the storage game (`storage_pricing`, and the
+  /// same users without batteries, `without_storage`); `priced` is either of the first two.
+  const app::PriceResult* priced = nullptr;
+  const PricingSearchResult* pricing = nullptr;
+  const app::PriceResult* storage_pricing = nullptr;
+  const app::PriceResult* without_storage = nullptr;
+  const app::LearnResult* learned = nullptr;
+  const FictitiousPlayResult* learning = nullptr;
+  const app::DemandResponse* response = nullptr;
+};
 
-std::size_t write_report(const ReportOutput& output, const Scenario& scenario, const app::ReportResults& results) {
-  const app::ReportPlan& plan = results.plan;
-  auto step = [&](const std::string& what) {
-    if (output.step) output.step(what);
-  };
-  // The whole report directory is written aside and replaces an earlier one at the very
-  // end, or not at all (then the earlier report stays as it was).
-  OutputDirectory staged(output.dir);
-  const fs::path& dir = staged.path();
-  std::error_code ec;
+ReportParts report_parts(const app::ReportResults& results) {
+  ReportParts p;
+  p.equilibrium = results.equilibrium ? &results.equilibrium->solution : nullptr;
+  p.fip = results.fip ? &results.fip->solution : nullptr;
+  p.priced = results.pricing ? &*results.pricing : nullptr;
+  p.pricing = p.priced && !p.priced->storage_game() ? &p.priced->search : nullptr;
+  p.storage_pricing = p.priced && p.priced->storage_game() ? p.priced : nullptr;
+  p.without_storage = results.pricing_without_storage ? &*results.pricing_without_storage : nullptr;
+  p.learned = results.learning ? &*results.learning : nullptr;
+  p.learning = p.learned ? &p.learned->learning : nullptr;
+  p.response = results.demand_response ? &*results.demand_response : nullptr;
+  return p;
+}
 
-  const DemandGameSolution* equilibrium = results.equilibrium ? &results.equilibrium->solution : nullptr;
-  const DemandGameSolution* fip = results.fip ? &results.fip->solution : nullptr;
-  // The pricing grid: against G2 (`pricing`) or the storage game (`storage_pricing`, and the
-  // same users without batteries, `without_storage`).
-  const app::PriceResult* priced = results.pricing ? &*results.pricing : nullptr;
-  const PricingSearchResult* pricing = priced && !priced->storage_game() ? &priced->search : nullptr;
-  const app::PriceResult* storage_pricing = priced && priced->storage_game() ? priced : nullptr;
-  const app::PriceResult* without_storage =
-      results.pricing_without_storage ? &*results.pricing_without_storage : nullptr;
-  // The folder of each: the files of `smg price` and `smg price --without-storage`.
-  const auto folder = [](const app::PriceResult& p) {
-    return std::string(p.without_storage ? "price_without_storage" : "price");
-  };
-  const app::LearnResult* learned = results.learning ? &*results.learning : nullptr;
-  const app::DemandResponse* response = results.demand_response ? &*results.demand_response : nullptr;
-  if (equilibrium)
-    write_solution_files(dir / "solve", scenario, *equilibrium, solve_metadata(scenario, *results.equilibrium));
-  if (fip) write_solution_files(dir / "fip", scenario, *fip, solve_metadata(scenario, *results.fip));
-  for (const app::PriceResult* p : {priced, without_storage})
-    if (p) write_price_files(dir / folder(*p), scenario, *p, price_metadata(scenario, *p));
-  if (learned)
-    write_learning_files(dir / "learn", scenario, learned->game, learned->learning, learned->evaluation,
-                         learn_metadata(scenario, *learned));
+/// The folder of a price result: the files of `smg price` and `smg price --without-storage`.
+std::string price_folder(const app::PriceResult& p) {
+  return std::string(p.without_storage ? "price_without_storage" : "price");
+}
+
+/// Each job's files, as its own command writes them.
+void write_job_files(const fs::path& dir, const Scenario& scenario, const app::ReportResults& results,
+                     const ReportParts& parts) {
+  if (parts.equilibrium)
+    write_solution_files(dir / "solve", scenario, *parts.equilibrium, solve_metadata(scenario, *results.equilibrium));
+  if (parts.fip) write_solution_files(dir / "fip", scenario, *parts.fip, solve_metadata(scenario, *results.fip));
+  for (const app::PriceResult* p : {parts.priced, parts.without_storage})
+    if (p) write_price_files(dir / price_folder(*p), scenario, *p, price_metadata(scenario, *p));
+  if (parts.learned)
+    write_learning_files(dir / "learn", scenario, parts.learned->game, parts.learned->learning,
+                         parts.learned->evaluation, learn_metadata(scenario, *parts.learned));
   if (!results.indicators.empty())
-    write_demand_response_files(dir / "demand_response", results.indicators, response,
+    write_demand_response_files(dir / "demand_response", results.indicators, parts.response,
                                 demand_response_metadata(scenario, results));
+}
 
-  const bool run_g2 = plan.g2;
-  const std::size_t n = plan.users;
-  const std::uint64_t fip_seed = plan.seed;
-  const double theta_omega = scenario.chain.level(plan.theta_level);
-  const FictitiousPlayResult* learning = learned ? &learned->learning : nullptr;
-  const fs::path& script = output.plotter;
-  std::vector<std::string> formats{"png", "svg"};
-  if (output.pdf) formats.emplace_back("pdf");
-  // The figures, each drawn from the files just written.
-  ReportPage page;
-  page.scenario_file = output.scenario_file;
-  page.scenario = &scenario;
-  page.equilibrium = equilibrium;
-  page.learning = learning;
-  page.learning_values = learned ? &learned->evaluation : nullptr;
-  page.learning_game = learned ? &learned->game : nullptr;
-  page.learning_seed = fip_seed;
-  page.fip = fip;
-  page.pricing = pricing;
-  page.storage_pricing = storage_pricing;
-  page.storage_pricing_without = without_storage;
-  page.indicators = &results.indicators;
-  page.demand_response = response;
-  const std::string prices = fmt::format("α = {:g}, β = {:g}", scenario.pricing.alpha, scenario.pricing.beta);
+/// The page's figures, in order, each in every format; `names` for the plotter's --figures.
+struct Figures {
+  ReportPage& page;
+  std::vector<std::string> formats;
   std::vector<std::string> names;
-  auto figure = [&](const std::string& name, std::string title, std::string caption) {
+
+  void operator()(const std::string& name, std::string title, std::string caption) {
     names.push_back(name);
     ReportFigure f{"figures/" + name + ".png", std::move(title), std::move(caption), {}};
     for (const std::string& format : formats)
       if (format != "png") f.versions.push_back("figures/" + name + "." + format);
     page.figures.push_back(std::move(f));
-  };
+  }
+};
+
+/// The demand game's and the pricing grid's figures.
+void g2_and_pricing_figures(Figures& figure, const Scenario& scenario, const app::ReportPlan& plan,
+                            const ReportParts& parts) {
+  const auto& [equilibrium, fip, priced, pricing, storage_pricing, without_storage, learned, learning, response] =
+      parts;
+  const bool run_g2 = plan.g2;
+  const std::size_t n = plan.users;
+  const std::uint64_t fip_seed = plan.seed;
+  const double theta_omega = scenario.chain.level(plan.theta_level);
+  const std::string prices = fmt::format("α = {:g}, β = {:g}", scenario.pricing.alpha, scenario.pricing.beta);
   if (run_g2) {
     figure("stages", "Expected total demand, price and controllable generation per stage",
            fmt::format(
@@ -192,11 +195,6 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
                     "From fip/fip_trace.csv.",
                     fip_seed, fip->fip && fip->fip->converged ? "converged" : "did NOT converge",
                     fip->fip ? fip->fip->iterations : 0));
-  else if (run_g2)
-    page.notes.push_back(
-        fmt::format("FIP (and its convergence figure) is left out: the scenario has {} users, more than "
-                    "the report's limit of {} (--fip-max-users).",
-                    n, plan.fip_max_users));
   if (pricing)
     figure("leader_payoff", "Leader payoff over the pricing grid",
            "The leader's payoff U at every (α, β) of the grid, with the users' equilibrium from the potential "
@@ -223,6 +221,78 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
            "E[P^t] per stage under each one's learned policy at its own best prices. From price/ and "
            "price_without_storage/ (grid.csv, price.json).");
   }
+}
+
+/// The storage game's figures: NashConv, the batteries, the action probabilities.
+void learning_figures(Figures& figure, const Scenario& scenario, const app::ReportPlan& plan,
+                      const ReportParts& parts) {
+  const app::LearnResult* learned = parts.learned;
+  const FictitiousPlayResult* learning = parts.learning;
+  const std::uint64_t fip_seed = plan.seed;
+  const NashConvPoint* last = learning->nashconv.empty() ? nullptr : &learning->nashconv.back();
+  const ReportedNashConv final_nc =
+      last ? reported_nashconv(last->sum_over_users, last->mean_per_user) : ReportedNashConv{};
+  figure("nashconv", "NashConv of FP + MDP against iteration",
+         fmt::format(
+             "NashConv per user (the mean over users of what a best response would gain; the sum over users "
+             "is in learn/nashconv.csv too) of the averaged policy π^(k+1) "
+             "after k iterations of fictitious play with MDP best responses ({} variant, seed {}, checkpoints {}); "
+             "log scales, iteration 0 is the uniform start. {} From learn/nashconv.csv.",
+             to_string(learning->variant), fip_seed, learning->schedule,
+             last ? fmt::format("Best responses: {}; final NashConv {:.6g} per user ({:.6g} summed over users) "
+                                "at iteration {}.",
+                                last->method, final_nc.mean_per_user, final_nc.sum_over_users, last->iteration)
+                  : std::string("NashConv was not computed.")));
+  const StorageGame& game = learned->game;
+  if (has_storage_profile(game)) {
+    // The expected losses over the horizon per battery class, for the caption.
+    std::vector<double> lost(game.classes(), 0.0), value(game.classes(), 0.0);
+    for (const StorageProfileRow& r : storage_profile(game, learning->policy, learned->evaluation))
+      lost[r.class_index] += r.probability * r.lost, value[r.class_index] += r.probability * r.loss_value;
+    const UnitNames u(scenario.units);
+    std::string totals;
+    for (std::size_t i = 0; i < game.classes(); ++i)
+      if (game.bmax(i) > 0)
+        totals += fmt::format("{}class {}: {:.4g} ({}) worth {:.4g} ({})", totals.empty() ? "" : "; ", i + 1, lost[i],
+                              u.energy, value[i], u.money);
+    figure("storage_profile", "Batteries under the learned policy: state of charge, flows and losses",
+           fmt::format("For each class with a battery or own generation (the first {}), a member's expected state "
+                       "of charge at the start of each stage (bold: over the renewable levels; thin: given each "
+                       "level), the expected charge and discharge (bars), own generation and the expected renewable "
+                       "energy; right, the expected energy lost to conversion and standing losses per stage, own "
+                       "generation curtailed, what the lost energy would cost at the stage's expected price, and "
+                       "the storage costs paid. Expected losses per member over the horizon: {}. From "
+                       "learn/storage_profile.csv.",
+                       kStorageProfileClasses, totals.empty() ? "none (no battery)" : totals));
+  }
+  std::string tracked;
+  for (std::size_t i : learned->tracked_classes) tracked += fmt::format("{}{}", tracked.empty() ? "" : ", ", i + 1);
+  figure("action_probabilities", "Action-probability trajectories of FP + MDP",
+         fmt::format("The classes of identical users followed — {} ({}) — each at the stages where its policy "
+                     "changed the most, at the stage's likeliest renewable level ω and the storage level b the "
+                     "final policy reaches most often: the probability of each action (demand d, consumption c) "
+                     "under the averaged policy against iteration; actions that never reach 0.1 after the uniform "
+                     "start are summed (dashed). From learn/action_probabilities.csv.",
+                     tracked,
+                     learned->track_users
+                         ? "the classes of the users asked by --track-users"
+                         : "the classes whose policy changed the most, the most changed of every storage class "
+                           "among them"));
+}
+
+/// What the page leaves out, and why, and what the reader should beware of.
+void notes_and_warnings(ReportPage& page, const Scenario& scenario, const app::ReportResults& results,
+                        const ReportParts& parts) {
+  const app::ReportPlan& plan = results.plan;
+  const auto& [equilibrium, fip, priced, pricing, storage_pricing, without_storage, learned, learning, response] =
+      parts;
+  const bool run_g2 = plan.g2;
+  const std::size_t n = plan.users;
+  if (!fip && run_g2)
+    page.notes.push_back(
+        fmt::format("FIP (and its convergence figure) is left out: the scenario has {} users, more than "
+                    "the report's limit of {} (--fip-max-users).",
+                    n, plan.fip_max_users));
   if (!priced && (run_g2 || learned))
     page.notes.push_back(scenario.grid ? "The pricing search is left out: the scenario has no [leader] costs."
                                        : "The pricing search is left out: the scenario has no [pricing.grid].");
@@ -272,73 +342,32 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
           p->storage->unconverged(), p->storage->grid.size(), whose,
           p->storage->options.learning.nashconv_tolerance.value_or(0), p->storage->options.learning.iterations));
   }
-  if (learned) {
-    const NashConvPoint* last = learning->nashconv.empty() ? nullptr : &learning->nashconv.back();
-    const ReportedNashConv final_nc =
-        last ? reported_nashconv(last->sum_over_users, last->mean_per_user) : ReportedNashConv{};
-    figure("nashconv", "NashConv of FP + MDP against iteration",
-           fmt::format(
-               "NashConv per user (the mean over users of what a best response would gain; the sum over users "
-               "is in learn/nashconv.csv too) of the averaged policy π^(k+1) "
-               "after k iterations of fictitious play with MDP best responses ({} variant, seed {}, checkpoints {}); "
-               "log scales, iteration 0 is the uniform start. {} From learn/nashconv.csv.",
-               to_string(learning->variant), fip_seed, learning->schedule,
-               last ? fmt::format("Best responses: {}; final NashConv {:.6g} per user ({:.6g} summed over users) "
-                                  "at iteration {}.",
-                                  last->method, final_nc.mean_per_user, final_nc.sum_over_users, last->iteration)
-                    : std::string("NashConv was not computed.")));
-    const StorageGame& game = learned->game;
-    if (has_storage_profile(game)) {
-      // The expected losses over the horizon per battery class, for the caption.
-      std::vector<double> lost(game.classes(), 0.0), value(game.classes(), 0.0);
-      for (const StorageProfileRow& r : storage_profile(game, learning->policy, learned->evaluation))
-        lost[r.class_index] += r.probability * r.lost, value[r.class_index] += r.probability * r.loss_value;
-      const UnitNames u(scenario.units);
-      std::string totals;
-      for (std::size_t i = 0; i < game.classes(); ++i)
-        if (game.bmax(i) > 0)
-          totals += fmt::format("{}class {}: {:.4g} ({}) worth {:.4g} ({})", totals.empty() ? "" : "; ", i + 1, lost[i],
-                                u.energy, value[i], u.money);
-      figure("storage_profile", "Batteries under the learned policy: state of charge, flows and losses",
-             fmt::format("For each class with a battery or own generation (the first {}), a member's expected state "
-                         "of charge at the start of each stage (bold: over the renewable levels; thin: given each "
-                         "level), the expected charge and discharge (bars), own generation and the expected renewable "
-                         "energy; right, the expected energy lost to conversion and standing losses per stage, own "
-                         "generation curtailed, what the lost energy would cost at the stage's expected price, and "
-                         "the storage costs paid. Expected losses per member over the horizon: {}. From "
-                         "learn/storage_profile.csv.",
-                         kStorageProfileClasses, totals.empty() ? "none (no battery)" : totals));
-    }
-    std::string tracked;
-    for (std::size_t i : learned->tracked_classes) tracked += fmt::format("{}{}", tracked.empty() ? "" : ", ", i + 1);
-    figure("action_probabilities", "Action-probability trajectories of FP + MDP",
-           fmt::format("The classes of identical users followed — {} ({}) — each at the stages where its policy "
-                       "changed the most, at the stage's likeliest renewable level ω and the storage level b the "
-                       "final policy reaches most often: the probability of each action (demand d, consumption c) "
-                       "under the averaged policy against iteration; actions that never reach 0.1 after the uniform "
-                       "start are summed (dashed). From learn/action_probabilities.csv.",
-                       tracked,
-                       learned->track_users
-                           ? "the classes of the users asked by --track-users"
-                           : "the classes whose policy changed the most, the most changed of every storage class "
-                             "among them"));
-  } else {
+  if (!learned)
     page.notes.push_back(
         "The learning panels (NashConv of FP + MDP against iteration, action-probability trajectories, "
         "as smg learn draws them) are left out: the scenario has no storage (every bmax = 0) and linear "
         "utility, so the storage game G1 is the demand game G2 solved above; the report runs FP + MDP "
         "only for a scenario with storage or a utility table.");
-  }
+}
 
-  step("drawing the figures");
+/// Runs the plotting script on the files just written and checks that every figure is there.
+void draw_figures(const ReportOutput& output, const fs::path& dir, const ReportParts& parts,
+                  const app::ReportPlan& plan, const double theta_omega, const Figures& figures) {
+  const auto& [equilibrium, fip, priced, pricing, storage_pricing, without_storage, learned, learning, response] =
+      parts;
+  const fs::path& script = output.plotter;
+  const std::vector<std::string>& formats = figures.formats;
+  const std::vector<std::string>& names = figures.names;
+  const ReportPage& page = figures.page;
+  std::error_code ec;
   std::string format_list;
   for (const std::string& f : formats) format_list += (format_list.empty() ? "" : ",") + f;
   std::vector<std::string> plot_args{"--out", (dir / "figures").string(), "--formats", format_list};
   if (equilibrium) plot_args.insert(plot_args.end(), {"--solve", (dir / "solve").string()});
   if (fip) plot_args.insert(plot_args.end(), {"--fip", (dir / "fip").string()});
-  if (priced) plot_args.insert(plot_args.end(), {"--price", (dir / folder(*priced)).string()});
+  if (priced) plot_args.insert(plot_args.end(), {"--price", (dir / price_folder(*priced)).string()});
   if (without_storage)
-    plot_args.insert(plot_args.end(), {"--compare-price", (dir / folder(*without_storage)).string()});
+    plot_args.insert(plot_args.end(), {"--compare-price", (dir / price_folder(*without_storage)).string()});
   if (response) plot_args.insert(plot_args.end(), {"--demand-response", (dir / "demand_response").string()});
   if (learned) {
     plot_args.insert(plot_args.end(), {"--learn", (dir / "learn").string()});
@@ -358,7 +387,13 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
         throw Error(fmt::format("the plotting script {} did not write {}; index.html was not written", script.string(),
                                 (dir / file).string()));
   }
+}
 
+/// The page's list of files.
+void list_files(ReportPage& page, const app::ReportResults& results, const ReportParts& parts) {
+  const auto& [equilibrium, fip, priced, pricing, storage_pricing, without_storage, learned, learning, response] =
+      parts;
+  const std::size_t n = results.plan.users;
   if (equilibrium) {
     page.files = {{"solve/summary.json", "the equilibrium (potential maximiser): key numbers and every stage game"},
                   {"solve/stages.csv",
@@ -379,7 +414,7 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   }
   for (const app::PriceResult* p : {priced, without_storage}) {
     if (!p) continue;
-    const std::string in = folder(*p) + "/";
+    const std::string in = price_folder(*p) + "/";
     const char* whose = p->without_storage ? ", the users without batteries" : "";
     page.files.push_back({in + "price.json", fmt::format("the pricing grid and the best point with its "
                                                          "equilibrium{}",
@@ -416,6 +451,43 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
                             "per class with a battery or own generation, stage and level: expected state of charge, "
                             "charge, discharge, losses, curtailment, storage costs and the value of the losses"});
   }
+}
+
+}  // namespace
+
+std::size_t write_report(const ReportOutput& output, const Scenario& scenario, const app::ReportResults& results) {
+  const app::ReportPlan& plan = results.plan;
+  // The whole report directory is written aside and replaces an earlier one at the very
+  // end, or not at all (then the earlier report stays as it was).
+  OutputDirectory staged(output.dir);
+  const fs::path& dir = staged.path();
+  const ReportParts parts = report_parts(results);
+  write_job_files(dir, scenario, results, parts);
+
+  // The figures, each drawn from the files just written.
+  ReportPage page;
+  page.scenario_file = output.scenario_file;
+  page.scenario = &scenario;
+  page.equilibrium = parts.equilibrium;
+  page.learning = parts.learning;
+  page.learning_values = parts.learned ? &parts.learned->evaluation : nullptr;
+  page.learning_game = parts.learned ? &parts.learned->game : nullptr;
+  page.learning_seed = plan.seed;
+  page.fip = parts.fip;
+  page.pricing = parts.pricing;
+  page.storage_pricing = parts.storage_pricing;
+  page.storage_pricing_without = parts.without_storage;
+  page.indicators = &results.indicators;
+  page.demand_response = parts.response;
+  Figures figures{page, {"png", "svg"}, {}};
+  if (output.pdf) figures.formats.emplace_back("pdf");
+  g2_and_pricing_figures(figures, scenario, plan, parts);
+  if (parts.learned) learning_figures(figures, scenario, plan, parts);
+  notes_and_warnings(page, scenario, results, parts);
+
+  if (output.step) output.step("drawing the figures");
+  draw_figures(output, dir, parts, plan, scenario.chain.level(plan.theta_level), figures);
+  list_files(page, results, parts);
   write_file_atomically(dir / "index.html", report_html(page));
   staged.commit();
   return page.figures.size();
