@@ -32,13 +32,7 @@ namespace {
 const SettingsFields<app::EvaluateSettings>& evaluate_fields() {
   static const SettingsFields<app::EvaluateSettings> f = [] {
     SettingsFields<app::EvaluateSettings> g;
-    g.SMG_SETTING("method", method)
-        .SMG_SETTING("nashconv", nashconv)
-        .SMG_SETTING("node_limit", node_limit)
-        .SMG_SETTING("samples", samples)
-        .SMG_SETTING("relative_error", relative_error)
-        .SMG_SETTING("max_samples", max_samples)
-        .SMG_SETTING("seed", seed);
+    g.options(app::evaluate_options());
     return g;
   }();
   return f;
@@ -275,8 +269,8 @@ void bind_storage_game(py::module_& m) {
 
   static const std::string evaluate_doc = fmt::format(
       "evaluate(scenario, policy, *, {})\n\nEvaluates a policy of the scenario's storage game (app/evaluate.hpp) → "
-      "smg.Evaluation. `policy`: an smg.Policy or the path of a policy file. The GIL is released while it runs.",
-      evaluate_fields().signature());
+      "smg.Evaluation. `policy`: an smg.Policy or the path of a policy file. The GIL is released while it runs.{}",
+      evaluate_fields().signature(), evaluate_fields().parameters());
   {
     py::options options;  // the docstring's first line is the signature with the settings
     options.disable_function_signatures();

@@ -1,12 +1,29 @@
 #include "smg/app/evaluate.hpp"
 
+#include "smg/storage_game/monte_carlo_evaluation.hpp"
+
 #include "smg/util/error.hpp"
 
 namespace smg::app {
 
+const OptionTable<EvaluateSettings>& evaluate_options() {
+  static const OptionTable<EvaluateSettings> table = [] {
+    OptionTable<EvaluateSettings> t;
+    t.add("method", SMG_OPTION(method), "How the policy is evaluated", NumberRule{},
+          choices_of(kEvaluationMethods, {"lattice if exact, else tree up to the node limit, else montecarlo",
+                                          "exact when demands depend only on the stage game", "the exact path tree",
+                                          "sampled paths with standard errors"}));
+    add_evaluation_options(t);
+    t.add("max_samples", SMG_OPTION(max_samples), "Cap of the chosen path count",
+          NumberRule::at_least(static_cast<double>(kMonteCarloBatch)))
+        .add("seed", SMG_OPTION(seed), "Monte Carlo seed");
+    return t;
+  }();
+  return table;
+}
+
 void EvaluateSettings::validate() const {
-  (void)parse_evaluation_method(method, "method");
-  if (nashconv != "none") (void)parse_best_response_class(nashconv, "nashconv");
+  evaluate_options().validate(*this);
   options().validate();
 }
 

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "smg/app/option_table.hpp"
 #include "smg/storage_game/evaluation.hpp"
 #include "smg/storage_game/nash_conv.hpp"
 
@@ -19,13 +20,36 @@ struct EvaluateSettings {
   /// most `max_samples`; a count ≥ 2 draws exactly that many.
   std::int64_t samples = 0;
   double relative_error = 1e-3;       ///< target of the chosen count: standard errors of U and of the mean value
-  std::int64_t max_samples = 10'000;  ///< cap of the chosen count (≥ 256)
+  std::int64_t max_samples = 10'000;  ///< cap of the chosen count (≥ kMonteCarloBatch)
   std::uint64_t seed = 1;             ///< Monte Carlo seed
 
   /// Throws SettingsError naming the field.
   void validate() const;
   EvaluationOptions options() const;
 };
+
+/// The options learn and evaluate share, with the same fields and meaning: the best responses of
+/// NashConv, the exact tree's limit and the Monte Carlo path count.
+template <class S>
+void add_evaluation_options(OptionTable<S>& t) {
+  t.add("nashconv", SMG_OPTION(nashconv), "Best responses for NashConv", NumberRule{},
+        {{"auto", "tree up to the node limit, else markov"},
+         {"tree", "exact, history-dependent"},
+         {"markov", "the MDP of the private state"},
+         {"none", "no NashConv"}})
+      .add("node_limit", SMG_OPTION(node_limit), "Largest path tree evaluated exactly", NumberRule::at_least(1))
+      .add("samples", SMG_OPTION(samples), "Monte Carlo paths when the tree is too large",
+           NumberRule::at_least(2)
+               .meaning("exactly that many")
+               .or_value(0, "as many as `relative_error` needs, at most `max_samples`"))
+      .add("relative_error", SMG_OPTION(relative_error),
+           "Target of the chosen path count: standard errors of U and of the users' mean value at most this "
+           "fraction of them",
+           NumberRule::in(0, 1, true, true));
+}
+
+/// The options of smg evaluate (app/option_table.hpp).
+const OptionTable<EvaluateSettings>& evaluate_options();
 
 struct EvaluateResult {
   ProfileEvaluation evaluation;

@@ -1,5 +1,7 @@
 #include "smg/app/learn.hpp"
 
+#include "smg/app/evaluate.hpp"
+
 #include <algorithm>
 
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
@@ -36,24 +38,11 @@ const OptionTable<LearnSettings>& learn_options() {
              NumberRule::at_least(1)
                  .meaning("every k iterations")
                  .or_value(0, "log-spaced")
-                 .or_value(-1, "automatic: every iteration if the path tree has ≤ 10^4 nodes, else log-spaced"))
-        .add("nashconv", SMG_OPTION(nashconv), "Best responses for NashConv at the checkpoints", {},
-             {{"auto", "tree up to the node limit, else markov"},
-              {"tree", "exact, history-dependent"},
-              {"markov", "the MDP of the private state"},
-              {"none", "no NashConv"}})
-        .add("node_limit", SMG_OPTION(node_limit), "Largest path tree evaluated exactly", NumberRule::at_least(1))
-        .add("samples", SMG_OPTION(samples), "Monte Carlo paths when the tree is too large",
-             NumberRule::at_least(2)
-                 .meaning("exactly that many")
-                 .or_value(0, "as many as `relative_error` needs, at most `max_samples`"))
-        .add("relative_error", SMG_OPTION(relative_error),
-             "Target of the chosen path count: standard errors of U and of the users' mean value at most this "
-             "fraction of them",
-             NumberRule::in(0, 1, true, true))
-        .add("max_samples", SMG_OPTION(max_samples), "Cap of the chosen path count",
-             NumberRule::at_least(static_cast<double>(kMonteCarloBatch))
-                 .or_value(0, fmt::format("K paths (the learning's cost), at least {}", kMonteCarloBatch)))
+                 .or_value(-1, "automatic: every iteration if the path tree has ≤ 10^4 nodes, else log-spaced"));
+    add_evaluation_options(t);
+    t.add("max_samples", SMG_OPTION(max_samples), "Cap of the chosen path count",
+          NumberRule::at_least(static_cast<double>(kMonteCarloBatch))
+              .or_value(0, fmt::format("K paths (the learning's cost), at least {}", kMonteCarloBatch)))
         .add("policy_step_exponent", SMG_OPTION(policy_step_exponent), "ρ in the policy step α_k = k^−ρ", kStepRule)
         .add("belief_step_exponent", SMG_OPTION(belief_step_exponent), "ρ in the belief step β_k = k^−ρ", kStepRule);
     return t;

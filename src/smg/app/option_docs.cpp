@@ -1,6 +1,7 @@
 // options_markdown(): docs/options.md's tables, from the jobs' options tables.
 #include <fmt/format.h>
 
+#include "smg/app/evaluate.hpp"
 #include "smg/app/field_names.hpp"
 #include "smg/app/learn.hpp"
 #include "smg/app/option_table.hpp"
@@ -40,7 +41,8 @@ std::string table_markdown(const std::string& command, const OptionTable<S>& tab
 
 std::string options_markdown() {
   return table_markdown("solve", lower_level_options()) + table_markdown("learn", learn_options()) +
-         table_markdown("price", price_options()) + table_markdown("report", report_options());
+         table_markdown("price", price_options()) + table_markdown("evaluate", evaluate_options()) +
+         table_markdown("report", report_options());
 }
 
 }  // namespace smg::app

@@ -11,17 +11,11 @@ namespace smg::app {
 namespace {
 
 /// The γ, α, β bounds fields with the pricing parameter each bounds.
-struct BoundsField {
-  const char* field;
-  const std::optional<std::array<double, 2>> PriceSettings::*bounds;
-  std::optional<RefinedParameter> RefinementOptions::*range;
-};
-constexpr BoundsField kBounds[] = {
-    {"refine_alpha_bounds", &PriceSettings::refine_alpha_bounds, &RefinementOptions::alpha},
-    {"refine_beta_bounds", &PriceSettings::refine_beta_bounds, &RefinementOptions::beta},
-    {"refine_gamma1_bounds", &PriceSettings::refine_gamma1_bounds, &RefinementOptions::gamma1},
-    {"refine_gamma2_bounds", &PriceSettings::refine_gamma2_bounds, &RefinementOptions::gamma2},
-};
+/// The settings' bounds of each refined parameter, in the order of kRefinedParameters (α, β, γ1, γ2).
+constexpr const std::optional<std::array<double, 2>> PriceSettings::*kBoundsOf[] = {
+    &PriceSettings::refine_alpha_bounds, &PriceSettings::refine_beta_bounds, &PriceSettings::refine_gamma1_bounds,
+    &PriceSettings::refine_gamma2_bounds};
+static_assert(std::size(kBoundsOf) == std::size(kRefinedParameters));
 
 ProgressEvent best_event(const char* task, std::size_t done, std::size_t total, double best) {
   ProgressEvent e{task, static_cast<std::int64_t>(done), static_cast<std::int64_t>(total), best};
@@ -216,12 +210,13 @@ void PriceSettings::validate() const {
   options.method = RefinementMethod::None;  // what a start needs is checked on the scenario
   options.max_evaluations = refine_max_evaluations;
   PricingRule start;
-  for (const BoundsField& b : kBounds) {
-    const std::optional<std::array<double, 2>>& bounds = this->*(b.bounds);
+  for (std::size_t k = 0; k < std::size(kRefinedParameters); ++k) {
+    const std::optional<std::array<double, 2>>& bounds = this->*kBoundsOf[k];
     if (!bounds) continue;
     if (method == RefinementMethod::None)
-      throw SettingsError(b.field, "needs a refinement method: give `refine` (nelder-mead, bobyqa or sbplx)");
-    options.*(b.range) = RefinedParameter{(*bounds)[0], (*bounds)[1], 0};
+      throw SettingsError(kRefinedParameters[k].field,
+                          "needs a refinement method: give `refine` (nelder-mead, bobyqa or sbplx)");
+    options.*(kRefinedParameters[k].range) = RefinedParameter{(*bounds)[0], (*bounds)[1], 0};
   }
   // Bounds alone (finite, > 0, not inverted): place the start inside them.
   start.alpha = options.alpha ? options.alpha->low : 1;
@@ -248,20 +243,20 @@ RefinementOptions PriceSettings::refinement_options(const Scenario& scenario) co
   // What each parameter's bounds must contain: the grid's values of α and β, the scenario's γ.
   const std::vector<double> gamma1{scenario.pricing.gamma1}, gamma2{scenario.pricing.gamma2};
   const std::vector<double>* contain[] = {&g.alpha, &g.beta, &gamma1, &gamma2};
-  for (std::size_t k = 0; k < std::size(kBounds); ++k) {
+  for (std::size_t k = 0; k < std::size(kRefinedParameters); ++k) {
     const auto [lo, hi] = std::minmax_element(contain[k]->begin(), contain[k]->end());
-    const std::optional<std::array<double, 2>>& bounds = this->*(kBounds[k].bounds);
+    const std::optional<std::array<double, 2>>& bounds = this->*kBoundsOf[k];
     // α and β: the grid's range and spacing by default; γ only when given.
     const double spacing = contain[k]->size() > 1 ? (*hi - *lo) / static_cast<double>(contain[k]->size() - 1) : 0;
     if (!bounds) {
-      if (k < 2) o.*(kBounds[k].range) = RefinedParameter{*lo, *hi, spacing};
+      if (k < 2) o.*(kRefinedParameters[k].range) = RefinedParameter{*lo, *hi, spacing};
       continue;
     }
     if ((*bounds)[0] > *lo || (*bounds)[1] < *hi)
-      throw SettingsError(kBounds[k].field,
+      throw SettingsError(kRefinedParameters[k].field,
                           fmt::format("{}:{} does not contain the grid's {} {}..{}; widen the bounds or the grid",
                                       (*bounds)[0], (*bounds)[1], k < 2 ? "values" : "value", *lo, *hi));
-    o.*(kBounds[k].range) = RefinedParameter{(*bounds)[0], (*bounds)[1], spacing};
+    o.*(kRefinedParameters[k].range) = RefinedParameter{(*bounds)[0], (*bounds)[1], spacing};
   }
   return o;
 }

@@ -56,7 +56,8 @@ struct PriceSettings {
   /// fixed); γ1, γ2 are refined only when given. Bounds must contain the grid (the scenario's γ).
   std::optional<std::array<double, 2>> refine_alpha_bounds, refine_beta_bounds, refine_gamma1_bounds,
       refine_gamma2_bounds;
-  std::int64_t refine_max_evaluations = 200;  ///< lower-level solves of the refinement (≥ 1)
+  std::int64_t refine_max_evaluations =
+      RefinementOptions{}.max_evaluations;  ///< lower-level solves of the refinement (≥ 1)
   /// Price the same users without their batteries (Population::without_storage): against the
   /// scenario as given, what the batteries are worth to the leader (docs/value-of-storage.md).
   bool without_storage = false;

@@ -46,19 +46,7 @@ void add_evaluate_command(CLI::App& app) {
       "evaluate", "Evaluate a storage-game policy: values, leader payoff, NashConv (docs/model.md 4.6)");
   cmd->add_option("FILE", args->file, "Scenario file (TOML)")->required();
   cmd->add_option("--policy", args->policy, "Policy file (JSON, as written by smg learn --out)")->required();
-  add_setting(*cmd, "method", s.method, "auto (default), lattice, tree or montecarlo")
-      ->check(one_of({"auto", "lattice", "tree", "montecarlo"}));
-  add_setting(*cmd, "nashconv", s.nashconv, "auto (default), tree, markov or none")
-      ->check(one_of({"auto", "tree", "markov", "none"}));
-  add_setting(*cmd, "node_limit", s.node_limit, "Largest path tree evaluated exactly (default 1000000)");
-  add_setting(
-      *cmd, "samples", s.samples,
-      "Monte Carlo paths: 0 (default) as many as --relative-error needs, at most --max-samples; N >= 2 exactly N");
-  add_setting(*cmd, "relative_error", s.relative_error,
-              "Target of the chosen path count: standard errors of U and of the users' mean value at most this "
-              "fraction of them (default 0.001)");
-  add_setting(*cmd, "max_samples", s.max_samples, "Cap of the chosen path count (default 10000)");
-  add_setting(*cmd, "seed", s.seed, "Monte Carlo seed (default 1)");
+  add_options(*cmd, app::evaluate_options(), s);
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
       ->check(one_of({"table", "json"}));
   add_logging_flags(*cmd, args->logging);

@@ -10,19 +10,6 @@
 namespace smg {
 namespace {
 
-/// The searched parameters of a pricing rule, in the order α, β, γ1, γ2.
-struct Parameter {
-  const char* field;  ///< the settings field of its bounds
-  double PricingRule::*member;
-  std::optional<RefinedParameter> RefinementOptions::*range;
-};
-constexpr Parameter kParameters[] = {
-    {"refine_alpha_bounds", &PricingRule::alpha, &RefinementOptions::alpha},
-    {"refine_beta_bounds", &PricingRule::beta, &RefinementOptions::beta},
-    {"refine_gamma1_bounds", &PricingRule::gamma1, &RefinementOptions::gamma1},
-    {"refine_gamma2_bounds", &PricingRule::gamma2, &RefinementOptions::gamma2},
-};
-
 nlopt::algorithm algorithm_of(RefinementMethod method) {
   switch (method) {
     case RefinementMethod::Bobyqa:
@@ -53,7 +40,7 @@ std::string result_name(nlopt::result r) {
 
 struct Search {
   const PricingRule* start;
-  std::vector<const Parameter*> free;
+  std::vector<const RefinedParameterField*> free;
   const std::function<RefinementValue(const PricingRule&)>* objective;
   RefinementResult* result;
   nlopt::opt* opt;
@@ -103,7 +90,7 @@ void validate_refinement(const RefinementOptions& options, const PricingRule& st
     throw SettingsError("refine_tolerance", fmt::format("value {} is not allowed, must be a finite number > 0",
                                                         options.relative_tolerance));
   std::size_t free = 0;
-  for (const Parameter& p : kParameters) {
+  for (const RefinedParameterField& p : kRefinedParameters) {
     const std::optional<RefinedParameter>& range = options.*(p.range);
     if (!range) continue;
     if (!(std::isfinite(range->low) && std::isfinite(range->high) && range->low > 0))
@@ -139,7 +126,7 @@ RefinementResult refine_pricing(const PricingRule& start, double start_payoff,
   }
   Search search{&start, {}, &objective, &r, nullptr, nullptr};
   std::vector<double> x, low, high, step;
-  for (const Parameter& p : kParameters) {
+  for (const RefinedParameterField& p : kRefinedParameters) {
     const std::optional<RefinedParameter>& range = options.*(p.range);
     if (!range || range->low == range->high) continue;
     search.free.push_back(&p);

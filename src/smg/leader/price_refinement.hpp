@@ -43,8 +43,22 @@ struct RefinementOptions {
   /// α and β are searched when set; γ1, γ2 likewise. A parameter without a range stays at the
   /// start's value.
   std::optional<RefinedParameter> alpha, beta, gamma1, gamma2;
-  std::int64_t max_evaluations = 200;  ///< lower-level solves at most (≥ 1; default 200)
+  std::int64_t max_evaluations = 200;  ///< lower-level solves at most (≥ 1)
   double relative_tolerance = 1e-6;    ///< stop when a step changes every parameter by less (relative)
+};
+
+/// The searched parameters of a pricing rule, in the order α, β, γ1, γ2: the settings field of
+/// its bounds (app::PriceSettings), the rule's member and its range in the options.
+struct RefinedParameterField {
+  const char* field;
+  double PricingRule::*member;
+  std::optional<RefinedParameter> RefinementOptions::*range;
+};
+inline constexpr RefinedParameterField kRefinedParameters[] = {
+    {"refine_alpha_bounds", &PricingRule::alpha, &RefinementOptions::alpha},
+    {"refine_beta_bounds", &PricingRule::beta, &RefinementOptions::beta},
+    {"refine_gamma1_bounds", &PricingRule::gamma1, &RefinementOptions::gamma1},
+    {"refine_gamma2_bounds", &PricingRule::gamma2, &RefinementOptions::gamma2},
 };
 
 /// What one evaluation of the objective gives: U and whether the point may be the result

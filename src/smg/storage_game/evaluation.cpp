@@ -10,26 +10,10 @@
 namespace smg {
 
 EvaluationMethod parse_evaluation_method(const std::string& name, const std::string& option) {
-  if (name == "auto") return EvaluationMethod::Auto;
-  if (name == "lattice") return EvaluationMethod::Lattice;
-  if (name == "tree") return EvaluationMethod::PathTree;
-  if (name == "montecarlo") return EvaluationMethod::MonteCarlo;
-  throw SettingsError(option, fmt::format("\"{}\" is not known, must be auto, lattice, tree or montecarlo", name));
+  return kEvaluationMethods.parse(name, option);
 }
 
-std::string to_string(EvaluationMethod method) {
-  switch (method) {
-    case EvaluationMethod::Auto:
-      return "auto";
-    case EvaluationMethod::Lattice:
-      return "lattice";
-    case EvaluationMethod::PathTree:
-      return "tree";
-    case EvaluationMethod::MonteCarlo:
-      return "montecarlo";
-  }
-  return "?";
-}
+std::string to_string(EvaluationMethod method) { return std::string(kEvaluationMethods.name(method)); }
 
 bool demands_depend_only_on_stage(const StorageGame& game, const Policy& policy) {
   std::vector<double> first, other;

@@ -15,10 +15,15 @@
 #include <vector>
 
 #include "smg/storage_game/storage_game.hpp"
+#include "smg/util/enum_table.hpp"
 
 namespace smg {
 
 enum class EvaluationMethod { Auto, Lattice, PathTree, MonteCarlo };
+inline constexpr EnumTable<EvaluationMethod, 4> kEvaluationMethods{{{{EvaluationMethod::Auto, "auto"},
+                                                                     {EvaluationMethod::Lattice, "lattice"},
+                                                                     {EvaluationMethod::PathTree, "tree"},
+                                                                     {EvaluationMethod::MonteCarlo, "montecarlo"}}}};
 
 /// "auto", "lattice", "tree", "montecarlo"; throws smg::Error naming `option` otherwise.
 EvaluationMethod parse_evaluation_method(const std::string& name, const std::string& option = "method");
