@@ -1,12 +1,15 @@
 #include "smg/storage_game/storage_game.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <limits>
+#include <map>
 #include <optional>
 #include <tuple>
 
 #include "smg/util/error.hpp"
 #include "smg/util/memory_budget.hpp"
+#include "smg/util/random.hpp"
 
 namespace smg {
 namespace {
@@ -63,6 +66,85 @@ std::size_t checked_sum(std::size_t a, std::size_t b) {
 
 }  // namespace
 
+namespace {
+
+/// Users grouped into classes: runs of consecutive identical users (a group is usually one
+/// run; with PerUser every user is a run), and classes of runs with equal keys, numbered by
+/// their first run (= first member).
+struct Grouping {
+  std::vector<UserKey> run_key;
+  std::vector<std::size_t> run_begin, first_run;  // per run, per class
+  std::vector<std::uint32_t> run_class;           // per run
+};
+
+/// StorageGame::stream_key: the parameters' values (a utility table by its values, not its
+/// index) and the rank, chained through SplitMix64.
+std::uint64_t class_stream_key(const UserKey& k, const std::vector<double>* table, std::uint64_t rank) {
+  std::uint64_t h = stream_seed(0x5347'5354'4f52'4147ull, rank);  // "SGSTORAG"
+  auto mix = [&h](std::uint64_t v) { h = stream_seed(h, v); };
+  auto mix_double = [&mix](double x) {
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, &x, sizeof bits);
+    mix(bits);
+  };
+  if (table) {
+    mix(table->size());
+    for (double x : *table) mix_double(x);
+  } else {
+    mix_double(k.theta);
+  }
+  for (std::int32_t v : {k.dmin, k.dmax, k.bmax, k.cmax, k.initial, k.physics}) mix(static_cast<std::uint32_t>(v));
+  return h;
+}
+
+Grouping group_users(const Population& u, const std::vector<std::int32_t>& canonical, UserClasses grouping) {
+  auto key = [&](std::size_t i) {
+    const std::int32_t table = u.linear_utility(i) ? -1 : canonical[static_cast<std::size_t>(u.utility_index[i])];
+    return UserKey{table,
+                   table < 0 ? u.theta[i] : 0.0,
+                   u.dmin[i],
+                   u.dmax[i],
+                   u.bmax[i],
+                   u.cmax[i],
+                   u.initial_storage[i],
+                   u.physics_index.empty() ? 0 : u.physics_index[i]};
+  };
+  Grouping g;
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    UserKey k = key(i);
+    if (grouping == UserClasses::Identical && !g.run_key.empty() && g.run_key.back() == k) continue;
+    g.run_begin.push_back(i);
+    g.run_key.push_back(k);
+  }
+  const std::size_t runs = g.run_begin.size();
+  g.run_class.assign(runs, 0);
+  if (grouping == UserClasses::PerUser) {
+    for (std::size_t r = 0; r < runs; ++r) g.run_class[r] = static_cast<std::uint32_t>(r), g.first_run.push_back(r);
+    return g;
+  }
+  std::vector<std::size_t> order(runs);
+  for (std::size_t r = 0; r < runs; ++r) order[r] = r;
+  std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+    return g.run_key[x] < g.run_key[y] || (g.run_key[x] == g.run_key[y] && x < y);
+  });
+  std::vector<std::size_t> leader(runs);  // the first run of each run's key
+  for (std::size_t j = 0; j < runs; ++j)
+    leader[order[j]] = j > 0 && g.run_key[order[j]] == g.run_key[order[j - 1]] ? leader[order[j - 1]] : order[j];
+  std::vector<std::uint32_t> id(runs, 0);
+  for (std::size_t r = 0; r < runs; ++r) {
+    if (leader[r] == r) {
+      if (g.first_run.size() >= std::numeric_limits<std::uint32_t>::max())
+        throw Error("users", "more than 2^32 − 1 classes of users");
+      id[r] = static_cast<std::uint32_t>(g.first_run.size());
+      g.first_run.push_back(r);
+    }
+    g.run_class[r] = id[leader[r]];
+  }
+  return g;
+}
+
+}  // namespace
+
 StorageGame::StorageGame(const Scenario& scenario, UserClasses grouping)
     : users_(scenario.users.size()),
       T_(scenario.chain.stages()),
@@ -70,11 +152,10 @@ StorageGame::StorageGame(const Scenario& scenario, UserClasses grouping)
       chain_(scenario.chain),
       leader_(scenario.leader) {
   const Population& u = scenario.users;
-  const std::size_t n = users_;
-  SMG_CHECK(n > 0, "a storage game needs users");
+  SMG_CHECK(users_ > 0, "a storage game needs users");
   for (int t = 0; t < T_; ++t)
     for (int l = 0; l < L_; ++l) {
-      const StageCoefficients c = scenario.pricing.coefficients(chain_.energy(t, l), n);
+      const StageCoefficients c = scenario.pricing.coefficients(chain_.energy(t, l), users_);
       a_.push_back(c.a);
       b_.push_back(c.b);
     }
@@ -88,56 +169,13 @@ StorageGame::StorageGame(const Scenario& scenario, UserClasses grouping)
     if (j == tables_.size()) tables_.push_back(u.utility_tables[k]);
     canonical[k] = static_cast<std::int32_t>(j);
   }
-  auto key = [&](std::size_t i) {
-    const std::int32_t table = u.linear_utility(i) ? -1 : canonical[static_cast<std::size_t>(u.utility_index[i])];
-    return UserKey{table,
-                   table < 0 ? u.theta[i] : 0.0,
-                   u.dmin[i],
-                   u.dmax[i],
-                   u.bmax[i],
-                   u.cmax[i],
-                   u.initial_storage[i],
-                   u.physics_index.empty() ? 0 : u.physics_index[i]};
-  };
-  // Runs of consecutive identical users (a group is usually one run); with PerUser every
-  // user is a run and a class.
-  std::vector<UserKey> run_key;
-  for (std::size_t i = 0; i < n; ++i) {
-    UserKey k = key(i);
-    if (grouping == UserClasses::Identical && !run_key.empty() && run_key.back() == k) continue;
-    run_begin_.push_back(i);
-    run_key.push_back(k);
-  }
-  const std::size_t runs = run_begin_.size();
-  run_class_.assign(runs, 0);
-  // Classes of runs with equal keys, numbered by their first run (= first member).
-  std::vector<std::size_t> first_run;  // per class
-  if (grouping == UserClasses::PerUser) {
-    for (std::size_t r = 0; r < runs; ++r) run_class_[r] = static_cast<std::uint32_t>(r), first_run.push_back(r);
-  } else {
-    std::vector<std::size_t> order(runs);
-    for (std::size_t r = 0; r < runs; ++r) order[r] = r;
-    std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
-      return run_key[x] < run_key[y] || (run_key[x] == run_key[y] && x < y);
-    });
-    std::vector<std::size_t> leader(runs);  // the first run of each run's key
-    for (std::size_t j = 0; j < runs; ++j)
-      leader[order[j]] = j > 0 && run_key[order[j]] == run_key[order[j - 1]] ? leader[order[j - 1]] : order[j];
-    std::vector<std::uint32_t> id(runs, 0);
-    for (std::size_t r = 0; r < runs; ++r) {
-      if (leader[r] == r) {
-        if (first_run.size() >= std::numeric_limits<std::uint32_t>::max())
-          throw Error("users", "more than 2^32 − 1 classes of users");
-        id[r] = static_cast<std::uint32_t>(first_run.size());
-        first_run.push_back(r);
-      }
-      run_class_[r] = id[leader[r]];
-    }
-  }
-  const std::size_t classes = first_run.size();
+  Grouping g = group_users(u, canonical, grouping);
+  run_begin_ = std::move(g.run_begin);
+  run_class_ = std::move(g.run_class);
+  const std::size_t classes = g.first_run.size(), runs = run_begin_.size();
   count_.assign(classes, 0);
   for (std::size_t r = 0; r < runs; ++r)
-    count_[run_class_[r]] += static_cast<std::int64_t>((r + 1 < runs ? run_begin_[r + 1] : n) - run_begin_[r]);
+    count_[run_class_[r]] += static_cast<std::int64_t>((r + 1 < runs ? run_begin_[r + 1] : users_) - run_begin_[r]);
 
   // Per class: its first member's parameters and its share of the layout.
   kind_.resize(classes);
@@ -146,106 +184,122 @@ StorageGame::StorageGame(const Scenario& scenario, UserClasses grouping)
     base->reserve(classes + 1);
     base->push_back(0);
   }
+  std::map<UserKey, std::uint64_t> rank;  // classes with the same parameters so far
   for (std::size_t c = 0; c < classes; ++c) {
-    const UserKey& k0 = run_key[first_run[c]];
-    const std::size_t i = run_begin_[first_run[c]];
+    const UserKey& k0 = g.run_key[g.first_run[c]];
+    const std::size_t i = run_begin_[g.first_run[c]];
     first_user_.push_back(i);
+    stream_key_.push_back(
+        class_stream_key(k0, k0.table < 0 ? nullptr : &tables_[static_cast<std::size_t>(k0.table)], rank[k0]++));
     initial_.push_back(k0.initial);
     theta_.push_back(k0.theta);
     table_.push_back(k0.table);
-    // Consecutive classes usually share bounds: look at the last kind first.
-    auto same = [&](const Kind& k) {
-      return k.dmin == k0.dmin && k.dmax == k0.dmax && k.bmax == k0.bmax && k.cmax == k0.cmax &&
-             k.physics == k0.physics;
-    };
-    std::size_t kk = kinds_.size();
-    if (!kinds_.empty() && same(kinds_.back()))
-      kk = kinds_.size() - 1;
-    else
-      for (std::size_t j = 0; j < kinds_.size(); ++j)
-        if (same(kinds_[j])) kk = j;
-    if (kk == kinds_.size()) {
-      const StoragePhysics& p = physics_[static_cast<std::size_t>(k0.physics)];
-      Kind kind{k0.dmin, k0.dmax, k0.bmax, k0.cmax, k0.physics, p.is_default(), {}, {0}, 0};
-      // Sizes first, overflow-safe, before anything is allocated: the solvers index a class's
-      // T·L·(bmax + 1) states and its action probabilities (Σ over stage games and levels) in int.
-      constexpr std::int64_t kIndexLimit = std::numeric_limits<int>::max();
-      const std::optional<std::int64_t> stage_count = product(T_, L_);
-      const std::optional<std::int64_t> states =
-          stage_count ? product(*stage_count, std::int64_t{kind.bmax} + 1) : std::nullopt;
-      if (!states || *states > kIndexLimit)
-        throw Error("users",
-                    fmt::format("user {} has {} stages × {} renewable levels × {} storage levels = {} states, "
-                                "more than the limit of {} states per user; reduce bmax or the horizon",
-                                i + 1, T_, L_, std::int64_t{kind.bmax} + 1,
-                                states ? fmt::format("{}", *states) : std::string("more than 2^63"), kIndexLimit));
-      const std::int64_t action_limit = kIndexLimit / *stage_count;
-      auto too_many_actions = [&](std::int64_t limit) {  // Σ over stage games > kIndexLimit
-        return Error("users",
-                     fmt::format("user {} (dmin = {}, dmax = {}, bmax = {}, cmax = {}) has more than {} feasible "
-                                 "actions (d, c) per stage game, so more than the limit of {} action probabilities "
-                                 "per user over {} stage games; reduce the demand range, bmax or cmax",
-                                 i + 1, kind.dmin, kind.dmax, kind.bmax, kind.cmax, limit, kIndexLimit, *stage_count));
-      };
-      // Ideal storage: the exact count in closed form; with physics an upper bound (every d, c).
-      std::int64_t actions = 0;
-      if (kind.ideal) {
-        for (std::int64_t b = 0; b <= kind.bmax && actions <= action_limit; ++b) {
-          const std::int64_t here = actions_at_level(kind.dmin, kind.dmax, kind.bmax, kind.cmax, b);
-          if (here == 0)
-            throw Error(
-                fmt::format("users: user {} has no feasible action at storage level b = {} (needs some d in {}..{} and "
-                            "c in 0..{} with b + d − bmax ≤ c ≤ b + d, bmax = {})",
-                            i + 1, b, kind.dmin, kind.dmax, kind.cmax, kind.bmax));
-          actions += here;
-        }
-        if (actions > action_limit) throw too_many_actions(action_limit);
-      } else {
-        const long double bound = static_cast<long double>(kind.bmax + 1) *
-                                  static_cast<long double>(std::int64_t{kind.dmax} - kind.dmin + 1) *
-                                  static_cast<long double>(std::int64_t{kind.cmax} + 1);
-        actions = bound > static_cast<long double>(kIndexLimit) ? kIndexLimit : static_cast<std::int64_t>(bound);
-      }
-      // One table per distinct own generation value (one for all stage games without it).
-      const std::size_t tables = p.has_generation() ? stage_games : 1;
-      constexpr std::size_t kActionBytes =
-          2 * sizeof(std::int32_t) + sizeof(StorageTransition) + sizeof(double) + sizeof(StorageStep);
-      require_memory(static_cast<long double>(actions) * static_cast<long double>(tables) * kActionBytes,
-                     fmt::format("the action tables of user {} ({} {}actions (d, c) over {} storage levels{})", i + 1,
-                                 actions, kind.ideal ? "" : "or fewer ", std::int64_t{kind.bmax} + 1,
-                                 tables > 1 ? fmt::format(", {} own-generation values at most", tables) : ""),
-                     "users", "reduce the demand range, bmax or cmax");
-      std::vector<std::pair<double, std::int32_t>> built;  // (g, its table)
-      for (std::size_t s = 0; s < tables; ++s) {
-        const int t = static_cast<int>(s) / L_, l = static_cast<int>(s) % L_;
-        const double g = p.own_generation(t, chain_.energy(t, l));
-        const auto found = std::find_if(built.begin(), built.end(), [g](const auto& e) { return e.first == g; });
-        if (found != built.end()) {
-          kind.table.push_back(found->second);
-          continue;
-        }
-        built.emplace_back(g, static_cast<std::int32_t>(action_tables_.size()));
-        kind.table.push_back(built.back().second);
-        action_tables_.push_back(build_table(kind, g, i, t, l));
-        const std::vector<std::int32_t>& c = action_tables_.back().consumption;
-        kind.max_consumption = std::max(kind.max_consumption, *std::max_element(c.begin(), c.end()));
-      }
-      if (kind.ideal)
-        SMG_CHECK(static_cast<std::int64_t>(action_tables_.back().offset.back()) == actions,
-                  "{} actions counted, {} built", actions, action_tables_.back().offset.back());
-      for (std::size_t s = 0; s < stage_games; ++s)
-        kind.stage_offset.push_back(checked_sum(
-            kind.stage_offset.back(),
-            action_tables_[static_cast<std::size_t>(kind.table[kind.table.size() == 1 ? 0 : s])].offset.back()));
-      if (kind.stage_offset.back() > static_cast<std::size_t>(kIndexLimit)) throw too_many_actions(action_limit);
-      kinds_.push_back(std::move(kind));
-    }
+    const std::size_t kk = kind_of({k0.dmin, k0.dmax, k0.bmax, k0.cmax, k0.physics}, i);
     kind_[c] = static_cast<std::int32_t>(kk);
     const std::size_t levels = static_cast<std::size_t>(kinds_[kk].bmax) + 1;
     level_base_.push_back(checked_sum(level_base_.back(), levels));
     state_base_.push_back(checked_sum(state_base_.back(), checked_product(stage_games, levels)));
     probability_base_.push_back(checked_sum(probability_base_.back(), kinds_[kk].stage_offset.back()));
   }
+}
+
+std::size_t StorageGame::kind_of(const KindBounds& k0, std::size_t user) {
+  // Consecutive classes usually share bounds: look at the last kind first.
+  auto same = [&](const Kind& k) {
+    return k.dmin == k0.dmin && k.dmax == k0.dmax && k.bmax == k0.bmax && k.cmax == k0.cmax && k.physics == k0.physics;
+  };
+  if (!kinds_.empty() && same(kinds_.back())) return kinds_.size() - 1;
+  for (std::size_t j = 0; j < kinds_.size(); ++j)
+    if (same(kinds_[j])) return j;
+  const StoragePhysics& p = physics_[static_cast<std::size_t>(k0.physics)];
+  Kind kind{k0.dmin, k0.dmax, k0.bmax, k0.cmax, k0.physics, p.is_default(), {}, {0}, 0};
+  const std::int64_t actions = count_actions(kind, user);
+  add_action_tables(kind, user, actions);
+  kinds_.push_back(std::move(kind));
+  return kinds_.size() - 1;
+}
+
+namespace {
+constexpr std::int64_t kIndexLimit = std::numeric_limits<int>::max();
+}  // namespace
+
+Error StorageGame::too_many_actions(const Kind& kind, std::size_t user) const {
+  const std::int64_t stage_count = std::int64_t{T_} * L_;
+  return Error("users", fmt::format("user {} (dmin = {}, dmax = {}, bmax = {}, cmax = {}) has more than {} feasible "
+                                    "actions (d, c) per stage game, so more than the limit of {} action probabilities "
+                                    "per user over {} stage games; reduce the demand range, bmax or cmax",
+                                    user + 1, kind.dmin, kind.dmax, kind.bmax, kind.cmax, kIndexLimit / stage_count,
+                                    kIndexLimit, stage_count));
+}
+
+std::int64_t StorageGame::count_actions(const Kind& kind, std::size_t user) const {
+  // Sizes first, overflow-safe, before anything is allocated: the solvers index a class's
+  // T·L·(bmax + 1) states and its action probabilities (Σ over stage games and levels) in int.
+  const std::optional<std::int64_t> stage_count = product(T_, L_);
+  const std::optional<std::int64_t> states =
+      stage_count ? product(*stage_count, std::int64_t{kind.bmax} + 1) : std::nullopt;
+  if (!states || *states > kIndexLimit)
+    throw Error("users", fmt::format("user {} has {} stages × {} renewable levels × {} storage levels = {} states, "
+                                     "more than the limit of {} states per user; reduce bmax or the horizon",
+                                     user + 1, T_, L_, std::int64_t{kind.bmax} + 1,
+                                     states ? fmt::format("{}", *states) : std::string("more than 2^63"), kIndexLimit));
+  const std::int64_t action_limit = kIndexLimit / *stage_count;
+  // Ideal storage: the exact count in closed form; with physics an upper bound (every d, c).
+  if (!kind.ideal) {
+    const long double bound = static_cast<long double>(kind.bmax + 1) *
+                              static_cast<long double>(std::int64_t{kind.dmax} - kind.dmin + 1) *
+                              static_cast<long double>(std::int64_t{kind.cmax} + 1);
+    return bound > static_cast<long double>(kIndexLimit) ? kIndexLimit : static_cast<std::int64_t>(bound);
+  }
+  std::int64_t actions = 0;
+  for (std::int64_t b = 0; b <= kind.bmax && actions <= action_limit; ++b) {
+    const std::int64_t here = actions_at_level(kind.dmin, kind.dmax, kind.bmax, kind.cmax, b);
+    if (here == 0)
+      throw Error(
+          fmt::format("users: user {} has no feasible action at storage level b = {} (needs some d in {}..{} "
+                      "and c in 0..{} with b + d − bmax ≤ c ≤ b + d, bmax = {})",
+                      user + 1, b, kind.dmin, kind.dmax, kind.cmax, kind.bmax));
+    actions += here;
+  }
+  if (actions > action_limit) throw too_many_actions(kind, user);
+  return actions;
+}
+
+void StorageGame::add_action_tables(Kind& kind, std::size_t user, std::int64_t actions) {
+  const StoragePhysics& p = physics_[static_cast<std::size_t>(kind.physics)];
+  const std::size_t stage_games = static_cast<std::size_t>(T_) * static_cast<std::size_t>(L_);
+  // One table per distinct own generation value (one for all stage games without it).
+  const std::size_t tables = p.has_generation() ? stage_games : 1;
+  constexpr std::size_t kActionBytes =
+      2 * sizeof(std::int32_t) + sizeof(StorageTransition) + sizeof(double) + sizeof(StorageStep);
+  require_memory(static_cast<long double>(actions) * static_cast<long double>(tables) * kActionBytes,
+                 fmt::format("the action tables of user {} ({} {}actions (d, c) over {} storage levels{})", user + 1,
+                             actions, kind.ideal ? "" : "or fewer ", std::int64_t{kind.bmax} + 1,
+                             tables > 1 ? fmt::format(", {} own-generation values at most", tables) : ""),
+                 "users", "reduce the demand range, bmax or cmax");
+  std::vector<std::pair<double, std::int32_t>> built;  // (g, its table)
+  for (std::size_t s = 0; s < tables; ++s) {
+    const int t = static_cast<int>(s) / L_, l = static_cast<int>(s) % L_;
+    const double g = p.own_generation(t, chain_.energy(t, l));
+    const auto found = std::find_if(built.begin(), built.end(), [g](const auto& e) { return e.first == g; });
+    if (found != built.end()) {
+      kind.table.push_back(found->second);
+      continue;
+    }
+    built.emplace_back(g, static_cast<std::int32_t>(action_tables_.size()));
+    kind.table.push_back(built.back().second);
+    action_tables_.push_back(build_table(kind, g, user, t, l));
+    const std::vector<std::int32_t>& c = action_tables_.back().consumption;
+    kind.max_consumption = std::max(kind.max_consumption, *std::max_element(c.begin(), c.end()));
+  }
+  if (kind.ideal)
+    SMG_CHECK(static_cast<std::int64_t>(action_tables_.back().offset.back()) == actions, "{} actions counted, {} built",
+              actions, action_tables_.back().offset.back());
+  for (std::size_t s = 0; s < stage_games; ++s)
+    kind.stage_offset.push_back(checked_sum(
+        kind.stage_offset.back(),
+        action_tables_[static_cast<std::size_t>(kind.table[kind.table.size() == 1 ? 0 : s])].offset.back()));
+  if (kind.stage_offset.back() > static_cast<std::size_t>(kIndexLimit)) throw too_many_actions(kind, user);
 }
 
 StorageGame::ActionTable StorageGame::build_table(const Kind& u, double g, std::size_t user, int t, int l) const {

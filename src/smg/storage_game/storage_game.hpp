@@ -21,6 +21,7 @@
 #include "smg/demand_game/demand_profile.hpp"
 #include "smg/demand_game/lifting.hpp"
 #include "smg/model/scenario.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 
@@ -55,6 +56,11 @@ class StorageGame {
   std::size_t first_user(std::size_t i) const { return first_user_[i]; }
   /// The class of every user of the population the game was built from (users() entries).
   std::vector<std::uint32_t> user_classes() const;
+  /// An identity of class i made of its parameters (θ or utility values, D, B, C, initial
+  /// storage, physics) and its rank among the classes with the same ones (by first member; 0
+  /// unless the game is per user): the same however the population is ordered, so a solver keys
+  /// class i's random streams by it and reordering the classes changes no draw.
+  std::uint64_t stream_key(std::size_t i) const { return stream_key_[i]; }
 
   int stages() const { return T_; }
   int levels() const { return L_; }
@@ -208,6 +214,18 @@ class StorageGame {
   }
   /// Builds the table of kind `u` at own generation g; throws if a level has no action.
   ActionTable build_table(const Kind& u, double g, std::size_t user, int t, int l) const;
+  struct KindBounds {
+    std::int32_t dmin = 0, dmax = 0, bmax = 0, cmax = 0, physics = 0;
+  };
+  /// The kind with these bounds, added (with its action tables) if new; `user` (0-based) names the
+  /// first member in messages.
+  std::size_t kind_of(const KindBounds& bounds, std::size_t user);
+  /// The actions of a kind per stage game (exact for ideal storage, else a bound), checked
+  /// against the index limits before anything is allocated.
+  std::int64_t count_actions(const Kind& kind, std::size_t user) const;
+  /// The kind's action tables (one per distinct own generation value) and its stage offsets.
+  void add_action_tables(Kind& kind, std::size_t user, std::int64_t actions);
+  Error too_many_actions(const Kind& kind, std::size_t user) const;
 
   std::size_t users_ = 0;
   int T_ = 0, L_ = 0;
@@ -219,6 +237,7 @@ class StorageGame {
   // Per class.
   std::vector<std::int64_t> count_;
   std::vector<std::size_t> first_user_;
+  std::vector<std::uint64_t> stream_key_;
   std::vector<std::int32_t> kind_, initial_;
   std::vector<double> theta_;
   std::vector<std::int32_t> table_;  // index into tables_, −1 for linear θ·c

@@ -18,9 +18,30 @@ inline std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t index) {
   return z ^ (z >> 31);
 }
 
-class Rng {
+/// A counter-based engine: draw j of the stream keyed `key` is stream_seed(key, j), so a stream
+/// is a key and a counter: creating one costs nothing, and any work item can draw its own stream
+/// (e.g. class c at iteration k keyed by (seed, k, c)) whatever order the items run in.
+class CounterEngine {
  public:
-  explicit Rng(std::uint64_t seed) : engine_(seed) {}
+  explicit CounterEngine(std::uint64_t key) : key_(key) {}
+  std::uint64_t operator()() { return stream_seed(key_, counter_++); }
+
+ private:
+  std::uint64_t key_;
+  std::uint64_t counter_ = 0;
+};
+
+/// The key of stream (a, b) of a family seeded by `seed`, e.g. (iteration, class).
+inline std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t a, std::uint64_t b) {
+  return stream_seed(stream_seed(seed, a), b);
+}
+
+/// Uniforms, integers, binomials and normals (our mappings) over a 64-bit engine: Rng over
+/// std::mt19937_64 (a sequential stream), StreamRng over a CounterEngine.
+template <class Engine>
+class BasicRng {
+ public:
+  explicit BasicRng(std::uint64_t seed) : engine_(seed) {}
 
   /// Uniform on [0, 1) with 53 random bits.
   double uniform01() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
@@ -81,7 +102,10 @@ class Rng {
   }
 
  private:
-  std::mt19937_64 engine_;
+  Engine engine_;
 };
+
+using Rng = BasicRng<std::mt19937_64>;
+using StreamRng = BasicRng<CounterEngine>;
 
 }  // namespace smg
