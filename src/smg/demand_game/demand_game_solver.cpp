@@ -10,6 +10,7 @@
 
 #include "smg/demand_game/stage_game.hpp"
 #include "smg/util/error.hpp"
+#include "smg/util/parallel_for.hpp"
 
 namespace smg {
 namespace {
@@ -155,8 +156,8 @@ void fused_pass(const Population& users, const std::vector<StageGame>& games, co
   const std::size_t S = plans.size();
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
   const double* theta = users.theta.data();
-#pragma omp parallel for schedule(dynamic) if (blocks > 1)
-  for (std::size_t blk = 0; blk < blocks; ++blk) {
+  parallel_for(0, static_cast<std::int64_t>(blocks), blocks > 1, Schedule::Dynamic, [&](std::int64_t block) {
+    const auto blk = static_cast<std::size_t>(block);
     const std::size_t lo = blk * kBlock, hi = std::min(n, lo + kBlock);
     std::fill(values + lo, values + hi, 0.0);
     for (std::size_t s = 0; s < S; ++s) {
@@ -181,7 +182,7 @@ void fused_pass(const Population& users, const std::vector<StageGame>& games, co
       demand.each(lo, hi, theta, bounds, visit);
       partials[blk * S + s] = {linear, squares, gap};
     }
-  }
+  });
 }
 
 }  // namespace

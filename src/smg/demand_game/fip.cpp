@@ -2,7 +2,7 @@
 
 #include "smg/demand_game/stage_game.hpp"
 #include "smg/util/error.hpp"
-#include "smg/util/parallel.hpp"
+#include "smg/util/parallel_for.hpp"
 #include "smg/util/random.hpp"
 
 namespace smg {
@@ -38,8 +38,8 @@ FipResult run_fip(const Population& users, const std::vector<StageCoefficients>&
   FipTrace& trace = result.trace;
   std::vector<double> delta_v(n), zero_weight_gain(n);
   for (std::int64_t k = 0; k < options.max_iterations; ++k) {
-#pragma omp parallel for schedule(static) if (n * S >= kFipParallelThreshold)
-    for (std::size_t i = 0; i < n; ++i) {
+    parallel_for(0, static_cast<std::int64_t>(n), n * S >= kFipParallelThreshold, [&](std::int64_t ii) {
+      const auto i = static_cast<std::size_t>(ii);
       double dv = 0, z = 0;
       for (std::size_t s = 0; s < S; ++s) {
         const double gain = games[s].best_response_gain(i, d[s * n + i], totals[s]);
@@ -50,7 +50,7 @@ FipResult run_fip(const Population& users, const std::vector<StageCoefficients>&
       }
       delta_v[i] = dv;
       zero_weight_gain[i] = z;
-    }
+    });
     double expected = 0, sum = 0;
     for (std::size_t s = 0; s < S; ++s) {
       const double phi = games[s].potential(std::span<const std::int32_t>(d).subspan(s * n, n));

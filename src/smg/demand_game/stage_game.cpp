@@ -1,15 +1,15 @@
 #include "smg/demand_game/stage_game.hpp"
-#include "smg/util/parallel.hpp"
+#include "smg/util/parallel_for.hpp"
 
 #include <algorithm>
+#include <functional>
 
 namespace smg {
 
 std::int64_t StageGame::total(std::span<const std::int32_t> d) {
-  std::int64_t sum = 0;
-#pragma omp parallel for reduction(+ : sum) schedule(static) if (d.size() >= kParallelThreshold)
-  for (std::size_t i = 0; i < d.size(); ++i) sum += d[i];
-  return sum;
+  return parallel_reduce(
+      0, static_cast<std::int64_t>(d.size()), d.size() >= kParallelThreshold, std::int64_t{0},
+      [&](std::int64_t i) { return std::int64_t{d[static_cast<std::size_t>(i)]}; }, std::plus<>());
 }
 
 double StageGame::potential(std::span<const std::int32_t> d) const {
@@ -25,10 +25,13 @@ double StageGame::potential(std::span<const std::int32_t> d) const {
 
 double StageGame::ne_gap(std::span<const std::int32_t> d) const {
   const auto D = static_cast<double>(total(d));
-  double gap = 0;
-#pragma omp parallel for reduction(max : gap) schedule(static) if (d.size() >= kParallelThreshold)
-  for (std::size_t i = 0; i < d.size(); ++i) gap = std::max(gap, best_response_gain(i, d[i], D));
-  return gap;
+  return parallel_reduce(
+      0, static_cast<std::int64_t>(d.size()), d.size() >= kParallelThreshold, 0.0,
+      [&](std::int64_t i) {
+        const auto u = static_cast<std::size_t>(i);
+        return best_response_gain(u, d[u], D);
+      },
+      [](double a, double b) { return std::max(a, b); });
 }
 
 }  // namespace smg

@@ -5,7 +5,7 @@
 #include "smg/storage_game/stage_kernel.hpp"
 #include "smg/util/error.hpp"
 #include "smg/util/memory_budget.hpp"
-#include "smg/util/parallel.hpp"
+#include "smg/util/parallel_for.hpp"
 
 namespace smg {
 
@@ -53,13 +53,12 @@ LatticePass lattice_pass(const StorageGame& game, const Policy& policy) {
   r.own_value.assign(n, 0.0);
   std::vector<double> own_variance(n * S, 0.0);
   const auto classes = static_cast<std::int64_t>(n);
-  ParallelErrors errors;
-#pragma omp parallel if (classes >= kParallelUsers)
-  {
+  struct Scratch {
     std::vector<double> joint, next;  // Pr(l, b) at the current and the next stage
-#pragma omp for schedule(static)
-    for (std::int64_t ii = 0; ii < classes; ++ii)
-      errors.run([&] {
+  };
+  parallel_for_with<Scratch>(
+      0, classes, classes >= kParallelUsers, Schedule::Static, [&](Scratch& scratch, std::int64_t ii) {
+        auto& [joint, next] = scratch;
         const auto i = static_cast<std::size_t>(ii);
         const int B = game.storage_levels(i);
         joint.assign(static_cast<std::size_t>(L * B), 0.0);
@@ -91,8 +90,6 @@ LatticePass lattice_pass(const StorageGame& game, const Policy& policy) {
         }
         r.own_value[i] = value;
       });
-  }
-  errors.rethrow();
   // Fixed-order reductions, each class weighted by its count.
   r.total_demand.assign(S, 0.0);
   r.demand_variance.assign(S, 0.0);

@@ -6,7 +6,7 @@
 
 #include "smg/storage_game/stage_kernel.hpp"
 #include "smg/util/error.hpp"
-#include "smg/util/parallel.hpp"
+#include "smg/util/parallel_for.hpp"
 
 namespace smg {
 
@@ -136,19 +136,12 @@ std::vector<double> mdp_best_responses(const StorageGame& game, const std::vecto
   policy.action.resize(game.states());
   std::vector<double> values(n);
   const auto classes = static_cast<std::int64_t>(n);
-  ParallelErrors errors;
-#pragma omp parallel if (classes >= kParallelUsers)
-  {
-    MdpWorkspace work;
-#pragma omp for schedule(static)
-    for (std::int64_t ii = 0; ii < classes; ++ii)
-      errors.run([&] {
+  parallel_for_with<MdpWorkspace>(
+      0, classes, classes >= kParallelUsers, Schedule::Static, [&](MdpWorkspace& work, std::int64_t ii) {
         const auto i = static_cast<std::size_t>(ii);
         values[i] = mdp_best_response(game, i, beliefs.data() + i * S,
                                       policy.action.data() + game.state_index(i, 0, 0, 0), work);
       });
-  }
-  errors.rethrow();
   return values;
 }
 

@@ -5,7 +5,7 @@
 
 #include "smg/storage_game/stage_kernel.hpp"
 #include "smg/util/error.hpp"
-#include "smg/util/parallel.hpp"
+#include "smg/util/parallel_for.hpp"
 #include "smg/util/random.hpp"
 
 namespace smg {
@@ -158,16 +158,12 @@ ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& po
     const std::int64_t first = next_block;
     const std::int64_t blocks = std::min(batch_blocks, (limit - total.paths + kMonteCarloBlock - 1) / kMonteCarloBlock);
     std::vector<PathSums> sums(static_cast<std::size_t>(blocks), PathSums(n, stage_games));
-    ParallelErrors errors;
-#pragma omp parallel for schedule(dynamic, 1) if (blocks > 1)
-    for (std::int64_t b = 0; b < blocks; ++b)
-      errors.run([&] {
-        const std::int64_t block = first + b;
-        const std::int64_t paths = std::min(kMonteCarloBlock, limit - block * kMonteCarloBlock);
-        Rng rng(stream_seed(options.seed, static_cast<std::uint64_t>(block)));
-        sample_block(game, policy, paths, rng, sums[static_cast<std::size_t>(b)]);
-      });
-    errors.rethrow();
+    parallel_for(0, blocks, blocks > 1, Schedule::Dynamic, [&](std::int64_t b) {
+      const std::int64_t block = first + b;
+      const std::int64_t paths = std::min(kMonteCarloBlock, limit - block * kMonteCarloBlock);
+      Rng rng(stream_seed(options.seed, static_cast<std::uint64_t>(block)));
+      sample_block(game, policy, paths, rng, sums[static_cast<std::size_t>(b)]);
+    });
     for (const PathSums& s : sums) total.add(s);
     next_block += blocks;
     if (chosen) reached = precise_enough(game, total, options.relative_error);

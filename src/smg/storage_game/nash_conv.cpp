@@ -10,7 +10,7 @@
 #include "smg/storage_game/mdp_best_response.hpp"
 #include "smg/storage_game/path_tree_evaluation.hpp"
 #include "smg/util/error.hpp"
-#include "smg/util/parallel.hpp"
+#include "smg/util/parallel_for.hpp"
 
 namespace smg {
 namespace {
@@ -141,15 +141,14 @@ NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population&
   r.certificate = true;
   std::vector<double> values(patterns, 0.0), best_values(patterns, 0.0);
   const auto count = static_cast<std::int64_t>(patterns);
-  ParallelErrors errors;
-#pragma omp parallel if (count >= kParallelUsers)
-  {
+  struct Scratch {
     MdpWorkspace work;
     std::vector<double> belief;
     std::vector<std::int32_t> actions;
-#pragma omp for schedule(static)
-    for (std::int64_t pp = 0; pp < count; ++pp)
-      errors.run([&] {
+  };
+  parallel_for_with<Scratch>(
+      0, count, count >= kParallelUsers, Schedule::Static, [&](Scratch& scratch, std::int64_t pp) {
+        auto& [work, belief, actions] = scratch;
         const auto p = static_cast<std::size_t>(pp);
         const std::size_t u = representative[p], i = of[u];
         belief.resize(S);
@@ -171,8 +170,6 @@ NashConvResult lifted_policy_nashconv(const StorageGame& game, const Population&
           }
         values[p] = v;
       });
-  }
-  errors.rethrow();
   set_gains(r, best_values, values, n, [&](std::size_t p) { return static_cast<double>(members[p]); });
   if (per_user)
     for (std::size_t u = 0; u < n; ++u) {
