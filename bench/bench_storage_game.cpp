@@ -103,7 +103,7 @@ void BM_StorageFpWithMarkovNashConv(benchmark::State& state) {
   o.nashconv_options.best_response = BestResponseClass::MarkovMdp;
   double nashconv_seconds = 0, fp_seconds = 0;
   for (auto _ : state) {
-    const FictitiousPlayResult r = fictitious_play(game, o);
+    const StorageLearning r = fictitious_play(game, o);
     nashconv_seconds += r.nashconv_seconds / static_cast<double>(r.nashconv.size());
     fp_seconds += (r.seconds - r.nashconv_seconds) / 50;
   }

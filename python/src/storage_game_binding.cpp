@@ -23,6 +23,7 @@ const SettingsFields<app::LearnSettings>& learn_fields() {
     SettingsFields<app::LearnSettings> g;
     g.SMG_SETTING("iterations", iterations)
         .SMG_SETTING("seed", seed)
+        .SMG_SETTING("algorithm", algorithm)
         .SMG_SETTING("variant", variant)
         .SMG_SETTING("averaging", averaging)
         .SMG_SETTING("checkpoint_every", checkpoint_every)
@@ -310,8 +311,7 @@ void bind_storage_game(py::module_& m) {
                        "the final policy and its evaluation.")
       .def_property_readonly("scenario", [](const Learning& l) { return l.scenario; })
       .def_property_readonly("iterations", [learned](py::handle self) { return learned(self).learning.iterations; })
-      .def_property_readonly("variant",
-                             [learned](py::handle self) { return to_string(learned(self).learning.variant); })
+      .def_property_readonly("variant", [learned](py::handle self) { return learned(self).learning.variant; })
       .def_property_readonly(
           "seed", [learned](py::handle self) { return learned(self).seed; }, "the seed used")
       .def_property_readonly(

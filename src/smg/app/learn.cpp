@@ -19,6 +19,7 @@ constexpr std::size_t kTrackedClassesMin = 4, kTrackedClassesMax = 8;
 void LearnSettings::validate() const {
   if (iterations < 1)
     throw SettingsError("iterations", fmt::format("value {} is not allowed, must be ≥ 1", iterations));
+  (void)kStorageAlgorithms.parse(algorithm, "algorithm");
   (void)parse_fictitious_play_variant(variant, "variant");
   (void)parse_fictitious_play_averaging(averaging, "averaging");
   if (nashconv != "none") (void)parse_best_response_class(nashconv, "nashconv");
@@ -65,6 +66,10 @@ FictitiousPlayOptions LearnSettings::fictitious_play_options(const Scenario& sce
   return o;
 }
 
+StorageSolverOptions LearnSettings::storage_solver_options(const Scenario& scenario) const {
+  return {kStorageAlgorithms.parse(algorithm, "algorithm"), fictitious_play_options(scenario)};
+}
+
 EvaluationOptions LearnSettings::evaluation_options(std::uint64_t resolved_seed) const {
   EvaluationOptions e;
   e.node_limit = node_limit;
@@ -78,7 +83,8 @@ EvaluationOptions LearnSettings::evaluation_options(std::uint64_t resolved_seed)
 LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const ProgressCallback& progress) {
   // Everything is checked before any work.
   settings.validate();
-  FictitiousPlayOptions options = settings.fictitious_play_options(scenario);
+  StorageSolverOptions solver_options = settings.storage_solver_options(scenario);
+  FictitiousPlayOptions& options = solver_options.fictitious_play;
   StorageGame game(scenario);
   if (options.nashconv && options.nashconv_options.best_response == BestResponseClass::HistoryTree &&
       game.tree_nodes(settings.node_limit + 1) > settings.node_limit)
@@ -97,14 +103,17 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
     std::sort(classes.begin(), classes.end());
     classes.erase(std::unique(classes.begin(), classes.end()), classes.end());
   } else {
-    classes = candidate_classes(game, scenario.users, fictitious_play_checkpoints(game, options).size(), kTraceBudget);
+    // The count, not the checkpoints: they are allocated by the solver after its memory estimate.
+    const auto checkpoints = static_cast<std::size_t>(make_storage_solver(solver_options)->checkpoint_count(game));
+    classes = candidate_classes(game, scenario.users, checkpoints, kTraceBudget);
   }
   options.tracked = tracked_states(game, classes);
+  StorageCallbacks callbacks;
   if (progress)
-    options.progress = [&progress](std::size_t done, std::size_t total) {
+    callbacks.progress = [&progress](std::size_t done, std::size_t total) {
       progress({"FP+MDP iteration", static_cast<std::int64_t>(done), static_cast<std::int64_t>(total), {}});
     };
-  FictitiousPlayResult learning = fictitious_play(game, options);
+  StorageLearning learning = make_storage_solver(solver_options)->learn(game, {}, callbacks);
   if (!settings.track_users) {
     const std::vector<std::size_t> storage = storage_classes(game, scenario.users);
     const std::size_t count =
@@ -112,14 +121,13 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
     classes = most_changed_classes(game, scenario.users, learning, count);
     keep_traces(learning, classes);
   }
-  options.progress = nullptr;
   const EvaluationOptions evaluation_options = settings.evaluation_options(options.seed);
   ProfileEvaluation evaluation = evaluate_profile(game, learning.policy, evaluation_options);
   const std::uint64_t seed = options.seed;
   std::optional<std::vector<std::size_t>> given = settings.track_users;
   if (given) std::sort(given->begin(), given->end());
-  return {std::move(game),    std::move(learning), std::move(evaluation), seed,
-          std::move(options), evaluation_options,  std::move(classes),    std::move(given)};
+  return {std::move(game),    solver_options.algorithm, std::move(learning), std::move(evaluation), seed,
+          std::move(options), evaluation_options,       std::move(classes),  std::move(given)};
 }
 
 }  // namespace smg::app

@@ -11,10 +11,12 @@
 #include "smg/model/scenario.hpp"
 #include "smg/storage_game/evaluation.hpp"
 #include "smg/storage_game/fictitious_play.hpp"
+#include "smg/storage_game/storage_solver.hpp"
 
 namespace smg::app {
 
 struct LearnSettings {
+  std::string algorithm = "fp";         ///< the learning algorithm (kStorageAlgorithms): "fp" (FP + MDP)
   std::int64_t iterations = 1000;       ///< FP iterations K ≥ 1
   std::optional<std::uint64_t> seed;    ///< sampled episodes and Monte Carlo; default the scenario's [solver] seed
   std::string variant = "sampled";      ///< "sampled" (one sampled episode per iteration) or "expected"
@@ -43,15 +45,18 @@ struct LearnSettings {
   void validate() const;
   /// The library options: on `scenario` (the seed resolved from it), and of the final evaluation with that seed.
   FictitiousPlayOptions fictitious_play_options(const Scenario& scenario) const;
+  /// The solver's options: the algorithm and its options on `scenario`.
+  StorageSolverOptions storage_solver_options(const Scenario& scenario) const;
   EvaluationOptions evaluation_options(std::uint64_t resolved_seed) const;
 };
 
 struct LearnResult {
   StorageGame game;
-  FictitiousPlayResult learning;
+  StorageAlgorithm algorithm = StorageAlgorithm::FictitiousPlay;  ///< the solver that learned
+  StorageLearning learning;
   ProfileEvaluation evaluation;   ///< of the final policy
   std::uint64_t seed = 1;         ///< the seed used
-  FictitiousPlayOptions options;  ///< resolved (no progress callback; `tracked` as run)
+  FictitiousPlayOptions options;  ///< the solver's, resolved (no progress callback; `tracked` as run)
   EvaluationOptions evaluation_options;
   std::vector<std::size_t> tracked_classes;             ///< 0-based classes with traces in `learning`
   std::optional<std::vector<std::size_t>> track_users;  ///< as given by the settings, sorted (unset: chosen by change)

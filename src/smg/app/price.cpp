@@ -249,6 +249,7 @@ StoragePricingOptions PriceSettings::storage_options(const Scenario& scenario) c
   LearnSettings l = learn;
   l.seed = learn.seed ? learn.seed : lower.seed;
   StoragePricingOptions o;
+  o.algorithm = kStorageAlgorithms.parse(l.algorithm, "algorithm");
   o.learning = l.fictitious_play_options(scenario);
   o.learning.nashconv_tolerance = nashconv_tolerance;
   // The checkpoints' class: "auto" takes the history tree only while it is about as cheap as

@@ -81,6 +81,11 @@ std::array<double, 2> parse_bounds(const std::string& text, const std::string& f
 
 void add_learn_flags(CLI::App& command, app::LearnSettings& s) {
   // The help says each default as the settings hold it (smg learn and smg price differ).
+  add_setting(command, "algorithm", s.algorithm,
+              fmt::format("The storage game's learning algorithm: {} (fictitious play with MDP best responses); "
+                          "default {}",
+                          kStorageAlgorithms.choices(), s.algorithm))
+      ->check(CLI::IsMember(kStorageAlgorithms.names()));
   add_setting(command, "iterations", s.iterations, fmt::format("FP iterations K (default {})", s.iterations));
   add_setting(
       command, "variant", s.variant,

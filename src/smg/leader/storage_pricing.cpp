@@ -4,7 +4,7 @@
 
 #include "smg/leader/pricing_search.hpp"
 #include "smg/util/error.hpp"
-#include "smg/util/parallel.hpp"
+#include "smg/util/parallel_for.hpp"
 
 namespace smg {
 namespace {
@@ -48,18 +48,14 @@ StorageGame storage_game_at(const Scenario& scenario, const PricingRule& pricing
 }
 
 StorageEquilibrium solve_storage_equilibrium(const Scenario& scenario, const PricingRule& pricing,
-                                             const StoragePricingOptions& options, const FictitiousPlayResult* warm) {
+                                             const StoragePricingOptions& options, const StorageLearning* warm) {
   if (!scenario.leader)
     throw Error("leader", "is missing; pricing needs the leader's costs ([leader] unit_cost, penalty, target)");
   SMG_CHECK(options.learning.nashconv_tolerance.has_value(), "the pricing search stops at a NashConv tolerance");
   const StorageGame game = storage_game_at(scenario, pricing);
-  FictitiousPlayOptions learning = options.learning;
-  if (warm) {
-    learning.initial_policy = warm->policy;
-    learning.initial_beliefs = warm->beliefs;
-    learning.step_offset = options.warm_step_offset;
-  }
-  StorageEquilibrium eq{pricing, fictitious_play(game, learning), {}, {}};
+  const std::unique_ptr<StorageSolver> solver = make_storage_solver({options.algorithm, options.learning});
+  const StorageStart start = warm ? StorageStart::from(*warm, options.warm_step_offset) : StorageStart{};
+  StorageEquilibrium eq{pricing, solver->learn(game, start), {}, {}};
   eq.evaluation = evaluate_profile(game, eq.learning.policy, options.evaluation);
   return eq;
 }
@@ -108,16 +104,13 @@ StoragePricingResult search_storage_pricing(const Scenario& scenario, const Pric
   // Then column by column, the rows in parallel: (i, j) from (i, j − 1).
   const auto rows = static_cast<std::int64_t>(A);
   for (std::size_t ib = 1; ib < B; ++ib) {
-    ParallelErrors errors;
-#pragma omp parallel for schedule(dynamic) if (rows > 1)
-    for (std::int64_t i = 0; i < rows; ++i)
-      errors.run([&, ia = static_cast<std::size_t>(i)] {
-        const StorageEquilibrium* from = options.warm_start ? &row[ia] : nullptr;
-        StorageEquilibrium eq =
-            solve_storage_equilibrium(scenario, rule_at(ia, ib), options, from ? &from->learning : nullptr);
-        row[ia] = std::move(eq);
-      });
-    errors.rethrow();
+    parallel_for(0, rows, rows > 1, Schedule::Dynamic, [&](std::int64_t i) {
+      const auto ia = static_cast<std::size_t>(i);
+      const StorageEquilibrium* from = options.warm_start ? &row[ia] : nullptr;
+      StorageEquilibrium eq =
+          solve_storage_equilibrium(scenario, rule_at(ia, ib), options, from ? &from->learning : nullptr);
+      row[ia] = std::move(eq);
+    });
     for (std::size_t ia = 0; ia < A; ++ia)
       record(ia * B + ib, row[ia], options.warm_start ? std::optional<std::size_t>(ia * B + ib - 1) : std::nullopt);
     if (progress) progress(solved, points, r.grid[*best]);

@@ -23,10 +23,13 @@
 #include "smg/storage_game/evaluation.hpp"
 #include "smg/storage_game/fictitious_play.hpp"
 #include "smg/storage_game/nash_conv.hpp"
+#include "smg/storage_game/storage_solver.hpp"
 
 namespace smg {
 
 struct StoragePricingOptions {
+  /// The storage game's solver at every point (default "fp"); `learning` holds its options.
+  StorageAlgorithm algorithm = StorageAlgorithm::FictitiousPlay;
   /// FP + MDP at every point: `iterations` is the cap, `nashconv_tolerance` (required, > 0)
   /// the stopping rule; the warm-start fields are set per point. Defaults as
   /// FictitiousPlayOptions.
@@ -44,8 +47,8 @@ struct StoragePricingOptions {
 /// One lower-level solve: the learned equilibrium at one price rule and its evaluation.
 struct StorageEquilibrium {
   PricingRule pricing;
-  FictitiousPlayResult learning;  ///< policy, beliefs, NashConv at the checkpoints
-  ProfileEvaluation evaluation;   ///< U (exact or Monte Carlo), expected demand and price per stage
+  StorageLearning learning;      ///< policy, beliefs, NashConv at the checkpoints
+  ProfileEvaluation evaluation;  ///< U (exact or Monte Carlo), expected demand and price per stage
   /// The history-tree NashConv of the policy when its checkpoints' class is not a certificate
   /// (the Markov MDP) and the tree fits: set for the answer by app::price.
   std::optional<NashConvResult> tree_certificate;
@@ -91,7 +94,7 @@ StorageGame storage_game_at(const Scenario& scenario, const PricingRule& pricing
 /// costs or its storage game is not valid.
 StorageEquilibrium solve_storage_equilibrium(const Scenario& scenario, const PricingRule& pricing,
                                              const StoragePricingOptions& options,
-                                             const FictitiousPlayResult* warm = nullptr);
+                                             const StorageLearning* warm = nullptr);
 
 /// Called after each grid point (or column of points solved in parallel) with (points done,
 /// points in all, the best point so far), from the caller's thread.

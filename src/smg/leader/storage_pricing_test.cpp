@@ -48,7 +48,7 @@ ColdPoint learn_cold(const Scenario& scenario, double alpha, double beta, double
   at.pricing.beta = beta;
   const StorageGame game(at);
   FictitiousPlayOptions o = pricing_options(tolerance).learning;  // from the uniform start
-  const FictitiousPlayResult learned = fictitious_play(game, o);
+  const StorageLearning learned = fictitious_play(game, o);
   return {testing::brute_force_values(at, game, learned.policy).leader, learned.nashconv.back().mean_per_user};
 }
 

@@ -13,9 +13,10 @@ Json evaluation_options_json(const EvaluationOptions& o) {
               {"relative_error", o.relative_error}, {"max_samples", o.max_samples}, {"monte_carlo_seed", o.seed}};
 }
 
-/// FP + MDP's options (smg learn, and smg price on the storage game).
-Json learning_options_json(const FictitiousPlayOptions& o) {
-  return Json{{"iterations", o.iterations},
+/// The storage game's solver and its options (smg learn, and smg price on the storage game).
+Json learning_options_json(StorageAlgorithm algorithm, const FictitiousPlayOptions& o) {
+  return Json{{"algorithm", kStorageAlgorithms.name(algorithm)},
+              {"iterations", o.iterations},
               {"seed", o.seed},
               {"variant", to_string(o.variant)},
               {"averaging", to_string(o.averaging)},
@@ -59,7 +60,7 @@ Json price_metadata(const Scenario& scenario, const app::PriceResult& result) {
   Json options{{"alpha", result.grid.alpha}, {"beta", result.grid.beta}};
   if (result.storage) {
     const StoragePricingOptions& o = result.storage->options;
-    options["learning"] = learning_options_json(o.learning);
+    options["learning"] = learning_options_json(o.algorithm, o.learning);
     options["learning"]["nashconv_tolerance"] = o.learning.nashconv_tolerance.value_or(0);
     options["learning"]["warm_start"] = o.warm_start;
     options["learning"]["warm_step_offset"] = o.warm_step_offset;
@@ -83,7 +84,7 @@ Json price_metadata(const Scenario& scenario, const app::PriceResult& result) {
 }
 
 Json learn_metadata(const Scenario& scenario, const app::LearnResult& result) {
-  Json options = learning_options_json(result.options);
+  Json options = learning_options_json(result.algorithm, result.options);
   options["track_users"] = result.track_users ? Json(*result.track_users) : Json("auto");
   options["evaluation"] = evaluation_options_json(result.evaluation_options);
   return metadata_json(scenario, std::move(options));

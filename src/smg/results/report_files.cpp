@@ -14,10 +14,10 @@
 #include "smg/results/report_html.hpp"
 #include "smg/results/solution_files.hpp"
 #include "smg/results/storage_files.hpp"
-#include "smg/util/error.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
 #include "smg/storage_game/storage_profile.hpp"
 #include "smg/storage_game/tracked_users.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {
@@ -34,7 +34,7 @@ constexpr int kStorageProfileClasses = 6;
 /// C:T:LEVEL:B,... (1-based class): for each class with traces (those learn tracked), the
 /// stages where its policy changed the most (tracked_users.hpp), each at the storage level the
 /// final policy reaches most often there; in class and stage order.
-std::string action_states(const StorageGame& game, const FictitiousPlayResult& learned) {
+std::string action_states(const StorageGame& game, const StorageLearning& learned) {
   std::vector<std::size_t> classes;
   for (const ActionTrace& trace : learned.traces)
     if (std::find(classes.begin(), classes.end(), trace.state.class_index) == classes.end())
@@ -122,7 +122,7 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   const std::size_t n = plan.users;
   const std::uint64_t fip_seed = plan.seed;
   const double theta_omega = scenario.chain.level(plan.theta_level);
-  const FictitiousPlayResult* learning = learned ? &learned->learning : nullptr;
+  const StorageLearning* learning = learned ? &learned->learning : nullptr;
   const fs::path& script = output.plotter;
   std::vector<std::string> formats{"png", "svg"};
   if (output.pdf) formats.emplace_back("pdf");
@@ -282,7 +282,7 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
                "is in learn/nashconv.csv too) of the averaged policy π^(k+1) "
                "after k iterations of fictitious play with MDP best responses ({} variant, seed {}, checkpoints {}); "
                "log scales, iteration 0 is the uniform start. {} From learn/nashconv.csv.",
-               to_string(learning->variant), fip_seed, learning->schedule,
+               learning->variant, fip_seed, learning->schedule,
                last ? fmt::format("Best responses: {}; final NashConv {:.6g} per user ({:.6g} summed over users) "
                                   "at iteration {}.",
                                   last->method, final_nc.mean_per_user, final_nc.sum_over_users, last->iteration)

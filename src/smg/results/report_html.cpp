@@ -246,8 +246,9 @@ void storage_pricing_section(Html& h, const ReportPage& page) {
                               page.storage_pricing->storage->options.warm_start ? "warm" : "cold",
                               page.storage_pricing->storage->options.learning.iterations,
                               page.storage_pricing->storage->best_point().exact ? "exact" : "Monte Carlo"));
-  h.element("li", "NashConv by the Markov MDP bounds what a user gains by a Markov deviation; the history-tree "
-                  "NashConv, where the tree fits, bounds every deviation (docs/pricing.md).");
+  h.element("li",
+            "NashConv by the Markov MDP bounds what a user gains by a Markov deviation; the history-tree "
+            "NashConv, where the tree fits, bounds every deviation (docs/pricing.md).");
   if (const app::PriceResult* w = page.storage_pricing_without) {
     const double with = page.storage_pricing->best_payoff(), without = w->best_payoff();
     h.element("li", fmt::format("The batteries are worth {} to the leader at each population's best prices: U = {} "
@@ -318,12 +319,11 @@ void demand_response_section(Html& h, const ReportPage& page) {
 
 // FP + MDP on the storage game G1: the run and the final policy's NashConv and values.
 void learning_section(Html& h, const ReportPage& page) {
-  const FictitiousPlayResult& r = *page.learning;
+  const StorageLearning& r = *page.learning;
   const ProfileEvaluation& v = *page.learning_values;
   const UnitNames u(page.scenario->units);
   h.raw("<h2>Storage game G1: fictitious play with MDP best responses</h2>\n<table class=\"numbers\">\n");
-  h.row("iterations K",
-        fmt::format("{} ({} variant, seed {})", r.iterations, to_string(r.variant), page.learning_seed));
+  h.row("iterations K", fmt::format("{} ({} variant, seed {})", r.iterations, r.variant, page.learning_seed));
   h.row("NashConv checkpoints", r.schedule);
   if (!r.nashconv.empty()) {
     const NashConvPoint& first = r.nashconv.front();

@@ -44,7 +44,7 @@ struct ReportPage {
   const PricingSearchResult* pricing = nullptr;        ///< the (α, β) grid search against G2, if run
   const app::PriceResult* storage_pricing = nullptr;   ///< the grid search against the storage game G1, if run
   const app::PriceResult* storage_pricing_without = nullptr;  ///< the same without the batteries, if run
-  const FictitiousPlayResult* learning = nullptr;      ///< FP + MDP on the storage game G1, if run
+  const StorageLearning* learning = nullptr;      ///< FP + MDP on the storage game G1, if run
   const ProfileEvaluation* learning_values = nullptr;  ///< its final policy evaluated (with `learning`)
   const StorageGame* learning_game = nullptr;          ///< the game it learned (with `learning`)
   std::uint64_t learning_seed = 1;

@@ -10,12 +10,12 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include "smg/inputs/policy_reader.hpp"
 #include "smg/results/atomic_file.hpp"
 #include "smg/results/json_writer.hpp"
-#include "smg/inputs/policy_reader.hpp"
 #include "smg/results/solution_table.hpp"
-#include "smg/util/error.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {
@@ -233,13 +233,13 @@ void open_result(Sink& out, const Scenario& scenario, const StorageGame& game, c
 }
 
 template <class Sink>
-void write_learning(Sink& out, const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
+void write_learning(Sink& out, const Scenario& scenario, const StorageGame& game, const StorageLearning& result,
                     const ProfileEvaluation& final_values, const Json& metadata) {
   open_result(out, scenario, game, metadata);
   out.key("algorithm");
-  out.value("FP+MDP");
+  out.value(result.solver);
   out.key("variant");
-  out.value(to_string(result.variant));
+  out.value(result.variant);
   out.key("iterations");
   out.value(result.iterations);
   out.key("checkpoints");
@@ -338,20 +338,19 @@ Json nashconv_json(const NashConvResult& r) {
   return built([&](JsonBuilder& out) { write_nashconv(out, r); });
 }
 
-Json learning_json(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
+Json learning_json(const Scenario& scenario, const StorageGame& game, const StorageLearning& result,
                    const ProfileEvaluation& final_values, const Json& metadata) {
   return built([&](JsonBuilder& out) { write_learning(out, scenario, game, result, final_values, metadata); });
 }
 
 void write_learning_json(std::ostream& out, const Scenario& scenario, const StorageGame& game,
-                         const FictitiousPlayResult& result, const ProfileEvaluation& final_values,
-                         const Json& metadata) {
+                         const StorageLearning& result, const ProfileEvaluation& final_values, const Json& metadata) {
   JsonWriter sink(out, 2);
   write_learning(sink, scenario, game, result, final_values, metadata);
   out << '\n';
 }
 
-std::string learning_table(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
+std::string learning_table(const Scenario& scenario, const StorageGame& game, const StorageLearning& result,
                            const ProfileEvaluation& final_values) {
   std::string out = scenario_heading(scenario);
   out += fmt::format("{} classes of identical users\n", game.classes());
@@ -399,8 +398,7 @@ std::string learning_table(const Scenario& scenario, const StorageGame& game, co
 }
 
 void write_learning_files(const std::filesystem::path& target, const Scenario& scenario, const StorageGame& game,
-                          const FictitiousPlayResult& result, const ProfileEvaluation& final_values,
-                          const Json& metadata) {
+                          const StorageLearning& result, const ProfileEvaluation& final_values, const Json& metadata) {
   OutputDirectory staged(target);
   const std::filesystem::path& dir = staged.path();
   write_file_atomically(dir / "learn.json", [&](std::ostream& out) {

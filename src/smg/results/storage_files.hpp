@@ -48,13 +48,13 @@ Json nashconv_json(const NashConvResult& r);
 
 /// `smg learn` on stdout and learn.json; `final_values` evaluates the final policy. The policy
 /// itself is in policy.json (policy_json), not here.
-Json learning_json(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
+Json learning_json(const Scenario& scenario, const StorageGame& game, const StorageLearning& result,
                    const ProfileEvaluation& final_values, const Json& metadata);
 /// Streams learning_json's dump(2) and a newline.
 void write_learning_json(std::ostream& out, const Scenario& scenario, const StorageGame& game,
-                         const FictitiousPlayResult& result, const ProfileEvaluation& final_values,
+                         const StorageLearning& result, const ProfileEvaluation& final_values,
                          const Json& metadata);
-std::string learning_table(const Scenario& scenario, const StorageGame& game, const FictitiousPlayResult& result,
+std::string learning_table(const Scenario& scenario, const StorageGame& game, const StorageLearning& result,
                            const ProfileEvaluation& final_values);
 /// learn --out's storage_profile.csv (with storage or own generation): per class, t and level
 /// `class,count,bmax,t,level,omega,e,probability,soc,charge,discharge,lost,curtailed,generation,
@@ -62,7 +62,7 @@ std::string learning_table(const Scenario& scenario, const StorageGame& game, co
 void write_storage_profile(const std::filesystem::path& file, const StorageGame& game,
                            const std::vector<StorageProfileRow>& rows);
 void write_learning_files(const std::filesystem::path& dir, const Scenario& scenario, const StorageGame& game,
-                          const FictitiousPlayResult& result, const ProfileEvaluation& final_values,
+                          const StorageLearning& result, const ProfileEvaluation& final_values,
                           const Json& metadata);
 
 /// `smg evaluate` on stdout.

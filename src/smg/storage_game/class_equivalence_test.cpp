@@ -150,7 +150,7 @@ void expect_same_learning(const Scenario& s, std::int64_t iterations) {
     o.checkpoint_every = 1;
     o.iterations = iterations;
     // NashConv (history tree) at every iteration.
-    const FictitiousPlayResult rc = fictitious_play(classes, o), ru = fictitious_play(users, o);
+    const StorageLearning rc = fictitious_play(classes, o), ru = fictitious_play(users, o);
     ASSERT_EQ(rc.nashconv.size(), static_cast<std::size_t>(iterations) + 1);
     ASSERT_EQ(ru.nashconv.size(), rc.nashconv.size());
     for (std::size_t k = 0; k < rc.nashconv.size(); ++k) {
@@ -165,7 +165,7 @@ void expect_same_learning(const Scenario& s, std::int64_t iterations) {
     for (std::int64_t k = 1; k <= iterations; ++k) {
       SCOPED_TRACE("after iteration " + std::to_string(k));
       o.iterations = k;
-      const FictitiousPlayResult c = fictitious_play(classes, o), u = fictitious_play(users, o);
+      const StorageLearning c = fictitious_play(classes, o), u = fictitious_play(users, o);
       expect_same_policy(classes, users, c.policy, u.policy);
       ASSERT_EQ(c.beliefs.size(), classes.classes() * S);
       for (std::size_t j = 0; j < users.users(); ++j)
@@ -226,14 +226,14 @@ TEST(ClassEquivalence, ExpectedFictitiousPlayWithBatteryPhysicsEqualsThePerUserR
     o.variant = FictitiousPlayVariant::Expected;
     o.checkpoint_every = 1;
     o.iterations = 8;
-    const FictitiousPlayResult rc = fictitious_play(classes, o), ru = fictitious_play(users, o);
+    const StorageLearning rc = fictitious_play(classes, o), ru = fictitious_play(users, o);
     for (std::size_t k = 0; k < rc.nashconv.size(); ++k)
       EXPECT_TRUE(near(rc.nashconv[k].sum_over_users, ru.nashconv[k].sum_over_users)) << "iteration " << k;
     expect_same_policy(classes, users, rc.policy, ru.policy);
     o.variant = FictitiousPlayVariant::Sampled;
     o.iterations = 200;
     o.checkpoint_every = 0;
-    const FictitiousPlayResult a = fictitious_play(classes, o), b = fictitious_play(classes, o);
+    const StorageLearning a = fictitious_play(classes, o), b = fictitious_play(classes, o);
     EXPECT_EQ(a.policy.probability, b.policy.probability);
     EXPECT_LT(a.nashconv.back().mean_per_user, a.nashconv.front().mean_per_user);
   }

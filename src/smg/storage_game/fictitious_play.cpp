@@ -3,14 +3,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 
+#include "smg/storage_game/demand_exchange.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
 #include "smg/storage_game/stage_kernel.hpp"
 #include "smg/util/error.hpp"
 #include "smg/util/memory_budget.hpp"
-#include "smg/util/parallel.hpp"
+#include "smg/util/parallel_for.hpp"
 #include "smg/util/random.hpp"
 
 namespace smg {
@@ -74,75 +76,16 @@ void validate(const StorageGame& game, const FictitiousPlayOptions& o) {
                         "needs NashConv at the checkpoints; do not combine it with `nashconv=none`");
 }
 
-}  // namespace
-
-FictitiousPlayVariant parse_fictitious_play_variant(const std::string& name, const std::string& option) {
-  if (name == "sampled") return FictitiousPlayVariant::Sampled;
-  if (name == "expected") return FictitiousPlayVariant::Expected;
-  throw SettingsError(option, fmt::format("\"{}\" is not known, must be sampled or expected", name));
-}
-
-std::string to_string(FictitiousPlayVariant v) { return v == FictitiousPlayVariant::Sampled ? "sampled" : "expected"; }
-
-FictitiousPlayAveraging parse_fictitious_play_averaging(const std::string& name, const std::string& option) {
-  if (name == "per-state") return FictitiousPlayAveraging::PerState;
-  if (name == "reach-weighted") return FictitiousPlayAveraging::ReachWeighted;
-  throw SettingsError(option, fmt::format("\"{}\" is not known, must be per-state or reach-weighted", name));
-}
-
-std::string to_string(FictitiousPlayAveraging a) {
-  return a == FictitiousPlayAveraging::PerState ? "per-state" : "reach-weighted";
-}
-
-std::vector<std::int64_t> fictitious_play_checkpoints(std::int64_t iterations, std::int64_t every) {
-  std::vector<std::int64_t> out{0};
-  if (every > 0) {
-    // k + every may not fit: stop before it would pass `iterations`.
-    for (std::int64_t k = every; k <= iterations; k += every) {
-      out.push_back(k);
-      if (k > iterations - every) break;
-    }
-  } else {
-    for (std::int64_t scale = 1; scale <= iterations; scale *= 10) {
-      for (std::int64_t m = 1; m <= 9 && m * scale <= iterations; ++m) out.push_back(m * scale);
-      if (scale > iterations / 10) break;
-    }
-  }
-  if (out.back() != iterations) out.push_back(iterations);
-  return out;
-}
-
-std::vector<std::int64_t> fictitious_play_checkpoints(const StorageGame& game, const FictitiousPlayOptions& options) {
-  return fictitious_play_checkpoints(options.iterations, checkpoint_every(game, options));
-}
-
-std::string FictitiousPlayResult::brief_report() const {
-  std::string nc = "NashConv not computed";
-  if (!nashconv.empty()) {
-    const ReportedNashConv v = reported_nashconv(nashconv.back().sum_over_users, nashconv.back().mean_per_user);
-    nc = fmt::format("NashConv {:.6g} per user ({:.6g} summed over users) at iteration {} ({})", v.mean_per_user,
-                     v.sum_over_users, nashconv.back().iteration, nashconv.back().method);
-  }
-  return fmt::format("FP+MDP ({}): {} iterations, {}", to_string(variant), iterations, nc);
-}
-
-FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPlayOptions& options) {
-  validate(game, options);
-  const auto start = Clock::now();
+/// The memory of a run, checked before anything that grows with the game or the iterations is
+/// allocated: the average policy, the best responses, the beliefs and the per-class demands,
+/// and per checkpoint the NashConv and the probabilities of the tracked states. The refusal
+/// names the setting that makes most of it.
+void require_run_memory(const StorageGame& game, const FictitiousPlayOptions& options, std::int64_t every) {
   const std::size_t n = game.classes();
   const int T = game.stages(), L = game.levels();
-  const std::size_t S = static_cast<std::size_t>(T * L);
-  const std::vector<double> reach = game.chain().reach_probabilities();
-
-  FictitiousPlayResult r;
-  r.variant = options.variant;
-  r.averaging = options.averaging;
-  r.iterations = options.iterations;
-  const std::int64_t every = checkpoint_every(game, options);
-
-  // Memory before allocating: the average policy, the best responses, the beliefs, and per
-  // checkpoint the probabilities of the tracked states.
-  const long double checkpoints = every > 0 ? static_cast<long double>(options.iterations / every) + 2 : 200;
+  const auto S = static_cast<long double>(T) * L;
+  const auto checkpoints = static_cast<long double>(every > 0 ? learning_checkpoint_count(options.iterations, every)
+                                                              : 200);  // log-spaced: ≤ 19·9 + 2
   long double tracked_actions = 0, tracked_states = 0;
   if (options.tracked.empty()) {
     for (std::size_t i = 0; i < std::min<std::size_t>(n, 8); ++i)  // at most the largest stage game's
@@ -158,236 +101,366 @@ FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPl
       tracked_actions += game.action_count(s.class_index, s.t, s.level, s.b);
     tracked_states = static_cast<long double>(options.tracked.size());
   }
-  require_memory(
-      static_cast<long double>(game.probabilities()) * sizeof(double) +
-          static_cast<long double>(game.states()) * sizeof(std::int32_t) +
-          static_cast<long double>(n) * S * 2 * sizeof(double) +
-          static_cast<long double>(game.level_entries()) * 2 * sizeof(std::int64_t) +
-          checkpoints * (sizeof(std::int64_t) + sizeof(NashConvPoint) + 3 * sizeof(void*) * tracked_states +
-                         tracked_actions * sizeof(double)) +
-          tracked_states * sizeof(ActionTrace) + tracked_actions * sizeof(StorageAction),
-      fmt::format("FP + MDP on {} users in {} classes ({} action probabilities, {} checkpoints of {} tracked states)",
-                  game.users(), n, game.probabilities(), static_cast<double>(checkpoints),
-                  static_cast<double>(tracked_states)),
-      "users", "reduce the distinct users (classes), their storage levels, or the checkpoints (--checkpoint-every)");
-  r.policy = options.initial_policy.probability.empty() ? Policy::uniform(game) : options.initial_policy;
-  r.schedule = every == 1 ? "every iteration" : every > 1 ? fmt::format("every {} iterations", every) : "log-spaced";
-  r.checkpoints = fictitious_play_checkpoints(options.iterations, every);
-  std::vector<TrackedState> tracked = options.tracked.empty() ? default_tracked(game) : options.tracked;
-  for (const TrackedState& s : tracked) {
-    ActionTrace trace{s, {}, {}};
-    for (int k = 0; k < game.action_count(s.class_index, s.t, s.level, s.b); ++k)
-      trace.actions.push_back(game.action(s.class_index, s.t, s.level, s.b, k));
-    r.traces.push_back(std::move(trace));
+  const long double game_bytes = static_cast<long double>(game.probabilities()) * sizeof(double) +
+                                 static_cast<long double>(game.states()) * sizeof(std::int32_t) +
+                                 static_cast<long double>(n) * S * 3 * sizeof(double) +
+                                 static_cast<long double>(game.level_entries()) * 2 * sizeof(std::int64_t) +
+                                 tracked_states * sizeof(ActionTrace) + tracked_actions * sizeof(StorageAction);
+  const long double checkpoint_bytes =
+      checkpoints * (sizeof(std::int64_t) + sizeof(NashConvPoint) + 3 * sizeof(void*) * tracked_states +
+                     tracked_actions * sizeof(double));
+  const std::string what = fmt::format(
+      "FP + MDP on {} users in {} classes ({} action probabilities, {} checkpoints of {} tracked states)", game.users(),
+      n, game.probabilities(), static_cast<double>(checkpoints), static_cast<double>(tracked_states));
+  if (checkpoint_bytes > game_bytes)
+    require_memory(game_bytes + checkpoint_bytes, what, "iterations",
+                   "reduce `iterations`, or record fewer checkpoints (`checkpoint_every` k > 1, or 0 for log-spaced)");
+  else
+    require_memory(
+        game_bytes + checkpoint_bytes, what, "users",
+        "reduce the distinct users (classes), their storage levels, or the checkpoints (`checkpoint_every`)");
+}
+
+/// One run of FP + MDP (docs/model.md 4.6): its state, and one member function per step.
+class FictitiousPlayRun {
+ public:
+  FictitiousPlayRun(const StorageGame& game, const FictitiousPlayOptions& options, const StorageCallbacks& callbacks)
+      : game_(game),
+        o_(options),
+        callbacks_(callbacks),
+        n_(game.classes()),
+        T_(game.stages()),
+        L_(game.levels()),
+        S_(static_cast<std::size_t>(T_ * L_)),
+        reach_weighted_(options.averaging == FictitiousPlayAveraging::ReachWeighted),
+        path_rng_(options.seed),
+        exchange_(make_demand_exchange()) {}
+
+  /// start; k = 1, 2, …: best responses, beliefs (sampled or expected), average policy,
+  /// checkpoint; until K or the NashConv tolerance.
+  StorageLearning run() {
+    start();
+    std::size_t next = 1;  // the next checkpoint; iteration 0 is recorded by start()
+    if (checkpoint(0)) return finish(0, next);
+    for (std::int64_t k = 1;; ++k) {  // ends by the break below (k + 1 may not fit)
+      mdp_best_responses(game_, r_.beliefs, best_);
+      const double step_k = static_cast<double>(k) + 1 + static_cast<double>(o_.step_offset);
+      const double alpha = std::pow(step_k, -o_.policy_step_exponent);
+      const double beta = std::pow(step_k, -o_.belief_step_exponent);
+      if (o_.variant == FictitiousPlayVariant::Sampled) sampled_beliefs(k, beta);
+      if (o_.variant == FictitiousPlayVariant::Expected || reach_weighted_) expected_demands();
+      if (o_.variant == FictitiousPlayVariant::Expected) expected_beliefs(beta);
+      if (reach_weighted_)
+        reach_weighted_average(alpha);
+      else
+        per_state_average(alpha);
+      bool converged = false;
+      if (next < r_.checkpoints.size() && r_.checkpoints[next] == k) converged = checkpoint(k), ++next;
+      const auto progress = callbacks_.progress ? callbacks_.progress : o_.progress;
+      if (progress) progress(static_cast<std::size_t>(k), static_cast<std::size_t>(o_.iterations));
+      if (converged || k == o_.iterations) return finish(k, next);
+    }
   }
 
-  // Beliefs: mean of a uniform distribution over the others' possible totals.
-  if (!options.initial_beliefs.empty()) {
-    r.beliefs = options.initial_beliefs;
-  } else {
-    double low = 0, high = 0;
-    for (std::size_t i = 0; i < n; ++i) low += game.weight(i) * game.dmin(i), high += game.weight(i) * game.dmax(i);
-    r.beliefs.resize(n * S);
-    for (std::size_t i = 0; i < n; ++i)
-      std::fill_n(r.beliefs.begin() + static_cast<std::ptrdiff_t>(i * S), S,
-                  0.5 * ((low - game.dmin(i)) + (high - game.dmax(i))));
+ private:
+  /// π¹ (uniform or the warm start), beliefs (the midpoint or the warm start), the checkpoint
+  /// schedule and the traces, the reach of π¹ for reach-weighted averaging, the work arrays.
+  void start() {
+    const std::int64_t every = checkpoint_every(game_, o_);
+    require_run_memory(game_, o_, every);
+    r_.algorithm = StorageAlgorithm::FictitiousPlay;
+    r_.solver = "FP+MDP";
+    r_.variant = to_string(o_.variant);
+    r_.iterations = o_.iterations;
+    r_.policy = o_.initial_policy.probability.empty() ? Policy::uniform(game_) : o_.initial_policy;
+    r_.schedule = every == 1 ? "every iteration" : every > 1 ? fmt::format("every {} iterations", every) : "log-spaced";
+    r_.checkpoints = learning_checkpoints(o_.iterations, every);
+    for (const TrackedState& s : o_.tracked.empty() ? default_tracked(game_) : o_.tracked) {
+      ActionTrace trace{s, {}, {}};
+      for (int k = 0; k < game_.action_count(s.class_index, s.t, s.level, s.b); ++k)
+        trace.actions.push_back(game_.action(s.class_index, s.t, s.level, s.b, k));
+      r_.traces.push_back(std::move(trace));
+    }
+    if (!o_.initial_beliefs.empty()) {
+      r_.beliefs = o_.initial_beliefs;
+    } else {  // the mean of a uniform distribution over the others' possible totals
+      double low = 0, high = 0;
+      for (std::size_t i = 0; i < n_; ++i)
+        low += game_.weight(i) * game_.dmin(i), high += game_.weight(i) * game_.dmax(i);
+      r_.beliefs.resize(n_ * S_);
+      for (std::size_t i = 0; i < n_; ++i)
+        std::fill_n(r_.beliefs.begin() + static_cast<std::ptrdiff_t>(i * S_), S_,
+                    0.5 * ((low - game_.dmin(i)) + (high - game_.dmax(i))));
+    }
+    // Reach-weighted averaging: Pr(e^t = e_l, b^t = b) per state (state_index) under π^k and π̃^k.
+    if (reach_weighted_) {
+      average_reach_.resize(game_.states());
+      best_reach_.resize(game_.states());
+      for (std::size_t i = 0; i < n_; ++i) {
+        const std::vector<double> where = storage_distribution(game_, r_.policy, i);
+        std::copy(where.begin(), where.end(),
+                  average_reach_.begin() + static_cast<std::ptrdiff_t>(game_.state_index(i, 0, 0, 0)));
+      }
+    }
+    reach_ = game_.chain().reach_probabilities();
+    if (o_.variant == FictitiousPlayVariant::Sampled) {
+      path_.resize(static_cast<std::size_t>(T_));
+      row_.resize(static_cast<std::size_t>(L_));
+      members_.resize(game_.level_entries());
+      next_members_.resize(game_.level_entries());
+    }
+    own_.resize(n_ * S_);
+    contribution_.resize(n_ * S_);
+    totals_.resize(S_);
   }
 
-  double scale = 1;  // the average policy is scale·r.policy.probability
-  auto normalise = [&] {
-    if (scale == 1) return;
-    for (double& w : r.policy.probability) w *= scale;
-    scale = 1;
-  };
-  auto checkpoint = [&](std::int64_t k) {
+  /// The sampled variant's belief update: one episode with π̃^k. The renewable path e¹, e², …
+  /// from the one path stream; every class's members along it by their own lotteries
+  /// (class_episode); each observes D_−i^t at the visited (t, e^t): m_i ← (1 − β)·m_i + β·D_−i^t.
+  void sampled_beliefs(std::int64_t k, double beta) {
+    int l = sample_level(game_.chain().initial(), path_rng_.uniform01());
+    for (int t = 0; t < T_; ++t) {
+      if (t > 0) {
+        for (int to = 0; to < L_; ++to) row_[static_cast<std::size_t>(to)] = game_.chain().transition(t - 1, l, to);
+        l = sample_level(row_, path_rng_.uniform01());
+      }
+      path_[static_cast<std::size_t>(t)] = l;
+    }
+    const auto T = static_cast<std::size_t>(T_);
+    parallel_for(0, static_cast<std::int64_t>(n_), static_cast<std::int64_t>(n_) >= kParallelUsers,
+                 [&](std::int64_t i) { class_episode(k, static_cast<std::size_t>(i)); });
+    const ClassBlock all{0, n_, std::span<const double>(contribution_.data(), n_ * T)};
+    exchange_->total_demand(n_, std::span(&all, 1), std::span(totals_.data(), T));
+    // A member observes D − its own demand; the class's belief takes the members' mean.
+    for (std::size_t i = 0; i < n_; ++i)
+      for (std::size_t t = 0; t < T; ++t) {
+        const std::size_t s = t * static_cast<std::size_t>(L_) + static_cast<std::size_t>(path_[t]);
+        r_.beliefs[i * S_ + s] =
+            (1 - beta) * r_.beliefs[i * S_ + s] + beta * (totals_[t] - contribution_[i * T + t] / game_.weight(i));
+      }
+  }
+
+  /// Class i's members along the sampled path: at each stage the members at level b play the
+  /// class's action at b, and each member's b' is its own lottery, drawn from the class's stream
+  /// (seed, k, key of i) (StorageGame::stream_key: no order of the classes changes it). Writes the members' total
+  /// demand per stage to contribution_[i·T + t].
+  void class_episode(std::int64_t k, std::size_t i) {
+    StreamRng rng(stream_seed(o_.seed, static_cast<std::uint64_t>(k), game_.stream_key(i)));
+    const int B = game_.storage_levels(i);
+    std::int64_t* at = members_.data() + game_.level_index(i, 0);
+    std::int64_t* after = next_members_.data() + game_.level_index(i, 0);
+    std::fill(at, at + B, 0);
+    at[game_.initial_storage(i)] = game_.count(i);
+    for (int t = 0; t < T_; ++t) {
+      const int l = path_[static_cast<std::size_t>(t)];
+      std::fill(after, after + B, 0);
+      double own = 0;  // Σ over the members of their demands
+      for (int b = 0; b < B; ++b) {
+        const std::int64_t m = at[b];
+        if (m == 0) continue;
+        const int a = best_.action[game_.state_index(i, t, l, b)];
+        own += static_cast<double>(m) * game_.action(i, t, l, b, a).demand;
+        // A sure transition draws nothing: ideal storage keeps every member at one level.
+        const StorageTransition to = game_.transition(i, t, l, b, a);
+        const std::int64_t high = to.p_high > 0 ? rng.binomial(m, to.p_high) : 0;
+        after[to.low] += m - high;
+        if (high > 0) after[to.low + 1] += high;
+      }
+      contribution_[i * static_cast<std::size_t>(T_) + static_cast<std::size_t>(t)] = own;
+      std::swap(at, after);
+    }
+  }
+
+  /// E[d_i; e^t = e] (and Pr(l, b)) under the pure π̃_i by forward propagation of Pr(l, b), per class.
+  void expected_demands() {
+    struct Scratch {
+      std::vector<double> joint, next;
+    };
+    parallel_for_with<Scratch>(0, static_cast<std::int64_t>(n_), static_cast<std::int64_t>(n_) >= kParallelUsers,
+                               Schedule::Static, [&](Scratch& scratch, std::int64_t ii) {
+                                 propagate(static_cast<std::size_t>(ii), scratch.joint, scratch.next);
+                               });
+  }
+
+  void propagate(std::size_t i, std::vector<double>& joint, std::vector<double>& next) {
+    const int B = game_.storage_levels(i), T = T_, L = L_;
+    joint.assign(static_cast<std::size_t>(L * B), 0.0);
+    for (int l = 0; l < L; ++l)
+      joint[static_cast<std::size_t>(l * B + game_.initial_storage(i))] = game_.chain().initial()[l];
+    for (int t = 0; t < T; ++t) {
+      next.assign(joint.size(), 0.0);
+      for (int l = 0; l < L; ++l) {
+        double d_mean = 0;
+        for (int b = 0; b < B; ++b) {
+          const double p = joint[static_cast<std::size_t>(l * B + b)];
+          if (reach_weighted_) best_reach_[game_.state_index(i, t, l, b)] = p;
+          if (p == 0) continue;
+          const int k = best_.action[game_.state_index(i, t, l, b)];
+          d_mean += p * game_.action(i, t, l, b, k).demand;
+          if (t + 1 < T)
+            for (int to = 0; to < L; ++to)
+              detail::add_transition(next.data() + to * B, game_.transition(i, t, l, b, k),
+                                     p * game_.chain().transition(t, l, to));
+        }
+        own_[i * S_ + static_cast<std::size_t>(t * L + l)] = d_mean;
+      }
+      joint.swap(next);
+    }
+  }
+
+  /// The expected variant's belief update at every reachable (t, e):
+  /// m_i ← (1 − β)·m_i + β·E[D_−i^t | e^t = e], the others' total from the exchange.
+  void expected_beliefs(double beta) {
+    for (std::size_t i = 0; i < n_; ++i)
+      for (std::size_t s = 0; s < S_; ++s) contribution_[i * S_ + s] = game_.weight(i) * own_[i * S_ + s];
+    const ClassBlock all{0, n_, std::span<const double>(contribution_.data(), n_ * S_)};
+    exchange_->total_demand(n_, std::span(&all, 1), std::span(totals_.data(), S_));
+    for (std::size_t i = 0; i < n_; ++i)
+      for (std::size_t s = 0; s < S_; ++s)
+        if (reach_[s] > 0)
+          r_.beliefs[i * S_ + s] =
+              (1 - beta) * r_.beliefs[i * S_ + s] + beta * (totals_[s] - own_[i * S_ + s]) / reach_[s];
+  }
+
+  /// π^{k+1}(s) = [(1 − α)·μ^k(s)·π^k(s) + α·μ̃^k(s)·π̃^k(s)] / μ^{k+1}(s), μ^{k+1} = (1 − α)·μ^k + α·μ̃^k:
+  /// the behaviour policy that plays like the mixture (1 − α)·π^k + α·π̃^k of whole strategies.
+  /// A state neither reaches keeps the per-state average.
+  void reach_weighted_average(double alpha) {
+    parallel_for(0, static_cast<std::int64_t>(n_), static_cast<std::int64_t>(n_) >= kParallelUsers,
+                 [&](std::int64_t ii) {
+                   const auto i = static_cast<std::size_t>(ii);
+                   for (int t = 0; t < T_; ++t)
+                     for (int l = 0; l < L_; ++l)
+                       for (int b = 0; b < game_.storage_levels(i); ++b) {
+                         const std::size_t s = game_.state_index(i, t, l, b);
+                         const double old_weight = (1 - alpha) * average_reach_[s], new_weight = alpha * best_reach_[s];
+                         const double total_weight = old_weight + new_weight;
+                         const double keep = total_weight > 0 ? old_weight / total_weight : 1 - alpha;
+                         double* pi = r_.policy.probability.data() + game_.probability_index(i, t, l, b);
+                         for (int a = 0; a < game_.action_count(i, t, l, b); ++a) pi[a] *= keep;
+                         pi[best_.action[s]] += 1 - keep;
+                         average_reach_[s] = total_weight;
+                       }
+                 });
+  }
+
+  /// π^{k+1} = (1 − α)·π^k + α·π̃^k, kept as π = scale·w: shrinking every state is one
+  /// multiplication of `scale`, so an iteration touches one weight per state, not every action.
+  void per_state_average(double alpha) {
+    scale_ *= 1 - alpha;
+    const double add = alpha / scale_;
+    parallel_for(
+        0, static_cast<std::int64_t>(n_), static_cast<std::int64_t>(n_) >= kParallelUsers, [&](std::int64_t ii) {
+          const auto i = static_cast<std::size_t>(ii);
+          for (int t = 0; t < T_; ++t)
+            for (int l = 0; l < L_; ++l)
+              for (int b = 0; b < game_.storage_levels(i); ++b)
+                r_.policy.probability[game_.probability_index(i, t, l, b) +
+                                      static_cast<std::size_t>(best_.action[game_.state_index(i, t, l, b)])] += add;
+        });
+    if (scale_ < 1e-100) normalise();
+  }
+
+  void normalise() {
+    if (scale_ == 1) return;
+    for (double& w : r_.policy.probability) w *= scale_;
+    scale_ = 1;
+  }
+
+  /// Records the tracked probabilities and NashConv of π^{k+1}; true when it reaches the tolerance.
+  bool checkpoint(std::int64_t k) {
     normalise();
-    for (ActionTrace& trace : r.traces) {
-      const double* pi = r.policy.probability.data() + game.probability_index(trace.state.class_index, trace.state.t,
-                                                                              trace.state.level, trace.state.b);
+    for (ActionTrace& trace : r_.traces) {
+      const double* pi = r_.policy.probability.data() + game_.probability_index(trace.state.class_index, trace.state.t,
+                                                                                trace.state.level, trace.state.b);
       trace.probabilities.emplace_back(pi, pi + trace.actions.size());
     }
-    if (!options.nashconv) return;
+    if (!o_.nashconv) return false;
     const auto nc_start = Clock::now();
-    const NashConvResult nc = nash_conv(game, r.policy, options.nashconv_options);
-    r.nashconv.push_back({k, nc.sum_over_users, nc.mean_per_user, nc.method_name(), nc.certificate});
-    r.nashconv_seconds += since(nc_start);
-    r.converged = options.nashconv_tolerance && nc.mean_per_user <= *options.nashconv_tolerance;
-  };
-  std::size_t next_checkpoint = 0;
-  // Stops at the tolerance: the checkpoints are those done, the last is iteration k.
-  auto stop = [&](std::int64_t k) {
-    r.iterations = k;
-    r.checkpoints.resize(next_checkpoint);
+    const NashConvResult nc = nash_conv(game_, r_.policy, o_.nashconv_options);
+    r_.nashconv.push_back({k, nc.sum_over_users, nc.mean_per_user, nc.method_name(), nc.certificate});
+    r_.nashconv_seconds += since(nc_start);
+    if (callbacks_.checkpoint) callbacks_.checkpoint(r_.nashconv.back());
+    r_.converged = o_.nashconv_tolerance && nc.mean_per_user <= *o_.nashconv_tolerance;
+    return r_.converged;
+  }
+
+  /// Ends after iteration k with the first `done` checkpoints (fewer when stopped at the tolerance).
+  StorageLearning finish(std::int64_t k, std::size_t done) {
+    r_.iterations = k;
+    r_.checkpoints.resize(done);
     normalise();
-    r.seconds = since(start);
-  };
-  checkpoint(0);
-  ++next_checkpoint;
-  if (r.converged) {
-    stop(0);
-    return r;
+    r_.seconds = since(started_);
+    return std::move(r_);
   }
 
-  // Reach-weighted averaging: Pr(e^t = e_l, b^t = b) per state (state_index) under π^k and π̃^k.
-  const bool reach_weighted = options.averaging == FictitiousPlayAveraging::ReachWeighted;
-  std::vector<double> average_reach, best_reach;
-  if (reach_weighted) {
-    average_reach.resize(game.states());
-    best_reach.resize(game.states());
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::vector<double> where = storage_distribution(game, r.policy, i);
-      std::copy(where.begin(), where.end(),
-                average_reach.begin() + static_cast<std::ptrdiff_t>(game.state_index(i, 0, 0, 0)));
-    }
-  }
+  const StorageGame& game_;
+  const FictitiousPlayOptions& o_;
+  const StorageCallbacks& callbacks_;
+  const Clock::time_point started_ = Clock::now();
+  const std::size_t n_;
+  const int T_, L_;
+  const std::size_t S_;
+  const bool reach_weighted_;
+  StorageLearning r_;
+  double scale_ = 1;                                  // the average policy is scale_·r_.policy.probability
+  PurePolicy best_;                                   // π̃^k
+  std::vector<double> reach_;                         // Pr(e^t = e) per stage game
+  std::vector<double> average_reach_, best_reach_;    // reach-weighted averaging
+  Rng path_rng_;                                      // the sampled renewable paths, one stream
+  std::vector<int> path_;                             // l^t of the episode
+  std::vector<double> row_;                           // a transition row
+  std::vector<std::int64_t> members_, next_members_;  // per class and level b (level_index)
+  std::vector<double> own_;                           // E[d_i; e^t = e] per class and stage game
+  std::vector<double> contribution_;                  // per class: Σ of its members' demands per entry of the exchange
+  std::vector<double> totals_;                        // their totals over classes
+  std::unique_ptr<DemandExchange> exchange_;
+};
 
-  Rng rng(options.seed);
-  PurePolicy best;
-  // Sampled episode: members of class i at each level (they share b¹ and, with sure transitions,
-  // every later level; lotteries split them), and each class's mean own demand.
-  std::vector<std::int64_t> members(game.level_entries()), next_members(game.level_entries());
-  std::vector<double> own_demand(n);
-  std::vector<double> own(n * S), total(S), row(static_cast<std::size_t>(L));
-  const auto classes = static_cast<std::int64_t>(n);
-  for (std::int64_t k = 1;; ++k) {  // k = 1..iterations; ends by the break below (k + 1 may not fit)
-    mdp_best_responses(game, r.beliefs, best);
-    const double step_k = static_cast<double>(k) + 1 + static_cast<double>(options.step_offset);
-    const double alpha = std::pow(step_k, -options.policy_step_exponent);
-    const double beta = std::pow(step_k, -options.belief_step_exponent);
-    if (options.variant == FictitiousPlayVariant::Sampled) {
-      std::fill(members.begin(), members.end(), 0);
-      for (std::size_t i = 0; i < n; ++i) members[game.level_index(i, game.initial_storage(i))] = game.count(i);
-      int l = sample_level(game.chain().initial(), rng.uniform01());
-      for (int t = 0; t < T; ++t) {
-        if (t > 0) {
-          for (int to = 0; to < L; ++to) row[static_cast<std::size_t>(to)] = game.chain().transition(t - 1, l, to);
-          l = sample_level(row, rng.uniform01());
-        }
-        // The members of class i at level b play the class's action at b.
-        std::fill(next_members.begin(), next_members.end(), 0);
-        double D = 0;
-        for (std::size_t i = 0; i < n; ++i) {
-          const std::int64_t* at = members.data() + game.level_index(i, 0);
-          std::int64_t* after = next_members.data() + game.level_index(i, 0);
-          double own = 0;  // Σ over the members of their demands
-          for (int b = 0; b < game.storage_levels(i); ++b) {
-            const std::int64_t m = at[b];
-            if (m == 0) continue;
-            const int k = best.action[game.state_index(i, t, l, b)];
-            own += static_cast<double>(m) * game.action(i, t, l, b, k).demand;
-            // Each member's b' by its own lottery; a sure transition draws nothing, so ideal
-            // storage keeps every member at one level and the random stream unchanged.
-            const StorageTransition to = game.transition(i, t, l, b, k);
-            const std::int64_t high = to.p_high > 0 ? rng.binomial(m, to.p_high) : 0;
-            after[to.low] += m - high;
-            if (high > 0) after[to.low + 1] += high;
-          }
-          own_demand[i] = own / game.weight(i);
-          D += own;
-        }
-        const std::size_t s = static_cast<std::size_t>(t * L + l);
-        // A member observes D − its own demand; the class's belief takes the members' mean.
-        for (std::size_t i = 0; i < n; ++i)
-          r.beliefs[i * S + s] = (1 - beta) * r.beliefs[i * S + s] + beta * (D - own_demand[i]);
-        members.swap(next_members);
-      }
-    }
-    if (options.variant == FictitiousPlayVariant::Expected || reach_weighted) {
-      // E[d_i; e^t = e] (and Pr(l, b)) under the pure π̃_i by forward propagation of Pr(l, b).
-      ParallelErrors errors;
-#pragma omp parallel if (classes >= kParallelUsers)
-      {
-        std::vector<double> joint, next;
-#pragma omp for schedule(static)
-        for (std::int64_t ii = 0; ii < classes; ++ii)
-          errors.run([&] {
-            const auto i = static_cast<std::size_t>(ii);
-            const int B = game.storage_levels(i);
-            joint.assign(static_cast<std::size_t>(L * B), 0.0);
-            for (int l = 0; l < L; ++l)
-              joint[static_cast<std::size_t>(l * B + game.initial_storage(i))] = game.chain().initial()[l];
-            for (int t = 0; t < T; ++t) {
-              next.assign(joint.size(), 0.0);
-              for (int l = 0; l < L; ++l) {
-                double d_mean = 0;
-                for (int b = 0; b < B; ++b) {
-                  const double p = joint[static_cast<std::size_t>(l * B + b)];
-                  if (reach_weighted) best_reach[game.state_index(i, t, l, b)] = p;
-                  if (p == 0) continue;
-                  const int k = best.action[game.state_index(i, t, l, b)];
-                  d_mean += p * game.action(i, t, l, b, k).demand;
-                  if (t + 1 < T)
-                    for (int to = 0; to < L; ++to)
-                      detail::add_transition(next.data() + to * B, game.transition(i, t, l, b, k),
-                                             p * game.chain().transition(t, l, to));
-                }
-                own[i * S + static_cast<std::size_t>(t * L + l)] = d_mean;
-              }
-              joint.swap(next);
-            }
-          });
-      }
-      errors.rethrow();
-    }
-    if (options.variant == FictitiousPlayVariant::Expected) {
-      std::fill(total.begin(), total.end(), 0.0);
-      for (std::size_t i = 0; i < n; ++i)
-        for (std::size_t s = 0; s < S; ++s) total[s] += game.weight(i) * own[i * S + s];
-      for (std::size_t i = 0; i < n; ++i)
-        for (std::size_t s = 0; s < S; ++s)
-          if (reach[s] > 0)
-            r.beliefs[i * S + s] = (1 - beta) * r.beliefs[i * S + s] + beta * (total[s] - own[i * S + s]) / reach[s];
-    }
-    if (reach_weighted) {
-      // π^{k+1}(s) = [(1 − α)·μ^k(s)·π^k(s) + α·μ̃^k(s)·π̃^k(s)] / μ^{k+1}(s), μ^{k+1} = (1 − α)·μ^k + α·μ̃^k:
-      // the behaviour policy that plays like the mixture (1 − α)·π^k + α·π̃^k of whole strategies.
-      // A state neither reaches keeps the per-state average.
-#pragma omp parallel for schedule(static) if (classes >= kParallelUsers)
-      for (std::int64_t ii = 0; ii < classes; ++ii) {
-        const auto i = static_cast<std::size_t>(ii);
-        for (int t = 0; t < T; ++t)
-          for (int l = 0; l < L; ++l)
-            for (int b = 0; b < game.storage_levels(i); ++b) {
-              const std::size_t s = game.state_index(i, t, l, b);
-              const double old_weight = (1 - alpha) * average_reach[s], new_weight = alpha * best_reach[s];
-              const double total_weight = old_weight + new_weight;
-              const double keep = total_weight > 0 ? old_weight / total_weight : 1 - alpha;
-              double* pi = r.policy.probability.data() + game.probability_index(i, t, l, b);
-              for (int a = 0; a < game.action_count(i, t, l, b); ++a) pi[a] *= keep;
-              pi[best.action[s]] += 1 - keep;
-              average_reach[s] = total_weight;
-            }
-      }
-    } else {
-      // π^{k+1} = (1 − α)·π^k + α·π̃^k, kept as π = scale·w: shrinking every state is one
-      // multiplication of `scale`, so an iteration touches one weight per state, not every action.
-      scale *= 1 - alpha;
-      const double add = alpha / scale;
-#pragma omp parallel for schedule(static) if (classes >= kParallelUsers)
-      for (std::int64_t ii = 0; ii < classes; ++ii) {
-        const auto i = static_cast<std::size_t>(ii);
-        for (int t = 0; t < T; ++t)
-          for (int l = 0; l < L; ++l)
-            for (int b = 0; b < game.storage_levels(i); ++b)
-              r.policy.probability[game.probability_index(i, t, l, b) +
-                                   static_cast<std::size_t>(best.action[game.state_index(i, t, l, b)])] += add;
-      }
-      if (scale < 1e-100) normalise();
-    }
-    if (next_checkpoint < r.checkpoints.size() && r.checkpoints[next_checkpoint] == k) {
-      checkpoint(k);
-      ++next_checkpoint;
-    }
-    if (options.progress) options.progress(static_cast<std::size_t>(k), static_cast<std::size_t>(options.iterations));
-    if (r.converged) {
-      stop(k);
-      return r;
-    }
-    if (k == options.iterations) break;
-  }
-  normalise();
-  r.seconds = since(start);
-  return r;
+}  // namespace
+
+FictitiousPlayVariant parse_fictitious_play_variant(const std::string& name, const std::string& option) {
+  return kFictitiousPlayVariants.parse(name, option);
+}
+
+std::string to_string(FictitiousPlayVariant v) { return std::string(kFictitiousPlayVariants.name(v)); }
+
+FictitiousPlayAveraging parse_fictitious_play_averaging(const std::string& name, const std::string& option) {
+  return kFictitiousPlayAveragings.parse(name, option);
+}
+
+std::string to_string(FictitiousPlayAveraging a) { return std::string(kFictitiousPlayAveragings.name(a)); }
+
+std::vector<std::int64_t> fictitious_play_checkpoints(std::int64_t iterations, std::int64_t every) {
+  return learning_checkpoints(iterations, every);
+}
+
+std::vector<std::int64_t> fictitious_play_checkpoints(const StorageGame& game, const FictitiousPlayOptions& options) {
+  return learning_checkpoints(options.iterations, checkpoint_every(game, options));
+}
+
+std::int64_t fictitious_play_checkpoint_count(const StorageGame& game, const FictitiousPlayOptions& options) {
+  return learning_checkpoint_count(options.iterations, checkpoint_every(game, options));
+}
+
+StorageLearning fictitious_play(const StorageGame& game, const FictitiousPlayOptions& options,
+                                const StorageCallbacks& callbacks) {
+  validate(game, options);
+  return FictitiousPlayRun(game, options, callbacks).run();
+}
+
+std::int64_t FictitiousPlaySolver::checkpoint_count(const StorageGame& game) const {
+  return fictitious_play_checkpoint_count(game, options_);
+}
+
+StorageLearning FictitiousPlaySolver::learn(const StorageGame& game, const StorageStart& start,
+                                            const StorageCallbacks& callbacks) const {
+  if (start.cold()) return fictitious_play(game, options_, callbacks);
+  FictitiousPlayOptions warm = options_;
+  warm.initial_policy = start.policy;
+  warm.initial_beliefs = start.beliefs;
+  warm.step_offset = start.step_offset;
+  return fictitious_play(game, warm, callbacks);
 }
 
 }  // namespace smg

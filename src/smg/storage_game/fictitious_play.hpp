@@ -20,7 +20,8 @@
 //   policy     π^{k+1} = (1 − α_{k+1})·π^k + α_{k+1}·π̃^k at every (t, e, b);
 //   steps      α_k = k^−ρα, β_k = k^−ρβ with ρ ∈ (1/2, 1] (Σα = ∞, Σα² < ∞); default 1/k.
 // "NashConv at iteration k" is that of π^{k+1}, the average after k iterations; iteration 0
-// is the uniform start.
+// is the uniform start. The per-iteration sums over classes pass through a DemandExchange
+// (demand_exchange.hpp), the per-class loops through parallel_for (util/parallel_for.hpp).
 
 #include <cstdint>
 #include <functional>
@@ -30,12 +31,18 @@
 
 #include "smg/storage_game/nash_conv.hpp"
 #include "smg/storage_game/storage_game.hpp"
+#include "smg/storage_game/storage_learning.hpp"
+#include "smg/util/enum_table.hpp"
 
 namespace smg {
 
 enum class FictitiousPlayVariant { Sampled, Expected };
+inline constexpr EnumTable<FictitiousPlayVariant, 2> kFictitiousPlayVariants{
+    {{{FictitiousPlayVariant::Sampled, "sampled"}, {FictitiousPlayVariant::Expected, "expected"}}}};
 /// How π^{k+1} averages π^k and π̃^k (see FictitiousPlayOptions::averaging).
 enum class FictitiousPlayAveraging { PerState, ReachWeighted };
+inline constexpr EnumTable<FictitiousPlayAveraging, 2> kFictitiousPlayAveragings{
+    {{{FictitiousPlayAveraging::PerState, "per-state"}, {FictitiousPlayAveraging::ReachWeighted, "reach-weighted"}}}};
 /// "per-state" or "reach-weighted"; throws smg::SettingsError naming the field `option` otherwise.
 FictitiousPlayAveraging parse_fictitious_play_averaging(const std::string& name,
                                                         const std::string& option = "averaging");
@@ -44,18 +51,16 @@ std::string to_string(FictitiousPlayAveraging a);
 FictitiousPlayVariant parse_fictitious_play_variant(const std::string& name, const std::string& option = "variant");
 std::string to_string(FictitiousPlayVariant v);
 
-/// A state (t, l, b) of one class whose action probabilities are recorded.
-struct TrackedState {
-  std::size_t class_index = 0;
-  int t = 0, level = 0, b = 0;
-};
-
 struct FictitiousPlayOptions {
   std::int64_t iterations = 1000;                                  ///< K ≥ 1 (default 1000)
   FictitiousPlayVariant variant = FictitiousPlayVariant::Sampled;  ///< default sampled
-  std::uint64_t seed = 1;                                          ///< episode sampling (default 1)
-  double policy_step_exponent = 1;                                 ///< ρα: α_k = k^−ρα (default 1)
-  double belief_step_exponent = 1;                                 ///< ρβ: β_k = k^−ρβ (default 1)
+  /// Episode sampling (default 1): the renewable path of iteration k from one stream seeded by
+  /// `seed`, the storage lotteries of class c at iteration k from the counter-based stream
+  /// stream_seed(seed, k, StorageGame::stream_key(c)), so that no order or partition of the
+  /// classes changes a draw.
+  std::uint64_t seed = 1;
+  double policy_step_exponent = 1;  ///< ρα: α_k = k^−ρα (default 1)
+  double belief_step_exponent = 1;  ///< ρβ: β_k = k^−ρβ (default 1)
   /// k₀ ≥ 0: iteration k steps by (k + 1 + k₀)^−ρ instead of (k + 1)^−ρ, as if k₀ iterations had
   /// been run (default 0). A warm start (initial_policy) that is already close uses k₀ > 0 so
   /// that its first steps do not throw away most of it.
@@ -77,8 +82,9 @@ struct FictitiousPlayOptions {
   FictitiousPlayAveraging averaging = FictitiousPlayAveraging::PerState;
   /// Warm start (e.g. from the equilibrium at neighbouring prices, leader/storage_pricing):
   /// π¹ = `initial_policy` instead of uniform, and m_i(t, e) = `initial_beliefs` (class-major
-  /// n·T·L, as FictitiousPlayResult::beliefs) instead of the midpoint. Empty (default): the
-  /// cold start above. A given one must fit the game.
+  /// n·T·L, as StorageLearning::beliefs) instead of the midpoint. Empty (default): the
+  /// cold start above. A given one must fit the game. (FictitiousPlaySolver::learn sets them
+  /// and step_offset from its StorageStart.)
   Policy initial_policy;
   std::vector<double> initial_beliefs;
   /// Stop at the first checkpoint whose NashConv ≤ this (> 0; needs `nashconv`). Unset
@@ -88,43 +94,32 @@ struct FictitiousPlayOptions {
   std::function<void(std::size_t, std::size_t)> progress;
 };
 
-struct NashConvPoint {
-  std::int64_t iteration = 0;
-  double sum_over_users = 0;  ///< NashConvResult::sum_over_users
-  double mean_per_user = 0;   ///< NashConvResult::mean_per_user
-  std::string method;         ///< NashConvResult::method_name()
-  bool certificate = false;
-};
+/// FP + MDP on `game`: the result's policy is π^{K+1}, its beliefs m_i(t, e). Throws
+/// SettingsError naming the option, smg::Error naming `iterations` (or `users`) when the run's
+/// checkpoints (or the game's policies) would not fit in memory.
+StorageLearning fictitious_play(const StorageGame& game, const FictitiousPlayOptions& options = {},
+                                const StorageCallbacks& callbacks = {});
 
-/// Probabilities of every feasible action at one tracked state, one row per checkpoint.
-struct ActionTrace {
-  TrackedState state;
-  std::vector<StorageAction> actions;
-  std::vector<std::vector<double>> probabilities;  ///< [checkpoint][action]
-};
+/// FP + MDP as a StorageSolver ("fp").
+class FictitiousPlaySolver final : public StorageSolver {
+ public:
+  explicit FictitiousPlaySolver(FictitiousPlayOptions options) : options_(std::move(options)) {}
+  StorageAlgorithm algorithm() const override { return StorageAlgorithm::FictitiousPlay; }
+  std::int64_t checkpoint_count(const StorageGame& game) const override;
+  /// A warm `start` replaces the options' initial_policy, initial_beliefs and step_offset.
+  StorageLearning learn(const StorageGame& game, const StorageStart& start = {},
+                        const StorageCallbacks& callbacks = {}) const override;
+  const FictitiousPlayOptions& options() const { return options_; }
 
-struct FictitiousPlayResult {
-  FictitiousPlayVariant variant = FictitiousPlayVariant::Sampled;
-  FictitiousPlayAveraging averaging = FictitiousPlayAveraging::PerState;
-  std::int64_t iterations = 0;  ///< run: K, or fewer when stopped at the NashConv tolerance
-  bool converged = false;       ///< stopped at the NashConv tolerance
-  Policy policy;                ///< π^{K+1}
-  std::vector<double> beliefs;  ///< m_i(t, e) per class, class-major classes·T·L
-  std::vector<std::int64_t> checkpoints;
-  std::string schedule;                 ///< "every iteration", "every 10 iterations", "log-spaced"
-  std::vector<NashConvPoint> nashconv;  ///< one per checkpoint (if computed)
-  std::vector<ActionTrace> traces;
-  double seconds = 0;           ///< total
-  double nashconv_seconds = 0;  ///< of which NashConv
-  /// One line: variant, iterations, final NashConv and its method, time.
-  std::string brief_report() const;
+ private:
+  FictitiousPlayOptions options_;
 };
-
-FictitiousPlayResult fictitious_play(const StorageGame& game, const FictitiousPlayOptions& options = {});
 
 /// The checkpoints of a schedule for K iterations (see checkpoint_every), ascending.
 std::vector<std::int64_t> fictitious_play_checkpoints(std::int64_t iterations, std::int64_t every);
 /// The checkpoints fictitious_play(game, options) records (checkpoint_every −1 resolved).
 std::vector<std::int64_t> fictitious_play_checkpoints(const StorageGame& game, const FictitiousPlayOptions& options);
+/// Their number, without allocating them.
+std::int64_t fictitious_play_checkpoint_count(const StorageGame& game, const FictitiousPlayOptions& options);
 
 }  // namespace smg

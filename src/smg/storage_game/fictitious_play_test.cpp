@@ -22,7 +22,7 @@ FictitiousPlayOptions thousand_iterations(FictitiousPlayVariant variant, double 
   return o;
 }
 
-double nashconv_at(const FictitiousPlayResult& r, std::int64_t k) {
+double nashconv_at(const StorageLearning& r, std::int64_t k) {
   for (const NashConvPoint& p : r.nashconv)
     if (p.iteration == k) return p.mean_per_user;
   ADD_FAILURE() << "no checkpoint at iteration " << k;
@@ -57,6 +57,9 @@ TEST(FictitiousPlay, CheckpointsBeyondTheMemoryBudgetAreRefusedBeforeStarting) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("FP + MDP on 3 users"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("GB of memory, more than the"), std::string::npos) << e.what();
+    // The checkpoints make it: the refusal names the settings that change them.
+    EXPECT_EQ(e.key(), "iterations") << e.what();
+    EXPECT_NE(std::string(e.what()).find("`checkpoint_every`"), std::string::npos) << e.what();
   }
 }
 
@@ -64,7 +67,7 @@ TEST(FictitiousPlay, NashConvDecreasesTowardZeroOnExample2) {
   const Scenario s = load_scenario(testing::source_path("scenarios/example3_3_users.toml"));
   const StorageGame game(s);
   for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {
-    const FictitiousPlayResult r = fictitious_play(game, thousand_iterations(variant));
+    const StorageLearning r = fictitious_play(game, thousand_iterations(variant));
     ASSERT_EQ(r.nashconv.size(), r.checkpoints.size());
     for (const NashConvPoint& p : r.nashconv) {
       EXPECT_TRUE(p.certificate);
@@ -94,13 +97,13 @@ TEST(FictitiousPlay, IsReproducibleAndTheSeedMatters) {
   FictitiousPlayOptions o;
   o.iterations = 50;
   o.nashconv = false;
-  const FictitiousPlayResult a = fictitious_play(game, o), b = fictitious_play(game, o);
+  const StorageLearning a = fictitious_play(game, o), b = fictitious_play(game, o);
   EXPECT_EQ(a.policy.probability, b.policy.probability);
   EXPECT_EQ(a.beliefs, b.beliefs);
   o.seed = 2;
   EXPECT_NE(fictitious_play(game, o).beliefs, a.beliefs);
   o.variant = FictitiousPlayVariant::Expected;
-  const FictitiousPlayResult e1 = fictitious_play(game, o);
+  const StorageLearning e1 = fictitious_play(game, o);
   o.seed = 3;  // the expected variant draws nothing
   EXPECT_EQ(fictitious_play(game, o).policy.probability, e1.policy.probability);
 }
@@ -192,7 +195,7 @@ TEST(Example3, LearnedPolicyStoresAtStage1) {
   ASSERT_EQ(game.classes(), 1u);  // two identical users
   EXPECT_EQ(game.count(0), 2);
   for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {
-    const FictitiousPlayResult r = fictitious_play(game, thousand_iterations(variant));
+    const StorageLearning r = fictitious_play(game, thousand_iterations(variant));
     for (std::size_t i = 0; i < game.classes(); ++i) {
       const int store = find_action(game, i, 0, 1, 0, 3, 2);
       ASSERT_GE(store, 0);
@@ -216,7 +219,7 @@ TEST(Example3, FasterStepsReachNashConvBelowOneMillionth) {
     const Scenario s = load_scenario(testing::source_path(file));
     const StorageGame game(s);
     for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {
-      const FictitiousPlayResult r = fictitious_play(game, thousand_iterations(variant, 0.6));
+      const StorageLearning r = fictitious_play(game, thousand_iterations(variant, 0.6));
       ASSERT_FALSE(r.nashconv.empty());
       EXPECT_EQ(r.nashconv.back().iteration, 1000);
       EXPECT_TRUE(r.nashconv.back().certificate) << r.nashconv.back().method;
@@ -255,7 +258,7 @@ TEST(FictitiousPlay, LearnsWithLossyBatteriesAndOwnGeneration) {
   ASSERT_EQ(game.classes(), 2u);
   for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {
     SCOPED_TRACE(to_string(variant));
-    const FictitiousPlayResult r = fictitious_play(game, thousand_iterations(variant, 0.6));
+    const StorageLearning r = fictitious_play(game, thousand_iterations(variant, 0.6));
     for (const NashConvPoint& p : r.nashconv) {
       EXPECT_TRUE(p.certificate);
       EXPECT_GE(p.mean_per_user, 0);
@@ -283,15 +286,15 @@ TEST(FictitiousPlay, AStepOffsetContinuesAnEarlierRun) {
     o.policy_step_exponent = o.belief_step_exponent = 0.8;
     o.nashconv = false;
     o.iterations = 30;
-    const FictitiousPlayResult whole = fictitious_play(game, o);
+    const StorageLearning whole = fictitious_play(game, o);
     o.iterations = 12;
-    const FictitiousPlayResult first = fictitious_play(game, o);
+    const StorageLearning first = fictitious_play(game, o);
     o.iterations = 18;
     o.initial_policy = first.policy;
     o.initial_beliefs = first.beliefs;
-    const FictitiousPlayResult restarted = fictitious_play(game, o);
+    const StorageLearning restarted = fictitious_play(game, o);
     o.step_offset = 12;
-    const FictitiousPlayResult continued = fictitious_play(game, o);
+    const StorageLearning continued = fictitious_play(game, o);
     ASSERT_EQ(continued.policy.probability.size(), whole.policy.probability.size());
     double policy_gap = 0, restart_gap = 0, belief_gap = 0;
     for (std::size_t k = 0; k < whole.policy.probability.size(); ++k) {

@@ -122,8 +122,7 @@ double trace_change(const ActionTrace& trace) {
   return length;
 }
 
-std::vector<std::pair<std::size_t, double>> policy_changes(const StorageGame& game,
-                                                           const FictitiousPlayResult& result) {
+std::vector<std::pair<std::size_t, double>> policy_changes(const StorageGame& game, const StorageLearning& result) {
   std::map<std::size_t, std::pair<double, double>> sums;  // class → (Σ weight·change, Σ weight)
   std::map<std::size_t, std::vector<double>> reach;       // class → Pr(t, l, b) under the final policy
   const int L = game.levels();
@@ -144,7 +143,7 @@ std::vector<std::pair<std::size_t, double>> policy_changes(const StorageGame& ga
 }
 
 std::vector<std::size_t> most_changed_classes(const StorageGame& game, const Population& users,
-                                              const FictitiousPlayResult& result, std::size_t count) {
+                                              const StorageLearning& result, std::size_t count) {
   std::vector<std::pair<std::size_t, double>> change = policy_changes(game, result);
   // The most changed first; ties to the lower class.
   std::stable_sort(change.begin(), change.end(), [](const auto& x, const auto& y) { return x.second > y.second; });
@@ -163,7 +162,7 @@ std::vector<std::size_t> most_changed_classes(const StorageGame& game, const Pop
   return out;
 }
 
-void keep_traces(FictitiousPlayResult& result, const std::vector<std::size_t>& keep) {
+void keep_traces(StorageLearning& result, const std::vector<std::size_t>& keep) {
   std::erase_if(result.traces, [&](const ActionTrace& trace) {
     return std::find(keep.begin(), keep.end(), trace.state.class_index) == keep.end();
   });

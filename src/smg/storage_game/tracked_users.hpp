@@ -41,15 +41,15 @@ std::vector<std::size_t> candidate_classes(const StorageGame& game, const Popula
 double trace_change(const ActionTrace& trace);
 
 /// (class, change) of every class with traces in `result`, in class order.
-std::vector<std::pair<std::size_t, double>> policy_changes(const StorageGame& game, const FictitiousPlayResult& result);
+std::vector<std::pair<std::size_t, double>> policy_changes(const StorageGame& game, const StorageLearning& result);
 
 /// At most `count` of the traced classes: the most changed of each storage class first (those
 /// with a usable battery before the others, each in order of its most changed class, up to
 /// `count`), then the most changed of the rest (ties: the lower class); returned in class order.
 std::vector<std::size_t> most_changed_classes(const StorageGame& game, const Population& users,
-                                              const FictitiousPlayResult& result, std::size_t count);
+                                              const StorageLearning& result, std::size_t count);
 
 /// Removes the traces of classes not in `keep`.
-void keep_traces(FictitiousPlayResult& result, const std::vector<std::size_t>& keep);
+void keep_traces(StorageLearning& result, const std::vector<std::size_t>& keep);
 
 }  // namespace smg

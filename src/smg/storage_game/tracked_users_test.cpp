@@ -158,7 +158,7 @@ TEST(TrackedUsers, ChangeIsThePathLengthOfTheDistribution) {
 TEST(TrackedUsers, MostChangedClassesTakeEveryStorageClassFirst) {
   const Scenario s = parse_scenario(kTwoKinds, "two-kinds");
   const StorageGame game(s);
-  FictitiousPlayResult r;
+  StorageLearning r;
   r.policy = Policy::uniform(game);
   // Changes: user 1: 0.6, user 2: 0.9, user 4: 0.3 (its state b = 1 at t = 1 has weight 0:
   // b¹ = 0), user 5: 0.1. User 3 is not traced.
@@ -189,7 +189,7 @@ TEST(TrackedUsers, MostChangedClassesTakeEveryStorageClassFirst) {
 TEST(TrackedUsers, MostChangedClassesTakeTheUsableBatteriesFirst) {
   const Scenario s = parse_scenario(kBatteries, "batteries");
   const StorageGame game(s);
-  FictitiousPlayResult r;
+  StorageLearning r;
   r.policy = Policy::uniform(game);
   // Changes: user 1: 0.2, user 2: 0.3, user 5 (no battery): 0.9.
   r.traces = {trace(0, 0, 1, 0, {{1, 0}, {0.8, 0.2}}), trace(1, 0, 1, 0, {{1, 0}, {0.7, 0.3}}),

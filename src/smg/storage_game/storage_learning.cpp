@@ -1,0 +1,54 @@
+#include "smg/storage_game/storage_learning.hpp"
+
+#include <fmt/format.h>
+
+#include <limits>
+
+#include "smg/storage_game/nash_conv.hpp"
+
+namespace smg {
+
+std::string StorageLearning::brief_report() const {
+  std::string nc = "NashConv not computed";
+  if (!nashconv.empty()) {
+    const ReportedNashConv v = reported_nashconv(nashconv.back().sum_over_users, nashconv.back().mean_per_user);
+    nc = fmt::format("NashConv {:.6g} per user ({:.6g} summed over users) at iteration {} ({})", v.mean_per_user,
+                     v.sum_over_users, nashconv.back().iteration, nashconv.back().method);
+  }
+  return fmt::format("{} ({}): {} iterations, {}", solver, variant, iterations, nc);
+}
+
+std::vector<std::int64_t> learning_checkpoints(std::int64_t iterations, std::int64_t every) {
+  std::vector<std::int64_t> out{0};
+  if (every > 0) {
+    // k + every may not fit: stop before it would pass `iterations`.
+    for (std::int64_t k = every; k <= iterations; k += every) {
+      out.push_back(k);
+      if (k > iterations - every) break;
+    }
+  } else {
+    for (std::int64_t scale = 1; scale <= iterations; scale *= 10) {
+      for (std::int64_t m = 1; m <= 9 && m * scale <= iterations; ++m) out.push_back(m * scale);
+      if (scale > iterations / 10) break;
+    }
+  }
+  if (out.back() != iterations) out.push_back(iterations);
+  return out;
+}
+
+std::int64_t learning_checkpoint_count(std::int64_t iterations, std::int64_t every) {
+  if (iterations < 1) return 1;
+  if (every > 0) {
+    const std::int64_t multiples = iterations / every;  // k·every ≤ iterations, k ≥ 1
+    if (multiples > std::numeric_limits<std::int64_t>::max() - 2) return std::numeric_limits<std::int64_t>::max();
+    return 1 + multiples + (iterations % every != 0 ? 1 : 0);
+  }
+  std::int64_t count = 1, last = 0;  // iteration 0
+  for (std::int64_t scale = 1; scale <= iterations; scale *= 10) {
+    for (std::int64_t m = 1; m <= 9 && m * scale <= iterations; ++m) ++count, last = m * scale;
+    if (scale > iterations / 10) break;
+  }
+  return count + (last != iterations ? 1 : 0);
+}
+
+}  // namespace smg

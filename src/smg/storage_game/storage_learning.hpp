@@ -1,0 +1,111 @@
+#pragma once
+// What every learning algorithm of the storage game G1 shares (STYLE.md "Seams for what comes
+// next"; OpenSpiel's CFRSolverBase and Ceres' LinearSolver::Create are the models): a solver
+// learns a profile from a start (cold, or warm from an earlier run), records checkpoints with
+// their NashConv, and hands back a StorageLearning that evaluation, NashConv, the writers and
+// Python use without knowing which solver made it. Fictitious play with MDP best responses
+// (fictitious_play.hpp) is the one solver today; a solver is chosen by StorageAlgorithm
+// (storage_solver.hpp creates it from options).
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "smg/storage_game/storage_game.hpp"
+#include "smg/util/enum_table.hpp"
+
+namespace smg {
+
+/// The storage game's learning algorithms.
+enum class StorageAlgorithm {
+  FictitiousPlay,  ///< "fp": fictitious play with MDP best responses (docs/model.md 4.6), the default
+};
+inline constexpr EnumTable<StorageAlgorithm, 1> kStorageAlgorithms{{{{StorageAlgorithm::FictitiousPlay, "fp"}}}};
+
+/// A state (t, l, b) of one class whose action probabilities are recorded.
+struct TrackedState {
+  std::size_t class_index = 0;
+  int t = 0, level = 0, b = 0;
+};
+
+struct NashConvPoint {
+  std::int64_t iteration = 0;
+  double sum_over_users = 0;  ///< NashConvResult::sum_over_users
+  double mean_per_user = 0;   ///< NashConvResult::mean_per_user
+  std::string method;         ///< NashConvResult::method_name()
+  bool certificate = false;
+};
+
+/// Probabilities of every feasible action at one tracked state, one row per checkpoint.
+struct ActionTrace {
+  TrackedState state;
+  std::vector<StorageAction> actions;
+  std::vector<std::vector<double>> probabilities;  ///< [checkpoint][action]
+};
+
+/// The result of a learning run, whichever solver made it.
+struct StorageLearning {
+  StorageAlgorithm algorithm = StorageAlgorithm::FictitiousPlay;
+  std::string solver = "FP+MDP";  ///< the solver's name, as results print it
+  std::string variant;            ///< the solver's variant, e.g. "sampled" or "expected" for FP+MDP
+  std::int64_t iterations = 0;    ///< run: K, or fewer when stopped at the NashConv tolerance
+  bool converged = false;         ///< stopped at the NashConv tolerance
+  Policy policy;                  ///< the learned profile (FP+MDP: the average π^{K+1})
+  /// The solver's state beside the policy that a warm start of the same solver resumes from
+  /// (FP+MDP: the beliefs m_i(t, e), class-major classes·T·L); empty if it has none.
+  std::vector<double> beliefs;
+  std::vector<std::int64_t> checkpoints;
+  std::string schedule;                 ///< "every iteration", "every 10 iterations", "log-spaced"
+  std::vector<NashConvPoint> nashconv;  ///< one per checkpoint (if computed)
+  std::vector<ActionTrace> traces;
+  double seconds = 0;           ///< total
+  double nashconv_seconds = 0;  ///< of which NashConv
+  /// One line: solver, variant, iterations, final NashConv and its method.
+  std::string brief_report() const;
+};
+
+/// Where a run starts. Empty (default): the solver's cold start (FP+MDP: uniform policy,
+/// midpoint beliefs). Else a warm start, e.g. from the equilibrium at neighbouring prices: the
+/// policy and the solver state of an earlier run on a game of the same shape, stepping as if
+/// `step_offset` iterations had been run.
+struct StorageStart {
+  Policy policy;
+  std::vector<double> beliefs;
+  std::int64_t step_offset = 0;
+
+  bool cold() const { return policy.probability.empty() && beliefs.empty(); }
+  /// Resumes from `learned`.
+  static StorageStart from(const StorageLearning& learned, std::int64_t step_offset = 0) {
+    return {learned.policy, learned.beliefs, step_offset};
+  }
+};
+
+/// What a run reports while it learns; either may be empty.
+struct StorageCallbacks {
+  std::function<void(std::size_t done, std::size_t total)> progress;  ///< after every iteration
+  std::function<void(const NashConvPoint&)> checkpoint;               ///< after every checkpoint's NashConv
+};
+
+/// A learning algorithm for the storage game, configured by its options when created.
+class StorageSolver {
+ public:
+  virtual ~StorageSolver() = default;
+  virtual StorageAlgorithm algorithm() const = 0;
+  /// How many checkpoints a run on `game` records (without allocating them), for memory
+  /// estimates and trace budgets.
+  virtual std::int64_t checkpoint_count(const StorageGame& game) const = 0;
+  /// Learns on `game` from `start`. Throws SettingsError naming the option on bad options (or a
+  /// start that does not fit the game), smg::Error when the run would not fit in memory.
+  virtual StorageLearning learn(const StorageGame& game, const StorageStart& start = {},
+                                const StorageCallbacks& callbacks = {}) const = 0;
+};
+
+/// The checkpoints of a schedule for K iterations, ascending: k > 0 every k iterations, 0
+/// log-spaced (1..10, 20..100, 200..); iteration 0 and K always included.
+std::vector<std::int64_t> learning_checkpoints(std::int64_t iterations, std::int64_t every);
+/// Their number, without allocating them.
+std::int64_t learning_checkpoint_count(std::int64_t iterations, std::int64_t every);
+
+}  // namespace smg
