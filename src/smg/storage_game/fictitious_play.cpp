@@ -84,8 +84,7 @@ void require_run_memory(const StorageGame& game, const FictitiousPlayOptions& op
   const std::size_t n = game.classes();
   const int T = game.stages(), L = game.levels();
   const auto S = static_cast<long double>(T) * L;
-  const auto checkpoints = static_cast<long double>(every > 0 ? learning_checkpoint_count(options.iterations, every)
-                                                              : 200);  // log-spaced: ≤ 19·9 + 2
+  const auto checkpoints = static_cast<long double>(learning_checkpoint_count(options.iterations, every));
   long double tracked_actions = 0, tracked_states = 0;
   if (options.tracked.empty()) {
     for (std::size_t i = 0; i < std::min<std::size_t>(n, 8); ++i)  // at most the largest stage game's
@@ -106,18 +105,19 @@ void require_run_memory(const StorageGame& game, const FictitiousPlayOptions& op
                                  static_cast<long double>(n) * S * 3 * sizeof(double) +
                                  static_cast<long double>(game.level_entries()) * 2 * sizeof(std::int64_t) +
                                  tracked_states * sizeof(ActionTrace) + tracked_actions * sizeof(StorageAction);
-  const long double checkpoint_bytes =
-      checkpoints * (sizeof(std::int64_t) + sizeof(NashConvPoint) + 3 * sizeof(void*) * tracked_states +
-                     tracked_actions * sizeof(double));
+  const long double per_checkpoint = sizeof(std::int64_t) + sizeof(NashConvPoint) + 3 * sizeof(void*) * tracked_states +
+                                     tracked_actions * sizeof(double);
   const std::string what = fmt::format(
       "FP + MDP on {} users in {} classes ({} action probabilities, {} checkpoints of {} tracked states)", game.users(),
       n, game.probabilities(), static_cast<double>(checkpoints), static_cast<double>(tracked_states));
-  if (checkpoint_bytes > game_bytes)
-    require_memory(game_bytes + checkpoint_bytes, what, "iterations",
+  // The schedule is to blame when the run would fit with its fewest checkpoints (0 and K).
+  const long double bytes = game_bytes + checkpoints * per_checkpoint;
+  if (game_bytes + 2 * per_checkpoint <= static_cast<long double>(memory_budget().bytes))
+    require_memory(bytes, what, "iterations",
                    "reduce `iterations`, or record fewer checkpoints (`checkpoint_every` k > 1, or 0 for log-spaced)");
   else
     require_memory(
-        game_bytes + checkpoint_bytes, what, "users",
+        bytes, what, "users",
         "reduce the distinct users (classes), their storage levels, or the checkpoints (`checkpoint_every`)");
 }
 
