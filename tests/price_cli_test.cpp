@@ -48,6 +48,7 @@ TEST(PriceCli, StorageGameEveryPointReportsUNashConvAndIterations) {
   const json& options = doc["metadata"]["options"];
   EXPECT_EQ(options["learning"]["nashconv_tolerance"], 1e-4);
   EXPECT_EQ(options["learning"]["variant"], "expected");
+  EXPECT_EQ(options["learning"]["algorithm"], "fp");
   EXPECT_EQ(options["learning"]["averaging"], "reach-weighted");
   EXPECT_EQ(options["alpha"], json::array({0.5, 1.0, 1.5}));
   EXPECT_TRUE(std::filesystem::exists(dir / "out/grid.csv"));

@@ -42,6 +42,7 @@ TEST(LearnCli, Example2JsonCarriesNashConvValuesAndItsOptionsNotThePolicy) {
   EXPECT_EQ(meta["options"]["seed"], 1);  // example3_3_users.toml has no [solver] seed: the default
   EXPECT_EQ(meta["options"]["iterations"], 100);
   EXPECT_EQ(meta["options"]["variant"], "sampled");
+  EXPECT_EQ(meta["options"]["algorithm"], "fp");
   EXPECT_EQ(meta["options"]["track_users"], "auto");
   EXPECT_EQ(meta["options"]["evaluation"]["monte_carlo_seed"], 1);
   EXPECT_TRUE(meta["units"]["energy"].is_null());
@@ -53,6 +54,20 @@ TEST(LearnCli, Example2JsonCarriesNashConvValuesAndItsOptionsNotThePolicy) {
 
 // `smg learn` takes the scenario's [solver] seed as `smg report` does: the same file gives
 // the same result, and the seed is recorded.
+// --algorithm fp is the default, with the same bytes; another name is refused with the choices.
+TEST(LearnCli, TheAlgorithmFlagSelectsTheSolver) {
+  const std::string example = "'" + source_path("scenarios/example3_3_users.toml") + "' --iterations 30";
+  const CliResult plain = run_smg("learn " + example + " --format json --quiet");
+  const CliResult fp = run_smg("learn " + example + " --algorithm fp --format json --quiet");
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  ASSERT_EQ(fp.exit_code, 0) << fp.err;
+  EXPECT_EQ(fp.out, plain.out);
+  const CliResult other = run_smg("learn " + example + " --algorithm mirror-descent --quiet");
+  EXPECT_NE(other.exit_code, 0);
+  EXPECT_NE(other.err.find("--algorithm"), std::string::npos) << other.err;
+  EXPECT_TRUE(other.out.empty()) << other.out;
+}
+
 TEST(LearnCli, HonoursTheScenariosSolverSeed) {
   TempDir dir;
   std::string text = read_text(source_path("scenarios/example3_3_users.toml"));
