@@ -298,8 +298,7 @@ void bind_storage_game(py::module_& m) {
                        "the final policy and its evaluation.")
       .def_property_readonly("scenario", [](const Learning& l) { return l.scenario; })
       .def_property_readonly("iterations", [learned](py::handle self) { return learned(self).learning.iterations; })
-      .def_property_readonly("variant",
-                             [learned](py::handle self) { return to_string(learned(self).learning.variant); })
+      .def_property_readonly("variant", [learned](py::handle self) { return learned(self).learning.variant; })
       .def_property_readonly(
           "seed", [learned](py::handle self) { return learned(self).seed; }, "the seed used")
       .def_property_readonly(

@@ -34,7 +34,7 @@ constexpr int kStorageProfileClasses = 6;
 /// C:T:LEVEL:B,... (1-based class): for each class with traces (those learn tracked), the
 /// stages where its policy changed the most (tracked_users.hpp), each at the storage level the
 /// final policy reaches most often there; in class and stage order.
-std::string action_states(const StorageGame& game, const FictitiousPlayResult& learned) {
+std::string action_states(const StorageGame& game, const StorageLearning& learned) {
   std::vector<std::size_t> classes;
   for (const ActionTrace& trace : learned.traces)
     if (std::find(classes.begin(), classes.end(), trace.state.class_index) == classes.end())
@@ -89,7 +89,7 @@ struct ReportParts {
   const app::PriceResult* storage_pricing = nullptr;
   const app::PriceResult* without_storage = nullptr;
   const app::LearnResult* learned = nullptr;
-  const FictitiousPlayResult* learning = nullptr;
+  const StorageLearning* learning = nullptr;
   const app::DemandResponse* response = nullptr;
 };
 
@@ -227,7 +227,7 @@ void g2_and_pricing_figures(Figures& figure, const Scenario& scenario, const app
 void learning_figures(Figures& figure, const Scenario& scenario, const app::ReportPlan& plan,
                       const ReportParts& parts) {
   const app::LearnResult* learned = parts.learned;
-  const FictitiousPlayResult* learning = parts.learning;
+  const StorageLearning* learning = parts.learning;
   const std::uint64_t fip_seed = plan.seed;
   const NashConvPoint* last = learning->nashconv.empty() ? nullptr : &learning->nashconv.back();
   const ReportedNashConv final_nc =
@@ -238,7 +238,7 @@ void learning_figures(Figures& figure, const Scenario& scenario, const app::Repo
              "is in learn/nashconv.csv too) of the averaged policy π^(k+1) "
              "after k iterations of fictitious play with MDP best responses ({} variant, seed {}, checkpoints {}); "
              "log scales, iteration 0 is the uniform start. {} From learn/nashconv.csv.",
-             to_string(learning->variant), fip_seed, learning->schedule,
+             learning->variant, fip_seed, learning->schedule,
              last ? fmt::format("Best responses: {}; final NashConv {:.6g} per user ({:.6g} summed over users) "
                                 "at iteration {}.",
                                 last->method, final_nc.mean_per_user, final_nc.sum_over_users, last->iteration)
