@@ -69,7 +69,9 @@ TEST_P(BundledOutputs, AreTheBytesOfTheReferenceBuild) {
   testing::write_text(dir / "stdout", r.out);
   std::map<std::string, std::string> actual;
   for (const auto& entry : std::filesystem::recursive_directory_iterator(dir.path()))
-    if (entry.is_regular_file())
+    // The manifest of each --out folder (.smg-output, results/atomic_file.hpp) is newer than
+    // the reference build; what it lists is checked here file by file.
+    if (entry.is_regular_file() && entry.path().filename() != ".smg-output")
       actual[std::filesystem::relative(entry.path(), dir.path()).string()] = sha256(entry.path());
   EXPECT_EQ(actual, expected) << "smg " << c.args;
 }

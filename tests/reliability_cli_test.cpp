@@ -41,33 +41,79 @@ TEST(OutDirectory, ANewRunLeavesNoStaleFileOfAnEarlierOne) {
   const std::string example = quote(source_path("scenarios/example2_50_users.toml"));
   ASSERT_EQ(run_smg("solve " + example + " --solver fip --out " + quote(dir / "out")).exit_code, 0);
   ASSERT_TRUE(fs::exists(dir / "out" / "fip_trace.csv"));
-  write_text(dir / "out" / "notes.txt", "stale");
+  ASSERT_TRUE(fs::exists(dir / "out" / ".smg-output"));
   const CliResult r = run_smg("solve " + example + " --out " + quote(dir / "out"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(dir / "out" / "fip_trace.csv"));
-  EXPECT_FALSE(fs::exists(dir / "out" / "notes.txt"));
   EXPECT_TRUE(fs::exists(dir / "out" / "summary.json"));
   EXPECT_EQ(entries(dir.path()), 1u) << "a temporary directory is left";
 }
 
-// SIGTERM (as SIGINT) in the middle of a run: a message, exit 128 + 15, the earlier
-// results as they were and no temporary directory (the report's is written from the start).
-TEST(Interrupt, ATerminatedRunLeavesTheEarlierOutputAndNoTemporaryFiles) {
+// Issue 25.1: `smg solve proj/scen.toml --out proj` exited 0 and left only smg's files, the
+// scenario and the user's notes deleted; the same for learn, price, report and --out "$PWD".
+// Now each refuses before the run (exit 1, the folder as it was); a folder of smg's own
+// earlier output to which the user added a file is refused too.
+TEST(OutDirectory, AFolderHoldingTheUsersFilesIsRefusedAndLeftAsItWas) {
   TempDir dir;
-  fs::create_directories(dir / "r");
-  write_text(dir / "r" / "index.html", "an earlier report");
-  TempDir script;
-  write_text(script / "run.sh", "'" + std::string(SMG_BINARY) + "' report " +
-                                    quote(source_path("scenarios/example3_3_users.toml")) + " --out " +
-                                    quote(dir / "r") +
-                                    " --learn-iterations 1000000 --quiet & pid=$!\nsleep 2\nkill -TERM $pid\n"
-                                    "wait $pid\necho \"exit $?\"\n");
-  const CliResult r = run_command("sh " + quote(script / "run.sh"));
-  EXPECT_NE(r.out.find("exit 143"), std::string::npos) << r.out << r.err;
-  EXPECT_NE(r.err.find("smg: interrupted by SIGTERM; stopped, unfinished output removed"), std::string::npos) << r.err;
-  EXPECT_EQ(read_text(dir / "r" / "index.html"), "an earlier report");
-  EXPECT_EQ(entries(dir / "r"), 1u);
-  EXPECT_EQ(entries(dir.path()), 1u) << "a temporary directory is left";
+  fs::create_directories(dir / "proj");
+  fs::copy_file(source_path("scenarios/example3_3_users.toml"), dir / "proj" / "scen.toml");
+  write_text(dir / "proj" / "notes.txt", "my notes");
+  const std::string scen = quote(dir / "proj" / "scen.toml");
+  for (const std::string cmd : {"solve", "price", "learn --iterations 5", "report"}) {
+    const CliResult r = run_smg(cmd + " " + scen + " --out " + quote(dir / "proj"));
+    EXPECT_EQ(r.exit_code, 1) << cmd << r.err;
+    EXPECT_NE(r.err.find("proj: holds what smg did not write (notes.txt, scen.toml)"), std::string::npos)
+        << cmd << r.err;
+    EXPECT_EQ(r.out, "") << cmd;
+    EXPECT_EQ(read_text(dir / "proj" / "notes.txt"), "my notes") << cmd;
+    EXPECT_EQ(entries(dir / "proj"), 2u) << cmd;
+    EXPECT_EQ(entries(dir.path()), 1u) << cmd << ": a temporary directory is left";
+  }
+  // --out "$PWD" and --out . from inside the folder.
+  for (const std::string out : {"\"$PWD\"", "."}) {
+    const CliResult r =
+        run_command("cd " + quote(dir / "proj") + " && '" + SMG_BINARY + "' solve scen.toml --out " + out);
+    EXPECT_EQ(r.exit_code, 1) << out << r.err;
+    EXPECT_NE(r.err.find("is the current directory"), std::string::npos) << out << r.err;
+    EXPECT_EQ(entries(dir / "proj"), 2u) << out;
+  }
+  // The scenario put into smg's earlier output folder is not smg's to remove either.
+  ASSERT_EQ(run_smg("solve " + scen + " --out " + quote(dir / "out")).exit_code, 0);
+  fs::copy_file(dir / "proj" / "scen.toml", dir / "out" / "scen.toml");
+  const CliResult r = run_smg("solve " + quote(dir / "out" / "scen.toml") + " --out " + quote(dir / "out"));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("out: holds what smg did not write (scen.toml)"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "out" / "scen.toml"));
+  // An empty folder made for the results is fine.
+  fs::create_directories(dir / "empty");
+  EXPECT_EQ(run_smg("solve " + scen + " --out " + quote(dir / "empty")).exit_code, 0);
+  EXPECT_TRUE(fs::exists(dir / "empty" / "summary.json"));
+}
+
+// SIGTERM (as SIGINT, SIGHUP and SIGQUIT) in the middle of a run: a message, exit 128 +
+// signal, the earlier results as they were and no temporary directory (the report's is
+// written from the start). Issue 25.4: SIGHUP (a closed terminal or ssh session) and SIGQUIT
+// ended the run silently and left the hidden temporary directory.
+TEST(Interrupt, ATerminatedRunLeavesTheEarlierOutputAndNoTemporaryFiles) {
+  const std::string scen = quote(source_path("scenarios/example3_3_users.toml"));
+  for (const auto& [name, code] : {std::pair{"TERM", 143}, std::pair{"HUP", 129}, std::pair{"QUIT", 131}}) {
+    TempDir dir;
+    ASSERT_EQ(run_smg("solve " + scen + " --out " + quote(dir / "r")).exit_code, 0);
+    const std::string before = read_text(dir / "r" / "summary.json");
+    const std::size_t files = entries(dir / "r");
+    TempDir script;
+    write_text(script / "run.sh", "'" + std::string(SMG_BINARY) + "' report " + scen + " --out " + quote(dir / "r") +
+                                      " --learn-iterations 1000000 --quiet & pid=$!\nsleep 2\nkill -" + name +
+                                      " $pid\nwait $pid\necho \"exit $?\"\n");
+    const CliResult r = run_command("sh " + quote(script / "run.sh"));
+    EXPECT_NE(r.out.find("exit " + std::to_string(code)), std::string::npos) << name << r.out << r.err;
+    EXPECT_NE(r.err.find(std::string("smg: interrupted by SIG") + name + "; stopped, unfinished output removed"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(read_text(dir / "r" / "summary.json"), before) << name;
+    EXPECT_EQ(entries(dir / "r"), files) << name;
+    EXPECT_EQ(entries(dir.path()), 1u) << name << ": a temporary directory is left";
+  }
 }
 
 TEST(Progress, IsShownOffATerminalOnlyWhenAskedFor) {

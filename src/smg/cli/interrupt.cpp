@@ -21,8 +21,9 @@ void set_child_process(pid_t child) { child_process = child; }
 void handle_interrupts() {
   sigset_t signals;
   sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGTERM);
+  // SIGHUP: the terminal or ssh session closed; SIGQUIT: Ctrl-\. Each would otherwise end
+  // the run silently and leave its temporary output behind.
+  for (const int s : kHandledSignals) sigaddset(&signals, s);
   if (pthread_sigmask(SIG_BLOCK, &signals, nullptr) != 0) return;  // then the default action applies
   // A signal arrives here, in an ordinary thread, so cleaning up is not limited to
   // async-signal-safe calls.

@@ -1,13 +1,17 @@
 #pragma once
-// SIGINT and SIGTERM: the run stops with a message on stderr and exit status 128 + signal,
-// after removing its temporary outputs (results/atomic_file), so that no partial output is left
-// and an earlier --out directory stays as it was.
+// SIGINT, SIGTERM, SIGHUP and SIGQUIT: the run stops with a message on stderr and exit status
+// 128 + signal, after removing its temporary outputs (results/atomic_file), so that no partial
+// output is left and an earlier --out directory stays as it was.
 
+#include <signal.h>
 #include <sys/types.h>
 
 namespace smg::cli {
 
-/// Blocks SIGINT and SIGTERM in this thread (and so in every thread started after it) and
+/// The signals that stop a run cleanly.
+inline constexpr int kHandledSignals[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT};
+
+/// Blocks these signals in this thread (and so in every thread started after it) and
 /// starts the thread that waits for them. Call first in main, before any other thread exists.
 void handle_interrupts();
 

@@ -8,6 +8,7 @@
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
 #include "smg/inputs/scenario_file.hpp"
+#include "smg/results/atomic_file.hpp"
 #include "smg/results/metadata.hpp"
 #include "smg/results/storage_files.hpp"
 
@@ -27,6 +28,7 @@ void run_learn(LearnArgs& args) {
   if (!args.track_users.empty()) args.settings.track_users = parse_users(args.track_users, "track_users");
   args.settings.validate();
   const Scenario scenario = load_scenario(args.file);
+  if (!args.out.empty()) check_output_directory(args.out);  // before the run, not after it
   const app::LearnResult r = app::learn(scenario, args.settings, progress_printer(args.logging, "learn"));
   note(args.logging,
        fmt::format("FP+MDP: {:.3f} s, of which NashConv {:.3f} s", r.learning.seconds, r.learning.nashconv_seconds));

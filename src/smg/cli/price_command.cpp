@@ -7,6 +7,7 @@
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
 #include "smg/inputs/scenario_file.hpp"
+#include "smg/results/atomic_file.hpp"
 #include "smg/results/metadata.hpp"
 #include "smg/results/price_files.hpp"
 
@@ -34,6 +35,7 @@ void run_price(PriceArgs& args) {
     if (!text->empty()) *bounds = parse_bounds(*text, field);
   s.validate();
   const Scenario scenario = load_scenario(args.file);
+  if (!args.out.empty()) check_output_directory(args.out);  // before the run, not after it
   const app::PriceResult result = app::price(scenario, s, progress_printer(args.logging, "price"));
   note(args.logging,
        fmt::format("{} grid points solved in {:.3f} s", result.grid.alpha.size() * result.grid.beta.size(),

@@ -9,6 +9,7 @@
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
 #include "smg/inputs/scenario_file.hpp"
+#include "smg/results/atomic_file.hpp"
 #include "smg/results/plotter.hpp"
 #include "smg/results/report_files.hpp"
 #include "smg/util/error.hpp"
@@ -39,6 +40,7 @@ void run_report(ReportArgs& args) {
   if (!args.track_users.empty()) args.settings.track_users = parse_users(args.track_users, "track_users");
   args.settings.validate();
   const Scenario scenario = load_scenario(args.file);
+  if (!args.out.empty()) check_output_directory(args.out);  // before the run, not after it
   (void)app::plan_report(scenario, args.settings);
   ReportOutput output;
   output.dir = args.out;

@@ -7,6 +7,7 @@
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
 #include "smg/inputs/scenario_file.hpp"
+#include "smg/results/atomic_file.hpp"
 #include "smg/results/metadata.hpp"
 #include "smg/results/solution_files.hpp"
 #include "smg/results/solution_json.hpp"
@@ -31,6 +32,7 @@ void run_solve(SolveArgs& args) {
   args.settings.record_delta_v = !args.out.empty();  // fip_trace.csv
   args.settings.validate();
   const Scenario scenario = load_scenario(args.file);
+  if (!args.out.empty()) check_output_directory(args.out);  // before the run, not after it
   const app::ProgressCallback progress = progress_printer(args.logging, "solve");
   const app::SolveResult result = app::solve(scenario, args.settings, progress);
   note(args.logging, result.solution.brief_report());

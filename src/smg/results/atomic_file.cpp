@@ -5,13 +5,19 @@
 #include <stdio.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <cinttypes>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <mutex>
+#include <optional>
 #include <set>
+#include <sstream>
+#include <vector>
 
 #include "smg/util/error.hpp"
 
@@ -48,6 +54,112 @@ void remember(const fs::path& p) {
   registry().insert(p);
 }
 
+/// Renames `from` to `to` and forgets `from`, as one step for remove_temporary_outputs.
+std::error_code rename_and_forget(const fs::path& from, const fs::path& to) {
+  const std::lock_guard<std::mutex> lock(registry_mutex());
+  std::error_code ec;
+  fs::rename(from, to, ec);
+  if (!ec) registry().erase(from);
+  return ec;
+}
+
+constexpr std::string_view kMarkerHeader = "smg output directory: replaced whole by a later run with this --out";
+
+/// A normalised --out target: "out/" and "out/." are "out".
+fs::path normalised(const fs::path& target) {
+  fs::path t = target.lexically_normal();
+  if (t.filename().empty() && t.has_parent_path()) t = t.parent_path();
+  return t;
+}
+
+/// What a manifest lists: relative path → size (nullopt: a directory). nullopt if `dir`
+/// holds no manifest smg wrote.
+using Manifest = std::map<std::string, std::optional<std::uintmax_t>>;
+std::optional<Manifest> read_manifest(const fs::path& dir) {
+  std::ifstream in(dir / kOutputMarker, std::ios::binary);
+  std::string line;
+  if (!in || !std::getline(in, line) || line != kMarkerHeader) return std::nullopt;
+  Manifest m;
+  while (std::getline(in, line)) {
+    const std::size_t a = line.find('\t'), b = a == std::string::npos ? a : line.find('\t', a + 1);
+    if (b == std::string::npos) return std::nullopt;
+    const std::string kind = line.substr(0, a), size = line.substr(a + 1, b - a - 1), path = line.substr(b + 1);
+    if (kind == "dir")
+      m[path] = std::nullopt;
+    else if (kind == "file")
+      m[path] = std::strtoumax(size.c_str(), nullptr, 10);
+    else
+      return std::nullopt;
+  }
+  return m;
+}
+
+/// The manifest of what `dir` holds now.
+std::string manifest_of(const fs::path& dir) {
+  std::map<std::string, std::string> lines;  // sorted: the same outputs give the same bytes
+  for (const fs::directory_entry& e : fs::recursive_directory_iterator(dir)) {
+    const std::string rel = fs::relative(e.path(), dir).generic_string();
+    if (rel == kOutputMarker) continue;
+    if (e.is_directory())
+      lines[rel] = "dir\t-\t" + rel;
+    else
+      lines[rel] = fmt::format("file\t{}\t{}", e.file_size(), rel);
+  }
+  std::string out(kMarkerHeader);
+  out += '\n';
+  for (const auto& [rel, line] : lines) out += line + '\n';
+  return out;
+}
+
+/// Up to `limit` entries of `dir` that its manifest does not list (or lists with another
+/// size or kind), each named relative to `dir`.
+std::vector<std::string> foreign_entries(const fs::path& dir, std::size_t limit) {
+  const std::optional<Manifest> manifest = read_manifest(dir);
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
+    const std::string rel = fs::relative(it->path(), dir).generic_string();
+    if (rel == kOutputMarker && manifest) continue;
+    const auto listed = manifest ? manifest->find(rel) : Manifest::const_iterator{};
+    std::string why;
+    if (!manifest || listed == manifest->end())
+      why = rel;
+    else if (it->is_symlink() || it->is_directory() != !listed->second.has_value())
+      why = rel + " (another kind than smg wrote)";
+    else if (listed->second && it->file_size() != *listed->second)
+      why = rel + " (changed since smg wrote it)";
+    if (why.empty()) continue;
+    out.push_back(why);
+    if (it->is_directory() && !it->is_symlink()) it.disable_recursion_pending();
+    if (out.size() == limit) break;
+  }
+  std::sort(out.begin(), out.end());
+  if (ec) out.push_back(fmt::format("(cannot list it: {})", ec.message()));
+  return out;
+}
+
+/// Removes what `dir`'s manifest lists (deepest first), the manifest and `dir` itself if it
+/// is then empty. Returns false if something smg did not write stays.
+bool remove_listed(const fs::path& dir) {
+  std::error_code ec;
+  if (const std::optional<Manifest> manifest = read_manifest(dir)) {
+    // In reverse order a folder's entries come before the folder, which fs::remove removes
+    // only once empty.
+    for (auto it = manifest->rbegin(); it != manifest->rend(); ++it) fs::remove(dir / it->first, ec);
+    fs::remove(dir / kOutputMarker, ec);
+  }
+  return fs::remove(dir, ec) && !ec;
+}
+
+/// Creates the manifest of an output directory while it is being written (it lists nothing
+/// yet), so that a killed run's temporary directory can be told from anything else.
+void write_marker(const fs::path& dir) {
+  std::ofstream out(dir / kOutputMarker, std::ios::binary | std::ios::trunc);
+  out << kMarkerHeader << '\n';
+  if (!out) throw Error(fmt::format("{}: cannot write ({})", (dir / kOutputMarker).string(), std::strerror(errno)));
+}
+
 /// Removes the temporary siblings of `target` left by runs that were killed (SIGKILL, power
 /// loss): ".NAME.PID.N.tmp" whose process no longer exists.
 void remove_stale_siblings(const fs::path& target) {
@@ -58,6 +170,8 @@ void remove_stale_siblings(const fs::path& target) {
     const std::string name = entry.path().filename().string();
     if (!name.starts_with(prefix) || !name.ends_with(".tmp")) continue;
     const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+    // Only a directory with smg's manifest: nothing else is smg's to remove.
+    if (!entry.is_directory() || entry.is_symlink() || !read_manifest(entry.path())) continue;
     if (pid > 0 && pid != getpid() && kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
       std::error_code ignored;
       fs::remove_all(entry.path(), ignored);
@@ -65,16 +179,34 @@ void remove_stale_siblings(const fs::path& target) {
   }
 }
 
-/// Renames `from` to `to` and forgets `from`, as one step for remove_temporary_outputs.
-std::error_code rename_and_forget(const fs::path& from, const fs::path& to) {
-  const std::lock_guard<std::mutex> lock(registry_mutex());
-  std::error_code ec;
-  fs::rename(from, to, ec);
-  if (!ec) registry().erase(from);
-  return ec;
-}
-
 }  // namespace
+
+void check_output_directory(const fs::path& given) {
+  const fs::path target = normalised(given);
+  std::error_code ec;
+  if (!fs::exists(target, ec)) return;
+  if (!fs::is_directory(target, ec))
+    throw Error(fmt::format("{}: exists and is not a directory; --out needs a directory", target.string()));
+  const fs::path here = fs::weakly_canonical(fs::current_path(ec), ec), there = fs::weakly_canonical(target, ec);
+  if (!ec) {
+    const auto [end, rest] = std::mismatch(there.begin(), there.end(), here.begin(), here.end());
+    if (end == there.end())
+      throw Error(
+          fmt::format("{}: is the current directory{}; --out DIR is replaced whole by the results, so it "
+                      "must be a new, empty or earlier smg output directory: choose another, e.g. --out "
+                      "results",
+                      given.string(), there == here ? "" : " or holds it"));
+  }
+  const std::vector<std::string> foreign = foreign_entries(target, 3);
+  if (foreign.empty()) return;
+  std::string list;
+  for (const std::string& f : foreign) list += (list.empty() ? "" : ", ") + f;
+  throw Error(fmt::format(
+      "{}: holds what smg did not write ({}{}); --out DIR is replaced whole by the results, so it must be a new "
+      "directory, an empty one or an earlier smg output (with its {} manifest): choose another, e.g. --out {}, "
+      "or move those files away",
+      given.string(), list, foreign.size() == 3 ? ", …" : "", kOutputMarker, (target / "results").string()));
+}
 
 void write_file_atomically(const fs::path& path, const std::function<void(std::ostream&)>& write) {
   const fs::path tmp = temporary_sibling(path);
@@ -110,11 +242,9 @@ void ensure_directory(const fs::path& dir) {
                             ec ? ec.message() : "not a directory"));
 }
 
-OutputDirectory::OutputDirectory(fs::path target) : target_(std::move(target)) {
-  if (target_.filename().empty()) target_ = target_.parent_path();  // "out/" is "out"
+OutputDirectory::OutputDirectory(fs::path target) : target_(normalised(target)) {
+  check_output_directory(target_);
   std::error_code ec;
-  if (fs::exists(target_, ec) && !fs::is_directory(target_, ec))
-    throw Error(fmt::format("{}: exists and is not a directory; --out needs a directory", target_.string()));
   if (!target_.parent_path().empty()) ensure_directory(target_.parent_path());
   remove_stale_siblings(target_);
   staging_ = temporary_sibling(target_);
@@ -123,6 +253,13 @@ OutputDirectory::OutputDirectory(fs::path target) : target_(std::move(target)) {
     forget(staging_);
     throw Error(
         fmt::format("{}: cannot create the output directory ({})", target_.string(), ec ? ec.message() : "it exists"));
+  }
+  try {
+    write_marker(staging_);
+  } catch (...) {
+    fs::remove_all(staging_, ec);
+    forget(staging_);
+    throw;
   }
 }
 
@@ -135,7 +272,9 @@ OutputDirectory::~OutputDirectory() {
 
 void OutputDirectory::commit() {
   // The new directory takes the old one's place in one step; the old one, now at the
-  // temporary name, is removed afterwards.
+  // temporary name, is removed afterwards, entry by entry as its manifest lists them.
+  write_file_atomically(staging_ / kOutputMarker, manifest_of(staging_));
+  check_output_directory(target_);  // again: something may have been put there during the run
   {
     const std::lock_guard<std::mutex> lock(registry_mutex());
     if (renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) != 0) {
@@ -155,13 +294,14 @@ void OutputDirectory::commit() {
     }
   }
   // staging_ now holds the old results (still registered: an interrupt removes them too).
-  std::error_code ec;
-  fs::remove_all(staging_, ec);
+  const bool removed = remove_listed(staging_);
   forget(staging_);
   committed_ = true;
-  if (ec)
-    throw Error(fmt::format("{}: the new results are in place, but the old ones could not be removed from {} ({})",
-                            target_.string(), staging_.string(), ec.message()));
+  if (!removed)
+    throw Error(
+        fmt::format("{}: the new results are in place, but the old ones stay in {}: it holds what smg did "
+                    "not write, which smg does not remove",
+                    target_.string(), staging_.string()));
 }
 
 void remove_temporary_outputs() noexcept {
