@@ -18,7 +18,12 @@ void require_demand_game(const Population& users, const RenewableChain& chain) {
   if (has_storage(users) || !users.physics.empty()) require_liftable(users, chain);
 }
 
-std::int32_t whole_units(double g) { return static_cast<std::int32_t>(std::floor(g + StoragePhysics::kTolerance)); }
+std::int32_t whole_units(double g) {
+  const double units = std::floor(g + StoragePhysics::kTolerance);
+  // Scenario validation refuses own generation above kMaxUnits (validate_generation).
+  SMG_CHECK(units >= 0 && units <= kMaxUnits, "own generation {} in whole units", g);
+  return static_cast<std::int32_t>(units);
+}
 
 std::int32_t deliverable_units(const StoragePhysics& physics, std::int32_t b) {
   if (physics.ideal_storage()) return b;
@@ -59,12 +64,12 @@ void require_liftable(const Population& users, const RenewableChain& chain) {
     const GenerationUnits g =
         users.physics_index.empty() ? GenerationUnits{} : units[static_cast<std::size_t>(users.physics_index[i])];
     const StoragePhysics& p = users.storage_physics(i);
-    if (g.largest == 0 && users.cmax[i] < users.dmax[i] + users.bmax[i])
+    if (g.largest == 0 && std::int64_t{users.cmax[i]} < std::int64_t{users.dmax[i]} + users.bmax[i])
       throw Error("users",
                   fmt::format("user {} has cmax = {} < dmax + bmax = {} + {}; the demand-game equilibrium can be "
                               "lifted to the storage game only if every user can consume d + b (cmax ≥ dmax + bmax)",
                               i + 1, users.cmax[i], users.dmax[i], users.bmax[i]));
-    if (g.largest > 0 && users.cmax[i] < users.dmax[i] + users.bmax[i] + g.largest)
+    if (g.largest > 0 && std::int64_t{users.cmax[i]} < std::int64_t{users.dmax[i]} + users.bmax[i] + g.largest)
       throw Error("users", fmt::format("user {} has cmax = {} < dmax + bmax + ĝ = {} + {} + {} (ĝ: the most own "
                                        "generation in whole units); the demand-game equilibrium can be lifted to the "
                                        "storage game only if every user can consume d + b + ĝ",

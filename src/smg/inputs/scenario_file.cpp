@@ -11,11 +11,11 @@
 #include <toml++/toml.h>
 
 #include "smg/demand_game/demand_profile.hpp"
-#include "smg/util/sha256.hpp"
-#include "smg/util/error.hpp"
 #include "smg/util/edit_distance.hpp"
-#include "smg/util/text_file.hpp"
+#include "smg/util/error.hpp"
 #include "smg/util/memory_budget.hpp"
+#include "smg/util/sha256.hpp"
+#include "smg/util/text_file.hpp"
 
 namespace smg {
 namespace {
@@ -280,7 +280,7 @@ UserGroup read_group(const toml::table& t, const std::string& path) {
              {"count", "counts", "theta", "utility", "dmin", "dmax", "bmax", "cmax", "initial_storage",
               "charge_efficiency", "discharge_efficiency", "standing_loss", "charge_limit", "discharge_limit",
               "throughput_cost", "holding_cost", "generation_share", "generation"});
-  constexpr std::int64_t kMaxLevel = std::numeric_limits<std::int32_t>::max() / 4;
+  constexpr std::int64_t kMaxLevel = kMaxUnits;
   UserGroup g;
   g.key = path;
   if (const toml::node* h = t.get("utility")) {
@@ -465,7 +465,10 @@ Scenario build(const toml::table& root) {
   s.units = read_units(root);
   s.baseline_flat_price = read_baseline(root);
   const std::vector<UserGroup> groups = read_users(root);
-  for (const UserGroup& g : groups) g.physics.validate_stages(g.key, s.chain.stages());
+  for (const UserGroup& g : groups) {
+    g.physics.validate_stages(g.key, s.chain.stages());
+    g.physics.validate_generation(g.key, s.chain);
+  }
 
   // Estimate before allocating: the population, one profile over every stage game, values.
   const auto n = static_cast<std::uint64_t>(count_users(groups));

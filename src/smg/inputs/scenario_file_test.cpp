@@ -6,8 +6,8 @@
 #include <cmath>
 
 #include "cli_runner.hpp"
-#include "smg/util/error.hpp"
 #include "smg/storage_game/storage_game.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {
@@ -177,6 +177,47 @@ TEST(ScenarioFile, BatteryMessagesNameTheLineKeyAndWhatIsAllowed) {
                             "(bmax = 0); remove it or give bmax > 0"),
             std::string::npos)
       << no_battery;
+}
+
+// Issue 25.2: own generation of 2^31 units or more wrapped around in int32 in the check
+// cmax ≥ dmax + bmax + ĝ, which was then skipped (smg price switched games, smg solve reported
+// NE gap 0 for a wrong answer). Every count of units is now limited to kMaxUnits, named with
+// its key and the limit, whether from generation, generation_share or a group built in code.
+TEST(ScenarioFile, UnitsBeyondTheLimitAreRefusedWithTheKeyAndTheLimit) {
+  const std::string users = "[[users]]\ntheta = 1\ndmax = 2\nbmax = 2\ncmax = 536870911\n";  // lines 15-19
+  const std::pair<std::string, std::string> cases[] = {
+      {"generation = [0, 2147483642, 0]",
+       "s.toml:20: users[0].generation[1]: gives own generation g = 2147483642 units at stage 2, level 1: more than "
+       "the limit of 536870911 units"},
+      {"generation = [0, 536870912, 0]", "users[0].generation[1]: gives own generation g = 536870912 units"},
+      // forecast 20 + level 1 at stage 2: g = 3.1e7 · 21
+      {"generation_share = 3.1e7",
+       "s.toml:20: users[0].generation_share: gives own generation g = 651000000 units at stage 2, level 1"},
+  };
+  for (const auto& [line, expected] : cases) {
+    const std::string m = message_of(kHead + users + line + "\n");
+    EXPECT_NE(m.find(expected), std::string::npos) << line << "\n" << m;
+  }
+  EXPECT_EQ(message_of(kHead + "[[users]]\ntheta = 1\ndmax = 2\nbmax = 2\ncmax = 536870911\ngeneration = [0, "
+                               "536870907, 0]\n"),
+            "");
+  EXPECT_NE(message_of(kHead + "[[users]]\ntheta = 1\ndmax = 2\ncmax = 536870912\n")
+                .find("users[0].cmax: value 536870912 is out of range"),
+            std::string::npos)
+      << message_of(kHead + "[[users]]\ntheta = 1\ndmax = 2\ncmax = 536870912\n");
+  // A group built in code (Python) meets the same limit.
+  UserGroup g;
+  g.theta = {1};
+  g.dmax = 2;
+  g.bmax = 1;
+  g.cmax = std::numeric_limits<std::int32_t>::max();
+  try {
+    g.validate();
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.key(), "users[0].cmax");
+    EXPECT_NE(std::string(e.what()).find("more than the limit of 536870911 units"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ScenarioFile, HistogramsOfThetaGiveCountsUsersAtEachValue) {

@@ -130,6 +130,14 @@ void UserGroup::validate() const {
                     fmt::format("value {} is not allowed, θ must be a finite number > 0", theta[i]));
   }
   if (dmin < 0) throw Error(key + ".dmin", fmt::format("value {} is not allowed, demand must be ≥ 0", dmin));
+  // Groups built in code (Python) meet the file reader's limit too: sums of these stay in 32 bits.
+  for (const auto& [name, v] : {std::pair{"dmin", std::optional<std::int32_t>(dmin)},
+                                std::pair{"dmax", std::optional(dmax)}, std::pair{"bmax", std::optional(bmax)},
+                                std::pair{"cmax", cmax}, std::pair{"initial_storage", std::optional(initial_storage)}})
+    if (v && *v > kMaxUnits)
+      throw Error(key + "." + name,
+                  fmt::format("value {} is more than the limit of {} units; give the energies in a larger unit", *v,
+                              kMaxUnits));
   if (dmin > dmax)
     throw Error(key + ".dmin", fmt::format("dmin = {} is greater than dmax = {}; must be dmin ≤ dmax", dmin, dmax));
   if (bmax < 0) throw Error(key + ".bmax", fmt::format("value {} is not allowed, must be ≥ 0", bmax));

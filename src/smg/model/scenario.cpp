@@ -56,7 +56,10 @@ void validate_payoff_range(const PricingRule& pricing, const RenewableChain& cha
 void Scenario::validate() const {
   if (users.size() == 0) throw Error("users", "no users given; a scenario needs n ≥ 1");
   validate_pricing_on_chain(pricing, chain, users.size());
-  for (const StoragePhysics& p : users.physics) p.validate_stages("users", chain.stages());
+  for (const StoragePhysics& p : users.physics) {
+    p.validate_stages("users", chain.stages());
+    p.validate_generation("users", chain);
+  }
   if (leader) leader->validate();
   if (grid) {
     for (const auto& [key, values] :

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "smg/renewables/renewable_chain.hpp"
 #include "smg/util/error.hpp"
 
 namespace smg {
@@ -94,6 +95,21 @@ void StoragePhysics::validate(const std::string& group_key, std::int32_t bmax) c
     if (!(std::isfinite(generation[t]) && generation[t] >= 0))
       throw Error(fmt::format("{}[{}]", key("generation"), t),
                   fmt::format("value {} is not allowed, own generation must be a finite number ≥ 0", generation[t]));
+}
+
+void StoragePhysics::validate_generation(const std::string& group_key, const RenewableChain& chain) const {
+  if (!has_generation()) return;
+  for (int t = 0; t < chain.stages(); ++t)
+    for (int l = 0; l < chain.levels(); ++l) {
+      const double g = own_generation(t, chain.energy(t, l));
+      if (g <= kMaxUnits) continue;
+      const std::string key =
+          generation_share ? group_key + ".generation_share" : fmt::format("{}.generation[{}]", group_key, t);
+      throw Error(key, fmt::format("gives own generation g = {} units at stage {}, level {}: more than the limit of {} "
+                                   "units (the limit of dmax, bmax and cmax); give the energies in a larger unit "
+                                   "(e.g. MWh for kWh)",
+                                   g, t + 1, chain.level(l), kMaxUnits));
+    }
 }
 
 void StoragePhysics::validate_stages(const std::string& group_key, int stages) const {

@@ -20,6 +20,13 @@
 
 namespace smg {
 
+class RenewableChain;
+
+/// The largest demand, storage level, consumption and own generation in whole units (dmax,
+/// bmax, cmax, b¹, ĝ): INT32_MAX / 4, so that d + b + ĝ and its likes, summed in 32 bits,
+/// cannot overflow. Larger values are refused with this limit in the message.
+inline constexpr std::int32_t kMaxUnits = std::numeric_limits<std::int32_t>::max() / 4;
+
 /// What one action does to the battery (all in energy units of one stage).
 struct StorageStep {
   double next = 0;       ///< β' = E[b'], the next stored energy before rounding
@@ -70,6 +77,10 @@ struct StoragePhysics {
   /// β' rounded by lottery; exact integers (ideal storage) give p_high = 0.
   static StorageTransition round(double next, std::int32_t bmax);
 
+  /// Throws smg::Error with key `group_key`.generation[t] or .generation_share if own
+  /// generation in some stage game of `chain` exceeds kMaxUnits (issue 25.2: beyond 2^31 it
+  /// wrapped around in the cmax ≥ dmax + bmax + ĝ check).
+  void validate_generation(const std::string& group_key, const RenewableChain& chain) const;
   /// Throws smg::Error with keys `group_key`.charge_efficiency etc. `bmax` of the group: the
   /// storage keys need bmax > 0.
   void validate(const std::string& group_key, std::int32_t bmax) const;
