@@ -43,7 +43,16 @@ struct CsvState {
     header_width = fields.size();
     auto find = [&](const std::string& name, const char* role) {
       for (std::size_t i = 0; i < fields.size(); ++i)
-        if (fields[i] == name) return i;
+        if (fields[i] == name) {
+          // A second column of that name would be ignored without a word: refuse it.
+          for (std::size_t j = i + 1; j < fields.size(); ++j)
+            if (fields[j] == name)
+              fail(
+                  fmt::format("the header names column \"{}\" twice (columns {} and {}); the {} column must be one "
+                              "column: rename or remove the other",
+                              name, i + 1, j + 1, role));
+          return i;
+        }
       std::string names;
       for (const std::string& f : fields) names += (names.empty() ? "\"" : ", \"") + f + "\"";
       fail(fmt::format("no column named \"{}\" (the {} column); the header has {}", name, role, names));
@@ -55,6 +64,11 @@ struct CsvState {
 
   void record() {
     TimeSeries& s = *series;
+    if (fields.size() > header_width)
+      fail(
+          fmt::format("the row has {} fields, the header has {}; a row may not have more fields than the header "
+                      "names (a comma too many, or a value with a comma that needs quotes)",
+                      fields.size(), header_width));
     if (fields.size() <= std::max(time_index, value_index))
       fail(fmt::format("the row has {} field{}, the header has {}; the {} column is missing", fields.size(),
                        fields.size() == 1 ? "" : "s", header_width,
@@ -203,6 +217,9 @@ TimeSeries parse_time_series(std::string_view text, const std::string& source, c
   if (text.size() > kMaxCsvBytes)
     throw Error(fmt::format("{}: is larger than the limit of {} MB for a CSV file", source, kMaxCsvBytes >> 20));
   check_line_lengths(text, source, "CSV file", kMaxCsvLine);
+  // A UTF-8 byte-order mark (Excel's "CSV UTF-8") is not part of the first column's name, as
+  // for the TOML and JSON readers.
+  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);
   TimeSeries series;
   series.source = source;
   CsvState state;

@@ -139,6 +139,29 @@ TEST(TimeSeries, BadInputsNameTheFileAndLine) {
             std::string::npos);
 }
 
+// Issue 25.5 and 25.6: a duplicated column name used the first column without a word; a row
+// with more fields than the header was accepted; a UTF-8 byte-order mark (Excel's "CSV UTF-8")
+// made the first column's name differ invisibly.
+TEST(TimeSeries, DuplicateColumnsAndLongRowsAreRefusedAndAByteOrderMarkIsAccepted) {
+  const std::string dup = error_of(
+      [] { parse_time_series("measured_on,ac_power_2,ac_power_2\n2012-01-01 00:00:00Z,1,2\n", "x.csv", kColumns); });
+  EXPECT_EQ(dup,
+            "x.csv:1: the header names column \"ac_power_2\" twice (columns 2 and 3); the value column must be one "
+            "column: rename or remove the other");
+  const std::string time_dup = error_of(
+      [] { parse_time_series("measured_on,measured_on,ac_power_2\n2012-01-01 00:00:00Z,x,2\n", "x.csv", kColumns); });
+  EXPECT_NE(time_dup.find("names column \"measured_on\" twice (columns 1 and 2); the time column"), std::string::npos)
+      << time_dup;
+  const std::string wide = error_of([] {
+    parse_time_series("measured_on,ac_power_2\n2012-01-01 00:00:00Z,1\n2012-01-01 00:15:00Z,1,5\n", "x.csv", kColumns);
+  });
+  EXPECT_NE(wide.find("x.csv:3: the row has 3 fields, the header has 2"), std::string::npos) << wide;
+  const TimeSeries bom =
+      parse_time_series("\xEF\xBB\xBFmeasured_on,ac_power_2\r\n2012-01-01 00:00:00Z,1.5\r\n", "x.csv", kColumns);
+  ASSERT_EQ(bom.rows(), 1u);
+  EXPECT_EQ(bom.values[0], 1.5);
+}
+
 TEST(TimeSeries, ParseDateRejectsImpossibleDates) {
   EXPECT_EQ(format_date(parse_date("2012-02-29", "from")), "2012-02-29");
   EXPECT_NE(error_of([] { parse_date("2011-02-29", "from"); }).find("is not a date"), std::string::npos);
