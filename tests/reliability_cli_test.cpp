@@ -116,6 +116,31 @@ TEST(Interrupt, ATerminatedRunLeavesTheEarlierOutputAndNoTemporaryFiles) {
   }
 }
 
+// Issue 25.5: a policy learned for another scenario was evaluated without a word (only the
+// shapes were compared; metadata.scenario_sha256 was ignored). Now a warning names both.
+TEST(Evaluate, APolicyLearnedForAnotherScenarioIsNamedInAWarning) {
+  TempDir dir;
+  const std::string example = read_text(source_path("scenarios/example3_3_users.toml"));
+  write_text(dir / "a.toml", example);
+  ASSERT_EQ(run_smg("learn " + quote(dir / "a.toml") + " --iterations 5 --out " + quote(dir / "l")).exit_code, 0);
+  const std::string policy = quote(dir / "l" / "policy.json");
+  const CliResult same = run_smg("evaluate " + quote(dir / "a.toml") + " --policy " + policy);
+  ASSERT_EQ(same.exit_code, 0) << same.err;
+  EXPECT_EQ(same.err.find("warning"), std::string::npos) << same.err;
+  // Same shapes, other prices.
+  std::string other = example;
+  other.replace(other.find("alpha = "), 8, "alpha = 1");
+  write_text(dir / "b.toml", other);
+  const CliResult r = run_smg("evaluate " + quote(dir / "b.toml") + " --policy " + policy);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("smg: warning: " + (dir / "l" / "policy.json").string() +
+                       ": was learned for another scenario (metadata.scenario_sha256 "),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("not " + (dir / "b.toml").string()), std::string::npos) << r.err;
+  EXPECT_EQ(run_smg("evaluate " + quote(dir / "b.toml") + " --policy " + policy + " --quiet").err, "");
+}
+
 TEST(Progress, IsShownOffATerminalOnlyWhenAskedFor) {
   const std::string example = quote(source_path("scenarios/example3_3_users.toml"));
   const CliResult quiet = run_smg("learn " + example + " --iterations 20");

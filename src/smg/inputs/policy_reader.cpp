@@ -15,10 +15,10 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "smg/util/error.hpp"
 #include "smg/model/population.hpp"
-#include "smg/util/text_file.hpp"
+#include "smg/util/error.hpp"
 #include "smg/util/memory_budget.hpp"
+#include "smg/util/text_file.hpp"
 
 namespace smg {
 namespace {
@@ -77,9 +77,10 @@ class CountingInput : public std::streambuf {
     const auto got = static_cast<std::size_t>(source_.gcount());
     if (source_.bad()) throw Error(fmt::format("{}: cannot read the policy file ({})", name_, std::strerror(errno)));
     if (start_ + keep + got > max_bytes_)
-      throw Error(fmt::format("{}: is longer than {} bytes, far more than a policy of this scenario takes (a few "
-                              "hundred bytes per state and action); is it the policy of another scenario?",
-                              name_, max_bytes_));
+      throw Error(
+          fmt::format("{}: is longer than {} bytes, far more than a policy of this scenario takes (a few "
+                      "hundred bytes per state and action); is it the policy of another scenario?",
+                      name_, max_bytes_));
     setg(buffer_.data(), buffer_.data() + keep, buffer_.data() + keep + got);
     return got > 0 ? traits_type::to_int_type(*gptr()) : traits_type::eof();
   }
@@ -188,6 +189,9 @@ class PolicyHandler final : public Json::json_sax_t {
     entries_.reserve(game.classes());
   }
 
+  /// metadata.scenario_sha256 as given ("" if none).
+  const std::string& scenario_sha256() const { return scenario_sha256_; }
+
   // Every problem of the content, in today's order; the policy if there is none.
   Policy result() {
     if (!document_)
@@ -222,7 +226,10 @@ class PolicyHandler final : public Json::json_sax_t {
   bool number_float(number_float_t v, const string_t&) override { return scalar(Json(v)); }
   bool string(string_t& v) override {
     const Slot slot = take_slot();
-    if (slot != Slot::Skip) note(slot, Json(std::move(v)));
+    if (slot == Slot::ScenarioSha)
+      scenario_sha256_ = std::move(v);
+    else if (slot != Slot::Skip)
+      note(slot, Json(std::move(v)));
     return true;
   }
   bool binary(binary_t& v) override { return scalar(Json::binary(v)); }  // not in JSON text
@@ -233,6 +240,8 @@ class PolicyHandler final : public Json::json_sax_t {
       case Slot::Root:
         document_ = true;
         return open(Frame::Document);
+      case Slot::Metadata:
+        return open(Frame::Metadata);
       case Slot::Entry:
         return open(Frame::Entry);
       case Slot::State:
@@ -289,6 +298,10 @@ class PolicyHandler final : public Json::json_sax_t {
                known("users", header_.users, Slot::Users) || known("classes", header_.classes, Slot::Classes) ||
                known("stages", header_.stages, Slot::Stages) || known("levels", header_.levels, Slot::Levels) ||
                known("policy", header_.policy, Slot::Policy));
+        if (name == "metadata") slot_ = Slot::Metadata;
+        break;
+      case Frame::Metadata:
+        if (name == "scenario_sha256") slot_ = Slot::ScenarioSha;
         break;
       case Frame::Entry: {
         EntryRecord& r = entries_.back();
@@ -326,11 +339,14 @@ class PolicyHandler final : public Json::json_sax_t {
 
  private:
   // What the open container is.
-  enum class Frame : std::uint8_t { Skip, Document, Levels, Policy, Entry, States, State, Actions, Action };
+  std::string scenario_sha256_;
+  enum class Frame : std::uint8_t { Skip, Document, Metadata, Levels, Policy, Entry, States, State, Actions, Action };
   // Where a value goes.
   enum class Slot : std::uint8_t {
     Skip,
     Root,
+    Metadata,
+    ScenarioSha,
     Format,
     Version,
     Users,
@@ -389,6 +405,7 @@ class PolicyHandler final : public Json::json_sax_t {
     if (depth_ == 0) return Slot::Root;
     switch (frames_[static_cast<std::size_t>(depth_ - 1)]) {
       case Frame::Document:
+      case Frame::Metadata:
       case Frame::Entry:
       case Frame::State:
       case Frame::Action:
@@ -488,6 +505,8 @@ class PolicyHandler final : public Json::json_sax_t {
         break;
       case Slot::Entry:   // not an object: its keys are missing (result())
       case Slot::Action:  // not an object: read_state says so
+      case Slot::Metadata:
+      case Slot::ScenarioSha:  // not a string: no scenario named
       case Slot::Skip:
         break;
     }
@@ -665,7 +684,7 @@ std::uint64_t max_policy_bytes(const StorageGame& game) {
   return (std::uint64_t{64} << 20) + 4096 * (static_cast<std::uint64_t>(game.probabilities()) + game.states());
 }
 
-Policy read_policy(std::istream& in, const std::string& source, const StorageGame& game) {
+Policy read_policy(std::istream& in, const std::string& source, const StorageGame& game, std::string* scenario_sha256) {
   require_memory(static_cast<long double>(game.probabilities()) * sizeof(double) + game.states(),
                  fmt::format("the policy of {} users ({} action probabilities)", game.users(), game.probabilities()),
                  "--policy");
@@ -679,7 +698,9 @@ Policy read_policy(std::istream& in, const std::string& source, const StorageGam
   const bool parsed = Json::sax_parse(stream, &handler);
   SMG_CHECK(parsed, "the policy reader stopped without a message");
   try {
-    return handler.result();
+    Policy policy = handler.result();
+    if (scenario_sha256) *scenario_sha256 = handler.scenario_sha256();
+    return policy;
   } catch (const InternalError&) {
     throw;
   } catch (const Error& e) {

@@ -22,7 +22,10 @@ namespace smg {
 /// Throws smg::Error naming the JSON path (policy[3].states[7].actions[2].p) or the line and
 /// column when the input is not a complete, feasible policy of this game (probabilities ≥ 0
 /// summing to 1 ±1e-9), or when the policy would not fit in memory.
-Policy read_policy(std::istream& in, const std::string& source, const StorageGame& game);
+/// `scenario_sha256`, if given, receives the policy's metadata.scenario_sha256: the SHA-256 of
+/// the scenario it was learned for ("" if the file names none).
+Policy read_policy(std::istream& in, const std::string& source, const StorageGame& game,
+                   std::string* scenario_sha256 = nullptr);
 
 /// The longest input read_policy accepts for `game` (64 MB + 4 KB per state and per feasible
 /// action: about 50 times what smg learn writes); a longer one is refused as it is read.

@@ -10,12 +10,12 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include "smg/inputs/policy_reader.hpp"
 #include "smg/results/atomic_file.hpp"
 #include "smg/results/json_writer.hpp"
-#include "smg/inputs/policy_reader.hpp"
 #include "smg/results/solution_table.hpp"
-#include "smg/util/error.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {
@@ -313,10 +313,10 @@ Policy parse_policy(const std::string& text, const std::string& source, const St
   return read_policy(in, source, game);
 }
 
-Policy read_policy_file(const std::filesystem::path& file, const StorageGame& game) {
+Policy read_policy_file(const std::filesystem::path& file, const StorageGame& game, std::string* scenario_sha256) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw Error(fmt::format("{}: cannot open the policy file ({})", file.string(), std::strerror(errno)));
-  return read_policy(in, file.string(), game);
+  return read_policy(in, file.string(), game, scenario_sha256);
 }
 
 std::string evaluation_method_text(const ProfileEvaluation& e) {

@@ -17,8 +17,8 @@
 #include <ostream>
 #include <string>
 
-#include "smg/results/solution_json.hpp"
 #include "smg/model/scenario.hpp"
+#include "smg/results/solution_json.hpp"
 #include "smg/storage_game/evaluation.hpp"
 #include "smg/storage_game/fictitious_play.hpp"
 #include "smg/storage_game/nash_conv.hpp"
@@ -35,7 +35,8 @@ void write_policy_json(std::ostream& out, const StorageGame& game, const Policy&
 /// Reads a policy for `game`; throws smg::Error naming the file and the JSON path when the
 /// file is not a complete, feasible policy of this game (probabilities ≥ 0 summing to 1 ±1e-9).
 /// Both read as a stream (inputs/policy_reader.hpp): no size limit but the Policy's memory.
-Policy read_policy_file(const std::filesystem::path& file, const StorageGame& game);
+Policy read_policy_file(const std::filesystem::path& file, const StorageGame& game,
+                        std::string* scenario_sha256 = nullptr);
 Policy parse_policy(const std::string& text, const std::string& source, const StorageGame& game);
 
 /// One stage game's E[D] and E[P]: t and level (1-based), omega (the level's value), e, Pr(e).
