@@ -397,9 +397,21 @@ std::vector<UserGroup> read_users(const toml::table& root) {
   return out;
 }
 
+/// Refuses control characters (a NUL, a line end, an escape) in a name that reaches tables,
+/// figures and the report's HTML.
+void require_printable(const std::string& text, const std::string& path) {
+  for (std::size_t i = 0; i < text.size(); ++i)
+    if (const auto c = static_cast<unsigned char>(text[i]); c < 0x20 || c == 0x7f)
+      throw Error(path, fmt::format("holds the control character U+{:04X} at position {}; a name or unit must be "
+                                    "printable text (e.g. \"kWh\")",
+                                    c, i + 1));
+}
+
 std::string string_value(const toml::node& node, const std::string& path) {
   if (!node.is_string()) throw Error(path, fmt::format("is {}, must be a string", type_name(node)));
-  return node.as_string()->get();
+  const std::string& text = node.as_string()->get();
+  require_printable(text, path);
+  return text;
 }
 
 Units read_units(const toml::table& root) {
@@ -455,6 +467,7 @@ Scenario build(const toml::table& root) {
   if (const toml::node* name = root.get("name")) {
     if (!name->is_string()) throw Error("name", fmt::format("is {}, must be a string", type_name(*name)));
     s.name = name->as_string()->get();
+    require_printable(s.name, "name");
   }
   if (const toml::node* d = root.get("description"); d && !d->is_string())
     throw Error("description", fmt::format("is {}, must be a string", type_name(*d)));

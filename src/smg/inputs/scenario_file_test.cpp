@@ -220,6 +220,20 @@ TEST(ScenarioFile, UnitsBeyondTheLimitAreRefusedWithTheKeyAndTheLimit) {
   }
 }
 
+// Issue 25.5: a NUL in a [units] string reached the report's HTML raw. Control characters
+// in names and units are refused with the key; the HTML escapes any that come from code.
+TEST(ScenarioFile, ControlCharactersInNamesAndUnitsAreRefused) {
+  const std::string users = "[[users]]\ntheta = 1\ndmax = 2\n";
+  const std::string nul = message_of(kHead + users + "[units]\nenergy = \"kW\\u0000h\"\n");
+  EXPECT_NE(nul.find("units.energy: holds the control character U+0000 at position 3; a name or unit must be "
+                     "printable text"),
+            std::string::npos)
+      << nul;
+  const std::string esc = message_of("name = \"a\\u001b[31m\"\n" + kHead + users);
+  EXPECT_NE(esc.find("s.toml:1: name: holds the control character U+001B at position 2"), std::string::npos) << esc;
+  EXPECT_EQ(message_of(kHead + users + "[units]\nenergy = \"kWh\"\nmoney = \"€\"\n"), "");
+}
+
 TEST(ScenarioFile, HistogramsOfThetaGiveCountsUsersAtEachValue) {
   const Scenario s = parse_scenario(kHead + R"(
 [[users]]

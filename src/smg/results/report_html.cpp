@@ -246,8 +246,9 @@ void storage_pricing_section(Html& h, const ReportPage& page) {
                               page.storage_pricing->storage->options.warm_start ? "warm" : "cold",
                               page.storage_pricing->storage->options.learning.iterations,
                               page.storage_pricing->storage->best_point().exact ? "exact" : "Monte Carlo"));
-  h.element("li", "NashConv by the Markov MDP bounds what a user gains by a Markov deviation; the history-tree "
-                  "NashConv, where the tree fits, bounds every deviation (docs/pricing.md).");
+  h.element("li",
+            "NashConv by the Markov MDP bounds what a user gains by a Markov deviation; the history-tree "
+            "NashConv, where the tree fits, bounds every deviation (docs/pricing.md).");
   if (const app::PriceResult* w = page.storage_pricing_without) {
     const double with = page.storage_pricing->best_payoff(), without = w->best_payoff();
     h.element("li", fmt::format("The batteries are worth {} to the leader at each population's best prices: U = {} "
@@ -420,7 +421,12 @@ std::string html_escape(std::string_view text) {
         out += "&#39;";
         break;
       default:
-        out += c;
+        // Control characters other than tab and line ends are not allowed in HTML text (a NUL
+        // would reach the page raw): U+FFFD stands for them.
+        if ((static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == '\x7f')
+          out += "\uFFFD";
+        else
+          out += c;
     }
   }
   return out;

@@ -30,6 +30,8 @@ theta = [0.9, 1.1]
 TEST(HtmlEscape, EscapesTheFiveSpecialCharacters) {
   EXPECT_EQ(html_escape(R"(a<b>&"c"'d')"), "a&lt;b&gt;&amp;&quot;c&quot;&#39;d&#39;");
   EXPECT_EQ(html_escape("θ = 1.1, ê^t"), "θ = 1.1, ê^t");  // UTF-8 passes through
+  // Issue 25.5: control characters (a NUL in [units] built in code) never reach the page raw.
+  EXPECT_EQ(html_escape(std::string("kW\0h\x1b\x7f\tx", 8)), "kW\uFFFDh\uFFFD\uFFFD\tx");
 }
 
 TEST(ReportHtml, EscapesTheScenarioNameAndShowsFiguresFilesAndNotes) {
