@@ -11,7 +11,8 @@ packages=(g++ cmake make pkg-config libtomlplusplus-dev nlohmann-json3-dev libcl
           libnlopt-cxx-dev              # derivative-free refinement of the best price
           libssl-dev                    # SHA-256 of the inputs in results' metadata
           python3-matplotlib chromium   # smg report: figures (run by /usr/bin/python3), page screenshot test
-          pybind11-dev python3-dev python3-numpy python3-pandas python3-pytest)  # import smg, its tests
+          pybind11-dev python3-dev python3-numpy python3-pandas python3-pytest
+          python3-hypothesis)           # import smg, its tests (property tests: python/tests/test_properties.py)
 if [ "${1:-}" = "--test" ]; then
   packages+=(clang-14 libclang-rt-14-dev libomp-14-dev llvm-14)
 fi

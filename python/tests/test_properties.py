@@ -1,0 +1,137 @@
+"""Properties over random valid scenarios (issue 25), with Hypothesis: a generator of small
+scenarios, and what must hold on every one of them.
+
+Budgets: the "ci" profile (the default, run by scripts/test.sh python) tries 50 examples per property (25 for
+learning),
+derandomized (the same examples every run), in well under a minute; the "long" profile tries
+2000 per property with fresh random examples: scripts/properties.sh (SMG_HYPOTHESIS_PROFILE=long).
+A counterexample Hypothesis shrinks is printed as a scenario text: add it below as a regression
+case with @example.
+"""
+
+import filecmp
+import json
+import os
+import subprocess
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+hypothesis = pytest.importorskip("hypothesis")
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from conftest import SMG, smg  # noqa: E402
+
+settings.register_profile("ci", max_examples=50, deadline=None, derandomize=True, print_blob=True,
+                          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+settings.register_profile("long", max_examples=2000, deadline=None, print_blob=True,
+                          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+settings.load_profile(os.environ.get("SMG_HYPOTHESIS_PROFILE", "ci"))
+
+
+def toml_list(values):
+    return "[" + ", ".join(str(v) for v in values) + "]"
+
+
+@st.composite
+def scenarios(draw, storage=False):
+    """The text of a valid scenario: 1-3 stages, 1-3 levels, 1-3 groups of 1-4 users; with
+    `storage`, batteries (bmax ≥ 1, cmax = dmax + bmax) and at most 3 users."""
+    T = draw(st.integers(1, 3))
+    L = draw(st.integers(1, 3))
+    forecast = [draw(st.integers(4, 30)) for _ in range(T)]
+    levels = sorted({draw(st.integers(-3, 3)) for _ in range(L)}, reverse=True)
+    L = len(levels)
+    rows = []
+    for _ in range(L):
+        w = [draw(st.integers(1, 6)) for _ in range(L)]
+        cells = [Fraction(x, sum(w)) for x in w]
+        rows.append("[" + ", ".join(str(c) if c.denominator == 1 else f'"{c}"' for c in cells) + "]")
+    alpha = draw(st.sampled_from([0.5, 1, 1.5, 2, 3]))
+    beta = draw(st.sampled_from([0.5, 1, 1.5, 2]))
+    gamma1 = draw(st.sampled_from([0.5, 1, 2]))
+    gamma2 = draw(st.sampled_from([0.5, 1, 2]))
+    text = (f"[renewables]\nforecast = {toml_list(forecast)}\nlevels = {toml_list(levels)}\n"
+            f"transition = [{', '.join(rows)}]\n"
+            f"[pricing]\nalpha = {alpha}\nbeta = {beta}\ngamma1 = {gamma1}\ngamma2 = {gamma2}\n")
+    if draw(st.booleans()):
+        text += "[leader]\nunit_cost = 1\npenalty = 0.01\ntarget = 5\n"
+    groups = draw(st.integers(1, 1 if storage else 3))
+    for _ in range(groups):
+        count = draw(st.integers(1, 3 if storage else 4))
+        thetas = [draw(st.sampled_from([0.5, 0.9, 1, 1.1, 1.7, 3])) for _ in range(count)]
+        dmax = draw(st.integers(1, 3 if storage else 4))
+        text += f"[[users]]\ntheta = {toml_list(thetas)}\ndmax = {dmax}\n"
+        if storage:
+            bmax = draw(st.integers(1, 2))
+            text += f"bmax = {bmax}\ncmax = {dmax + bmax}\n"
+    return text
+
+
+def cli(tmp_path, text, *args):
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    done = subprocess.run([str(SMG), args[0], str(path), *args[1:]], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+@given(scenarios())
+def test_the_demand_games_equilibrium_has_ne_gap_zero_and_fip_finds_no_higher_potential(text):
+    scenario = smg.parse_scenario(text)
+    exact = smg.solve(scenario)
+    assert exact.ne_gap == 0
+    assert np.all(exact.stage_ne_gap == 0)
+    fip = smg.solve(scenario, solver="fip", seed=3)
+    assert fip.ne_gap <= 1e-9 * max(1.0, abs(fip.expected_potential))
+    # The potential maximiser maximises the potential of every stage game: FIP's Nash
+    # equilibrium (a local maximum) is never above it.
+    assert np.all(fip.stage_potential <= exact.stage_potential + 1e-9 * (1 + np.abs(exact.stage_potential)))
+
+
+@given(scenarios())
+def test_python_equals_the_cli_and_the_same_seed_gives_the_same_bytes(tmp_path_factory, text):
+    tmp = tmp_path_factory.mktemp("p")
+    doc = json.loads(cli(tmp, text, "solve", "--format", "json", "--solver", "fip", "--seed", "7"))
+    again = cli(tmp, text, "solve", "--format", "json", "--solver", "fip", "--seed", "7")
+    assert json.dumps(doc, indent=2) + "\n" == again or json.loads(again) == doc
+    assert cli(tmp, text, "solve", "--format", "json", "--solver", "fip", "--seed", "7") == again
+    solution = smg.solve(smg.parse_scenario(text), solver="fip", seed=7)
+    assert solution.ne_gap == doc["ne_gap"]
+    assert solution.expected_potential == doc["expected_potential"]
+    assert solution.leader_payoff == doc["leader_payoff"]
+    for s, stage in enumerate(doc["stages"]):
+        t, level = divmod(s, solution.levels)
+        assert solution.total_demand[t, level] == stage["total_demand"]
+    # Written twice, the files are the same bytes, and the CLI's --out writes them too.
+    solution.save(tmp / "a")
+    solution.save(tmp / "b")
+    cli(tmp, text, "solve", "--solver", "fip", "--seed", "7", "--out", str(tmp / "c"))
+    names = sorted(p.name for p in (tmp / "a").iterdir())
+    assert names == sorted(p.name for p in (tmp / "c").iterdir())
+    _, mismatch, errors = filecmp.cmpfiles(tmp / "a", tmp / "b", names, shallow=False)
+    assert not mismatch and not errors
+
+
+@settings(max_examples=min(settings().max_examples, 25) if os.environ.get("SMG_HYPOTHESIS_PROFILE") != "long"
+          else settings().max_examples)
+@given(scenarios(storage=True), st.integers(0, 2**31))
+def test_learned_policies_round_trip_and_nashconv_is_not_negative(tmp_path_factory, text, seed):
+    scenario = smg.parse_scenario(text)
+    learned = smg.learn(scenario, iterations=8, seed=seed)
+    assert np.all(np.asarray(learned.nashconv_sum_over_users) >= -1e-9)
+    assert np.all(np.asarray(learned.nashconv_mean_per_user) >= -1e-9)
+    tmp = tmp_path_factory.mktemp("l")
+    learned.save(tmp / "l")
+    policy = smg.load_policy(scenario, tmp / "l" / "policy.json")
+    evaluation = smg.evaluate(scenario, policy)
+    np.testing.assert_allclose(evaluation.values, learned.evaluation.values, rtol=1e-12, atol=1e-12)
+    if learned.evaluation.leader_payoff is not None:
+        assert evaluation.leader_payoff == pytest.approx(learned.evaluation.leader_payoff, rel=1e-12, abs=1e-12)
+    # The same seed gives the same bytes.
+    smg.learn(scenario, iterations=8, seed=seed).save(tmp / "again")
+    names = sorted(p.name for p in (tmp / "l").iterdir())
+    _, mismatch, errors = filecmp.cmpfiles(tmp / "l", tmp / "again", names, shallow=False)
+    assert not mismatch and not errors
