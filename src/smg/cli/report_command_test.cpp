@@ -56,9 +56,12 @@ TEST_F(ReportCommand, WritesEveryExpectedFile) {
     ASSERT_TRUE(fs::is_regular_file(report() / f)) << f;
     EXPECT_GT(fs::file_size(report() / f), 0u) << f;
   }
-  // Nothing half-written is left behind (atomic writes use hidden temporary files).
+  // Nothing half-written is left behind (atomic writes use hidden temporary files); the one
+  // hidden file is each output folder's manifest (results/atomic_file.hpp).
   for (const auto& entry : fs::recursive_directory_iterator(report()))
-    EXPECT_NE(entry.path().filename().string().front(), '.') << entry.path();
+    if (entry.path().filename() != ".smg-output")
+      EXPECT_NE(entry.path().filename().string().front(), '.') << entry.path();
+  EXPECT_TRUE(fs::is_regular_file(report() / ".smg-output"));
 }
 
 TEST_F(ReportCommand, EveryFigureIsAPrintablePngAndAnSvg) {
@@ -207,7 +210,9 @@ TEST_F(ReportCommand, ReportIsByteReproducibleFiguresIncluded) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::size_t compared = 0;
   for (const auto& entry : fs::recursive_directory_iterator(report())) {
-    if (!entry.is_regular_file() || entry.path().filename() == "index.html") continue;  // the page links the PDFs
+    // The page links the PDFs; the manifest lists them.
+    if (!entry.is_regular_file() || entry.path().filename() == "index.html" || entry.path().filename() == ".smg-output")
+      continue;
     const fs::path relative = fs::relative(entry.path(), report());
     EXPECT_TRUE(read_text(entry.path()) == read_text(again / "r" / relative)) << relative << " differs";
     ++compared;
@@ -352,8 +357,11 @@ TEST_F(ReportCommand, FipIsLeftOutAboveTheUserLimitAndThePageSaysSo) {
 TEST_F(ReportCommand, AFailingPlotterLeavesTheEarlierReportAsItWas) {
   TempDir dir;
   write_text(dir / "broken.py", "import sys\nprint('broken plotter', file=sys.stderr)\nsys.exit(2)\n");
-  fs::create_directories(dir / "r");
-  write_text(dir / "r/index.html", "an old page");
+  // An earlier output of smg's (a folder of the user's is refused before the run).
+  ASSERT_EQ(run_smg("solve " + quote(source_path("scenarios/example2_50_users.toml")) + " --out " + quote(dir / "r"))
+                .exit_code,
+            0);
+  const std::string before = read_text(dir / "r/summary.json");
   const CliResult r = run_smg("report " + quote(source_path("scenarios/example2_50_users.toml")) + " --out " +
                               quote(dir / "r") + " --plotter " + quote(dir / "broken.py") + " --quiet");
   EXPECT_EQ(r.exit_code, 1);
@@ -361,7 +369,8 @@ TEST_F(ReportCommand, AFailingPlotterLeavesTheEarlierReportAsItWas) {
   EXPECT_NE(r.err.find("smg: error: the plotting script"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("exit status 2"), std::string::npos) << r.err;
   // The directory is replaced whole or not at all: the earlier report, and nothing else.
-  EXPECT_EQ(read_text(dir / "r/index.html"), "an old page");
+  EXPECT_EQ(read_text(dir / "r/summary.json"), before);
+  EXPECT_FALSE(fs::exists(dir / "r/index.html"));
   EXPECT_FALSE(fs::exists(dir / "r/solve"));
   EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()), 2)
       << "a temporary directory is left";

@@ -103,9 +103,10 @@ TEST_F(ReportLearning, Example2HasTheLearningFiguresAndTheDemandGame) {
   EXPECT_EQ(example3().err, "");
   expect_learning_report(r3(), false);
   for (const char* f : {"solve/summary.json", "fip/fip_trace.csv", "figures/stages.png", "figures/fip_convergence.png"})
-    EXPECT_TRUE(fs::is_regular_file(r3() / f)) << f;  // G2 applies to the lifted game
-  for (const auto& entry : fs::recursive_directory_iterator(r3()))
-    EXPECT_NE(entry.path().filename().string().front(), '.') << entry.path();
+    EXPECT_TRUE(fs::is_regular_file(r3() / f)) << f;                // G2 applies to the lifted game
+  for (const auto& entry : fs::recursive_directory_iterator(r3()))  // no temporary file; the manifests
+    if (entry.path().filename() != ".smg-output")
+      EXPECT_NE(entry.path().filename().string().front(), '.') << entry.path();
 }
 
 TEST_F(ReportLearning, Example2LearnsExactlyAsSmgLearn) {

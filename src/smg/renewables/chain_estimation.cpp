@@ -85,6 +85,12 @@ ChainEstimate estimate_chain(const ReplicateMatrix& zeta, const ChainEstimationO
   for (int r = 0; r < R; ++r)
     for (int t = 0; t < T; ++t) absolute += std::abs(e.deviations[r][t] = zeta.values[r][t] - e.forecast[t]);
   e.mean_absolute_deviation = absolute / (static_cast<double>(R) * T);
+  // Identical replicates give deviations of rounding noise only (ê = Σ ζ / R is not always ζ
+  // exactly, e.g. ±3.5e-18): that is no spread, not levels of that size.
+  double largest = 0;
+  for (const auto& row : zeta.values)
+    for (const double v : row) largest = std::max(largest, std::abs(v));
+  if (e.mean_absolute_deviation <= 4 * std::numeric_limits<double>::epsilon() * largest) e.mean_absolute_deviation = 0;
 
   if (options.levels.empty()) {
     e.levels = automatic_levels(options.auto_levels, e.mean_absolute_deviation, options.round_levels);
@@ -129,6 +135,13 @@ ChainEstimate estimate_chain(const ReplicateMatrix& zeta, const ChainEstimationO
     for (int t = 0; t + 1 < T; ++t) ++e.counts[options.per_stage ? t : 0][e.level_index[r][t]][e.level_index[r][t + 1]];
 
   const double lambda = options.smoothing.value_or(0.0);
+  // λ·L in the denominators must stay finite (else every probability is 0 and the chain is
+  // refused with another option's advice).
+  if (!std::isfinite(lambda * L * 2))
+    throw SettingsError("smoothing",
+                        fmt::format("value {:g} is too large for {} levels: λ·L overflows; must be at most {:g} (a "
+                                    "λ far above the counts makes every row uniform already)",
+                                    lambda, L, std::numeric_limits<double>::max() / (2.0 * L)));
   auto normalise = [&](const std::vector<long>& counts, const std::string& what) {
     long total = 0;
     for (long c : counts) total += c;

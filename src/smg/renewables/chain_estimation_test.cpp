@@ -111,6 +111,39 @@ TEST(ChainEstimation, AutomaticLevelsAreSymmetricAtTheMeanAbsoluteDeviation) {
   EXPECT_THROW(estimate_chain(z, o), Error);
 }
 
+// Issue 25.6: on identical replicates the automatic levels came from rounding noise (ê =
+// Σζ/R ≠ ζ by ±1e-17) instead of the documented "no spread" error; a huge smoothing λ made
+// λ·L overflow and the chain was refused with another option's advice.
+TEST(ChainEstimation, IdenticalReplicatesHaveNoSpreadAndHugeSmoothingIsNamed) {
+  const ReplicateMatrix z = matrix_of({{0.1, 0.7}, {0.1, 0.7}, {0.1, 0.7}});
+  ChainEstimationOptions o;
+  o.auto_levels = 3;
+  try {
+    estimate_chain(z, o);
+    ADD_FAILURE() << "no error";
+  } catch (const SettingsError& e) {
+    EXPECT_EQ(e.key(), "auto_levels");
+    EXPECT_NE(std::string(e.what()).find("the mean absolute deviation 0 leaves no spread for 3 levels"),
+              std::string::npos)
+        << e.what();
+  }
+  ChainEstimationOptions huge;
+  huge.levels = {1, 0, -1};
+  huge.smoothing = 1e308;
+  try {
+    estimate_chain(matrix_of({{1, 2}, {2, 1}}), huge);
+    ADD_FAILURE() << "no error";
+  } catch (const SettingsError& e) {
+    EXPECT_EQ(e.key(), "smoothing");
+    EXPECT_NE(std::string(e.what()).find("is too large for 3 levels: λ·L overflows; must be at most"),
+              std::string::npos)
+        << e.what();
+  }
+  huge.smoothing = 1e300;  // large, but λ·L is finite: every row uniform
+  const ChainEstimate e = estimate_chain(matrix_of({{1, 2}, {2, 1}}), huge);
+  EXPECT_NEAR(e.transition[0][0][0], 1.0 / 3, 1e-12);
+}
+
 TEST(ChainEstimation, RowsSumToOneAndPerStageCountsAddUpToPooled) {
   Rng rng(5);
   for (int trial = 0; trial < 30; ++trial) {

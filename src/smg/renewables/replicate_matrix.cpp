@@ -216,6 +216,15 @@ ReplicateMatrix aggregate_replicates(const TimeSeries& series, const Aggregation
     throw Error(fmt::format(
         "{}: no complete replicate ({} layout) in the date range {}{}", series.source, layout_name(options.layout),
         range, m.skipped.empty() ? "" : fmt::format("; {} skipped, first: {}", m.skipped.size(), m.skipped[0].reason)));
+  // A huge `scale` overflows the energies (inf), and the chain built from them would then be
+  // refused with the opposite advice; the limit keeps squares and payoffs finite.
+  constexpr double kMaxEnergy = 1e100;
+  for (const std::vector<double>& row : m.values)
+    for (const double v : row)
+      if (!(std::abs(v) <= kMaxEnergy))
+        throw SettingsError("scale", fmt::format("value {:g} makes a replicate's energy {:g}, more than the limit of "
+                                                 "{:g}; give a smaller scale",
+                                                 options.scale, v, kMaxEnergy));
   return m;
 }
 

@@ -48,6 +48,24 @@ TEST(ReplicateMatrix, MonthDaysSumsDailyEnergyInKwhTimesScale) {
   EXPECT_EQ(m.step_minutes, 60);
 }
 
+// Issue 25.6: a huge `scale` overflowed the energies and the chain was then refused with
+// "choose ... a larger `scale`", the opposite fix. Now `scale` is named with "smaller".
+TEST(ReplicateMatrix, AScaleThatOverflowsTheEnergiesIsNamed) {
+  const TimeSeries s =
+      parse_time_series(csv({{"2012-01-01", constant(500)}, {"2012-02-01", constant(700)}}), "m.csv", kColumns);
+  AggregationOptions o;
+  o.days = 1;
+  o.scale = 1e306;
+  try {
+    aggregate_replicates(s, o);
+    ADD_FAILURE() << "no error";
+  } catch (const SettingsError& e) {
+    EXPECT_EQ(e.key(), "scale");
+    EXPECT_NE(std::string(e.what()).find("value 1e+306 makes a replicate's energy"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("give a smaller scale"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ReplicateMatrix, DayHoursUsesLocalHoursOfQuarterHourRows) {
   // 15-minute rows at 1000, 2000, 3000, 4000 W in hour h: 0.25 h × 10000 W = 2.5 kWh.
   std::string text = "t,w\n";
