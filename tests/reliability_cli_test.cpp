@@ -141,6 +141,21 @@ TEST(Evaluate, APolicyLearnedForAnotherScenarioIsNamedInAWarning) {
   EXPECT_EQ(run_smg("evaluate " + quote(dir / "b.toml") + " --policy " + policy + " --quiet").err, "");
 }
 
+// Issue 25.3: Monte Carlo evaluation with --samples 10^12 started without a work estimate.
+TEST(WorkGuard, MonteCarloSamplesBeyondTheWorkLimitAreRefusedBeforeStarting) {
+  TempDir dir;
+  const std::string example = quote(source_path("scenarios/example3_3_users.toml"));
+  ASSERT_EQ(run_smg("learn " + example + " --iterations 5 --out " + quote(dir / "l")).exit_code, 0);
+  const std::string policy = " --policy " + quote(dir / "l" / "policy.json");
+  const CliResult r = run_smg("evaluate " + example + policy + " --method montecarlo --samples 1000000000000");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--samples: value 1000000000000 paths × 3 stages × 3 classes need about 9e+12 steps, more "
+                       "than the limit of 1e+11"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(run_smg("evaluate " + example + policy + " --method montecarlo --samples 1000").exit_code, 0);
+}
+
 TEST(Progress, IsShownOffATerminalOnlyWhenAskedFor) {
   const std::string example = quote(source_path("scenarios/example3_3_users.toml"));
   const CliResult quiet = run_smg("learn " + example + " --iterations 20");
