@@ -11,11 +11,11 @@
 #include <toml++/toml.h>
 
 #include "smg/demand_game/demand_profile.hpp"
-#include "smg/util/sha256.hpp"
-#include "smg/util/error.hpp"
 #include "smg/util/edit_distance.hpp"
-#include "smg/util/text_file.hpp"
+#include "smg/util/error.hpp"
 #include "smg/util/memory_budget.hpp"
+#include "smg/util/sha256.hpp"
+#include "smg/util/text_file.hpp"
 
 namespace smg {
 namespace {
@@ -280,7 +280,7 @@ UserGroup read_group(const toml::table& t, const std::string& path) {
              {"count", "counts", "theta", "utility", "dmin", "dmax", "bmax", "cmax", "initial_storage",
               "charge_efficiency", "discharge_efficiency", "standing_loss", "charge_limit", "discharge_limit",
               "throughput_cost", "holding_cost", "generation_share", "generation"});
-  constexpr std::int64_t kMaxLevel = std::numeric_limits<std::int32_t>::max() / 4;
+  constexpr std::int64_t kMaxLevel = kMaxUnits;
   UserGroup g;
   g.key = path;
   if (const toml::node* h = t.get("utility")) {
@@ -397,9 +397,21 @@ std::vector<UserGroup> read_users(const toml::table& root) {
   return out;
 }
 
+/// Refuses control characters (a NUL, a line end, an escape) in a name that reaches tables,
+/// figures and the report's HTML.
+void require_printable(const std::string& text, const std::string& path) {
+  for (std::size_t i = 0; i < text.size(); ++i)
+    if (const auto c = static_cast<unsigned char>(text[i]); c < 0x20 || c == 0x7f)
+      throw Error(path, fmt::format("holds the control character U+{:04X} at position {}; a name or unit must be "
+                                    "printable text (e.g. \"kWh\")",
+                                    c, i + 1));
+}
+
 std::string string_value(const toml::node& node, const std::string& path) {
   if (!node.is_string()) throw Error(path, fmt::format("is {}, must be a string", type_name(node)));
-  return node.as_string()->get();
+  const std::string& text = node.as_string()->get();
+  require_printable(text, path);
+  return text;
 }
 
 Units read_units(const toml::table& root) {
@@ -455,6 +467,7 @@ Scenario build(const toml::table& root) {
   if (const toml::node* name = root.get("name")) {
     if (!name->is_string()) throw Error("name", fmt::format("is {}, must be a string", type_name(*name)));
     s.name = name->as_string()->get();
+    require_printable(s.name, "name");
   }
   if (const toml::node* d = root.get("description"); d && !d->is_string())
     throw Error("description", fmt::format("is {}, must be a string", type_name(*d)));
@@ -465,7 +478,10 @@ Scenario build(const toml::table& root) {
   s.units = read_units(root);
   s.baseline_flat_price = read_baseline(root);
   const std::vector<UserGroup> groups = read_users(root);
-  for (const UserGroup& g : groups) g.physics.validate_stages(g.key, s.chain.stages());
+  for (const UserGroup& g : groups) {
+    g.physics.validate_stages(g.key, s.chain.stages());
+    g.physics.validate_generation(g.key, s.chain);
+  }
 
   // Estimate before allocating: the population, one profile over every stage game, values.
   const auto n = static_cast<std::uint64_t>(count_users(groups));

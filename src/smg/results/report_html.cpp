@@ -420,7 +420,12 @@ std::string html_escape(std::string_view text) {
         out += "&#39;";
         break;
       default:
-        out += c;
+        // Control characters other than tab and line ends are not allowed in HTML text (a NUL
+        // would reach the page raw): U+FFFD stands for them.
+        if ((static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == '\x7f')
+          out += "\uFFFD";
+        else
+          out += c;
     }
   }
   return out;
