@@ -12,16 +12,18 @@
 
 namespace smg::app {
 
+/// smg evaluate's settings: the defaults of EvaluationOptions (and NashConvOptions), each
+/// written once there; what a field means and allows is its row in evaluate_options().
 struct EvaluateSettings {
-  std::string method = "auto";           ///< "auto", "lattice", "tree" or "montecarlo"
-  std::string nashconv = "auto";         ///< best responses: "auto", "tree", "markov" or "none"
-  std::uint64_t node_limit = 1'000'000;  ///< largest path tree evaluated exactly
+  std::string method = std::string(kEvaluationMethods.name(EvaluationOptions{}.method));
+  std::string nashconv = "auto";                            ///< best responses: "auto", "tree", "markov" or "none"
+  std::uint64_t node_limit = NashConvOptions{}.node_limit;  ///< largest path tree evaluated exactly
   /// Monte Carlo paths (when the tree is too large): 0 (default) chooses the count for `relative_error`, at
   /// most `max_samples`; a count ≥ 2 draws exactly that many.
-  std::int64_t samples = 0;
-  double relative_error = 1e-3;       ///< target of the chosen count: standard errors of U and of the mean value
-  std::int64_t max_samples = 10'000;  ///< cap of the chosen count (≥ kMonteCarloBatch)
-  std::uint64_t seed = 1;             ///< Monte Carlo seed
+  std::int64_t samples = EvaluationOptions{}.samples;
+  double relative_error = EvaluationOptions{}.relative_error;  ///< target of the chosen count
+  std::int64_t max_samples = EvaluationOptions{}.max_samples;  ///< cap of the chosen count (≥ kMonteCarloBatch)
+  std::uint64_t seed = EvaluationOptions{}.seed;               ///< Monte Carlo seed
 
   /// Throws SettingsError naming the field.
   void validate() const;

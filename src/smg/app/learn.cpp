@@ -45,6 +45,9 @@ const OptionTable<LearnSettings>& learn_options() {
     t.add("max_samples", SMG_OPTION(max_samples), "Cap of the chosen path count",
           NumberRule::at_least(static_cast<double>(kMonteCarloBatch))
               .or_value(0, fmt::format("K paths (the learning's cost), at least {}", kMonteCarloBatch)))
+        .add("time_limit", SMG_OPTION(time_limit),
+             "Stop at the first checkpoint after this many seconds of learning (the policy of that checkpoint)",
+             NumberRule::above(0).or_value(0, "no limit"))
         .add("policy_step_exponent", SMG_OPTION(policy_step_exponent), "ρ in the policy step α_k = k^−ρ", kStepRule)
         .add("belief_step_exponent", SMG_OPTION(belief_step_exponent), "ρ in the belief step β_k = k^−ρ", kStepRule);
     return t;
@@ -79,6 +82,7 @@ FictitiousPlayOptions LearnSettings::fictitious_play_options(const Scenario& sce
   o.nashconv_options.node_limit = node_limit;
   o.policy_step_exponent = policy_step_exponent;
   o.belief_step_exponent = belief_step_exponent;
+  o.time_limit = time_limit;
   return o;
 }
 

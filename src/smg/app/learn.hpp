@@ -16,26 +16,32 @@
 
 namespace smg::app {
 
+/// smg learn's settings. A default that the algorithm's options also have is taken from them
+/// (FictitiousPlayOptions, NashConvOptions, EvaluationOptions): one value, written once; what
+/// each field means and allows is its row in learn_options().
 struct LearnSettings {
-  std::string algorithm = "fp";         ///< the learning algorithm (kStorageAlgorithms): "fp" (FP + MDP)
-  std::int64_t iterations = 1000;       ///< FP iterations K ≥ 1
-  std::optional<std::uint64_t> seed;    ///< sampled episodes and Monte Carlo; default the scenario's [solver] seed
-  std::string variant = "sampled";      ///< "sampled" (one sampled episode per iteration) or "expected"
-  std::string averaging = "per-state";  ///< "per-state" (docs/model.md 4.6) or "reach-weighted" (FictitiousPlayOptions)
+  std::string algorithm = std::string(kStorageAlgorithms.name(StorageSolverOptions{}.algorithm));
+  std::int64_t iterations = FictitiousPlayOptions{}.iterations;  ///< FP iterations K ≥ 1
+  std::optional<std::uint64_t> seed;  ///< sampled episodes and Monte Carlo; default the scenario's [solver] seed
+  std::string variant = std::string(kFictitiousPlayVariants.name(FictitiousPlayOptions{}.variant));
+  std::string averaging = std::string(kFictitiousPlayAveragings.name(FictitiousPlayOptions{}.averaging));
   /// NashConv every k iterations; 0 log-spaced; −1 every iteration if the path tree has
   /// ≤ 10^4 nodes, else log-spaced (FictitiousPlayOptions::checkpoint_every).
-  std::int64_t checkpoint_every = -1;
-  std::string nashconv = "auto";         ///< best responses: "auto", "tree", "markov" or "none"
-  std::uint64_t node_limit = 1'000'000;  ///< largest path tree evaluated exactly
+  std::int64_t checkpoint_every = FictitiousPlayOptions{}.checkpoint_every;
+  std::string nashconv = "auto";                            ///< best responses: "auto", "tree", "markov" or "none"
+  std::uint64_t node_limit = NashConvOptions{}.node_limit;  ///< largest path tree evaluated exactly
   /// Monte Carlo paths (when the tree is too large): 0 (default) chooses the count for `relative_error`, at
   /// most `max_samples`; a count ≥ 2 draws exactly that many.
   std::int64_t samples = 0;
-  double relative_error = 1e-3;  ///< target of the chosen count: standard errors of U and of the mean value
+  /// Target of the chosen count: standard errors of U and of the mean value.
+  double relative_error = EvaluationOptions{}.relative_error;
   /// Cap of the chosen count: 0 (default) matches the evaluation's cost to the learning's, K paths (one path
   /// through every class costs about one FP iteration, bench/README.md), at least 128; else ≥ 128.
   std::int64_t max_samples = 0;
-  double policy_step_exponent = 1;  ///< ρ in α_k = k^−ρ, in (1/2, 1]
-  double belief_step_exponent = 1;  ///< ρ in β_k = k^−ρ, in (1/2, 1]
+  /// Seconds: stop at the first checkpoint after this much learning (0: no limit).
+  double time_limit = FictitiousPlayOptions{}.time_limit;
+  double policy_step_exponent = FictitiousPlayOptions{}.policy_step_exponent;  ///< ρ in α_k = k^−ρ, in (1/2, 1]
+  double belief_step_exponent = FictitiousPlayOptions{}.belief_step_exponent;  ///< ρ in β_k = k^−ρ, in (1/2, 1]
   /// Users (1-based) whose classes' action probabilities are recorded
   /// (learn/action_probabilities.csv); unset: the classes whose policy changes the most, every
   /// storage class among them (storage_game/tracked_users.hpp), at most max(4, storage

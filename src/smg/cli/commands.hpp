@@ -13,5 +13,6 @@ void add_chain_command(CLI::App& app);
 void add_report_command(CLI::App& app);
 void add_learn_command(CLI::App& app);
 void add_evaluate_command(CLI::App& app);
+void add_completion_command(CLI::App& app);
 
 }  // namespace smg::cli

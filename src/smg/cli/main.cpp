@@ -42,6 +42,12 @@ int main(int argc, char** argv) {
   smg::cli::add_report_command(app);
   smg::cli::add_learn_command(app);
   smg::cli::add_evaluate_command(app);
+  // --progress is the main app's flag, also accepted after a command: say so in each one's help.
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+    sub->footer(
+        "Also: --progress (a flag of smg, accepted here too) shows progress on stderr even when it is not a "
+        "terminal; --quiet silences it.");
+  smg::cli::add_completion_command(app);
   app.parse_complete_callback([&app] { smg::cli::refuse_empty_values(app); });
   try {
     app.parse(argc, argv);

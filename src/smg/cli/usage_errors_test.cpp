@@ -80,5 +80,26 @@ TEST(UsageErrors, NumbersInListsAreDecimal) {
   EXPECT_EQ(r.exit_code, 0) << r.err;  // a tiny α > 0 is a valid price rule
 }
 
+// The completion script lists the commands and each command's flags as declared, and bash
+// completes a partial flag with it.
+TEST(CompletionCommand, BashCompletesCommandsAndFlagsFromTheDeclarations) {
+  const auto script = run_smg("completion bash");
+  ASSERT_EQ(script.exit_code, 0) << script.err;
+  EXPECT_NE(script.out.find("complete -F _smg smg"), std::string::npos);
+  const auto dir = smg::testing::TempDir();
+  smg::testing::write_text(dir / "smg.bash", script.out);
+  const std::string bash = "bash -c 'source \"" + (dir / "smg.bash").string() +
+                           "\"; COMP_WORDS=(smg learn x.toml --iter); COMP_CWORD=3; _smg; echo \"${COMPREPLY[*]}\"'";
+  const auto flags = smg::testing::run_command(bash);
+  EXPECT_EQ(flags.out, "--iterations\n") << flags.err;
+  const std::string commands = "bash -c 'source \"" + (dir / "smg.bash").string() +
+                               "\"; COMP_WORDS=(smg le); COMP_CWORD=1; _smg; echo \"${COMPREPLY[*]}\"'";
+  EXPECT_EQ(smg::testing::run_command(commands).out, "learn\n");
+  const std::string chain = "bash -c 'source \"" + (dir / "smg.bash").string() +
+                            "\"; COMP_WORDS=(smg chain estimate --lay); COMP_CWORD=3; _smg; echo \"${COMPREPLY[*]}\"'";
+  EXPECT_EQ(smg::testing::run_command(chain).out, "--layout\n");
+  expect_usage_error("completion fish", "\"fish\" is not known, must be bash or zsh");
+}
+
 }  // namespace
 }  // namespace smg::cli

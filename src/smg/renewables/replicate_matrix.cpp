@@ -57,87 +57,77 @@ std::string month_label(std::chrono::year_month_day d) {
   return fmt::format("{:04}-{:02}", static_cast<int>(d.year()), static_cast<unsigned>(d.month()));
 }
 
-}  // namespace
+/// The local days of a series' date range, read in one pass, and the replicates of each layout
+/// made from them (each complete or skipped with its reason).
+struct DaysOfRange {
+  using local_days = std::chrono::local_days;
+  DaysOfRange(const TimeSeries& s, const AggregationOptions& o) : series(s), options(o) {}
+  const TimeSeries& series;
+  const AggregationOptions& options;
+  std::int64_t step = 0;
+  int per_day = 0;
+  local_days first, last, from, to;
+  std::string range;
+  local_days lo, hi;          ///< the days where the range and the series overlap
+  std::vector<DayData> days;  ///< lo..hi
 
-std::string layout_name(ReplicateLayout layout) {
-  return layout == ReplicateLayout::MonthDays ? "month-days" : "day-hours";
-}
-
-ReplicateMatrix aggregate_replicates(const TimeSeries& series, const AggregationOptions& options) {
-  using std::chrono::local_days;
-  if (!std::isfinite(options.scale) || options.scale <= 0)
-    throw SettingsError("scale", fmt::format("value {} is not allowed, must be a finite number > 0", options.scale));
-  const bool month_days = options.layout == ReplicateLayout::MonthDays;
-  if (options.days && (*options.days < 1 || *options.days > kMaxMonthDays))
-    throw SettingsError("days", fmt::format("value {} is out of range, must be in 1..{} (days every month has)",
-                                            *options.days, kMaxMonthDays));
-  const std::int64_t step = regular_step(series);
-  if (!month_days && kSecondsPerHour % step != 0)
-    throw Error(fmt::format("{}: the rows are {} min apart; the day-hours layout needs a step that divides an hour",
-                            series.source, step / 60));
-  const int per_day = static_cast<int>(kSecondsPerDay / step);
-  const double kwh_per_value = static_cast<double>(step) / 3600.0 / 1000.0 * options.scale;
-
-  const local_days first = series.local_day(0), last = series.local_day(series.rows() - 1);
-  const local_days from = options.from ? local(*options.from) : first;
-  const local_days to = options.to ? local(*options.to) : last;
-  const std::string range = fmt::format("{}..{}", format_date(ymd(from)), format_date(ymd(to)));
-  if (from > to) throw SettingsError("from", fmt::format("the date range {} is empty: `from` is after `to`", range));
-
-  // One pass over the rows of the range: per local day, its values and energies. Only the
-  // days lo..hi where the range and the series overlap can have rows (a range far beyond the
-  // series costs nothing); the days without rows are skipped as runs (below).
-  const local_days lo = std::max(from, first), hi = std::min(to, last);
-  std::vector<DayData> days;
-  if (lo <= hi) days.resize(static_cast<std::size_t>((hi - lo).count() + 1));
-  auto day_at = [&](local_days d) -> DayData* {
+  const DayData* day_at(local_days d) const {
     return d < lo || d > hi ? nullptr : &days[static_cast<std::size_t>((d - lo).count())];
-  };
-  bool any = false;
-  for (std::size_t i = 0; i < series.rows(); ++i) {
-    const local_days d = series.local_day(i);
-    if (d < from || d > to) continue;
-    DayData& day = *day_at(d);
-    if (day.first_line == 0) day.first_line = series.lines[i], day.hours.assign(24, 0.0);
-    any = true;
-    const double v = series.values[i];
-    if (std::isnan(v)) continue;
-    ++day.values;
-    const double e = v * kwh_per_value;
-    day.energy += e;
-    day.hours[static_cast<std::size_t>(floor_mod(series.local_seconds[i], kSecondsPerDay) / kSecondsPerHour)] += e;
   }
-  if (!any)
-    throw Error(fmt::format("{}: no data in the date range {}; the series covers {}..{}", series.source, range,
-                            format_date(ymd(first)), format_date(ymd(last))));
+
+  /// Per local day in the range, its values and energies.
+  void read(double kwh_per_value) {
+    // One pass over the rows of the range: per local day, its values and energies. Only the
+    // days lo..hi where the range and the series overlap can have rows (a range far beyond the
+    // series costs nothing); the days without rows are skipped as runs (below).
+    lo = std::max(from, first), hi = std::min(to, last);
+    if (lo <= hi) days.resize(static_cast<std::size_t>((hi - lo).count() + 1));
+    bool any = false;
+    for (std::size_t i = 0; i < series.rows(); ++i) {
+      const local_days d = series.local_day(i);
+      if (d < from || d > to) continue;
+      DayData& day = days[static_cast<std::size_t>((d - lo).count())];
+      if (day.first_line == 0) day.first_line = series.lines[i], day.hours.assign(24, 0.0);
+      any = true;
+      const double v = series.values[i];
+      if (std::isnan(v)) continue;
+      ++day.values;
+      const double e = v * kwh_per_value;
+      day.energy += e;
+      day.hours[static_cast<std::size_t>(floor_mod(series.local_seconds[i], kSecondsPerDay) / kSecondsPerHour)] += e;
+    }
+    if (!any)
+      throw Error(fmt::format("{}: no data in the date range {}; the series covers {}..{}", series.source, range,
+                              format_date(ymd(first)), format_date(ymd(last))));
+  }
 
   // Why day d cannot be used, or "" if it is complete.
-  auto incomplete = [&](local_days d) -> std::string {
+  std::string incomplete(local_days d) const {
     if (d < from || d > to) return fmt::format("{} is outside the date range {}", format_date(ymd(d)), range);
     const DayData* day = day_at(d);
     const int values = day ? day->values : 0;
     if (values == per_day) return "";
     return fmt::format("{} has {} of {} values", format_date(ymd(d)), values, per_day);
-  };
-  auto has_rows = [&](local_days d) {
+  }
+  bool has_rows(local_days d) const {
     const DayData* day = day_at(d);
     return day && day->first_line != 0;
-  };
+  }
   // The last day of the run of days without a row that starts at d (at most `to`).
-  auto rowless_until = [&](local_days d) {
+  local_days rowless_until(local_days d) const {
     for (local_days next = std::max(d + std::chrono::days(1), lo); next <= std::min(to, hi);
          next += std::chrono::days(1))
       if (has_rows(next)) return next - std::chrono::days(1);
     return to;
-  };
+  }
   // A run of days without a row, d..end, as one skipped item (a single day as before).
-  auto rowless_item = [&](local_days d, local_days end) {
+  SkippedItem rowless_item(local_days d, local_days end) const {
     if (end == d) return SkippedItem{format_date(ymd(d)), incomplete(d)};
     const std::string days_label = format_date(ymd(d)) + ".." + format_date(ymd(end));
     return SkippedItem{days_label, fmt::format("{}: no rows ({} days; the series covers {}..{})", days_label,
                                                (end - d).count() + 1, format_date(ymd(first)), format_date(ymd(last)))};
-  };
-  auto fail = [&](local_days d, const std::string& why) {
+  }
+  [[noreturn]] void fail(local_days d, const std::string& why) const {
     const DayData* day = day_at(d);
     const std::string where =
         day && day->first_line ? fmt::format("{}:{}", series.source, day->first_line) : series.source;
@@ -145,15 +135,10 @@ ReplicateMatrix aggregate_replicates(const TimeSeries& series, const Aggregation
         fmt::format("{}: {} (a day needs a value at every {}-minute step); leave out incomplete replicates "
                     "with `incomplete=skip`, or choose another date range",
                     where, why, step / 60));
-  };
+  }
 
-  ReplicateMatrix m;
-  m.layout = options.layout;
-  m.from = format_date(ymd(from));
-  m.to = format_date(ymd(to));
-  m.step_minutes = static_cast<double>(step) / 60.0;
-  m.scale = options.scale;
-  if (month_days) {
+  /// month-days: a replicate per month, its days 1..n the stages.
+  void month_days(ReplicateMatrix& m) const {
     const int n = options.days.value_or(7);
     for (int t = 1; t <= n; ++t) m.stage_labels.push_back(fmt::format("day {}", t));
     const std::chrono::year_month_day a = ymd(from), b = ymd(to);
@@ -194,7 +179,10 @@ ReplicateMatrix aggregate_replicates(const TimeSeries& series, const Aggregation
         m.skipped.push_back({month_label(first_day), why});
       }
     }
-  } else {
+  }
+
+  /// day-hours: a replicate per day, its hours the stages.
+  void day_hours(ReplicateMatrix& m) const {
     for (int h = 0; h < 24; ++h) m.stage_labels.push_back(fmt::format("{:02}:00", h));
     for (local_days d = from; d <= to; d += std::chrono::days(1)) {
       if (options.days && static_cast<unsigned>(ymd(d).day()) > static_cast<unsigned>(*options.days)) continue;
@@ -212,6 +200,48 @@ ReplicateMatrix aggregate_replicates(const TimeSeries& series, const Aggregation
       }
     }
   }
+};
+
+}  // namespace
+
+std::string layout_name(ReplicateLayout layout) {
+  return layout == ReplicateLayout::MonthDays ? "month-days" : "day-hours";
+}
+
+ReplicateMatrix aggregate_replicates(const TimeSeries& series, const AggregationOptions& options) {
+  using std::chrono::local_days;
+  if (!std::isfinite(options.scale) || options.scale <= 0)
+    throw SettingsError("scale", fmt::format("value {} is not allowed, must be a finite number > 0", options.scale));
+  const bool month_days = options.layout == ReplicateLayout::MonthDays;
+  if (options.days && (*options.days < 1 || *options.days > kMaxMonthDays))
+    throw SettingsError("days", fmt::format("value {} is out of range, must be in 1..{} (days every month has)",
+                                            *options.days, kMaxMonthDays));
+  DaysOfRange r(series, options);
+  const std::int64_t step = r.step = regular_step(series);
+  if (!month_days && kSecondsPerHour % step != 0)
+    throw Error(fmt::format("{}: the rows are {} min apart; the day-hours layout needs a step that divides an hour",
+                            series.source, step / 60));
+  r.per_day = static_cast<int>(kSecondsPerDay / step);
+  const double kwh_per_value = static_cast<double>(step) / 3600.0 / 1000.0 * options.scale;
+
+  const local_days first = r.first = series.local_day(0), last = r.last = series.local_day(series.rows() - 1);
+  const local_days from = r.from = options.from ? local(*options.from) : first;
+  const local_days to = r.to = options.to ? local(*options.to) : last;
+  const std::string range = r.range = fmt::format("{}..{}", format_date(ymd(from)), format_date(ymd(to)));
+  if (from > to) throw SettingsError("from", fmt::format("the date range {} is empty: `from` is after `to`", range));
+
+  r.read(kwh_per_value);
+
+  ReplicateMatrix m;
+  m.layout = options.layout;
+  m.from = format_date(ymd(from));
+  m.to = format_date(ymd(to));
+  m.step_minutes = static_cast<double>(step) / 60.0;
+  m.scale = options.scale;
+  if (month_days)
+    r.month_days(m);
+  else
+    r.day_hours(m);
   if (m.values.empty())
     throw Error(fmt::format(
         "{}: no complete replicate ({} layout) in the date range {}{}", series.source, layout_name(options.layout),

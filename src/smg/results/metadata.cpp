@@ -15,16 +15,18 @@ Json evaluation_options_json(const EvaluationOptions& o) {
 
 /// The storage game's solver and its options (smg learn, and smg price on the storage game).
 Json learning_options_json(StorageAlgorithm algorithm, const FictitiousPlayOptions& o) {
-  return Json{{"algorithm", kStorageAlgorithms.name(algorithm)},
-              {"iterations", o.iterations},
-              {"seed", o.seed},
-              {"variant", to_string(o.variant)},
-              {"averaging", to_string(o.averaging)},
-              {"checkpoint_every", o.checkpoint_every},
-              {"policy_step_exponent", o.policy_step_exponent},
-              {"belief_step_exponent", o.belief_step_exponent},
-              {"nashconv", o.nashconv ? to_string(o.nashconv_options.best_response) : std::string("none")},
-              {"nashconv_node_limit", o.nashconv_options.node_limit}};
+  Json j{{"algorithm", kStorageAlgorithms.name(algorithm)},
+         {"iterations", o.iterations},
+         {"seed", o.seed},
+         {"variant", to_string(o.variant)},
+         {"averaging", to_string(o.averaging)},
+         {"checkpoint_every", o.checkpoint_every},
+         {"policy_step_exponent", o.policy_step_exponent},
+         {"belief_step_exponent", o.belief_step_exponent},
+         {"nashconv", o.nashconv ? to_string(o.nashconv_options.best_response) : std::string("none")},
+         {"nashconv_node_limit", o.nashconv_options.node_limit}};
+  if (o.time_limit > 0) j["time_limit"] = o.time_limit;  // only when set: other runs keep their bytes
+  return j;
 }
 
 }  // namespace

@@ -242,6 +242,10 @@ void write_learning(Sink& out, const Scenario& scenario, const StorageGame& game
   out.value(result.variant);
   out.key("iterations");
   out.value(result.iterations);
+  if (result.time_limit_reached) {
+    out.key("time_limit_reached");
+    out.value(true);
+  }
   out.key("checkpoints");
   out.value(result.schedule);
   out.key("nashconv");

@@ -68,6 +68,9 @@ void validate(const StorageGame& game, const FictitiousPlayOptions& o) {
   if (!o.initial_beliefs.empty() && o.initial_beliefs.size() != beliefs)
     throw SettingsError("initial_beliefs", fmt::format("has {} entries, the game has {} (classes × stages × levels)",
                                                        o.initial_beliefs.size(), beliefs));
+  if (!(o.time_limit >= 0 && std::isfinite(o.time_limit)))
+    throw SettingsError("time_limit",
+                        fmt::format("value {} is not allowed, must be > 0 seconds or 0 (no limit)", o.time_limit));
   if (o.nashconv_tolerance && !(*o.nashconv_tolerance > 0 && std::isfinite(*o.nashconv_tolerance)))
     throw SettingsError("nashconv_tolerance",
                         fmt::format("value {} is not allowed, must be a finite number > 0", *o.nashconv_tolerance));
@@ -154,11 +157,15 @@ class FictitiousPlayRun {
         reach_weighted_average(alpha);
       else
         per_state_average(alpha);
-      bool converged = false;
-      if (next < r_.checkpoints.size() && r_.checkpoints[next] == k) converged = checkpoint(k), ++next;
+      bool converged = false, out_of_time = false;
+      if (next < r_.checkpoints.size() && r_.checkpoints[next] == k) {
+        converged = checkpoint(k), ++next;
+        out_of_time = o_.time_limit > 0 && since(started_) >= o_.time_limit;
+      }
       const auto progress = callbacks_.progress ? callbacks_.progress : o_.progress;
       if (progress) progress(static_cast<std::size_t>(k), static_cast<std::size_t>(o_.iterations));
-      if (converged || k == o_.iterations) return finish(k, next);
+      if (out_of_time && !converged) r_.time_limit_reached = true;
+      if (converged || out_of_time || k == o_.iterations) return finish(k, next);
     }
   }
 

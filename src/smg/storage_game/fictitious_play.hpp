@@ -87,6 +87,9 @@ struct FictitiousPlayOptions {
   /// and step_offset from its StorageStart.)
   Policy initial_policy;
   std::vector<double> initial_beliefs;
+  /// Seconds: stop at the first checkpoint reached after this much time (> 0), with the
+  /// averaged policy of that checkpoint; 0 (default): no limit.
+  double time_limit = 0;
   /// Stop at the first checkpoint whose NashConv ≤ this (> 0; needs `nashconv`). Unset
   /// (default): run all `iterations`.
   std::optional<double> nashconv_tolerance;

@@ -108,6 +108,34 @@ TEST(FictitiousPlay, IsReproducibleAndTheSeedMatters) {
   EXPECT_EQ(fictitious_play(game, o).policy.probability, e1.policy.probability);
 }
 
+// A time limit stops at the first checkpoint reached after it, with that checkpoint's policy:
+// with a limit already passed at iteration 10, the run is the first 10 iterations of the full one.
+TEST(FictitiousPlay, ATimeLimitStopsAtTheNextCheckpoint) {
+  const Scenario s = load_scenario(testing::source_path("scenarios/example3_3_users.toml"));
+  const StorageGame game(s);
+  FictitiousPlayOptions o;
+  o.iterations = 1000;
+  o.checkpoint_every = 10;
+  o.nashconv = false;
+  o.time_limit = 1e-12;
+  const StorageLearning limited = fictitious_play(game, o);
+  EXPECT_EQ(limited.iterations, 10);
+  EXPECT_TRUE(limited.time_limit_reached);
+  EXPECT_FALSE(limited.converged);
+  o.time_limit = 0;
+  o.iterations = 10;
+  const StorageLearning ten = fictitious_play(game, o);
+  EXPECT_FALSE(ten.time_limit_reached);
+  EXPECT_EQ(limited.policy.probability, ten.policy.probability);
+  o.time_limit = -1;
+  try {
+    fictitious_play(game, o);
+    FAIL() << "a negative time limit was accepted";
+  } catch (const SettingsError& e) {
+    EXPECT_EQ(e.key(), "time_limit");
+  }
+}
+
 TEST(FictitiousPlay, RejectsBadOptions) {
   const Scenario s = load_scenario(testing::source_path("scenarios/example3_3_users.toml"));
   const StorageGame game(s);

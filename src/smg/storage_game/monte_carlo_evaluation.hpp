@@ -23,8 +23,7 @@ ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& po
 
 /// Paths as `options` says: `samples` > 0 exactly that many, 0 chosen for `relative_error` (at most
 /// `max_samples`).
-ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& policy,
-                                       const EvaluationOptions& options);
+ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& policy, const EvaluationOptions& options);
 
 /// Draws a level from a distribution by one uniform number (inverse CDF).
 int sample_level(const std::vector<double>& distribution, double u);

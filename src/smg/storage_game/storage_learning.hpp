@@ -48,11 +48,12 @@ struct ActionTrace {
 /// The result of a learning run, whichever solver made it.
 struct StorageLearning {
   StorageAlgorithm algorithm = StorageAlgorithm::FictitiousPlay;
-  std::string solver = "FP+MDP";  ///< the solver's name, as results print it
-  std::string variant;            ///< the solver's variant, e.g. "sampled" or "expected" for FP+MDP
-  std::int64_t iterations = 0;    ///< run: K, or fewer when stopped at the NashConv tolerance
-  bool converged = false;         ///< stopped at the NashConv tolerance
-  Policy policy;                  ///< the learned profile (FP+MDP: the average π^{K+1})
+  std::string solver = "FP+MDP";    ///< the solver's name, as results print it
+  std::string variant;              ///< the solver's variant, e.g. "sampled" or "expected" for FP+MDP
+  std::int64_t iterations = 0;      ///< run: K, or fewer when stopped at the NashConv tolerance
+  bool converged = false;           ///< stopped at the NashConv tolerance
+  bool time_limit_reached = false;  ///< stopped at the first checkpoint after the time limit
+  Policy policy;                    ///< the learned profile (FP+MDP: the average π^{K+1})
   /// The solver's state beside the policy that a warm start of the same solver resumes from
   /// (FP+MDP: the beliefs m_i(t, e), class-major classes·T·L); empty if it has none.
   std::vector<double> beliefs;
