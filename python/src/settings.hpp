@@ -109,10 +109,7 @@ class SettingsFields {
       if (std::find_if(except.begin(), except.end(), [&](const char* k) { return r.name == k; }) != except.end())
         continue;
       std::visit([&](const auto& ref) { add(r.name, ref); }, r.ref);
-      std::string line = fields_.back().keyword + ": " + r.description;
-      if (const std::string allowed = app::OptionTable<S>::allowed_text(r); !allowed.empty()) line += "; " + allowed;
-      const std::string d = app::OptionTable<S>::default_text(r);
-      fields_.back().doc = d.empty() ? line : line + "; default " + d;
+      fields_.back().doc = fields_.back().keyword + ": " + app::OptionTable<S>::help_text(r);
     }
     return *this;
   }

@@ -23,13 +23,7 @@ std::string table_markdown(const std::string& command, const OptionTable<S>& tab
   std::string out = fmt::format(
       "### smg {}\n\n| flag | keyword | what it does | allowed | default |\n|---|---|---|---|---|\n", command);
   for (const OptionRecord<S>& r : table.records()) {
-    std::string what = r.description;
-    if (!r.choices.empty()) {
-      what += ":";
-      for (std::size_t i = 0; i < r.choices.size(); ++i)
-        what += fmt::format("{} `{}`{}", i == 0 ? "" : ",", r.choices[i].name,
-                            r.choices[i].meaning.empty() ? "" : " (" + r.choices[i].meaning + ")");
-    }
+    const std::string what = OptionTable<S>::what_text(r, true);
     out += fmt::format("| `{}` | `{}` | {} | {} | {} |\n", field_name(r.name, FieldStyle::Flag),
                        field_name(r.name, FieldStyle::Keyword), cell(what), cell(OptionTable<S>::allowed_text(r)),
                        cell(OptionTable<S>::default_text(r)));

@@ -154,6 +154,24 @@ class OptionTable {
     const std::string v = value_text(r, S{});
     return v.empty() ? r.unset : v;
   }
+  /// What `r` does, with its choices' meanings: "What each iteration plays against: sampled (one
+  /// sampled episode per iteration), expected (…)"; `code` puts the names in backquotes.
+  static std::string what_text(const OptionRecord<S>& r, bool code = false) {
+    std::string out = r.description;
+    if (!r.choices.empty()) out += ":";
+    for (std::size_t i = 0; i < r.choices.size(); ++i)
+      out += fmt::format("{} {}{}{}{}", i == 0 ? "" : ",", code ? "`" : "", r.choices[i].name, code ? "`" : "",
+                         r.choices[i].meaning.empty() ? "" : " (" + r.choices[i].meaning + ")");
+    return out;
+  }
+  /// The help of `r` (--help, Python's docstrings): what it does, what it allows unless its
+  /// choices said it, and its default.
+  static std::string help_text(const OptionRecord<S>& r) {
+    std::string help = what_text(r);
+    if (const std::string allowed = allowed_text(r); r.choices.empty() && !allowed.empty()) help += "; " + allowed;
+    const std::string d = default_text(r);
+    return d.empty() ? help : help + "; default " + d;
+  }
   /// What `r` allows in words: its rule or its choices ("" if anything of its type).
   static std::string allowed_text(const OptionRecord<S>& r) {
     if (!r.choices.empty()) {

@@ -71,23 +71,6 @@ CLI::Option* add_setting(CLI::App& command, std::string_view field, T& value, co
 /// or b (did you mean a?)".
 CLI::Validator one_of(std::vector<std::string> names);
 
-/// The help of an option of a job's table: "what it does: a (meaning), b (meaning); default a"
-/// or "what it does; ≥ 1; default 1000".
-template <class S>
-std::string option_help(const app::OptionRecord<S>& r) {
-  std::string help = r.description;
-  if (!r.choices.empty()) {
-    help += ":";
-    for (std::size_t i = 0; i < r.choices.size(); ++i)
-      help += fmt::format("{} {}{}", i == 0 ? "" : ",", r.choices[i].name,
-                          r.choices[i].meaning.empty() ? "" : " (" + r.choices[i].meaning + ")");
-  } else if (const std::string allowed = app::OptionTable<S>::allowed_text(r); !allowed.empty()) {
-    help += "; " + allowed;
-  }
-  const std::string d = app::OptionTable<S>::default_text(r);
-  return d.empty() ? help : help + "; default " + d;
-}
-
 /// The flags of a job's options table (app/option_table.hpp) on `settings`, but those named in
 /// `except`: each --name with its help and real default; a text option with choices accepts
 /// only them (exit 2).
@@ -96,8 +79,9 @@ void add_options(CLI::App& command, const app::OptionTable<S>& table, S& setting
                  const std::vector<std::string>& except = {}) {
   for (const app::OptionRecord<S>& r : table.records()) {
     if (std::find(except.begin(), except.end(), r.name) != except.end()) continue;
-    CLI::Option* option =
-        std::visit([&](const auto& ref) { return add_setting(command, r.name, ref(settings), option_help(r)); }, r.ref);
+    CLI::Option* option = std::visit(
+        [&](const auto& ref) { return add_setting(command, r.name, ref(settings), app::OptionTable<S>::help_text(r)); },
+        r.ref);
     if (!r.choices.empty()) {
       std::vector<std::string> names;
       for (const app::Choice& c : r.choices) names.push_back(c.name);
