@@ -29,7 +29,8 @@ const OptionTable<LearnSettings>& learn_options() {
         .add("seed", SMG_OPTION(seed), "Seed of the sampled episodes and of Monte Carlo evaluation", {}, {},
              "the scenario's [solver] seed, else 1")
         .add("algorithm", SMG_OPTION(algorithm), "The storage game's learning algorithm", {},
-             choices_of(kStorageAlgorithms, {"fictitious play with MDP best responses (docs/model.md 4.6)"}))
+             choices_of(kStorageAlgorithms, {"fictitious play with MDP best responses (docs/model.md 4.6)",
+                                             "online mirror descent on the MDPs' Q-values (Perolat et al. 2021)"}))
         .add("variant", SMG_OPTION(variant), "What each iteration plays against", {},
              {{"sampled", "one sampled episode per iteration"}, {"expected", "the exact E[D_-i]"}})
         .add("averaging", SMG_OPTION(averaging), "How FP averages the best responses", {},
@@ -46,7 +47,9 @@ const OptionTable<LearnSettings>& learn_options() {
           NumberRule::at_least(static_cast<double>(kMonteCarloBatch))
               .or_value(0, fmt::format("K paths (the learning's cost), at least {}", kMonteCarloBatch)))
         .add("policy_step_exponent", SMG_OPTION(policy_step_exponent), "ρ in the policy step α_k = k^−ρ", kStepRule)
-        .add("belief_step_exponent", SMG_OPTION(belief_step_exponent), "ρ in the belief step β_k = k^−ρ", kStepRule);
+        .add("belief_step_exponent", SMG_OPTION(belief_step_exponent), "ρ in the belief step β_k = k^−ρ", kStepRule)
+        .add("omd_learning_rate", SMG_OPTION(omd_learning_rate), "OMD's step η in y ← y + η·Q (algorithm omd)",
+             NumberRule::above(0));
     return t;
   }();
   return table;
@@ -82,8 +85,20 @@ FictitiousPlayOptions LearnSettings::fictitious_play_options(const Scenario& sce
   return o;
 }
 
+MirrorDescentOptions LearnSettings::mirror_descent_options() const {
+  MirrorDescentOptions o;
+  o.iterations = iterations;
+  o.learning_rate = omd_learning_rate;
+  o.checkpoint_every = checkpoint_every;
+  o.nashconv = nashconv != "none";
+  if (o.nashconv) o.nashconv_options.best_response = parse_best_response_class(nashconv, "nashconv");
+  o.nashconv_options.node_limit = node_limit;
+  return o;
+}
+
 StorageSolverOptions LearnSettings::storage_solver_options(const Scenario& scenario) const {
-  return {kStorageAlgorithms.parse(algorithm, "algorithm"), fictitious_play_options(scenario)};
+  return {kStorageAlgorithms.parse(algorithm, "algorithm"), fictitious_play_options(scenario),
+          mirror_descent_options()};
 }
 
 EvaluationOptions LearnSettings::evaluation_options(std::uint64_t resolved_seed) const {
@@ -124,11 +139,15 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
     classes = candidate_classes(game, scenario.users, checkpoints, kTraceBudget);
   }
   options.tracked = tracked_states(game, classes);
+  solver_options.mirror_descent.tracked = options.tracked;
   StorageCallbacks callbacks;
-  if (progress)
-    callbacks.progress = [&progress](std::size_t done, std::size_t total) {
-      progress({"FP+MDP iteration", static_cast<std::int64_t>(done), static_cast<std::int64_t>(total), {}});
+  if (progress) {
+    const char* what =
+        solver_options.algorithm == StorageAlgorithm::MirrorDescent ? "OMD iteration" : "FP+MDP iteration";
+    callbacks.progress = [&progress, what](std::size_t done, std::size_t total) {
+      progress({what, static_cast<std::int64_t>(done), static_cast<std::int64_t>(total), {}});
     };
+  }
   StorageLearning learning = make_storage_solver(solver_options)->learn(game, {}, callbacks);
   if (!settings.track_users) {
     const std::vector<std::size_t> storage = storage_classes(game, scenario.users);
@@ -142,8 +161,16 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
   const std::uint64_t seed = options.seed;
   std::optional<std::vector<std::size_t>> given = settings.track_users;
   if (given) std::sort(given->begin(), given->end());
-  return {std::move(game),    solver_options.algorithm, std::move(learning), std::move(evaluation), seed,
-          std::move(options), evaluation_options,       std::move(classes),  std::move(given)};
+  return {std::move(game),
+          solver_options.algorithm,
+          std::move(learning),
+          std::move(evaluation),
+          seed,
+          std::move(options),
+          std::move(solver_options.mirror_descent),
+          evaluation_options,
+          std::move(classes),
+          std::move(given)};
 }
 
 }  // namespace smg::app

@@ -36,6 +36,7 @@ struct LearnSettings {
   std::int64_t max_samples = 0;
   double policy_step_exponent = 1;  ///< ρ in α_k = k^−ρ, in (1/2, 1]
   double belief_step_exponent = 1;  ///< ρ in β_k = k^−ρ, in (1/2, 1]
+  double omd_learning_rate = 1;     ///< OMD's step η > 0 (MirrorDescentOptions::learning_rate)
   /// Users (1-based) whose classes' action probabilities are recorded
   /// (learn/action_probabilities.csv); unset: the classes whose policy changes the most, every
   /// storage class among them (storage_game/tracked_users.hpp), at most max(4, storage
@@ -47,6 +48,8 @@ struct LearnSettings {
   void validate() const;
   /// The library options: on `scenario` (the seed resolved from it), and of the final evaluation with that seed.
   FictitiousPlayOptions fictitious_play_options(const Scenario& scenario) const;
+  /// OMD's options (MirrorDescentOptions; no tracked states, no warm start).
+  MirrorDescentOptions mirror_descent_options() const;
   /// The solver's options: the algorithm and its options on `scenario`.
   StorageSolverOptions storage_solver_options(const Scenario& scenario) const;
   EvaluationOptions evaluation_options(std::uint64_t resolved_seed) const;
@@ -56,9 +59,10 @@ struct LearnResult {
   StorageGame game;
   StorageAlgorithm algorithm = StorageAlgorithm::FictitiousPlay;  ///< the solver that learned
   StorageLearning learning;
-  ProfileEvaluation evaluation;   ///< of the final policy
-  std::uint64_t seed = 1;         ///< the seed used
-  FictitiousPlayOptions options;  ///< the solver's, resolved (no progress callback; `tracked` as run)
+  ProfileEvaluation evaluation;      ///< of the final policy
+  std::uint64_t seed = 1;            ///< the seed used
+  FictitiousPlayOptions options;     ///< the solver's, resolved (no progress callback; `tracked` as run)
+  MirrorDescentOptions omd_options;  ///< OMD's (used when `algorithm` is omd)
   EvaluationOptions evaluation_options;
   std::vector<std::size_t> tracked_classes;             ///< 0-based classes with traces in `learning`
   std::optional<std::vector<std::size_t>> track_users;  ///< as given by the settings, sorted (unset: chosen by change)

@@ -267,6 +267,7 @@ StoragePricingOptions PriceSettings::storage_options(const Scenario& scenario) c
   StoragePricingOptions o;
   o.algorithm = kStorageAlgorithms.parse(l.algorithm, "algorithm");
   o.learning = l.fictitious_play_options(scenario);
+  o.mirror_descent = l.mirror_descent_options();
   o.learning.nashconv_tolerance = nashconv_tolerance;
   // The checkpoints' class: "auto" takes the history tree only while it is about as cheap as
   // an FP iteration (≤ 10^4 nodes), else the Markov MDP; the answer is then certified by the

@@ -34,6 +34,9 @@ struct StoragePricingOptions {
   /// the stopping rule; the warm-start fields are set per point. Defaults as
   /// FictitiousPlayOptions.
   FictitiousPlayOptions learning;
+  /// OMD's options when `algorithm` is omd: its stopping rule and NashConv class are
+  /// `learning`'s (nashconv_tolerance, nashconv_options), set at every point.
+  MirrorDescentOptions mirror_descent;
   /// How the learned policy is evaluated for U (default: lattice if exact, else path tree,
   /// else Monte Carlo with the same seed at every point, i.e. common random numbers).
   EvaluationOptions evaluation;

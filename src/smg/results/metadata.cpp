@@ -14,17 +14,20 @@ Json evaluation_options_json(const EvaluationOptions& o) {
 }
 
 /// The storage game's solver and its options (smg learn, and smg price on the storage game).
-Json learning_options_json(StorageAlgorithm algorithm, const FictitiousPlayOptions& o) {
-  return Json{{"algorithm", kStorageAlgorithms.name(algorithm)},
-              {"iterations", o.iterations},
-              {"seed", o.seed},
-              {"variant", to_string(o.variant)},
-              {"averaging", to_string(o.averaging)},
-              {"checkpoint_every", o.checkpoint_every},
-              {"policy_step_exponent", o.policy_step_exponent},
-              {"belief_step_exponent", o.belief_step_exponent},
-              {"nashconv", o.nashconv ? to_string(o.nashconv_options.best_response) : std::string("none")},
-              {"nashconv_node_limit", o.nashconv_options.node_limit}};
+Json learning_options_json(StorageAlgorithm algorithm, const FictitiousPlayOptions& o,
+                           const MirrorDescentOptions& omd) {
+  Json j{{"algorithm", kStorageAlgorithms.name(algorithm)},
+         {"iterations", o.iterations},
+         {"seed", o.seed},
+         {"variant", to_string(o.variant)},
+         {"averaging", to_string(o.averaging)},
+         {"checkpoint_every", o.checkpoint_every},
+         {"policy_step_exponent", o.policy_step_exponent},
+         {"belief_step_exponent", o.belief_step_exponent},
+         {"nashconv", o.nashconv ? to_string(o.nashconv_options.best_response) : std::string("none")},
+         {"nashconv_node_limit", o.nashconv_options.node_limit}};
+  if (algorithm == StorageAlgorithm::MirrorDescent) j["omd_learning_rate"] = omd.learning_rate;
+  return j;
 }
 
 }  // namespace
@@ -60,7 +63,7 @@ Json price_metadata(const Scenario& scenario, const app::PriceResult& result) {
   Json options{{"alpha", result.grid.alpha}, {"beta", result.grid.beta}};
   if (result.storage) {
     const StoragePricingOptions& o = result.storage->options;
-    options["learning"] = learning_options_json(o.algorithm, o.learning);
+    options["learning"] = learning_options_json(o.algorithm, o.learning, o.mirror_descent);
     options["learning"]["nashconv_tolerance"] = o.learning.nashconv_tolerance.value_or(0);
     options["learning"]["warm_start"] = o.warm_start;
     options["learning"]["warm_step_offset"] = o.warm_step_offset;
@@ -84,7 +87,7 @@ Json price_metadata(const Scenario& scenario, const app::PriceResult& result) {
 }
 
 Json learn_metadata(const Scenario& scenario, const app::LearnResult& result) {
-  Json options = learning_options_json(result.algorithm, result.options);
+  Json options = learning_options_json(result.algorithm, result.options, result.omd_options);
   options["track_users"] = result.track_users ? Json(*result.track_users) : Json("auto");
   options["evaluation"] = evaluation_options_json(result.evaluation_options);
   return metadata_json(scenario, std::move(options));

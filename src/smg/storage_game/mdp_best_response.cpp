@@ -80,16 +80,78 @@ void general_stage(const StorageGame& game, std::size_t i, int t, int l, double 
   }
 }
 
-}  // namespace
-
-double mdp_best_response(const StorageGame& game, std::size_t i, const double* belief, std::int32_t* actions,
-                         MdpWorkspace& work) {
+// E[V_{t+1}(e', b') | e = e_l] for every b' into work.continuation (0 at the last stage).
+void continuation_values(const StorageGame& game, std::size_t i, int t, int l, MdpWorkspace& work) {
   const int T = game.stages(), L = game.levels(), B = game.storage_levels(i);
+  std::fill(work.continuation.begin(), work.continuation.end(), 0.0);
+  if (t + 1 < T)
+    for (int to = 0; to < L; ++to) {
+      const double q = game.chain().transition(t, l, to);
+      if (q > 0)
+        for (int b = 0; b < B; ++b)
+          work.continuation[static_cast<std::size_t>(b)] += q * work.value_next[static_cast<std::size_t>(to * B + b)];
+    }
+}
+
+// H(0..max_consumption) of class i into work.utility.
+const double* utility_values(const StorageGame& game, std::size_t i, MdpWorkspace& work) {
   // H beyond the largest feasible c is never used (cmax may be far larger).
   const int cmax = game.max_consumption(i);
   work.utility.resize(static_cast<std::size_t>(cmax + 1));
   for (int c = 0; c <= cmax; ++c) work.utility[static_cast<std::size_t>(c)] = game.utility(i, c);
-  const double* H = work.utility.data();
+  return work.utility.data();
+}
+
+double initial_value(const StorageGame& game, std::size_t i, const MdpWorkspace& work) {
+  const int L = game.levels(), B = game.storage_levels(i);
+  double value = 0;
+  for (int l = 0; l < L; ++l)
+    value += game.chain().initial()[l] * work.value_next[static_cast<std::size_t>(l * B + game.initial_storage(i))];
+  return value;
+}
+
+}  // namespace
+
+double mdp_policy_q_values(const StorageGame& game, std::size_t i, const double* belief, const double* policy,
+                           double* q, MdpWorkspace& work) {
+  const int T = game.stages(), L = game.levels(), B = game.storage_levels(i);
+  const double* H = utility_values(game, i, work);
+  const std::size_t width = static_cast<std::size_t>(L * B);
+  work.value_next.assign(width, 0.0);
+  work.value_now.assign(width, 0.0);
+  work.continuation.assign(static_cast<std::size_t>(B), 0.0);
+  const std::size_t base = game.probability_index(i, 0, 0, 0);
+  for (int t = T - 1; t >= 0; --t) {
+    for (int l = 0; l < L; ++l) {
+      continuation_values(game, i, t, l, work);
+      const double a = game.slope(t, l), price_b = game.intercept(t, l), m = belief[t * L + l];
+      for (int b = 0; b < B; ++b) {
+        const std::size_t at = game.probability_index(i, t, l, b) - base;
+        const int count = game.action_count(i, t, l, b);
+        const std::int32_t* demand = game.demands(i, t, l, b);
+        const std::int32_t* consumption = game.consumptions(i, t, l, b);
+        const StorageTransition* to = game.transitions(i, t, l, b);
+        const double* cost = game.action_costs(i, t, l, b);
+        double v = 0;
+        for (int k = 0; k < count; ++k) {
+          const double d = demand[k];
+          const double value = H[consumption[k]] - cost[k] - (a * (d + m) + price_b) * d +
+                               detail::expected_next(work.continuation.data(), to[k]);
+          q[at + static_cast<std::size_t>(k)] = value;
+          v += policy[at + static_cast<std::size_t>(k)] * value;
+        }
+        work.value_now[static_cast<std::size_t>(l * B + b)] = v;
+      }
+    }
+    work.value_next.swap(work.value_now);
+  }
+  return initial_value(game, i, work);
+}
+
+double mdp_best_response(const StorageGame& game, std::size_t i, const double* belief, std::int32_t* actions,
+                         MdpWorkspace& work) {
+  const int T = game.stages(), L = game.levels(), B = game.storage_levels(i);
+  const double* H = utility_values(game, i, work);
   const std::size_t width = static_cast<std::size_t>(L * B);
   work.value_next.assign(width, 0.0);  // V_{t+1}(l, b); 0 after the last stage
   work.value_now.assign(width, 0.0);
@@ -102,16 +164,7 @@ double mdp_best_response(const StorageGame& game, std::size_t i, const double* b
   }
   for (int t = T - 1; t >= 0; --t) {
     for (int l = 0; l < L; ++l) {
-      // E[V_{t+1}(e', b') | e] for every b'
-      std::fill(work.continuation.begin(), work.continuation.end(), 0.0);
-      if (t + 1 < T)
-        for (int to = 0; to < L; ++to) {
-          const double q = game.chain().transition(t, l, to);
-          if (q > 0)
-            for (int b = 0; b < B; ++b)
-              work.continuation[static_cast<std::size_t>(b)] +=
-                  q * work.value_next[static_cast<std::size_t>(to * B + b)];
-        }
+      continuation_values(game, i, t, l, work);
       double* value = work.value_now.data() + l * B;
       std::int32_t* chosen = actions + (t * L + l) * B;
       const double m = belief[t * L + l];
@@ -122,10 +175,7 @@ double mdp_best_response(const StorageGame& game, std::size_t i, const double* b
     }
     work.value_next.swap(work.value_now);
   }
-  double value = 0;
-  for (int l = 0; l < L; ++l)
-    value += game.chain().initial()[l] * work.value_next[static_cast<std::size_t>(l * B + game.initial_storage(i))];
-  return value;
+  return initial_value(game, i, work);
 }
 
 std::vector<double> mdp_best_responses(const StorageGame& game, const std::vector<double>& beliefs,

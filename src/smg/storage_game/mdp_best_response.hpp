@@ -27,6 +27,13 @@ struct MdpWorkspace {
 double mdp_best_response(const StorageGame& game, std::size_t i, const double* belief, std::int32_t* actions,
                          MdpWorkspace& work);
 
+/// The same MDP evaluated under class i's mixed policy `policy` (its class_probabilities(i)
+/// action probabilities, from Policy::probability at game.probability_index(i, 0, 0, 0)):
+/// writes Q^π(t, l, b, k), the expected reward of action k at (t, l, b) followed by π, to `q`
+/// (the same layout as `policy`) and returns π's expected value from p¹ and the initial level.
+double mdp_policy_q_values(const StorageGame& game, std::size_t i, const double* belief, const double* policy,
+                           double* q, MdpWorkspace& work);
+
 /// Best responses of every class (parallel over classes; `beliefs` is classes·T·L, class-major).
 /// Returns the optimal values; fills `policy`.
 std::vector<double> mdp_best_responses(const StorageGame& game, const std::vector<double>& beliefs, PurePolicy& policy);

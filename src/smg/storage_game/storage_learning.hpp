@@ -21,8 +21,10 @@ namespace smg {
 /// The storage game's learning algorithms.
 enum class StorageAlgorithm {
   FictitiousPlay,  ///< "fp": fictitious play with MDP best responses (docs/model.md 4.6), the default
+  MirrorDescent,   ///< "omd": online mirror descent on the MDPs' Q-values (mirror_descent.hpp)
 };
-inline constexpr EnumTable<StorageAlgorithm, 1> kStorageAlgorithms{{{{StorageAlgorithm::FictitiousPlay, "fp"}}}};
+inline constexpr EnumTable<StorageAlgorithm, 2> kStorageAlgorithms{
+    {{{StorageAlgorithm::FictitiousPlay, "fp"}, {StorageAlgorithm::MirrorDescent, "omd"}}}};
 
 /// A state (t, l, b) of one class whose action probabilities are recorded.
 struct TrackedState {

@@ -8,6 +8,8 @@ std::unique_ptr<StorageSolver> make_storage_solver(const StorageSolverOptions& o
   switch (options.algorithm) {
     case StorageAlgorithm::FictitiousPlay:
       return std::make_unique<FictitiousPlaySolver>(options.fictitious_play);
+    case StorageAlgorithm::MirrorDescent:
+      return std::make_unique<MirrorDescentSolver>(options.mirror_descent);
   }
   SMG_CHECK(false, "storage algorithm {} has no solver", static_cast<int>(options.algorithm));
   return nullptr;

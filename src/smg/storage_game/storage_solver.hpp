@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "smg/storage_game/fictitious_play.hpp"
+#include "smg/storage_game/mirror_descent.hpp"
 #include "smg/storage_game/storage_learning.hpp"
 
 namespace smg {
@@ -15,6 +16,7 @@ namespace smg {
 struct StorageSolverOptions {
   StorageAlgorithm algorithm = StorageAlgorithm::FictitiousPlay;  ///< default "fp"
   FictitiousPlayOptions fictitious_play;                          ///< used by "fp"
+  MirrorDescentOptions mirror_descent;                            ///< used by "omd"
 };
 
 /// The solver `options.algorithm` with its options.

@@ -39,7 +39,8 @@ TEST(StorageSolver, TheFpSolverLearnsWhatFictitiousPlayLearns) {
   for (FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected}) {
     SCOPED_TRACE(to_string(variant));
     const FictitiousPlayOptions o = small_run(variant);
-    const std::unique_ptr<StorageSolver> solver = make_storage_solver({kStorageAlgorithms.parse("fp", "algorithm"), o});
+    const std::unique_ptr<StorageSolver> solver =
+        make_storage_solver({kStorageAlgorithms.parse("fp", "algorithm"), o, {}});
     EXPECT_EQ(solver->algorithm(), StorageAlgorithm::FictitiousPlay);
     std::vector<NashConvPoint> seen;
     std::size_t progress = 0;
@@ -65,15 +66,30 @@ TEST(StorageSolver, TheFpSolverLearnsWhatFictitiousPlayLearns) {
   }
 }
 
+TEST(StorageSolver, TheOmdSolverLearnsWhatMirrorDescentLearns) {
+  const StorageGame game(load_scenario(testing::source_path("scenarios/example3_3_users.toml")));
+  MirrorDescentOptions o;
+  o.iterations = 20;
+  o.checkpoint_every = 5;
+  const std::unique_ptr<StorageSolver> solver = make_storage_solver({StorageAlgorithm::MirrorDescent, {}, o});
+  EXPECT_EQ(solver->algorithm(), StorageAlgorithm::MirrorDescent);
+  EXPECT_EQ(solver->checkpoint_count(game), 5);
+  const StorageLearning a = solver->learn(game), b = mirror_descent(game, o);
+  EXPECT_EQ(a.policy.probability, b.policy.probability);
+  EXPECT_EQ(a.solver, "OMD+MDP");
+  EXPECT_EQ(a.algorithm, StorageAlgorithm::MirrorDescent);
+}
+
 TEST(StorageSolver, AlgorithmsAreNamedByOneTable) {
   EXPECT_EQ(kStorageAlgorithms.name(StorageAlgorithm::FictitiousPlay), "fp");
-  EXPECT_EQ(kStorageAlgorithms.choices(), "fp");
+  EXPECT_EQ(kStorageAlgorithms.name(StorageAlgorithm::MirrorDescent), "omd");
+  EXPECT_EQ(kStorageAlgorithms.choices(), "fp or omd");
   try {
     (void)kStorageAlgorithms.parse("mirror-descent", "algorithm");
     FAIL() << "no error";
   } catch (const SettingsError& e) {
     EXPECT_NE(std::string(e.what()).find("algorithm"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("must be fp"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("must be fp or omd"), std::string::npos) << e.what();
   }
 }
 

@@ -1,0 +1,289 @@
+#include "smg/storage_game/mirror_descent.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include "smg/storage_game/demand_exchange.hpp"
+#include "smg/storage_game/mdp_best_response.hpp"
+#include "smg/storage_game/stage_kernel.hpp"
+#include "smg/util/error.hpp"
+#include "smg/util/memory_budget.hpp"
+#include "smg/util/parallel_for.hpp"
+
+namespace smg {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+constexpr std::uint64_t kEveryIterationNodeLimit = 10'000;
+/// The smallest log-probability of a warm start: an action it never plays can come back.
+constexpr double kLogFloor = -700;
+
+std::int64_t checkpoint_every(const StorageGame& game, const MirrorDescentOptions& options) {
+  if (options.checkpoint_every >= 0) return options.checkpoint_every;
+  return game.tree_nodes(kEveryIterationNodeLimit + 1) <= kEveryIterationNodeLimit ? 1 : 0;
+}
+
+std::vector<TrackedState> default_tracked(const StorageGame& game) {
+  const std::vector<double> reach = game.chain().reach_probabilities();
+  std::vector<TrackedState> out;
+  for (std::size_t i = 0; i < std::min<std::size_t>(game.classes(), 8); ++i)
+    for (int t = 0; t < game.stages(); ++t) {
+      int best = 0;
+      for (int l = 1; l < game.levels(); ++l)
+        if (reach[static_cast<std::size_t>(t * game.levels() + l)] >
+            reach[static_cast<std::size_t>(t * game.levels() + best)])
+          best = l;
+      for (int b = 0; b < game.storage_levels(i); ++b) out.push_back({i, t, best, b});
+    }
+  return out;
+}
+
+void validate(const StorageGame& game, const MirrorDescentOptions& o) {
+  if (o.iterations < 1)
+    throw SettingsError("iterations", fmt::format("value {} is not allowed, must be ≥ 1", o.iterations));
+  if (!(o.learning_rate > 0 && std::isfinite(o.learning_rate)))
+    throw SettingsError("omd_learning_rate",
+                        fmt::format("value {} is not allowed, must be a finite number > 0", o.learning_rate));
+  for (const TrackedState& s : o.tracked)
+    if (s.class_index >= game.classes() || s.t < 0 || s.t >= game.stages() || s.level < 0 || s.level >= game.levels() ||
+        s.b < 0 || s.b >= game.storage_levels(s.class_index))
+      throw Error("tracked", fmt::format("state (class {}, t {}, level {}, b {}) is not a state of the game",
+                                         s.class_index + 1, s.t + 1, s.level + 1, s.b));
+  if (!o.initial_policy.probability.empty() && o.initial_policy.probability.size() != game.probabilities())
+    throw SettingsError("initial_policy", fmt::format("has {} probabilities, the game's policies have {}",
+                                                      o.initial_policy.probability.size(), game.probabilities()));
+  if (o.nashconv_tolerance && !(*o.nashconv_tolerance > 0 && std::isfinite(*o.nashconv_tolerance)))
+    throw SettingsError("nashconv_tolerance",
+                        fmt::format("value {} is not allowed, must be a finite number > 0", *o.nashconv_tolerance));
+  if (o.nashconv_tolerance && !o.nashconv)
+    throw SettingsError("nashconv_tolerance",
+                        "needs NashConv at the checkpoints; do not combine it with `nashconv=none`");
+}
+
+/// The policy, the cumulated Q-values y and the Q-values (three numbers per action probability),
+/// the aggregates, and per checkpoint its NashConv and tracked probabilities.
+void require_run_memory(const StorageGame& game, const MirrorDescentOptions& o, std::int64_t every,
+                        std::size_t tracked_actions) {
+  const auto S = static_cast<long double>(game.stages()) * game.levels();
+  const long double game_bytes = static_cast<long double>(game.probabilities()) * 3 * sizeof(double) +
+                                 static_cast<long double>(game.classes()) * S * 3 * sizeof(double);
+  const auto checkpoints = static_cast<long double>(learning_checkpoint_count(o.iterations, every));
+  const long double per_checkpoint =
+      sizeof(std::int64_t) + sizeof(NashConvPoint) + static_cast<long double>(tracked_actions) * sizeof(double);
+  require_memory(game_bytes + checkpoints * per_checkpoint,
+                 fmt::format("OMD on {} users in {} classes ({} action probabilities, {} checkpoints)", game.users(),
+                             game.classes(), game.probabilities(), static_cast<double>(checkpoints)),
+                 "iterations",
+                 "reduce `iterations`, or record fewer checkpoints (`checkpoint_every` k > 1, or 0 for log-spaced)");
+}
+
+class MirrorDescentRun {
+ public:
+  MirrorDescentRun(const StorageGame& game, const MirrorDescentOptions& options, const StorageCallbacks& callbacks)
+      : game_(game),
+        o_(options),
+        callbacks_(callbacks),
+        n_(game.classes()),
+        T_(game.stages()),
+        L_(game.levels()),
+        S_(static_cast<std::size_t>(T_ * L_)) {}
+
+  StorageLearning run() {
+    const std::int64_t every = checkpoint_every(game_, o_);
+    start(every);
+    std::size_t next = 0;  // the checkpoints start with 0
+    if (checkpoint(0)) return finish(0, 1);
+    ++next;
+    for (std::int64_t k = 1; k <= o_.iterations; ++k) {
+      aggregate();
+      update();
+      if (callbacks_.progress)
+        callbacks_.progress(static_cast<std::size_t>(k), static_cast<std::size_t>(o_.iterations));
+      if (next < r_.checkpoints.size() && r_.checkpoints[next] == k) {
+        if (checkpoint(k)) return finish(k, next + 1);
+        ++next;
+      }
+    }
+    return finish(o_.iterations, next);
+  }
+
+ private:
+  void start(std::int64_t every) {
+    std::vector<TrackedState> tracked = o_.tracked.empty() ? default_tracked(game_) : o_.tracked;
+    std::size_t tracked_actions = 0;
+    for (const TrackedState& s : tracked)
+      tracked_actions += static_cast<std::size_t>(game_.action_count(s.class_index, s.t, s.level, s.b));
+    require_run_memory(game_, o_, every, tracked_actions);
+    r_.algorithm = StorageAlgorithm::MirrorDescent;
+    r_.solver = "OMD+MDP";
+    r_.variant = "expected";
+    r_.iterations = o_.iterations;
+    r_.schedule = every == 1 ? "every iteration" : every > 1 ? fmt::format("every {} iterations", every) : "log-spaced";
+    r_.checkpoints = learning_checkpoints(o_.iterations, every);
+    for (const TrackedState& s : tracked) {
+      ActionTrace trace{s, {}, {}};
+      for (int k = 0; k < game_.action_count(s.class_index, s.t, s.level, s.b); ++k)
+        trace.actions.push_back(game_.action(s.class_index, s.t, s.level, s.b, k));
+      r_.traces.push_back(std::move(trace));
+    }
+    r_.policy = o_.initial_policy.probability.empty() ? Policy::uniform(game_) : o_.initial_policy;
+    y_.resize(game_.probabilities());
+    if (o_.initial_policy.probability.empty())
+      std::fill(y_.begin(), y_.end(), 0.0);
+    else  // y⁰ = log π⁰, clipped: softmax(y⁰) = π⁰ up to the clip
+      for (std::size_t j = 0; j < y_.size(); ++j)
+        y_[j] = r_.policy.probability[j] > 0 ? std::max(kLogFloor, std::log(r_.policy.probability[j])) : kLogFloor;
+    q_.resize(game_.probabilities());
+    reach_ = game_.chain().reach_probabilities();
+    own_.assign(n_ * S_, 0.0);
+    contribution_.resize(n_ * S_);
+    totals_.resize(S_);
+    r_.beliefs.assign(n_ * S_, 0.0);
+    exchange_ = make_demand_exchange();
+  }
+
+  /// The aggregate under π: every class's E[d_i; e^t = e] by forward propagation of its
+  /// Pr(e, b), the totals over classes through the exchange, and each class's
+  /// m_i(t, e) = E[D_−i^t | e^t = e] at every reachable (t, e) into r_.beliefs.
+  void aggregate() {
+    struct Scratch {
+      std::vector<double> joint, next;
+    };
+    parallel_for_with<Scratch>(0, static_cast<std::int64_t>(n_), static_cast<std::int64_t>(n_) >= kParallelUsers,
+                               Schedule::Static, [&](Scratch& scratch, std::int64_t ii) {
+                                 propagate(static_cast<std::size_t>(ii), scratch.joint, scratch.next);
+                               });
+    for (std::size_t i = 0; i < n_; ++i)
+      for (std::size_t s = 0; s < S_; ++s) contribution_[i * S_ + s] = game_.weight(i) * own_[i * S_ + s];
+    const ClassBlock all{0, n_, std::span<const double>(contribution_.data(), n_ * S_)};
+    exchange_->total_demand(n_, std::span(&all, 1), std::span(totals_.data(), S_));
+    for (std::size_t i = 0; i < n_; ++i)
+      for (std::size_t s = 0; s < S_; ++s)
+        r_.beliefs[i * S_ + s] = reach_[s] > 0 ? (totals_[s] - own_[i * S_ + s]) / reach_[s] : 0.0;
+  }
+
+  /// own_[i·S + s] = E[d_i; e^t = e] of a member of class i under its mixed policy.
+  void propagate(std::size_t i, std::vector<double>& joint, std::vector<double>& next) {
+    const int B = game_.storage_levels(i);
+    joint.assign(static_cast<std::size_t>(L_ * B), 0.0);
+    for (int l = 0; l < L_; ++l)
+      joint[static_cast<std::size_t>(l * B + game_.initial_storage(i))] = game_.chain().initial()[l];
+    std::vector<double> after(static_cast<std::size_t>(B));
+    for (int t = 0; t < T_; ++t) {
+      next.assign(joint.size(), 0.0);
+      for (int l = 0; l < L_; ++l) {
+        detail::UserMoments m;
+        std::fill(after.begin(), after.end(), 0.0);
+        detail::user_stage(game_, r_.policy, i, t, l, joint.data() + l * B, t + 1 < T_ ? after.data() : nullptr, m);
+        own_[i * S_ + static_cast<std::size_t>(t * L_ + l)] = m.demand;
+        if (t + 1 < T_)
+          for (int to = 0; to < L_; ++to) {
+            const double q = game_.chain().transition(t, l, to);
+            if (q > 0)
+              for (int b = 0; b < B; ++b)
+                next[static_cast<std::size_t>(to * B + b)] += q * after[static_cast<std::size_t>(b)];
+          }
+      }
+      joint.swap(next);
+    }
+  }
+
+  /// Per class: Q^π against the aggregate, y ← y + η·Q, π ← softmax(y) at every (t, e, b).
+  void update() {
+    const auto S = S_;
+    parallel_for_with<MdpWorkspace>(0, static_cast<std::int64_t>(n_), static_cast<std::int64_t>(n_) >= kParallelUsers,
+                                    Schedule::Static, [&](MdpWorkspace& work, std::int64_t ii) {
+                                      const auto i = static_cast<std::size_t>(ii);
+                                      const std::size_t base = game_.probability_index(i, 0, 0, 0);
+                                      mdp_policy_q_values(game_, i, r_.beliefs.data() + i * S,
+                                                          r_.policy.probability.data() + base, q_.data() + base, work);
+                                      for (int t = 0; t < T_; ++t)
+                                        for (int l = 0; l < L_; ++l)
+                                          for (int b = 0; b < game_.storage_levels(i); ++b) {
+                                            const std::size_t at = game_.probability_index(i, t, l, b);
+                                            softmax_step(at, static_cast<std::size_t>(game_.action_count(i, t, l, b)));
+                                          }
+                                    });
+  }
+
+  void softmax_step(std::size_t at, std::size_t count) {
+    double* y = y_.data() + at;
+    double* pi = r_.policy.probability.data() + at;
+    const double* q = q_.data() + at;
+    double top = -std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < count; ++k) {
+      y[k] += o_.learning_rate * q[k];
+      top = std::max(top, y[k]);
+    }
+    double sum = 0;
+    for (std::size_t k = 0; k < count; ++k) sum += pi[k] = std::exp(y[k] - top);
+    for (std::size_t k = 0; k < count; ++k) pi[k] /= sum;
+  }
+
+  /// Records the tracked probabilities and NashConv of π^k; true when it reaches the tolerance.
+  bool checkpoint(std::int64_t k) {
+    for (ActionTrace& trace : r_.traces) {
+      const double* pi = r_.policy.probability.data() + game_.probability_index(trace.state.class_index, trace.state.t,
+                                                                                trace.state.level, trace.state.b);
+      trace.probabilities.emplace_back(pi, pi + trace.actions.size());
+    }
+    if (!o_.nashconv) return false;
+    const auto nc_start = Clock::now();
+    const NashConvResult nc = nash_conv(game_, r_.policy, o_.nashconv_options);
+    r_.nashconv.push_back({k, nc.sum_over_users, nc.mean_per_user, nc.method_name(), nc.certificate});
+    r_.nashconv_seconds += since(nc_start);
+    if (callbacks_.checkpoint) callbacks_.checkpoint(r_.nashconv.back());
+    r_.converged = o_.nashconv_tolerance && nc.mean_per_user <= *o_.nashconv_tolerance;
+    return r_.converged;
+  }
+
+  StorageLearning finish(std::int64_t k, std::size_t done) {
+    aggregate();  // the beliefs handed back describe the final policy
+    r_.iterations = k;
+    r_.checkpoints.resize(done);
+    r_.seconds = since(started_);
+    return std::move(r_);
+  }
+
+  const StorageGame& game_;
+  const MirrorDescentOptions& o_;
+  const StorageCallbacks& callbacks_;
+  const Clock::time_point started_ = Clock::now();
+  const std::size_t n_;
+  const int T_, L_;
+  const std::size_t S_;
+  StorageLearning r_;
+  std::vector<double> y_, q_;         // cumulated and current Q-values, per action probability
+  std::vector<double> reach_;         // Pr(e^t = e) per stage game
+  std::vector<double> own_;           // E[d_i; e^t = e] per class and stage game
+  std::vector<double> contribution_;  // per class: its members' Σ per stage game
+  std::vector<double> totals_;        // their totals over classes
+  std::unique_ptr<DemandExchange> exchange_;
+};
+
+}  // namespace
+
+StorageLearning mirror_descent(const StorageGame& game, const MirrorDescentOptions& options,
+                               const StorageCallbacks& callbacks) {
+  validate(game, options);
+  return MirrorDescentRun(game, options, callbacks).run();
+}
+
+std::int64_t MirrorDescentSolver::checkpoint_count(const StorageGame& game) const {
+  return learning_checkpoint_count(options_.iterations, checkpoint_every(game, options_));
+}
+
+StorageLearning MirrorDescentSolver::learn(const StorageGame& game, const StorageStart& start,
+                                           const StorageCallbacks& callbacks) const {
+  if (start.policy.probability.empty()) return mirror_descent(game, options_, callbacks);
+  MirrorDescentOptions warm = options_;
+  warm.initial_policy = start.policy;
+  return mirror_descent(game, warm, callbacks);
+}
+
+}  // namespace smg
