@@ -36,7 +36,7 @@ struct LearnSettings {
   std::int64_t max_samples = 0;
   double policy_step_exponent = 1;  ///< ρ in α_k = k^−ρ, in (1/2, 1]
   double belief_step_exponent = 1;  ///< ρ in β_k = k^−ρ, in (1/2, 1]
-  double omd_learning_rate = 1;     ///< OMD's step η > 0 (MirrorDescentOptions::learning_rate)
+  double omd_learning_rate = 5;     ///< OMD's step η > 0 (MirrorDescentOptions::learning_rate)
   /// Users (1-based) whose classes' action probabilities are recorded
   /// (learn/action_probabilities.csv); unset: the classes whose policy changes the most, every
   /// storage class among them (storage_game/tracked_users.hpp), at most max(4, storage

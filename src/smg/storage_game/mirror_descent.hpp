@@ -27,10 +27,10 @@ namespace smg {
 
 struct MirrorDescentOptions {
   std::int64_t iterations = 1000;  ///< K ≥ 1 (default 1000)
-  /// η > 0, finite: y ← y + η·Q every iteration (default 1). Q is in the scenario's money per
+  /// η > 0, finite: y ← y + η·Q every iteration (default 5). Q is in the scenario's money per
   /// user, so η scales with 1 / money: too large and the policy jumps to the best response
   /// (and may cycle), too small and it crawls.
-  double learning_rate = 1;
+  double learning_rate = 5;
   /// Checkpoints (NashConv and tracked probabilities), as FictitiousPlayOptions::checkpoint_every:
   /// k > 0 every k iterations, 0 log-spaced, −1 (default) every iteration when the path tree has
   /// at most 10^4 nodes, else log-spaced. Iteration 0 and the last are always included.
