@@ -14,7 +14,8 @@ Json evaluation_options_json(const EvaluationOptions& o) {
 }
 
 /// The storage game's solver and its options (smg learn, and smg price on the storage game).
-Json learning_options_json(StorageAlgorithm algorithm, const FictitiousPlayOptions& o) {
+Json learning_options_json(StorageAlgorithm algorithm, const FictitiousPlayOptions& o,
+                           const MirrorDescentOptions& omd) {
   Json j{{"algorithm", kStorageAlgorithms.name(algorithm)},
          {"iterations", o.iterations},
          {"seed", o.seed},
@@ -26,6 +27,7 @@ Json learning_options_json(StorageAlgorithm algorithm, const FictitiousPlayOptio
          {"nashconv", o.nashconv ? to_string(o.nashconv_options.best_response) : std::string("none")},
          {"nashconv_node_limit", o.nashconv_options.node_limit}};
   if (o.time_limit > 0) j["time_limit"] = o.time_limit;  // only when set: other runs keep their bytes
+  if (algorithm == StorageAlgorithm::MirrorDescent) j["omd_learning_rate"] = omd.learning_rate;
   return j;
 }
 
@@ -62,7 +64,7 @@ Json price_metadata(const Scenario& scenario, const app::PriceResult& result) {
   Json options{{"alpha", result.grid.alpha}, {"beta", result.grid.beta}};
   if (result.storage) {
     const StoragePricingOptions& o = result.storage->options;
-    options["learning"] = learning_options_json(o.algorithm, o.learning);
+    options["learning"] = learning_options_json(o.algorithm, o.learning, o.mirror_descent);
     options["learning"]["nashconv_tolerance"] = o.learning.nashconv_tolerance.value_or(0);
     options["learning"]["warm_start"] = o.warm_start;
     options["learning"]["warm_step_offset"] = o.warm_step_offset;
@@ -86,7 +88,7 @@ Json price_metadata(const Scenario& scenario, const app::PriceResult& result) {
 }
 
 Json learn_metadata(const Scenario& scenario, const app::LearnResult& result) {
-  Json options = learning_options_json(result.algorithm, result.options);
+  Json options = learning_options_json(result.algorithm, result.options, result.omd_options);
   options["track_users"] = result.track_users ? Json(*result.track_users) : Json("auto");
   options["evaluation"] = evaluation_options_json(result.evaluation_options);
   return metadata_json(scenario, std::move(options));
