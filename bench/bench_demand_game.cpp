@@ -38,7 +38,7 @@ Scenario example1_like(std::size_t n) {
 StageCoefficients noon(std::size_t n) {
   const double scale = static_cast<double>(n) / 1e6;
   PricingRule rule{1e6 * scale, 3e5 * scale, 1, 1};
-  return rule.coefficients(3e6 * scale, n);
+  return rule.coefficients(0, 0, 3e6 * scale, n);
 }
 
 void BM_PotentialMaximiserTotals(benchmark::State& state) {

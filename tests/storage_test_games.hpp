@@ -208,7 +208,7 @@ inline BruteForceValues brute_force_values(const Scenario& scenario, const Stora
       double D = 0;
       for (const StorageAction& a : joint) D += a.demand;
       const double e = scenario.chain.energy(t, l);
-      const double price = scenario.pricing.price(D, e, n);
+      const double price = scenario.pricing.price(D, t, l, e, n);
       for (std::size_t j = 0; j < n; ++j) {
         const StoragePhysics& physics = users.storage_physics(j);
         const std::optional<ReferenceStep> step =

@@ -85,6 +85,30 @@ std::optional<double> maybe(const py::handle& v) {
   return v.is_none() ? std::nullopt : std::optional<double>(v.cast<double>());
 }
 
+/// The rule as a dict: {alpha, beta, gamma1, gamma2} for the study rule, else "rule" and the
+/// family's keys as in a scenario file's [pricing].
+py::dict pricing_rule_dict(const PricingRule& p) {
+  switch (p.family) {
+    case PriceRuleFamily::Study:
+      break;
+    case PriceRuleFamily::PerStage: {
+      py::dict d(py::arg("rule") = "per-stage", py::arg("alpha") = p.stage_alpha, py::arg("beta") = p.stage_beta);
+      d["gamma1"] = p.stage_gamma1.empty() ? py::cast(p.gamma1) : py::cast(p.stage_gamma1);
+      d["gamma2"] = p.stage_gamma2.empty() ? py::cast(p.gamma2) : py::cast(p.stage_gamma2);
+      return d;
+    }
+    case PriceRuleFamily::TimeOfUse: {
+      py::list blocks;
+      for (const TariffBlock& b : p.blocks) blocks.append(py::make_tuple(b.first_stage, b.last_stage, b.price));
+      return py::dict(py::arg("rule") = "time-of-use", py::arg("blocks") = blocks);
+    }
+    case PriceRuleFamily::AffineTable:
+      return py::dict(py::arg("rule") = "affine-table", py::arg("a") = p.table_a, py::arg("b") = p.table_b);
+  }
+  return py::dict(py::arg("alpha") = p.alpha, py::arg("beta") = p.beta, py::arg("gamma1") = p.gamma1,
+                  py::arg("gamma2") = p.gamma2);
+}
+
 py::tuple solution_state(const Solution& sol) {
   const DemandGameSolution& s = *sol.data;
   py::list outcomes;
@@ -129,7 +153,13 @@ Solution solution_from_state(const py::tuple& t) {
   options.fip.max_iterations = o[4].cast<std::int64_t>();
   options.fip.record_delta_v = o[5].cast<bool>();
   const py::tuple p = t[3];
-  d->pricing = {p[0].cast<double>(), p[1].cast<double>(), p[2].cast<double>(), p[3].cast<double>()};
+  d->pricing.alpha = p[0].cast<double>();
+  d->pricing.beta = p[1].cast<double>();
+  d->pricing.gamma1 = p[2].cast<double>();
+  d->pricing.gamma2 = p[3].cast<double>();
+  // Only the study rule is searched over (α, β); any other family is the scenario's own rule.
+  if (const auto scenario = t[1].cast<std::shared_ptr<const Scenario>>(); !scenario->pricing.searchable())
+    d->pricing = scenario->pricing;
   d->solver = t[4].cast<std::string>();
   d->selection = t[5].cast<std::string>();
   d->users = t[6].cast<std::size_t>();
@@ -209,12 +239,7 @@ void bind_demand_game(py::module_& m) {
       .def_property_readonly("levels", [](py::handle self) { return data(self).levels; })
       .def_property_readonly("solver", [](py::handle self) { return data(self).solver; })
       .def_property_readonly("selection", [](py::handle self) { return data(self).selection; })
-      .def_property_readonly("pricing",
-                             [](py::handle self) {
-                               const PricingRule& p = data(self).pricing;
-                               return py::dict(py::arg("alpha") = p.alpha, py::arg("beta") = p.beta,
-                                               py::arg("gamma1") = p.gamma1, py::arg("gamma2") = p.gamma2);
-                             })
+      .def_property_readonly("pricing", [](py::handle self) { return pricing_rule_dict(data(self).pricing); })
       .def_property_readonly(
           "demands",
           [](py::object self) {

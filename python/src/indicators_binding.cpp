@@ -15,7 +15,9 @@
 namespace smg::python {
 namespace {
 
-std::string prices(const PricingRule& p) { return fmt::format("α = {:g}, β = {:g}", p.alpha, p.beta); }
+std::string prices(const PricingRule& p) {
+  return p.family == PriceRuleFamily::Study ? fmt::format("α = {:g}, β = {:g}", p.alpha, p.beta) : p.summary();
+}
 
 template <class V>
 double sum(const V& v) {

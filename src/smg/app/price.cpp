@@ -308,6 +308,12 @@ PriceResult price(const Scenario& given, const PriceSettings& settings, const Pr
         fmt::format("{}{}leader: is missing; pricing needs the leader's costs ([leader] unit_cost, penalty, "
                     "target)",
                     scenario.source, scenario.source.empty() ? "" : ": "));
+  if (!scenario.pricing.searchable())
+    throw Error(fmt::format(
+        "{}{}pricing.rule: is \"{}\"; smg price searches the study rule's (α, β) only (grid "
+        "and refinement), so it does not apply to this family; use rule = \"study\", or "
+        "smg solve / smg learn to evaluate this tariff",
+        scenario.source, scenario.source.empty() ? "" : ": ", kPriceRuleFamilies.name(scenario.pricing.family)));
   PriceResult result;
   result.without_storage = settings.without_storage;
   result.grid = settings.grid(scenario);

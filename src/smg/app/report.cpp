@@ -92,7 +92,9 @@ constexpr int kDemandCurvePoints = 401;
 
 double sum(std::span<const double> v) { return std::accumulate(v.begin(), v.end(), 0.0); }
 
-std::string prices(const PricingRule& p) { return fmt::format("α = {:g}, β = {:g}", p.alpha, p.beta); }
+std::string prices(const PricingRule& p) {
+  return p.family == PriceRuleFamily::Study ? fmt::format("α = {:g}, β = {:g}", p.alpha, p.beta) : p.summary();
+}
 
 /// The number of users in each class of identical users.
 std::vector<double> class_counts(const StorageGame& game) {

@@ -28,7 +28,7 @@ struct StageOutcome {
 
 struct DemandGameSolution {
   PricingRule pricing;
-  std::string solver;     ///< "potential" or "fip"
+  std::string solver;     ///< "potential", "fip" or "separable" (time-of-use: every user answers alone)
   std::string selection;  ///< which equilibrium was selected, in words
   std::size_t users = 0;
   int stages = 0, levels = 0;

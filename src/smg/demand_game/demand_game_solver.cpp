@@ -238,7 +238,7 @@ DemandGameSolution DemandGameSolver::solve(const PricingRule& pricing, const Dem
       o.omega = chain.level(l);
       o.e = chain.energy(t, l);
       o.probability = reach_[s];
-      coefficients[s] = pricing.coefficients(o.e, n);
+      coefficients[s] = pricing.coefficients(t, l, o.e, n);
       o.a = coefficients[s].a;
       o.b = coefficients[s].b;
     }
@@ -248,7 +248,26 @@ DemandGameSolution DemandGameSolver::solve(const PricingRule& pricing, const Dem
   std::vector<double> totals(S);
   std::vector<PotentialMaximiser::Threshold> thresholds;
   FipResult fip;
-  if (options.solver == DemandSolverKind::Potential) {
+  if (!pricing.depends_on_demand()) {
+    // Time-of-use (docs/model.md "Price rules and the potential"): P does not depend on D, so
+    // user i's stage payoff (θ_i − P)·d_i does not depend on the others and each user answers
+    // alone: dmax_i if θ_i > P, else dmin_i (at θ_i = P every demand is as good; the lower).
+    solution.solver = "separable";
+    solution.selection =
+        "time-of-use: the price does not depend on demand, so every user answers alone "
+        "(d = dmax if θ > P, else dmin)";
+    if (options.profiles) fip.demands.resize(static_cast<std::size_t>(S) * n);
+    for (int s = 0; s < S; ++s) {
+      const double price = coefficients[s].b;
+      std::int64_t total = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::int32_t d = users.theta[i] > price ? users.dmax[i] : users.dmin[i];
+        total += d;
+        if (options.profiles) fip.demands[static_cast<std::size_t>(s) * n + i] = d;
+      }
+      totals[s] = static_cast<double>(total);
+    }
+  } else if (options.solver == DemandSolverKind::Potential) {
     solution.solver = "potential";
     solution.selection = "global maximiser of the stage potential (greedy, ties to the lower user index)";
     if (options.profiles) thresholds.resize(S);

@@ -55,9 +55,9 @@ TEST(DemandGameSolver, ValuesTotalsAndPricesAgreeWithADirectComputation) {
     for (std::size_t i = 0; i < n; ++i) d[i] = sol.demand(k, i);
     const double D = static_cast<double>(StageGame::total(d));
     EXPECT_EQ(o.total_demand, D);
-    const double price = s.pricing.price(D, e, n);
+    const double price = s.pricing.price(D, k / 3, k % 3, e, n);
     EXPECT_NEAR(o.price, price, 1e-12);
-    const StageGame g(s.users, s.pricing.coefficients(e, n));
+    const StageGame g(s.users, s.pricing.coefficients(k / 3, k % 3, e, n));
     EXPECT_NEAR(*o.potential, g.potential(d), 1e-9 * std::abs(g.potential(d)));
     EXPECT_EQ(*o.ne_gap, g.ne_gap(d));
     for (std::size_t i = 0; i < n; ++i) values[i] += reach[k] * (s.users.theta[i] * d[i] - price * d[i]);

@@ -17,7 +17,7 @@ using testing::random_population;
 StageCoefficients random_scenario_coefficients(Rng& rng, std::size_t n) {
   PricingRule rule{0.5 + 30 * rng.uniform01(), 0.5 + 30 * rng.uniform01(), 0.5 + 2 * rng.uniform01(),
                    0.5 + 2 * rng.uniform01()};
-  return rule.coefficients(40 * rng.uniform01(), n);
+  return rule.coefficients(0, 0, 40 * rng.uniform01(), n);
 }
 
 TEST(PotentialMaximiser, EqualsTheMaximumOverEveryProfileOnSmallGames) {

@@ -237,16 +237,91 @@ RenewableChain read_renewables(const toml::table& root) {
   return RenewableChain(std::move(forecast), std::move(levels), std::move(transitions), std::move(initial));
 }
 
+// A number, or a list of numbers (one per stage) when `per_stage`.
+void number_or_stage_list(const toml::node& node, const std::string& path, double& shared,
+                          std::vector<double>& per_stage) {
+  if (node.is_array())
+    per_stage = list(node, path, number);
+  else
+    shared = number(node, path);
+}
+
+std::vector<std::vector<double>> read_table(const toml::node& node, const std::string& path) {
+  const toml::array& rows = array(node, path);
+  std::vector<std::vector<double>> out;
+  for (std::size_t t = 0; t < rows.size(); ++t) {
+    const std::string row = element(path, t);
+    if (!rows.get(t)->is_array())
+      throw Error(row, fmt::format("is {}, must be an array (one row per stage, one value per renewable level)",
+                                   type_name(*rows.get(t))));
+    out.push_back(list(*rows.get(t), row, number));
+  }
+  return out;
+}
+
+std::vector<TariffBlock> read_blocks(const toml::node& node, const std::string& path) {
+  const toml::array& a = array(node, path);
+  std::vector<TariffBlock> out;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const std::string key = element(path, k);
+    const toml::array& b = array(*a.get(k), key);
+    if (b.size() != 3)
+      throw Error(key, fmt::format("has {} values, must be [first_stage, last_stage, price]", b.size()));
+    TariffBlock block;
+    block.first_stage = static_cast<int>(integer(*b.get(0), element(key, 0), 1, 1'000'000));
+    block.last_stage = static_cast<int>(integer(*b.get(1), element(key, 1), 1, 1'000'000));
+    block.price = number(*b.get(2), element(key, 2));
+    out.push_back(block);
+  }
+  return out;
+}
+
 PricingRule read_pricing(const toml::table& root, std::optional<PricingGrid>& grid) {
   const std::string path = "pricing";
   const toml::table& t =
       table(required(root, "pricing", "", "a scenario needs [pricing] with alpha, beta, gamma1, gamma2"), path);
-  check_keys(t, path, {"alpha", "beta", "gamma1", "gamma2", "grid"});
   PricingRule p;
-  p.alpha = number(required(t, "alpha", path, "the pricing rule needs α > 0"), child(path, "alpha"));
-  p.beta = number(required(t, "beta", path, "the pricing rule needs β > 0"), child(path, "beta"));
-  p.gamma1 = number(required(t, "gamma1", path, "the pricing rule needs γ1 > 0"), child(path, "gamma1"));
-  p.gamma2 = number(required(t, "gamma2", path, "the pricing rule needs γ2 > 0"), child(path, "gamma2"));
+  if (const toml::node* r = t.get("rule")) {
+    if (!r->is_string()) throw Error(child(path, "rule"), fmt::format("is {}, must be a string", type_name(*r)));
+    try {
+      p.family = kPriceRuleFamilies.parse(r->as_string()->get(), child(path, "rule"));
+    } catch (const SettingsError&) {
+      throw Error(child(path, "rule"),
+                  fmt::format("\"{}\" is not known, must be {}", r->as_string()->get(), kPriceRuleFamilies.choices()));
+    }
+  }
+  switch (p.family) {
+    case PriceRuleFamily::Study:
+      check_keys(t, path, {"rule", "alpha", "beta", "gamma1", "gamma2", "grid"});
+      p.alpha = number(required(t, "alpha", path, "the pricing rule needs α > 0"), child(path, "alpha"));
+      p.beta = number(required(t, "beta", path, "the pricing rule needs β > 0"), child(path, "beta"));
+      p.gamma1 = number(required(t, "gamma1", path, "the pricing rule needs γ1 > 0"), child(path, "gamma1"));
+      p.gamma2 = number(required(t, "gamma2", path, "the pricing rule needs γ2 > 0"), child(path, "gamma2"));
+      break;
+    case PriceRuleFamily::PerStage: {
+      check_keys(t, path, {"rule", "alpha", "beta", "gamma1", "gamma2", "grid"});
+      const char* what = "rule = \"per-stage\" needs a list with one value per stage";
+      p.stage_alpha = list(required(t, "alpha", path, what), child(path, "alpha"), number);
+      p.stage_beta = list(required(t, "beta", path, what), child(path, "beta"), number);
+      const char* gamma = "rule = \"per-stage\" needs γ > 0, one number or one per stage";
+      number_or_stage_list(required(t, "gamma1", path, gamma), child(path, "gamma1"), p.gamma1, p.stage_gamma1);
+      number_or_stage_list(required(t, "gamma2", path, gamma), child(path, "gamma2"), p.gamma2, p.stage_gamma2);
+      break;
+    }
+    case PriceRuleFamily::TimeOfUse:
+      check_keys(t, path, {"rule", "blocks", "grid"});
+      p.blocks = read_blocks(
+          required(t, "blocks", path, "rule = \"time-of-use\" needs blocks = [[first_stage, last_stage, price], ...]"),
+          child(path, "blocks"));
+      break;
+    case PriceRuleFamily::AffineTable: {
+      check_keys(t, path, {"rule", "a", "b", "grid"});
+      const char* what = "rule = \"affine-table\" needs tables a and b, one row per stage, one value per level";
+      p.table_a = read_table(required(t, "a", path, what), child(path, "a"));
+      p.table_b = read_table(required(t, "b", path, what), child(path, "b"));
+      break;
+    }
+  }
   if (const toml::node* g = t.get("grid")) {
     const std::string gpath = child(path, "grid");
     const toml::table& gt = table(*g, gpath);

@@ -73,14 +73,14 @@ TEST(PricingSearch, BestPointIsTheMaximumOfTheGridAndEqualsEnumeration) {
     for (int t = 0; t < 2; ++t)
       for (int l = 0; l < 2; ++l) {
         const double e = s.chain.energy(t, l);
-        const StageGame g(s.users, rule.coefficients(e, 2));
+        const StageGame g(s.users, rule.coefficients(t, l, e, 2));
         double best_phi = -std::numeric_limits<double>::infinity();
         std::vector<std::int32_t> arg;
         testing::for_each_profile(s.users, [&](const std::vector<std::int32_t>& d) {
           if (g.potential(d) > best_phi) best_phi = g.potential(d), arg = d;
         });
         const double D = static_cast<double>(StageGame::total(arg));
-        u += reach[t * 2 + l] * stage_leader_payoff(*s.leader, rule.price(D, e, 2), D, e);
+        u += reach[t * 2 + l] * stage_leader_payoff(*s.leader, rule.price(D, t, l, e, 2), D, e);
       }
     EXPECT_NEAR(p.leader_payoff, u, 1e-12) << "alpha " << p.alpha << " beta " << p.beta;
   }
@@ -136,10 +136,10 @@ dmax = 60
       for (int l = 0; l < s.chain.levels(); ++l) {
         const int k = t * s.chain.levels() + l;
         const double e = s.chain.energy(t, l);
-        const std::vector<std::int32_t> d = testing::heap_greedy(s.users, rule.coefficients(e, n));
+        const std::vector<std::int32_t> d = testing::heap_greedy(s.users, rule.coefficients(t, l, e, n));
         const auto D = static_cast<double>(StageGame::total(d));
         EXPECT_EQ(totals.outcomes[k].total_demand, D) << "alpha " << p.alpha << " beta " << p.beta << " stage " << k;
-        u += reach[k] * stage_leader_payoff(*s.leader, rule.price(D, e, n), D, e);
+        u += reach[k] * stage_leader_payoff(*s.leader, rule.price(D, t, l, e, n), D, e);
       }
     EXPECT_NEAR(p.leader_payoff, u, 1e-12 * std::abs(u)) << "alpha " << p.alpha << " beta " << p.beta;
     brute.push_back(u);

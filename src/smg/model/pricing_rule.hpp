@@ -1,8 +1,18 @@
 #pragma once
-// The leader's real-time pricing rule (docs/model.md 2.2):
-//   P(d, e) = α / (n·e + γ1) · d + β / (e + γ2),  a(e) = α/(n e + γ1), b(e) = β/(e + γ2).
+// The leader's price rule (docs/model.md 2.2 and "Price rules and the potential"). Every
+// family gives, per stage game (t, ω), a price affine in total demand D,
+//   P(D) = a(t, ω)·D + b(t, ω),
+// so that the demand game G2 stays an exact potential game; the solvers read only (a, b).
+//   study:        a = α/(n·e + γ1),     b = β/(e + γ2)          (one α, β, γ1, γ2)
+//   per-stage:    a = α_t/(n·e + γ1_t), b = β_t/(e + γ2_t)      (hourly real-time pricing)
+//   time-of-use:  a = 0,                b = the price of t's block (P independent of D)
+//   affine-table: a = a[t][ω],          b = b[t][ω]             (any affine rule)
 
 #include <cstddef>
+#include <string>
+#include <vector>
+
+#include "smg/util/enum_table.hpp"
 
 namespace smg {
 
@@ -12,23 +22,74 @@ struct StageCoefficients {
   double b = 0;
 };
 
+/// The families of price rules ([pricing] rule = ...).
+enum class PriceRuleFamily { Study, PerStage, TimeOfUse, AffineTable };
+
+inline constexpr EnumTable<PriceRuleFamily, 4> kPriceRuleFamilies{{{{PriceRuleFamily::Study, "study"},
+                                                                    {PriceRuleFamily::PerStage, "per-stage"},
+                                                                    {PriceRuleFamily::TimeOfUse, "time-of-use"},
+                                                                    {PriceRuleFamily::AffineTable, "affine-table"}}}};
+
+/// One block of a time-of-use tariff: stages first..last (1-based, inclusive) at one price.
+struct TariffBlock {
+  int first_stage = 1;
+  int last_stage = 1;
+  double price = 0;  ///< money per unit of energy, ≥ 0
+};
+
 struct PricingRule {
+  // study (and the shared γ of per-stage); first, so that {α, β, γ1, γ2} builds a study rule:
   double alpha = 0;   ///< α > 0
   double beta = 0;    ///< β > 0
   double gamma1 = 1;  ///< γ1 > 0
   double gamma2 = 1;  ///< γ2 > 0
+  PriceRuleFamily family = PriceRuleFamily::Study;
+  // per-stage: one value per stage; γ lists empty means the shared gamma1, gamma2.
+  std::vector<double> stage_alpha = {}, stage_beta = {}, stage_gamma1 = {}, stage_gamma2 = {};
+  // time-of-use: blocks in stage order covering every stage once.
+  std::vector<TariffBlock> blocks = {};
+  // affine-table: a[t][l] (money per energy²) and b[t][l] (money per energy), stages × levels.
+  std::vector<std::vector<double>> table_a = {}, table_b = {};
 
-  /// a(e) and b(e) for n users at renewable energy e.
-  StageCoefficients coefficients(double e, std::size_t n) const {
+  /// a and b of stage game (t, l) (0-based stage and level index) at renewable energy e
+  /// for n users. The study family's arithmetic is exactly α/(n·e + γ1), β/(e + γ2).
+  StageCoefficients coefficients(int t, int l, double e, std::size_t n) const {
+    switch (family) {
+      case PriceRuleFamily::Study:
+        break;
+      case PriceRuleFamily::PerStage:
+        return {stage_alpha[t] / (static_cast<double>(n) * e + gamma1_at(t)), stage_beta[t] / (e + gamma2_at(t))};
+      case PriceRuleFamily::TimeOfUse:
+        return {0.0, block_price(t)};
+      case PriceRuleFamily::AffineTable:
+        return {table_a[t][l], table_b[t][l]};
+    }
     return {alpha / (static_cast<double>(n) * e + gamma1), beta / (e + gamma2)};
   }
-  double price(double total_demand, double e, std::size_t n) const {
-    const StageCoefficients c = coefficients(e, n);
+  double price(double total_demand, int t, int l, double e, std::size_t n) const {
+    const StageCoefficients c = coefficients(t, l, e, n);
     return c.a * total_demand + c.b;
   }
 
-  /// Throws smg::Error (keys "pricing.alpha", …) unless every parameter is finite and > 0.
+  /// γ1, γ2 of stage t (per-stage lists, else the shared values).
+  double gamma1_at(int t) const { return stage_gamma1.empty() ? gamma1 : stage_gamma1[t]; }
+  double gamma2_at(int t) const { return stage_gamma2.empty() ? gamma2 : stage_gamma2[t]; }
+  /// The price of the time-of-use block holding stage t (0-based).
+  double block_price(int t) const;
+
+  /// Whether P depends on total demand (false for time-of-use: every user answers alone).
+  bool depends_on_demand() const { return family != PriceRuleFamily::TimeOfUse; }
+  /// Whether the leader's search over (α, β) applies (the study family only).
+  bool searchable() const { return family == PriceRuleFamily::Study; }
+  /// One line naming the family and its parameters, for tables and reports.
+  std::string summary() const;
+
+  /// Throws smg::Error naming the key ("pricing.alpha", "pricing.blocks[1]", "pricing.a[2][0]", …)
+  /// unless every parameter of the family is finite and in range and the lists are well formed.
   void validate() const;
+  /// Also checks the shapes against a chain of `stages` × `levels` stage games (one α_t per
+  /// stage, blocks covering 1..stages, tables stages × levels). Throws smg::Error.
+  void validate_shape(int stages, int levels) const;
 };
 
 }  // namespace smg

@@ -10,17 +10,20 @@ namespace smg {
 void validate_pricing_on_chain(const PricingRule& pricing, const RenewableChain& chain, std::size_t n,
                                const std::string& key) {
   pricing.validate();
+  pricing.validate_shape(chain.stages(), chain.levels());
+  if (pricing.family != PriceRuleFamily::Study && pricing.family != PriceRuleFamily::PerStage) return;
   for (int t = 0; t < chain.stages(); ++t)
     for (int l = 0; l < chain.levels(); ++l) {
       const double e = chain.energy(t, l);
-      if (static_cast<double>(n) * e + pricing.gamma1 <= 0)
+      const double gamma1 = pricing.gamma1_at(t), gamma2 = pricing.gamma2_at(t);
+      if (static_cast<double>(n) * e + gamma1 <= 0)
         throw Error(key + ".gamma1", fmt::format("n·e + γ1 = {}·{} + {} ≤ 0 at stage {}, level {}; the price slope "
                                                  "α/(n·e + γ1) needs n·e + γ1 > 0",
-                                                 n, e, pricing.gamma1, t + 1, chain.level(l)));
-      if (e + pricing.gamma2 <= 0)
+                                                 n, e, gamma1, t + 1, chain.level(l)));
+      if (e + gamma2 <= 0)
         throw Error(key + ".gamma2", fmt::format("e + γ2 = {} + {} ≤ 0 at stage {}, level {}; the price intercept "
                                                  "β/(e + γ2) needs e + γ2 > 0",
-                                                 e, pricing.gamma2, t + 1, chain.level(l)));
+                                                 e, gamma2, t + 1, chain.level(l)));
     }
 }
 
@@ -34,7 +37,7 @@ void validate_payoff_range(const PricingRule& pricing, const RenewableChain& cha
   for (int t = 0; t < chain.stages(); ++t)
     for (int l = 0; l < chain.levels(); ++l) {
       const double e = chain.energy(t, l);
-      const StageCoefficients c = pricing.coefficients(e, n);
+      const StageCoefficients c = pricing.coefficients(t, l, e, n);
       const double price = c.a * max_total + c.b;
       if (!(price * max_own <= kMaxPayoff))
         fail(key + (c.a * max_total >= c.b ? ".alpha" : ".beta"),
@@ -61,6 +64,10 @@ void Scenario::validate() const {
     p.validate_generation("users", chain);
   }
   if (leader) leader->validate();
+  if (grid && !pricing.searchable())
+    throw Error("pricing.grid", fmt::format("is a grid over the study rule's (α, β); [pricing] rule = \"{}\" has no "
+                                            "(α, β) to search, remove [pricing.grid] or use rule = \"study\"",
+                                            kPriceRuleFamilies.name(pricing.family)));
   if (grid) {
     for (const auto& [key, values] :
          {std::pair{"pricing.grid.alpha", &grid->alpha}, std::pair{"pricing.grid.beta", &grid->beta}}) {

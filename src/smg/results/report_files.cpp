@@ -152,7 +152,9 @@ void g2_and_pricing_figures(Figures& figure, const Scenario& scenario, const app
   const std::size_t n = plan.users;
   const std::uint64_t fip_seed = plan.seed;
   const double theta_omega = scenario.chain.level(plan.theta_level);
-  const std::string prices = fmt::format("α = {:g}, β = {:g}", scenario.pricing.alpha, scenario.pricing.beta);
+  const std::string prices = scenario.pricing.family == PriceRuleFamily::Study
+                                 ? fmt::format("α = {:g}, β = {:g}", scenario.pricing.alpha, scenario.pricing.beta)
+                                 : scenario.pricing.summary();
   if (run_g2) {
     figure("stages", "Expected total demand, price and controllable generation per stage",
            fmt::format(

@@ -122,8 +122,10 @@ void scenario_section(Html& h, const ReportPage& page) {
   }
   const PricingRule& p = s.pricing;
   h.row("pricing rule",
-        fmt::format("P(d, e) = α/(n·e + γ1)·d + β/(e + γ2) with α = {:g}, β = {:g}, γ1 = {:g}, γ2 = {:g}", p.alpha,
-                    p.beta, p.gamma1, p.gamma2));
+        p.family == PriceRuleFamily::Study
+            ? fmt::format("P(d, e) = α/(n·e + γ1)·d + β/(e + γ2) with α = {:g}, β = {:g}, γ1 = {:g}, γ2 = {:g}",
+                          p.alpha, p.beta, p.gamma1, p.gamma2)
+            : p.summary());
   if (s.leader)
     h.row("leader costs", fmt::format("unit cost C = {:g} ({}), penalty k = {:g}, target r0 = {:g} ({})",
                                       s.leader->unit_cost, u.price, s.leader->penalty, s.leader->target, u.energy));

@@ -6,6 +6,24 @@ namespace {
 Json optional_number(const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); }
 
 Json pricing_rule_json(const PricingRule& p) {
+  switch (p.family) {
+    case PriceRuleFamily::Study:
+      break;
+    case PriceRuleFamily::PerStage: {
+      Json j{{"rule", "per-stage"}, {"alpha", p.stage_alpha}, {"beta", p.stage_beta}};
+      j["gamma1"] = p.stage_gamma1.empty() ? Json(p.gamma1) : Json(p.stage_gamma1);
+      j["gamma2"] = p.stage_gamma2.empty() ? Json(p.gamma2) : Json(p.stage_gamma2);
+      return j;
+    }
+    case PriceRuleFamily::TimeOfUse: {
+      Json blocks = Json::array();
+      for (const TariffBlock& b : p.blocks) blocks.push_back(Json::array({b.first_stage, b.last_stage, b.price}));
+      return Json{{"rule", "time-of-use"}, {"blocks", std::move(blocks)}};
+    }
+    case PriceRuleFamily::AffineTable:
+      return Json{{"rule", "affine-table"}, {"a", p.table_a}, {"b", p.table_b}};
+  }
+  // The study rule's object is unchanged (no "rule" key), so that its bytes stay the same.
   return Json{{"alpha", p.alpha}, {"beta", p.beta}, {"gamma1", p.gamma1}, {"gamma2", p.gamma2}};
 }
 

@@ -25,8 +25,7 @@ std::string stage_rows(const DemandGameSolution& s) {
 
 std::string solution_table(const Scenario& scenario, const DemandGameSolution& s) {
   std::string out = scenario_heading(scenario);
-  out += fmt::format("pricing: alpha = {}, beta = {}, gamma1 = {}, gamma2 = {}\n", s.pricing.alpha, s.pricing.beta,
-                     s.pricing.gamma1, s.pricing.gamma2);
+  out += fmt::format("pricing: {}\n", s.pricing.summary());
   out += fmt::format("solver: {} ({})\n\n", s.solver, s.selection);
   out += stage_rows(s);
   out += '\n';

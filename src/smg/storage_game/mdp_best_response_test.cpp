@@ -21,7 +21,7 @@ double mdp_policy_value(const Scenario& s, const StorageGame& game, std::size_t 
   std::function<double(int, int, int)> go = [&](int t, int l, int b) {
     const StorageAction a = game.action(i, t, l, b, actions[static_cast<std::size_t>((t * L + l) * B + b)]);
     const double e = s.chain.energy(t, l);
-    const StageCoefficients k = s.pricing.coefficients(e, n);
+    const StageCoefficients k = s.pricing.coefficients(t, l, e, n);
     const auto step = testing::reference_step(physics, b, s.users.bmax[i], a.demand, a.consumption,
                                               testing::reference_generation(physics, t, e));
     if (!step) throw std::logic_error("infeasible action");

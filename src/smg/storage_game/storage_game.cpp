@@ -155,7 +155,7 @@ StorageGame::StorageGame(const Scenario& scenario, UserClasses grouping)
   SMG_CHECK(users_ > 0, "a storage game needs users");
   for (int t = 0; t < T_; ++t)
     for (int l = 0; l < L_; ++l) {
-      const StageCoefficients c = scenario.pricing.coefficients(chain_.energy(t, l), users_);
+      const StageCoefficients c = scenario.pricing.coefficients(t, l, chain_.energy(t, l), users_);
       a_.push_back(c.a);
       b_.push_back(c.b);
     }
