@@ -404,7 +404,10 @@ def stages(solve, price=None):
               ("price", table.price, "price", f"price $P(D^t, e^t)$\n({units.price})"),
               ("controllable", table.controllable, "controllable",
                f"controllable generation\n$e_C^t = D^t - e^t$\n({units.energy})")]
-    prices = f" (α = {pricing['alpha']:g}, β = {pricing['beta']:g})" if isinstance(pricing, dict) and "alpha" in pricing else ""
+    if isinstance(pricing, dict) and "rule" in pricing:  # a price rule family other than the study's
+        prices = f" ({pricing['rule']} rule)"
+    else:
+        prices = f" (α = {pricing['alpha']:g}, β = {pricing['beta']:g})" if isinstance(pricing, dict) and "alpha" in pricing else ""
     for ax, (_, values, key, ylabel) in zip(axes, panels):
         for w in table.levels:
             ts, vs = table.by_level(values, w)

@@ -48,7 +48,8 @@ ReportPlan plan_report(const Scenario& scenario, const ReportSettings& settings)
   plan.users = scenario.users_count();
   plan.fip_max_users = settings.fip_max_users;
   plan.g2 = plan.g2_refusal.empty();
-  plan.fip = plan.g2 && plan.users <= settings.fip_max_users;
+  // Under time-of-use every user answers alone (solver "separable"): no FIP process to draw.
+  plan.fip = plan.g2 && plan.users <= settings.fip_max_users && scenario.pricing.depends_on_demand();
   plan.pricing = scenario.grid && scenario.leader;
   plan.learn = has_storage(scenario.users) || !scenario.users.utility_tables.empty();
   plan.storage_comparison = settings.storage_comparison && plan.pricing && !plan.g2 && has_storage(scenario.users);
