@@ -48,7 +48,8 @@ ReportPlan plan_report(const Scenario& scenario, const ReportSettings& settings)
   plan.users = scenario.users_count();
   plan.fip_max_users = settings.fip_max_users;
   plan.g2 = plan.g2_refusal.empty();
-  plan.fip = plan.g2 && plan.users <= settings.fip_max_users;
+  // Under time-of-use every user answers alone (solver "separable"): no FIP process to draw.
+  plan.fip = plan.g2 && plan.users <= settings.fip_max_users && scenario.pricing.depends_on_demand();
   plan.pricing = scenario.grid && scenario.leader;
   plan.learn = has_storage(scenario.users) || !scenario.users.utility_tables.empty();
   plan.storage_comparison = settings.storage_comparison && plan.pricing && !plan.g2 && has_storage(scenario.users);
@@ -92,7 +93,9 @@ constexpr int kDemandCurvePoints = 401;
 
 double sum(std::span<const double> v) { return std::accumulate(v.begin(), v.end(), 0.0); }
 
-std::string prices(const PricingRule& p) { return fmt::format("α = {:g}, β = {:g}", p.alpha, p.beta); }
+std::string prices(const PricingRule& p) {
+  return p.family == PriceRuleFamily::Study ? fmt::format("α = {:g}, β = {:g}", p.alpha, p.beta) : p.summary();
+}
 
 /// The number of users in each class of identical users.
 std::vector<double> class_counts(const StorageGame& game) {
