@@ -21,29 +21,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-constexpr std::uint64_t kEveryIterationNodeLimit = 10'000;
-
-/// checkpoint_every with −1 resolved by the size of the path tree.
-std::int64_t checkpoint_every(const StorageGame& game, const FictitiousPlayOptions& options) {
-  if (options.checkpoint_every >= 0) return options.checkpoint_every;
-  return game.tree_nodes(kEveryIterationNodeLimit + 1) <= kEveryIterationNodeLimit ? 1 : 0;
-}
-
-std::vector<TrackedState> default_tracked(const StorageGame& game) {
-  const std::vector<double> reach = game.chain().reach_probabilities();
-  std::vector<TrackedState> out;
-  for (std::size_t i = 0; i < std::min<std::size_t>(game.classes(), 8); ++i)
-    for (int t = 0; t < game.stages(); ++t) {
-      int best = 0;
-      for (int l = 1; l < game.levels(); ++l)
-        if (reach[static_cast<std::size_t>(t * game.levels() + l)] >
-            reach[static_cast<std::size_t>(t * game.levels() + best)])
-          best = l;
-      for (int b = 0; b < game.storage_levels(i); ++b) out.push_back({i, t, best, b});
-    }
-  return out;
-}
-
 void validate(const StorageGame& game, const FictitiousPlayOptions& o) {
   if (o.iterations < 1)
     throw SettingsError("iterations", fmt::format("value {} is not allowed, must be ≥ 1", o.iterations));
@@ -56,11 +33,7 @@ void validate(const StorageGame& game, const FictitiousPlayOptions& o) {
                       rho));
   if (o.step_offset < 0)
     throw SettingsError("step_offset", fmt::format("value {} is not allowed, must be ≥ 0", o.step_offset));
-  for (const TrackedState& s : o.tracked)
-    if (s.class_index >= game.classes() || s.t < 0 || s.t >= game.stages() || s.level < 0 || s.level >= game.levels() ||
-        s.b < 0 || s.b >= game.storage_levels(s.class_index))
-      throw Error("tracked", fmt::format("state (class {}, t {}, level {}, b {}) is not a state of the game",
-                                         s.class_index + 1, s.t + 1, s.level + 1, s.b));
+  require_tracked_states(game, o.tracked);
   if (!o.initial_policy.probability.empty() && o.initial_policy.probability.size() != game.probabilities())
     throw SettingsError("initial_policy", fmt::format("has {} probabilities, the game's policies have {}",
                                                       o.initial_policy.probability.size(), game.probabilities()));
@@ -173,7 +146,7 @@ class FictitiousPlayRun {
   /// π¹ (uniform or the warm start), beliefs (the midpoint or the warm start), the checkpoint
   /// schedule and the traces, the reach of π¹ for reach-weighted averaging, the work arrays.
   void start() {
-    const std::int64_t every = checkpoint_every(game_, o_);
+    const std::int64_t every = resolved_checkpoint_every(game_, o_.checkpoint_every);
     require_run_memory(game_, o_, every);
     r_.algorithm = StorageAlgorithm::FictitiousPlay;
     r_.solver = "FP+MDP";
@@ -182,7 +155,7 @@ class FictitiousPlayRun {
     r_.policy = o_.initial_policy.probability.empty() ? Policy::uniform(game_) : o_.initial_policy;
     r_.schedule = every == 1 ? "every iteration" : every > 1 ? fmt::format("every {} iterations", every) : "log-spaced";
     r_.checkpoints = learning_checkpoints(o_.iterations, every);
-    for (const TrackedState& s : o_.tracked.empty() ? default_tracked(game_) : o_.tracked) {
+    for (const TrackedState& s : o_.tracked.empty() ? default_tracked_states(game_) : o_.tracked) {
       ActionTrace trace{s, {}, {}};
       for (int k = 0; k < game_.action_count(s.class_index, s.t, s.level, s.b); ++k)
         trace.actions.push_back(game_.action(s.class_index, s.t, s.level, s.b, k));
@@ -443,11 +416,11 @@ std::vector<std::int64_t> fictitious_play_checkpoints(std::int64_t iterations, s
 }
 
 std::vector<std::int64_t> fictitious_play_checkpoints(const StorageGame& game, const FictitiousPlayOptions& options) {
-  return learning_checkpoints(options.iterations, checkpoint_every(game, options));
+  return learning_checkpoints(options.iterations, resolved_checkpoint_every(game, options.checkpoint_every));
 }
 
 std::int64_t fictitious_play_checkpoint_count(const StorageGame& game, const FictitiousPlayOptions& options) {
-  return learning_checkpoint_count(options.iterations, checkpoint_every(game, options));
+  return learning_checkpoint_count(options.iterations, resolved_checkpoint_every(game, options.checkpoint_every));
 }
 
 StorageLearning fictitious_play(const StorageGame& game, const FictitiousPlayOptions& options,

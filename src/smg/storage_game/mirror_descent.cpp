@@ -19,29 +19,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-constexpr std::uint64_t kEveryIterationNodeLimit = 10'000;
 /// The smallest log-probability of a warm start: an action it never plays can come back.
 constexpr double kLogFloor = -700;
-
-std::int64_t checkpoint_every(const StorageGame& game, const MirrorDescentOptions& options) {
-  if (options.checkpoint_every >= 0) return options.checkpoint_every;
-  return game.tree_nodes(kEveryIterationNodeLimit + 1) <= kEveryIterationNodeLimit ? 1 : 0;
-}
-
-std::vector<TrackedState> default_tracked(const StorageGame& game) {
-  const std::vector<double> reach = game.chain().reach_probabilities();
-  std::vector<TrackedState> out;
-  for (std::size_t i = 0; i < std::min<std::size_t>(game.classes(), 8); ++i)
-    for (int t = 0; t < game.stages(); ++t) {
-      int best = 0;
-      for (int l = 1; l < game.levels(); ++l)
-        if (reach[static_cast<std::size_t>(t * game.levels() + l)] >
-            reach[static_cast<std::size_t>(t * game.levels() + best)])
-          best = l;
-      for (int b = 0; b < game.storage_levels(i); ++b) out.push_back({i, t, best, b});
-    }
-  return out;
-}
 
 void validate(const StorageGame& game, const MirrorDescentOptions& o) {
   if (o.iterations < 1)
@@ -49,11 +28,7 @@ void validate(const StorageGame& game, const MirrorDescentOptions& o) {
   if (!(o.learning_rate > 0 && std::isfinite(o.learning_rate)))
     throw SettingsError("omd_learning_rate",
                         fmt::format("value {} is not allowed, must be a finite number > 0", o.learning_rate));
-  for (const TrackedState& s : o.tracked)
-    if (s.class_index >= game.classes() || s.t < 0 || s.t >= game.stages() || s.level < 0 || s.level >= game.levels() ||
-        s.b < 0 || s.b >= game.storage_levels(s.class_index))
-      throw Error("tracked", fmt::format("state (class {}, t {}, level {}, b {}) is not a state of the game",
-                                         s.class_index + 1, s.t + 1, s.level + 1, s.b));
+  require_tracked_states(game, o.tracked);
   if (!o.initial_policy.probability.empty() && o.initial_policy.probability.size() != game.probabilities())
     throw SettingsError("initial_policy", fmt::format("has {} probabilities, the game's policies have {}",
                                                       o.initial_policy.probability.size(), game.probabilities()));
@@ -94,7 +69,7 @@ class MirrorDescentRun {
         S_(static_cast<std::size_t>(T_ * L_)) {}
 
   StorageLearning run() {
-    const std::int64_t every = checkpoint_every(game_, o_);
+    const std::int64_t every = resolved_checkpoint_every(game_, o_.checkpoint_every);
     start(every);
     std::size_t next = 0;  // the checkpoints start with 0
     if (checkpoint(0)) return finish(0, 1);
@@ -114,7 +89,7 @@ class MirrorDescentRun {
 
  private:
   void start(std::int64_t every) {
-    std::vector<TrackedState> tracked = o_.tracked.empty() ? default_tracked(game_) : o_.tracked;
+    std::vector<TrackedState> tracked = o_.tracked.empty() ? default_tracked_states(game_) : o_.tracked;
     std::size_t tracked_actions = 0;
     for (const TrackedState& s : tracked)
       tracked_actions += static_cast<std::size_t>(game_.action_count(s.class_index, s.t, s.level, s.b));
@@ -275,7 +250,7 @@ StorageLearning mirror_descent(const StorageGame& game, const MirrorDescentOptio
 }
 
 std::int64_t MirrorDescentSolver::checkpoint_count(const StorageGame& game) const {
-  return learning_checkpoint_count(options_.iterations, checkpoint_every(game, options_));
+  return learning_checkpoint_count(options_.iterations, resolved_checkpoint_every(game, options_.checkpoint_every));
 }
 
 StorageLearning MirrorDescentSolver::learn(const StorageGame& game, const StorageStart& start,

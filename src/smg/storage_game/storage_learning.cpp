@@ -1,8 +1,12 @@
 #include "smg/storage_game/storage_learning.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include <limits>
+
+#include "smg/util/error.hpp"
 
 #include "smg/storage_game/nash_conv.hpp"
 
@@ -49,6 +53,35 @@ std::int64_t learning_checkpoint_count(std::int64_t iterations, std::int64_t eve
     if (scale > iterations / 10) break;
   }
   return count + (last != iterations ? 1 : 0);
+}
+
+std::int64_t resolved_checkpoint_every(const StorageGame& game, std::int64_t every) {
+  constexpr std::uint64_t kEveryIterationNodeLimit = 10'000;
+  if (every >= 0) return every;
+  return game.tree_nodes(kEveryIterationNodeLimit + 1) <= kEveryIterationNodeLimit ? 1 : 0;
+}
+
+std::vector<TrackedState> default_tracked_states(const StorageGame& game) {
+  const std::vector<double> reach = game.chain().reach_probabilities();
+  std::vector<TrackedState> out;
+  for (std::size_t i = 0; i < std::min<std::size_t>(game.classes(), 8); ++i)
+    for (int t = 0; t < game.stages(); ++t) {
+      int best = 0;
+      for (int l = 1; l < game.levels(); ++l)
+        if (reach[static_cast<std::size_t>(t * game.levels() + l)] >
+            reach[static_cast<std::size_t>(t * game.levels() + best)])
+          best = l;
+      for (int b = 0; b < game.storage_levels(i); ++b) out.push_back({i, t, best, b});
+    }
+  return out;
+}
+
+void require_tracked_states(const StorageGame& game, const std::vector<TrackedState>& tracked) {
+  for (const TrackedState& s : tracked)
+    if (s.class_index >= game.classes() || s.t < 0 || s.t >= game.stages() || s.level < 0 || s.level >= game.levels() ||
+        s.b < 0 || s.b >= game.storage_levels(s.class_index))
+      throw Error("tracked", fmt::format("state (class {}, t {}, level {}, b {}) is not a state of the game",
+                                         s.class_index + 1, s.t + 1, s.level + 1, s.b));
 }
 
 }  // namespace smg

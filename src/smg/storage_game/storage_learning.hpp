@@ -105,6 +105,15 @@ class StorageSolver {
                                 const StorageCallbacks& callbacks = {}) const = 0;
 };
 
+/// A schedule's k with −1 (automatic) resolved: every iteration when the path tree has at most
+/// 10^4 nodes, else log-spaced (0); other values as given.
+std::int64_t resolved_checkpoint_every(const StorageGame& game, std::int64_t every);
+/// The states traced when none are asked: classes 1..min(classes, 8), every stage t, the
+/// likeliest level at t, every storage level b.
+std::vector<TrackedState> default_tracked_states(const StorageGame& game);
+/// Throws Error("tracked") for a traced state that is not a state of `game`.
+void require_tracked_states(const StorageGame& game, const std::vector<TrackedState>& tracked);
+
 /// The checkpoints of a schedule for K iterations, ascending: k > 0 every k iterations, 0
 /// log-spaced (1..10, 20..100, 200..); iteration 0 and K always included.
 std::vector<std::int64_t> learning_checkpoints(std::int64_t iterations, std::int64_t every);
