@@ -350,19 +350,8 @@ class FictitiousPlayRun {
   /// Records the tracked probabilities and NashConv of π^{k+1}; true when it reaches the tolerance.
   bool checkpoint(std::int64_t k) {
     normalise();
-    for (ActionTrace& trace : r_.traces) {
-      const double* pi = r_.policy.probability.data() + game_.probability_index(trace.state.class_index, trace.state.t,
-                                                                                trace.state.level, trace.state.b);
-      trace.probabilities.emplace_back(pi, pi + trace.actions.size());
-    }
-    if (!o_.nashconv) return false;
-    const auto nc_start = Clock::now();
-    const NashConvResult nc = nash_conv(game_, r_.policy, o_.nashconv_options);
-    r_.nashconv.push_back({k, nc.sum_over_users, nc.mean_per_user, nc.method_name(), nc.certificate});
-    r_.nashconv_seconds += since(nc_start);
-    if (callbacks_.checkpoint) callbacks_.checkpoint(r_.nashconv.back());
-    r_.converged = o_.nashconv_tolerance && nc.mean_per_user <= *o_.nashconv_tolerance;
-    return r_.converged;
+    return record_checkpoint(game_, k, o_.nashconv ? std::optional(o_.nashconv_options) : std::nullopt,
+                             o_.nashconv_tolerance, callbacks_, r_);
   }
 
   /// Ends after iteration k with the first `done` checkpoints (fewer when stopped at the tolerance).

@@ -1,6 +1,7 @@
 #include "smg/storage_game/storage_learning.hpp"
 
 #include <algorithm>
+#include <chrono>
 
 #include <fmt/format.h>
 
@@ -82,6 +83,23 @@ void require_tracked_states(const StorageGame& game, const std::vector<TrackedSt
         s.b < 0 || s.b >= game.storage_levels(s.class_index))
       throw Error("tracked", fmt::format("state (class {}, t {}, level {}, b {}) is not a state of the game",
                                          s.class_index + 1, s.t + 1, s.level + 1, s.b));
+}
+
+bool record_checkpoint(const StorageGame& game, std::int64_t k, const std::optional<NashConvOptions>& nashconv,
+                       const std::optional<double>& tolerance, const StorageCallbacks& callbacks, StorageLearning& r) {
+  for (ActionTrace& trace : r.traces) {
+    const double* pi = r.policy.probability.data() +
+                       game.probability_index(trace.state.class_index, trace.state.t, trace.state.level, trace.state.b);
+    trace.probabilities.emplace_back(pi, pi + trace.actions.size());
+  }
+  if (!nashconv) return false;
+  const auto started = std::chrono::steady_clock::now();
+  const NashConvResult nc = nash_conv(game, r.policy, *nashconv);
+  r.nashconv.push_back({k, nc.sum_over_users, nc.mean_per_user, nc.method_name(), nc.certificate});
+  r.nashconv_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  if (callbacks.checkpoint) callbacks.checkpoint(r.nashconv.back());
+  r.converged = tolerance && nc.mean_per_user <= *tolerance;
+  return r.converged;
 }
 
 }  // namespace smg

@@ -10,9 +10,11 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "smg/storage_game/nash_conv.hpp"
 #include "smg/storage_game/storage_game.hpp"
 #include "smg/util/enum_table.hpp"
 
@@ -113,6 +115,13 @@ std::int64_t resolved_checkpoint_every(const StorageGame& game, std::int64_t eve
 std::vector<TrackedState> default_tracked_states(const StorageGame& game);
 /// Throws Error("tracked") for a traced state that is not a state of `game`.
 void require_tracked_states(const StorageGame& game, const std::vector<TrackedState>& tracked);
+
+/// A checkpoint of a run at iteration k: the traced states' probabilities under
+/// `learning.policy` and, if `nashconv`, its NashConv (reported to `callbacks.checkpoint`).
+/// True when that NashConv reaches `tolerance` (then `learning.converged` is set).
+bool record_checkpoint(const StorageGame& game, std::int64_t k, const std::optional<NashConvOptions>& nashconv,
+                       const std::optional<double>& tolerance, const StorageCallbacks& callbacks,
+                       StorageLearning& learning);
 
 /// The checkpoints of a schedule for K iterations, ascending: k > 0 every k iterations, 0
 /// log-spaced (1..10, 20..100, 200..); iteration 0 and K always included.
