@@ -46,7 +46,9 @@ for step in "${steps[@]}"; do
       scripts/fuzz.sh build
       cmake --build build-asan -j "$jobs"
       symbolizer=external_symbolizer_path=/usr/lib/llvm-14/bin/llvm-symbolizer  # reports with file:line
-      ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:$symbolizer \
+      # LeakSanitizer ignores only what LLVM's OpenMP runtime keeps until exit (tests/sanitizer/lsan.supp).
+      LSAN_OPTIONS=suppressions=$PWD/tests/sanitizer/lsan.supp \
+        ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:$symbolizer \
         UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:$symbolizer \
         ctest --test-dir build-asan --output-on-failure -j "$jobs" -E "$sanitizer_excluded"
       ;;
