@@ -19,40 +19,40 @@ LAYERS = ["util", "renewables", "model", "demand_game", "storage_game", "leader"
 INCLUDE = re.compile(r'^\s*#\s*include\s+"smg/([a-z_]+)/[^"]+"')
 
 
+def library_includes(src, extra=None):
+    """(file relative to src, line number, folder, included folder) for every smg include of the
+    library's files in folders (tests exempt), with the lines of `extra` appended to their file."""
+    extra = extra or {}
+    for path in sorted(p for p in src.rglob("*") if p.suffix in (".hpp", ".cpp")):
+        rel = path.relative_to(src)
+        if len(rel.parts) == 1 or path.name.endswith("_test.cpp"):
+            continue  # src/smg/version.*: the base, includes nothing of smg; tests are exempt
+        lines = path.read_text(encoding="utf-8").splitlines() + extra.get(str(rel), [])
+        yield rel, 0, rel.parts[0], None  # the file itself, so that an unknown folder is named
+        for number, line in enumerate(lines, 1):
+            m = INCLUDE.match(line)
+            if m:
+                yield rel, number, rel.parts[0], m.group(1)
+
+
 def violations(src, extra):
     rank = {name: i for i, name in enumerate(LAYERS)}
     found = []
-    files = sorted(p for p in src.rglob("*") if p.suffix in (".hpp", ".cpp"))
-    for path in files:
-        rel = path.relative_to(src)
-        if len(rel.parts) == 1:
-            continue  # src/smg/version.*: the base, includes nothing of smg
-        folder = rel.parts[0]
-        if path.name.endswith("_test.cpp"):
-            continue
+    for rel, number, folder, included in library_includes(src, extra):
         if folder not in rank:
-            found.append(f"{rel}: folder '{folder}' is not in the layer order {LAYERS} (tests/layers/check_layers.py)")
+            if included is None:
+                found.append(f"{rel}: folder '{folder}' is not in the layer order {LAYERS} (tests/layers/check_layers.py)")
             continue
-        lines = path.read_text(encoding="utf-8").splitlines() + extra.get(str(rel), [])
-        for number, line in enumerate(lines, 1):
-            m = INCLUDE.match(line)
-            if m and m.group(1) in rank and rank[m.group(1)] > rank[folder]:
-                found.append(f"{rel}:{number}: {folder}/ includes {m.group(1)}/, which is above it "
-                             f"({' < '.join(LAYERS)})")
+        if included in rank and rank[included] > rank[folder]:
+            found.append(f"{rel}:{number}: {folder}/ includes {included}/, which is above it "
+                         f"({' < '.join(LAYERS)})")
     return found
 
 
 def graph(src):
     """Mermaid flowchart of the folder-level include edges of the library (tests exempt)."""
-    edges = set()
-    for path in sorted(p for p in src.rglob("*") if p.suffix in (".hpp", ".cpp")):
-        rel = path.relative_to(src)
-        if len(rel.parts) == 1 or path.name.endswith("_test.cpp"):
-            continue
-        for line in path.read_text(encoding="utf-8").splitlines():
-            m = INCLUDE.match(line)
-            if m and m.group(1) != rel.parts[0]:
-                edges.add((rel.parts[0], m.group(1)))
+    edges = {(folder, included) for _, _, folder, included in library_includes(src)
+             if included is not None and included != folder}
     lines = ["```mermaid", "flowchart BT"]
     lines += [f"  {a} --> {b}" for a, b in sorted(edges, key=lambda e: (-LAYERS.index(e[0]), -LAYERS.index(e[1])))]
     lines.append("```")

@@ -28,10 +28,7 @@ std::string NumberRule::text() const {
   for (const auto& [value, meaning] : special)
     parts.push_back(meaning.empty() ? detail::number_text(value)
                                     : fmt::format("{} ({})", detail::number_text(value), meaning));
-  std::string out;
-  for (std::size_t i = 0; i < parts.size(); ++i)
-    out += (i == 0 ? "" : i + 1 == parts.size() ? " or " : ", ") + parts[i];
-  return out;
+  return or_list(parts);
 }
 
 namespace detail {

@@ -175,10 +175,9 @@ class OptionTable {
   /// What `r` allows in words: its rule or its choices ("" if anything of its type).
   static std::string allowed_text(const OptionRecord<S>& r) {
     if (!r.choices.empty()) {
-      std::string out;
-      for (std::size_t i = 0; i < r.choices.size(); ++i)
-        out += (i == 0 ? "" : i + 1 == r.choices.size() ? " or " : ", ") + r.choices[i].name;
-      return out;
+      std::vector<std::string> names;
+      for (const Choice& c : r.choices) names.push_back(c.name);
+      return or_list(names);
     }
     return r.rule.text();
   }

@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "smg/util/edit_distance.hpp"
+#include "smg/util/enum_table.hpp"
 #include "smg/util/error.hpp"
 
 namespace smg::cli {
@@ -88,14 +89,10 @@ CLI::Validator one_of(std::vector<std::string> names) {
   CLI::Validator v(
       [names](std::string& text) -> std::string {
         if (std::find(names.begin(), names.end(), text) != names.end()) return {};
-        std::string list, guess;
-        std::size_t distance = 3;
-        for (std::size_t i = 0; i < names.size(); ++i) {
-          list += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
-          std::string lower = text;
-          std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
-          if (const std::size_t d = edit_distance(lower, names[i]); d < distance) distance = d, guess = names[i];
-        }
+        const std::string list = or_list(names);
+        std::string lower = text;  // "Sampled" is meant as "sampled"
+        std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+        const std::string guess = nearest_name(lower, names);
         return fmt::format("\"{}\" is not known, must be {}{}", text, list,
                            guess.empty() ? "" : fmt::format(" (did you mean {}?)", guess));
       },

@@ -66,13 +66,9 @@ int main(int argc, char** argv) {
     return kBadInput;
   } catch (const std::bad_alloc&) {
     const smg::MemoryBudget budget = smg::memory_budget();
-    std::string command = "smg";
-    for (const CLI::App* sub = &app; !sub->get_subcommands().empty();) {
-      sub = sub->get_subcommands().front();
-      command += " " + sub->get_name();
-    }
-    fmt::print(stderr, "smg: error: out of memory in {} ({}; {:.3g} GB left: {}); nothing was written\n", command,
-               smg::cli::current_activity(), static_cast<double>(budget.bytes) / 1e9, budget.source);
+    fmt::print(stderr, "smg: error: out of memory in {} ({}; {:.3g} GB left: {}); nothing was written\n",
+               smg::cli::chosen_command(app), smg::cli::current_activity(), static_cast<double>(budget.bytes) / 1e9,
+               budget.source);
     return kBadInput;
   } catch (const std::exception& e) {
     fmt::print(stderr, "smg: error: {}\n", e.what());

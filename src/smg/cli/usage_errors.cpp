@@ -20,18 +20,6 @@ std::string command_line(const std::vector<const CLI::App*>& chain) {
   return out;
 }
 
-/// The nearest of `names` to `word` within two edits, or "".
-std::string nearest(const std::string& word, const std::vector<std::string>& names) {
-  std::string best;
-  std::size_t distance = 3;
-  for (const std::string& n : names)
-    if (const std::size_t d = edit_distance(word, n); d < distance) {
-      distance = d;
-      best = n;
-    }
-  return best;
-}
-
 std::vector<std::string> command_names(const CLI::App& app) {
   std::vector<std::string> out;
   for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) out.push_back(sub->get_name());
@@ -53,6 +41,8 @@ std::string joined(const std::vector<std::string>& names) {
 }
 
 }  // namespace
+
+std::string chosen_command(const CLI::App& app) { return command_line(chosen(app)); }
 
 std::string usage_error_message(const CLI::App& app, const CLI::ParseError& error,
                                 const std::vector<std::string>& args) {
@@ -77,7 +67,7 @@ std::string usage_error_message(const CLI::App& app, const CLI::ParseError& erro
     const std::vector<std::string> names = command_names(last);
     if (word.empty())
       return fmt::format("smg: error: {} needs a command: {}\n{}", command_line(chain), joined(names), help);
-    const std::string guess = nearest(word, names);
+    const std::string guess = nearest_name(word, names);
     return fmt::format("smg: error: '{}' is not a command of {}{}; the commands are {}\n{}", word, command_line(chain),
                        guess.empty() ? "" : fmt::format(" (did you mean '{}'?)", guess), joined(names), help);
   }
@@ -94,7 +84,7 @@ std::string usage_error_message(const CLI::App& app, const CLI::ParseError& erro
     if (!unknown.empty()) {
       message.clear();
       for (const std::string& u : unknown) {
-        const std::string guess = nearest(u, flags);
+        const std::string guess = nearest_name(u, flags);
         message += fmt::format("{}{} is not a flag of {}{}", message.empty() ? "" : "; ", u, command_line(chain),
                                guess.empty() ? "" : fmt::format(" (did you mean {}?)", guess));
       }

@@ -14,6 +14,9 @@ namespace smg::cli {
 std::string usage_error_message(const CLI::App& app, const CLI::ParseError& error,
                                 const std::vector<std::string>& args);
 
+/// The command the parse chose, as a user types it: "smg chain estimate" ("smg" if none).
+std::string chosen_command(const CLI::App& app);
+
 /// Refuses an empty value given to a flag of the chosen command (`--out ""`, `--alpha "$UNSET"`):
 /// throws CLI::ValidationError naming the flag. Install as the main app's parse-complete callback,
 /// which runs before any command does.

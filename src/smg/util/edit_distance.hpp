@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -22,6 +23,20 @@ inline std::size_t edit_distance(std::string_view a, std::string_view b) {
     }
   }
   return row[b.size()];
+}
+
+/// The nearest of `names` to `word` within `max_edits` edits (the first of equally near ones),
+/// or "" if none is that near: the "did you mean …?" of a misspelt command, flag or choice.
+inline std::string nearest_name(std::string_view word, const std::vector<std::string>& names,
+                                std::size_t max_edits = 2) {
+  std::string best;
+  std::size_t distance = max_edits + 1;
+  for (const std::string& n : names)
+    if (const std::size_t d = edit_distance(word, n); d < distance) {
+      distance = d;
+      best = n;
+    }
+  return best;
 }
 
 }  // namespace smg

@@ -20,6 +20,14 @@
 
 namespace smg {
 
+/// "a", "a or b", "a, b or c": how messages and help list alternatives.
+inline std::string or_list(const std::vector<std::string>& words) {
+  std::string out;
+  for (std::size_t i = 0; i < words.size(); ++i)
+    out += (i == 0 ? "" : i + 1 == words.size() ? " or " : ", ") + words[i];
+  return out;
+}
+
 template <class E>
 struct EnumName {
   E value;
@@ -55,12 +63,7 @@ struct EnumTable {
     return out;
   }
   /// "a, b or c".
-  std::string choices() const {
-    std::string out;
-    for (std::size_t i = 0; i < N; ++i)
-      out += fmt::format("{}{}", i == 0 ? "" : (i + 1 == N ? " or " : ", "), entries[i].name);
-    return out;
-  }
+  std::string choices() const { return or_list(names()); }
 };
 
 }  // namespace smg
