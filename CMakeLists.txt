@@ -20,6 +20,14 @@ option(SMG_BUILD_BENCH "Build the Google Benchmark programs" OFF)
 # assertions (bounds-checked operator[]), and the libFuzzer targets of fuzz/.
 option(SMG_SANITIZE "Build everything with -fsanitize=address,undefined and _GLIBCXX_ASSERTIONS" OFF)
 option(SMG_BUILD_FUZZERS "Also build the libFuzzer targets in fuzz/ (needs clang; implies SMG_SANITIZE)" OFF)
+# `mpirun -np R smg ...` (docs/parallel.md): on by default when Open MPI is installed
+# (libopenmpi-dev); the build without it keeps working (one process).
+set(MPI_CXX_SKIP_MPICXX ON)  # the C API from C++, not the deprecated C++ bindings
+find_package(MPI COMPONENTS CXX QUIET)
+option(SMG_MPI "Build the smg program with the MPI backend (util/mpi_process_group.cpp)" ${MPI_CXX_FOUND})
+if(SMG_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "SMG_MPI=ON needs MPI's C library and headers: apt-get install libopenmpi-dev openmpi-bin")
+endif()
 
 if(SMG_SANITIZE OR SMG_BUILD_FUZZERS)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
@@ -79,6 +87,7 @@ add_custom_target(smg_build_info
 file(GLOB_RECURSE SMG_LIB_SOURCES CONFIGURE_DEPENDS src/smg/*.cpp)
 list(FILTER SMG_LIB_SOURCES EXCLUDE REGEX "_test\\.cpp$")
 list(FILTER SMG_LIB_SOURCES EXCLUDE REGEX "/cli/")
+list(FILTER SMG_LIB_SOURCES EXCLUDE REGEX "/mpi_process_group\\.cpp$")  # the smg program's, with SMG_MPI
 add_library(smg_core STATIC ${SMG_LIB_SOURCES})
 add_library(smg::smg_core ALIAS smg_core)
 add_dependencies(smg_core smg_build_info)
@@ -103,6 +112,11 @@ target_link_libraries(smg_cli PUBLIC smg_core CLI11::CLI11)
 add_executable(smg src/smg/cli/main.cpp)
 target_compile_options(smg PRIVATE ${SMG_WARNINGS})
 target_link_libraries(smg PRIVATE smg_cli)
+if(SMG_MPI)
+  target_sources(smg PRIVATE src/smg/util/mpi_process_group.cpp)
+  target_compile_definitions(smg PRIVATE SMG_WITH_MPI)
+  target_link_libraries(smg PRIVATE MPI::MPI_CXX)
+endif()
 
 if(SMG_BUILD_PYTHON)
   include(cmake/python_module.cmake)
@@ -154,6 +168,20 @@ if(SMG_BUILD_TESTS)
                    --doc ${CMAKE_SOURCE_DIR}/docs/architecture.md)
   set_tests_properties(Layers.ABackEdgeFailsTheCheck PROPERTIES
                        PASS_REGULAR_EXPRESSION "storage_game/stage_kernel.hpp:[0-9]+: storage_game/ includes leader/, which is above it")
+  # mpirun -np 1, 2, 3 against the run without MPI, and faults (tests/mpi/mpi_runs.py, docs/parallel.md).
+  if(SMG_MPI)
+    foreach(pair "learn:LearnHasTheSameBytesForOneTwoThreeProcesses" "classes:TenThousandClassesHaveTheSameBytes"
+                 "price:PricingGridHasTheSameBytes" "evaluate:EvaluationHasTheSameBytes"
+                 "bad-shard:OneProcessRefusedEndsEveryProcessWithOneMessage"
+                 "sigterm:SigtermToMpirunEndsEveryProcessAndLeavesNoOutput" "killed:AKilledProcessEndsTheRun")
+      string(REPLACE ":" ";" pair "${pair}")
+      list(GET pair 0 case)
+      list(GET pair 1 name)
+      add_test(NAME Mpi.${name} COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/mpi/mpi_runs.py
+               $<TARGET_FILE:smg> ${MPIEXEC_EXECUTABLE} ${CMAKE_SOURCE_DIR} ${case})
+      set_tests_properties(Mpi.${name} PROPERTIES TIMEOUT 600 PROCESSORS 2 RUN_SERIAL ON)
+    endforeach()
+  endif()
   # cmake --install, find_package(smg) from a consumer project, a relocated smg report.
   add_test(NAME Install.ConsumerFindsThePackageAndRelocatedReportFindsItsPlotter
            COMMAND ${CMAKE_SOURCE_DIR}/tests/install/check_install.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})

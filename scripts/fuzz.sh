@@ -22,7 +22,8 @@ build=build-asan
 symbolizer=external_symbolizer_path=/usr/lib/llvm-14/bin/llvm-symbolizer  # reports with file:line
 
 CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DSMG_SANITIZE=ON -DSMG_BUILD_TESTS=ON \
-  -DSMG_BUILD_FUZZERS=ON -DSMG_BUILD_BENCH=OFF -DSMG_BUILD_PYTHON=OFF >/dev/null
+  -DSMG_BUILD_FUZZERS=ON -DSMG_BUILD_BENCH=OFF -DSMG_BUILD_PYTHON=OFF \
+  -DSMG_MPI=OFF >/dev/null  # the build without MPI, tested here (Open MPI's own allocations would be leaks to LSan)
 [ "$seconds" = build ] && exit 0
 cmake --build "$build" -j "$(nproc)" --target "${targets[@]/#/fuzz_}"
 

@@ -29,6 +29,7 @@ void run_estimate(EstimateArgs& args) {
   args.settings.validate();
   const app::ChainEstimateResult r =
       app::estimate_chain(read_time_series(args.csv, {args.time_column, args.value_column}), args.settings);
+  if (!writes_results()) return;  // another process of an mpirun writes them (docs/parallel.md)
   const ChainEstimationReport report{r.series, r.replicates, r.estimate};
   std::string text;
   if (args.format == "json")

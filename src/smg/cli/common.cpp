@@ -15,6 +15,7 @@
 
 #include "smg/util/edit_distance.hpp"
 #include "smg/util/enum_table.hpp"
+#include "smg/util/process_group.hpp"
 #include "smg/util/error.hpp"
 
 namespace smg::cli {
@@ -117,12 +118,15 @@ std::string& last_activity() {
 
 std::string current_activity() { return last_activity(); }
 
+bool writes_results() { return processes().root(); }
+
 void note(const Logging& logging, const std::string& line) {
+  if (!writes_results()) return;
   if (!logging.quiet && (logging.verbose || isatty(fileno(stderr)))) fmt::print(stderr, "{}\n", line);
 }
 
 void detail(const Logging& logging, const std::string& line) {
-  if (logging.verbose) fmt::print(stderr, "{}\n", line);
+  if (logging.verbose && writes_results()) fmt::print(stderr, "{}\n", line);
 }
 
 namespace {
@@ -152,7 +156,7 @@ std::string step_text(const app::ProgressEvent& e) {
 
 app::ProgressCallback progress_printer(const Logging& logging, std::string command) {
   const bool terminal = isatty(fileno(stderr));
-  const bool show = !logging.quiet && (force_progress || terminal);
+  const bool show = !logging.quiet && (force_progress || terminal) && writes_results();
   if (show && !terminal)  // plain lines for a log: the phases, and the steps at most once a second
     return
         [command = std::move(command), may = throttle(std::chrono::milliseconds(1000))](const app::ProgressEvent& e) {

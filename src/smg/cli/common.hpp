@@ -121,6 +121,10 @@ extern bool force_progress;
 std::string current_activity();
 
 /// A note on stderr (e.g. a timing): on a terminal unless --quiet, always with --verbose.
+/// Whether this process writes the results and says progress and notes: the one process of a
+/// plain run, the first of an mpirun (util/process_group.hpp); the others compute their part.
+bool writes_results();
+
 void note(const Logging& logging, const std::string& line);
 /// A detail on stderr, with --verbose only.
 void detail(const Logging& logging, const std::string& line);

@@ -31,13 +31,14 @@ void run_evaluate(const EvaluateArgs& args) {
   const Policy policy = read_policy_file(args.policy, game, &learned_for);
   // The shapes match (read_policy checks them), but the game may differ in prices, θ or
   // physics: say so rather than evaluate another scenario's policy without a word.
-  if (!args.logging.quiet && !learned_for.empty() && !scenario.source_sha256.empty() &&
+  if (writes_results() && !args.logging.quiet && !learned_for.empty() && !scenario.source_sha256.empty() &&
       learned_for != scenario.source_sha256)
     fmt::print(stderr,
                "smg: warning: {}: was learned for another scenario (metadata.scenario_sha256 {}…), not {} "
                "(SHA-256 {}…); it is evaluated as a policy of this one\n",
                args.policy, learned_for.substr(0, 12), args.file, scenario.source_sha256.substr(0, 12));
   const app::EvaluateResult r = app::evaluate(game, policy, args.settings);
+  if (!writes_results()) return;  // another process of an mpirun writes them (docs/parallel.md)
   note(args.logging, fmt::format("evaluation: {:.3f} s", r.evaluation.seconds));
   if (args.format == "json")
     write_evaluate_json(std::cout, scenario, game, r.evaluation, r.nashconv,

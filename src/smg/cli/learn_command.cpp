@@ -30,6 +30,7 @@ void run_learn(LearnArgs& args) {
   const Scenario scenario = load_scenario(args.file);
   if (!args.out.empty()) check_output_directory(args.out);  // before the run, not after it
   const app::LearnResult r = app::learn(scenario, args.settings, progress_printer(args.logging, "learn"));
+  if (!writes_results()) return;  // another process of an mpirun writes them (docs/parallel.md)
   note(args.logging,
        fmt::format("FP+MDP: {:.3f} s, of which NashConv {:.3f} s", r.learning.seconds, r.learning.nashconv_seconds));
   const Json metadata = learn_metadata(scenario, r);

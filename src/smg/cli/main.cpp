@@ -1,8 +1,11 @@
 // smg: Stackelberg Markov games for real-time electricity pricing.
 // Exit codes (docs/exit-codes.md): 0 success, 1 bad input, 2 bad usage, 3 an internal error.
+#include <chrono>
 #include <cstdio>
 #include <exception>
 #include <new>
+#include <string>
+#include <thread>
 
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
@@ -16,17 +19,32 @@
 #include "smg/model/population.hpp"
 #include "smg/util/error.hpp"
 #include "smg/util/memory_budget.hpp"
+#include "smg/util/process_group.hpp"
 #include "smg/version.hpp"
+#ifdef SMG_WITH_MPI
+#include "smg/util/mpi_process_group.hpp"
+#endif
 
 namespace {
 
 constexpr int kBadInput = 1, kBadUsage = 2, kInternalError = 3;
 
-}  // namespace
+/// An error's one message. In a run of several processes (mpirun) the first process says it
+/// at once and then ends them all; another process waits a second first, so that an error
+/// every process meets (the same input) is said once, and one only it meets (its shard's
+/// memory) is said with its rank before it ends them all.
+void say_error(const std::string& message) {
+  const smg::ProcessGroup& group = smg::processes();
+  if (group.root()) {
+    fmt::print(stderr, "{}\n", message);
+  } else {
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+    fmt::print(stderr, "{} (process {} of {})\n", message, group.rank(), group.size());
+  }
+  std::fflush(stderr);
+}
 
-int main(int argc, char** argv) {
-  smg::cli::choose_wait_policy(argv);
-  smg::cli::handle_interrupts();
+int run(int argc, char** argv) {
   CLI::App app{
       "smg: Stackelberg Markov games for real-time electricity pricing.\n"
       "An aggregator sets the price rule, users with storage respond; smg computes the users'\n"
@@ -52,27 +70,41 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
-    fmt::print(stderr, "{}\n", smg::cli::usage_error_message(app, e, std::vector<std::string>(argv + 1, argv + argc)));
+    if (e.get_exit_code() == 0) return smg::processes().root() ? app.exit(e) : 0;  // --help, --version
+    say_error(smg::cli::usage_error_message(app, e, std::vector<std::string>(argv + 1, argv + argc)));
     return kBadUsage;
   } catch (const smg::InternalError& e) {
-    fmt::print(stderr, "smg: {} (a bug in smg {}; please report it)\n", e.what(), smg::version_string());
+    say_error(fmt::format("smg: {} (a bug in smg {}; please report it)", e.what(), smg::version_string()));
     return kInternalError;
   } catch (const smg::SettingsError& e) {
-    fmt::print(stderr, "smg: error: {}\n", smg::app::describe(e, smg::app::FieldStyle::Flag));
+    say_error(fmt::format("smg: error: {}", smg::app::describe(e, smg::app::FieldStyle::Flag)));
     return kBadUsage;
   } catch (const smg::Error& e) {
-    fmt::print(stderr, "smg: error: {}\n", smg::app::describe(e, smg::app::FieldStyle::Flag));
+    say_error(fmt::format("smg: error: {}", smg::app::describe(e, smg::app::FieldStyle::Flag)));
     return kBadInput;
   } catch (const std::bad_alloc&) {
     const smg::MemoryBudget budget = smg::memory_budget();
-    fmt::print(stderr, "smg: error: out of memory in {} ({}; {:.3g} GB left: {}); nothing was written\n",
-               smg::cli::chosen_command(app), smg::cli::current_activity(), static_cast<double>(budget.bytes) / 1e9,
-               budget.source);
+    say_error(fmt::format("smg: error: out of memory in {} ({}; {:.3g} GB left: {}); nothing was written",
+                          smg::cli::chosen_command(app), smg::cli::current_activity(),
+                          static_cast<double>(budget.bytes) / 1e9, budget.source));
     return kBadInput;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "smg: error: {}\n", e.what());
+    say_error(fmt::format("smg: error: {}", e.what()));
     return kBadInput;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  smg::cli::choose_wait_policy(argv);
+  smg::cli::handle_interrupts();
+#ifdef SMG_WITH_MPI
+  smg::MpiSession mpi(argc, argv);  // mpirun -np R smg ...: R processes (docs/parallel.md)
+#endif
+  const int code = run(argc, argv);
+  // A process that fails ends the others, which may wait for it in an exchange.
+  if (code != 0 && smg::processes().size() > 1) smg::processes().abort(code);
+  return code;
 }

@@ -37,6 +37,7 @@ void run_price(PriceArgs& args) {
   const Scenario scenario = load_scenario(args.file);
   if (!args.out.empty()) check_output_directory(args.out);  // before the run, not after it
   const app::PriceResult result = app::price(scenario, s, progress_printer(args.logging, "price"));
+  if (!writes_results()) return;  // another process of an mpirun writes them (docs/parallel.md)
   note(args.logging,
        fmt::format("{} grid points solved in {:.3f} s", result.grid.alpha.size() * result.grid.beta.size(),
                    result.storage ? result.storage->seconds : result.search.seconds));

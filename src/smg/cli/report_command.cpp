@@ -52,6 +52,7 @@ void run_report(ReportArgs& args) {
   const app::ProgressCallback progress = progress_printer(args.logging, "report");
   if (progress) output.step = [&progress](const std::string& what) { progress({what, 0, 0, {}, true}); };
   const app::ReportResults results = app::run_report(scenario, args.settings, progress);
+  if (!writes_results()) return;  // another process of an mpirun writes them (docs/parallel.md)
   const std::size_t figures = write_report(output, scenario, results);
   fmt::print("report: {} ({} figures)\n", (output.dir / "index.html").string(), figures);
 }

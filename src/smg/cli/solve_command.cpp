@@ -35,6 +35,7 @@ void run_solve(SolveArgs& args) {
   if (!args.out.empty()) check_output_directory(args.out);  // before the run, not after it
   const app::ProgressCallback progress = progress_printer(args.logging, "solve");
   const app::SolveResult result = app::solve(scenario, args.settings, progress);
+  if (!writes_results()) return;  // another process of an mpirun writes them (docs/parallel.md)
   note(args.logging, result.solution.brief_report());
   const Json metadata = solve_metadata(scenario, result);
   detail(args.logging, "options: " + metadata["options"].dump());

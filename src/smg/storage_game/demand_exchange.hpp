@@ -10,6 +10,10 @@
 #include <cstddef>
 #include <memory>
 #include <span>
+#include <vector>
+
+#include "smg/storage_game/class_shards.hpp"
+#include "smg/util/process_group.hpp"
 
 namespace smg {
 
@@ -36,7 +40,23 @@ class LocalDemandExchange final : public DemandExchange {
   void total_demand(std::size_t classes, std::span<const ClassBlock> local, std::span<double> totals) override;
 };
 
-/// The default exchange (LocalDemandExchange).
-std::unique_ptr<DemandExchange> make_demand_exchange();
+/// The exchange of a process group whose processes hold the classes of `shards` (one part
+/// each): every process's contributions to every process (ProcessGroup::all_gather), then
+/// the sum in class order as LocalDemandExchange's, so that the totals have the same bits
+/// for any number of processes. `local` must be this process's part, whole.
+class ProcessDemandExchange final : public DemandExchange {
+ public:
+  ProcessDemandExchange(const ProcessGroup& group, ClassShards shards);
+  void total_demand(std::size_t classes, std::span<const ClassBlock> local, std::span<double> totals) override;
+
+ private:
+  const ProcessGroup& group_;
+  ClassShards shards_;
+  std::vector<double> all_;  // every class's contributions
+};
+
+/// The exchange of the running process group over `shards` (process_shards): Local for one
+/// process, else ProcessDemandExchange.
+std::unique_ptr<DemandExchange> make_demand_exchange(const ClassShards& shards);
 
 }  // namespace smg

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <memory>
 
+#include "smg/storage_game/class_shards.hpp"
 #include "smg/storage_game/demand_exchange.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
@@ -110,7 +111,10 @@ class FictitiousPlayRun {
         S_(static_cast<std::size_t>(T_ * L_)),
         reach_weighted_(options.averaging == FictitiousPlayAveraging::ReachWeighted),
         path_rng_(options.seed),
-        exchange_(make_demand_exchange()) {}
+        shards_(process_shards(game)),
+        first_(shards_.first(processes().rank())),
+        last_(shards_.last(processes().rank())),
+        exchange_(make_demand_exchange(shards_)) {}
 
   /// start; k = 1, 2, …: best responses, beliefs (sampled or expected), average policy,
   /// checkpoint; until K or the NashConv tolerance.
@@ -119,7 +123,7 @@ class FictitiousPlayRun {
     std::size_t next = 1;  // the next checkpoint; iteration 0 is recorded by start()
     if (checkpoint(0)) return finish(0, next);
     for (std::int64_t k = 1;; ++k) {  // ends by the break below (k + 1 may not fit)
-      mdp_best_responses(game_, r_.beliefs, best_);
+      mdp_best_responses(game_, r_.beliefs, best_, first_, last_);
       const double step_k = static_cast<double>(k) + 1 + static_cast<double>(o_.step_offset);
       const double alpha = std::pow(step_k, -o_.policy_step_exponent);
       const double beta = std::pow(step_k, -o_.belief_step_exponent);
@@ -207,12 +211,13 @@ class FictitiousPlayRun {
       path_[static_cast<std::size_t>(t)] = l;
     }
     const auto T = static_cast<std::size_t>(T_);
-    parallel_for(0, static_cast<std::int64_t>(n_), static_cast<std::int64_t>(n_) >= kParallelUsers,
+    parallel_for(static_cast<std::int64_t>(first_), static_cast<std::int64_t>(last_), parallel_,
                  [&](std::int64_t i) { class_episode(k, static_cast<std::size_t>(i)); });
-    const ClassBlock all{0, n_, std::span<const double>(contribution_.data(), n_ * T)};
-    exchange_->total_demand(n_, std::span(&all, 1), std::span(totals_.data(), T));
+    const ClassBlock mine{first_, last_ - first_,
+                          std::span<const double>(contribution_.data() + first_ * T, (last_ - first_) * T)};
+    exchange_->total_demand(n_, std::span(&mine, 1), std::span(totals_.data(), T));
     // A member observes D − its own demand; the class's belief takes the members' mean.
-    for (std::size_t i = 0; i < n_; ++i)
+    for (std::size_t i = first_; i < last_; ++i)
       for (std::size_t t = 0; t < T; ++t) {
         const std::size_t s = t * static_cast<std::size_t>(L_) + static_cast<std::size_t>(path_[t]);
         r_.beliefs[i * S_ + s] =
@@ -256,7 +261,7 @@ class FictitiousPlayRun {
     struct Scratch {
       std::vector<double> joint, next;
     };
-    parallel_for_with<Scratch>(0, static_cast<std::int64_t>(n_), static_cast<std::int64_t>(n_) >= kParallelUsers,
+    parallel_for_with<Scratch>(static_cast<std::int64_t>(first_), static_cast<std::int64_t>(last_), parallel_,
                                Schedule::Static, [&](Scratch& scratch, std::int64_t ii) {
                                  propagate(static_cast<std::size_t>(ii), scratch.joint, scratch.next);
                                });
@@ -291,11 +296,12 @@ class FictitiousPlayRun {
   /// The expected variant's belief update at every reachable (t, e):
   /// m_i ← (1 − β)·m_i + β·E[D_−i^t | e^t = e], the others' total from the exchange.
   void expected_beliefs(double beta) {
-    for (std::size_t i = 0; i < n_; ++i)
+    for (std::size_t i = first_; i < last_; ++i)
       for (std::size_t s = 0; s < S_; ++s) contribution_[i * S_ + s] = game_.weight(i) * own_[i * S_ + s];
-    const ClassBlock all{0, n_, std::span<const double>(contribution_.data(), n_ * S_)};
-    exchange_->total_demand(n_, std::span(&all, 1), std::span(totals_.data(), S_));
-    for (std::size_t i = 0; i < n_; ++i)
+    const ClassBlock mine{first_, last_ - first_,
+                          std::span<const double>(contribution_.data() + first_ * S_, (last_ - first_) * S_)};
+    exchange_->total_demand(n_, std::span(&mine, 1), std::span(totals_.data(), S_));
+    for (std::size_t i = first_; i < last_; ++i)
       for (std::size_t s = 0; s < S_; ++s)
         if (reach_[s] > 0)
           r_.beliefs[i * S_ + s] =
@@ -306,7 +312,7 @@ class FictitiousPlayRun {
   /// the behaviour policy that plays like the mixture (1 − α)·π^k + α·π̃^k of whole strategies.
   /// A state neither reaches keeps the per-state average.
   void reach_weighted_average(double alpha) {
-    parallel_for(0, static_cast<std::int64_t>(n_), static_cast<std::int64_t>(n_) >= kParallelUsers,
+    parallel_for(static_cast<std::int64_t>(first_), static_cast<std::int64_t>(last_), parallel_,
                  [&](std::int64_t ii) {
                    const auto i = static_cast<std::size_t>(ii);
                    for (int t = 0; t < T_; ++t)
@@ -330,7 +336,7 @@ class FictitiousPlayRun {
     scale_ *= 1 - alpha;
     const double add = alpha / scale_;
     parallel_for(
-        0, static_cast<std::int64_t>(n_), static_cast<std::int64_t>(n_) >= kParallelUsers, [&](std::int64_t ii) {
+        static_cast<std::int64_t>(first_), static_cast<std::int64_t>(last_), parallel_, [&](std::int64_t ii) {
           const auto i = static_cast<std::size_t>(ii);
           for (int t = 0; t < T_; ++t)
             for (int l = 0; l < L_; ++l)
@@ -347,9 +353,11 @@ class FictitiousPlayRun {
     scale_ = 1;
   }
 
-  /// Records the tracked probabilities and NashConv of π^{k+1}; true when it reaches the tolerance.
+  /// Records the tracked probabilities and NashConv of π^{k+1} (every process's classes shared
+  /// first); true when it reaches the tolerance.
   bool checkpoint(std::int64_t k) {
     normalise();
+    share_policy(processes(), shards_, game_, r_.policy);
     return record_checkpoint(game_, k, o_.nashconv ? std::optional(o_.nashconv_options) : std::nullopt,
                              o_.nashconv_tolerance, callbacks_, r_);
   }
@@ -359,6 +367,8 @@ class FictitiousPlayRun {
     r_.iterations = k;
     r_.checkpoints.resize(done);
     normalise();
+    share_policy(processes(), shards_, game_, r_.policy);
+    share_blocks(processes(), shards_, S_, r_.beliefs);
     r_.seconds = since(started_);
     return std::move(r_);
   }
@@ -383,6 +393,9 @@ class FictitiousPlayRun {
   std::vector<double> own_;                           // E[d_i; e^t = e] per class and stage game
   std::vector<double> contribution_;                  // per class: Σ of its members' demands per entry of the exchange
   std::vector<double> totals_;                        // their totals over classes
+  ClassShards shards_;                                // the classes of each process
+  std::size_t first_, last_;                          // this process's: [first_, last_)
+  bool parallel_ = static_cast<std::int64_t>(n_) >= kParallelUsers;  // threads over classes
   std::unique_ptr<DemandExchange> exchange_;
 };
 

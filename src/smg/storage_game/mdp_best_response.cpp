@@ -180,14 +180,20 @@ double mdp_best_response(const StorageGame& game, std::size_t i, const double* b
 
 std::vector<double> mdp_best_responses(const StorageGame& game, const std::vector<double>& beliefs,
                                        PurePolicy& policy) {
+  return mdp_best_responses(game, beliefs, policy, 0, game.classes());
+}
+
+std::vector<double> mdp_best_responses(const StorageGame& game, const std::vector<double>& beliefs, PurePolicy& policy,
+                                       std::size_t first, std::size_t last) {
   const std::size_t n = game.classes();
   const std::size_t S = static_cast<std::size_t>(game.stages() * game.levels());
   SMG_CHECK(beliefs.size() == n * S, "{} beliefs for {} classes × {} stage games", beliefs.size(), n, S);
+  SMG_CHECK(first <= last && last <= n, "classes {}..{} of {}", first, last, n);
   policy.action.resize(game.states());
   std::vector<double> values(n);
-  const auto classes = static_cast<std::int64_t>(n);
   parallel_for_with<MdpWorkspace>(
-      0, classes, classes >= kParallelUsers, Schedule::Static, [&](MdpWorkspace& work, std::int64_t ii) {
+      static_cast<std::int64_t>(first), static_cast<std::int64_t>(last),
+      static_cast<std::int64_t>(n) >= kParallelUsers, Schedule::Static, [&](MdpWorkspace& work, std::int64_t ii) {
         const auto i = static_cast<std::size_t>(ii);
         values[i] = mdp_best_response(game, i, beliefs.data() + i * S,
                                       policy.action.data() + game.state_index(i, 0, 0, 0), work);

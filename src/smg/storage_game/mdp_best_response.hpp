@@ -37,5 +37,9 @@ double mdp_policy_q_values(const StorageGame& game, std::size_t i, const double*
 /// Best responses of every class (parallel over classes; `beliefs` is classes·T·L, class-major).
 /// Returns the optimal values; fills `policy`.
 std::vector<double> mdp_best_responses(const StorageGame& game, const std::vector<double>& beliefs, PurePolicy& policy);
+/// The same for the classes [first, last) only (a process's shard, class_shards.hpp): their
+/// values and actions; the other classes' entries are 0 and left as they were.
+std::vector<double> mdp_best_responses(const StorageGame& game, const std::vector<double>& beliefs, PurePolicy& policy,
+                                       std::size_t first, std::size_t last);
 
 }  // namespace smg

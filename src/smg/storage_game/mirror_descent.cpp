@@ -6,6 +6,7 @@
 #include <limits>
 #include <memory>
 
+#include "smg/storage_game/class_shards.hpp"
 #include "smg/storage_game/demand_exchange.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
 #include "smg/storage_game/stage_kernel.hpp"
@@ -119,7 +120,7 @@ class MirrorDescentRun {
     contribution_.resize(n_ * S_);
     totals_.resize(S_);
     r_.beliefs.assign(n_ * S_, 0.0);
-    exchange_ = make_demand_exchange();
+    exchange_ = make_demand_exchange(shards_);
   }
 
   /// The aggregate under π: every class's E[d_i; e^t = e] by forward propagation of its
@@ -129,15 +130,16 @@ class MirrorDescentRun {
     struct Scratch {
       std::vector<double> joint, next;
     };
-    parallel_for_with<Scratch>(0, static_cast<std::int64_t>(n_), static_cast<std::int64_t>(n_) >= kParallelUsers,
+    parallel_for_with<Scratch>(static_cast<std::int64_t>(first_), static_cast<std::int64_t>(last_), parallel_,
                                Schedule::Static, [&](Scratch& scratch, std::int64_t ii) {
                                  propagate(static_cast<std::size_t>(ii), scratch.joint, scratch.next);
                                });
-    for (std::size_t i = 0; i < n_; ++i)
+    for (std::size_t i = first_; i < last_; ++i)
       for (std::size_t s = 0; s < S_; ++s) contribution_[i * S_ + s] = game_.weight(i) * own_[i * S_ + s];
-    const ClassBlock all{0, n_, std::span<const double>(contribution_.data(), n_ * S_)};
-    exchange_->total_demand(n_, std::span(&all, 1), std::span(totals_.data(), S_));
-    for (std::size_t i = 0; i < n_; ++i)
+    const ClassBlock mine{first_, last_ - first_,
+                          std::span<const double>(contribution_.data() + first_ * S_, (last_ - first_) * S_)};
+    exchange_->total_demand(n_, std::span(&mine, 1), std::span(totals_.data(), S_));
+    for (std::size_t i = first_; i < last_; ++i)
       for (std::size_t s = 0; s < S_; ++s)
         r_.beliefs[i * S_ + s] = reach_[s] > 0 ? (totals_[s] - own_[i * S_ + s]) / reach_[s] : 0.0;
   }
@@ -171,7 +173,7 @@ class MirrorDescentRun {
   /// Per class: Q^π against the aggregate, y ← y + η·Q, π ← softmax(y) at every (t, e, b).
   void update() {
     const auto S = S_;
-    parallel_for_with<MdpWorkspace>(0, static_cast<std::int64_t>(n_), static_cast<std::int64_t>(n_) >= kParallelUsers,
+    parallel_for_with<MdpWorkspace>(static_cast<std::int64_t>(first_), static_cast<std::int64_t>(last_), parallel_,
                                     Schedule::Static, [&](MdpWorkspace& work, std::int64_t ii) {
                                       const auto i = static_cast<std::size_t>(ii);
                                       const std::size_t base = game_.probability_index(i, 0, 0, 0);
@@ -200,14 +202,18 @@ class MirrorDescentRun {
     for (std::size_t k = 0; k < count; ++k) pi[k] /= sum;
   }
 
-  /// Records the tracked probabilities and NashConv of π^k; true when it reaches the tolerance.
+  /// Records the tracked probabilities and NashConv of π^k (every process's classes shared
+  /// first); true when it reaches the tolerance.
   bool checkpoint(std::int64_t k) {
+    share_policy(processes(), shards_, game_, r_.policy);
     return record_checkpoint(game_, k, o_.nashconv ? std::optional(o_.nashconv_options) : std::nullopt,
                              o_.nashconv_tolerance, callbacks_, r_);
   }
 
   StorageLearning finish(std::int64_t k, std::size_t done) {
     aggregate();  // the beliefs handed back describe the final policy
+    share_policy(processes(), shards_, game_, r_.policy);
+    share_blocks(processes(), shards_, S_, r_.beliefs);
     r_.iterations = k;
     r_.checkpoints.resize(done);
     r_.seconds = since(started_);
@@ -227,6 +233,9 @@ class MirrorDescentRun {
   std::vector<double> own_;           // E[d_i; e^t = e] per class and stage game
   std::vector<double> contribution_;  // per class: its members' Σ per stage game
   std::vector<double> totals_;        // their totals over classes
+  const ClassShards shards_ = process_shards(game_);  // the classes of each process
+  const std::size_t first_ = shards_.first(processes().rank()), last_ = shards_.last(processes().rank());
+  const bool parallel_ = static_cast<std::int64_t>(n_) >= kParallelUsers;  // threads over classes
   std::unique_ptr<DemandExchange> exchange_;
 };
 

@@ -1,11 +1,15 @@
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <span>
+#include <vector>
 
 #include "smg/storage_game/stage_kernel.hpp"
 #include "smg/util/error.hpp"
 #include "smg/util/parallel_for.hpp"
+#include "smg/util/process_group.hpp"
 #include "smg/util/random.hpp"
 
 namespace smg {
@@ -53,7 +57,45 @@ struct PathSums {
     leader += o.leader, leader2 += o.leader2, mean += o.mean, mean2 += o.mean2, paths += o.paths;
     sales = plus(sales, o.sales), sales2 = plus(sales2, o.sales2);
   }
+
+  /// Every number, in a fixed order, for the exchange between processes (read by `read`).
+  std::size_t size() const { return 2 * value.size() + 3 * stage_count.size() + 4 + 8 + 1; }
+  void write(double* x) const {
+    for (const std::vector<double>* v : {&value, &value2, &stage_count, &stage_demand, &stage_price})
+      x = std::copy(v->begin(), v->end(), x);
+    for (double y : {leader, leader2, mean, mean2, sales.revenue, sales.surplus, sales.controllable, sales.spread,
+                     sales2.revenue, sales2.surplus, sales2.controllable, sales2.spread, static_cast<double>(paths)})
+      *x++ = y;
+  }
+  void read(const double* x) {
+    for (std::vector<double>* v : {&value, &value2, &stage_count, &stage_demand, &stage_price})
+      std::copy(x, x + v->size(), v->begin()), x += v->size();
+    for (double* y : {&leader, &leader2, &mean, &mean2, &sales.revenue, &sales.surplus, &sales.controllable,
+                      &sales.spread, &sales2.revenue, &sales2.surplus, &sales2.controllable, &sales2.spread})
+      *y = *x++;
+    paths = static_cast<std::int64_t>(*x);
+  }
 };
+
+/// The sums of the blocks of a batch computed by every process (each a contiguous part of the
+/// blocks, `mine` its first), to every process: what one process would have computed alone.
+void share_batch(std::vector<PathSums>& sums, std::int64_t mine, std::int64_t count) {
+  const ProcessGroup& group = processes();
+  if (group.size() == 1) return;
+  const std::size_t each = sums.front().size();
+  std::vector<double> numbers(sums.size() * each);
+  for (std::int64_t b = mine; b < mine + count; ++b)
+    sums[static_cast<std::size_t>(b)].write(numbers.data() + static_cast<std::size_t>(b) * each);
+  std::vector<std::size_t> counts;
+  for (int r = 0; r < group.size(); ++r) {
+    const auto [first, blocks] = process_part(static_cast<std::int64_t>(sums.size()), r, group.size());
+    counts.push_back(static_cast<std::size_t>(blocks) * each);
+  }
+  group.all_gather(std::span<const double>(numbers.data() + static_cast<std::size_t>(mine) * each,
+                                           static_cast<std::size_t>(count) * each),
+                   counts, numbers);
+  for (std::size_t b = 0; b < sums.size(); ++b) sums[b].read(numbers.data() + b * each);
+}
 
 /// `paths` renewable paths of one block, drawn from `rng`, with every class's exact storage distribution along each.
 void sample_block(const StorageGame& game, const Policy& policy, std::int64_t paths, Rng& rng, PathSums& out) {
@@ -158,12 +200,15 @@ ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& po
     const std::int64_t first = next_block;
     const std::int64_t blocks = std::min(batch_blocks, (limit - total.paths + kMonteCarloBlock - 1) / kMonteCarloBlock);
     std::vector<PathSums> sums(static_cast<std::size_t>(blocks), PathSums(n, stage_games));
-    parallel_for(0, blocks, blocks > 1, Schedule::Dynamic, [&](std::int64_t b) {
+    // A run of several processes deals the batch's blocks out (each block its own stream).
+    const auto [mine, count] = process_part(blocks, processes().rank(), processes().size());
+    parallel_for(mine, mine + count, count > 1, Schedule::Dynamic, [&](std::int64_t b) {
       const std::int64_t block = first + b;
       const std::int64_t paths = std::min(kMonteCarloBlock, limit - block * kMonteCarloBlock);
       Rng rng(stream_seed(options.seed, static_cast<std::uint64_t>(block)));
       sample_block(game, policy, paths, rng, sums[static_cast<std::size_t>(b)]);
     });
+    share_batch(sums, mine, count);
     for (const PathSums& s : sums) total.add(s);
     next_block += blocks;
     if (chosen) reached = precise_enough(game, total, options.relative_error);

@@ -5,6 +5,7 @@
 #include <numeric>
 #include <tuple>
 
+#include "smg/storage_game/class_shards.hpp"
 #include "smg/storage_game/evaluation.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
@@ -70,8 +71,12 @@ NashConvResult nash_conv(const StorageGame& game, const Policy& policy, const Na
     std::vector<double> beliefs(n * S);
     for (std::size_t i = 0; i < n; ++i)
       for (int s = 0; s < pass.stage_games; ++s) beliefs[i * S + static_cast<std::size_t>(s)] = pass.others_mean(i, s);
+    // The MDPs, the costly part, per process over its classes (one process: all of them).
     PurePolicy best;
-    r.best_response_values = mdp_best_responses(game, beliefs, best);
+    const ClassShards shards = process_shards(game);
+    r.best_response_values = mdp_best_responses(game, beliefs, best, shards.first(processes().rank()),
+                                                shards.last(processes().rank()));
+    share_blocks(processes(), shards, 1, r.best_response_values);
     for (std::size_t i = 0; i < n; ++i) r.values.push_back(pass.value(game, i));
     r.certificate = demands_depend_only_on_stage(game, policy);
   }

@@ -1,0 +1,53 @@
+#include "smg/storage_game/class_shards.hpp"
+
+#include <vector>
+
+#include "smg/util/error.hpp"
+
+namespace smg {
+
+ClassShards shard_classes(const StorageGame& game, int parts) {
+  SMG_CHECK(parts >= 1, "{} parts", parts);
+  const std::size_t n = game.classes();
+  const auto total = static_cast<long double>(game.probabilities());
+  ClassShards shards;
+  shards.bounds.assign(static_cast<std::size_t>(parts) + 1, n);
+  shards.bounds[0] = 0;
+  // Part r ends at the first class whose start reaches r/parts of the probabilities.
+  std::size_t i = 0;
+  for (int r = 1; r < parts; ++r) {
+    const long double target = total * r / parts;
+    while (i < n && static_cast<long double>(game.probability_index(i, 0, 0, 0)) < target) ++i;
+    shards.bounds[static_cast<std::size_t>(r)] = i;
+  }
+  return shards;
+}
+
+ClassShards process_shards(const StorageGame& game) { return shard_classes(game, processes().size()); }
+
+void share_classes(const ProcessGroup& group, const ClassShards& shards,
+                   const std::function<std::size_t(std::size_t)>& start, std::span<double> data) {
+  SMG_CHECK_EQ(shards.parts(), group.size());
+  if (group.size() == 1) return;
+  std::vector<std::size_t> counts(static_cast<std::size_t>(group.size()));
+  for (int r = 0; r < group.size(); ++r)
+    counts[static_cast<std::size_t>(r)] = start(shards.last(r)) - start(shards.first(r));
+  const std::size_t from = start(shards.first(group.rank()));
+  group.all_gather(data.subspan(from, counts[static_cast<std::size_t>(group.rank())]), counts, data);
+}
+
+void share_policy(const ProcessGroup& group, const ClassShards& shards, const StorageGame& game, Policy& policy) {
+  const std::size_t n = game.classes();
+  share_classes(
+      group, shards,
+      [&](std::size_t i) { return i < n ? game.probability_index(i, 0, 0, 0) : game.probabilities(); },
+      policy.probability);
+}
+
+void share_blocks(const ProcessGroup& group, const ClassShards& shards, std::size_t per_class,
+                  std::span<double> data) {
+  share_classes(
+      group, shards, [per_class](std::size_t i) { return i * per_class; }, data);
+}
+
+}  // namespace smg

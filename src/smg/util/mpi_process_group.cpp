@@ -1,0 +1,78 @@
+#include "smg/util/mpi_process_group.hpp"
+
+#include <mpi.h>
+
+#include <climits>
+#include <cstdlib>
+#include <memory>
+#include <numeric>
+#include <vector>
+
+#include "smg/util/error.hpp"
+#include "smg/util/process_group.hpp"
+
+namespace smg {
+namespace {
+
+class MpiProcessGroup final : public ProcessGroup {
+ public:
+  MpiProcessGroup() {
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+    MPI_Comm_size(MPI_COMM_WORLD, &size_);
+  }
+  int rank() const override { return rank_; }
+  int size() const override { return size_; }
+
+  void all_gather(std::span<const double> mine, std::span<const std::size_t> counts,
+                  std::span<double> all) const override {
+    SMG_CHECK(counts.size() == static_cast<std::size_t>(size_), "all_gather with {} counts in a group of {}",
+              counts.size(), size_);
+    SMG_CHECK(counts[static_cast<std::size_t>(rank_)] == mine.size(), "rank {} gives {} numbers, its count is {}",
+              rank_, mine.size(), counts[static_cast<std::size_t>(rank_)]);
+    const std::size_t total = std::accumulate(counts.begin(), counts.end(), std::size_t{0});
+    SMG_CHECK(total == all.size(), "all_gather of {} numbers into {}", total, all.size());
+    // MPI counts and displacements are int: a larger exchange is refused, not truncated.
+    if (total > static_cast<std::size_t>(INT_MAX))
+      throw Error(fmt::format("an exchange between processes of {} numbers is more than MPI's limit of {} per call; "
+                              "use fewer classes or storage levels per run",
+                              total, INT_MAX));
+    std::vector<int> sizes(counts.size()), offsets(counts.size());
+    for (std::size_t r = 0, at = 0; r < counts.size(); at += counts[r], ++r)
+      sizes[r] = static_cast<int>(counts[r]), offsets[r] = static_cast<int>(at);
+    const double* in_place = all.data() + offsets[static_cast<std::size_t>(rank_)];
+    MPI_Allgatherv(mine.data() == in_place ? MPI_IN_PLACE : mine.data(), static_cast<int>(mine.size()), MPI_DOUBLE,
+                   all.data(), sizes.data(), offsets.data(), MPI_DOUBLE, MPI_COMM_WORLD);
+  }
+
+  [[noreturn]] void abort(int code) const override {
+    MPI_Abort(MPI_COMM_WORLD, code);
+    std::abort();  // MPI_Abort does not return
+  }
+
+ private:
+  int rank_ = 0, size_ = 1;
+};
+
+}  // namespace
+
+bool launched_by_mpi() {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE", "MPI_LOCALNRANKS"})
+    if (std::getenv(name) != nullptr) return true;
+  return false;
+}
+
+MpiSession::MpiSession(int& argc, char**& argv) {
+  if (!launched_by_mpi()) return;
+  started_ = true;
+  int provided = 0;
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+  use_processes(std::make_unique<MpiProcessGroup>());
+}
+
+MpiSession::~MpiSession() {
+  if (!started_) return;
+  use_processes(nullptr);
+  MPI_Finalize();
+}
+
+}  // namespace smg

@@ -1,0 +1,41 @@
+#include "smg/util/process_group.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+#include <numeric>
+
+#include "smg/util/error.hpp"
+
+namespace smg {
+namespace {
+
+class SingleProcess final : public ProcessGroup {
+ public:
+  int rank() const override { return 0; }
+  int size() const override { return 1; }
+  void all_gather(std::span<const double> mine, std::span<const std::size_t> counts,
+                  std::span<double> all) const override {
+    SMG_CHECK(counts.size() == 1 && counts[0] == mine.size() && all.size() == mine.size(),
+              "all_gather of {} numbers into {} in a group of one", mine.size(), all.size());
+    if (mine.data() != all.data()) std::copy(mine.begin(), mine.end(), all.begin());
+  }
+  [[noreturn]] void abort(int code) const override { std::exit(code); }
+};
+
+std::unique_ptr<ProcessGroup>& installed() {
+  static std::unique_ptr<ProcessGroup> group;
+  return group;
+}
+
+}  // namespace
+
+const ProcessGroup& processes() {
+  static const SingleProcess one;
+  const std::unique_ptr<ProcessGroup>& group = installed();
+  if (group) return *group;
+  return one;
+}
+
+void use_processes(std::unique_ptr<ProcessGroup> group) { installed() = std::move(group); }
+
+}  // namespace smg

@@ -1,0 +1,53 @@
+#pragma once
+// The processes of one run (docs/parallel.md): a run of smg is one process, or R processes
+// started by `mpirun -np R smg ...` (built with -DSMG_MPI=ON), which run the same job on the
+// same inputs and share only what their parts of the work computed. The library asks
+// processes() and never MPI itself: the MPI backend (util/mpi_process_group.cpp, linked into
+// the smg program only) installs itself from main with use_processes(); everything else (the
+// Python module, the tests, a build without MPI) sees a group of one.
+//
+// A collective call must be made by every process of the group, in the same order: a process
+// that fails between collectives ends them all (abort), so that none waits for ever.
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+
+namespace smg {
+
+class ProcessGroup {
+ public:
+  virtual ~ProcessGroup() = default;
+  virtual int rank() const = 0;  ///< 0 … size() − 1
+  virtual int size() const = 0;
+  bool root() const { return rank() == 0; }  ///< the process that writes the outputs
+  /// Collective: every process's part to every process, in rank order. counts[r] is the
+  /// length of rank r's part (the same list on every process); `mine` has counts[rank()]
+  /// numbers; `all` has Σ counts and receives rank 0's part, then rank 1's, … Throws
+  /// smg::InternalError on sizes that do not match.
+  virtual void all_gather(std::span<const double> mine, std::span<const std::size_t> counts,
+                          std::span<double> all) const = 0;
+  /// Ends every process of the group with exit status `code`; this process's message must be
+  /// printed before.
+  [[noreturn]] virtual void abort(int code) const = 0;
+};
+
+/// Process `rank`'s contiguous part of `items` items dealt to `size` processes: its first item
+/// and count (the first items % size processes get one more).
+struct ProcessPart {
+  std::int64_t first = 0, count = 0;
+};
+inline ProcessPart process_part(std::int64_t items, int rank, int size) {
+  const std::int64_t each = items / size, extra = items % size;
+  return {rank * each + std::min<std::int64_t>(rank, extra), each + (rank < extra ? 1 : 0)};
+}
+
+/// The group of this process: the one installed by use_processes, else a group of one.
+const ProcessGroup& processes();
+
+/// Installs the group of a distributed run (main, after MPI_Init); nullptr returns to one process.
+void use_processes(std::unique_ptr<ProcessGroup> group);
+
+}  // namespace smg

@@ -1,0 +1,214 @@
+#!/usr/bin/env python3
+"""smg under mpirun (docs/parallel.md): the same bytes for 1, 2 and 3 processes as the run
+without MPI, and faults that end every process with one message.
+
+Usage: mpi_runs.py SMG MPIEXEC SOURCE_DIR CASE
+Cases:
+  learn       smg learn on the bundled storage scenarios (FP expected and sampled, OMD)
+  classes     smg learn on 10^4 classes (storage_1m_users_100_classes.toml with classes = 10000)
+  price       smg price: a G1 grid with warm starts
+  evaluate    smg evaluate of a learned policy
+  bad-shard   one process refused memory (SMG_MEMORY_LIMIT_MB for it alone): every process
+              ends, exit 1, one message naming the process, nothing written
+  sigterm     SIGTERM to mpirun during a learn: every process ends, no output left
+  killed      one process killed (SIGKILL) during a learn: the others end, not hang
+Each compares whole output folders byte for byte against the run without mpirun (one
+process, no MPI), which is the reference: no expected value comes from a run under MPI.
+"""
+import filecmp
+import os
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+SMG, MPIEXEC, SOURCE = sys.argv[1], sys.argv[2], Path(sys.argv[3])
+CASE = sys.argv[4]
+# CI runs as root on 2 cores: tests only (docs/parallel.md says what to use on a cluster).
+ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMP_NUM_THREADS="1",
+           OMPI_MCA_btl_vader_single_copy_mechanism="none", OMPI_MCA_rmaps_base_oversubscribe="1")
+MPIRUN = [MPIEXEC, "--oversubscribe", "--bind-to", "none"]
+
+
+def fail(message):
+    print(f"mpi_runs {CASE}: FAIL: {message}")
+    sys.exit(1)
+
+
+def run(command, **kwargs):
+    return subprocess.run(command, env=ENV, capture_output=True, text=True, timeout=300, **kwargs)
+
+
+def same_folders(a, b):
+    """The names and bytes of every file of two folders (the .smg-output manifest included)."""
+    left, right = sorted(p.name for p in Path(a).iterdir()), sorted(p.name for p in Path(b).iterdir())
+    if left != right:
+        fail(f"{a} has {left}, {b} has {right}")
+    for name in left:
+        if not filecmp.cmp(Path(a) / name, Path(b) / name, shallow=False):
+            fail(f"{name} differs between {a} and {b}")
+
+
+def compare(args, work, ranks=(1, 2, 3), name="run", folders=True):
+    """smg ARGS [--out DIR] alone and under mpirun -np R: the same folders and stdout."""
+    reference = work / f"{name}-serial"
+    out_args = lambda folder: ["--out", str(folder)] if folders else []
+    alone = run([SMG, *args, *out_args(reference), "--quiet"])
+    if alone.returncode != 0:
+        fail(f"smg {' '.join(args)}: exit {alone.returncode}: {alone.stderr}")
+    for r in ranks:
+        out = work / f"{name}-np{r}"
+        p = run([*MPIRUN, "-np", str(r), SMG, *args, *out_args(out), "--quiet"])
+        if p.returncode != 0:
+            fail(f"mpirun -np {r} smg {' '.join(args)}: exit {p.returncode}: {p.stderr}")
+        if folders:
+            same_folders(reference, out)
+        if p.stdout != alone.stdout:
+            fail(f"mpirun -np {r}: stdout differs from the run alone ({len(p.stdout)} against {len(alone.stdout)} characters)")
+        if p.stderr.strip():
+            fail(f"mpirun -np {r} --quiet wrote to stderr: {p.stderr[:500]}")
+    print(f"mpi_runs {CASE}: smg {' '.join(args)}: the same bytes for {', '.join(map(str, ranks))} processes")
+
+
+def scenario_with_classes(work, classes):
+    text = (SOURCE / "scenarios/storage_1m_users_100_classes.toml").read_text()
+    text, n = re.subn(r"classes = 100\b", f"classes = {classes}", text)
+    if n != 1:
+        fail("storage_1m_users_100_classes.toml no longer has 'classes = 100'")
+    path = work / f"classes_{classes}.toml"
+    path.write_text(text)
+    return path
+
+
+def learn_case(work):
+    example5 = str(SOURCE / "scenarios/example5_2_users.toml")
+    storage = str(SOURCE / "scenarios/storage_1m_users_100_classes.toml")
+    compare(["learn", example5, "--iterations", "300"], work, name="example5")
+    compare(["learn", storage, "--iterations", "40", "--variant", "expected", "--samples", "64"], work, name="expected")
+    compare(["learn", storage, "--iterations", "40", "--seed", "7", "--samples", "64"], work, name="sampled")
+    compare(["learn", storage, "--iterations", "30", "--algorithm", "omd", "--samples", "64"], work, name="omd")
+    compare(["learn", str(SOURCE / "scenarios/value_of_storage.toml"), "--iterations", "30", "--nashconv", "markov",
+             "--averaging", "reach-weighted"], work, name="value_of_storage")
+
+
+def classes_case(work):
+    scenario = str(scenario_with_classes(work, 10_000))
+    # Its policy files would be 9 GB: the JSON on stdout (the evaluation, NashConv, traces) is compared.
+    compare(["learn", scenario, "--iterations", "3", "--nashconv", "markov", "--checkpoint-every", "3", "--samples",
+             "8", "--format", "json"], work, ranks=(2, 3), name="classes", folders=False)
+
+
+def price_case(work):
+    compare(["price", str(SOURCE / "scenarios/storage_1m_users_100_classes.toml"), "--alpha", "400000,600000",
+             "--beta", "500000,700000", "--iterations", "20", "--nashconv-tolerance", "1e-1", "--samples", "16"], work,
+            ranks=(2, 3), name="price")
+
+
+def evaluate_case(work):
+    storage = str(SOURCE / "scenarios/storage_1m_users_100_classes.toml")
+    learned = work / "learned"
+    p = run([SMG, "learn", storage, "--iterations", "20", "--out", str(learned), "--quiet"])
+    if p.returncode != 0:
+        fail(p.stderr)
+    for method in ("montecarlo",):
+        compare(["evaluate", storage, "--policy", str(learned / "policy.json"), "--method", method, "--nashconv",
+                 "markov", "--samples", "300", "--format", "json"], work, ranks=(2, 3), name=f"evaluate-{method}",
+                folders=False)
+
+
+def bad_shard_case(work):
+    """Process 1 alone has too little memory (MPMD: its own environment): FP refuses it there."""
+    scenario = str(scenario_with_classes(work, 2_000))
+    out = work / "bad"
+    args = ["learn", scenario, "--iterations", "20", "--out", str(out), "--quiet"]
+    p = run([*MPIRUN, "-np", "1", SMG, *args, ":", "-np", "1", "-x", "SMG_MEMORY_LIMIT_MB=1", SMG, *args])
+    if p.returncode != 1:
+        fail(f"exit {p.returncode}, expected 1 (bad input): {p.stderr}")
+    said = [line for line in p.stderr.splitlines() if line.startswith("smg: error:")]
+    if len(said) != 1 or "process 1 of 2" not in said[0] or "SMG_MEMORY_LIMIT_MB" not in said[0]:
+        fail(f"expected one message from process 1 naming the limit, got: {p.stderr}")
+    if out.exists():
+        fail(f"{out} was written")
+    # An error every process meets (a bad flag value) is said once.
+    p = run([*MPIRUN, "-np", "3", SMG, "learn", scenario, "--iterations", "0", "--out", str(out)])
+    said = [line for line in p.stderr.splitlines() if line.startswith("smg: error:")]
+    if p.returncode != 2 or len(said) != 1 or "process" in said[0]:
+        fail(f"a bad flag under mpirun: exit {p.returncode}, expected 2 and one message: {p.stderr}")
+    print(f"mpi_runs {CASE}: one process's refusal ends both with exit 1 and one message; a shared error is said once")
+
+
+def long_learn(work, out):
+    scenario = str(scenario_with_classes(work, 2_000))
+    return subprocess.Popen([*MPIRUN, "-np", "2", SMG, "learn", scenario, "--iterations", "100000", "--nashconv",
+                             "none", "--out", str(out), "--quiet"], env=ENV, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+
+
+def ranks_of(launcher):
+    """The smg processes started by mpirun (its children, or their children through orted)."""
+    found = subprocess.run(["pgrep", "-f", "-s", str(launcher.pid), f"^{re.escape(SMG)} learn"],  # its session
+                           capture_output=True, text=True).stdout.split()
+    return [int(pid) for pid in found]
+
+
+def wait_for_ranks(launcher, count):
+    for _ in range(200):
+        pids = ranks_of(launcher)
+        if len(pids) >= count:
+            time.sleep(1.5)  # inside the learning loop
+            return pids
+        time.sleep(0.1)
+    launcher.kill()
+    fail(f"mpirun did not start {count} smg processes")
+
+
+def ended(launcher, seconds):
+    try:
+        launcher.communicate(timeout=seconds)
+        return True
+    except subprocess.TimeoutExpired:
+        os.killpg(launcher.pid, signal.SIGKILL)
+        launcher.communicate()
+        return False
+
+
+def sigterm_case(work):
+    out = work / "interrupted"
+    launcher = long_learn(work, out)
+    wait_for_ranks(launcher, 2)
+    launcher.send_signal(signal.SIGTERM)
+    if not ended(launcher, 30):
+        fail("mpirun and its processes did not end within 30 s of SIGTERM")
+    if launcher.returncode == 0:
+        fail("an interrupted run exited 0")
+    left = [p.name for p in work.iterdir() if "interrupted" in p.name]  # also .interrupted.PID.N.tmp
+    if left:
+        fail(f"partial output left: {left}")
+    if ranks_of(launcher):
+        fail("smg processes outlived mpirun")
+    print(f"mpi_runs {CASE}: SIGTERM ends every process (exit {launcher.returncode}), nothing written")
+
+
+def killed_case(work):
+    out = work / "killed"
+    launcher = long_learn(work, out)
+    pids = wait_for_ranks(launcher, 2)
+    os.kill(max(pids), signal.SIGKILL)
+    if not ended(launcher, 60):
+        fail("the other process hung after one was killed (60 s)")
+    if launcher.returncode == 0:
+        fail("a run with a killed process exited 0")
+    if out.exists():
+        fail(f"{out} was written")
+    print(f"mpi_runs {CASE}: a killed process ends the run (exit {launcher.returncode}), no hang")
+
+
+CASES = {"learn": learn_case, "classes": classes_case, "price": price_case, "evaluate": evaluate_case,
+         "bad-shard": bad_shard_case, "sigterm": sigterm_case, "killed": killed_case}
+
+if __name__ == "__main__":
+    with tempfile.TemporaryDirectory(prefix="smg-mpi-") as folder:
+        CASES[CASE](Path(folder))
