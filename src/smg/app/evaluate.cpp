@@ -16,7 +16,8 @@ const OptionTable<EvaluateSettings>& evaluate_options() {
     add_evaluation_options(t);
     t.add("max_samples", SMG_OPTION(max_samples), "Cap of the chosen path count",
           NumberRule::at_least(static_cast<double>(kMonteCarloBatch)))
-        .add("seed", SMG_OPTION(seed), "Monte Carlo seed");
+        .add("seed", SMG_OPTION(seed), "Monte Carlo seed (also of the bound's sampled paths)");
+    add_bound_options(t);
     return t;
   }();
   return table;
@@ -25,6 +26,19 @@ const OptionTable<EvaluateSettings>& evaluate_options() {
 void EvaluateSettings::validate() const {
   evaluate_options().validate(*this);
   options().validate();
+}
+
+std::optional<RelaxationBoundOptions> EvaluateSettings::bound_options() const {
+  return relaxation_bound_options(*this, seed);
+}
+
+void require_bound_work(const StorageGame& game, const RelaxationBoundOptions& options) {
+  const double work = static_cast<double>(options.samples) * game.stages() * static_cast<double>(game.classes());
+  if (work > kMaxSolveOperations)
+    throw SettingsError("bound_samples",
+                        fmt::format("value {} paths × {} stages × {} classes need about {:.2g} steps, more than the "
+                                    "limit of {:.0e} (about half an hour); use fewer paths",
+                                    options.samples, game.stages(), game.classes(), work, kMaxSolveOperations));
 }
 
 EvaluationOptions EvaluateSettings::options() const {
@@ -52,13 +66,20 @@ EvaluateResult evaluate(const StorageGame& game, const Policy& policy, const Eva
                                              "than the limit of {:.0e} (about half an hour); use fewer paths",
                                              paths, game.stages(), game.classes(), work, kMaxSolveOperations));
   }
-  EvaluateResult result{evaluate_profile(game, policy, options), std::nullopt, options, std::nullopt};
+  const std::optional<RelaxationBoundOptions> bound = settings.bound_options();
+  if (bound) require_bound_work(game, *bound);
+  EvaluateResult result{evaluate_profile(game, policy, options), std::nullopt, options, std::nullopt, std::nullopt,
+                        std::nullopt};
   if (settings.nashconv != "none") {
     NashConvOptions nc;
     nc.best_response = parse_best_response_class(settings.nashconv, "nashconv");
     nc.node_limit = settings.node_limit;
     result.nashconv = nash_conv(game, policy, nc);
     result.nashconv_options = nc;
+  }
+  if (bound) {
+    result.bound = information_relaxation_bound(game, policy, *bound);
+    result.bound_options = bound;
   }
   return result;
 }

@@ -8,6 +8,7 @@
 
 #include "smg/app/option_table.hpp"
 #include "smg/storage_game/evaluation.hpp"
+#include "smg/storage_game/information_relaxation.hpp"
 #include "smg/storage_game/nash_conv.hpp"
 
 namespace smg::app {
@@ -23,12 +24,51 @@ struct EvaluateSettings {
   std::int64_t samples = EvaluationOptions{}.samples;
   double relative_error = EvaluationOptions{}.relative_error;  ///< target of the chosen count
   std::int64_t max_samples = EvaluationOptions{}.max_samples;  ///< cap of the chosen count (≥ kMonteCarloBatch)
-  std::uint64_t seed = EvaluationOptions{}.seed;               ///< Monte Carlo seed
+  std::uint64_t seed = EvaluationOptions{}.seed;               ///< Monte Carlo seed (also the bound's)
+  std::string bound = std::string(kNashConvBounds.name(NashConvBound::None));  ///< "none" or "information-relaxation"
+  std::int64_t bound_samples = RelaxationBoundOptions{}.samples;              ///< paths of the bound
+  std::string bound_penalty = std::string(kRelaxationPenalties.name(RelaxationBoundOptions{}.penalty));
 
   /// Throws SettingsError naming the field.
   void validate() const;
   EvaluationOptions options() const;
+  /// The bound's options (with `seed`); unset when `bound` is none.
+  std::optional<RelaxationBoundOptions> bound_options() const;
 };
+
+/// The rows of the NashConv bound (information relaxation), shared by learn and evaluate: the
+/// settings struct has `bound`, `bound_samples` and `bound_penalty` as EvaluateSettings.
+template <class S>
+void add_bound_options(OptionTable<S>& t) {
+  t.add("bound", SMG_OPTION(bound), "An upper bound on NashConv, a certificate at any size", NumberRule{},
+        choices_of(kNashConvBounds,
+                   {"no bound", "information relaxation: the deviator also sees the whole renewable path, "
+                                "docs/model.md 4.8"}))
+      .add("bound_samples", SMG_OPTION(bound_samples),
+           "Renewable paths of the bound: every path when there are at most this many, else this many sampled "
+           "with `seed` (a statistical bound with its standard error)",
+           NumberRule::at_least(2))
+      .add("bound_penalty", SMG_OPTION(bound_penalty), "The bound's penalty (a value function V̂)", NumberRule{},
+           choices_of(kRelaxationPenalties,
+                      {"the Markov MDP best response's value: tightens the bound, exact when demands depend on the "
+                       "stage game only",
+                       "no penalty"}));
+}
+
+/// The bound's options from settings with the rows of add_bound_options; unset when `bound` is none.
+template <class S>
+std::optional<RelaxationBoundOptions> relaxation_bound_options(const S& s, std::uint64_t seed) {
+  if (kNashConvBounds.parse(s.bound, "bound") == NashConvBound::None) return std::nullopt;
+  RelaxationBoundOptions o;
+  o.penalty = kRelaxationPenalties.parse(s.bound_penalty, "bound_penalty");
+  o.samples = s.bound_samples;
+  o.seed = seed;
+  return o;
+}
+
+/// Throws SettingsError naming `bound_samples` when the bound's paths would take more than
+/// kMaxSolveOperations steps (a path takes a step per stage and class).
+void require_bound_work(const StorageGame& game, const RelaxationBoundOptions& options);
 
 /// The options learn and evaluate share, with the same fields and meaning: the best responses of
 /// NashConv, the exact tree's limit and the Monte Carlo path count.
@@ -58,6 +98,8 @@ struct EvaluateResult {
   std::optional<NashConvResult> nashconv;  ///< unless nashconv = "none"
   EvaluationOptions options;               ///< resolved
   std::optional<NashConvOptions> nashconv_options;
+  std::optional<RelaxationBound> bound;                  ///< unless bound = "none"
+  std::optional<RelaxationBoundOptions> bound_options;  ///< as used
 };
 
 EvaluateResult evaluate(const StorageGame& game, const Policy& policy, const EvaluateSettings& settings = {});

@@ -39,11 +39,12 @@ void run_evaluate(const EvaluateArgs& args) {
                args.policy, learned_for.substr(0, 12), args.file, scenario.source_sha256.substr(0, 12));
   const app::EvaluateResult r = app::evaluate(game, policy, args.settings);
   note(args.logging, fmt::format("evaluation: {:.3f} s", r.evaluation.seconds));
+  if (r.bound) note(args.logging, fmt::format("NashConv bound: {:.3f} s", r.bound->seconds));
   if (args.format == "json")
     write_evaluate_json(std::cout, scenario, game, r.evaluation, r.nashconv,
-                        evaluate_metadata(scenario, r, args.policy));
+                        evaluate_metadata(scenario, r, args.policy), r.bound);
   else
-    fmt::print("{}", evaluate_table(scenario, game, r.evaluation, r.nashconv));
+    fmt::print("{}", evaluate_table(scenario, game, r.evaluation, r.nashconv, r.bound));
 }
 
 }  // namespace

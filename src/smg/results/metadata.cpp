@@ -13,6 +13,14 @@ Json evaluation_options_json(const EvaluationOptions& o) {
               {"relative_error", o.relative_error}, {"max_samples", o.max_samples}, {"monte_carlo_seed", o.seed}};
 }
 
+/// The NashConv bound's options (only when there is a bound: other runs keep their bytes).
+Json bound_options_json(const RelaxationBoundOptions& o) {
+  return Json{{"kind", kNashConvBounds.name(NashConvBound::InformationRelaxation)},
+              {"samples", o.samples},
+              {"penalty", kRelaxationPenalties.name(o.penalty)},
+              {"seed", o.seed}};
+}
+
 /// The storage game's solver and its options (smg learn, and smg price on the storage game).
 Json learning_options_json(StorageAlgorithm algorithm, const FictitiousPlayOptions& o,
                            const MirrorDescentOptions& omd) {
@@ -100,6 +108,7 @@ Json evaluate_metadata(const Scenario& scenario, const app::EvaluateResult& resu
   options.update(evaluation_options_json(result.options));
   options["nashconv"] = result.nashconv_options ? to_string(result.nashconv_options->best_response) : "none";
   if (result.nashconv_options) options["nashconv_node_limit"] = result.nashconv_options->node_limit;
+  if (result.bound_options) options["bound"] = bound_options_json(*result.bound_options);
   return metadata_json(scenario, std::move(options));
 }
 

@@ -218,6 +218,45 @@ void write_nashconv(Sink& out, const NashConvResult& r) {
   out.end_object();
 }
 
+template <class Sink>
+void write_nashconv_bound(Sink& out, const RelaxationBound& b) {
+  const ReportedNashConv v = reported_nashconv(b.sum_over_users, b.mean_per_user);
+  out.begin_object();
+  out.key("kind");
+  out.value("information relaxation");
+  out.key("method");
+  out.value(b.method_name());
+  out.key("certificate");
+  out.value(true);
+  out.key("exact");
+  out.value(b.exact);
+  out.key("paths");
+  out.value(b.paths);
+  if (!b.exact) {
+    out.key("seed");
+    out.value(b.seed);
+  }
+  out.key("penalty");
+  out.value(b.penalty);
+  out.key("sum_over_users");
+  out.value(v.sum_over_users);
+  out.key("mean_per_user");
+  out.value(v.mean_per_user);
+  out.key("standard_error");
+  out.value(b.standard_error);
+  out.key("confidence_bound");
+  out.value(v.mean_per_user + 2 * b.standard_error);
+  out.key("confidence_level");
+  out.value(b.exact ? 1.0 : 0.977);
+  out.key("gains");
+  json_array(out, b.gains);
+  out.key("gain_standard_errors");
+  json_array(out, b.gain_standard_errors);
+  out.key("relaxed_values");
+  json_array(out, b.relaxed_values);
+  out.end_object();
+}
+
 // Opens a result document of `game`: metadata, scenario, users, classes (learn and evaluate).
 template <class Sink>
 void open_result(Sink& out, const Scenario& scenario, const StorageGame& game, const Json& metadata) {
@@ -267,7 +306,8 @@ void write_learning(Sink& out, const Scenario& scenario, const StorageGame& game
 
 template <class Sink>
 void write_evaluate(Sink& out, const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
-                    const std::optional<NashConvResult>& nc, const Json& metadata) {
+                    const std::optional<NashConvResult>& nc, const Json& metadata,
+                    const std::optional<RelaxationBound>& bound) {
   open_result(out, scenario, game, metadata);
   out.key("evaluation");
   write_evaluation(out, game, e);
@@ -278,6 +318,10 @@ void write_evaluate(Sink& out, const Scenario& scenario, const StorageGame& game
     write_nashconv(out, *nc);
   else
     out.value(Json(nullptr));
+  if (bound) {
+    out.key("nashconv_bound");
+    write_nashconv_bound(out, *bound);
+  }
   out.end_object();
 }
 
@@ -340,6 +384,27 @@ Json evaluation_json(const StorageGame& game, const ProfileEvaluation& e) {
 
 Json nashconv_json(const NashConvResult& r) {
   return built([&](JsonBuilder& out) { write_nashconv(out, r); });
+}
+
+Json nashconv_bound_json(const RelaxationBound& b) {
+  return built([&](JsonBuilder& out) { write_nashconv_bound(out, b); });
+}
+
+std::string nashconv_bound_text(const StorageGame& game, const RelaxationBound& b) {
+  const ReportedNashConv v = reported_nashconv(b.sum_over_users, b.mean_per_user);
+  std::string out =
+      b.exact ? fmt::format("NashConv bound ≤ {:.6g} per user, {:.6g} summed over users ({}; a certificate)\n",
+                            v.mean_per_user, v.sum_over_users, b.method_name())
+              : fmt::format(
+                    "NashConv bound ≤ {:.6g} ± {:.2g} per user, {:.6g} summed over users ({}); mean + 2·SE = {:.6g}, "
+                    "a one-sided bound at about 97.7 %\n",
+                    v.mean_per_user, b.standard_error, v.sum_over_users, b.method_name(),
+                    v.mean_per_user + 2 * b.standard_error);
+  for (std::size_t i = 0; i < std::min(game.classes(), kTableClasses); ++i)
+    out += b.exact ? fmt::format("  {}: gain ≤ {:.6g}\n", class_label(game, i), b.gains[i])
+                   : fmt::format("  {}: gain ≤ {:.6g} ± {:.2g}\n", class_label(game, i), b.gains[i],
+                                 b.gain_standard_errors[i]);
+  return out;
 }
 
 Json learning_json(const Scenario& scenario, const StorageGame& game, const StorageLearning& result,
@@ -470,19 +535,21 @@ void write_storage_profile(const std::filesystem::path& file, const StorageGame&
 }
 
 Json evaluate_json(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
-                   const std::optional<NashConvResult>& nc, const Json& metadata) {
-  return built([&](JsonBuilder& out) { write_evaluate(out, scenario, game, e, nc, metadata); });
+                   const std::optional<NashConvResult>& nc, const Json& metadata,
+                   const std::optional<RelaxationBound>& bound) {
+  return built([&](JsonBuilder& out) { write_evaluate(out, scenario, game, e, nc, metadata, bound); });
 }
 
 void write_evaluate_json(std::ostream& out, const Scenario& scenario, const StorageGame& game,
-                         const ProfileEvaluation& e, const std::optional<NashConvResult>& nc, const Json& metadata) {
+                         const ProfileEvaluation& e, const std::optional<NashConvResult>& nc, const Json& metadata,
+                         const std::optional<RelaxationBound>& bound) {
   JsonWriter sink(out, 2);
-  write_evaluate(sink, scenario, game, e, nc, metadata);
+  write_evaluate(sink, scenario, game, e, nc, metadata, bound);
   out << '\n';
 }
 
 std::string evaluate_table(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
-                           const std::optional<NashConvResult>& nc) {
+                           const std::optional<NashConvResult>& nc, const std::optional<RelaxationBound>& bound) {
   std::string out = scenario_heading(scenario);
   out += fmt::format("evaluation: {}; value V_i of a member of each of the {} classes\n", evaluation_method_text(e),
                      game.classes());
@@ -506,6 +573,7 @@ std::string evaluate_table(const Scenario& scenario, const StorageGame& game, co
     out += fmt::format("NashConv = {:.6g} per user, {:.6g} summed over users ({})\n", v.mean_per_user, v.sum_over_users,
                        nc->method_name());
   }
+  if (bound) out += nashconv_bound_text(game, *bound);
   return out;
 }
 

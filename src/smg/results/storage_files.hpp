@@ -21,6 +21,7 @@
 #include "smg/results/solution_json.hpp"
 #include "smg/storage_game/evaluation.hpp"
 #include "smg/storage_game/fictitious_play.hpp"
+#include "smg/storage_game/information_relaxation.hpp"
 #include "smg/storage_game/nash_conv.hpp"
 #include "smg/storage_game/storage_profile.hpp"
 
@@ -46,6 +47,13 @@ Json evaluation_json(const StorageGame& game, const ProfileEvaluation& e);
 /// "tree (exact), 39 nodes", or the Monte Carlo paths and how their number was chosen.
 std::string evaluation_method_text(const ProfileEvaluation& e);
 Json nashconv_json(const NashConvResult& r);
+/// The NashConv bound by information relaxation ("nashconv_bound" of evaluate and learn JSON,
+/// docs/output-format.md): kind, method, exact, paths, seed (sampled), penalty, the mean per user
+/// and sum over users, the standard error, the confidence bound mean + 2·SE and its level, and per class
+/// the gains' bounds, their standard errors and the relaxed values.
+Json nashconv_bound_json(const RelaxationBound& b);
+/// The bound's lines of the tables: "NashConv bound by information relaxation ≤ …" and per class.
+std::string nashconv_bound_text(const StorageGame& game, const RelaxationBound& b);
 
 /// `smg learn` on stdout and learn.json; `final_values` evaluates the final policy. The policy
 /// itself is in policy.json (policy_json), not here.
@@ -66,13 +74,16 @@ void write_learning_files(const std::filesystem::path& dir, const Scenario& scen
                           const StorageLearning& result, const ProfileEvaluation& final_values,
                           const Json& metadata);
 
-/// `smg evaluate` on stdout.
+/// `smg evaluate` on stdout; "nashconv_bound" after "nashconv" when there is a bound.
 Json evaluate_json(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
-                   const std::optional<NashConvResult>& nc, const Json& metadata);
+                   const std::optional<NashConvResult>& nc, const Json& metadata,
+                   const std::optional<RelaxationBound>& bound = std::nullopt);
 /// Streams evaluate_json's dump(2) and a newline.
 void write_evaluate_json(std::ostream& out, const Scenario& scenario, const StorageGame& game,
-                         const ProfileEvaluation& e, const std::optional<NashConvResult>& nc, const Json& metadata);
+                         const ProfileEvaluation& e, const std::optional<NashConvResult>& nc, const Json& metadata,
+                         const std::optional<RelaxationBound>& bound = std::nullopt);
 std::string evaluate_table(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
-                           const std::optional<NashConvResult>& nc);
+                           const std::optional<NashConvResult>& nc,
+                           const std::optional<RelaxationBound>& bound = std::nullopt);
 
 }  // namespace smg

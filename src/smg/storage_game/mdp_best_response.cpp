@@ -148,31 +148,40 @@ double mdp_policy_q_values(const StorageGame& game, std::size_t i, const double*
   return initial_value(game, i, work);
 }
 
+void mdp_prepare_stage(const StorageGame& game, std::size_t i, MdpWorkspace& work) {
+  utility_values(game, i, work);
+  if (game.ideal_storage(i)) {
+    const std::size_t smax = static_cast<std::size_t>(game.storage_levels(i) - 1 + game.dmax(i));
+    work.best_given_available.resize(smax + 1);
+    work.consumption_given_available.resize(smax + 1);
+  }
+}
+
+void mdp_stage(const StorageGame& game, std::size_t i, int t, int l, double m, const double* continuation,
+               double* value, std::int32_t* actions, MdpWorkspace& work) {
+  const double* H = work.utility.data();
+  if (game.ideal_storage(i))
+    ideal_stage(game, i, t, l, m, H, continuation, value, actions, work);
+  else
+    general_stage(game, i, t, l, m, H, continuation, value, actions, work);
+}
+
 double mdp_best_response(const StorageGame& game, std::size_t i, const double* belief, std::int32_t* actions,
-                         MdpWorkspace& work) {
+                         MdpWorkspace& work, double* value_function) {
   const int T = game.stages(), L = game.levels(), B = game.storage_levels(i);
-  const double* H = utility_values(game, i, work);
+  mdp_prepare_stage(game, i, work);
   const std::size_t width = static_cast<std::size_t>(L * B);
   work.value_next.assign(width, 0.0);  // V_{t+1}(l, b); 0 after the last stage
   work.value_now.assign(width, 0.0);
   work.continuation.assign(static_cast<std::size_t>(B), 0.0);
-  const bool ideal = game.ideal_storage(i);
-  if (ideal) {
-    const std::size_t smax = static_cast<std::size_t>(B - 1 + game.dmax(i));
-    work.best_given_available.resize(smax + 1);
-    work.consumption_given_available.resize(smax + 1);
-  }
   for (int t = T - 1; t >= 0; --t) {
     for (int l = 0; l < L; ++l) {
       continuation_values(game, i, t, l, work);
-      double* value = work.value_now.data() + l * B;
-      std::int32_t* chosen = actions + (t * L + l) * B;
-      const double m = belief[t * L + l];
-      if (ideal)
-        ideal_stage(game, i, t, l, m, H, work.continuation.data(), value, chosen, work);
-      else
-        general_stage(game, i, t, l, m, H, work.continuation.data(), value, chosen, work);
+      mdp_stage(game, i, t, l, belief[t * L + l], work.continuation.data(), work.value_now.data() + l * B,
+                actions + (t * L + l) * B, work);
     }
+    if (value_function)
+      std::copy(work.value_now.begin(), work.value_now.end(), value_function + static_cast<std::size_t>(t) * width);
     work.value_next.swap(work.value_now);
   }
   return initial_value(game, i, work);

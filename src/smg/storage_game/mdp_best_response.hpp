@@ -23,9 +23,20 @@ struct MdpWorkspace {
 /// Solves the MDP of a member of class i against `belief` (T·L entries, s = t·L + l). Writes the optimal local
 /// action of every state (t, l, b) to `actions` (T·L·(bmax+1) entries, in state order, i.e.
 /// from PurePolicy::action at game.state_index(i, 0, 0, 0)) and returns the optimal
-/// expected value from p¹ and the initial storage level.
+/// expected value from p¹ and the initial storage level. If `value_function` is not null, writes
+/// the optimal value V(t, l, b) of every state to it (the same layout as `actions`).
 double mdp_best_response(const StorageGame& game, std::size_t i, const double* belief, std::int32_t* actions,
-                         MdpWorkspace& work);
+                         MdpWorkspace& work, double* value_function = nullptr);
+
+/// Prepares `work` for mdp_stage on class i (its utility values and buffers).
+void mdp_prepare_stage(const StorageGame& game, std::size_t i, MdpWorkspace& work);
+/// One step of backward induction at stage game (t, l) of class i against the others' mean
+/// demand m: given continuation[b'] (storage_levels(i) entries, the value of reaching b'
+/// after the stage), writes value[b] = max over the feasible actions k at b of
+/// H(c) − cost − (a·(d + m) + b)·d + E[continuation(b')] and its action (ties: lowest k).
+/// `work` must have been prepared for class i (mdp_prepare_stage).
+void mdp_stage(const StorageGame& game, std::size_t i, int t, int l, double m, const double* continuation,
+               double* value, std::int32_t* actions, MdpWorkspace& work);
 
 /// The same MDP evaluated under class i's mixed policy `policy` (its class_probabilities(i)
 /// action probabilities, from Policy::probability at game.probability_index(i, 0, 0, 0)):

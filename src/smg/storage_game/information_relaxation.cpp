@@ -1,0 +1,330 @@
+#include "smg/storage_game/information_relaxation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "smg/storage_game/lattice_evaluation.hpp"
+#include "smg/storage_game/mdp_best_response.hpp"
+#include "smg/storage_game/monte_carlo_evaluation.hpp"
+#include "smg/storage_game/stage_kernel.hpp"
+#include "smg/util/error.hpp"
+#include "smg/util/memory_budget.hpp"
+#include "smg/util/parallel_for.hpp"
+#include "smg/util/random.hpp"
+
+namespace smg {
+namespace {
+
+/// The penalty's tables per class, flat over (t·L + l)·B + b: V̂(t, l, b) and its expectation
+/// E[V̂_{t+1}(e', b) | e^t = e_l] (0 at the last stage).
+struct PenaltyTables {
+  bool on = false;
+  ValueFunctions value, expected_next;
+};
+
+PenaltyTables penalty_tables(const StorageGame& game, ValueFunctions value) {
+  const int T = game.stages(), L = game.levels();
+  PenaltyTables p;
+  p.on = true;
+  p.expected_next.resize(game.classes());
+  for (std::size_t i = 0; i < game.classes(); ++i) {
+    const std::size_t B = static_cast<std::size_t>(game.storage_levels(i));
+    SMG_CHECK(value[i].size() == static_cast<std::size_t>(T * L) * B, "V̂ of class {} has {} entries, not {}", i + 1,
+              value[i].size(), static_cast<std::size_t>(T * L) * B);
+    std::vector<double>& next = p.expected_next[i];
+    next.assign(value[i].size(), 0.0);
+    for (int t = 0; t + 1 < T; ++t)
+      for (int l = 0; l < L; ++l)
+        for (int to = 0; to < L; ++to) {
+          const double q = game.chain().transition(t, l, to);
+          if (q <= 0) continue;
+          const double* v = value[i].data() + static_cast<std::size_t>((t + 1) * L + to) * B;
+          double* out = next.data() + static_cast<std::size_t>(t * L + l) * B;
+          for (std::size_t b = 0; b < B; ++b) out[b] += q * v[b];
+        }
+  }
+  p.value = std::move(value);
+  return p;
+}
+
+/// Weighted sums over paths (weight: the path's probability when enumerated, 1 when sampled) of
+/// every class's gain W − V^ω (and its square), W and V^ω, and of the per-user mean gain.
+struct BoundSums {
+  std::vector<double> gain, gain2, relaxed, value;
+  double mean = 0, mean2 = 0, weight = 0;
+  std::uint64_t paths = 0;
+
+  explicit BoundSums(std::size_t classes) : gain(classes), gain2(classes), relaxed(classes), value(classes) {}
+  void add(const BoundSums& o) {
+    for (std::size_t i = 0; i < gain.size(); ++i)
+      gain[i] += o.gain[i], gain2[i] += o.gain2[i], relaxed[i] += o.relaxed[i], value[i] += o.value[i];
+    mean += o.mean, mean2 += o.mean2, weight += o.weight, paths += o.paths;
+  }
+};
+
+/// One path at a time: forward along the path (each class's storage distribution under π, the
+/// others' mean demand, the class's expected payoff), then at its end each class's relaxed DP.
+class PathWalk {
+ public:
+  PathWalk(const StorageGame& game, const Policy& policy, const PenaltyTables& penalty)
+      : game_(game), policy_(policy), penalty_(penalty), n_(game.classes()), T_(game.stages()) {
+    mu_.assign(static_cast<std::size_t>(T_) + 1, std::vector<double>(game.level_entries(), 0.0));
+    others_.assign(static_cast<std::size_t>(T_), std::vector<double>(n_, 0.0));
+    value_to_.assign(static_cast<std::size_t>(T_) + 1, std::vector<double>(n_, 0.0));
+    levels_.assign(static_cast<std::size_t>(T_), 0);
+    moments_.resize(n_);
+    int widest = 1;
+    for (std::size_t i = 0; i < n_; ++i) widest = std::max(widest, game.storage_levels(i));
+    const auto B = static_cast<std::size_t>(widest);
+    w_next_.resize(B), w_now_.resize(B), continuation_.resize(B), actions_.resize(B);
+  }
+
+  /// Resets to the start (stage 1, every class at its initial level).
+  void start() {
+    std::fill(mu_[0].begin(), mu_[0].end(), 0.0);
+    for (std::size_t i = 0; i < n_; ++i) mu_[0][game_.level_index(i, game_.initial_storage(i))] = 1;
+  }
+
+  /// Stage t of the path at level l: mu_[t] → mu_[t + 1], the others' means and the payoffs so far.
+  void step(int t, int l) {
+    const auto tt = static_cast<std::size_t>(t);
+    levels_[tt] = l;
+    const double a = game_.slope(t, l), b = game_.intercept(t, l);
+    std::vector<double>& next = mu_[tt + 1];
+    std::fill(next.begin(), next.end(), 0.0);
+    double total = 0;
+    for (std::size_t i = 0; i < n_; ++i) {
+      moments_[i] = {};
+      const std::size_t base = game_.level_index(i, 0);
+      detail::user_stage(game_, policy_, i, t, l, mu_[tt].data() + base, next.data() + base, moments_[i]);
+      total += game_.weight(i) * moments_[i].demand;
+    }
+    for (std::size_t i = 0; i < n_; ++i) {
+      others_[tt][i] = total - moments_[i].demand;  // E[D_−i^t | e¹..e^t]
+      value_to_[tt + 1][i] = value_to_[tt][i] + detail::expected_reward(moments_[i], others_[tt][i], a, b);
+    }
+  }
+
+  /// At the end of a full path of weight w: every class's W_1^ω(b¹) and V^ω added to `sums`.
+  void finish(double w, BoundSums& sums) {
+    double mean = 0;
+    for (std::size_t i = 0; i < n_; ++i) {
+      const double relaxed = relaxed_value(i);
+      const double value = value_to_[static_cast<std::size_t>(T_)][i];
+      const double gain = relaxed - value;
+      sums.gain[i] += w * gain, sums.gain2[i] += w * gain * gain;
+      sums.relaxed[i] += w * relaxed, sums.value[i] += w * value;
+      mean += game_.weight(i) * gain;
+    }
+    mean /= static_cast<double>(game_.users());
+    sums.mean += w * mean, sums.mean2 += w * mean * mean, sums.weight += w, sums.paths += 1;
+  }
+
+ private:
+  /// W_1^ω(b_i¹) of class i: backward over the path, the penalty in the continuation
+  /// (W_{t+1}(b') − V̂_{t+1}(e^{t+1}, b') + E[V̂_{t+1}(e', b') | e^t]).
+  double relaxed_value(std::size_t i) {
+    const int L = game_.levels(), B = game_.storage_levels(i);
+    const auto Bs = static_cast<std::size_t>(B);
+    mdp_prepare_stage(game_, i, work_);
+    std::fill(w_next_.begin(), w_next_.begin() + B, 0.0);
+    for (int t = T_ - 1; t >= 0; --t) {
+      const int l = levels_[static_cast<std::size_t>(t)];
+      for (int b = 0; b < B; ++b) continuation_[static_cast<std::size_t>(b)] = w_next_[static_cast<std::size_t>(b)];
+      if (penalty_.on && t + 1 < T_) {
+        const double* expected = penalty_.expected_next[i].data() + static_cast<std::size_t>(t * L + l) * Bs;
+        const double* realised =
+            penalty_.value[i].data() + static_cast<std::size_t>((t + 1) * L + levels_[static_cast<std::size_t>(t) + 1]) * Bs;
+        for (std::size_t b = 0; b < Bs; ++b) continuation_[b] += expected[b] - realised[b];
+      }
+      mdp_stage(game_, i, t, l, others_[static_cast<std::size_t>(t)][i], continuation_.data(), w_now_.data(),
+                actions_.data(), work_);
+      w_next_.swap(w_now_);
+    }
+    return w_next_[static_cast<std::size_t>(game_.initial_storage(i))];
+  }
+
+  const StorageGame& game_;
+  const Policy& policy_;
+  const PenaltyTables& penalty_;
+  const std::size_t n_;
+  const int T_;
+  std::vector<std::vector<double>> mu_, others_, value_to_;  // per depth
+  std::vector<int> levels_;
+  std::vector<detail::UserMoments> moments_;
+  std::vector<double> w_next_, w_now_, continuation_;
+  std::vector<std::int32_t> actions_;
+  MdpWorkspace work_;
+};
+
+/// Every positive-probability path, depth first, each weighted by its probability.
+void enumerate_paths(const StorageGame& game, PathWalk& walk, int t, int l, double p, BoundSums& sums) {
+  walk.step(t, l);
+  if (t + 1 == game.stages()) {
+    walk.finish(p, sums);
+    return;
+  }
+  for (int to = 0; to < game.levels(); ++to) {
+    const double q = game.chain().transition(t, l, to);
+    if (q > 0) enumerate_paths(game, walk, t + 1, to, p * q, sums);
+  }
+}
+
+/// `paths` paths drawn from `rng` as Monte Carlo evaluation draws them (sample_level per stage).
+void sample_paths(const StorageGame& game, PathWalk& walk, std::int64_t paths, Rng& rng, BoundSums& sums) {
+  const int T = game.stages(), L = game.levels();
+  std::vector<double> row(static_cast<std::size_t>(L));
+  for (std::int64_t k = 0; k < paths; ++k) {
+    walk.start();
+    int l = sample_level(game.chain().initial(), rng.uniform01());
+    for (int t = 0; t < T; ++t) {
+      if (t > 0) {
+        for (int to = 0; to < L; ++to) row[static_cast<std::size_t>(to)] = game.chain().transition(t - 1, l, to);
+        l = sample_level(row, rng.uniform01());
+      }
+      walk.step(t, l);
+    }
+    walk.finish(1, sums);
+  }
+}
+
+/// Standard error of a weighted mean over N paths of equal weight from Σx and Σx².
+double standard_error(double sum, double sum2, double N) {
+  const double mean = sum / N;
+  return std::sqrt(std::max(0.0, sum2 / N - mean * mean) / (N - 1));
+}
+
+RelaxationBound run_bound(const StorageGame& game, const Policy& policy, const RelaxationBoundOptions& options,
+                          const PenaltyTables& penalty, std::string penalty_name,
+                          std::chrono::steady_clock::time_point start) {
+  const std::size_t n = game.classes();
+  const auto limit = static_cast<std::uint64_t>(options.samples);
+  const bool exact = options.paths == RelaxationPaths::Enumerate ||
+                     (options.paths == RelaxationPaths::Auto && renewable_paths(game, limit + 1) <= limit);
+  BoundSums sums(n);
+  if (exact) {
+    PathWalk walk(game, policy, penalty);
+    for (int l = 0; l < game.levels(); ++l) {
+      const double p = game.chain().initial()[static_cast<std::size_t>(l)];
+      if (p <= 0) continue;
+      walk.start();
+      enumerate_paths(game, walk, 0, l, p, sums);
+    }
+  } else {
+    // Blocks of paths with their own streams (Monte Carlo's), summed in block order: the same
+    // bytes with any number of threads.
+    const std::int64_t blocks = (options.samples + kMonteCarloBlock - 1) / kMonteCarloBlock;
+    std::vector<BoundSums> block_sums(static_cast<std::size_t>(blocks), BoundSums(n));
+    parallel_for(0, blocks, blocks > 1, Schedule::Dynamic, [&](std::int64_t k) {
+      PathWalk walk(game, policy, penalty);
+      Rng rng(stream_seed(options.seed, static_cast<std::uint64_t>(k)));
+      const std::int64_t paths = std::min(kMonteCarloBlock, options.samples - k * kMonteCarloBlock);
+      sample_paths(game, walk, paths, rng, block_sums[static_cast<std::size_t>(k)]);
+    });
+    for (const BoundSums& s : block_sums) sums.add(s);
+  }
+  RelaxationBound r;
+  r.exact = exact;
+  r.paths = sums.paths;
+  r.seed = options.seed;
+  r.penalty = std::move(penalty_name);
+  // Enumerated weights are the path probabilities (summing to 1 up to rounding); sampled ones 1 each.
+  const double W = sums.weight, N = static_cast<double>(sums.paths);
+  for (std::size_t i = 0; i < n; ++i) {
+    r.gains.push_back(sums.gain[i] / W);
+    r.gain_standard_errors.push_back(exact ? 0.0 : standard_error(sums.gain[i], sums.gain2[i], N));
+    r.relaxed_values.push_back(sums.relaxed[i] / W);
+    r.values.push_back(sums.value[i] / W);
+    r.sum_over_users += game.weight(i) * r.gains.back();
+  }
+  r.mean_per_user = r.sum_over_users / static_cast<double>(game.users());
+  r.standard_error = exact ? 0.0 : standard_error(sums.mean, sums.mean2, N);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+void check_policy(const StorageGame& game, const Policy& policy, const RelaxationBoundOptions& options) {
+  options.validate();
+  SMG_CHECK(policy.probability.size() == game.probabilities(), "policy has {} probabilities, game {}",
+            policy.probability.size(), game.probabilities());
+}
+
+}  // namespace
+
+void RelaxationBoundOptions::validate() const {
+  if (samples < 2)
+    throw SettingsError("samples", fmt::format("value {} is not allowed, must be ≥ 2", samples));
+}
+
+std::string RelaxationBound::method_name() const {
+  return exact ? fmt::format("information relaxation (exact, {} paths, penalty {})", paths, penalty)
+               : fmt::format("information relaxation (sampled, {} paths, seed {}, penalty {})", paths, seed, penalty);
+}
+
+std::uint64_t renewable_paths(const StorageGame& game, std::uint64_t cap) {
+  const int L = game.levels();
+  std::vector<std::uint64_t> now(static_cast<std::size_t>(L)), next(static_cast<std::size_t>(L));
+  for (int l = 0; l < L; ++l) now[static_cast<std::size_t>(l)] = game.chain().initial()[static_cast<std::size_t>(l)] > 0;
+  for (int t = 0; t + 1 < game.stages(); ++t) {
+    std::fill(next.begin(), next.end(), 0);
+    for (int l = 0; l < L; ++l)
+      for (int to = 0; to < L; ++to)
+        if (game.chain().transition(t, l, to) > 0)
+          next[static_cast<std::size_t>(to)] = std::min(cap, next[static_cast<std::size_t>(to)] + now[static_cast<std::size_t>(l)]);
+    now.swap(next);
+  }
+  std::uint64_t total = 0;
+  for (std::uint64_t x : now) total = std::min(cap, total + x);
+  return total;
+}
+
+ValueFunctions markov_value_functions(const StorageGame& game, const Policy& policy) {
+  const LatticePass pass = lattice_pass(game, policy);
+  const std::size_t n = game.classes();
+  const int S = pass.stage_games;
+  long double entries = 0;
+  for (std::size_t i = 0; i < n; ++i) entries += static_cast<long double>(S) * game.storage_levels(i);
+  require_memory(2 * entries * (sizeof(double) + sizeof(std::int32_t)),
+                 fmt::format("the information relaxation's value functions ({} states)", static_cast<double>(entries)),
+                 "bound", "use `bound_penalty=none`");
+  ValueFunctions v(n);
+  const auto classes = static_cast<std::int64_t>(n);
+  struct Scratch {
+    MdpWorkspace work;
+    std::vector<double> belief;
+    std::vector<std::int32_t> actions;
+  };
+  parallel_for_with<Scratch>(0, classes, classes >= kParallelUsers, Schedule::Static,
+                             [&](Scratch& scratch, std::int64_t ii) {
+                               const auto i = static_cast<std::size_t>(ii);
+                               const auto B = static_cast<std::size_t>(game.storage_levels(i));
+                               scratch.belief.resize(static_cast<std::size_t>(S));
+                               for (int s = 0; s < S; ++s) scratch.belief[static_cast<std::size_t>(s)] = pass.others_mean(i, s);
+                               scratch.actions.resize(static_cast<std::size_t>(S) * B);
+                               v[i].resize(static_cast<std::size_t>(S) * B);
+                               mdp_best_response(game, i, scratch.belief.data(), scratch.actions.data(), scratch.work,
+                                                 v[i].data());
+                             });
+  return v;
+}
+
+RelaxationBound information_relaxation_bound(const StorageGame& game, const Policy& policy,
+                                             const RelaxationBoundOptions& options) {
+  check_policy(game, policy, options);
+  const auto start = std::chrono::steady_clock::now();
+  PenaltyTables penalty;
+  if (options.penalty == RelaxationPenalty::Markov)
+    penalty = penalty_tables(game, markov_value_functions(game, policy));
+  return run_bound(game, policy, options, penalty, std::string(kRelaxationPenalties.name(options.penalty)), start);
+}
+
+RelaxationBound information_relaxation_bound(const StorageGame& game, const Policy& policy,
+                                             const RelaxationBoundOptions& options, const ValueFunctions& penalty) {
+  check_policy(game, policy, options);
+  SMG_CHECK(penalty.size() == game.classes(), "V̂ of {} classes for a game of {}", penalty.size(), game.classes());
+  const auto start = std::chrono::steady_clock::now();
+  return run_bound(game, policy, options, penalty_tables(game, penalty), "given", start);
+}
+
+}  // namespace smg

@@ -1,0 +1,100 @@
+#pragma once
+// An upper bound on every class's best-deviation gain by information relaxation (Brown, Smith
+// & Sun 2010, "Information relaxations and duality in stochastic dynamic programs";
+// docs/model.md 4.8). A deviator who also sees the whole renewable path ω = (e¹..e^T) in advance
+// can do no worse than with any non-anticipative (history-dependent) deviation. Given ω, the
+// others play π and their storage processes do not depend on the deviator, so at stage t it
+// faces m_−i^t(ω) = E[D_−i^t | e¹..e^t] (forward propagation of each class's storage
+// distribution along ω, as the path tree), and the price is affine in D_−i: its problem is a
+// DP over its own storage only,
+//   W_t^ω(b) = max_k [ H(c_k) − cost_k − (a_t·(d_k + m_−i^t(ω)) + b_t)·d_k − z_t + E_{b'|k} W_{t+1}^ω(b') ],
+// W_{T+1} = 0, with a penalty z_t of mean zero under every non-anticipative deviation:
+//   z_t = E_{b'|k} [ V̂_{t+1}(e^{t+1}, b') − Σ_{e'} q̂^t(e' | e^t)·V̂_{t+1}(e', b') ]
+// for a value-function approximation V̂ (here the Markov MDP best response's, docs/model.md 4.5,
+// against m_−i(t, e) = E[D_−i^t | e^t = e]; "none": z = 0). Then
+//   gain_i ≤ UB_i = E_ω[ W_1^ω(b_i¹) − V_i^ω(π) ],
+// V_i^ω(π) the class's expected payoff along ω under π (so E_ω V_i^ω = V_i(π)). With V̂ the
+// deviator's true value function the bound is tight path by path (when m_−i depends on (t, e)
+// only, the Markov value is the true one). The expectation over ω is exact (every
+// positive-probability path, weighted by its probability) when there are few paths, else a
+// mean over sampled paths with its standard error: a statistical certificate, one-sided at
+// about 97.7 % as mean + 2·SE. Cost O(paths·T·n·B·A) for n classes, B levels, A actions.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "smg/storage_game/storage_game.hpp"
+#include "smg/util/enum_table.hpp"
+
+namespace smg {
+
+/// An upper bound on NashConv beside it (none, or by information relaxation).
+enum class NashConvBound { None, InformationRelaxation };
+inline constexpr EnumTable<NashConvBound, 2> kNashConvBounds{
+    {{{NashConvBound::None, "none"}, {NashConvBound::InformationRelaxation, "information-relaxation"}}}};
+
+/// The penalty's value function V̂.
+enum class RelaxationPenalty { Markov, None };
+inline constexpr EnumTable<RelaxationPenalty, 2> kRelaxationPenalties{
+    {{{RelaxationPenalty::Markov, "markov"}, {RelaxationPenalty::None, "none"}}}};
+
+/// How the expectation over renewable paths is taken.
+enum class RelaxationPaths {
+  Auto,       ///< every path when there are at most `samples` of them, else `samples` sampled
+  Enumerate,  ///< every positive-probability path (exact)
+  Sample,     ///< `samples` sampled paths (statistical)
+};
+
+struct RelaxationBoundOptions {
+  RelaxationPenalty penalty = RelaxationPenalty::Markov;
+  RelaxationPaths paths = RelaxationPaths::Auto;
+  /// Paths sampled (≥ 2), and with Auto the most paths enumerated. Default 1000.
+  std::int64_t samples = 1000;
+  /// Seed of the sampled paths: the same paths as Monte Carlo evaluation with this seed.
+  std::uint64_t seed = 1;
+
+  /// Throws SettingsError naming the field (samples).
+  void validate() const;
+};
+
+/// UB_i per class and the NashConv bound (docs/model.md 2.5) made of them.
+struct RelaxationBound {
+  std::vector<double> gains;                 ///< UB_i ≥ V_i(BR_i, π_−i) − V_i(π), per member of class i
+  std::vector<double> gain_standard_errors;  ///< per class; 0 when exact
+  std::vector<double> relaxed_values;        ///< E_ω W_1^ω(b_i¹) ≥ V_i(BR_i, π_−i)
+  std::vector<double> values;                ///< V_i(π) on the same paths (exact when enumerated)
+  double sum_over_users = 0;                 ///< Σ_i count_i·UB_i
+  double mean_per_user = 0;                  ///< sum_over_users / n: bounds NashConv per user
+  double standard_error = 0;                 ///< of mean_per_user; 0 when exact
+  std::uint64_t paths = 0;                   ///< paths enumerated or sampled
+  std::uint64_t seed = 0;                    ///< of the sampled paths (as given when exact)
+  bool exact = true;                         ///< every path enumerated
+  std::string penalty = "markov";            ///< "markov", "none" or "given" (explicit V̂)
+  double seconds = 0;
+
+  /// mean_per_user + 2·standard_error: a one-sided bound at about 97.7 % (normal approximation)
+  /// when sampled, the bound itself when exact.
+  double confidence_bound() const { return mean_per_user + 2 * standard_error; }
+  /// "information relaxation (exact, 8 paths, penalty markov)" or "(sampled, 1000 paths, seed 1, …)".
+  std::string method_name() const;
+};
+
+/// V̂ per class: flat over (t·L + l)·(bmax_i + 1) + b, T·L·(bmax_i + 1) entries.
+using ValueFunctions = std::vector<std::vector<double>>;
+
+/// The Markov MDP best response's value functions (docs/model.md 4.5) against
+/// m_−i(t, e) = E[D_−i^t | e^t = e] under `policy` (the lattice).
+ValueFunctions markov_value_functions(const StorageGame& game, const Policy& policy);
+
+/// Number of renewable paths (e¹..e^T) with positive probability, saturated at `cap`.
+std::uint64_t renewable_paths(const StorageGame& game, std::uint64_t cap);
+
+/// The bound with the penalty of `options`.
+RelaxationBound information_relaxation_bound(const StorageGame& game, const Policy& policy,
+                                             const RelaxationBoundOptions& options = {});
+/// The bound with the penalty of the given V̂ (any finite V̂ gives a valid bound; `penalty` is "given").
+RelaxationBound information_relaxation_bound(const StorageGame& game, const Policy& policy,
+                                             const RelaxationBoundOptions& options, const ValueFunctions& penalty);
+
+}  // namespace smg

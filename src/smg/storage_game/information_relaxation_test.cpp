@@ -1,0 +1,232 @@
+#include "smg/storage_game/information_relaxation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cli_runner.hpp"
+#include "smg/demand_game/demand_game_solver.hpp"
+#include "smg/inputs/scenario_file.hpp"
+#include "smg/storage_game/evaluation.hpp"
+#include "smg/storage_game/path_tree_evaluation.hpp"
+#include "smg/util/random.hpp"
+#include "storage_test_games.hpp"
+
+namespace smg {
+namespace {
+
+/// The exact history-tree gain V_i(BR_i, π_−i) − V_i(π) of every class.
+std::vector<double> tree_gains(const StorageGame& game, const Policy& policy, std::vector<double>* values = nullptr) {
+  const PathTreeResult tree = evaluate_path_tree(game, policy, true);
+  std::vector<double> gains;
+  for (std::size_t i = 0; i < game.classes(); ++i)
+    gains.push_back(tree.best_response_values[i] - tree.evaluation.values[i]);
+  if (values) *values = tree.evaluation.values;
+  return gains;
+}
+
+RelaxationBoundOptions with(RelaxationPaths paths, RelaxationPenalty penalty, std::int64_t samples = 1000) {
+  RelaxationBoundOptions o;
+  o.paths = paths;
+  o.penalty = penalty;
+  o.samples = samples;
+  return o;
+}
+
+/// A random V̂ (any finite one keeps the bound valid).
+ValueFunctions random_value_functions(const StorageGame& game, std::uint64_t seed) {
+  Rng rng(seed);
+  ValueFunctions v(game.classes());
+  for (std::size_t i = 0; i < game.classes(); ++i) {
+    v[i].resize(static_cast<std::size_t>(game.stages() * game.levels() * game.storage_levels(i)));
+    for (double& x : v[i]) x = 10 * (rng.uniform01() - 0.5);
+  }
+  return v;
+}
+
+/// A random mixed policy whose demand distribution at (t, l) is the same at every storage level
+/// (the consumption may depend on b): the Markov MDP is then the user's exact problem.
+Policy stage_demand_policy(const StorageGame& game, std::uint64_t seed) {
+  Rng rng(seed);
+  Policy p;
+  p.probability.assign(game.probabilities(), 0.0);
+  for (std::size_t i = 0; i < game.classes(); ++i)
+    for (int t = 0; t < game.stages(); ++t)
+      for (int l = 0; l < game.levels(); ++l) {
+        std::vector<double> pd;
+        double sum = 0;
+        for (std::int32_t d = game.dmin(i); d <= game.dmax(i); ++d) sum += pd.emplace_back(0.1 + rng.uniform01());
+        for (int b = 0; b < game.storage_levels(i); ++b)
+          for (std::int32_t d = game.dmin(i); d <= game.dmax(i); ++d) {
+            std::vector<int> feasible;
+            for (std::int32_t c = 0; c <= game.cmax(i); ++c)
+              if (const int k = find_action(game, i, t, l, b, d, c); k >= 0) feasible.push_back(k);
+            EXPECT_FALSE(feasible.empty()) << "d " << d << " at b " << b;
+            const int k = feasible[static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(feasible.size()) - 1))];
+            p.probability[game.probability_index(i, t, l, b) + static_cast<std::size_t>(k)] =
+                pd[static_cast<std::size_t>(d - game.dmin(i))] / sum;
+          }
+      }
+  return p;
+}
+
+// The relaxed deviator sees more than any history-dependent one: on every random small game
+// (ideal and lossy storage, sparse chains, utility tables and θ), with either penalty and with a
+// random V̂, the exact bound is at least the exact history-tree gain of every class, and its V_i
+// is the tree's.
+TEST(InformationRelaxation, ExactBoundIsAtLeastTheHistoryTreeGainOnRandomGames) {
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    testing::TinyGameSpec spec{3, 3, 3, 0, 2, 2, 4, seed % 2 == 0, seed % 3 == 0};
+    spec.random_battery = seed % 4 >= 2;
+    const Scenario s = testing::tiny_scenario(seed, spec);
+    const StorageGame game(s);
+    const Policy p = testing::random_policy(game, seed + 100);
+    std::vector<double> values;
+    const std::vector<double> exact = tree_gains(game, p, &values);
+    for (RelaxationPenalty penalty : {RelaxationPenalty::Markov, RelaxationPenalty::None}) {
+      const RelaxationBound r = information_relaxation_bound(game, p, with(RelaxationPaths::Enumerate, penalty));
+      ASSERT_TRUE(r.exact);
+      EXPECT_EQ(r.paths, renewable_paths(game, 1000));
+      EXPECT_EQ(r.standard_error, 0);
+      for (std::size_t i = 0; i < game.classes(); ++i) {
+        EXPECT_GE(r.gains[i], exact[i] - 1e-9) << "seed " << seed << " class " << i << " penalty " << r.penalty;
+        EXPECT_NEAR(r.values[i], values[i], 1e-9);
+        EXPECT_NEAR(r.relaxed_values[i] - r.values[i], r.gains[i], 1e-9);
+      }
+    }
+    const RelaxationBound given = information_relaxation_bound(
+        game, p, with(RelaxationPaths::Enumerate, RelaxationPenalty::Markov), random_value_functions(game, seed));
+    EXPECT_EQ(given.penalty, "given");
+    for (std::size_t i = 0; i < game.classes(); ++i) EXPECT_GE(given.gains[i], exact[i] - 1e-9) << "seed " << seed;
+  }
+}
+
+// Without a penalty the relaxed deviator profits from foresight: on games with storage and
+// concave utility the bound is strictly above the exact gain (so the check above can fail).
+TEST(InformationRelaxation, WithoutAPenaltyForesightIsWorthSomething) {
+  double excess = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const Scenario s = testing::tiny_scenario(seed, {2, 3, 3, 0, 2, 2, 4, true, false});
+    const StorageGame game(s);
+    const Policy p = testing::random_policy(game, seed + 7);
+    const std::vector<double> exact = tree_gains(game, p);
+    const RelaxationBound r =
+        information_relaxation_bound(game, p, with(RelaxationPaths::Enumerate, RelaxationPenalty::None));
+    for (std::size_t i = 0; i < game.classes(); ++i) excess += r.gains[i] - exact[i];
+  }
+  EXPECT_GT(excess, 1e-3);
+}
+
+// With V̂ the deviator's true value function the penalty makes the bound tight: when every
+// class's demand depends on (t, e) only, the Markov MDP's value is the true one, and the
+// penalised bound equals the exact gain of every class (path by path, so also when sampled:
+// its standard error is 0).
+TEST(InformationRelaxation, PenalisedBoundIsTheExactGainWhenDemandsDependOnlyOnTheStage) {
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    testing::TinyGameSpec spec{3, 3, 3, 0, 2, 2, 4, seed % 2 == 0, seed % 3 == 0};
+    spec.random_battery = seed % 4 >= 2;
+    const Scenario s = testing::tiny_scenario(seed, spec);
+    const StorageGame game(s);
+    const Policy p = stage_demand_policy(game, seed);
+    ASSERT_TRUE(demands_depend_only_on_stage(game, p));
+    const std::vector<double> exact = tree_gains(game, p);
+    const RelaxationBound r =
+        information_relaxation_bound(game, p, with(RelaxationPaths::Enumerate, RelaxationPenalty::Markov));
+    const RelaxationBound sampled =
+        information_relaxation_bound(game, p, with(RelaxationPaths::Sample, RelaxationPenalty::Markov, 200));
+    for (std::size_t i = 0; i < game.classes(); ++i) {
+      EXPECT_NEAR(r.gains[i], exact[i], 1e-9) << "seed " << seed << " class " << i;
+      EXPECT_NEAR(sampled.gains[i], exact[i], 4 * sampled.gain_standard_errors[i] + 1e-12) << "seed " << seed;
+    }
+    const RelaxationBound none =
+        information_relaxation_bound(game, p, with(RelaxationPaths::Enumerate, RelaxationPenalty::None));
+    EXPECT_GE(none.mean_per_user, r.mean_per_user - 1e-9);
+  }
+}
+
+// The sampled bound estimates the exact one: within 4 standard errors for a fixed seed, and the
+// same seed gives the same numbers.
+TEST(InformationRelaxation, SampledMeanApproachesTheExactBound) {
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    testing::TinyGameSpec spec{3, 4, 3, 0, 2, 2, 4, seed % 2 == 0, false};
+    spec.random_battery = seed >= 3;
+    const Scenario s = testing::tiny_scenario(seed, spec);
+    const StorageGame game(s);
+    const Policy p = testing::random_policy(game, seed + 10);
+    for (RelaxationPenalty penalty : {RelaxationPenalty::Markov, RelaxationPenalty::None}) {
+      const RelaxationBound exact = information_relaxation_bound(game, p, with(RelaxationPaths::Enumerate, penalty));
+      RelaxationBoundOptions o = with(RelaxationPaths::Sample, penalty, 3000);
+      o.seed = seed;
+      const RelaxationBound sampled = information_relaxation_bound(game, p, o);
+      ASSERT_FALSE(sampled.exact);
+      EXPECT_EQ(sampled.paths, 3000u);
+      EXPECT_GT(sampled.standard_error, 0);
+      EXPECT_NEAR(sampled.mean_per_user, exact.mean_per_user, 4 * sampled.standard_error) << "seed " << seed;
+      for (std::size_t i = 0; i < game.classes(); ++i)
+        EXPECT_NEAR(sampled.gains[i], exact.gains[i], 4 * sampled.gain_standard_errors[i] + 1e-12);
+      const RelaxationBound again = information_relaxation_bound(game, p, o);
+      EXPECT_EQ(again.mean_per_user, sampled.mean_per_user);
+      EXPECT_EQ(again.standard_error, sampled.standard_error);
+    }
+  }
+}
+
+// Auto enumerates when the chain has at most `samples` paths (example 2: 27), else samples.
+TEST(InformationRelaxation, AutoEnumeratesSmallChainsAndSamplesLargeOnes) {
+  const Scenario s = load_scenario(testing::source_path("scenarios/example3_3_users.toml"));
+  const StorageGame game(s);
+  const Policy u = Policy::uniform(game);
+  const std::uint64_t paths = renewable_paths(game, 1'000'000);
+  RelaxationBoundOptions o;
+  o.samples = static_cast<std::int64_t>(paths);
+  const RelaxationBound exact = information_relaxation_bound(game, u, o);
+  EXPECT_TRUE(exact.exact);
+  EXPECT_EQ(exact.paths, paths);
+  EXPECT_NE(exact.method_name().find("exact"), std::string::npos);
+  o.samples = static_cast<std::int64_t>(paths) - 1;
+  const RelaxationBound sampled = information_relaxation_bound(game, u, o);
+  EXPECT_FALSE(sampled.exact);
+  EXPECT_NE(sampled.method_name().find("sampled"), std::string::npos);
+  o.samples = 1;
+  EXPECT_THROW(information_relaxation_bound(game, u, o), SettingsError);
+}
+
+// At an exact equilibrium (the lifted G2 equilibrium of example 2, demands depending on (t, e)
+// only) the penalised bound certifies it: every class's bound is 0 within rounding, while the
+// unpenalised one is not.
+TEST(InformationRelaxation, PenalisedBoundIsZeroAtTheLiftedEquilibriumOfExample2) {
+  const Scenario s = load_scenario(testing::source_path("scenarios/example3_3_users.toml"));
+  const StorageGame game(s);
+  const DemandGameSolution g2 = DemandGameSolver(s).solve(s.pricing, {});
+  const Policy lifted = Policy::from_pure(game, lifted_policy(game, s.users, g2.demands));
+  const RelaxationBound r = information_relaxation_bound(game, lifted);
+  EXPECT_TRUE(r.exact);
+  EXPECT_LE(std::abs(r.mean_per_user), 1e-9);
+  for (double g : r.gains) EXPECT_LE(std::abs(g), 1e-9);
+  RelaxationBoundOptions none;
+  none.penalty = RelaxationPenalty::None;
+  EXPECT_GE(information_relaxation_bound(game, lifted, none).mean_per_user, -1e-12);
+}
+
+TEST(InformationRelaxation, CountsThePositiveProbabilityPaths) {
+  const Scenario s = testing::tiny_scenario(5, {2, 4, 3, 0, 2, 1, 3, false, true});
+  const StorageGame game(s);
+  // Brute force: every sequence of levels with positive probability.
+  std::uint64_t count = 0;
+  const int L = game.levels(), T = game.stages();
+  for (int code = 0; code < static_cast<int>(std::pow(L, T)); ++code) {
+    int x = code, prev = -1;
+    double p = 1;
+    for (int t = 0; t < T; ++t, x /= L) {
+      const int l = x % L;
+      p *= t == 0 ? game.chain().initial()[static_cast<std::size_t>(l)] : game.chain().transition(t - 1, prev, l);
+      prev = l;
+    }
+    count += p > 0;
+  }
+  EXPECT_EQ(renewable_paths(game, 1'000'000), count);
+  EXPECT_EQ(renewable_paths(game, 3), std::min<std::uint64_t>(3, count));
+}
+
+}  // namespace
+}  // namespace smg
