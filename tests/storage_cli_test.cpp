@@ -325,6 +325,83 @@ TEST(LearnCli, RejectsBadHistogramsWithoutOutput) {
   EXPECT_FALSE(doc.contains("policy")) << "the policy is in policy.json (--out), not in learn's JSON";
 }
 
+// --bound information-relaxation adds "nashconv_bound" beside "nashconv" (and a line to the
+// table): on example 2 (27 renewable paths) exact and at least the exact tree NashConv; sampled
+// with --bound-samples below 27, with its standard error and seed; the same seed gives the same
+// bytes. Without the flag the output has no such field.
+TEST(EvaluateCli, InformationRelaxationBoundSitsBesideNashConv) {
+  TempDir dir;
+  const std::string scenario = source_path("scenarios/example3_3_users.toml");
+  ASSERT_EQ(run_smg("learn '" + scenario + "' --iterations 20 --quiet --out '" + (dir / "out").string() + "'").exit_code,
+            0);
+  const std::string evaluate =
+      "evaluate '" + scenario + "' --policy '" + (dir / "out" / "policy.json").string() + "' --format json";
+  const CliResult plain = run_smg(evaluate);
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  EXPECT_FALSE(json::parse(plain.out).contains("nashconv_bound"));
+  EXPECT_FALSE(json::parse(plain.out)["metadata"]["options"].contains("bound"));
+
+  const CliResult exact = run_smg(evaluate + " --bound information-relaxation");
+  ASSERT_EQ(exact.exit_code, 0) << exact.err;
+  const json doc = json::parse(exact.out);
+  const json& b = doc["nashconv_bound"];
+  EXPECT_EQ(b["kind"], "information relaxation");
+  EXPECT_EQ(b["exact"], true);
+  EXPECT_EQ(b["paths"], 27);
+  EXPECT_EQ(b["standard_error"], 0.0);
+  EXPECT_EQ(b["penalty"], "markov");
+  EXPECT_FALSE(b.contains("seed"));
+  EXPECT_EQ(doc["nashconv"]["method"], "history tree (exact)");
+  EXPECT_GE(b["mean_per_user"].get<double>(), doc["nashconv"]["mean_per_user"].get<double>() - 1e-9);
+  EXPECT_GT(doc["nashconv"]["mean_per_user"].get<double>(), 0);
+  ASSERT_EQ(b["gains"].size(), 3u);
+  EXPECT_EQ(doc["metadata"]["options"]["bound"]["kind"], "information-relaxation");
+  // Everything else is as without the bound.
+  json without = doc;
+  without.erase("nashconv_bound");
+  without["metadata"]["options"].erase("bound");
+  EXPECT_EQ(without, json::parse(plain.out));
+
+  const std::string sampled = evaluate + " --bound information-relaxation --bound-samples 20 --bound-penalty none";
+  const CliResult s1 = run_smg(sampled), s2 = run_smg(sampled), s3 = run_smg(sampled + " --seed 2");
+  ASSERT_EQ(s1.exit_code, 0) << s1.err;
+  EXPECT_EQ(s1.out, s2.out);
+  const json sdoc = json::parse(s1.out);
+  const json& sb = sdoc["nashconv_bound"];
+  EXPECT_EQ(sb["exact"], false);
+  EXPECT_EQ(sb["paths"], 20);
+  EXPECT_EQ(sb["seed"], 1);
+  EXPECT_EQ(sb["penalty"], "none");
+  EXPECT_GT(sb["standard_error"].get<double>(), 0);
+  EXPECT_NEAR(sb["confidence_bound"].get<double>(),
+              sb["mean_per_user"].get<double>() + 2 * sb["standard_error"].get<double>(), 1e-12);
+  EXPECT_NE(json::parse(s3.out)["nashconv_bound"]["mean_per_user"], sb["mean_per_user"]);
+
+  const CliResult table = run_smg("evaluate '" + scenario + "' --policy '" + (dir / "out" / "policy.json").string() +
+                                  "' --bound information-relaxation");
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_NE(table.out.find("NashConv bound ≤"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("information relaxation (exact, 27 paths, penalty markov)"), std::string::npos);
+  const CliResult bad = run_smg("evaluate '" + scenario + "' --policy '" + (dir / "out" / "policy.json").string() +
+                                "' --bound relaxed");
+  EXPECT_NE(bad.exit_code, 0);
+}
+
+// smg learn --bound information-relaxation puts the final policy's bound into learn.json.
+TEST(LearnCli, InformationRelaxationBoundOfTheFinalPolicy) {
+  const std::string scenario = source_path("scenarios/example3_3_users.toml");
+  const CliResult r = run_smg("learn '" + scenario + "' --iterations 20 --format json --quiet --bound information-relaxation");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json doc = json::parse(r.out);
+  ASSERT_TRUE(doc.contains("nashconv_bound"));
+  EXPECT_EQ(doc["nashconv_bound"]["exact"], true);
+  EXPECT_GE(doc["nashconv_bound"]["mean_per_user"].get<double>(),
+            doc["nashconv"].back()["mean_per_user"].get<double>() - 1e-9);
+  EXPECT_EQ(doc["metadata"]["options"]["bound"]["samples"], 1000);
+  const CliResult plain = run_smg("learn '" + scenario + "' --iterations 20 --format json --quiet");
+  EXPECT_FALSE(json::parse(plain.out).contains("nashconv_bound"));
+}
+
 TEST(EvaluateCli, RejectsBadPolicyFiles) {
   TempDir dir;
   const std::string scenario = source_path("scenarios/example3_3_users.toml");

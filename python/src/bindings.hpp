@@ -19,6 +19,7 @@
 #include "smg/leader/indicators.hpp"
 #include "smg/model/scenario.hpp"
 #include "smg/storage_game/evaluation.hpp"
+#include "smg/storage_game/information_relaxation.hpp"
 #include "smg/storage_game/nash_conv.hpp"
 #include "smg/storage_game/storage_game.hpp"
 
@@ -51,6 +52,7 @@ struct Evaluation {
   const ProfileEvaluation* data = nullptr;
   const StorageGame* game = nullptr;  ///< its classes of identical users
   const NashConvResult* nashconv = nullptr;
+  const RelaxationBound* bound = nullptr;  ///< the NashConv bound by information relaxation, if asked for
 };
 
 struct Learning {
@@ -82,9 +84,9 @@ py::array_t<T> view(py::handle owner, const std::vector<T>& v) {
 /// Wraps a Solution as the Python class smg.Solution.
 py::object make_solution(std::shared_ptr<const Scenario> scenario, std::shared_ptr<const DemandGameSolution> data,
                          const DemandGameOptions& options);
-/// Wraps a ProfileEvaluation (and NashConv) that `owner` keeps alive as smg.Evaluation.
+/// Wraps a ProfileEvaluation (and NashConv, and its bound) that `owner` keeps alive as smg.Evaluation.
 py::object make_evaluation(std::shared_ptr<const void> owner, const ProfileEvaluation& data, const StorageGame& game,
-                           const NashConvResult* nashconv = nullptr);
+                           const NashConvResult* nashconv = nullptr, const RelaxationBound* bound = nullptr);
 
 /// The lower level's keywords (solver, seed, tolerance, max_iterations) of a settings struct
 /// with a `lower` (app::LowerLevelSettings): smg.solve's and smg.price's.

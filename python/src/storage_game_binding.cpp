@@ -138,8 +138,8 @@ StoragePolicy policy_for(const std::shared_ptr<const Scenario>& scenario, py::ha
 }  // namespace
 
 py::object make_evaluation(std::shared_ptr<const void> owner, const ProfileEvaluation& data, const StorageGame& game,
-                           const NashConvResult* nashconv) {
-  return py::cast(Evaluation{std::move(owner), &data, &game, nashconv});
+                           const NashConvResult* nashconv, const RelaxationBound* bound) {
+  return py::cast(Evaluation{std::move(owner), &data, &game, nashconv, bound});
 }
 
 void bind_storage_game(py::module_& m) {
@@ -255,6 +255,32 @@ void bind_storage_game(py::module_& m) {
           },
           "NashConv summed over users and per user, its best-response class (method), whether it is a certificate, "
           "V_i and V_i(BR_i) per class; or None")
+      .def_property_readonly(
+          "nashconv_bound",
+          [](py::object self) -> py::object {
+            const RelaxationBound* b = self.cast<const Evaluation&>().bound;
+            if (!b) return py::none();
+            py::dict d;
+            const ReportedNashConv v = reported_nashconv(b->sum_over_users, b->mean_per_user);
+            d["kind"] = "information relaxation";
+            d["method"] = b->method_name();
+            d["exact"] = b->exact;
+            d["paths"] = b->paths;
+            d["seed"] = b->exact ? py::none() : py::cast(b->seed);
+            d["penalty"] = b->penalty;
+            d["sum_over_users"] = v.sum_over_users;
+            d["mean_per_user"] = v.mean_per_user;
+            d["standard_error"] = b->standard_error;
+            d["confidence_bound"] = v.mean_per_user + 2 * b->standard_error;
+            d["gains"] = view(self, b->gains);
+            d["gain_standard_errors"] = view(self, b->gain_standard_errors);
+            d["relaxed_values"] = view(self, b->relaxed_values);
+            d["seconds"] = b->seconds;
+            return d;
+          },
+          "The NashConv bound by information relaxation (bound=\"information-relaxation\"; docs/model.md 4.8): "
+          "mean per user and sum over users, standard error (0 when exact), confidence_bound = mean + 2·SE "
+          "(one-sided, about 97.7 %), paths, seed, penalty, per class the gains' bounds; or None")
       .def("indicators", &evaluation_indicators, py::kw_only(), py::arg("tariff") = "learned",
            py::arg("label") = "the storage game's policy",
            "The demand-response indicators of this policy (indicators.json's entry, as Solution.indicators(); "
@@ -286,7 +312,8 @@ void bind_storage_game(py::module_& m) {
             out = std::make_shared<Evaluated>(Evaluated{scenario, p.game, app::evaluate(*p.game, *p.data, settings)});
           }
           const app::EvaluateResult& r = out->result;
-          return make_evaluation(out, r.evaluation, *out->game, r.nashconv ? &*r.nashconv : nullptr);
+          return make_evaluation(out, r.evaluation, *out->game, r.nashconv ? &*r.nashconv : nullptr,
+                                 r.bound ? &*r.bound : nullptr);
         },
         py::arg("scenario"), py::arg("policy"), evaluate_doc.c_str());
   }
@@ -351,7 +378,11 @@ void bind_storage_game(py::module_& m) {
                                                     std::shared_ptr<const Policy>(l.data, &l.data->learning.policy)};
                              })
       .def_property_readonly(
-          "evaluation", [](const Learning& l) { return make_evaluation(l.data, l.data->evaluation, l.data->game); },
+          "evaluation",
+          [](const Learning& l) {
+            return make_evaluation(l.data, l.data->evaluation, l.data->game, nullptr,
+                                   l.data->bound ? &*l.data->bound : nullptr);
+          },
           "the final policy evaluated (smg.Evaluation)")
       .def_property_readonly("values",
                              [learned](py::object self) { return view(self, learned(self).evaluation.values); })
@@ -366,7 +397,8 @@ void bind_storage_game(py::module_& m) {
           [](const Learning& l, const std::filesystem::path& dir) {
             py::gil_scoped_release release;
             const L& r = *l.data;
-            write_learning_files(dir, *l.scenario, r.game, r.learning, r.evaluation, learn_metadata(*l.scenario, r));
+            write_learning_files(dir, *l.scenario, r.game, r.learning, r.evaluation, learn_metadata(*l.scenario, r),
+                                 r.bound);
           },
           py::arg("dir"),
           "Writes the files of `smg learn --out DIR`: learn.json, policy.json, nashconv.csv, classes.csv, "

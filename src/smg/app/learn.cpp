@@ -53,6 +53,7 @@ const OptionTable<LearnSettings>& learn_options() {
         .add("belief_step_exponent", SMG_OPTION(belief_step_exponent), "ρ in the belief step β_k = k^−ρ", kStepRule)
         .add("omd_learning_rate", SMG_OPTION(omd_learning_rate), "OMD's step η in y ← y + η·Q (algorithm omd)",
              NumberRule::above(0));
+    add_bound_options(t);
     return t;
   }();
   return table;
@@ -121,6 +122,8 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
   StorageSolverOptions solver_options = settings.storage_solver_options(scenario);
   FictitiousPlayOptions& options = solver_options.fictitious_play;
   StorageGame game(scenario);
+  const std::optional<RelaxationBoundOptions> bound = relaxation_bound_options(settings, options.seed);
+  if (bound) require_bound_work(game, *bound);
   if (options.nashconv && options.nashconv_options.best_response == BestResponseClass::HistoryTree &&
       game.tree_nodes(settings.node_limit + 1) > settings.node_limit)
     throw SettingsError("nashconv", fmt::format("tree: the path tree has more than `node_limit` = {} nodes; raise the "
@@ -165,6 +168,8 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
   const std::uint64_t seed = options.seed;
   std::optional<std::vector<std::size_t>> given = settings.track_users;
   if (given) std::sort(given->begin(), given->end());
+  std::optional<RelaxationBound> final_bound;
+  if (bound) final_bound = information_relaxation_bound(game, learning.policy, *bound);
   return {std::move(game),
           solver_options.algorithm,
           std::move(learning),
@@ -174,7 +179,9 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
           std::move(solver_options.mirror_descent),
           evaluation_options,
           std::move(classes),
-          std::move(given)};
+          std::move(given),
+          std::move(final_bound),
+          bound};
 }
 
 }  // namespace smg::app

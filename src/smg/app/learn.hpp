@@ -12,6 +12,7 @@
 #include "smg/model/scenario.hpp"
 #include "smg/storage_game/evaluation.hpp"
 #include "smg/storage_game/fictitious_play.hpp"
+#include "smg/storage_game/information_relaxation.hpp"
 #include "smg/storage_game/storage_solver.hpp"
 
 namespace smg::app {
@@ -48,6 +49,11 @@ struct LearnSettings {
   /// storage class among them (storage_game/tracked_users.hpp), at most max(4, storage
   /// classes) and 8.
   std::optional<std::vector<std::size_t>> track_users;
+  /// The final policy's NashConv bound (app/evaluate.hpp add_bound_options): "none" or
+  /// "information-relaxation", its paths and penalty; sampled paths with the resolved seed.
+  std::string bound = std::string(kNashConvBounds.name(NashConvBound::None));
+  std::int64_t bound_samples = RelaxationBoundOptions{}.samples;
+  std::string bound_penalty = std::string(kRelaxationPenalties.name(RelaxationBoundOptions{}.penalty));
 
   /// Throws SettingsError naming the field: learn_options()'s bounds and choices, then the
   /// evaluation's and track_users.
@@ -72,6 +78,8 @@ struct LearnResult {
   EvaluationOptions evaluation_options;
   std::vector<std::size_t> tracked_classes;             ///< 0-based classes with traces in `learning`
   std::optional<std::vector<std::size_t>> track_users;  ///< as given by the settings, sorted (unset: chosen by change)
+  std::optional<RelaxationBound> bound;                  ///< of the final policy, unless bound = "none"
+  std::optional<RelaxationBoundOptions> bound_options;  ///< as used
 };
 
 /// The options of smg learn (app/option_table.hpp): every field but track_users, with its default

@@ -35,13 +35,13 @@ void run_learn(LearnArgs& args) {
   const Json metadata = learn_metadata(scenario, r);
   detail(args.logging, "options: " + metadata["options"].dump());
   if (!args.out.empty()) {
-    write_learning_files(args.out, scenario, r.game, r.learning, r.evaluation, metadata);
+    write_learning_files(args.out, scenario, r.game, r.learning, r.evaluation, metadata, r.bound);
     detail(args.logging, fmt::format("wrote {}", args.out));
   }
   if (args.format == "json")
-    write_learning_json(std::cout, scenario, r.game, r.learning, r.evaluation, metadata);
+    write_learning_json(std::cout, scenario, r.game, r.learning, r.evaluation, metadata, r.bound);
   else
-    fmt::print("{}", learning_table(scenario, r.game, r.learning, r.evaluation));
+    fmt::print("{}", learning_table(scenario, r.game, r.learning, r.evaluation, r.bound));
 }
 
 }  // namespace

@@ -99,6 +99,7 @@ Json learn_metadata(const Scenario& scenario, const app::LearnResult& result) {
   Json options = learning_options_json(result.algorithm, result.options, result.omd_options);
   options["track_users"] = result.track_users ? Json(*result.track_users) : Json("auto");
   options["evaluation"] = evaluation_options_json(result.evaluation_options);
+  if (result.bound_options) options["bound"] = bound_options_json(*result.bound_options);
   return metadata_json(scenario, std::move(options));
 }
 

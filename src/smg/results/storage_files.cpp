@@ -273,7 +273,8 @@ void open_result(Sink& out, const Scenario& scenario, const StorageGame& game, c
 
 template <class Sink>
 void write_learning(Sink& out, const Scenario& scenario, const StorageGame& game, const StorageLearning& result,
-                    const ProfileEvaluation& final_values, const Json& metadata) {
+                    const ProfileEvaluation& final_values, const Json& metadata,
+                    const std::optional<RelaxationBound>& bound) {
   open_result(out, scenario, game, metadata);
   out.key("algorithm");
   out.value(result.solver);
@@ -301,6 +302,10 @@ void write_learning(Sink& out, const Scenario& scenario, const StorageGame& game
   json_array(out, final_values.values);
   out.key("evaluation");
   write_evaluation(out, game, final_values);
+  if (bound) {
+    out.key("nashconv_bound");
+    write_nashconv_bound(out, *bound);
+  }
   out.end_object();
 }
 
@@ -408,19 +413,21 @@ std::string nashconv_bound_text(const StorageGame& game, const RelaxationBound& 
 }
 
 Json learning_json(const Scenario& scenario, const StorageGame& game, const StorageLearning& result,
-                   const ProfileEvaluation& final_values, const Json& metadata) {
-  return built([&](JsonBuilder& out) { write_learning(out, scenario, game, result, final_values, metadata); });
+                   const ProfileEvaluation& final_values, const Json& metadata,
+                   const std::optional<RelaxationBound>& bound) {
+  return built([&](JsonBuilder& out) { write_learning(out, scenario, game, result, final_values, metadata, bound); });
 }
 
 void write_learning_json(std::ostream& out, const Scenario& scenario, const StorageGame& game,
-                         const StorageLearning& result, const ProfileEvaluation& final_values, const Json& metadata) {
+                         const StorageLearning& result, const ProfileEvaluation& final_values, const Json& metadata,
+                         const std::optional<RelaxationBound>& bound) {
   JsonWriter sink(out, 2);
-  write_learning(sink, scenario, game, result, final_values, metadata);
+  write_learning(sink, scenario, game, result, final_values, metadata, bound);
   out << '\n';
 }
 
 std::string learning_table(const Scenario& scenario, const StorageGame& game, const StorageLearning& result,
-                           const ProfileEvaluation& final_values) {
+                           const ProfileEvaluation& final_values, const std::optional<RelaxationBound>& bound) {
   std::string out = scenario_heading(scenario);
   out += fmt::format("{} classes of identical users\n", game.classes());
   out += result.brief_report() + "\n";
@@ -463,15 +470,17 @@ std::string learning_table(const Scenario& scenario, const StorageGame& game, co
     }
     out += "\n";
   }
+  if (bound) out += "final policy's " + nashconv_bound_text(game, *bound);
   return out;
 }
 
 void write_learning_files(const std::filesystem::path& target, const Scenario& scenario, const StorageGame& game,
-                          const StorageLearning& result, const ProfileEvaluation& final_values, const Json& metadata) {
+                          const StorageLearning& result, const ProfileEvaluation& final_values, const Json& metadata,
+                          const std::optional<RelaxationBound>& bound) {
   OutputDirectory staged(target);
   const std::filesystem::path& dir = staged.path();
   write_file_atomically(dir / "learn.json", [&](std::ostream& out) {
-    write_learning_json(out, scenario, game, result, final_values, metadata);
+    write_learning_json(out, scenario, game, result, final_values, metadata, bound);
   });
   write_file_atomically(dir / "policy.json",
                         [&](std::ostream& out) { write_policy_json(out, game, result.policy, metadata); });

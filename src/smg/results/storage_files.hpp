@@ -57,14 +57,17 @@ std::string nashconv_bound_text(const StorageGame& game, const RelaxationBound& 
 
 /// `smg learn` on stdout and learn.json; `final_values` evaluates the final policy. The policy
 /// itself is in policy.json (policy_json), not here.
+/// "nashconv_bound" (the final policy's) after "evaluation" when there is a bound.
 Json learning_json(const Scenario& scenario, const StorageGame& game, const StorageLearning& result,
-                   const ProfileEvaluation& final_values, const Json& metadata);
+                   const ProfileEvaluation& final_values, const Json& metadata,
+                   const std::optional<RelaxationBound>& bound = std::nullopt);
 /// Streams learning_json's dump(2) and a newline.
 void write_learning_json(std::ostream& out, const Scenario& scenario, const StorageGame& game,
                          const StorageLearning& result, const ProfileEvaluation& final_values,
-                         const Json& metadata);
+                         const Json& metadata, const std::optional<RelaxationBound>& bound = std::nullopt);
 std::string learning_table(const Scenario& scenario, const StorageGame& game, const StorageLearning& result,
-                           const ProfileEvaluation& final_values);
+                           const ProfileEvaluation& final_values,
+                           const std::optional<RelaxationBound>& bound = std::nullopt);
 /// learn --out's storage_profile.csv (with storage or own generation): per class, t and level
 /// `class,count,bmax,t,level,omega,e,probability,soc,charge,discharge,lost,curtailed,generation,
 /// storage_cost,price,loss_value` (1-based class, t, level; a member's expectations given e^t).
@@ -72,7 +75,7 @@ void write_storage_profile(const std::filesystem::path& file, const StorageGame&
                            const std::vector<StorageProfileRow>& rows);
 void write_learning_files(const std::filesystem::path& dir, const Scenario& scenario, const StorageGame& game,
                           const StorageLearning& result, const ProfileEvaluation& final_values,
-                          const Json& metadata);
+                          const Json& metadata, const std::optional<RelaxationBound>& bound = std::nullopt);
 
 /// `smg evaluate` on stdout; "nashconv_bound" after "nashconv" when there is a bound.
 Json evaluate_json(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
