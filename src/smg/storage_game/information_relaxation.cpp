@@ -21,6 +21,8 @@ namespace {
 struct PenaltyTables {
   bool on = false;
   ValueFunctions value, expected_next;
+  /// Sampled paths only: π's own Markov value U(t, l, b) (docs/model.md 4.8, control variate), else empty.
+  ValueFunctions policy_value;
 };
 
 PenaltyTables penalty_tables(const StorageGame& game, ValueFunctions value) {
@@ -48,18 +50,41 @@ PenaltyTables penalty_tables(const StorageGame& game, ValueFunctions value) {
   return p;
 }
 
-/// Weighted sums over paths (weight: the path's probability when enumerated, 1 when sampled) of
-/// every class's gain W − V^ω (and its square), W and V^ω, and of the per-user mean gain.
+/// A weighted mean and the weighted sum of squared deviations from it (Welford's update, Chan's
+/// merge): the standard error of a nearly constant per-path gain stays accurate (Σx² − N·mean²
+/// would lose it to rounding).
+struct RunningMoments {
+  double weight = 0, mean = 0, m2 = 0;
+
+  void add(double x, double w) {
+    weight += w;
+    const double delta = x - mean;
+    mean += w / weight * delta;
+    m2 += w * delta * (x - mean);
+  }
+  void merge(const RunningMoments& o) {
+    if (o.weight == 0) return;
+    const double total = weight + o.weight, delta = o.mean - mean;
+    mean += o.weight / total * delta;
+    m2 += o.m2 + delta * delta * weight * o.weight / total;
+    weight = total;
+  }
+  /// Of the mean of N equally weighted paths.
+  double standard_error(double N) const { return std::sqrt(std::max(0.0, m2 / (N - 1)) / N); }
+};
+
+/// Over paths (weight: the path's probability when enumerated, 1 when sampled): every class's
+/// gain W − V^ω, W and V^ω, and the per-user mean gain.
 struct BoundSums {
-  std::vector<double> gain, gain2, relaxed, value;
-  double mean = 0, mean2 = 0, weight = 0;
+  std::vector<RunningMoments> gain, relaxed, value;
+  RunningMoments mean;
   std::uint64_t paths = 0;
 
-  explicit BoundSums(std::size_t classes) : gain(classes), gain2(classes), relaxed(classes), value(classes) {}
+  explicit BoundSums(std::size_t classes) : gain(classes), relaxed(classes), value(classes) {}
   void add(const BoundSums& o) {
     for (std::size_t i = 0; i < gain.size(); ++i)
-      gain[i] += o.gain[i], gain2[i] += o.gain2[i], relaxed[i] += o.relaxed[i], value[i] += o.value[i];
-    mean += o.mean, mean2 += o.mean2, weight += o.weight, paths += o.paths;
+      gain[i].merge(o.gain[i]), relaxed[i].merge(o.relaxed[i]), value[i].merge(o.value[i]);
+    mean.merge(o.mean), paths += o.paths;
   }
 };
 
@@ -103,6 +128,7 @@ class PathWalk {
     for (std::size_t i = 0; i < n_; ++i) {
       others_[tt][i] = total - moments_[i].demand;  // E[D_−i^t | e¹..e^t]
       value_to_[tt + 1][i] = value_to_[tt][i] + detail::expected_reward(moments_[i], others_[tt][i], a, b);
+      if (!penalty_.policy_value.empty()) value_to_[tt + 1][i] -= policy_surprise(i, t);
     }
   }
 
@@ -110,18 +136,44 @@ class PathWalk {
   void finish(double w, BoundSums& sums) {
     double mean = 0;
     for (std::size_t i = 0; i < n_; ++i) {
-      const double relaxed = relaxed_value(i);
+      double relaxed = relaxed_value(i);
+      // Sampled: less V̂_1(e¹, b¹) − E V̂_1(e, b¹), known before any action (a penalty at t = 0).
+      if (penalty_.on && !penalty_.policy_value.empty()) relaxed -= surprise(penalty_.value[i], i, 0, nullptr);
       const double value = value_to_[static_cast<std::size_t>(T_)][i];
       const double gain = relaxed - value;
-      sums.gain[i] += w * gain, sums.gain2[i] += w * gain * gain;
-      sums.relaxed[i] += w * relaxed, sums.value[i] += w * value;
+      sums.gain[i].add(gain, w), sums.relaxed[i].add(relaxed, w), sums.value[i].add(value, w);
       mean += game_.weight(i) * gain;
     }
-    mean /= static_cast<double>(game_.users());
-    sums.mean += w * mean, sums.mean2 += w * mean * mean, sums.weight += w, sums.paths += 1;
+    sums.mean.add(mean / static_cast<double>(game_.users()), w);
+    sums.paths += 1;
   }
 
  private:
+  /// For values v(t, l, b) of class i, ṽ(l) = Σ_b μ(b)·v(t, l, b) (μ the class's distribution at
+  /// stage t on this path; the initial level if `mu` is null): ṽ(e^t) − E[ṽ(e) | e^{t−1}] (p¹ at
+  /// t = 0), of mean zero given the path before t whatever the deviator does.
+  double surprise(const std::vector<double>& v, std::size_t i, int t, const double* mu) const {
+    const int L = game_.levels(), B = game_.storage_levels(i);
+    auto tilde = [&](int l) {
+      const double* row = v.data() + static_cast<std::size_t>((t * L + l) * B);
+      if (!mu) return row[game_.initial_storage(i)];
+      double x = 0;
+      for (int b = 0; b < B; ++b) x += mu[b] * row[b];
+      return x;
+    };
+    double expected = 0;
+    for (int l = 0; l < L; ++l) {
+      const double q = t == 0 ? game_.chain().initial()[static_cast<std::size_t>(l)]
+                              : game_.chain().transition(t - 1, levels_[static_cast<std::size_t>(t) - 1], l);
+      if (q > 0) expected += q * tilde(l);
+    }
+    return tilde(levels_[static_cast<std::size_t>(t)]) - expected;
+  }
+  /// The control variate of V_i^ω at stage t: π's Markov value's surprise (docs/model.md 4.8).
+  double policy_surprise(std::size_t i, int t) const {
+    return surprise(penalty_.policy_value[i], i, t, mu_[static_cast<std::size_t>(t)].data() + game_.level_index(i, 0));
+  }
+
   /// W_1^ω(b_i¹) of class i: backward over the path, the penalty in the continuation
   /// (W_{t+1}(b') − V̂_{t+1}(e^{t+1}, b') + E[V̂_{t+1}(e', b') | e^t]).
   double relaxed_value(std::size_t i) {
@@ -189,19 +241,75 @@ void sample_paths(const StorageGame& game, PathWalk& walk, std::int64_t paths, R
   }
 }
 
-/// Standard error of a weighted mean over N paths of equal weight from Σx and Σx².
-double standard_error(double sum, double sum2, double N) {
-  const double mean = sum / N;
-  return std::sqrt(std::max(0.0, sum2 / N - mean * mean) / (N - 1));
+/// Against m_−i(t, e) = E[D_−i^t | e^t = e] (the lattice), per class: the Markov MDP best
+/// response's value function and π's own value function in that model, each if asked for.
+struct MarkovValues {
+  ValueFunctions best, policy;
+};
+
+MarkovValues markov_values(const StorageGame& game, const Policy& policy, bool best, bool own) {
+  const LatticePass pass = lattice_pass(game, policy);
+  const std::size_t n = game.classes();
+  const int S = pass.stage_games;
+  long double entries = 0;
+  for (std::size_t i = 0; i < n; ++i) entries += static_cast<long double>(S) * game.storage_levels(i);
+  require_memory(2 * entries * (sizeof(double) + sizeof(std::int32_t)),
+                 fmt::format("the information relaxation's value functions ({} states)", static_cast<double>(entries)),
+                 "bound", "use `bound_penalty=none`");
+  MarkovValues v;
+  if (best) v.best.resize(n);
+  if (own) v.policy.resize(n);
+  const auto classes = static_cast<std::int64_t>(n);
+  struct Scratch {
+    MdpWorkspace work;
+    std::vector<double> belief, q;
+    std::vector<std::int32_t> actions;
+  };
+  parallel_for_with<Scratch>(
+      0, classes, classes >= kParallelUsers, Schedule::Static, [&](Scratch& scratch, std::int64_t ii) {
+        const auto i = static_cast<std::size_t>(ii);
+        const auto B = static_cast<std::size_t>(game.storage_levels(i));
+        scratch.belief.resize(static_cast<std::size_t>(S));
+        for (int s = 0; s < S; ++s) scratch.belief[static_cast<std::size_t>(s)] = pass.others_mean(i, s);
+        if (best) {
+          scratch.actions.resize(static_cast<std::size_t>(S) * B);
+          v.best[i].resize(static_cast<std::size_t>(S) * B);
+          mdp_best_response(game, i, scratch.belief.data(), scratch.actions.data(), scratch.work, v.best[i].data());
+        }
+        if (own) {
+          // U(t, l, b) = Σ_k π(k | t, l, b)·Q^π(t, l, b, k).
+          const std::size_t base = game.probability_index(i, 0, 0, 0);
+          const double* pi = policy.probability.data() + base;
+          scratch.q.resize(game.class_probabilities(i));
+          mdp_policy_q_values(game, i, scratch.belief.data(), pi, scratch.q.data(), scratch.work);
+          std::vector<double>& u = v.policy[i];
+          u.assign(static_cast<std::size_t>(S) * B, 0.0);
+          for (int t = 0; t < game.stages(); ++t)
+            for (int l = 0; l < game.levels(); ++l)
+              for (std::size_t b = 0; b < B; ++b) {
+                const std::size_t at = game.probability_index(i, t, l, static_cast<int>(b)) - base;
+                double x = 0;
+                for (int k = 0; k < game.action_count(i, t, l, static_cast<int>(b)); ++k)
+                  x += pi[at + static_cast<std::size_t>(k)] * scratch.q[at + static_cast<std::size_t>(k)];
+                u[static_cast<std::size_t>(t * game.levels() + l) * B + b] = x;
+              }
+        }
+      });
+  return v;
+}
+
+/// Whether the bound enumerates every path (options.paths, the number of paths).
+bool enumerates(const StorageGame& game, const RelaxationBoundOptions& options) {
+  const auto limit = static_cast<std::uint64_t>(options.samples);
+  return options.paths == RelaxationPaths::Enumerate ||
+         (options.paths == RelaxationPaths::Auto && renewable_paths(game, limit + 1) <= limit);
 }
 
 RelaxationBound run_bound(const StorageGame& game, const Policy& policy, const RelaxationBoundOptions& options,
                           const PenaltyTables& penalty, std::string penalty_name,
                           std::chrono::steady_clock::time_point start) {
   const std::size_t n = game.classes();
-  const auto limit = static_cast<std::uint64_t>(options.samples);
-  const bool exact = options.paths == RelaxationPaths::Enumerate ||
-                     (options.paths == RelaxationPaths::Auto && renewable_paths(game, limit + 1) <= limit);
+  const bool exact = enumerates(game, options);
   BoundSums sums(n);
   if (exact) {
     PathWalk walk(game, policy, penalty);
@@ -230,16 +338,16 @@ RelaxationBound run_bound(const StorageGame& game, const Policy& policy, const R
   r.seed = options.seed;
   r.penalty = std::move(penalty_name);
   // Enumerated weights are the path probabilities (summing to 1 up to rounding); sampled ones 1 each.
-  const double W = sums.weight, N = static_cast<double>(sums.paths);
+  const double N = static_cast<double>(sums.paths);
   for (std::size_t i = 0; i < n; ++i) {
-    r.gains.push_back(sums.gain[i] / W);
-    r.gain_standard_errors.push_back(exact ? 0.0 : standard_error(sums.gain[i], sums.gain2[i], N));
-    r.relaxed_values.push_back(sums.relaxed[i] / W);
-    r.values.push_back(sums.value[i] / W);
+    r.gains.push_back(sums.gain[i].mean);
+    r.gain_standard_errors.push_back(exact ? 0.0 : sums.gain[i].standard_error(N));
+    r.relaxed_values.push_back(sums.relaxed[i].mean);
+    r.values.push_back(sums.value[i].mean);
     r.sum_over_users += game.weight(i) * r.gains.back();
   }
   r.mean_per_user = r.sum_over_users / static_cast<double>(game.users());
-  r.standard_error = exact ? 0.0 : standard_error(sums.mean, sums.mean2, N);
+  r.standard_error = exact ? 0.0 : sums.mean.standard_error(N);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
@@ -280,42 +388,19 @@ std::uint64_t renewable_paths(const StorageGame& game, std::uint64_t cap) {
 }
 
 ValueFunctions markov_value_functions(const StorageGame& game, const Policy& policy) {
-  const LatticePass pass = lattice_pass(game, policy);
-  const std::size_t n = game.classes();
-  const int S = pass.stage_games;
-  long double entries = 0;
-  for (std::size_t i = 0; i < n; ++i) entries += static_cast<long double>(S) * game.storage_levels(i);
-  require_memory(2 * entries * (sizeof(double) + sizeof(std::int32_t)),
-                 fmt::format("the information relaxation's value functions ({} states)", static_cast<double>(entries)),
-                 "bound", "use `bound_penalty=none`");
-  ValueFunctions v(n);
-  const auto classes = static_cast<std::int64_t>(n);
-  struct Scratch {
-    MdpWorkspace work;
-    std::vector<double> belief;
-    std::vector<std::int32_t> actions;
-  };
-  parallel_for_with<Scratch>(0, classes, classes >= kParallelUsers, Schedule::Static,
-                             [&](Scratch& scratch, std::int64_t ii) {
-                               const auto i = static_cast<std::size_t>(ii);
-                               const auto B = static_cast<std::size_t>(game.storage_levels(i));
-                               scratch.belief.resize(static_cast<std::size_t>(S));
-                               for (int s = 0; s < S; ++s) scratch.belief[static_cast<std::size_t>(s)] = pass.others_mean(i, s);
-                               scratch.actions.resize(static_cast<std::size_t>(S) * B);
-                               v[i].resize(static_cast<std::size_t>(S) * B);
-                               mdp_best_response(game, i, scratch.belief.data(), scratch.actions.data(), scratch.work,
-                                                 v[i].data());
-                             });
-  return v;
+  return markov_values(game, policy, true, false).best;
 }
 
 RelaxationBound information_relaxation_bound(const StorageGame& game, const Policy& policy,
                                              const RelaxationBoundOptions& options) {
   check_policy(game, policy, options);
   const auto start = std::chrono::steady_clock::now();
+  const bool markov = options.penalty == RelaxationPenalty::Markov, sampled = !enumerates(game, options);
+  MarkovValues values;
+  if (markov || sampled) values = markov_values(game, policy, markov, sampled);
   PenaltyTables penalty;
-  if (options.penalty == RelaxationPenalty::Markov)
-    penalty = penalty_tables(game, markov_value_functions(game, policy));
+  if (markov) penalty = penalty_tables(game, std::move(values.best));
+  penalty.policy_value = std::move(values.policy);
   return run_bound(game, policy, options, penalty, std::string(kRelaxationPenalties.name(options.penalty)), start);
 }
 
@@ -324,7 +409,9 @@ RelaxationBound information_relaxation_bound(const StorageGame& game, const Poli
   check_policy(game, policy, options);
   SMG_CHECK(penalty.size() == game.classes(), "V̂ of {} classes for a game of {}", penalty.size(), game.classes());
   const auto start = std::chrono::steady_clock::now();
-  return run_bound(game, policy, options, penalty_tables(game, penalty), "given", start);
+  PenaltyTables tables = penalty_tables(game, penalty);
+  if (!enumerates(game, options)) tables.policy_value = markov_values(game, policy, false, true).policy;
+  return run_bound(game, policy, options, tables, "given", start);
 }
 
 }  // namespace smg

@@ -119,8 +119,8 @@ TEST(InformationRelaxation, WithoutAPenaltyForesightIsWorthSomething) {
 
 // With V̂ the deviator's true value function the penalty makes the bound tight: when every
 // class's demand depends on (t, e) only, the Markov MDP's value is the true one, and the
-// penalised bound equals the exact gain of every class (path by path, so also when sampled:
-// its standard error is 0).
+// penalised bound equals the exact gain of every class (path by path, so also when sampled,
+// where the control variates make every path's gain the same: its standard error is 0).
 TEST(InformationRelaxation, PenalisedBoundIsTheExactGainWhenDemandsDependOnlyOnTheStage) {
   for (std::uint64_t seed = 1; seed <= 8; ++seed) {
     testing::TinyGameSpec spec{3, 3, 3, 0, 2, 2, 4, seed % 2 == 0, seed % 3 == 0};
@@ -136,7 +136,9 @@ TEST(InformationRelaxation, PenalisedBoundIsTheExactGainWhenDemandsDependOnlyOnT
         information_relaxation_bound(game, p, with(RelaxationPaths::Sample, RelaxationPenalty::Markov, 200));
     for (std::size_t i = 0; i < game.classes(); ++i) {
       EXPECT_NEAR(r.gains[i], exact[i], 1e-9) << "seed " << seed << " class " << i;
-      EXPECT_NEAR(sampled.gains[i], exact[i], 4 * sampled.gain_standard_errors[i] + 1e-12) << "seed " << seed;
+      // Sampled, W^ω − V̂_1(e¹, b¹) and V^ω less its control variate are constant: no error at all.
+      EXPECT_LE(sampled.gain_standard_errors[i], 1e-9) << "seed " << seed;
+      EXPECT_NEAR(sampled.gains[i], exact[i], 1e-9) << "seed " << seed;
     }
     const RelaxationBound none =
         information_relaxation_bound(game, p, with(RelaxationPaths::Enumerate, RelaxationPenalty::None));
