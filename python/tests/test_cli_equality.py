@@ -161,6 +161,27 @@ def test_learn_and_evaluate(path, tmp_path):
         np.testing.assert_array_equal(stages["total_demand"], [s["total_demand"] for s in doc["evaluation"]["stages"]])
         assert evaluation.sales == doc["evaluation"]["sales"]
         assert evaluation.sales_standard_errors == doc["evaluation"].get("sales_standard_errors")
+        assert evaluation.nashconv_bound is None and "nashconv_bound" not in doc
+
+
+def test_the_information_relaxation_bound_is_the_clis(storage_scenario, tmp_path):
+    """bound="information-relaxation" gives evaluate's and learn's nashconv_bound (docs/model.md 4.8)."""
+    path = storage_scenario.source
+    learning = smg.learn(storage_scenario, iterations=20, bound="information-relaxation", bound_samples=50)
+    doc = run_cli("learn", path, "--iterations", 20, "--bound", "information-relaxation", "--bound-samples", 50,
+                  "--format", "json")
+    for ours, theirs in ((learning.evaluation.nashconv_bound, doc["nashconv_bound"]),):
+        for key in ("exact", "paths", "penalty", "mean_per_user", "sum_over_users", "standard_error",
+                    "confidence_bound"):
+            assert ours[key] == theirs[key], key
+        np.testing.assert_array_equal(ours["gains"], theirs["gains"])
+    policy_file = tmp_path / "policy.json"
+    learning.policy.save(policy_file)
+    doc = run_cli("evaluate", path, "--policy", policy_file, "--bound", "information-relaxation", "--format", "json")
+    bound = smg.evaluate(storage_scenario, policy_file, bound="information-relaxation").nashconv_bound
+    assert bound["kind"] == doc["nashconv_bound"]["kind"] == "information relaxation"
+    assert bound["mean_per_user"] == doc["nashconv_bound"]["mean_per_user"]
+    assert bound["mean_per_user"] >= doc["nashconv"]["mean_per_user"] - 1e-9 or not doc["nashconv_bound"]["exact"]
 
 
 def same_files(ours, theirs):

@@ -186,8 +186,8 @@ class PathWalk {
       for (int b = 0; b < B; ++b) continuation_[static_cast<std::size_t>(b)] = w_next_[static_cast<std::size_t>(b)];
       if (penalty_.on && t + 1 < T_) {
         const double* expected = penalty_.expected_next[i].data() + static_cast<std::size_t>(t * L + l) * Bs;
-        const double* realised =
-            penalty_.value[i].data() + static_cast<std::size_t>((t + 1) * L + levels_[static_cast<std::size_t>(t) + 1]) * Bs;
+        const double* realised = penalty_.value[i].data() +
+                                 static_cast<std::size_t>((t + 1) * L + levels_[static_cast<std::size_t>(t) + 1]) * Bs;
         for (std::size_t b = 0; b < Bs; ++b) continuation_[b] += expected[b] - realised[b];
       }
       mdp_stage(game_, i, t, l, others_[static_cast<std::size_t>(t)][i], continuation_.data(), w_now_.data(),
@@ -361,8 +361,7 @@ void check_policy(const StorageGame& game, const Policy& policy, const Relaxatio
 }  // namespace
 
 void RelaxationBoundOptions::validate() const {
-  if (samples < 2)
-    throw SettingsError("samples", fmt::format("value {} is not allowed, must be ≥ 2", samples));
+  if (samples < 2) throw SettingsError("samples", fmt::format("value {} is not allowed, must be ≥ 2", samples));
 }
 
 std::string RelaxationBound::method_name() const {
@@ -373,13 +372,15 @@ std::string RelaxationBound::method_name() const {
 std::uint64_t renewable_paths(const StorageGame& game, std::uint64_t cap) {
   const int L = game.levels();
   std::vector<std::uint64_t> now(static_cast<std::size_t>(L)), next(static_cast<std::size_t>(L));
-  for (int l = 0; l < L; ++l) now[static_cast<std::size_t>(l)] = game.chain().initial()[static_cast<std::size_t>(l)] > 0;
+  for (int l = 0; l < L; ++l)
+    now[static_cast<std::size_t>(l)] = game.chain().initial()[static_cast<std::size_t>(l)] > 0;
   for (int t = 0; t + 1 < game.stages(); ++t) {
     std::fill(next.begin(), next.end(), 0);
     for (int l = 0; l < L; ++l)
       for (int to = 0; to < L; ++to)
         if (game.chain().transition(t, l, to) > 0)
-          next[static_cast<std::size_t>(to)] = std::min(cap, next[static_cast<std::size_t>(to)] + now[static_cast<std::size_t>(l)]);
+          next[static_cast<std::size_t>(to)] =
+              std::min(cap, next[static_cast<std::size_t>(to)] + now[static_cast<std::size_t>(l)]);
     now.swap(next);
   }
   std::uint64_t total = 0;

@@ -62,7 +62,8 @@ Policy stage_demand_policy(const StorageGame& game, std::uint64_t seed) {
             for (std::int32_t c = 0; c <= game.cmax(i); ++c)
               if (const int k = find_action(game, i, t, l, b, d, c); k >= 0) feasible.push_back(k);
             EXPECT_FALSE(feasible.empty()) << "d " << d << " at b " << b;
-            const int k = feasible[static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(feasible.size()) - 1))];
+            const int k =
+                feasible[static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(feasible.size()) - 1))];
             p.probability[game.probability_index(i, t, l, b) + static_cast<std::size_t>(k)] =
                 pd[static_cast<std::size_t>(d - game.dmin(i))] / sum;
           }
