@@ -18,7 +18,10 @@
 // only, the Markov value is the true one). The expectation over ω is exact (every
 // positive-probability path, weighted by its probability) when there are few paths, else a
 // mean over sampled paths with its standard error: a statistical certificate, one-sided at
-// about 97.7 % as mean + 2·SE. Cost O(paths·T·n·B·A) for n classes, B levels, A actions.
+// about 97.7 % as mean + 2·SE. Sampled, two zero-mean control variates (V̂_1's surprise at
+// t = 1 and, in V_i^ω, the surprises of π's own Markov value along ω) remove most of the
+// paths' variance without changing any expectation. Cost O(paths·T·n·B·A) for n classes,
+// B levels, A actions.
 
 #include <cstdint>
 #include <string>
