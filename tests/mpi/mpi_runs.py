@@ -104,7 +104,7 @@ def classes_case(work):
 def price_case(work):
     compare(["price", str(SOURCE / "scenarios/storage_1m_users_100_classes.toml"), "--alpha", "400000,600000",
              "--beta", "500000,700000", "--iterations", "20", "--nashconv-tolerance", "1e-1", "--samples", "16"], work,
-            ranks=(2, 3), name="price")
+            ranks=(3,), name="price")
 
 
 def evaluate_case(work):

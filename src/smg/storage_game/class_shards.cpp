@@ -1,5 +1,6 @@
 #include "smg/storage_game/class_shards.hpp"
 
+#include <algorithm>
 #include <vector>
 
 #include "smg/util/error.hpp"
@@ -34,6 +35,36 @@ void share_classes(const ProcessGroup& group, const ClassShards& shards,
     counts[static_cast<std::size_t>(r)] = start(shards.last(r)) - start(shards.first(r));
   const std::size_t from = start(shards.first(group.rank()));
   group.all_gather(data.subspan(from, counts[static_cast<std::size_t>(group.rank())]), counts, data);
+}
+
+void share_entries(const ProcessGroup& group, const ClassShards& shards, std::span<const ClassEntries> entries,
+                   std::span<double> data) {
+  SMG_CHECK_EQ(shards.parts(), group.size());
+  if (group.size() == 1) return;
+  std::size_t total = 0;
+  for (const ClassEntries& e : entries) total += e.count;
+  // Every process gives a slice of `total` numbers: its classes' entries, 0 for the others'.
+  const auto R = static_cast<std::size_t>(group.size()), rank = static_cast<std::size_t>(group.rank());
+  std::vector<double> slices(R * total, 0.0);
+  const auto owner = [&](std::size_t i) {
+    const auto r = std::upper_bound(shards.bounds.begin(), shards.bounds.end(), i) - shards.bounds.begin() - 1;
+    return static_cast<std::size_t>(r);
+  };
+  std::size_t at = 0;
+  for (const ClassEntries& e : entries) {
+    if (owner(e.class_index) == rank)
+      std::copy_n(data.begin() + static_cast<std::ptrdiff_t>(e.at), e.count,
+                  slices.begin() + static_cast<std::ptrdiff_t>(rank * total + at));
+    at += e.count;
+  }
+  const std::vector<std::size_t> counts(R, total);
+  group.all_gather(std::span<const double>(slices.data() + rank * total, total), counts, slices);
+  at = 0;
+  for (const ClassEntries& e : entries) {
+    std::copy_n(slices.begin() + static_cast<std::ptrdiff_t>(owner(e.class_index) * total + at), e.count,
+                data.begin() + static_cast<std::ptrdiff_t>(e.at));
+    at += e.count;
+  }
 }
 
 void share_policy(const ProcessGroup& group, const ClassShards& shards, const StorageGame& game, Policy& policy) {

@@ -36,6 +36,16 @@ ClassShards process_shards(const StorageGame& game);
 void share_classes(const ProcessGroup& group, const ClassShards& shards,
                    const std::function<std::size_t(std::size_t)>& start, std::span<double> data);
 
+/// A range [at, at + count) of class-major data that belongs to class `class_index`.
+struct ClassEntries {
+  std::size_t class_index = 0, at = 0, count = 0;
+};
+
+/// Collective: only the given ranges of `data` (e.g. the tracked states' probabilities), each
+/// from the process holding its class to every process; the rest of `data` is left as it is.
+void share_entries(const ProcessGroup& group, const ClassShards& shards, std::span<const ClassEntries> entries,
+                   std::span<double> data);
+
 /// share_classes for a policy's probabilities (StorageGame::probability_index) and for
 /// per-class blocks of `per_class` numbers (beliefs: T·L per class).
 void share_policy(const ProcessGroup& group, const ClassShards& shards, const StorageGame& game, Policy& policy);

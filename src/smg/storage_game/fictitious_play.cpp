@@ -357,7 +357,7 @@ class FictitiousPlayRun {
   /// first); true when it reaches the tolerance.
   bool checkpoint(std::int64_t k) {
     normalise();
-    share_policy(processes(), shards_, game_, r_.policy);
+    share_checkpoint_policy(game_, shards_, o_.nashconv, r_);
     return record_checkpoint(game_, k, o_.nashconv ? std::optional(o_.nashconv_options) : std::nullopt,
                              o_.nashconv_tolerance, callbacks_, r_);
   }

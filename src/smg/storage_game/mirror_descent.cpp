@@ -205,7 +205,7 @@ class MirrorDescentRun {
   /// Records the tracked probabilities and NashConv of π^k (every process's classes shared
   /// first); true when it reaches the tolerance.
   bool checkpoint(std::int64_t k) {
-    share_policy(processes(), shards_, game_, r_.policy);
+    share_checkpoint_policy(game_, shards_, o_.nashconv, r_);
     return record_checkpoint(game_, k, o_.nashconv ? std::optional(o_.nashconv_options) : std::nullopt,
                              o_.nashconv_tolerance, callbacks_, r_);
   }

@@ -7,6 +7,7 @@
 
 #include <limits>
 
+#include "smg/storage_game/class_shards.hpp"
 #include "smg/util/error.hpp"
 
 #include "smg/storage_game/nash_conv.hpp"
@@ -83,6 +84,19 @@ void require_tracked_states(const StorageGame& game, const std::vector<TrackedSt
         s.b < 0 || s.b >= game.storage_levels(s.class_index))
       throw Error("tracked", fmt::format("state (class {}, t {}, level {}, b {}) is not a state of the game",
                                          s.class_index + 1, s.t + 1, s.level + 1, s.b));
+}
+
+void share_checkpoint_policy(const StorageGame& game, const ClassShards& shards, bool nashconv,
+                             StorageLearning& learning) {
+  if (processes().size() == 1) return;
+  if (nashconv) return share_policy(processes(), shards, game, learning.policy);
+  std::vector<ClassEntries> traced;
+  for (const ActionTrace& trace : learning.traces) {
+    const TrackedState& s = trace.state;
+    traced.push_back({s.class_index, game.probability_index(s.class_index, s.t, s.level, s.b),
+                      static_cast<std::size_t>(game.action_count(s.class_index, s.t, s.level, s.b))});
+  }
+  share_entries(processes(), shards, traced, learning.policy.probability);
 }
 
 bool record_checkpoint(const StorageGame& game, std::int64_t k, const std::optional<NashConvOptions>& nashconv,

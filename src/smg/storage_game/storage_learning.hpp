@@ -123,6 +123,14 @@ bool record_checkpoint(const StorageGame& game, std::int64_t k, const std::optio
                        const std::optional<double>& tolerance, const StorageCallbacks& callbacks,
                        StorageLearning& learning);
 
+struct ClassShards;  // class_shards.hpp
+
+/// Before record_checkpoint in a run of several processes, whose processes each hold their
+/// classes (class_shards.hpp): the whole policy when NashConv reads it, else only the traced
+/// states' probabilities (a few numbers, not the policy). Nothing with one process.
+void share_checkpoint_policy(const StorageGame& game, const ClassShards& shards, bool nashconv,
+                             StorageLearning& learning);
+
 /// The checkpoints of a schedule for K iterations, ascending: k > 0 every k iterations, 0
 /// log-spaced (1..10, 20..100, 200..); iteration 0 and K always included.
 std::vector<std::int64_t> learning_checkpoints(std::int64_t iterations, std::int64_t every);

@@ -3,10 +3,13 @@
 #include <mpi.h>
 
 #include <climits>
+#include <cstdint>
 #include <cstdlib>
 #include <memory>
 #include <numeric>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "smg/util/error.hpp"
 #include "smg/util/process_group.hpp"
@@ -40,8 +43,19 @@ class MpiProcessGroup final : public ProcessGroup {
     for (std::size_t r = 0, at = 0; r < counts.size(); at += counts[r], ++r)
       sizes[r] = static_cast<int>(counts[r]), offsets[r] = static_cast<int>(at);
     const double* in_place = all.data() + offsets[static_cast<std::size_t>(rank_)];
+    const double start = MPI_Wtime();
     MPI_Allgatherv(mine.data() == in_place ? MPI_IN_PLACE : mine.data(), static_cast<int>(mine.size()), MPI_DOUBLE,
                    all.data(), sizes.data(), offsets.data(), MPI_DOUBLE, MPI_COMM_WORLD);
+    seconds_ += MPI_Wtime() - start;
+    ++calls_;
+    numbers_ += static_cast<double>(total);
+  }
+
+  /// SMG_MPI_STATS=1: one line per process at the end, for the scaling figures (bench/README.md).
+  ~MpiProcessGroup() override {
+    if (std::getenv("SMG_MPI_STATS") == nullptr) return;
+    fmt::print(stderr, "smg: process {} of {}: {} exchanges, {:.1f} MB received, {:.3f} s in MPI_Allgatherv (waiting included), {:.3f} s in all\n",
+               rank_, size_, calls_, numbers_ * sizeof(double) / 1e6, seconds_, MPI_Wtime() - started_);
   }
 
   [[noreturn]] void abort(int code) const override {
@@ -51,6 +65,9 @@ class MpiProcessGroup final : public ProcessGroup {
 
  private:
   int rank_ = 0, size_ = 1;
+  const double started_ = MPI_Wtime();
+  mutable double seconds_ = 0, numbers_ = 0;
+  mutable std::int64_t calls_ = 0;
 };
 
 }  // namespace
@@ -71,7 +88,7 @@ MpiSession::MpiSession(int& argc, char**& argv) {
 
 MpiSession::~MpiSession() {
   if (!started_) return;
-  use_processes(nullptr);
+  use_processes(nullptr);  // prints its statistics, before MPI ends
   MPI_Finalize();
 }
 
