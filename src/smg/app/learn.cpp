@@ -30,7 +30,9 @@ const OptionTable<LearnSettings>& learn_options() {
              "the scenario's [solver] seed, else 1")
         .add("algorithm", SMG_OPTION(algorithm), "The storage game's learning algorithm", {},
              choices_of(kStorageAlgorithms, {"fictitious play with MDP best responses (docs/model.md 4.6)",
-                                             "online mirror descent on the MDPs' Q-values (Perolat et al. 2021)"}))
+                                             "online mirror descent on the MDPs' Q-values (Perolat et al. 2021)",
+                                             "regret matching on the MDPs' Q-values; certified by the CCE gap of its "
+                                             "empirical distribution of joint play (docs/model.md 2.6)"}))
         .add("variant", SMG_OPTION(variant), "What each iteration plays against", {},
              {{"sampled", "one sampled episode per iteration"}, {"expected", "the exact E[D_-i]"}})
         .add("averaging", SMG_OPTION(averaging), "How FP averages the best responses", {},
@@ -100,9 +102,19 @@ MirrorDescentOptions LearnSettings::mirror_descent_options() const {
   return o;
 }
 
+NoRegretOptions LearnSettings::no_regret_options() const {
+  NoRegretOptions o;
+  o.iterations = iterations;
+  o.checkpoint_every = checkpoint_every;
+  o.cce_gap = nashconv != "none";
+  if (o.cce_gap) o.cce_gap_options.best_response = parse_best_response_class(nashconv, "nashconv");
+  o.cce_gap_options.node_limit = node_limit;
+  return o;
+}
+
 StorageSolverOptions LearnSettings::storage_solver_options(const Scenario& scenario) const {
   return {kStorageAlgorithms.parse(algorithm, "algorithm"), fictitious_play_options(scenario),
-          mirror_descent_options()};
+          mirror_descent_options(), no_regret_options()};
 }
 
 EvaluationOptions LearnSettings::evaluation_options(std::uint64_t resolved_seed) const {
@@ -144,10 +156,12 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
   }
   options.tracked = tracked_states(game, classes);
   solver_options.mirror_descent.tracked = options.tracked;
+  solver_options.no_regret.tracked = options.tracked;
   StorageCallbacks callbacks;
   if (progress) {
-    const char* what =
-        solver_options.algorithm == StorageAlgorithm::MirrorDescent ? "OMD iteration" : "FP+MDP iteration";
+    const char* what = solver_options.algorithm == StorageAlgorithm::MirrorDescent ? "OMD iteration"
+                       : solver_options.algorithm == StorageAlgorithm::NoRegret    ? "RM+MDP iteration"
+                                                                                   : "FP+MDP iteration";
     callbacks.progress = [&progress, what](std::size_t done, std::size_t total) {
       progress({what, static_cast<std::int64_t>(done), static_cast<std::int64_t>(total), {}});
     };
@@ -172,6 +186,7 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
           seed,
           std::move(options),
           std::move(solver_options.mirror_descent),
+          std::move(solver_options.no_regret),
           evaluation_options,
           std::move(classes),
           std::move(given)};

@@ -56,6 +56,8 @@ struct LearnSettings {
   FictitiousPlayOptions fictitious_play_options(const Scenario& scenario) const;
   /// OMD's options (MirrorDescentOptions; no tracked states, no warm start).
   MirrorDescentOptions mirror_descent_options() const;
+  /// Regret matching's options ("cce": NoRegretOptions; `nashconv` chooses the CCE gap's class).
+  NoRegretOptions no_regret_options() const;
   /// The solver's options: the algorithm and its options on `scenario`.
   StorageSolverOptions storage_solver_options(const Scenario& scenario) const;
   EvaluationOptions evaluation_options(std::uint64_t resolved_seed) const;
@@ -69,6 +71,7 @@ struct LearnResult {
   std::uint64_t seed = 1;            ///< the seed used
   FictitiousPlayOptions options;     ///< the solver's, resolved (no progress callback; `tracked` as run)
   MirrorDescentOptions omd_options;  ///< OMD's (used when `algorithm` is omd)
+  NoRegretOptions cce_options;       ///< regret matching's (used when `algorithm` is cce)
   EvaluationOptions evaluation_options;
   std::vector<std::size_t> tracked_classes;             ///< 0-based classes with traces in `learning`
   std::optional<std::vector<std::size_t>> track_users;  ///< as given by the settings, sorted (unset: chosen by change)

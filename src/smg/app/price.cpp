@@ -199,6 +199,10 @@ void PriceSettings::validate() const {
   }
   lower.validate();
   learn.validate();
+  if (learn.algorithm == kStorageAlgorithms.name(StorageAlgorithm::NoRegret))
+    throw SettingsError("algorithm",
+                        "cce is not allowed here: it certifies a coarse correlated equilibrium (the CCE gap), and each "
+                        "grid point stops at a NashConv tolerance; use fp or omd");
   if (learn.nashconv == "none")
     throw SettingsError("nashconv", "none is not allowed here: each grid point stops at a NashConv tolerance");
   if (!std::isfinite(nashconv_tolerance))

@@ -30,8 +30,8 @@ void run_learn(LearnArgs& args) {
   const Scenario scenario = load_scenario(args.file);
   if (!args.out.empty()) check_output_directory(args.out);  // before the run, not after it
   const app::LearnResult r = app::learn(scenario, args.settings, progress_printer(args.logging, "learn"));
-  note(args.logging,
-       fmt::format("FP+MDP: {:.3f} s, of which NashConv {:.3f} s", r.learning.seconds, r.learning.nashconv_seconds));
+  note(args.logging, fmt::format("{}: {:.3f} s, of which {} {:.3f} s", r.learning.solver, r.learning.seconds,
+                                 r.learning.certificate, r.learning.nashconv_seconds));
   const Json metadata = learn_metadata(scenario, r);
   detail(args.logging, "options: " + metadata["options"].dump());
   if (!args.out.empty()) {
@@ -59,7 +59,8 @@ void add_learn_command(CLI::App& app) {
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
       ->check(one_of({"table", "json"}));
   cmd->add_option("--out", args->out,
-                  "Directory for learn.json, policy.json, nashconv.csv, action_probabilities.csv, policy.csv");
+                  "Directory for learn.json, policy.json, nashconv.csv (cce: cce_gap.csv), action_probabilities.csv, "
+                  "policy.csv");
   add_logging_flags(*cmd, args->logging);
   cmd->callback([args] { run_learn(*args); });
 }

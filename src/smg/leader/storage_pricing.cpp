@@ -52,11 +52,13 @@ StorageEquilibrium solve_storage_equilibrium(const Scenario& scenario, const Pri
   if (!scenario.leader)
     throw Error("leader", "is missing; pricing needs the leader's costs ([leader] unit_cost, penalty, target)");
   SMG_CHECK(options.learning.nashconv_tolerance.has_value(), "the pricing search stops at a NashConv tolerance");
+  if (options.algorithm == StorageAlgorithm::NoRegret)
+    throw SettingsError("algorithm", "cce certifies the CCE gap, not NashConv; the pricing search needs fp or omd");
   const StorageGame game = storage_game_at(scenario, pricing);
   MirrorDescentOptions omd = options.mirror_descent;
   omd.nashconv_tolerance = options.learning.nashconv_tolerance;
   omd.nashconv_options = options.learning.nashconv_options;
-  const std::unique_ptr<StorageSolver> solver = make_storage_solver({options.algorithm, options.learning, omd});
+  const std::unique_ptr<StorageSolver> solver = make_storage_solver({options.algorithm, options.learning, omd, {}});
   const StorageStart start = warm ? StorageStart::from(*warm, options.warm_step_offset) : StorageStart{};
   StorageEquilibrium eq{pricing, solver->learn(game, start), {}, {}};
   eq.evaluation = evaluate_profile(game, eq.learning.policy, options.evaluation);

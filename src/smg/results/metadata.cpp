@@ -28,6 +28,8 @@ Json learning_options_json(StorageAlgorithm algorithm, const FictitiousPlayOptio
          {"nashconv_node_limit", o.nashconv_options.node_limit}};
   if (o.time_limit > 0) j["time_limit"] = o.time_limit;  // only when set: other runs keep their bytes
   if (algorithm == StorageAlgorithm::MirrorDescent) j["omd_learning_rate"] = omd.learning_rate;
+  // Only for cce: other runs keep their bytes (their certificate is NashConv).
+  if (algorithm == StorageAlgorithm::NoRegret) j["certificate"] = kCceGapCertificate;
   return j;
 }
 

@@ -248,16 +248,32 @@ void write_learning(Sink& out, const Scenario& scenario, const StorageGame& game
   }
   out.key("checkpoints");
   out.value(result.schedule);
-  out.key("nashconv");
-  out.begin_array();
-  for (const NashConvPoint& p : result.nashconv) {
-    const ReportedNashConv v = reported_nashconv(p.sum_over_users, p.mean_per_user);
-    out.value(Json{{"iteration", p.iteration},
-                   {"sum_over_users", v.sum_over_users},
-                   {"mean_per_user", v.mean_per_user},
-                   {"method", p.method}});
+  if (result.certificate == kCceGapCertificate) {
+    out.key("certificate");
+    out.value(result.certificate);
+    out.key("cce_gap");
+    out.begin_array();
+    for (const CceGapPoint& p : result.cce_gap) {
+      const ReportedNashConv v = reported_nashconv(p.sum_over_users, p.mean_per_user);
+      out.value(Json{{"iteration", p.iteration},
+                     {"sum_over_users", v.sum_over_users},
+                     {"mean_per_user", v.mean_per_user},
+                     {"max_per_user", p.max_per_user},
+                     {"method", p.method}});
+    }
+    out.end_array();
+  } else {
+    out.key("nashconv");
+    out.begin_array();
+    for (const NashConvPoint& p : result.nashconv) {
+      const ReportedNashConv v = reported_nashconv(p.sum_over_users, p.mean_per_user);
+      out.value(Json{{"iteration", p.iteration},
+                     {"sum_over_users", v.sum_over_users},
+                     {"mean_per_user", v.mean_per_user},
+                     {"method", p.method}});
+    }
+    out.end_array();
   }
-  out.end_array();
   out.key("values");
   json_array(out, final_values.values);
   out.key("evaluation");
@@ -359,6 +375,18 @@ std::string learning_table(const Scenario& scenario, const StorageGame& game, co
   std::string out = scenario_heading(scenario);
   out += fmt::format("{} classes of identical users\n", game.classes());
   out += result.brief_report() + "\n";
+  if (!result.cce_gap.empty()) {
+    out += fmt::format(
+        "CCE gap of the empirical distribution of joint play ({} checkpoints):\n{:>10} {:>14} {:>14} {:>14}  {}\n",
+        result.schedule, "iteration", "per user", "sum over users", "largest", "best response");
+    const std::vector<std::int64_t> shown = fictitious_play_checkpoints(result.iterations, 0);
+    for (const CceGapPoint& p : result.cce_gap)
+      if (std::find(shown.begin(), shown.end(), p.iteration) != shown.end()) {
+        const ReportedNashConv v = reported_nashconv(p.sum_over_users, p.mean_per_user);
+        out += fmt::format("{:>10} {:>14.6g} {:>14.6g} {:>14.6g}  {}\n", p.iteration, v.mean_per_user,
+                           v.sum_over_users, p.max_per_user, p.method);
+      }
+  }
   if (!result.nashconv.empty()) {
     out += fmt::format("NashConv of the averaged policy ({} checkpoints):\n{:>10} {:>14} {:>14}  {}\n", result.schedule,
                        "iteration", "per user", "sum over users", "best response");
@@ -410,13 +438,23 @@ void write_learning_files(const std::filesystem::path& target, const Scenario& s
   });
   write_file_atomically(dir / "policy.json",
                         [&](std::ostream& out) { write_policy_json(out, game, result.policy, metadata); });
-  write_file_atomically(dir / "nashconv.csv", [&](std::ostream& out) {
-    fmt::print(out, "iteration,nashconv_sum_over_users,nashconv_mean_per_user,method\n");
-    for (const NashConvPoint& p : result.nashconv) {
-      const ReportedNashConv v = reported_nashconv(p.sum_over_users, p.mean_per_user);
-      fmt::print(out, "{},{},{},{}\n", p.iteration, v.sum_over_users, v.mean_per_user, p.method);
-    }
-  });
+  if (result.certificate == kCceGapCertificate)
+    write_file_atomically(dir / "cce_gap.csv", [&](std::ostream& out) {
+      fmt::print(out, "iteration,cce_gap_sum_over_users,cce_gap_mean_per_user,cce_gap_max_per_user,method\n");
+      for (const CceGapPoint& p : result.cce_gap) {
+        const ReportedNashConv v = reported_nashconv(p.sum_over_users, p.mean_per_user);
+        fmt::print(out, "{},{},{},{},{}\n", p.iteration, v.sum_over_users, v.mean_per_user, p.max_per_user,
+                   p.method);
+      }
+    });
+  else
+    write_file_atomically(dir / "nashconv.csv", [&](std::ostream& out) {
+      fmt::print(out, "iteration,nashconv_sum_over_users,nashconv_mean_per_user,method\n");
+      for (const NashConvPoint& p : result.nashconv) {
+        const ReportedNashConv v = reported_nashconv(p.sum_over_users, p.mean_per_user);
+        fmt::print(out, "{},{},{},{}\n", p.iteration, v.sum_over_users, v.mean_per_user, p.method);
+      }
+    });
   write_file_atomically(dir / "classes.csv", [&](std::ostream& out) {
     // θ stays a number column: empty (NaN) for a class with a utility table, which `utility` names.
     fmt::print(out, "class,count,first_user,theta,utility,dmin,dmax,bmax,cmax,initial_storage,value\n");

@@ -99,7 +99,7 @@ TEST(MirrorDescent, AWarmStartFromAnEquilibriumStaysThere) {
   const StorageGame game(load_scenario(testing::source_path("scenarios/example3_3_users.toml")));
   const StorageLearning cold = mirror_descent(game, log_spaced(300));
   const std::unique_ptr<StorageSolver> solver =
-      make_storage_solver({StorageAlgorithm::MirrorDescent, {}, log_spaced(5)});
+      make_storage_solver({StorageAlgorithm::MirrorDescent, {}, log_spaced(5), {}});
   const StorageLearning warm = solver->learn(game, StorageStart::from(cold));
   EXPECT_LE(warm.nashconv.front().mean_per_user, 1.01 * cold.nashconv.back().mean_per_user + 1e-12);
   EXPECT_LE(warm.nashconv.back().mean_per_user, 1.01 * cold.nashconv.back().mean_per_user + 1e-12);

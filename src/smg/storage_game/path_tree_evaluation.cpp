@@ -13,8 +13,19 @@ namespace {
 
 class TreeWalk {
  public:
-  TreeWalk(const StorageGame& game, const Policy& policy, bool best_responses)
-      : game_(game), policy_(policy), br_(best_responses), n_(game.classes()), T_(game.stages()), L_(game.levels()) {
+  /// `add_others`: if set, every node's E[D_−i | path] per class is added to it (node-major in
+  /// depth-first order); `given_others`: if set, the best responses play against these instead
+  /// of the policy's (the CCE gap, cce_gap.hpp).
+  TreeWalk(const StorageGame& game, const Policy& policy, bool best_responses, std::vector<double>* add_others = nullptr,
+           const std::vector<double>* given_others = nullptr)
+      : game_(game),
+        policy_(policy),
+        br_(best_responses),
+        add_others_(add_others),
+        given_others_(given_others),
+        n_(game.classes()),
+        T_(game.stages()),
+        L_(game.levels()) {
     const std::size_t entries = game.level_entries();
     mu_.assign(static_cast<std::size_t>(T_) + 1, std::vector<double>(entries, 0.0));
     moments_.resize(n_);
@@ -64,7 +75,7 @@ class TreeWalk {
   // Node (e¹..e^t) ending at level l with probability p; mu_[t] holds each class's storage
   // distribution at stage t on this path. Leaves to_go_[t] = best value-to-go per (i, b).
   void visit(int t, int l, double p) {
-    ++nodes_;
+    const std::size_t node = nodes_++;
     const double a = game_.slope(t, l), b = game_.intercept(t, l);
     std::vector<double>& next = mu_[static_cast<std::size_t>(t) + 1];
     std::fill(next.begin(), next.end(), 0.0);
@@ -89,8 +100,12 @@ class TreeWalk {
 
     // Others' mean demand at this node, kept for the best responses after the children
     // (which exist only with best responses).
+    if (add_others_)
+      for (std::size_t i = 0; i < n_; ++i) (*add_others_)[node * n_ + i] += total - moments_[i].demand;
     if (br_) {
-      for (std::size_t i = 0; i < n_; ++i) others_[static_cast<std::size_t>(t)][i] = total - moments_[i].demand;
+      for (std::size_t i = 0; i < n_; ++i)
+        others_[static_cast<std::size_t>(t)][i] =
+            given_others_ ? (*given_others_)[node * n_ + i] : total - moments_[i].demand;
       std::fill(continuation_[t].begin(), continuation_[t].end(), 0.0);
     }
     if (t + 1 < T_)
@@ -126,6 +141,8 @@ class TreeWalk {
   const StorageGame& game_;
   const Policy& policy_;
   const bool br_;
+  std::vector<double>* add_others_;
+  const std::vector<double>* given_others_;
   const std::size_t n_;
   const int T_, L_;
   std::vector<std::vector<double>> mu_, continuation_, to_go_;  // per depth, flat over (class i, b)
@@ -139,8 +156,10 @@ class TreeWalk {
 
 }  // namespace
 
-PathTreeResult evaluate_path_tree(const StorageGame& game, const Policy& policy, bool best_responses,
-                                  std::uint64_t node_limit) {
+namespace {
+
+// The checks of a walk: the policy's shape, the node limit, the memory of the walk.
+void require_walk(const StorageGame& game, const Policy& policy, bool best_responses, std::uint64_t node_limit) {
   SMG_CHECK(policy.probability.size() == game.probabilities(), "policy has {} probabilities, game {}",
             policy.probability.size(), game.probabilities());
   const std::uint64_t nodes =
@@ -160,10 +179,48 @@ PathTreeResult evaluate_path_tree(const StorageGame& game, const Policy& policy,
                  fmt::format("the path-tree evaluation ({} depths × {} storage levels of all users)", game.stages() + 1,
                              game.level_entries()),
                  "users", "use Monte Carlo (--method montecarlo, --nashconv markov)");
+}
+
+// The per-node buffer of the CCE gap: nodes × classes entries.
+void require_node_others(const StorageGame& game, std::vector<double>& others, std::uint64_t node_limit) {
+  const std::uint64_t nodes = game.tree_nodes(node_limit);
+  const std::size_t entries = static_cast<std::size_t>(nodes) * game.classes();
+  if (others.size() == entries) return;
+  SMG_CHECK(others.empty(), "{} per-node entries for {} nodes × {} classes", others.size(), nodes, game.classes());
+  require_memory(static_cast<long double>(nodes) * game.classes() * sizeof(double),
+                 fmt::format("the CCE gap's others' demand at {} tree nodes × {} classes", nodes, game.classes()),
+                 "nashconv", "use the Markov MDP (--nashconv markov)");
+  others.assign(entries, 0.0);
+}
+
+}  // namespace
+
+PathTreeResult evaluate_path_tree(const StorageGame& game, const Policy& policy, bool best_responses,
+                                  std::uint64_t node_limit) {
+  require_walk(game, policy, best_responses, node_limit);
   const auto start = std::chrono::steady_clock::now();
   PathTreeResult r = TreeWalk(game, policy, best_responses).run();
   r.evaluation.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
+}
+
+PathTreeResult evaluate_path_tree_adding_others(const StorageGame& game, const Policy& policy,
+                                                std::vector<double>& others, std::uint64_t node_limit) {
+  require_walk(game, policy, false, node_limit);
+  require_node_others(game, others, node_limit);
+  const auto start = std::chrono::steady_clock::now();
+  PathTreeResult r = TreeWalk(game, policy, false, &others).run();
+  r.evaluation.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+std::vector<double> path_tree_best_responses(const StorageGame& game, const std::vector<double>& others,
+                                             std::uint64_t node_limit) {
+  const Policy any = Policy::uniform(game);  // the walk needs one; the best responses do not use it
+  require_walk(game, any, true, node_limit);
+  SMG_CHECK(others.size() == static_cast<std::size_t>(game.tree_nodes(node_limit)) * game.classes(),
+            "{} per-node entries for {} classes", others.size(), game.classes());
+  return TreeWalk(game, any, true, nullptr, &others).run().best_response_values;
 }
 
 }  // namespace smg

@@ -14,8 +14,13 @@
 namespace smg {
 
 std::string StorageLearning::brief_report() const {
-  std::string nc = "NashConv not computed";
-  if (!nashconv.empty()) {
+  std::string nc = fmt::format("{} not computed", certificate);
+  if (!cce_gap.empty()) {
+    const CceGapPoint& p = cce_gap.back();
+    const ReportedNashConv v = reported_nashconv(p.sum_over_users, p.mean_per_user);
+    nc = fmt::format("CCE gap {:.6g} per user ({:.6g} summed over users, largest {:.6g}) at iteration {} ({})",
+                     v.mean_per_user, v.sum_over_users, p.max_per_user, p.iteration, p.method);
+  } else if (!nashconv.empty()) {
     const ReportedNashConv v = reported_nashconv(nashconv.back().sum_over_users, nashconv.back().mean_per_user);
     nc = fmt::format("NashConv {:.6g} per user ({:.6g} summed over users) at iteration {} ({})", v.mean_per_user,
                      v.sum_over_users, nashconv.back().iteration, nashconv.back().method);

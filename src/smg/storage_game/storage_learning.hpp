@@ -24,9 +24,16 @@ namespace smg {
 enum class StorageAlgorithm {
   FictitiousPlay,  ///< "fp": fictitious play with MDP best responses (docs/model.md 4.6), the default
   MirrorDescent,   ///< "omd": online mirror descent on the MDPs' Q-values (mirror_descent.hpp)
+  NoRegret,        ///< "cce": regret matching on the MDPs' Q-values, certified by the CCE gap (no_regret.hpp)
 };
-inline constexpr EnumTable<StorageAlgorithm, 2> kStorageAlgorithms{
-    {{{StorageAlgorithm::FictitiousPlay, "fp"}, {StorageAlgorithm::MirrorDescent, "omd"}}}};
+inline constexpr EnumTable<StorageAlgorithm, 3> kStorageAlgorithms{{{{StorageAlgorithm::FictitiousPlay, "fp"},
+                                                                      {StorageAlgorithm::MirrorDescent, "omd"},
+                                                                      {StorageAlgorithm::NoRegret, "cce"}}}};
+
+/// What a run's checkpoints certify: NashConv of its policy (fp, omd), or the CCE gap of its
+/// empirical distribution of joint play (cce).
+inline constexpr const char* kNashConvCertificate = "NashConv";
+inline constexpr const char* kCceGapCertificate = "CCE gap";
 
 /// A state (t, l, b) of one class whose action probabilities are recorded.
 struct TrackedState {
@@ -39,6 +46,16 @@ struct NashConvPoint {
   double sum_over_users = 0;  ///< NashConvResult::sum_over_users
   double mean_per_user = 0;   ///< NashConvResult::mean_per_user
   std::string method;         ///< NashConvResult::method_name()
+  bool certificate = false;
+};
+
+/// The CCE gap (cce_gap.hpp) of the empirical distribution of joint play at a checkpoint.
+struct CceGapPoint {
+  std::int64_t iteration = 0;
+  double sum_over_users = 0;  ///< CceGapResult::sum_over_users
+  double mean_per_user = 0;   ///< CceGapResult::mean_per_user
+  double max_per_user = 0;    ///< CceGapResult::max_per_user
+  std::string method;         ///< CceGapResult::method_name()
   bool certificate = false;
 };
 
@@ -63,11 +80,14 @@ struct StorageLearning {
   std::vector<double> beliefs;
   std::vector<std::int64_t> checkpoints;
   std::string schedule;                 ///< "every iteration", "every 10 iterations", "log-spaced"
-  std::vector<NashConvPoint> nashconv;  ///< one per checkpoint (if computed)
+  std::vector<NashConvPoint> nashconv;  ///< one per checkpoint (if computed); empty for "CCE gap"
+  /// What the checkpoints certify: kNashConvCertificate (`nashconv`) or kCceGapCertificate (`cce_gap`).
+  std::string certificate = kNashConvCertificate;
+  std::vector<CceGapPoint> cce_gap;  ///< one per checkpoint (if computed) when the certificate is the CCE gap
   std::vector<ActionTrace> traces;
   double seconds = 0;           ///< total
-  double nashconv_seconds = 0;  ///< of which NashConv
-  /// One line: solver, variant, iterations, final NashConv and its method.
+  double nashconv_seconds = 0;  ///< of which NashConv (or the CCE gap)
+  /// One line: solver, variant, iterations, final NashConv (or CCE gap) and its method.
   std::string brief_report() const;
 };
 

@@ -9,6 +9,7 @@
 
 #include "smg/storage_game/fictitious_play.hpp"
 #include "smg/storage_game/mirror_descent.hpp"
+#include "smg/storage_game/no_regret.hpp"
 #include "smg/storage_game/storage_learning.hpp"
 
 namespace smg {
@@ -17,6 +18,7 @@ struct StorageSolverOptions {
   StorageAlgorithm algorithm = StorageAlgorithm::FictitiousPlay;  ///< default "fp"
   FictitiousPlayOptions fictitious_play;                          ///< used by "fp"
   MirrorDescentOptions mirror_descent;                            ///< used by "omd"
+  NoRegretOptions no_regret;                                      ///< used by "cce"
 };
 
 /// The solver `options.algorithm` with its options.

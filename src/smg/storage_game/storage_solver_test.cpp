@@ -40,7 +40,7 @@ TEST(StorageSolver, TheFpSolverLearnsWhatFictitiousPlayLearns) {
     SCOPED_TRACE(to_string(variant));
     const FictitiousPlayOptions o = small_run(variant);
     const std::unique_ptr<StorageSolver> solver =
-        make_storage_solver({kStorageAlgorithms.parse("fp", "algorithm"), o, {}});
+        make_storage_solver({kStorageAlgorithms.parse("fp", "algorithm"), o, {}, {}});
     EXPECT_EQ(solver->algorithm(), StorageAlgorithm::FictitiousPlay);
     std::vector<NashConvPoint> seen;
     std::size_t progress = 0;
@@ -71,7 +71,7 @@ TEST(StorageSolver, TheOmdSolverLearnsWhatMirrorDescentLearns) {
   MirrorDescentOptions o;
   o.iterations = 20;
   o.checkpoint_every = 5;
-  const std::unique_ptr<StorageSolver> solver = make_storage_solver({StorageAlgorithm::MirrorDescent, {}, o});
+  const std::unique_ptr<StorageSolver> solver = make_storage_solver({StorageAlgorithm::MirrorDescent, {}, o, {}});
   EXPECT_EQ(solver->algorithm(), StorageAlgorithm::MirrorDescent);
   EXPECT_EQ(solver->checkpoint_count(game), 5);
   const StorageLearning a = solver->learn(game), b = mirror_descent(game, o);
@@ -83,13 +83,13 @@ TEST(StorageSolver, TheOmdSolverLearnsWhatMirrorDescentLearns) {
 TEST(StorageSolver, AlgorithmsAreNamedByOneTable) {
   EXPECT_EQ(kStorageAlgorithms.name(StorageAlgorithm::FictitiousPlay), "fp");
   EXPECT_EQ(kStorageAlgorithms.name(StorageAlgorithm::MirrorDescent), "omd");
-  EXPECT_EQ(kStorageAlgorithms.choices(), "fp or omd");
+  EXPECT_EQ(kStorageAlgorithms.choices(), "fp, omd or cce");
   try {
     (void)kStorageAlgorithms.parse("mirror-descent", "algorithm");
     FAIL() << "no error";
   } catch (const SettingsError& e) {
     EXPECT_NE(std::string(e.what()).find("algorithm"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("must be fp or omd"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("must be fp, omd or cce"), std::string::npos) << e.what();
   }
 }
 

@@ -1,0 +1,287 @@
+#include "smg/storage_game/no_regret.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "smg/storage_game/cce_gap.hpp"
+#include "smg/storage_game/demand_exchange.hpp"
+#include "smg/storage_game/mdp_best_response.hpp"
+#include "smg/storage_game/stage_kernel.hpp"
+#include "smg/util/error.hpp"
+#include "smg/util/memory_budget.hpp"
+#include "smg/util/parallel_for.hpp"
+
+namespace smg {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+void validate(const StorageGame& game, const NoRegretOptions& o) {
+  if (o.iterations < 1)
+    throw SettingsError("iterations", fmt::format("value {} is not allowed, must be ≥ 1", o.iterations));
+  require_tracked_states(game, o.tracked);
+  if (!o.initial_policy.probability.empty() && o.initial_policy.probability.size() != game.probabilities())
+    throw SettingsError("initial_policy", fmt::format("has {} probabilities, the game's policies have {}",
+                                                      o.initial_policy.probability.size(), game.probabilities()));
+  if (o.cce_gap_tolerance && !(*o.cce_gap_tolerance > 0 && std::isfinite(*o.cce_gap_tolerance)))
+    throw SettingsError("cce_gap_tolerance",
+                        fmt::format("value {} is not allowed, must be a finite number > 0", *o.cce_gap_tolerance));
+  if (o.cce_gap_tolerance && !o.cce_gap)
+    throw SettingsError("cce_gap_tolerance",
+                        "needs the CCE gap at the checkpoints; do not combine it with `nashconv=none`");
+}
+
+/// Per action probability: the play, the regrets, the Q-values, the average's numerator and the
+/// average; per state the average's denominator; the aggregates; per checkpoint its gap and traces.
+void require_run_memory(const StorageGame& game, const NoRegretOptions& o, std::int64_t every,
+                        std::size_t tracked_actions) {
+  const auto S = static_cast<long double>(game.stages()) * game.levels();
+  const long double game_bytes = static_cast<long double>(game.probabilities()) * 5 * sizeof(double) +
+                                 static_cast<long double>(game.states()) * sizeof(double) +
+                                 static_cast<long double>(game.classes()) * S * 4 * sizeof(double);
+  const auto checkpoints = static_cast<long double>(learning_checkpoint_count(o.iterations, every));
+  const long double per_checkpoint =
+      sizeof(std::int64_t) + sizeof(CceGapPoint) + static_cast<long double>(tracked_actions) * sizeof(double);
+  require_memory(game_bytes + checkpoints * per_checkpoint,
+                 fmt::format("regret matching on {} users in {} classes ({} action probabilities, {} checkpoints)",
+                             game.users(), game.classes(), game.probabilities(), static_cast<double>(checkpoints)),
+                 "iterations",
+                 "reduce `iterations`, or record fewer checkpoints (`checkpoint_every` k > 1, or 0 for log-spaced)");
+}
+
+class NoRegretRun {
+ public:
+  NoRegretRun(const StorageGame& game, const NoRegretOptions& options, const StorageCallbacks& callbacks)
+      : game_(game),
+        o_(options),
+        callbacks_(callbacks),
+        n_(game.classes()),
+        T_(game.stages()),
+        L_(game.levels()),
+        S_(static_cast<std::size_t>(T_ * L_)) {}
+
+  StorageLearning run() {
+    const std::int64_t every = resolved_checkpoint_every(game_, o_.checkpoint_every);
+    start(every);
+    std::size_t next = 0;  // the checkpoints start with 0
+    if (checkpoint(0)) return finish(0, 1);
+    ++next;
+    for (std::int64_t k = 1; k <= o_.iterations; ++k) {
+      update();     // regrets against π^{k−1}'s aggregate, then π^k
+      aggregate();  // π^k's aggregate and state frequencies, into the average
+      if (play_log_) play_log_->add(play_);
+      if (callbacks_.progress)
+        callbacks_.progress(static_cast<std::size_t>(k), static_cast<std::size_t>(o_.iterations));
+      if (next < r_.checkpoints.size() && r_.checkpoints[next] == k) {
+        if (checkpoint(k)) return finish(k, next + 1);
+        ++next;
+      }
+    }
+    return finish(o_.iterations, next);
+  }
+
+ private:
+  void start(std::int64_t every) {
+    std::vector<TrackedState> tracked = o_.tracked.empty() ? default_tracked_states(game_) : o_.tracked;
+    std::size_t tracked_actions = 0;
+    for (const TrackedState& s : tracked)
+      tracked_actions += static_cast<std::size_t>(game_.action_count(s.class_index, s.t, s.level, s.b));
+    require_run_memory(game_, o_, every, tracked_actions);
+    r_.algorithm = StorageAlgorithm::NoRegret;
+    r_.solver = "RM+MDP";
+    r_.variant = "expected";
+    r_.certificate = kCceGapCertificate;
+    r_.iterations = o_.iterations;
+    r_.schedule = every == 1 ? "every iteration" : every > 1 ? fmt::format("every {} iterations", every) : "log-spaced";
+    r_.checkpoints = learning_checkpoints(o_.iterations, every);
+    for (const TrackedState& s : tracked) {
+      ActionTrace trace{s, {}, {}};
+      for (int k = 0; k < game_.action_count(s.class_index, s.t, s.level, s.b); ++k)
+        trace.actions.push_back(game_.action(s.class_index, s.t, s.level, s.b, k));
+      r_.traces.push_back(std::move(trace));
+    }
+    play_ = o_.initial_policy.probability.empty() ? Policy::uniform(game_) : o_.initial_policy;
+    regret_.assign(game_.probabilities(), 0.0);
+    q_.resize(game_.probabilities());
+    numerator_.assign(game_.probabilities(), 0.0);
+    denominator_.assign(game_.states(), 0.0);
+    reach_ = game_.chain().reach_probabilities();
+    own_.assign(n_ * S_, 0.0);
+    contribution_.resize(n_ * S_);
+    totals_.resize(S_);
+    r_.beliefs.assign(n_ * S_, 0.0);
+    exchange_ = make_demand_exchange();
+    if (o_.cce_gap) play_log_.emplace(game_, o_.cce_gap_options);
+    aggregate();
+    if (play_log_) play_log_->add(play_);
+  }
+
+  /// The aggregate under the play π: every class's E[d_i; e^t = e] and Pr(t, e, b) by forward
+  /// propagation, the totals over classes through the exchange, each class's m_i(t, e) into
+  /// r_.beliefs, and π weighted by Pr(t, e, b) into the average policy's sums.
+  void aggregate() {
+    struct Scratch {
+      std::vector<double> joint, next, after;
+    };
+    parallel_for_with<Scratch>(0, static_cast<std::int64_t>(n_), static_cast<std::int64_t>(n_) >= kParallelUsers,
+                               Schedule::Static, [&](Scratch& scratch, std::int64_t ii) {
+                                 propagate(static_cast<std::size_t>(ii), scratch.joint, scratch.next, scratch.after);
+                               });
+    for (std::size_t i = 0; i < n_; ++i)
+      for (std::size_t s = 0; s < S_; ++s) contribution_[i * S_ + s] = game_.weight(i) * own_[i * S_ + s];
+    const ClassBlock all{0, n_, std::span<const double>(contribution_.data(), n_ * S_)};
+    exchange_->total_demand(n_, std::span(&all, 1), std::span(totals_.data(), S_));
+    for (std::size_t i = 0; i < n_; ++i)
+      for (std::size_t s = 0; s < S_; ++s)
+        r_.beliefs[i * S_ + s] = reach_[s] > 0 ? (totals_[s] - own_[i * S_ + s]) / reach_[s] : 0.0;
+  }
+
+  /// own_[i·S + s] = E[d_i; e^t = e] of a member of class i under the play; adds Pr(t, l, b)·π
+  /// to the average's sums.
+  void propagate(std::size_t i, std::vector<double>& joint, std::vector<double>& next, std::vector<double>& after) {
+    const int B = game_.storage_levels(i);
+    joint.assign(static_cast<std::size_t>(L_ * B), 0.0);
+    for (int l = 0; l < L_; ++l)
+      joint[static_cast<std::size_t>(l * B + game_.initial_storage(i))] = game_.chain().initial()[l];
+    after.resize(static_cast<std::size_t>(B));
+    for (int t = 0; t < T_; ++t) {
+      next.assign(joint.size(), 0.0);
+      for (int l = 0; l < L_; ++l) {
+        const double* at = joint.data() + l * B;
+        for (int b = 0; b < B; ++b) {
+          if (at[b] <= 0) continue;
+          denominator_[game_.state_index(i, t, l, b)] += at[b];
+          const std::size_t p = game_.probability_index(i, t, l, b);
+          for (int k = 0; k < game_.action_count(i, t, l, b); ++k)
+            numerator_[p + static_cast<std::size_t>(k)] += at[b] * play_.probability[p + static_cast<std::size_t>(k)];
+        }
+        detail::UserMoments m;
+        std::fill(after.begin(), after.end(), 0.0);
+        detail::user_stage(game_, play_, i, t, l, at, t + 1 < T_ ? after.data() : nullptr, m);
+        own_[i * S_ + static_cast<std::size_t>(t * L_ + l)] = m.demand;
+        if (t + 1 < T_)
+          for (int to = 0; to < L_; ++to) {
+            const double q = game_.chain().transition(t, l, to);
+            if (q > 0)
+              for (int b = 0; b < B; ++b)
+                next[static_cast<std::size_t>(to * B + b)] += q * after[static_cast<std::size_t>(b)];
+          }
+      }
+      joint.swap(next);
+    }
+  }
+
+  /// Per class: Q^π against the aggregate, the regrets, and the next play by regret matching.
+  void update() {
+    parallel_for_with<MdpWorkspace>(0, static_cast<std::int64_t>(n_), static_cast<std::int64_t>(n_) >= kParallelUsers,
+                                    Schedule::Static, [&](MdpWorkspace& work, std::int64_t ii) {
+                                      const auto i = static_cast<std::size_t>(ii);
+                                      const std::size_t base = game_.probability_index(i, 0, 0, 0);
+                                      mdp_policy_q_values(game_, i, r_.beliefs.data() + i * S_,
+                                                          play_.probability.data() + base, q_.data() + base, work);
+                                      for (int t = 0; t < T_; ++t)
+                                        for (int l = 0; l < L_; ++l)
+                                          for (int b = 0; b < game_.storage_levels(i); ++b)
+                                            regret_matching(game_.probability_index(i, t, l, b),
+                                                            static_cast<std::size_t>(game_.action_count(i, t, l, b)));
+                                    });
+  }
+
+  void regret_matching(std::size_t at, std::size_t count) {
+    double* regret = regret_.data() + at;
+    double* pi = play_.probability.data() + at;
+    const double* q = q_.data() + at;
+    double value = 0;
+    for (std::size_t k = 0; k < count; ++k) value += pi[k] * q[k];
+    double positive = 0;
+    for (std::size_t k = 0; k < count; ++k) {
+      regret[k] += q[k] - value;
+      positive += std::max(regret[k], 0.0);
+    }
+    for (std::size_t k = 0; k < count; ++k)
+      pi[k] = positive > 0 ? std::max(regret[k], 0.0) / positive : 1.0 / static_cast<double>(count);
+  }
+
+  /// The average policy of π⁰..π^k into r_.policy: Σ_j Pr_j(s)·π^j(s, ·) / Σ_j Pr_j(s), π^k where
+  /// no π^j reaches s.
+  void average_policy() {
+    r_.policy.probability = play_.probability;
+    for (std::size_t i = 0; i < n_; ++i)
+      for (int t = 0; t < T_; ++t)
+        for (int l = 0; l < L_; ++l)
+          for (int b = 0; b < game_.storage_levels(i); ++b) {
+            const double mass = denominator_[game_.state_index(i, t, l, b)];
+            if (mass <= 0) continue;
+            const std::size_t p = game_.probability_index(i, t, l, b);
+            for (int k = 0; k < game_.action_count(i, t, l, b); ++k)
+              r_.policy.probability[p + static_cast<std::size_t>(k)] = numerator_[p + static_cast<std::size_t>(k)] / mass;
+          }
+  }
+
+  /// Records the average policy's tracked probabilities and the CCE gap of π⁰..π^k; true when
+  /// it reaches the tolerance.
+  bool checkpoint(std::int64_t k) {
+    average_policy();
+    record_checkpoint(game_, k, std::nullopt, std::nullopt, callbacks_, r_);
+    if (!play_log_) return false;
+    const auto started = Clock::now();
+    const CceGapResult gap = play_log_->cce_gap();
+    r_.cce_gap.push_back(
+        {k, gap.sum_over_users, gap.mean_per_user, gap.max_per_user, gap.method_name(), gap.certificate});
+    r_.nashconv_seconds += since(started);
+    r_.converged = o_.cce_gap_tolerance && gap.mean_per_user <= *o_.cce_gap_tolerance;
+    return r_.converged;
+  }
+
+  StorageLearning finish(std::int64_t k, std::size_t done) {
+    average_policy();
+    r_.iterations = k;
+    r_.checkpoints.resize(done);
+    r_.seconds = since(started_);
+    return std::move(r_);
+  }
+
+  const StorageGame& game_;
+  const NoRegretOptions& o_;
+  const StorageCallbacks& callbacks_;
+  const Clock::time_point started_ = Clock::now();
+  const std::size_t n_;
+  const int T_, L_;
+  const std::size_t S_;
+  StorageLearning r_;
+  Policy play_;                       // π^k, the regret-matching play
+  std::vector<double> regret_, q_;    // cumulated regrets and current Q-values, per action probability
+  std::vector<double> numerator_;     // Σ_j Pr_j(s)·π^j(s, a), per action probability
+  std::vector<double> denominator_;   // Σ_j Pr_j(s), per state
+  std::vector<double> reach_;         // Pr(e^t = e) per stage game
+  std::vector<double> own_;           // E[d_i; e^t = e] per class and stage game
+  std::vector<double> contribution_;  // per class: its members' Σ per stage game
+  std::vector<double> totals_;        // their totals over classes
+  std::unique_ptr<DemandExchange> exchange_;
+  std::optional<EmpiricalPlay> play_log_;  // π⁰..π^k for the CCE gap
+};
+
+}  // namespace
+
+StorageLearning no_regret_learning(const StorageGame& game, const NoRegretOptions& options,
+                                   const StorageCallbacks& callbacks) {
+  validate(game, options);
+  return NoRegretRun(game, options, callbacks).run();
+}
+
+std::int64_t NoRegretSolver::checkpoint_count(const StorageGame& game) const {
+  return learning_checkpoint_count(options_.iterations, resolved_checkpoint_every(game, options_.checkpoint_every));
+}
+
+StorageLearning NoRegretSolver::learn(const StorageGame& game, const StorageStart& start,
+                                      const StorageCallbacks& callbacks) const {
+  if (start.policy.probability.empty()) return no_regret_learning(game, options_, callbacks);
+  NoRegretOptions warm = options_;
+  warm.initial_policy = start.policy;
+  return no_regret_learning(game, warm, callbacks);
+}
+
+}  // namespace smg
