@@ -330,6 +330,48 @@ void bind_storage_game(py::module_& m) {
             return py::array(py::cast(v));
           },
           "NashConv of the averaged policy per user at each checkpoint (nashconv_iterations), a copy")
+      .def_property_readonly(
+          "certificate", [learned](py::handle self) { return learned(self).learning.certificate; },
+          "what the checkpoints certify: \"NashConv\" (fp, omd) or \"CCE gap\" (cce: the cce_gap_* columns)")
+      .def_property_readonly("cce_gap_iterations",
+                             [learned](py::handle self) {
+                               std::vector<std::int64_t> k;
+                               for (const CceGapPoint& p : learned(self).learning.cce_gap) k.push_back(p.iteration);
+                               return py::array(py::cast(k));
+                             })
+      .def_property_readonly(
+          "cce_gap_sum_over_users",
+          [learned](py::handle self) {
+            std::vector<double> v;
+            for (const CceGapPoint& p : learned(self).learning.cce_gap)
+              v.push_back(reported_nashconv(p.sum_over_users, p.mean_per_user).sum_over_users);
+            return py::array(py::cast(v));
+          },
+          "CCE gap of the empirical distribution of joint play summed over users at each checkpoint (cce only), a "
+          "copy")
+      .def_property_readonly(
+          "cce_gap_mean_per_user",
+          [learned](py::handle self) {
+            std::vector<double> v;
+            for (const CceGapPoint& p : learned(self).learning.cce_gap)
+              v.push_back(reported_nashconv(p.sum_over_users, p.mean_per_user).mean_per_user);
+            return py::array(py::cast(v));
+          },
+          "CCE gap per user at each checkpoint (cce only), a copy")
+      .def_property_readonly(
+          "cce_gap_max_per_user",
+          [learned](py::handle self) {
+            std::vector<double> v;
+            for (const CceGapPoint& p : learned(self).learning.cce_gap) v.push_back(p.max_per_user);
+            return py::array(py::cast(v));
+          },
+          "the largest CCE gap of a user at each checkpoint (cce only), a copy")
+      .def_property_readonly("cce_gap_methods",
+                             [learned](py::handle self) {
+                               std::vector<std::string> v;
+                               for (const CceGapPoint& p : learned(self).learning.cce_gap) v.push_back(p.method);
+                               return v;
+                             })
       .def_property_readonly("nashconv_methods",
                              [learned](py::handle self) {
                                std::vector<std::string> v;

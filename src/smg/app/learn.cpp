@@ -31,8 +31,9 @@ const OptionTable<LearnSettings>& learn_options() {
         .add("algorithm", SMG_OPTION(algorithm), "The storage game's learning algorithm", {},
              choices_of(kStorageAlgorithms, {"fictitious play with MDP best responses (docs/model.md 4.6)",
                                              "online mirror descent on the MDPs' Q-values (Perolat et al. 2021)",
-                                             "regret matching on the MDPs' Q-values; certified by the CCE gap of its "
-                                             "empirical distribution of joint play (docs/model.md 2.6)"}))
+                                             "regret matching on the MDPs' Q-values, certified by the CCE gap of its "
+                                             "empirical distribution of joint play, with `nashconv`'s best responses "
+                                             "(docs/model.md 2.6, 4.8; smg learn only)"}))
         .add("variant", SMG_OPTION(variant), "What each iteration plays against", {},
              {{"sampled", "one sampled episode per iteration"}, {"expected", "the exact E[D_-i]"}})
         .add("averaging", SMG_OPTION(averaging), "How FP averages the best responses", {},
