@@ -55,7 +55,11 @@ const OptionTable<LearnSettings>& learn_options() {
         .add("policy_step_exponent", SMG_OPTION(policy_step_exponent), "ρ in the policy step α_k = k^−ρ", kStepRule)
         .add("belief_step_exponent", SMG_OPTION(belief_step_exponent), "ρ in the belief step β_k = k^−ρ", kStepRule)
         .add("omd_learning_rate", SMG_OPTION(omd_learning_rate), "OMD's step η in y ← y + η·Q (algorithm omd)",
-             NumberRule::above(0));
+             NumberRule::above(0))
+        .add("cce_averaging", SMG_OPTION(cce_averaging),
+             "How cce weighs its iterations' profiles in the mixture the CCE gap certifies (algorithm cce)", {},
+             choices_of(kCceAveragings, {"every profile alike, regret matching (the empirical distribution of play)",
+                                         "profile k weighs k + 1, regret matching+ (the start fades like 1/k²)"}));
     return t;
   }();
   return table;
@@ -106,6 +110,7 @@ MirrorDescentOptions LearnSettings::mirror_descent_options() const {
 NoRegretOptions LearnSettings::no_regret_options() const {
   NoRegretOptions o;
   o.iterations = iterations;
+  o.averaging = kCceAveragings.parse(cce_averaging, "cce_averaging");
   o.checkpoint_every = checkpoint_every;
   o.cce_gap = nashconv != "none";
   if (o.cce_gap) o.cce_gap_options.best_response = parse_best_response_class(nashconv, "nashconv");

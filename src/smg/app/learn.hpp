@@ -43,6 +43,8 @@ struct LearnSettings {
   double policy_step_exponent = FictitiousPlayOptions{}.policy_step_exponent;  ///< ρ in α_k = k^−ρ, in (1/2, 1]
   double belief_step_exponent = FictitiousPlayOptions{}.belief_step_exponent;  ///< ρ in β_k = k^−ρ, in (1/2, 1]
   double omd_learning_rate = MirrorDescentOptions{}.learning_rate;  ///< OMD's step η > 0
+  /// How cce weighs its profiles: "uniform" (regret matching) or "linear" (regret matching+).
+  std::string cce_averaging = std::string(kCceAveragings.name(NoRegretOptions{}.averaging));
   /// Users (1-based) whose classes' action probabilities are recorded
   /// (learn/action_probabilities.csv); unset: the classes whose policy changes the most, every
   /// storage class among them (storage_game/tracked_users.hpp), at most max(4, storage

@@ -15,7 +15,7 @@ Json evaluation_options_json(const EvaluationOptions& o) {
 
 /// The storage game's solver and its options (smg learn, and smg price on the storage game).
 Json learning_options_json(StorageAlgorithm algorithm, const FictitiousPlayOptions& o,
-                           const MirrorDescentOptions& omd) {
+                           const MirrorDescentOptions& omd, const NoRegretOptions& cce = {}) {
   Json j{{"algorithm", kStorageAlgorithms.name(algorithm)},
          {"iterations", o.iterations},
          {"seed", o.seed},
@@ -29,7 +29,10 @@ Json learning_options_json(StorageAlgorithm algorithm, const FictitiousPlayOptio
   if (o.time_limit > 0) j["time_limit"] = o.time_limit;  // only when set: other runs keep their bytes
   if (algorithm == StorageAlgorithm::MirrorDescent) j["omd_learning_rate"] = omd.learning_rate;
   // Only for cce: other runs keep their bytes (their certificate is NashConv).
-  if (algorithm == StorageAlgorithm::NoRegret) j["certificate"] = kCceGapCertificate;
+  if (algorithm == StorageAlgorithm::NoRegret) {
+    j["certificate"] = kCceGapCertificate;
+    j["cce_averaging"] = kCceAveragings.name(cce.averaging);
+  }
   return j;
 }
 
@@ -90,7 +93,7 @@ Json price_metadata(const Scenario& scenario, const app::PriceResult& result) {
 }
 
 Json learn_metadata(const Scenario& scenario, const app::LearnResult& result) {
-  Json options = learning_options_json(result.algorithm, result.options, result.omd_options);
+  Json options = learning_options_json(result.algorithm, result.options, result.omd_options, result.cce_options);
   options["track_users"] = result.track_users ? Json(*result.track_users) : Json("auto");
   options["evaluation"] = evaluation_options_json(result.evaluation_options);
   return metadata_json(scenario, std::move(options));

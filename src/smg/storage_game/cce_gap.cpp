@@ -26,29 +26,33 @@ EmpiricalPlay::EmpiricalPlay(const StorageGame& game, const NashConvOptions& opt
     others_.assign(game.classes() * static_cast<std::size_t>(game.stages() * game.levels()), 0.0);
 }
 
-void EmpiricalPlay::add(const Policy& profile) {
+void EmpiricalPlay::add(const Policy& profile, double weight) {
+  SMG_CHECK(weight > 0, "a mixture weight {} ≤ 0", weight);
   const std::size_t n = game_.classes();
+  const double w = weight;
   if (method_ == BestResponseClass::HistoryTree) {
     // E[D_−i | path] of every node added in place; the values are exact.
-    const PathTreeResult tree = evaluate_path_tree_adding_others(game_, profile, others_, options_.node_limit);
-    for (std::size_t i = 0; i < n; ++i) values_[i] += tree.evaluation.values[i];
+    const PathTreeResult tree = evaluate_path_tree_adding_others(game_, profile, w, others_, options_.node_limit);
+    for (std::size_t i = 0; i < n; ++i) values_[i] += w * tree.evaluation.values[i];
   } else {
     const LatticePass pass = lattice_pass(game_, profile);
     const std::size_t S = static_cast<std::size_t>(pass.stage_games);
     for (std::size_t i = 0; i < n; ++i) {
-      values_[i] += pass.value(game_, i);
-      for (int s = 0; s < pass.stage_games; ++s) others_[i * S + static_cast<std::size_t>(s)] += pass.others_mean(i, s);
+      values_[i] += w * pass.value(game_, i);
+      for (int s = 0; s < pass.stage_games; ++s)
+        others_[i * S + static_cast<std::size_t>(s)] += w * pass.others_mean(i, s);
     }
     certificate_ = certificate_ && demands_depend_only_on_stage(game_, profile);
   }
   ++profiles_;
+  weight_ += w;
 }
 
 CceGapResult EmpiricalPlay::cce_gap() const {
   SMG_CHECK(profiles_ > 0, "the CCE gap of an empty mixture");
   const auto start = std::chrono::steady_clock::now();
   const std::size_t n = game_.classes();
-  const double K = static_cast<double>(profiles_);
+  const double K = weight_;
   // The mixture's averages: E_k of the others' means (what the deviation plays against) and of the values.
   std::vector<double> average(others_.size());
   for (std::size_t j = 0; j < others_.size(); ++j) average[j] = others_[j] / K;
@@ -78,9 +82,15 @@ CceGapResult EmpiricalPlay::cce_gap() const {
 }
 
 CceGapResult cce_gap(const StorageGame& game, const std::vector<Policy>& profiles, const NashConvOptions& options) {
+  return cce_gap(game, profiles, std::vector<double>(profiles.size(), 1.0), options);
+}
+
+CceGapResult cce_gap(const StorageGame& game, const std::vector<Policy>& profiles, const std::vector<double>& weights,
+                     const NashConvOptions& options) {
+  SMG_CHECK(weights.size() == profiles.size(), "{} weights for {} profiles", weights.size(), profiles.size());
   const auto start = std::chrono::steady_clock::now();
   EmpiricalPlay play(game, options);
-  for (const Policy& p : profiles) play.add(p);
+  for (std::size_t k = 0; k < profiles.size(); ++k) play.add(profiles[k], weights[k]);
   CceGapResult r = play.cce_gap();
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;

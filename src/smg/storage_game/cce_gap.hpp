@@ -1,7 +1,8 @@
 #pragma once
-// The CCE gap of a correlated distribution (docs/model.md 2.6): the uniform mixture of K joint
-// profiles π¹..π^K (a no-regret run's empirical distribution of joint play, no_regret.hpp), a
-// device that draws k uniformly and recommends π^k to every user. Per user i,
+// The CCE gap of a correlated distribution (docs/model.md 2.6): the mixture of K joint profiles
+// π¹..π^K with weights w_k (uniform by default; a no-regret run's empirical distribution of joint
+// play, no_regret.hpp), a device that draws k with probability w_k / Σw and recommends π^k to
+// every user. Per user i, with E_k the mixture's expectation,
 //   gap_i = max_σ E_k[V_i(σ, π_−i^k)] − E_k[V_i(π^k)],
 // σ a deviation fixed before the draw (not conditioned on the recommendation). The price is
 // affine in total demand and, given the renewable path, a deviating user's storage is
@@ -41,16 +42,16 @@ struct CceGapResult {
   std::string method_name() const;
 };
 
-/// The uniform mixture of the profiles added so far, kept as what its CCE gap needs (per
-/// class the sum of the values, per tree node or per stage game the sum of E[D_−i]), so a
-/// learning run adds one profile per iteration without storing it.
+/// The mixture of the profiles added so far, kept as what its CCE gap needs (per class the
+/// weighted sum of the values, per tree node or per stage game the weighted sum of E[D_−i]), so
+/// a learning run adds one profile per iteration without storing it.
 class EmpiricalPlay {
  public:
   /// The class is resolved now (Auto: the history tree when it has at most `node_limit` nodes).
   /// Throws smg::Error when the per-node sums would not fit in memory.
   EmpiricalPlay(const StorageGame& game, const NashConvOptions& options = {});
-  /// One more joint profile π^k.
-  void add(const Policy& profile);
+  /// One more joint profile π^k, with weight w_k > 0 (default 1: the uniform mixture).
+  void add(const Policy& profile, double weight = 1);
   std::int64_t size() const { return profiles_; }
   BestResponseClass method() const { return method_; }
   /// The CCE gap of the mixture of the profiles added (at least one).
@@ -61,12 +62,16 @@ class EmpiricalPlay {
   NashConvOptions options_;
   BestResponseClass method_;
   std::int64_t profiles_ = 0;
+  double weight_ = 0;  ///< Σ_k w_k
   bool certificate_ = true;
-  std::vector<double> values_;  ///< Σ_k V_i(π^k) per class
-  std::vector<double> others_;  ///< Σ_k E[D_−i | node] (tree, node-major) or Σ_k m_−i(t, e) (class-major)
+  std::vector<double> values_;  ///< Σ_k w_k·V_i(π^k) per class
+  std::vector<double> others_;  ///< Σ_k w_k·E[D_−i | node] (tree, node-major) or Σ_k w_k·m_−i(t, e) (class-major)
 };
 
 /// The CCE gap of the uniform mixture of `profiles` (at least one).
 CceGapResult cce_gap(const StorageGame& game, const std::vector<Policy>& profiles, const NashConvOptions& options = {});
+/// The same with weights (one per profile, > 0).
+CceGapResult cce_gap(const StorageGame& game, const std::vector<Policy>& profiles, const std::vector<double>& weights,
+                     const NashConvOptions& options = {});
 
 }  // namespace smg

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <limits>
 
@@ -227,6 +228,19 @@ TEST(CceGap, IsZeroAtExample5sPureEquilibrium) {
     for (int l = 0; l < 3; ++l) v += p2[l] * (1.8 - (2 / (2 * e2[l] + 1) + 1.5 / (e2[l] + 1)));
     EXPECT_NEAR(three.values[0], v, 1e-12);
     EXPECT_GT(cce_gap(game, {pme, Policy::uniform(game)}, with(c)).mean_per_user, 1e-3);
+  }
+}
+
+// A weight is a number of copies: weights (1, 2, 3) give the uniform mixture of π¹, π², π², π³, π³, π³.
+TEST(CceGap, WeightsCountCopies) {
+  for (BestResponseClass c : {BestResponseClass::HistoryTree, BestResponseClass::MarkovMdp}) {
+    const StorageGame game(testing::tiny_scenario(5, {3, 3, 2, 0, 2, 2, 3, true, false}));
+    const std::vector<Policy> p = random_profiles(game, 5, 3);
+    const CceGapResult weighted = cce_gap(game, p, {1, 2, 3}, with(c));
+    const CceGapResult copies = cce_gap(game, {p[0], p[1], p[1], p[2], p[2], p[2]}, with(c));
+    EXPECT_NEAR(weighted.sum_over_users, copies.sum_over_users, 1e-10);
+    EXPECT_NEAR(weighted.max_per_user, copies.max_per_user, 1e-10);
+    EXPECT_GT(std::abs(weighted.sum_over_users - cce_gap(game, p, with(c)).sum_over_users), 1e-6);
   }
 }
 

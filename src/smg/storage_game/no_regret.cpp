@@ -71,8 +71,9 @@ class NoRegretRun {
     ++next;
     for (std::int64_t k = 1; k <= o_.iterations; ++k) {
       update();     // regrets against π^{k−1}'s aggregate, then π^k
+      weight_ = o_.averaging == CceAveraging::Linear ? static_cast<double>(k + 1) : 1.0;
       aggregate();  // π^k's aggregate and state frequencies, into the average
-      if (play_log_) play_log_->add(play_);
+      if (play_log_) play_log_->add(play_, weight_);
       if (callbacks_.progress)
         callbacks_.progress(static_cast<std::size_t>(k), static_cast<std::size_t>(o_.iterations));
       if (next < r_.checkpoints.size() && r_.checkpoints[next] == k) {
@@ -116,7 +117,7 @@ class NoRegretRun {
     exchange_ = make_demand_exchange();
     if (o_.cce_gap) play_log_.emplace(game_, o_.cce_gap_options);
     aggregate();
-    if (play_log_) play_log_->add(play_);
+    if (play_log_) play_log_->add(play_, weight_);
   }
 
   /// The aggregate under the play π: every class's E[d_i; e^t = e] and Pr(t, e, b) by forward
@@ -153,10 +154,11 @@ class NoRegretRun {
         const double* at = joint.data() + l * B;
         for (int b = 0; b < B; ++b) {
           if (at[b] <= 0) continue;
-          denominator_[game_.state_index(i, t, l, b)] += at[b];
+          const double mass = weight_ * at[b];
+          denominator_[game_.state_index(i, t, l, b)] += mass;
           const std::size_t p = game_.probability_index(i, t, l, b);
           for (int k = 0; k < game_.action_count(i, t, l, b); ++k)
-            numerator_[p + static_cast<std::size_t>(k)] += at[b] * play_.probability[p + static_cast<std::size_t>(k)];
+            numerator_[p + static_cast<std::size_t>(k)] += mass * play_.probability[p + static_cast<std::size_t>(k)];
         }
         detail::UserMoments m;
         std::fill(after.begin(), after.end(), 0.0);
@@ -196,9 +198,11 @@ class NoRegretRun {
     const double* q = q_.data() + at;
     double value = 0;
     for (std::size_t k = 0; k < count; ++k) value += pi[k] * q[k];
+    const bool plus = o_.averaging == CceAveraging::Linear;  // regret matching+
     double positive = 0;
     for (std::size_t k = 0; k < count; ++k) {
       regret[k] += q[k] - value;
+      if (plus) regret[k] = std::max(regret[k], 0.0);
       positive += std::max(regret[k], 0.0);
     }
     for (std::size_t k = 0; k < count; ++k)
@@ -262,6 +266,7 @@ class NoRegretRun {
   std::vector<double> totals_;        // their totals over classes
   std::unique_ptr<DemandExchange> exchange_;
   std::optional<EmpiricalPlay> play_log_;  // π⁰..π^k for the CCE gap
+  double weight_ = 1;                      // the current profile's weight in the mixture
 };
 
 }  // namespace

@@ -9,12 +9,15 @@
 //     Q-values   per class Q^{π^{k−1}}(t, e, b, a) of the MDP against it (mdp_policy_q_values);
 //     regrets    R^k(s, a) = R^{k−1}(s, a) + Q(s, a) − Σ_a' π^{k−1}(s, a')·Q(s, a');
 //     play       π^k(s, a) ∝ max(R^k(s, a), 0), uniform where no regret is positive.
+// With linear averaging (`averaging`) π^j weighs j + 1 and the regrets are floored at 0 after
+// every update (regret matching+, Tammelin 2014): its weighted average regret is also O(1/√k),
+// and the start's weight in the mixture falls like 1/k² instead of 1/k.
 // By the performance-difference lemma a class's regret against any fixed Markov deviation is
 // Σ_s d^σ(s)·R^k(s, σ(s)) (its MDP's transitions do not depend on the others), so per-state
 // regret matching is no-regret: its average regret falls like O(1/√k).
-// "The CCE gap at iteration k" is that of the uniform mixture of π⁰..π^k (cce_gap.hpp); the
-// policy handed back is the average policy: per state the π^j(s, ·) weighted by the class's
-// Pr(t, e, b) under π^j (its state-action frequencies are the mixture's), π^k where no π^j
+// "The CCE gap at iteration k" is that of the mixture of π⁰..π^k (cce_gap.hpp); the policy
+// handed back is the average policy: per state the π^j(s, ·) weighted by the mixture's weight
+// times the class's Pr(t, e, b) under π^j (its state-action frequencies are the mixture's), π^k where no π^j
 // reaches the state. Deterministic: no seed. Per-class loops run through parallel_for.
 
 #include <cstdint>
@@ -27,8 +30,18 @@
 
 namespace smg {
 
+/// How the run weighs its profiles π⁰..π^k, in the mixture and in the average policy.
+enum class CceAveraging {
+  Uniform,  ///< "uniform": every profile 1, regret matching (the textbook empirical distribution)
+  Linear,   ///< "linear" (default): π^j has weight j + 1, regret matching+ (regrets floored at 0; CFR+'s pairing)
+};
+inline constexpr EnumTable<CceAveraging, 2> kCceAveragings{
+    {{{CceAveraging::Uniform, "uniform"}, {CceAveraging::Linear, "linear"}}}};
+
 struct NoRegretOptions {
   std::int64_t iterations = 1000;  ///< K ≥ 1 (default 1000)
+  /// Linear (default) or uniform weights (docs/model.md 4.8).
+  CceAveraging averaging = CceAveraging::Linear;
   /// Checkpoints (CCE gap and tracked probabilities), as FictitiousPlayOptions::checkpoint_every:
   /// k > 0 every k iterations, 0 log-spaced, −1 (default) every iteration when the path tree has
   /// at most 10^4 nodes, else log-spaced. Iteration 0 and the last are always included.

@@ -22,9 +22,10 @@ double gap_at(const StorageLearning& r, std::int64_t k) {
   return 0;
 }
 
-NoRegretOptions log_spaced(std::int64_t iterations) {
+NoRegretOptions log_spaced(std::int64_t iterations, CceAveraging averaging = CceAveraging::Uniform) {
   NoRegretOptions o;
   o.iterations = iterations;
+  o.averaging = averaging;
   o.checkpoint_every = 0;
   return o;
 }
@@ -56,6 +57,22 @@ TEST(NoRegret, ReachesExample5sPureEquilibrium) {
   for (int l = 0; l < 3; ++l) v += p2[l] * (1.8 - (2 / (2 * e2[l] + 1) + 1.5 / (e2[l] + 1)));
   const ProfileEvaluation e = evaluate_path_tree(game, r.policy, false).evaluation;
   EXPECT_NEAR(e.values[0], v, 1e-2);
+}
+
+// Linear weights with regret matching+ forget the start like 1/k²: on both examples the gap at
+// k is far below uniform averaging's, and 1e-3 is reached within a few hundred iterations.
+TEST(NoRegret, LinearAveragingForgetsTheStartFaster) {
+  for (const char* file : {"scenarios/example5_2_users.toml", "scenarios/example3_3_users.toml"}) {
+    SCOPED_TRACE(file);
+    const StorageGame game(load_scenario(testing::source_path(file)));
+    EXPECT_EQ(NoRegretOptions{}.averaging, CceAveraging::Linear);
+    const StorageLearning linear = no_regret_learning(game, log_spaced(500, CceAveraging::Linear));
+    const StorageLearning uniform = no_regret_learning(game, log_spaced(500, CceAveraging::Uniform));
+    EXPECT_NEAR(gap_at(linear, 0), gap_at(uniform, 0), 1e-12);  // π⁰ alone in both
+    EXPECT_LT(gap_at(linear, 500), 1e-3);
+    EXPECT_LT(gap_at(linear, 500), gap_at(uniform, 500) / 10);
+    for (std::int64_t k : {10, 100, 500}) EXPECT_LT(gap_at(linear, k), gap_at(linear, k / 10 > 0 ? k / 10 : 1)) << k;
+  }
 }
 
 TEST(NoRegret, CceGapWithinOneThousandthOnExample3) {

@@ -13,16 +13,17 @@ namespace {
 
 class TreeWalk {
  public:
-  /// `add_others`: if set, every node's E[D_−i | path] per class is added to it (node-major in
+  /// `add_others`: if set, every node's E[D_−i | path] per class, times `add_weight`, is added to it (node-major in
   /// depth-first order); `given_others`: if set, the best responses play against these instead
   /// of the policy's (the CCE gap, cce_gap.hpp).
   TreeWalk(const StorageGame& game, const Policy& policy, bool best_responses, std::vector<double>* add_others = nullptr,
-           const std::vector<double>* given_others = nullptr)
+           const std::vector<double>* given_others = nullptr, double add_weight = 1)
       : game_(game),
         policy_(policy),
         br_(best_responses),
         add_others_(add_others),
         given_others_(given_others),
+        add_weight_(add_weight),
         n_(game.classes()),
         T_(game.stages()),
         L_(game.levels()) {
@@ -101,7 +102,7 @@ class TreeWalk {
     // Others' mean demand at this node, kept for the best responses after the children
     // (which exist only with best responses).
     if (add_others_)
-      for (std::size_t i = 0; i < n_; ++i) (*add_others_)[node * n_ + i] += total - moments_[i].demand;
+      for (std::size_t i = 0; i < n_; ++i) (*add_others_)[node * n_ + i] += add_weight_ * (total - moments_[i].demand);
     if (br_) {
       for (std::size_t i = 0; i < n_; ++i)
         others_[static_cast<std::size_t>(t)][i] =
@@ -143,6 +144,7 @@ class TreeWalk {
   const bool br_;
   std::vector<double>* add_others_;
   const std::vector<double>* given_others_;
+  const double add_weight_;
   const std::size_t n_;
   const int T_, L_;
   std::vector<std::vector<double>> mu_, continuation_, to_go_;  // per depth, flat over (class i, b)
@@ -204,12 +206,12 @@ PathTreeResult evaluate_path_tree(const StorageGame& game, const Policy& policy,
   return r;
 }
 
-PathTreeResult evaluate_path_tree_adding_others(const StorageGame& game, const Policy& policy,
+PathTreeResult evaluate_path_tree_adding_others(const StorageGame& game, const Policy& policy, double weight,
                                                 std::vector<double>& others, std::uint64_t node_limit) {
   require_walk(game, policy, false, node_limit);
   require_node_others(game, others, node_limit);
   const auto start = std::chrono::steady_clock::now();
-  PathTreeResult r = TreeWalk(game, policy, false, &others).run();
+  PathTreeResult r = TreeWalk(game, policy, false, &others, nullptr, weight).run();
   r.evaluation.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }

@@ -26,9 +26,9 @@ PathTreeResult evaluate_path_tree(const StorageGame& game, const Policy& policy,
 
 /// The CCE gap's pieces (cce_gap.hpp). The nodes are numbered in the walk's depth-first order,
 /// which depends on the chain only; per node `classes()` entries, E[D_−i | path] of a member
-/// of each class. The evaluation of `policy`, adding every node's entries to `others` (sized
-/// nodes × classes on first use, zeros).
-PathTreeResult evaluate_path_tree_adding_others(const StorageGame& game, const Policy& policy,
+/// of each class. The evaluation of `policy`, adding every node's entries times `weight` to
+/// `others` (sized nodes × classes on first use, zeros).
+PathTreeResult evaluate_path_tree_adding_others(const StorageGame& game, const Policy& policy, double weight,
                                                 std::vector<double>& others, std::uint64_t node_limit = 1'000'000);
 /// Every class's best value over history-dependent strategies (as evaluate_path_tree's best
 /// responses) against the given E[D_−i | path] per node, laid out as above.
