@@ -237,3 +237,20 @@ def test_chain_estimate_gives_the_cli_numbers_from_a_file_and_from_pandas():
     toml = run_cli("chain", "estimate", "--csv", PVDAQ, "--time-column", "measured_on", "--value-column",
                    "ac_power_2", *chain_flags(CHAIN), "--format", "toml")
     assert estimates[0].to_toml() == toml
+
+
+def test_cce_learning_names_its_certificate_and_saves_what_the_cli_writes(storage_scenario, tmp_path):
+    learned = smg.learn(storage_scenario, iterations=40, algorithm="cce", checkpoint_every=10)
+    assert learned.certificate == "CCE gap"
+    assert list(learned.cce_gap_iterations) == [0, 10, 20, 30, 40]
+    assert len(learned.nashconv_iterations) == 0
+    gaps = learned.cce_gap_mean_per_user
+    assert gaps[-1] < gaps[0]
+    assert all(m >= g - 1e-12 for m, g in zip(learned.cce_gap_max_per_user, gaps))
+    assert learned.cce_gap_methods[0].endswith("(exact)") or learned.cce_gap_methods[0].endswith("(approximate)")
+    learned.save(tmp_path / "learn")
+    run_cli("learn", storage_scenario.source, "--iterations", 40, "--algorithm", "cce", "--checkpoint-every", 10,
+            "--out", tmp_path / "cli-learn", "--quiet")
+    same_files(tmp_path / "learn", tmp_path / "cli-learn")
+    assert (tmp_path / "learn" / "cce_gap.csv").is_file()
+    assert smg.learn(storage_scenario, iterations=40, algorithm="fp").certificate == "NashConv"

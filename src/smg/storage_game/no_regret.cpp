@@ -115,7 +115,17 @@ class NoRegretRun {
     totals_.resize(S_);
     r_.beliefs.assign(n_ * S_, 0.0);
     exchange_ = make_demand_exchange();
-    if (o_.cce_gap) play_log_.emplace(game_, o_.cce_gap_options);
+    if (o_.cce_gap) {
+      // The gap's sums need every iteration's profile: "auto" takes the tree only while a walk
+      // costs about an iteration (≤ 10^4 nodes, as smg price's checkpoints), else the Markov MDP.
+      constexpr std::uint64_t kEveryIterationTreeNodes = 10'000;
+      NashConvOptions gap = o_.cce_gap_options;
+      if (gap.best_response == BestResponseClass::Auto &&
+          game_.tree_nodes(std::min(gap.node_limit, kEveryIterationTreeNodes) + 1) >
+              std::min(gap.node_limit, kEveryIterationTreeNodes))
+        gap.best_response = BestResponseClass::MarkovMdp;
+      play_log_.emplace(game_, gap);
+    }
     aggregate();
     if (play_log_) play_log_->add(play_, weight_);
   }

@@ -49,7 +49,8 @@ struct NoRegretOptions {
   /// Compute the CCE gap at the checkpoints (default true). It needs every iteration's profile:
   /// a path-tree walk (history tree) or a lattice pass (Markov MDP) per iteration.
   bool cce_gap = true;
-  /// The CCE gap's best responses (as NashConv's: auto, history tree, Markov MDP) and node limit.
+  /// The CCE gap's best responses (as NashConv's: history tree, Markov MDP) and node limit. Auto
+  /// (default) takes the tree only up to 10^4 nodes (a tree walk every iteration), else the MDP.
   NashConvOptions cce_gap_options;
   /// Stop at the first checkpoint whose CCE gap (mean per user) ≤ this (> 0; needs `cce_gap`).
   /// Unset (default): run all `iterations`.
