@@ -119,8 +119,8 @@ NoRegretOptions LearnSettings::no_regret_options() const {
 }
 
 StorageSolverOptions LearnSettings::storage_solver_options(const Scenario& scenario) const {
-  return {kStorageAlgorithms.parse(algorithm, "algorithm"), fictitious_play_options(scenario),
-          mirror_descent_options(), no_regret_options()};
+  return {kStorageAlgorithms.parse(algorithm, "algorithm"), fictitious_play_options(scenario), mirror_descent_options(),
+          no_regret_options()};
 }
 
 EvaluationOptions LearnSettings::evaluation_options(std::uint64_t resolved_seed) const {

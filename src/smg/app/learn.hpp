@@ -42,7 +42,7 @@ struct LearnSettings {
   double time_limit = FictitiousPlayOptions{}.time_limit;
   double policy_step_exponent = FictitiousPlayOptions{}.policy_step_exponent;  ///< ρ in α_k = k^−ρ, in (1/2, 1]
   double belief_step_exponent = FictitiousPlayOptions{}.belief_step_exponent;  ///< ρ in β_k = k^−ρ, in (1/2, 1]
-  double omd_learning_rate = MirrorDescentOptions{}.learning_rate;  ///< OMD's step η > 0
+  double omd_learning_rate = MirrorDescentOptions{}.learning_rate;             ///< OMD's step η > 0
   /// How cce weighs its profiles: "uniform" (regret matching) or "linear" (regret matching+).
   std::string cce_averaging = std::string(kCceAveragings.name(NoRegretOptions{}.averaging));
   /// Users (1-based) whose classes' action probabilities are recorded

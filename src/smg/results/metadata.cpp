@@ -14,8 +14,8 @@ Json evaluation_options_json(const EvaluationOptions& o) {
 }
 
 /// The storage game's solver and its options (smg learn, and smg price on the storage game).
-Json learning_options_json(StorageAlgorithm algorithm, const FictitiousPlayOptions& o,
-                           const MirrorDescentOptions& omd, const NoRegretOptions& cce = {}) {
+Json learning_options_json(StorageAlgorithm algorithm, const FictitiousPlayOptions& o, const MirrorDescentOptions& omd,
+                           const NoRegretOptions& cce = {}) {
   Json j{{"algorithm", kStorageAlgorithms.name(algorithm)},
          {"iterations", o.iterations},
          {"seed", o.seed},

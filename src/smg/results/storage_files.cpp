@@ -383,8 +383,8 @@ std::string learning_table(const Scenario& scenario, const StorageGame& game, co
     for (const CceGapPoint& p : result.cce_gap)
       if (std::find(shown.begin(), shown.end(), p.iteration) != shown.end()) {
         const ReportedNashConv v = reported_nashconv(p.sum_over_users, p.mean_per_user);
-        out += fmt::format("{:>10} {:>14.6g} {:>14.6g} {:>14.6g}  {}\n", p.iteration, v.mean_per_user,
-                           v.sum_over_users, p.max_per_user, p.method);
+        out += fmt::format("{:>10} {:>14.6g} {:>14.6g} {:>14.6g}  {}\n", p.iteration, v.mean_per_user, v.sum_over_users,
+                           p.max_per_user, p.method);
       }
   }
   if (!result.nashconv.empty()) {
@@ -443,8 +443,7 @@ void write_learning_files(const std::filesystem::path& target, const Scenario& s
       fmt::print(out, "iteration,cce_gap_sum_over_users,cce_gap_mean_per_user,cce_gap_max_per_user,method\n");
       for (const CceGapPoint& p : result.cce_gap) {
         const ReportedNashConv v = reported_nashconv(p.sum_over_users, p.mean_per_user);
-        fmt::print(out, "{},{},{},{},{}\n", p.iteration, v.sum_over_users, v.mean_per_user, p.max_per_user,
-                   p.method);
+        fmt::print(out, "{},{},{},{},{}\n", p.iteration, v.sum_over_users, v.mean_per_user, p.max_per_user, p.method);
       }
     });
   else

@@ -28,14 +28,14 @@
 namespace smg {
 
 struct CceGapResult {
-  std::int64_t profiles = 0;  ///< K
-  double sum_over_users = 0;  ///< Σ over users of gap_i
-  double mean_per_user = 0;   ///< sum_over_users / n
-  double max_per_user = 0;    ///< max over users of gap_i
+  std::int64_t profiles = 0;                                  ///< K
+  double sum_over_users = 0;                                  ///< Σ over users of gap_i
+  double mean_per_user = 0;                                   ///< sum_over_users / n
+  double max_per_user = 0;                                    ///< max over users of gap_i
   BestResponseClass method = BestResponseClass::HistoryTree;  ///< the class used
   bool certificate = true;                                    ///< exact (bounds every deviation of the class)
-  std::vector<double> values;            ///< E_k[V_i(π^k)] of a member of class i
-  std::vector<double> deviation_values;  ///< max_σ E_k[V_i(σ, π_−i^k)], per class
+  std::vector<double> values;                                 ///< E_k[V_i(π^k)] of a member of class i
+  std::vector<double> deviation_values;                       ///< max_σ E_k[V_i(σ, π_−i^k)], per class
   double seconds = 0;
 
   /// "history tree" / "markov MDP" plus "(exact)" or "(approximate)", as NashConvResult's.

@@ -70,7 +70,7 @@ class NoRegretRun {
     if (checkpoint(0)) return finish(0, 1);
     ++next;
     for (std::int64_t k = 1; k <= o_.iterations; ++k) {
-      update();     // regrets against π^{k−1}'s aggregate, then π^k
+      update();  // regrets against π^{k−1}'s aggregate, then π^k
       weight_ = o_.averaging == CceAveraging::Linear ? static_cast<double>(k + 1) : 1.0;
       aggregate();  // π^k's aggregate and state frequencies, into the average
       if (play_log_) play_log_->add(play_, weight_);
@@ -231,7 +231,8 @@ class NoRegretRun {
             if (mass <= 0) continue;
             const std::size_t p = game_.probability_index(i, t, l, b);
             for (int k = 0; k < game_.action_count(i, t, l, b); ++k)
-              r_.policy.probability[p + static_cast<std::size_t>(k)] = numerator_[p + static_cast<std::size_t>(k)] / mass;
+              r_.policy.probability[p + static_cast<std::size_t>(k)] =
+                  numerator_[p + static_cast<std::size_t>(k)] / mass;
           }
   }
 

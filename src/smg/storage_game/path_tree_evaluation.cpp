@@ -16,8 +16,9 @@ class TreeWalk {
   /// `add_others`: if set, every node's E[D_−i | path] per class, times `add_weight`, is added to it (node-major in
   /// depth-first order); `given_others`: if set, the best responses play against these instead
   /// of the policy's (the CCE gap, cce_gap.hpp).
-  TreeWalk(const StorageGame& game, const Policy& policy, bool best_responses, std::vector<double>* add_others = nullptr,
-           const std::vector<double>* given_others = nullptr, double add_weight = 1)
+  TreeWalk(const StorageGame& game, const Policy& policy, bool best_responses,
+           std::vector<double>* add_others = nullptr, const std::vector<double>* given_others = nullptr,
+           double add_weight = 1)
       : game_(game),
         policy_(policy),
         br_(best_responses),

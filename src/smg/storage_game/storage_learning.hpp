@@ -27,8 +27,8 @@ enum class StorageAlgorithm {
   NoRegret,        ///< "cce": regret matching on the MDPs' Q-values, certified by the CCE gap (no_regret.hpp)
 };
 inline constexpr EnumTable<StorageAlgorithm, 3> kStorageAlgorithms{{{{StorageAlgorithm::FictitiousPlay, "fp"},
-                                                                      {StorageAlgorithm::MirrorDescent, "omd"},
-                                                                      {StorageAlgorithm::NoRegret, "cce"}}}};
+                                                                     {StorageAlgorithm::MirrorDescent, "omd"},
+                                                                     {StorageAlgorithm::NoRegret, "cce"}}}};
 
 /// What a run's checkpoints certify: NashConv of its policy (fp, omd), or the CCE gap of its
 /// empirical distribution of joint play (cce).
