@@ -10,8 +10,8 @@
 //     regrets    R^k(s, a) = R^{k−1}(s, a) + Q(s, a) − Σ_a' π^{k−1}(s, a')·Q(s, a');
 //     play       π^k(s, a) ∝ max(R^k(s, a), 0), uniform where no regret is positive.
 // With linear averaging (`averaging`) π^j weighs j + 1 and the regrets are floored at 0 after
-// every update (regret matching+, Tammelin 2014): its weighted average regret is also O(1/√k),
-// and the start's weight in the mixture falls like 1/k² instead of 1/k.
+// every update (regret matching+, Tammelin 2014; the weighted bound: Tammelin et al. 2015): its
+// weighted average regret is O(1/√k), and the start's weight falls like 1/k² instead of 1/k.
 // By the performance-difference lemma a class's regret against any fixed Markov deviation is
 // Σ_s d^σ(s)·R^k(s, σ(s)) (its MDP's transitions do not depend on the others), so per-state
 // regret matching is no-regret: its average regret falls like O(1/√k).
