@@ -60,6 +60,9 @@ find_package(date REQUIRED)  # libhowardhinnant-date-dev: header-only date/date.
 # libnlopt-cxx-dev: the C++ header nlopt.hpp over the C library NLopt::nlopt (libnlopt-dev).
 find_package(NLopt REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # libssl-dev: SHA-256 of the inputs in results' metadata
+# coinor-libclp-dev: the LP of the CCE band (leader/cce_band.hpp); its pkg-config file gives the libraries.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CLP REQUIRED clp)
 # libcsv-dev ships no CMake config.
 find_path(CSV_INCLUDE_DIR csv.h REQUIRED)
 find_library(CSV_LIBRARY csv REQUIRED)
@@ -88,7 +91,8 @@ target_include_directories(smg_core PRIVATE ${CSV_INCLUDE_DIR} ${SMG_GENERATED_D
 target_compile_options(smg_core PRIVATE ${SMG_WARNINGS})
 target_link_libraries(smg_core PUBLIC fmt::fmt nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
                                PRIVATE tomlplusplus::tomlplusplus date::date NLopt::nlopt OpenSSL::Crypto
-                                       ${CSV_LIBRARY})
+                                       ${CSV_LIBRARY} ${CLP_LINK_LIBRARIES})
+target_include_directories(smg_core SYSTEM PRIVATE ${CLP_INCLUDE_DIRS})
 # smg report finds its plotting script beside an installed binary, else in this source tree.
 set_property(SOURCE src/smg/results/plotter.cpp APPEND PROPERTY COMPILE_DEFINITIONS
              SMG_PLOTTER_SOURCE="${CMAKE_SOURCE_DIR}/python/smg/plots.py")

@@ -10,6 +10,7 @@ packages=(g++ cmake make pkg-config libtomlplusplus-dev nlohmann-json3-dev libcl
           libgtest-dev libgmock-dev libbenchmark-dev libcsv-dev libhowardhinnant-date-dev
           libnlopt-cxx-dev              # derivative-free refinement of the best price
           libssl-dev                    # SHA-256 of the inputs in results' metadata
+          coinor-libclp-dev             # the LP of the CCE band (leader/cce_band.hpp)
           python3-matplotlib chromium   # smg report: figures (run by /usr/bin/python3), page screenshot test
           pybind11-dev python3-dev python3-numpy python3-pandas python3-pytest  # import smg, its tests
           python3-hypothesis            # property tests (python/tests/test_properties.py)
