@@ -25,7 +25,7 @@ for r in "${ranks[@]}"; do
     "${launcher[@]}" -np "$r" build/smg learn "$work/scenario.toml" --iterations "$iterations" --nashconv none \
       --samples 8 --format json --verbose >"$work/out.json" 2>"$work/err.txt"
     end=$(date +%s.%N)
-    fp=$(grep -o 'FP+MDP: [0-9.]* s' "$work/err.txt" | head -1)
+    fp=$(grep -o "FP+MDP: [0-9.]* s" "$work/err.txt" | head -1)
     printf 'R = %d, run %d: %.2f s wall, %s\n' "$r" "$k" "$(echo "$end - $start" | bc)" "$fp"
     grep '^smg: process' "$work/err.txt" | sed 's/^/    /'
   done

@@ -43,7 +43,9 @@ struct LearnSettings {
   double time_limit = FictitiousPlayOptions{}.time_limit;
   double policy_step_exponent = FictitiousPlayOptions{}.policy_step_exponent;  ///< ρ in α_k = k^−ρ, in (1/2, 1]
   double belief_step_exponent = FictitiousPlayOptions{}.belief_step_exponent;  ///< ρ in β_k = k^−ρ, in (1/2, 1]
-  double omd_learning_rate = MirrorDescentOptions{}.learning_rate;  ///< OMD's step η > 0
+  double omd_learning_rate = MirrorDescentOptions{}.learning_rate;             ///< OMD's step η > 0
+  /// How cce weighs its profiles: "uniform" (regret matching) or "linear" (regret matching+).
+  std::string cce_averaging = std::string(kCceAveragings.name(NoRegretOptions{}.averaging));
   /// Users (1-based) whose classes' action probabilities are recorded
   /// (learn/action_probabilities.csv); unset: the classes whose policy changes the most, every
   /// storage class among them (storage_game/tracked_users.hpp), at most max(4, storage
@@ -62,6 +64,8 @@ struct LearnSettings {
   FictitiousPlayOptions fictitious_play_options(const Scenario& scenario) const;
   /// OMD's options (MirrorDescentOptions; no tracked states, no warm start).
   MirrorDescentOptions mirror_descent_options() const;
+  /// Regret matching's options ("cce": NoRegretOptions; `nashconv` chooses the CCE gap's class).
+  NoRegretOptions no_regret_options() const;
   /// The solver's options: the algorithm and its options on `scenario`.
   StorageSolverOptions storage_solver_options(const Scenario& scenario) const;
   EvaluationOptions evaluation_options(std::uint64_t resolved_seed) const;
@@ -75,6 +79,7 @@ struct LearnResult {
   std::uint64_t seed = 1;            ///< the seed used
   FictitiousPlayOptions options;     ///< the solver's, resolved (no progress callback; `tracked` as run)
   MirrorDescentOptions omd_options;  ///< OMD's (used when `algorithm` is omd)
+  NoRegretOptions cce_options;       ///< regret matching's (used when `algorithm` is cce)
   EvaluationOptions evaluation_options;
   std::vector<std::size_t> tracked_classes;             ///< 0-based classes with traces in `learning`
   std::optional<std::vector<std::size_t>> track_users;  ///< as given by the settings, sorted (unset: chosen by change)
