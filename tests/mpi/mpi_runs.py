@@ -4,7 +4,7 @@ without MPI, and faults that end every process with one message.
 
 Usage: mpi_runs.py SMG MPIEXEC SOURCE_DIR CASE
 Cases:
-  learn       smg learn on the bundled storage scenarios (FP expected and sampled, OMD)
+  learn       smg learn on the bundled storage scenarios (FP expected and sampled, OMD, CCE)
   classes     smg learn on 10^4 classes (storage_1m_users_100_classes.toml with classes = 10000)
   price       smg price: a G1 grid with warm starts
   evaluate    smg evaluate of a learned policy
@@ -87,6 +87,7 @@ def learn_case(work):
     example5 = str(SOURCE / "scenarios/example5_2_users.toml")
     storage = str(SOURCE / "scenarios/storage_1m_users_100_classes.toml")
     compare(["learn", example5, "--iterations", "300"], work, name="example5")
+    compare(["learn", example5, "--iterations", "200", "--algorithm", "cce"], work, ranks=(2,), name="cce")
     compare(["learn", storage, "--iterations", "40", "--variant", "expected", "--samples", "64"], work, name="expected")
     compare(["learn", storage, "--iterations", "40", "--seed", "7", "--samples", "64"], work, name="sampled")
     compare(["learn", storage, "--iterations", "30", "--algorithm", "omd", "--samples", "64"], work, name="omd")
