@@ -155,16 +155,8 @@ class FictitiousPlayRun {
     r_.algorithm = StorageAlgorithm::FictitiousPlay;
     r_.solver = "FP+MDP";
     r_.variant = to_string(o_.variant);
-    r_.iterations = o_.iterations;
     r_.policy = o_.initial_policy.probability.empty() ? Policy::uniform(game_) : o_.initial_policy;
-    r_.schedule = every == 1 ? "every iteration" : every > 1 ? fmt::format("every {} iterations", every) : "log-spaced";
-    r_.checkpoints = learning_checkpoints(o_.iterations, every);
-    for (const TrackedState& s : o_.tracked.empty() ? default_tracked_states(game_) : o_.tracked) {
-      ActionTrace trace{s, {}, {}};
-      for (int k = 0; k < game_.action_count(s.class_index, s.t, s.level, s.b); ++k)
-        trace.actions.push_back(game_.action(s.class_index, s.t, s.level, s.b, k));
-      r_.traces.push_back(std::move(trace));
-    }
+    start_learning(game_, o_.iterations, every, o_.tracked.empty() ? default_tracked_states(game_) : o_.tracked, r_);
     if (!o_.initial_beliefs.empty()) {
       r_.beliefs = o_.initial_beliefs;
     } else {  // the mean of a uniform distribution over the others' possible totals

@@ -98,15 +98,7 @@ class MirrorDescentRun {
     r_.algorithm = StorageAlgorithm::MirrorDescent;
     r_.solver = "OMD+MDP";
     r_.variant = "expected";
-    r_.iterations = o_.iterations;
-    r_.schedule = every == 1 ? "every iteration" : every > 1 ? fmt::format("every {} iterations", every) : "log-spaced";
-    r_.checkpoints = learning_checkpoints(o_.iterations, every);
-    for (const TrackedState& s : tracked) {
-      ActionTrace trace{s, {}, {}};
-      for (int k = 0; k < game_.action_count(s.class_index, s.t, s.level, s.b); ++k)
-        trace.actions.push_back(game_.action(s.class_index, s.t, s.level, s.b, k));
-      r_.traces.push_back(std::move(trace));
-    }
+    start_learning(game_, o_.iterations, every, tracked, r_);
     r_.policy = o_.initial_policy.probability.empty() ? Policy::uniform(game_) : o_.initial_policy;
     y_.resize(game_.probabilities());
     if (o_.initial_policy.probability.empty())

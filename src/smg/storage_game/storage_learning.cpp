@@ -91,6 +91,20 @@ void require_tracked_states(const StorageGame& game, const std::vector<TrackedSt
                                          s.class_index + 1, s.t + 1, s.level + 1, s.b));
 }
 
+void start_learning(const StorageGame& game, std::int64_t iterations, std::int64_t every,
+                    const std::vector<TrackedState>& tracked, StorageLearning& learning) {
+  learning.iterations = iterations;
+  learning.schedule =
+      every == 1 ? "every iteration" : every > 1 ? fmt::format("every {} iterations", every) : "log-spaced";
+  learning.checkpoints = learning_checkpoints(iterations, every);
+  for (const TrackedState& s : tracked) {
+    ActionTrace trace{s, {}, {}};
+    for (int k = 0; k < game.action_count(s.class_index, s.t, s.level, s.b); ++k)
+      trace.actions.push_back(game.action(s.class_index, s.t, s.level, s.b, k));
+    learning.traces.push_back(std::move(trace));
+  }
+}
+
 void share_checkpoint_policy(const StorageGame& game, const ClassShards& shards, bool nashconv,
                              StorageLearning& learning) {
   if (processes().size() == 1) return;

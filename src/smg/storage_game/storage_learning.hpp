@@ -143,6 +143,12 @@ bool record_checkpoint(const StorageGame& game, std::int64_t k, const std::optio
                        const std::optional<double>& tolerance, const StorageCallbacks& callbacks,
                        StorageLearning& learning);
 
+/// The start every solver shares: `learning`'s iterations K, its checkpoint schedule and the
+/// checkpoints' iterations (`every` resolved, learning_checkpoints), and an empty trace of
+/// each tracked state with its actions.
+void start_learning(const StorageGame& game, std::int64_t iterations, std::int64_t every,
+                    const std::vector<TrackedState>& tracked, StorageLearning& learning);
+
 struct ClassShards;  // class_shards.hpp
 
 /// Before record_checkpoint in a run of several processes, whose processes each hold their
