@@ -54,7 +54,7 @@ except plots.InputError as e:
 // overlapping; the colour bar is always there; the best point on an edge is said.
 TEST_F(PlotsScript, HeatMapStaysReadableAtAnyGridSize) {
   const CliResult r = python_with_plots(report(), R"(
-import json, os, tempfile
+import json, os, shutil, tempfile
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 for rows, cols in [(3, 3), (8, 11), (20, 24), (60, 80)]:
     d = tempfile.mkdtemp()
@@ -79,6 +79,7 @@ for rows, cols in [(3, 3), (8, 11), (20, 24), (60, 80)]:
     wider = any(b.width > cell for b in boxes)
     legend = ax.get_legend().get_texts()[0].get_text()
     print(rows, cols, len(fig.axes), len(ax.texts), overlap, wider, "on the grid's edge (the largest α" in legend)
+    shutil.rmtree(d)
 )");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::istringstream lines(r.out);
