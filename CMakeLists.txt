@@ -185,6 +185,13 @@ if(SMG_BUILD_TESTS)
                $<TARGET_FILE:smg> ${MPIEXEC_EXECUTABLE} ${CMAKE_SOURCE_DIR} ${case})
       set_tests_properties(Mpi.${name} PROPERTIES TIMEOUT 600 PROCESSORS 2 RUN_SERIAL ON)
     endforeach()
+  else()
+    # A build without MPI started by mpirun (its environment says so) refuses to run R whole jobs.
+    add_test(NAME Mpi.ABuildWithoutMpiRefusesToRunAsOneOfSeveralProcesses
+             COMMAND ${CMAKE_COMMAND} -E env OMPI_COMM_WORLD_SIZE=2 $<TARGET_FILE:smg> solve
+                     ${CMAKE_SOURCE_DIR}/scenarios/example5_2_users.toml)
+    set_tests_properties(Mpi.ABuildWithoutMpiRefusesToRunAsOneOfSeveralProcesses PROPERTIES
+                         PASS_REGULAR_EXPRESSION "started as one of 2 processes \\(mpirun\\), but this smg was built without MPI")
   endif()
   # cmake --install, find_package(smg) from a consumer project, a relocated smg report.
   add_test(NAME Install.ConsumerFindsThePackageAndRelocatedReportFindsItsPlotter

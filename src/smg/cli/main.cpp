@@ -2,6 +2,7 @@
 // Exit codes (docs/exit-codes.md): 0 success, 1 bad input, 2 bad usage, 3 an internal error.
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <new>
 #include <string>
@@ -95,6 +96,16 @@ int run(int argc, char** argv) {
   return 0;
 }
 
+#ifndef SMG_WITH_MPI
+/// The processes an MPI launcher says it started (1 when none did): a build without MPI under
+/// `mpirun -np R` would run R whole jobs that write the same outputs at once.
+long launched_processes() {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"})
+    if (const char* value = std::getenv(name)) return std::strtol(value, nullptr, 10);
+  return 1;
+}
+#endif
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -102,6 +113,15 @@ int main(int argc, char** argv) {
   smg::cli::handle_interrupts();
 #ifdef SMG_WITH_MPI
   smg::MpiSession mpi(argc, argv);  // mpirun -np R smg ...: R processes (docs/parallel.md)
+#else
+  if (const long r = launched_processes(); r > 1) {
+    fmt::print(stderr,
+               "smg: error: started as one of {} processes (mpirun), but this smg was built without MPI: each "
+               "process would run the whole job and write the same outputs; run it alone, or build it with "
+               "Open MPI installed (libopenmpi-dev, -DSMG_MPI=ON; docs/parallel.md)\n",
+               r);
+    return kBadUsage;
+  }
 #endif
   const int code = run(argc, argv);
   // A process that fails ends the others, which may wait for it in an exchange.
