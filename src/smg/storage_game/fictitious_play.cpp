@@ -34,10 +34,7 @@ void validate(const StorageGame& game, const FictitiousPlayOptions& o) {
                       rho));
   if (o.step_offset < 0)
     throw SettingsError("step_offset", fmt::format("value {} is not allowed, must be ≥ 0", o.step_offset));
-  require_tracked_states(game, o.tracked);
-  if (!o.initial_policy.probability.empty() && o.initial_policy.probability.size() != game.probabilities())
-    throw SettingsError("initial_policy", fmt::format("has {} probabilities, the game's policies have {}",
-                                                      o.initial_policy.probability.size(), game.probabilities()));
+  require_start_shape(game, o.tracked, o.initial_policy);
   const std::size_t beliefs = game.classes() * static_cast<std::size_t>(game.stages() * game.levels());
   if (!o.initial_beliefs.empty() && o.initial_beliefs.size() != beliefs)
     throw SettingsError("initial_beliefs", fmt::format("has {} entries, the game has {} (classes × stages × levels)",
@@ -45,12 +42,7 @@ void validate(const StorageGame& game, const FictitiousPlayOptions& o) {
   if (!(o.time_limit >= 0 && std::isfinite(o.time_limit)))
     throw SettingsError("time_limit",
                         fmt::format("value {} is not allowed, must be > 0 seconds or 0 (no limit)", o.time_limit));
-  if (o.nashconv_tolerance && !(*o.nashconv_tolerance > 0 && std::isfinite(*o.nashconv_tolerance)))
-    throw SettingsError("nashconv_tolerance",
-                        fmt::format("value {} is not allowed, must be a finite number > 0", *o.nashconv_tolerance));
-  if (o.nashconv_tolerance && !o.nashconv)
-    throw SettingsError("nashconv_tolerance",
-                        "needs NashConv at the checkpoints; do not combine it with `nashconv=none`");
+  require_stopping_tolerance("nashconv_tolerance", o.nashconv_tolerance, o.nashconv, "NashConv");
 }
 
 /// The memory of a run, checked before anything that grows with the game or the iterations is

@@ -29,16 +29,8 @@ void validate(const StorageGame& game, const MirrorDescentOptions& o) {
   if (!(o.learning_rate > 0 && std::isfinite(o.learning_rate)))
     throw SettingsError("omd_learning_rate",
                         fmt::format("value {} is not allowed, must be a finite number > 0", o.learning_rate));
-  require_tracked_states(game, o.tracked);
-  if (!o.initial_policy.probability.empty() && o.initial_policy.probability.size() != game.probabilities())
-    throw SettingsError("initial_policy", fmt::format("has {} probabilities, the game's policies have {}",
-                                                      o.initial_policy.probability.size(), game.probabilities()));
-  if (o.nashconv_tolerance && !(*o.nashconv_tolerance > 0 && std::isfinite(*o.nashconv_tolerance)))
-    throw SettingsError("nashconv_tolerance",
-                        fmt::format("value {} is not allowed, must be a finite number > 0", *o.nashconv_tolerance));
-  if (o.nashconv_tolerance && !o.nashconv)
-    throw SettingsError("nashconv_tolerance",
-                        "needs NashConv at the checkpoints; do not combine it with `nashconv=none`");
+  require_start_shape(game, o.tracked, o.initial_policy);
+  require_stopping_tolerance("nashconv_tolerance", o.nashconv_tolerance, o.nashconv, "NashConv");
 }
 
 /// The policy, the cumulated Q-values y and the Q-values (three numbers per action probability),
@@ -126,14 +118,7 @@ class MirrorDescentRun {
                                Schedule::Static, [&](Scratch& scratch, std::int64_t ii) {
                                  propagate(static_cast<std::size_t>(ii), scratch.joint, scratch.next);
                                });
-    for (std::size_t i = first_; i < last_; ++i)
-      for (std::size_t s = 0; s < S_; ++s) contribution_[i * S_ + s] = game_.weight(i) * own_[i * S_ + s];
-    const ClassBlock mine{first_, last_ - first_,
-                          std::span<const double>(contribution_.data() + first_ * S_, (last_ - first_) * S_)};
-    exchange_->total_demand(n_, std::span(&mine, 1), std::span(totals_.data(), S_));
-    for (std::size_t i = first_; i < last_; ++i)
-      for (std::size_t s = 0; s < S_; ++s)
-        r_.beliefs[i * S_ + s] = reach_[s] > 0 ? (totals_[s] - own_[i * S_ + s]) / reach_[s] : 0.0;
+    others_expected_demand(game_, first_, last_, own_, reach_, *exchange_, contribution_, totals_, r_.beliefs);
   }
 
   /// own_[i·S + s] = E[d_i; e^t = e] of a member of class i under its mixed policy.

@@ -22,16 +22,8 @@ double since(Clock::time_point start) { return std::chrono::duration<double>(Clo
 void validate(const StorageGame& game, const NoRegretOptions& o) {
   if (o.iterations < 1)
     throw SettingsError("iterations", fmt::format("value {} is not allowed, must be ≥ 1", o.iterations));
-  require_tracked_states(game, o.tracked);
-  if (!o.initial_policy.probability.empty() && o.initial_policy.probability.size() != game.probabilities())
-    throw SettingsError("initial_policy", fmt::format("has {} probabilities, the game's policies have {}",
-                                                      o.initial_policy.probability.size(), game.probabilities()));
-  if (o.cce_gap_tolerance && !(*o.cce_gap_tolerance > 0 && std::isfinite(*o.cce_gap_tolerance)))
-    throw SettingsError("cce_gap_tolerance",
-                        fmt::format("value {} is not allowed, must be a finite number > 0", *o.cce_gap_tolerance));
-  if (o.cce_gap_tolerance && !o.cce_gap)
-    throw SettingsError("cce_gap_tolerance",
-                        "needs the CCE gap at the checkpoints; do not combine it with `nashconv=none`");
+  require_start_shape(game, o.tracked, o.initial_policy);
+  require_stopping_tolerance("cce_gap_tolerance", o.cce_gap_tolerance, o.cce_gap, "the CCE gap");
 }
 
 /// Per action probability: the play, the regrets, the Q-values, the average's numerator and the
@@ -135,13 +127,7 @@ class NoRegretRun {
                                Schedule::Static, [&](Scratch& scratch, std::int64_t ii) {
                                  propagate(static_cast<std::size_t>(ii), scratch.joint, scratch.next, scratch.after);
                                });
-    for (std::size_t i = 0; i < n_; ++i)
-      for (std::size_t s = 0; s < S_; ++s) contribution_[i * S_ + s] = game_.weight(i) * own_[i * S_ + s];
-    const ClassBlock all{0, n_, std::span<const double>(contribution_.data(), n_ * S_)};
-    exchange_->total_demand(n_, std::span(&all, 1), std::span(totals_.data(), S_));
-    for (std::size_t i = 0; i < n_; ++i)
-      for (std::size_t s = 0; s < S_; ++s)
-        r_.beliefs[i * S_ + s] = reach_[s] > 0 ? (totals_[s] - own_[i * S_ + s]) / reach_[s] : 0.0;
+    others_expected_demand(game_, 0, n_, own_, reach_, *exchange_, contribution_, totals_, r_.beliefs);
   }
 
   /// own_[i·S + s] = E[d_i; e^t = e] of a member of class i under the play; adds Pr(t, l, b)·π

@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include <fmt/format.h>
 
 #include <limits>
+#include <span>
 
 #include "smg/storage_game/class_shards.hpp"
+#include "smg/storage_game/demand_exchange.hpp"
 #include "smg/util/error.hpp"
 
 #include "smg/storage_game/nash_conv.hpp"
@@ -89,6 +92,38 @@ void require_tracked_states(const StorageGame& game, const std::vector<TrackedSt
         s.b < 0 || s.b >= game.storage_levels(s.class_index))
       throw Error("tracked", fmt::format("state (class {}, t {}, level {}, b {}) is not a state of the game",
                                          s.class_index + 1, s.t + 1, s.level + 1, s.b));
+}
+
+void require_start_shape(const StorageGame& game, const std::vector<TrackedState>& tracked,
+                         const Policy& initial_policy) {
+  require_tracked_states(game, tracked);
+  if (!initial_policy.probability.empty() && initial_policy.probability.size() != game.probabilities())
+    throw SettingsError("initial_policy", fmt::format("has {} probabilities, the game's policies have {}",
+                                                      initial_policy.probability.size(), game.probabilities()));
+}
+
+void require_stopping_tolerance(const char* option, const std::optional<double>& tolerance, bool computed,
+                                const char* certificate) {
+  if (tolerance && !(*tolerance > 0 && std::isfinite(*tolerance)))
+    throw SettingsError(option, fmt::format("value {} is not allowed, must be a finite number > 0", *tolerance));
+  if (tolerance && !computed)
+    throw SettingsError(option, fmt::format("needs {} at the checkpoints; do not combine it with `nashconv=none`",
+                                            certificate));
+}
+
+void others_expected_demand(const StorageGame& game, std::size_t first, std::size_t last,
+                            const std::vector<double>& own, const std::vector<double>& reach,
+                            DemandExchange& exchange, std::vector<double>& contribution, std::vector<double>& totals,
+                            std::vector<double>& beliefs) {
+  const std::size_t S = totals.size();
+  for (std::size_t i = first; i < last; ++i)
+    for (std::size_t s = 0; s < S; ++s) contribution[i * S + s] = game.weight(i) * own[i * S + s];
+  const ClassBlock mine{first, last - first,
+                        std::span<const double>(contribution.data() + first * S, (last - first) * S)};
+  exchange.total_demand(game.classes(), std::span(&mine, 1), totals);
+  for (std::size_t i = first; i < last; ++i)
+    for (std::size_t s = 0; s < S; ++s)
+      beliefs[i * S + s] = reach[s] > 0 ? (totals[s] - own[i * S + s]) / reach[s] : 0.0;
 }
 
 void start_learning(const StorageGame& game, std::int64_t iterations, std::int64_t every,

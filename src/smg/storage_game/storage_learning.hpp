@@ -149,6 +149,28 @@ bool record_checkpoint(const StorageGame& game, std::int64_t k, const std::optio
 void start_learning(const StorageGame& game, std::int64_t iterations, std::int64_t every,
                     const std::vector<TrackedState>& tracked, StorageLearning& learning);
 
+/// The checks of a start that every solver shares: the tracked states are states of `game`
+/// (Error "tracked"), and a warm start's policy has the game's shape (SettingsError "initial_policy").
+void require_start_shape(const StorageGame& game, const std::vector<TrackedState>& tracked,
+                         const Policy& initial_policy);
+
+/// A tolerance the run stops at (`option`): a finite number > 0, and given only when
+/// `certificate` ("NashConv", "the CCE gap") is computed at the checkpoints (`computed`).
+void require_stopping_tolerance(const char* option, const std::optional<double>& tolerance, bool computed,
+                                const char* certificate);
+
+class DemandExchange;  // demand_exchange.hpp
+
+/// The beliefs of the classes [first, last) from their members' expected demands
+/// own[i·S + s] = E[d_i; e^t = e] (S = T·L stage games): the classes' sums
+/// (contribution[i·S + s] = weight_i·own) totalled over all classes by `exchange`, then
+/// beliefs[i·S + s] = m_i(t, e) = E[D_−i^t | e^t = e] = (total − own)/Pr(e^t = e), 0 where the
+/// stage game is never reached (`reach`). `contribution` and `totals` are the caller's buffers.
+void others_expected_demand(const StorageGame& game, std::size_t first, std::size_t last,
+                            const std::vector<double>& own, const std::vector<double>& reach,
+                            DemandExchange& exchange, std::vector<double>& contribution, std::vector<double>& totals,
+                            std::vector<double>& beliefs);
+
 struct ClassShards;  // class_shards.hpp
 
 /// Before record_checkpoint in a run of several processes, whose processes each hold their
