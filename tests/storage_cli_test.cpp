@@ -164,7 +164,12 @@ TEST(Logging, ProgressLinesWhenAskedAndNothingWhenQuiet) {
   const CliResult progress = run_smg("learn " + file + " --progress");
   ASSERT_EQ(progress.exit_code, 0) << progress.err;
   EXPECT_NE(progress.err.find("smg learn: FP+MDP iteration 1/50\n"), std::string::npos) << progress.err;
-  EXPECT_NE(progress.err.find("smg learn: FP+MDP iteration 50/50\n"), std::string::npos) << progress.err;
+  // The last line also says the time taken, the rate and what is left (nothing, at the end).
+  const std::size_t last = progress.err.find("smg learn: FP+MDP iteration 50/50 (");
+  ASSERT_NE(last, std::string::npos) << progress.err;
+  const std::string line = progress.err.substr(last, progress.err.find('\n', last) - last);
+  EXPECT_NE(line.find(" elapsed, "), std::string::npos) << line;
+  EXPECT_NE(line.find(", about 0:00 left)"), std::string::npos) << line;
   EXPECT_EQ(progress.err.find('\r'), std::string::npos) << "a batch log gets lines, not carriage returns";
   const CliResult verbose = run_smg("learn " + file + " --verbose");
   EXPECT_NE(verbose.err.find("FP+MDP: "), std::string::npos) << verbose.err;  // the timing note

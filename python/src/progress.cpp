@@ -24,7 +24,7 @@ ProgressBridge::ProgressBridge(py::object callback) : state_(std::make_shared<St
 }
 
 app::ProgressCallback ProgressBridge::callback() const {
-  return [state = state_](const app::ProgressEvent& event) {
+  return app::with_timing([state = state_](const app::ProgressEvent& event) {
     const auto now = std::chrono::steady_clock::now();
     const bool user = !state->user.is_none();
     if (!user && now - state->last_check < kSignalInterval) return;
@@ -32,7 +32,7 @@ app::ProgressCallback ProgressBridge::callback() const {
     py::gil_scoped_acquire gil;
     if (PyErr_CheckSignals() != 0) throw py::error_already_set();
     if (user) state->user(event);
-  };
+  });
 }
 
 void bind_progress(py::module_& m) {
@@ -44,6 +44,12 @@ void bind_progress(py::module_& m) {
       .def_readonly("total", &app::ProgressEvent::total, "steps in all; 0 when unknown in advance (FIP)")
       .def_readonly("value", &app::ProgressEvent::value, "a figure of the step (FIP's max dV), or None")
       .def_readonly("phase", &app::ProgressEvent::phase, "True when a new phase of the job begins (see `task`)")
+      .def_readonly("elapsed_seconds", &app::ProgressEvent::elapsed_seconds,
+                    "seconds since this count began (its phase, or its first step)")
+      .def_readonly("steps_per_second", &app::ProgressEvent::steps_per_second,
+                    "the rate so far, or None before a step took measurable time")
+      .def_readonly("remaining_seconds", &app::ProgressEvent::remaining_seconds,
+                    "estimated seconds left at the rate so far, or None (total unknown, no rate yet)")
       .def("__repr__", [](const app::ProgressEvent& e) {
         return fmt::format("ProgressEvent(task={}, done={}, total={}{}{})",
                            py::repr(py::str(e.task)).cast<std::string>(), e.done, e.total,

@@ -231,7 +231,9 @@ def test_progress_is_the_commands(g1_file):
     done = subprocess.run([str(SMG), "--progress", "price", str(g1_file), *map(str, flags(options))],
                           capture_output=True, text=True, cwd=ROOT)
     assert done.returncode == 0, done.stderr
-    lines = [line.removeprefix("smg price: ") for line in done.stderr.splitlines()]
+    # The command's steps end with their timing, " (0:01 elapsed, 2.5/s, about 0:02 left)".
+    timing = re.compile(r" \(\d+:\d\d elapsed, [^()]*\)$")
+    lines = [timing.sub("", line.removeprefix("smg price: ")) for line in done.stderr.splitlines()]
     phases = [e.task for e in events if e.phase]
     assert phases[0].startswith("FP + MDP on the storage game at 9 grid points")
     assert phases[-1] == "refining the best grid point (nelder-mead, at most 5 lower-level solves)"
@@ -240,6 +242,9 @@ def test_progress_is_the_commands(g1_file):
     assert set(lines) - set(phases) <= set(steps)  # the command prints some steps, at most one a second
     points = [(e.done, e.total) for e in events if e.task == "pricing grid point"]
     assert points[-1] == (9, 9) and [d for d, _ in points] == sorted(d for d, _ in points)
+    last = [e for e in events if e.task == "pricing grid point"][-1]
+    assert last.elapsed_seconds > 0 and last.steps_per_second > 0 and last.remaining_seconds == 0
+    assert any(timing.search(line) for line in done.stderr.splitlines())
     assert len([e for e in events if e.task == "refinement evaluation"]) == result.refinement["evaluations"]
 
 

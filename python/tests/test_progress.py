@@ -105,3 +105,16 @@ def test_the_gil_is_released_while_a_job_runs():
         thread.join()
     # With the GIL held for the whole solve, the counting thread could not have run.
     assert during > 1000, f"the other thread counted {during} times during {seconds:.3f} s of solves"
+
+
+def test_each_step_says_its_time_its_rate_and_what_is_left(storage_scenario):
+    events = []
+    smg.learn(storage_scenario, iterations=200, progress=events.append)
+    first, middle, last = events[0], events[99], events[-1]
+    assert first.elapsed_seconds == 0 and first.steps_per_second is None  # the count's clock starts there
+    elapsed = [e.elapsed_seconds for e in events]
+    assert elapsed == sorted(elapsed) and last.elapsed_seconds > 0
+    # 99 steps since the clock started, 100 left of 200:
+    assert middle.steps_per_second == pytest.approx(99 / middle.elapsed_seconds)
+    assert middle.remaining_seconds == pytest.approx(100 / middle.steps_per_second)
+    assert last.remaining_seconds == 0

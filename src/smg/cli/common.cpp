@@ -143,13 +143,32 @@ std::function<bool(bool)> throttle(std::chrono::milliseconds interval) {
   };
 }
 
-/// One step of a job in words: "pricing grid point 3/9, best U = 9.1", "FIP iteration 120,
-/// max dV = 0.5", "FP+MDP iteration 10/1000".
+/// A duration as m:ss, or h:mm:ss from an hour on.
+std::string clock_text(double seconds) {
+  const auto s = static_cast<std::int64_t>(std::llround(std::max(0.0, seconds)));
+  if (s >= 3600) return fmt::format("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60);
+  return fmt::format("{}:{:02}", s / 60, s % 60);
+}
+
+/// " (0:12 elapsed, 1.2/s, about 1:51 left)" once the step's rate is known, else "".
+std::string timing_text(const app::ProgressEvent& e) {
+  if (!e.steps_per_second) return "";
+  const double rate = *e.steps_per_second;
+  std::string text = fmt::format(" ({} elapsed, ", clock_text(e.elapsed_seconds));
+  text += rate >= 100 ? fmt::format("{:.0f}/s", rate)
+          : rate >= 1 ? fmt::format("{:.3g}/s", rate)
+                      : fmt::format("{:.3g} s each", 1 / rate);
+  if (e.remaining_seconds) text += fmt::format(", about {} left", clock_text(*e.remaining_seconds));
+  return text + ")";
+}
+
+/// One step of a job in words: "pricing grid point 3/9, best U = 9.1 (0:12 elapsed, 4 s each,
+/// about 0:24 left)", "FIP iteration 120, max dV = 0.5", "FP+MDP iteration 10/1000".
 std::string step_text(const app::ProgressEvent& e) {
   if (e.value && !e.value_name.empty())
-    return fmt::format("{} {}/{}, {} = {:.8g}", e.task, e.done, e.total, e.value_name, *e.value);
-  if (e.value) return fmt::format("{} {}, max dV = {:.3g}", e.task, e.done, *e.value);
-  return fmt::format("{} {}/{}", e.task, e.done, e.total);
+    return fmt::format("{} {}/{}, {} = {:.8g}{}", e.task, e.done, e.total, e.value_name, *e.value, timing_text(e));
+  if (e.value) return fmt::format("{} {}, max dV = {:.3g}{}", e.task, e.done, *e.value, timing_text(e));
+  return fmt::format("{} {}/{}{}", e.task, e.done, e.total, timing_text(e));
 }
 
 }  // namespace
@@ -158,7 +177,7 @@ app::ProgressCallback progress_printer(const Logging& logging, std::string comma
   const bool terminal = isatty(fileno(stderr));
   const bool show = !logging.quiet && (force_progress || terminal) && writes_results();
   if (show && !terminal)  // plain lines for a log: the phases, and the steps at most once a second
-    return
+    return app::with_timing(
         [command = std::move(command), may = throttle(std::chrono::milliseconds(1000))](const app::ProgressEvent& e) {
           last_activity() = e.phase || e.total == 0 ? e.task : fmt::format("{} {}/{}", e.task, e.done, e.total);
           if (e.phase) {
@@ -167,11 +186,11 @@ app::ProgressCallback progress_printer(const Logging& logging, std::string comma
             fmt::print(stderr, "smg {}: {}\n", command, step_text(e));
           }
           std::fflush(stderr);
-        };
+        });
   auto open_line = std::make_shared<bool>(false);  // a \r-line is on the terminal
   // Always a callback: it keeps the last step for the out-of-memory message.
-  return [command = std::move(command), open_line, show,
-          may = throttle(std::chrono::milliseconds(100))](const app::ProgressEvent& e) {
+  return app::with_timing([command = std::move(command), open_line, show,
+                           may = throttle(std::chrono::milliseconds(100))](const app::ProgressEvent& e) {
     last_activity() = e.phase || e.total == 0 ? e.task : fmt::format("{} {}/{}", e.task, e.done, e.total);
     if (!show) return;
     if (e.phase) {
@@ -181,11 +200,12 @@ app::ProgressCallback progress_printer(const Logging& logging, std::string comma
     }
     const bool last = e.total > 0 && e.done == e.total;
     if (!may(e.done <= 1 || last)) return;
-    fmt::print(stderr, "\r{}{}", step_text(e), e.value ? "    " : "");
+    // Padding covers what a longer line before it left (\x1b[K would too, but not on every terminal).
+    fmt::print(stderr, "\r{}    ", step_text(e));
     if (last) fmt::print(stderr, "\n");
     *open_line = !last;
     std::fflush(stderr);
-  };
+  });
 }
 
 }  // namespace smg::cli
