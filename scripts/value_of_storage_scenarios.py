@@ -80,6 +80,10 @@ def scenario(smg: str, households: int, classes: int, batteries: bool) -> str:
         "unit_cost = 1",
         f"penalty = {0.1 / per_user:g}",
         f"target = {0.6 * n:g}   # 0.6 units of controllable generation per household and hour",
+        "",
+        "[units]          # the chain is kWh of PV (one array per household); money is not named",
+        'energy = "kWh"',
+        'stage_length = "1 h"',
     ]
     for k in range(classes):
         battery = batteries and k >= half

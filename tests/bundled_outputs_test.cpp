@@ -1,7 +1,10 @@
 // smg solve and smg price write the same bytes as the smg of main before the demand-game
 // solver's rewrite for speed (issue 13), on every bundled scenario: stdout and every
 // --out file of each command in tests/reference/bundled_outputs.txt, against the SHA-256
-// manifest that tests/reference/make_bundled_outputs.sh made from that build.
+// manifest that tests/reference/make_bundled_outputs.sh made from that build. Since then only
+// files that carry the scenario's metadata changed, by design: when the PVDAQ scenarios got
+// their [units] (issue 24), the JSON results and JSON stdout of those commands (units, the
+// scenario's SHA-256) were re-hashed; their CSV and .npy files kept the reference's bytes.
 #include <gtest/gtest.h>
 
 #include <algorithm>

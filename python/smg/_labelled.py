@@ -32,7 +32,7 @@ def compare(*results, labels=None):
 
     Results are smg.Solution, smg.Evaluation or dicts from their indicators() (or a flat
     baseline's ["indicators"]). With two results the frame has a third row, `difference`
-    (second − first)."""
+    (second − first). Then come each [[users]] group's bill per user, `bill_per_user[users[0]]`, …"""
     import pandas as pd
     if not results:
         raise TypeError("compare needs at least one result")
@@ -45,6 +45,11 @@ def compare(*results, labels=None):
     frame = pd.DataFrame([[np.nan if e.get(k) is None else e[k] for k in INDICATORS] for e in entries],
                          index=pd.Index(index, name="tariff"), columns=list(INDICATORS), dtype=float)
     frame["peak_stage"] = frame["peak_stage"].astype("int64")
+    # Each [[users]] group's bill per user (NaN where a result has no bills, e.g. a learned policy).
+    groups = list(dict.fromkeys(b["group"] for e in entries for b in e.get("bills", [])))
+    for group in groups:
+        frame[f"bill_per_user[{group}]"] = [
+            next((b["per_user"] for b in e.get("bills", []) if b["group"] == group), np.nan) for e in entries]
     if len(entries) == 2:
         difference = frame.iloc[1] - frame.iloc[0]
         frame.loc["difference"] = difference

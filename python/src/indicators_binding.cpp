@@ -37,8 +37,8 @@ py::dict indicators_dict(const std::string& tariff, const std::string& label, co
 
 py::dict solution_indicators(const Solution& s, const std::string& tariff, std::optional<std::string> label) {
   const DemandGameSolution& d = *s.data;
-  const DemandResponseIndicators r =
-      demand_response_indicators(d.outcomes, d.stages, s.scenario->leader, sum(d.values));
+  DemandResponseIndicators r = demand_response_indicators(d.outcomes, d.stages, s.scenario->leader, sum(d.values));
+  r.bills = group_bills(s.scenario->users, d);
   return indicators_dict(tariff, label ? *label : "real-time pricing at " + prices(d.pricing), r);
 }
 
@@ -63,8 +63,9 @@ py::dict flat_baseline(const Solution& s, std::optional<double> price) {
                                                 : "revenue-neutral");
   py::dict d;
   d["flat_price"] = py::dict(py::arg("value") = p, py::arg("rule") = rule);
-  d["indicators"] = indicators_dict(
-      "flat", label, demand_response_indicators(flat.outcomes, eq.stages, scenario.leader, sum(flat.values)));
+  DemandResponseIndicators r = demand_response_indicators(flat.outcomes, eq.stages, scenario.leader, sum(flat.values));
+  r.bills = group_bills(scenario.users, flat, eq.stages);
+  d["indicators"] = indicators_dict("flat", label, r);
   d["demands"] = py::array(py::cast(flat.demands));
   d["values"] = py::array(py::cast(flat.values));
   return d;

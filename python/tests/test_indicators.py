@@ -88,3 +88,25 @@ def test_compare_lays_results_side_by_side(example2):
     assert list(two.index) == ["alpha 19", "alpha 21", "difference"]
     with pytest.raises(TypeError, match="compare takes"):
         smg.compare(solution, 3)
+
+
+def test_every_group_has_its_bill_and_the_bills_sum_to_the_revenue(tmp_path):
+    path = tmp_path / "two_groups.toml"
+    text = (ROOT / "scenarios" / "example2_50_users.toml").read_text()
+    # The same 50 users as two groups: the first 20 and the last 30.
+    head, users = text.split("[[users]]")
+    thetas = [float(x) for x in users.split("[", 1)[1].split("]", 1)[0].replace("\n", " ").split(",")]
+    groups = "".join(f"[[users]]\ndmin = 0\ndmax = 4\ntheta = {part}\n" for part in (thetas[:20], thetas[20:]))
+    path.write_text(head + groups)
+    solution = smg.solve(smg.load_scenario(path))
+    i = solution.indicators()
+    assert [(b["group"], b["users"]) for b in i["bills"]] == [("users[0]", 20), ("users[1]", 30)]
+    assert math.isclose(sum(b["total"] for b in i["bills"]), i["revenue"], rel_tol=1e-12)
+    # User by user: Σ_{t,e} Pr·P·d_i.
+    paid = (solution.demands * (solution.probability * solution.price)[:, :, None]).sum(axis=(0, 1))
+    assert math.isclose(i["bills"][0]["total"], paid[:20].sum(), rel_tol=1e-12)
+    assert math.isclose(i["bills"][1]["per_user"], paid[20:].sum() / 30, rel_tol=1e-12)
+    frame = smg.compare(solution)
+    flat = solution.flat_baseline()["indicators"]["bills"]
+    assert frame.loc["flat", "bill_per_user[users[1]]"] == flat[1]["per_user"]
+    assert frame.loc["difference", "bill_per_user[users[0]]"] == flat[0]["per_user"] - i["bills"][0]["per_user"]

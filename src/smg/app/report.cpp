@@ -111,11 +111,13 @@ void demand_response(const Scenario& scenario, ReportResults& r) {
     const DemandGameSolution& eq = r.equilibrium->solution;
     r.indicators.push_back({"rtp", "real-time pricing at the scenario's prices (" + prices(eq.pricing) + ")",
                             demand_response_indicators(eq.outcomes, T, scenario.leader, sum(eq.values))});
+    r.indicators.back().indicators.bills = group_bills(scenario.users, eq);
     if (r.pricing && r.pricing->search.best_solution) {
       const DemandGameSolution& best = *r.pricing->search.best_solution;
       r.indicators.push_back({"rtp_best",
                               "real-time pricing at the leader's best prices (" + prices(best.pricing) + ")",
                               demand_response_indicators(best.outcomes, T, scenario.leader, sum(best.values))});
+      r.indicators.back().indicators.bills = group_bills(scenario.users, best);
     }
     try {
       DemandResponse d;
@@ -135,6 +137,7 @@ void demand_response(const Scenario& scenario, ReportResults& r) {
            fmt::format("flat tariff at {:.6g} ({})", d.flat_price,
                        d.flat_price_given ? "the scenario's [baseline] flat_price" : "revenue-neutral"),
            demand_response_indicators(d.flat.outcomes, T, scenario.leader, sum(d.flat.values))});
+      r.indicators.back().indicators.bills = group_bills(scenario.users, d.flat, T);
       r.demand_response = std::move(d);
     } catch (const Error& e) {
       r.demand_response_refusal = e.what();

@@ -169,7 +169,18 @@ TEST_F(ReportCommand, DemandResponseAgainstTheRevenueNeutralFlatTariff) {
   // The page's table shows them, with the units.
   const std::string html = read_text(report() / "index.html");
   EXPECT_NE(html.find("<h2>Demand response</h2>"), std::string::npos);
-  EXPECT_NE(html.find(fmt::format("<td>{:.6g}</td>", peak / (sum / 7))), std::string::npos);
+  // The real-time column says its change against the flat tariff's.
+  const double par = peak / (sum / 7), flat_par = doc["tariffs"][2]["peak_to_average"].get<double>();
+  EXPECT_NE(html.find(fmt::format("<td>{:.6g} <span class=\"change\">({:+.1f} % against flat)</span></td>", par,
+                                  100 * (par - flat_par) / flat_par)),
+            std::string::npos);
+  // Every group's bill: the groups' bills sum to the revenue, and the page lists them per user.
+  double bills = 0;
+  for (const auto& b : rtp["bills"]) bills += b["total"].get<double>();
+  ASSERT_FALSE(rtp["bills"].empty());
+  EXPECT_NEAR(bills, revenue, 1e-9);
+  EXPECT_NEAR(doc["tariffs"][2]["bills"][0]["total"].get<double>(), doc["tariffs"][2]["revenue"].get<double>(), 1e-9);
+  EXPECT_NE(html.find("<tr><th>bill per user, users[0] ("), std::string::npos);
   EXPECT_NE(html.find("peak-to-average ratio"), std::string::npos);
   EXPECT_NE(html.find("peak of expected demand max_t E[D^t] (energy, units of the scenario)"), std::string::npos);
   EXPECT_NE(html.find(fmt::format("flat tariff at {:.6g} (revenue-neutral)", flat_price)), std::string::npos);

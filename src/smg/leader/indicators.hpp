@@ -11,6 +11,7 @@
 //   surplus         Σ_{t,e} Pr·max(e − D, 0): renewable energy the users do not take (curtailed or
 //                   sold on; U counts it as negative controllable generation, −C·(D − e) > 0)
 //   controllable    Σ_{t,e} Pr·max(D − e, 0): energy bought from controllable generation
+//   bills           per [[users]] group, Σ_{t,e} Pr·P·Σ_{i ∈ group} d_i (leader/bills.hpp)
 // A policy of the storage game G1 gives a random D^t (mixed actions, storage levels): revenue is
 // exact from its mean and variance given the renewable path; surplus and controllable energy
 // take D^t at its mean given the path, within `demand_spread` below the exact expectations
@@ -20,6 +21,7 @@
 #include <vector>
 
 #include "smg/demand_game/demand_game_solution.hpp"
+#include "smg/leader/bills.hpp"
 #include "smg/model/leader_costs.hpp"
 #include "smg/storage_game/evaluation.hpp"
 
@@ -45,6 +47,9 @@ struct DemandResponseIndicators {
   std::optional<double> demand_spread;
   /// Monte Carlo only: standard errors of revenue, surplus_renewable and controllable_energy.
   std::optional<double> revenue_standard_error, surplus_standard_error, controllable_standard_error;
+  /// Each [[users]] group's expected bill (leader/bills.hpp), when the users' demands are known
+  /// (G2 profiles, the flat tariff); empty otherwise. Set by the caller, beside the rest.
+  std::vector<GroupBill> bills;
 };
 
 /// From the outcomes of a demand-game solution (or any tariff's, e.g. flat_tariff.hpp): one

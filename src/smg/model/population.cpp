@@ -229,6 +229,8 @@ Population Population::from_groups(const std::vector<UserGroup>& groups) {
   for (const UserGroup& g : groups) physics = physics || !g.physics.is_default();
   if (physics) p.physics_index.reserve(n);
   for (const UserGroup& g : groups) {
+    p.group_first.push_back(p.theta.size());
+    p.group_keys.push_back(g.key);
     if (tables) {
       p.utility_index.insert(p.utility_index.end(), static_cast<std::size_t>(g.count),
                              g.utility.empty() ? -1 : static_cast<std::int32_t>(p.utility_tables.size()));

@@ -70,6 +70,11 @@ struct Population {
   /// storage, no own generation); else per user an index into `physics`.
   std::vector<std::int32_t> physics_index;
   std::vector<StoragePhysics> physics;
+  /// The [[users]] groups the users came from (from_groups): group k holds users
+  /// group_first[k] .. group_first[k + 1] − 1 (the last up to n − 1), named group_keys[k]
+  /// ("users[0]", …). Empty for users built otherwise: then one group of everybody.
+  std::vector<std::size_t> group_first;
+  std::vector<std::string> group_keys;
 
   std::size_t size() const { return theta.size(); }
   bool linear_utility(std::size_t i) const { return utility_index.empty() || utility_index[i] < 0; }

@@ -14,6 +14,9 @@ Json optional_number(const std::optional<double>& v) { return v ? Json(*v) : Jso
 
 Json indicators_json(const app::TariffIndicators& tariff) {
   const DemandResponseIndicators& r = tariff.indicators;
+  Json bills = Json::array();
+  for (const GroupBill& b : r.bills)
+    bills.push_back(Json{{"group", b.group}, {"users", b.users}, {"total", b.total}, {"per_user", b.per_user()}});
   return Json{{"tariff", tariff.tariff},
               {"label", tariff.label},
               {"peak_demand", r.peak_demand},
@@ -30,7 +33,8 @@ Json indicators_json(const app::TariffIndicators& tariff) {
               {"demand_spread", optional_number(r.demand_spread)},
               {"revenue_standard_error", optional_number(r.revenue_standard_error)},
               {"surplus_renewable_standard_error", optional_number(r.surplus_standard_error)},
-              {"controllable_energy_standard_error", optional_number(r.controllable_standard_error)}};
+              {"controllable_energy_standard_error", optional_number(r.controllable_standard_error)},
+              {"bills", std::move(bills)}};
 }
 
 void write_demand_response_files(const std::filesystem::path& dir, const std::vector<app::TariffIndicators>& tariffs,

@@ -60,6 +60,7 @@ p.meta { color: #555; margin-top: 0; }
 table { border-collapse: collapse; margin: 0.6em 0 1em; font-size: 0.92em; }
 th, td { border: 1px solid #ccc; padding: 0.25em 0.7em; text-align: left; vertical-align: top; }
 table.numbers td { text-align: right; font-variant-numeric: tabular-nums; }
+span.change { color: #555; font-size: 0.85em; white-space: nowrap; }
 tr th { background: #f2f2f2; font-weight: 600; }
 figure { margin: 1.4em 0; }
 figure img { max-width: 100%; height: auto; border: 1px solid #ddd; }
@@ -271,25 +272,71 @@ void demand_response_section(Html& h, const ReportPage& page) {
   std::vector<std::string> head{""};
   for (const app::TariffIndicators& t : tariffs) head.push_back(t.label);
   h.header_row(head);
-  auto row = [&](const std::string& name, auto value) {
+  // Each tariff's cell, and beside it the change against the flat tariff when there is one.
+  const auto flat = std::find_if(tariffs.begin(), tariffs.end(), [](const auto& t) { return t.tariff == "flat"; });
+  using I = DemandResponseIndicators;
+  auto row = [&](const std::string& name, auto text, auto number) {
     h.raw("<tr><th>" + html_escape(name) + "</th>");
-    for (const app::TariffIndicators& t : tariffs) h.raw("<td>" + html_escape(value(t.indicators)) + "</td>");
+    for (const app::TariffIndicators& t : tariffs) {
+      std::string cell = html_escape(text(t.indicators));
+      const std::optional<double> v = number(t.indicators);
+      const std::optional<double> base = flat != tariffs.end() ? number(flat->indicators) : std::nullopt;
+      const bool is_flat = flat != tariffs.end() && &t == &*flat;
+      // In per cent of a positive baseline; a difference where the baseline may be ≤ 0 (U, values).
+      if (!is_flat && v && base && *base > 0)
+        cell += fmt::format(" <span class=\"change\">({:+.1f} % against flat)</span>", 100 * (*v - *base) / *base);
+      else if (!is_flat && v && base)
+        cell += fmt::format(" <span class=\"change\">({:+.6g} against flat)</span>", *v - *base);
+      h.raw("<td>" + cell + "</td>");
+    }
     h.raw("</tr>\n");
   };
-  using I = DemandResponseIndicators;
-  row("peak of expected demand max_t E[D^t]" + in(u.energy),
-      [](const I& r) { return fmt::format("{} (t = {})", num(r.peak_demand), r.peak_stage + 1); });
-  row("average of expected demand" + in(u.energy), [](const I& r) { return num(r.average_demand); });
-  row("peak-to-average ratio", [](const I& r) { return num(r.peak_to_average); });
-  row("energy bought Σ_t E[D^t]" + in(u.energy), [](const I& r) { return num(r.energy); });
-  row("aggregator revenue E[Σ P·D]" + in(u.money), [](const I& r) { return num(r.revenue, r.revenue_standard_error); });
-  row("average price paid" + in(u.price), [](const I& r) { return num(r.average_price); });
-  row("leader payoff U" + in(u.money), [](const I& r) { return num(r.leader_payoff); });
-  row("users' total value Σ_i V_i" + in(u.money), [](const I& r) { return num(r.users_value); });
-  row("renewable surplus E[Σ max(e − D, 0)]" + in(u.energy),
-      [](const I& r) { return num(r.surplus_renewable, r.surplus_standard_error); });
-  row("from controllable generation E[Σ max(D − e, 0)]" + in(u.energy),
-      [](const I& r) { return num(r.controllable_energy, r.controllable_standard_error); });
+  row(
+      "peak of expected demand max_t E[D^t]" + in(u.energy),
+      [](const I& r) { return fmt::format("{} (t = {})", num(r.peak_demand), r.peak_stage + 1); },
+      [](const I& r) { return std::optional(r.peak_demand); });
+  row(
+      "average of expected demand" + in(u.energy), [](const I& r) { return num(r.average_demand); },
+      [](const I& r) { return std::optional(r.average_demand); });
+  row(
+      "peak-to-average ratio", [](const I& r) { return num(r.peak_to_average); },
+      [](const I& r) { return r.peak_to_average; });
+  row(
+      "energy bought Σ_t E[D^t]" + in(u.energy), [](const I& r) { return num(r.energy); },
+      [](const I& r) { return std::optional(r.energy); });
+  row(
+      "aggregator revenue E[Σ P·D]" + in(u.money), [](const I& r) { return num(r.revenue, r.revenue_standard_error); },
+      [](const I& r) { return r.revenue; });
+  row(
+      "average price paid" + in(u.price), [](const I& r) { return num(r.average_price); },
+      [](const I& r) { return r.average_price; });
+  row(
+      "leader payoff U" + in(u.money), [](const I& r) { return num(r.leader_payoff); },
+      [](const I& r) { return r.leader_payoff; });
+  row(
+      "users' total value Σ_i V_i" + in(u.money), [](const I& r) { return num(r.users_value); },
+      [](const I& r) { return r.users_value; });
+  row(
+      "renewable surplus E[Σ max(e − D, 0)]" + in(u.energy),
+      [](const I& r) { return num(r.surplus_renewable, r.surplus_standard_error); },
+      [](const I& r) { return r.surplus_renewable; });
+  row(
+      "from controllable generation E[Σ max(D − e, 0)]" + in(u.energy),
+      [](const I& r) { return num(r.controllable_energy, r.controllable_standard_error); },
+      [](const I& r) { return r.controllable_energy; });
+  // Each group's bill per user, where the users' demands are known (G2 and the flat tariff).
+  const auto billed =
+      std::find_if(tariffs.begin(), tariffs.end(), [](const auto& t) { return !t.indicators.bills.empty(); });
+  if (billed != tariffs.end())
+    for (std::size_t k = 0; k < billed->indicators.bills.size(); ++k) {
+      const GroupBill& g = billed->indicators.bills[k];
+      const auto bill = [k](const I& r) {
+        return k < r.bills.size() ? std::optional(r.bills[k].per_user()) : std::nullopt;
+      };
+      row(
+          fmt::format("bill per user, {} ({} users){}", g.group, g.users, in(u.money)),
+          [&](const I& r) { return num(bill(r)); }, bill);
+    }
   h.raw("</table>\n<ul class=\"notes\">\n");
   if (const app::DemandResponse* d = page.demand_response)
     h.element("li", d->flat_price_given
@@ -304,6 +351,11 @@ void demand_response_section(Html& h, const ReportPage& page) {
   h.element("li",
             "Expectations are over the renewable chain from p¹; the peak is the largest expected demand of a stage, "
             "the average its mean over the stages.");
+  if (flat != tariffs.end())
+    h.element("li", "(±x % against flat): the change from the flat tariff's column, in per cent of it where it is positive, else as a difference. A group's bill per user is what "
+                    "its users pay in expectation, E[Σ_t P^t·d_i^t], averaged over the [[users]] group: a group "
+                    "whose bill rises against flat loses by the tariff, one whose bill falls wins. Bills need the "
+                    "users' demands, which a learned policy of the storage game gives per class, not per group (–).");
   const auto learned =
       std::find_if(tariffs.begin(), tariffs.end(), [](const auto& t) { return t.tariff == "learned"; });
   if (learned != tariffs.end()) {

@@ -116,7 +116,10 @@ TEST(ReportHtml, ShowsWarningsDemandResponseAndUnits) {
   ASSERT_NE(table, std::string::npos);
   const std::string rest = html.substr(table, html.find("</table>", table) - table);
   EXPECT_NE(rest.find("<th>real-time &lt;pricing&gt;</th><th>flat</th><th>learned</th>"), std::string::npos) << rest;
-  EXPECT_NE(rest.find("<tr><th>peak-to-average ratio</th><td>1.33333</td><td>1</td><td>1.33333</td></tr>"),
+  // Beside each column but the flat one, the change against flat: 4/3 against 1.
+  const std::string against = " <span class=\"change\">(+33.3 % against flat)</span>";
+  EXPECT_NE(rest.find("<tr><th>peak-to-average ratio</th><td>1.33333" + against + "</td><td>1</td><td>1.33333" +
+                      against + "</td></tr>"),
             std::string::npos)
       << rest;
   EXPECT_NE(rest.find("<tr><th>aggregator revenue E[Σ P·D] (EUR)</th><td>7.25</td><td>–</td><td>7.25 ± 0.5</td></tr>"),
