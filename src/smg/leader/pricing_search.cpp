@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 
 #include "smg/leader/leader_payoff.hpp"
 #include "smg/util/error.hpp"
@@ -23,7 +24,9 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
   require_pricing_inputs(scenario, grid);
 
   DemandGameOptions lower = options.lower;
-  lower.profiles = lower.solver == DemandSolverKind::Fip;
+  const TariffConstraints& constraints = options.constraints;
+  // The bills need every user's demands; U and the other constraints the totals only.
+  lower.profiles = lower.solver == DemandSolverKind::Fip || constraints.needs_profiles();
   const std::size_t points = grid.alpha.size() * grid.beta.size();
   // Work and memory before the first point: every point once, the best again with profiles.
   DemandGameOptions certify = lower;
@@ -38,8 +41,20 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
                     grid.alpha.size(), grid.beta.size(), points, work, solver.operations(lower), kMaxSolveOperations));
   require_memory(static_cast<long double>(points) * sizeof(PricingGridPoint),
                  fmt::format("the results of {} grid points", points), "pricing.grid", "use fewer grid points");
+  const int stages = scenario.chain.stages();
+  const auto checks_at = [&](const DemandGameSolution& solution) {
+    return check_constraints(constraints, solution.outcomes, stages,
+                             constraints.needs_profiles() ? group_bills(scenario.users, solution)
+                                                          : std::vector<GroupBill>{},
+                             options.flat_bills);
+  };
   PricingSearchResult result;
   result.grid.reserve(points);
+  std::optional<std::size_t> best, best_any;  // the best feasible point, the best of all
+  // The point that misses the constraints by the least (relative), for the error when none holds.
+  std::size_t nearest = 0;
+  double nearest_miss = std::numeric_limits<double>::infinity();
+  std::string nearest_what;
   for (double alpha : grid.alpha)
     for (double beta : grid.beta) {
       PricingRule rule = scenario.pricing;
@@ -47,20 +62,53 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
       rule.beta = beta;
       const DemandGameSolution solution = solver.solve(rule, lower);
       result.solver = solution.solver;
-      result.grid.push_back(
-          {alpha, beta, expected_leader_payoff(*scenario.leader, solution.outcomes), solution.ne_gap});
-      if (result.grid.back().leader_payoff > result.grid[result.best_index].leader_payoff)
-        result.best_index = result.grid.size() - 1;
-      if (options.progress) options.progress(result.grid.size(), points, result.best());
+      PricingGridPoint point{alpha, beta, expected_leader_payoff(*scenario.leader, solution.outcomes),
+                             solution.ne_gap, std::nullopt};
+      const std::size_t k = result.grid.size();
+      if (constraints.any()) {
+        const std::vector<ConstraintCheck> checks = checks_at(solution);
+        point.feasible = feasible(checks);
+        double miss = 0;
+        std::string what;
+        for (const ConstraintCheck& c : checks)
+          if (!c.holds && -c.slack / std::max(1.0, std::abs(c.limit)) > miss) {
+            miss = -c.slack / std::max(1.0, std::abs(c.limit));
+            what = fmt::format("{} is {:.6g} against its limit {:.6g}", c.name, c.value, c.limit);
+          }
+        if (!*point.feasible && miss < nearest_miss) nearest = k, nearest_miss = miss, nearest_what = what;
+      }
+      result.grid.push_back(point);
+      if (!best_any || point.leader_payoff > result.grid[*best_any].leader_payoff) best_any = k;
+      if (point.feasible.value_or(true) && (!best || point.leader_payoff > result.grid[*best].leader_payoff))
+        best = k;
+      result.best_index = best.value_or(0);
+      if (options.progress) options.progress(result.grid.size(), points, result.grid[best.value_or(*best_any)]);
     }
-  if (options.certify_best) {
+  if (!best)
+    throw Error("constraints",
+                fmt::format("no point of the {} × {} grid satisfies them; the nearest, (α, β) = ({:g}, {:g}), misses "
+                            "by {:.3g} % ({}); relax the constraints or search other prices",
+                            grid.alpha.size(), grid.beta.size(), result.grid[nearest].alpha,
+                            result.grid[nearest].beta, 100 * nearest_miss, nearest_what));
+  result.best_index = *best;
+  if (options.certify_best || constraints.any()) {
     PricingRule rule = scenario.pricing;
     rule.alpha = result.best().alpha;
     rule.beta = result.best().beta;
-    lower.profiles = true;
-    result.best_solution = solver.solve(rule, lower);
+    result.best_solution = solver.solve(rule, certify);
     result.best_solution->leader_payoff = leader_payoff(scenario.leader, *result.best_solution);
     result.grid[result.best_index].ne_gap = result.best_solution->ne_gap;
+  }
+  if (constraints.any()) {
+    result.best_checks = checks_at(*result.best_solution);
+    result.unconstrained_best_index = *best_any;
+    if (*best_any != *best) {  // the constraints that keep the answer from the best of all points
+      PricingRule rule = scenario.pricing;
+      rule.alpha = result.grid[*best_any].alpha;
+      rule.beta = result.grid[*best_any].beta;
+      for (const ConstraintCheck& c : checks_at(solver.solve(rule, lower)))
+        if (!c.holds) result.binding.push_back(c.name);
+    }
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

@@ -11,6 +11,7 @@
 
 #include "smg/demand_game/demand_game_solver.hpp"
 #include "smg/leader/grid_edge.hpp"
+#include "smg/leader/tariff_constraints.hpp"
 
 namespace smg {
 
@@ -18,6 +19,7 @@ struct PricingGridPoint {
   double alpha = 0, beta = 0;
   double leader_payoff = 0;
   std::optional<double> ne_gap;  ///< when the point was solved with profiles
+  std::optional<bool> feasible;  ///< with constraints: whether every one holds at the point
 };
 
 struct PricingSearchOptions {
@@ -30,14 +32,24 @@ struct PricingSearchOptions {
   /// Called after each grid point with (points done, points in all, the best point so far).
   /// Default: none.
   std::function<void(std::size_t, std::size_t, const PricingGridPoint&)> progress;
+  /// The regulator's constraints (leader/tariff_constraints.hpp); the best point is the best
+  /// feasible one. Default: none.
+  TariffConstraints constraints;
+  /// Each group's bill under the flat tariff, for constraints.bill_increase_max.
+  std::vector<GroupBill> flat_bills;
 };
 
 struct PricingSearchResult {
   std::vector<PricingGridPoint> grid;               ///< α-major: index = ia·|β| + ib
-  std::size_t best_index = 0;                       ///< highest U; ties to the first in grid order
+  std::size_t best_index = 0;                       ///< highest U (of the feasible points); ties to the first in grid order
   std::optional<DemandGameSolution> best_solution;  ///< with profiles if certify_best
   std::string solver;
   double seconds = 0;
+  /// With constraints: each one at the best point, the highest U of all points and the
+  /// constraints that point breaks (those that bind: without them the answer would be it).
+  std::vector<ConstraintCheck> best_checks;
+  std::optional<std::size_t> unconstrained_best_index;
+  std::vector<std::string> binding;
 
   const PricingGridPoint& best() const { return grid[best_index]; }
 };
@@ -49,7 +61,8 @@ PricingGridEdge best_on_grid_edge(const PricingSearchResult& result);
 /// pricing searches, G2 and G1).
 void require_pricing_inputs(const Scenario& scenario, const PricingGrid& grid);
 
-/// Throws smg::Error if the scenario has no leader costs or a grid value is invalid.
+/// Throws smg::Error if the scenario has no leader costs or a grid value is invalid, and
+/// ("constraints") if no grid point satisfies the constraints, naming the nearest miss.
 PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSolver& solver, const PricingGrid& grid,
                                    const PricingSearchOptions& options);
 

@@ -7,6 +7,8 @@
 #include "random_games.hpp"
 #include "smg/demand_game/stage_game.hpp"
 #include "smg/inputs/scenario_file.hpp"
+#include "smg/leader/bills.hpp"
+#include "smg/leader/flat_tariff.hpp"
 #include "smg/leader/leader_payoff.hpp"
 #include "smg/util/error.hpp"
 
@@ -197,6 +199,64 @@ TEST(PricingGridEdge, AnAxisWithOneValueIsNoEdge) {
   EXPECT_FALSE(best_on_grid_edge(grid_with_best({20}, {5}, 20, 5)).any());
   // Two values: the best is on one edge or the other.
   EXPECT_EQ(best_on_grid_edge(grid_with_best({1, 2}, {7}, 1, 7)).describe(), "the smallest α (1)");
+}
+
+// With constraints the answer is the best feasible point, found here by enumeration: each point
+// solved with profiles and checked on its own (the constraints' arithmetic is tested in
+// tariff_constraints_test.cpp), not through the search.
+TEST(PricingSearch, WithConstraintsTheBestIsTheBestFeasiblePointAndTheBindingOnesAreNamed) {
+  const Scenario s = load_scenario(SMG_SOURCE_DIR "/scenarios/example2_50_users.toml");
+  const DemandGameSolver solver(s);
+  PricingGrid grid;
+  for (int k = 0; k <= 10; ++k) grid.alpha.push_back(15 + k), grid.beta.push_back(15 + k);
+  const PricingSearchResult free = search_pricing(s, solver, grid, {});
+  const StageOutcome* top = nullptr;  // the unconstrained answer's highest reachable price
+  for (const StageOutcome& o : free.best_solution->outcomes)
+    if (o.probability > 0 && (!top || o.price > top->price)) top = &o;
+  const std::vector<GroupBill> flat = group_bills(s.users, flat_tariff_response(s, 0.9), 7);
+
+  PricingSearchOptions options;
+  options.constraints.price_cap = 0.999 * top->price;  // the free answer breaks it
+  options.constraints.bill_increase_max = 0.2;
+  options.flat_bills = flat;
+  const PricingSearchResult r = search_pricing(s, solver, grid, options);
+
+  std::optional<std::size_t> best;
+  DemandGameOptions profiles;
+  for (std::size_t k = 0; k < r.grid.size(); ++k) {
+    PricingRule rule = s.pricing;
+    rule.alpha = r.grid[k].alpha;
+    rule.beta = r.grid[k].beta;
+    const DemandGameSolution sol = solver.solve(rule, profiles);
+    const bool ok =
+        feasible(check_constraints(options.constraints, sol.outcomes, 7, group_bills(s.users, sol), flat));
+    EXPECT_EQ(r.grid[k].feasible, ok) << k;
+    const double u = expected_leader_payoff(*s.leader, sol.outcomes);
+    EXPECT_NEAR(r.grid[k].leader_payoff, u, 1e-9) << k;
+    if (ok && (!best || u > r.grid[*best].leader_payoff)) best = k;
+  }
+  ASSERT_TRUE(best);
+  EXPECT_EQ(r.best_index, *best);
+  EXPECT_NE(r.best_index, free.best_index);
+  EXPECT_LT(r.best().leader_payoff, free.best().leader_payoff);
+  EXPECT_EQ(r.unconstrained_best_index, free.best_index);
+  EXPECT_TRUE(feasible(r.best_checks));
+  EXPECT_EQ(r.best_checks.size(), 2u);  // the cap, and one bill per group (one group)
+  ASSERT_FALSE(r.binding.empty());
+  EXPECT_EQ(r.binding[0], "price_cap");
+  EXPECT_TRUE(r.best_solution && r.best_solution->ne_gap);
+
+  // A cap below every price: no point is feasible, and the error says by how much the nearest misses.
+  options.constraints.price_cap = 1e-6;
+  try {
+    search_pricing(s, solver, grid, options);
+    ADD_FAILURE() << "an infeasible set must be refused";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("constraints"), std::string::npos) << m;
+    EXPECT_NE(m.find("no point of the 11 × 11 grid satisfies them"), std::string::npos) << m;
+    EXPECT_NE(m.find("price_cap is"), std::string::npos) << m;
+  }
 }
 
 }  // namespace
