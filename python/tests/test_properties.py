@@ -135,3 +135,55 @@ def test_learned_policies_round_trip_and_nashconv_is_not_negative(tmp_path_facto
     names = sorted(p.name for p in (tmp / "l").iterdir())
     _, mismatch, errors = filecmp.cmpfiles(tmp / "l", tmp / "again", names, shallow=False)
     assert not mismatch and not errors
+
+
+@given(scenarios())
+def test_the_potential_maximiser_beats_every_pairwise_move(text):
+    """No two users changing their demands together raise a stage game's potential above the
+    maximiser's (docs/model.md 3.3, 3.7): Φ = Σ(θ_i − b)·d_i − (a/2)·(D² + Σ d_i²)."""
+    scenario = smg.parse_scenario(text)
+    solution = smg.solve(scenario)
+    theta, dmin, dmax = scenario.theta, scenario.dmin, scenario.dmax
+    n = scenario.users
+
+    def potential(d, a, b):
+        return float(np.sum((theta - b) * d) - a / 2 * (d.sum() ** 2 + np.sum(d * d)))
+
+    for t in range(scenario.stages):
+        for level in range(scenario.levels):
+            a, b = solution.price_slope[t, level], solution.price_intercept[t, level]
+            best = np.asarray(solution.demands[t, level], dtype=np.int64)
+            top = potential(best, a, b)
+            assert top == pytest.approx(solution.stage_potential[t, level], rel=1e-12, abs=1e-12)
+            for i in range(n):
+                for j in range(i + 1, n):
+                    for x in range(dmin[i], dmax[i] + 1):
+                        for y in range(dmin[j], dmax[j] + 1):
+                            moved = best.copy()
+                            moved[i], moved[j] = x, y
+                            assert potential(moved, a, b) <= top + 1e-9 * (1 + abs(top)), (t, level, i, j, x, y)
+
+
+@settings(max_examples=min(settings().max_examples, 25) if os.environ.get("SMG_HYPOTHESIS_PROFILE") != "long"
+          else settings().max_examples)
+@given(scenarios(storage=True), st.integers(0, 2**31))
+def test_the_lattice_the_path_tree_and_monte_carlo_agree_within_their_errors(text, seed):
+    """The exact evaluations (the path tree, and the lattice where it applies) agree to rounding;
+    Monte Carlo lies within 5 of its standard errors of them (or equals them where the standard
+    error is 0: nothing random is left)."""
+    scenario = smg.parse_scenario(text)
+    policy = smg.learn(scenario, iterations=6, seed=seed).policy
+    tree = smg.evaluate(scenario, policy, method="tree")
+    try:
+        lattice = smg.evaluate(scenario, policy, method="lattice")
+    except smg.SettingsError as refused:  # the policy's demands depend on storage levels
+        assert "lattice is exact only when" in str(refused)
+    else:
+        np.testing.assert_allclose(lattice.values, tree.values, rtol=1e-9, atol=1e-9)
+        if tree.leader_payoff is not None:
+            assert lattice.leader_payoff == pytest.approx(tree.leader_payoff, rel=1e-9, abs=1e-9)
+    mc = smg.evaluate(scenario, policy, method="montecarlo", samples=4000, seed=seed % 1000 + 1)
+    assert np.all(np.abs(mc.values - tree.values) <= 5 * mc.value_standard_errors + 1e-9 * (1 + np.abs(tree.values)))
+    if tree.leader_payoff is not None:
+        assert abs(mc.leader_payoff - tree.leader_payoff) <= 5 * mc.leader_standard_error + 1e-9 * (
+            1 + abs(tree.leader_payoff))
