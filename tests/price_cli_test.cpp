@@ -2,6 +2,8 @@
 // the binary: the documents, the grid-edge notice, bad inputs.
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
@@ -130,6 +132,51 @@ TEST(PriceCli, RejectsBadSettingsWithoutOutput) {
 TEST(PriceCli, RejectsAStorageScenarioWithoutLeaderCosts) {
   TempDir dir;
   expect_rejected("price '" + source_path("scenarios/example5_2_users.toml") + "'", "leader: is missing", 1, dir);
+}
+
+// The regulator's constraints on G2's grid: the answer is feasible, the document says where it
+// stands against each and which bind; an infeasible set, a bad value, and the storage game are refused.
+TEST(PriceCli, ConstraintsKeepTheBestFeasiblePointAndSayWhichBind) {
+  TempDir dir;
+  const std::string file = "'" + source_path("scenarios/example2_50_users.toml") + "'";
+  const std::string grid = " --alpha 15:25:11 --beta 15:25:11 --format json --quiet";
+  const json free = json::parse(run_smg("price " + file + grid).out);
+  const CliResult r =
+      run_smg("price " + file + grid + " --price-cap 1.1 --bill-increase-max 0.05 --out '" + (dir / "out").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json doc = json::parse(r.out);
+  const json& c = doc["constraints"];
+  EXPECT_EQ(c["given"], json({{"bill_increase_max", 0.05}, {"price_cap", 1.1}}));
+  EXPECT_EQ(doc["metadata"]["options"]["constraints"], c["given"]);
+  for (const json& check : c["at_best"]) {
+    EXPECT_TRUE(check["holds"].get<bool>()) << check;
+    EXPECT_LE(check["value"].get<double>(), check["limit"].get<double>() * (1 + 1e-9)) << check;
+  }
+  EXPECT_EQ(c["binding"], json::array({"price_cap"}));
+  EXPECT_EQ(c["unconstrained_best"]["leader_payoff"], free["best"]["leader_payoff"]);
+  EXPECT_LT(doc["best"]["leader_payoff"].get<double>(), free["best"]["leader_payoff"].get<double>());
+  // Every feasible point of grid.csv is worth at most the answer; the answer's row says true.
+  const std::string csv = read_text(dir / "out/grid.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "alpha,beta,leader_payoff,ne_gap,feasible");
+  std::istringstream rows(csv.substr(csv.find('\n') + 1));
+  int feasible = 0;
+  for (std::string line; std::getline(rows, line);) {
+    const bool ok = line.substr(line.rfind(',') + 1) == "true";
+    const double u = std::stod(line.substr(line.find(',', line.find(',') + 1) + 1));
+    if (!ok) continue;
+    ++feasible;
+    EXPECT_LE(u, doc["best"]["leader_payoff"].get<double>()) << line;
+  }
+  EXPECT_GT(feasible, 0);
+  EXPECT_LT(feasible, 121);
+
+  TempDir bad;
+  expect_rejected("price " + file + grid + " --price-cap 1e-6",
+                  "constraints: no point of the 11 × 11 grid satisfies them", 1, bad);
+  expect_rejected("price " + file + grid + " --bill-increase-max -0.1", "--bill-increase-max", 2, bad);
+  expect_rejected("price " + file + grid + " --revenue-min 10 --revenue-max 5", "inverted", 2, bad);
+  expect_rejected("price " + example5_with_leader(bad) + " --quiet --peak-cap 3",
+                  "constraints apply to the demand game G2", 2, bad);
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "smg/demand_game/lifting.hpp"
+#include "smg/leader/bills.hpp"
+#include "smg/leader/flat_tariff.hpp"
 #include "smg/leader/leader_payoff.hpp"
 #include "smg/util/error.hpp"
 
@@ -61,19 +63,39 @@ void price_demand_game(const Scenario& scenario, const PriceSettings& settings, 
   PricingSearchOptions options;
   options.lower = settings.lower.options(scenario);
   result.lower = options.lower;
+  options.constraints = settings.constraints;
+  const DemandGameSolver solver(scenario);
+  if (settings.constraints.needs_profiles()) {
+    // The flat tariff the bills are held against (as smg report's baseline).
+    DemandGameOptions totals = options.lower;
+    totals.profiles = totals.solver == DemandSolverKind::Fip;
+    const double flat = scenario.baseline_flat_price
+                            ? *scenario.baseline_flat_price
+                            : revenue_neutral_flat_price(solver.solve(scenario.pricing, totals).outcomes);
+    result.bills_flat_price = flat;
+    options.flat_bills = group_bills(scenario.users, flat_tariff_response(scenario, flat), scenario.chain.stages());
+  }
   if (progress)
     options.progress = [&progress](std::size_t done, std::size_t total, const PricingGridPoint& best) {
       progress(best_event("pricing grid point", done, total, best.leader_payoff));
     };
-  const DemandGameSolver solver(scenario);
   result.search = search_pricing(scenario, solver, result.grid, options);
   result.edge = best_on_grid_edge(result.search);
   if (refine.method == RefinementMethod::None) return;
 
   DemandGameOptions totals = options.lower;
-  totals.profiles = totals.solver == DemandSolverKind::Fip;
+  totals.profiles = totals.solver == DemandSolverKind::Fip || options.constraints.needs_profiles();
+  const auto checks_at = [&](const DemandGameSolution& solution) {
+    return check_constraints(
+        options.constraints, solution.outcomes, scenario.chain.stages(),
+        options.constraints.needs_profiles() ? group_bills(scenario.users, solution) : std::vector<GroupBill>{},
+        options.flat_bills);
+  };
   const auto objective = [&](const PricingRule& rule) {
-    const RefinementValue v{expected_leader_payoff(*scenario.leader, solver.solve(rule, totals).outcomes), true};
+    const DemandGameSolution solution = solver.solve(rule, totals);
+    // With constraints an infeasible point is evaluated but cannot be the result.
+    const RefinementValue v{expected_leader_payoff(*scenario.leader, solution.outcomes),
+                            feasible(checks_at(solution))};
     return v;
   };
   PricingRule start = scenario.pricing;
@@ -85,6 +107,7 @@ void price_demand_game(const Scenario& scenario, const PriceSettings& settings, 
   certify.profiles = true;
   r.demand = solver.solve(r.search.best, certify);
   r.demand->leader_payoff = leader_payoff(scenario.leader, *r.demand);
+  r.checks = checks_at(*r.demand);
   result.refinement = std::move(r);
 }
 
@@ -106,6 +129,10 @@ void certify(const Scenario& scenario, const StoragePricingOptions& options, con
 /// Pricing against the storage game G1 by FP + MDP at every point (and its refinement).
 void price_storage_game(const Scenario& scenario, const PriceSettings& settings, const RefinementOptions& refine,
                         const ProgressCallback& progress, PriceResult& result) {
+  if (settings.constraints.any())
+    throw SettingsError(settings.constraints.given().front().first,
+                        "constraints apply to the demand game G2's pricing search; with storage that matters "
+                        "(the storage game G1) they are not built yet");
   const StoragePricingOptions options = settings.storage_options(scenario);
   const std::uint64_t limit = options.learning.nashconv_options.node_limit;
   if (options.learning.nashconv_options.best_response == BestResponseClass::HistoryTree &&
@@ -183,7 +210,21 @@ const OptionTable<PriceSettings>& price_options() {
         .add("refine", SMG_OPTION(refine), "Refine the best grid point continuously (NLopt)", {},
              choices_of(kRefinementMethods, {"no refinement", "LN_NELDERMEAD", "LN_BOBYQA", "LN_SBPLX"}))
         .add("refine_max_evaluations", SMG_OPTION(refine_max_evaluations), "Refinement: lower-level solves at most",
-             NumberRule::at_least(1));
+             NumberRule::at_least(1))
+        .add("revenue_min", SMG_OPTION(constraints.revenue_min),
+             "Constraint (G2): the aggregator's expected revenue at least this (money)", {}, {}, "no bound")
+        .add("revenue_max", SMG_OPTION(constraints.revenue_max),
+             "Constraint (G2): the aggregator's expected revenue at most this (money)", {}, {}, "no bound")
+        .add("bill_increase_max", SMG_OPTION(constraints.bill_increase_max),
+             "Constraint (G2): every [[users]] group's bill at most this fraction above its bill under the flat "
+             "tariff (0.05: 5 %)",
+             NumberRule::at_least(0), {}, "no bound")
+        .add("price_cap", SMG_OPTION(constraints.price_cap),
+             "Constraint (G2): the price of every reachable stage game at most this (money per energy)",
+             NumberRule::above(0), {}, "no cap")
+        .add("peak_cap", SMG_OPTION(constraints.peak_cap),
+             "Constraint (G2): the peak of expected demand max_t E[D^t] at most this (energy)", NumberRule::above(0),
+             {}, "no cap");
     return t;
   }();
   return table;
@@ -209,6 +250,7 @@ void PriceSettings::validate() const {
     throw SettingsError("nashconv_tolerance",
                         fmt::format("value {} is not allowed, must be a finite number > 0", nashconv_tolerance));
   price_options().validate(*this);
+  constraints.validate();
   const RefinementMethod method = parse_refinement_method(refine, "refine");
   RefinementOptions options;
   options.method = RefinementMethod::None;  // what a start needs is checked on the scenario
@@ -321,6 +363,7 @@ PriceResult price(const Scenario& given, const PriceSettings& settings, const Pr
         scenario.source, scenario.source.empty() ? "" : ": ", kPriceRuleFamilies.name(scenario.pricing.family)));
   PriceResult result;
   result.without_storage = settings.without_storage;
+  result.constraints = settings.constraints;
   result.grid = settings.grid(scenario);
   const RefinementOptions refine = settings.refinement_options(scenario);
   if (demand_game_applies(scenario))

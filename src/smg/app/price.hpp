@@ -58,6 +58,11 @@ struct PriceSettings {
       refine_gamma2_bounds;
   std::int64_t refine_max_evaluations =
       RefinementOptions{}.max_evaluations;  ///< lower-level solves of the refinement (≥ 1)
+  /// The regulator's constraints (leader/tariff_constraints.hpp), each optional: the answer is
+  /// the best feasible grid point (and the refinement keeps only feasible points). The bills'
+  /// flat tariff is the scenario's [baseline] flat_price, else the revenue-neutral price of the
+  /// equilibrium at the scenario's own prices. The demand game G2 only.
+  TariffConstraints constraints;
   /// Price the same users without their batteries (Population::without_storage): against the
   /// scenario as given, what the batteries are worth to the leader (docs/value-of-storage.md).
   bool without_storage = false;
@@ -86,6 +91,7 @@ struct PriceRefinement {
   RefinementResult search;
   std::optional<DemandGameSolution> demand;   ///< G2: with profiles (NE gap) and U
   std::optional<StorageEquilibrium> storage;  ///< G1: learned policy, NashConv, evaluation
+  std::vector<ConstraintCheck> checks;        ///< G2 with constraints: each one at the refined point
 };
 
 struct PriceResult {
@@ -96,6 +102,8 @@ struct PriceResult {
   PricingGridEdge edge;                         ///< where the best grid point lies
   std::optional<PriceRefinement> refinement;    ///< unless refine = "none"
   bool without_storage = false;                 ///< priced without the users' batteries (PriceSettings)
+  TariffConstraints constraints;                ///< as given (PriceSettings)
+  std::optional<double> bills_flat_price;       ///< the flat price the bills are held against
 
   bool storage_game() const { return storage.has_value(); }
   std::size_t best_index() const { return storage ? storage->best_index : search.best_index; }

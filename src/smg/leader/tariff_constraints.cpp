@@ -10,6 +10,15 @@
 
 namespace smg {
 
+std::vector<std::pair<std::string, double>> TariffConstraints::given() const {
+  std::vector<std::pair<std::string, double>> out;
+  for (const auto& [field, v] : {std::pair{"revenue_min", revenue_min}, std::pair{"revenue_max", revenue_max},
+                                 std::pair{"bill_increase_max", bill_increase_max}, std::pair{"price_cap", price_cap},
+                                 std::pair{"peak_cap", peak_cap}})
+    if (v) out.emplace_back(field, *v);
+  return out;
+}
+
 void TariffConstraints::validate() const {
   for (const auto& [field, v] : {std::pair{"revenue_min", revenue_min}, std::pair{"revenue_max", revenue_max}})
     if (v && !std::isfinite(*v)) throw SettingsError(field, fmt::format("is {}; give a finite amount of money", *v));

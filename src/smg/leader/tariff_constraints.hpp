@@ -11,6 +11,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "smg/demand_game/demand_game_solution.hpp"
@@ -28,6 +29,8 @@ struct TariffConstraints {
   std::optional<double> peak_cap;                  ///< > 0, energy
 
   bool any() const { return revenue_min || revenue_max || bill_increase_max || price_cap || peak_cap; }
+  /// The constraints given, as (field, value), in the order above.
+  std::vector<std::pair<std::string, double>> given() const;
   /// Whether checking needs the users' demands (the bills), not only the stage games' totals.
   bool needs_profiles() const { return bill_increase_max.has_value(); }
   /// Throws SettingsError naming the field ("revenue_min", …): a value not finite or out of

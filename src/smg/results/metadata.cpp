@@ -97,6 +97,11 @@ Json price_metadata(const Scenario& scenario, const app::PriceResult& result) {
                              {"relative_tolerance", r.relative_tolerance}};
   }
   if (result.without_storage) options["without_storage"] = true;
+  if (result.constraints.any()) {
+    Json given = Json::object();
+    for (const auto& [field, v] : result.constraints.given()) given[field] = v;
+    options["constraints"] = std::move(given);
+  }
   return metadata_json(scenario, std::move(options));
 }
 

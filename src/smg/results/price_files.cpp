@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 #include <fmt/ostream.h>
+#include <fmt/ranges.h>
 
 #include "smg/results/atomic_file.hpp"
 #include "smg/results/solution_table.hpp"
@@ -215,6 +216,54 @@ std::string storage_price_table(const Scenario& scenario, const app::PriceResult
   return out;
 }
 
+Json checks_json(const std::vector<ConstraintCheck>& checks) {
+  Json out = Json::array();
+  for (const ConstraintCheck& c : checks)
+    out.push_back(Json{{"name", c.name}, {"value", c.value}, {"limit", c.limit}, {"holds", c.holds},
+                       {"slack", c.slack}});
+  return out;
+}
+
+/// The constraints as given, where the answer stands against each, and those that bind.
+Json constraints_json(const app::PriceResult& result) {
+  Json given = Json::object();
+  for (const auto& [field, v] : result.constraints.given()) given[field] = v;
+  const PricingSearchResult& r = result.search;
+  Json doc{{"given", given}, {"at_best", checks_json(r.best_checks)}, {"binding", r.binding}};
+  if (result.bills_flat_price) doc["bills_flat_price"] = *result.bills_flat_price;
+  if (r.unconstrained_best_index) {
+    const PricingGridPoint& u = r.grid[*r.unconstrained_best_index];
+    doc["unconstrained_best"] = Json{{"alpha", u.alpha}, {"beta", u.beta}, {"leader_payoff", u.leader_payoff}};
+  }
+  if (result.refinement) doc["at_refined"] = checks_json(result.refinement->checks);
+  return doc;
+}
+
+std::string checks_text(const std::vector<ConstraintCheck>& checks) {
+  std::string out;
+  for (const ConstraintCheck& c : checks)
+    out += fmt::format("  {:<32} {:>14.8g}  limit {:>14.8g}  {}\n", c.name, c.value, c.limit,
+                       c.holds ? "holds" : "BROKEN");
+  return out;
+}
+
+std::string constraints_text(const app::PriceResult& result) {
+  const PricingSearchResult& r = result.search;
+  std::string out = "\nconstraints at the best feasible point";
+  if (result.bills_flat_price) out += fmt::format(" (bills against the flat tariff at {:.6g})", *result.bills_flat_price);
+  out += ":\n" + checks_text(r.best_checks);
+  if (r.binding.empty()) {
+    out += "none binds: the best point of the grid satisfies them all\n";
+  } else {
+    const PricingGridPoint& u = r.grid[*r.unconstrained_best_index];
+    out += fmt::format("binding: {} (the best of all points, alpha = {}, beta = {}, U = {:.6f}, breaks {})\n",
+                       fmt::join(r.binding, ", "), u.alpha, u.beta, u.leader_payoff,
+                       r.binding.size() == 1 ? "it" : "them");
+  }
+  if (result.refinement) out += "constraints at the refined point:\n" + checks_text(result.refinement->checks);
+  return out;
+}
+
 }  // namespace
 
 Json price_json(const Scenario& scenario, const app::PriceResult& result, const Json& metadata) {
@@ -224,6 +273,12 @@ Json price_json(const Scenario& scenario, const app::PriceResult& result, const 
       result.storage ? storage_price_json(scenario, result, metadata) : pricing_json(scenario, result.search, metadata);
   doc["scenario"] = app::priced_scenario_name(scenario, result);
   if (result.storage) return doc;
+  if (result.constraints.any()) {
+    Json grid = std::move(doc["grid"]);
+    doc.erase("grid");
+    doc["constraints"] = constraints_json(result);
+    doc["grid"] = std::move(grid);
+  }
   if (result.refinement) {
     // Before the (long) grid, as on the storage game.
     Json grid = std::move(doc["grid"]);
@@ -238,6 +293,7 @@ std::string price_table(const Scenario& scenario, const app::PriceResult& result
   std::string out = result.without_storage ? "priced without the users' batteries (every bmax = 0)\n" : "";
   if (result.storage) return out + storage_price_table(scenario, result);
   out += pricing_table(scenario, result.search);
+  if (result.constraints.any()) out += constraints_text(result);
   if (result.refinement) out += refinement_text(*result.refinement);
   return out;
 }
@@ -249,10 +305,13 @@ void write_price_files(const std::filesystem::path& target, const Scenario& scen
   write_file_atomically(dir / "price.json", price_json(scenario, result, metadata).dump(2) + "\n");
   if (!result.storage) {
     write_file_atomically(dir / "grid.csv", [&](std::ostream& out) {
-      fmt::print(out, "alpha,beta,leader_payoff,ne_gap\n");
+      // With constraints a last column says whether the point satisfies them.
+      const bool constrained = result.constraints.any();
+      fmt::print(out, "alpha,beta,leader_payoff,ne_gap{}\n", constrained ? ",feasible" : "");
       for (const PricingGridPoint& p : result.search.grid)
-        fmt::print(out, "{},{},{},{}\n", p.alpha, p.beta, p.leader_payoff,
-                   p.ne_gap ? fmt::format("{}", *p.ne_gap) : "");
+        fmt::print(out, "{},{},{},{}{}\n", p.alpha, p.beta, p.leader_payoff,
+                   p.ne_gap ? fmt::format("{}", *p.ne_gap) : "",
+                   constrained ? fmt::format(",{}", p.feasible.value_or(true)) : "");
     });
     out.commit();
     return;
