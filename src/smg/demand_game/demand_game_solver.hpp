@@ -39,6 +39,8 @@ class DemandGameSolver {
   /// exceeds kMaxSolveOperations.
   DemandGameSolution solve(const PricingRule& pricing, const DemandGameOptions& options) const;
   const std::vector<double>& reach_probabilities() const { return reach_; }
+  /// The potential maximiser over the scenario's users (totals of single stage games).
+  const PotentialMaximiser& maximiser() const { return maximiser_; }
   /// Estimated basic steps of solve(): per stage game, the potential maximiser's search
   /// (PotentialMaximiser::operations) and, with profiles, 2n more. FIP's iterations are not
   /// known beforehand (it reports progress instead): 0.
