@@ -29,6 +29,8 @@ const SettingsFields<app::PriceSettings>& price_fields() {
         .SMG_SETTING("refine_beta_bounds", refine_beta_bounds)
         .SMG_SETTING("refine_gamma1_bounds", refine_gamma1_bounds)
         .SMG_SETTING("refine_gamma2_bounds", refine_gamma2_bounds)
+        .SMG_SETTING("exact_alpha_bounds", exact_alpha_bounds)
+        .SMG_SETTING("exact_beta_bounds", exact_beta_bounds)
         .SMG_SETTING("without_storage", without_storage);
     return g;
   }();
@@ -154,6 +156,19 @@ py::dict best_dict(const P& p) {
             : py::object(py::none());
     d["iterations"] = eq.learning.iterations;
     d["converged"] = eq.learning.converged;
+  } else if (p.exact) {
+    const ExactPricingResult& x = *p.exact;
+    if (x.best.family == PriceRuleFamily::PerStage) {
+      d["alpha"] = x.best.stage_alpha;
+      d["beta"] = x.best.stage_beta;
+    } else {
+      d["alpha"] = x.best.alpha;
+      d["beta"] = x.best.beta;
+    }
+    d["leader_payoff"] = x.leader_payoff;
+    d["ne_gap"] = optional_number(x.best_solution.ne_gap);
+    d["selection"] = x.best_solution.selection;
+    return d;
   } else {
     const PricingGridPoint& b = p.search.best();
     d["alpha"] = b.alpha;
@@ -222,7 +237,42 @@ py::object refinement_dict(const Pricing& pricing) {
   return d;
 }
 
+/// price.json's "exact" without the best point's stages, with the best point's equilibrium.
+py::object exact_dict(const Pricing& pricing) {
+  const P& p = *pricing.data;
+  if (!p.exact) return py::none();
+  const ExactPricingResult& x = *p.exact;
+  py::dict d;
+  d["box"] = py::dict(py::arg("alpha") = py::make_tuple(x.options.alpha_low, x.options.alpha_high),
+                      py::arg("beta") = py::make_tuple(x.options.beta_low, x.options.beta_high));
+  d["tolerance"] = x.options.tolerance;
+  d["max_boxes"] = x.options.max_boxes;
+  d["tie_rule"] = x.tie_rule;
+  d["supremum"] = x.supremum;
+  d["leader_payoff"] = x.leader_payoff;
+  d["attained"] = x.attained;
+  d["converged"] = x.converged;
+  d["boxes"] = x.boxes;
+  d["seconds"] = x.seconds;
+  d["best"] = best_dict(p);
+  py::list problems;
+  for (const ExactStageOptimum& o : x.problems)
+    problems.append(py::dict(py::arg("stage") = o.stage < 0 ? py::object(py::none()) : py::cast(o.stage + 1),
+                             py::arg("alpha") = o.alpha, py::arg("beta") = o.beta,
+                             py::arg("leader_payoff") = o.leader_payoff, py::arg("upper_bound") = o.upper_bound,
+                             py::arg("attained") = o.attained, py::arg("converged") = o.converged,
+                             py::arg("boxes") = o.boxes));
+  d["problems"] = problems;
+  d["equilibrium"] = make_solution(
+      pricing.scenario, std::shared_ptr<const DemandGameSolution>(pricing.data, &x.best_solution), p.lower);
+  return d;
+}
+
 std::string repr(const P& p) {
+  if (p.exact)
+    return fmt::format("<smg.PriceResult demand game, exact search: sup U = {:.10g}, U = {:.10g} ({}), {} boxes>",
+                       p.exact->supremum, p.exact->leader_payoff, p.exact->attained ? "attained" : "not attained",
+                       p.exact->boxes);
   std::string out = fmt::format("<smg.PriceResult {} game, {} x {} grid, best alpha = {}, beta = {}, U = {:.6f}",
                                 p.storage ? "storage" : "demand", p.grid.alpha.size(), p.grid.beta.size(),
                                 p.storage ? p.storage->best_point().alpha : p.search.best().alpha,
@@ -262,15 +312,17 @@ void bind_price(py::module_& m) {
           "leader_payoff",
           [](py::object self) {
             const P& p = price_data(self);
-            return p.storage ? grid_view(self, p.storage->grid, &StoragePricingPoint::leader_payoff)
-                             : grid_view(self, p.search.grid, &PricingGridPoint::leader_payoff);
+            if (p.exact) return py::object(py::none());
+            return py::object(p.storage ? grid_view(self, p.storage->grid, &StoragePricingPoint::leader_payoff)
+                                        : grid_view(self, p.search.grid, &PricingGridPoint::leader_payoff));
           },
-          "U at every grid point (G1: a Monte Carlo estimate where not `exact`); a strided view, no copy")
+          "U at every grid point (G1: a Monte Carlo estimate where not `exact`); a strided view, no copy; None with "
+          "search = \"exact\"")
       .def_property_readonly(
           "ne_gap",
           [](py::handle self) -> py::object {
             const P& p = price_data(self);
-            if (p.storage) return py::none();
+            if (p.storage || p.exact) return py::none();
             std::vector<double> gaps;
             for (const PricingGridPoint& g : p.search.grid) gaps.push_back(g.ne_gap.value_or(kNaN));
             return py::array(py::cast(gaps)).attr("reshape")(py::cast(grid_shape(p)));
@@ -332,9 +384,18 @@ void bind_price(py::module_& m) {
             return p.storage ? py::cast(p.storage->unconverged()) : py::none();
           },
           "G1: the number of points that did not reach the tolerance")
+      .def_property_readonly(
+          "search", [](py::handle self) { return price_data(self).exact ? "exact" : "grid"; },
+          "how the prices were searched: \"grid\" or \"exact\" (`exact` then holds the result)")
+      .def_property_readonly(
+          "exact", [](const Pricing& p) { return exact_dict(p); },
+          "None unless search = \"exact\"; else a dict as price.json's exact (box, tolerance, max_boxes, tie_rule, "
+          "supremum, leader_payoff, attained, converged, boxes, seconds, best, problems) with the best point's "
+          "equilibrium (an smg.Solution)")
       .def_property_readonly("best_index",
-                             [](py::handle self) {
+                             [](py::handle self) -> py::object {
                                const P& p = price_data(self);
+                               if (p.exact) return py::none();
                                const std::size_t B = p.grid.beta.size();
                                return py::make_tuple(p.best_index() / B, p.best_index() % B);
                              })
@@ -347,6 +408,10 @@ void bind_price(py::module_& m) {
           "equilibrium",
           [](const Pricing& p) -> py::object {
             if (p.data->storage) return storage_equilibrium(p, p.data->storage->best);
+            if (p.data->exact)
+              return make_solution(p.scenario,
+                                   std::shared_ptr<const DemandGameSolution>(p.data, &p.data->exact->best_solution),
+                                   p.data->lower);
             if (!p.data->search.best_solution) return py::none();
             return make_solution(p.scenario,
                                  std::shared_ptr<const DemandGameSolution>(p.data, &*p.data->search.best_solution),

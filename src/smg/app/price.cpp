@@ -155,6 +155,34 @@ void price_storage_game(const Scenario& scenario, const PriceSettings& settings,
   result.refinement = std::move(r);
 }
 
+/// The exact optimum on G2 (search = exact): no grid points are solved.
+void price_exactly(const Scenario& scenario, const PriceSettings& settings, const ProgressCallback& progress,
+                   PriceResult& result) {
+  const std::string where = fmt::format("{}{}", scenario.source, scenario.source.empty() ? "" : ": ");
+  try {
+    smg::require_demand_game(scenario.users, scenario.chain);
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}search = exact applies to the demand game G2 only, and here it does not: {}; use "
+                            "search = grid (the storage game by FP + MDP at every point)",
+                            where, e.what()));
+  }
+  result.lower = settings.lower.options(scenario);
+  if (result.lower.solver == DemandSolverKind::Fip)
+    throw SettingsError("solver",
+                        "fip is not allowed with search = exact: the exact optimum assumes the potential maximiser's "
+                        "selection (docs/model.md 3.7, 4.7a); use solver = potential or search = grid");
+  result.lower.profiles = true;
+  const ExactPricingOptions options = settings.exact_options(scenario);
+  phase(progress, fmt::format("exact optimum over alpha in [{:g}, {:g}], beta in [{:g}, {:g}] (branch and bound, "
+                              "tolerance {:g}, at most {} boxes per problem)",
+                              options.alpha_low, options.alpha_high, options.beta_low, options.beta_high,
+                              options.tolerance, options.max_boxes));
+  const DemandGameSolver solver(scenario);
+  result.exact = search_exact_pricing(scenario, solver, options);
+  result.search.solver = result.exact->best_solution.solver;
+  result.search.seconds = result.exact->seconds;
+}
+
 }  // namespace
 
 LearnSettings pricing_learn_settings() {
@@ -183,7 +211,14 @@ const OptionTable<PriceSettings>& price_options() {
         .add("refine", SMG_OPTION(refine), "Refine the best grid point continuously (NLopt)", {},
              choices_of(kRefinementMethods, {"no refinement", "LN_NELDERMEAD", "LN_BOBYQA", "LN_SBPLX"}))
         .add("refine_max_evaluations", SMG_OPTION(refine_max_evaluations), "Refinement: lower-level solves at most",
-             NumberRule::at_least(1));
+             NumberRule::at_least(1))
+        .add("search", SMG_OPTION(search), "How to search the prices (docs/model.md 4.7a)", {},
+             choices_of(kPriceSearches, {"every grid point", "the exact optimum over a box on G2 (branch and bound)"}))
+        .add("exact_tolerance", SMG_OPTION(exact_tolerance),
+             "search = exact: stop when the upper bound is within this of the best U, relative to max(1, |U|)",
+             NumberRule::above(0))
+        .add("exact_max_boxes", SMG_OPTION(exact_max_boxes),
+             "search = exact: boxes explored at most per two-parameter problem", NumberRule::at_least(1));
     return t;
   }();
   return table;
@@ -210,6 +245,32 @@ void PriceSettings::validate() const {
                         fmt::format("value {} is not allowed, must be a finite number > 0", nashconv_tolerance));
   price_options().validate(*this);
   const RefinementMethod method = parse_refinement_method(refine, "refine");
+  const PriceSearch how = kPriceSearches.parse(search, "search");
+  if (how == PriceSearch::Exact) {
+    if (lower.solver && parse_solver_kind(*lower.solver) == DemandSolverKind::Fip)
+      throw SettingsError("solver",
+                          "fip is not allowed with search = exact: the exact optimum assumes the potential maximiser's "
+                          "selection (docs/model.md 3.7, 4.7a); use solver = potential or search = grid");
+    if (method != RefinementMethod::None)
+      throw SettingsError("refine",
+                          fmt::format("{} is not allowed with search = exact: the exact search already returns the "
+                                      "global optimum over its box; use refine = none or search = grid",
+                                      refine));
+    for (const auto& [field, bounds] :
+         {std::pair{"exact_alpha_bounds", &exact_alpha_bounds}, std::pair{"exact_beta_bounds", &exact_beta_bounds}}) {
+      if (!*bounds) continue;
+      const auto [low, high] = **bounds;
+      if (!(std::isfinite(low) && std::isfinite(high) && low > 0 && high > 0))
+        throw SettingsError(field, fmt::format("{}:{} is not allowed; bounds must be finite and > 0", low, high));
+      if (low > high)
+        throw SettingsError(field,
+                            fmt::format("{}:{} is inverted (low > high); give low:high with low <= high", low, high));
+    }
+  } else {
+    for (const auto& [field, bounds] :
+         {std::pair{"exact_alpha_bounds", &exact_alpha_bounds}, std::pair{"exact_beta_bounds", &exact_beta_bounds}})
+      if (*bounds) throw SettingsError(field, "needs search = exact");
+  }
   RefinementOptions options;
   options.method = RefinementMethod::None;  // what a start needs is checked on the scenario
   options.max_evaluations = refine_max_evaluations;
@@ -265,6 +326,34 @@ RefinementOptions PriceSettings::refinement_options(const Scenario& scenario) co
   return o;
 }
 
+ExactPricingOptions PriceSettings::exact_options(const Scenario& scenario) const {
+  // The box: the settings' bounds, else the grid's range, else the rule's values (per-stage:
+  // the range of its α_t, β_t).
+  const PricingRule& rule = scenario.pricing;
+  const bool grid_given = scenario.grid.has_value();
+  auto range = [&](const std::optional<std::array<double, 2>>& bounds, const std::optional<std::vector<double>>& axis,
+                   const std::vector<double>* grid_axis, const std::vector<double>& stage_values, double value) {
+    if (bounds) return *bounds;
+    const std::vector<double> one{value};
+    const std::vector<double>& v = axis ? *axis : grid_axis ? *grid_axis : stage_values.empty() ? one : stage_values;
+    const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+    return std::array<double, 2>{*lo, *hi};
+  };
+  const std::array<double, 2> a = range(exact_alpha_bounds, alpha, grid_given ? &scenario.grid->alpha : nullptr,
+                                        rule.stage_alpha, rule.alpha);
+  const std::array<double, 2> b =
+      range(exact_beta_bounds, beta, grid_given ? &scenario.grid->beta : nullptr, rule.stage_beta, rule.beta);
+  ExactPricingOptions o;
+  o.alpha_low = a[0];
+  o.alpha_high = a[1];
+  o.beta_low = b[0];
+  o.beta_high = b[1];
+  o.tolerance = exact_tolerance;
+  o.max_boxes = exact_max_boxes;
+  validate_exact_pricing(o);
+  return o;
+}
+
 StoragePricingOptions PriceSettings::storage_options(const Scenario& scenario) const {
   LearnSettings l = learn;
   l.seed = learn.seed ? learn.seed : lower.seed;
@@ -313,15 +402,22 @@ PriceResult price(const Scenario& given, const PriceSettings& settings, const Pr
         fmt::format("{}{}leader: is missing; pricing needs the leader's costs ([leader] unit_cost, penalty, "
                     "target)",
                     scenario.source, scenario.source.empty() ? "" : ": "));
-  if (!scenario.pricing.searchable())
+  const bool exact = kPriceSearches.parse(settings.search, "search") == PriceSearch::Exact;
+  const bool per_stage_exact = exact && scenario.pricing.family == PriceRuleFamily::PerStage;
+  if (!scenario.pricing.searchable() && !per_stage_exact)
     throw Error(fmt::format(
         "{}{}pricing.rule: is \"{}\"; smg price searches the study rule's (α, β) only (grid "
-        "and refinement), so it does not apply to this family; use rule = \"study\", or "
+        "and refinement){}, so it does not apply to this family; use rule = \"study\", or "
         "smg solve / smg learn to evaluate this tariff",
-        scenario.source, scenario.source.empty() ? "" : ": ", kPriceRuleFamilies.name(scenario.pricing.family)));
+        scenario.source, scenario.source.empty() ? "" : ": ", kPriceRuleFamilies.name(scenario.pricing.family),
+        exact ? " and the study or per-stage rule's exactly (search = exact)" : ""));
   PriceResult result;
   result.without_storage = settings.without_storage;
   result.grid = settings.grid(scenario);
+  if (exact) {
+    price_exactly(scenario, settings, progress, result);
+    return result;
+  }
   const RefinementOptions refine = settings.refinement_options(scenario);
   if (demand_game_applies(scenario))
     price_demand_game(scenario, settings, refine, progress, result);

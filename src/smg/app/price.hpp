@@ -17,12 +17,19 @@
 #include "smg/app/learn.hpp"
 #include "smg/app/progress.hpp"
 #include "smg/app/solve.hpp"
+#include "smg/leader/exact_pricing.hpp"
 #include "smg/leader/grid_edge.hpp"
 #include "smg/leader/price_refinement.hpp"
 #include "smg/leader/pricing_search.hpp"
 #include "smg/leader/storage_pricing.hpp"
 
 namespace smg::app {
+
+/// How smg price searches the leader's prices: the grid (default, then optionally refined) or
+/// the exact optimum on G2 (leader/exact_pricing.hpp, docs/model.md 4.7a).
+enum class PriceSearch { Grid, Exact };
+inline constexpr EnumTable<PriceSearch, 2> kPriceSearches{
+    {{{PriceSearch::Grid, "grid"}, {PriceSearch::Exact, "exact"}}}};
 
 /// The FP + MDP options of `smg price` on the storage game: those of `smg learn` except the
 /// expected variant, reach-weighted averaging, steps k^−0.9, a cap of 20,000 iterations per
@@ -58,6 +65,19 @@ struct PriceSettings {
       refine_gamma2_bounds;
   std::int64_t refine_max_evaluations =
       RefinementOptions{}.max_evaluations;  ///< lower-level solves of the refinement (≥ 1)
+  /// "grid" (default: every grid point, today's search) or "exact": the leader's global optimum of
+  /// U over a box of prices on G2 with the potential maximiser (docs/model.md 4.7a), for the
+  /// study rule (α, β) and the per-stage rule (α_t, β_t, T problems of two parameters).
+  std::string search = "grid";
+  /// search = exact: {low, high} of α and β (per-stage: of every α_t, β_t). Default: the grid's
+  /// range (settings `alpha`, `beta`, else [pricing.grid]), else the scenario's α (per-stage: the
+  /// range of its α_t), likewise β.
+  std::optional<std::array<double, 2>> exact_alpha_bounds, exact_beta_bounds;
+  /// search = exact: stop when the upper bound is within this of the best U, relative to
+  /// max(1, |U|) (> 0).
+  double exact_tolerance = ExactPricingOptions{}.tolerance;
+  /// search = exact: boxes explored at most per two-parameter problem (≥ 1).
+  std::int64_t exact_max_boxes = ExactPricingOptions{}.max_boxes;
   /// Price the same users without their batteries (Population::without_storage): against the
   /// scenario as given, what the batteries are worth to the leader (docs/value-of-storage.md).
   bool without_storage = false;
@@ -71,6 +91,8 @@ struct PriceSettings {
   /// The refinement's bounds on `scenario` (defaults resolved). Throws SettingsError when
   /// bounds do not contain the grid.
   RefinementOptions refinement_options(const Scenario& scenario) const;
+  /// The exact search's options on `scenario` (the box resolved). Throws SettingsError on a bad box.
+  ExactPricingOptions exact_options(const Scenario& scenario) const;
   /// The storage-game search's options on `scenario` (the seed resolved).
   StoragePricingOptions storage_options(const Scenario& scenario) const;
 };
@@ -95,11 +117,16 @@ struct PriceResult {
   std::optional<StoragePricingResult> storage;  ///< G1
   PricingGridEdge edge;                         ///< where the best grid point lies
   std::optional<PriceRefinement> refinement;    ///< unless refine = "none"
+  /// search = exact: the optimum over the box (then `search` and `grid`'s points are empty).
+  std::optional<ExactPricingResult> exact;
   bool without_storage = false;                 ///< priced without the users' batteries (PriceSettings)
 
   bool storage_game() const { return storage.has_value(); }
+  bool exact_search() const { return exact.has_value(); }
   std::size_t best_index() const { return storage ? storage->best_index : search.best_index; }
-  double best_payoff() const { return storage ? storage->best_point().leader_payoff : search.best().leader_payoff; }
+  double best_payoff() const {
+    return storage ? storage->best_point().leader_payoff : exact ? exact->leader_payoff : search.best().leader_payoff;
+  }
 };
 
 /// `scenario` with its users' batteries taken away (Population::without_storage). Throws
@@ -111,8 +138,9 @@ Scenario priced_scenario(const Scenario& scenario, const PriceResult& result);
 std::string priced_scenario_name(const Scenario& scenario, const PriceResult& result);
 
 /// Throws smg::Error naming the scenario's file if it has no leader costs, or its storage
-/// game is not valid (G1), or (without_storage) no user has a battery; SettingsError on bad
-/// settings, before any solving.
+/// game is not valid (G1), or (without_storage) no user has a battery, or (search = exact) G2
+/// does not apply; SettingsError on bad settings (search = exact with solver = fip or a
+/// refinement), before any solving.
 PriceResult price(const Scenario& scenario, const PriceSettings& settings = {}, const ProgressCallback& progress = {});
 
 }  // namespace smg::app

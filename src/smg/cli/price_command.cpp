@@ -18,6 +18,7 @@ struct PriceArgs {
   std::string file;
   std::string alpha, beta;
   std::string alpha_bounds, beta_bounds, gamma1_bounds, gamma2_bounds;
+  std::string exact_alpha_bounds, exact_beta_bounds;
   std::string format = "table";
   std::string out;
   Logging logging;
@@ -31,16 +32,21 @@ void run_price(PriceArgs& args) {
   for (auto [text, field, bounds] : {std::tuple{&args.alpha_bounds, "refine_alpha_bounds", &s.refine_alpha_bounds},
                                      std::tuple{&args.beta_bounds, "refine_beta_bounds", &s.refine_beta_bounds},
                                      std::tuple{&args.gamma1_bounds, "refine_gamma1_bounds", &s.refine_gamma1_bounds},
-                                     std::tuple{&args.gamma2_bounds, "refine_gamma2_bounds", &s.refine_gamma2_bounds}})
+                                     std::tuple{&args.gamma2_bounds, "refine_gamma2_bounds", &s.refine_gamma2_bounds},
+                                     std::tuple{&args.exact_alpha_bounds, "exact_alpha_bounds", &s.exact_alpha_bounds},
+                                     std::tuple{&args.exact_beta_bounds, "exact_beta_bounds", &s.exact_beta_bounds}})
     if (!text->empty()) *bounds = parse_bounds(*text, field);
   s.validate();
   const Scenario scenario = load_scenario(args.file);
   if (!args.out.empty()) check_output_directory(args.out);  // before the run, not after it
   const app::PriceResult result = app::price(scenario, s, progress_printer(args.logging, "price"));
   if (!writes_results()) return;  // another process of an mpirun writes them (docs/parallel.md)
-  note(args.logging,
-       fmt::format("{} grid points solved in {:.3f} s", result.grid.alpha.size() * result.grid.beta.size(),
-                   result.storage ? result.storage->seconds : result.search.seconds));
+  if (result.exact)
+    note(args.logging, fmt::format("exact optimum: {} boxes in {:.3f} s", result.exact->boxes, result.exact->seconds));
+  else
+    note(args.logging,
+         fmt::format("{} grid points solved in {:.3f} s", result.grid.alpha.size() * result.grid.beta.size(),
+                     result.storage ? result.storage->seconds : result.search.seconds));
   const Json metadata = price_metadata(scenario, result);
   detail(args.logging, "options: " + metadata["options"].dump());
   if (!args.out.empty()) {
@@ -75,6 +81,10 @@ void add_price_command(CLI::App& app) {
               "Refinement range of gamma1, low:high (default: gamma1 stays fixed)");
   add_setting(*cmd, "refine_gamma2_bounds", args->gamma2_bounds,
               "Refinement range of gamma2, low:high (default: gamma2 stays fixed)");
+  add_setting(*cmd, "exact_alpha_bounds", args->exact_alpha_bounds,
+              "search = exact: the box's alpha range, low:high (default: the grid's alpha range)");
+  add_setting(*cmd, "exact_beta_bounds", args->exact_beta_bounds,
+              "search = exact: the box's beta range, low:high (default: the grid's beta range)");
   cmd->add_flag("--without-storage", s.without_storage,
                 "Price the same users without their batteries (every bmax = 0, battery keys at their defaults, own "
                 "generation kept): against the scenario as given, what the batteries are worth to the leader");

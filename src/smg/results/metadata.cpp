@@ -96,6 +96,16 @@ Json price_metadata(const Scenario& scenario, const app::PriceResult& result) {
                              {"max_evaluations", r.max_evaluations},
                              {"relative_tolerance", r.relative_tolerance}};
   }
+  if (result.exact) {
+    const ExactPricingOptions& x = result.exact->options;
+    options.erase("alpha");
+    options.erase("beta");
+    options["search"] = "exact";
+    options["exact"] = Json{{"alpha_bounds", Json::array({x.alpha_low, x.alpha_high})},
+                            {"beta_bounds", Json::array({x.beta_low, x.beta_high})},
+                            {"tolerance", x.tolerance},
+                            {"max_boxes", x.max_boxes}};
+  }
   if (result.without_storage) options["without_storage"] = true;
   return metadata_json(scenario, std::move(options));
 }

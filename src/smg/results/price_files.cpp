@@ -215,11 +215,117 @@ std::string storage_price_table(const Scenario& scenario, const app::PriceResult
   return out;
 }
 
+/// The best point of the exact search: α, β (study) or the lists α_t, β_t (per-stage).
+Json exact_point_json(const PricingRule& p) {
+  if (p.family == PriceRuleFamily::PerStage)
+    return Json{{"alpha", p.stage_alpha}, {"beta", p.stage_beta}, {"gamma1", p.gamma1}, {"gamma2", p.gamma2}};
+  return rule_json(p);
+}
+
+Json exact_price_json(const Scenario& scenario, const app::PriceResult& result, const Json& metadata) {
+  const ExactPricingResult& x = *result.exact;
+  const DemandGameSolution& sol = x.best_solution;
+  Json doc;
+  doc["metadata"] = metadata;
+  doc["scenario"] = scenario.name;
+  doc["users"] = scenario.users_count();
+  doc["solver"] = sol.solver;
+  doc["rule"] = kPriceRuleFamilies.name(scenario.pricing.family);
+  doc["gamma1"] = scenario.pricing.gamma1;
+  doc["gamma2"] = scenario.pricing.gamma2;
+  Json e;
+  e["box"] = Json{{"alpha", Json::array({x.options.alpha_low, x.options.alpha_high})},
+                  {"beta", Json::array({x.options.beta_low, x.options.beta_high})}};
+  e["tolerance"] = x.options.tolerance;
+  e["max_boxes"] = x.options.max_boxes;
+  e["tie_rule"] = x.tie_rule;
+  e["supremum"] = x.supremum;
+  e["leader_payoff"] = x.leader_payoff;
+  e["attained"] = x.attained;
+  e["converged"] = x.converged;
+  e["boxes"] = x.boxes;
+  e["seconds"] = x.seconds;
+  Json best = exact_point_json(x.best);
+  best["leader_payoff"] = x.leader_payoff;
+  best["ne_gap"] = sol.ne_gap ? Json(*sol.ne_gap) : Json(nullptr);
+  best["selection"] = sol.selection;
+  Json stages = Json::array();
+  for (const StageOutcome& o : sol.outcomes)
+    stages.push_back(Json{{"t", o.t + 1},
+                          {"level", o.level + 1},
+                          {"omega", o.omega},
+                          {"e", o.e},
+                          {"probability", o.probability},
+                          {"total_demand", o.total_demand},
+                          {"price", o.price},
+                          {"controllable", o.controllable}});
+  best["stages"] = std::move(stages);
+  e["best"] = std::move(best);
+  Json problems = Json::array();
+  for (const ExactStageOptimum& p : x.problems)
+    problems.push_back(Json{{"stage", p.stage < 0 ? Json(nullptr) : Json(p.stage + 1)},
+                            {"alpha", p.alpha},
+                            {"beta", p.beta},
+                            {"leader_payoff", p.leader_payoff},
+                            {"upper_bound", p.upper_bound},
+                            {"attained", p.attained},
+                            {"converged", p.converged},
+                            {"boxes", p.boxes}});
+  e["problems"] = std::move(problems);
+  doc["exact"] = std::move(e);
+  return doc;
+}
+
+std::string exact_price_table(const Scenario& scenario, const app::PriceResult& result) {
+  const ExactPricingResult& x = *result.exact;
+  const bool per_stage = x.best.family == PriceRuleFamily::PerStage;
+  std::string out = scenario_heading(scenario);
+  out += fmt::format(
+      "exact optimum of the leader payoff U on the demand game (rule {}, gamma1 = {}, gamma2 = {}, lower level: {})\n",
+      kPriceRuleFamilies.name(scenario.pricing.family), scenario.pricing.gamma1, scenario.pricing.gamma2,
+      x.best_solution.solver);
+  out += fmt::format("box: alpha in [{}, {}], beta in [{}, {}]{}; tolerance {:g} (relative); {} boxes{}\n",
+                     x.options.alpha_low, x.options.alpha_high, x.options.beta_low, x.options.beta_high,
+                     per_stage ? " for every stage" : "", x.options.tolerance, x.boxes,
+                     per_stage ? fmt::format(" in {} problems", x.problems.size()) : "");
+  out += fmt::format("tie rule: {}\n\n", x.tie_rule);
+  out += fmt::format("supremum of U over the box: {:.10g} (certified upper bound)\n", x.supremum);
+  if (per_stage) {
+    out += "best point:\n";
+    out += fmt::format("{:>6} {:>18} {:>18} {:>14} {:>9} {:>8}\n", "stage", "alpha", "beta", "U part", "attained",
+                       "boxes");
+    for (const ExactStageOptimum& p : x.problems)
+      out += fmt::format("{:>6} {:>18.12g} {:>18.12g} {:>14.8g} {:>9} {:>8}\n", p.stage + 1, p.alpha, p.beta,
+                         p.leader_payoff, p.attained ? "yes" : "no", p.boxes);
+  } else {
+    out += fmt::format("best point: alpha = {:.12g}, beta = {:.12g}\n", x.best.alpha, x.best.beta);
+  }
+  std::string how;
+  if (x.attained)
+    how = "attains the supremum";
+  else if (x.converged)
+    how = fmt::format("{:.3g} below the supremum, within the tolerance (not attained: approached at a region's open "
+                      "boundary, the point lies inside the region)",
+                      x.supremum - x.leader_payoff);
+  else
+    how = fmt::format("{:.3g} below the supremum, NOT within the tolerance: the box budget (exact_max_boxes) ran out",
+                      x.supremum - x.leader_payoff);
+  out += fmt::format("  U = {:.10g}{}, {}\n", x.leader_payoff,
+                     x.best_solution.ne_gap ? fmt::format(" (NE gap {:.3g})", *x.best_solution.ne_gap) : "", how);
+  out += "\nequilibrium at the best prices:\n" + stage_rows(x.best_solution);
+  return out;
+}
+
 }  // namespace
 
 Json price_json(const Scenario& scenario, const app::PriceResult& result, const Json& metadata) {
   // Without a refinement the G2 document is the grid search's (its bytes are pinned:
   // tests/reference/bundled_outputs.sha256).
+  if (result.exact) {
+    Json doc = exact_price_json(scenario, result, metadata);
+    doc["scenario"] = app::priced_scenario_name(scenario, result);
+    return doc;
+  }
   Json doc =
       result.storage ? storage_price_json(scenario, result, metadata) : pricing_json(scenario, result.search, metadata);
   doc["scenario"] = app::priced_scenario_name(scenario, result);
@@ -237,6 +343,7 @@ Json price_json(const Scenario& scenario, const app::PriceResult& result, const 
 std::string price_table(const Scenario& scenario, const app::PriceResult& result) {
   std::string out = result.without_storage ? "priced without the users' batteries (every bmax = 0)\n" : "";
   if (result.storage) return out + storage_price_table(scenario, result);
+  if (result.exact) return out + exact_price_table(scenario, result);
   out += pricing_table(scenario, result.search);
   if (result.refinement) out += refinement_text(*result.refinement);
   return out;
@@ -247,6 +354,10 @@ void write_price_files(const std::filesystem::path& target, const Scenario& scen
   OutputDirectory out(target);
   const std::filesystem::path& dir = out.path();
   write_file_atomically(dir / "price.json", price_json(scenario, result, metadata).dump(2) + "\n");
+  if (result.exact) {  // no grid was solved
+    out.commit();
+    return;
+  }
   if (!result.storage) {
     write_file_atomically(dir / "grid.csv", [&](std::ostream& out) {
       fmt::print(out, "alpha,beta,leader_payoff,ne_gap\n");

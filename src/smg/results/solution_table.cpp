@@ -9,8 +9,6 @@ std::string scenario_heading(const Scenario& scenario) {
                      scenario.chain.stages(), scenario.chain.levels());
 }
 
-namespace {
-
 std::string stage_rows(const DemandGameSolution& s) {
   std::string out = fmt::format("{:>4} {:>6} {:>8} {:>10} {:>8} {:>12} {:>10} {:>13} {:>9}\n", "t", "level", "omega",
                                 "e", "Pr(e)", "demand", "price", "controllable", "NE gap");
@@ -20,8 +18,6 @@ std::string stage_rows(const DemandGameSolution& s) {
                        o.ne_gap ? fmt::format("{:.2g}", *o.ne_gap) : std::string("-"));
   return out;
 }
-
-}  // namespace
 
 std::string solution_table(const Scenario& scenario, const DemandGameSolution& s) {
   std::string out = scenario_heading(scenario);

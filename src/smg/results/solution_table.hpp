@@ -11,6 +11,8 @@ namespace smg {
 
 /// "NAME: n users, T stages x L renewable levels", the first line of every table.
 std::string scenario_heading(const Scenario& scenario);
+/// The rows of solution_table below: t, level, ω, e, Pr(e), demand, price, controllable, NE gap.
+std::string stage_rows(const DemandGameSolution& solution);
 /// One row per stage and renewable level: probability, total demand, price, controllable
 /// generation, NE gap; then the certificate, U and the selection used.
 std::string solution_table(const Scenario& scenario, const DemandGameSolution& solution);
