@@ -132,5 +132,97 @@ TEST(PriceCli, RejectsAStorageScenarioWithoutLeaderCosts) {
   expect_rejected("price '" + source_path("scenarios/example5_2_users.toml") + "'", "leader: is missing", 1, dir);
 }
 
+
+// search = exact on the study's 50-user scenario over α, β ∈ [15, 25]: the certified supremum
+// is ≥ the best of the 101 × 101 grid and of its Nelder–Mead refinement, both run here.
+TEST(PriceCli, ExactSearchIsAtLeastTheFineGridAndItsRefinement) {
+  TempDir dir;
+  const std::string file = "'" + source_path("scenarios/example2_50_users.toml") + "'";
+  const std::string box = " --alpha 15:25:101 --beta 15:25:101";
+  const CliResult grid = run_smg("price " + file + box + " --refine nelder-mead --format json --quiet");
+  ASSERT_EQ(grid.exit_code, 0) << grid.err;
+  const json g = json::parse(grid.out);
+  const double grid_best = g["best"]["leader_payoff"].get<double>();
+  const double refined = g["refinement"]["best"]["leader_payoff"].get<double>();
+  ASSERT_EQ(g["grid"].size(), 101u * 101u);
+  const CliResult r =
+      run_smg("price " + file + box + " --search exact --format json --quiet --out '" + (dir / "out").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json doc = json::parse(r.out);
+  EXPECT_EQ(json::parse(read_text(dir / "out/price.json")), doc);
+  EXPECT_FALSE(std::filesystem::exists(dir / "out/grid.csv")) << "no grid is solved";
+  const json& x = doc["exact"];
+  EXPECT_EQ(x["box"]["alpha"], json::array({15.0, 25.0}));
+  EXPECT_EQ(x["box"]["beta"], json::array({15.0, 25.0}));
+  const double sup = x["supremum"].get<double>(), u = x["leader_payoff"].get<double>();
+  EXPECT_GE(sup, grid_best);
+  EXPECT_GE(sup, refined);
+  EXPECT_GE(u, sup - 1e-9 * sup);
+  EXPECT_GE(u, refined);
+  EXPECT_TRUE(x["converged"].get<bool>());
+  EXPECT_TRUE(x["attained"].is_boolean());
+  EXPECT_GT(x["boxes"].get<int>(), 1);
+  EXPECT_EQ(x["tolerance"], 1e-9);
+  EXPECT_NE(x["tie_rule"].get<std::string>().find("not taken"), std::string::npos);
+  EXPECT_EQ(x["best"]["ne_gap"], 0.0);
+  EXPECT_EQ(x["best"]["stages"].size(), 21u);
+  EXPECT_EQ(doc["metadata"]["options"]["search"], "exact");
+  EXPECT_EQ(doc["metadata"]["options"]["exact"]["alpha_bounds"], json::array({15.0, 25.0}));
+  const double a = x["best"]["alpha"].get<double>(), b = x["best"]["beta"].get<double>();
+  EXPECT_TRUE(a >= 15 && a <= 25 && b >= 15 && b <= 25) << a << ", " << b;
+  const CliResult table = run_smg("price " + file + box + " --search exact --quiet");
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_NE(table.out.find("supremum of U over the box"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("tie rule:"), std::string::npos) << table.out;
+}
+
+// The per-stage rule: refused by the grid search (as before), searched stage by stage exactly.
+TEST(PriceCli, ExactSearchOfThePerStageRuleReturnsOneAlphaAndBetaPerStage) {
+  TempDir dir;
+  std::string text = read_text(source_path("scenarios/example2_50_users.toml"));
+  const std::string from = "alpha = 19\nbeta = 20\n";
+  ASSERT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(),
+               "rule = \"per-stage\"\nalpha = [19, 19, 19, 19, 19, 19, 19]\nbeta = [20, 20, 20, 20, 20, 20, 20]\n");
+  // The per-stage rule has no grid (the scenario reader refuses one): the box is given.
+  const std::string grid = "[pricing.grid]   # Example 4\nalpha = [19, 20, 21]\nbeta = [19, 20, 21]\n";
+  ASSERT_NE(text.find(grid), std::string::npos);
+  text.erase(text.find(grid), grid.size());
+  write_text(dir / "per_stage.toml", text);
+  const std::string file = "'" + (dir / "per_stage.toml").string() + "'";
+  expect_rejected("price " + file, "smg price searches the study rule's", 1, dir);
+  const std::string box = " --exact-alpha-bounds 19:21 --exact-beta-bounds 19:21";
+  const CliResult r = run_smg("price " + file + " --search exact --format json --quiet" + box);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json x = json::parse(r.out)["exact"];
+  ASSERT_EQ(x["best"]["alpha"].size(), 7u);
+  ASSERT_EQ(x["best"]["beta"].size(), 7u);
+  ASSERT_EQ(x["problems"].size(), 7u);
+  EXPECT_EQ(x["box"]["alpha"], json::array({19.0, 21.0}));
+  EXPECT_TRUE(x["converged"].get<bool>());
+  // At least the study rule's exact optimum over the same box (one α, β for all stages).
+  const CliResult study = run_smg("price '" + source_path("scenarios/example2_50_users.toml") +
+                                  "' --search exact --format json --quiet" + box);
+  ASSERT_EQ(study.exit_code, 0) << study.err;
+  EXPECT_GE(x["supremum"].get<double>(), json::parse(study.out)["exact"]["leader_payoff"].get<double>());
+}
+
+TEST(PriceCli, ExactSearchRejectsBadSettingsWithoutOutput) {
+  TempDir dir;
+  const std::string g2 = "price '" + source_path("scenarios/example2_50_users.toml") + "'";
+  expect_rejected(g2 + " --search exact --solver fip", "--solver: fip is not allowed with search = exact", 2, dir);
+  expect_rejected(g2 + " --search exact --exact-alpha-bounds 25:15", "--exact-alpha-bounds: 25:15 is inverted", 2,
+                  dir);
+  expect_rejected(g2 + " --search exact --exact-beta-bounds 0:15", "--exact-beta-bounds", 2, dir);
+  expect_rejected(g2 + " --search exact --exact-max-boxes 0", "--exact-max-boxes", 2, dir);
+  expect_rejected(g2 + " --search exact --exact-tolerance 0", "--exact-tolerance", 2, dir);
+  expect_rejected(g2 + " --search exact --refine nelder-mead", "--refine", 2, dir);
+  expect_rejected(g2 + " --exact-alpha-bounds 15:25", "needs search = exact", 2, dir);
+  expect_rejected(g2 + " --search newton", "--search", 2, dir);
+  // The storage game G1: not G2, a bad input for this search (exit 1).
+  expect_rejected("price " + example5_with_leader(dir) + " --search exact",
+                  "search = exact applies to the demand game G2 only", 1, dir);
+}
+
 }  // namespace
 }  // namespace smg::testing

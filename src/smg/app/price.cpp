@@ -213,7 +213,7 @@ const OptionTable<PriceSettings>& price_options() {
         .add("refine_max_evaluations", SMG_OPTION(refine_max_evaluations), "Refinement: lower-level solves at most",
              NumberRule::at_least(1))
         .add("search", SMG_OPTION(search), "How to search the prices (docs/model.md 4.7a)", {},
-             choices_of(kPriceSearches, {"every grid point", "the exact optimum over a box on G2 (branch and bound)"}))
+             choices_of(kPriceSearches, {"every grid point", "the exact optimum over a box on G2, by branch and bound"}))
         .add("exact_tolerance", SMG_OPTION(exact_tolerance),
              "search = exact: stop when the upper bound is within this of the best U, relative to max(1, |U|)",
              NumberRule::above(0))
