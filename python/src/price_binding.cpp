@@ -386,9 +386,9 @@ void bind_price(py::module_& m) {
           "G1: the number of points that did not reach the tolerance")
       .def_property_readonly(
           "search", [](py::handle self) { return price_data(self).exact ? "exact" : "grid"; },
-          "how the prices were searched: \"grid\" or \"exact\" (`exact` then holds the result)")
+          "how the prices were searched: \"grid\" or \"exact\" (`exact_optimum` then holds the result)")
       .def_property_readonly(
-          "exact", [](const Pricing& p) { return exact_dict(p); },
+          "exact_optimum", [](const Pricing& p) { return exact_dict(p); },
           "None unless search = \"exact\"; else a dict as price.json's exact (box, tolerance, max_boxes, tie_rule, "
           "supremum, leader_payoff, attained, converged, boxes, seconds, best, problems) with the best point's "
           "equilibrium (an smg.Solution)")

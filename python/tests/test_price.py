@@ -307,3 +307,38 @@ def test_the_report_prices_the_users_without_batteries_too(g1_file, tmp_path):
         same_files(tmp_path / f"{name}-py", tmp_path / f"{name}-cli")
     without = report.pricing_without_storage.equilibrium["policy"].scenario
     assert without.bmax.tolist() == [0, 0] and scenario.bmax.tolist() == [1, 1]
+
+
+def test_the_exact_search_gives_the_cli_files_and_numbers(tmp_path):
+    options = {"search": "exact", "exact_alpha_bounds": (15.0, 25.0), "exact_beta_bounds": (15.0, 25.0)}
+    result, ours, theirs = priced(EXAMPLE2, options, tmp_path, "exact")
+    same_files(ours, theirs)  # price.json only, byte for byte
+    assert "grid.csv" not in {p.name for p in theirs.iterdir()}
+    doc = json.loads((theirs / "price.json").read_text())["exact"]
+    assert result.search == "exact" and result.game == "demand"
+    assert result.leader_payoff is None and result.ne_gap is None and result.best_index is None
+    x = result.exact_optimum
+    for key in ("supremum", "leader_payoff", "attained", "converged", "boxes", "tolerance", "max_boxes", "tie_rule"):
+        assert x[key] == doc[key], key
+    assert x["box"] == {"alpha": (15.0, 25.0), "beta": (15.0, 25.0)}
+    assert x["supremum"] >= x["leader_payoff"] >= x["supremum"] - 1e-9 * abs(x["supremum"])
+    assert result.best["alpha"] == doc["best"]["alpha"] and result.best["leader_payoff"] == doc["best"]["leader_payoff"]
+    solution = x["equilibrium"]
+    assert isinstance(solution, smg.Solution) and solution.ne_gap == 0
+    assert solution.leader_payoff == x["leader_payoff"]
+    # Above every point of the 101 x 101 grid over the same box.
+    grid = smg.price(smg.load_scenario(EXAMPLE2), alpha=np.linspace(15, 25, 101), beta=np.linspace(15, 25, 101))
+    assert x["supremum"] >= grid.best["leader_payoff"]
+    assert result.search == "exact" and grid.search == "grid" and grid.exact_optimum is None
+
+
+def test_the_exact_search_refuses_fip_and_bounds_without_it(g2_scenario):
+    with pytest.raises(smg.SettingsError) as error:
+        smg.price(g2_scenario, search="exact", solver="fip")
+    assert error.value.field == "solver"
+    with pytest.raises(smg.SettingsError) as error:
+        smg.price(g2_scenario, exact_alpha_bounds=(15, 25))
+    assert error.value.field == "exact_alpha_bounds"
+    with pytest.raises(smg.SettingsError) as error:
+        smg.price(g2_scenario, search="exact", exact_beta_bounds=(25, 15))
+    assert error.value.field == "exact_beta_bounds"

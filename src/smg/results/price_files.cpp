@@ -244,7 +244,6 @@ Json exact_price_json(const Scenario& scenario, const app::PriceResult& result, 
   e["attained"] = x.attained;
   e["converged"] = x.converged;
   e["boxes"] = x.boxes;
-  e["seconds"] = x.seconds;
   Json best = exact_point_json(x.best);
   best["leader_payoff"] = x.leader_payoff;
   best["ne_gap"] = sol.ne_gap ? Json(*sol.ne_gap) : Json(nullptr);
