@@ -9,6 +9,7 @@
 
 #include "smg/leader/leader_payoff.hpp"
 #include "smg/util/error.hpp"
+#include "smg/util/parallel_for.hpp"
 
 namespace smg {
 namespace {
@@ -237,12 +238,14 @@ ExactPricingResult search_exact_pricing(const Scenario& scenario, const DemandGa
     Problem problem(solver.maximiser(), *scenario.leader, std::move(games), options);
     ExactStageOptimum o = problem.solve();
     o.stage = stage;
-    result.boxes += o.boxes;
-    result.supremum += o.upper_bound;
-    result.problems.push_back(o);
+    return o;
   };
   if (per_stage) {
-    for (int t = 0; t < chain.stages(); ++t) run(games_of_stage(t), t);
+    // The stages' problems are independent: in parallel, each deterministic, in stage order.
+    result.problems.resize(static_cast<std::size_t>(chain.stages()));
+    parallel_for(0, chain.stages(), chain.stages() > 1, Schedule::Dynamic, [&](std::int64_t t) {
+      result.problems[static_cast<std::size_t>(t)] = run(games_of_stage(static_cast<int>(t)), static_cast<int>(t));
+    });
     for (const ExactStageOptimum& o : result.problems) {
       result.best.stage_alpha[static_cast<std::size_t>(o.stage)] = o.alpha;
       result.best.stage_beta[static_cast<std::size_t>(o.stage)] = o.beta;
@@ -251,9 +254,13 @@ ExactPricingResult search_exact_pricing(const Scenario& scenario, const DemandGa
     std::vector<Game> games;
     for (int t = 0; t < chain.stages(); ++t)
       for (const Game& g : games_of_stage(t)) games.push_back(g);
-    run(std::move(games), -1);
+    result.problems.push_back(run(std::move(games), -1));
     result.best.alpha = result.problems[0].alpha;
     result.best.beta = result.problems[0].beta;
+  }
+  for (const ExactStageOptimum& o : result.problems) {
+    result.boxes += o.boxes;
+    result.supremum += o.upper_bound;
   }
   result.attained = std::all_of(result.problems.begin(), result.problems.end(),
                                 [](const ExactStageOptimum& o) { return o.attained; });
