@@ -128,14 +128,14 @@ class Problem {
 
   /// Sets box.upper; false if the box is exact (every D*_s constant on it).
   bool evaluate(Box& box) {
+    // References into the cache stay valid as it grows (unordered_map's nodes do not move).
     const Corner& high = corner(box.a2, box.b2);  // the prices' upper-right corner: the least totals
-    const std::vector<std::int64_t> least = high.totals;
-    const Corner& low = corner(box.a1, box.b1);  // lower-left: the largest totals
+    const Corner& low = corner(box.a1, box.b1);   // lower-left: the largest totals
     bool exact = true;
     double upper = 0;
     for (std::size_t s = 0; s < games_.size(); ++s) {
       const Game& g = games_[s];
-      const std::int64_t d_lo = least[s], d_hi = low.totals[s];
+      const std::int64_t d_lo = high.totals[s], d_hi = low.totals[s];
       SMG_CHECK(d_lo <= d_hi, "stage game {}: D* = {} at the upper corner above {} at the lower", s, d_lo, d_hi);
       const StageCoefficients k = g.at(box.a2, box.b2);
       if (d_lo == d_hi) {
