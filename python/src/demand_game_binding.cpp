@@ -58,6 +58,8 @@ py::object fip_trace(py::object self) {
   d["max_delta_v"] = view(self, f.max_delta_v);
   d["expected_potential"] = view(self, f.expected_potential);
   d["potential_sum"] = view(self, f.potential_sum);
+  // Best-response dynamics of a general game (a two-tier price): the NE gap per iteration; None for FIP.
+  d["ne_gap"] = f.ne_gap.empty() ? py::object(py::none()) : py::object(view(self, f.ne_gap));
   d["delta_v"] = f.delta_v.empty()
                      ? py::object(py::none())
                      : py::object(view(self, f.delta_v.data(),
@@ -104,6 +106,10 @@ py::dict pricing_rule_dict(const PricingRule& p) {
     }
     case PriceRuleFamily::AffineTable:
       return py::dict(py::arg("rule") = "affine-table", py::arg("a") = p.table_a, py::arg("b") = p.table_b);
+    case PriceRuleFamily::TwoTier:
+      return py::dict(py::arg("rule") = "two-tier", py::arg("alpha") = p.alpha, py::arg("beta") = p.beta,
+                      py::arg("gamma1") = p.gamma1, py::arg("gamma2") = p.gamma2, py::arg("threshold") = p.threshold,
+                      py::arg("alpha_high") = p.alpha_high);
   }
   return py::dict(py::arg("alpha") = p.alpha, py::arg("beta") = p.beta, py::arg("gamma1") = p.gamma1,
                   py::arg("gamma2") = p.gamma2);
@@ -124,7 +130,8 @@ py::tuple solution_state(const Solution& sol) {
     fip = py::make_tuple(f.iterations, f.converged, raw(f.updated_user.data(), f.updated_user.size()),
                          raw(f.max_delta_v.data(), f.max_delta_v.size()), raw(f.delta_v.data(), f.delta_v.size()),
                          raw(f.expected_potential.data(), f.expected_potential.size()),
-                         raw(f.potential_sum.data(), f.potential_sum.size()));
+                         raw(f.potential_sum.data(), f.potential_sum.size()),
+                         raw(f.ne_gap.data(), f.ne_gap.size()));
   }
   py::object storage = py::none();
   if (s.storage_nashconv)
@@ -207,6 +214,7 @@ Solution solution_from_state(const py::tuple& t) {
     trace.delta_v = from_raw<double>(f[4].cast<py::bytes>());
     trace.expected_potential = from_raw<double>(f[5].cast<py::bytes>());
     trace.potential_sum = from_raw<double>(f[6].cast<py::bytes>());
+    trace.ne_gap = from_raw<double>(f[7].cast<py::bytes>());
     d->fip = std::move(trace);
   }
   if (!t[16].is_none()) {

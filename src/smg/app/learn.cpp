@@ -1,6 +1,7 @@
 #include "smg/app/learn.hpp"
 
 #include "smg/app/evaluate.hpp"
+#include "smg/app/solve.hpp"
 
 #include <algorithm>
 
@@ -139,6 +140,7 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
   settings.validate();
   StorageSolverOptions solver_options = settings.storage_solver_options(scenario);
   FictitiousPlayOptions& options = solver_options.fictitious_play;
+  require_storage_game_rule(scenario);
   StorageGame game(scenario);
   const std::optional<RelaxationBoundOptions> bound = relaxation_bound_options(settings, options.seed);
   if (bound) require_bound_work(game, *bound);

@@ -50,10 +50,26 @@ void require_demand_game(const Scenario& scenario) {
   }
 }
 
+void require_storage_game_rule(const Scenario& scenario) {
+  try {
+    StorageGame::require_price_rule(scenario.pricing);
+  } catch (const Error& e) {
+    if (scenario.source.empty()) throw;
+    throw Error(fmt::format("{}: {}", scenario.source, e.what()));
+  }
+}
+
 SolveResult solve(const Scenario& scenario, const SolveSettings& settings, const ProgressCallback& progress) {
   settings.validate();
   require_demand_game(scenario);
+  if (has_storage(scenario.users)) require_storage_game_rule(scenario);  // the lift's certificate is G1's
   DemandGameOptions options = settings.lower.options(scenario);
+  try {
+    require_solver_fits_rule(scenario.pricing, options.solver);
+  } catch (const Error& e) {
+    if (scenario.source.empty()) throw;
+    throw Error(fmt::format("{}: {}", scenario.source, e.what()));
+  }
   options.fip.record_delta_v = settings.record_delta_v;
   if (progress && options.solver == DemandSolverKind::Fip)
     options.fip.progress = [&progress](std::int64_t k, double max_delta_v) {

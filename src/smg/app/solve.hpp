@@ -51,4 +51,8 @@ SolveResult solve(const Scenario& scenario, const SolveSettings& settings = {}, 
 /// `scenario`: linear utility and, with storage, a liftable population (docs/model.md 3.5).
 void require_demand_game(const Scenario& scenario);
 
+/// Throws smg::Error (prefixed with the scenario's source) naming pricing.rule if the storage game
+/// G1 does not apply to the scenario's price rule (one not affine in demand: two-tier).
+void require_storage_game_rule(const Scenario& scenario);
+
 }  // namespace smg::app

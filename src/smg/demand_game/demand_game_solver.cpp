@@ -8,6 +8,8 @@
 #include <emmintrin.h>
 #endif
 
+#include "smg/demand_game/best_response_dynamics.hpp"
+#include "smg/demand_game/general_stage_game.hpp"
 #include "smg/demand_game/stage_game.hpp"
 #include "smg/util/error.hpp"
 #include "smg/util/parallel_for.hpp"
@@ -187,6 +189,17 @@ void fused_pass(const Population& users, const std::vector<StageGame>& games, co
 
 }  // namespace
 
+void require_solver_fits_rule(const PricingRule& pricing, DemandSolverKind solver) {
+  if (!pricing.affine() && solver == DemandSolverKind::Potential)
+    throw Error("solver", fmt::format(
+                              "is \"potential\", the exact potential maximiser, which needs every stage game to be an "
+                              "exact potential game; [pricing] rule = \"{}\" with alpha_high ≠ alpha is nonlinear in "
+                              "total demand, and such a game has none (docs/model.md 3.3a: a 4-cycle of unilateral "
+                              "moves whose payoff changes do not sum to 0). Use solver = \"fip\" (--solver fip): "
+                              "best-response dynamics as a general game, certified by the exact NE gap of its profile",
+                              kPriceRuleFamilies.name(pricing.family)));
+}
+
 DemandSolverKind parse_solver_kind(const std::string& name) { return kDemandSolverKinds.parse(name, "solver"); }
 
 DemandGameSolver::DemandGameSolver(const Scenario& scenario)
@@ -220,6 +233,8 @@ DemandGameSolution DemandGameSolver::solve(const PricingRule& pricing, const Dem
   validate_pricing_on_chain(pricing, chain, n);
   validate_payoff_range(pricing, chain, n, max_total_demand_, max_own_demand_,
                         scenario_.leader ? &*scenario_.leader : nullptr);
+  require_solver_fits_rule(pricing, options.solver);
+  SMG_CHECK(pricing.affine() || options.profiles, "a general game is solved with profiles");
 
   DemandGameSolution solution;
   solution.pricing = pricing;
@@ -267,6 +282,34 @@ DemandGameSolution DemandGameSolver::solve(const PricingRule& pricing, const Dem
       }
       totals[s] = static_cast<double>(total);
     }
+  } else if (!pricing.affine()) {
+    // docs/model.md 3.3a: no exact potential, so FIP runs as best-response dynamics of a general game.
+    std::vector<TwoTierPrice> prices(S);
+    for (int s = 0; s < S; ++s) {
+      const StageOutcome& o = solution.outcomes[s];
+      prices[s] = pricing.stage_price(o.t, o.level, o.e, n);
+    }
+    BestResponseDynamicsResult brd = run_best_response_dynamics(users, prices, reach_, options.fip);
+    solution.solver = "best-response dynamics (general game)";
+    std::string kept;
+    if (brd.trace.converged)
+      kept = "converged: no user gains more than the tolerance";
+    else if (brd.cycle_length > 0)
+      kept = fmt::format("NOT converged: the process cycles (a profile repeated after {} moves)", brd.cycle_length);
+    else
+      kept = fmt::format("NOT converged: stopped at the cap of {} moves", options.fip.max_iterations);
+    if (!brd.trace.converged)
+      kept += brd.kept_last ? "; the last profile is kept (the smallest NE gap seen)"
+                            : fmt::format("; the profile with the smallest NE gap seen (the one iteration {} started "
+                                          "from) is kept, not the last",
+                                          brd.kept_iteration);
+    solution.selection = fmt::format(
+        "a general game (the price is nonlinear in demand: no exact potential); each move a user's exact best "
+        "response by a scan of its demand range, from a random pure profile (seed {}); {}",
+        options.fip.seed, kept);
+    solution.fip = std::move(brd.trace);
+    totals = brd.totals;
+    fip.demands = std::move(brd.demands);
   } else if (options.solver == DemandSolverKind::Potential) {
     solution.solver = "potential";
     solution.selection = "global maximiser of the stage potential (greedy, ties to the lower user index)";
@@ -291,12 +334,41 @@ DemandGameSolution DemandGameSolver::solve(const PricingRule& pricing, const Dem
   for (int s = 0; s < S; ++s) {
     StageOutcome& o = solution.outcomes[s];
     o.total_demand = totals[s];
-    o.price = o.a * o.total_demand + o.b;
+    o.price = pricing.affine() ? o.a * o.total_demand + o.b
+                               : pricing.stage_price(o.t, o.level, o.e, n).price(o.total_demand);
     o.controllable = o.total_demand - o.e;
   }
-  if (options.profiles) evaluate_profiles(solution, thresholds, fip.demands);
+  if (!pricing.affine())
+    evaluate_general_profiles(solution, fip.demands);
+  else if (options.profiles)
+    evaluate_profiles(solution, thresholds, fip.demands);
   solution.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return solution;
+}
+
+void DemandGameSolver::evaluate_general_profiles(DemandGameSolution& solution,
+                                                 const std::vector<std::int32_t>& demands) const {
+  const Population& users = scenario_.users;
+  const std::size_t n = users.size();
+  const std::size_t S = solution.outcomes.size();
+  std::int32_t largest_dmax = 0;
+  for (std::size_t i = 0; i < n; ++i) largest_dmax = std::max(largest_dmax, users.dmax[i]);
+  solution.demands = DemandProfile::from_values(demands, S, n);
+  solution.values = LargeBuffer<double>(n);
+  std::fill(solution.values.data(), solution.values.data() + n, 0.0);
+  double gap = 0;
+  for (std::size_t s = 0; s < S; ++s) {
+    StageOutcome& o = solution.outcomes[s];
+    const std::span<const std::int32_t> d = std::span(demands).subspan(s * n, n);
+    const GeneralStageGame game(users, solution.pricing.stage_price(o.t, o.level, o.e, n));
+    for (std::size_t i = 0; i < n; ++i)
+      solution.values[i] += o.probability * (users.theta[i] - o.price) * static_cast<double>(d[i]);
+    o.potential.reset();  // a general game has none
+    o.ne_gap = game.ne_gap(d);
+    gap = std::max(gap, *o.ne_gap);
+  }
+  solution.ne_gap = gap;
+  solution.expected_potential.reset();
 }
 
 void DemandGameSolver::evaluate_profiles(DemandGameSolution& solution,

@@ -16,7 +16,8 @@ inline constexpr EnumTable<DemandSolverKind, 2> kDemandSolverKinds{
     {{{DemandSolverKind::Potential, "potential"}, {DemandSolverKind::Fip, "fip"}}}};
 
 struct DemandGameOptions {
-  /// Potential maximiser (docs/model.md 4.3, default) or FIP (docs/model.md 4.1).
+  /// Potential maximiser (docs/model.md 4.3, default) or FIP (docs/model.md 4.1). For a rule not
+  /// affine in D (two-tier) only FIP, which then runs as best-response dynamics of a general game.
   DemandSolverKind solver = DemandSolverKind::Potential;
   /// Per-user profiles, values and the NE-gap certificate. false: totals only, which
   /// the potential maximiser gets without a pass over the users (binary searches in the
@@ -50,12 +51,20 @@ class DemandGameSolver {
   void evaluate_profiles(DemandGameSolution& solution, const std::vector<PotentialMaximiser::Threshold>& thresholds,
                          const std::vector<std::int32_t>& fip_demands) const;
 
+  /// The same for a rule not affine in D (best-response dynamics' profile): values and the exact
+  /// NE gap of every stage game under the rule's own price; no potential.
+  void evaluate_general_profiles(DemandGameSolution& solution, const std::vector<std::int32_t>& demands) const;
+
   const Scenario& scenario_;
   PotentialMaximiser maximiser_;
   std::vector<double> reach_;                         // from p¹
   double max_total_demand_ = 0, max_own_demand_ = 0;  // Σ dmax, max dmax: payoff range checks
   double units_ = 0;                                  // U = Σ (dmax − dmin)
 };
+
+/// Throws smg::Error naming "solver" if `solver` needs what `pricing` lacks: the potential maximiser
+/// needs an exact potential game, so a rule not affine in D (two-tier) takes "fip" only.
+void require_solver_fits_rule(const PricingRule& pricing, DemandSolverKind solver);
 
 /// kDemandSolverKinds.parse(name, "solver"): "potential" | "fip".
 DemandSolverKind parse_solver_kind(const std::string& name);

@@ -42,6 +42,9 @@ struct FipTrace {
   std::vector<double> delta_v;             ///< k·n + i (if recorded)
   std::vector<double> expected_potential;  ///< per k, before the update: Σ Pr(t,e)·φ_{t,e}
   std::vector<double> potential_sum;       ///< per k, before the update: Σ φ_{t,e} (all stage games)
+  /// Best-response dynamics of a general game only (best_response_dynamics.hpp): per k, the NE gap of
+  /// the profile before the update (its potentials are NaN: there is none). Empty for FIP.
+  std::vector<double> ne_gap;
 };
 
 struct FipResult {

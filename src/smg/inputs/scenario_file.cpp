@@ -298,6 +298,17 @@ PricingRule read_pricing(const toml::table& root, std::optional<PricingGrid>& gr
       p.gamma1 = number(required(t, "gamma1", path, "the pricing rule needs γ1 > 0"), child(path, "gamma1"));
       p.gamma2 = number(required(t, "gamma2", path, "the pricing rule needs γ2 > 0"), child(path, "gamma2"));
       break;
+    case PriceRuleFamily::TwoTier: {
+      check_keys(t, path, {"rule", "alpha", "beta", "gamma1", "gamma2", "threshold", "alpha_high", "grid"});
+      const char* what = "rule = \"two-tier\" needs alpha, beta, gamma1, gamma2 > 0, threshold ≥ 0, alpha_high > 0";
+      p.alpha = number(required(t, "alpha", path, what), child(path, "alpha"));
+      p.beta = number(required(t, "beta", path, what), child(path, "beta"));
+      p.gamma1 = number(required(t, "gamma1", path, what), child(path, "gamma1"));
+      p.gamma2 = number(required(t, "gamma2", path, what), child(path, "gamma2"));
+      p.threshold = number(required(t, "threshold", path, what), child(path, "threshold"));
+      p.alpha_high = number(required(t, "alpha_high", path, what), child(path, "alpha_high"));
+      break;
+    }
     case PriceRuleFamily::PerStage: {
       check_keys(t, path, {"rule", "alpha", "beta", "gamma1", "gamma2", "grid"});
       const char* what = "rule = \"per-stage\" needs a list with one value per stage";

@@ -1,6 +1,7 @@
 #include "smg/model/pricing_rule.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include <fmt/ranges.h>
 
@@ -45,8 +46,34 @@ double PricingRule::block_price(int t) const {
   return 0;
 }
 
+TwoTierPrice PricingRule::stage_price(int t, int l, double e, std::size_t n) const {
+  const StageCoefficients c = coefficients(t, l, e, n);
+  if (family != PriceRuleFamily::TwoTier) return {c.a, c.b, std::numeric_limits<double>::infinity(), c.a};
+  return {c.a, c.b, threshold, alpha_high / (static_cast<double>(n) * e + gamma1)};
+}
+
+void PricingRule::require_affine(const std::string& what, const std::string& why) const {
+  if (affine()) return;
+  throw Error("pricing.rule",
+              fmt::format("is \"{}\" with alpha_high = {} ≠ alpha = {}, a price nonlinear in total demand; {} needs a "
+                          "price affine in demand ({}). It is not built for this rule: use rule = \"study\" (or "
+                          "alpha_high = alpha), or solve the demand game without storage (smg solve with solver = "
+                          "\"fip\")",
+                          kPriceRuleFamilies.name(family), alpha_high, alpha, what, why));
+}
+
 void PricingRule::validate() const {
   switch (family) {
+    case PriceRuleFamily::TwoTier: {
+      const std::pair<const char*, double> parameters[] = {{"pricing.alpha", alpha},
+                                                           {"pricing.beta", beta},
+                                                           {"pricing.gamma1", gamma1},
+                                                           {"pricing.gamma2", gamma2},
+                                                           {"pricing.alpha_high", alpha_high}};
+      for (const auto& [key, value] : parameters) require_positive(key, value);
+      require_non_negative("pricing.threshold", threshold, "D*, the total demand where the higher slope starts");
+      return;
+    }
     case PriceRuleFamily::Study: {
       const std::pair<const char*, double> parameters[] = {
           {"pricing.alpha", alpha}, {"pricing.beta", beta}, {"pricing.gamma1", gamma1}, {"pricing.gamma2", gamma2}};
@@ -122,6 +149,7 @@ void PricingRule::validate() const {
 void PricingRule::validate_shape(int stages, int levels) const {
   switch (family) {
     case PriceRuleFamily::Study:
+    case PriceRuleFamily::TwoTier:
       return;
     case PriceRuleFamily::PerStage:
       require_length("pricing.alpha", stage_alpha.size(), stages, "α_t");
@@ -157,6 +185,10 @@ std::string PricingRule::summary() const {
         out += fmt::format(" [stages {}-{}: {}]", b.first_stage, b.last_stage, b.price);
       return out;
     }
+    case PriceRuleFamily::TwoTier:
+      return fmt::format("rule = two-tier, alpha = {}, beta = {}, gamma1 = {}, gamma2 = {}, threshold = {}, "
+                         "alpha_high = {}",
+                         alpha, beta, gamma1, gamma2, threshold, alpha_high);
     case PriceRuleFamily::AffineTable:
       return fmt::format("rule = affine-table, {} stages × {} levels of (a, b)", table_a.size(),
                          table_a.empty() ? 0 : table_a[0].size());

@@ -11,7 +11,9 @@ void validate_pricing_on_chain(const PricingRule& pricing, const RenewableChain&
                                const std::string& key) {
   pricing.validate();
   pricing.validate_shape(chain.stages(), chain.levels());
-  if (pricing.family != PriceRuleFamily::Study && pricing.family != PriceRuleFamily::PerStage) return;
+  if (pricing.family != PriceRuleFamily::Study && pricing.family != PriceRuleFamily::PerStage &&
+      pricing.family != PriceRuleFamily::TwoTier)
+    return;
   for (int t = 0; t < chain.stages(); ++t)
     for (int l = 0; l < chain.levels(); ++l) {
       const double e = chain.energy(t, l);
@@ -38,7 +40,7 @@ void validate_payoff_range(const PricingRule& pricing, const RenewableChain& cha
     for (int l = 0; l < chain.levels(); ++l) {
       const double e = chain.energy(t, l);
       const StageCoefficients c = pricing.coefficients(t, l, e, n);
-      const double price = c.a * max_total + c.b;
+      const double price = pricing.price(max_total, t, l, e, n);  // P grows with D: its largest
       if (!(price * max_own <= kMaxPayoff))
         fail(key + (c.a * max_total >= c.b ? ".alpha" : ".beta"),
              fmt::format("the payment P·d at the largest demand (D = {:g}, d = {:g}, P = {:g})", max_total, max_own,

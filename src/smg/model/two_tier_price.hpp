@@ -2,7 +2,8 @@
 // A price nonlinear in total demand D, the counterexample of docs/model.md "Price rules and the
 // potential": a two-tier slope, P(D) = b + a·D up to the threshold D*, b + a·D* + a_high·(D − D*)
 // above it. With a_high ≠ a its stage games are not exact potential games (the 4-cycle below),
-// so G2 does not accept it; it is not a scenario family yet (issue 21, section 1, last item).
+// so the potential maximiser refuses it; it is the stage price of [pricing] rule = "two-tier"
+// (PricingRule::stage_price), solved by best-response dynamics (demand_game/best_response_dynamics.hpp).
 
 #include <cstdint>
 

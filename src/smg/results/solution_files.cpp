@@ -111,6 +111,8 @@ void write_fip_trace_csv(std::ostream& out, const DemandGameSolution& s) {
   const FipTrace& f = *s.fip;
   const bool per_user = !f.delta_v.empty();
   fmt::print(out, "iteration,updated_user,max_delta_v,expected_potential,potential_sum");
+  const bool gaps = !f.ne_gap.empty();  // a general game's best-response dynamics
+  if (gaps) fmt::print(out, ",ne_gap");
   if (per_user)
     for (std::size_t i = 0; i < s.users; ++i) fmt::print(out, ",dv_{}", i + 1);
   out << '\n';
@@ -120,6 +122,7 @@ void write_fip_trace_csv(std::ostream& out, const DemandGameSolution& s) {
     const std::int64_t u = f.updated_user[k];
     fmt::format_to(std::back_inserter(line), "{},{},{},{},{}", k + 1, u < 0 ? 0 : u + 1, f.max_delta_v[k],
                    f.expected_potential[k], f.potential_sum[k]);
+    if (gaps) fmt::format_to(std::back_inserter(line), ",{}", f.ne_gap[k]);
     if (per_user)
       for (std::size_t i = 0; i < s.users; ++i)
         fmt::format_to(std::back_inserter(line), ",{}", f.delta_v[k * s.users + i]);

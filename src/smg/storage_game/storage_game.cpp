@@ -145,12 +145,19 @@ Grouping group_users(const Population& u, const std::vector<std::int32_t>& canon
 
 }  // namespace
 
+void StorageGame::require_price_rule(const PricingRule& pricing) {
+  pricing.require_affine("the storage game G1 (smg learn, and smg solve or price when storage matters)",
+                         "its fictitious-play and MDP beliefs are the others' expected demands, which determine the "
+                         "expected price only when P is affine in D");
+}
+
 StorageGame::StorageGame(const Scenario& scenario, UserClasses grouping)
     : users_(scenario.users.size()),
       T_(scenario.chain.stages()),
       L_(scenario.chain.levels()),
       chain_(scenario.chain),
       leader_(scenario.leader) {
+  require_price_rule(scenario.pricing);
   const Population& u = scenario.users;
   SMG_CHECK(users_ > 0, "a storage game needs users");
   for (int t = 0; t < T_; ++t)

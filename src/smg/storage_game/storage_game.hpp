@@ -42,6 +42,9 @@ class StorageGame {
   /// cmax) and physics share one kind; a kind has one action table per distinct own generation
   /// value (one in all when there is none). Throws smg::Error if a storage level of some class has no
   /// feasible action, or if the game's policy would not fit in memory.
+  /// Throws smg::Error naming pricing.rule if the price rule is not affine in demand (two-tier):
+  /// the beliefs are expected demands, which fix the expected price only when P is affine.
+  static void require_price_rule(const PricingRule& pricing);
   explicit StorageGame(const Scenario& scenario, UserClasses grouping = UserClasses::Identical);
 
   /// Number of classes.
