@@ -192,11 +192,11 @@ void fused_pass(const Population& users, const std::vector<StageGame>& games, co
 void require_solver_fits_rule(const PricingRule& pricing, DemandSolverKind solver) {
   if (!pricing.affine() && solver == DemandSolverKind::Potential)
     throw Error("solver", fmt::format(
-                              "is \"potential\", the exact potential maximiser, which needs every stage game to be an "
-                              "exact potential game; [pricing] rule = \"{}\" with alpha_high ≠ alpha is nonlinear in "
-                              "total demand, and such a game has none (docs/model.md 3.3a: a 4-cycle of unilateral "
-                              "moves whose payoff changes do not sum to 0). Use solver = \"fip\" (--solver fip): "
-                              "best-response dynamics as a general game, certified by the exact NE gap of its profile",
+                              "is \"potential\", the exact potential maximiser, but [pricing] rule = \"{}\" with "
+                              "alpha_high ≠ alpha is nonlinear in total demand, so its stage games are not exact "
+                              "potential games (docs/model.md 3.3a: a 4-cycle of unilateral moves whose payoff changes "
+                              "do not sum to 0). Use solver = \"fip\" (--solver fip): best-response dynamics as a "
+                              "general game, certified by the exact NE gap of its profile",
                               kPriceRuleFamilies.name(pricing.family)));
 }
 

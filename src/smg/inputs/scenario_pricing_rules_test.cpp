@@ -4,6 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "cli_runner.hpp"
 #include "smg/demand_game/demand_game_solver.hpp"
@@ -120,7 +125,7 @@ TEST(ScenarioPricingRules, BadInputsNameTheKeyAndLine) {
       {"[pricing]\nrule = \"time-of-use\"\nblocks = [[1, 3, -1.0]]\n", "pricing.blocks[0]: value -1 is not allowed"},
       {"[pricing]\nrule = \"hourly\"\n",
        "pricing.rule: \"hourly\" is not known, must be study, per-stage, "
-       "time-of-use or affine-table"},
+       "time-of-use, affine-table or two-tier"},
       {"[pricing]\nrule = \"time-of-use\"\nblocks = [[1, 3, 1.0]]\nalpha = 1\n", "pricing"},
   };
   for (const auto& [text, expected] : cases) {
@@ -170,6 +175,184 @@ TEST(PriceRuleFamilies, FourCycleSumsToZeroForAffineAndNotForTwoTierPrices) {
     for (std::int64_t x2 = 0; x2 <= 2; ++x2)
       for (std::int64_t y1 = 0; y1 <= 2; ++y1)
         for (std::int64_t y2 = 0; y2 <= 2; ++y2) EXPECT_NEAR(four_cycle_sum(linear, x1, x2, y1, y2), 0.0, 1e-12);
+}
+
+
+// rule = "two-tier" (docs/scenario-format.md): the study rule's α, β, γ1, γ2 with threshold D* and alpha_high.
+const std::string kTwoTier =
+    "[pricing]\nrule = \"two-tier\"\nalpha = 2\nbeta = 1\ngamma1 = 1\ngamma2 = 1\nthreshold = 8\nalpha_high = 9\n";
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return at == std::string::npos ? text : text.replace(at, from.size(), to);
+}
+
+TEST(ScenarioPricingRules, TwoTierGivesTheNonlinearPriceAndItsExactNeGap) {
+  const Scenario s = parse_scenario(kChain + kTwoTier + "[solver]\nmethod = \"fip\"\n", "s.toml");
+  EXPECT_EQ(s.pricing.family, PriceRuleFamily::TwoTier);
+  EXPECT_FALSE(s.pricing.affine());
+  DemandGameOptions options;
+  options.solver = DemandSolverKind::Fip;
+  const DemandGameSolution sol = DemandGameSolver(s).solve(s.pricing, options);
+  EXPECT_EQ(sol.solver, "best-response dynamics (general game)");
+  ASSERT_TRUE(sol.fip);
+  EXPECT_TRUE(sol.fip->converged);
+  const std::size_t n = s.users.size();
+  double largest = 0;
+  for (int k = 0; k < s.chain.stage_games(); ++k) {
+    const StageOutcome& o = sol.outcomes[k];
+    // The price from the definition: a = α/(n·e + γ1), a_high = α_high/(n·e + γ1), b = β/(e + γ2).
+    const double a = 2 / (static_cast<double>(n) * o.e + 1), a_high = 9 / (static_cast<double>(n) * o.e + 1);
+    const double b = 1 / (o.e + 1);
+    auto P = [&](double D) { return D <= 8 ? b + a * D : b + a * 8 + a_high * (D - 8); };
+    EXPECT_NEAR(o.price, P(o.total_demand), 1e-12);
+    double gap = 0;  // every user's best unilateral change, by a scan of D_i
+    for (std::size_t i = 0; i < n; ++i) {
+      const double d = sol.demand(k, i), others = o.total_demand - d;
+      for (std::int32_t x = s.users.dmin[i]; x <= s.users.dmax[i]; ++x)
+        gap = std::max(gap, (s.users.theta[i] - P(others + x)) * x - (s.users.theta[i] - P(o.total_demand)) * d);
+    }
+    ASSERT_TRUE(o.ne_gap);
+    EXPECT_NEAR(*o.ne_gap, gap, 1e-12) << "stage game " << k;
+    EXPECT_FALSE(o.potential) << "a general game has no potential";
+    largest = std::max(largest, gap);
+  }
+  EXPECT_NEAR(*sol.ne_gap, largest, 1e-12);
+  EXPECT_EQ(*sol.ne_gap, 0.0);
+  // The potential maximiser refuses it, with the reason and what works.
+  try {
+    DemandGameSolver(s).solve(s.pricing, {});
+    ADD_FAILURE() << "the potential maximiser accepted a two-tier rule";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("solver: is \"potential\""), std::string::npos) << m;
+    EXPECT_NE(m.find("not exact potential games"), std::string::npos) << m;
+    EXPECT_NE(m.find("docs/model.md 3.3a"), std::string::npos) << m;
+    EXPECT_NE(m.find("solver = \"fip\""), std::string::npos) << m;
+  }
+}
+
+TEST(ScenarioPricingRules, TwoTierBadInputsNameTheKey) {
+  const std::pair<std::string, std::string> cases[] = {
+      {replaced(kTwoTier, "threshold = 8", "threshold = -1"), "pricing.threshold: value -1 is not allowed"},
+      {replaced(kTwoTier, "alpha_high = 9", "alpha_high = 0"), "pricing.alpha_high: value 0 is not allowed"},
+      {replaced(kTwoTier, "alpha_high = 9", "alpha_high = -2"), "pricing.alpha_high: value -2 is not allowed"},
+      {replaced(kTwoTier, "alpha_high = 9\n", ""), "pricing.alpha_high"},
+      {replaced(kTwoTier, "threshold = 8\n", ""), "pricing.threshold"},
+      {replaced(kTwoTier, "alpha = 2\n", "alpha = 0\n"), "pricing.alpha: value 0 is not allowed"},
+      {kTwoTier + "slope = 3\n", "slope"},
+  };
+  for (const auto& [text, expected] : cases) {
+    const std::string m = message_of(text);
+    EXPECT_NE(m.find(expected), std::string::npos) << text << "\n gave: " << m;
+  }
+  EXPECT_NE(message_of(replaced(kTwoTier, "alpha_high = 9\n", "")).find("is missing"), std::string::npos)
+      << message_of(replaced(kTwoTier, "alpha_high = 9\n", ""));
+}
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::string bytes_of(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(ScenarioPricingRules, CliTwoTierWithAlphaHighEqualToAlphaWritesTheStudyRulesFiles) {
+  const std::filesystem::path dir = fresh_dir("smg_two_tier_affine");
+  // Example 2 without its pricing grid (a grid searches the study rule only), once as the study
+  // rule and once as rule = "two-tier" with alpha_high = alpha (and a threshold inside the totals).
+  std::string study = testing::read_text(testing::source_path("scenarios/example2_50_users.toml"));
+  study = replaced(study, "[pricing.grid]   # Example 4\nalpha = [19, 20, 21]\nbeta = [19, 20, 21]\n", "");
+  const std::string two_tier =
+      replaced(study, "[pricing]\nalpha = 19\n", "[pricing]\nrule = \"two-tier\"\nthreshold = 100\nalpha_high = 19\nalpha = 19\n");
+  testing::write_text(dir / "study.toml", study);
+  testing::write_text(dir / "two_tier.toml", two_tier);
+  for (const std::string solver : {"potential", "fip"}) {
+    const std::filesystem::path a = dir / ("study_" + solver), b = dir / ("two_tier_" + solver);
+    for (const auto& [file, out] : {std::pair{dir / "study.toml", a}, std::pair{dir / "two_tier.toml", b}}) {
+      const testing::CliResult r = testing::run_smg("solve '" + file.string() + "' --solver " + solver +
+                                                    " --out '" + out.string() + "'");
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+    }
+    std::size_t files = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(a)) {
+      const std::string name = entry.path().filename().string();
+      ASSERT_TRUE(std::filesystem::exists(b / name)) << name;
+      ++files;
+      if (name == "summary.json") {
+        // The same document but for the rule's own description and the run's metadata.
+        nlohmann::json x = nlohmann::json::parse(bytes_of(a / name)), y = nlohmann::json::parse(bytes_of(b / name));
+        EXPECT_EQ(y["pricing"]["rule"], "two-tier");
+        EXPECT_EQ(y["pricing"]["alpha_high"], x["pricing"]["alpha"]);
+        for (nlohmann::json* j : {&x, &y}) j->erase("pricing"), j->erase("metadata");
+        EXPECT_EQ(x.dump(), y.dump()) << solver;
+      } else if (name == ".smg-output") {
+        // The folder's manifest lists the files with their sizes: all equal but summary.json's.
+        std::string x = bytes_of(a / name), y = bytes_of(b / name);
+        for (std::string* m : {&x, &y}) {
+          const std::size_t at = m->find("\tsummary.json");
+          const std::size_t from = m->rfind('\t', at - 1);
+          m->erase(from, at - from);
+        }
+        EXPECT_EQ(x, y) << solver;
+      } else {
+        EXPECT_EQ(bytes_of(a / name), bytes_of(b / name)) << solver << ": " << name;
+      }
+    }
+    EXPECT_GE(files, solver == "fip" ? 8u : 7u) << solver;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ScenarioPricingRules, CliRefusesThePotentialMaximiserAndTheStorageGameForTwoTier) {
+  const std::filesystem::path dir = fresh_dir("smg_two_tier_refusals");
+  const std::string sample = testing::source_path("tests/data/tariffs/two_tier_50_users.toml");
+  const testing::CliResult potential =
+      testing::run_smg("solve '" + sample + "' --solver potential --out '" + (dir / "out").string() + "'");
+  EXPECT_EQ(potential.exit_code, 1);
+  EXPECT_NE(potential.err.find("two_tier_50_users.toml: solver: is \"potential\""), std::string::npos) << potential.err;
+  EXPECT_NE(potential.err.find("docs/model.md 3.3a"), std::string::npos) << potential.err;
+  EXPECT_NE(potential.err.find("solver = \"fip\""), std::string::npos) << potential.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+  // G1: smg learn, and smg solve on a storage scenario (the lift's certificate is G1's).
+  const testing::CliResult learn = testing::run_smg("learn '" + sample + "' --out '" + (dir / "out").string() + "'");
+  EXPECT_EQ(learn.exit_code, 1);
+  EXPECT_NE(learn.err.find("two_tier_50_users.toml: pricing.rule: is \"two-tier\""), std::string::npos) << learn.err;
+  EXPECT_NE(learn.err.find("the storage game G1"), std::string::npos) << learn.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+  std::string storage = testing::read_text(testing::source_path("scenarios/example3_3_users.toml"));
+  storage = replaced(storage, "[pricing]\n", "[pricing]\nrule = \"two-tier\"\nthreshold = 5\nalpha_high = 3\n");
+  testing::write_text(dir / "storage.toml", storage);
+  const testing::CliResult solve = testing::run_smg("solve '" + (dir / "storage.toml").string() +
+                                                    "' --solver fip --out '" + (dir / "out").string() + "'");
+  EXPECT_EQ(solve.exit_code, 1);
+  EXPECT_NE(solve.err.find("storage.toml: pricing.rule: is \"two-tier\""), std::string::npos) << solve.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+  // smg price searches the study rule's (α, β) only.
+  const testing::CliResult price = testing::run_smg("price '" + sample + "' --out '" + (dir / "out").string() + "'");
+  EXPECT_EQ(price.exit_code, 1);
+  EXPECT_NE(price.err.find("pricing.rule: is \"two-tier\""), std::string::npos) << price.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+  // Bad inputs: exit 1, the key named, nothing written.
+  for (const auto& [from, to, key] :
+       {std::tuple{"threshold = 100", "threshold = -1", "pricing.threshold"},
+        std::tuple{"alpha_high = 57", "alpha_high = 0", "pricing.alpha_high"},
+        std::tuple{"alpha_high = 57", "", "pricing.alpha_high"},
+        std::tuple{"alpha_high = 57", "alpha_high = 57\nslope = 2", "slope"}}) {
+    testing::write_text(dir / "bad.toml", replaced(testing::read_text(sample), from, to));
+    const testing::CliResult r =
+        testing::run_smg("solve '" + (dir / "bad.toml").string() + "' --out '" + (dir / "out").string() + "'");
+    EXPECT_EQ(r.exit_code, 1) << key;
+    EXPECT_NE(r.err.find(key), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "out")) << key;
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
