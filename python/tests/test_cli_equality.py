@@ -275,3 +275,34 @@ def test_cce_learning_names_its_certificate_and_saves_what_the_cli_writes(storag
     same_files(tmp_path / "learn", tmp_path / "cli-learn")
     assert (tmp_path / "learn" / "cce_gap.csv").is_file()
     assert smg.learn(storage_scenario, iterations=40, algorithm="fp").certificate == "NashConv"
+
+
+TWO_TIER = ROOT / "tests" / "data" / "tariffs" / "two_tier_50_users.toml"
+
+
+def test_two_tier_solve_gives_the_cli_numbers_and_files(tmp_path):
+    """A price nonlinear in demand (docs/model.md 3.3a): best-response dynamics of a general game,
+    the same numbers and files from Python as from smg solve."""
+    scenario = smg.load_scenario(TWO_TIER)
+    solution = smg.solve(scenario)  # the scenario's [solver] method = "fip"
+    doc = run_cli("solve", TWO_TIER, "--format", "json")
+    check_solution(solution, doc)
+    assert solution.solver == "best-response dynamics (general game)"
+    assert solution.pricing == {"rule": "two-tier", "alpha": 19.0, "beta": 20.0, "gamma1": 1.0, "gamma2": 1.0,
+                                "threshold": 100.0, "alpha_high": 57.0}
+    assert solution.fip["converged"] and solution.fip["iterations"] == doc["fip"]["iterations"]
+    assert solution.ne_gap == 0.0 and solution.expected_potential is None
+    assert np.isnan(solution.fip["expected_potential"]).all() and solution.fip["ne_gap"][-1] == 0.0
+    subprocess.run([str(SMG), "solve", str(TWO_TIER), "--out", str(tmp_path / "cli"), "--quiet"], check=True,
+                   cwd=ROOT, capture_output=True)
+    solution.save(tmp_path / "py")
+    for name in ("stages.csv", "demands.csv", "users.csv", "fip_trace.csv"):
+        assert filecmp.cmp(tmp_path / "cli" / name, tmp_path / "py" / name, shallow=False), name
+
+
+def test_two_tier_refuses_the_potential_maximiser_and_the_storage_game():
+    scenario = smg.load_scenario(TWO_TIER)
+    with pytest.raises(smg.Error, match=r'solver: is "potential".*not exact potential games.*solver = "fip"'):
+        smg.solve(scenario, solver="potential")
+    with pytest.raises(smg.Error, match=r'pricing\.rule: is "two-tier".*the storage game G1'):
+        smg.learn(scenario, iterations=2)

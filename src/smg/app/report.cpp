@@ -167,9 +167,12 @@ ReportResults run_report(const Scenario& scenario, const ReportSettings& setting
     if (progress) progress({what, 0, 0, {}, true});
   };
   if (plan.g2) {
-    step(fmt::format("solving the demand game for {} users (potential maximiser)", plan.users));
+    // A rule not affine in D (two-tier) has no exact potential: best-response dynamics (docs/model.md 3.3a).
+    const bool affine = scenario.pricing.affine();
+    step(fmt::format("solving the demand game for {} users ({})", plan.users,
+                     affine ? "potential maximiser" : "best-response dynamics, general game"));
     SolveSettings s;
-    s.lower.solver = "potential";
+    s.lower.solver = affine ? "potential" : "fip";
     r.equilibrium = solve(scenario, s);
   }
   if (plan.fip) {
