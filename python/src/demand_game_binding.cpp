@@ -160,13 +160,15 @@ Solution solution_from_state(const py::tuple& t) {
   options.fip.max_iterations = o[4].cast<std::int64_t>();
   options.fip.record_delta_v = o[5].cast<bool>();
   const py::tuple p = t[3];
-  d->pricing.alpha = p[0].cast<double>();
-  d->pricing.beta = p[1].cast<double>();
-  d->pricing.gamma1 = p[2].cast<double>();
-  d->pricing.gamma2 = p[3].cast<double>();
-  // Only the study rule is searched over (α, β); any other family is the scenario's own rule.
-  if (const auto scenario = t[1].cast<std::shared_ptr<const Scenario>>(); !scenario->pricing.searchable())
-    d->pricing = scenario->pricing;
+  // The scenario's own rule; a searchable family (study, two-tier) with the solution's (α, β, γ1, γ2),
+  // which a pricing search may have changed.
+  d->pricing = t[1].cast<std::shared_ptr<const Scenario>>()->pricing;
+  if (d->pricing.searchable()) {
+    d->pricing.alpha = p[0].cast<double>();
+    d->pricing.beta = p[1].cast<double>();
+    d->pricing.gamma1 = p[2].cast<double>();
+    d->pricing.gamma2 = p[3].cast<double>();
+  }
   d->solver = t[4].cast<std::string>();
   d->selection = t[5].cast<std::string>();
   d->users = t[6].cast<std::size_t>();

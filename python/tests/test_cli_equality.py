@@ -298,6 +298,10 @@ def test_two_tier_solve_gives_the_cli_numbers_and_files(tmp_path):
     solution.save(tmp_path / "py")
     for name in ("stages.csv", "demands.csv", "users.csv", "fip_trace.csv"):
         assert filecmp.cmp(tmp_path / "cli" / name, tmp_path / "py" / name, shallow=False), name
+    import pickle  # a sweep's worker sends it back whole: the rule with its threshold and alpha_high
+    again = pickle.loads(pickle.dumps(solution))
+    assert again.pricing == solution.pricing
+    np.testing.assert_array_equal(again.fip["ne_gap"], solution.fip["ne_gap"])
 
 
 def test_two_tier_refuses_the_potential_maximiser_and_the_storage_game():

@@ -187,7 +187,7 @@ ReportResults run_report(const Scenario& scenario, const ReportSettings& setting
     step(fmt::format("searching the pricing grid ({} × {} points{})", scenario.grid->alpha.size(),
                      scenario.grid->beta.size(), plan.g2 ? "" : ", FP + MDP at each"));
     PriceSettings s;
-    s.lower.solver = "potential";
+    s.lower.solver = scenario.pricing.affine() ? "potential" : "fip";
     s.learn.seed = plan.seed;
     r.pricing = price(scenario, s, progress);
     if (plan.storage_comparison) {

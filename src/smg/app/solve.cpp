@@ -38,6 +38,12 @@ DemandGameOptions LowerLevelSettings::options(const Scenario& scenario) const {
   o.fip.seed = seed.value_or(scenario.solver.seed);
   o.fip.tolerance = tolerance.value_or(scenario.solver.tolerance);
   o.fip.max_iterations = max_iterations.value_or(scenario.solver.max_iterations);
+  try {  // the potential maximiser needs an affine rule (two-tier takes fip only)
+    require_solver_fits_rule(scenario.pricing, o.solver);
+  } catch (const Error& e) {
+    if (scenario.source.empty()) throw;
+    throw Error(fmt::format("{}: {}", scenario.source, e.what()));
+  }
   return o;
 }
 
@@ -64,12 +70,6 @@ SolveResult solve(const Scenario& scenario, const SolveSettings& settings, const
   require_demand_game(scenario);
   if (has_storage(scenario.users)) require_storage_game_rule(scenario);  // the lift's certificate is G1's
   DemandGameOptions options = settings.lower.options(scenario);
-  try {
-    require_solver_fits_rule(scenario.pricing, options.solver);
-  } catch (const Error& e) {
-    if (scenario.source.empty()) throw;
-    throw Error(fmt::format("{}: {}", scenario.source, e.what()));
-  }
   options.fip.record_delta_v = settings.record_delta_v;
   if (progress && options.solver == DemandSolverKind::Fip)
     options.fip.progress = [&progress](std::int64_t k, double max_delta_v) {

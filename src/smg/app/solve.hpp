@@ -23,7 +23,9 @@ struct LowerLevelSettings {
 
   /// Throws SettingsError naming the field ("solver", "tolerance", "max_iterations").
   void validate() const;
-  /// The solver options these settings give on `scenario`.
+  /// The solver options these settings give on `scenario`. Throws smg::Error (prefixed with the
+  /// scenario's source) naming "solver" if the solver does not fit the price rule
+  /// (require_solver_fits_rule: the potential maximiser for a two-tier rule).
   DemandGameOptions options(const Scenario& scenario) const;
 };
 

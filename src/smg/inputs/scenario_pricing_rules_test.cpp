@@ -310,6 +310,49 @@ TEST(ScenarioPricingRules, CliTwoTierWithAlphaHighEqualToAlphaWritesTheStudyRule
   std::filesystem::remove_all(dir);
 }
 
+TEST(ScenarioPricingRules, CliPriceSearchesTwoTierByBestResponseDynamicsWithEachPointsNeGap) {
+  const std::string sample = testing::source_path("tests/data/tariffs/two_tier_50_users.toml");
+  const testing::CliResult r = testing::run_smg("price '" + sample + "' --alpha 18,19,20 --beta 19,21 --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["solver"], "best-response dynamics (general game)");
+  ASSERT_EQ(j["grid"].size(), 6u);
+  for (const nlohmann::json& point : j["grid"]) {
+    ASSERT_TRUE(point["ne_gap"].is_number()) << point.dump();
+    EXPECT_GE(point["ne_gap"].get<double>(), 0.0);
+  }
+  // Each point is the solve of the scenario at that (α, β), threshold and alpha_high kept.
+  const Scenario s = load_scenario(sample);
+  DemandGameOptions options;
+  options.solver = DemandSolverKind::Fip;
+  for (const nlohmann::json& point : j["grid"]) {
+    PricingRule rule = s.pricing;
+    rule.alpha = point["alpha"].get<double>();
+    rule.beta = point["beta"].get<double>();
+    const DemandGameSolution sol = DemandGameSolver(s).solve(rule, options);
+    EXPECT_EQ(point["ne_gap"].get<double>(), *sol.ne_gap);
+    double u = 0;
+    for (const StageOutcome& o : sol.outcomes) {
+      const double c = o.total_demand - o.e - s.leader->target;
+      u += o.probability * (o.price * o.total_demand - s.leader->unit_cost * (o.total_demand - o.e) -
+                            0.5 * s.leader->penalty * c * c);
+    }
+    EXPECT_NEAR(point["leader_payoff"].get<double>(), u, 1e-9 * std::max(1.0, std::abs(u)));
+  }
+}
+
+TEST(ScenarioPricingRules, CliReportSolvesTwoTierByBestResponseDynamics) {
+  const std::filesystem::path dir = fresh_dir("smg_two_tier_report");
+  const std::string sample = testing::source_path("tests/data/tariffs/two_tier_50_users.toml");
+  const testing::CliResult r = testing::run_smg("report '" + sample + "' --out '" + (dir / "out").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(bytes_of(dir / "out" / "solve" / "summary.json"));
+  EXPECT_EQ(j["solver"], "best-response dynamics (general game)");
+  EXPECT_EQ(j["pricing"]["rule"], "two-tier");
+  EXPECT_TRUE(j["ne_gap"].is_number());
+  std::filesystem::remove_all(dir);
+}
+
 TEST(ScenarioPricingRules, CliRefusesThePotentialMaximiserAndTheStorageGameForTwoTier) {
   const std::filesystem::path dir = fresh_dir("smg_two_tier_refusals");
   const std::string sample = testing::source_path("tests/data/tariffs/two_tier_50_users.toml");
@@ -334,10 +377,11 @@ TEST(ScenarioPricingRules, CliRefusesThePotentialMaximiserAndTheStorageGameForTw
   EXPECT_EQ(solve.exit_code, 1);
   EXPECT_NE(solve.err.find("storage.toml: pricing.rule: is \"two-tier\""), std::string::npos) << solve.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "out"));
-  // smg price searches the study rule's (α, β) only.
-  const testing::CliResult price = testing::run_smg("price '" + sample + "' --out '" + (dir / "out").string() + "'");
+  // smg price: the potential maximiser refused before any grid point.
+  const testing::CliResult price = testing::run_smg("price '" + sample + "' --alpha 18,19 --beta 20,21 --solver "
+                                                    "potential --out '" + (dir / "out").string() + "'");
   EXPECT_EQ(price.exit_code, 1);
-  EXPECT_NE(price.err.find("pricing.rule: is \"two-tier\""), std::string::npos) << price.err;
+  EXPECT_NE(price.err.find("two_tier_50_users.toml: solver: is \"potential\""), std::string::npos) << price.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "out"));
   // Bad inputs: exit 1, the key named, nothing written.
   for (const auto& [from, to, key] :

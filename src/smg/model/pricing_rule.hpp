@@ -102,8 +102,9 @@ struct PricingRule {
 
   /// Whether P depends on total demand (false for time-of-use: every user answers alone).
   bool depends_on_demand() const { return family != PriceRuleFamily::TimeOfUse; }
-  /// Whether the leader's search over (α, β) applies (the study family only).
-  bool searchable() const { return family == PriceRuleFamily::Study; }
+  /// Whether the leader's search over (α, β) applies: the study family, and two-tier (its lower
+  /// tier's α, β; threshold and alpha_high stay the scenario's).
+  bool searchable() const { return family == PriceRuleFamily::Study || family == PriceRuleFamily::TwoTier; }
   /// One line naming the family and its parameters, for tables and reports.
   std::string summary() const;
 

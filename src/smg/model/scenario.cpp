@@ -67,8 +67,9 @@ void Scenario::validate() const {
   }
   if (leader) leader->validate();
   if (grid && !pricing.searchable())
-    throw Error("pricing.grid", fmt::format("is a grid over the study rule's (α, β); [pricing] rule = \"{}\" has no "
-                                            "(α, β) to search, remove [pricing.grid] or use rule = \"study\"",
+    throw Error("pricing.grid", fmt::format("is a grid over the (α, β) of the study or two-tier rule; [pricing] rule = "
+                                            "\"{}\" has no (α, β) to search, remove [pricing.grid] or use rule = "
+                                            "\"study\"",
                                             kPriceRuleFamilies.name(pricing.family)));
   if (grid) {
     for (const auto& [key, values] :
