@@ -311,7 +311,9 @@ void bind_demand_game(py::module_& m) {
       .def_property_readonly("fip", &fip_trace,
                              "FIP's trace, or None: iterations, converged, final_max_delta_v (summary.json's fip) and "
                              "arrays per iteration as fip_trace.csv: updated_user (1-based, 0 on the converged "
-                             "iteration), max_delta_v, expected_potential, potential_sum, delta_v (iterations, users)")
+                             "iteration), max_delta_v, expected_potential, potential_sum, delta_v (iterations, users); "
+                             "ne_gap per iteration for a two-tier rule's best-response dynamics (potentials NaN), "
+                             "else None")
       .def(
           "save",
           [](const Solution& s, const std::filesystem::path& dir) {

@@ -28,7 +28,9 @@ struct StageOutcome {
 
 struct DemandGameSolution {
   PricingRule pricing;
-  std::string solver;     ///< "potential", "fip" or "separable" (time-of-use: every user answers alone)
+  /// "potential", "fip", "separable" (time-of-use: every user answers alone) or "best-response dynamics
+  /// (general game)" (a rule not affine in D: no potential, so `potential`, `expected_potential` unset)
+  std::string solver;
   std::string selection;  ///< which equilibrium was selected, in words
   std::size_t users = 0;
   int stages = 0, levels = 0;

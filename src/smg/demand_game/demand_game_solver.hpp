@@ -36,8 +36,8 @@ class DemandGameSolver {
   /// Sorts the users once; the scenario must outlive the solver.
   explicit DemandGameSolver(const Scenario& scenario);
 
-  /// Throws smg::Error if the pricing gives a payoff out of range, or if the estimated work
-  /// exceeds kMaxSolveOperations.
+  /// Throws smg::Error if the pricing gives a payoff out of range, if the solver does not fit the
+  /// rule (require_solver_fits_rule), or if the estimated work exceeds kMaxSolveOperations.
   DemandGameSolution solve(const PricingRule& pricing, const DemandGameOptions& options) const;
   const std::vector<double>& reach_probabilities() const { return reach_; }
   /// Estimated basic steps of solve(): per stage game, the potential maximiser's search
