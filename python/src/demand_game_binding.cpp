@@ -130,8 +130,7 @@ py::tuple solution_state(const Solution& sol) {
     fip = py::make_tuple(f.iterations, f.converged, raw(f.updated_user.data(), f.updated_user.size()),
                          raw(f.max_delta_v.data(), f.max_delta_v.size()), raw(f.delta_v.data(), f.delta_v.size()),
                          raw(f.expected_potential.data(), f.expected_potential.size()),
-                         raw(f.potential_sum.data(), f.potential_sum.size()),
-                         raw(f.ne_gap.data(), f.ne_gap.size()));
+                         raw(f.potential_sum.data(), f.potential_sum.size()), raw(f.ne_gap.data(), f.ne_gap.size()));
   }
   py::object storage = py::none();
   if (s.storage_nashconv)

@@ -27,10 +27,11 @@ struct BestResponseDynamicsResult {
   /// Per iteration as FIP's (potentials NaN: there is none) with trace.ne_gap, the NE gap of the
   /// profile each iteration started from.
   FipTrace trace;
-  double ne_gap = 0;                ///< max over stage games of the kept profile's NE gap
-  std::int64_t kept_iteration = 0;  ///< the kept profile is the one iteration k (1-based) started from; iterations + 1: the last
-  bool kept_last = true;            ///< the kept profile is the last one
-  std::int64_t cycle_length = 0;    ///< > 0: the process stopped because a profile repeated after this many moves
+  double ne_gap = 0;  ///< max over stage games of the kept profile's NE gap
+  std::int64_t kept_iteration =
+      0;                  ///< the kept profile is the one iteration k (1-based) started from; iterations + 1: the last
+  bool kept_last = true;  ///< the kept profile is the last one
+  std::int64_t cycle_length = 0;  ///< > 0: the process stopped because a profile repeated after this many moves
 };
 
 /// Runs best-response dynamics on the stage games `prices` weighted by `weights`; options as FIP's

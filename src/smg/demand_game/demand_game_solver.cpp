@@ -187,17 +187,38 @@ void fused_pass(const Population& users, const std::vector<StageGame>& games, co
   });
 }
 
+// The selection of best-response dynamics in words: how it stopped, and which profile it kept.
+std::string general_game_selection(const BestResponseDynamicsResult& r, const FipOptions& options) {
+  std::string kept;
+  if (r.trace.converged)
+    kept = "converged: no user gains more than the tolerance";
+  else if (r.cycle_length > 0)
+    kept = fmt::format("NOT converged: the process cycles (a profile repeated after {} moves)", r.cycle_length);
+  else
+    kept = fmt::format("NOT converged: stopped at the cap of {} moves", options.max_iterations);
+  if (!r.trace.converged)
+    kept += r.kept_last ? "; the last profile is kept (the smallest NE gap seen)"
+                        : fmt::format(
+                              "; the profile with the smallest NE gap seen (the one iteration {} started from) "
+                              "is kept, not the last",
+                              r.kept_iteration);
+  return fmt::format(
+      "a general game (the price is nonlinear in demand: no exact potential); each move a user's exact best "
+      "response by a scan of its demand range, from a random pure profile (seed {}); {}",
+      options.seed, kept);
+}
+
 }  // namespace
 
 void require_solver_fits_rule(const PricingRule& pricing, DemandSolverKind solver) {
   if (!pricing.affine() && solver == DemandSolverKind::Potential)
-    throw Error("solver", fmt::format(
-                              "is \"potential\", the exact potential maximiser, but [pricing] rule = \"{}\" with "
-                              "alpha_high ≠ alpha is nonlinear in total demand, so its stage games are not exact "
-                              "potential games (docs/model.md 3.3a: a 4-cycle of unilateral moves whose payoff changes "
-                              "do not sum to 0). Use solver = \"fip\" (--solver fip): best-response dynamics as a "
-                              "general game, certified by the exact NE gap of its profile",
-                              kPriceRuleFamilies.name(pricing.family)));
+    throw Error("solver",
+                fmt::format("is \"potential\", the exact potential maximiser, but [pricing] rule = \"{}\" with "
+                            "alpha_high ≠ alpha is nonlinear in total demand, so its stage games are not exact "
+                            "potential games (docs/model.md 3.3a: a 4-cycle of unilateral moves whose payoff changes "
+                            "do not sum to 0). Use solver = \"fip\" (--solver fip): best-response dynamics as a "
+                            "general game, certified by the exact NE gap of its profile",
+                            kPriceRuleFamilies.name(pricing.family)));
 }
 
 DemandSolverKind parse_solver_kind(const std::string& name) { return kDemandSolverKinds.parse(name, "solver"); }
@@ -291,22 +312,7 @@ DemandGameSolution DemandGameSolver::solve(const PricingRule& pricing, const Dem
     }
     BestResponseDynamicsResult brd = run_best_response_dynamics(users, prices, reach_, options.fip);
     solution.solver = "best-response dynamics (general game)";
-    std::string kept;
-    if (brd.trace.converged)
-      kept = "converged: no user gains more than the tolerance";
-    else if (brd.cycle_length > 0)
-      kept = fmt::format("NOT converged: the process cycles (a profile repeated after {} moves)", brd.cycle_length);
-    else
-      kept = fmt::format("NOT converged: stopped at the cap of {} moves", options.fip.max_iterations);
-    if (!brd.trace.converged)
-      kept += brd.kept_last ? "; the last profile is kept (the smallest NE gap seen)"
-                            : fmt::format("; the profile with the smallest NE gap seen (the one iteration {} started "
-                                          "from) is kept, not the last",
-                                          brd.kept_iteration);
-    solution.selection = fmt::format(
-        "a general game (the price is nonlinear in demand: no exact potential); each move a user's exact best "
-        "response by a scan of its demand range, from a random pure profile (seed {}); {}",
-        options.fip.seed, kept);
+    solution.selection = general_game_selection(brd, options.fip);
     solution.fip = std::move(brd.trace);
     totals = brd.totals;
     fip.demands = std::move(brd.demands);
@@ -334,8 +340,8 @@ DemandGameSolution DemandGameSolver::solve(const PricingRule& pricing, const Dem
   for (int s = 0; s < S; ++s) {
     StageOutcome& o = solution.outcomes[s];
     o.total_demand = totals[s];
-    o.price = pricing.affine() ? o.a * o.total_demand + o.b
-                               : pricing.stage_price(o.t, o.level, o.e, n).price(o.total_demand);
+    o.price =
+        pricing.affine() ? o.a * o.total_demand + o.b : pricing.stage_price(o.t, o.level, o.e, n).price(o.total_demand);
     o.controllable = o.total_demand - o.e;
   }
   if (!pricing.affine())

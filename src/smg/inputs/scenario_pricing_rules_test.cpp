@@ -177,7 +177,6 @@ TEST(PriceRuleFamilies, FourCycleSumsToZeroForAffineAndNotForTwoTierPrices) {
         for (std::int64_t y2 = 0; y2 <= 2; ++y2) EXPECT_NEAR(four_cycle_sum(linear, x1, x2, y1, y2), 0.0, 1e-12);
 }
 
-
 // rule = "two-tier" (docs/scenario-format.md): the study rule's α, β, γ1, γ2 with threshold D* and alpha_high.
 const std::string kTwoTier =
     "[pricing]\nrule = \"two-tier\"\nalpha = 2\nbeta = 1\ngamma1 = 1\ngamma2 = 1\nthreshold = 8\nalpha_high = 9\n";
@@ -270,14 +269,15 @@ TEST(ScenarioPricingRules, CliTwoTierWithAlphaHighEqualToAlphaWritesTheStudyRule
   std::string study = testing::read_text(testing::source_path("scenarios/example2_50_users.toml"));
   study = replaced(study, "[pricing.grid]   # Example 4\nalpha = [19, 20, 21]\nbeta = [19, 20, 21]\n", "");
   const std::string two_tier =
-      replaced(study, "[pricing]\nalpha = 19\n", "[pricing]\nrule = \"two-tier\"\nthreshold = 100\nalpha_high = 19\nalpha = 19\n");
+      replaced(study, "[pricing]\nalpha = 19\n",
+               "[pricing]\nrule = \"two-tier\"\nthreshold = 100\nalpha_high = 19\nalpha = 19\n");
   testing::write_text(dir / "study.toml", study);
   testing::write_text(dir / "two_tier.toml", two_tier);
   for (const std::string solver : {"potential", "fip"}) {
     const std::filesystem::path a = dir / ("study_" + solver), b = dir / ("two_tier_" + solver);
     for (const auto& [file, out] : {std::pair{dir / "study.toml", a}, std::pair{dir / "two_tier.toml", b}}) {
-      const testing::CliResult r = testing::run_smg("solve '" + file.string() + "' --solver " + solver +
-                                                    " --out '" + out.string() + "'");
+      const testing::CliResult r =
+          testing::run_smg("solve '" + file.string() + "' --solver " + solver + " --out '" + out.string() + "'");
       ASSERT_EQ(r.exit_code, 0) << r.err;
     }
     std::size_t files = 0;
@@ -334,8 +334,8 @@ TEST(ScenarioPricingRules, CliPriceSearchesTwoTierByBestResponseDynamicsWithEach
     double u = 0;
     for (const StageOutcome& o : sol.outcomes) {
       const double c = o.total_demand - o.e - s.leader->target;
-      u += o.probability * (o.price * o.total_demand - s.leader->unit_cost * (o.total_demand - o.e) -
-                            0.5 * s.leader->penalty * c * c);
+      u += o.probability *
+           (o.price * o.total_demand - s.leader->unit_cost * (o.total_demand - o.e) - 0.5 * s.leader->penalty * c * c);
     }
     EXPECT_NEAR(point["leader_payoff"].get<double>(), u, 1e-9 * std::max(1.0, std::abs(u)));
   }
@@ -378,17 +378,18 @@ TEST(ScenarioPricingRules, CliRefusesThePotentialMaximiserAndTheStorageGameForTw
   EXPECT_NE(solve.err.find("storage.toml: pricing.rule: is \"two-tier\""), std::string::npos) << solve.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "out"));
   // smg price: the potential maximiser refused before any grid point.
-  const testing::CliResult price = testing::run_smg("price '" + sample + "' --alpha 18,19 --beta 20,21 --solver "
-                                                    "potential --out '" + (dir / "out").string() + "'");
+  const testing::CliResult price = testing::run_smg("price '" + sample +
+                                                    "' --alpha 18,19 --beta 20,21 --solver "
+                                                    "potential --out '" +
+                                                    (dir / "out").string() + "'");
   EXPECT_EQ(price.exit_code, 1);
   EXPECT_NE(price.err.find("two_tier_50_users.toml: solver: is \"potential\""), std::string::npos) << price.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "out"));
   // Bad inputs: exit 1, the key named, nothing written.
-  for (const auto& [from, to, key] :
-       {std::tuple{"threshold = 100", "threshold = -1", "pricing.threshold"},
-        std::tuple{"alpha_high = 57", "alpha_high = 0", "pricing.alpha_high"},
-        std::tuple{"alpha_high = 57", "", "pricing.alpha_high"},
-        std::tuple{"alpha_high = 57", "alpha_high = 57\nslope = 2", "slope"}}) {
+  for (const auto& [from, to, key] : {std::tuple{"threshold = 100", "threshold = -1", "pricing.threshold"},
+                                      std::tuple{"alpha_high = 57", "alpha_high = 0", "pricing.alpha_high"},
+                                      std::tuple{"alpha_high = 57", "", "pricing.alpha_high"},
+                                      std::tuple{"alpha_high = 57", "alpha_high = 57\nslope = 2", "slope"}}) {
     testing::write_text(dir / "bad.toml", replaced(testing::read_text(sample), from, to));
     const testing::CliResult r =
         testing::run_smg("solve '" + (dir / "bad.toml").string() + "' --out '" + (dir / "out").string() + "'");

@@ -186,9 +186,10 @@ std::string PricingRule::summary() const {
       return out;
     }
     case PriceRuleFamily::TwoTier:
-      return fmt::format("rule = two-tier, alpha = {}, beta = {}, gamma1 = {}, gamma2 = {}, threshold = {}, "
-                         "alpha_high = {}",
-                         alpha, beta, gamma1, gamma2, threshold, alpha_high);
+      return fmt::format(
+          "rule = two-tier, alpha = {}, beta = {}, gamma1 = {}, gamma2 = {}, threshold = {}, "
+          "alpha_high = {}",
+          alpha, beta, gamma1, gamma2, threshold, alpha_high);
     case PriceRuleFamily::AffineTable:
       return fmt::format("rule = affine-table, {} stages × {} levels of (a, b)", table_a.size(),
                          table_a.empty() ? 0 : table_a[0].size());

@@ -23,8 +23,8 @@ Json pricing_rule_json(const PricingRule& p) {
     case PriceRuleFamily::AffineTable:
       return Json{{"rule", "affine-table"}, {"a", p.table_a}, {"b", p.table_b}};
     case PriceRuleFamily::TwoTier:
-      return Json{{"rule", "two-tier"},      {"alpha", p.alpha},         {"beta", p.beta},
-                  {"gamma1", p.gamma1},      {"gamma2", p.gamma2},       {"threshold", p.threshold},
+      return Json{{"rule", "two-tier"},        {"alpha", p.alpha},   {"beta", p.beta},
+                  {"gamma1", p.gamma1},        {"gamma2", p.gamma2}, {"threshold", p.threshold},
                   {"alpha_high", p.alpha_high}};
   }
   // The study rule's object is unchanged (no "rule" key), so that its bytes stay the same.
