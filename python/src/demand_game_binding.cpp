@@ -58,6 +58,8 @@ py::object fip_trace(py::object self) {
   d["max_delta_v"] = view(self, f.max_delta_v);
   d["expected_potential"] = view(self, f.expected_potential);
   d["potential_sum"] = view(self, f.potential_sum);
+  // Best-response dynamics of a general game (a two-tier price): the NE gap per iteration; None for FIP.
+  d["ne_gap"] = f.ne_gap.empty() ? py::object(py::none()) : py::object(view(self, f.ne_gap));
   d["delta_v"] = f.delta_v.empty()
                      ? py::object(py::none())
                      : py::object(view(self, f.delta_v.data(),
@@ -104,6 +106,10 @@ py::dict pricing_rule_dict(const PricingRule& p) {
     }
     case PriceRuleFamily::AffineTable:
       return py::dict(py::arg("rule") = "affine-table", py::arg("a") = p.table_a, py::arg("b") = p.table_b);
+    case PriceRuleFamily::TwoTier:
+      return py::dict(py::arg("rule") = "two-tier", py::arg("alpha") = p.alpha, py::arg("beta") = p.beta,
+                      py::arg("gamma1") = p.gamma1, py::arg("gamma2") = p.gamma2, py::arg("threshold") = p.threshold,
+                      py::arg("alpha_high") = p.alpha_high);
   }
   return py::dict(py::arg("alpha") = p.alpha, py::arg("beta") = p.beta, py::arg("gamma1") = p.gamma1,
                   py::arg("gamma2") = p.gamma2);
@@ -124,7 +130,7 @@ py::tuple solution_state(const Solution& sol) {
     fip = py::make_tuple(f.iterations, f.converged, raw(f.updated_user.data(), f.updated_user.size()),
                          raw(f.max_delta_v.data(), f.max_delta_v.size()), raw(f.delta_v.data(), f.delta_v.size()),
                          raw(f.expected_potential.data(), f.expected_potential.size()),
-                         raw(f.potential_sum.data(), f.potential_sum.size()));
+                         raw(f.potential_sum.data(), f.potential_sum.size()), raw(f.ne_gap.data(), f.ne_gap.size()));
   }
   py::object storage = py::none();
   if (s.storage_nashconv)
@@ -153,13 +159,15 @@ Solution solution_from_state(const py::tuple& t) {
   options.fip.max_iterations = o[4].cast<std::int64_t>();
   options.fip.record_delta_v = o[5].cast<bool>();
   const py::tuple p = t[3];
-  d->pricing.alpha = p[0].cast<double>();
-  d->pricing.beta = p[1].cast<double>();
-  d->pricing.gamma1 = p[2].cast<double>();
-  d->pricing.gamma2 = p[3].cast<double>();
-  // Only the study rule is searched over (α, β); any other family is the scenario's own rule.
-  if (const auto scenario = t[1].cast<std::shared_ptr<const Scenario>>(); !scenario->pricing.searchable())
-    d->pricing = scenario->pricing;
+  // The scenario's own rule; a searchable family (study, two-tier) with the solution's (α, β, γ1, γ2),
+  // which a pricing search may have changed.
+  d->pricing = t[1].cast<std::shared_ptr<const Scenario>>()->pricing;
+  if (d->pricing.searchable()) {
+    d->pricing.alpha = p[0].cast<double>();
+    d->pricing.beta = p[1].cast<double>();
+    d->pricing.gamma1 = p[2].cast<double>();
+    d->pricing.gamma2 = p[3].cast<double>();
+  }
   d->solver = t[4].cast<std::string>();
   d->selection = t[5].cast<std::string>();
   d->users = t[6].cast<std::size_t>();
@@ -207,6 +215,7 @@ Solution solution_from_state(const py::tuple& t) {
     trace.delta_v = from_raw<double>(f[4].cast<py::bytes>());
     trace.expected_potential = from_raw<double>(f[5].cast<py::bytes>());
     trace.potential_sum = from_raw<double>(f[6].cast<py::bytes>());
+    trace.ne_gap = from_raw<double>(f[7].cast<py::bytes>());
     d->fip = std::move(trace);
   }
   if (!t[16].is_none()) {
@@ -301,7 +310,9 @@ void bind_demand_game(py::module_& m) {
       .def_property_readonly("fip", &fip_trace,
                              "FIP's trace, or None: iterations, converged, final_max_delta_v (summary.json's fip) and "
                              "arrays per iteration as fip_trace.csv: updated_user (1-based, 0 on the converged "
-                             "iteration), max_delta_v, expected_potential, potential_sum, delta_v (iterations, users)")
+                             "iteration), max_delta_v, expected_potential, potential_sum, delta_v (iterations, users); "
+                             "ne_gap per iteration for a two-tier rule's best-response dynamics (potentials NaN), "
+                             "else None")
       .def(
           "save",
           [](const Solution& s, const std::filesystem::path& dir) {

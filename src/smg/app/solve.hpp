@@ -23,7 +23,9 @@ struct LowerLevelSettings {
 
   /// Throws SettingsError naming the field ("solver", "tolerance", "max_iterations").
   void validate() const;
-  /// The solver options these settings give on `scenario`.
+  /// The solver options these settings give on `scenario`. Throws smg::Error (prefixed with the
+  /// scenario's source) naming "solver" if the solver does not fit the price rule
+  /// (require_solver_fits_rule: the potential maximiser for a two-tier rule).
   DemandGameOptions options(const Scenario& scenario) const;
 };
 
@@ -50,5 +52,9 @@ SolveResult solve(const Scenario& scenario, const SolveSettings& settings = {}, 
 /// Throws smg::Error (prefixed with the scenario's source) unless the demand game G2 applies to
 /// `scenario`: linear utility and, with storage, a liftable population (docs/model.md 3.5).
 void require_demand_game(const Scenario& scenario);
+
+/// Throws smg::Error (prefixed with the scenario's source) naming pricing.rule if the storage game
+/// G1 does not apply to the scenario's price rule (one not affine in demand: two-tier).
+void require_storage_game_rule(const Scenario& scenario);
 
 }  // namespace smg::app
