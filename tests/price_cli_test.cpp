@@ -238,7 +238,7 @@ TEST(PriceCli, ExactSearchOfThePerStageRuleReturnsOneAlphaAndBetaPerStage) {
   text.erase(text.find(grid), grid.size());
   write_text(dir / "per_stage.toml", text);
   const std::string file = "'" + (dir / "per_stage.toml").string() + "'";
-  expect_rejected("price " + file, "smg price searches the study rule's", 1, dir);
+  expect_rejected("price " + file, "smg price searches the (α, β) of the study and two-tier rules", 1, dir);
   const std::string box = " --exact-alpha-bounds 19:21 --exact-beta-bounds 19:21";
   const CliResult r = run_smg("price " + file + " --search exact --format json --quiet" + box);
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -267,6 +267,20 @@ TEST(PriceCli, ExactSearchRejectsBadSettingsWithoutOutput) {
   expect_rejected(g2 + " --search exact --refine nelder-mead", "--refine", 2, dir);
   expect_rejected(g2 + " --exact-alpha-bounds 15:25", "needs search = exact", 2, dir);
   expect_rejected(g2 + " --search newton", "--search", 2, dir);
+  // A price nonlinear in demand has no step totals to bound; a scenario whose [solver] is fip is
+  // named by its key (a flag is a usage error, the file's key a bad input).
+  const std::string two_tier = "price '" + source_path("tests/data/tariffs/two_tier_50_users.toml") + "'";
+  expect_rejected(two_tier + " --search exact", "pricing.rule: is \"two-tier\"; search = exact needs a price affine", 1,
+                  dir);
+  std::string study = read_text(source_path("tests/data/tariffs/two_tier_50_users.toml"));
+  study.replace(study.find("rule = \"two-tier\""), 17, "rule = \"study\"");
+  for (const char* key : {"threshold", "alpha_high"}) {
+    const std::size_t at = study.find(std::string("\n") + key + " =");
+    study.erase(at + 1, study.find('\n', at + 1) - at);
+  }
+  write_text(dir / "fip.toml", study);
+  expect_rejected("price '" + (dir / "fip.toml").string() + "' --search exact", "fip.toml: solver.method: fip is not allowed", 1,
+                  dir);
   // The storage game G1: not G2, a bad input for this search (exit 1).
   expect_rejected("price " + example5_with_leader(dir) + " --search exact",
                   "search = exact applies to the demand game G2 only", 1, dir);

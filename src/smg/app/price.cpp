@@ -193,11 +193,18 @@ void price_exactly(const Scenario& scenario, const PriceSettings& settings, cons
                             "search = grid (the storage game by FP + MDP at every point)",
                             where, e.what()));
   }
+  if (!scenario.pricing.affine())
+    throw Error(fmt::format("{}pricing.rule: is \"{}\"; search = exact needs a price affine in demand (the "
+                            "potential maximiser's step totals, docs/model.md 4.7a); use search = grid",
+                            where, kPriceRuleFamilies.name(scenario.pricing.family)));
   result.lower = settings.lower.options(scenario);
-  if (result.lower.solver == DemandSolverKind::Fip)
-    throw SettingsError("solver",
-                        "fip is not allowed with search = exact: the exact optimum assumes the potential maximiser's "
-                        "selection (docs/model.md 3.7, 4.7a); use solver = potential or search = grid");
+  if (result.lower.solver == DemandSolverKind::Fip) {
+    const std::string why =
+        "fip is not allowed with search = exact: the exact optimum assumes the potential maximiser's selection "
+        "(docs/model.md 3.7, 4.7a); use solver = potential or search = grid";
+    if (settings.lower.solver) throw SettingsError("solver", why);
+    throw Error(fmt::format("{}solver.method: {}", where, why));  // the scenario's [solver] chose fip
+  }
   result.lower.profiles = true;
   const ExactPricingOptions options = settings.exact_options(scenario);
   phase(progress, fmt::format("exact optimum over alpha in [{:g}, {:g}], beta in [{:g}, {:g}] (branch and bound, "
@@ -452,8 +459,8 @@ PriceResult price(const Scenario& given, const PriceSettings& settings, const Pr
   const bool per_stage_exact = exact && scenario.pricing.family == PriceRuleFamily::PerStage;
   if (!scenario.pricing.searchable() && !per_stage_exact)
     throw Error(fmt::format(
-        "{}{}pricing.rule: is \"{}\"; smg price searches the study rule's (α, β) only (grid "
-        "and refinement){}, so it does not apply to this family; use rule = \"study\", or "
+        "{}{}pricing.rule: is \"{}\"; smg price searches the (α, β) of the study and two-tier rules "
+        "(grid and refinement){}, so it does not apply to this family; use rule = \"study\", or "
         "smg solve / smg learn to evaluate this tariff",
         scenario.source, scenario.source.empty() ? "" : ": ", kPriceRuleFamilies.name(scenario.pricing.family),
         exact ? " and the study or per-stage rule's exactly (search = exact)" : ""));
