@@ -273,7 +273,7 @@ TEST(PriceCli, ExactSearchRejectsBadSettingsWithoutOutput) {
   expect_rejected(two_tier + " --search exact", "pricing.rule: is \"two-tier\"; search = exact needs a price affine", 1,
                   dir);
   std::string study = read_text(source_path("tests/data/tariffs/two_tier_50_users.toml"));
-  study.replace(study.find("rule = \"two-tier\""), 17, "rule = \"study\"");
+  study.replace(study.find("\nrule = \"two-tier\"") + 1, 17, "rule = \"study\"");
   for (const char* key : {"threshold", "alpha_high"}) {
     const std::size_t at = study.find(std::string("\n") + key + " =");
     study.erase(at + 1, study.find('\n', at + 1) - at);
