@@ -238,6 +238,12 @@ py::object refinement_dict(const Pricing& pricing) {
 }
 
 /// price.json's "exact" without the best point's stages, with the best point's equilibrium.
+/// price.json's "constraints" (through its own writer, so the numbers are the file's), or None.
+py::object constraints_dict(const Pricing& pricing) {
+  if (!pricing.data->constraints.any() || pricing.data->storage) return py::none();
+  return py::module_::import("json").attr("loads")(constraints_json(*pricing.data).dump());
+}
+
 py::object exact_dict(const Pricing& pricing) {
   const P& p = *pricing.data;
   if (!p.exact) return py::none();
@@ -387,6 +393,11 @@ void bind_price(py::module_& m) {
       .def_property_readonly(
           "search", [](py::handle self) { return price_data(self).exact ? "exact" : "grid"; },
           "how the prices were searched: \"grid\" or \"exact\" (`exact_optimum` then holds the result)")
+      .def_property_readonly(
+          "constraints", [](const Pricing& p) { return constraints_dict(p); },
+          "None without constraints; else price.json's constraints: `given`, `at_best` (each constraint at the "
+          "answer: name, value, limit, holds, slack), `binding`, `unconstrained_best`, `bills_flat_price`, "
+          "`at_refined`")
       .def_property_readonly(
           "exact_optimum", [](const Pricing& p) { return exact_dict(p); },
           "None unless search = \"exact\"; else a dict as price.json's exact (box, tolerance, max_boxes, tie_rule, "

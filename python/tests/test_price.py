@@ -347,3 +347,21 @@ def test_the_exact_search_refuses_fip_and_bounds_without_it(g2_scenario):
     with pytest.raises(smg.SettingsError) as error:
         smg.price(g2_scenario, search="exact", exact_beta_bounds=(25, 15))
     assert error.value.field == "exact_beta_bounds"
+
+
+def test_constraints_give_the_clis_answer_and_block(tmp_path):
+    path = ROOT / "scenarios" / "example2_50_users.toml"
+    options = {"alpha": [15, 17, 19, 21, 23, 25], "beta": [15, 17, 19, 21, 23, 25], "price_cap": 1.1,
+               "bill_increase_max": 0.05}
+    result = smg.price(smg.load_scenario(path), **options)
+    done = subprocess.run([str(SMG), "price", str(path), "--alpha", "15:25:6", "--beta", "15:25:6", "--price-cap",
+                           "1.1", "--bill-increase-max", "0.05", "--format", "json", "--quiet"],
+                          capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    doc = json.loads(done.stdout)
+    assert result.constraints == doc["constraints"]
+    assert result.best["leader_payoff"] == doc["best"]["leader_payoff"]
+    assert all(check["holds"] for check in result.constraints["at_best"])
+    assert smg.price(smg.load_scenario(path)).constraints is None
+    with pytest.raises(smg.SettingsError, match="price_cap"):
+        smg.price(smg.load_scenario(path), price_cap=-1)

@@ -224,21 +224,6 @@ Json checks_json(const std::vector<ConstraintCheck>& checks) {
   return out;
 }
 
-/// The constraints as given, where the answer stands against each, and those that bind.
-Json constraints_json(const app::PriceResult& result) {
-  Json given = Json::object();
-  for (const auto& [field, v] : result.constraints.given()) given[field] = v;
-  const PricingSearchResult& r = result.search;
-  Json doc{{"given", given}, {"at_best", checks_json(r.best_checks)}, {"binding", r.binding}};
-  if (result.bills_flat_price) doc["bills_flat_price"] = *result.bills_flat_price;
-  if (r.unconstrained_best_index) {
-    const PricingGridPoint& u = r.grid[*r.unconstrained_best_index];
-    doc["unconstrained_best"] = Json{{"alpha", u.alpha}, {"beta", u.beta}, {"leader_payoff", u.leader_payoff}};
-  }
-  if (result.refinement) doc["at_refined"] = checks_json(result.refinement->checks);
-  return doc;
-}
-
 std::string checks_text(const std::vector<ConstraintCheck>& checks) {
   std::string out;
   for (const ConstraintCheck& c : checks)
@@ -365,6 +350,21 @@ std::string exact_price_table(const Scenario& scenario, const app::PriceResult& 
 }
 
 }  // namespace
+
+/// The constraints as given, where the answer stands against each, and those that bind.
+Json constraints_json(const app::PriceResult& result) {
+  Json given = Json::object();
+  for (const auto& [field, v] : result.constraints.given()) given[field] = v;
+  const PricingSearchResult& r = result.search;
+  Json doc{{"given", given}, {"at_best", checks_json(r.best_checks)}, {"binding", r.binding}};
+  if (result.bills_flat_price) doc["bills_flat_price"] = *result.bills_flat_price;
+  if (r.unconstrained_best_index) {
+    const PricingGridPoint& u = r.grid[*r.unconstrained_best_index];
+    doc["unconstrained_best"] = Json{{"alpha", u.alpha}, {"beta", u.beta}, {"leader_payoff", u.leader_payoff}};
+  }
+  if (result.refinement) doc["at_refined"] = checks_json(result.refinement->checks);
+  return doc;
+}
 
 Json price_json(const Scenario& scenario, const app::PriceResult& result, const Json& metadata) {
   // Without a refinement the G2 document is the grid search's (its bytes are pinned:

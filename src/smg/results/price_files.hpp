@@ -20,6 +20,9 @@ namespace smg {
 
 /// `metadata`: the block of results/metadata.hpp (price_metadata).
 Json price_json(const Scenario& scenario, const app::PriceResult& result, const Json& metadata);
+/// price.json's "constraints" (G2 with constraints): what was given, each one at the answer,
+/// those that bind, the best point of all, the bills' flat price.
+Json constraints_json(const app::PriceResult& result);
 std::string price_table(const Scenario& scenario, const app::PriceResult& result);
 void write_price_files(const std::filesystem::path& dir, const Scenario& scenario, const app::PriceResult& result,
                        const Json& metadata);
