@@ -286,5 +286,38 @@ TEST(PriceCli, ExactSearchRejectsBadSettingsWithoutOutput) {
                   "search = exact applies to the demand game G2 only", 1, dir);
 }
 
+// --compare lays the answer beside the flat tariff, the scenario's prices and the per-stage rule's
+// exact optimum. The per-stage rule holds the study rule (α_t = α for every t), so its optimum over
+// the same box is at least the best grid point's U; each tariff's bills sum to its revenue.
+TEST(PriceCli, CompareLaysTheAnswerBesideFlatTheScenarioAndThePerStageOptimum) {
+  const std::string file = "'" + source_path("scenarios/example2_50_users.toml") + "'";
+  const CliResult r = run_smg("price " + file + " --alpha 15:25:11 --beta 15:25:11 --compare --format json --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json doc = json::parse(r.out);
+  const json& c = doc["comparison"];
+  ASSERT_EQ(c.size(), 4u);
+  EXPECT_EQ(c[0]["tariff"], "flat");
+  EXPECT_EQ(c[1]["tariff"], "scenario");
+  EXPECT_EQ(c[2]["tariff"], "best");
+  EXPECT_EQ(c[3]["tariff"], "per_stage_best");
+  EXPECT_EQ(c[2]["leader_payoff"], doc["best"]["leader_payoff"]);
+  EXPECT_GE(c[3]["leader_payoff"].get<double>(), doc["best"]["leader_payoff"].get<double>());
+  for (const json& t : c) {
+    double bills = 0;
+    for (const json& b : t["bills"]) bills += b["total"].get<double>();
+    EXPECT_NEAR(bills, t["revenue"].get<double>(), 1e-9 * t["revenue"].get<double>()) << t["tariff"];
+  }
+  // The scenario's own prices: what smg solve reports for them.
+  const json solved = json::parse(run_smg("solve " + file + " --format json --quiet").out);
+  EXPECT_EQ(c[1]["leader_payoff"], solved["leader_payoff"]);
+  // The table says it too; the storage game is refused (exit 2, nothing written).
+  const CliResult table = run_smg("price " + file + " --alpha 15:25:11 --beta 15:25:11 --compare --quiet");
+  EXPECT_NE(table.out.find("tariffs compared (G2):"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("[4] per_stage_best"), std::string::npos) << table.out;
+  TempDir dir;
+  expect_rejected("price " + example5_with_leader(dir) + " --quiet --compare", "--compare: applies to the demand game G2",
+                  2, dir);
+}
+
 }  // namespace
 }  // namespace smg::testing

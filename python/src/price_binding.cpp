@@ -31,7 +31,8 @@ const SettingsFields<app::PriceSettings>& price_fields() {
         .SMG_SETTING("refine_gamma2_bounds", refine_gamma2_bounds)
         .SMG_SETTING("exact_alpha_bounds", exact_alpha_bounds)
         .SMG_SETTING("exact_beta_bounds", exact_beta_bounds)
-        .SMG_SETTING("without_storage", without_storage);
+        .SMG_SETTING("without_storage", without_storage)
+        .SMG_SETTING("compare", compare);
     return g;
   }();
   return f;
@@ -238,6 +239,14 @@ py::object refinement_dict(const Pricing& pricing) {
 }
 
 /// price.json's "exact" without the best point's stages, with the best point's equilibrium.
+/// price.json's "comparison": one indicators dict per tariff (as indicators.json's), or None.
+py::object comparison_list(const Pricing& pricing) {
+  if (pricing.data->comparison.empty()) return py::none();
+  py::list out;
+  for (const app::TariffIndicators& t : pricing.data->comparison) out.append(indicators_dict(t.tariff, t.label, t.indicators));
+  return out;
+}
+
 /// price.json's "constraints" (through its own writer, so the numbers are the file's), or None.
 py::object constraints_dict(const Pricing& pricing) {
   if (!pricing.data->constraints.any() || pricing.data->storage) return py::none();
@@ -393,6 +402,10 @@ void bind_price(py::module_& m) {
       .def_property_readonly(
           "search", [](py::handle self) { return price_data(self).exact ? "exact" : "grid"; },
           "how the prices were searched: \"grid\" or \"exact\" (`exact_optimum` then holds the result)")
+      .def_property_readonly(
+          "comparison", [](const Pricing& p) { return comparison_list(p); },
+          "None without compare=True; else the tariffs side by side (flat, scenario, best, per_stage_best), each "
+          "a dict as indicators.json's entries (smg.compare(*result.comparison) lays them out as a frame)")
       .def_property_readonly(
           "constraints", [](const Pricing& p) { return constraints_dict(p); },
           "None without constraints; else price.json's constraints: `given`, `at_best` (each constraint at the "

@@ -365,3 +365,18 @@ def test_constraints_give_the_clis_answer_and_block(tmp_path):
     assert smg.price(smg.load_scenario(path)).constraints is None
     with pytest.raises(smg.SettingsError, match="price_cap"):
         smg.price(smg.load_scenario(path), price_cap=-1)
+
+
+def test_compare_gives_the_clis_tariffs(tmp_path):
+    path = ROOT / "scenarios" / "example2_50_users.toml"
+    result = smg.price(smg.load_scenario(path), alpha=[15, 20, 25], beta=[15, 20, 25], compare=True)
+    done = subprocess.run([str(SMG), "price", str(path), "--alpha", "15:25:3", "--beta", "15:25:3", "--compare",
+                           "--format", "json", "--quiet"], capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    doc = json.loads(done.stdout)
+    assert [t["tariff"] for t in result.comparison] == ["flat", "scenario", "best", "per_stage_best"]
+    for mine, theirs in zip(result.comparison, doc["comparison"]):
+        assert {k: v for k, v in mine.items() if not k.startswith("expected_")} == theirs
+    frame = smg.compare(*result.comparison)
+    assert list(frame.index) == ["flat", "scenario", "best", "per_stage_best"]
+    assert smg.price(smg.load_scenario(path)).comparison is None

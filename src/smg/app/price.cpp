@@ -468,15 +468,24 @@ PriceResult price(const Scenario& given, const PriceSettings& settings, const Pr
   result.without_storage = settings.without_storage;
   result.constraints = settings.constraints;
   result.grid = settings.grid(scenario);
+  const bool g2 = demand_game_applies(scenario);
+  if (settings.compare && !g2)
+    throw SettingsError("compare",
+                        "applies to the demand game G2 (the users' demands give the bills); with storage that "
+                        "matters it is not built yet");
   if (exact) {
     price_exactly(scenario, settings, progress, result);
-    return result;
+  } else {
+    const RefinementOptions refine = settings.refinement_options(scenario);
+    if (g2)
+      price_demand_game(scenario, settings, refine, progress, result);
+    else
+      price_storage_game(scenario, settings, refine, progress, result);
   }
-  const RefinementOptions refine = settings.refinement_options(scenario);
-  if (demand_game_applies(scenario))
-    price_demand_game(scenario, settings, refine, progress, result);
-  else
-    price_storage_game(scenario, settings, refine, progress, result);
+  if (settings.compare) {
+    phase(progress, "comparing the answer with the flat tariff, the scenario's prices and the per-stage rule");
+    result.comparison = compare_tariffs(scenario, settings, result);
+  }
   return result;
 }
 

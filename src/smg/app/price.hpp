@@ -17,6 +17,7 @@
 #include "smg/app/learn.hpp"
 #include "smg/app/progress.hpp"
 #include "smg/app/solve.hpp"
+#include "smg/app/tariff_comparison.hpp"
 #include "smg/leader/exact_pricing.hpp"
 #include "smg/leader/grid_edge.hpp"
 #include "smg/leader/price_refinement.hpp"
@@ -83,6 +84,9 @@ struct PriceSettings {
   double exact_tolerance = ExactPricingOptions{}.tolerance;
   /// search = exact: boxes explored at most per two-parameter problem (≥ 1).
   std::int64_t exact_max_boxes = ExactPricingOptions{}.max_boxes;
+  /// Also lay the answer beside the flat tariff, the scenario's own prices and (study rule) the
+  /// per-stage rule at its exact optimum (app/tariff_comparison.hpp). G2 only.
+  bool compare = false;
   /// Price the same users without their batteries (Population::without_storage): against the
   /// scenario as given, what the batteries are worth to the leader (docs/value-of-storage.md).
   bool without_storage = false;
@@ -128,6 +132,7 @@ struct PriceResult {
   bool without_storage = false;                 ///< priced without the users' batteries (PriceSettings)
   TariffConstraints constraints;                ///< as given (PriceSettings)
   std::optional<double> bills_flat_price;       ///< the flat price the bills are held against
+  std::vector<TariffIndicators> comparison;     ///< with `compare` (PriceSettings)
 
   bool storage_game() const { return storage.has_value(); }
   bool exact_search() const { return exact.has_value(); }

@@ -21,6 +21,7 @@
 #include "smg/app/price.hpp"
 #include "smg/app/progress.hpp"
 #include "smg/app/solve.hpp"
+#include "smg/app/tariff_comparison.hpp"
 #include "smg/leader/flat_tariff.hpp"
 #include "smg/leader/indicators.hpp"
 
@@ -73,12 +74,6 @@ struct DemandResponse {
   std::vector<double> curve_prices, curve_demand;
 };
 
-/// The indicators of one tariff, with the name the result files use for it.
-struct TariffIndicators {
-  std::string tariff;  ///< "rtp", "rtp_best", "flat" or "learned"
-  std::string label;   ///< in words, for tables and legends
-  DemandResponseIndicators indicators;
-};
 
 struct ReportResults {
   ReportPlan plan;

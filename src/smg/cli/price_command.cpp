@@ -88,6 +88,9 @@ void add_price_command(CLI::App& app) {
   cmd->add_flag("--without-storage", s.without_storage,
                 "Price the same users without their batteries (every bmax = 0, battery keys at their defaults, own "
                 "generation kept): against the scenario as given, what the batteries are worth to the leader");
+  cmd->add_flag("--compare", s.compare,
+                "G2: lay the answer beside the flat tariff, the scenario's prices and (study rule) the per-stage rule "
+                "at its exact optimum: peak, PAR, revenue, U, each group's bill (price.json's comparison)");
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
       ->check(one_of({"table", "json"}));
   cmd->add_option("--out", args->out, "Directory for price.json, grid.csv (and policy.json on the storage game)");

@@ -7,6 +7,7 @@
 #include <fmt/ranges.h>
 
 #include "smg/results/atomic_file.hpp"
+#include "smg/results/demand_response_files.hpp"
 #include "smg/results/solution_table.hpp"
 #include "smg/results/storage_files.hpp"
 
@@ -224,6 +225,40 @@ Json checks_json(const std::vector<ConstraintCheck>& checks) {
   return out;
 }
 
+/// The tariffs side by side: one column each, and against the flat tariff (the first) in per cent.
+std::string comparison_text(const std::vector<app::TariffIndicators>& tariffs) {
+  std::string out = "\ntariffs compared (G2):\n";
+  for (std::size_t k = 0; k < tariffs.size(); ++k) out += fmt::format("  [{}] {}: {}\n", k + 1, tariffs[k].tariff, tariffs[k].label);
+  out += fmt::format("\n{:<34}", "");
+  for (std::size_t k = 0; k < tariffs.size(); ++k) out += fmt::format(" {:>24}", fmt::format("[{}] {}", k + 1, tariffs[k].tariff));
+  out += '\n';
+  const auto row = [&](const std::string& name, auto number) {
+    out += fmt::format("{:<34}", name);
+    const std::optional<double> base = number(tariffs.front().indicators);
+    for (std::size_t k = 0; k < tariffs.size(); ++k) {
+      const std::optional<double> v = number(tariffs[k].indicators);
+      std::string cell = v ? fmt::format("{:.6g}", *v) : "-";
+      if (k > 0 && v && base && *base > 0) cell += fmt::format(" ({:+.1f}%)", 100 * (*v - *base) / *base);
+      else if (k > 0 && v && base) cell += fmt::format(" ({:+.4g})", *v - *base);
+      out += fmt::format(" {:>24}", cell);
+    }
+    out += '\n';
+  };
+  using I = DemandResponseIndicators;
+  row("peak max_t E[D^t]", [](const I& r) { return std::optional(r.peak_demand); });
+  row("peak-to-average ratio", [](const I& r) { return r.peak_to_average; });
+  row("energy", [](const I& r) { return std::optional(r.energy); });
+  row("revenue", [](const I& r) { return r.revenue; });
+  row("leader payoff U", [](const I& r) { return r.leader_payoff; });
+  row("users' value", [](const I& r) { return r.users_value; });
+  for (std::size_t g = 0; g < tariffs.front().indicators.bills.size(); ++g)
+    row(fmt::format("bill per user, {}", tariffs.front().indicators.bills[g].group), [g](const I& r) {
+      return g < r.bills.size() ? std::optional(r.bills[g].per_user()) : std::nullopt;
+    });
+  out += "(in brackets: the change against [1], flat; in per cent where flat's value is positive)\n";
+  return out;
+}
+
 std::string checks_text(const std::vector<ConstraintCheck>& checks) {
   std::string out;
   for (const ConstraintCheck& c : checks)
@@ -367,40 +402,37 @@ Json constraints_json(const app::PriceResult& result) {
 }
 
 Json price_json(const Scenario& scenario, const app::PriceResult& result, const Json& metadata) {
-  // Without a refinement the G2 document is the grid search's (its bytes are pinned:
-  // tests/reference/bundled_outputs.sha256).
-  if (result.exact) {
-    Json doc = exact_price_json(scenario, result, metadata);
-    doc["scenario"] = app::priced_scenario_name(scenario, result);
-    return doc;
-  }
-  Json doc =
-      result.storage ? storage_price_json(scenario, result, metadata) : pricing_json(scenario, result.search, metadata);
+  // Without a refinement, constraints or a comparison the G2 document is the grid search's (its
+  // bytes are pinned: tests/reference/bundled_outputs.sha256).
+  Json doc = result.exact     ? exact_price_json(scenario, result, metadata)
+             : result.storage ? storage_price_json(scenario, result, metadata)
+                              : pricing_json(scenario, result.search, metadata);
   doc["scenario"] = app::priced_scenario_name(scenario, result);
   if (result.storage) return doc;
-  if (result.constraints.any()) {
-    Json grid = std::move(doc["grid"]);
+  // Each block before the (long) grid, as on the storage game.
+  const auto before_grid = [&doc](const char* key, Json value) {
+    Json grid = doc.contains("grid") ? std::move(doc["grid"]) : Json();
     doc.erase("grid");
-    doc["constraints"] = constraints_json(result);
-    doc["grid"] = std::move(grid);
+    doc[key] = std::move(value);
+    if (!grid.is_null()) doc["grid"] = std::move(grid);
+  };
+  if (!result.comparison.empty()) {
+    Json list = Json::array();
+    for (const app::TariffIndicators& t : result.comparison) list.push_back(indicators_json(t));
+    before_grid("comparison", std::move(list));
   }
-  if (result.refinement) {
-    // Before the (long) grid, as on the storage game.
-    Json grid = std::move(doc["grid"]);
-    doc.erase("grid");
-    doc["refinement"] = refinement_json(scenario, *result.refinement);
-    doc["grid"] = std::move(grid);
-  }
+  if (result.constraints.any()) before_grid("constraints", constraints_json(result));
+  if (result.refinement) before_grid("refinement", refinement_json(scenario, *result.refinement));
   return doc;
 }
 
 std::string price_table(const Scenario& scenario, const app::PriceResult& result) {
   std::string out = result.without_storage ? "priced without the users' batteries (every bmax = 0)\n" : "";
   if (result.storage) return out + storage_price_table(scenario, result);
-  if (result.exact) return out + exact_price_table(scenario, result);
-  out += pricing_table(scenario, result.search);
+  out += result.exact ? exact_price_table(scenario, result) : pricing_table(scenario, result.search);
   if (result.constraints.any()) out += constraints_text(result);
   if (result.refinement) out += refinement_text(*result.refinement);
+  if (!result.comparison.empty()) out += comparison_text(result.comparison);
   return out;
 }
 
