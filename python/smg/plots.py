@@ -483,6 +483,7 @@ def renewables(solve):
 TARIFF_STYLE = {"rtp": dict(color="tab:blue", lw=2.2, marker="o", ms=3.5),
                 "rtp_best": dict(color="tab:green", lw=1.8, ls="--", marker="D", ms=3),
                 "flat": dict(color="tab:orange", lw=2.2, ls="-.", marker="s", ms=3),
+                "rtp_per_stage_best": dict(color="tab:red", lw=1.6, ls=(0, (5, 1.5)), marker="v", ms=3.5),
                 "learned": dict(color="tab:purple", lw=1.6, ls=":", marker="^", ms=3)}
 
 
@@ -527,7 +528,7 @@ def demand_response(demand_response):
     curves = LoadCurves(demand_response)
     units = curves.units
     fig, axes = _figure(nrows=3, ncols=1, figsize=(7.5, 8.8), sharex=True)
-    order = [t for t in ("rtp", "rtp_best", "flat", "learned") if t in curves.curves] + \
+    order = [t for t in ("rtp", "rtp_best", "rtp_per_stage_best", "flat", "learned") if t in curves.curves] + \
         sorted(t for t in curves.curves if t not in TARIFF_STYLE)
     for tariff in order:
         c = curves.curves[tariff]
@@ -554,7 +555,7 @@ def demand_response(demand_response):
     axes[0].legend(fontsize=7.5, loc="upper center", bbox_to_anchor=(0.5, 1.02 + 0.085 * (len(order) + 1)),
                    frameon=False)
     axes[0].set_title("Demand response: the load curve, price and net load of each tariff", fontsize=10,
-                      pad=12 + 11 * (len(order) + 1))
+                      pad=16 + 11.5 * (len(order) + 1))
     fig.tight_layout()
     return fig
 

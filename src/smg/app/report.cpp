@@ -119,6 +119,9 @@ void demand_response(const Scenario& scenario, ReportResults& r) {
                               demand_response_indicators(best.outcomes, T, scenario.leader, sum(best.values))});
       r.indicators.back().indicators.bills = group_bills(scenario.users, best);
     }
+    if (r.pricing)
+      for (const TariffIndicators& t : r.pricing->comparison)
+        if (t.tariff == "per_stage_best") r.indicators.push_back({"rtp_per_stage_best", "real-time pricing by " + t.label, t.indicators});
     try {
       DemandResponse d;
       d.flat_price_given = scenario.baseline_flat_price.has_value();
@@ -192,7 +195,11 @@ ReportResults run_report(const Scenario& scenario, const ReportSettings& setting
     PriceSettings s;
     s.lower.solver = scenario.pricing.affine() ? "potential" : "fip";
     s.learn.seed = plan.seed;
+    // On G2 with the study rule: also the per-stage rule at its exact optimum (a column of the
+    // demand-response table, a curve of its figure).
+    s.compare = plan.g2 && scenario.pricing.family == PriceRuleFamily::Study;
     r.pricing = price(scenario, s, progress);
+    s.compare = false;
     if (plan.storage_comparison) {
       step("searching the same grid for the same users without batteries");
       s.without_storage = true;

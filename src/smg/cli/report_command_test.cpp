@@ -164,13 +164,18 @@ TEST_F(ReportCommand, DemandResponseAgainstTheRevenueNeutralFlatTariff) {
   EXPECT_NEAR(rtp["peak_to_average"].get<double>(), peak / (sum / 7), 1e-12);
   EXPECT_NEAR(rtp["revenue"].get<double>(), revenue, 1e-9);
   EXPECT_EQ(doc["tariffs"][1]["tariff"], "rtp_best");
-  EXPECT_EQ(doc["tariffs"][2]["tariff"], "flat");
-  EXPECT_NEAR(doc["tariffs"][2]["revenue"].get<double>(), 7 * flat_price * flat_demand, 1e-9);
+  // The per-stage rule at its exact optimum over the grid's box holds the study rule's points
+  // (α_t = α for every t): it is worth at least the best grid point's U.
+  EXPECT_EQ(doc["tariffs"][2]["tariff"], "rtp_per_stage_best");
+  EXPECT_GE(doc["tariffs"][2]["leader_payoff"].get<double>(), doc["tariffs"][1]["leader_payoff"].get<double>());
+  const auto& flat = doc["tariffs"][3];
+  EXPECT_EQ(flat["tariff"], "flat");
+  EXPECT_NEAR(flat["revenue"].get<double>(), 7 * flat_price * flat_demand, 1e-9);
   // The page's table shows them, with the units.
   const std::string html = read_text(report() / "index.html");
   EXPECT_NE(html.find("<h2>Demand response</h2>"), std::string::npos);
   // The real-time column says its change against the flat tariff's.
-  const double par = peak / (sum / 7), flat_par = doc["tariffs"][2]["peak_to_average"].get<double>();
+  const double par = peak / (sum / 7), flat_par = flat["peak_to_average"].get<double>();
   EXPECT_NE(html.find(fmt::format("<td>{:.6g} <span class=\"change\">({:+.1f} % against flat)</span></td>", par,
                                   100 * (par - flat_par) / flat_par)),
             std::string::npos);
@@ -179,7 +184,7 @@ TEST_F(ReportCommand, DemandResponseAgainstTheRevenueNeutralFlatTariff) {
   for (const auto& b : rtp["bills"]) bills += b["total"].get<double>();
   ASSERT_FALSE(rtp["bills"].empty());
   EXPECT_NEAR(bills, revenue, 1e-9);
-  EXPECT_NEAR(doc["tariffs"][2]["bills"][0]["total"].get<double>(), doc["tariffs"][2]["revenue"].get<double>(), 1e-9);
+  EXPECT_NEAR(flat["bills"][0]["total"].get<double>(), flat["revenue"].get<double>(), 1e-9);
   EXPECT_NE(html.find("<tr><th>bill per user, users[0] ("), std::string::npos);
   EXPECT_NE(html.find("peak-to-average ratio"), std::string::npos);
   EXPECT_NE(html.find("peak of expected demand max_t E[D^t] (energy, units of the scenario)"), std::string::npos);
