@@ -90,6 +90,8 @@ namespace {
 
 /// Points of the users' flat-price demand curve drawn in the report.
 constexpr int kDemandCurvePoints = 401;
+/// The report adds the per-stage rule's exact optimum up to this many users.
+constexpr std::size_t kPerStageComparisonUsers = 100'000;
 
 double sum(std::span<const double> v) { return std::accumulate(v.begin(), v.end(), 0.0); }
 
@@ -119,9 +121,7 @@ void demand_response(const Scenario& scenario, ReportResults& r) {
                               demand_response_indicators(best.outcomes, T, scenario.leader, sum(best.values))});
       r.indicators.back().indicators.bills = group_bills(scenario.users, best);
     }
-    if (r.pricing)
-      for (const TariffIndicators& t : r.pricing->comparison)
-        if (t.tariff == "per_stage_best") r.indicators.push_back({"rtp_per_stage_best", "real-time pricing by " + t.label, t.indicators});
+    if (r.per_stage_best) r.indicators.push_back(*r.per_stage_best);
     try {
       DemandResponse d;
       d.flat_price_given = scenario.baseline_flat_price.has_value();
@@ -195,11 +195,18 @@ ReportResults run_report(const Scenario& scenario, const ReportSettings& setting
     PriceSettings s;
     s.lower.solver = scenario.pricing.affine() ? "potential" : "fip";
     s.learn.seed = plan.seed;
-    // On G2 with the study rule: also the per-stage rule at its exact optimum (a column of the
-    // demand-response table, a curve of its figure).
-    s.compare = plan.g2 && scenario.pricing.family == PriceRuleFamily::Study;
     r.pricing = price(scenario, s, progress);
-    s.compare = false;
+    // On G2 with the study rule: also the per-stage rule at its exact optimum over the grid's box
+    // (a column of the demand-response table, a curve of its figure), for populations whose
+    // exact search stays short (its boxes grow with the users' demand levels).
+    if (plan.g2 && scenario.pricing.family == PriceRuleFamily::Study && scenario.pricing.affine() &&
+        plan.users <= kPerStageComparisonUsers) {
+      step("the per-stage rule at its exact optimum over the grid's box");
+      for (TariffIndicators& t : compare_tariffs(scenario, s, *r.pricing))
+        if (t.tariff == "per_stage_best")
+          r.per_stage_best = TariffIndicators{"rtp_per_stage_best", "real-time pricing by " + t.label,
+                                              std::move(t.indicators)};
+    }
     if (plan.storage_comparison) {
       step("searching the same grid for the same users without batteries");
       s.without_storage = true;

@@ -80,6 +80,8 @@ struct ReportResults {
   std::optional<SolveResult> equilibrium;              ///< solve() with the potential maximiser
   std::optional<SolveResult> fip;                      ///< solve() with FIP
   std::optional<PriceResult> pricing;                  ///< price() on the scenario's grid (G2: potential maximiser)
+  /// G2, study rule, up to 10^5 users: the per-stage rule at its exact optimum over the grid's box.
+  std::optional<TariffIndicators> per_stage_best;
   std::optional<PriceResult> pricing_without_storage;  ///< the same without the batteries
   std::optional<LearnResult> learning;                 ///< learn() with learn_iterations and the seed
   std::optional<DemandResponse> demand_response;       ///< with the equilibrium, unless refused
