@@ -299,6 +299,83 @@ TEST(LearnCli, RejectsBadInputsWithoutOutput) {
                   "--node-limit", dir);
 }
 
+/// Example 3 without batteries (bmax = 0, C = D) and with Example 4's leader costs: 3 users with 5
+/// demands, 125 joint actions per stage game, 9 stage games.
+std::string example3_without_batteries(const TempDir& dir) {
+  std::string text = read_text(source_path("scenarios/example3_3_users.toml"));
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"bmax = 2 ", "bmax = 0 "}, {"cmax = 6 ", "cmax = 4 "}}) {
+    const std::size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  }
+  text += "\n[leader]\nunit_cost = 1\npenalty = 0.1\ntarget = 8\n";
+  write_text(dir / "no_batteries.toml", text);
+  return "'" + (dir / "no_batteries.toml").string() + "'";
+}
+
+TEST(LearnCli, CceBandOfAGameWithoutStorage) {
+  TempDir dir;
+  const std::string scenario = example3_without_batteries(dir);
+  const std::string out = (dir / "band").string();
+  const CliResult r =
+      run_smg("learn " + scenario + " --iterations 200 --algorithm cce --cce-band true --out '" + out + "' --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json learned = json::parse(read_text(dir / "band" / "learn.json"));
+  ASSERT_TRUE(learned.contains("cce_band")) << learned.dump(2);
+  const json& band = learned["cce_band"];
+  EXPECT_EQ(band["max_joint_actions"], 100000);
+  EXPECT_EQ(band["largest_joint_actions"], 125);
+  EXPECT_EQ(band["stages"].size(), 9u);
+  double lowest = 0, highest = 0, probability = 0;
+  for (const json& s : band["stages"]) {
+    EXPECT_EQ(s["joint_actions"], 125);
+    EXPECT_LE(s["lowest"].get<double>(), s["highest"].get<double>() + 1e-9);
+    lowest += s["probability"].get<double>() * s["lowest"].get<double>();
+    highest += s["probability"].get<double>() * s["highest"].get<double>();
+    probability += s["probability"].get<double>();
+  }
+  EXPECT_NEAR(probability, 3, 1e-12);  // each of the 3 stages sums to 1
+  EXPECT_NEAR(band["lowest"].get<double>(), lowest, 1e-9);
+  EXPECT_NEAR(band["highest"].get<double>(), highest, 1e-9);
+  const json& under = band["under_the_cce"];
+  EXPECT_EQ(under["leader_payoff"], learned["evaluation"]["leader_payoff"]);
+  EXPECT_TRUE(under["in_band"].is_boolean());
+  EXPECT_EQ(band["pure_nash"]["in_band"], true);  // a pure equilibrium is a CCE of every stage game
+  // The table says it in one line; "auto" computes it too; "false" and fp leave it out.
+  const CliResult table = run_smg("learn " + scenario + " --iterations 200 --algorithm cce");
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_NE(table.out.find("CCE band of U over the per-stage CCEs: ["), std::string::npos) << table.out;
+  const CliResult off = run_smg("learn " + scenario + " --iterations 20 --algorithm cce --cce-band false");
+  EXPECT_EQ(off.out.find("CCE band"), std::string::npos) << off.out;
+  const CliResult fp = run_smg("learn " + scenario + " --iterations 20");
+  EXPECT_EQ(fp.out.find("CCE band"), std::string::npos) << fp.out;
+}
+
+TEST(LearnCli, CceBandRefusalsNameTheFlagAndWriteNothing) {
+  TempDir dir;
+  auto expect_usage_error = [&](const std::string& args, const std::string& message) {
+    const CliResult r = run_smg(args + " --out '" + (dir / "out").string() + "'");
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("--cce-band"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_FALSE(std::filesystem::exists(dir / "out")) << args;
+  };
+  const std::string no_batteries = example3_without_batteries(dir);
+  expect_usage_error("learn " + no_batteries + " --iterations 5 --cce-band true", "needs algorithm = cce");
+  expect_usage_error("learn '" + source_path("scenarios/example5_2_users.toml") +
+                         "' --iterations 5 --algorithm cce --cce-band true",
+                     "has a battery");
+  expect_usage_error("learn '" + source_path("scenarios/example2_50_users.toml") +
+                         "' --iterations 5 --algorithm cce --cce-band true",
+                     "a stage game has 8.88178e+34 joint actions, above the limit 100000");
+  // "auto" leaves the band out where it cannot be computed.
+  const CliResult big = run_smg("learn '" + source_path("scenarios/example2_50_users.toml") +
+                                "' --iterations 5 --algorithm cce --quiet --out '" + (dir / "auto").string() + "'");
+  ASSERT_EQ(big.exit_code, 0) << big.err;
+  EXPECT_FALSE(json::parse(read_text(dir / "auto" / "learn.json")).contains("cce_band"));
+}
+
 TEST(LearnCli, RejectsBadHistogramsWithoutOutput) {
   TempDir dir;
   const std::string base = read_text(source_path("scenarios/example3_3_users.toml"));

@@ -431,6 +431,15 @@ void bind_storage_game(py::module_& m) {
       .def_property_readonly(
           "leader_payoff",
           [learned](py::handle self) { return optional_number(learned(self).evaluation.leader_payoff); })
+      .def_property_readonly(
+          "cce_band",
+          [learned](py::handle self) -> py::object {
+            const L& r = learned(self);
+            if (!r.cce_band) return py::none();
+            return py::module_::import("json").attr("loads")(cce_band_json(r.game, *r.cce_band, r.evaluation).dump());
+          },
+          "The CCE band (cce_band; docs/model.md 2.6): learn.json's \"cce_band\" as a dict (lowest, highest, "
+          "stages, under_the_cce with the learned play's U, revenue, peak and in_band), or None when not computed")
       .def_property_readonly("seconds", [learned](py::handle self) { return learned(self).learning.seconds; })
       .def_property_readonly("nashconv_seconds",
                              [learned](py::handle self) { return learned(self).learning.nashconv_seconds; })
@@ -440,7 +449,7 @@ void bind_storage_game(py::module_& m) {
             py::gil_scoped_release release;
             const L& r = *l.data;
             write_learning_files(dir, *l.scenario, r.game, r.learning, r.evaluation, learn_metadata(*l.scenario, r),
-                                 r.bound);
+                                 r.bound, r.cce_band);
           },
           py::arg("dir"),
           "Writes the files of `smg learn --out DIR`: learn.json, policy.json, nashconv.csv, classes.csv, "

@@ -310,3 +310,25 @@ def test_two_tier_refuses_the_potential_maximiser_and_the_storage_game():
         smg.solve(scenario, solver="potential")
     with pytest.raises(smg.Error, match=r'pricing\.rule: is "two-tier".*the storage game G1'):
         smg.learn(scenario, iterations=2)
+
+
+def test_cce_band_is_learn_jsons_block(tmp_path):
+    """LearnResult.cce_band (docs/python.md) is learn.json's "cce_band": Example 3 without batteries,
+    with leader costs; None when not computed."""
+    text = (ROOT / "scenarios" / "example3_3_users.toml").read_text()
+    text = text.replace("bmax = 2 ", "bmax = 0 ").replace("cmax = 6 ", "cmax = 4 ")
+    path = tmp_path / "no_batteries.toml"
+    path.write_text(text + "\n[leader]\nunit_cost = 1\npenalty = 0.1\ntarget = 8\n")
+    scenario = smg.load_scenario(path)
+    learned = smg.learn(scenario, iterations=100, algorithm="cce", cce_band="true")
+    doc = run_cli("learn", path, "--iterations", 100, "--algorithm", "cce", "--cce-band", "true", "--format", "json")
+    assert learned.cce_band == doc["cce_band"]
+    band = learned.cce_band
+    assert band["lowest"] <= band["highest"]
+    assert band["under_the_cce"]["leader_payoff"] == learned.leader_payoff
+    learned.save(tmp_path / "learn")
+    assert json.loads((tmp_path / "learn" / "learn.json").read_text())["cce_band"] == band
+    assert smg.learn(scenario, iterations=10, algorithm="cce", cce_band="false").cce_band is None
+    assert smg.learn(scenario, iterations=10).cce_band is None
+    with pytest.raises(smg.SettingsError, match="cce_band"):
+        smg.learn(scenario, iterations=10, cce_band="true")

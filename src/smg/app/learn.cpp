@@ -60,7 +60,14 @@ const OptionTable<LearnSettings>& learn_options() {
         .add("cce_averaging", SMG_OPTION(cce_averaging),
              "How cce weighs its iterations' profiles in the mixture the CCE gap certifies (algorithm cce)", {},
              choices_of(kCceAveragings, {"every profile alike, regret matching (the empirical distribution of play)",
-                                         "profile k weighs k + 1, regret matching+ (the start fades like 1/k²)"}));
+                                         "profile k weighs k + 1, regret matching+ (the start fades like 1/k²)"}))
+        .add("cce_band", SMG_OPTION(cce_band),
+             "The band of U over the game's CCEs, by linear programs per stage game (algorithm cce, no storage)", {},
+             {{"auto", fmt::format("on when no class has a battery, the scenario has leader costs and every stage "
+                                   "game has at most {} joint actions",
+                                   kCceBandMaxJointActions)},
+              {"true", "computed, else an error"},
+              {"false", "not computed"}});
     add_bound_options(t);
     return t;
   }();
@@ -135,6 +142,44 @@ EvaluationOptions LearnSettings::evaluation_options(std::uint64_t resolved_seed)
   return e;
 }
 
+namespace {
+
+/// Whether the CCE band is computed: "false" never, "auto" when it can be, "true" when it can be,
+/// else a SettingsError naming cce_band and what stands in the way.
+bool wants_cce_band(const LearnSettings& settings, StorageAlgorithm algorithm, const StorageGame& game) {
+  if (settings.cce_band == "false") return false;
+  const bool asked = settings.cce_band == "true";
+  if (algorithm != StorageAlgorithm::NoRegret) {
+    if (asked)
+      throw SettingsError("cce_band", fmt::format("true needs algorithm = cce (the band is over CCEs), not {}",
+                                                  settings.algorithm));
+    return false;
+  }
+  for (std::size_t i = 0; i < game.classes(); ++i)
+    if (game.bmax(i) != 0) {
+      if (asked)
+        throw SettingsError("cce_band", fmt::format("true needs a game without storage, but class {} has a battery "
+                                                    "(bmax = {}); the band is over the stage games' CCEs",
+                                                    i + 1, game.bmax(i)));
+      return false;
+    }
+  if (!game.leader()) {
+    if (asked) throw SettingsError("cce_band", "true needs the scenario's [leader] costs; the band is a band of the leader's payoff U");
+    return false;
+  }
+  const double joints = largest_stage_joint_actions(game);
+  if (joints > static_cast<double>(kCceBandMaxJointActions)) {
+    if (asked)
+      throw SettingsError("cce_band", fmt::format("true: a stage game has {:.6g} joint actions, above the limit {} "
+                                                  "the linear programs enumerate",
+                                                  joints, kCceBandMaxJointActions));
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const ProgressCallback& progress) {
   // Everything is checked before any work.
   settings.validate();
@@ -144,6 +189,7 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
   StorageGame game(scenario);
   const std::optional<RelaxationBoundOptions> bound = relaxation_bound_options(settings, options.seed);
   if (bound) require_bound_work(game, *bound);
+  const bool band = wants_cce_band(settings, solver_options.algorithm, game);
   if (options.nashconv && options.nashconv_options.best_response == BestResponseClass::HistoryTree &&
       game.tree_nodes(settings.node_limit + 1) > settings.node_limit)
     throw SettingsError("nashconv", fmt::format("tree: the path tree has more than `node_limit` = {} nodes; raise the "
@@ -192,6 +238,8 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
   if (given) std::sort(given->begin(), given->end());
   std::optional<RelaxationBound> final_bound;
   if (bound) final_bound = information_relaxation_bound(game, learning.policy, *bound);
+  std::optional<GameCceBand> cce_band;
+  if (band) cce_band = game_cce_band(game);
   return {std::move(game),
           solver_options.algorithm,
           std::move(learning),
@@ -204,7 +252,8 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
           std::move(classes),
           std::move(given),
           std::move(final_bound),
-          bound};
+          bound,
+          std::move(cce_band)};
 }
 
 }  // namespace smg::app

@@ -9,6 +9,7 @@
 
 #include "smg/app/option_table.hpp"
 #include "smg/app/progress.hpp"
+#include "smg/leader/cce_band.hpp"
 #include "smg/model/scenario.hpp"
 #include "smg/storage_game/evaluation.hpp"
 #include "smg/storage_game/fictitious_play.hpp"
@@ -46,6 +47,10 @@ struct LearnSettings {
   double omd_learning_rate = MirrorDescentOptions{}.learning_rate;             ///< OMD's step η > 0
   /// How cce weighs its profiles: "uniform" (regret matching) or "linear" (regret matching+).
   std::string cce_averaging = std::string(kCceAveragings.name(NoRegretOptions{}.averaging));
+  /// The CCE band of the game (leader/cce_band.hpp, algorithm cce only): "true", "false" or "auto"
+  /// (on when no class has a battery, the scenario has leader costs and every stage game has at most
+  /// kCceBandMaxJointActions joint actions).
+  std::string cce_band = "auto";
   /// Users (1-based) whose classes' action probabilities are recorded
   /// (learn/action_probabilities.csv); unset: the classes whose policy changes the most, every
   /// storage class among them (storage_game/tracked_users.hpp), at most max(4, storage
@@ -85,6 +90,9 @@ struct LearnResult {
   std::optional<std::vector<std::size_t>> track_users;  ///< as given by the settings, sorted (unset: chosen by change)
   std::optional<RelaxationBound> bound;                  ///< of the final policy, unless bound = "none"
   std::optional<RelaxationBoundOptions> bound_options;  ///< as used
+  /// The band of U over the game's per-stage CCEs (cce_band), if computed; `evaluation` is the
+  /// aggregator's view under the learned CCE.
+  std::optional<GameCceBand> cce_band;
 };
 
 /// The options of smg learn (app/option_table.hpp): every field but track_users, with its default

@@ -234,7 +234,7 @@ const OptionTable<PriceSettings>& price_options() {
     OptionTable<PriceSettings> t;
     t.nest(lower_level_options(), SMG_OPTION(lower));
     // The storage game's FP + MDP at every grid point; `seed` above is also its seed.
-    t.nest(learn_options(), SMG_OPTION(learn), {"seed", "bound", "bound_samples", "bound_penalty"});
+    t.nest(learn_options(), SMG_OPTION(learn), {"seed", "bound", "bound_samples", "bound_penalty", "cce_band"});
     t.add("nashconv_tolerance", SMG_OPTION(nashconv_tolerance),
           "Storage game: each point's FP stops at NashConv (mean per user) ≤ this", NumberRule::above(0))
         .add("warm_start", SMG_OPTION(warm_start),

@@ -33,16 +33,19 @@ void run_learn(LearnArgs& args) {
   if (!writes_results()) return;  // another process of an mpirun writes them (docs/parallel.md)
   note(args.logging, fmt::format("{}: {:.3f} s, of which {} {:.3f} s", r.learning.solver, r.learning.seconds,
                                  r.learning.certificate, r.learning.nashconv_seconds));
+  if (r.cce_band)
+    note(args.logging, fmt::format("CCE band: {:.3f} s ({} stage games, {} linear programs)", r.cce_band->seconds,
+                                   r.cce_band->stages.size(), 2 * r.cce_band->stages.size()));
   const Json metadata = learn_metadata(scenario, r);
   detail(args.logging, "options: " + metadata["options"].dump());
   if (!args.out.empty()) {
-    write_learning_files(args.out, scenario, r.game, r.learning, r.evaluation, metadata, r.bound);
+    write_learning_files(args.out, scenario, r.game, r.learning, r.evaluation, metadata, r.bound, r.cce_band);
     detail(args.logging, fmt::format("wrote {}", args.out));
   }
   if (args.format == "json")
-    write_learning_json(std::cout, scenario, r.game, r.learning, r.evaluation, metadata, r.bound);
+    write_learning_json(std::cout, scenario, r.game, r.learning, r.evaluation, metadata, r.bound, r.cce_band);
   else
-    fmt::print("{}", learning_table(scenario, r.game, r.learning, r.evaluation, r.bound));
+    fmt::print("{}", learning_table(scenario, r.game, r.learning, r.evaluation, r.bound, r.cce_band));
 }
 
 }  // namespace

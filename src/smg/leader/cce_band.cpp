@@ -1,5 +1,9 @@
 #include "smg/leader/cce_band.hpp"
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
 #include <coin/ClpSimplex.hpp>
 
 #include <fmt/format.h>
@@ -97,7 +101,67 @@ double solve(const StageTable& s, double direction, std::vector<double>& mu) {
   return model.objectiveValue();
 }
 
+// Best-response dynamics on the table from joint 0: U at the pure equilibrium it stops at.
+std::optional<double> pure_nash_leader(const StageTable& s) {
+  constexpr int kRounds = 1000;
+  std::size_t j = 0;
+  for (int round = 0; round < kRounds; ++round) {
+    bool moved = false;
+    for (std::size_t u = 0; u < s.users; ++u) {
+      const std::size_t own = j / s.stride[u] % static_cast<std::size_t>(s.count[u]), base = j - own * s.stride[u];
+      std::size_t best = own;
+      for (int k = 0; k < s.count[u]; ++k) {
+        const std::size_t to = base + static_cast<std::size_t>(k) * s.stride[u];
+        if (s.payoff[to * s.users + u] > s.payoff[(base + best * s.stride[u]) * s.users + u] + 1e-12) best = k;
+      }
+      if (best != own) j = base + best * s.stride[u], moved = true;
+    }
+    if (!moved) return s.leader[j];
+  }
+  return std::nullopt;
+}
+
 }  // namespace
+
+double largest_stage_joint_actions(const StorageGame& game) {
+  const std::vector<double> reach = game.chain().reach_probabilities();
+  double largest = 0;
+  for (int t = 0; t < game.stages(); ++t)
+    for (int l = 0; l < game.levels(); ++l) {
+      if (reach[static_cast<std::size_t>(t * game.levels() + l)] <= 0) continue;
+      double joints = 1;
+      for (std::size_t i = 0; i < game.classes(); ++i)
+        joints *= std::pow(static_cast<double>(game.action_count(i, t, l, 0)), static_cast<double>(game.count(i)));
+      largest = std::max(largest, joints);
+    }
+  return largest;
+}
+
+GameCceBand game_cce_band(const StorageGame& game, std::size_t max_joint_actions) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<double> reach = game.chain().reach_probabilities();
+  GameCceBand band;
+  band.max_joint_actions = max_joint_actions;
+  bool every_nash = true;
+  double nash = 0;
+  for (int t = 0; t < game.stages(); ++t)
+    for (int l = 0; l < game.levels(); ++l) {
+      const double p = reach[static_cast<std::size_t>(t * game.levels() + l)];
+      if (p <= 0) continue;
+      const CceBand stage = stage_cce_band(game, t, l, max_joint_actions);
+      std::size_t joints = 1;
+      for (int c : stage.action_counts) joints *= static_cast<std::size_t>(c);
+      band.stages.push_back({t, l, p, joints, stage.lowest, stage.highest, stage.pure_nash});
+      every_nash = every_nash && stage.pure_nash.has_value();
+      if (stage.pure_nash) nash += p * *stage.pure_nash;
+      band.lowest += p * stage.lowest;
+      band.highest += p * stage.highest;
+      band.largest_joint_actions = std::max(band.largest_joint_actions, joints);
+    }
+  if (every_nash) band.pure_nash = nash;
+  band.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return band;
+}
 
 CceBand stage_cce_band(const StorageGame& game, int t, int l, std::size_t max_joint_actions) {
   const StageTable s = stage_table(game, t, l, max_joint_actions);
@@ -105,6 +169,7 @@ CceBand stage_cce_band(const StorageGame& game, int t, int l, std::size_t max_jo
   band.action_counts = s.count;
   band.highest = solve(s, -1, band.highest_distribution);
   band.lowest = solve(s, 1, band.lowest_distribution);
+  band.pure_nash = pure_nash_leader(s);
   return band;
 }
 

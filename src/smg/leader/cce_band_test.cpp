@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "smg/model/leader_costs.hpp"
+#include "smg/storage_game/evaluation.hpp"
+#include "smg/storage_game/no_regret.hpp"
 #include "smg/util/error.hpp"
 #include "storage_test_games.hpp"
 
@@ -151,6 +154,107 @@ TEST(CceBand, RefusesStorageAndLargeGames) {
   const StorageGame big(testing::tiny_scenario(1, {6, 1, 1, 0, 4, 0, 4, false, false}));  // 5^6 joints
   EXPECT_THROW((void)stage_cce_band(big, 0, 0, 10'000), SettingsError);
   EXPECT_NO_THROW((void)stage_cce_band(big, 0, 0, 20'000));
+}
+
+// A game of several stage games (T = 2, two renewable levels, three users, each with three demands):
+// the whole game's band is Σ Pr(t, e)·(stage band), each stage band computed here by
+// stage_cce_band; its ends are attained by the stage LPs' distributions (their U written out again
+// by Brute); every selection of one pure stage equilibrium per stage game (a pure Markov Nash
+// equilibrium of the game without storage, e.g. the potential maximiser's) has its U inside.
+TEST(GameCceBand, IsTheReachWeightedSumOfTheStageBandsAndHoldsEveryPureEquilibrium) {
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    SCOPED_TRACE(seed);
+    const Scenario s = testing::tiny_scenario(seed, {3, 2, 2, 0, 2, 0, 2, false, false});
+    const StorageGame game(s);
+    const GameCceBand band = game_cce_band(game);
+    const std::vector<double> reach = s.chain.reach_probabilities();
+    double lowest = 0, highest = 0, attained_low = 0, attained_high = 0, pure_low = 0, pure_high = 0;
+    std::size_t stages = 0;
+    for (int t = 0; t < 2; ++t)
+      for (int l = 0; l < 2; ++l) {
+        const double p = reach[static_cast<std::size_t>(t * 2 + l)];
+        if (p <= 0) continue;
+        ++stages;
+        const CceBand stage = stage_cce_band(game, t, l);
+        lowest += p * stage.lowest, highest += p * stage.highest;
+        Brute brute{s, game, t, l, stage.action_counts};
+        attained_low += p * brute.expected_leader(stage.lowest_distribution);
+        attained_high += p * brute.expected_leader(stage.highest_distribution);
+        double low = std::numeric_limits<double>::infinity(), high = -low;
+        for (std::size_t j = 0; j < stage.lowest_distribution.size(); ++j) {
+          std::vector<double> mu(stage.lowest_distribution.size(), 0.0);
+          mu[j] = 1;
+          if (brute.violation(mu) > 1e-12) continue;
+          low = std::min(low, brute.leader(brute.joint(j)));
+          high = std::max(high, brute.leader(brute.joint(j)));
+        }
+        ASSERT_LT(low, std::numeric_limits<double>::infinity()) << "no pure equilibrium at " << t << ", " << l;
+        pure_low += p * low, pure_high += p * high;
+      }
+    ASSERT_EQ(band.stages.size(), stages);
+    EXPECT_EQ(band.largest_joint_actions, 27u);
+    EXPECT_NEAR(band.lowest, lowest, 1e-9);
+    EXPECT_NEAR(band.highest, highest, 1e-9);
+    EXPECT_NEAR(attained_low, band.lowest, 1e-7);
+    EXPECT_NEAR(attained_high, band.highest, 1e-7);
+    EXPECT_TRUE(band.contains(pure_low, 1e-9)) << pure_low << " vs [" << band.lowest << ", " << band.highest << "]";
+    EXPECT_TRUE(band.contains(pure_high, 1e-9)) << pure_high;
+    ASSERT_TRUE(band.pure_nash);  // best-response dynamics stops: the stage games are potential games
+    EXPECT_TRUE(band.contains(*band.pure_nash, 1e-9)) << *band.pure_nash;
+    EXPECT_GE(*band.pure_nash, pure_low - 1e-9);
+    EXPECT_LE(*band.pure_nash, pure_high + 1e-9);
+  }
+}
+
+// Two users with two demands each, one stage and two renewable levels: every product profile of
+// mixed stage strategies on a grid (step 1/40 per user and stage game) that is a Nash equilibrium
+// of its stage game (no pure deviation gains more than 1e-12) has its game U inside the band; so
+// does the learned play of regret matching, whose U is the exact evaluation of its average policy,
+// checked within 1e-3·max(1, |U|) once its CCE gap per user is below 1e-3 (the tolerance is what
+// this test asserts, not a bound proven from the gap).
+TEST(GameCceBand, HoldsTheProductEquilibriaOfAGridAndTheLearnedPlay) {
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    SCOPED_TRACE(seed);
+    const Scenario s = testing::tiny_scenario(seed, {2, 1, 2, 0, 1, 0, 1, false, false});
+    const StorageGame game(s);
+    const GameCceBand band = game_cce_band(game);
+    const std::vector<double> reach = s.chain.reach_probabilities();
+    std::vector<std::vector<double>> equilibria(2);  // per level: U of each product equilibrium found
+    for (int l = 0; l < 2; ++l) {
+      Brute brute{s, game, 0, l, {game.action_count(0, 0, l, 0), game.action_count(1, 0, l, 0)}};
+      ASSERT_EQ(brute.count, (std::vector<int>{2, 2}));
+      constexpr int kSteps = 40;
+      for (int a = 0; a <= kSteps; ++a)
+        for (int b = 0; b <= kSteps; ++b) {
+          const double x = a / double(kSteps), y = b / double(kSteps);
+          const std::vector<double> mu{(1 - x) * (1 - y), (1 - x) * y, x * (1 - y), x * y};
+          if (brute.violation(mu) > 1e-12) continue;
+          equilibria[static_cast<std::size_t>(l)].push_back(brute.expected_leader(mu));
+        }
+      ASSERT_FALSE(equilibria[static_cast<std::size_t>(l)].empty());
+    }
+    for (double u0 : equilibria[0])
+      for (double u1 : equilibria[1]) {
+        const double U = reach[0] * u0 + reach[1] * u1;
+        EXPECT_TRUE(band.contains(U, 1e-9)) << U << " vs [" << band.lowest << ", " << band.highest << "]";
+      }
+    NoRegretOptions o;
+    o.iterations = 4000;
+    o.checkpoint_every = 0;
+    const StorageLearning learned = no_regret_learning(game, o);
+    ASSERT_FALSE(learned.cce_gap.empty());
+    EXPECT_LE(learned.cce_gap.back().mean_per_user, 1e-3);
+    const ProfileEvaluation e = evaluate_profile(game, learned.policy);
+    ASSERT_TRUE(e.leader_payoff);
+    EXPECT_TRUE(band.contains(*e.leader_payoff, 1e-3 * std::max(1.0, std::abs(*e.leader_payoff))))
+        << *e.leader_payoff << " vs [" << band.lowest << ", " << band.highest << "]";
+  }
+}
+
+TEST(GameCceBand, CountsTheJointActionsOfTheLargestStageGame) {
+  const StorageGame big(testing::tiny_scenario(1, {6, 2, 2, 0, 4, 0, 4, false, false}));  // 5^6 joints
+  EXPECT_EQ(largest_stage_joint_actions(big), 15625.0);
+  EXPECT_THROW((void)game_cce_band(big, 10'000), SettingsError);
 }
 
 }  // namespace

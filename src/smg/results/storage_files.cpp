@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <istream>
@@ -274,7 +275,7 @@ void open_result(Sink& out, const Scenario& scenario, const StorageGame& game, c
 template <class Sink>
 void write_learning(Sink& out, const Scenario& scenario, const StorageGame& game, const StorageLearning& result,
                     const ProfileEvaluation& final_values, const Json& metadata,
-                    const std::optional<RelaxationBound>& bound) {
+                    const std::optional<RelaxationBound>& bound, const std::optional<GameCceBand>& cce_band) {
   open_result(out, scenario, game, metadata);
   out.key("algorithm");
   out.value(result.solver);
@@ -321,6 +322,10 @@ void write_learning(Sink& out, const Scenario& scenario, const StorageGame& game
   if (bound) {
     out.key("nashconv_bound");
     write_nashconv_bound(out, *bound);
+  }
+  if (cce_band) {
+    out.key("cce_band");
+    out.value(cce_band_json(game, *cce_band, final_values));
   }
   out.end_object();
 }
@@ -428,22 +433,90 @@ std::string nashconv_bound_text(const StorageGame& game, const RelaxationBound& 
   return out;
 }
 
+namespace {
+
+/// The largest E[D^t | e^t = e] over the stage games with Pr > 0.
+double peak_demand(const ProfileEvaluation& e) {
+  double peak = 0;
+  for (const StageExpectation& s : e.stages)
+    if (s.probability > 0) peak = std::max(peak, s.total_demand);
+  return peak;
+}
+
+/// 1e-9 relative to the band's ends (the LPs' rounding).
+double exact_tolerance(const GameCceBand& band) {
+  return 1e-9 * std::max({1.0, std::abs(band.lowest), std::abs(band.highest)});
+}
+
+/// The tolerance of "U lies in the band": its Monte Carlo standard error's 2 SE, else exact_tolerance.
+double band_tolerance(const GameCceBand& band, const ProfileEvaluation& learned) {
+  return learned.leader_standard_error ? 2 * *learned.leader_standard_error : exact_tolerance(band);
+}
+
+}  // namespace
+
+Json cce_band_json(const StorageGame& game, const GameCceBand& band, const ProfileEvaluation& learned) {
+  Json stages = Json::array();
+  for (const GameCceBand::Stage& s : band.stages)
+    stages.push_back(Json{{"t", s.t + 1},
+                          {"level", s.level + 1},
+                          {"omega", game.chain().level(s.level)},
+                          {"probability", s.probability},
+                          {"joint_actions", s.joint_actions},
+                          {"lowest", s.lowest},
+                          {"highest", s.highest},
+                          {"pure_nash", s.pure_nash ? Json(*s.pure_nash) : Json(nullptr)}});
+  Json under{{"leader_payoff", learned.leader_payoff ? Json(*learned.leader_payoff) : Json(nullptr)},
+             {"revenue", learned.sales.revenue},
+             {"peak_demand", peak_demand(learned)},
+             {"in_band", learned.leader_payoff ? Json(band.contains(*learned.leader_payoff,
+                                                                     band_tolerance(band, learned)))
+                                               : Json(nullptr)}};
+  return Json{{"lowest", band.lowest},
+              {"highest", band.highest},
+              {"width", band.highest - band.lowest},
+              {"pure_nash",
+               Json{{"leader_payoff", band.pure_nash ? Json(*band.pure_nash) : Json(nullptr)},
+                    {"method", "best-response dynamics on every stage game from the smallest joint action"},
+                    {"in_band", band.pure_nash ? Json(band.contains(*band.pure_nash, exact_tolerance(band))) : Json(nullptr)}}},
+              {"over", "per-stage CCEs: every stage game (t, e) plays a CCE of its own (docs/model.md 2.6)"},
+              {"max_joint_actions", band.max_joint_actions},
+              {"largest_joint_actions", band.largest_joint_actions},
+              {"stages", std::move(stages)},
+              {"under_the_cce", std::move(under)}};
+}
+
+std::string cce_band_text(const GameCceBand& band, const ProfileEvaluation& learned) {
+  std::string out = fmt::format("CCE band of U over the per-stage CCEs: [{:.9g}, {:.9g}] (width {:.3g}, {} stage games, "
+                                "at most {} joint actions)",
+                                band.lowest, band.highest, band.highest - band.lowest, band.stages.size(),
+                                band.largest_joint_actions);
+  if (band.pure_nash) out += fmt::format("; a pure Nash equilibrium's U = {:.9g}", *band.pure_nash);
+  if (learned.leader_payoff)
+    out += fmt::format("; under the learned CCE U = {:.9g}, {}", *learned.leader_payoff,
+                       band.contains(*learned.leader_payoff, band_tolerance(band, learned)) ? "in the band"
+                                                                                              : "outside the band");
+  return out + "\n";
+}
+
 Json learning_json(const Scenario& scenario, const StorageGame& game, const StorageLearning& result,
                    const ProfileEvaluation& final_values, const Json& metadata,
-                   const std::optional<RelaxationBound>& bound) {
-  return built([&](JsonBuilder& out) { write_learning(out, scenario, game, result, final_values, metadata, bound); });
+                   const std::optional<RelaxationBound>& bound, const std::optional<GameCceBand>& cce_band) {
+  return built(
+      [&](JsonBuilder& out) { write_learning(out, scenario, game, result, final_values, metadata, bound, cce_band); });
 }
 
 void write_learning_json(std::ostream& out, const Scenario& scenario, const StorageGame& game,
                          const StorageLearning& result, const ProfileEvaluation& final_values, const Json& metadata,
-                         const std::optional<RelaxationBound>& bound) {
+                         const std::optional<RelaxationBound>& bound, const std::optional<GameCceBand>& cce_band) {
   JsonWriter sink(out, 2);
-  write_learning(sink, scenario, game, result, final_values, metadata, bound);
+  write_learning(sink, scenario, game, result, final_values, metadata, bound, cce_band);
   out << '\n';
 }
 
 std::string learning_table(const Scenario& scenario, const StorageGame& game, const StorageLearning& result,
-                           const ProfileEvaluation& final_values, const std::optional<RelaxationBound>& bound) {
+                           const ProfileEvaluation& final_values, const std::optional<RelaxationBound>& bound,
+                           const std::optional<GameCceBand>& cce_band) {
   std::string out = scenario_heading(scenario);
   out += fmt::format("{} classes of identical users\n", game.classes());
   out += result.brief_report() + "\n";
@@ -499,16 +572,17 @@ std::string learning_table(const Scenario& scenario, const StorageGame& game, co
     out += "\n";
   }
   if (bound) out += "final policy's " + nashconv_bound_text(game, *bound);
+  if (cce_band) out += cce_band_text(*cce_band, final_values);
   return out;
 }
 
 void write_learning_files(const std::filesystem::path& target, const Scenario& scenario, const StorageGame& game,
                           const StorageLearning& result, const ProfileEvaluation& final_values, const Json& metadata,
-                          const std::optional<RelaxationBound>& bound) {
+                          const std::optional<RelaxationBound>& bound, const std::optional<GameCceBand>& cce_band) {
   OutputDirectory staged(target);
   const std::filesystem::path& dir = staged.path();
   write_file_atomically(dir / "learn.json", [&](std::ostream& out) {
-    write_learning_json(out, scenario, game, result, final_values, metadata, bound);
+    write_learning_json(out, scenario, game, result, final_values, metadata, bound, cce_band);
   });
   write_file_atomically(dir / "policy.json",
                         [&](std::ostream& out) { write_policy_json(out, game, result.policy, metadata); });

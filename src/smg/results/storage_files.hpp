@@ -17,6 +17,7 @@
 #include <ostream>
 #include <string>
 
+#include "smg/leader/cce_band.hpp"
 #include "smg/model/scenario.hpp"
 #include "smg/results/solution_json.hpp"
 #include "smg/storage_game/evaluation.hpp"
@@ -55,19 +56,28 @@ Json nashconv_bound_json(const RelaxationBound& b);
 /// The bound's lines of the tables: "NashConv bound by information relaxation ≤ …" and per class.
 std::string nashconv_bound_text(const StorageGame& game, const RelaxationBound& b);
 
+/// learn.json's "cce_band" (docs/output-format.md): the band's ends, its stage games, the limit, and
+/// the aggregator's view under the learned CCE (`learned`: U, revenue, peak, whether U is in the band).
+Json cce_band_json(const StorageGame& game, const GameCceBand& band, const ProfileEvaluation& learned);
+/// The learn table's line of the band.
+std::string cce_band_text(const GameCceBand& band, const ProfileEvaluation& learned);
+
 /// `smg learn` on stdout and learn.json; `final_values` evaluates the final policy. The policy
 /// itself is in policy.json (policy_json), not here.
 /// "nashconv_bound" (the final policy's) after "evaluation" when there is a bound.
 Json learning_json(const Scenario& scenario, const StorageGame& game, const StorageLearning& result,
                    const ProfileEvaluation& final_values, const Json& metadata,
-                   const std::optional<RelaxationBound>& bound = std::nullopt);
+                   const std::optional<RelaxationBound>& bound = std::nullopt,
+                   const std::optional<GameCceBand>& cce_band = std::nullopt);
 /// Streams learning_json's dump(2) and a newline.
 void write_learning_json(std::ostream& out, const Scenario& scenario, const StorageGame& game,
                          const StorageLearning& result, const ProfileEvaluation& final_values,
-                         const Json& metadata, const std::optional<RelaxationBound>& bound = std::nullopt);
+                         const Json& metadata, const std::optional<RelaxationBound>& bound = std::nullopt,
+                   const std::optional<GameCceBand>& cce_band = std::nullopt);
 std::string learning_table(const Scenario& scenario, const StorageGame& game, const StorageLearning& result,
                            const ProfileEvaluation& final_values,
-                           const std::optional<RelaxationBound>& bound = std::nullopt);
+                           const std::optional<RelaxationBound>& bound = std::nullopt,
+                   const std::optional<GameCceBand>& cce_band = std::nullopt);
 /// learn --out's storage_profile.csv (with storage or own generation): per class, t and level
 /// `class,count,bmax,t,level,omega,e,probability,soc,charge,discharge,lost,curtailed,generation,
 /// storage_cost,price,loss_value` (1-based class, t, level; a member's expectations given e^t).
@@ -75,7 +85,8 @@ void write_storage_profile(const std::filesystem::path& file, const StorageGame&
                            const std::vector<StorageProfileRow>& rows);
 void write_learning_files(const std::filesystem::path& dir, const Scenario& scenario, const StorageGame& game,
                           const StorageLearning& result, const ProfileEvaluation& final_values,
-                          const Json& metadata, const std::optional<RelaxationBound>& bound = std::nullopt);
+                          const Json& metadata, const std::optional<RelaxationBound>& bound = std::nullopt,
+                   const std::optional<GameCceBand>& cce_band = std::nullopt);
 
 /// `smg evaluate` on stdout; "nashconv_bound" after "nashconv" when there is a bound.
 Json evaluate_json(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
