@@ -4,6 +4,7 @@
 #include "smg/app/solve.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
 #include "smg/storage_game/tracked_users.hpp"
@@ -65,8 +66,9 @@ const OptionTable<LearnSettings>& learn_options() {
              "The band of U over the game's CCEs, by linear programs per stage game (algorithm cce, no storage)", {},
              {{"auto", fmt::format("on when no class has a battery, the scenario has leader costs and every stage "
                                    "game has at most {} joint actions",
+                                   kCceBandAutoJointActions)},
+              {"true", fmt::format("computed (up to {} joint actions per stage game), else an error",
                                    kCceBandMaxJointActions)},
-              {"true", "computed, else an error"},
               {"false", "not computed"}});
     add_bound_options(t);
     return t;
@@ -170,12 +172,14 @@ bool wants_cce_band(const LearnSettings& settings, StorageAlgorithm algorithm, c
   const double joints = largest_stage_joint_actions(game);
   if (joints > static_cast<double>(kCceBandMaxJointActions)) {
     if (asked)
-      throw SettingsError("cce_band", fmt::format("true: a stage game has {:.6g} joint actions, above the limit {} "
-                                                  "the linear programs enumerate",
-                                                  joints, kCceBandMaxJointActions));
+      throw SettingsError("cce_band",
+                          fmt::format("true: a stage game has {} joint actions, above the limit {} the linear programs "
+                                      "enumerate",
+                                      std::isinf(joints) ? std::string("more than 1e308") : fmt::format("{:.6g}", joints),
+                                      kCceBandMaxJointActions));
     return false;
   }
-  return true;
+  return asked || joints <= static_cast<double>(kCceBandAutoJointActions);
 }
 
 }  // namespace

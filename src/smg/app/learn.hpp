@@ -49,7 +49,7 @@ struct LearnSettings {
   std::string cce_averaging = std::string(kCceAveragings.name(NoRegretOptions{}.averaging));
   /// The CCE band of the game (leader/cce_band.hpp, algorithm cce only): "true", "false" or "auto"
   /// (on when no class has a battery, the scenario has leader costs and every stage game has at most
-  /// kCceBandMaxJointActions joint actions).
+  /// kCceBandAutoJointActions joint actions; "true" allows up to kCceBandMaxJointActions).
   std::string cce_band = "auto";
   /// Users (1-based) whose classes' action probabilities are recorded
   /// (learn/action_probabilities.csv); unset: the classes whose policy changes the most, every

@@ -34,6 +34,9 @@ CceBand stage_cce_band(const StorageGame& game, int t, int l, std::size_t max_jo
 
 /// The largest number of joint actions the CCE band enumerates in one stage game by default.
 inline constexpr std::size_t kCceBandMaxJointActions = 100'000;
+/// The largest stage game "auto" computes the band of (smg learn's cce_band): about 1.4 s for 9
+/// stage games of 15625 joint actions, 26 s at 78125 (bench: docs/model.md 2.6).
+inline constexpr std::size_t kCceBandAutoJointActions = 20'000;
 
 /// The band of the whole game without storage (docs/model.md 2.6): over the correlated devices that
 /// draw, at every stage game (t, e), a joint action from a CCE μ_{t,e} of that stage game, E[U] =
