@@ -21,16 +21,15 @@
 namespace smg::cli {
 namespace {
 
-/// A decimal number (std::from_chars: no hexadecimal "0x13", no locale, subnormals such as
-/// 5e-324 kept); a number beyond the range of a double is named as such.
+/// A list element or range bound: a finite decimal number (read_decimal).
 double parse_number(const std::string& text, const std::string& field) {
   double v = 0;
-  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (error == std::errc::result_out_of_range && end == text.data() + text.size())
-    throw SettingsError(field, fmt::format("\"{}\" is beyond the range of a double (about 1e±308)", text));
-  if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(v))
-    throw SettingsError(
-        field, fmt::format("\"{}\" is not a number; give a list such as 19,20,21 or a range from:to:count", text));
+  if (const std::string why = read_decimal(text, v); !why.empty())
+    throw SettingsError(field, why + "; give a list such as 19,20,21 or a range from:to:count");
+  if (!std::isfinite(v))
+    throw SettingsError(field, fmt::format("\"{}\" is not a finite number; give a list such as 19,20,21 or a range "
+                                           "from:to:count",
+                                           text));
   return v;
 }
 
@@ -43,6 +42,32 @@ std::vector<std::string> split(const std::string& text, char sep) {
 }
 
 }  // namespace
+
+std::string read_decimal(const std::string& text, double& value) {
+  if (text.empty()) return "the value is empty; give one (is a shell variable unset?)";
+  double v = 0;
+  const char* last = text.data() + text.size();
+  const auto [end, error] = std::from_chars(text.data(), last, v, std::chars_format::general);
+  if (error == std::errc::result_out_of_range && end == last)
+    return fmt::format("\"{}\" is beyond the range of a double (a magnitude from about 4.9e-324 to 1.8e308, or 0)",
+                       text);
+  if (error != std::errc() || end != last) {
+    const bool hex = text.find("0x") != std::string::npos || text.find("0X") != std::string::npos;
+    return fmt::format("\"{}\" is not a {}number{}", text, hex ? "decimal " : "",
+                       hex ? " (hexadecimal is not read)" : "");
+  }
+  value = v;
+  return {};
+}
+
+CLI::Validator setting_checks::decimal_number() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        double v = 0;
+        return read_decimal(text, v);
+      },
+      "", "decimal number");
+}
 
 std::vector<double> parse_list(const std::string& text, const std::string& field) {
   if (text.find(':') != std::string::npos) {

@@ -25,6 +25,13 @@
 
 namespace smg::cli {
 
+/// The one reading of a number typed on the command line, for every numeric flag and every
+/// element of a list or range: decimal (std::from_chars, general format: no hexadecimal
+/// "0x13", no leading space or '+', no locale), subnormals such as 5e-324 kept, "inf" and
+/// "nan" read (the settings refuse them where a finite number is needed). Sets `value` and
+/// returns "", or returns why `text` is not such a number ("\"0x13\" is not a decimal number").
+std::string read_decimal(const std::string& text, double& value);
+
 namespace setting_checks {
 /// The integer type of a setting (T or std::optional<T>), void if it is none.
 template <class T>
@@ -54,16 +61,28 @@ CLI::Validator whole_number() {
       },
       "", "whole number");
 }
+
+/// A floating-point setting (T or std::optional<T>).
+template <class T>
+struct floating : std::is_floating_point<T> {};
+template <class T>
+struct floating<std::optional<T>> : floating<T> {};
+
+/// A number as read_decimal reads it: CLI11 2.1 reads with strtold, which takes "0x13" as 19
+/// and " 1" as 1.
+CLI::Validator decimal_number();
 }  // namespace setting_checks
 
 /// Adds the flag of settings field `field` (app/field_names: `max_iterations` → --max-iterations).
 /// An integer field takes decimal digits only, within its type's range: a negative value for
-/// an unsigned field is refused (exit 2, "value -1 is not allowed, must be ≥ 0"), not wrapped.
+/// an unsigned field is refused (exit 2, "value -1 is not allowed, must be ≥ 0"), not wrapped;
+/// a floating-point field takes a decimal number (read_decimal: "0x13" is refused, not 19).
 template <class T>
 CLI::Option* add_setting(CLI::App& command, std::string_view field, T& value, const std::string& help) {
   CLI::Option* option = command.add_option(app::field_name(field, app::FieldStyle::Flag), value, help);
   using Integer = typename setting_checks::integer<T>::type;
   if constexpr (!std::is_void_v<Integer>) option->check(setting_checks::whole_number<Integer>());
+  if constexpr (setting_checks::floating<T>::value) option->check(setting_checks::decimal_number());
   return option;
 }
 

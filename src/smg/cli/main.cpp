@@ -67,7 +67,11 @@ int run(int argc, char** argv) {
         "Also: --progress (a flag of smg, accepted here too) shows progress on stderr even when it is not a "
         "terminal; --quiet silences it.");
   smg::cli::add_completion_command(app);
-  app.parse_complete_callback([&app] { smg::cli::refuse_empty_values(app); });
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  app.parse_complete_callback([&app, &args] {
+    smg::cli::refuse_empty_assignments(args);  // `--out= --quiet`: CLI11 took --quiet as the folder
+    smg::cli::refuse_empty_values(app);
+  });
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,5 +1,7 @@
 #include "smg/cli/usage_errors.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "smg/util/edit_distance.hpp"
@@ -94,14 +96,30 @@ std::string usage_error_message(const CLI::App& app, const CLI::ParseError& erro
 }
 
 void refuse_empty_values(const CLI::App& app) {
-  for (const CLI::App* a : chosen(app))
+  const std::vector<const CLI::App*> chain = chosen(app);
+  const std::vector<std::string> flags = flag_names(chain);
+  for (const CLI::App* a : chain)
     for (const CLI::Option* o : a->get_options()) {
-      if (o->count() == 0 || o->get_lnames().empty()) continue;
-      for (const std::string& r : o->results())
-        if (r.empty())
-          throw CLI::ValidationError("--" + o->get_lnames().front(),
-                                     "the value is empty; give one (is a shell variable unset?)");
+      if (o->count() == 0 || o->get_expected_min() == 0) continue;  // absent, or a flag without a value
+      const std::string name = o->get_lnames().empty() ? o->get_name() : "--" + o->get_lnames().front();
+      for (const std::string& r : o->results()) {
+        if (r.empty()) throw CLI::ValidationError(name, "the value is empty; give one (is a shell variable unset?)");
+        // `--out $UNSET --quiet`: the shell drops the empty word and CLI11 takes the next flag as the value.
+        const std::string word = r.substr(0, r.find('='));
+        if (std::find(flags.begin(), flags.end(), word) != flags.end())
+          throw CLI::ValidationError(
+              name, fmt::format("the value is the flag {}; give one before it (is a shell variable unset?)", word));
+      }
     }
+}
+
+void refuse_empty_assignments(const std::vector<std::string>& args) {
+  for (const std::string& a : args) {
+    if (a == "--") return;
+    if (a.size() > 3 && a.rfind("--", 0) == 0 && a.find('=') == a.size() - 1)
+      throw CLI::ValidationError(a.substr(0, a.size() - 1),
+                                 "the value is empty; give one (is a shell variable unset?)");
+  }
 }
 
 }  // namespace smg::cli

@@ -74,7 +74,8 @@ TEST(UsageErrors, HelpAndVersionStillSucceed) {
 // the price check), hexadecimal is not, and a number beyond a double says so.
 TEST(UsageErrors, NumbersInListsAreDecimal) {
   expect_usage_error("price " + kExample2 + " --alpha 0x13",
-                     "--alpha: \"0x13\" is not a number; give a list such as 19,20,21");
+                     "--alpha: \"0x13\" is not a decimal number (hexadecimal is not read); give a list such as "
+                     "19,20,21");
   expect_usage_error("price " + kExample2 + " --alpha 1e400", "--alpha: \"1e400\" is beyond the range of a double");
   const auto r = run_smg("price " + kExample2 + " --alpha 5e-324 --beta 20 --quiet");
   EXPECT_EQ(r.exit_code, 0) << r.err;  // a tiny α > 0 is a valid price rule
