@@ -2,7 +2,12 @@
 // resource guards (work, memory, ulimit -v), progress off a terminal.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <utility>
+#include <vector>
+
+#include <fmt/format.h>
 
 #include <nlohmann/json.hpp>
 
@@ -225,6 +230,114 @@ TEST(MemoryLimitCli, SolvePriceAndLearnRefuseWhatDoesNotFit) {
                "[0.2, 0.2, 0.2, 0.2, 0.2], [0.2, 0.2, 0.2, 0.2, 0.2]]\n");
   write_text(storage, text);
   expect_refused_under_ulimit("learn " + quote(storage) + " --iterations 10", "users: FP + MDP on 1 users");
+}
+
+// Issue 25, class 5: a flag given an empty value in any form is a usage error, and a value that
+// is another flag (`--out $UNSET --quiet`: the shell drops the empty word) is refused rather
+// than taken as the folder; nothing is written.
+TEST(EmptyValues, AreUsageErrorsInEveryFormAndWriteNothing) {
+  TempDir dir;
+  const std::string example = quote(source_path("scenarios/example2_50_users.toml"));
+  const std::string example3 = quote(source_path("scenarios/example3_3_users.toml"));
+  const std::string smg = "cd " + quote(dir.path()) + " && '" + std::string(SMG_BINARY) + "' ";
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"solve " + example + " --out= --quiet", "--out: the value is empty"},
+           {"solve " + example + " --out --quiet", "--out: the value is the flag --quiet"},
+           {"price " + example + " --alpha= --beta 20", "--alpha: the value is empty"},
+           {"learn " + example3 + " --out --verbose", "--out: the value is the flag --verbose"},
+           {"report " + example + " --out --quiet", "--out: the value is the flag --quiet"},
+           {"solve ''", "FILE: the value is empty"},
+           {"evaluate " + example3 + " --policy ''", "--policy: the value is empty"},
+           {"solve " + example + " --tolerance= --solver fip", "--tolerance: the value is empty"}}) {
+    const CliResult r = run_command(smg + args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind("smg: error: " + message, 0), 0u) << args << "\n" << r.err;
+    EXPECT_EQ(r.out, "") << args;
+    EXPECT_EQ(entries(dir.path()), 0u) << args << ": something was written";
+  }
+}
+
+// Class 6: every numeric flag reads decimal numbers only (one parser for flags and lists):
+// hexadecimal and padded numbers are refused with the flag, a subnormal is a number.
+TEST(NumericFlags, AreDecimalWithSubnormalsKept) {
+  const std::string example = quote(source_path("scenarios/example2_50_users.toml"));
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"solve " + example + " --solver fip --tolerance 0x13",
+            "--tolerance: \"0x13\" is not a decimal number (hexadecimal is not read)"},
+           {"solve " + example + " --solver fip --tolerance ' 1'", "--tolerance: \" 1\" is not a number"},
+           {"solve " + example + " --solver fip --tolerance 1e999", "--tolerance: \"1e999\" is beyond the range"},
+           {"price " + example + " --alpha 0x13", "--alpha: \"0x13\" is not a decimal number"},
+           {"price " + example + " --alpha 19 --beta 20:0x1p4:3", "--beta: \"0x1p4\" is not a decimal number"}}) {
+    const CliResult r = run_smg(args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind("smg: error: " + message, 0), 0u) << args << "\n" << r.err;
+  }
+  const CliResult tiny = run_smg("solve " + example + " --solver fip --tolerance 5e-324 --format json");
+  ASSERT_EQ(tiny.exit_code, 0) << tiny.err;
+  EXPECT_EQ(nlohmann::json::parse(tiny.out)["ne_gap"], 0.0);
+}
+
+// Class 6: a value the user typed as a flag and the library refuses is a usage error naming
+// the flag (exit 2); the same value from the scenario names its key and file (exit 1).
+TEST(FlagValues, TheLibrarysRefusalNamesTheFlagNotTheScenarioKey) {
+  TempDir dir;
+  const std::string example = quote(source_path("scenarios/example2_50_users.toml"));
+  const CliResult flag = run_smg("solve " + example + " --solver fip --max-iterations 9000000000000000000");
+  EXPECT_EQ(flag.exit_code, 2) << flag.err;
+  EXPECT_EQ(flag.err.rfind("smg: error: --max-iterations: FIP's trace of up to 9000000000000000000 iterations", 0),
+            0u)
+      << flag.err;
+  EXPECT_NE(flag.err.find("lower --max-iterations"), std::string::npos) << flag.err;
+  write_text(dir / "fip.toml", kChain + "[solver]\nmethod = \"fip\"\nmax_iterations = 9000000000000000000\n"
+                                        "[[users]]\ncount = 3\ntheta = 1\ndmax = 4\n");
+  const CliResult key = run_smg("solve " + quote(dir / "fip.toml") + " --out " + quote(dir / "out"));
+  EXPECT_EQ(key.exit_code, 1) << key.err;
+  EXPECT_NE(key.err.find("fip.toml: solver.max_iterations: FIP's trace"), std::string::npos) << key.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+// Class 6: scenario-wide checks on a [[users]] group name the group and the line of its table.
+TEST(ScenarioChecks, AGroupsLimitNamesItsKeyAndLine) {
+  TempDir dir;
+  const std::string text = kChain + "[[users]]\ncount = 2\ntheta = 1\ndmax = 4\n\n[[users]]\ntheta = 2\ndmax = 5\n"
+                                    "bmax = 3\ncmax = 6\n";
+  const std::size_t at = text.rfind("[[users]]");
+  const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
+  write_text(dir / "cmax.toml", text);
+  const CliResult solve = run_smg("solve " + quote(dir / "cmax.toml"));
+  EXPECT_EQ(solve.exit_code, 1) << solve.err;
+  EXPECT_EQ(solve.err.rfind(fmt::format("smg: error: {}:{}: users[1].cmax: user 3 has cmax = 6 < dmax + bmax",
+                                        (dir / "cmax.toml").string(), line),
+                            0),
+            0u)
+      << solve.err;
+  // 3 stages × 3 levels × (3·10^8 + 1) storage levels: more states than a user may have.
+  std::string big = text;
+  big.replace(big.find("bmax = 3\ncmax = 6"), 17, "bmax = 300000000");
+  write_text(dir / "big.toml", big);
+  const CliResult learn = run_smg("learn " + quote(dir / "big.toml") + " --iterations 2");
+  EXPECT_EQ(learn.exit_code, 1) << learn.err;
+  EXPECT_EQ(learn.err.rfind(fmt::format("smg: error: {}:{}: users[1]: user 3 has 3 stages × 3 renewable levels",
+                                        (dir / "big.toml").string(), line),
+                            0),
+            0u)
+      << learn.err;
+}
+
+// Class 3: a price grid whose results, JSON document and table do not fit the memory budget
+// is refused before its first point, naming the grid (here under a 2 GB budget).
+TEST(MemoryBudget, AHugePriceGridIsRefusedBeforeItsFirstPoint) {
+  TempDir dir;
+  const std::string example = quote(source_path("scenarios/example2_50_users.toml"));
+  const CliResult r = run_command("SMG_MEMORY_LIMIT_MB=2000 '" + std::string(SMG_BINARY) + "' price " + example +
+                                  " --alpha 1:30:7000 --beta 1:30:1000 --progress --out " + quote(dir / "out"));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("pricing.grid: the results of 7000 × 1000 = 7000000 grid points with their JSON document"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("use fewer grid points"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("pricing grid point 1/"), std::string::npos) << "a point was solved:\n" << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
 }  // namespace

@@ -306,7 +306,7 @@ def test_two_tier_solve_gives_the_cli_numbers_and_files(tmp_path):
 
 def test_two_tier_refuses_the_potential_maximiser_and_the_storage_game():
     scenario = smg.load_scenario(TWO_TIER)
-    with pytest.raises(smg.Error, match=r'solver: is "potential".*not exact potential games.*solver = "fip"'):
+    with pytest.raises(smg.Error, match=r'solver=: is "potential".*not exact potential games.*solver = "fip"'):
         smg.solve(scenario, solver="potential")
     with pytest.raises(smg.Error, match=r'pricing\.rule: is "two-tier".*the storage game G1'):
         smg.learn(scenario, iterations=2)

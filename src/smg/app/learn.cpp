@@ -141,7 +141,7 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
   StorageSolverOptions solver_options = settings.storage_solver_options(scenario);
   FictitiousPlayOptions& options = solver_options.fictitious_play;
   require_storage_game_rule(scenario);
-  StorageGame game(scenario);
+  const StorageGame game = storage_game(scenario);  // its limits name the [[users]] group and line
   const std::optional<RelaxationBoundOptions> bound = relaxation_bound_options(settings, options.seed);
   if (bound) require_bound_work(game, *bound);
   if (options.nashconv && options.nashconv_options.best_response == BestResponseClass::HistoryTree &&

@@ -6,6 +6,7 @@
 #include "smg/leader/leader_payoff.hpp"
 #include "smg/storage_game/nash_conv.hpp"
 #include "smg/util/error.hpp"
+#include "smg/util/memory_budget.hpp"
 
 namespace smg::app {
 
@@ -41,10 +42,31 @@ DemandGameOptions LowerLevelSettings::options(const Scenario& scenario) const {
   try {  // the potential maximiser needs an affine rule (two-tier takes fip only)
     require_solver_fits_rule(scenario.pricing, o.solver);
   } catch (const Error& e) {
-    if (scenario.source.empty()) throw;
-    throw Error(fmt::format("{}: {}", scenario.source, e.what()));
+    if (solver) throw SettingsError("solver", e.detail());  // --solver (solver=) chose it: a usage error
+    const std::string where = scenario.source.empty() ? "" : scenario.source + ": ";
+    throw Error(fmt::format("{}solver.method: {}", where, e.detail()));  // the scenario's [solver] chose it
   }
   return o;
+}
+
+std::string scenario_place(const Scenario& scenario, const std::string& key) {
+  if (scenario.source.empty()) return "";
+  const Population& u = scenario.users;
+  for (std::size_t k = 0; k < u.group_keys.size() && k < u.group_lines.size(); ++k)
+    if (u.group_lines[k] > 0 && (key == u.group_keys[k] || key.rfind(u.group_keys[k] + ".", 0) == 0))
+      return fmt::format("{}:{}: ", scenario.source, u.group_lines[k]);
+  return scenario.source + ": ";
+}
+
+StorageGame storage_game(const Scenario& scenario) {
+  try {
+    return StorageGame(scenario);
+  } catch (const InternalError&) {
+    throw;
+  } catch (const Error& e) {
+    if (scenario.source.empty()) throw;
+    throw Error(scenario_place(scenario, e.key()) + e.what());
+  }
 }
 
 void require_demand_game(const Scenario& scenario) {
@@ -52,7 +74,7 @@ void require_demand_game(const Scenario& scenario) {
     smg::require_demand_game(scenario.users, scenario.chain);
   } catch (const Error& e) {
     if (scenario.source.empty()) throw;
-    throw Error(fmt::format("{}: {}", scenario.source, e.what()));
+    throw Error(scenario_place(scenario, e.key()) + e.what());  // a group's check: its [[users]] line
   }
 }
 
@@ -65,12 +87,36 @@ void require_storage_game_rule(const Scenario& scenario) {
   }
 }
 
+void require_fip_trace_memory(const Scenario& scenario, const SolveSettings& settings, const FipOptions& fip) {
+  const std::size_t n = scenario.users.size();
+  const std::string what =
+      fmt::format("FIP's trace of up to {} iterations on {} users{}", fip.max_iterations, n,
+                  fip.record_delta_v ? fmt::format(" (ΔV of every user and iteration: {} values each)", n) : "");
+  const std::string trace = fip.record_delta_v ? ", or run without the per-user trace (smg solve without --out)" : "";
+  if (settings.lower.max_iterations) {  // a setting (--max-iterations, max_iterations=) chose K_max
+    try {
+      require_memory(fip_trace_bytes(n, fip), what, "max_iterations", "lower `max_iterations`" + trace);
+    } catch (const Error& e) {
+      throw SettingsError("max_iterations", e.detail());
+    }
+    return;
+  }
+  try {
+    require_memory(fip_trace_bytes(n, fip), what, "solver.max_iterations",
+                   "lower [solver] max_iterations (or give `max_iterations`)" + trace);
+  } catch (const Error& e) {
+    if (scenario.source.empty()) throw;
+    throw Error(fmt::format("{}: {}", scenario.source, e.what()));
+  }
+}
+
 SolveResult solve(const Scenario& scenario, const SolveSettings& settings, const ProgressCallback& progress) {
   settings.validate();
   require_demand_game(scenario);
   if (has_storage(scenario.users)) require_storage_game_rule(scenario);  // the lift's certificate is G1's
   DemandGameOptions options = settings.lower.options(scenario);
   options.fip.record_delta_v = settings.record_delta_v;
+  if (options.solver == DemandSolverKind::Fip) require_fip_trace_memory(scenario, settings, options.fip);
   if (progress && options.solver == DemandSolverKind::Fip)
     options.fip.progress = [&progress](std::int64_t k, double max_delta_v) {
       progress({"FIP iteration", k, 0, max_delta_v});
@@ -82,7 +128,7 @@ SolveResult solve(const Scenario& scenario, const SolveSettings& settings, const
   solution.leader_payoff = leader_payoff(scenario.leader, solution);
   // With storage: NashConv of the lifted equilibrium in the full game G1 (docs/model.md 3.5).
   if (has_storage(scenario.users)) {
-    const NashConvResult lifted = lifted_policy_nashconv(StorageGame(scenario), scenario.users, solution);
+    const NashConvResult lifted = lifted_policy_nashconv(storage_game(scenario), scenario.users, solution);
     const ReportedNashConv v = reported_nashconv(lifted);
     solution.storage_nashconv =
         DemandGameSolution::StorageCertificate{v.sum_over_users, v.mean_per_user, lifted.method_name()};

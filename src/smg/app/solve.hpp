@@ -11,6 +11,7 @@
 #include "smg/app/progress.hpp"
 #include "smg/demand_game/demand_game_solver.hpp"
 #include "smg/model/scenario.hpp"
+#include "smg/storage_game/storage_game.hpp"
 
 namespace smg::app {
 
@@ -23,9 +24,10 @@ struct LowerLevelSettings {
 
   /// Throws SettingsError naming the field ("solver", "tolerance", "max_iterations").
   void validate() const;
-  /// The solver options these settings give on `scenario`. Throws smg::Error (prefixed with the
-  /// scenario's source) naming "solver" if the solver does not fit the price rule
-  /// (require_solver_fits_rule: the potential maximiser for a two-tier rule).
+  /// The solver options these settings give on `scenario`. If the solver does not fit the price
+  /// rule (require_solver_fits_rule: the potential maximiser for a two-tier rule), throws
+  /// SettingsError naming "solver" when these settings chose it, else smg::Error (prefixed with
+  /// the scenario's source) naming the scenario's key solver.method.
   DemandGameOptions options(const Scenario& scenario) const;
 };
 
@@ -48,6 +50,20 @@ struct SolveResult {
 /// Throws smg::Error naming the scenario's file if G2 does not apply (a utility table, or
 /// storage that the G2 equilibrium cannot be lifted to), SettingsError on bad settings.
 SolveResult solve(const Scenario& scenario, const SolveSettings& settings = {}, const ProgressCallback& progress = {});
+
+/// Refuses a FIP run whose trace (fip_trace_bytes: up to K_max iterations, n values each with
+/// the per-user trace) does not fit the memory budget, before the run: SettingsError naming
+/// max_iterations when the settings gave it, else smg::Error (prefixed with the scenario's
+/// source) naming solver.max_iterations.
+void require_fip_trace_memory(const Scenario& scenario, const SolveSettings& settings, const FipOptions& fip);
+
+/// Where an error on `key` is in the scenario's file: "file:line: " for a [[users]] group's key
+/// ("users[1]", "users[1].cmax": the line of its table), "file: " else, "" without a file.
+std::string scenario_place(const Scenario& scenario, const std::string& key);
+
+/// The storage game G1 of `scenario`; its limits (states, actions per user) throw smg::Error
+/// prefixed with the place of the user's [[users]] group (scenario_place).
+StorageGame storage_game(const Scenario& scenario);
 
 /// Throws smg::Error (prefixed with the scenario's source) unless the demand game G2 applies to
 /// `scenario`: linear utility and, with storage, a liftable population (docs/model.md 3.5).

@@ -15,6 +15,12 @@ constexpr std::size_t kFipParallelThreshold = kParallelThreshold * 32;
 
 }  // namespace
 
+long double fip_trace_bytes(std::size_t users, const FipOptions& options) {
+  const long double per_iteration =
+      5 * sizeof(double) + (options.record_delta_v ? static_cast<long double>(users) * sizeof(double) : 0);
+  return 2 * static_cast<long double>(options.max_iterations) * per_iteration;
+}
+
 FipResult run_fip(const Population& users, const std::vector<StageCoefficients>& stages,
                   const std::vector<double>& weights, const FipOptions& options) {
   const std::size_t n = users.size();

@@ -53,6 +53,12 @@ struct FipResult {
   FipTrace trace;
 };
 
+/// The most memory FIP's trace can take on `users` users: per iteration up to K_max
+/// (options.max_iterations) the five per-iteration columns (updated user, max ΔV, the two
+/// potentials, the NE gap of best-response dynamics) and, with record_delta_v, n values of ΔV,
+/// twice over for the vectors' growth by doubling.
+long double fip_trace_bytes(std::size_t users, const FipOptions& options);
+
 /// Runs FIP on the stage games `stages` (a, b per stage game s) weighted by `weights`.
 FipResult run_fip(const Population& users, const std::vector<StageCoefficients>& stages,
                   const std::vector<double>& weights, const FipOptions& options);

@@ -65,12 +65,12 @@ void require_liftable(const Population& users, const RenewableChain& chain) {
         users.physics_index.empty() ? GenerationUnits{} : units[static_cast<std::size_t>(users.physics_index[i])];
     const StoragePhysics& p = users.storage_physics(i);
     if (g.largest == 0 && std::int64_t{users.cmax[i]} < std::int64_t{users.dmax[i]} + users.bmax[i])
-      throw Error("users",
+      throw Error(users.user_key(i, "cmax"),
                   fmt::format("user {} has cmax = {} < dmax + bmax = {} + {}; the demand-game equilibrium can be "
                               "lifted to the storage game only if every user can consume d + b (cmax ≥ dmax + bmax)",
                               i + 1, users.cmax[i], users.dmax[i], users.bmax[i]));
     if (g.largest > 0 && std::int64_t{users.cmax[i]} < std::int64_t{users.dmax[i]} + users.bmax[i] + g.largest)
-      throw Error("users", fmt::format("user {} has cmax = {} < dmax + bmax + ĝ = {} + {} + {} (ĝ: the most own "
+      throw Error(users.user_key(i, "cmax"), fmt::format("user {} has cmax = {} < dmax + bmax + ĝ = {} + {} + {} (ĝ: the most own "
                                        "generation in whole units); the demand-game equilibrium can be lifted to the "
                                        "storage game only if every user can consume d + b + ĝ",
                                        i + 1, users.cmax[i], users.dmax[i], users.bmax[i], g.largest));

@@ -478,6 +478,7 @@ std::vector<UserGroup> read_users(const toml::table& root) {
   for (std::size_t k = 0; k < groups.size(); ++k) {
     const std::string path = element("users", k);
     out.push_back(read_group(table(*groups.get(k), path), path));
+    out.back().line = groups.get(k)->source().begin.line;
     out.back().validate();
   }
   return out;

@@ -358,8 +358,8 @@ TEST(ScenarioPricingRules, CliRefusesThePotentialMaximiserAndTheStorageGameForTw
   const std::string sample = testing::source_path("tests/data/tariffs/two_tier_50_users.toml");
   const testing::CliResult potential =
       testing::run_smg("solve '" + sample + "' --solver potential --out '" + (dir / "out").string() + "'");
-  EXPECT_EQ(potential.exit_code, 1);
-  EXPECT_NE(potential.err.find("two_tier_50_users.toml: solver: is \"potential\""), std::string::npos) << potential.err;
+  EXPECT_EQ(potential.exit_code, 2);  // the flag chose it: a usage error naming the flag
+  EXPECT_NE(potential.err.find("smg: error: --solver: is \"potential\""), std::string::npos) << potential.err;
   EXPECT_NE(potential.err.find("docs/model.md 3.3a"), std::string::npos) << potential.err;
   EXPECT_NE(potential.err.find("solver = \"fip\""), std::string::npos) << potential.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "out"));
@@ -382,8 +382,17 @@ TEST(ScenarioPricingRules, CliRefusesThePotentialMaximiserAndTheStorageGameForTw
                                                     "' --alpha 18,19 --beta 20,21 --solver "
                                                     "potential --out '" +
                                                     (dir / "out").string() + "'");
-  EXPECT_EQ(price.exit_code, 1);
-  EXPECT_NE(price.err.find("two_tier_50_users.toml: solver: is \"potential\""), std::string::npos) << price.err;
+  EXPECT_EQ(price.exit_code, 2);
+  EXPECT_NE(price.err.find("smg: error: --solver: is \"potential\""), std::string::npos) << price.err;
+  // The scenario's own [solver] method = "potential": the key and exit 1.
+  testing::write_text(dir / "potential.toml",
+                      replaced(testing::read_text(sample), "method = \"fip\"", "method = \"potential\""));
+  const testing::CliResult file_chose =
+      testing::run_smg("solve '" + (dir / "potential.toml").string() + "' --out '" + (dir / "out").string() + "'");
+  EXPECT_EQ(file_chose.exit_code, 1);
+  EXPECT_NE(file_chose.err.find("potential.toml: solver.method: is \"potential\""), std::string::npos)
+      << file_chose.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
   EXPECT_FALSE(std::filesystem::exists(dir / "out"));
   // Bad inputs: exit 1, the key named, nothing written.
   for (const auto& [from, to, key] : {std::tuple{"threshold = 100", "threshold = -1", "pricing.threshold"},

@@ -39,8 +39,11 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
         fmt::format("{} × {} = {} grid points need about {:.2g} steps ({:.2g} per point), more than the limit "
                     "of {:.0e} (about half an hour); use fewer grid points",
                     grid.alpha.size(), grid.beta.size(), points, work, solver.operations(lower), kMaxSolveOperations));
-  require_memory(static_cast<long double>(points) * sizeof(PricingGridPoint),
-                 fmt::format("the results of {} grid points", points), "pricing.grid", "use fewer grid points");
+  // The results, and price.json's document, its text and the table, built whole after the last point.
+  require_memory(static_cast<long double>(points) * (sizeof(PricingGridPoint) + kGridPointOutputBytes),
+                 fmt::format("the results of {} × {} = {} grid points with their JSON document and table",
+                             grid.alpha.size(), grid.beta.size(), points),
+                 "pricing.grid", "use fewer grid points ([pricing.grid] alpha and beta, or --alpha and --beta)");
   const int stages = scenario.chain.stages();
   const auto checks_at = [&](const DemandGameSolution& solution) {
     return check_constraints(constraints, solution.outcomes, stages,

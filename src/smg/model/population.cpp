@@ -231,6 +231,7 @@ Population Population::from_groups(const std::vector<UserGroup>& groups) {
   for (const UserGroup& g : groups) {
     p.group_first.push_back(p.theta.size());
     p.group_keys.push_back(g.key);
+    p.group_lines.push_back(g.line);
     if (tables) {
       p.utility_index.insert(p.utility_index.end(), static_cast<std::size_t>(g.count),
                              g.utility.empty() ? -1 : static_cast<std::int32_t>(p.utility_tables.size()));
@@ -288,6 +289,17 @@ void Population::require_linear_utility(const std::string& what) const {
       throw Error("users", fmt::format("user {} has a utility table (nonlinear H); {} needs linear utility H(c) = θ·c "
                                        "(docs/model.md 3); solve the storage game directly with smg learn",
                                        i + 1, what));
+}
+
+std::size_t Population::group_of(std::size_t i) const {
+  if (group_first.empty()) return 0;
+  const auto after = std::upper_bound(group_first.begin(), group_first.end(), i);
+  return after == group_first.begin() ? 0 : static_cast<std::size_t>(after - group_first.begin() - 1);
+}
+
+std::string Population::user_key(std::size_t i, const std::string& field) const {
+  if (group_keys.empty()) return "users";
+  return group_keys[group_of(i)] + "." + field;
 }
 
 }  // namespace smg

@@ -53,6 +53,7 @@ struct UserGroup {
   /// Battery physics and own generation (issue 10); the defaults are ideal storage.
   StoragePhysics physics;
   std::string key = "users[0]";  ///< where the group is, for messages
+  std::size_t line = 0;          ///< the line of its [[users]] table in the scenario file; 0 if none
 
   /// Throws smg::Error (keys "users[2].theta", …) on any rule of docs/model.md 2.4 broken.
   void validate() const;
@@ -75,6 +76,12 @@ struct Population {
   /// ("users[0]", …). Empty for users built otherwise: then one group of everybody.
   std::vector<std::size_t> group_first;
   std::vector<std::string> group_keys;
+  std::vector<std::size_t> group_lines;  ///< each group's line in the scenario file (0 if none)
+
+  /// The group of user i (an index into group_keys); 0 when there are no groups.
+  std::size_t group_of(std::size_t i) const;
+  /// The key of the group of user i with `field` ("users[1].cmax"), or "users" without groups.
+  std::string user_key(std::size_t i, const std::string& field) const;
 
   std::size_t size() const { return theta.size(); }
   bool linear_utility(std::size_t i) const { return utility_index.empty() || utility_index[i] < 0; }

@@ -201,7 +201,13 @@ StorageGame::StorageGame(const Scenario& scenario, UserClasses grouping)
     initial_.push_back(k0.initial);
     theta_.push_back(k0.theta);
     table_.push_back(k0.table);
-    const std::size_t kk = kind_of({k0.dmin, k0.dmax, k0.bmax, k0.cmax, k0.physics}, i);
+    std::size_t kk = 0;
+    try {  // a limit of the storage game (states, actions per user): the user's [[users]] group
+      kk = kind_of({k0.dmin, k0.dmax, k0.bmax, k0.cmax, k0.physics}, i);
+    } catch (const Error& e) {
+      if (e.key() != "users" || u.group_keys.empty()) throw;
+      throw Error(u.group_keys[u.group_of(i)], e.detail());
+    }
     kind_[c] = static_cast<std::int32_t>(kk);
     const std::size_t levels = static_cast<std::size_t>(kinds_[kk].bmax) + 1;
     level_base_.push_back(checked_sum(level_base_.back(), levels));
