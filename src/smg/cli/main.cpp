@@ -76,6 +76,12 @@ int run(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return smg::processes().root() ? app.exit(e) : 0;  // --help, --version
+    try {  // `--alpha= --beta 20`: CLI11 took --beta as the value and then met 20; say the cause
+      smg::cli::refuse_empty_assignments(args);
+    } catch (const CLI::ParseError& empty) {
+      say_error(smg::cli::usage_error_message(app, empty, args));
+      return kBadUsage;
+    }
     say_error(smg::cli::usage_error_message(app, e, std::vector<std::string>(argv + 1, argv + argc)));
     return kBadUsage;
   } catch (const smg::InternalError& e) {

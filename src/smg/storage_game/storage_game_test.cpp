@@ -73,9 +73,9 @@ TEST(StorageGame, StateAndActionCountsBeyondTheIndexRangeAreRefused) {
   try {
     StorageGame game(big);
     FAIL() << "no error";
-  } catch (const Error& e) {
+  } catch (const Error& e) {  // the key of the user's [[users]] group
     EXPECT_EQ(std::string(e.what()),
-              "users: user 1 has 1000 stages × 3 renewable levels × 720001 storage levels = 2160003000 states, more "
+              "users[0]: user 1 has 1000 stages × 3 renewable levels × 720001 storage levels = 2160003000 states, more "
               "than the limit of 2147483647 states per user; reduce bmax or the horizon");
   }
   const Scenario wide = parse_scenario(head + "[[users]]\ntheta = 1\ndmax = 2000\nbmax = 2000\n", "wide");
@@ -83,7 +83,7 @@ TEST(StorageGame, StateAndActionCountsBeyondTheIndexRangeAreRefused) {
     StorageGame game(wide);
     FAIL() << "no error";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("users: user 1 (dmin = 0, dmax = 2000, bmax = 2000, cmax = 4000) has more "
+    EXPECT_NE(std::string(e.what()).find("users[0]: user 1 (dmin = 0, dmax = 2000, bmax = 2000, cmax = 4000) has more "
                                          "than 715827 feasible actions (d, c) per stage game"),
               std::string::npos)
         << e.what();
