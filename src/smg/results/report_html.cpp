@@ -285,7 +285,7 @@ void demand_response_section(Html& h, const ReportPage& page) {
       // In per cent of a positive baseline; a difference where the baseline may be ≤ 0 (U, values).
       if (!is_flat && v && base && *base > 0)
         cell += fmt::format(" <span class=\"change\">({:+.1f} % against flat)</span>", 100 * (*v - *base) / *base);
-      else if (!is_flat && v && base)
+      else if (!is_flat && v && base && !(*v == 0 && *base == 0))
         cell += fmt::format(" <span class=\"change\">({:+.6g} against flat)</span>", *v - *base);
       h.raw("<td>" + cell + "</td>");
     }
