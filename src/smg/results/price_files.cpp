@@ -317,17 +317,7 @@ Json exact_price_json(const Scenario& scenario, const app::PriceResult& result, 
   best["leader_payoff"] = x.leader_payoff;
   best["ne_gap"] = sol.ne_gap ? Json(*sol.ne_gap) : Json(nullptr);
   best["selection"] = sol.selection;
-  Json stages = Json::array();
-  for (const StageOutcome& o : sol.outcomes)
-    stages.push_back(Json{{"t", o.t + 1},
-                          {"level", o.level + 1},
-                          {"omega", o.omega},
-                          {"e", o.e},
-                          {"probability", o.probability},
-                          {"total_demand", o.total_demand},
-                          {"price", o.price},
-                          {"controllable", o.controllable}});
-  best["stages"] = std::move(stages);
+  best["stages"] = best_stages_json(sol.outcomes);
   e["best"] = std::move(best);
   Json problems = Json::array();
   for (const ExactStageOptimum& p : x.problems)

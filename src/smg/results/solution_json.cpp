@@ -80,6 +80,20 @@ Json solution_json(const Scenario& scenario, const DemandGameSolution& solution,
   return doc;
 }
 
+Json best_stages_json(const std::vector<StageOutcome>& outcomes) {
+  Json stages = Json::array();
+  for (const StageOutcome& o : outcomes)
+    stages.push_back(Json{{"t", o.t + 1},
+                          {"level", o.level + 1},
+                          {"omega", o.omega},
+                          {"e", o.e},
+                          {"probability", o.probability},
+                          {"total_demand", o.total_demand},
+                          {"price", o.price},
+                          {"controllable", o.controllable}});
+  return stages;
+}
+
 Json pricing_json(const Scenario& scenario, const PricingSearchResult& result, const Json& metadata) {
   Json doc;
   doc["metadata"] = metadata;
@@ -102,17 +116,7 @@ Json pricing_json(const Scenario& scenario, const PricingSearchResult& result, c
   if (result.best_solution) {
     b["ne_gap"] = optional_number(result.best_solution->ne_gap);
     b["selection"] = result.best_solution->selection;
-    Json stages = Json::array();
-    for (const StageOutcome& o : result.best_solution->outcomes)
-      stages.push_back(Json{{"t", o.t + 1},
-                            {"level", o.level + 1},
-                            {"omega", o.omega},
-                            {"e", o.e},
-                            {"probability", o.probability},
-                            {"total_demand", o.total_demand},
-                            {"price", o.price},
-                            {"controllable", o.controllable}});
-    b["stages"] = std::move(stages);
+    b["stages"] = best_stages_json(result.best_solution->outcomes);
   }
   doc["best"] = std::move(b);
   doc["grid"] = std::move(grid);

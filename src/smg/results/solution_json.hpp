@@ -16,6 +16,10 @@ using Json = nlohmann::ordered_json;
 /// demands), ne_gap, leader_payoff, solver, …; with `per_user` also the per-user values.
 Json solution_json(const Scenario& scenario, const DemandGameSolution& solution, bool per_user, const Json& metadata);
 
+/// The best point's stage games as price.json gives them (t, level 1-based; e, probability,
+/// total demand, price, controllable generation).
+Json best_stages_json(const std::vector<StageOutcome>& outcomes);
+
 /// `smg price`: metadata, grid (alpha, beta, leader_payoff), best (alpha, beta,
 /// leader_payoff, on_grid_edge, …).
 Json pricing_json(const Scenario& scenario, const PricingSearchResult& result, const Json& metadata);
