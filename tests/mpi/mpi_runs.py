@@ -6,7 +6,7 @@ Usage: mpi_runs.py SMG MPIEXEC SOURCE_DIR CASE
 Cases:
   learn       smg learn on the bundled storage scenarios (FP expected and sampled, OMD, CCE)
   classes     smg learn on 10^4 classes (storage_1m_users_100_classes.toml with classes = 10000)
-  price       smg price: a G1 grid with warm starts
+  price       smg price: G1 grids, warm and cold (rows dealt to the processes)
   evaluate    smg evaluate of a learned policy
   bad-shard   one process refused memory (SMG_MEMORY_LIMIT_MB for it alone): every process
               ends, exit 1, one message naming the process, nothing written
@@ -16,6 +16,7 @@ Each compares whole output folders byte for byte against the run without mpirun 
 process, no MPI), which is the reference: no expected value comes from a run under MPI.
 """
 import filecmp
+import json
 import os
 import re
 import signal
@@ -106,6 +107,16 @@ def price_case(work):
     compare(["price", str(SOURCE / "scenarios/storage_1m_users_100_classes.toml"), "--alpha", "400000,600000",
              "--beta", "500000,700000", "--iterations", "20", "--nashconv-tolerance", "1e-1", "--samples", "16"], work,
             ranks=(3,), name="price")
+    # The rows after column 0 are dealt to the processes (docs/parallel.md): 3 rows over 2
+    # and 3 processes, warm and cold, and a best point off column 0 (β = 1000 is the second
+    # column), which its one process hands the others.
+    grid = ["price", str(SOURCE / "scenarios/value_of_storage.toml"), "--alpha", "60000,80000,100000", "--beta",
+            "6000,1000", "--iterations", "25"]
+    compare(grid, work, ranks=(2, 3), name="rows")
+    best = json.loads((work / "rows-serial" / "price.json").read_text())["best"]
+    if best["beta"] != 1000:
+        fail(f"the rows' grid should have its best point in column 1 (β = 1000), has β = {best['beta']}")
+    compare([*grid, "--warm-start", "false"], work, ranks=(2, 3), name="rows-cold")
 
 
 def evaluate_case(work):

@@ -117,7 +117,7 @@ struct PriceRefinement {
   RefinementResult search;
   std::optional<DemandGameSolution> demand;   ///< G2: with profiles (NE gap) and U
   std::optional<StorageEquilibrium> storage;  ///< G1: learned policy, NashConv, evaluation
-  std::vector<ConstraintCheck> checks;        ///< G2 with constraints: each one at the refined point
+  std::vector<ConstraintCheck> checks = {};   ///< G2 with constraints: each one at the refined point
 };
 
 struct PriceResult {

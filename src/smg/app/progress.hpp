@@ -19,8 +19,8 @@ struct ProgressEvent {
   std::string value_name = "";  ///< what `value` is, e.g. "best U"; "" for FIP's max ΔV
   // Filled by with_timing() below (0 and unset as the job sends the event):
   double elapsed_seconds = 0;                ///< since the count began (its phase, or its first step)
-  std::optional<double> remaining_seconds;   ///< estimate at the rate so far, when `total` is known
-  std::optional<double> steps_per_second;    ///< rate so far, once a step took measurable time
+  std::optional<double> remaining_seconds = std::nullopt;  ///< estimate at the rate so far, when `total` is known
+  std::optional<double> steps_per_second = std::nullopt;   ///< rate so far, once a step took measurable time
 };
 
 /// Called from the job's own thread, never from inside a parallel region. May throw to stop

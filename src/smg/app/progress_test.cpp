@@ -18,7 +18,7 @@ struct FakeClock {
   }
 };
 
-ProgressEvent step(const char* task, std::int64_t done, std::int64_t total) { return {task, done, total}; }
+ProgressEvent step(const char* task, std::int64_t done, std::int64_t total) { return {task, done, total, std::nullopt}; }
 
 TEST(ProgressTiming, ElapsedRateAndRemainingCountFromThePhase) {
   FakeClock t;

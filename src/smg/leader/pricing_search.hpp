@@ -19,7 +19,7 @@ struct PricingGridPoint {
   double alpha = 0, beta = 0;
   double leader_payoff = 0;
   std::optional<double> ne_gap;  ///< when the point was solved with profiles
-  std::optional<bool> feasible;  ///< with constraints: whether every one holds at the point
+  std::optional<bool> feasible = std::nullopt;  ///< with constraints: whether every one holds at the point
 };
 
 /// What one grid point takes beyond its PricingGridPoint until the answer is written: its

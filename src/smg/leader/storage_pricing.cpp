@@ -3,11 +3,26 @@
 #include <chrono>
 
 #include "smg/leader/pricing_search.hpp"
+#include "smg/storage_game/result_packets.hpp"
 #include "smg/util/error.hpp"
+#include "smg/util/packet.hpp"
 #include "smg/util/parallel_for.hpp"
+#include "smg/util/process_group.hpp"
 
 namespace smg {
 namespace {
+
+// A grid point's summary, for the other processes.
+void pack(PacketWriter& out, const StoragePricingPoint& p) {
+  out.put(p.alpha), out.put(p.beta), out.put(p.leader_payoff), out.put(p.leader_standard_error), out.put(p.exact);
+  out.put(p.evaluation), out.put(p.nashconv_mean), out.put(p.nashconv_sum), out.put(p.nashconv_method);
+  out.put(p.certificate), out.put(p.iterations), out.put(p.converged), out.put(p.warm_start_from);
+}
+void unpack(PacketReader& in, StoragePricingPoint& p) {
+  in.get(p.alpha), in.get(p.beta), in.get(p.leader_payoff), in.get(p.leader_standard_error), in.get(p.exact);
+  in.get(p.evaluation), in.get(p.nashconv_mean), in.get(p.nashconv_sum), in.get(p.nashconv_method);
+  in.get(p.certificate), in.get(p.iterations), in.get(p.converged), in.get(p.warm_start_from);
+}
 
 StoragePricingPoint summarise(const StorageEquilibrium& eq, std::optional<std::size_t> warm_from) {
   const NashConvPoint& nc = eq.learning.nashconv.back();
@@ -26,6 +41,26 @@ StoragePricingPoint summarise(const StorageEquilibrium& eq, std::optional<std::s
   p.converged = eq.learning.converged;
   p.warm_start_from = warm_from;
   return p;
+}
+
+/// The best point's equilibrium from the one process that solved it (`holder`) to every
+/// process: its learning and evaluation, bit for bit (its prices are the grid point's, set by
+/// the caller).
+void share_best_equilibrium(const ProcessGroup& group, bool holder, StorageEquilibrium& best) {
+  PacketWriter out;
+  if (holder) pack(out, best.learning), pack(out, best.evaluation);
+  const std::vector<std::vector<std::byte>> packets = exchange_packets(group, out.bytes());
+  int holders = 0;
+  for (const std::vector<std::byte>& packet : packets) {
+    if (packet.empty()) continue;
+    ++holders;
+    if (holder) continue;
+    PacketReader in(packet);
+    best = {};
+    unpack(in, best.learning), unpack(in, best.evaluation);
+    SMG_CHECK(in.done(), "the best equilibrium's packet was not read whole");
+  }
+  SMG_CHECK_EQ(holders, 1);
 }
 
 /// Is grid point a better than b (higher U; ties to the first in grid order)?
@@ -79,49 +114,85 @@ StoragePricingResult search_storage_pricing(const Scenario& scenario, const Pric
   r.options.learning.progress = {};
   r.grid.resize(points);
   std::size_t solved = 0;
-  std::optional<std::size_t> best;
+  std::optional<std::size_t> best, held;  // the best point so far; the point whose equilibrium r.best holds
   auto rule_at = [&](std::size_t ia, std::size_t ib) {
     PricingRule rule = scenario.pricing;
     rule.alpha = grid.alpha[ia];
     rule.beta = grid.beta[ib];
     return rule;
   };
-  // Records a solved point; keeps the best equilibrium (moved from `eq` when it is the best).
-  auto record = [&](std::size_t index, StorageEquilibrium& eq, std::optional<std::size_t> from) {
-    r.grid[index] = summarise(eq, from);
-    r.iterations += eq.learning.iterations;
+  // Records a solved point, and keeps its equilibrium `eq` when it is the best and was solved here.
+  auto record = [&](std::size_t index, const StoragePricingPoint& point, const StorageEquilibrium* eq) {
+    r.grid[index] = point;
+    r.iterations += point.iterations;
     ++solved;
     if (!best || better(r.grid, index, *best)) {
       best = index;
-      r.best = eq;
+      if (eq) r.best = *eq, held = index;
     }
   };
 
   // The latest equilibrium of every α row: the warm start of its next point.
   std::vector<StorageEquilibrium> row(A);
-  // Column 0, one point after the other: (0, 0) cold, then (i, 0) from (i − 1, 0).
+  // Column 0, one point after the other: (0, 0) cold, then (i, 0) from (i − 1, 0); with several
+  // processes each point's learning is shared among them (its classes dealt out).
   for (std::size_t ia = 0; ia < A; ++ia) {
     const bool warm = options.warm_start && ia > 0;
     row[ia] = solve_storage_equilibrium(scenario, rule_at(ia, 0), options, warm ? &row[ia - 1].learning : nullptr);
-    record(ia * B, row[ia], warm ? std::optional<std::size_t>((ia - 1) * B) : std::nullopt);
+    record(ia * B, summarise(row[ia], warm ? std::optional<std::size_t>((ia - 1) * B) : std::nullopt), &row[ia]);
     if (progress) progress(solved, points, r.grid[*best]);
   }
-  // Then column by column, the rows in parallel: (i, j) from (i, j − 1).
-  const auto rows = static_cast<std::int64_t>(A);
-  for (std::size_t ib = 1; ib < B; ++ib) {
-    parallel_for(0, rows, rows > 1, Schedule::Dynamic, [&](std::int64_t i) {
-      const auto ia = static_cast<std::size_t>(i);
-      const StorageEquilibrium* from = options.warm_start ? &row[ia] : nullptr;
-      StorageEquilibrium eq =
-          solve_storage_equilibrium(scenario, rule_at(ia, ib), options, from ? &from->learning : nullptr);
-      row[ia] = std::move(eq);
-    });
+  // Then column by column, the rows in parallel: (i, j) from (i, j − 1). With several processes
+  // the rows are dealt out (docs/parallel.md): each process solves its rows' chains alone and
+  // the points' summaries are exchanged after every column, so that every process records
+  // the whole grid in grid order, as one process does.
+  const ProcessGroup& group = processes();
+  const int processes_count = group.size();
+  const ProcessPart mine = process_part(static_cast<std::int64_t>(A), group.rank(), processes_count);
+  const auto first = static_cast<std::size_t>(mine.first), last = first + static_cast<std::size_t>(mine.count);
+  if (processes_count > 1 && B > 1)
     for (std::size_t ia = 0; ia < A; ++ia)
-      record(ia * B + ib, row[ia], options.warm_start ? std::optional<std::size_t>(ia * B + ib - 1) : std::nullopt);
+      if (ia < first || ia >= last) row[ia] = {};  // another process's row from here on
+  const auto from_left = [&](std::size_t index) {
+    return options.warm_start ? std::optional<std::size_t>(index - 1) : std::nullopt;
+  };
+  for (std::size_t ib = 1; ib < B; ++ib) {
+    {
+      const ProcessesApart apart;
+      parallel_for(mine.first, mine.first + mine.count, mine.count > 1, Schedule::Dynamic, [&](std::int64_t i) {
+        const auto ia = static_cast<std::size_t>(i);
+        const StorageEquilibrium* from = options.warm_start ? &row[ia] : nullptr;
+        StorageEquilibrium eq =
+            solve_storage_equilibrium(scenario, rule_at(ia, ib), options, from ? &from->learning : nullptr);
+        row[ia] = std::move(eq);
+      });
+    }
+    if (processes_count == 1) {
+      for (std::size_t ia = 0; ia < A; ++ia) record(ia * B + ib, summarise(row[ia], from_left(ia * B + ib)), &row[ia]);
+    } else {
+      PacketWriter out;
+      for (std::size_t ia = first; ia < last; ++ia) pack(out, summarise(row[ia], from_left(ia * B + ib)));
+      const std::vector<std::vector<std::byte>> packets = exchange_packets(group, out.bytes());
+      for (int p = 0; p < processes_count; ++p) {
+        const ProcessPart part = process_part(static_cast<std::int64_t>(A), p, processes_count);
+        PacketReader in(packets[static_cast<std::size_t>(p)]);
+        for (auto ia = static_cast<std::size_t>(part.first); ia < static_cast<std::size_t>(part.first + part.count);
+             ++ia) {
+          StoragePricingPoint point;
+          unpack(in, point);
+          record(ia * B + ib, point, p == group.rank() ? &row[ia] : nullptr);
+        }
+        SMG_CHECK(in.done(), "process {}'s points of column {} were not read whole", p, ib);
+      }
+    }
     if (progress) progress(solved, points, r.grid[*best]);
   }
   SMG_CHECK_EQ(solved, points);
   r.best_index = *best;
+  if (processes_count > 1 && *best % B != 0) {  // solved by one process (column 0: by all together)
+    share_best_equilibrium(group, held == best, r.best);
+    r.best.pricing = rule_at(*best / B, *best % B);
+  }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }

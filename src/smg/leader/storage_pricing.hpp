@@ -10,7 +10,9 @@
 // The grid is walked as a tree of neighbours, (0, 0) cold, (i, 0) from (i − 1, 0) along the
 // first β column, then (i, j) from (i, j − 1) along every α row, so that the rows of a column
 // j are independent: they are solved in parallel (results do not depend on the number of
-// threads). Cold starts solve every point from the uniform start of docs/model.md 4.6.
+// threads), and with several processes the rows are dealt out to them (docs/parallel.md; nor
+// on the number of processes). Cold starts solve every point from the uniform start of
+// docs/model.md 4.6.
 
 #include <cstddef>
 #include <cstdint>

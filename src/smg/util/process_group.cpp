@@ -27,14 +27,19 @@ std::unique_ptr<ProcessGroup>& installed() {
   return group;
 }
 
+bool apart = false;  // a ProcessesApart lives
+
 }  // namespace
 
 const ProcessGroup& processes() {
   static const SingleProcess one;
   const std::unique_ptr<ProcessGroup>& group = installed();
-  if (group) return *group;
+  if (group && !apart) return *group;
   return one;
 }
+
+ProcessesApart::ProcessesApart() : was_apart_(apart) { apart = true; }
+ProcessesApart::~ProcessesApart() { apart = was_apart_; }
 
 void use_processes(std::unique_ptr<ProcessGroup> group) { installed() = std::move(group); }
 

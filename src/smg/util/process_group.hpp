@@ -50,4 +50,18 @@ const ProcessGroup& processes();
 /// Installs the group of a distributed run (main, after MPI_Init); nullptr returns to one process.
 void use_processes(std::unique_ptr<ProcessGroup> group);
 
+/// While one lives, processes() is this process alone: work the processes have already dealt
+/// out among themselves (a pricing grid's rows, leader/storage_pricing.cpp) runs whole in its
+/// process, with no collective. Made and ended by the main thread, outside parallel loops.
+class ProcessesApart {
+ public:
+  ProcessesApart();
+  ~ProcessesApart();
+  ProcessesApart(const ProcessesApart&) = delete;
+  ProcessesApart& operator=(const ProcessesApart&) = delete;
+
+ private:
+  bool was_apart_;
+};
+
 }  // namespace smg
