@@ -149,7 +149,7 @@ void price_storage_game(const Scenario& scenario, const PriceSettings& settings,
     report = [&progress](std::size_t done, std::size_t total, const StoragePricingPoint& best) {
       progress(best_event("pricing grid point", done, total, best.leader_payoff));
     };
-  result.storage = search_storage_pricing(scenario, result.grid, options, report);
+  result.storage = search_storage_pricing(scenario, result.grid, options, report, settings.journal);
   result.edge = grid_edge(result.storage->grid, result.storage->best_index);
   certify(scenario, options, progress, result.storage->best);
   if (refine.method == RefinementMethod::None) return;
@@ -487,6 +487,15 @@ PriceResult price(const Scenario& given, const PriceSettings& settings, const Pr
     result.comparison = compare_tariffs(scenario, settings, result);
   }
   return result;
+}
+
+bool searches_storage_grid(const Scenario& scenario, const PriceSettings& settings) {
+  try {
+    if (kPriceSearches.parse(settings.search, "search") == PriceSearch::Exact) return false;
+    return !demand_game_applies(settings.without_storage ? without_storage(scenario) : scenario);
+  } catch (const Error&) {
+    return false;
+  }
 }
 
 }  // namespace smg::app

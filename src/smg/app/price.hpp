@@ -90,6 +90,10 @@ struct PriceSettings {
   /// Price the same users without their batteries (Population::without_storage): against the
   /// scenario as given, what the batteries are worth to the leader (docs/value-of-storage.md).
   bool without_storage = false;
+  /// The storage game's grid search: its journal, to save its state after its steps and to
+  /// resume from one (leader/storage_pricing.hpp; the CLI keeps it in DIR.smg-journal). Not an
+  /// option. Default: none.
+  StoragePricingJournal journal;
 
   /// Throws SettingsError naming the field: "alpha", "beta" (empty, or a value ≤ 0 or not
   /// finite), "nashconv_tolerance" (≤ 0), "refine_*" (unknown method, inverted bounds, …), a
@@ -155,5 +159,9 @@ std::string priced_scenario_name(const Scenario& scenario, const PriceResult& re
 /// does not apply; SettingsError on bad settings (search = exact with solver = fip or a
 /// refinement), before any solving.
 PriceResult price(const Scenario& scenario, const PriceSettings& settings = {}, const ProgressCallback& progress = {});
+
+/// Whether price(scenario, settings) searches its grid on the storage game G1 (the search a
+/// journal keeps, PriceSettings::journal); false also where price would refuse the run.
+bool searches_storage_grid(const Scenario& scenario, const PriceSettings& settings);
 
 }  // namespace smg::app

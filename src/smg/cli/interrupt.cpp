@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <mutex>
 #include <thread>
 
 #include <fmt/format.h>
@@ -14,9 +15,16 @@
 namespace smg::cli {
 namespace {
 std::atomic<pid_t> child_process{0};
+std::mutex note_mutex;
+std::string interrupt_note;  // guarded by note_mutex
 }  // namespace
 
 void set_child_process(pid_t child) { child_process = child; }
+
+void set_interrupt_note(std::string note) {
+  const std::lock_guard<std::mutex> lock(note_mutex);
+  interrupt_note = std::move(note);
+}
 
 void handle_interrupts() {
   sigset_t signals;
@@ -34,6 +42,10 @@ void handle_interrupts() {
     if (const pid_t child = child_process; child > 0) kill(child, signal);
     remove_temporary_outputs();
     fmt::print(stderr, "\nsmg: interrupted by SIG{}; stopped, unfinished output removed\n", sigabbrev_np(signal));
+    {
+      const std::lock_guard<std::mutex> lock(note_mutex);
+      if (!interrupt_note.empty()) fmt::print(stderr, "smg: {}\n", interrupt_note);
+    }
     std::fflush(stderr);
     _exit(128 + signal);
   }).detach();

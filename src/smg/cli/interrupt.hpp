@@ -6,6 +6,8 @@
 #include <signal.h>
 #include <sys/types.h>
 
+#include <string>
+
 namespace smg::cli {
 
 /// The signals that stop a run cleanly.
@@ -14,6 +16,10 @@ inline constexpr int kHandledSignals[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT};
 /// Blocks these signals in this thread (and so in every thread started after it) and
 /// starts the thread that waits for them. Call first in main, before any other thread exists.
 void handle_interrupts();
+
+/// A line said after the interrupt's message (e.g. where a journal keeps the finished work and
+/// how to resume); "" for none.
+void set_interrupt_note(std::string note);
 
 /// While a child process runs (smg report's plotting script), an interrupt is passed on to
 /// it before smg exits; 0: none.

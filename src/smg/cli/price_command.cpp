@@ -1,4 +1,5 @@
 // smg price FILE: the leader's best (α, β) on a grid, optionally refined (app/price.hpp).
+#include <filesystem>
 #include <memory>
 
 #include <fmt/format.h>
@@ -6,10 +7,13 @@
 #include "smg/app/price.hpp"
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
+#include "smg/cli/interrupt.hpp"
 #include "smg/inputs/scenario_file.hpp"
 #include "smg/results/atomic_file.hpp"
 #include "smg/results/metadata.hpp"
 #include "smg/results/price_files.hpp"
+#include "smg/results/price_journal.hpp"
+#include "smg/util/process_group.hpp"
 
 namespace smg::cli {
 namespace {
@@ -21,9 +25,35 @@ struct PriceArgs {
   std::string exact_alpha_bounds, exact_beta_bounds;
   std::string format = "table";
   std::string out;
+  bool resume = false;
   Logging logging;
   app::PriceSettings settings;
 };
+
+/// The journal of a storage-game search with --out (results/price_journal.hpp): resumed from
+/// with --resume, refused in the way of a new run, saved after the search's steps. One process
+/// only (a run of several keeps none; with --resume the search refuses it).
+void keep_journal(const Scenario& scenario, const std::filesystem::path& journal, bool resume,
+                  app::PriceSettings& s) {
+  const std::string run = price_journal_run(scenario, s);
+  const auto note = [journal](const std::string& kept) {
+    set_interrupt_note(fmt::format("{} kept in {}; run the same command with --resume to continue", kept,
+                                   journal.string()));
+  };
+  if (resume) {
+    s.journal.resume = read_price_journal(journal, run);
+    note("the grid points finished before are");
+  } else if (std::filesystem::exists(journal)) {
+    throw Error(fmt::format("{}: holds the journal of an interrupted run; add --resume to continue it, or remove "
+                            "it to start again",
+                            journal.string()));
+  }
+  if (processes().size() > 1) return;
+  s.journal.save = [journal, run, note](std::span<const std::byte> state, std::size_t done, std::size_t points) {
+    write_price_journal(journal, run, state);
+    note(fmt::format("{} of {} grid points are", done, points));
+  };
+}
 
 void run_price(PriceArgs& args) {
   app::PriceSettings& s = args.settings;
@@ -39,7 +69,15 @@ void run_price(PriceArgs& args) {
   s.validate();
   const Scenario scenario = load_scenario(args.file);
   if (!args.out.empty()) check_output_directory(args.out);  // before the run, not after it
+  const std::filesystem::path journal = args.out.empty() ? "" : price_journal_path(args.out);
+  if (!journal.empty() && app::searches_storage_grid(scenario, s)) {
+    keep_journal(scenario, journal, args.resume, s);
+  } else if (args.resume) {
+    throw SettingsError("resume", "continues a search on the storage game; this run searches the demand game G2 "
+                                  "(or exactly), which keeps no journal: run it without --resume");
+  }
   const app::PriceResult result = app::price(scenario, s, progress_printer(args.logging, "price"));
+  set_interrupt_note("");
   if (!writes_results()) return;  // another process of an mpirun writes them (docs/parallel.md)
   if (result.exact)
     note(args.logging, fmt::format("exact optimum: {} boxes in {:.3f} s", result.exact->boxes, result.exact->seconds));
@@ -52,6 +90,8 @@ void run_price(PriceArgs& args) {
   if (!args.out.empty()) {
     write_price_files(args.out, scenario, result, metadata);
     detail(args.logging, fmt::format("wrote {}", args.out));
+    std::error_code ignored;  // the run is whole: its journal has done its work
+    if (s.journal.save) std::filesystem::remove(journal, ignored);
   }
   if (args.format == "json")
     fmt::print("{}\n", price_json(scenario, result, metadata).dump(2));
@@ -94,8 +134,16 @@ void add_price_command(CLI::App& app) {
   cmd->add_option("--format", args->format, "Output on stdout: table (default) or json")
       ->check(one_of({"table", "json"}));
   cmd->add_option("--out", args->out, "Directory for price.json, grid.csv (and policy.json on the storage game)");
+  cmd->add_flag("--resume", args->resume,
+                "Continue a storage-game search that was interrupted, from the journal its --out DIR keeps "
+                "(DIR.smg-journal), to the same results as a run never stopped");
   add_logging_flags(*cmd, args->logging);
-  cmd->callback([args] { run_price(*args); });
+  cmd->callback([args] {
+    if (args->resume && args->out.empty())
+      throw SettingsError("resume", "needs --out DIR, the output folder of the interrupted run (its journal is "
+                                    "DIR.smg-journal)");
+    run_price(*args);
+  });
 }
 
 }  // namespace smg::cli

@@ -12,6 +12,9 @@
 namespace smg {
 namespace {
 
+/// The first number of a journal's state (StoragePricingJournal): its layout's version.
+constexpr std::uint64_t kJournalFormat = 0x736d'6770'7269'6301;  // "smgpric" 1
+
 // A grid point's summary, for the other processes.
 void pack(PacketWriter& out, const StoragePricingPoint& p) {
   out.put(p.alpha), out.put(p.beta), out.put(p.leader_payoff), out.put(p.leader_standard_error), out.put(p.exact);
@@ -101,8 +104,8 @@ StorageEquilibrium solve_storage_equilibrium(const Scenario& scenario, const Pri
 }
 
 StoragePricingResult search_storage_pricing(const Scenario& scenario, const PricingGrid& grid,
-                                            const StoragePricingOptions& options,
-                                            const StoragePricingProgress& progress) {
+                                            const StoragePricingOptions& options, const StoragePricingProgress& progress,
+                                            const StoragePricingJournal& journal) {
   const auto start = std::chrono::steady_clock::now();
   require_pricing_inputs(scenario, grid);
   if (!options.learning.nashconv_tolerance)
@@ -134,20 +137,91 @@ StoragePricingResult search_storage_pricing(const Scenario& scenario, const Pric
 
   // The latest equilibrium of every α row: the warm start of its next point.
   std::vector<StorageEquilibrium> row(A);
+  const ProcessGroup& group = processes();
+  const int processes_count = group.size();
+
+  // The journal: the search's steps are column 0's points, then the later columns.
+  const std::size_t steps = A + B - 1;
+  std::size_t resumed = 0;  // steps done before this run
+  const auto state_of = [&](std::size_t step) {
+    PacketWriter out;
+    out.put(kJournalFormat), out.put(grid.alpha), out.put(grid.beta), out.put(options.warm_start);
+    out.put(options.learning.iterations), out.put(*options.learning.nashconv_tolerance), out.put(options.algorithm);
+    out.put(step), out.put(solved), out.put(r.iterations), out.put(best);
+    for (const StoragePricingPoint& p : r.grid) pack(out, p);
+    if (best) pack(out, r.best.learning), pack(out, r.best.evaluation);
+    for (const StorageEquilibrium& eq : row) out.put(eq.learning.policy.probability), out.put(eq.learning.beliefs);
+    return out;
+  };
+  const auto resume_state = [&](std::span<const std::byte> state) {
+    PacketReader in(state);
+    std::uint64_t format = 0;
+    PricingGrid saved;
+    bool warm_start = false;
+    std::int64_t iterations = 0;
+    double tolerance = 0;
+    StorageAlgorithm algorithm{};
+    in.get(format);
+    if (format != kJournalFormat)
+      throw Error("resume", "the journal is not one of this version of smg's pricing searches; start the run again");
+    in.get(saved.alpha), in.get(saved.beta), in.get(warm_start), in.get(iterations), in.get(tolerance);
+    in.get(algorithm);
+    if (saved.alpha != grid.alpha || saved.beta != grid.beta || warm_start != options.warm_start ||
+        iterations != options.learning.iterations || tolerance != *options.learning.nashconv_tolerance ||
+        algorithm != options.algorithm)
+      throw Error("resume",
+                  fmt::format("the journal is of another search ({} × {} grid, {} iterations, NashConv ≤ {:g}, "
+                              "{} starts); resume with the grid and options it was started with",
+                              saved.alpha.size(), saved.beta.size(), iterations, tolerance, warm_start ? "warm" : "cold"));
+    in.get(resumed), in.get(solved), in.get(r.iterations), in.get(best);
+    for (StoragePricingPoint& p : r.grid) unpack(in, p);
+    if (best) {
+      unpack(in, r.best.learning), unpack(in, r.best.evaluation);
+      r.best.pricing = rule_at(*best / B, *best % B);
+      held = best;
+    }
+    for (StorageEquilibrium& eq : row) in.get(eq.learning.policy.probability), in.get(eq.learning.beliefs);
+    SMG_CHECK(in.done() && resumed < steps, "a pricing journal of {} steps read with {} bytes left", resumed,
+              journal.resume.size());
+  };
+  if (!journal.resume.empty()) {
+    if (processes_count > 1)
+      throw Error("resume", fmt::format("a run of {} processes cannot resume a journal (each held its own rows); "
+                                        "resume it as one process, without mpirun",
+                                        processes_count));
+    try {
+      resume_state(journal.resume);
+    } catch (const InternalError&) {  // a packet cut short or altered
+      throw Error("resume", "the journal is damaged (its state ends early or does not add up); start the run again");
+    }
+  }
+
+  // Saves the state after `step` when the time since the last save is ten times what it took.
+  auto last_saved = std::chrono::steady_clock::now();
+  double save_seconds = 0;
+  const auto save = [&](std::size_t step) {
+    if (!journal.save || processes_count > 1 || step == steps) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last_saved).count() < 10 * save_seconds) return;
+    const PacketWriter state = state_of(step);
+    journal.save(state.bytes(), solved, points);
+    last_saved = std::chrono::steady_clock::now();
+    save_seconds = std::chrono::duration<double>(last_saved - now).count();
+  };
+
   // Column 0, one point after the other: (0, 0) cold, then (i, 0) from (i − 1, 0); with several
   // processes each point's learning is shared among them (its classes dealt out).
-  for (std::size_t ia = 0; ia < A; ++ia) {
+  for (std::size_t ia = std::min(resumed, A); ia < A; ++ia) {
     const bool warm = options.warm_start && ia > 0;
     row[ia] = solve_storage_equilibrium(scenario, rule_at(ia, 0), options, warm ? &row[ia - 1].learning : nullptr);
     record(ia * B, summarise(row[ia], warm ? std::optional<std::size_t>((ia - 1) * B) : std::nullopt), &row[ia]);
     if (progress) progress(solved, points, r.grid[*best]);
+    save(ia + 1);
   }
   // Then column by column, the rows in parallel: (i, j) from (i, j − 1). With several processes
   // the rows are dealt out (docs/parallel.md): each process solves its rows' chains alone and
   // the points' summaries are exchanged after every column, so that every process records
   // the whole grid in grid order, as one process does.
-  const ProcessGroup& group = processes();
-  const int processes_count = group.size();
   const ProcessPart mine = process_part(static_cast<std::int64_t>(A), group.rank(), processes_count);
   const auto first = static_cast<std::size_t>(mine.first), last = first + static_cast<std::size_t>(mine.count);
   if (processes_count > 1 && B > 1)
@@ -156,7 +230,7 @@ StoragePricingResult search_storage_pricing(const Scenario& scenario, const Pric
   const auto from_left = [&](std::size_t index) {
     return options.warm_start ? std::optional<std::size_t>(index - 1) : std::nullopt;
   };
-  for (std::size_t ib = 1; ib < B; ++ib) {
+  for (std::size_t ib = resumed >= A ? resumed - A + 1 : 1; ib < B; ++ib) {
     {
       const ProcessesApart apart;
       parallel_for(mine.first, mine.first + mine.count, mine.count > 1, Schedule::Dynamic, [&](std::int64_t i) {
@@ -186,6 +260,7 @@ StoragePricingResult search_storage_pricing(const Scenario& scenario, const Pric
       }
     }
     if (progress) progress(solved, points, r.grid[*best]);
+    save(A + ib);
   }
   SMG_CHECK_EQ(solved, points);
   r.best_index = *best;

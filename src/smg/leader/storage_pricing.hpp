@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -105,10 +106,26 @@ StorageEquilibrium solve_storage_equilibrium(const Scenario& scenario, const Pri
 /// points in all, the best point so far), from the caller's thread.
 using StoragePricingProgress = std::function<void(std::size_t, std::size_t, const StoragePricingPoint&)>;
 
+/// A long search's journal (issue 24: long runs keep their work): its state after a step (a
+/// point of column 0, or a whole later column) packed into bytes (util/packet.hpp: the points
+/// so far, each row's warm start, the best equilibrium), and a saved state to resume from. A
+/// resumed search ends with the bytes of one never stopped. One process only: a run of
+/// several neither saves nor resumes (its rows' states are apart).
+struct StoragePricingJournal {
+  /// Called from the search's thread after a step with its state, when the time since the last
+  /// call is at least ten times what that call took (so that saving costs at most about a
+  /// tenth of the run); the last step is not saved (the search is then over). Default: none.
+  std::function<void(std::span<const std::byte> state, std::size_t done, std::size_t points)> save;
+  /// A state `save` was given: the search continues after its step. Empty (default): from the start.
+  std::vector<std::byte> resume;
+};
+
 /// Throws smg::Error if the scenario has no leader costs or a grid axis is empty,
-/// SettingsError on bad options. An exception of a point (or of `progress`) stops the search.
+/// SettingsError on bad options, Error("resume") when `journal.resume` is not a state of this
+/// grid and options. An exception of a point (or of `progress`, or `journal.save`) stops the search.
 StoragePricingResult search_storage_pricing(const Scenario& scenario, const PricingGrid& grid,
                                             const StoragePricingOptions& options,
-                                            const StoragePricingProgress& progress = {});
+                                            const StoragePricingProgress& progress = {},
+                                            const StoragePricingJournal& journal = {});
 
 }  // namespace smg

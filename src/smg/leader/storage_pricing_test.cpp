@@ -129,5 +129,100 @@ TEST(StoragePricing, NeedsATolerance) {
   EXPECT_THROW(search_storage_pricing(s, {{1.0}, {1.0}}, o), SettingsError);
 }
 
+
+void expect_same_search(const StoragePricingResult& a, const StoragePricingResult& b) {
+  ASSERT_EQ(a.grid.size(), b.grid.size());
+  for (std::size_t k = 0; k < a.grid.size(); ++k) {
+    SCOPED_TRACE(k);
+    EXPECT_EQ(a.grid[k].alpha, b.grid[k].alpha);
+    EXPECT_EQ(a.grid[k].beta, b.grid[k].beta);
+    EXPECT_EQ(a.grid[k].leader_payoff, b.grid[k].leader_payoff);
+    EXPECT_EQ(a.grid[k].nashconv_mean, b.grid[k].nashconv_mean);
+    EXPECT_EQ(a.grid[k].nashconv_sum, b.grid[k].nashconv_sum);
+    EXPECT_EQ(a.grid[k].nashconv_method, b.grid[k].nashconv_method);
+    EXPECT_EQ(a.grid[k].iterations, b.grid[k].iterations);
+    EXPECT_EQ(a.grid[k].converged, b.grid[k].converged);
+    EXPECT_EQ(a.grid[k].warm_start_from, b.grid[k].warm_start_from);
+    EXPECT_EQ(a.grid[k].evaluation, b.grid[k].evaluation);
+  }
+  EXPECT_EQ(a.best_index, b.best_index);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.best.pricing.alpha, b.best.pricing.alpha);
+  EXPECT_EQ(a.best.pricing.beta, b.best.pricing.beta);
+  EXPECT_EQ(a.best.learning.policy.probability, b.best.learning.policy.probability);
+  EXPECT_EQ(a.best.learning.beliefs, b.best.learning.beliefs);
+  EXPECT_EQ(a.best.evaluation.leader_payoff, b.best.evaluation.leader_payoff);
+  EXPECT_EQ(a.best.evaluation.values, b.best.evaluation.values);
+}
+
+// A search stopped after any step and resumed from its journal's state ends as the search
+// never stopped: the same points, best point, equilibrium and iterations (warm and cold).
+TEST(StoragePricing, AResumedSearchEndsAsOneNeverStopped) {
+  const Scenario s = tiny(5);
+  const PricingGrid grid{{0.5, 1.0, 1.5}, {0.5, 1.0, 1.5}};
+  for (bool warm : {true, false}) {
+    SCOPED_TRACE(warm);
+    StoragePricingOptions o = pricing_options(1e-5);
+    o.warm_start = warm;
+    std::vector<std::vector<std::byte>> states;
+    std::vector<std::size_t> done;
+    StoragePricingJournal journal;
+    journal.save = [&](std::span<const std::byte> state, std::size_t points_done, std::size_t points) {
+      EXPECT_EQ(points, 9u);
+      states.emplace_back(state.begin(), state.end());
+      done.push_back(points_done);
+    };
+    const StoragePricingResult whole = search_storage_pricing(s, grid, o, {}, journal);
+    // Saving takes microseconds here, each point milliseconds: every step but the last is saved.
+    ASSERT_GE(states.size(), 1u);
+    for (std::size_t k = 1; k < done.size(); ++k) EXPECT_LT(done[k - 1], done[k]);
+    EXPECT_LT(done.back(), 9u);
+    for (std::size_t k = 0; k < states.size(); ++k) {
+      SCOPED_TRACE(done[k]);
+      StoragePricingJournal from;
+      from.resume = states[k];
+      std::size_t saved_after = 0;
+      from.save = [&](std::span<const std::byte>, std::size_t points_done, std::size_t) {
+        EXPECT_GT(points_done, done[k]);  // only the steps after the resumed one run
+        ++saved_after;
+      };
+      expect_same_search(search_storage_pricing(s, grid, o, {}, from), whole);
+    }
+  }
+}
+
+// A journal of another grid or other options is refused, naming `resume`, before any point.
+TEST(StoragePricing, AJournalOfAnotherSearchIsRefused) {
+  const Scenario s = tiny(5);
+  const PricingGrid grid{{0.5, 1.0}, {0.5, 1.0}};
+  StoragePricingOptions o = pricing_options(1e-5);
+  StoragePricingJournal journal;
+  journal.save = [&](std::span<const std::byte> state, std::size_t, std::size_t) {
+    if (journal.resume.empty()) journal.resume.assign(state.begin(), state.end());
+  };
+  search_storage_pricing(s, grid, o, {}, journal);
+  ASSERT_FALSE(journal.resume.empty());
+  journal.save = {};
+  const auto refused = [&](const PricingGrid& g, const StoragePricingOptions& options) {
+    try {
+      search_storage_pricing(s, g, options, {}, journal);
+    } catch (const Error& e) {
+      return e.key() == "resume";
+    }
+    return false;
+  };
+  EXPECT_TRUE(refused({{0.5, 1.1}, {0.5, 1.0}}, o));
+  StoragePricingOptions cold = o;
+  cold.warm_start = false;
+  EXPECT_TRUE(refused(grid, cold));
+  StoragePricingOptions shorter = o;
+  shorter.learning.iterations = 100;
+  EXPECT_TRUE(refused(grid, shorter));
+  journal.resume.resize(journal.resume.size() / 2);
+  EXPECT_TRUE(refused(grid, o));  // cut short: damaged
+  journal.resume.assign(16, std::byte{0});
+  EXPECT_TRUE(refused(grid, o));
+}
+
 }  // namespace
 }  // namespace smg

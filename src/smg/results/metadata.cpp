@@ -73,15 +73,19 @@ Json solve_metadata(const Scenario& scenario, const app::SolveResult& result) {
   return metadata_json(scenario, lower_level_options_json(result.options));
 }
 
+Json storage_pricing_options_json(const StoragePricingOptions& o) {
+  Json options{{"learning", learning_options_json(o.algorithm, o.learning, o.mirror_descent)}};
+  options["learning"]["nashconv_tolerance"] = o.learning.nashconv_tolerance.value_or(0);
+  options["learning"]["warm_start"] = o.warm_start;
+  options["learning"]["warm_step_offset"] = o.warm_step_offset;
+  options["evaluation"] = evaluation_options_json(o.evaluation);
+  return options;
+}
+
 Json price_metadata(const Scenario& scenario, const app::PriceResult& result) {
   Json options{{"alpha", result.grid.alpha}, {"beta", result.grid.beta}};
   if (result.storage) {
-    const StoragePricingOptions& o = result.storage->options;
-    options["learning"] = learning_options_json(o.algorithm, o.learning, o.mirror_descent);
-    options["learning"]["nashconv_tolerance"] = o.learning.nashconv_tolerance.value_or(0);
-    options["learning"]["warm_start"] = o.warm_start;
-    options["learning"]["warm_step_offset"] = o.warm_step_offset;
-    options["evaluation"] = evaluation_options_json(o.evaluation);
+    options.update(storage_pricing_options_json(result.storage->options));
   } else {
     options.update(lower_level_options_json(result.lower));
   }

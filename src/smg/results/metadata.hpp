@@ -35,6 +35,9 @@ Json lower_level_options_json(const DemandGameOptions& options);
 Json solve_metadata(const Scenario& scenario, const app::SolveResult& result);
 /// The grid's axes and the lower level.
 Json price_metadata(const Scenario& scenario, const app::PriceResult& result);
+/// The options of a pricing search on the storage game ({"learning": …, "evaluation": …}), as
+/// price_metadata records them.
+Json storage_pricing_options_json(const StoragePricingOptions& options);
 /// FP's options (seed, iterations, variant, checkpoints, steps, NashConv, tracked users) and the
 /// evaluation's (node limit, Monte Carlo samples and seed).
 Json learn_metadata(const Scenario& scenario, const app::LearnResult& result);
