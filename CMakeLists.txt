@@ -122,6 +122,16 @@ if(SMG_MPI)
   target_link_libraries(smg PRIVATE MPI::MPI_CXX)
 endif()
 
+# The manual page smg.1, made from the program's own help (scripts/man_page.sh, Debian help2man):
+# built with the program when help2man is installed, and installed to share/man/man1.
+find_program(SMG_HELP2MAN help2man)
+if(SMG_HELP2MAN)
+  add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/smg.1
+                     COMMAND ${CMAKE_SOURCE_DIR}/scripts/man_page.sh $<TARGET_FILE:smg> ${CMAKE_CURRENT_BINARY_DIR}/smg.1
+                     DEPENDS smg ${CMAKE_SOURCE_DIR}/scripts/man_page.sh VERBATIM)
+  add_custom_target(man ALL DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/smg.1)
+endif()
+
 if(SMG_BUILD_PYTHON)
   include(cmake/python_module.cmake)
 endif()
@@ -172,6 +182,10 @@ if(SMG_BUILD_TESTS)
                    --doc ${CMAKE_SOURCE_DIR}/docs/architecture.md)
   set_tests_properties(Layers.ABackEdgeFailsTheCheck PROPERTIES
                        PASS_REGULAR_EXPRESSION "storage_game/stage_kernel.hpp:[0-9]+: storage_game/ includes leader/, which is above it")
+  if(SMG_HELP2MAN)  # every command and every flag of its help is in the manual page
+    add_test(NAME ManPage.ListsEveryCommandAndEveryFlag
+             COMMAND ${CMAKE_SOURCE_DIR}/tests/man/check_man_page.sh $<TARGET_FILE:smg> ${CMAKE_CURRENT_BINARY_DIR}/smg.1)
+  endif()
   # mpirun -np 1, 2, 3 against the run without MPI, and faults (tests/mpi/mpi_runs.py, docs/parallel.md).
   if(SMG_MPI)
     foreach(pair "learn:LearnHasTheSameBytesForOneTwoThreeProcesses" "classes:TenThousandClassesHaveTheSameBytes"
@@ -245,3 +259,6 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/smgConfig.cmake ${CMAKE_CURRENT_BINARY
 install(FILES python/smg/plots.py DESTINATION ${CMAKE_INSTALL_DATADIR}/smg)
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(FILES README.md LICENSE CITATION.cff DESTINATION ${CMAKE_INSTALL_DOCDIR} OPTIONAL)
+if(SMG_HELP2MAN)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/smg.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+endif()

@@ -16,7 +16,8 @@ packages=(g++ cmake make pkg-config libtomlplusplus-dev nlohmann-json3-dev libcl
           pybind11-dev python3-dev python3-numpy python3-pandas python3-pytest  # import smg, its tests
           python3-hypothesis            # property tests (python/tests/test_properties.py)
           python3-setuptools python3-wheel python3-pybind11 python3-build python3-venv  # pip install . (pyproject.toml)
-          python3-xarray mypy python3-nbclient python3-nbformat python3-ipykernel)  # labelled results, stubs, notebook
+          python3-xarray mypy python3-nbclient python3-nbformat python3-ipykernel  # labelled results, stubs, notebook
+          help2man)                     # the manual page smg.1 from the program's help
 if [ "${1:-}" = "--test" ]; then
   packages+=(clang-14 libclang-rt-14-dev libomp-14-dev llvm-14)
 fi
