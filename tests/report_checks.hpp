@@ -1,6 +1,6 @@
 #pragma once
 // Checks on smg report's output shared by the report tests: shell quoting, complete PNG and SVG
-// figures, the references of a page, a stub plotting script, the suites that share one report,
+// figures, the references of a page (files; links within it are checked against its anchors), a stub plotting script, the suites that share one report,
 // Python code run against the plotting module.
 #include <gtest/gtest.h>
 
@@ -125,8 +125,14 @@ inline CliResult python_with_plots(const std::filesystem::path& report, const st
 inline std::vector<std::string> references(const std::string& html) {
   std::vector<std::string> out;
   const std::regex attr(R"re((?:src|href)\s*=\s*"([^"]*)")re", std::regex::icase);
-  for (auto it = std::sregex_iterator(html.begin(), html.end(), attr); it != std::sregex_iterator(); ++it)
-    out.push_back((*it)[1].str());
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), attr); it != std::sregex_iterator(); ++it) {
+    const std::string ref = (*it)[1].str();
+    if (!ref.empty() && ref.front() == '#') {  // a link within the page (its contents): the anchor must be there
+      EXPECT_NE(html.find("id=\"" + ref.substr(1) + "\""), std::string::npos) << ref << " has no anchor";
+      continue;
+    }
+    out.push_back(ref);
+  }
   return out;
 }
 

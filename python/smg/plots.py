@@ -1076,7 +1076,8 @@ def action_probabilities(learn, states=None):
 @_style
 def storage_profile(learn):
     """Per class with a battery or own generation (LEARN/storage_profile.csv; the first
-    STORAGE_PROFILE_CLASSES), two panels: left, a member's expected state of charge at the
+    STORAGE_PROFILE_CLASSES), two panels (the right one left out when no shown class loses,
+    curtails or pays for storage; stages as whole-number ticks, legends below the panels): left, a member's expected state of charge at the
     start of each stage (bold: over the renewable levels; thin: given each level) with the
     expected charge (up) and discharge (down) as bars and the expected renewable energy E[e^t]
     on the right axis; right, the expected energy lost per stage (conversion and standing
@@ -1097,13 +1098,19 @@ def storage_profile(learn):
                 raise InputError(path, f"line {j + 2}, column {n}: {v:g} is negative")
     if not rows:
         raise InputError(path, "has no rows (no class with a battery or own generation)")
+    from matplotlib.ticker import MaxNLocator
     units = Units.of(learn)
     classes = sorted({int(c) for c in cols["class"]})
     shown = classes[:STORAGE_PROFILE_CLASSES]
     levels = sorted({w for w in cols["omega"]}, reverse=True)
     colours = level_colours(levels)
-    fig, axes = _figure(nrows=len(shown), ncols=2, figsize=(11, 2.9 * len(shown) + 0.6), squeeze=False,
-                        gridspec_kw={"width_ratios": [2.2, 1]})
+    # The right panels (losses, curtailment, costs) are left out when every shown class has none.
+    shown_rows = [j for j, k in enumerate(cols["class"]) if int(k) in shown]
+    any_losses = any(cols[n][j] > 1e-12 for n in ("lost", "curtailed", "storage_cost", "loss_value")
+                     for j in shown_rows)
+    # Each panel's legend below it, off the data.
+    fig, axes = _figure(nrows=len(shown), ncols=2 if any_losses else 1, figsize=(11, 3.6 * len(shown) + 0.6),
+                        squeeze=False, gridspec_kw={"width_ratios": [2.2, 1] if any_losses else [1]})
     for row, c in enumerate(shown):
         idx = [j for j, k in enumerate(cols["class"]) if int(k) == c]
         stage_list = sorted({int(cols["t"][j]) for j in idx})
@@ -1131,6 +1138,7 @@ def storage_profile(learn):
             ax.plot(stage_list, generation, lw=1.2, color="gold", ls="-.", label="own generation E[g]")
         ax.axhline(0, color="grey", lw=0.6)
         ax.set_xlim(stage_list[0] - 0.6, stage_list[-1] + 0.6)
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # stages are whole
         ax.set_ylabel(f"energy per member\n({units.energy})", fontsize=8)
         ax.set_title(f"class {c} ({count} member{'s' if count != 1 else ''}, bmax = {bmax}): "
                      "state of charge and flows per stage", fontsize=9)
@@ -1142,7 +1150,12 @@ def storage_profile(learn):
         twin.tick_params(axis="y", labelcolor="tab:blue", labelsize=7)
         handles, labels = ax.get_legend_handles_labels()
         h2, l2 = twin.get_legend_handles_labels()
-        ax.legend(handles + h2, labels + l2, fontsize=6.5, loc="upper left", ncol=2)
+        ax.legend(handles + h2, labels + l2, fontsize=6.5, loc="upper center", bbox_to_anchor=(0.5, -0.2),
+                  ncol=4, frameon=False)
+        if not any_losses:
+            if row == len(shown) - 1:
+                ax.set_xlabel(units.stage_axis())
+            continue
         ax2 = axes[row][1]
         ax2.bar(stage_list, lost, width=0.8, color="tab:red", alpha=0.6, label="E[energy lost]")
         if any(x > 0 for x in curtailed):
@@ -1155,11 +1168,13 @@ def storage_profile(learn):
         value_axis.set_ylabel(f"per member ({units.money})", fontsize=8)
         value_axis.tick_params(labelsize=7)
         ax2.set_xlim(stage_list[0] - 0.6, stage_list[-1] + 0.6)
+        ax2.xaxis.set_major_locator(MaxNLocator(integer=True))
         ax2.set_title(f"lost {sum(lost):.3g}, worth {sum(value):.3g}; storage costs {sum(cost):.3g}; "
                       f"curtailed {sum(curtailed):.3g}", fontsize=8)
         h, lab = ax2.get_legend_handles_labels()
         h2, l2 = value_axis.get_legend_handles_labels()
-        ax2.legend(h + h2, lab + l2, fontsize=6.5, loc="upper left")
+        ax2.legend(h + h2, lab + l2, fontsize=6.5, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2,
+                   frameon=False)
         ax2.grid(True, alpha=0.3)
         if row == len(shown) - 1:
             ax.set_xlabel(units.stage_axis())

@@ -45,10 +45,28 @@ class Html {
     for (const std::string& c : cells) out_ += "<td>" + html_escape(c) + "</td>";
     out_ += "</tr>\n";
   }
-  std::string take() { return std::move(out_); }
+  /// A section's heading, with an anchor the table of contents links to. `title` is this file's
+  /// own HTML text (a literal), not escaped.
+  void section(std::string_view title) {
+    std::string id = "s" + std::to_string(sections_.size() + 1);
+    out_ += fmt::format("<a id=\"{}\"></a><h2>{}</h2>\n", id, title);
+    sections_.emplace_back(std::move(id), title);
+  }
+  /// The sections so far, as a list of links.
+  std::string contents() const {
+    std::string nav = "<nav class=\"contents\"><b>Contents</b><ol>\n";
+    for (const auto& [id, title] : sections_) nav += fmt::format("<li><a href=\"#{}\">{}</a></li>\n", id, title);
+    return nav + "</ol></nav>\n";
+  }
+  std::string take() {
+    std::string out = std::move(out_);
+    out_.clear();
+    return out;
+  }
 
  private:
   std::string out_;
+  std::vector<std::pair<std::string, std::string>> sections_;  // anchor, title
 };
 
 constexpr std::string_view kStyle = R"(
@@ -57,6 +75,9 @@ body { font-family: "DejaVu Sans", Arial, sans-serif; color: #222; background: #
 h1 { font-size: 1.6em; margin-bottom: 0.1em; }
 h2 { font-size: 1.25em; border-bottom: 1px solid #bbb; padding-bottom: 0.2em; margin-top: 1.8em; }
 p.meta { color: #555; margin-top: 0; }
+nav.contents { font-size: 0.92em; background: #f6f6f6; border: 1px solid #ddd; padding: 0.4em 1em; margin: 1em 0;
+               display: inline-block; }
+nav.contents ol { margin: 0.3em 0 0.2em; padding-left: 1.6em; columns: 2; column-gap: 2.5em; }
 table { border-collapse: collapse; margin: 0.6em 0 1em; font-size: 0.92em; }
 th, td { border: 1px solid #ccc; padding: 0.25em 0.7em; text-align: left; vertical-align: top; }
 table.numbers td { text-align: right; font-variant-numeric: tabular-nums; }
@@ -78,7 +99,8 @@ void scenario_section(Html& h, const ReportPage& page) {
   const Scenario& s = *page.scenario;
   const RenewableChain& chain = s.chain;
   const UnitNames u(s.units);
-  h.raw("<h2>Scenario</h2>\n<table>\n");
+  h.section("Scenario");
+  h.raw("<table>\n");
   h.row("file", page.scenario_file);
   if (!s.source_sha256.empty()) h.row("SHA-256 of the file", s.source_sha256);
   h.row("units", fmt::format("energy: {}; money: {}; price: {}; stage length: {}", u.energy, u.money, u.price,
@@ -178,7 +200,8 @@ void numbers_section(Html& h, const ReportPage& page) {
       rows[3].back() = num(p.leader_payoff);
     }
   }
-  h.raw("<h2>Key numbers</h2>\n<table class=\"numbers\">\n");
+  h.section("Key numbers");
+  h.raw("<table class=\"numbers\">\n");
   h.header_row(head);
   for (const auto& r : rows) {
     h.raw("<tr><th>" + html_escape(r[0]) + "</th>");
@@ -206,7 +229,8 @@ void storage_pricing_section(Html& h, const ReportPage& page) {
     head.back() = "with their batteries";
     head.push_back("without batteries");
   }
-  h.raw("<h2>The leader's prices against the storage game</h2>\n<table class=\"numbers\">\n");
+  h.section("The leader's prices against the storage game");
+  h.raw("<table class=\"numbers\">\n");
   h.header_row(head);
   auto row = [&](const std::string& name, auto value) {
     h.raw("<tr><th>" + html_escape(name) + "</th>");
@@ -268,7 +292,8 @@ void storage_pricing_section(Html& h, const ReportPage& page) {
 void demand_response_section(Html& h, const ReportPage& page) {
   const std::vector<app::TariffIndicators>& tariffs = *page.indicators;
   const UnitNames u(page.scenario->units);
-  h.raw("<h2>Demand response</h2>\n<table class=\"numbers\">\n");
+  h.section("Demand response");
+  h.raw("<table class=\"numbers\">\n");
   std::vector<std::string> head{""};
   for (const app::TariffIndicators& t : tariffs) head.push_back(t.label);
   h.header_row(head);
@@ -376,7 +401,8 @@ void learning_section(Html& h, const ReportPage& page) {
   const StorageLearning& r = *page.learning;
   const ProfileEvaluation& v = *page.learning_values;
   const UnitNames u(page.scenario->units);
-  h.raw("<h2>Storage game G1: fictitious play with MDP best responses</h2>\n<table class=\"numbers\">\n");
+  h.section("Storage game G1: fictitious play with MDP best responses");
+  h.raw("<table class=\"numbers\">\n");
   h.row("iterations K", fmt::format("{} ({} variant, seed {})", r.iterations, r.variant, page.learning_seed));
   h.row("NashConv checkpoints", r.schedule);
   if (!r.nashconv.empty()) {
@@ -407,7 +433,7 @@ void learning_section(Html& h, const ReportPage& page) {
 
 void figures_section(Html& h, const ReportPage& page) {
   if (page.figures.empty()) return;
-  h.raw("<h2>Figures</h2>\n");
+  h.section("Figures");
   for (const ReportFigure& f : page.figures) {
     h.raw(fmt::format("<figure>\n<img src=\"{}\" alt=\"{}\">\n<figcaption><b>", html_escape(f.file),
                       html_escape(f.title)));
@@ -431,7 +457,8 @@ void figures_section(Html& h, const ReportPage& page) {
 void stages_section(Html& h, const ReportPage& page) {
   const DemandGameSolution& eq = *page.equilibrium;
   const UnitNames u(page.scenario->units);
-  h.raw("<h2>Equilibrium per stage game</h2>\n<table class=\"numbers\">\n");
+  h.section("Equilibrium per stage game");
+  h.raw("<table class=\"numbers\">\n");
   h.header_row({"t", "level", "ω" + in(u.energy), "e" + in(u.energy), "Pr(e)", "total demand D" + in(u.energy),
                 "price P" + in(u.price), "controllable D − e" + in(u.energy), "NE gap" + in(u.money)});
   for (const StageOutcome& o : eq.outcomes)
@@ -509,27 +536,30 @@ std::string report_html(const ReportPage& page) {
     for (const std::string& w : page.warnings) h.element("p", "Warning: " + w);
     h.raw("</div>\n");
   }
+  const std::string head = h.take();  // the sections follow their table of contents
   if (page.equilibrium) numbers_section(h, page);
   if (page.storage_pricing) storage_pricing_section(h, page);
   if (page.indicators && !page.indicators->empty()) demand_response_section(h, page);
   if (page.learning) learning_section(h, page);
   figures_section(h, page);
   if (!page.notes.empty()) {
-    h.raw("<h2>Not in this report</h2>\n<ul class=\"notes\">\n");
+    h.section("Not in this report");
+    h.raw("<ul class=\"notes\">\n");
     for (const std::string& n : page.notes) h.element("li", n);
     h.raw("</ul>\n");
   }
   scenario_section(h, page);
   if (page.equilibrium) stages_section(h, page);
   if (!page.files.empty()) {
-    h.raw("<h2>Result files</h2>\n<table>\n");
+    h.section("Result files");
+    h.raw("<table>\n");
     for (const ReportFile& f : page.files)
       h.raw(fmt::format("<tr><td><a href=\"{0}\">{0}</a></td><td>{1}</td></tr>\n", html_escape(f.file),
                         html_escape(f.what)));
     h.raw("</table>\n");
   }
   h.raw("</body>\n</html>\n");
-  return h.take();
+  return head + h.contents() + h.take();
 }
 
 }  // namespace smg

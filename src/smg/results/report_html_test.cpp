@@ -138,5 +138,38 @@ TEST(ReportHtml, ShowsWarningsDemandResponseAndUnits) {
   EXPECT_EQ(html.find("units of the scenario"), std::string::npos);
 }
 
+// The table of contents comes before the first section and links every section's heading,
+// in the page's order.
+TEST(ReportHtml, TheContentsLinkEverySectionInOrder) {
+  const Scenario scenario = parse_scenario(kScenario, "tiny.toml");
+  const DemandGameSolution eq = DemandGameSolver(scenario).solve(scenario.pricing, DemandGameOptions{});
+  ReportPage page;
+  page.scenario_file = "tiny.toml";
+  page.scenario = &scenario;
+  page.equilibrium = &eq;
+  page.files = {{"solve/stages.csv", "per stage"}};
+  page.notes = {"left out: x"};
+  const std::string html = report_html(page);
+  const std::size_t nav = html.find("<nav class=\"contents\">"), nav_end = html.find("</nav>");
+  ASSERT_NE(nav, std::string::npos);
+  ASSERT_LT(nav_end, html.find("<h2>"));
+  std::size_t at = nav_end, sections = 0;
+  for (std::size_t link = html.find("<li><a href=\"#", nav); link < nav_end;
+       link = html.find("<li><a href=\"#", link + 1), ++sections) {
+    const std::size_t id_start = link + 14, id_end = html.find('"', id_start);
+    const std::string id = html.substr(id_start, id_end - id_start);
+    const std::size_t title_start = id_end + 2, title_end = html.find("</a>", title_start);
+    const std::string title = html.substr(title_start, title_end - title_start);
+    const std::size_t anchor = html.find("<a id=\"" + id + "\"></a><h2>" + title + "</h2>");
+    ASSERT_NE(anchor, std::string::npos) << id << " " << title;
+    EXPECT_GT(anchor, at) << title;  // in the page's order
+    at = anchor;
+  }
+  std::size_t headings = 0;
+  for (std::size_t h = html.find("<h2>"); h != std::string::npos; h = html.find("<h2>", h + 1)) ++headings;
+  EXPECT_EQ(sections, headings);
+  EXPECT_GE(sections, 3u);
+}
+
 }  // namespace
 }  // namespace smg
