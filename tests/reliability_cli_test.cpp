@@ -281,19 +281,49 @@ TEST(NumericFlags, AreDecimalWithSubnormalsKept) {
 // the flag (exit 2); the same value from the scenario names its key and file (exit 1).
 TEST(FlagValues, TheLibrarysRefusalNamesTheFlagNotTheScenarioKey) {
   TempDir dir;
-  const std::string example = quote(source_path("scenarios/example2_50_users.toml"));
-  const CliResult flag = run_smg("solve " + example + " --solver fip --max-iterations 9000000000000000000");
+  // 100000 users: FIP's per-user trace (--out) takes 1.6 MB an iteration, so a 20 MB budget
+  // holds its first chunk (10 iterations) but not the next: refused mid-run.
+  write_text(dir / "many.toml", kChain + "[[users]]\ncount = 100000\ntheta = 1\ndmax = 4\n");
+  const std::string limited = "SMG_MEMORY_LIMIT_MB=20 '" + std::string(SMG_BINARY) + "' ";
+  const CliResult flag = run_command(limited + "solve " + quote(dir / "many.toml") +
+                                     " --solver fip --max-iterations 9000000000000000000 --out " + quote(dir / "out"));
   EXPECT_EQ(flag.exit_code, 2) << flag.err;
-  EXPECT_EQ(flag.err.rfind("smg: error: --max-iterations: FIP's trace of up to 9000000000000000000 iterations", 0),
+  EXPECT_EQ(flag.err.rfind("smg: error: --max-iterations: FIP's trace, grown to 20 of up to 9000000000000000000 "
+                           "iterations on 100000 users",
+                           0),
             0u)
       << flag.err;
   EXPECT_NE(flag.err.find("lower --max-iterations"), std::string::npos) << flag.err;
-  write_text(dir / "fip.toml", kChain + "[solver]\nmethod = \"fip\"\nmax_iterations = 9000000000000000000\n"
-                                        "[[users]]\ncount = 3\ntheta = 1\ndmax = 4\n");
-  const CliResult key = run_smg("solve " + quote(dir / "fip.toml") + " --out " + quote(dir / "out"));
-  EXPECT_EQ(key.exit_code, 1) << key.err;
-  EXPECT_NE(key.err.find("fip.toml: solver.max_iterations: FIP's trace"), std::string::npos) << key.err;
   EXPECT_FALSE(fs::exists(dir / "out"));
+  write_text(dir / "fip.toml", kChain + "[solver]\nmethod = \"fip\"\nmax_iterations = 9000000000000000000\n"
+                                        "[[users]]\ncount = 100000\ntheta = 1\ndmax = 4\n");
+  const CliResult key = run_command(limited + "solve " + quote(dir / "fip.toml") + " --out " + quote(dir / "out"));
+  EXPECT_EQ(key.exit_code, 1) << key.err;
+  EXPECT_NE(key.err.find("fip.toml: solver.max_iterations: FIP's trace, grown to 20 of up to"), std::string::npos)
+      << key.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+// Class 3: FIP's trace is budgeted as it grows, chunk by chunk, not for K_max up front: a run
+// allowed 9·10^18 iterations that converges early is solved and writes its trace; one that
+// outgrows the budget is refused mid-run (above), and one whose first chunk does not fit
+// before the run.
+TEST(MemoryBudget, FipsTraceIsBudgetedAsItGrows) {
+  TempDir dir;
+  const std::string example = quote(source_path("scenarios/example2_50_users.toml"));
+  const CliResult fits = run_command("SMG_MEMORY_LIMIT_MB=100 '" + std::string(SMG_BINARY) + "' solve " + example +
+                                     " --solver fip --max-iterations 9000000000000000000 --format json --out " +
+                                     quote(dir / "out"));
+  ASSERT_EQ(fits.exit_code, 0) << fits.err;
+  EXPECT_EQ(nlohmann::json::parse(fits.out)["ne_gap"], 0.0);
+  EXPECT_TRUE(fs::exists(dir / "out" / "fip_trace.csv"));
+  // Under 10 MB even the first chunk (16 MiB) does not fit: refused before the first iteration.
+  const CliResult first = run_command("SMG_MEMORY_LIMIT_MB=10 '" + std::string(SMG_BINARY) + "' solve " + example +
+                                      " --solver fip --progress --out " + quote(dir / "o2"));
+  EXPECT_EQ(first.exit_code, 1) << first.err;
+  EXPECT_NE(first.err.find("solver.max_iterations: FIP's trace, grown to"), std::string::npos) << first.err;
+  EXPECT_EQ(first.err.find("FIP iteration"), std::string::npos) << "an iteration was run:\n" << first.err;
+  EXPECT_FALSE(fs::exists(dir / "o2"));
 }
 
 // Class 6: scenario-wide checks on a [[users]] group name the group and the line of its table.
@@ -322,6 +352,39 @@ TEST(ScenarioChecks, AGroupsLimitNamesItsKeyAndLine) {
                             0),
             0u)
       << learn.err;
+}
+
+// Class 6: the same [[users]] group checks name the group and its line in every command that
+// builds the storage game or lifts the demand game (they are made in one place, the storage
+// game's constructor and require_demand_game(Scenario)), not only in solve and learn.
+TEST(ScenarioChecks, EveryCommandNamesAGroupsLine) {
+  TempDir dir;
+  // Group users[1]: cmax < dmax + bmax (no lift to G2) and 3 · 3 · (3·10^8 + 1) states (no G1).
+  const std::string text = kChain + "[[users]]\ncount = 2\ntheta = 1\ndmax = 4\n\n[[users]]\ntheta = 2\ndmax = 5\n"
+                                    "bmax = 300000000\ncmax = 6\n";
+  const std::size_t at = text.rfind("[[users]]");
+  const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
+  write_text(dir / "both.toml", text);
+  write_text(dir / "policy.json", "{}");
+  const std::string file = quote(dir / "both.toml");
+  const std::string place = fmt::format("smg: error: {}:{}: ", (dir / "both.toml").string(), line);
+  const std::string states = "users[1]: user 3 has 3 stages × 3 renewable levels";
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"solve " + file, "users[1].cmax: user 3 has cmax = 6 < dmax + bmax"},
+           {"learn " + file + " --iterations 2", states},
+           {"evaluate " + file + " --policy " + quote(dir / "policy.json"), states},
+           {"price " + file + " --alpha 100,200 --beta 60", states},
+           {"report " + file + " --out " + quote(dir / "report"), states}}) {
+    const CliResult r = run_smg(args);
+    EXPECT_EQ(r.exit_code, 1) << args << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind(place + message, 0), 0u) << args << "\n" << r.err;
+  }
+  // search = exact refuses the scenario for G2 at the group's line, naming the check.
+  const CliResult exact = run_smg("price " + file + " --alpha 100,200 --beta 60 --search exact");
+  EXPECT_EQ(exact.exit_code, 1) << exact.err;
+  EXPECT_EQ(exact.err.rfind(place + "search = exact applies to the demand game G2 only", 0), 0u) << exact.err;
+  EXPECT_NE(exact.err.find("users[1].cmax: user 3 has cmax = 6 < dmax + bmax"), std::string::npos) << exact.err;
+  EXPECT_FALSE(fs::exists(dir / "report"));
 }
 
 // Class 3: a price grid whose results, JSON document and table do not fit the memory budget

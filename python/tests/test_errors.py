@@ -3,6 +3,7 @@ an smg.SettingsError naming its keyword as `field=`; unknown keywords and wrong 
 TypeErrors."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -34,6 +35,28 @@ def test_a_bad_scenario_file_names_file_line_and_key(tmp_path):
                                         r"'transition'\?\)"):
         smg.parse_scenario((ROOT / "scenarios" / "example2_50_users.toml").read_text().replace("transition =",
                                                                                        "transitions ="))
+
+
+def test_a_groups_storage_limit_names_its_file_and_line_in_every_job(tmp_path):
+    """The storage game's limits on a [[users]] group name the file and the group's line in
+    every job that builds the game (learn, evaluate, load_policy, price, run_report), as on the
+    command line; the demand game's lift (cmax ≥ dmax + bmax) in solve too."""
+    text = ((ROOT / "scenarios" / "example2_50_users.toml").read_text().split("[[users]]")[0]
+            + "[[users]]\ntheta = 2\ndmax = 5\nbmax = 300000000\ncmax = 6\n")
+    line = text[:text.index("[[users]]")].count("\n") + 1
+    path = tmp_path / "big.toml"
+    path.write_text(text)
+    (tmp_path / "p.json").write_text("{}")
+    scenario = smg.load_scenario(path)
+    place = rf"^{re.escape(str(path))}:{line}: users\[0\]"
+    states = place + r": user 1 has \d+ stages × \d+ renewable levels × 300000001 storage levels"
+    for job in (lambda: smg.learn(scenario, iterations=2), lambda: smg.evaluate(scenario, tmp_path / "p.json"),
+                lambda: smg.load_policy(scenario, tmp_path / "p.json"),
+                lambda: smg.price(scenario, alpha=[19, 20], beta=[20]), lambda: smg.run_report(scenario)):
+        with pytest.raises(smg.Error, match=states):
+            job()
+    with pytest.raises(smg.Error, match=place + r"\.cmax: user 1 has cmax = 6 < dmax \+ bmax"):
+        smg.solve(scenario)
 
 
 def test_a_bad_dict_gets_the_file_readers_message_without_lines():

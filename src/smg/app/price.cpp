@@ -185,13 +185,13 @@ void price_storage_game(const Scenario& scenario, const PriceSettings& settings,
 /// The exact optimum on G2 (search = exact): no grid points are solved.
 void price_exactly(const Scenario& scenario, const PriceSettings& settings, const ProgressCallback& progress,
                    PriceResult& result) {
-  const std::string where = fmt::format("{}{}", scenario.source, scenario.source.empty() ? "" : ": ");
+  const std::string where = scenario_place(scenario, "");
   try {
     smg::require_demand_game(scenario.users, scenario.chain);
-  } catch (const Error& e) {
+  } catch (const Error& e) {  // the group's check at the line of its [[users]] table
     throw Error(fmt::format("{}search = exact applies to the demand game G2 only, and here it does not: {}; use "
                             "search = grid (the storage game by FP + MDP at every point)",
-                            where, e.what()));
+                            scenario_place(scenario, e.key()), e.what()));
   }
   if (!scenario.pricing.affine())
     throw Error(fmt::format("{}pricing.rule: is \"{}\"; search = exact needs a price affine in demand (the "

@@ -49,34 +49,7 @@ DemandGameOptions LowerLevelSettings::options(const Scenario& scenario) const {
   return o;
 }
 
-std::string scenario_place(const Scenario& scenario, const std::string& key) {
-  if (scenario.source.empty()) return "";
-  const Population& u = scenario.users;
-  for (std::size_t k = 0; k < u.group_keys.size() && k < u.group_lines.size(); ++k)
-    if (u.group_lines[k] > 0 && (key == u.group_keys[k] || key.rfind(u.group_keys[k] + ".", 0) == 0))
-      return fmt::format("{}:{}: ", scenario.source, u.group_lines[k]);
-  return scenario.source + ": ";
-}
-
-StorageGame storage_game(const Scenario& scenario) {
-  try {
-    return StorageGame(scenario);
-  } catch (const InternalError&) {
-    throw;
-  } catch (const Error& e) {
-    if (scenario.source.empty()) throw;
-    throw Error(scenario_place(scenario, e.key()) + e.what());
-  }
-}
-
-void require_demand_game(const Scenario& scenario) {
-  try {
-    smg::require_demand_game(scenario.users, scenario.chain);
-  } catch (const Error& e) {
-    if (scenario.source.empty()) throw;
-    throw Error(scenario_place(scenario, e.key()) + e.what());  // a group's check: its [[users]] line
-  }
-}
+StorageGame storage_game(const Scenario& scenario) { return StorageGame(scenario); }
 
 void require_storage_game_rule(const Scenario& scenario) {
   try {
@@ -87,27 +60,38 @@ void require_storage_game_rule(const Scenario& scenario) {
   }
 }
 
-void require_fip_trace_memory(const Scenario& scenario, const SolveSettings& settings, const FipOptions& fip) {
+void require_fip_trace_memory(const Scenario& scenario, const SolveSettings& settings, FipOptions& fip) {
   const std::size_t n = scenario.users.size();
-  const std::string what =
-      fmt::format("FIP's trace of up to {} iterations on {} users{}", fip.max_iterations, n,
-                  fip.record_delta_v ? fmt::format(" (ΔV of every user and iteration: {} values each)", n) : "");
+  const std::int64_t k_max = fip.max_iterations;
+  const std::string delta_v = fip.record_delta_v ? fmt::format(" (ΔV of every user and iteration: {} values each)", n) : "";
   const std::string trace = fip.record_delta_v ? ", or run without the per-user trace (smg solve without --out)" : "";
-  if (settings.lower.max_iterations) {  // a setting (--max-iterations, max_iterations=) chose K_max
-    try {
-      require_memory(fip_trace_bytes(n, fip), what, "max_iterations", "lower `max_iterations`" + trace);
-    } catch (const Error& e) {
-      throw SettingsError("max_iterations", e.detail());
+  const bool by_setting = settings.lower.max_iterations.has_value();  // --max-iterations, max_iterations=
+  const std::string source = scenario.source;
+  // The same refusal before the run (its first chunk) and mid-run (each next chunk): it names
+  // the setting that chose K_max, and the run stops before the memory is used.
+  fip.trace_budget = [=](std::int64_t iterations, long double bytes) {
+    const std::string what =
+        iterations >= k_max ? fmt::format("FIP's trace of up to {} iterations on {} users{}", k_max, n, delta_v)
+                            : fmt::format("FIP's trace, grown to {} of up to {} iterations on {} users{},", iterations,
+                                          k_max, n, delta_v);
+    if (by_setting) {
+      try {
+        require_memory(bytes, what, "max_iterations", "lower `max_iterations`" + trace);
+      } catch (const Error& e) {
+        throw SettingsError("max_iterations", e.detail());
+      }
+      return;
     }
-    return;
-  }
-  try {
-    require_memory(fip_trace_bytes(n, fip), what, "solver.max_iterations",
-                   "lower [solver] max_iterations (or give `max_iterations`)" + trace);
-  } catch (const Error& e) {
-    if (scenario.source.empty()) throw;
-    throw Error(fmt::format("{}: {}", scenario.source, e.what()));
-  }
+    try {
+      require_memory(bytes, what, "solver.max_iterations",
+                     "lower [solver] max_iterations (or give `max_iterations`)" + trace);
+    } catch (const Error& e) {
+      if (source.empty()) throw;
+      throw Error(fmt::format("{}: {}", source, e.what()));
+    }
+  };
+  const std::int64_t first = fip_trace_first_chunk(n, fip);  // only the first chunk before the run
+  fip.trace_budget(first, fip_trace_bytes(n, fip.record_delta_v, first));
 }
 
 SolveResult solve(const Scenario& scenario, const SolveSettings& settings, const ProgressCallback& progress) {

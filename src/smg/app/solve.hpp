@@ -51,23 +51,17 @@ struct SolveResult {
 /// storage that the G2 equilibrium cannot be lifted to), SettingsError on bad settings.
 SolveResult solve(const Scenario& scenario, const SolveSettings& settings = {}, const ProgressCallback& progress = {});
 
-/// Refuses a FIP run whose trace (fip_trace_bytes: up to K_max iterations, n values each with
-/// the per-user trace) does not fit the memory budget, before the run: SettingsError naming
+/// Budgets FIP's trace (fip_trace_bytes): sets fip.trace_budget, which refuses a chunk of the
+/// growing trace (FipTraceBudget) that does not fit the memory budget, and checks the first
+/// chunk now, before the run. A refusal, before or during the run, is SettingsError naming
 /// max_iterations when the settings gave it, else smg::Error (prefixed with the scenario's
-/// source) naming solver.max_iterations.
-void require_fip_trace_memory(const Scenario& scenario, const SolveSettings& settings, const FipOptions& fip);
-
-/// Where an error on `key` is in the scenario's file: "file:line: " for a [[users]] group's key
-/// ("users[1]", "users[1].cmax": the line of its table), "file: " else, "" without a file.
-std::string scenario_place(const Scenario& scenario, const std::string& key);
+/// source) naming solver.max_iterations; a run that converges early never asks for K_max's worth.
+void require_fip_trace_memory(const Scenario& scenario, const SolveSettings& settings, FipOptions& fip);
 
 /// The storage game G1 of `scenario`; its limits (states, actions per user) throw smg::Error
-/// prefixed with the place of the user's [[users]] group (scenario_place).
+/// prefixed with the place of the user's [[users]] group (StorageGame's constructor does it,
+/// for every command: scenario_place in model/scenario.hpp).
 StorageGame storage_game(const Scenario& scenario);
-
-/// Throws smg::Error (prefixed with the scenario's source) unless the demand game G2 applies to
-/// `scenario`: linear utility and, with storage, a liftable population (docs/model.md 3.5).
-void require_demand_game(const Scenario& scenario);
 
 /// Throws smg::Error (prefixed with the scenario's source) naming pricing.rule if the storage game
 /// G1 does not apply to the scenario's price rule (one not affine in demand: two-tier).

@@ -82,7 +82,9 @@ BestResponseDynamicsResult run_best_response_dynamics(const Population& users, c
   std::int64_t best_iteration = 0;
   std::unordered_map<std::uint64_t, std::int64_t> seen;  // profile hash → iteration (0-based) it started
   double gap = evaluate();
+  FipTraceBudget budget(n, options);
   for (std::int64_t k = 0; k < options.max_iterations; ++k) {
+    budget.before_iteration(k);  // the trace's next chunk, before it is used
     if (gap < best_gap) best_gap = gap, best_profile = d, best_iteration = k + 1;
     std::size_t best = 0;
     for (std::size_t i = 1; i < n; ++i)

@@ -1,7 +1,11 @@
 #include "smg/demand_game/fip.hpp"
 
 #include "smg/demand_game/stage_game.hpp"
+#include <algorithm>
+#include <cmath>
+
 #include "smg/util/error.hpp"
+#include "smg/util/memory_budget.hpp"
 #include "smg/util/parallel_for.hpp"
 #include "smg/util/random.hpp"
 
@@ -15,10 +19,30 @@ constexpr std::size_t kFipParallelThreshold = kParallelThreshold * 32;
 
 }  // namespace
 
-long double fip_trace_bytes(std::size_t users, const FipOptions& options) {
+long double fip_trace_bytes(std::size_t users, bool record_delta_v, std::int64_t iterations) {
   const long double per_iteration =
-      5 * sizeof(double) + (options.record_delta_v ? static_cast<long double>(users) * sizeof(double) : 0);
-  return 2 * static_cast<long double>(options.max_iterations) * per_iteration;
+      5 * sizeof(double) + (record_delta_v ? static_cast<long double>(users) * sizeof(double) : 0);
+  return 2 * static_cast<long double>(iterations) * per_iteration;
+}
+
+std::int64_t fip_trace_first_chunk(std::size_t users, const FipOptions& options) {
+  const long double one = fip_trace_bytes(users, options.record_delta_v, 1);
+  const long double fit = std::floor(kFipTraceFirstChunkBytes / one);
+  if (fit >= static_cast<long double>(options.max_iterations)) return std::max<std::int64_t>(options.max_iterations, 1);
+  return std::max<std::int64_t>(static_cast<std::int64_t>(fit), 1);
+}
+
+void FipTraceBudget::grow() {
+  const std::int64_t k_max = std::max<std::int64_t>(options_.max_iterations, 1);
+  const std::int64_t next =
+      checked_ == 0 ? fip_trace_first_chunk(users_, options_) : (checked_ >= k_max - checked_ ? k_max : 2 * checked_);
+  const long double bytes = fip_trace_bytes(users_, options_.record_delta_v, next);
+  if (options_.trace_budget)
+    options_.trace_budget(next, bytes);
+  else
+    require_memory(bytes, fmt::format("FIP's trace of {} of up to {} iterations on {} users", next, k_max, users_),
+                   "max_iterations", "lower `max_iterations`");
+  checked_ = next;
 }
 
 FipResult run_fip(const Population& users, const std::vector<StageCoefficients>& stages,
@@ -43,7 +67,9 @@ FipResult run_fip(const Population& users, const std::vector<StageCoefficients>&
 
   FipTrace& trace = result.trace;
   std::vector<double> delta_v(n), zero_weight_gain(n);
+  FipTraceBudget budget(n, options);
   for (std::int64_t k = 0; k < options.max_iterations; ++k) {
+    budget.before_iteration(k);  // the trace's next chunk, before it is used
     parallel_for(0, static_cast<std::int64_t>(n), n * S >= kFipParallelThreshold, [&](std::int64_t ii) {
       const auto i = static_cast<std::size_t>(ii);
       double dv = 0, z = 0;

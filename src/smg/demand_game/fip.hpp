@@ -31,6 +31,11 @@ struct FipOptions {
   /// Called after every iteration with (iterations done, max ΔV of that iteration), e.g.
   /// for progress on a terminal; it must not change the process. Default: none.
   std::function<void(std::int64_t, double)> progress;
+  /// The trace's memory budget: called with (iterations, fip_trace_bytes of them) before the
+  /// trace grows to hold that many (FipTraceBudget: a first chunk, then doubling, up to K_max);
+  /// it throws to refuse, e.g. require_memory naming the setting that chose K_max (app/solve.hpp).
+  /// Default: none, and the run calls require_memory naming `max_iterations` itself.
+  std::function<void(std::int64_t, long double)> trace_budget;
 };
 
 /// What FIP did, iteration by iteration (k = 0 .. iterations−1).
@@ -53,11 +58,37 @@ struct FipResult {
   FipTrace trace;
 };
 
-/// The most memory FIP's trace can take on `users` users: per iteration up to K_max
-/// (options.max_iterations) the five per-iteration columns (updated user, max ΔV, the two
-/// potentials, the NE gap of best-response dynamics) and, with record_delta_v, n values of ΔV,
-/// twice over for the vectors' growth by doubling.
-long double fip_trace_bytes(std::size_t users, const FipOptions& options);
+/// The memory FIP's trace takes for `iterations` iterations on `users` users: per iteration
+/// the five per-iteration columns (updated user, max ΔV, the two potentials, the NE gap of
+/// best-response dynamics) and, with record_delta_v, n values of ΔV, twice over for the
+/// vectors' growth by doubling.
+long double fip_trace_bytes(std::size_t users, bool record_delta_v, std::int64_t iterations);
+
+/// The trace grows in chunks: the first holds about kFipTraceFirstChunkBytes (at least one
+/// iteration, at most K_max); each next one doubles what is held, up to K_max. Only the first
+/// is estimated before a run; a run that converges early never asks for K_max's worth.
+inline constexpr long double kFipTraceFirstChunkBytes = 16.0L * 1024 * 1024;
+std::int64_t fip_trace_first_chunk(std::size_t users, const FipOptions& options);
+
+/// The budget of a trace while it grows (run_fip, run_best_response_dynamics): before the
+/// iteration that would pass the iterations checked so far, the next chunk is checked
+/// (options.trace_budget, else require_memory naming max_iterations), so that a refusal
+/// comes before the memory is used, mid-run.
+class FipTraceBudget {
+ public:
+  FipTraceBudget(std::size_t users, const FipOptions& options) : users_(users), options_(options) {}
+  /// Call before recording iteration k (0-based).
+  void before_iteration(std::int64_t k) {
+    if (k >= checked_) grow();
+  }
+  std::int64_t checked() const { return checked_; }
+
+ private:
+  void grow();
+  std::size_t users_;
+  const FipOptions& options_;
+  std::int64_t checked_ = 0;
+};
 
 /// Runs FIP on the stage games `stages` (a, b per stage game s) weighted by `weights`.
 FipResult run_fip(const Population& users, const std::vector<StageCoefficients>& stages,

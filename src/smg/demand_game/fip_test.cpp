@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "random_games.hpp"
 #include "smg/demand_game/stage_game.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {
@@ -94,6 +97,51 @@ TEST(Fip, SameSeedSameResultAndKMaxStops) {
   options.max_iterations = 1;
   const FipResult one = run_fip(x.users, x.stages, x.weights, options);
   EXPECT_EQ(one.trace.iterations, 1);
+}
+
+// The trace's budget is asked for a first chunk, then for doubling chunks up to K_max, each
+// before the trace grows past what was allowed; a refusal stops the run there (mid-run).
+TEST(Fip, TheTraceIsBudgetedChunkByChunkAsItGrows) {
+  Rng rng(99);
+  const Instance x = random_instance(rng);
+  const std::size_t n = x.users.size();
+  FipOptions options;
+  options.record_delta_v = true;
+  options.tolerance = -1;  // never converges: runs K_max iterations
+  options.max_iterations = 40;
+  // With chunk bytes of 16 MiB one iteration is far less: the first chunk is all of K_max.
+  EXPECT_EQ(fip_trace_first_chunk(n, options), 40);
+  options.max_iterations = std::int64_t{1} << 40;
+  const long double one = fip_trace_bytes(n, true, 1);
+  EXPECT_EQ(one, 2.0L * (5 + static_cast<long double>(n)) * sizeof(double));
+  const auto first = static_cast<std::int64_t>(std::floor(kFipTraceFirstChunkBytes / one));
+  EXPECT_EQ(fip_trace_first_chunk(n, options), first);
+
+  // K_max = 5·first + 3: asked for first, 2·first, 4·first, then K_max; refused at 4·first.
+  options.max_iterations = 5 * first + 3;
+  std::vector<std::pair<std::int64_t, long double>> asked;
+  options.trace_budget = [&](std::int64_t iterations, long double bytes) {
+    asked.emplace_back(iterations, bytes);
+    if (iterations > 3 * first) throw Error("max_iterations", "refused");
+  };
+  std::int64_t last_progress = 0;
+  options.progress = [&](std::int64_t k, double) { last_progress = k; };
+  EXPECT_THROW(run_fip(x.users, x.stages, x.weights, options), Error);
+  ASSERT_EQ(asked.size(), 3u);
+  for (std::size_t j = 0; j < asked.size(); ++j) {
+    EXPECT_EQ(asked[j].first, first << j);
+    EXPECT_EQ(asked[j].second, fip_trace_bytes(n, true, first << j));
+  }
+  EXPECT_EQ(last_progress, 2 * first);  // the iterations allowed were run, not one more
+
+  // Allowed: every chunk up to K_max is asked for once, and the run ends at K_max.
+  asked.clear();
+  options.trace_budget = [&](std::int64_t iterations, long double bytes) { asked.emplace_back(iterations, bytes); };
+  const FipResult r = run_fip(x.users, x.stages, x.weights, options);
+  EXPECT_EQ(r.trace.iterations, 5 * first + 3);
+  ASSERT_EQ(asked.size(), 4u);
+  EXPECT_EQ(asked.back().first, 5 * first + 3);
+  EXPECT_EQ(r.trace.delta_v.size(), static_cast<std::size_t>(5 * first + 3) * n);
 }
 
 }  // namespace

@@ -18,6 +18,14 @@ void require_demand_game(const Population& users, const RenewableChain& chain) {
   if (has_storage(users) || !users.physics.empty()) require_liftable(users, chain);
 }
 
+void require_demand_game(const Scenario& scenario) {
+  try {
+    require_demand_game(scenario.users, scenario.chain);
+  } catch (const Error& e) {
+    rethrow_at_scenario_place(scenario, e);  // a group's check: its [[users]] line
+  }
+}
+
 std::int32_t whole_units(double g) {
   const double units = std::floor(g + StoragePhysics::kTolerance);
   // Scenario validation refuses own generation above kMaxUnits (validate_generation).

@@ -14,6 +14,7 @@
 #include <cstdint>
 
 #include "smg/model/population.hpp"
+#include "smg/model/scenario.hpp"
 #include "smg/renewables/renewable_chain.hpp"
 
 namespace smg {
@@ -33,6 +34,10 @@ void require_liftable(const Population& users, const RenewableChain& chain);
 /// Throws smg::Error unless the demand game G2 applies to these users: linear utility
 /// (docs/model.md 3) and, with storage or own generation, a liftable population.
 void require_demand_game(const Population& users, const RenewableChain& chain);
+
+/// require_demand_game(users, chain) of a scenario, its message prefixed with the place of the
+/// [[users]] group in the scenario's file ("a.toml:14: users[1].cmax: …", rethrow_at_scenario_place).
+void require_demand_game(const Scenario& scenario);
 
 /// Own generation consumed at once in the lifted action: whole units ⌊g⌋ (within 1e-9).
 std::int32_t whole_units(double g);

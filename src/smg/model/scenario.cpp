@@ -7,6 +7,20 @@
 
 namespace smg {
 
+std::string scenario_place(const Scenario& scenario, const std::string& key) {
+  if (scenario.source.empty()) return "";
+  const Population& u = scenario.users;
+  for (std::size_t k = 0; k < u.group_keys.size() && k < u.group_lines.size(); ++k)
+    if (u.group_lines[k] > 0 && (key == u.group_keys[k] || key.rfind(u.group_keys[k] + ".", 0) == 0))
+      return fmt::format("{}:{}: ", scenario.source, u.group_lines[k]);
+  return scenario.source + ": ";
+}
+
+void rethrow_at_scenario_place(const Scenario& scenario, const Error& e) {
+  if (scenario.source.empty() || dynamic_cast<const InternalError*>(&e) != nullptr) throw;
+  throw Error(scenario_place(scenario, e.key()) + e.what());
+}
+
 void validate_pricing_on_chain(const PricingRule& pricing, const RenewableChain& chain, std::size_t n,
                                const std::string& key) {
   pricing.validate();

@@ -15,6 +15,8 @@
 
 namespace smg {
 
+class Error;
+
 /// The (α, β) grid of the leader's pricing search (docs/model.md 4.7); γ stays as in `pricing`.
 struct PricingGrid {
   std::vector<double> alpha;
@@ -58,6 +60,17 @@ struct Scenario {
   /// stage game (so that a(e) and b(e) are defined). Throws smg::Error.
   void validate() const;
 };
+
+/// Where an error on `key` is in the scenario's file: "file:line: " for a [[users]] group's key
+/// ("users[1]", "users[1].cmax": the line of its table), "file: " else, "" without a file.
+std::string scenario_place(const Scenario& scenario, const std::string& key);
+
+/// Rethrows the smg::Error being handled (call it inside a catch block) with the place of its
+/// key in the scenario's file in front (scenario_place), as one message; unchanged when the
+/// scenario has no source or the error is an InternalError. Every check made after reading
+/// on a scenario (the storage game's limits, the demand game's lift) goes through it, so that
+/// every command names the file and line alike.
+[[noreturn]] void rethrow_at_scenario_place(const Scenario& scenario, const Error& e);
 
 /// Checks that `pricing` gives defined a(e), b(e) at every (t, ω) of `chain` for n users.
 void validate_pricing_on_chain(const PricingRule& pricing, const RenewableChain& chain, std::size_t n,

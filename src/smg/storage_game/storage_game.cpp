@@ -151,7 +151,9 @@ void StorageGame::require_price_rule(const PricingRule& pricing) {
                          "expected price only when P is affine in D");
 }
 
-StorageGame::StorageGame(const Scenario& scenario, UserClasses grouping)
+// Every check here (the price rule, the layout, a class's states and actions) names its place
+// in the scenario's file, for every caller (smg solve, learn, evaluate, price, report, Python).
+StorageGame::StorageGame(const Scenario& scenario, UserClasses grouping) try
     : users_(scenario.users.size()),
       T_(scenario.chain.stages()),
       L_(scenario.chain.levels()),
@@ -214,6 +216,8 @@ StorageGame::StorageGame(const Scenario& scenario, UserClasses grouping)
     state_base_.push_back(checked_sum(state_base_.back(), checked_product(stage_games, levels)));
     probability_base_.push_back(checked_sum(probability_base_.back(), kinds_[kk].stage_offset.back()));
   }
+} catch (const Error& e) {
+  rethrow_at_scenario_place(scenario, e);  // "a.toml:15: users[1]: user 3 has …"
 }
 
 std::size_t StorageGame::kind_of(const KindBounds& k0, std::size_t user) {

@@ -41,7 +41,8 @@ class StorageGame {
   /// their first member in the population. Classes with the same bounds (dmin, dmax, bmax,
   /// cmax) and physics share one kind; a kind has one action table per distinct own generation
   /// value (one in all when there is none). Throws smg::Error if a storage level of some class has no
-  /// feasible action, or if the game's policy would not fit in memory.
+  /// feasible action, or if the game's policy would not fit in memory; with a scenario read from
+  /// a file, its message begins with the place: "a.toml:15: users[1]: …" (rethrow_at_scenario_place).
   /// Throws smg::Error naming pricing.rule if the price rule is not affine in demand (two-tier):
   /// the beliefs are expected demands, which fix the expected price only when P is affine.
   static void require_price_rule(const PricingRule& pricing);
