@@ -92,6 +92,58 @@ inline Scenario tiny_scenario(std::uint64_t seed, const TinyGameSpec& spec) {
   return s;
 }
 
+/// A group of `count` users with D = {0..dmax}, B = {0..bmax}, C = {0..cmax}, starting at `initial`.
+inline UserGroup group(std::int64_t count, std::int32_t dmax, std::int32_t bmax, std::int32_t cmax, std::int32_t initial) {
+  UserGroup g;
+  g.count = count;
+  g.dmin = 0, g.dmax = dmax, g.bmax = bmax, g.cmax = cmax, g.initial_storage = initial;
+  return g;
+}
+
+// Seeded random populations: groups drawn from a small pool of user types (so that types
+// repeat across groups), counts 1..4, θ or utility tables, storage or none; with `batteries`
+// each type also gets random battery physics and (every other type) own generation.
+inline Scenario random_population(std::uint64_t seed, bool batteries = false) {
+  Rng rng(seed);
+  const int stages = static_cast<int>(rng.uniform_int(2, 3)), levels = static_cast<int>(rng.uniform_int(2, 3));
+  Scenario s = testing::tiny_scenario(seed, {1, stages, levels, 0, 2, 1, 3, false, seed % 2 == 0});
+  std::vector<UserGroup> pool;
+  for (int k = 0; k < 3; ++k) {
+    const auto dmin = static_cast<std::int32_t>(rng.uniform_int(0, 1));
+    const auto dmax = dmin + static_cast<std::int32_t>(rng.uniform_int(0, 2));
+    const auto bmax = static_cast<std::int32_t>(rng.uniform_int(0, 2));
+    const auto cmax = std::max(dmin, dmax + bmax - static_cast<std::int32_t>(rng.uniform_int(0, 1)));
+    UserGroup g = group(1, dmax, bmax, cmax, static_cast<std::int32_t>(rng.uniform_int(0, bmax)));
+    g.dmin = dmin;
+    if (rng.uniform01() < 0.5) {
+      g.theta = {0.5 + rng.uniform01()};
+    } else {
+      double h = 0;
+      for (int c = 0; c <= cmax; ++c) g.utility.push_back(h), h += 1.5 * rng.uniform01();
+    }
+    if (batteries) {
+      g.physics = testing::random_physics(rng, static_cast<std::size_t>(k));
+      if (g.bmax == 0) {
+        const std::optional<double> share = g.physics.generation_share;
+        g.physics = {};
+        g.physics.generation_share = share;
+      }
+    }
+    pool.push_back(g);
+  }
+  std::vector<UserGroup> groups;
+  const auto n_groups = rng.uniform_int(2, 5);
+  for (std::int64_t k = 0; k < n_groups; ++k) {
+    UserGroup g = pool[static_cast<std::size_t>(rng.uniform_int(0, 2))];
+    g.count = rng.uniform_int(1, 4);
+    g.key = "users[" + std::to_string(k) + "]";
+    groups.push_back(g);
+  }
+  s.users = Population::from_groups(groups);
+  s.validate();
+  return s;
+}
+
 /// A random mixed policy; `sparsity` is the chance that an action gets probability 0.
 inline Policy random_policy(const StorageGame& game, std::uint64_t seed, double sparsity = 0.3) {
   Rng rng(seed);

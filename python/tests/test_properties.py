@@ -7,6 +7,11 @@ derandomized (the same examples every run), in well under a minute; the "long" p
 2000 per property with fresh random examples: scripts/properties.sh (SMG_HYPOTHESIS_PROFILE=long).
 A counterexample Hypothesis shrinks is printed as a scenario text: add it below as a regression
 case with @example.
+
+Two properties of the storage game are C++ tests over seeded random scenarios instead
+(src/smg/storage_game/storage_game_properties_test.cpp), because they need what the module does
+not show: NashConv equal between the class and the per-user expansion of a game, and energy
+conserved by the battery dynamics in expectation (the battery's step and lottery per action).
 """
 
 import filecmp
@@ -187,3 +192,36 @@ def test_the_lattice_the_path_tree_and_monte_carlo_agree_within_their_errors(tex
     if tree.leader_payoff is not None:
         assert abs(mc.leader_payoff - tree.leader_payoff) <= 5 * mc.leader_standard_error + 1e-9 * (
             1 + abs(tree.leader_payoff))
+
+
+@given(scenarios() | scenarios(storage=True))
+def test_scenarios_and_solutions_round_trip_through_dicts_pickles_and_files(tmp_path_factory, text):
+    """A random scenario read back from its dict (to_dict → from_dict) or a pickle is the same
+    model and gives the same bytes when solved and saved; a pickled solution is the same answer."""
+    import pickle
+
+    from test_sweeps import same_model
+
+    scenario = smg.parse_scenario(text)
+    tmp = tmp_path_factory.mktemp("r")
+    smg.solve(scenario).save(tmp / "a")
+    for i, back in enumerate((smg.Scenario.from_dict(scenario.to_dict()), pickle.loads(pickle.dumps(scenario)))):
+        same_model(back, scenario)
+        smg.solve(back).save(tmp / f"b{i}")
+        names = sorted(p.name for p in (tmp / "a").iterdir())
+        assert names == sorted(p.name for p in (tmp / f"b{i}").iterdir())
+        # summary.json names the scenario's file and SHA-256, which differ for the dict's copy
+        # ("<dict>", the SHA-256 of its TOML text), and the manifest (.smg-output) its size.
+        compared = [n for n in names if n not in ("summary.json", ".smg-output")] if i == 0 else names
+        _, mismatch, errors = filecmp.cmpfiles(tmp / "a", tmp / f"b{i}", compared, shallow=False)
+        assert not mismatch and not errors, (i, mismatch, errors)
+        if i == 0:
+            a, b = (json.loads((tmp / d / "summary.json").read_text()) for d in ("a", "b0"))
+            for doc in (a, b):
+                for key in ("scenario_file", "scenario_sha256"):
+                    doc["metadata"].pop(key)
+            assert a == b
+    solution = smg.solve(scenario, solver="fip", seed=5)
+    again = pickle.loads(pickle.dumps(solution))
+    assert again.ne_gap == solution.ne_gap and again.expected_potential == solution.expected_potential
+    np.testing.assert_array_equal(again.demands, solution.demands)

@@ -26,12 +26,8 @@ constexpr double kTolerance = 1e-12;
   return ::testing::AssertionFailure() << a << " vs " << b << " (difference " << a - b << ")";
 }
 
-UserGroup group(std::int64_t count, std::int32_t dmax, std::int32_t bmax, std::int32_t cmax, std::int32_t initial) {
-  UserGroup g;
-  g.count = count;
-  g.dmin = 0, g.dmax = dmax, g.bmax = bmax, g.cmax = cmax, g.initial_storage = initial;
-  return g;
-}
+using testing::group;
+using testing::random_population;
 
 // 12 users in 3 classes, one of them split over two groups that are not adjacent:
 // A (θ = 0.9, B = {0..2}) × 2, B (a utility table) × 4, A × 1, C (θ = 1.2, starts at b = 1) × 5.
@@ -52,49 +48,6 @@ Scenario twelve_users_in_three_classes() {
   return s;
 }
 
-// Seeded random populations: groups drawn from a small pool of user types (so that types
-// repeat across groups), counts 1..4, θ or utility tables, storage or none; with `batteries`
-// each type also gets random battery physics and (every other type) own generation.
-Scenario random_population(std::uint64_t seed, bool batteries = false) {
-  Rng rng(seed);
-  const int stages = static_cast<int>(rng.uniform_int(2, 3)), levels = static_cast<int>(rng.uniform_int(2, 3));
-  Scenario s = testing::tiny_scenario(seed, {1, stages, levels, 0, 2, 1, 3, false, seed % 2 == 0});
-  std::vector<UserGroup> pool;
-  for (int k = 0; k < 3; ++k) {
-    const auto dmin = static_cast<std::int32_t>(rng.uniform_int(0, 1));
-    const auto dmax = dmin + static_cast<std::int32_t>(rng.uniform_int(0, 2));
-    const auto bmax = static_cast<std::int32_t>(rng.uniform_int(0, 2));
-    const auto cmax = std::max(dmin, dmax + bmax - static_cast<std::int32_t>(rng.uniform_int(0, 1)));
-    UserGroup g = group(1, dmax, bmax, cmax, static_cast<std::int32_t>(rng.uniform_int(0, bmax)));
-    g.dmin = dmin;
-    if (rng.uniform01() < 0.5) {
-      g.theta = {0.5 + rng.uniform01()};
-    } else {
-      double h = 0;
-      for (int c = 0; c <= cmax; ++c) g.utility.push_back(h), h += 1.5 * rng.uniform01();
-    }
-    if (batteries) {
-      g.physics = testing::random_physics(rng, static_cast<std::size_t>(k));
-      if (g.bmax == 0) {
-        const std::optional<double> share = g.physics.generation_share;
-        g.physics = {};
-        g.physics.generation_share = share;
-      }
-    }
-    pool.push_back(g);
-  }
-  std::vector<UserGroup> groups;
-  const auto n_groups = rng.uniform_int(2, 5);
-  for (std::int64_t k = 0; k < n_groups; ++k) {
-    UserGroup g = pool[static_cast<std::size_t>(rng.uniform_int(0, 2))];
-    g.count = rng.uniform_int(1, 4);
-    g.key = "users[" + std::to_string(k) + "]";
-    groups.push_back(g);
-  }
-  s.users = Population::from_groups(groups);
-  s.validate();
-  return s;
-}
 
 // Every user's strategy in the class game (its class's) equals its own in the per-user game.
 void expect_same_policy(const StorageGame& classes, const StorageGame& users, const Policy& pc, const Policy& pu) {
