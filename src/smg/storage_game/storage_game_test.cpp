@@ -73,9 +73,9 @@ TEST(StorageGame, StateAndActionCountsBeyondTheIndexRangeAreRefused) {
   try {
     StorageGame game(big);
     FAIL() << "no error";
-  } catch (const Error& e) {  // the key of the user's [[users]] group
+  } catch (const Error& e) {  // the source, the line and the key of the user's [[users]] group (line 10)
     EXPECT_EQ(std::string(e.what()),
-              "users[0]: user 1 has 1000 stages × 3 renewable levels × 720001 storage levels = 2160003000 states, more "
+              "big:10: users[0]: user 1 has 1000 stages × 3 renewable levels × 720001 storage levels = 2160003000 states, more "
               "than the limit of 2147483647 states per user; reduce bmax or the horizon");
   }
   const Scenario wide = parse_scenario(head + "[[users]]\ntheta = 1\ndmax = 2000\nbmax = 2000\n", "wide");
