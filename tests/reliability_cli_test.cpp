@@ -385,6 +385,21 @@ TEST(ScenarioChecks, EveryCommandNamesAGroupsLine) {
   EXPECT_EQ(exact.err.rfind(place + "search = exact applies to the demand game G2 only", 0), 0u) << exact.err;
   EXPECT_NE(exact.err.find("users[1].cmax: user 3 has cmax = 6 < dmax + bmax"), std::string::npos) << exact.err;
   EXPECT_FALSE(fs::exists(dir / "report"));
+  // The lift's other group checks (a lossy battery that starts full, fractional own generation
+  // with a battery) name the group's line and key too, not only the file.
+  for (const auto& [keys, message] : std::vector<std::pair<std::string, std::string>>{
+           {"initial_storage = 2\ncharge_efficiency = 0.9\n",
+            "users[1].initial_storage: user 3 has a battery with losses, rate limits or costs and initial storage"},
+           {"generation_share = 0.01\n", "users[1].generation_share: user 3 has a battery and own generation"}}) {
+    const std::string battery = "bmax = 300000000\ncmax = 6\n";
+    std::string group = text;
+    group.replace(group.find(battery), battery.size(), "bmax = 2\ncmax = 20\n" + keys);
+    write_text(dir / "lift.toml", group);
+    const CliResult r = run_smg("solve " + quote(dir / "lift.toml"));
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_EQ(r.err.rfind(fmt::format("smg: error: {}:{}: {}", (dir / "lift.toml").string(), line, message), 0), 0u)
+        << r.err;
+  }
 }
 
 // Class 3: a price grid whose results, JSON document and table do not fit the memory budget

@@ -84,14 +84,14 @@ void require_liftable(const Population& users, const RenewableChain& chain) {
                                        i + 1, users.cmax[i], users.dmax[i], users.bmax[i], g.largest));
     if (users.bmax[i] == 0) continue;
     if (!p.ideal_storage() && users.initial_storage[i] != 0)
-      throw Error("users",
+      throw Error(users.user_key(i, "initial_storage"),
                   fmt::format("user {} has a battery with losses, rate limits or costs and initial storage b¹ = {}; "
                               "the demand game G2 applies to such a battery only when it starts empty "
                               "(initial_storage = 0, then never storing is optimal with linear utility); solve the "
                               "storage game with smg learn instead",
                               i + 1, users.initial_storage[i]));
     if (g.fractional_t >= 0)
-      throw Error("users",
+      throw Error(users.user_key(i, p.generation_share ? "generation_share" : "generation"),
                   fmt::format("user {} has a battery and own generation {} at stage {}, level {}, not a whole number "
                               "of units: its fraction would be stored, which the demand game G2 does not model; the "
                               "demand game applies with a battery only to whole-unit own generation (or use bmax = 0, "
