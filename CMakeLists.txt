@@ -174,7 +174,8 @@ if(SMG_BUILD_TESTS)
                        PASS_REGULAR_EXPRESSION "storage_game/stage_kernel.hpp:[0-9]+: storage_game/ includes leader/, which is above it")
   # mpirun -np 1, 2, 3 against the run without MPI, and faults (tests/mpi/mpi_runs.py, docs/parallel.md).
   if(SMG_MPI)
-    foreach(pair "learn:LearnHasTheSameBytesForOneTwoThreeProcesses" "classes:TenThousandClassesHaveTheSameBytes"
+    foreach(pair "solve:DemandGameSolveHasTheSameBytesForOneTwoThreeProcesses"
+                 "learn:LearnHasTheSameBytesForOneTwoThreeProcesses" "classes:TenThousandClassesHaveTheSameBytes"
                  "price:PricingGridHasTheSameBytes" "evaluate:EvaluationHasTheSameBytes"
                  "bad-shard:OneProcessRefusedEndsEveryProcessWithOneMessage"
                  "sigterm:SigtermToMpirunEndsEveryProcessAndLeavesNoOutput" "killed:AKilledProcessEndsTheRun")

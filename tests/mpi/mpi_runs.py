@@ -8,6 +8,9 @@ Cases:
   classes     smg learn on 10^4 classes (storage_1m_users_100_classes.toml with classes = 10000)
   price       smg price: a G1 grid with warm starts
   evaluate    smg evaluate of a learned policy
+  solve       smg solve (G2, the potential maximiser, users shared out) on the bundled G2
+              scenarios and on a generated one of 2·10^6 users of distinct θ, wide ranges D_i
+              and a large group of one θ (tied units split across processes)
   bad-shard   one process refused memory (SMG_MEMORY_LIMIT_MB for it alone): every process
               ends, exit 1, one message naming the process, nothing written
   sigterm     SIGTERM to mpirun during a learn: every process ends, no output left
@@ -120,6 +123,50 @@ def evaluate_case(work):
                 folders=False)
 
 
+def generated_g2(work, users):
+    """A G2 scenario of `users` users: distinct θ (uniform draws), a group with wide ranges D_i
+    (the search on m) and a quarter of the users at one θ (ties at τ split across processes)."""
+    quarter = users // 4
+    path = work / f"g2_{users}.toml"
+    path.write_text(f"""name = "generated G2"
+[renewables]
+forecast = [{users}, {3 * users}, {2 * users}]
+levels = [{users // 5}, 0, -{users // 5}]
+transition = [[0.6, 0.3, 0.1], [0.2, 0.5, 0.3], [0.1, 0.3, 0.6]]
+[pricing]
+alpha = {2 * users}
+beta = {users}
+gamma1 = 1
+gamma2 = 1
+[leader]
+unit_cost = 1
+penalty = 1e-6
+target = 0
+[[users]]
+count = {users - 2 * quarter}
+dmax = 4
+theta = {{ distribution = "uniform", low = 0.5, high = 1.5, seed = 11 }}
+[[users]]
+count = {quarter}
+dmin = 1
+dmax = 40
+theta = {{ distribution = "normal", mean = 1.0, sd = 0.3, seed = 12 }}
+[[users]]
+count = {quarter}
+dmax = 3
+theta = 1.05
+""")
+    return path
+
+
+def solve_case(work):
+    compare(["solve", str(SOURCE / "scenarios/example2_50_users.toml")], work, name="example2")
+    compare(["solve", str(SOURCE / "scenarios/example2_50_users.toml"), "--format", "json"], work, ranks=(2, 3),
+            name="example2-json", folders=False)
+    compare(["solve", str(SOURCE / "scenarios/synthetic_1m.toml")], work, name="synthetic_1m")
+    compare(["solve", str(generated_g2(work, 2_000_000))], work, name="generated")
+
+
 def bad_shard_case(work):
     """Process 1 alone has too little memory (MPMD: its own environment): FP refuses it there."""
     scenario = str(scenario_with_classes(work, 2_000))
@@ -207,7 +254,7 @@ def killed_case(work):
     print(f"mpi_runs {CASE}: a killed process ends the run (exit {launcher.returncode}), no hang")
 
 
-CASES = {"learn": learn_case, "classes": classes_case, "price": price_case, "evaluate": evaluate_case,
+CASES = {"solve": solve_case, "learn": learn_case, "classes": classes_case, "price": price_case, "evaluate": evaluate_case,
          "bad-shard": bad_shard_case, "sigterm": sigterm_case, "killed": killed_case}
 
 if __name__ == "__main__":

@@ -7,6 +7,7 @@
 #include "smg/storage_game/nash_conv.hpp"
 #include "smg/util/error.hpp"
 #include "smg/util/memory_budget.hpp"
+#include "smg/util/process_group.hpp"
 
 namespace smg::app {
 
@@ -121,7 +122,9 @@ SolveResult solve(const Scenario& scenario, const SolveSettings& settings, const
     options.fip.progress = [&progress](std::int64_t k, double max_delta_v) {
       progress({"FIP iteration", k, 0, max_delta_v});
     };
-  const DemandGameSolver solver(scenario);
+  // With storage the lift reads the whole profile on every process: then each solves G2 whole.
+  const bool share = settings.share_users && !has_storage(scenario.users);
+  const DemandGameSolver solver(scenario, share ? processes() : one_process());
   SolveResult result{solver.solve(scenario.pricing, options), options};
   result.options.fip.progress = nullptr;
   DemandGameSolution& solution = result.solution;

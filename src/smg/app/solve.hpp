@@ -39,6 +39,12 @@ struct SolveSettings {
   /// FIP: keep ΔV_i^k of every user and iteration (n·K numbers, the fip_trace.csv columns).
   /// Default false: only max ΔV and the potentials per iteration.
   bool record_delta_v = false;
+  /// Under mpirun (docs/parallel.md): the potential maximiser's users shared out across the
+  /// processes, each keeping its part of the profile (DemandGameSolution::parts, which
+  /// demand_game/shared_profile.hpp reads; smg solve's writers do). Ignored with storage (the
+  /// lift reads the whole profile) and in a run of one process. Default false: every process
+  /// solves whole.
+  bool share_users = false;
   void validate() const { lower.validate(); }
 };
 

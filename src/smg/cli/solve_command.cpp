@@ -6,6 +6,7 @@
 #include "smg/app/solve.hpp"
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
+#include "smg/demand_game/shared_profile.hpp"
 #include "smg/inputs/scenario_file.hpp"
 #include "smg/results/atomic_file.hpp"
 #include "smg/results/metadata.hpp"
@@ -30,12 +31,20 @@ struct SolveArgs {
 
 void run_solve(SolveArgs& args) {
   args.settings.record_delta_v = !args.out.empty();  // fip_trace.csv
+  args.settings.share_users = true;                  // under mpirun (docs/parallel.md)
   args.settings.validate();
   const Scenario scenario = load_scenario(args.file);
   if (!args.out.empty()) check_output_directory(args.out);  // before the run, not after it
   const app::ProgressCallback progress = progress_printer(args.logging, "solve");
-  const app::SolveResult result = app::solve(scenario, args.settings, progress);
-  if (!writes_results()) return;  // another process of an mpirun writes them (docs/parallel.md)
+  app::SolveResult result = app::solve(scenario, args.settings, progress);
+  // Under mpirun a profile shared across processes comes to rank 0 whole for the outputs that
+  // read it user by user, else streamed into demands.npy and values.npy (docs/parallel.md).
+  const bool per_user = args.format == "json" && (args.profiles || scenario.users_count() <= kStdoutProfileLimit);
+  if (per_user || (!args.out.empty() && result.solution.users <= kDemandsCsvLimit)) gather_profiles(result.solution);
+  if (!writes_results()) {  // another process of an mpirun writes them
+    if (!args.out.empty()) share_solution_files(result.solution);
+    return;
+  }
   note(args.logging, result.solution.brief_report());
   const Json metadata = solve_metadata(scenario, result);
   detail(args.logging, "options: " + metadata["options"].dump());
@@ -44,7 +53,6 @@ void run_solve(SolveArgs& args) {
     detail(args.logging, fmt::format("wrote {}", args.out));
   }
   if (args.format == "json") {
-    const bool per_user = args.profiles || scenario.users_count() <= kStdoutProfileLimit;
     fmt::print("{}\n", solution_json(scenario, result.solution, per_user, metadata).dump(2));
   } else {
     fmt::print("{}", solution_table(scenario, result.solution));

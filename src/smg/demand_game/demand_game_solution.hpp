@@ -11,6 +11,7 @@
 #include "smg/demand_game/fip.hpp"
 #include "smg/model/pricing_rule.hpp"
 #include "smg/util/large_buffer.hpp"
+#include "smg/util/process_group.hpp"
 
 namespace smg {
 
@@ -57,7 +58,15 @@ struct DemandGameSolution {
   std::optional<StorageCertificate> storage_nashconv;
   double seconds = 0;
 
-  bool has_profiles() const { return !demands.empty(); }
+  /// Across processes (DemandGameSolver with a group of more than one, the potential
+  /// maximiser): the processes' parts of the users in rank order, and `demands` (stage-major,
+  /// s·m + j for this part's m users) and `values` hold this process's part only
+  /// (demand_game/shared_profile.hpp reads them all). Empty when this process holds every user.
+  std::vector<ProcessPart> parts;
+  const ProcessGroup* group = nullptr;  ///< the processes of `parts`
+  bool profiles_shared() const { return !parts.empty(); }
+
+  bool has_profiles() const { return !demands.empty() || profiles_shared(); }
   std::int32_t demand(int s, std::size_t i) const { return demands(static_cast<std::size_t>(s), i); }
   /// One line: solver, selection, NE gap, U, time.
   std::string brief_report() const;

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstddef>
+#include <numeric>
+#include <span>
 
 #ifdef __SSE2__
 #include <emmintrin.h>
@@ -24,6 +27,28 @@ constexpr std::size_t kBlock = 4096;
 
 struct StagePartials {
   double linear = 0, squares = 0, gap = 0;
+};
+static_assert(sizeof(StagePartials) == 3 * sizeof(double), "partials are exchanged as doubles");
+
+// The processes' parts of n users: whole blocks (process_part of the blocks), so that each
+// block's partial sums are the serial run's.
+std::vector<ProcessPart> user_parts(std::size_t n, int size) {
+  const auto blocks = static_cast<std::int64_t>((n + kBlock - 1) / kBlock);
+  const auto users = static_cast<std::int64_t>(n), block = static_cast<std::int64_t>(kBlock);
+  std::vector<ProcessPart> parts;
+  for (int r = 0; r < size; ++r) {
+    const ProcessPart b = process_part(blocks, r, size);
+    const std::int64_t first = std::min(users, b.first * block), last = std::min(users, (b.first + b.count) * block);
+    parts.push_back({first, last - first});
+  }
+  return parts;
+}
+
+// The users the pass evaluates, [from, to) with `from` at the start of a block, and where it
+// writes them: user i's demand at stage game s to profile[s·stride + i − base], its value to
+// values[i − base].
+struct PassRange {
+  std::size_t from = 0, to = 0, stride = 0, base = 0;
 };
 
 // What the pass needs of one stage game. The NE gap (docs/model.md 4.4) of user i at d is
@@ -153,28 +178,29 @@ struct SharedBounds {
 template <class Stored, class Bounds, class StageDemands>
 void fused_pass(const Population& users, const std::vector<StageGame>& games, const std::vector<StagePlan>& plans,
                 Bounds bounds, StageDemands demands, Stored* profile, double* values,
-                std::vector<StagePartials>& partials) {
-  const std::size_t n = users.size();
+                std::vector<StagePartials>& partials, PassRange range) {
+  const std::size_t n = range.to;
   const std::size_t S = plans.size();
-  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  const std::size_t blocks = (range.to - range.from + kBlock - 1) / kBlock;
   const double* theta = users.theta.data();
+  const std::size_t base = range.base;
   parallel_for(0, static_cast<std::int64_t>(blocks), blocks > 1, Schedule::Dynamic, [&](std::int64_t block) {
     const auto blk = static_cast<std::size_t>(block);
-    const std::size_t lo = blk * kBlock, hi = std::min(n, lo + kBlock);
-    std::fill(values + lo, values + hi, 0.0);
+    const std::size_t lo = range.from + blk * kBlock, hi = std::min(n, lo + kBlock);
+    std::fill(values + (lo - base), values + (hi - base), 0.0);
     for (std::size_t s = 0; s < S; ++s) {
       const StagePlan st = plans[s];  // locals: the byte stores below may alias anything
       const auto demand = demands(s);
       const bool down = demand.check_down(st), up = demand.check_up(st);
-      Stored* const out = profile + s * n;
+      Stored* const out = profile + s * range.stride;
       const StageGame& game = games[s];
       double linear = 0, squares = 0, gap = 0;
       // Pointers by value: a byte store may alias anything, a pointer in a register not.
-      auto visit = [out, values, theta, st, down, up, &game, &linear, &squares, &gap](
+      auto visit = [out, values, theta, base, st, down, up, &game, &linear, &squares, &gap](
                        std::size_t i, std::int32_t dmin, std::int32_t dmax, const Choice& c) {
-        out[i] = static_cast<Stored>(c.d);
+        out[i - base] = static_cast<Stored>(c.d);
         const double xd = c.d;
-        values[i] += st.probability * (theta[i] - st.price) * xd;  // Pr·g_i, g_i = (θ_i − P)·d_i
+        values[i - base] += st.probability * (theta[i] - st.price) * xd;  // Pr·g_i, g_i = (θ_i − P)·d_i
         if ((down & (c.d > dmin) & (c.below < st.down_bound)) | (up & (c.d < dmax) & (c.next > st.up_bound)))
             [[unlikely]]
           gap = std::max(gap, game.best_response_gain(i, c.d, st.total));
@@ -223,8 +249,14 @@ void require_solver_fits_rule(const PricingRule& pricing, DemandSolverKind solve
 
 DemandSolverKind parse_solver_kind(const std::string& name) { return kDemandSolverKinds.parse(name, "solver"); }
 
-DemandGameSolver::DemandGameSolver(const Scenario& scenario)
-    : scenario_(scenario), maximiser_(scenario.users), reach_(scenario.chain.reach_probabilities()) {
+DemandGameSolver::DemandGameSolver(const Scenario& scenario) : DemandGameSolver(scenario, one_process()) {}
+
+DemandGameSolver::DemandGameSolver(const Scenario& scenario, const ProcessGroup& group)
+    : parts_(user_parts(scenario.users.size(), group.size())),
+      scenario_(scenario),
+      group_(&group),
+      maximiser_(scenario.users, group, parts_[static_cast<std::size_t>(group.rank())]),
+      reach_(scenario.chain.reach_probabilities()) {
   scenario.users.require_linear_utility("the demand game G2");
   const Population& u = scenario.users;
   for (std::size_t i = 0; i < u.size(); ++i) {
@@ -396,30 +428,55 @@ void DemandGameSolver::evaluate_profiles(DemandGameSolution& solution,
     games.emplace_back(users, StageCoefficients{o.a, o.b});
     plans.push_back(plan_stage(o, largest_theta, largest_dmax));
   }
-  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  // Across processes (the maximiser's thresholds only) each evaluates its part and keeps its
+  // users' demands and values (DemandGameSolution::parts).
+  const bool shared = !thresholds.empty() && group_->size() > 1;
+  const ProcessPart part =
+      shared ? parts_[static_cast<std::size_t>(group_->rank())] : ProcessPart{0, static_cast<std::int64_t>(n)};
+  const auto from = static_cast<std::size_t>(part.first), count = static_cast<std::size_t>(part.count);
+  const PassRange range{from, from + count, count, from};
+  const std::size_t blocks = (count + kBlock - 1) / kBlock;
   std::vector<StagePartials> partials(blocks * S);
-  solution.demands = DemandProfile(S, n, largest_dmax);
-  solution.values = LargeBuffer<double>(n);
+  bool single = true;  // every user of the range has the same D_i: constant bounds in the loop
+  for (std::size_t i = from + 1; i < from + count && single; ++i)
+    single = users.dmin[i] == users.dmin[from] && users.dmax[i] == users.dmax[from];
+  solution.demands = DemandProfile(S, count, largest_dmax);
+  solution.values = LargeBuffer<double>(count);
   solution.demands.visit([&](auto* profile) {
     auto pass = [&](auto bounds) {
       if (thresholds.empty()) {
         const std::int32_t* d = fip_demands.data();
         auto given = [&](std::size_t s) { return GivenDemands{d + s * n, solution.outcomes[s].a}; };
-        fused_pass(users, games, plans, bounds, given, profile, solution.values.data(), partials);
+        fused_pass(users, games, plans, bounds, given, profile, solution.values.data(), partials, range);
       } else {
         auto greedy = [&](std::size_t s) { return ThresholdDemands(thresholds[s]); };
-        fused_pass(users, games, plans, bounds, greedy, profile, solution.values.data(), partials);
+        fused_pass(users, games, plans, bounds, greedy, profile, solution.values.data(), partials, range);
       }
     };
-    if (maximiser_.single_class())
-      pass(SharedBounds{users.dmin[0], users.dmax[0]});
+    if (count == 0) return;
+    if (single)
+      pass(SharedBounds{users.dmin[from], users.dmax[from]});
     else
       pass(UserBounds{users.dmin.data(), users.dmax.data()});
   });
+  if (shared) {
+    // Every block's partials to every process, in block order (rank order), so that each adds
+    // them up as the serial run does.
+    std::vector<std::size_t> sizes;
+    for (const ProcessPart& p : parts_)
+      sizes.push_back((static_cast<std::size_t>(p.count) + kBlock - 1) / kBlock * S * 3);
+    std::vector<StagePartials> all(std::accumulate(sizes.begin(), sizes.end(), std::size_t{0}) / 3);
+    group_->all_gather(std::span(reinterpret_cast<const double*>(partials.data()), partials.size() * 3), sizes,
+                       std::span(reinterpret_cast<double*>(all.data()), all.size() * 3));
+    partials = std::move(all);
+    solution.parts = parts_;
+    solution.group = group_;
+  }
+  const std::size_t all_blocks = partials.size() / std::max<std::size_t>(S, 1);
   double gap = 0, expected = 0;
   for (std::size_t s = 0; s < S; ++s) {
     StagePartials total;
-    for (std::size_t blk = 0; blk < blocks; ++blk) {
+    for (std::size_t blk = 0; blk < all_blocks; ++blk) {
       const StagePartials& p = partials[blk * S + s];
       total.linear += p.linear;
       total.squares += p.squares;

@@ -35,6 +35,13 @@ class DemandGameSolver {
  public:
   /// Sorts the users once; the scenario must outlive the solver.
   explicit DemandGameSolver(const Scenario& scenario);
+  /// The potential maximiser's work shared by the processes of `group` (collective; docs/
+  /// parallel.md): each sorts, counts and evaluates the users of its part (whole blocks of
+  /// users, in rank order), and solve() is collective. Its solution is the serial run's, bit
+  /// for bit, every process's profile holding its part of the users (DemandGameSolution::parts;
+  /// demand_game/shared_profile.hpp brings them to rank 0). FIP, time-of-use and two-tier rules
+  /// run whole on every process.
+  DemandGameSolver(const Scenario& scenario, const ProcessGroup& group);
 
   /// Throws smg::Error if the pricing gives a payoff out of range, if the solver does not fit the
   /// rule (require_solver_fits_rule), or if the estimated work exceeds kMaxSolveOperations.
@@ -57,7 +64,10 @@ class DemandGameSolver {
   /// NE gap of every stage game under the rule's own price; no potential.
   void evaluate_general_profiles(DemandGameSolution& solution, const std::vector<std::int32_t>& demands) const;
 
+  /// The processes' parts of the users: whole blocks of the evaluation pass, in rank order.
+  std::vector<ProcessPart> parts_;
   const Scenario& scenario_;
+  const ProcessGroup* group_;
   PotentialMaximiser maximiser_;
   std::vector<double> reach_;                         // from p¹
   double max_total_demand_ = 0, max_own_demand_ = 0;  // Σ dmax, max dmax: payoff range checks

@@ -2,10 +2,13 @@
 #include "smg/leader/leader_payoff.hpp"
 
 #include <gtest/gtest.h>
+#include <bit>
 #include <omp.h>
 
+#include "smg/demand_game/shared_profile.hpp"
 #include "smg/demand_game/stage_game.hpp"
 #include "smg/inputs/scenario_file.hpp"
+#include "threaded_processes.hpp"
 
 namespace smg {
 namespace {
@@ -137,6 +140,67 @@ TEST(DemandGameSolver, FipAndPotentialBothCertifyAndFipNeverBeatsTheMaximiser) {
     EXPECT_LE(*fip.ne_gap, o.fip.tolerance);
     for (std::size_t k = 0; k < fip.outcomes.size(); ++k)
       EXPECT_LE(*fip.outcomes[k].potential, *pot.outcomes[k].potential + 1e-9) << "stage game " << k;
+  }
+}
+
+
+// Across R "processes" (threads, tests/threaded_processes.hpp) the solution is the serial
+// one bit for bit: every process's stage outcomes, NE gaps and potentials; the profile
+// streamed to rank 0 and, gathered, rank 0's demands and values for every user, the others'
+// none. 20,300 users: 5 blocks of the evaluation
+// pass, so that every process has some (and with 4 processes one has two).
+TEST(DemandGameSolver, AcrossProcessesTheSolutionIsTheSerialOneBitForBit) {
+  const Scenario s = many_users(20'000);
+  const DemandGameSolution serial = DemandGameSolver(s).solve(s.pricing, {});
+  auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x); };
+  for (int R : {2, 3, 4}) {
+    std::vector<DemandGameSolution> found(static_cast<std::size_t>(R));
+    std::vector<std::byte> streamed;  // rank 0's stream_demands, then stream_values
+    std::pair<std::int32_t, std::int32_t> range;
+    testing::run_processes(R, [&](const ProcessGroup& group, int r) {
+      DemandGameSolution& sol = found[static_cast<std::size_t>(r)];
+      sol = DemandGameSolver(s, group).solve(s.pricing, {});
+      EXPECT_TRUE(sol.profiles_shared() && sol.has_profiles());
+      const auto got = demand_range(sol);
+      if (r == 0) range = got;
+      stream_demands(sol, [&](std::span<const std::byte> c) { streamed.insert(streamed.end(), c.begin(), c.end()); });
+      stream_values(sol, [&](std::span<const double> c) {
+        const auto* b = reinterpret_cast<const std::byte*>(c.data());
+        streamed.insert(streamed.end(), b, b + c.size() * sizeof(double));
+      });
+      gather_profiles(sol);
+    });
+    // The stream is the serial run's bytes: demands as stored, stage-major, then the values.
+    std::vector<std::byte> expected;
+    serial.demands.visit([&](const auto* d) {
+      const auto* b = reinterpret_cast<const std::byte*>(d);
+      expected.insert(expected.end(), b, b + serial.demands.stage_games() * serial.demands.users() * sizeof(*d));
+    });
+    const auto* v = reinterpret_cast<const std::byte*>(serial.values.data());
+    expected.insert(expected.end(), v, v + serial.values.size() * sizeof(double));
+    EXPECT_TRUE(streamed == expected) << R << " processes";
+    EXPECT_EQ(range, demand_range(serial));
+    for (int r = 0; r < R; ++r) {
+      SCOPED_TRACE(::testing::Message() << "process " << r << " of " << R);
+      const DemandGameSolution& got = found[static_cast<std::size_t>(r)];
+      ASSERT_EQ(got.outcomes.size(), serial.outcomes.size());
+      for (std::size_t k = 0; k < got.outcomes.size(); ++k) {
+        EXPECT_EQ(bits(got.outcomes[k].total_demand), bits(serial.outcomes[k].total_demand));
+        EXPECT_EQ(bits(got.outcomes[k].price), bits(serial.outcomes[k].price));
+        EXPECT_EQ(bits(*got.outcomes[k].potential), bits(*serial.outcomes[k].potential));
+        EXPECT_EQ(bits(*got.outcomes[k].ne_gap), bits(*serial.outcomes[k].ne_gap));
+      }
+      EXPECT_EQ(bits(*got.ne_gap), bits(*serial.ne_gap));
+      EXPECT_EQ(bits(*got.expected_potential), bits(*serial.expected_potential));
+      if (r == 0) {
+        ASSERT_TRUE(got.has_profiles());
+        EXPECT_TRUE(got.demands == serial.demands);
+        ASSERT_EQ(got.values.size(), serial.values.size());
+        for (std::size_t i = 0; i < got.values.size(); ++i) ASSERT_EQ(bits(got.values[i]), bits(serial.values[i])) << i;
+      } else {
+        EXPECT_FALSE(got.has_profiles());
+      }
+    }
   }
 }
 

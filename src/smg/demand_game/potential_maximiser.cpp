@@ -1,7 +1,9 @@
 #include "smg/demand_game/potential_maximiser.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <map>
+#include <numeric>
 
 #include <boost/sort/spreadsort/float_sort.hpp>
 
@@ -31,15 +33,22 @@ std::size_t worth_prefix(const double* th, std::size_t from, std::size_t to, dou
 
 }  // namespace
 
-PotentialMaximiser::PotentialMaximiser(const Population& users) : users_(users) {
+PotentialMaximiser::PotentialMaximiser(const Population& users)
+    : PotentialMaximiser(users, one_process(), {0, static_cast<std::int64_t>(users.size())}) {}
+
+PotentialMaximiser::PotentialMaximiser(const Population& users, const ProcessGroup& group, ProcessPart part)
+    : users_(users), group_(&group), first_(part.first), last_(part.first + part.count) {
+  SMG_CHECK(first_ >= 0 && first_ <= last_ && last_ <= static_cast<std::int64_t>(users.size()),
+            "users {}..{} of {}", first_, last_, users.size());
   // Classes of equal (dmin, dmax) in order of first appearance; consecutive users mostly
   // share their group's class.
   std::map<std::pair<std::int32_t, std::int32_t>, std::size_t> class_of;
   std::vector<std::size_t> sizes;
-  std::vector<std::uint32_t> user_class(users.size());
+  const auto from = static_cast<std::size_t>(first_), to = static_cast<std::size_t>(last_);
+  std::vector<std::uint32_t> user_class(to - from);
   std::pair<std::int32_t, std::int32_t> last_key{-1, -1};
   std::size_t last = 0;
-  for (std::size_t i = 0; i < users.size(); ++i) {
+  for (std::size_t i = from; i < to; ++i) {
     const auto key = std::pair{users.dmin[i], users.dmax[i]};
     if (key != last_key) {
       auto [it, inserted] = class_of.try_emplace(key, classes_.size());
@@ -50,15 +59,15 @@ PotentialMaximiser::PotentialMaximiser(const Population& users) : users_(users) 
       last_key = key;
       last = it->second;
     }
-    user_class[i] = static_cast<std::uint32_t>(last);
+    user_class[i - from] = static_cast<std::uint32_t>(last);
     ++sizes[last];
     base_total_ += users.dmin[i];
     unit_count_ += users.dmax[i] - users.dmin[i];
   }
   for (std::size_t k = 0; k < classes_.size(); ++k) classes_[k].theta_descending = LargeBuffer<double>(sizes[k]);
   std::fill(sizes.begin(), sizes.end(), 0);
-  for (std::size_t i = 0; i < users.size(); ++i) {
-    const std::size_t k = user_class[i];
+  for (std::size_t i = from; i < to; ++i) {
+    const std::size_t k = user_class[i - from];
     classes_[k].theta_descending[sizes[k]++] = users.theta[i];
   }
   // A radix sort of the θ keys (Boost's spreadsort), ascending, then reversed.
@@ -78,6 +87,41 @@ PotentialMaximiser::PotentialMaximiser(const Population& users) : users_(users) 
     }
     c.theta_prefix.back() = sum;
   }
+  if (group.size() > 1) {  // the totals over every process's users
+    std::int64_t totals[3] = {base_total_, unit_count_, wide_ ? 1 : 0};
+    group.sum(totals);
+    base_total_ = totals[0];
+    unit_count_ = totals[1];
+    wide_ = totals[2] > 0;
+  }
+}
+
+double PotentialMaximiser::least(double x) const {
+  const std::size_t R = static_cast<std::size_t>(group_->size());
+  if (R == 1) return x;
+  std::vector<double> all(R);
+  const std::vector<std::size_t> counts(R, 1);
+  group_->all_gather(std::span(&x, 1), counts, all);
+  double out = all[0];
+  for (std::size_t r = 1; r < R; ++r) out = std::min(out, all[r]);
+  return out;
+}
+
+std::vector<double> PotentialMaximiser::ranked_values(Slope s, double lo, double hi) const {
+  std::vector<double> mine;
+  for (const DemandClass& k : classes_) list_class(k, s, lo, hi, mine);
+  const std::size_t R = static_cast<std::size_t>(group_->size());
+  if (R > 1) {
+    std::vector<std::int64_t> sizes(R, 0);
+    sizes[static_cast<std::size_t>(group_->rank())] = static_cast<std::int64_t>(mine.size());
+    group_->sum(sizes);
+    std::vector<std::size_t> counts(sizes.begin(), sizes.end());
+    std::vector<double> all(std::accumulate(counts.begin(), counts.end(), std::size_t{0}));
+    group_->all_gather(mine, counts, all);
+    mine = std::move(all);
+  }
+  std::sort(mine.begin(), mine.end(), std::greater<>());
+  return mine;
 }
 
 template <bool Inclusive>
@@ -132,9 +176,26 @@ void PotentialMaximiser::count_class(const DemandClass& c, Slope s, double y, Co
 }
 
 template <bool Inclusive>
-PotentialMaximiser::Count PotentialMaximiser::count(Slope s, double y) const {
+PotentialMaximiser::Count PotentialMaximiser::local_count(Slope s, double y) const {
   Count out;
   for (const DemandClass& c : classes_) count_class<Inclusive>(c, s, y, out);
+  return out;
+}
+
+template <bool Inclusive>
+PotentialMaximiser::Count PotentialMaximiser::count(Slope s, double y) const {
+  Count out = local_count<Inclusive>(s, y);
+  if (group_->size() == 1) return out;
+  // One collective: the units summed, and each process's least value as its bits in its own
+  // slot (the others add 0 there), so that the sum carries them exactly.
+  const auto R = static_cast<std::size_t>(group_->size());
+  std::vector<std::int64_t> v(R + 1, 0);
+  v[0] = out.units;
+  v[1 + static_cast<std::size_t>(group_->rank())] = std::bit_cast<std::int64_t>(out.min_above);
+  group_->sum(v);
+  out.units = v[0];
+  out.min_above = std::bit_cast<double>(v[1]);
+  for (std::size_t r = 1; r < R; ++r) out.min_above = std::min(out.min_above, std::bit_cast<double>(v[1 + r]));
   return out;
 }
 
@@ -176,6 +237,11 @@ PotentialMaximiser::Bounds PotentialMaximiser::bound(Slope s, double y) const {
                                static_cast<std::int64_t>(m - q) * (low - lo) - static_cast<std::int64_t>(q - p) * lo;
     out.lower += fixed + static_cast<std::int64_t>(std::ceil(lower));
     out.upper += fixed + static_cast<std::int64_t>(std::floor(upper));
+  }
+  if (group_->size() > 1) {  // bounds of the sum over every process's users
+    std::int64_t both[2] = {out.lower, out.upper};
+    group_->sum(both);
+    out = {both[0], both[1]};
   }
   return out;
 }
@@ -224,11 +290,9 @@ double PotentialMaximiser::unit_value_of_rank(Slope s, std::int64_t r, double lo
       n_hi = n;
     }
   }
-  std::vector<double> values;
-  for (const DemandClass& k : classes_) list_class(k, s, lo, hi, values);
+  const std::vector<double> values = ranked_values(s, lo, hi);
   SMG_CHECK(static_cast<std::int64_t>(values.size()) == n_lo - n_hi, "{} units listed in a bracket of {}",
             values.size(), n_lo - n_hi);
-  std::sort(values.begin(), values.end(), std::greater<>());
   return values[static_cast<std::size_t>(r - n_hi - 1)];
 }
 
@@ -272,8 +336,9 @@ double PotentialMaximiser::operations(bool for_profile) const {
   }
   const double steps = std::log2(static_cast<double>(unit_count_) + 2);
   double ops = wide_ ? steps * bound + 4 * count : steps * count;
-  if (for_profile) ops += (std::log2(static_cast<double>(users_.size()) + 2) + 4) * count + users_.size();
-  return ops;
+  if (for_profile)
+    ops += (std::log2(static_cast<double>(users_.size()) + 2) + 4) * count + static_cast<double>(last_ - first_);
+  return -least(-ops);  // the largest process's
 }
 
 std::int64_t PotentialMaximiser::units_above(double a, double x) const { return count<false>({a, 1 / a}, x).units; }
@@ -295,6 +360,7 @@ PotentialMaximiser::Threshold PotentialMaximiser::threshold(StageCoefficients c,
   for (const DemandClass& k : classes_)
     if (k.dmax > k.dmin && !k.theta_descending.empty())
       hi = std::max(hi, k.theta_descending[0] - c.a * static_cast<double>(k.dmin + 1));
+  hi = -least(-hi);  // the best unit of every process's
   if (!(hi > lo)) return result;  // not even the best unit is worth taking: M = 0
   if (wide_) {
     const std::int64_t m = taken_units(s, line);
@@ -324,11 +390,9 @@ PotentialMaximiser::Threshold PotentialMaximiser::threshold(StageCoefficients c,
   std::int64_t m;
   if (n_lo - n_hi <= kListedUnits) {
     // Rank the units in (lo, hi]: v_{N(hi)+j} is the j-th largest of them.
-    std::vector<double> values;
-    for (const DemandClass& k : classes_) list_class(k, s, lo, hi, values);
+    const std::vector<double> values = ranked_values(s, lo, hi);
     SMG_CHECK(static_cast<std::int64_t>(values.size()) == n_lo - n_hi, "{} units listed in a bracket of {}",
               values.size(), n_lo - n_hi);
-    std::sort(values.begin(), values.end(), std::greater<>());
     std::size_t j = 0;
     while (j < values.size() && values[j] > line(n_hi + static_cast<std::int64_t>(j))) ++j;
     m = n_hi + static_cast<std::int64_t>(j);
@@ -359,8 +423,27 @@ PotentialMaximiser::Threshold PotentialMaximiser::split_ties(Slope s, std::int64
   std::int64_t left = m - above;
   SMG_CHECK(left >= 1 && left <= tied, "m = {}, {} units above τ, {} at τ", m, above, tied);
   if (left == tied) return result;  // the common case: every unit worth τ is taken
-  const std::size_t n = users_.size();
-  for (std::size_t i = 0; i < n; ++i) {
+  // The first process whose users hold the left-th tied unit (in user order) places them.
+  const auto R = static_cast<std::size_t>(group_->size()), me = static_cast<std::size_t>(group_->rank());
+  std::vector<std::int64_t> tied_of(R, 0);
+  tied_of[me] = local_count<true>(s, result.tau).units - local_count<false>(s, result.tau).units;
+  if (R > 1) group_->sum(tied_of);
+  std::size_t owner = 0;
+  while (owner + 1 < R && tied_of[owner] < left) left -= tied_of[owner++];
+  std::int64_t cut[2] = {0, 0};  // user, units: from the owner, 0 from the others
+  if (owner == me) {
+    const Threshold mine = split_ties_from(s, left, result);
+    cut[0] = static_cast<std::int64_t>(mine.cut);
+    cut[1] = mine.cut_units;
+  }
+  if (R > 1) group_->sum(cut);
+  result.cut = static_cast<std::size_t>(cut[0]);
+  result.cut_units = static_cast<std::int32_t>(cut[1]);
+  return result;
+}
+
+PotentialMaximiser::Threshold PotentialMaximiser::split_ties_from(Slope s, std::int64_t left, Threshold result) const {
+  for (auto i = static_cast<std::size_t>(first_); i < static_cast<std::size_t>(last_); ++i) {
     const double theta = users_.theta[i];
     const std::int32_t lo_d = users_.dmin[i], hi_d = users_.dmax[i];
     const std::int32_t at = threshold_demand<true>(theta, lo_d, hi_d, s.a, s.inv_a, result.tau) -

@@ -24,6 +24,15 @@
 // falls by about the band's size per unit of m: only the last one or two steps count the
 // band exactly. τ (for profiles) is then the M-th largest unit value, searched on y
 // between L(M − 1) and L(M).
+//
+// Across processes (docs/parallel.md) each process sorts and counts only the users of its
+// part (a contiguous range of user indices); every count N(y) is the sum of the parts'
+// (ProcessGroup::sum, exact integers), the least value above y their minimum, and the few
+// units of a listed bracket are gathered from every part before they are ranked. Every
+// decision of the search reads only these, so every process takes the serial run's steps
+// and finds its τ, M and tie split exactly. The bounds of the wide search are each part's
+// own (looser or tighter than the serial run's) but the M they lead to is the same: it is
+// the one m with g(m) ≤ 0 < g(m − 1).
 
 #include <cmath>
 #include <cstdint>
@@ -34,6 +43,7 @@
 #include "smg/model/population.hpp"
 #include "smg/model/pricing_rule.hpp"
 #include "smg/util/large_buffer.hpp"
+#include "smg/util/process_group.hpp"
 
 namespace smg {
 
@@ -61,6 +71,11 @@ class PotentialMaximiser {
  public:
   /// Sorts the users by θ once; `users` must outlive the maximiser.
   explicit PotentialMaximiser(const Population& users);
+  /// Across the processes of `group` (collective): this process sorts and counts the users
+  /// [part.first, part.first + part.count) of `users`, the others theirs (the parts of all
+  /// processes, in rank order, cover 0..n−1). Every call below is then collective too, and
+  /// gives every process the same answer, the one of the maximiser over all users.
+  PotentialMaximiser(const Population& users, const ProcessGroup& group, ProcessPart part);
 
   /// The greedy maximiser of one stage game as a threshold on unit values: user i takes
   /// its units worth more than τ, and also those worth exactly τ if i < cut; user `cut`
@@ -92,10 +107,14 @@ class PotentialMaximiser {
   std::int64_t units_above(double a, double x) const;
   /// Estimated basic steps of one threshold(c, for_profile): the search's steps times the
   /// cost of a count (two binary searches per class and its band, by level or by user) or
-  /// of a bound, and with `for_profile` the search for τ and the split of ties.
+  /// of a bound, and with `for_profile` the search for τ and the split of ties. Across
+  /// processes: the largest of the processes' estimates for their parts.
   double operations(bool for_profile) const;
-  /// Whether every user has the same D_i (then the solver's loops have constant bounds).
+  /// Whether every user of this process's part has the same D_i (then the solver's loops
+  /// have constant bounds).
   bool single_class() const { return classes_.size() <= 1; }
+  /// This process's users: first, count.
+  ProcessPart part() const { return {first_, last_ - first_}; }
 
  private:
   struct DemandClass {
@@ -124,8 +143,16 @@ class PotentialMaximiser {
   };
   template <bool Inclusive>
   static Split split_class(const DemandClass& c, Slope s, double y);
+  /// N(y) over this process's users.
+  template <bool Inclusive>
+  Count local_count(Slope s, double y) const;
+  /// N(y) over every process's users (collective).
   template <bool Inclusive>
   Count count(Slope s, double y) const;
+  /// The least of every process's `x` (collective).
+  double least(double x) const;
+  /// The values in (lo, hi] of every process's units, in decreasing order (collective).
+  std::vector<double> ranked_values(Slope s, double lo, double hi) const;
   template <bool Inclusive>
   static void count_class(const DemandClass& c, Slope s, double y, Count& out);
   /// N(y) within bounds, exact where that is cheap (O(log m) per class).
@@ -137,14 +164,18 @@ class PotentialMaximiser {
   double unit_value_of_rank(Slope s, std::int64_t r, double lo, double hi, std::int64_t n_hi) const;
   /// `result` with τ set for M = m units: the split of the units worth exactly τ.
   Threshold split_ties(Slope s, std::int64_t m, Threshold result) const;
+  /// `result` with the cut among this process's users: the `left` tied units left for them.
+  Threshold split_ties_from(Slope s, std::int64_t left, Threshold result) const;
   /// Appends the values in (lo, hi] of the class's units.
   static void list_class(const DemandClass& c, Slope s, double lo, double hi, std::vector<double>& out);
 
   const Population& users_;
+  const ProcessGroup* group_;
+  std::int64_t first_ = 0, last_ = 0;  // this process's users [first_, last_)
   std::vector<DemandClass> classes_;
-  bool wide_ = false;            // some class is wide
-  std::int64_t base_total_ = 0;  // D0 = Σ dmin
-  std::int64_t unit_count_ = 0;  // U = Σ (dmax − dmin)
+  bool wide_ = false;            // some class (of any process) is wide
+  std::int64_t base_total_ = 0;  // D0 = Σ dmin, over every process's users
+  std::int64_t unit_count_ = 0;  // U = Σ (dmax − dmin), over every process's users
 };
 
 }  // namespace smg

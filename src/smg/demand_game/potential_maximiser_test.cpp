@@ -2,9 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <bit>
 #include <limits>
 
 #include "random_games.hpp"
+#include "threaded_processes.hpp"
 #include "smg/demand_game/stage_game.hpp"
 
 namespace smg {
@@ -215,6 +218,58 @@ TEST(PotentialMaximiser, SingleUserAndFixedDemand) {
   std::vector<std::int32_t> d(1);
   EXPECT_EQ(PotentialMaximiser(p).profile({0.3, 0.1}, d), 2);
   EXPECT_EQ(d[0], 2);
+}
+
+
+// Across R "processes" (threads, tests/threaded_processes.hpp), each holding a contiguous
+// part of the users (empty parts too), every process finds the serial maximiser's threshold
+// exactly: τ, M, and the split of tied units (cut, cut_units, by global user index). Random
+// populations with many ties in θ, and with wide ranges D_i (the search on m).
+TEST(PotentialMaximiser, AcrossProcessesEveryProcessFindsTheSerialThresholdExactly) {
+  Rng rng(2026);
+  int splits = 0, wide = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const auto n = static_cast<std::size_t>(rng.uniform_int(1, 3000));
+    const int levels = trial % 3 == 0 ? 200 : 6;  // wide classes (> 16 levels) every third trial
+    Population p = random_population(rng, n, levels, trial % 2 == 0);
+    if (trial % 2 == 1)  // many exact ties in θ
+      for (double& theta : p.theta) theta = 1.0 + 0.25 * static_cast<double>(rng.uniform_int(0, 3));
+    std::vector<StageCoefficients> cs;
+    for (int k = 0; k < 6; ++k)
+      cs.push_back(k % 2 ? random_scenario_coefficients(rng, n) : testing::random_coefficients(rng));
+    const PotentialMaximiser serial(p);
+    std::vector<PotentialMaximiser::Threshold> expected;
+    for (const StageCoefficients& c : cs) expected.push_back(serial.threshold(c));
+    const int R = static_cast<int>(rng.uniform_int(2, 4));
+    // Random contiguous parts, an empty one now and then.
+    std::vector<std::int64_t> cuts{0, static_cast<std::int64_t>(n)};
+    for (int r = 1; r < R; ++r) cuts.push_back(rng.uniform_int(0, static_cast<std::int64_t>(n)));
+    std::sort(cuts.begin(), cuts.end());
+    std::vector<std::vector<PotentialMaximiser::Threshold>> found(static_cast<std::size_t>(R));
+    std::vector<std::int64_t> totals(static_cast<std::size_t>(R));
+    testing::run_processes(R, [&](const ProcessGroup& group, int r) {
+      const auto k = static_cast<std::size_t>(r);
+      const PotentialMaximiser part(p, group, {cuts[k], cuts[k + 1] - cuts[k]});
+      for (const StageCoefficients& c : cs) found[k].push_back(part.threshold(c));
+      totals[k] = part.total(cs[0]);
+    });
+    for (std::size_t c = 0; c < cs.size(); ++c) {
+      const PotentialMaximiser::Threshold& want = expected[c];
+      splits += want.cut < n;
+      wide += levels > 16;
+      for (int r = 0; r < R; ++r) {
+        const PotentialMaximiser::Threshold& got = found[static_cast<std::size_t>(r)][c];
+        SCOPED_TRACE(::testing::Message() << "trial " << trial << ", game " << c << ", process " << r << " of " << R);
+        EXPECT_EQ(got.total, want.total);
+        EXPECT_EQ(std::bit_cast<std::uint64_t>(got.tau), std::bit_cast<std::uint64_t>(want.tau));
+        EXPECT_EQ(got.cut, want.cut);
+        EXPECT_EQ(got.cut_units, want.cut_units);
+      }
+    }
+    for (int r = 0; r < R; ++r) EXPECT_EQ(totals[static_cast<std::size_t>(r)], serial.total(cs[0]));
+  }
+  EXPECT_GT(splits, 5);  // tied units split inside a part, not only "every tied unit taken"
+  EXPECT_GT(wide, 5);
 }
 
 }  // namespace

@@ -10,7 +10,9 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include "smg/demand_game/shared_profile.hpp"
 #include "smg/results/atomic_file.hpp"
+#include "smg/util/error.hpp"
 
 namespace smg {
 namespace {
@@ -60,21 +62,28 @@ void write_npy_header(std::ostream& out, const std::string& descr, const std::st
   out << header;
 }
 
+// The values V̂_i as a 1-d .npy array, streamed from every process's part (collective).
+void write_values_npy(std::ostream& out, const DemandGameSolution& s) {
+  write_npy_header(out, "<f8", fmt::format("({},)", s.users));
+  stream_values(s, [&](std::span<const double> chunk) {
+    out.write(reinterpret_cast<const char*>(chunk.data()), static_cast<std::streamsize>(chunk.size() * sizeof(double)));
+  });
+}
+
 // Doubles as a 1-d .npy array (little-endian machine, as the header says).
 void write_doubles_npy(std::ostream& out, std::span<const double> values) {
   write_npy_header(out, "<f8", fmt::format("({},)", values.size()));
   out.write(reinterpret_cast<const char*>(values.data()), static_cast<std::streamsize>(values.size() * sizeof(double)));
 }
 
-// The profile, shape (T, L, n), the smallest integer type that holds it.
+// The profile, shape (T, L, n), the smallest integer type that holds it; streamed from every
+// process's part (collective).
 void write_demands_npy(std::ostream& out, const DemandGameSolution& s) {
-  s.demands.visit([&](const auto* d) {
-    using Stored = std::remove_cv_t<std::remove_pointer_t<decltype(d)>>;
-    const std::size_t count = s.demands.stage_games() * s.demands.users();
-    const auto [lo, hi] = std::minmax_element(d, d + count);
-    const bool bytes = *lo >= 0 && *hi <= std::numeric_limits<std::uint8_t>::max();
-    const bool shorts =
-        *lo >= std::numeric_limits<std::int16_t>::min() && *hi <= std::numeric_limits<std::int16_t>::max();
+  const auto [lo, hi] = demand_range(s);
+  s.demands.visit([&](const auto* stored) {
+    using Stored = std::remove_cv_t<std::remove_pointer_t<decltype(stored)>>;
+    const bool bytes = lo >= 0 && hi <= std::numeric_limits<std::uint8_t>::max();
+    const bool shorts = lo >= std::numeric_limits<std::int16_t>::min() && hi <= std::numeric_limits<std::int16_t>::max();
     write_npy_header(out,
                      bytes    ? "|u1"
                      : shorts ? "<i2"
@@ -84,18 +93,22 @@ void write_demands_npy(std::ostream& out, const DemandGameSolution& s) {
     // when their type is the file's, else converted chunk by chunk.
     auto write_as = [&](auto type) {
       using T = decltype(type);
-      if constexpr (std::is_same_v<T, Stored>) {
-        out.write(reinterpret_cast<const char*>(d), static_cast<std::streamsize>(count * sizeof(T)));
-      } else {
-        constexpr std::size_t kChunk = 1 << 16;
-        std::vector<T> buffer(kChunk);
-        for (std::size_t start = 0; start < count; start += kChunk) {
-          const std::size_t end = std::min(count, start + kChunk);
-          std::transform(d + start, d + end, buffer.begin(), [](Stored v) { return static_cast<T>(v); });
-          out.write(reinterpret_cast<const char*>(buffer.data()),
-                    static_cast<std::streamsize>((end - start) * sizeof(T)));
+      stream_demands(s, [&](std::span<const std::byte> chunk) {
+        const auto* d = reinterpret_cast<const Stored*>(chunk.data());
+        const std::size_t count = chunk.size() / sizeof(Stored);
+        if constexpr (std::is_same_v<T, Stored>) {
+          out.write(reinterpret_cast<const char*>(d), static_cast<std::streamsize>(count * sizeof(T)));
+        } else {
+          constexpr std::size_t kChunk = 1 << 16;
+          std::vector<T> buffer(kChunk);
+          for (std::size_t start = 0; start < count; start += kChunk) {
+            const std::size_t end = std::min(count, start + kChunk);
+            std::transform(d + start, d + end, buffer.begin(), [](Stored v) { return static_cast<T>(v); });
+            out.write(reinterpret_cast<const char*>(buffer.data()),
+                      static_cast<std::streamsize>((end - start) * sizeof(T)));
+          }
         }
-      }
+      });
     };
     if (bytes)
       write_as(std::uint8_t{});
@@ -140,17 +153,26 @@ void write_solution_files(const std::filesystem::path& target, const Scenario& s
   write_file_atomically(dir / "summary.json", solution_json(scenario, solution, false, metadata).dump(2) + "\n");
   write_file_atomically(dir / "stages.csv", [&](std::ostream& out) { write_stages_csv(out, solution); });
   if (solution.has_profiles()) {
+    SMG_CHECK(!solution.profiles_shared() || solution.users > kDemandsCsvLimit,
+              "a profile of {} users shared across processes: gather it first", solution.users);
     if (solution.users <= kDemandsCsvLimit) {
       write_file_atomically(dir / "demands.csv", [&](std::ostream& out) { write_demands_csv(out, solution); });
       write_file_atomically(dir / "users.csv", [&](std::ostream& out) { write_users_csv(out, scenario, solution); });
     }
     write_file_atomically(dir / "demands.npy", [&](std::ostream& out) { write_demands_npy(out, solution); });
     write_file_atomically(dir / "theta.npy", [&](std::ostream& out) { write_doubles_npy(out, scenario.users.theta); });
-    write_file_atomically(dir / "values.npy", [&](std::ostream& out) { write_doubles_npy(out, solution.values); });
+    write_file_atomically(dir / "values.npy", [&](std::ostream& out) { write_values_npy(out, solution); });
   }
   if (solution.fip)
     write_file_atomically(dir / "fip_trace.csv", [&](std::ostream& out) { write_fip_trace_csv(out, solution); });
   out.commit();
+}
+
+void share_solution_files(const DemandGameSolution& solution) {
+  if (!solution.profiles_shared()) return;
+  demand_range(solution);  // the same collectives as write_demands_npy and write_values_npy, in order
+  stream_demands(solution, {});
+  stream_values(solution, {});
 }
 
 }  // namespace smg

@@ -20,7 +20,15 @@ namespace smg {
 /// the profile, θ and the values.
 constexpr std::size_t kDemandsCsvLimit = 100'000;
 
+/// On rank 0 (the process that writes). A solution whose profile is shared across processes
+/// (DemandGameSolution::parts, n > kDemandsCsvLimit) is collective: demands.npy and values.npy
+/// are streamed from every process's part (demand_game/shared_profile.hpp) while the other
+/// processes call share_solution_files; a smaller one must be gathered first (gather_profiles).
 void write_solution_files(const std::filesystem::path& dir, const Scenario& scenario,
                           const DemandGameSolution& solution, const Json& metadata);
+
+/// The other processes' half of write_solution_files (collective, writes nothing): their parts
+/// of a shared profile to rank 0. Nothing for a solution that is not shared.
+void share_solution_files(const DemandGameSolution& solution);
 
 }  // namespace smg

@@ -76,6 +76,10 @@ class OtherProcesses final : public ProcessGroup {
     std::copy(copy.begin(), copy.end(), all.begin() + static_cast<std::ptrdiff_t>(at));
   }
   [[noreturn]] void abort(int) const override { throw InternalError("abort"); }
+  void sum(std::span<std::int64_t>) const override { throw InternalError("sum"); }
+  void gather_to_root(std::span<const std::byte>, std::span<const std::size_t>, std::span<std::byte>) const override {
+    throw InternalError("gather_to_root");
+  }
 
  private:
   int rank_, size_;

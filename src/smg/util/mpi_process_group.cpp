@@ -58,6 +58,35 @@ class MpiProcessGroup final : public ProcessGroup {
                rank_, size_, calls_, numbers_ * sizeof(double) / 1e6, seconds_, MPI_Wtime() - started_);
   }
 
+  void sum(std::span<std::int64_t> values) const override {
+    SMG_CHECK(values.size() <= static_cast<std::size_t>(INT_MAX), "a sum of {} numbers", values.size());
+    const double start = MPI_Wtime();
+    MPI_Allreduce(MPI_IN_PLACE, values.data(), static_cast<int>(values.size()), MPI_INT64_T, MPI_SUM, MPI_COMM_WORLD);
+    seconds_ += MPI_Wtime() - start;
+    ++calls_;
+  }
+
+  void gather_to_root(std::span<const std::byte> mine, std::span<const std::size_t> counts,
+                      std::span<std::byte> all) const override {
+    SMG_CHECK(counts.size() == static_cast<std::size_t>(size_), "gather_to_root with {} counts in a group of {}",
+              counts.size(), size_);
+    SMG_CHECK(counts[static_cast<std::size_t>(rank_)] == mine.size(), "rank {} gives {} bytes, its count is {}", rank_,
+              mine.size(), counts[static_cast<std::size_t>(rank_)]);
+    const std::size_t total = std::accumulate(counts.begin(), counts.end(), std::size_t{0});
+    SMG_CHECK(rank_ != 0 || total == all.size(), "gather_to_root of {} bytes into {}", total, all.size());
+    if (total > static_cast<std::size_t>(INT_MAX))
+      throw InternalError(fmt::format("gather_to_root of {} bytes: callers send at most {} per call", total, INT_MAX));
+    std::vector<int> sizes(counts.size()), offsets(counts.size());
+    for (std::size_t r = 0, at = 0; r < counts.size(); at += counts[r], ++r)
+      sizes[r] = static_cast<int>(counts[r]), offsets[r] = static_cast<int>(at);
+    const double start = MPI_Wtime();
+    MPI_Gatherv(mine.data(), static_cast<int>(mine.size()), MPI_BYTE, rank_ == 0 ? all.data() : nullptr, sizes.data(),
+                offsets.data(), MPI_BYTE, 0, MPI_COMM_WORLD);
+    seconds_ += MPI_Wtime() - start;
+    ++calls_;
+    numbers_ += static_cast<double>(total) / sizeof(double);
+  }
+
   [[noreturn]] void abort(int code) const override {
     MPI_Abort(MPI_COMM_WORLD, code);
     std::abort();  // MPI_Abort does not return

@@ -20,6 +20,13 @@ class SingleProcess final : public ProcessGroup {
     if (mine.data() != all.data()) std::copy(mine.begin(), mine.end(), all.begin());
   }
   [[noreturn]] void abort(int code) const override { std::exit(code); }
+  void sum(std::span<std::int64_t>) const override {}
+  void gather_to_root(std::span<const std::byte> mine, std::span<const std::size_t> counts,
+                      std::span<std::byte> all) const override {
+    SMG_CHECK(counts.size() == 1 && counts[0] == mine.size() && all.size() == mine.size(),
+              "gather_to_root of {} bytes into {} in a group of one", mine.size(), all.size());
+    if (mine.data() != all.data()) std::copy(mine.begin(), mine.end(), all.begin());
+  }
 };
 
 std::unique_ptr<ProcessGroup>& installed() {
@@ -29,11 +36,15 @@ std::unique_ptr<ProcessGroup>& installed() {
 
 }  // namespace
 
-const ProcessGroup& processes() {
+const ProcessGroup& one_process() {
   static const SingleProcess one;
+  return one;
+}
+
+const ProcessGroup& processes() {
   const std::unique_ptr<ProcessGroup>& group = installed();
   if (group) return *group;
-  return one;
+  return one_process();
 }
 
 void use_processes(std::unique_ptr<ProcessGroup> group) { installed() = std::move(group); }

@@ -32,6 +32,16 @@ class ProcessGroup {
   /// Ends every process of the group with exit status `code`; this process's message must be
   /// printed before.
   [[noreturn]] virtual void abort(int code) const = 0;
+
+  // Added for the demand game G2 across processes (demand_game/potential_maximiser.hpp).
+  /// Collective: every process's `values` replaced by their sums over the processes. Integer
+  /// sums are exact and do not depend on the order of addition: the same for every R.
+  virtual void sum(std::span<std::int64_t> values) const = 0;
+  /// Collective: every process's bytes to rank 0, in rank order. counts[r] is the length of
+  /// rank r's part (the same list on every process); on rank 0 `all` has Σ counts bytes and
+  /// receives rank 0's part, then rank 1's, …; elsewhere `all` is not read (may be empty).
+  virtual void gather_to_root(std::span<const std::byte> mine, std::span<const std::size_t> counts,
+                              std::span<std::byte> all) const = 0;
 };
 
 /// Process `rank`'s contiguous part of `items` items dealt to `size` processes: its first item
@@ -46,6 +56,10 @@ inline ProcessPart process_part(std::int64_t items, int rank, int size) {
 
 /// The group of this process: the one installed by use_processes, else a group of one.
 const ProcessGroup& processes();
+
+/// A group of one (this process alone), whatever processes() is: for work that every process
+/// does in full.
+const ProcessGroup& one_process();
 
 /// Installs the group of a distributed run (main, after MPI_Init); nullptr returns to one process.
 void use_processes(std::unique_ptr<ProcessGroup> group);
