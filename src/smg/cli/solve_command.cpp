@@ -6,7 +6,6 @@
 #include "smg/app/solve.hpp"
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
-#include "smg/demand_game/shared_profile.hpp"
 #include "smg/inputs/scenario_file.hpp"
 #include "smg/results/atomic_file.hpp"
 #include "smg/results/metadata.hpp"
@@ -40,7 +39,7 @@ void run_solve(SolveArgs& args) {
   // Under mpirun a profile shared across processes comes to rank 0 whole for the outputs that
   // read it user by user, else streamed into demands.npy and values.npy (docs/parallel.md).
   const bool per_user = args.format == "json" && (args.profiles || scenario.users_count() <= kStdoutProfileLimit);
-  if (per_user || (!args.out.empty() && result.solution.users <= kDemandsCsvLimit)) gather_profiles(result.solution);
+  gather_profiles_for_outputs(result.solution, per_user, !args.out.empty());
   if (!writes_results()) {  // another process of an mpirun writes them
     if (!args.out.empty()) share_solution_files(result.solution);
     return;

@@ -168,6 +168,10 @@ void write_solution_files(const std::filesystem::path& target, const Scenario& s
   out.commit();
 }
 
+void gather_profiles_for_outputs(DemandGameSolution& solution, bool per_user_json, bool files) {
+  if (per_user_json || (files && solution.users <= kDemandsCsvLimit)) gather_profiles(solution);
+}
+
 void share_solution_files(const DemandGameSolution& solution) {
   if (!solution.profiles_shared()) return;
   demand_range(solution);  // the same collectives as write_demands_npy and write_values_npy, in order

@@ -27,6 +27,12 @@ constexpr std::size_t kDemandsCsvLimit = 100'000;
 void write_solution_files(const std::filesystem::path& dir, const Scenario& scenario,
                           const DemandGameSolution& solution, const Json& metadata);
 
+/// Collective under mpirun, before the outputs: a profile shared across processes comes to
+/// rank 0 whole when an output reads it user by user: the JSON per user on stdout
+/// (`per_user_json`) or, with `files`, demands.csv and users.csv (n ≤ kDemandsCsvLimit).
+/// Otherwise it stays shared, and write_solution_files streams it.
+void gather_profiles_for_outputs(DemandGameSolution& solution, bool per_user_json, bool files);
+
 /// The other processes' half of write_solution_files (collective, writes nothing): their parts
 /// of a shared profile to rank 0. Nothing for a solution that is not shared.
 void share_solution_files(const DemandGameSolution& solution);
