@@ -37,7 +37,7 @@ printf 'smg alone: %.2f s wall, peak RSS %s\n' "$(echo "$end - $start" | bc)" "$
 for r in "${ranks[@]}"; do
   rm -f "$work"/time-rank-*
   start=$(date +%s.%N)
-  mpirun --bind-to none -np "$r" sh -c "exec /usr/bin/time -v -o $work/time-rank-\$OMPI_COMM_WORLD_RANK build/smg solve $work/scenario.toml --out $work/np$r --quiet" >"$work/np$r.txt"
+  mpirun --bind-to none --oversubscribe -np "$r" sh -c "exec /usr/bin/time -v -o $work/time-rank-\$OMPI_COMM_WORLD_RANK build/smg solve $work/scenario.toml --out $work/np$r --quiet" >"$work/np$r.txt"
   end=$(date +%s.%N)
   same=same; cmp -s "$work/alone.txt" "$work/np$r.txt" || same=DIFFERENT
   for f in "$work/alone"/*; do cmp -s "$f" "$work/np$r/$(basename "$f")" || same=DIFFERENT; done
