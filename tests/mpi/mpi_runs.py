@@ -10,7 +10,8 @@ Cases:
   evaluate    smg evaluate of a learned policy
   solve       smg solve (G2, the potential maximiser, users shared out) on the bundled G2
               scenarios and on a generated one of 2·10^6 users of distinct θ, wide ranges D_i
-              and a large group of one θ (tied units split across processes)
+              and a large group of one θ (tied units split across processes); FIP and a
+              population with storage (solved whole on every process)
   bad-shard   one process refused memory (SMG_MEMORY_LIMIT_MB for it alone): every process
               ends, exit 1, one message naming the process, nothing written
   sigterm     SIGTERM to mpirun during a learn: every process ends, no output left
@@ -163,6 +164,10 @@ def solve_case(work):
     compare(["solve", str(SOURCE / "scenarios/example2_50_users.toml")], work, name="example2")
     compare(["solve", str(SOURCE / "scenarios/example2_50_users.toml"), "--format", "json"], work, ranks=(2, 3),
             name="example2-json", folders=False)
+    # Solved whole on every process: FIP, and storage (the lift reads the whole profile).
+    compare(["solve", str(SOURCE / "scenarios/example2_50_users.toml"), "--solver", "fip"], work, ranks=(2, 3),
+            name="example2-fip")
+    compare(["solve", str(SOURCE / "scenarios/example3_3_users.toml")], work, ranks=(3,), name="example3-storage")
     compare(["solve", str(SOURCE / "scenarios/synthetic_1m.toml")], work, name="synthetic_1m")
     compare(["solve", str(generated_g2(work, 2_000_000))], work, name="generated")
 

@@ -104,6 +104,10 @@ struct ThresholdDemands {
     const std::size_t split = std::clamp(cut, from, to);
     range<true>(from, split, theta, bounds, visit);
     if (split == to) return;
+    if (cut < from) {  // the cut is in an earlier block (or process): every user here is above it
+      range<false>(from, to, theta, bounds, visit);
+      return;
+    }
     const std::int32_t lo = bounds.dmin(cut), hi = bounds.dmax(cut);
     visit(cut, lo, hi, choice(theta[cut], threshold_demand<false>(theta[cut], lo, hi, a, inv_a, tau) + cut_units));
     range<false>(cut + 1, to, theta, bounds, visit);

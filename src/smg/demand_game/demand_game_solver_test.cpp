@@ -204,5 +204,42 @@ TEST(DemandGameSolver, AcrossProcessesTheSolutionIsTheSerialOneBitForBit) {
   }
 }
 
+
+// Tied units split inside a later block of the evaluation pass (4,096 users a block): the
+// user at the cut is counted once, in its own block. 12,000 users of one θ, so that the
+// maximiser takes some of their tied units; values and potentials against a direct sum.
+TEST(DemandGameSolver, ATieSplitInALaterBlockCountsTheCutUserOnce) {
+  Scenario s = many_users(10);
+  Population& u = s.users;
+  for (std::size_t i = 0; i < 12'000; ++i) {
+    u.theta.push_back(1.1);
+    u.dmin.push_back(0);
+    u.dmax.push_back(4);
+    u.bmax.push_back(0);
+    u.cmax.push_back(4);
+    u.initial_storage.push_back(0);
+  }
+  u.group_first.clear();
+  u.group_keys.clear();
+  u.group_lines.clear();
+  const DemandGameSolution sol = DemandGameSolver(s).solve(s.pricing, {});
+  const std::size_t n = u.size();
+  int later_cuts = 0;
+  std::vector<double> values(n, 0.0);
+  for (int k = 0; k < s.chain.stage_games(); ++k) {
+    const StageOutcome& o = sol.outcomes[static_cast<std::size_t>(k)];
+    const PotentialMaximiser::Threshold t = PotentialMaximiser(u).threshold({o.a, o.b});
+    later_cuts += t.cut >= 4096 && t.cut < n;
+    std::vector<std::int32_t> d(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      d[i] = sol.demand(k, i);
+      values[i] += o.probability * (u.theta[i] - o.price) * d[i];
+    }
+    EXPECT_NEAR(*o.potential, StageGame(u, {o.a, o.b}).potential(d), 1e-6 * std::abs(*o.potential)) << k;
+  }
+  EXPECT_GT(later_cuts, 0);
+  for (std::size_t i = 0; i < n; ++i) ASSERT_NEAR(sol.values[i], values[i], 1e-9 * (1 + std::abs(values[i]))) << i;
+}
+
 }  // namespace
 }  // namespace smg
