@@ -147,13 +147,13 @@ TEST(DemandGameSolver, FipAndPotentialBothCertifyAndFipNeverBeatsTheMaximiser) {
 // Across R "processes" (threads, tests/threaded_processes.hpp) the solution is the serial
 // one bit for bit: every process's stage outcomes, NE gaps and potentials; the profile
 // streamed to rank 0 and, gathered, rank 0's demands and values for every user, the others'
-// none. 20,300 users: 5 blocks of the evaluation
-// pass, so that every process has some (and with 4 processes one has two).
+// none. 20,300 users: 5 blocks of the evaluation pass, so that with up to 5 processes every
+// one has some (with 4 one has two, with 6 one has none).
 TEST(DemandGameSolver, AcrossProcessesTheSolutionIsTheSerialOneBitForBit) {
   const Scenario s = many_users(20'000);
   const DemandGameSolution serial = DemandGameSolver(s).solve(s.pricing, {});
   auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x); };
-  for (int R : {2, 3, 4}) {
+  for (int R : {2, 3, 4, 6}) {  // 6: a process without users
     std::vector<DemandGameSolution> found(static_cast<std::size_t>(R));
     std::vector<std::byte> streamed;  // rank 0's stream_demands, then stream_values
     std::pair<std::int32_t, std::int32_t> range;
