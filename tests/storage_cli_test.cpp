@@ -594,8 +594,9 @@ TEST(SolveCli, BatteryKeysKeepTheDemandGameOnlyWhereItLifts) {
   for (const char* command : {"solve"}) {
     const CliResult r = run_smg(std::string(command) + " '" + (dir / "full.toml").string() + "'");
     EXPECT_EQ(r.exit_code, 1) << command;
-    EXPECT_NE(r.err.find((dir / "full.toml").string() + ": users: user 4 has a battery with losses, rate limits or "
-                                                        "costs and initial storage b¹ = 1"),
+    // The group's line and key: its [[users]] header is line 27 of the file.
+    EXPECT_NE(r.err.find((dir / "full.toml").string() + ":27: users[2].initial_storage: user 4 has a battery with "
+                                                        "losses, rate limits or costs and initial storage b¹ = 1"),
               std::string::npos)
         << r.err;
     EXPECT_TRUE(r.out.empty());
