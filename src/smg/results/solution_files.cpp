@@ -79,7 +79,8 @@ void write_doubles_npy(std::ostream& out, std::span<const double> values) {
 // The profile, shape (T, L, n), the smallest integer type that holds it; streamed from every
 // process's part (collective).
 void write_demands_npy(std::ostream& out, const DemandGameSolution& s) {
-  const auto [lo, hi] = demand_range(s);
+  const auto range = demand_range(s);  // not a structured binding: clang 14 cannot capture one
+  const auto lo = range.first, hi = range.second;
   s.demands.visit([&](const auto* stored) {
     using Stored = std::remove_cv_t<std::remove_pointer_t<decltype(stored)>>;
     const bool bytes = lo >= 0 && hi <= std::numeric_limits<std::uint8_t>::max();
