@@ -115,7 +115,7 @@ class PacketProcesses final : public ProcessGroup {
         all[at] = static_cast<double>(theirs_[r].size());
       } else {
         std::fill_n(all.begin() + static_cast<std::ptrdiff_t>(at), counts[r], 0.0);
-        std::memcpy(all.data() + at, theirs_[r].data(), theirs_[r].size());
+        if (!theirs_[r].empty()) std::memcpy(all.data() + at, theirs_[r].data(), theirs_[r].size());
       }
     }
   }
