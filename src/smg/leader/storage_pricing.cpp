@@ -241,23 +241,20 @@ StoragePricingResult search_storage_pricing(const Scenario& scenario, const Pric
         row[ia] = std::move(eq);
       });
     }
-    if (processes_count == 1) {
-      for (std::size_t ia = 0; ia < A; ++ia) record(ia * B + ib, summarise(row[ia], from_left(ia * B + ib)), &row[ia]);
-    } else {
-      PacketWriter out;
-      for (std::size_t ia = first; ia < last; ++ia) pack(out, summarise(row[ia], from_left(ia * B + ib)));
-      const std::vector<std::vector<std::byte>> packets = exchange_packets(group, out.bytes());
-      for (int p = 0; p < processes_count; ++p) {
-        const ProcessPart part = process_part(static_cast<std::int64_t>(A), p, processes_count);
-        PacketReader in(packets[static_cast<std::size_t>(p)]);
-        for (auto ia = static_cast<std::size_t>(part.first); ia < static_cast<std::size_t>(part.first + part.count);
-             ++ia) {
-          StoragePricingPoint point;
-          unpack(in, point);
-          record(ia * B + ib, point, p == group.rank() ? &row[ia] : nullptr);
-        }
-        SMG_CHECK(in.done(), "process {}'s points of column {} were not read whole", p, ib);
+    // Every process's points of the column, in row order (with one process: its own, as packed).
+    PacketWriter out;
+    for (std::size_t ia = first; ia < last; ++ia) pack(out, summarise(row[ia], from_left(ia * B + ib)));
+    const std::vector<std::vector<std::byte>> packets = exchange_packets(group, out.bytes());
+    for (int p = 0; p < processes_count; ++p) {
+      const ProcessPart part = process_part(static_cast<std::int64_t>(A), p, processes_count);
+      PacketReader in(packets[static_cast<std::size_t>(p)]);
+      for (auto ia = static_cast<std::size_t>(part.first); ia < static_cast<std::size_t>(part.first + part.count);
+           ++ia) {
+        StoragePricingPoint point;
+        unpack(in, point);
+        record(ia * B + ib, point, p == group.rank() ? &row[ia] : nullptr);
       }
+      SMG_CHECK(in.done(), "process {}'s points of column {} were not read whole", p, ib);
     }
     if (progress) progress(solved, points, r.grid[*best]);
     save(A + ib);

@@ -31,6 +31,18 @@ Json pricing_rule_json(const PricingRule& p) {
   return Json{{"alpha", p.alpha}, {"beta", p.beta}, {"gamma1", p.gamma1}, {"gamma2", p.gamma2}};
 }
 
+/// One stage game's outcome, the keys every result shares (t and level 1-based).
+Json stage_outcome_json(const StageOutcome& o) {
+  return Json{{"t", o.t + 1},
+              {"level", o.level + 1},
+              {"omega", o.omega},
+              {"e", o.e},
+              {"probability", o.probability},
+              {"total_demand", o.total_demand},
+              {"price", o.price},
+              {"controllable", o.controllable}};
+}
+
 }  // namespace
 
 Json solution_json(const Scenario& scenario, const DemandGameSolution& solution, bool per_user, const Json& metadata) {
@@ -56,16 +68,9 @@ Json solution_json(const Scenario& scenario, const DemandGameSolution& solution,
                                    {"method", solution.storage_nashconv->method}};
   Json stages = Json::array();
   for (const StageOutcome& o : solution.outcomes) {
-    Json s{{"t", o.t + 1},
-           {"level", o.level + 1},
-           {"omega", o.omega},
-           {"e", o.e},
-           {"probability", o.probability},
-           {"total_demand", o.total_demand},
-           {"price", o.price},
-           {"controllable", o.controllable},
-           {"potential", optional_number(o.potential)},
-           {"ne_gap", optional_number(o.ne_gap)}};
+    Json s = stage_outcome_json(o);
+    s["potential"] = optional_number(o.potential);
+    s["ne_gap"] = optional_number(o.ne_gap);
     if (per_user && solution.has_profiles()) {
       Json d = Json::array();
       const int s_index = o.t * solution.levels + o.level;
@@ -82,15 +87,7 @@ Json solution_json(const Scenario& scenario, const DemandGameSolution& solution,
 
 Json best_stages_json(const std::vector<StageOutcome>& outcomes) {
   Json stages = Json::array();
-  for (const StageOutcome& o : outcomes)
-    stages.push_back(Json{{"t", o.t + 1},
-                          {"level", o.level + 1},
-                          {"omega", o.omega},
-                          {"e", o.e},
-                          {"probability", o.probability},
-                          {"total_demand", o.total_demand},
-                          {"price", o.price},
-                          {"controllable", o.controllable}});
+  for (const StageOutcome& o : outcomes) stages.push_back(stage_outcome_json(o));
   return stages;
 }
 
