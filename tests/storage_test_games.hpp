@@ -163,6 +163,19 @@ inline Policy random_policy(const StorageGame& game, std::uint64_t seed, double 
   return p;
 }
 
+/// The class policy `pc` of `classes` given to every member of its class in `users`, the
+/// same scenario's game of one class per user (UserClasses::PerUser).
+inline Policy per_user_copy(const StorageGame& classes, const StorageGame& users, const Policy& pc) {
+  const std::vector<std::uint32_t> of = classes.user_classes();
+  Policy pu;
+  pu.probability.assign(users.probabilities(), 0.0);
+  for (std::size_t u = 0; u < users.users(); ++u)
+    std::copy_n(pc.probability.begin() + static_cast<std::ptrdiff_t>(classes.probability_index(of[u], 0, 0, 0)),
+                users.class_probabilities(u),
+                pu.probability.begin() + static_cast<std::ptrdiff_t>(users.probability_index(u, 0, 0, 0)));
+  return pu;
+}
+
 struct BruteForceValues {
   std::vector<double> values;
   double leader = 0;

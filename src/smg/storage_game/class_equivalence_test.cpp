@@ -201,12 +201,7 @@ TEST(ClassEquivalence, EvaluationsAndNashConvOfRandomPoliciesEqualThePerUserGame
     const std::vector<std::uint32_t> of = classes.user_classes();
     // A random class policy, copied to every member in the per-user game.
     const Policy pc = testing::random_policy(classes, seed + 20);
-    Policy pu;
-    pu.probability.assign(users.probabilities(), 0.0);
-    for (std::size_t u = 0; u < users.users(); ++u)
-      std::copy_n(pc.probability.begin() + static_cast<std::ptrdiff_t>(classes.probability_index(of[u], 0, 0, 0)),
-                  users.class_probabilities(u),
-                  pu.probability.begin() + static_cast<std::ptrdiff_t>(users.probability_index(u, 0, 0, 0)));
+    const Policy pu = testing::per_user_copy(classes, users, pc);
     expect_same_evaluation(classes, users, evaluate_path_tree(classes, pc, false).evaluation,
                            evaluate_path_tree(users, pu, false).evaluation);
     expect_same_evaluation(classes, users, evaluate_monte_carlo(classes, pc, 300, seed),

@@ -50,18 +50,6 @@ std::string shape(const Scenario& s) {
 
 bool near(double a, double b) { return std::abs(a - b) <= kTolerance * std::max({1.0, std::abs(a), std::abs(b)}); }
 
-// The class policy given to every member of its class in the per-user game.
-Policy per_user_copy(const StorageGame& classes, const StorageGame& users, const Policy& pc) {
-  const std::vector<std::uint32_t> of = classes.user_classes();
-  Policy pu;
-  pu.probability.assign(users.probabilities(), 0.0);
-  for (std::size_t u = 0; u < users.users(); ++u)
-    std::copy_n(pc.probability.begin() + static_cast<std::ptrdiff_t>(classes.probability_index(of[u], 0, 0, 0)),
-                users.class_probabilities(u),
-                pu.probability.begin() + static_cast<std::ptrdiff_t>(users.probability_index(u, 0, 0, 0)));
-  return pu;
-}
-
 // NashConv = Σ_i [V_i(BR_i, π_−i) − V_i(π)] is ≥ 0 for every user (a best response is at least
 // as good as the policy itself), and the game on classes of identical users gives the same
 // NashConv, values and best-response values as the per-user game, for both best-response
@@ -76,7 +64,7 @@ TEST(StorageGameProperties, NashConvIsNotNegativeAndTheClassExpansionEqualsThePe
     learn.iterations = 4;
     learn.seed = seed;
     for (const Policy& pc : {testing::random_policy(classes, seed + 7), fictitious_play(classes, learn).policy}) {
-      const Policy pu = per_user_copy(classes, users, pc);
+      const Policy pu = testing::per_user_copy(classes, users, pc);
       for (BestResponseClass method : {BestResponseClass::HistoryTree, BestResponseClass::MarkovMdp}) {
         NashConvOptions o;
         o.best_response = method;
