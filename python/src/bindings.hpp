@@ -112,6 +112,10 @@ py::dict evaluation_indicators(const Evaluation& e, const std::string& tariff, c
 /// [baseline] flat_price, else revenue-neutral), its indicators, the users' demands and values.
 py::dict flat_baseline(const Solution& s, std::optional<double> price);
 
+/// A price rule as a dict: {alpha, beta, gamma1, gamma2} for the study rule, else "rule" and the
+/// family's keys as in a scenario file's [pricing] (demand_game_binding.cpp).
+py::dict pricing_rule_dict(const PricingRule& p);
+
 void bind_errors(py::module_& m);
 void bind_progress(py::module_& m);
 void bind_scenario(py::module_& m);

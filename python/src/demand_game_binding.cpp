@@ -87,8 +87,8 @@ std::optional<double> maybe(const py::handle& v) {
   return v.is_none() ? std::nullopt : std::optional<double>(v.cast<double>());
 }
 
-/// The rule as a dict: {alpha, beta, gamma1, gamma2} for the study rule, else "rule" and the
-/// family's keys as in a scenario file's [pricing].
+}  // namespace
+
 py::dict pricing_rule_dict(const PricingRule& p) {
   switch (p.family) {
     case PriceRuleFamily::Study:
@@ -114,6 +114,8 @@ py::dict pricing_rule_dict(const PricingRule& p) {
   return py::dict(py::arg("alpha") = p.alpha, py::arg("beta") = p.beta, py::arg("gamma1") = p.gamma1,
                   py::arg("gamma2") = p.gamma2);
 }
+
+namespace {
 
 py::tuple solution_state(const Solution& sol) {
   const DemandGameSolution& s = *sol.data;

@@ -47,6 +47,7 @@ const P& price_data(py::handle self) { return *self.cast<const Pricing&>().data;
 py::object optional_number(const std::optional<double>& v) { return v ? py::cast(*v) : py::none(); }
 
 py::dict rule_dict(const PricingRule& p) {
+  if (p.family == PriceRuleFamily::PerStage) return pricing_rule_dict(p);
   return py::dict(py::arg("alpha") = p.alpha, py::arg("beta") = p.beta, py::arg("gamma1") = p.gamma1,
                   py::arg("gamma2") = p.gamma2);
 }
@@ -200,23 +201,38 @@ py::object refinement_dict(const Pricing& pricing) {
   py::dict best = rule_dict(s.best);
   best["leader_payoff"] = s.best_payoff;
   if (r.demand) best["ne_gap"] = optional_number(r.demand->ne_gap);
-  std::vector<double> alpha, beta, gamma1, gamma2, payoff;
+  // α, β: one value per evaluation, or (per-stage) one row of α_t (β_t) per evaluation.
+  const bool per_stage = s.start.family == PriceRuleFamily::PerStage;
+  std::vector<double> alpha, beta, gamma1, gamma2, payoff, nashconv;
   std::vector<bool> admissible;
   for (const RefinementEvaluation& e : s.trace) {
-    alpha.push_back(e.pricing.alpha);
-    beta.push_back(e.pricing.beta);
+    if (per_stage) {
+      alpha.insert(alpha.end(), e.pricing.stage_alpha.begin(), e.pricing.stage_alpha.end());
+      beta.insert(beta.end(), e.pricing.stage_beta.begin(), e.pricing.stage_beta.end());
+    } else {
+      alpha.push_back(e.pricing.alpha);
+      beta.push_back(e.pricing.beta);
+    }
     gamma1.push_back(e.pricing.gamma1);
     gamma2.push_back(e.pricing.gamma2);
     payoff.push_back(e.value.leader_payoff);
     admissible.push_back(e.value.admissible);
+    if (e.value.nashconv) nashconv.push_back(*e.value.nashconv);
   }
   py::dict trace;
   trace["alpha"] = py::array(py::cast(alpha));
   trace["beta"] = py::array(py::cast(beta));
+  if (per_stage) {
+    const py::ssize_t rows = static_cast<py::ssize_t>(s.trace.size());
+    const py::ssize_t stages = static_cast<py::ssize_t>(s.start.stage_alpha.size());
+    trace["alpha"] = trace["alpha"].attr("reshape")(rows, stages);
+    trace["beta"] = trace["beta"].attr("reshape")(rows, stages);
+  }
   trace["gamma1"] = py::array(py::cast(gamma1));
   trace["gamma2"] = py::array(py::cast(gamma2));
   trace["leader_payoff"] = py::array(py::cast(payoff));
   trace["admissible"] = py::array(py::cast(admissible));
+  if (r.storage) trace["nashconv_mean"] = py::array(py::cast(nashconv));  // every point's NashConv (G1)
   py::dict d;
   d["method"] = to_string(s.method);
   d["bounds"] = bounds;
@@ -300,11 +316,18 @@ std::string repr(const P& p) {
   }
   if (p.refinement) {
     const RefinementResult& s = p.refinement->search;
-    out += s.improved ? fmt::format(
-                            "; refined ({}): alpha = {:.10g}, beta = {:.10g}, gamma1 = {:.10g}, gamma2 = "
-                            "{:.10g}, U = {:.6f}",
-                            to_string(s.method), s.best.alpha, s.best.beta, s.best.gamma1, s.best.gamma2, s.best_payoff)
-                      : fmt::format("; refinement ({}): no better point", to_string(s.method));
+    if (!s.improved) {
+      out += fmt::format("; refinement ({}): no better point", to_string(s.method));
+    } else if (s.best.family == PriceRuleFamily::PerStage) {
+      const auto [a_low, a_high] = std::minmax_element(s.best.stage_alpha.begin(), s.best.stage_alpha.end());
+      const auto [b_low, b_high] = std::minmax_element(s.best.stage_beta.begin(), s.best.stage_beta.end());
+      out += fmt::format("; refined per stage ({}): alpha_t in [{:.6g}, {:.6g}], beta_t in [{:.6g}, {:.6g}], U = {:.6f}",
+                         to_string(s.method), *a_low, *a_high, *b_low, *b_high, s.best_payoff);
+    } else {
+      out += fmt::format(
+          "; refined ({}): alpha = {:.10g}, beta = {:.10g}, gamma1 = {:.10g}, gamma2 = {:.10g}, U = {:.6f}",
+          to_string(s.method), s.best.alpha, s.best.beta, s.best.gamma1, s.best.gamma2, s.best_payoff);
+    }
   }
   return out + ">";
 }

@@ -14,11 +14,6 @@
 namespace smg::python {
 namespace {
 
-py::dict pricing_dict(const PricingRule& p) {
-  return py::dict(py::arg("alpha") = p.alpha, py::arg("beta") = p.beta, py::arg("gamma1") = p.gamma1,
-                  py::arg("gamma2") = p.gamma2);
-}
-
 /// The chain's transition matrices as one (M, L, L) array, M = 1 or T − 1.
 py::array_t<double> transitions(const RenewableChain& chain) {
   const auto& q = chain.transitions();
@@ -92,7 +87,9 @@ void bind_scenario(py::module_& m) {
             return p;
           },
           "Pr(e^t = e), shape (stages, levels)")
-      .def_property_readonly("pricing", [](const S& s) { return pricing_dict(s.pricing); })
+      .def_property_readonly(
+          "pricing", [](const S& s) { return pricing_rule_dict(s.pricing); },
+          "the price rule: {alpha, beta, gamma1, gamma2} (study), else \"rule\" and its family's keys as [pricing]")
       .def_property_readonly("leader",
                              [](const S& s) -> py::object {
                                if (!s.leader) return py::none();

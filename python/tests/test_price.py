@@ -28,6 +28,7 @@ G1_OPTIONS = {
     "monte carlo": {"node_limit": 2, "samples": 400, "seed": 2, "nashconv_tolerance": 1e-3},
     "refined": {"refine": "nelder-mead", "refine_max_evaluations": 12, "refine_gamma1_bounds": (0.5, 1.5)},
     "without storage refined": {"without_storage": True, "refine": "nelder-mead", "refine_max_evaluations": 8},
+    "refined per stage": {"refine": "sbplx", "refine_max_evaluations": 8, "refine_per_stage": True},
 }
 # Settings that are flags without a value on the command line.
 FLAGS = {"without_storage"}
@@ -139,7 +140,8 @@ def test_the_storage_game_gives_the_cli_files_and_numbers(g1_file, tmp_path, cas
 def check_equilibrium(eq, doc, policy_file, evaluation_options):
     """A G1 equilibrium dict against its price.json entry (and the policy file, if it is this one's);
     `evaluation_options`: price.json's metadata.options.evaluation."""
-    assert eq["pricing"] == {k: doc[k] for k in ("alpha", "beta", "gamma1", "gamma2")}
+    assert {"alpha", "beta", "gamma1", "gamma2"} <= set(eq["pricing"])  # and "rule" for a per-stage rule
+    assert eq["pricing"] == {k: doc[k] for k in eq["pricing"]}
     for key in ("leader_payoff", "leader_standard_error", "exact", "nashconv_mean", "nashconv_sum", "nashconv_method",
                 "certificate", "iterations", "converged"):
         assert eq[key] == doc[key], key
@@ -171,6 +173,10 @@ def check_refinement(refinement, doc):
     for key in ("alpha", "beta", "gamma1", "gamma2", "leader_payoff", "admissible"):
         np.testing.assert_array_equal(trace[key], [row[key] for row in doc["trace"]], err_msg=key)
     assert len(trace["alpha"]) == refinement["evaluations"] == len(doc["trace"])
+    if "nashconv_mean" in doc["trace"][0]:  # the storage game: every evaluated point's NashConv
+        np.testing.assert_array_equal(trace["nashconv_mean"], [row["nashconv_mean"] for row in doc["trace"]])
+    else:
+        assert "nashconv_mean" not in trace
 
 
 @pytest.mark.parametrize("case", G2_OPTIONS, ids=str)
@@ -380,3 +386,28 @@ def test_compare_gives_the_clis_tariffs(tmp_path):
     frame = smg.compare(*result.comparison)
     assert list(frame.index) == ["flat", "scenario", "best", "per_stage_best"]
     assert smg.price(smg.load_scenario(path)).comparison is None
+
+
+def test_the_per_stage_refinement_gives_the_cli_files_and_one_alpha_and_beta_per_stage(tmp_path):
+    """refine_per_stage: the refinement starts from the best grid point as a per-stage rule (every
+    α_t = α, β_t = β) and searches 2T parameters; Python's result is the command's files."""
+    options = {"refine": "sbplx", "refine_max_evaluations": 40, "refine_per_stage": True}
+    result, ours, theirs = priced(EXAMPLE2, options, tmp_path, "g2")
+    same_files(ours, theirs)
+    doc = json.loads((theirs / "price.json").read_text())
+    refinement = result.refinement
+    check_refinement(refinement, doc["refinement"])
+    stages = 7
+    assert refinement["trace"]["alpha"].shape == refinement["trace"]["beta"].shape == (refinement["evaluations"], stages)
+    start, best = refinement["start"], refinement["best"]
+    assert start["rule"] == best["rule"] == "per-stage"
+    assert start["alpha"] == [result.best["alpha"]] * stages and start["beta"] == [result.best["beta"]] * stages
+    assert best["leader_payoff"] >= result.best["leader_payoff"]
+    assert refinement["improved"] and "refined per stage (sbplx)" in repr(result)
+    solution = refinement["equilibrium"]
+    assert solution.pricing["rule"] == "per-stage"
+    assert solution.pricing["alpha"] == best["alpha"] and solution.pricing["beta"] == best["beta"]
+    assert solution.leader_payoff == best["leader_payoff"]
+    with pytest.raises(smg.SettingsError) as error:
+        smg.price(smg.load_scenario(EXAMPLE2), refine_per_stage=True)
+    assert error.value.field == "refine_per_stage"

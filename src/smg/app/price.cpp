@@ -42,7 +42,10 @@ void phase(const ProgressCallback& progress, const std::string& what) {
 RefinementResult refine_with_progress(const PricingRule& start, double start_payoff,
                                       const std::function<RefinementValue(const PricingRule&)>& objective,
                                       const RefinementOptions& options, const ProgressCallback& progress) {
-  phase(progress, fmt::format("refining the best grid point ({}, at most {} lower-level solves)",
+  phase(progress, fmt::format("refining the best grid point{} ({}, at most {} lower-level solves)",
+                              start.family == PriceRuleFamily::PerStage
+                                  ? fmt::format(" as a per-stage rule, α_t and β_t of {} stages", start.stage_alpha.size())
+                                  : "",
                               to_string(options.method), options.max_evaluations));
   std::size_t done = 0;
   double best = start_payoff;
@@ -101,6 +104,7 @@ void price_demand_game(const Scenario& scenario, const PriceSettings& settings, 
   PricingRule start = scenario.pricing;
   start.alpha = result.search.best().alpha;
   start.beta = result.search.best().beta;
+  if (settings.refine_per_stage) start = start.as_per_stage(scenario.chain.stages());
   PriceRefinement r{
       refine, refine_with_progress(start, result.search.best().leader_payoff, objective, refine, progress), {}, {}};
   DemandGameOptions certify = options.lower;
@@ -157,11 +161,14 @@ void price_storage_game(const Scenario& scenario, const PriceSettings& settings,
   // Every evaluation starts from the best grid point's equilibrium, so that U is a function
   // of the prices alone; a point that misses the tolerance cannot be the result.
   const StorageEquilibrium& from = result.storage->best;
+  const PricingRule start =
+      settings.refine_per_stage ? from.pricing.as_per_stage(scenario.chain.stages()) : from.pricing;
   double best_payoff = result.storage->best_point().leader_payoff;
   std::optional<StorageEquilibrium> best;
   const auto objective = [&](const PricingRule& rule) {
     StorageEquilibrium eq = solve_storage_equilibrium(scenario, rule, options, &from.learning);
-    const RefinementValue v{eq.leader_payoff(), eq.learning.converged};
+    const RefinementValue v{eq.leader_payoff(), eq.learning.converged,
+                            reported_nashconv(eq.learning.nashconv.back().sum_over_users, eq.nashconv()).mean_per_user};
     if (v.admissible && v.leader_payoff > best_payoff) {
       best_payoff = v.leader_payoff;
       best = std::move(eq);
@@ -170,7 +177,7 @@ void price_storage_game(const Scenario& scenario, const PriceSettings& settings,
   };
   PriceRefinement r{
       refine,
-      refine_with_progress(from.pricing, result.storage->best_point().leader_payoff, objective, refine, progress),
+      refine_with_progress(start, result.storage->best_point().leader_payoff, objective, refine, progress),
       {},
       {}};
   if (r.search.improved) {
@@ -178,6 +185,7 @@ void price_storage_game(const Scenario& scenario, const PriceSettings& settings,
     certify(scenario, options, progress, *r.storage);
   } else {
     r.storage = from;
+    r.storage->pricing = start;  // the same prices, in the refined family (per-stage: α_t = α, β_t = β)
   }
   result.refinement = std::move(r);
 }
@@ -246,6 +254,9 @@ const OptionTable<PriceSettings>& price_options() {
              choices_of(kRefinementMethods, {"no refinement", "LN_NELDERMEAD", "LN_BOBYQA", "LN_SBPLX"}))
         .add("refine_max_evaluations", SMG_OPTION(refine_max_evaluations), "Refinement: lower-level solves at most",
              NumberRule::at_least(1))
+        .add("refine_per_stage", SMG_OPTION(refine_per_stage),
+             "Refinement: search every stage's α_t and β_t (the per-stage rule, 2T parameters) from the best grid "
+             "point")
         .add("search", SMG_OPTION(search), "How to search the prices (docs/model.md 4.7a)", {},
              choices_of(kPriceSearches, {"every grid point", "the exact optimum over a box on G2, by branch and bound"}))
         .add("exact_tolerance", SMG_OPTION(exact_tolerance),
@@ -324,6 +335,8 @@ void PriceSettings::validate() const {
          {std::pair{"exact_alpha_bounds", &exact_alpha_bounds}, std::pair{"exact_beta_bounds", &exact_beta_bounds}})
       if (*bounds) throw SettingsError(field, "needs search = exact");
   }
+  if (refine_per_stage && method == RefinementMethod::None)
+    throw SettingsError("refine_per_stage", "needs a refinement method: give `refine` (nelder-mead, bobyqa or sbplx)");
   RefinementOptions options;
   options.method = RefinementMethod::None;  // what a start needs is checked on the scenario
   options.max_evaluations = refine_max_evaluations;
@@ -464,6 +477,11 @@ PriceResult price(const Scenario& given, const PriceSettings& settings, const Pr
         "smg solve / smg learn to evaluate this tariff",
         scenario.source, scenario.source.empty() ? "" : ": ", kPriceRuleFamilies.name(scenario.pricing.family),
         exact ? " and the study or per-stage rule's exactly (search = exact)" : ""));
+  if (settings.refine_per_stage && scenario.pricing.family != PriceRuleFamily::Study)
+    throw Error(fmt::format("{}{}pricing.rule: is \"{}\"; refine_per_stage refines the study rule's best grid point "
+                            "as a per-stage rule; use rule = \"study\"",
+                            scenario.source, scenario.source.empty() ? "" : ": ",
+                            kPriceRuleFamilies.name(scenario.pricing.family)));
   PriceResult result;
   result.without_storage = settings.without_storage;
   result.constraints = settings.constraints;

@@ -66,6 +66,10 @@ struct PriceSettings {
       refine_gamma2_bounds;
   std::int64_t refine_max_evaluations =
       RefinementOptions{}.max_evaluations;  ///< lower-level solves of the refinement (≥ 1)
+  /// Refine the per-stage rule (hourly real-time pricing): every stage's α_t and β_t within the
+  /// α and β bounds, 2T parameters, from the best grid point (α_t = α, β_t = β). The study rule
+  /// only; needs `refine`. Default false: the scenario's rule's α, β (γ1, γ2).
+  bool refine_per_stage = false;
   /// The regulator's constraints (leader/tariff_constraints.hpp), each optional: the answer is
   /// the best feasible grid point (and the refinement keeps only feasible points). The bills'
   /// flat tariff is the scenario's [baseline] flat_price, else the revenue-neutral price of the

@@ -62,9 +62,7 @@ std::vector<TariffIndicators> compare_tariffs(const Scenario& scenario, const Pr
   // potential maximiser: what the exact search needs).
   if (scenario.pricing.family == PriceRuleFamily::Study && profiles.solver == DemandSolverKind::Potential) {
     Scenario hourly = scenario;
-    hourly.pricing.family = PriceRuleFamily::PerStage;
-    hourly.pricing.stage_alpha.assign(static_cast<std::size_t>(T), scenario.pricing.alpha);
-    hourly.pricing.stage_beta.assign(static_cast<std::size_t>(T), scenario.pricing.beta);
+    hourly.pricing = scenario.pricing.as_per_stage(T);
     const DemandGameSolver hourly_solver(hourly);
     const ExactPricingResult x = search_exact_pricing(hourly, hourly_solver, settings.exact_options(hourly));
     out.push_back(entry(hourly, "per_stage_best",

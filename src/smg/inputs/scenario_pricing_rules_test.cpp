@@ -409,5 +409,19 @@ TEST(ScenarioPricingRules, CliRefusesThePotentialMaximiserAndTheStorageGameForTw
   std::filesystem::remove_all(dir);
 }
 
+
+// PricingRule::as_per_stage keeps every stage game's slope and intercept bit for bit.
+TEST(ScenarioPricingRules, TheStudyRulesPerStageFormHasTheSamePrices) {
+  PricingRule study{19.5, 20.25, 3, 0.7};
+  const PricingRule hourly = study.as_per_stage(4);
+  EXPECT_EQ(hourly.family, PriceRuleFamily::PerStage);
+  for (int t = 0; t < 4; ++t)
+    for (double e : {0.0, 1.5, 37.0}) {
+      EXPECT_EQ(hourly.coefficients(t, 0, e, 50).a, study.coefficients(t, 0, e, 50).a);
+      EXPECT_EQ(hourly.coefficients(t, 0, e, 50).b, study.coefficients(t, 0, e, 50).b);
+    }
+  EXPECT_NO_THROW(hourly.validate_shape(4, 1));
+}
+
 }  // namespace
 }  // namespace smg

@@ -38,9 +38,38 @@ std::string result_name(nlopt::result r) {
   }
 }
 
+/// One searched number of a pricing rule: a scalar member (α, β, γ1, γ2) or one stage's entry
+/// of a per-stage list (α_t, β_t).
+struct FreeParameter {
+  double PricingRule::*scalar = nullptr;
+  std::vector<double> PricingRule::*list = nullptr;
+  std::size_t stage = 0;
+
+  double& of(PricingRule& p) const { return scalar ? p.*scalar : (p.*list)[stage]; }
+  double of(const PricingRule& p) const { return scalar ? p.*scalar : (p.*list)[stage]; }
+};
+
+/// The per-stage list a refined parameter stands for in a per-stage start (α → α_t, β → β_t);
+/// null for γ1, γ2, which stay shared.
+std::vector<double> PricingRule::*stage_list(const RefinedParameterField& p) {
+  if (p.member == &PricingRule::alpha) return &PricingRule::stage_alpha;
+  if (p.member == &PricingRule::beta) return &PricingRule::stage_beta;
+  return nullptr;
+}
+
+/// The numbers `p` stands for in `start`: itself, or every stage's entry of a per-stage rule.
+std::vector<FreeParameter> parameters_of(const RefinedParameterField& p, const PricingRule& start) {
+  std::vector<double> PricingRule::*list =
+      start.family == PriceRuleFamily::PerStage ? stage_list(p) : nullptr;
+  if (!list) return {{p.member, nullptr, 0}};
+  std::vector<FreeParameter> out;
+  for (std::size_t t = 0; t < (start.*list).size(); ++t) out.push_back({nullptr, list, t});
+  return out;
+}
+
 struct Search {
   const PricingRule* start;
-  std::vector<const RefinedParameterField*> free;
+  std::vector<FreeParameter> free;
   const std::function<RefinementValue(const PricingRule&)>* objective;
   RefinementResult* result;
   nlopt::opt* opt;
@@ -48,7 +77,7 @@ struct Search {
 
   PricingRule rule(const double* x) const {
     PricingRule p = *start;
-    for (std::size_t k = 0; k < free.size(); ++k) p.*(free[k]->member) = x[k];
+    for (std::size_t k = 0; k < free.size(); ++k) free[k].of(p) = x[k];
     return p;
   }
 };
@@ -101,10 +130,17 @@ void validate_refinement(const RefinementOptions& options, const PricingRule& st
                           fmt::format("{}:{} is inverted, write low:high with low ≤ high", range->low, range->high));
     if (!(range->step >= 0 && std::isfinite(range->step)))
       throw SettingsError(p.field, fmt::format("initial step {} is not allowed, must be ≥ 0", range->step));
-    const double x = start.*(p.member);
-    if (x < range->low || x > range->high)
-      throw SettingsError(p.field, fmt::format("{}:{} does not contain the start {}", range->low, range->high, x));
-    free += range->low < range->high ? 1 : 0;
+    if (start.family == PriceRuleFamily::PerStage && !stage_list(p) &&
+        !(start.*(p.member == &PricingRule::gamma1 ? &PricingRule::stage_gamma1 : &PricingRule::stage_gamma2)).empty())
+      throw SettingsError(p.field, "is not allowed with a per-stage rule whose γ is given per stage; only a shared "
+                                   "γ1, γ2 is refined");
+    const std::vector<FreeParameter> numbers = parameters_of(p, start);
+    for (const FreeParameter& n : numbers) {
+      const double x = n.of(start);
+      if (x < range->low || x > range->high)
+        throw SettingsError(p.field, fmt::format("{}:{} does not contain the start {}", range->low, range->high, x));
+    }
+    free += range->low < range->high ? numbers.size() : 0;
   }
   if (options.method != RefinementMethod::None && free == 0)
     throw SettingsError("refine", "has nothing to search: give some parameter bounds with low < high");
@@ -129,11 +165,13 @@ RefinementResult refine_pricing(const PricingRule& start, double start_payoff,
   for (const RefinedParameterField& p : kRefinedParameters) {
     const std::optional<RefinedParameter>& range = options.*(p.range);
     if (!range || range->low == range->high) continue;
-    search.free.push_back(&p);
-    x.push_back(start.*(p.member));
-    low.push_back(range->low);
-    high.push_back(range->high);
-    step.push_back(range->step > 0 ? range->step : (range->high - range->low) / 10);
+    for (const FreeParameter& n : parameters_of(p, start)) {
+      search.free.push_back(n);
+      x.push_back(n.of(start));
+      low.push_back(range->low);
+      high.push_back(range->high);
+      step.push_back(range->step > 0 ? range->step : (range->high - range->low) / 10);
+    }
   }
   nlopt::opt opt(algorithm_of(options.method), static_cast<unsigned>(x.size()));
   search.opt = &opt;

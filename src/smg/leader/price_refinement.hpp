@@ -8,6 +8,11 @@
 // at fixed demand), with jumps where a stage's total changes: a local search finds a local
 // maximum near the start, not necessarily the global one.
 //
+// A per-stage start (rule = per-stage, e.g. PricingRule::as_per_stage of the grid's best study
+// point) is refined in every stage's α_t and β_t: the α and β ranges bound each of them, 2T
+// parameters in all (48 on an hourly day), γ1 and γ2 shared. For G2 with per-stage parameters U
+// separates by stage (docs/model.md 4.7a), for G1 it does not (storage couples the stages).
+//
 // The result is never worse than the start: the best evaluated point, or the start itself.
 
 #include <cstdint>
@@ -66,6 +71,8 @@ inline constexpr RefinedParameterField kRefinedParameters[] = {
 struct RefinementValue {
   double leader_payoff = 0;
   bool admissible = true;
+  /// The lower level's NashConv at the point (mean per user), when it is learned (G1).
+  std::optional<double> nashconv = std::nullopt;
 };
 
 struct RefinementEvaluation {

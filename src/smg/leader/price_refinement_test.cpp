@@ -7,7 +7,11 @@
 
 #include "smg/app/price.hpp"
 #include "smg/inputs/scenario_file.hpp"
+#include "smg/leader/exact_pricing.hpp"
+#include "smg/leader/leader_payoff.hpp"
+#include "smg/storage_game/nash_conv.hpp"
 #include "smg/util/error.hpp"
+#include "storage_test_games.hpp"
 
 namespace smg {
 namespace {
@@ -100,6 +104,151 @@ TEST(Refinement, OnTheDemandGameIsAtLeastTheGridsBest) {
   ASSERT_TRUE(r.refinement->demand->leader_payoff);
   EXPECT_NEAR(*r.refinement->demand->leader_payoff, r.refinement->search.best_payoff,
               1e-9 * std::abs(r.refinement->search.best_payoff));
+}
+
+
+// A per-stage start is refined in every stage's α_t and β_t (each within the α and β ranges);
+// γ stays shared. The objective's maximum is a different (α_t, β_t) at each stage.
+TEST(Refinement, APerStageStartSearchesEveryStagesAlphaAndBeta) {
+  const std::vector<double> a{1.2, 2.5, 3.1}, b{0.8, 1.9, 3.6};
+  const auto objective = [&](const PricingRule& p) {
+    double v = 0;
+    for (std::size_t t = 0; t < a.size(); ++t)
+      v -= (p.stage_alpha[t] - a[t]) * (p.stage_alpha[t] - a[t]) + (p.stage_beta[t] - b[t]) * (p.stage_beta[t] - b[t]);
+    return RefinementValue{v, true};
+  };
+  const PricingRule start = at(2, 2).as_per_stage(3);
+  for (RefinementMethod method : {RefinementMethod::Bobyqa, RefinementMethod::Subplex}) {
+    RefinementOptions o = box(method);
+    o.max_evaluations = 2000;
+    o.relative_tolerance = 1e-9;
+    const RefinementResult r = refine_pricing(start, objective(start).leader_payoff, objective, o);
+    ASSERT_EQ(r.best.family, PriceRuleFamily::PerStage);
+    for (std::size_t t = 0; t < a.size(); ++t) {
+      EXPECT_NEAR(r.best.stage_alpha[t], a[t], 1e-3) << to_string(method) << " stage " << t;
+      EXPECT_NEAR(r.best.stage_beta[t], b[t], 1e-3) << to_string(method) << " stage " << t;
+    }
+    EXPECT_EQ(r.best.alpha, 2);  // the study fields are not the per-stage rule's prices
+    EXPECT_EQ(r.best.gamma1, 1);
+    for (const RefinementEvaluation& e : r.trace)
+      for (std::size_t t = 0; t < a.size(); ++t) {
+        EXPECT_GE(e.pricing.stage_alpha[t], 0.5);
+        EXPECT_LE(e.pricing.stage_alpha[t], 4);
+      }
+  }
+}
+
+TEST(Refinement, APerStageStartMustLieInsideTheBoundsAtEveryStage) {
+  PricingRule start = at(2, 2).as_per_stage(3);
+  start.stage_alpha[2] = 5;  // above the α range at one stage only
+  EXPECT_THROW(validate_refinement(box(RefinementMethod::Subplex), start), SettingsError);
+  // γ given per stage is not refined.
+  PricingRule per_stage_gamma = at(2, 2).as_per_stage(3);
+  per_stage_gamma.stage_gamma1 = {1, 1, 1};
+  RefinementOptions o = box(RefinementMethod::Subplex);
+  o.gamma1 = RefinedParameter{0.5, 2, 0};
+  EXPECT_THROW(validate_refinement(o, per_stage_gamma), SettingsError);
+  o.gamma1.reset();
+  EXPECT_NO_THROW(validate_refinement(o, per_stage_gamma));
+  // Other families have no per-stage form.
+  PricingRule two_tier = at(2, 2);
+  two_tier.family = PriceRuleFamily::TwoTier;
+  EXPECT_THROW(two_tier.as_per_stage(3), Error);
+}
+
+// G2, per stage: the refinement from the grid's best study point is at least the grid's best and
+// at most the exact per-stage optimum over the same box (the global one, docs/model.md 4.7a), and
+// its U is an independent solve's at the refined prices.
+TEST(Refinement, PerStageOnTheDemandGameLiesBetweenTheGridsBestAndTheExactOptimum) {
+  const Scenario s = load_scenario(SMG_SOURCE_DIR "/scenarios/example2_50_users.toml");
+  app::PriceSettings settings;
+  settings.alpha = {{15, 20, 25}};
+  settings.beta = {{15, 20, 25}};
+  settings.refine = "sbplx";
+  settings.refine_per_stage = true;
+  settings.refine_max_evaluations = 300;
+  const app::PriceResult r = app::price(s, settings);
+  ASSERT_TRUE(r.refinement);
+  const RefinementResult& x = r.refinement->search;
+  EXPECT_EQ(x.start.family, PriceRuleFamily::PerStage);
+  EXPECT_EQ(x.start.stage_alpha, std::vector<double>(7, r.search.best().alpha));
+  EXPECT_GE(x.best_payoff, r.best_payoff());
+  EXPECT_TRUE(x.improved) << "a per-stage rule beats the study rule's best grid point here";
+
+  Scenario hourly = s;
+  hourly.pricing = s.pricing.as_per_stage(7);
+  const DemandGameSolver hourly_solver(hourly);
+  ExactPricingOptions box;
+  box.alpha_low = box.beta_low = 15;
+  box.alpha_high = box.beta_high = 25;
+  const ExactPricingResult exact = search_exact_pricing(hourly, hourly_solver, box);
+  ASSERT_TRUE(exact.converged);
+  EXPECT_LE(x.best_payoff, exact.supremum + 1e-9 * std::abs(exact.supremum));
+
+  ASSERT_TRUE(r.refinement->demand);
+  DemandGameOptions lower = r.lower;
+  lower.profiles = false;
+  const DemandGameSolution again = DemandGameSolver(s).solve(x.best, lower);
+  EXPECT_NEAR(expected_leader_payoff(*s.leader, again.outcomes), x.best_payoff, 1e-9 * std::abs(x.best_payoff));
+}
+
+// G1, per stage: every evaluation is warm-started from the best grid point's equilibrium, so the
+// per-stage start with α_t = α, β_t = β is the grid's best point (the same U); the answer
+// reached the NashConv tolerance, and learning again at its prices gives its U.
+TEST(Refinement, PerStageOnTheStorageGameStartsAtTheGridsBestAndEndsAtAnEquilibrium) {
+  testing::TinyGameSpec spec;
+  spec.stages = 3;
+  spec.levels = 2;
+  const Scenario s = testing::tiny_scenario(11, spec);
+  app::PriceSettings settings;
+  settings.alpha = {{0.5, 1.0}};
+  settings.beta = {{0.5, 1.0}};
+  settings.refine = "sbplx";
+  settings.refine_per_stage = true;
+  settings.refine_max_evaluations = 40;
+  const app::PriceResult r = app::price(s, settings);
+  ASSERT_TRUE(r.storage);
+  ASSERT_TRUE(r.refinement);
+  ASSERT_TRUE(r.refinement->storage);
+  const RefinementResult& x = r.refinement->search;
+  const StoragePricingOptions options = settings.storage_options(s);
+  const StorageEquilibrium at_start =
+      solve_storage_equilibrium(s, x.start, options, &r.storage->best.learning);
+  const StorageEquilibrium grid_best =
+      solve_storage_equilibrium(s, r.storage->best.pricing, options, &r.storage->best.learning);
+  EXPECT_EQ(at_start.leader_payoff(), grid_best.leader_payoff());
+  EXPECT_GE(x.best_payoff, r.storage->best_point().leader_payoff);
+  for (const RefinementEvaluation& e : x.trace) {  // every evaluated point carries its NashConv
+    ASSERT_TRUE(e.value.nashconv);
+    if (e.value.admissible) {
+      EXPECT_LE(*e.value.nashconv, settings.nashconv_tolerance);
+    }
+  }
+  const StorageEquilibrium& answer = *r.refinement->storage;
+  EXPECT_TRUE(answer.learning.converged);
+  EXPECT_LE(answer.nashconv(), settings.nashconv_tolerance);
+  EXPECT_EQ(answer.pricing.family, PriceRuleFamily::PerStage);  // improved or not: the same prices, per stage
+  const StorageEquilibrium again = solve_storage_equilibrium(s, answer.pricing, options, &r.storage->best.learning);
+  EXPECT_EQ(again.leader_payoff(), answer.leader_payoff());
+}
+
+TEST(Refinement, PerStageNeedsARefinementAndTheStudyRule) {
+  app::PriceSettings settings;
+  settings.refine_per_stage = true;
+  EXPECT_THROW(settings.validate(), SettingsError);
+  settings.refine = "sbplx";
+  EXPECT_NO_THROW(settings.validate());
+  Scenario s = load_scenario(SMG_SOURCE_DIR "/tests/data/tariffs/two_tier_50_users.toml");
+  settings.alpha = {{19, 21}};
+  settings.beta = {{19, 21}};
+  settings.lower.solver = "fip";
+  try {
+    app::price(s, settings);
+    ADD_FAILURE() << "a two-tier rule has no per-stage form";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("pricing.rule"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("refine_per_stage"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

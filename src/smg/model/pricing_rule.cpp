@@ -170,6 +170,17 @@ void PricingRule::validate_shape(int stages, int levels) const {
   }
 }
 
+PricingRule PricingRule::as_per_stage(int stages) const {
+  if (family != PriceRuleFamily::Study)
+    throw Error("pricing.rule", fmt::format("is \"{}\"; only the study rule has a per-stage form with the same prices",
+                                            kPriceRuleFamilies.name(family)));
+  PricingRule p = *this;
+  p.family = PriceRuleFamily::PerStage;
+  p.stage_alpha.assign(static_cast<std::size_t>(stages), alpha);
+  p.stage_beta.assign(static_cast<std::size_t>(stages), beta);
+  return p;
+}
+
 std::string PricingRule::summary() const {
   auto list = [](const std::vector<double>& v) { return fmt::format("[{}]", fmt::join(v, ", ")); };
   switch (family) {

@@ -107,6 +107,10 @@ struct PricingRule {
   bool searchable() const { return family == PriceRuleFamily::Study || family == PriceRuleFamily::TwoTier; }
   /// One line naming the family and its parameters, for tables and reports.
   std::string summary() const;
+  /// The per-stage rule with the same prices as this study rule on a horizon of `stages`:
+  /// α_t = α, β_t = β at every stage, γ1, γ2 shared (the same arithmetic, so the same bytes).
+  /// Throws smg::Error naming pricing.rule for any other family.
+  PricingRule as_per_stage(int stages) const;
 
   /// Throws smg::Error naming the key ("pricing.alpha", "pricing.blocks[1]", "pricing.a[2][0]", …)
   /// unless every parameter of the family is finite and in range and the lists are well formed.

@@ -99,6 +99,8 @@ Json price_metadata(const Scenario& scenario, const app::PriceResult& result) {
                              {"bounds", std::move(bounds)},
                              {"max_evaluations", r.max_evaluations},
                              {"relative_tolerance", r.relative_tolerance}};
+    // Only when set, so that the other refinements' bytes stay the same.
+    if (result.refinement->search.start.family == PriceRuleFamily::PerStage) options["refine"]["per_stage"] = true;
   }
   if (result.exact) {
     const ExactPricingOptions& x = result.exact->options;

@@ -14,7 +14,10 @@
 namespace smg {
 namespace {
 
+/// A searched price rule: α, β, γ1, γ2 (study, two-tier's lower tier), or a per-stage rule as its
+/// [pricing] (rule, the lists α_t, β_t, γ1, γ2).
 Json rule_json(const PricingRule& p) {
+  if (p.family == PriceRuleFamily::PerStage) return pricing_rule_json(p);
   return Json{{"alpha", p.alpha}, {"beta", p.beta}, {"gamma1", p.gamma1}, {"gamma2", p.gamma2}};
 }
 
@@ -107,6 +110,7 @@ Json refinement_json(const Scenario& scenario, const app::PriceRefinement& r) {
     Json row = rule_json(e.pricing);
     row["leader_payoff"] = e.value.leader_payoff;
     row["admissible"] = e.value.admissible;
+    if (e.value.nashconv) row["nashconv_mean"] = *e.value.nashconv;
     trace.push_back(std::move(row));
   }
   return Json{{"method", to_string(s.method)},
@@ -127,8 +131,12 @@ std::string refinement_text(const app::PriceRefinement& r) {
   std::string out =
       fmt::format("\nrefinement ({}, {} lower-level solves, {}): ", to_string(s.method), s.evaluations, s.stop_reason);
   if (!s.improved) return out + "no point better than the best grid point\n";
-  out += fmt::format("alpha = {:.10g}, beta = {:.10g}, gamma1 = {:.10g}, gamma2 = {:.10g}\n", p.alpha, p.beta, p.gamma1,
-                     p.gamma2);
+  if (p.family == PriceRuleFamily::PerStage)
+    out += fmt::format("alpha_t = [{:.10g}],\n  beta_t = [{:.10g}], gamma1 = {:.10g}, gamma2 = {:.10g}\n",
+                       fmt::join(p.stage_alpha, ", "), fmt::join(p.stage_beta, ", "), p.gamma1, p.gamma2);
+  else
+    out += fmt::format("alpha = {:.10g}, beta = {:.10g}, gamma1 = {:.10g}, gamma2 = {:.10g}\n", p.alpha, p.beta,
+                       p.gamma1, p.gamma2);
   if (r.storage)
     out += fmt::format("  U = {}, {}\n",
                        payoff_text(r.storage->leader_payoff(), r.storage->evaluation.leader_standard_error),
@@ -284,13 +292,6 @@ std::string constraints_text(const app::PriceResult& result) {
   return out;
 }
 
-/// The best point of the exact search: α, β (study) or the lists α_t, β_t (per-stage).
-Json exact_point_json(const PricingRule& p) {
-  if (p.family == PriceRuleFamily::PerStage)
-    return Json{{"alpha", p.stage_alpha}, {"beta", p.stage_beta}, {"gamma1", p.gamma1}, {"gamma2", p.gamma2}};
-  return rule_json(p);
-}
-
 Json exact_price_json(const Scenario& scenario, const app::PriceResult& result, const Json& metadata) {
   const ExactPricingResult& x = *result.exact;
   const DemandGameSolution& sol = x.best_solution;
@@ -313,7 +314,7 @@ Json exact_price_json(const Scenario& scenario, const app::PriceResult& result, 
   e["attained"] = x.attained;
   e["converged"] = x.converged;
   e["boxes"] = x.boxes;
-  Json best = exact_point_json(x.best);
+  Json best = rule_json(x.best);
   best["leader_payoff"] = x.leader_payoff;
   best["ne_gap"] = sol.ne_gap ? Json(*sol.ne_gap) : Json(nullptr);
   best["selection"] = sol.selection;

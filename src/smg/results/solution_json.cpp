@@ -5,6 +5,21 @@ namespace {
 
 Json optional_number(const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); }
 
+
+/// One stage game's outcome, the keys every result shares (t and level 1-based).
+Json stage_outcome_json(const StageOutcome& o) {
+  return Json{{"t", o.t + 1},
+              {"level", o.level + 1},
+              {"omega", o.omega},
+              {"e", o.e},
+              {"probability", o.probability},
+              {"total_demand", o.total_demand},
+              {"price", o.price},
+              {"controllable", o.controllable}};
+}
+
+}  // namespace
+
 Json pricing_rule_json(const PricingRule& p) {
   switch (p.family) {
     case PriceRuleFamily::Study:
@@ -30,20 +45,6 @@ Json pricing_rule_json(const PricingRule& p) {
   // The study rule's object is unchanged (no "rule" key), so that its bytes stay the same.
   return Json{{"alpha", p.alpha}, {"beta", p.beta}, {"gamma1", p.gamma1}, {"gamma2", p.gamma2}};
 }
-
-/// One stage game's outcome, the keys every result shares (t and level 1-based).
-Json stage_outcome_json(const StageOutcome& o) {
-  return Json{{"t", o.t + 1},
-              {"level", o.level + 1},
-              {"omega", o.omega},
-              {"e", o.e},
-              {"probability", o.probability},
-              {"total_demand", o.total_demand},
-              {"price", o.price},
-              {"controllable", o.controllable}};
-}
-
-}  // namespace
 
 Json solution_json(const Scenario& scenario, const DemandGameSolution& solution, bool per_user, const Json& metadata) {
   Json doc;

@@ -11,6 +11,10 @@ namespace smg {
 
 using Json = nlohmann::ordered_json;
 
+/// A price rule as a scenario's [pricing] gives it: {alpha, beta, gamma1, gamma2} for the study rule
+/// (no "rule" key, its bytes unchanged), else "rule" and the family's keys.
+Json pricing_rule_json(const PricingRule& p);
+
 /// `smg solve`: metadata (results/metadata.hpp), stages (t and level 1-based, omega, e,
 /// probability, total_demand, price, controllable, potential, ne_gap and, if `per_user`,
 /// demands), ne_gap, leader_payoff, solver, …; with `per_user` also the per-user values.
