@@ -289,7 +289,7 @@ def test_an_unknown_refinement_method_or_a_bad_pair_is_refused(g2_scenario):
     with pytest.raises(smg.SettingsError) as error:
         smg.price(g2_scenario, refine="simplex")
     assert error.value.field == "refine"
-    assert str(error.value) == 'refine=: "simplex" is not known, must be none, nelder-mead, bobyqa or sbplx'
+    assert str(error.value) == 'refine=: "simplex" is not known, must be none, nelder-mead, bobyqa, sbplx or cobyla'
     with pytest.raises(TypeError, match=r"^refine_alpha_bounds=: is a string, must be a pair of numbers"):
         smg.price(g2_scenario, refine="nelder-mead", refine_alpha_bounds="19:21")
     with pytest.raises(TypeError, match=r"^refine_alpha_bounds=: is list, must be a pair of numbers"):

@@ -97,8 +97,9 @@ void price_demand_game(const Scenario& scenario, const PriceSettings& settings, 
   const auto objective = [&](const PricingRule& rule) {
     const DemandGameSolution solution = solver.solve(rule, totals);
     // With constraints an infeasible point is evaluated but cannot be the result.
-    const RefinementValue v{expected_leader_payoff(*scenario.leader, solution.outcomes),
-                            feasible(checks_at(solution))};
+    const std::vector<ConstraintCheck> checks = checks_at(solution);
+    RefinementValue v{expected_leader_payoff(*scenario.leader, solution.outcomes), feasible(checks)};
+    for (const ConstraintCheck& c : checks) v.slacks.push_back(c.slack / std::max(1.0, std::abs(c.limit)));
     return v;
   };
   PricingRule start = scenario.pricing;
@@ -251,7 +252,8 @@ const OptionTable<PriceSettings>& price_options() {
              "Storage game: a warm-started point's FP steps as if this many iterations had been run",
              NumberRule::at_least(0))
         .add("refine", SMG_OPTION(refine), "Refine the best grid point continuously (NLopt)", {},
-             choices_of(kRefinementMethods, {"no refinement", "LN_NELDERMEAD", "LN_BOBYQA", "LN_SBPLX"}))
+             choices_of(kRefinementMethods,
+                        {"no refinement", "LN_NELDERMEAD", "LN_BOBYQA", "LN_SBPLX", "LN_COBYLA, told the constraints"}))
         .add("refine_max_evaluations", SMG_OPTION(refine_max_evaluations), "Refinement: lower-level solves at most",
              NumberRule::at_least(1))
         .add("refine_per_stage", SMG_OPTION(refine_per_stage),
@@ -336,7 +338,7 @@ void PriceSettings::validate() const {
       if (*bounds) throw SettingsError(field, "needs search = exact");
   }
   if (refine_per_stage && method == RefinementMethod::None)
-    throw SettingsError("refine_per_stage", "needs a refinement method: give `refine` (nelder-mead, bobyqa or sbplx)");
+    throw SettingsError("refine_per_stage", "needs a refinement method: give `refine` (nelder-mead, bobyqa, sbplx or cobyla)");
   RefinementOptions options;
   options.method = RefinementMethod::None;  // what a start needs is checked on the scenario
   options.max_evaluations = refine_max_evaluations;
@@ -346,7 +348,7 @@ void PriceSettings::validate() const {
     if (!bounds) continue;
     if (method == RefinementMethod::None)
       throw SettingsError(kRefinedParameters[k].field,
-                          "needs a refinement method: give `refine` (nelder-mead, bobyqa or sbplx)");
+                          "needs a refinement method: give `refine` (nelder-mead, bobyqa, sbplx or cobyla)");
     options.*(kRefinedParameters[k].range) = RefinedParameter{(*bounds)[0], (*bounds)[1], 0};
   }
   // Bounds alone (finite, > 0, not inverted): place the start inside them.

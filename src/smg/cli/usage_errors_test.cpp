@@ -39,7 +39,7 @@ TEST(UsageErrors, AMisspeltFlagIsNamedWithTheNearestFlagOfItsCommand) {
   expect_usage_error("solve " + kExample2 + " --iterations 3", "--iterations is not a flag of smg solve");
   expect_usage_error(
       "price " + kExample2 + " --refine=bobyq",
-      "--refine: \"bobyq\" is not known, must be none, nelder-mead, bobyqa or sbplx (did you mean bobyqa?)");
+      "--refine: \"bobyq\" is not known, must be none, nelder-mead, bobyqa, sbplx or cobyla (did you mean bobyqa?)");
 }
 
 TEST(UsageErrors, AValueOutsideTheChoicesSaysTheChoicesAndTheNearest) {

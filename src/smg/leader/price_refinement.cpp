@@ -1,5 +1,6 @@
 #include "smg/leader/price_refinement.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 
@@ -16,6 +17,8 @@ nlopt::algorithm algorithm_of(RefinementMethod method) {
       return nlopt::LN_BOBYQA;
     case RefinementMethod::Subplex:
       return nlopt::LN_SBPLX;
+    case RefinementMethod::Cobyla:
+      return nlopt::LN_COBYLA;
     default:
       return nlopt::LN_NELDERMEAD;
   }
@@ -80,26 +83,54 @@ struct Search {
     for (std::size_t k = 0; k < free.size(); ++k) free[k].of(p) = x[k];
     return p;
   }
+
+  /// The objective at x, one lower-level solve, recorded in the trace; COBYLA asks for U and
+  /// the constraints at the same x in turn, so the last point's value is kept and reused.
+  const RefinementValue& value_at(const double* x) {
+    if (!result->trace.empty() && std::equal(x, x + free.size(), last_x.begin())) return result->trace.back().value;
+    const PricingRule p = rule(x);
+    RefinementValue v = (*objective)(p);
+    RefinementResult& r = *result;
+    r.trace.push_back({p, std::move(v)});
+    ++r.evaluations;
+    last_x.assign(x, x + free.size());
+    const RefinementValue& added = r.trace.back().value;
+    if (added.admissible && added.leader_payoff > r.best_payoff) {
+      r.best = p;
+      r.best_payoff = added.leader_payoff;
+      r.improved = true;
+    }
+    return added;
+  }
+
+  std::vector<double> last_x;
 };
 
 double evaluate(unsigned /*n*/, const double* x, double* /*gradient*/, void* data) {
   auto& s = *static_cast<Search*>(data);
   try {
-    const PricingRule p = s.rule(x);
-    const RefinementValue v = (*s.objective)(p);
-    RefinementResult& r = *s.result;
-    r.trace.push_back({p, v});
-    ++r.evaluations;
-    if (v.admissible && v.leader_payoff > r.best_payoff) {
-      r.best = p;
-      r.best_payoff = v.leader_payoff;
-      r.improved = true;
-    }
-    return v.leader_payoff;
+    return s.value_at(x).leader_payoff;
   } catch (...) {
     s.error = std::current_exception();
     s.opt->force_stop();
     return 0;
+  }
+}
+
+/// COBYLA's constraints c_k(x) ≤ 0: the negated relative slacks.
+void constraints(unsigned m, double* result, unsigned /*n*/, const double* x, double* /*gradient*/, void* data) {
+  auto& s = *static_cast<Search*>(data);
+  try {
+    const std::vector<double>& slacks = s.value_at(x).slacks;
+    if (slacks.size() != m)
+      throw InternalError(fmt::format("the refinement's objective gave {} constraint slacks at one point and {} at "
+                                      "the first",
+                                      slacks.size(), m));
+    for (unsigned k = 0; k < m; ++k) result[k] = -slacks[k];
+  } catch (...) {
+    s.error = std::current_exception();
+    s.opt->force_stop();
+    for (unsigned k = 0; k < m; ++k) result[k] = 0;
   }
 }
 
@@ -160,7 +191,7 @@ RefinementResult refine_pricing(const PricingRule& start, double start_payoff,
     r.stop_reason = "no refinement";
     return r;
   }
-  Search search{&start, {}, &objective, &r, nullptr, nullptr};
+  Search search{&start, {}, &objective, &r, nullptr, nullptr, {}};
   std::vector<double> x, low, high, step;
   for (const RefinedParameterField& p : kRefinedParameters) {
     const std::optional<RefinedParameter>& range = options.*(p.range);
@@ -183,6 +214,11 @@ RefinementResult refine_pricing(const PricingRule& start, double start_payoff,
   opt.set_max_objective(evaluate, &search);
   double value = 0;
   try {
+    if (options.method == RefinementMethod::Cobyla) {
+      // The constraints' count is the start's: it is solved first (the trace's first row).
+      const std::size_t m = search.value_at(x.data()).slacks.size();
+      if (m > 0) opt.add_inequality_mconstraint(constraints, &search, std::vector<double>(m, 0.0));
+    }
     r.stop_reason = result_name(opt.optimize(x, value));
   } catch (const nlopt::forced_stop&) {
     if (search.error) std::rethrow_exception(search.error);

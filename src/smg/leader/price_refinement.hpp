@@ -26,14 +26,17 @@
 
 namespace smg {
 
-enum class RefinementMethod { None, NelderMead, Bobyqa, Subplex };
-/// NLopt's LN_NELDERMEAD, LN_BOBYQA and LN_SBPLX, by the names users give.
-inline constexpr EnumTable<RefinementMethod, 4> kRefinementMethods{{{{RefinementMethod::None, "none"},
+enum class RefinementMethod { None, NelderMead, Bobyqa, Subplex, Cobyla };
+/// NLopt's LN_NELDERMEAD, LN_BOBYQA, LN_SBPLX and LN_COBYLA, by the names users give. COBYLA is
+/// the constrained one: it is told each constraint's slack (RefinementValue::slacks); the others
+/// only see U, and a point that breaks a constraint is evaluated but cannot be the result.
+inline constexpr EnumTable<RefinementMethod, 5> kRefinementMethods{{{{RefinementMethod::None, "none"},
                                                                      {RefinementMethod::NelderMead, "nelder-mead"},
                                                                      {RefinementMethod::Bobyqa, "bobyqa"},
-                                                                     {RefinementMethod::Subplex, "sbplx"}}}};
+                                                                     {RefinementMethod::Subplex, "sbplx"},
+                                                                     {RefinementMethod::Cobyla, "cobyla"}}}};
 
-/// "none", "nelder-mead", "bobyqa", "sbplx"; throws SettingsError naming `field` otherwise.
+/// "none", "nelder-mead", "bobyqa", "sbplx", "cobyla"; throws SettingsError naming `field` otherwise.
 RefinementMethod parse_refinement_method(const std::string& name, const std::string& field = "refine");
 std::string to_string(RefinementMethod method);
 
@@ -73,6 +76,9 @@ struct RefinementValue {
   bool admissible = true;
   /// The lower level's NashConv at the point (mean per user), when it is learned (G1).
   std::optional<double> nashconv = std::nullopt;
+  /// Each constraint's slack at the point relative to its limit, slack / max(1, |limit|) (≥ 0:
+  /// it holds), the same constraints in the same order at every point; empty without constraints.
+  std::vector<double> slacks = {};
 };
 
 struct RefinementEvaluation {

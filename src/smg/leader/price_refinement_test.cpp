@@ -9,6 +9,7 @@
 #include "smg/inputs/scenario_file.hpp"
 #include "smg/leader/exact_pricing.hpp"
 #include "smg/leader/leader_payoff.hpp"
+#include "smg/leader/tariff_constraints.hpp"
 #include "smg/storage_game/nash_conv.hpp"
 #include "smg/util/error.hpp"
 #include "storage_test_games.hpp"
@@ -248,6 +249,68 @@ TEST(Refinement, PerStageNeedsARefinementAndTheStudyRule) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("pricing.rule"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("refine_per_stage"), std::string::npos) << e.what();
+  }
+}
+
+// COBYLA is told the constraints: the maximum of a concave U on the half-plane α + β ≤ 4 is its
+// projection (2, 2) (hand-computed: the gradient of U is normal to the line there), reached
+// within the tolerance and never by an infeasible point; the other methods only filter.
+TEST(Refinement, CobylaKeepsToTheConstraintsItIsTold) {
+  const auto objective = [](const PricingRule& p) {
+    RefinementValue v{-(p.alpha - 3) * (p.alpha - 3) - (p.beta - 3) * (p.beta - 3), true};
+    const double slack = 4 - p.alpha - p.beta;
+    v.admissible = slack >= -1e-12;
+    v.slacks = {slack / 4};
+    return v;
+  };
+  RefinementOptions o = box(RefinementMethod::Cobyla);
+  o.relative_tolerance = 1e-10;
+  o.max_evaluations = 500;
+  const RefinementResult r = refine_pricing(at(1, 1), objective(at(1, 1)).leader_payoff, objective, o);
+  EXPECT_TRUE(r.improved);
+  EXPECT_NEAR(r.best.alpha, 2, 1e-4);
+  EXPECT_NEAR(r.best.beta, 2, 1e-4);
+  EXPECT_LE(r.best.alpha + r.best.beta, 4 + 1e-12);
+  ASSERT_FALSE(r.trace.empty());
+  EXPECT_EQ(r.trace.front().pricing.alpha, 1);  // the start is solved first, for the constraints' count
+  EXPECT_EQ(r.trace.size(), static_cast<std::size_t>(r.evaluations));
+  // Without constraints COBYLA is an unconstrained local search.
+  const auto free = [](const PricingRule& p) {
+    return RefinementValue{-(p.alpha - 3) * (p.alpha - 3) - (p.beta - 3) * (p.beta - 3), true};
+  };
+  const RefinementResult u = refine_pricing(at(1, 1), free(at(1, 1)).leader_payoff, free, o);
+  EXPECT_NEAR(u.best.alpha, 3, 1e-4);
+  EXPECT_NEAR(u.best.beta, 3, 1e-4);
+}
+
+// G2 under a revenue cap the grid's best breaks: COBYLA's answer holds every constraint (checked
+// again on an independent solve), is at least the best feasible grid point, and every trace row's
+// slacks are that point's constraint checks.
+TEST(Refinement, CobylaOnTheDemandGameHoldsTheConstraintsAtItsAnswer) {
+  const Scenario s = load_scenario(SMG_SOURCE_DIR "/scenarios/example2_50_users.toml");
+  app::PriceSettings settings;
+  settings.alpha = {{15, 17, 19, 21, 23, 25}};
+  settings.beta = {{15, 17, 19, 21, 23, 25}};
+  settings.refine = "cobyla";
+  settings.refine_max_evaluations = 150;
+  settings.refine_alpha_bounds = {{15, 25}};
+  settings.refine_beta_bounds = {{15, 25}};
+  settings.constraints.peak_cap = 190;
+  const app::PriceResult r = app::price(s, settings);
+  ASSERT_TRUE(r.refinement);
+  const RefinementResult& x = r.refinement->search;
+  EXPECT_GE(x.best_payoff, r.best_payoff());
+  EXPECT_TRUE(feasible(r.refinement->checks));
+  const DemandGameSolution again = DemandGameSolver(s).solve(x.best, r.lower);
+  const std::vector<ConstraintCheck> checks = check_constraints(settings.constraints, again.outcomes, 7, {}, {});
+  ASSERT_EQ(checks.size(), 1u);
+  EXPECT_TRUE(checks[0].holds) << checks[0].value;
+  for (const RefinementEvaluation& e : x.trace) {
+    const DemandGameSolution at_e = DemandGameSolver(s).solve(e.pricing, r.lower);
+    const ConstraintCheck c = check_constraints(settings.constraints, at_e.outcomes, 7, {}, {})[0];
+    ASSERT_EQ(e.value.slacks.size(), 1u);
+    EXPECT_DOUBLE_EQ(e.value.slacks[0], c.slack / 190);
+    EXPECT_EQ(e.value.admissible, c.holds);
   }
 }
 
