@@ -105,9 +105,34 @@ void BM_Synthetic1MGrid21x21(benchmark::State& state) {
   PricingSearchOptions options;
   options.certify_best = false;
   for (auto _ : state) benchmark::DoNotOptimize(search_pricing(s, solver, *s.grid, options).best_index);
-  state.SetLabel("441 (alpha, beta) points, totals only");
+  state.SetLabel("441 (alpha, beta) points, totals and each point's NE gap");
 }
 BENCHMARK(BM_Synthetic1MGrid21x21)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// One grid point's lower level on the 10^6-user scenario, the 441 points of its grid in turn:
+// totals only (certificate:0, the search before every point carried its NE gap) or with the
+// NE-gap certificate the pricing search asks for now (certificate:1).
+void BM_Synthetic1MGridPoint(benchmark::State& state) {
+  const Scenario& s = synthetic_1m();
+  const DemandGameSolver solver(s);
+  DemandGameOptions options;
+  options.profiles = false;
+  options.certificate = state.range(0) == 1;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    PricingRule rule = s.pricing;
+    rule.alpha = s.grid->alpha[k % s.grid->alpha.size()];
+    rule.beta = s.grid->beta[(k / s.grid->alpha.size()) % s.grid->beta.size()];
+    ++k;
+    benchmark::DoNotOptimize(solver.solve(rule, options).outcomes.data());
+  }
+}
+BENCHMARK(BM_Synthetic1MGridPoint)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("certificate")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(441);
 
 }  // namespace
 }  // namespace smg

@@ -4,7 +4,10 @@
 // manifest that tests/reference/make_bundled_outputs.sh made from that build. Since then only
 // files that carry the scenario's metadata changed, by design: when the PVDAQ scenarios got
 // their [units] (issue 24), the JSON results and JSON stdout of those commands (units, the
-// scenario's SHA-256) were re-hashed; their CSV and .npy files kept the reference's bytes.
+// scenario's SHA-256) were re-hashed; their CSV and .npy files kept the reference's bytes. When
+// every grid point of G2 came to carry its NE gap (issue 24), the price commands' grid.csv,
+// price.json and JSON stdout were re-hashed: with that column emptied (and the key dropped from
+// price.json's grid) on every point but the best, each hashes to its earlier entry.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -380,3 +380,23 @@ def test_compare_gives_the_clis_tariffs(tmp_path):
     frame = smg.compare(*result.comparison)
     assert list(frame.index) == ["flat", "scenario", "best", "per_stage_best"]
     assert smg.price(smg.load_scenario(path)).comparison is None
+
+
+def test_every_grid_point_of_the_demand_game_carries_its_ne_gap(tmp_path):
+    """Issue 24: grid.csv's ne_gap was empty on every row but the best. Every point of G2's grid now
+    carries the NE gap of its solved profile, in PriceResult.ne_gap, to_frame() and grid.csv, the
+    CLI's too, and equal to the gap of the profile smg.solve finds at that point's prices."""
+    scenario = smg.load_scenario(EXAMPLE2)
+    alpha, beta = [15, 20, 25], [15, 20, 25]
+    result = smg.price(scenario, alpha=alpha, beta=beta)
+    assert result.ne_gap.shape == (3, 3) and not np.isnan(result.ne_gap).any()
+    for i, a in enumerate(alpha):
+        for j, b in enumerate(beta):
+            assert result.ne_gap[i, j] == smg.solve(scenario.with_pricing(alpha=a, beta=b)).ne_gap
+    assert result.to_frame()["ne_gap"].notna().all()
+    run_cli("price", EXAMPLE2, "--alpha", "15:25:3", "--beta", "15:25:3", "--out", tmp_path / "out", "--quiet")
+    rows = (tmp_path / "out" / "grid.csv").read_text().splitlines()
+    assert rows[0] == "alpha,beta,leader_payoff,ne_gap" and len(rows) == 10
+    assert all(row.split(",")[3] != "" for row in rows[1:]), rows
+    doc = json.loads((tmp_path / "out" / "price.json").read_text())
+    assert all("ne_gap" in point for point in doc["grid"])

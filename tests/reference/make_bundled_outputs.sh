@@ -14,7 +14,11 @@
 # that pandas reads without surprises (issue 24): real numbers of stages.csv and demands.csv's omega
 # with a decimal point ("20.0"), fip_trace.csv's updated_user 0 (not empty) on the converged
 # iteration (stages.csv, demands.csv, fip_trace.csv of every entry that has them), checked by
-# reading old and new cell by cell: the same numbers, only these spellings changed.
+# reading old and new cell by cell: the same numbers, only these spellings changed; and every grid
+# point's NE gap on G2 (issue 24): grid.csv's ne_gap on every row and in price.json's grid (the
+# *-price entries' grid.csv, price.json and stdout), checked by emptying that cell (dropping the
+# key) on every point but the best: each then hashes to its earlier entry. (The .smg-output
+# manifests this script now also lists are not pinned: bundled_outputs_test.cpp skips them.)
 # Regenerate only for an intended change of the outputs, from a build of
 # main from before that change:
 #   tests/reference/make_bundled_outputs.sh path/to/old/smg > tests/reference/bundled_outputs.sha256

@@ -164,6 +164,24 @@ struct GivenDemands {
   }
 };
 
+// A time-of-use stage game's demands (DemandGameSolver::solve): every user answers alone, dmax
+// if θ > P, else dmin, computed where they are read (the certificate alone stores no profile).
+struct SeparableDemands {
+  double price, a;
+
+  bool check_down(const StagePlan&) const { return true; }
+  bool check_up(const StagePlan&) const { return true; }
+
+  template <class Bounds, class Visit>
+  void each(std::size_t from, std::size_t to, const double* theta, Bounds bounds, Visit&& visit) const {
+    for (std::size_t i = from; i < to; ++i) {
+      const std::int32_t lo = bounds.dmin(i), hi = bounds.dmax(i);
+      const std::int32_t x = theta[i] > price ? hi : lo;
+      visit(i, lo, hi, Choice{x, theta[i] - a * static_cast<double>(x), theta[i] - a * static_cast<double>(x + 1)});
+    }
+  }
+};
+
 // D_i per user, or one D for all (constant bounds in the loop).
 struct UserBounds {
   const std::int32_t *lo, *hi;
@@ -213,6 +231,37 @@ void fused_pass(const Population& users, const std::vector<StageGame>& games, co
       };
       demand.each(lo, hi, theta, bounds, visit);
       partials[blk * S + s] = {linear, squares, gap};
+    }
+  });
+}
+
+// The NE gap alone (DemandGameOptions::certificate): fused_pass's filter and exact gains at the
+// stage games marked in `needed`, without storing demands or values; gaps[blk·S + s] as
+// fused_pass's partials' gap (0 where not needed: there the filter passes no user).
+template <class Bounds, class StageDemands>
+void gap_pass(const Population& users, const std::vector<StageGame>& games, const std::vector<StagePlan>& plans,
+              const std::vector<char>& needed, Bounds bounds, StageDemands demands, std::vector<double>& gaps,
+              PassRange range) {
+  const std::size_t S = plans.size();
+  const std::size_t blocks = (range.to - range.from + kBlock - 1) / kBlock;
+  const double* theta = users.theta.data();
+  parallel_for(0, static_cast<std::int64_t>(blocks), blocks > 1, Schedule::Dynamic, [&](std::int64_t block) {
+    const auto blk = static_cast<std::size_t>(block);
+    const std::size_t lo = range.from + blk * kBlock, hi = std::min(range.to, lo + kBlock);
+    for (std::size_t s = 0; s < S; ++s) {
+      if (!needed[s]) continue;
+      const StagePlan st = plans[s];
+      const auto demand = demands(s);
+      const bool down = demand.check_down(st), up = demand.check_up(st);
+      const StageGame& game = games[s];
+      double gap = 0;
+      auto visit = [st, down, up, &game, &gap](std::size_t i, std::int32_t dmin, std::int32_t dmax, const Choice& c) {
+        if ((down & (c.d > dmin) & (c.below < st.down_bound)) | (up & (c.d < dmax) & (c.next > st.up_bound)))
+            [[unlikely]]
+          gap = std::max(gap, game.best_response_gain(i, c.d, st.total));
+      };
+      demand.each(lo, hi, theta, bounds, visit);
+      gaps[blk * S + s] = gap;
     }
   });
 }
@@ -267,13 +316,19 @@ DemandGameSolver::DemandGameSolver(const Scenario& scenario, const ProcessGroup&
     max_total_demand_ += u.dmax[i];
     max_own_demand_ = std::max<double>(max_own_demand_, u.dmax[i]);
     units_ += u.dmax[i] - u.dmin[i];
+    largest_theta_ = std::max(largest_theta_, u.theta[i]);
+    largest_dmax_ = std::max(largest_dmax_, u.dmax[i]);
   }
 }
 
 double DemandGameSolver::operations(const DemandGameOptions& options) const {
   if (options.solver == DemandSolverKind::Fip) return 0;
   const double n = static_cast<double>(scenario_.users.size());
-  const double per_stage = maximiser_.operations(options.profiles) + (options.profiles ? 2 * n : 0);
+  // The certificate alone needs τ (the profile's search) and a pass over the users only at the stage
+  // games whose τ is not clear of a bound, which are not known beforehand and are few (none on the
+  // bundled scenarios' grids): it counts the search, not the pass.
+  const bool by_threshold = options.profiles || options.certificate;
+  const double per_stage = maximiser_.operations(by_threshold) + (options.profiles ? 2 * n : 0);
   return static_cast<double>(scenario_.chain.stage_games()) * per_stage;
 }
 
@@ -355,9 +410,10 @@ DemandGameSolution DemandGameSolver::solve(const PricingRule& pricing, const Dem
   } else if (options.solver == DemandSolverKind::Potential) {
     solution.solver = "potential";
     solution.selection = "global maximiser of the stage potential (greedy, ties to the lower user index)";
-    if (options.profiles) thresholds.resize(S);
+    const bool by_threshold = options.profiles || options.certificate;  // the certificate reads τ
+    if (by_threshold) thresholds.resize(S);
     for (int s = 0; s < S; ++s) {
-      if (options.profiles) {
+      if (by_threshold) {
         thresholds[s] = maximiser_.threshold(coefficients[s]);
         totals[s] = static_cast<double>(thresholds[s].total);
       } else {
@@ -384,6 +440,8 @@ DemandGameSolution DemandGameSolver::solve(const PricingRule& pricing, const Dem
     evaluate_general_profiles(solution, fip.demands);
   else if (options.profiles)
     evaluate_profiles(solution, thresholds, fip.demands);
+  else if (options.certificate)
+    evaluate_gaps(solution, thresholds, fip.demands);
   solution.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return solution;
 }
@@ -419,18 +477,13 @@ void DemandGameSolver::evaluate_profiles(DemandGameSolution& solution,
   const Population& users = scenario_.users;
   const std::size_t n = users.size();
   const std::size_t S = solution.outcomes.size();
-  double largest_theta = 0;
-  std::int32_t largest_dmax = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    largest_theta = std::max(largest_theta, users.theta[i]);
-    largest_dmax = std::max(largest_dmax, users.dmax[i]);
-  }
+  const std::int32_t largest_dmax = largest_dmax_;
   std::vector<StageGame> games;
   std::vector<StagePlan> plans;
   games.reserve(S);
   for (const StageOutcome& o : solution.outcomes) {
     games.emplace_back(users, StageCoefficients{o.a, o.b});
-    plans.push_back(plan_stage(o, largest_theta, largest_dmax));
+    plans.push_back(plan_stage(o, largest_theta_, largest_dmax_));
   }
   // Across processes (the maximiser's thresholds only) each evaluates its part and keeps its
   // users' demands and values (DemandGameSolution::parts).
@@ -494,6 +547,87 @@ void DemandGameSolver::evaluate_profiles(DemandGameSolution& solution,
   }
   solution.ne_gap = gap;
   solution.expected_potential = expected;
+}
+
+void DemandGameSolver::evaluate_gaps(DemandGameSolution& solution,
+                                     const std::vector<PotentialMaximiser::Threshold>& thresholds,
+                                     const std::vector<std::int32_t>& fip_demands) const {
+  SMG_CHECK(fip_demands.empty(), "the certificate alone reads no stored profile");
+  const Population& users = scenario_.users;
+  const std::size_t n = users.size();
+  const std::size_t S = solution.outcomes.size();
+  std::vector<StageGame> games;
+  std::vector<StagePlan> plans;
+  games.reserve(S);
+  for (const StageOutcome& o : solution.outcomes) {
+    games.emplace_back(users, StageCoefficients{o.a, o.b});
+    plans.push_back(plan_stage(o, largest_theta_, largest_dmax_));
+  }
+  // Which stage games need a pass (the same on every process: τ, the cut, the plans and the counts
+  // are): every time-of-use one; with the maximiser's threshold only those where a user may be
+  // flagged. Down: a user's last unit taken is worth ≥ τ, so none is flagged if τ is clear of the
+  // down bound. Up: a user is flagged if its first unit not taken is worth more than the up bound;
+  // τ clear of it rules that out, and so does a count when τ is not (the last unit taken worth more
+  // than b + a·D, common with many users): if every unit worth ≥ τ is taken (no tie split, cut = n)
+  // the M taken units are N(≥ τ), and an untaken one above the bound exists iff N(> bound) > M,
+  // counted in the pass's own arithmetic (θ − a·q against the bound, threshold_demand).
+  std::vector<char> needed(S, 1);
+  if (!thresholds.empty())
+    for (std::size_t s = 0; s < S; ++s) {
+      const PotentialMaximiser::Threshold& t = thresholds[s];
+      const ThresholdDemands d(t);
+      bool up = d.check_up(plans[s]);
+      if (up && (std::isinf(t.tau) || t.cut >= n)) {
+        const std::int64_t taken =
+            std::isinf(t.tau) ? 0 : maximiser_.units_above(t.a, std::nextafter(t.tau, -HUGE_VAL));
+        up = maximiser_.units_above(t.a, plans[s].up_bound) > taken;
+      }
+      needed[s] = d.check_down(plans[s]) || up;
+    }
+  for (StageOutcome& o : solution.outcomes) o.ne_gap = 0.0;
+  solution.ne_gap = 0.0;
+  if (std::none_of(needed.begin(), needed.end(), [](char x) { return x != 0; })) return;
+
+  // As evaluate_profiles: across processes (the maximiser's thresholds) each its part.
+  const bool shared = !thresholds.empty() && group_->size() > 1;
+  const ProcessPart part =
+      shared ? parts_[static_cast<std::size_t>(group_->rank())] : ProcessPart{0, static_cast<std::int64_t>(n)};
+  const auto from = static_cast<std::size_t>(part.first), count = static_cast<std::size_t>(part.count);
+  const PassRange range{from, from + count, count, from};
+  const std::size_t blocks = (count + kBlock - 1) / kBlock;
+  std::vector<double> gaps(blocks * S, 0.0);
+  bool single = true;
+  for (std::size_t i = from + 1; i < from + count && single; ++i)
+    single = users.dmin[i] == users.dmin[from] && users.dmax[i] == users.dmax[from];
+  auto pass = [&](auto bounds) {
+    if (thresholds.empty()) {
+      auto separable = [&](std::size_t s) { return SeparableDemands{solution.outcomes[s].b, solution.outcomes[s].a}; };
+      gap_pass(users, games, plans, needed, bounds, separable, gaps, range);
+    } else {
+      auto greedy = [&](std::size_t s) { return ThresholdDemands(thresholds[s]); };
+      gap_pass(users, games, plans, needed, bounds, greedy, gaps, range);
+    }
+  };
+  if (count > 0) {
+    if (single)
+      pass(SharedBounds{users.dmin[from], users.dmax[from]});
+    else
+      pass(UserBounds{users.dmin.data(), users.dmax.data()});
+  }
+  std::vector<double> stage_gap(S, 0.0);
+  for (std::size_t blk = 0; blk < blocks; ++blk)
+    for (std::size_t s = 0; s < S; ++s) stage_gap[s] = std::max(stage_gap[s], gaps[blk * S + s]);
+  if (shared) {  // the largest over the processes' parts
+    const std::vector<std::size_t> sizes(static_cast<std::size_t>(group_->size()), S);
+    std::vector<double> all(S * sizes.size());
+    group_->all_gather(std::span<const double>(stage_gap), sizes, std::span<double>(all));
+    for (std::size_t r = 0; r < sizes.size(); ++r)
+      for (std::size_t s = 0; s < S; ++s) stage_gap[s] = std::max(stage_gap[s], all[r * S + s]);
+  }
+  for (std::size_t s = 0; s < S; ++s) {
+    solution.outcomes[s].ne_gap = stage_gap[s];
+    *solution.ne_gap = std::max(*solution.ne_gap, stage_gap[s]);
+  }
 }
 
 }  // namespace smg

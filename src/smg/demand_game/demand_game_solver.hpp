@@ -23,6 +23,12 @@ struct DemandGameOptions {
   /// the potential maximiser gets without a pass over the users (binary searches in the
   /// θ order and the few users between two demand levels). Default true.
   bool profiles = true;
+  /// With profiles = false: the NE-gap certificate all the same (`ne_gap` and each stage game's),
+  /// exact, by the evaluation pass's gap filter without storing demands or values, and only at
+  /// the stage games whose threshold τ is not clear of a best-response bound (elsewhere every
+  /// user's gain is exactly 0, as the full pass finds). The pricing search sets it, so that every
+  /// grid point carries its certificate. Default false.
+  bool certificate = false;
   FipOptions fip;
 };
 
@@ -50,7 +56,8 @@ class DemandGameSolver {
   /// The potential maximiser over the scenario's users (totals of single stage games).
   const PotentialMaximiser& maximiser() const { return maximiser_; }
   /// Estimated basic steps of solve(): per stage game, the potential maximiser's search
-  /// (PotentialMaximiser::operations) and, with profiles, 2n more. FIP's iterations are not
+  /// (PotentialMaximiser::operations) and, with profiles, 2n more (with only the certificate, the
+  /// search for τ but not the pass, which runs only where τ is not clear of a bound). FIP's iterations are not
   /// known beforehand (it reports progress instead): 0.
   double operations(const DemandGameOptions& options) const;
 
@@ -59,6 +66,11 @@ class DemandGameSolver {
   /// none) with the values, potentials and NE gaps, in one pass over blocks of users.
   void evaluate_profiles(DemandGameSolution& solution, const std::vector<PotentialMaximiser::Threshold>& thresholds,
                          const std::vector<std::int32_t>& fip_demands) const;
+
+  /// The certificate alone (DemandGameOptions::certificate): each stage game's NE gap as
+  /// evaluate_profiles finds it, without storing the profile.
+  void evaluate_gaps(DemandGameSolution& solution, const std::vector<PotentialMaximiser::Threshold>& thresholds,
+                     const std::vector<std::int32_t>& fip_demands) const;
 
   /// The same for a rule not affine in D (best-response dynamics' profile): values and the exact
   /// NE gap of every stage game under the rule's own price; no potential.
@@ -72,6 +84,8 @@ class DemandGameSolver {
   std::vector<double> reach_;                         // from p¹
   double max_total_demand_ = 0, max_own_demand_ = 0;  // Σ dmax, max dmax: payoff range checks
   double units_ = 0;                                  // U = Σ (dmax − dmin)
+  double largest_theta_ = 0;                          // max θ (≥ 0): the NE-gap filter's margin
+  std::int32_t largest_dmax_ = 0;                     // max dmax (≥ 0)
 };
 
 /// Throws smg::Error naming "solver" if `solver` needs what `pricing` lacks: the potential maximiser

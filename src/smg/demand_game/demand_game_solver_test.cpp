@@ -241,5 +241,66 @@ TEST(DemandGameSolver, ATieSplitInALaterBlockCountsTheCutUserOnce) {
   for (std::size_t i = 0; i < n; ++i) ASSERT_NEAR(sol.values[i], values[i], 1e-9 * (1 + std::abs(values[i]))) << i;
 }
 
+// DemandGameOptions::certificate (the pricing search's every grid point): without a profile,
+// every stage game's NE gap is the one the profile pass finds, bit for bit, and so StageGame::
+// ne_gap of that profile, over a grid of prices: one and several evaluation blocks, users of one
+// θ (tied units at the threshold), a time-of-use rule, and across processes.
+TEST(DemandGameSolver, TheCertificateAloneIsEveryStageGamesNeGapOfItsProfile) {
+  auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x); };
+  DemandGameOptions certificate;
+  certificate.profiles = false;
+  certificate.certificate = true;
+  auto check = [&](const Scenario& s, const PricingRule& rule, const DemandGameSolution& got) {
+    const DemandGameSolution full = DemandGameSolver(s).solve(rule, {});
+    EXPECT_FALSE(got.has_profiles());
+    EXPECT_FALSE(got.expected_potential);
+    ASSERT_TRUE(got.ne_gap);
+    EXPECT_EQ(bits(*got.ne_gap), bits(*full.ne_gap));
+    for (std::size_t k = 0; k < full.outcomes.size(); ++k) {
+      std::vector<std::int32_t> d(s.users.size());
+      for (std::size_t i = 0; i < d.size(); ++i) d[i] = full.demand(static_cast<int>(k), i);
+      const StageGame g(s.users, {full.outcomes[k].a, full.outcomes[k].b});
+      ASSERT_TRUE(got.outcomes[k].ne_gap);
+      EXPECT_EQ(bits(*got.outcomes[k].ne_gap), bits(*full.outcomes[k].ne_gap)) << "stage game " << k;
+      EXPECT_EQ(*got.outcomes[k].ne_gap, g.ne_gap(d)) << "stage game " << k;
+      EXPECT_FALSE(got.outcomes[k].potential);
+      EXPECT_EQ(got.outcomes[k].total_demand, full.outcomes[k].total_demand);
+    }
+  };
+  Scenario time_of_use = many_users(700);
+  time_of_use.pricing = parse_scenario(R"(
+[renewables]
+forecast = [100, 300, 200]
+levels = [50, 0, -50]
+transition = [[0.6, 0.3, 0.1], [0.2, 0.5, 0.3], [0.1, 0.3, 0.6]]
+[pricing]
+rule = "time-of-use"
+blocks = [[1, 1, 0.7], [2, 3, 1.1]]
+[[users]]
+theta = 1
+dmax = 1
+)",
+                                       "tou")
+                            .pricing;
+  for (const Scenario& s : {many_users(700), many_users(20'000), time_of_use}) {
+    const DemandGameSolver solver(s);
+    for (double alpha : {20.0, 200.0, 2000.0})
+      for (double beta : {6.0, 60.0, 120.0}) {
+        SCOPED_TRACE(::testing::Message() << s.users.size() << " users, alpha " << alpha << ", beta " << beta);
+        PricingRule rule = s.pricing;
+        rule.alpha = alpha;
+        rule.beta = beta;
+        check(s, rule, solver.solve(rule, certificate));
+      }
+  }
+  // Across processes every process has the serial certificate.
+  const Scenario s = many_users(20'000);
+  for (int R : {2, 3, 6})
+    testing::run_processes(R, [&](const ProcessGroup& group, int) {
+      const DemandGameSolution got = DemandGameSolver(s, group).solve(s.pricing, certificate);
+      check(s, s.pricing, got);
+    });
+}
+
 }  // namespace
 }  // namespace smg

@@ -27,6 +27,8 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
   const TariffConstraints& constraints = options.constraints;
   // The bills need every user's demands; U and the other constraints the totals only.
   lower.profiles = lower.solver == DemandSolverKind::Fip || constraints.needs_profiles();
+  // Every point carries its NE gap (grid.csv's ne_gap), without storing its profile.
+  lower.certificate = true;
   const std::size_t points = grid.alpha.size() * grid.beta.size();
   // Work and memory before the first point: every point once, the best again with profiles.
   DemandGameOptions certify = lower;

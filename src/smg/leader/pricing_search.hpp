@@ -18,7 +18,7 @@ namespace smg {
 struct PricingGridPoint {
   double alpha = 0, beta = 0;
   double leader_payoff = 0;
-  std::optional<double> ne_gap;  ///< when the point was solved with profiles
+  std::optional<double> ne_gap;                 ///< the NE gap of the point's solved profile (every point of G2's grid)
   std::optional<bool> feasible = std::nullopt;  ///< with constraints: whether every one holds at the point
 };
 
@@ -32,7 +32,8 @@ inline constexpr std::size_t kGridPointOutputBytes = 800;
 
 struct PricingSearchOptions {
   /// Lower-level solver. With the potential maximiser the grid is solved for totals only
-  /// (U needs nothing else); FIP always builds profiles.
+  /// (U needs nothing else) and each point's NE gap (DemandGameOptions::certificate, set by the
+  /// search); FIP always builds profiles.
   DemandGameOptions lower;
   /// Re-solve the best point with full profiles so that it carries its NE-gap certificate.
   /// Default true.

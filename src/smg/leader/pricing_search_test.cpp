@@ -259,5 +259,44 @@ TEST(PricingSearch, WithConstraintsTheBestIsTheBestFeasiblePointAndTheBindingOne
   }
 }
 
+// Every grid point of G2 carries the NE gap of its solved profile (grid.csv's ne_gap): the largest
+// gain of a unilateral deviation, found here by trying every other demand of every user at the
+// profile a full solve gives, on the two-by-two game and on 40 seeded random users.
+TEST(PricingSearch, EveryGridPointCarriesTheNeGapOfItsProfile) {
+  const Scenario two = parse_scenario(kTwoByTwo, "two-by-two");
+  Rng rng(7);
+  Scenario wide = two;
+  wide.users = testing::random_population(rng, 40, 6);
+  for (const Scenario* s : {&two, const_cast<const Scenario*>(&wide)}) {
+    const DemandGameSolver solver(*s);
+    const PricingGrid grid{{0.5, 1, 2, 4, 8}, {0.5, 1, 2, 3}};
+    const PricingSearchResult r = search_pricing(*s, solver, grid, {});
+    const std::size_t n = s->users.size();
+    for (const PricingGridPoint& p : r.grid) {
+      SCOPED_TRACE(::testing::Message() << n << " users, alpha " << p.alpha << ", beta " << p.beta);
+      PricingRule rule = s->pricing;
+      rule.alpha = p.alpha;
+      rule.beta = p.beta;
+      const DemandGameSolution full = solver.solve(rule, {});
+      double gap = 0;
+      for (int k = 0; k < s->chain.stage_games(); ++k) {
+        const double a = full.outcomes[k].a, b = full.outcomes[k].b;
+        double total = 0;
+        for (std::size_t i = 0; i < n; ++i) total += full.demand(k, i);
+        for (std::size_t i = 0; i < n; ++i) {
+          // g_i(x) = θ_i·x − (a·(D_−i + x) + b)·x
+          const double others = total - full.demand(k, i), theta = s->users.theta[i];
+          auto payoff = [&](double x) { return theta * x - (a * (others + x) + b) * x; };
+          for (std::int32_t x = s->users.dmin[i]; x <= s->users.dmax[i]; ++x)
+            gap = std::max(gap, payoff(x) - payoff(full.demand(k, i)));
+        }
+      }
+      ASSERT_TRUE(p.ne_gap);
+      EXPECT_NEAR(*p.ne_gap, gap, 1e-9);
+      EXPECT_EQ(*p.ne_gap, *full.ne_gap);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace smg
