@@ -49,6 +49,7 @@ struct StoragePolicy {
 /// A policy evaluated, with its NashConv when computed.
 struct Evaluation {
   std::shared_ptr<const void> owner;  ///< keeps `data`, `game` and `nashconv` alive
+  std::shared_ptr<const Scenario> scenario;  ///< the scenario `game` was built from (pickle builds it again)
   const ProfileEvaluation* data = nullptr;
   const StorageGame* game = nullptr;  ///< its classes of identical users
   const NashConvResult* nashconv = nullptr;
@@ -84,9 +85,21 @@ py::array_t<T> view(py::handle owner, const std::vector<T>& v) {
 /// Wraps a Solution as the Python class smg.Solution.
 py::object make_solution(std::shared_ptr<const Scenario> scenario, std::shared_ptr<const DemandGameSolution> data,
                          const DemandGameOptions& options);
-/// Wraps a ProfileEvaluation (and NashConv, and its bound) that `owner` keeps alive as smg.Evaluation.
-py::object make_evaluation(std::shared_ptr<const void> owner, const ProfileEvaluation& data, const StorageGame& game,
+/// Wraps a ProfileEvaluation (and NashConv, and its bound) that `owner` keeps alive as smg.Evaluation;
+/// `scenario` is the one `game` was built from (StorageGame(*scenario)).
+py::object make_evaluation(std::shared_ptr<const void> owner, std::shared_ptr<const Scenario> scenario,
+                           const ProfileEvaluation& data, const StorageGame& game,
                            const NashConvResult* nashconv = nullptr, const RelaxationBound* bound = nullptr);
+
+/// A packed result (app/result_packets.hpp) as Python bytes, and back.
+inline py::bytes packet_bytes(const std::vector<std::byte>& packet) {
+  return py::bytes(reinterpret_cast<const char*>(packet.data()), packet.size());
+}
+inline std::vector<std::byte> packet_of(const py::handle& bytes) {
+  const std::string text = bytes.cast<py::bytes>();
+  const auto* first = reinterpret_cast<const std::byte*>(text.data());
+  return {first, first + text.size()};
+}
 
 /// The lower level's keywords (solver, seed, tolerance, max_iterations) of a settings struct
 /// with a `lower` (app::LowerLevelSettings): smg.solve's and smg.price's.

@@ -12,6 +12,7 @@
 #include "bindings.hpp"
 #include "progress.hpp"
 #include "settings.hpp"
+#include "smg/app/result_packets.hpp"
 #include "smg/results/metadata.hpp"
 #include "smg/results/price_files.hpp"
 
@@ -121,8 +122,8 @@ py::dict storage_equilibrium(const Pricing& pricing, const StorageEquilibrium& e
   d["exact"] = eq.evaluation.exact;
   d["policy"] =
       StoragePolicy{owner->scenario, owner->game, std::shared_ptr<const Policy>(pricing.data, &eq.learning.policy)};
-  d["evaluation"] =
-      make_evaluation(owner, eq.evaluation, *owner->game, eq.tree_certificate ? &*eq.tree_certificate : nullptr);
+  d["evaluation"] = make_evaluation(owner, owner->scenario, eq.evaluation, *owner->game,
+                                    eq.tree_certificate ? &*eq.tree_certificate : nullptr);
   d.attr("update")(nashconv_dict(reported_nashconv(nc.sum_over_users, nc.mean_per_user), nc.method, nc.certificate));
   d["tree_certificate"] =
       eq.tree_certificate
@@ -469,6 +470,17 @@ void bind_price(py::module_& m) {
           },
           py::arg("dir"),
           "Writes the files of `smg price --out DIR`: price.json, grid.csv (and policy.json on the storage game).")
+      .def(py::pickle(
+          [](const Pricing& p) {
+            return py::make_tuple(1, py::cast(p.scenario), packet_bytes(app::pack_price_result(*p.data)));
+          },
+          [](const py::tuple& t) {
+            if (t.size() != 3 || t[0].cast<int>() != 1)
+              throw py::value_error("not a pickled smg.PriceResult of this version");
+            const std::vector<std::byte> packet = packet_of(t[2]);
+            return Pricing{t[1].cast<std::shared_ptr<const Scenario>>(),
+                           std::make_shared<const app::PriceResult>(app::unpack_price_result(packet))};
+          }))
       .def("__repr__", [](py::handle self) { return repr(price_data(self)); });
 
   static const std::string price_doc = fmt::format(

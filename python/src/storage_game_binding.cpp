@@ -4,6 +4,7 @@
 #include <pybind11/stl/filesystem.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <sstream>
 #include <variant>
@@ -12,6 +13,7 @@
 #include "progress.hpp"
 #include "settings.hpp"
 #include "smg/app/evaluate.hpp"
+#include "smg/app/result_packets.hpp"
 #include "smg/results/atomic_file.hpp"
 #include "smg/results/metadata.hpp"
 #include "smg/results/storage_files.hpp"
@@ -137,10 +139,79 @@ StoragePolicy policy_for(const std::shared_ptr<const Scenario>& scenario, py::ha
 
 }  // namespace
 
-py::object make_evaluation(std::shared_ptr<const void> owner, const ProfileEvaluation& data, const StorageGame& game,
-                           const NashConvResult* nashconv, const RelaxationBound* bound) {
-  return py::cast(Evaluation{std::move(owner), &data, &game, nashconv, bound});
+py::object make_evaluation(std::shared_ptr<const void> owner, std::shared_ptr<const Scenario> scenario,
+                           const ProfileEvaluation& data, const StorageGame& game, const NashConvResult* nashconv,
+                           const RelaxationBound* bound) {
+  return py::cast(Evaluation{std::move(owner), std::move(scenario), &data, &game, nashconv, bound});
 }
+
+namespace {
+
+// Pickles (docs/python.md): the scenario (pickled as itself: its TOML text) and the result's
+// packet (app/result_packets.hpp); the storage game is built again from the scenario.
+py::tuple evaluation_state(const Evaluation& e) {
+  if (!e.scenario)
+    throw py::type_error("this smg.Evaluation does not know the scenario of its game, so it cannot be pickled");
+  app::EvaluateResult r;
+  r.evaluation = *e.data;
+  if (e.nashconv) r.nashconv = *e.nashconv;
+  if (e.bound) r.bound = *e.bound;
+  return py::make_tuple(1, py::cast(e.scenario), packet_bytes(app::pack_evaluate_result(r)));
+}
+
+Evaluation evaluation_from_state(const py::tuple& t) {
+  if (t.size() != 3 || t[0].cast<int>() != 1) throw py::value_error("not a pickled smg.Evaluation of this version");
+  auto scenario = t[1].cast<std::shared_ptr<const Scenario>>();
+  const std::vector<std::byte> packet = packet_of(t[2]);
+  auto out = std::make_shared<Evaluated>(
+      Evaluated{scenario, std::make_shared<const StorageGame>(*scenario), app::unpack_evaluate_result(packet)});
+  const app::EvaluateResult& r = out->result;
+  if (r.evaluation.values.size() != out->game->classes())
+    throw smg::Error(fmt::format("a pickled smg.Evaluation of {} classes does not fit its scenario's game of {}",
+                                 r.evaluation.values.size(), out->game->classes()));
+  return Evaluation{out,
+                    scenario,
+                    &r.evaluation,
+                    out->game.get(),
+                    r.nashconv ? &*r.nashconv : nullptr,
+                    r.bound ? &*r.bound : nullptr};
+}
+
+py::tuple policy_state(const StoragePolicy& p) {
+  if (!p.scenario) throw py::type_error("this smg.Policy does not know its scenario, so it cannot be pickled");
+  const std::vector<double>& q = p.data->probability;
+  return py::make_tuple(1, py::cast(p.scenario),
+                        py::bytes(reinterpret_cast<const char*>(q.data()), q.size() * sizeof(double)));
+}
+
+StoragePolicy policy_from_state(const py::tuple& t) {
+  if (t.size() != 3 || t[0].cast<int>() != 1) throw py::value_error("not a pickled smg.Policy of this version");
+  auto scenario = t[1].cast<std::shared_ptr<const Scenario>>();
+  const std::string bytes = t[2].cast<py::bytes>();
+  auto game = std::make_shared<const StorageGame>(*scenario);
+  Policy policy;
+  policy.probability.resize(bytes.size() / sizeof(double));
+  std::memcpy(policy.probability.data(), bytes.data(), policy.probability.size() * sizeof(double));
+  // A scenario that pickled as another game (e.g. a priced copy without batteries, read back from
+  // its text with them) is refused, not taken for this policy's.
+  if (bytes.size() % sizeof(double) != 0 || policy.probability.size() != Policy::uniform(*game).probability.size())
+    throw smg::Error("a pickled smg.Policy does not fit the storage game of its scenario (" + scenario->name + ")");
+  return {scenario, std::move(game), std::make_shared<const Policy>(std::move(policy))};
+}
+
+py::tuple learning_state(const Learning& l) {
+  return py::make_tuple(1, py::cast(l.scenario), packet_bytes(app::pack_learn_result(*l.data)));
+}
+
+Learning learning_from_state(const py::tuple& t) {
+  if (t.size() != 3 || t[0].cast<int>() != 1) throw py::value_error("not a pickled smg.LearnResult of this version");
+  auto scenario = t[1].cast<std::shared_ptr<const Scenario>>();
+  const std::vector<std::byte> packet = packet_of(t[2]);
+  return Learning{scenario, std::make_shared<const app::LearnResult>(
+                                app::unpack_learn_result(packet, app::storage_game(*scenario)))};
+}
+
+}  // namespace
 
 void bind_storage_game(py::module_& m) {
   py::class_<StoragePolicy>(m, "Policy",
@@ -171,6 +242,7 @@ void bind_storage_game(py::module_& m) {
             write_file_atomically(file, [&](std::ostream& out) { write_policy_json(out, *p.game, *p.data, metadata); });
           },
           py::arg("path"), "Writes the policy file (JSON, as smg learn --out's policy.json; smg evaluate --policy).")
+      .def(py::pickle(&policy_state, &policy_from_state))
       .def("__repr__", [](const StoragePolicy& p) {
         return fmt::format("<smg.Policy {} users in {} classes, {} stages x {} levels>", p.game->users(),
                            p.game->classes(), p.game->stages(), p.game->levels());
@@ -286,6 +358,7 @@ void bind_storage_game(py::module_& m) {
            "The demand-response indicators of this policy (indicators.json's entry, as Solution.indicators(); "
            "revenue, surplus and controllable energy as evaluated, demand_spread and the Monte Carlo standard "
            "errors with them).")
+      .def(py::pickle(&evaluation_state, &evaluation_from_state))
       .def("__repr__", [eval](py::handle self) {
         const ProfileEvaluation& e = eval(self);
         return fmt::format("<smg.Evaluation {} ({}), {} classes{}>", to_string(e.method),
@@ -312,7 +385,7 @@ void bind_storage_game(py::module_& m) {
             out = std::make_shared<Evaluated>(Evaluated{scenario, p.game, app::evaluate(*p.game, *p.data, settings)});
           }
           const app::EvaluateResult& r = out->result;
-          return make_evaluation(out, r.evaluation, *out->game, r.nashconv ? &*r.nashconv : nullptr,
+          return make_evaluation(out, out->scenario, r.evaluation, *out->game, r.nashconv ? &*r.nashconv : nullptr,
                                  r.bound ? &*r.bound : nullptr);
         },
         py::arg("scenario"), py::arg("policy"), evaluate_doc.c_str());
@@ -422,7 +495,7 @@ void bind_storage_game(py::module_& m) {
       .def_property_readonly(
           "evaluation",
           [](const Learning& l) {
-            return make_evaluation(l.data, l.data->evaluation, l.data->game, nullptr,
+            return make_evaluation(l.data, l.scenario, l.data->evaluation, l.data->game, nullptr,
                                    l.data->bound ? &*l.data->bound : nullptr);
           },
           "the final policy evaluated (smg.Evaluation)")
@@ -455,6 +528,7 @@ void bind_storage_game(py::module_& m) {
           "Writes the files of `smg learn --out DIR`: learn.json, policy.json, nashconv.csv, classes.csv, "
           "action_probabilities.csv, policy.csv.")
       .def("brief_report", [learned](py::handle self) { return learned(self).learning.brief_report(); })
+      .def(py::pickle(&learning_state, &learning_from_state))
       .def("__repr__",
            [learned](py::handle self) { return "<smg.LearnResult " + learned(self).learning.brief_report() + ">"; });
 

@@ -1,0 +1,451 @@
+#include "smg/app/result_packets.hpp"
+
+#include <cstring>
+#include <limits>
+#include <string>
+
+#include "smg/storage_game/result_packets.hpp"
+#include "smg/util/error.hpp"
+
+namespace smg {
+namespace {
+
+// An optional of a type packed field by field (PacketWriter::put packs optionals of numbers only).
+template <class T>
+void pack_optional(PacketWriter& out, const std::optional<T>& value) {
+  out.put(value.has_value());
+  if (value) pack(out, *value);
+}
+template <class T>
+void unpack_optional(PacketReader& in, std::optional<T>& value) {
+  bool has = false;
+  in.get(has);
+  value.reset();
+  if (has) unpack(in, value.emplace());
+}
+
+}  // namespace
+
+// The parts with strings or vectors inside, field by field in their declaration order; the rest
+// (aggregates of numbers, enums, optionals of them) as their bytes.
+
+void pack(PacketWriter& out, const PricingRule& r) {
+  out.put(r.alpha), out.put(r.beta), out.put(r.gamma1), out.put(r.gamma2), out.put(r.family);
+  out.put(r.stage_alpha), out.put(r.stage_beta), out.put(r.stage_gamma1), out.put(r.stage_gamma2);
+  out.put(r.blocks), out.put(r.table_a), out.put(r.table_b), out.put(r.threshold), out.put(r.alpha_high);
+}
+void unpack(PacketReader& in, PricingRule& r) {
+  in.get(r.alpha), in.get(r.beta), in.get(r.gamma1), in.get(r.gamma2), in.get(r.family);
+  in.get(r.stage_alpha), in.get(r.stage_beta), in.get(r.stage_gamma1), in.get(r.stage_gamma2);
+  in.get(r.blocks), in.get(r.table_a), in.get(r.table_b), in.get(r.threshold), in.get(r.alpha_high);
+}
+
+void pack(PacketWriter& out, const FipTrace& f) {
+  out.put(f.iterations), out.put(f.converged), out.put(f.updated_user), out.put(f.max_delta_v), out.put(f.delta_v);
+  out.put(f.expected_potential), out.put(f.potential_sum), out.put(f.ne_gap);
+}
+void unpack(PacketReader& in, FipTrace& f) {
+  in.get(f.iterations), in.get(f.converged), in.get(f.updated_user), in.get(f.max_delta_v), in.get(f.delta_v);
+  in.get(f.expected_potential), in.get(f.potential_sum), in.get(f.ne_gap);
+}
+
+void pack(PacketWriter& out, const DemandGameSolution::StorageCertificate& c) {
+  out.put(c.sum_over_users), out.put(c.mean_per_user), out.put(c.method);
+}
+void unpack(PacketReader& in, DemandGameSolution::StorageCertificate& c) {
+  in.get(c.sum_over_users), in.get(c.mean_per_user), in.get(c.method);
+}
+
+void pack(PacketWriter& out, const DemandGameSolution& s) {
+  SMG_CHECK(!s.profiles_shared(), "a solution whose profile is spread over processes is packed whole");
+  pack(out, s.pricing);
+  out.put(s.solver), out.put(s.selection), out.put(s.users), out.put(s.stages), out.put(s.levels);
+  out.put(s.outcomes);
+  // The profile as stored: its width (1, 2 or 4 bytes a demand), its shape and its bytes.
+  out.put(s.demands.bytes_per_demand()), out.put(s.demands.stage_games()), out.put(s.demands.users());
+  std::vector<std::byte> demands(s.demands.stage_games() * s.demands.users() * s.demands.bytes_per_demand());
+  if (!demands.empty()) s.demands.visit([&](const auto* d) { std::memcpy(demands.data(), d, demands.size()); });
+  out.put(demands);
+  out.put(std::vector<double>(s.values.data(), s.values.data() + s.values.size()));
+  out.put(s.ne_gap), out.put(s.expected_potential), out.put(s.leader_payoff);
+  pack_optional(out, s.fip);
+  pack_optional(out, s.storage_nashconv);
+  out.put(s.seconds);
+}
+void unpack(PacketReader& in, DemandGameSolution& s) {
+  unpack(in, s.pricing);
+  in.get(s.solver), in.get(s.selection), in.get(s.users), in.get(s.stages), in.get(s.levels);
+  in.get(s.outcomes);
+  std::size_t width = 0, games = 0, users = 0;
+  in.get(width), in.get(games), in.get(users);
+  std::vector<std::byte> demands;
+  in.get(demands);
+  SMG_CHECK((width == 1 || width == 2 || width == 4) && demands.size() == games * users * width,
+            "a packed profile of {} × {} demands of {} bytes holds {} bytes", games, users, width, demands.size());
+  const std::int32_t largest = width == 1 ? 255 : width == 2 ? 65535 : std::numeric_limits<std::int32_t>::max();
+  s.demands = games * users == 0 ? DemandProfile() : DemandProfile(games, users, largest);
+  if (!demands.empty()) s.demands.visit([&](auto* d) { std::memcpy(d, demands.data(), demands.size()); });
+  std::vector<double> values;
+  in.get(values);
+  s.values = LargeBuffer<double>(values.size());
+  std::copy(values.begin(), values.end(), s.values.data());
+  in.get(s.ne_gap), in.get(s.expected_potential), in.get(s.leader_payoff);
+  unpack_optional(in, s.fip);
+  unpack_optional(in, s.storage_nashconv);
+  in.get(s.seconds);
+  s.parts.clear();
+  s.group = nullptr;
+}
+
+void pack(PacketWriter& out, const ConstraintCheck& c) {
+  out.put(c.name), out.put(c.value), out.put(c.limit), out.put(c.holds), out.put(c.slack);
+}
+void unpack(PacketReader& in, ConstraintCheck& c) {
+  in.get(c.name), in.get(c.value), in.get(c.limit), in.get(c.holds), in.get(c.slack);
+}
+
+void pack(PacketWriter& out, const PricingSearchResult& r) {
+  out.put(r.grid), out.put(r.best_index);
+  pack_optional(out, r.best_solution);
+  out.put(r.solver), out.put(r.seconds), out.put(r.best_checks), out.put(r.unconstrained_best_index);
+  out.put(r.binding);
+}
+void unpack(PacketReader& in, PricingSearchResult& r) {
+  in.get(r.grid), in.get(r.best_index);
+  unpack_optional(in, r.best_solution);
+  in.get(r.solver), in.get(r.seconds), in.get(r.best_checks), in.get(r.unconstrained_best_index);
+  in.get(r.binding);
+}
+
+void pack(PacketWriter& out, const FictitiousPlayOptions& o) {  // without `progress`
+  out.put(o.iterations), out.put(o.variant), out.put(o.seed), out.put(o.policy_step_exponent);
+  out.put(o.belief_step_exponent), out.put(o.step_offset), out.put(o.checkpoint_every), out.put(o.nashconv);
+  out.put(o.nashconv_options), out.put(o.tracked), out.put(o.averaging), out.put(o.initial_policy.probability);
+  out.put(o.initial_beliefs), out.put(o.time_limit), out.put(o.nashconv_tolerance);
+}
+void unpack(PacketReader& in, FictitiousPlayOptions& o) {
+  in.get(o.iterations), in.get(o.variant), in.get(o.seed), in.get(o.policy_step_exponent);
+  in.get(o.belief_step_exponent), in.get(o.step_offset), in.get(o.checkpoint_every), in.get(o.nashconv);
+  in.get(o.nashconv_options), in.get(o.tracked), in.get(o.averaging), in.get(o.initial_policy.probability);
+  in.get(o.initial_beliefs), in.get(o.time_limit), in.get(o.nashconv_tolerance);
+}
+
+void pack(PacketWriter& out, const MirrorDescentOptions& o) {
+  out.put(o.iterations), out.put(o.learning_rate), out.put(o.checkpoint_every), out.put(o.nashconv);
+  out.put(o.nashconv_options), out.put(o.nashconv_tolerance), out.put(o.tracked);
+  out.put(o.initial_policy.probability);
+}
+void unpack(PacketReader& in, MirrorDescentOptions& o) {
+  in.get(o.iterations), in.get(o.learning_rate), in.get(o.checkpoint_every), in.get(o.nashconv);
+  in.get(o.nashconv_options), in.get(o.nashconv_tolerance), in.get(o.tracked);
+  in.get(o.initial_policy.probability);
+}
+
+void pack(PacketWriter& out, const NoRegretOptions& o) {
+  out.put(o.iterations), out.put(o.averaging), out.put(o.checkpoint_every), out.put(o.cce_gap);
+  out.put(o.cce_gap_options), out.put(o.cce_gap_tolerance), out.put(o.tracked), out.put(o.initial_policy.probability);
+}
+void unpack(PacketReader& in, NoRegretOptions& o) {
+  in.get(o.iterations), in.get(o.averaging), in.get(o.checkpoint_every), in.get(o.cce_gap);
+  in.get(o.cce_gap_options), in.get(o.cce_gap_tolerance), in.get(o.tracked), in.get(o.initial_policy.probability);
+}
+
+void pack(PacketWriter& out, const NashConvResult& r) {
+  out.put(r.sum_over_users), out.put(r.mean_per_user), out.put(r.method), out.put(r.certificate);
+  out.put(r.values), out.put(r.best_response_values), out.put(r.seconds);
+}
+void unpack(PacketReader& in, NashConvResult& r) {
+  in.get(r.sum_over_users), in.get(r.mean_per_user), in.get(r.method), in.get(r.certificate);
+  in.get(r.values), in.get(r.best_response_values), in.get(r.seconds);
+}
+
+void pack(PacketWriter& out, const StorageEquilibrium& e) {
+  pack(out, e.pricing);
+  pack(out, e.learning);
+  pack(out, e.evaluation);
+  pack_optional(out, e.tree_certificate);
+}
+void unpack(PacketReader& in, StorageEquilibrium& e) {
+  unpack(in, e.pricing);
+  unpack(in, e.learning);
+  unpack(in, e.evaluation);
+  unpack_optional(in, e.tree_certificate);
+}
+
+void pack(PacketWriter& out, const StoragePricingOptions& o) {
+  out.put(o.algorithm);
+  pack(out, o.learning);
+  pack(out, o.mirror_descent);
+  out.put(o.evaluation), out.put(o.warm_start), out.put(o.warm_step_offset);
+}
+void unpack(PacketReader& in, StoragePricingOptions& o) {
+  in.get(o.algorithm);
+  unpack(in, o.learning);
+  unpack(in, o.mirror_descent);
+  in.get(o.evaluation), in.get(o.warm_start), in.get(o.warm_step_offset);
+}
+
+void pack(PacketWriter& out, const StoragePricingPoint& p) {
+  out.put(p.alpha), out.put(p.beta), out.put(p.leader_payoff), out.put(p.leader_standard_error), out.put(p.exact);
+  out.put(p.evaluation), out.put(p.nashconv_mean), out.put(p.nashconv_sum), out.put(p.nashconv_method);
+  out.put(p.certificate), out.put(p.iterations), out.put(p.converged), out.put(p.warm_start_from);
+}
+void unpack(PacketReader& in, StoragePricingPoint& p) {
+  in.get(p.alpha), in.get(p.beta), in.get(p.leader_payoff), in.get(p.leader_standard_error), in.get(p.exact);
+  in.get(p.evaluation), in.get(p.nashconv_mean), in.get(p.nashconv_sum), in.get(p.nashconv_method);
+  in.get(p.certificate), in.get(p.iterations), in.get(p.converged), in.get(p.warm_start_from);
+}
+
+void pack(PacketWriter& out, const StoragePricingResult& r) {
+  out.put(r.grid.size());
+  for (const StoragePricingPoint& p : r.grid) pack(out, p);
+  out.put(r.best_index);
+  pack(out, r.best);
+  pack(out, r.options);
+  out.put(r.iterations), out.put(r.seconds);
+}
+void unpack(PacketReader& in, StoragePricingResult& r) {
+  std::size_t points = 0;
+  in.get(points);
+  r.grid.clear();
+  for (std::size_t k = 0; k < points; ++k) unpack(in, r.grid.emplace_back());
+  in.get(r.best_index);
+  unpack(in, r.best);
+  unpack(in, r.options);
+  in.get(r.iterations), in.get(r.seconds);
+}
+
+void pack(PacketWriter& out, const RefinementEvaluation& e) {
+  pack(out, e.pricing);
+  out.put(e.value);
+}
+void unpack(PacketReader& in, RefinementEvaluation& e) {
+  unpack(in, e.pricing);
+  in.get(e.value);
+}
+
+void pack(PacketWriter& out, const RefinementResult& r) {
+  out.put(r.method);
+  pack(out, r.start);
+  out.put(r.start_payoff);
+  pack(out, r.best);
+  out.put(r.best_payoff), out.put(r.improved), out.put(r.evaluations), out.put(r.stop_reason), out.put(r.trace);
+}
+void unpack(PacketReader& in, RefinementResult& r) {
+  in.get(r.method);
+  unpack(in, r.start);
+  in.get(r.start_payoff);
+  unpack(in, r.best);
+  in.get(r.best_payoff), in.get(r.improved), in.get(r.evaluations), in.get(r.stop_reason), in.get(r.trace);
+}
+
+void pack(PacketWriter& out, const ExactPricingResult& r) {
+  out.put(r.options);
+  pack(out, r.best);
+  out.put(r.supremum), out.put(r.leader_payoff), out.put(r.attained), out.put(r.converged), out.put(r.boxes);
+  out.put(r.problems), out.put(r.tie_rule);
+  pack(out, r.best_solution);
+  out.put(r.seconds);
+}
+void unpack(PacketReader& in, ExactPricingResult& r) {
+  in.get(r.options);
+  unpack(in, r.best);
+  in.get(r.supremum), in.get(r.leader_payoff), in.get(r.attained), in.get(r.converged), in.get(r.boxes);
+  in.get(r.problems), in.get(r.tie_rule);
+  unpack(in, r.best_solution);
+  in.get(r.seconds);
+}
+
+void pack(PacketWriter& out, const GroupBill& b) { out.put(b.group), out.put(b.users), out.put(b.total); }
+void unpack(PacketReader& in, GroupBill& b) { in.get(b.group), in.get(b.users), in.get(b.total); }
+
+void pack(PacketWriter& out, const DemandResponseIndicators& r) {
+  out.put(r.expected_demand), out.put(r.expected_price), out.put(r.expected_renewable), out.put(r.peak_demand);
+  out.put(r.peak_stage), out.put(r.average_demand), out.put(r.peak_to_average), out.put(r.energy);
+  out.put(r.revenue), out.put(r.average_price), out.put(r.leader_payoff), out.put(r.users_value);
+  out.put(r.surplus_renewable), out.put(r.controllable_energy), out.put(r.demand_spread);
+  out.put(r.revenue_standard_error), out.put(r.surplus_standard_error), out.put(r.controllable_standard_error);
+  out.put(r.bills);
+}
+void unpack(PacketReader& in, DemandResponseIndicators& r) {
+  in.get(r.expected_demand), in.get(r.expected_price), in.get(r.expected_renewable), in.get(r.peak_demand);
+  in.get(r.peak_stage), in.get(r.average_demand), in.get(r.peak_to_average), in.get(r.energy);
+  in.get(r.revenue), in.get(r.average_price), in.get(r.leader_payoff), in.get(r.users_value);
+  in.get(r.surplus_renewable), in.get(r.controllable_energy), in.get(r.demand_spread);
+  in.get(r.revenue_standard_error), in.get(r.surplus_standard_error), in.get(r.controllable_standard_error);
+  in.get(r.bills);
+}
+
+void pack(PacketWriter& out, const RelaxationBound& b) {
+  out.put(b.gains), out.put(b.gain_standard_errors), out.put(b.relaxed_values), out.put(b.values);
+  out.put(b.sum_over_users), out.put(b.mean_per_user), out.put(b.standard_error), out.put(b.paths);
+  out.put(b.seed), out.put(b.exact), out.put(b.penalty), out.put(b.seconds);
+}
+void unpack(PacketReader& in, RelaxationBound& b) {
+  in.get(b.gains), in.get(b.gain_standard_errors), in.get(b.relaxed_values), in.get(b.values);
+  in.get(b.sum_over_users), in.get(b.mean_per_user), in.get(b.standard_error), in.get(b.paths);
+  in.get(b.seed), in.get(b.exact), in.get(b.penalty), in.get(b.seconds);
+}
+
+void pack(PacketWriter& out, const GameCceBand& b) {
+  out.put(b.lowest), out.put(b.highest), out.put(b.pure_nash), out.put(b.stages), out.put(b.max_joint_actions);
+  out.put(b.largest_joint_actions), out.put(b.seconds);
+}
+void unpack(PacketReader& in, GameCceBand& b) {
+  in.get(b.lowest), in.get(b.highest), in.get(b.pure_nash), in.get(b.stages), in.get(b.max_joint_actions);
+  in.get(b.largest_joint_actions), in.get(b.seconds);
+}
+
+namespace app {
+
+void pack(PacketWriter& out, const PriceRefinement& r) {
+  out.put(r.options);
+  smg::pack(out, r.search);
+  pack_optional(out, r.demand);
+  pack_optional(out, r.storage);
+  out.put(r.checks);
+}
+void unpack(PacketReader& in, PriceRefinement& r) {
+  in.get(r.options);
+  smg::unpack(in, r.search);
+  unpack_optional(in, r.demand);
+  unpack_optional(in, r.storage);
+  in.get(r.checks);
+}
+
+void pack(PacketWriter& out, const TariffIndicators& t) {
+  out.put(t.tariff), out.put(t.label);
+  smg::pack(out, t.indicators);
+}
+void unpack(PacketReader& in, TariffIndicators& t) {
+  in.get(t.tariff), in.get(t.label);
+  smg::unpack(in, t.indicators);
+}
+
+namespace {
+
+// Every packet opens with its kind and the format's number, so that bytes of another kind (or of
+// another build's format) are refused with a message rather than read as fields.
+constexpr int kFormat = 1;
+
+void put_header(PacketWriter& out, const std::string& kind) {
+  out.put(kind);
+  out.put(kFormat);
+}
+
+PacketReader open(std::span<const std::byte> bytes, const std::string& kind) {
+  // The kind's length is read by hand first, so that bytes of another kind are refused by a
+  // message, not by the reader's internal check.
+  std::size_t length = 0;
+  if (bytes.size() >= sizeof(length)) std::memcpy(&length, bytes.data(), sizeof(length));
+  const std::string refused = fmt::format("not a packed {} (a pickle of another kind, or damaged)", kind);
+  if (length != kind.size() || bytes.size() < sizeof(length) + length + sizeof(kFormat)) throw Error(refused);
+  PacketReader in(bytes);
+  std::string name;
+  int format = 0;
+  in.get(name);
+  if (name != kind) throw Error(refused);
+  in.get(format);
+  if (format != kFormat)
+    throw Error(fmt::format("a packed {} of format {}; this smg reads format {}", kind, format, kFormat));
+  return in;
+}
+
+void close(const PacketReader& in, const std::string& kind) {
+  SMG_CHECK(in.done(), "a packed {} has bytes left after its last field", kind);
+}
+
+}  // namespace
+
+std::vector<std::byte> pack_price_result(const PriceResult& r) {
+  PacketWriter out;
+  put_header(out, "smg PriceResult");
+  out.put(r.grid.alpha), out.put(r.grid.beta);
+  smg::pack(out, r.search);
+  out.put(r.lower.solver), out.put(r.lower.profiles), out.put(r.lower.certificate), out.put(r.lower.fip.seed);
+  out.put(r.lower.fip.tolerance), out.put(r.lower.fip.max_iterations), out.put(r.lower.fip.record_delta_v);
+  pack_optional(out, r.storage);
+  out.put(r.edge);
+  pack_optional(out, r.refinement);
+  pack_optional(out, r.exact);
+  out.put(r.without_storage), out.put(r.constraints), out.put(r.bills_flat_price), out.put(r.comparison);
+  return out.bytes();
+}
+
+PriceResult unpack_price_result(std::span<const std::byte> bytes) {
+  PacketReader in = open(bytes, "smg PriceResult");
+  PriceResult r;
+  in.get(r.grid.alpha), in.get(r.grid.beta);
+  smg::unpack(in, r.search);
+  in.get(r.lower.solver), in.get(r.lower.profiles), in.get(r.lower.certificate), in.get(r.lower.fip.seed);
+  in.get(r.lower.fip.tolerance), in.get(r.lower.fip.max_iterations), in.get(r.lower.fip.record_delta_v);
+  unpack_optional(in, r.storage);
+  in.get(r.edge);
+  unpack_optional(in, r.refinement);
+  unpack_optional(in, r.exact);
+  in.get(r.without_storage), in.get(r.constraints), in.get(r.bills_flat_price), in.get(r.comparison);
+  close(in, "smg PriceResult");
+  return r;
+}
+
+std::vector<std::byte> pack_learn_result(const LearnResult& r) {
+  PacketWriter out;
+  put_header(out, "smg LearnResult");
+  out.put(r.algorithm);
+  smg::pack(out, r.learning);
+  smg::pack(out, r.evaluation);
+  out.put(r.seed);
+  smg::pack(out, r.options);
+  smg::pack(out, r.omd_options);
+  smg::pack(out, r.cce_options);
+  out.put(r.evaluation_options), out.put(r.tracked_classes), out.put(r.track_users);
+  pack_optional(out, r.bound);
+  out.put(r.bound_options);
+  pack_optional(out, r.cce_band);
+  return out.bytes();
+}
+
+LearnResult unpack_learn_result(std::span<const std::byte> bytes, StorageGame game) {
+  PacketReader in = open(bytes, "smg LearnResult");
+  // Every field but the game is read below.
+  LearnResult r{std::move(game), {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}};
+  in.get(r.algorithm);
+  smg::unpack(in, r.learning);
+  smg::unpack(in, r.evaluation);
+  in.get(r.seed);
+  smg::unpack(in, r.options);
+  smg::unpack(in, r.omd_options);
+  smg::unpack(in, r.cce_options);
+  in.get(r.evaluation_options), in.get(r.tracked_classes), in.get(r.track_users);
+  unpack_optional(in, r.bound);
+  in.get(r.bound_options);
+  unpack_optional(in, r.cce_band);
+  close(in, "smg LearnResult");
+  return r;
+}
+
+std::vector<std::byte> pack_evaluate_result(const EvaluateResult& r) {
+  PacketWriter out;
+  put_header(out, "smg EvaluateResult");
+  smg::pack(out, r.evaluation);
+  pack_optional(out, r.nashconv);
+  out.put(r.options), out.put(r.nashconv_options);
+  pack_optional(out, r.bound);
+  out.put(r.bound_options);
+  return out.bytes();
+}
+
+EvaluateResult unpack_evaluate_result(std::span<const std::byte> bytes) {
+  PacketReader in = open(bytes, "smg EvaluateResult");
+  EvaluateResult r;
+  smg::unpack(in, r.evaluation);
+  unpack_optional(in, r.nashconv);
+  in.get(r.options), in.get(r.nashconv_options);
+  unpack_optional(in, r.bound);
+  in.get(r.bound_options);
+  close(in, "smg EvaluateResult");
+  return r;
+}
+
+}  // namespace app
+}  // namespace smg
