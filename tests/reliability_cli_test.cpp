@@ -326,6 +326,32 @@ TEST(MemoryBudget, FipsTraceIsBudgetedAsItGrows) {
   EXPECT_FALSE(fs::exists(dir / "o2"));
 }
 
+// Class 3: best-response dynamics of a general game (a two-tier price) keeps a record of every
+// profile seen, to stop on a cycle; it grows with the trace and is in the same budget, chunk by
+// chunk: 16 MiB of first chunk at 2·40 bytes of trace and 64 of record an iteration is 116508
+// iterations (FIP's trace alone would be 209715), refused under 10 MB before the first move.
+TEST(MemoryBudget, BestResponseDynamicsBudgetsItsRecordOfSeenProfiles) {
+  const std::string two_tier = quote(source_path("tests/data/tariffs/two_tier_50_users.toml"));
+  const CliResult r = run_command("SMG_MEMORY_LIMIT_MB=10 '" + std::string(SMG_BINARY) + "' solve " + two_tier +
+                                  " --solver fip --max-iterations 9000000000000000000 --progress");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(r.err.rfind("smg: error: --max-iterations: best-response dynamics' trace and record of the profiles "
+                        "seen, grown to 116508 of up to 9000000000000000000 iterations on 50 users,",
+                        0),
+            0u)
+      << r.err;
+  EXPECT_NE(
+      r.err.find("would take about 0.0168 GB of memory, more than the 0.0105 GB available (SMG_MEMORY_LIMIT_MB = 10)"),
+      std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("lower --max-iterations"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("FIP iteration"), std::string::npos) << "an iteration was run:\n" << r.err;
+  // With room for it the same run is solved.
+  const CliResult fits = run_command("SMG_MEMORY_LIMIT_MB=100 '" + std::string(SMG_BINARY) + "' solve " + two_tier +
+                                     " --solver fip --max-iterations 9000000000000000000 --quiet");
+  EXPECT_EQ(fits.exit_code, 0) << fits.err;
+}
+
 // Class 6: scenario-wide checks on a [[users]] group name the group and the line of its table.
 TEST(ScenarioChecks, AGroupsLimitNamesItsKeyAndLine) {
   TempDir dir;

@@ -68,13 +68,17 @@ void require_fip_trace_memory(const Scenario& scenario, const SolveSettings& set
   const std::string trace = fip.record_delta_v ? ", or run without the per-user trace (smg solve without --out)" : "";
   const bool by_setting = settings.lower.max_iterations.has_value();  // --max-iterations, max_iterations=
   const std::string source = scenario.source;
+  // A rule not affine in D runs best-response dynamics, whose record of the profiles seen (its
+  // cycle check) grows with the trace: it is in the same budget.
+  const bool seen = !scenario.pricing.affine();
+  const std::string name = seen ? "best-response dynamics' trace and record of the profiles seen" : "FIP's trace";
   // The same refusal before the run (its first chunk) and mid-run (each next chunk): it names
   // the setting that chose K_max, and the run stops before the memory is used.
   fip.trace_budget = [=](std::int64_t iterations, long double bytes) {
     const std::string what =
-        iterations >= k_max ? fmt::format("FIP's trace of up to {} iterations on {} users{}", k_max, n, delta_v)
-                            : fmt::format("FIP's trace, grown to {} of up to {} iterations on {} users{},", iterations,
-                                          k_max, n, delta_v);
+        iterations >= k_max
+            ? fmt::format("{} of up to {} iterations on {} users{}", name, k_max, n, delta_v)
+            : fmt::format("{}, grown to {} of up to {} iterations on {} users{},", name, iterations, k_max, n, delta_v);
     if (by_setting) {
       try {
         require_memory(bytes, what, "max_iterations", "lower `max_iterations`" + trace);
@@ -91,8 +95,8 @@ void require_fip_trace_memory(const Scenario& scenario, const SolveSettings& set
       throw Error(fmt::format("{}: {}", source, e.what()));
     }
   };
-  const std::int64_t first = fip_trace_first_chunk(n, fip);  // only the first chunk before the run
-  fip.trace_budget(first, fip_trace_bytes(n, fip.record_delta_v, first));
+  const std::int64_t first = fip_trace_first_chunk(n, fip, seen);  // only the first chunk before the run
+  fip.trace_budget(first, fip_trace_bytes(n, fip.record_delta_v, first, seen));
 }
 
 SolveResult solve(const Scenario& scenario, const SolveSettings& settings, const ProgressCallback& progress) {

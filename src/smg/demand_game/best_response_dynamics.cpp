@@ -82,9 +82,10 @@ BestResponseDynamicsResult run_best_response_dynamics(const Population& users, c
   std::int64_t best_iteration = 0;
   std::unordered_map<std::uint64_t, std::int64_t> seen;  // profile hash → iteration (0-based) it started
   double gap = evaluate();
-  FipTraceBudget budget(n, options);
+  // The trace and `seen` grow by one entry per iteration: both in the budget, chunk by chunk.
+  FipTraceBudget budget(n, options, /*seen_profiles=*/true);
   for (std::int64_t k = 0; k < options.max_iterations; ++k) {
-    budget.before_iteration(k);  // the trace's next chunk, before it is used
+    budget.before_iteration(k);  // the trace's and the record's next chunk, before they are used
     if (gap < best_gap) best_gap = gap, best_profile = d, best_iteration = k + 1;
     std::size_t best = 0;
     for (std::size_t i = 1; i < n; ++i)

@@ -7,9 +7,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
+#include <memory>
 #include <set>
+#include <unordered_map>
 #include <vector>
 
+#include "smg/util/error.hpp"
 #include "smg/util/random.hpp"
 
 namespace smg {
@@ -184,6 +188,76 @@ TEST(BestResponseDynamics, TheMoveCapStopsItUnconverged) {
   EXPECT_GT(r.ne_gap, 0.0);
   EXPECT_NEAR(r.ne_gap, brute_force_gap(g.users, g.stages[0], r.demands), 1e-12);
   EXPECT_EQ(r.kept_last, r.kept_iteration == 3);
+}
+
+// The record of the profiles seen (the cycle check) is in the trace's budget: the first chunk
+// asked for before the first move counts kSeenProfileBytes per iteration beside the trace, and
+// a refusal stops the run before any move.
+TEST(BestResponseDynamics, TheRecordOfSeenProfilesIsBudgetedBeforeTheFirstMove) {
+  Rng rng(5);
+  const TinyGame g = random_game(rng);
+  FipOptions options;
+  options.max_iterations = std::int64_t{1} << 40;
+  const std::int64_t first = fip_trace_first_chunk(g.users.size(), options, true);
+  EXPECT_EQ(first, static_cast<std::int64_t>(kFipTraceFirstChunkBytes / (2 * 5 * sizeof(double) + 64)));
+  EXPECT_EQ(fip_trace_bytes(g.users.size(), false, first, true),
+            static_cast<long double>(first) * (2 * 5 * sizeof(double) + kSeenProfileBytes));
+  std::vector<std::pair<std::int64_t, long double>> asked;
+  std::int64_t moves = 0;
+  options.progress = [&](std::int64_t k, double) { moves = k; };
+  options.trace_budget = [&](std::int64_t iterations, long double bytes) {
+    asked.emplace_back(iterations, bytes);
+    throw Error("max_iterations", "refused");
+  };
+  EXPECT_THROW(run_best_response_dynamics(g.users, g.stages, g.weights, options), Error);
+  ASSERT_EQ(asked.size(), 1u);
+  EXPECT_EQ(asked[0].first, first);
+  EXPECT_EQ(asked[0].second, fip_trace_bytes(g.users.size(), false, first, true));
+  EXPECT_EQ(moves, 0);
+}
+
+// What one entry of the record takes: the map's own allocations (nodes and buckets), counted by
+// an allocator, plus malloc's 8 bytes of header and its 16-byte rounding per node, stay within
+// kSeenProfileBytes per entry at every size up to 10^5 entries.
+template <class T>
+struct CountingAllocator {
+  using value_type = T;
+  std::size_t* live;
+  explicit CountingAllocator(std::size_t* l) : live(l) {}
+  template <class U>
+  CountingAllocator(const CountingAllocator<U>& o) : live(o.live) {}
+  T* allocate(std::size_t k) {
+    // malloc's chunk: the request plus an 8-byte header, rounded up to 16 (at least 32)
+    *live += std::max<std::size_t>(32, (k * sizeof(T) + 8 + 15) / 16 * 16);
+    return std::allocator<T>().allocate(k);
+  }
+  void deallocate(T* p, std::size_t k) {
+    *live -= std::max<std::size_t>(32, (k * sizeof(T) + 8 + 15) / 16 * 16);
+    std::allocator<T>().deallocate(p, k);
+  }
+  template <class U>
+  bool operator==(const CountingAllocator<U>& o) const {
+    return live == o.live;
+  }
+};
+
+TEST(BestResponseDynamics, AnEntryOfTheRecordOfSeenProfilesTakesAtMostItsBudget) {
+  std::size_t live = 0, peak_ratio_entries = 0;
+  double worst = 0;
+  {
+    std::unordered_map<std::uint64_t, std::int64_t, std::hash<std::uint64_t>, std::equal_to<>,
+                       CountingAllocator<std::pair<const std::uint64_t, std::int64_t>>>
+        seen(0, std::hash<std::uint64_t>{}, std::equal_to<>{},
+             CountingAllocator<std::pair<const std::uint64_t, std::int64_t>>(&live));
+    Rng rng(3);
+    for (std::int64_t k = 0; k < 100'000; ++k) {
+      seen.emplace(static_cast<std::uint64_t>(rng.uniform_int(0, std::numeric_limits<std::int64_t>::max())), k);
+      const double per = static_cast<double>(live) / static_cast<double>(seen.size());
+      if (seen.size() >= 64 && per > worst) worst = per, peak_ratio_entries = seen.size();
+    }
+  }
+  EXPECT_LE(worst, static_cast<double>(kSeenProfileBytes)) << "at " << peak_ratio_entries << " entries";
+  EXPECT_EQ(live, 0u);
 }
 
 }  // namespace

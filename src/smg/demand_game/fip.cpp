@@ -19,14 +19,14 @@ constexpr std::size_t kFipParallelThreshold = kParallelThreshold * 32;
 
 }  // namespace
 
-long double fip_trace_bytes(std::size_t users, bool record_delta_v, std::int64_t iterations) {
+long double fip_trace_bytes(std::size_t users, bool record_delta_v, std::int64_t iterations, bool seen_profiles) {
   const long double per_iteration =
       5 * sizeof(double) + (record_delta_v ? static_cast<long double>(users) * sizeof(double) : 0);
-  return 2 * static_cast<long double>(iterations) * per_iteration;
+  return static_cast<long double>(iterations) * (2 * per_iteration + (seen_profiles ? kSeenProfileBytes : 0));
 }
 
-std::int64_t fip_trace_first_chunk(std::size_t users, const FipOptions& options) {
-  const long double one = fip_trace_bytes(users, options.record_delta_v, 1);
+std::int64_t fip_trace_first_chunk(std::size_t users, const FipOptions& options, bool seen_profiles) {
+  const long double one = fip_trace_bytes(users, options.record_delta_v, 1, seen_profiles);
   const long double fit = std::floor(kFipTraceFirstChunkBytes / one);
   if (fit >= static_cast<long double>(options.max_iterations)) return std::max<std::int64_t>(options.max_iterations, 1);
   return std::max<std::int64_t>(static_cast<std::int64_t>(fit), 1);
@@ -34,14 +34,18 @@ std::int64_t fip_trace_first_chunk(std::size_t users, const FipOptions& options)
 
 void FipTraceBudget::grow() {
   const std::int64_t k_max = std::max<std::int64_t>(options_.max_iterations, 1);
-  const std::int64_t next =
-      checked_ == 0 ? fip_trace_first_chunk(users_, options_) : (checked_ >= k_max - checked_ ? k_max : 2 * checked_);
-  const long double bytes = fip_trace_bytes(users_, options_.record_delta_v, next);
+  const std::int64_t next = checked_ == 0 ? fip_trace_first_chunk(users_, options_, seen_profiles_)
+                                          : (checked_ >= k_max - checked_ ? k_max : 2 * checked_);
+  const long double bytes = fip_trace_bytes(users_, options_.record_delta_v, next, seen_profiles_);
   if (options_.trace_budget)
     options_.trace_budget(next, bytes);
   else
-    require_memory(bytes, fmt::format("FIP's trace of {} of up to {} iterations on {} users", next, k_max, users_),
-                   "max_iterations", "lower `max_iterations`");
+    require_memory(
+        bytes,
+        fmt::format("{} of {} of up to {} iterations on {} users",
+                    seen_profiles_ ? "best-response dynamics' trace and record of the profiles seen" : "FIP's trace",
+                    next, k_max, users_),
+        "max_iterations", "lower `max_iterations`");
   checked_ = next;
 }
 

@@ -31,7 +31,8 @@ struct FipOptions {
   /// Called after every iteration with (iterations done, max ΔV of that iteration), e.g.
   /// for progress on a terminal; it must not change the process. Default: none.
   std::function<void(std::int64_t, double)> progress;
-  /// The trace's memory budget: called with (iterations, fip_trace_bytes of them) before the
+  /// The trace's memory budget: called with (iterations, fip_trace_bytes of them, with the record
+  /// of seen profiles for best-response dynamics) before the
   /// trace grows to hold that many (FipTraceBudget: a first chunk, then doubling, up to K_max);
   /// it throws to refuse, e.g. require_memory naming the setting that chose K_max (app/solve.hpp).
   /// Default: none, and the run calls require_memory naming `max_iterations` itself.
@@ -58,25 +59,36 @@ struct FipResult {
   FipTrace trace;
 };
 
+/// Best-response dynamics of a general game (best_response_dynamics.hpp) keeps one entry per
+/// iteration in its record of the profiles seen (to stop on a cycle), an unordered_map from the
+/// profile's 64-bit hash to the iteration: a node (next pointer, key, value: 24 bytes, 32 from
+/// malloc) and its bucket pointer (8 bytes, up to 16 after the table doubles), 48 bytes;
+/// counted as 64 (best_response_dynamics_test.cpp measures the map's allocations).
+inline constexpr long double kSeenProfileBytes = 64;
+
 /// The memory FIP's trace takes for `iterations` iterations on `users` users: per iteration
 /// the five per-iteration columns (updated user, max ΔV, the two potentials, the NE gap of
 /// best-response dynamics) and, with record_delta_v, n values of ΔV, twice over for the
-/// vectors' growth by doubling.
-long double fip_trace_bytes(std::size_t users, bool record_delta_v, std::int64_t iterations);
+/// vectors' growth by doubling; with `seen_profiles` (best-response dynamics) also the record
+/// of the profiles seen, kSeenProfileBytes per iteration.
+long double fip_trace_bytes(std::size_t users, bool record_delta_v, std::int64_t iterations,
+                            bool seen_profiles = false);
 
 /// The trace grows in chunks: the first holds about kFipTraceFirstChunkBytes (at least one
 /// iteration, at most K_max); each next one doubles what is held, up to K_max. Only the first
 /// is estimated before a run; a run that converges early never asks for K_max's worth.
 inline constexpr long double kFipTraceFirstChunkBytes = 16.0L * 1024 * 1024;
-std::int64_t fip_trace_first_chunk(std::size_t users, const FipOptions& options);
+std::int64_t fip_trace_first_chunk(std::size_t users, const FipOptions& options, bool seen_profiles = false);
 
 /// The budget of a trace while it grows (run_fip, run_best_response_dynamics): before the
 /// iteration that would pass the iterations checked so far, the next chunk is checked
 /// (options.trace_budget, else require_memory naming max_iterations), so that a refusal
-/// comes before the memory is used, mid-run.
+/// comes before the memory is used, mid-run. With `seen_profiles` (best-response dynamics) each
+/// chunk counts the record of the profiles seen too (fip_trace_bytes).
 class FipTraceBudget {
  public:
-  FipTraceBudget(std::size_t users, const FipOptions& options) : users_(users), options_(options) {}
+  FipTraceBudget(std::size_t users, const FipOptions& options, bool seen_profiles = false)
+      : users_(users), options_(options), seen_profiles_(seen_profiles) {}
   /// Call before recording iteration k (0-based).
   void before_iteration(std::int64_t k) {
     if (k >= checked_) grow();
@@ -87,6 +99,7 @@ class FipTraceBudget {
   void grow();
   std::size_t users_;
   const FipOptions& options_;
+  bool seen_profiles_;
   std::int64_t checked_ = 0;
 };
 
