@@ -165,6 +165,21 @@ std::int64_t integer(const toml::node& node, const std::string& path, std::int64
   return v->get();
 }
 
+// A number of energy units (dmin, dmax, bmax, cmax, initial_storage), none of which can be
+// negative. A value within ±kMaxUnits goes on to the group's checks (model/population.cpp),
+// whose messages say what it must be for its key (≥ 0, dmin ≤ dmax, cmax ≥ dmin, …); one beyond
+// is refused here by the bound it breaks, never by a range with a negative end.
+std::int32_t units(const toml::node& node, const std::string& path) {
+  const auto* v = node.as_integer();
+  if (!v) throw Error(path, fmt::format("is {}, must be an integer", type_name(node)));
+  if (v->get() > kMaxUnits)
+    throw Error(path, fmt::format("value {} is more than the limit of {} units; give the energies in a larger unit",
+                                  v->get(), kMaxUnits));
+  if (v->get() < -std::int64_t{kMaxUnits})
+    throw Error(path, fmt::format("value {} is not allowed, must be ≥ 0", v->get()));
+  return static_cast<std::int32_t>(v->get());
+}
+
 const toml::array& array(const toml::node& node, const std::string& path) {
   if (const auto* a = node.as_array()) return *a;
   throw Error(path, fmt::format("is {}, must be an array", type_name(node)));
@@ -366,7 +381,6 @@ UserGroup read_group(const toml::table& t, const std::string& path) {
              {"count", "counts", "theta", "utility", "dmin", "dmax", "bmax", "cmax", "initial_storage",
               "charge_efficiency", "discharge_efficiency", "standing_loss", "charge_limit", "discharge_limit",
               "throughput_cost", "holding_cost", "generation_share", "generation"});
-  constexpr std::int64_t kMaxLevel = kMaxUnits;
   UserGroup g;
   g.key = path;
   if (const toml::node* h = t.get("utility")) {
@@ -441,17 +455,11 @@ UserGroup read_group(const toml::table& t, const std::string& path) {
   } else if (g.theta.size() > 1) {
     g.count = static_cast<std::int64_t>(g.theta.size());
   }
-  g.dmin = t.get("dmin")
-               ? static_cast<std::int32_t>(integer(*t.get("dmin"), child(path, "dmin"), -kMaxLevel, kMaxLevel))
-               : 0;
-  g.dmax = static_cast<std::int32_t>(
-      integer(required(t, "dmax", path, "give the largest demand dmax"), child(path, "dmax"), -kMaxLevel, kMaxLevel));
-  if (const toml::node* b = t.get("bmax"))
-    g.bmax = static_cast<std::int32_t>(integer(*b, child(path, "bmax"), -kMaxLevel, kMaxLevel));
-  if (const toml::node* c = t.get("cmax"))
-    g.cmax = static_cast<std::int32_t>(integer(*c, child(path, "cmax"), -kMaxLevel, kMaxLevel));
-  if (const toml::node* b = t.get("initial_storage"))
-    g.initial_storage = static_cast<std::int32_t>(integer(*b, child(path, "initial_storage"), -kMaxLevel, kMaxLevel));
+  g.dmin = t.get("dmin") ? units(*t.get("dmin"), child(path, "dmin")) : 0;
+  g.dmax = units(required(t, "dmax", path, "give the largest demand dmax"), child(path, "dmax"));
+  if (const toml::node* b = t.get("bmax")) g.bmax = units(*b, child(path, "bmax"));
+  if (const toml::node* c = t.get("cmax")) g.cmax = units(*c, child(path, "cmax"));
+  if (const toml::node* b = t.get("initial_storage")) g.initial_storage = units(*b, child(path, "initial_storage"));
   StoragePhysics& physics = g.physics;
   for (const auto& [name, value] :
        {std::pair{"charge_efficiency", &physics.charge_efficiency},

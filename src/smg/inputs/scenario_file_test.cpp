@@ -202,7 +202,7 @@ TEST(ScenarioFile, UnitsBeyondTheLimitAreRefusedWithTheKeyAndTheLimit) {
                                "536870907, 0]\n"),
             "");
   EXPECT_NE(message_of(kHead + "[[users]]\ntheta = 1\ndmax = 2\ncmax = 536870912\n")
-                .find("users[0].cmax: value 536870912 is out of range"),
+                .find("users[0].cmax: value 536870912 is more than the limit of 536870911 units"),
             std::string::npos)
       << message_of(kHead + "[[users]]\ntheta = 1\ndmax = 2\ncmax = 536870912\n");
   // A group built in code (Python) meets the same limit.
@@ -218,6 +218,40 @@ TEST(ScenarioFile, UnitsBeyondTheLimitAreRefusedWithTheKeyAndTheLimit) {
     EXPECT_EQ(e.key(), "users[0].cmax");
     EXPECT_NE(std::string(e.what()).find("more than the limit of 536870911 units"), std::string::npos) << e.what();
   }
+}
+
+// Issue 25: a number of units out of the reader's range was refused with "must be in
+// -536870911..536870911", a negative lower bound for counts of energy units that cannot be
+// negative. Every such key now says the bound it breaks: the limit of units above, ≥ 0 below;
+// within range a negative value gets its group check's message.
+TEST(ScenarioFile, AnAmountOfUnitsOutOfRangeSaysTheBoundItBreaksNeverANegativeOne) {
+  for (const char* key : {"dmin", "dmax", "bmax", "cmax", "initial_storage"}) {
+    SCOPED_TRACE(key);
+    auto group = [&](const std::string& value) {
+      std::string text = "[[users]]\ntheta = 1\n";
+      for (const char* other : {"dmin", "dmax", "bmax", "cmax", "initial_storage"})
+        if (std::string(other) != key)
+          text += std::string(other) +
+                  (std::string(other) == "dmin" || std::string(other) == "initial_storage" ? " = 0\n" : " = 4\n");
+      return message_of(kHead + text + key + " = " + value + "\n");
+    };
+    const std::string huge = group("536870912");
+    EXPECT_NE(huge.find(std::string("users[0].") + key + ": value 536870912 is more than the limit of 536870911 units"),
+              std::string::npos)
+        << huge;
+    const std::string far_below = group("-9000000000");
+    EXPECT_NE(far_below.find(std::string("users[0].") + key + ": value -9000000000 is not allowed, must be ≥ 0"),
+              std::string::npos)
+        << far_below;
+    for (const std::string& m : {huge, far_below, group("-1")}) EXPECT_EQ(m.find("-536870911"), std::string::npos) << m;
+  }
+  // Within the range a negative amount gets its check's message, which says what is right.
+  EXPECT_NE(message_of(kHead + "[[users]]\ntheta = 1\ndmax = 2\ncmax = -1\n")
+                .find("users[0].cmax: value -1 is not allowed, must be ≥ 0"),
+            std::string::npos);
+  EXPECT_NE(message_of(kHead + "[[users]]\ntheta = 1\ndmax = 2\nbmax = -3\n")
+                .find("users[0].bmax: value -3 is not allowed, must be ≥ 0"),
+            std::string::npos);
 }
 
 // Issue 25.5: a NUL in a [units] string reached the report's HTML raw. Control characters
