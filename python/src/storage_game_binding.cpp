@@ -156,19 +156,23 @@ py::tuple evaluation_state(const Evaluation& e) {
   r.evaluation = *e.data;
   if (e.nashconv) r.nashconv = *e.nashconv;
   if (e.bound) r.bound = *e.bound;
-  return py::make_tuple(1, py::cast(e.scenario), packet_bytes(app::pack_evaluate_result(r)));
+  // The size of the game's policy layout goes along: a scenario that would come back as another
+  // game (a priced copy without batteries, read back from its text with them) is refused on loading.
+  return py::make_tuple(1, py::cast(e.scenario), packet_bytes(app::pack_evaluate_result(r)),
+                        Policy::uniform(*e.game).probability.size());
 }
 
 Evaluation evaluation_from_state(const py::tuple& t) {
-  if (t.size() != 3 || t[0].cast<int>() != 1) throw py::value_error("not a pickled smg.Evaluation of this version");
+  if (t.size() != 4 || t[0].cast<int>() != 1) throw py::value_error("not a pickled smg.Evaluation of this version");
   auto scenario = t[1].cast<std::shared_ptr<const Scenario>>();
   const std::vector<std::byte> packet = packet_of(t[2]);
   auto out = std::make_shared<Evaluated>(
       Evaluated{scenario, std::make_shared<const StorageGame>(*scenario), app::unpack_evaluate_result(packet)});
   const app::EvaluateResult& r = out->result;
-  if (r.evaluation.values.size() != out->game->classes())
-    throw smg::Error(fmt::format("a pickled smg.Evaluation of {} classes does not fit its scenario's game of {}",
-                                 r.evaluation.values.size(), out->game->classes()));
+  if (r.evaluation.values.size() != out->game->classes() ||
+      Policy::uniform(*out->game).probability.size() != t[3].cast<std::size_t>())
+    throw smg::Error("a pickled smg.Evaluation does not fit the storage game of its scenario (" + scenario->name +
+                     "); pickle the result it came from (e.g. the whole smg.PriceResult)");
   return Evaluation{out,
                     scenario,
                     &r.evaluation,
@@ -195,7 +199,8 @@ StoragePolicy policy_from_state(const py::tuple& t) {
   // A scenario that pickled as another game (e.g. a priced copy without batteries, read back from
   // its text with them) is refused, not taken for this policy's.
   if (bytes.size() % sizeof(double) != 0 || policy.probability.size() != Policy::uniform(*game).probability.size())
-    throw smg::Error("a pickled smg.Policy does not fit the storage game of its scenario (" + scenario->name + ")");
+    throw smg::Error("a pickled smg.Policy does not fit the storage game of its scenario (" + scenario->name +
+                     "); pickle the result it came from (e.g. the whole smg.PriceResult)");
   return {scenario, std::move(game), std::make_shared<const Policy>(std::move(policy))};
 }
 

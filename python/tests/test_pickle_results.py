@@ -142,7 +142,19 @@ def test_a_pickle_loads_in_a_fresh_interpreter_into_the_same_result(computed, tm
 
 def test_bytes_of_another_kind_are_refused():
     scenario = smg.load_scenario(EXAMPLE3)
-    _, scenario_state, packet = smg.learn(scenario, iterations=5).evaluation.__getstate__()
+    _, scenario_state, packet, _ = smg.learn(scenario, iterations=5).evaluation.__getstate__()
     blank = smg.LearnResult.__new__(smg.LearnResult)
     with pytest.raises(smg.Error, match="not a packed smg LearnResult"):
         blank.__setstate__((1, scenario_state, packet))
+
+
+def test_a_policy_or_evaluation_of_a_price_without_batteries_pickles_with_its_result(g1_scenario):
+    """Their scenario is the priced copy without batteries, whose text has them: alone they are
+    refused when loaded (not taken for the game with batteries); the whole result pickles."""
+    result = smg.price(g1_scenario, iterations=100, without_storage=True)
+    for name in ("policy", "evaluation"):
+        with pytest.raises(smg.Error, match="does not fit the storage game of its scenario"):
+            pickle.loads(pickle.dumps(result.equilibrium[name]))
+    back = pickle.loads(pickle.dumps(result))
+    assert_same(result, back, "price without storage")
+    assert_same(result.equilibrium["evaluation"], back.equilibrium["evaluation"], "its evaluation")
