@@ -127,6 +127,97 @@ TEST(PriceCli, RejectsBadSettingsWithoutOutput) {
   expect_rejected(price + " --refine nelder-mead --refine-alpha-bounds 0.6:2",
                   "does not contain the grid's values 0.5..1.5", 2, dir);
   expect_rejected(price + " --refine newton", "--refine", 2, dir);
+  expect_rejected(price + " --bound sometimes", "--bound", 2, dir);
+  expect_rejected(price + " --bound information-relaxation --bound-samples 1", "--bound-samples: value 1", 2, dir);
+  expect_rejected(price + " --bound-penalty exact", "--bound-penalty", 2, dir);
+  expect_rejected("price '" + source_path("scenarios/example2_50_users.toml") + "' --bound information-relaxation",
+                  "--bound: information-relaxation applies to the storage game G1", 2, dir);
+}
+
+// --bound information-relaxation: the answer's bound (price.json's best.nashconv_bound) is what
+// smg evaluate --bound computes for the policy.json price wrote, at the same prices (a grid of
+// the scenario's own α = 1, β = 1.5) with the same seed; exact over Example 5's 3 renewable
+// paths, sampled over 2. Exact, it is at least the history-tree NashConv beside it.
+TEST(PriceCli, TheAnswersBoundIsSmgEvaluatesBoundOfTheSamePolicy) {
+  TempDir dir;
+  const std::string file = example5_with_leader(dir);
+  for (const std::string samples : {"1000", "2"}) {
+    const std::string out = (dir / ("out" + samples)).string();
+    const std::string bound = " --seed 3 --bound information-relaxation --bound-samples " + samples;
+    const CliResult r =
+        run_smg("price " + file + " --alpha 1 --beta 1.5 --format json --quiet --out '" + out + "'" + bound);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json doc = json::parse(r.out);
+    const json& best = doc["best"];
+    ASSERT_TRUE(best.contains("nashconv_bound")) << best.dump();
+    const json& b = best["nashconv_bound"];
+    const CliResult e =
+        run_smg("evaluate " + file + " --policy '" + out + "/policy.json' --format json --quiet" + bound);
+    ASSERT_EQ(e.exit_code, 0) << e.err;
+    const json evaluated = json::parse(e.out);
+    const json& eb = evaluated["nashconv_bound"];
+    EXPECT_EQ(b["nashconv_mean"], eb["mean_per_user"]) << samples;
+    EXPECT_EQ(b["nashconv_sum"], eb["sum_over_users"]) << samples;
+    EXPECT_EQ(b["standard_error"], eb["standard_error"]) << samples;
+    EXPECT_EQ(b["confidence_bound"], eb["confidence_bound"]) << samples;
+    EXPECT_EQ(b["nashconv_method"], eb["method"]) << samples;
+    EXPECT_EQ(doc["metadata"]["options"]["bound"], evaluated["metadata"]["options"]["bound"]);
+    EXPECT_EQ(b["kind"], "information relaxation");
+    if (samples == "1000") {
+      EXPECT_EQ(b["certificate"], true);
+      EXPECT_EQ(b["exact"], true);
+      EXPECT_EQ(b["paths"], 3);
+      EXPECT_EQ(b["confidence_level"], 1.0);
+      // The checkpoints' NashConv is the exact history tree here (a small tree).
+      EXPECT_EQ(best["nashconv_method"].get<std::string>().rfind("history tree", 0), 0u) << best["nashconv_method"];
+      EXPECT_GE(b["nashconv_mean"].get<double>(), best["nashconv_mean"].get<double>() - 1e-12);
+    } else {
+      EXPECT_EQ(b["certificate"], "statistical");
+      EXPECT_EQ(b["exact"], false);
+      EXPECT_EQ(b["paths"], 2);
+      EXPECT_EQ(b["seed"], 3);
+      EXPECT_EQ(b["confidence_level"], 0.977);
+    }
+    // The table has the bound's line; progress names the phase.
+    const CliResult table = run_smg("--progress price " + file + " --alpha 1 --beta 1.5" + bound);
+    ASSERT_EQ(table.exit_code, 0) << table.err;
+    EXPECT_NE(table.out.find("  NashConv bound <= "), std::string::npos) << table.out;
+    EXPECT_NE(table.err.find("bounding NashConv of the answer (α = 1, β = 1.5) by information relaxation over " +
+                             std::string(samples == "2" ? "2 paths (sampled, seed 3)" : "3 paths (every path, exact)")),
+              std::string::npos)
+        << table.err;
+  }
+}
+
+// --bound auto (the default): the answer is bounded only when its NashConv is no certificate.
+// With --nashconv markov the tree still certifies it (no bound); with a node limit below the
+// tree, nothing does, and the bound stands beside the Markov NashConv, at least the exact tree
+// NashConv (computed without the limit).
+TEST(PriceCli, AutoBoundsTheAnswerOnlyWhereNoTreeCertifiesIt) {
+  TempDir dir;
+  const std::string file = example5_with_leader(dir);
+  const std::string price = "price " + file + " --alpha 1 --beta 1.5 --format json --quiet --nashconv markov";
+  const CliResult markov = run_smg(price);
+  ASSERT_EQ(markov.exit_code, 0) << markov.err;
+  const json m = json::parse(markov.out)["best"];
+  ASSERT_TRUE(m.contains("tree_certificate")) << m.dump();
+  EXPECT_FALSE(m.contains("nashconv_bound"));
+  EXPECT_FALSE(json::parse(markov.out)["metadata"]["options"].contains("bound"));
+  // Both where asked for: the bound is at least the exact tree NashConv.
+  const json both = json::parse(run_smg(price + " --bound information-relaxation").out)["best"];
+  ASSERT_TRUE(both.contains("nashconv_bound") && both.contains("tree_certificate")) << both.dump();
+  EXPECT_GE(both["nashconv_bound"]["nashconv_mean"].get<double>(),
+            both["tree_certificate"]["nashconv_mean"].get<double>() - 1e-12);
+  EXPECT_EQ(both["nashconv_mean"], m["nashconv_mean"]) << "the bound changes nothing else";
+  // No tree under the node limit: auto bounds it.
+  const CliResult limited = run_smg(price + " --node-limit 3");
+  ASSERT_EQ(limited.exit_code, 0) << limited.err;
+  const json l = json::parse(limited.out)["best"];
+  EXPECT_FALSE(l.contains("tree_certificate"));
+  ASSERT_TRUE(l.contains("nashconv_bound")) << l.dump();
+  EXPECT_EQ(l["nashconv_bound"]["certificate"], true);
+  EXPECT_GE(l["nashconv_bound"]["nashconv_mean"].get<double>(),
+            both["tree_certificate"]["nashconv_mean"].get<double>() - 1e-12);
 }
 
 TEST(PriceCli, RejectsAStorageScenarioWithoutLeaderCosts) {

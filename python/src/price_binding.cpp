@@ -103,7 +103,13 @@ struct PricedGame {
 /// with the history-tree NashConv when it certifies the policy), NashConv at the last
 /// checkpoint, the tree certificate, FP's iterations. Keys as price.json's (but `evaluation`
 /// is the smg.Evaluation; its `method` is price.json's "evaluation").
-py::dict storage_equilibrium(const Pricing& pricing, const StorageEquilibrium& eq) {
+/// price.json's "nashconv_bound" (through its own writer, so the numbers are the file's), or None.
+py::object bound_dict(const RelaxationBound* bound) {
+  if (!bound) return py::none();
+  return py::module_::import("json").attr("loads")(price_bound_json(*bound).dump());
+}
+
+py::dict storage_equilibrium(const Pricing& pricing, const StorageEquilibrium& eq, const RelaxationBound* bound) {
   auto owner = std::make_shared<PricedGame>();
   owner->result = pricing.data;
   {
@@ -122,13 +128,14 @@ py::dict storage_equilibrium(const Pricing& pricing, const StorageEquilibrium& e
   d["policy"] =
       StoragePolicy{owner->scenario, owner->game, std::shared_ptr<const Policy>(pricing.data, &eq.learning.policy)};
   d["evaluation"] =
-      make_evaluation(owner, eq.evaluation, *owner->game, eq.tree_certificate ? &*eq.tree_certificate : nullptr);
+      make_evaluation(owner, eq.evaluation, *owner->game, eq.tree_certificate ? &*eq.tree_certificate : nullptr, bound);
   d.attr("update")(nashconv_dict(reported_nashconv(nc.sum_over_users, nc.mean_per_user), nc.method, nc.certificate));
   d["tree_certificate"] =
       eq.tree_certificate
           ? py::object(nashconv_dict(reported_nashconv(*eq.tree_certificate), eq.tree_certificate->method_name(),
                                      eq.tree_certificate->certificate))
           : py::object(py::none());
+  d["nashconv_bound"] = bound_dict(bound);
   d["iterations"] = eq.learning.iterations;
   d["converged"] = eq.learning.converged;
   return d;
@@ -155,6 +162,7 @@ py::dict best_dict(const P& p) {
             ? py::object(nashconv_dict(reported_nashconv(*eq.tree_certificate), eq.tree_certificate->method_name(),
                                        eq.tree_certificate->certificate))
             : py::object(py::none());
+    d["nashconv_bound"] = bound_dict(p.bound ? &*p.bound : nullptr);
     d["iterations"] = eq.learning.iterations;
     d["converged"] = eq.learning.converged;
   } else if (p.exact) {
@@ -229,7 +237,7 @@ py::object refinement_dict(const Pricing& pricing) {
   d["stop_reason"] = s.stop_reason;
   d["trace"] = trace;
   if (r.storage)
-    d["equilibrium"] = storage_equilibrium(pricing, *r.storage);
+    d["equilibrium"] = storage_equilibrium(pricing, *r.storage, r.bound ? &*r.bound : nullptr);
   else if (r.demand)
     d["equilibrium"] =
         make_solution(pricing.scenario, std::shared_ptr<const DemandGameSolution>(pricing.data, &*r.demand), p.lower);
@@ -427,11 +435,13 @@ void bind_price(py::module_& m) {
           "best", [](py::handle self) { return best_dict(price_data(self)); },
           "the best grid point with the keys of price.json's best (without its stages): alpha, beta, leader_payoff, "
           "on_grid_edge; G2: ne_gap, selection; G1: gamma1, gamma2, leader_standard_error, exact, evaluation, "
-          "nashconv_mean, nashconv_sum, nashconv_method, certificate, tree_certificate, iterations, converged")
+          "nashconv_mean, nashconv_sum, nashconv_method, certificate, tree_certificate, nashconv_bound (or None), "
+          "iterations, converged")
       .def_property_readonly(
           "equilibrium",
           [](const Pricing& p) -> py::object {
-            if (p.data->storage) return storage_equilibrium(p, p.data->storage->best);
+            if (p.data->storage)
+              return storage_equilibrium(p, p.data->storage->best, p.data->bound ? &*p.data->bound : nullptr);
             if (p.data->exact)
               return make_solution(p.scenario,
                                    std::shared_ptr<const DemandGameSolution>(p.data, &p.data->exact->best_solution),
@@ -443,7 +453,8 @@ void bind_price(py::module_& m) {
           },
           "the best grid point's equilibrium with its certificate: G2 an smg.Solution; G1 a dict with pricing, "
           "leader_payoff, leader_standard_error, exact, policy (smg.Policy), evaluation (smg.Evaluation), "
-          "nashconv_mean, nashconv_sum, nashconv_method, certificate, tree_certificate, iterations, converged")
+          "nashconv_mean, nashconv_sum, nashconv_method, certificate, tree_certificate, nashconv_bound (or None), "
+          "iterations, converged")
       .def_property_readonly(
           "refinement", [](const Pricing& p) { return refinement_dict(p); },
           "None without `refine`; else a dict as price.json's refinement (method, bounds, max_evaluations, "

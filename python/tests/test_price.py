@@ -28,6 +28,9 @@ G1_OPTIONS = {
     "monte carlo": {"node_limit": 2, "samples": 400, "seed": 2, "nashconv_tolerance": 1e-3},
     "refined": {"refine": "nelder-mead", "refine_max_evaluations": 12, "refine_gamma1_bounds": (0.5, 1.5)},
     "without storage refined": {"without_storage": True, "refine": "nelder-mead", "refine_max_evaluations": 8},
+    # The answer's NashConv bound by information relaxation, sampled (2 paths; there are 3), beside the tree's.
+    "bounded refined": {"bound": "information-relaxation", "bound_samples": 2, "seed": 3, "refine": "nelder-mead",
+                        "refine_max_evaluations": 6},
 }
 # Settings that are flags without a value on the command line.
 FLAGS = {"without_storage"}
@@ -124,8 +127,15 @@ def test_the_storage_game_gives_the_cli_files_and_numbers(g1_file, tmp_path, cas
     assert (result.alpha[a], result.beta[b]) == (best["alpha"], best["beta"])
     assert result.evaluation[a, b] == best["evaluation"]
     evaluation_options = doc["metadata"]["options"]["evaluation"]
+    bound_options = doc["metadata"]["options"].get("bound")
+    if case == "monte carlo":  # no tree under the node limit, the Markov MDP approximate: bound = "auto" bounds it
+        assert best["nashconv_bound"]["certificate"] is True and bound_options["samples"] == 1000
+    if case == "bounded refined":
+        assert best["nashconv_bound"]["certificate"] == "statistical" and best["nashconv_bound"]["paths"] == 2
+    if case == "defaults":  # the tree certifies the answer: no bound, and the options do not name one
+        assert "nashconv_bound" not in best and bound_options is None
     check_equilibrium(result.equilibrium, best, theirs / "policy.json" if "refinement" not in doc or
-                      not doc["refinement"]["improved"] else None, evaluation_options)
+                      not doc["refinement"]["improved"] else None, evaluation_options, bound_options)
 
     refinement = result.refinement
     if "refinement" not in doc:
@@ -133,17 +143,19 @@ def test_the_storage_game_gives_the_cli_files_and_numbers(g1_file, tmp_path, cas
         return
     check_refinement(refinement, doc["refinement"])
     check_equilibrium(refinement["equilibrium"], doc["refinement"]["best"],
-                      theirs / "policy.json" if doc["refinement"]["improved"] else None, evaluation_options)
+                      theirs / "policy.json" if doc["refinement"]["improved"] else None, evaluation_options,
+                      bound_options)
 
 
-def check_equilibrium(eq, doc, policy_file, evaluation_options):
+def check_equilibrium(eq, doc, policy_file, evaluation_options, bound_options=None):
     """A G1 equilibrium dict against its price.json entry (and the policy file, if it is this one's);
-    `evaluation_options`: price.json's metadata.options.evaluation."""
+    `evaluation_options`: price.json's metadata.options.evaluation, `bound_options` its bound (or None)."""
     assert eq["pricing"] == {k: doc[k] for k in ("alpha", "beta", "gamma1", "gamma2")}
     for key in ("leader_payoff", "leader_standard_error", "exact", "nashconv_mean", "nashconv_sum", "nashconv_method",
                 "certificate", "iterations", "converged"):
         assert eq[key] == doc[key], key
     assert eq["tree_certificate"] == doc.get("tree_certificate")
+    assert eq["nashconv_bound"] == doc.get("nashconv_bound")
     evaluation = eq["evaluation"]
     assert evaluation.method == doc["evaluation"] and evaluation.leader_payoff == doc["leader_payoff"]
     stages = evaluation.stages_frame()
@@ -160,6 +172,14 @@ def check_equilibrium(eq, doc, policy_file, evaluation_options):
                          relative_error=o["relative_error"], max_samples=o["max_samples"], seed=o["monte_carlo_seed"],
                          nashconv="none")
     assert again.leader_payoff == doc["leader_payoff"]
+    if "nashconv_bound" in doc:  # the bound is smg.evaluate's of the same policy with the same paths
+        b = bound_options
+        bounded = smg.evaluate(policy.scenario, policy, nashconv="none", bound="information-relaxation",
+                               bound_samples=b["samples"], bound_penalty=b["penalty"], seed=b["seed"])
+        assert eq["evaluation"].nashconv_bound["mean_per_user"] == doc["nashconv_bound"]["nashconv_mean"]
+        for key, theirs in (("mean_per_user", "nashconv_mean"), ("sum_over_users", "nashconv_sum"),
+                            ("standard_error", "standard_error"), ("method", "nashconv_method")):
+            assert bounded.nashconv_bound[key] == doc["nashconv_bound"][theirs], key
 
 
 def check_refinement(refinement, doc):

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "smg/app/option_table.hpp"
 #include "smg/storage_game/evaluation.hpp"
@@ -36,14 +37,22 @@ struct EvaluateSettings {
   std::optional<RelaxationBoundOptions> bound_options() const;
 };
 
-/// The rows of the NashConv bound (information relaxation), shared by learn and evaluate: the
-/// settings struct has `bound`, `bound_samples` and `bound_penalty` as EvaluateSettings.
+/// The name of the bound's automatic choice (smg price only: the bound when the answer has no
+/// exact certificate).
+inline constexpr const char* kAutomaticBound = "auto";
+
+/// The rows of the NashConv bound (information relaxation), shared by learn, evaluate and price:
+/// the settings struct has `bound`, `bound_samples` and `bound_penalty` as EvaluateSettings.
+/// With `automatic` (smg price) the choices start with "auto", meaning `automatic`.
 template <class S>
-void add_bound_options(OptionTable<S>& t) {
+void add_bound_options(OptionTable<S>& t, const std::string& automatic = {}) {
+  std::vector<Choice> choices =
+      choices_of(kNashConvBounds, {"no bound",
+                                   "information relaxation: the deviator also sees the whole renewable "
+                                   "path, docs/model.md 4.8"});
+  if (!automatic.empty()) choices.insert(choices.begin(), Choice{kAutomaticBound, automatic});
   t.add("bound", SMG_OPTION(bound), "An upper bound on NashConv, a certificate at any size", NumberRule{},
-        choices_of(kNashConvBounds,
-                   {"no bound", "information relaxation: the deviator also sees the whole renewable path, "
-                                "docs/model.md 4.8"}))
+        std::move(choices))
       .add("bound_samples", SMG_OPTION(bound_samples),
            "Renewable paths of the bound: every path when there are at most this many, else this many sampled "
            "with `seed` (a statistical bound with its standard error)",

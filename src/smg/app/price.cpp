@@ -126,6 +126,58 @@ void certify(const Scenario& scenario, const StoragePricingOptions& options, con
   eq.tree_certificate = nash_conv(game, eq.learning.policy, tree);
 }
 
+/// The answer's bound options (the storage game's resolved seed); unset when `bound` is none.
+std::optional<RelaxationBoundOptions> answer_bound_options(const PriceSettings& settings, std::uint64_t seed) {
+  if (settings.bound != kAutomaticBound) return relaxation_bound_options(settings, seed);
+  PriceSettings s = settings;
+  s.bound = kNashConvBounds.name(NashConvBound::InformationRelaxation);
+  return relaxation_bound_options(s, seed);
+}
+
+/// Whether `eq` is bounded: always with bound = information-relaxation; with auto only when its
+/// NashConv is no certificate (neither the checkpoints' class nor the history tree's).
+bool is_bounded(const PriceSettings& settings, const StorageEquilibrium& eq) {
+  if (settings.bound != kAutomaticBound) return true;
+  const bool certified =
+      eq.tree_certificate || (!eq.learning.nashconv.empty() && eq.learning.nashconv.back().certificate);
+  return !certified;
+}
+
+/// The NashConv bound by information relaxation of `eq`'s policy (docs/model.md 4.8), as
+/// `smg evaluate --bound information-relaxation` bounds it at `eq`'s prices.
+RelaxationBound bound_equilibrium(const Scenario& scenario, const RelaxationBoundOptions& options,
+                                  const ProgressCallback& progress, const StorageEquilibrium& eq) {
+  const StorageGame game = storage_game_at(scenario, eq.pricing);
+  const auto limit = static_cast<std::uint64_t>(options.samples);
+  const std::uint64_t paths = renewable_paths(game, limit + 1);
+  phase(progress, fmt::format("bounding NashConv of the answer (α = {:g}, β = {:g}) by information relaxation over "
+                              "{} paths ({})",
+                              eq.pricing.alpha, eq.pricing.beta, std::min(paths, limit),
+                              paths <= limit ? "every path, exact" : fmt::format("sampled, seed {}", options.seed)));
+  return information_relaxation_bound(game, eq.learning.policy, options);
+}
+
+/// The answer's NashConv bound (PriceSettings::bound), after `certify`: the best grid point's
+/// and, when the refinement improved on it, the refined point's.
+void bound_answers(const Scenario& scenario, const PriceSettings& settings, const ProgressCallback& progress,
+                   PriceResult& result) {
+  const StoragePricingResult& r = *result.storage;
+  const std::optional<RelaxationBoundOptions> options = answer_bound_options(settings, r.options.learning.seed);
+  if (!options) return;
+  if (is_bounded(settings, r.best)) {
+    result.bound = bound_equilibrium(scenario, *options, progress, r.best);
+    result.bound_options = options;
+  }
+  if (!result.refinement || !result.refinement->storage) return;
+  PriceRefinement& refined = *result.refinement;
+  if (!refined.search.improved) {
+    refined.bound = result.bound;  // the refined answer is the best grid point's
+  } else if (is_bounded(settings, *refined.storage)) {
+    refined.bound = bound_equilibrium(scenario, *options, progress, *refined.storage);
+    result.bound_options = options;
+  }
+}
+
 /// Pricing against the storage game G1 by FP + MDP at every point (and its refinement).
 void price_storage_game(const Scenario& scenario, const PriceSettings& settings, const RefinementOptions& refine,
                         const ProgressCallback& progress, PriceResult& result) {
@@ -241,9 +293,13 @@ const OptionTable<PriceSettings>& price_options() {
              "Storage game: start each point from its neighbour's policy and beliefs")
         .add("warm_step_offset", SMG_OPTION(warm_step_offset),
              "Storage game: a warm-started point's FP steps as if this many iterations had been run",
-             NumberRule::at_least(0))
-        .add("refine", SMG_OPTION(refine), "Refine the best grid point continuously (NLopt)", {},
-             choices_of(kRefinementMethods, {"no refinement", "LN_NELDERMEAD", "LN_BOBYQA", "LN_SBPLX"}))
+             NumberRule::at_least(0));
+    // The answer's NashConv bound (storage game), with smg evaluate's rows and an automatic choice.
+    add_bound_options(t,
+                      "the bound when the answer's NashConv is no certificate: the path tree above the node limit "
+                      "and the Markov MDP approximate");
+    t.add("refine", SMG_OPTION(refine), "Refine the best grid point continuously (NLopt)", {},
+          choices_of(kRefinementMethods, {"no refinement", "LN_NELDERMEAD", "LN_BOBYQA", "LN_SBPLX"}))
         .add("refine_max_evaluations", SMG_OPTION(refine_max_evaluations), "Refinement: lower-level solves at most",
              NumberRule::at_least(1))
         .add("search", SMG_OPTION(search), "How to search the prices (docs/model.md 4.7a)", {},
@@ -473,14 +529,22 @@ PriceResult price(const Scenario& given, const PriceSettings& settings, const Pr
     throw SettingsError("compare",
                         "applies to the demand game G2 (the users' demands give the bills); with storage that "
                         "matters it is not built yet");
+  if ((g2 || exact) && settings.bound == kNashConvBounds.name(NashConvBound::InformationRelaxation))
+    throw SettingsError("bound",
+                        "information-relaxation applies to the storage game G1 (a learned policy); here the demand "
+                        "game G2 is priced, whose answer carries its NE gap; use bound = auto or none");
   if (exact) {
     price_exactly(scenario, settings, progress, result);
   } else {
     const RefinementOptions refine = settings.refinement_options(scenario);
-    if (g2)
+    if (g2) {
       price_demand_game(scenario, settings, refine, progress, result);
-    else
+    } else {
+      const std::optional<RelaxationBoundOptions> bound = answer_bound_options(settings, 0);
+      if (bound) require_bound_work(StorageGame(scenario), *bound);  // before any solving
       price_storage_game(scenario, settings, refine, progress, result);
+      bound_answers(scenario, settings, progress, result);
+    }
   }
   if (settings.compare) {
     phase(progress, "comparing the answer with the flat tariff, the scenario's prices and the per-stage rule");

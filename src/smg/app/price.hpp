@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "smg/app/evaluate.hpp"
 #include "smg/app/learn.hpp"
 #include "smg/app/progress.hpp"
 #include "smg/app/solve.hpp"
@@ -57,6 +58,14 @@ struct PriceSettings {
   /// A warm-started point's FP steps as if this many iterations had been run (≥ 0): its first
   /// steps keep most of the neighbour's policy (docs/pricing.md).
   std::int64_t warm_step_offset = 0;
+  /// Storage game: the answer's NashConv bound by information relaxation (docs/model.md 4.8, rows
+  /// of add_bound_options): "auto" (default) bounds it when its NashConv is no certificate (the
+  /// path tree above the node limit, the Markov MDP approximate), "information-relaxation"
+  /// always, "none" never. Its paths are sampled with the storage game's seed (learn.seed, else
+  /// lower.seed, else the scenario's).
+  std::string bound = kAutomaticBound;
+  std::int64_t bound_samples = RelaxationBoundOptions{}.samples;
+  std::string bound_penalty = std::string(kRelaxationPenalties.name(RelaxationBoundOptions{}.penalty));
   /// Continuous refinement of the best grid point: "none" (default), "nelder-mead", "bobyqa"
   /// or "sbplx" (NLopt's LN_NELDERMEAD, LN_BOBYQA, LN_SBPLX).
   std::string refine = "none";
@@ -122,6 +131,7 @@ struct PriceRefinement {
   std::optional<DemandGameSolution> demand;   ///< G2: with profiles (NE gap) and U
   std::optional<StorageEquilibrium> storage;  ///< G1: learned policy, NashConv, evaluation
   std::vector<ConstraintCheck> checks = {};   ///< G2 with constraints: each one at the refined point
+  std::optional<RelaxationBound> bound = {};  ///< G1: `storage`'s NashConv bound, if bounded (PriceSettings::bound)
 };
 
 struct PriceResult {
@@ -129,6 +139,10 @@ struct PriceResult {
   PricingSearchResult search;                   ///< G2 (empty when `storage` is set)
   DemandGameOptions lower;                      ///< G2: the lower level's options, resolved
   std::optional<StoragePricingResult> storage;  ///< G1
+  /// G1: the NashConv bound by information relaxation of the best grid point's policy, if bounded
+  /// (PriceSettings::bound; the refined point's is PriceRefinement::bound), and its options.
+  std::optional<RelaxationBound> bound;
+  std::optional<RelaxationBoundOptions> bound_options;
   PricingGridEdge edge;                         ///< where the best grid point lies
   std::optional<PriceRefinement> refinement;    ///< unless refine = "none"
   /// search = exact: the optimum over the box (then `search` and `grid`'s points are empty).

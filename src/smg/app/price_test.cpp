@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include "smg/storage_game/information_relaxation.hpp"
 #include "smg/storage_game/nash_conv.hpp"
+#include "smg/util/error.hpp"
 #include "storage_test_games.hpp"
 
 namespace smg {
@@ -35,6 +37,93 @@ TEST(PriceOnTheStorageGame, LargeTreesStopOnTheMarkovMdpAndCertifyTheAnswerByThe
   const NashConvResult direct = nash_conv(storage_game_at(s, best.pricing), best.learning.policy, tree);
   EXPECT_EQ(best.tree_certificate->mean_per_user, direct.mean_per_user);
   EXPECT_EQ(best.tree_certificate->sum_over_users, direct.sum_over_users);
+  EXPECT_FALSE(r.bound) << "bound = auto: the tree certifies the answer";
+  EXPECT_FALSE(r.bound_options);
+}
+
+// bound = information-relaxation: the answer's bound is the library's bound of its policy at its
+// prices (the call smg evaluate makes), and, enumerated over all 3^10 paths, at least the exact
+// history-tree NashConv; sampled, a statistical bound with the seed of the storage game.
+TEST(PriceOnTheStorageGame, TheAnswersBoundIsTheBoundOfItsPolicyAndAtLeastTheTreeNashConv) {
+  const Scenario s = tiny_storage_game(10);
+  app::PriceSettings settings;
+  settings.alpha = {1.0};
+  settings.beta = {1.5};
+  settings.lower.seed = 5;
+  settings.bound = "information-relaxation";
+  for (const std::int64_t samples : {std::int64_t{60'000}, std::int64_t{200}}) {
+    settings.bound_samples = samples;
+    const app::PriceResult r = app::price(s, settings);
+    ASSERT_TRUE(r.storage);
+    ASSERT_TRUE(r.bound);
+    ASSERT_TRUE(r.bound_options);
+    const StorageEquilibrium& best = r.storage->best;
+    RelaxationBoundOptions options;
+    options.samples = samples;
+    options.seed = 5;
+    const RelaxationBound direct =
+        information_relaxation_bound(storage_game_at(s, best.pricing), best.learning.policy, options);
+    EXPECT_EQ(r.bound->mean_per_user, direct.mean_per_user) << samples;
+    EXPECT_EQ(r.bound->sum_over_users, direct.sum_over_users) << samples;
+    EXPECT_EQ(r.bound->standard_error, direct.standard_error) << samples;
+    EXPECT_EQ(r.bound_options->seed, 5u);
+    ASSERT_TRUE(best.tree_certificate);  // the tree fits the node limit: both are there
+    const double tree = best.tree_certificate->mean_per_user;
+    if (samples >= 59'049) {
+      EXPECT_TRUE(r.bound->exact);
+      EXPECT_EQ(r.bound->paths, 59'049u);
+      EXPECT_GE(r.bound->mean_per_user, tree - 1e-12);
+    } else {
+      EXPECT_FALSE(r.bound->exact);
+      EXPECT_EQ(r.bound->paths, 200u);
+      EXPECT_GE(r.bound->confidence_bound(), tree - 1e-12);
+    }
+  }
+}
+
+// bound = auto bounds the answer when its NashConv is no certificate: here the node limit keeps
+// the tree out, and the checkpoints' Markov MDP is approximate with storage.
+TEST(PriceOnTheStorageGame, AutoBoundsTheAnswerWhenNoTreeCertifiesIt) {
+  const Scenario s = tiny_storage_game(4);
+  app::PriceSettings settings;
+  settings.alpha = {1.0};
+  settings.beta = {1.0};
+  settings.learn.node_limit = 10;  // 3^4 paths, more than 10 nodes
+  const app::PriceResult r = app::price(s, settings);
+  ASSERT_TRUE(r.storage);
+  const StorageEquilibrium& best = r.storage->best;
+  ASSERT_FALSE(best.learning.nashconv.back().certificate) << best.learning.nashconv.back().method;
+  EXPECT_FALSE(best.tree_certificate);
+  ASSERT_TRUE(r.bound);
+  EXPECT_TRUE(r.bound->exact) << "81 paths, at most bound_samples = 1000: every one";
+  NashConvOptions tree;
+  tree.best_response = BestResponseClass::HistoryTree;
+  const NashConvResult exact = nash_conv(storage_game_at(s, best.pricing), best.learning.policy, tree);
+  EXPECT_GE(r.bound->mean_per_user, exact.mean_per_user - 1e-12);
+  // none: no bound.
+  settings.bound = "none";
+  EXPECT_FALSE(app::price(s, settings).bound);
+}
+
+// Bad bound settings are refused before any solving, naming the field.
+TEST(PriceOnTheStorageGame, BadBoundSettingsAreRefusedNamingTheField) {
+  const Scenario s = tiny_storage_game(3);
+  const auto field_of = [&](auto change) {
+    app::PriceSettings settings;
+    settings.alpha = {1.0};
+    settings.beta = {1.0};
+    change(settings);
+    try {
+      app::price(s, settings);
+    } catch (const SettingsError& e) {
+      return e.key();
+    }
+    return std::string("(accepted)");
+  };
+  EXPECT_EQ(field_of([](app::PriceSettings& p) { p.bound = "sometimes"; }), "bound");
+  EXPECT_EQ(field_of([](app::PriceSettings& p) { p.bound_samples = 1; }), "bound_samples");
+  EXPECT_EQ(field_of([](app::PriceSettings& p) { p.bound_penalty = "exact"; }), "bound_penalty");
+  EXPECT_EQ(field_of([](app::PriceSettings& p) { p.bound_samples = 4'000'000'000'000; }), "bound_samples");
 }
 
 // A small tree: every checkpoint is the exact history tree, a certificate itself.

@@ -219,6 +219,9 @@ ReportResults run_report(const Scenario& scenario, const ReportSettings& setting
     s.iterations = settings.learn_iterations;
     s.seed = plan.seed;
     s.track_users = settings.track_users;
+    // The final policy's NashConv bound beside its NashConv (docs/model.md 4.8), as
+    // `smg learn --bound information-relaxation`: a certificate at any size.
+    s.bound = kNashConvBounds.name(NashConvBound::InformationRelaxation);
     r.learning = learn(scenario, s, progress);
   }
   demand_response(scenario, r);

@@ -85,6 +85,7 @@ void run_price(PriceArgs& args) {
     note(args.logging,
          fmt::format("{} grid points solved in {:.3f} s", result.grid.alpha.size() * result.grid.beta.size(),
                      result.storage ? result.storage->seconds : result.search.seconds));
+  if (result.bound) note(args.logging, fmt::format("NashConv bound of the answer: {:.3f} s", result.bound->seconds));
   const Json metadata = price_metadata(scenario, result);
   detail(args.logging, "options: " + metadata["options"].dump());
   if (!args.out.empty()) {

@@ -112,8 +112,9 @@ TEST_F(ReportLearning, Example2HasTheLearningFiguresAndTheDemandGame) {
 TEST_F(ReportLearning, Example2LearnsExactlyAsSmgLearn) {
   ASSERT_EQ(example3().exit_code, 0) << example3().err;
   TempDir learn;
-  const CliResult r = run_smg("learn " + quote(source_path("scenarios/example3_3_users.toml")) +
-                              " --iterations 1000 --seed 3 --out " + quote(learn / "l") + " --quiet");
+  const CliResult r =
+      run_smg("learn " + quote(source_path("scenarios/example3_3_users.toml")) +
+              " --iterations 1000 --seed 3 --bound information-relaxation --out " + quote(learn / "l") + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const std::string& f : kLearningFiles) {
     const std::string name = fs::path(f).filename().string();

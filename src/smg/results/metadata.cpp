@@ -86,6 +86,8 @@ Json price_metadata(const Scenario& scenario, const app::PriceResult& result) {
   Json options{{"alpha", result.grid.alpha}, {"beta", result.grid.beta}};
   if (result.storage) {
     options.update(storage_pricing_options_json(result.storage->options));
+    // Only when the answer was bounded: other runs keep their bytes.
+    if (result.bound_options) options["bound"] = bound_options_json(*result.bound_options);
   } else {
     options.update(lower_level_options_json(result.lower));
   }

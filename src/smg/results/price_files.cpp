@@ -40,8 +40,9 @@ std::string expected_stage_rows(const Scenario& scenario, const ProfileEvaluatio
   return out;
 }
 
-/// The storage game's U, its standard error (Monte Carlo) and NashConv of one equilibrium.
-Json equilibrium_json(const Scenario& scenario, const StorageEquilibrium& eq) {
+/// The storage game's U, its standard error (Monte Carlo) and NashConv of one equilibrium: the
+/// checkpoints' (its class named), the history tree's where it fits, the bound where bounded.
+Json equilibrium_json(const Scenario& scenario, const StorageEquilibrium& eq, const RelaxationBound* bound) {
   const NashConvPoint& nc = eq.learning.nashconv.back();
   const ReportedNashConv reported = reported_nashconv(nc.sum_over_users, nc.mean_per_user);
   Json j = rule_json(eq.pricing);
@@ -62,6 +63,7 @@ Json equilibrium_json(const Scenario& scenario, const StorageEquilibrium& eq) {
                                  {"nashconv_method", tree.method_name()},
                                  {"certificate", tree.certificate}};
   }
+  if (bound) j["nashconv_bound"] = price_bound_json(*bound);
   j["iterations"] = eq.learning.iterations;
   j["converged"] = eq.learning.converged;
   j["stages"] = expected_stages_json(scenario, eq.evaluation);
@@ -71,6 +73,18 @@ Json equilibrium_json(const Scenario& scenario, const StorageEquilibrium& eq) {
 std::string payoff_text(double u, const std::optional<double>& standard_error) {
   return standard_error ? fmt::format("{:.8g} ± {:.2g} (Monte Carlo)", u, *standard_error)
                         : fmt::format("{:.8g} (exact)", u);
+}
+
+/// One line: the bound on NashConv per user, with its standard error and confidence when sampled.
+std::string bound_line(const RelaxationBound& b) {
+  const ReportedNashConv v = reported_nashconv(b.sum_over_users, b.mean_per_user);
+  if (b.exact)
+    return fmt::format("NashConv bound <= {:.3g} per user ({}; a certificate)", v.mean_per_user, b.method_name());
+  return fmt::format(
+      "NashConv bound <= {:.3g} ± {:.2g} per user ({}); mean + 2·SE = {:.3g}, a statistical certificate at about "
+      "{:.1f} %",
+      v.mean_per_user, b.standard_error, b.method_name(), v.mean_per_user + 2 * b.standard_error,
+      100 * kRelaxationConfidenceLevel);
 }
 
 std::string equilibrium_line(const StorageEquilibrium& eq) {
@@ -96,7 +110,7 @@ Json refinement_json(const Scenario& scenario, const app::PriceRefinement& r) {
   start["leader_payoff"] = s.start_payoff;
   Json best;
   if (r.storage) {
-    best = equilibrium_json(scenario, *r.storage);
+    best = equilibrium_json(scenario, *r.storage, r.bound ? &*r.bound : nullptr);
   } else {
     best = rule_json(s.best);
     best["leader_payoff"] = s.best_payoff;
@@ -129,13 +143,13 @@ std::string refinement_text(const app::PriceRefinement& r) {
   if (!s.improved) return out + "no point better than the best grid point\n";
   out += fmt::format("alpha = {:.10g}, beta = {:.10g}, gamma1 = {:.10g}, gamma2 = {:.10g}\n", p.alpha, p.beta, p.gamma1,
                      p.gamma2);
-  if (r.storage)
-    out += fmt::format("  U = {}, {}\n",
-                       payoff_text(r.storage->leader_payoff(), r.storage->evaluation.leader_standard_error),
-                       equilibrium_line(*r.storage));
-  else
-    out += fmt::format("  U = {:.8g} (+{:.3g} over the grid){}\n", s.best_payoff, s.best_payoff - s.start_payoff,
-                       r.demand && r.demand->ne_gap ? fmt::format(", NE gap {:.3g}", *r.demand->ne_gap) : "");
+  if (!r.storage)
+    return out + fmt::format("  U = {:.8g} (+{:.3g} over the grid){}\n", s.best_payoff, s.best_payoff - s.start_payoff,
+                             r.demand && r.demand->ne_gap ? fmt::format(", NE gap {:.3g}", *r.demand->ne_gap) : "");
+  out += fmt::format("  U = {}, {}\n",
+                     payoff_text(r.storage->leader_payoff(), r.storage->evaluation.leader_standard_error),
+                     equilibrium_line(*r.storage));
+  if (r.bound) out += fmt::format("  {}\n", bound_line(*r.bound));
   return out;
 }
 
@@ -150,7 +164,7 @@ Json storage_price_json(const Scenario& scenario, const app::PriceResult& result
   doc["gamma2"] = scenario.pricing.gamma2;
   doc["iterations"] = r.iterations;
   doc["unconverged_points"] = r.unconverged();
-  Json best = equilibrium_json(scenario, r.best);
+  Json best = equilibrium_json(scenario, r.best, result.bound ? &*result.bound : nullptr);
   best["on_grid_edge"] = result.edge.names();
   doc["best"] = std::move(best);
   if (result.refinement) doc["refinement"] = refinement_json(scenario, *result.refinement);
@@ -204,9 +218,10 @@ std::string storage_price_table(const Scenario& scenario, const app::PriceResult
     out += fmt::format("U by Monte Carlo (the same random paths at every point), largest standard error {:.2g}\n",
                        largest_se);
   const StoragePricingPoint& best = r.best_point();
-  out += fmt::format("\nbest: alpha = {}, beta = {}, U = {}\n  {}\n  evaluation: {}\n", best.alpha, best.beta,
-                     payoff_text(best.leader_payoff, best.leader_standard_error), equilibrium_line(r.best),
-                     evaluation_method_text(r.best.evaluation));
+  out += fmt::format("\nbest: alpha = {}, beta = {}, U = {}\n  {}\n", best.alpha, best.beta,
+                     payoff_text(best.leader_payoff, best.leader_standard_error), equilibrium_line(r.best));
+  if (result.bound) out += fmt::format("  {}\n", bound_line(*result.bound));
+  out += fmt::format("  evaluation: {}\n", evaluation_method_text(r.best.evaluation));
   out += grid_edge_warning(result.edge);
   if (result.refinement) out += refinement_text(*result.refinement);
   const StorageEquilibrium& answer =
@@ -375,6 +390,24 @@ std::string exact_price_table(const Scenario& scenario, const app::PriceResult& 
 }
 
 }  // namespace
+
+// price.json's `nashconv_bound`: named by its class as the NashConv beside it (price_files.hpp).
+Json price_bound_json(const RelaxationBound& b) {
+  const ReportedNashConv v = reported_nashconv(b.sum_over_users, b.mean_per_user);
+  Json j{{"kind", "information relaxation"},
+         {"nashconv_mean", v.mean_per_user},
+         {"nashconv_sum", v.sum_over_users},
+         {"nashconv_method", b.method_name()},
+         {"certificate", b.exact ? Json(true) : Json("statistical")},
+         {"exact", b.exact},
+         {"paths", b.paths}};
+  if (!b.exact) j["seed"] = b.seed;
+  j["penalty"] = b.penalty;
+  j["standard_error"] = b.standard_error;
+  j["confidence_bound"] = v.mean_per_user + 2 * b.standard_error;
+  j["confidence_level"] = b.exact ? 1.0 : kRelaxationConfidenceLevel;
+  return j;
+}
 
 /// The constraints as given, where the answer stands against each, and those that bind.
 Json constraints_json(const app::PriceResult& result) {

@@ -23,6 +23,11 @@ Json price_json(const Scenario& scenario, const app::PriceResult& result, const 
 /// price.json's "constraints" (G2 with constraints): what was given, each one at the answer,
 /// those that bind, the best point of all, the bills' flat price.
 Json constraints_json(const app::PriceResult& result);
+/// price.json's "nashconv_bound" of an answer on the storage game (beside its NashConv and its
+/// tree_certificate): the bound per user and summed, its class, `certificate` (true when every
+/// path was enumerated, "statistical" when sampled), paths, seed, penalty, standard error,
+/// confidence_bound (mean + 2·SE) and confidence_level.
+Json price_bound_json(const RelaxationBound& bound);
 std::string price_table(const Scenario& scenario, const app::PriceResult& result);
 void write_price_files(const std::filesystem::path& dir, const Scenario& scenario, const app::PriceResult& result,
                        const Json& metadata);

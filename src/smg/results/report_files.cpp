@@ -122,7 +122,7 @@ void write_job_files(const fs::path& dir, const Scenario& scenario, const app::R
     if (p) write_price_files(dir / price_folder(*p), scenario, *p, price_metadata(scenario, *p));
   if (parts.learned)
     write_learning_files(dir / "learn", scenario, parts.learned->game, parts.learned->learning,
-                         parts.learned->evaluation, learn_metadata(scenario, *parts.learned));
+                         parts.learned->evaluation, learn_metadata(scenario, *parts.learned), parts.learned->bound);
   if (!results.indicators.empty())
     write_demand_response_files(dir / "demand_response", results.indicators, parts.response,
                                 demand_response_metadata(scenario, results));
@@ -475,6 +475,7 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   page.learning_values = parts.learned ? &parts.learned->evaluation : nullptr;
   page.learning_game = parts.learned ? &parts.learned->game : nullptr;
   page.learning_seed = plan.seed;
+  page.learning_bound = parts.learned && parts.learned->bound ? &*parts.learned->bound : nullptr;
   page.fip = parts.fip;
   page.pricing = parts.pricing;
   page.storage_pricing = parts.storage_pricing;

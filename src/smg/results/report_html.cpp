@@ -19,6 +19,17 @@ std::string num(const std::optional<double>& v, const std::optional<double>& sta
   return standard_error && v ? num(v) + " ± " + num(*standard_error) : num(v);
 }
 
+/// A NashConv bound by information relaxation per user / summed over users, named by its class:
+/// a certificate when every path was enumerated, statistical (mean ± SE, mean + 2·SE) when sampled.
+std::string bound_text(const RelaxationBound& b) {
+  const ReportedNashConv v = reported_nashconv(b.sum_over_users, b.mean_per_user);
+  if (b.exact)
+    return "≤ " + num(v.mean_per_user) + " / " + num(v.sum_over_users) + " (" + b.method_name() + "; a certificate)";
+  return fmt::format("≤ {} ± {} / {} ({}; mean + 2·SE = {}, a statistical certificate at about {:.1f} %)",
+                     num(v.mean_per_user), num(b.standard_error), num(v.sum_over_users), b.method_name(),
+                     num(v.mean_per_user + 2 * b.standard_error), 100 * kRelaxationConfidenceLevel);
+}
+
 std::string list(const std::vector<double>& values) {
   std::string out;
   for (std::size_t k = 0; k < values.size(); ++k) out += (k ? ", " : "") + fmt::format("{:g}", values[k]);
@@ -266,6 +277,13 @@ void storage_pricing_section(Html& h, const ReportPage& page) {
     return std::string(r.best_point().certificate ? "– (the NashConv above is exact)"
                                                   : "– (the path tree is above the node limit)");
   });
+  row("NashConv bound by information relaxation at the best prices, per user / summed over users" + in(u.money),
+      [](const R& r, const P& p) {
+        if (p.bound) return bound_text(*p.bound);
+        return std::string(r.best.tree_certificate || r.best_point().certificate
+                               ? "– (not computed: the NashConv above is a certificate)"
+                               : "– (not computed: smg price --bound none)");
+      });
   h.raw("</table>\n<ul class=\"notes\">\n");
   h.element("li", fmt::format("At every grid point the users' equilibrium is learned by FP + MDP ({} variant, {} "
                               "starts, at most {} iterations), and U is the leader's expected payoff under it ({}).",
@@ -275,7 +293,8 @@ void storage_pricing_section(Html& h, const ReportPage& page) {
                               page.storage_pricing->storage->best_point().exact ? "exact" : "Monte Carlo"));
   h.element("li",
             "NashConv by the Markov MDP bounds what a user gains by a Markov deviation; the history-tree "
-            "NashConv, where the tree fits, bounds every deviation (docs/pricing.md).");
+            "NashConv, where the tree fits, bounds every deviation (docs/pricing.md); the bound by information "
+            "relaxation, where the tree does not fit, bounds every deviation too, at any size (docs/model.md 4.8).");
   if (const app::PriceResult* w = page.storage_pricing_without) {
     const double with = page.storage_pricing->best_payoff(), without = w->best_payoff();
     h.element("li", fmt::format("The batteries are worth {} to the leader at each population's best prices: U = {} "
@@ -417,6 +436,9 @@ void learning_section(Html& h, const ReportPage& page) {
     }
     h.row("best responses of NashConv", last.method);
   }
+  if (page.learning_bound)
+    h.row("NashConv bound of the final policy by information relaxation, per user / summed over users" + in(u.money),
+          bound_text(*page.learning_bound));
   const StorageGame& game = *page.learning_game;
   h.row("classes of identical users", fmt::format("{} ({} users)", game.classes(), game.users()));
   const std::size_t shown = std::min<std::size_t>(v.values.size(), 8);

@@ -17,6 +17,7 @@
 #include "smg/model/scenario.hpp"
 #include "smg/storage_game/evaluation.hpp"
 #include "smg/storage_game/fictitious_play.hpp"
+#include "smg/storage_game/information_relaxation.hpp"
 
 namespace smg {
 
@@ -47,6 +48,7 @@ struct ReportPage {
   const StorageLearning* learning = nullptr;      ///< FP + MDP on the storage game G1, if run
   const ProfileEvaluation* learning_values = nullptr;  ///< its final policy evaluated (with `learning`)
   const StorageGame* learning_game = nullptr;          ///< the game it learned (with `learning`)
+  const RelaxationBound* learning_bound = nullptr;     ///< its final policy's NashConv bound (with `learning`)
   std::uint64_t learning_seed = 1;
   const std::vector<app::TariffIndicators>* indicators = nullptr;  ///< demand response, if any
   const app::DemandResponse* demand_response = nullptr;            ///< the flat-tariff baseline, if any

@@ -248,7 +248,7 @@ void write_nashconv_bound(Sink& out, const RelaxationBound& b) {
   out.key("confidence_bound");
   out.value(v.mean_per_user + 2 * b.standard_error);
   out.key("confidence_level");
-  out.value(b.exact ? 1.0 : 0.977);
+  out.value(b.exact ? 1.0 : kRelaxationConfidenceLevel);
   out.key("gains");
   json_array(out, b.gains);
   out.key("gain_standard_errors");

@@ -61,6 +61,9 @@ struct RelaxationBoundOptions {
   void validate() const;
 };
 
+/// The one-sided confidence of a sampled bound's mean + 2·SE (normal approximation).
+inline constexpr double kRelaxationConfidenceLevel = 0.977;
+
 /// UB_i per class and the NashConv bound (docs/model.md 2.5) made of them.
 struct RelaxationBound {
   std::vector<double> gains;                 ///< UB_i ≥ V_i(BR_i, π_−i) − V_i(π), per member of class i
