@@ -1,6 +1,7 @@
 // smg report writes the same result files as the commands it stands for (app/report.hpp):
 // solve/ = `smg solve --solver potential --out`, fip/ = `smg solve --solver fip --out`,
-// price/ = `smg price --solver potential --out`, learn/ = `smg learn --iterations K --out`,
+// price/ = `smg price --solver potential --out`,
+// learn/ = `smg learn --iterations K --bound information-relaxation --out` (the report shows the bound),
 // byte for byte, on every bundled scenario.
 #include <algorithm>
 #include <filesystem>
@@ -81,7 +82,8 @@ void check_scenario(const std::string& scenario, bool g2, bool fip, bool pricing
   }
   EXPECT_EQ(fs::exists(dir / "r/learn"), learn) << scenario;
   if (learn) {
-    ASSERT_EQ(run_smg("learn " + file + " --iterations " + kLearnIterations + " --quiet --out " + quote(dir / "learn"))
+    ASSERT_EQ(run_smg("learn " + file + " --iterations " + kLearnIterations +
+                      " --bound information-relaxation --quiet --out " + quote(dir / "learn"))
                   .exit_code,
               0);
     expect_same_files(dir / "r/learn", dir / "learn", scenario + " learn");
