@@ -94,6 +94,18 @@ void expect_learning_report(const fs::path& report, bool drawn) {
   EXPECT_NE(
       html.find(fmt::format("final NashConv {:.6g} per user ({:.6g} summed over users) at iteration 1000", mean, sum)),
       std::string::npos);
+  // The final policy's NashConv bound beside it, named by its class, as learn/learn.json has it; on
+  // these small games every renewable path is enumerated, and the bound is at least the exact
+  // history-tree NashConv of the last row.
+  const nlohmann::json bound = nlohmann::json::parse(read_text(report / "learn/learn.json"))["nashconv_bound"];
+  ASSERT_TRUE(bound.is_object());
+  EXPECT_TRUE(bound["exact"].get<bool>());
+  const std::string bound_row = fmt::format(
+      "<tr><th>NashConv bound of the final policy by information relaxation, per user / summed over users (money, "
+      "units of the scenario)</th><td>≤ {:.6g} / {:.6g} ({}; a certificate)</td></tr>",
+      bound["mean_per_user"].get<double>(), bound["sum_over_users"].get<double>(), bound["method"].get<std::string>());
+  EXPECT_NE(html.find(bound_row), std::string::npos) << bound_row;
+  if (trace.back()[3].rfind("history tree", 0) == 0) EXPECT_GE(bound["mean_per_user"].get<double>(), mean - 1e-12);
   // No "left out" note about learning any more.
   EXPECT_EQ(html.find("learning panels"), std::string::npos);
 }

@@ -125,6 +125,14 @@ TEST_F(ReportPricing, PageSaysWhatTheBatteriesAreWorthAtEachOnesBestPrices) {
               std::string::npos);
   // U grows with α and β on this grid: the best point is on the edge, and the page warns.
   EXPECT_NE(html.find("The best point of the pricing grid lies on its edge"), std::string::npos);
+  // The bound's row beside the NashConv rows: the history tree certifies both answers here (a
+  // small tree), so smg price's --bound auto did not bound them, and the page says why.
+  EXPECT_NE(html.find("<tr><th>NashConv bound by information relaxation at the best prices, per user / summed over "
+                      "users (money, units of the scenario)</th><td>– (not computed: the NashConv above is a "
+                      "certificate)</td>"),
+            std::string::npos)
+      << html;
+  for (const json* doc : {&with, &without}) EXPECT_FALSE((*doc)["best"].contains("nashconv_bound"));
 }
 
 // The demand-response table has the learned policies at both best prices, with their U.
