@@ -38,6 +38,13 @@ void phase(const ProgressCallback& progress, const std::string& what) {
   if (progress) progress({what, 0, 0, {}, true});
 }
 
+/// A searched rule's prices for progress lines: "α = …, β = …", or "per-stage α_t, β_t" (too many to list).
+std::string prices_text(const PricingRule& rule) {
+  if (rule.family == PriceRuleFamily::PerStage)
+    return fmt::format("per-stage α_t, β_t of {} stages", rule.stage_alpha.size());
+  return fmt::format("α = {:g}, β = {:g}", rule.alpha, rule.beta);
+}
+
 /// refine_pricing, with a progress event after every evaluation.
 RefinementResult refine_with_progress(const PricingRule& start, double start_payoff,
                                       const std::function<RefinementValue(const PricingRule&)>& objective,
@@ -126,8 +133,7 @@ void certify(const Scenario& scenario, const StoragePricingOptions& options, con
   tree.best_response = BestResponseClass::HistoryTree;
   tree.node_limit = options.learning.nashconv_options.node_limit;
   if (game.tree_nodes(tree.node_limit + 1) > tree.node_limit) return;
-  phase(progress, fmt::format("certifying the answer (α = {:g}, β = {:g}) by the history-tree NashConv",
-                              eq.pricing.alpha, eq.pricing.beta));
+  phase(progress, fmt::format("certifying the answer ({}) by the history-tree NashConv", prices_text(eq.pricing)));
   eq.tree_certificate = nash_conv(game, eq.learning.policy, tree);
 }
 
@@ -155,9 +161,8 @@ RelaxationBound bound_equilibrium(const Scenario& scenario, const RelaxationBoun
   const StorageGame game = storage_game_at(scenario, eq.pricing);
   const auto limit = static_cast<std::uint64_t>(options.samples);
   const std::uint64_t paths = renewable_paths(game, limit + 1);
-  phase(progress, fmt::format("bounding NashConv of the answer (α = {:g}, β = {:g}) by information relaxation over "
-                              "{} paths ({})",
-                              eq.pricing.alpha, eq.pricing.beta, std::min(paths, limit),
+  phase(progress, fmt::format("bounding NashConv of the answer ({}) by information relaxation over {} paths ({})",
+                              prices_text(eq.pricing), std::min(paths, limit),
                               paths <= limit ? "every path, exact" : fmt::format("sampled, seed {}", options.seed)));
   return information_relaxation_bound(game, eq.learning.policy, options);
 }
@@ -394,7 +399,8 @@ void PriceSettings::validate() const {
       if (*bounds) throw SettingsError(field, "needs search = exact");
   }
   if (refine_per_stage && method == RefinementMethod::None)
-    throw SettingsError("refine_per_stage", "needs a refinement method: give `refine` (nelder-mead, bobyqa, sbplx or cobyla)");
+    throw SettingsError("refine_per_stage",
+                        "needs a refinement method: give `refine` (nelder-mead, bobyqa, sbplx or cobyla)");
   RefinementOptions options;
   options.method = RefinementMethod::None;  // what a start needs is checked on the scenario
   options.max_evaluations = refine_max_evaluations;

@@ -304,6 +304,7 @@ void pack(PacketWriter& out, const PriceRefinement& r) {
   pack_optional(out, r.demand);
   pack_optional(out, r.storage);
   out.put(r.checks);
+  pack_optional(out, r.bound);
 }
 void unpack(PacketReader& in, PriceRefinement& r) {
   in.get(r.options);
@@ -311,6 +312,7 @@ void unpack(PacketReader& in, PriceRefinement& r) {
   unpack_optional(in, r.demand);
   unpack_optional(in, r.storage);
   in.get(r.checks);
+  unpack_optional(in, r.bound);
 }
 
 void pack(PacketWriter& out, const TariffIndicators& t) {
@@ -369,6 +371,8 @@ std::vector<std::byte> pack_price_result(const PriceResult& r) {
   pack_optional(out, r.refinement);
   pack_optional(out, r.exact);
   out.put(r.without_storage), out.put(r.constraints), out.put(r.bills_flat_price), out.put(r.comparison);
+  pack_optional(out, r.bound);
+  out.put(r.bound_options);
   return out.bytes();
 }
 
@@ -384,6 +388,8 @@ PriceResult unpack_price_result(std::span<const std::byte> bytes) {
   unpack_optional(in, r.refinement);
   unpack_optional(in, r.exact);
   in.get(r.without_storage), in.get(r.constraints), in.get(r.bills_flat_price), in.get(r.comparison);
+  unpack_optional(in, r.bound);
+  in.get(r.bound_options);
   close(in, "smg PriceResult");
   return r;
 }

@@ -105,7 +105,9 @@ void expect_learning_report(const fs::path& report, bool drawn) {
       "units of the scenario)</th><td>≤ {:.6g} / {:.6g} ({}; a certificate)</td></tr>",
       bound["mean_per_user"].get<double>(), bound["sum_over_users"].get<double>(), bound["method"].get<std::string>());
   EXPECT_NE(html.find(bound_row), std::string::npos) << bound_row;
-  if (trace.back()[3].rfind("history tree", 0) == 0) EXPECT_GE(bound["mean_per_user"].get<double>(), mean - 1e-12);
+  if (trace.back()[3].rfind("history tree", 0) == 0) {
+    EXPECT_GE(bound["mean_per_user"].get<double>(), mean - 1e-12);
+  }
   // No "left out" note about learning any more.
   EXPECT_EQ(html.find("learning panels"), std::string::npos);
 }
@@ -116,9 +118,11 @@ TEST_F(ReportLearning, Example2HasTheLearningFiguresAndTheDemandGame) {
   expect_learning_report(r3(), false);
   for (const char* f : {"solve/summary.json", "fip/fip_trace.csv", "figures/stages.png", "figures/fip_convergence.png"})
     EXPECT_TRUE(fs::is_regular_file(r3() / f)) << f;                // G2 applies to the lifted game
-  for (const auto& entry : fs::recursive_directory_iterator(r3()))  // no temporary file; the manifests
-    if (entry.path().filename() != ".smg-output")
+  for (const auto& entry : fs::recursive_directory_iterator(r3())) {  // no temporary file; the manifests
+    if (entry.path().filename() != ".smg-output") {
       EXPECT_NE(entry.path().filename().string().front(), '.') << entry.path();
+    }
+  }
 }
 
 TEST_F(ReportLearning, Example2LearnsExactlyAsSmgLearn) {
