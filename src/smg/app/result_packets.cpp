@@ -185,17 +185,6 @@ void unpack(PacketReader& in, StoragePricingOptions& o) {
   in.get(o.evaluation), in.get(o.warm_start), in.get(o.warm_step_offset);
 }
 
-void pack(PacketWriter& out, const StoragePricingPoint& p) {
-  out.put(p.alpha), out.put(p.beta), out.put(p.leader_payoff), out.put(p.leader_standard_error), out.put(p.exact);
-  out.put(p.evaluation), out.put(p.nashconv_mean), out.put(p.nashconv_sum), out.put(p.nashconv_method);
-  out.put(p.certificate), out.put(p.iterations), out.put(p.converged), out.put(p.warm_start_from);
-}
-void unpack(PacketReader& in, StoragePricingPoint& p) {
-  in.get(p.alpha), in.get(p.beta), in.get(p.leader_payoff), in.get(p.leader_standard_error), in.get(p.exact);
-  in.get(p.evaluation), in.get(p.nashconv_mean), in.get(p.nashconv_sum), in.get(p.nashconv_method);
-  in.get(p.certificate), in.get(p.iterations), in.get(p.converged), in.get(p.warm_start_from);
-}
-
 void pack(PacketWriter& out, const StoragePricingResult& r) {
   out.put(r.grid.size());
   for (const StoragePricingPoint& p : r.grid) pack(out, p);

@@ -10,12 +10,7 @@
 #include "smg/util/process_group.hpp"
 
 namespace smg {
-namespace {
 
-/// The first number of a journal's state (StoragePricingJournal): its layout's version.
-constexpr std::uint64_t kJournalFormat = 0x736d'6770'7269'6301;  // "smgpric" 1
-
-// A grid point's summary, for the other processes.
 void pack(PacketWriter& out, const StoragePricingPoint& p) {
   out.put(p.alpha), out.put(p.beta), out.put(p.leader_payoff), out.put(p.leader_standard_error), out.put(p.exact);
   out.put(p.evaluation), out.put(p.nashconv_mean), out.put(p.nashconv_sum), out.put(p.nashconv_method);
@@ -26,6 +21,11 @@ void unpack(PacketReader& in, StoragePricingPoint& p) {
   in.get(p.evaluation), in.get(p.nashconv_mean), in.get(p.nashconv_sum), in.get(p.nashconv_method);
   in.get(p.certificate), in.get(p.iterations), in.get(p.converged), in.get(p.warm_start_from);
 }
+
+namespace {
+
+/// The first number of a journal's state (StoragePricingJournal): its layout's version.
+constexpr std::uint64_t kJournalFormat = 0x736d'6770'7269'6301;  // "smgpric" 1
 
 StoragePricingPoint summarise(const StorageEquilibrium& eq, std::optional<std::size_t> warm_from) {
   const NashConvPoint& nc = eq.learning.nashconv.back();

@@ -79,6 +79,12 @@ struct StoragePricingPoint {
   std::optional<std::size_t> warm_start_from;   ///< grid index of the neighbour it started from
 };
 
+class PacketWriter;
+class PacketReader;
+/// A grid point's summary as bytes (util/packet.hpp): for the other processes, the journal and pickles.
+void pack(PacketWriter& out, const StoragePricingPoint& p);
+void unpack(PacketReader& in, StoragePricingPoint& p);
+
 struct StoragePricingResult {
   std::vector<StoragePricingPoint> grid;  ///< α-major: index = ia·|β| + ib
   std::size_t best_index = 0;             ///< highest (estimated) U; ties to the first in grid order
