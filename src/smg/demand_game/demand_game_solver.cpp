@@ -75,6 +75,22 @@ StagePlan plan_stage(const StageOutcome& o, double largest_theta, std::int32_t l
   return p;
 }
 
+/// Every stage game of `outcomes` and its plan, in the outcomes' order.
+struct StagePlans {
+  std::vector<StageGame> games;
+  std::vector<StagePlan> plans;
+};
+StagePlans plan_stages(const Population& users, const std::vector<StageOutcome>& outcomes, double largest_theta,
+                       std::int32_t largest_dmax) {
+  StagePlans out;
+  out.games.reserve(outcomes.size());
+  for (const StageOutcome& o : outcomes) {
+    out.games.emplace_back(users, StageCoefficients{o.a, o.b});
+    out.plans.push_back(plan_stage(o, largest_theta, largest_dmax));
+  }
+  return out;
+}
+
 // A user's demand d with the values of its last unit taken, θ − a·d, and of the first one
 // not taken, θ − a·(d + 1): the NE-gap filter reads them.
 struct Choice {
@@ -478,13 +494,9 @@ void DemandGameSolver::evaluate_profiles(DemandGameSolution& solution,
   const std::size_t n = users.size();
   const std::size_t S = solution.outcomes.size();
   const std::int32_t largest_dmax = largest_dmax_;
-  std::vector<StageGame> games;
-  std::vector<StagePlan> plans;
-  games.reserve(S);
-  for (const StageOutcome& o : solution.outcomes) {
-    games.emplace_back(users, StageCoefficients{o.a, o.b});
-    plans.push_back(plan_stage(o, largest_theta_, largest_dmax_));
-  }
+  const StagePlans staged = plan_stages(users, solution.outcomes, largest_theta_, largest_dmax_);
+  const std::vector<StageGame>& games = staged.games;  // references, not a structured binding: lambdas capture them
+  const std::vector<StagePlan>& plans = staged.plans;
   // Across processes (the maximiser's thresholds only) each evaluates its part and keeps its
   // users' demands and values (DemandGameSolution::parts).
   const bool shared = !thresholds.empty() && group_->size() > 1;
@@ -556,13 +568,9 @@ void DemandGameSolver::evaluate_gaps(DemandGameSolution& solution,
   const Population& users = scenario_.users;
   const std::size_t n = users.size();
   const std::size_t S = solution.outcomes.size();
-  std::vector<StageGame> games;
-  std::vector<StagePlan> plans;
-  games.reserve(S);
-  for (const StageOutcome& o : solution.outcomes) {
-    games.emplace_back(users, StageCoefficients{o.a, o.b});
-    plans.push_back(plan_stage(o, largest_theta_, largest_dmax_));
-  }
+  const StagePlans staged = plan_stages(users, solution.outcomes, largest_theta_, largest_dmax_);
+  const std::vector<StageGame>& games = staged.games;  // references, not a structured binding: lambdas capture them
+  const std::vector<StagePlan>& plans = staged.plans;
   // Which stage games need a pass (the same on every process: τ, the cut, the plans and the counts
   // are): every time-of-use one; with the maximiser's threshold only those where a user may be
   // flagged. Down: a user's last unit taken is worth ≥ τ, so none is flagged if τ is clear of the
