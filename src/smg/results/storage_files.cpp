@@ -227,8 +227,11 @@ void write_nashconv_bound(Sink& out, const RelaxationBound& b) {
   out.value("information relaxation");
   out.key("method");
   out.value(b.method_name());
-  out.key("certificate");
-  out.value(true);
+  out.key("certificate");  // a proven bound; over sampled paths a statistical one (mean + 2·SE), as price.json's
+  if (b.exact)
+    out.value(true);
+  else
+    out.value("statistical");
   out.key("exact");
   out.value(b.exact);
   out.key("paths");
