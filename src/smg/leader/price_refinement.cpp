@@ -212,13 +212,14 @@ RefinementResult refine_pricing(const PricingRule& start, double start_payoff,
   opt.set_maxeval(static_cast<int>(std::min<std::int64_t>(options.max_evaluations, 1 << 30)));
   opt.set_xtol_rel(options.relative_tolerance);
   opt.set_max_objective(evaluate, &search);
+  if (options.method == RefinementMethod::Cobyla) {
+    // The constraints' count is the start's: it is solved first (the trace's first row), outside
+    // the handlers below, so that the objective's errors reach the caller.
+    const std::size_t m = search.value_at(x.data()).slacks.size();
+    if (m > 0) opt.add_inequality_mconstraint(constraints, &search, std::vector<double>(m, 0.0));
+  }
   double value = 0;
   try {
-    if (options.method == RefinementMethod::Cobyla) {
-      // The constraints' count is the start's: it is solved first (the trace's first row).
-      const std::size_t m = search.value_at(x.data()).slacks.size();
-      if (m > 0) opt.add_inequality_mconstraint(constraints, &search, std::vector<double>(m, 0.0));
-    }
     r.stop_reason = result_name(opt.optimize(x, value));
   } catch (const nlopt::forced_stop&) {
     if (search.error) std::rethrow_exception(search.error);

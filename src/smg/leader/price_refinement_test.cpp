@@ -67,7 +67,16 @@ INSTANTIATE_TEST_SUITE_P(NLopt, RefinementMethods,
 
 TEST(Refinement, AnErrorOfTheObjectiveReachesTheCaller) {
   const auto failing = [](const PricingRule&) -> RefinementValue { throw Error("lower level failed"); };
-  EXPECT_THROW(refine_pricing(at(1, 1), 0, failing, box(RefinementMethod::NelderMead)), Error);
+  for (RefinementMethod method : {RefinementMethod::NelderMead, RefinementMethod::Bobyqa, RefinementMethod::Subplex,
+                                  RefinementMethod::Cobyla})  // COBYLA solves the start first, on its own
+    EXPECT_THROW(refine_pricing(at(1, 1), 0, failing, box(method)), Error) << to_string(method);
+  // An error at a later point (inside NLopt's callbacks) reaches the caller too.
+  int calls = 0;
+  const auto later = [&calls](const PricingRule& p) -> RefinementValue {
+    if (++calls == 3) throw Error("lower level failed");
+    return RefinementValue{p.alpha, true, std::nullopt, {1.0}};
+  };
+  EXPECT_THROW(refine_pricing(at(1, 1), 0, later, box(RefinementMethod::Cobyla)), Error);
 }
 
 TEST(Refinement, RejectsBadBounds) {
