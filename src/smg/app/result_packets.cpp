@@ -21,7 +21,10 @@ void unpack_optional(PacketReader& in, std::optional<T>& value) {
   bool has = false;
   in.get(has);
   value.reset();
-  if (has) unpack(in, value.emplace());
+  if (!has) return;
+  T v{};  // not value.emplace(): clang 14 finds a nested struct with member initializers not default-constructible
+  unpack(in, v);
+  value = std::move(v);
 }
 
 }  // namespace
