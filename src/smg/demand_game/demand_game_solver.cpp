@@ -210,6 +210,20 @@ struct SharedBounds {
   std::int32_t dmax(std::size_t) const { return hi; }
 };
 
+/// Calls `pass` with the demand bounds of the users in [from, from + count): SharedBounds when
+/// every one has the same D_i (constant bounds in the loop), else UserBounds. Nothing when empty.
+template <class Pass>
+void with_demand_bounds(const Population& users, std::size_t from, std::size_t count, Pass&& pass) {
+  if (count == 0) return;
+  bool single = true;
+  for (std::size_t i = from + 1; i < from + count && single; ++i)
+    single = users.dmin[i] == users.dmin[from] && users.dmax[i] == users.dmax[from];
+  if (single)
+    pass(SharedBounds{users.dmin[from], users.dmax[from]});
+  else
+    pass(UserBounds{users.dmin.data(), users.dmax.data()});
+}
+
 // One pass per block of users over every stage game: each demand is found (`demands(s)`
 // gives stage game s's) and stored, and the values, potential partials and NE gap
 // accumulated with it.
@@ -506,9 +520,6 @@ void DemandGameSolver::evaluate_profiles(DemandGameSolution& solution,
   const PassRange range{from, from + count, count, from};
   const std::size_t blocks = (count + kBlock - 1) / kBlock;
   std::vector<StagePartials> partials(blocks * S);
-  bool single = true;  // every user of the range has the same D_i: constant bounds in the loop
-  for (std::size_t i = from + 1; i < from + count && single; ++i)
-    single = users.dmin[i] == users.dmin[from] && users.dmax[i] == users.dmax[from];
   solution.demands = DemandProfile(S, count, largest_dmax);
   solution.values = LargeBuffer<double>(count);
   solution.demands.visit([&](auto* profile) {
@@ -522,11 +533,7 @@ void DemandGameSolver::evaluate_profiles(DemandGameSolution& solution,
         fused_pass(users, games, plans, bounds, greedy, profile, solution.values.data(), partials, range);
       }
     };
-    if (count == 0) return;
-    if (single)
-      pass(SharedBounds{users.dmin[from], users.dmax[from]});
-    else
-      pass(UserBounds{users.dmin.data(), users.dmax.data()});
+    with_demand_bounds(users, from, count, pass);
   });
   if (shared) {
     // Every block's partials to every process, in block order (rank order), so that each adds
@@ -604,9 +611,6 @@ void DemandGameSolver::evaluate_gaps(DemandGameSolution& solution,
   const PassRange range{from, from + count, count, from};
   const std::size_t blocks = (count + kBlock - 1) / kBlock;
   std::vector<double> gaps(blocks * S, 0.0);
-  bool single = true;
-  for (std::size_t i = from + 1; i < from + count && single; ++i)
-    single = users.dmin[i] == users.dmin[from] && users.dmax[i] == users.dmax[from];
   auto pass = [&](auto bounds) {
     if (thresholds.empty()) {
       auto separable = [&](std::size_t s) { return SeparableDemands{solution.outcomes[s].b, solution.outcomes[s].a}; };
@@ -616,12 +620,7 @@ void DemandGameSolver::evaluate_gaps(DemandGameSolution& solution,
       gap_pass(users, games, plans, needed, bounds, greedy, gaps, range);
     }
   };
-  if (count > 0) {
-    if (single)
-      pass(SharedBounds{users.dmin[from], users.dmax[from]});
-    else
-      pass(UserBounds{users.dmin.data(), users.dmax.data()});
-  }
+  with_demand_bounds(users, from, count, pass);
   std::vector<double> stage_gap(S, 0.0);
   for (std::size_t blk = 0; blk < blocks; ++blk)
     for (std::size_t s = 0; s < S; ++s) stage_gap[s] = std::max(stage_gap[s], gaps[blk * S + s]);
