@@ -4,6 +4,7 @@
 // as MPI's would (every part's numbers in rank order; integer sums exact). Code written
 // against processes() is then tested across "processes" without mpirun.
 
+#include <algorithm>
 #include <barrier>
 #include <cstddef>
 #include <cstdint>
@@ -47,13 +48,21 @@ class ThreadedProcesses final : public ProcessGroup {
   }
 
   void sum(std::span<std::int64_t> values) const override {
+    reduce(values, [](std::int64_t a, std::int64_t b) { return a + b; });
+  }
+  void max(std::span<std::int64_t> values) const override {
+    reduce(values, [](std::int64_t a, std::int64_t b) { return std::max(a, b); });
+  }
+
+  template <class Op>
+  void reduce(std::span<std::int64_t> values, Op op) const {
     shared_.ints[static_cast<std::size_t>(rank_)].assign(values.begin(), values.end());
     shared_.sync.arrive_and_wait();
     for (std::size_t j = 0; j < values.size(); ++j) {
-      std::int64_t total = 0;
+      std::int64_t total = shared_.ints[0].at(j);
       for (const std::vector<std::int64_t>& part : shared_.ints) {
         SMG_CHECK(part.size() == values.size(), "sums of {} and {} numbers", part.size(), values.size());
-        total += part[j];
+        if (&part != &shared_.ints[0]) total = op(total, part[j]);
       }
       values[j] = total;
     }

@@ -5,63 +5,45 @@
 #include <vector>
 
 #include "smg/util/error.hpp"
+#include "smg/util/reproducible_sum.hpp"
 
 namespace smg {
 
-void LocalDemandExchange::total_demand(std::size_t classes, std::span<const ClassBlock> local,
-                                       std::span<double> totals) {
+DemandExchange::DemandExchange(const ProcessGroup& group, ClassShards shards)
+    : group_(group), shards_(std::move(shards)) {
+  SMG_CHECK_EQ(shards_.parts(), group_.size());
+}
+
+DemandExchange::DemandExchange(std::size_t classes) : DemandExchange(one_process(), ClassShards{{0, classes}}) {}
+
+void DemandExchange::total_demand(std::size_t classes, std::span<const ClassBlock> local, std::span<double> totals) {
   const std::size_t entries = totals.size();
+  SMG_CHECK(shards_.bounds.back() == classes, "an exchange over {} classes, the shards hold {}", classes,
+            shards_.bounds.back());
   std::vector<const ClassBlock*> order;
   order.reserve(local.size());
   for (const ClassBlock& block : local)
     if (block.count > 0) order.push_back(&block);
   std::sort(order.begin(), order.end(), [](const ClassBlock* a, const ClassBlock* b) { return a->first < b->first; });
-  std::fill(totals.begin(), totals.end(), 0.0);
-  std::size_t next = 0;  // the class to add next
+  const std::size_t first = shards_.first(group_.rank()), last = shards_.last(group_.rank());
+  std::vector<std::span<const double>> parts;
+  parts.reserve(order.size());
+  std::size_t next = first;  // the class expected next
   for (const ClassBlock* block : order) {
-    SMG_CHECK(block->first == next, "the blocks of classes do not tile 0..{}: class {} follows class {}", classes,
-              block->first + 1, next);
+    SMG_CHECK(block->first == next && block->first + block->count <= last,
+              "the blocks of process {} do not tile its classes {}..{}: classes {}..{} follow class {}", group_.rank(),
+              first, last, block->first, block->first + block->count, next);
     SMG_CHECK_EQ(block->contributions.size(), block->count * entries);
-    for (std::size_t j = 0; j < block->count; ++j) {
-      const double* x = block->contributions.data() + j * entries;
-      for (std::size_t e = 0; e < entries; ++e) totals[e] += x[e];
-    }
+    parts.push_back(block->contributions);
     next += block->count;
   }
-  SMG_CHECK(next == classes, "the blocks of classes cover {} of {} classes", next, classes);
-}
-
-ProcessDemandExchange::ProcessDemandExchange(const ProcessGroup& group, ClassShards shards)
-    : group_(group), shards_(std::move(shards)) {
-  SMG_CHECK_EQ(shards_.parts(), group_.size());
-}
-
-void ProcessDemandExchange::total_demand(std::size_t classes, std::span<const ClassBlock> local,
-                                         std::span<double> totals) {
-  const std::size_t entries = totals.size();
-  SMG_CHECK_EQ(shards_.bounds.back(), classes);
-  all_.resize(classes * entries);
-  const std::size_t first = shards_.first(group_.rank()), last = shards_.last(group_.rank());
-  std::size_t covered = 0;
-  for (const ClassBlock& block : local) {
-    if (block.count == 0) continue;
-    SMG_CHECK(block.first >= first && block.first + block.count <= last,
-              "rank {} gives classes {}..{}, it holds {}..{}", group_.rank(), block.first, block.first + block.count,
-              first, last);
-    SMG_CHECK_EQ(block.contributions.size(), block.count * entries);
-    std::copy(block.contributions.begin(), block.contributions.end(),
-              all_.begin() + static_cast<std::ptrdiff_t>(block.first * entries));
-    covered += block.count;
-  }
-  SMG_CHECK(covered == last - first, "rank {} gives {} of its {} classes", group_.rank(), covered, last - first);
-  share_blocks(group_, shards_, entries, all_);
-  const ClassBlock everything{0, classes, all_};
-  LocalDemandExchange().total_demand(classes, std::span(&everything, 1), totals);
+  SMG_CHECK(next == last, "the blocks of process {} cover its classes {}..{} up to {}", group_.rank(), first, last,
+            next);
+  reproducible_sums(group_, parts, totals);
 }
 
 std::unique_ptr<DemandExchange> make_demand_exchange(const ClassShards& shards) {
-  if (processes().size() == 1) return std::make_unique<LocalDemandExchange>();
-  return std::make_unique<ProcessDemandExchange>(processes(), shards);
+  return std::make_unique<DemandExchange>(processes(), shards);
 }
 
 }  // namespace smg

@@ -2,15 +2,16 @@
 // The per-iteration exchange of a storage-game solver over classes (docs/model.md 4.6): every
 // class contributes, per entry (a stage game (t, e) of the expected variant, or a stage t of the
 // sampled episode), the demand of its members summed; every class's belief then needs the
-// total over all classes. Classes may be computed anywhere (threads today; processes that each
-// hold some classes with a distributed backend, e.g. MPI, which implements this interface):
-// the totals are summed in class order 0, 1, …, n − 1 whatever the partition, so a run has the
-// same bytes for any partition of its classes.
+// total over all classes. Classes may be computed anywhere (threads; processes that each hold
+// some classes, util/process_group.hpp): the totals are reproducible sums
+// (util/reproducible_sum.hpp), exact integer sums on a fixed-point grid rounded once, so they
+// do not depend on the order of the classes or on their partition, and a run has the same bytes
+// for any number of processes. With several processes an exchange sends 4 integers per entry,
+// whatever the number of classes.
 
 #include <cstddef>
 #include <memory>
 #include <span>
-#include <vector>
 
 #include "smg/storage_game/class_shards.hpp"
 #include "smg/util/process_group.hpp"
@@ -26,37 +27,24 @@ struct ClassBlock {
 
 class DemandExchange {
  public:
-  virtual ~DemandExchange() = default;
-  /// totals[e] = Σ_c contribution of class c to entry e over all `classes` classes, added in
-  /// class order from 0. `local`: the blocks this process computed, in any order; a
-  /// distributed backend gathers the others'. Throws smg::InternalError when the blocks of all
-  /// processes do not tile 0..classes − 1 or a block's size is not count × totals.size().
-  virtual void total_demand(std::size_t classes, std::span<const ClassBlock> local, std::span<double> totals) = 0;
-};
+  /// The exchange among the processes of `group`, process r holding the classes of part r of
+  /// `shards` (one part per process).
+  DemandExchange(const ProcessGroup& group, ClassShards shards);
+  /// One process holding every one of `classes` classes.
+  explicit DemandExchange(std::size_t classes);
 
-/// The exchange of a process that holds every class (serial and OpenMP runs).
-class LocalDemandExchange final : public DemandExchange {
- public:
-  void total_demand(std::size_t classes, std::span<const ClassBlock> local, std::span<double> totals) override;
-};
-
-/// The exchange of a process group whose processes hold the classes of `shards` (one part
-/// each): every process's contributions to every process (ProcessGroup::all_gather), then
-/// the sum in class order as LocalDemandExchange's, so that the totals have the same bits
-/// for any number of processes. `local` must be this process's part, whole.
-class ProcessDemandExchange final : public DemandExchange {
- public:
-  ProcessDemandExchange(const ProcessGroup& group, ClassShards shards);
-  void total_demand(std::size_t classes, std::span<const ClassBlock> local, std::span<double> totals) override;
+  /// Collective: totals[e] = Σ_c contribution of class c to entry e over all `classes` classes
+  /// (a reproducible sum). `local`: the blocks this process computed, in any order, tiling its
+  /// part. Throws smg::InternalError when they do not, when `classes` is not the shards' count
+  /// or a block's size is not count × totals.size().
+  void total_demand(std::size_t classes, std::span<const ClassBlock> local, std::span<double> totals);
 
  private:
   const ProcessGroup& group_;
   ClassShards shards_;
-  std::vector<double> all_;  // every class's contributions
 };
 
-/// The exchange of the running process group over `shards` (process_shards): Local for one
-/// process, else ProcessDemandExchange.
+/// The exchange of the running process group over `shards` (process_shards).
 std::unique_ptr<DemandExchange> make_demand_exchange(const ClassShards& shards);
 
 }  // namespace smg

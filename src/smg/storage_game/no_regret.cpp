@@ -100,7 +100,7 @@ class NoRegretRun {
     r_.beliefs.assign(n_ * S_, 0.0);
     // Not shared between processes (docs/parallel.md): the CCE gap's sums read every iteration's
     // whole profile, so under mpirun every process computes every class, with the same bytes.
-    exchange_ = std::make_unique<LocalDemandExchange>();
+    exchange_ = std::make_unique<DemandExchange>(n_);
     if (o_.cce_gap) {
       // The gap's sums need every iteration's profile: "auto" takes the tree only while a walk
       // costs about an iteration (≤ 10^4 nodes, as smg price's checkpoints), else the Markov MDP.

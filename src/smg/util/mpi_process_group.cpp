@@ -54,7 +54,7 @@ class MpiProcessGroup final : public ProcessGroup {
   /// SMG_MPI_STATS=1: one line per process at the end, for the scaling figures (bench/README.md).
   ~MpiProcessGroup() override {
     if (std::getenv("SMG_MPI_STATS") == nullptr) return;
-    fmt::print(stderr, "smg: process {} of {}: {} exchanges, {:.1f} MB received, {:.3f} s in MPI_Allgatherv (waiting included), {:.3f} s in all\n",
+    fmt::print(stderr, "smg: process {} of {}: {} exchanges, {:.1f} MB received, {:.3f} s in collectives (waiting included), {:.3f} s in all\n",
                rank_, size_, calls_, numbers_ * sizeof(double) / 1e6, seconds_, MPI_Wtime() - started_);
   }
 
@@ -64,6 +64,16 @@ class MpiProcessGroup final : public ProcessGroup {
     MPI_Allreduce(MPI_IN_PLACE, values.data(), static_cast<int>(values.size()), MPI_INT64_T, MPI_SUM, MPI_COMM_WORLD);
     seconds_ += MPI_Wtime() - start;
     ++calls_;
+    numbers_ += static_cast<double>(values.size());
+  }
+
+  void max(std::span<std::int64_t> values) const override {
+    SMG_CHECK(values.size() <= static_cast<std::size_t>(INT_MAX), "a maximum of {} numbers", values.size());
+    const double start = MPI_Wtime();
+    MPI_Allreduce(MPI_IN_PLACE, values.data(), static_cast<int>(values.size()), MPI_INT64_T, MPI_MAX, MPI_COMM_WORLD);
+    seconds_ += MPI_Wtime() - start;
+    ++calls_;
+    numbers_ += static_cast<double>(values.size());
   }
 
   void gather_to_root(std::span<const std::byte> mine, std::span<const std::size_t> counts,

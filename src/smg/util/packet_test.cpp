@@ -121,6 +121,7 @@ class PacketProcesses final : public ProcessGroup {
   }
   [[noreturn]] void abort(int) const override { throw InternalError("abort"); }
   void sum(std::span<std::int64_t>) const override { throw InternalError("not used by exchange_packets"); }
+  void max(std::span<std::int64_t>) const override { throw InternalError("not used by exchange_packets"); }
   void gather_to_root(std::span<const std::byte>, std::span<const std::size_t>, std::span<std::byte>) const override {
     throw InternalError("not used by exchange_packets");
   }

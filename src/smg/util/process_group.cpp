@@ -21,6 +21,7 @@ class SingleProcess final : public ProcessGroup {
   }
   [[noreturn]] void abort(int code) const override { std::exit(code); }
   void sum(std::span<std::int64_t>) const override {}
+  void max(std::span<std::int64_t>) const override {}
   void gather_to_root(std::span<const std::byte> mine, std::span<const std::size_t> counts,
                       std::span<std::byte> all) const override {
     SMG_CHECK(counts.size() == 1 && counts[0] == mine.size() && all.size() == mine.size(),

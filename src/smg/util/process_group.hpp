@@ -37,6 +37,8 @@ class ProcessGroup {
   /// Collective: every process's `values` replaced by their sums over the processes. Integer
   /// sums are exact and do not depend on the order of addition: the same for every R.
   virtual void sum(std::span<std::int64_t> values) const = 0;
+  /// Collective: every process's `values` replaced by their maxima over the processes (exact).
+  virtual void max(std::span<std::int64_t> values) const = 0;
   /// Collective: every process's bytes to rank 0, in rank order. counts[r] is the length of
   /// rank r's part (the same list on every process); on rank 0 `all` has Σ counts bytes and
   /// receives rank 0's part, then rank 1's, …; elsewhere `all` is not read (may be empty).
