@@ -6,10 +6,13 @@
 // path-tree evaluation on Example 3.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <vector>
 
 #include "smg/inputs/scenario_file.hpp"
+#include "smg/storage_game/demand_exchange.hpp"
 #include "smg/storage_game/fictitious_play.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
 #include "smg/storage_game/path_tree_evaluation.hpp"
@@ -121,6 +124,49 @@ void BM_StoragePathTreeExample2(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(evaluate_path_tree(game, uniform, br).evaluation.values.data());
 }
 BENCHMARK(BM_StoragePathTreeExample2)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// One demand exchange of the expected variant (docs/parallel.md): n classes × 72 stage games
+// (T = 24, L = 3), the reproducible sum against plain additions in class order (what the
+// exchange cost before it was reproducible), per term. Arg: n.
+std::vector<double> exchange_contributions(std::size_t classes, std::size_t entries) {
+  std::vector<double> x(classes * entries);
+  for (std::size_t k = 0; k < x.size(); ++k) x[k] = 1e3 * std::sin(0.37 * static_cast<double>(k)) + 1e3;
+  return x;
+}
+
+void BM_DemandExchangeReproducibleSum(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  constexpr std::size_t kEntries = 72;
+  const std::vector<double> x = exchange_contributions(n, kEntries);
+  std::vector<double> totals(kEntries);
+  DemandExchange exchange(n);
+  const ClassBlock all{0, n, x};
+  for (auto _ : state) {
+    exchange.total_demand(n, std::span(&all, 1), totals);
+    benchmark::DoNotOptimize(totals.data());
+  }
+  state.counters["seconds_per_term"] = benchmark::Counter(static_cast<double>(n * kEntries),
+                                                     benchmark::Counter::kIsIterationInvariantRate |
+                                                         benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_DemandExchangeReproducibleSum)->Arg(100)->Arg(10'000)->Unit(benchmark::kMicrosecond);
+
+void BM_DemandExchangePlainSumInClassOrder(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  constexpr std::size_t kEntries = 72;
+  const std::vector<double> x = exchange_contributions(n, kEntries);
+  std::vector<double> totals(kEntries);
+  for (auto _ : state) {
+    std::fill(totals.begin(), totals.end(), 0.0);
+    for (std::size_t c = 0; c < n; ++c)
+      for (std::size_t e = 0; e < kEntries; ++e) totals[e] += x[c * kEntries + e];
+    benchmark::DoNotOptimize(totals.data());
+  }
+  state.counters["seconds_per_term"] = benchmark::Counter(static_cast<double>(n * kEntries),
+                                                     benchmark::Counter::kIsIterationInvariantRate |
+                                                         benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_DemandExchangePlainSumInClassOrder)->Arg(100)->Arg(10'000)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace smg

@@ -11,7 +11,8 @@
 // cannot overflow for fewer than 2^31 terms, and the exact integer total Q is rounded once:
 // the sum is round(Q)·u_e. Its error against the exact sum of the terms is below
 // (terms + 1)·u_e, i.e. (terms + 1)·2^−96 times the largest term: far below the double rounding
-// of any order of additions (2^−53 per addition).
+// of any order of additions (2^−53 per addition). Within a process, threads add chunks of
+// rows (util/parallel_for.hpp), also as integers: the same bits for any number of threads.
 
 #include <cstddef>
 #include <span>

@@ -8,6 +8,7 @@
 
 #include "threaded_processes.hpp"
 #include "smg/util/error.hpp"
+#include "smg/util/parallel_for.hpp"
 #include "smg/util/random.hpp"
 
 namespace smg {
@@ -48,6 +49,23 @@ TEST(ReproducibleSum, IsTheSumToOneRoundingForAnyRowsAndParts) {
     });
     for (int r = 0; r < R; ++r) EXPECT_EQ(got[static_cast<std::size_t>(r)], whole) << r << " of " << R;
   }
+}
+
+// Enough terms for threads (chunks of rows): the same bits for 1, 2 and 3 threads.
+TEST(ReproducibleSum, HasTheSameBitsForAnyNumberOfThreads) {
+  constexpr std::size_t kEntries = 24, kRows = 5000;
+  Rng rng(3);
+  std::vector<double> x(kRows * kEntries);
+  for (double& v : x) v = (rng.uniform01() - 0.2) * std::pow(10.0, static_cast<double>(rng.uniform_int(-6, 6)));
+  const std::span<const double> one(x);
+  const int threads = parallel_threads();
+  set_parallel_threads(1);
+  const std::vector<double> serial = sums(one_process(), std::span(&one, 1), kEntries);
+  for (int t : {2, 3}) {
+    set_parallel_threads(t);
+    EXPECT_EQ(sums(one_process(), std::span(&one, 1), kEntries), serial) << t << " threads";
+  }
+  set_parallel_threads(threads);
 }
 
 TEST(ReproducibleSum, HandlesTheExtremesOfTheDoubles) {
