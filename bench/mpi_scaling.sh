@@ -3,7 +3,7 @@
 # the storage game of storage_1m_users_100_classes.toml with CLASSES classes (default 10,000),
 # ITERATIONS FP iterations (default 200), one thread per process, for R = 1 and 2 (or the
 # counts given), each run REPEAT times (default 3). Prints per run the wall time, FP's own
-# time (smg's note), and per process the time in MPI_Allgatherv and the bytes received
+# time (smg's note), and per process the time in collectives (MPI_Allreduce, MPI_Allgatherv) and the bytes received
 # (SMG_MPI_STATS=1). Usage: bench/mpi_scaling.sh [R...]; build/smg must be built with MPI.
 set -euo pipefail
 cd "$(dirname "$0")/.."

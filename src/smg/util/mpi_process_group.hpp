@@ -2,8 +2,9 @@
 // The MPI backend of util/process_group.hpp (built with -DSMG_MPI=ON, linked into the smg
 // program only): MPI_COMM_WORLD as the run's group. all_gather is MPI_Allgatherv, so what each
 // process receives does not depend on how the work was split: the callers add the parts up in
-// their own fixed order (storage_game/demand_exchange.hpp), and a run has the same bytes for
-// every number of processes.
+// their own fixed order; sum and max are MPI_Allreduce of int64, exact in any order (the
+// reproducible sums of util/reproducible_sum.hpp). A run has the same bytes for every number
+// of processes.
 
 namespace smg {
 
