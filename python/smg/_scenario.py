@@ -47,26 +47,47 @@ def _pricing_changes(scenario):
     return {k: v for k, v in scenario.pricing.items() if v != original[k]}
 
 
+def _storage_taken(scenario):
+    """Whether `scenario` is its text's scenario without the batteries (Scenario.without_storage,
+    e.g. the PriceResult.scenario of smg.price(..., without_storage=True))."""
+    return not scenario.has_storage and _smg.parse_scenario(*_text(scenario)).has_storage
+
+
 def to_dict(self):
     """The scenario as a dict mirroring its TOML file (docs/scenario-format.md): tables as dicts,
     [[users]] a list of dicts, with the current price rule. Scenario.from_dict(s.to_dict()) makes
-    the same scenario."""
+    the same scenario. A copy without the batteries (Scenario.without_storage) has the text's
+    battery keys of every group taken out (bmax = 0; own generation and cmax stay)."""
     text, _ = _text(self)
     document = tomllib.loads(text)
     changes = _pricing_changes(self)
     if changes:
         document.setdefault("pricing", {}).update(changes)
+    if _storage_taken(self):
+        for group in document.get("users", []):
+            if group.get("bmax", 0) > 0 and "cmax" not in group and "dmax" in group:
+                group["cmax"] = group["dmax"] + group["bmax"]  # the default it had, which without_storage keeps
+            for key in _STORAGE_KEYS:
+                group.pop(key, None)
     return document
 
 
-def _restore(text, source, pricing):
+# The [[users]] keys of a battery (docs/scenario-format.md), which Scenario.without_storage takes
+# away (own generation stays).
+_STORAGE_KEYS = ("bmax", "initial_storage", "charge_efficiency", "discharge_efficiency", "standing_loss",
+                 "charge_limit", "discharge_limit", "throughput_cost", "holding_cost")
+
+
+def _restore(text, source, pricing, without_storage=False):
     scenario = parse_scenario(text, source)
-    return scenario.with_pricing(**pricing) if pricing else scenario
+    if pricing:
+        scenario = scenario.with_pricing(**pricing)
+    return scenario.without_storage() if without_storage else scenario
 
 
 def _reduce(self):
     text, source = _text(self)
-    return _restore, (text, source, _pricing_changes(self))
+    return _restore, (text, source, _pricing_changes(self), _storage_taken(self))
 
 
 def _with_group(self, group, changes, what):

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "bindings.hpp"
+#include "smg/app/price.hpp"
 #include "smg/demand_game/lifting.hpp"
 #include "smg/inputs/scenario_file.hpp"
 #include "smg/results/solution_table.hpp"
@@ -135,6 +136,10 @@ void bind_scenario(py::module_& m) {
           py::kw_only(), py::arg("alpha") = py::none(), py::arg("beta") = py::none(), py::arg("gamma1") = py::none(),
           py::arg("gamma2") = py::none(),
           "A copy with other price-rule parameters (validated as the file's [pricing] would be).")
+      .def(
+          "without_storage", [](const S& s) { return std::make_shared<S>(app::without_storage(s)); },
+          "A copy of the same users without their batteries, as smg.price(..., without_storage=True) prices them "
+          "(smg.Error when no group has one).")
       .def("__repr__", [](const S& s) {
         std::string heading = scenario_heading(s);
         if (!heading.empty() && heading.back() == '\n') heading.pop_back();

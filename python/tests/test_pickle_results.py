@@ -148,13 +148,23 @@ def test_bytes_of_another_kind_are_refused():
         blank.__setstate__((1, scenario_state, packet))
 
 
-def test_a_policy_or_evaluation_of_a_price_without_batteries_pickles_with_its_result(g1_scenario):
-    """Their scenario is the priced copy without batteries, whose text has them: alone they are
-    refused when loaded (not taken for the game with batteries); the whole result pickles."""
+def test_a_price_without_batteries_pickles_whole_and_in_its_parts(g1_scenario):
+    """Their scenario is the priced copy without batteries, whose text has them: it pickles as that
+    copy (not as the game with batteries), so the policy and evaluation load alone too."""
     result = smg.price(g1_scenario, iterations=100, without_storage=True)
+    copy = result.equilibrium["policy"].scenario
+    assert g1_scenario.has_storage and not copy.has_storage
+    assert copy.source_sha256 == g1_scenario.source_sha256
+    back = pickle.loads(pickle.dumps(copy))
+    assert not back.has_storage
+    assert list(back.bmax) == [0] * back.users and list(back.cmax) == list(g1_scenario.cmax)
+    assert list(back.initial_storage) == [0] * back.users
+    assert pickle.loads(pickle.dumps(g1_scenario)).has_storage  # the original keeps its batteries
+    again = smg.Scenario.from_dict(copy.to_dict())  # to_dict writes the copy, not the text
+    assert not again.has_storage and list(again.cmax) == list(g1_scenario.cmax)
+    assert again.users == g1_scenario.users and list(again.dmax) == list(g1_scenario.dmax)
     for name in ("policy", "evaluation"):
-        with pytest.raises(smg.Error, match="does not fit the storage game of its scenario"):
-            pickle.loads(pickle.dumps(result.equilibrium[name]))
+        assert_same(result.equilibrium[name], pickle.loads(pickle.dumps(result.equilibrium[name])), name)
     back = pickle.loads(pickle.dumps(result))
     assert_same(result, back, "price without storage")
     assert_same(result.equilibrium["evaluation"], back.equilibrium["evaluation"], "its evaluation")
