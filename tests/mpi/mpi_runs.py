@@ -6,7 +6,7 @@ Usage: mpi_runs.py SMG MPIEXEC SOURCE_DIR CASE
 Cases:
   learn       smg learn on the bundled storage scenarios (FP expected and sampled, OMD, CCE)
   classes     smg learn on 10^4 classes (storage_1m_users_100_classes.toml with classes = 10000)
-  price       smg price: G1 grids, warm and cold (rows dealt to the processes)
+  price       smg price: G1 grids, warm and cold (rows dealt to the processes); G2 grids (points dealt)
   evaluate    smg evaluate of a learned policy
   solve       smg solve (G2, the potential maximiser, users shared out) on the bundled G2
               scenarios and on a generated one of 2·10^6 users of distinct θ, wide ranges D_i
@@ -121,6 +121,16 @@ def price_case(work):
     if best["beta"] != 1000:
         fail(f"the rows' grid should have its best point in column 1 (β = 1000), has β = {best['beta']}")
     compare([*grid, "--warm-start", "false"], work, ranks=(2, 3), name="rows-cold")
+    # The demand game G2's grid: its points dealt round by round (11 × 11 = 121 points over 2
+    # and 3 processes: the last round is short), and with constraints that exclude the best of
+    # all points (its binding constraints and the feasible column come from every process).
+    example2 = str(SOURCE / "scenarios/example2_50_users.toml")
+    compare(["price", example2, "--alpha", "15:25:11", "--beta", "15:25:11"], work, ranks=(1, 2, 3), name="g2")
+    compare(["price", example2, "--alpha", "15:25:11", "--beta", "15:25:11", "--revenue-max", "950"], work,
+            ranks=(2, 3), name="g2-constrained")
+    constrained = json.loads((work / "g2-constrained-serial" / "price.json").read_text())
+    if not constrained.get("constraints", {}).get("binding"):
+        fail(f"the constrained G2 grid should name a binding constraint: {constrained.get('constraints')}")
 
 
 def evaluate_case(work):

@@ -7,8 +7,32 @@
 #include "smg/leader/leader_payoff.hpp"
 #include "smg/util/error.hpp"
 #include "smg/util/memory_budget.hpp"
+#include "smg/util/packet.hpp"
+#include "smg/util/process_group.hpp"
 
 namespace smg {
+namespace {
+
+/// A grid point as its process solved it: the point, the lower level's solver, and with
+/// constraints the relative miss of the one it misses most (0 when none) and in words.
+struct SolvedGridPoint {
+  PricingGridPoint point;
+  std::string solver;
+  double miss = 0;
+  std::string missed;
+};
+
+void pack(PacketWriter& out, const SolvedGridPoint& s) {
+  out.put(s.point.alpha), out.put(s.point.beta), out.put(s.point.leader_payoff), out.put(s.point.ne_gap);
+  out.put(s.point.feasible), out.put(s.solver), out.put(s.miss), out.put(s.missed);
+}
+
+void unpack(PacketReader& in, SolvedGridPoint& s) {
+  in.get(s.point.alpha), in.get(s.point.beta), in.get(s.point.leader_payoff), in.get(s.point.ne_gap);
+  in.get(s.point.feasible), in.get(s.solver), in.get(s.miss), in.get(s.missed);
+}
+
+}  // namespace
 
 void require_pricing_inputs(const Scenario& scenario, const PricingGrid& grid) {
   if (!scenario.leader)
@@ -53,6 +77,27 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
                                                           : std::vector<GroupBill>{},
                              options.flat_bills);
   };
+  // One point, solved by the process it is dealt to: what the grid keeps of it.
+  const std::size_t columns = grid.beta.size();
+  const auto solve_point = [&](std::size_t k) {
+    PricingRule rule = scenario.pricing;
+    rule.alpha = grid.alpha[k / columns];
+    rule.beta = grid.beta[k % columns];
+    const DemandGameSolution solution = solver.solve(rule, lower);
+    SolvedGridPoint point{{rule.alpha, rule.beta, expected_leader_payoff(*scenario.leader, solution.outcomes),
+                           solution.ne_gap, std::nullopt},
+                          solution.solver, 0, {}};
+    if (constraints.any()) {
+      const std::vector<ConstraintCheck> checks = checks_at(solution);
+      point.point.feasible = feasible(checks);
+      for (const ConstraintCheck& c : checks)
+        if (!c.holds && -c.slack / std::max(1.0, std::abs(c.limit)) > point.miss) {
+          point.miss = -c.slack / std::max(1.0, std::abs(c.limit));
+          point.missed = fmt::format("{} is {:.6g} against its limit {:.6g}", c.name, c.value, c.limit);
+        }
+    }
+    return point;
+  };
   PricingSearchResult result;
   result.grid.reserve(points);
   std::optional<std::size_t> best, best_any;  // the best feasible point, the best of all
@@ -60,35 +105,40 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
   std::size_t nearest = 0;
   double nearest_miss = std::numeric_limits<double>::infinity();
   std::string nearest_what;
-  for (double alpha : grid.alpha)
-    for (double beta : grid.beta) {
-      PricingRule rule = scenario.pricing;
-      rule.alpha = alpha;
-      rule.beta = beta;
-      const DemandGameSolution solution = solver.solve(rule, lower);
-      result.solver = solution.solver;
-      PricingGridPoint point{alpha, beta, expected_leader_payoff(*scenario.leader, solution.outcomes),
-                             solution.ne_gap, std::nullopt};
-      const std::size_t k = result.grid.size();
-      if (constraints.any()) {
-        const std::vector<ConstraintCheck> checks = checks_at(solution);
-        point.feasible = feasible(checks);
-        double miss = 0;
-        std::string what;
-        for (const ConstraintCheck& c : checks)
-          if (!c.holds && -c.slack / std::max(1.0, std::abs(c.limit)) > miss) {
-            miss = -c.slack / std::max(1.0, std::abs(c.limit));
-            what = fmt::format("{} is {:.6g} against its limit {:.6g}", c.name, c.value, c.limit);
-          }
-        if (!*point.feasible && miss < nearest_miss) nearest = k, nearest_miss = miss, nearest_what = what;
+  // Every process records every point in grid order, whichever process solved it.
+  const auto record = [&](const SolvedGridPoint& solved) {
+    const std::size_t k = result.grid.size();
+    result.solver = solved.solver;
+    const PricingGridPoint& point = result.grid.emplace_back(solved.point);
+    if (point.feasible == false && solved.miss < nearest_miss)
+      nearest = k, nearest_miss = solved.miss, nearest_what = solved.missed;
+    if (!best_any || point.leader_payoff > result.grid[*best_any].leader_payoff) best_any = k;
+    if (point.feasible.value_or(true) && (!best || point.leader_payoff > result.grid[*best].leader_payoff)) best = k;
+    result.best_index = best.value_or(0);
+  };
+  // With R processes the points are dealt round by round, point k of a round of R to process
+  // k (neighbours cost about the same), and each round's points are exchanged: every process
+  // then holds the grid a process alone would have (docs/parallel.md).
+  const ProcessGroup& group = processes();
+  const auto R = static_cast<std::size_t>(group.size()), rank = static_cast<std::size_t>(group.rank());
+  for (std::size_t first = 0; first < points; first += R) {
+    const std::size_t count = std::min(R, points - first);
+    if (R == 1) {
+      record(solve_point(first));
+    } else {
+      PacketWriter out;
+      if (rank < count) pack(out, solve_point(first + rank));
+      const std::vector<std::vector<std::byte>> packets = exchange_packets(group, out.bytes());
+      for (std::size_t p = 0; p < count; ++p) {
+        PacketReader in(packets[p]);
+        SolvedGridPoint solved;
+        unpack(in, solved);
+        SMG_CHECK(in.done(), "grid point {}'s packet was not read whole", first + p);
+        record(solved);
       }
-      result.grid.push_back(point);
-      if (!best_any || point.leader_payoff > result.grid[*best_any].leader_payoff) best_any = k;
-      if (point.feasible.value_or(true) && (!best || point.leader_payoff > result.grid[*best].leader_payoff))
-        best = k;
-      result.best_index = best.value_or(0);
-      if (options.progress) options.progress(result.grid.size(), points, result.grid[best.value_or(*best_any)]);
     }
+    if (options.progress) options.progress(result.grid.size(), points, result.grid[best.value_or(*best_any)]);
+  }
   if (!best)
     throw Error("constraints",
                 fmt::format("no point of the {} × {} grid satisfies them; the nearest, (α, β) = ({:g}, {:g}), misses "
