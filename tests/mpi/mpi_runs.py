@@ -121,11 +121,12 @@ def price_case(work):
     if best["beta"] != 1000:
         fail(f"the rows' grid should have its best point in column 1 (β = 1000), has β = {best['beta']}")
     compare([*grid, "--warm-start", "false"], work, ranks=(2, 3), name="rows-cold")
-    # The demand game G2's grid: its points dealt round by round (11 × 11 = 121 points over 2
-    # and 3 processes: the last round is short), and with constraints that exclude the best of
-    # all points (its binding constraints and the feasible column come from every process).
+    # The demand game G2's grid: its points dealt round by round (12 × 11 = 132 points: over 2
+    # processes in runs of 2 points, over 3 in runs of 1 with a short last round), and with
+    # constraints that exclude the best of all points (its binding constraints and the feasible
+    # column come from every process).
     example2 = str(SOURCE / "scenarios/example2_50_users.toml")
-    compare(["price", example2, "--alpha", "15:25:11", "--beta", "15:25:11"], work, ranks=(1, 2, 3), name="g2")
+    compare(["price", example2, "--alpha", "15:25:12", "--beta", "15:25:11"], work, ranks=(1, 2, 3), name="g2")
     compare(["price", example2, "--alpha", "15:25:11", "--beta", "15:25:11", "--revenue-max", "950"], work,
             ranks=(2, 3), name="g2-constrained")
     constrained = json.loads((work / "g2-constrained-serial" / "price.json").read_text())

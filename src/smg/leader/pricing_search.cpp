@@ -116,25 +116,31 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
     if (point.feasible.value_or(true) && (!best || point.leader_payoff > result.grid[*best].leader_payoff)) best = k;
     result.best_index = best.value_or(0);
   };
-  // With R processes the points are dealt round by round, point k of a round of R to process
-  // k (neighbours cost about the same), and each round's points are exchanged: every process
-  // then holds the grid a process alone would have (docs/parallel.md).
+  // With R processes the points are dealt in rounds of R runs of `run` consecutive points, run
+  // j of a round to process j (neighbours cost about the same), about kRounds rounds in all,
+  // and each round's points are exchanged: every process then holds the grid a process alone
+  // would have (docs/parallel.md). Alone, every point is a round (progress after each).
+  constexpr std::size_t kRounds = 32;
   const ProcessGroup& group = processes();
   const auto R = static_cast<std::size_t>(group.size()), rank = static_cast<std::size_t>(group.rank());
-  for (std::size_t first = 0; first < points; first += R) {
-    const std::size_t count = std::min(R, points - first);
+  const std::size_t run = R == 1 ? 1 : std::max<std::size_t>(1, points / (R * kRounds));
+  for (std::size_t first = 0; first < points; first += R * run) {
+    const std::size_t count = std::min(R * run, points - first);
     if (R == 1) {
       record(solve_point(first));
     } else {
       PacketWriter out;
-      if (rank < count) pack(out, solve_point(first + rank));
+      for (std::size_t k = first + rank * run; k < std::min(first + (rank + 1) * run, first + count); ++k)
+        pack(out, solve_point(k));
       const std::vector<std::vector<std::byte>> packets = exchange_packets(group, out.bytes());
-      for (std::size_t p = 0; p < count; ++p) {
+      for (std::size_t p = 0; p < R && p * run < count; ++p) {
         PacketReader in(packets[p]);
-        SolvedGridPoint solved;
-        unpack(in, solved);
-        SMG_CHECK(in.done(), "grid point {}'s packet was not read whole", first + p);
-        record(solved);
+        for (std::size_t k = p * run; k < std::min((p + 1) * run, count); ++k) {
+          SolvedGridPoint solved;
+          unpack(in, solved);
+          record(solved);
+        }
+        SMG_CHECK(in.done(), "process {}'s grid points from {} were not read whole", p, first + p * run);
       }
     }
     if (options.progress) options.progress(result.grid.size(), points, result.grid[best.value_or(*best_any)]);
