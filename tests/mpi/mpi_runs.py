@@ -212,6 +212,9 @@ def bad_shard_case(work):
     said = [line for line in p.stderr.splitlines() if line.startswith("smg: error:")]
     if p.returncode != 2 or len(said) != 1 or "process" in said[0]:
         fail(f"a bad flag under mpirun: exit {p.returncode}, expected 2 and one message: {p.stderr}")
+    # The others, ended by rank 0's MPI_Abort while they wait to speak, say nothing of a signal.
+    if "interrupted" in p.stderr:
+        fail(f"a bad flag under mpirun: a process reported an interrupt besides the one message: {p.stderr}")
     print(f"mpi_runs {CASE}: one process's refusal ends both with exit 1 and one message; a shared error is said once")
 
 

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "smg/results/atomic_file.hpp"
+#include "smg/util/process_group.hpp"
 
 namespace smg::cli {
 namespace {
@@ -41,8 +42,10 @@ void handle_interrupts() {
     }
     if (const pid_t child = child_process; child > 0) kill(child, signal);
     remove_temporary_outputs();
-    fmt::print(stderr, "\nsmg: interrupted by SIG{}; stopped, unfinished output removed\n", sigabbrev_np(signal));
-    {
+    // Under mpirun every process gets the signal (from the user, or from MPI_Abort when another
+    // process failed and has said why): rank 0 alone says it, as it says the progress.
+    if (processes().root()) {
+      fmt::print(stderr, "\nsmg: interrupted by SIG{}; stopped, unfinished output removed\n", sigabbrev_np(signal));
       const std::lock_guard<std::mutex> lock(note_mutex);
       if (!interrupt_note.empty()) fmt::print(stderr, "smg: {}\n", interrupt_note);
     }

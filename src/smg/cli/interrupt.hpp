@@ -1,7 +1,8 @@
 #pragma once
 // SIGINT, SIGTERM, SIGHUP and SIGQUIT: the run stops with a message on stderr and exit status
 // 128 + signal, after removing its temporary outputs (results/atomic_file), so that no partial
-// output is left and an earlier --out directory stays as it was.
+// output is left and an earlier --out directory stays as it was. Under mpirun only rank 0 says
+// so (every process is signalled).
 
 #include <signal.h>
 #include <sys/types.h>
