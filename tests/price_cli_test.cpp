@@ -4,6 +4,8 @@
 
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
@@ -112,6 +114,64 @@ void expect_rejected(const std::string& args, const std::string& message, int co
   EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
   EXPECT_TRUE(r.out.empty()) << r.out;
   EXPECT_FALSE(std::filesystem::exists(dir / "out")) << args;
+}
+
+// --algorithm cce: every point learned by regret matching to CCE gap ≤ the tolerance, the
+// certificate named as the CCE gap; the best point's policy is smg learn --algorithm cce's at
+// those prices for as many iterations (the same policy, number for number), and its U too.
+TEST(PriceCli, TheLeaderAgainstTheLearnedCceIsSmgLearnsCceAtTheBestPrices) {
+  TempDir dir;
+  const std::string file = example5_with_leader(dir);
+  const CliResult r = run_smg("price " + file + " --algorithm cce --nashconv-tolerance 1e-3 --warm-start false " +
+                              "--format json --quiet --out '" + (dir / "out").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json doc = json::parse(r.out);
+  ASSERT_EQ(doc["grid"].size(), 9u);
+  double best = -1e300;
+  for (const json& p : doc["grid"]) {
+    EXPECT_TRUE(p["converged"].get<bool>());
+    EXPECT_LE(p["cce_gap_mean"].get<double>(), 1e-3);
+    EXPECT_FALSE(p.contains("nashconv_mean"));
+    best = std::max(best, p["leader_payoff"].get<double>());
+  }
+  const json& b = doc["best"];
+  EXPECT_EQ(b["leader_payoff"].get<double>(), best);
+  EXPECT_EQ(b["certified"], "CCE gap");
+  EXPECT_EQ(b["cce_gap_method"], "history tree (exact)");
+  EXPECT_TRUE(b["certificate"].get<bool>());
+  EXPECT_FALSE(b.contains("nashconv_mean"));
+  EXPECT_FALSE(b.contains("nashconv_bound"));
+  EXPECT_EQ(doc["metadata"]["options"]["learning"]["algorithm"], "cce");
+  const auto csv = read_csv(dir / "out/grid.csv");
+  ASSERT_EQ(csv.size(), 10u);
+  EXPECT_EQ(csv.front(), (std::vector<std::string>{"alpha", "beta", "leader_payoff", "leader_standard_error", "exact",
+                                                   "cce_gap_mean", "cce_gap_sum", "cce_gap_max", "cce_gap_method",
+                                                   "iterations", "converged"}));
+  // smg learn at the best prices, as many iterations.
+  std::string text = read_text(source_path("scenarios/example5_2_users.toml"));
+  const std::string prices = "alpha = 1\nbeta = 1.5\n";
+  ASSERT_NE(text.find(prices), std::string::npos);
+  text.replace(text.find(prices), prices.size(),
+               fmt::format("alpha = {}\nbeta = {}\n", b["alpha"].get<double>(), b["beta"].get<double>()));
+  write_text(dir / "at_best.toml", text + "\n[leader]\nunit_cost = 1\npenalty = 0.1\ntarget = 1\n");
+  const CliResult l = run_smg("learn '" + (dir / "at_best.toml").string() + "' --algorithm cce --iterations " +
+                              std::to_string(b["iterations"].get<std::int64_t>()) +
+                              " --checkpoint-every 10 --quiet --out '" + (dir / "learn").string() + "'");
+  ASSERT_EQ(l.exit_code, 0) << l.err;
+  json priced = json::parse(read_text(dir / "out/policy.json")), learned = json::parse(read_text(dir / "learn/policy.json"));
+  priced.erase("metadata"), learned.erase("metadata");
+  EXPECT_EQ(priced, learned);
+  const json learn_doc = json::parse(read_text(dir / "learn/learn.json"));
+  EXPECT_EQ(learn_doc["cce_gap"].back()["mean_per_user"], b["cce_gap_mean"]);
+  EXPECT_EQ(learn_doc["evaluation"]["leader_payoff"], b["leader_payoff"]);
+  // The table names the certificate.
+  const CliResult table = run_smg("price " + file + " --algorithm cce --nashconv-tolerance 1e-3");
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_NE(table.out.find("each point to CCE gap <= 0.001 per user"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("of the learned mixture"), std::string::npos) << table.out;
+  // What compares NashConv is refused, naming the flag, nothing written.
+  expect_rejected("price " + file + " --algorithm cce --refine nelder-mead", "--refine", 2, dir);
+  expect_rejected("price " + file + " --algorithm cce --bound information-relaxation", "--bound", 2, dir);
 }
 
 TEST(PriceCli, RejectsBadSettingsWithoutOutput) {

@@ -46,17 +46,21 @@ def _solution_stages_frame(self):
 def _price_frame(self):
     """One row per grid point, as grid.csv: alpha, beta, leader_payoff, ne_gap on the demand game;
     alpha, beta, leader_payoff, leader_standard_error, exact, nashconv_mean, nashconv_sum,
-    nashconv_method, iterations, converged on the storage game."""
+    nashconv_method, iterations, converged on the storage game (with algorithm "cce": cce_gap_mean,
+    cce_gap_sum, cce_gap_max, cce_gap_method in place of the nashconv columns)."""
     A, B = len(self.alpha), len(self.beta)
     columns = {"alpha": np.repeat(self.alpha, B), "beta": np.tile(self.beta, A),
                "leader_payoff": self.leader_payoff.reshape(-1)}
     if self.game == "demand":
         columns["ne_gap"] = self.ne_gap.reshape(-1)
     else:
+        certificate = ((("cce_gap_mean", self.cce_gap), ("cce_gap_sum", self.cce_gap_sum),
+                        ("cce_gap_max", self.cce_gap_max), ("cce_gap_method", self.cce_gap_method))
+                       if self.cce_gap is not None else
+                       (("nashconv_mean", self.nashconv), ("nashconv_sum", self.nashconv_sum),
+                        ("nashconv_method", self.nashconv_method)))
         for name, values in (("leader_standard_error", self.leader_standard_error), ("exact", self.exact),
-                             ("nashconv_mean", self.nashconv), ("nashconv_sum", self.nashconv_sum),
-                             ("nashconv_method", self.nashconv_method), ("iterations", self.iterations),
-                             ("converged", self.converged)):
+                             *certificate, ("iterations", self.iterations), ("converged", self.converged)):
             columns[name] = values.reshape(-1)
     return _frame(columns)
 

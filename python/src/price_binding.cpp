@@ -111,6 +111,24 @@ py::object bound_dict(const RelaxationBound* bound) {
   return py::module_::import("json").attr("loads")(price_bound_json(*bound).dump());
 }
 
+/// A G1 equilibrium's certificate as price.json's keys: NashConv (fp, omd) or, learned by cce,
+/// certified "CCE gap" with cce_gap_mean, cce_gap_sum, cce_gap_max, cce_gap_method, certificate.
+py::dict certificate_dict(const StorageEquilibrium& eq) {
+  if (const CceGapPoint* gap = eq.cce_gap()) {
+    const ReportedNashConv v = reported_nashconv(gap->sum_over_users, gap->mean_per_user);
+    py::dict d;
+    d["certified"] = kCceGapCertificate;
+    d["cce_gap_mean"] = v.mean_per_user;
+    d["cce_gap_sum"] = v.sum_over_users;
+    d["cce_gap_max"] = gap->max_per_user;
+    d["cce_gap_method"] = gap->method;
+    d["certificate"] = gap->certificate;
+    return d;
+  }
+  const NashConvPoint& nc = eq.learning.nashconv.back();
+  return nashconv_dict(reported_nashconv(nc.sum_over_users, nc.mean_per_user), nc.method, nc.certificate);
+}
+
 py::dict storage_equilibrium(const Pricing& pricing, const StorageEquilibrium& eq, const RelaxationBound* bound) {
   auto owner = std::make_shared<PricedGame>();
   owner->result = pricing.data;
@@ -121,7 +139,6 @@ py::dict storage_equilibrium(const Pricing& pricing, const StorageEquilibrium& e
     owner->game = std::make_shared<const StorageGame>(*at);
     owner->scenario = std::move(at);
   }
-  const NashConvPoint& nc = eq.learning.nashconv.back();
   py::dict d;
   d["pricing"] = rule_dict(eq.pricing);
   d["leader_payoff"] = eq.leader_payoff();
@@ -131,7 +148,7 @@ py::dict storage_equilibrium(const Pricing& pricing, const StorageEquilibrium& e
       StoragePolicy{owner->scenario, owner->game, std::shared_ptr<const Policy>(pricing.data, &eq.learning.policy)};
   d["evaluation"] = make_evaluation(owner, owner->scenario, eq.evaluation, *owner->game,
                                     eq.tree_certificate ? &*eq.tree_certificate : nullptr, bound);
-  d.attr("update")(nashconv_dict(reported_nashconv(nc.sum_over_users, nc.mean_per_user), nc.method, nc.certificate));
+  d.attr("update")(certificate_dict(eq));
   d["tree_certificate"] =
       eq.tree_certificate
           ? py::object(nashconv_dict(reported_nashconv(*eq.tree_certificate), eq.tree_certificate->method_name(),
@@ -157,8 +174,7 @@ py::dict best_dict(const P& p) {
     d["leader_standard_error"] = optional_number(b.leader_standard_error);
     d["exact"] = b.exact;
     d["evaluation"] = to_string(eq.evaluation.method);
-    const NashConvPoint& nc = eq.learning.nashconv.back();
-    d.attr("update")(nashconv_dict(reported_nashconv(nc.sum_over_users, nc.mean_per_user), nc.method, nc.certificate));
+    d.attr("update")(certificate_dict(eq));
     d["tree_certificate"] =
         eq.tree_certificate
             ? py::object(nashconv_dict(reported_nashconv(*eq.tree_certificate), eq.tree_certificate->method_name(),
@@ -317,7 +333,12 @@ std::string repr(const P& p) {
                                 p.storage ? "storage" : "demand", p.grid.alpha.size(), p.grid.beta.size(),
                                 p.storage ? p.storage->best_point().alpha : p.search.best().alpha,
                                 p.storage ? p.storage->best_point().beta : p.search.best().beta, p.best_payoff());
-  if (p.storage) {
+  if (p.storage && p.storage->best.cce_gap()) {
+    const CceGapPoint& gap = *p.storage->best.cce_gap();
+    out += fmt::format(" (CCE gap {:.3g} per user{})",
+                       reported_nashconv(gap.sum_over_users, gap.mean_per_user).mean_per_user,
+                       p.storage->best.learning.converged ? "" : ", not at the tolerance");
+  } else if (p.storage) {
     const NashConvPoint& nc = p.storage->best.learning.nashconv.back();
     out += fmt::format(" (NashConv {:.3g} per user{})",
                        reported_nashconv(nc.sum_over_users, nc.mean_per_user).mean_per_user,
@@ -412,6 +433,43 @@ void bind_price(py::module_& m) {
             return storage_grid<std::string>(self, [](const StoragePricingPoint& g) { return g.nashconv_method; });
           },
           "G1: the best-response class of each point's NashConv")
+      .def_property_readonly(
+          "cce_gap",
+          [](py::handle self) -> py::object {
+            const P& p = price_data(self);
+            if (!p.storage || p.storage->options.algorithm != StorageAlgorithm::NoRegret) return py::none();
+            return storage_grid<double>(self, [](const StoragePricingPoint& g) {
+              return reported_nashconv(g.cce_gap->sum_over_users, g.cce_gap->mean_per_user).mean_per_user;
+            });
+          },
+          "G1 with algorithm=\"cce\": the CCE gap of each point's learned mixture, mean per user (price.json's "
+          "cce_gap_mean; nashconv is then NaN); else None")
+      .def_property_readonly(
+          "cce_gap_max",
+          [](py::handle self) -> py::object {
+            const P& p = price_data(self);
+            if (!p.storage || p.storage->options.algorithm != StorageAlgorithm::NoRegret) return py::none();
+            return storage_grid<double>(self, [](const StoragePricingPoint& g) { return g.cce_gap->max_per_user; });
+          },
+          "G1 with algorithm=\"cce\": the largest user's CCE gap at each point; else None")
+      .def_property_readonly(
+          "cce_gap_sum",
+          [](py::handle self) -> py::object {
+            const P& p = price_data(self);
+            if (!p.storage || p.storage->options.algorithm != StorageAlgorithm::NoRegret) return py::none();
+            return storage_grid<double>(self, [](const StoragePricingPoint& g) {
+              return reported_nashconv(g.cce_gap->sum_over_users, g.cce_gap->mean_per_user).sum_over_users;
+            });
+          },
+          "G1 with algorithm=\"cce\": the CCE gap summed over the users at each point; else None")
+      .def_property_readonly(
+          "cce_gap_method",
+          [](py::handle self) -> py::object {
+            const P& p = price_data(self);
+            if (!p.storage || p.storage->options.algorithm != StorageAlgorithm::NoRegret) return py::none();
+            return storage_grid<std::string>(self, [](const StoragePricingPoint& g) { return g.cce_gap->method; });
+          },
+          "G1 with algorithm=\"cce\": the best-response class of each point's CCE gap; else None")
       .def_property_readonly(
           "iterations",
           [](py::handle self) {

@@ -291,6 +291,8 @@ def cli_error(path, *args):
     ({"refine": "nelder-mead", "refine_max_evaluations": 0}, "--refine-max-evaluations"),
     ({"warm_step_offset": -1}, "--warm-step-offset"),
     ({"nashconv": "none"}, "--nashconv"),
+    ({"algorithm": "cce", "refine": "nelder-mead"}, "--refine"),
+    ({"algorithm": "cce", "bound": "information-relaxation"}, "--bound"),
 ], ids=lambda v: v if isinstance(v, str) else None)
 def test_bad_settings_are_the_commands_errors_naming_the_keyword(keywords, flag):
     with pytest.raises(smg.SettingsError) as error:
@@ -451,3 +453,33 @@ def test_every_grid_point_of_the_demand_game_carries_its_ne_gap(tmp_path):
     assert all(row.split(",")[3] != "" for row in rows[1:]), rows
     doc = json.loads((tmp_path / "out" / "price.json").read_text())
     assert all("ne_gap" in point for point in doc["grid"])
+
+
+def test_the_leader_against_the_learned_cce_is_the_commands(g1_file, tmp_path):
+    """algorithm="cce": every point to CCE gap <= the tolerance, the certificate named the CCE gap
+    in the arrays, best, equilibrium and to_frame(), and the command's files byte for byte."""
+    options = {"algorithm": "cce", "nashconv_tolerance": 1e-3, "alpha": "0.5,1.5", "beta": "1,2"}
+    result = smg.price(smg.load_scenario(g1_file), algorithm="cce", nashconv_tolerance=1e-3, alpha=[0.5, 1.5],
+                       beta=[1.0, 2.0])
+    ours, theirs = tmp_path / "cce-py", tmp_path / "cce-cli"
+    result.save(ours)
+    run_cli("price", g1_file, *flags(options), "--out", theirs, "--quiet")
+    same_files(ours, theirs)
+    doc = json.loads((theirs / "price.json").read_text())
+    assert doc["lower_level"] == "storage game, regret matching (the learned CCE)"
+    grid = doc["grid"]
+    for name, key in (("cce_gap", "cce_gap_mean"), ("cce_gap_sum", "cce_gap_sum"), ("cce_gap_max", "cce_gap_max"),
+                      ("leader_payoff", "leader_payoff"), ("iterations", "iterations")):
+        np.testing.assert_array_equal(getattr(result, name).reshape(-1), [g[key] for g in grid], err_msg=name)
+    assert (result.cce_gap <= 1e-3).all() and result.converged.all() and np.isnan(result.nashconv).all()
+    assert result.best == {k: doc["best"].get(k) for k in result.best}
+    assert result.best["certified"] == "CCE gap" and "nashconv_mean" not in result.best
+    assert result.equilibrium["cce_gap_mean"] == doc["best"]["cce_gap_mean"]
+    rows = (theirs / "grid.csv").read_text().splitlines()
+    frame = result.to_frame()
+    assert list(frame.columns) == rows[0].split(",")
+    assert frame["cce_gap_method"].tolist() == [r.split(",")[8] for r in rows[1:]]
+    assert result.leader_payoff.max() == doc["best"]["leader_payoff"]
+    assert "CCE gap" in repr(result)
+    fp = smg.price(smg.load_scenario(g1_file), alpha=[0.5], beta=[1.0])
+    assert fp.cce_gap is None and fp.cce_gap_max is None

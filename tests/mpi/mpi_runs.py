@@ -121,6 +121,8 @@ def price_case(work):
     if best["beta"] != 1000:
         fail(f"the rows' grid should have its best point in column 1 (β = 1000), has β = {best['beta']}")
     compare([*grid, "--warm-start", "false"], work, ranks=(2, 3), name="rows-cold")
+    # The leader against the learned CCE: its rows dealt out as fp's, the points' CCE gaps exchanged.
+    compare([*grid, "--algorithm", "cce"], work, ranks=(2, 3), name="rows-cce")
 
 
 def evaluate_case(work):

@@ -35,7 +35,7 @@ const OptionTable<LearnSettings>& learn_options() {
                                              "online mirror descent on the MDPs' Q-values (Perolat et al. 2021)",
                                              "regret matching on the MDPs' Q-values, certified by the CCE gap of its "
                                              "empirical distribution of joint play, with `nashconv`'s best responses "
-                                             "(docs/model.md 2.6, 4.9; smg learn only)"}))
+                                             "(docs/model.md 2.6, 4.9)"}))
         .add("variant", SMG_OPTION(variant), "What each iteration plays against", {},
              {{"sampled", "one sampled episode per iteration"}, {"expected", "the exact E[D_-i]"}})
         .add("averaging", SMG_OPTION(averaging), "How FP averages the best responses", {},

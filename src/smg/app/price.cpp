@@ -148,6 +148,7 @@ std::optional<RelaxationBoundOptions> answer_bound_options(const PriceSettings& 
 /// Whether `eq` is bounded: always with bound = information-relaxation; with auto only when its
 /// NashConv is no certificate (neither the checkpoints' class nor the history tree's).
 bool is_bounded(const PriceSettings& settings, const StorageEquilibrium& eq) {
+  if (eq.cce_gap()) return false;  // the CCE gap is its certificate (validate refuses the NashConv bound)
   if (settings.bound != kAutomaticBound) return true;
   const bool certified =
       eq.tree_certificate || (!eq.learning.nashconv.empty() && eq.learning.nashconv.back().certificate);
@@ -202,10 +203,13 @@ void price_storage_game(const Scenario& scenario, const PriceSettings& settings,
     throw SettingsError("nashconv", fmt::format("tree: the path tree has more than `node_limit` = {} nodes; raise the "
                                                 "limit or use `nashconv=markov`",
                                                 limit));
-  phase(progress, fmt::format("FP + MDP on the storage game at {} grid points, each to NashConv <= {:g} or {} "
+  const bool cce = options.algorithm == StorageAlgorithm::NoRegret;
+  phase(progress, fmt::format("{} on the storage game at {} grid points, each to {} <= {:g} or {} "
                               "iterations ({} starts)",
-                              result.grid.alpha.size() * result.grid.beta.size(), settings.nashconv_tolerance,
-                              options.learning.iterations, options.warm_start ? "warm" : "cold"));
+                              cce ? "regret matching (cce)" : "FP + MDP",
+                              result.grid.alpha.size() * result.grid.beta.size(), cce ? "CCE gap" : "NashConv",
+                              settings.nashconv_tolerance, options.learning.iterations,
+                              options.warm_start ? "warm" : "cold"));
   StoragePricingProgress report;
   if (progress)
     report = [&progress](std::size_t done, std::size_t total, const StoragePricingPoint& best) {
@@ -302,7 +306,9 @@ const OptionTable<PriceSettings>& price_options() {
     // The storage game's FP + MDP at every grid point; `seed` above is also its seed.
     t.nest(learn_options(), SMG_OPTION(learn), {"seed", "bound", "bound_samples", "bound_penalty", "cce_band"});
     t.add("nashconv_tolerance", SMG_OPTION(nashconv_tolerance),
-          "Storage game: each point's FP stops at NashConv (mean per user) ≤ this", NumberRule::above(0))
+          "Storage game: each point stops at its certificate (mean per user) ≤ this: NashConv, or the CCE gap with "
+          "cce",
+          NumberRule::above(0))
         .add("warm_start", SMG_OPTION(warm_start),
              "Storage game: start each point from its neighbour's policy and beliefs")
         .add("warm_step_offset", SMG_OPTION(warm_step_offset),
@@ -356,12 +362,19 @@ void PriceSettings::validate() const {
   }
   lower.validate();
   learn.validate();
-  if (learn.algorithm == kStorageAlgorithms.name(StorageAlgorithm::NoRegret))
-    throw SettingsError("algorithm",
-                        "cce is not allowed here: it certifies a coarse correlated equilibrium (the CCE gap), and each "
-                        "grid point stops at a NashConv tolerance; use fp or omd");
+  const bool cce = learn.algorithm == kStorageAlgorithms.name(StorageAlgorithm::NoRegret);
+  if (cce && parse_refinement_method(refine, "refine") != RefinementMethod::None)
+    throw SettingsError("refine",
+                        fmt::format("{} is not allowed with algorithm = cce: the refinement compares NashConv at its "
+                                    "points; use refine = none (the grid's best point against the learned CCE) or "
+                                    "algorithm = fp",
+                                    refine));
+  if (cce && bound == kNashConvBounds.name(NashConvBound::InformationRelaxation))
+    throw SettingsError("bound", "information-relaxation bounds NashConv, and algorithm = cce certifies the CCE gap; "
+                                 "use bound = auto or none (with cce the answer carries its CCE gap), or algorithm = fp");
   if (learn.nashconv == "none")
-    throw SettingsError("nashconv", "none is not allowed here: each grid point stops at a NashConv tolerance");
+    throw SettingsError("nashconv", fmt::format("none is not allowed here: each grid point stops at a {} tolerance",
+                                                cce ? "CCE gap" : "NashConv"));
   if (!std::isfinite(nashconv_tolerance))
     throw SettingsError("nashconv_tolerance",
                         fmt::format("value {} is not allowed, must be a finite number > 0", nashconv_tolerance));
@@ -491,6 +504,7 @@ StoragePricingOptions PriceSettings::storage_options(const Scenario& scenario) c
   o.algorithm = kStorageAlgorithms.parse(l.algorithm, "algorithm");
   o.learning = l.fictitious_play_options(scenario);
   o.mirror_descent = l.mirror_descent_options();
+  o.no_regret = l.no_regret_options();
   o.learning.nashconv_tolerance = nashconv_tolerance;
   // The checkpoints' class: "auto" takes the history tree only while it is about as cheap as
   // an FP iteration (≤ 10^4 nodes), else the Markov MDP; the answer is then certified by the

@@ -51,7 +51,9 @@ struct PriceSettings {
   /// `iterations` is the cap per point. Its seed (episodes, Monte Carlo): `learn.seed`, else
   /// `lower.seed` (one `seed` for both games), else the scenario's.
   LearnSettings learn = pricing_learn_settings();
-  /// A point's FP stops at the first checkpoint with NashConv (mean per user) ≤ this (> 0).
+  /// The tolerance of a point's certificate (> 0): it stops at the first checkpoint with NashConv
+  /// (mean per user) ≤ this, or with `learn.algorithm` cce the CCE gap of its mixture (then
+  /// `refine` and bound = information-relaxation, which compare or bound NashConv, are refused).
   double nashconv_tolerance = 1e-4;
   /// Start each point from its neighbour's policy and beliefs (default true); false: uniform.
   bool warm_start = true;

@@ -179,12 +179,14 @@ void pack(PacketWriter& out, const StoragePricingOptions& o) {
   out.put(o.algorithm);
   pack(out, o.learning);
   pack(out, o.mirror_descent);
+  pack(out, o.no_regret);
   out.put(o.evaluation), out.put(o.warm_start), out.put(o.warm_step_offset);
 }
 void unpack(PacketReader& in, StoragePricingOptions& o) {
   in.get(o.algorithm);
   unpack(in, o.learning);
   unpack(in, o.mirror_descent);
+  unpack(in, o.no_regret);
   in.get(o.evaluation), in.get(o.warm_start), in.get(o.warm_step_offset);
 }
 

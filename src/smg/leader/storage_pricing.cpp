@@ -1,6 +1,7 @@
 #include "smg/leader/storage_pricing.hpp"
 
 #include <chrono>
+#include <limits>
 
 #include "smg/leader/pricing_search.hpp"
 #include "smg/storage_game/result_packets.hpp"
@@ -14,21 +15,30 @@ namespace smg {
 void pack(PacketWriter& out, const StoragePricingPoint& p) {
   out.put(p.alpha), out.put(p.beta), out.put(p.leader_payoff), out.put(p.leader_standard_error), out.put(p.exact);
   out.put(p.evaluation), out.put(p.nashconv_mean), out.put(p.nashconv_sum), out.put(p.nashconv_method);
-  out.put(p.certificate), out.put(p.iterations), out.put(p.converged), out.put(p.warm_start_from);
+  out.put(p.certificate), out.put(p.cce_gap.has_value());
+  if (p.cce_gap) pack(out, *p.cce_gap);
+  out.put(p.iterations), out.put(p.converged), out.put(p.warm_start_from);
 }
 void unpack(PacketReader& in, StoragePricingPoint& p) {
   in.get(p.alpha), in.get(p.beta), in.get(p.leader_payoff), in.get(p.leader_standard_error), in.get(p.exact);
   in.get(p.evaluation), in.get(p.nashconv_mean), in.get(p.nashconv_sum), in.get(p.nashconv_method);
-  in.get(p.certificate), in.get(p.iterations), in.get(p.converged), in.get(p.warm_start_from);
+  bool gap = false;
+  in.get(p.certificate), in.get(gap);
+  p.cce_gap.reset();
+  if (gap) {
+    CceGapPoint point;
+    unpack(in, point);
+    p.cce_gap = std::move(point);
+  }
+  in.get(p.iterations), in.get(p.converged), in.get(p.warm_start_from);
 }
 
 namespace {
 
 /// The first number of a journal's state (StoragePricingJournal): its layout's version.
-constexpr std::uint64_t kJournalFormat = 0x736d'6770'7269'6301;  // "smgpric" 1
+constexpr std::uint64_t kJournalFormat = 0x736d'6770'7269'6302;  // "smgpric" 2 (points with their CCE gap)
 
 StoragePricingPoint summarise(const StorageEquilibrium& eq, std::optional<std::size_t> warm_from) {
-  const NashConvPoint& nc = eq.learning.nashconv.back();
   StoragePricingPoint p;
   p.alpha = eq.pricing.alpha;
   p.beta = eq.pricing.beta;
@@ -36,10 +46,17 @@ StoragePricingPoint summarise(const StorageEquilibrium& eq, std::optional<std::s
   p.leader_standard_error = eq.evaluation.leader_standard_error;
   p.exact = eq.evaluation.exact;
   p.evaluation = to_string(eq.evaluation.method);
-  p.nashconv_mean = nc.mean_per_user;
-  p.nashconv_sum = nc.sum_over_users;
-  p.nashconv_method = nc.method;
-  p.certificate = nc.certificate;
+  if (const CceGapPoint* gap = eq.cce_gap()) {
+    p.nashconv_mean = p.nashconv_sum = std::numeric_limits<double>::quiet_NaN();
+    p.cce_gap = *gap;
+    p.certificate = gap->certificate;
+  } else {
+    const NashConvPoint& nc = eq.learning.nashconv.back();
+    p.nashconv_mean = nc.mean_per_user;
+    p.nashconv_sum = nc.sum_over_users;
+    p.nashconv_method = nc.method;
+    p.certificate = nc.certificate;
+  }
   p.iterations = eq.learning.iterations;
   p.converged = eq.learning.converged;
   p.warm_start_from = warm_from;
@@ -89,14 +106,16 @@ StorageEquilibrium solve_storage_equilibrium(const Scenario& scenario, const Pri
                                              const StoragePricingOptions& options, const StorageLearning* warm) {
   if (!scenario.leader)
     throw Error("leader", "is missing; pricing needs the leader's costs ([leader] unit_cost, penalty, target)");
-  SMG_CHECK(options.learning.nashconv_tolerance.has_value(), "the pricing search stops at a NashConv tolerance");
-  if (options.algorithm == StorageAlgorithm::NoRegret)
-    throw SettingsError("algorithm", "cce certifies the CCE gap, not NashConv; the pricing search needs fp or omd");
+  SMG_CHECK(options.learning.nashconv_tolerance.has_value(), "the pricing search stops at a tolerance");
   const StorageGame game = storage_game_at(scenario, pricing);
   MirrorDescentOptions omd = options.mirror_descent;
   omd.nashconv_tolerance = options.learning.nashconv_tolerance;
   omd.nashconv_options = options.learning.nashconv_options;
-  const std::unique_ptr<StorageSolver> solver = make_storage_solver({options.algorithm, options.learning, omd, {}});
+  NoRegretOptions cce = options.no_regret;  // the tolerance and class apply to the CCE gap
+  cce.cce_gap = true;
+  cce.cce_gap_tolerance = options.learning.nashconv_tolerance;
+  cce.cce_gap_options = options.learning.nashconv_options;
+  const std::unique_ptr<StorageSolver> solver = make_storage_solver({options.algorithm, options.learning, omd, cce});
   const StorageStart start = warm ? StorageStart::from(*warm, options.warm_step_offset) : StorageStart{};
   StorageEquilibrium eq{pricing, solver->learn(game, start), {}, {}};
   eq.evaluation = evaluate_profile(game, eq.learning.policy, options.evaluation);
@@ -147,6 +166,7 @@ StoragePricingResult search_storage_pricing(const Scenario& scenario, const Pric
     PacketWriter out;
     out.put(kJournalFormat), out.put(grid.alpha), out.put(grid.beta), out.put(options.warm_start);
     out.put(options.learning.iterations), out.put(*options.learning.nashconv_tolerance), out.put(options.algorithm);
+    out.put(options.no_regret.averaging);
     out.put(step), out.put(solved), out.put(r.iterations), out.put(best);
     for (const StoragePricingPoint& p : r.grid) pack(out, p);
     if (best) pack(out, r.best.learning), pack(out, r.best.evaluation);
@@ -165,10 +185,11 @@ StoragePricingResult search_storage_pricing(const Scenario& scenario, const Pric
     if (format != kJournalFormat)
       throw Error("resume", "the journal is not one of this version of smg's pricing searches; start the run again");
     in.get(saved.alpha), in.get(saved.beta), in.get(warm_start), in.get(iterations), in.get(tolerance);
-    in.get(algorithm);
+    CceAveraging averaging{};
+    in.get(algorithm), in.get(averaging);
     if (saved.alpha != grid.alpha || saved.beta != grid.beta || warm_start != options.warm_start ||
         iterations != options.learning.iterations || tolerance != *options.learning.nashconv_tolerance ||
-        algorithm != options.algorithm)
+        algorithm != options.algorithm || averaging != options.no_regret.averaging)
       throw Error("resume",
                   fmt::format("the journal is of another search ({} × {} grid, {} iterations, NashConv ≤ {:g}, "
                               "{} starts); resume with the grid and options it was started with",

@@ -1,8 +1,10 @@
 #pragma once
 // The leader's pricing search against the storage game G1 (docs/model.md 4.7 with the lower level of
 // docs/model.md 4.6; issue 8 §2): for every (α, β) of a grid (γ1, γ2 fixed) the users' equilibrium is
-// learned by FP + MDP until its NashConv (mean per user) is at most a tolerance or an
-// iteration cap is reached, the learned policy is evaluated (U exact on the lattice or the
+// learned by FP + MDP (or OMD) until its NashConv (mean per user) is at most a tolerance or an
+// iteration cap is reached (with cce: by regret matching until the CCE gap of its empirical
+// distribution of joint play is at most the tolerance; U is then the average policy's, as
+// smg learn's `under_the_cce`), the learned policy is evaluated (U exact on the lattice or the
 // path tree, else Monte Carlo with its standard error), and the best point is kept with its
 // learned policy and NashConv as its certificate.
 //
@@ -26,6 +28,7 @@
 #include "smg/storage_game/evaluation.hpp"
 #include "smg/storage_game/fictitious_play.hpp"
 #include "smg/storage_game/nash_conv.hpp"
+#include "smg/storage_game/no_regret.hpp"
 #include "smg/storage_game/storage_solver.hpp"
 
 namespace smg {
@@ -40,6 +43,11 @@ struct StoragePricingOptions {
   /// OMD's options when `algorithm` is omd: its stopping rule and NashConv class are
   /// `learning`'s (nashconv_tolerance, nashconv_options), set at every point.
   MirrorDescentOptions mirror_descent;
+  /// Regret matching's options when `algorithm` is cce: its stopping rule is `learning`'s
+  /// nashconv_tolerance applied to the CCE gap (mean per user) of the point's mixture, and the
+  /// CCE gap's class is `learning`'s nashconv_options, both set at every point. A warm start
+  /// is the neighbour's average policy as π⁰ (regrets and the mixture start afresh).
+  NoRegretOptions no_regret;
   /// How the learned policy is evaluated for U (default: lattice if exact, else path tree,
   /// else Monte Carlo with the same seed at every point, i.e. common random numbers).
   EvaluationOptions evaluation;
@@ -60,8 +68,12 @@ struct StorageEquilibrium {
   std::optional<NashConvResult> tree_certificate;
 
   double leader_payoff() const { return evaluation.leader_payoff.value_or(0); }
-  /// NashConv (mean per user) at the last checkpoint.
+  /// NashConv (mean per user) at the last checkpoint (fp, omd).
   double nashconv() const { return learning.nashconv.back().mean_per_user; }
+  /// The CCE gap of the learned mixture at the last checkpoint (cce), else null.
+  const CceGapPoint* cce_gap() const {
+    return learning.certificate == kCceGapCertificate && !learning.cce_gap.empty() ? &learning.cce_gap.back() : nullptr;
+  }
 };
 
 struct StoragePricingPoint {
@@ -70,12 +82,14 @@ struct StoragePricingPoint {
   std::optional<double> leader_standard_error;  ///< Monte Carlo only
   bool exact = true;                            ///< U exact (lattice, path tree) or Monte Carlo
   std::string evaluation;                       ///< "lattice", "tree" or "montecarlo"
-  double nashconv_mean = 0;                     ///< NashConv of the final policy, mean per user
-  double nashconv_sum = 0;                      ///< and summed over the users
-  std::string nashconv_method;                  ///< NashConvResult::method_name()
-  bool certificate = false;                     ///< the NashConv bounds every PMS deviation
-  std::int64_t iterations = 0;                  ///< FP iterations run at this point
-  bool converged = false;                       ///< NashConv ≤ tolerance within the cap
+  double nashconv_mean = 0;                     ///< NashConv of the final policy, mean per user (NaN with cce)
+  double nashconv_sum = 0;                      ///< and summed over the users (NaN with cce)
+  std::string nashconv_method;                  ///< NashConvResult::method_name() (empty with cce)
+  bool certificate = false;                     ///< the NashConv (cce: the CCE gap) bounds every PMS deviation
+  /// Algorithm cce: the CCE gap of the point's learned mixture (its certificate); unset for fp and omd.
+  std::optional<CceGapPoint> cce_gap;
+  std::int64_t iterations = 0;                  ///< iterations run at this point
+  bool converged = false;                       ///< NashConv (cce: CCE gap) ≤ tolerance within the cap
   std::optional<std::size_t> warm_start_from;   ///< grid index of the neighbour it started from
 };
 

@@ -5,6 +5,8 @@
 #include <cmath>
 
 #include "smg/util/error.hpp"
+#include "smg/util/packet.hpp"
+#include "smg/storage_game/no_regret.hpp"
 #include "storage_test_games.hpp"
 
 namespace smg {
@@ -129,6 +131,93 @@ TEST(StoragePricing, NeedsATolerance) {
   EXPECT_THROW(search_storage_pricing(s, {{1.0}, {1.0}}, o), SettingsError);
 }
 
+
+// The leader against the learned CCE (algorithm cce): every point is learned by regret matching
+// until the CCE gap of its mixture is at most the tolerance; U is the average policy's.
+StoragePricingOptions cce_pricing_options(double tolerance) {
+  StoragePricingOptions o = pricing_options(tolerance);
+  o.algorithm = StorageAlgorithm::NoRegret;
+  o.no_regret.iterations = 20'000;
+  o.no_regret.checkpoint_every = 10;
+  return o;
+}
+
+class StoragePricingAgainstTheLearnedCce : public ::testing::TestWithParam<std::uint64_t> {};
+
+// Cold starts: every point is the run `no_regret_learning` makes alone at its prices for as
+// many iterations (the same policy, bit for bit, and the same CCE gap); its U is the enumerated
+// U of that policy, and the best point is the one of highest U.
+TEST_P(StoragePricingAgainstTheLearnedCce, EveryPointIsTheRunAloneAtItsPrices) {
+  const Scenario s = tiny(GetParam());
+  const PricingGrid grid{{0.5, 1.0, 1.5}, {0.5, 2.0}};
+  constexpr double kTolerance = 1e-3;
+  StoragePricingOptions o = cce_pricing_options(kTolerance);
+  o.warm_start = false;
+  const StoragePricingResult r = search_storage_pricing(s, grid, o);
+  ASSERT_EQ(r.grid.size(), 6u);
+  std::vector<double> u;
+  for (std::size_t k = 0; k < r.grid.size(); ++k) {
+    const StoragePricingPoint& p = r.grid[k];
+    SCOPED_TRACE(::testing::Message() << "alpha " << p.alpha << ", beta " << p.beta);
+    ASSERT_TRUE(p.cce_gap);
+    EXPECT_TRUE(p.converged);
+    EXPECT_LE(p.cce_gap->mean_per_user, kTolerance);
+    EXPECT_EQ(p.cce_gap->method, "history tree (exact)");
+    EXPECT_TRUE(p.certificate);
+    EXPECT_TRUE(std::isnan(p.nashconv_mean));
+    EXPECT_FALSE(p.warm_start_from);
+    Scenario at = s;
+    at.pricing.alpha = p.alpha;
+    at.pricing.beta = p.beta;
+    const StorageGame game(at);
+    NoRegretOptions alone = o.no_regret;  // no tolerance: exactly the point's iterations
+    alone.iterations = p.iterations;
+    const StorageLearning learned = no_regret_learning(game, alone);
+    EXPECT_EQ(learned.cce_gap.back().mean_per_user, p.cce_gap->mean_per_user);
+    const double enumerated = testing::brute_force_values(at, game, learned.policy).leader;
+    EXPECT_NEAR(p.leader_payoff, enumerated, 1e-9 * (1 + std::abs(enumerated)));
+    u.push_back(p.leader_payoff);
+    if (k == r.best_index) {
+      EXPECT_EQ(r.best.learning.policy.probability, learned.policy.probability);
+      ASSERT_TRUE(r.best.cce_gap());
+      EXPECT_EQ(r.best.cce_gap()->mean_per_user, p.cce_gap->mean_per_user);
+    }
+  }
+  for (std::size_t k = 0; k < u.size(); ++k) EXPECT_GE(u[r.best_index], u[k]) << k;
+  EXPECT_EQ(r.best.pricing.alpha, grid.alpha[r.best_index / 2]);
+  EXPECT_EQ(r.best.pricing.beta, grid.beta[r.best_index % 2]);
+}
+
+INSTANTIATE_TEST_SUITE_P(TinyGames, StoragePricingAgainstTheLearnedCce, ::testing::Values(3u, 11u, 29u));
+
+// Warm starts: a point's π⁰ is its neighbour's average policy; every point still reaches the
+// tolerance, the best point has the highest U, and a packed point comes back whole.
+TEST(StoragePricing, WarmStartedCcePointsReachTheToleranceAndPackWhole) {
+  const Scenario s = tiny(5);
+  const PricingGrid grid{{0.5, 1.0}, {0.5, 1.0, 1.5}};
+  const StoragePricingResult r = search_storage_pricing(s, grid, cce_pricing_options(1e-3));
+  EXPECT_EQ(r.grid[5].warm_start_from, 4u);
+  for (const StoragePricingPoint& p : r.grid) {
+    ASSERT_TRUE(p.cce_gap);
+    EXPECT_TRUE(p.converged);
+    EXPECT_LE(p.cce_gap->mean_per_user, 1e-3);
+    EXPECT_LE(p.leader_payoff, r.best_point().leader_payoff);
+  }
+  EXPECT_EQ(r.unconverged(), 0u);
+  PacketWriter out;
+  pack(out, r.grid[4]);
+  PacketReader in(out.bytes());
+  StoragePricingPoint back;
+  unpack(in, back);
+  EXPECT_TRUE(in.done());
+  ASSERT_TRUE(back.cce_gap);
+  EXPECT_EQ(back.cce_gap->mean_per_user, r.grid[4].cce_gap->mean_per_user);
+  EXPECT_EQ(back.cce_gap->max_per_user, r.grid[4].cce_gap->max_per_user);
+  EXPECT_EQ(back.cce_gap->method, r.grid[4].cce_gap->method);
+  EXPECT_EQ(back.cce_gap->iteration, r.grid[4].cce_gap->iteration);
+  EXPECT_EQ(back.iterations, r.grid[4].iterations);
+  EXPECT_EQ(back.leader_payoff, r.grid[4].leader_payoff);
+}
 
 void expect_same_search(const StoragePricingResult& a, const StoragePricingResult& b) {
   ASSERT_EQ(a.grid.size(), b.grid.size());

@@ -74,7 +74,7 @@ Json solve_metadata(const Scenario& scenario, const app::SolveResult& result) {
 }
 
 Json storage_pricing_options_json(const StoragePricingOptions& o) {
-  Json options{{"learning", learning_options_json(o.algorithm, o.learning, o.mirror_descent)}};
+  Json options{{"learning", learning_options_json(o.algorithm, o.learning, o.mirror_descent, o.no_regret)}};
   options["learning"]["nashconv_tolerance"] = o.learning.nashconv_tolerance.value_or(0);
   options["learning"]["warm_start"] = o.warm_start;
   options["learning"]["warm_step_offset"] = o.warm_step_offset;

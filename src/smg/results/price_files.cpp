@@ -43,21 +43,37 @@ std::string expected_stage_rows(const Scenario& scenario, const ProfileEvaluatio
   return out;
 }
 
+/// The certificate of a point learned by cce: "certified": "CCE gap", the gap of its mixture
+/// (mean and sum as NashConv is reported, the largest user's), its class and whether it is exact.
+Json cce_gap_json(const CceGapPoint& gap) {
+  const ReportedNashConv v = reported_nashconv(gap.sum_over_users, gap.mean_per_user);
+  return Json{{"certified", kCceGapCertificate},
+              {"cce_gap_mean", v.mean_per_user},
+              {"cce_gap_sum", v.sum_over_users},
+              {"cce_gap_max", gap.max_per_user},
+              {"cce_gap_method", gap.method},
+              {"certificate", gap.certificate}};
+}
+
 /// The storage game's U, its standard error (Monte Carlo) and NashConv of one equilibrium: the
 /// checkpoints' (its class named), the history tree's where it fits, the bound where bounded.
 Json equilibrium_json(const Scenario& scenario, const StorageEquilibrium& eq, const RelaxationBound* bound) {
-  const NashConvPoint& nc = eq.learning.nashconv.back();
-  const ReportedNashConv reported = reported_nashconv(nc.sum_over_users, nc.mean_per_user);
   Json j = rule_json(eq.pricing);
   j["leader_payoff"] = eq.leader_payoff();
   j["leader_standard_error"] =
       eq.evaluation.leader_standard_error ? Json(*eq.evaluation.leader_standard_error) : Json(nullptr);
   j["exact"] = eq.evaluation.exact;
   j["evaluation"] = to_string(eq.evaluation.method);
-  j["nashconv_mean"] = reported.mean_per_user;
-  j["nashconv_sum"] = reported.sum_over_users;
-  j["nashconv_method"] = nc.method;
-  j["certificate"] = nc.certificate;
+  if (const CceGapPoint* gap = eq.cce_gap()) {
+    j.merge_patch(cce_gap_json(*gap));
+  } else {
+    const NashConvPoint& nc = eq.learning.nashconv.back();
+    const ReportedNashConv reported = reported_nashconv(nc.sum_over_users, nc.mean_per_user);
+    j["nashconv_mean"] = reported.mean_per_user;
+    j["nashconv_sum"] = reported.sum_over_users;
+    j["nashconv_method"] = nc.method;
+    j["certificate"] = nc.certificate;
+  }
   if (eq.tree_certificate) {
     const NashConvResult& tree = *eq.tree_certificate;
     const ReportedNashConv t = reported_nashconv(tree.sum_over_users, tree.mean_per_user);
@@ -91,6 +107,12 @@ std::string bound_line(const RelaxationBound& b) {
 }
 
 std::string equilibrium_line(const StorageEquilibrium& eq) {
+  if (const CceGapPoint* gap = eq.cce_gap())
+    return fmt::format("CCE gap {:.3g} per user (largest {:.3g}; {}{}) of the learned mixture, {} regret-matching "
+                       "iterations{}",
+                       reported_nashconv(gap->sum_over_users, gap->mean_per_user).mean_per_user, gap->max_per_user,
+                       gap->method, gap->certificate ? ", a certificate" : "", eq.learning.iterations,
+                       eq.learning.converged ? "" : ", NOT at the tolerance");
   const NashConvPoint& nc = eq.learning.nashconv.back();
   std::string out = fmt::format("NashConv {:.3g} per user ({}), {} FP iterations{}",
                                 reported_nashconv(nc.sum_over_users, nc.mean_per_user).mean_per_user, nc.method,
@@ -167,7 +189,8 @@ Json storage_price_json(const Scenario& scenario, const app::PriceResult& result
   doc["metadata"] = metadata;  // the FP + MDP and evaluation options: metadata.options
   doc["scenario"] = scenario.name;
   doc["users"] = scenario.users_count();
-  doc["lower_level"] = "storage game, FP + MDP";
+  const bool cce = r.options.algorithm == StorageAlgorithm::NoRegret;
+  doc["lower_level"] = cce ? "storage game, regret matching (the learned CCE)" : "storage game, FP + MDP";
   doc["gamma1"] = scenario.pricing.gamma1;
   doc["gamma2"] = scenario.pricing.gamma2;
   doc["iterations"] = r.iterations;
@@ -178,6 +201,21 @@ Json storage_price_json(const Scenario& scenario, const app::PriceResult& result
   if (result.refinement) doc["refinement"] = refinement_json(scenario, *result.refinement);
   Json grid = Json::array();
   for (const StoragePricingPoint& p : r.grid) {
+    if (p.cce_gap) {
+      const ReportedNashConv v = reported_nashconv(p.cce_gap->sum_over_users, p.cce_gap->mean_per_user);
+      grid.push_back(
+          Json{{"alpha", p.alpha},
+               {"beta", p.beta},
+               {"leader_payoff", p.leader_payoff},
+               {"leader_standard_error", p.leader_standard_error ? Json(*p.leader_standard_error) : Json(nullptr)},
+               {"exact", p.exact},
+               {"cce_gap_mean", v.mean_per_user},
+               {"cce_gap_sum", v.sum_over_users},
+               {"cce_gap_max", p.cce_gap->max_per_user},
+               {"iterations", p.iterations},
+               {"converged", p.converged}});
+      continue;
+    }
     const ReportedNashConv nc = reported_nashconv(p.nashconv_sum, p.nashconv_mean);
     grid.push_back(
         Json{{"alpha", p.alpha},
@@ -197,7 +235,15 @@ Json storage_price_json(const Scenario& scenario, const app::PriceResult& result
 std::string storage_price_table(const Scenario& scenario, const app::PriceResult& result) {
   const StoragePricingResult& r = *result.storage;
   const FictitiousPlayOptions& fp = r.options.learning;
+  const bool cce = r.options.algorithm == StorageAlgorithm::NoRegret;
   std::string out = scenario_heading(scenario);
+  if (cce)
+    out += fmt::format(
+        "leader payoff U over the pricing grid (gamma1 = {}, gamma2 = {}; lower level: storage game, the CCE learned "
+        "by regret matching ({} averaging), each point to CCE gap <= {:g} per user or {} iterations, {} starts)\n\n",
+        scenario.pricing.gamma1, scenario.pricing.gamma2, kCceAveragings.name(r.options.no_regret.averaging),
+        fp.nashconv_tolerance.value_or(0), r.options.no_regret.iterations, r.options.warm_start ? "warm" : "cold");
+  else
   out += fmt::format(
       "leader payoff U over the pricing grid (gamma1 = {}, gamma2 = {}; lower level: storage game, FP + MDP {}, "
       "each point to NashConv <= {:g} per user or {} iterations, {} starts)\n\n",
@@ -214,11 +260,11 @@ std::string storage_price_table(const Scenario& scenario, const app::PriceResult
   double worst = 0, largest_se = 0;
   for (const StoragePricingPoint& p : r.grid) {
     most = std::max(most, p.iterations);
-    worst = std::max(worst, p.nashconv_mean);
+    worst = std::max(worst, p.cce_gap ? p.cce_gap->mean_per_user : p.nashconv_mean);
     largest_se = std::max(largest_se, p.leader_standard_error.value_or(0));
   }
-  out += fmt::format("\n\n{} FP iterations in all (at most {} at a point), largest NashConv {:.3g} per user; ",
-                     r.iterations, most, worst);
+  out += fmt::format("\n\n{} {} iterations in all (at most {} at a point), largest {} {:.3g} per user; ", r.iterations,
+                     cce ? "regret-matching" : "FP", most, cce ? "CCE gap" : "NashConv", worst);
   const std::size_t missed = r.unconverged();
   out += missed == 0 ? "every point reached the tolerance\n"
                      : fmt::format("{} of {} points did NOT reach the tolerance\n", missed, r.grid.size());
@@ -484,6 +530,19 @@ void write_price_files(const std::filesystem::path& target, const Scenario& scen
   }
   const StoragePricingResult& r = *result.storage;
   write_file_atomically(dir / "grid.csv", [&](std::ostream& out) {
+    if (r.options.algorithm == StorageAlgorithm::NoRegret) {  // the certificate is the CCE gap
+      fmt::print(out,
+                 "alpha,beta,leader_payoff,leader_standard_error,exact,cce_gap_mean,cce_gap_sum,cce_gap_max,"
+                 "cce_gap_method,iterations,converged\n");
+      for (const StoragePricingPoint& p : r.grid) {
+        const ReportedNashConv v = reported_nashconv(p.cce_gap->sum_over_users, p.cce_gap->mean_per_user);
+        fmt::print(out, "{},{},{},{},{},{},{},{},{},{},{}\n", p.alpha, p.beta, p.leader_payoff,
+                   p.leader_standard_error ? fmt::format("{}", *p.leader_standard_error) : "", p.exact,
+                   v.mean_per_user, v.sum_over_users, p.cce_gap->max_per_user, p.cce_gap->method, p.iterations,
+                   p.converged);
+      }
+      return;
+    }
     fmt::print(out,
                "alpha,beta,leader_payoff,leader_standard_error,exact,nashconv_mean,nashconv_sum,nashconv_method,"
                "iterations,converged\n");

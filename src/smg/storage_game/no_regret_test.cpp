@@ -170,10 +170,13 @@ TEST(NoRegret, SmgLearnNamesTheCertificateAndRepeatsItsBytes) {
   ASSERT_EQ(table.exit_code, 0) << table.err;
   EXPECT_NE(table.out.find("CCE gap of the empirical distribution of joint play"), std::string::npos) << table.out;
   EXPECT_NE(table.out.find("RM+MDP (expected): 50 iterations, CCE gap"), std::string::npos) << table.out;
-  // The pricing search needs NashConv.
-  const testing::CliResult price = run_smg("price " + scenario + " --algorithm cce");
-  EXPECT_NE(price.exit_code, 0);
-  EXPECT_NE(price.err.find("cce"), std::string::npos) << price.err;
+  // The pricing search against the learned CCE refuses what compares NashConv (exit 2, the flag named).
+  const testing::CliResult refine = run_smg("price " + scenario + " --algorithm cce --refine nelder-mead");
+  EXPECT_EQ(refine.exit_code, 2);
+  EXPECT_NE(refine.err.find("refine"), std::string::npos) << refine.err;
+  const testing::CliResult bound = run_smg("price " + scenario + " --algorithm cce --bound information-relaxation");
+  EXPECT_EQ(bound.exit_code, 2);
+  EXPECT_NE(bound.err.find("bound"), std::string::npos) << bound.err;
 }
 
 }  // namespace
