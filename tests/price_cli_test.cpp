@@ -170,8 +170,9 @@ TEST(PriceCli, TheLeaderAgainstTheLearnedCceIsSmgLearnsCceAtTheBestPrices) {
   EXPECT_NE(table.out.find("each point to CCE gap <= 0.001 per user"), std::string::npos) << table.out;
   EXPECT_NE(table.out.find("of the learned mixture"), std::string::npos) << table.out;
   // What compares NashConv is refused, naming the flag, nothing written.
-  expect_rejected("price " + file + " --algorithm cce --refine nelder-mead", "--refine", 2, dir);
-  expect_rejected("price " + file + " --algorithm cce --bound information-relaxation", "--bound", 2, dir);
+  TempDir empty;
+  expect_rejected("price " + file + " --algorithm cce --refine nelder-mead", "--refine", 2, empty);
+  expect_rejected("price " + file + " --algorithm cce --bound information-relaxation", "--bound", 2, empty);
 }
 
 TEST(PriceCli, RejectsBadSettingsWithoutOutput) {

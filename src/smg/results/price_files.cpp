@@ -244,11 +244,11 @@ std::string storage_price_table(const Scenario& scenario, const app::PriceResult
         scenario.pricing.gamma1, scenario.pricing.gamma2, kCceAveragings.name(r.options.no_regret.averaging),
         fp.nashconv_tolerance.value_or(0), r.options.no_regret.iterations, r.options.warm_start ? "warm" : "cold");
   else
-  out += fmt::format(
-      "leader payoff U over the pricing grid (gamma1 = {}, gamma2 = {}; lower level: storage game, FP + MDP {}, "
-      "each point to NashConv <= {:g} per user or {} iterations, {} starts)\n\n",
-      scenario.pricing.gamma1, scenario.pricing.gamma2, to_string(fp.variant), fp.nashconv_tolerance.value_or(0),
-      fp.iterations, r.options.warm_start ? "warm" : "cold");
+    out += fmt::format(
+        "leader payoff U over the pricing grid (gamma1 = {}, gamma2 = {}; lower level: storage game, FP + MDP {}, "
+        "each point to NashConv <= {:g} per user or {} iterations, {} starts)\n\n",
+        scenario.pricing.gamma1, scenario.pricing.gamma2, to_string(fp.variant), fp.nashconv_tolerance.value_or(0),
+        fp.iterations, r.options.warm_start ? "warm" : "cold");
   const std::size_t nb = result.grid.beta.size();
   out += fmt::format("{:>10}", "alpha\\beta");
   for (double b : result.grid.beta) out += fmt::format(" {:>14.8g}", b);

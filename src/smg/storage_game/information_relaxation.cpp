@@ -132,6 +132,20 @@ class PathWalk {
     }
   }
 
+  /// After the walk of a path: m_−i^t(ω) of class i, and its payoff V_i^ω along it.
+  double others(int t, std::size_t i) const { return others_[static_cast<std::size_t>(t)][i]; }
+  double value(std::size_t i) const { return value_to_[static_cast<std::size_t>(T_)][i]; }
+  /// A path and the others' means along it (`others`[t·n + i]) given rather than walked: then
+  /// `relaxed(i)` is the relaxed DP against them.
+  void set_path(const int* levels, const double* others) {
+    for (int t = 0; t < T_; ++t) {
+      const auto tt = static_cast<std::size_t>(t);
+      levels_[tt] = levels[tt];
+      for (std::size_t i = 0; i < n_; ++i) others_[tt][i] = others[tt * n_ + i];
+    }
+  }
+  double relaxed(std::size_t i) { return relaxed_value(i); }
+
   /// At the end of a full path of weight w: every class's W_1^ω(b¹) and V^ω added to `sums`.
   void finish(double w, BoundSums& sums) {
     double mean = 0;
@@ -305,6 +319,45 @@ bool enumerates(const StorageGame& game, const RelaxationBoundOptions& options) 
          (options.paths == RelaxationPaths::Auto && renewable_paths(game, limit + 1) <= limit);
 }
 
+/// The bound from its sums over paths.
+RelaxationBound bound_from(const StorageGame& game, const BoundSums& sums, bool exact,
+                           const RelaxationBoundOptions& options, std::string penalty_name,
+                           std::chrono::steady_clock::time_point start) {
+  const std::size_t n = game.classes();
+  RelaxationBound r;
+  r.exact = exact;
+  r.paths = sums.paths;
+  r.seed = options.seed;
+  r.penalty = std::move(penalty_name);
+  const double N = static_cast<double>(sums.paths);
+  for (std::size_t i = 0; i < n; ++i) {
+    r.gains.push_back(sums.gain[i].mean);
+    r.gain_standard_errors.push_back(exact ? 0.0 : sums.gain[i].standard_error(N));
+    r.relaxed_values.push_back(sums.relaxed[i].mean);
+    r.values.push_back(sums.value[i].mean);
+    r.sum_over_users += game.weight(i) * r.gains.back();
+  }
+  r.mean_per_user = r.sum_over_users / static_cast<double>(game.users());
+  r.standard_error = exact ? 0.0 : sums.mean.standard_error(N);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+/// Every positive-probability path's levels (path-major) and probability.
+void list_paths(const StorageGame& game, int t, int l, double p, std::vector<int>& path, std::vector<int>& levels,
+                std::vector<double>& weights) {
+  path[static_cast<std::size_t>(t)] = l;
+  if (t + 1 == game.stages()) {
+    levels.insert(levels.end(), path.begin(), path.end());
+    weights.push_back(p);
+    return;
+  }
+  for (int to = 0; to < game.levels(); ++to) {
+    const double q = game.chain().transition(t, l, to);
+    if (q > 0) list_paths(game, t + 1, to, p * q, path, levels, weights);
+  }
+}
+
 RelaxationBound run_bound(const StorageGame& game, const Policy& policy, const RelaxationBoundOptions& options,
                           const PenaltyTables& penalty, std::string penalty_name,
                           std::chrono::steady_clock::time_point start) {
@@ -332,25 +385,12 @@ RelaxationBound run_bound(const StorageGame& game, const Policy& policy, const R
     });
     for (const BoundSums& s : block_sums) sums.add(s);
   }
-  RelaxationBound r;
-  r.exact = exact;
-  r.paths = sums.paths;
-  r.seed = options.seed;
-  r.penalty = std::move(penalty_name);
   // Enumerated weights are the path probabilities (summing to 1 up to rounding); sampled ones 1 each.
-  const double N = static_cast<double>(sums.paths);
-  for (std::size_t i = 0; i < n; ++i) {
-    r.gains.push_back(sums.gain[i].mean);
-    r.gain_standard_errors.push_back(exact ? 0.0 : sums.gain[i].standard_error(N));
-    r.relaxed_values.push_back(sums.relaxed[i].mean);
-    r.values.push_back(sums.value[i].mean);
-    r.sum_over_users += game.weight(i) * r.gains.back();
-  }
-  r.mean_per_user = r.sum_over_users / static_cast<double>(game.users());
-  r.standard_error = exact ? 0.0 : sums.mean.standard_error(N);
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return r;
+  return bound_from(game, sums, exact, options, std::move(penalty_name), start);
 }
+
+/// The policy no walk reads (MixtureRelaxation::bound's walk is given its paths).
+const Policy kNoPolicy{};
 
 void check_policy(const StorageGame& game, const Policy& policy, const RelaxationBoundOptions& options) {
   options.validate();
@@ -413,6 +453,100 @@ RelaxationBound information_relaxation_bound(const StorageGame& game, const Poli
   PenaltyTables tables = penalty_tables(game, penalty);
   if (!enumerates(game, options)) tables.policy_value = markov_values(game, policy, false, true).policy;
   return run_bound(game, policy, options, tables, "given", start);
+}
+
+MixtureRelaxation::MixtureRelaxation(const StorageGame& game, const RelaxationBoundOptions& options)
+    : game_(game), options_(options) {
+  options.validate();
+  if (options.penalty != RelaxationPenalty::None)
+    throw SettingsError("bound_penalty",
+                        fmt::format("{} is not built for the CCE gap's bound (a Markov V̂ of the mixture); use none",
+                                    kRelaxationPenalties.name(options.penalty)));
+  exact_ = enumerates(game, options);
+  const int T = game.stages(), L = game.levels();
+  const auto paths = static_cast<long double>(exact_ ? renewable_paths(game, static_cast<std::uint64_t>(-1))
+                                                     : static_cast<std::uint64_t>(options.samples));
+  require_memory(paths * (static_cast<long double>(T) * (sizeof(int) + game.classes() * sizeof(double)) +
+                          game.classes() * sizeof(double) + sizeof(double)),
+                 fmt::format("the CCE gap bound's per-path sums ({} paths)", static_cast<double>(paths)), "bound",
+                 "use fewer `bound_samples`");
+  if (exact_) {
+    std::vector<int> path(static_cast<std::size_t>(T));
+    for (int l = 0; l < L; ++l) {
+      const double p = game.chain().initial()[static_cast<std::size_t>(l)];
+      if (p > 0) list_paths(game, 0, l, p, path, levels_, path_weight_);
+    }
+  } else {
+    // Monte Carlo's draws (sample_paths): blocks of paths with their own streams.
+    std::vector<double> row(static_cast<std::size_t>(L));
+    for (std::int64_t k = 0; k * kMonteCarloBlock < options.samples; ++k) {
+      Rng rng(stream_seed(options.seed, static_cast<std::uint64_t>(k)));
+      const std::int64_t count = std::min(kMonteCarloBlock, options.samples - k * kMonteCarloBlock);
+      for (std::int64_t j = 0; j < count; ++j) {
+        int l = sample_level(game.chain().initial(), rng.uniform01());
+        for (int t = 0; t < T; ++t) {
+          if (t > 0) {
+            for (int to = 0; to < L; ++to) row[static_cast<std::size_t>(to)] = game.chain().transition(t - 1, l, to);
+            l = sample_level(row, rng.uniform01());
+          }
+          levels_.push_back(l);
+        }
+        path_weight_.push_back(1);
+      }
+    }
+  }
+  others_.assign(path_weight_.size() * static_cast<std::size_t>(T) * game.classes(), 0.0);
+  values_.assign(path_weight_.size() * game.classes(), 0.0);
+}
+
+void MixtureRelaxation::add(const Policy& profile, double weight) {
+  SMG_CHECK(profile.probability.size() == game_.probabilities(), "profile has {} probabilities, game {}",
+            profile.probability.size(), game_.probabilities());
+  SMG_CHECK(weight > 0 && std::isfinite(weight), "a mixture's weight must be > 0, is {}", weight);
+  const int T = game_.stages();
+  const std::size_t n = game_.classes();
+  const auto paths = static_cast<std::int64_t>(path_weight_.size());
+  const PenaltyTables none;
+  // Every path's sums are its own: the same bytes with any number of threads.
+  parallel_for(0, paths, paths > 1, Schedule::Static, [&](std::int64_t pp) {
+    const auto p = static_cast<std::size_t>(pp);
+    PathWalk walk(game_, profile, none);
+    walk.start();
+    for (int t = 0; t < T; ++t) walk.step(t, levels_[p * static_cast<std::size_t>(T) + static_cast<std::size_t>(t)]);
+    for (int t = 0; t < T; ++t)
+      for (std::size_t i = 0; i < n; ++i)
+        others_[(p * static_cast<std::size_t>(T) + static_cast<std::size_t>(t)) * n + i] += weight * walk.others(t, i);
+    for (std::size_t i = 0; i < n; ++i) values_[p * n + i] += weight * walk.value(i);
+  });
+  weight_ += weight;
+  ++profiles_;
+}
+
+RelaxationBound MixtureRelaxation::bound() const {
+  SMG_CHECK(profiles_ > 0, "the CCE gap's bound needs at least one profile");
+  const auto start = std::chrono::steady_clock::now();
+  const int T = game_.stages();
+  const std::size_t n = game_.classes(), S = static_cast<std::size_t>(T) * n;
+  const PenaltyTables none;
+  PathWalk walk(game_, kNoPolicy, none);
+  std::vector<double> mean(S);
+  BoundSums sums(n);
+  for (std::size_t p = 0; p < path_weight_.size(); ++p) {
+    for (std::size_t k = 0; k < S; ++k) mean[k] = others_[p * S + k] / weight_;
+    walk.set_path(levels_.data() + p * static_cast<std::size_t>(T), mean.data());
+    double per_user = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double relaxed = walk.relaxed(i), value = values_[p * n + i] / weight_;
+      sums.gain[i].add(relaxed - value, path_weight_[p]);
+      sums.relaxed[i].add(relaxed, path_weight_[p]);
+      sums.value[i].add(value, path_weight_[p]);
+      per_user += game_.weight(i) * (relaxed - value);
+    }
+    sums.mean.add(per_user / static_cast<double>(game_.users()), path_weight_[p]);
+    sums.paths += 1;
+  }
+  return bound_from(game_, sums, exact_, options_, std::string(kRelaxationPenalties.name(RelaxationPenalty::None)),
+                    start);
 }
 
 }  // namespace smg

@@ -103,4 +103,38 @@ RelaxationBound information_relaxation_bound(const StorageGame& game, const Poli
 RelaxationBound information_relaxation_bound(const StorageGame& game, const Policy& policy,
                                              const RelaxationBoundOptions& options, const ValueFunctions& penalty);
 
+/// The same relaxation for the CCE gap of a mixture of profiles π¹..π^K with weights w_k
+/// (cce_gap.hpp; docs/model.md 4.8, "the CCE gap"): the paths ω are fixed when it is made
+/// (every path, or `samples` drawn with `seed` as Monte Carlo draws them), each added profile's
+/// walk along every path adds w_k·m_−i^{k,t}(ω) and w_k·V_i^{k,ω} to per-path sums (so a
+/// learning run adds one profile per iteration without storing it), and the bound's deviator
+/// faces, along ω, the mixture's mean E_k[m_−i^{k,t}(ω)]:
+///   gap_i ≤ UB_i = E_ω[ W_1^ω − E_k V_i^{k,ω} ],
+/// W^ω the relaxed DP against that mean. Penalty none only (a Markov V̂ of the mixture is not
+/// built: SettingsError "bound_penalty"). Exact when every path is enumerated, else statistical.
+class MixtureRelaxation {
+ public:
+  /// Throws SettingsError naming `samples` or `bound_penalty`, smg::Error when the per-path sums
+  /// would not fit in memory.
+  MixtureRelaxation(const StorageGame& game, const RelaxationBoundOptions& options);
+  /// One more profile of the mixture, with weight w > 0 (default 1).
+  void add(const Policy& profile, double weight = 1);
+  std::int64_t size() const { return profiles_; }
+  /// The bound on each class's CCE gain of the mixture added so far (at least one profile):
+  /// `gains` bound gap_i, `values` are E_k V_i(π^k) on the paths, mean_per_user bounds the
+  /// CCE gap per user.
+  RelaxationBound bound() const;
+
+ private:
+  const StorageGame& game_;
+  RelaxationBoundOptions options_;
+  bool exact_ = true;
+  std::vector<int> levels_;          ///< path-major: levels_[p·T + t]
+  std::vector<double> path_weight_;  ///< its probability (enumerated) or 1 (sampled)
+  std::vector<double> others_;       ///< Σ_k w_k·m_−i^{k,t}(ω_p), [(p·T + t)·n + i]
+  std::vector<double> values_;       ///< Σ_k w_k·V_i^{k,ω_p}, [p·n + i]
+  double weight_ = 0;
+  std::int64_t profiles_ = 0;
+};
+
 }  // namespace smg

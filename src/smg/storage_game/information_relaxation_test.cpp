@@ -7,6 +7,7 @@
 #include "cli_runner.hpp"
 #include "smg/demand_game/demand_game_solver.hpp"
 #include "smg/inputs/scenario_file.hpp"
+#include "smg/storage_game/cce_gap.hpp"
 #include "smg/storage_game/evaluation.hpp"
 #include "smg/storage_game/path_tree_evaluation.hpp"
 #include "smg/util/random.hpp"
@@ -229,6 +230,106 @@ TEST(InformationRelaxation, CountsThePositiveProbabilityPaths) {
   }
   EXPECT_EQ(renewable_paths(game, 1'000'000), count);
   EXPECT_EQ(renewable_paths(game, 3), std::min<std::uint64_t>(3, count));
+}
+
+
+// The CCE gap's bound (MixtureRelaxation): a deviator who sees the renewable path, against the
+// mixture's mean of the others' demand along it, does no worse than any history-dependent
+// deviation fixed before the draw: on random small games and random mixtures the exact bound is
+// at least the exact history-tree CCE gain of every class, and its values are the mixture's.
+TEST(MixtureRelaxation, ExactBoundIsAtLeastTheHistoryTreeCceGapOnRandomGames) {
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    testing::TinyGameSpec spec{3, 3, 3, 0, 2, 2, 4, seed % 2 == 0, seed % 3 == 0};
+    spec.random_battery = seed % 4 >= 2;
+    const Scenario s = testing::tiny_scenario(seed, spec);
+    const StorageGame game(s);
+    std::vector<Policy> profiles;
+    std::vector<double> weights;
+    MixtureRelaxation relaxation(game, with(RelaxationPaths::Enumerate, RelaxationPenalty::None));
+    for (std::uint64_t k = 0; k < 1 + seed % 4; ++k) {
+      profiles.push_back(testing::random_policy(game, 100 * seed + k));
+      weights.push_back(1.0 + static_cast<double>(k));
+      relaxation.add(profiles.back(), weights.back());
+    }
+    NashConvOptions tree;
+    tree.best_response = BestResponseClass::HistoryTree;
+    const CceGapResult exact = cce_gap(game, profiles, weights, tree);
+    const RelaxationBound r = relaxation.bound();
+    ASSERT_TRUE(r.exact);
+    EXPECT_EQ(r.paths, renewable_paths(game, 1000));
+    EXPECT_EQ(relaxation.size(), static_cast<std::int64_t>(profiles.size()));
+    for (std::size_t i = 0; i < game.classes(); ++i) {
+      EXPECT_GE(r.gains[i], exact.deviation_values[i] - exact.values[i] - 1e-9) << "seed " << seed << " class " << i;
+      EXPECT_NEAR(r.values[i], exact.values[i], 1e-9);
+    }
+    EXPECT_GE(r.mean_per_user, exact.mean_per_user - 1e-9) << "seed " << seed;
+  }
+}
+
+// One profile: the mixture's bound is the NashConv bound of that policy (penalty none).
+TEST(MixtureRelaxation, OfOneProfileIsThePolicysBound) {
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const Scenario s = testing::tiny_scenario(seed, {3, 3, 3, 0, 2, 2, 4, true, false});
+    const StorageGame game(s);
+    const Policy p = testing::random_policy(game, seed + 5);
+    const RelaxationBoundOptions o = with(RelaxationPaths::Enumerate, RelaxationPenalty::None);
+    MixtureRelaxation relaxation(game, o);
+    relaxation.add(p, 2.5);
+    const RelaxationBound mixture = relaxation.bound(), single = information_relaxation_bound(game, p, o);
+    for (std::size_t i = 0; i < game.classes(); ++i) EXPECT_NEAR(mixture.gains[i], single.gains[i], 1e-9);
+    EXPECT_NEAR(mixture.mean_per_user, single.mean_per_user, 1e-9);
+  }
+}
+
+// Where the deviator's information does not matter (one renewable level: a deterministic chain,
+// one path), the bound is the exact CCE gap itself, class by class.
+TEST(MixtureRelaxation, IsTheExactCceGapOnADeterministicChain) {
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    const Scenario s = testing::tiny_scenario(seed, {3, 3, 1, 0, 2, 2, 4, seed % 2 == 0, false});
+    const StorageGame game(s);
+    ASSERT_EQ(renewable_paths(game, 10), 1u);
+    std::vector<Policy> profiles;
+    MixtureRelaxation relaxation(game, with(RelaxationPaths::Enumerate, RelaxationPenalty::None));
+    for (std::uint64_t k = 0; k < 3; ++k) {
+      profiles.push_back(testing::random_policy(game, 10 * seed + k));
+      relaxation.add(profiles.back());
+    }
+    NashConvOptions tree;
+    tree.best_response = BestResponseClass::HistoryTree;
+    const CceGapResult exact = cce_gap(game, profiles, tree);
+    const RelaxationBound r = relaxation.bound();
+    for (std::size_t i = 0; i < game.classes(); ++i)
+      EXPECT_NEAR(r.gains[i], exact.deviation_values[i] - exact.values[i], 1e-9) << "seed " << seed << " class " << i;
+    EXPECT_NEAR(r.mean_per_user, exact.mean_per_user, 1e-9);
+  }
+}
+
+// Sampled paths: a statistical certificate (its standard error), the same numbers for the same
+// seed, within a few standard errors of the exact bound; a Markov penalty is refused.
+TEST(MixtureRelaxation, SampledIsStatisticalAndRepeatsItself) {
+  const Scenario s = testing::tiny_scenario(7, {3, 4, 3, 0, 2, 2, 4, true, false});
+  const StorageGame game(s);
+  const Policy a = testing::random_policy(game, 1), b = testing::random_policy(game, 2);
+  const auto bound = [&](const RelaxationBoundOptions& o) {
+    MixtureRelaxation r(game, o);
+    r.add(a), r.add(b, 3);
+    return r.bound();
+  };
+  const RelaxationBound exact = bound(with(RelaxationPaths::Enumerate, RelaxationPenalty::None));
+  RelaxationBoundOptions o = with(RelaxationPaths::Sample, RelaxationPenalty::None, 4000);
+  o.seed = 11;
+  const RelaxationBound sampled = bound(o), again = bound(o);
+  EXPECT_FALSE(sampled.exact);
+  EXPECT_EQ(sampled.paths, 4000u);
+  EXPECT_GT(sampled.standard_error, 0);
+  EXPECT_EQ(sampled.mean_per_user, again.mean_per_user);
+  EXPECT_NEAR(sampled.mean_per_user, exact.mean_per_user, 4 * sampled.standard_error);
+  try {
+    MixtureRelaxation refused(game, with(RelaxationPaths::Enumerate, RelaxationPenalty::Markov));
+    ADD_FAILURE() << "a Markov penalty was accepted";
+  } catch (const SettingsError& e) {
+    EXPECT_EQ(e.key(), "bound_penalty");
+  }
 }
 
 }  // namespace
