@@ -5,6 +5,7 @@ files byte for byte with the same options, the result's numbers are price.json's
 keywords are refused as the command refuses its flags."""
 
 import json
+import pickle
 import math
 import re
 import subprocess
@@ -481,5 +482,10 @@ def test_the_leader_against_the_learned_cce_is_the_commands(g1_file, tmp_path):
     assert frame["cce_gap_method"].tolist() == [r.split(",")[8] for r in rows[1:]]
     assert result.leader_payoff.max() == doc["best"]["leader_payoff"]
     assert "CCE gap" in repr(result)
+    back = pickle.loads(pickle.dumps(result))  # the points' CCE gaps and regret matching's options travel too
+    assert back.best == result.best
+    np.testing.assert_array_equal(back.cce_gap, result.cce_gap)
+    back.save(tmp_path / "cce-pickled")
+    same_files(tmp_path / "cce-pickled", theirs)
     fp = smg.price(smg.load_scenario(g1_file), alpha=[0.5], beta=[1.0])
     assert fp.cce_gap is None and fp.cce_gap_max is None
