@@ -121,6 +121,8 @@ def price_case(work):
     if best["beta"] != 1000:
         fail(f"the rows' grid should have its best point in column 1 (β = 1000), has β = {best['beta']}")
     compare([*grid, "--warm-start", "false"], work, ranks=(2, 3), name="rows-cold")
+    # The leader against the learned CCE: its rows dealt out as fp's, the points' CCE gaps exchanged.
+    compare([*grid, "--algorithm", "cce"], work, ranks=(2, 3), name="rows-cce")
     # The demand game G2's grid: its points dealt round by round (12 × 11 = 132 points: over 2
     # processes in runs of 2 points, over 3 in runs of 1 with a short last round), and with
     # constraints that exclude the best of all points (its binding constraints and the feasible
