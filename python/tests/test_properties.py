@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 
 hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import HealthCheck, example, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 from conftest import SMG, smg  # noqa: E402
@@ -83,6 +83,11 @@ def cli(tmp_path, text, *args):
     return done.stdout
 
 
+# Shrunk by the long profile (scripts/properties.sh, 2026-12-25): users exactly at the
+# threshold (θ = 0.5 = b + a·(D − 1) + a·d), whose tie rounding tipped to a gain of 4e-17.
+@example('[renewables]\nforecast = [8]\nlevels = [1, 0]\ntransition = [["1/2", "1/2"], ["1/2", "1/2"]]\n'
+         '[pricing]\nalpha = 2\nbeta = 1\ngamma1 = 1\ngamma2 = 1\n[[users]]\ntheta = [0.5, 0.5, 0.5]\ndmax = 2\n'
+         '[[users]]\ntheta = [0.5]\ndmax = 1\n[[users]]\ntheta = [0.5, 0.5]\ndmax = 2\n')
 @given(scenarios())
 def test_the_demand_games_equilibrium_has_ne_gap_zero_and_fip_finds_no_higher_potential(text):
     scenario = smg.parse_scenario(text)

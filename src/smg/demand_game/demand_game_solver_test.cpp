@@ -127,6 +127,45 @@ TEST(DemandGameSolver, NeGapOfEveryStageGameIsExactAlsoAwayFromEquilibrium) {
   }
 }
 
+// Found by the long property run (python/tests/test_properties.py): every user's θ = 0.5 lies
+// exactly on a threshold, where the exact gain is 0 and rounding made it 4e-17. A tie is no
+// gain; one unit off the equilibrium still is.
+TEST(DemandGameSolver, ATieAtTheThresholdIsNoGainWhateverTheRounding) {
+  const Scenario s = parse_scenario(R"(
+[renewables]
+forecast = [8]
+levels = [1, 0]
+transition = [["1/2", "1/2"], ["1/2", "1/2"]]
+[pricing]
+alpha = 2
+beta = 1
+gamma1 = 1
+gamma2 = 1
+[[users]]
+theta = [0.5, 0.5, 0.5]
+dmax = 2
+[[users]]
+theta = [0.5]
+dmax = 1
+[[users]]
+theta = [0.5, 0.5]
+dmax = 2
+)",
+                                    "tie.toml");
+  const DemandGameSolver solver(s);
+  const DemandGameSolution sol = solver.solve(s.pricing, {});
+  EXPECT_EQ(*sol.ne_gap, 0.0);
+  for (std::size_t k = 0; k < sol.outcomes.size(); ++k) {
+    std::vector<std::int32_t> d(s.users.size());
+    for (std::size_t i = 0; i < d.size(); ++i) d[i] = sol.demand(static_cast<int>(k), i);
+    const StageGame g(s.users, {sol.outcomes[k].a, sol.outcomes[k].b});
+    EXPECT_EQ(g.ne_gap(d), 0.0) << "stage game " << k;
+    // Everyone at dmax (total 11) is no equilibrium: a user with 2 units gains about a ≈ 0.036 by one fewer.
+    for (std::size_t i = 0; i < d.size(); ++i) d[i] = s.users.dmax[i];
+    EXPECT_GT(g.ne_gap(d), 1e-3) << "stage game " << k;
+  }
+}
+
 TEST(DemandGameSolver, FipAndPotentialBothCertifyAndFipNeverBeatsTheMaximiser) {
   const Scenario s = many_users(40);
   const DemandGameSolver solver(s);

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <span>
 
 #include "smg/model/population.hpp"
@@ -48,9 +49,15 @@ class StageGame {
     const double others = total - d_i;
     // f is concave, so d_i is a best response iff neither neighbour is better:
     // f(d+1) − f(d) = c − a(2d + 1), f(d−1) − f(d) = a(2d − 1) − c, c = θ − b − a·D_−i.
+    // A neighbour counts as better only by more than the rounding of these few operations
+    // (8 ulps of their largest term): a tie in exact arithmetic (θ_i − b − a(D_−i + d_i) = a·d_i,
+    // the potential maximiser's threshold) is not a gain because rounding tips it.
     const double c = users_.theta[i] - b_ - a_ * others;
-    const bool up = d_i < users_.dmax[i] && c - a_ * (2.0 * d_i + 1) > 0;
-    const bool down = d_i > users_.dmin[i] && a_ * (2.0 * d_i - 1) - c > 0;
+    const double rounding =
+        8 * std::numeric_limits<double>::epsilon() *
+        (std::abs(users_.theta[i]) + std::abs(b_) + a_ * (std::abs(others) + 2.0 * std::abs(d_i) + 1));
+    const bool up = d_i < users_.dmax[i] && c - a_ * (2.0 * d_i + 1) > rounding;
+    const bool down = d_i > users_.dmin[i] && a_ * (2.0 * d_i - 1) - c > rounding;
     if (!up && !down) return 0.0;
     return response_payoff(i, others, best_response(i, others)) - response_payoff(i, others, d_i);
   }
