@@ -386,13 +386,14 @@ TEST(PriceCli, CompareLaysTheAnswerBesideFlatTheScenarioAndThePerStageOptimum) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json doc = json::parse(r.out);
   const json& c = doc["comparison"];
-  ASSERT_EQ(c.size(), 4u);
+  ASSERT_EQ(c.size(), 5u);
   EXPECT_EQ(c[0]["tariff"], "flat");
-  EXPECT_EQ(c[1]["tariff"], "scenario");
-  EXPECT_EQ(c[2]["tariff"], "best");
-  EXPECT_EQ(c[3]["tariff"], "per_stage_best");
-  EXPECT_EQ(c[2]["leader_payoff"], doc["best"]["leader_payoff"]);
-  EXPECT_GE(c[3]["leader_payoff"].get<double>(), doc["best"]["leader_payoff"].get<double>());
+  EXPECT_EQ(c[1]["tariff"], "time_of_use_best");
+  EXPECT_EQ(c[2]["tariff"], "scenario");
+  EXPECT_EQ(c[3]["tariff"], "best");
+  EXPECT_EQ(c[4]["tariff"], "per_stage_best");
+  EXPECT_EQ(c[3]["leader_payoff"], doc["best"]["leader_payoff"]);
+  EXPECT_GE(c[4]["leader_payoff"].get<double>(), doc["best"]["leader_payoff"].get<double>());
   for (const json& t : c) {
     double bills = 0;
     for (const json& b : t["bills"]) bills += b["total"].get<double>();
@@ -400,14 +401,52 @@ TEST(PriceCli, CompareLaysTheAnswerBesideFlatTheScenarioAndThePerStageOptimum) {
   }
   // The scenario's own prices: what smg solve reports for them.
   const json solved = json::parse(run_smg("solve " + file + " --format json --quiet").out);
-  EXPECT_EQ(c[1]["leader_payoff"], solved["leader_payoff"]);
+  EXPECT_EQ(c[2]["leader_payoff"], solved["leader_payoff"]);
   // The table says it too; the storage game is refused (exit 2, nothing written).
   const CliResult table = run_smg("price " + file + " --alpha 15:25:11 --beta 15:25:11 --compare --quiet");
   EXPECT_NE(table.out.find("tariffs compared (G2):"), std::string::npos) << table.out;
-  EXPECT_NE(table.out.find("[4] per_stage_best"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("[2] time_of_use_best"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("[5] per_stage_best"), std::string::npos) << table.out;
   TempDir dir;
   expect_rejected("price " + example5_with_leader(dir) + " --quiet --compare", "--compare: applies to the demand game G2",
                   2, dir);
+}
+
+// The best time-of-use tariff in --compare: the default blocks cut the 7 stages in three; finer
+// blocks can only do better (each coarse tariff is one of theirs), one block is at least as good as
+// the revenue-neutral flat price (a flat tariff is a one-block one), and the supremum bounds U.
+TEST(PriceCli, CompareHoldsTheBestTimeOfUseTariffOnItsBlocks) {
+  const std::string file = "'" + source_path("scenarios/example2_50_users.toml") + "'";
+  auto tou = [&](const std::string& blocks) {
+    const CliResult r = run_smg("price " + file + " --alpha 19:21:3 --beta 19:21:3 --compare --format json --quiet" +
+                                (blocks.empty() ? "" : " --compare-blocks " + blocks));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    const json doc = json::parse(r.out);
+    EXPECT_EQ(doc["comparison"][1]["tariff"], "time_of_use_best");
+    return std::pair{doc["comparison"][1], doc["comparison"][0]};
+  };
+  const auto [three, flat] = tou("");
+  const json& o = three["optimum"];
+  ASSERT_EQ(o["blocks"].size(), 3u);
+  EXPECT_EQ(o["blocks"][0]["first_stage"], 1);
+  EXPECT_EQ(o["blocks"][0]["last_stage"], 2);
+  EXPECT_EQ(o["blocks"][2]["last_stage"], 7);
+  const double sup = o["supremum"].get<double>(), u = three["leader_payoff"].get<double>();
+  EXPECT_LE(u, sup + 1e-12 * std::abs(sup));
+  EXPECT_GE(u, sup - 1e-9 * std::max(1.0, std::abs(sup)));
+  EXPECT_NE(three["label"].get<std::string>().find("exact optimum"), std::string::npos);
+  const double one = tou("1-7").first["optimum"]["supremum"].get<double>();
+  const double seven = tou("1,2,3,4,5,6,7").first["optimum"]["supremum"].get<double>();
+  EXPECT_GE(one, flat["leader_payoff"].get<double>());
+  EXPECT_GE(sup, one - 1e-9 * std::abs(one));
+  EXPECT_GE(seven, sup - 1e-9 * std::abs(sup));
+  // Bad blocks are usage errors naming the flag (exit 2, nothing written).
+  TempDir dir;
+  const std::string out = " --alpha 19 --beta 20";
+  expect_rejected("price " + file + out + " --compare --compare-blocks 1-3,5-7", "--compare-blocks", 2, dir);
+  expect_rejected("price " + file + out + " --compare --compare-blocks 1-4,4-7", "--compare-blocks", 2, dir);
+  expect_rejected("price " + file + out + " --compare --compare-blocks 1-8", "--compare-blocks", 2, dir);
+  expect_rejected("price " + file + out + " --compare-blocks 1-7", "--compare-blocks: needs compare", 2, dir);
 }
 
 }  // namespace

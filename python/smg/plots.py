@@ -484,6 +484,7 @@ TARIFF_STYLE = {"rtp": dict(color="tab:blue", lw=2.2, marker="o", ms=3.5),
                 "rtp_best": dict(color="tab:green", lw=1.8, ls="--", marker="D", ms=3),
                 "flat": dict(color="tab:orange", lw=2.2, ls="-.", marker="s", ms=3),
                 "rtp_per_stage_best": dict(color="tab:red", lw=1.6, ls=(0, (5, 1.5)), marker="v", ms=3.5),
+                "tou_best": dict(color="tab:brown", lw=1.8, ls=(0, (1, 1)), marker="P", ms=3.5, drawstyle="steps-mid"),
                 "learned": dict(color="tab:purple", lw=1.6, ls=":", marker="^", ms=3)}
 
 
@@ -528,7 +529,7 @@ def demand_response(demand_response):
     curves = LoadCurves(demand_response)
     units = curves.units
     fig, axes = _figure(nrows=3, ncols=1, figsize=(7.5, 8.8), sharex=True)
-    order = [t for t in ("rtp", "rtp_best", "rtp_per_stage_best", "flat", "learned") if t in curves.curves] + \
+    order = [t for t in ("rtp", "rtp_best", "rtp_per_stage_best", "flat", "tou_best", "learned") if t in curves.curves] + \
         sorted(t for t in curves.curves if t not in TARIFF_STYLE)
     for tariff in order:
         c = curves.curves[tariff]

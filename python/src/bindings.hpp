@@ -119,6 +119,8 @@ const SettingsFields<app::LearnSettings>& learn_fields();
 /// The demand-response indicators (indicators_binding.cpp): indicators.json's entry of one
 /// tariff as a dict, plus its load curves as arrays.
 py::dict indicators_dict(const std::string& tariff, const std::string& label, const DemandResponseIndicators& r);
+/// The same of a whole entry (with its `optimum`, if any).
+py::dict indicators_dict(const app::TariffIndicators& t);
 py::dict solution_indicators(const Solution& s, const std::string& tariff, std::optional<std::string> label);
 py::dict evaluation_indicators(const Evaluation& e, const std::string& tariff, const std::string& label);
 /// The flat-tariff baseline of a G2 equilibrium: the flat price (given, the scenario's

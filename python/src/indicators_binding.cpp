@@ -35,6 +35,14 @@ py::dict indicators_dict(const std::string& tariff, const std::string& label, co
   return d;
 }
 
+py::dict indicators_dict(const app::TariffIndicators& t) {
+  py::dict d = py::module_::import("json").attr("loads")(indicators_json(t).dump());
+  d["expected_demand"] = py::array(py::cast(t.indicators.expected_demand));
+  d["expected_price"] = py::array(py::cast(t.indicators.expected_price));
+  d["expected_renewable"] = py::array(py::cast(t.indicators.expected_renewable));
+  return d;
+}
+
 py::dict solution_indicators(const Solution& s, const std::string& tariff, std::optional<std::string> label) {
   const DemandGameSolution& d = *s.data;
   DemandResponseIndicators r = demand_response_indicators(d.outcomes, d.stages, s.scenario->leader, sum(d.values));

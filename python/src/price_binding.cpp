@@ -268,7 +268,7 @@ py::object refinement_dict(const Pricing& pricing) {
 py::object comparison_list(const Pricing& pricing) {
   if (pricing.data->comparison.empty()) return py::none();
   py::list out;
-  for (const app::TariffIndicators& t : pricing.data->comparison) out.append(indicators_dict(t.tariff, t.label, t.indicators));
+  for (const app::TariffIndicators& t : pricing.data->comparison) out.append(indicators_dict(t));
   return out;
 }
 
@@ -436,7 +436,8 @@ void bind_price(py::module_& m) {
           "how the prices were searched: \"grid\" or \"exact\" (`exact_optimum` then holds the result)")
       .def_property_readonly(
           "comparison", [](const Pricing& p) { return comparison_list(p); },
-          "None without compare=True; else the tariffs side by side (flat, scenario, best, per_stage_best), each "
+          "None without compare=True; else the tariffs side by side (flat, time_of_use_best, scenario, best, "
+          "per_stage_best), each "
           "a dict as indicators.json's entries (smg.compare(*result.comparison) lays them out as a frame)")
       .def_property_readonly(
           "constraints", [](const Pricing& p) { return constraints_dict(p); },

@@ -327,6 +327,12 @@ const OptionTable<PriceSettings>& price_options() {
              NumberRule::above(0))
         .add("exact_max_boxes", SMG_OPTION(exact_max_boxes),
              "search = exact: boxes explored at most per two-parameter problem", NumberRule::at_least(1))
+        .add("compare_blocks", SMG_OPTION(compare_blocks),
+             "compare: the blocks of the best time-of-use tariff, FIRST-LAST stages (1-based) in order covering "
+             "every stage once, e.g. \"1-7,8-17,18-24\"",
+             {}, {},
+             "the scenario's blocks when its rule is time-of-use, else the horizon cut in three (T = 24: "
+             "1-8,9-16,17-24)")
         .add("revenue_min", SMG_OPTION(constraints.revenue_min),
              "Constraint (G2): the aggregator's expected revenue at least this (money)", {}, {}, "no bound")
         .add("revenue_max", SMG_OPTION(constraints.revenue_max),
@@ -398,6 +404,7 @@ void PriceSettings::validate() const {
          {std::pair{"exact_alpha_bounds", &exact_alpha_bounds}, std::pair{"exact_beta_bounds", &exact_beta_bounds}})
       if (*bounds) throw SettingsError(field, "needs search = exact");
   }
+  if (compare_blocks && !compare) throw SettingsError("compare_blocks", "needs compare (--compare)");
   if (refine_per_stage && method == RefinementMethod::None)
     throw SettingsError("refine_per_stage",
                         "needs a refinement method: give `refine` (nelder-mead, bobyqa, sbplx or cobyla)");
@@ -573,7 +580,8 @@ PriceResult price(const Scenario& given, const PriceSettings& settings, const Pr
     }
   }
   if (settings.compare) {
-    phase(progress, "comparing the answer with the flat tariff, the scenario's prices and the per-stage rule");
+    phase(progress, "comparing the answer with the flat and time-of-use tariffs, the scenario's prices and the per-stage "
+                    "rule");
     result.comparison = compare_tariffs(scenario, settings, result);
   }
   return result;

@@ -97,9 +97,13 @@ struct PriceSettings {
   double exact_tolerance = ExactPricingOptions{}.tolerance;
   /// search = exact: boxes explored at most per two-parameter problem (≥ 1).
   std::int64_t exact_max_boxes = ExactPricingOptions{}.max_boxes;
-  /// Also lay the answer beside the flat tariff, the scenario's own prices and (study rule) the
-  /// per-stage rule at its exact optimum (app/tariff_comparison.hpp). G2 only.
+  /// Also lay the answer beside the flat tariff, the best time-of-use tariff, the scenario's own
+  /// prices and (study rule) the per-stage rule at its exact optimum (app/tariff_comparison.hpp). G2 only.
   bool compare = false;
+  /// compare: the blocks of the best time-of-use tariff, "1-7,8-17,18-24" (1-based stages, in order,
+  /// covering every stage once). Unset: the scenario's own blocks when its rule is time-of-use,
+  /// else night, day and evening, the horizon cut in three (leader/time_of_use_pricing.hpp).
+  std::optional<std::string> compare_blocks;
   /// Price the same users without their batteries (Population::without_storage): against the
   /// scenario as given, what the batteries are worth to the leader (docs/value-of-storage.md).
   bool without_storage = false;

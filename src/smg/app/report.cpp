@@ -141,6 +141,7 @@ void demand_response(const Scenario& scenario, ReportResults& r) {
                        d.flat_price_given ? "the scenario's [baseline] flat_price" : "revenue-neutral"),
            demand_response_indicators(d.flat.outcomes, T, scenario.leader, sum(d.flat.values))});
       r.indicators.back().indicators.bills = group_bills(scenario.users, d.flat, T);
+      if (r.time_of_use_best) r.indicators.push_back(*r.time_of_use_best);
       r.demand_response = std::move(d);
     } catch (const Error& e) {
       r.demand_response_refusal = e.what();
@@ -206,6 +207,13 @@ ReportResults run_report(const Scenario& scenario, const ReportSettings& setting
         if (t.tariff == "per_stage_best")
           r.per_stage_best = TariffIndicators{"rtp_per_stage_best", "real-time pricing by " + t.label,
                                               std::move(t.indicators)};
+    }
+    // On G2: the time-of-use tariff at its exact optimum (one sort of the users, then linear).
+    if (plan.g2 && scenario.leader) {
+      step("the time-of-use tariff at its exact optimum");
+      TariffIndicators t = time_of_use_comparison(scenario, s, r.pricing->lower);
+      r.time_of_use_best =
+          TariffIndicators{"tou_best", "time-of-use pricing: " + t.label, std::move(t.indicators), std::move(t.optimum)};
     }
     if (plan.storage_comparison) {
       step("searching the same grid for the same users without batteries");

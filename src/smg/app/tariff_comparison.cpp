@@ -7,6 +7,7 @@
 #include "smg/app/price.hpp"
 #include "smg/leader/exact_pricing.hpp"
 #include "smg/leader/flat_tariff.hpp"
+#include "smg/leader/time_of_use_pricing.hpp"
 
 namespace smg::app {
 namespace {
@@ -21,6 +22,23 @@ TariffIndicators entry(const Scenario& scenario, std::string tariff, std::string
   return t;
 }
 
+/// The blocks of the best time-of-use tariff: the settings', else the scenario's own, else the default.
+std::vector<TariffBlock> comparison_blocks(const Scenario& scenario, const PriceSettings& settings) {
+  const int T = scenario.chain.stages();
+  if (settings.compare_blocks) return parse_tariff_blocks(*settings.compare_blocks, T, "compare_blocks");
+  if (scenario.pricing.family == PriceRuleFamily::TimeOfUse) return scenario.pricing.blocks;
+  return default_tariff_blocks(T);
+}
+
+/// "stages 1-8 at 1.02, 9-16 at 1.1, 17-24 at 0.95": the blocks and their prices.
+std::string blocks_label(const TimeOfUsePricingResult& x) {
+  std::string out;
+  for (const TimeOfUseBlockOptimum& b : x.blocks)
+    out += fmt::format("{}{} {} {:.6g}", out.empty() ? "stages " : ", ", tariff_blocks_text({b.block}),
+                       b.attained ? "at" : "just below", b.breakpoint);
+  return out;
+}
+
 /// The answer of the search: the exact optimum, the refined point or the grid's best point.
 const DemandGameSolution& answer(const PriceResult& r) {
   if (r.exact) return r.exact->best_solution;
@@ -30,6 +48,28 @@ const DemandGameSolution& answer(const PriceResult& r) {
 }
 
 }  // namespace
+
+TariffIndicators time_of_use_comparison(const Scenario& scenario, const PriceSettings& settings,
+                                        const DemandGameOptions& lower) {
+  const TimeOfUsePricingResult tou =
+      search_time_of_use_pricing(scenario, comparison_blocks(scenario, settings), lower, "compare_blocks");
+  TariffIndicators t = entry(scenario, "time_of_use_best",
+                             fmt::format("the time-of-use tariff at its exact optimum ({}{})", blocks_label(tou),
+                                         tou.attained ? "" : "; not attained: U within 1e-9 (relative) of the supremum"),
+                             tou.best_solution);
+  TariffOptimum o;
+  o.supremum = tou.supremum;
+  o.attained = tou.attained;
+  o.tie_rule = tou.tie_rule;
+  o.price_high = tou.price_high;
+  for (const TimeOfUseBlockOptimum& b : tou.blocks) {
+    o.blocks.push_back(b.block);
+    o.breakpoints.push_back(b.breakpoint);
+    o.block_supremum.push_back(b.supremum);
+  }
+  t.optimum = std::move(o);
+  return t;
+}
 
 std::vector<TariffIndicators> compare_tariffs(const Scenario& scenario, const PriceSettings& settings,
                                               const PriceResult& result) {
@@ -49,6 +89,7 @@ std::vector<TariffIndicators> compare_tariffs(const Scenario& scenario, const Pr
                  demand_response_indicators(flat.outcomes, T, scenario.leader,
                                             std::accumulate(flat.values.begin(), flat.values.end(), 0.0))});
   out.back().indicators.bills = group_bills(scenario.users, flat, T);
+  out.push_back(time_of_use_comparison(scenario, settings, profiles));
   out.push_back(entry(scenario, "scenario", "the scenario's prices (" + scenario.pricing.summary() + ")", own));
   const DemandGameSolution& best = answer(result);
   out.push_back(entry(scenario, "best",

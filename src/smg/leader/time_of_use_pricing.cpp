@@ -201,6 +201,7 @@ TimeOfUsePricingResult search_time_of_use_pricing(const Scenario& scenario, cons
         o.attained = false;
       }
     }
+    o.breakpoint = o.attained ? o.block.price : value[k];
     r.attained = r.attained && o.attained;
     r.best.blocks.push_back(o.block);
   }

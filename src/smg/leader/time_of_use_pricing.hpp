@@ -29,6 +29,7 @@ struct TimeOfUseBlockOptimum {
   TariffBlock block;          ///< its stages and the price reported (attaining, or within the gap of, the supremum)
   double supremum = 0;        ///< sup of U_b over [0, price_high]
   double leader_payoff = 0;   ///< U_b at block.price
+  double breakpoint = 0;      ///< the price the supremum is approached at: θ_(k) from below, or block.price if attained
   double total_demand = 0;    ///< D at block.price (the same at every stage game of G2)
   bool attained = false;      ///< U_b(block.price) is the supremum (else it lies just below a breakpoint)
   std::int64_t breakpoints = 0;  ///< candidate intervals examined (distinct θ values, + the top point)
