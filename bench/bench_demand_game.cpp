@@ -7,6 +7,7 @@
 #include "smg/demand_game/potential_maximiser.hpp"
 #include "smg/inputs/scenario_file.hpp"
 #include "smg/leader/pricing_search.hpp"
+#include "smg/leader/time_of_use_pricing.hpp"
 #include "smg/util/random.hpp"
 
 namespace smg {
@@ -133,6 +134,15 @@ BENCHMARK(BM_Synthetic1MGridPoint)
     ->ArgName("certificate")
     ->Unit(benchmark::kMillisecond)
     ->Iterations(441);
+
+// The best time-of-use tariff (docs/model.md 4.7b) on 10^6 users, 24 stages × 3 levels, three
+// blocks: one sort of the users, O(K) per block, then the answer solved with profiles.
+void BM_TimeOfUseBest1MUsers(benchmark::State& state) {
+  static const Scenario s = load_scenario(SMG_SOURCE_DIR "/scenarios/pvdaq_hourly_1m_users.toml");
+  const std::vector<TariffBlock> blocks = default_tariff_blocks(s.chain.stages());
+  for (auto _ : state) benchmark::DoNotOptimize(search_time_of_use_pricing(s, blocks, {}, "compare_blocks"));
+}
+BENCHMARK(BM_TimeOfUseBest1MUsers)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 }  // namespace smg

@@ -70,6 +70,7 @@ import csv
 import json
 import math
 import tempfile
+import textwrap
 
 FIGURES = ["stages", "renewables", "demand_response", "demand_curve", "theta_demand", "fip_convergence",
            "leader_payoff", "compare_leader_payoff", "nashconv", "action_probabilities", "storage_profile",
@@ -484,7 +485,7 @@ TARIFF_STYLE = {"rtp": dict(color="tab:blue", lw=2.2, marker="o", ms=3.5),
                 "rtp_best": dict(color="tab:green", lw=1.8, ls="--", marker="D", ms=3),
                 "flat": dict(color="tab:orange", lw=2.2, ls="-.", marker="s", ms=3),
                 "rtp_per_stage_best": dict(color="tab:red", lw=1.6, ls=(0, (5, 1.5)), marker="v", ms=3.5),
-                "tou_best": dict(color="tab:brown", lw=1.8, ls=(0, (1, 1)), marker="P", ms=3.5, drawstyle="steps-mid"),
+                "tou_best": dict(color="tab:brown", lw=1.8, ls=(0, (1, 1)), marker="P", ms=3.5),
                 "learned": dict(color="tab:purple", lw=1.6, ls=":", marker="^", ms=3)}
 
 
@@ -531,11 +532,14 @@ def demand_response(demand_response):
     fig, axes = _figure(nrows=3, ncols=1, figsize=(7.5, 8.8), sharex=True)
     order = [t for t in ("rtp", "rtp_best", "rtp_per_stage_best", "flat", "tou_best", "learned") if t in curves.curves] + \
         sorted(t for t in curves.curves if t not in TARIFF_STYLE)
+    legend_lines = 1  # the renewable generation's
     for tariff in order:
         c = curves.curves[tariff]
         style = TARIFF_STYLE.get(tariff, dict(lw=1.4))
         par = curves.indicators[tariff].get("peak_to_average")
         label = curves.label(tariff) + (f"; PAR {par:.3g}" if isinstance(par, (int, float)) else "")
+        label = "\n".join(textwrap.wrap(label, 120))  # a long label (a tariff's blocks) on lines of its own
+        legend_lines += label.count("\n") + 1
         axes[0].plot(c["t"], c["expected_demand"], label=label, **style)
         axes[1].plot(c["t"], c["expected_price"], **style)
         axes[2].plot(c["t"], [d - e for d, e in zip(c["expected_demand"], c["expected_renewable"])], **style)
@@ -553,10 +557,10 @@ def demand_response(demand_response):
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel(units.stage_axis())
     axes[-1].set_xticks(first["t"] if len(first["t"]) <= 24 else first["t"][::-(-len(first["t"]) // 24)])
-    axes[0].legend(fontsize=7.5, loc="upper center", bbox_to_anchor=(0.5, 1.02 + 0.085 * (len(order) + 1)),
+    axes[0].legend(fontsize=7.5, loc="upper center", bbox_to_anchor=(0.5, 1.02 + 0.085 * legend_lines),
                    frameon=False)
     axes[0].set_title("Demand response: the load curve, price and net load of each tariff", fontsize=10,
-                      pad=16 + 11.5 * (len(order) + 1))
+                      pad=16 + 11.5 * legend_lines)
     fig.tight_layout()
     return fig
 

@@ -400,12 +400,30 @@ def test_compare_gives_the_clis_tariffs(tmp_path):
                            "--format", "json", "--quiet"], capture_output=True, text=True, cwd=ROOT)
     assert done.returncode == 0, done.stderr
     doc = json.loads(done.stdout)
-    assert [t["tariff"] for t in result.comparison] == ["flat", "scenario", "best", "per_stage_best"]
+    assert [t["tariff"] for t in result.comparison] == ["flat", "time_of_use_best", "scenario", "best",
+                                                        "per_stage_best"]
     for mine, theirs in zip(result.comparison, doc["comparison"]):
         assert {k: v for k, v in mine.items() if not k.startswith("expected_")} == theirs
     frame = smg.compare(*result.comparison)
-    assert list(frame.index) == ["flat", "scenario", "best", "per_stage_best"]
+    assert list(frame.index) == ["flat", "time_of_use_best", "scenario", "best", "per_stage_best"]
     assert smg.price(smg.load_scenario(path)).comparison is None
+
+
+def test_compare_blocks_gives_the_clis_time_of_use_tariff():
+    path = ROOT / "scenarios" / "example2_50_users.toml"
+    result = smg.price(smg.load_scenario(path), alpha=[19, 20], beta=[19, 20], compare=True, compare_blocks="1-3,4-7")
+    done = subprocess.run([str(SMG), "price", str(path), "--alpha", "19:20:2", "--beta", "19:20:2", "--compare",
+                           "--compare-blocks", "1-3,4-7", "--format", "json", "--quiet"],
+                          capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    theirs = json.loads(done.stdout)["comparison"][1]
+    mine = result.comparison[1]
+    assert {k: v for k, v in mine.items() if not k.startswith("expected_")} == theirs
+    blocks = mine["optimum"]["blocks"]
+    assert [(b["first_stage"], b["last_stage"]) for b in blocks] == [(1, 3), (4, 7)]
+    assert mine["leader_payoff"] <= mine["optimum"]["supremum"]
+    with pytest.raises(smg.SettingsError, match="compare_blocks"):
+        smg.price(smg.load_scenario(path), alpha=[19], beta=[19], compare=True, compare_blocks="1-3,5-7")
 
 
 def test_the_per_stage_refinement_gives_the_cli_files_and_one_alpha_and_beta_per_stage(tmp_path):

@@ -213,7 +213,7 @@ ReportResults run_report(const Scenario& scenario, const ReportSettings& setting
       step("the time-of-use tariff at its exact optimum");
       TariffIndicators t = time_of_use_comparison(scenario, s, r.pricing->lower);
       r.time_of_use_best =
-          TariffIndicators{"tou_best", "time-of-use pricing: " + t.label, std::move(t.indicators), std::move(t.optimum)};
+          TariffIndicators{"tou_best", t.label, std::move(t.indicators), std::move(t.optimum)};
     }
     if (plan.storage_comparison) {
       step("searching the same grid for the same users without batteries");

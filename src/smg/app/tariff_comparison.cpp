@@ -54,8 +54,7 @@ TariffIndicators time_of_use_comparison(const Scenario& scenario, const PriceSet
   const TimeOfUsePricingResult tou =
       search_time_of_use_pricing(scenario, comparison_blocks(scenario, settings), lower, "compare_blocks");
   TariffIndicators t = entry(scenario, "time_of_use_best",
-                             fmt::format("the time-of-use tariff at its exact optimum ({}{})", blocks_label(tou),
-                                         tou.attained ? "" : "; not attained: U within 1e-9 (relative) of the supremum"),
+                             fmt::format("the time-of-use tariff at its exact optimum ({})", blocks_label(tou)),
                              tou.best_solution);
   TariffOptimum o;
   o.supremum = tou.supremum;
