@@ -208,18 +208,18 @@ ReportResults run_report(const Scenario& scenario, const ReportSettings& setting
           r.per_stage_best = TariffIndicators{"rtp_per_stage_best", "real-time pricing by " + t.label,
                                               std::move(t.indicators)};
     }
-    // On G2: the time-of-use tariff at its exact optimum (one sort of the users, then linear).
-    if (plan.g2 && scenario.leader) {
-      step("the time-of-use tariff at its exact optimum");
-      TariffIndicators t = time_of_use_comparison(scenario, s, r.pricing->lower);
-      r.time_of_use_best =
-          TariffIndicators{"tou_best", t.label, std::move(t.indicators), std::move(t.optimum)};
-    }
     if (plan.storage_comparison) {
       step("searching the same grid for the same users without batteries");
       s.without_storage = true;
       r.pricing_without_storage = price(scenario, s, progress);
     }
+  }
+  // On G2 with leader costs: the time-of-use tariff at its exact optimum (one sort of the users,
+  // then linear) on the scenario's own blocks under rule = "time-of-use", else night, day, evening.
+  if (plan.g2 && scenario.leader && r.equilibrium) {
+    step("the time-of-use tariff at its exact optimum");
+    TariffIndicators t = time_of_use_comparison(scenario, PriceSettings{}, DemandGameOptions{});
+    r.time_of_use_best = TariffIndicators{"tou_best", t.label, std::move(t.indicators), std::move(t.optimum)};
   }
   if (plan.learn) {
     step(fmt::format("learning the storage game by FP + MDP ({} iterations)", settings.learn_iterations));

@@ -82,7 +82,7 @@ struct ReportResults {
   std::optional<PriceResult> pricing;                  ///< price() on the scenario's grid (G2: potential maximiser)
   /// G2, study rule, up to 10^5 users: the per-stage rule at its exact optimum over the grid's box.
   std::optional<TariffIndicators> per_stage_best;
-  /// G2 with leader costs: the time-of-use tariff at its exact optimum on the default blocks
+  /// G2 with leader costs (priced or not): the time-of-use tariff at its exact optimum on the default blocks
   /// (the scenario's own under rule = "time-of-use"; app/tariff_comparison.hpp).
   std::optional<TariffIndicators> time_of_use_best;
   std::optional<PriceResult> pricing_without_storage;  ///< the same without the batteries

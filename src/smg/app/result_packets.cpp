@@ -310,10 +310,23 @@ void unpack(PacketReader& in, PriceRefinement& r) {
 void pack(PacketWriter& out, const TariffIndicators& t) {
   out.put(t.tariff), out.put(t.label);
   smg::pack(out, t.indicators);
+  out.put(t.optimum.has_value());
+  if (const auto& o = t.optimum) {
+    out.put(o->supremum), out.put(o->attained), out.put(o->tie_rule), out.put(o->blocks);
+    out.put(o->breakpoints), out.put(o->block_supremum), out.put(o->price_high);
+  }
 }
 void unpack(PacketReader& in, TariffIndicators& t) {
   in.get(t.tariff), in.get(t.label);
   smg::unpack(in, t.indicators);
+  bool has = false;
+  in.get(has);
+  t.optimum.reset();
+  if (!has) return;
+  TariffOptimum o;
+  in.get(o.supremum), in.get(o.attained), in.get(o.tie_rule), in.get(o.blocks);
+  in.get(o.breakpoints), in.get(o.block_supremum), in.get(o.price_high);
+  t.optimum = std::move(o);
 }
 
 namespace {
