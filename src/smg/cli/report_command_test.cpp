@@ -171,6 +171,18 @@ TEST_F(ReportCommand, DemandResponseAgainstTheRevenueNeutralFlatTariff) {
   const auto& flat = doc["tariffs"][3];
   EXPECT_EQ(flat["tariff"], "flat");
   EXPECT_NEAR(flat["revenue"].get<double>(), 7 * flat_price * flat_demand, 1e-9);
+  // The time-of-use tariff at its exact optimum on the default blocks (1-2, 3-4, 5-7): a flat
+  // tariff is one of its tariffs (every block at the same price), so it is worth at least flat's U.
+  const auto& tou = doc["tariffs"][4];
+  EXPECT_EQ(tou["tariff"], "tou_best");
+  ASSERT_EQ(tou["optimum"]["blocks"].size(), 3u);
+  EXPECT_EQ(tou["optimum"]["blocks"][1]["first_stage"], 3);
+  EXPECT_GE(tou["leader_payoff"].get<double>(), flat["leader_payoff"].get<double>());
+  EXPECT_LE(tou["leader_payoff"].get<double>(), tou["optimum"]["supremum"].get<double>());
+  bool tou_curve = false;
+  for (const auto& row : curves)
+    if (row[0] == "tou_best") tou_curve = true;
+  EXPECT_TRUE(tou_curve) << "load_curves.csv draws every tariff";
   // The page's table shows them, with the units.
   const std::string html = read_text(report() / "index.html");
   EXPECT_NE(html.find("<h2>Demand response</h2>"), std::string::npos);
