@@ -7,6 +7,7 @@
 #include "smg/leader/bills.hpp"
 #include "smg/leader/flat_tariff.hpp"
 #include "smg/leader/leader_payoff.hpp"
+#include "smg/leader/time_of_use_pricing.hpp"
 #include "smg/util/error.hpp"
 
 namespace smg::app {
@@ -562,6 +563,9 @@ PriceResult price(const Scenario& given, const PriceSettings& settings, const Pr
     throw SettingsError("compare",
                         "applies to the demand game G2 (the users' demands give the bills); with storage that "
                         "matters it is not built yet");
+  // The comparison's blocks fit the scenario's stages: refused before any solving.
+  if (settings.compare && settings.compare_blocks)
+    (void)parse_tariff_blocks(*settings.compare_blocks, scenario.chain.stages(), "compare_blocks");
   if ((g2 || exact) && settings.bound == kNashConvBounds.name(NashConvBound::InformationRelaxation))
     throw SettingsError("bound",
                         "information-relaxation applies to the storage game G1 (a learned policy); here the demand "
