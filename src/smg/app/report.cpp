@@ -141,6 +141,7 @@ void demand_response(const Scenario& scenario, ReportResults& r) {
                        d.flat_price_given ? "the scenario's [baseline] flat_price" : "revenue-neutral"),
            demand_response_indicators(d.flat.outcomes, T, scenario.leader, sum(d.flat.values))});
       r.indicators.back().indicators.bills = group_bills(scenario.users, d.flat, T);
+      if (r.time_of_use_best) r.indicators.push_back(*r.time_of_use_best);
       r.demand_response = std::move(d);
     } catch (const Error& e) {
       r.demand_response_refusal = e.what();
@@ -212,6 +213,13 @@ ReportResults run_report(const Scenario& scenario, const ReportSettings& setting
       s.without_storage = true;
       r.pricing_without_storage = price(scenario, s, progress);
     }
+  }
+  // On G2 with leader costs: the time-of-use tariff at its exact optimum (one sort of the users,
+  // then linear) on the scenario's own blocks under rule = "time-of-use", else night, day, evening.
+  if (plan.g2 && scenario.leader && r.equilibrium) {
+    step("the time-of-use tariff at its exact optimum");
+    TariffIndicators t = time_of_use_comparison(scenario, PriceSettings{}, DemandGameOptions{});
+    r.time_of_use_best = TariffIndicators{"tou_best", t.label, std::move(t.indicators), std::move(t.optimum)};
   }
   if (plan.learn) {
     step(fmt::format("learning the storage game by FP + MDP ({} iterations)", settings.learn_iterations));
