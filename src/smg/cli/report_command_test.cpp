@@ -58,9 +58,11 @@ TEST_F(ReportCommand, WritesEveryExpectedFile) {
   }
   // Nothing half-written is left behind (atomic writes use hidden temporary files); the one
   // hidden file is each output folder's manifest (results/atomic_file.hpp).
-  for (const auto& entry : fs::recursive_directory_iterator(report()))
-    if (entry.path().filename() != ".smg-output")
+  for (const auto& entry : fs::recursive_directory_iterator(report())) {
+    if (entry.path().filename() != ".smg-output") {
       EXPECT_NE(entry.path().filename().string().front(), '.') << entry.path();
+    }
+  }
   EXPECT_TRUE(fs::is_regular_file(report() / ".smg-output"));
 }
 
