@@ -201,32 +201,24 @@ Json storage_price_json(const Scenario& scenario, const app::PriceResult& result
   if (result.refinement) doc["refinement"] = refinement_json(scenario, *result.refinement);
   Json grid = Json::array();
   for (const StoragePricingPoint& p : r.grid) {
-    if (p.cce_gap) {
-      const ReportedNashConv v = reported_nashconv(p.cce_gap->sum_over_users, p.cce_gap->mean_per_user);
-      grid.push_back(
-          Json{{"alpha", p.alpha},
+    Json point{{"alpha", p.alpha},
                {"beta", p.beta},
                {"leader_payoff", p.leader_payoff},
                {"leader_standard_error", p.leader_standard_error ? Json(*p.leader_standard_error) : Json(nullptr)},
-               {"exact", p.exact},
-               {"cce_gap_mean", v.mean_per_user},
-               {"cce_gap_sum", v.sum_over_users},
-               {"cce_gap_max", p.cce_gap->max_per_user},
-               {"iterations", p.iterations},
-               {"converged", p.converged}});
-      continue;
+               {"exact", p.exact}};
+    if (p.cce_gap) {  // the certificate of a point learned by cce
+      const ReportedNashConv v = reported_nashconv(p.cce_gap->sum_over_users, p.cce_gap->mean_per_user);
+      point["cce_gap_mean"] = v.mean_per_user;
+      point["cce_gap_sum"] = v.sum_over_users;
+      point["cce_gap_max"] = p.cce_gap->max_per_user;
+    } else {
+      const ReportedNashConv nc = reported_nashconv(p.nashconv_sum, p.nashconv_mean);
+      point["nashconv_mean"] = nc.mean_per_user;
+      point["nashconv_sum"] = nc.sum_over_users;
     }
-    const ReportedNashConv nc = reported_nashconv(p.nashconv_sum, p.nashconv_mean);
-    grid.push_back(
-        Json{{"alpha", p.alpha},
-             {"beta", p.beta},
-             {"leader_payoff", p.leader_payoff},
-             {"leader_standard_error", p.leader_standard_error ? Json(*p.leader_standard_error) : Json(nullptr)},
-             {"exact", p.exact},
-             {"nashconv_mean", nc.mean_per_user},
-             {"nashconv_sum", nc.sum_over_users},
-             {"iterations", p.iterations},
-             {"converged", p.converged}});
+    point["iterations"] = p.iterations;
+    point["converged"] = p.converged;
+    grid.push_back(std::move(point));
   }
   doc["grid"] = std::move(grid);
   return doc;
