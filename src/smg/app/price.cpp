@@ -107,7 +107,7 @@ void price_demand_game(const Scenario& scenario, const PriceSettings& settings, 
     // With constraints an infeasible point is evaluated but cannot be the result.
     const std::vector<ConstraintCheck> checks = checks_at(solution);
     RefinementValue v{expected_leader_payoff(*scenario.leader, solution.outcomes), feasible(checks)};
-    for (const ConstraintCheck& c : checks) v.slacks.push_back(c.slack / std::max(1.0, std::abs(c.limit)));
+    for (const ConstraintCheck& c : checks) v.slacks.push_back(c.relative_slack());
     return v;
   };
   PricingRule start = scenario.pricing;

@@ -203,10 +203,13 @@ ReportResults run_report(const Scenario& scenario, const ReportSettings& setting
     if (plan.g2 && scenario.pricing.family == PriceRuleFamily::Study && scenario.pricing.affine() &&
         plan.users <= kPerStageComparisonUsers) {
       step("the per-stage rule at its exact optimum over the grid's box");
-      for (TariffIndicators& t : compare_tariffs(scenario, s, *r.pricing))
+      for (TariffIndicators& t : compare_tariffs(scenario, s, *r.pricing)) {
         if (t.tariff == "per_stage_best")
           r.per_stage_best = TariffIndicators{"rtp_per_stage_best", "real-time pricing by " + t.label,
                                               std::move(t.indicators)};
+        if (t.tariff == "time_of_use_best" && scenario.leader && r.equilibrium)  // the comparison holds it too
+          r.time_of_use_best = TariffIndicators{"tou_best", t.label, std::move(t.indicators), std::move(t.optimum)};
+      }
     }
     if (plan.storage_comparison) {
       step("searching the same grid for the same users without batteries");
@@ -216,7 +219,7 @@ ReportResults run_report(const Scenario& scenario, const ReportSettings& setting
   }
   // On G2 with leader costs: the time-of-use tariff at its exact optimum (one sort of the users,
   // then linear) on the scenario's own blocks under rule = "time-of-use", else night, day, evening.
-  if (plan.g2 && scenario.leader && r.equilibrium) {
+  if (plan.g2 && scenario.leader && r.equilibrium && !r.time_of_use_best) {
     step("the time-of-use tariff at its exact optimum");
     TariffIndicators t = time_of_use_comparison(scenario, PriceSettings{}, DemandGameOptions{});
     r.time_of_use_best = TariffIndicators{"tou_best", t.label, std::move(t.indicators), std::move(t.optimum)};

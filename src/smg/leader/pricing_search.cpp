@@ -91,8 +91,8 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
       const std::vector<ConstraintCheck> checks = checks_at(solution);
       point.point.feasible = feasible(checks);
       for (const ConstraintCheck& c : checks)
-        if (!c.holds && -c.slack / std::max(1.0, std::abs(c.limit)) > point.miss) {
-          point.miss = -c.slack / std::max(1.0, std::abs(c.limit));
+        if (!c.holds && -c.relative_slack() > point.miss) {
+          point.miss = -c.relative_slack();
           point.missed = fmt::format("{} is {:.6g} against its limit {:.6g}", c.name, c.value, c.limit);
         }
     }

@@ -9,6 +9,8 @@
 // A point is feasible when every given constraint holds (within kConstraintTolerance of its
 // limit, relative); the leader's search keeps the best feasible point.
 
+#include <algorithm>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <utility>
@@ -46,6 +48,8 @@ struct ConstraintCheck {
   bool holds = true;
   /// How far the value is inside its limit (≥ 0 holds), in the value's units.
   double slack = 0;
+  /// The slack relative to the limit's size, slack / max(1, |limit|): comparable between constraints.
+  double relative_slack() const { return slack / std::max(1.0, std::abs(limit)); }
 };
 
 /// Every given constraint at a tariff with outcomes `outcomes` over `stages` stages; `bills`

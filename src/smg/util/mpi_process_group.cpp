@@ -58,23 +58,8 @@ class MpiProcessGroup final : public ProcessGroup {
                rank_, size_, calls_, numbers_ * sizeof(double) / 1e6, seconds_, MPI_Wtime() - started_);
   }
 
-  void sum(std::span<std::int64_t> values) const override {
-    SMG_CHECK(values.size() <= static_cast<std::size_t>(INT_MAX), "a sum of {} numbers", values.size());
-    const double start = MPI_Wtime();
-    MPI_Allreduce(MPI_IN_PLACE, values.data(), static_cast<int>(values.size()), MPI_INT64_T, MPI_SUM, MPI_COMM_WORLD);
-    seconds_ += MPI_Wtime() - start;
-    ++calls_;
-    numbers_ += static_cast<double>(values.size());
-  }
-
-  void max(std::span<std::int64_t> values) const override {
-    SMG_CHECK(values.size() <= static_cast<std::size_t>(INT_MAX), "a maximum of {} numbers", values.size());
-    const double start = MPI_Wtime();
-    MPI_Allreduce(MPI_IN_PLACE, values.data(), static_cast<int>(values.size()), MPI_INT64_T, MPI_MAX, MPI_COMM_WORLD);
-    seconds_ += MPI_Wtime() - start;
-    ++calls_;
-    numbers_ += static_cast<double>(values.size());
-  }
+  void sum(std::span<std::int64_t> values) const override { all_reduce(values, MPI_SUM); }
+  void max(std::span<std::int64_t> values) const override { all_reduce(values, MPI_MAX); }
 
   void gather_to_root(std::span<const std::byte> mine, std::span<const std::size_t> counts,
                       std::span<std::byte> all) const override {
@@ -95,6 +80,16 @@ class MpiProcessGroup final : public ProcessGroup {
     seconds_ += MPI_Wtime() - start;
     ++calls_;
     numbers_ += static_cast<double>(total) / sizeof(double);
+  }
+
+  /// Integers combined by `op` over the processes, in place (exact in any order).
+  void all_reduce(std::span<std::int64_t> values, MPI_Op op) const {
+    SMG_CHECK(values.size() <= static_cast<std::size_t>(INT_MAX), "an allreduce of {} numbers", values.size());
+    const double start = MPI_Wtime();
+    MPI_Allreduce(MPI_IN_PLACE, values.data(), static_cast<int>(values.size()), MPI_INT64_T, op, MPI_COMM_WORLD);
+    seconds_ += MPI_Wtime() - start;
+    ++calls_;
+    numbers_ += static_cast<double>(values.size());
   }
 
   [[noreturn]] void abort(int code) const override {
