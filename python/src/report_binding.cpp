@@ -102,7 +102,7 @@ void bind_report(py::module_& m) {
           [](const Report& r) {
             py::list out;
             for (const app::TariffIndicators& t : r.data->indicators)
-              out.append(indicators_dict(t.tariff, t.label, t.indicators));
+              out.append(indicators_dict(t));
             return out;
           },
           "the demand-response indicators of every tariff solved, as demand_response/indicators.json's `tariffs`")

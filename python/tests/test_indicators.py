@@ -15,9 +15,9 @@ from conftest import ROOT, SMG
 import smg
 
 
-def report_indicators(scenario_path, out):
-    subprocess.run([str(SMG), "report", str(scenario_path), "--out", str(out), "--quiet"], check=True, cwd=ROOT,
-                   capture_output=True)
+def report_indicators(scenario_path, out, *flags):
+    subprocess.run([str(SMG), "report", str(scenario_path), "--out", str(out), "--quiet", *flags], check=True,
+                   cwd=ROOT, capture_output=True)
     doc = json.loads((out / "demand_response" / "indicators.json").read_text())
     return {t["tariff"]: t for t in doc["tariffs"]}, doc.get("flat_price")
 
@@ -72,6 +72,18 @@ def test_report_results_carry_every_tariff_of_the_file(tmp_path):
         same(entry, tariffs[entry["tariff"]])
     assert report.flat_price == flat_price
     same(report.learning.evaluation.indicators(), {**tariffs["learned"], "label": "the storage game's policy"})
+
+
+def test_the_reports_time_of_use_blocks_are_a_setting_of_cli_and_python_alike(tmp_path):
+    path = ROOT / "scenarios" / "example2_50_users.toml"
+    tariffs, _ = report_indicators(path, tmp_path, "--compare-blocks", "1-3,4-7", "--fip-max-users", "0")
+    assert tariffs["tou_best"]["label"].startswith("the time-of-use tariff at its exact optimum (stages 1-3 ")
+    assert ", 4-7 " in tariffs["tou_best"]["label"]
+    report = smg.run_report(smg.load_scenario(path), compare_blocks="1-3,4-7", fip_max_users=0)
+    (entry,) = [t for t in report.indicators if t["tariff"] == "tou_best"]
+    same(entry, tariffs["tou_best"])
+    with pytest.raises(smg.SettingsError, match="compare_blocks"):
+        smg.run_report(smg.load_scenario(path), compare_blocks="1-3,4-6")
 
 
 def test_compare_lays_results_side_by_side(example2):

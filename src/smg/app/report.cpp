@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "smg/demand_game/lifting.hpp"
+#include "smg/leader/time_of_use_pricing.hpp"
 #include "smg/util/error.hpp"
 
 namespace smg::app {
@@ -19,7 +20,13 @@ const OptionTable<ReportSettings>& report_options() {
         .add("fip_max_users", SMG_OPTION(fip_max_users),
              "Run FIP for the convergence figure only up to this many users")
         .add("learn_iterations", SMG_OPTION(learn_iterations),
-             "FP + MDP iterations for a scenario with storage or a utility table", NumberRule::at_least(1));
+             "FP + MDP iterations for a scenario with storage or a utility table", NumberRule::at_least(1))
+        .add("compare_blocks", SMG_OPTION(compare_blocks),
+             "The blocks of the best time-of-use tariff the report compares (G2 with [leader] costs), FIRST-LAST "
+             "stages (1-based) in order covering every stage once, e.g. \"1-7,8-17,18-24\"",
+             {}, {},
+             "the scenario's blocks when its rule is time-of-use, else the horizon cut in three (T = 24: "
+             "1-8,9-16,17-24)");
     return t;
   }();
   return table;
@@ -55,6 +62,14 @@ ReportPlan plan_report(const Scenario& scenario, const ReportSettings& settings)
   plan.storage_comparison = settings.storage_comparison && plan.pricing && !plan.g2 && has_storage(scenario.users);
   plan.theta_figure = plan.g2;
   plan.seed = settings.seed.value_or(scenario.solver.seed);
+  if (settings.compare_blocks) {
+    if (!plan.g2 || !scenario.leader)
+      throw SettingsError("compare_blocks",
+                          fmt::format("the report compares a time-of-use tariff only on the demand game G2 with "
+                                      "[leader] costs, and this scenario {}: leave it out",
+                                      plan.g2 ? "has no [leader] section" : "is not G2 (" + plan.g2_refusal + ")"));
+    (void)parse_tariff_blocks(*settings.compare_blocks, chain.stages(), "compare_blocks");
+  }
   if (settings.track_users) {
     if (!plan.learn)
       throw SettingsError(
@@ -203,7 +218,10 @@ ReportResults run_report(const Scenario& scenario, const ReportSettings& setting
     if (plan.g2 && scenario.pricing.family == PriceRuleFamily::Study && scenario.pricing.affine() &&
         plan.users <= kPerStageComparisonUsers) {
       step("the per-stage rule at its exact optimum over the grid's box");
-      for (TariffIndicators& t : compare_tariffs(scenario, s, *r.pricing)) {
+      PriceSettings compared = s;
+      compared.compare = true;
+      compared.compare_blocks = settings.compare_blocks;
+      for (TariffIndicators& t : compare_tariffs(scenario, compared, *r.pricing)) {
         if (t.tariff == "per_stage_best")
           r.per_stage_best = TariffIndicators{"rtp_per_stage_best", "real-time pricing by " + t.label,
                                               std::move(t.indicators)};
@@ -221,7 +239,10 @@ ReportResults run_report(const Scenario& scenario, const ReportSettings& setting
   // then linear) on the scenario's own blocks under rule = "time-of-use", else night, day, evening.
   if (plan.g2 && scenario.leader && r.equilibrium && !r.time_of_use_best) {
     step("the time-of-use tariff at its exact optimum");
-    TariffIndicators t = time_of_use_comparison(scenario, PriceSettings{}, DemandGameOptions{});
+    PriceSettings compared;
+    compared.compare = true;
+    compared.compare_blocks = settings.compare_blocks;
+    TariffIndicators t = time_of_use_comparison(scenario, compared, DemandGameOptions{});
     r.time_of_use_best = TariffIndicators{"tou_best", t.label, std::move(t.indicators), std::move(t.optimum)};
   }
   if (plan.learn) {

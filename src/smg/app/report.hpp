@@ -41,6 +41,10 @@ struct ReportSettings {
   /// Price the users without their batteries too, where the storage game is priced and some
   /// user has one (default true).
   bool storage_comparison = true;
+  /// The blocks of the best time-of-use tariff the report compares (PriceSettings::compare_blocks,
+  /// "1-7,8-17,18-24"); unset: the scenario's own blocks under rule = "time-of-use", else the
+  /// horizon cut in three. Only where the report draws that tariff (G2 with [leader] costs).
+  std::optional<std::string> compare_blocks;
 
   /// Throws SettingsError naming the field.
   void validate() const;
@@ -82,8 +86,9 @@ struct ReportResults {
   std::optional<PriceResult> pricing;                  ///< price() on the scenario's grid (G2: potential maximiser)
   /// G2, study rule, up to 10^5 users: the per-stage rule at its exact optimum over the grid's box.
   std::optional<TariffIndicators> per_stage_best;
-  /// G2 with leader costs (priced or not): the time-of-use tariff at its exact optimum on the default blocks
-  /// (the scenario's own under rule = "time-of-use"; app/tariff_comparison.hpp).
+  /// G2 with leader costs (priced or not): the time-of-use tariff at its exact optimum on the settings'
+  /// compare_blocks, else the default blocks (the scenario's own under rule = "time-of-use";
+  /// app/tariff_comparison.hpp).
   std::optional<TariffIndicators> time_of_use_best;
   std::optional<PriceResult> pricing_without_storage;  ///< the same without the batteries
   std::optional<LearnResult> learning;                 ///< learn() with learn_iterations and the seed
