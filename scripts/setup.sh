@@ -15,6 +15,7 @@ packages=(g++ cmake make pkg-config libtomlplusplus-dev nlohmann-json3-dev libcl
           python3-matplotlib chromium   # smg report: figures (run by /usr/bin/python3), page screenshot test
           pybind11-dev python3-dev python3-numpy python3-pandas python3-pytest  # import smg, its tests
           python3-hypothesis            # property tests (python/tests/test_properties.py)
+          python3-pytest-xdist          # pytest -n: the Python tests on every core (scripts/test.sh)
           python3-setuptools python3-wheel python3-pybind11 python3-build python3-venv  # pip install . (pyproject.toml)
           python3-xarray mypy python3-nbclient python3-nbformat python3-ipykernel  # labelled results, stubs, notebook
           help2man)                     # the manual page smg.1 from the program's help

@@ -2,7 +2,8 @@
 # Sets up, builds and runs the tests, in steps (all four by default, as CI runs them through
 # .ci/run, or the ones named):
 #   release   the GoogleTest suite of the Release build in build/ (ctest)
-#   python    the Python package's tests (pytest, python/tests/) against build/python and build/smg
+#   python    the Python package's tests (pytest, python/tests/) against build/python and build/smg,
+#             one worker per core (pytest-xdist: each test runs alone in one worker, as before)
 #   sanitize  the same suite built by clang-14 with AddressSanitizer + UndefinedBehaviorSanitizer
 #             and libstdc++ assertions in build-asan/ (every test but those a sanitizer cannot
 #             run), where the fuzz targets are built too
@@ -28,7 +29,11 @@ jobs=$(nproc)
 #   PolicyReader.ALargePolicyIsReadWithoutItsTextInMemory
 #                     measure the heap's growth with glibc's mallinfo2; AddressSanitizer replaces
 #                     malloc, and mallinfo2 sees none of it.
-sanitizer_excluded='^(MemoryLimitCli\.|Install\.|WaitPolicy\.|StorageDocuments\.ThePolicyIsStreamedWithoutBuildingItInMemory$|PolicyReader\.ALargePolicyIsReadWithoutItsTextInMemory$)'
+#   ReportFilesLarge.*
+#                     the checks of ReportFiles.* (which the sanitizer step runs, on the bundled small
+#                     scenarios) on two 10^6-user scenarios: 80 s of CPU under the sanitizers, too much
+#                     of the 30-minute budget; the release step runs them.
+sanitizer_excluded='^(MemoryLimitCli\.|Install\.|WaitPolicy\.|ReportFilesLarge\.|StorageDocuments\.ThePolicyIsStreamedWithoutBuildingItInMemory$|PolicyReader\.ALargePolicyIsReadWithoutItsTextInMemory$)'
 
 started=$SECONDS
 scripts/setup.sh --test
@@ -40,7 +45,7 @@ for step in "${steps[@]}"; do
       ctest --test-dir build --output-on-failure -j "$jobs"
       ;;
     python)
-      /usr/bin/python3 -m pytest -q python/tests
+      /usr/bin/python3 -m pytest -q -n "$jobs" python/tests
       ;;
     sanitize)
       scripts/fuzz.sh build
