@@ -137,6 +137,27 @@ StoragePolicy policy_for(const std::shared_ptr<const Scenario>& scenario, py::ha
   return {scenario, std::move(game), std::move(data)};
 }
 
+/// A bound by information relaxation (NashConv's or the CCE gap's) as Evaluation's properties give it.
+py::dict relaxation_bound_dict(py::object self, const RelaxationBound& b) {
+  py::dict d;
+  const ReportedNashConv v = reported_nashconv(b.sum_over_users, b.mean_per_user);
+  d["kind"] = "information relaxation";
+  d["method"] = b.method_name();
+  d["exact"] = b.exact;
+  d["paths"] = b.paths;
+  d["seed"] = b.exact ? py::none() : py::cast(b.seed);
+  d["penalty"] = b.penalty;
+  d["sum_over_users"] = v.sum_over_users;
+  d["mean_per_user"] = v.mean_per_user;
+  d["standard_error"] = b.standard_error;
+  d["confidence_bound"] = v.mean_per_user + 2 * b.standard_error;
+  d["gains"] = view(self, b.gains);
+  d["gain_standard_errors"] = view(self, b.gain_standard_errors);
+  d["relaxed_values"] = view(self, b.relaxed_values);
+  d["seconds"] = b.seconds;
+  return d;
+}
+
 }  // namespace
 
 py::object make_evaluation(std::shared_ptr<const void> owner, std::shared_ptr<const Scenario> scenario,
@@ -336,28 +357,21 @@ void bind_storage_game(py::module_& m) {
           "nashconv_bound",
           [](py::object self) -> py::object {
             const RelaxationBound* b = self.cast<const Evaluation&>().bound;
-            if (!b) return py::none();
-            py::dict d;
-            const ReportedNashConv v = reported_nashconv(b->sum_over_users, b->mean_per_user);
-            d["kind"] = "information relaxation";
-            d["method"] = b->method_name();
-            d["exact"] = b->exact;
-            d["paths"] = b->paths;
-            d["seed"] = b->exact ? py::none() : py::cast(b->seed);
-            d["penalty"] = b->penalty;
-            d["sum_over_users"] = v.sum_over_users;
-            d["mean_per_user"] = v.mean_per_user;
-            d["standard_error"] = b->standard_error;
-            d["confidence_bound"] = v.mean_per_user + 2 * b->standard_error;
-            d["gains"] = view(self, b->gains);
-            d["gain_standard_errors"] = view(self, b->gain_standard_errors);
-            d["relaxed_values"] = view(self, b->relaxed_values);
-            d["seconds"] = b->seconds;
-            return d;
+            if (!b || b->bounds != kNashConvCertificate) return py::none();
+            return relaxation_bound_dict(self, *b);
           },
           "The NashConv bound by information relaxation (bound=\"information-relaxation\"; docs/model.md 4.8): "
           "mean per user and sum over users, standard error (0 when exact), confidence_bound = mean + 2·SE "
           "(one-sided, about 97.7 %), paths, seed, penalty, per class the gains' bounds; or None")
+      .def_property_readonly(
+          "cce_gap_bound",
+          [](py::object self) -> py::object {
+            const RelaxationBound* b = self.cast<const Evaluation&>().bound;
+            if (!b || b->bounds != kCceGapCertificate) return py::none();
+            return relaxation_bound_dict(self, *b);
+          },
+          "learn(algorithm=\"cce\", bound=\"information-relaxation\", bound_penalty=\"none\"): the bound on the "
+          "CCE gap of the empirical play (docs/model.md 4.8), with the keys of nashconv_bound; or None")
       .def("indicators", &evaluation_indicators, py::kw_only(), py::arg("tariff") = "learned",
            py::arg("label") = "the storage game's policy",
            "The demand-response indicators of this policy (indicators.json's entry, as Solution.indicators(); "

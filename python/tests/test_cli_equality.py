@@ -184,6 +184,24 @@ def test_the_information_relaxation_bound_is_the_clis(storage_scenario, tmp_path
     assert bound["mean_per_user"] >= doc["nashconv"]["mean_per_user"] - 1e-9 or not doc["nashconv_bound"]["exact"]
 
 
+def test_the_cce_gaps_bound_is_the_clis_and_holds_the_exact_gap(storage_scenario):
+    """algorithm="cce" with the bound: learn.json's cce_gap_bound, Evaluation.cce_gap_bound (docs/model.md 4.8)."""
+    flags = dict(algorithm="cce", iterations=40, bound="information-relaxation", bound_penalty="none")
+    learning = smg.learn(storage_scenario, **flags)
+    doc = run_cli("learn", storage_scenario.source, "--algorithm", "cce", "--iterations", 40, "--bound",
+                  "information-relaxation", "--bound-penalty", "none", "--format", "json")
+    assert "nashconv_bound" not in doc and learning.evaluation.nashconv_bound is None
+    ours, theirs = learning.evaluation.cce_gap_bound, doc["cce_gap_bound"]
+    for key in ("kind", "method", "exact", "paths", "penalty", "mean_per_user", "sum_over_users", "standard_error"):
+        assert ours[key] == theirs[key], key
+    np.testing.assert_array_equal(ours["gains"], theirs["gains"])
+    exact_gap = doc["cce_gap"][-1]  # a small game: every path enumerated, the history tree exact
+    assert theirs["exact"] and exact_gap["method"] == "history tree (exact)"
+    assert theirs["mean_per_user"] >= exact_gap["mean_per_user"] - 1e-12
+    with pytest.raises(smg.SettingsError, match="bound_penalty"):
+        smg.learn(storage_scenario, **{**flags, "bound_penalty": "markov"})
+
+
 def same_files(ours, theirs):
     names = sorted(p.name for p in theirs.iterdir())
     assert sorted(p.name for p in ours.iterdir()) == names

@@ -32,13 +32,17 @@ std::optional<RelaxationBoundOptions> EvaluateSettings::bound_options() const {
   return relaxation_bound_options(*this, seed);
 }
 
-void require_bound_work(const StorageGame& game, const RelaxationBoundOptions& options) {
-  const double work = static_cast<double>(options.samples) * game.stages() * static_cast<double>(game.classes());
+void require_bound_work(const StorageGame& game, const RelaxationBoundOptions& options, std::int64_t profiles) {
+  const double work = static_cast<double>(options.samples) * game.stages() * static_cast<double>(game.classes()) *
+                      static_cast<double>(profiles);
   if (work > kMaxSolveOperations)
-    throw SettingsError("bound_samples",
-                        fmt::format("value {} paths × {} stages × {} classes need about {:.2g} steps, more than the "
-                                    "limit of {:.0e} (about half an hour); use fewer paths",
-                                    options.samples, game.stages(), game.classes(), work, kMaxSolveOperations));
+    throw SettingsError(
+        "bound_samples",
+        fmt::format("value {} paths × {} stages × {} classes{} need about {:.2g} steps, more than the limit of {:.0e} "
+                    "(about half an hour); use fewer paths{}",
+                    options.samples, game.stages(), game.classes(),
+                    profiles > 1 ? fmt::format(" × {} profiles of the mixture", profiles) : "", work,
+                    kMaxSolveOperations, profiles > 1 ? " or fewer iterations" : ""));
 }
 
 EvaluationOptions EvaluateSettings::options() const {

@@ -76,8 +76,9 @@ std::optional<RelaxationBoundOptions> relaxation_bound_options(const S& s, std::
 }
 
 /// Throws SettingsError naming `bound_samples` when the bound's paths would take more than
-/// kMaxSolveOperations steps (a path takes a step per stage and class).
-void require_bound_work(const StorageGame& game, const RelaxationBoundOptions& options);
+/// kMaxSolveOperations steps (a path takes a step per stage and class, for each of `profiles`
+/// profiles walked along it: a CCE gap's mixture walks every iteration's).
+void require_bound_work(const StorageGame& game, const RelaxationBoundOptions& options, std::int64_t profiles = 1);
 
 /// The options learn and evaluate share, with the same fields and meaning: the best responses of
 /// NashConv, the exact tree's limit and the Monte Carlo path count.

@@ -192,7 +192,13 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
   require_storage_game_rule(scenario);
   const StorageGame game = storage_game(scenario);  // its limits name the [[users]] group and line
   const std::optional<RelaxationBoundOptions> bound = relaxation_bound_options(settings, options.seed);
-  if (bound) require_bound_work(game, *bound);
+  if (bound) {
+    // Regret matching walks every iteration's profile along the bound's paths (its CCE gap's
+    // bound, MixtureRelaxation); the others bound the final policy's NashConv once.
+    const bool mixture = solver_options.algorithm == StorageAlgorithm::NoRegret;
+    require_bound_work(game, *bound, mixture ? solver_options.no_regret.iterations + 1 : 1);
+    if (mixture) solver_options.no_regret.cce_gap_bound = bound;
+  }
   const bool band = wants_cce_band(settings, solver_options.algorithm, game);
   if (options.nashconv && options.nashconv_options.best_response == BestResponseClass::HistoryTree &&
       game.tree_nodes(settings.node_limit + 1) > settings.node_limit)
@@ -241,7 +247,10 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
   std::optional<std::vector<std::size_t>> given = settings.track_users;
   if (given) std::sort(given->begin(), given->end());
   std::optional<RelaxationBound> final_bound;
-  if (bound) final_bound = information_relaxation_bound(game, learning.policy, *bound);
+  if (learning.cce_gap_bound)
+    final_bound = std::exchange(learning.cce_gap_bound, std::nullopt);
+  else if (bound)
+    final_bound = information_relaxation_bound(game, learning.policy, *bound);
   std::optional<GameCceBand> cce_band;
   if (band) cce_band = game_cce_band(game);
   return {std::move(game),

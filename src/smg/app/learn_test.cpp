@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <string>
 
@@ -43,6 +44,60 @@ TEST(Learn, TheAlgorithmIsASettingNamedByItsTable) {
   } catch (const SettingsError& e) {
     EXPECT_EQ(e.key(), "algorithm");
     EXPECT_NE(std::string(e.what()).find("must be fp"), std::string::npos) << e.what();
+  }
+}
+
+// The CCE gap at scale (issue 22 §3): regret matching walks every iteration's profile along the
+// bound's paths, and its bound is at least the exact (history-tree) CCE gap of the same mixture.
+TEST(Learn, TheCceGapsBoundHoldsTheExactGapOfTheEmpiricalPlay) {
+  const Scenario scenario = load_scenario(testing::source_path("scenarios/example3_3_users.toml"));
+  LearnSettings s;
+  s.algorithm = "cce";
+  s.iterations = 60;
+  s.bound = "information-relaxation";
+  s.bound_penalty = "none";
+  const LearnResult r = learn(scenario, s);
+  ASSERT_TRUE(r.bound);
+  EXPECT_EQ(r.bound->bounds, kCceGapCertificate);
+  EXPECT_FALSE(r.learning.cce_gap_bound);  // moved into the result's bound, held once
+  ASSERT_FALSE(r.learning.cce_gap.empty());
+  const CceGapPoint& exact = r.learning.cce_gap.back();
+  ASSERT_EQ(exact.iteration, r.learning.iterations);
+  ASSERT_TRUE(exact.certificate) << exact.method;  // the history tree: example 3's is small
+  EXPECT_TRUE(r.bound->exact);                      // every renewable path enumerated
+  EXPECT_GE(r.bound->mean_per_user, exact.mean_per_user - 1e-12);
+  for (std::size_t i = 0; i < r.game.classes(); ++i) EXPECT_TRUE(std::isfinite(r.bound->gains[i]));
+
+  // fp bounds its final policy's NashConv, as before.
+  s.algorithm = "fp";
+  s.bound_penalty = "markov";
+  const LearnResult fp = learn(scenario, s);
+  ASSERT_TRUE(fp.bound);
+  EXPECT_EQ(fp.bound->bounds, kNashConvCertificate);
+}
+
+TEST(Learn, TheCceGapsBoundRefusesAPenaltyItDoesNotBuildAndWorkItCannotFinish) {
+  const Scenario scenario = load_scenario(testing::source_path("scenarios/example3_3_users.toml"));
+  LearnSettings s;
+  s.algorithm = "cce";
+  s.iterations = 10;
+  s.bound = "information-relaxation";  // bound_penalty markov by default
+  try {
+    (void)learn(scenario, s);
+    ADD_FAILURE() << "no error";
+  } catch (const SettingsError& e) {
+    EXPECT_EQ(e.key(), "bound_penalty");
+    EXPECT_NE(std::string(e.what()).find("give none"), std::string::npos) << e.what();
+  }
+  // Each of K + 1 profiles walks every path: 10^9 iterations × 1000 paths is refused at once.
+  s.bound_penalty = "none";
+  s.iterations = 1'000'000'000;
+  try {
+    (void)learn(scenario, s);
+    ADD_FAILURE() << "no error";
+  } catch (const SettingsError& e) {
+    EXPECT_EQ(e.key(), "bound_samples");
+    EXPECT_NE(std::string(e.what()).find("profiles of the mixture"), std::string::npos) << e.what();
   }
 }
 

@@ -270,17 +270,6 @@ void unpack(PacketReader& in, DemandResponseIndicators& r) {
   in.get(r.bills);
 }
 
-void pack(PacketWriter& out, const RelaxationBound& b) {
-  out.put(b.gains), out.put(b.gain_standard_errors), out.put(b.relaxed_values), out.put(b.values);
-  out.put(b.sum_over_users), out.put(b.mean_per_user), out.put(b.standard_error), out.put(b.paths);
-  out.put(b.seed), out.put(b.exact), out.put(b.penalty), out.put(b.seconds);
-}
-void unpack(PacketReader& in, RelaxationBound& b) {
-  in.get(b.gains), in.get(b.gain_standard_errors), in.get(b.relaxed_values), in.get(b.values);
-  in.get(b.sum_over_users), in.get(b.mean_per_user), in.get(b.standard_error), in.get(b.paths);
-  in.get(b.seed), in.get(b.exact), in.get(b.penalty), in.get(b.seconds);
-}
-
 void pack(PacketWriter& out, const GameCceBand& b) {
   out.put(b.lowest), out.put(b.highest), out.put(b.pure_nash), out.put(b.stages), out.put(b.max_joint_actions);
   out.put(b.largest_joint_actions), out.put(b.seconds);

@@ -322,8 +322,8 @@ void write_learning(Sink& out, const Scenario& scenario, const StorageGame& game
   json_array(out, final_values.values);
   out.key("evaluation");
   write_evaluation(out, game, final_values);
-  if (bound) {
-    out.key("nashconv_bound");
+  if (bound) {  // the final policy's NashConv bound, or the CCE gap's of the empirical play (cce)
+    out.key(bound->bounds == kCceGapCertificate ? "cce_gap_bound" : "nashconv_bound");
     write_nashconv_bound(out, *bound);
   }
   if (cce_band) {
@@ -422,12 +422,12 @@ Json nashconv_bound_json(const RelaxationBound& b) {
 std::string nashconv_bound_text(const StorageGame& game, const RelaxationBound& b) {
   const ReportedNashConv v = reported_nashconv(b.sum_over_users, b.mean_per_user);
   std::string out =
-      b.exact ? fmt::format("NashConv bound ≤ {:.6g} per user, {:.6g} summed over users ({}; a certificate)\n",
+      b.exact ? fmt::format("{} bound ≤ {:.6g} per user, {:.6g} summed over users ({}; a certificate)\n", b.bounds,
                             v.mean_per_user, v.sum_over_users, b.method_name())
               : fmt::format(
-                    "NashConv bound ≤ {:.6g} ± {:.2g} per user, {:.6g} summed over users ({}); mean + 2·SE = {:.6g}, "
+                    "{} bound ≤ {:.6g} ± {:.2g} per user, {:.6g} summed over users ({}); mean + 2·SE = {:.6g}, "
                     "a one-sided bound at about 97.7 %\n",
-                    v.mean_per_user, b.standard_error, v.sum_over_users, b.method_name(),
+                    b.bounds, v.mean_per_user, b.standard_error, v.sum_over_users, b.method_name(),
                     v.mean_per_user + 2 * b.standard_error);
   for (std::size_t i = 0; i < std::min(game.classes(), kTableClasses); ++i)
     out += b.exact ? fmt::format("  {}: gain ≤ {:.6g}\n", class_label(game, i), b.gains[i])
@@ -574,7 +574,9 @@ std::string learning_table(const Scenario& scenario, const StorageGame& game, co
     }
     out += "\n";
   }
-  if (bound) out += "final policy's " + nashconv_bound_text(game, *bound);
+  if (bound)
+    out += (bound->bounds == kCceGapCertificate ? "empirical play's " : "final policy's ") +
+           nashconv_bound_text(game, *bound);
   if (cce_band) out += cce_band_text(*cce_band, final_values);
   return out;
 }

@@ -6,6 +6,7 @@
 
 #include "smg/storage_game/lattice_evaluation.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
+#include "smg/storage_game/storage_learning.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
 #include "smg/storage_game/stage_kernel.hpp"
 #include "smg/util/error.hpp"
@@ -460,7 +461,7 @@ MixtureRelaxation::MixtureRelaxation(const StorageGame& game, const RelaxationBo
   options.validate();
   if (options.penalty != RelaxationPenalty::None)
     throw SettingsError("bound_penalty",
-                        fmt::format("{} is not built for the CCE gap's bound (a Markov V̂ of the mixture); use none",
+                        fmt::format("{} is not built for the CCE gap's bound (a Markov V̂ of the mixture); give none",
                                     kRelaxationPenalties.name(options.penalty)));
   exact_ = enumerates(game, options);
   const int T = game.stages(), L = game.levels();
@@ -545,8 +546,10 @@ RelaxationBound MixtureRelaxation::bound() const {
     sums.mean.add(per_user / static_cast<double>(game_.users()), path_weight_[p]);
     sums.paths += 1;
   }
-  return bound_from(game_, sums, exact_, options_, std::string(kRelaxationPenalties.name(RelaxationPenalty::None)),
-                    start);
+  RelaxationBound b = bound_from(game_, sums, exact_, options_,
+                                 std::string(kRelaxationPenalties.name(RelaxationPenalty::None)), start);
+  b.bounds = kCceGapCertificate;
+  return b;
 }
 
 }  // namespace smg

@@ -77,6 +77,9 @@ struct RelaxationBound {
   std::uint64_t seed = 0;                    ///< of the sampled paths (as given when exact)
   bool exact = true;                         ///< every path enumerated
   std::string penalty = "markov";            ///< "markov", "none" or "given" (explicit V̂)
+  /// What it bounds: "NashConv" of a policy (information_relaxation_bound) or "CCE gap" of a
+  /// mixture (MixtureRelaxation), the names of StorageLearning's certificates.
+  std::string bounds = "NashConv";
   double seconds = 0;
 
   /// mean_per_user + 2·standard_error: a one-sided bound at about 97.7 % (normal approximation)

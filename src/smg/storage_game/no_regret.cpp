@@ -65,7 +65,7 @@ class NoRegretRun {
       update();  // regrets against π^{k−1}'s aggregate, then π^k
       weight_ = o_.averaging == CceAveraging::Linear ? static_cast<double>(k + 1) : 1.0;
       aggregate();  // π^k's aggregate and state frequencies, into the average
-      if (play_log_) play_log_->add(play_, weight_);
+      add_to_mixture();
       if (callbacks_.progress)
         callbacks_.progress(static_cast<std::size_t>(k), static_cast<std::size_t>(o_.iterations));
       if (next < r_.checkpoints.size() && r_.checkpoints[next] == k) {
@@ -112,8 +112,15 @@ class NoRegretRun {
         gap.best_response = BestResponseClass::MarkovMdp;
       play_log_.emplace(game_, gap);
     }
+    if (o_.cce_gap_bound) mixture_bound_.emplace(game_, *o_.cce_gap_bound);
     aggregate();
+    add_to_mixture();
+  }
+
+  /// π^k with its weight into the mixture's CCE gap and its bound.
+  void add_to_mixture() {
     if (play_log_) play_log_->add(play_, weight_);
+    if (mixture_bound_) mixture_bound_->add(play_, weight_);
   }
 
   /// The aggregate under the play π: every class's E[d_i; e^t = e] and Pr(t, e, b) by forward
@@ -235,6 +242,11 @@ class NoRegretRun {
     average_policy();
     r_.iterations = k;
     r_.checkpoints.resize(done);
+    if (mixture_bound_) {
+      const auto started = Clock::now();
+      r_.cce_gap_bound = mixture_bound_->bound();
+      r_.nashconv_seconds += since(started);
+    }
     r_.seconds = since(started_);
     return std::move(r_);
   }
@@ -257,6 +269,7 @@ class NoRegretRun {
   std::vector<double> totals_;        // their totals over classes
   std::unique_ptr<DemandExchange> exchange_;
   std::optional<EmpiricalPlay> play_log_;  // π⁰..π^k for the CCE gap
+  std::optional<MixtureRelaxation> mixture_bound_;  // π⁰..π^k along the bound's paths
   double weight_ = 1;                      // the current profile's weight in the mixture
 };
 

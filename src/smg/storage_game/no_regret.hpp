@@ -24,6 +24,7 @@
 #include <optional>
 #include <vector>
 
+#include "smg/storage_game/information_relaxation.hpp"
 #include "smg/storage_game/nash_conv.hpp"
 #include "smg/storage_game/storage_game.hpp"
 #include "smg/storage_game/storage_learning.hpp"
@@ -55,6 +56,10 @@ struct NoRegretOptions {
   /// Stop at the first checkpoint whose CCE gap (mean per user) ≤ this (> 0; needs `cce_gap`).
   /// Unset (default): run all `iterations`.
   std::optional<double> cce_gap_tolerance;
+  /// The information-relaxation bound on the CCE gap of the final mixture (MixtureRelaxation:
+  /// every iteration's profile walked along the bound's paths; penalty none), into
+  /// StorageLearning::cce_gap_bound: the certificate where the tree is too big. Unset (default): none.
+  std::optional<RelaxationBoundOptions> cce_gap_bound;
   /// As FictitiousPlayOptions::tracked (the average policy's probabilities are recorded).
   std::vector<TrackedState> tracked;
   /// Warm start: π⁰ (must fit the game); empty (default): uniform. NoRegretSolver::learn sets it.

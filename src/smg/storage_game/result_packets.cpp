@@ -29,16 +29,27 @@ void unpack(PacketReader& in, ActionTrace& trace) {
   in.get(trace.state), in.get(trace.actions), in.get(trace.probabilities);
 }
 
+void pack(PacketWriter& out, const RelaxationBound& b) {
+  out.put(b.gains), out.put(b.gain_standard_errors), out.put(b.relaxed_values), out.put(b.values);
+  out.put(b.sum_over_users), out.put(b.mean_per_user), out.put(b.standard_error), out.put(b.paths);
+  out.put(b.seed), out.put(b.exact), out.put(b.penalty), out.put(b.bounds), out.put(b.seconds);
+}
+void unpack(PacketReader& in, RelaxationBound& b) {
+  in.get(b.gains), in.get(b.gain_standard_errors), in.get(b.relaxed_values), in.get(b.values);
+  in.get(b.sum_over_users), in.get(b.mean_per_user), in.get(b.standard_error), in.get(b.paths);
+  in.get(b.seed), in.get(b.exact), in.get(b.penalty), in.get(b.bounds), in.get(b.seconds);
+}
+
 void pack(PacketWriter& out, const StorageLearning& l) {
   out.put(l.algorithm), out.put(l.solver), out.put(l.variant), out.put(l.iterations), out.put(l.converged);
   out.put(l.time_limit_reached), out.put(l.policy.probability), out.put(l.beliefs), out.put(l.checkpoints);
-  out.put(l.schedule), out.put(l.nashconv), out.put(l.certificate), out.put(l.cce_gap), out.put(l.traces);
+  out.put(l.schedule), out.put(l.nashconv), out.put(l.certificate), out.put(l.cce_gap), out.put(l.cce_gap_bound), out.put(l.traces);
   out.put(l.seconds), out.put(l.nashconv_seconds);
 }
 void unpack(PacketReader& in, StorageLearning& l) {
   in.get(l.algorithm), in.get(l.solver), in.get(l.variant), in.get(l.iterations), in.get(l.converged);
   in.get(l.time_limit_reached), in.get(l.policy.probability), in.get(l.beliefs), in.get(l.checkpoints);
-  in.get(l.schedule), in.get(l.nashconv), in.get(l.certificate), in.get(l.cce_gap), in.get(l.traces);
+  in.get(l.schedule), in.get(l.nashconv), in.get(l.certificate), in.get(l.cce_gap), in.get(l.cce_gap_bound), in.get(l.traces);
   in.get(l.seconds), in.get(l.nashconv_seconds);
 }
 

@@ -13,6 +13,9 @@ namespace smg {
 void pack(PacketWriter& out, const CceGapPoint& point);
 void unpack(PacketReader& in, CceGapPoint& point);
 
+void pack(PacketWriter& out, const RelaxationBound& bound);
+void unpack(PacketReader& in, RelaxationBound& bound);
+
 void pack(PacketWriter& out, const StorageLearning& learning);
 void unpack(PacketReader& in, StorageLearning& learning);
 

@@ -12,7 +12,7 @@ namespace smg {
 namespace {
 
 // A field added to these results must be packed (result_packets.cpp) and compared below.
-static_assert(sizeof(StorageLearning) == 312, "StorageLearning changed: pack its new field and compare it here");
+static_assert(sizeof(StorageLearning) == 536, "StorageLearning changed: pack its new field and compare it here");
 static_assert(sizeof(ProfileEvaluation) == 232, "ProfileEvaluation changed: pack its new field and compare it here");
 
 template <class T>
@@ -63,6 +63,24 @@ void expect_same(const StorageLearning& a, const StorageLearning& b) {
     EXPECT_EQ(a.cce_gap[k].method, b.cce_gap[k].method);
     EXPECT_EQ(a.cce_gap[k].certificate, b.cce_gap[k].certificate);
   }
+  ASSERT_EQ(a.cce_gap_bound.has_value(), b.cce_gap_bound.has_value());
+  if (a.cce_gap_bound) {
+    static_assert(sizeof(RelaxationBound) == 216, "RelaxationBound changed: pack its new field and compare it here");
+    const RelaxationBound &x = *a.cce_gap_bound, &y = *b.cce_gap_bound;
+    expect_same_bits(x.gains, y.gains);
+    expect_same_bits(x.gain_standard_errors, y.gain_standard_errors);
+    expect_same_bits(x.relaxed_values, y.relaxed_values);
+    expect_same_bits(x.values, y.values);
+    EXPECT_EQ(x.sum_over_users, y.sum_over_users);
+    EXPECT_EQ(x.mean_per_user, y.mean_per_user);
+    EXPECT_EQ(x.standard_error, y.standard_error);
+    EXPECT_EQ(x.paths, y.paths);
+    EXPECT_EQ(x.seed, y.seed);
+    EXPECT_EQ(x.exact, y.exact);
+    EXPECT_EQ(x.penalty, y.penalty);
+    EXPECT_EQ(x.bounds, y.bounds);
+    EXPECT_EQ(x.seconds, y.seconds);
+  }
   ASSERT_EQ(a.traces.size(), b.traces.size());
   for (std::size_t k = 0; k < a.traces.size(); ++k) {
     EXPECT_EQ(a.traces[k].state.class_index, b.traces[k].state.class_index);
@@ -99,7 +117,20 @@ TEST(ResultPackets, ALearningRunComesBackWhole) {
   cce.iterations = 30;
   const StorageLearning regret = no_regret_learning(game, cce);
   ASSERT_FALSE(regret.cce_gap.empty());
+  EXPECT_FALSE(regret.cce_gap_bound);
   expect_same(round_trip(regret), regret);
+  // With the bound on its CCE gap, sampled (a seed, standard errors).
+  RelaxationBoundOptions bound;
+  bound.penalty = RelaxationPenalty::None;
+  bound.paths = RelaxationPaths::Sample;
+  bound.samples = 50;
+  bound.seed = 9;
+  cce.cce_gap_bound = bound;
+  const StorageLearning bounded = no_regret_learning(game, cce);
+  ASSERT_TRUE(bounded.cce_gap_bound);
+  EXPECT_EQ(bounded.cce_gap_bound->bounds, kCceGapCertificate);
+  EXPECT_FALSE(bounded.cce_gap_bound->exact);
+  expect_same(round_trip(bounded), bounded);
 }
 
 // An evaluation of each kind comes back field by field: exact (no standard errors) and Monte

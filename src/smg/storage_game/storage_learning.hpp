@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "smg/storage_game/information_relaxation.hpp"
 #include "smg/storage_game/nash_conv.hpp"
 #include "smg/storage_game/storage_game.hpp"
 #include "smg/util/enum_table.hpp"
@@ -84,6 +85,9 @@ struct StorageLearning {
   /// What the checkpoints certify: kNashConvCertificate (`nashconv`) or kCceGapCertificate (`cce_gap`).
   std::string certificate = kNashConvCertificate;
   std::vector<CceGapPoint> cce_gap;  ///< one per checkpoint (if computed) when the certificate is the CCE gap
+  /// The information-relaxation bound on the final mixture's CCE gap, when asked
+  /// (NoRegretOptions::cce_gap_bound; its `bounds` is "CCE gap").
+  std::optional<RelaxationBound> cce_gap_bound;
   std::vector<ActionTrace> traces;
   double seconds = 0;           ///< total
   double nashconv_seconds = 0;  ///< of which NashConv (or the CCE gap)

@@ -48,7 +48,11 @@ class PacketWriter {
   template <class T>
   void put(const std::optional<T>& value) {
     put(value.has_value());
-    if (value) put(*value);
+    if (!value) return;
+    if constexpr (requires { this->put(*value); })
+      put(*value);
+    else
+      pack(*this, *value);
   }
   const std::vector<std::byte>& bytes() const { return bytes_; }
 
@@ -91,7 +95,11 @@ class PacketReader {
     bool has = false;
     get(has);
     value.reset();
-    if (has) get(value.emplace());
+    if (!has) return;
+    if constexpr (requires { this->get(value.emplace()); })
+      get(value.emplace());
+    else
+      unpack(*this, value.emplace());
   }
   /// Whether every byte was read (a packet read by the wrong reader is an InternalError).
   bool done() const { return at_ == bytes_.size(); }
