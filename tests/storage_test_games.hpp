@@ -178,6 +178,7 @@ inline Policy per_user_copy(const StorageGame& classes, const StorageGame& users
 
 struct BruteForceValues {
   std::vector<double> values;
+  std::vector<double> bills;  ///< E[Σ_t P_t·d_j^t] per user
   double leader = 0;
   /// E[Σ_t P_t·D_t]; E[Σ_t max(0, e_t − D_t)] and E[Σ_t max(0, D_t − e_t)] with D_t as drawn.
   double revenue = 0, exact_surplus = 0, exact_controllable = 0;
@@ -233,6 +234,7 @@ inline BruteForceValues brute_force_values(const Scenario& scenario, const Stora
   const Population& users = scenario.users;
   BruteForceValues r;
   r.values.assign(n, 0.0);
+  r.bills.assign(n, 0.0);
   std::vector<int> storage(n), path;
   for (std::size_t i = 0; i < n; ++i) storage[i] = users.initial_storage[i];
   std::vector<std::vector<StorageAction>> joints(static_cast<std::size_t>(game.stages()),
@@ -281,6 +283,7 @@ inline BruteForceValues brute_force_values(const Scenario& scenario, const Stora
                            reference_generation(physics, t, e));
         if (!step) throw std::logic_error("the game offers an action the reference dynamics forbid");
         r.values[j] += p * (users.utility(j, joint[j].consumption) - price * joint[j].demand - step->cost);
+        r.bills[j] += p * price * joint[j].demand;
         nexts[static_cast<std::size_t>(t)][j] = step->next;
       }
       r.leader += p * stage_leader_payoff(*scenario.leader, price, D, e);

@@ -53,7 +53,9 @@ py::dict solution_indicators(const Solution& s, const std::string& tariff, std::
 py::dict evaluation_indicators(const Evaluation& e, const std::string& tariff, const std::string& label) {
   std::vector<double> counts;  // users per class, as the report counts them
   for (std::size_t i = 0; i < e.game->classes(); ++i) counts.push_back(e.game->weight(i));
-  return indicators_dict(tariff, label, demand_response_indicators(*e.data, e.game->stages(), counts));
+  DemandResponseIndicators r = demand_response_indicators(*e.data, e.game->stages(), counts);
+  if (e.scenario) r.bills = group_bills(e.scenario->users, e.game->user_classes(), e.data->bills);
+  return indicators_dict(tariff, label, r);
 }
 
 py::dict flat_baseline(const Solution& s, std::optional<double> price) {

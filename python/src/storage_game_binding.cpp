@@ -296,6 +296,12 @@ void bind_storage_game(py::module_& m) {
       .def_property_readonly(
           "value_standard_errors", [eval](py::object self) { return view(self, eval(self).value_standard_errors); },
           "Monte Carlo only (else empty)")
+      .def_property_readonly(
+          "bills", [eval](py::object self) { return view(self, eval(self).bills); },
+          "a member of each class's expected bill E[Σ_t P^t·d_i^t], money (a view)")
+      .def_property_readonly(
+          "bill_standard_errors", [eval](py::object self) { return view(self, eval(self).bill_standard_errors); },
+          "Monte Carlo only (else empty)")
       .def_property_readonly("leader_payoff",
                              [eval](py::handle self) { return optional_number(eval(self).leader_payoff); })
       .def_property_readonly("leader_standard_error",

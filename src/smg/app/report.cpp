@@ -167,6 +167,9 @@ void demand_response(const Scenario& scenario, ReportResults& r) {
         {"learned",
          "the storage game's policy learned by FP + MDP at the scenario's prices (" + prices(scenario.pricing) + ")",
          demand_response_indicators(r.learning->evaluation, T, class_counts(r.learning->game))});
+  if (r.learning)
+    r.indicators.back().indicators.bills =
+        group_bills(scenario.users, r.learning->game.user_classes(), r.learning->evaluation.bills);
   for (const auto& [priced, tariff, label] :
        {std::tuple{&r.pricing, "learned_best", "the storage game's policy at the leader's best prices"},
         std::tuple{&r.pricing_without_storage, "learned_best_without_storage",
@@ -176,6 +179,7 @@ void demand_response(const Scenario& scenario, ReportResults& r) {
     const StorageGame game(priced_scenario(scenario, **priced));  // its classes of identical users
     r.indicators.push_back({tariff, fmt::format("{} ({})", label, prices(best.pricing)),
                             demand_response_indicators(best.evaluation, T, class_counts(game))});
+    r.indicators.back().indicators.bills = group_bills(scenario.users, game.user_classes(), best.evaluation.bills);
   }
 }
 

@@ -48,6 +48,20 @@ std::vector<GroupBill> group_bills(const Population& users, const DemandGameSolu
   return bills;
 }
 
+std::vector<GroupBill> group_bills(const Population& users, const std::vector<std::uint32_t>& class_of,
+                                   const std::vector<double>& class_bills) {
+  std::vector<GroupBill> bills;
+  if (class_bills.empty()) return bills;
+  SMG_CHECK(class_of.size() == users.size(), "{} users' classes, a population of {}", class_of.size(), users.size());
+  const std::vector<GroupRange> groups = ranges(users, bills);
+  for (std::size_t k = 0; k < groups.size(); ++k)
+    for (std::size_t i = groups[k].first; i < groups[k].last; ++i) {
+      SMG_CHECK(class_of[i] < class_bills.size(), "user {} of class {}, {} classes", i, class_of[i], class_bills.size());
+      bills[k].total += class_bills[class_of[i]];
+    }
+  return bills;
+}
+
 std::vector<GroupBill> group_bills(const Population& users, const FlatTariffResponse& flat, int stages) {
   std::vector<GroupBill> bills;
   SMG_CHECK(flat.demands.size() == users.size(), "a flat response of {} users, a population of {}",

@@ -28,6 +28,12 @@ struct GroupBill {
 /// Empty when the solution has no profiles (totals only).
 std::vector<GroupBill> group_bills(const Population& users, const DemandGameSolution& solution);
 
+/// The bills of an evaluated storage-game policy (issue 21 §3 on G1): a member of class c pays
+/// class_bills[c] (ProfileEvaluation::bills, E[Σ_t P^t·d^t]), `class_of` gives each user's class
+/// (StorageGame::user_classes). Empty when `class_bills` is.
+std::vector<GroupBill> group_bills(const Population& users, const std::vector<std::uint32_t>& class_of,
+                                   const std::vector<double>& class_bills);
+
 /// The bills under the flat tariff `flat` over `stages` stages.
 std::vector<GroupBill> group_bills(const Population& users, const FlatTariffResponse& flat, int stages);
 

@@ -168,6 +168,12 @@ void write_evaluation(Sink& out, const StorageGame& game, const ProfileEvaluatio
     out.key("value_standard_errors");
     json_array(out, e.value_standard_errors);
   }
+  out.key("bills");  // a member's E[Σ_t P^t·d_i^t] per class
+  json_array(out, e.bills);
+  if (!e.exact) {
+    out.key("bill_standard_errors");
+    json_array(out, e.bill_standard_errors);
+  }
   out.key("leader_payoff");
   out.value(e.leader_payoff ? Json(*e.leader_payoff) : Json(nullptr));
   if (e.leader_standard_error) {

@@ -84,6 +84,9 @@ struct ProfileEvaluation {
   bool exact = true;                                    ///< false for Monte Carlo
   std::vector<double> values;                           ///< V_i of a member of class i
   std::vector<double> value_standard_errors;            ///< Monte Carlo only, per class
+  /// A member of class i's expected bill E[Σ_t P^t·d_i^t] (money; leader/bills.hpp), per class.
+  std::vector<double> bills;
+  std::vector<double> bill_standard_errors;  ///< Monte Carlo only, per class
   std::optional<double> leader_payoff;                  ///< U, if the game has leader costs
   std::optional<double> leader_standard_error;
   std::vector<StageExpectation> stages;  ///< s = t·L + l (Monte Carlo: visited ones estimated)

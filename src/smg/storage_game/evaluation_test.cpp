@@ -144,5 +144,53 @@ TEST(EvaluationSales, LatticeTreeAndMonteCarloAgreeOnASmallGame) {
   EXPECT_GT(tree.sales.surplus + tree.sales.controllable, 0);
 }
 
+/// Each class's bill against the brute force's bill of each of its users, and the bills summed
+/// over the users against the revenue E[Σ_t P·D] (every user's bill adds up to it).
+void expect_bills_of_brute_force(const StorageGame& game, const ProfileEvaluation& e,
+                                 const testing::BruteForceValues& brute, const std::string& what) {
+  ASSERT_EQ(e.bills.size(), game.classes()) << what;
+  const std::vector<std::uint32_t> of = game.user_classes();
+  double sum = 0;
+  for (std::size_t j = 0; j < game.users(); ++j) {
+    EXPECT_NEAR(e.bills[of[j]], brute.bills[j], 1e-9) << what << ", user " << j;
+    sum += brute.bills[j];
+  }
+  EXPECT_NEAR(sum, brute.revenue, 1e-9) << what;
+}
+
+// Issue 21 §3 on the storage game: each class's expected bill E[Σ_t P^t·d_i^t], exact in the tree
+// (and the lattice where it is exact) against the enumeration of every joint outcome, Monte Carlo
+// within its standard errors, and Σ_i count_i·bill_i = the revenue in every method.
+TEST(EvaluationBills, EqualBruteForceInEveryMethodAndSumToTheRevenue) {
+  const TinyGameSpec specs[] = {
+      {2, 2, 2, 0, 2, 1, 3, true, false}, {3, 2, 2, 1, 2, 1, 3, false, true}, {2, 2, 3, 0, 2, 0, 2, false, false}};
+  double widest_error = 0;  // some bill varies with the path: Monte Carlo's check is not vacuous
+  for (std::uint64_t seed = 1; seed <= 3; ++seed)
+    for (const TinyGameSpec& spec : specs) {
+      const Scenario s = testing::tiny_scenario(seed, spec);
+      const StorageGame game(s);
+      const std::string what = "seed " + std::to_string(seed);
+      const Policy policy = testing::random_policy(game, seed + 600);
+      const ProfileEvaluation tree = evaluate_path_tree(game, policy, false).evaluation;
+      expect_bills_of_brute_force(game, tree, testing::brute_force_values(s, game, policy), "tree, " + what);
+      EXPECT_TRUE(tree.bill_standard_errors.empty());
+
+      const Policy stage_only = stage_only_policy(game, seed + 700);
+      expect_bills_of_brute_force(game, evaluate_lattice(game, stage_only),
+                                  testing::brute_force_values(s, game, stage_only), "lattice, " + what);
+
+      const ProfileEvaluation mc = evaluate_monte_carlo(game, policy, 4000, seed);
+      ASSERT_EQ(mc.bill_standard_errors.size(), game.classes());
+      double sum = 0;
+      for (std::size_t i = 0; i < game.classes(); ++i) {
+        widest_error = std::max(widest_error, mc.bill_standard_errors[i]);
+        EXPECT_NEAR(mc.bills[i], tree.bills[i], 4 * mc.bill_standard_errors[i] + 1e-12) << what;
+        sum += game.weight(i) * mc.bills[i];
+      }
+      EXPECT_NEAR(sum, mc.sales.revenue, 1e-9 * std::max(1.0, mc.sales.revenue)) << what;  // path by path
+    }
+  EXPECT_GT(widest_error, 1e-3);
+}
+
 }  // namespace
 }  // namespace smg

@@ -18,6 +18,15 @@ double LatticePass::value(const StorageGame& game, std::size_t i) const {
   return v;
 }
 
+double LatticePass::bill(const StorageGame& game, std::size_t i) const {
+  double v = own_payment[i];
+  const std::size_t S = static_cast<std::size_t>(stage_games);
+  for (int s = 0; s < stage_games; ++s)
+    v += game.slope(s / game.levels(), s % game.levels()) * own_demand[i * S + static_cast<std::size_t>(s)] *
+         others_mean(i, s);
+  return v;
+}
+
 std::vector<double> storage_distribution(const StorageGame& game, const Policy& policy, std::size_t i) {
   const int T = game.stages(), L = game.levels(), B = game.storage_levels(i);
   std::vector<double> out(static_cast<std::size_t>(T * L * B), 0.0);
@@ -51,6 +60,7 @@ LatticePass lattice_pass(const StorageGame& game, const Policy& policy) {
   r.reach = game.chain().reach_probabilities();
   r.own_demand.assign(n * S, 0.0);
   r.own_value.assign(n, 0.0);
+  r.own_payment.assign(n, 0.0);
   std::vector<double> own_variance(n * S, 0.0);
   const auto classes = static_cast<std::int64_t>(n);
   struct Scratch {
@@ -66,7 +76,7 @@ LatticePass lattice_pass(const StorageGame& game, const Policy& policy) {
         for (int l = 0; l < L; ++l)
           joint[static_cast<std::size_t>(l * B + game.initial_storage(i))] = game.chain().initial()[l];
         std::vector<double> after(static_cast<std::size_t>(B));
-        double value = 0;
+        double value = 0, payment = 0;
         for (int t = 0; t < T; ++t) {
           std::fill(next.begin(), next.end(), 0.0);
           for (int l = 0; l < L; ++l) {
@@ -77,7 +87,9 @@ LatticePass lattice_pass(const StorageGame& game, const Policy& policy) {
             r.own_demand[i * S + s] = m.demand;
             const double p = r.reach[s];
             own_variance[i * S + s] = p > 0 ? m.demand2 / p - (m.demand / p) * (m.demand / p) : 0.0;
-            value += m.utility - game.slope(t, l) * m.demand2 - game.intercept(t, l) * m.demand;
+            const double direct = game.slope(t, l) * m.demand2 + game.intercept(t, l) * m.demand;
+            value += m.utility - direct;
+            payment += direct;
             if (t + 1 < T)
               for (int to = 0; to < L; ++to) {
                 const double q = game.chain().transition(t, l, to);
@@ -89,6 +101,7 @@ LatticePass lattice_pass(const StorageGame& game, const Policy& policy) {
           joint.swap(next);
         }
         r.own_value[i] = value;
+        r.own_payment[i] = payment;
       });
   // Fixed-order reductions, each class weighted by its count.
   r.total_demand.assign(S, 0.0);
@@ -110,7 +123,10 @@ ProfileEvaluation evaluate_lattice(const StorageGame& game, const Policy& policy
   ProfileEvaluation e;
   e.method = EvaluationMethod::Lattice;
   e.exact = demands_depend_only_on_stage(game, policy);
-  for (std::size_t i = 0; i < game.classes(); ++i) e.values.push_back(pass.value(game, i));
+  for (std::size_t i = 0; i < game.classes(); ++i) {
+    e.values.push_back(pass.value(game, i));
+    e.bills.push_back(pass.bill(game, i));
+  }
   double leader = 0;
   for (int t = 0; t < game.stages(); ++t)
     for (int l = 0; l < game.levels(); ++l) {

@@ -18,6 +18,7 @@ struct LatticePass {
   std::vector<double> reach;            ///< Pr(e^t = e_l), s = t·L + l
   std::vector<double> own_demand;       ///< a member's E[d_i; e^t = e_l] (not divided by Pr), i·S + s
   std::vector<double> own_value;        ///< a member's E[Σ_t H_i(c) − a·d_i² − b·d_i], per class
+  std::vector<double> own_payment;      ///< a member's E[Σ_t a·d_i² + b·d_i], per class
   std::vector<double> total_demand;     ///< E[D^t | e^t = e_l] over all users, per s (0 where Pr = 0)
   std::vector<double> demand_variance;  ///< Σ_j Var(d_j | e^t = e_l) over all users, per s
 
@@ -30,6 +31,8 @@ struct LatticePass {
   }
   /// V_i in the lattice model: own_value − Σ_s a_s·E[d_i; s]·m_−i(s).
   double value(const StorageGame& game, std::size_t i) const;
+  /// A member's bill E[Σ_t P^t·d_i^t] in the lattice model: own_payment + Σ_s a_s·E[d_i; s]·m_−i(s).
+  double bill(const StorageGame& game, std::size_t i) const;
 };
 
 /// Pr(e^t = e_l, b_i^t = b) of a member of class i under `policy`, flat over (t·L + l)·(bmax+1) + b.

@@ -34,11 +34,11 @@ SalesTotals plus(const SalesTotals& x, const SalesTotals& y, double w = 1) {
           x.spread + w * y.spread};
 }
 
-/// Sums over the paths of one block (or of all blocks so far): Σx and Σx² of every class's value, of U, of
+/// Sums over the paths of one block (or of all blocks so far): Σx and Σx² of every class's value and bill, of U, of
 /// the users' mean value and of the sales, and per stage game (t, l) the visits, Σ E[D | path] and
 /// Σ E[P | path].
 struct PathSums {
-  std::vector<double> value, value2, stage_count, stage_demand, stage_price;
+  std::vector<double> value, value2, bill, bill2, stage_count, stage_demand, stage_price;
   double leader = 0, leader2 = 0, mean = 0, mean2 = 0;
   SalesTotals sales, sales2;
   std::int64_t paths = 0;
@@ -46,12 +46,15 @@ struct PathSums {
   PathSums(std::size_t classes, std::size_t stage_games)
       : value(classes),
         value2(classes),
+        bill(classes),
+        bill2(classes),
         stage_count(stage_games),
         stage_demand(stage_games),
         stage_price(stage_games) {}
 
   void add(const PathSums& o) {
-    for (std::size_t i = 0; i < value.size(); ++i) value[i] += o.value[i], value2[i] += o.value2[i];
+    for (std::size_t i = 0; i < value.size(); ++i)
+      value[i] += o.value[i], value2[i] += o.value2[i], bill[i] += o.bill[i], bill2[i] += o.bill2[i];
     for (std::size_t s = 0; s < stage_count.size(); ++s)
       stage_count[s] += o.stage_count[s], stage_demand[s] += o.stage_demand[s], stage_price[s] += o.stage_price[s];
     leader += o.leader, leader2 += o.leader2, mean += o.mean, mean2 += o.mean2, paths += o.paths;
@@ -59,16 +62,16 @@ struct PathSums {
   }
 
   /// Every number, in a fixed order, for the exchange between processes (read by `read`).
-  std::size_t size() const { return 2 * value.size() + 3 * stage_count.size() + 4 + 8 + 1; }
+  std::size_t size() const { return 4 * value.size() + 3 * stage_count.size() + 4 + 8 + 1; }
   void write(double* x) const {
-    for (const std::vector<double>* v : {&value, &value2, &stage_count, &stage_demand, &stage_price})
+    for (const std::vector<double>* v : {&value, &value2, &bill, &bill2, &stage_count, &stage_demand, &stage_price})
       x = std::copy(v->begin(), v->end(), x);
     for (double y : {leader, leader2, mean, mean2, sales.revenue, sales.surplus, sales.controllable, sales.spread,
                      sales2.revenue, sales2.surplus, sales2.controllable, sales2.spread, static_cast<double>(paths)})
       *x++ = y;
   }
   void read(const double* x) {
-    for (std::vector<double>* v : {&value, &value2, &stage_count, &stage_demand, &stage_price})
+    for (std::vector<double>* v : {&value, &value2, &bill, &bill2, &stage_count, &stage_demand, &stage_price})
       std::copy(x, x + v->size(), v->begin()), x += v->size();
     for (double* y : {&leader, &leader2, &mean, &mean2, &sales.revenue, &sales.surplus, &sales.controllable,
                       &sales.spread, &sales2.revenue, &sales2.surplus, &sales2.controllable, &sales2.spread})
@@ -102,12 +105,13 @@ void sample_block(const StorageGame& game, const Policy& policy, std::int64_t pa
   const std::size_t n = game.classes();
   const int T = game.stages(), L = game.levels();
   const double users = static_cast<double>(game.users());
-  std::vector<double> mu(game.level_entries()), next(game.level_entries()), path_value(n), row(L);
+  std::vector<double> mu(game.level_entries()), next(game.level_entries()), path_value(n), path_bill(n), row(L);
   std::vector<detail::UserMoments> moments(n);
   for (std::int64_t k = 0; k < paths; ++k) {
     std::fill(mu.begin(), mu.end(), 0.0);
     for (std::size_t i = 0; i < n; ++i) mu[game.level_index(i, game.initial_storage(i))] = 1;
     std::fill(path_value.begin(), path_value.end(), 0.0);
+    std::fill(path_bill.begin(), path_bill.end(), 0.0);
     double leader = 0;
     SalesTotals sales;
     int l = sample_level(game.chain().initial(), rng.uniform01());
@@ -127,8 +131,11 @@ void sample_block(const StorageGame& game, const Policy& policy, std::int64_t pa
         total += w * moments[i].demand;
         variance += w * (moments[i].demand2 - moments[i].demand * moments[i].demand);
       }
-      for (std::size_t i = 0; i < n; ++i)
-        path_value[i] += detail::expected_reward(moments[i], total - moments[i].demand, a, b);
+      for (std::size_t i = 0; i < n; ++i) {
+        const double payment = detail::expected_payment(moments[i], total - moments[i].demand, a, b);
+        path_value[i] += moments[i].utility - payment;
+        path_bill[i] += payment;
+      }
       detail::add_sales(sales, 1, total, variance, a, b, game.energy(t, l));
       if (game.leader())
         leader += expected_stage_leader_payoff(*game.leader(), total, variance, a, b, game.energy(t, l));
@@ -141,6 +148,7 @@ void sample_block(const StorageGame& game, const Policy& policy, std::int64_t pa
     double mean = 0;
     for (std::size_t i = 0; i < n; ++i) {
       out.value[i] += path_value[i], out.value2[i] += path_value[i] * path_value[i];
+      out.bill[i] += path_bill[i], out.bill2[i] += path_bill[i] * path_bill[i];
       mean += game.weight(i) * path_value[i];
     }
     mean /= users;
@@ -222,6 +230,8 @@ ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& po
   for (std::size_t i = 0; i < n; ++i) {
     e.values.push_back(total.value[i] / N);
     e.value_standard_errors.push_back(standard_error(total.value[i], total.value2[i], N));
+    e.bills.push_back(total.bill[i] / N);
+    e.bill_standard_errors.push_back(standard_error(total.bill[i], total.bill2[i], N));
   }
   if (game.leader()) {
     e.leader_payoff = total.leader / N;

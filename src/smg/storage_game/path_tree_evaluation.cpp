@@ -32,6 +32,7 @@ class TreeWalk {
     mu_.assign(static_cast<std::size_t>(T_) + 1, std::vector<double>(entries, 0.0));
     moments_.resize(n_);
     values_.assign(n_, 0.0);
+    bills_.assign(n_, 0.0);
     if (br_) {
       continuation_.assign(static_cast<std::size_t>(T_), std::vector<double>(entries, 0.0));
       to_go_.assign(static_cast<std::size_t>(T_), std::vector<double>(entries, 0.0));
@@ -59,6 +60,7 @@ class TreeWalk {
     e.method = EvaluationMethod::PathTree;
     e.exact = true;
     e.values = values_;
+    e.bills = bills_;
     if (game_.leader()) e.leader_payoff = leader_;
     e.sales = sales_;
     e.nodes = nodes_;
@@ -90,8 +92,11 @@ class TreeWalk {
       total += w * moments_[i].demand;
       variance += w * (moments_[i].demand2 - moments_[i].demand * moments_[i].demand);
     }
-    for (std::size_t i = 0; i < n_; ++i)
-      values_[i] += p * detail::expected_reward(moments_[i], total - moments_[i].demand, a, b);
+    for (std::size_t i = 0; i < n_; ++i) {
+      const double payment = detail::expected_payment(moments_[i], total - moments_[i].demand, a, b);
+      values_[i] += p * (moments_[i].utility - payment);
+      bills_[i] += p * payment;
+    }
     const std::size_t s = static_cast<std::size_t>(t * L_ + l);
     stage_mass_[s] += p;
     stage_demand_[s] += p * total;
@@ -151,7 +156,7 @@ class TreeWalk {
   std::vector<std::vector<double>> mu_, continuation_, to_go_;  // per depth, flat over (class i, b)
   std::vector<std::vector<double>> others_;                     // per depth: E[D_−i | path] per class
   std::vector<detail::UserMoments> moments_;
-  std::vector<double> values_, stage_mass_, stage_demand_, stage_price_;
+  std::vector<double> values_, bills_, stage_mass_, stage_demand_, stage_price_;
   double leader_ = 0;
   SalesTotals sales_;
   std::uint64_t nodes_ = 0;

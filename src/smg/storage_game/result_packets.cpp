@@ -54,12 +54,14 @@ void unpack(PacketReader& in, StorageLearning& l) {
 }
 
 void pack(PacketWriter& out, const ProfileEvaluation& e) {
-  out.put(e.method), out.put(e.exact), out.put(e.values), out.put(e.value_standard_errors);
+  out.put(e.method), out.put(e.exact), out.put(e.values), out.put(e.value_standard_errors), out.put(e.bills);
+  out.put(e.bill_standard_errors);
   out.put(e.leader_payoff), out.put(e.leader_standard_error), out.put(e.stages), out.put(e.sales);
   out.put(e.sales_standard_errors), out.put(e.nodes), out.put(e.sampling), out.put(e.seconds);
 }
 void unpack(PacketReader& in, ProfileEvaluation& e) {
-  in.get(e.method), in.get(e.exact), in.get(e.values), in.get(e.value_standard_errors);
+  in.get(e.method), in.get(e.exact), in.get(e.values), in.get(e.value_standard_errors), in.get(e.bills);
+  in.get(e.bill_standard_errors);
   in.get(e.leader_payoff), in.get(e.leader_standard_error), in.get(e.stages), in.get(e.sales);
   in.get(e.sales_standard_errors), in.get(e.nodes), in.get(e.sampling), in.get(e.seconds);
 }

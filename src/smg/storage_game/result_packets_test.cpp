@@ -13,7 +13,7 @@ namespace {
 
 // A field added to these results must be packed (result_packets.cpp) and compared below.
 static_assert(sizeof(StorageLearning) == 536, "StorageLearning changed: pack its new field and compare it here");
-static_assert(sizeof(ProfileEvaluation) == 232, "ProfileEvaluation changed: pack its new field and compare it here");
+static_assert(sizeof(ProfileEvaluation) == 280, "ProfileEvaluation changed: pack its new field and compare it here");
 
 template <class T>
 T round_trip(const T& value) {
@@ -149,6 +149,9 @@ TEST(ResultPackets, AnEvaluationComesBackWhole) {
     EXPECT_EQ(back.exact, e.exact);
     expect_same_bits(back.values, e.values);
     expect_same_bits(back.value_standard_errors, e.value_standard_errors);
+    ASSERT_EQ(e.bills.size(), game.classes());
+    expect_same_bits(back.bills, e.bills);
+    expect_same_bits(back.bill_standard_errors, e.bill_standard_errors);
     EXPECT_EQ(back.leader_payoff, e.leader_payoff);
     EXPECT_EQ(back.leader_standard_error, e.leader_standard_error);
     ASSERT_EQ(back.stages.size(), e.stages.size());

@@ -61,10 +61,16 @@ inline void user_stage(const StorageGame& game, const Policy& policy, std::size_
   }
 }
 
-/// E[r_i] at a stage (docs/model.md 2.4) from a member's moments and its others' mean demand:
-/// E[H(c)] − a·(E[d²] + E[d]·m_−i) − b·E[d] (the others are independent given the path).
+/// E[P·d_i] at a stage, a member's expected payment (its bill's term, leader/bills.hpp), from its
+/// moments and its others' mean demand: a·(E[d²] + E[d]·m_−i) + b·E[d] (the others are
+/// independent given the path).
+inline double expected_payment(const UserMoments& m, double others_mean, double a, double b) {
+  return a * (m.demand2 + m.demand * others_mean) + b * m.demand;
+}
+
+/// E[r_i] at a stage (docs/model.md 2.4): E[H(c)] − E[P·d_i].
 inline double expected_reward(const UserMoments& m, double others_mean, double a, double b) {
-  return m.utility - a * (m.demand2 + m.demand * others_mean) - b * m.demand;
+  return m.utility - expected_payment(m, others_mean, a, b);
 }
 
 /// Adds p times one stage game's sales (SalesTotals) at total demand D with mean `mean` and
