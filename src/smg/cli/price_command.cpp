@@ -1,5 +1,6 @@
 // smg price FILE: the leader's best (α, β) on a grid, optionally refined (app/price.hpp).
 #include <filesystem>
+#include <iostream>
 #include <memory>
 
 #include <fmt/format.h>
@@ -94,9 +95,10 @@ void run_price(PriceArgs& args) {
     std::error_code ignored;  // the run is whole: its journal has done its work
     if (s.journal.save) std::filesystem::remove(journal, ignored);
   }
-  if (args.format == "json")
-    fmt::print("{}\n", price_json(scenario, result, metadata).dump(2));
-  else
+  if (args.format == "json") {
+    write_price_json(std::cout, scenario, result, metadata);  // streamed
+    std::cout << '\n' << std::flush;
+  } else
     fmt::print("{}", price_table(scenario, result));
 }
 

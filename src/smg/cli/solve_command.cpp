@@ -1,4 +1,5 @@
 // smg solve FILE: the demand game's equilibrium at the scenario's prices (app/solve.hpp).
+#include <iostream>
 #include <memory>
 
 #include <fmt/format.h>
@@ -52,7 +53,8 @@ void run_solve(SolveArgs& args) {
     detail(args.logging, fmt::format("wrote {}", args.out));
   }
   if (args.format == "json") {
-    fmt::print("{}\n", solution_json(scenario, result.solution, per_user, metadata).dump(2));
+    write_solution_json(std::cout, scenario, result.solution, per_user, metadata);  // streamed
+    std::cout << '\n' << std::flush;
   } else {
     fmt::print("{}", solution_table(scenario, result.solution));
   }

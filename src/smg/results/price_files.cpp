@@ -8,6 +8,7 @@
 
 #include "smg/results/atomic_file.hpp"
 #include "smg/results/demand_response_files.hpp"
+#include "smg/results/json_writer.hpp"
 #include "smg/results/solution_table.hpp"
 #include "smg/results/storage_files.hpp"
 
@@ -183,7 +184,8 @@ std::string refinement_text(const app::PriceRefinement& r) {
   return out;
 }
 
-Json storage_price_json(const Scenario& scenario, const app::PriceResult& result, const Json& metadata) {
+/// price.json on the storage game without its grid (the grid's points: storage_grid_point_json).
+Json storage_price_head_json(const Scenario& scenario, const app::PriceResult& result, const Json& metadata) {
   const StoragePricingResult& r = *result.storage;
   Json doc;
   doc["metadata"] = metadata;  // the FP + MDP and evaluation options: metadata.options
@@ -199,29 +201,29 @@ Json storage_price_json(const Scenario& scenario, const app::PriceResult& result
   best["on_grid_edge"] = result.edge.names();
   doc["best"] = std::move(best);
   if (result.refinement) doc["refinement"] = refinement_json(scenario, *result.refinement);
-  Json grid = Json::array();
-  for (const StoragePricingPoint& p : r.grid) {
-    Json point{{"alpha", p.alpha},
-               {"beta", p.beta},
-               {"leader_payoff", p.leader_payoff},
-               {"leader_standard_error", p.leader_standard_error ? Json(*p.leader_standard_error) : Json(nullptr)},
-               {"exact", p.exact}};
-    if (p.cce_gap) {  // the certificate of a point learned by cce
-      const ReportedNashConv v = reported_nashconv(p.cce_gap->sum_over_users, p.cce_gap->mean_per_user);
-      point["cce_gap_mean"] = v.mean_per_user;
-      point["cce_gap_sum"] = v.sum_over_users;
-      point["cce_gap_max"] = p.cce_gap->max_per_user;
-    } else {
-      const ReportedNashConv nc = reported_nashconv(p.nashconv_sum, p.nashconv_mean);
-      point["nashconv_mean"] = nc.mean_per_user;
-      point["nashconv_sum"] = nc.sum_over_users;
-    }
-    point["iterations"] = p.iterations;
-    point["converged"] = p.converged;
-    grid.push_back(std::move(point));
-  }
-  doc["grid"] = std::move(grid);
   return doc;
+}
+
+/// One point of price.json's grid on the storage game.
+Json storage_grid_point_json(const StoragePricingPoint& p) {
+  Json point{{"alpha", p.alpha},
+             {"beta", p.beta},
+             {"leader_payoff", p.leader_payoff},
+             {"leader_standard_error", p.leader_standard_error ? Json(*p.leader_standard_error) : Json(nullptr)},
+             {"exact", p.exact}};
+  if (p.cce_gap) {  // the certificate of a point learned by cce
+    const ReportedNashConv v = reported_nashconv(p.cce_gap->sum_over_users, p.cce_gap->mean_per_user);
+    point["cce_gap_mean"] = v.mean_per_user;
+    point["cce_gap_sum"] = v.sum_over_users;
+    point["cce_gap_max"] = p.cce_gap->max_per_user;
+  } else {
+    const ReportedNashConv nc = reported_nashconv(p.nashconv_sum, p.nashconv_mean);
+    point["nashconv_mean"] = nc.mean_per_user;
+    point["nashconv_sum"] = nc.sum_over_users;
+  }
+  point["iterations"] = p.iterations;
+  point["converged"] = p.converged;
+  return point;
 }
 
 std::string storage_price_table(const Scenario& scenario, const app::PriceResult& result) {
@@ -463,29 +465,77 @@ Json constraints_json(const app::PriceResult& result) {
   return doc;
 }
 
-Json price_json(const Scenario& scenario, const app::PriceResult& result, const Json& metadata) {
+namespace {
+
+/// The keys of a small document, one by one (its order kept).
+template <class Sink>
+void describe_keys(Sink& sink, const Json& doc) {
+  for (auto it = doc.begin(); it != doc.end(); ++it) {
+    sink.key(it.key());
+    sink.value(it.value());
+  }
+}
+
+/// price.json as calls on `sink` (results/json_writer.hpp): the grid point by point, the
+/// best point's stages stage by stage; the small blocks whole.
+template <class Sink>
+void describe_price(Sink& sink, const Scenario& scenario, const app::PriceResult& result, const Json& metadata) {
+  const std::string name = app::priced_scenario_name(scenario, result);
+  if (result.storage) {
+    Json head = storage_price_head_json(scenario, result, metadata);
+    head["scenario"] = name;
+    sink.begin_object();
+    describe_keys(sink, head);
+    sink.key("grid");
+    sink.begin_array();
+    for (const StoragePricingPoint& p : result.storage->grid) sink.value(storage_grid_point_json(p));
+    sink.end_array();
+    sink.end_object();
+    return;
+  }
+  // Each block before the (long) grid, as on the storage game.
+  const auto before_grid = [&](Sink& s) {
+    if (!result.comparison.empty()) {
+      s.key("comparison");
+      s.begin_array();
+      for (const app::TariffIndicators& t : result.comparison) s.value(indicators_json(t));
+      s.end_array();
+    }
+    if (result.constraints.any()) {
+      s.key("constraints");
+      s.value(constraints_json(result));
+    }
+    if (result.refinement) {
+      s.key("refinement");
+      s.value(refinement_json(scenario, *result.refinement));
+    }
+  };
+  if (result.exact) {  // no grid: the document is small but for the best point's stages
+    Json doc = exact_price_json(scenario, result, metadata);
+    doc["scenario"] = name;
+    sink.begin_object();
+    describe_keys(sink, doc);
+    before_grid(sink);
+    sink.end_object();
+    return;
+  }
   // Without a refinement, constraints or a comparison the G2 document is the grid search's (its
   // bytes are pinned: tests/reference/bundled_outputs.sha256).
-  Json doc = result.exact     ? exact_price_json(scenario, result, metadata)
-             : result.storage ? storage_price_json(scenario, result, metadata)
-                              : pricing_json(scenario, result.search, metadata);
-  doc["scenario"] = app::priced_scenario_name(scenario, result);
-  if (result.storage) return doc;
-  // Each block before the (long) grid, as on the storage game.
-  const auto before_grid = [&doc](const char* key, Json value) {
-    Json grid = doc.contains("grid") ? std::move(doc["grid"]) : Json();
-    doc.erase("grid");
-    doc[key] = std::move(value);
-    if (!grid.is_null()) doc["grid"] = std::move(grid);
-  };
-  if (!result.comparison.empty()) {
-    Json list = Json::array();
-    for (const app::TariffIndicators& t : result.comparison) list.push_back(indicators_json(t));
-    before_grid("comparison", std::move(list));
-  }
-  if (result.constraints.any()) before_grid("constraints", constraints_json(result));
-  if (result.refinement) before_grid("refinement", refinement_json(scenario, *result.refinement));
-  return doc;
+  describe_pricing(sink, scenario, result.search, metadata, name, before_grid);
+}
+
+}  // namespace
+
+Json price_json(const Scenario& scenario, const app::PriceResult& result, const Json& metadata) {
+  JsonBuilder doc;
+  describe_price(doc, scenario, result, metadata);
+  return std::move(doc.result());
+}
+
+void write_price_json(std::ostream& out, const Scenario& scenario, const app::PriceResult& result,
+                      const Json& metadata) {
+  JsonWriter writer(out, 2);
+  describe_price(writer, scenario, result, metadata);
 }
 
 std::string price_table(const Scenario& scenario, const app::PriceResult& result) {
@@ -502,7 +552,10 @@ void write_price_files(const std::filesystem::path& target, const Scenario& scen
                        const Json& metadata) {
   OutputDirectory out(target);
   const std::filesystem::path& dir = out.path();
-  write_file_atomically(dir / "price.json", price_json(scenario, result, metadata).dump(2) + "\n");
+  write_file_atomically(dir / "price.json", [&](std::ostream& out) {
+    write_price_json(out, scenario, result, metadata);
+    out << '\n';
+  });
   if (result.exact) {  // no grid was solved
     out.commit();
     return;

@@ -10,6 +10,7 @@
 // solution_table, with the refinement added.
 
 #include <filesystem>
+#include <ostream>
 #include <string>
 
 #include "smg/app/price.hpp"
@@ -18,8 +19,13 @@
 
 namespace smg {
 
-/// `metadata`: the block of results/metadata.hpp (price_metadata).
+/// `metadata`: the block of results/metadata.hpp (price_metadata). Built in memory (Python,
+/// tests); the files and stdout stream it (write_price_json).
 Json price_json(const Scenario& scenario, const app::PriceResult& result, const Json& metadata);
+/// price_json's document streamed to `out`: the bytes of its dump(2) (no final newline), without
+/// the document or its text in memory, however many grid points and stages it has.
+void write_price_json(std::ostream& out, const Scenario& scenario, const app::PriceResult& result,
+                      const Json& metadata);
 /// price.json's "constraints" (G2 with constraints): what was given, each one at the answer,
 /// those that bind, the best point of all, the bills' flat price.
 Json constraints_json(const app::PriceResult& result);

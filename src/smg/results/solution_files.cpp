@@ -151,7 +151,10 @@ void write_solution_files(const std::filesystem::path& target, const Scenario& s
                           const DemandGameSolution& solution, const Json& metadata) {
   OutputDirectory out(target);
   const std::filesystem::path& dir = out.path();
-  write_file_atomically(dir / "summary.json", solution_json(scenario, solution, false, metadata).dump(2) + "\n");
+  write_file_atomically(dir / "summary.json", [&](std::ostream& out) {
+    write_solution_json(out, scenario, solution, false, metadata);
+    out << '\n';
+  });
   write_file_atomically(dir / "stages.csv", [&](std::ostream& out) { write_stages_csv(out, solution); });
   if (solution.has_profiles()) {
     SMG_CHECK(!solution.profiles_shared() || solution.users > kDemandsCsvLimit,

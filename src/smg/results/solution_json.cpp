@@ -1,24 +1,8 @@
 #include "smg/results/solution_json.hpp"
 
+#include "smg/results/json_writer.hpp"
+
 namespace smg {
-namespace {
-
-Json optional_number(const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); }
-
-
-/// One stage game's outcome, the keys every result shares (t and level 1-based).
-Json stage_outcome_json(const StageOutcome& o) {
-  return Json{{"t", o.t + 1},
-              {"level", o.level + 1},
-              {"omega", o.omega},
-              {"e", o.e},
-              {"probability", o.probability},
-              {"total_demand", o.total_demand},
-              {"price", o.price},
-              {"controllable", o.controllable}};
-}
-
-}  // namespace
 
 Json pricing_rule_json(const PricingRule& p) {
   switch (p.family) {
@@ -46,79 +30,95 @@ Json pricing_rule_json(const PricingRule& p) {
   return Json{{"alpha", p.alpha}, {"beta", p.beta}, {"gamma1", p.gamma1}, {"gamma2", p.gamma2}};
 }
 
-Json solution_json(const Scenario& scenario, const DemandGameSolution& solution, bool per_user, const Json& metadata) {
-  Json doc;
-  doc["metadata"] = metadata;
-  doc["scenario"] = scenario.name;
-  doc["users"] = solution.users;
-  doc["pricing"] = pricing_rule_json(solution.pricing);
-  doc["solver"] = solution.solver;
-  doc["selection"] = solution.selection;
-  doc["ne_gap"] = optional_number(solution.ne_gap);
-  doc["leader_payoff"] = optional_number(solution.leader_payoff);
-  doc["expected_potential"] = optional_number(solution.expected_potential);
+namespace {
+
+/// solution_json's document as calls on `sink` (results/json_writer.hpp), one stage at a time.
+template <class Sink>
+void describe_solution(Sink& sink, const Scenario& scenario, const DemandGameSolution& solution, bool per_user,
+                       const Json& metadata) {
+  sink.begin_object();
+  sink.key("metadata");
+  sink.value(metadata);
+  sink.key("scenario");
+  sink.value(scenario.name);
+  sink.key("users");
+  sink.value(solution.users);
+  sink.key("pricing");
+  sink.value(pricing_rule_json(solution.pricing));
+  sink.key("solver");
+  sink.value(solution.solver);
+  sink.key("selection");
+  sink.value(solution.selection);
+  sink.key("ne_gap");
+  describe_optional(sink, solution.ne_gap);
+  sink.key("leader_payoff");
+  describe_optional(sink, solution.leader_payoff);
+  sink.key("expected_potential");
+  describe_optional(sink, solution.expected_potential);
   if (solution.fip) {
     const FipTrace& f = *solution.fip;
-    doc["fip"] = Json{{"iterations", f.iterations},
-                      {"converged", f.converged},
-                      {"final_max_delta_v", f.max_delta_v.empty() ? 0.0 : f.max_delta_v.back()}};
+    sink.key("fip");
+    sink.value(Json{{"iterations", f.iterations},
+                    {"converged", f.converged},
+                    {"final_max_delta_v", f.max_delta_v.empty() ? 0.0 : f.max_delta_v.back()}});
   }
-  if (solution.storage_nashconv)
-    doc["storage_nashconv"] = Json{{"sum_over_users", solution.storage_nashconv->sum_over_users},
-                                   {"mean_per_user", solution.storage_nashconv->mean_per_user},
-                                   {"method", solution.storage_nashconv->method}};
-  Json stages = Json::array();
+  if (solution.storage_nashconv) {
+    sink.key("storage_nashconv");
+    sink.value(Json{{"sum_over_users", solution.storage_nashconv->sum_over_users},
+                    {"mean_per_user", solution.storage_nashconv->mean_per_user},
+                    {"method", solution.storage_nashconv->method}});
+  }
+  const bool demands = per_user && solution.has_profiles();
+  sink.key("stages");
+  sink.begin_array();
   for (const StageOutcome& o : solution.outcomes) {
-    Json s = stage_outcome_json(o);
-    s["potential"] = optional_number(o.potential);
-    s["ne_gap"] = optional_number(o.ne_gap);
-    if (per_user && solution.has_profiles()) {
-      Json d = Json::array();
+    sink.begin_object();
+    describe_stage_outcome_keys(sink, o);
+    sink.key("potential");
+    describe_optional(sink, o.potential);
+    sink.key("ne_gap");
+    describe_optional(sink, o.ne_gap);
+    if (demands) {
+      sink.key("demands");
+      sink.begin_array();
       const int s_index = o.t * solution.levels + o.level;
-      for (std::size_t i = 0; i < solution.users; ++i) d.push_back(solution.demand(s_index, i));
-      s["demands"] = std::move(d);
+      for (std::size_t i = 0; i < solution.users; ++i) sink.value(solution.demand(s_index, i));
+      sink.end_array();
     }
-    stages.push_back(std::move(s));
+    sink.end_object();
   }
-  doc["stages"] = std::move(stages);
-  if (per_user && !solution.values.empty())
-    doc["values"] = std::vector<double>(solution.values.begin(), solution.values.end());
-  return doc;
+  sink.end_array();
+  if (per_user && !solution.values.empty()) {
+    sink.key("values");
+    json_array(sink, solution.values);
+  }
+  sink.end_object();
+}
+
+}  // namespace
+
+Json solution_json(const Scenario& scenario, const DemandGameSolution& solution, bool per_user, const Json& metadata) {
+  JsonBuilder doc;
+  describe_solution(doc, scenario, solution, per_user, metadata);
+  return std::move(doc.result());
+}
+
+void write_solution_json(std::ostream& out, const Scenario& scenario, const DemandGameSolution& solution,
+                         bool per_user, const Json& metadata) {
+  JsonWriter writer(out, 2);
+  describe_solution(writer, scenario, solution, per_user, metadata);
 }
 
 Json best_stages_json(const std::vector<StageOutcome>& outcomes) {
-  Json stages = Json::array();
-  for (const StageOutcome& o : outcomes) stages.push_back(stage_outcome_json(o));
-  return stages;
+  JsonBuilder stages;
+  describe_best_stages(stages, outcomes);
+  return std::move(stages.result());
 }
 
 Json pricing_json(const Scenario& scenario, const PricingSearchResult& result, const Json& metadata) {
-  Json doc;
-  doc["metadata"] = metadata;
-  doc["scenario"] = scenario.name;
-  doc["users"] = scenario.users_count();
-  doc["solver"] = result.solver;
-  doc["gamma1"] = scenario.pricing.gamma1;
-  doc["gamma2"] = scenario.pricing.gamma2;
-  Json grid = Json::array();
-  for (const PricingGridPoint& p : result.grid) {
-    Json g{{"alpha", p.alpha}, {"beta", p.beta}, {"leader_payoff", p.leader_payoff}};
-    if (p.ne_gap) g["ne_gap"] = *p.ne_gap;
-    grid.push_back(std::move(g));
-  }
-  const PricingGridPoint& best = result.best();
-  Json b{{"alpha", best.alpha},
-         {"beta", best.beta},
-         {"leader_payoff", best.leader_payoff},
-         {"on_grid_edge", best_on_grid_edge(result).names()}};
-  if (result.best_solution) {
-    b["ne_gap"] = optional_number(result.best_solution->ne_gap);
-    b["selection"] = result.best_solution->selection;
-    b["stages"] = best_stages_json(result.best_solution->outcomes);
-  }
-  doc["best"] = std::move(b);
-  doc["grid"] = std::move(grid);
-  return doc;
+  JsonBuilder doc;
+  describe_pricing(doc, scenario, result, metadata, scenario.name, [](JsonBuilder&) {});
+  return std::move(doc.result());
 }
 
 }  // namespace smg

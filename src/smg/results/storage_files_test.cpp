@@ -3,12 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <sstream>
-#include <streambuf>
-#ifdef __GLIBC__
-#include <malloc.h>
-#endif
 
 #include "cli_runner.hpp"
+#include "heap_watch.hpp"
 #include "smg/app/evaluate.hpp"
 #include "smg/app/learn.hpp"
 #include "smg/results/metadata.hpp"
@@ -143,28 +140,7 @@ TEST(StorageDocuments, StreamedBytesEqualTheDocumentsBuiltInMemory) {
 }
 
 #ifdef __GLIBC__
-// A stream buffer that notes the heap in use (glibc's mallinfo2) each time its 64 KiB fill.
-class HeapWatch : public std::streambuf {
- public:
-  HeapWatch() : buffer_(1 << 16), baseline_(in_use()) { setp(buffer_.data(), buffer_.data() + buffer_.size()); }
-  /// Bytes written, and the largest growth of the heap over its size when the watch began.
-  std::size_t written() const { return written_ + static_cast<std::size_t>(pptr() - pbase()); }
-  std::size_t growth() const { return peak_ > baseline_ ? peak_ - baseline_ : 0; }
-
- protected:
-  int overflow(int c) override {
-    peak_ = std::max(peak_, in_use());
-    written_ += static_cast<std::size_t>(pptr() - pbase());
-    setp(buffer_.data(), buffer_.data() + buffer_.size());
-    if (c != traits_type::eof()) *pptr() = static_cast<char>(c), pbump(1);
-    return traits_type::not_eof(c);
-  }
-
- private:
-  static std::size_t in_use() { return mallinfo2().uordblks; }
-  std::vector<char> buffer_;
-  std::size_t baseline_, peak_ = 0, written_ = 0;
-};
+using testing::HeapWatch;
 
 // policy.json of 20 classes × 24 stages × 3 levels × 5 storage levels with every action
 // (the uniform policy): about 8 MB of JSON, several times that as a Json in memory. The
