@@ -26,9 +26,12 @@ jobs=$(nproc)
 #                     instrumented build is clang's and links LLVM's libomp, which reports otherwise.
 #   StorageDocuments.ThePolicyIsStreamedWithoutBuildingItInMemory
 #   PolicyReader.ALargePolicyIsReadWithoutItsTextInMemory
+#   SolutionDocument.ManyStagesAreStreamedWithoutBuildingThemInMemory
+#   PriceDocument.ALargeGridIsStreamedWithoutBuildingItInMemory
+#   PricingDocument.EachGridPointTakesNoMoreThanTheSearchEstimates
 #                     measure the heap's growth with glibc's mallinfo2; AddressSanitizer replaces
 #                     malloc, and mallinfo2 sees none of it.
-sanitizer_excluded='^(MemoryLimitCli\.|Install\.|WaitPolicy\.|StorageDocuments\.ThePolicyIsStreamedWithoutBuildingItInMemory$|PolicyReader\.ALargePolicyIsReadWithoutItsTextInMemory$)'
+sanitizer_excluded='^(MemoryLimitCli\.|Install\.|WaitPolicy\.|StorageDocuments\.ThePolicyIsStreamedWithoutBuildingItInMemory$|PolicyReader\.ALargePolicyIsReadWithoutItsTextInMemory$|SolutionDocument\.ManyStagesAreStreamedWithoutBuildingThemInMemory$|PriceDocument\.ALargeGridIsStreamedWithoutBuildingItInMemory$|PricingDocument\.EachGridPointTakesNoMoreThanTheSearchEstimates$)'
 
 started=$SECONDS
 scripts/setup.sh --test

@@ -65,9 +65,9 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
         fmt::format("{} × {} = {} grid points need about {:.2g} steps ({:.2g} per point), more than the limit "
                     "of {:.0e} (about half an hour); use fewer grid points",
                     grid.alpha.size(), grid.beta.size(), points, work, solver.operations(lower), kMaxSolveOperations));
-  // The results, and price.json's document, its text and the table, built whole after the last point.
+  // The results, and the table built whole after the last point (price.json is streamed).
   require_memory(static_cast<long double>(points) * (sizeof(PricingGridPoint) + kGridPointOutputBytes),
-                 fmt::format("the results of {} × {} = {} grid points with their JSON document and table",
+                 fmt::format("the results of {} × {} = {} grid points with their table",
                              grid.alpha.size(), grid.beta.size(), points),
                  "pricing.grid", "use fewer grid points ([pricing.grid] alpha and beta, or --alpha and --beta)");
   const int stages = scenario.chain.stages();

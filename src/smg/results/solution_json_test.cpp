@@ -1,17 +1,20 @@
-// price.json's grid in memory: the pricing search's memory estimate (leader/pricing_search.hpp,
-// kGridPointOutputBytes) covers what each grid point takes in the document, its text and
-// the table, measured on the heap (glibc's mallinfo2).
+// The result documents of `smg solve` and `smg price`: streamed, they are the bytes of the
+// document built in memory (nlohmann's dump(2)), and the heap does not grow with their stages
+// or grid points (glibc's mallinfo2); the pricing search's memory estimate
+// (leader/pricing_search.hpp, kGridPointOutputBytes) covers what each grid point still takes.
 #include "smg/results/solution_json.hpp"
 
 #include <gtest/gtest.h>
 
-#ifdef __GLIBC__
-#include <malloc.h>
-#endif
+#include <sstream>
 
 #include "cli_runner.hpp"
+#include "heap_watch.hpp"
+#include "smg/app/price.hpp"
+#include "smg/app/solve.hpp"
 #include "smg/inputs/scenario_file.hpp"
 #include "smg/leader/pricing_search.hpp"
+#include "smg/results/price_files.hpp"
 #include "smg/results/solution_table.hpp"
 
 // glibc's counters see only glibc's heap: under AddressSanitizer (whose allocator replaces it)
@@ -30,35 +33,153 @@
 namespace smg {
 namespace {
 
+std::string streamed_solution(const Scenario& scenario, const DemandGameSolution& solution, bool per_user,
+                              const Json& metadata) {
+  std::ostringstream out;
+  write_solution_json(out, scenario, solution, per_user, metadata);
+  return out.str();
+}
+
+std::string streamed_price(const Scenario& scenario, const app::PriceResult& result, const Json& metadata) {
+  std::ostringstream out;
+  write_price_json(out, scenario, result, metadata);
+  return out.str();
+}
+
+// FIP's solution carries every optional part: profiles (demands, values), the FIP trace, the
+// stage games' potentials and NE gaps; the potential maximiser's, totals and certificates.
+TEST(SolutionDocument, TheStreamedTextIsTheDumpOfTheDocument) {
+  const Scenario scenario = load_scenario(testing::source_path("scenarios/example2_50_users.toml"));
+  for (const std::string solver : {"fip", "potential"}) {
+    app::SolveSettings settings;
+    settings.lower.solver = solver;
+    const app::SolveResult r = app::solve(scenario, settings);
+    const Json metadata{{"note", "a \"quoted\" line\nand another"}, {"list", {1, 2.5, nullptr}}};
+    for (const bool per_user : {false, true}) {
+      const Json doc = solution_json(scenario, r.solution, per_user, metadata);
+      EXPECT_EQ(streamed_solution(scenario, r.solution, per_user, metadata), doc.dump(2)) << solver << per_user;
+      EXPECT_EQ(doc["stages"].size(), 7u * 3u);
+      EXPECT_EQ(doc.contains("values"), per_user && solver == "fip") << solver;
+      EXPECT_EQ(doc["stages"][0].contains("demands"), per_user && solver == "fip") << solver;
+    }
+  }
+}
+
+// The grid search's document alone and with every block that comes before its grid (the
+// comparison, the constraints, the refinement), and the exact search's.
+TEST(PriceDocument, TheStreamedTextIsTheDumpOfTheDocument) {
+  const Scenario scenario = load_scenario(testing::source_path("scenarios/example2_50_users.toml"));
+  app::PriceSettings plain;
+  plain.alpha = {18.0, 20.0, 22.0};
+  plain.beta = {19.0, 21.0};
+  app::PriceSettings blocks = plain;
+  blocks.refine = "nelder-mead";
+  blocks.refine_max_evaluations = 12;
+  blocks.constraints.price_cap = 1e6;
+  blocks.compare = true;
+  app::PriceSettings exact = plain;
+  exact.search = "exact";
+  for (const app::PriceSettings& settings : {plain, blocks, exact}) {
+    const app::PriceResult r = app::price(scenario, settings);
+    const Json doc = price_json(scenario, r, Json{{"m", 1}});
+    EXPECT_EQ(streamed_price(scenario, r, Json{{"m", 1}}), doc.dump(2));
+    EXPECT_EQ(doc.contains("grid"), !r.exact);
+    EXPECT_EQ(doc.contains("refinement"), r.refinement.has_value());
+    EXPECT_EQ(doc.contains("comparison"), !r.comparison.empty());
+  }
+}
+
 #if SMG_GLIBC_HEAP
+using testing::HeapWatch;
 std::size_t heap_in_use() { return mallinfo2().uordblks; }
 
-TEST(PricingDocument, EachGridPointTakesNoMoreThanTheSearchEstimates) {
-  const Scenario scenario = load_scenario(testing::source_path("scenarios/example2_50_users.toml"));
-  constexpr std::size_t kAlphas = 200, kBetas = 100, kPoints = kAlphas * kBetas;
+/// A grid search's result of `alphas` × `betas` points with numbers of 17 digits, as most
+/// computed ones are (no lower-level solve: the documents only read the points).
+PricingSearchResult synthetic_grid(std::size_t alphas, std::size_t betas) {
   PricingSearchResult result;
   result.solver = "potential";
-  for (std::size_t a = 0; a < kAlphas; ++a)
-    for (std::size_t b = 0; b < kBetas; ++b)  // numbers of 17 digits, as most computed ones are
+  for (std::size_t a = 0; a < alphas; ++a)
+    for (std::size_t b = 0; b < betas; ++b)
       result.grid.push_back({10 + 0.123456789012345 * a, 20 + 0.987654321098765 * b, 356.04442612345678 + a * b,
                              1e-300 * (a + b + 1), true});
-  // The document in memory, then its text (dump grows a string by doubling, and price.json is
-  // written from dump(2) + "\n": up to three texts at once) and the table (grown by doubling).
-  const std::size_t before = heap_in_use();
-  double document = 0, text = 0, table = 0;
+  return result;
+}
+
+// summary.json of 20,000 stages × 3 levels: about 16 MB of JSON, several times that as a Json in
+// memory. The streamed writer's heap does not grow with it; the in-memory build's does.
+TEST(SolutionDocument, ManyStagesAreStreamedWithoutBuildingThemInMemory) {
+  const Scenario scenario = load_scenario(testing::source_path("scenarios/example2_50_users.toml"));
+  DemandGameSolution solution;
+  solution.solver = "potential";
+  solution.selection = "the potential's maximiser";
+  solution.users = 50;
+  solution.stages = 20000;
+  solution.levels = 3;
+  solution.ne_gap = 1e-12;
+  for (int t = 0; t < solution.stages; ++t)
+    for (int l = 0; l < solution.levels; ++l)
+      solution.outcomes.push_back({t, l, 20.0 * (1 - l), 70.123456789012345 + l, 0.33333333333333331, 1.0, 2.0,
+                                   97.123456789012345 + t, 3.1234567890123456 * t, 27.000000000000004, -1234.5678901234567,
+                                   1e-13 * t});
+  HeapWatch streamed;
   {
-    const Json doc = pricing_json(scenario, result, Json::object());
-    document = static_cast<double>(heap_in_use() - before) / kPoints;
-    text = static_cast<double>((doc.dump(2) + "\n").size()) / kPoints;
-    table = static_cast<double>(pricing_table(scenario, result).size()) / kPoints;
+    std::ostream out(&streamed);
+    write_solution_json(out, scenario, solution, true, Json::object());
   }
+  EXPECT_GT(streamed.written(), std::size_t{12} << 20);
+  EXPECT_LT(streamed.growth(), std::size_t{1} << 20) << "written " << streamed.written();
+  HeapWatch built;
+  {
+    std::ostream out(&built);
+    out << solution_json(scenario, solution, true, Json::object()).dump(2);
+  }
+  EXPECT_EQ(built.written(), streamed.written());
+  EXPECT_GT(built.growth(), built.written());
+}
+
+// price.json of a 400 × 250 grid: about 15 MB of JSON. Streamed, the heap does not grow with it.
+TEST(PriceDocument, ALargeGridIsStreamedWithoutBuildingItInMemory) {
+  const Scenario scenario = load_scenario(testing::source_path("scenarios/example2_50_users.toml"));
+  app::PriceResult result;
+  result.search = synthetic_grid(400, 250);
+  HeapWatch streamed;
+  {
+    std::ostream out(&streamed);
+    write_price_json(out, scenario, result, Json::object());
+  }
+  EXPECT_GT(streamed.written(), std::size_t{12} << 20);
+  EXPECT_LT(streamed.growth(), std::size_t{1} << 20) << "written " << streamed.written();
+  HeapWatch built;
+  {
+    std::ostream out(&built);
+    out << price_json(scenario, result, Json::object()).dump(2);
+  }
+  EXPECT_EQ(built.written(), streamed.written());
+  EXPECT_GT(built.growth(), built.written());
+}
+
+// What a grid point takes once the search is done: price.json is streamed (nothing per point),
+// the table on stdout is built whole (grown by doubling: up to twice its text).
+TEST(PricingDocument, EachGridPointTakesNoMoreThanTheSearchEstimates) {
+  const Scenario scenario = load_scenario(testing::source_path("scenarios/example2_50_users.toml"));
+  constexpr std::size_t kPoints = 200 * 100;
+  app::PriceResult result;
+  result.search = synthetic_grid(200, 100);
+  HeapWatch streamed;
+  {
+    std::ostream out(&streamed);
+    write_price_json(out, scenario, result, Json::object());
+  }
+  const double document = static_cast<double>(streamed.growth()) / kPoints;
+  const double text = static_cast<double>(streamed.written()) / kPoints;
+  const double table = static_cast<double>(pricing_table(scenario, result.search).size()) / kPoints;
   EXPECT_GT(text, 60);  // the document and the table hold every point
   EXPECT_GT(table, 14);
-  const double per_point = document + 3 * text + 2 * table;
+  const double per_point = document + 2 * table;
   EXPECT_LE(per_point, static_cast<double>(kGridPointOutputBytes))
-      << document << " + 3 × " << text << " + 2 × " << table << " bytes per grid point";
+      << document << " + 2 × " << table << " bytes per grid point";
   EXPECT_GE(per_point, 0.8 * static_cast<double>(kGridPointOutputBytes))
-      << document << " + 3 × " << text << " + 2 × " << table << ": the estimate is too high";
+      << document << " + 2 × " << table << ": the estimate is too high";
 }
 #endif
 
