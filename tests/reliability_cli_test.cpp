@@ -161,6 +161,55 @@ TEST(WorkGuard, MonteCarloSamplesBeyondTheWorkLimitAreRefusedBeforeStarting) {
   EXPECT_EQ(run_smg("evaluate " + example + policy + " --method montecarlo --samples 1000").exit_code, 0);
 }
 
+// Issue 25.3: `smg learn --iterations 300000000` on 3 users records a checkpoint every iteration
+// (the tree is small): refused before the first iteration, as bad usage naming the two flags
+// that change it, with nothing written and no memory used (here under a 21 GB budget).
+TEST(MemoryBudget, CheckpointsOfTooManyLearningIterationsAreRefusedBeforeTheRun) {
+  TempDir dir;
+  const std::string example = quote(source_path("scenarios/example3_3_users.toml"));
+  const CliResult r = run_command("SMG_MEMORY_LIMIT_MB=20000 '" + std::string(SMG_BINARY) + "' learn " + example +
+                                  " --iterations 300000000 --out " + quote(dir / "l"));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(r.err.rfind("smg: error: --iterations: FP + MDP on 3 users in 3 classes (1107 action probabilities, "
+                        "300000001 checkpoints of 9 tracked states) would take about ",
+                        0),
+            0u)
+      << r.err;
+  EXPECT_NE(r.err.find("more than the 21 GB available (SMG_MEMORY_LIMIT_MB = 20000); reduce --iterations, or record "
+                       "fewer checkpoints (--checkpoint-every k > 1, or 0 for log-spaced)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir / "l"));
+}
+
+// Issue 25.3: a long horizon's stage games (their outcomes and coefficients, about 150 bytes
+// each whatever the users) are in the estimate before the solve: 20,000 stages × 3 levels of 5
+// users are refused under a 5 MB budget, naming the forecast, and solved under 200 MB, where
+// summary.json (streamed) takes nothing more.
+TEST(MemoryBudget, ALongHorizonIsBudgetedBeforeTheSolve) {
+  TempDir dir;
+  std::string forecast;
+  for (int t = 0; t < 20000; ++t) forecast += (t ? ", " : "") + std::to_string(50 + (37 * t) % 90);
+  const std::string file = dir / "long.toml";
+  write_text(file, "[renewables]\nforecast = [" + forecast +
+                       "]\nlevels = [20, 0, -20]\ntransition = [[0.6, 0.3, 0.1], [0.2, 0.5, 0.3], [0.1, 0.3, 0.6]]\n"
+                       "[pricing]\nalpha = 19\nbeta = 20\ngamma1 = 1\ngamma2 = 1\n"
+                       "[[users]]\ntheta = [1.019, 1.01, 1.021, 1.025, 1.002]\ndmax = 4\n");
+  const std::string smg = "'" + std::string(SMG_BINARY) + "' solve " + quote(file) + " --out ";
+  const CliResult refused = run_command("SMG_MEMORY_LIMIT_MB=5 " + smg + quote(dir / "a"));
+  EXPECT_EQ(refused.exit_code, 1) << refused.err;
+  EXPECT_NE(refused.err.find("renewables.forecast: 5 users over 60000 stage games (20000 stages × 3 levels) would take "
+                             "about 0.00"),
+            std::string::npos)
+      << refused.err;
+  EXPECT_NE(refused.err.find("(SMG_MEMORY_LIMIT_MB = 5); use fewer stages (renewables.forecast)"), std::string::npos)
+      << refused.err;
+  EXPECT_FALSE(fs::exists(dir / "a"));
+  const CliResult solved = run_command("SMG_MEMORY_LIMIT_MB=200 " + smg + quote(dir / "b"));
+  ASSERT_EQ(solved.exit_code, 0) << solved.err;
+  EXPECT_EQ(nlohmann::json::parse(read_text(dir / "b" / "summary.json"))["stages"].size(), 60000u);
+}
+
 TEST(Progress, IsShownOffATerminalOnlyWhenAskedFor) {
   const std::string example = quote(source_path("scenarios/example3_3_users.toml"));
   const CliResult quiet = run_smg("learn " + example + " --iterations 20");
@@ -428,15 +477,17 @@ TEST(ScenarioChecks, EveryCommandNamesAGroupsLine) {
   }
 }
 
-// Class 3: a price grid whose results, JSON document and table do not fit the memory budget
-// is refused before its first point, naming the grid (here under a 2 GB budget).
+// Class 3: a price grid whose results and table do not fit the memory budget is refused before
+// its first point, naming the grid (here under a 0.4 GB budget: 7 million points take about
+// 0.59 GB; price.json is streamed and takes nothing per point).
 TEST(MemoryBudget, AHugePriceGridIsRefusedBeforeItsFirstPoint) {
   TempDir dir;
   const std::string example = quote(source_path("scenarios/example2_50_users.toml"));
-  const CliResult r = run_command("SMG_MEMORY_LIMIT_MB=2000 '" + std::string(SMG_BINARY) + "' price " + example +
+  const CliResult r = run_command("SMG_MEMORY_LIMIT_MB=400 '" + std::string(SMG_BINARY) + "' price " + example +
                                   " --alpha 1:30:7000 --beta 1:30:1000 --progress --out " + quote(dir / "out"));
   EXPECT_EQ(r.exit_code, 1) << r.err;
-  EXPECT_NE(r.err.find("pricing.grid: the results of 7000 × 1000 = 7000000 grid points with their JSON document"),
+  EXPECT_NE(r.err.find("pricing.grid: the results of 7000 × 1000 = 7000000 grid points with their table would take "
+                      "about 0.59 GB"),
             std::string::npos)
       << r.err;
   EXPECT_NE(r.err.find("use fewer grid points"), std::string::npos) << r.err;

@@ -10,6 +10,7 @@
 
 #include <toml++/toml.h>
 
+#include "smg/demand_game/demand_game_solution.hpp"
 #include "smg/demand_game/demand_profile.hpp"
 #include "smg/util/edit_distance.hpp"
 #include "smg/util/error.hpp"
@@ -84,6 +85,11 @@ void check_toml_structure(std::string_view text, const std::string& source) {
 // Bytes a solve may need per user beyond the population itself: the value, the sorted θ
 // copy and slack, plus one demand per stage game (DemandProfile::bytes_per_demand).
 constexpr std::uint64_t kBytesPerUserExtra = 3 * sizeof(double);
+// Bytes a solve needs per stage game whatever the users: its outcome (StageOutcome) and its
+// price coefficients (demand_game/demand_game_solver.cpp), with the chain's energy, reach
+// probability and transition row (about 150 bytes). summary.json and price.json are streamed:
+// nothing per stage game for them.
+constexpr std::uint64_t kBytesPerStageGame = sizeof(StageOutcome) + sizeof(StageCoefficients) + 4 * sizeof(double);
 
 std::string join(std::initializer_list<std::string_view> words) {
   std::string out;
@@ -585,7 +591,14 @@ Scenario build(const toml::table& root) {
   for (const UserGroup& g : groups) largest_dmax = std::max(largest_dmax, g.dmax);
   const long double need = static_cast<long double>(n) * (Population::bytes_per_user + kBytesPerUserExtra +
                                                           DemandProfile::bytes_per_demand(largest_dmax) * stage_games);
-  require_memory(need, fmt::format("{} users over {} stage games", n, stage_games), "users", "reduce the group counts");
+  const long double per_stage_games = static_cast<long double>(stage_games) * kBytesPerStageGame;
+  const std::string what = fmt::format("{} users over {} stage games", n, stage_games);
+  // The horizon is to blame when the stage games alone do not fit.
+  if (per_stage_games > static_cast<long double>(memory_budget().bytes))
+    require_memory(per_stage_games + need,
+                   what + fmt::format(" ({} stages × {} levels)", s.chain.stages(), s.chain.levels()),
+                   "renewables.forecast", "use fewer stages (renewables.forecast) or forecast-error levels");
+  require_memory(per_stage_games + need, what, "users", "reduce the group counts");
   s.users = Population::from_groups(groups);
   s.validate();
   return s;

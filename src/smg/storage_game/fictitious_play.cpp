@@ -82,8 +82,7 @@ void require_run_memory(const StorageGame& game, const FictitiousPlayOptions& op
   // The schedule is to blame when the run would fit with its fewest checkpoints (0 and K).
   const long double bytes = game_bytes + checkpoints * per_checkpoint;
   if (game_bytes + 2 * per_checkpoint <= static_cast<long double>(memory_budget().bytes))
-    require_memory(bytes, what, "iterations",
-                   "reduce `iterations`, or record fewer checkpoints (`checkpoint_every` k > 1, or 0 for log-spaced)");
+    require_memory_of_setting(bytes, what, "iterations", kCheckpointMemoryAdvice);
   else
     require_memory(
         bytes, what, "users",

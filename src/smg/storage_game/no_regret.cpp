@@ -37,11 +37,11 @@ void require_run_memory(const StorageGame& game, const NoRegretOptions& o, std::
   const auto checkpoints = static_cast<long double>(learning_checkpoint_count(o.iterations, every));
   const long double per_checkpoint =
       sizeof(std::int64_t) + sizeof(CceGapPoint) + static_cast<long double>(tracked_actions) * sizeof(double);
-  require_memory(game_bytes + checkpoints * per_checkpoint,
-                 fmt::format("regret matching on {} users in {} classes ({} action probabilities, {} checkpoints)",
-                             game.users(), game.classes(), game.probabilities(), static_cast<double>(checkpoints)),
-                 "iterations",
-                 "reduce `iterations`, or record fewer checkpoints (`checkpoint_every` k > 1, or 0 for log-spaced)");
+  require_memory_of_setting(
+      game_bytes + checkpoints * per_checkpoint,
+      fmt::format("regret matching on {} users in {} classes ({} action probabilities, {} checkpoints)", game.users(),
+                  game.classes(), game.probabilities(), static_cast<double>(checkpoints)),
+      "iterations", kCheckpointMemoryAdvice);
 }
 
 class NoRegretRun {

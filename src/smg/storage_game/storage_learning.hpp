@@ -184,5 +184,8 @@ void share_checkpoint_policy(const StorageGame& game, const ClassShards& shards,
 std::vector<std::int64_t> learning_checkpoints(std::int64_t iterations, std::int64_t every);
 /// Their number, without allocating them.
 std::int64_t learning_checkpoint_count(std::int64_t iterations, std::int64_t every);
+/// What a refusal of too many checkpoints advises (the memory budget, key `iterations`).
+inline constexpr const char* kCheckpointMemoryAdvice =
+    "reduce `iterations`, or record fewer checkpoints (`checkpoint_every` k > 1, or 0 for log-spaced)";
 
 }  // namespace smg

@@ -64,4 +64,13 @@ void require_memory(long double bytes, const std::string& what, const std::strin
                                  budget.source, advice.empty() ? "" : "; ", advice));
 }
 
+void require_memory_of_setting(long double bytes, const std::string& what, const std::string& key,
+                               const std::string& advice) {
+  try {
+    require_memory(bytes, what, key, advice);
+  } catch (const Error& e) {
+    throw SettingsError(key, e.detail());
+  }
+}
+
 }  // namespace smg

@@ -20,5 +20,10 @@ MemoryBudget memory_budget();
 /// Throws smg::Error(key, …) if `bytes` exceed the budget: "`what` would take about X GB of
 /// memory, more than the Y GB available (source); `advice`".
 void require_memory(long double bytes, const std::string& what, const std::string& key, const std::string& advice = "");
+/// As require_memory when a setting is to blame (`iterations` for the checkpoints of a learning
+/// run): throws SettingsError(key, …), which the CLI names by its flag (--iterations) and
+/// refuses as bad usage (exit 2), as it refuses too many --samples.
+void require_memory_of_setting(long double bytes, const std::string& what, const std::string& key,
+                               const std::string& advice = "");
 
 }  // namespace smg
