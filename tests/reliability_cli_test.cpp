@@ -163,11 +163,11 @@ TEST(WorkGuard, MonteCarloSamplesBeyondTheWorkLimitAreRefusedBeforeStarting) {
 
 // Issue 25.3: `smg learn --iterations 300000000` on 3 users records a checkpoint every iteration
 // (the tree is small): refused before the first iteration, as bad usage naming the two flags
-// that change it, with nothing written and no memory used (here under a 21 GB budget).
+// that change it, with nothing written and no memory used (here under a 10 GB budget).
 TEST(MemoryBudget, CheckpointsOfTooManyLearningIterationsAreRefusedBeforeTheRun) {
   TempDir dir;
   const std::string example = quote(source_path("scenarios/example3_3_users.toml"));
-  const CliResult r = run_command("SMG_MEMORY_LIMIT_MB=20000 '" + std::string(SMG_BINARY) + "' learn " + example +
+  const CliResult r = run_command("SMG_MEMORY_LIMIT_MB=10000 '" + std::string(SMG_BINARY) + "' learn " + example +
                                   " --iterations 300000000 --out " + quote(dir / "l"));
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_EQ(r.err.rfind("smg: error: --iterations: FP + MDP on 3 users in 3 classes (1107 action probabilities, "
@@ -175,7 +175,7 @@ TEST(MemoryBudget, CheckpointsOfTooManyLearningIterationsAreRefusedBeforeTheRun)
                         0),
             0u)
       << r.err;
-  EXPECT_NE(r.err.find("more than the 21 GB available (SMG_MEMORY_LIMIT_MB = 20000); reduce --iterations, or record "
+  EXPECT_NE(r.err.find("more than the 10.5 GB available (SMG_MEMORY_LIMIT_MB = 10000); reduce --iterations, or record "
                        "fewer checkpoints (--checkpoint-every k > 1, or 0 for log-spaced)"),
             std::string::npos)
       << r.err;
@@ -487,7 +487,7 @@ TEST(MemoryBudget, AHugePriceGridIsRefusedBeforeItsFirstPoint) {
                                   " --alpha 1:30:7000 --beta 1:30:1000 --progress --out " + quote(dir / "out"));
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("pricing.grid: the results of 7000 × 1000 = 7000000 grid points with their table would take "
-                      "about 0.59 GB"),
+                      "about 0.588 GB"),
             std::string::npos)
       << r.err;
   EXPECT_NE(r.err.find("use fewer grid points"), std::string::npos) << r.err;

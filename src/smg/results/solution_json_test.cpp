@@ -59,8 +59,9 @@ TEST(SolutionDocument, TheStreamedTextIsTheDumpOfTheDocument) {
       const Json doc = solution_json(scenario, r.solution, per_user, metadata);
       EXPECT_EQ(streamed_solution(scenario, r.solution, per_user, metadata), doc.dump(2)) << solver << per_user;
       EXPECT_EQ(doc["stages"].size(), 7u * 3u);
-      EXPECT_EQ(doc.contains("values"), per_user && solver == "fip") << solver;
-      EXPECT_EQ(doc["stages"][0].contains("demands"), per_user && solver == "fip") << solver;
+      EXPECT_EQ(doc.contains("values"), per_user) << solver;
+      EXPECT_EQ(doc["stages"][0].contains("demands"), per_user) << solver;
+      EXPECT_EQ(doc.contains("fip"), solver == "fip");
     }
   }
 }
