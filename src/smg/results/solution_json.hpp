@@ -38,15 +38,8 @@ Json best_stages_json(const std::vector<StageOutcome>& outcomes);
 /// leader_payoff, on_grid_edge, …).
 Json pricing_json(const Scenario& scenario, const PricingSearchResult& result, const Json& metadata);
 
-/// pricing_json's document described as calls on `sink` (results/json_writer.hpp: JsonWriter
-/// streams it, JsonBuilder builds it), under the scenario name `name`, one grid point at a time;
-/// `before_grid(sink)` adds the keys that come between "best" and the long "grid" (price.json's
-/// comparison, constraints, refinement).
-template <class Sink, class BeforeGrid>
-void describe_pricing(Sink& sink, const Scenario& scenario, const PricingSearchResult& result, const Json& metadata,
-                      const std::string& name, const BeforeGrid& before_grid);
-
-// ---- the descriptions shared by the documents (implementation) ----
+// The documents described as calls on a sink (results/json_writer.hpp), shared by solution_json,
+// pricing_json and price.json (results/price_files.cpp).
 
 /// An optional number: the number, or null.
 template <class Sink>
@@ -90,6 +83,10 @@ void describe_best_stages(Sink& sink, const std::vector<StageOutcome>& outcomes)
   sink.end_array();
 }
 
+/// pricing_json's document described as calls on `sink` (results/json_writer.hpp: JsonWriter
+/// streams it, JsonBuilder builds it), under the scenario name `name`, one grid point at a time;
+/// `before_grid(sink)` adds the keys that come between "best" and the long "grid" (price.json's
+/// comparison, constraints, refinement).
 template <class Sink, class BeforeGrid>
 void describe_pricing(Sink& sink, const Scenario& scenario, const PricingSearchResult& result, const Json& metadata,
                       const std::string& name, const BeforeGrid& before_grid) {
