@@ -92,7 +92,6 @@ TEST(PriceDocument, TheStreamedTextIsTheDumpOfTheDocument) {
 
 #if SMG_GLIBC_HEAP
 using testing::HeapWatch;
-std::size_t heap_in_use() { return mallinfo2().uordblks; }
 
 /// A grid search's result of `alphas` × `betas` points with numbers of 17 digits, as most
 /// computed ones are (no lower-level solve: the documents only read the points).
