@@ -219,6 +219,7 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
   solver_options.mirror_descent.tracked = options.tracked;
   solver_options.no_regret.tracked = options.tracked;
   StorageCallbacks callbacks;
+  callbacks.journal = &settings.journal;
   if (progress) {
     const char* what = solver_options.algorithm == StorageAlgorithm::MirrorDescent ? "OMD iteration"
                        : solver_options.algorithm == StorageAlgorithm::NoRegret    ? "RM+MDP iteration"

@@ -61,6 +61,11 @@ struct LearnSettings {
   std::string bound = std::string(kNashConvBounds.name(NashConvBound::None));
   std::int64_t bound_samples = RelaxationBoundOptions{}.samples;
   std::string bound_penalty = std::string(kRelaxationPenalties.name(RelaxationBoundOptions{}.penalty));
+  /// The run's journal, to save its state after its checkpoints and to resume from one
+  /// (storage_game/learning_journal.hpp; the CLI keeps it in DIR.smg-journal). Not an option:
+  /// no row in learn_options(). A resumed run's `time_limit` counts the learning of every run
+  /// before it too (the time left, not a fresh limit).
+  StorageJournal journal;
 
   /// Throws SettingsError naming the field: learn_options()'s bounds and choices, then the
   /// evaluation's and track_users.

@@ -1,4 +1,5 @@
 // smg learn FILE: FP + MDP on the storage game G1 (app/learn.hpp).
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -7,9 +8,12 @@
 #include "smg/app/learn.hpp"
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
+#include "smg/cli/interrupt.hpp"
+#include "smg/cli/journal.hpp"
 #include "smg/inputs/scenario_file.hpp"
 #include "smg/results/atomic_file.hpp"
 #include "smg/results/metadata.hpp"
+#include "smg/results/run_journal.hpp"
 #include "smg/results/storage_files.hpp"
 
 namespace smg::cli {
@@ -20,16 +24,35 @@ struct LearnArgs {
   std::string format = "table";
   std::string out;
   std::string track_users;
+  bool resume = false;
   Logging logging;
   app::LearnSettings settings;
 };
+
+/// The journal of a run with --out (cli/journal.hpp): resumed from with --resume, refused in
+/// the way of a new run, saved after the learning's checkpoints. One process only (a run of
+/// several keeps none; with --resume the solver refuses it).
+void keep_learn_journal(const Scenario& scenario, const std::filesystem::path& journal, bool resume,
+                        app::LearnSettings& s) {
+  KeptJournal kept = keep_journal(journal, "learn", learn_journal_run(scenario, s), resume,
+                                  "the iterations learned before are");
+  s.journal.resume = std::move(kept.resume);
+  if (!kept.save) return;
+  s.journal.save = [save = std::move(kept.save)](std::span<const std::byte> state, std::int64_t iteration,
+                                                 std::int64_t iterations) {
+    save(state, fmt::format("{} of {} iterations are", iteration, iterations));
+  };
+}
 
 void run_learn(LearnArgs& args) {
   if (!args.track_users.empty()) args.settings.track_users = parse_users(args.track_users, "track_users");
   args.settings.validate();
   const Scenario scenario = load_scenario(args.file);
   if (!args.out.empty()) check_output_directory(args.out);  // before the run, not after it
+  const std::filesystem::path journal = args.out.empty() ? "" : journal_path(args.out);
+  if (!journal.empty()) keep_learn_journal(scenario, journal, args.resume, args.settings);
   const app::LearnResult r = app::learn(scenario, args.settings, progress_printer(args.logging, "learn"));
+  set_interrupt_note("");
   if (!writes_results()) return;  // another process of an mpirun writes them (docs/parallel.md)
   note(args.logging, fmt::format("{}: {:.3f} s, of which {} {:.3f} s", r.learning.solver, r.learning.seconds,
                                  r.learning.certificate, r.learning.nashconv_seconds));
@@ -41,6 +64,7 @@ void run_learn(LearnArgs& args) {
   if (!args.out.empty()) {
     write_learning_files(args.out, scenario, r.game, r.learning, r.evaluation, metadata, r.bound, r.cce_band);
     detail(args.logging, fmt::format("wrote {}", args.out));
+    if (args.settings.journal.save) remove_journal(journal);
   }
   if (args.format == "json")
     write_learning_json(std::cout, scenario, r.game, r.learning, r.evaluation, metadata, r.bound, r.cce_band);
@@ -65,8 +89,16 @@ void add_learn_command(CLI::App& app) {
   cmd->add_option("--out", args->out,
                   "Directory for learn.json, policy.json, nashconv.csv (cce: cce_gap.csv), action_probabilities.csv, "
                   "policy.csv");
+  cmd->add_flag("--resume", args->resume,
+                "Continue a run that was interrupted, from the journal its --out DIR keeps (DIR.smg-journal), to the "
+                "same results as a run never stopped");
   add_logging_flags(*cmd, args->logging);
-  cmd->callback([args] { run_learn(*args); });
+  cmd->callback([args] {
+    if (args->resume && args->out.empty())
+      throw SettingsError("resume", "needs --out DIR, the output folder of the interrupted run (its journal is "
+                                    "DIR.smg-journal)");
+    run_learn(*args);
+  });
 }
 
 }  // namespace smg::cli

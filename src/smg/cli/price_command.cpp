@@ -8,11 +8,12 @@
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
 #include "smg/cli/interrupt.hpp"
+#include "smg/cli/journal.hpp"
 #include "smg/inputs/scenario_file.hpp"
 #include "smg/results/atomic_file.hpp"
 #include "smg/results/metadata.hpp"
 #include "smg/results/price_files.hpp"
-#include "smg/results/price_journal.hpp"
+#include "smg/results/run_journal.hpp"
 #include "smg/util/process_group.hpp"
 
 namespace smg::cli {
@@ -30,28 +31,18 @@ struct PriceArgs {
   app::PriceSettings settings;
 };
 
-/// The journal of a storage-game search with --out (results/price_journal.hpp): resumed from
-/// with --resume, refused in the way of a new run, saved after the search's steps. One process
-/// only (a run of several keeps none; with --resume the search refuses it).
-void keep_journal(const Scenario& scenario, const std::filesystem::path& journal, bool resume,
-                  app::PriceSettings& s) {
-  const std::string run = price_journal_run(scenario, s);
-  const auto note = [journal](const std::string& kept) {
-    set_interrupt_note(fmt::format("{} kept in {}; run the same command with --resume to continue", kept,
-                                   journal.string()));
-  };
-  if (resume) {
-    s.journal.resume = read_price_journal(journal, run);
-    note("the grid points finished before are");
-  } else if (std::filesystem::exists(journal)) {
-    throw Error(fmt::format("{}: holds the journal of an interrupted run; add --resume to continue it, or remove "
-                            "it to start again",
-                            journal.string()));
-  }
-  if (processes().size() > 1) return;
-  s.journal.save = [journal, run, note](std::span<const std::byte> state, std::size_t done, std::size_t points) {
-    write_price_journal(journal, run, state);
-    note(fmt::format("{} of {} grid points are", done, points));
+/// The journal of a storage-game search with --out (cli/journal.hpp): resumed from with
+/// --resume, refused in the way of a new run, saved after the search's steps. One process only
+/// (a run of several keeps none; with --resume the search refuses it).
+void keep_price_journal(const Scenario& scenario, const std::filesystem::path& journal, bool resume,
+                        app::PriceSettings& s) {
+  KeptJournal kept =
+      keep_journal(journal, "price", price_journal_run(scenario, s), resume, "the grid points finished before are");
+  s.journal.resume = std::move(kept.resume);
+  if (!kept.save) return;
+  s.journal.save = [save = std::move(kept.save)](std::span<const std::byte> state, std::size_t done,
+                                                 std::size_t points) {
+    save(state, fmt::format("{} of {} grid points are", done, points));
   };
 }
 
@@ -69,9 +60,9 @@ void run_price(PriceArgs& args) {
   s.validate();
   const Scenario scenario = load_scenario(args.file);
   if (!args.out.empty()) check_output_directory(args.out);  // before the run, not after it
-  const std::filesystem::path journal = args.out.empty() ? "" : price_journal_path(args.out);
+  const std::filesystem::path journal = args.out.empty() ? "" : journal_path(args.out);
   if (!journal.empty() && app::searches_storage_grid(scenario, s)) {
-    keep_journal(scenario, journal, args.resume, s);
+    keep_price_journal(scenario, journal, args.resume, s);
   } else if (args.resume) {
     throw SettingsError("resume", "continues a search on the storage game; this run searches the demand game G2 "
                                   "(or exactly), which keeps no journal: run it without --resume");
@@ -91,8 +82,7 @@ void run_price(PriceArgs& args) {
   if (!args.out.empty()) {
     write_price_files(args.out, scenario, result, metadata);
     detail(args.logging, fmt::format("wrote {}", args.out));
-    std::error_code ignored;  // the run is whole: its journal has done its work
-    if (s.journal.save) std::filesystem::remove(journal, ignored);
+    if (s.journal.save) remove_journal(journal);
   }
   if (args.format == "json")
     fmt::print("{}\n", price_json(scenario, result, metadata).dump(2));

@@ -9,6 +9,7 @@
 #include "smg/util/packet.hpp"
 #include "smg/util/parallel_for.hpp"
 #include "smg/util/process_group.hpp"
+#include "smg/util/save_throttle.hpp"
 
 namespace smg {
 
@@ -218,16 +219,10 @@ StoragePricingResult search_storage_pricing(const Scenario& scenario, const Pric
   }
 
   // Saves the state after `step` when the time since the last save is ten times what it took.
-  auto last_saved = std::chrono::steady_clock::now();
-  double save_seconds = 0;
+  SaveThrottle throttle;
   const auto save = [&](std::size_t step) {
-    if (!journal.save || processes_count > 1 || step == steps) return;
-    const auto now = std::chrono::steady_clock::now();
-    if (std::chrono::duration<double>(now - last_saved).count() < 10 * save_seconds) return;
-    const PacketWriter state = state_of(step);
-    journal.save(state.bytes(), solved, points);
-    last_saved = std::chrono::steady_clock::now();
-    save_seconds = std::chrono::duration<double>(last_saved - now).count();
+    if (!journal.save || processes_count > 1 || step == steps || !throttle.due()) return;
+    throttle.save([&] { journal.save(state_of(step).bytes(), solved, points); });
   };
 
   // Column 0, one point after the other: (0, 0) cold, then (i, 0) from (i − 1, 0); with several

@@ -9,6 +9,7 @@
 #include "smg/storage_game/mdp_best_response.hpp"
 #include "smg/storage_game/path_tree_evaluation.hpp"
 #include "smg/util/error.hpp"
+#include "smg/util/packet.hpp"
 
 namespace smg {
 
@@ -46,6 +47,19 @@ void EmpiricalPlay::add(const Policy& profile, double weight) {
   }
   ++profiles_;
   weight_ += w;
+}
+
+void EmpiricalPlay::save(PacketWriter& out) const {
+  out.put(method_), out.put(profiles_), out.put(weight_), out.put(certificate_), out.put(values_), out.put(others_);
+}
+
+void EmpiricalPlay::restore(PacketReader& in) {
+  BestResponseClass method{};
+  std::vector<double> values, others;
+  in.get(method), in.get(profiles_), in.get(weight_), in.get(certificate_), in.get(values), in.get(others);
+  SMG_CHECK(method == method_ && values.size() == values_.size() && others.size() == others_.size(),
+            "a journal's empirical play is of another class or game");
+  values_ = std::move(values), others_ = std::move(others);
 }
 
 CceGapResult EmpiricalPlay::cce_gap() const {

@@ -27,6 +27,9 @@
 
 namespace smg {
 
+class PacketWriter;
+class PacketReader;
+
 struct CceGapResult {
   std::int64_t profiles = 0;                                  ///< K
   double sum_over_users = 0;                                  ///< Σ over users of gap_i
@@ -56,6 +59,10 @@ class EmpiricalPlay {
   BestResponseClass method() const { return method_; }
   /// The CCE gap of the mixture of the profiles added (at least one).
   CceGapResult cce_gap() const;
+  /// The mixture's sums as bytes (util/packet.hpp), for a learning run's journal; `restore`
+  /// reads them back into a mixture of the same game and class (InternalError otherwise).
+  void save(PacketWriter& out) const;
+  void restore(PacketReader& in);
 
  private:
   const StorageGame& game_;

@@ -7,6 +7,7 @@
 
 #include "smg/storage_game/class_shards.hpp"
 #include "smg/storage_game/demand_exchange.hpp"
+#include "smg/storage_game/learning_journal.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
@@ -21,6 +22,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+/// The layout of FP's journal state (learning_journal.hpp): "smgfp" 1.
+constexpr std::uint64_t kJournalFormat = 0x736d'6766'7000'0001;
 
 void validate(const StorageGame& game, const FictitiousPlayOptions& o) {
   if (o.iterations < 1)
@@ -106,15 +110,23 @@ class FictitiousPlayRun {
         shards_(process_shards(game)),
         first_(shards_.first(processes().rank())),
         last_(shards_.last(processes().rank())),
-        exchange_(make_demand_exchange(shards_)) {}
+        exchange_(make_demand_exchange(shards_)),
+        journal_(callbacks.journal, kJournalFormat, game, StorageAlgorithm::FictitiousPlay, options.iterations) {}
 
-  /// start; k = 1, 2, …: best responses, beliefs (sampled or expected), average policy,
-  /// checkpoint; until K or the NashConv tolerance.
+  /// start (or the journal's checkpoint); k = 1, 2, …: best responses, beliefs (sampled or
+  /// expected), average policy, checkpoint; until K or the NashConv tolerance.
   StorageLearning run() {
     start();
     std::size_t next = 1;  // the next checkpoint; iteration 0 is recorded by start()
-    if (checkpoint(0)) return finish(0, next);
-    for (std::int64_t k = 1;; ++k) {  // ends by the break below (k + 1 may not fit)
+    std::int64_t first = 1;
+    if (journal_.resuming()) {
+      const LearningJournalPosition at = journal_.resume(r_, [this](PacketReader& in) { resume_state(in); });
+      first = at.iteration + 1, next = at.next_checkpoint;
+      learned_before_ = r_.seconds;
+    } else if (checkpoint(0)) {
+      return finish(0, next);
+    }
+    for (std::int64_t k = first;; ++k) {  // ends by the return below (k + 1 may not fit)
       mdp_best_responses(game_, r_.beliefs, best_, first_, last_);
       const double step_k = static_cast<double>(k) + 1 + static_cast<double>(o_.step_offset);
       const double alpha = std::pow(step_k, -o_.policy_step_exponent);
@@ -127,14 +139,16 @@ class FictitiousPlayRun {
       else
         per_state_average(alpha);
       bool converged = false, out_of_time = false;
+      bool checkpointed = false;
       if (next < r_.checkpoints.size() && r_.checkpoints[next] == k) {
-        converged = checkpoint(k), ++next;
-        out_of_time = o_.time_limit > 0 && since(started_) >= o_.time_limit;
+        converged = checkpoint(k), ++next, checkpointed = true;
+        out_of_time = o_.time_limit > 0 && learned() >= o_.time_limit;
       }
       const auto progress = callbacks_.progress ? callbacks_.progress : o_.progress;
       if (progress) progress(static_cast<std::size_t>(k), static_cast<std::size_t>(o_.iterations));
       if (out_of_time && !converged) r_.time_limit_reached = true;
       if (converged || out_of_time || k == o_.iterations) return finish(k, next);
+      if (checkpointed) save(k, next);
     }
   }
 
@@ -353,8 +367,31 @@ class FictitiousPlayRun {
     normalise();
     share_policy(processes(), shards_, game_, r_.policy);
     share_blocks(processes(), shards_, S_, r_.beliefs);
-    r_.seconds = since(started_);
+    r_.seconds = learned();
     return std::move(r_);
+  }
+
+  /// Seconds of learning: this run's and, resumed, those of the runs before it.
+  double learned() const { return learned_before_ + since(started_); }
+
+  /// After the checkpoint of iteration k (π^{k+1} normalised, scale_ = 1): the journal's state
+  /// is the learning so far, the path stream and the reach-weighted averaging's reach (the best
+  /// responses, demands and episodes are recomputed by the next iteration).
+  void save(std::int64_t k, std::size_t next) {
+    r_.seconds = learned();
+    journal_.checkpoint(k, next, r_, [this](PacketWriter& out) {
+      out.put(path_rng_.state());
+      out.put(average_reach_);
+    });
+  }
+  void resume_state(PacketReader& in) {
+    std::string path_stream;
+    in.get(path_stream);
+    SMG_CHECK(path_rng_.set_state(path_stream), "a journal's path stream is not an engine's state");
+    std::vector<double> reach;
+    in.get(reach);
+    SMG_CHECK_EQ(reach.size(), average_reach_.size());
+    average_reach_ = std::move(reach);
   }
 
   const StorageGame& game_;
@@ -381,6 +418,8 @@ class FictitiousPlayRun {
   std::size_t first_, last_;                          // this process's: [first_, last_)
   bool parallel_ = static_cast<std::int64_t>(n_) >= kParallelUsers;  // threads over classes
   std::unique_ptr<DemandExchange> exchange_;
+  LearningJournal journal_;
+  double learned_before_ = 0;  // seconds learned by the runs before a resumed one
 };
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include "smg/storage_game/class_shards.hpp"
 #include "smg/storage_game/demand_exchange.hpp"
+#include "smg/storage_game/learning_journal.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
 #include "smg/storage_game/stage_kernel.hpp"
 #include "smg/util/error.hpp"
@@ -19,6 +20,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+/// The layout of OMD's journal state (learning_journal.hpp): "smgomd" 1.
+constexpr std::uint64_t kJournalFormat = 0x736d'676f'6d64'0001;
 
 /// The smallest log-probability of a warm start: an action it never plays can come back.
 constexpr double kLogFloor = -700;
@@ -59,15 +63,28 @@ class MirrorDescentRun {
         n_(game.classes()),
         T_(game.stages()),
         L_(game.levels()),
-        S_(static_cast<std::size_t>(T_ * L_)) {}
+        S_(static_cast<std::size_t>(T_ * L_)),
+        journal_(callbacks.journal, kJournalFormat, game, StorageAlgorithm::MirrorDescent, options.iterations) {}
 
   StorageLearning run() {
     const std::int64_t every = resolved_checkpoint_every(game_, o_.checkpoint_every);
     start(every);
     std::size_t next = 0;  // the checkpoints start with 0
-    if (checkpoint(0)) return finish(0, 1);
-    ++next;
-    for (std::int64_t k = 1; k <= o_.iterations; ++k) {
+    std::int64_t first = 1;
+    if (journal_.resuming()) {
+      const LearningJournalPosition at = journal_.resume(r_, [this](PacketReader& in) {
+        std::vector<double> y;
+        in.get(y);
+        SMG_CHECK_EQ(y.size(), y_.size());
+        y_ = std::move(y);
+      });
+      first = at.iteration + 1, next = at.next_checkpoint;
+      learned_before_ = r_.seconds;
+    } else {
+      if (checkpoint(0)) return finish(0, 1);
+      ++next;
+    }
+    for (std::int64_t k = first; k <= o_.iterations; ++k) {
       aggregate();
       update();
       if (callbacks_.progress)
@@ -75,6 +92,10 @@ class MirrorDescentRun {
       if (next < r_.checkpoints.size() && r_.checkpoints[next] == k) {
         if (checkpoint(k)) return finish(k, next + 1);
         ++next;
+        // The journal's state: the learning so far (π^k) and y^k; the aggregate and the
+        // Q-values are recomputed from them by the next iteration.
+        r_.seconds = learned();
+        journal_.checkpoint(k, next, r_, [this](PacketWriter& out) { out.put(y_); });
       }
     }
     return finish(o_.iterations, next);
@@ -193,9 +214,12 @@ class MirrorDescentRun {
     share_blocks(processes(), shards_, S_, r_.beliefs);
     r_.iterations = k;
     r_.checkpoints.resize(done);
-    r_.seconds = since(started_);
+    r_.seconds = learned();
     return std::move(r_);
   }
+
+  /// Seconds of learning: this run's and, resumed, those of the runs before it.
+  double learned() const { return learned_before_ + since(started_); }
 
   const StorageGame& game_;
   const MirrorDescentOptions& o_;
@@ -214,6 +238,8 @@ class MirrorDescentRun {
   const std::size_t first_ = shards_.first(processes().rank()), last_ = shards_.last(processes().rank());
   const bool parallel_ = static_cast<std::int64_t>(n_) >= kParallelUsers;  // threads over classes
   std::unique_ptr<DemandExchange> exchange_;
+  LearningJournal journal_;
+  double learned_before_ = 0;  // seconds learned by the runs before a resumed one
 };
 
 }  // namespace

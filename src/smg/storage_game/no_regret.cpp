@@ -7,6 +7,7 @@
 
 #include "smg/storage_game/cce_gap.hpp"
 #include "smg/storage_game/demand_exchange.hpp"
+#include "smg/storage_game/learning_journal.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
 #include "smg/storage_game/stage_kernel.hpp"
 #include "smg/util/error.hpp"
@@ -18,6 +19,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+/// The layout of regret matching's journal state (learning_journal.hpp): "smgcce" 1.
+constexpr std::uint64_t kJournalFormat = 0x736d'6763'6365'0001;
 
 void validate(const StorageGame& game, const NoRegretOptions& o) {
   if (o.iterations < 1)
@@ -53,15 +57,23 @@ class NoRegretRun {
         n_(game.classes()),
         T_(game.stages()),
         L_(game.levels()),
-        S_(static_cast<std::size_t>(T_ * L_)) {}
+        S_(static_cast<std::size_t>(T_ * L_)),
+        journal_(callbacks.journal, kJournalFormat, game, StorageAlgorithm::NoRegret, options.iterations) {}
 
   StorageLearning run() {
     const std::int64_t every = resolved_checkpoint_every(game_, o_.checkpoint_every);
     start(every);
     std::size_t next = 0;  // the checkpoints start with 0
-    if (checkpoint(0)) return finish(0, 1);
-    ++next;
-    for (std::int64_t k = 1; k <= o_.iterations; ++k) {
+    std::int64_t first = 1;
+    if (journal_.resuming()) {
+      const LearningJournalPosition at = journal_.resume(r_, [this](PacketReader& in) { resume_state(in); });
+      first = at.iteration + 1, next = at.next_checkpoint;
+      learned_before_ = r_.seconds;
+    } else {
+      if (checkpoint(0)) return finish(0, 1);
+      ++next;
+    }
+    for (std::int64_t k = first; k <= o_.iterations; ++k) {
       update();  // regrets against π^{k−1}'s aggregate, then π^k
       weight_ = o_.averaging == CceAveraging::Linear ? static_cast<double>(k + 1) : 1.0;
       aggregate();  // π^k's aggregate and state frequencies, into the average
@@ -71,6 +83,7 @@ class NoRegretRun {
       if (next < r_.checkpoints.size() && r_.checkpoints[next] == k) {
         if (checkpoint(k)) return finish(k, next + 1);
         ++next;
+        save(k, next);
       }
     }
     return finish(o_.iterations, next);
@@ -235,8 +248,35 @@ class NoRegretRun {
     average_policy();
     r_.iterations = k;
     r_.checkpoints.resize(done);
-    r_.seconds = since(started_);
+    r_.seconds = learned();
     return std::move(r_);
+  }
+
+  /// Seconds of learning: this run's and, resumed, those of the runs before it.
+  double learned() const { return learned_before_ + since(started_); }
+
+  /// After the checkpoint of iteration k: the journal's state is the learning so far (with
+  /// π^k's aggregate in its beliefs, which the next update reads), the play π^k, the regrets,
+  /// the average policy's sums and the empirical play's; the Q-values and the demands are
+  /// recomputed by the next iteration.
+  void save(std::int64_t k, std::size_t next) {
+    r_.seconds = learned();
+    journal_.checkpoint(k, next, r_, [this](PacketWriter& out) {
+      out.put(play_.probability), out.put(regret_), out.put(numerator_), out.put(denominator_);
+      out.put(play_log_.has_value());
+      if (play_log_) play_log_->save(out);
+    });
+  }
+  void resume_state(PacketReader& in) {
+    const std::size_t probabilities = play_.probability.size(), states = denominator_.size();
+    in.get(play_.probability), in.get(regret_), in.get(numerator_), in.get(denominator_);
+    SMG_CHECK(play_.probability.size() == probabilities && regret_.size() == probabilities &&
+                  numerator_.size() == probabilities && denominator_.size() == states,
+              "a journal's regret matching state is of another game");
+    bool logged = false;
+    in.get(logged);
+    SMG_CHECK_EQ(logged, play_log_.has_value());
+    if (play_log_) play_log_->restore(in);
   }
 
   const StorageGame& game_;
@@ -258,6 +298,8 @@ class NoRegretRun {
   std::unique_ptr<DemandExchange> exchange_;
   std::optional<EmpiricalPlay> play_log_;  // π⁰..π^k for the CCE gap
   double weight_ = 1;                      // the current profile's weight in the mixture
+  LearningJournal journal_;
+  double learned_before_ = 0;  // seconds learned by the runs before a resumed one
 };
 
 }  // namespace

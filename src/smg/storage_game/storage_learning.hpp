@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -107,10 +108,27 @@ struct StorageStart {
   }
 };
 
-/// What a run reports while it learns; either may be empty.
+/// A long run's journal (issue 24: long runs keep their work; learning_journal.hpp): its state
+/// after a checkpoint packed into bytes (util/packet.hpp: iteration k, the learning so far, the
+/// solver's own state), and a saved state to resume from. A resumed run ends with the bytes of
+/// one never stopped. One process only: a run of several neither saves nor resumes (each
+/// process holds its own classes).
+struct StorageJournal {
+  /// Called after a checkpoint that is not the run's last with the run's state, when the time
+  /// since the last call is at least ten times what that call took (util/save_throttle.hpp), so
+  /// that saving costs at most about a tenth of the run. Default: none.
+  std::function<void(std::span<const std::byte> state, std::int64_t iteration, std::int64_t iterations)> save;
+  /// A state `save` was given by a run of the same solver, options and game: the run continues
+  /// after its checkpoint. Empty (default): from the start.
+  std::vector<std::byte> resume;
+};
+
+/// What a run reports while it learns; any may be empty.
 struct StorageCallbacks {
   std::function<void(std::size_t done, std::size_t total)> progress;  ///< after every iteration
   std::function<void(const NashConvPoint&)> checkpoint;               ///< after every checkpoint's NashConv
+  /// The run's journal (the caller's, alive for the run); null (default): none.
+  const StorageJournal* journal = nullptr;
 };
 
 /// A learning algorithm for the storage game, configured by its options when created.

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <sstream>
+#include <string>
 
 namespace smg {
 
@@ -99,6 +101,22 @@ class BasicRng {
     while (u1 <= 0.0);
     const double u2 = uniform01();
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  }
+
+  /// The engine's whole state as text (std::mt19937_64's words, exact integers), for a journal:
+  /// an engine given it by set_state draws what this one draws next.
+  std::string state() const {
+    std::ostringstream out;
+    out << engine_;
+    return out.str();
+  }
+  /// False (and the engine unchanged) when `text` is not a state().
+  bool set_state(const std::string& text) {
+    std::istringstream in(text);
+    Engine engine;
+    if (!(in >> engine)) return false;
+    engine_ = engine;
+    return true;
   }
 
  private:
