@@ -11,17 +11,18 @@ from conftest import ROOT, SMG
 from test_resume import interrupt_after_journal, same_folders
 
 SCENARIO = ROOT / "scenarios" / "value_of_storage.toml"
+# Runs of 2-3 s (NashConv of the Markov MDP every 50 iterations), so that an interrupt lands.
 SOLVERS = {
-    "fp-sampled": ["--algorithm", "fp", "--variant", "sampled", "--iterations", "300"],
-    "fp-expected": ["--algorithm", "fp", "--variant", "expected", "--iterations", "300"],
-    "omd": ["--algorithm", "omd", "--iterations", "300"],
-    "cce": ["--algorithm", "cce", "--iterations", "300"],
+    "fp-sampled": ["--algorithm", "fp", "--variant", "sampled", "--iterations", "10000"],
+    "fp-expected": ["--algorithm", "fp", "--variant", "expected", "--iterations", "10000"],
+    "omd": ["--algorithm", "omd", "--iterations", "2000"],
+    "cce": ["--algorithm", "cce", "--iterations", "4000"],
 }
 
 
 def learn(out, solver, *extra):
-    return [str(SMG), "learn", str(SCENARIO), *SOLVERS[solver], "--checkpoint-every", "10", "--out", str(out),
-            "--quiet", *extra]
+    return [str(SMG), "learn", str(SCENARIO), *SOLVERS[solver], "--checkpoint-every", "50", "--nashconv", "markov",
+            "--out", str(out), "--quiet", *extra]
 
 
 @pytest.mark.parametrize("solver", sorted(SOLVERS))
@@ -62,8 +63,11 @@ def test_a_learn_journal_is_never_overwritten_or_resumed_by_another_run(tmp_path
     other = subprocess.run(learn(out, "fp-sampled", "--resume", "--seed", "5"), cwd=ROOT, capture_output=True,
                            text=True)
     assert other.returncode == 1 and "belongs to another run (seed" in other.stderr, other.stderr
-    other = subprocess.run(learn(out, "omd", "--resume"), cwd=ROOT, capture_output=True, text=True)
-    assert other.returncode == 1 and "belongs to another run (algorithm" in other.stderr, other.stderr
+    omd = [*learn(out, "omd", "--resume")]
+    omd[omd.index("2000")] = "10000"  # only the algorithm differs
+    other = subprocess.run(omd, cwd=ROOT, capture_output=True, text=True)
+    assert other.returncode == 1 and 'belongs to another run (algorithm "fp" (this run: "omd"))' in other.stderr, \
+        other.stderr
     assert journal.read_bytes() == kept
     # A journal of smg price is not one of smg learn.
     price = tmp_path / "price.smg-journal"
