@@ -8,6 +8,19 @@
 namespace smg {
 namespace {
 
+// A journal keeps an engine's state as text: an engine given it draws what the first draws next,
+// and a text that is not a state leaves the engine as it was.
+TEST(Rng, AStateGivenToAnotherEngineDrawsTheSameNumbers) {
+  Rng first(11);
+  for (int j = 0; j < 1000; ++j) first.uniform01();
+  Rng second(12);
+  ASSERT_TRUE(second.set_state(first.state()));
+  for (int j = 0; j < 100; ++j) ASSERT_EQ(first.uniform01(), second.uniform01()) << j;
+  Rng third(13), untouched(13);
+  EXPECT_FALSE(third.set_state("not a state"));
+  for (int j = 0; j < 10; ++j) ASSERT_EQ(third.uniform01(), untouched.uniform01()) << j;
+}
+
 // Binomial draws against the exact probabilities: small n (Bernoulli sums) and large n
 // (inversion from the mode), chi-square over the outcomes with expected count ≥ 5.
 TEST(Rng, BinomialHasTheBinomialDistribution) {
