@@ -35,6 +35,7 @@ KeptJournal keep_journal(const std::filesystem::path& journal, const std::string
 void remove_journal(const std::filesystem::path& journal) {
   std::error_code ignored;
   std::filesystem::remove(journal, ignored);
+  set_interrupt_note("");
 }
 
 }  // namespace smg::cli

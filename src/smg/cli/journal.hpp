@@ -26,7 +26,9 @@ struct KeptJournal {
 KeptJournal keep_journal(const std::filesystem::path& journal, const std::string& command, const std::string& run,
                          bool resume, const std::string& resumed_kept);
 
-/// The run is whole and its outputs written: its journal has done its work.
+/// The run is whole and its outputs written: its journal has done its work (removed; an
+/// interrupt no longer names it). Until then an interrupt, also while the outputs are
+/// written, says the journal is kept.
 void remove_journal(const std::filesystem::path& journal);
 
 }  // namespace smg::cli

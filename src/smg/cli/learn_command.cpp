@@ -8,7 +8,6 @@
 #include "smg/app/learn.hpp"
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
-#include "smg/cli/interrupt.hpp"
 #include "smg/cli/journal.hpp"
 #include "smg/inputs/scenario_file.hpp"
 #include "smg/results/atomic_file.hpp"
@@ -52,7 +51,6 @@ void run_learn(LearnArgs& args) {
   const std::filesystem::path journal = args.out.empty() ? "" : journal_path(args.out);
   if (!journal.empty()) keep_learn_journal(scenario, journal, args.resume, args.settings);
   const app::LearnResult r = app::learn(scenario, args.settings, progress_printer(args.logging, "learn"));
-  set_interrupt_note("");
   if (!writes_results()) return;  // another process of an mpirun writes them (docs/parallel.md)
   note(args.logging, fmt::format("{}: {:.3f} s, of which {} {:.3f} s", r.learning.solver, r.learning.seconds,
                                  r.learning.certificate, r.learning.nashconv_seconds));

@@ -7,7 +7,6 @@
 #include "smg/app/price.hpp"
 #include "smg/cli/commands.hpp"
 #include "smg/cli/common.hpp"
-#include "smg/cli/interrupt.hpp"
 #include "smg/cli/journal.hpp"
 #include "smg/inputs/scenario_file.hpp"
 #include "smg/results/atomic_file.hpp"
@@ -68,7 +67,6 @@ void run_price(PriceArgs& args) {
                                   "(or exactly), which keeps no journal: run it without --resume");
   }
   const app::PriceResult result = app::price(scenario, s, progress_printer(args.logging, "price"));
-  set_interrupt_note("");
   if (!writes_results()) return;  // another process of an mpirun writes them (docs/parallel.md)
   if (result.exact)
     note(args.logging, fmt::format("exact optimum: {} boxes in {:.3f} s", result.exact->boxes, result.exact->seconds));
