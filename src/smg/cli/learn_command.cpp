@@ -33,8 +33,8 @@ struct LearnArgs {
 /// several keeps none; with --resume the solver refuses it).
 void keep_learn_journal(const Scenario& scenario, const std::filesystem::path& journal, bool resume,
                         app::LearnSettings& s) {
-  KeptJournal kept = keep_journal(journal, "learn", learn_journal_run(scenario, s), resume,
-                                  "the iterations learned before are");
+  KeptJournal kept =
+      keep_journal(journal, "learn", learn_journal_run(scenario, s), resume, "the iterations learned before are");
   s.journal.resume = std::move(kept.resume);
   if (!kept.save) return;
   s.journal.save = [save = std::move(kept.save)](std::span<const std::byte> state, std::int64_t iteration,
@@ -93,8 +93,9 @@ void add_learn_command(CLI::App& app) {
   add_logging_flags(*cmd, args->logging);
   cmd->callback([args] {
     if (args->resume && args->out.empty())
-      throw SettingsError("resume", "needs --out DIR, the output folder of the interrupted run (its journal is "
-                                    "DIR.smg-journal)");
+      throw SettingsError("resume",
+                          "needs --out DIR, the output folder of the interrupted run (its journal is "
+                          "DIR.smg-journal)");
     run_learn(*args);
   });
 }

@@ -70,9 +70,10 @@ std::vector<std::byte> read_run_journal(const std::filesystem::path& path, std::
                                         const std::string& run) {
   std::ifstream in(path, std::ios::binary);
   if (!in)
-    throw Error(fmt::format("{}: there is no journal to resume (--resume continues a run of smg {} --out that was "
-                            "interrupted; without it the run starts from the beginning)",
-                            path.string(), command));
+    throw Error(
+        fmt::format("{}: there is no journal to resume (--resume continues a run of smg {} --out that was "
+                    "interrupted; without it the run starts from the beginning)",
+                    path.string(), command));
   std::string first, saved_run;
   std::getline(in, first);
   if (first != header(command))
@@ -82,9 +83,10 @@ std::vector<std::byte> read_run_journal(const std::filesystem::path& path, std::
   if (saved_run != run) {
     const Json saved = Json::parse(saved_run, nullptr, false), now = Json::parse(run);
     const std::string what = saved.is_discarded() || !saved.is_object() ? "an unreadable run" : difference(saved, now);
-    throw Error(fmt::format("{}: belongs to another run ({}); resume with the scenario and options it was started "
-                            "with, or remove it to start again",
-                            path.string(), what));
+    throw Error(
+        fmt::format("{}: belongs to another run ({}); resume with the scenario and options it was started "
+                    "with, or remove it to start again",
+                    path.string(), what));
   }
   std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   std::vector<std::byte> state(bytes.size());

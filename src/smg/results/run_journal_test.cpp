@@ -49,11 +49,13 @@ TEST(RunJournal, KeepsItsCommandItsRunAndItsStateByteForByte) {
   write_run_journal(tmp / "l.smg-journal", "learn", R"({"a":1})", {});
   EXPECT_EQ(read_bytes(tmp / "l.smg-journal"), "smg learn journal 1\n{\"a\":1}\n");
   EXPECT_TRUE(read_run_journal(tmp / "l.smg-journal", "learn", R"({"a":1})").empty());
-  EXPECT_NE(error_of([&] { read_run_journal(tmp / "p.smg-journal", "learn", R"({"a":1})"); })
-                .find("is not a journal of smg learn (its first line should be 'smg learn journal 1')"),
+  EXPECT_NE(error_of([&] {
+              read_run_journal(tmp / "p.smg-journal", "learn", R"({"a":1})");
+            }).find("is not a journal of smg learn (its first line should be 'smg learn journal 1')"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { read_run_journal(tmp / "none.smg-journal", "learn", "{}"); })
-                .find("there is no journal to resume"),
+  EXPECT_NE(error_of([&] {
+              read_run_journal(tmp / "none.smg-journal", "learn", "{}");
+            }).find("there is no journal to resume"),
             std::string::npos);
 }
 

@@ -7,8 +7,8 @@
 
 #include "smg/storage_game/class_shards.hpp"
 #include "smg/storage_game/demand_exchange.hpp"
-#include "smg/storage_game/learning_journal.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
+#include "smg/storage_game/learning_journal.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
 #include "smg/storage_game/stage_kernel.hpp"

@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
+#include "cli_runner.hpp"
 #include "smg/inputs/scenario_file.hpp"
 #include "smg/storage_game/storage_solver.hpp"
 #include "smg/util/error.hpp"
-#include "cli_runner.hpp"
 
 namespace smg {
 namespace {
@@ -28,13 +28,15 @@ std::string difference(const StorageLearning& a, const StorageLearning& b) {
       return "nashconv " + std::to_string(j);
   if (a.cce_gap.size() != b.cce_gap.size()) return "cce_gap count";
   for (std::size_t j = 0; j < a.cce_gap.size(); ++j)
-    if (a.cce_gap[j].iteration != b.cce_gap[j].iteration || a.cce_gap[j].sum_over_users != b.cce_gap[j].sum_over_users ||
+    if (a.cce_gap[j].iteration != b.cce_gap[j].iteration ||
+        a.cce_gap[j].sum_over_users != b.cce_gap[j].sum_over_users ||
         a.cce_gap[j].mean_per_user != b.cce_gap[j].mean_per_user ||
         a.cce_gap[j].max_per_user != b.cce_gap[j].max_per_user || a.cce_gap[j].method != b.cce_gap[j].method)
       return "cce_gap " + std::to_string(j);
   if (a.traces.size() != b.traces.size()) return "trace count";
   for (std::size_t j = 0; j < a.traces.size(); ++j)
-    if (a.traces[j].probabilities != b.traces[j].probabilities || a.traces[j].actions.size() != b.traces[j].actions.size())
+    if (a.traces[j].probabilities != b.traces[j].probabilities ||
+        a.traces[j].actions.size() != b.traces[j].actions.size())
       return "trace " + std::to_string(j);
   if (a.checkpoints != b.checkpoints) return "checkpoints";
   if (a.iterations != b.iterations || a.converged != b.converged || a.time_limit_reached != b.time_limit_reached)
