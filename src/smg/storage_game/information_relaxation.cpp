@@ -7,6 +7,7 @@
 #include "smg/storage_game/lattice_evaluation.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
 #include "smg/storage_game/storage_learning.hpp"
+#include "smg/util/packet.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
 #include "smg/storage_game/stage_kernel.hpp"
 #include "smg/util/error.hpp"
@@ -521,6 +522,20 @@ void MixtureRelaxation::add(const Policy& profile, double weight) {
   });
   weight_ += weight;
   ++profiles_;
+}
+
+void MixtureRelaxation::save(PacketWriter& out) const {
+  out.put(exact_), out.put(profiles_), out.put(weight_), out.put(levels_), out.put(others_), out.put(values_);
+}
+
+void MixtureRelaxation::restore(PacketReader& in) {
+  bool exact = false;
+  std::vector<int> levels;
+  std::vector<double> others, values;
+  in.get(exact), in.get(profiles_), in.get(weight_), in.get(levels), in.get(others), in.get(values);
+  SMG_CHECK(exact == exact_ && levels == levels_ && others.size() == others_.size() && values.size() == values_.size(),
+            "a journal's CCE gap bound is of other paths or another game");
+  others_ = std::move(others), values_ = std::move(values);
 }
 
 RelaxationBound MixtureRelaxation::bound() const {

@@ -32,6 +32,9 @@
 
 namespace smg {
 
+class PacketWriter;  // util/packet.hpp
+class PacketReader;
+
 /// An upper bound on NashConv beside it (none, or by information relaxation).
 enum class NashConvBound { None, InformationRelaxation };
 inline constexpr EnumTable<NashConvBound, 2> kNashConvBounds{
@@ -123,6 +126,10 @@ class MixtureRelaxation {
   /// One more profile of the mixture, with weight w > 0 (default 1).
   void add(const Policy& profile, double weight = 1);
   std::int64_t size() const { return profiles_; }
+  /// The per-path sums as bytes (util/packet.hpp), for a learning run's journal; `restore` reads
+  /// them into a MixtureRelaxation made with the same game and options (the same paths).
+  void save(PacketWriter& out) const;
+  void restore(PacketReader& in);
   /// The bound on each class's CCE gain of the mixture added so far (at least one profile):
   /// `gains` bound gap_i, `values` are E_k V_i(π^k) on the paths, mean_per_user bounds the
   /// CCE gap per user.
