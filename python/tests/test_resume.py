@@ -29,11 +29,14 @@ def same_folders(a, b):
 def interrupt_after_journal(command, journal, delay):
     """Starts `command`, waits for its journal, then `delay` seconds, then SIGINT. True when the
     signal stopped it (exit 130), False when it had finished first."""
+    # A resumed run finds its journal at once: give it the time to start (its signal handlers,
+    # the note that names the journal) on a loaded machine, as a new run gets by writing one.
+    startup = 0.5 if journal.exists() else 0.1
     run = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
     while not journal.exists() and run.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
-    time.sleep(0.1 + delay)  # the journal is in place before the note that names it
+    time.sleep(startup + delay)  # the journal is in place before the note that names it
     run.send_signal(signal.SIGINT)
     _, err = run.communicate(timeout=120)
     if run.returncode == 0:

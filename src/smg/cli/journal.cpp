@@ -33,6 +33,13 @@ KeptJournal keep_journal(const std::filesystem::path& journal, const std::string
   return kept;
 }
 
+void note_kept_journal(const std::filesystem::path& journal) {
+  std::error_code ignored;
+  if (std::filesystem::exists(journal, ignored))
+    set_interrupt_note(fmt::format("the journal {} is kept; run the same command with --resume to continue",
+                                   journal.string()));
+}
+
 void remove_journal(const std::filesystem::path& journal) {
   std::error_code ignored;
   std::filesystem::remove(journal, ignored);

@@ -20,6 +20,10 @@ struct KeptJournal {
   std::function<void(std::span<const std::byte> state, const std::string& kept)> save;
 };
 
+/// From a --resume run's start, before the scenario is read: an interrupt then says that the
+/// journal at `journal` (if there is one) is kept, as it is (it is only read until the run saves).
+void note_kept_journal(const std::filesystem::path& journal);
+
 /// The journal of smg `command` at `journal` for the run `run`. With `resume` its state (Error
 /// when there is none or it is another run's), the interrupt note saying `resumed_kept` is kept;
 /// without it, an Error when a journal is in the way (it is left untouched).

@@ -46,6 +46,7 @@ void keep_learn_journal(const Scenario& scenario, const std::filesystem::path& j
 void run_learn(LearnArgs& args) {
   if (!args.track_users.empty()) args.settings.track_users = parse_users(args.track_users, "track_users");
   args.settings.validate();
+  if (args.resume) note_kept_journal(journal_path(args.out));  // an interrupt from here on says it is kept
   const Scenario scenario = load_scenario(args.file);
   if (!args.out.empty()) check_output_directory(args.out);  // before the run, not after it
   const std::filesystem::path journal = args.out.empty() ? "" : journal_path(args.out);

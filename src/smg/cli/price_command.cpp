@@ -58,6 +58,7 @@ void run_price(PriceArgs& args) {
                                      std::tuple{&args.exact_beta_bounds, "exact_beta_bounds", &s.exact_beta_bounds}})
     if (!text->empty()) *bounds = parse_bounds(*text, field);
   s.validate();
+  if (args.resume) note_kept_journal(journal_path(args.out));  // an interrupt from here on says it is kept
   const Scenario scenario = load_scenario(args.file);
   if (!args.out.empty()) check_output_directory(args.out);  // before the run, not after it
   const std::filesystem::path journal = args.out.empty() ? "" : journal_path(args.out);

@@ -398,8 +398,9 @@ void demand_response_section(Html& h, const ReportPage& page) {
   if (flat != tariffs.end())
     h.element("li", "(±x % against flat): the change from the flat tariff's column, in per cent of it where it is positive, else as a difference. A group's bill per user is what "
                     "its users pay in expectation, E[Σ_t P^t·d_i^t], averaged over the [[users]] group: a group "
-                    "whose bill rises against flat loses by the tariff, one whose bill falls wins. Bills need the "
-                    "users' demands, which a learned policy of the storage game gives per class, not per group (–).");
+                    "whose bill rises against flat loses by the tariff, one whose bill falls wins. Under a learned "
+                    "policy of the storage game it is its evaluation's: each member's expected bill, summed over "
+                    "the group's users.");
   const auto learned =
       std::find_if(tariffs.begin(), tariffs.end(), [](const auto& t) { return t.tariff == "learned"; });
   if (learned != tariffs.end()) {
