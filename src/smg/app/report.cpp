@@ -121,6 +121,13 @@ std::vector<double> class_counts(const StorageGame& game) {
   return counts;
 }
 
+/// The settings of the report's tariff comparison: `base` comparing, on the report's time-of-use blocks.
+PriceSettings comparison_settings(PriceSettings base, const ReportSettings& settings) {
+  base.compare = true;
+  base.compare_blocks = settings.compare_blocks;
+  return base;
+}
+
 /// The flat-tariff baseline and the indicators of every tariff solved.
 void demand_response(const Scenario& scenario, ReportResults& r) {
   const int T = scenario.chain.stages();
@@ -222,10 +229,7 @@ ReportResults run_report(const Scenario& scenario, const ReportSettings& setting
     if (plan.g2 && scenario.pricing.family == PriceRuleFamily::Study && scenario.pricing.affine() &&
         plan.users <= kPerStageComparisonUsers) {
       step("the per-stage rule at its exact optimum over the grid's box");
-      PriceSettings compared = s;
-      compared.compare = true;
-      compared.compare_blocks = settings.compare_blocks;
-      for (TariffIndicators& t : compare_tariffs(scenario, compared, *r.pricing)) {
+      for (TariffIndicators& t : compare_tariffs(scenario, comparison_settings(s, settings), *r.pricing)) {
         if (t.tariff == "per_stage_best")
           r.per_stage_best = TariffIndicators{"rtp_per_stage_best", "real-time pricing by " + t.label,
                                               std::move(t.indicators)};
@@ -243,10 +247,8 @@ ReportResults run_report(const Scenario& scenario, const ReportSettings& setting
   // then linear) on the scenario's own blocks under rule = "time-of-use", else night, day, evening.
   if (plan.g2 && scenario.leader && r.equilibrium && !r.time_of_use_best) {
     step("the time-of-use tariff at its exact optimum");
-    PriceSettings compared;
-    compared.compare = true;
-    compared.compare_blocks = settings.compare_blocks;
-    TariffIndicators t = time_of_use_comparison(scenario, compared, DemandGameOptions{});
+    TariffIndicators t =
+        time_of_use_comparison(scenario, comparison_settings(PriceSettings{}, settings), DemandGameOptions{});
     r.time_of_use_best = TariffIndicators{"tou_best", t.label, std::move(t.indicators), std::move(t.optimum)};
   }
   if (plan.learn) {
