@@ -8,29 +8,82 @@
 #include "smg/util/error.hpp"
 
 namespace smg {
-namespace {
+// Every struct field by field in its declaration order (util/packet.hpp: no padding byte is
+// packed); numbers, enums and optionals and vectors of them by put/get.
 
-// An optional of a type packed field by field (PacketWriter::put packs optionals of numbers only).
-template <class T>
-void pack_optional(PacketWriter& out, const std::optional<T>& value) {
-  out.put(value.has_value());
-  if (value) pack(out, *value);
+void pack(PacketWriter& out, const TariffBlock& b) { out.put_fields(b.first_stage, b.last_stage, b.price); }
+void unpack(PacketReader& in, TariffBlock& b) { in.get_fields(b.first_stage, b.last_stage, b.price); }
+
+void pack(PacketWriter& out, const StageOutcome& s) {
+  out.put_fields(s.t, s.level, s.omega, s.e, s.probability, s.a, s.b, s.total_demand, s.price, s.controllable,
+                 s.potential, s.ne_gap);
 }
-template <class T>
-void unpack_optional(PacketReader& in, std::optional<T>& value) {
-  bool has = false;
-  in.get(has);
-  value.reset();
-  if (!has) return;
-  T v{};  // not value.emplace(): clang 14 finds a nested struct with member initializers not default-constructible
-  unpack(in, v);
-  value = std::move(v);
+void unpack(PacketReader& in, StageOutcome& s) {
+  in.get_fields(s.t, s.level, s.omega, s.e, s.probability, s.a, s.b, s.total_demand, s.price, s.controllable,
+                s.potential, s.ne_gap);
 }
 
-}  // namespace
+void pack(PacketWriter& out, const PricingGridPoint& p) {
+  out.put_fields(p.alpha, p.beta, p.leader_payoff, p.ne_gap, p.feasible);
+}
+void unpack(PacketReader& in, PricingGridPoint& p) { in.get_fields(p.alpha, p.beta, p.leader_payoff, p.ne_gap, p.feasible); }
 
-// The parts with strings or vectors inside, field by field in their declaration order; the rest
-// (aggregates of numbers, enums, optionals of them) as their bytes.
+void pack(PacketWriter& out, const ExactStageOptimum& o) {
+  out.put_fields(o.stage, o.alpha, o.beta, o.leader_payoff, o.upper_bound, o.attained, o.converged, o.boxes,
+                 o.corner_solves);
+}
+void unpack(PacketReader& in, ExactStageOptimum& o) {
+  in.get_fields(o.stage, o.alpha, o.beta, o.leader_payoff, o.upper_bound, o.attained, o.converged, o.boxes,
+                o.corner_solves);
+}
+
+void pack(PacketWriter& out, const GameCceBand::Stage& s) {
+  out.put_fields(s.t, s.level, s.probability, s.joint_actions, s.lowest, s.highest, s.pure_nash);
+}
+void unpack(PacketReader& in, GameCceBand::Stage& s) {
+  in.get_fields(s.t, s.level, s.probability, s.joint_actions, s.lowest, s.highest, s.pure_nash);
+}
+
+void pack(PacketWriter& out, const NashConvOptions& o) { out.put_fields(o.best_response, o.node_limit); }
+void unpack(PacketReader& in, NashConvOptions& o) { in.get_fields(o.best_response, o.node_limit); }
+
+void pack(PacketWriter& out, const EvaluationOptions& o) {
+  out.put_fields(o.method, o.node_limit, o.samples, o.relative_error, o.max_samples, o.seed);
+}
+void unpack(PacketReader& in, EvaluationOptions& o) {
+  in.get_fields(o.method, o.node_limit, o.samples, o.relative_error, o.max_samples, o.seed);
+}
+
+void pack(PacketWriter& out, const ExactPricingOptions& o) {
+  out.put_fields(o.alpha_low, o.alpha_high, o.beta_low, o.beta_high, o.tolerance, o.max_boxes);
+}
+void unpack(PacketReader& in, ExactPricingOptions& o) {
+  in.get_fields(o.alpha_low, o.alpha_high, o.beta_low, o.beta_high, o.tolerance, o.max_boxes);
+}
+
+void pack(PacketWriter& out, const RefinedParameter& p) { out.put_fields(p.low, p.high, p.step); }
+void unpack(PacketReader& in, RefinedParameter& p) { in.get_fields(p.low, p.high, p.step); }
+
+void pack(PacketWriter& out, const RefinementOptions& o) {
+  out.put_fields(o.method, o.alpha, o.beta, o.gamma1, o.gamma2, o.max_evaluations, o.relative_tolerance);
+}
+void unpack(PacketReader& in, RefinementOptions& o) {
+  in.get_fields(o.method, o.alpha, o.beta, o.gamma1, o.gamma2, o.max_evaluations, o.relative_tolerance);
+}
+
+void pack(PacketWriter& out, const PricingGridEdge& e) {
+  out.put_fields(e.alpha_low, e.alpha_high, e.beta_low, e.beta_high, e.alpha, e.beta);
+}
+void unpack(PacketReader& in, PricingGridEdge& e) {
+  in.get_fields(e.alpha_low, e.alpha_high, e.beta_low, e.beta_high, e.alpha, e.beta);
+}
+
+void pack(PacketWriter& out, const TariffConstraints& c) {
+  out.put_fields(c.revenue_min, c.revenue_max, c.bill_increase_max, c.price_cap, c.peak_cap);
+}
+void unpack(PacketReader& in, TariffConstraints& c) {
+  in.get_fields(c.revenue_min, c.revenue_max, c.bill_increase_max, c.price_cap, c.peak_cap);
+}
 
 void pack(PacketWriter& out, const PricingRule& r) {
   out.put(r.alpha), out.put(r.beta), out.put(r.gamma1), out.put(r.gamma2), out.put(r.family);
@@ -71,8 +124,8 @@ void pack(PacketWriter& out, const DemandGameSolution& s) {
   out.put(demands);
   out.put(std::vector<double>(s.values.data(), s.values.data() + s.values.size()));
   out.put(s.ne_gap), out.put(s.expected_potential), out.put(s.leader_payoff);
-  pack_optional(out, s.fip);
-  pack_optional(out, s.storage_nashconv);
+  out.put(s.fip);
+  out.put(s.storage_nashconv);
   out.put(s.seconds);
 }
 void unpack(PacketReader& in, DemandGameSolution& s) {
@@ -93,8 +146,8 @@ void unpack(PacketReader& in, DemandGameSolution& s) {
   s.values = LargeBuffer<double>(values.size());
   std::copy(values.begin(), values.end(), s.values.data());
   in.get(s.ne_gap), in.get(s.expected_potential), in.get(s.leader_payoff);
-  unpack_optional(in, s.fip);
-  unpack_optional(in, s.storage_nashconv);
+  in.get(s.fip);
+  in.get(s.storage_nashconv);
   in.get(s.seconds);
   s.parts.clear();
   s.group = nullptr;
@@ -109,13 +162,13 @@ void unpack(PacketReader& in, ConstraintCheck& c) {
 
 void pack(PacketWriter& out, const PricingSearchResult& r) {
   out.put(r.grid), out.put(r.best_index);
-  pack_optional(out, r.best_solution);
+  out.put(r.best_solution);
   out.put(r.solver), out.put(r.seconds), out.put(r.best_checks), out.put(r.unconstrained_best_index);
   out.put(r.binding);
 }
 void unpack(PacketReader& in, PricingSearchResult& r) {
   in.get(r.grid), in.get(r.best_index);
-  unpack_optional(in, r.best_solution);
+  in.get(r.best_solution);
   in.get(r.solver), in.get(r.seconds), in.get(r.best_checks), in.get(r.unconstrained_best_index);
   in.get(r.binding);
 }
@@ -166,13 +219,13 @@ void pack(PacketWriter& out, const StorageEquilibrium& e) {
   pack(out, e.pricing);
   pack(out, e.learning);
   pack(out, e.evaluation);
-  pack_optional(out, e.tree_certificate);
+  out.put(e.tree_certificate);
 }
 void unpack(PacketReader& in, StorageEquilibrium& e) {
   unpack(in, e.pricing);
   unpack(in, e.learning);
   unpack(in, e.evaluation);
-  unpack_optional(in, e.tree_certificate);
+  in.get(e.tree_certificate);
 }
 
 void pack(PacketWriter& out, const StoragePricingOptions& o) {
@@ -284,18 +337,18 @@ namespace app {
 void pack(PacketWriter& out, const PriceRefinement& r) {
   out.put(r.options);
   smg::pack(out, r.search);
-  pack_optional(out, r.demand);
-  pack_optional(out, r.storage);
+  out.put(r.demand);
+  out.put(r.storage);
   out.put(r.checks);
-  pack_optional(out, r.bound);
+  out.put(r.bound);
 }
 void unpack(PacketReader& in, PriceRefinement& r) {
   in.get(r.options);
   smg::unpack(in, r.search);
-  unpack_optional(in, r.demand);
-  unpack_optional(in, r.storage);
+  in.get(r.demand);
+  in.get(r.storage);
   in.get(r.checks);
-  unpack_optional(in, r.bound);
+  in.get(r.bound);
 }
 
 void pack(PacketWriter& out, const TariffIndicators& t) {
@@ -362,12 +415,12 @@ std::vector<std::byte> pack_price_result(const PriceResult& r) {
   smg::pack(out, r.search);
   out.put(r.lower.solver), out.put(r.lower.profiles), out.put(r.lower.certificate), out.put(r.lower.fip.seed);
   out.put(r.lower.fip.tolerance), out.put(r.lower.fip.max_iterations), out.put(r.lower.fip.record_delta_v);
-  pack_optional(out, r.storage);
+  out.put(r.storage);
   out.put(r.edge);
-  pack_optional(out, r.refinement);
-  pack_optional(out, r.exact);
+  out.put(r.refinement);
+  out.put(r.exact);
   out.put(r.without_storage), out.put(r.constraints), out.put(r.bills_flat_price), out.put(r.comparison);
-  pack_optional(out, r.bound);
+  out.put(r.bound);
   out.put(r.bound_options);
   return out.bytes();
 }
@@ -379,12 +432,12 @@ PriceResult unpack_price_result(std::span<const std::byte> bytes) {
   smg::unpack(in, r.search);
   in.get(r.lower.solver), in.get(r.lower.profiles), in.get(r.lower.certificate), in.get(r.lower.fip.seed);
   in.get(r.lower.fip.tolerance), in.get(r.lower.fip.max_iterations), in.get(r.lower.fip.record_delta_v);
-  unpack_optional(in, r.storage);
+  in.get(r.storage);
   in.get(r.edge);
-  unpack_optional(in, r.refinement);
-  unpack_optional(in, r.exact);
+  in.get(r.refinement);
+  in.get(r.exact);
   in.get(r.without_storage), in.get(r.constraints), in.get(r.bills_flat_price), in.get(r.comparison);
-  unpack_optional(in, r.bound);
+  in.get(r.bound);
   in.get(r.bound_options);
   close(in, "smg PriceResult");
   return r;
@@ -401,9 +454,9 @@ std::vector<std::byte> pack_learn_result(const LearnResult& r) {
   smg::pack(out, r.omd_options);
   smg::pack(out, r.cce_options);
   out.put(r.evaluation_options), out.put(r.tracked_classes), out.put(r.track_users);
-  pack_optional(out, r.bound);
+  out.put(r.bound);
   out.put(r.bound_options);
-  pack_optional(out, r.cce_band);
+  out.put(r.cce_band);
   return out.bytes();
 }
 
@@ -419,9 +472,9 @@ LearnResult unpack_learn_result(std::span<const std::byte> bytes, StorageGame ga
   smg::unpack(in, r.omd_options);
   smg::unpack(in, r.cce_options);
   in.get(r.evaluation_options), in.get(r.tracked_classes), in.get(r.track_users);
-  unpack_optional(in, r.bound);
+  in.get(r.bound);
   in.get(r.bound_options);
-  unpack_optional(in, r.cce_band);
+  in.get(r.cce_band);
   close(in, "smg LearnResult");
   return r;
 }
@@ -430,9 +483,9 @@ std::vector<std::byte> pack_evaluate_result(const EvaluateResult& r) {
   PacketWriter out;
   put_header(out, "smg EvaluateResult");
   smg::pack(out, r.evaluation);
-  pack_optional(out, r.nashconv);
+  out.put(r.nashconv);
   out.put(r.options), out.put(r.nashconv_options);
-  pack_optional(out, r.bound);
+  out.put(r.bound);
   out.put(r.bound_options);
   return out.bytes();
 }
@@ -441,9 +494,9 @@ EvaluateResult unpack_evaluate_result(std::span<const std::byte> bytes) {
   PacketReader in = open(bytes, "smg EvaluateResult");
   EvaluateResult r;
   smg::unpack(in, r.evaluation);
-  unpack_optional(in, r.nashconv);
+  in.get(r.nashconv);
   in.get(r.options), in.get(r.nashconv_options);
-  unpack_optional(in, r.bound);
+  in.get(r.bound);
   in.get(r.bound_options);
   close(in, "smg EvaluateResult");
   return r;

@@ -2,7 +2,27 @@
 
 namespace smg {
 
-// The parts with strings or vectors inside, field by field; the rest as their bytes.
+// Every struct field by field (util/packet.hpp: no padding byte is packed).
+
+void pack(PacketWriter& out, const TrackedState& s) { out.put_fields(s.class_index, s.t, s.level, s.b); }
+void unpack(PacketReader& in, TrackedState& s) { in.get_fields(s.class_index, s.t, s.level, s.b); }
+
+void pack(PacketWriter& out, const StageExpectation& s) {
+  out.put_fields(s.t, s.level, s.e, s.probability, s.total_demand, s.price);
+}
+void unpack(PacketReader& in, StageExpectation& s) {
+  in.get_fields(s.t, s.level, s.e, s.probability, s.total_demand, s.price);
+}
+
+void pack(PacketWriter& out, const SalesTotals& s) { out.put_fields(s.revenue, s.surplus, s.controllable, s.spread); }
+void unpack(PacketReader& in, SalesTotals& s) { in.get_fields(s.revenue, s.surplus, s.controllable, s.spread); }
+
+void pack(PacketWriter& out, const MonteCarloSampling& s) {
+  out.put_fields(s.chosen, s.relative_error, s.max_samples, s.reached);
+}
+void unpack(PacketReader& in, MonteCarloSampling& s) {
+  in.get_fields(s.chosen, s.relative_error, s.max_samples, s.reached);
+}
 
 void pack(PacketWriter& out, const NashConvPoint& p) {
   out.put(p.iteration), out.put(p.sum_over_users), out.put(p.mean_per_user), out.put(p.method);

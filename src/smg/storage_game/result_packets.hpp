@@ -10,6 +10,18 @@
 
 namespace smg {
 
+void pack(PacketWriter& out, const TrackedState& state);
+void unpack(PacketReader& in, TrackedState& state);
+
+void pack(PacketWriter& out, const StageExpectation& stage);
+void unpack(PacketReader& in, StageExpectation& stage);
+
+void pack(PacketWriter& out, const SalesTotals& sales);
+void unpack(PacketReader& in, SalesTotals& sales);
+
+void pack(PacketWriter& out, const MonteCarloSampling& sampling);
+void unpack(PacketReader& in, MonteCarloSampling& sampling);
+
 void pack(PacketWriter& out, const CceGapPoint& point);
 void unpack(PacketReader& in, CceGapPoint& point);
 

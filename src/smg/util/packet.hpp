@@ -3,9 +3,10 @@
 // (PacketWriter), sent to every process of the group (exchange_packets) and unpacked in the
 // same order (PacketReader). Numbers travel as their bytes, so every process reads back the
 // bits that were packed. Numbers, aggregates of numbers, strings, vectors and optionals of
-// them are packed by put/get; a type with strings or vectors inside is packed field by field
-// by its owner's free functions pack(PacketWriter&, const X&) and unpack(PacketReader&, X&)
-// (found by argument-dependent lookup, also for vectors of X).
+// them are packed by put/get; any other type (with strings, vectors or padding inside) is
+// packed field by field by its owner's free functions pack(PacketWriter&, const X&) and
+// unpack(PacketReader&, X&) (found by argument-dependent lookup, also for vectors of X). So a
+// value packs to the same bytes every time: no padding byte is ever copied.
 
 #include <cstddef>
 #include <cstring>
@@ -20,12 +21,23 @@
 
 namespace smg {
 
+/// A type packed as its bytes: a number, an enum, or a struct without padding (whose bytes are
+/// all its value's, so that the same value always packs to the same bytes). A struct with
+/// padding is packed field by field (pack/unpack).
+template <class T>
+concept PackedAsBytes = std::is_trivially_copyable_v<T> &&
+                        (std::is_arithmetic_v<T> || std::is_enum_v<T> || std::has_unique_object_representations_v<T>);
+
 class PacketWriter {
  public:
+  /// A number, an enum or a struct without padding as its bytes; any other type by its
+  /// owner's pack(PacketWriter&, const T&).
   template <class T>
-    requires std::is_trivially_copyable_v<T>
   void put(const T& value) {
-    append(&value, sizeof(T));
+    if constexpr (PackedAsBytes<T>)
+      append(&value, sizeof(T));
+    else
+      pack(*this, value);
   }
   void put(const std::string& text) {
     put(text.size());
@@ -34,25 +46,21 @@ class PacketWriter {
   template <class T>
   void put(const std::vector<T>& values) {
     put(values.size());
-    if constexpr (std::is_trivially_copyable_v<T>) {
+    if constexpr (PackedAsBytes<T>) {
       append(values.data(), values.size() * sizeof(T));
     } else {
-      for (const T& v : values) {
-        if constexpr (requires { this->put(v); })
-          put(v);
-        else
-          pack(*this, v);
-      }
+      for (const T& v : values) put(v);
     }
   }
   template <class T>
   void put(const std::optional<T>& value) {
     put(value.has_value());
-    if (!value) return;
-    if constexpr (requires { this->put(*value); })
-      put(*value);
-    else
-      pack(*this, *value);
+    if (value) put(*value);
+  }
+  /// Each field in turn: what a pack() of a struct with padding says.
+  template <class... F>
+  void put_fields(const F&... fields) {
+    (put(fields), ...);
   }
   const std::vector<std::byte>& bytes() const { return bytes_; }
 
@@ -67,10 +75,13 @@ class PacketWriter {
 class PacketReader {
  public:
   explicit PacketReader(std::span<const std::byte> bytes) : bytes_(bytes) {}
+  /// What PacketWriter::put wrote: as its bytes, or by the owner's unpack(PacketReader&, T&).
   template <class T>
-    requires std::is_trivially_copyable_v<T>
   void get(T& value) {
-    take(&value, sizeof(T));
+    if constexpr (PackedAsBytes<T>)
+      take(&value, sizeof(T));
+    else
+      unpack(*this, value);
   }
   void get(std::string& text) {
     text.resize(get_size(1));
@@ -78,16 +89,11 @@ class PacketReader {
   }
   template <class T>
   void get(std::vector<T>& values) {
-    values.resize(get_size(std::is_trivially_copyable_v<T> ? sizeof(T) : 1));
-    if constexpr (std::is_trivially_copyable_v<T>) {
+    values.resize(get_size(PackedAsBytes<T> ? sizeof(T) : 1));
+    if constexpr (PackedAsBytes<T>) {
       take(values.data(), values.size() * sizeof(T));
     } else {
-      for (T& v : values) {
-        if constexpr (requires { this->get(v); })
-          get(v);
-        else
-          unpack(*this, v);
-      }
+      for (T& v : values) get(v);
     }
   }
   template <class T>
@@ -96,10 +102,13 @@ class PacketReader {
     get(has);
     value.reset();
     if (!has) return;
-    if constexpr (requires { this->get(value.emplace()); })
-      get(value.emplace());
-    else
-      unpack(*this, value.emplace());
+    T v{};  // not value.emplace(): clang 14 finds a nested struct with member initializers not default-constructible
+    get(v);
+    value = std::move(v);
+  }
+  template <class... F>
+  void get_fields(F&... fields) {
+    (get(fields), ...);
   }
   /// Whether every byte was read (a packet read by the wrong reader is an InternalError).
   bool done() const { return at_ == bytes_.size(); }

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <new>
 #include <limits>
 #include <optional>
 #include <string>
@@ -14,10 +16,17 @@
 namespace smg {
 namespace {
 
-struct Pair {
+struct Pair {  // 4 bytes of padding after a
   std::int32_t a = 0;
   double b = 0;
 };
+void pack(PacketWriter& out, const Pair& p) { out.put_fields(p.a, p.b); }
+void unpack(PacketReader& in, Pair& p) { in.get_fields(p.a, p.b); }
+
+struct Cell {  // no padding: packed as its bytes
+  std::int32_t t = 0, level = 0;
+};
+static_assert(PackedAsBytes<Cell> && !PackedAsBytes<Pair> && PackedAsBytes<double> && !PackedAsBytes<std::string>);
 
 // What is packed comes back in the same order with the same bits: NaN's payload, −0, the
 // extremes, empty and non-empty strings, vectors and optionals, nested vectors.
@@ -62,6 +71,32 @@ TEST(Packet, EveryKindOfValueComesBackBitForBit) {
   ASSERT_EQ(pairs.size(), 2u);
   EXPECT_EQ(pairs[1].a, 3);
   EXPECT_EQ(pairs[1].b, 4);
+}
+
+// The same value packs to the same bytes whatever its padding holds (a struct with padding is
+// packed field by field), so a journal or a packet of equal results is the same file.
+TEST(Packet, AStructWithPaddingPacksToTheSameBytesWhateverItsPaddingHolds) {
+  alignas(Pair) unsigned char zeros[sizeof(Pair)], garbage[sizeof(Pair)];
+  std::memset(zeros, 0, sizeof zeros);
+  std::memset(garbage, 0xA5, sizeof garbage);
+  Pair* clean = new (zeros) Pair;
+  Pair* dirty = new (garbage) Pair;  // a's and b's initializers leave the padding's 0xA5
+  clean->a = dirty->a = 7, clean->b = dirty->b = -2.5;
+  PacketWriter one, other;
+  one.put(*clean), one.put(std::vector<Pair>{*clean, *clean}), one.put(std::optional<Pair>{*clean});
+  other.put(*dirty), other.put(std::vector<Pair>{*dirty, *dirty}), other.put(std::optional<Pair>{*dirty});
+  EXPECT_EQ(one.bytes(), other.bytes());
+  EXPECT_EQ(one.bytes().size(), sizeof(std::size_t) + 1 + 4 * (sizeof(std::int32_t) + sizeof(double)));
+
+  PacketWriter cells;
+  cells.put(std::vector<Cell>{{1, 2}, {3, 4}});
+  PacketReader in(cells.bytes());
+  std::vector<Cell> back;
+  in.get(back);
+  EXPECT_TRUE(in.done());
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[1].t, 3);
+  EXPECT_EQ(back[1].level, 4);
 }
 
 // A reader that asks for more than the packet holds, or for a length beyond it, fails loudly
