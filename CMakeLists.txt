@@ -192,7 +192,8 @@ if(SMG_BUILD_TESTS)
                  "learn:LearnHasTheSameBytesForOneTwoThreeProcesses" "classes:TenThousandClassesHaveTheSameBytes"
                  "price:PricingGridHasTheSameBytes" "evaluate:EvaluationHasTheSameBytes"
                  "bad-shard:OneProcessRefusedEndsEveryProcessWithOneMessage"
-                 "sigterm:SigtermToMpirunEndsEveryProcessAndLeavesNoOutput" "killed:AKilledProcessEndsTheRun")
+                 "sigterm:SigtermToMpirunEndsEveryProcessAndLeavesNoOutput" "killed:AKilledProcessEndsTheRun"
+                 "resume:ResumeUnderMpirunIsRefusedAndKeepsTheJournal")
       string(REPLACE ":" ";" pair "${pair}")
       list(GET pair 0 case)
       list(GET pair 1 name)

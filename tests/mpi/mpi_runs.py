@@ -16,6 +16,8 @@ Cases:
               ends, exit 1, one message naming the process, nothing written
   sigterm     SIGTERM to mpirun during a learn: every process ends, no output left
   killed      one process killed (SIGKILL) during a learn: the others end, not hang
+  resume      --resume of a journal under mpirun -np 2 (learn and price): refused with one
+              message, the journal kept as it was, nothing written
 Each compares whole output folders byte for byte against the run without mpirun (one
 process, no MPI), which is the reference: no expected value comes from a run under MPI.
 """
@@ -286,8 +288,44 @@ def killed_case(work):
     print(f"mpi_runs {CASE}: a killed process ends the run (exit {launcher.returncode}), no hang")
 
 
+def interrupted_with_journal(args, out):
+    """smg ARGS --out OUT alone, interrupted (SIGINT) once its journal OUT.smg-journal is written."""
+    journal = Path(f"{out}.smg-journal")
+    p = subprocess.Popen([SMG, *args, "--out", str(out), "--quiet"], env=ENV, stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    for _ in range(1200):
+        if journal.exists() or p.poll() is not None:
+            break
+        time.sleep(0.05)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    if not journal.exists() or "--resume" not in err:
+        fail(f"smg {' '.join(args)} left no journal to resume (exit {p.returncode}): {err}")
+    return journal
+
+
+def resume_case(work):
+    """A journal holds one process's whole state; several processes each hold a part, so
+    --resume under mpirun is refused (exit 1, one message), and the journal is left as it was."""
+    scenario = str(scenario_with_classes(work, 2_000))
+    for name, args in [("learn", ["learn", scenario, "--iterations", "100000", "--nashconv", "none"]),
+                       ("price", ["price", str(SOURCE / "scenarios/value_of_storage.toml"), "--alpha", "70000:90000:3",
+                                  "--beta", "1000:2000:3"])]:
+        out = work / f"resumed-{name}"
+        journal = interrupted_with_journal(args, out)
+        kept = journal.read_bytes()
+        p = run([*MPIRUN, "-np", "2", SMG, *args, "--out", str(out), "--resume", "--quiet"])
+        said = [line for line in p.stderr.splitlines() if line.startswith("smg: error:")]
+        if p.returncode != 1 or len(said) != 1 or "a run of 2 processes cannot resume a journal" not in said[0]:
+            fail(f"mpirun -np 2 smg {name} --resume: exit {p.returncode}, expected 1 and one refusal: {p.stderr}")
+        if journal.read_bytes() != kept or out.exists():
+            fail(f"mpirun -np 2 smg {name} --resume changed the journal or wrote {out}")
+    print(f"mpi_runs {CASE}: --resume under mpirun is refused with one message, the journal kept (learn, price)")
+
+
 CASES = {"solve": solve_case, "learn": learn_case, "classes": classes_case, "price": price_case, "evaluate": evaluate_case,
-         "bad-shard": bad_shard_case, "sigterm": sigterm_case, "killed": killed_case}
+         "bad-shard": bad_shard_case, "sigterm": sigterm_case, "killed": killed_case,
+         "resume": resume_case}
 
 if __name__ == "__main__":
     with tempfile.TemporaryDirectory(prefix="smg-mpi-") as folder:
