@@ -3,9 +3,12 @@
 #include <chrono>
 #include <limits>
 
+#include <fmt/format.h>
+
 #include "smg/leader/pricing_search.hpp"
 #include "smg/storage_game/result_packets.hpp"
 #include "smg/util/error.hpp"
+#include "smg/util/memory_budget.hpp"
 #include "smg/util/packet.hpp"
 #include "smg/util/parallel_for.hpp"
 #include "smg/util/process_group.hpp"
@@ -89,6 +92,25 @@ bool better(const std::vector<StoragePricingPoint>& grid, std::size_t a, std::si
   return grid[a].leader_payoff > grid[b].leader_payoff || (grid[a].leader_payoff == grid[b].leader_payoff && a < b);
 }
 
+/// The search keeps every α row's latest equilibrium (the warm start of its next point) and the
+/// best point's, and a journal packs all of them again at each save (and holds the resumed
+/// state): refused before the first point when that would not fit, naming the grid's α.
+void require_search_memory(const Scenario& scenario, const PricingGrid& grid, const StoragePricingJournal& journal) {
+  Scenario at = scenario;
+  at.pricing.alpha = grid.alpha.front(), at.pricing.beta = grid.beta.front();
+  const StorageGame game(at);  // every point's game has this shape
+  const long double equilibrium = (static_cast<long double>(game.probabilities()) +
+                                   static_cast<long double>(game.classes()) * game.stages() * game.levels()) *
+                                  sizeof(double);
+  const auto kept = static_cast<long double>(grid.alpha.size() + 1);
+  const long double bytes = kept * equilibrium * (journal.save ? 2 : 1) + static_cast<long double>(journal.resume.size());
+  require_memory(bytes,
+                 fmt::format("the pricing search's {} row equilibria of {} action probabilities each{}",
+                             grid.alpha.size() + 1, game.probabilities(), journal.save ? " (and their journal)" : ""),
+                 "pricing.grid.alpha",
+                 "use fewer α values (each row keeps its latest equilibrium) or fewer distinct users (classes)");
+}
+
 }  // namespace
 
 std::size_t StoragePricingResult::unconverged() const {
@@ -130,6 +152,8 @@ StoragePricingResult search_storage_pricing(const Scenario& scenario, const Pric
   require_pricing_inputs(scenario, grid);
   if (!options.learning.nashconv_tolerance)
     throw SettingsError("nashconv_tolerance", "is needed: the pricing search stops each point at a NashConv tolerance");
+
+  require_search_memory(scenario, grid, journal);
 
   const std::size_t A = grid.alpha.size(), B = grid.beta.size(), points = A * B;
   StoragePricingResult r;

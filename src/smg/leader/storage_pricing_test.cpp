@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 
 #include "smg/util/error.hpp"
+#include "smg/util/memory_budget.hpp"
 #include "smg/util/packet.hpp"
 #include "smg/storage_game/no_regret.hpp"
 #include "storage_test_games.hpp"
@@ -311,6 +313,39 @@ TEST(StoragePricing, AJournalOfAnotherSearchIsRefused) {
   EXPECT_TRUE(refused(grid, o));  // cut short: damaged
   journal.resume.assign(16, std::byte{0});
   EXPECT_TRUE(refused(grid, o));
+}
+
+// The search keeps every α row's latest equilibrium and the best one, and its journal packs them
+// all again: a grid whose rows would not fit is refused before its first point, naming the
+// grid's α, and the journal counts. Here the rows fill three quarters of the budget: the
+// search starts alone (its first point is reported), and is refused with a journal.
+TEST(StoragePricing, RowEquilibriaThatDoNotFitAreRefusedBeforeTheFirstPoint) {
+  const Scenario s = tiny(5);
+  setenv("SMG_MEMORY_LIMIT_MB", "2", 1);
+  const auto budget = static_cast<double>(memory_budget().bytes);
+  const StorageGame game(s);
+  const double equilibrium =
+      static_cast<double>(game.probabilities() + game.classes() * static_cast<std::size_t>(game.stages() * game.levels())) *
+      sizeof(double);
+  const auto rows = static_cast<std::size_t>(0.75 * budget / equilibrium) - 1;
+  PricingGrid grid{std::vector<double>(rows), {1.0}};
+  for (std::size_t i = 0; i < rows; ++i) grid.alpha[i] = 0.5 + static_cast<double>(i) * 1e-3;
+  struct Started {};
+  const StoragePricingProgress stop_at_first = [](std::size_t, std::size_t, const StoragePricingPoint&) {
+    throw Started{};
+  };
+  EXPECT_THROW(search_storage_pricing(s, grid, pricing_options(1e-3), stop_at_first), Started);
+  StoragePricingJournal journal;
+  journal.save = [](std::span<const std::byte>, std::size_t, std::size_t) {};
+  try {
+    search_storage_pricing(s, grid, pricing_options(1e-3), stop_at_first, journal);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.key(), "pricing.grid.alpha") << e.what();
+    EXPECT_NE(std::string(e.what()).find("(and their journal)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("fewer α values"), std::string::npos) << e.what();
+  }
+  unsetenv("SMG_MEMORY_LIMIT_MB");
 }
 
 }  // namespace

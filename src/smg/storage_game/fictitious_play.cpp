@@ -51,9 +51,10 @@ void validate(const StorageGame& game, const FictitiousPlayOptions& o) {
 
 /// The memory of a run, checked before anything that grows with the game or the iterations is
 /// allocated: the average policy, the best responses, the beliefs and the per-class demands,
-/// and per checkpoint the NashConv and the probabilities of the tracked states. The refusal
-/// names the setting that makes most of it.
-void require_run_memory(const StorageGame& game, const FictitiousPlayOptions& options, std::int64_t every) {
+/// and per checkpoint the NashConv and the probabilities of the tracked states; the journal's
+/// (`journal_bytes`, LearningJournal::memory). The refusal names the setting that makes most of it.
+void require_run_memory(const StorageGame& game, const FictitiousPlayOptions& options, std::int64_t every,
+                        long double journal_bytes) {
   const std::size_t n = game.classes();
   const int T = game.stages(), L = game.levels();
   const auto S = static_cast<long double>(T) * L;
@@ -77,7 +78,8 @@ void require_run_memory(const StorageGame& game, const FictitiousPlayOptions& op
                                  static_cast<long double>(game.states()) * sizeof(std::int32_t) +
                                  static_cast<long double>(n) * S * 3 * sizeof(double) +
                                  static_cast<long double>(game.level_entries()) * 2 * sizeof(std::int64_t) +
-                                 tracked_states * sizeof(ActionTrace) + tracked_actions * sizeof(StorageAction);
+                                 tracked_states * sizeof(ActionTrace) + tracked_actions * sizeof(StorageAction) +
+                                 journal_bytes;
   const long double per_checkpoint = sizeof(std::int64_t) + sizeof(NashConvPoint) + 3 * sizeof(void*) * tracked_states +
                                      tracked_actions * sizeof(double);
   const std::string what = fmt::format(
@@ -156,7 +158,7 @@ class FictitiousPlayRun {
   /// schedule and the traces, the reach of π¹ for reach-weighted averaging, the work arrays.
   void start() {
     const std::int64_t every = resolved_checkpoint_every(game_, o_.checkpoint_every);
-    require_run_memory(game_, o_, every);
+    require_run_memory(game_, o_, every, journal_.memory(static_cast<long double>(n_) * static_cast<long double>(S_)));
     r_.algorithm = StorageAlgorithm::FictitiousPlay;
     r_.solver = "FP+MDP";
     r_.variant = to_string(o_.variant);

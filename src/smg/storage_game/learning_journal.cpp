@@ -18,6 +18,15 @@ LearningJournal::LearningJournal(const StorageJournal* journal, std::uint64_t fo
       stage_games_(static_cast<std::uint64_t>(game.stages()) * static_cast<std::uint64_t>(game.levels())),
       probabilities_(game.probabilities()) {}
 
+long double LearningJournal::memory(long double solver_doubles) const {
+  if (!journal_) return 0;
+  const long double state = (static_cast<long double>(probabilities_) +
+                             static_cast<long double>(classes_) * static_cast<long double>(stage_games_) +
+                             solver_doubles) *
+                            sizeof(double);
+  return static_cast<long double>(journal_->resume.size()) + (journal_->save ? state : 0);
+}
+
 bool LearningJournal::resuming() const { return journal_ && !journal_->resume.empty(); }
 
 LearningJournalPosition LearningJournal::resume(StorageLearning& learning,

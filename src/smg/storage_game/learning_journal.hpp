@@ -37,6 +37,10 @@ class LearningJournal {
   LearningJournal(const StorageJournal* journal, std::uint64_t format, const StorageGame& game,
                   StorageAlgorithm algorithm, std::int64_t iterations);
 
+  /// Bytes the journal holds beyond the run's own state, for the run's memory estimate: the
+  /// saved state it resumes from, and one packed state at each save (the policy, the beliefs
+  /// and `solver_doubles` numbers of the solver's own state).
+  long double memory(long double solver_doubles) const;
   /// Whether the run resumes from a saved state.
   bool resuming() const;
   /// The saved state: its head into `learning` (replacing it), the solver's own state read by

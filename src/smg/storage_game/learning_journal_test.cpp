@@ -187,5 +187,22 @@ TEST(LearningJournal, RefusesAStateOfAnotherRunOrDamaged) {
   EXPECT_NE(resume_error(*fp, game, longer_state).find("the journal is damaged"), std::string::npos);
 }
 
+// The journal's memory in a run's estimate: one packed state at each save (the policy, the
+// beliefs and the solver's own numbers), and the state a run resumes from; none without a journal.
+TEST(LearningJournal, ItsMemoryIsTheStateItPacksAndTheOneItResumes) {
+  const StorageGame game(load_scenario(testing::source_path("scenarios/example3_3_users.toml")));
+  const long double state =
+      (static_cast<long double>(game.probabilities()) +
+       static_cast<long double>(game.classes()) * game.stages() * game.levels() + 7) *
+      sizeof(double);
+  EXPECT_EQ(LearningJournal(nullptr, 1, game, StorageAlgorithm::FictitiousPlay, 10).memory(7), 0);
+  StorageJournal journal;
+  EXPECT_EQ(LearningJournal(&journal, 1, game, StorageAlgorithm::FictitiousPlay, 10).memory(7), 0);
+  journal.save = [](std::span<const std::byte>, std::int64_t, std::int64_t) {};
+  EXPECT_EQ(LearningJournal(&journal, 1, game, StorageAlgorithm::FictitiousPlay, 10).memory(7), state);
+  journal.resume.resize(1000);
+  EXPECT_EQ(LearningJournal(&journal, 1, game, StorageAlgorithm::FictitiousPlay, 10).memory(7), state + 1000);
+}
+
 }  // namespace
 }  // namespace smg

@@ -38,12 +38,13 @@ void validate(const StorageGame& game, const MirrorDescentOptions& o) {
 }
 
 /// The policy, the cumulated Q-values y and the Q-values (three numbers per action probability),
-/// the aggregates, and per checkpoint its NashConv and tracked probabilities.
+/// the aggregates, and per checkpoint its NashConv and tracked probabilities; the journal's
+/// (`journal_bytes`, LearningJournal::memory).
 void require_run_memory(const StorageGame& game, const MirrorDescentOptions& o, std::int64_t every,
-                        std::size_t tracked_actions) {
+                        std::size_t tracked_actions, long double journal_bytes) {
   const auto S = static_cast<long double>(game.stages()) * game.levels();
   const long double game_bytes = static_cast<long double>(game.probabilities()) * 3 * sizeof(double) +
-                                 static_cast<long double>(game.classes()) * S * 3 * sizeof(double);
+                                 static_cast<long double>(game.classes()) * S * 3 * sizeof(double) + journal_bytes;
   const auto checkpoints = static_cast<long double>(learning_checkpoint_count(o.iterations, every));
   const long double per_checkpoint =
       sizeof(std::int64_t) + sizeof(NashConvPoint) + static_cast<long double>(tracked_actions) * sizeof(double);
@@ -107,7 +108,7 @@ class MirrorDescentRun {
     std::size_t tracked_actions = 0;
     for (const TrackedState& s : tracked)
       tracked_actions += static_cast<std::size_t>(game_.action_count(s.class_index, s.t, s.level, s.b));
-    require_run_memory(game_, o_, every, tracked_actions);
+    require_run_memory(game_, o_, every, tracked_actions, journal_.memory(static_cast<long double>(game_.probabilities())));
     r_.algorithm = StorageAlgorithm::MirrorDescent;
     r_.solver = "OMD+MDP";
     r_.variant = "expected";

@@ -31,13 +31,14 @@ void validate(const StorageGame& game, const NoRegretOptions& o) {
 }
 
 /// Per action probability: the play, the regrets, the Q-values, the average's numerator and the
-/// average; per state the average's denominator; the aggregates; per checkpoint its gap and traces.
+/// average; per state the average's denominator; the aggregates; per checkpoint its gap and traces;
+/// the journal's (`journal_bytes`, LearningJournal::memory).
 void require_run_memory(const StorageGame& game, const NoRegretOptions& o, std::int64_t every,
-                        std::size_t tracked_actions) {
+                        std::size_t tracked_actions, long double journal_bytes) {
   const auto S = static_cast<long double>(game.stages()) * game.levels();
   const long double game_bytes = static_cast<long double>(game.probabilities()) * 5 * sizeof(double) +
                                  static_cast<long double>(game.states()) * sizeof(double) +
-                                 static_cast<long double>(game.classes()) * S * 4 * sizeof(double);
+                                 static_cast<long double>(game.classes()) * S * 4 * sizeof(double) + journal_bytes;
   const auto checkpoints = static_cast<long double>(learning_checkpoint_count(o.iterations, every));
   const long double per_checkpoint =
       sizeof(std::int64_t) + sizeof(CceGapPoint) + static_cast<long double>(tracked_actions) * sizeof(double);
@@ -95,7 +96,11 @@ class NoRegretRun {
     std::size_t tracked_actions = 0;
     for (const TrackedState& s : tracked)
       tracked_actions += static_cast<std::size_t>(game_.action_count(s.class_index, s.t, s.level, s.b));
-    require_run_memory(game_, o_, every, tracked_actions);
+    // The journal's state: play, regrets and the average's numerators (per action probability),
+    // its denominators (per state).
+    require_run_memory(game_, o_, every, tracked_actions,
+                       journal_.memory(3 * static_cast<long double>(game_.probabilities()) +
+                                       static_cast<long double>(game_.states())));
     r_.algorithm = StorageAlgorithm::NoRegret;
     r_.solver = "RM+MDP";
     r_.variant = "expected";
