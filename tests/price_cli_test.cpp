@@ -327,10 +327,53 @@ TEST(PriceCli, ConstraintsKeepTheBestFeasiblePointAndSayWhichBind) {
                   "constraints: no point of the 11 × 11 grid satisfies them", 1, bad);
   expect_rejected("price " + file + grid + " --bill-increase-max -0.1", "--bill-increase-max", 2, bad);
   expect_rejected("price " + file + grid + " --revenue-min 10 --revenue-max 5", "inverted", 2, bad);
-  expect_rejected("price " + example5_with_leader(bad) + " --quiet --peak-cap 3",
-                  "constraints apply to the demand game G2", 2, bad);
+  // On the storage game G1: the bills need the flat tariff's response, built for linear utility.
+  expect_rejected("price " + example5_with_leader(bad) + " --quiet --bill-increase-max 0.1",
+                  "--bill-increase-max: holds each group's bill against its bill under the flat tariff", 2, bad);
   expect_rejected("price " + file + grid + " --search exact --price-cap 2", "--price-cap: is not allowed with search = exact", 2,
                   bad);
+}
+
+// The constraints on the storage game G1 (issue 21): the answer is the best grid point that
+// grid.csv marks feasible, price.json's constraints block checks it and names what binds, and
+// every point's check in price.json agrees with grid.csv's column.
+TEST(PriceCli, ConstraintsOnTheStorageGameKeepTheBestFeasiblePoint) {
+  TempDir dir;
+  const std::string file = example5_with_leader(dir);
+  const CliResult r = run_smg("price " + file + " --quiet --revenue-max 5 --peak-cap 7 --out '" +
+                              (dir / "out").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("constraints at the best feasible point:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("binding: revenue_max (the best of all points"), std::string::npos) << r.out;
+  const json doc = json::parse(read_text(dir / "out/price.json"));
+  const json& c = doc["constraints"];
+  EXPECT_EQ(c["given"], json({{"revenue_max", 5.0}, {"peak_cap", 7.0}}));
+  EXPECT_EQ(c["binding"], json({"revenue_max"}));
+  ASSERT_EQ(c["at_best"].size(), 2u);
+  for (const json& check : c["at_best"]) {
+    EXPECT_TRUE(check["holds"].get<bool>()) << check;
+    EXPECT_LE(check["value"].get<double>(), check["limit"].get<double>()) << check;
+  }
+  std::istringstream rows(read_text(dir / "out/grid.csv"));
+  std::string line;
+  std::getline(rows, line);
+  EXPECT_EQ(line.substr(line.rfind(',') + 1), "feasible");
+  double best_feasible = -1e300, best_any = -1e300;
+  std::size_t k = 0, feasible = 0;
+  for (; std::getline(rows, line); ++k) {
+    const bool ok = line.substr(line.rfind(',') + 1) == "true";
+    const json& point = doc["grid"][k];
+    EXPECT_EQ(point["feasible"].get<bool>(), ok) << line;
+    const double u = point["leader_payoff"].get<double>();
+    best_any = std::max(best_any, u);
+    if (ok) best_feasible = std::max(best_feasible, u), ++feasible;
+  }
+  EXPECT_EQ(k, 9u);
+  EXPECT_GT(feasible, 0u);
+  EXPECT_LT(feasible, 9u);
+  EXPECT_EQ(doc["best"]["leader_payoff"].get<double>(), best_feasible);
+  EXPECT_EQ(c["unconstrained_best"]["leader_payoff"].get<double>(), best_any);
+  EXPECT_LT(best_feasible, best_any);
 }
 
 // search = exact on the study's 50-user scenario over α, β ∈ [15, 25]: the certified supremum

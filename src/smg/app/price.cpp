@@ -193,11 +193,30 @@ void bound_answers(const Scenario& scenario, const PriceSettings& settings, cons
 /// Pricing against the storage game G1 by FP + MDP at every point (and its refinement).
 void price_storage_game(const Scenario& scenario, const PriceSettings& settings, const RefinementOptions& refine,
                         const ProgressCallback& progress, PriceResult& result) {
-  if (settings.constraints.any())
-    throw SettingsError(settings.constraints.given().front().first,
-                        "constraints apply to the demand game G2's pricing search; with storage that matters "
-                        "(the storage game G1) they are not built yet");
-  const StoragePricingOptions options = settings.storage_options(scenario);
+  StoragePricingOptions options = settings.storage_options(scenario);
+  options.constraints = settings.constraints;
+  if (settings.constraints.needs_profiles()) {
+    // The flat tariff the bills are held against. A flat price leaves batteries idle (flat_tariff.hpp),
+    // so its revenue-neutral p̄ is the demand game's at the scenario's prices without them.
+    for (std::size_t i = 0; i < scenario.users.size(); ++i)
+      if (!scenario.users.linear_utility(i))
+        throw SettingsError("bill_increase_max",
+                            fmt::format("holds each group's bill against its bill under the flat tariff, which smg "
+                                        "computes for linear utility H(c) = θ·c only (docs/model.md 3), and user {} "
+                                        "has a utility table; use the other constraints",
+                                        i + 1));
+    double flat = 0;
+    if (scenario.baseline_flat_price) {
+      flat = *scenario.baseline_flat_price;
+    } else {
+      const Scenario bare = without_storage(scenario);
+      DemandGameOptions totals = settings.lower.options(bare);
+      totals.profiles = totals.solver == DemandSolverKind::Fip;
+      flat = revenue_neutral_flat_price(DemandGameSolver(bare).solve(bare.pricing, totals).outcomes);
+    }
+    result.bills_flat_price = flat;
+    options.flat_bills = group_bills(scenario.users, flat_tariff_response(scenario, flat), scenario.chain.stages());
+  }
   const std::uint64_t limit = options.learning.nashconv_options.node_limit;
   if (options.learning.nashconv_options.best_response == BestResponseClass::HistoryTree &&
       StorageGame(scenario).tree_nodes(limit + 1) > limit)
@@ -230,8 +249,10 @@ void price_storage_game(const Scenario& scenario, const PriceSettings& settings,
   std::optional<StorageEquilibrium> best;
   const auto objective = [&](const PricingRule& rule) {
     StorageEquilibrium eq = solve_storage_equilibrium(scenario, rule, options, &from.learning);
-    const RefinementValue v{eq.leader_payoff(), eq.learning.converged,
-                            reported_nashconv(eq.learning.nashconv.back().sum_over_users, eq.nashconv()).mean_per_user};
+    // With constraints an infeasible point is evaluated but cannot be the result.
+    RefinementValue v{eq.leader_payoff(), eq.learning.converged && feasible(eq.checks),
+                      reported_nashconv(eq.learning.nashconv.back().sum_over_users, eq.nashconv()).mean_per_user};
+    for (const ConstraintCheck& c : eq.checks) v.slacks.push_back(c.relative_slack());
     if (v.admissible && v.leader_payoff > best_payoff) {
       best_payoff = v.leader_payoff;
       best = std::move(eq);
@@ -250,6 +271,7 @@ void price_storage_game(const Scenario& scenario, const PriceSettings& settings,
     r.storage = from;
     r.storage->pricing = start;  // the same prices, in the refined family (per-stage: α_t = α, β_t = β)
   }
+  r.checks = r.storage->checks;
   result.refinement = std::move(r);
 }
 
@@ -341,18 +363,18 @@ const OptionTable<PriceSettings>& price_options() {
              "the scenario's blocks when its rule is time-of-use, else the horizon cut in three (T = 24: "
              "1-8,9-16,17-24)")
         .add("revenue_min", SMG_OPTION(constraints.revenue_min),
-             "Constraint (G2): the aggregator's expected revenue at least this (money)", {}, {}, "no bound")
+             "Constraint: the aggregator's expected revenue at least this (money)", {}, {}, "no bound")
         .add("revenue_max", SMG_OPTION(constraints.revenue_max),
-             "Constraint (G2): the aggregator's expected revenue at most this (money)", {}, {}, "no bound")
+             "Constraint: the aggregator's expected revenue at most this (money)", {}, {}, "no bound")
         .add("bill_increase_max", SMG_OPTION(constraints.bill_increase_max),
-             "Constraint (G2): every [[users]] group's bill at most this fraction above its bill under the flat "
+             "Constraint: every [[users]] group's bill at most this fraction above its bill under the flat "
              "tariff (0.05: 5 %)",
              NumberRule::at_least(0), {}, "no bound")
         .add("price_cap", SMG_OPTION(constraints.price_cap),
-             "Constraint (G2): the price of every reachable stage game at most this (money per energy)",
+             "Constraint: the price of every reachable stage game at most this (money per energy)",
              NumberRule::above(0), {}, "no cap")
         .add("peak_cap", SMG_OPTION(constraints.peak_cap),
-             "Constraint (G2): the peak of expected demand max_t E[D^t] at most this (energy)", NumberRule::above(0),
+             "Constraint: the peak of expected demand max_t E[D^t] at most this (energy)", NumberRule::above(0),
              {}, "no cap");
     return t;
   }();

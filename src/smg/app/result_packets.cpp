@@ -153,13 +153,6 @@ void unpack(PacketReader& in, DemandGameSolution& s) {
   s.group = nullptr;
 }
 
-void pack(PacketWriter& out, const ConstraintCheck& c) {
-  out.put(c.name), out.put(c.value), out.put(c.limit), out.put(c.holds), out.put(c.slack);
-}
-void unpack(PacketReader& in, ConstraintCheck& c) {
-  in.get(c.name), in.get(c.value), in.get(c.limit), in.get(c.holds), in.get(c.slack);
-}
-
 void pack(PacketWriter& out, const PricingSearchResult& r) {
   out.put(r.grid), out.put(r.best_index);
   out.put(r.best_solution);
@@ -219,28 +212,33 @@ void pack(PacketWriter& out, const StorageEquilibrium& e) {
   pack(out, e.pricing);
   pack(out, e.learning);
   pack(out, e.evaluation);
-  out.put(e.tree_certificate);
+  out.put(e.tree_certificate), out.put(e.checks);
 }
 void unpack(PacketReader& in, StorageEquilibrium& e) {
   unpack(in, e.pricing);
   unpack(in, e.learning);
   unpack(in, e.evaluation);
-  in.get(e.tree_certificate);
+  in.get(e.tree_certificate), in.get(e.checks);
 }
+
+void pack(PacketWriter& out, const GroupBill& b) { out.put(b.group), out.put(b.users), out.put(b.total); }
+void unpack(PacketReader& in, GroupBill& b) { in.get(b.group), in.get(b.users), in.get(b.total); }
 
 void pack(PacketWriter& out, const StoragePricingOptions& o) {
   out.put(o.algorithm);
   pack(out, o.learning);
   pack(out, o.mirror_descent);
   pack(out, o.no_regret);
-  out.put(o.evaluation), out.put(o.warm_start), out.put(o.warm_step_offset);
+  out.put(o.evaluation), out.put(o.warm_start), out.put(o.warm_step_offset), out.put(o.constraints);
+  out.put(o.flat_bills);
 }
 void unpack(PacketReader& in, StoragePricingOptions& o) {
   in.get(o.algorithm);
   unpack(in, o.learning);
   unpack(in, o.mirror_descent);
   unpack(in, o.no_regret);
-  in.get(o.evaluation), in.get(o.warm_start), in.get(o.warm_step_offset);
+  in.get(o.evaluation), in.get(o.warm_start), in.get(o.warm_step_offset), in.get(o.constraints);
+  in.get(o.flat_bills);
 }
 
 void pack(PacketWriter& out, const StoragePricingResult& r) {
@@ -249,7 +247,7 @@ void pack(PacketWriter& out, const StoragePricingResult& r) {
   out.put(r.best_index);
   pack(out, r.best);
   pack(out, r.options);
-  out.put(r.iterations), out.put(r.seconds);
+  out.put(r.iterations), out.put(r.seconds), out.put(r.unconstrained_best_index), out.put(r.binding);
 }
 void unpack(PacketReader& in, StoragePricingResult& r) {
   std::size_t points = 0;
@@ -259,7 +257,7 @@ void unpack(PacketReader& in, StoragePricingResult& r) {
   in.get(r.best_index);
   unpack(in, r.best);
   unpack(in, r.options);
-  in.get(r.iterations), in.get(r.seconds);
+  in.get(r.iterations), in.get(r.seconds), in.get(r.unconstrained_best_index), in.get(r.binding);
 }
 
 void pack(PacketWriter& out, const RefinementEvaluation& e) {
@@ -303,8 +301,6 @@ void unpack(PacketReader& in, ExactPricingResult& r) {
   in.get(r.seconds);
 }
 
-void pack(PacketWriter& out, const GroupBill& b) { out.put(b.group), out.put(b.users), out.put(b.total); }
-void unpack(PacketReader& in, GroupBill& b) { in.get(b.group), in.get(b.users), in.get(b.total); }
 
 void pack(PacketWriter& out, const DemandResponseIndicators& r) {
   out.put(r.expected_demand), out.put(r.expected_price), out.put(r.expected_renewable), out.put(r.peak_demand);

@@ -90,11 +90,8 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
     if (constraints.any()) {
       const std::vector<ConstraintCheck> checks = checks_at(solution);
       point.point.feasible = feasible(checks);
-      for (const ConstraintCheck& c : checks)
-        if (!c.holds && -c.relative_slack() > point.miss) {
-          point.miss = -c.relative_slack();
-          point.missed = fmt::format("{} is {:.6g} against its limit {:.6g}", c.name, c.value, c.limit);
-        }
+      const ConstraintMiss miss = largest_miss(checks);
+      point.miss = miss.by, point.missed = miss.what;
     }
     return point;
   };

@@ -21,7 +21,7 @@ void pack(PacketWriter& out, const StoragePricingPoint& p) {
   out.put(p.evaluation), out.put(p.nashconv_mean), out.put(p.nashconv_sum), out.put(p.nashconv_method);
   out.put(p.certificate), out.put(p.cce_gap.has_value());
   if (p.cce_gap) pack(out, *p.cce_gap);
-  out.put(p.iterations), out.put(p.converged), out.put(p.warm_start_from);
+  out.put(p.iterations), out.put(p.converged), out.put(p.warm_start_from), out.put(p.feasible), out.put(p.checks);
 }
 void unpack(PacketReader& in, StoragePricingPoint& p) {
   in.get(p.alpha), in.get(p.beta), in.get(p.leader_payoff), in.get(p.leader_standard_error), in.get(p.exact);
@@ -34,13 +34,13 @@ void unpack(PacketReader& in, StoragePricingPoint& p) {
     unpack(in, point);
     p.cce_gap = std::move(point);
   }
-  in.get(p.iterations), in.get(p.converged), in.get(p.warm_start_from);
+  in.get(p.iterations), in.get(p.converged), in.get(p.warm_start_from), in.get(p.feasible), in.get(p.checks);
 }
 
 namespace {
 
 /// The first number of a journal's state (StoragePricingJournal): its layout's version.
-constexpr std::uint64_t kJournalFormat = 0x736d'6770'7269'6302;  // "smgpric" 2 (points with their CCE gap)
+constexpr std::uint64_t kJournalFormat = 0x736d'6770'7269'6303;  // "smgpric" 3 (points with their constraints)
 
 StoragePricingPoint summarise(const StorageEquilibrium& eq, std::optional<std::size_t> warm_from) {
   StoragePricingPoint p;
@@ -64,6 +64,7 @@ StoragePricingPoint summarise(const StorageEquilibrium& eq, std::optional<std::s
   p.iterations = eq.learning.iterations;
   p.converged = eq.learning.converged;
   p.warm_start_from = warm_from;
+  if (!eq.checks.empty()) p.feasible = feasible(eq.checks), p.checks = eq.checks;
   return p;
 }
 
@@ -125,6 +126,21 @@ StorageGame storage_game_at(const Scenario& scenario, const PricingRule& pricing
   return StorageGame(at);
 }
 
+std::vector<ConstraintCheck> storage_constraint_checks(const Scenario& scenario, const StorageGame& game,
+                                                       const ProfileEvaluation& evaluation,
+                                                       const StoragePricingOptions& options) {
+  std::vector<double> counts;  // users per class
+  for (std::size_t i = 0; i < game.classes(); ++i) counts.push_back(game.weight(i));
+  double top = 0;  // the largest expected price of a reachable stage game
+  for (const StageExpectation& s : evaluation.stages)
+    if (s.probability > 0) top = std::max(top, s.price);
+  return check_constraints(options.constraints, demand_response_indicators(evaluation, game.stages(), counts), top,
+                           options.constraints.needs_profiles()
+                               ? group_bills(scenario.users, game.user_classes(), evaluation.bills)
+                               : std::vector<GroupBill>{},
+                           options.flat_bills);
+}
+
 StorageEquilibrium solve_storage_equilibrium(const Scenario& scenario, const PricingRule& pricing,
                                              const StoragePricingOptions& options, const StorageLearning* warm) {
   if (!scenario.leader)
@@ -140,8 +156,9 @@ StorageEquilibrium solve_storage_equilibrium(const Scenario& scenario, const Pri
   cce.cce_gap_options = options.learning.nashconv_options;
   const std::unique_ptr<StorageSolver> solver = make_storage_solver({options.algorithm, options.learning, omd, cce});
   const StorageStart start = warm ? StorageStart::from(*warm, options.warm_step_offset) : StorageStart{};
-  StorageEquilibrium eq{pricing, solver->learn(game, start), {}, {}};
+  StorageEquilibrium eq{pricing, solver->learn(game, start), {}, {}, {}};
   eq.evaluation = evaluate_profile(game, eq.learning.policy, options.evaluation);
+  if (options.constraints.any()) eq.checks = storage_constraint_checks(scenario, game, eq.evaluation, options);
   return eq;
 }
 
@@ -161,7 +178,8 @@ StoragePricingResult search_storage_pricing(const Scenario& scenario, const Pric
   r.options.learning.progress = {};
   r.grid.resize(points);
   std::size_t solved = 0;
-  std::optional<std::size_t> best, held;  // the best point so far; the point whose equilibrium r.best holds
+  // The best (feasible) point so far; the point whose equilibrium r.best holds; the best of all points.
+  std::optional<std::size_t> best, held, best_any;
   auto rule_at = [&](std::size_t ia, std::size_t ib) {
     PricingRule rule = scenario.pricing;
     rule.alpha = grid.alpha[ia];
@@ -173,7 +191,8 @@ StoragePricingResult search_storage_pricing(const Scenario& scenario, const Pric
     r.grid[index] = point;
     r.iterations += point.iterations;
     ++solved;
-    if (!best || better(r.grid, index, *best)) {
+    if (!best_any || better(r.grid, index, *best_any)) best_any = index;
+    if (point.feasible.value_or(true) && (!best || better(r.grid, index, *best))) {
       best = index;
       if (eq) r.best = *eq, held = index;
     }
@@ -192,7 +211,7 @@ StoragePricingResult search_storage_pricing(const Scenario& scenario, const Pric
     out.put(kJournalFormat), out.put(grid.alpha), out.put(grid.beta), out.put(options.warm_start);
     out.put(options.learning.iterations), out.put(*options.learning.nashconv_tolerance), out.put(options.algorithm);
     out.put(options.no_regret.averaging);
-    out.put(step), out.put(solved), out.put(r.iterations), out.put(best);
+    out.put(step), out.put(solved), out.put(r.iterations), out.put(best), out.put(best_any);
     for (const StoragePricingPoint& p : r.grid) pack(out, p);
     if (best) pack(out, r.best.learning), pack(out, r.best.evaluation);
     for (const StorageEquilibrium& eq : row) out.put(eq.learning.policy.probability), out.put(eq.learning.beliefs);
@@ -219,7 +238,7 @@ StoragePricingResult search_storage_pricing(const Scenario& scenario, const Pric
                   fmt::format("the journal is of another search ({} × {} grid, {} iterations, NashConv ≤ {:g}, "
                               "{} starts); resume with the grid and options it was started with",
                               saved.alpha.size(), saved.beta.size(), iterations, tolerance, warm_start ? "warm" : "cold"));
-    in.get(resumed), in.get(solved), in.get(r.iterations), in.get(best);
+    in.get(resumed), in.get(solved), in.get(r.iterations), in.get(best), in.get(best_any);
     for (StoragePricingPoint& p : r.grid) unpack(in, p);
     if (best) {
       unpack(in, r.best.learning), unpack(in, r.best.evaluation);
@@ -255,7 +274,7 @@ StoragePricingResult search_storage_pricing(const Scenario& scenario, const Pric
     const bool warm = options.warm_start && ia > 0;
     row[ia] = solve_storage_equilibrium(scenario, rule_at(ia, 0), options, warm ? &row[ia - 1].learning : nullptr);
     record(ia * B, summarise(row[ia], warm ? std::optional<std::size_t>((ia - 1) * B) : std::nullopt), &row[ia]);
-    if (progress) progress(solved, points, r.grid[*best]);
+    if (progress) progress(solved, points, r.grid[best.value_or(*best_any)]);
     save(ia + 1);
   }
   // Then column by column, the rows in parallel: (i, j) from (i, j − 1). With several processes
@@ -296,11 +315,27 @@ StoragePricingResult search_storage_pricing(const Scenario& scenario, const Pric
       }
       SMG_CHECK(in.done(), "process {}'s points of column {} were not read whole", p, ib);
     }
-    if (progress) progress(solved, points, r.grid[*best]);
+    if (progress) progress(solved, points, r.grid[best.value_or(*best_any)]);
     save(A + ib);
   }
   SMG_CHECK_EQ(solved, points);
+  if (!best) {  // the point that misses the constraints by the least (relative)
+    std::size_t nearest = 0;
+    ConstraintMiss least{std::numeric_limits<double>::infinity(), ""};
+    for (std::size_t k = 0; k < points; ++k)
+      if (const ConstraintMiss m = largest_miss(r.grid[k].checks); m.by < least.by) nearest = k, least = m;
+    throw Error("constraints",
+                fmt::format("no point of the {} × {} grid satisfies them; the nearest, (α, β) = ({:g}, {:g}), misses "
+                            "by {:.3g} % ({}); relax the constraints or search other prices",
+                            A, B, r.grid[nearest].alpha, r.grid[nearest].beta, 100 * least.by, least.what));
+  }
   r.best_index = *best;
+  r.best.checks = r.grid[*best].checks;  // as every process and a resumed search have it
+  if (options.constraints.any()) {
+    r.unconstrained_best_index = *best_any;
+    for (const ConstraintCheck& c : r.grid[*best_any].checks)  // those that keep the answer from the best of all
+      if (!c.holds) r.binding.push_back(c.name);
+  }
   if (processes_count > 1 && *best % B != 0) {  // solved by one process (column 0: by all together)
     share_best_equilibrium(group, held == best, r.best);
     r.best.pricing = rule_at(*best / B, *best % B);

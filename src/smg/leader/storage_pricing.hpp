@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "smg/leader/tariff_constraints.hpp"
 #include "smg/model/scenario.hpp"
 #include "smg/storage_game/evaluation.hpp"
 #include "smg/storage_game/fictitious_play.hpp"
@@ -56,6 +57,11 @@ struct StoragePricingOptions {
   /// A warm-started point's FP steps as if this many iterations had been run
   /// (FictitiousPlayOptions::step_offset; ≥ 0, default 0); cold points start at 0.
   std::int64_t warm_step_offset = 0;
+  /// The tariff's constraints (leader/tariff_constraints.hpp), checked on every point's
+  /// evaluation; the search keeps the best feasible point. None by default.
+  TariffConstraints constraints;
+  /// With bill_increase_max: each [[users]] group's bill under the flat tariff.
+  std::vector<GroupBill> flat_bills;
 };
 
 /// One lower-level solve: the learned equilibrium at one price rule and its evaluation.
@@ -66,6 +72,8 @@ struct StorageEquilibrium {
   /// The history-tree NashConv of the policy when its checkpoints' class is not a certificate
   /// (the Markov MDP) and the tree fits: set for the answer by app::price.
   std::optional<NashConvResult> tree_certificate;
+  /// Each given constraint (StoragePricingOptions::constraints) at this tariff; empty without.
+  std::vector<ConstraintCheck> checks;
 
   double leader_payoff() const { return evaluation.leader_payoff.value_or(0); }
   /// NashConv (mean per user) at the last checkpoint (fp, omd).
@@ -91,6 +99,9 @@ struct StoragePricingPoint {
   std::int64_t iterations = 0;                  ///< iterations run at this point
   bool converged = false;                       ///< NashConv (cce: CCE gap) ≤ tolerance within the cap
   std::optional<std::size_t> warm_start_from;   ///< grid index of the neighbour it started from
+  /// With constraints: whether every one holds at the point (unset without), and each one there.
+  std::optional<bool> feasible;
+  std::vector<ConstraintCheck> checks;
 };
 
 class PacketWriter;
@@ -106,6 +117,10 @@ struct StoragePricingResult {
   StoragePricingOptions options;          ///< the options used
   std::int64_t iterations = 0;            ///< FP iterations over all points
   double seconds = 0;
+  /// With constraints (as the demand game's search): the best point is the best feasible one;
+  /// the best of all points, and the constraints it breaks (those that bind).
+  std::optional<std::size_t> unconstrained_best_index;
+  std::vector<std::string> binding;
 
   const StoragePricingPoint& best_point() const { return grid[best_index]; }
   /// Number of points whose NashConv is above the tolerance (the cap was reached first).
@@ -115,8 +130,15 @@ struct StoragePricingResult {
 /// The storage game of `scenario` at prices `pricing` (a copy with (α, β, γ1, γ2) replaced).
 StorageGame storage_game_at(const Scenario& scenario, const PricingRule& pricing);
 
+/// Each of `options.constraints` on a tariff's evaluated policy of `game` (the scenario's storage
+/// game at its prices): revenue and peak as evaluated, the price cap on E[P | t, e] at reachable
+/// stage games, each [[users]] group's bill from its classes' (against `options.flat_bills`).
+std::vector<ConstraintCheck> storage_constraint_checks(const Scenario& scenario, const StorageGame& game,
+                                                       const ProfileEvaluation& evaluation,
+                                                       const StoragePricingOptions& options);
+
 /// FP + MDP at `pricing`, cold or warm-started from `warm` (its policy and beliefs), then the
-/// evaluation. Throws SettingsError on bad options, smg::Error if the scenario has no leader
+/// evaluation and, with constraints, their checks. Throws SettingsError on bad options, smg::Error if the scenario has no leader
 /// costs or its storage game is not valid.
 StorageEquilibrium solve_storage_equilibrium(const Scenario& scenario, const PricingRule& pricing,
                                              const StoragePricingOptions& options,

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
+#include <functional>
+#include <algorithm>
 #include <cstdlib>
 
 #include "smg/util/error.hpp"
@@ -346,6 +349,95 @@ TEST(StoragePricing, RowEquilibriaThatDoNotFitAreRefusedBeforeTheFirstPoint) {
     EXPECT_NE(std::string(e.what()).find("fewer α values"), std::string::npos) << e.what();
   }
   unsetenv("SMG_MEMORY_LIMIT_MB");
+}
+
+// The constraints on the storage game's search (issue 21 §2 on G1), against an independent
+// computation: every point of a cold 3 × 3 grid learned alone, its revenue and each group's bill
+// by enumerating every joint outcome of its learned policy (testing::brute_force_values). With
+// revenue at most the grid's median, the answer is the best point whose enumerated revenue
+// stays below it; bills no higher than at the first point (bill_increase_max = 0 against
+// them); and when no point can hold, the search says which comes nearest.
+TEST(StoragePricing, ConstraintsKeepTheBestFeasiblePointAsEnumerationFindsIt) {
+  const Scenario s = tiny(5);
+  const PricingGrid grid{{0.5, 1.0, 1.5}, {0.5, 1.0, 1.5}};
+  StoragePricingOptions o = pricing_options(1e-5);
+  o.warm_start = false;
+  struct Enumerated {
+    double leader = 0, revenue = 0;
+    std::vector<double> group_bills;
+  };
+  std::vector<Enumerated> points;
+  for (double alpha : grid.alpha)
+    for (double beta : grid.beta) {
+      Scenario at = s;
+      at.pricing.alpha = alpha, at.pricing.beta = beta;
+      const StorageEquilibrium eq = solve_storage_equilibrium(s, at.pricing, o);
+      const testing::BruteForceValues bf = testing::brute_force_values(at, StorageGame(at), eq.learning.policy);
+      Enumerated e{bf.leader, bf.revenue, {}};
+      const Population& users = s.users;
+      for (std::size_t g = 0; g < users.group_first.size(); ++g) {
+        const std::size_t last = g + 1 < users.group_first.size() ? users.group_first[g + 1] : users.size();
+        double total = 0;
+        for (std::size_t i = users.group_first[g]; i < last; ++i) total += bf.bills[i];
+        e.group_bills.push_back(total / static_cast<double>(last - users.group_first[g]));
+      }
+      points.push_back(std::move(e));
+    }
+  std::vector<double> revenues;
+  for (const Enumerated& e : points) revenues.push_back(e.revenue);
+  std::sort(revenues.begin(), revenues.end());
+  const double cap = revenues[4];
+  const auto best_below = [&](const std::function<bool(const Enumerated&)>& holds) {
+    std::optional<std::size_t> best;
+    for (std::size_t k = 0; k < points.size(); ++k)
+      if (holds(points[k]) && (!best || points[k].leader > points[*best].leader)) best = k;
+    return best;
+  };
+  const auto tolerance = [](double limit) { return 1e-7 * std::max(1.0, std::abs(limit)); };
+
+  StoragePricingOptions capped = o;
+  capped.constraints.revenue_max = cap;
+  const StoragePricingResult r = search_storage_pricing(s, grid, capped);
+  const std::optional<std::size_t> expected =
+      best_below([&](const Enumerated& e) { return e.revenue <= cap + tolerance(cap); });
+  ASSERT_TRUE(expected);
+  EXPECT_EQ(r.best_index, *expected);
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    SCOPED_TRACE(k);
+    ASSERT_EQ(r.grid[k].checks.size(), 1u);
+    EXPECT_NEAR(r.grid[k].checks[0].value, points[k].revenue, tolerance(points[k].revenue));
+    if (std::abs(points[k].revenue - cap) > tolerance(cap)) EXPECT_EQ(*r.grid[k].feasible, points[k].revenue < cap);
+  }
+  const std::size_t all_best = *best_below([](const Enumerated&) { return true; });
+  ASSERT_TRUE(r.unconstrained_best_index);
+  EXPECT_EQ(*r.unconstrained_best_index, all_best);
+  EXPECT_EQ(r.binding, all_best == *expected ? std::vector<std::string>{} : std::vector<std::string>{"revenue_max"});
+
+  StoragePricingOptions billed = o;
+  billed.constraints.bill_increase_max = 0;
+  for (std::size_t g = 0; g < points[0].group_bills.size(); ++g)
+    billed.flat_bills.push_back({s.users.group_keys[g], 1, points[0].group_bills[g]});
+  const StoragePricingResult b = search_storage_pricing(s, grid, billed);
+  const auto no_dearer = [&](const Enumerated& e) {
+    for (std::size_t g = 0; g < e.group_bills.size(); ++g)
+      if (e.group_bills[g] > points[0].group_bills[g] + tolerance(points[0].group_bills[g])) return false;
+    return true;
+  };
+  EXPECT_EQ(b.best_index, *best_below(no_dearer));
+  for (std::size_t k = 0; k < points.size(); ++k)
+    for (std::size_t g = 0; g < points[k].group_bills.size(); ++g)
+      EXPECT_NEAR(b.grid[k].checks[g].value, points[k].group_bills[g], tolerance(points[k].group_bills[g]));
+
+  StoragePricingOptions impossible = o;
+  impossible.constraints.revenue_max = revenues.front() / 2 - 1;
+  try {
+    search_storage_pricing(s, grid, impossible);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.key(), "constraints");
+    EXPECT_NE(std::string(e.what()).find("no point of the 3 × 3 grid satisfies them"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("revenue_max is"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include "smg/leader/indicators.hpp"
 #include "smg/util/error.hpp"
+#include "smg/util/packet.hpp"
 
 namespace smg {
 
@@ -44,12 +45,12 @@ ConstraintCheck check(std::string name, double value, double limit, bool upper) 
 
 }  // namespace
 
-std::vector<ConstraintCheck> check_constraints(const TariffConstraints& c, const std::vector<StageOutcome>& outcomes,
-                                               int stages, const std::vector<GroupBill>& bills,
+std::vector<ConstraintCheck> check_constraints(const TariffConstraints& c, const DemandResponseIndicators& r,
+                                               double top_price, const std::vector<GroupBill>& bills,
                                                const std::vector<GroupBill>& flat_bills) {
   std::vector<ConstraintCheck> out;
   if (!c.any()) return out;
-  const DemandResponseIndicators r = demand_response_indicators(outcomes, stages, std::nullopt, std::nullopt);
+  SMG_CHECK(r.revenue.has_value() || !(c.revenue_min || c.revenue_max), "revenue constraints without a revenue");
   if (c.revenue_min) out.push_back(check("revenue_min", *r.revenue, *c.revenue_min, false));
   if (c.revenue_max) out.push_back(check("revenue_max", *r.revenue, *c.revenue_max, true));
   if (c.bill_increase_max) {
@@ -59,18 +60,35 @@ std::vector<ConstraintCheck> check_constraints(const TariffConstraints& c, const
       out.push_back(check(fmt::format("bill_increase_max[{}]", bills[k].group), bills[k].per_user(),
                           (1 + *c.bill_increase_max) * flat_bills[k].per_user(), true));
   }
-  if (c.price_cap) {
-    double top = 0;  // the largest price of a reachable stage game
-    for (const StageOutcome& o : outcomes)
-      if (o.probability > 0) top = std::max(top, o.price);
-    out.push_back(check("price_cap", top, *c.price_cap, true));
-  }
+  if (c.price_cap) out.push_back(check("price_cap", top_price, *c.price_cap, true));
   if (c.peak_cap) out.push_back(check("peak_cap", r.peak_demand, *c.peak_cap, true));
   return out;
+}
+
+std::vector<ConstraintCheck> check_constraints(const TariffConstraints& c, const std::vector<StageOutcome>& outcomes,
+                                               int stages, const std::vector<GroupBill>& bills,
+                                               const std::vector<GroupBill>& flat_bills) {
+  if (!c.any()) return {};
+  double top = 0;  // the largest price of a reachable stage game
+  for (const StageOutcome& o : outcomes)
+    if (o.probability > 0) top = std::max(top, o.price);
+  return check_constraints(c, demand_response_indicators(outcomes, stages, std::nullopt, std::nullopt), top, bills,
+                           flat_bills);
 }
 
 bool feasible(const std::vector<ConstraintCheck>& checks) {
   return std::all_of(checks.begin(), checks.end(), [](const ConstraintCheck& c) { return c.holds; });
 }
+
+ConstraintMiss largest_miss(const std::vector<ConstraintCheck>& checks) {
+  ConstraintMiss miss;
+  for (const ConstraintCheck& c : checks)
+    if (!c.holds && -c.relative_slack() > miss.by)
+      miss = {-c.relative_slack(), fmt::format("{} is {:.6g} against its limit {:.6g}", c.name, c.value, c.limit)};
+  return miss;
+}
+
+void pack(PacketWriter& out, const ConstraintCheck& c) { out.put_fields(c.name, c.value, c.limit, c.holds, c.slack); }
+void unpack(PacketReader& in, ConstraintCheck& c) { in.get_fields(c.name, c.value, c.limit, c.holds, c.slack); }
 
 }  // namespace smg

@@ -18,6 +18,7 @@
 
 #include "smg/demand_game/demand_game_solution.hpp"
 #include "smg/leader/bills.hpp"
+#include "smg/leader/indicators.hpp"
 
 namespace smg {
 
@@ -52,6 +53,16 @@ struct ConstraintCheck {
   double relative_slack() const { return slack / std::max(1.0, std::abs(limit)); }
 };
 
+/// Every given constraint at a tariff whose indicators are `indicators` (revenue, peak) and whose
+/// highest price at a reachable stage game is `top_price`; `bills` and `flat_bills` the groups'
+/// bills under it and under the flat tariff (needed, same groups, when bill_increase_max is
+/// given; SMG_CHECK otherwise). The storage game's tariffs are checked so, on their evaluation's
+/// expectations (E[P | t, e] for the price cap: a mixed policy's price is random).
+std::vector<ConstraintCheck> check_constraints(const TariffConstraints& constraints,
+                                               const DemandResponseIndicators& indicators, double top_price,
+                                               const std::vector<GroupBill>& bills,
+                                               const std::vector<GroupBill>& flat_bills);
+
 /// Every given constraint at a tariff with outcomes `outcomes` over `stages` stages; `bills`
 /// and `flat_bills` the groups' bills under it and under the flat tariff (needed, same groups,
 /// when bill_increase_max is given; SMG_CHECK otherwise).
@@ -62,5 +73,18 @@ std::vector<ConstraintCheck> check_constraints(const TariffConstraints& constrai
 
 /// Whether every check holds.
 bool feasible(const std::vector<ConstraintCheck>& checks);
+
+/// "name is value against its limit limit" of the check missed by the most (relative), and by
+/// how much (its −relative_slack, 0 when every check holds).
+struct ConstraintMiss {
+  double by = 0;
+  std::string what;
+};
+ConstraintMiss largest_miss(const std::vector<ConstraintCheck>& checks);
+
+class PacketWriter;
+class PacketReader;
+void pack(PacketWriter& out, const ConstraintCheck& c);
+void unpack(PacketReader& in, ConstraintCheck& c);
 
 }  // namespace smg

@@ -1,6 +1,7 @@
 #include "smg/results/price_files.hpp"
 
 #include <algorithm>
+#include <array>
 
 #include <fmt/format.h>
 #include <fmt/ostream.h>
@@ -13,6 +14,12 @@
 #include "smg/results/storage_files.hpp"
 
 namespace smg {
+namespace {
+
+std::string constraints_text(const app::PriceResult& result);
+
+}  // namespace
+
 namespace {
 
 /// A searched price rule: α, β, γ1, γ2 (study, two-tier's lower tier), or a per-stage rule as its
@@ -200,6 +207,7 @@ Json storage_price_head_json(const Scenario& scenario, const app::PriceResult& r
   Json best = equilibrium_json(scenario, r.best, result.bound ? &*result.bound : nullptr);
   best["on_grid_edge"] = result.edge.names();
   doc["best"] = std::move(best);
+  if (result.constraints.any()) doc["constraints"] = constraints_json(result);
   if (result.refinement) doc["refinement"] = refinement_json(scenario, *result.refinement);
   return doc;
 }
@@ -223,6 +231,7 @@ Json storage_grid_point_json(const StoragePricingPoint& p) {
   }
   point["iterations"] = p.iterations;
   point["converged"] = p.converged;
+  if (p.feasible) point["feasible"] = *p.feasible;
   return point;
 }
 
@@ -271,6 +280,7 @@ std::string storage_price_table(const Scenario& scenario, const app::PriceResult
   if (result.bound) out += fmt::format("  {}\n", bound_line(*result.bound));
   out += fmt::format("  evaluation: {}\n", evaluation_method_text(r.best.evaluation));
   out += grid_edge_warning(result.edge);
+  if (result.constraints.any()) out += constraints_text(result);
   if (result.refinement) out += refinement_text(*result.refinement);
   const StorageEquilibrium& answer =
       result.refinement && result.refinement->search.improved ? *result.refinement->storage : r.best;
@@ -330,18 +340,43 @@ std::string checks_text(const std::vector<ConstraintCheck>& checks) {
   return out;
 }
 
-std::string constraints_text(const app::PriceResult& result) {
+/// Where the answer of either game stands against the constraints: each one at the best
+/// feasible point, those that bind, and the best of all points when they do.
+struct ConstraintsAnswer {
+  const std::vector<ConstraintCheck>& at_best;
+  const std::vector<std::string>& binding;
+  std::optional<std::array<double, 3>> unconstrained_best;  ///< α, β, U
+};
+ConstraintsAnswer constraints_answer(const app::PriceResult& result) {
+  if (result.storage) {
+    const StoragePricingResult& r = *result.storage;
+    ConstraintsAnswer a{r.best_point().checks, r.binding, std::nullopt};
+    if (r.unconstrained_best_index) {
+      const StoragePricingPoint& u = r.grid[*r.unconstrained_best_index];
+      a.unconstrained_best = std::array{u.alpha, u.beta, u.leader_payoff};
+    }
+    return a;
+  }
   const PricingSearchResult& r = result.search;
+  ConstraintsAnswer a{r.best_checks, r.binding, std::nullopt};
+  if (r.unconstrained_best_index) {
+    const PricingGridPoint& u = r.grid[*r.unconstrained_best_index];
+    a.unconstrained_best = std::array{u.alpha, u.beta, u.leader_payoff};
+  }
+  return a;
+}
+
+std::string constraints_text(const app::PriceResult& result) {
+  const ConstraintsAnswer a = constraints_answer(result);
   std::string out = "\nconstraints at the best feasible point";
   if (result.bills_flat_price) out += fmt::format(" (bills against the flat tariff at {:.6g})", *result.bills_flat_price);
-  out += ":\n" + checks_text(r.best_checks);
-  if (r.binding.empty()) {
+  out += ":\n" + checks_text(a.at_best);
+  if (a.binding.empty()) {
     out += "none binds: the best point of the grid satisfies them all\n";
   } else {
-    const PricingGridPoint& u = r.grid[*r.unconstrained_best_index];
+    const auto& [alpha, beta, payoff] = *a.unconstrained_best;
     out += fmt::format("binding: {} (the best of all points, alpha = {}, beta = {}, U = {:.6f}, breaks {})\n",
-                       fmt::join(r.binding, ", "), u.alpha, u.beta, u.leader_payoff,
-                       r.binding.size() == 1 ? "it" : "them");
+                       fmt::join(a.binding, ", "), alpha, beta, payoff, a.binding.size() == 1 ? "it" : "them");
   }
   if (result.refinement) out += "constraints at the refined point:\n" + checks_text(result.refinement->checks);
   return out;
@@ -454,12 +489,12 @@ Json price_bound_json(const RelaxationBound& b) {
 Json constraints_json(const app::PriceResult& result) {
   Json given = Json::object();
   for (const auto& [field, v] : result.constraints.given()) given[field] = v;
-  const PricingSearchResult& r = result.search;
-  Json doc{{"given", given}, {"at_best", checks_json(r.best_checks)}, {"binding", r.binding}};
+  const ConstraintsAnswer a = constraints_answer(result);
+  Json doc{{"given", given}, {"at_best", checks_json(a.at_best)}, {"binding", a.binding}};
   if (result.bills_flat_price) doc["bills_flat_price"] = *result.bills_flat_price;
-  if (r.unconstrained_best_index) {
-    const PricingGridPoint& u = r.grid[*r.unconstrained_best_index];
-    doc["unconstrained_best"] = Json{{"alpha", u.alpha}, {"beta", u.beta}, {"leader_payoff", u.leader_payoff}};
+  if (a.unconstrained_best) {
+    const auto& [alpha, beta, payoff] = *a.unconstrained_best;
+    doc["unconstrained_best"] = Json{{"alpha", alpha}, {"beta", beta}, {"leader_payoff", payoff}};
   }
   if (result.refinement) doc["at_refined"] = checks_json(result.refinement->checks);
   return doc;
@@ -574,28 +609,35 @@ void write_price_files(const std::filesystem::path& target, const Scenario& scen
     return;
   }
   const StoragePricingResult& r = *result.storage;
+  // With constraints a last column says whether the point satisfies them, as on G2.
+  const char* feasible_header = result.constraints.any() ? ",feasible" : "";
+  const auto feasible_cell = [&](const StoragePricingPoint& p) {
+    return result.constraints.any() ? fmt::format(",{}", p.feasible.value_or(true)) : std::string();
+  };
   write_file_atomically(dir / "grid.csv", [&](std::ostream& out) {
     if (r.options.algorithm == StorageAlgorithm::NoRegret) {  // the certificate is the CCE gap
       fmt::print(out,
                  "alpha,beta,leader_payoff,leader_standard_error,exact,cce_gap_mean,cce_gap_sum,cce_gap_max,"
-                 "cce_gap_method,iterations,converged\n");
+                 "cce_gap_method,iterations,converged{}\n",
+                 feasible_header);
       for (const StoragePricingPoint& p : r.grid) {
         const ReportedNashConv v = reported_nashconv(p.cce_gap->sum_over_users, p.cce_gap->mean_per_user);
-        fmt::print(out, "{},{},{},{},{},{},{},{},{},{},{}\n", p.alpha, p.beta, p.leader_payoff,
+        fmt::print(out, "{},{},{},{},{},{},{},{},{},{},{}{}\n", p.alpha, p.beta, p.leader_payoff,
                    p.leader_standard_error ? fmt::format("{}", *p.leader_standard_error) : "", p.exact,
                    v.mean_per_user, v.sum_over_users, p.cce_gap->max_per_user, p.cce_gap->method, p.iterations,
-                   p.converged);
+                   p.converged, feasible_cell(p));
       }
       return;
     }
     fmt::print(out,
                "alpha,beta,leader_payoff,leader_standard_error,exact,nashconv_mean,nashconv_sum,nashconv_method,"
-               "iterations,converged\n");
+               "iterations,converged{}\n",
+               feasible_header);
     for (const StoragePricingPoint& p : r.grid) {
       const ReportedNashConv nc = reported_nashconv(p.nashconv_sum, p.nashconv_mean);
-      fmt::print(out, "{},{},{},{},{},{},{},{},{},{}\n", p.alpha, p.beta, p.leader_payoff,
+      fmt::print(out, "{},{},{},{},{},{},{},{},{},{}{}\n", p.alpha, p.beta, p.leader_payoff,
                  p.leader_standard_error ? fmt::format("{}", *p.leader_standard_error) : "", p.exact, nc.mean_per_user,
-                 nc.sum_over_users, p.nashconv_method, p.iterations, p.converged);
+                 nc.sum_over_users, p.nashconv_method, p.iterations, p.converged, feasible_cell(p));
     }
   });
   const StorageEquilibrium& answer =
