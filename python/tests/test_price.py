@@ -396,6 +396,20 @@ def test_constraints_give_the_clis_answer_and_block(tmp_path):
         smg.price(smg.load_scenario(path), price_cap=-1)
 
 
+def test_constraints_on_the_storage_game_give_the_clis_answer(g1_file):
+    result = smg.price(smg.load_scenario(g1_file), revenue_max=5, peak_cap=7)
+    done = subprocess.run([str(SMG), "price", str(g1_file), "--revenue-max", "5", "--peak-cap", "7", "--format",
+                           "json", "--quiet"], capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    doc = json.loads(done.stdout)
+    assert result.constraints == doc["constraints"]
+    assert doc["constraints"]["binding"] == ["revenue_max"]
+    assert result.best["leader_payoff"] == doc["best"]["leader_payoff"]
+    feasible = [p for p in doc["grid"] if p["feasible"]]
+    assert 0 < len(feasible) < len(doc["grid"])
+    assert doc["best"]["leader_payoff"] == max(p["leader_payoff"] for p in feasible)
+
+
 def test_compare_gives_the_clis_tariffs(tmp_path):
     path = ROOT / "scenarios" / "example2_50_users.toml"
     result = smg.price(smg.load_scenario(path), alpha=[15, 20, 25], beta=[15, 20, 25], compare=True)

@@ -125,6 +125,10 @@ def price_case(work):
     compare([*grid, "--warm-start", "false"], work, ranks=(2, 3), name="rows-cold")
     # The leader against the learned CCE: its rows dealt out as fp's, the points' CCE gaps exchanged.
     compare([*grid, "--algorithm", "cce"], work, ranks=(2, 3), name="rows-cce")
+    # With a constraint that excludes the best of all points: every point's checks travel with it.
+    compare([*grid, "--revenue-max", "2600000"], work, ranks=(2,), name="rows-constrained")
+    if json.loads((work / "rows-constrained-serial" / "price.json").read_text())["constraints"]["binding"] != ["revenue_max"]:
+        fail("the constrained rows' grid should name revenue_max as binding")
     # The demand game G2's grid: its points dealt round by round (12 × 11 = 132 points: over 2
     # processes in runs of 2 points, over 3 in runs of 1 with a short last round), and with
     # constraints that exclude the best of all points (its binding constraints and the feasible
