@@ -290,7 +290,7 @@ py::object comparison_list(const Pricing& pricing) {
 
 /// price.json's "constraints" (through its own writer, so the numbers are the file's), or None.
 py::object constraints_dict(const Pricing& pricing) {
-  if (!pricing.data->constraints.any() || pricing.data->storage) return py::none();
+  if (!pricing.data->constraints.any()) return py::none();
   return py::module_::import("json").attr("loads")(constraints_json(*pricing.data).dump());
 }
 
