@@ -172,7 +172,40 @@ TEST(PriceCli, TheLeaderAgainstTheLearnedCceIsSmgLearnsCceAtTheBestPrices) {
   // What compares NashConv is refused, naming the flag, nothing written.
   TempDir empty;
   expect_rejected("price " + file + " --algorithm cce --refine nelder-mead", "--refine", 2, empty);
-  expect_rejected("price " + file + " --algorithm cce --bound information-relaxation", "--bound", 2, empty);
+  expect_rejected("price " + file + " --algorithm cce --bound information-relaxation",
+                  "--bound-penalty: markov is not allowed with algorithm = cce", 2, empty);
+}
+
+// The CCE gap's information-relaxation bound on the leader's answer (issue 22 §3 in smg price):
+// each point's mixture is walked along the bound's paths while it is learned, and the answer's
+// bound is the one smg learn --algorithm cce --bound gives at the best prices.
+TEST(PriceCli, TheLeadersCceAnswerCarriesTheBoundSmgLearnGives) {
+  TempDir dir;
+  const std::string file = example5_with_leader(dir);
+  const std::string bound = " --bound information-relaxation --bound-penalty none";
+  const CliResult r = run_smg("price " + file + " --algorithm cce --nashconv-tolerance 1e-3 --warm-start false" +
+                              bound + " --format json --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json doc = json::parse(r.out);
+  const json& b = doc["best"];
+  ASSERT_TRUE(b.contains("cce_gap_bound")) << b;
+  EXPECT_FALSE(b.contains("nashconv_bound"));
+  // A bound on the gap: at least the exact CCE gap of the same mixture.
+  EXPECT_GE(b["cce_gap_bound"]["mean_per_user"].get<double>(), b["cce_gap_mean"].get<double>() - 1e-12);
+  std::string text = read_text(source_path("scenarios/example5_2_users.toml"));
+  const std::string prices = "alpha = 1\nbeta = 1.5\n";
+  ASSERT_NE(text.find(prices), std::string::npos);
+  text.replace(text.find(prices), prices.size(),
+               fmt::format("alpha = {}\nbeta = {}\n", b["alpha"].get<double>(), b["beta"].get<double>()));
+  write_text(dir / "at_best.toml", text + "\n[leader]\nunit_cost = 1\npenalty = 0.1\ntarget = 1\n");
+  const CliResult l = run_smg("learn '" + (dir / "at_best.toml").string() + "' --algorithm cce --iterations " +
+                              std::to_string(b["iterations"].get<std::int64_t>()) + " --checkpoint-every 10" + bound +
+                              " --format json --quiet");
+  ASSERT_EQ(l.exit_code, 0) << l.err;
+  EXPECT_EQ(json::parse(l.out)["cce_gap_bound"], b["cce_gap_bound"]);
+  const CliResult table = run_smg("price " + file + " --algorithm cce --nashconv-tolerance 1e-3" + bound);
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_NE(table.out.find("  CCE gap bound <= "), std::string::npos) << table.out;
 }
 
 TEST(PriceCli, RejectsBadSettingsWithoutOutput) {

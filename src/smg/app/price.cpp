@@ -194,6 +194,8 @@ void bound_answers(const Scenario& scenario, const PriceSettings& settings, cons
 void price_storage_game(const Scenario& scenario, const PriceSettings& settings, const RefinementOptions& refine,
                         const ProgressCallback& progress, PriceResult& result) {
   StoragePricingOptions options = settings.storage_options(scenario);
+  if (options.no_regret.cce_gap_bound)  // every point's every iteration walked along the bound's paths
+    require_bound_work(StorageGame(scenario), *options.no_regret.cce_gap_bound, options.no_regret.iterations + 1);
   options.constraints = settings.constraints;
   if (settings.constraints.needs_profiles()) {
     // The flat tariff the bills are held against. A flat price leaves batteries idle (flat_tariff.hpp),
@@ -398,9 +400,13 @@ void PriceSettings::validate() const {
                                     "points; use refine = none (the grid's best point against the learned CCE) or "
                                     "algorithm = fp",
                                     refine));
-  if (cce && bound == kNashConvBounds.name(NashConvBound::InformationRelaxation))
-    throw SettingsError("bound", "information-relaxation bounds NashConv, and algorithm = cce certifies the CCE gap; "
-                                 "use bound = auto or none (with cce the answer carries its CCE gap), or algorithm = fp");
+  if (cce && bound == kNashConvBounds.name(NashConvBound::InformationRelaxation) &&
+      kRelaxationPenalties.parse(bound_penalty, "bound_penalty") != RelaxationPenalty::None)
+    throw SettingsError("bound_penalty",
+                        fmt::format("{} is not allowed with algorithm = cce and bound = information-relaxation: the "
+                                    "CCE gap's bound walks the learned mixture, and the Markov penalty is built for "
+                                    "one policy only; use bound_penalty = none",
+                                    bound_penalty));
   if (learn.nashconv == "none")
     throw SettingsError("nashconv", fmt::format("none is not allowed here: each grid point stops at a {} tolerance",
                                                 cce ? "CCE gap" : "NashConv"));
@@ -544,6 +550,10 @@ StoragePricingOptions PriceSettings::storage_options(const Scenario& scenario) c
       StorageGame(scenario).tree_nodes(kCheckpointTreeNodes + 1) > kCheckpointTreeNodes)
     o.learning.nashconv_options.best_response = BestResponseClass::MarkovMdp;
   o.evaluation = l.evaluation_options(o.learning.seed);
+  // With cce the bound is on each point's CCE gap: its mixture is walked along the bound's paths
+  // while it is learned (MixtureRelaxation), as smg learn --algorithm cce --bound does.
+  if (o.algorithm == StorageAlgorithm::NoRegret && bound == kNashConvBounds.name(NashConvBound::InformationRelaxation))
+    o.no_regret.cce_gap_bound = relaxation_bound_options(*this, o.learning.seed);
   o.warm_start = warm_start;
   o.warm_step_offset = warm_step_offset;
   return o;

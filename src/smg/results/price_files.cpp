@@ -91,6 +91,7 @@ Json equilibrium_json(const Scenario& scenario, const StorageEquilibrium& eq, co
                                  {"certificate", tree.certificate}};
   }
   if (bound) j["nashconv_bound"] = price_bound_json(*bound);
+  if (eq.learning.cce_gap_bound) j["cce_gap_bound"] = nashconv_bound_json(*eq.learning.cce_gap_bound);  // as learn.json
   j["iterations"] = eq.learning.iterations;
   j["converged"] = eq.learning.converged;
   j["stages"] = expected_stages_json(scenario, eq.evaluation);
@@ -106,11 +107,11 @@ std::string payoff_text(double u, const std::optional<double>& standard_error) {
 std::string bound_line(const RelaxationBound& b) {
   const ReportedNashConv v = reported_nashconv(b.sum_over_users, b.mean_per_user);
   if (b.exact)
-    return fmt::format("NashConv bound <= {:.3g} per user ({}; a certificate)", v.mean_per_user, b.method_name());
+    return fmt::format("{} bound <= {:.3g} per user ({}; a certificate)", b.bounds, v.mean_per_user, b.method_name());
   return fmt::format(
-      "NashConv bound <= {:.3g} ± {:.2g} per user ({}); mean + 2·SE = {:.3g}, a statistical certificate at about "
+      "{} bound <= {:.3g} ± {:.2g} per user ({}); mean + 2·SE = {:.3g}, a statistical certificate at about "
       "{:.1f} %",
-      v.mean_per_user, b.standard_error, b.method_name(), v.mean_per_user + 2 * b.standard_error,
+      b.bounds, v.mean_per_user, b.standard_error, b.method_name(), v.mean_per_user + 2 * b.standard_error,
       100 * kRelaxationConfidenceLevel);
 }
 
@@ -278,6 +279,7 @@ std::string storage_price_table(const Scenario& scenario, const app::PriceResult
   out += fmt::format("\nbest: alpha = {}, beta = {}, U = {}\n  {}\n", best.alpha, best.beta,
                      payoff_text(best.leader_payoff, best.leader_standard_error), equilibrium_line(r.best));
   if (result.bound) out += fmt::format("  {}\n", bound_line(*result.bound));
+  if (r.best.learning.cce_gap_bound) out += fmt::format("  {}\n", bound_line(*r.best.learning.cce_gap_bound));
   out += fmt::format("  evaluation: {}\n", evaluation_method_text(r.best.evaluation));
   out += grid_edge_warning(result.edge);
   if (result.constraints.any()) out += constraints_text(result);
