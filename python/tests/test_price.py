@@ -293,7 +293,7 @@ def cli_error(path, *args):
     ({"warm_step_offset": -1}, "--warm-step-offset"),
     ({"nashconv": "none"}, "--nashconv"),
     ({"algorithm": "cce", "refine": "nelder-mead"}, "--refine"),
-    ({"algorithm": "cce", "bound": "information-relaxation"}, "--bound"),
+    ({"algorithm": "cce", "bound": "information-relaxation"}, "--bound-penalty"),
 ], ids=lambda v: v if isinstance(v, str) else None)
 def test_bad_settings_are_the_commands_errors_naming_the_keyword(keywords, flag):
     with pytest.raises(smg.SettingsError) as error:
