@@ -30,13 +30,17 @@ jobs=$(nproc)
 #   SolutionDocument.ManyStagesAreStreamedWithoutBuildingThemInMemory
 #   PriceDocument.ALargeGridIsStreamedWithoutBuildingItInMemory
 #   PricingDocument.EachGridPointTakesNoMoreThanTheSearchEstimates
+#   PriceTable.ALargeGridIsWrittenRowByRow, SolutionTable.ManyStagesAreWrittenRowByRow
+#   ChainDocument.ManyStagesAndLevelsAreStreamedWithoutBuildingThemInMemory
+#   ChainTable.ManyStagesAndLevelsAreWrittenRowByRow
+#   IndicatorsDocument.ManyBillsAreStreamedWithoutBuildingThemInMemory
 #                     measure the heap's growth with glibc's mallinfo2; AddressSanitizer replaces
 #                     malloc, and mallinfo2 sees none of it.
 #   ReportFilesLarge.*
 #                     the checks of ReportFiles.* (which the sanitizer step runs, on the bundled small
 #                     scenarios) on two 10^6-user scenarios: 80 s of CPU under the sanitizers, too much
 #                     of the 30-minute budget; the release step runs them.
-sanitizer_excluded='^(MemoryLimitCli\.|Install\.|WaitPolicy\.|ReportFilesLarge\.|StorageDocuments\.ThePolicyIsStreamedWithoutBuildingItInMemory$|PolicyReader\.ALargePolicyIsReadWithoutItsTextInMemory$|SolutionDocument\.ManyStagesAreStreamedWithoutBuildingThemInMemory$|PriceDocument\.ALargeGridIsStreamedWithoutBuildingItInMemory$|PricingDocument\.EachGridPointTakesNoMoreThanTheSearchEstimates$)'
+sanitizer_excluded='^(MemoryLimitCli\.|Install\.|WaitPolicy\.|ReportFilesLarge\.|StorageDocuments\.ThePolicyIsStreamedWithoutBuildingItInMemory$|PolicyReader\.ALargePolicyIsReadWithoutItsTextInMemory$|SolutionDocument\.ManyStagesAreStreamedWithoutBuildingThemInMemory$|PriceDocument\.ALargeGridIsStreamedWithoutBuildingItInMemory$|PricingDocument\.EachGridPointTakesNoMoreThanTheSearchEstimates$|PriceTable\.ALargeGridIsWrittenRowByRow$|SolutionTable\.ManyStagesAreWrittenRowByRow$|ChainDocument\.ManyStagesAndLevelsAreStreamedWithoutBuildingThemInMemory$|ChainTable\.ManyStagesAndLevelsAreWrittenRowByRow$|IndicatorsDocument\.ManyBillsAreStreamedWithoutBuildingThemInMemory$)'
 
 started=$SECONDS
 scripts/setup.sh --test

@@ -1,5 +1,6 @@
 #pragma once
-// A stream buffer that notes the heap in use (glibc's mallinfo2) each time its 64 KiB fill:
+// A stream buffer that notes the heap in use (glibc's mallinfo2: the arena's chunks and the
+// large blocks mapped on their own) each time its 64 KiB fill:
 // the tests that a long document is streamed, not built in memory, write it into one and
 // compare the heap's growth with the bytes written. glibc's counters see only glibc's heap
 // (under AddressSanitizer they stay still: scripts/test.sh leaves those tests to the Release
@@ -32,7 +33,11 @@ class HeapWatch : public std::streambuf {
   }
 
  private:
-  static std::size_t in_use() { return mallinfo2().uordblks; }
+  // The arena's chunks in use and the large ones glibc maps on their own (a long string).
+  static std::size_t in_use() {
+    const struct mallinfo2 m = mallinfo2();
+    return m.uordblks + m.hblkhd;
+  }
   std::vector<char> buffer_;
   std::size_t baseline_, peak_ = 0, written_ = 0;
 };

@@ -1,5 +1,6 @@
 // smg chain estimate: the renewable chain estimated from a measured time series (docs/model.md 5.2).
 #include <algorithm>
+#include <iostream>
 #include <memory>
 #include <optional>
 
@@ -31,18 +32,23 @@ void run_estimate(EstimateArgs& args) {
       app::estimate_chain(read_time_series(args.csv, {args.time_column, args.value_column}), args.settings);
   if (!writes_results()) return;  // another process of an mpirun writes them (docs/parallel.md)
   const ChainEstimationReport report{r.series, r.replicates, r.estimate};
-  std::string text;
-  if (args.format == "json")
-    text =
-        chain_json(report, chain_metadata(args.csv, args.time_column, args.value_column, args.settings)).dump(2) + "\n";
-  else if (args.format == "toml")
-    text = chain_toml(report);
-  else
-    text = chain_table(report);
-  if (args.out.empty())
-    fmt::print("{}", text);
-  else
-    write_file_atomically(args.out, text);
+  // The JSON and the table streamed, to stdout or to the file (results/chain_json.hpp).
+  const auto write = [&](std::ostream& out) {
+    if (args.format == "json") {
+      write_chain_json(out, report, chain_metadata(args.csv, args.time_column, args.value_column, args.settings));
+      out << '\n';
+    } else if (args.format == "toml") {
+      out << chain_toml(report);
+    } else {
+      write_chain_table(out, report);
+    }
+  };
+  if (args.out.empty()) {
+    write(std::cout);
+    std::cout << std::flush;
+  } else {
+    write_file_atomically(args.out, write);
+  }
 }
 
 }  // namespace

@@ -45,7 +45,7 @@ void run_evaluate(const EvaluateArgs& args) {
     write_evaluate_json(std::cout, scenario, game, r.evaluation, r.nashconv,
                         evaluate_metadata(scenario, r, args.policy), r.bound);
   else
-    fmt::print("{}", evaluate_table(scenario, game, r.evaluation, r.nashconv, r.bound));
+    write_evaluate_table(std::cout, scenario, game, r.evaluation, r.nashconv, r.bound);  // row by row
 }
 
 }  // namespace

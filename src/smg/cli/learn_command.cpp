@@ -68,7 +68,7 @@ void run_learn(LearnArgs& args) {
   if (args.format == "json")
     write_learning_json(std::cout, scenario, r.game, r.learning, r.evaluation, metadata, r.bound, r.cce_band);
   else
-    fmt::print("{}", learning_table(scenario, r.game, r.learning, r.evaluation, r.bound, r.cce_band));
+    write_learning_table(std::cout, scenario, r.game, r.learning, r.evaluation, r.bound, r.cce_band);  // row by row
 }
 
 }  // namespace

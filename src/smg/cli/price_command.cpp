@@ -88,7 +88,7 @@ void run_price(PriceArgs& args) {
     write_price_json(std::cout, scenario, result, metadata);  // streamed
     std::cout << '\n' << std::flush;
   } else
-    fmt::print("{}", price_table(scenario, result));
+    write_price_table(std::cout, scenario, result);  // row by row
 }
 
 }  // namespace

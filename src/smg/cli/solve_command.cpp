@@ -56,7 +56,7 @@ void run_solve(SolveArgs& args) {
     write_solution_json(std::cout, scenario, result.solution, per_user, metadata);  // streamed
     std::cout << '\n' << std::flush;
   } else {
-    fmt::print("{}", solution_table(scenario, result.solution));
+    write_solution_table(std::cout, scenario, result.solution);  // row by row
   }
 }
 

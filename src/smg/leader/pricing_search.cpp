@@ -65,10 +65,11 @@ PricingSearchResult search_pricing(const Scenario& scenario, const DemandGameSol
         fmt::format("{} × {} = {} grid points need about {:.2g} steps ({:.2g} per point), more than the limit "
                     "of {:.0e} (about half an hour); use fewer grid points",
                     grid.alpha.size(), grid.beta.size(), points, work, solver.operations(lower), kMaxSolveOperations));
-  // The results, and the table built whole after the last point (price.json is streamed).
-  require_memory(static_cast<long double>(points) * (sizeof(PricingGridPoint) + kGridPointOutputBytes),
-                 fmt::format("the results of {} × {} = {} grid points with their table",
-                             grid.alpha.size(), grid.beta.size(), points),
+  // The results. Once searched a point takes nothing more: price.json, the JSON and the table on
+  // stdout are written point by point (results/price_files.hpp; results/solution_json_test
+  // measures it on the heap).
+  require_memory(static_cast<long double>(points) * sizeof(PricingGridPoint),
+                 fmt::format("the results of {} × {} = {} grid points", grid.alpha.size(), grid.beta.size(), points),
                  "pricing.grid", "use fewer grid points ([pricing.grid] alpha and beta, or --alpha and --beta)");
   const int stages = scenario.chain.stages();
   const auto checks_at = [&](const DemandGameSolution& solution) {

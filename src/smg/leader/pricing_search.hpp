@@ -22,13 +22,6 @@ struct PricingGridPoint {
   std::optional<bool> feasible = std::nullopt;  ///< with constraints: whether every one holds at the point
 };
 
-/// What one grid point takes beyond its PricingGridPoint until the answer is written: its cell of
-/// the table on stdout (about 15 characters, up to twice that as the string grows by doubling);
-/// price.json and the JSON on stdout are streamed point by point (results/price_files.hpp) and
-/// take nothing per point. results/solution_json_test measures it on the heap; the search counts
-/// it in its estimate before the first point.
-inline constexpr std::size_t kGridPointOutputBytes = 36;
-
 struct PricingSearchOptions {
   /// Lower-level solver. With the potential maximiser the grid is solved for totals only
   /// (U needs nothing else) and each point's NE gap (DemandGameOptions::certificate, set by the

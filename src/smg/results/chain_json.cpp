@@ -5,10 +5,10 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "smg/results/json_writer.hpp"
+
 namespace smg {
 namespace {
-
-using Json = nlohmann::ordered_json;
 
 /// q̂(to | from) as the exact fraction it was estimated by: (count + λ) / (row total + L·λ).
 std::string fraction(const ChainEstimate& e, std::size_t k, std::size_t from, std::size_t to) {
@@ -35,56 +35,111 @@ std::string describe_levels(const ChainEstimate& e) {
                      e.mean_absolute_deviation);
 }
 
-}  // namespace
+/// A matrix as a JSON array of rows.
+template <class Sink, class Rows>
+void json_matrix(Sink& sink, const Rows& rows) {
+  sink.begin_array();
+  for (const auto& row : rows) json_array(sink, row);
+  sink.end_array();
+}
 
-Json chain_json(const ChainEstimationReport& report, const Json& metadata) {
+/// chain_json's document as calls on `sink` (results/json_writer.hpp): the counts, transition
+/// matrices and replicates row by row (they grow with stages × levels² and replicates × stages).
+template <class Sink>
+void describe_chain(Sink& sink, const ChainEstimationReport& report, const Json& metadata) {
   const TimeSeries& s = report.series;
   const ReplicateMatrix& z = report.zeta;
   const ChainEstimate& e = report.estimate;
-  Json doc;
-  doc["metadata"] = metadata;
-  doc["series"] = Json{{"file", s.source},
-                       {"rows", s.rows()},
-                       {"blanks", s.blanks},
-                       {"clipped_negatives", s.clipped_negatives},
-                       {"most_negative", s.most_negative},
-                       {"step_minutes", z.step_minutes}};
-  doc["layout"] = layout_name(z.layout);
-  doc["from"] = z.from;
-  doc["to"] = z.to;
-  doc["scale"] = z.scale;
-  doc["unit"] = "kWh x scale";
-  doc["stages"] = z.stage_labels;
-  doc["forecast"] = e.forecast;
-  doc["levels"] = e.levels;
-  doc["auto_levels"] = e.auto_levels;
-  doc["mean_absolute_deviation"] = e.mean_absolute_deviation;
-  doc["per_stage"] = e.per_stage;
-  doc["nonnegative_energy"] = e.nonnegative_energy;
-  doc["smoothing"] = e.smoothing ? Json(*e.smoothing) : Json(nullptr);
-  doc["counts"] = e.per_stage ? Json(e.counts) : Json(e.counts[0]);
-  doc["transition"] = e.per_stage ? Json(e.transition) : Json(e.transition[0]);
-  Json filled = Json::array();
+  sink.begin_object();
+  sink.key("metadata");
+  sink.value(metadata);
+  sink.key("series");
+  sink.value(Json{{"file", s.source},
+                  {"rows", s.rows()},
+                  {"blanks", s.blanks},
+                  {"clipped_negatives", s.clipped_negatives},
+                  {"most_negative", s.most_negative},
+                  {"step_minutes", z.step_minutes}});
+  sink.key("layout");
+  sink.value(Json(layout_name(z.layout)));
+  sink.key("from");
+  sink.value(Json(z.from));
+  sink.key("to");
+  sink.value(Json(z.to));
+  sink.key("scale");
+  sink.value(Json(z.scale));
+  sink.key("unit");
+  sink.value(Json("kWh x scale"));
+  sink.key("stages");
+  json_array(sink, z.stage_labels);
+  sink.key("forecast");
+  json_array(sink, e.forecast);
+  sink.key("levels");
+  json_array(sink, e.levels);
+  sink.key("auto_levels");
+  sink.value(Json(e.auto_levels));
+  sink.key("mean_absolute_deviation");
+  sink.value(Json(e.mean_absolute_deviation));
+  sink.key("per_stage");
+  sink.value(Json(e.per_stage));
+  sink.key("nonnegative_energy");
+  sink.value(Json(e.nonnegative_energy));
+  sink.key("smoothing");
+  sink.value(e.smoothing ? Json(*e.smoothing) : Json(nullptr));
+  // One matrix per step when per_stage, else the pooled one alone.
+  const auto matrices = [&](const auto& per_step) {
+    if (!e.per_stage) return json_matrix(sink, per_step[0]);
+    sink.begin_array();
+    for (const auto& m : per_step) json_matrix(sink, m);
+    sink.end_array();
+  };
+  sink.key("counts");
+  matrices(e.counts);
+  sink.key("transition");
+  matrices(e.transition);
+  sink.key("filled_rows");
+  sink.begin_array();
   for (const auto& [k, a] : e.filled_rows)
-    filled.push_back(Json{{"step", e.per_stage ? Json(fmt::format("{} -> {}", k + 1, k + 2)) : Json("pooled")},
-                          {"level", e.levels[a]}});
-  doc["filled_rows"] = std::move(filled);
-  doc["initial_counts"] = e.initial_counts;
-  doc["initial"] = e.initial;
-  Json replicates = Json::array();
-  for (int r = 0; r < z.replicates(); ++r)
-    replicates.push_back(
-        Json{{"label", z.replicate_labels[r]}, {"values", z.values[r]}, {"levels", [&] {
-                                                                           Json levels = Json::array();
-                                                                           for (int l : e.level_index[r])
-                                                                             levels.push_back(e.levels[l]);
-                                                                           return levels;
-                                                                         }()}});
-  doc["replicates"] = std::move(replicates);
-  Json skipped = Json::array();
-  for (const SkippedItem& item : z.skipped) skipped.push_back(Json{{"label", item.label}, {"reason", item.reason}});
-  doc["skipped"] = std::move(skipped);
-  return doc;
+    sink.value(Json{{"step", e.per_stage ? Json(fmt::format("{} -> {}", k + 1, k + 2)) : Json("pooled")},
+                    {"level", e.levels[a]}});
+  sink.end_array();
+  sink.key("initial_counts");
+  json_array(sink, e.initial_counts);
+  sink.key("initial");
+  json_array(sink, e.initial);
+  sink.key("replicates");
+  sink.begin_array();
+  for (int r = 0; r < z.replicates(); ++r) {
+    sink.begin_object();
+    sink.key("label");
+    sink.value(Json(z.replicate_labels[r]));
+    sink.key("values");
+    json_array(sink, z.values[r]);
+    sink.key("levels");
+    sink.begin_array();
+    for (int l : e.level_index[r]) sink.value(e.levels[l]);
+    sink.end_array();
+    sink.end_object();
+  }
+  sink.end_array();
+  sink.key("skipped");
+  sink.begin_array();
+  for (const SkippedItem& item : z.skipped) sink.value(Json{{"label", item.label}, {"reason", item.reason}});
+  sink.end_array();
+  sink.end_object();
+}
+
+}  // namespace
+
+Json chain_json(const ChainEstimationReport& report, const Json& metadata) {
+  JsonBuilder doc;
+  describe_chain(doc, report, metadata);
+  return std::move(doc.result());
+}
+
+void write_chain_json(std::ostream& out, const ChainEstimationReport& report, const Json& metadata) {
+  JsonWriter writer(out, 2);
+  describe_chain(writer, report, metadata);
 }
 
 std::string chain_toml(const ChainEstimationReport& report) {
@@ -131,44 +186,48 @@ std::string chain_toml(const ChainEstimationReport& report) {
   return out.str();
 }
 
-std::string chain_table(const ChainEstimationReport& report) {
+void write_chain_table(std::ostream& out, const ChainEstimationReport& report) {
   const TimeSeries& s = report.series;
   const ReplicateMatrix& z = report.zeta;
   const ChainEstimate& e = report.estimate;
   const std::size_t L = e.levels.size();
-  std::string out;
-  out += fmt::format("series: {}: {} rows, {} blank, {} negative clipped to 0 (lowest {:.6g}), step {:g} min\n",
+  out << fmt::format("series: {}: {} rows, {} blank, {} negative clipped to 0 (lowest {:.6g}), step {:g} min\n",
                      s.source, s.rows(), s.blanks, s.clipped_negatives, s.most_negative, z.step_minutes);
-  out += fmt::format("layout: {}, {}..{}, scale {:g}: {} replicates x {} stages (value: kWh x scale)\n",
+  out << fmt::format("layout: {}, {}..{}, scale {:g}: {} replicates x {} stages (value: kWh x scale)\n",
                      layout_name(z.layout), z.from, z.to, z.scale, z.replicates(), z.stages());
-  out += fmt::format("skipped: {}\n", z.skipped.size());
-  for (const SkippedItem& item : z.skipped) out += fmt::format("  {}: {}\n", item.label, item.reason);
-  out += fmt::format("\n{:>8} {:>12}\n", "stage", "forecast");
-  for (int t = 0; t < z.stages(); ++t) out += fmt::format("{:>8} {:>12.6g}\n", z.stage_labels[t], e.forecast[t]);
-  out += fmt::format("\nlevels ({}):", describe_levels(e));
-  for (double l : e.levels) out += fmt::format(" {:.6g}", l);
-  out += "\n";
+  out << fmt::format("skipped: {}\n", z.skipped.size());
+  for (const SkippedItem& item : z.skipped) out << fmt::format("  {}: {}\n", item.label, item.reason);
+  out << fmt::format("\n{:>8} {:>12}\n", "stage", "forecast");
+  for (int t = 0; t < z.stages(); ++t) out << fmt::format("{:>8} {:>12.6g}\n", z.stage_labels[t], e.forecast[t]);
+  out << fmt::format("\nlevels ({}):", describe_levels(e));
+  for (double l : e.levels) out << fmt::format(" {:.6g}", l);
+  out << "\n";
   for (std::size_t k = 0; k < e.counts.size(); ++k) {
-    out += e.per_stage ? fmt::format("\nstep {} -> {}\n", k + 1, k + 2)
-                       : std::string("\ntransitions, pooled over every step\n");
-    out += fmt::format("{:>10}", "from \\ to");
-    for (double l : e.levels) out += fmt::format(" {:>18.6g}", l);
-    out += "\n";
+    out << (e.per_stage ? fmt::format("\nstep {} -> {}\n", k + 1, k + 2)
+                        : std::string("\ntransitions, pooled over every step\n"));
+    out << fmt::format("{:>10}", "from \\ to");
+    for (double l : e.levels) out << fmt::format(" {:>18.6g}", l);
+    out << "\n";
     for (std::size_t a = 0; a < L; ++a) {
-      out += fmt::format("{:>10.6g}", e.levels[a]);
+      out << fmt::format("{:>10.6g}", e.levels[a]);
       for (std::size_t b = 0; b < L; ++b)
-        out += fmt::format(" {:>8} {:>9}", fmt::format("{}", e.counts[k][a][b]),
+        out << fmt::format(" {:>8} {:>9}", fmt::format("{}", e.counts[k][a][b]),
                            fmt::format("{:.4f}", e.transition[k][a][b]));
-      out += "\n";
+      out << "\n";
     }
   }
   if (!e.filled_rows.empty())
-    out += fmt::format("\n{} rows without observations filled with q(w|w) = 1 (--empty-rows stay)\n",
+    out << fmt::format("\n{} rows without observations filled with q(w|w) = 1 (--empty-rows stay)\n",
                        e.filled_rows.size());
-  out += "\ninitial:";
-  for (double p : e.initial) out += fmt::format(" {:.4f}", p);
-  out += e.empirical_initial ? " (stage-1 frequencies)\n" : " (uniform)\n";
-  return out;
+  out << "\ninitial:";
+  for (double p : e.initial) out << fmt::format(" {:.4f}", p);
+  out << (e.empirical_initial ? " (stage-1 frequencies)\n" : " (uniform)\n");
+}
+
+std::string chain_table(const ChainEstimationReport& report) {
+  std::ostringstream out;
+  write_chain_table(out, report);
+  return std::move(out).str();
 }
 
 }  // namespace smg

@@ -3,6 +3,7 @@
 // scenario file as is, and a readable table. Key names are part of the interface
 // (docs/renewable-chain.md).
 
+#include <ostream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -24,13 +25,19 @@ struct ChainEstimationReport {
 /// levels, counts, transition (rows in the order of levels; one matrix, or one per step when
 /// per_stage), initial, replicates [{label, values}], skipped [{label, reason}].
 /// `metadata`: results/metadata.hpp chain_metadata, first in the document.
+/// Built in memory (Python, tests); `smg chain estimate` streams it (write_chain_json).
 nlohmann::ordered_json chain_json(const ChainEstimationReport& report, const nlohmann::ordered_json& metadata);
+/// chain_json's document streamed to `out`: the bytes of its dump(2) (no final newline), without
+/// the document in memory, however many stages and levels it has.
+void write_chain_json(std::ostream& out, const ChainEstimationReport& report, const nlohmann::ordered_json& metadata);
 
 /// "[renewables]" with forecast, levels, transition (exact fractions "count/total" as strings),
 /// initial, preceded by comments saying where it came from.
 std::string chain_toml(const ChainEstimationReport& report);
 
-/// The human-readable summary.
+/// The human-readable summary, written row by row (a row per stage, one per level of each
+/// transition matrix); chain_table is the same text as a string (Python).
+void write_chain_table(std::ostream& out, const ChainEstimationReport& report);
 std::string chain_table(const ChainEstimationReport& report);
 
 }  // namespace smg

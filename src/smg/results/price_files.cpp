@@ -1,6 +1,7 @@
 #include "smg/results/price_files.hpp"
 
 #include <algorithm>
+#include <sstream>
 
 #include <fmt/format.h>
 #include <fmt/ostream.h>
@@ -33,15 +34,14 @@ Json expected_stages_json(const Scenario& scenario, const ProfileEvaluation& e) 
   return stages;
 }
 
-std::string expected_stage_rows(const Scenario& scenario, const ProfileEvaluation& e) {
-  std::string out = fmt::format("{:>4} {:>8} {:>10} {:>8} {:>12} {:>10} {:>13}\n", "t", "omega", "e", "Pr(e)",
-                                "E[demand]", "E[price]", "controllable");
+void write_expected_stage_rows(std::ostream& out, const Scenario& scenario, const ProfileEvaluation& e) {
+  out << fmt::format("{:>4} {:>8} {:>10} {:>8} {:>12} {:>10} {:>13}\n", "t", "omega", "e", "Pr(e)", "E[demand]",
+                     "E[price]", "controllable");
   for (const StageExpectation& s : e.stages)
     if (s.probability > 0)
-      out +=
-          fmt::format("{:>4} {:>8.6g} {:>10.8g} {:>8.4f} {:>12.8g} {:>10.6f} {:>13.8g}\n", s.t + 1,
-                      scenario.chain.level(s.level), s.e, s.probability, s.total_demand, s.price, s.total_demand - s.e);
-  return out;
+      out << fmt::format("{:>4} {:>8.6g} {:>10.8g} {:>8.4f} {:>12.8g} {:>10.6f} {:>13.8g}\n", s.t + 1,
+                         scenario.chain.level(s.level), s.e, s.probability, s.total_demand, s.price,
+                         s.total_demand - s.e);
 }
 
 /// The certificate of a point learned by cce: "certified": "CCE gap", the gap of its mixture
@@ -226,29 +226,29 @@ Json storage_grid_point_json(const StoragePricingPoint& p) {
   return point;
 }
 
-std::string storage_price_table(const Scenario& scenario, const app::PriceResult& result) {
+void write_storage_price_table(std::ostream& out, const Scenario& scenario, const app::PriceResult& result) {
   const StoragePricingResult& r = *result.storage;
   const FictitiousPlayOptions& fp = r.options.learning;
   const bool cce = r.options.algorithm == StorageAlgorithm::NoRegret;
-  std::string out = scenario_heading(scenario);
+  out << scenario_heading(scenario);
   if (cce)
-    out += fmt::format(
+    out << fmt::format(
         "leader payoff U over the pricing grid (gamma1 = {}, gamma2 = {}; lower level: storage game, the CCE learned "
         "by regret matching ({} averaging), each point to CCE gap <= {:g} per user or {} iterations, {} starts)\n\n",
         scenario.pricing.gamma1, scenario.pricing.gamma2, kCceAveragings.name(r.options.no_regret.averaging),
         fp.nashconv_tolerance.value_or(0), r.options.no_regret.iterations, r.options.warm_start ? "warm" : "cold");
   else
-    out += fmt::format(
+    out << fmt::format(
         "leader payoff U over the pricing grid (gamma1 = {}, gamma2 = {}; lower level: storage game, FP + MDP {}, "
         "each point to NashConv <= {:g} per user or {} iterations, {} starts)\n\n",
         scenario.pricing.gamma1, scenario.pricing.gamma2, to_string(fp.variant), fp.nashconv_tolerance.value_or(0),
         fp.iterations, r.options.warm_start ? "warm" : "cold");
   const std::size_t nb = result.grid.beta.size();
-  out += fmt::format("{:>10}", "alpha\\beta");
-  for (double b : result.grid.beta) out += fmt::format(" {:>14.8g}", b);
+  out << fmt::format("{:>10}", "alpha\\beta");
+  for (double b : result.grid.beta) out << fmt::format(" {:>14.8g}", b);
   for (std::size_t k = 0; k < r.grid.size(); ++k) {
-    if (k % nb == 0) out += fmt::format("\n{:>10.6g}", r.grid[k].alpha);
-    out += fmt::format(" {:>13.8g}{}", r.grid[k].leader_payoff, k == r.best_index ? "*" : " ");
+    if (k % nb == 0) out << fmt::format("\n{:>10.6g}", r.grid[k].alpha);
+    out << fmt::format(" {:>13.8g}{}", r.grid[k].leader_payoff, k == r.best_index ? "*" : " ");
   }
   std::int64_t most = 0;
   double worst = 0, largest_se = 0;
@@ -257,27 +257,26 @@ std::string storage_price_table(const Scenario& scenario, const app::PriceResult
     worst = std::max(worst, p.cce_gap ? p.cce_gap->mean_per_user : p.nashconv_mean);
     largest_se = std::max(largest_se, p.leader_standard_error.value_or(0));
   }
-  out += fmt::format("\n\n{} {} iterations in all (at most {} at a point), largest {} {:.3g} per user; ", r.iterations,
+  out << fmt::format("\n\n{} {} iterations in all (at most {} at a point), largest {} {:.3g} per user; ", r.iterations,
                      cce ? "regret-matching" : "FP", most, cce ? "CCE gap" : "NashConv", worst);
   const std::size_t missed = r.unconverged();
-  out += missed == 0 ? "every point reached the tolerance\n"
-                     : fmt::format("{} of {} points did NOT reach the tolerance\n", missed, r.grid.size());
+  out << (missed == 0 ? "every point reached the tolerance\n"
+                      : fmt::format("{} of {} points did NOT reach the tolerance\n", missed, r.grid.size()));
   if (largest_se > 0)
-    out += fmt::format("U by Monte Carlo (the same random paths at every point), largest standard error {:.2g}\n",
+    out << fmt::format("U by Monte Carlo (the same random paths at every point), largest standard error {:.2g}\n",
                        largest_se);
   const StoragePricingPoint& best = r.best_point();
-  out += fmt::format("\nbest: alpha = {}, beta = {}, U = {}\n  {}\n", best.alpha, best.beta,
+  out << fmt::format("\nbest: alpha = {}, beta = {}, U = {}\n  {}\n", best.alpha, best.beta,
                      payoff_text(best.leader_payoff, best.leader_standard_error), equilibrium_line(r.best));
-  if (result.bound) out += fmt::format("  {}\n", bound_line(*result.bound));
-  out += fmt::format("  evaluation: {}\n", evaluation_method_text(r.best.evaluation));
-  out += grid_edge_warning(result.edge);
-  if (result.refinement) out += refinement_text(*result.refinement);
+  if (result.bound) out << fmt::format("  {}\n", bound_line(*result.bound));
+  out << fmt::format("  evaluation: {}\n", evaluation_method_text(r.best.evaluation));
+  out << grid_edge_warning(result.edge);
+  if (result.refinement) out << refinement_text(*result.refinement);
   const StorageEquilibrium& answer =
       result.refinement && result.refinement->search.improved ? *result.refinement->storage : r.best;
-  out += fmt::format("\nexpected demand and price at the {} (reachable stage games):\n",
+  out << fmt::format("\nexpected demand and price at the {} (reachable stage games):\n",
                      &answer == &r.best ? "best prices" : "refined prices");
-  out += expected_stage_rows(scenario, answer.evaluation);
-  return out;
+  write_expected_stage_rows(out, scenario, answer.evaluation);
 }
 
 Json checks_json(const std::vector<ConstraintCheck>& checks) {
@@ -289,23 +288,27 @@ Json checks_json(const std::vector<ConstraintCheck>& checks) {
 }
 
 /// The tariffs side by side: one column each, and against the flat tariff (the first) in per cent.
-std::string comparison_text(const std::vector<app::TariffIndicators>& tariffs) {
-  std::string out = "\ntariffs compared (G2):\n";
-  for (std::size_t k = 0; k < tariffs.size(); ++k) out += fmt::format("  [{}] {}: {}\n", k + 1, tariffs[k].tariff, tariffs[k].label);
-  out += fmt::format("\n{:<34}", "");
-  for (std::size_t k = 0; k < tariffs.size(); ++k) out += fmt::format(" {:>24}", fmt::format("[{}] {}", k + 1, tariffs[k].tariff));
-  out += '\n';
+void write_comparison_text(std::ostream& out, const std::vector<app::TariffIndicators>& tariffs) {
+  out << "\ntariffs compared (G2):\n";
+  for (std::size_t k = 0; k < tariffs.size(); ++k)
+    out << fmt::format("  [{}] {}: {}\n", k + 1, tariffs[k].tariff, tariffs[k].label);
+  out << fmt::format("\n{:<34}", "");
+  for (std::size_t k = 0; k < tariffs.size(); ++k)
+    out << fmt::format(" {:>24}", fmt::format("[{}] {}", k + 1, tariffs[k].tariff));
+  out << '\n';
   const auto row = [&](const std::string& name, auto number) {
-    out += fmt::format("{:<34}", name);
+    out << fmt::format("{:<34}", name);
     const std::optional<double> base = number(tariffs.front().indicators);
     for (std::size_t k = 0; k < tariffs.size(); ++k) {
       const std::optional<double> v = number(tariffs[k].indicators);
       std::string cell = v ? fmt::format("{:.6g}", *v) : "-";
-      if (k > 0 && v && base && *base > 0) cell += fmt::format(" ({:+.1f}%)", 100 * (*v - *base) / *base);
-      else if (k > 0 && v && base) cell += fmt::format(" ({:+.4g})", *v - *base);
-      out += fmt::format(" {:>24}", cell);
+      if (k > 0 && v && base && *base > 0)
+        cell += fmt::format(" ({:+.1f}%)", 100 * (*v - *base) / *base);
+      else if (k > 0 && v && base)
+        cell += fmt::format(" ({:+.4g})", *v - *base);
+      out << fmt::format(" {:>24}", cell);
     }
-    out += '\n';
+    out << '\n';
   };
   using I = DemandResponseIndicators;
   row("peak max_t E[D^t]", [](const I& r) { return std::optional(r.peak_demand); });
@@ -318,8 +321,7 @@ std::string comparison_text(const std::vector<app::TariffIndicators>& tariffs) {
     row(fmt::format("bill per user, {}", tariffs.front().indicators.bills[g].group), [g](const I& r) {
       return g < r.bills.size() ? std::optional(r.bills[g].per_user()) : std::nullopt;
     });
-  out += "(in brackets: the change against [1], flat; in per cent where flat's value is positive)\n";
-  return out;
+  out << "(in brackets: the change against [1], flat; in per cent where flat's value is positive)\n";
 }
 
 std::string checks_text(const std::vector<ConstraintCheck>& checks) {
@@ -390,29 +392,29 @@ Json exact_price_json(const Scenario& scenario, const app::PriceResult& result, 
   return doc;
 }
 
-std::string exact_price_table(const Scenario& scenario, const app::PriceResult& result) {
+void write_exact_price_table(std::ostream& out, const Scenario& scenario, const app::PriceResult& result) {
   const ExactPricingResult& x = *result.exact;
   const bool per_stage = x.best.family == PriceRuleFamily::PerStage;
-  std::string out = scenario_heading(scenario);
-  out += fmt::format(
+  out << scenario_heading(scenario);
+  out << fmt::format(
       "exact optimum of the leader payoff U on the demand game (rule {}, gamma1 = {}, gamma2 = {}, lower level: {})\n",
       kPriceRuleFamilies.name(scenario.pricing.family), scenario.pricing.gamma1, scenario.pricing.gamma2,
       x.best_solution.solver);
-  out += fmt::format("box: alpha in [{}, {}], beta in [{}, {}]{}; tolerance {:g} (relative); {} boxes{}\n",
+  out << fmt::format("box: alpha in [{}, {}], beta in [{}, {}]{}; tolerance {:g} (relative); {} boxes{}\n",
                      x.options.alpha_low, x.options.alpha_high, x.options.beta_low, x.options.beta_high,
                      per_stage ? " for every stage" : "", x.options.tolerance, x.boxes,
                      per_stage ? fmt::format(" in {} problems", x.problems.size()) : "");
-  out += fmt::format("tie rule: {}\n\n", x.tie_rule);
-  out += fmt::format("supremum of U over the box: {:.10g} (certified upper bound)\n", x.supremum);
+  out << fmt::format("tie rule: {}\n\n", x.tie_rule);
+  out << fmt::format("supremum of U over the box: {:.10g} (certified upper bound)\n", x.supremum);
   if (per_stage) {
-    out += "best point:\n";
-    out += fmt::format("{:>6} {:>18} {:>18} {:>14} {:>9} {:>8}\n", "stage", "alpha", "beta", "U part", "attained",
+    out << "best point:\n";
+    out << fmt::format("{:>6} {:>18} {:>18} {:>14} {:>9} {:>8}\n", "stage", "alpha", "beta", "U part", "attained",
                        "boxes");
     for (const ExactStageOptimum& p : x.problems)
-      out += fmt::format("{:>6} {:>18.12g} {:>18.12g} {:>14.8g} {:>9} {:>8}\n", p.stage + 1, p.alpha, p.beta,
+      out << fmt::format("{:>6} {:>18.12g} {:>18.12g} {:>14.8g} {:>9} {:>8}\n", p.stage + 1, p.alpha, p.beta,
                          p.leader_payoff, p.attained ? "yes" : "no", p.boxes);
   } else {
-    out += fmt::format("best point: alpha = {:.12g}, beta = {:.12g}\n", x.best.alpha, x.best.beta);
+    out << fmt::format("best point: alpha = {:.12g}, beta = {:.12g}\n", x.best.alpha, x.best.beta);
   }
   std::string how;
   if (x.attained)
@@ -424,10 +426,10 @@ std::string exact_price_table(const Scenario& scenario, const app::PriceResult& 
   else
     how = fmt::format("{:.3g} below the supremum, NOT within the tolerance: the box budget (exact_max_boxes) ran out",
                       x.supremum - x.leader_payoff);
-  out += fmt::format("  U = {:.10g}{}, {}\n", x.leader_payoff,
+  out << fmt::format("  U = {:.10g}{}, {}\n", x.leader_payoff,
                      x.best_solution.ne_gap ? fmt::format(" (NE gap {:.3g})", *x.best_solution.ne_gap) : "", how);
-  out += "\nequilibrium at the best prices:\n" + stage_rows(x.best_solution);
-  return out;
+  out << "\nequilibrium at the best prices:\n";
+  write_stage_rows(out, x.best_solution);
 }
 
 }  // namespace
@@ -498,7 +500,7 @@ void describe_price(Sink& sink, const Scenario& scenario, const app::PriceResult
     if (!result.comparison.empty()) {
       s.key("comparison");
       s.begin_array();
-      for (const app::TariffIndicators& t : result.comparison) s.value(indicators_json(t));
+      for (const app::TariffIndicators& t : result.comparison) write_indicators(s, t);
       s.end_array();
     }
     if (result.constraints.any()) {
@@ -538,14 +540,25 @@ void write_price_json(std::ostream& out, const Scenario& scenario, const app::Pr
   describe_price(writer, scenario, result, metadata);
 }
 
+void write_price_table(std::ostream& out, const Scenario& scenario, const app::PriceResult& result) {
+  if (result.without_storage) out << "priced without the users' batteries (every bmax = 0)\n";
+  if (result.storage) {
+    write_storage_price_table(out, scenario, result);
+    return;
+  }
+  if (result.exact)
+    write_exact_price_table(out, scenario, result);
+  else
+    write_pricing_table(out, scenario, result.search);
+  if (result.constraints.any()) out << constraints_text(result);
+  if (result.refinement) out << refinement_text(*result.refinement);
+  if (!result.comparison.empty()) write_comparison_text(out, result.comparison);
+}
+
 std::string price_table(const Scenario& scenario, const app::PriceResult& result) {
-  std::string out = result.without_storage ? "priced without the users' batteries (every bmax = 0)\n" : "";
-  if (result.storage) return out + storage_price_table(scenario, result);
-  out += result.exact ? exact_price_table(scenario, result) : pricing_table(scenario, result.search);
-  if (result.constraints.any()) out += constraints_text(result);
-  if (result.refinement) out += refinement_text(*result.refinement);
-  if (!result.comparison.empty()) out += comparison_text(result.comparison);
-  return out;
+  std::ostringstream out;
+  write_price_table(out, scenario, result);
+  return std::move(out).str();
 }
 
 void write_price_files(const std::filesystem::path& target, const Scenario& scenario, const app::PriceResult& result,

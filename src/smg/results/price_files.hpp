@@ -34,6 +34,9 @@ Json constraints_json(const app::PriceResult& result);
 /// path was enumerated, "statistical" when sampled), paths, seed, penalty, standard error,
 /// confidence_bound (mean + 2·SE) and confidence_level.
 Json price_bound_json(const RelaxationBound& bound);
+/// The table on stdout, written row by row (a 7000 × 1000 grid is 7·10^6 cells, never held
+/// whole); price_table is the same text as a string (tests).
+void write_price_table(std::ostream& out, const Scenario& scenario, const app::PriceResult& result);
 std::string price_table(const Scenario& scenario, const app::PriceResult& result);
 void write_price_files(const std::filesystem::path& dir, const Scenario& scenario, const app::PriceResult& result,
                        const Json& metadata);

@@ -1,7 +1,7 @@
 // The result documents of `smg solve` and `smg price`: streamed, they are the bytes of the
 // document built in memory (nlohmann's dump(2)), and the heap does not grow with their stages
-// or grid points (glibc's mallinfo2); the pricing search's memory estimate
-// (leader/pricing_search.hpp, kGridPointOutputBytes) covers what each grid point still takes.
+// or grid points (glibc's mallinfo2); nor does it while their tables on stdout are written, so
+// the pricing search's memory estimate (leader/pricing_search.cpp) counts only the points.
 #include "smg/results/solution_json.hpp"
 
 #include <gtest/gtest.h>
@@ -105,22 +105,29 @@ PricingSearchResult synthetic_grid(std::size_t alphas, std::size_t betas) {
   return result;
 }
 
-// summary.json of 20,000 stages × 3 levels: about 16 MB of JSON, several times that as a Json in
-// memory. The streamed writer's heap does not grow with it; the in-memory build's does.
-TEST(SolutionDocument, ManyStagesAreStreamedWithoutBuildingThemInMemory) {
-  const Scenario scenario = load_scenario(testing::source_path("scenarios/example2_50_users.toml"));
+/// A solution of `stages` × `levels` stage games with numbers of 17 digits (no solve: the
+/// documents only read the outcomes).
+DemandGameSolution many_stages(int stages, int levels) {
   DemandGameSolution solution;
   solution.solver = "potential";
   solution.selection = "the potential's maximiser";
   solution.users = 50;
-  solution.stages = 20000;
-  solution.levels = 3;
+  solution.stages = stages;
+  solution.levels = levels;
   solution.ne_gap = 1e-12;
   for (int t = 0; t < solution.stages; ++t)
     for (int l = 0; l < solution.levels; ++l)
       solution.outcomes.push_back({t, l, 20.0 * (1 - l), 70.123456789012345 + l, 0.33333333333333331, 1.0, 2.0,
                                    97.123456789012345 + t, 3.1234567890123456 * t, 27.000000000000004, -1234.5678901234567,
                                    1e-13 * t});
+  return solution;
+}
+
+// summary.json of 20,000 stages × 3 levels: about 16 MB of JSON, several times that as a Json in
+// memory. The streamed writer's heap does not grow with it; the in-memory build's does.
+TEST(SolutionDocument, ManyStagesAreStreamedWithoutBuildingThemInMemory) {
+  const Scenario scenario = load_scenario(testing::source_path("scenarios/example2_50_users.toml"));
+  const DemandGameSolution solution = many_stages(20000, 3);
   HeapWatch streamed;
   {
     std::ostream out(&streamed);
@@ -158,28 +165,71 @@ TEST(PriceDocument, ALargeGridIsStreamedWithoutBuildingItInMemory) {
   EXPECT_GT(built.growth(), built.written());
 }
 
-// What a grid point takes once the search is done: price.json is streamed (nothing per point),
-// the table on stdout is built whole (grown by doubling: up to twice its text).
+// What a grid point takes once the search is done: nothing. price.json and the table on stdout
+// are written point by point, so the search's estimate (leader/pricing_search.cpp) counts only
+// the PricingGridPoint itself. Measured on 100,000 points: the heap grows by less than 2.5
+// bytes a point (a constant 64 KiB or so) while both outputs hold every point; the table built
+// whole took 15 to 30.
 TEST(PricingDocument, EachGridPointTakesNoMoreThanTheSearchEstimates) {
   const Scenario scenario = load_scenario(testing::source_path("scenarios/example2_50_users.toml"));
-  constexpr std::size_t kPoints = 200 * 100;
+  constexpr std::size_t kPoints = 1000 * 100;
   app::PriceResult result;
-  result.search = synthetic_grid(200, 100);
+  result.search = synthetic_grid(1000, 100);
+  HeapWatch document, table;
+  {
+    std::ostream out(&document);
+    write_price_json(out, scenario, result, Json::object());
+  }
+  {
+    std::ostream out(&table);
+    write_price_table(out, scenario, result);
+  }
+  EXPECT_GT(document.written(), 60 * kPoints);  // the document and the table hold every point
+  EXPECT_GT(table.written(), 14 * kPoints);
+  EXPECT_LT(document.growth() + table.growth(), 5 * kPoints / 2)
+      << document.growth() << " + " << table.growth() << " bytes for " << kPoints << " grid points";
+}
+
+// The table on stdout of a 1000 × 1000 grid (the 7000 × 1000 prints 7·10^6 cells):
+// about 15 MB, written row by row; the string form's heap holds it all.
+TEST(PriceTable, ALargeGridIsWrittenRowByRow) {
+  const Scenario scenario = load_scenario(testing::source_path("scenarios/example2_50_users.toml"));
+  app::PriceResult result;
+  result.search = synthetic_grid(1000, 1000);
   HeapWatch streamed;
   {
     std::ostream out(&streamed);
-    write_price_json(out, scenario, result, Json::object());
+    write_price_table(out, scenario, result);
   }
-  const double document = static_cast<double>(streamed.growth()) / kPoints;
-  const double text = static_cast<double>(streamed.written()) / kPoints;
-  const double table = static_cast<double>(pricing_table(scenario, result.search).size()) / kPoints;
-  EXPECT_GT(text, 60);  // the document and the table hold every point
-  EXPECT_GT(table, 14);
-  const double per_point = document + 2 * table;
-  EXPECT_LE(per_point, static_cast<double>(kGridPointOutputBytes))
-      << document << " + 2 × " << table << " bytes per grid point";
-  EXPECT_GE(per_point, 0.8 * static_cast<double>(kGridPointOutputBytes))
-      << document << " + 2 × " << table << ": the estimate is too high";
+  EXPECT_GT(streamed.written(), std::size_t{14} << 20);
+  EXPECT_LT(streamed.growth(), std::size_t{1} << 20) << "written " << streamed.written();
+  HeapWatch built;
+  {
+    std::ostream out(&built);
+    out << price_table(scenario, result);
+  }
+  EXPECT_EQ(built.written(), streamed.written());
+  EXPECT_GT(built.growth(), built.written());
+}
+
+// smg solve's table of 60,000 stage games: a row each (about 6 MB), written row by row.
+TEST(SolutionTable, ManyStagesAreWrittenRowByRow) {
+  const Scenario scenario = load_scenario(testing::source_path("scenarios/example2_50_users.toml"));
+  const DemandGameSolution solution = many_stages(20000, 3);
+  HeapWatch streamed;
+  {
+    std::ostream out(&streamed);
+    write_solution_table(out, scenario, solution);
+  }
+  EXPECT_GT(streamed.written(), std::size_t{5} << 20);
+  EXPECT_LT(streamed.growth(), std::size_t{1} << 20) << "written " << streamed.written();
+  HeapWatch built;
+  {
+    std::ostream out(&built);
+    out << solution_table(scenario, solution);
+  }
+  EXPECT_EQ(built.written(), streamed.written());
+  EXPECT_GT(built.growth(), built.written());
 }
 #endif
 

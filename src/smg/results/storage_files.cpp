@@ -523,50 +523,50 @@ void write_learning_json(std::ostream& out, const Scenario& scenario, const Stor
   out << '\n';
 }
 
-std::string learning_table(const Scenario& scenario, const StorageGame& game, const StorageLearning& result,
-                           const ProfileEvaluation& final_values, const std::optional<RelaxationBound>& bound,
-                           const std::optional<GameCceBand>& cce_band) {
-  std::string out = scenario_heading(scenario);
-  out += fmt::format("{} classes of identical users\n", game.classes());
-  out += result.brief_report() + "\n";
+void write_learning_table(std::ostream& out, const Scenario& scenario, const StorageGame& game,
+                          const StorageLearning& result, const ProfileEvaluation& final_values,
+                          const std::optional<RelaxationBound>& bound, const std::optional<GameCceBand>& cce_band) {
+  out << scenario_heading(scenario);
+  out << fmt::format("{} classes of identical users\n", game.classes());
+  out << result.brief_report() + "\n";
   if (!result.cce_gap.empty()) {
-    out += fmt::format(
+    out << fmt::format(
         "CCE gap of the empirical distribution of joint play ({} checkpoints):\n{:>10} {:>14} {:>14} {:>14}  {}\n",
         result.schedule, "iteration", "per user", "sum over users", "largest", "best response");
     const std::vector<std::int64_t> shown = fictitious_play_checkpoints(result.iterations, 0);
     for (const CceGapPoint& p : result.cce_gap)
       if (std::find(shown.begin(), shown.end(), p.iteration) != shown.end()) {
         const ReportedNashConv v = reported_nashconv(p.sum_over_users, p.mean_per_user);
-        out += fmt::format("{:>10} {:>14.6g} {:>14.6g} {:>14.6g}  {}\n", p.iteration, v.mean_per_user, v.sum_over_users,
+        out << fmt::format("{:>10} {:>14.6g} {:>14.6g} {:>14.6g}  {}\n", p.iteration, v.mean_per_user, v.sum_over_users,
                            p.max_per_user, p.method);
       }
   }
   if (!result.nashconv.empty()) {
-    out += fmt::format("NashConv of the averaged policy ({} checkpoints):\n{:>10} {:>14} {:>14}  {}\n", result.schedule,
+    out << fmt::format("NashConv of the averaged policy ({} checkpoints):\n{:>10} {:>14} {:>14}  {}\n", result.schedule,
                        "iteration", "per user", "sum over users", "best response");
     // Log-spaced rows on stdout even when every iteration was recorded (all are in --out).
     const std::vector<std::int64_t> shown = fictitious_play_checkpoints(result.iterations, 0);
     for (const NashConvPoint& p : result.nashconv)
       if (std::find(shown.begin(), shown.end(), p.iteration) != shown.end()) {
         const ReportedNashConv v = reported_nashconv(p.sum_over_users, p.mean_per_user);
-        out +=
-            fmt::format("{:>10} {:>14.6g} {:>14.6g}  {}\n", p.iteration, v.mean_per_user, v.sum_over_users, p.method);
+        out << fmt::format("{:>10} {:>14.6g} {:>14.6g}  {}\n", p.iteration, v.mean_per_user, v.sum_over_users,
+                           p.method);
       }
   }
   const std::size_t shown = std::min(game.classes(), kTableClasses);
-  out += fmt::format("values of the final policy ({}), per member of each class{}:\n",
+  out << fmt::format("values of the final policy ({}), per member of each class{}:\n",
                      evaluation_method_text(final_values),
                      game.classes() > kTableClasses ? fmt::format(" (first {} classes)", kTableClasses) : "");
   for (std::size_t i = 0; i < shown; ++i)
-    out += final_values.exact ? fmt::format("  {}: {:.6f}\n", class_label(game, i), final_values.values[i])
-                              : fmt::format("  {}: {:.6f} ± {:.2g}\n", class_label(game, i), final_values.values[i],
-                                            final_values.value_standard_errors[i]);
-  out += fmt::format(
+    out << (final_values.exact ? fmt::format("  {}: {:.6f}\n", class_label(game, i), final_values.values[i])
+                               : fmt::format("  {}: {:.6f} ± {:.2g}\n", class_label(game, i), final_values.values[i],
+                                             final_values.value_standard_errors[i]));
+  out << fmt::format(
       "final policy: at the likeliest (level, b) of each stage t, the likeliest action (d, c) and its "
       "probability{}:\n",
       game.classes() > kTableClasses ? fmt::format(" (first {} classes)", kTableClasses) : "");
   for (std::size_t i = 0; i < shown; ++i) {
-    out += fmt::format("  {}:", class_label(game, i));
+    out << fmt::format("  {}:", class_label(game, i));
     const std::vector<double> where = storage_distribution(game, result.policy, i);
     const int L = game.levels(), B = game.storage_levels(i);
     for (int t = 0; t < game.stages(); ++t) {
@@ -575,16 +575,15 @@ std::string learning_table(const Scenario& scenario, const StorageGame& game, co
         if (where[static_cast<std::size_t>(j)] > where[static_cast<std::size_t>(best)]) best = j;
       const int l = (best / B) % L, b = best % B;
       const auto [a, p] = top_action(game, result.policy, i, t, l, b);
-      out += fmt::format("  t{} (omega {}, b {}): ({}, {}) {:.3f}", t + 1, game.chain().level(l), b, a.demand,
+      out << fmt::format("  t{} (omega {}, b {}): ({}, {}) {:.3f}", t + 1, game.chain().level(l), b, a.demand,
                          a.consumption, p);
     }
-    out += "\n";
+    out << "\n";
   }
   if (bound)
-    out += (bound->bounds == kCceGapCertificate ? "empirical play's " : "final policy's ") +
-           nashconv_bound_text(game, *bound);
-  if (cce_band) out += cce_band_text(*cce_band, final_values);
-  return out;
+    out << (bound->bounds == kCceGapCertificate ? "empirical play's " : "final policy's ") +
+               nashconv_bound_text(game, *bound);
+  if (cce_band) out << cce_band_text(*cce_band, final_values);
 }
 
 void write_learning_files(const std::filesystem::path& target, const Scenario& scenario, const StorageGame& game,
@@ -679,33 +678,33 @@ void write_evaluate_json(std::ostream& out, const Scenario& scenario, const Stor
   out << '\n';
 }
 
-std::string evaluate_table(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
-                           const std::optional<NashConvResult>& nc, const std::optional<RelaxationBound>& bound) {
-  std::string out = scenario_heading(scenario);
-  out += fmt::format("evaluation: {}; value V_i of a member of each of the {} classes\n", evaluation_method_text(e),
+void write_evaluate_table(std::ostream& out, const Scenario& scenario, const StorageGame& game,
+                          const ProfileEvaluation& e, const std::optional<NashConvResult>& nc,
+                          const std::optional<RelaxationBound>& bound) {
+  out << scenario_heading(scenario);
+  out << fmt::format("evaluation: {}; value V_i of a member of each of the {} classes\n", evaluation_method_text(e),
                      game.classes());
   for (std::size_t i = 0; i < std::min(game.classes(), kTableClasses); ++i)
-    out += e.exact ? fmt::format("  {}: V = {:.9g}\n", class_label(game, i), e.values[i])
-                   : fmt::format("  {}: V = {:.9g} ± {:.2g}\n", class_label(game, i), e.values[i],
-                                 e.value_standard_errors[i]);
+    out << (e.exact ? fmt::format("  {}: V = {:.9g}\n", class_label(game, i), e.values[i])
+                    : fmt::format("  {}: V = {:.9g} ± {:.2g}\n", class_label(game, i), e.values[i],
+                                  e.value_standard_errors[i]));
   if (game.classes() > kTableClasses)
-    out += fmt::format("  ({} more classes in --format json)\n", game.classes() - kTableClasses);
+    out << fmt::format("  ({} more classes in --format json)\n", game.classes() - kTableClasses);
   if (e.leader_payoff)
-    out += e.leader_standard_error
-               ? fmt::format("leader payoff U = {:.9g} ± {:.2g}\n", *e.leader_payoff, *e.leader_standard_error)
-               : fmt::format("leader payoff U = {:.9g}\n", *e.leader_payoff);
-  out += fmt::format("{:>4} {:>6} {:>8} {:>10} {:>8} {:>12} {:>10}\n", "t", "level", "omega", "e", "Pr(e)", "E[demand]",
+    out << (e.leader_standard_error
+                ? fmt::format("leader payoff U = {:.9g} ± {:.2g}\n", *e.leader_payoff, *e.leader_standard_error)
+                : fmt::format("leader payoff U = {:.9g}\n", *e.leader_payoff));
+  out << fmt::format("{:>4} {:>6} {:>8} {:>10} {:>8} {:>12} {:>10}\n", "t", "level", "omega", "e", "Pr(e)", "E[demand]",
                      "E[price]");
   for (const StageExpectation& s : e.stages)
-    out += fmt::format("{:>4} {:>6} {:>8.6g} {:>10.6g} {:>8.4f} {:>12.6g} {:>10.6f}\n", s.t + 1, s.level + 1,
+    out << fmt::format("{:>4} {:>6} {:>8.6g} {:>10.6g} {:>8.4f} {:>12.6g} {:>10.6f}\n", s.t + 1, s.level + 1,
                        scenario.chain.level(s.level), s.e, s.probability, s.total_demand, s.price);
   if (nc) {
     const ReportedNashConv v = reported_nashconv(*nc);
-    out += fmt::format("NashConv = {:.6g} per user, {:.6g} summed over users ({})\n", v.mean_per_user, v.sum_over_users,
+    out << fmt::format("NashConv = {:.6g} per user, {:.6g} summed over users ({})\n", v.mean_per_user, v.sum_over_users,
                        nc->method_name());
   }
-  if (bound) out += nashconv_bound_text(game, *bound);
-  return out;
+  if (bound) out << nashconv_bound_text(game, *bound);
 }
 
 }  // namespace smg

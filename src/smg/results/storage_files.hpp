@@ -74,10 +74,11 @@ void write_learning_json(std::ostream& out, const Scenario& scenario, const Stor
                          const StorageLearning& result, const ProfileEvaluation& final_values,
                          const Json& metadata, const std::optional<RelaxationBound>& bound = std::nullopt,
                    const std::optional<GameCceBand>& cce_band = std::nullopt);
-std::string learning_table(const Scenario& scenario, const StorageGame& game, const StorageLearning& result,
-                           const ProfileEvaluation& final_values,
-                           const std::optional<RelaxationBound>& bound = std::nullopt,
-                   const std::optional<GameCceBand>& cce_band = std::nullopt);
+/// `smg learn`'s table on stdout, written row by row (its final-policy rows grow with the stages).
+void write_learning_table(std::ostream& out, const Scenario& scenario, const StorageGame& game,
+                          const StorageLearning& result, const ProfileEvaluation& final_values,
+                          const std::optional<RelaxationBound>& bound = std::nullopt,
+                          const std::optional<GameCceBand>& cce_band = std::nullopt);
 /// learn --out's storage_profile.csv (with storage or own generation): per class, t and level
 /// `class,count,bmax,t,level,omega,e,probability,soc,charge,discharge,lost,curtailed,generation,
 /// storage_cost,price,loss_value` (1-based class, t, level; a member's expectations given e^t).
@@ -96,8 +97,9 @@ Json evaluate_json(const Scenario& scenario, const StorageGame& game, const Prof
 void write_evaluate_json(std::ostream& out, const Scenario& scenario, const StorageGame& game,
                          const ProfileEvaluation& e, const std::optional<NashConvResult>& nc, const Json& metadata,
                          const std::optional<RelaxationBound>& bound = std::nullopt);
-std::string evaluate_table(const Scenario& scenario, const StorageGame& game, const ProfileEvaluation& e,
-                           const std::optional<NashConvResult>& nc,
-                           const std::optional<RelaxationBound>& bound = std::nullopt);
+/// `smg evaluate`'s table on stdout, written row by row (a row per stage game).
+void write_evaluate_table(std::ostream& out, const Scenario& scenario, const StorageGame& game,
+                          const ProfileEvaluation& e, const std::optional<NashConvResult>& nc,
+                          const std::optional<RelaxationBound>& bound = std::nullopt);
 
 }  // namespace smg
