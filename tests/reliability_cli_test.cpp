@@ -183,31 +183,77 @@ TEST(MemoryBudget, CheckpointsOfTooManyLearningIterationsAreRefusedBeforeTheRun)
 }
 
 // Issue 25.3: a long horizon's stage games (their outcomes and coefficients, about 150 bytes
-// each whatever the users) are in the estimate before the solve: 20,000 stages × 3 levels of 5
-// users are refused under a 5 MB budget, naming the forecast, and solved under 200 MB, where
-// summary.json (streamed) takes nothing more.
+// each whatever the users) are in the estimate before the solve: 20,000 stages × 7 levels of 5
+// users are refused under a 14 MB budget, naming the forecast (the file's parse, 89 KB × 106,
+// fits), and solved under 200 MB, where summary.json (streamed) takes nothing more.
 TEST(MemoryBudget, ALongHorizonIsBudgetedBeforeTheSolve) {
   TempDir dir;
   std::string forecast;
   for (int t = 0; t < 20000; ++t) forecast += (t ? ", " : "") + std::to_string(50 + (37 * t) % 90);
+  std::string uniform7;
+  for (int l = 0; l < 7; ++l)
+    uniform7 += std::string(l ? ", " : "") + "[\"1/7\", \"1/7\", \"1/7\", \"1/7\", \"1/7\", \"1/7\", \"1/7\"]";
   const std::string file = dir / "long.toml";
   write_text(file, "[renewables]\nforecast = [" + forecast +
-                       "]\nlevels = [20, 0, -20]\ntransition = [[0.6, 0.3, 0.1], [0.2, 0.5, 0.3], [0.1, 0.3, 0.6]]\n"
+                       "]\nlevels = [30, 20, 10, 0, -10, -20, -30]\ntransition = [" + uniform7 +
+                       "]\n"
                        "[pricing]\nalpha = 19\nbeta = 20\ngamma1 = 1\ngamma2 = 1\n"
                        "[[users]]\ntheta = [1.019, 1.01, 1.021, 1.025, 1.002]\ndmax = 4\n");
   const std::string smg = "'" + std::string(SMG_BINARY) + "' solve " + quote(file) + " --out ";
-  const CliResult refused = run_command("SMG_MEMORY_LIMIT_MB=5 " + smg + quote(dir / "a"));
+  const CliResult refused = run_command("SMG_MEMORY_LIMIT_MB=14 " + smg + quote(dir / "a"));
   EXPECT_EQ(refused.exit_code, 1) << refused.err;
-  EXPECT_NE(refused.err.find("renewables.forecast: 5 users over 60000 stage games (20000 stages × 3 levels) would take "
-                             "about 0.00"),
-            std::string::npos)
+  EXPECT_NE(
+      refused.err.find("renewables.forecast: 5 users over 140000 stage games (20000 stages × 7 levels) would take "
+                       "about 0.0"),
+      std::string::npos)
       << refused.err;
-  EXPECT_NE(refused.err.find("(SMG_MEMORY_LIMIT_MB = 5); use fewer stages (renewables.forecast)"), std::string::npos)
+  EXPECT_NE(refused.err.find("(SMG_MEMORY_LIMIT_MB = 14); use fewer stages (renewables.forecast)"), std::string::npos)
       << refused.err;
   EXPECT_FALSE(fs::exists(dir / "a"));
   const CliResult solved = run_command("SMG_MEMORY_LIMIT_MB=200 " + smg + quote(dir / "b"));
   ASSERT_EQ(solved.exit_code, 0) << solved.err;
-  EXPECT_EQ(nlohmann::json::parse(read_text(dir / "b" / "summary.json"))["stages"].size(), 60000u);
+  EXPECT_EQ(nlohmann::json::parse(read_text(dir / "b" / "summary.json"))["stages"].size(), 140000u);
+}
+
+// Issue 25.3: the scenario file's parse is in the budget before the file is read. A sparse
+// 60 MB file (under the 64 MB limit of a scenario file; its NULs would be refused later, as a
+// line longer than 16 MB) is refused from its size alone under a 100 MB budget: the file, its
+// size, the estimate (its text and 105 bytes per byte, toml++'s document at its densest) and the
+// limit are named; nothing is written. The CSV of `smg chain estimate` the same way.
+TEST(MemoryBudget, AScenarioFileIsRefusedBeforeItsParse) {
+  TempDir dir;
+  const std::string file = dir / "sparse.toml";
+  write_text(file, "");
+  fs::resize_file(file, 60u << 20);
+  const CliResult r = run_command("SMG_MEMORY_LIMIT_MB=100 '" + std::string(SMG_BINARY) + "' solve " + quote(file) +
+                                  " --out " + quote(dir / "out"));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(r.err, fmt::format("smg: error: {}: the scenario file of 62914560 bytes would take about 6.67 GB of memory "
+                               "to parse (its text and about 105 bytes per byte), more than the 0.105 GB available "
+                               "(SMG_MEMORY_LIMIT_MB = 100); use a smaller scenario (fewer stages in "
+                               "renewables.forecast, fewer values) or a larger memory limit\n",
+                               file));
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  // Under the default budget the same file is read, and refused for its content.
+  const CliResult read = run_smg("solve " + quote(file));
+  EXPECT_EQ(read.exit_code, 1) << read.err;
+  EXPECT_NE(read.err.find("characters long, more than the limit of 16777216 for a scenario file"), std::string::npos)
+      << read.err;
+
+  const std::string csv = dir / "sparse.csv";
+  write_text(csv, "");
+  fs::resize_file(csv, 60u << 20);
+  const CliResult chain =
+      run_command("SMG_MEMORY_LIMIT_MB=100 '" + std::string(SMG_BINARY) + "' chain estimate --csv " + quote(csv) +
+                  " --time-column t --value-column v --layout day-hours");
+  EXPECT_EQ(chain.exit_code, 1) << chain.err;
+  EXPECT_NE(
+      chain.err.find(fmt::format("{}: the CSV file of 62914560 bytes would take about 0.252 GB of memory to parse "
+                                 "(its text and about 3 bytes per byte), more than the 0.105 GB available "
+                                 "(SMG_MEMORY_LIMIT_MB = 100)",
+                                 csv)),
+      std::string::npos)
+      << chain.err;
 }
 
 TEST(Progress, IsShownOffATerminalOnlyWhenAskedFor) {
@@ -477,17 +523,16 @@ TEST(ScenarioChecks, EveryCommandNamesAGroupsLine) {
   }
 }
 
-// Class 3: a price grid whose results and table do not fit the memory budget is refused before
-// its first point, naming the grid (here under a 0.4 GB budget: 7 million points take about
-// 0.59 GB; price.json is streamed and takes nothing per point).
+// Class 3: a price grid whose results do not fit the memory budget is refused before its first
+// point, naming the grid (here under a 0.3 GB budget: 7 million points of 48 bytes take about
+// 0.336 GB; price.json and the table are streamed and take nothing per point).
 TEST(MemoryBudget, AHugePriceGridIsRefusedBeforeItsFirstPoint) {
   TempDir dir;
   const std::string example = quote(source_path("scenarios/example2_50_users.toml"));
-  const CliResult r = run_command("SMG_MEMORY_LIMIT_MB=400 '" + std::string(SMG_BINARY) + "' price " + example +
+  const CliResult r = run_command("SMG_MEMORY_LIMIT_MB=300 '" + std::string(SMG_BINARY) + "' price " + example +
                                   " --alpha 1:30:7000 --beta 1:30:1000 --progress --out " + quote(dir / "out"));
   EXPECT_EQ(r.exit_code, 1) << r.err;
-  EXPECT_NE(r.err.find("pricing.grid: the results of 7000 × 1000 = 7000000 grid points with their table would take "
-                      "about 0.588 GB"),
+  EXPECT_NE(r.err.find("pricing.grid: the results of 7000 × 1000 = 7000000 grid points would take about 0.336 GB"),
             std::string::npos)
       << r.err;
   EXPECT_NE(r.err.find("use fewer grid points"), std::string::npos) << r.err;

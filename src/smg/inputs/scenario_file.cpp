@@ -26,6 +26,13 @@ namespace {
 // per dotted-key part, so hostile input must not reach it.
 constexpr std::uint64_t kMaxScenarioBytes = std::uint64_t{64} << 20;
 constexpr std::size_t kMaxScenarioLine = std::size_t{16} << 20;
+// What toml++'s document takes per byte of TOML at the densest a file can be: dotted keys of
+// one-letter parts ("k.a.a.a…=0"), a table of about 230 bytes per 2 bytes of text; an array of
+// empty inline tables takes 40, of one-digit numbers 37, a forecast of numbers 8-15. Measured
+// by peak RSS (bench/README.md "Memory of large results"); checked before the file is read.
+constexpr ParseCost kScenarioParseCost{"scenario file", 105,
+                                       "use a smaller scenario (fewer stages in renewables.forecast, fewer values) or "
+                                       "a larger memory limit"};
 constexpr int kMaxNesting = 32;   // arrays and inline tables inside one another
 constexpr int kMaxKeyParts = 32;  // parts of one dotted key, a.b.c…
 
@@ -623,6 +630,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
     throw Error(
         fmt::format("{}: is larger than the limit of {} MB for a scenario file", source, kMaxScenarioBytes >> 20));
   check_line_lengths(text, source, "scenario file", kMaxScenarioLine);
+  require_memory_to_parse(source, text.size(), kScenarioParseCost);
   check_toml_structure(text, source);
   toml::table root;
   try {
@@ -645,6 +653,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
 }
 
 Scenario load_scenario(const std::filesystem::path& file) {
+  require_memory_to_parse(file, kScenarioParseCost);  // before reading it
   return parse_scenario(read_text_file(file, "scenario file", kMaxScenarioBytes), file.string());
 }
 

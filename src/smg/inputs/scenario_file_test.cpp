@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -425,6 +427,35 @@ TEST(ScenarioFile, PayoffsThatWouldNotStayFiniteAreRefused) {
   EXPECT_NO_THROW(parse_scenario(
       kHead + "[leader]\nunit_cost = 1\npenalty = 1e20\ntarget = 0\n" + "[[users]]\ntheta = 1e150\ndmax = 4\n",
       "s.toml"));
+}
+
+// The parse's memory (its text and toml++'s document, 105 bytes per byte at its densest) is
+// checked before the parse: 1 MB of TOML text is refused under a 20 MB budget, naming the
+// source, its size, the estimate and the limit; the same text parses (and is refused for its
+// unknown key) under the default budget.
+TEST(ScenarioFile, ItsParseIsBudgetedBeforeParsing) {
+  std::string text = "x = [";
+  while (text.size() < (1u << 20)) text += "0,";
+  text += "0]\n";
+  setenv("SMG_MEMORY_LIMIT_MB", "20", 1);
+  std::string refused;
+  try {
+    (void)parse_scenario(text, "big.toml");
+  } catch (const Error& e) {
+    refused = e.what();
+  }
+  unsetenv("SMG_MEMORY_LIMIT_MB");
+  EXPECT_EQ(refused, fmt::format("big.toml: the scenario file of {} bytes would take about 0.111 GB of memory to parse "
+                                 "(its text and about 105 bytes per byte), more than the 0.021 GB available "
+                                 "(SMG_MEMORY_LIMIT_MB = 20); use a smaller scenario (fewer stages in "
+                                 "renewables.forecast, fewer values) or a larger memory limit",
+                                 text.size()));
+  try {
+    (void)parse_scenario(text, "big.toml");
+    ADD_FAILURE() << "parsed";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()).find("would take about"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -23,6 +23,10 @@ namespace {
 // Input limits: a year of 1-minute data is about 25 MB with lines of 40 characters.
 constexpr std::uint64_t kMaxCsvBytes = std::uint64_t{1} << 30;
 constexpr std::size_t kMaxCsvLine = std::size_t{1} << 16;
+// What the series takes per byte of CSV: 28 bytes a row (time, offset, value, line), up to twice
+// that as its vectors grow, for rows of at least 21 bytes ("2012-01-01T00:00Z,1\r\n"), measured
+// by peak RSS (bench/README.md "Memory of large results"); checked before the text is read.
+constexpr ParseCost kCsvParseCost{"CSV file", 3, "use a shorter series (fewer rows) or a larger memory limit"};
 
 /// What libcsv's callbacks fill: the current record's fields and the line it started on.
 struct CsvState {
@@ -217,6 +221,7 @@ TimeSeries parse_time_series(std::string_view text, const std::string& source, c
   if (text.size() > kMaxCsvBytes)
     throw Error(fmt::format("{}: is larger than the limit of {} MB for a CSV file", source, kMaxCsvBytes >> 20));
   check_line_lengths(text, source, "CSV file", kMaxCsvLine);
+  require_memory_to_parse(source, text.size(), kCsvParseCost);
   // A UTF-8 byte-order mark (Excel's "CSV UTF-8") is not part of the first column's name, as
   // for the TOML and JSON readers.
   if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);
@@ -246,6 +251,7 @@ TimeSeries parse_time_series(std::string_view text, const std::string& source, c
 }
 
 TimeSeries read_time_series(const std::filesystem::path& file, const TimeSeriesColumns& columns) {
+  require_memory_to_parse(file, kCsvParseCost);  // before reading it
   return parse_time_series(read_text_file(file, "CSV file", kMaxCsvBytes), file.string(), columns);
 }
 

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "smg/util/error.hpp"
+#include "smg/util/memory_budget.hpp"
 
 namespace smg {
 
@@ -26,6 +27,23 @@ std::string read_text_file(const std::filesystem::path& file, std::string_view w
   }
   if (in.bad()) throw Error(fmt::format("{}: cannot read the {} ({})", file.string(), what, std::strerror(errno)));
   return text;
+}
+
+void require_memory_to_parse(const std::string& source, std::uint64_t bytes, const ParseCost& cost) {
+  const long double need = static_cast<long double>(bytes) * (1 + static_cast<long double>(cost.parsed_bytes_per_byte));
+  const MemoryBudget budget = memory_budget();
+  if (need <= static_cast<long double>(budget.bytes)) return;
+  throw Error(
+      fmt::format("{}: the {} of {} bytes would take about {:.3g} GB of memory to parse (its text and about "
+                  "{:g} bytes per byte), more than the {:.3g} GB available ({}); {}",
+                  source, cost.what, bytes, static_cast<double>(need / 1e9), cost.parsed_bytes_per_byte,
+                  static_cast<double>(budget.bytes) / 1e9, budget.source, cost.advice));
+}
+
+void require_memory_to_parse(const std::filesystem::path& file, const ParseCost& cost) {
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(file, ec);
+  if (!ec) require_memory_to_parse(file.string(), size, cost);
 }
 
 void check_line_lengths(std::string_view text, const std::string& source, std::string_view what, std::size_t max_line) {
