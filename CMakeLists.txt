@@ -190,6 +190,7 @@ if(SMG_BUILD_TESTS)
   if(SMG_MPI)
     foreach(pair "solve:DemandGameSolveHasTheSameBytesForOneTwoThreeProcesses"
                  "learn:LearnHasTheSameBytesForOneTwoThreeProcesses" "classes:TenThousandClassesHaveTheSameBytes"
+                 "shards:ProcessesHoldingOnlyTheirClassesWriteTheSameBytes"
                  "price:PricingGridHasTheSameBytes" "evaluate:EvaluationHasTheSameBytes"
                  "bad-shard:OneProcessRefusedEndsEveryProcessWithOneMessage"
                  "sigterm:SigtermToMpirunEndsEveryProcessAndLeavesNoOutput" "killed:AKilledProcessEndsTheRun")

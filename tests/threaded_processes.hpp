@@ -104,4 +104,13 @@ inline void run_processes(int size, const std::function<void(const ProcessGroup&
   for (std::thread& t : threads) t.join();
 }
 
+/// run_processes with processes() on each thread its group (ProcessesOnThisThread): job(rank) runs
+/// code that asks processes() as process `rank` of `size`.
+inline void run_as_processes(int size, const std::function<void(int)>& job) {
+  run_processes(size, [&job](const ProcessGroup& group, int rank) {
+    const ProcessesOnThisThread here(group);
+    job(rank);
+  });
+}
+
 }  // namespace smg::testing

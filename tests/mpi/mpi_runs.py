@@ -6,6 +6,8 @@ Usage: mpi_runs.py SMG MPIEXEC SOURCE_DIR CASE
 Cases:
   learn       smg learn on the bundled storage scenarios (FP expected and sampled, OMD, CCE)
   classes     smg learn on 10^4 classes (storage_1m_users_100_classes.toml with classes = 10000)
+  shards      smg learn on 300 classes whose processes each hold only their classes (FP sampled and
+              expected, OMD; --nashconv markov and none): the folders, policy files included
   price       smg price: G1 grids, warm and cold (rows dealt to the processes); G2 grids (points dealt)
   evaluate    smg evaluate of a learned policy
   solve       smg solve (G2, the potential maximiser, users shared out) on the bundled G2
@@ -105,6 +107,18 @@ def classes_case(work):
     # Its policy files would be 9 GB: the JSON on stdout (the evaluation, NashConv, traces) is compared.
     compare(["learn", scenario, "--iterations", "3", "--nashconv", "markov", "--checkpoint-every", "3", "--samples",
              "8", "--format", "json"], work, ranks=(2, 3), name="classes", folders=False)
+
+
+def shards_case(work):
+    # Each process holds only its classes (docs/parallel.md, "What each process holds"); rank 0
+    # gathers the policy to write it: every file is compared, policy.json and policy.csv too.
+    scenario = str(scenario_with_classes(work, 300))
+    compare(["learn", scenario, "--iterations", "12", "--nashconv", "markov", "--samples", "64"], work,
+            name="sampled")
+    compare(["learn", scenario, "--iterations", "12", "--variant", "expected", "--nashconv", "none", "--samples",
+             "64"], work, name="expected")
+    compare(["learn", scenario, "--iterations", "8", "--algorithm", "omd", "--nashconv", "markov", "--samples",
+             "64"], work, name="omd")
 
 
 def price_case(work):
@@ -286,7 +300,8 @@ def killed_case(work):
     print(f"mpi_runs {CASE}: a killed process ends the run (exit {launcher.returncode}), no hang")
 
 
-CASES = {"solve": solve_case, "learn": learn_case, "classes": classes_case, "price": price_case, "evaluate": evaluate_case,
+CASES = {"solve": solve_case, "learn": learn_case, "classes": classes_case, "shards": shards_case,
+         "price": price_case, "evaluate": evaluate_case,
          "bad-shard": bad_shard_case, "sigterm": sigterm_case, "killed": killed_case}
 
 if __name__ == "__main__":

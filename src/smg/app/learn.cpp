@@ -5,10 +5,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
+#include "smg/storage_game/class_shards.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
 #include "smg/storage_game/tracked_users.hpp"
 #include "smg/util/error.hpp"
+#include "smg/util/memory_budget.hpp"
+#include "smg/util/process_group.hpp"
 
 namespace smg::app {
 namespace {
@@ -182,6 +186,38 @@ bool wants_cce_band(const LearnSettings& settings, StorageAlgorithm algorithm, c
   return asked || joints <= static_cast<double>(kCceBandAutoJointActions);
 }
 
+/// Whether each process of a run of several keeps only its classes (docs/parallel.md, "What each
+/// process holds"): fp and omd, when nothing after the learning needs every class on every
+/// process: NashConv by the Markov MDP or none (the history tree only evaluates small games, which
+/// every process may hold whole), an evaluation by the lattice or Monte Carlo (not the path tree),
+/// no information-relaxation bound.
+bool keeps_shards(const LearnSettings& settings, StorageAlgorithm algorithm, const StorageGame& game,
+                  bool bound) {
+  if (processes().size() == 1 || bound || algorithm == StorageAlgorithm::NoRegret || settings.nashconv == "tree")
+    return false;
+  return game.tree_nodes(settings.node_limit + 1) > settings.node_limit;
+}
+
+/// After a sharded learning: the evaluation of the processes' windows together, then the policy
+/// and the beliefs to rank 0 in class order (the others keep nothing of them).
+ProfileEvaluation evaluate_shards(const StorageGame& game, StorageLearning& learning,
+                                  const EvaluationOptions& options) {
+  const ClassShards shards = process_shards(game);
+  ProfileEvaluation evaluation =
+      evaluate_profile(game.window(learning.first_class, learning.last_class), learning.policy, options);
+  share_class_evaluation(processes(), shards, evaluation);
+  const std::size_t n = game.classes();
+  gather_classes_to_root(
+      processes(), shards,
+      [&](std::size_t i) { return i < n ? game.probability_index(i, 0, 0, 0) : game.probabilities(); },
+      learning.policy.probability);
+  const std::size_t S = static_cast<std::size_t>(game.stages() * game.levels());
+  gather_classes_to_root(processes(), shards, [S](std::size_t i) { return i * S; }, learning.beliefs);
+  learning.sharded = false;
+  learning.first_class = 0, learning.last_class = 0;
+  return evaluation;
+}
+
 }  // namespace
 
 LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const ProgressCallback& progress) {
@@ -200,6 +236,14 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
     if (mixture) solver_options.no_regret.cce_gap_bound = bound;
   }
   const bool band = wants_cce_band(settings, solver_options.algorithm, game);
+  const bool shard = keeps_shards(settings, solver_options.algorithm, game, bound.has_value());
+  options.shard = shard;
+  solver_options.mirror_descent.shard = shard;
+  if (shard && processes().root())  // rank 0 gathers the policy at the end to write it
+    require_memory(static_cast<long double>(game.probabilities()) * sizeof(double),
+                   fmt::format("the whole policy on process 0 ({} action probabilities), gathered to write it",
+                               game.probabilities()),
+                   "users", "reduce the distinct users (classes), their storage levels or D and C");
   if (options.nashconv && options.nashconv_options.best_response == BestResponseClass::HistoryTree &&
       game.tree_nodes(settings.node_limit + 1) > settings.node_limit)
     throw SettingsError("nashconv", fmt::format("tree: the path tree has more than `node_limit` = {} nodes; raise the "
@@ -235,15 +279,19 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
     };
   }
   StorageLearning learning = make_storage_solver(solver_options)->learn(game, {}, callbacks);
-  if (!settings.track_users) {
+  const EvaluationOptions evaluation_options = settings.evaluation_options(options.seed);
+  std::optional<ProfileEvaluation> shared_evaluation;
+  if (learning.sharded) shared_evaluation = evaluate_shards(game, learning, evaluation_options);
+  const bool whole = !learning.policy.probability.empty();  // false on the other processes of a sharded run
+  if (!settings.track_users && whole) {
     const std::vector<std::size_t> storage = storage_classes(game, scenario.users);
     const std::size_t count =
         std::clamp(*std::max_element(storage.begin(), storage.end()) + 1, kTrackedClassesMin, kTrackedClassesMax);
     classes = most_changed_classes(game, scenario.users, learning, count);
     keep_traces(learning, classes);
   }
-  const EvaluationOptions evaluation_options = settings.evaluation_options(options.seed);
-  ProfileEvaluation evaluation = evaluate_profile(game, learning.policy, evaluation_options);
+  ProfileEvaluation evaluation = shared_evaluation ? std::move(*shared_evaluation)
+                                                  : evaluate_profile(game, learning.policy, evaluation_options);
   const std::uint64_t seed = options.seed;
   std::optional<std::vector<std::size_t>> given = settings.track_users;
   if (given) std::sort(given->begin(), given->end());

@@ -46,6 +46,15 @@ struct ClassEntries {
 void share_entries(const ProcessGroup& group, const ClassShards& shards, std::span<const ClassEntries> entries,
                    std::span<double> data);
 
+/// Collective: class-major data of which each process holds only its classes' part (`data`:
+/// the entries [start(first), start(last)) of its part of `shards`), sent to rank 0 in class
+/// order in rounds of at most `chunk` numbers per process: on rank 0 `data` ends with every
+/// class's entries (start(classes) numbers), on the others empty. Rank 0 holds the whole data
+/// at the end, the others never more than their part.
+void gather_classes_to_root(const ProcessGroup& group, const ClassShards& shards,
+                            const std::function<std::size_t(std::size_t)>& start, std::vector<double>& data,
+                            std::size_t chunk = std::size_t{1} << 20);
+
 /// share_classes for a policy's probabilities (StorageGame::probability_index) and for
 /// per-class blocks of `per_class` numbers (beliefs: T·L per class).
 void share_policy(const ProcessGroup& group, const ClassShards& shards, const StorageGame& game, Policy& policy);

@@ -1,11 +1,14 @@
 #include "smg/storage_game/evaluation.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <span>
 
 #include "smg/storage_game/lattice_evaluation.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
 #include "smg/storage_game/path_tree_evaluation.hpp"
 #include "smg/util/error.hpp"
+#include "smg/util/process_group.hpp"
 
 namespace smg {
 
@@ -15,7 +18,9 @@ EvaluationMethod parse_evaluation_method(const std::string& name, const std::str
 
 std::string to_string(EvaluationMethod method) { return std::string(kEvaluationMethods.name(method)); }
 
-bool demands_depend_only_on_stage(const StorageGame& game, const Policy& policy) {
+namespace {
+
+bool window_demands_depend_only_on_stage(const StorageGame& game, const Policy& policy) {
   std::vector<double> first, other;
   for (std::size_t i = 0; i < game.classes(); ++i) {
     const int width = game.dmax(i) - game.dmin(i) + 1;
@@ -35,6 +40,30 @@ bool demands_depend_only_on_stage(const StorageGame& game, const Policy& policy)
         }
   }
   return true;
+}
+
+}  // namespace
+
+bool demands_depend_only_on_stage(const StorageGame& game, const Policy& policy) {
+  const bool mine = window_demands_depend_only_on_stage(game, policy);
+  if (!game.is_window()) return mine;
+  std::int64_t broken = mine ? 0 : 1;  // any window's: every process's answer
+  processes().max(std::span(&broken, 1));
+  return broken == 0;
+}
+
+void share_class_evaluation(const ProcessGroup& group, const ClassShards& shards, ProfileEvaluation& e) {
+  SMG_CHECK_EQ(shards.parts(), group.size());
+  std::vector<std::size_t> counts;
+  for (int r = 0; r < group.size(); ++r) counts.push_back(shards.last(r) - shards.first(r));
+  const std::size_t n = shards.bounds.back();
+  const bool estimated = e.method == EvaluationMethod::MonteCarlo;  // the standard errors (on every process)
+  for (std::vector<double>* per_class : {&e.values, &e.value_standard_errors, &e.bills, &e.bill_standard_errors}) {
+    if (!estimated && (per_class == &e.value_standard_errors || per_class == &e.bill_standard_errors)) continue;
+    std::vector<double> all(n);
+    group.all_gather(*per_class, counts, all);
+    *per_class = std::move(all);
+  }
 }
 
 void EvaluationOptions::validate() const {
@@ -62,6 +91,7 @@ ProfileEvaluation evaluate_profile(const StorageGame& game, const Policy& policy
             "level, which this policy breaks; use tree, montecarlo or auto");
       return evaluate_lattice(game, policy);
     case EvaluationMethod::PathTree:
+      SMG_CHECK(!game.is_window(), "the path tree evaluates whole games only");
       return evaluate_path_tree(game, policy, false, options.node_limit).evaluation;
     case EvaluationMethod::MonteCarlo:
       return evaluate_monte_carlo(game, policy, options);
@@ -69,8 +99,10 @@ ProfileEvaluation evaluate_profile(const StorageGame& game, const Policy& policy
       break;
   }
   if (demands_depend_only_on_stage(game, policy)) return evaluate_lattice(game, policy);
-  if (game.tree_nodes(options.node_limit + 1) <= options.node_limit)
+  if (game.tree_nodes(options.node_limit + 1) <= options.node_limit) {
+    SMG_CHECK(!game.is_window(), "the path tree evaluates whole games only");
     return evaluate_path_tree(game, policy, false, options.node_limit).evaluation;
+  }
   return evaluate_monte_carlo(game, policy, options);
 }
 

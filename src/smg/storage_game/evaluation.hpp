@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "smg/storage_game/class_shards.hpp"
 #include "smg/storage_game/storage_game.hpp"
 #include "smg/util/enum_table.hpp"
 
@@ -98,12 +99,21 @@ struct ProfileEvaluation {
 };
 
 /// Evaluates `policy` by `options.method`. Throws smg::Error if the method asked for cannot
-/// be used (lattice not exact, tree above the node limit).
+/// be used (lattice not exact, tree above the node limit). On a window of the game
+/// (StorageGame::window: each process its classes, the windows tiling the game in rank order)
+/// a collective with the whole game's bits: values and bills per class are the window's, the
+/// rest the whole game's; lattice and Monte Carlo only (the path tree evaluates whole games).
 ProfileEvaluation evaluate_profile(const StorageGame& game, const Policy& policy,
                                    const EvaluationOptions& options = {});
 
+/// Collective: an evaluation of a process's window (evaluate_profile, the windows cut by `shards`)
+/// made whole: every class's values, bills and their standard errors to every process, in class
+/// order (n numbers each; the rest of an evaluation is the whole game's already).
+void share_class_evaluation(const ProcessGroup& group, const ClassShards& shards, ProfileEvaluation& evaluation);
+
 /// True when every class's demand distribution at every (t, l) is the same at all its
-/// storage levels (within 1e-12), so that the (t, e) lattice is exact.
+/// storage levels (within 1e-12), so that the (t, e) lattice is exact. On a window: of every
+/// process's classes (a collective).
 bool demands_depend_only_on_stage(const StorageGame& game, const Policy& policy);
 
 }  // namespace smg

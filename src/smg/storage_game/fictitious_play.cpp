@@ -53,24 +53,27 @@ void validate(const StorageGame& game, const FictitiousPlayOptions& o) {
 /// allocated: the average policy, the best responses, the beliefs and the per-class demands,
 /// and per checkpoint the NashConv and the probabilities of the tracked states. The refusal
 /// names the setting that makes most of it.
-void require_run_memory(const StorageGame& game, const FictitiousPlayOptions& options, std::int64_t every) {
-  const std::size_t n = game.classes();
+/// `game` is what this process holds (a window of `whole` when the run is sharded); the tracked
+/// states are `whole`'s.
+void require_run_memory(const StorageGame& game, const StorageGame& whole, const FictitiousPlayOptions& options,
+                        std::int64_t every) {
+  const std::size_t n = game.classes(), whole_n = whole.classes();
   const int T = game.stages(), L = game.levels();
   const auto S = static_cast<long double>(T) * L;
   const auto checkpoints = static_cast<long double>(learning_checkpoint_count(options.iterations, every));
   long double tracked_actions = 0, tracked_states = 0;
   if (options.tracked.empty()) {
-    for (std::size_t i = 0; i < std::min<std::size_t>(n, 8); ++i)  // at most the largest stage game's
+    for (std::size_t i = 0; i < std::min<std::size_t>(whole_n, 8); ++i)  // at most the largest stage game's
       for (int t = 0; t < T; ++t) {
         std::size_t most = 0;
-        for (int l = 0; l < L; ++l) most = std::max(most, game.actions_per_stage(i, t, l));
+        for (int l = 0; l < L; ++l) most = std::max(most, whole.actions_per_stage(i, t, l));
         tracked_actions += static_cast<long double>(most);
       }
-    for (std::size_t i = 0; i < std::min<std::size_t>(n, 8); ++i)
-      tracked_states += static_cast<long double>(T) * game.storage_levels(i);
+    for (std::size_t i = 0; i < std::min<std::size_t>(whole_n, 8); ++i)
+      tracked_states += static_cast<long double>(T) * whole.storage_levels(i);
   } else {
     for (const TrackedState& s : options.tracked)
-      tracked_actions += game.action_count(s.class_index, s.t, s.level, s.b);
+      tracked_actions += whole.action_count(s.class_index, s.t, s.level, s.b);
     tracked_states = static_cast<long double>(options.tracked.size());
   }
   const long double game_bytes = static_cast<long double>(game.probabilities()) * sizeof(double) +
@@ -81,8 +84,9 @@ void require_run_memory(const StorageGame& game, const FictitiousPlayOptions& op
   const long double per_checkpoint = sizeof(std::int64_t) + sizeof(NashConvPoint) + 3 * sizeof(void*) * tracked_states +
                                      tracked_actions * sizeof(double);
   const std::string what = fmt::format(
-      "FP + MDP on {} users in {} classes ({} action probabilities, {} checkpoints of {} tracked states)", game.users(),
-      n, game.probabilities(), static_cast<double>(checkpoints), static_cast<double>(tracked_states));
+      "FP + MDP on {} users in {} classes ({} action probabilities, {} checkpoints of {} tracked states){}",
+      game.users(), n, game.probabilities(), static_cast<double>(checkpoints), static_cast<double>(tracked_states),
+      game.is_window() ? fmt::format(", this process's share of {} classes", whole_n) : std::string());
   // The schedule is to blame when the run would fit with its fewest checkpoints (0 and K).
   const long double bytes = game_bytes + checkpoints * per_checkpoint;
   if (game_bytes + 2 * per_checkpoint <= static_cast<long double>(memory_budget().bytes))
@@ -97,20 +101,23 @@ void require_run_memory(const StorageGame& game, const FictitiousPlayOptions& op
 class FictitiousPlayRun {
  public:
   FictitiousPlayRun(const StorageGame& game, const FictitiousPlayOptions& options, const StorageCallbacks& callbacks)
-      : game_(game),
+      : whole_(game),
+        sharded_(options.shard && processes().size() > 1),
+        shards_(process_shards(game)),
+        window_(sharded_ ? std::optional(process_window(game, shards_)) : std::nullopt),
+        game_(window_ ? *window_ : whole_),
         o_(options),
         callbacks_(callbacks),
-        n_(game.classes()),
+        n_(game_.classes()),
         T_(game.stages()),
         L_(game.levels()),
         S_(static_cast<std::size_t>(T_ * L_)),
         reach_weighted_(options.averaging == FictitiousPlayAveraging::ReachWeighted),
         path_rng_(options.seed),
-        shards_(process_shards(game)),
-        first_(shards_.first(processes().rank())),
-        last_(shards_.last(processes().rank())),
+        first_(sharded_ ? 0 : shards_.first(processes().rank())),
+        last_(sharded_ ? game_.classes() : shards_.last(processes().rank())),
         exchange_(make_demand_exchange(shards_)),
-        journal_(callbacks.journal, kJournalFormat, game, StorageAlgorithm::FictitiousPlay, options.iterations) {}
+        journal_(callbacks.journal, kJournalFormat, whole_, StorageAlgorithm::FictitiousPlay, options.iterations) {}
 
   /// start (or the journal's checkpoint); k = 1, 2, …: best responses, beliefs (sampled or
   /// expected), average policy, checkpoint; until K or the NashConv tolerance.
@@ -156,18 +163,27 @@ class FictitiousPlayRun {
   /// schedule and the traces, the reach of π¹ for reach-weighted averaging, the work arrays.
   void start() {
     const std::int64_t every = resolved_checkpoint_every(game_, o_.checkpoint_every);
-    require_run_memory(game_, o_, every);
+    require_run_memory(game_, whole_, o_, every);
     r_.algorithm = StorageAlgorithm::FictitiousPlay;
     r_.solver = "FP+MDP";
     r_.variant = to_string(o_.variant);
-    r_.policy = o_.initial_policy.probability.empty() ? Policy::uniform(game_) : o_.initial_policy;
-    start_learning(game_, o_.iterations, every, o_.tracked.empty() ? default_tracked_states(game_) : o_.tracked, r_);
+    // A sharded run holds its window's part of a warm start (the whole game's from first_class on).
+    const std::size_t offset = game_.class_offset();
+    const std::size_t from = offset < whole_.classes() ? whole_.probability_index(offset, 0, 0, 0) : whole_.probabilities();
+    if (o_.initial_policy.probability.empty())
+      r_.policy = Policy::uniform(game_);
+    else
+      r_.policy.probability.assign(o_.initial_policy.probability.begin() + static_cast<std::ptrdiff_t>(from),
+                                   o_.initial_policy.probability.begin() +
+                                       static_cast<std::ptrdiff_t>(from + game_.probabilities()));
+    start_learning(whole_, o_.iterations, every, o_.tracked.empty() ? default_tracked_states(whole_) : o_.tracked, r_);
     if (!o_.initial_beliefs.empty()) {
-      r_.beliefs = o_.initial_beliefs;
-    } else {  // the mean of a uniform distribution over the others' possible totals
+      r_.beliefs.assign(o_.initial_beliefs.begin() + static_cast<std::ptrdiff_t>(offset * S_),
+                        o_.initial_beliefs.begin() + static_cast<std::ptrdiff_t>((offset + n_) * S_));
+    } else {  // the mean of a uniform distribution over the others' possible totals (over every class)
       double low = 0, high = 0;
-      for (std::size_t i = 0; i < n_; ++i)
-        low += game_.weight(i) * game_.dmin(i), high += game_.weight(i) * game_.dmax(i);
+      for (std::size_t i = 0; i < whole_.classes(); ++i)
+        low += whole_.weight(i) * whole_.dmin(i), high += whole_.weight(i) * whole_.dmax(i);
       r_.beliefs.resize(n_ * S_);
       for (std::size_t i = 0; i < n_; ++i)
         std::fill_n(r_.beliefs.begin() + static_cast<std::ptrdiff_t>(i * S_), S_,
@@ -210,9 +226,9 @@ class FictitiousPlayRun {
     const auto T = static_cast<std::size_t>(T_);
     parallel_for(static_cast<std::int64_t>(first_), static_cast<std::int64_t>(last_), parallel_,
                  [&](std::int64_t i) { class_episode(k, static_cast<std::size_t>(i)); });
-    const ClassBlock mine{first_, last_ - first_,
+    const ClassBlock mine{game_.class_offset() + first_, last_ - first_,
                           std::span<const double>(contribution_.data() + first_ * T, (last_ - first_) * T)};
-    exchange_->total_demand(n_, std::span(&mine, 1), std::span(totals_.data(), T));
+    exchange_->total_demand(whole_.classes(), std::span(&mine, 1), std::span(totals_.data(), T));
     // A member observes D − its own demand; the class's belief takes the members' mean.
     for (std::size_t i = first_; i < last_; ++i)
       for (std::size_t t = 0; t < T; ++t) {
@@ -295,9 +311,9 @@ class FictitiousPlayRun {
   void expected_beliefs(double beta) {
     for (std::size_t i = first_; i < last_; ++i)
       for (std::size_t s = 0; s < S_; ++s) contribution_[i * S_ + s] = game_.weight(i) * own_[i * S_ + s];
-    const ClassBlock mine{first_, last_ - first_,
+    const ClassBlock mine{game_.class_offset() + first_, last_ - first_,
                           std::span<const double>(contribution_.data() + first_ * S_, (last_ - first_) * S_)};
-    exchange_->total_demand(n_, std::span(&mine, 1), std::span(totals_.data(), S_));
+    exchange_->total_demand(whole_.classes(), std::span(&mine, 1), std::span(totals_.data(), S_));
     for (std::size_t i = first_; i < last_; ++i)
       for (std::size_t s = 0; s < S_; ++s)
         if (reach_[s] > 0)
@@ -354,6 +370,10 @@ class FictitiousPlayRun {
   /// first); true when it reaches the tolerance.
   bool checkpoint(std::int64_t k) {
     normalise();
+    if (sharded_)
+      return record_sharded_checkpoint(shards_, game_, k,
+                                       o_.nashconv ? std::optional(o_.nashconv_options) : std::nullopt,
+                                       o_.nashconv_tolerance, callbacks_, r_);
     share_checkpoint_policy(game_, shards_, o_.nashconv, r_);
     return record_checkpoint(game_, k, o_.nashconv ? std::optional(o_.nashconv_options) : std::nullopt,
                              o_.nashconv_tolerance, callbacks_, r_);
@@ -364,8 +384,14 @@ class FictitiousPlayRun {
     r_.iterations = k;
     r_.checkpoints.resize(done);
     normalise();
-    share_policy(processes(), shards_, game_, r_.policy);
-    share_blocks(processes(), shards_, S_, r_.beliefs);
+    if (sharded_) {  // each process keeps its classes
+      r_.sharded = true;
+      r_.first_class = game_.class_offset();
+      r_.last_class = game_.class_offset() + game_.classes();
+    } else {
+      share_policy(processes(), shards_, game_, r_.policy);
+      share_blocks(processes(), shards_, S_, r_.beliefs);
+    }
     r_.seconds = learned();
     return std::move(r_);
   }
@@ -393,7 +419,11 @@ class FictitiousPlayRun {
     average_reach_ = std::move(reach);
   }
 
-  const StorageGame& game_;
+  const StorageGame& whole_;                // the game
+  const bool sharded_;                      // each process holds only its classes (options.shard)
+  const ClassShards shards_;                // the classes of each process
+  const std::optional<StorageGame> window_;  // sharded: this process's classes
+  const StorageGame& game_;                 // what this process holds: the window or the whole game
   const FictitiousPlayOptions& o_;
   const StorageCallbacks& callbacks_;
   const Clock::time_point started_ = Clock::now();
@@ -413,8 +443,7 @@ class FictitiousPlayRun {
   std::vector<double> own_;                           // E[d_i; e^t = e] per class and stage game
   std::vector<double> contribution_;                  // per class: Σ of its members' demands per entry of the exchange
   std::vector<double> totals_;                        // their totals over classes
-  ClassShards shards_;                                // the classes of each process
-  std::size_t first_, last_;                          // this process's: [first_, last_)
+  std::size_t first_, last_;                          // this process's classes of game_: [first_, last_)
   bool parallel_ = static_cast<std::int64_t>(n_) >= kParallelUsers;  // threads over classes
   std::unique_ptr<DemandExchange> exchange_;
   LearningJournal journal_;

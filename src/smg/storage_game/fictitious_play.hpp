@@ -95,6 +95,12 @@ struct FictitiousPlayOptions {
   std::optional<double> nashconv_tolerance;
   /// Called with (iteration, iterations) after every iteration, if set.
   std::function<void(std::size_t, std::size_t)> progress;
+  /// In a run of several processes (util/process_group.hpp): true keeps on each process only its
+  /// classes (class_shards.hpp): their policy, beliefs, best responses and demands, and the
+  /// result's (StorageLearning::sharded); NashConv at the checkpoints is then the Markov MDP's,
+  /// computed by the processes together. False (default): every process ends with every class.
+  /// Nothing changes in a run of one, and no number changes in any run.
+  bool shard = false;
 };
 
 /// FP + MDP on `game`: the result's policy is π^{K+1}, its beliefs m_i(t, e). Throws

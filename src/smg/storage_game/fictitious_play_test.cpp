@@ -6,7 +6,10 @@
 
 #include "cli_runner.hpp"
 #include "smg/inputs/scenario_file.hpp"
+#include "smg/storage_game/class_shards.hpp"
 #include "smg/util/error.hpp"
+#include "storage_test_games.hpp"
+#include "threaded_processes.hpp"
 
 namespace smg {
 namespace {
@@ -334,6 +337,55 @@ TEST(FictitiousPlay, AStepOffsetContinuesAnEarlierRun) {
     EXPECT_LT(policy_gap, 1e-12);
     EXPECT_LT(belief_gap, 1e-9);
     EXPECT_GT(restart_gap, 1e-3);
+  }
+}
+
+
+// With `shard`, each of R processes allocates only its classes' policy and beliefs, and the
+// processes' parts, put side by side in class order, are the one-process run's bits, as are the
+// Markov NashConv and the traced probabilities at every checkpoint (R = 3 on 2 classes leaves a
+// process with none).
+TEST(FictitiousPlay, AShardedRunHoldsOnlyItsClassesAndKeepsTheBitsOfOneProcess) {
+  for (const std::size_t users : {std::size_t{29}, std::size_t{2}}) {
+    const StorageGame game(testing::tiny_scenario(7, {users, 3, 2, 0, 2, 2, 3, false, false}));
+    ASSERT_EQ(game.classes(), users);
+    for (const FictitiousPlayVariant variant : {FictitiousPlayVariant::Sampled, FictitiousPlayVariant::Expected})
+      for (const FictitiousPlayAveraging averaging :
+           {FictitiousPlayAveraging::PerState, FictitiousPlayAveraging::ReachWeighted}) {
+        FictitiousPlayOptions o;
+        o.iterations = 9;
+        o.variant = variant;
+        o.averaging = averaging;
+        o.checkpoint_every = 3;
+        o.nashconv_options.best_response = BestResponseClass::MarkovMdp;
+        const StorageLearning serial = fictitious_play(game, o);
+        o.shard = true;
+        for (int R : {2, 3}) {
+          const ClassShards shards = shard_classes(game, R);
+          std::vector<StorageLearning> part(static_cast<std::size_t>(R));
+          testing::run_as_processes(R, [&](int r) { part[static_cast<std::size_t>(r)] = fictitious_play(game, o); });
+          std::vector<double> policy, beliefs;
+          for (int r = 0; r < R; ++r) {
+            const StorageLearning& p = part[static_cast<std::size_t>(r)];
+            const StorageGame w = game.window(shards.first(r), shards.last(r));
+            EXPECT_TRUE(p.sharded);
+            EXPECT_EQ(p.first_class, shards.first(r));
+            EXPECT_EQ(p.last_class, shards.last(r));
+            EXPECT_EQ(p.policy.probability.size(), w.probabilities()) << "process " << r << " of " << R;
+            EXPECT_EQ(p.beliefs.size(), w.classes() * static_cast<std::size_t>(game.stages() * game.levels()));
+            policy.insert(policy.end(), p.policy.probability.begin(), p.policy.probability.end());
+            beliefs.insert(beliefs.end(), p.beliefs.begin(), p.beliefs.end());
+            ASSERT_EQ(p.nashconv.size(), serial.nashconv.size());
+            for (std::size_t c = 0; c < serial.nashconv.size(); ++c)
+              EXPECT_EQ(p.nashconv[c].sum_over_users, serial.nashconv[c].sum_over_users);
+            ASSERT_EQ(p.traces.size(), serial.traces.size());
+            for (std::size_t j = 0; j < serial.traces.size(); ++j)
+              EXPECT_EQ(p.traces[j].probabilities, serial.traces[j].probabilities);
+          }
+          EXPECT_EQ(policy, serial.policy.probability) << R << " processes, " << to_string(variant);
+          EXPECT_EQ(beliefs, serial.beliefs);
+        }
+      }
   }
 }
 

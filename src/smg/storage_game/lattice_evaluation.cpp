@@ -1,11 +1,13 @@
 #include "smg/storage_game/lattice_evaluation.hpp"
 
 #include <chrono>
+#include <span>
 
 #include "smg/storage_game/stage_kernel.hpp"
 #include "smg/util/error.hpp"
 #include "smg/util/memory_budget.hpp"
 #include "smg/util/parallel_for.hpp"
+#include "smg/util/process_group.hpp"
 
 namespace smg {
 
@@ -103,16 +105,24 @@ LatticePass lattice_pass(const StorageGame& game, const Policy& policy) {
         r.own_value[i] = value;
         r.own_payment[i] = payment;
       });
-  // Fixed-order reductions, each class weighted by its count.
-  r.total_demand.assign(S, 0.0);
-  r.demand_variance.assign(S, 0.0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double w = game.weight(i);
-    for (std::size_t s = 0; s < S; ++s) {
-      r.total_demand[s] += w * r.own_demand[i * S + s];
-      r.demand_variance[s] += w * own_variance[i * S + s];
+  // Fixed-order reductions, each class weighted by its count. A window (a process's classes)
+  // continues the sums of the processes before it: the whole game's order of addition.
+  std::vector<double> sums(2 * S, 0.0);
+  const auto add = [&](std::span<double> x) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const double w = game.weight(i);
+      for (std::size_t s = 0; s < S; ++s) {
+        x[s] += w * r.own_demand[i * S + s];
+        x[S + s] += w * own_variance[i * S + s];
+      }
     }
-  }
+  };
+  if (game.is_window())
+    in_rank_order(processes(), sums, add);
+  else
+    add(sums);
+  r.total_demand.assign(sums.begin(), sums.begin() + static_cast<std::ptrdiff_t>(S));
+  r.demand_variance.assign(sums.begin() + static_cast<std::ptrdiff_t>(S), sums.end());
   for (std::size_t s = 0; s < S; ++s) r.total_demand[s] = r.reach[s] > 0 ? r.total_demand[s] / r.reach[s] : 0.0;
   return r;
 }

@@ -39,10 +39,14 @@ struct LatticePass {
 std::vector<double> storage_distribution(const StorageGame& game, const Policy& policy, std::size_t i);
 
 /// One forward pass per class (parallel over classes, results independent of thread count).
+/// On a window of the game (StorageGame::window, one per process, the windows tiling the game
+/// in rank order) a collective: the per-class parts are the window's, the totals over every
+/// class, with the bits of the whole game's pass.
 LatticePass lattice_pass(const StorageGame& game, const Policy& policy);
 
 /// Values, leader payoff and stage expectations from the lattice. Exact only when
-/// demands_depend_only_on_stage(game, policy); `exact` in the result says so.
+/// demands_depend_only_on_stage(game, policy); `exact` in the result says so. On a window (as
+/// lattice_pass) the values and bills are the window's classes'.
 ProfileEvaluation evaluate_lattice(const StorageGame& game, const Policy& policy);
 
 }  // namespace smg

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include "smg/storage_game/class_shards.hpp"
 #include "smg/storage_game/demand_exchange.hpp"
@@ -48,23 +49,30 @@ void require_run_memory(const StorageGame& game, const MirrorDescentOptions& o, 
   const long double per_checkpoint =
       sizeof(std::int64_t) + sizeof(NashConvPoint) + static_cast<long double>(tracked_actions) * sizeof(double);
   require_memory_of_setting(game_bytes + checkpoints * per_checkpoint,
-                            fmt::format("OMD on {} users in {} classes ({} action probabilities, {} checkpoints)",
+                            fmt::format("OMD on {} users in {} classes ({} action probabilities, {} checkpoints){}",
                                         game.users(), game.classes(), game.probabilities(),
-                                        static_cast<double>(checkpoints)),
+                                        static_cast<double>(checkpoints),
+                                        game.is_window() ? fmt::format(", this process's share of {} classes",
+                                                                       game.whole_classes())
+                                                         : std::string()),
                             "iterations", kCheckpointMemoryAdvice);
 }
 
 class MirrorDescentRun {
  public:
   MirrorDescentRun(const StorageGame& game, const MirrorDescentOptions& options, const StorageCallbacks& callbacks)
-      : game_(game),
+      : whole_(game),
+        sharded_(options.shard && processes().size() > 1),
+        shards_(process_shards(game)),
+        window_(sharded_ ? std::optional(process_window(game, shards_)) : std::nullopt),
+        game_(window_ ? *window_ : whole_),
         o_(options),
         callbacks_(callbacks),
-        n_(game.classes()),
+        n_(game_.classes()),
         T_(game.stages()),
         L_(game.levels()),
         S_(static_cast<std::size_t>(T_ * L_)),
-        journal_(callbacks.journal, kJournalFormat, game, StorageAlgorithm::MirrorDescent, options.iterations) {}
+        journal_(callbacks.journal, kJournalFormat, whole_, StorageAlgorithm::MirrorDescent, options.iterations) {}
 
   StorageLearning run() {
     const std::int64_t every = resolved_checkpoint_every(game_, o_.checkpoint_every);
@@ -103,16 +111,25 @@ class MirrorDescentRun {
 
  private:
   void start(std::int64_t every) {
-    std::vector<TrackedState> tracked = o_.tracked.empty() ? default_tracked_states(game_) : o_.tracked;
+    std::vector<TrackedState> tracked = o_.tracked.empty() ? default_tracked_states(whole_) : o_.tracked;
     std::size_t tracked_actions = 0;
     for (const TrackedState& s : tracked)
-      tracked_actions += static_cast<std::size_t>(game_.action_count(s.class_index, s.t, s.level, s.b));
+      tracked_actions += static_cast<std::size_t>(whole_.action_count(s.class_index, s.t, s.level, s.b));
     require_run_memory(game_, o_, every, tracked_actions);
     r_.algorithm = StorageAlgorithm::MirrorDescent;
     r_.solver = "OMD+MDP";
     r_.variant = "expected";
-    start_learning(game_, o_.iterations, every, tracked, r_);
-    r_.policy = o_.initial_policy.probability.empty() ? Policy::uniform(game_) : o_.initial_policy;
+    start_learning(whole_, o_.iterations, every, tracked, r_);
+    // A sharded run holds its window's part of a warm start.
+    const std::size_t offset = game_.class_offset();
+    const std::size_t from =
+        offset < whole_.classes() ? whole_.probability_index(offset, 0, 0, 0) : whole_.probabilities();
+    if (o_.initial_policy.probability.empty())
+      r_.policy = Policy::uniform(game_);
+    else
+      r_.policy.probability.assign(o_.initial_policy.probability.begin() + static_cast<std::ptrdiff_t>(from),
+                                   o_.initial_policy.probability.begin() +
+                                       static_cast<std::ptrdiff_t>(from + game_.probabilities()));
     y_.resize(game_.probabilities());
     if (o_.initial_policy.probability.empty())
       std::fill(y_.begin(), y_.end(), 0.0);
@@ -203,6 +220,10 @@ class MirrorDescentRun {
   /// Records the tracked probabilities and NashConv of π^k (every process's classes shared
   /// first); true when it reaches the tolerance.
   bool checkpoint(std::int64_t k) {
+    if (sharded_)
+      return record_sharded_checkpoint(shards_, game_, k,
+                                       o_.nashconv ? std::optional(o_.nashconv_options) : std::nullopt,
+                                       o_.nashconv_tolerance, callbacks_, r_);
     share_checkpoint_policy(game_, shards_, o_.nashconv, r_);
     return record_checkpoint(game_, k, o_.nashconv ? std::optional(o_.nashconv_options) : std::nullopt,
                              o_.nashconv_tolerance, callbacks_, r_);
@@ -210,8 +231,14 @@ class MirrorDescentRun {
 
   StorageLearning finish(std::int64_t k, std::size_t done) {
     aggregate();  // the beliefs handed back describe the final policy
-    share_policy(processes(), shards_, game_, r_.policy);
-    share_blocks(processes(), shards_, S_, r_.beliefs);
+    if (sharded_) {  // each process keeps its classes
+      r_.sharded = true;
+      r_.first_class = game_.class_offset();
+      r_.last_class = game_.class_offset() + game_.classes();
+    } else {
+      share_policy(processes(), shards_, game_, r_.policy);
+      share_blocks(processes(), shards_, S_, r_.beliefs);
+    }
     r_.iterations = k;
     r_.checkpoints.resize(done);
     r_.seconds = learned();
@@ -221,7 +248,11 @@ class MirrorDescentRun {
   /// Seconds of learning: this run's and, resumed, those of the runs before it.
   double learned() const { return learned_before_ + since(started_); }
 
-  const StorageGame& game_;
+  const StorageGame& whole_;                 // the game
+  const bool sharded_;                       // each process holds only its classes (options.shard)
+  const ClassShards shards_;                 // the classes of each process
+  const std::optional<StorageGame> window_;  // sharded: this process's classes
+  const StorageGame& game_;                  // what this process holds: the window or the whole game
   const MirrorDescentOptions& o_;
   const StorageCallbacks& callbacks_;
   const Clock::time_point started_ = Clock::now();
@@ -234,8 +265,8 @@ class MirrorDescentRun {
   std::vector<double> own_;           // E[d_i; e^t = e] per class and stage game
   std::vector<double> contribution_;  // per class: its members' Σ per stage game
   std::vector<double> totals_;        // their totals over classes
-  const ClassShards shards_ = process_shards(game_);  // the classes of each process
-  const std::size_t first_ = shards_.first(processes().rank()), last_ = shards_.last(processes().rank());
+  const std::size_t first_ = sharded_ ? 0 : shards_.first(processes().rank());  // this process's classes of game_
+  const std::size_t last_ = sharded_ ? game_.classes() : shards_.last(processes().rank());
   const bool parallel_ = static_cast<std::int64_t>(n_) >= kParallelUsers;  // threads over classes
   std::unique_ptr<DemandExchange> exchange_;
   LearningJournal journal_;

@@ -45,6 +45,8 @@ struct MirrorDescentOptions {
   std::vector<TrackedState> tracked;
   /// Warm start: π⁰ (must fit the game); empty (default): uniform. MirrorDescentSolver::learn sets it.
   Policy initial_policy;
+  /// As FictitiousPlayOptions::shard: each process of a run of several keeps only its classes.
+  bool shard = false;
 };
 
 /// OMD on `game`. Throws SettingsError naming the option, smg::Error naming `iterations` when

@@ -11,11 +11,13 @@
 #include "cli_runner.hpp"
 #include "smg/demand_game/demand_game_solver.hpp"
 #include "smg/inputs/scenario_file.hpp"
+#include "smg/storage_game/class_shards.hpp"
 #include "smg/storage_game/fictitious_play.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
 #include "smg/storage_game/storage_solver.hpp"
 #include "smg/util/error.hpp"
 #include "storage_test_games.hpp"
+#include "threaded_processes.hpp"
 
 namespace smg {
 namespace {
@@ -156,6 +158,36 @@ TEST(MirrorDescent, SmgLearnWritesWhatFpWritesAndSaysOmd) {
       run_smg("learn " + scenario + " --algorithm omd --omd-learning-rate 0 --out '" + again + "2' --quiet");
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.err.find("--omd-learning-rate"), std::string::npos) << bad.err;
+}
+
+
+// As FictitiousPlay.AShardedRunHoldsOnlyItsClassesAndKeepsTheBitsOfOneProcess, for OMD.
+TEST(MirrorDescent, AShardedRunHoldsOnlyItsClassesAndKeepsTheBitsOfOneProcess) {
+  const StorageGame game(testing::tiny_scenario(8, {31, 3, 2, 0, 2, 2, 3, false, false}));
+  MirrorDescentOptions o;
+  o.iterations = 7;
+  o.checkpoint_every = 2;
+  o.nashconv_options.best_response = BestResponseClass::MarkovMdp;
+  const StorageLearning serial = mirror_descent(game, o);
+  o.shard = true;
+  for (int R : {2, 3}) {
+    const ClassShards shards = shard_classes(game, R);
+    std::vector<StorageLearning> part(static_cast<std::size_t>(R));
+    testing::run_as_processes(R, [&](int r) { part[static_cast<std::size_t>(r)] = mirror_descent(game, o); });
+    std::vector<double> policy;
+    for (int r = 0; r < R; ++r) {
+      const StorageLearning& p = part[static_cast<std::size_t>(r)];
+      EXPECT_EQ(p.policy.probability.size(), game.window(shards.first(r), shards.last(r)).probabilities());
+      policy.insert(policy.end(), p.policy.probability.begin(), p.policy.probability.end());
+      ASSERT_EQ(p.nashconv.size(), serial.nashconv.size());
+      for (std::size_t c = 0; c < serial.nashconv.size(); ++c)
+        EXPECT_EQ(p.nashconv[c].sum_over_users, serial.nashconv[c].sum_over_users);
+      ASSERT_EQ(p.traces.size(), serial.traces.size());
+      for (std::size_t j = 0; j < serial.traces.size(); ++j)
+        EXPECT_EQ(p.traces[j].probabilities, serial.traces[j].probabilities);
+    }
+    EXPECT_EQ(policy, serial.policy.probability) << R << " processes";
+  }
 }
 
 }  // namespace

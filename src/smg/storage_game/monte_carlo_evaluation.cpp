@@ -161,6 +161,98 @@ void sample_block(const StorageGame& game, const Policy& policy, std::int64_t pa
   }
 }
 
+/// sample_block on a window of the game (a process's classes, StorageGame::window): each class's
+/// moments along a path are its window's; the totals over classes at each stage and the users'
+/// mean value continue the processes before in rank order (in_rank_order), so every number has
+/// the bits of sample_block on the whole game. A collective per path.
+void sample_window_block(const StorageGame& game, const Policy& policy, std::int64_t paths, Rng& rng,
+                         PathSums& out) {
+  const std::size_t n = game.classes();
+  const int T = game.stages(), L = game.levels();
+  const auto Tz = static_cast<std::size_t>(T);
+  const double users = static_cast<double>(game.whole_users());
+  std::vector<int> path(Tz);
+  std::vector<double> row(static_cast<std::size_t>(L)), path_value(n), path_bill(n), totals(2 * Tz), mean(1);
+  std::vector<detail::UserMoments> moments(n * Tz);
+  struct Scratch {
+    std::vector<double> mu, next;
+  };
+  for (std::int64_t k = 0; k < paths; ++k) {
+    int l = sample_level(game.chain().initial(), rng.uniform01());
+    for (int t = 0; t < T; ++t) {
+      if (t > 0) {
+        for (int to = 0; to < L; ++to) row[static_cast<std::size_t>(to)] = game.chain().transition(t - 1, l, to);
+        l = sample_level(row, rng.uniform01());
+      }
+      path[static_cast<std::size_t>(t)] = l;
+    }
+    parallel_for_with<Scratch>(0, static_cast<std::int64_t>(n), static_cast<std::int64_t>(n) >= kParallelUsers,
+                               Schedule::Static, [&](Scratch& scratch, std::int64_t ii) {
+                                 const auto i = static_cast<std::size_t>(ii);
+                                 const auto B = static_cast<std::size_t>(game.storage_levels(i));
+                                 scratch.mu.assign(B, 0.0);
+                                 scratch.next.resize(B);
+                                 scratch.mu[static_cast<std::size_t>(game.initial_storage(i))] = 1;
+                                 for (int t = 0; t < T; ++t) {
+                                   detail::UserMoments& m = moments[i * Tz + static_cast<std::size_t>(t)];
+                                   m = {};
+                                   std::fill(scratch.next.begin(), scratch.next.end(), 0.0);
+                                   detail::user_stage(game, policy, i, t, path[static_cast<std::size_t>(t)],
+                                                      scratch.mu.data(), scratch.next.data(), m);
+                                   scratch.mu.swap(scratch.next);
+                                 }
+                               });
+    std::fill(totals.begin(), totals.end(), 0.0);
+    in_rank_order(processes(), totals, [&](std::span<double> x) {
+      for (std::size_t t = 0; t < Tz; ++t)
+        for (std::size_t i = 0; i < n; ++i) {
+          const detail::UserMoments& m = moments[i * Tz + t];
+          const double w = game.weight(i);
+          x[t] += w * m.demand;
+          x[Tz + t] += w * (m.demand2 - m.demand * m.demand);
+        }
+    });
+    std::fill(path_value.begin(), path_value.end(), 0.0);
+    std::fill(path_bill.begin(), path_bill.end(), 0.0);
+    double leader = 0;
+    SalesTotals sales;
+    for (int t = 0; t < T; ++t) {
+      const std::size_t tt = static_cast<std::size_t>(t);
+      const int lt = path[tt];
+      const double a = game.slope(t, lt), b = game.intercept(t, lt);
+      const double total = totals[tt], variance = totals[Tz + tt];
+      for (std::size_t i = 0; i < n; ++i) {
+        const detail::UserMoments& m = moments[i * Tz + tt];
+        const double payment = detail::expected_payment(m, total - m.demand, a, b);
+        path_value[i] += m.utility - payment;
+        path_bill[i] += payment;
+      }
+      detail::add_sales(sales, 1, total, variance, a, b, game.energy(t, lt));
+      if (game.leader())
+        leader += expected_stage_leader_payoff(*game.leader(), total, variance, a, b, game.energy(t, lt));
+      const std::size_t s = static_cast<std::size_t>(t * L + lt);
+      out.stage_count[s] += 1;
+      out.stage_demand[s] += total;
+      out.stage_price[s] += a * total + b;
+    }
+    mean[0] = 0;
+    in_rank_order(processes(), mean, [&](std::span<double> x) {
+      for (std::size_t i = 0; i < n; ++i) x[0] += game.weight(i) * path_value[i];
+    });
+    for (std::size_t i = 0; i < n; ++i) {
+      out.value[i] += path_value[i], out.value2[i] += path_value[i] * path_value[i];
+      out.bill[i] += path_bill[i], out.bill2[i] += path_bill[i] * path_bill[i];
+    }
+    const double mean_value = mean[0] / users;
+    out.mean += mean_value, out.mean2 += mean_value * mean_value;
+    out.leader += leader, out.leader2 += leader * leader;
+    out.sales = plus(out.sales, sales);
+    out.sales2 = plus(out.sales2, {sales.revenue * sales.revenue, sales.surplus * sales.surplus,
+                                   sales.controllable * sales.controllable, sales.spread * sales.spread});
+    out.paths += 1;
+  }
+}
+
 /// Standard error of the mean of N paths from Σx and Σx².
 double standard_error(double sum, double sum2, double N) {
   const double mean = sum / N;
@@ -208,15 +300,24 @@ ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& po
     const std::int64_t first = next_block;
     const std::int64_t blocks = std::min(batch_blocks, (limit - total.paths + kMonteCarloBlock - 1) / kMonteCarloBlock);
     std::vector<PathSums> sums(static_cast<std::size_t>(blocks), PathSums(n, stage_games));
-    // A run of several processes deals the batch's blocks out (each block its own stream).
-    const auto [mine, count] = process_part(blocks, processes().rank(), processes().size());
-    parallel_for(mine, mine + count, count > 1, Schedule::Dynamic, [&](std::int64_t b) {
-      const std::int64_t block = first + b;
-      const std::int64_t paths = std::min(kMonteCarloBlock, limit - block * kMonteCarloBlock);
-      Rng rng(stream_seed(options.seed, static_cast<std::uint64_t>(block)));
-      sample_block(game, policy, paths, rng, sums[static_cast<std::size_t>(b)]);
-    });
-    share_batch(sums, mine, count);
+    if (game.is_window()) {  // every process every block, along each path its classes
+      for (std::int64_t b = 0; b < blocks; ++b) {
+        const std::int64_t block = first + b;
+        const std::int64_t paths = std::min(kMonteCarloBlock, limit - block * kMonteCarloBlock);
+        Rng rng(stream_seed(options.seed, static_cast<std::uint64_t>(block)));
+        sample_window_block(game, policy, paths, rng, sums[static_cast<std::size_t>(b)]);
+      }
+    } else {
+      // A run of several processes deals the batch's blocks out (each block its own stream).
+      const auto [mine, count] = process_part(blocks, processes().rank(), processes().size());
+      parallel_for(mine, mine + count, count > 1, Schedule::Dynamic, [&](std::int64_t b) {
+        const std::int64_t block = first + b;
+        const std::int64_t paths = std::min(kMonteCarloBlock, limit - block * kMonteCarloBlock);
+        Rng rng(stream_seed(options.seed, static_cast<std::uint64_t>(block)));
+        sample_block(game, policy, paths, rng, sums[static_cast<std::size_t>(b)]);
+      });
+      share_batch(sums, mine, count);
+    }
     for (const PathSums& s : sums) total.add(s);
     next_block += blocks;
     if (chosen) reached = precise_enough(game, total, options.relative_error);

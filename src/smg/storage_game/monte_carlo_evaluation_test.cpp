@@ -8,9 +8,13 @@
 
 #include <cmath>
 
+#include "smg/storage_game/class_shards.hpp"
+#include "smg/storage_game/lattice_evaluation.hpp"
+#include "smg/storage_game/nash_conv.hpp"
 #include "smg/storage_game/path_tree_evaluation.hpp"
 #include "smg/util/error.hpp"
 #include "storage_test_games.hpp"
+#include "threaded_processes.hpp"
 
 namespace smg {
 namespace {
@@ -133,6 +137,66 @@ TEST(MonteCarloEvaluation, BadOptionsAreRefusedByName) {
   o = {};
   o.max_samples = 127;
   EXPECT_EQ(field_of(o), "max_samples");
+}
+
+
+// Each process evaluating its window of the classes (the windows of 1, 2, 3 processes) gives the
+// whole game's evaluation and Markov NashConv bit for bit: the sums over classes continue
+// across the processes in class order.
+TEST(MonteCarloEvaluation, ProcessesEvaluatingTheirWindowsGiveTheWholeGamesBits) {
+  const StorageGame game(testing::tiny_scenario(5, {23, 3, 3, 0, 2, 2, 3, false, false}));
+  ASSERT_EQ(game.classes(), 23u);
+  // A policy whose demand depends on the storage level (the lattice is not exact).
+  Policy policy = Policy::uniform(game);
+  Rng rng(9);
+  for (double& p : policy.probability) p *= 0.5 + rng.uniform01();
+  EvaluationOptions o;
+  o.method = EvaluationMethod::MonteCarlo;
+  o.samples = 150;
+  o.seed = 4;
+  const ProfileEvaluation whole = evaluate_profile(game, policy, o);
+  NashConvOptions markov;
+  markov.best_response = BestResponseClass::MarkovMdp;
+  const NashConvResult whole_nc = nash_conv(game, policy, markov);
+  const ProfileEvaluation whole_lattice = evaluate_lattice(game, policy);
+  for (int R : {1, 2, 3}) {
+    const ClassShards shards = shard_classes(game, R);
+    std::vector<ProfileEvaluation> carlo(static_cast<std::size_t>(R)), lattice(static_cast<std::size_t>(R));
+    std::vector<NashConvResult> nc(static_cast<std::size_t>(R));
+    testing::run_as_processes(R, [&](int r) {
+      const StorageGame w = game.window(shards.first(r), shards.last(r));
+      const std::size_t from = shards.first(r) < game.classes() ? game.probability_index(shards.first(r), 0, 0, 0)
+                                                                 : game.probabilities();
+      Policy part;
+      part.probability.assign(policy.probability.begin() + static_cast<std::ptrdiff_t>(from),
+                              policy.probability.begin() + static_cast<std::ptrdiff_t>(from + w.probabilities()));
+      const auto u = static_cast<std::size_t>(r);
+      carlo[u] = evaluate_profile(w, part, o);
+      EXPECT_EQ(carlo[u].values.size(), w.classes());
+      share_class_evaluation(processes(), shards, carlo[u]);
+      lattice[u] = evaluate_lattice(w, part);
+      share_class_evaluation(processes(), shards, lattice[u]);
+      nc[u] = nash_conv(w, part, markov);
+    });
+    for (std::size_t r = 0; r < static_cast<std::size_t>(R); ++r) {
+      EXPECT_EQ(carlo[r].values, whole.values) << R << " processes";
+      EXPECT_EQ(carlo[r].value_standard_errors, whole.value_standard_errors);
+      EXPECT_EQ(carlo[r].bills, whole.bills);
+      EXPECT_EQ(carlo[r].leader_payoff, whole.leader_payoff);
+      EXPECT_EQ(carlo[r].sales.revenue, whole.sales.revenue);
+      EXPECT_EQ(carlo[r].sales.spread, whole.sales.spread);
+      EXPECT_EQ(carlo[r].nodes, whole.nodes);
+      ASSERT_EQ(carlo[r].stages.size(), whole.stages.size());
+      for (std::size_t s = 0; s < whole.stages.size(); ++s)
+        EXPECT_EQ(carlo[r].stages[s].total_demand, whole.stages[s].total_demand);
+      EXPECT_EQ(lattice[r].values, whole_lattice.values);
+      EXPECT_EQ(lattice[r].exact, whole_lattice.exact);
+      EXPECT_EQ(lattice[r].leader_payoff, whole_lattice.leader_payoff);
+      EXPECT_EQ(nc[r].sum_over_users, whole_nc.sum_over_users);
+      EXPECT_EQ(nc[r].mean_per_user, whole_nc.mean_per_user);
+      EXPECT_EQ(nc[r].certificate, whole_nc.certificate);
+    }
+  }
 }
 
 }  // namespace

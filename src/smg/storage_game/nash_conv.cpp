@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <numeric>
+#include <span>
 #include <tuple>
 
 #include "smg/storage_game/class_shards.hpp"
@@ -12,6 +13,7 @@
 #include "smg/storage_game/path_tree_evaluation.hpp"
 #include "smg/util/error.hpp"
 #include "smg/util/parallel_for.hpp"
+#include "smg/util/process_group.hpp"
 
 namespace smg {
 namespace {
@@ -60,6 +62,7 @@ NashConvResult nash_conv(const StorageGame& game, const Policy& policy, const Na
   NashConvResult r;
   r.method = method;
   if (method == BestResponseClass::HistoryTree) {
+    SMG_CHECK(!game.is_window(), "the history-tree NashConv needs the whole game");
     PathTreeResult tree = evaluate_path_tree(game, policy, true, options.node_limit);
     r.values = std::move(tree.evaluation.values);
     r.best_response_values = std::move(tree.best_response_values);
@@ -73,14 +76,27 @@ NashConvResult nash_conv(const StorageGame& game, const Policy& policy, const Na
       for (int s = 0; s < pass.stage_games; ++s) beliefs[i * S + static_cast<std::size_t>(s)] = pass.others_mean(i, s);
     // The MDPs, the costly part, per process over its classes (one process: all of them).
     PurePolicy best;
-    const ClassShards shards = process_shards(game);
-    r.best_response_values = mdp_best_responses(game, beliefs, best, shards.first(processes().rank()),
-                                                shards.last(processes().rank()));
-    share_blocks(processes(), shards, 1, r.best_response_values);
+    if (game.is_window()) {  // the window is this process's classes
+      r.best_response_values = mdp_best_responses(game, beliefs, best, 0, n);
+    } else {
+      const ClassShards shards = process_shards(game);
+      r.best_response_values = mdp_best_responses(game, beliefs, best, shards.first(processes().rank()),
+                                                  shards.last(processes().rank()));
+      share_blocks(processes(), shards, 1, r.best_response_values);
+    }
     for (std::size_t i = 0; i < n; ++i) r.values.push_back(pass.value(game, i));
     r.certificate = demands_depend_only_on_stage(game, policy);
   }
-  set_gains(r, r.best_response_values, r.values, game.users(), [&](std::size_t i) { return game.weight(i); });
+  if (game.is_window()) {  // the sum over classes continued from the processes before, in class order
+    double sum = 0;
+    in_rank_order(processes(), std::span(&sum, 1), [&](std::span<double> x) {
+      for (std::size_t j = 0; j < r.values.size(); ++j) x[0] += game.weight(j) * (r.best_response_values[j] - r.values[j]);
+    });
+    r.sum_over_users = sum;
+    r.mean_per_user = sum / static_cast<double>(game.whole_users());
+  } else {
+    set_gains(r, r.best_response_values, r.values, game.users(), [&](std::size_t i) { return game.weight(i); });
+  }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }

@@ -49,6 +49,10 @@ struct NashConvResult {
   std::string method_name() const;
 };
 
+/// NashConv of `policy` on `game`. On a window of the game (StorageGame::window: each process its
+/// classes, the windows tiling the game in rank order; Markov MDP only) a collective: `values` and
+/// `best_response_values` are the window's classes', the sums over users the whole game's, with
+/// its bits (each sum over classes continues the processes before in class order).
 NashConvResult nash_conv(const StorageGame& game, const Policy& policy, const NashConvOptions& options = {});
 
 /// NashConv of the lifted G2 equilibrium (docs/model.md 3.5) given its per-user demands d*(t, e)

@@ -6,6 +6,7 @@
 #include <map>
 #include <optional>
 #include <tuple>
+#include <type_traits>
 
 #include "smg/util/error.hpp"
 #include "smg/util/memory_budget.hpp"
@@ -366,7 +367,42 @@ StorageGame::ActionTable StorageGame::build_table(const Kind& u, double g, std::
   return a;
 }
 
+StorageGame StorageGame::window(std::size_t first, std::size_t last) const {
+  SMG_CHECK(first <= last && last <= classes(), "window [{}, {}) of {} classes", first, last, classes());
+  StorageGame w;
+  w.T_ = T_, w.L_ = L_;
+  w.chain_ = chain_;
+  w.a_ = a_, w.b_ = b_;
+  w.kinds_ = kinds_;
+  w.action_tables_ = action_tables_;
+  w.physics_ = physics_;
+  w.tables_ = tables_;
+  w.leader_ = leader_;
+  w.class_offset_ = class_offset_ + first;
+  w.whole_classes_ = whole_classes();
+  w.whole_users_ = whole_users();
+  const auto slice = [first, last](const auto& v) {
+    return std::remove_cvref_t<decltype(v)>(v.begin() + static_cast<std::ptrdiff_t>(first),
+                                            v.begin() + static_cast<std::ptrdiff_t>(last));
+  };
+  w.count_ = slice(count_);
+  w.first_user_ = slice(first_user_);
+  w.stream_key_ = slice(stream_key_);
+  w.kind_ = slice(kind_);
+  w.initial_ = slice(initial_);
+  w.theta_ = slice(theta_);
+  w.table_ = slice(table_);
+  for (auto [from, to] : {std::pair{&state_base_, &w.state_base_}, std::pair{&probability_base_, &w.probability_base_},
+                          std::pair{&level_base_, &w.level_base_}}) {
+    to->reserve(last - first + 1);
+    for (std::size_t i = first; i <= last; ++i) to->push_back((*from)[i] - (*from)[first]);
+  }
+  for (std::int64_t c : w.count_) w.users_ += static_cast<std::size_t>(c);
+  return w;
+}
+
 std::vector<std::uint32_t> StorageGame::user_classes() const {
+  SMG_CHECK(!is_window(), "user_classes of a window of {} of {} classes", classes(), whole_classes());
   std::vector<std::uint32_t> out(users_);
   for (std::size_t r = 0; r < run_begin_.size(); ++r)
     std::fill(out.begin() + static_cast<std::ptrdiff_t>(run_begin_[r]),

@@ -48,6 +48,21 @@ class StorageGame {
   static void require_price_rule(const PricingRule& pricing);
   explicit StorageGame(const Scenario& scenario, UserClasses grouping = UserClasses::Identical);
 
+  /// The game of classes [first, last) of this one (a process's shard, class_shards.hpp): the
+  /// same chain, stages, prices and kinds; its class j is class first + j here, with that class's
+  /// count, first user and stream key, and its policies are the slice [probability_index(first,
+  /// 0, 0, 0), probability_index(last, 0, 0, 0)) of this game's. users() are the window's members;
+  /// class_offset(), whole_classes() and whole_users() say where it was cut from. user_classes()
+  /// is not defined on a window (SMG_CHECK). A window of a window is cut from the whole game.
+  StorageGame window(std::size_t first, std::size_t last) const;
+  /// The window's first class in the whole game (0 for a whole game).
+  std::size_t class_offset() const { return class_offset_; }
+  /// Classes and users of the whole game this one was cut from (classes(), users() when whole).
+  std::size_t whole_classes() const { return whole_classes_ == 0 ? classes() : whole_classes_; }
+  std::size_t whole_users() const { return whole_users_ == 0 ? users_ : whole_users_; }
+  /// True when this game is a part of a larger one (not every class).
+  bool is_window() const { return whole_classes() != classes(); }
+
   /// Number of classes.
   std::size_t classes() const { return count_.size(); }
   /// Number of users, Σ_i count(i).
@@ -189,6 +204,7 @@ class StorageGame {
   std::uint64_t tree_nodes(std::uint64_t cap) const;
 
  private:
+  StorageGame() = default;  // window()
   /// The feasible actions of one kind at one own-generation value, per level b.
   struct ActionTable {
     std::vector<std::size_t> offset;  ///< start of level b's actions; bmax + 2 entries
@@ -232,6 +248,7 @@ class StorageGame {
   Error too_many_actions(const Kind& kind, std::size_t user) const;
 
   std::size_t users_ = 0;
+  std::size_t class_offset_ = 0, whole_classes_ = 0, whole_users_ = 0;  // a window's (0, 0: whole)
   int T_ = 0, L_ = 0;
   RenewableChain chain_;
   std::vector<double> a_, b_;

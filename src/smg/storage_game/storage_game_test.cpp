@@ -245,5 +245,49 @@ TEST(UtilityTables, AreReadAndValidated) {
   EXPECT_NE(error_of(example3_with("dmax = 3\n")).find("users[0].theta: is missing"), std::string::npos);
 }
 
+
+// A window is the classes [first, last) with everything else of the game: class j is class
+// first + j, and its layout is the slice of the whole game's.
+TEST(StorageGame, AWindowIsItsClassesWithTheirSliceOfTheLayout) {
+  const StorageGame game(testing::tiny_scenario(11, {12, 3, 2, 0, 2, 2, 3, false, false}));
+  ASSERT_EQ(game.classes(), 12u);
+  EXPECT_FALSE(game.is_window());
+  const StorageGame w = game.window(4, 9);
+  EXPECT_TRUE(w.is_window());
+  ASSERT_EQ(w.classes(), 5u);
+  EXPECT_EQ(w.class_offset(), 4u);
+  EXPECT_EQ(w.whole_classes(), 12u);
+  EXPECT_EQ(w.whole_users(), game.users());
+  std::size_t users = 0;
+  for (std::size_t j = 0; j < w.classes(); ++j) {
+    const std::size_t i = 4 + j;
+    users += static_cast<std::size_t>(game.count(i));
+    EXPECT_EQ(w.count(j), game.count(i));
+    EXPECT_EQ(w.stream_key(j), game.stream_key(i));
+    EXPECT_EQ(w.first_user(j), game.first_user(i));
+    EXPECT_EQ(w.theta(j), game.theta(i));
+    EXPECT_EQ(w.class_probabilities(j), game.class_probabilities(i));
+    for (int t = 0; t < game.stages(); ++t)
+      for (int l = 0; l < game.levels(); ++l)
+        for (int b = 0; b < game.storage_levels(i); ++b) {
+          EXPECT_EQ(w.probability_index(j, t, l, b) + game.probability_index(4, 0, 0, 0),
+                    game.probability_index(i, t, l, b));
+          EXPECT_EQ(w.state_index(j, t, l, b) + game.state_index(4, 0, 0, 0), game.state_index(i, t, l, b));
+          ASSERT_EQ(w.action_count(j, t, l, b), game.action_count(i, t, l, b));
+          for (int k = 0; k < w.action_count(j, t, l, b); ++k)
+            EXPECT_EQ(w.action(j, t, l, b, k).demand, game.action(i, t, l, b, k).demand);
+        }
+  }
+  EXPECT_EQ(w.users(), users);
+  EXPECT_EQ(w.probabilities(), game.probability_index(9, 0, 0, 0) - game.probability_index(4, 0, 0, 0));
+  EXPECT_EQ(w.level_entries(), game.level_index(9, 0) - game.level_index(4, 0));
+  const StorageGame inner = w.window(1, 3);  // a window of a window: classes 5 and 6
+  EXPECT_EQ(inner.class_offset(), 5u);
+  EXPECT_EQ(inner.whole_classes(), 12u);
+  EXPECT_EQ(inner.count(0), game.count(5));
+  EXPECT_EQ(game.window(0, 12).is_window(), false);
+  EXPECT_EQ(game.window(12, 12).classes(), 0u);
+}
+
 }  // namespace
 }  // namespace smg

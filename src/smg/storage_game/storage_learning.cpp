@@ -118,9 +118,10 @@ void others_expected_demand(const StorageGame& game, std::size_t first, std::siz
   const std::size_t S = totals.size();
   for (std::size_t i = first; i < last; ++i)
     for (std::size_t s = 0; s < S; ++s) contribution[i * S + s] = game.weight(i) * own[i * S + s];
-  const ClassBlock mine{first, last - first,
+  // A window's classes are the whole game's from class_offset() on.
+  const ClassBlock mine{game.class_offset() + first, last - first,
                         std::span<const double>(contribution.data() + first * S, (last - first) * S)};
-  exchange.total_demand(game.classes(), std::span(&mine, 1), totals);
+  exchange.total_demand(game.whole_classes(), std::span(&mine, 1), totals);
   for (std::size_t i = first; i < last; ++i)
     for (std::size_t s = 0; s < S; ++s)
       beliefs[i * S + s] = reach[s] > 0 ? (totals[s] - own[i * S + s]) / reach[s] : 0.0;
@@ -153,6 +154,54 @@ void share_checkpoint_policy(const StorageGame& game, const ClassShards& shards,
   share_entries(processes(), shards, traced, learning.policy.probability);
 }
 
+namespace {
+
+/// NashConv of `r.policy` on `game` (a window when sharded) at checkpoint k, reported and timed.
+bool record_nashconv(const StorageGame& game, std::int64_t k, const std::optional<NashConvOptions>& nashconv,
+                     const std::optional<double>& tolerance, const StorageCallbacks& callbacks, StorageLearning& r);
+
+}  // namespace
+
+StorageGame process_window(const StorageGame& game, const ClassShards& shards) {
+  const int rank = processes().rank();
+  return game.window(shards.first(rank), shards.last(rank));
+}
+
+bool record_sharded_checkpoint(const ClassShards& shards, const StorageGame& window,
+                               std::int64_t k, const std::optional<NashConvOptions>& nashconv,
+                               const std::optional<double>& tolerance, const StorageCallbacks& callbacks,
+                               StorageLearning& r) {
+  // Every process gives a slice of all the traced numbers: its classes', 0 for the others'.
+  const ProcessGroup& group = processes();
+  const auto R = static_cast<std::size_t>(group.size()), rank = static_cast<std::size_t>(group.rank());
+  const auto owner = [&](std::size_t i) {
+    return static_cast<std::size_t>(std::upper_bound(shards.bounds.begin(), shards.bounds.end(), i) -
+                                    shards.bounds.begin() - 1);
+  };
+  std::size_t total = 0;
+  for (const ActionTrace& trace : r.traces) total += trace.actions.size();
+  std::vector<double> slices(R * total, 0.0);
+  std::size_t at = 0;
+  for (const ActionTrace& trace : r.traces) {
+    const TrackedState& s = trace.state;
+    if (owner(s.class_index) == rank) {
+      const double* pi = r.policy.probability.data() +
+                         window.probability_index(s.class_index - window.class_offset(), s.t, s.level, s.b);
+      std::copy_n(pi, trace.actions.size(), slices.begin() + static_cast<std::ptrdiff_t>(rank * total + at));
+    }
+    at += trace.actions.size();
+  }
+  group.all_gather(std::span<const double>(slices.data() + rank * total, total), std::vector<std::size_t>(R, total),
+                   slices);
+  at = 0;
+  for (ActionTrace& trace : r.traces) {
+    const double* pi = slices.data() + owner(trace.state.class_index) * total + at;
+    trace.probabilities.emplace_back(pi, pi + trace.actions.size());
+    at += trace.actions.size();
+  }
+  return record_nashconv(window, k, nashconv, tolerance, callbacks, r);
+}
+
 bool record_checkpoint(const StorageGame& game, std::int64_t k, const std::optional<NashConvOptions>& nashconv,
                        const std::optional<double>& tolerance, const StorageCallbacks& callbacks, StorageLearning& r) {
   for (ActionTrace& trace : r.traces) {
@@ -160,6 +209,13 @@ bool record_checkpoint(const StorageGame& game, std::int64_t k, const std::optio
                        game.probability_index(trace.state.class_index, trace.state.t, trace.state.level, trace.state.b);
     trace.probabilities.emplace_back(pi, pi + trace.actions.size());
   }
+  return record_nashconv(game, k, nashconv, tolerance, callbacks, r);
+}
+
+namespace {
+
+bool record_nashconv(const StorageGame& game, std::int64_t k, const std::optional<NashConvOptions>& nashconv,
+                     const std::optional<double>& tolerance, const StorageCallbacks& callbacks, StorageLearning& r) {
   if (!nashconv) return false;
   const auto started = std::chrono::steady_clock::now();
   const NashConvResult nc = nash_conv(game, r.policy, *nashconv);
@@ -169,5 +225,7 @@ bool record_checkpoint(const StorageGame& game, std::int64_t k, const std::optio
   r.converged = tolerance && nc.mean_per_user <= *tolerance;
   return r.converged;
 }
+
+}  // namespace
 
 }  // namespace smg

@@ -90,6 +90,12 @@ struct StorageLearning {
   /// (NoRegretOptions::cce_gap_bound; its `bounds` is "CCE gap").
   std::optional<RelaxationBound> cce_gap_bound;
   std::vector<ActionTrace> traces;
+  /// A run of several processes with the solver's `shard` option (FictitiousPlayOptions::shard):
+  /// `policy` and `beliefs` are only this process's classes [first_class, last_class) (its part
+  /// of class_shards.hpp, StorageGame::window), laid out as that window's. False (default):
+  /// every class.
+  bool sharded = false;
+  std::size_t first_class = 0, last_class = 0;
   double seconds = 0;           ///< total
   double nashconv_seconds = 0;  ///< of which NashConv (or the CCE gap)
   /// One line: solver, variant, iterations, final NashConv (or CCE gap) and its method.
@@ -183,7 +189,8 @@ void require_stopping_tolerance(const char* option, const std::optional<double>&
 
 class DemandExchange;  // demand_exchange.hpp
 
-/// The beliefs of the classes [first, last) from their members' expected demands
+/// The beliefs of the classes [first, last) of `game` (a whole game or a process's window of one:
+/// its classes are then the whole game's from class_offset() on) from their members' expected demands
 /// own[i·S + s] = E[d_i; e^t = e] (S = T·L stage games): the classes' sums
 /// (contribution[i·S + s] = weight_i·own) totalled over all classes by `exchange`, then
 /// beliefs[i·S + s] = m_i(t, e) = E[D_−i^t | e^t = e] = (total − own)/Pr(e^t = e), 0 where the
@@ -194,6 +201,19 @@ void others_expected_demand(const StorageGame& game, std::size_t first, std::siz
                             std::vector<double>& beliefs);
 
 struct ClassShards;  // class_shards.hpp
+
+/// A checkpoint of a run whose processes each hold only their classes (`learning.sharded`, the
+/// window `window` of the game per process, cut by `shards`): the traced states' probabilities
+/// from the processes holding them, NashConv (Markov MDP) by the processes together on their
+/// windows (nash_conv). Collective; as record_checkpoint otherwise.
+bool record_sharded_checkpoint(const ClassShards& shards, const StorageGame& window,
+                               std::int64_t k, const std::optional<NashConvOptions>& nashconv,
+                               const std::optional<double>& tolerance, const StorageCallbacks& callbacks,
+                               StorageLearning& learning);
+
+/// The window of `game` a process holds in a run of several (class_shards.hpp): its part of
+/// `shards`, or the whole game (a copy) in a run of one.
+StorageGame process_window(const StorageGame& game, const ClassShards& shards);
 
 /// Before record_checkpoint in a run of several processes, whose processes each hold their
 /// classes (class_shards.hpp): the whole policy when NashConv reads it, else only the traced

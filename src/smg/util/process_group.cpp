@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <numeric>
+#include <vector>
 
 #include "smg/util/error.hpp"
 
@@ -37,6 +38,8 @@ std::unique_ptr<ProcessGroup>& installed() {
 
 bool apart = false;  // a ProcessesApart lives
 
+thread_local const ProcessGroup* on_this_thread = nullptr;  // a ProcessesOnThisThread's
+
 }  // namespace
 
 const ProcessGroup& one_process() {
@@ -45,10 +48,34 @@ const ProcessGroup& one_process() {
 }
 
 const ProcessGroup& processes() {
+  if (on_this_thread) return *on_this_thread;
   const std::unique_ptr<ProcessGroup>& group = installed();
   if (group && !apart) return *group;
   return one_process();
 }
+
+void in_rank_order(const ProcessGroup& group, std::span<double> data,
+                   const std::function<void(std::span<double>)>& step) {
+  if (group.size() == 1) return step(data);
+  std::vector<std::size_t> counts(static_cast<std::size_t>(group.size()), 0);
+  std::vector<double> mine;
+  for (int r = 0; r < group.size(); ++r) {
+    if (r == group.rank()) {
+      step(data);
+      mine.assign(data.begin(), data.end());
+    } else {
+      mine.clear();
+    }
+    counts[static_cast<std::size_t>(r)] = data.size();
+    group.all_gather(mine, counts, data);
+    counts[static_cast<std::size_t>(r)] = 0;
+  }
+}
+
+ProcessesOnThisThread::ProcessesOnThisThread(const ProcessGroup& group) : was_(on_this_thread) {
+  on_this_thread = &group;
+}
+ProcessesOnThisThread::~ProcessesOnThisThread() { on_this_thread = was_; }
 
 ProcessesApart::ProcessesApart() : was_apart_(apart) { apart = true; }
 ProcessesApart::~ProcessesApart() { apart = was_apart_; }

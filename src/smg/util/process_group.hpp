@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 
@@ -56,6 +57,14 @@ inline ProcessPart process_part(std::int64_t items, int rank, int size) {
   return {rank * each + std::min<std::int64_t>(rank, extra), each + (rank < extra ? 1 : 0)};
 }
 
+/// Collective: `step` runs on every process in rank order on the same `data`, rank 0 first, each
+/// continuing from what the process before left (rank r's step sees ranks 0 … r − 1's), and
+/// every process ends with the data after the last step. A floating-point sum over items dealt
+/// out in rank order (a storage game's classes, class_shards.hpp) thus adds in the order of one
+/// process's loop and keeps its bits. Sends `data` size − 1 times (one all_gather per process).
+void in_rank_order(const ProcessGroup& group, std::span<double> data,
+                   const std::function<void(std::span<double>)>& step);
+
 /// The group of this process: the one installed by use_processes, else a group of one.
 const ProcessGroup& processes();
 
@@ -65,6 +74,20 @@ const ProcessGroup& one_process();
 
 /// Installs the group of a distributed run (main, after MPI_Init); nullptr returns to one process.
 void use_processes(std::unique_ptr<ProcessGroup> group);
+
+/// While one lives, processes() on the thread that made it is `group` (before any ProcessesApart
+/// or installed group): for tests that run the processes of a group as threads
+/// (tests/threaded_processes.hpp) through code that asks processes().
+class ProcessesOnThisThread {
+ public:
+  explicit ProcessesOnThisThread(const ProcessGroup& group);
+  ~ProcessesOnThisThread();
+  ProcessesOnThisThread(const ProcessesOnThisThread&) = delete;
+  ProcessesOnThisThread& operator=(const ProcessesOnThisThread&) = delete;
+
+ private:
+  const ProcessGroup* was_;
+};
 
 /// While one lives, processes() is this process alone: work the processes have already dealt
 /// out among themselves (a pricing grid's rows, leader/storage_pricing.cpp) runs whole in its
