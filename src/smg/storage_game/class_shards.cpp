@@ -84,9 +84,15 @@ void gather_classes_to_root(const ProcessGroup& group, const ClassShards& shards
   SMG_CHECK(data.size() == size[rank], "process {} holds {} numbers of its part of {}", rank, data.size(), size[rank]);
   if (R == 1) return;
   std::vector<double> all;
-  if (rank == 0) {  // rank 0's own part first, then the others' in rounds
-    all.resize(start(shards.bounds.back()));
-    std::copy(data.begin(), data.end(), all.begin() + static_cast<std::ptrdiff_t>(from[0]));
+  if (rank == 0) {  // rank 0's own part first (it starts at 0), then the others' in rounds
+    const std::size_t whole = start(shards.bounds.back());
+    if (data.capacity() >= whole) {  // reserved for the whole (its pages untouched so far): no second copy
+      all = std::move(data);
+      all.resize(whole);
+    } else {
+      all.resize(whole);
+      std::copy(data.begin(), data.end(), all.begin() + static_cast<std::ptrdiff_t>(from[0]));
+    }
     data = std::vector<double>();
   }
   std::vector<std::size_t> counts(R, 0);

@@ -50,7 +50,8 @@ void share_entries(const ProcessGroup& group, const ClassShards& shards, std::sp
 /// the entries [start(first), start(last)) of its part of `shards`), sent to rank 0 in class
 /// order in rounds of at most `chunk` numbers per process: on rank 0 `data` ends with every
 /// class's entries (start(classes) numbers), on the others empty. Rank 0 holds the whole data
-/// at the end, the others never more than their part.
+/// at the end, the others never more than their part. Rank 0's `data` reserved for the whole
+/// (capacity ≥ start(classes)) grows in place: its peak is then the whole, not whole + part.
 void gather_classes_to_root(const ProcessGroup& group, const ClassShards& shards,
                             const std::function<std::size_t(std::size_t)>& start, std::vector<double>& data,
                             std::size_t chunk = std::size_t{1} << 20);

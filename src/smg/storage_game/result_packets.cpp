@@ -44,12 +44,14 @@ void pack(PacketWriter& out, const StorageLearning& l) {
   out.put(l.algorithm), out.put(l.solver), out.put(l.variant), out.put(l.iterations), out.put(l.converged);
   out.put(l.time_limit_reached), out.put(l.policy.probability), out.put(l.beliefs), out.put(l.checkpoints);
   out.put(l.schedule), out.put(l.nashconv), out.put(l.certificate), out.put(l.cce_gap), out.put(l.cce_gap_bound), out.put(l.traces);
+  out.put(l.sharded), out.put(l.first_class), out.put(l.last_class);
   out.put(l.seconds), out.put(l.nashconv_seconds);
 }
 void unpack(PacketReader& in, StorageLearning& l) {
   in.get(l.algorithm), in.get(l.solver), in.get(l.variant), in.get(l.iterations), in.get(l.converged);
   in.get(l.time_limit_reached), in.get(l.policy.probability), in.get(l.beliefs), in.get(l.checkpoints);
   in.get(l.schedule), in.get(l.nashconv), in.get(l.certificate), in.get(l.cce_gap), in.get(l.cce_gap_bound), in.get(l.traces);
+  in.get(l.sharded), in.get(l.first_class), in.get(l.last_class);
   in.get(l.seconds), in.get(l.nashconv_seconds);
 }
 

@@ -12,7 +12,7 @@ namespace smg {
 namespace {
 
 // A field added to these results must be packed (result_packets.cpp) and compared below.
-static_assert(sizeof(StorageLearning) == 536, "StorageLearning changed: pack its new field and compare it here");
+static_assert(sizeof(StorageLearning) == 560, "StorageLearning changed: pack its new field and compare it here");
 static_assert(sizeof(ProfileEvaluation) == 280, "ProfileEvaluation changed: pack its new field and compare it here");
 
 template <class T>
@@ -94,6 +94,9 @@ void expect_same(const StorageLearning& a, const StorageLearning& b) {
     }
     EXPECT_EQ(a.traces[k].probabilities, b.traces[k].probabilities);
   }
+  EXPECT_EQ(a.sharded, b.sharded);
+  EXPECT_EQ(a.first_class, b.first_class);
+  EXPECT_EQ(a.last_class, b.last_class);
   EXPECT_EQ(a.seconds, b.seconds);
   EXPECT_EQ(a.nashconv_seconds, b.nashconv_seconds);
 }
