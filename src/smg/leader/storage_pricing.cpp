@@ -330,7 +330,6 @@ StoragePricingResult search_storage_pricing(const Scenario& scenario, const Pric
                             A, B, r.grid[nearest].alpha, r.grid[nearest].beta, 100 * least.by, least.what));
   }
   r.best_index = *best;
-  r.best.checks = r.grid[*best].checks;  // as every process and a resumed search have it
   if (options.constraints.any()) {
     r.unconstrained_best_index = *best_any;
     for (const ConstraintCheck& c : r.grid[*best_any].checks)  // those that keep the answer from the best of all
@@ -340,6 +339,7 @@ StoragePricingResult search_storage_pricing(const Scenario& scenario, const Pric
     share_best_equilibrium(group, held == best, r.best);
     r.best.pricing = rule_at(*best / B, *best % B);
   }
+  r.best.checks = r.grid[*best].checks;  // as the process that solved it, and a resumed search, have them
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
