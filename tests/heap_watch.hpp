@@ -6,6 +6,19 @@
 // (under AddressSanitizer they stay still: scripts/test.sh leaves those tests to the Release
 // build).
 
+// SMG_GLIBC_HEAP: 1 where glibc's counters see the heap (glibc, no AddressSanitizer), else 0;
+// the heap tests run only there.
+#if defined(__SANITIZE_ADDRESS__)
+#define SMG_GLIBC_HEAP 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SMG_GLIBC_HEAP 0
+#endif
+#endif
+#if !defined(SMG_GLIBC_HEAP) && defined(__GLIBC__)
+#define SMG_GLIBC_HEAP 1
+#endif
+
 #ifdef __GLIBC__
 #include <malloc.h>
 

@@ -9,17 +9,6 @@
 
 #include "heap_watch.hpp"
 
-#if defined(__SANITIZE_ADDRESS__)
-#define SMG_GLIBC_HEAP 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define SMG_GLIBC_HEAP 0
-#endif
-#endif
-#if !defined(SMG_GLIBC_HEAP) && defined(__GLIBC__)
-#define SMG_GLIBC_HEAP 1
-#endif
-
 namespace smg {
 namespace {
 

@@ -17,19 +17,6 @@
 #include "smg/results/price_files.hpp"
 #include "smg/results/solution_table.hpp"
 
-// glibc's counters see only glibc's heap: under AddressSanitizer (whose allocator replaces it)
-// they stay still, so the measurement is made by the Release build's suite, not the sanitizer's.
-#if defined(__SANITIZE_ADDRESS__)
-#define SMG_GLIBC_HEAP 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define SMG_GLIBC_HEAP 0
-#endif
-#endif
-#if !defined(SMG_GLIBC_HEAP) && defined(__GLIBC__)
-#define SMG_GLIBC_HEAP 1
-#endif
-
 namespace smg {
 namespace {
 

@@ -134,4 +134,21 @@ void share_blocks(const ProcessGroup& group, const ClassShards& shards, std::siz
       group, shards, [per_class](std::size_t i) { return i * per_class; }, data);
 }
 
+Policy window_start_policy(const StorageGame& window, const StorageGame& whole, const Policy& initial,
+                           bool reserve_whole) {
+  Policy policy;
+  if (reserve_whole) policy.probability.reserve(whole.probabilities());
+  if (initial.probability.empty()) {
+    if (!reserve_whole) return Policy::uniform(window);
+    const Policy uniform = Policy::uniform(window);
+    policy.probability.assign(uniform.probability.begin(), uniform.probability.end());
+    return policy;
+  }
+  const std::size_t offset = window.class_offset();
+  const std::size_t from = offset < whole.classes() ? whole.probability_index(offset, 0, 0, 0) : whole.probabilities();
+  policy.probability.assign(initial.probability.begin() + static_cast<std::ptrdiff_t>(from),
+                            initial.probability.begin() + static_cast<std::ptrdiff_t>(from + window.probabilities()));
+  return policy;
+}
+
 }  // namespace smg

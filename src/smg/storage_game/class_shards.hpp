@@ -58,6 +58,14 @@ void gather_classes_to_root(const ProcessGroup& group, const ClassShards& shards
 
 /// share_classes for a policy's probabilities (StorageGame::probability_index) and for
 /// per-class blocks of `per_class` numbers (beliefs: T·L per class).
+/// The start policy of a run on `window` (a process's classes of `whole`, or `whole` itself):
+/// uniform when `initial` is empty, else `initial`'s slice for the window's classes (`initial`
+/// is a policy of `whole`). With `reserve_whole` (rank 0 of a sharded run, which gathers every
+/// class at the end: gather_classes_to_root) its storage is reserved for the whole policy, so
+/// that it grows in place.
+Policy window_start_policy(const StorageGame& window, const StorageGame& whole, const Policy& initial,
+                           bool reserve_whole);
+
 void share_policy(const ProcessGroup& group, const ClassShards& shards, const StorageGame& game, Policy& policy);
 void share_blocks(const ProcessGroup& group, const ClassShards& shards, std::size_t per_class,
                   std::span<double> data);

@@ -171,21 +171,7 @@ class FictitiousPlayRun {
     r_.variant = to_string(o_.variant);
     // A sharded run holds its window's part of a warm start (the whole game's from first_class on).
     const std::size_t offset = game_.class_offset();
-    const std::size_t from = offset < whole_.classes() ? whole_.probability_index(offset, 0, 0, 0) : whole_.probabilities();
-    // Rank 0 of a sharded run gathers the whole policy at the end (gather_classes_to_root): its
-    // policy is reserved for the whole, so that it grows in place.
-    const bool reserve = sharded_ && processes().root();
-    if (reserve) r_.policy.probability.reserve(whole_.probabilities());
-    if (o_.initial_policy.probability.empty() && !reserve) {
-      r_.policy = Policy::uniform(game_);
-    } else if (o_.initial_policy.probability.empty()) {
-      const Policy uniform = Policy::uniform(game_);
-      r_.policy.probability.assign(uniform.probability.begin(), uniform.probability.end());
-    } else {
-      r_.policy.probability.assign(o_.initial_policy.probability.begin() + static_cast<std::ptrdiff_t>(from),
-                                   o_.initial_policy.probability.begin() +
-                                       static_cast<std::ptrdiff_t>(from + game_.probabilities()));
-    }
+    r_.policy = window_start_policy(game_, whole_, o_.initial_policy, sharded_ && processes().root());
     start_learning(whole_, o_.iterations, every, o_.tracked.empty() ? default_tracked_states(whole_) : o_.tracked, r_);
     if (!o_.initial_beliefs.empty()) {
       r_.beliefs.assign(o_.initial_beliefs.begin() + static_cast<std::ptrdiff_t>(offset * S_),
