@@ -301,7 +301,9 @@ void price_exactly(const Scenario& scenario, const PriceSettings& settings, cons
     throw Error(fmt::format("{}solver.method: {}", where, why));  // the scenario's [solver] chose fip
   }
   result.lower.profiles = true;
-  const ExactPricingOptions options = settings.exact_options(scenario);
+  ExactPricingOptions options = settings.exact_options(scenario);
+  options.constraints = settings.constraints;
+  validate_exact_pricing(options);
   phase(progress, fmt::format("exact optimum over alpha in [{:g}, {:g}], beta in [{:g}, {:g}] (branch and bound, "
                               "tolerance {:g}, at most {} boxes per problem)",
                               options.alpha_low, options.alpha_high, options.beta_low, options.beta_high,
@@ -418,10 +420,6 @@ void PriceSettings::validate() const {
   const RefinementMethod method = parse_refinement_method(refine, "refine");
   const PriceSearch how = kPriceSearches.parse(search, "search");
   if (how == PriceSearch::Exact) {
-    if (constraints.any())
-      throw SettingsError(constraints.given().front().first,
-                          "is not allowed with search = exact: the exact search takes no constraints yet; use "
-                          "search = grid (the best feasible grid point)");
     if (lower.solver && parse_solver_kind(*lower.solver) == DemandSolverKind::Fip)
       throw SettingsError("solver",
                           "fip is not allowed with search = exact: the exact optimum assumes the potential maximiser's "

@@ -13,12 +13,23 @@
 //
 // The study rule's U is one such 2-D problem over every stage game; the per-stage rule's
 // separates by stage (stage t's games depend on α_t, β_t only): T independent problems.
+//
+// Constraints (leader/tariff_constraints.hpp; docs/model.md 4.7a): revenue R = Σ_s reach_s·P_s·D_s,
+// the price P_s at every reachable stage game and the peak max_t Σ_l reach·D are monotone in
+// (α, β) and D as U is, so a box's ranges of D bound them too: a box that misses a limit even at
+// its most favourable end is infeasible and dropped, and U ≤ revenue_max − Σ_s reach_s·min cost_s
+// tightens a box's bound. On an exact box R and P_s are linear in (α, β) and the peak constant:
+// the constrained optimum is a vertex of the box cut by the constraints' half-planes (a 2-D
+// linear programme), each vertex solved again and checked. Only feasible points become the best
+// point. Bills are not taken: a group's demand is not monotone in the prices (ties split by user).
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "smg/demand_game/demand_game_solver.hpp"
+#include "smg/leader/tariff_constraints.hpp"
 #include "smg/model/scenario.hpp"
 
 namespace smg {
@@ -37,6 +48,9 @@ struct ExactPricingOptions {
   /// Boxes explored at most per 2-D problem (≥ 1); when spent, the result says so
   /// (converged = false) with its bounds. Default 10^6.
   std::int64_t max_boxes = 1'000'000;
+  /// Revenue bounds, price cap and peak cap (bill_increase_max is refused); with the per-stage
+  /// rule only the price and peak caps, which hold stage by stage.
+  TariffConstraints constraints;
 };
 
 /// The optimum of one 2-D problem (the study rule's, or stage t's of the per-stage rule).
@@ -47,6 +61,7 @@ struct ExactStageOptimum {
   double upper_bound = 0;         ///< certified: the supremum over the box is ≤ this
   bool attained = false;          ///< the best point's U equals the upper bound (to rounding)
   bool converged = false;         ///< upper bound − U ≤ the tolerance (false: the box budget ran out)
+  bool feasible = true;           ///< a point satisfying the constraints was found (always, without)
   std::int64_t boxes = 0;         ///< boxes explored
   std::int64_t corner_solves = 0; ///< totals-only solves of the problem's stage games
 };
@@ -62,17 +77,28 @@ struct ExactPricingResult {
   std::vector<ExactStageOptimum> problems;   ///< one (study) or one per stage (per-stage)
   std::string tie_rule = kExactTieRule;
   DemandGameSolution best_solution;          ///< `best` solved with profiles: its NE gap
+  /// With constraints: each one at `best`; the unconstrained optimum (the same search without
+  /// them) and the constraints it breaks, those that bind.
+  std::vector<ConstraintCheck> checks;
+  struct Unconstrained {
+    PricingRule best;
+    double leader_payoff = 0, supremum = 0;
+  };
+  std::optional<Unconstrained> unconstrained;
+  std::vector<std::string> binding;
   double seconds = 0;
 };
 
 /// Throws SettingsError naming `exact_alpha_bounds` / `exact_beta_bounds` (not finite, ≤ 0,
-/// inverted), `exact_tolerance` (≤ 0 or not finite) or `exact_max_boxes` (< 1).
+/// inverted), `exact_tolerance` (≤ 0 or not finite), `exact_max_boxes` (< 1), a constraint
+/// (TariffConstraints::validate) or `bill_increase_max` (not taken).
 void validate_exact_pricing(const ExactPricingOptions& options);
 
 /// The exact search for the study rule (one problem over (α, β)) or the per-stage rule (one
 /// per stage over (α_t, β_t)); γ1, γ2 stay the scenario's. Throws smg::Error if the scenario has
-/// no leader costs, its rule is another family, or the lower level is not the potential maximiser;
-/// SettingsError on bad options.
+/// no leader costs, its rule is another family, or the lower level is not the potential maximiser,
+/// and Error naming `constraints` when no point of the box satisfies them (with the nearest miss);
+/// SettingsError on bad options (`revenue_min`/`revenue_max` with the per-stage rule).
 ExactPricingResult search_exact_pricing(const Scenario& scenario, const DemandGameSolver& solver,
                                         const ExactPricingOptions& options);
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <tuple>
 
 #include "smg/inputs/scenario_file.hpp"
 #include "smg/leader/leader_payoff.hpp"
@@ -218,6 +219,200 @@ TEST(ExactPricing, ASpentBoxBudgetIsReportedWithItsBounds) {
   EXPECT_GE(r.supremum, r.leader_payoff);
   const ExactPricingResult full = search_exact_pricing(s, solver, box(0.5, 4, 0.5, 4));
   EXPECT_GE(r.supremum, full.leader_payoff);
+}
+
+/// Revenue, the largest reachable price and the peak max_t E[D^t] at a rule, from its outcomes
+/// (computed here, not by check_constraints).
+struct Measured {
+  double revenue = 0, top_price = 0, peak = 0;
+};
+Measured measure(const Scenario& s, const DemandGameSolver& solver, const PricingRule& rule) {
+  DemandGameOptions totals;
+  totals.profiles = false;
+  Measured m;
+  std::vector<double> per_stage(static_cast<std::size_t>(s.chain.stages()), 0.0);
+  for (const StageOutcome& o : solver.solve(rule, totals).outcomes) {
+    m.revenue += o.probability * o.price * o.total_demand;
+    if (o.probability > 0) m.top_price = std::max(m.top_price, o.price);
+    per_stage[static_cast<std::size_t>(o.t)] += o.probability * o.total_demand;
+  }
+  m.peak = *std::max_element(per_stage.begin(), per_stage.end());
+  return m;
+}
+
+bool satisfies(const TariffConstraints& c, const Measured& m, double slack = 1e-9) {
+  auto within = [&](double limit) { return slack * std::max(1.0, std::abs(limit)); };
+  return (!c.revenue_max || m.revenue <= *c.revenue_max + within(*c.revenue_max)) &&
+         (!c.revenue_min || m.revenue >= *c.revenue_min - within(*c.revenue_min)) &&
+         (!c.price_cap || m.top_price <= *c.price_cap + within(*c.price_cap)) &&
+         (!c.peak_cap || m.peak <= *c.peak_cap + within(*c.peak_cap));
+}
+
+// One user (θ = 3, D = {0, 1, 2}), one stage game (e = 1.5: a = α/2, b = β/2) and a box inside
+// the region where both units are taken: revenue (a·2 + b)·2 = 2α + β and U = 2α + β + const.
+// revenue_max = 2.5 cuts the box along 2α + β = 2.5, where the constrained optimum U = 2.5 +
+// const is attained; the price α + β/2 capped at 1.2 gives 2.4 + const. Both bind: the
+// unconstrained optimum (0.6, 2) brings 3.2.
+TEST(ExactPricing, ABindingRevenueOrPriceCapIsMetOnItsLineAndNamed) {
+  const Scenario s = tiny({3}, 2, {1}, "alpha = 1\nbeta = 1\ngamma1 = 0.5\ngamma2 = 0.5\n", "[1, 0]");
+  const DemandGameSolver solver(s);
+  const double cost = -(2 - 1.5) - 0.05 * (2 - 1.5 - 2) * (2 - 1.5 - 2);  // U − revenue with D = 2
+  for (const auto& [field, limit, optimum] : {std::tuple{"revenue_max", 2.5, 2.5}, std::tuple{"price_cap", 1.2, 2.4}}) {
+    SCOPED_TRACE(field);
+    ExactPricingOptions o = box(0.5, 0.6, 1, 2);
+    (std::string(field) == "revenue_max" ? o.constraints.revenue_max : o.constraints.price_cap) = limit;
+    const ExactPricingResult r = search_exact_pricing(s, solver, o);
+    EXPECT_TRUE(r.converged);
+    EXPECT_TRUE(r.attained);
+    EXPECT_NEAR(r.supremum, optimum + cost, 1e-12);
+    EXPECT_NEAR(r.leader_payoff, optimum + cost, 1e-12);
+    const Measured m = measure(s, solver, r.best);
+    EXPECT_TRUE(satisfies(o.constraints, m));
+    EXPECT_NEAR(2 * r.best.alpha + r.best.beta, optimum, 1e-12);
+    ASSERT_EQ(r.checks.size(), 1u);
+    EXPECT_EQ(r.checks[0].name, field);
+    EXPECT_TRUE(r.checks[0].holds);
+    EXPECT_EQ(r.binding, std::vector<std::string>{field});
+    ASSERT_TRUE(r.unconstrained);
+    EXPECT_NEAR(r.unconstrained->leader_payoff, 3.2 + cost, 1e-12);
+    EXPECT_EQ(r.unconstrained->best.alpha, 0.6);
+    EXPECT_EQ(r.unconstrained->best.beta, 2);
+  }
+}
+
+// The peak cap 1.5 on the same user forbids the second unit (D = 2): on the box of the open-
+// boundary test the optimum moves to the region D = 1 (3α + β ≥ 6, α + β < 6), where U =
+// (α + β)/2 + 0.5 − 0.05·2.5² is largest at (1.5, 4); on a box of D = 2 alone nothing is feasible.
+TEST(ExactPricing, APeakCapMovesTheOptimumToAnotherRegionOrLeavesNoPrice) {
+  const Scenario s = tiny({3}, 2, {1}, "alpha = 1\nbeta = 1\ngamma1 = 0.5\ngamma2 = 0.5\n", "[1, 0]");
+  const DemandGameSolver solver(s);
+  ExactPricingOptions o = box(0.5, 1.5, 1, 4);
+  o.constraints.peak_cap = 1.5;
+  const ExactPricingResult r = search_exact_pricing(s, solver, o);
+  EXPECT_TRUE(r.converged);
+  EXPECT_TRUE(r.attained);
+  EXPECT_EQ(r.best.alpha, 1.5);
+  EXPECT_EQ(r.best.beta, 4);
+  EXPECT_NEAR(r.leader_payoff, 2.75 + 0.5 - 0.05 * 2.5 * 2.5, 1e-12);
+  EXPECT_EQ(r.best_solution.outcomes[0].total_demand, 1);
+  EXPECT_EQ(r.binding, std::vector<std::string>{"peak_cap"});
+
+  o = box(0.5, 0.6, 1, 2);
+  o.constraints.peak_cap = 1.5;
+  try {
+    search_exact_pricing(s, solver, o);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.key(), "constraints");
+    const std::string m = e.what();
+    EXPECT_NE(m.find("no price in the box satisfies them (the branch and bound proved it)"), std::string::npos) << m;
+    EXPECT_NE(m.find("peak_cap is 2 against its limit 1.5"), std::string::npos) << m;
+  }
+}
+
+// Random tiny instances under each constraint alone and all at once, limits drawn between the
+// box's extremes: the constrained supremum is ≥ U at every feasible point of a 301 × 301 grid and
+// close to the best of them; the returned point satisfies every constraint (measured on its own
+// solve) and is within the tolerance of the supremum; no constraint raises U above the
+// unconstrained search, and one binds exactly when the unconstrained answer breaks it.
+TEST(ExactPricing, UnderConstraintsTheSupremumBoundsEveryFeasibleGridPoint) {
+  std::mt19937_64 rng(2027);
+  std::uniform_real_distribution<double> theta(1.5, 3.5), fraction(0.3, 0.8);
+  int searches = 0;
+  for (int instance = 0; instance < 4; ++instance) {
+    std::vector<double> th(2 + instance % 3);
+    for (double& x : th) x = std::round(theta(rng) * 100) / 100;
+    const std::vector<double> forecast = instance % 2 ? std::vector<double>{1.5} : std::vector<double>{1, 2};
+    const Scenario s = tiny(th, 2 + instance % 3, forecast);
+    const DemandGameSolver solver(s);
+    const int m = 301;
+    struct Point {
+      PricingRule rule;
+      Measured measured;
+      double payoff;
+    };
+    std::vector<Point> grid;
+    double revenue_lo = std::numeric_limits<double>::infinity(), revenue_hi = 0, top_hi = 0, peak_hi = 0;
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < m; ++j) {
+        PricingRule r = s.pricing;
+        r.alpha = 0.5 + 3.5 * i / (m - 1);
+        r.beta = 0.5 + 3.5 * j / (m - 1);
+        const Measured x = measure(s, solver, r);
+        revenue_lo = std::min(revenue_lo, x.revenue);
+        revenue_hi = std::max(revenue_hi, x.revenue);
+        top_hi = std::max(top_hi, x.top_price);
+        peak_hi = std::max(peak_hi, x.peak);
+        grid.push_back({r, x, payoff_at(s, solver, r)});
+      }
+    TariffConstraints all;
+    all.revenue_min = revenue_lo + 0.2 * (revenue_hi - revenue_lo);
+    all.revenue_max = revenue_lo + fraction(rng) * (revenue_hi - revenue_lo);
+    all.price_cap = fraction(rng) * top_hi + 0.2;
+    all.peak_cap = fraction(rng) * peak_hi + 0.5;
+    std::vector<std::pair<std::string, TariffConstraints>> sets{{"all", all}};
+    for (const auto& [field, v] : all.given()) {
+      TariffConstraints one;
+      (field == "revenue_min"   ? one.revenue_min
+       : field == "revenue_max" ? one.revenue_max
+       : field == "price_cap"   ? one.price_cap
+                                : one.peak_cap) = v;
+      sets.emplace_back(field, one);
+    }
+    for (const auto& [name, constraints] : sets) {
+      double best = -std::numeric_limits<double>::infinity();
+      for (const Point& p : grid)
+        if (satisfies(constraints, p.measured)) best = std::max(best, p.payoff);
+      if (!std::isfinite(best)) continue;  // limits no grid point meets
+      ++searches;
+      ExactPricingOptions o = box(0.5, 4, 0.5, 4);
+      o.constraints = constraints;
+      const ExactPricingResult r = search_exact_pricing(s, solver, o);
+      const double scale = std::max(1.0, std::abs(best));
+      SCOPED_TRACE(fmt::format("instance {}, {}: sup {}, U {}, feasible grid best {}", instance, name, r.supremum,
+                               r.leader_payoff, best));
+      EXPECT_TRUE(r.converged);
+      EXPECT_GE(r.supremum, best - 1e-12 * scale);
+      EXPECT_LE(r.supremum - best, 2e-2 * scale);
+      EXPECT_GE(r.leader_payoff, best - 1e-9 * scale);
+      EXPECT_GE(r.leader_payoff, r.supremum - 1e-9 * std::max(1.0, std::abs(r.leader_payoff)) - 1e-12 * scale);
+      EXPECT_EQ(r.leader_payoff, payoff_at(s, solver, r.best));
+      EXPECT_TRUE(satisfies(constraints, measure(s, solver, r.best)));
+      EXPECT_EQ(r.checks.size(), constraints.given().size());
+      EXPECT_TRUE(feasible(r.checks));
+      ASSERT_TRUE(r.unconstrained);
+      EXPECT_LE(r.supremum, r.unconstrained->supremum + 1e-12 * scale);
+      EXPECT_EQ(r.binding.empty(), satisfies(constraints, measure(s, solver, r.unconstrained->best), 0));
+    }
+  }
+  EXPECT_GE(searches, 16);  // of the 20 sets, those some grid point meets
+}
+
+// Bills are refused (a group's demand is not monotone in the prices); revenue with the
+// per-stage rule is refused (it couples the stages' problems).
+TEST(ExactPricing, ConstraintsItCannotTakeAreRefusedNamingTheirKey) {
+  auto key = [](const Scenario& s, const ExactPricingOptions& o) {
+    const DemandGameSolver solver(s);
+    try {
+      search_exact_pricing(s, solver, o);
+    } catch (const SettingsError& e) {
+      return e.key() + ": " + e.what();
+    }
+    return std::string("no error");
+  };
+  const Scenario study = tiny({2.1, 2.9}, 2, {1, 2});
+  ExactPricingOptions o = box(0.5, 4, 0.5, 4);
+  o.constraints.bill_increase_max = 0.05;
+  EXPECT_EQ(key(study, o).rfind("bill_increase_max: ", 0), 0u) << key(study, o);
+  const Scenario per_stage =
+      tiny({2.1, 2.9}, 2, {1, 2}, "rule = \"per-stage\"\nalpha = [1, 1]\nbeta = [1, 1]\ngamma1 = 0.5\ngamma2 = 0.5\n");
+  o = box(0.5, 4, 0.5, 4);
+  o.constraints.revenue_max = 10;
+  EXPECT_EQ(key(per_stage, o).rfind("revenue_max: ", 0), 0u) << key(per_stage, o);
+  EXPECT_NE(key(per_stage, o).find("couples the stages"), std::string::npos);
+  o.constraints.revenue_max.reset();
+  o.constraints.peak_cap = 100;  // stage by stage: taken
+  EXPECT_EQ(key(per_stage, o), "no error");
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <limits>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -349,9 +351,20 @@ std::string checks_text(const std::vector<ConstraintCheck>& checks) {
 struct ConstraintsAnswer {
   const std::vector<ConstraintCheck>& at_best;
   const std::vector<std::string>& binding;
-  std::optional<std::array<double, 3>> unconstrained_best;  ///< α, β, U
+  std::optional<std::array<double, 3>> unconstrained_best;  ///< α, β (NaN for the per-stage rule's), U
 };
 ConstraintsAnswer constraints_answer(const app::PriceResult& result) {
+  if (result.exact) {
+    const ExactPricingResult& x = *result.exact;
+    ConstraintsAnswer a{x.checks, x.binding, std::nullopt};
+    if (x.unconstrained) {
+      const bool per_stage = x.unconstrained->best.family == PriceRuleFamily::PerStage;
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      a.unconstrained_best = std::array{per_stage ? nan : x.unconstrained->best.alpha,
+                                        per_stage ? nan : x.unconstrained->best.beta, x.unconstrained->leader_payoff};
+    }
+    return a;
+  }
   if (result.storage) {
     const StoragePricingResult& r = *result.storage;
     ConstraintsAnswer a{r.best_point().checks, r.binding, std::nullopt};
@@ -375,12 +388,14 @@ std::string constraints_text(const app::PriceResult& result) {
   std::string out = "\nconstraints at the best feasible point";
   if (result.bills_flat_price) out += fmt::format(" (bills against the flat tariff at {:.6g})", *result.bills_flat_price);
   out += ":\n" + checks_text(a.at_best);
+  const char* best_of_all = result.exact ? "the optimum without them" : "the best of all points";
   if (a.binding.empty()) {
-    out += "none binds: the best point of the grid satisfies them all\n";
+    out += fmt::format("none binds: {} satisfies them all\n", result.exact ? best_of_all : "the best point of the grid");
   } else {
     const auto& [alpha, beta, payoff] = *a.unconstrained_best;
-    out += fmt::format("binding: {} (the best of all points, alpha = {}, beta = {}, U = {:.6f}, breaks {})\n",
-                       fmt::join(a.binding, ", "), alpha, beta, payoff, a.binding.size() == 1 ? "it" : "them");
+    out += fmt::format("binding: {} ({}{}, U = {:.6f}, breaks {})\n", fmt::join(a.binding, ", "), best_of_all,
+                       std::isnan(alpha) ? "" : fmt::format(", alpha = {}, beta = {}", alpha, beta), payoff,
+                       a.binding.size() == 1 ? "it" : "them");
   }
   if (result.refinement) out += "constraints at the refined point:\n" + checks_text(result.refinement->checks);
   return out;
@@ -498,8 +513,11 @@ Json constraints_json(const app::PriceResult& result) {
   if (result.bills_flat_price) doc["bills_flat_price"] = *result.bills_flat_price;
   if (a.unconstrained_best) {
     const auto& [alpha, beta, payoff] = *a.unconstrained_best;
-    doc["unconstrained_best"] = Json{{"alpha", alpha}, {"beta", beta}, {"leader_payoff", payoff}};
+    doc["unconstrained_best"] = std::isnan(alpha) ? Json{{"leader_payoff", payoff}}
+                                                  : Json{{"alpha", alpha}, {"beta", beta}, {"leader_payoff", payoff}};
   }
+  if (result.exact && result.exact->unconstrained)
+    doc["unconstrained_supremum"] = result.exact->unconstrained->supremum;
   if (result.refinement) doc["at_refined"] = checks_json(result.refinement->checks);
   return doc;
 }
