@@ -363,8 +363,67 @@ TEST(PriceCli, ConstraintsKeepTheBestFeasiblePointAndSayWhichBind) {
   // On the storage game G1: the bills need the flat tariff's response, built for linear utility.
   expect_rejected("price " + example5_with_leader(bad) + " --quiet --bill-increase-max 0.1",
                   "--bill-increase-max: holds each group's bill against its bill under the flat tariff", 2, bad);
-  expect_rejected("price " + file + grid + " --search exact --price-cap 2", "--price-cap: is not allowed with search = exact", 2,
-                  bad);
+  expect_rejected("price " + file + grid + " --search exact --bill-increase-max 0.05",
+                  "--bill-increase-max: is not allowed with search = exact", 2, bad);
+}
+
+// The exact search under constraints (issue 21 §2): the answer holds every constraint, is worth at
+// least every feasible point of a fine grid and at most the optimum without them, and the
+// constraint that optimum breaks is named as binding; a box no price of which satisfies them is
+// an error with the nearest miss, and revenue with the per-stage rule is refused.
+TEST(PriceCli, TheExactSearchUnderConstraintsBeatsEveryFeasibleGridPoint) {
+  TempDir dir;
+  const std::string file = "'" + source_path("scenarios/example2_50_users.toml") + "'";
+  const std::string box = " --exact-alpha-bounds 15:25 --exact-beta-bounds 15:25 --format json --quiet";
+  const std::string limits = " --price-cap 1.1 --revenue-min 1000";
+  const json free = json::parse(run_smg("price " + file + " --search exact" + box).out);
+  const CliResult grid = run_smg("price " + file + " --alpha 15:25:101 --beta 15:25:101 --format json --quiet" + limits);
+  ASSERT_EQ(grid.exit_code, 0) << grid.err;
+  const CliResult r = run_smg("price " + file + " --search exact" + box + limits + " --out '" + (dir / "out").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json doc = json::parse(r.out);
+  EXPECT_EQ(json::parse(read_text(dir / "out/price.json")), doc);
+  const json& c = doc["constraints"];
+  EXPECT_EQ(c["given"], json({{"price_cap", 1.1}, {"revenue_min", 1000.0}}));
+  ASSERT_EQ(c["at_best"].size(), 2u);
+  for (const json& check : c["at_best"]) EXPECT_TRUE(check["holds"].get<bool>()) << check;
+  EXPECT_LE(c["at_best"][1]["value"].get<double>(), 1.1 * (1 + 1e-9));
+  EXPECT_EQ(c["binding"], json::array({"price_cap"}));
+  EXPECT_EQ(c["unconstrained_best"]["leader_payoff"], free["exact"]["leader_payoff"]);
+  EXPECT_EQ(c["unconstrained_supremum"], free["exact"]["supremum"]);
+  const double u = doc["exact"]["leader_payoff"].get<double>();
+  EXPECT_TRUE(doc["exact"]["converged"].get<bool>());
+  EXPECT_GE(u, json::parse(grid.out)["best"]["leader_payoff"].get<double>());
+  EXPECT_LT(u, free["exact"]["leader_payoff"].get<double>());
+  const CliResult table = run_smg("price " + file + " --search exact --quiet --exact-alpha-bounds 15:25 "
+                                  "--exact-beta-bounds 15:25" + limits);
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_NE(table.out.find("constraints at the best feasible point:"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("binding: price_cap (the optimum without them, alpha = "), std::string::npos) << table.out;
+
+  TempDir bad;
+  expect_rejected("price " + file + " --search exact" + box + " --peak-cap 60",
+                  "constraints: no price in the box satisfies them (the branch and bound proved it); the nearest point "
+                  "evaluated",
+                  1, bad);
+  std::string text = read_text(source_path("scenarios/example2_50_users.toml"));
+  const std::string from = "alpha = 19\nbeta = 20\n";
+  ASSERT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(),
+               "rule = \"per-stage\"\nalpha = [19, 19, 19, 19, 19, 19, 19]\nbeta = [20, 20, 20, 20, 20, 20, 20]\n");
+  const std::string grid_table = "[pricing.grid]   # Example 4\nalpha = [19, 20, 21]\nbeta = [19, 20, 21]\n";
+  ASSERT_NE(text.find(grid_table), std::string::npos);
+  text.erase(text.find(grid_table), grid_table.size());
+  write_text(dir / "per_stage.toml", text);
+  expect_rejected("price '" + (dir / "per_stage.toml").string() + "' --search exact" + box + " --revenue-max 900",
+                  "--revenue-max: is not allowed with search = exact and the per-stage rule", 2, bad);
+  const CliResult capped =
+      run_smg("price '" + (dir / "per_stage.toml").string() + "' --search exact" + box + " --price-cap 1.1");
+  ASSERT_EQ(capped.exit_code, 0) << capped.err;
+  const json per_stage = json::parse(capped.out);
+  EXPECT_TRUE(per_stage["constraints"]["at_best"][0]["holds"].get<bool>());
+  // Stage by stage the per-stage rule holds the study rule's answer: at least its U.
+  EXPECT_GE(per_stage["exact"]["supremum"].get<double>(), u);
 }
 
 // The constraints on the storage game G1 (issue 21): the answer is the best grid point that

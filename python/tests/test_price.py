@@ -410,6 +410,23 @@ def test_constraints_on_the_storage_game_give_the_clis_answer(g1_file):
     assert doc["best"]["leader_payoff"] == max(p["leader_payoff"] for p in feasible)
 
 
+def test_the_exact_search_under_constraints_gives_the_clis_answer():
+    path = ROOT / "scenarios" / "example2_50_users.toml"
+    result = smg.price(smg.load_scenario(path), search="exact", exact_alpha_bounds=(15.0, 25.0),
+                       exact_beta_bounds=(15.0, 25.0), price_cap=1.1, revenue_min=1000)
+    done = subprocess.run([str(SMG), "price", str(path), "--search", "exact", "--exact-alpha-bounds", "15:25",
+                           "--exact-beta-bounds", "15:25", "--price-cap", "1.1", "--revenue-min", "1000", "--format",
+                           "json", "--quiet"], capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    doc = json.loads(done.stdout)
+    assert result.constraints == doc["constraints"]
+    assert doc["constraints"]["binding"] == ["price_cap"]
+    assert all(check["holds"] for check in doc["constraints"]["at_best"])
+    assert result.exact_optimum["leader_payoff"] == doc["exact"]["leader_payoff"]
+    with pytest.raises(smg.SettingsError, match="bill_increase_max"):
+        smg.price(smg.load_scenario(path), search="exact", bill_increase_max=0.05)
+
+
 def test_compare_gives_the_clis_tariffs(tmp_path):
     path = ROOT / "scenarios" / "example2_50_users.toml"
     result = smg.price(smg.load_scenario(path), alpha=[15, 20, 25], beta=[15, 20, 25], compare=True)
