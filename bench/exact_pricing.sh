@@ -34,6 +34,17 @@ for method in nelder-mead bobyqa sbplx; do
   echo "grid + $method: U = $(field "'%.10f' % d['refinement']['best']['leader_payoff']") ($(field "d['refinement']['evaluations']") solves), $w s"
 done
 
+# Under constraints (issue 21 §2): the exact search against the best feasible point of the grid.
+for limits in "--price-cap 1.1" "--revenue-max 900" "--peak-cap 190"; do
+  w=$(timed price $example2 --search exact $box $limits)
+  echo "exact $limits: U = $(field "'%.10f' % d['exact']['leader_payoff']"), sup = $(field "'%.10f' % d['exact']['supremum']"), attained $(field "d['exact']['attained']"), binding $(field "d['constraints']['binding']"), $(field "d['exact']['boxes']") boxes, $w s"
+  if w=$(timed price $example2 $grid $limits 2>/dev/null); then
+    echo "grid 101 x 101 $limits: U = $(field "'%.10f' % d['best']['leader_payoff']") at ($(field "d['best']['alpha']"), $(field "d['best']['beta']")), $w s"
+  else
+    echo "grid 101 x 101 $limits: no feasible grid point"
+  fi
+done
+
 # The hourly scenario with the per-stage rule (24 x (alpha_t, beta_t) = 48 parameters): its
 # [pricing] made per-stage, [pricing.grid] removed (a per-stage rule has none).
 pvdaq=scenarios/pvdaq_hourly_1m_users.toml
