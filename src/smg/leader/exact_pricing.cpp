@@ -21,6 +21,8 @@ struct Game {
   double denom_a = 1, denom_b = 1, reach = 0, e = 0;
   int stage = 0;
   StageCoefficients at(double alpha, double beta) const { return {alpha / denom_a, beta / denom_b}; }
+  /// Its part of the revenue, reach·(a·D + b)·D, at coefficients k and total d.
+  double revenue(StageCoefficients k, double d) const { return reach * (k.a * d + k.b) * d; }
 };
 
 /// The totals D*_s of a problem's stage games at one point, U there (its part), and whether
@@ -159,16 +161,17 @@ class Problem {
     return g.reach * stage_leader_payoff(costs_, c.a * d + c.b, d, g.e);
   }
 
-  /// The leader's cost C·(D − e) + ½k·(D − e − r0)² (convex in D) at its least over the
-  /// integers of [lo, hi].
+  /// The leader's cost C·(D − e) + ½k·(D − e − r0)² at total d (convex in d; U = revenue − cost).
+  double cost(const Game& g, double d) const {
+    const double miss = d - g.e - costs_.target;
+    return costs_.unit_cost * (d - g.e) + 0.5 * costs_.penalty * miss * miss;
+  }
+
+  /// The leader's cost at its least over the integers of [lo, hi] (its vertex e + r0 − C/k).
   double least_cost(const Game& g, std::int64_t lo, std::int64_t hi) const {
-    auto cost = [&](double d) {
-      const double miss = d - g.e - costs_.target;
-      return costs_.unit_cost * (d - g.e) + 0.5 * costs_.penalty * miss * miss;
-    };
     const double vertex = g.e + costs_.target - costs_.unit_cost / costs_.penalty;
     const double at = std::clamp(vertex, static_cast<double>(lo), static_cast<double>(hi));
-    return std::min(cost(std::floor(at)), cost(std::ceil(at)));  // both in [lo, hi]: lo, hi are integers
+    return std::min(cost(g, std::floor(at)), cost(g, std::ceil(at)));  // both in [lo, hi]: lo, hi are integers
   }
 
   /// The peak max_t Σ_l reach·D over the problem's stages, for totals `d(s)`.
@@ -199,7 +202,7 @@ class Problem {
       c.totals[s] = maximiser_.total(k);
       c.payoff += stage_term(games_[s], k, c.totals[s]);
       const auto d = static_cast<double>(c.totals[s]);
-      revenue += games_[s].reach * (k.a * d + k.b) * d;
+      revenue += games_[s].revenue(k, d);
       top = std::max(top, k.a * d + k.b);
     }
     if (constraints_.any()) {
@@ -224,8 +227,8 @@ class Problem {
     for (std::size_t s = 0; s < games_.size(); ++s) {
       const StageCoefficients k1 = games_[s].at(box.a1, box.b1), k2 = games_[s].at(box.a2, box.b2);
       const auto d_lo = static_cast<double>(high.totals[s]), d_hi = static_cast<double>(low.totals[s]);
-      revenue_lo += games_[s].reach * (k1.a * d_lo + k1.b) * d_lo;
-      revenue_hi += games_[s].reach * (k2.a * d_hi + k2.b) * d_hi;
+      revenue_lo += games_[s].revenue(k1, d_lo);
+      revenue_hi += games_[s].revenue(k2, d_hi);
       top_lo = std::max(top_lo, k1.a * d_lo + k1.b);
     }
     return (c.revenue_max && misses(revenue_lo, *c.revenue_max, true)) ||
@@ -283,7 +286,7 @@ class Problem {
       const Game& g = games_[s];
       const StageCoefficients k1 = g.at(box.a1, box.b1);
       const auto d = static_cast<double>(high.totals[s]);
-      revenue_lo += g.reach * (k1.a * d + k1.b) * d;
+      revenue_lo += g.revenue(k1, d);
       if (s == 0 || g.stage != games_[s - 1].stage) stage_lo.push_back(0);
       stage_of[s] = stage_lo.size() - 1;
       stage_lo.back() += g.reach * d;
@@ -296,7 +299,7 @@ class Problem {
       if (c.peak_cap) most = std::min(most, (loose(*c.peak_cap) - (stage_lo[stage_of[s]] - g.reach * lo)) / g.reach);
       if (c.price_cap) most = std::min(most, (loose(*c.price_cap) - k1.b) / k1.a);
       if (c.revenue_max) {  // reach·(a1·D + b1)·D ≤ the rest of the cap
-        const double rest = (loose(*c.revenue_max) - (revenue_lo - g.reach * (k1.a * lo + k1.b) * lo)) / g.reach;
+        const double rest = (loose(*c.revenue_max) - (revenue_lo - g.revenue(k1, lo))) / g.reach;
         most = std::min(most, rest < 0 ? -1 : (-k1.b + std::sqrt(k1.b * k1.b + 4 * k1.a * rest)) / (2 * k1.a));
       }
       const double top = std::floor(most + kRounding);
@@ -410,11 +413,10 @@ class Problem {
         const StageCoefficients k1 = g.at(box.a1, box.b1), k2 = g.at(box.a2, box.b2);
         const std::int64_t ds = d[kind_[s]];
         const auto x = static_cast<double>(ds);
-        revenue_lo += g.reach * (k1.a * x + k1.b) * x;
-        revenue_hi += g.reach * (k2.a * x + k2.b) * x;
+        revenue_lo += g.revenue(k1, x);
+        revenue_hi += g.revenue(k2, x);
         payoff += stage_term(g, k2, ds);
-        const double miss = x - g.e - costs_.target;
-        costs += g.reach * (costs_.unit_cost * (x - g.e) + 0.5 * costs_.penalty * miss * miss);
+        costs += g.reach * cost(g, x);
         if (s > 0 && g.stage != games_[s - 1].stage) stage_sum = 0;
         stage_sum += g.reach * x;
         peak = std::max(peak, stage_sum);
