@@ -192,6 +192,7 @@ if(SMG_BUILD_TESTS)
                  "learn:LearnHasTheSameBytesForOneTwoThreeProcesses" "classes:TenThousandClassesHaveTheSameBytes"
                  "shards:ProcessesHoldingOnlyTheirClassesWriteTheSameBytes"
                  "price:PricingGridHasTheSameBytes" "evaluate:EvaluationHasTheSameBytes"
+                 "evaluate-shards:EvaluationOfProcessesReadingOnlyTheirClassesHasTheSameBytes"
                  "bad-shard:OneProcessRefusedEndsEveryProcessWithOneMessage"
                  "sigterm:SigtermToMpirunEndsEveryProcessAndLeavesNoOutput" "killed:AKilledProcessEndsTheRun"
                  "resume:ResumeUnderMpirunIsRefusedAndKeepsTheJournal")

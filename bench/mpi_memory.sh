@@ -4,13 +4,17 @@
 # with CLASSES classes (default 10,000), ITERATIONS FP iterations (default 50), NashConv NASHCONV
 # (default none; or markov), one thread per process, oversubscribed, for R = 1, 2, 4, 8 (or the
 # counts given). Each process runs under /usr/bin/time -v; prints per R its maximum resident set
-# size per rank (MB) and the wall time. SMG (default build/smg) is the program measured.
+# size per rank (MB) and the wall time. SMG (default build/smg) is the program measured. With
+# WRITE=1 the run also writes --out (policy.json, policy.csv, ... into the temporary folder, whose
+# size is printed and which is removed after each run): rank 0's peak while it writes the whole
+# policy received block by block. At 10^4 classes the folder is about 9 GB: check `df` first.
 # Usage: bench/mpi_memory.sh [R...]. One run at a time: check `free -g` before a large CLASSES.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 classes=${CLASSES:-10000}
 iterations=${ITERATIONS:-50}
 nashconv=${NASHCONV:-none}
+write=${WRITE:-0}
 smg=$(realpath "${SMG:-build/smg}")
 ranks=("$@")
 [ ${#ranks[@]} -gt 0 ] || ranks=(1 2 4 8)
@@ -27,13 +31,20 @@ export OMP_NUM_THREADS=1 RSS_DIR="$work"
 [ "$(id -u)" -ne 0 ] || export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 for r in "${ranks[@]}"; do
   rm -f "$work"/rss.*
+  out=()
+  [ "$write" = 0 ] || out=(--out "$work/out")
   start=$(date +%s.%N)
   mpirun --oversubscribe --bind-to none -x OMP_NUM_THREADS -x RSS_DIR -np "$r" "$work/wrap.sh" "$smg" learn \
-    "$work/scenario.toml" --iterations "$iterations" --nashconv "$nashconv" --quiet >/dev/null
+    "$work/scenario.toml" --iterations "$iterations" --nashconv "$nashconv" "${out[@]}" --quiet >/dev/null
   end=$(date +%s.%N)
+  written=""
+  if [ "$write" != 0 ]; then
+    written=", wrote $(du -sh "$work/out" | cut -f1)"
+    rm -rf "$work/out"
+  fi
   rss=$(for k in $(seq 0 $((r - 1))); do
     awk '/Maximum resident/ {printf "%d ", $6 / 1024}' "$work/rss.$k"
   done)
-  printf 'classes %d, nashconv %s, R = %d: %.1f s wall; MB per rank 0..%d: %s\n' "$classes" "$nashconv" "$r" \
-    "$(echo "$end - $start" | bc)" $((r - 1)) "$rss"
+  printf 'classes %d, nashconv %s, R = %d: %.1f s wall%s; MB per rank 0..%d: %s\n' "$classes" "$nashconv" "$r" \
+    "$(echo "$end - $start" | bc)" "$written" $((r - 1)) "$rss"
 done

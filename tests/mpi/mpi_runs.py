@@ -10,6 +10,8 @@ Cases:
               expected, OMD; --nashconv markov and none): the folders, policy files included
   price       smg price: G1 grids, warm and cold (rows dealt to the processes); G2 grids (points dealt)
   evaluate    smg evaluate of a learned policy
+  evaluate-shards  smg evaluate of a policy of 300 classes whose processes each read only their
+              classes' rows (json and table; and with a bound, held whole on every process)
   solve       smg solve (G2, the potential maximiser, users shared out) on the bundled G2
               scenarios and on a generated one of 2·10^6 users of distinct θ, wide ranges D_i
               and a large group of one θ (tied units split across processes); FIP and a
@@ -113,7 +115,8 @@ def classes_case(work):
 
 def shards_case(work):
     # Each process holds only its classes (docs/parallel.md, "What each process holds"); rank 0
-    # gathers the policy to write it: every file is compared, policy.json and policy.csv too.
+    # writes the policy files as the others send their classes block by block: every file is
+    # compared, policy.json and policy.csv too.
     scenario = str(scenario_with_classes(work, 300))
     compare(["learn", scenario, "--iterations", "12", "--nashconv", "markov", "--samples", "64"], work,
             name="sampled")
@@ -166,6 +169,26 @@ def evaluate_case(work):
         compare(["evaluate", storage, "--policy", str(learned / "policy.json"), "--method", method, "--nashconv",
                  "markov", "--samples", "300", "--format", "json"], work, ranks=(2, 3), name=f"evaluate-{method}",
                 folders=False)
+
+
+def evaluate_shards_case(work):
+    # Each process reads and evaluates only its classes' rows of the policy (Monte Carlo or the
+    # lattice, NashConv by the Markov MDP or none, no bound: docs/parallel.md); with a bound every
+    # process holds the whole policy, as before.
+    scenario = str(scenario_with_classes(work, 300))
+    learned = work / "learned"
+    p = run([SMG, "learn", scenario, "--iterations", "12", "--nashconv", "none", "--samples", "64", "--out",
+             str(learned), "--quiet"])
+    if p.returncode != 0:
+        fail(p.stderr)
+    policy = str(learned / "policy.json")
+    compare(["evaluate", scenario, "--policy", policy, "--samples", "128", "--format", "json"], work,
+            name="evaluate-auto", folders=False)
+    compare(["evaluate", scenario, "--policy", policy, "--method", "montecarlo", "--nashconv", "none", "--samples",
+             "128"], work, name="evaluate-table", folders=False)
+    compare(["evaluate", scenario, "--policy", policy, "--samples", "64", "--nashconv", "markov", "--bound",
+             "information-relaxation", "--bound-samples", "16", "--format", "json"], work, ranks=(2,),
+            name="evaluate-bound", folders=False)
 
 
 def generated_g2(work, users):
@@ -342,7 +365,7 @@ def resume_case(work):
 
 
 CASES = {"solve": solve_case, "learn": learn_case, "classes": classes_case, "shards": shards_case,
-         "price": price_case, "evaluate": evaluate_case,
+         "price": price_case, "evaluate": evaluate_case, "evaluate-shards": evaluate_shards_case,
          "bad-shard": bad_shard_case, "sigterm": sigterm_case, "killed": killed_case, "resume": resume_case}
 
 if __name__ == "__main__":

@@ -1,7 +1,11 @@
 #include "smg/app/evaluate.hpp"
 
+#include <algorithm>
+
 #include "smg/demand_game/demand_game_solver.hpp"
+#include "smg/storage_game/class_shards.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
+#include "smg/util/process_group.hpp"
 #include "smg/util/error.hpp"
 
 namespace smg::app {
@@ -56,6 +60,20 @@ EvaluationOptions EvaluateSettings::options() const {
   return o;
 }
 
+EvaluationClasses evaluation_classes(const StorageGame& game, const EvaluateSettings& settings) {
+  settings.validate();
+  const EvaluationClasses whole{0, game.classes(), false};
+  if (processes().size() == 1 || settings.bound_options()) return whole;
+  const bool large_tree = game.tree_nodes(settings.node_limit + 1) > settings.node_limit;
+  const EvaluationMethod method = parse_evaluation_method(settings.method, "method");
+  const bool tree_evaluation =
+      method == EvaluationMethod::PathTree || (method == EvaluationMethod::Auto && !large_tree);
+  const bool tree_nashconv = settings.nashconv == "tree" || (settings.nashconv == "auto" && !large_tree);
+  if (tree_evaluation || tree_nashconv) return whole;
+  const ClassShards shards = process_shards(game);
+  return {shards.first(processes().rank()), shards.last(processes().rank()), true};
+}
+
 EvaluateResult evaluate(const StorageGame& game, const Policy& policy, const EvaluateSettings& settings) {
   settings.validate();
   const EvaluationOptions options = settings.options();
@@ -72,14 +90,31 @@ EvaluateResult evaluate(const StorageGame& game, const Policy& policy, const Eva
   }
   const std::optional<RelaxationBoundOptions> bound = settings.bound_options();
   if (bound) require_bound_work(game, *bound);
-  EvaluateResult result{evaluate_profile(game, policy, options), std::nullopt, options, std::nullopt, std::nullopt,
-                        std::nullopt};
+  const EvaluationClasses classes = evaluation_classes(game, settings);
+  std::optional<StorageGame> window;  // this process's classes of a sharded evaluation
+  if (classes.sharded) {
+    window = game.window(classes.first, classes.last);
+    SMG_CHECK(policy.probability.size() == window->probabilities(), "a policy of {} numbers for classes [{}, {})",
+              policy.probability.size(), classes.first, classes.last);
+  }
+  const StorageGame& evaluated = window ? *window : game;
+  EvaluateResult result{evaluate_profile(evaluated, policy, options), std::nullopt, options, std::nullopt,
+                        std::nullopt, std::nullopt};
+  const ClassShards shards = classes.sharded ? process_shards(game) : ClassShards{};
+  if (classes.sharded) share_class_evaluation(processes(), shards, result.evaluation);
   if (settings.nashconv != "none") {
     NashConvOptions nc;
     nc.best_response = parse_best_response_class(settings.nashconv, "nashconv");
     nc.node_limit = settings.node_limit;
-    result.nashconv = nash_conv(game, policy, nc);
+    result.nashconv = nash_conv(evaluated, policy, nc);
     result.nashconv_options = nc;
+    if (classes.sharded)  // every class's value and best response's value (the JSON's), from its process
+      for (std::vector<double>* v : {&result.nashconv->values, &result.nashconv->best_response_values}) {
+        std::vector<double> all(game.classes(), 0.0);
+        std::copy(v->begin(), v->end(), all.begin() + static_cast<std::ptrdiff_t>(classes.first));
+        share_blocks(processes(), shards, 1, all);
+        *v = std::move(all);
+      }
   }
   if (bound) {
     result.bound = information_relaxation_bound(game, policy, *bound);

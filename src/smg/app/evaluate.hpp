@@ -112,6 +112,19 @@ struct EvaluateResult {
   std::optional<RelaxationBoundOptions> bound_options;  ///< as used
 };
 
+/// The classes [first, last) whose policy this process reads and evaluates. Under mpirun, when
+/// nothing needs every class on every process (the lattice or Monte Carlo, NashConv by the Markov
+/// MDP or none, no bound: docs/parallel.md), its part of the classes (process_shards), `sharded`;
+/// else every class.
+struct EvaluationClasses {
+  std::size_t first = 0, last = 0;
+  bool sharded = false;
+};
+EvaluationClasses evaluation_classes(const StorageGame& game, const EvaluateSettings& settings);
+
+/// `policy`: of the whole game, or of this process's evaluation_classes when they are sharded
+/// (the policy of their window; a collective then). The result is every class's, on every
+/// process, with the bits of the run alone.
 EvaluateResult evaluate(const StorageGame& game, const Policy& policy, const EvaluateSettings& settings = {});
 
 }  // namespace smg::app

@@ -9,6 +9,7 @@
 
 #include "smg/storage_game/class_shards.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
+#include "smg/storage_game/policy_blocks.hpp"
 #include "smg/storage_game/tracked_users.hpp"
 #include "smg/util/error.hpp"
 #include "smg/util/memory_budget.hpp"
@@ -198,23 +199,29 @@ bool keeps_shards(const LearnSettings& settings, StorageAlgorithm algorithm, con
   return game.tree_nodes(settings.node_limit + 1) > settings.node_limit;
 }
 
-/// After a sharded learning: the evaluation of the processes' windows together, then the policy
-/// and the beliefs to rank 0 in class order (the others keep nothing of them).
+/// After a sharded learning: the evaluation of the processes' windows together. Each process keeps
+/// its classes' policy and beliefs (the writers read them from it block by block,
+/// storage_game/policy_blocks.hpp); rank 0 also receives the first classes the tables print, when
+/// it holds fewer of them.
 ProfileEvaluation evaluate_shards(const StorageGame& game, StorageLearning& learning,
                                   const EvaluationOptions& options) {
   const ClassShards shards = process_shards(game);
   ProfileEvaluation evaluation =
       evaluate_profile(game.window(learning.first_class, learning.last_class), learning.policy, options);
   share_class_evaluation(processes(), shards, evaluation);
-  const std::size_t n = game.classes();
-  gather_classes_to_root(
-      processes(), shards,
-      [&](std::size_t i) { return i < n ? game.probability_index(i, 0, 0, 0) : game.probabilities(); },
-      learning.policy.probability);
-  const std::size_t S = static_cast<std::size_t>(game.stages() * game.levels());
-  gather_classes_to_root(processes(), shards, [S](std::size_t i) { return i * S; }, learning.beliefs);
-  learning.sharded = false;
-  learning.first_class = 0, learning.last_class = 0;
+  const std::size_t head = std::min(game.classes(), kLearningTableClasses);
+  if (shards.last(0) < head) {
+    // The head's probabilities laid out as the whole policy's first entries, each class's from its process.
+    std::vector<double> probability(game.probabilities_of(0, head), 0.0);
+    std::vector<ClassEntries> entries;
+    for (std::size_t i = 0; i < head; ++i)
+      entries.push_back({i, game.probability_index(i, 0, 0, 0), game.class_probabilities(i)});
+    const std::size_t first = std::min(learning.first_class, head), last = std::min(learning.last_class, head);
+    std::copy_n(learning.policy.probability.begin(), game.probabilities_of(first, last),
+                probability.begin() + static_cast<std::ptrdiff_t>(game.probabilities_of(0, first)));
+    share_entries(processes(), shards, entries, probability);
+    if (processes().root()) learning.policy.probability = std::move(probability);
+  }
   return evaluation;
 }
 
@@ -239,10 +246,9 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
   const bool shard = keeps_shards(settings, solver_options.algorithm, game, bound.has_value());
   options.shard = shard;
   solver_options.mirror_descent.shard = shard;
-  if (shard && processes().root())  // rank 0 gathers the policy at the end to write it
-    require_memory(static_cast<long double>(game.probabilities()) * sizeof(double),
-                   fmt::format("the whole policy on process 0 ({} action probabilities), gathered to write it",
-                               game.probabilities()),
+  if (shard && processes().root())  // rank 0 receives the others' policy block by block to write it
+    require_memory(static_cast<long double>(std::min(game.probabilities(), PolicyBlocks::kRound)) * sizeof(double),
+                   "one block of the other processes' policy on process 0, received to write it",
                    "users", "reduce the distinct users (classes), their storage levels or D and C");
   if (options.nashconv && options.nashconv_options.best_response == BestResponseClass::HistoryTree &&
       game.tree_nodes(settings.node_limit + 1) > settings.node_limit)
@@ -282,12 +288,15 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
   const EvaluationOptions evaluation_options = settings.evaluation_options(options.seed);
   std::optional<ProfileEvaluation> shared_evaluation;
   if (learning.sharded) shared_evaluation = evaluate_shards(game, learning, evaluation_options);
-  const bool whole = !learning.policy.probability.empty();  // false on the other processes of a sharded run
-  if (!settings.track_users && whole) {
+  if (!settings.track_users) {
     const std::vector<std::size_t> storage = storage_classes(game, scenario.users);
     const std::size_t count =
         std::clamp(*std::max_element(storage.begin(), storage.end()) + 1, kTrackedClassesMin, kTrackedClassesMax);
-    classes = most_changed_classes(game, scenario.users, learning, count);
+    classes = most_changed_classes(game, scenario.users,
+                                   learning.sharded
+                                       ? shared_policy_changes(processes(), process_shards(game), game, learning)
+                                       : policy_changes(game, learning),
+                                   count);
     keep_traces(learning, classes);
   }
   ProfileEvaluation evaluation = shared_evaluation ? std::move(*shared_evaluation)

@@ -28,7 +28,9 @@ void run_evaluate(const EvaluateArgs& args) {
   const Scenario scenario = load_scenario(args.file);
   const StorageGame game(scenario);
   std::string learned_for;
-  const Policy policy = read_policy_file(args.policy, game, &learned_for);
+  // Under mpirun each process reads only its classes' policy when the evaluation shares them out.
+  const app::EvaluationClasses classes = app::evaluation_classes(game, args.settings);
+  const Policy policy = read_policy_file(args.policy, game, classes.first, classes.last, &learned_for);
   // The shapes match (read_policy checks them), but the game may differ in prices, θ or
   // physics: say so rather than evaluate another scenario's policy without a word.
   if (writes_results() && !args.logging.quiet && !learned_for.empty() && !scenario.source_sha256.empty() &&

@@ -52,7 +52,13 @@ void run_learn(LearnArgs& args) {
   const std::filesystem::path journal = args.out.empty() ? "" : journal_path(args.out);
   if (!journal.empty()) keep_learn_journal(scenario, journal, args.resume, args.settings);
   const app::LearnResult r = app::learn(scenario, args.settings, progress_printer(args.logging, "learn"));
-  if (!writes_results()) return;  // another process of an mpirun writes them (docs/parallel.md)
+  if (!writes_results()) {  // another process of an mpirun: rank 0 writes the results (docs/parallel.md)
+    // Each process of a sharded run holds only its classes' policy: it sends them to rank 0 as
+    // rank 0 writes --out's per-class files.
+    if (!args.out.empty() && r.learning.sharded)
+      write_learning_files(args.out, scenario, r.game, r.learning, r.evaluation, Json(), r.bound, r.cce_band);
+    return;
+  }
   note(args.logging, fmt::format("{}: {:.3f} s, of which {} {:.3f} s", r.learning.solver, r.learning.seconds,
                                  r.learning.certificate, r.learning.nashconv_seconds));
   if (r.cce_band)

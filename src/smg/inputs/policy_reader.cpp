@@ -184,8 +184,9 @@ void require_list(const ListField& f, const char* key, const std::string& path) 
 /// first problem in an entry's states, later states are only parsed.
 class PolicyHandler final : public Json::json_sax_t {
  public:
-  PolicyHandler(const StorageGame& game, const CountingInput& input, const std::string& source)
-      : game_(game), input_(input), source_(source) {
+  PolicyHandler(const StorageGame& game, const CountingInput& input, const std::string& source, std::size_t first,
+                std::size_t last)
+      : game_(game), input_(input), source_(source), first_(first), last_(last) {
     entries_.reserve(game.classes());
   }
 
@@ -575,12 +576,7 @@ class PolicyHandler final : public Json::json_sax_t {
     } catch (const Error&) {
       return;  // result() says what
     }
-    try {
-      require_policy_memory(game_);
-    } catch (const Error& e) {
-      throw Error(fmt::format("{}: {}", source_, e.what()));
-    }
-    policy_.probability.assign(game_.probabilities(), 0.0);
+    policy_.probability.assign(game_.probabilities_of(first_, last_), 0.0);
     seen_.assign(game_.states(), 0);
     reading_ = true;
   }
@@ -610,7 +606,14 @@ class PolicyHandler final : public Json::json_sax_t {
       mark = 1;
       require_list(state_.actions, "actions", spath());
       if (!state_.actions.array) throw Error(spath() + ".actions", "must be an array of {d, c, p}");
-      double* pi = policy_.probability.data() + game_.probability_index(u, ti, li, bi);
+      // A class of the window is kept; another's state is checked in a scratch list and dropped.
+      double* pi = nullptr;
+      if (u >= first_ && u < last_) {
+        pi = policy_.probability.data() + (game_.probability_index(u, ti, li, bi) - game_.probabilities_of(0, first_));
+      } else {
+        scratch_.assign(static_cast<std::size_t>(game_.action_count(u, ti, li, bi)), 0.0);
+        pi = scratch_.data();
+      }
       double sum = 0;
       for (std::size_t k = 0; k < state_.list.size(); ++k) {
         const ActionRecord& a = state_.list[k];
@@ -673,8 +676,10 @@ class PolicyHandler final : public Json::json_sax_t {
   StateRecord state_;
   std::optional<Problem> problem_;
 
-  Policy policy_;
-  std::vector<char> seen_;  // per state (StorageGame::state_index): given
+  std::size_t first_ = 0, last_ = 0;  // the classes kept
+  Policy policy_;                      // of the classes [first_, last_), as their window's
+  std::vector<double> scratch_;        // one state's actions of a class not kept
+  std::vector<char> seen_;             // per state (StorageGame::state_index): given
 };
 
 }  // namespace
@@ -685,14 +690,23 @@ std::uint64_t max_policy_bytes(const StorageGame& game) {
 }
 
 Policy read_policy(std::istream& in, const std::string& source, const StorageGame& game, std::string* scenario_sha256) {
-  require_memory(static_cast<long double>(game.probabilities()) * sizeof(double) + game.states(),
-                 fmt::format("the policy of {} users ({} action probabilities)", game.users(), game.probabilities()),
+  return read_policy(in, source, game, 0, game.classes(), scenario_sha256);
+}
+
+Policy read_policy(std::istream& in, const std::string& source, const StorageGame& game, std::size_t first,
+                   std::size_t last, std::string* scenario_sha256) {
+  SMG_CHECK(first <= last && last <= game.classes(), "classes [{}, {}) of {}", first, last, game.classes());
+  const std::size_t kept = game.probabilities_of(first, last);
+  require_memory(static_cast<long double>(kept) * sizeof(double) + game.states(),
+                 first == 0 && last == game.classes()
+                     ? fmt::format("the policy of {} users ({} action probabilities)", game.users(), kept)
+                     : fmt::format("the policy of classes {}..{} ({} action probabilities)", first + 1, last, kept),
                  "--policy");
   // An input longer than any policy of the game, however it is spaced, is refused as it is read
   // (an endless stream, such as a FIFO of blanks, would otherwise never end).
   CountingInput input(in, source, max_policy_bytes(game));
   std::istream stream(&input);
-  PolicyHandler handler(game, input, source);
+  PolicyHandler handler(game, input, source, first, last);
   // Invalid JSON, nesting too deep and unreadable input throw from the handler or the input,
   // with complete messages; the content's problems come from result().
   const bool parsed = Json::sax_parse(stream, &handler);

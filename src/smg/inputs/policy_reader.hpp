@@ -10,6 +10,7 @@
 // version, users, classes, stages, levels, policy), then the entries in order. A known key
 // given twice in one object is refused (the last one won in a document in memory).
 
+#include <cstddef>
 #include <cstdint>
 #include <istream>
 #include <string>
@@ -26,6 +27,12 @@ namespace smg {
 /// the scenario it was learned for ("" if the file names none).
 Policy read_policy(std::istream& in, const std::string& source, const StorageGame& game,
                    std::string* scenario_sha256 = nullptr);
+/// The same, keeping only classes [first, last) (a process's classes under mpirun,
+/// docs/parallel.md): every class is read and checked, with the same errors, but the result is
+/// the policy of game.window(first, last), so that memory is the window's policy and a mark per
+/// state of the game.
+Policy read_policy(std::istream& in, const std::string& source, const StorageGame& game, std::size_t first,
+                   std::size_t last, std::string* scenario_sha256 = nullptr);
 
 /// The longest input read_policy accepts for `game` (64 MB + 4 KB per state and per feasible
 /// action: about 50 times what smg learn writes); a longer one is refused as it is read.

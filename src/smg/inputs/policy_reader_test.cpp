@@ -87,6 +87,40 @@ TEST(PolicyReader, AWrittenPolicyReadsBackExactly) {
   }
 }
 
+// A process's classes of the file (mpirun smg evaluate): every window of a random policy reads
+// as the whole policy's slice for its classes, and a problem in a class outside the window is
+// still found, with the whole reader's message.
+TEST(PolicyReader, AWindowOfClassesReadsItsSliceAndChecksEveryClass) {
+  testing::TinyGameSpec spec{7, 3, 2, 0, 3, 2, 4, true, false};
+  spec.random_battery = true;  // classes of different sizes
+  const StorageGame game(testing::tiny_scenario(11, spec));
+  ASSERT_EQ(game.classes(), 7u);
+  const Policy policy = testing::random_policy(game, 12, 0.3);
+  const std::string text = written(game, policy);
+  for (std::size_t first = 0; first <= game.classes(); ++first)
+    for (std::size_t last = first; last <= game.classes(); ++last) {
+      std::istringstream in(text);
+      const Policy part = read_policy(in, "p.json", game, first, last);
+      const std::vector<double> slice(
+          policy.probability.begin() + static_cast<std::ptrdiff_t>(game.probabilities_of(0, first)),
+          policy.probability.begin() + static_cast<std::ptrdiff_t>(game.probabilities_of(0, last)));
+      EXPECT_EQ(part.probability, slice) << "classes [" << first << ", " << last << ")";
+    }
+  Json doc = Json::parse(text);
+  doc["policy"][5]["states"][1]["actions"][0]["p"] = 2.5;  // class 6: its probabilities sum to more than 1
+  const std::string whole = message_of(doc.dump(), game);
+  ASSERT_NE(whole.find("policy[5].states[1].actions"), std::string::npos) << whole;
+  for (const auto& [first, last] : {std::pair<std::size_t, std::size_t>{0, 3}, {6, 7}, {2, 2}}) {
+    std::istringstream in(doc.dump());
+    try {
+      read_policy(in, "p.json", game, first, last);
+      ADD_FAILURE() << "classes [" << first << ", " << last << ") read a wrong policy";
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()), whole);
+    }
+  }
+}
+
 // A JSON object is unordered: the document in memory read any order, and so does the stream.
 TEST(PolicyReader, KeysInAnyOrderReadTheSamePolicy) {
   const StorageGame game(testing::tiny_scenario(7, {3, 3, 2, 0, 3, 2, 4, true, false}));

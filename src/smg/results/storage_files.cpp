@@ -22,7 +22,7 @@ namespace smg {
 namespace {
 
 /// Classes whose values and policy the tables print.
-constexpr std::size_t kTableClasses = 10;
+constexpr std::size_t kTableClasses = kLearningTableClasses;
 
 // The likeliest action at a state and its probability.
 std::pair<StorageAction, double> top_action(const StorageGame& game, const Policy& policy, std::size_t i, int t, int l,
@@ -90,7 +90,7 @@ void write_classes(Sink& out, const StorageGame& game) {
 }
 
 template <class Sink>
-void write_policy(Sink& out, const StorageGame& game, const Policy& policy, const Json& metadata) {
+void write_policy(Sink& out, const StorageGame& game, const PolicyBlocks& blocks, const Json& metadata) {
   out.begin_object();
   out.key("format");
   out.value("smg-policy");
@@ -108,7 +108,8 @@ void write_policy(Sink& out, const StorageGame& game, const Policy& policy, cons
   json_array(out, game.chain().level_values());
   out.key("policy");
   out.begin_array();
-  for (std::size_t i = 0; i < game.classes(); ++i) {
+  blocks.each([&](const ClassBlock& block) {
+  for (std::size_t i = block.first; i < block.last; ++i) {
     out.begin_object();
     out.key("class");
     out.value(i + 1);
@@ -128,7 +129,7 @@ void write_policy(Sink& out, const StorageGame& game, const Policy& policy, cons
           out.value(b);
           out.key("actions");
           out.begin_array();
-          const double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
+          const double* pi = block.at(game, i, t, l, b);
           for (int k = 0; k < game.action_count(i, t, l, b); ++k)
             if (pi[k] > 0) {
               const StorageAction a = game.action(i, t, l, b, k);
@@ -147,6 +148,7 @@ void write_policy(Sink& out, const StorageGame& game, const Policy& policy, cons
     out.end_array();
     out.end_object();
   }
+  });
   out.end_array();
   out.end_object();
 }
@@ -375,12 +377,16 @@ Json classes_json(const StorageGame& game) {
 }
 
 Json policy_json(const StorageGame& game, const Policy& policy, const Json& metadata) {
-  return built([&](JsonBuilder& out) { write_policy(out, game, policy, metadata); });
+  return built([&](JsonBuilder& out) { write_policy(out, game, PolicyBlocks(game, policy), metadata); });
 }
 
 void write_policy_json(std::ostream& out, const StorageGame& game, const Policy& policy, const Json& metadata) {
+  write_policy_json(out, game, PolicyBlocks(game, policy), metadata);
+}
+
+void write_policy_json(std::ostream& out, const StorageGame& game, const PolicyBlocks& blocks, const Json& metadata) {
   JsonWriter sink(out, 1);
-  write_policy(sink, game, policy, metadata);
+  write_policy(sink, game, blocks, metadata);
   out << '\n';
 }
 
@@ -397,9 +403,14 @@ Policy parse_policy(const std::string& text, const std::string& source, const St
 }
 
 Policy read_policy_file(const std::filesystem::path& file, const StorageGame& game, std::string* scenario_sha256) {
+  return read_policy_file(file, game, 0, game.classes(), scenario_sha256);
+}
+
+Policy read_policy_file(const std::filesystem::path& file, const StorageGame& game, std::size_t first,
+                        std::size_t last, std::string* scenario_sha256) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw Error(fmt::format("{}: cannot open the policy file ({})", file.string(), std::strerror(errno)));
-  return read_policy(in, file.string(), game, scenario_sha256);
+  return read_policy(in, file.string(), game, first, last, scenario_sha256);
 }
 
 std::string evaluation_method_text(const ProfileEvaluation& e) {
@@ -586,16 +597,73 @@ void write_learning_table(std::ostream& out, const Scenario& scenario, const Sto
   if (cce_band) out << cce_band_text(*cce_band, final_values);
 }
 
+namespace {
+
+// Each per-class file of learn --out is one pass over the policy's blocks (policy_blocks.hpp),
+// in the same order on every process: rank 0 writes the file as the blocks arrive, the others
+// send theirs.
+void write_policy_csv(std::ostream& out, const StorageGame& game, const PolicyBlocks& blocks) {
+  fmt::print(out, "class,t,level,omega,b,d,c,probability\n");
+  blocks.each([&](const ClassBlock& block) {
+    for (std::size_t i = block.first; i < block.last; ++i)
+      for (int t = 0; t < game.stages(); ++t)
+        for (int l = 0; l < game.levels(); ++l)
+          for (int b = 0; b < game.storage_levels(i); ++b) {
+            const double* pi = block.at(game, i, t, l, b);
+            for (int k = 0; k < game.action_count(i, t, l, b); ++k)
+              if (pi[k] > 0) {
+                const StorageAction a = game.action(i, t, l, b, k);
+                fmt::print(out, "{},{},{},{},{},{},{},{}\n", i + 1, t + 1, l + 1, game.chain().level(l), b, a.demand,
+                           a.consumption, pi[k]);
+              }
+          }
+  });
+}
+
+constexpr const char* kStorageProfileHeader =
+    "class,count,bmax,t,level,omega,e,probability,soc,charge,discharge,lost,curtailed,generation,"
+    "storage_cost,price,loss_value\n";
+
+void write_storage_profile_rows(std::ostream& out, const StorageGame& game, const std::vector<StorageProfileRow>& rows) {
+  for (const StorageProfileRow& r : rows)
+    fmt::print(out, "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.class_index + 1, game.count(r.class_index),
+               game.bmax(r.class_index), r.t + 1, r.level + 1, game.chain().level(r.level), game.energy(r.t, r.level),
+               r.probability, r.soc, r.charge, r.discharge, r.lost, r.curtailed, r.generation, r.storage_cost, r.price,
+               r.loss_value);
+}
+
+void write_storage_profile_csv(std::ostream& out, const StorageGame& game, const PolicyBlocks& blocks,
+                               const ProfileEvaluation& final_values) {
+  out << kStorageProfileHeader;
+  std::vector<StorageProfileRow> rows;
+  blocks.each([&](const ClassBlock& block) {
+    rows.clear();
+    add_storage_profile(game, block, final_values, rows);
+    write_storage_profile_rows(out, game, rows);
+  });
+}
+
+}  // namespace
+
 void write_learning_files(const std::filesystem::path& target, const Scenario& scenario, const StorageGame& game,
                           const StorageLearning& result, const ProfileEvaluation& final_values, const Json& metadata,
                           const std::optional<RelaxationBound>& bound, const std::optional<GameCceBand>& cce_band) {
+  SMG_CHECK(result.sharded || processes().root(), "process {} would write {} beside rank 0", processes().rank(),
+            target.string());
+  const PolicyBlocks blocks = policy_blocks(game, result);
+  if (!blocks.reads()) {  // another process of a sharded run: its classes to rank 0, file by file
+    blocks.each({});      // policy.json
+    blocks.each({});      // policy.csv
+    if (has_storage_profile(game)) blocks.each({});
+    return;
+  }
   OutputDirectory staged(target);
   const std::filesystem::path& dir = staged.path();
   write_file_atomically(dir / "learn.json", [&](std::ostream& out) {
     write_learning_json(out, scenario, game, result, final_values, metadata, bound, cce_band);
   });
   write_file_atomically(dir / "policy.json",
-                        [&](std::ostream& out) { write_policy_json(out, game, result.policy, metadata); });
+                        [&](std::ostream& out) { write_policy_json(out, game, blocks, metadata); });
   if (result.certificate == kCceGapCertificate)
     write_file_atomically(dir / "cce_gap.csv", [&](std::ostream& out) {
       fmt::print(out, "iteration,cce_gap_sum_over_users,cce_gap_mean_per_user,cce_gap_max_per_user,method\n");
@@ -630,37 +698,18 @@ void write_learning_files(const std::filesystem::path& target, const Scenario& s
                      trace.state.t + 1, trace.state.level + 1, game.chain().level(trace.state.level), trace.state.b,
                      trace.actions[a].demand, trace.actions[a].consumption, trace.probabilities[k][a]);
   });
-  write_file_atomically(dir / "policy.csv", [&](std::ostream& out) {
-    fmt::print(out, "class,t,level,omega,b,d,c,probability\n");
-    for (std::size_t i = 0; i < game.classes(); ++i)
-      for (int t = 0; t < game.stages(); ++t)
-        for (int l = 0; l < game.levels(); ++l)
-          for (int b = 0; b < game.storage_levels(i); ++b) {
-            const double* pi = result.policy.probability.data() + game.probability_index(i, t, l, b);
-            for (int k = 0; k < game.action_count(i, t, l, b); ++k)
-              if (pi[k] > 0) {
-                const StorageAction a = game.action(i, t, l, b, k);
-                fmt::print(out, "{},{},{},{},{},{},{},{}\n", i + 1, t + 1, l + 1, game.chain().level(l), b, a.demand,
-                           a.consumption, pi[k]);
-              }
-          }
-  });
+  write_file_atomically(dir / "policy.csv", [&](std::ostream& out) { write_policy_csv(out, game, blocks); });
   if (has_storage_profile(game))
-    write_storage_profile(dir / "storage_profile.csv", game, storage_profile(game, result.policy, final_values));
+    write_file_atomically(dir / "storage_profile.csv",
+                          [&](std::ostream& out) { write_storage_profile_csv(out, game, blocks, final_values); });
   staged.commit();
 }
 
 void write_storage_profile(const std::filesystem::path& file, const StorageGame& game,
                            const std::vector<StorageProfileRow>& rows) {
   write_file_atomically(file, [&](std::ostream& out) {
-    fmt::print(out,
-               "class,count,bmax,t,level,omega,e,probability,soc,charge,discharge,lost,curtailed,generation,"
-               "storage_cost,price,loss_value\n");
-    for (const StorageProfileRow& r : rows)
-      fmt::print(out, "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.class_index + 1,
-                 game.count(r.class_index), game.bmax(r.class_index), r.t + 1, r.level + 1, game.chain().level(r.level),
-                 game.energy(r.t, r.level), r.probability, r.soc, r.charge, r.discharge, r.lost, r.curtailed,
-                 r.generation, r.storage_cost, r.price, r.loss_value);
+    out << kStorageProfileHeader;
+    write_storage_profile_rows(out, game, rows);
   });
 }
 

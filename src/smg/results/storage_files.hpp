@@ -24,6 +24,7 @@
 #include "smg/storage_game/fictitious_play.hpp"
 #include "smg/storage_game/information_relaxation.hpp"
 #include "smg/storage_game/nash_conv.hpp"
+#include "smg/storage_game/policy_blocks.hpp"
 #include "smg/storage_game/storage_profile.hpp"
 
 namespace smg {
@@ -34,11 +35,18 @@ Json classes_json(const StorageGame& game);
 /// and a newline without building it (results/json_writer.hpp).
 Json policy_json(const StorageGame& game, const Policy& policy, const Json& metadata);
 void write_policy_json(std::ostream& out, const StorageGame& game, const Policy& policy, const Json& metadata);
+/// The same from a policy's blocks (storage_game/policy_blocks.hpp): collective when they are
+/// sharded; only the reading process (rank 0) writes to `out`.
+void write_policy_json(std::ostream& out, const StorageGame& game, const PolicyBlocks& blocks, const Json& metadata);
 /// Reads a policy for `game`; throws smg::Error naming the file and the JSON path when the
 /// file is not a complete, feasible policy of this game (probabilities ≥ 0 summing to 1 ±1e-9).
 /// Both read as a stream (inputs/policy_reader.hpp): no size limit but the Policy's memory.
 Policy read_policy_file(const std::filesystem::path& file, const StorageGame& game,
                         std::string* scenario_sha256 = nullptr);
+/// Only classes [first, last) kept (every class read and checked): the policy of
+/// game.window(first, last) (inputs/policy_reader.hpp).
+Policy read_policy_file(const std::filesystem::path& file, const StorageGame& game, std::size_t first,
+                        std::size_t last, std::string* scenario_sha256 = nullptr);
 Policy parse_policy(const std::string& text, const std::string& source, const StorageGame& game);
 
 /// One stage game's E[D] and E[P]: t and level (1-based), omega (the level's value), e, Pr(e).
@@ -84,6 +92,11 @@ void write_learning_table(std::ostream& out, const Scenario& scenario, const Sto
 /// storage_cost,price,loss_value` (1-based class, t, level; a member's expectations given e^t).
 void write_storage_profile(const std::filesystem::path& file, const StorageGame& game,
                            const std::vector<StorageProfileRow>& rows);
+/// learn --out. Collective when the learning is sharded (StorageLearning::sharded: each process
+/// holds only its classes): every process calls it, rank 0 writes the folder and the others send
+/// their classes' policy to it block by block as it writes policy.json, policy.csv and
+/// storage_profile.csv (policy_blocks.hpp), so that no process holds the whole policy; the others
+/// write nothing (`metadata` is not read there).
 void write_learning_files(const std::filesystem::path& dir, const Scenario& scenario, const StorageGame& game,
                           const StorageLearning& result, const ProfileEvaluation& final_values,
                           const Json& metadata, const std::optional<RelaxationBound>& bound = std::nullopt,

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "cli_runner.hpp"
@@ -11,6 +14,7 @@
 #include "smg/results/metadata.hpp"
 #include "smg/inputs/scenario_file.hpp"
 #include "smg/util/error.hpp"
+#include "threaded_processes.hpp"
 
 namespace smg {
 namespace {
@@ -135,6 +139,130 @@ TEST(StorageDocuments, StreamedBytesEqualTheDocumentsBuiltInMemory) {
       std::ostringstream out;
       write_evaluate_json(out, scenario, r.game, e.evaluation, nc, metadata);
       EXPECT_EQ(out.str(), evaluate_json(scenario, r.game, e.evaluation, nc, metadata).dump(2) + "\n") << file;
+    }
+  }
+}
+
+
+// learn --out of a run whose processes each hold only their classes (threads as processes): rank
+// 0 writes the files of the whole policy as the others send their classes block by block
+// (policy_blocks.hpp), byte for byte the run alone's, and the others write nothing. Two groups of
+// users, one with batteries (storage_profile.csv); with 5 processes rank 0 holds fewer than the
+// table's 10 classes, which it receives for the table.
+// 29 classes in two groups, one with batteries (storage_profile.csv), on a chain whose path tree
+// has more than 4 nodes (node_limit = 4: the processes of a run then keep only their classes).
+Scenario sharded_scenario() {
+  return parse_scenario(R"([renewables]
+forecast = [4, 7, 5]
+levels = [1, 0, -1]
+transition = [["1/2", "1/4", "1/4"], ["1/4", "1/2", "1/4"], ["1/3", "1/3", "1/3"]]
+[pricing]
+alpha = 1
+beta = 1
+gamma1 = 1
+gamma2 = 1
+[[users]]
+count = 17
+theta = { distribution = "uniform", low = 0.8, high = 1.2, seed = 7 }
+dmax = 2
+bmax = 2
+cmax = 3
+[[users]]
+count = 12
+theta = { distribution = "uniform", low = 0.5, high = 1.5, seed = 8 }
+dmax = 2
+cmax = 2
+)",
+                                           "sharded-files");
+}
+
+TEST(StorageDocuments, ProcessesHoldingOnlyTheirClassesWriteTheWholePolicysFiles) {
+  const Scenario scenario = sharded_scenario();
+  app::LearnSettings settings;
+  settings.iterations = 12;
+  settings.nashconv = "markov";
+  settings.node_limit = 4;  // the path tree has more nodes: processes keep only their classes
+  const testing::TempDir dir;
+  const auto write = [&](const app::LearnResult& r, const std::filesystem::path& out) {
+    write_learning_files(out, scenario, r.game, r.learning, r.evaluation, learn_metadata(scenario, r));
+  };
+  const app::LearnResult alone = app::learn(scenario, settings);
+  ASSERT_EQ(alone.game.classes(), 29u);
+  ASSERT_TRUE(has_storage_profile(alone.game));
+  write(alone, dir / "alone");
+  for (const int R : {2, 3, 5}) {
+    const std::filesystem::path out = dir / ("np" + std::to_string(R));
+    testing::run_as_processes(R, [&](int r) {
+      const app::LearnResult part = app::learn(scenario, settings);
+      EXPECT_TRUE(part.learning.sharded);
+      if (r == 0)
+        write(part, out);
+      else  // the others call it too (collective) and write nothing
+        write_learning_files(out, scenario, part.game, part.learning, part.evaluation, Json());
+      if (r == 0) {  // the table prints the first 10 classes' policy
+        std::ostringstream table, whole;
+        write_learning_table(table, scenario, part.game, part.learning, part.evaluation);
+        write_learning_table(whole, scenario, alone.game, alone.learning, alone.evaluation);
+        EXPECT_EQ(table.str(), whole.str()) << R << " processes";
+      }
+    });
+    std::vector<std::string> names;
+    for (const auto& entry : std::filesystem::directory_iterator(dir / "alone"))
+      names.push_back(entry.path().filename().string());
+    std::sort(names.begin(), names.end());
+    for (const std::string& name : names)
+      EXPECT_EQ(testing::read_text(out / name), testing::read_text(dir / "alone" / name)) << name << ", " << R;
+    std::size_t written = 0;
+    for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(out)) ++written;
+    EXPECT_EQ(written, names.size());
+  }
+}
+
+// smg evaluate under mpirun (threads as processes): each process reads only its classes of the
+// policy file and evaluates its window (Monte Carlo and the Markov NashConv here); the JSON
+// is the run alone's, byte for byte. With a bound every process reads the whole policy.
+TEST(StorageDocuments, ProcessesEvaluatingOnlyTheirClassesGiveTheRunAlonesJson) {
+  const Scenario scenario = sharded_scenario();
+  const StorageGame game(scenario);
+  const testing::TempDir dir;
+  const Policy learned = app::learn(scenario, [] {
+                           app::LearnSettings s;
+                           s.iterations = 10;
+                           s.nashconv = "none";
+                           return s;
+                         }()).learning.policy;
+  {
+    std::ofstream out(dir / "policy.json", std::ios::binary);
+    write_policy_json(out, game, learned, nullptr);
+  }
+  for (const bool bound : {false, true}) {
+    app::EvaluateSettings settings;
+    settings.node_limit = 4;
+    settings.samples = 96;
+    settings.nashconv = "markov";
+    if (bound) settings.bound = "information-relaxation", settings.bound_samples = 8;
+    const auto json = [&](const app::EvaluateResult& r) {
+      std::ostringstream out;
+      write_evaluate_json(out, scenario, game, r.evaluation, r.nashconv, nullptr, r.bound);
+      return out.str();
+    };
+    const app::EvaluationClasses whole = app::evaluation_classes(game, settings);
+    EXPECT_FALSE(whole.sharded);
+    const std::string alone =
+        json(app::evaluate(game, read_policy_file(dir / "policy.json", game), settings));
+    for (const int R : {2, 3}) {
+      std::vector<std::string> out(static_cast<std::size_t>(R));
+      const ClassShards shards = shard_classes(game, R);
+      testing::run_as_processes(R, [&](int r) {
+        const app::EvaluationClasses classes = app::evaluation_classes(game, settings);
+        EXPECT_EQ(classes.sharded, !bound);
+        EXPECT_EQ(classes.first, bound ? 0 : shards.first(r));
+        EXPECT_EQ(classes.last, bound ? game.classes() : shards.last(r));
+        const Policy part = read_policy_file(dir / "policy.json", game, classes.first, classes.last);
+        EXPECT_EQ(part.probability.size(), game.probabilities_of(classes.first, classes.last));
+        out[static_cast<std::size_t>(r)] = json(app::evaluate(game, part, settings));
+      });
+      for (int r = 0; r < R; ++r) EXPECT_EQ(out[static_cast<std::size_t>(r)], alone) << R << " processes, bound " << bound;
     }
   }
 }

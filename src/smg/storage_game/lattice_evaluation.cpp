@@ -30,6 +30,11 @@ double LatticePass::bill(const StorageGame& game, std::size_t i) const {
 }
 
 std::vector<double> storage_distribution(const StorageGame& game, const Policy& policy, std::size_t i) {
+  return storage_distribution(game, policy.probability.data() + game.probability_index(i, 0, 0, 0), i);
+}
+
+std::vector<double> storage_distribution(const StorageGame& game, const double* probabilities, std::size_t i) {
+  const std::size_t from = game.probability_index(i, 0, 0, 0);
   const int T = game.stages(), L = game.levels(), B = game.storage_levels(i);
   std::vector<double> out(static_cast<std::size_t>(T * L * B), 0.0);
   for (int l = 0; l < L; ++l)
@@ -39,7 +44,9 @@ std::vector<double> storage_distribution(const StorageGame& game, const Policy& 
     for (int l = 0; l < L; ++l) {
       detail::UserMoments m;
       std::fill(after.begin(), after.end(), 0.0);
-      detail::user_stage(game, policy, i, t, l, out.data() + (t * L + l) * B, after.data(), m);
+      detail::user_stage_with(
+          game, [&](int b) { return probabilities + (game.probability_index(i, t, l, b) - from); }, i, t, l,
+          out.data() + (t * L + l) * B, after.data(), m);
       for (int to = 0; to < L; ++to)
         for (int b = 0; b < B; ++b)
           out[static_cast<std::size_t>(((t + 1) * L + to) * B + b)] +=

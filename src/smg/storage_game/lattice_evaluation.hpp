@@ -37,6 +37,10 @@ struct LatticePass {
 
 /// Pr(e^t = e_l, b_i^t = b) of a member of class i under `policy`, flat over (t·L + l)·(bmax+1) + b.
 std::vector<double> storage_distribution(const StorageGame& game, const Policy& policy, std::size_t i);
+/// The same from class i's action probabilities alone: `probabilities` points at its entry
+/// probability_index(i, 0, 0, 0) (class_probabilities(i) numbers), wherever they are held
+/// (policy_blocks.hpp).
+std::vector<double> storage_distribution(const StorageGame& game, const double* probabilities, std::size_t i);
 
 /// One forward pass per class (parallel over classes, results independent of thread count).
 /// On a window of the game (StorageGame::window, one per process, the windows tiling the game

@@ -37,14 +37,16 @@ inline double expected_next(const double* v, StorageTransition to) {
 
 /// Adds a member of class i's moments at (t, l) under μ (its flat levels, storage_levels(i)
 /// entries) to `m`; if `next` is not null, adds the distribution of the next level b' to it.
-inline void user_stage(const StorageGame& game, const Policy& policy, std::size_t i, int t, int l, const double* mu,
-                       double* next, UserMoments& m) {
+/// `probabilities_at(b)` points at class i's action probabilities at (t, l, b).
+template <class ProbabilitiesAt>
+inline void user_stage_with(const StorageGame& game, const ProbabilitiesAt& probabilities_at, std::size_t i, int t,
+                            int l, const double* mu, double* next, UserMoments& m) {
   const int levels = game.storage_levels(i);
   for (int b = 0; b < levels; ++b) {
     const double w = mu[b];
     if (w == 0) continue;
     m.mass += w;
-    const double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
+    const double* pi = probabilities_at(b);
     const int count = game.action_count(i, t, l, b);
     const std::int32_t* demand = game.demands(i, t, l, b);
     const std::int32_t* consumption = game.consumptions(i, t, l, b);
@@ -59,6 +61,13 @@ inline void user_stage(const StorageGame& game, const Policy& policy, std::size_
       if (next) add_transition(next, to[k], p);
     }
   }
+}
+
+inline void user_stage(const StorageGame& game, const Policy& policy, std::size_t i, int t, int l, const double* mu,
+                       double* next, UserMoments& m) {
+  user_stage_with(
+      game, [&](int b) { return policy.probability.data() + game.probability_index(i, t, l, b); }, i, t, l, mu, next,
+      m);
 }
 
 /// E[P·d_i] at a stage, a member's expected payment (its bill's term, leader/bills.hpp), from its

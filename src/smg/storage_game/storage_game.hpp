@@ -196,6 +196,10 @@ class StorageGame {
   std::size_t probabilities() const { return probability_base_.back(); }
   /// Action probabilities of class i over all its states (from probability_index(i, 0, 0, 0)).
   std::size_t class_probabilities(std::size_t i) const { return kind(i).stage_offset.back(); }
+  /// Action probabilities of classes [first, last) together (first ≤ last ≤ classes()).
+  std::size_t probabilities_of(std::size_t first, std::size_t last) const {
+    return probability_base_[last] - probability_base_[first];
+  }
   /// Index of level b of class i in a flat per-class distribution over storage levels.
   std::size_t level_index(std::size_t i, int b) const { return level_base_[i] + static_cast<std::size_t>(b); }
   std::size_t level_entries() const { return level_base_.back(); }

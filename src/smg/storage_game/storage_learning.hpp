@@ -69,6 +69,10 @@ struct ActionTrace {
 };
 
 /// The result of a learning run, whichever solver made it.
+/// The first classes whose values and policy the tables print (results/storage_files.hpp): a
+/// sharded learning keeps their policy on rank 0 (StorageLearning::sharded).
+constexpr std::size_t kLearningTableClasses = 10;
+
 struct StorageLearning {
   StorageAlgorithm algorithm = StorageAlgorithm::FictitiousPlay;
   std::string solver = "FP+MDP";    ///< the solver's name, as results print it
@@ -93,7 +97,9 @@ struct StorageLearning {
   /// A run of several processes with the solver's `shard` option (FictitiousPlayOptions::shard):
   /// `policy` and `beliefs` are only this process's classes [first_class, last_class) (its part
   /// of class_shards.hpp, StorageGame::window), laid out as that window's. False (default):
-  /// every class.
+  /// every class. After app::learn, rank 0's `policy` also holds the first kLearningTableClasses
+  /// classes when its own are fewer (the tables print them), and the outputs read the others'
+  /// from their processes (storage_game/policy_blocks.hpp).
   bool sharded = false;
   std::size_t first_class = 0, last_class = 0;
   double seconds = 0;           ///< total

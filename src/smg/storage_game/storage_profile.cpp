@@ -20,14 +20,20 @@ bool has_storage_profile(const StorageGame& game) {
 
 std::vector<StorageProfileRow> storage_profile(const StorageGame& game, const Policy& policy,
                                                const ProfileEvaluation& evaluation) {
+  std::vector<StorageProfileRow> rows;
+  add_storage_profile(game, ClassBlock{0, game.classes(), &policy}, evaluation, rows);
+  return rows;
+}
+
+void add_storage_profile(const StorageGame& game, const ClassBlock& block, const ProfileEvaluation& evaluation,
+                         std::vector<StorageProfileRow>& rows) {
   const int T = game.stages(), L = game.levels();
   SMG_CHECK(evaluation.stages.size() == static_cast<std::size_t>(T * L), "evaluation has {} stage games, game {}",
             evaluation.stages.size(), T * L);
-  std::vector<StorageProfileRow> rows;
-  for (std::size_t i = 0; i < game.classes(); ++i) {
+  for (std::size_t i = block.first; i < block.last; ++i) {
     if (!profiled(game, i)) continue;
     const int B = game.storage_levels(i);
-    const std::vector<double> where = storage_distribution(game, policy, i);  // Pr(t, l, b)
+    const std::vector<double> where = storage_distribution(game, block.at(game, i, 0, 0, 0), i);  // Pr(t, l, b)
     for (int t = 0; t < T; ++t)
       for (int l = 0; l < L; ++l) {
         const std::size_t s = static_cast<std::size_t>(t * L + l);
@@ -40,7 +46,7 @@ std::vector<StorageProfileRow> storage_profile(const StorageGame& game, const Po
           if (w == 0) continue;
           r.probability += w;
           r.soc += w * b;
-          const double* pi = policy.probability.data() + game.probability_index(i, t, l, b);
+          const double* pi = block.at(game, i, t, l, b);
           for (int k = 0; k < game.action_count(i, t, l, b); ++k) {
             if (pi[k] == 0) continue;
             const StorageStep& step = game.action_step(i, t, l, b, k);
@@ -59,7 +65,6 @@ std::vector<StorageProfileRow> storage_profile(const StorageGame& game, const Po
         rows.push_back(r);
       }
   }
-  return rows;
 }
 
 }  // namespace smg

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "smg/storage_game/evaluation.hpp"
+#include "smg/storage_game/policy_blocks.hpp"
 
 namespace smg {
 
@@ -33,6 +34,11 @@ struct StorageProfileRow {
 /// level. `evaluation` gives the expected price per stage game (its `stages`).
 std::vector<StorageProfileRow> storage_profile(const StorageGame& game, const Policy& policy,
                                                const ProfileEvaluation& evaluation);
+
+/// The rows of the classes of `block` (a block of a whole policy, policy_blocks.hpp), appended to
+/// `rows`: storage_profile is this over one block of every class.
+void add_storage_profile(const StorageGame& game, const ClassBlock& block, const ProfileEvaluation& evaluation,
+                         std::vector<StorageProfileRow>& rows);
 
 /// Whether any class has storage or own generation (so that storage_profile has rows).
 bool has_storage_profile(const StorageGame& game);

@@ -122,15 +122,27 @@ double trace_change(const ActionTrace& trace) {
   return length;
 }
 
-std::vector<std::pair<std::size_t, double>> policy_changes(const StorageGame& game, const StorageLearning& result) {
+namespace {
+
+/// policy_changes of the traced classes [first, last), whose policy `probabilities` holds from
+/// class `first` on (its entry 0 is probability_index(first, 0, 0, 0)).
+std::vector<std::pair<std::size_t, double>> policy_changes_of(const StorageGame& game, const StorageLearning& result,
+                                                              std::size_t first, std::size_t last,
+                                                              const double* probabilities) {
   std::map<std::size_t, std::pair<double, double>> sums;  // class → (Σ weight·change, Σ weight)
   std::map<std::size_t, std::vector<double>> reach;       // class → Pr(t, l, b) under the final policy
   const int L = game.levels();
+  const std::size_t from = first < game.classes() ? game.probability_index(first, 0, 0, 0) : 0;
   for (const ActionTrace& trace : result.traces) {
     const TrackedState& s = trace.state;
+    if (s.class_index < first || s.class_index >= last) continue;
     auto it = reach.find(s.class_index);
     if (it == reach.end())
-      it = reach.emplace(s.class_index, storage_distribution(game, result.policy, s.class_index)).first;
+      it = reach
+               .emplace(s.class_index,
+                        storage_distribution(
+                            game, probabilities + (game.probability_index(s.class_index, 0, 0, 0) - from), s.class_index))
+               .first;
     const double w =
         it->second[static_cast<std::size_t>((s.t * L + s.level) * game.storage_levels(s.class_index) + s.b)];
     auto& [weighted, weight] = sums[s.class_index];
@@ -142,9 +154,41 @@ std::vector<std::pair<std::size_t, double>> policy_changes(const StorageGame& ga
   return out;
 }
 
+}  // namespace
+
+std::vector<std::pair<std::size_t, double>> policy_changes(const StorageGame& game, const StorageLearning& result) {
+  return policy_changes_of(game, result, 0, game.classes(), result.policy.probability.data());
+}
+
+std::vector<std::pair<std::size_t, double>> shared_policy_changes(const ProcessGroup& group, const ClassShards& shards,
+                                                                  const StorageGame& game,
+                                                                  const StorageLearning& result) {
+  const std::size_t first = shards.first(group.rank()), last = shards.last(group.rank());
+  const std::vector<std::pair<std::size_t, double>> mine =
+      policy_changes_of(game, result, first, last, result.policy.probability.data());
+  // Every traced class, in class order, with its change from the process holding it.
+  std::vector<std::size_t> traced;
+  for (const ActionTrace& trace : result.traces) traced.push_back(trace.state.class_index);
+  std::sort(traced.begin(), traced.end());
+  traced.erase(std::unique(traced.begin(), traced.end()), traced.end());
+  std::vector<double> change(traced.size(), 0.0);
+  std::vector<ClassEntries> entries;
+  for (std::size_t k = 0; k < traced.size(); ++k) entries.push_back({traced[k], k, 1});
+  for (const auto& [i, value] : mine)
+    change[static_cast<std::size_t>(std::lower_bound(traced.begin(), traced.end(), i) - traced.begin())] = value;
+  share_entries(group, shards, entries, change);
+  std::vector<std::pair<std::size_t, double>> out;
+  for (std::size_t k = 0; k < traced.size(); ++k) out.emplace_back(traced[k], change[k]);
+  return out;
+}
+
 std::vector<std::size_t> most_changed_classes(const StorageGame& game, const Population& users,
                                               const StorageLearning& result, std::size_t count) {
-  std::vector<std::pair<std::size_t, double>> change = policy_changes(game, result);
+  return most_changed_classes(game, users, policy_changes(game, result), count);
+}
+
+std::vector<std::size_t> most_changed_classes(const StorageGame& game, const Population& users,
+                                              std::vector<std::pair<std::size_t, double>> change, std::size_t count) {
   // The most changed first; ties to the lower class.
   std::stable_sort(change.begin(), change.end(), [](const auto& x, const auto& y) { return x.second > y.second; });
   const std::vector<std::size_t> cls = storage_classes(game, users);

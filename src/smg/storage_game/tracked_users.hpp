@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "smg/model/population.hpp"
+#include "smg/storage_game/class_shards.hpp"
 #include "smg/storage_game/fictitious_play.hpp"
 
 namespace smg {
@@ -42,12 +43,20 @@ double trace_change(const ActionTrace& trace);
 
 /// (class, change) of every class with traces in `result`, in class order.
 std::vector<std::pair<std::size_t, double>> policy_changes(const StorageGame& game, const StorageLearning& result);
+/// Collective, for a sharded learning (each process holds its classes' policy, `result.traces`
+/// every traced class): policy_changes, each class's from the process holding it, on every process.
+std::vector<std::pair<std::size_t, double>> shared_policy_changes(const ProcessGroup& group, const ClassShards& shards,
+                                                                  const StorageGame& game,
+                                                                  const StorageLearning& result);
 
 /// At most `count` of the traced classes: the most changed of each storage class first (those
 /// with a usable battery before the others, each in order of its most changed class, up to
 /// `count`), then the most changed of the rest (ties: the lower class); returned in class order.
 std::vector<std::size_t> most_changed_classes(const StorageGame& game, const Population& users,
                                               const StorageLearning& result, std::size_t count);
+/// The same from the traced classes' changes (policy_changes or shared_policy_changes).
+std::vector<std::size_t> most_changed_classes(const StorageGame& game, const Population& users,
+                                              std::vector<std::pair<std::size_t, double>> change, std::size_t count);
 
 /// Removes the traces of classes not in `keep`.
 void keep_traces(StorageLearning& result, const std::vector<std::size_t>& keep);
