@@ -1,7 +1,6 @@
 #include "smg/storage_game/class_shards.hpp"
 
 #include <algorithm>
-#include <cstring>
 #include <vector>
 
 #include "smg/util/error.hpp"
@@ -68,58 +67,6 @@ void share_entries(const ProcessGroup& group, const ClassShards& shards, std::sp
   }
 }
 
-void gather_classes_to_root(const ProcessGroup& group, const ClassShards& shards,
-                            const std::function<std::size_t(std::size_t)>& start, std::vector<double>& data,
-                            std::size_t chunk) {
-  SMG_CHECK_EQ(shards.parts(), group.size());
-  SMG_CHECK(chunk > 0, "chunks of 0 numbers");
-  const auto R = static_cast<std::size_t>(group.size()), rank = static_cast<std::size_t>(group.rank());
-  std::vector<std::size_t> from(R), size(R);
-  std::size_t rounds = 0;
-  for (std::size_t r = 0; r < R; ++r) {
-    from[r] = start(shards.first(static_cast<int>(r)));
-    size[r] = start(shards.last(static_cast<int>(r))) - from[r];
-    rounds = std::max(rounds, (size[r] + chunk - 1) / chunk);
-  }
-  SMG_CHECK(data.size() == size[rank], "process {} holds {} numbers of its part of {}", rank, data.size(), size[rank]);
-  if (R == 1) return;
-  std::vector<double> all;
-  if (rank == 0) {  // rank 0's own part first (it starts at 0), then the others' in rounds
-    const std::size_t whole = start(shards.bounds.back());
-    if (data.capacity() >= whole) {  // reserved for the whole (its pages untouched so far): no second copy
-      all = std::move(data);
-      all.resize(whole);
-    } else {
-      all.resize(whole);
-      std::copy(data.begin(), data.end(), all.begin() + static_cast<std::ptrdiff_t>(from[0]));
-    }
-    data = std::vector<double>();
-  }
-  std::vector<std::size_t> counts(R, 0);
-  std::vector<std::byte> in;
-  for (std::size_t c = 0; c < rounds; ++c) {
-    std::size_t total = 0;
-    for (std::size_t r = 1; r < R; ++r) {
-      const std::size_t at = std::min(size[r], c * chunk);
-      counts[r] = (std::min(size[r], at + chunk) - at) * sizeof(double);
-      total += counts[r];
-    }
-    std::span<const std::byte> mine;
-    if (rank > 0 && counts[rank] > 0)
-      mine = std::as_bytes(std::span<const double>(data.data() + c * chunk, counts[rank] / sizeof(double)));
-    in.resize(rank == 0 ? total : 0);
-    group.gather_to_root(mine, counts, in);
-    if (rank == 0) {
-      std::size_t at = 0;
-      for (std::size_t r = 1; r < R; ++r) {
-        if (counts[r] > 0) std::memcpy(all.data() + from[r] + c * chunk, in.data() + at, counts[r]);
-        at += counts[r];
-      }
-    }
-  }
-  data = rank == 0 ? std::move(all) : std::vector<double>();
-}
-
 void share_policy(const ProcessGroup& group, const ClassShards& shards, const StorageGame& game, Policy& policy) {
   const std::size_t n = game.classes();
   share_classes(
@@ -134,18 +81,11 @@ void share_blocks(const ProcessGroup& group, const ClassShards& shards, std::siz
       group, shards, [per_class](std::size_t i) { return i * per_class; }, data);
 }
 
-Policy window_start_policy(const StorageGame& window, const StorageGame& whole, const Policy& initial,
-                           bool reserve_whole) {
-  Policy policy;
-  if (reserve_whole) policy.probability.reserve(whole.probabilities());
-  if (initial.probability.empty()) {
-    if (!reserve_whole) return Policy::uniform(window);
-    const Policy uniform = Policy::uniform(window);
-    policy.probability.assign(uniform.probability.begin(), uniform.probability.end());
-    return policy;
-  }
+Policy window_start_policy(const StorageGame& window, const StorageGame& whole, const Policy& initial) {
+  if (initial.probability.empty()) return Policy::uniform(window);
   const std::size_t offset = window.class_offset();
   const std::size_t from = offset < whole.classes() ? whole.probability_index(offset, 0, 0, 0) : whole.probabilities();
+  Policy policy;
   policy.probability.assign(initial.probability.begin() + static_cast<std::ptrdiff_t>(from),
                             initial.probability.begin() + static_cast<std::ptrdiff_t>(from + window.probabilities()));
   return policy;

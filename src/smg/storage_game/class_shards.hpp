@@ -4,7 +4,8 @@
 // probabilities (the state-action pairs, which an iteration's work follows). A process
 // computes its classes' best responses, averages and demands; the totals over all classes
 // come from the demand exchange (demand_exchange.hpp), and whole policies and beliefs from
-// share_classes before anything reads every class (NashConv, evaluation, the outputs).
+// share_classes before anything reads every class (NashConv, evaluation); the outputs read a
+// sharded policy block by block (policy_blocks.hpp).
 
 #include <cstddef>
 #include <functional>
@@ -46,26 +47,13 @@ struct ClassEntries {
 void share_entries(const ProcessGroup& group, const ClassShards& shards, std::span<const ClassEntries> entries,
                    std::span<double> data);
 
-/// Collective: class-major data of which each process holds only its classes' part (`data`:
-/// the entries [start(first), start(last)) of its part of `shards`), sent to rank 0 in class
-/// order in rounds of at most `chunk` numbers per process: on rank 0 `data` ends with every
-/// class's entries (start(classes) numbers), on the others empty. Rank 0 holds the whole data
-/// at the end, the others never more than their part. Rank 0's `data` reserved for the whole
-/// (capacity ≥ start(classes)) grows in place: its peak is then the whole, not whole + part.
-void gather_classes_to_root(const ProcessGroup& group, const ClassShards& shards,
-                            const std::function<std::size_t(std::size_t)>& start, std::vector<double>& data,
-                            std::size_t chunk = std::size_t{1} << 20);
+/// The start policy of a run on `window` (a process's classes of `whole`, or `whole` itself):
+/// uniform when `initial` is empty, else `initial`'s slice for the window's classes (`initial`
+/// is a policy of `whole`).
+Policy window_start_policy(const StorageGame& window, const StorageGame& whole, const Policy& initial);
 
 /// share_classes for a policy's probabilities (StorageGame::probability_index) and for
 /// per-class blocks of `per_class` numbers (beliefs: T·L per class).
-/// The start policy of a run on `window` (a process's classes of `whole`, or `whole` itself):
-/// uniform when `initial` is empty, else `initial`'s slice for the window's classes (`initial`
-/// is a policy of `whole`). With `reserve_whole` (rank 0 of a sharded run, which gathers every
-/// class at the end: gather_classes_to_root) its storage is reserved for the whole policy, so
-/// that it grows in place.
-Policy window_start_policy(const StorageGame& window, const StorageGame& whole, const Policy& initial,
-                           bool reserve_whole);
-
 void share_policy(const ProcessGroup& group, const ClassShards& shards, const StorageGame& game, Policy& policy);
 void share_blocks(const ProcessGroup& group, const ClassShards& shards, std::size_t per_class,
                   std::span<double> data);

@@ -56,24 +56,5 @@ TEST(ClassShards, OnePartHoldsEveryClassAndSharingIsNothing) {
   EXPECT_EQ(policy.probability, before);
 }
 
-
-// Each process's part of class-major data reaches rank 0 in class order, in rounds of a few
-// numbers per process; the others keep nothing.
-TEST(ClassShards, GatherToRootPutsEveryClassInOrderOnRankZeroOnly) {
-  const ClassShards shards{{0, 3, 3, 7, 10}};  // part 1 empty
-  const auto start = [](std::size_t i) { return i * 2 + (i > 5 ? 1 : 0); };  // class 5 has 3 entries
-  std::vector<double> whole(start(10));
-  for (std::size_t j = 0; j < whole.size(); ++j) whole[j] = 0.5 + static_cast<double>(j);
-  std::vector<std::vector<double>> result(4);
-  testing::run_processes(4, [&](const ProcessGroup& group, int r) {
-    std::vector<double> data(whole.begin() + static_cast<std::ptrdiff_t>(start(shards.first(r))),
-                             whole.begin() + static_cast<std::ptrdiff_t>(start(shards.last(r))));
-    gather_classes_to_root(group, shards, start, data, 2);
-    result[static_cast<std::size_t>(r)] = std::move(data);
-  });
-  EXPECT_EQ(result[0], whole);
-  for (int r = 1; r < 4; ++r) EXPECT_TRUE(result[static_cast<std::size_t>(r)].empty());
-}
-
 }  // namespace
 }  // namespace smg

@@ -171,7 +171,7 @@ class FictitiousPlayRun {
     r_.variant = to_string(o_.variant);
     // A sharded run holds its window's part of a warm start (the whole game's from first_class on).
     const std::size_t offset = game_.class_offset();
-    r_.policy = window_start_policy(game_, whole_, o_.initial_policy, sharded_ && processes().root());
+    r_.policy = window_start_policy(game_, whole_, o_.initial_policy);
     start_learning(whole_, o_.iterations, every, o_.tracked.empty() ? default_tracked_states(whole_) : o_.tracked, r_);
     if (!o_.initial_beliefs.empty()) {
       r_.beliefs.assign(o_.initial_beliefs.begin() + static_cast<std::ptrdiff_t>(offset * S_),

@@ -123,7 +123,7 @@ class MirrorDescentRun {
     r_.variant = "expected";
     start_learning(whole_, o_.iterations, every, tracked, r_);
     // A sharded run holds its window's part of a warm start.
-    r_.policy = window_start_policy(game_, whole_, o_.initial_policy, sharded_ && processes().root());
+    r_.policy = window_start_policy(game_, whole_, o_.initial_policy);
     y_.resize(game_.probabilities());
     if (o_.initial_policy.probability.empty())
       std::fill(y_.begin(), y_.end(), 0.0);

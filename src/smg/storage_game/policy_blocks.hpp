@@ -33,7 +33,7 @@ struct ClassBlock {
 
 class PolicyBlocks {
  public:
-  /// Rounds of at most 2^20 numbers (8 MB), as gather_classes_to_root's.
+  /// Blocks of at most 2^20 numbers (8 MB) by default.
   static constexpr std::size_t kRound = std::size_t{1} << 20;
   /// The whole policy of `game`, in one block, in this process alone.
   PolicyBlocks(const StorageGame& game, const Policy& whole);
