@@ -246,10 +246,13 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
   const bool shard = keeps_shards(settings, solver_options.algorithm, game, bound.has_value());
   options.shard = shard;
   solver_options.mirror_descent.shard = shard;
-  if (shard && processes().root())  // rank 0 receives the others' policy block by block to write it
-    require_memory(static_cast<long double>(std::min(game.probabilities(), PolicyBlocks::kRound)) * sizeof(double),
-                   "one block of the other processes' policy on process 0, received to write it",
-                   "users", "reduce the distinct users (classes), their storage levels or D and C");
+  if (shard && processes().root()) {  // rank 0 receives the others' policy block by block to write it
+    std::size_t block = std::min(game.probabilities(), PolicyBlocks::kRound);  // or one class, if larger
+    for (std::size_t i = 0; i < game.classes(); ++i) block = std::max(block, game.class_probabilities(i));
+    require_memory(static_cast<long double>(block) * sizeof(double),
+                   "one block of the other processes' policy on process 0, received to write it", "users",
+                   "reduce the distinct users (classes), their storage levels or D and C");
+  }
   if (options.nashconv && options.nashconv_options.best_response == BestResponseClass::HistoryTree &&
       game.tree_nodes(settings.node_limit + 1) > settings.node_limit)
     throw SettingsError("nashconv", fmt::format("tree: the path tree has more than `node_limit` = {} nodes; raise the "
