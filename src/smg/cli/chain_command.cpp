@@ -32,13 +32,13 @@ void run_estimate(EstimateArgs& args) {
       app::estimate_chain(read_time_series(args.csv, {args.time_column, args.value_column}), args.settings);
   if (!writes_results()) return;  // another process of an mpirun writes them (docs/parallel.md)
   const ChainEstimationReport report{r.series, r.replicates, r.estimate};
-  // The JSON and the table streamed, to stdout or to the file (results/chain_json.hpp).
+  // The JSON, the TOML and the table streamed, to stdout or to the file (results/chain_json.hpp).
   const auto write = [&](std::ostream& out) {
     if (args.format == "json") {
       write_chain_json(out, report, chain_metadata(args.csv, args.time_column, args.value_column, args.settings));
       out << '\n';
     } else if (args.format == "toml") {
-      out << chain_toml(report);
+      write_chain_toml(out, report);
     } else {
       write_chain_table(out, report);
     }

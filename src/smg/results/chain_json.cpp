@@ -142,35 +142,81 @@ void write_chain_json(std::ostream& out, const ChainEstimationReport& report, co
   describe_chain(writer, report, metadata);
 }
 
-std::string chain_toml(const ChainEstimationReport& report) {
+namespace {
+
+// toml++'s layout of an array (toml_formatter.inl, toml++ 3), which `smg chain estimate --format
+// toml` wrote when it built the whole document: "[ a, b ]" on one line unless the array's inline
+// width plus 4 columns per level of indentation reaches 120; then one element a line, indented 4
+// columns deeper, and "]" on a line of its own. The width: 3 for "[ ]", 2 more per element for
+// ", ", a string's length plus its quotes, a nested array's own width; the count stops at 120.
+constexpr std::size_t kTomlLineWidth = 120;
+constexpr std::size_t kTomlIndentColumns = 4;
+
+/// A string element as toml++ prints it (quotes, escapes).
+void toml_string(std::ostream& out, const std::string& s) { out << toml::toml_formatter{toml::value<std::string>{s}}; }
+
+/// An array of `n` elements at `indent`: `width` its inline width, `element(i, indent)` prints
+/// element i at the indentation it is printed at.
+template <class Element>
+void toml_array(std::ostream& out, int indent, std::size_t n, std::size_t width, const Element& element) {
+  if (n == 0) {
+    out << "[]";
+    return;
+  }
+  const bool multiline = width + kTomlIndentColumns * static_cast<std::size_t>(indent) >= kTomlLineWidth;
+  const auto new_line = [&](int level) {
+    out << '\n';
+    for (int i = 0; i < level; ++i) out << "    ";
+  };
+  out << (multiline ? "[" : "[ ");
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i > 0) out << (multiline ? "," : ", ");
+    if (multiline) new_line(indent + 1);
+    element(i, multiline ? indent + 1 : indent);
+  }
+  if (multiline)
+    new_line(indent);
+  else
+    out << ' ';
+  out << ']';
+}
+
+/// The inline width of an array whose elements have the widths `width(i)`, counted as toml++
+/// counts it (stopping at the line width).
+template <class Width>
+std::size_t toml_array_width(std::size_t n, const Width& width) {
+  if (n == 0) return 2;  // "[]"
+  std::size_t w = 3;
+  for (std::size_t i = 0; i < n && w < kTomlLineWidth; ++i) w += width(i) + 2;
+  return w;
+}
+
+/// The [renewables] table's transition matrices, written row by row: one L × L matrix of
+/// fractions, or one per step when per_stage (they grow with stages × levels²).
+void write_toml_transition(std::ostream& out, const ChainEstimate& e) {
+  const std::size_t L = e.levels.size();
+  const auto row_width = [&](std::size_t k, std::size_t a) {
+    return toml_array_width(L, [&](std::size_t b) { return fraction(e, k, a, b).size() + 2; });
+  };
+  const auto matrix_width = [&](std::size_t k) {
+    return toml_array_width(L, [&](std::size_t a) { return row_width(k, a); });
+  };
+  const auto matrix = [&](std::size_t k, int indent) {
+    toml_array(out, indent, L, matrix_width(k), [&](std::size_t a, int row_indent) {
+      toml_array(out, row_indent, L, row_width(k, a),
+                 [&](std::size_t b, int) { toml_string(out, fraction(e, k, a, b)); });
+    });
+  };
+  if (!e.per_stage) return matrix(0, 0);
+  const std::size_t steps = e.counts.size();
+  toml_array(out, 0, steps, toml_array_width(steps, matrix_width), matrix);
+}
+
+}  // namespace
+
+void write_chain_toml(std::ostream& out, const ChainEstimationReport& report) {
   const ReplicateMatrix& z = report.zeta;
   const ChainEstimate& e = report.estimate;
-  const std::size_t L = e.levels.size();
-  toml::array forecast, levels, initial;
-  for (double f : e.forecast) forecast.push_back(f);
-  for (double l : e.levels) levels.push_back(l);
-  for (std::size_t l = 0; l < L; ++l) initial.push_back(initial_fraction(e, l));
-  auto matrix = [&](std::size_t k) {
-    toml::array rows;
-    for (std::size_t a = 0; a < L; ++a) {
-      toml::array row;
-      for (std::size_t b = 0; b < L; ++b) row.push_back(fraction(e, k, a, b));
-      rows.push_back(std::move(row));
-    }
-    return rows;
-  };
-  toml::array transition;
-  if (e.per_stage)
-    for (std::size_t k = 0; k < e.counts.size(); ++k) transition.push_back(matrix(k));
-  else
-    transition = matrix(0);
-  toml::table renewables{{"forecast", std::move(forecast)},
-                         {"levels", std::move(levels)},
-                         {"transition", std::move(transition)},
-                         {"initial", std::move(initial)}};
-  toml::table root{{"renewables", std::move(renewables)}};
-
-  std::ostringstream out;
   out << fmt::format("# Estimated by smg chain estimate from {} ({} layout, {}..{}, scale {:g}):\n",
                      report.series.source, layout_name(z.layout), z.from, z.to, z.scale);
   out << fmt::format("# {} replicates x {} stages, {} skipped; levels {}; {} transition matrix{}{}.\n", z.replicates(),
@@ -182,8 +228,28 @@ std::string chain_toml(const ChainEstimationReport& report) {
                        e.filled_rows.size());
   if (e.empirical_initial) out << "# initial: the levels' frequencies at stage 1.\n";
   out << "# Transition rows and columns follow the order of levels.\n";
-  out << root << '\n';
-  return out.str();
+  // The keys in toml++'s order (a table's keys sorted). The forecast (a number per stage), the
+  // levels and initial (one per level) are toml++'s own arrays, as small as the estimate's own
+  // vectors; the transition, levels² per step, is written row by row.
+  const auto floats = [](const std::vector<double>& values) {
+    toml::array a;
+    for (double v : values) a.push_back(v);
+    return a;
+  };
+  toml::array initial;
+  for (std::size_t l = 0; l < e.levels.size(); ++l) initial.push_back(initial_fraction(e, l));
+  out << "[renewables]\nforecast = " << toml::toml_formatter{floats(e.forecast)};
+  out << "\ninitial = " << toml::toml_formatter{initial};
+  out << "\nlevels = " << toml::toml_formatter{floats(e.levels)};
+  out << "\ntransition = ";
+  write_toml_transition(out, e);
+  out << "\n";
+}
+
+std::string chain_toml(const ChainEstimationReport& report) {
+  std::ostringstream out;
+  write_chain_toml(out, report);
+  return std::move(out).str();
 }
 
 void write_chain_table(std::ostream& out, const ChainEstimationReport& report) {

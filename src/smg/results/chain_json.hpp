@@ -31,8 +31,10 @@ nlohmann::ordered_json chain_json(const ChainEstimationReport& report, const nlo
 /// the document in memory, however many stages and levels it has.
 void write_chain_json(std::ostream& out, const ChainEstimationReport& report, const nlohmann::ordered_json& metadata);
 
-/// "[renewables]" with forecast, levels, transition (exact fractions "count/total" as strings),
-/// initial, preceded by comments saying where it came from.
+/// "[renewables]" with forecast, initial, levels, transition (exact fractions "count/total" as
+/// strings), preceded by comments saying where it came from, in toml++'s layout; the transition
+/// matrices (levels² per step) written row by row. chain_toml is the same text as a string (Python).
+void write_chain_toml(std::ostream& out, const ChainEstimationReport& report);
 std::string chain_toml(const ChainEstimationReport& report);
 
 /// The human-readable summary, written row by row (a row per stage, one per level of each

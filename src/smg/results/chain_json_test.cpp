@@ -7,6 +7,9 @@
 
 #include <sstream>
 
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
 #include "heap_watch.hpp"
 
 namespace smg {
@@ -86,6 +89,100 @@ TEST(ChainDocument, TheStreamedTextIsTheDumpOfTheDocument) {
   }
 }
 
+/// The TOML as `smg chain estimate --format toml` wrote it before it was streamed: the whole
+/// [renewables] table built as a toml++ document, then printed (kept here as the reference).
+std::string toml_built_whole(const ChainEstimationReport& report) {
+  const ReplicateMatrix& z = report.zeta;
+  const ChainEstimate& e = report.estimate;
+  const std::size_t L = e.levels.size();
+  const double lambda = e.smoothing.value_or(0.0);
+  const auto fraction = [&](std::size_t k, std::size_t from, std::size_t to) {
+    double total = 0;
+    for (long c : e.counts[k][from]) total += static_cast<double>(c);
+    if (total + L * lambda == 0) return std::string(from == to ? "1/1" : "0/1");
+    return fmt::format("{:.12g}/{:.12g}", static_cast<double>(e.counts[k][from][to]) + lambda, total + L * lambda);
+  };
+  toml::array forecast, levels, initial;
+  for (double f : e.forecast) forecast.push_back(f);
+  for (double l : e.levels) levels.push_back(l);
+  double initial_total = 0;
+  for (long c : e.initial_counts) initial_total += static_cast<double>(c);
+  for (std::size_t l = 0; l < L; ++l)
+    initial.push_back(e.empirical_initial ? fmt::format("{:.12g}/{:.12g}", e.initial_counts[l] + lambda,
+                                                        initial_total + static_cast<double>(L) * lambda)
+                                          : fmt::format("1/{}", L));
+  auto matrix = [&](std::size_t k) {
+    toml::array rows;
+    for (std::size_t a = 0; a < L; ++a) {
+      toml::array row;
+      for (std::size_t b = 0; b < L; ++b) row.push_back(fraction(k, a, b));
+      rows.push_back(std::move(row));
+    }
+    return rows;
+  };
+  toml::array transition;
+  if (e.per_stage)
+    for (std::size_t k = 0; k < e.counts.size(); ++k) transition.push_back(matrix(k));
+  else
+    transition = matrix(0);
+  toml::table renewables{{"forecast", std::move(forecast)},
+                         {"levels", std::move(levels)},
+                         {"transition", std::move(transition)},
+                         {"initial", std::move(initial)}};
+  toml::table root{{"renewables", std::move(renewables)}};
+  std::ostringstream out;
+  out << fmt::format("# Estimated by smg chain estimate from {} ({} layout, {}..{}, scale {:g}):\n",
+                     report.series.source, layout_name(z.layout), z.from, z.to, z.scale);
+  out << fmt::format("# {} replicates x {} stages, {} skipped; levels {}; {} transition matrix{}{}.\n", z.replicates(),
+                     z.stages(), z.skipped.size(),
+                     e.auto_levels ? fmt::format("{} automatic, spaced by the mean absolute deviation {:.6g}",
+                                                 e.levels.size(), e.mean_absolute_deviation)
+                                   : std::string("given"),
+                     e.per_stage ? "one" : "one pooled", e.per_stage ? " per step" : "",
+                     e.smoothing ? fmt::format(", add-{:g} smoothing", *e.smoothing) : ", no smoothing");
+  if (!e.filled_rows.empty())
+    out << fmt::format("# {} rows without observations set to stay at their level (probability 0 to be there).\n",
+                       e.filled_rows.size());
+  if (e.empirical_initial) out << "# initial: the levels' frequencies at stage 1.\n";
+  out << "# Transition rows and columns follow the order of levels.\n";
+  out << root << '\n';
+  return out.str();
+}
+
+// The streamed TOML is, byte for byte, the document toml++ printed: every array inline or one
+// element a line as toml++ lays it out (short and long rows, at each depth of nesting, an empty
+// list of steps), pooled or per step, with and without smoothing, uniform or empirical initial.
+TEST(ChainToml, TheStreamedTextIsTheDocumentTomlPlusPlusPrinted) {
+  int cases = 0;
+  for (const bool per_stage : {false, true})
+    for (const int levels : {1, 2, 3, 5, 9, 14})
+      for (const int stages : {1, 2, 6})
+        for (const int smoothing : {0, 1, 2})
+          for (const bool empirical : {false, true}) {
+            SyntheticChain chain(3, stages, levels, per_stage);
+            ChainEstimate& e = chain.estimate;
+            e.smoothing = smoothing == 0 ? std::nullopt : std::optional<double>(smoothing == 1 ? 0.5 : 1.0 / 3);
+            e.empirical_initial = empirical;
+            e.auto_levels = levels % 2 == 1;
+            for (int a = 0; a < levels && !e.counts.empty(); ++a) e.counts[0][a][0] += 123456789L * a;
+            if (levels > 2 && !e.counts.empty()) e.counts[0][2].assign(levels, 0);  // an empty row
+            e.forecast.push_back(1e-7);  // the float arrays' widths: toml++'s own
+            e.levels[0] = -0.0123;
+            EXPECT_EQ(chain_toml(chain.report()), toml_built_whole(chain.report()))
+                << "per_stage " << per_stage << ", " << levels << " levels, " << stages << " stages, smoothing "
+                << smoothing << ", empirical " << empirical;
+            ++cases;
+          }
+  EXPECT_EQ(cases, 216);
+  // Both layouts of a row and of a matrix occur (else the comparison above tests one of them).
+  SyntheticChain narrow(3, 2, 2, false), wide(3, 6, 14, true);
+  wide.estimate.smoothing = 1.0 / 3;
+  EXPECT_NE(chain_toml(narrow.report()).find("transition = [ [ '"), std::string::npos);
+  EXPECT_NE(chain_toml(wide.report()).find("transition = [\n    [\n        [\n            '"), std::string::npos);
+  const toml::table parsed = toml::parse(chain_toml(wide.report()));
+  EXPECT_EQ(parsed["renewables"]["transition"].as_array()->size(), 5u);
+}
+
 #if SMG_GLIBC_HEAP
 using testing::HeapWatch;
 
@@ -123,6 +220,26 @@ TEST(ChainTable, ManyStagesAndLevelsAreWrittenRowByRow) {
   {
     std::ostream out(&built);
     out << chain_table(chain.report());
+  }
+  EXPECT_EQ(built.written(), streamed.written());
+  EXPECT_GT(built.growth(), built.written());
+}
+
+// The TOML: 3,000 stages × 8 levels, a matrix per step (about 2.3 MB of fractions), written row by
+// row; the document toml++ built whole grew the heap by more than it wrote.
+TEST(ChainToml, ManyStagesAndLevelsAreWrittenRowByRow) {
+  const SyntheticChain chain(12, 3000, 8, true);
+  HeapWatch streamed;
+  {
+    std::ostream out(&streamed);
+    write_chain_toml(out, chain.report());
+  }
+  EXPECT_GT(streamed.written(), std::size_t{2} << 20);
+  EXPECT_LT(streamed.growth(), std::size_t{1} << 20) << "written " << streamed.written();
+  HeapWatch built;
+  {
+    std::ostream out(&built);
+    out << toml_built_whole(chain.report());
   }
   EXPECT_EQ(built.written(), streamed.written());
   EXPECT_GT(built.growth(), built.written());
