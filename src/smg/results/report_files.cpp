@@ -491,7 +491,7 @@ std::size_t write_report(const ReportOutput& output, const Scenario& scenario, c
   if (output.step) output.step("drawing the figures");
   draw_figures(output, dir, parts, plan, scenario.chain.level(plan.theta_level), figures);
   list_files(page, results, parts);
-  write_file_atomically(dir / "index.html", report_html(page));
+  write_file_atomically(dir / "index.html", [&](std::ostream& out) { write_report_html(out, page); });
   staged.commit();
   return page.figures.size();
 }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cctype>
 #include <iterator>
+#include <ostream>
+#include <sstream>
 
 #include <fmt/format.h>
 
@@ -36,31 +38,31 @@ std::string list(const std::vector<double>& values) {
   return out;
 }
 
+/// The page's writer: HTML text to a stream, and the sections' titles for the table of contents.
+/// Without a stream it writes nothing and only notes the sections (the first of the page's two
+/// passes: the contents precede the sections they list).
 class Html {
  public:
-  void raw(std::string_view s) { out_ += s; }
-  void text(std::string_view s) { out_ += html_escape(s); }
+  explicit Html(std::ostream* out) : out_(out) {}
+  void raw(std::string_view s) {
+    if (out_) *out_ << s;
+  }
+  void text(std::string_view s) {
+    if (out_) *out_ << html_escape(s);
+  }
   void element(std::string_view tag, std::string_view content) {
-    out_ += fmt::format("<{0}>{1}</{0}>\n", tag, html_escape(content));
+    if (out_) *out_ << fmt::format("<{0}>{1}</{0}>\n", tag, html_escape(content));
   }
   void row(std::string_view key, std::string_view value) {
-    out_ += fmt::format("<tr><th>{}</th><td>{}</td></tr>\n", html_escape(key), html_escape(value));
+    if (out_) *out_ << fmt::format("<tr><th>{}</th><td>{}</td></tr>\n", html_escape(key), html_escape(value));
   }
-  void header_row(const std::vector<std::string>& cells) {
-    out_ += "<tr>";
-    for (const std::string& c : cells) out_ += "<th>" + html_escape(c) + "</th>";
-    out_ += "</tr>\n";
-  }
-  void data_row(const std::vector<std::string>& cells) {
-    out_ += "<tr>";
-    for (const std::string& c : cells) out_ += "<td>" + html_escape(c) + "</td>";
-    out_ += "</tr>\n";
-  }
+  void header_row(const std::vector<std::string>& cells) { cells_row("th", cells); }
+  void data_row(const std::vector<std::string>& cells) { cells_row("td", cells); }
   /// A section's heading, with an anchor the table of contents links to. `title` is this file's
   /// own HTML text (a literal), not escaped.
   void section(std::string_view title) {
     std::string id = "s" + std::to_string(sections_.size() + 1);
-    out_ += fmt::format("<a id=\"{}\"></a><h2>{}</h2>\n", id, title);
+    if (out_) *out_ << fmt::format("<a id=\"{}\"></a><h2>{}</h2>\n", id, title);
     sections_.emplace_back(std::move(id), title);
   }
   /// The sections so far, as a list of links.
@@ -69,14 +71,15 @@ class Html {
     for (const auto& [id, title] : sections_) nav += fmt::format("<li><a href=\"#{}\">{}</a></li>\n", id, title);
     return nav + "</ol></nav>\n";
   }
-  std::string take() {
-    std::string out = std::move(out_);
-    out_.clear();
-    return out;
-  }
 
  private:
-  std::string out_;
+  void cells_row(std::string_view tag, const std::vector<std::string>& cells) {
+    if (!out_) return;
+    *out_ << "<tr>";
+    for (const std::string& c : cells) *out_ << '<' << tag << '>' << html_escape(c) << "</" << tag << '>';
+    *out_ << "</tr>\n";
+  }
+  std::ostream* out_;
   std::vector<std::pair<std::string, std::string>> sections_;  // anchor, title
 };
 
@@ -535,13 +538,10 @@ std::string html_escape(std::string_view text) {
   return out;
 }
 
-std::string report_html(const ReportPage& page) {
-  SMG_CHECK(page.scenario != nullptr && (page.equilibrium != nullptr || page.learning != nullptr), "{}",
-            "a report page needs a scenario and an equilibrium or a learning result");
-  SMG_CHECK((page.learning == nullptr) == (page.learning_values == nullptr) &&
-                (page.learning == nullptr) == (page.learning_game == nullptr),
-            "{}", "a learning result on a report page needs its evaluation and its game");
-  Html h;
+namespace {
+
+/// The page's head: title, style, the summary line and the warnings.
+void head(Html& h, const ReportPage& page) {
   const std::string title = "smg report: " + page.scenario->name;
   h.raw("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
   h.raw("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n");
@@ -559,7 +559,10 @@ std::string report_html(const ReportPage& page) {
     for (const std::string& w : page.warnings) h.element("p", "Warning: " + w);
     h.raw("</div>\n");
   }
-  const std::string head = h.take();  // the sections follow their table of contents
+}
+
+/// The sections, in the order of the page (the table of contents lists them).
+void sections(Html& h, const ReportPage& page) {
   if (page.equilibrium) numbers_section(h, page);
   if (page.storage_pricing) storage_pricing_section(h, page);
   if (page.indicators && !page.indicators->empty()) demand_response_section(h, page);
@@ -581,8 +584,29 @@ std::string report_html(const ReportPage& page) {
                         html_escape(f.what)));
     h.raw("</table>\n");
   }
+}
+
+}  // namespace
+
+void write_report_html(std::ostream& out, const ReportPage& page) {
+  SMG_CHECK(page.scenario != nullptr && (page.equilibrium != nullptr || page.learning != nullptr), "{}",
+            "a report page needs a scenario and an equilibrium or a learning result");
+  SMG_CHECK((page.learning == nullptr) == (page.learning_values == nullptr) &&
+                (page.learning == nullptr) == (page.learning_game == nullptr),
+            "{}", "a learning result on a report page needs its evaluation and its game");
+  Html titles(nullptr);  // the first pass: the sections' titles only, for the table of contents
+  sections(titles, page);
+  Html h(&out);
+  head(h, page);
+  h.raw(titles.contents());
+  sections(h, page);
   h.raw("</body>\n</html>\n");
-  return head + h.contents() + h.take();
+}
+
+std::string report_html(const ReportPage& page) {
+  std::ostringstream out;
+  write_report_html(out, page);
+  return std::move(out).str();
 }
 
 }  // namespace smg

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 
+#include <ostream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -58,8 +59,11 @@ struct ReportPage {
   std::vector<ReportFile> files;
 };
 
-/// The whole page. Throws smg::Error if the scenario is missing, or both the equilibrium
-/// and the learning result are.
+/// The whole page, written to `out` section by section (its table of contents, which precedes
+/// the sections, from a first pass that writes nothing). Throws smg::Error, before writing, if the
+/// scenario is missing, or both the equilibrium and the learning result are.
+/// report_html is the same text as a string (tests).
+void write_report_html(std::ostream& out, const ReportPage& page);
 std::string report_html(const ReportPage& page);
 
 /// `text` with &, <, >, " and ' escaped for HTML text and attribute values.

@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <sstream>
+#include <string>
+
+#include "heap_watch.hpp"
 #include "smg/demand_game/demand_game_solver.hpp"
 #include "smg/inputs/scenario_file.hpp"
 #include "smg/util/error.hpp"
@@ -170,6 +174,43 @@ TEST(ReportHtml, TheContentsLinkEverySectionInOrder) {
   EXPECT_EQ(sections, headings);
   EXPECT_GE(sections, 3u);
 }
+
+#if SMG_GLIBC_HEAP
+// The page grows with the scenario (a row per stage game, the forecast): 3,000 stages × 7 levels
+// give a page of about 2.6 MB, written section by section without growing the heap; the page
+// built whole (report_html's string) grew it by more than its text.
+TEST(ReportHtml, APageOfManyStageGamesIsWrittenSectionBySection) {
+  std::string forecast, rows;
+  for (int t = 0; t < 3000; ++t) forecast += (t ? ", " : "") + std::to_string(10 + t % 7);
+  for (int l = 0; l < 7; ++l)
+    rows += std::string(l ? ", " : "") + R"(["1/7", "1/7", "1/7", "1/7", "1/7", "1/7", "1/7"])";
+  const Scenario scenario = parse_scenario("[renewables]\nforecast = [" + forecast +
+                                               "]\nlevels = [3, 2, 1, 0, -1, -2, -3]\ntransition = [" + rows +
+                                               "]\n[pricing]\nalpha = 1.5\nbeta = 1.5\ngamma1 = 1\ngamma2 = 1\n"
+                                               "[[users]]\ncount = 2\ndmax = 3\ntheta = [0.9, 1.1]\n",
+                                           "long.toml");
+  const DemandGameSolution eq = DemandGameSolver(scenario).solve(scenario.pricing, DemandGameOptions{});
+  ReportPage page;
+  page.scenario_file = "long.toml";
+  page.scenario = &scenario;
+  page.equilibrium = &eq;
+  page.files = {{"solve/stages.csv", "per stage"}};
+  testing::HeapWatch streamed;
+  {
+    std::ostream out(&streamed);
+    write_report_html(out, page);
+  }
+  EXPECT_GT(streamed.written(), std::size_t{2} << 20);
+  EXPECT_LT(streamed.growth(), std::size_t{1} << 20) << "written " << streamed.written();
+  testing::HeapWatch built;
+  {
+    std::ostream out(&built);
+    out << report_html(page);
+  }
+  EXPECT_EQ(built.written(), streamed.written());
+  EXPECT_GT(built.growth(), built.written());
+}
+#endif
 
 }  // namespace
 }  // namespace smg
