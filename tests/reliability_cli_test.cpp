@@ -202,10 +202,9 @@ TEST(MemoryBudget, ALongHorizonIsBudgetedBeforeTheSolve) {
   const std::string smg = "'" + std::string(SMG_BINARY) + "' solve " + quote(file) + " --out ";
   const CliResult refused = run_command("SMG_MEMORY_LIMIT_MB=14 " + smg + quote(dir / "a"));
   EXPECT_EQ(refused.exit_code, 1) << refused.err;
-  EXPECT_NE(
-      refused.err.find("renewables.forecast: 5 users over 140000 stage games (20000 stages × 7 levels) would take "
-                       "about 0.0"),
-      std::string::npos)
+  EXPECT_NE(refused.err.find("renewables.forecast: 5 users over 140000 stage games (20000 stages × 7 levels), with the "
+                             "parsed scenario file (about 0.0"),
+            std::string::npos)
       << refused.err;
   EXPECT_NE(refused.err.find("(SMG_MEMORY_LIMIT_MB = 14); use fewer stages (renewables.forecast)"), std::string::npos)
       << refused.err;
@@ -308,7 +307,7 @@ TEST(MemoryLimitCli, SolvePriceAndLearnRefuseWhatDoesNotFit) {
   write_text(many, kChain +
                        "[pricing.grid]\nalpha = [100, 200]\nbeta = [60]\n[[users]]\ncount = 40_000_000\n"
                        "theta = { distribution = \"uniform\", low = 0.5, high = 1.5, seed = 3 }\ndmax = 4\n");
-  const std::string need = "users: 40000000 users over 9 stage games would take about";
+  const std::string need = "users: 40000000 users over 9 stage games, with the parsed scenario file (about";
   expect_refused_under_ulimit("solve " + quote(many), need);
   expect_refused_under_ulimit("price " + quote(many), need);
   // One user whose policy has 2.7·10^8 action probabilities (2.2 GB).

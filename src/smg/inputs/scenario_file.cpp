@@ -568,7 +568,9 @@ SolverSettings read_solver(const toml::table& root) {
   return s;
 }
 
-Scenario build(const toml::table& root) {
+/// The scenario of the document `root`. `parsed`: the memory the document and its text take
+/// (memory_to_parse), alive while the scenario is built and so counted in its estimate.
+Scenario build(const toml::table& root, long double parsed) {
   check_keys(root, "",
              {"name", "description", "renewables", "pricing", "leader", "users", "solver", "units", "baseline"});
   Scenario s;
@@ -591,21 +593,24 @@ Scenario build(const toml::table& root) {
     g.physics.validate_generation(g.key, s.chain);
   }
 
-  // Estimate before allocating: the population, one profile over every stage game, values.
+  // Estimate before allocating: the population, one profile over every stage game, values,
+  // and the parsed file (its text and toml++'s document), still in memory while they are made.
   const auto n = static_cast<std::uint64_t>(count_users(groups));
   const auto stage_games = static_cast<std::uint64_t>(s.chain.stage_games());
   std::int32_t largest_dmax = 0;
   for (const UserGroup& g : groups) largest_dmax = std::max(largest_dmax, g.dmax);
   const long double need = static_cast<long double>(n) * (Population::bytes_per_user + kBytesPerUserExtra +
                                                           DemandProfile::bytes_per_demand(largest_dmax) * stage_games);
-  const long double per_stage_games = static_cast<long double>(stage_games) * kBytesPerStageGame;
+  const long double per_stage_games = static_cast<long double>(stage_games) * kBytesPerStageGame + parsed;
   const std::string what = fmt::format("{} users over {} stage games", n, stage_games);
+  const std::string with_parse = fmt::format(
+      ", with the parsed scenario file (about {:.3g} GB: its text and document),", static_cast<double>(parsed / 1e9));
   // The horizon is to blame when the stage games alone do not fit.
   if (per_stage_games > static_cast<long double>(memory_budget().bytes))
     require_memory(per_stage_games + need,
-                   what + fmt::format(" ({} stages × {} levels)", s.chain.stages(), s.chain.levels()),
+                   what + fmt::format(" ({} stages × {} levels)", s.chain.stages(), s.chain.levels()) + with_parse,
                    "renewables.forecast", "use fewer stages (renewables.forecast) or forecast-error levels");
-  require_memory(per_stage_games + need, what, "users", "reduce the group counts");
+  require_memory(per_stage_games + need, what + with_parse, "users", "reduce the group counts");
   s.users = Population::from_groups(groups);
   s.validate();
   return s;
@@ -640,7 +645,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
                             e.description()));
   }
   try {
-    Scenario s = build(root);
+    Scenario s = build(root, memory_to_parse(text.size(), kScenarioParseCost));
     s.source = source;
     s.source_sha256 = sha256_hex(text);
     return s;

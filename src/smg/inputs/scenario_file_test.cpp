@@ -458,5 +458,32 @@ TEST(ScenarioFile, ItsParseIsBudgetedBeforeParsing) {
   }
 }
 
+// Issue 25: the parsed file (its text and toml++'s document) is still in memory while the
+// scenario is built, so the build's estimate counts it. 300,000 users of dmax 2 over 6 stage
+// games take 300,000 × (28 + 24 + 6) bytes = 17.4 MB, under a 20 MB budget (20.97 MB) with a
+// short file; beside a 60 KB description (6.4 MB to parse: 61 KB × 106) they do not fit, though
+// the parse alone does: refused by the estimate, naming users and the parse, before the users
+// are allocated.
+TEST(ScenarioFile, TheParsedDocumentIsCountedInTheBuildsEstimate) {
+  const std::string users = "[[users]]\ncount = 300000\ntheta = 1\ndmax = 2\n";
+  const std::string padded = "description = \"" + std::string(60000, 'x') + "\"\n" + kHead + users;
+  setenv("SMG_MEMORY_LIMIT_MB", "20", 1);
+  const std::string short_file = message_of(kHead + users);
+  const std::string refused = message_of(padded);
+  unsetenv("SMG_MEMORY_LIMIT_MB");
+  EXPECT_EQ(short_file, "");
+  const double parse_gb = static_cast<double>(padded.size()) * 106 / 1e9;
+  const double total_gb = (300000.0 * 58 + static_cast<double>(padded.size()) * 106) / 1e9;
+  EXPECT_NE(refused.find(fmt::format(": users: 300000 users over 6 stage games, with the parsed scenario file (about "
+                                     "{:.3g} GB: its text and document), would take about {:.3g} GB of memory, more "
+                                     "than the 0.021 GB available (SMG_MEMORY_LIMIT_MB = 20); reduce the group counts",
+                                     parse_gb, total_gb)),
+            std::string::npos)
+      << refused;
+  EXPECT_EQ(refused.rfind("s.toml:", 0), 0u) << refused;
+  EXPECT_LT(parse_gb, 0.020) << "the parse alone fits";
+  EXPECT_LT(300000.0 * 58 / 1e9, 0.020) << "the build alone fits";
+}
+
 }  // namespace
 }  // namespace smg

@@ -29,8 +29,12 @@ std::string read_text_file(const std::filesystem::path& file, std::string_view w
   return text;
 }
 
+long double memory_to_parse(std::uint64_t bytes, const ParseCost& cost) {
+  return static_cast<long double>(bytes) * (1 + static_cast<long double>(cost.parsed_bytes_per_byte));
+}
+
 void require_memory_to_parse(const std::string& source, std::uint64_t bytes, const ParseCost& cost) {
-  const long double need = static_cast<long double>(bytes) * (1 + static_cast<long double>(cost.parsed_bytes_per_byte));
+  const long double need = memory_to_parse(bytes, cost);
   const MemoryBudget budget = memory_budget();
   if (need <= static_cast<long double>(budget.bytes)) return;
   throw Error(

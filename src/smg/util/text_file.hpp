@@ -23,6 +23,9 @@ struct ParseCost {
   double parsed_bytes_per_byte;  ///< beyond the text itself
   std::string_view advice;       ///< what to change, e.g. "use fewer stages (renewables.forecast)"
 };
+/// The memory the parse of a text of `bytes` takes by `cost`: `bytes` × (1 + K). A reader whose
+/// document stays in memory while it builds from it counts this in the build's own estimate.
+long double memory_to_parse(std::uint64_t bytes, const ParseCost& cost);
 /// Throws smg::Error "SOURCE: the WHAT of N bytes would take about X GB of memory to parse (its
 /// text and about K bytes per byte), more than the Y GB available (the budget's source); ADVICE"
 /// when `bytes` × (1 + K) exceeds the memory budget (util/memory_budget.hpp).
