@@ -1,6 +1,7 @@
-// `smg chain estimate`'s JSON and table: streamed, the JSON is the bytes of the document built in
-// memory (nlohmann's dump(2)); neither the JSON nor the table grows the heap with the stages and
-// levels (glibc's mallinfo2; the sanitizer build, whose allocator glibc does not see, skips it).
+// `smg chain estimate`'s JSON, TOML and table: streamed, the JSON is the bytes of the document
+// built in memory (nlohmann's dump(2)), the TOML those of the table toml++ printed; none grows the
+// heap with the stages and levels (glibc's mallinfo2; the sanitizer build, whose allocator glibc
+// does not see, skips it).
 #include "smg/results/chain_json.hpp"
 
 #include <gtest/gtest.h>
