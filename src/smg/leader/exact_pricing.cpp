@@ -84,12 +84,11 @@ class Problem {
   Problem(const PotentialMaximiser& maximiser, const LeaderCosts& costs, std::vector<Game> games,
           const ExactPricingOptions& options, const TariffConstraints& constraints)
       : maximiser_(maximiser), costs_(costs), games_(std::move(games)), options_(options), constraints_(constraints) {
+    if (!constraints_.any()) return;  // the kinds serve the constraints' combined bound only
+    std::unordered_map<std::pair<double, double>, std::size_t, PointHash> kinds;
     kind_.reserve(games_.size());
-    for (const Game& g : games_) {
-      const auto it = std::find(same_.begin(), same_.end(), std::pair{g.denom_a, g.denom_b});
-      kind_.push_back(static_cast<std::size_t>(it - same_.begin()));
-      if (it == same_.end()) same_.emplace_back(g.denom_a, g.denom_b);
-    }
+    for (const Game& g : games_) kind_.push_back(kinds.try_emplace({g.denom_a, g.denom_b}, kinds.size()).first->second);
+    kinds_ = kinds.size();
   }
 
   ExactStageOptimum solve() {
@@ -385,8 +384,8 @@ class Problem {
   std::optional<double> combined_bound(const Box& box, const std::vector<std::int64_t>& lo,
                                        const std::vector<std::int64_t>& hi) const {
     constexpr double kCombinations = 256;
-    std::vector<std::int64_t> first(same_.size(), 0), last(same_.size(), 0);  // per kind of stage game
-    std::vector<bool> seen(same_.size(), false);
+    std::vector<std::int64_t> first(kinds_, 0), last(kinds_, 0);  // per kind of stage game
+    std::vector<bool> seen(kinds_, false);
     for (std::size_t s = 0; s < games_.size(); ++s) {
       const std::size_t k = kind_[s];
       first[k] = seen[k] ? std::max(first[k], lo[s]) : lo[s];
@@ -395,7 +394,7 @@ class Problem {
     }
     std::vector<std::size_t> open;
     double count = 1;
-    for (std::size_t k = 0; k < same_.size(); ++k) {
+    for (std::size_t k = 0; k < kinds_; ++k) {
       if (last[k] < first[k]) return kNoPoint;
       if (first[k] < last[k]) {
         open.push_back(k);
@@ -442,8 +441,8 @@ class Problem {
   std::vector<Game> games_;
   const ExactPricingOptions& options_;
   const TariffConstraints& constraints_;
-  std::vector<std::pair<double, double>> same_;  // the distinct (denom_a, denom_b) of the games
-  std::vector<std::size_t> kind_;                // each game's index into same_
+  std::size_t kinds_ = 0;           // the distinct (denom_a, denom_b) of the games (with constraints)
+  std::vector<std::size_t> kind_;  // each game's kind, 0..kinds_ − 1
   std::unordered_map<std::pair<double, double>, Corner, PointHash> cache_;
   Best best_{0, 0, 0};
   std::pair<std::pair<double, double>, ConstraintMiss> nearest_;
