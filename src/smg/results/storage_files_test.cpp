@@ -143,12 +143,6 @@ TEST(StorageDocuments, StreamedBytesEqualTheDocumentsBuiltInMemory) {
   }
 }
 
-
-// learn --out of a run whose processes each hold only their classes (threads as processes): rank
-// 0 writes the files of the whole policy as the others send their classes block by block
-// (policy_blocks.hpp), byte for byte the run alone's, and the others write nothing. Two groups of
-// users, one with batteries (storage_profile.csv); with 5 processes rank 0 holds fewer than the
-// table's 10 classes, which it receives for the table.
 // 29 classes in two groups, one with batteries (storage_profile.csv), on a chain whose path tree
 // has more than 4 nodes (node_limit = 4: the processes of a run then keep only their classes).
 Scenario sharded_scenario() {
@@ -176,6 +170,11 @@ cmax = 2
                                            "sharded-files");
 }
 
+// learn --out of a run whose processes each hold only their classes (threads as processes): rank
+// 0 writes the files of the whole policy as the others send their classes block by block
+// (policy_blocks.hpp), byte for byte the run alone's, and the others write nothing. Two groups of
+// users, one with batteries (storage_profile.csv); with 5 processes rank 0 holds fewer than the
+// table's 10 classes, which it receives for the table.
 TEST(StorageDocuments, ProcessesHoldingOnlyTheirClassesWriteTheWholePolicysFiles) {
   const Scenario scenario = sharded_scenario();
   app::LearnSettings settings;
