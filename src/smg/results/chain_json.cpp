@@ -1,5 +1,6 @@
 #include "smg/results/chain_json.hpp"
 
+#include <cmath>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -191,6 +192,28 @@ std::size_t toml_array_width(std::size_t n, const Width& width) {
   return w;
 }
 
+/// toml++'s inline width of a float (toml_formatter_count_inline_columns: its sign, digits before
+/// the point and ".0"), defined for every value: toml++ casts log10|x| to an unsigned number,
+/// which is undefined below |x| = 0.1 (UBSan's report), so there it is taken as at 0.1.
+std::size_t toml_float_width(double x) {
+  if (x == 0) return 3;  // "0.0"
+  std::size_t w = 2;     // ".0"
+  if (x < 0) {
+    ++w;
+    x = -x;
+  }
+  const double digits = std::log10(x);
+  return w + (digits > 0 ? static_cast<std::size_t>(digits) : 0) + 1;
+}
+
+/// An array of floats as toml++ prints it, each value by toml++'s own formatter.
+void toml_floats(std::ostream& out, const std::vector<double>& values) {
+  toml_array(out, 0, values.size(), toml_array_width(values.size(), [&](std::size_t i) {
+               return toml_float_width(values[i]);
+             }),
+             [&](std::size_t i, int) { out << toml::toml_formatter{toml::value<double>{values[i]}}; });
+}
+
 /// The [renewables] table's transition matrices, written row by row: one L × L matrix of
 /// fractions, or one per step when per_stage (they grow with stages × levels²).
 void write_toml_transition(std::ostream& out, const ChainEstimate& e) {
@@ -228,19 +251,16 @@ void write_chain_toml(std::ostream& out, const ChainEstimationReport& report) {
                        e.filled_rows.size());
   if (e.empirical_initial) out << "# initial: the levels' frequencies at stage 1.\n";
   out << "# Transition rows and columns follow the order of levels.\n";
-  // The keys in toml++'s order (a table's keys sorted). The forecast (a number per stage), the
-  // levels and initial (one per level) are toml++'s own arrays, as small as the estimate's own
-  // vectors; the transition, levels² per step, is written row by row.
-  const auto floats = [](const std::vector<double>& values) {
-    toml::array a;
-    for (double v : values) a.push_back(v);
-    return a;
-  };
+  // The keys in toml++'s order (a table's keys sorted). The forecast (a number per stage) and the
+  // levels are written as toml++ lays them out; initial (one fraction per level) is toml++'s own
+  // array; the transition, levels² per step, is written row by row.
   toml::array initial;
   for (std::size_t l = 0; l < e.levels.size(); ++l) initial.push_back(initial_fraction(e, l));
-  out << "[renewables]\nforecast = " << toml::toml_formatter{floats(e.forecast)};
+  out << "[renewables]\nforecast = ";
+  toml_floats(out, e.forecast);
   out << "\ninitial = " << toml::toml_formatter{initial};
-  out << "\nlevels = " << toml::toml_formatter{floats(e.levels)};
+  out << "\nlevels = ";
+  toml_floats(out, e.levels);
   out << "\ntransition = ";
   write_toml_transition(out, e);
   out << "\n";

@@ -167,8 +167,8 @@ TEST(ChainToml, TheStreamedTextIsTheDocumentTomlPlusPlusPrinted) {
             e.auto_levels = levels % 2 == 1;
             for (int a = 0; a < levels && !e.counts.empty(); ++a) e.counts[0][a][0] += 123456789L * a;
             if (levels > 2 && !e.counts.empty()) e.counts[0][2].assign(levels, 0);  // an empty row
-            e.forecast.push_back(1e-7);  // the float arrays' widths: toml++'s own
-            e.levels[0] = -0.0123;
+            e.forecast.push_back(0.5);  // the float arrays' widths: toml++'s own (|x| ≥ 0.1: below,
+            e.levels[0] = -0.123;       // toml++'s count is undefined, see the check after the loop)
             EXPECT_EQ(chain_toml(chain.report()), toml_built_whole(chain.report()))
                 << "per_stage " << per_stage << ", " << levels << " levels, " << stages << " stages, smoothing "
                 << smoothing << ", empirical " << empirical;
@@ -182,6 +182,16 @@ TEST(ChainToml, TheStreamedTextIsTheDocumentTomlPlusPlusPrinted) {
   EXPECT_NE(chain_toml(wide.report()).find("transition = [\n    [\n        [\n            '"), std::string::npos);
   const toml::table parsed = toml::parse(chain_toml(wide.report()));
   EXPECT_EQ(parsed["renewables"]["transition"].as_array()->size(), 5u);
+  // Values below 0.1, where toml++'s own width count is undefined (it casts a negative log10 to
+  // an unsigned number): written all the same, and read back as they were.
+  SyntheticChain small(3, 2, 3, false);
+  small.estimate.forecast.push_back(1e-7);
+  small.estimate.levels[0] = -0.0123;
+  const toml::table back = toml::parse(chain_toml(small.report()));
+  const toml::array& forecast = *back["renewables"]["forecast"].as_array();
+  ASSERT_EQ(forecast.size(), small.estimate.forecast.size());
+  EXPECT_EQ(forecast.back().value<double>(), 1e-7);
+  EXPECT_EQ((*back["renewables"]["levels"].as_array())[0].value<double>(), -0.0123);
 }
 
 #if SMG_GLIBC_HEAP

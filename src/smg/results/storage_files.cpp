@@ -108,7 +108,7 @@ void write_policy(Sink& out, const StorageGame& game, const PolicyBlocks& blocks
   json_array(out, game.chain().level_values());
   out.key("policy");
   out.begin_array();
-  blocks.each([&](const ClassBlock& block) {
+  blocks.each([&](const PolicyBlock& block) {
   for (std::size_t i = block.first; i < block.last; ++i) {
     out.begin_object();
     out.key("class");
@@ -604,7 +604,7 @@ namespace {
 // send theirs.
 void write_policy_csv(std::ostream& out, const StorageGame& game, const PolicyBlocks& blocks) {
   fmt::print(out, "class,t,level,omega,b,d,c,probability\n");
-  blocks.each([&](const ClassBlock& block) {
+  blocks.each([&](const PolicyBlock& block) {
     for (std::size_t i = block.first; i < block.last; ++i)
       for (int t = 0; t < game.stages(); ++t)
         for (int l = 0; l < game.levels(); ++l)
@@ -636,7 +636,7 @@ void write_storage_profile_csv(std::ostream& out, const StorageGame& game, const
                                const ProfileEvaluation& final_values) {
   out << kStorageProfileHeader;
   std::vector<StorageProfileRow> rows;
-  blocks.each([&](const ClassBlock& block) {
+  blocks.each([&](const PolicyBlock& block) {
     rows.clear();
     add_storage_profile(game, block, final_values, rows);
     write_storage_profile_rows(out, game, rows);

@@ -23,7 +23,7 @@ PolicyBlocks::PolicyBlocks(const ProcessGroup& group, ClassShards shards, const 
             part.probability.size(), mine);
 }
 
-void PolicyBlocks::each(const std::function<void(const ClassBlock&)>& read) const {
+void PolicyBlocks::each(const std::function<void(const PolicyBlock&)>& read) const {
   if (group_ == nullptr || group_->size() == 1) {
     if (game_.classes() > 0) read({0, game_.classes(), &part_});
     return;

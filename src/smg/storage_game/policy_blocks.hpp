@@ -21,7 +21,7 @@ namespace smg {
 /// Classes [first, last) of a game and their action probabilities, laid out as the policy of
 /// game.window(first, last): `probability[0]` is the whole policy's entry at
 /// probability_index(first, 0, 0, 0).
-struct ClassBlock {
+struct PolicyBlock {
   std::size_t first = 0, last = 0;
   const Policy* policy = nullptr;  ///< the block's probabilities (at least the window's)
   /// The probabilities of the actions of class i (first ≤ i < last) at (t, l, b) of `game`, the
@@ -48,7 +48,7 @@ class PolicyBlocks {
   /// Collective (every process calls it, the same number of times): on the reading process,
   /// `read` for every class's block in class order, every class once; on the others, their
   /// classes sent to rank 0 block by block (`read` is not called and may be empty).
-  void each(const std::function<void(const ClassBlock&)>& read) const;
+  void each(const std::function<void(const PolicyBlock&)>& read) const;
   /// The most numbers of probabilities received in one block so far (0 alone): besides its own
   /// classes, what rank 0 held of the others' at once.
   std::size_t largest_block() const { return largest_; }

@@ -29,7 +29,7 @@ TEST(PolicyBlocks, RankZeroReadsEveryClassInOrderHoldingItsOwnAndOneBlock) {
     for (const std::size_t round : {std::size_t{1}, largest_class, 3 * largest_class, PolicyBlocks::kRound}) {
       const int R = shards.parts();
       std::vector<double> read;  // rank 0's blocks, joined
-      std::vector<ClassBlock> blocks;
+      std::vector<PolicyBlock> blocks;
       std::size_t largest = 0;
       int calls_elsewhere = 0;
       testing::run_processes(R, [&](const ProcessGroup& group, int r) {
@@ -39,7 +39,7 @@ TEST(PolicyBlocks, RankZeroReadsEveryClassInOrderHoldingItsOwnAndOneBlock) {
                                 whole.probability.begin() + static_cast<std::ptrdiff_t>(game.probabilities_of(0, last)));
         const PolicyBlocks source(group, shards, game, part, round);
         EXPECT_EQ(source.reads(), r == 0);
-        source.each([&](const ClassBlock& b) {
+        source.each([&](const PolicyBlock& b) {
           if (r != 0) {
             ++calls_elsewhere;
             return;
@@ -83,7 +83,7 @@ TEST(PolicyBlocks, AWholePolicyIsOneBlock) {
   const PolicyBlocks blocks(game, policy);
   EXPECT_TRUE(blocks.reads());
   int calls = 0;
-  blocks.each([&](const ClassBlock& b) {
+  blocks.each([&](const PolicyBlock& b) {
     ++calls;
     EXPECT_EQ(b.first, 0u);
     EXPECT_EQ(b.last, game.classes());

@@ -21,11 +21,11 @@ bool has_storage_profile(const StorageGame& game) {
 std::vector<StorageProfileRow> storage_profile(const StorageGame& game, const Policy& policy,
                                                const ProfileEvaluation& evaluation) {
   std::vector<StorageProfileRow> rows;
-  add_storage_profile(game, ClassBlock{0, game.classes(), &policy}, evaluation, rows);
+  add_storage_profile(game, PolicyBlock{0, game.classes(), &policy}, evaluation, rows);
   return rows;
 }
 
-void add_storage_profile(const StorageGame& game, const ClassBlock& block, const ProfileEvaluation& evaluation,
+void add_storage_profile(const StorageGame& game, const PolicyBlock& block, const ProfileEvaluation& evaluation,
                          std::vector<StorageProfileRow>& rows) {
   const int T = game.stages(), L = game.levels();
   SMG_CHECK(evaluation.stages.size() == static_cast<std::size_t>(T * L), "evaluation has {} stage games, game {}",

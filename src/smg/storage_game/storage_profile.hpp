@@ -37,7 +37,7 @@ std::vector<StorageProfileRow> storage_profile(const StorageGame& game, const Po
 
 /// The rows of the classes of `block` (a block of a whole policy, policy_blocks.hpp), appended to
 /// `rows`: storage_profile is this over one block of every class.
-void add_storage_profile(const StorageGame& game, const ClassBlock& block, const ProfileEvaluation& evaluation,
+void add_storage_profile(const StorageGame& game, const PolicyBlock& block, const ProfileEvaluation& evaluation,
                          std::vector<StorageProfileRow>& rows);
 
 /// Whether any class has storage or own generation (so that storage_profile has rows).
