@@ -403,18 +403,22 @@ class Problem {
       }
     }
     const TariffConstraints& c = constraints_;
+    std::vector<StageCoefficients> k1(games_.size()), k2(games_.size());  // the box's corners, once
+    for (std::size_t s = 0; s < games_.size(); ++s) {
+      k1[s] = games_[s].at(box.a1, box.b1);
+      k2[s] = games_[s].at(box.a2, box.b2);
+    }
     std::vector<std::int64_t> d = first;
     double best = kNoPoint;
     while (true) {
       double revenue_lo = 0, revenue_hi = 0, payoff = 0, costs = 0, peak = 0, stage_sum = 0;
       for (std::size_t s = 0; s < games_.size(); ++s) {
         const Game& g = games_[s];
-        const StageCoefficients k1 = g.at(box.a1, box.b1), k2 = g.at(box.a2, box.b2);
         const std::int64_t ds = d[kind_[s]];
         const auto x = static_cast<double>(ds);
-        revenue_lo += g.revenue(k1, x);
-        revenue_hi += g.revenue(k2, x);
-        payoff += stage_term(g, k2, ds);
+        revenue_lo += g.revenue(k1[s], x);
+        revenue_hi += g.revenue(k2[s], x);
+        payoff += stage_term(g, k2[s], ds);
         costs += g.reach * cost(g, x);
         if (s > 0 && g.stage != games_[s - 1].stage) stage_sum = 0;
         stage_sum += g.reach * x;
