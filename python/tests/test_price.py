@@ -230,7 +230,7 @@ def test_the_defaults_are_smg_prices_not_smg_learns():
     doc = smg.price.__doc__.splitlines()[0]
     for setting in ("iterations=20000", "variant='expected'", "averaging='reach-weighted'", "checkpoint_every=10",
                     "policy_step_exponent=0.9", "belief_step_exponent=0.9", "nashconv_tolerance=0.0001",
-                    "warm_start=True", "warm_step_offset=0", "refine='none'", "refine_alpha_bounds=None",
+                    "warm_start=None", "warm_step_offset=0", "refine='none'", "refine_alpha_bounds=None",
                     "refine_max_evaluations=200"):
         assert setting in doc, setting
     assert doc.count("seed=") == 1  # one seed for both games, as the command's --seed

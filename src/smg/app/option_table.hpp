@@ -75,7 +75,8 @@ using OptionRef =
     std::variant<std::function<std::int64_t&(S&)>, std::function<std::uint64_t&(S&)>, std::function<double&(S&)>,
                  std::function<bool&(S&)>, std::function<std::string&(S&)>,
                  std::function<std::optional<std::uint64_t>&(S&)>, std::function<std::optional<std::int64_t>&(S&)>,
-                 std::function<std::optional<double>&(S&)>, std::function<std::optional<std::string>&(S&)>>;
+                 std::function<std::optional<double>&(S&)>, std::function<std::optional<std::string>&(S&)>,
+                 std::function<std::optional<bool>&(S&)>>;
 
 template <class S>
 struct OptionRecord {

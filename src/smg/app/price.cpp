@@ -337,7 +337,9 @@ const OptionTable<PriceSettings>& price_options() {
           "cce",
           NumberRule::above(0))
         .add("warm_start", SMG_OPTION(warm_start),
-             "Storage game: start each point from its neighbour's policy and beliefs")
+             "Storage game: start each point from its neighbour's policy and beliefs (true) or from the uniform "
+             "play (false)",
+             {}, {}, "true with fp and omd, false with cce")
         .add("warm_step_offset", SMG_OPTION(warm_step_offset),
              "Storage game: a warm-started point's FP steps as if this many iterations had been run",
              NumberRule::at_least(0));
@@ -531,6 +533,10 @@ ExactPricingOptions PriceSettings::exact_options(const Scenario& scenario) const
   return o;
 }
 
+bool PriceSettings::warm_start_resolved() const {
+  return warm_start.value_or(kStorageAlgorithms.parse(learn.algorithm, "algorithm") != StorageAlgorithm::NoRegret);
+}
+
 StoragePricingOptions PriceSettings::storage_options(const Scenario& scenario) const {
   LearnSettings l = learn;
   l.seed = learn.seed ? learn.seed : lower.seed;
@@ -552,7 +558,7 @@ StoragePricingOptions PriceSettings::storage_options(const Scenario& scenario) c
   // while it is learned (MixtureRelaxation), as smg learn --algorithm cce --bound does.
   if (o.algorithm == StorageAlgorithm::NoRegret && bound == kNashConvBounds.name(NashConvBound::InformationRelaxation))
     o.no_regret.cce_gap_bound = relaxation_bound_options(*this, o.learning.seed);
-  o.warm_start = warm_start;
+  o.warm_start = warm_start_resolved();
   o.warm_step_offset = warm_step_offset;
   return o;
 }

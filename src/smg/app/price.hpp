@@ -55,11 +55,15 @@ struct PriceSettings {
   /// (mean per user) ≤ this, or with `learn.algorithm` cce the CCE gap of its mixture (then
   /// `refine` and bound = information-relaxation, which compare or bound NashConv, are refused).
   double nashconv_tolerance = 1e-4;
-  /// Start each point from its neighbour's policy and beliefs (default true); false: uniform.
-  bool warm_start = true;
+  /// Start each point from its neighbour's policy and beliefs (true), or from the uniform play
+  /// (false); unset: warm with fp and omd, cold with cce, whose regret matching throws a warm
+  /// start away and then needs more iterations (docs/pricing.md). warm_start_resolved() says which.
+  std::optional<bool> warm_start;
   /// A warm-started point's FP steps as if this many iterations had been run (≥ 0): its first
   /// steps keep most of the neighbour's policy (docs/pricing.md).
   std::int64_t warm_step_offset = 0;
+  /// `warm_start`, or its default for `learn.algorithm`.
+  bool warm_start_resolved() const;
   /// Storage game: the answer's NashConv bound by information relaxation (docs/model.md 4.8, rows
   /// of add_bound_options): "auto" (default) bounds it when its NashConv is no certificate (the
   /// path tree above the node limit, the Markov MDP approximate), "information-relaxation"

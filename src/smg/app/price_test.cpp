@@ -146,5 +146,34 @@ TEST(PriceOnTheStorageGame, SmallTreesStopOnTheHistoryTree) {
             BestResponseClass::HistoryTree);
 }
 
+// warm_start unset: each point starts from its neighbour with fp (and omd), from the uniform play
+// with cce (docs/pricing.md: regret matching throws a warm start away); a value given is kept.
+TEST(PriceOnTheStorageGame, WarmStartsAreFpsDefaultAndColdStartsCces) {
+  const Scenario s = tiny_storage_game(3);
+  app::PriceSettings settings;
+  settings.alpha = {1.0, 1.2};
+  settings.beta = {1.0, 1.5};
+  settings.learn.iterations = 200;
+  const auto starts = [&] {
+    const app::PriceResult r = app::price(s, settings);
+    EXPECT_TRUE(r.storage);
+    std::vector<bool> warm;
+    for (const StoragePricingPoint& p : r.storage->grid) warm.push_back(p.warm_start_from.has_value());
+    EXPECT_EQ(r.storage->options.warm_start, settings.warm_start_resolved());
+    return warm;
+  };
+  const std::vector<bool> from_neighbours{false, true, true, true}, cold(4, false);
+  EXPECT_TRUE(settings.warm_start_resolved());
+  EXPECT_EQ(starts(), from_neighbours);
+  settings.learn.algorithm = "cce";
+  EXPECT_FALSE(settings.warm_start_resolved());
+  EXPECT_EQ(starts(), cold);
+  settings.warm_start = true;
+  EXPECT_EQ(starts(), from_neighbours);
+  settings.learn.algorithm = "fp";
+  settings.warm_start = false;
+  EXPECT_EQ(starts(), cold);
+}
+
 }  // namespace
 }  // namespace smg
