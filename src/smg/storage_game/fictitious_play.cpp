@@ -440,7 +440,7 @@ class FictitiousPlayRun {
   std::vector<double> contribution_;                  // per class: Σ of its members' demands per entry of the exchange
   std::vector<double> totals_;                        // their totals over classes
   std::size_t first_, last_;                          // this process's classes of game_: [first_, last_)
-  bool parallel_ = static_cast<std::int64_t>(n_) >= kParallelUsers;  // threads over classes
+  bool parallel_ = threads_over_classes(game_);  // threads over classes
   std::unique_ptr<DemandExchange> exchange_;
   LearningJournal journal_;
   double learned_before_ = 0;  // seconds learned by the runs before a resumed one

@@ -282,7 +282,7 @@ MarkovValues markov_values(const StorageGame& game, const Policy& policy, bool b
     std::vector<std::int32_t> actions;
   };
   parallel_for_with<Scratch>(
-      0, classes, classes >= kParallelUsers, Schedule::Static, [&](Scratch& scratch, std::int64_t ii) {
+      0, classes, threads_over_classes(game), Schedule::Static, [&](Scratch& scratch, std::int64_t ii) {
         const auto i = static_cast<std::size_t>(ii);
         const auto B = static_cast<std::size_t>(game.storage_levels(i));
         scratch.belief.resize(static_cast<std::size_t>(S));

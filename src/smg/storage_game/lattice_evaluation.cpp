@@ -76,7 +76,7 @@ LatticePass lattice_pass(const StorageGame& game, const Policy& policy) {
     std::vector<double> joint, next;  // Pr(l, b) at the current and the next stage
   };
   parallel_for_with<Scratch>(
-      0, classes, classes >= kParallelUsers, Schedule::Static, [&](Scratch& scratch, std::int64_t ii) {
+      0, classes, threads_over_classes(game), Schedule::Static, [&](Scratch& scratch, std::int64_t ii) {
         auto& [joint, next] = scratch;
         const auto i = static_cast<std::size_t>(ii);
         const int B = game.storage_levels(i);

@@ -202,7 +202,7 @@ std::vector<double> mdp_best_responses(const StorageGame& game, const std::vecto
   std::vector<double> values(n);
   parallel_for_with<MdpWorkspace>(
       static_cast<std::int64_t>(first), static_cast<std::int64_t>(last),
-      static_cast<std::int64_t>(n) >= kParallelUsers, Schedule::Static, [&](MdpWorkspace& work, std::int64_t ii) {
+      threads_over_classes(game), Schedule::Static, [&](MdpWorkspace& work, std::int64_t ii) {
         const auto i = static_cast<std::size_t>(ii);
         values[i] = mdp_best_response(game, i, beliefs.data() + i * S,
                                       policy.action.data() + game.state_index(i, 0, 0, 0), work);

@@ -261,7 +261,7 @@ class MirrorDescentRun {
   std::vector<double> totals_;        // their totals over classes
   const std::size_t first_ = sharded_ ? 0 : shards_.first(processes().rank());  // this process's classes of game_
   const std::size_t last_ = sharded_ ? game_.classes() : shards_.last(processes().rank());
-  const bool parallel_ = static_cast<std::int64_t>(n_) >= kParallelUsers;  // threads over classes
+  const bool parallel_ = threads_over_classes(game_);  // threads over classes
   std::unique_ptr<DemandExchange> exchange_;
   LearningJournal journal_;
   double learned_before_ = 0;  // seconds learned by the runs before a resumed one

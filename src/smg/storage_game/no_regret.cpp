@@ -148,7 +148,7 @@ class NoRegretRun {
     struct Scratch {
       std::vector<double> joint, next, after;
     };
-    parallel_for_with<Scratch>(0, static_cast<std::int64_t>(n_), static_cast<std::int64_t>(n_) >= kParallelUsers,
+    parallel_for_with<Scratch>(0, static_cast<std::int64_t>(n_), threads_over_classes(game_),
                                Schedule::Static, [&](Scratch& scratch, std::int64_t ii) {
                                  propagate(static_cast<std::size_t>(ii), scratch.joint, scratch.next, scratch.after);
                                });
@@ -193,7 +193,7 @@ class NoRegretRun {
 
   /// Per class: Q^π against the aggregate, the regrets, and the next play by regret matching.
   void update() {
-    parallel_for_with<MdpWorkspace>(0, static_cast<std::int64_t>(n_), static_cast<std::int64_t>(n_) >= kParallelUsers,
+    parallel_for_with<MdpWorkspace>(0, static_cast<std::int64_t>(n_), threads_over_classes(game_),
                                     Schedule::Static, [&](MdpWorkspace& work, std::int64_t ii) {
                                       const auto i = static_cast<std::size_t>(ii);
                                       const std::size_t base = game_.probability_index(i, 0, 0, 0);

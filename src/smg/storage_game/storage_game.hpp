@@ -26,8 +26,11 @@
 namespace smg {
 
 /// Per-class loops run in parallel (OpenMP) from this many classes on; below it the threads
-/// would cost more than they save.
+/// would cost more than they save, unless the classes are large (threads_over_classes).
 inline constexpr std::int64_t kParallelUsers = 64;
+/// ... or from two classes on when the classes' (state, action) pairs number at least this:
+/// a pass over them then takes some 100 µs, against a few µs for a parallel region.
+inline constexpr std::size_t kParallelPairs = std::size_t{1} << 15;
 
 /// How the users of a population are grouped into the classes of a StorageGame.
 enum class UserClasses {
@@ -273,6 +276,13 @@ class StorageGame {
   std::vector<std::uint32_t> run_class_;
   std::optional<LeaderCosts> leader_;
 };
+/// Whether a loop over the classes of `game` runs in parallel: from kParallelUsers classes on, or
+/// from two on when they have kParallelPairs (state, action) pairs in all (few large classes, as the
+/// value-of-storage scenario's 20). Each class's work is its own, so the results do not change.
+inline bool threads_over_classes(const StorageGame& game) {
+  return static_cast<std::int64_t>(game.classes()) >= kParallelUsers ||
+         (game.classes() >= 2 && game.probabilities() >= kParallelPairs);
+}
 
 /// A pure private Markovian strategy profile: per state (StorageGame::state_index) the
 /// local index of the chosen action (the same for every member of a class).
