@@ -360,11 +360,51 @@ TEST(PriceCli, ConstraintsKeepTheBestFeasiblePointAndSayWhichBind) {
                   "constraints: no point of the 11 × 11 grid satisfies them", 1, bad);
   expect_rejected("price " + file + grid + " --bill-increase-max -0.1", "--bill-increase-max", 2, bad);
   expect_rejected("price " + file + grid + " --revenue-min 10 --revenue-max 5", "inverted", 2, bad);
-  // On the storage game G1: the bills need the flat tariff's response, built for linear utility.
-  expect_rejected("price " + example5_with_leader(bad) + " --quiet --bill-increase-max 0.1",
-                  "--bill-increase-max: holds each group's bill against its bill under the flat tariff", 2, bad);
   expect_rejected("price " + file + grid + " --search exact --bill-increase-max 0.05",
                   "--bill-increase-max: is not allowed with search = exact", 2, bad);
+}
+
+// The bill constraint on the storage game G1 with a utility table and batteries (Example 5):
+// the flat tariff's bills come from the users' MDP responses to the revenue-neutral price of the
+// equilibrium at the scenario's prices; the answer keeps the group's bill within 5 % of its flat
+// bill, is worth at most the unconstrained answer, and the document names the group that binds.
+TEST(PriceCli, TheBillConstraintBindsOnAStorageGameWithAUtilityTable) {
+  TempDir dir;
+  const std::string file = example5_with_leader(dir);
+  const json free = json::parse(run_smg("price " + file + " --format json --quiet").out);
+  const CliResult r = run_smg("price " + file + " --format json --quiet --bill-increase-max 0.05");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json doc = json::parse(r.out);
+  const json& c = doc["constraints"];
+  EXPECT_EQ(c["given"], json({{"bill_increase_max", 0.05}}));
+  EXPECT_EQ(c["binding"], json::array({"bill_increase_max[users[0]]"}));
+  ASSERT_TRUE(c.contains("bills_flat_price"));
+  const double flat = c["bills_flat_price"].get<double>();
+  EXPECT_GT(flat, 0);
+  ASSERT_EQ(c["at_best"].size(), 1u);
+  const json& check = c["at_best"][0];
+  EXPECT_EQ(check["name"], "bill_increase_max[users[0]]");
+  EXPECT_TRUE(check["holds"].get<bool>()) << check;
+  EXPECT_LE(check["value"].get<double>(), check["limit"].get<double>() * (1 + 1e-9)) << check;
+  EXPECT_LE(doc["best"]["leader_payoff"].get<double>(), free["best"]["leader_payoff"].get<double>());
+  EXPECT_EQ(c["unconstrained_best"]["leader_payoff"], free["best"]["leader_payoff"]);
+  int feasible = 0;
+  for (const json& p : doc["grid"]) {
+    if (!p["feasible"].get<bool>()) continue;
+    ++feasible;
+    EXPECT_LE(p["leader_payoff"].get<double>(), doc["best"]["leader_payoff"].get<double>()) << p;
+  }
+  EXPECT_GT(feasible, 0);
+  EXPECT_LT(feasible, 9);
+  // The table names the flat price and the group.
+  const CliResult table = run_smg("price " + file + " --quiet --bill-increase-max 0.05");
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_NE(table.out.find(fmt::format("bills against the flat tariff at {:.6g}", flat)), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("binding: bill_increase_max[users[0]]"), std::string::npos) << table.out;
+  // A bad value is refused as before, before any solving.
+  TempDir bad;
+  expect_rejected("price " + file + " --quiet --bill-increase-max -0.1", "--bill-increase-max", 2, bad);
+  expect_rejected("price " + file + " --quiet --bill-increase-max nan", "--bill-increase-max", 2, bad);
 }
 
 // The exact search under constraints (issue 21 §2): the answer holds every constraint, is worth at

@@ -7,6 +7,7 @@
 #include "smg/leader/bills.hpp"
 #include "smg/leader/flat_tariff.hpp"
 #include "smg/leader/leader_payoff.hpp"
+#include "smg/leader/storage_flat_tariff.hpp"
 #include "smg/leader/time_of_use_pricing.hpp"
 #include "smg/util/error.hpp"
 
@@ -33,6 +34,11 @@ bool demand_game_applies(const Scenario& scenario) {
   } catch (const Error&) {
     return false;
   }
+}
+
+/// The scenario without its batteries, or as it is when it has none.
+Scenario without_storage_if_any(const Scenario& scenario) {
+  return has_storage(scenario.users) ? without_storage(scenario) : scenario;
 }
 
 void phase(const ProgressCallback& progress, const std::string& what) {
@@ -198,26 +204,30 @@ void price_storage_game(const Scenario& scenario, const PriceSettings& settings,
     require_bound_work(StorageGame(scenario), *options.no_regret.cce_gap_bound, options.no_regret.iterations + 1);
   options.constraints = settings.constraints;
   if (settings.constraints.needs_profiles()) {
-    // The flat tariff the bills are held against. A flat price leaves batteries idle (flat_tariff.hpp),
-    // so its revenue-neutral p̄ is the demand game's at the scenario's prices without them.
-    for (std::size_t i = 0; i < scenario.users.size(); ++i)
-      if (!scenario.users.linear_utility(i))
-        throw SettingsError("bill_increase_max",
-                            fmt::format("holds each group's bill against its bill under the flat tariff, which smg "
-                                        "computes for linear utility H(c) = θ·c only (docs/model.md 3), and user {} "
-                                        "has a utility table; use the other constraints",
-                                        i + 1));
+    // The flat tariff the bills are held against: the users' MDP best responses to p̄
+    // (leader/storage_flat_tariff.hpp), whatever their utility, batteries and own generation.
     double flat = 0;
     if (scenario.baseline_flat_price) {
       flat = *scenario.baseline_flat_price;
-    } else {
-      const Scenario bare = without_storage(scenario);
+    } else if (const Scenario bare = without_storage_if_any(scenario); demand_game_applies(bare)) {
+      // Linear utility: the demand game's revenue-neutral p̄ at the scenario's prices without the batteries.
       DemandGameOptions totals = settings.lower.options(bare);
       totals.profiles = totals.solver == DemandSolverKind::Fip;
       flat = revenue_neutral_flat_price(DemandGameSolver(bare).solve(bare.pricing, totals).outcomes);
+    } else {
+      // G2 cannot take these users (utility tables): the storage game's equilibrium at the
+      // scenario's prices, learned with the pricing's options (one FP + MDP solve).
+      phase(progress, fmt::format("the flat tariff's revenue-neutral price: {} on the storage game at the scenario's "
+                                  "prices ({})",
+                                  options.algorithm == StorageAlgorithm::NoRegret ? "regret matching (cce)" : "FP + MDP",
+                                  prices_text(scenario.pricing)));
+      StoragePricingOptions free = options;
+      free.constraints = {};
+      flat = revenue_neutral_flat_price(solve_storage_equilibrium(scenario, scenario.pricing, free).evaluation);
     }
     result.bills_flat_price = flat;
-    options.flat_bills = group_bills(scenario.users, flat_tariff_response(scenario, flat), scenario.chain.stages());
+    const StorageFlatTariff response = storage_flat_tariff_response(scenario, flat);
+    options.flat_bills = group_bills(scenario.users, response.class_of, response.evaluation.bills);
   }
   const std::uint64_t limit = options.learning.nashconv_options.node_limit;
   if (options.learning.nashconv_options.best_response == BestResponseClass::HistoryTree &&

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "smg/leader/storage_flat_tariff.hpp"
 #include "smg/storage_game/information_relaxation.hpp"
 #include "smg/storage_game/nash_conv.hpp"
 #include "smg/util/error.hpp"
@@ -144,6 +145,51 @@ TEST(PriceOnTheStorageGame, SmallTreesStopOnTheHistoryTree) {
   settings.learn.nashconv = "tree";
   EXPECT_EQ(settings.storage_options(tiny_storage_game(10)).learning.nashconv_options.best_response,
             BestResponseClass::HistoryTree);
+}
+
+// Utility tables (G2 cannot take them): the bills are held against the flat tariff at the
+// revenue-neutral price of the storage game's equilibrium at the scenario's prices, Σ Pr·P·D /
+// Σ Pr·D of that equilibrium (its revenue and energy enumerated over every joint outcome), and
+// against each group's bill under the flat tariff (the users' MDP best responses to p̄).
+TEST(PriceOnTheStorageGame, BillsAreHeldAgainstTheRevenueNeutralFlatPriceOfTheStorageEquilibrium) {
+  testing::TinyGameSpec spec;  // dmin = 1: every group buys under flat (a zero flat bill allows no purchase)
+  spec.levels = 3;
+  spec.dmin = 1;
+  const Scenario s = testing::tiny_scenario(7, spec);
+  ASSERT_FALSE(s.users.linear_utility(0));
+  app::PriceSettings settings;
+  settings.alpha = {0.8, 1.2};
+  settings.beta = {1.0, 1.5};
+  settings.constraints.bill_increase_max = 0.5;
+  const app::PriceResult r = app::price(s, settings);
+  ASSERT_TRUE(r.storage);
+  ASSERT_TRUE(r.bills_flat_price);
+
+  const StorageEquilibrium eq = solve_storage_equilibrium(s, s.pricing, settings.storage_options(s));
+  const StorageGame game = storage_game_at(s, s.pricing);
+  const double revenue = testing::brute_force_values(s, game, eq.learning.policy).revenue;
+  Scenario unit = s;  // E[Σ_t D_t]: the revenue at a flat price of 1
+  unit.pricing = flat_tariff_rule(s.chain.stages(), 1.0);
+  const double energy = testing::brute_force_values(unit, storage_game_at(unit, unit.pricing), eq.learning.policy).revenue;
+  EXPECT_NEAR(*r.bills_flat_price, revenue / energy, 1e-9 * revenue / energy);
+
+  // Each group's bill under flat, and every point's check against (1 + x) times it.
+  const StorageFlatTariff flat = storage_flat_tariff_response(s, *r.bills_flat_price);
+  const std::vector<GroupBill>& bills = r.storage->options.flat_bills;
+  ASSERT_EQ(bills.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) EXPECT_EQ(bills[k].total, flat.evaluation.bills[flat.class_of[k]]);
+  for (const StoragePricingPoint& p : r.storage->grid) {
+    ASSERT_EQ(p.checks.size(), 2u);
+    for (std::size_t k = 0; k < 2; ++k) {
+      EXPECT_EQ(p.checks[k].name, "bill_increase_max[users[" + std::to_string(k) + "]]");
+      EXPECT_DOUBLE_EQ(p.checks[k].limit, 1.5 * bills[k].total);
+    }
+  }
+  for (const ConstraintCheck& c : r.storage->best_point().checks) EXPECT_TRUE(c.holds) << c.name;
+  // A scenario's [baseline] flat_price is taken as it is.
+  Scenario given = s;
+  given.baseline_flat_price = 0.7;
+  EXPECT_EQ(app::price(given, settings).bills_flat_price, 0.7);
 }
 
 }  // namespace
