@@ -6,6 +6,7 @@
 # answer's NashConv (Markov MDP and, where the tree fits, the history tree) and the wall time of
 # each whole command. Usage, from the repository root after building smg:
 #   bench/per_stage_pricing.sh [SMG]      (EVALS=400 METHOD=sbplx by default; about 15 min each)
+# EXTRA adds flags to both runs, e.g. EXTRA="--bill-increase-max 0.05" (the bill constraint).
 set -euo pipefail
 smg=${1:-build/smg}
 evals=${EVALS:-400}
@@ -19,7 +20,7 @@ run() {  # name, extra flags: one whole smg price, its wall time and the answer
   local name=$1
   shift
   /usr/bin/time -f "%e" -o "$work/time" "$smg" price "$scenario" --refine "$method" $bounds \
-    --refine-max-evaluations "$evals" "$@" --out "$work/$name" --quiet >/dev/null
+    --refine-max-evaluations "$evals" ${EXTRA:-} "$@" --out "$work/$name" --quiet >/dev/null
   python3 - "$work/$name/price.json" "$name" "$(cat "$work/time")" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
