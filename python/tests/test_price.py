@@ -410,6 +410,19 @@ def test_constraints_on_the_storage_game_give_the_clis_answer(g1_file):
     assert doc["best"]["leader_payoff"] == max(p["leader_payoff"] for p in feasible)
 
 
+def test_the_bill_constraint_on_the_storage_game_gives_the_clis_answer(g1_file):
+    """Utility tables and batteries: the flat tariff's bills from the users' MDP responses (issue 21)."""
+    result = smg.price(smg.load_scenario(g1_file), bill_increase_max=0.05)
+    done = subprocess.run([str(SMG), "price", str(g1_file), "--bill-increase-max", "0.05", "--format", "json",
+                           "--quiet"], capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    doc = json.loads(done.stdout)
+    assert result.constraints == doc["constraints"]
+    assert doc["constraints"]["binding"] == ["bill_increase_max[users[0]]"]
+    assert all(check["holds"] for check in result.constraints["at_best"])
+    assert result.best["leader_payoff"] <= smg.price(smg.load_scenario(g1_file)).best["leader_payoff"]
+
+
 def test_the_exact_search_under_constraints_gives_the_clis_answer():
     path = ROOT / "scenarios" / "example2_50_users.toml"
     result = smg.price(smg.load_scenario(path), search="exact", exact_alpha_bounds=(15.0, 25.0),
