@@ -202,6 +202,12 @@ void price_storage_game(const Scenario& scenario, const PriceSettings& settings,
   StoragePricingOptions options = settings.storage_options(scenario);
   if (options.no_regret.cce_gap_bound)  // every point's every iteration walked along the bound's paths
     require_bound_work(StorageGame(scenario), *options.no_regret.cce_gap_bound, options.no_regret.iterations + 1);
+  const std::uint64_t limit = options.learning.nashconv_options.node_limit;
+  if (options.learning.nashconv_options.best_response == BestResponseClass::HistoryTree &&
+      StorageGame(scenario).tree_nodes(limit + 1) > limit)
+    throw SettingsError("nashconv", fmt::format("tree: the path tree has more than `node_limit` = {} nodes; raise the "
+                                                "limit or use `nashconv=markov`",
+                                                limit));
   options.constraints = settings.constraints;
   if (settings.constraints.needs_profiles()) {
     // The flat tariff the bills are held against: the users' MDP best responses to p̄
@@ -217,10 +223,9 @@ void price_storage_game(const Scenario& scenario, const PriceSettings& settings,
     } else {
       // G2 cannot take these users (utility tables): the storage game's equilibrium at the
       // scenario's prices, learned with the pricing's options (one FP + MDP solve).
-      phase(progress, fmt::format("the flat tariff's revenue-neutral price: {} on the storage game at the scenario's "
-                                  "prices ({})",
-                                  options.algorithm == StorageAlgorithm::NoRegret ? "regret matching (cce)" : "FP + MDP",
-                                  prices_text(scenario.pricing)));
+      phase(progress, fmt::format("the flat tariff's revenue-neutral price: the storage game's equilibrium (algorithm "
+                                  "{}) at the scenario's prices ({})",
+                                  kStorageAlgorithms.name(options.algorithm), prices_text(scenario.pricing)));
       StoragePricingOptions free = options;
       free.constraints = {};
       flat = revenue_neutral_flat_price(solve_storage_equilibrium(scenario, scenario.pricing, free).evaluation);
@@ -229,12 +234,6 @@ void price_storage_game(const Scenario& scenario, const PriceSettings& settings,
     const StorageFlatTariff response = storage_flat_tariff_response(scenario, flat);
     options.flat_bills = group_bills(scenario.users, response.class_of, response.evaluation.bills);
   }
-  const std::uint64_t limit = options.learning.nashconv_options.node_limit;
-  if (options.learning.nashconv_options.best_response == BestResponseClass::HistoryTree &&
-      StorageGame(scenario).tree_nodes(limit + 1) > limit)
-    throw SettingsError("nashconv", fmt::format("tree: the path tree has more than `node_limit` = {} nodes; raise the "
-                                                "limit or use `nashconv=markov`",
-                                                limit));
   const bool cce = options.algorithm == StorageAlgorithm::NoRegret;
   phase(progress, fmt::format("{} on the storage game at {} grid points, each to {} <= {:g} or {} "
                               "iterations ({} starts)",
