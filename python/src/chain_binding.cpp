@@ -166,16 +166,20 @@ void bind_chain(py::module_& m) {
           "save",
           [data](py::handle self, const std::filesystem::path& file, const std::string& format) {
             const R& r = data(self);
-            std::string text;
-            if (format == "json")
-              text = chain_json(report(r), version_metadata()).dump(2) + "\n";
-            else if (format == "toml")
-              text = chain_toml(report(r));
-            else if (format == "table")
-              text = chain_table(report(r));
-            else
+            if (format != "json" && format != "toml" && format != "table")
               throw py::value_error(fmt::format("format: \"{}\" is not known, must be toml, json or table", format));
-            write_file_atomically(file, text);
+            check_output_file(file, r.series.source);  // not the CSV it was estimated from
+            // Streamed, as smg chain estimate --out writes it (results/chain_json.hpp).
+            write_file_atomically(file, [&](std::ostream& out) {
+              if (format == "json") {
+                write_chain_json(out, report(r), version_metadata());
+                out << '\n';
+              } else if (format == "toml") {
+                write_chain_toml(out, report(r));
+              } else {
+                write_chain_table(out, report(r));
+              }
+            });
           },
           py::arg("path"), py::arg("format") = "toml",
           "Writes what smg chain estimate --format FORMAT --out PATH writes (toml, json or table).")

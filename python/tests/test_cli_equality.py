@@ -278,6 +278,31 @@ def test_chain_estimate_gives_the_cli_numbers_from_a_file_and_from_pandas():
     assert estimates[0].to_toml() == toml
 
 
+def test_a_saved_chain_is_the_clis_file_and_never_replaces_its_csv(tmp_path):
+    """ChainEstimate.save writes (streamed, as the CLI does) the bytes of `smg chain estimate --format F
+    --out FILE`; like the CLI (issue 25.1) it refuses to write over the CSV it was estimated from, or a folder."""
+    import shutil
+
+    csv = tmp_path / "pv.csv"
+    shutil.copyfile(PVDAQ, csv)
+    estimate = smg.estimate_chain(csv, time_column="measured_on", value_column="ac_power_2", **chain_keywords(CHAIN))
+    for fmt in ("toml", "table"):
+        run_cli("chain", "estimate", "--csv", csv, "--time-column", "measured_on", "--value-column", "ac_power_2",
+                *chain_flags(CHAIN), "--format", fmt, "--out", tmp_path / f"cli.{fmt}")
+        estimate.save(tmp_path / f"py.{fmt}", fmt)
+        assert (tmp_path / f"py.{fmt}").read_bytes() == (tmp_path / f"cli.{fmt}").read_bytes(), fmt
+    estimate.save(tmp_path / "py.json", "json")
+    assert json.loads((tmp_path / "py.json").read_text())["transition"] == run_cli(
+        "chain", "estimate", "--csv", csv, "--time-column", "measured_on", "--value-column", "ac_power_2",
+        *chain_flags(CHAIN), "--format", "json")["transition"]
+    with pytest.raises(smg.Error, match=r"pv\.csv: is the input file .*pv\.csv; writing the output there would "
+                                        r"replace it: give another file$"):
+        estimate.save(csv)
+    assert csv.read_bytes() == PVDAQ.read_bytes()
+    with pytest.raises(smg.Error, match=r": is a directory; the output is one file"):
+        estimate.save(tmp_path)
+
+
 def test_cce_learning_names_its_certificate_and_saves_what_the_cli_writes(storage_scenario, tmp_path):
     learned = smg.learn(storage_scenario, iterations=40, algorithm="cce", checkpoint_every=10)
     assert learned.certificate == "CCE gap"

@@ -76,8 +76,32 @@ ChainEstimateResult estimate_chain(TimeSeries series, const ChainEstimateSetting
   try {
     chain = to_renewable_chain(estimate);
   } catch (const Error& e) {
-    throw Error(fmt::format("{}: the estimated chain is not valid: {}; choose other levels or a larger `scale`",
-                            series.source, e.what()));
+    // A reachable e = ê + ω < 0 (a night stage of ê = 0 and a level below 0): with `nonnegative`
+    // (each replicate's nearest level keeping ê + ω ≥ 0), `per_stage`, `empty_rows=stay` and
+    // `initial=empirical` each stage reaches only the levels observed there, none below −ê;
+    // `smoothing` reaches every level. A larger `scale` helps only levels given as numbers,
+    // which do not scale with it: the forecast and the automatic levels both do, so e keeps its
+    // sign (issue 25.6: the advice was "a larger `scale`" for automatic levels too).
+    const bool negative = e.key().starts_with("renewables.forecast");
+    std::string advice = "choose other levels";
+    if (negative) {
+      std::string missing;
+      const auto need = [&missing](bool given, const char* what) {
+        if (!given) missing += (missing.empty() ? "" : ", ") + std::string(what);
+      };
+      need(settings.nonnegative, "`nonnegative`");
+      need(settings.per_stage, "`per_stage`");
+      need(settings.empty_rows == "stay", "`empty_rows=stay`");
+      need(settings.initial == "empirical", "`initial=empirical`");
+      if (settings.smoothing) missing += std::string(missing.empty() ? "" : ", ") + "no `smoothing`";
+      if (!missing.empty())
+        advice = fmt::format(
+            "give {} (each stage then reaches only the levels observed there, all keeping ê + ω ≥ "
+            "0), or other levels",
+            missing);
+      if (settings.levels) advice += ", or a larger `scale` (the levels given do not scale with it)";
+    }
+    throw Error(fmt::format("{}: the estimated chain is not valid: {}; {}", series.source, e.what(), advice));
   }
   return {std::move(series), std::move(zeta), std::move(estimate), std::move(chain)};
 }

@@ -28,6 +28,14 @@ struct EstimateArgs {
 void run_estimate(EstimateArgs& args) {
   if (!args.levels.empty()) args.settings.levels = parse_list(args.levels, "levels");
   args.settings.validate();
+  // Before the estimate: --out is neither a directory nor the --csv file it would replace.
+  if (!args.out.empty()) {
+    try {
+      check_output_file(args.out, args.csv);
+    } catch (const Error& e) {
+      throw SettingsError("out", e.what());
+    }
+  }
   const app::ChainEstimateResult r =
       app::estimate_chain(read_time_series(args.csv, {args.time_column, args.value_column}), args.settings);
   if (!writes_results()) return;  // another process of an mpirun writes them (docs/parallel.md)

@@ -1,6 +1,8 @@
 // smg chain estimate end to end: a hand-made CSV, the shipped PVDAQ file, bad inputs.
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -156,6 +158,83 @@ TEST(ChainCommand, BadInputsFailClearlyAndWriteNothing) {
     EXPECT_NE(r.err.find(c.message), std::string::npos) << c.name << ": " << r.err;
     EXPECT_FALSE(std::filesystem::exists(out)) << c.name;
   }
+}
+
+// Issue 25.1: `--csv pv.csv --out pv.csv` replaced the user's measured data by the estimate
+// (exit 0); an --out that is a folder failed only after the estimate. Both are refused before
+// it as bad usage, the CSV and the folder as they were.
+TEST(ChainCommand, AnOutThatIsTheCsvOrAFolderIsRefusedBeforeTheEstimate) {
+  TempDir dir;
+  std::filesystem::copy_file(kPvdaq, dir / "pv.csv");
+  std::filesystem::create_directories(dir / "proj");
+  const std::string csv = "--csv '" + (dir / "pv.csv").string() +
+                          "' --time-column measured_on --value-column ac_power_2 --layout month-days --format toml ";
+  for (const auto& [out, message] : std::vector<std::pair<std::string, std::string>>{
+           {(dir / "pv.csv").string(), fmt::format("smg: error: --out: {}: is the input file {}; writing the output "
+                                                   "there would replace it: give another file",
+                                                   (dir / "pv.csv").string(), (dir / "pv.csv").string())},
+           {(dir / "proj" / ".." / "pv.csv").string(), "is the input file"},
+           {(dir / "proj").string(), fmt::format("smg: error: --out: {}: is a directory; the output is one file: give "
+                                                 "its name, e.g. {}",
+                                                 (dir / "proj").string(), (dir / "proj" / "chain.toml").string())}}) {
+    const auto r = run_smg("chain estimate " + csv + "--out '" + out + "'");
+    EXPECT_EQ(r.exit_code, 2) << out << r.err;
+    EXPECT_EQ(r.err.rfind("smg: error: --out: ", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(smg::testing::read_text(dir / "pv.csv"), smg::testing::read_text(kPvdaq));
+  EXPECT_TRUE(std::filesystem::is_empty(dir / "proj"));
+  // Another file is written (and replaced, as an output file is).
+  write_text(dir / "chain.toml", "old");
+  ASSERT_EQ(run_smg("chain estimate " + csv + "--out '" + (dir / "chain.toml").string() + "'").exit_code, 0);
+  EXPECT_EQ(smg::testing::read_text(dir / "chain.toml").rfind("# Estimated by smg chain estimate", 0), 0u);
+}
+
+// Issue 25.6: the levels are a setting, so what is wrong with them is bad usage naming --levels
+// (it was exit 1 naming the key levels[1]); a chain that reaches e = ê + ω < 0 (a night stage of
+// ê = 0 under day-hours) advised "a larger --scale", which never changes the sign of automatic
+// levels: the advice is now what keeps every reachable e ≥ 0, and a larger scale only for
+// levels given as numbers (which do not scale).
+TEST(ChainCommand, LevelsAreNamedAsTheFlagAndANegativeEnergyGetsTheFixThatWorks) {
+  const std::string months = "chain estimate " + kPvdaqArgs + "--layout month-days ";
+  for (const auto& [levels, message] : std::vector<std::pair<std::string, std::string>>{
+           {"1,1,0", "smg: error: --levels: level 1 is listed twice (values 1 and 2), levels must be distinct"},
+           {"0,1,2,1", "smg: error: --levels: level 1 is listed twice (values 2 and 4)"}}) {
+    const auto r = run_smg(months + "--levels " + levels);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(r.err.rfind(message, 0), 0u) << r.err;
+  }
+  std::string many;
+  for (int k = 0; k < 1001; ++k) many += (k ? "," : "") + std::to_string(k);
+  const auto too_many = run_smg(months + "--levels " + many);
+  EXPECT_EQ(too_many.exit_code, 2) << too_many.err;
+  EXPECT_EQ(too_many.err.rfind("smg: error: --levels: has 1001 levels, more than the limit of 1000", 0), 0u)
+      << too_many.err;
+
+  const std::string hours = "chain estimate " + kPvdaqArgs + "--layout day-hours --from 2012-06-01 --to 2012-06-30 ";
+  const auto automatic = run_smg(hours);
+  EXPECT_EQ(automatic.exit_code, 1) << automatic.err;
+  EXPECT_NE(automatic.err.find("< 0, reachable with probability"), std::string::npos) << automatic.err;
+  EXPECT_NE(
+      automatic.err.find("; give --nonnegative, --per-stage, --empty-rows stay, --initial empirical (each stage "
+                         "then reaches only the levels observed there, all keeping ê + ω ≥ 0), or other levels\n"),
+      std::string::npos)
+      << automatic.err;
+  EXPECT_EQ(automatic.err.find("scale"), std::string::npos) << automatic.err;
+  const auto some = run_smg(hours + "--nonnegative --per-stage --smoothing 0.5");
+  EXPECT_EQ(some.exit_code, 1) << some.err;
+  EXPECT_NE(some.err.find("; give --empty-rows stay, --initial empirical, no --smoothing (each stage"),
+            std::string::npos)
+      << some.err;
+  const auto given = run_smg(hours + "--levels 1,0,-1");
+  EXPECT_EQ(given.exit_code, 1) << given.err;
+  EXPECT_NE(given.err.find("or other levels, or a larger --scale (the levels given do not scale with it)\n"),
+            std::string::npos)
+      << given.err;
+  // The advice works: the same data and levels give a valid chain.
+  const auto fixed = run_smg(hours + "--nonnegative --per-stage --empty-rows stay --initial empirical --format toml");
+  ASSERT_EQ(fixed.exit_code, 0) << fixed.err;
+  EXPECT_NE(fixed.out.find("[renewables]"), std::string::npos);
 }
 
 }  // namespace

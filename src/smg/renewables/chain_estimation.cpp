@@ -63,19 +63,22 @@ void choose_levels(const ChainEstimationOptions& options, ChainEstimate& e) {
     e.auto_levels = true;
   } else {
     // The L×L matrices (and the distinctness check) grow as L²: far more levels than any
-    // chain uses are refused before that work.
+    // chain uses are refused before that work. The levels are a setting (--levels, levels=):
+    // what is wrong with them is bad usage naming it, as for auto_levels.
     constexpr std::size_t kMaxLevels = 1000;
     if (options.levels.size() > kMaxLevels)
-      throw Error("levels", fmt::format("has {} levels, more than the limit of {}", options.levels.size(), kMaxLevels));
+      throw SettingsError("levels",
+                          fmt::format("has {} levels, more than the limit of {}", options.levels.size(), kMaxLevels));
     e.levels = options.levels;
     for (std::size_t i = 0; i < e.levels.size(); ++i) {
       if (!std::isfinite(e.levels[i]))
-        throw Error(fmt::format("levels[{}]", i),
-                    fmt::format("value {} is not allowed, must be a finite number", e.levels[i]));
+        throw SettingsError(fmt::format("levels[{}]", i),
+                            fmt::format("value {} is not allowed, must be a finite number", e.levels[i]));
       for (std::size_t j = 0; j < i; ++j)
         if (e.levels[i] == e.levels[j])
-          throw Error(fmt::format("levels[{}]", i),
-                      fmt::format("level {} is listed twice, levels must be distinct", e.levels[i]));
+          throw SettingsError(fmt::format("levels[{}]", i),
+                              fmt::format("level {} is listed twice (values {} and {}), levels must be distinct",
+                                          e.levels[i], j + 1, i + 1));
     }
   }
 }

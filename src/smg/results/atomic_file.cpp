@@ -37,6 +37,27 @@ std::set<fs::path>& registry() {
   return paths;
 }
 
+/// The --out directories being written: temporary directory → target, so that a message on a
+/// file in one names the file as the user will find it ("out/summary.json"), not the hidden
+/// temporary path. Guarded by registry_mutex.
+std::map<fs::path, fs::path>& staged_targets() {
+  static std::map<fs::path, fs::path> targets;
+  return targets;
+}
+
+/// `path` as a message shows it: inside a temporary --out directory, at its target's place.
+std::string shown(const fs::path& path) {
+  const std::lock_guard<std::mutex> lock(registry_mutex());
+  for (const auto& [staging, target] : staged_targets()) {
+    const auto [end, rest] = std::mismatch(staging.begin(), staging.end(), path.begin(), path.end());
+    if (end != staging.end()) continue;
+    fs::path out = target;
+    for (auto it = rest; it != path.end(); ++it) out /= *it;
+    return out.string();
+  }
+  return path.string();
+}
+
 /// A fresh name beside `target`: ".NAME.PID.N.tmp".
 fs::path temporary_sibling(const fs::path& target) {
   static std::atomic<unsigned> counter{0};
@@ -208,19 +229,29 @@ void check_output_directory(const fs::path& given) {
       given.string(), list, foreign.size() == 3 ? ", …" : "", kOutputMarker, (target / "results").string()));
 }
 
+void check_output_file(const fs::path& file, const fs::path& input) {
+  std::error_code ec;
+  if (fs::is_directory(file, ec))
+    throw Error(fmt::format("{}: is a directory; the output is one file: give its name, e.g. {}", file.string(),
+                            (file / "chain.toml").string()));
+  if (!input.empty() && fs::equivalent(file, input, ec) && !ec)
+    throw Error(fmt::format("{}: is the input file {}; writing the output there would replace it: give another file",
+                            file.string(), input.string()));
+}
+
 void write_file_atomically(const fs::path& path, const std::function<void(std::ostream&)>& write) {
   const fs::path tmp = temporary_sibling(path);
   remember(tmp);
   try {
     {
       std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-      if (!out) throw Error(fmt::format("{}: cannot write ({})", path.string(), std::strerror(errno)));
+      if (!out) throw Error(fmt::format("{}: cannot write ({})", shown(path), std::strerror(errno)));
       write(out);
       out.flush();
-      if (!out) throw Error(fmt::format("{}: writing failed ({})", path.string(), std::strerror(errno)));
+      if (!out) throw Error(fmt::format("{}: writing failed ({})", shown(path), std::strerror(errno)));
     }
     if (const std::error_code ec = rename_and_forget(tmp, path))
-      throw Error(fmt::format("{}: cannot move the finished file into place ({})", path.string(), ec.message()));
+      throw Error(fmt::format("{}: cannot move the finished file into place ({})", shown(path), ec.message()));
   } catch (...) {
     std::error_code ignored;
     fs::remove(tmp, ignored);
@@ -261,9 +292,15 @@ OutputDirectory::OutputDirectory(fs::path target) : target_(normalised(target)) 
     forget(staging_);
     throw;
   }
+  const std::lock_guard<std::mutex> lock(registry_mutex());
+  staged_targets()[staging_] = target_;
 }
 
 OutputDirectory::~OutputDirectory() {
+  {
+    const std::lock_guard<std::mutex> lock(registry_mutex());
+    staged_targets().erase(staging_);
+  }
   if (committed_) return;
   std::error_code ignored;
   fs::remove_all(staging_, ignored);

@@ -38,6 +38,12 @@ inline constexpr const char* kOutputMarker = ".smg-output";
 /// commit().
 void check_output_directory(const std::filesystem::path& target);
 
+/// Throws smg::Error naming `file` if an output file (`smg chain estimate --out FILE`) must not
+/// be written there: it is a directory, or it is `input`, the file the output is computed from,
+/// which writing would replace (issue 25.1: `--csv pv.csv --out pv.csv` replaced the measured
+/// data by the estimate). Any other file is replaced, as an output file is. A missing one is fine.
+void check_output_file(const std::filesystem::path& file, const std::filesystem::path& input);
+
 /// An output directory written whole: files go to path() (a temporary sibling of the
 /// target); commit() puts it in place of the target. Destroyed uncommitted, it removes the
 /// temporary directory and leaves the target untouched.
