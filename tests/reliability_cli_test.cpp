@@ -98,10 +98,14 @@ TEST(OutDirectory, AFolderHoldingTheUsersFilesIsRefusedAndLeftAsItWas) {
 // SIGTERM (as SIGINT, SIGHUP and SIGQUIT) in the middle of a run: a message, exit 128 +
 // signal, the earlier results as they were and no temporary directory (the report's is
 // written from the start). Issue 25.4: SIGHUP (a closed terminal or ssh session) and SIGQUIT
-// ended the run silently and left the hidden temporary directory.
+// ended the run silently and left the hidden temporary directory; so did every other signal
+// whose default action ends a process: SIGPIPE, SIGALRM, SIGUSR1 (a batch system's warning
+// before its time limit), SIGUSR2, SIGXCPU (`ulimit -t`) and SIGXFSZ (`ulimit -f`).
 TEST(Interrupt, ATerminatedRunLeavesTheEarlierOutputAndNoTemporaryFiles) {
   const std::string scen = quote(source_path("scenarios/example3_3_users.toml"));
-  for (const auto& [name, code] : {std::pair{"TERM", 143}, std::pair{"HUP", 129}, std::pair{"QUIT", 131}}) {
+  for (const auto& [name, code] : {std::pair{"TERM", 143}, std::pair{"HUP", 129}, std::pair{"QUIT", 131},
+                                   std::pair{"PIPE", 141}, std::pair{"ALRM", 142}, std::pair{"USR1", 138},
+                                   std::pair{"USR2", 140}, std::pair{"XCPU", 152}, std::pair{"XFSZ", 153}}) {
     TempDir dir;
     ASSERT_EQ(run_smg("solve " + scen + " --out " + quote(dir / "r")).exit_code, 0);
     const std::string before = read_text(dir / "r" / "summary.json");
@@ -273,8 +277,8 @@ TEST(WorkGuard, HugeGridsAreRefusedBeforeStartingHugeDemandRangesSolved) {
   const std::string example = quote(source_path("scenarios/example2_50_users.toml"));
   const CliResult grid =
       run_smg("price " + example + " --alpha 1:30:10000 --beta 1:30:10000 --out " + quote(dir / "out"));
-  EXPECT_EQ(grid.exit_code, 1);
-  EXPECT_NE(grid.err.find("10000 × 10000 = 100000000 grid points need about"), std::string::npos) << grid.err;
+  EXPECT_EQ(grid.exit_code, 2) << grid.err;  // the flags chose the grid: bad usage naming them
+  EXPECT_EQ(grid.err.rfind("smg: error: --alpha: 10000 × 10000 = 100000000 grid points need about", 0), 0u) << grid.err;
   EXPECT_NE(grid.err.find("more than the limit of 1e+11"), std::string::npos) << grid.err;
   write_text(dir / "wide.toml", kChain + "[[users]]\ncount = 50\ntheta = 1e3\ndmax = 536_870_911\n");
   EXPECT_FALSE(fs::exists(dir / "out"));
@@ -524,19 +528,117 @@ TEST(ScenarioChecks, EveryCommandNamesAGroupsLine) {
 
 // Class 3: a price grid whose results do not fit the memory budget is refused before its first
 // point, naming the grid (here under a 0.3 GB budget: 7 million points of 48 bytes take about
-// 0.336 GB; price.json and the table are streamed and take nothing per point).
+// 0.336 GB; price.json and the table are streamed and take nothing per point). Class 6: a grid
+// of flags is bad usage naming them (it was exit 1 naming pricing.grid, the key they override);
+// a grid of the file names the file.
 TEST(MemoryBudget, AHugePriceGridIsRefusedBeforeItsFirstPoint) {
   TempDir dir;
   const std::string example = quote(source_path("scenarios/example2_50_users.toml"));
-  const CliResult r = run_command("SMG_MEMORY_LIMIT_MB=300 '" + std::string(SMG_BINARY) + "' price " + example +
-                                  " --alpha 1:30:7000 --beta 1:30:1000 --progress --out " + quote(dir / "out"));
-  EXPECT_EQ(r.exit_code, 1) << r.err;
-  EXPECT_NE(r.err.find("pricing.grid: the results of 7000 × 1000 = 7000000 grid points would take about 0.336 GB"),
+  const std::string limited = "SMG_MEMORY_LIMIT_MB=300 '" + std::string(SMG_BINARY) + "' price ";
+  const CliResult r =
+      run_command(limited + example + " --alpha 1:30:7000 --beta 1:30:1000 --progress --out " + quote(dir / "out"));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("smg: error: --alpha: the results of 7000 × 1000 = 7000000 grid points would take about "
+                       "0.336 GB"),
             std::string::npos)
       << r.err;
   EXPECT_NE(r.err.find("use fewer grid points"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("pricing grid point 1/"), std::string::npos) << "a point was solved:\n" << r.err;
   EXPECT_FALSE(fs::exists(dir / "out"));
+  // The same grid from the scenario's [pricing.grid] (whose α and β lines it replaces).
+  std::string text = read_text(source_path("scenarios/example2_50_users.toml"));
+  std::string alpha, beta;
+  for (int k = 0; k < 7000; ++k) alpha += fmt::format("{}{}", k ? ", " : "", 1 + k * 29.0 / 6999);
+  for (int k = 0; k < 1000; ++k) beta += fmt::format("{}{}", k ? ", " : "", 1 + k * 29.0 / 999);
+  text.replace(text.find("alpha = [19, 20, 21]\nbeta = [19, 20, 21]"), 40,
+               "alpha = [" + alpha + "]\nbeta = [" + beta + "]");
+  write_text(dir / "grid.toml", text);
+  const CliResult file = run_command(limited + quote(dir / "grid.toml") + " --out " + quote(dir / "out"));
+  EXPECT_EQ(file.exit_code, 1) << file.err;
+  EXPECT_EQ(
+      file.err.rfind(
+          fmt::format("smg: error: {}: pricing.grid: the results of 7000 × 1000", (dir / "grid.toml").string()), 0),
+      0u)
+      << file.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+// Class 6: prices a flag chose (the grid's --alpha and --beta, the exact box's and the
+// refinement's bounds) whose payoffs leave the range smg computes in are refused before any
+// solving as bad usage naming that flag; they were refused when first solved, mid-search, as
+// the key they override (pricing.alpha), exit 1. The file's own price stays the file's.
+TEST(FlagValues, PricesBeyondThePayoffRangeNameTheFlagBeforeAnySolving) {
+  TempDir dir;
+  const std::string example = quote(source_path("scenarios/example2_50_users.toml"));
+  const std::string payment = ": the payment P·d at the largest demand (D = 200, d = 4, P = ";
+  for (const auto& [args, flag] : std::vector<std::pair<std::string, std::string>>{
+           {"--alpha 1e300 --beta 20", "--alpha"},
+           {"--alpha 20 --beta 15,1e300", "--beta"},
+           {"--search exact --alpha 15:1e300:3 --beta 15:25:3", "--alpha"},
+           {"--search exact --exact-alpha-bounds 1:1e300 --exact-beta-bounds 1:2", "--exact-alpha-bounds"},
+           {"--alpha 15,20 --beta 20 --refine sbplx --refine-alpha-bounds 1:1e300 --refine-beta-bounds 1:30",
+            "--refine-alpha-bounds"}}) {
+    const CliResult r = run_smg("price " + example + " " + args + " --progress --out " + quote(dir / "out"));
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind("smg: error: " + flag + payment, 0), 0u) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("or give a smaller " + flag + "\n"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("grid point 1/"), std::string::npos) << "a point was solved:\n" << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out"));
+  }
+  std::string text = read_text(source_path("scenarios/example2_50_users.toml"));
+  const std::size_t at = text.find("alpha = ");
+  text.replace(at, text.find('\n', at) - at, "alpha = 1e300");
+  write_text(dir / "s.toml", text);
+  const CliResult file = run_smg("price " + quote(dir / "s.toml"));
+  EXPECT_EQ(file.exit_code, 1) << file.err;
+  EXPECT_NE(file.err.find("pricing.alpha" + payment), std::string::npos) << file.err;
+}
+
+// Class 6: smg report's learning refused for its iterations names the report's flag,
+// --learn-iterations, and no flag the report does not have (--checkpoint-every).
+TEST(FlagValues, TheReportsLearningIterationsAreNamedAsItsOwnFlag) {
+  TempDir dir;
+  const CliResult r = run_smg("report " + quote(source_path("scenarios/example3_3_users.toml")) +
+                              " --learn-iterations 9000000000000000000 --out " + quote(dir / "r"));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(r.err.rfind("smg: error: --learn-iterations: FP + MDP on 3 users in 3 classes", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("; reduce --learn-iterations\n"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("--checkpoint-every"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "r"));
+}
+
+// Class 5: what smg writes to stdout must arrive. `> result.json` on a full disk exited 0 with
+// nothing written; now it is an error naming stdout. A closed pipe (`| head`) ends as SIGPIPE
+// would (141), after --out is in place. A file beyond `ulimit -f` (SIGXFSZ, which ended the run
+// silently and left the temporary directory) is an error naming the file where the user will
+// find it, not its hidden temporary path, and nothing is left.
+TEST(Stdout, AWriteThatFailsIsAnErrorNotSuccess) {
+  TempDir dir;
+  const std::string example = quote(source_path("scenarios/example2_50_users.toml"));
+  const std::string smg = "'" + std::string(SMG_BINARY) + "' ";
+  for (const std::string& args :
+       std::vector<std::string>{"solve " + example, "solve " + example + " --format json", "--help"}) {
+    const CliResult r = run_command("{ " + smg + args + " > /dev/full; }");
+    EXPECT_EQ(r.exit_code, 1) << args << r.err;
+    EXPECT_EQ(r.err, "smg: error: stdout: writing failed (No space left on device); what it holds is incomplete\n")
+        << args;
+  }
+  std::string forecast;
+  for (int t = 0; t < 3000; ++t) forecast += (t ? ", " : "") + std::to_string(50 + (37 * t) % 90);
+  write_text(dir / "long.toml", "[renewables]\nforecast = [" + forecast +
+                                    "]\nlevels = [0]\ntransition = [[1]]\n[pricing]\nalpha = 19\nbeta = 20\n"
+                                    "gamma1 = 1\ngamma2 = 1\n[[users]]\ntheta = 1\ndmax = 4\n");
+  const CliResult pipe = run_command("{ " + smg + "solve " + quote(dir / "long.toml") + " --format json --out " +
+                                     quote(dir / "p") + "; echo $? > " + quote(dir / "rc") + "; } | head -c 1");
+  EXPECT_EQ(read_text(dir / "rc"), "141\n") << pipe.err;
+  EXPECT_EQ(pipe.err, "");
+  EXPECT_TRUE(fs::exists(dir / "p" / "summary.json"));
+  const CliResult big = run_command("ulimit -f 8; " + smg + "solve " + example + " --out " + quote(dir / "f"));
+  EXPECT_EQ(big.exit_code, 1) << big.err;
+  EXPECT_EQ(big.err.rfind("smg: error: " + (dir / "f").string() + "/", 0), 0u) << big.err;
+  EXPECT_NE(big.err.find(": writing failed (File too large)\n"), std::string::npos) << big.err;
+  EXPECT_FALSE(fs::exists(dir / "f"));
+  EXPECT_EQ(entries(dir.path()), 3u) << "a temporary directory is left";  // long.toml, rc and p
 }
 
 }  // namespace

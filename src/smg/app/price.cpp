@@ -68,6 +68,23 @@ RefinementResult refine_with_progress(const PricingRule& start, double start_pay
   return refine_pricing(start, start_payoff, reporting, options);
 }
 
+/// A refusal of the grid as a whole before its first point (its work or memory, key
+/// pricing.grid or pricing.grid.alpha) rethrown as the flag when --alpha or --beta chose the
+/// grid (bad usage, exit 2), else at the scenario's file (its [pricing.grid]). Call it inside a
+/// catch block. It used to name pricing.grid, exit 1, without a file, for a grid of flags too.
+[[noreturn]] void rethrow_grid_refusal(const Scenario& scenario, const PriceSettings& settings, const Error& e) {
+  if (dynamic_cast<const SettingsError*>(&e) == nullptr && e.key().starts_with("pricing.grid")) {
+    const char* field = e.key() == "pricing.grid.alpha"  ? (settings.alpha ? "alpha" : nullptr)
+                        : e.key() == "pricing.grid.beta" ? (settings.beta ? "beta" : nullptr)
+                        : settings.alpha                 ? "alpha"
+                        : settings.beta                  ? "beta"
+                                                         : nullptr;
+    if (field) throw SettingsError(field, e.detail());
+    rethrow_at_scenario_place(scenario, e);
+  }
+  throw;
+}
+
 /// Pricing against the demand game G2 (and its refinement).
 void price_demand_game(const Scenario& scenario, const PriceSettings& settings, const RefinementOptions& refine,
                        const ProgressCallback& progress, PriceResult& result) {
@@ -90,7 +107,11 @@ void price_demand_game(const Scenario& scenario, const PriceSettings& settings, 
     options.progress = [&progress](std::size_t done, std::size_t total, const PricingGridPoint& best) {
       progress(best_event("pricing grid point", done, total, best.leader_payoff));
     };
-  result.search = search_pricing(scenario, solver, result.grid, options);
+  try {
+    result.search = search_pricing(scenario, solver, result.grid, options);
+  } catch (const Error& e) {
+    rethrow_grid_refusal(scenario, settings, e);
+  }
   result.edge = best_on_grid_edge(result.search);
   if (refine.method == RefinementMethod::None) return;
 
@@ -237,7 +258,11 @@ void price_storage_game(const Scenario& scenario, const PriceSettings& settings,
     report = [&progress](std::size_t done, std::size_t total, const StoragePricingPoint& best) {
       progress(best_event("pricing grid point", done, total, best.leader_payoff));
     };
-  result.storage = search_storage_pricing(scenario, result.grid, options, report, settings.journal);
+  try {
+    result.storage = search_storage_pricing(scenario, result.grid, options, report, settings.journal);
+  } catch (const Error& e) {
+    rethrow_grid_refusal(scenario, settings, e);
+  }
   result.edge = grid_edge(result.storage->grid, result.storage->best_index);
   certify(scenario, options, progress, result.storage->best);
   if (refine.method == RefinementMethod::None) return;
@@ -312,6 +337,51 @@ void price_exactly(const Scenario& scenario, const PriceSettings& settings, cons
   result.exact = search_exact_pricing(scenario, solver, options);
   result.search.solver = result.exact->best_solution.solver;
   result.search.seconds = result.exact->seconds;
+}
+
+/// Prices a flag chose (the grid's --alpha and --beta, the exact box's and the refinement's
+/// bounds), at their largest, within the range smg computes payoffs in: refused before any
+/// solving as bad usage naming the flag. The scenario's own prices and [pricing.grid] are
+/// checked when it is read (Scenario::validate); a flag's price used to be refused only when
+/// first solved, mid-search, as the scenario key it overrides (pricing.alpha, exit 1).
+void require_flag_prices_in_range(const Scenario& scenario, const PriceSettings& settings) {
+  if (!scenario.pricing.searchable()) return;
+  const PricingGrid grid = settings.grid(scenario);
+  const double grid_alpha = *std::max_element(grid.alpha.begin(), grid.alpha.end());
+  const double grid_beta = *std::max_element(grid.beta.begin(), grid.beta.end());
+  struct Corner {
+    const char* alpha_field;  // the flag that chose α, nullptr if none did
+    const char* beta_field;
+    double alpha, beta;
+  };
+  std::vector<Corner> corners{
+      {settings.alpha ? "alpha" : nullptr, settings.beta ? "beta" : nullptr, grid_alpha, grid_beta}};
+  if (kPriceSearches.parse(settings.search, "search") == PriceSearch::Exact) {
+    const ExactPricingOptions box = settings.exact_options(scenario);
+    corners.push_back({settings.exact_alpha_bounds ? "exact_alpha_bounds" : corners[0].alpha_field,
+                       settings.exact_beta_bounds ? "exact_beta_bounds" : corners[0].beta_field, box.alpha_high,
+                       box.beta_high});
+  }
+  const auto& a = settings.refine_alpha_bounds;
+  const auto& b = settings.refine_beta_bounds;
+  if (a || b)
+    corners.push_back({a ? "refine_alpha_bounds" : corners[0].alpha_field,
+                       b ? "refine_beta_bounds" : corners[0].beta_field, a ? std::max((*a)[1], grid_alpha) : grid_alpha,
+                       b ? std::max((*b)[1], grid_beta) : grid_beta});
+  for (const Corner& c : corners) {
+    if (!c.alpha_field && !c.beta_field) continue;  // the scenario's own prices
+    PricingRule top = scenario.pricing;
+    top.alpha = c.alpha;
+    top.beta = c.beta;
+    try {
+      validate_payoff_range(scenario, top);
+    } catch (const Error& e) {
+      const bool alpha = e.key().ends_with(".alpha"), beta = e.key().ends_with(".beta");
+      if (!alpha && !beta) throw;  // not the prices: the scenario's own (leader costs), as read
+      const char* field = (alpha && c.alpha_field) || !c.beta_field ? c.alpha_field : c.beta_field;
+      throw SettingsError(field, fmt::format("{}, or give a smaller `{}`", e.detail(), field));
+    }
+  }
 }
 
 }  // namespace
@@ -602,6 +672,7 @@ PriceResult price(const Scenario& given, const PriceSettings& settings, const Pr
   result.without_storage = settings.without_storage;
   result.constraints = settings.constraints;
   result.grid = settings.grid(scenario);
+  require_flag_prices_in_range(scenario, settings);
   const bool g2 = demand_game_applies(scenario);
   if (settings.compare && !g2)
     throw SettingsError("compare",

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 #include <span>
 #include <tuple>
 
 #include "smg/demand_game/lifting.hpp"
 #include "smg/leader/time_of_use_pricing.hpp"
+#include "smg/storage_game/storage_learning.hpp"
 #include "smg/util/error.hpp"
 
 namespace smg::app {
@@ -260,7 +262,17 @@ ReportResults run_report(const Scenario& scenario, const ReportSettings& setting
     // The final policy's NashConv bound beside its NashConv (docs/model.md 4.8), as
     // `smg learn --bound information-relaxation`: a certificate at any size.
     s.bound = kNashConvBounds.name(NashConvBound::InformationRelaxation);
-    r.learning = learn(scenario, s, progress);
+    try {
+      r.learning = learn(scenario, s, progress);
+    } catch (const SettingsError& e) {
+      // The iterations are the report's `learn_iterations`; the checkpoints are not its to set.
+      if (e.key() != "iterations") throw;
+      std::string detail = e.detail();
+      if (detail.ends_with(kCheckpointMemoryAdvice))
+        detail.replace(detail.size() - std::strlen(kCheckpointMemoryAdvice), std::string::npos,
+                       "reduce `learn_iterations`");
+      throw SettingsError("learn_iterations", detail);
+    }
   }
   demand_response(scenario, r);
   return r;

@@ -30,8 +30,9 @@ void set_interrupt_note(std::string note) {
 void handle_interrupts() {
   sigset_t signals;
   sigemptyset(&signals);
-  // SIGHUP: the terminal or ssh session closed; SIGQUIT: Ctrl-\. Each would otherwise end
-  // the run silently and leave its temporary output behind.
+  // SIGHUP: the terminal or ssh session closed; SIGQUIT: Ctrl-\; SIGXCPU: `ulimit -t`; SIGUSR1:
+  // a batch system's warning. Each would otherwise end the run silently and leave its temporary
+  // output behind.
   for (const int s : kHandledSignals) sigaddset(&signals, s);
   if (pthread_sigmask(SIG_BLOCK, &signals, nullptr) != 0) return;  // then the default action applies
   // A signal arrives here, in an ordinary thread, so cleaning up is not limited to

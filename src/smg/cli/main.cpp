@@ -1,9 +1,14 @@
 // smg: Stackelberg Markov games for real-time electricity pricing.
 // Exit codes (docs/exit-codes.md): 0 success, 1 bad input, 2 bad usage, 3 an internal error.
+#include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <exception>
+#include <ios>
+#include <iostream>
 #include <new>
 #include <string>
 #include <thread>
@@ -45,7 +50,21 @@ void say_error(const std::string& message) {
   std::fflush(stderr);
 }
 
+/// What a command wrote to stdout must have arrived. A write that fails (a full disk under
+/// `> result.json`, an I/O error) is an error naming stdout, exit 1, not success; a closed pipe
+/// (`| head`) ends the run as SIGPIPE's default action would, silently with 128 + SIGPIPE (its
+/// --out is in place: the commands write their files first). Called when a write failed, with
+/// its errno, or at the end with 0.
+int stdout_failed(int error) {
+  if (error == EPIPE) return 128 + SIGPIPE;
+  say_error(fmt::format("smg: error: stdout: writing failed ({}); what it holds is incomplete",
+                        std::strerror(error != 0 ? error : EIO)));
+  return kBadInput;
+}
+
 int run(int argc, char** argv) {
+  // A failed write to stdout throws at once (std::ios_base::failure), with the write's errno.
+  std::cout.exceptions(std::ios::badbit);
   CLI::App app{
       "smg: Stackelberg Markov games for real-time electricity pricing.\n"
       "An aggregator sets the price rule, users with storage respond; smg computes the users'\n"
@@ -75,7 +94,12 @@ int run(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return smg::processes().root() ? app.exit(e) : 0;  // --help, --version
+    if (e.get_exit_code() == 0) {               // --help, --version
+      std::cout.exceptions(std::ios::goodbit);  // CLI11 prints them; a failure is checked below
+      const int code = smg::processes().root() ? app.exit(e) : 0;
+      errno = 0;
+      return std::fflush(stdout) != 0 || std::ferror(stdout) || !std::cout ? stdout_failed(errno) : code;
+    }
     try {  // `--alpha= --beta 20`: CLI11 took --beta as the value and then met 20; say the cause
       smg::cli::refuse_empty_assignments(args);
     } catch (const CLI::ParseError& empty) {
@@ -99,10 +123,19 @@ int run(int argc, char** argv) {
                           smg::cli::chosen_command(app), smg::cli::current_activity(),
                           static_cast<double>(budget.bytes) / 1e9, budget.source));
     return kBadInput;
+  } catch (const std::ios_base::failure&) {
+    return stdout_failed(errno);
   } catch (const std::exception& e) {
     say_error(fmt::format("smg: error: {}", e.what()));
     return kBadInput;
   }
+  try {
+    std::cout.flush();
+  } catch (const std::ios_base::failure&) {
+    return stdout_failed(errno);
+  }
+  errno = 0;
+  if (std::fflush(stdout) != 0 || std::ferror(stdout)) return stdout_failed(errno);
   return 0;
 }
 

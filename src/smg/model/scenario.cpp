@@ -72,6 +72,17 @@ void validate_payoff_range(const PricingRule& pricing, const RenewableChain& cha
     }
 }
 
+void validate_payoff_range(const Scenario& scenario, const PricingRule& pricing, const std::string& key) {
+  const Population& users = scenario.users;
+  double max_total = 0, max_own = 0;
+  for (std::size_t i = 0; i < users.size(); ++i) {
+    max_total += users.dmax[i];
+    max_own = std::max<double>(max_own, users.dmax[i]);
+  }
+  validate_payoff_range(pricing, scenario.chain, users.size(), max_total, max_own,
+                        scenario.leader ? &*scenario.leader : nullptr, key);
+}
+
 void Scenario::validate() const {
   if (users.size() == 0) throw Error("users", "no users given; a scenario needs n ≥ 1");
   validate_pricing_on_chain(pricing, chain, users.size());
@@ -100,17 +111,12 @@ void Scenario::validate() const {
       }
     }
   }
-  double max_total = 0, max_own = 0;
-  for (std::size_t i = 0; i < users.size(); ++i) {
-    max_total += users.dmax[i];
-    max_own = std::max<double>(max_own, users.dmax[i]);
-  }
-  validate_payoff_range(pricing, chain, users.size(), max_total, max_own, leader ? &*leader : nullptr);
+  validate_payoff_range(*this, pricing);
   if (grid) {  // the price grows with α and β: the grid's largest ones bound every grid point
     PricingRule top = pricing;
     top.alpha = *std::max_element(grid->alpha.begin(), grid->alpha.end());
     top.beta = *std::max_element(grid->beta.begin(), grid->beta.end());
-    validate_payoff_range(top, chain, users.size(), max_total, max_own, leader ? &*leader : nullptr, "pricing.grid");
+    validate_payoff_range(*this, top, "pricing.grid");
   }
   if (solver.method != "potential" && solver.method != "fip")
     throw Error("solver.method",

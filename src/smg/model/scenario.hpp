@@ -83,4 +83,8 @@ void validate_pricing_on_chain(const PricingRule& pricing, const RenewableChain&
 void validate_payoff_range(const PricingRule& pricing, const RenewableChain& chain, std::size_t n, double max_total,
                            double max_own, const LeaderCosts* leader, const std::string& key = "pricing");
 
+/// validate_payoff_range at `pricing` with `scenario`'s chain, users (Σ dmax, the largest dmax)
+/// and leader: what every price the scenario is solved at must pass.
+void validate_payoff_range(const Scenario& scenario, const PricingRule& pricing, const std::string& key = "pricing");
+
 }  // namespace smg
