@@ -174,6 +174,49 @@ def test_the_potential_maximiser_beats_every_pairwise_move(text):
                             assert potential(moved, a, b) <= top + 1e-9 * (1 + abs(top)), (t, level, i, j, x, y)
 
 
+@given(scenarios())
+def test_no_user_gains_by_a_unilateral_move(text):
+    """The maximiser's profile is a Nash equilibrium by the definition, checked on each user's own
+    utility u_i = θ_i·d_i − (a·D + b)·d_i (not the potential, not smg's NE gap): no user of any stage
+    game, a single user included, gains by any other demand of their own range."""
+    scenario = smg.parse_scenario(text)
+    solution = smg.solve(scenario)
+    theta, dmin, dmax = scenario.theta, scenario.dmin, scenario.dmax
+    for t in range(scenario.stages):
+        for level in range(scenario.levels):
+            a, b = solution.price_slope[t, level], solution.price_intercept[t, level]
+            d = np.asarray(solution.demands[t, level], dtype=np.int64)
+            total = int(d.sum())
+            for i in range(scenario.users):
+                own = theta[i] * d[i] - (a * total + b) * d[i]
+                for x in range(dmin[i], dmax[i] + 1):
+                    moved = total - d[i] + x
+                    gain = theta[i] * x - (a * moved + b) * x - own
+                    assert gain <= 1e-9 * (1 + abs(own)), (t, level, i, x, gain)
+
+
+@settings(max_examples=min(settings().max_examples, 25) if os.environ.get("SMG_HYPOTHESIS_PROFILE") != "long"
+          else settings().max_examples)
+@given(scenarios(storage=True), st.integers(0, 2**31))
+def test_python_learning_and_pricing_write_what_the_cli_writes(tmp_path_factory, text, seed):
+    """Python equals the CLI beyond solve: a learned policy's files (smg learn --out) and a price
+    search's (smg price --out) are the same bytes from both, from the same file and seed."""
+    tmp = tmp_path_factory.mktemp("q")
+    path = tmp / "s.toml"
+    path.write_text(text if "[leader]" in text else text + "[leader]\nunit_cost = 1\npenalty = 0.01\ntarget = 5\n")
+    scenario = smg.load_scenario(path)
+    smg.learn(scenario, iterations=6, seed=seed).save(tmp / "learn")
+    cli(tmp, path.read_text(), "learn", "--iterations", "6", "--seed", str(seed), "--out", str(tmp / "cli-learn"))
+    smg.price(scenario, alpha=[1, 2], beta=[1], iterations=6, seed=seed).save(tmp / "price")
+    cli(tmp, path.read_text(), "price", "--alpha", "1,2", "--beta", "1", "--iterations", "6", "--seed", str(seed),
+        "--out", str(tmp / "cli-price"))
+    for ours, theirs in (("learn", "cli-learn"), ("price", "cli-price")):
+        names = sorted(p.name for p in (tmp / theirs).iterdir())
+        assert sorted(p.name for p in (tmp / ours).iterdir()) == names
+        _, mismatch, errors = filecmp.cmpfiles(tmp / ours, tmp / theirs, names, shallow=False)
+        assert not mismatch and not errors, (ours, mismatch, errors)
+
+
 @settings(max_examples=min(settings().max_examples, 25) if os.environ.get("SMG_HYPOTHESIS_PROFILE") != "long"
           else settings().max_examples)
 @given(scenarios(storage=True), st.integers(0, 2**31))
