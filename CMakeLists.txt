@@ -193,6 +193,7 @@ if(SMG_BUILD_TESTS)
                  "shards:ProcessesHoldingOnlyTheirClassesWriteTheSameBytes"
                  "price:PricingGridHasTheSameBytes" "evaluate:EvaluationHasTheSameBytes"
                  "evaluate-shards:EvaluationOfProcessesReadingOnlyTheirClassesHasTheSameBytes"
+                 "bound-shards:BoundOfProcessesHoldingOnlyTheirClassesHasTheSameBytes"
                  "bad-shard:OneProcessRefusedEndsEveryProcessWithOneMessage"
                  "sigterm:SigtermToMpirunEndsEveryProcessAndLeavesNoOutput" "killed:AKilledProcessEndsTheRun"
                  "resume:ResumeUnderMpirunIsRefusedAndKeepsTheJournal")

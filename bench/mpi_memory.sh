@@ -8,6 +8,8 @@
 # WRITE=1 the run also writes --out (policy.json, policy.csv, ... into the temporary folder, whose
 # size is printed and which is removed after each run): rank 0's peak while it writes the whole
 # policy received block by block. At 10^4 classes the folder is about 9 GB: check `df` first.
+# With BOUND=S the run also bounds NashConv by information relaxation on S renewable paths
+# (`--bound information-relaxation --bound-samples S`, the Markov penalty).
 # Usage: bench/mpi_memory.sh [R...]. One run at a time: check `free -g` before a large CLASSES.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,6 +17,7 @@ classes=${CLASSES:-10000}
 iterations=${ITERATIONS:-50}
 nashconv=${NASHCONV:-none}
 write=${WRITE:-0}
+bound=${BOUND:-0}
 smg=$(realpath "${SMG:-build/smg}")
 ranks=("$@")
 [ ${#ranks[@]} -gt 0 ] || ranks=(1 2 4 8)
@@ -33,6 +36,7 @@ for r in "${ranks[@]}"; do
   rm -f "$work"/rss.*
   out=()
   [ "$write" = 0 ] || out=(--out "$work/out")
+  [ "$bound" = 0 ] || out+=(--bound information-relaxation --bound-samples "$bound")
   start=$(date +%s.%N)
   mpirun --oversubscribe --bind-to none -x OMP_NUM_THREADS -x RSS_DIR -np "$r" "$work/wrap.sh" "$smg" learn \
     "$work/scenario.toml" --iterations "$iterations" --nashconv "$nashconv" "${out[@]}" --quiet >/dev/null
@@ -45,6 +49,9 @@ for r in "${ranks[@]}"; do
   rss=$(for k in $(seq 0 $((r - 1))); do
     awk '/Maximum resident/ {printf "%d ", $6 / 1024}' "$work/rss.$k"
   done)
-  printf 'classes %d, nashconv %s, R = %d: %.1f s wall%s; MB per rank 0..%d: %s\n' "$classes" "$nashconv" "$r" \
-    "$(echo "$end - $start" | bc)" "$written" $((r - 1)) "$rss"
+  cpu=$(for k in $(seq 0 $((r - 1))); do
+    awk '/User time|System time/ {s += $NF} END {printf "%.0f ", s}' "$work/rss.$k"
+  done)
+  printf 'classes %d, nashconv %s, bound paths %s, R = %d: %.1f s wall%s; MB per rank 0..%d: %s; CPU s per rank: %s\n' \
+    "$classes" "$nashconv" "$bound" "$r" "$(echo "$end - $start" | bc)" "$written" $((r - 1)) "$rss" "$cpu"
 done

@@ -11,7 +11,10 @@ Cases:
   price       smg price: G1 grids, warm and cold (rows dealt to the processes); G2 grids (points dealt)
   evaluate    smg evaluate of a learned policy
   evaluate-shards  smg evaluate of a policy of 300 classes whose processes each read only their
-              classes' rows (json and table; and with a bound, held whole on every process)
+              classes' rows (json and table)
+  bound-shards  smg learn and smg evaluate with --bound information-relaxation, each process
+              bounding only its classes: sampled paths (300 classes) and every path enumerated
+              (a small game made to shard by --node-limit 1, one process without a class)
   solve       smg solve (G2, the potential maximiser, users shared out) on the bundled G2
               scenarios and on a generated one of 2·10^6 users of distinct θ, wide ranges D_i
               and a large group of one θ (tied units split across processes); FIP and a
@@ -173,8 +176,7 @@ def evaluate_case(work):
 
 def evaluate_shards_case(work):
     # Each process reads and evaluates only its classes' rows of the policy (Monte Carlo or the
-    # lattice, NashConv by the Markov MDP or none, no bound: docs/parallel.md); with a bound every
-    # process holds the whole policy, as before.
+    # lattice, NashConv by the Markov MDP or none: docs/parallel.md; with a bound: bound-shards).
     scenario = str(scenario_with_classes(work, 300))
     learned = work / "learned"
     p = run([SMG, "learn", scenario, "--iterations", "12", "--nashconv", "none", "--samples", "64", "--out",
@@ -186,9 +188,29 @@ def evaluate_shards_case(work):
             name="evaluate-auto", folders=False)
     compare(["evaluate", scenario, "--policy", policy, "--method", "montecarlo", "--nashconv", "none", "--samples",
              "128"], work, name="evaluate-table", folders=False)
+
+
+def bound_shards_case(work):
+    # The information-relaxation bound on each process's classes (docs/parallel.md, "What each
+    # process holds"): the same paths on every process, the sums over classes in class order.
+    scenario = str(scenario_with_classes(work, 300))
+    compare(["learn", scenario, "--iterations", "6", "--nashconv", "markov", "--samples", "64", "--bound",
+             "information-relaxation", "--bound-samples", "16"], work, name="learn-bound")
+    policy = str(work / "learn-bound-serial" / "policy.json")
     compare(["evaluate", scenario, "--policy", policy, "--samples", "64", "--nashconv", "markov", "--bound",
-             "information-relaxation", "--bound-samples", "16", "--format", "json"], work, ranks=(2,),
-            name="evaluate-bound", folders=False)
+             "information-relaxation", "--bound-samples", "16", "--format", "json"], work, name="evaluate-bound",
+            folders=False)
+    compare(["evaluate", scenario, "--policy", policy, "--method", "montecarlo", "--nashconv", "none", "--samples",
+             "64", "--bound", "information-relaxation", "--bound-samples", "24", "--bound-penalty", "none"], work,
+            name="evaluate-bound-table", folders=False)
+    # Every path enumerated: example 5's 2 classes, sharded below the path tree's size by
+    # --node-limit 1 (over 3 processes one holds no class).
+    example5 = str(SOURCE / "scenarios/example5_2_users.toml")
+    compare(["learn", example5, "--iterations", "50", "--node-limit", "1", "--bound", "information-relaxation"], work,
+            name="learn-bound-enumerated")
+    learned = json.loads((work / "learn-bound-enumerated-serial" / "learn.json").read_text())
+    if learned.get("nashconv_bound", {}).get("exact") is not True:
+        fail(f"example 5's bound should enumerate every path: {learned.get('nashconv_bound')}")
 
 
 def generated_g2(work, users):
@@ -366,7 +388,8 @@ def resume_case(work):
 
 CASES = {"solve": solve_case, "learn": learn_case, "classes": classes_case, "shards": shards_case,
          "price": price_case, "evaluate": evaluate_case, "evaluate-shards": evaluate_shards_case,
-         "bad-shard": bad_shard_case, "sigterm": sigterm_case, "killed": killed_case, "resume": resume_case}
+         "bound-shards": bound_shards_case, "bad-shard": bad_shard_case, "sigterm": sigterm_case,
+         "killed": killed_case, "resume": resume_case}
 
 if __name__ == "__main__":
     with tempfile.TemporaryDirectory(prefix="smg-mpi-") as folder:

@@ -63,7 +63,7 @@ EvaluationOptions EvaluateSettings::options() const {
 EvaluationClasses evaluation_classes(const StorageGame& game, const EvaluateSettings& settings) {
   settings.validate();
   const EvaluationClasses whole{0, game.classes(), false};
-  if (processes().size() == 1 || settings.bound_options()) return whole;
+  if (processes().size() == 1) return whole;
   const bool large_tree = game.tree_nodes(settings.node_limit + 1) > settings.node_limit;
   const EvaluationMethod method = parse_evaluation_method(settings.method, "method");
   const bool tree_evaluation =
@@ -117,7 +117,8 @@ EvaluateResult evaluate(const StorageGame& game, const Policy& policy, const Eva
       }
   }
   if (bound) {
-    result.bound = information_relaxation_bound(game, policy, *bound);
+    result.bound = information_relaxation_bound(evaluated, policy, *bound);
+    if (classes.sharded) share_class_bound(processes(), shards, *result.bound);
     result.bound_options = bound;
   }
   return result;

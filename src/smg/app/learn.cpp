@@ -191,10 +191,9 @@ bool wants_cce_band(const LearnSettings& settings, StorageAlgorithm algorithm, c
 /// process holds"): fp and omd, when nothing after the learning needs every class on every
 /// process: NashConv by the Markov MDP or none (the history tree only evaluates small games, which
 /// every process may hold whole), an evaluation by the lattice or Monte Carlo (not the path tree),
-/// no information-relaxation bound.
-bool keeps_shards(const LearnSettings& settings, StorageAlgorithm algorithm, const StorageGame& game,
-                  bool bound) {
-  if (processes().size() == 1 || bound || algorithm == StorageAlgorithm::NoRegret || settings.nashconv == "tree")
+/// with or without the information-relaxation bound (on each process's window, summed in class order).
+bool keeps_shards(const LearnSettings& settings, StorageAlgorithm algorithm, const StorageGame& game) {
+  if (processes().size() == 1 || algorithm == StorageAlgorithm::NoRegret || settings.nashconv == "tree")
     return false;
   return game.tree_nodes(settings.node_limit + 1) > settings.node_limit;
 }
@@ -243,7 +242,7 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
     if (mixture) solver_options.no_regret.cce_gap_bound = bound;
   }
   const bool band = wants_cce_band(settings, solver_options.algorithm, game);
-  const bool shard = keeps_shards(settings, solver_options.algorithm, game, bound.has_value());
+  const bool shard = keeps_shards(settings, solver_options.algorithm, game);
   options.shard = shard;
   solver_options.mirror_descent.shard = shard;
   if (shard && processes().root()) {  // rank 0 receives the others' policy block by block to write it
@@ -288,6 +287,12 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
     };
   }
   StorageLearning learning = make_storage_solver(solver_options)->learn(game, {}, callbacks);
+  std::optional<RelaxationBound> final_bound;
+  if (learning.sharded && bound) {  // on each process's window, before rank 0's policy takes the table's head
+    final_bound =
+        information_relaxation_bound(game.window(learning.first_class, learning.last_class), learning.policy, *bound);
+    share_class_bound(processes(), process_shards(game), *final_bound);
+  }
   const EvaluationOptions evaluation_options = settings.evaluation_options(options.seed);
   std::optional<ProfileEvaluation> shared_evaluation;
   if (learning.sharded) shared_evaluation = evaluate_shards(game, learning, evaluation_options);
@@ -307,10 +312,9 @@ LearnResult learn(const Scenario& scenario, const LearnSettings& settings, const
   const std::uint64_t seed = options.seed;
   std::optional<std::vector<std::size_t>> given = settings.track_users;
   if (given) std::sort(given->begin(), given->end());
-  std::optional<RelaxationBound> final_bound;
   if (learning.cce_gap_bound)
     final_bound = std::exchange(learning.cce_gap_bound, std::nullopt);
-  else if (bound)
+  else if (bound && !learning.sharded)
     final_bound = information_relaxation_bound(game, learning.policy, *bound);
   std::optional<GameCceBand> cce_band;
   if (band) cce_band = game_cce_band(game);

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <span>
 
+#include "smg/storage_game/class_shards.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
 #include "smg/storage_game/storage_learning.hpp"
@@ -13,6 +15,7 @@
 #include "smg/util/error.hpp"
 #include "smg/util/memory_budget.hpp"
 #include "smg/util/parallel_for.hpp"
+#include "smg/util/process_group.hpp"
 #include "smg/util/random.hpp"
 
 namespace smg {
@@ -90,6 +93,65 @@ struct BoundSums {
   }
 };
 
+/// For values v(t, l, b) of class i, ṽ(l) = Σ_b μ(b)·v(t, l, b) (μ the class's distribution at
+/// stage t on the path `levels`; the initial level if `mu` is null): ṽ(e^t) − E[ṽ(e) | e^{t−1}]
+/// (p¹ at t = 0), of mean zero given the path before t whatever the deviator does.
+double surprise(const StorageGame& game, const std::vector<double>& v, std::size_t i, int t, const double* mu,
+                const int* levels) {
+  const int L = game.levels(), B = game.storage_levels(i);
+  auto tilde = [&](int l) {
+    const double* row = v.data() + static_cast<std::size_t>((t * L + l) * B);
+    if (!mu) return row[game.initial_storage(i)];
+    double x = 0;
+    for (int b = 0; b < B; ++b) x += mu[b] * row[b];
+    return x;
+  };
+  double expected = 0;
+  for (int l = 0; l < L; ++l) {
+    const double q = t == 0 ? game.chain().initial()[static_cast<std::size_t>(l)]
+                            : game.chain().transition(t - 1, levels[static_cast<std::size_t>(t) - 1], l);
+    if (q > 0) expected += q * tilde(l);
+  }
+  return tilde(levels[static_cast<std::size_t>(t)]) - expected;
+}
+
+/// The relaxed DP's scratch, for classes of at most `levels` storage levels.
+struct RelaxedScratch {
+  std::vector<double> w_next, w_now, continuation;
+  std::vector<std::int32_t> actions;
+  MdpWorkspace work;
+
+  void fit(int levels) {
+    const auto B = static_cast<std::size_t>(std::max(levels, 1));
+    if (w_next.size() < B) w_next.resize(B), w_now.resize(B), continuation.resize(B), actions.resize(B);
+  }
+};
+
+/// W_1^ω(b_i¹) of class i along the path `levels` against others(t) = m_−i^t(ω): backward over
+/// the path, the penalty in the continuation (W_{t+1}(b') − V̂_{t+1}(e^{t+1}, b') + E[V̂_{t+1}(e', b') | e^t]).
+template <class Others>
+double relaxed_path_value(const StorageGame& game, const PenaltyTables& penalty, std::size_t i, const int* levels,
+                     const Others& others, RelaxedScratch& s) {
+  const int T = game.stages(), L = game.levels(), B = game.storage_levels(i);
+  const auto Bs = static_cast<std::size_t>(B);
+  s.fit(B);
+  mdp_prepare_stage(game, i, s.work);
+  std::fill(s.w_next.begin(), s.w_next.begin() + B, 0.0);
+  for (int t = T - 1; t >= 0; --t) {
+    const int l = levels[static_cast<std::size_t>(t)];
+    for (int b = 0; b < B; ++b) s.continuation[static_cast<std::size_t>(b)] = s.w_next[static_cast<std::size_t>(b)];
+    if (penalty.on && t + 1 < T) {
+      const double* expected = penalty.expected_next[i].data() + static_cast<std::size_t>(t * L + l) * Bs;
+      const double* realised =
+          penalty.value[i].data() + static_cast<std::size_t>((t + 1) * L + levels[static_cast<std::size_t>(t) + 1]) * Bs;
+      for (std::size_t b = 0; b < Bs; ++b) s.continuation[b] += expected[b] - realised[b];
+    }
+    mdp_stage(game, i, t, l, others(t), s.continuation.data(), s.w_now.data(), s.actions.data(), s.work);
+    s.w_next.swap(s.w_now);
+  }
+  return s.w_next[static_cast<std::size_t>(game.initial_storage(i))];
+}
+
 /// One path at a time: forward along the path (each class's storage distribution under π, the
 /// others' mean demand, the class's expected payoff), then at its end each class's relaxed DP.
 class PathWalk {
@@ -103,8 +165,7 @@ class PathWalk {
     moments_.resize(n_);
     int widest = 1;
     for (std::size_t i = 0; i < n_; ++i) widest = std::max(widest, game.storage_levels(i));
-    const auto B = static_cast<std::size_t>(widest);
-    w_next_.resize(B), w_now_.resize(B), continuation_.resize(B), actions_.resize(B);
+    scratch_.fit(widest);
   }
 
   /// Resets to the start (stage 1, every class at its initial level).
@@ -154,7 +215,8 @@ class PathWalk {
     for (std::size_t i = 0; i < n_; ++i) {
       double relaxed = relaxed_value(i);
       // Sampled: less V̂_1(e¹, b¹) − E V̂_1(e, b¹), known before any action (a penalty at t = 0).
-      if (penalty_.on && !penalty_.policy_value.empty()) relaxed -= surprise(penalty_.value[i], i, 0, nullptr);
+      if (penalty_.on && !penalty_.policy_value.empty())
+        relaxed -= surprise(game_, penalty_.value[i], i, 0, nullptr, levels_.data());
       const double value = value_to_[static_cast<std::size_t>(T_)][i];
       const double gain = relaxed - value;
       sums.gain[i].add(gain, w), sums.relaxed[i].add(relaxed, w), sums.value[i].add(value, w);
@@ -165,52 +227,15 @@ class PathWalk {
   }
 
  private:
-  /// For values v(t, l, b) of class i, ṽ(l) = Σ_b μ(b)·v(t, l, b) (μ the class's distribution at
-  /// stage t on this path; the initial level if `mu` is null): ṽ(e^t) − E[ṽ(e) | e^{t−1}] (p¹ at
-  /// t = 0), of mean zero given the path before t whatever the deviator does.
-  double surprise(const std::vector<double>& v, std::size_t i, int t, const double* mu) const {
-    const int L = game_.levels(), B = game_.storage_levels(i);
-    auto tilde = [&](int l) {
-      const double* row = v.data() + static_cast<std::size_t>((t * L + l) * B);
-      if (!mu) return row[game_.initial_storage(i)];
-      double x = 0;
-      for (int b = 0; b < B; ++b) x += mu[b] * row[b];
-      return x;
-    };
-    double expected = 0;
-    for (int l = 0; l < L; ++l) {
-      const double q = t == 0 ? game_.chain().initial()[static_cast<std::size_t>(l)]
-                              : game_.chain().transition(t - 1, levels_[static_cast<std::size_t>(t) - 1], l);
-      if (q > 0) expected += q * tilde(l);
-    }
-    return tilde(levels_[static_cast<std::size_t>(t)]) - expected;
-  }
   /// The control variate of V_i^ω at stage t: π's Markov value's surprise (docs/model.md 4.8).
   double policy_surprise(std::size_t i, int t) const {
-    return surprise(penalty_.policy_value[i], i, t, mu_[static_cast<std::size_t>(t)].data() + game_.level_index(i, 0));
+    return surprise(game_, penalty_.policy_value[i], i, t,
+                    mu_[static_cast<std::size_t>(t)].data() + game_.level_index(i, 0), levels_.data());
   }
 
-  /// W_1^ω(b_i¹) of class i: backward over the path, the penalty in the continuation
-  /// (W_{t+1}(b') − V̂_{t+1}(e^{t+1}, b') + E[V̂_{t+1}(e', b') | e^t]).
   double relaxed_value(std::size_t i) {
-    const int L = game_.levels(), B = game_.storage_levels(i);
-    const auto Bs = static_cast<std::size_t>(B);
-    mdp_prepare_stage(game_, i, work_);
-    std::fill(w_next_.begin(), w_next_.begin() + B, 0.0);
-    for (int t = T_ - 1; t >= 0; --t) {
-      const int l = levels_[static_cast<std::size_t>(t)];
-      for (int b = 0; b < B; ++b) continuation_[static_cast<std::size_t>(b)] = w_next_[static_cast<std::size_t>(b)];
-      if (penalty_.on && t + 1 < T_) {
-        const double* expected = penalty_.expected_next[i].data() + static_cast<std::size_t>(t * L + l) * Bs;
-        const double* realised = penalty_.value[i].data() +
-                                 static_cast<std::size_t>((t + 1) * L + levels_[static_cast<std::size_t>(t) + 1]) * Bs;
-        for (std::size_t b = 0; b < Bs; ++b) continuation_[b] += expected[b] - realised[b];
-      }
-      mdp_stage(game_, i, t, l, others_[static_cast<std::size_t>(t)][i], continuation_.data(), w_now_.data(),
-                actions_.data(), work_);
-      w_next_.swap(w_now_);
-    }
-    return w_next_[static_cast<std::size_t>(game_.initial_storage(i))];
+    return relaxed_path_value(
+        game_, penalty_, i, levels_.data(), [&](int t) { return others_[static_cast<std::size_t>(t)][i]; }, scratch_);
   }
 
   const StorageGame& game_;
@@ -221,9 +246,7 @@ class PathWalk {
   std::vector<std::vector<double>> mu_, others_, value_to_;  // per depth
   std::vector<int> levels_;
   std::vector<detail::UserMoments> moments_;
-  std::vector<double> w_next_, w_now_, continuation_;
-  std::vector<std::int32_t> actions_;
-  MdpWorkspace work_;
+  RelaxedScratch scratch_;
 };
 
 /// Every positive-probability path, depth first, each weighted by its probability.
@@ -255,6 +278,210 @@ void sample_paths(const StorageGame& game, PathWalk& walk, std::int64_t paths, R
     }
     walk.finish(1, sums);
   }
+}
+
+/// Every positive-probability path in enumerate_paths's order (depth first), each with its
+/// probability formed as there (p¹(e¹)·q¹·q²·…, left to right), one at a time.
+class PathEnumerator {
+ public:
+  explicit PathEnumerator(const StorageGame& game)
+      : game_(game), levels_(static_cast<std::size_t>(game.stages()), -1), prefix_(levels_.size(), 0.0) {}
+
+  /// Moves to the next path; false after the last.
+  bool next() {
+    const int T = game_.stages(), L = game_.levels();
+    int t = started_ ? T - 1 : 0;
+    started_ = true;
+    while (t >= 0) {
+      const auto tt = static_cast<std::size_t>(t);
+      int l = levels_[tt] + 1;
+      double q = 0;
+      for (; l < L; ++l) {
+        q = t == 0 ? game_.chain().initial()[static_cast<std::size_t>(l)]
+                   : game_.chain().transition(t - 1, levels_[tt - 1], l);
+        if (q > 0) break;
+      }
+      if (l == L) {  // no more paths below stage t − 1's level
+        levels_[tt] = -1;
+        --t;
+        continue;
+      }
+      levels_[tt] = l;
+      prefix_[tt] = t == 0 ? q : prefix_[tt - 1] * q;
+      if (t + 1 == T) return true;
+      ++t;
+    }
+    return false;
+  }
+  const int* levels() const { return levels_.data(); }
+  double probability() const { return prefix_.back(); }
+
+ private:
+  const StorageGame& game_;
+  std::vector<int> levels_;      ///< e¹..e^T of the path (−1 below the stage being advanced)
+  std::vector<double> prefix_;   ///< the probability of e¹..e^t
+  bool started_ = false;
+};
+
+/// A window's paths (a process's classes of the game, StorageGame::window; a collective): per
+/// class its walk along each path of a chunk and its relaxed DP, as PathWalk's; the totals over
+/// classes at each stage and the users' mean gain per path continue the processes before in rank
+/// order (in_rank_order), so that every number has the bits of PathWalk on the whole game.
+class WindowPaths {
+ public:
+  WindowPaths(const StorageGame& game, const Policy& policy, const PenaltyTables& penalty)
+      : game_(game), policy_(policy), penalty_(penalty) {}
+
+  /// Paths per chunk (each chunk two exchanges): at most 64, with its walks' moments within about
+  /// 16 MB for a process's share of the classes. The same on every process.
+  std::size_t chunk() const {
+    const std::size_t share = (game_.whole_classes() + static_cast<std::size_t>(processes().size()) - 1) /
+                              static_cast<std::size_t>(processes().size());
+    const std::size_t per_path =
+        std::max<std::size_t>(1, share * static_cast<std::size_t>(game_.stages()) * sizeof(Stage));
+    return std::clamp<std::size_t>((std::size_t{1} << 24) / per_path, 1, 64);
+  }
+
+  /// Adds `count` paths (levels path-major, `weights` each) to `sums`, in order, as PathWalk::finish does.
+  void add(const int* levels, const double* weights, std::size_t count, BoundSums& sums) {
+    const std::size_t n = game_.classes(), T = static_cast<std::size_t>(game_.stages());
+    const bool control = !penalty_.policy_value.empty();
+    stages_.resize(n * count * T);
+    // 1. Each class's moments along each path (and π's surprises: sampled paths only).
+    parallel_for_with<Walk>(0, static_cast<std::int64_t>(n), static_cast<std::int64_t>(n) >= kParallelUsers,
+                            Schedule::Static, [&](Walk& w, std::int64_t ii) {
+                              const auto i = static_cast<std::size_t>(ii);
+                              const auto B = static_cast<std::size_t>(game_.storage_levels(i));
+                              for (std::size_t p = 0; p < count; ++p) {
+                                const int* path = levels + p * T;
+                                w.mu.assign(B, 0.0);
+                                w.next.resize(B);
+                                w.mu[static_cast<std::size_t>(game_.initial_storage(i))] = 1;
+                                for (std::size_t t = 0; t < T; ++t) {
+                                  Stage& x = stages_[(i * count + p) * T + t];
+                                  x.moments = {};
+                                  std::fill(w.next.begin(), w.next.end(), 0.0);
+                                  detail::user_stage(game_, policy_, i, static_cast<int>(t), path[t], w.mu.data(),
+                                                     w.next.data(), x.moments);
+                                  x.surprise = control ? surprise(game_, penalty_.policy_value[i], i,
+                                                                  static_cast<int>(t), w.mu.data(), path)
+                                                       : 0.0;
+                                  w.mu.swap(w.next);
+                                }
+                              }
+                            });
+    // 2. The totals E[D^t | e¹..e^t] over every class, per path and stage, in class order.
+    totals_.assign(count * T, 0.0);
+    in_rank_order(processes(), totals_, [&](std::span<double> x) {
+      for (std::size_t i = 0; i < n; ++i) {
+        const double w = game_.weight(i);
+        for (std::size_t k = 0; k < count * T; ++k) x[k] += w * stages_[i * count * T + k].moments.demand;
+      }
+    });
+    // 3. Per class and path: V_i^ω, W_1^ω and the gain (each class's moments over paths in path order).
+    gains_.resize(n * count);
+    parallel_for_with<RelaxedScratch>(
+        0, static_cast<std::int64_t>(n), static_cast<std::int64_t>(n) >= kParallelUsers, Schedule::Static,
+        [&](RelaxedScratch& scratch, std::int64_t ii) {
+          const auto i = static_cast<std::size_t>(ii);
+          for (std::size_t p = 0; p < count; ++p) {
+            const int* path = levels + p * T;
+            const Stage* x = stages_.data() + (i * count + p) * T;
+            const double* total = totals_.data() + p * T;
+            double value = 0;
+            for (std::size_t t = 0; t < T; ++t) {
+              const double a = game_.slope(static_cast<int>(t), path[t]), b = game_.intercept(static_cast<int>(t), path[t]);
+              value = value + detail::expected_reward(x[t].moments, total[t] - x[t].moments.demand, a, b);
+              if (control) value -= x[t].surprise;
+            }
+            double relaxed = relaxed_path_value(
+                game_, penalty_, i, path,
+                [&](int t) { return total[static_cast<std::size_t>(t)] - x[static_cast<std::size_t>(t)].moments.demand; },
+                scratch);
+            if (penalty_.on && control) relaxed -= surprise(game_, penalty_.value[i], i, 0, nullptr, path);
+            const double gain = relaxed - value;
+            sums.gain[i].add(gain, weights[p]), sums.relaxed[i].add(relaxed, weights[p]),
+                sums.value[i].add(value, weights[p]);
+            gains_[i * count + p] = gain;
+          }
+        });
+    // 4. The users' mean gain per path, in class order.
+    means_.assign(count, 0.0);
+    in_rank_order(processes(), means_, [&](std::span<double> x) {
+      for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t p = 0; p < count; ++p) x[p] += game_.weight(i) * gains_[i * count + p];
+    });
+    for (std::size_t p = 0; p < count; ++p) {
+      sums.mean.add(means_[p] / static_cast<double>(game_.whole_users()), weights[p]);
+      sums.paths += 1;
+    }
+  }
+
+ private:
+  /// A class's moments at a stage of a path, and π's surprise there (the control variate).
+  struct Stage {
+    detail::UserMoments moments;
+    double surprise = 0;
+  };
+  struct Walk {
+    std::vector<double> mu, next;
+  };
+
+  const StorageGame& game_;
+  const Policy& policy_;
+  const PenaltyTables& penalty_;
+  std::vector<Stage> stages_;  ///< [(i·count + p)·T + t]
+  std::vector<double> totals_, gains_, means_;
+};
+
+/// The bound's sums over paths on a window (WindowPaths): the paths of run_bound in its order,
+/// enumerated or sampled (block by block, each block's sums merged in block order).
+BoundSums window_sums(const StorageGame& game, const Policy& policy, const RelaxationBoundOptions& options,
+                      const PenaltyTables& penalty, bool exact) {
+  const std::size_t n = game.classes(), T = static_cast<std::size_t>(game.stages());
+  WindowPaths walk(game, policy, penalty);
+  const std::size_t chunk = walk.chunk();
+  std::vector<int> levels;
+  std::vector<double> weights;
+  BoundSums sums(n);
+  const auto flush = [&](BoundSums& into) {
+    walk.add(levels.data(), weights.data(), weights.size(), into);
+    levels.clear(), weights.clear();
+  };
+  if (exact) {
+    PathEnumerator paths(game);
+    while (paths.next()) {
+      levels.insert(levels.end(), paths.levels(), paths.levels() + T);
+      weights.push_back(paths.probability());
+      if (weights.size() == chunk) flush(sums);
+    }
+    if (!weights.empty()) flush(sums);
+    return sums;
+  }
+  const int L = game.levels();
+  std::vector<double> row(static_cast<std::size_t>(L));
+  for (std::int64_t k = 0; k * kMonteCarloBlock < options.samples; ++k) {
+    // Block k's paths from its own stream, drawn as sample_paths draws them.
+    Rng rng(stream_seed(options.seed, static_cast<std::uint64_t>(k)));
+    const std::int64_t count = std::min(kMonteCarloBlock, options.samples - k * kMonteCarloBlock);
+    BoundSums block(n);
+    for (std::int64_t j = 0; j < count; ++j) {
+      int l = sample_level(game.chain().initial(), rng.uniform01());
+      for (std::size_t t = 0; t < T; ++t) {
+        if (t > 0) {
+          for (int to = 0; to < L; ++to)
+            row[static_cast<std::size_t>(to)] = game.chain().transition(static_cast<int>(t) - 1, l, to);
+          l = sample_level(row, rng.uniform01());
+        }
+        levels.push_back(l);
+      }
+      weights.push_back(1);
+      if (weights.size() == chunk) flush(block);
+    }
+    if (!weights.empty()) flush(block);
+    sums.add(block);
+  }
+  return sums;
 }
 
 /// Against m_−i(t, e) = E[D_−i^t | e^t = e] (the lattice), per class: the Markov MDP best
@@ -337,9 +564,16 @@ RelaxationBound bound_from(const StorageGame& game, const BoundSums& sums, bool 
     r.gain_standard_errors.push_back(exact ? 0.0 : sums.gain[i].standard_error(N));
     r.relaxed_values.push_back(sums.relaxed[i].mean);
     r.values.push_back(sums.value[i].mean);
-    r.sum_over_users += game.weight(i) * r.gains.back();
   }
-  r.mean_per_user = r.sum_over_users / static_cast<double>(game.users());
+  // Σ_i count_i·UB_i in class order; a window continues the processes before it.
+  const auto add = [&](std::span<double> x) {
+    for (std::size_t i = 0; i < n; ++i) x[0] += game.weight(i) * r.gains[i];
+  };
+  if (game.is_window())
+    in_rank_order(processes(), std::span(&r.sum_over_users, 1), add);
+  else
+    add(std::span(&r.sum_over_users, 1));
+  r.mean_per_user = r.sum_over_users / static_cast<double>(game.whole_users());
   r.standard_error = exact ? 0.0 : sums.mean.standard_error(N);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
@@ -365,6 +599,9 @@ RelaxationBound run_bound(const StorageGame& game, const Policy& policy, const R
                           std::chrono::steady_clock::time_point start) {
   const std::size_t n = game.classes();
   const bool exact = enumerates(game, options);
+  if (game.is_window())
+    return bound_from(game, window_sums(game, policy, options, penalty, exact), exact, options,
+                      std::move(penalty_name), start);
   BoundSums sums(n);
   if (exact) {
     PathWalk walk(game, policy, penalty);
@@ -455,6 +692,18 @@ RelaxationBound information_relaxation_bound(const StorageGame& game, const Poli
   PenaltyTables tables = penalty_tables(game, penalty);
   if (!enumerates(game, options)) tables.policy_value = markov_values(game, policy, false, true).policy;
   return run_bound(game, policy, options, tables, "given", start);
+}
+
+void share_class_bound(const ProcessGroup& group, const ClassShards& shards, RelaxationBound& bound) {
+  SMG_CHECK_EQ(shards.parts(), group.size());
+  std::vector<std::size_t> counts;
+  for (int r = 0; r < group.size(); ++r) counts.push_back(shards.last(r) - shards.first(r));
+  for (std::vector<double>* per_class :
+       {&bound.gains, &bound.gain_standard_errors, &bound.relaxed_values, &bound.values}) {
+    std::vector<double> all(shards.bounds.back());
+    group.all_gather(*per_class, counts, all);
+    *per_class = std::move(all);
+  }
 }
 
 MixtureRelaxation::MixtureRelaxation(const StorageGame& game, const RelaxationBoundOptions& options)

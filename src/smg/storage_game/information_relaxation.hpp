@@ -34,6 +34,8 @@ namespace smg {
 
 class PacketWriter;  // util/packet.hpp
 class PacketReader;
+class ProcessGroup;  // util/process_group.hpp
+struct ClassShards;  // class_shards.hpp
 
 /// An upper bound on NashConv beside it (none, or by information relaxation).
 enum class NashConvBound { None, InformationRelaxation };
@@ -102,12 +104,22 @@ ValueFunctions markov_value_functions(const StorageGame& game, const Policy& pol
 /// Number of renewable paths (e¹..e^T) with positive probability, saturated at `cap`.
 std::uint64_t renewable_paths(const StorageGame& game, std::uint64_t cap);
 
-/// The bound with the penalty of `options`.
+/// The bound with the penalty of `options`. On a window of the game (StorageGame::window, one
+/// per process, the windows tiling the game in rank order) a collective: each process walks its
+/// classes along the same paths; the totals over classes along each path (m_−i^t(ω)), the users'
+/// mean gain per path and Σ_i count_i·UB_i continue the processes before in class order
+/// (in_rank_order), so the per-class parts are the window's and every number has the bits of
+/// the whole game's bound (share_class_bound gathers the per-class parts).
 RelaxationBound information_relaxation_bound(const StorageGame& game, const Policy& policy,
                                              const RelaxationBoundOptions& options = {});
 /// The bound with the penalty of the given V̂ (any finite V̂ gives a valid bound; `penalty` is "given").
 RelaxationBound information_relaxation_bound(const StorageGame& game, const Policy& policy,
                                              const RelaxationBoundOptions& options, const ValueFunctions& penalty);
+
+/// Collective: the bounds of the processes' windows (information_relaxation_bound on each
+/// process's classes, `shards`) made the whole game's: every class's gain, standard error,
+/// relaxed value and value, from the process holding it, to every process.
+void share_class_bound(const ProcessGroup& group, const ClassShards& shards, RelaxationBound& bound);
 
 /// The same relaxation for the CCE gap of a mixture of profiles π¹..π^K with weights w_k
 /// (cce_gap.hpp; docs/model.md 4.8, "the CCE gap"): the paths ω are fixed when it is made

@@ -8,10 +8,12 @@
 #include "smg/demand_game/demand_game_solver.hpp"
 #include "smg/inputs/scenario_file.hpp"
 #include "smg/storage_game/cce_gap.hpp"
+#include "smg/storage_game/class_shards.hpp"
 #include "smg/storage_game/evaluation.hpp"
 #include "smg/storage_game/path_tree_evaluation.hpp"
 #include "smg/util/random.hpp"
 #include "storage_test_games.hpp"
+#include "threaded_processes.hpp"
 
 namespace smg {
 namespace {
@@ -230,6 +232,73 @@ TEST(InformationRelaxation, CountsThePositiveProbabilityPaths) {
   }
   EXPECT_EQ(renewable_paths(game, 1'000'000), count);
   EXPECT_EQ(renewable_paths(game, 3), std::min<std::uint64_t>(3, count));
+}
+
+// Each process bounding its window of the classes (shard layouts of 1, 2, 3 and 4 processes,
+// empty parts among them) gives the whole game's bound bit for bit: on a dense chain of 243
+// paths (enumerated in chunks of 64) and a sparse one, with lossy batteries, both penalties
+// and a given V̂, every path enumerated and 150 sampled (blocks of 64, the last short).
+TEST(InformationRelaxation, ProcessesBoundingTheirWindowsGiveTheWholeGamesBits) {
+  for (const bool sparse : {false, true}) {
+    testing::TinyGameSpec spec{23, 5, 3, 0, 2, 2, 3, false, sparse};
+    spec.random_battery = sparse;
+    const StorageGame game(testing::tiny_scenario(sparse ? 8 : 5, spec));
+    ASSERT_EQ(game.classes(), 23u);
+    if (!sparse) {
+      ASSERT_EQ(renewable_paths(game, 1000), 243u);
+    }
+    // A policy whose demand depends on the storage level (the Markov V̂ is not the true one).
+    Policy policy = Policy::uniform(game);
+    Rng rng(sparse ? 3 : 9);
+    for (double& p : policy.probability) p *= 0.5 + rng.uniform01();
+    const ValueFunctions given = random_value_functions(game, 17);
+    const std::vector<ClassShards> layouts{shard_classes(game, 1), shard_classes(game, 2), shard_classes(game, 3),
+                                           ClassShards{{0, 0, 9, 9, 23}}, ClassShards{{0, 22, 23, 23}}};
+    for (const RelaxationPaths paths : {RelaxationPaths::Enumerate, RelaxationPaths::Sample})
+      for (const int penalty : {0, 1, 2}) {  // markov, none, given
+        RelaxationBoundOptions o = with(paths, penalty == 1 ? RelaxationPenalty::None : RelaxationPenalty::Markov, 150);
+        o.seed = 11;
+        const RelaxationBound whole = penalty == 2 ? information_relaxation_bound(game, policy, o, given)
+                                                   : information_relaxation_bound(game, policy, o);
+        for (const ClassShards& shards : layouts) {
+          const int R = shards.parts();
+          std::vector<RelaxationBound> part(static_cast<std::size_t>(R));
+          testing::run_as_processes(R, [&](int r) {
+            const StorageGame w = game.window(shards.first(r), shards.last(r));
+            const std::size_t from = shards.first(r) < game.classes() ? game.probability_index(shards.first(r), 0, 0, 0)
+                                                                       : game.probabilities();
+            Policy mine;
+            mine.probability.assign(policy.probability.begin() + static_cast<std::ptrdiff_t>(from),
+                                    policy.probability.begin() + static_cast<std::ptrdiff_t>(from + w.probabilities()));
+            const ValueFunctions mine_given(given.begin() + static_cast<std::ptrdiff_t>(shards.first(r)),
+                                            given.begin() + static_cast<std::ptrdiff_t>(shards.last(r)));
+            RelaxationBound& b = part[static_cast<std::size_t>(r)];
+            b = penalty == 2 ? information_relaxation_bound(w, mine, o, mine_given)
+                             : information_relaxation_bound(w, mine, o);
+            EXPECT_EQ(b.gains.size(), w.classes());
+            share_class_bound(processes(), shards, b);
+          });
+          for (std::size_t r = 0; r < part.size(); ++r) {
+            const RelaxationBound& b = part[r];
+            const std::string where = ::testing::PrintToString(shards.bounds) + " process " + std::to_string(r) +
+                                      (sparse ? ", sparse" : ", dense") + ", penalty " + std::to_string(penalty) +
+                                      (paths == RelaxationPaths::Sample ? ", sampled" : ", enumerated");
+            EXPECT_EQ(b.gains, whole.gains) << where;
+            EXPECT_EQ(b.gain_standard_errors, whole.gain_standard_errors) << where;
+            EXPECT_EQ(b.relaxed_values, whole.relaxed_values) << where;
+            EXPECT_EQ(b.values, whole.values) << where;
+            EXPECT_EQ(b.sum_over_users, whole.sum_over_users) << where;
+            EXPECT_EQ(b.mean_per_user, whole.mean_per_user) << where;
+            EXPECT_EQ(b.standard_error, whole.standard_error) << where;
+            EXPECT_EQ(b.paths, whole.paths) << where;
+            EXPECT_EQ(b.exact, whole.exact) << where;
+            EXPECT_EQ(b.penalty, whole.penalty) << where;
+          }
+        }
+        EXPECT_EQ(whole.exact, paths == RelaxationPaths::Enumerate);
+        EXPECT_GT(whole.mean_per_user, 0);  // not a bound of zeros, which would match anywhere
+      }
+  }
 }
 
 

@@ -381,6 +381,7 @@ StorageGame StorageGame::window(std::size_t first, std::size_t last) const {
   w.class_offset_ = class_offset_ + first;
   w.whole_classes_ = whole_classes();
   w.whole_users_ = whole_users();
+  w.window_ = true;
   const auto slice = [first, last](const auto& v) {
     return std::remove_cvref_t<decltype(v)>(v.begin() + static_cast<std::ptrdiff_t>(first),
                                             v.begin() + static_cast<std::ptrdiff_t>(last));

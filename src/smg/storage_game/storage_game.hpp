@@ -60,8 +60,10 @@ class StorageGame {
   /// Classes and users of the whole game this one was cut from (classes(), users() when whole).
   std::size_t whole_classes() const { return whole_classes_ == 0 ? classes() : whole_classes_; }
   std::size_t whole_users() const { return whole_users_ == 0 ? users_ : whole_users_; }
-  /// True when this game is a part of a larger one (not every class).
-  bool is_window() const { return whole_classes() != classes(); }
+  /// True when this game was cut by window(), even of every class: one process's part of a run of
+  /// several, whose sums over classes are collectives. A process holding every class while the
+  /// others hold none (fewer classes than processes) must take part in them as the others do.
+  bool is_window() const { return window_; }
 
   /// Number of classes.
   std::size_t classes() const { return count_.size(); }
@@ -253,6 +255,7 @@ class StorageGame {
 
   std::size_t users_ = 0;
   std::size_t class_offset_ = 0, whole_classes_ = 0, whole_users_ = 0;  // a window's (0, 0: whole)
+  bool window_ = false;  // cut by window()
   int T_ = 0, L_ = 0;
   RenewableChain chain_;
   std::vector<double> a_, b_;

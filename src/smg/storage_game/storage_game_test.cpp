@@ -285,7 +285,9 @@ TEST(StorageGame, AWindowIsItsClassesWithTheirSliceOfTheLayout) {
   EXPECT_EQ(inner.class_offset(), 5u);
   EXPECT_EQ(inner.whole_classes(), 12u);
   EXPECT_EQ(inner.count(0), game.count(5));
-  EXPECT_EQ(game.window(0, 12).is_window(), false);
+  // A window of every class is still a window (one process's part when the others hold none:
+  // its sums are collectives as theirs are).
+  EXPECT_EQ(game.window(0, 12).is_window(), true);
   EXPECT_EQ(game.window(12, 12).classes(), 0u);
 }
 
