@@ -193,8 +193,7 @@ bool wants_cce_band(const LearnSettings& settings, StorageAlgorithm algorithm, c
 /// every process may hold whole), an evaluation by the lattice or Monte Carlo (not the path tree),
 /// with or without the information-relaxation bound (on each process's window, summed in class order).
 bool keeps_shards(const LearnSettings& settings, StorageAlgorithm algorithm, const StorageGame& game) {
-  if (processes().size() == 1 || algorithm == StorageAlgorithm::NoRegret || settings.nashconv == "tree")
-    return false;
+  if (processes().size() == 1 || algorithm == StorageAlgorithm::NoRegret || settings.nashconv == "tree") return false;
   return game.tree_nodes(settings.node_limit + 1) > settings.node_limit;
 }
 

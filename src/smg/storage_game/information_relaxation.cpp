@@ -8,12 +8,12 @@
 #include "smg/storage_game/class_shards.hpp"
 #include "smg/storage_game/lattice_evaluation.hpp"
 #include "smg/storage_game/mdp_best_response.hpp"
-#include "smg/storage_game/storage_learning.hpp"
-#include "smg/util/packet.hpp"
 #include "smg/storage_game/monte_carlo_evaluation.hpp"
 #include "smg/storage_game/stage_kernel.hpp"
+#include "smg/storage_game/storage_learning.hpp"
 #include "smg/util/error.hpp"
 #include "smg/util/memory_budget.hpp"
+#include "smg/util/packet.hpp"
 #include "smg/util/parallel_for.hpp"
 #include "smg/util/process_group.hpp"
 #include "smg/util/random.hpp"
@@ -131,7 +131,7 @@ struct RelaxedScratch {
 /// the path, the penalty in the continuation (W_{t+1}(b') − V̂_{t+1}(e^{t+1}, b') + E[V̂_{t+1}(e', b') | e^t]).
 template <class Others>
 double relaxed_path_value(const StorageGame& game, const PenaltyTables& penalty, std::size_t i, const int* levels,
-                     const Others& others, RelaxedScratch& s) {
+                          const Others& others, RelaxedScratch& s) {
   const int T = game.stages(), L = game.levels(), B = game.storage_levels(i);
   const auto Bs = static_cast<std::size_t>(B);
   s.fit(B);
@@ -142,8 +142,8 @@ double relaxed_path_value(const StorageGame& game, const PenaltyTables& penalty,
     for (int b = 0; b < B; ++b) s.continuation[static_cast<std::size_t>(b)] = s.w_next[static_cast<std::size_t>(b)];
     if (penalty.on && t + 1 < T) {
       const double* expected = penalty.expected_next[i].data() + static_cast<std::size_t>(t * L + l) * Bs;
-      const double* realised =
-          penalty.value[i].data() + static_cast<std::size_t>((t + 1) * L + levels[static_cast<std::size_t>(t) + 1]) * Bs;
+      const double* realised = penalty.value[i].data() +
+                               static_cast<std::size_t>((t + 1) * L + levels[static_cast<std::size_t>(t) + 1]) * Bs;
       for (std::size_t b = 0; b < Bs; ++b) s.continuation[b] += expected[b] - realised[b];
     }
     mdp_stage(game, i, t, l, others(t), s.continuation.data(), s.w_now.data(), s.actions.data(), s.work);
@@ -318,8 +318,8 @@ class PathEnumerator {
 
  private:
   const StorageGame& game_;
-  std::vector<int> levels_;      ///< e¹..e^T of the path (−1 below the stage being advanced)
-  std::vector<double> prefix_;   ///< the probability of e¹..e^t
+  std::vector<int> levels_;     ///< e¹..e^T of the path (−1 below the stage being advanced)
+  std::vector<double> prefix_;  ///< the probability of e¹..e^t
   bool started_ = false;
 };
 
@@ -348,28 +348,28 @@ class WindowPaths {
     const bool control = !penalty_.policy_value.empty();
     stages_.resize(n * count * T);
     // 1. Each class's moments along each path (and π's surprises: sampled paths only).
-    parallel_for_with<Walk>(0, static_cast<std::int64_t>(n), static_cast<std::int64_t>(n) >= kParallelUsers,
-                            Schedule::Static, [&](Walk& w, std::int64_t ii) {
-                              const auto i = static_cast<std::size_t>(ii);
-                              const auto B = static_cast<std::size_t>(game_.storage_levels(i));
-                              for (std::size_t p = 0; p < count; ++p) {
-                                const int* path = levels + p * T;
-                                w.mu.assign(B, 0.0);
-                                w.next.resize(B);
-                                w.mu[static_cast<std::size_t>(game_.initial_storage(i))] = 1;
-                                for (std::size_t t = 0; t < T; ++t) {
-                                  Stage& x = stages_[(i * count + p) * T + t];
-                                  x.moments = {};
-                                  std::fill(w.next.begin(), w.next.end(), 0.0);
-                                  detail::user_stage(game_, policy_, i, static_cast<int>(t), path[t], w.mu.data(),
-                                                     w.next.data(), x.moments);
-                                  x.surprise = control ? surprise(game_, penalty_.policy_value[i], i,
-                                                                  static_cast<int>(t), w.mu.data(), path)
-                                                       : 0.0;
-                                  w.mu.swap(w.next);
-                                }
-                              }
-                            });
+    parallel_for_with<Walk>(
+        0, static_cast<std::int64_t>(n), static_cast<std::int64_t>(n) >= kParallelUsers, Schedule::Static,
+        [&](Walk& w, std::int64_t ii) {
+          const auto i = static_cast<std::size_t>(ii);
+          const auto B = static_cast<std::size_t>(game_.storage_levels(i));
+          for (std::size_t p = 0; p < count; ++p) {
+            const int* path = levels + p * T;
+            w.mu.assign(B, 0.0);
+            w.next.resize(B);
+            w.mu[static_cast<std::size_t>(game_.initial_storage(i))] = 1;
+            for (std::size_t t = 0; t < T; ++t) {
+              Stage& x = stages_[(i * count + p) * T + t];
+              x.moments = {};
+              std::fill(w.next.begin(), w.next.end(), 0.0);
+              detail::user_stage(game_, policy_, i, static_cast<int>(t), path[t], w.mu.data(), w.next.data(),
+                                 x.moments);
+              x.surprise =
+                  control ? surprise(game_, penalty_.policy_value[i], i, static_cast<int>(t), w.mu.data(), path) : 0.0;
+              w.mu.swap(w.next);
+            }
+          }
+        });
     // 2. The totals E[D^t | e¹..e^t] over every class, per path and stage, in class order.
     totals_.assign(count * T, 0.0);
     in_rank_order(processes(), totals_, [&](std::span<double> x) {
@@ -390,13 +390,16 @@ class WindowPaths {
             const double* total = totals_.data() + p * T;
             double value = 0;
             for (std::size_t t = 0; t < T; ++t) {
-              const double a = game_.slope(static_cast<int>(t), path[t]), b = game_.intercept(static_cast<int>(t), path[t]);
+              const double a = game_.slope(static_cast<int>(t), path[t]),
+                           b = game_.intercept(static_cast<int>(t), path[t]);
               value = value + detail::expected_reward(x[t].moments, total[t] - x[t].moments.demand, a, b);
               if (control) value -= x[t].surprise;
             }
             double relaxed = relaxed_path_value(
                 game_, penalty_, i, path,
-                [&](int t) { return total[static_cast<std::size_t>(t)] - x[static_cast<std::size_t>(t)].moments.demand; },
+                [&](int t) {
+                  return total[static_cast<std::size_t>(t)] - x[static_cast<std::size_t>(t)].moments.demand;
+                },
                 scratch);
             if (penalty_.on && control) relaxed -= surprise(game_, penalty_.value[i], i, 0, nullptr, path);
             const double gain = relaxed - value;
@@ -600,8 +603,8 @@ RelaxationBound run_bound(const StorageGame& game, const Policy& policy, const R
   const std::size_t n = game.classes();
   const bool exact = enumerates(game, options);
   if (game.is_window())
-    return bound_from(game, window_sums(game, policy, options, penalty, exact), exact, options,
-                      std::move(penalty_name), start);
+    return bound_from(game, window_sums(game, policy, options, penalty, exact), exact, options, std::move(penalty_name),
+                      start);
   BoundSums sums(n);
   if (exact) {
     PathWalk walk(game, policy, penalty);

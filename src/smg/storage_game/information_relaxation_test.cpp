@@ -266,7 +266,7 @@ TEST(InformationRelaxation, ProcessesBoundingTheirWindowsGiveTheWholeGamesBits) 
           testing::run_as_processes(R, [&](int r) {
             const StorageGame w = game.window(shards.first(r), shards.last(r));
             const std::size_t from = shards.first(r) < game.classes() ? game.probability_index(shards.first(r), 0, 0, 0)
-                                                                       : game.probabilities();
+                                                                      : game.probabilities();
             Policy mine;
             mine.probability.assign(policy.probability.begin() + static_cast<std::ptrdiff_t>(from),
                                     policy.probability.begin() + static_cast<std::ptrdiff_t>(from + w.probabilities()));
@@ -300,7 +300,6 @@ TEST(InformationRelaxation, ProcessesBoundingTheirWindowsGiveTheWholeGamesBits) 
       }
   }
 }
-
 
 // The CCE gap's bound (MixtureRelaxation): a deviator who sees the renewable path, against the
 // mixture's mean of the others' demand along it, does no worse than any history-dependent

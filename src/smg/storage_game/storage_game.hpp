@@ -255,7 +255,7 @@ class StorageGame {
 
   std::size_t users_ = 0;
   std::size_t class_offset_ = 0, whole_classes_ = 0, whole_users_ = 0;  // a window's (0, 0: whole)
-  bool window_ = false;  // cut by window()
+  bool window_ = false;                                                 // cut by window()
   int T_ = 0, L_ = 0;
   RenewableChain chain_;
   std::vector<double> a_, b_;
