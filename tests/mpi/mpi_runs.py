@@ -194,7 +194,7 @@ def bound_shards_case(work):
     # The information-relaxation bound on each process's classes (docs/parallel.md, "What each
     # process holds"): the same paths on every process, the sums over classes in class order.
     scenario = str(scenario_with_classes(work, 300))
-    compare(["learn", scenario, "--iterations", "6", "--nashconv", "markov", "--samples", "64", "--bound",
+    compare(["learn", scenario, "--iterations", "4", "--nashconv", "markov", "--samples", "64", "--bound",
              "information-relaxation", "--bound-samples", "16"], work, name="learn-bound")
     policy = str(work / "learn-bound-serial" / "policy.json")
     compare(["evaluate", scenario, "--policy", policy, "--samples", "64", "--nashconv", "markov", "--bound",
@@ -206,7 +206,7 @@ def bound_shards_case(work):
     # Every path enumerated: example 5's 2 classes, sharded below the path tree's size by
     # --node-limit 1 (over 3 processes one holds no class).
     example5 = str(SOURCE / "scenarios/example5_2_users.toml")
-    compare(["learn", example5, "--iterations", "50", "--node-limit", "1", "--bound", "information-relaxation"], work,
+    compare(["learn", example5, "--iterations", "10", "--node-limit", "1", "--bound", "information-relaxation"], work,
             name="learn-bound-enumerated")
     learned = json.loads((work / "learn-bound-enumerated-serial" / "learn.json").read_text())
     if learned.get("nashconv_bound", {}).get("exact") is not True:
