@@ -219,7 +219,8 @@ TEST(StorageDocuments, ProcessesHoldingOnlyTheirClassesWriteTheWholePolicysFiles
 
 // smg evaluate under mpirun (threads as processes): each process reads only its classes of the
 // policy file and evaluates its window (Monte Carlo and the Markov NashConv here); the JSON
-// is the run alone's, byte for byte. With a bound every process reads the whole policy.
+// is the run alone's, byte for byte, also with the information-relaxation bound (each process
+// its classes' bounds along the same paths).
 TEST(StorageDocuments, ProcessesEvaluatingOnlyTheirClassesGiveTheRunAlonesJson) {
   const Scenario scenario = sharded_scenario();
   const StorageGame game(scenario);
@@ -254,9 +255,9 @@ TEST(StorageDocuments, ProcessesEvaluatingOnlyTheirClassesGiveTheRunAlonesJson) 
       const ClassShards shards = shard_classes(game, R);
       testing::run_as_processes(R, [&](int r) {
         const app::EvaluationClasses classes = app::evaluation_classes(game, settings);
-        EXPECT_EQ(classes.sharded, !bound);
-        EXPECT_EQ(classes.first, bound ? 0 : shards.first(r));
-        EXPECT_EQ(classes.last, bound ? game.classes() : shards.last(r));
+        EXPECT_TRUE(classes.sharded);
+        EXPECT_EQ(classes.first, shards.first(r));
+        EXPECT_EQ(classes.last, shards.last(r));
         const Policy part = read_policy_file(dir / "policy.json", game, classes.first, classes.last);
         EXPECT_EQ(part.probability.size(), game.probabilities_of(classes.first, classes.last));
         out[static_cast<std::size_t>(r)] = json(app::evaluate(game, part, settings));
