@@ -264,18 +264,13 @@ void enumerate_paths(const StorageGame& game, PathWalk& walk, int t, int l, doub
 
 /// `paths` paths drawn from `rng` as Monte Carlo evaluation draws them (sample_level per stage).
 void sample_paths(const StorageGame& game, PathWalk& walk, std::int64_t paths, Rng& rng, BoundSums& sums) {
-  const int T = game.stages(), L = game.levels();
-  std::vector<double> row(static_cast<std::size_t>(L));
+  const int T = game.stages();
+  std::vector<double> row;
+  std::vector<int> levels(static_cast<std::size_t>(T));
   for (std::int64_t k = 0; k < paths; ++k) {
     walk.start();
-    int l = sample_level(game.chain().initial(), rng.uniform01());
-    for (int t = 0; t < T; ++t) {
-      if (t > 0) {
-        for (int to = 0; to < L; ++to) row[static_cast<std::size_t>(to)] = game.chain().transition(t - 1, l, to);
-        l = sample_level(row, rng.uniform01());
-      }
-      walk.step(t, l);
-    }
+    sample_path(game.chain(), rng, row, levels.data());
+    for (int t = 0; t < T; ++t) walk.step(t, levels[static_cast<std::size_t>(t)]);
     walk.finish(1, sums);
   }
 }
@@ -349,7 +344,7 @@ class WindowPaths {
     stages_.resize(n * count * T);
     // 1. Each class's moments along each path (and π's surprises: sampled paths only).
     parallel_for_with<Walk>(
-        0, static_cast<std::int64_t>(n), static_cast<std::int64_t>(n) >= kParallelUsers, Schedule::Static,
+        0, static_cast<std::int64_t>(n), threads_over_classes(game_), Schedule::Static,
         [&](Walk& w, std::int64_t ii) {
           const auto i = static_cast<std::size_t>(ii);
           const auto B = static_cast<std::size_t>(game_.storage_levels(i));
@@ -381,7 +376,7 @@ class WindowPaths {
     // 3. Per class and path: V_i^ω, W_1^ω and the gain (each class's moments over paths in path order).
     gains_.resize(n * count);
     parallel_for_with<RelaxedScratch>(
-        0, static_cast<std::int64_t>(n), static_cast<std::int64_t>(n) >= kParallelUsers, Schedule::Static,
+        0, static_cast<std::int64_t>(n), threads_over_classes(game_), Schedule::Static,
         [&](RelaxedScratch& scratch, std::int64_t ii) {
           const auto i = static_cast<std::size_t>(ii);
           for (std::size_t p = 0; p < count; ++p) {
@@ -461,23 +456,15 @@ BoundSums window_sums(const StorageGame& game, const Policy& policy, const Relax
     if (!weights.empty()) flush(sums);
     return sums;
   }
-  const int L = game.levels();
-  std::vector<double> row(static_cast<std::size_t>(L));
+  std::vector<double> row;
   for (std::int64_t k = 0; k * kMonteCarloBlock < options.samples; ++k) {
     // Block k's paths from its own stream, drawn as sample_paths draws them.
     Rng rng(stream_seed(options.seed, static_cast<std::uint64_t>(k)));
     const std::int64_t count = std::min(kMonteCarloBlock, options.samples - k * kMonteCarloBlock);
     BoundSums block(n);
     for (std::int64_t j = 0; j < count; ++j) {
-      int l = sample_level(game.chain().initial(), rng.uniform01());
-      for (std::size_t t = 0; t < T; ++t) {
-        if (t > 0) {
-          for (int to = 0; to < L; ++to)
-            row[static_cast<std::size_t>(to)] = game.chain().transition(static_cast<int>(t) - 1, l, to);
-          l = sample_level(row, rng.uniform01());
-        }
-        levels.push_back(l);
-      }
+      levels.resize(levels.size() + T);
+      sample_path(game.chain(), rng, row, levels.data() + levels.size() - T);
       weights.push_back(1);
       if (weights.size() == chunk) flush(block);
     }
@@ -737,14 +724,8 @@ MixtureRelaxation::MixtureRelaxation(const StorageGame& game, const RelaxationBo
       Rng rng(stream_seed(options.seed, static_cast<std::uint64_t>(k)));
       const std::int64_t count = std::min(kMonteCarloBlock, options.samples - k * kMonteCarloBlock);
       for (std::int64_t j = 0; j < count; ++j) {
-        int l = sample_level(game.chain().initial(), rng.uniform01());
-        for (int t = 0; t < T; ++t) {
-          if (t > 0) {
-            for (int to = 0; to < L; ++to) row[static_cast<std::size_t>(to)] = game.chain().transition(t - 1, l, to);
-            l = sample_level(row, rng.uniform01());
-          }
-          levels_.push_back(l);
-        }
+        levels_.resize(levels_.size() + static_cast<std::size_t>(T));
+        sample_path(game.chain(), rng, row, levels_.data() + levels_.size() - static_cast<std::size_t>(T));
         path_weight_.push_back(1);
       }
     }

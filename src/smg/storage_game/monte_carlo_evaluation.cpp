@@ -26,6 +26,19 @@ int sample_level(const std::vector<double>& distribution, double u) {
   return last;  // u within rounding of 1
 }
 
+void sample_path(const RenewableChain& chain, Rng& rng, std::vector<double>& row, int* levels) {
+  const int L = chain.levels();
+  row.resize(static_cast<std::size_t>(L));
+  int l = sample_level(chain.initial(), rng.uniform01());
+  for (int t = 0; t < chain.stages(); ++t) {
+    if (t > 0) {
+      for (int to = 0; to < L; ++to) row[static_cast<std::size_t>(to)] = chain.transition(t - 1, l, to);
+      l = sample_level(row, rng.uniform01());
+    }
+    levels[t] = l;
+  }
+}
+
 namespace {
 
 /// x + w·y for each of the sales totals.
@@ -178,14 +191,7 @@ void sample_window_block(const StorageGame& game, const Policy& policy, std::int
     std::vector<double> mu, next;
   };
   for (std::int64_t k = 0; k < paths; ++k) {
-    int l = sample_level(game.chain().initial(), rng.uniform01());
-    for (int t = 0; t < T; ++t) {
-      if (t > 0) {
-        for (int to = 0; to < L; ++to) row[static_cast<std::size_t>(to)] = game.chain().transition(t - 1, l, to);
-        l = sample_level(row, rng.uniform01());
-      }
-      path[static_cast<std::size_t>(t)] = l;
-    }
+    sample_path(game.chain(), rng, row, path.data());
     parallel_for_with<Scratch>(0, static_cast<std::int64_t>(n), static_cast<std::int64_t>(n) >= kParallelUsers,
                                Schedule::Static, [&](Scratch& scratch, std::int64_t ii) {
                                  const auto i = static_cast<std::size_t>(ii);

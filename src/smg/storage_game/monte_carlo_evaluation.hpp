@@ -10,6 +10,7 @@
 // and of the users' mean value are at most a relative target (MonteCarloSampling).
 
 #include "smg/storage_game/evaluation.hpp"
+#include "smg/util/random.hpp"
 
 namespace smg {
 
@@ -27,5 +28,9 @@ ProfileEvaluation evaluate_monte_carlo(const StorageGame& game, const Policy& po
 
 /// Draws a level from a distribution by one uniform number (inverse CDF).
 int sample_level(const std::vector<double>& distribution, double u);
+/// A renewable path e¹..e^T of `chain` drawn as Monte Carlo evaluation draws it: sample_level of
+/// p¹, then of each stage's transition row from the level before, one uniform of `rng` per stage.
+/// Writes its T levels to `levels`; `row` is scratch (resized to L).
+void sample_path(const RenewableChain& chain, Rng& rng, std::vector<double>& row, int* levels);
 
 }  // namespace smg
